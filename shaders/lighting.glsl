@@ -1,0 +1,87 @@
+// The OpenGL standard lighting model, term by term with the seed's names.
+// Its Rust twin is src/model/lighting.rs: keep the two identical, function for function.
+//
+//   color = e_mat + a_global*a_mat
+//         + sum_i att_i * spot_i * ( a_i*a_mat + max(n.l_i,0)*d_i*d_mat + f_i*max(n.h_i,0)^S*s_i*s_mat )
+
+// Emissive: light originating from the object itself.
+vec3 emissive() {
+    return material.emission.rgb;
+}
+
+// Ambient: undirected light times the ambient material color.
+vec3 ambient(vec3 a_light) {
+    return a_light * material.ambient.rgb;
+}
+
+// Diffuse: Lambert's cosine law, max(l.n, 0) * I_D * C_D.
+vec3 diffuse(vec3 l, vec3 n, vec3 I_D) {
+    return max(dot(l, n), 0.0) * I_D * material.diffuse.rgb;
+}
+
+// Specular: Blinn-Phong, f * max(h.n, 0)^S * I_s * C_s with h = normalize(l + v).
+// f = 1 only where the light reaches the front of the surface (n.l > 0). S = 0 gives a factor of 1
+// there: pow(0, 0) is never evaluated.
+vec3 specular(vec3 l, vec3 n, vec3 v, vec3 I_s) {
+    if (dot(n, l) <= 0.0) {
+        return vec3(0.0);
+    }
+    float S = material.shininess;
+    float factor = 1.0;
+    if (S != 0.0) {
+        vec3 lv = l + v;
+        float len = length(lv);
+        float hn = len > 0.0 ? max(dot(lv / len, n), 0.0) : 0.0;
+        factor = hn > 0.0 ? pow(hn, S) : 0.0;
+    }
+    return factor * I_s * material.specular.rgb;
+}
+
+// 1 / (k0 + k1*d + k2*d^2) for point and spot lights, 1 for directional lights.
+float attenuation(Light L, float d) {
+    if (L.kind == LIGHT_DIRECTIONAL) {
+        return 1.0;
+    }
+    return 1.0 / (L.attenuation.x + L.attenuation.y * d + L.attenuation.z * d * d);
+}
+
+// max(-l.s, 0)^exponent inside the cone (-l.s >= cos(cutoff)), 0 outside; 1 for other lights.
+float spot(Light L, vec3 l) {
+    if (L.kind != LIGHT_SPOT) {
+        return 1.0;
+    }
+    float c = dot(-l, L.direction.xyz);
+    if (c < L.spot_cos_cutoff) {
+        return 0.0;
+    }
+    if (L.spot_exponent == 0.0) {
+        return 1.0;
+    }
+    c = max(c, 0.0);
+    return c > 0.0 ? pow(c, L.spot_exponent) : 0.0;
+}
+
+// The whole model at world position p with unit normal n; v is the unit vector toward the eye.
+vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
+    vec3 color = emissive() + ambient(frame.global_ambient.rgb);
+    for (int i = 0; i < frame.light_count; ++i) {
+        Light L = frame.lights[i];
+        vec3 l;
+        float d = 0.0;
+        if (L.kind == LIGHT_DIRECTIONAL) {
+            l = -L.direction.xyz;
+        } else {
+            vec3 to_light = L.position.xyz - p;
+            d = length(to_light);
+            l = to_light / d;
+        }
+        float scale = attenuation(L, d) * spot(L, l);
+        color += scale * (ambient(L.ambient.rgb) + diffuse(l, n, L.diffuse.rgb) + specular(l, n, v, L.specular.rgb));
+    }
+    return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);
+}
+
+// v: toward the eye for the local viewer, the camera's backward axis for the infinite viewer.
+vec3 view_vector(vec3 p) {
+    return frame.local_viewer != 0 ? normalize(frame.eye.xyz - p) : frame.viewer_axis.xyz;
+}

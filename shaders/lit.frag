@@ -1,0 +1,24 @@
+#version 450
+#define VARYING in
+// One fragment shader for every shading mode (variants as in lit.vert).
+#include "layout.glsl"
+#include "lighting.glsl"
+#include "varyings.glsl"
+
+layout(location = 0) out vec4 out_color;
+
+void main() {
+#if defined(SHADING_PHONG)
+    vec3 n = normalize(v_normal);
+    // Two-sided lighting: back faces (clockwise in window space) are lit with -n.
+    if (frame.two_sided != 0 && !gl_FrontFacing) {
+        n = -n;
+    }
+    out_color = light_and_material(v_world, n, view_vector(v_world));
+#elif defined(SHADING_GOURAUD) || defined(SHADING_FLAT)
+    out_color = gl_FrontFacing ? v_front : v_back;
+#else
+    // Unlit: the seed's "3D model without light simulation".
+    out_color = material.diffuse;
+#endif
+}

@@ -1,0 +1,31 @@
+#version 450
+#define VARYING out
+// One vertex shader for every shading mode; build.rs compiles a variant per mode with
+// SHADING_UNLIT | SHADING_FLAT | SHADING_GOURAUD | SHADING_PHONG and optionally INTERP_SCREEN.
+#include "layout.glsl"
+#include "lighting.glsl"
+#include "varyings.glsl"
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec3 in_face_normal;  // geometric normal of this vertex's triangle
+
+void main() {
+    vec4 world = object.model * vec4(in_position, 1.0);
+    gl_Position = frame.projection * frame.view * world;
+#if defined(SHADING_PHONG)
+    v_world = world.xyz;
+    v_normal = object.normal_matrix * in_normal;
+#elif defined(SHADING_GOURAUD) || defined(SHADING_FLAT)
+#if defined(SHADING_FLAT)
+    // Every vertex of the triangle is lit with the face normal; the provoking (first) vertex's
+    // color is the one rasterization keeps.
+    vec3 n = normalize(object.normal_matrix * in_face_normal);
+#else
+    vec3 n = normalize(object.normal_matrix * in_normal);
+#endif
+    vec3 v = view_vector(world.xyz);
+    v_front = light_and_material(world.xyz, n, v);
+    v_back = frame.two_sided != 0 ? light_and_material(world.xyz, -n, v) : v_front;
+#endif
+}

@@ -1,0 +1,128 @@
+//! `litmus bench`: the GPU path's cost on the bench scene (a 25,000-triangle sphere), measured
+//! in one run: init, first frame, steady-state frame (render + readback) against the driver's
+//! own timestamps for the same frames, and PNG encoding.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use glam::Vec3;
+
+use super::ShadingArg;
+use crate::error::Result;
+use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
+use crate::render::{GpuOptions, check_validation};
+use crate::scene::{self, Light, LightKind, Material, MeshSource, Object, Scene};
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Image size.
+    #[arg(long, value_parser = super::parse_size, default_value = "1024x1024", value_name = "WxH")]
+    size: (u32, u32),
+    /// Steady-state frames to time (after the first).
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=100000))]
+    frames: u32,
+    #[arg(long, value_enum, default_value = "phong", value_name = "MODE")]
+    shading: ShadingArg,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The bench scene: a 25,000-triangle sphere (2 x 125 slices x 100 bands) filling the view.
+pub fn bench_scene(width: u32, height: u32) -> Scene {
+    let mut s = Scene::default();
+    s.image.width = width;
+    s.image.height = height;
+    s.camera.eye = Vec3::new(0.0, 0.0, 3.2);
+    s.lights.push(Light { direction: Vec3::new(-0.4, -0.5, -0.77).normalize(), ..Light::default() });
+    s.lights.push(Light {
+        kind: LightKind::Point,
+        position: Vec3::new(2.0, 2.0, 3.0),
+        diffuse: [0.5, 0.5, 0.5, 1.0],
+        attenuation: [1.0, 0.05, 0.0],
+        ..Light::default()
+    });
+    s.materials.push(("shiny".into(), Material { specular: [0.8, 0.8, 0.8, 1.0], shininess: 40.0, ..Material::default() }));
+    let mut o = Object::new(MeshSource::Sphere { stacks: 101, slices: 125 });
+    o.material = Some("shiny".into());
+    s.objects.push(o);
+    s
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
+    if opts.validate {
+        eprintln!("litmus: note: validation is on; timings include the layer's overhead");
+    }
+    let mut scene = bench_scene(args.size.0, args.size.1);
+    scene.lighting.shading = args.shading.into();
+    let prepared = scene::prepare(&scene)?;
+    let log = Arc::new(ValidationLog::default());
+    let result = (|| {
+        let t = Instant::now();
+        let ctx = Arc::new(Context::new(opts.validate, &opts.device, log.clone())?);
+        let device = ctx.device_name().to_string();
+        let desc = RenderDesc { width: scene.image.width, height: scene.image.height, slots: 1 };
+        let mut r = Renderer::new(ctx, &prepared, &desc)?;
+        let init = ms(t.elapsed());
+        let t = Instant::now();
+        let first = r.render(&prepared)?;
+        let first_ms = ms(t.elapsed());
+        let mut frame = Vec::new();
+        let mut gpu_total = Vec::new();
+        let mut gpu_render = Vec::new();
+        let mut last = first.image;
+        for _ in 0..args.frames {
+            let t = Instant::now();
+            let out = r.render(&prepared)?;
+            frame.push(ms(t.elapsed()));
+            if let Some(g) = out.gpu {
+                gpu_total.push(g.total_ns() / 1e6);
+                gpu_render.push(g.render_ns / 1e6);
+            }
+            last = out.image;
+        }
+        let mut encode = Vec::new();
+        for _ in 0..5 {
+            let t = Instant::now();
+            std::hint::black_box(last.encode_png()?);
+            encode.push(ms(t.elapsed()));
+        }
+        Ok((device, init, first_ms, median(frame), (!gpu_total.is_empty()).then(|| (median(gpu_total), median(gpu_render))), median(encode)))
+    })();
+    check_validation(&log)?;
+    let (device, init, first, steady, gpu, encode) = result?;
+    let tris = prepared.triangle_count();
+    let (w, h) = args.size;
+    let shading = scene.lighting.shading.name();
+    if args.json {
+        let v = serde_json::json!({
+            "device": device, "width": w, "height": h, "triangles": tris, "shading": shading, "frames": args.frames,
+            "init_ms": init, "first_frame_ms": first, "steady_frame_ms": steady,
+            "gpu_frame_ms": gpu.map(|g| g.0), "gpu_draw_ms": gpu.map(|g| g.1),
+            "steady_over_gpu": gpu.map(|g| steady / g.0), "png_encode_ms": encode,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+        return Ok(());
+    }
+    println!("bench: {tris} triangles, {w}x{h}, {shading}, {} timed frames on {device}", args.frames);
+    println!("  init (instance, device, pipelines' layout, upload)  {init:8.2} ms");
+    println!("  first frame (includes the driver's shader JIT)      {first:8.2} ms");
+    println!("  steady frame, render + readback (median)            {steady:8.2} ms");
+    if let Some((total, draw)) = gpu {
+        println!("  driver timestamps: clear+draw {draw:.2} ms, +copy {total:.2} ms; wall/timestamps = {:.3}", steady / total);
+    } else {
+        println!("  driver timestamps: not supported on this device");
+    }
+    println!("  PNG encode (median of 5)                            {encode:8.2} ms");
+    Ok(())
+}

@@ -1,0 +1,196 @@
+//! The command line: a thin layer over the library. Exit codes: 0 ok, 1 runtime failure,
+//! 2 bad input (clap's usage errors are 2 as well).
+
+mod bench;
+mod info;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::error::{Error, Result};
+use crate::gpu::DeviceChoice;
+use crate::render::{GpuOptions, render_gpu};
+use crate::scene::{self, Scene, Shading};
+
+const ABOUT: &str = "An explicit Vulkan renderer of the OpenGL standard lighting model \
+(emissive + ambient + diffuse + Blinn-Phong specular; directional, point and spot lights; \
+flat, Gouraud and Phong shading), rendering offscreen to PNG.";
+
+const AFTER_HELP: &str = "\
+Examples:
+  litmus                                   render the built-in scene to ./litmus.png
+  litmus render examples/default.toml -o out.png --shading gouraud --size 1024x768
+  litmus info                              list Vulkan devices and the limits litmus uses
+  litmus bench                             measure init, first frame, steady frame, PNG encode
+
+Environment:
+  LITMUS_VALIDATE=1   same as --validate
+  RUST_LOG=debug      more logging (warnings are shown by default)
+
+Exit codes: 0 ok, 1 runtime failure (the message says what to install or do), 2 bad input
+(the message names the file, line or key).";
+
+#[derive(Parser, Debug)]
+#[command(name = "litmus", version, about = ABOUT, after_help = AFTER_HELP)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    gpu: GpuArgs,
+}
+
+#[derive(Args, Debug, Clone)]
+struct GpuArgs {
+    /// Enable the Khronos validation layer; any warning or error makes the command exit 1.
+    #[arg(long, global = true)]
+    validate: bool,
+    /// Vulkan device to use: its index or part of its name (see `litmus info`). Default: the first suitable one.
+    #[arg(long, global = true, value_name = "NAME|INDEX")]
+    device: Option<String>,
+}
+
+impl GpuArgs {
+    fn options(&self) -> GpuOptions {
+        GpuOptions {
+            validate: GpuOptions::validate_from_env(self.validate),
+            device: self.device.as_deref().map(DeviceChoice::parse).unwrap_or_default(),
+        }
+    }
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a scene file to a PNG (no SCENE: the built-in default scene).
+    Render(RenderArgs),
+    /// List Vulkan devices with the properties, limits and features litmus relies on.
+    Info(info::InfoArgs),
+    /// Benchmark the GPU path on a 25,000-triangle sphere (init, first frame, steady frame, PNG).
+    Bench(bench::BenchArgs),
+}
+
+#[derive(Args, Debug, Default)]
+struct RenderArgs {
+    /// Scene file (TOML, see docs/scene-format.md). Default: the built-in scene (examples/default.toml).
+    scene: Option<PathBuf>,
+    /// Output PNG path.
+    #[arg(short, long, default_value = "litmus.png", value_name = "OUT.png")]
+    output: PathBuf,
+    /// Override lighting.shading.
+    #[arg(long, value_enum, value_name = "MODE")]
+    shading: Option<ShadingArg>,
+    /// Override the image size, e.g. 1024x768.
+    #[arg(long, value_parser = parse_size, value_name = "WxH")]
+    size: Option<(u32, u32)>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum ShadingArg {
+    /// One color per triangle, lit at its first vertex with the face normal.
+    Flat,
+    /// Lit per vertex, colors interpolated.
+    Gouraud,
+    /// Lit per fragment with the interpolated normal.
+    Phong,
+    /// The diffuse color, no lighting.
+    Unlit,
+}
+
+impl From<ShadingArg> for Shading {
+    fn from(s: ShadingArg) -> Shading {
+        match s {
+            ShadingArg::Flat => Shading::Flat,
+            ShadingArg::Gouraud => Shading::Gouraud,
+            ShadingArg::Phong => Shading::Phong,
+            ShadingArg::Unlit => Shading::Unlit,
+        }
+    }
+}
+
+fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("expected WIDTHxHEIGHT such as 640x480, found `{s}`");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    let max = scene::format::MAX_IMAGE_SIDE as u32;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(format!("each side must be in 1..={max}, found {w}x{h}"));
+    }
+    Ok((w, h))
+}
+
+/// Parse the command line, run, print errors; returns the process exit code.
+pub fn main() -> i32 {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
+        .format_timestamp(None)
+        .format_target(false)
+        .init();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { 2 } else { 0 };
+        }
+    };
+    let result = match cli.command {
+        None => render(&RenderArgs { output: PathBuf::from("litmus.png"), ..Default::default() }, &cli.gpu),
+        Some(Command::Render(ref a)) => render(a, &cli.gpu),
+        Some(Command::Info(ref a)) => info::run(a, &cli.gpu.options()),
+        Some(Command::Bench(ref a)) => bench::run(a, &cli.gpu.options()),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("litmus: error: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
+    match path {
+        Some(p) => scene::format::load(p),
+        None => Ok(Scene::builtin_default()),
+    }
+}
+
+fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
+    let start = Instant::now();
+    let mut scene = load_scene(args.scene.as_ref())?;
+    if let Some(s) = args.shading {
+        scene.lighting.shading = s.into();
+    }
+    if let Some((w, h)) = args.size {
+        scene.image.width = w;
+        scene.image.height = h;
+    }
+    check_output_path(&args.output)?;
+    let prepared = scene::prepare(&scene)?;
+    let rendered = render_gpu(&prepared, &gpu.options())?;
+    rendered.image.write_png(&args.output)?;
+    println!(
+        "{}: {}x{} {} ({} objects, {} triangles) on {} in {:.3} s",
+        args.output.display(),
+        scene.image.width,
+        scene.image.height,
+        scene.lighting.shading.name(),
+        scene.objects.len(),
+        prepared.triangle_count(),
+        rendered.device,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// Fail before rendering when the output cannot be written where asked.
+fn check_output_path(path: &std::path::Path) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::input(format!("-o {}: is a directory; give a file name such as out.png", path.display())));
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    if !dir.is_dir() {
+        return Err(Error::input(format!("-o {}: the directory {} does not exist", path.display(), dir.display())));
+    }
+    Ok(())
+}

@@ -1,0 +1,115 @@
+//! Buffers with gpu-allocator memory. Every buffer and allocation carries a name.
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+
+use super::device::Context;
+use crate::error::{Error, Result, VkContext};
+
+/// What a buffer is for and where its memory lives.
+pub struct BufferDesc<'a> {
+    pub name: &'a str,
+    pub size: u64,
+    pub usage: vk::BufferUsageFlags,
+    pub location: MemoryLocation,
+}
+
+pub struct Buffer {
+    pub raw: vk::Buffer,
+    pub size: u64,
+    pub name: String,
+    allocation: Option<Allocation>,
+}
+
+impl Buffer {
+    /// A placeholder that owns nothing (destroying it does nothing).
+    pub fn null() -> Buffer {
+        Buffer { raw: vk::Buffer::null(), size: 0, name: String::new(), allocation: None }
+    }
+
+    pub fn new(ctx: &Context, desc: &BufferDesc) -> Result<Buffer> {
+        let info = vk::BufferCreateInfo::default()
+            .size(desc.size)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let raw = unsafe { ctx.device.create_buffer(&info, None) }.ctx(format!("vkCreateBuffer ({})", desc.name))?;
+        let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
+        let allocation = ctx.allocator().allocate(&AllocationCreateDesc {
+            name: desc.name,
+            requirements,
+            location: desc.location,
+            linear: true,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        });
+        let allocation = match allocation {
+            Ok(a) => a,
+            Err(e) => {
+                unsafe { ctx.device.destroy_buffer(raw, None) };
+                return Err(Error::runtime(format!("cannot allocate {} bytes for buffer {}: {e}", desc.size, desc.name)));
+            }
+        };
+        ctx.allocation_made();
+        let mut buffer = Buffer { raw, size: desc.size, name: desc.name.to_string(), allocation: Some(allocation) };
+        let a = buffer.allocation.as_ref().expect("just set");
+        if let Err(e) = unsafe { ctx.device.bind_buffer_memory(raw, a.memory(), a.offset()) } {
+            buffer.destroy(ctx);
+            return Err(Error::Vulkan { what: format!("vkBindBufferMemory ({})", desc.name), result: e });
+        }
+        Ok(buffer)
+    }
+
+    /// Host-visible memory as bytes (the allocation's whole mapped range may exceed `size`).
+    pub fn mapped(&self) -> &[u8] {
+        let a = self.allocation.as_ref().expect("buffer used after destroy");
+        &a.mapped_slice().expect("buffer memory is host-visible")[..self.size as usize]
+    }
+
+    pub fn mapped_mut(&mut self) -> &mut [u8] {
+        let size = self.size as usize;
+        let a = self.allocation.as_mut().expect("buffer used after destroy");
+        &mut a.mapped_slice_mut().expect("buffer memory is host-visible")[..size]
+    }
+
+    /// Make host writes visible to the device on memory that is not host-coherent.
+    pub fn flush(&self, ctx: &Context) -> Result<()> {
+        self.range_op(ctx, true)
+    }
+
+    /// Make device writes visible to the host on memory that is not host-coherent.
+    pub fn invalidate(&self, ctx: &Context) -> Result<()> {
+        self.range_op(ctx, false)
+    }
+
+    fn range_op(&self, ctx: &Context, flush: bool) -> Result<()> {
+        let a = self.allocation.as_ref().expect("buffer used after destroy");
+        if a.memory_properties().contains(vk::MemoryPropertyFlags::HOST_COHERENT) {
+            return Ok(());
+        }
+        let atom = ctx.limits().non_coherent_atom_size.max(1);
+        let start = a.offset() / atom * atom;
+        let end = (a.offset() + a.size()).div_ceil(atom) * atom;
+        let range = [vk::MappedMemoryRange::default().memory(unsafe { a.memory() }).offset(start).size(end - start)];
+        unsafe {
+            if flush {
+                ctx.device.flush_mapped_memory_ranges(&range).ctx(format!("vkFlushMappedMemoryRanges ({})", self.name))
+            } else {
+                ctx.device.invalidate_mapped_memory_ranges(&range).ctx(format!("vkInvalidateMappedMemoryRanges ({})", self.name))
+            }
+        }
+    }
+
+    /// Destroy the buffer and free its memory. Safe to call twice.
+    pub fn destroy(&mut self, ctx: &Context) {
+        if let Some(a) = self.allocation.take() {
+            if let Err(e) = ctx.allocator().free(a) {
+                log::error!("freeing buffer {}: {e}", self.name);
+            }
+            ctx.allocation_freed();
+        }
+        if self.raw != vk::Buffer::null() {
+            unsafe { ctx.device.destroy_buffer(self.raw, None) };
+            self.raw = vk::Buffer::null();
+        }
+    }
+}

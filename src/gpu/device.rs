@@ -1,0 +1,245 @@
+//! Physical device choice, the logical device, its queue, and the memory allocator.
+
+use std::mem::ManuallyDrop;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+
+use super::instance::{Instance, ValidationLog};
+use crate::error::{Error, Result, VkContext};
+
+/// The formats of the offscreen targets.
+pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// How to choose a device: the first suitable one, or by index or name (substring, any case).
+#[derive(Clone, Debug, Default)]
+pub enum DeviceChoice {
+    #[default]
+    First,
+    Index(usize),
+    Name(String),
+}
+
+impl DeviceChoice {
+    pub fn parse(s: &str) -> DeviceChoice {
+        s.parse().map(DeviceChoice::Index).unwrap_or_else(|_| DeviceChoice::Name(s.to_string()))
+    }
+}
+
+/// What litmus needs of a device, and whether this one has it.
+#[derive(Clone, Debug)]
+pub struct DeviceReport {
+    pub index: usize,
+    pub name: String,
+    pub kind: String,
+    pub api_version: String,
+    pub driver: String,
+    pub limits: vk::PhysicalDeviceLimits,
+    pub dynamic_rendering: bool,
+    pub synchronization2: bool,
+    pub pipeline_statistics: bool,
+    pub timestamps: bool,
+    pub queue_family: Option<u32>,
+    /// Why the device cannot be used, if it cannot.
+    pub unsuitable: Option<String>,
+}
+
+pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceReport)>> {
+    let i = &instance.raw;
+    let devices = unsafe { i.enumerate_physical_devices() }.ctx("vkEnumeratePhysicalDevices")?;
+    let mut out = Vec::new();
+    for (index, pd) in devices.into_iter().enumerate() {
+        let props = unsafe { i.get_physical_device_properties(pd) };
+        let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+        unsafe { i.get_physical_device_properties2(pd, &mut props2) };
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+        unsafe { i.get_physical_device_features2(pd, &mut f2) };
+        let features = f2.features;
+        let queues = unsafe { i.get_physical_device_queue_family_properties(pd) };
+        let queue_family = queues
+            .iter()
+            .position(|q| q.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+            .map(|q| q as u32);
+        let timestamps = queue_family.is_some_and(|q| queues[q as usize].timestamp_valid_bits > 0)
+            && props.limits.timestamp_compute_and_graphics == vk::TRUE;
+        let v = props.api_version;
+        let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
+        let driver = format!(
+            "{} {}",
+            driver_props.driver_name_as_c_str().unwrap_or(c"").to_string_lossy(),
+            driver_props.driver_info_as_c_str().unwrap_or(c"").to_string_lossy()
+        );
+        let format_ok = |f: vk::Format, need: vk::FormatFeatureFlags| {
+            let p = unsafe { i.get_physical_device_format_properties(pd, f) };
+            p.optimal_tiling_features.contains(need)
+        };
+        let unsuitable = if v < vk::API_VERSION_1_3 {
+            Some(format!("Vulkan {} < 1.3", version_string(v)))
+        } else if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
+            Some("no dynamicRendering or synchronization2".to_string())
+        } else if queue_family.is_none() {
+            Some("no graphics queue".to_string())
+        } else if !format_ok(COLOR_FORMAT, vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC) {
+            Some("R8G8B8A8_UNORM is not a color attachment".to_string())
+        } else if !format_ok(DEPTH_FORMAT, vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT) {
+            Some("D32_SFLOAT is not a depth attachment".to_string())
+        } else {
+            None
+        };
+        let kind = format!("{:?}", props.device_type).to_lowercase().replace('_', " ");
+        out.push((
+            pd,
+            DeviceReport {
+                index,
+                name,
+                kind,
+                api_version: version_string(v),
+                driver: driver.trim().to_string(),
+                limits: props.limits,
+                dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
+                synchronization2: f13.synchronization2 == vk::TRUE,
+                pipeline_statistics: features.pipeline_statistics_query == vk::TRUE,
+                timestamps,
+                queue_family,
+                unsuitable,
+            },
+        ));
+    }
+    Ok(out)
+}
+
+fn version_string(v: u32) -> String {
+    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
+}
+
+/// Instance, device, queue and allocator: what every GPU object is made from.
+pub struct Context {
+    pub device: ash::Device,
+    pub physical: vk::PhysicalDevice,
+    pub queue: vk::Queue,
+    pub queue_family: u32,
+    pub report: DeviceReport,
+    allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// Live allocations made through `Context::allocate`; must be 0 at teardown.
+    live_allocations: AtomicUsize,
+    // Dropped last, after the device.
+    pub instance: Instance,
+}
+
+impl Context {
+    pub fn new(validate: bool, choice: &DeviceChoice, log: Arc<ValidationLog>) -> Result<Context> {
+        let instance = Instance::new(validate, log)?;
+        let devices = describe_devices(&instance)?;
+        if devices.is_empty() {
+            return Err(Error::runtime(
+                "no Vulkan device found: apt-get install mesa-vulkan-drivers (lavapipe, a CPU driver)",
+            ));
+        }
+        let listing = || devices.iter().map(|(_, d)| format!("{}: {}", d.index, d.name)).collect::<Vec<_>>().join("; ");
+        let chosen = match choice {
+            DeviceChoice::First => devices.iter().find(|(_, d)| d.unsuitable.is_none()).ok_or_else(|| {
+                Error::runtime(format!(
+                    "no suitable Vulkan device (need Vulkan 1.3 with dynamic rendering and synchronization2): {}",
+                    devices.iter().map(|(_, d)| format!("{}: {}", d.name, d.unsuitable.as_deref().unwrap_or("ok"))).collect::<Vec<_>>().join("; ")
+                ))
+            })?,
+            DeviceChoice::Index(i) => devices.get(*i).ok_or_else(|| {
+                Error::input(format!("--device {i}: no such device (devices: {})", listing()))
+            })?,
+            DeviceChoice::Name(n) => {
+                let lower = n.to_lowercase();
+                devices.iter().find(|(_, d)| d.name.to_lowercase().contains(&lower)).ok_or_else(|| {
+                    Error::input(format!("--device {n}: no device name contains it (devices: {})", listing()))
+                })?
+            }
+        };
+        let (physical, report) = chosen.clone();
+        if let Some(why) = &report.unsuitable {
+            return Err(Error::runtime(format!("device {} ({}) cannot be used: {why}", report.index, report.name)));
+        }
+        let queue_family = report.queue_family.expect("suitable devices have a graphics queue");
+        let priorities = [1.0];
+        let queue_info = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
+        let base = vk::PhysicalDeviceFeatures::default().pipeline_statistics_query(report.pipeline_statistics);
+        let mut features = vk::PhysicalDeviceFeatures2::default().features(base).push_next(&mut f13);
+        let info = vk::DeviceCreateInfo::default().queue_create_infos(&queue_info).push_next(&mut features);
+        let device = unsafe { instance.raw.create_device(physical, &info, None) }.ctx(format!("vkCreateDevice ({})", report.name))?;
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.raw.clone(),
+            device: device.clone(),
+            physical_device: physical,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        });
+        let allocator = match allocator {
+            Ok(a) => a,
+            Err(e) => {
+                unsafe { device.destroy_device(None) };
+                return Err(Error::runtime(format!("cannot create the memory allocator: {e}")));
+            }
+        };
+        Ok(Context {
+            device,
+            physical,
+            queue,
+            queue_family,
+            report,
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            live_allocations: AtomicUsize::new(0),
+            instance,
+        })
+    }
+
+    pub fn allocator(&self) -> MutexGuard<'_, Allocator> {
+        // A panic while holding the lock cannot leave the allocator half-updated in a way that
+        // matters for teardown, so a poisoned lock is still used.
+        self.allocator.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    pub(crate) fn allocation_made(&self) {
+        self.live_allocations.fetch_add(1, Ordering::SeqCst);
+    }
+
+    pub(crate) fn allocation_freed(&self) {
+        self.live_allocations.fetch_sub(1, Ordering::SeqCst);
+    }
+
+    pub fn live_allocations(&self) -> usize {
+        self.live_allocations.load(Ordering::SeqCst)
+    }
+
+    pub fn validation(&self) -> &Arc<ValidationLog> {
+        self.instance.validation()
+    }
+
+    pub fn limits(&self) -> &vk::PhysicalDeviceLimits {
+        &self.report.limits
+    }
+
+    pub fn device_name(&self) -> &str {
+        &self.report.name
+    }
+}
+
+impl Drop for Context {
+    fn drop(&mut self) {
+        unsafe {
+            let _ = self.device.device_wait_idle();
+            let live = self.live_allocations();
+            if live != 0 {
+                log::error!("{live} GPU allocations were not freed before teardown");
+            }
+            // gpu-allocator frees its memory blocks when dropped: before the device goes.
+            ManuallyDrop::drop(&mut self.allocator);
+            self.device.destroy_device(None);
+        }
+    }
+}

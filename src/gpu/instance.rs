@@ -1,0 +1,160 @@
+//! The Vulkan loader, the instance, and the validation layer's messenger.
+
+use std::ffi::{CStr, c_void};
+use std::sync::Arc;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use ash::vk;
+
+use crate::error::{Error, Result, VkContext};
+
+pub const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+
+/// Every validation message, printed as it arrives and counted. Outlives the instance so the
+/// messages sent during teardown (leaked objects) are counted too.
+#[derive(Default, Debug)]
+pub struct ValidationLog {
+    count: AtomicUsize,
+    messages: Mutex<Vec<String>>,
+}
+
+impl ValidationLog {
+    /// Warnings and errors the layer reported.
+    pub fn count(&self) -> usize {
+        self.count.load(Ordering::SeqCst)
+    }
+
+    pub fn messages(&self) -> Vec<String> {
+        self.messages.lock().map(|m| m.clone()).unwrap_or_default()
+    }
+
+    fn push(&self, msg: String) {
+        eprintln!("{msg}");
+        self.count.fetch_add(1, Ordering::SeqCst);
+        if let Ok(mut m) = self.messages.lock() {
+            m.push(msg);
+        }
+    }
+}
+
+unsafe extern "system" fn on_validation_message(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    types: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    user: *mut c_void,
+) -> vk::Bool32 {
+    // SAFETY: `user` is the `ValidationLog` the owning `Instance` keeps alive (an `Arc` leaked
+    // into the messenger and reclaimed after the messenger is destroyed); `data` is valid for the call.
+    let log = unsafe { &*(user as *const ValidationLog) };
+    let text = unsafe { data.as_ref().and_then(|d| d.message_as_c_str()) }
+        .map(|m| m.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let level = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) { "error" } else { "warning" };
+    log.push(format!("validation {level} ({types:?}): {text}"));
+    vk::FALSE
+}
+
+/// The loader entry points, the instance, and (with validation) the debug messenger.
+pub struct Instance {
+    pub entry: ash::Entry,
+    pub raw: ash::Instance,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    log: Arc<ValidationLog>,
+    /// The `Arc<ValidationLog>` handed to the messenger as user data; reclaimed on drop.
+    log_ptr: *const ValidationLog,
+}
+
+// SAFETY: the raw pointer is only dereferenced by the messenger callback and reclaimed in Drop.
+unsafe impl Send for Instance {}
+unsafe impl Sync for Instance {}
+
+const LOADER_HELP: &str = "install the Vulkan loader and a driver: apt-get install libvulkan1 mesa-vulkan-drivers (lavapipe, a CPU driver)";
+
+impl Instance {
+    pub fn new(validate: bool, log: Arc<ValidationLog>) -> Result<Instance> {
+        // SAFETY: loading libvulkan.so.1 runs its initialisers; that is what it is for.
+        let entry = unsafe { ash::Entry::load() }
+            .map_err(|e| Error::runtime(format!("cannot load the Vulkan loader libvulkan.so.1 ({e}): {LOADER_HELP}")))?;
+
+        let mut layers = Vec::new();
+        let mut extensions = Vec::new();
+        if validate {
+            let available = unsafe { entry.enumerate_instance_layer_properties() }.ctx("vkEnumerateInstanceLayerProperties")?;
+            let found = available.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
+            if !found {
+                return Err(Error::runtime(
+                    "validation requested but VK_LAYER_KHRONOS_validation is not installed: apt-get install vulkan-validationlayers",
+                ));
+            }
+            layers.push(VALIDATION_LAYER.as_ptr());
+            extensions.push(ash::ext::debug_utils::NAME.as_ptr());
+        }
+
+        let app = vk::ApplicationInfo::default()
+            .application_name(c"litmus")
+            .application_version(vk::make_api_version(0, 0, 1, 0))
+            .engine_name(c"litmus")
+            .api_version(vk::API_VERSION_1_3);
+        let severity = vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR;
+        let types = vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+            | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+            | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE;
+        let log_ptr = Arc::into_raw(log.clone());
+        let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
+            .message_severity(severity)
+            .message_type(types)
+            .pfn_user_callback(Some(on_validation_message))
+            .user_data(log_ptr as *mut c_void);
+        // Synchronization validation catches missing barriers; it is off by default in the layer.
+        let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+        let mut info = vk::InstanceCreateInfo::default()
+            .application_info(&app)
+            .enabled_layer_names(&layers)
+            .enabled_extension_names(&extensions);
+        if validate {
+            // Chained into instance creation so messages from vkCreateInstance itself are caught.
+            info = info.push_next(&mut messenger_info).push_next(&mut features);
+        }
+        let raw = match unsafe { entry.create_instance(&info, None) } {
+            Ok(i) => i,
+            Err(e) => {
+                // SAFETY: no messenger holds the pointer (instance creation failed).
+                drop(unsafe { Arc::from_raw(log_ptr) });
+                return Err(match e {
+                    vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::runtime(format!("no Vulkan 1.3 driver found (vkCreateInstance: {e}): {LOADER_HELP}")),
+                    e => Error::Vulkan { what: "vkCreateInstance".into(), result: e },
+                });
+            }
+        };
+        let mut instance = Instance { entry, raw, debug: None, log, log_ptr };
+        if validate {
+            let du = ash::ext::debug_utils::Instance::new(&instance.entry, &instance.raw);
+            let messenger = unsafe { du.create_debug_utils_messenger(&messenger_info, None) }.ctx("vkCreateDebugUtilsMessengerEXT")?;
+            instance.debug = Some((du, messenger));
+        }
+        Ok(instance)
+    }
+
+    pub fn validation(&self) -> &Arc<ValidationLog> {
+        &self.log
+    }
+
+    pub fn validating(&self) -> bool {
+        self.debug.is_some()
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        unsafe {
+            if let Some((du, m)) = self.debug.take() {
+                du.destroy_debug_utils_messenger(m, None);
+            }
+            self.raw.destroy_instance(None);
+            // SAFETY: the messenger that held this pointer is gone, and so is the instance.
+            drop(Arc::from_raw(self.log_ptr));
+        }
+    }
+}

@@ -1,0 +1,71 @@
+//! `#[repr(C)]` mirrors of the GLSL blocks in `shaders/layout.glsl`.
+//!
+//! The offsets and sizes are asserted at compile time against the SPIR-V reflection build.rs
+//! performs (`layout_checks.rs`), so the two definitions cannot drift apart.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Lights the per-frame block holds (GLSL `MAX_LIGHTS`; a different value fails the size check).
+pub const MAX_LIGHTS: usize = 16;
+
+pub const LIGHT_DIRECTIONAL: i32 = 0;
+pub const LIGHT_POINT: i32 = 1;
+pub const LIGHT_SPOT: i32 = 2;
+
+/// GLSL `struct Light`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct Light {
+    pub position: [f32; 4],
+    pub direction: [f32; 4],
+    pub ambient: [f32; 4],
+    pub diffuse: [f32; 4],
+    pub specular: [f32; 4],
+    pub attenuation: [f32; 4],
+    pub spot_cos_cutoff: f32,
+    pub spot_exponent: f32,
+    pub kind: i32,
+    pub _pad0: i32,
+}
+
+/// GLSL `uniform FrameUniforms` (set 0, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct FrameUniforms {
+    pub view: [[f32; 4]; 4],
+    pub projection: [[f32; 4]; 4],
+    pub eye: [f32; 4],
+    pub viewer_axis: [f32; 4],
+    pub global_ambient: [f32; 4],
+    pub light_count: i32,
+    pub local_viewer: i32,
+    pub two_sided: i32,
+    pub _pad0: i32,
+    pub lights: [Light; MAX_LIGHTS],
+}
+
+/// GLSL `uniform MaterialUniforms` (set 1, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct MaterialUniforms {
+    pub ambient: [f32; 4],
+    pub diffuse: [f32; 4],
+    pub specular: [f32; 4],
+    pub emission: [f32; 4],
+    pub shininess: f32,
+    pub _pad0: f32,
+    pub _pad1: f32,
+    pub _pad2: f32,
+}
+
+/// GLSL `push_constant ObjectPush`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ObjectPush {
+    pub model: [[f32; 4]; 4],
+    /// mat3: three columns, each padded to 16 bytes.
+    pub normal_matrix: [[f32; 4]; 3],
+}
+
+
+include!(concat!(env!("OUT_DIR"), "/layout_checks.rs"));

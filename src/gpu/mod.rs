@@ -1,0 +1,18 @@
+//! The Vulkan backend, one file per concern: instance (loader, validation), device (physical device
+//! choice, queue, allocator), buffer, image, shader, pipeline, barrier, frame (per-frame-slot
+//! resources), renderer (upload, record, submit, read back), layout (the uniform blocks).
+
+pub mod barrier;
+pub mod buffer;
+pub mod device;
+pub mod frame;
+pub mod image;
+pub mod instance;
+pub mod layout;
+pub mod pipeline;
+pub mod renderer;
+pub mod shader;
+
+pub use device::{Context, DeviceChoice};
+pub use instance::ValidationLog;
+pub use renderer::{FrameOutput, GpuTimes, RenderDesc, Renderer};

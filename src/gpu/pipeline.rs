@@ -1,0 +1,200 @@
+//! Descriptor set layouts, the pipeline layout, and one graphics pipeline per shading variant,
+//! created the first time a variant is drawn and reused for every frame after.
+
+use std::collections::BTreeMap;
+
+use ash::vk;
+
+use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT};
+use super::layout::ObjectPush;
+use super::shader;
+use crate::error::{Result, VkContext};
+use crate::scene::{Interpolation, Shading, Vertex};
+
+/// Which shader variant a pipeline runs. Interpolation only matters for gouraud and phong.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Variant {
+    pub shading: Shading,
+    pub interpolation: Interpolation,
+}
+
+impl Variant {
+    pub fn new(shading: Shading, interpolation: Interpolation) -> Variant {
+        let interpolation = match shading {
+            Shading::Gouraud | Shading::Phong => interpolation,
+            Shading::Flat | Shading::Unlit => Interpolation::Perspective,
+        };
+        Variant { shading, interpolation }
+    }
+
+    /// Base name of the SPIR-V files build.rs produced for this variant.
+    pub fn shader_name(self) -> String {
+        match self.shading {
+            Shading::Gouraud | Shading::Phong => format!("{}_{}", self.shading.name(), self.interpolation.name()),
+            _ => self.shading.name().to_string(),
+        }
+    }
+}
+
+pub struct Pipelines {
+    /// Set 0: the per-frame uniform buffer.
+    pub frame_set_layout: vk::DescriptorSetLayout,
+    /// Set 1: one material uniform buffer.
+    pub material_set_layout: vk::DescriptorSetLayout,
+    pub layout: vk::PipelineLayout,
+    pipelines: BTreeMap<Variant, vk::Pipeline>,
+}
+
+fn ubo_set_layout(ctx: &Context, stages: vk::ShaderStageFlags, what: &str) -> Result<vk::DescriptorSetLayout> {
+    let bindings = [vk::DescriptorSetLayoutBinding::default()
+        .binding(0)
+        .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+        .descriptor_count(1)
+        .stage_flags(stages)];
+    let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+    unsafe { ctx.device.create_descriptor_set_layout(&info, None) }.ctx(format!("vkCreateDescriptorSetLayout ({what})"))
+}
+
+impl Pipelines {
+    pub fn new(ctx: &Context) -> Result<Pipelines> {
+        let mut p = Pipelines {
+            frame_set_layout: vk::DescriptorSetLayout::null(),
+            material_set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            pipelines: BTreeMap::new(),
+        };
+        // On error `p` is dropped half-built; `destroy` skips null handles.
+        let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        let result = (|| {
+            p.frame_set_layout = ubo_set_layout(ctx, both, "frame set")?;
+            p.material_set_layout = ubo_set_layout(ctx, both, "material set")?;
+            let sets = [p.frame_set_layout, p.material_set_layout];
+            let push = [vk::PushConstantRange::default()
+                .stage_flags(vk::ShaderStageFlags::VERTEX)
+                .offset(0)
+                .size(size_of::<ObjectPush>() as u32)];
+            let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(&push);
+            p.layout = unsafe { ctx.device.create_pipeline_layout(&info, None) }.ctx("vkCreatePipelineLayout")?;
+            Ok(())
+        })();
+        match result {
+            Ok(()) => Ok(p),
+            Err(e) => {
+                p.destroy(ctx);
+                Err(e)
+            }
+        }
+    }
+
+    /// The pipeline for a variant, created on first use.
+    pub fn get(&mut self, ctx: &Context, variant: Variant) -> Result<vk::Pipeline> {
+        if let Some(&p) = self.pipelines.get(&variant) {
+            return Ok(p);
+        }
+        let p = self.create(ctx, variant)?;
+        self.pipelines.insert(variant, p);
+        Ok(p)
+    }
+
+    fn create(&self, ctx: &Context, variant: Variant) -> Result<vk::Pipeline> {
+        let base = variant.shader_name();
+        let vert = shader::create_module(ctx, &format!("{base}.vert"))?;
+        let frag = match shader::create_module(ctx, &format!("{base}.frag")) {
+            Ok(f) => f,
+            Err(e) => {
+                unsafe { ctx.device.destroy_shader_module(vert, None) };
+                return Err(e);
+            }
+        };
+        let result = self.create_with(ctx, vert, frag, &base);
+        // Modules are only needed while the pipeline is created.
+        unsafe {
+            ctx.device.destroy_shader_module(vert, None);
+            ctx.device.destroy_shader_module(frag, None);
+        }
+        result
+    }
+
+    fn create_with(&self, ctx: &Context, vert: vk::ShaderModule, frag: vk::ShaderModule, name: &str) -> Result<vk::Pipeline> {
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vert).name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(frag).name(c"main"),
+        ];
+        let bindings = [vk::VertexInputBindingDescription::default()
+            .binding(0)
+            .stride(size_of::<Vertex>() as u32)
+            .input_rate(vk::VertexInputRate::VERTEX)];
+        let attribute = |location: u32, offset: usize| {
+            vk::VertexInputAttributeDescription::default()
+                .location(location)
+                .binding(0)
+                .format(vk::Format::R32G32B32_SFLOAT)
+                .offset(offset as u32)
+        };
+        let attributes = [
+            attribute(0, std::mem::offset_of!(Vertex, position)),
+            attribute(1, std::mem::offset_of!(Vertex, normal)),
+            attribute(2, std::mem::offset_of!(Vertex, face_normal)),
+        ];
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&bindings)
+            .vertex_attribute_descriptions(&attributes);
+        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        // Fixed state: no culling, counter-clockwise front faces (two-sided lighting needs both).
+        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(vk::CullModeFlags::NONE)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(vk::CompareOp::LESS);
+        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+            .blend_enable(false)
+            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let color_formats = [COLOR_FORMAT];
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(&color_formats)
+            .depth_attachment_format(DEPTH_FORMAT);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&raster)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&blend)
+            .dynamic_state(&dynamic)
+            .layout(self.layout)
+            .push_next(&mut rendering);
+        let pipelines = unsafe { ctx.device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) }
+            .map_err(|(_, e)| e)
+            .ctx(format!("vkCreateGraphicsPipelines ({name})"))?;
+        Ok(pipelines[0])
+    }
+
+    pub fn destroy(&mut self, ctx: &Context) {
+        unsafe {
+            for (_, p) in std::mem::take(&mut self.pipelines) {
+                ctx.device.destroy_pipeline(p, None);
+            }
+            if self.layout != vk::PipelineLayout::null() {
+                ctx.device.destroy_pipeline_layout(self.layout, None);
+                self.layout = vk::PipelineLayout::null();
+            }
+            for l in [&mut self.frame_set_layout, &mut self.material_set_layout] {
+                if *l != vk::DescriptorSetLayout::null() {
+                    ctx.device.destroy_descriptor_set_layout(*l, None);
+                    *l = vk::DescriptorSetLayout::null();
+                }
+            }
+        }
+    }
+}

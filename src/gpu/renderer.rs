@@ -1,0 +1,492 @@
+//! The GPU backend: uploads a prepared scene's meshes once, then records, submits and reads back
+//! frames. `submit` and `collect` are separate so several frame slots can be in flight.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::barrier;
+use super::buffer::{Buffer, BufferDesc};
+use super::device::Context;
+use super::frame::{FrameSlot, SlotDesc, TIMESTAMPS};
+use super::layout::{self, FrameUniforms, MaterialUniforms, ObjectPush};
+use super::pipeline::{Pipelines, Variant};
+use crate::error::{Error, Result, VkContext};
+use crate::pixels::Rgba8;
+use crate::model::lighting::{Environment, LightParams};
+use crate::scene::{LightKind, Mesh, Prepared, Vertex};
+
+/// How long a fence wait may take before the device counts as hung.
+pub const FENCE_TIMEOUT: Duration = Duration::from_secs(120);
+
+pub struct RenderDesc {
+    pub width: u32,
+    pub height: u32,
+    /// Frames that may be in flight at once.
+    pub slots: usize,
+}
+
+/// GPU time of one frame from timestamp queries, in nanoseconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GpuTimes {
+    /// Clear and draw.
+    pub render_ns: f64,
+    /// Copy of the color target into the readback buffer.
+    pub copy_ns: f64,
+}
+
+impl GpuTimes {
+    pub fn total_ns(&self) -> f64 {
+        self.render_ns + self.copy_ns
+    }
+}
+
+pub struct FrameOutput {
+    pub image: Rgba8,
+    pub gpu: Option<GpuTimes>,
+}
+
+struct MeshRange {
+    mesh: Arc<Mesh>,
+    first: u32,
+    count: u32,
+}
+
+pub struct Renderer {
+    ctx: Arc<Context>,
+    pipelines: Pipelines,
+    command_pool: vk::CommandPool,
+    descriptor_pool: vk::DescriptorPool,
+    vertices: Buffer,
+    meshes: Vec<MeshRange>,
+    slots: Vec<FrameSlot>,
+    material_stride: u64,
+    materials: usize,
+    width: u32,
+    height: u32,
+}
+
+impl Renderer {
+    pub fn new(ctx: Arc<Context>, prepared: &Prepared, desc: &RenderDesc) -> Result<Renderer> {
+        let max = ctx.limits().max_image_dimension2_d;
+        for (key, v) in [("image.width", desc.width), ("image.height", desc.height)] {
+            if v == 0 || v > max {
+                return Err(Error::input(format!(
+                    "{key} = {v}: this device ({}) supports 1..={max} (maxImageDimension2D)",
+                    ctx.device_name()
+                )));
+            }
+        }
+        let align = ctx.limits().min_uniform_buffer_offset_alignment.max(1);
+        let materials = prepared.materials.len().max(1);
+        let mut r = Renderer {
+            pipelines: Pipelines::new(&ctx)?,
+            command_pool: vk::CommandPool::null(),
+            descriptor_pool: vk::DescriptorPool::null(),
+            vertices: Buffer::null(),
+            meshes: Vec::new(),
+            slots: Vec::new(),
+            material_stride: (size_of::<MaterialUniforms>() as u64).div_ceil(align) * align,
+            materials,
+            width: desc.width,
+            height: desc.height,
+            ctx,
+        };
+        // From here on, an error drops `r`, and Drop destroys whatever was created.
+        let info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(r.ctx.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        r.command_pool = unsafe { r.ctx.device.create_command_pool(&info, None) }.ctx("vkCreateCommandPool")?;
+        r.upload_meshes(prepared)?;
+        let sets = (desc.slots * (1 + materials)) as u32;
+        let sizes = [vk::DescriptorPoolSize::default().ty(vk::DescriptorType::UNIFORM_BUFFER).descriptor_count(sets)];
+        let info = vk::DescriptorPoolCreateInfo::default().max_sets(sets).pool_sizes(&sizes);
+        r.descriptor_pool = unsafe { r.ctx.device.create_descriptor_pool(&info, None) }.ctx("vkCreateDescriptorPool")?;
+        for index in 0..desc.slots.max(1) {
+            let slot = FrameSlot::new(&r.ctx, &SlotDesc {
+                index,
+                width: desc.width,
+                height: desc.height,
+                materials,
+                material_stride: r.material_stride,
+                command_pool: r.command_pool,
+                descriptor_pool: r.descriptor_pool,
+                frame_set_layout: r.pipelines.frame_set_layout,
+                material_set_layout: r.pipelines.material_set_layout,
+            })?;
+            r.slots.push(slot);
+        }
+        Ok(r)
+    }
+
+    pub fn context(&self) -> &Arc<Context> {
+        &self.ctx
+    }
+
+    pub fn slot_count(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Copy every distinct mesh into one device-local vertex buffer through a staging buffer.
+    fn upload_meshes(&mut self, prepared: &Prepared) -> Result<()> {
+        let mut data: Vec<Vertex> = Vec::new();
+        for draw in &prepared.draws {
+            if self.meshes.iter().any(|m| Arc::ptr_eq(&m.mesh, &draw.mesh)) {
+                continue;
+            }
+            let first = data.len();
+            data.extend_from_slice(&draw.mesh.vertices);
+            let count = data.len() - first;
+            if data.len() > u32::MAX as usize {
+                return Err(Error::input("the scene has more than 2^32 vertices"));
+            }
+            self.meshes.push(MeshRange { mesh: draw.mesh.clone(), first: first as u32, count: count as u32 });
+        }
+        if data.is_empty() {
+            return Ok(());
+        }
+        let bytes: &[u8] = bytemuck::cast_slice(&data);
+        let size = bytes.len() as u64;
+        self.vertices = Buffer::new(&self.ctx, &BufferDesc {
+            name: "vertex buffer",
+            size,
+            usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+            location: MemoryLocation::GpuOnly,
+        })?;
+        let mut staging = Buffer::new(&self.ctx, &BufferDesc {
+            name: "vertex staging",
+            size,
+            usage: vk::BufferUsageFlags::TRANSFER_SRC,
+            location: MemoryLocation::CpuToGpu,
+        })?;
+        let result = (|| {
+            staging.mapped_mut().copy_from_slice(bytes);
+            staging.flush(&self.ctx)?;
+            self.one_time_commands("vertex upload", |dev, cb| unsafe {
+                dev.cmd_copy_buffer(cb, staging.raw, self.vertices.raw, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size }]);
+                let b = [barrier::buffer(
+                    self.vertices.raw,
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::TRANSFER_WRITE,
+                    vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT,
+                    vk::AccessFlags2::VERTEX_ATTRIBUTE_READ,
+                )];
+                dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().buffer_memory_barriers(&b));
+            })
+        })();
+        staging.destroy(&self.ctx);
+        result
+    }
+
+    /// Record, submit and wait for a short command buffer (uploads at start-up only).
+    fn one_time_commands(&self, what: &str, record: impl FnOnce(&ash::Device, vk::CommandBuffer)) -> Result<()> {
+        let dev = &self.ctx.device;
+        let info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(self.command_pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        let cb = unsafe { dev.allocate_command_buffers(&info) }.ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
+        let fence = match unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) } {
+            Ok(f) => f,
+            Err(e) => {
+                unsafe { dev.free_command_buffers(self.command_pool, &[cb]) };
+                return Err(Error::Vulkan { what: format!("vkCreateFence ({what})"), result: e });
+            }
+        };
+        let result = (|| unsafe {
+            dev.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
+                .ctx(format!("vkBeginCommandBuffer ({what})"))?;
+            record(dev, cb);
+            dev.end_command_buffer(cb).ctx(format!("vkEndCommandBuffer ({what})"))?;
+            let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
+            let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
+            dev.queue_submit2(self.ctx.queue, &submit, fence).ctx(format!("vkQueueSubmit2 ({what})"))?;
+            wait_fence(dev, fence, what)
+        })();
+        unsafe {
+            if result.is_err() {
+                // The submission may still be running: wait before freeing what it uses.
+                let _ = dev.device_wait_idle();
+            }
+            dev.destroy_fence(fence, None);
+            dev.free_command_buffers(self.command_pool, &[cb]);
+        }
+        result
+    }
+
+    /// Render one frame in slot 0 and read it back.
+    pub fn render(&mut self, frame: &Prepared) -> Result<FrameOutput> {
+        self.submit(0, frame)?;
+        self.collect(0)
+    }
+
+    /// Write the frame's uniforms, record its commands and submit them in `slot`.
+    /// A slot still in flight is collected (waited for) by the caller first.
+    pub fn submit(&mut self, slot: usize, frame: &Prepared) -> Result<()> {
+        if self.slots[slot].in_flight {
+            return Err(Error::runtime(format!("internal: frame slot {slot} submitted twice without collect")));
+        }
+        if frame.materials.len() > self.materials {
+            return Err(Error::runtime("internal: the frame has more materials than the renderer was built for"));
+        }
+        let variant = Variant::new(frame.scene.lighting.shading, frame.scene.lighting.interpolation);
+        let pipeline = self.pipelines.get(&self.ctx, variant)?;
+        let mut draws = Vec::with_capacity(frame.draws.len());
+        for d in &frame.draws {
+            let range = self.meshes.iter().find(|m| Arc::ptr_eq(&m.mesh, &d.mesh)).ok_or_else(|| {
+                Error::runtime("internal: a frame drew a mesh that was not uploaded when the renderer was made")
+            })?;
+            let n = d.normal_matrix;
+            let push = ObjectPush {
+                model: d.model.to_cols_array_2d(),
+                normal_matrix: [n.x_axis.extend(0.0).to_array(), n.y_axis.extend(0.0).to_array(), n.z_axis.extend(0.0).to_array()],
+            };
+            draws.push((push, d.material, range.first, range.count));
+        }
+
+        let s = &mut self.slots[slot];
+        let uniforms = frame_uniforms(frame, self.width, self.height);
+        s.frame_ubo.mapped_mut().copy_from_slice(bytemuck::bytes_of(&uniforms));
+        s.frame_ubo.flush(&self.ctx)?;
+        let stride = self.material_stride as usize;
+        let mats = s.material_ubo.mapped_mut();
+        for (i, m) in frame.materials.iter().enumerate() {
+            let u = material_uniforms(m);
+            mats[i * stride..i * stride + size_of::<MaterialUniforms>()].copy_from_slice(bytemuck::bytes_of(&u));
+        }
+        s.material_ubo.flush(&self.ctx)?;
+
+        let dev = &self.ctx.device;
+        let cb = s.cmd;
+        let bg = frame.scene.image.background;
+        let extent = vk::Extent2D { width: self.width, height: self.height };
+        unsafe {
+            dev.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty()).ctx("vkResetCommandBuffer")?;
+            dev.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
+                .ctx("vkBeginCommandBuffer (frame)")?;
+            if s.timestamps != vk::QueryPool::null() {
+                dev.cmd_reset_query_pool(cb, s.timestamps, 0, TIMESTAMPS);
+            }
+            // Targets start UNDEFINED every frame: their old contents are cleared anyway. The source
+            // scopes order this frame after the previous frame's copy (color) and depth writes.
+            let to_attachment = [
+                barrier::image(
+                    s.color.raw,
+                    vk::ImageAspectFlags::COLOR,
+                    vk::ImageLayout::UNDEFINED,
+                    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::NONE,
+                    vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                    vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                ),
+                barrier::image(
+                    s.depth.raw,
+                    vk::ImageAspectFlags::DEPTH,
+                    vk::ImageLayout::UNDEFINED,
+                    vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+                    vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                    vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                ),
+            ];
+            dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().image_memory_barriers(&to_attachment));
+            if s.timestamps != vk::QueryPool::null() {
+                dev.cmd_write_timestamp2(cb, vk::PipelineStageFlags2::TOP_OF_PIPE, s.timestamps, 0);
+            }
+            let color = [vk::RenderingAttachmentInfo::default()
+                .image_view(s.color.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: bg } })];
+            let depth = vk::RenderingAttachmentInfo::default()
+                .image_view(s.depth.view)
+                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
+            let rendering = vk::RenderingInfo::default()
+                .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
+                .layer_count(1)
+                .color_attachments(&color)
+                .depth_attachment(&depth);
+            dev.cmd_begin_rendering(cb, &rendering);
+            let viewport = vk::Viewport { x: 0.0, y: 0.0, width: self.width as f32, height: self.height as f32, min_depth: 0.0, max_depth: 1.0 };
+            dev.cmd_set_viewport(cb, 0, &[viewport]);
+            dev.cmd_set_scissor(cb, 0, &[vk::Rect2D { offset: vk::Offset2D::default(), extent }]);
+            if !draws.is_empty() {
+                dev.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
+                dev.cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::GRAPHICS, self.pipelines.layout, 0, &[s.frame_set], &[]);
+                dev.cmd_bind_vertex_buffers(cb, 0, &[self.vertices.raw], &[0]);
+                for (push, material, first, count) in &draws {
+                    dev.cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::GRAPHICS, self.pipelines.layout, 1, &[s.material_sets[*material]], &[]);
+                    dev.cmd_push_constants(cb, self.pipelines.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(push));
+                    dev.cmd_draw(cb, *count, 1, *first, 0);
+                }
+            }
+            dev.cmd_end_rendering(cb);
+            if s.timestamps != vk::QueryPool::null() {
+                dev.cmd_write_timestamp2(cb, vk::PipelineStageFlags2::ALL_COMMANDS, s.timestamps, 1);
+            }
+            let to_copy = [barrier::image(
+                s.color.raw,
+                vk::ImageAspectFlags::COLOR,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_READ,
+            )];
+            dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().image_memory_barriers(&to_copy));
+            let region = vk::BufferImageCopy::default()
+                .buffer_offset(0)
+                .buffer_row_length((s.row_pitch / 4) as u32)
+                .buffer_image_height(self.height)
+                .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
+                .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 });
+            dev.cmd_copy_image_to_buffer(cb, s.color.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, s.readback.raw, &[region]);
+            let to_host = [barrier::buffer(
+                s.readback.raw,
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+                vk::PipelineStageFlags2::HOST,
+                vk::AccessFlags2::HOST_READ,
+            )];
+            dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().buffer_memory_barriers(&to_host));
+            if s.timestamps != vk::QueryPool::null() {
+                dev.cmd_write_timestamp2(cb, vk::PipelineStageFlags2::ALL_COMMANDS, s.timestamps, 2);
+            }
+            dev.end_command_buffer(cb).ctx("vkEndCommandBuffer (frame)")?;
+            let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
+            let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
+            dev.queue_submit2(self.ctx.queue, &submit, s.fence).ctx("vkQueueSubmit2 (frame)")?;
+        }
+        s.in_flight = true;
+        Ok(())
+    }
+
+    /// Wait for the frame in `slot` and read its pixels and timestamps.
+    pub fn collect(&mut self, slot: usize) -> Result<FrameOutput> {
+        let s = &mut self.slots[slot];
+        if !s.in_flight {
+            return Err(Error::runtime(format!("internal: frame slot {slot} collected without a submit")));
+        }
+        let dev = &self.ctx.device;
+        wait_fence(dev, s.fence, "frame")?;
+        s.in_flight = false;
+        unsafe { dev.reset_fences(&[s.fence]) }.ctx("vkResetFences")?;
+        s.readback.invalidate(&self.ctx)?;
+        let (w, h) = (self.width as usize, self.height as usize);
+        let pitch = s.row_pitch as usize;
+        let src = s.readback.mapped();
+        let mut pixels = Vec::with_capacity(w * h * 4);
+        for row in 0..h {
+            pixels.extend_from_slice(&src[row * pitch..row * pitch + w * 4]);
+        }
+        let gpu = if s.timestamps != vk::QueryPool::null() {
+            let mut ts = [0u64; TIMESTAMPS as usize];
+            unsafe { dev.get_query_pool_results(s.timestamps, 0, &mut ts, vk::QueryResultFlags::TYPE_64) }
+                .ctx("vkGetQueryPoolResults (timestamps)")?;
+            let period = self.ctx.limits().timestamp_period as f64;
+            let ns = |a: u64, b: u64| b.wrapping_sub(a) as f64 * period;
+            Some(GpuTimes { render_ns: ns(ts[0], ts[1]), copy_ns: ns(ts[1], ts[2]) })
+        } else {
+            None
+        };
+        Ok(FrameOutput { image: Rgba8 { width: self.width, height: self.height, pixels }, gpu })
+    }
+}
+
+fn wait_fence(dev: &ash::Device, fence: vk::Fence, what: &str) -> Result<()> {
+    match unsafe { dev.wait_for_fences(&[fence], true, FENCE_TIMEOUT.as_nanos() as u64) } {
+        Ok(()) => Ok(()),
+        Err(vk::Result::TIMEOUT) => Err(Error::runtime(format!(
+            "the GPU did not finish the {what} within {} s: the device or driver is hung",
+            FENCE_TIMEOUT.as_secs()
+        ))),
+        Err(e) => Err(e).ctx(format!("vkWaitForFences ({what})")),
+    }
+}
+
+/// The per-frame uniform block for a prepared scene.
+pub fn frame_uniforms(frame: &Prepared, width: u32, height: u32) -> FrameUniforms {
+    let s = &frame.scene;
+    let env = Environment::from_scene(s);
+    let mut lights = [layout::Light::default(); layout::MAX_LIGHTS];
+    for (dst, l) in lights.iter_mut().zip(&env.lights) {
+        *dst = light_uniforms(l);
+    }
+    FrameUniforms {
+        view: s.camera.view().to_cols_array_2d(),
+        projection: s.camera.projection(width as f32 / height as f32).to_cols_array_2d(),
+        eye: env.eye.extend(1.0).to_array(),
+        viewer_axis: env.viewer_axis.extend(0.0).to_array(),
+        global_ambient: s.lighting.global_ambient,
+        light_count: env.lights.len() as i32,
+        local_viewer: env.local_viewer as i32,
+        two_sided: env.two_sided as i32,
+        _pad0: 0,
+        lights,
+    }
+}
+
+fn light_uniforms(l: &LightParams) -> layout::Light {
+    layout::Light {
+        position: l.position.extend(1.0).to_array(),
+        direction: l.direction.extend(0.0).to_array(),
+        ambient: l.ambient.extend(1.0).to_array(),
+        diffuse: l.diffuse.extend(1.0).to_array(),
+        specular: l.specular.extend(1.0).to_array(),
+        attenuation: l.attenuation.extend(0.0).to_array(),
+        spot_cos_cutoff: l.spot_cos_cutoff,
+        spot_exponent: l.spot_exponent,
+        kind: match l.kind {
+            LightKind::Directional => layout::LIGHT_DIRECTIONAL,
+            LightKind::Point => layout::LIGHT_POINT,
+            LightKind::Spot => layout::LIGHT_SPOT,
+        },
+        _pad0: 0,
+    }
+}
+
+fn material_uniforms(m: &crate::scene::Material) -> MaterialUniforms {
+    MaterialUniforms {
+        ambient: m.ambient,
+        diffuse: m.diffuse,
+        specular: m.specular,
+        emission: m.emission,
+        shininess: m.shininess,
+        ..Default::default()
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        let ctx = self.ctx.clone();
+        unsafe {
+            // Frames still in flight (an error between submit and collect) must finish first.
+            let fences: Vec<vk::Fence> = self.slots.iter().filter(|s| s.in_flight).map(|s| s.fence).collect();
+            if !fences.is_empty() {
+                let _ = ctx.device.wait_for_fences(&fences, true, FENCE_TIMEOUT.as_nanos() as u64);
+            }
+        }
+        for s in &mut self.slots {
+            s.destroy(&ctx, self.command_pool);
+        }
+        unsafe {
+            if self.descriptor_pool != vk::DescriptorPool::null() {
+                ctx.device.destroy_descriptor_pool(self.descriptor_pool, None);
+            }
+            if self.command_pool != vk::CommandPool::null() {
+                ctx.device.destroy_command_pool(self.command_pool, None);
+            }
+        }
+        self.vertices.destroy(&ctx);
+        self.pipelines.destroy(&ctx);
+    }
+}

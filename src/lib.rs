@@ -1,0 +1,14 @@
+//! litmus: an explicit Vulkan renderer of the OpenGL standard lighting model.
+//!
+//! The data's path: `scene` (format, loading, meshes) -> `model` (the lighting equation) ->
+//! `gpu` (Vulkan, one file per concern) -> `pixels` (images, PNG) -> `cli`.
+
+pub mod cli;
+pub mod error;
+pub mod gpu;
+pub mod model;
+pub mod pixels;
+pub mod render;
+pub mod scene;
+
+pub use error::{Error, Result};

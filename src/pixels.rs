@@ -1,0 +1,82 @@
+//! Images in memory (RGBA8, row 0 at the top) and writing them as PNG files safely: encoded in
+//! memory, written to a temporary file in the destination directory, then renamed into place, so
+//! an interrupted or failed run never leaves a truncated file at the output path.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Rgba8 {
+    pub width: u32,
+    pub height: u32,
+    /// width * height * 4 bytes, rows top to bottom.
+    pub pixels: Vec<u8>,
+}
+
+impl Rgba8 {
+    pub fn new(width: u32, height: u32) -> Rgba8 {
+        Rgba8 { width, height, pixels: vec![0; width as usize * height as usize * 4] }
+    }
+
+    pub fn get(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = (y as usize * self.width as usize + x as usize) * 4;
+        self.pixels[i..i + 4].try_into().expect("4 bytes")
+    }
+
+    pub fn put(&mut self, x: u32, y: u32, c: [u8; 4]) {
+        let i = (y as usize * self.width as usize + x as usize) * 4;
+        self.pixels[i..i + 4].copy_from_slice(&c);
+    }
+
+    pub fn encode_png(&self) -> Result<Vec<u8>> {
+        let mut out = Vec::new();
+        let encoder = image::codecs::png::PngEncoder::new(&mut out);
+        image::ImageEncoder::write_image(encoder, &self.pixels, self.width, self.height, image::ExtendedColorType::Rgba8)
+            .map_err(|e| Error::runtime(format!("PNG encoding failed: {e}")))?;
+        Ok(out)
+    }
+
+    pub fn read_png(path: &Path) -> Result<Rgba8> {
+        let shown = path.display();
+        let bytes = std::fs::read(path).map_err(|e| Error::input(format!("{shown}: cannot read: {e}")))?;
+        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+            .map_err(|e| Error::input(format!("{shown}: not a readable PNG: {e}")))?;
+        let rgba = img.to_rgba8();
+        Ok(Rgba8 { width: rgba.width(), height: rgba.height(), pixels: rgba.into_raw() })
+    }
+
+    /// Encode and write atomically.
+    pub fn write_png(&self, path: &Path) -> Result<()> {
+        write_atomic(path, &self.encode_png()?)
+    }
+}
+
+/// Write `bytes` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let shown = path.display();
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if path.is_dir() {
+        return Err(Error::input(format!("{shown}: is a directory; give a file name such as out.png")));
+    }
+    if !dir.is_dir() {
+        return Err(Error::input(format!("{shown}: the directory {} does not exist", dir.display())));
+    }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::runtime(format!("cannot write {shown}: {e}")));
+    }
+    Ok(())
+}

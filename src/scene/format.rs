@@ -1,0 +1,531 @@
+//! The TOML scene format (docs/scene-format.md).
+//!
+//! serde reads the file into `File*` structs whose leaves are `toml::Spanned`, so every value
+//! keeps its place in the file; `build_*` then check ranges and fill defaults from the `Default`
+//! impls in `scene/mod.rs`. Every error names the file, the line and column, and the key.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::mesh::{MAX_TRIANGLES, MeshSource};
+use super::{
+    Camera, Color, ImageDesc, Interpolation, Light, LightKind, Lighting, MAX_LIGHTS, Material,
+    Object, Projection, Scene, Shading,
+};
+use crate::error::{Error, Result};
+
+/// The largest image side the format accepts; the device's maxImageDimension2D is checked too.
+pub const MAX_IMAGE_SIDE: i64 = 32768;
+
+type S<T> = Option<Spanned<T>>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileScene {
+    image: Option<FileImage>,
+    camera: Option<FileCamera>,
+    lighting: Option<FileLighting>,
+    light: Option<Vec<Spanned<FileLight>>>,
+    material: Option<BTreeMap<Spanned<String>, FileMaterial>>,
+    object: Option<Vec<Spanned<FileObject>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileImage {
+    width: S<i64>,
+    height: S<i64>,
+    background: S<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileCamera {
+    eye: S<Vec<f64>>,
+    target: S<Vec<f64>>,
+    up: S<Vec<f64>>,
+    fov_y: S<f64>,
+    ortho_height: S<f64>,
+    near: S<f64>,
+    far: S<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileLighting {
+    shading: S<String>,
+    interpolation: S<String>,
+    global_ambient: S<Vec<f64>>,
+    local_viewer: S<bool>,
+    two_sided: S<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileLight {
+    #[serde(rename = "type")]
+    kind: S<String>,
+    direction: S<Vec<f64>>,
+    position: S<Vec<f64>>,
+    ambient: S<Vec<f64>>,
+    diffuse: S<Vec<f64>>,
+    specular: S<Vec<f64>>,
+    attenuation: S<Vec<f64>>,
+    cutoff: S<f64>,
+    exponent: S<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileMaterial {
+    ambient: S<Vec<f64>>,
+    diffuse: S<Vec<f64>>,
+    specular: S<Vec<f64>>,
+    emission: S<Vec<f64>>,
+    shininess: S<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileObject {
+    mesh: S<toml::Value>,
+    material: S<String>,
+    translate: S<Vec<f64>>,
+    rotate: S<Vec<f64>>,
+    scale: S<toml::Value>,
+}
+
+/// Read and parse a scene file; relative mesh paths resolve against its directory.
+pub fn load(path: &Path) -> Result<Scene> {
+    let shown = path.display().to_string();
+    let meta = std::fs::metadata(path)
+        .map_err(|e| Error::input(format!("{shown}: cannot read the scene file: {e}")))?;
+    if meta.is_dir() {
+        return Err(Error::input(format!("{shown}: is a directory, expected a scene file (.toml)")));
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| Error::input(format!("{shown}: cannot read the scene file: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        Error::input(format!("{shown}: not UTF-8 text (byte {}): expected a TOML scene file", e.utf8_error().valid_up_to()))
+    })?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    parse_str(&text, &shown, if base.as_os_str().is_empty() { PathBuf::from(".") } else { base })
+}
+
+/// Parse scene text; `file` is the name used in messages.
+pub fn parse_str(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
+    let cx = Cx { src: text, file };
+    let parsed: FileScene = toml::from_str(text).map_err(|e| cx.toml_error(&e))?;
+    let mut scene = Scene { base_dir, ..Scene::default() };
+    if let Some(img) = &parsed.image {
+        scene.image = cx.image(img)?;
+    }
+    if let Some(cam) = &parsed.camera {
+        scene.camera = cx.camera(cam)?;
+    }
+    if let Some(l) = &parsed.lighting {
+        scene.lighting = cx.lighting(l)?;
+    }
+    for (i, light) in parsed.light.iter().flatten().enumerate() {
+        if i >= MAX_LIGHTS {
+            return Err(cx.err(
+                light.span(),
+                "light",
+                format!("too many lights: at most {MAX_LIGHTS} are supported, this is light {}", i + 1),
+            ));
+        }
+        scene.lights.push(cx.light(light.get_ref(), &format!("light[{i}]"))?);
+    }
+    for (name, m) in parsed.material.iter().flatten() {
+        let key = format!("material.{}", name.get_ref());
+        scene.materials.push((name.get_ref().clone(), cx.material(m, &key)?));
+    }
+    for (i, object) in parsed.object.iter().flatten().enumerate() {
+        let o = cx.object(object, &format!("object[{i}]"))?;
+        if let Some(name) = &o.material {
+            if scene.material_index(name).is_none() {
+                let span = object.get_ref().material.as_ref().map_or(object.span(), |m| m.span());
+                let known: Vec<&str> = scene.materials.iter().map(|(n, _)| n.as_str()).collect();
+                let known = if known.is_empty() { "none are defined".to_string() } else { format!("defined: {}", known.join(", ")) };
+                return Err(cx.err(span, &format!("object[{i}].material"), format!("no material named `{name}` ({known})")));
+            }
+        }
+        scene.objects.push(o);
+    }
+    Ok(scene)
+}
+
+/// Parsing context: the source text and its name, to turn byte spans into `file:line:col`.
+struct Cx<'a> {
+    src: &'a str,
+    file: &'a str,
+}
+
+impl Cx<'_> {
+    fn line_col(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.src.len());
+        let before = &self.src[..offset];
+        let line = before.matches('\n').count() + 1;
+        let col = before.rfind('\n').map_or(offset, |nl| offset - nl - 1) + 1;
+        (line, col)
+    }
+
+    fn err(&self, span: Range<usize>, key: &str, msg: impl std::fmt::Display) -> Error {
+        let (line, col) = self.line_col(span.start);
+        Error::input(format!("{}:{line}:{col}: {key}: {msg}", self.file))
+    }
+
+    /// A serde/TOML error, with the key taken from the offending line where there is one.
+    fn toml_error(&self, e: &toml::de::Error) -> Error {
+        let msg = e.message().trim_end();
+        let Some(span) = e.span() else {
+            return Error::input(format!("{}: {msg}", self.file));
+        };
+        let (line, col) = self.line_col(span.start);
+        let text = self.src.lines().nth(line - 1).unwrap_or("");
+        let table = self.src.lines().take(line).filter_map(|l| {
+            let t = l.trim();
+            (t.starts_with('[') && !t.contains('=')).then(|| t.to_string())
+        });
+        let table = table.last();
+        let key = text.split_once('=').map(|(k, _)| k.trim()).filter(|k| !k.is_empty() && !k.starts_with('['));
+        let place = match (table, key) {
+            (Some(t), Some(k)) => format!("{t} {k}: "),
+            (None, Some(k)) => format!("{k}: "),
+            (Some(t), None) => format!("{t}: "),
+            (None, None) => String::new(),
+        };
+        Error::input(format!("{}:{line}:{col}: {place}{msg}", self.file))
+    }
+
+    fn num(&self, v: &S<f64>, key: &str, default: f32, ok: impl Fn(f64) -> bool, expected: &str) -> Result<f32> {
+        let Some(v) = v else { return Ok(default) };
+        let x = *v.get_ref();
+        if !x.is_finite() || !ok(x) {
+            return Err(self.err(v.span(), key, format!("expected {expected}, found {x}")));
+        }
+        Ok(x as f32)
+    }
+
+    fn int(&self, v: &S<i64>, key: &str, default: u32, lo: i64, hi: i64) -> Result<u32> {
+        let Some(v) = v else { return Ok(default) };
+        let x = *v.get_ref();
+        if !(lo..=hi).contains(&x) {
+            return Err(self.err(v.span(), key, format!("expected an integer in {lo}..={hi}, found {x}")));
+        }
+        Ok(x as u32)
+    }
+
+    fn color(&self, v: &S<Vec<f64>>, key: &str, default: Color) -> Result<Color> {
+        let Some(v) = v else { return Ok(default) };
+        let c = v.get_ref();
+        let bad = |what: String| self.err(v.span(), key, format!("expected a color [r, g, b] or [r, g, b, a] with each in 0..=1, {what}"));
+        if c.len() != 3 && c.len() != 4 {
+            return Err(bad(format!("found {} numbers", c.len())));
+        }
+        if let Some(x) = c.iter().find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x))) {
+            return Err(bad(format!("found {x}")));
+        }
+        Ok([c[0] as f32, c[1] as f32, c[2] as f32, c.get(3).copied().unwrap_or(1.0) as f32])
+    }
+
+    fn vec3(&self, v: &S<Vec<f64>>, key: &str, default: Vec3) -> Result<Vec3> {
+        let Some(v) = v else { return Ok(default) };
+        self.vec3_of(v.get_ref(), v.span(), key)
+    }
+
+    fn vec3_of(&self, c: &[f64], span: Range<usize>, key: &str) -> Result<Vec3> {
+        if c.len() != 3 {
+            return Err(self.err(span, key, format!("expected 3 numbers [x, y, z], found {}", c.len())));
+        }
+        if let Some(x) = c.iter().find(|x| !x.is_finite() || x.abs() > 1e30) {
+            return Err(self.err(span, key, format!("expected finite numbers, found {x}")));
+        }
+        Ok(Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32))
+    }
+
+    fn image(&self, f: &FileImage) -> Result<ImageDesc> {
+        let d = ImageDesc::default();
+        Ok(ImageDesc {
+            width: self.int(&f.width, "image.width", d.width, 1, MAX_IMAGE_SIDE)?,
+            height: self.int(&f.height, "image.height", d.height, 1, MAX_IMAGE_SIDE)?,
+            background: self.color(&f.background, "image.background", d.background)?,
+        })
+    }
+
+    fn camera(&self, f: &FileCamera) -> Result<Camera> {
+        let d = Camera::default();
+        let eye = self.vec3(&f.eye, "camera.eye", d.eye)?;
+        let target = self.vec3(&f.target, "camera.target", d.target)?;
+        let up = self.vec3(&f.up, "camera.up", d.up)?;
+        let whole = |v: &S<Vec<f64>>| v.as_ref().map_or(0..0, |v| v.span());
+        if (eye - target).length() < 1e-6 {
+            return Err(self.err(whole(&f.target), "camera.target", "must differ from camera.eye"));
+        }
+        if up.cross(target - eye).length() < 1e-6 * up.length() * (target - eye).length() || up == Vec3::ZERO {
+            return Err(self.err(whole(&f.up), "camera.up", "must be non-zero and not parallel to the view direction"));
+        }
+        let projection = match (&f.fov_y, &f.ortho_height) {
+            (Some(_), Some(o)) => {
+                return Err(self.err(o.span(), "camera.ortho_height", "give either fov_y (perspective) or ortho_height (orthographic), not both"));
+            }
+            (_, Some(_)) => Projection::Orthographic {
+                height: self.num(&f.ortho_height, "camera.ortho_height", 0.0, |x| x > 0.0 && x < 1e30, "a positive number")?,
+            },
+            (fov, None) => {
+                let Projection::Perspective { fov_y } = d.projection else { unreachable!() };
+                Projection::Perspective {
+                    fov_y: self.num(fov, "camera.fov_y", fov_y, |x| x > 0.0 && x < 180.0, "degrees in (0, 180)")?,
+                }
+            }
+        };
+        let perspective = matches!(projection, Projection::Perspective { .. });
+        let near = self.num(&f.near, "camera.near", d.near, |x| (!perspective || x > 0.0) && x.abs() < 1e30, if perspective { "a positive number" } else { "a number" })?;
+        let far = self.num(&f.far, "camera.far", d.far, |x| x.abs() < 1e30, "a number")?;
+        if far <= near {
+            let span = f.far.as_ref().or(f.near.as_ref()).map_or(0..0, |v| v.span());
+            return Err(self.err(span, "camera.far", format!("must be greater than camera.near ({near}), found {far}")));
+        }
+        Ok(Camera { eye, target, up, projection, near, far })
+    }
+
+    fn lighting(&self, f: &FileLighting) -> Result<Lighting> {
+        let d = Lighting::default();
+        let shading = match &f.shading {
+            None => d.shading,
+            Some(s) => Shading::parse(s.get_ref()).ok_or_else(|| {
+                self.err(s.span(), "lighting.shading", format!("expected one of flat, gouraud, phong, unlit, found \"{}\"", s.get_ref()))
+            })?,
+        };
+        let interpolation = match &f.interpolation {
+            None => d.interpolation,
+            Some(s) => Interpolation::parse(s.get_ref()).ok_or_else(|| {
+                self.err(s.span(), "lighting.interpolation", format!("expected perspective or screen, found \"{}\"", s.get_ref()))
+            })?,
+        };
+        Ok(Lighting {
+            shading,
+            interpolation,
+            global_ambient: self.color(&f.global_ambient, "lighting.global_ambient", d.global_ambient)?,
+            local_viewer: f.local_viewer.as_ref().map_or(d.local_viewer, |v| *v.get_ref()),
+            two_sided: f.two_sided.as_ref().map_or(d.two_sided, |v| *v.get_ref()),
+        })
+    }
+
+    fn light(&self, f: &FileLight, key: &str) -> Result<Light> {
+        let d = Light::default();
+        let kind = match &f.kind {
+            None => d.kind,
+            Some(s) => match s.get_ref().as_str() {
+                "directional" => LightKind::Directional,
+                "point" => LightKind::Point,
+                "spot" => LightKind::Spot,
+                other => {
+                    return Err(self.err(s.span(), &format!("{key}.type"), format!("expected one of directional, point, spot, found \"{other}\"")));
+                }
+            },
+        };
+        // A key that does not apply to this type of light is a mistake worth reporting.
+        let only = |present: bool, span: Option<Range<usize>>, name: &str, kinds: &[LightKind], what: &str| -> Result<()> {
+            if present && !kinds.contains(&kind) {
+                return Err(self.err(span.unwrap_or(0..0), &format!("{key}.{name}"), format!("applies to {what} only, this is a {} light", kind.name())));
+            }
+            Ok(())
+        };
+        use LightKind::*;
+        only(f.direction.is_some(), f.direction.as_ref().map(|v| v.span()), "direction", &[Directional, Spot], "directional and spot lights")?;
+        only(f.position.is_some(), f.position.as_ref().map(|v| v.span()), "position", &[Point, Spot], "point and spot lights")?;
+        only(f.attenuation.is_some(), f.attenuation.as_ref().map(|v| v.span()), "attenuation", &[Point, Spot], "point and spot lights")?;
+        only(f.cutoff.is_some(), f.cutoff.as_ref().map(|v| v.span()), "cutoff", &[Spot], "spot lights")?;
+        only(f.exponent.is_some(), f.exponent.as_ref().map(|v| v.span()), "exponent", &[Spot], "spot lights")?;
+
+        let direction = self.vec3(&f.direction, &format!("{key}.direction"), d.direction)?;
+        let Some(direction) = direction.try_normalize() else {
+            return Err(self.err(f.direction.as_ref().map_or(0..0, |v| v.span()), &format!("{key}.direction"), "must not be the zero vector"));
+        };
+        let attenuation = match &f.attenuation {
+            None => d.attenuation,
+            Some(v) => {
+                let a = v.get_ref();
+                let ok = a.len() == 3 && a.iter().all(|x| x.is_finite() && *x >= 0.0 && *x < 1e30) && a.iter().any(|x| *x > 0.0);
+                if !ok {
+                    return Err(self.err(v.span(), &format!("{key}.attenuation"), format!("expected [constant, linear, quadratic], each >= 0 and not all 0, found {a:?}")));
+                }
+                [a[0] as f32, a[1] as f32, a[2] as f32]
+            }
+        };
+        Ok(Light {
+            kind,
+            direction,
+            position: self.vec3(&f.position, &format!("{key}.position"), d.position)?,
+            ambient: self.color(&f.ambient, &format!("{key}.ambient"), d.ambient)?,
+            diffuse: self.color(&f.diffuse, &format!("{key}.diffuse"), d.diffuse)?,
+            specular: self.color(&f.specular, &format!("{key}.specular"), d.specular)?,
+            attenuation,
+            cutoff: self.num(&f.cutoff, &format!("{key}.cutoff"), d.cutoff, |x| x > 0.0 && x <= 90.0, "degrees with 0 < cutoff <= 90")?,
+            exponent: self.num(&f.exponent, &format!("{key}.exponent"), d.exponent, |x| (0.0..=128.0).contains(&x), "a number in 0..=128")?,
+        })
+    }
+
+    fn material(&self, f: &FileMaterial, key: &str) -> Result<Material> {
+        let d = Material::default();
+        Ok(Material {
+            ambient: self.color(&f.ambient, &format!("{key}.ambient"), d.ambient)?,
+            diffuse: self.color(&f.diffuse, &format!("{key}.diffuse"), d.diffuse)?,
+            specular: self.color(&f.specular, &format!("{key}.specular"), d.specular)?,
+            emission: self.color(&f.emission, &format!("{key}.emission"), d.emission)?,
+            shininess: self.num(&f.shininess, &format!("{key}.shininess"), d.shininess, |x| (0.0..=128.0).contains(&x), "a number in 0..=128")?,
+        })
+    }
+
+    fn object(&self, o: &Spanned<FileObject>, key: &str) -> Result<Object> {
+        let f = o.get_ref();
+        let Some(mesh) = &f.mesh else {
+            return Err(self.err(o.span(), &format!("{key}.mesh"), "every object needs a mesh: a path to an OBJ file or { sphere = {} }, { plane = {} }, { cube = {} }, { torus = {} }"));
+        };
+        let mut object = Object::new(self.mesh(mesh, &format!("{key}.mesh"))?);
+        object.material = f.material.as_ref().map(|m| m.get_ref().clone());
+        object.translate = self.vec3(&f.translate, &format!("{key}.translate"), Vec3::ZERO)?;
+        object.rotate = self.vec3(&f.rotate, &format!("{key}.rotate"), Vec3::ZERO)?;
+        if let Some(s) = &f.scale {
+            let k = format!("{key}.scale");
+            let scale = match s.get_ref() {
+                toml::Value::Integer(i) => Vec3::splat(*i as f32),
+                toml::Value::Float(x) => Vec3::splat(*x as f32),
+                toml::Value::Array(a) => {
+                    let nums: Option<Vec<f64>> = a.iter().map(as_f64).collect();
+                    let nums = nums.ok_or_else(|| self.err(s.span(), &k, "expected a number or [sx, sy, sz]"))?;
+                    self.vec3_of(&nums, s.span(), &k)?
+                }
+                other => return Err(self.err(s.span(), &k, format!("expected a number or [sx, sy, sz], found {}", other.type_str()))),
+            };
+            if !scale.is_finite() || scale.cmpeq(Vec3::ZERO).any() || scale.abs().max_element() > 1e30 {
+                return Err(self.err(s.span(), &k, format!("expected finite, non-zero factors, found {scale}")));
+            }
+            object.scale = scale;
+        }
+        Ok(object)
+    }
+
+    fn mesh(&self, v: &Spanned<toml::Value>, key: &str) -> Result<MeshSource> {
+        let span = v.span();
+        const SHAPES: &str = "a path to an OBJ file, or one of { sphere = { stacks, slices } }, { plane = { divisions } }, { cube = {} }, { torus = { rings, sides, minor_radius } }";
+        let table = match v.get_ref() {
+            toml::Value::String(path) if !path.is_empty() => return Ok(MeshSource::Obj(PathBuf::from(path))),
+            toml::Value::Table(t) if t.len() == 1 => t,
+            _ => return Err(self.err(span, key, format!("expected {SHAPES}"))),
+        };
+        let (shape, params) = table.iter().next().expect("one entry");
+        let toml::Value::Table(params) = params else {
+            return Err(self.err(span, &format!("{key}.{shape}"), "expected a table of parameters, e.g. {}"));
+        };
+        let allowed: &[&str] = match shape.as_str() {
+            "sphere" => &["stacks", "slices"],
+            "plane" => &["divisions"],
+            "cube" => &[],
+            "torus" => &["rings", "sides", "minor_radius"],
+            other => return Err(self.err(span, key, format!("unknown mesh shape `{other}`: expected {SHAPES}"))),
+        };
+        if let Some(k) = params.keys().find(|k| !allowed.contains(&k.as_str())) {
+            let expected = if allowed.is_empty() { "no parameters".to_string() } else { allowed.join(", ") };
+            return Err(self.err(span, &format!("{key}.{shape}.{k}"), format!("unknown parameter: `{shape}` takes {expected}")));
+        }
+        let int = |name: &str, default: u32, lo: u32, hi: u32| -> Result<u32> {
+            match params.get(name) {
+                None => Ok(default),
+                Some(toml::Value::Integer(i)) if (lo as i64..=hi as i64).contains(i) => Ok(*i as u32),
+                Some(other) => Err(self.err(span.clone(), &format!("{key}.{shape}.{name}"), format!("expected an integer in {lo}..={hi}, found {other}"))),
+            }
+        };
+        let source = match shape.as_str() {
+            "sphere" => MeshSource::Sphere { stacks: int("stacks", 16, 2, 1 << 16)?, slices: int("slices", 32, 3, 1 << 16)? },
+            "plane" => MeshSource::Plane { divisions: int("divisions", 8, 1, 1 << 12)? },
+            "cube" => MeshSource::Cube,
+            _ => {
+                let minor_radius = match params.get("minor_radius") {
+                    None => 0.3,
+                    Some(x) => match as_f64(x) {
+                        Some(r) if r > 0.0 && r < 1.0 => r as f32,
+                        _ => return Err(self.err(span, &format!("{key}.torus.minor_radius"), format!("expected a number with 0 < minor_radius < 1, found {x}"))),
+                    },
+                };
+                MeshSource::Torus { rings: int("rings", 32, 3, 1 << 16)?, sides: int("sides", 16, 3, 1 << 16)?, minor_radius }
+            }
+        };
+        let tris = source.procedural_triangles().unwrap_or(0);
+        if tris > MAX_TRIANGLES {
+            return Err(self.err(span, key, format!("{shape} would have {tris} triangles; at most {MAX_TRIANGLES} are allowed")));
+        }
+        Ok(source)
+    }
+}
+
+fn as_f64(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(x) => Some(*x),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scene> {
+        parse_str(text, "t.toml", PathBuf::from("."))
+    }
+
+    fn err(text: &str) -> String {
+        match parse(text) {
+            Err(Error::Input(m)) => m,
+            other => panic!("expected an input error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn empty_file_is_all_defaults() {
+        let s = parse("").unwrap();
+        assert_eq!(s.image, ImageDesc::default());
+        assert_eq!(s.camera, Camera::default());
+        assert_eq!(s.lighting, Lighting::default());
+        assert!(s.lights.is_empty() && s.objects.is_empty());
+    }
+
+    #[test]
+    fn errors_name_file_line_and_key() {
+        assert_eq!(err("[image]\nwidth = 0\n"), "t.toml:2:9: image.width: expected an integer in 1..=32768, found 0");
+        assert_eq!(err("[material.m]\nshininess = -1.0\n"), "t.toml:2:13: material.m.shininess: expected a number in 0..=128, found -1");
+        assert!(err("[image]\nwidht = 3\n").starts_with("t.toml:2:1: [image] widht: unknown field `widht`"));
+        assert!(err("[lighting]\nshading = 3\n").starts_with("t.toml:2:11: [lighting] shading: invalid type: integer `3`"));
+        assert!(err("[material.m]\ndiffuse = [nan, 0, 0]\n").contains("material.m.diffuse: expected a color"));
+        assert!(err("[[light]]\ntype = \"point\"\ncutoff = 3\n").contains("light[0].cutoff: applies to spot lights only"));
+        assert!(err("[[object]]\nmesh = { sphere = { stacks = 1000000000 } }\n").contains("expected an integer in 2..=65536"));
+        assert!(err("[[object]]\nmesh = { cube = {} }\nmaterial = \"x\"\n").contains("t.toml:3:12: object[0].material: no material named `x`"));
+        assert!(err("x = [\n").starts_with("t.toml:1:"));
+    }
+
+    #[test]
+    fn seventeen_lights_is_an_error_naming_the_limit() {
+        let text = "[[light]]\n".repeat(17);
+        assert_eq!(err(&text), "t.toml:17:1: light: too many lights: at most 16 are supported, this is light 17");
+        assert_eq!(parse(&"[[light]]\n".repeat(16)).unwrap().lights.len(), 16);
+    }
+
+    #[test]
+    fn three_numbers_mean_opaque() {
+        let s = parse("[image]\nbackground = [0.5, 0.25, 1]\n").unwrap();
+        assert_eq!(s.image.background, [0.5, 0.25, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn the_default_scene_parses() {
+        let s = Scene::builtin_default();
+        assert!(!s.objects.is_empty() && !s.lights.is_empty());
+    }
+}

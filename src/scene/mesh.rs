@@ -1,0 +1,359 @@
+//! Meshes: procedural shapes with exact analytic normals, and OBJ/MTL files through tobj.
+//!
+//! Every mesh is stored as a triangle list (three vertices per triangle, no index buffer) so each
+//! vertex can carry its triangle's geometric face normal for flat shading, and so both backends
+//! consume the very same vertex stream.
+
+use std::path::{Path, PathBuf};
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+use super::Material;
+use crate::error::{Error, Result};
+
+/// One triangle corner, as the vertex shader reads it (binding 0, locations 0, 1, 2).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct Vertex {
+    /// Object-space position.
+    pub position: [f32; 3],
+    /// Object-space unit vertex normal (smooth shading).
+    pub normal: [f32; 3],
+    /// Object-space unit geometric normal of the triangle this corner belongs to (flat shading).
+    pub face_normal: [f32; 3],
+}
+
+/// A triangle list. Counter-clockwise triangles (seen from outside) are front faces.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub vertices: Vec<Vertex>,
+}
+
+impl Mesh {
+    pub fn triangle_count(&self) -> usize {
+        self.vertices.len() / 3
+    }
+
+    /// Build from indexed data; face normals come from the object-space positions.
+    /// Zero-area triangles are kept (they rasterize to nothing) with a zero face normal replaced by
+    /// the first corner's vertex normal so no NaN reaches the shaders.
+    pub fn from_indexed(positions: &[Vec3], normals: &[Vec3], indices: &[[u32; 3]]) -> Mesh {
+        let mut vertices = Vec::with_capacity(indices.len() * 3);
+        for tri in indices {
+            let p = tri.map(|i| positions[i as usize]);
+            let n = tri.map(|i| normals[i as usize]);
+            let face = face_normal(p[0], p[1], p[2]).unwrap_or(n[0]);
+            for k in 0..3 {
+                vertices.push(Vertex {
+                    position: p[k].to_array(),
+                    normal: n[k].to_array(),
+                    face_normal: face.to_array(),
+                });
+            }
+        }
+        Mesh { vertices }
+    }
+}
+
+/// Unit normal of the counter-clockwise triangle (a, b, c), or None for a zero-area triangle.
+pub fn face_normal(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
+    let n = (b - a).cross(c - a);
+    let len = n.length();
+    (len > 0.0 && len.is_finite()).then(|| n / len)
+}
+
+/// Where a mesh comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MeshSource {
+    /// OBJ file, path relative to the scene file's directory.
+    Obj(PathBuf),
+    /// Radius 1, centred at the origin, poles on the Y axis.
+    Sphere { stacks: u32, slices: u32 },
+    /// 2x2 square in the XZ plane, normal +Y.
+    Plane { divisions: u32 },
+    /// 2x2x2 cube, face normals.
+    Cube,
+    /// Major radius 1 in the XZ plane.
+    Torus { rings: u32, sides: u32, minor_radius: f32 },
+}
+
+/// The most triangles one procedural mesh may have: bounds memory and time for absurd parameters.
+pub const MAX_TRIANGLES: u64 = 16 << 20;
+
+impl MeshSource {
+    /// Triangles the procedural mesh will have (None for OBJ files).
+    pub fn procedural_triangles(&self) -> Option<u64> {
+        Some(match *self {
+            MeshSource::Obj(_) => return None,
+            MeshSource::Sphere { stacks, slices } => 2 * slices as u64 * (stacks as u64 - 1),
+            MeshSource::Plane { divisions } => 2 * divisions as u64 * divisions as u64,
+            MeshSource::Cube => 12,
+            MeshSource::Torus { rings, sides, .. } => 2 * rings as u64 * sides as u64,
+        })
+    }
+}
+
+/// A loaded mesh with the material its file assigned (OBJ with MTL), if any.
+pub struct Part {
+    pub mesh: Mesh,
+    pub material: Option<Material>,
+}
+
+pub fn load(source: &MeshSource, base_dir: &Path) -> Result<Vec<Part>> {
+    let procedural = |mesh| Ok(vec![Part { mesh, material: None }]);
+    match *source {
+        MeshSource::Obj(ref path) => load_obj(&base_dir.join(path)),
+        MeshSource::Sphere { stacks, slices } => procedural(sphere(stacks, slices)),
+        MeshSource::Plane { divisions } => procedural(plane(divisions)),
+        MeshSource::Cube => procedural(cube()),
+        MeshSource::Torus { rings, sides, minor_radius } => {
+            procedural(torus(rings, sides, minor_radius))
+        }
+    }
+}
+
+/// UV sphere: `stacks` bands from pole to pole, `slices` around Y. Poles get one triangle per slice.
+pub fn sphere(stacks: u32, slices: u32) -> Mesh {
+    use std::f32::consts::PI;
+    let mut positions = Vec::new();
+    for i in 0..=stacks {
+        let theta = PI * i as f32 / stacks as f32; // from +Y down
+        for j in 0..=slices {
+            let phi = 2.0 * PI * j as f32 / slices as f32;
+            let (st, ct) = theta.sin_cos();
+            let (sp, cp) = phi.sin_cos();
+            // phi grows from +Z towards +X, so (i, j) -> (i+1, j) -> (i, j+1) is counter-clockwise
+            // seen from outside.
+            positions.push(Vec3::new(st * sp, ct, st * cp));
+        }
+    }
+    let row = slices + 1;
+    let mut indices = Vec::new();
+    for i in 0..stacks {
+        for j in 0..slices {
+            let a = i * row + j;
+            let b = (i + 1) * row + j;
+            if i != 0 {
+                indices.push([a, b, a + 1]);
+            }
+            if i + 1 != stacks {
+                indices.push([a + 1, b, b + 1]);
+            }
+        }
+    }
+    // Analytic normals: the unit position itself.
+    Mesh::from_indexed(&positions, &positions, &indices)
+}
+
+/// 2x2 square in XZ centred at the origin, facing +Y, divided into `divisions`^2 quads.
+pub fn plane(divisions: u32) -> Mesh {
+    let n = divisions;
+    let mut positions = Vec::new();
+    for i in 0..=n {
+        for j in 0..=n {
+            let x = -1.0 + 2.0 * j as f32 / n as f32;
+            let z = -1.0 + 2.0 * i as f32 / n as f32;
+            positions.push(Vec3::new(x, 0.0, z));
+        }
+    }
+    let normals = vec![Vec3::Y; positions.len()];
+    let row = n + 1;
+    let mut indices = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let a = i * row + j; // (x, z)
+            let b = a + row; // (x, z + dz)
+            // Counter-clockwise seen from +Y.
+            indices.push([a, b, a + 1]);
+            indices.push([a + 1, b, b + 1]);
+        }
+    }
+    Mesh::from_indexed(&positions, &normals, &indices)
+}
+
+/// 2x2x2 cube centred at the origin with one normal per face.
+pub fn cube() -> Mesh {
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut indices = Vec::new();
+    for axis in 0..3 {
+        for sign in [1.0f32, -1.0] {
+            let mut n = Vec3::ZERO;
+            n[axis] = sign;
+            // Two tangents with u x v = n, so the quad below winds counter-clockwise seen from outside.
+            let u = Vec3::new(n.y, n.z, n.x); // a cyclic permutation is perpendicular to n
+            let v = n.cross(u);
+            let base = positions.len() as u32;
+            for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                positions.push(n + u * su + v * sv);
+                normals.push(n);
+            }
+            indices.push([base, base + 1, base + 2]);
+            indices.push([base, base + 2, base + 3]);
+        }
+    }
+    Mesh::from_indexed(&positions, &normals, &indices)
+}
+
+/// Torus about Y: major radius 1, `rings` segments around Y, `sides` around the tube.
+pub fn torus(rings: u32, sides: u32, minor_radius: f32) -> Mesh {
+    use std::f32::consts::PI;
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    for i in 0..=rings {
+        let u = 2.0 * PI * i as f32 / rings as f32;
+        let (su, cu) = u.sin_cos();
+        let centre = Vec3::new(cu, 0.0, -su);
+        for j in 0..=sides {
+            let w = 2.0 * PI * j as f32 / sides as f32;
+            let (sw, cw) = w.sin_cos();
+            let n = centre * cw + Vec3::Y * sw;
+            positions.push(centre + n * minor_radius);
+            normals.push(n);
+        }
+    }
+    let row = sides + 1;
+    let mut indices = Vec::new();
+    for i in 0..rings {
+        for j in 0..sides {
+            let a = i * row + j;
+            let b = (i + 1) * row + j;
+            indices.push([a, b, a + 1]);
+            indices.push([a + 1, b, b + 1]);
+        }
+    }
+    Mesh::from_indexed(&positions, &normals, &indices)
+}
+
+/// Load an OBJ file: polygons triangulated, one part per material group.
+fn load_obj(path: &Path) -> Result<Vec<Part>> {
+    let shown = path.display().to_string();
+    let meta = std::fs::metadata(path)
+        .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
+    if meta.is_dir() {
+        return Err(Error::input(format!("{shown}: is a directory, expected an OBJ file")));
+    }
+    let options = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
+    let (models, materials) = tobj::load_obj(path, &options)
+        .map_err(|e| Error::input(format!("{shown}: not a valid OBJ file: {e}")))?;
+    let materials = match materials {
+        Ok(m) => m,
+        Err(e) => {
+            log::warn!("{shown}: materials not loaded ({e}); the default material applies");
+            Vec::new()
+        }
+    };
+    let mut parts = Vec::new();
+    for model in &models {
+        let m = &model.mesh;
+        let count = m.positions.len() / 3;
+        let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
+        if positions.iter().any(|p| !p.is_finite()) {
+            return Err(Error::input(format!("{shown}: object `{}` has a non-finite position", model.name)));
+        }
+        let tris: Vec<[u32; 3]> = m.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        if let Some(bad) = m.indices.iter().find(|&&i| i as usize >= count) {
+            return Err(Error::input(format!(
+                "{shown}: object `{}` has vertex index {} but only {count} positions",
+                model.name,
+                bad + 1
+            )));
+        }
+        if tris.is_empty() {
+            continue;
+        }
+        let mesh = if !m.normals.is_empty() && m.normal_indices.len() == m.indices.len() {
+            let normals: Vec<Vec3> = m.normals.chunks_exact(3).map(Vec3::from_slice).collect();
+            let mut vertices = Vec::with_capacity(m.indices.len());
+            for (t, tri) in tris.iter().enumerate() {
+                let p = tri.map(|i| positions[i as usize]);
+                let mut n = [Vec3::ZERO; 3];
+                for (k, nk) in n.iter_mut().enumerate() {
+                    let ni = m.normal_indices[t * 3 + k] as usize;
+                    let raw = *normals.get(ni).ok_or_else(|| {
+                        Error::input(format!("{shown}: object `{}` has normal index {} out of range", model.name, ni + 1))
+                    })?;
+                    *nk = raw.try_normalize().unwrap_or(Vec3::ZERO);
+                }
+                let face = face_normal(p[0], p[1], p[2]).unwrap_or(n[0]);
+                for k in 0..3 {
+                    let nk = if n[k] == Vec3::ZERO { face } else { n[k] };
+                    vertices.push(Vertex { position: p[k].to_array(), normal: nk.to_array(), face_normal: face.to_array() });
+                }
+            }
+            Mesh { vertices }
+        } else {
+            // Area-weighted smooth normals: the unnormalised cross product's length is twice the area.
+            let mut acc = vec![Vec3::ZERO; count];
+            for tri in &tris {
+                let p = tri.map(|i| positions[i as usize]);
+                let n = (p[1] - p[0]).cross(p[2] - p[0]);
+                for &i in tri {
+                    acc[i as usize] += n;
+                }
+            }
+            let normals: Vec<Vec3> = acc.iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)).collect();
+            Mesh::from_indexed(&positions, &normals, &tris)
+        };
+        let material = m.material_id.and_then(|id| materials.get(id)).map(from_mtl);
+        parts.push(Part { mesh, material });
+    }
+    if parts.is_empty() {
+        return Err(Error::input(format!("{shown}: the OBJ file has no triangles")));
+    }
+    Ok(parts)
+}
+
+/// MTL to material: Ka, Kd, Ks, Ke, Ns, d -> ambient, diffuse, specular, emission, shininess, alpha.
+fn from_mtl(m: &tobj::Material) -> Material {
+    let d = Material::default();
+    let rgb = |c: Option<[f32; 3]>, default: [f32; 4]| c.map_or(default, |c| [c[0], c[1], c[2], 1.0]);
+    let mut diffuse = rgb(m.diffuse, d.diffuse);
+    diffuse[3] = m.dissolve.unwrap_or(1.0);
+    let clamp = |c: [f32; 4]| c.map(|x| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 });
+    Material {
+        ambient: clamp(rgb(m.ambient, d.ambient)),
+        diffuse: clamp(diffuse),
+        specular: clamp(rgb(m.specular, d.specular)),
+        emission: clamp(rgb(m.emissive, d.emission)),
+        shininess: m.shininess.filter(|s| s.is_finite()).map_or(d.shininess, |s| s.clamp(0.0, 128.0)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check_outward(mesh: &Mesh) {
+        for v in &mesh.vertices {
+            let f = Vec3::from(v.face_normal);
+            let n = Vec3::from(v.normal);
+            assert!(f.dot(n) > 0.0, "face normal {f} against vertex normal {n}");
+            assert!((n.length() - 1.0).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn procedural_meshes_wind_counter_clockwise_from_outside() {
+        for (mesh, source) in [
+            (sphere(8, 12), MeshSource::Sphere { stacks: 8, slices: 12 }),
+            (plane(3), MeshSource::Plane { divisions: 3 }),
+            (cube(), MeshSource::Cube),
+            (torus(12, 8, 0.3), MeshSource::Torus { rings: 12, sides: 8, minor_radius: 0.3 }),
+        ] {
+            check_outward(&mesh);
+            assert_eq!(mesh.triangle_count() as u64, source.procedural_triangles().unwrap());
+        }
+    }
+
+    #[test]
+    fn cube_spans_minus_one_to_one() {
+        let m = cube();
+        for v in &m.vertices {
+            for c in v.position {
+                assert_eq!(c.abs(), 1.0);
+            }
+        }
+    }
+}

@@ -1,0 +1,366 @@
+//! The scene: what is drawn, seen from where, lit how.
+//!
+//! `Scene` is the validated description (from a TOML file, `format.rs`, or built in code). Its
+//! `Default` impls are the one place scene defaults live; docs/scene-format.md lists the same
+//! values. `prepare` turns a `Scene` into `Prepared`: meshes generated or loaded, materials
+//! resolved, matrices computed: everything either backend needs to draw a frame.
+
+pub mod format;
+pub mod mesh;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use glam::{Mat3, Mat4, Vec3};
+
+use crate::error::{Error, Result};
+pub use mesh::{Mesh, MeshSource, Vertex};
+
+/// Lights a scene may hold (the size of the shaders' light array).
+pub const MAX_LIGHTS: usize = crate::gpu::layout::MAX_LIGHTS;
+
+/// Linear RGBA in [0, 1].
+pub type Color = [f32; 4];
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub image: ImageDesc,
+    pub camera: Camera,
+    pub lighting: Lighting,
+    pub lights: Vec<Light>,
+    /// Named materials, in file order.
+    pub materials: Vec<(String, Material)>,
+    pub objects: Vec<Object>,
+    /// Directory relative mesh paths are resolved against.
+    pub base_dir: PathBuf,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImageDesc {
+    pub width: u32,
+    pub height: u32,
+    pub background: Color,
+}
+
+impl Default for ImageDesc {
+    fn default() -> Self {
+        ImageDesc { width: 640, height: 480, background: [0.0, 0.0, 0.0, 1.0] }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Vertical field of view in degrees.
+    Perspective { fov_y: f32 },
+    /// World-space height of the view volume.
+    Orthographic { height: f32 },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    pub projection: Projection,
+    pub near: f32,
+    pub far: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            eye: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            projection: Projection::Perspective { fov_y: 45.0 },
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+}
+
+impl Camera {
+    pub fn view(&self) -> Mat4 {
+        glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
+    }
+
+    /// Vulkan clip space: Y down in NDC (so world +Y is up in the image), Z in [0, 1].
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        use glam::camera::rh::proj::vulkan;
+        match self.projection {
+            Projection::Perspective { fov_y } => {
+                vulkan::perspective(fov_y.to_radians(), aspect, self.near, self.far)
+            }
+            Projection::Orthographic { height } => {
+                let h = height * 0.5;
+                let w = h * aspect;
+                vulkan::orthographic(-w, w, -h, h, self.near, self.far)
+            }
+        }
+    }
+
+    /// The camera's backward axis: v for the infinite viewer.
+    pub fn backward(&self) -> Vec3 {
+        (self.eye - self.target).normalize()
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Shading {
+    Flat,
+    Gouraud,
+    Phong,
+    Unlit,
+}
+
+impl Shading {
+    pub const ALL: [Shading; 4] = [Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Unlit];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Shading::Flat => "flat",
+            Shading::Gouraud => "gouraud",
+            Shading::Phong => "phong",
+            Shading::Unlit => "unlit",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Shading> {
+        Shading::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Interpolation {
+    /// Perspective-correct (GLSL `smooth`).
+    Perspective,
+    /// Screen-space linear (GLSL `noperspective`), the seed's Gouraud scanline formulas.
+    Screen,
+}
+
+impl Interpolation {
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Perspective => "perspective",
+            Interpolation::Screen => "screen",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Interpolation> {
+        [Interpolation::Perspective, Interpolation::Screen].into_iter().find(|m| m.name() == s)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lighting {
+    pub shading: Shading,
+    pub interpolation: Interpolation,
+    pub global_ambient: Color,
+    pub local_viewer: bool,
+    pub two_sided: bool,
+}
+
+impl Default for Lighting {
+    fn default() -> Self {
+        Lighting {
+            shading: Shading::Phong,
+            interpolation: Interpolation::Perspective,
+            global_ambient: [0.2, 0.2, 0.2, 1.0],
+            local_viewer: true,
+            two_sided: false,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightKind {
+    Directional,
+    Point,
+    Spot,
+}
+
+impl LightKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            LightKind::Directional => "directional",
+            LightKind::Point => "point",
+            LightKind::Spot => "spot",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    /// Unit vector: the way the light travels (directional, spot).
+    pub direction: Vec3,
+    /// World position (point, spot).
+    pub position: Vec3,
+    pub ambient: Color,
+    pub diffuse: Color,
+    pub specular: Color,
+    /// Constant, linear, quadratic (point, spot).
+    pub attenuation: [f32; 3],
+    /// Cone half-angle in degrees (spot).
+    pub cutoff: f32,
+    /// Spot exponent.
+    pub exponent: f32,
+}
+
+impl Default for Light {
+    fn default() -> Self {
+        Light {
+            kind: LightKind::Directional,
+            direction: Vec3::new(0.0, 0.0, -1.0),
+            position: Vec3::ZERO,
+            ambient: [0.0, 0.0, 0.0, 1.0],
+            diffuse: [1.0, 1.0, 1.0, 1.0],
+            specular: [1.0, 1.0, 1.0, 1.0],
+            attenuation: [1.0, 0.0, 0.0],
+            cutoff: 45.0,
+            exponent: 0.0,
+        }
+    }
+}
+
+/// OpenGL's default material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    pub ambient: Color,
+    pub diffuse: Color,
+    pub specular: Color,
+    pub emission: Color,
+    pub shininess: f32,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            ambient: [0.2, 0.2, 0.2, 1.0],
+            diffuse: [0.8, 0.8, 0.8, 1.0],
+            specular: [0.0, 0.0, 0.0, 1.0],
+            emission: [0.0, 0.0, 0.0, 1.0],
+            shininess: 0.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    pub mesh: MeshSource,
+    /// Name of a scene material; overrides an OBJ's MTL materials.
+    pub material: Option<String>,
+    pub translate: Vec3,
+    /// Degrees about X, then Y, then Z.
+    pub rotate: Vec3,
+    pub scale: Vec3,
+}
+
+impl Object {
+    pub fn new(mesh: MeshSource) -> Object {
+        Object { mesh, material: None, translate: Vec3::ZERO, rotate: Vec3::ZERO, scale: Vec3::ONE }
+    }
+
+    /// model = T * Rz * Ry * Rx * S
+    pub fn model_matrix(&self) -> Mat4 {
+        let r = self.rotate * (std::f32::consts::PI / 180.0);
+        Mat4::from_translation(self.translate)
+            * Mat4::from_rotation_z(r.z)
+            * Mat4::from_rotation_y(r.y)
+            * Mat4::from_rotation_x(r.x)
+            * Mat4::from_scale(self.scale)
+    }
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            image: ImageDesc::default(),
+            camera: Camera::default(),
+            lighting: Lighting::default(),
+            lights: Vec::new(),
+            materials: Vec::new(),
+            objects: Vec::new(),
+            base_dir: PathBuf::from("."),
+        }
+    }
+}
+
+/// The built-in default scene (also shipped as examples/default.toml).
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../examples/default.toml");
+
+impl Scene {
+    /// The scene `litmus` renders with no arguments.
+    pub fn builtin_default() -> Scene {
+        format::parse_str(DEFAULT_SCENE_TOML, "examples/default.toml", PathBuf::from("."))
+            .expect("the embedded default scene is valid (tested)")
+    }
+
+    pub fn material_index(&self, name: &str) -> Option<usize> {
+        self.materials.iter().position(|(n, _)| n == name)
+    }
+}
+
+/// One draw: a mesh with one material and one transform.
+#[derive(Clone, Debug)]
+pub struct Draw {
+    pub mesh: Arc<Mesh>,
+    /// Index into `Prepared::materials`.
+    pub material: usize,
+    pub model: Mat4,
+    /// Inverse transpose of the model's upper 3x3: transforms normals.
+    pub normal_matrix: Mat3,
+}
+
+/// A scene ready to draw: meshes loaded, every material resolved to an index.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    pub scene: Scene,
+    /// Scene materials first (in file order), then OBJ materials, then the default material.
+    pub materials: Vec<Material>,
+    pub draws: Vec<Draw>,
+}
+
+impl Prepared {
+    pub fn triangle_count(&self) -> usize {
+        self.draws.iter().map(|d| d.mesh.triangle_count()).sum()
+    }
+}
+
+/// Generate or load every mesh and resolve materials.
+pub fn prepare(scene: &Scene) -> Result<Prepared> {
+    let mut materials: Vec<Material> = scene.materials.iter().map(|(_, m)| *m).collect();
+    let mut default_index = None;
+    let mut draws = Vec::new();
+    for (i, object) in scene.objects.iter().enumerate() {
+        let model = object.model_matrix();
+        let normal_matrix = Mat3::from_mat4(model).inverse().transpose();
+        if !normal_matrix.is_finite() {
+            return Err(Error::input(format!("object[{i}]: the transform is singular (zero scale?)")));
+        }
+        let override_material = match &object.material {
+            Some(name) => Some(scene.material_index(name).ok_or_else(|| {
+                Error::input(format!("object[{i}].material: no material named `{name}`"))
+            })?),
+            None => None,
+        };
+        for part in mesh::load(&object.mesh, &scene.base_dir)? {
+            let material = match (override_material, part.material) {
+                (Some(m), _) => m,
+                (None, Some(m)) => {
+                    materials.push(m);
+                    materials.len() - 1
+                }
+                (None, None) => *default_index.get_or_insert_with(|| {
+                    materials.push(Material::default());
+                    materials.len() - 1
+                }),
+            };
+            draws.push(Draw { mesh: Arc::new(part.mesh), material, model, normal_matrix });
+        }
+    }
+    if materials.is_empty() {
+        materials.push(Material::default());
+    }
+    Ok(Prepared { scene: scene.clone(), materials, draws })
+}
