@@ -51,7 +51,10 @@ impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
             vk::Result::ERROR_DEVICE_LOST => Error::Runtime(format!(
                 "Vulkan: {what} failed: the device was lost (driver crash or hang)"
             )),
-            _ => Error::Vulkan { what: what.to_string(), result },
+            _ => Error::Vulkan {
+                what: what.to_string(),
+                result,
+            },
         })
     }
 }

@@ -17,7 +17,11 @@ pub struct Rgba8 {
 
 impl Rgba8 {
     pub fn new(width: u32, height: u32) -> Rgba8 {
-        Rgba8 { width, height, pixels: vec![0; width as usize * height as usize * 4] }
+        Rgba8 {
+            width,
+            height,
+            pixels: vec![0; width as usize * height as usize * 4],
+        }
     }
 
     pub fn get(&self, x: u32, y: u32) -> [u8; 4] {
@@ -33,18 +37,29 @@ impl Rgba8 {
     pub fn encode_png(&self) -> Result<Vec<u8>> {
         let mut out = Vec::new();
         let encoder = image::codecs::png::PngEncoder::new(&mut out);
-        image::ImageEncoder::write_image(encoder, &self.pixels, self.width, self.height, image::ExtendedColorType::Rgba8)
-            .map_err(|e| Error::runtime(format!("PNG encoding failed: {e}")))?;
+        image::ImageEncoder::write_image(
+            encoder,
+            &self.pixels,
+            self.width,
+            self.height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| Error::runtime(format!("PNG encoding failed: {e}")))?;
         Ok(out)
     }
 
     pub fn read_png(path: &Path) -> Result<Rgba8> {
         let shown = path.display();
-        let bytes = std::fs::read(path).map_err(|e| Error::input(format!("{shown}: cannot read: {e}")))?;
+        let bytes =
+            std::fs::read(path).map_err(|e| Error::input(format!("{shown}: cannot read: {e}")))?;
         let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
             .map_err(|e| Error::input(format!("{shown}: not a readable PNG: {e}")))?;
         let rgba = img.to_rgba8();
-        Ok(Rgba8 { width: rgba.width(), height: rgba.height(), pixels: rgba.into_raw() })
+        Ok(Rgba8 {
+            width: rgba.width(),
+            height: rgba.height(),
+            pixels: rgba.into_raw(),
+        })
     }
 
     /// Encode and write atomically.
@@ -61,12 +76,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         _ => Path::new("."),
     };
     if path.is_dir() {
-        return Err(Error::input(format!("{shown}: is a directory; give a file name such as out.png")));
+        return Err(Error::input(format!(
+            "{shown}: is a directory; give a file name such as out.png"
+        )));
     }
     if !dir.is_dir() {
-        return Err(Error::input(format!("{shown}: the directory {} does not exist", dir.display())));
+        return Err(Error::input(format!(
+            "{shown}: the directory {} does not exist",
+            dir.display()
+        )));
     }
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;

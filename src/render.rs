@@ -38,7 +38,11 @@ pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
     let result = (|| {
         let ctx = Arc::new(Context::new(opts.validate, &opts.device, log.clone())?);
         let device = ctx.device_name().to_string();
-        let desc = RenderDesc { width: prepared.scene.image.width, height: prepared.scene.image.height, slots: 1 };
+        let desc = RenderDesc {
+            width: prepared.scene.image.width,
+            height: prepared.scene.image.height,
+            slots: 1,
+        };
         let mut renderer = Renderer::new(ctx, prepared, &desc)?;
         let out = renderer.render(prepared)?;
         Ok((out, device))
@@ -46,7 +50,12 @@ pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
     })();
     check_validation(&log)?;
     let (out, device) = result?;
-    Ok(Rendered { image: out.image, gpu: out.gpu, device, elapsed: start.elapsed() })
+    Ok(Rendered {
+        image: out.image,
+        gpu: out.gpu,
+        device,
+        elapsed: start.elapsed(),
+    })
 }
 
 /// An error if the validation layer said anything.

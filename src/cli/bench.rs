@@ -35,7 +35,10 @@ pub fn bench_scene(width: u32, height: u32) -> Scene {
     s.image.width = width;
     s.image.height = height;
     s.camera.eye = Vec3::new(0.0, 0.0, 3.2);
-    s.lights.push(Light { direction: Vec3::new(-0.4, -0.5, -0.77).normalize(), ..Light::default() });
+    s.lights.push(Light {
+        direction: Vec3::new(-0.4, -0.5, -0.77).normalize(),
+        ..Light::default()
+    });
     s.lights.push(Light {
         kind: LightKind::Point,
         position: Vec3::new(2.0, 2.0, 3.0),
@@ -43,8 +46,18 @@ pub fn bench_scene(width: u32, height: u32) -> Scene {
         attenuation: [1.0, 0.05, 0.0],
         ..Light::default()
     });
-    s.materials.push(("shiny".into(), Material { specular: [0.8, 0.8, 0.8, 1.0], shininess: 40.0, ..Material::default() }));
-    let mut o = Object::new(MeshSource::Sphere { stacks: 101, slices: 125 });
+    s.materials.push((
+        "shiny".into(),
+        Material {
+            specular: [0.8, 0.8, 0.8, 1.0],
+            shininess: 40.0,
+            ..Material::default()
+        },
+    ));
+    let mut o = Object::new(MeshSource::Sphere {
+        stacks: 101,
+        slices: 125,
+    });
     o.material = Some("shiny".into());
     s.objects.push(o);
     s
@@ -71,7 +84,11 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
         let t = Instant::now();
         let ctx = Arc::new(Context::new(opts.validate, &opts.device, log.clone())?);
         let device = ctx.device_name().to_string();
-        let desc = RenderDesc { width: scene.image.width, height: scene.image.height, slots: 1 };
+        let desc = RenderDesc {
+            width: scene.image.width,
+            height: scene.image.height,
+            slots: 1,
+        };
         let mut r = Renderer::new(ctx, &prepared, &desc)?;
         let init = ms(t.elapsed());
         let t = Instant::now();
@@ -97,7 +114,14 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
             std::hint::black_box(last.encode_png()?);
             encode.push(ms(t.elapsed()));
         }
-        Ok((device, init, first_ms, median(frame), (!gpu_total.is_empty()).then(|| (median(gpu_total), median(gpu_render))), median(encode)))
+        Ok((
+            device,
+            init,
+            first_ms,
+            median(frame),
+            (!gpu_total.is_empty()).then(|| (median(gpu_total), median(gpu_render))),
+            median(encode),
+        ))
     })();
     check_validation(&log)?;
     let (device, init, first, steady, gpu, encode) = result?;
@@ -114,12 +138,18 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
         return Ok(());
     }
-    println!("bench: {tris} triangles, {w}x{h}, {shading}, {} timed frames on {device}", args.frames);
+    println!(
+        "bench: {tris} triangles, {w}x{h}, {shading}, {} timed frames on {device}",
+        args.frames
+    );
     println!("  init (instance, device, pipelines' layout, upload)  {init:8.2} ms");
     println!("  first frame (includes the driver's shader JIT)      {first:8.2} ms");
     println!("  steady frame, render + readback (median)            {steady:8.2} ms");
     if let Some((total, draw)) = gpu {
-        println!("  driver timestamps: clear+draw {draw:.2} ms, +copy {total:.2} ms; wall/timestamps = {:.3}", steady / total);
+        println!(
+            "  driver timestamps: clear+draw {draw:.2} ms, +copy {total:.2} ms; wall/timestamps = {:.3}",
+            steady / total
+        );
     } else {
         println!("  driver timestamps: not supported on this device");
     }

@@ -5,9 +5,9 @@ use std::sync::Arc;
 use clap::Args;
 
 use crate::error::Result;
+use crate::gpu::ValidationLog;
 use crate::gpu::device::{DeviceReport, describe_devices};
 use crate::gpu::instance::Instance;
-use crate::gpu::ValidationLog;
 use crate::render::{GpuOptions, check_validation};
 
 #[derive(Args, Debug)]
@@ -28,30 +28,60 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
     let reports = reports?;
     if args.json {
         let list: Vec<_> = reports.iter().map(to_json).collect();
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "devices": list })).expect("JSON"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({ "devices": list })).expect("JSON")
+        );
         return Ok(());
     }
     if reports.is_empty() {
         println!("no Vulkan devices (install mesa-vulkan-drivers for lavapipe, a CPU driver)");
     }
-    let first_suitable = reports.iter().find(|r| r.unsuitable.is_none()).map(|r| r.index);
+    let first_suitable = reports
+        .iter()
+        .find(|r| r.unsuitable.is_none())
+        .map(|r| r.index);
     for r in &reports {
         let l = &r.limits;
         let yes = |b: bool| if b { "yes" } else { "no" };
-        let mark = if Some(r.index) == first_suitable { "  <- default" } else { "" };
+        let mark = if Some(r.index) == first_suitable {
+            "  <- default"
+        } else {
+            ""
+        };
         println!("device {}: {} ({}){mark}", r.index, r.name, r.kind);
         println!("  Vulkan {}, driver {}", r.api_version, r.driver);
         match &r.unsuitable {
             None => println!("  usable by litmus: yes"),
             Some(why) => println!("  usable by litmus: no ({why})"),
         }
-        println!("  features: dynamicRendering {}, synchronization2 {}, pipelineStatisticsQuery {}, timestamps {}",
-            yes(r.dynamic_rendering), yes(r.synchronization2), yes(r.pipeline_statistics), yes(r.timestamps));
-        println!("  maxImageDimension2D {}  (largest --size side)", l.max_image_dimension2_d);
-        println!("  maxUniformBufferRange {}, minUniformBufferOffsetAlignment {}", l.max_uniform_buffer_range, l.min_uniform_buffer_offset_alignment);
-        println!("  maxPushConstantsSize {}, maxBoundDescriptorSets {}", l.max_push_constants_size, l.max_bound_descriptor_sets);
-        println!("  subPixelPrecisionBits {}, viewportSubPixelBits {}  (rasterization snapping)", l.sub_pixel_precision_bits, l.viewport_sub_pixel_bits);
-        println!("  timestampPeriod {} ns, optimalBufferCopyRowPitchAlignment {}", l.timestamp_period, l.optimal_buffer_copy_row_pitch_alignment);
+        println!(
+            "  features: dynamicRendering {}, synchronization2 {}, pipelineStatisticsQuery {}, timestamps {}",
+            yes(r.dynamic_rendering),
+            yes(r.synchronization2),
+            yes(r.pipeline_statistics),
+            yes(r.timestamps)
+        );
+        println!(
+            "  maxImageDimension2D {}  (largest --size side)",
+            l.max_image_dimension2_d
+        );
+        println!(
+            "  maxUniformBufferRange {}, minUniformBufferOffsetAlignment {}",
+            l.max_uniform_buffer_range, l.min_uniform_buffer_offset_alignment
+        );
+        println!(
+            "  maxPushConstantsSize {}, maxBoundDescriptorSets {}",
+            l.max_push_constants_size, l.max_bound_descriptor_sets
+        );
+        println!(
+            "  subPixelPrecisionBits {}, viewportSubPixelBits {}  (rasterization snapping)",
+            l.sub_pixel_precision_bits, l.viewport_sub_pixel_bits
+        );
+        println!(
+            "  timestampPeriod {} ns, optimalBufferCopyRowPitchAlignment {}",
+            l.timestamp_period, l.optimal_buffer_copy_row_pitch_alignment
+        );
     }
     Ok(())
 }

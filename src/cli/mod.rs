@@ -55,7 +55,11 @@ impl GpuArgs {
     fn options(&self) -> GpuOptions {
         GpuOptions {
             validate: GpuOptions::validate_from_env(self.validate),
-            device: self.device.as_deref().map(DeviceChoice::parse).unwrap_or_default(),
+            device: self
+                .device
+                .as_deref()
+                .map(DeviceChoice::parse)
+                .unwrap_or_default(),
         }
     }
 }
@@ -134,7 +138,13 @@ pub fn main() -> i32 {
         }
     };
     let result = match cli.command {
-        None => render(&RenderArgs { output: PathBuf::from("litmus.png"), ..Default::default() }, &cli.gpu),
+        None => render(
+            &RenderArgs {
+                output: PathBuf::from("litmus.png"),
+                ..Default::default()
+            },
+            &cli.gpu,
+        ),
         Some(Command::Render(ref a)) => render(a, &cli.gpu),
         Some(Command::Info(ref a)) => info::run(a, &cli.gpu.options()),
         Some(Command::Bench(ref a)) => bench::run(a, &cli.gpu.options()),
@@ -186,11 +196,21 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
 /// Fail before rendering when the output cannot be written where asked.
 fn check_output_path(path: &std::path::Path) -> Result<()> {
     if path.is_dir() {
-        return Err(Error::input(format!("-o {}: is a directory; give a file name such as out.png", path.display())));
+        return Err(Error::input(format!(
+            "-o {}: is a directory; give a file name such as out.png",
+            path.display()
+        )));
     }
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
     if !dir.is_dir() {
-        return Err(Error::input(format!("-o {}: the directory {} does not exist", path.display(), dir.display())));
+        return Err(Error::input(format!(
+            "-o {}: the directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
     }
     Ok(())
 }

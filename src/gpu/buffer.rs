@@ -25,7 +25,12 @@ pub struct Buffer {
 impl Buffer {
     /// A placeholder that owns nothing (destroying it does nothing).
     pub fn null() -> Buffer {
-        Buffer { raw: vk::Buffer::null(), size: 0, name: String::new(), allocation: None }
+        Buffer {
+            raw: vk::Buffer::null(),
+            size: 0,
+            name: String::new(),
+            allocation: None,
+        }
     }
 
     pub fn new(ctx: &Context, desc: &BufferDesc) -> Result<Buffer> {
@@ -33,7 +38,8 @@ impl Buffer {
             .size(desc.size)
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        let raw = unsafe { ctx.device.create_buffer(&info, None) }.ctx(format!("vkCreateBuffer ({})", desc.name))?;
+        let raw = unsafe { ctx.device.create_buffer(&info, None) }
+            .ctx(format!("vkCreateBuffer ({})", desc.name))?;
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
         let allocation = ctx.allocator().allocate(&AllocationCreateDesc {
             name: desc.name,
@@ -46,15 +52,26 @@ impl Buffer {
             Ok(a) => a,
             Err(e) => {
                 unsafe { ctx.device.destroy_buffer(raw, None) };
-                return Err(Error::runtime(format!("cannot allocate {} bytes for buffer {}: {e}", desc.size, desc.name)));
+                return Err(Error::runtime(format!(
+                    "cannot allocate {} bytes for buffer {}: {e}",
+                    desc.size, desc.name
+                )));
             }
         };
         ctx.allocation_made();
-        let mut buffer = Buffer { raw, size: desc.size, name: desc.name.to_string(), allocation: Some(allocation) };
+        let mut buffer = Buffer {
+            raw,
+            size: desc.size,
+            name: desc.name.to_string(),
+            allocation: Some(allocation),
+        };
         let a = buffer.allocation.as_ref().expect("just set");
         if let Err(e) = unsafe { ctx.device.bind_buffer_memory(raw, a.memory(), a.offset()) } {
             buffer.destroy(ctx);
-            return Err(Error::Vulkan { what: format!("vkBindBufferMemory ({})", desc.name), result: e });
+            return Err(Error::Vulkan {
+                what: format!("vkBindBufferMemory ({})", desc.name),
+                result: e,
+            });
         }
         Ok(buffer)
     }
@@ -83,18 +100,27 @@ impl Buffer {
 
     fn range_op(&self, ctx: &Context, flush: bool) -> Result<()> {
         let a = self.allocation.as_ref().expect("buffer used after destroy");
-        if a.memory_properties().contains(vk::MemoryPropertyFlags::HOST_COHERENT) {
+        if a.memory_properties()
+            .contains(vk::MemoryPropertyFlags::HOST_COHERENT)
+        {
             return Ok(());
         }
         let atom = ctx.limits().non_coherent_atom_size.max(1);
         let start = a.offset() / atom * atom;
         let end = (a.offset() + a.size()).div_ceil(atom) * atom;
-        let range = [vk::MappedMemoryRange::default().memory(unsafe { a.memory() }).offset(start).size(end - start)];
+        let range = [vk::MappedMemoryRange::default()
+            .memory(unsafe { a.memory() })
+            .offset(start)
+            .size(end - start)];
         unsafe {
             if flush {
-                ctx.device.flush_mapped_memory_ranges(&range).ctx(format!("vkFlushMappedMemoryRanges ({})", self.name))
+                ctx.device
+                    .flush_mapped_memory_ranges(&range)
+                    .ctx(format!("vkFlushMappedMemoryRanges ({})", self.name))
             } else {
-                ctx.device.invalidate_mapped_memory_ranges(&range).ctx(format!("vkInvalidateMappedMemoryRanges ({})", self.name))
+                ctx.device
+                    .invalidate_mapped_memory_ranges(&range)
+                    .ctx(format!("vkInvalidateMappedMemoryRanges ({})", self.name))
             }
         }
     }

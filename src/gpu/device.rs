@@ -25,7 +25,9 @@ pub enum DeviceChoice {
 
 impl DeviceChoice {
     pub fn parse(s: &str) -> DeviceChoice {
-        s.parse().map(DeviceChoice::Index).unwrap_or_else(|_| DeviceChoice::Name(s.to_string()))
+        s.parse()
+            .map(DeviceChoice::Index)
+            .unwrap_or_else(|_| DeviceChoice::Name(s.to_string()))
     }
 }
 
@@ -68,11 +70,21 @@ pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, 
         let timestamps = queue_family.is_some_and(|q| queues[q as usize].timestamp_valid_bits > 0)
             && props.limits.timestamp_compute_and_graphics == vk::TRUE;
         let v = props.api_version;
-        let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
+        let name = props
+            .device_name_as_c_str()
+            .unwrap_or(c"?")
+            .to_string_lossy()
+            .into_owned();
         let driver = format!(
             "{} {}",
-            driver_props.driver_name_as_c_str().unwrap_or(c"").to_string_lossy(),
-            driver_props.driver_info_as_c_str().unwrap_or(c"").to_string_lossy()
+            driver_props
+                .driver_name_as_c_str()
+                .unwrap_or(c"")
+                .to_string_lossy(),
+            driver_props
+                .driver_info_as_c_str()
+                .unwrap_or(c"")
+                .to_string_lossy()
         );
         let format_ok = |f: vk::Format, need: vk::FormatFeatureFlags| {
             let p = unsafe { i.get_physical_device_format_properties(pd, f) };
@@ -84,14 +96,22 @@ pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, 
             Some("no dynamicRendering or synchronization2".to_string())
         } else if queue_family.is_none() {
             Some("no graphics queue".to_string())
-        } else if !format_ok(COLOR_FORMAT, vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC) {
+        } else if !format_ok(
+            COLOR_FORMAT,
+            vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC,
+        ) {
             Some("R8G8B8A8_UNORM is not a color attachment".to_string())
-        } else if !format_ok(DEPTH_FORMAT, vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT) {
+        } else if !format_ok(
+            DEPTH_FORMAT,
+            vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT,
+        ) {
             Some("D32_SFLOAT is not a depth attachment".to_string())
         } else {
             None
         };
-        let kind = format!("{:?}", props.device_type).to_lowercase().replace('_', " ");
+        let kind = format!("{:?}", props.device_type)
+            .to_lowercase()
+            .replace('_', " ");
         out.push((
             pd,
             DeviceReport {
@@ -114,7 +134,12 @@ pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, 
 }
 
 fn version_string(v: u32) -> String {
-    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
+    format!(
+        "{}.{}.{}",
+        vk::api_version_major(v),
+        vk::api_version_minor(v),
+        vk::api_version_patch(v)
+    )
 }
 
 /// Instance, device, queue and allocator: what every GPU object is made from.
@@ -140,7 +165,13 @@ impl Context {
                 "no Vulkan device found: apt-get install mesa-vulkan-drivers (lavapipe, a CPU driver)",
             ));
         }
-        let listing = || devices.iter().map(|(_, d)| format!("{}: {}", d.index, d.name)).collect::<Vec<_>>().join("; ");
+        let listing = || {
+            devices
+                .iter()
+                .map(|(_, d)| format!("{}: {}", d.index, d.name))
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
         let chosen = match choice {
             DeviceChoice::First => devices.iter().find(|(_, d)| d.unsuitable.is_none()).ok_or_else(|| {
                 Error::runtime(format!(
@@ -160,16 +191,31 @@ impl Context {
         };
         let (physical, report) = chosen.clone();
         if let Some(why) = &report.unsuitable {
-            return Err(Error::runtime(format!("device {} ({}) cannot be used: {why}", report.index, report.name)));
+            return Err(Error::runtime(format!(
+                "device {} ({}) cannot be used: {why}",
+                report.index, report.name
+            )));
         }
-        let queue_family = report.queue_family.expect("suitable devices have a graphics queue");
+        let queue_family = report
+            .queue_family
+            .expect("suitable devices have a graphics queue");
         let priorities = [1.0];
-        let queue_info = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
-        let base = vk::PhysicalDeviceFeatures::default().pipeline_statistics_query(report.pipeline_statistics);
-        let mut features = vk::PhysicalDeviceFeatures2::default().features(base).push_next(&mut f13);
-        let info = vk::DeviceCreateInfo::default().queue_create_infos(&queue_info).push_next(&mut features);
-        let device = unsafe { instance.raw.create_device(physical, &info, None) }.ctx(format!("vkCreateDevice ({})", report.name))?;
+        let queue_info = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let base = vk::PhysicalDeviceFeatures::default()
+            .pipeline_statistics_query(report.pipeline_statistics);
+        let mut features = vk::PhysicalDeviceFeatures2::default()
+            .features(base)
+            .push_next(&mut f13);
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_info)
+            .push_next(&mut features);
+        let device = unsafe { instance.raw.create_device(physical, &info, None) }
+            .ctx(format!("vkCreateDevice ({})", report.name))?;
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.raw.clone(),
@@ -183,7 +229,9 @@ impl Context {
             Ok(a) => a,
             Err(e) => {
                 unsafe { device.destroy_device(None) };
-                return Err(Error::runtime(format!("cannot create the memory allocator: {e}")));
+                return Err(Error::runtime(format!(
+                    "cannot create the memory allocator: {e}"
+                )));
             }
         };
         Ok(Context {

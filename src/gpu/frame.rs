@@ -43,7 +43,10 @@ pub struct SlotDesc {
     pub material_set_layout: vk::DescriptorSetLayout,
 }
 
-fn write(set: vk::DescriptorSet, info: &[vk::DescriptorBufferInfo; 1]) -> vk::WriteDescriptorSet<'_> {
+fn write(
+    set: vk::DescriptorSet,
+    info: &[vk::DescriptorBufferInfo; 1],
+) -> vk::WriteDescriptorSet<'_> {
     vk::WriteDescriptorSet::default()
         .dst_set(set)
         .dst_binding(0)
@@ -79,51 +82,76 @@ impl FrameSlot {
 
     fn fill(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
         let i = d.index;
-        self.color = Image::new(ctx, &ImageDesc {
-            name: &format!("slot{i} color target"),
-            width: d.width,
-            height: d.height,
-            format: COLOR_FORMAT,
-            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-            aspect: vk::ImageAspectFlags::COLOR,
-        })?;
-        self.depth = Image::new(ctx, &ImageDesc {
-            name: &format!("slot{i} depth target"),
-            width: d.width,
-            height: d.height,
-            format: DEPTH_FORMAT,
-            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            aspect: vk::ImageAspectFlags::DEPTH,
-        })?;
+        self.color = Image::new(
+            ctx,
+            &ImageDesc {
+                name: &format!("slot{i} color target"),
+                width: d.width,
+                height: d.height,
+                format: COLOR_FORMAT,
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+                aspect: vk::ImageAspectFlags::COLOR,
+            },
+        )?;
+        self.depth = Image::new(
+            ctx,
+            &ImageDesc {
+                name: &format!("slot{i} depth target"),
+                width: d.width,
+                height: d.height,
+                format: DEPTH_FORMAT,
+                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                aspect: vk::ImageAspectFlags::DEPTH,
+            },
+        )?;
         // Rows padded to the device's preferred copy pitch; the reader honours it.
-        let align = ctx.limits().optimal_buffer_copy_row_pitch_alignment.max(4).next_power_of_two();
+        let align = ctx
+            .limits()
+            .optimal_buffer_copy_row_pitch_alignment
+            .max(4)
+            .next_power_of_two();
         self.row_pitch = (d.width as u64 * 4).div_ceil(align) * align;
-        self.readback = Buffer::new(ctx, &BufferDesc {
-            name: &format!("slot{i} readback"),
-            size: self.row_pitch * d.height as u64,
-            usage: vk::BufferUsageFlags::TRANSFER_DST,
-            location: MemoryLocation::GpuToCpu,
-        })?;
-        self.frame_ubo = Buffer::new(ctx, &BufferDesc {
-            name: &format!("slot{i} frame uniforms"),
-            size: size_of::<FrameUniforms>() as u64,
-            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
-            location: MemoryLocation::CpuToGpu,
-        })?;
-        self.material_ubo = Buffer::new(ctx, &BufferDesc {
-            name: &format!("slot{i} material uniforms"),
-            size: d.material_stride * d.materials as u64,
-            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
-            location: MemoryLocation::CpuToGpu,
-        })?;
+        self.readback = Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: &format!("slot{i} readback"),
+                size: self.row_pitch * d.height as u64,
+                usage: vk::BufferUsageFlags::TRANSFER_DST,
+                location: MemoryLocation::GpuToCpu,
+            },
+        )?;
+        self.frame_ubo = Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: &format!("slot{i} frame uniforms"),
+                size: size_of::<FrameUniforms>() as u64,
+                usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+                location: MemoryLocation::CpuToGpu,
+            },
+        )?;
+        self.material_ubo = Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: &format!("slot{i} material uniforms"),
+                size: d.material_stride * d.materials as u64,
+                usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+                location: MemoryLocation::CpuToGpu,
+            },
+        )?;
 
         let mut layouts = vec![d.frame_set_layout];
         layouts.extend(std::iter::repeat_n(d.material_set_layout, d.materials));
-        let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(d.descriptor_pool).set_layouts(&layouts);
-        let sets = unsafe { ctx.device.allocate_descriptor_sets(&info) }.ctx(format!("vkAllocateDescriptorSets (slot{i})"))?;
+        let info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(d.descriptor_pool)
+            .set_layouts(&layouts);
+        let sets = unsafe { ctx.device.allocate_descriptor_sets(&info) }
+            .ctx(format!("vkAllocateDescriptorSets (slot{i})"))?;
         self.frame_set = sets[0];
         self.material_sets = sets[1..].to_vec();
-        let frame_info = [vk::DescriptorBufferInfo::default().buffer(self.frame_ubo.raw).offset(0).range(size_of::<FrameUniforms>() as u64)];
+        let frame_info = [vk::DescriptorBufferInfo::default()
+            .buffer(self.frame_ubo.raw)
+            .offset(0)
+            .range(size_of::<FrameUniforms>() as u64)];
         let material_infos: Vec<[vk::DescriptorBufferInfo; 1]> = (0..d.materials)
             .map(|m| {
                 [vk::DescriptorBufferInfo::default()
@@ -133,18 +161,31 @@ impl FrameSlot {
             })
             .collect();
         let mut writes = vec![write(self.frame_set, &frame_info)];
-        writes.extend(self.material_sets.iter().zip(&material_infos).map(|(&s, info)| write(s, info)));
+        writes.extend(
+            self.material_sets
+                .iter()
+                .zip(&material_infos)
+                .map(|(&s, info)| write(s, info)),
+        );
         unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
 
         let info = vk::CommandBufferAllocateInfo::default()
             .command_pool(d.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        self.cmd = unsafe { ctx.device.allocate_command_buffers(&info) }.ctx(format!("vkAllocateCommandBuffers (slot{i})"))?[0];
-        self.fence = unsafe { ctx.device.create_fence(&vk::FenceCreateInfo::default(), None) }.ctx(format!("vkCreateFence (slot{i})"))?;
+        self.cmd = unsafe { ctx.device.allocate_command_buffers(&info) }
+            .ctx(format!("vkAllocateCommandBuffers (slot{i})"))?[0];
+        self.fence = unsafe {
+            ctx.device
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+        }
+        .ctx(format!("vkCreateFence (slot{i})"))?;
         if ctx.report.timestamps {
-            let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(TIMESTAMPS);
-            self.timestamps = unsafe { ctx.device.create_query_pool(&info, None) }.ctx(format!("vkCreateQueryPool (slot{i} timestamps)"))?;
+            let info = vk::QueryPoolCreateInfo::default()
+                .query_type(vk::QueryType::TIMESTAMP)
+                .query_count(TIMESTAMPS);
+            self.timestamps = unsafe { ctx.device.create_query_pool(&info, None) }
+                .ctx(format!("vkCreateQueryPool (slot{i} timestamps)"))?;
         }
         Ok(())
     }

@@ -44,7 +44,11 @@ impl Image {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
-            .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
+            .extent(vk::Extent3D {
+                width: desc.width,
+                height: desc.height,
+                depth: 1,
+            })
             .mip_levels(1)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
@@ -52,12 +56,16 @@ impl Image {
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        let raw = unsafe { ctx.device.create_image(&info, None) }.ctx(format!("vkCreateImage ({})", desc.name))?;
+        let raw = unsafe { ctx.device.create_image(&info, None) }
+            .ctx(format!("vkCreateImage ({})", desc.name))?;
         let mut image = Image {
             raw,
             view: vk::ImageView::null(),
             format: desc.format,
-            extent: vk::Extent2D { width: desc.width, height: desc.height },
+            extent: vk::Extent2D {
+                width: desc.width,
+                height: desc.height,
+            },
             aspect: desc.aspect,
             name: desc.name.to_string(),
             allocation: None,
@@ -86,7 +94,10 @@ impl Image {
         let a = image.allocation.as_ref().expect("just set");
         if let Err(e) = unsafe { ctx.device.bind_image_memory(raw, a.memory(), a.offset()) } {
             image.destroy(ctx);
-            return Err(Error::Vulkan { what: format!("vkBindImageMemory ({})", desc.name), result: e });
+            return Err(Error::Vulkan {
+                what: format!("vkBindImageMemory ({})", desc.name),
+                result: e,
+            });
         }
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
@@ -97,7 +108,10 @@ impl Image {
             Ok(v) => image.view = v,
             Err(e) => {
                 image.destroy(ctx);
-                return Err(Error::Vulkan { what: format!("vkCreateImageView ({})", desc.name), result: e });
+                return Err(Error::Vulkan {
+                    what: format!("vkCreateImageView ({})", desc.name),
+                    result: e,
+                });
             }
         }
         Ok(image)
@@ -125,5 +139,8 @@ impl Image {
 }
 
 pub fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange::default().aspect_mask(aspect).level_count(1).layer_count(1)
+    vk::ImageSubresourceRange::default()
+        .aspect_mask(aspect)
+        .level_count(1)
+        .layer_count(1)
 }

@@ -50,7 +50,11 @@ unsafe extern "system" fn on_validation_message(
     let text = unsafe { data.as_ref().and_then(|d| d.message_as_c_str()) }
         .map(|m| m.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let level = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) { "error" } else { "warning" };
+    let level = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+        "error"
+    } else {
+        "warning"
+    };
     log.push(format!("validation {level} ({types:?}): {text}"));
     vk::FALSE
 }
@@ -74,14 +78,20 @@ const LOADER_HELP: &str = "install the Vulkan loader and a driver: apt-get insta
 impl Instance {
     pub fn new(validate: bool, log: Arc<ValidationLog>) -> Result<Instance> {
         // SAFETY: loading libvulkan.so.1 runs its initialisers; that is what it is for.
-        let entry = unsafe { ash::Entry::load() }
-            .map_err(|e| Error::runtime(format!("cannot load the Vulkan loader libvulkan.so.1 ({e}): {LOADER_HELP}")))?;
+        let entry = unsafe { ash::Entry::load() }.map_err(|e| {
+            Error::runtime(format!(
+                "cannot load the Vulkan loader libvulkan.so.1 ({e}): {LOADER_HELP}"
+            ))
+        })?;
 
         let mut layers = Vec::new();
         let mut extensions = Vec::new();
         if validate {
-            let available = unsafe { entry.enumerate_instance_layer_properties() }.ctx("vkEnumerateInstanceLayerProperties")?;
-            let found = available.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
+            let available = unsafe { entry.enumerate_instance_layer_properties() }
+                .ctx("vkEnumerateInstanceLayerProperties")?;
+            let found = available
+                .iter()
+                .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
             if !found {
                 return Err(Error::runtime(
                     "validation requested but VK_LAYER_KHRONOS_validation is not installed: apt-get install vulkan-validationlayers",
@@ -96,7 +106,8 @@ impl Instance {
             .application_version(vk::make_api_version(0, 0, 1, 0))
             .engine_name(c"litmus")
             .api_version(vk::API_VERSION_1_3);
-        let severity = vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR;
+        let severity = vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+            | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR;
         let types = vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
             | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
             | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE;
@@ -108,7 +119,8 @@ impl Instance {
             .user_data(log_ptr as *mut c_void);
         // Synchronization validation catches missing barriers; it is off by default in the layer.
         let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+        let mut features =
+            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         let mut info = vk::InstanceCreateInfo::default()
             .application_info(&app)
             .enabled_layer_names(&layers)
@@ -123,15 +135,27 @@ impl Instance {
                 // SAFETY: no messenger holds the pointer (instance creation failed).
                 drop(unsafe { Arc::from_raw(log_ptr) });
                 return Err(match e {
-                    vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::runtime(format!("no Vulkan 1.3 driver found (vkCreateInstance: {e}): {LOADER_HELP}")),
-                    e => Error::Vulkan { what: "vkCreateInstance".into(), result: e },
+                    vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::runtime(format!(
+                        "no Vulkan 1.3 driver found (vkCreateInstance: {e}): {LOADER_HELP}"
+                    )),
+                    e => Error::Vulkan {
+                        what: "vkCreateInstance".into(),
+                        result: e,
+                    },
                 });
             }
         };
-        let mut instance = Instance { entry, raw, debug: None, log, log_ptr };
+        let mut instance = Instance {
+            entry,
+            raw,
+            debug: None,
+            log,
+            log_ptr,
+        };
         if validate {
             let du = ash::ext::debug_utils::Instance::new(&instance.entry, &instance.raw);
-            let messenger = unsafe { du.create_debug_utils_messenger(&messenger_info, None) }.ctx("vkCreateDebugUtilsMessengerEXT")?;
+            let messenger = unsafe { du.create_debug_utils_messenger(&messenger_info, None) }
+                .ctx("vkCreateDebugUtilsMessengerEXT")?;
             instance.debug = Some((du, messenger));
         }
         Ok(instance)

@@ -67,5 +67,4 @@ pub struct ObjectPush {
     pub normal_matrix: [[f32; 4]; 3],
 }
 
-
 include!(concat!(env!("OUT_DIR"), "/layout_checks.rs"));

@@ -24,13 +24,18 @@ impl Variant {
             Shading::Gouraud | Shading::Phong => interpolation,
             Shading::Flat | Shading::Unlit => Interpolation::Perspective,
         };
-        Variant { shading, interpolation }
+        Variant {
+            shading,
+            interpolation,
+        }
     }
 
     /// Base name of the SPIR-V files build.rs produced for this variant.
     pub fn shader_name(self) -> String {
         match self.shading {
-            Shading::Gouraud | Shading::Phong => format!("{}_{}", self.shading.name(), self.interpolation.name()),
+            Shading::Gouraud | Shading::Phong => {
+                format!("{}_{}", self.shading.name(), self.interpolation.name())
+            }
             _ => self.shading.name().to_string(),
         }
     }
@@ -45,14 +50,19 @@ pub struct Pipelines {
     pipelines: BTreeMap<Variant, vk::Pipeline>,
 }
 
-fn ubo_set_layout(ctx: &Context, stages: vk::ShaderStageFlags, what: &str) -> Result<vk::DescriptorSetLayout> {
+fn ubo_set_layout(
+    ctx: &Context,
+    stages: vk::ShaderStageFlags,
+    what: &str,
+) -> Result<vk::DescriptorSetLayout> {
     let bindings = [vk::DescriptorSetLayoutBinding::default()
         .binding(0)
         .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
         .descriptor_count(1)
         .stage_flags(stages)];
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-    unsafe { ctx.device.create_descriptor_set_layout(&info, None) }.ctx(format!("vkCreateDescriptorSetLayout ({what})"))
+    unsafe { ctx.device.create_descriptor_set_layout(&info, None) }
+        .ctx(format!("vkCreateDescriptorSetLayout ({what})"))
 }
 
 impl Pipelines {
@@ -73,8 +83,11 @@ impl Pipelines {
                 .stage_flags(vk::ShaderStageFlags::VERTEX)
                 .offset(0)
                 .size(size_of::<ObjectPush>() as u32)];
-            let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(&push);
-            p.layout = unsafe { ctx.device.create_pipeline_layout(&info, None) }.ctx("vkCreatePipelineLayout")?;
+            let info = vk::PipelineLayoutCreateInfo::default()
+                .set_layouts(&sets)
+                .push_constant_ranges(&push);
+            p.layout = unsafe { ctx.device.create_pipeline_layout(&info, None) }
+                .ctx("vkCreatePipelineLayout")?;
             Ok(())
         })();
         match result {
@@ -115,10 +128,22 @@ impl Pipelines {
         result
     }
 
-    fn create_with(&self, ctx: &Context, vert: vk::ShaderModule, frag: vk::ShaderModule, name: &str) -> Result<vk::Pipeline> {
+    fn create_with(
+        &self,
+        ctx: &Context,
+        vert: vk::ShaderModule,
+        frag: vk::ShaderModule,
+        name: &str,
+    ) -> Result<vk::Pipeline> {
         let stages = [
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vert).name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(frag).name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vert)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(frag)
+                .name(c"main"),
         ];
         let bindings = [vk::VertexInputBindingDescription::default()
             .binding(0)
@@ -139,15 +164,19 @@ impl Pipelines {
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);
-        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default()
+            .viewport_count(1)
+            .scissor_count(1);
         // Fixed state: no culling, counter-clockwise front faces (two-sided lighting needs both).
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(vk::CullModeFlags::NONE)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
-        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(true)
@@ -155,7 +184,8 @@ impl Pipelines {
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
             .blend_enable(false)
             .color_write_mask(vk::ColorComponentFlags::RGBA)];
-        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let blend =
+            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let color_formats = [COLOR_FORMAT];
@@ -174,9 +204,12 @@ impl Pipelines {
             .dynamic_state(&dynamic)
             .layout(self.layout)
             .push_next(&mut rendering);
-        let pipelines = unsafe { ctx.device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) }
-            .map_err(|(_, e)| e)
-            .ctx(format!("vkCreateGraphicsPipelines ({name})"))?;
+        let pipelines = unsafe {
+            ctx.device
+                .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+        }
+        .map_err(|(_, e)| e)
+        .ctx(format!("vkCreateGraphicsPipelines ({name})"))?;
         Ok(pipelines[0])
     }
 

@@ -14,8 +14,8 @@ use super::frame::{FrameSlot, SlotDesc, TIMESTAMPS};
 use super::layout::{self, FrameUniforms, MaterialUniforms, ObjectPush};
 use super::pipeline::{Pipelines, Variant};
 use crate::error::{Error, Result, VkContext};
-use crate::pixels::Rgba8;
 use crate::model::lighting::{Environment, LightParams};
+use crate::pixels::Rgba8;
 use crate::scene::{LightKind, Mesh, Prepared, Vertex};
 
 /// How long a fence wait may take before the device counts as hung.
@@ -98,24 +98,33 @@ impl Renderer {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(r.ctx.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        r.command_pool = unsafe { r.ctx.device.create_command_pool(&info, None) }.ctx("vkCreateCommandPool")?;
+        r.command_pool =
+            unsafe { r.ctx.device.create_command_pool(&info, None) }.ctx("vkCreateCommandPool")?;
         r.upload_meshes(prepared)?;
         let sets = (desc.slots * (1 + materials)) as u32;
-        let sizes = [vk::DescriptorPoolSize::default().ty(vk::DescriptorType::UNIFORM_BUFFER).descriptor_count(sets)];
-        let info = vk::DescriptorPoolCreateInfo::default().max_sets(sets).pool_sizes(&sizes);
-        r.descriptor_pool = unsafe { r.ctx.device.create_descriptor_pool(&info, None) }.ctx("vkCreateDescriptorPool")?;
+        let sizes = [vk::DescriptorPoolSize::default()
+            .ty(vk::DescriptorType::UNIFORM_BUFFER)
+            .descriptor_count(sets)];
+        let info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(sets)
+            .pool_sizes(&sizes);
+        r.descriptor_pool = unsafe { r.ctx.device.create_descriptor_pool(&info, None) }
+            .ctx("vkCreateDescriptorPool")?;
         for index in 0..desc.slots.max(1) {
-            let slot = FrameSlot::new(&r.ctx, &SlotDesc {
-                index,
-                width: desc.width,
-                height: desc.height,
-                materials,
-                material_stride: r.material_stride,
-                command_pool: r.command_pool,
-                descriptor_pool: r.descriptor_pool,
-                frame_set_layout: r.pipelines.frame_set_layout,
-                material_set_layout: r.pipelines.material_set_layout,
-            })?;
+            let slot = FrameSlot::new(
+                &r.ctx,
+                &SlotDesc {
+                    index,
+                    width: desc.width,
+                    height: desc.height,
+                    materials,
+                    material_stride: r.material_stride,
+                    command_pool: r.command_pool,
+                    descriptor_pool: r.descriptor_pool,
+                    frame_set_layout: r.pipelines.frame_set_layout,
+                    material_set_layout: r.pipelines.material_set_layout,
+                },
+            )?;
             r.slots.push(slot);
         }
         Ok(r)
@@ -142,30 +151,49 @@ impl Renderer {
             if data.len() > u32::MAX as usize {
                 return Err(Error::input("the scene has more than 2^32 vertices"));
             }
-            self.meshes.push(MeshRange { mesh: draw.mesh.clone(), first: first as u32, count: count as u32 });
+            self.meshes.push(MeshRange {
+                mesh: draw.mesh.clone(),
+                first: first as u32,
+                count: count as u32,
+            });
         }
         if data.is_empty() {
             return Ok(());
         }
         let bytes: &[u8] = bytemuck::cast_slice(&data);
         let size = bytes.len() as u64;
-        self.vertices = Buffer::new(&self.ctx, &BufferDesc {
-            name: "vertex buffer",
-            size,
-            usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-            location: MemoryLocation::GpuOnly,
-        })?;
-        let mut staging = Buffer::new(&self.ctx, &BufferDesc {
-            name: "vertex staging",
-            size,
-            usage: vk::BufferUsageFlags::TRANSFER_SRC,
-            location: MemoryLocation::CpuToGpu,
-        })?;
+        self.vertices = Buffer::new(
+            &self.ctx,
+            &BufferDesc {
+                name: "vertex buffer",
+                size,
+                usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+                location: MemoryLocation::GpuOnly,
+            },
+        )?;
+        let mut staging = Buffer::new(
+            &self.ctx,
+            &BufferDesc {
+                name: "vertex staging",
+                size,
+                usage: vk::BufferUsageFlags::TRANSFER_SRC,
+                location: MemoryLocation::CpuToGpu,
+            },
+        )?;
         let result = (|| {
             staging.mapped_mut().copy_from_slice(bytes);
             staging.flush(&self.ctx)?;
             self.one_time_commands("vertex upload", |dev, cb| unsafe {
-                dev.cmd_copy_buffer(cb, staging.raw, self.vertices.raw, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size }]);
+                dev.cmd_copy_buffer(
+                    cb,
+                    staging.raw,
+                    self.vertices.raw,
+                    &[vk::BufferCopy {
+                        src_offset: 0,
+                        dst_offset: 0,
+                        size,
+                    }],
+                );
                 let b = [barrier::buffer(
                     self.vertices.raw,
                     vk::PipelineStageFlags2::COPY,
@@ -173,7 +201,10 @@ impl Renderer {
                     vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT,
                     vk::AccessFlags2::VERTEX_ATTRIBUTE_READ,
                 )];
-                dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().buffer_memory_barriers(&b));
+                dev.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().buffer_memory_barriers(&b),
+                );
             })
         })();
         staging.destroy(&self.ctx);
@@ -181,28 +212,42 @@ impl Renderer {
     }
 
     /// Record, submit and wait for a short command buffer (uploads at start-up only).
-    fn one_time_commands(&self, what: &str, record: impl FnOnce(&ash::Device, vk::CommandBuffer)) -> Result<()> {
+    fn one_time_commands(
+        &self,
+        what: &str,
+        record: impl FnOnce(&ash::Device, vk::CommandBuffer),
+    ) -> Result<()> {
         let dev = &self.ctx.device;
         let info = vk::CommandBufferAllocateInfo::default()
             .command_pool(self.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        let cb = unsafe { dev.allocate_command_buffers(&info) }.ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
+        let cb = unsafe { dev.allocate_command_buffers(&info) }
+            .ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
         let fence = match unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) } {
             Ok(f) => f,
             Err(e) => {
                 unsafe { dev.free_command_buffers(self.command_pool, &[cb]) };
-                return Err(Error::Vulkan { what: format!("vkCreateFence ({what})"), result: e });
+                return Err(Error::Vulkan {
+                    what: format!("vkCreateFence ({what})"),
+                    result: e,
+                });
             }
         };
         let result = (|| unsafe {
-            dev.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
-                .ctx(format!("vkBeginCommandBuffer ({what})"))?;
+            dev.begin_command_buffer(
+                cb,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .ctx(format!("vkBeginCommandBuffer ({what})"))?;
             record(dev, cb);
-            dev.end_command_buffer(cb).ctx(format!("vkEndCommandBuffer ({what})"))?;
+            dev.end_command_buffer(cb)
+                .ctx(format!("vkEndCommandBuffer ({what})"))?;
             let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
-            dev.queue_submit2(self.ctx.queue, &submit, fence).ctx(format!("vkQueueSubmit2 ({what})"))?;
+            dev.queue_submit2(self.ctx.queue, &submit, fence)
+                .ctx(format!("vkQueueSubmit2 ({what})"))?;
             wait_fence(dev, fence, what)
         })();
         unsafe {
@@ -226,12 +271,19 @@ impl Renderer {
     /// A slot still in flight is collected (waited for) by the caller first.
     pub fn submit(&mut self, slot: usize, frame: &Prepared) -> Result<()> {
         if self.slots[slot].in_flight {
-            return Err(Error::runtime(format!("internal: frame slot {slot} submitted twice without collect")));
+            return Err(Error::runtime(format!(
+                "internal: frame slot {slot} submitted twice without collect"
+            )));
         }
         if frame.materials.len() > self.materials {
-            return Err(Error::runtime("internal: the frame has more materials than the renderer was built for"));
+            return Err(Error::runtime(
+                "internal: the frame has more materials than the renderer was built for",
+            ));
         }
-        let variant = Variant::new(frame.scene.lighting.shading, frame.scene.lighting.interpolation);
+        let variant = Variant::new(
+            frame.scene.lighting.shading,
+            frame.scene.lighting.interpolation,
+        );
         let pipeline = self.pipelines.get(&self.ctx, variant)?;
         let mut draws = Vec::with_capacity(frame.draws.len());
         for d in &frame.draws {
@@ -241,31 +293,46 @@ impl Renderer {
             let n = d.normal_matrix;
             let push = ObjectPush {
                 model: d.model.to_cols_array_2d(),
-                normal_matrix: [n.x_axis.extend(0.0).to_array(), n.y_axis.extend(0.0).to_array(), n.z_axis.extend(0.0).to_array()],
+                normal_matrix: [
+                    n.x_axis.extend(0.0).to_array(),
+                    n.y_axis.extend(0.0).to_array(),
+                    n.z_axis.extend(0.0).to_array(),
+                ],
             };
             draws.push((push, d.material, range.first, range.count));
         }
 
         let s = &mut self.slots[slot];
         let uniforms = frame_uniforms(frame, self.width, self.height);
-        s.frame_ubo.mapped_mut().copy_from_slice(bytemuck::bytes_of(&uniforms));
+        s.frame_ubo
+            .mapped_mut()
+            .copy_from_slice(bytemuck::bytes_of(&uniforms));
         s.frame_ubo.flush(&self.ctx)?;
         let stride = self.material_stride as usize;
         let mats = s.material_ubo.mapped_mut();
         for (i, m) in frame.materials.iter().enumerate() {
             let u = material_uniforms(m);
-            mats[i * stride..i * stride + size_of::<MaterialUniforms>()].copy_from_slice(bytemuck::bytes_of(&u));
+            mats[i * stride..i * stride + size_of::<MaterialUniforms>()]
+                .copy_from_slice(bytemuck::bytes_of(&u));
         }
         s.material_ubo.flush(&self.ctx)?;
 
         let dev = &self.ctx.device;
         let cb = s.cmd;
         let bg = frame.scene.image.background;
-        let extent = vk::Extent2D { width: self.width, height: self.height };
+        let extent = vk::Extent2D {
+            width: self.width,
+            height: self.height,
+        };
         unsafe {
-            dev.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty()).ctx("vkResetCommandBuffer")?;
-            dev.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
-                .ctx("vkBeginCommandBuffer (frame)")?;
+            dev.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
+                .ctx("vkResetCommandBuffer")?;
+            dev.begin_command_buffer(
+                cb,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .ctx("vkBeginCommandBuffer (frame)")?;
             if s.timestamps != vk::QueryPool::null() {
                 dev.cmd_reset_query_pool(cb, s.timestamps, 0, TIMESTAMPS);
             }
@@ -289,11 +356,16 @@ impl Renderer {
                     vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
                     vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
                     vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                    vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                    vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                        | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
+                        | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
                 ),
             ];
-            dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().image_memory_barriers(&to_attachment));
+            dev.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_attachment),
+            );
             if s.timestamps != vk::QueryPool::null() {
                 dev.cmd_write_timestamp2(cb, vk::PipelineStageFlags2::TOP_OF_PIPE, s.timestamps, 0);
             }
@@ -302,35 +374,84 @@ impl Renderer {
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
                 .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: bg } })];
+                .clear_value(vk::ClearValue {
+                    color: vk::ClearColorValue { float32: bg },
+                })];
             let depth = vk::RenderingAttachmentInfo::default()
                 .image_view(s.depth.view)
                 .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
                 .store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
+                .clear_value(vk::ClearValue {
+                    depth_stencil: vk::ClearDepthStencilValue {
+                        depth: 1.0,
+                        stencil: 0,
+                    },
+                });
             let rendering = vk::RenderingInfo::default()
-                .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
+                .render_area(vk::Rect2D {
+                    offset: vk::Offset2D::default(),
+                    extent,
+                })
                 .layer_count(1)
                 .color_attachments(&color)
                 .depth_attachment(&depth);
             dev.cmd_begin_rendering(cb, &rendering);
-            let viewport = vk::Viewport { x: 0.0, y: 0.0, width: self.width as f32, height: self.height as f32, min_depth: 0.0, max_depth: 1.0 };
+            let viewport = vk::Viewport {
+                x: 0.0,
+                y: 0.0,
+                width: self.width as f32,
+                height: self.height as f32,
+                min_depth: 0.0,
+                max_depth: 1.0,
+            };
             dev.cmd_set_viewport(cb, 0, &[viewport]);
-            dev.cmd_set_scissor(cb, 0, &[vk::Rect2D { offset: vk::Offset2D::default(), extent }]);
+            dev.cmd_set_scissor(
+                cb,
+                0,
+                &[vk::Rect2D {
+                    offset: vk::Offset2D::default(),
+                    extent,
+                }],
+            );
             if !draws.is_empty() {
                 dev.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
-                dev.cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::GRAPHICS, self.pipelines.layout, 0, &[s.frame_set], &[]);
+                dev.cmd_bind_descriptor_sets(
+                    cb,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.pipelines.layout,
+                    0,
+                    &[s.frame_set],
+                    &[],
+                );
                 dev.cmd_bind_vertex_buffers(cb, 0, &[self.vertices.raw], &[0]);
                 for (push, material, first, count) in &draws {
-                    dev.cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::GRAPHICS, self.pipelines.layout, 1, &[s.material_sets[*material]], &[]);
-                    dev.cmd_push_constants(cb, self.pipelines.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(push));
+                    dev.cmd_bind_descriptor_sets(
+                        cb,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        self.pipelines.layout,
+                        1,
+                        &[s.material_sets[*material]],
+                        &[],
+                    );
+                    dev.cmd_push_constants(
+                        cb,
+                        self.pipelines.layout,
+                        vk::ShaderStageFlags::VERTEX,
+                        0,
+                        bytemuck::bytes_of(push),
+                    );
                     dev.cmd_draw(cb, *count, 1, *first, 0);
                 }
             }
             dev.cmd_end_rendering(cb);
             if s.timestamps != vk::QueryPool::null() {
-                dev.cmd_write_timestamp2(cb, vk::PipelineStageFlags2::ALL_COMMANDS, s.timestamps, 1);
+                dev.cmd_write_timestamp2(
+                    cb,
+                    vk::PipelineStageFlags2::ALL_COMMANDS,
+                    s.timestamps,
+                    1,
+                );
             }
             let to_copy = [barrier::image(
                 s.color.raw,
@@ -342,14 +463,31 @@ impl Renderer {
                 vk::PipelineStageFlags2::COPY,
                 vk::AccessFlags2::TRANSFER_READ,
             )];
-            dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().image_memory_barriers(&to_copy));
+            dev.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
+            );
             let region = vk::BufferImageCopy::default()
                 .buffer_offset(0)
                 .buffer_row_length((s.row_pitch / 4) as u32)
                 .buffer_image_height(self.height)
-                .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1))
-                .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 });
-            dev.cmd_copy_image_to_buffer(cb, s.color.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, s.readback.raw, &[region]);
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(vk::ImageAspectFlags::COLOR)
+                        .layer_count(1),
+                )
+                .image_extent(vk::Extent3D {
+                    width: self.width,
+                    height: self.height,
+                    depth: 1,
+                });
+            dev.cmd_copy_image_to_buffer(
+                cb,
+                s.color.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                s.readback.raw,
+                &[region],
+            );
             let to_host = [barrier::buffer(
                 s.readback.raw,
                 vk::PipelineStageFlags2::COPY,
@@ -357,14 +495,24 @@ impl Renderer {
                 vk::PipelineStageFlags2::HOST,
                 vk::AccessFlags2::HOST_READ,
             )];
-            dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().buffer_memory_barriers(&to_host));
+            dev.cmd_pipeline_barrier2(
+                cb,
+                &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
+            );
             if s.timestamps != vk::QueryPool::null() {
-                dev.cmd_write_timestamp2(cb, vk::PipelineStageFlags2::ALL_COMMANDS, s.timestamps, 2);
+                dev.cmd_write_timestamp2(
+                    cb,
+                    vk::PipelineStageFlags2::ALL_COMMANDS,
+                    s.timestamps,
+                    2,
+                );
             }
-            dev.end_command_buffer(cb).ctx("vkEndCommandBuffer (frame)")?;
+            dev.end_command_buffer(cb)
+                .ctx("vkEndCommandBuffer (frame)")?;
             let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
-            dev.queue_submit2(self.ctx.queue, &submit, s.fence).ctx("vkQueueSubmit2 (frame)")?;
+            dev.queue_submit2(self.ctx.queue, &submit, s.fence)
+                .ctx("vkQueueSubmit2 (frame)")?;
         }
         s.in_flight = true;
         Ok(())
@@ -374,7 +522,9 @@ impl Renderer {
     pub fn collect(&mut self, slot: usize) -> Result<FrameOutput> {
         let s = &mut self.slots[slot];
         if !s.in_flight {
-            return Err(Error::runtime(format!("internal: frame slot {slot} collected without a submit")));
+            return Err(Error::runtime(format!(
+                "internal: frame slot {slot} collected without a submit"
+            )));
         }
         let dev = &self.ctx.device;
         wait_fence(dev, s.fence, "frame")?;
@@ -390,15 +540,27 @@ impl Renderer {
         }
         let gpu = if s.timestamps != vk::QueryPool::null() {
             let mut ts = [0u64; TIMESTAMPS as usize];
-            unsafe { dev.get_query_pool_results(s.timestamps, 0, &mut ts, vk::QueryResultFlags::TYPE_64) }
-                .ctx("vkGetQueryPoolResults (timestamps)")?;
+            unsafe {
+                dev.get_query_pool_results(s.timestamps, 0, &mut ts, vk::QueryResultFlags::TYPE_64)
+            }
+            .ctx("vkGetQueryPoolResults (timestamps)")?;
             let period = self.ctx.limits().timestamp_period as f64;
             let ns = |a: u64, b: u64| b.wrapping_sub(a) as f64 * period;
-            Some(GpuTimes { render_ns: ns(ts[0], ts[1]), copy_ns: ns(ts[1], ts[2]) })
+            Some(GpuTimes {
+                render_ns: ns(ts[0], ts[1]),
+                copy_ns: ns(ts[1], ts[2]),
+            })
         } else {
             None
         };
-        Ok(FrameOutput { image: Rgba8 { width: self.width, height: self.height, pixels }, gpu })
+        Ok(FrameOutput {
+            image: Rgba8 {
+                width: self.width,
+                height: self.height,
+                pixels,
+            },
+            gpu,
+        })
     }
 }
 
@@ -423,7 +585,10 @@ pub fn frame_uniforms(frame: &Prepared, width: u32, height: u32) -> FrameUniform
     }
     FrameUniforms {
         view: s.camera.view().to_cols_array_2d(),
-        projection: s.camera.projection(width as f32 / height as f32).to_cols_array_2d(),
+        projection: s
+            .camera
+            .projection(width as f32 / height as f32)
+            .to_cols_array_2d(),
         eye: env.eye.extend(1.0).to_array(),
         viewer_axis: env.viewer_axis.extend(0.0).to_array(),
         global_ambient: s.lighting.global_ambient,
@@ -470,9 +635,16 @@ impl Drop for Renderer {
         let ctx = self.ctx.clone();
         unsafe {
             // Frames still in flight (an error between submit and collect) must finish first.
-            let fences: Vec<vk::Fence> = self.slots.iter().filter(|s| s.in_flight).map(|s| s.fence).collect();
+            let fences: Vec<vk::Fence> = self
+                .slots
+                .iter()
+                .filter(|s| s.in_flight)
+                .map(|s| s.fence)
+                .collect();
             if !fences.is_empty() {
-                let _ = ctx.device.wait_for_fences(&fences, true, FENCE_TIMEOUT.as_nanos() as u64);
+                let _ = ctx
+                    .device
+                    .wait_for_fences(&fences, true, FENCE_TIMEOUT.as_nanos() as u64);
             }
         }
         for s in &mut self.slots {
@@ -480,7 +652,8 @@ impl Drop for Renderer {
         }
         unsafe {
             if self.descriptor_pool != vk::DescriptorPool::null() {
-                ctx.device.destroy_descriptor_pool(self.descriptor_pool, None);
+                ctx.device
+                    .destroy_descriptor_pool(self.descriptor_pool, None);
             }
             if self.command_pool != vk::CommandPool::null() {
                 ctx.device.destroy_command_pool(self.command_pool, None);

@@ -11,9 +11,15 @@ mod table {
 
 /// The embedded SPIR-V of one shader variant, e.g. "phong_perspective.frag".
 pub fn spirv(name: &str) -> Result<&'static [u8]> {
-    table::SPIRV.iter().find(|(n, _)| *n == name).map(|(_, s)| *s).ok_or_else(|| {
-        Error::runtime(format!("internal: no shader variant {name} was built (see VARIANTS in build.rs)"))
-    })
+    table::SPIRV
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, s)| *s)
+        .ok_or_else(|| {
+            Error::runtime(format!(
+                "internal: no shader variant {name} was built (see VARIANTS in build.rs)"
+            ))
+        })
 }
 
 /// Names of every embedded variant.
@@ -26,5 +32,6 @@ pub fn create_module(ctx: &Context, name: &str) -> Result<vk::ShaderModule> {
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv(name)?))
         .map_err(|e| Error::runtime(format!("internal: shader {name} is not SPIR-V: {e}")))?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
-    unsafe { ctx.device.create_shader_module(&info, None) }.ctx(format!("vkCreateShaderModule ({name})"))
+    unsafe { ctx.device.create_shader_module(&info, None) }
+        .ctx(format!("vkCreateShaderModule ({name})"))
 }

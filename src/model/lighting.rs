@@ -93,7 +93,11 @@ impl Environment {
 
     /// v: toward the eye for the local viewer, the camera's backward axis for the infinite viewer.
     pub fn view_vector(&self, p: Vec3) -> Vec3 {
-        if self.local_viewer { (self.eye - p).normalize() } else { self.viewer_axis }
+        if self.local_viewer {
+            (self.eye - p).normalize()
+        } else {
+            self.viewer_axis
+        }
     }
 }
 
@@ -123,7 +127,11 @@ pub fn specular(m: &MaterialParams, l: Vec3, n: Vec3, v: Vec3, i_s: Vec3) -> Vec
     if s != 0.0 {
         let lv = l + v;
         let len = lv.length();
-        let hn = if len > 0.0 { (lv / len).dot(n).max(0.0) } else { 0.0 };
+        let hn = if len > 0.0 {
+            (lv / len).dot(n).max(0.0)
+        } else {
+            0.0
+        };
         factor = if hn > 0.0 { hn.powf(s) } else { 0.0 };
     }
     factor * i_s * m.specular
@@ -151,12 +159,22 @@ pub fn spot(light: &LightParams, l: Vec3) -> f32 {
         return 1.0;
     }
     let c = c.max(0.0);
-    if c > 0.0 { c.powf(light.spot_exponent) } else { 0.0 }
+    if c > 0.0 {
+        c.powf(light.spot_exponent)
+    } else {
+        0.0
+    }
 }
 
 /// The whole model at world position p with unit normal n; v is the unit vector toward the eye.
 /// RGB clamped to [0, 1]; alpha is the material's diffuse alpha.
-pub fn light_and_material(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec3) -> Vec4 {
+pub fn light_and_material(
+    env: &Environment,
+    m: &MaterialParams,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> Vec4 {
     (unclamped(env, m, p, n, v).clamp(Vec3::ZERO, Vec3::ONE)).extend(m.diffuse.w)
 }
 
@@ -173,7 +191,10 @@ pub fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec
             }
         };
         let scale = attenuation(light, d) * spot(light, l);
-        color += scale * (ambient(m, light.ambient) + diffuse(m, l, n, light.diffuse) + specular(m, l, n, v, light.specular));
+        color += scale
+            * (ambient(m, light.ambient)
+                + diffuse(m, l, n, light.diffuse)
+                + specular(m, l, n, v, light.specular));
     }
     color
 }

@@ -106,22 +106,38 @@ pub fn load(path: &Path) -> Result<Scene> {
     let meta = std::fs::metadata(path)
         .map_err(|e| Error::input(format!("{shown}: cannot read the scene file: {e}")))?;
     if meta.is_dir() {
-        return Err(Error::input(format!("{shown}: is a directory, expected a scene file (.toml)")));
+        return Err(Error::input(format!(
+            "{shown}: is a directory, expected a scene file (.toml)"
+        )));
     }
     let bytes = std::fs::read(path)
         .map_err(|e| Error::input(format!("{shown}: cannot read the scene file: {e}")))?;
     let text = String::from_utf8(bytes).map_err(|e| {
-        Error::input(format!("{shown}: not UTF-8 text (byte {}): expected a TOML scene file", e.utf8_error().valid_up_to()))
+        Error::input(format!(
+            "{shown}: not UTF-8 text (byte {}): expected a TOML scene file",
+            e.utf8_error().valid_up_to()
+        ))
     })?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    parse_str(&text, &shown, if base.as_os_str().is_empty() { PathBuf::from(".") } else { base })
+    parse_str(
+        &text,
+        &shown,
+        if base.as_os_str().is_empty() {
+            PathBuf::from(".")
+        } else {
+            base
+        },
+    )
 }
 
 /// Parse scene text; `file` is the name used in messages.
 pub fn parse_str(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
     let cx = Cx { src: text, file };
     let parsed: FileScene = toml::from_str(text).map_err(|e| cx.toml_error(&e))?;
-    let mut scene = Scene { base_dir, ..Scene::default() };
+    let mut scene = Scene {
+        base_dir,
+        ..Scene::default()
+    };
     if let Some(img) = &parsed.image {
         scene.image = cx.image(img)?;
     }
@@ -136,23 +152,42 @@ pub fn parse_str(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
             return Err(cx.err(
                 light.span(),
                 "light",
-                format!("too many lights: at most {MAX_LIGHTS} are supported, this is light {}", i + 1),
+                format!(
+                    "too many lights: at most {MAX_LIGHTS} are supported, this is light {}",
+                    i + 1
+                ),
             ));
         }
-        scene.lights.push(cx.light(light.get_ref(), &format!("light[{i}]"))?);
+        scene
+            .lights
+            .push(cx.light(light.get_ref(), &format!("light[{i}]"))?);
     }
     for (name, m) in parsed.material.iter().flatten() {
         let key = format!("material.{}", name.get_ref());
-        scene.materials.push((name.get_ref().clone(), cx.material(m, &key)?));
+        scene
+            .materials
+            .push((name.get_ref().clone(), cx.material(m, &key)?));
     }
     for (i, object) in parsed.object.iter().flatten().enumerate() {
         let o = cx.object(object, &format!("object[{i}]"))?;
         if let Some(name) = &o.material {
             if scene.material_index(name).is_none() {
-                let span = object.get_ref().material.as_ref().map_or(object.span(), |m| m.span());
+                let span = object
+                    .get_ref()
+                    .material
+                    .as_ref()
+                    .map_or(object.span(), |m| m.span());
                 let known: Vec<&str> = scene.materials.iter().map(|(n, _)| n.as_str()).collect();
-                let known = if known.is_empty() { "none are defined".to_string() } else { format!("defined: {}", known.join(", ")) };
-                return Err(cx.err(span, &format!("object[{i}].material"), format!("no material named `{name}` ({known})")));
+                let known = if known.is_empty() {
+                    "none are defined".to_string()
+                } else {
+                    format!("defined: {}", known.join(", "))
+                };
+                return Err(cx.err(
+                    span,
+                    &format!("object[{i}].material"),
+                    format!("no material named `{name}` ({known})"),
+                ));
             }
         }
         scene.objects.push(o);
@@ -193,7 +228,10 @@ impl Cx<'_> {
             (t.starts_with('[') && !t.contains('=')).then(|| t.to_string())
         });
         let table = table.last();
-        let key = text.split_once('=').map(|(k, _)| k.trim()).filter(|k| !k.is_empty() && !k.starts_with('['));
+        let key = text
+            .split_once('=')
+            .map(|(k, _)| k.trim())
+            .filter(|k| !k.is_empty() && !k.starts_with('['));
         let place = match (table, key) {
             (Some(t), Some(k)) => format!("{t} {k}: "),
             (None, Some(k)) => format!("{k}: "),
@@ -203,7 +241,14 @@ impl Cx<'_> {
         Error::input(format!("{}:{line}:{col}: {place}{msg}", self.file))
     }
 
-    fn num(&self, v: &S<f64>, key: &str, default: f32, ok: impl Fn(f64) -> bool, expected: &str) -> Result<f32> {
+    fn num(
+        &self,
+        v: &S<f64>,
+        key: &str,
+        default: f32,
+        ok: impl Fn(f64) -> bool,
+        expected: &str,
+    ) -> Result<f32> {
         let Some(v) = v else { return Ok(default) };
         let x = *v.get_ref();
         if !x.is_finite() || !ok(x) {
@@ -216,7 +261,11 @@ impl Cx<'_> {
         let Some(v) = v else { return Ok(default) };
         let x = *v.get_ref();
         if !(lo..=hi).contains(&x) {
-            return Err(self.err(v.span(), key, format!("expected an integer in {lo}..={hi}, found {x}")));
+            return Err(self.err(
+                v.span(),
+                key,
+                format!("expected an integer in {lo}..={hi}, found {x}"),
+            ));
         }
         Ok(x as u32)
     }
@@ -224,14 +273,28 @@ impl Cx<'_> {
     fn color(&self, v: &S<Vec<f64>>, key: &str, default: Color) -> Result<Color> {
         let Some(v) = v else { return Ok(default) };
         let c = v.get_ref();
-        let bad = |what: String| self.err(v.span(), key, format!("expected a color [r, g, b] or [r, g, b, a] with each in 0..=1, {what}"));
+        let bad = |what: String| {
+            self.err(
+                v.span(),
+                key,
+                format!("expected a color [r, g, b] or [r, g, b, a] with each in 0..=1, {what}"),
+            )
+        };
         if c.len() != 3 && c.len() != 4 {
             return Err(bad(format!("found {} numbers", c.len())));
         }
-        if let Some(x) = c.iter().find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x))) {
+        if let Some(x) = c
+            .iter()
+            .find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x)))
+        {
             return Err(bad(format!("found {x}")));
         }
-        Ok([c[0] as f32, c[1] as f32, c[2] as f32, c.get(3).copied().unwrap_or(1.0) as f32])
+        Ok([
+            c[0] as f32,
+            c[1] as f32,
+            c[2] as f32,
+            c.get(3).copied().unwrap_or(1.0) as f32,
+        ])
     }
 
     fn vec3(&self, v: &S<Vec<f64>>, key: &str, default: Vec3) -> Result<Vec3> {
@@ -241,7 +304,11 @@ impl Cx<'_> {
 
     fn vec3_of(&self, c: &[f64], span: Range<usize>, key: &str) -> Result<Vec3> {
         if c.len() != 3 {
-            return Err(self.err(span, key, format!("expected 3 numbers [x, y, z], found {}", c.len())));
+            return Err(self.err(
+                span,
+                key,
+                format!("expected 3 numbers [x, y, z], found {}", c.len()),
+            ));
         }
         if let Some(x) = c.iter().find(|x| !x.is_finite() || x.abs() > 1e30) {
             return Err(self.err(span, key, format!("expected finite numbers, found {x}")));
@@ -265,33 +332,86 @@ impl Cx<'_> {
         let up = self.vec3(&f.up, "camera.up", d.up)?;
         let whole = |v: &S<Vec<f64>>| v.as_ref().map_or(0..0, |v| v.span());
         if (eye - target).length() < 1e-6 {
-            return Err(self.err(whole(&f.target), "camera.target", "must differ from camera.eye"));
+            return Err(self.err(
+                whole(&f.target),
+                "camera.target",
+                "must differ from camera.eye",
+            ));
         }
-        if up.cross(target - eye).length() < 1e-6 * up.length() * (target - eye).length() || up == Vec3::ZERO {
-            return Err(self.err(whole(&f.up), "camera.up", "must be non-zero and not parallel to the view direction"));
+        if up.cross(target - eye).length() < 1e-6 * up.length() * (target - eye).length()
+            || up == Vec3::ZERO
+        {
+            return Err(self.err(
+                whole(&f.up),
+                "camera.up",
+                "must be non-zero and not parallel to the view direction",
+            ));
         }
         let projection = match (&f.fov_y, &f.ortho_height) {
             (Some(_), Some(o)) => {
-                return Err(self.err(o.span(), "camera.ortho_height", "give either fov_y (perspective) or ortho_height (orthographic), not both"));
+                return Err(self.err(
+                    o.span(),
+                    "camera.ortho_height",
+                    "give either fov_y (perspective) or ortho_height (orthographic), not both",
+                ));
             }
             (_, Some(_)) => Projection::Orthographic {
-                height: self.num(&f.ortho_height, "camera.ortho_height", 0.0, |x| x > 0.0 && x < 1e30, "a positive number")?,
+                height: self.num(
+                    &f.ortho_height,
+                    "camera.ortho_height",
+                    0.0,
+                    |x| x > 0.0 && x < 1e30,
+                    "a positive number",
+                )?,
             },
             (fov, None) => {
-                let Projection::Perspective { fov_y } = d.projection else { unreachable!() };
+                let Projection::Perspective { fov_y } = d.projection else {
+                    unreachable!()
+                };
                 Projection::Perspective {
-                    fov_y: self.num(fov, "camera.fov_y", fov_y, |x| x > 0.0 && x < 180.0, "degrees in (0, 180)")?,
+                    fov_y: self.num(
+                        fov,
+                        "camera.fov_y",
+                        fov_y,
+                        |x| x > 0.0 && x < 180.0,
+                        "degrees in (0, 180)",
+                    )?,
                 }
             }
         };
         let perspective = matches!(projection, Projection::Perspective { .. });
-        let near = self.num(&f.near, "camera.near", d.near, |x| (!perspective || x > 0.0) && x.abs() < 1e30, if perspective { "a positive number" } else { "a number" })?;
+        let near = self.num(
+            &f.near,
+            "camera.near",
+            d.near,
+            |x| (!perspective || x > 0.0) && x.abs() < 1e30,
+            if perspective {
+                "a positive number"
+            } else {
+                "a number"
+            },
+        )?;
         let far = self.num(&f.far, "camera.far", d.far, |x| x.abs() < 1e30, "a number")?;
         if far <= near {
-            let span = f.far.as_ref().or(f.near.as_ref()).map_or(0..0, |v| v.span());
-            return Err(self.err(span, "camera.far", format!("must be greater than camera.near ({near}), found {far}")));
+            let span = f
+                .far
+                .as_ref()
+                .or(f.near.as_ref())
+                .map_or(0..0, |v| v.span());
+            return Err(self.err(
+                span,
+                "camera.far",
+                format!("must be greater than camera.near ({near}), found {far}"),
+            ));
         }
-        Ok(Camera { eye, target, up, projection, near, far })
+        Ok(Camera {
+            eye,
+            target,
+            up,
+            projection,
+            near,
+            far,
+        })
     }
 
     fn lighting(&self, f: &FileLighting) -> Result<Lighting> {
@@ -299,20 +419,38 @@ impl Cx<'_> {
         let shading = match &f.shading {
             None => d.shading,
             Some(s) => Shading::parse(s.get_ref()).ok_or_else(|| {
-                self.err(s.span(), "lighting.shading", format!("expected one of flat, gouraud, phong, unlit, found \"{}\"", s.get_ref()))
+                self.err(
+                    s.span(),
+                    "lighting.shading",
+                    format!(
+                        "expected one of flat, gouraud, phong, unlit, found \"{}\"",
+                        s.get_ref()
+                    ),
+                )
             })?,
         };
         let interpolation = match &f.interpolation {
             None => d.interpolation,
             Some(s) => Interpolation::parse(s.get_ref()).ok_or_else(|| {
-                self.err(s.span(), "lighting.interpolation", format!("expected perspective or screen, found \"{}\"", s.get_ref()))
+                self.err(
+                    s.span(),
+                    "lighting.interpolation",
+                    format!("expected perspective or screen, found \"{}\"", s.get_ref()),
+                )
             })?,
         };
         Ok(Lighting {
             shading,
             interpolation,
-            global_ambient: self.color(&f.global_ambient, "lighting.global_ambient", d.global_ambient)?,
-            local_viewer: f.local_viewer.as_ref().map_or(d.local_viewer, |v| *v.get_ref()),
+            global_ambient: self.color(
+                &f.global_ambient,
+                "lighting.global_ambient",
+                d.global_ambient,
+            )?,
+            local_viewer: f
+                .local_viewer
+                .as_ref()
+                .map_or(d.local_viewer, |v| *v.get_ref()),
             two_sided: f.two_sided.as_ref().map_or(d.two_sided, |v| *v.get_ref()),
         })
     }
@@ -326,33 +464,82 @@ impl Cx<'_> {
                 "point" => LightKind::Point,
                 "spot" => LightKind::Spot,
                 other => {
-                    return Err(self.err(s.span(), &format!("{key}.type"), format!("expected one of directional, point, spot, found \"{other}\"")));
+                    return Err(self.err(
+                        s.span(),
+                        &format!("{key}.type"),
+                        format!("expected one of directional, point, spot, found \"{other}\""),
+                    ));
                 }
             },
         };
         // A key that does not apply to this type of light is a mistake worth reporting.
-        let only = |present: bool, span: Option<Range<usize>>, name: &str, kinds: &[LightKind], what: &str| -> Result<()> {
+        let only = |present: bool,
+                    span: Option<Range<usize>>,
+                    name: &str,
+                    kinds: &[LightKind],
+                    what: &str|
+         -> Result<()> {
             if present && !kinds.contains(&kind) {
-                return Err(self.err(span.unwrap_or(0..0), &format!("{key}.{name}"), format!("applies to {what} only, this is a {} light", kind.name())));
+                return Err(self.err(
+                    span.unwrap_or(0..0),
+                    &format!("{key}.{name}"),
+                    format!("applies to {what} only, this is a {} light", kind.name()),
+                ));
             }
             Ok(())
         };
         use LightKind::*;
-        only(f.direction.is_some(), f.direction.as_ref().map(|v| v.span()), "direction", &[Directional, Spot], "directional and spot lights")?;
-        only(f.position.is_some(), f.position.as_ref().map(|v| v.span()), "position", &[Point, Spot], "point and spot lights")?;
-        only(f.attenuation.is_some(), f.attenuation.as_ref().map(|v| v.span()), "attenuation", &[Point, Spot], "point and spot lights")?;
-        only(f.cutoff.is_some(), f.cutoff.as_ref().map(|v| v.span()), "cutoff", &[Spot], "spot lights")?;
-        only(f.exponent.is_some(), f.exponent.as_ref().map(|v| v.span()), "exponent", &[Spot], "spot lights")?;
+        only(
+            f.direction.is_some(),
+            f.direction.as_ref().map(|v| v.span()),
+            "direction",
+            &[Directional, Spot],
+            "directional and spot lights",
+        )?;
+        only(
+            f.position.is_some(),
+            f.position.as_ref().map(|v| v.span()),
+            "position",
+            &[Point, Spot],
+            "point and spot lights",
+        )?;
+        only(
+            f.attenuation.is_some(),
+            f.attenuation.as_ref().map(|v| v.span()),
+            "attenuation",
+            &[Point, Spot],
+            "point and spot lights",
+        )?;
+        only(
+            f.cutoff.is_some(),
+            f.cutoff.as_ref().map(|v| v.span()),
+            "cutoff",
+            &[Spot],
+            "spot lights",
+        )?;
+        only(
+            f.exponent.is_some(),
+            f.exponent.as_ref().map(|v| v.span()),
+            "exponent",
+            &[Spot],
+            "spot lights",
+        )?;
 
         let direction = self.vec3(&f.direction, &format!("{key}.direction"), d.direction)?;
         let Some(direction) = direction.try_normalize() else {
-            return Err(self.err(f.direction.as_ref().map_or(0..0, |v| v.span()), &format!("{key}.direction"), "must not be the zero vector"));
+            return Err(self.err(
+                f.direction.as_ref().map_or(0..0, |v| v.span()),
+                &format!("{key}.direction"),
+                "must not be the zero vector",
+            ));
         };
         let attenuation = match &f.attenuation {
             None => d.attenuation,
             Some(v) => {
                 let a = v.get_ref();
-                let ok = a.len() == 3 && a.iter().all(|x| x.is_finite() && *x >= 0.0 && *x < 1e30) && a.iter().any(|x| *x > 0.0);
+                let ok = a.len() == 3
+                    && a.iter().all(|x| x.is_finite() && *x >= 0.0 && *x < 1e30)
+                    && a.iter().any(|x| *x > 0.0);
                 if !ok {
                     return Err(self.err(v.span(), &format!("{key}.attenuation"), format!("expected [constant, linear, quadratic], each >= 0 and not all 0, found {a:?}")));
                 }
@@ -367,8 +554,20 @@ impl Cx<'_> {
             diffuse: self.color(&f.diffuse, &format!("{key}.diffuse"), d.diffuse)?,
             specular: self.color(&f.specular, &format!("{key}.specular"), d.specular)?,
             attenuation,
-            cutoff: self.num(&f.cutoff, &format!("{key}.cutoff"), d.cutoff, |x| x > 0.0 && x <= 90.0, "degrees with 0 < cutoff <= 90")?,
-            exponent: self.num(&f.exponent, &format!("{key}.exponent"), d.exponent, |x| (0.0..=128.0).contains(&x), "a number in 0..=128")?,
+            cutoff: self.num(
+                &f.cutoff,
+                &format!("{key}.cutoff"),
+                d.cutoff,
+                |x| x > 0.0 && x <= 90.0,
+                "degrees with 0 < cutoff <= 90",
+            )?,
+            exponent: self.num(
+                &f.exponent,
+                &format!("{key}.exponent"),
+                d.exponent,
+                |x| (0.0..=128.0).contains(&x),
+                "a number in 0..=128",
+            )?,
         })
     }
 
@@ -379,7 +578,13 @@ impl Cx<'_> {
             diffuse: self.color(&f.diffuse, &format!("{key}.diffuse"), d.diffuse)?,
             specular: self.color(&f.specular, &format!("{key}.specular"), d.specular)?,
             emission: self.color(&f.emission, &format!("{key}.emission"), d.emission)?,
-            shininess: self.num(&f.shininess, &format!("{key}.shininess"), d.shininess, |x| (0.0..=128.0).contains(&x), "a number in 0..=128")?,
+            shininess: self.num(
+                &f.shininess,
+                &format!("{key}.shininess"),
+                d.shininess,
+                |x| (0.0..=128.0).contains(&x),
+                "a number in 0..=128",
+            )?,
         })
     }
 
@@ -399,13 +604,31 @@ impl Cx<'_> {
                 toml::Value::Float(x) => Vec3::splat(*x as f32),
                 toml::Value::Array(a) => {
                     let nums: Option<Vec<f64>> = a.iter().map(as_f64).collect();
-                    let nums = nums.ok_or_else(|| self.err(s.span(), &k, "expected a number or [sx, sy, sz]"))?;
+                    let nums = nums.ok_or_else(|| {
+                        self.err(s.span(), &k, "expected a number or [sx, sy, sz]")
+                    })?;
                     self.vec3_of(&nums, s.span(), &k)?
                 }
-                other => return Err(self.err(s.span(), &k, format!("expected a number or [sx, sy, sz], found {}", other.type_str()))),
+                other => {
+                    return Err(self.err(
+                        s.span(),
+                        &k,
+                        format!(
+                            "expected a number or [sx, sy, sz], found {}",
+                            other.type_str()
+                        ),
+                    ));
+                }
             };
-            if !scale.is_finite() || scale.cmpeq(Vec3::ZERO).any() || scale.abs().max_element() > 1e30 {
-                return Err(self.err(s.span(), &k, format!("expected finite, non-zero factors, found {scale}")));
+            if !scale.is_finite()
+                || scale.cmpeq(Vec3::ZERO).any()
+                || scale.abs().max_element() > 1e30
+            {
+                return Err(self.err(
+                    s.span(),
+                    &k,
+                    format!("expected finite, non-zero factors, found {scale}"),
+                ));
             }
             object.scale = scale;
         }
@@ -416,50 +639,95 @@ impl Cx<'_> {
         let span = v.span();
         const SHAPES: &str = "a path to an OBJ file, or one of { sphere = { stacks, slices } }, { plane = { divisions } }, { cube = {} }, { torus = { rings, sides, minor_radius } }";
         let table = match v.get_ref() {
-            toml::Value::String(path) if !path.is_empty() => return Ok(MeshSource::Obj(PathBuf::from(path))),
+            toml::Value::String(path) if !path.is_empty() => {
+                return Ok(MeshSource::Obj(PathBuf::from(path)));
+            }
             toml::Value::Table(t) if t.len() == 1 => t,
             _ => return Err(self.err(span, key, format!("expected {SHAPES}"))),
         };
         let (shape, params) = table.iter().next().expect("one entry");
         let toml::Value::Table(params) = params else {
-            return Err(self.err(span, &format!("{key}.{shape}"), "expected a table of parameters, e.g. {}"));
+            return Err(self.err(
+                span,
+                &format!("{key}.{shape}"),
+                "expected a table of parameters, e.g. {}",
+            ));
         };
         let allowed: &[&str] = match shape.as_str() {
             "sphere" => &["stacks", "slices"],
             "plane" => &["divisions"],
             "cube" => &[],
             "torus" => &["rings", "sides", "minor_radius"],
-            other => return Err(self.err(span, key, format!("unknown mesh shape `{other}`: expected {SHAPES}"))),
+            other => {
+                return Err(self.err(
+                    span,
+                    key,
+                    format!("unknown mesh shape `{other}`: expected {SHAPES}"),
+                ));
+            }
         };
         if let Some(k) = params.keys().find(|k| !allowed.contains(&k.as_str())) {
-            let expected = if allowed.is_empty() { "no parameters".to_string() } else { allowed.join(", ") };
-            return Err(self.err(span, &format!("{key}.{shape}.{k}"), format!("unknown parameter: `{shape}` takes {expected}")));
+            let expected = if allowed.is_empty() {
+                "no parameters".to_string()
+            } else {
+                allowed.join(", ")
+            };
+            return Err(self.err(
+                span,
+                &format!("{key}.{shape}.{k}"),
+                format!("unknown parameter: `{shape}` takes {expected}"),
+            ));
         }
         let int = |name: &str, default: u32, lo: u32, hi: u32| -> Result<u32> {
             match params.get(name) {
                 None => Ok(default),
-                Some(toml::Value::Integer(i)) if (lo as i64..=hi as i64).contains(i) => Ok(*i as u32),
-                Some(other) => Err(self.err(span.clone(), &format!("{key}.{shape}.{name}"), format!("expected an integer in {lo}..={hi}, found {other}"))),
+                Some(toml::Value::Integer(i)) if (lo as i64..=hi as i64).contains(i) => {
+                    Ok(*i as u32)
+                }
+                Some(other) => Err(self.err(
+                    span.clone(),
+                    &format!("{key}.{shape}.{name}"),
+                    format!("expected an integer in {lo}..={hi}, found {other}"),
+                )),
             }
         };
         let source = match shape.as_str() {
-            "sphere" => MeshSource::Sphere { stacks: int("stacks", 16, 2, 1 << 16)?, slices: int("slices", 32, 3, 1 << 16)? },
-            "plane" => MeshSource::Plane { divisions: int("divisions", 8, 1, 1 << 12)? },
+            "sphere" => MeshSource::Sphere {
+                stacks: int("stacks", 16, 2, 1 << 16)?,
+                slices: int("slices", 32, 3, 1 << 16)?,
+            },
+            "plane" => MeshSource::Plane {
+                divisions: int("divisions", 8, 1, 1 << 12)?,
+            },
             "cube" => MeshSource::Cube,
             _ => {
                 let minor_radius = match params.get("minor_radius") {
                     None => 0.3,
                     Some(x) => match as_f64(x) {
                         Some(r) if r > 0.0 && r < 1.0 => r as f32,
-                        _ => return Err(self.err(span, &format!("{key}.torus.minor_radius"), format!("expected a number with 0 < minor_radius < 1, found {x}"))),
+                        _ => {
+                            return Err(self.err(
+                                span,
+                                &format!("{key}.torus.minor_radius"),
+                                format!("expected a number with 0 < minor_radius < 1, found {x}"),
+                            ));
+                        }
                     },
                 };
-                MeshSource::Torus { rings: int("rings", 32, 3, 1 << 16)?, sides: int("sides", 16, 3, 1 << 16)?, minor_radius }
+                MeshSource::Torus {
+                    rings: int("rings", 32, 3, 1 << 16)?,
+                    sides: int("sides", 16, 3, 1 << 16)?,
+                    minor_radius,
+                }
             }
         };
         let tris = source.procedural_triangles().unwrap_or(0);
         if tris > MAX_TRIANGLES {
-            return Err(self.err(span, key, format!("{shape} would have {tris} triangles; at most {MAX_TRIANGLES} are allowed")));
+            return Err(self.err(
+                span,
+                key,
+                format!("{shape} would have {tris} triangles; at most {MAX_TRIANGLES} are allowed"),
+            ));
         }
         Ok(source)
     }
@@ -499,21 +767,48 @@ mod tests {
 
     #[test]
     fn errors_name_file_line_and_key() {
-        assert_eq!(err("[image]\nwidth = 0\n"), "t.toml:2:9: image.width: expected an integer in 1..=32768, found 0");
-        assert_eq!(err("[material.m]\nshininess = -1.0\n"), "t.toml:2:13: material.m.shininess: expected a number in 0..=128, found -1");
-        assert!(err("[image]\nwidht = 3\n").starts_with("t.toml:2:1: [image] widht: unknown field `widht`"));
-        assert!(err("[lighting]\nshading = 3\n").starts_with("t.toml:2:11: [lighting] shading: invalid type: integer `3`"));
-        assert!(err("[material.m]\ndiffuse = [nan, 0, 0]\n").contains("material.m.diffuse: expected a color"));
-        assert!(err("[[light]]\ntype = \"point\"\ncutoff = 3\n").contains("light[0].cutoff: applies to spot lights only"));
-        assert!(err("[[object]]\nmesh = { sphere = { stacks = 1000000000 } }\n").contains("expected an integer in 2..=65536"));
-        assert!(err("[[object]]\nmesh = { cube = {} }\nmaterial = \"x\"\n").contains("t.toml:3:12: object[0].material: no material named `x`"));
+        assert_eq!(
+            err("[image]\nwidth = 0\n"),
+            "t.toml:2:9: image.width: expected an integer in 1..=32768, found 0"
+        );
+        assert_eq!(
+            err("[material.m]\nshininess = -1.0\n"),
+            "t.toml:2:13: material.m.shininess: expected a number in 0..=128, found -1"
+        );
+        assert!(
+            err("[image]\nwidht = 3\n")
+                .starts_with("t.toml:2:1: [image] widht: unknown field `widht`")
+        );
+        assert!(
+            err("[lighting]\nshading = 3\n")
+                .starts_with("t.toml:2:11: [lighting] shading: invalid type: integer `3`")
+        );
+        assert!(
+            err("[material.m]\ndiffuse = [nan, 0, 0]\n")
+                .contains("material.m.diffuse: expected a color")
+        );
+        assert!(
+            err("[[light]]\ntype = \"point\"\ncutoff = 3\n")
+                .contains("light[0].cutoff: applies to spot lights only")
+        );
+        assert!(
+            err("[[object]]\nmesh = { sphere = { stacks = 1000000000 } }\n")
+                .contains("expected an integer in 2..=65536")
+        );
+        assert!(
+            err("[[object]]\nmesh = { cube = {} }\nmaterial = \"x\"\n")
+                .contains("t.toml:3:12: object[0].material: no material named `x`")
+        );
         assert!(err("x = [\n").starts_with("t.toml:1:"));
     }
 
     #[test]
     fn seventeen_lights_is_an_error_naming_the_limit() {
         let text = "[[light]]\n".repeat(17);
-        assert_eq!(err(&text), "t.toml:17:1: light: too many lights: at most 16 are supported, this is light 17");
+        assert_eq!(
+            err(&text),
+            "t.toml:17:1: light: too many lights: at most 16 are supported, this is light 17"
+        );
         assert_eq!(parse(&"[[light]]\n".repeat(16)).unwrap().lights.len(), 16);
     }
 

@@ -75,7 +75,11 @@ pub enum MeshSource {
     /// 2x2x2 cube, face normals.
     Cube,
     /// Major radius 1 in the XZ plane.
-    Torus { rings: u32, sides: u32, minor_radius: f32 },
+    Torus {
+        rings: u32,
+        sides: u32,
+        minor_radius: f32,
+    },
 }
 
 /// The most triangles one procedural mesh may have: bounds memory and time for absurd parameters.
@@ -101,15 +105,22 @@ pub struct Part {
 }
 
 pub fn load(source: &MeshSource, base_dir: &Path) -> Result<Vec<Part>> {
-    let procedural = |mesh| Ok(vec![Part { mesh, material: None }]);
+    let procedural = |mesh| {
+        Ok(vec![Part {
+            mesh,
+            material: None,
+        }])
+    };
     match *source {
         MeshSource::Obj(ref path) => load_obj(&base_dir.join(path)),
         MeshSource::Sphere { stacks, slices } => procedural(sphere(stacks, slices)),
         MeshSource::Plane { divisions } => procedural(plane(divisions)),
         MeshSource::Cube => procedural(cube()),
-        MeshSource::Torus { rings, sides, minor_radius } => {
-            procedural(torus(rings, sides, minor_radius))
-        }
+        MeshSource::Torus {
+            rings,
+            sides,
+            minor_radius,
+        } => procedural(torus(rings, sides, minor_radius)),
     }
 }
 
@@ -232,9 +243,15 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
     let meta = std::fs::metadata(path)
         .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
     if meta.is_dir() {
-        return Err(Error::input(format!("{shown}: is a directory, expected an OBJ file")));
+        return Err(Error::input(format!(
+            "{shown}: is a directory, expected an OBJ file"
+        )));
     }
-    let options = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ..Default::default()
+    };
     let (models, materials) = tobj::load_obj(path, &options)
         .map_err(|e| Error::input(format!("{shown}: not a valid OBJ file: {e}")))?;
     let materials = match materials {
@@ -250,9 +267,16 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
         let count = m.positions.len() / 3;
         let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
         if positions.iter().any(|p| !p.is_finite()) {
-            return Err(Error::input(format!("{shown}: object `{}` has a non-finite position", model.name)));
+            return Err(Error::input(format!(
+                "{shown}: object `{}` has a non-finite position",
+                model.name
+            )));
         }
-        let tris: Vec<[u32; 3]> = m.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        let tris: Vec<[u32; 3]> = m
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
         if let Some(bad) = m.indices.iter().find(|&&i| i as usize >= count) {
             return Err(Error::input(format!(
                 "{shown}: object `{}` has vertex index {} but only {count} positions",
@@ -272,14 +296,22 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
                 for (k, nk) in n.iter_mut().enumerate() {
                     let ni = m.normal_indices[t * 3 + k] as usize;
                     let raw = *normals.get(ni).ok_or_else(|| {
-                        Error::input(format!("{shown}: object `{}` has normal index {} out of range", model.name, ni + 1))
+                        Error::input(format!(
+                            "{shown}: object `{}` has normal index {} out of range",
+                            model.name,
+                            ni + 1
+                        ))
                     })?;
                     *nk = raw.try_normalize().unwrap_or(Vec3::ZERO);
                 }
                 let face = face_normal(p[0], p[1], p[2]).unwrap_or(n[0]);
                 for k in 0..3 {
                     let nk = if n[k] == Vec3::ZERO { face } else { n[k] };
-                    vertices.push(Vertex { position: p[k].to_array(), normal: nk.to_array(), face_normal: face.to_array() });
+                    vertices.push(Vertex {
+                        position: p[k].to_array(),
+                        normal: nk.to_array(),
+                        face_normal: face.to_array(),
+                    });
                 }
             }
             Mesh { vertices }
@@ -293,14 +325,19 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
                     acc[i as usize] += n;
                 }
             }
-            let normals: Vec<Vec3> = acc.iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)).collect();
+            let normals: Vec<Vec3> = acc
+                .iter()
+                .map(|n| n.try_normalize().unwrap_or(Vec3::Y))
+                .collect();
             Mesh::from_indexed(&positions, &normals, &tris)
         };
         let material = m.material_id.and_then(|id| materials.get(id)).map(from_mtl);
         parts.push(Part { mesh, material });
     }
     if parts.is_empty() {
-        return Err(Error::input(format!("{shown}: the OBJ file has no triangles")));
+        return Err(Error::input(format!(
+            "{shown}: the OBJ file has no triangles"
+        )));
     }
     Ok(parts)
 }
@@ -308,16 +345,28 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
 /// MTL to material: Ka, Kd, Ks, Ke, Ns, d -> ambient, diffuse, specular, emission, shininess, alpha.
 fn from_mtl(m: &tobj::Material) -> Material {
     let d = Material::default();
-    let rgb = |c: Option<[f32; 3]>, default: [f32; 4]| c.map_or(default, |c| [c[0], c[1], c[2], 1.0]);
+    let rgb =
+        |c: Option<[f32; 3]>, default: [f32; 4]| c.map_or(default, |c| [c[0], c[1], c[2], 1.0]);
     let mut diffuse = rgb(m.diffuse, d.diffuse);
     diffuse[3] = m.dissolve.unwrap_or(1.0);
-    let clamp = |c: [f32; 4]| c.map(|x| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 });
+    let clamp = |c: [f32; 4]| {
+        c.map(|x| {
+            if x.is_finite() {
+                x.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        })
+    };
     Material {
         ambient: clamp(rgb(m.ambient, d.ambient)),
         diffuse: clamp(diffuse),
         specular: clamp(rgb(m.specular, d.specular)),
         emission: clamp(rgb(m.emissive, d.emission)),
-        shininess: m.shininess.filter(|s| s.is_finite()).map_or(d.shininess, |s| s.clamp(0.0, 128.0)),
+        shininess: m
+            .shininess
+            .filter(|s| s.is_finite())
+            .map_or(d.shininess, |s| s.clamp(0.0, 128.0)),
     }
 }
 
@@ -337,13 +386,29 @@ mod tests {
     #[test]
     fn procedural_meshes_wind_counter_clockwise_from_outside() {
         for (mesh, source) in [
-            (sphere(8, 12), MeshSource::Sphere { stacks: 8, slices: 12 }),
+            (
+                sphere(8, 12),
+                MeshSource::Sphere {
+                    stacks: 8,
+                    slices: 12,
+                },
+            ),
             (plane(3), MeshSource::Plane { divisions: 3 }),
             (cube(), MeshSource::Cube),
-            (torus(12, 8, 0.3), MeshSource::Torus { rings: 12, sides: 8, minor_radius: 0.3 }),
+            (
+                torus(12, 8, 0.3),
+                MeshSource::Torus {
+                    rings: 12,
+                    sides: 8,
+                    minor_radius: 0.3,
+                },
+            ),
         ] {
             check_outward(&mesh);
-            assert_eq!(mesh.triangle_count() as u64, source.procedural_triangles().unwrap());
+            assert_eq!(
+                mesh.triangle_count() as u64,
+                source.procedural_triangles().unwrap()
+            );
         }
     }
 

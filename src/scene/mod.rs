@@ -44,7 +44,11 @@ pub struct ImageDesc {
 
 impl Default for ImageDesc {
     fn default() -> Self {
-        ImageDesc { width: 640, height: 480, background: [0.0, 0.0, 0.0, 1.0] }
+        ImageDesc {
+            width: 640,
+            height: 480,
+            background: [0.0, 0.0, 0.0, 1.0],
+        }
     }
 }
 
@@ -114,7 +118,12 @@ pub enum Shading {
 }
 
 impl Shading {
-    pub const ALL: [Shading; 4] = [Shading::Flat, Shading::Gouraud, Shading::Phong, Shading::Unlit];
+    pub const ALL: [Shading; 4] = [
+        Shading::Flat,
+        Shading::Gouraud,
+        Shading::Phong,
+        Shading::Unlit,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -147,7 +156,9 @@ impl Interpolation {
     }
 
     pub fn parse(s: &str) -> Option<Interpolation> {
-        [Interpolation::Perspective, Interpolation::Screen].into_iter().find(|m| m.name() == s)
+        [Interpolation::Perspective, Interpolation::Screen]
+            .into_iter()
+            .find(|m| m.name() == s)
     }
 }
 
@@ -258,7 +269,13 @@ pub struct Object {
 
 impl Object {
     pub fn new(mesh: MeshSource) -> Object {
-        Object { mesh, material: None, translate: Vec3::ZERO, rotate: Vec3::ZERO, scale: Vec3::ONE }
+        Object {
+            mesh,
+            material: None,
+            translate: Vec3::ZERO,
+            rotate: Vec3::ZERO,
+            scale: Vec3::ONE,
+        }
     }
 
     /// model = T * Rz * Ry * Rx * S
@@ -292,8 +309,12 @@ pub const DEFAULT_SCENE_TOML: &str = include_str!("../../examples/default.toml")
 impl Scene {
     /// The scene `litmus` renders with no arguments.
     pub fn builtin_default() -> Scene {
-        format::parse_str(DEFAULT_SCENE_TOML, "examples/default.toml", PathBuf::from("."))
-            .expect("the embedded default scene is valid (tested)")
+        format::parse_str(
+            DEFAULT_SCENE_TOML,
+            "examples/default.toml",
+            PathBuf::from("."),
+        )
+        .expect("the embedded default scene is valid (tested)")
     }
 
     pub fn material_index(&self, name: &str) -> Option<usize> {
@@ -336,7 +357,9 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
         let model = object.model_matrix();
         let normal_matrix = Mat3::from_mat4(model).inverse().transpose();
         if !normal_matrix.is_finite() {
-            return Err(Error::input(format!("object[{i}]: the transform is singular (zero scale?)")));
+            return Err(Error::input(format!(
+                "object[{i}]: the transform is singular (zero scale?)"
+            )));
         }
         let override_material = match &object.material {
             Some(name) => Some(scene.material_index(name).ok_or_else(|| {
@@ -356,11 +379,20 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
                     materials.len() - 1
                 }),
             };
-            draws.push(Draw { mesh: Arc::new(part.mesh), material, model, normal_matrix });
+            draws.push(Draw {
+                mesh: Arc::new(part.mesh),
+                material,
+                model,
+                normal_matrix,
+            });
         }
     }
     if materials.is_empty() {
         materials.push(Material::default());
     }
-    Ok(Prepared { scene: scene.clone(), materials, draws })
+    Ok(Prepared {
+        scene: scene.clone(),
+        materials,
+        draws,
+    })
 }

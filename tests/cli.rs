@@ -1,0 +1,227 @@
+//! The command line as a user types it: outputs, exit codes, messages, nothing half-written.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::temp_dir;
+
+fn litmus(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(args)
+        .current_dir(dir)
+        .env("LITMUS_VALIDATE", "1")
+        .output()
+        .expect("litmus runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn no_arguments_renders_the_default_scene_to_litmus_png() {
+    let dir = temp_dir("default");
+    let o = litmus(&dir, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "", "no validation messages, no warnings");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.starts_with("litmus.png: 640x480 phong (5 objects,"),
+        "{out}"
+    );
+    let img = litmus::pixels::Rgba8::read_png(&dir.join("litmus.png")).unwrap();
+    assert_eq!((img.width, img.height), (640, 480));
+    // The shipped example is the embedded default: rendering it gives the same bytes.
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
+    let o = litmus(
+        &dir,
+        &["render", example.to_str().unwrap(), "-o", "example.png"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.join("litmus.png")).unwrap(),
+        std::fs::read(dir.join("example.png")).unwrap()
+    );
+    assert_eq!(
+        files_in(&dir),
+        ["example.png", "litmus.png"],
+        "no temporary files left behind"
+    );
+}
+
+#[test]
+fn render_with_shading_and_size_overrides() {
+    let dir = temp_dir("overrides");
+    let o = litmus(
+        &dir,
+        &[
+            "render",
+            "--shading",
+            "flat",
+            "--size",
+            "120x90",
+            "-o",
+            "flat.png",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).starts_with("flat.png: 120x90 flat"));
+    let img = litmus::pixels::Rgba8::read_png(&dir.join("flat.png")).unwrap();
+    assert_eq!((img.width, img.height), (120, 90));
+}
+
+#[test]
+fn relative_obj_paths_resolve_against_the_scene_file() {
+    let dir = temp_dir("obj");
+    std::fs::create_dir(dir.join("models")).unwrap();
+    std::fs::write(
+        dir.join("models/tri.obj"),
+        "mtllib tri.mtl\nv -1 -1 0\nv 1 -1 0\nv 0 1 0\nusemtl glow\nf 1 2 3\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("models/tri.mtl"),
+        "newmtl glow\nKa 0 0 0\nKd 0 0 0\nKe 0.2 0.4 0.6\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("scene.toml"),
+        "[image]\nwidth = 32\nheight = 32\n[lighting]\nglobal_ambient = [0, 0, 0]\n[camera]\northo_height = 3.0\n[[object]]\nmesh = \"models/tri.obj\"\n",
+    )
+    .unwrap();
+    let o = litmus(
+        Path::new("/"),
+        &[
+            "render",
+            dir.join("scene.toml").to_str().unwrap(),
+            "-o",
+            dir.join("t.png").to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = litmus::pixels::Rgba8::read_png(&dir.join("t.png")).unwrap();
+    // The MTL's Ke is the emission: the triangle's centre shows exactly it.
+    assert_eq!(img.get(16, 17), [51, 102, 153, 255]);
+    assert_eq!(img.get(1, 1), [0, 0, 0, 255]);
+}
+
+/// Bad input: exit 2, one line naming the place, and no output file.
+fn bad_input(tag: &str, scene: Option<&str>, extra: &[&str], expect: &str) {
+    let dir = temp_dir(tag);
+    let mut args = vec!["render".to_string()];
+    if let Some(text) = scene {
+        std::fs::write(dir.join("s.toml"), text).unwrap();
+        args.push("s.toml".into());
+    }
+    args.extend(extra.iter().map(|s| s.to_string()));
+    if !extra.contains(&"-o") {
+        args.extend(["-o".to_string(), "out.png".to_string()]);
+    }
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = litmus(&dir, &args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{tag}: {err}");
+    assert!(err.contains(expect), "{tag}: expected `{expect}` in: {err}");
+    assert!(!err.contains("panicked"), "{tag}: {err}");
+    assert!(!dir.join("out.png").exists(), "{tag}: wrote an output file");
+    assert_eq!(
+        files_in(&dir).iter().filter(|f| *f != "s.toml").count(),
+        0,
+        "{tag}: left files behind"
+    );
+}
+
+#[test]
+fn bad_input_exits_2_names_the_place_and_writes_nothing() {
+    bad_input(
+        "missing",
+        None,
+        &["nope.toml"],
+        "nope.toml: cannot read the scene file",
+    );
+    bad_input("toml", Some("[image\nwidth = 3\n"), &[], "s.toml:1:");
+    bad_input(
+        "unknown",
+        Some("[camera]\nfov = 30\n"),
+        &[],
+        "s.toml:2:1: [camera] fov: unknown field `fov`",
+    );
+    bad_input(
+        "shininess",
+        Some("[material.m]\nshininess = -2\n"),
+        &[],
+        "s.toml:2:13: material.m.shininess: expected a number in 0..=128, found -2",
+    );
+    bad_input(
+        "nan",
+        Some("[camera]\nfov_y = nan\n"),
+        &[],
+        "s.toml:2:9: camera.fov_y: expected degrees in (0, 180), found NaN",
+    );
+    bad_input(
+        "zero",
+        Some("[image]\nwidth = 0\n"),
+        &[],
+        "s.toml:2:9: image.width: expected an integer in 1..=32768, found 0",
+    );
+    bad_input(
+        "zero-cli",
+        None,
+        &["--size", "0x10"],
+        "each side must be in 1..=32768",
+    );
+    bad_input(
+        "device-max",
+        Some("[image]\nwidth = 20000\nheight = 2\n"),
+        &[],
+        "image.width = 20000: this device",
+    );
+    bad_input(
+        "lights",
+        Some(&"[[light]]\n".repeat(17)),
+        &[],
+        "s.toml:17:1: light: too many lights: at most 16",
+    );
+    bad_input(
+        "shading",
+        None,
+        &["--shading", "gourad"],
+        "invalid value 'gourad'",
+    );
+    bad_input("dir-output", None, &["-o", "."], "is a directory");
+}
+
+#[test]
+fn info_lists_the_device_and_its_limits() {
+    let dir = temp_dir("info");
+    let o = litmus(&dir, &["info", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let d = &v["devices"][0];
+    assert_eq!(d["suitable"], true);
+    assert!(d["limits"]["max_image_dimension_2d"].as_u64().unwrap() >= 4096);
+    assert_eq!(d["features"]["dynamic_rendering"], true);
+    let o = litmus(&dir, &["info"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("maxImageDimension2D"));
+}
+
+#[test]
+fn help_explains_commands_and_exit_codes() {
+    let o = litmus(Path::new("/"), &["--help"]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in ["render", "info", "bench", "--validate", "Exit codes"] {
+        assert!(text.contains(needle), "--help lacks {needle}");
+    }
+}

@@ -1,0 +1,65 @@
+//! Helpers shared by the integration tests: every GPU render runs with the validation layer on
+//! and fails on any message.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use litmus::pixels::Rgba8;
+use litmus::render::{GpuOptions, render_gpu};
+use litmus::scene::{self, Prepared, Scene};
+
+pub fn scene(toml: &str) -> Scene {
+    scene::format::parse_str(toml, "test.toml", PathBuf::from(".")).expect("test scene parses")
+}
+
+pub fn prepared(toml: &str) -> Prepared {
+    scene::prepare(&scene(toml)).expect("test scene prepares")
+}
+
+/// Render on the GPU with validation on; panics on any validation message.
+pub fn render_prepared(p: &Prepared) -> Rgba8 {
+    let opts = GpuOptions {
+        validate: true,
+        ..Default::default()
+    };
+    match render_gpu(p, &opts) {
+        Ok(r) => r.image,
+        Err(e) => panic!("render failed: {e}"),
+    }
+}
+
+pub fn render(toml: &str) -> Rgba8 {
+    render_prepared(&prepared(toml))
+}
+
+/// Linear [0,1] to 8 bits as llvmpipe converts to UNORM: x * 255 in f32, rounded to nearest,
+/// ties to even (0.7 -> 178.5 -> 178).
+pub fn unorm(x: f32) -> u8 {
+    (x.clamp(0.0, 1.0) * 255.0).round_ties_even() as u8
+}
+
+pub fn pixels(img: &Rgba8) -> impl Iterator<Item = (u32, u32, [u8; 4])> + '_ {
+    (0..img.height).flat_map(move |y| (0..img.width).map(move |x| (x, y, img.get(x, y))))
+}
+
+/// A fresh empty directory under the system temp dir.
+pub fn temp_dir(tag: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "litmus-test-{}-{tag}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::SeqCst)
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Window coordinates (pixel units, y down) of a world point under the scene's camera.
+pub fn project(s: &Scene, p: glam::Vec3) -> (f32, f32) {
+    let (w, h) = (s.image.width as f32, s.image.height as f32);
+    let clip = s.camera.projection(w / h) * s.camera.view() * p.extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    ((ndc.x + 1.0) * 0.5 * w, (ndc.y + 1.0) * 0.5 * h)
+}
