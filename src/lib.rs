@@ -3,7 +3,10 @@
 //! The data's path: `scene` (format, loading, meshes) -> `model` (the lighting equation) ->
 //! `gpu` (Vulkan, one file per concern) -> `pixels` (images, PNG) -> `cli`.
 
+pub mod check;
 pub mod cli;
+pub mod compare;
+pub mod cpu;
 pub mod error;
 pub mod gpu;
 pub mod model;

@@ -2,6 +2,7 @@
 //! 2 bad input (clap's usage errors are 2 as well).
 
 mod bench;
+mod compare;
 mod info;
 
 use std::path::PathBuf;
@@ -23,7 +24,10 @@ Examples:
   litmus                                   render the built-in scene to ./litmus.png
   litmus render examples/default.toml -o out.png --shading gouraud --size 1024x768
   litmus info                              list Vulkan devices and the limits litmus uses
-  litmus bench                             measure init, first frame, steady frame, PNG encode
+  litmus render scene.toml --backend cpu   the same image from the CPU reference model
+  litmus check scene.toml --diff heat.png  render on both backends, compare, exit 1 if they disagree
+  litmus compare a.png b.png --json        differences between two images
+  litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
 
 Environment:
   LITMUS_VALIDATE=1   same as --validate
@@ -70,8 +74,12 @@ enum Command {
     Render(RenderArgs),
     /// List Vulkan devices with the properties, limits and features litmus relies on.
     Info(info::InfoArgs),
-    /// Benchmark the GPU path on a 25,000-triangle sphere (init, first frame, steady frame, PNG).
+    /// Benchmark both backends on a 25,000-triangle sphere (init, first frame, steady frame, PNG).
     Bench(bench::BenchArgs),
+    /// Compare two PNG images: channel differences, PSNR, coverage mismatches, a heatmap.
+    Compare(compare::CompareArgs),
+    /// Render a scene on the GPU and on the CPU reference model and check that they agree.
+    Check(compare::CheckArgs),
 }
 
 #[derive(Args, Debug, Default)]
@@ -87,6 +95,18 @@ struct RenderArgs {
     /// Override the image size, e.g. 1024x768.
     #[arg(long, value_parser = parse_size, value_name = "WxH")]
     size: Option<(u32, u32)>,
+    /// Which implementation renders: the Vulkan device, or the CPU reference model.
+    #[arg(long, value_enum, default_value = "gpu")]
+    backend: Backend,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// The Vulkan device (see --device).
+    #[default]
+    Gpu,
+    /// The CPU reference model (src/cpu), on every core (RAYON_NUM_THREADS to limit).
+    Cpu,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -148,6 +168,8 @@ pub fn main() -> i32 {
         Some(Command::Render(ref a)) => render(a, &cli.gpu),
         Some(Command::Info(ref a)) => info::run(a, &cli.gpu.options()),
         Some(Command::Bench(ref a)) => bench::run(a, &cli.gpu.options()),
+        Some(Command::Compare(ref a)) => compare::run_compare(a),
+        Some(Command::Check(ref a)) => compare::run_check(a, &cli.gpu.options()),
     };
     match result {
         Ok(()) => 0,
@@ -165,20 +187,39 @@ fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
     }
 }
 
-fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
-    let start = Instant::now();
-    let mut scene = load_scene(args.scene.as_ref())?;
-    if let Some(s) = args.shading {
+/// Load a scene (or the built-in one) and apply the command line's overrides.
+fn scene_with_overrides(
+    path: Option<&PathBuf>,
+    shading: Option<ShadingArg>,
+    size: Option<(u32, u32)>,
+) -> Result<Scene> {
+    let mut scene = load_scene(path)?;
+    if let Some(s) = shading {
         scene.lighting.shading = s.into();
     }
-    if let Some((w, h)) = args.size {
+    if let Some((w, h)) = size {
         scene.image.width = w;
         scene.image.height = h;
     }
+    Ok(scene)
+}
+
+fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
+    let start = Instant::now();
+    let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
     check_output_path(&args.output)?;
     let prepared = scene::prepare(&scene)?;
-    let rendered = render_gpu(&prepared, &gpu.options())?;
-    rendered.image.write_png(&args.output)?;
+    let (image, device) = match args.backend {
+        Backend::Gpu => {
+            let r = render_gpu(&prepared, &gpu.options())?;
+            (r.image, r.device)
+        }
+        Backend::Cpu => (
+            crate::cpu::render(&prepared),
+            format!("the CPU model ({} threads)", rayon::current_num_threads()),
+        ),
+    };
+    image.write_png(&args.output)?;
     println!(
         "{}: {}x{} {} ({} objects, {} triangles) on {} in {:.3} s",
         args.output.display(),
@@ -187,14 +228,14 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
         scene.lighting.shading.name(),
         scene.objects.len(),
         prepared.triangle_count(),
-        rendered.device,
+        device,
         start.elapsed().as_secs_f64()
     );
     Ok(())
 }
 
 /// Fail before rendering when the output cannot be written where asked.
-fn check_output_path(path: &std::path::Path) -> Result<()> {
+pub(crate) fn check_output_path(path: &std::path::Path) -> Result<()> {
     if path.is_dir() {
         return Err(Error::input(format!(
             "-o {}: is a directory; give a file name such as out.png",

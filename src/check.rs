@@ -1,0 +1,54 @@
+//! `check`: one scene on both backends, compared.
+//!
+//! Coverage is decided without guessing: the scene is rendered with a background alpha that no
+//! material produces (a sentinel), so a pixel is covered exactly when its alpha differs from it.
+
+use crate::compare::{self, Coverage, Metrics};
+use crate::cpu;
+use crate::cpu::fragment::unorm8;
+use crate::error::Result;
+use crate::pixels::Rgba8;
+use crate::render::{GpuOptions, render_gpu};
+use crate::scene::Prepared;
+
+/// An 8-bit alpha no material of the scene writes: the scene's own background alpha if possible.
+pub fn coverage_sentinel(p: &Prepared) -> u8 {
+    let used: Vec<u8> = p.materials.iter().map(|m| unorm8(m.diffuse[3])).collect();
+    let own = unorm8(p.scene.image.background[3]);
+    if !used.contains(&own) {
+        return own;
+    }
+    (0..=255u8)
+        .rev()
+        .find(|a| !used.contains(a))
+        .expect("at most 256 - 1 alphas are used by any scene")
+}
+
+/// The scene with its background alpha set to the sentinel.
+pub fn with_sentinel(p: &Prepared) -> (Prepared, u8) {
+    let s = coverage_sentinel(p);
+    let mut q = p.clone();
+    q.scene.image.background[3] = s as f32 / 255.0;
+    (q, s)
+}
+
+pub struct Checked {
+    pub gpu: Rgba8,
+    pub cpu: Rgba8,
+    pub sentinel: u8,
+    pub metrics: Metrics,
+}
+
+/// Render on both backends and compare.
+pub fn check(p: &Prepared, opts: &GpuOptions) -> Result<Checked> {
+    let (q, sentinel) = with_sentinel(p);
+    let gpu = render_gpu(&q, opts)?.image;
+    let cpu = cpu::render(&q);
+    let metrics = compare::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
+    Ok(Checked {
+        gpu,
+        cpu,
+        sentinel,
+        metrics,
+    })
+}

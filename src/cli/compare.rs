@@ -1,0 +1,160 @@
+//! `litmus compare` and `litmus check`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::{ShadingArg, check_output_path, scene_with_overrides};
+use crate::check::check;
+use crate::compare::{self, Coverage, Metrics};
+use crate::error::{Error, Result};
+use crate::pixels::Rgba8;
+use crate::render::GpuOptions;
+use crate::scene;
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The reference image (PNG).
+    a: PathBuf,
+    /// The image to compare with it (PNG, same size).
+    b: PathBuf,
+    /// Write a difference heatmap: magnitude as color (blue 1, cyan 2, green 3-4, yellow 5-16,
+    /// red more), coverage mismatches magenta, identical pixels as the reference dimmed.
+    #[arg(long, value_name = "HEAT.png")]
+    diff: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// The background color, to tell covered pixels from background: R,G,B[,A] in 0..=255.
+    /// Default: the most frequent color on the border of A.
+    #[arg(long, value_parser = parse_rgba8, value_name = "R,G,B[,A]")]
+    background: Option<[u8; 4]>,
+    /// Exit 1 unless coverage is identical and every channel is within this many levels.
+    #[arg(long, value_name = "N")]
+    tolerance: Option<u8>,
+}
+
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Scene file (TOML). Default: the built-in scene.
+    scene: Option<PathBuf>,
+    /// Largest channel difference (in 8-bit levels) that still agrees.
+    #[arg(long, default_value_t = 2, value_name = "N")]
+    tolerance: u8,
+    /// Write a difference heatmap (see `litmus compare --help`).
+    #[arg(long, value_name = "HEAT.png")]
+    diff: Option<PathBuf>,
+    /// Also write the two renders: DIR/gpu.png and DIR/cpu.png.
+    #[arg(long, value_name = "DIR")]
+    save: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Override lighting.shading.
+    #[arg(long, value_enum, value_name = "MODE")]
+    shading: Option<ShadingArg>,
+    /// Override the image size.
+    #[arg(long, value_parser = super::parse_size, value_name = "WxH")]
+    size: Option<(u32, u32)>,
+}
+
+fn parse_rgba8(s: &str) -> std::result::Result<[u8; 4], String> {
+    let parts: std::result::Result<Vec<u8>, _> =
+        s.split(',').map(|p| p.trim().parse::<u8>()).collect();
+    match parts {
+        Ok(v) if v.len() == 3 => Ok([v[0], v[1], v[2], 255]),
+        Ok(v) if v.len() == 4 => Ok([v[0], v[1], v[2], v[3]]),
+        _ => Err(format!(
+            "expected R,G,B or R,G,B,A with each in 0..=255, found `{s}`"
+        )),
+    }
+}
+
+fn print(m: &Metrics, json: bool, extra: serde_json::Value) {
+    if json {
+        let mut v = serde_json::to_value(m).expect("metrics serialize");
+        if let (Some(obj), serde_json::Value::Object(e)) = (v.as_object_mut(), extra) {
+            obj.extend(e);
+        }
+        // PSNR of identical images is infinite; JSON has no infinity.
+        if m.psnr_db.is_infinite() {
+            v["psnr_db"] = serde_json::Value::Null;
+        }
+        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+    } else {
+        println!("{}", m.report());
+    }
+}
+
+pub fn run_compare(args: &CompareArgs) -> Result<()> {
+    if let Some(d) = &args.diff {
+        check_output_path(d)?;
+    }
+    let a = Rgba8::read_png(&args.a)?;
+    let b = Rgba8::read_png(&args.b)?;
+    let bg = args
+        .background
+        .unwrap_or_else(|| compare::guess_background(&a));
+    let coverage = Coverage::Background(bg);
+    let m = compare::compare(&a, &b, &coverage)?;
+    if let Some(d) = &args.diff {
+        compare::heatmap(&a, &b, &coverage)?.write_png(d)?;
+    }
+    let agrees = args.tolerance.map(|t| m.agrees(t));
+    print(
+        &m,
+        args.json,
+        serde_json::json!({ "background": bg, "agrees": agrees }),
+    );
+    match (agrees, args.tolerance) {
+        (Some(false), Some(t)) => Err(Error::runtime(format!(
+            "the images disagree (tolerance {t} levels, identical coverage)"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
+    for p in args.diff.iter() {
+        check_output_path(p)?;
+    }
+    if let Some(dir) = &args.save {
+        if !dir.is_dir() {
+            return Err(Error::input(format!(
+                "--save {}: not a directory",
+                dir.display()
+            )));
+        }
+    }
+    let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
+    let prepared = scene::prepare(&scene)?;
+    let c = check(&prepared, opts)?;
+    let coverage = Coverage::Alpha(c.sentinel);
+    if let Some(d) = &args.diff {
+        compare::heatmap(&c.gpu, &c.cpu, &coverage)?.write_png(d)?;
+    }
+    if let Some(dir) = &args.save {
+        c.gpu.write_png(&dir.join("gpu.png"))?;
+        c.cpu.write_png(&dir.join("cpu.png"))?;
+    }
+    let agrees = c.metrics.agrees(args.tolerance);
+    print(
+        &c.metrics,
+        args.json,
+        serde_json::json!({ "tolerance": args.tolerance, "agrees": agrees }),
+    );
+    if agrees {
+        if !args.json {
+            println!(
+                "agree: coverage identical, every channel within {} levels",
+                args.tolerance
+            );
+        }
+        Ok(())
+    } else {
+        Err(Error::runtime(format!(
+            "GPU and CPU disagree: {} coverage mismatches, max channel difference {} (tolerance {})",
+            c.metrics.coverage_mismatches, c.metrics.max_diff, args.tolerance
+        )))
+    }
+}

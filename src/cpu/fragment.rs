@@ -1,0 +1,51 @@
+//! The fragment stage: the CPU twin of shaders/lit.frag, and the conversion to the 8-bit target.
+
+use glam::{Vec3, Vec4};
+
+use super::clip::MAX_ATTRS;
+use super::vertex::Outputs;
+use crate::model::lighting::{Environment, MaterialParams, light_and_material};
+use crate::scene::Shading;
+
+/// The color one fragment writes, before conversion to UNORM.
+pub fn shade_fragment(
+    attrs: &[f32; MAX_ATTRS],
+    flat: &[f32; MAX_ATTRS],
+    front: bool,
+    out: Outputs,
+    env: &Environment,
+    m: &MaterialParams,
+) -> Vec4 {
+    match out.shading {
+        Shading::Phong => {
+            let p = Vec3::new(attrs[0], attrs[1], attrs[2]);
+            let mut n = Vec3::new(attrs[3], attrs[4], attrs[5]).normalize();
+            // Two-sided lighting: back faces (clockwise in window space) are lit with -n.
+            if env.two_sided && !front {
+                n = -n;
+            }
+            light_and_material(env, m, p, n, env.view_vector(p))
+        }
+        Shading::Gouraud => pick(attrs, front),
+        Shading::Flat => pick(flat, front),
+        Shading::Unlit => m.diffuse,
+    }
+}
+
+fn pick(a: &[f32; MAX_ATTRS], front: bool) -> Vec4 {
+    let k = if front { 0 } else { 4 };
+    Vec4::new(a[k], a[k + 1], a[k + 2], a[k + 3])
+}
+
+/// Float to UNORM8 as lavapipe converts: clamp, times 255 in f32, round to nearest with ties to
+/// even (0.7 -> 178.5 -> 178).
+#[inline]
+pub fn unorm8(x: f32) -> u8 {
+    // NaN becomes 0, like the GPU's clamp.
+    let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+    (x * 255.0).round_ties_even() as u8
+}
+
+pub fn to_rgba8(c: Vec4) -> [u8; 4] {
+    [unorm8(c.x), unorm8(c.y), unorm8(c.z), unorm8(c.w)]
+}

@@ -1,0 +1,178 @@
+//! The CPU reference model: the whole pipeline of the lecture's "Rendering: from model to pixel"
+//! in Rust, stage by stage, with the same lighting model as the shaders.
+//!
+//! vertex (vertex.rs) -> primitive assembly and clipping (clip.rs) -> rasterization with the
+//! fill rule (raster.rs) -> fragment shading and depth test (fragment.rs, here) -> frame buffer.
+//!
+//! Rasterization runs on every core: triangles are set up in parallel, binned into 64x64 tiles
+//! in submission order, and the tiles are shaded in parallel. Each tile owns its pixels and draws
+//! its triangles in order, so the image is the same for any thread count.
+
+pub mod clip;
+pub mod fragment;
+pub mod raster;
+pub mod vertex;
+
+use rayon::prelude::*;
+
+use crate::model::lighting::{Environment, MaterialParams};
+use crate::pixels::Rgba8;
+use crate::scene::Prepared;
+use clip::{ClipVertex, Interp};
+use raster::Setup;
+use vertex::Outputs;
+
+/// Tile side in pixels.
+pub const TILE: u32 = 64;
+/// Triangles per unit of parallel vertex work.
+const CHUNK: usize = 512;
+
+/// Everything the stages after setup need for one frame.
+struct Frame {
+    setups: Vec<Setup>,
+    env: Environment,
+    out: Outputs,
+    materials: Vec<MaterialParams>,
+    perspective: bool,
+    width: u32,
+    height: u32,
+}
+
+/// Vertex stage, clipping and triangle setup, in parallel chunks, kept in submission order.
+fn assemble(prepared: &Prepared) -> Frame {
+    let s = &prepared.scene;
+    let (width, height) = (s.image.width, s.image.height);
+    let env = Environment::from_scene(s);
+    let view_projection = s.camera.projection(width as f32 / height as f32) * s.camera.view();
+    let out = Outputs::new(s.lighting.shading, s.lighting.interpolation);
+    let materials: Vec<MaterialParams> = prepared
+        .materials
+        .iter()
+        .map(MaterialParams::from)
+        .collect();
+    let perspective = out.interp == Interp::Perspective;
+    let mut setups: Vec<Setup> = Vec::new();
+    for draw in &prepared.draws {
+        let m = &materials[draw.material];
+        let chunks: Vec<Vec<Setup>> = draw
+            .mesh
+            .vertices
+            .par_chunks(3 * CHUNK)
+            .map(|chunk| {
+                let mut clipped: Vec<[ClipVertex; 3]> = Vec::new();
+                let mut result = Vec::with_capacity(chunk.len() / 3);
+                for tri in chunk.chunks_exact(3) {
+                    let v = [0, 1, 2].map(|k| {
+                        vertex::shade_vertex(&tri[k], draw, &view_projection, &env, m, out)
+                    });
+                    clipped.clear();
+                    clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped);
+                    for t in &clipped {
+                        if let Some(setup) =
+                            raster::setup(t, out.n_attrs, perspective, draw.material, width, height)
+                        {
+                            result.push(setup);
+                        }
+                    }
+                }
+                result
+            })
+            .collect();
+        setups.extend(chunks.into_iter().flatten());
+    }
+    Frame {
+        setups,
+        env,
+        out,
+        materials,
+        perspective,
+        width,
+        height,
+    }
+}
+
+/// How many triangles cover each pixel centre (row-major), before any depth test: for checking
+/// the fill rule (a closed mesh covers each interior pixel exactly once).
+pub fn coverage_counts(prepared: &Prepared) -> Vec<u32> {
+    let f = assemble(prepared);
+    let mut counts = vec![0u32; (f.width * f.height) as usize];
+    for t in &f.setups {
+        for py in t.min_y..=t.max_y {
+            for px in t.min_x..=t.max_x {
+                if t.covers(px, py) {
+                    counts[(py * f.width + px) as usize] += 1;
+                }
+            }
+        }
+    }
+    counts
+}
+
+/// Render a prepared scene on the CPU.
+pub fn render(prepared: &Prepared) -> Rgba8 {
+    let Frame {
+        setups,
+        env,
+        out,
+        materials,
+        perspective,
+        width,
+        height,
+    } = assemble(prepared);
+    let s = &prepared.scene;
+
+    // Binning: each tile lists the triangles whose bounds touch it, in submission order.
+    let tiles_x = width.div_ceil(TILE);
+    let tiles_y = height.div_ceil(TILE);
+    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); (tiles_x * tiles_y) as usize];
+    for (i, t) in setups.iter().enumerate() {
+        for ty in t.min_y / TILE..=t.max_y / TILE {
+            for tx in t.min_x / TILE..=t.max_x / TILE {
+                bins[(ty * tiles_x + tx) as usize].push(i as u32);
+            }
+        }
+    }
+
+    let background = fragment::to_rgba8(glam::Vec4::from(s.image.background));
+    let tiles: Vec<(u32, u32, Vec<[u8; 4]>)> = (0..tiles_x * tiles_y)
+        .into_par_iter()
+        .map(|index| {
+            let (tx, ty) = (index % tiles_x, index / tiles_x);
+            let (x0, y0) = (tx * TILE, ty * TILE);
+            let (w, h) = (TILE.min(width - x0), TILE.min(height - y0));
+            let mut color = vec![background; (w * h) as usize];
+            let mut depth = vec![1.0f32; (w * h) as usize];
+            for &i in &bins[index as usize] {
+                let t = &setups[i as usize];
+                let m = &materials[t.material];
+                for py in t.min_y.max(y0)..=t.max_y.min(y0 + h - 1) {
+                    for px in t.min_x.max(x0)..=t.max_x.min(x0 + w - 1) {
+                        if !t.covers(px, py) {
+                            continue;
+                        }
+                        let k = ((py - y0) * w + (px - x0)) as usize;
+                        // Depth test LESS against the buffer cleared to 1.0.
+                        let z = t.depth_at(px, py);
+                        if !(z < depth[k]) {
+                            continue;
+                        }
+                        depth[k] = z;
+                        let attrs = t.attributes(px, py, perspective);
+                        let c = fragment::shade_fragment(&attrs, &t.flat, t.front, out, &env, m);
+                        color[k] = fragment::to_rgba8(c);
+                    }
+                }
+            }
+            (x0, y0, color)
+        })
+        .collect();
+
+    let mut image = Rgba8::new(width, height);
+    for (x0, y0, color) in tiles {
+        let w = TILE.min(width - x0);
+        for (k, c) in color.iter().enumerate() {
+            image.put(x0 + k as u32 % w, y0 + k as u32 / w, *c);
+        }
+    }
+    image
+}

@@ -1,0 +1,342 @@
+//! Primitive assembly and rasterization: viewport transform, snapping, facing, edge functions,
+//! the top-left fill rule, and the attribute planes fragments are interpolated from.
+//!
+//! Rules (docs/rasterization.md), as lavapipe applies them:
+//! - window coordinates: x_w = (x_c * (1 / w_c)) * (width / 2) + width / 2, likewise y; z_w = z_c / w_c;
+//! - snapped to 1/256 pixel (8 subpixel bits) relative to pixel centres: X = round((x_w - 0.5) * 256),
+//!   so the integer lattice X = 256 * i is the centre of pixel column i;
+//! - 64-bit integer edge functions; a pixel is covered when it is inside all three edges, where
+//!   "inside" includes the edge itself only for top and left edges (top-left rule, y down);
+//! - zero-area triangles (in snapped coordinates) cover nothing;
+//! - facing from the snapped signed area: counter-clockwise on screen is front-facing.
+
+use glam::Vec4;
+
+use super::clip::{ClipVertex, MAX_ATTRS};
+
+/// Subpixel precision: 8 bits, lavapipe's subPixelPrecisionBits.
+pub const SUBPIXEL_BITS: u32 = 8;
+pub const SUBPIXEL_ONE: i64 = 1 << SUBPIXEL_BITS;
+
+/// A vertex in window coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindowVertex {
+    pub x: f32,
+    pub y: f32,
+    pub z: f32,
+    /// 1 / w_clip.
+    pub oow: f32,
+}
+
+/// Viewport transform of a clip-space position for a width x height framebuffer.
+pub fn to_window(clip: Vec4, width: u32, height: u32) -> WindowVertex {
+    let oow = 1.0 / clip.w;
+    let (sx, sy) = (width as f32 * 0.5, height as f32 * 0.5);
+    WindowVertex {
+        x: clip.x * oow * sx + sx,
+        y: clip.y * oow * sy + sy,
+        z: clip.z * oow,
+        oow,
+    }
+}
+
+/// Snap a window coordinate to the subpixel grid whose integer points are pixel centres.
+/// Rounds to nearest, ties to even (the x86 conversion lavapipe uses).
+pub fn snap(v: f32) -> i64 {
+    ((v - 0.5) * SUBPIXEL_ONE as f32).round_ties_even() as i64
+}
+
+/// One edge function E(p) = c - dcdx * px + dcdy * py (>= 0 covered, bias included).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Edge {
+    pub c: i64,
+    pub dcdx: i64,
+    pub dcdy: i64,
+}
+
+impl Edge {
+    /// Edge from (x0, y0) to (x1, y1) of a triangle in canonical orientation, with the
+    /// top-left rule folded into c.
+    pub fn new(x0: i64, y0: i64, x1: i64, y1: i64) -> Edge {
+        let dcdx = y0 - y1;
+        let dcdy = x0 - x1;
+        let mut c = dcdx * x0 - dcdy * y0;
+        if is_top_left(dcdx, dcdy) {
+            c += 1;
+        }
+        // Covered when E - 1 >= 0: store c - 1 so the test is a plain sign check.
+        Edge {
+            c: c - 1,
+            dcdx,
+            dcdy,
+        }
+    }
+
+    #[inline]
+    pub fn eval(&self, px: i64, py: i64) -> i64 {
+        self.c - self.dcdx * px + self.dcdy * py
+    }
+}
+
+/// Top and left edges (y down, canonical orientation) include pixel centres exactly on them.
+pub fn is_top_left(dcdx: i64, dcdy: i64) -> bool {
+    dcdx < 0 || (dcdx == 0 && dcdy > 0)
+}
+
+/// Twice the signed area in snapped coordinates with lavapipe's sign: > 0 is the canonical
+/// orientation (counter-clockwise on screen, front-facing).
+pub fn area(x: [i64; 3], y: [i64; 3]) -> i64 {
+    (x[0] - x[1]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[0] - y[1])
+}
+
+/// A plane a(x, y) = a0 + dadx * x + dady * y over pixel indices: the value at the centre of
+/// pixel (x, y). Coefficients and evaluation follow lavapipe's setup (lp_state_setup.c) and
+/// interpolation (lp_bld_interp.c), including the fused multiply-adds of the evaluation, so the
+/// model rounds where the driver rounds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Plane {
+    pub a0: f32,
+    pub dadx: f32,
+    pub dady: f32,
+}
+
+/// The triangle-wide factors every plane of a triangle shares.
+#[derive(Clone, Copy, Debug)]
+struct PlaneSetup {
+    x0c: f32,
+    y0c: f32,
+    dx01: f32,
+    dy01: f32,
+    dx20: f32,
+    dy20: f32,
+}
+
+impl PlaneSetup {
+    fn new(v: &[WindowVertex; 3]) -> PlaneSetup {
+        let (dx01, dy01) = (v[0].x - v[1].x, v[0].y - v[1].y);
+        let (dx20, dy20) = (v[2].x - v[0].x, v[2].y - v[0].y);
+        let ooa = 1.0 / (dx01 * dy20 - dy01 * dx20);
+        PlaneSetup {
+            x0c: v[0].x - 0.5,
+            y0c: v[0].y - 0.5,
+            dx01: dx01 * ooa,
+            dy01: dy01 * ooa,
+            dx20: dx20 * ooa,
+            dy20: dy20 * ooa,
+        }
+    }
+
+    fn plane(&self, a: [f32; 3]) -> Plane {
+        let da01 = a[0] - a[1];
+        let da20 = a[2] - a[0];
+        let dadx = da01 * self.dy20 - da20 * self.dy01;
+        let dady = da20 * self.dx01 - da01 * self.dx20;
+        Plane {
+            a0: a[0] - (dadx * self.x0c + dady * self.y0c),
+            dadx,
+            dady,
+        }
+    }
+}
+
+impl Plane {
+    /// The value at the centre of pixel (px, py).
+    #[inline]
+    pub fn at(&self, px: f32, py: f32) -> f32 {
+        self.dady.mul_add(py, self.dadx.mul_add(px, self.a0))
+    }
+}
+
+/// A triangle ready to rasterize: edges, bounding box, facing and interpolation planes.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub edges: [Edge; 3],
+    /// Inclusive pixel bounds, clamped to the framebuffer.
+    pub min_x: u32,
+    pub min_y: u32,
+    pub max_x: u32,
+    pub max_y: u32,
+    pub front: bool,
+    pub depth: Plane,
+    /// 1/w, for perspective-correct interpolation.
+    pub oow: Plane,
+    /// Each attribute (multiplied by 1/w when perspective-correct).
+    pub attrs: [Plane; MAX_ATTRS],
+    pub n_attrs: usize,
+    /// The provoking vertex's attributes (flat shading).
+    pub flat: [f32; MAX_ATTRS],
+    pub material: usize,
+}
+
+/// Assemble and set up one post-clip triangle; None if it can cover no pixel (zero area after
+/// snapping, or entirely off the framebuffer).
+pub fn setup(
+    tri: &[ClipVertex; 3],
+    n_attrs: usize,
+    perspective: bool,
+    material: usize,
+    width: u32,
+    height: u32,
+) -> Option<Setup> {
+    let mut win = tri.map(|v| to_window(v.clip, width, height));
+    let mut x = win.map(|w| snap(w.x));
+    let mut y = win.map(|w| snap(w.y));
+    let a = area(x, y);
+    if a == 0 {
+        return None;
+    }
+    let front = a > 0;
+    let mut order = [0, 1, 2];
+    if !front {
+        // Canonical orientation, keeping vertex 0 (the provoking vertex) first.
+        x.swap(1, 2);
+        y.swap(1, 2);
+        win.swap(1, 2);
+        order.swap(1, 2);
+    }
+    let edges = [
+        Edge::new(x[0], y[0], x[1], y[1]),
+        Edge::new(x[1], y[1], x[2], y[2]),
+        Edge::new(x[2], y[2], x[0], y[0]),
+    ];
+    // Pixel i's centre is at 256 * i: the covered columns lie in [ceil(min/256), floor(max/256)].
+    let lo = |m: i64| m.div_euclid(SUBPIXEL_ONE) + i64::from(m.rem_euclid(SUBPIXEL_ONE) != 0);
+    let hi = |m: i64| m.div_euclid(SUBPIXEL_ONE);
+    let min_x = lo(*x.iter().min().expect("3")).max(0);
+    let min_y = lo(*y.iter().min().expect("3")).max(0);
+    let max_x = hi(*x.iter().max().expect("3")).min(width as i64 - 1);
+    let max_y = hi(*y.iter().max().expect("3")).min(height as i64 - 1);
+    if min_x > max_x || min_y > max_y {
+        return None;
+    }
+    let ps = PlaneSetup::new(&win);
+    let mut attrs = [Plane::default(); MAX_ATTRS];
+    for (k, plane) in attrs.iter_mut().enumerate().take(n_attrs) {
+        let values = [0, 1, 2].map(|i| {
+            let v = tri[order[i]].attrs[k];
+            if perspective { v * win[i].oow } else { v }
+        });
+        *plane = ps.plane(values);
+    }
+    Some(Setup {
+        edges,
+        min_x: min_x as u32,
+        min_y: min_y as u32,
+        max_x: max_x as u32,
+        max_y: max_y as u32,
+        front,
+        depth: ps.plane(win.map(|w| w.z)),
+        oow: ps.plane(win.map(|w| w.oow)),
+        attrs,
+        n_attrs,
+        flat: tri[0].attrs,
+        material,
+    })
+}
+
+impl Setup {
+    /// Is the centre of pixel (px, py) covered?
+    #[inline]
+    pub fn covers(&self, px: u32, py: u32) -> bool {
+        let (sx, sy) = (px as i64 * SUBPIXEL_ONE, py as i64 * SUBPIXEL_ONE);
+        self.edges.iter().all(|e| e.eval(sx, sy) >= 0)
+    }
+
+    /// Interpolated attributes at the centre of pixel (px, py): a / (1/w) for perspective-correct
+    /// attributes, as the driver does (one division, then a multiply per attribute).
+    #[inline]
+    pub fn attributes(&self, px: u32, py: u32, perspective: bool) -> [f32; MAX_ATTRS] {
+        let (fx, fy) = (px as f32, py as f32);
+        let mut out = [0.0; MAX_ATTRS];
+        let w = if perspective {
+            1.0 / self.oow.at(fx, fy)
+        } else {
+            1.0
+        };
+        for k in 0..self.n_attrs {
+            let a = self.attrs[k].at(fx, fy);
+            out[k] = if perspective { a * w } else { a };
+        }
+        out
+    }
+
+    /// Window-space depth at the centre of pixel (px, py), clamped to the viewport's [0, 1].
+    #[inline]
+    pub fn depth_at(&self, px: u32, py: u32) -> f32 {
+        self.depth.at(px as f32, py as f32).clamp(0.0, 1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri_px(pts: [(f32, f32); 3], w: u32, h: u32) -> Option<Setup> {
+        // Window coordinates given directly: clip = ((2x/w - 1), (2y/h - 1), 0.5, 1).
+        let v = pts.map(|(x, y)| ClipVertex {
+            clip: Vec4::new(2.0 * x / w as f32 - 1.0, 2.0 * y / h as f32 - 1.0, 0.5, 1.0),
+            attrs: [0.0; MAX_ATTRS],
+        });
+        setup(&v, 0, true, 0, w, h)
+    }
+
+    fn coverage(s: &Setup) -> Vec<(u32, u32)> {
+        let mut v = Vec::new();
+        for y in s.min_y..=s.max_y {
+            for x in s.min_x..=s.max_x {
+                if s.covers(x, y) {
+                    v.push((x, y));
+                }
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn snapping_puts_pixel_centres_on_the_lattice() {
+        assert_eq!(snap(0.5), 0);
+        assert_eq!(snap(1.5), 256);
+        assert_eq!(snap(0.5 + 1.0 / 512.0), 0, "a tie rounds to even");
+        assert_eq!(snap(0.5 + 3.0 / 512.0), 2);
+    }
+
+    #[test]
+    fn a_square_split_in_two_covers_each_pixel_once() {
+        // Two triangles sharing the diagonal of an 8x8 square whose edges run through pixel centres.
+        let (w, h) = (16, 16);
+        let a = tri_px([(2.5, 2.5), (2.5, 10.5), (10.5, 10.5)], w, h).unwrap();
+        let b = tri_px([(2.5, 2.5), (10.5, 10.5), (10.5, 2.5)], w, h).unwrap();
+        let mut all = coverage(&a);
+        all.extend(coverage(&b));
+        let n = all.len();
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), n, "a pixel on the shared edge was covered twice");
+        // Top-left rule: centres on the left and top edges are in, right and bottom are out.
+        assert_eq!(n, 64);
+        assert!(all.contains(&(2, 2)) && !all.contains(&(10, 2)) && !all.contains(&(2, 10)));
+    }
+
+    #[test]
+    fn facing_follows_the_screen_winding() {
+        // Counter-clockwise on screen (y down): (0,0) -> (0,8) -> (8,0).
+        assert!(
+            tri_px([(1.0, 1.0), (1.0, 9.0), (9.0, 1.0)], 16, 16)
+                .unwrap()
+                .front
+        );
+        assert!(
+            !tri_px([(1.0, 1.0), (9.0, 1.0), (1.0, 9.0)], 16, 16)
+                .unwrap()
+                .front
+        );
+    }
+
+    #[test]
+    fn zero_area_and_offscreen_triangles_cover_nothing() {
+        assert!(tri_px([(1.0, 1.0), (5.0, 5.0), (9.0, 9.0)], 16, 16).is_none());
+        // A sub-pixel triangle between pixel centres.
+        let s = tri_px([(2.6, 2.6), (2.9, 2.6), (2.6, 2.9)], 16, 16);
+        assert!(s.is_none_or(|s| coverage(&s).is_empty()));
+    }
+}

@@ -1,0 +1,268 @@
+//! GPU (lavapipe) against the CPU reference model on a matrix of scenes:
+//! shading mode x light type x shininess x viewer x sidedness, for geometry fully inside the view,
+//! crossing the near plane, and crossing the image borders. Validation is on throughout.
+//!
+//! Agreement required in every scene: identical coverage, at least 99.9% of covered pixels
+//! identical in every channel, none more than 2 levels apart.
+
+mod common;
+
+use std::sync::Arc;
+
+use litmus::check::with_sentinel;
+use litmus::compare::{Coverage, compare};
+use litmus::gpu::{Context, DeviceChoice, RenderDesc, Renderer, ValidationLog};
+use litmus::scene::{Prepared, Shading};
+
+const GEOMETRY: [(&str, &str); 3] = [
+    (
+        "inside",
+        "[camera]
+        eye = [0, 1.5, 6]
+        target = [0, 0, 0]
+        [[object]]
+        mesh = { sphere = { stacks = 12, slices = 24 } }
+        translate = [-1.2, 0, 0]
+        [[object]]
+        mesh = { cube = {} }
+        translate = [1.3, 0, 0]
+        rotate = [20, 30, 0]
+        scale = 0.7
+        [[object]]
+        mesh = { plane = { divisions = 4 } }
+        translate = [0, -1, 0]
+        scale = 2.2",
+    ),
+    (
+        "near_plane",
+        "[camera]
+        eye = [0, 0.3, 3]
+        target = [0, 0, 0]
+        near = 0.5
+        [[object]]
+        mesh = { sphere = { stacks = 16, slices = 32 } }
+        translate = [0.9, 0, 2.6]
+        [[object]]
+        mesh = { plane = { divisions = 6 } }
+        translate = [0, -0.6, 0]
+        scale = 8
+        [[object]]
+        mesh = { torus = { rings = 24, sides = 12, minor_radius = 0.3 } }
+        rotate = [70, 0, 0]",
+    ),
+    (
+        "borders",
+        "[camera]
+        eye = [0, 0, 5]
+        [[object]]
+        mesh = { sphere = { stacks = 12, slices = 24 } }
+        translate = [-2.4, 1.2, 0]
+        scale = 1.2
+        [[object]]
+        mesh = { torus = { rings = 32, sides = 12, minor_radius = 0.35 } }
+        rotate = [90, 0, 0]
+        scale = 2.6
+        [[object]]
+        mesh = { cube = {} }
+        translate = [2.6, -1.4, 0.5]
+        rotate = [10, 40, 0]",
+    ),
+];
+
+const LIGHTS: [(&str, &str); 3] = [
+    (
+        "directional",
+        "type = \"directional\"\ndirection = [-0.3, -0.5, -0.8]",
+    ),
+    (
+        "point",
+        "type = \"point\"\nposition = [1.5, 2.0, 2.5]\nattenuation = [1.0, 0.05, 0.01]",
+    ),
+    (
+        "spot",
+        "type = \"spot\"\nposition = [0.5, 3.0, 3.0]\ndirection = [-0.1, -0.7, -0.7]\ncutoff = 32\nexponent = 10",
+    ),
+];
+
+const SHININESS: [f32; 5] = [0.0, 1.0, 10.0, 50.0, 128.0];
+
+fn scene_text(
+    geometry: &str,
+    light: &str,
+    shading: Shading,
+    shininess: f32,
+    local_viewer: bool,
+    two_sided: bool,
+) -> String {
+    format!(
+        "[image]
+        width = 160
+        height = 120
+        background = [0.1, 0.1, 0.15]
+        [lighting]
+        shading = \"{}\"
+        global_ambient = [0.15, 0.15, 0.15]
+        local_viewer = {local_viewer}
+        two_sided = {two_sided}
+        [[light]]
+        {light}
+        diffuse = [0.9, 0.85, 0.8]
+        specular = [1.0, 1.0, 1.0]
+        ambient = [0.05, 0.05, 0.05]
+        [material.m]
+        ambient = [0.25, 0.2, 0.15]
+        diffuse = [0.7, 0.45, 0.3]
+        specular = [0.9, 0.9, 0.9]
+        shininess = {shininess}
+        {}",
+        shading.name(),
+        geometry.replace("[[object]]", "[[object]]\nmaterial = \"m\"")
+    )
+}
+
+/// The clip planes (bits as in `cpu::clip::outcode`) that some triangle of the scene straddles.
+fn straddled_planes(p: &Prepared) -> u32 {
+    let s = &p.scene;
+    let vp = s
+        .camera
+        .projection(s.image.width as f32 / s.image.height as f32)
+        * s.camera.view();
+    let mut planes = 0;
+    for d in &p.draws {
+        for tri in d.mesh.vertices.chunks_exact(3) {
+            let tri: [litmus::scene::Vertex; 3] = [tri[0], tri[1], tri[2]];
+            let codes = tri.map(|v| {
+                litmus::cpu::clip::outcode(
+                    vp * (d.model * glam::Vec3::from(v.position).extend(1.0)),
+                )
+            });
+            if codes[0] & codes[1] & codes[2] == 0 {
+                planes |= codes[0] | codes[1] | codes[2];
+            }
+        }
+    }
+    planes
+}
+
+#[test]
+fn the_matrix_geometry_crosses_what_it_claims_to() {
+    let planes: Vec<u32> = GEOMETRY
+        .iter()
+        .map(|(_, g)| {
+            straddled_planes(&common::prepared(&scene_text(
+                g,
+                LIGHTS[0].1,
+                Shading::Phong,
+                1.0,
+                true,
+                false,
+            )))
+        })
+        .collect();
+    assert_eq!(planes[0], 0, "inside: nothing needs clipping");
+    assert_ne!(
+        planes[1] & (1 << 4),
+        0,
+        "near_plane: triangles cross the near plane (z = 0)"
+    );
+    assert_eq!(
+        planes[2] & 0b1111,
+        0b1111,
+        "borders: triangles cross all four image borders"
+    );
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_the_scene_matrix() {
+    let log = Arc::new(ValidationLog::default());
+    let ctx =
+        Arc::new(Context::new(true, &DeviceChoice::First, log.clone()).expect("Vulkan context"));
+    let mut failures = Vec::new();
+    let (mut scenes, mut covered, mut identical, mut worst_percent, mut worst_diff) =
+        (0, 0u64, 0u64, 100.0f64, 0u8);
+    for (gname, geometry) in GEOMETRY {
+        // One renderer per geometry: the meshes stay, the lighting changes from frame to frame.
+        let base = common::prepared(&scene_text(
+            geometry,
+            LIGHTS[0].1,
+            Shading::Phong,
+            1.0,
+            true,
+            false,
+        ));
+        let desc = RenderDesc {
+            width: base.scene.image.width,
+            height: base.scene.image.height,
+            slots: 1,
+        };
+        let mut renderer = Renderer::new(ctx.clone(), &base, &desc).expect("renderer");
+        for shading in Shading::ALL {
+            for (lname, light) in LIGHTS {
+                for shininess in SHININESS {
+                    for local_viewer in [true, false] {
+                        for two_sided in [false, true] {
+                            let p = common::prepared(&scene_text(
+                                geometry,
+                                light,
+                                shading,
+                                shininess,
+                                local_viewer,
+                                two_sided,
+                            ));
+                            // Same meshes as the renderer's: keep its Arcs, take this scene's settings.
+                            let frame = Prepared {
+                                scene: p.scene.clone(),
+                                materials: p.materials.clone(),
+                                draws: base.draws.clone(),
+                            };
+                            let (frame, sentinel) = with_sentinel(&frame);
+                            let gpu = renderer.render(&frame).expect("GPU render").image;
+                            let cpu = litmus::cpu::render(&frame);
+                            let m = compare(&gpu, &cpu, &Coverage::Alpha(sentinel)).unwrap();
+                            let name = format!(
+                                "{gname}.{lname}.{}.shininess_{shininess}.{}.{}",
+                                shading.name(),
+                                if local_viewer { "local" } else { "infinite" },
+                                if two_sided { "two_sided" } else { "one_sided" }
+                            );
+                            scenes += 1;
+                            covered += m.covered_both;
+                            identical += m.covered_identical;
+                            worst_percent = worst_percent.min(m.covered_identical_percent());
+                            worst_diff = worst_diff.max(m.max_diff);
+                            assert!(
+                                m.covered_both > 1000,
+                                "{name}: too little covered ({})",
+                                m.covered_both
+                            );
+                            if m.coverage_mismatches != 0
+                                || m.max_diff > 2
+                                || m.covered_identical_percent() < 99.9
+                            {
+                                failures.push(format!(
+                                    "{name}: {} coverage mismatches, {:.3}% identical, max difference {}",
+                                    m.coverage_mismatches,
+                                    m.covered_identical_percent(),
+                                    m.max_diff
+                                ));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    drop(ctx);
+    assert_eq!(scenes, 720);
+    eprintln!(
+        "agreement: {scenes} scenes, {covered} covered pixels, {:.4}% identical, worst scene {worst_percent:.3}%, max difference {worst_diff}",
+        100.0 * identical as f64 / covered as f64
+    );
+    assert!(
+        failures.is_empty(),
+        "{} of {scenes} scenes disagree:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+    assert_eq!(log.count(), 0, "validation messages: {:?}", log.messages());
+}
