@@ -225,3 +225,115 @@ fn help_explains_commands_and_exit_codes() {
         assert!(text.contains(needle), "--help lacks {needle}");
     }
 }
+
+fn litmus_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    c.args(args).current_dir(dir).env("LITMUS_VALIDATE", "1");
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("litmus runs")
+}
+
+#[test]
+fn output_is_byte_identical_for_any_thread_count_on_both_backends() {
+    let dir = temp_dir("threads");
+    let mut gpu = Vec::new();
+    for n in ["0", "1", "4"] {
+        let out = format!("gpu{n}.png");
+        let o = litmus_env(&dir, &["render", "-o", &out], &[("LP_NUM_THREADS", n)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        gpu.push(std::fs::read(dir.join(out)).unwrap());
+    }
+    assert!(
+        gpu.windows(2).all(|w| w[0] == w[1]),
+        "lavapipe output depends on LP_NUM_THREADS"
+    );
+    let mut cpu = Vec::new();
+    for n in ["1", "2", "5"] {
+        let out = format!("cpu{n}.png");
+        let o = litmus_env(
+            &dir,
+            &["render", "--backend", "cpu", "-o", &out],
+            &[("RAYON_NUM_THREADS", n)],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains(&format!("the CPU model ({n} threads)"))
+        );
+        cpu.push(std::fs::read(dir.join(out)).unwrap());
+    }
+    assert!(
+        cpu.windows(2).all(|w| w[0] == w[1]),
+        "the CPU model's output depends on the thread count"
+    );
+}
+
+#[test]
+fn check_agrees_on_the_default_scene_and_writes_the_heatmap() {
+    let dir = temp_dir("check");
+    let o = litmus(
+        &dir,
+        &["check", "--json", "--diff", "heat.png", "--save", "."],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["agrees"], true);
+    assert_eq!(v["coverage_mismatches"], 0);
+    assert!(v["max_diff"].as_u64().unwrap() <= 2);
+    assert!(
+        v["covered_identical"].as_f64().unwrap() / v["covered_both"].as_f64().unwrap() >= 0.999
+    );
+    assert_eq!(files_in(&dir), ["cpu.png", "gpu.png", "heat.png"]);
+    let heat = litmus::pixels::Rgba8::read_png(&dir.join("heat.png")).unwrap();
+    assert_eq!((heat.width, heat.height), (640, 480));
+    // The text report names its figures.
+    let o = litmus(
+        &dir,
+        &["check", "--shading", "gouraud", "--size", "200x150"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("PSNR") && text.contains("agree: coverage identical"),
+        "{text}"
+    );
+}
+
+#[test]
+fn compare_reports_known_differences_and_fails_past_the_tolerance() {
+    let dir = temp_dir("compare");
+    let mut a = litmus::pixels::Rgba8::new(20, 10);
+    for p in a.pixels.chunks_mut(4) {
+        p.copy_from_slice(&[10, 20, 30, 255]);
+    }
+    let mut b = a.clone();
+    a.put(3, 3, [200, 200, 200, 255]);
+    b.put(3, 3, [203, 200, 200, 255]);
+    b.put(7, 7, [90, 90, 90, 255]);
+    a.write_png(&dir.join("a.png")).unwrap();
+    b.write_png(&dir.join("b.png")).unwrap();
+    let o = litmus(
+        &dir,
+        &["compare", "a.png", "b.png", "--json", "--diff", "d.png"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["max_diff"], 80);
+    assert_eq!(v["coverage_mismatches"], 1);
+    assert_eq!(v["covered_both"], 1);
+    assert_eq!(v["background"], serde_json::json!([10, 20, 30, 255]));
+    assert_eq!(
+        v["over"],
+        serde_json::json!([[0, 2], [1, 2], [2, 2], [8, 1]])
+    );
+    let d = litmus::pixels::Rgba8::read_png(&dir.join("d.png")).unwrap();
+    assert_eq!(d.get(7, 7), [255, 0, 255, 255]);
+    assert_eq!(d.get(3, 3), [0, 230, 60, 255]);
+    let o = litmus(&dir, &["compare", "a.png", "b.png", "--tolerance", "2"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("the images disagree"));
+    let o = litmus(&dir, &["compare", "a.png", "missing.png"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing.png: cannot read"));
+}

@@ -1,6 +1,6 @@
-//! `litmus bench`: the GPU path's cost on the bench scene (a 25,000-triangle sphere), measured
-//! in one run: init, first frame, steady-state frame (render + readback) against the driver's
-//! own timestamps for the same frames, and PNG encoding.
+//! `litmus bench`: the cost of both backends on the bench scene (a 25,000-triangle sphere),
+//! measured in one run: init, first frame, steady-state frame (render + readback) against the
+//! driver's own timestamps for the same frames, PNG encoding, and the CPU model's frame.
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -125,6 +125,19 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
     })();
     check_validation(&log)?;
     let (device, init, first, steady, gpu, encode) = result?;
+    // The CPU reference model on the same frame, in the same run.
+    let t = Instant::now();
+    let cpu_image = crate::cpu::render(&prepared);
+    let cpu_first = ms(t.elapsed());
+    let mut cpu_frames = Vec::new();
+    for _ in 0..args.frames.min(10) {
+        let t = Instant::now();
+        std::hint::black_box(crate::cpu::render(&prepared));
+        cpu_frames.push(ms(t.elapsed()));
+    }
+    let cpu_steady = median(cpu_frames);
+    let threads = rayon::current_num_threads();
+    drop(cpu_image);
     let tris = prepared.triangle_count();
     let (w, h) = args.size;
     let shading = scene.lighting.shading.name();
@@ -134,6 +147,8 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
             "init_ms": init, "first_frame_ms": first, "steady_frame_ms": steady,
             "gpu_frame_ms": gpu.map(|g| g.0), "gpu_draw_ms": gpu.map(|g| g.1),
             "steady_over_gpu": gpu.map(|g| steady / g.0), "png_encode_ms": encode,
+            "cpu_threads": threads, "cpu_first_frame_ms": cpu_first, "cpu_steady_frame_ms": cpu_steady,
+            "cpu_over_gpu": cpu_steady / steady,
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
         return Ok(());
@@ -154,5 +169,10 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
         println!("  driver timestamps: not supported on this device");
     }
     println!("  PNG encode (median of 5)                            {encode:8.2} ms");
+    println!(
+        "  CPU model, {threads} threads: first frame {cpu_first:.2} ms, steady frame {cpu_steady:.2} ms (median of {}) = {:.2} x the GPU frame",
+        args.frames.min(10),
+        cpu_steady / steady
+    );
     Ok(())
 }

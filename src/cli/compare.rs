@@ -44,7 +44,8 @@ pub struct CheckArgs {
     /// Write a difference heatmap (see `litmus compare --help`).
     #[arg(long, value_name = "HEAT.png")]
     diff: Option<PathBuf>,
-    /// Also write the two renders: DIR/gpu.png and DIR/cpu.png.
+    /// Also write the two renders: DIR/gpu.png and DIR/cpu.png. Their background alpha is a
+    /// sentinel no material writes (the scene's own when possible), which makes coverage exact.
     #[arg(long, value_name = "DIR")]
     save: Option<PathBuf>,
     /// Print JSON instead of text.

@@ -89,8 +89,8 @@ fn interpolate(
         }
         Interp::Perspective | Interp::Flat => t,
     };
-    for k in 0..n_attrs {
-        attrs[k] = lerp(t_attr, out.attrs[k], inn.attrs[k]);
+    for (k, a) in attrs.iter_mut().enumerate().take(n_attrs) {
+        *a = lerp(t_attr, out.attrs[k], inn.attrs[k]);
     }
     ClipVertex { clip, attrs }
 }

@@ -151,9 +151,9 @@ pub fn render(prepared: &Prepared) -> Rgba8 {
                             continue;
                         }
                         let k = ((py - y0) * w + (px - x0)) as usize;
-                        // Depth test LESS against the buffer cleared to 1.0.
+                        // Depth test LESS against the buffer cleared to 1.0 (NaN fails it).
                         let z = t.depth_at(px, py);
-                        if !(z < depth[k]) {
+                        if z.partial_cmp(&depth[k]) != Some(std::cmp::Ordering::Less) {
                             continue;
                         }
                         depth[k] = z;

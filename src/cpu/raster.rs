@@ -253,9 +253,9 @@ impl Setup {
         } else {
             1.0
         };
-        for k in 0..self.n_attrs {
-            let a = self.attrs[k].at(fx, fy);
-            out[k] = if perspective { a * w } else { a };
+        for (o, plane) in out.iter_mut().zip(&self.attrs).take(self.n_attrs) {
+            let a = plane.at(fx, fy);
+            *o = if perspective { a * w } else { a };
         }
         out
     }
