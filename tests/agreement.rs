@@ -266,3 +266,106 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
     );
     assert_eq!(log.count(), 0, "validation messages: {:?}", log.messages());
 }
+
+/// Screen-space interpolation on both backends, for geometry that needs no clipping: lavapipe
+/// 22.3 loses noperspective attributes on clipped triangles (docs/rasterization.md, "A lavapipe
+/// bug litmus found"), so clipped geometry is checked against the model's own invariants below.
+#[test]
+fn screen_space_interpolation_agrees_without_clipping() {
+    let log = Arc::new(ValidationLog::default());
+    let ctx =
+        Arc::new(Context::new(true, &DeviceChoice::First, log.clone()).expect("Vulkan context"));
+    let (gname, geometry) = GEOMETRY[0];
+    let text = |shading: Shading, light: &str, shininess: f32| {
+        scene_text(geometry, light, shading, shininess, true, false)
+            .replace("[lighting]", "[lighting]\ninterpolation = \"screen\"")
+    };
+    let base = common::prepared(&text(Shading::Gouraud, LIGHTS[0].1, 1.0));
+    assert_eq!(straddled_planes(&base), 0);
+    let desc = RenderDesc {
+        width: base.scene.image.width,
+        height: base.scene.image.height,
+        slots: 1,
+    };
+    let mut renderer = Renderer::new(ctx.clone(), &base, &desc).expect("renderer");
+    let mut scenes = 0;
+    for shading in [Shading::Gouraud, Shading::Phong] {
+        for (lname, light) in LIGHTS {
+            for shininess in SHININESS {
+                let p = common::prepared(&text(shading, light, shininess));
+                assert_eq!(
+                    p.scene.lighting.interpolation,
+                    litmus::scene::Interpolation::Screen
+                );
+                let frame = Prepared {
+                    scene: p.scene.clone(),
+                    materials: p.materials.clone(),
+                    draws: base.draws.clone(),
+                };
+                let (frame, sentinel) = with_sentinel(&frame);
+                let gpu = renderer.render(&frame).expect("GPU render").image;
+                let cpu = litmus::cpu::render(&frame);
+                let m = compare(&gpu, &cpu, &Coverage::Alpha(sentinel)).unwrap();
+                let name = format!(
+                    "{gname}.{lname}.{}.shininess_{shininess}.screen",
+                    shading.name()
+                );
+                assert_eq!(m.coverage_mismatches, 0, "{name}: {}", m.report());
+                assert!(
+                    m.max_diff <= 2 && m.covered_identical_percent() >= 99.9,
+                    "{name}: {}",
+                    m.report()
+                );
+                scenes += 1;
+            }
+        }
+    }
+    drop(renderer);
+    drop(ctx);
+    assert_eq!(scenes, 30);
+    assert_eq!(log.count(), 0, "validation messages: {:?}", log.messages());
+}
+
+/// Clipping with screen-space interpolation keeps a constant attribute constant in the model,
+/// at the near plane and at the image borders (the case lavapipe 22.3 gets wrong).
+#[test]
+fn clipped_screen_space_attributes_stay_exact_in_the_model() {
+    let bug = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/bugs/lavapipe-noperspective-clip.toml"
+    ))
+    .unwrap();
+    for (tag, text) in [
+        ("near plane", bug.clone()),
+        (
+            "borders",
+            bug.replace("eye = [0.0, 0.3, 3.0]", "eye = [0.0, 2.0, 3.0]")
+                .replace("near = 0.5", "near = 0.1"),
+        ),
+    ] {
+        let p = common::prepared(&text);
+        let planes = straddled_planes(&p);
+        assert_ne!(planes, 0, "{tag}: the scene must need clipping");
+        for shading in [Shading::Gouraud, Shading::Phong] {
+            let mut q = p.clone();
+            q.scene.lighting.shading = shading;
+            let img = litmus::cpu::render(&q);
+            let floor = [
+                common::unorm(0.4),
+                common::unorm(0.26),
+                common::unorm(0.17),
+                255,
+            ];
+            let covered: Vec<[u8; 4]> = common::pixels(&img)
+                .map(|(_, _, c)| c)
+                .filter(|c| *c != [0, 0, 0, 255])
+                .collect();
+            assert!(covered.len() > 4000, "{tag}: {} covered", covered.len());
+            assert!(
+                covered.iter().all(|c| *c == floor),
+                "{tag} {}: a clipped pixel lost the floor color",
+                shading.name()
+            );
+        }
+    }
+}

@@ -74,18 +74,18 @@ fn interpolate(
     let mut attrs = [0.0; MAX_ATTRS];
     let t_attr = match interp {
         Interp::Linear => {
-            // The factor along the edge as seen on screen, from x (or y, if x does not change).
-            let mut tl = t;
-            for k in 0..2 {
-                if inn.clip[k] != out.clip[k] {
-                    let i = inn.clip[k] / inn.clip.w;
-                    let o = out.clip[k] / out.clip.w;
-                    let d = clip[k] / clip.w;
-                    tl = (d - o) / (i - o);
-                    break;
-                }
-            }
-            tl
+            // The factor along the edge as seen on screen. Mesa measures it on x unless the clip
+            // x values are equal; the model measures it on the axis where the edge is longer on
+            // screen: the same factor wherever both are well defined, and better conditioned
+            // for edges that are nearly vertical or horizontal on screen.
+            let screen = |v: &ClipVertex, k: usize| v.clip[k] / v.clip.w;
+            let (dx, dy) = (
+                (screen(inn, 0) - screen(out, 0)).abs(),
+                (screen(inn, 1) - screen(out, 1)).abs(),
+            );
+            let k = if dx >= dy { 0 } else { 1 };
+            let (i, o, d) = (screen(inn, k), screen(out, k), clip[k] / clip.w);
+            if i != o { (d - o) / (i - o) } else { t }
         }
         Interp::Perspective | Interp::Flat => t,
     };

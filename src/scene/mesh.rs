@@ -422,3 +422,99 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod obj_tests {
+    use super::*;
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    fn temp(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("litmus-obj-{}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn normals_come_from_the_file_or_are_area_weighted() {
+        let d = temp("normals");
+        // Two faces sharing the edge 1-2: a big one in z = 0 and a small one tilted up.
+        let base = "v 0 0 0\nv 4 0 0\nv 0 4 0\nv 1 1 1\n";
+        let p = write(&d, "smooth.obj", &format!("{base}f 1 2 3\nf 2 4 3\n"));
+        let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
+        let m = &parts[0].mesh;
+        assert_eq!(m.triangle_count(), 2);
+        let f0 = Vec3::from(m.vertices[0].face_normal);
+        assert_eq!(f0, Vec3::Z);
+        // Vertex 2 (index 1) is shared: its normal is the area-weighted mean of both faces.
+        let shared = Vec3::from(m.vertices[1].normal);
+        let n0 = (Vec3::new(4.0, 0.0, 0.0)).cross(Vec3::new(0.0, 4.0, 0.0));
+        let n1 = (Vec3::new(1.0, 1.0, 1.0) - Vec3::new(4.0, 0.0, 0.0))
+            .cross(Vec3::new(0.0, 4.0, 0.0) - Vec3::new(4.0, 0.0, 0.0));
+        assert!((shared - (n0 + n1).normalize()).length() < 1e-6, "{shared}");
+        // With vn in the file, those are used (normalized).
+        let p = write(
+            &d,
+            "given.obj",
+            &format!("{base}vn 0 0 2\nvn 1 0 0\nf 1//1 2//2 3//1\n"),
+        );
+        let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
+        let v = &parts[0].mesh.vertices;
+        assert_eq!(v[0].normal, [0.0, 0.0, 1.0]);
+        assert_eq!(v[1].normal, [1.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn mtl_keys_map_to_the_material_and_quads_are_triangulated() {
+        let d = temp("mtl");
+        write(
+            &d,
+            "m.mtl",
+            "newmtl shiny\nKa 0.1 0.2 0.3\nKd 0.4 0.5 0.6\nKs 0.7 0.8 0.9\nKe 0.05 0.0 0.0\nNs 200\nd 0.5\n",
+        );
+        let p = write(
+            &d,
+            "q.obj",
+            "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl shiny\nf 1 2 3 4\n",
+        );
+        let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
+        assert_eq!(parts.len(), 1);
+        assert_eq!(parts[0].mesh.triangle_count(), 2);
+        let m = parts[0].material.unwrap();
+        assert_eq!(m.ambient, [0.1, 0.2, 0.3, 1.0]);
+        assert_eq!(m.diffuse, [0.4, 0.5, 0.6, 0.5]);
+        assert_eq!(m.specular, [0.7, 0.8, 0.9, 1.0]);
+        assert_eq!(m.emission, [0.05, 0.0, 0.0, 1.0]);
+        assert_eq!(m.shininess, 128.0, "Ns is clamped to 0..=128");
+    }
+
+    #[test]
+    fn a_missing_mtl_is_a_warning_and_bad_files_are_input_errors() {
+        let d = temp("bad");
+        let p = write(
+            &d,
+            "nomtl.obj",
+            "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n",
+        );
+        let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
+        assert!(parts[0].material.is_none());
+        let p = write(&d, "empty.obj", "v 0 0 0\n");
+        let e = load(&MeshSource::Obj(p), Path::new("/"))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.ends_with("empty.obj: the OBJ file has no triangles"),
+            "{e}"
+        );
+        let e = load(&MeshSource::Obj(d.join("none.obj")), Path::new("/"))
+            .err()
+            .unwrap();
+        assert_eq!(e.exit_code(), 2);
+    }
+}
