@@ -7,6 +7,7 @@ use crate::compare::{self, Coverage, Metrics};
 use crate::cpu;
 use crate::cpu::fragment::unorm8;
 use crate::error::Result;
+use crate::gpu::Renderer;
 use crate::pixels::Rgba8;
 use crate::render::{GpuOptions, render_gpu};
 use crate::scene::Prepared;
@@ -43,7 +44,19 @@ pub struct Checked {
 pub fn check(p: &Prepared, opts: &GpuOptions) -> Result<Checked> {
     let (q, sentinel) = with_sentinel(p);
     let gpu = render_gpu(&q, opts)?.image;
-    let cpu = cpu::render(&q);
+    finish(&q, sentinel, gpu)
+}
+
+/// Render `frame` with an existing renderer (whose meshes `frame` draws) and on the CPU, and
+/// compare: for many scenes over one device, as the tests and the conformance runner do.
+pub fn check_with(renderer: &mut Renderer, frame: &Prepared) -> Result<Checked> {
+    let (q, sentinel) = with_sentinel(frame);
+    let gpu = renderer.render(&q)?.image;
+    finish(&q, sentinel, gpu)
+}
+
+fn finish(q: &Prepared, sentinel: u8, gpu: Rgba8) -> Result<Checked> {
+    let cpu = cpu::render(q);
     let metrics = compare::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
     Ok(Checked {
         gpu,

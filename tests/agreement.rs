@@ -9,8 +9,7 @@ mod common;
 
 use std::sync::Arc;
 
-use litmus::check::with_sentinel;
-use litmus::compare::{Coverage, compare};
+use litmus::check::check_with;
 use litmus::gpu::{Context, DeviceChoice, RenderDesc, Renderer, ValidationLog};
 use litmus::scene::{Prepared, Shading};
 
@@ -215,10 +214,7 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
                                 materials: p.materials.clone(),
                                 draws: base.draws.clone(),
                             };
-                            let (frame, sentinel) = with_sentinel(&frame);
-                            let gpu = renderer.render(&frame).expect("GPU render").image;
-                            let cpu = litmus::cpu::render(&frame);
-                            let m = compare(&gpu, &cpu, &Coverage::Alpha(sentinel)).unwrap();
+                            let m = check_with(&mut renderer, &frame).expect("render").metrics;
                             let name = format!(
                                 "{gname}.{lname}.{}.shininess_{shininess}.{}.{}",
                                 shading.name(),
@@ -302,10 +298,7 @@ fn screen_space_interpolation_agrees_without_clipping() {
                     materials: p.materials.clone(),
                     draws: base.draws.clone(),
                 };
-                let (frame, sentinel) = with_sentinel(&frame);
-                let gpu = renderer.render(&frame).expect("GPU render").image;
-                let cpu = litmus::cpu::render(&frame);
-                let m = compare(&gpu, &cpu, &Coverage::Alpha(sentinel)).unwrap();
+                let m = check_with(&mut renderer, &frame).expect("render").metrics;
                 let name = format!(
                     "{gname}.{lname}.{}.shininess_{shininess}.screen",
                     shading.name()
