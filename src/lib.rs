@@ -6,6 +6,7 @@
 pub mod check;
 pub mod cli;
 pub mod compare;
+pub mod conform;
 pub mod cpu;
 pub mod error;
 pub mod gpu;

@@ -3,6 +3,7 @@
 
 mod bench;
 mod compare;
+mod conform;
 mod info;
 
 use std::path::PathBuf;
@@ -27,6 +28,7 @@ Examples:
   litmus render scene.toml --backend cpu   the same image from the CPU reference model
   litmus check scene.toml --diff heat.png  render on both backends, compare, exit 1 if they disagree
   litmus compare a.png b.png --json        differences between two images
+  litmus conform --filter 'litmus.lighting.spot.*' --out out    a slice of the conformance suite
   litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
 
 Environment:
@@ -80,6 +82,12 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Render a scene on the GPU and on the CPU reference model and check that they agree.
     Check(compare::CheckArgs),
+    /// Run the conformance suite: named cases on the device and the CPU model, CTS-style
+    /// compares, deqp-runner-style statuses, baselines and outputs (`conform merge` for shards).
+    Conform(conform::ConformArgs),
+    /// (internal) A conformance worker process, started by `litmus conform`.
+    #[command(hide = true)]
+    ConformWorker(conform::WorkerArgs),
 }
 
 #[derive(Args, Debug, Default)]
@@ -170,6 +178,8 @@ pub fn main() -> i32 {
         Some(Command::Bench(ref a)) => bench::run(a, &cli.gpu.options()),
         Some(Command::Compare(ref a)) => compare::run_compare(a),
         Some(Command::Check(ref a)) => compare::run_check(a, &cli.gpu.options()),
+        Some(Command::Conform(ref a)) => conform::run(a, &cli.gpu),
+        Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
     };
     match result {
         Ok(()) => 0,

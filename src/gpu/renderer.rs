@@ -70,17 +70,7 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(ctx: Arc<Context>, prepared: &Prepared, desc: &RenderDesc) -> Result<Renderer> {
-        let max = ctx.limits().max_image_dimension2_d;
-        for (key, v) in [("image.width", desc.width), ("image.height", desc.height)] {
-            if v == 0 || v > max {
-                return Err(Error::input(format!(
-                    "{key} = {v}: this device ({}) supports 1..={max} (maxImageDimension2D)",
-                    ctx.device_name()
-                )));
-            }
-        }
         let align = ctx.limits().min_uniform_buffer_offset_alignment.max(1);
-        let materials = prepared.materials.len().max(1);
         let mut r = Renderer {
             pipelines: Pipelines::new(&ctx)?,
             command_pool: vk::CommandPool::null(),
@@ -89,9 +79,9 @@ impl Renderer {
             meshes: Vec::new(),
             slots: Vec::new(),
             material_stride: (size_of::<MaterialUniforms>() as u64).div_ceil(align) * align,
-            materials,
-            width: desc.width,
-            height: desc.height,
+            materials: 0,
+            width: 0,
+            height: 0,
             ctx,
         };
         // From here on, an error drops `r`, and Drop destroys whatever was created.
@@ -100,34 +90,88 @@ impl Renderer {
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
         r.command_pool =
             unsafe { r.ctx.device.create_command_pool(&info, None) }.ctx("vkCreateCommandPool")?;
-        r.upload_meshes(prepared)?;
-        let sets = (desc.slots * (1 + materials)) as u32;
+        r.load(prepared, desc)?;
+        Ok(r)
+    }
+
+    /// Replace the scene: upload its meshes and make frame slots for its size and materials.
+    /// Pipelines stay (and with them the driver's compiled shaders), so one renderer can draw
+    /// many scenes, as the conformance runner does.
+    pub fn load(&mut self, prepared: &Prepared, desc: &RenderDesc) -> Result<()> {
+        let max = self.ctx.limits().max_image_dimension2_d;
+        for (key, v) in [("image.width", desc.width), ("image.height", desc.height)] {
+            if v == 0 || v > max {
+                return Err(Error::input(format!(
+                    "{key} = {v}: this device ({}) supports 1..={max} (maxImageDimension2D)",
+                    self.ctx.device_name()
+                )));
+            }
+        }
+        self.release_scene();
+        let materials = prepared.materials.len().max(1);
+        let slots = desc.slots.max(1);
+        self.materials = materials;
+        self.width = desc.width;
+        self.height = desc.height;
+        self.upload_meshes(prepared)?;
+        let sets = (slots * (1 + materials)) as u32;
         let sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::UNIFORM_BUFFER)
             .descriptor_count(sets)];
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(sets)
             .pool_sizes(&sizes);
-        r.descriptor_pool = unsafe { r.ctx.device.create_descriptor_pool(&info, None) }
+        self.descriptor_pool = unsafe { self.ctx.device.create_descriptor_pool(&info, None) }
             .ctx("vkCreateDescriptorPool")?;
-        for index in 0..desc.slots.max(1) {
+        for index in 0..slots {
             let slot = FrameSlot::new(
-                &r.ctx,
+                &self.ctx,
                 &SlotDesc {
                     index,
                     width: desc.width,
                     height: desc.height,
                     materials,
-                    material_stride: r.material_stride,
-                    command_pool: r.command_pool,
-                    descriptor_pool: r.descriptor_pool,
-                    frame_set_layout: r.pipelines.frame_set_layout,
-                    material_set_layout: r.pipelines.material_set_layout,
+                    material_stride: self.material_stride,
+                    command_pool: self.command_pool,
+                    descriptor_pool: self.descriptor_pool,
+                    frame_set_layout: self.pipelines.frame_set_layout,
+                    material_set_layout: self.pipelines.material_set_layout,
                 },
             )?;
-            r.slots.push(slot);
+            self.slots.push(slot);
         }
-        Ok(r)
+        Ok(())
+    }
+
+    /// Destroy the scene's objects (slots, descriptor pool, vertex buffer), waiting for frames
+    /// still in flight first.
+    fn release_scene(&mut self) {
+        let ctx = self.ctx.clone();
+        let fences: Vec<vk::Fence> = self
+            .slots
+            .iter()
+            .filter(|s| s.in_flight)
+            .map(|s| s.fence)
+            .collect();
+        if !fences.is_empty() {
+            let _ = unsafe {
+                ctx.device
+                    .wait_for_fences(&fences, true, FENCE_TIMEOUT.as_nanos() as u64)
+            };
+        }
+        for mut s in std::mem::take(&mut self.slots) {
+            s.destroy(&ctx, self.command_pool);
+        }
+        if self.descriptor_pool != vk::DescriptorPool::null() {
+            unsafe {
+                ctx.device
+                    .destroy_descriptor_pool(self.descriptor_pool, None)
+            };
+            self.descriptor_pool = vk::DescriptorPool::null();
+        }
+        self.vertices.destroy(&ctx);
+        self.vertices = Buffer::null();
+        self.meshes.clear();
     }
 
     pub fn context(&self) -> &Arc<Context> {
@@ -632,34 +676,11 @@ fn material_uniforms(m: &crate::scene::Material) -> MaterialUniforms {
 
 impl Drop for Renderer {
     fn drop(&mut self) {
+        self.release_scene();
         let ctx = self.ctx.clone();
-        unsafe {
-            // Frames still in flight (an error between submit and collect) must finish first.
-            let fences: Vec<vk::Fence> = self
-                .slots
-                .iter()
-                .filter(|s| s.in_flight)
-                .map(|s| s.fence)
-                .collect();
-            if !fences.is_empty() {
-                let _ = ctx
-                    .device
-                    .wait_for_fences(&fences, true, FENCE_TIMEOUT.as_nanos() as u64);
-            }
+        if self.command_pool != vk::CommandPool::null() {
+            unsafe { ctx.device.destroy_command_pool(self.command_pool, None) };
         }
-        for s in &mut self.slots {
-            s.destroy(&ctx, self.command_pool);
-        }
-        unsafe {
-            if self.descriptor_pool != vk::DescriptorPool::null() {
-                ctx.device
-                    .destroy_descriptor_pool(self.descriptor_pool, None);
-            }
-            if self.command_pool != vk::CommandPool::null() {
-                ctx.device.destroy_command_pool(self.command_pool, None);
-            }
-        }
-        self.vertices.destroy(&ctx);
         self.pipelines.destroy(&ctx);
     }
 }

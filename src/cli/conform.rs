@@ -1,0 +1,172 @@
+//! `litmus conform` and `litmus conform merge`.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::{Args, Subcommand};
+
+use super::GpuArgs;
+use crate::conform::cases;
+use crate::conform::report::{counts, ok};
+use crate::conform::runner::{self, RunOptions};
+use crate::conform::worker::{self, ImageMode};
+use crate::error::{Error, Result};
+use crate::render::GpuOptions;
+
+#[derive(Args, Debug)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    after_help = "\
+Statuses: Pass, Fail, Crash, Timeout, Skip (unsupported on this device), ExpectedFail (failed and
+listed in --baseline), UnexpectedPass (passed but listed), Flake (failed, passed when rerun once).
+Exit code 0 only when nothing unexpected happened (no Fail, Crash, Timeout or UnexpectedPass).
+
+Outputs in --out: results.csv, failures.csv (use it as a --baseline), junit.xml, summary.json,
+report.html (open in a browser), images/CASE/{reference,result,diff}.png, logs/ (worker stderr).
+
+Examples:
+  litmus conform --list --filter 'litmus.raster.*'
+  litmus conform --baseline conform/lavapipe-failures.csv --out out
+  litmus conform --shard 1/4 --out shard1    ...    litmus conform merge all shard1 shard2 shard3 shard4"
+)]
+pub struct ConformArgs {
+    #[command(subcommand)]
+    merge: Option<MergeCommand>,
+    /// Run only cases whose name matches (glob: * and ?); repeat to add more.
+    #[arg(long, value_name = "GLOB")]
+    filter: Vec<String>,
+    /// Worker processes running at once. Default: the number of cores.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
+    jobs: Option<u32>,
+    /// Run the K-th of N deterministic slices of the (filtered) case list, e.g. 2/4.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    shard: Option<(usize, usize)>,
+    /// Expected failures, in deqp-runner's failures.csv format (`case,Status` per line).
+    #[arg(long, value_name = "FILE")]
+    baseline: Option<PathBuf>,
+    /// Seconds one case may take before it is a Timeout.
+    #[arg(long, default_value_t = 60.0, value_name = "S")]
+    timeout: f64,
+    /// Which cases keep their reference, result and diff images.
+    #[arg(long, default_value = "failed", value_parser = ["failed", "all", "none"])]
+    images: String,
+    /// Output directory.
+    #[arg(long, default_value = "conform-out", value_name = "DIR")]
+    out: PathBuf,
+    /// Print the selected case names and exit.
+    #[arg(long)]
+    list: bool,
+    /// Print one case's scene file (to run it with `litmus check`) and exit.
+    #[arg(long, value_name = "CASE")]
+    show: Option<String>,
+}
+
+#[derive(Subcommand, Debug)]
+enum MergeCommand {
+    /// Combine shard output directories into exactly what one full run writes.
+    Merge {
+        /// Output directory for the merged results.
+        out: PathBuf,
+        /// Shard output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+    },
+}
+
+#[derive(Args, Debug)]
+pub struct WorkerArgs {
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long, default_value = "failed")]
+    images: String,
+}
+
+fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {
+    let bad = || format!("expected K/N with 1 <= K <= N, such as 2/4, found `{s}`");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
+    let images =
+        ImageMode::parse(&a.images).ok_or_else(|| Error::input("--images: failed, all or none"))?;
+    worker::run(&a.out, images, opts)
+}
+
+pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
+    if let Some(MergeCommand::Merge { out, dirs }) = &a.merge {
+        let (rows, _) = runner::merge(out, dirs)?;
+        return finish(&rows, out);
+    }
+    if let Some(name) = &a.show {
+        let case = cases::all()
+            .into_iter()
+            .find(|c| &c.name == name)
+            .ok_or_else(|| Error::input(format!("--show {name}: no such case (see --list)")))?;
+        println!("# {} (compare: {})", case.name, case.method.describe());
+        for (file, text) in &case.files {
+            println!(
+                "# needs {file} next to the scene:\n# {}",
+                text.trim_end().replace('\n', "\n# ")
+            );
+        }
+        print!("{}", case.scene);
+        return Ok(());
+    }
+    if !(a.timeout > 0.0 && a.timeout.is_finite()) {
+        return Err(Error::input(format!(
+            "--timeout {}: expected a positive number of seconds",
+            a.timeout
+        )));
+    }
+    let selected = runner::select(&a.filter, a.shard)?;
+    if a.list {
+        for c in &selected {
+            println!("{}", c.name);
+        }
+        return Ok(());
+    }
+    let opts = RunOptions {
+        filters: a.filter.clone(),
+        jobs: a
+            .jobs
+            .map(|j| j as usize)
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get())),
+        shard: a.shard,
+        baseline: a.baseline.clone(),
+        timeout: Duration::from_secs_f64(a.timeout),
+        images: ImageMode::parse(&a.images).expect("clap checked"),
+        out: a.out.clone(),
+        validate: GpuOptions::validate_from_env(gpu.validate),
+        device: gpu.device.clone(),
+    };
+    let (rows, _) = runner::run(&opts)?;
+    finish(&rows, &a.out)
+}
+
+fn finish(rows: &[crate::conform::report::Row], out: &std::path::Path) -> Result<()> {
+    let c = counts(rows);
+    let parts: Vec<String> = c
+        .iter()
+        .filter(|(_, n)| **n > 0)
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
+    println!("{} cases: {}", rows.len(), parts.join(", "));
+    println!("results: {}", out.join("report.html").display());
+    if ok(rows) {
+        Ok(())
+    } else {
+        let n = rows.iter().filter(|r| r.status.is_unexpected()).count();
+        Err(Error::runtime(format!(
+            "{n} unexpected results (see {})",
+            out.join("failures.csv").display()
+        )))
+    }
+}

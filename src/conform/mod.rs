@@ -1,0 +1,300 @@
+//! The conformance runner: a suite of named light-and-material cases rendered on a Vulkan device
+//! and on the CPU reference model, compared per case, reported the way VK-GL-CTS (compare
+//! methods) and Mesa's deqp-runner (statuses, baselines, output files) do. docs/conformance.md.
+
+pub mod cases;
+pub mod report;
+pub mod runner;
+pub mod worker;
+
+use crate::compare::{self, Coverage};
+use crate::pixels::Rgba8;
+
+/// How a case's GPU image is judged against the CPU reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Every channel of every pixel identical.
+    Exact,
+    /// Coverage identical and every channel within the threshold (8-bit levels).
+    Threshold(u8),
+    /// A pixel passes if a pixel of the other image within `radius` (Chebyshev distance) matches
+    /// it within `threshold` on every channel, both ways (CTS's
+    /// intThresholdPositionDeviationCompare).
+    PositionDeviation { threshold: u8, radius: u32 },
+    /// The same pixels covered; colors not compared.
+    Coverage,
+}
+
+impl Method {
+    pub fn describe(self) -> String {
+        match self {
+            Method::Exact => "exact".into(),
+            Method::Threshold(t) => format!("threshold {t}"),
+            Method::PositionDeviation { threshold, radius } => {
+                format!("threshold {threshold} within {radius} px")
+            }
+            Method::Coverage => "coverage".into(),
+        }
+    }
+}
+
+/// A case's result, as deqp-runner names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Status {
+    Pass,
+    Fail,
+    Crash,
+    Timeout,
+    /// Not supported on this device.
+    Skip,
+    /// Failed, and the baseline expects it to.
+    ExpectedFail,
+    /// Passed, but the baseline expects it to fail.
+    UnexpectedPass,
+    /// Failed, then passed when rerun once.
+    Flake,
+}
+
+impl Status {
+    pub const ALL: [Status; 8] = [
+        Status::Pass,
+        Status::Fail,
+        Status::Crash,
+        Status::Timeout,
+        Status::Skip,
+        Status::ExpectedFail,
+        Status::UnexpectedPass,
+        Status::Flake,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Pass => "Pass",
+            Status::Fail => "Fail",
+            Status::Crash => "Crash",
+            Status::Timeout => "Timeout",
+            Status::Skip => "Skip",
+            Status::ExpectedFail => "ExpectedFail",
+            Status::UnexpectedPass => "UnexpectedPass",
+            Status::Flake => "Flake",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Status> {
+        Status::ALL.into_iter().find(|t| t.name() == s)
+    }
+
+    /// A failure of the case itself (before any baseline).
+    pub fn is_failure(self) -> bool {
+        matches!(self, Status::Fail | Status::Crash | Status::Timeout)
+    }
+
+    /// Makes the run's exit code non-zero.
+    pub fn is_unexpected(self) -> bool {
+        matches!(
+            self,
+            Status::Fail | Status::Crash | Status::Timeout | Status::UnexpectedPass
+        )
+    }
+}
+
+/// The verdict of one compare.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verdict {
+    pub pass: bool,
+    pub metric: String,
+}
+
+/// Judge `result` (GPU) against `reference` (CPU model); coverage is exact through `sentinel`.
+pub fn evaluate(
+    method: Method,
+    result: &Rgba8,
+    reference: &Rgba8,
+    sentinel: u8,
+) -> crate::Result<Verdict> {
+    let m = compare::compare(result, reference, &Coverage::Alpha(sentinel))?;
+    let base = format!(
+        "max_diff={} coverage_mismatches={} identical={:.3}%",
+        m.max_diff,
+        m.coverage_mismatches,
+        m.covered_identical_percent()
+    );
+    Ok(match method {
+        Method::Exact => Verdict {
+            pass: m.max_diff == 0,
+            metric: base,
+        },
+        Method::Threshold(t) => Verdict {
+            pass: m.agrees(t),
+            metric: format!("{base} over_{t}={}", over(result, reference, t)),
+        },
+        Method::Coverage => Verdict {
+            pass: m.coverage_mismatches == 0,
+            metric: base,
+        },
+        Method::PositionDeviation { threshold, radius } => {
+            let bad = position_deviation_failures(result, reference, threshold, radius)
+                + position_deviation_failures(reference, result, threshold, radius);
+            Verdict {
+                pass: bad == 0,
+                metric: format!("{base} deviating_pixels={bad}"),
+            }
+        }
+    })
+}
+
+fn over(a: &Rgba8, b: &Rgba8, t: u8) -> usize {
+    a.pixels
+        .chunks_exact(4)
+        .zip(b.pixels.chunks_exact(4))
+        .filter(|(p, q)| p.iter().zip(q.iter()).any(|(x, y)| x.abs_diff(*y) > t))
+        .count()
+}
+
+/// Pixels of `a` with no pixel of `b` within `radius` matching within `threshold`.
+pub fn position_deviation_failures(a: &Rgba8, b: &Rgba8, threshold: u8, radius: u32) -> usize {
+    let (w, h) = (a.width as i64, a.height as i64);
+    let r = radius as i64;
+    let mut bad = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let p = a.get(x as u32, y as u32);
+            let found = (-r..=r).any(|dy| {
+                (-r..=r).any(|dx| {
+                    let (qx, qy) = (x + dx, y + dy);
+                    qx >= 0 && qy >= 0 && qx < w && qy < h && {
+                        let q = b.get(qx as u32, qy as u32);
+                        (0..4).all(|k| p[k].abs_diff(q[k]) <= threshold)
+                    }
+                })
+            });
+            bad += (!found) as usize;
+        }
+    }
+    bad
+}
+
+/// `*` any run of characters, `?` one character; everything else literal.
+pub fn glob_match(pattern: &str, name: &str) -> bool {
+    let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
+    let (mut pi, mut ni, mut star, mut mark) = (0, 0, None, 0);
+    while ni < n.len() {
+        if pi < p.len() && (p[pi] == '?' || p[pi] == n[ni]) {
+            pi += 1;
+            ni += 1;
+        } else if pi < p.len() && p[pi] == '*' {
+            star = Some(pi);
+            mark = ni;
+            pi += 1;
+        } else if let Some(s) = star {
+            pi = s + 1;
+            mark += 1;
+            ni = mark;
+        } else {
+            return false;
+        }
+    }
+    p[pi..].iter().all(|&c| c == '*')
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn globs() {
+        assert!(glob_match(
+            "litmus.lighting.*",
+            "litmus.lighting.spot.cutoff_30.gouraud"
+        ));
+        assert!(glob_match(
+            "*.gouraud",
+            "litmus.lighting.spot.cutoff_30.gouraud"
+        ));
+        assert!(glob_match(
+            "litmus.*.cutoff_?0.*",
+            "litmus.lighting.spot.cutoff_30.gouraud"
+        ));
+        assert!(!glob_match(
+            "litmus.raster.*",
+            "litmus.lighting.spot.cutoff_30.gouraud"
+        ));
+        assert!(glob_match(
+            "litmus.raster.size.1x1",
+            "litmus.raster.size.1x1"
+        ));
+        assert!(!glob_match(
+            "litmus.raster.size.1x1",
+            "litmus.raster.size.1x17"
+        ));
+    }
+
+    #[test]
+    fn the_suite_is_large_named_uniquely_and_sorted() {
+        let all = cases::all();
+        assert!(all.len() >= 300, "{} cases", all.len());
+        for w in all.windows(2) {
+            assert!(w[0].name < w[1].name, "{} / {}", w[0].name, w[1].name);
+        }
+        for c in &all {
+            assert!(
+                c.name.starts_with("litmus.") && !c.name.contains(' ') && !c.name.contains(','),
+                "{}",
+                c.name
+            );
+        }
+        for group in [
+            "litmus.lighting.term.",
+            "litmus.lighting.spot.cutoff_",
+            "litmus.lighting.shininess.s_0.",
+            "litmus.lighting.shininess.s_128.",
+            "litmus.lighting.viewer.infinite.",
+            "litmus.lighting.two_sided.on.",
+            "litmus.shading.unlit.screen.",
+            "litmus.material.mtl.",
+            "litmus.material.obj.",
+            "litmus.lighting.lights.count_16.",
+            "litmus.raster.shared_edge.",
+            "litmus.raster.sliver.",
+            "litmus.raster.subpixel.",
+            "litmus.raster.clip.near.",
+            "litmus.raster.clip.far.",
+            "litmus.raster.depth.",
+            "litmus.raster.huge.",
+            "litmus.raster.size.1x1",
+            "litmus.raster.size.97x61",
+        ] {
+            assert!(
+                all.iter().any(|c| c.name.starts_with(group)),
+                "no case in {group}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_case_is_a_valid_scene() {
+        for c in cases::all() {
+            let dir = std::env::temp_dir().join(format!("litmus-cases-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            for (name, text) in &c.files {
+                std::fs::write(dir.join(name), text).unwrap();
+            }
+            let scene = crate::scene::format::parse_str(&c.scene, &c.name, dir.clone())
+                .unwrap_or_else(|e| panic!("{}: {e}", c.name));
+            crate::scene::prepare(&scene).unwrap_or_else(|e| panic!("{}: {e}", c.name));
+        }
+    }
+
+    #[test]
+    fn position_deviation_tolerates_a_one_pixel_shift() {
+        let mut a = Rgba8::new(8, 8);
+        let mut b = Rgba8::new(8, 8);
+        a.put(3, 3, [200, 0, 0, 255]);
+        b.put(4, 3, [200, 0, 0, 255]);
+        assert_eq!(position_deviation_failures(&a, &b, 2, 1), 0);
+        assert_eq!(position_deviation_failures(&a, &b, 2, 0), 1);
+        b.put(4, 3, [0, 0, 0, 0]);
+        b.put(6, 3, [200, 0, 0, 255]);
+        assert_eq!(position_deviation_failures(&a, &b, 2, 1), 1);
+    }
+}

@@ -1,0 +1,395 @@
+//! The run's outputs, all generated from one list of rows so a full run and a merge of shards
+//! write the same bytes: results.csv, failures.csv (deqp-runner's baseline format), junit.xml,
+//! summary.json and report.html.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use super::Status;
+use super::worker::image_dir;
+use crate::error::{Error, Result};
+use crate::pixels::write_atomic;
+
+/// One case's final result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub case: String,
+    pub status: Status,
+    /// The status before the baseline was applied (Fail, Crash, Timeout for an ExpectedFail).
+    pub raw: Status,
+    pub seconds: f64,
+    pub metric: String,
+}
+
+/// What the outputs say about the run besides the rows.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Meta {
+    pub device: String,
+    pub filters: Vec<String>,
+    pub baseline: Option<String>,
+    /// "K/N" for a shard, None for a whole run (or a merge).
+    pub shard: Option<String>,
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn split_csv(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// The metric column carries the raw status when it differs, e.g. "Fail: max_diff=3 ...".
+fn metric_column(r: &Row) -> String {
+    if r.raw != r.status && r.raw != Status::Pass {
+        format!("{}: {}", r.raw.name(), r.metric)
+    } else {
+        r.metric.clone()
+    }
+}
+
+pub fn results_csv(rows: &[Row]) -> String {
+    let mut s = String::from("case,status,duration,metric\n");
+    for r in rows {
+        s += &format!(
+            "{},{},{:.3},{}\n",
+            r.case,
+            r.status.name(),
+            r.seconds,
+            csv_field(&metric_column(r))
+        );
+    }
+    s
+}
+
+/// Read a results.csv back (for `conform merge`).
+pub fn parse_results(text: &str, file: &str) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        if line.is_empty() {
+            continue;
+        }
+        let f = split_csv(line);
+        let bad = || {
+            Error::input(format!(
+                "{file}:{}: expected case,status,duration,metric",
+                i + 1
+            ))
+        };
+        if f.len() != 4 {
+            return Err(bad());
+        }
+        let status = Status::parse(&f[1]).ok_or_else(bad)?;
+        let seconds: f64 = f[2].parse().map_err(|_| bad())?;
+        let (raw, metric) = match f[3].split_once(": ") {
+            Some((p, rest))
+                if status != Status::Pass && Status::parse(p).is_some_and(Status::is_failure) =>
+            {
+                (Status::parse(p).expect("checked"), rest.to_string())
+            }
+            _ => (status, f[3].clone()),
+        };
+        rows.push(Row {
+            case: f[0].clone(),
+            status,
+            raw,
+            seconds,
+            metric,
+        });
+    }
+    Ok(rows)
+}
+
+/// deqp-runner's failures.csv: `case,Status` for every case that failed (not flakes), raw status.
+pub fn failures_csv(rows: &[Row]) -> String {
+    let mut s = String::new();
+    for r in rows
+        .iter()
+        .filter(|r| r.raw.is_failure() && r.status != Status::Flake)
+    {
+        s += &format!("{},{}\n", r.case, r.raw.name());
+    }
+    s
+}
+
+/// Read a baseline (failures.csv): case names expected to fail. Blank lines and `#` comments
+/// are allowed; the status column is optional.
+pub fn parse_baseline(text: &str, file: &str) -> Result<Vec<String>> {
+    let mut names = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let f = split_csv(line);
+        if f.len() > 2 || f[0].is_empty() || (f.len() == 2 && Status::parse(&f[1]).is_none()) {
+            return Err(Error::input(format!(
+                "{file}:{}: expected `case,Status` (deqp-runner failures.csv), found `{line}`",
+                i + 1
+            )));
+        }
+        names.push(f[0].clone());
+    }
+    Ok(names)
+}
+
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+pub fn junit_xml(rows: &[Row]) -> String {
+    let count = |f: &dyn Fn(Status) -> bool| rows.iter().filter(|r| f(r.status)).count();
+    let failures = count(&|s| matches!(s, Status::Fail | Status::UnexpectedPass));
+    let errors = count(&|s| matches!(s, Status::Crash | Status::Timeout));
+    let skipped = count(&|s| s == Status::Skip);
+    let time: f64 = rows.iter().map(|r| r.seconds).sum();
+    let mut s = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n<testsuite name=\"litmus\" tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" skipped=\"{skipped}\" time=\"{time:.3}\">\n",
+        rows.len()
+    );
+    for r in rows {
+        let (class, name) = r.case.rsplit_once('.').unwrap_or(("litmus", &r.case));
+        s += &format!(
+            "  <testcase classname=\"{}\" name=\"{}\" time=\"{:.3}\"",
+            xml(class),
+            xml(name),
+            r.seconds
+        );
+        let body = match r.status {
+            Status::Pass => String::new(),
+            Status::Fail => format!("    <failure message=\"{}\"/>\n", xml(&r.metric)),
+            Status::UnexpectedPass => format!(
+                "    <failure message=\"unexpected pass: listed in the baseline; {}\"/>\n",
+                xml(&r.metric)
+            ),
+            Status::Crash | Status::Timeout => format!(
+                "    <error message=\"{}: {}\"/>\n",
+                r.status.name(),
+                xml(&r.metric)
+            ),
+            Status::Skip => format!("    <skipped message=\"{}\"/>\n", xml(&r.metric)),
+            Status::ExpectedFail | Status::Flake => format!(
+                "    <system-out>{}: {}</system-out>\n",
+                r.status.name(),
+                xml(&metric_column(r))
+            ),
+        };
+        if body.is_empty() {
+            s += "/>\n";
+        } else {
+            s += &format!(">\n{body}  </testcase>\n");
+        }
+    }
+    s += "</testsuite>\n</testsuites>\n";
+    s
+}
+
+pub fn counts(rows: &[Row]) -> BTreeMap<&'static str, usize> {
+    let mut c: BTreeMap<&'static str, usize> = Status::ALL.iter().map(|s| (s.name(), 0)).collect();
+    for r in rows {
+        *c.entry(r.status.name()).or_default() += 1;
+    }
+    c
+}
+
+pub fn ok(rows: &[Row]) -> bool {
+    !rows.iter().any(|r| r.status.is_unexpected())
+}
+
+pub fn summary_json(rows: &[Row], meta: &Meta) -> String {
+    let v = serde_json::json!({
+        "device": meta.device,
+        "cases": rows.len(),
+        "counts": counts(rows),
+        "ok": ok(rows),
+        "duration_s": (rows.iter().map(|r| r.seconds).sum::<f64>() * 1000.0).round() / 1000.0,
+        "filters": meta.filters,
+        "baseline": meta.baseline,
+        "shard": meta.shard,
+    });
+    serde_json::to_string_pretty(&v).expect("JSON") + "\n"
+}
+
+/// Whether a case has images in the output directory.
+fn has_images(out: &Path, case: &str) -> bool {
+    let d = image_dir(out, case);
+    ["reference.png", "result.png", "diff.png"]
+        .iter()
+        .all(|f| d.join(f).is_file())
+}
+
+pub fn report_html(rows: &[Row], meta: &Meta, out: &Path) -> String {
+    let c = counts(rows);
+    let mut s = String::from(
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>litmus conformance</title>\n<style>\n\
+body{font:14px system-ui,sans-serif;margin:2em;color:#222}h1{font-size:1.4em}\
+table{border-collapse:collapse}td,th{padding:2px 8px;border-bottom:1px solid #ddd;text-align:left}\
+td.m{font-family:monospace;font-size:12px}\
+.Pass{color:#1a7f37}.Fail,.Crash,.Timeout,.UnexpectedPass{color:#c62828;font-weight:bold}.Skip{color:#777}.ExpectedFail,.Flake{color:#b26a00}\
+button{margin:0 4px 8px 0}button.on{background:#333;color:#fff}\
+figure{margin:0}.row{display:flex;gap:12px;flex-wrap:wrap}img{width:240px;image-rendering:pixelated;border:1px solid #ccc}figcaption{max-width:240px;font-size:12px}\
+section{margin-top:1.5em}\n</style></head><body>\n",
+    );
+    s += &format!(
+        "<h1>litmus conformance: {} cases on {}</h1>\n<p id=\"totals\">",
+        rows.len(),
+        xml(&meta.device)
+    );
+    let parts: Vec<String> = c
+        .iter()
+        .filter(|(_, n)| **n > 0)
+        .map(|(k, n)| format!("<span class=\"{k}\">{k} {n}</span>"))
+        .collect();
+    s += &parts.join(" &middot; ");
+    s += &format!(
+        "</p>\n<p>{}{}{}</p>\n",
+        if ok(rows) {
+            "Nothing unexpected."
+        } else {
+            "<b class=\"Fail\">Unexpected results.</b>"
+        },
+        meta.baseline
+            .as_ref()
+            .map(|b| format!(" Baseline: {}.", xml(b)))
+            .unwrap_or_default(),
+        if meta.filters.is_empty() {
+            String::new()
+        } else {
+            format!(" Filters: {}.", xml(&meta.filters.join(" ")))
+        }
+    );
+    s += "<div id=\"filters\"><button class=\"on\" data-status=\"all\">all</button>";
+    for (k, n) in c.iter().filter(|(_, n)| **n > 0) {
+        s += &format!("<button data-status=\"{k}\">{k} ({n})</button>");
+    }
+    s += "</div>\n<table id=\"results\"><thead><tr><th>case</th><th>status</th><th>seconds</th><th>metric</th></tr></thead><tbody>\n";
+    for r in rows {
+        let link = if has_images(out, &r.case) {
+            format!("<a href=\"#{0}\">{0}</a>", xml(&r.case))
+        } else {
+            xml(&r.case)
+        };
+        s += &format!(
+            "<tr data-status=\"{st}\"><td>{link}</td><td class=\"{st}\">{st}</td><td>{:.3}</td><td class=\"m\">{}</td></tr>\n",
+            r.seconds,
+            xml(&metric_column(r)),
+            st = r.status.name()
+        );
+    }
+    s += "</tbody></table>\n";
+    // Failures first, then the rest, each by name.
+    let mut with_images: Vec<&Row> = rows.iter().filter(|r| has_images(out, &r.case)).collect();
+    with_images.sort_by_key(|r| (!r.status.is_unexpected(), r.case.clone()));
+    if !with_images.is_empty() {
+        s += "<h2>Images: reference (CPU model), result (device), difference</h2>\n";
+        for r in with_images {
+            let d = format!("images/{}", r.case);
+            s += &format!(
+                "<section id=\"{c}\" data-status=\"{st}\"><h3>{c} <span class=\"{st}\">{st}</span></h3>\n\
+<div class=\"row\"><figure><img src=\"{d}/reference.png\" alt=\"reference\"><figcaption>reference (CPU model)</figcaption></figure>\
+<figure><img src=\"{d}/result.png\" alt=\"result\"><figcaption>result (device)</figcaption></figure>\
+<figure><img src=\"{d}/diff.png\" alt=\"difference\"><figcaption>difference: blue 1, cyan 2, green 3-4, yellow 5-16, red more, magenta coverage</figcaption></figure></div></section>\n",
+                c = xml(&r.case),
+                st = r.status.name()
+            );
+        }
+    }
+    s += "<script>\nfor (const b of document.querySelectorAll('#filters button')) b.onclick = () => {\n\
+  for (const o of document.querySelectorAll('#filters button')) o.classList.toggle('on', o === b);\n\
+  const want = b.dataset.status;\n\
+  for (const e of document.querySelectorAll('tr[data-status], section[data-status]'))\n\
+    e.style.display = (want === 'all' || e.dataset.status === want) ? '' : 'none';\n};\n\
+window.addEventListener('load', () => {\n\
+  const imgs = [...document.images];\n\
+  document.body.dataset.imagesLoaded = imgs.filter(i => i.complete && i.naturalWidth > 0).length + '/' + imgs.length;\n});\n</script>\n</body></html>\n";
+    s
+}
+
+/// Write every output file into `out`, each atomically.
+pub fn write_all(out: &Path, rows: &[Row], meta: &Meta) -> Result<()> {
+    write_atomic(&out.join("results.csv"), results_csv(rows).as_bytes())?;
+    write_atomic(&out.join("failures.csv"), failures_csv(rows).as_bytes())?;
+    write_atomic(&out.join("junit.xml"), junit_xml(rows).as_bytes())?;
+    write_atomic(
+        &out.join("summary.json"),
+        summary_json(rows, meta).as_bytes(),
+    )?;
+    write_atomic(
+        &out.join("report.html"),
+        report_html(rows, meta, out).as_bytes(),
+    )?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(case: &str, status: Status, raw: Status, metric: &str) -> Row {
+        Row {
+            case: case.into(),
+            status,
+            raw,
+            seconds: 0.25,
+            metric: metric.into(),
+        }
+    }
+
+    #[test]
+    fn results_round_trip_through_csv() {
+        let rows = vec![
+            row("litmus.a", Status::Pass, Status::Pass, "max_diff=0"),
+            row(
+                "litmus.b",
+                Status::ExpectedFail,
+                Status::Fail,
+                "max_diff=9, with \"quotes\"",
+            ),
+            row(
+                "litmus.c",
+                Status::Timeout,
+                Status::Timeout,
+                "no answer within 2 s",
+            ),
+        ];
+        let text = results_csv(&rows);
+        assert!(
+            text.contains(
+                "litmus.b,ExpectedFail,0.250,\"Fail: max_diff=9, with \"\"quotes\"\"\"\n"
+            )
+        );
+        assert_eq!(parse_results(&text, "r.csv").unwrap(), rows);
+        assert_eq!(failures_csv(&rows), "litmus.b,Fail\nlitmus.c,Timeout\n");
+        assert_eq!(
+            parse_baseline(&failures_csv(&rows), "f.csv").unwrap(),
+            ["litmus.b", "litmus.c"]
+        );
+        assert!(parse_baseline("a,b,c\n", "f.csv").is_err());
+        let j = junit_xml(&rows);
+        assert!(j.contains("tests=\"3\" failures=\"0\" errors=\"1\" skipped=\"0\""));
+        assert!(j.contains("<testcase classname=\"litmus\" name=\"a\" time=\"0.250\"/>"));
+    }
+}

@@ -1,0 +1,562 @@
+//! The runner: selects cases, hands groups of them to worker processes (one lane per job),
+//! enforces the per-case timeout, turns dead or hung workers into Crash and Timeout, reruns
+//! failures once to find flakes, applies the baseline, shows progress, writes the outputs.
+
+use std::collections::{BTreeSet, VecDeque};
+use std::io::{BufRead, BufReader, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use super::cases::{self, Case};
+use super::report::{self, Meta, Row};
+use super::worker::{Answer, ImageMode};
+use super::{Status, glob_match};
+use crate::error::{Error, Result};
+
+pub struct RunOptions {
+    pub filters: Vec<String>,
+    pub jobs: usize,
+    /// (K, N), 1-based K.
+    pub shard: Option<(usize, usize)>,
+    pub baseline: Option<PathBuf>,
+    pub timeout: Duration,
+    pub images: ImageMode,
+    pub out: PathBuf,
+    /// Passed on to the workers.
+    pub validate: bool,
+    pub device: Option<String>,
+}
+
+/// The cases a run covers: those matching any filter (all without filters), then the shard.
+pub fn select(filters: &[String], shard: Option<(usize, usize)>) -> Result<Vec<Case>> {
+    let all = cases::all();
+    for f in filters {
+        if !all.iter().any(|c| glob_match(f, &c.name)) {
+            return Err(Error::input(format!(
+                "--filter {f}: matches no case (see `litmus conform --list`)"
+            )));
+        }
+    }
+    let picked: Vec<Case> = all
+        .into_iter()
+        .filter(|c| filters.is_empty() || filters.iter().any(|f| glob_match(f, &c.name)))
+        .collect();
+    Ok(match shard {
+        None => picked,
+        Some((k, n)) => picked
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % n == k - 1)
+            .map(|(_, c)| c)
+            .collect(),
+    })
+}
+
+/// One case's outcome in one attempt.
+#[derive(Clone, Debug)]
+struct Outcome {
+    case: String,
+    status: Status,
+    metric: String,
+    seconds: f64,
+}
+
+struct WorkerProc {
+    child: Child,
+    stdin: ChildStdin,
+    lines: Receiver<String>,
+}
+
+impl WorkerProc {
+    fn kill(mut self) -> String {
+        let _ = self.child.kill();
+        match self.child.wait() {
+            Ok(s) => describe_exit(s),
+            Err(e) => format!("could not be waited for: {e}"),
+        }
+    }
+}
+
+fn describe_exit(s: std::process::ExitStatus) -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        if let Some(sig) = s.signal() {
+            return format!("killed by signal {sig}");
+        }
+    }
+    match s.code() {
+        Some(c) => format!("exited with code {c}"),
+        None => "exited".into(),
+    }
+}
+
+struct Spawner {
+    exe: PathBuf,
+    out: PathBuf,
+    images: ImageMode,
+    validate: bool,
+    device: Option<String>,
+    timeout: Duration,
+    count: Mutex<usize>,
+    device_name: Mutex<Option<String>>,
+}
+
+impl Spawner {
+    /// Start a worker and wait for its greeting (the device it opened).
+    fn spawn(&self, lane: usize) -> std::result::Result<WorkerProc, String> {
+        let n = {
+            let mut c = self.count.lock().unwrap_or_else(|p| p.into_inner());
+            *c += 1;
+            *c
+        };
+        let logs = self.out.join("logs");
+        let _ = std::fs::create_dir_all(&logs);
+        let log = std::fs::File::create(logs.join(format!("worker-{lane}-{n}.log")))
+            .map_err(|e| format!("cannot create a worker log: {e}"))?;
+        let mut cmd = Command::new(&self.exe);
+        cmd.arg("conform-worker")
+            .arg("--out")
+            .arg(&self.out)
+            .arg("--images")
+            .arg(self.images.name());
+        if self.validate {
+            cmd.arg("--validate");
+        }
+        if let Some(d) = &self.device {
+            cmd.arg("--device").arg(d);
+        }
+        cmd.stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::from(log));
+        let mut child = cmd
+            .spawn()
+            .map_err(|e| format!("cannot start a worker ({}): {e}", self.exe.display()))?;
+        let stdin = child.stdin.take().expect("piped");
+        let stdout = child.stdout.take().expect("piped");
+        let (tx, lines) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                match line {
+                    Ok(l) => {
+                        if tx.send(l).is_err() {
+                            break;
+                        }
+                    }
+                    Err(_) => break,
+                }
+            }
+        });
+        let w = WorkerProc {
+            child,
+            stdin,
+            lines,
+        };
+        match w
+            .lines
+            .recv_timeout(self.timeout.max(Duration::from_secs(30)))
+        {
+            Ok(hello) => {
+                let v: serde_json::Value = serde_json::from_str(&hello).unwrap_or_default();
+                if let Some(d) = v["device"].as_str() {
+                    *self.device_name.lock().unwrap_or_else(|p| p.into_inner()) =
+                        Some(d.to_string());
+                    Ok(w)
+                } else {
+                    let why = w.kill();
+                    Err(format!(
+                        "the worker did not start ({why}; see {})",
+                        logs.display()
+                    ))
+                }
+            }
+            Err(_) => {
+                let why = w.kill();
+                Err(format!(
+                    "the worker did not start ({why}; see {})",
+                    logs.display()
+                ))
+            }
+        }
+    }
+}
+
+/// Run groups of cases on one lane (one worker process at a time).
+fn lane(
+    id: usize,
+    queue: Arc<Mutex<VecDeque<Vec<String>>>>,
+    spawner: Arc<Spawner>,
+    tx: Sender<Outcome>,
+) {
+    let mut worker: Option<WorkerProc> = None;
+    loop {
+        let group = queue.lock().unwrap_or_else(|p| p.into_inner()).pop_front();
+        let Some(group) = group else { break };
+        for case in group {
+            let start = Instant::now();
+            if worker.is_none() {
+                match spawner.spawn(id) {
+                    Ok(w) => worker = Some(w),
+                    Err(why) => {
+                        let _ = tx.send(Outcome {
+                            case,
+                            status: Status::Crash,
+                            metric: why,
+                            seconds: 0.0,
+                        });
+                        continue;
+                    }
+                }
+            }
+            let w = worker.as_mut().expect("spawned");
+            let sent = writeln!(w.stdin, "{case}").and_then(|_| w.stdin.flush());
+            let outcome = match sent.map_err(|e| e.to_string()).and_then(|_| {
+                match w.lines.recv_timeout(spawner.timeout) {
+                    Ok(line) => Ok(line),
+                    Err(RecvTimeoutError::Timeout) => Err("timeout".to_string()),
+                    Err(RecvTimeoutError::Disconnected) => Err("closed".to_string()),
+                }
+            }) {
+                Ok(line) => match serde_json::from_str::<Answer>(&line) {
+                    Ok(a) if a.case == case => Outcome {
+                        case,
+                        status: Status::parse(&a.outcome).unwrap_or(Status::Fail),
+                        metric: a.metric,
+                        seconds: a.ms / 1e3,
+                    },
+                    _ => {
+                        let why = worker.take().expect("alive").kill();
+                        Outcome {
+                            case,
+                            status: Status::Crash,
+                            metric: format!("garbled answer from the worker ({why})"),
+                            seconds: start.elapsed().as_secs_f64(),
+                        }
+                    }
+                },
+                Err(kind) if kind == "timeout" => {
+                    let why = worker.take().expect("alive").kill();
+                    Outcome {
+                        case,
+                        status: Status::Timeout,
+                        metric: format!(
+                            "no answer within {} s (the worker was stopped: {why})",
+                            spawner.timeout.as_secs_f64()
+                        ),
+                        seconds: start.elapsed().as_secs_f64(),
+                    }
+                }
+                Err(_) => {
+                    let why = worker.take().expect("alive").kill();
+                    Outcome {
+                        case,
+                        status: Status::Crash,
+                        metric: format!("the worker died during the case ({why})"),
+                        seconds: start.elapsed().as_secs_f64(),
+                    }
+                }
+            };
+            if tx.send(outcome).is_err() {
+                break;
+            }
+        }
+    }
+    if let Some(w) = worker {
+        drop(w.stdin);
+        let mut child = w.child;
+        let _ = child.wait();
+    }
+}
+
+/// Run `names` on `jobs` lanes in groups; report each outcome to `progress`.
+fn execute(
+    names: Vec<String>,
+    jobs: usize,
+    group: usize,
+    spawner: &Arc<Spawner>,
+    progress: &mut dyn FnMut(&Outcome),
+) -> Vec<Outcome> {
+    let total = names.len();
+    let queue: VecDeque<Vec<String>> = names.chunks(group.max(1)).map(|c| c.to_vec()).collect();
+    let lanes = jobs.max(1).min(queue.len().max(1));
+    let queue = Arc::new(Mutex::new(queue));
+    let (tx, rx) = mpsc::channel();
+    let mut handles = Vec::new();
+    for id in 0..lanes {
+        let (q, s, t) = (queue.clone(), spawner.clone(), tx.clone());
+        handles.push(std::thread::spawn(move || lane(id, q, s, t)));
+    }
+    drop(tx);
+    let mut out = Vec::with_capacity(total);
+    for o in rx {
+        progress(&o);
+        out.push(o);
+    }
+    for h in handles {
+        let _ = h.join();
+    }
+    out
+}
+
+/// Progress on stderr: a bar on a terminal, plain lines otherwise.
+struct Progress {
+    total: usize,
+    done: usize,
+    failures: usize,
+    start: Instant,
+    tty: bool,
+    last_tenth: usize,
+    phase: &'static str,
+}
+
+impl Progress {
+    fn update(&mut self, o: &Outcome) {
+        self.done += 1;
+        if o.status.is_failure() {
+            self.failures += 1;
+            if self.tty {
+                eprint!("\r\x1b[2K");
+            }
+            eprintln!("{} {}: {}", o.status.name(), o.case, o.metric);
+        }
+        let elapsed = self.start.elapsed().as_secs_f64();
+        let eta = if self.done > 0 {
+            elapsed / self.done as f64 * (self.total - self.done) as f64
+        } else {
+            0.0
+        };
+        if self.tty {
+            let width = 30;
+            let filled = width * self.done / self.total.max(1);
+            eprint!(
+                "\r\x1b[2K{} [{}{}] {}/{}  failures {}  ETA {:.0} s",
+                self.phase,
+                "#".repeat(filled),
+                ".".repeat(width - filled),
+                self.done,
+                self.total,
+                self.failures,
+                eta
+            );
+            if self.done == self.total {
+                eprintln!();
+            }
+        } else {
+            let tenth = 10 * self.done / self.total.max(1);
+            if tenth > self.last_tenth || self.done == self.total {
+                self.last_tenth = tenth;
+                eprintln!(
+                    "{}: {}/{} done, {} failures, {:.1} s",
+                    self.phase, self.done, self.total, self.failures, elapsed
+                );
+            }
+        }
+    }
+}
+
+/// Run the suite; returns the rows (sorted by case) and what the outputs say about the run.
+pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
+    let selected = select(&opts.filters, opts.shard)?;
+    let expected: BTreeSet<String> = match &opts.baseline {
+        None => BTreeSet::new(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                Error::input(format!("--baseline {}: cannot read: {e}", p.display()))
+            })?;
+            report::parse_baseline(&text, &p.display().to_string())?
+                .into_iter()
+                .collect()
+        }
+    };
+    prepare_out_dir(&opts.out)?;
+    let exe = std::env::current_exe()
+        .map_err(|e| Error::runtime(format!("cannot find the litmus executable: {e}")))?;
+    let spawner = Arc::new(Spawner {
+        exe,
+        out: opts.out.clone(),
+        images: opts.images,
+        validate: opts.validate,
+        device: opts.device.clone(),
+        timeout: opts.timeout,
+        count: Mutex::new(0),
+        device_name: Mutex::new(None),
+    });
+    let names: Vec<String> = selected.iter().map(|c| c.name.clone()).collect();
+    let jobs = opts.jobs.max(1);
+    // A group per worker: a few groups per lane keep the lanes balanced.
+    let group = names.len().div_ceil(jobs * 4).max(1);
+    let tty = std::io::stderr().is_terminal();
+    let mut progress = Progress {
+        total: names.len(),
+        done: 0,
+        failures: 0,
+        start: Instant::now(),
+        tty,
+        last_tenth: 0,
+        phase: "conform",
+    };
+    let first = execute(names, jobs, group, &spawner, &mut |o| progress.update(o));
+
+    // Rerun every failure once: one that passes now is a flake.
+    let failed: Vec<String> = first
+        .iter()
+        .filter(|o| o.status.is_failure())
+        .map(|o| o.case.clone())
+        .collect();
+    let mut reruns = Vec::new();
+    if !failed.is_empty() {
+        let mut p = Progress {
+            total: failed.len(),
+            done: 0,
+            failures: 0,
+            start: Instant::now(),
+            tty,
+            last_tenth: 0,
+            phase: "rerun of failures",
+        };
+        reruns = execute(failed, jobs, 1, &spawner, &mut |o| p.update(o));
+    }
+
+    let mut rows: Vec<Row> = first
+        .into_iter()
+        .map(|o| {
+            let mut raw = o.status;
+            let mut metric = o.metric;
+            if raw.is_failure() {
+                if let Some(r) = reruns.iter().find(|r| r.case == o.case) {
+                    if r.status == Status::Pass {
+                        raw = Status::Flake;
+                        metric = format!(
+                            "failed first ({} {metric}), passed when rerun",
+                            o.status.name()
+                        );
+                    }
+                }
+            }
+            let listed = expected.contains(&o.case);
+            let status = match (raw, listed) {
+                (s, true) if s.is_failure() => Status::ExpectedFail,
+                (Status::Pass, true) => Status::UnexpectedPass,
+                (s, _) => s,
+            };
+            Row {
+                case: o.case,
+                status,
+                raw,
+                seconds: o.seconds,
+                metric,
+            }
+        })
+        .collect();
+    rows.sort_by(|a, b| a.case.cmp(&b.case));
+    let device = spawner
+        .device_name
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .clone()
+        .unwrap_or_else(|| "unknown device".into());
+    let meta = Meta {
+        device,
+        filters: opts.filters.clone(),
+        baseline: opts.baseline.as_ref().map(|p| p.display().to_string()),
+        shard: opts.shard.map(|(k, n)| format!("{k}/{n}")),
+    };
+    report::write_all(&opts.out, &rows, &meta)?;
+    Ok((rows, meta))
+}
+
+/// Make the output directory and clear what a previous run left that would be taken for this
+/// run's (images, flaky markers, worker logs).
+fn prepare_out_dir(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| Error::input(format!("--out {}: cannot create: {e}", out.display())))?;
+    for sub in ["images", "logs"] {
+        let p = out.join(sub);
+        if p.exists() {
+            std::fs::remove_dir_all(&p)
+                .map_err(|e| Error::runtime(format!("cannot clear {}: {e}", p.display())))?;
+        }
+    }
+    if let Ok(entries) = std::fs::read_dir(out) {
+        for e in entries.flatten() {
+            if e.file_name().to_string_lossy().starts_with(".flaky-") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `litmus conform merge OUT DIR...`: the outputs one full run would have written.
+pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
+    let mut rows: Vec<Row> = Vec::new();
+    let mut meta: Option<Meta> = None;
+    for d in dirs {
+        let results = d.join("results.csv");
+        let text = std::fs::read_to_string(&results)
+            .map_err(|e| Error::input(format!("{}: cannot read: {e}", results.display())))?;
+        let part = report::parse_results(&text, &results.display().to_string())?;
+        let summary = d.join("summary.json");
+        let s: serde_json::Value = std::fs::read_to_string(&summary)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .ok_or_else(|| Error::input(format!("{}: missing or not JSON", summary.display())))?;
+        let m = Meta {
+            device: s["device"].as_str().unwrap_or("unknown device").to_string(),
+            filters: s["filters"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .filter_map(|v| v.as_str().map(String::from))
+                        .collect()
+                })
+                .unwrap_or_default(),
+            baseline: s["baseline"].as_str().map(String::from),
+            shard: None,
+        };
+        if let Some(prev) = &meta {
+            if prev.filters != m.filters {
+                return Err(Error::input(format!(
+                    "{}: run with other filters than the first directory",
+                    d.display()
+                )));
+            }
+        } else {
+            meta = Some(m);
+        }
+        for r in &part {
+            let src = super::worker::image_dir(d, &r.case);
+            if src.is_dir() {
+                let dst = super::worker::image_dir(out, &r.case);
+                std::fs::create_dir_all(&dst)
+                    .map_err(|e| Error::runtime(format!("{}: {e}", dst.display())))?;
+                for f in ["reference.png", "result.png", "diff.png"] {
+                    if src.join(f).is_file() {
+                        std::fs::copy(src.join(f), dst.join(f)).map_err(|e| {
+                            Error::runtime(format!("copying {}: {e}", src.join(f).display()))
+                        })?;
+                    }
+                }
+            }
+        }
+        rows.extend(part);
+    }
+    let meta =
+        meta.ok_or_else(|| Error::input("conform merge: give at least one shard directory"))?;
+    rows.sort_by(|a, b| a.case.cmp(&b.case));
+    for w in rows.windows(2) {
+        if w[0].case == w[1].case {
+            return Err(Error::input(format!(
+                "conform merge: {} appears in more than one directory",
+                w[0].case
+            )));
+        }
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| Error::input(format!("{}: cannot create: {e}", out.display())))?;
+    report::write_all(out, &rows, &meta)?;
+    Ok((rows, meta))
+}

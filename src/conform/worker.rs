@@ -1,0 +1,203 @@
+//! A conformance worker: a child process that keeps one Vulkan device and one renderer (so the
+//! driver's compiled pipelines are reused) and runs the cases it is sent, one name per line on
+//! stdin, answering one JSON line per case on stdout. A crash or a hang here costs only the
+//! case in progress: the runner sees the pipe close or the timeout and starts a fresh worker.
+
+use std::collections::HashMap;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::cases::{self, Case, SelfTest};
+use super::evaluate;
+use crate::check::{check_with, with_sentinel};
+use crate::compare::{self, Coverage};
+use crate::error::{Error, Result};
+use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
+use crate::render::GpuOptions;
+use crate::scene;
+
+/// Which images a run keeps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageMode {
+    Failed,
+    All,
+    None,
+}
+
+impl ImageMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            ImageMode::Failed => "failed",
+            ImageMode::All => "all",
+            ImageMode::None => "none",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<ImageMode> {
+        [ImageMode::Failed, ImageMode::All, ImageMode::None]
+            .into_iter()
+            .find(|m| m.name() == s)
+    }
+}
+
+/// One case's answer, as the worker sends it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Answer {
+    pub case: String,
+    /// "Pass", "Fail" or "Skip".
+    pub outcome: String,
+    pub metric: String,
+    pub ms: f64,
+}
+
+/// Where a case's images go.
+pub fn image_dir(out: &Path, case: &str) -> PathBuf {
+    out.join("images").join(case)
+}
+
+struct Worker {
+    ctx: Arc<Context>,
+    log: Arc<ValidationLog>,
+    renderer: Option<Renderer>,
+    out: PathBuf,
+    images: ImageMode,
+    scratch: PathBuf,
+}
+
+/// The worker's main loop.
+pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions) -> Result<()> {
+    let log = Arc::new(ValidationLog::default());
+    let ctx = Arc::new(Context::new(opts.validate, &opts.device, log.clone())?);
+    let by_name: HashMap<String, Case> = cases::all()
+        .into_iter()
+        .map(|c| (c.name.clone(), c))
+        .collect();
+    let scratch = std::env::temp_dir().join(format!("litmus-conform-{}", std::process::id()));
+    let mut stdout = std::io::stdout();
+    // The greeting tells the runner the worker is up, and on which device.
+    let hello = serde_json::json!({ "device": ctx.device_name(), "max_image_dimension_2d": ctx.limits().max_image_dimension2_d });
+    writeln!(stdout, "{hello}")
+        .and_then(|_| stdout.flush())
+        .map_err(|e| Error::runtime(format!("worker: {e}")))?;
+    let mut w = Worker {
+        ctx,
+        log,
+        renderer: None,
+        out: out.to_path_buf(),
+        images,
+        scratch,
+    };
+    let stdin = std::io::stdin();
+    for line in stdin.lock().lines() {
+        let line = line.map_err(|e| Error::runtime(format!("worker: reading stdin: {e}")))?;
+        let name = line.trim();
+        if name.is_empty() {
+            continue;
+        }
+        let start = Instant::now();
+        let (outcome, metric) = match by_name.get(name) {
+            None => ("Fail".to_string(), format!("error: no case named {name}")),
+            Some(case) => match w.run_case(case) {
+                Ok(v) => v,
+                Err(e) => ("Fail".to_string(), format!("error: {e}")),
+            },
+        };
+        let answer = Answer {
+            case: name.to_string(),
+            outcome,
+            metric,
+            ms: start.elapsed().as_secs_f64() * 1e3,
+        };
+        let text = serde_json::to_string(&answer).expect("answer serializes");
+        if writeln!(stdout, "{text}")
+            .and_then(|_| stdout.flush())
+            .is_err()
+        {
+            break; // the runner went away
+        }
+    }
+    let _ = std::fs::remove_dir_all(&w.scratch);
+    drop(w.renderer.take());
+    Ok(())
+}
+
+impl Worker {
+    fn run_case(&mut self, case: &Case) -> Result<(String, String)> {
+        match case.selftest {
+            Some(SelfTest::Crash) => std::process::abort(),
+            Some(SelfTest::Sleep) => std::thread::sleep(std::time::Duration::from_secs(3600)),
+            _ => {}
+        }
+        let max = self.ctx.limits().max_image_dimension2_d;
+        if case.needs_image_side > max {
+            return Ok((
+                "Skip".into(),
+                format!(
+                    "needs an image side of {}, maxImageDimension2D is {max}",
+                    case.needs_image_side
+                ),
+            ));
+        }
+        let dir = self.scratch.join(&case.name);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
+        for (file, text) in &case.files {
+            std::fs::write(dir.join(file), text)
+                .map_err(|e| Error::runtime(format!("{}: {e}", dir.join(file).display())))?;
+        }
+        let scene = scene::format::parse_str(&case.scene, &case.name, dir.clone())?;
+        let prepared = scene::prepare(&scene)?;
+        let _ = std::fs::remove_dir_all(&dir);
+        let desc = RenderDesc {
+            width: scene.image.width,
+            height: scene.image.height,
+            slots: 1,
+        };
+        match &mut self.renderer {
+            Some(r) => r.load(&prepared, &desc)?,
+            None => self.renderer = Some(Renderer::new(self.ctx.clone(), &prepared, &desc)?),
+        }
+        let renderer = self.renderer.as_mut().expect("just made");
+        let before = self.log.count();
+        let checked = check_with(renderer, &prepared)?;
+        let mut reference = checked.cpu;
+        if case.selftest == Some(SelfTest::Fail) {
+            // The reference of another scene: this case fails on every device, on purpose.
+            let mut other = prepared.clone();
+            for m in &mut other.materials {
+                m.diffuse = [0.1, 0.9, 0.1, 1.0];
+            }
+            reference = crate::cpu::render(&with_sentinel(&other).0);
+        }
+        let mut verdict = evaluate(case.method, &checked.gpu, &reference, checked.sentinel)?;
+        if case.selftest == Some(SelfTest::Flaky) {
+            let marker = self.out.join(format!(".flaky-{}", case.name));
+            if !marker.exists() {
+                let _ = std::fs::write(&marker, b"first run fails");
+                verdict.pass = false;
+                verdict.metric = format!("selftest: first run fails; {}", verdict.metric);
+            }
+        }
+        let messages = self.log.count() - before;
+        if messages > 0 {
+            verdict.pass = false;
+            verdict.metric = format!("validation: {messages} messages; {}", verdict.metric);
+        }
+        if self.images == ImageMode::All || (self.images == ImageMode::Failed && !verdict.pass) {
+            let dir = image_dir(&self.out, &case.name);
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
+            let coverage = Coverage::Alpha(checked.sentinel);
+            reference.write_png(&dir.join("reference.png"))?;
+            checked.gpu.write_png(&dir.join("result.png"))?;
+            compare::heatmap(&checked.gpu, &reference, &coverage)?
+                .write_png(&dir.join("diff.png"))?;
+        }
+        Ok((
+            if verdict.pass { "Pass" } else { "Fail" }.to_string(),
+            verdict.metric,
+        ))
+    }
+}

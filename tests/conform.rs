@@ -1,0 +1,459 @@
+//! The conformance runner, run as a user runs it: the whole suite against the lavapipe
+//! baseline, and the runner's own behaviour on self-test cases (a failure, a crash, a hang, a
+//! flake), baselines, shards and merging, and the HTML report in a real browser.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::temp_dir;
+
+fn conform(dir: &Path, args: &[&str], selftest: bool) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    c.arg("conform")
+        .args(args)
+        .current_dir(dir)
+        .env("LITMUS_VALIDATE", "1");
+    if selftest {
+        c.env("LITMUS_CONFORM_SELFTEST", "1");
+    } else {
+        c.env_remove("LITMUS_CONFORM_SELFTEST");
+    }
+    c.output().expect("litmus runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// results.csv as (case, status) pairs.
+fn statuses(out: &Path) -> Vec<(String, String)> {
+    std::fs::read_to_string(out.join("results.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let mut f = l.split(',');
+            (f.next().unwrap().to_string(), f.next().unwrap().to_string())
+        })
+        .collect()
+}
+
+fn status_of(out: &Path, case: &str) -> String {
+    statuses(out)
+        .into_iter()
+        .find(|(c, _)| c == case)
+        .map(|(_, s)| s)
+        .unwrap_or_else(|| panic!("{case} not in results"))
+}
+
+fn baseline() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("conform/lavapipe-failures.csv")
+}
+
+#[test]
+fn the_whole_suite_passes_on_lavapipe_with_its_baseline() {
+    let dir = temp_dir("suite");
+    let o = conform(
+        &dir,
+        &["--baseline", baseline().to_str().unwrap(), "--out", "out"],
+        false,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let out = dir.join("out");
+    let s = statuses(&out);
+    assert!(s.len() >= 300, "{} cases", s.len());
+    let count = |st: &str| s.iter().filter(|(_, x)| x == st).count();
+    assert_eq!(count("ExpectedFail"), 2, "the two known lavapipe bugs");
+    assert_eq!(
+        count("Skip"),
+        1,
+        "32768-wide image: above lavapipe's maxImageDimension2D"
+    );
+    assert_eq!(count("Pass"), s.len() - 3, "{}", text(&o));
+    for f in [
+        "results.csv",
+        "failures.csv",
+        "junit.xml",
+        "summary.json",
+        "report.html",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["ok"], true);
+    assert_eq!(summary["cases"], s.len());
+    // failures.csv lists the expected failures with their raw status: ready to be the baseline.
+    assert_eq!(
+        std::fs::read_to_string(out.join("failures.csv")).unwrap(),
+        "litmus.bug.noperspective_clip.borders,Fail\nlitmus.bug.noperspective_clip.near,Fail\n"
+    );
+    // Without the baseline the same run exits 1.
+    let o = conform(&dir, &["--filter", "litmus.bug.*", "--out", "bare"], false);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("2 unexpected results"));
+}
+
+#[test]
+fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
+    let dir = temp_dir("selftest");
+    let args = [
+        "--filter",
+        "litmus.selftest.*",
+        "--filter",
+        "litmus.raster.fan.*",
+        "--timeout",
+        "3",
+        "--jobs",
+        "1",
+        "--out",
+        "a",
+    ];
+    let o = conform(&dir, &args, true);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let a = dir.join("a");
+    assert_eq!(status_of(&a, "litmus.selftest.fail"), "Fail");
+    assert_eq!(status_of(&a, "litmus.selftest.crash"), "Crash");
+    assert_eq!(status_of(&a, "litmus.selftest.sleep"), "Timeout");
+    assert_eq!(status_of(&a, "litmus.selftest.flaky"), "Flake");
+    // The cases after the crash and the hang still ran, in fresh workers.
+    assert_eq!(status_of(&a, "litmus.raster.fan.n_37"), "Pass");
+    assert_eq!(status_of(&a, "litmus.raster.fan.n_8"), "Pass");
+    let failures = std::fs::read_to_string(a.join("failures.csv")).unwrap();
+    assert_eq!(
+        failures,
+        "litmus.selftest.crash,Crash\nlitmus.selftest.fail,Fail\nlitmus.selftest.sleep,Timeout\n"
+    );
+    // The failing case kept its images, and the report shows them.
+    for f in ["reference.png", "result.png", "diff.png"] {
+        assert!(a.join("images/litmus.selftest.fail").join(f).is_file());
+    }
+    let junit = std::fs::read_to_string(a.join("junit.xml")).unwrap();
+    assert!(
+        junit.contains("tests=\"6\" failures=\"1\" errors=\"2\" skipped=\"0\""),
+        "{junit}"
+    );
+
+    // With that failures.csv as the baseline, the same run is clean.
+    let mut args2 = args.to_vec();
+    args2.extend(["--baseline", "a/failures.csv"]);
+    *args2.iter_mut().find(|s| **s == "a").unwrap() = "b";
+    let o = conform(&dir, &args2, true);
+    assert!(o.status.success(), "{}", text(&o));
+    let b = dir.join("b");
+    for c in [
+        "litmus.selftest.fail",
+        "litmus.selftest.crash",
+        "litmus.selftest.sleep",
+    ] {
+        assert_eq!(status_of(&b, c), "ExpectedFail", "{c}");
+    }
+
+    // A baseline entry for a case that passes is an UnexpectedPass, and exits 1.
+    std::fs::write(
+        dir.join("stale.csv"),
+        "# stale\nlitmus.raster.fan.n_8,Fail\n",
+    )
+    .unwrap();
+    let o = conform(
+        &dir,
+        &[
+            "--filter",
+            "litmus.raster.fan.*",
+            "--baseline",
+            "stale.csv",
+            "--out",
+            "c",
+        ],
+        false,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert_eq!(
+        status_of(&dir.join("c"), "litmus.raster.fan.n_8"),
+        "UnexpectedPass"
+    );
+    assert_eq!(status_of(&dir.join("c"), "litmus.raster.fan.n_37"), "Pass");
+}
+
+/// A file with the run-to-run varying parts (durations) blanked out.
+fn without_durations(path: &Path) -> String {
+    let t = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let name = path.file_name().unwrap().to_string_lossy();
+    match name.as_ref() {
+        "results.csv" => t
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.splitn(4, ',').collect();
+                format!("{},{},_,{}", f[0], f[1], f.get(3).unwrap_or(&""))
+            })
+            .collect::<Vec<_>>()
+            .join("\n"),
+        "junit.xml" => t
+            .split("time=\"")
+            .enumerate()
+            .map(|(i, p)| {
+                if i == 0 {
+                    p.to_string()
+                } else {
+                    p.split_once('"')
+                        .map_or(p.to_string(), |(_, r)| r.to_string())
+                }
+            })
+            .collect(),
+        "summary.json" => t
+            .lines()
+            .filter(|l| !l.contains("\"duration_s\""))
+            .collect::<Vec<_>>()
+            .join("\n"),
+        "report.html" => t
+            .split("</td><td>")
+            .map(|p| {
+                if p.split("</td>")
+                    .next()
+                    .is_some_and(|d| d.parse::<f64>().is_ok())
+                {
+                    p.split_once("</td>")
+                        .map_or(p.to_string(), |(_, r)| r.to_string())
+                } else {
+                    p.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("|"),
+        _ => t,
+    }
+}
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v = Vec::new();
+    for e in walk(dir) {
+        v.push(e.strip_prefix(dir).unwrap().display().to_string());
+    }
+    v.sort();
+    v
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.extend(walk(&p));
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn merged_shards_equal_a_full_run() {
+    let dir = temp_dir("shards");
+    let filters = [
+        "--filter",
+        "litmus.lighting.spot.*",
+        "--filter",
+        "litmus.selftest.fail",
+        "--filter",
+        "litmus.raster.size.*",
+    ];
+    let run = |out: &str, extra: &[&str]| {
+        let mut a: Vec<&str> = filters.to_vec();
+        a.extend(["--images", "all", "--out", out]);
+        a.extend(extra);
+        conform(&dir, &a, true)
+    };
+    assert_eq!(run("full", &[]).status.code(), Some(1));
+    for k in ["1/3", "2/3", "3/3"] {
+        let o = run(&format!("shard{}", &k[..1]), &["--shard", k]);
+        assert!(
+            o.status.code() == Some(0) || o.status.code() == Some(1),
+            "{}",
+            text(&o)
+        );
+    }
+    let shards: Vec<usize> = (1..=3)
+        .map(|k| statuses(&dir.join(format!("shard{k}"))).len())
+        .collect();
+    let full = statuses(&dir.join("full"));
+    assert_eq!(
+        shards.iter().sum::<usize>(),
+        full.len(),
+        "the shards partition the cases"
+    );
+    assert!(shards.iter().all(|&n| n > 0));
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["conform", "merge", "merged", "shard1", "shard2", "shard3"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "the merged run has the selftest failure: {}",
+        text(&o)
+    );
+    for f in [
+        "results.csv",
+        "failures.csv",
+        "junit.xml",
+        "summary.json",
+        "report.html",
+    ] {
+        assert_eq!(
+            without_durations(&dir.join("merged").join(f)),
+            without_durations(&dir.join("full").join(f)),
+            "{f} differs"
+        );
+    }
+    let images = |d: &str| listing(&dir.join(d).join("images"));
+    assert_eq!(images("merged"), images("full"));
+    for f in images("full") {
+        let a = std::fs::read(dir.join("full/images").join(&f)).unwrap();
+        let b = std::fs::read(dir.join("merged/images").join(&f)).unwrap();
+        assert!(a == b, "image {f} differs");
+    }
+}
+
+#[test]
+fn the_report_references_only_existing_images_and_renders_in_a_browser() {
+    let dir = temp_dir("report");
+    let o = conform(
+        &dir,
+        &[
+            "--filter",
+            "litmus.selftest.fail",
+            "--filter",
+            "litmus.raster.fan.*",
+            "--images",
+            "all",
+            "--out",
+            "r",
+        ],
+        true,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let r = dir.join("r");
+    let html = std::fs::read_to_string(r.join("report.html")).unwrap();
+    let srcs: Vec<&str> = html
+        .split("src=\"")
+        .skip(1)
+        .map(|p| p.split('"').next().unwrap())
+        .collect();
+    assert_eq!(srcs.len(), 9, "three cases x reference, result, diff");
+    for s in &srcs {
+        assert!(r.join(s).is_file(), "report.html references missing {s}");
+    }
+    for case in [
+        "litmus.selftest.fail",
+        "litmus.raster.fan.n_8",
+        "litmus.raster.fan.n_37",
+    ] {
+        assert!(
+            html.contains(&format!("<td><a href=\"#{case}\">{case}</a></td>")),
+            "no table row linking {case}"
+        );
+    }
+    assert!(html.contains("<button data-status=\"Fail\">Fail (1)</button>"));
+    // The failing case comes first among the images.
+    let first = html.find("<section id=\"litmus.selftest.fail\"").unwrap();
+    assert!(first < html.find("<section id=\"litmus.raster.fan.n_37\"").unwrap());
+
+    let chromium = Path::new("/usr/bin/chromium");
+    if !chromium.exists() {
+        eprintln!(
+            "note: /usr/bin/chromium is not installed; the browser check was skipped (.ci/run installs it)"
+        );
+        return;
+    }
+    let profile = dir.join("profile");
+    let o = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--dump-dom")
+        .arg(format!("file://{}", r.join("report.html").display()))
+        .output()
+        .expect("chromium runs");
+    let dom = String::from_utf8_lossy(&o.stdout);
+    // The page's script records, after load, how many images decoded.
+    assert!(
+        dom.contains("data-images-loaded=\"9/9\""),
+        "images did not load in chromium: {}",
+        dom.lines().find(|l| l.contains("<body")).unwrap_or("")
+    );
+}
+
+#[test]
+fn list_show_and_bad_arguments() {
+    let dir = temp_dir("list");
+    let o = conform(
+        &dir,
+        &["--list", "--filter", "litmus.lighting.spot.cutoff_30.*"],
+        false,
+    );
+    assert!(o.status.success());
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "litmus.lighting.spot.cutoff_30.flat\nlitmus.lighting.spot.cutoff_30.gouraud\nlitmus.lighting.spot.cutoff_30.phong\n"
+    );
+    let o = conform(&dir, &["--list", "--shard", "2/2"], false);
+    let second = String::from_utf8_lossy(&o.stdout).lines().count();
+    let o = conform(&dir, &["--list"], false);
+    let all = String::from_utf8_lossy(&o.stdout).lines().count();
+    assert_eq!(second, all / 2);
+    // --show prints a scene that `litmus check` accepts.
+    let o = conform(
+        &dir,
+        &["--show", "litmus.lighting.spot.cutoff_30.gouraud"],
+        false,
+    );
+    assert!(o.status.success());
+    std::fs::write(dir.join("case.toml"), &o.stdout).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["check", "case.toml"])
+        .current_dir(&dir)
+        .env("LITMUS_VALIDATE", "1")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    for (args, expect) in [
+        (
+            vec!["--filter", "nothing.*"],
+            "--filter nothing.*: matches no case",
+        ),
+        (vec!["--shard", "3/2"], "expected K/N with 1 <= K <= N"),
+        (
+            vec!["--baseline", "missing.csv"],
+            "--baseline missing.csv: cannot read",
+        ),
+        (
+            vec!["--show", "litmus.nope"],
+            "--show litmus.nope: no such case",
+        ),
+        (
+            vec!["--timeout", "0"],
+            "--timeout 0: expected a positive number",
+        ),
+    ] {
+        let o = conform(&dir, &args, false);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(expect), "{args:?}: {}", text(&o));
+    }
+}
