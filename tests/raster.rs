@@ -37,6 +37,7 @@ fn window_scene(w: u32, h: u32, tris: &[[Vec3; 3]]) -> Prepared {
         }
     }
     let draw = Draw {
+        object: 0,
         mesh: Arc::new(Mesh { vertices }),
         material: 0,
         model: Mat4::IDENTITY,

@@ -292,7 +292,8 @@ mod tests {
         a.put(3, 3, [200, 0, 0, 255]);
         b.put(4, 3, [200, 0, 0, 255]);
         assert_eq!(position_deviation_failures(&a, &b, 2, 1), 0);
-        assert_eq!(position_deviation_failures(&a, &b, 2, 0), 1);
+        // Without the radius both the red pixel of a and the one of b have no match.
+        assert_eq!(position_deviation_failures(&a, &b, 2, 0), 2);
         b.put(4, 3, [0, 0, 0, 0]);
         b.put(6, 3, [200, 0, 0, 255]);
         assert_eq!(position_deviation_failures(&a, &b, 2, 1), 1);

@@ -17,10 +17,14 @@ use super::{
     Camera, Color, ImageDesc, Interpolation, Light, LightKind, Lighting, MAX_LIGHTS, Material,
     Object, Projection, Scene, Shading,
 };
+use crate::animate::{Animation, Orbit, Sweep};
 use crate::error::{Error, Result};
 
 /// The largest image side the format accepts; the device's maxImageDimension2D is checked too.
 pub const MAX_IMAGE_SIDE: i64 = 32768;
+
+/// The most frames one animation may have.
+pub const MAX_FRAMES: i64 = 100_000_000;
 
 type S<T> = Option<Spanned<T>>;
 
@@ -33,6 +37,33 @@ struct FileScene {
     light: Option<Vec<Spanned<FileLight>>>,
     material: Option<BTreeMap<Spanned<String>, FileMaterial>>,
     object: Option<Vec<Spanned<FileObject>>>,
+    animation: Option<FileAnimation>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileAnimation {
+    frames: S<i64>,
+    camera_orbit: S<f64>,
+    camera_orbit_axis: S<Vec<f64>>,
+    light_orbit: Option<Vec<Spanned<FileLightOrbit>>>,
+    sweep: Option<Vec<Spanned<FileSweep>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileLightOrbit {
+    light: S<i64>,
+    degrees: S<f64>,
+    axis: S<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileSweep {
+    path: S<String>,
+    from: S<f64>,
+    to: S<f64>,
 }
 
 #[derive(Deserialize)]
@@ -191,6 +222,9 @@ pub fn parse_str(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
             }
         }
         scene.objects.push(o);
+    }
+    if let Some(a) = &parsed.animation {
+        scene.animation = cx.animation(a, &scene)?;
     }
     Ok(scene)
 }
@@ -633,6 +667,100 @@ impl Cx<'_> {
             object.scale = scale;
         }
         Ok(object)
+    }
+
+    fn animation(&self, a: &FileAnimation, scene: &Scene) -> Result<Animation> {
+        let mut anim = Animation::default();
+        if a.frames.is_some() {
+            anim.frames = Some(self.int(&a.frames, "animation.frames", 1, 1, MAX_FRAMES)?);
+        }
+        let axis = |v: &S<Vec<f64>>, key: &str| -> Result<Vec3> {
+            let axis = self.vec3(v, key, Vec3::Y)?;
+            axis.try_normalize().ok_or_else(|| {
+                self.err(
+                    v.as_ref().map_or(0..0, |v| v.span()),
+                    key,
+                    "must not be the zero vector",
+                )
+            })
+        };
+        if a.camera_orbit.is_some() || a.camera_orbit_axis.is_some() {
+            anim.camera_orbit = Some(Orbit {
+                axis: axis(&a.camera_orbit_axis, "animation.camera_orbit_axis")?,
+                degrees: self.num(
+                    &a.camera_orbit,
+                    "animation.camera_orbit",
+                    360.0,
+                    |x| x.abs() <= 1e6,
+                    "degrees",
+                )?,
+            });
+        }
+        for (i, o) in a.light_orbit.iter().flatten().enumerate() {
+            let key = format!("animation.light_orbit[{i}]");
+            let f = o.get_ref();
+            let Some(light) = &f.light else {
+                return Err(self.err(
+                    o.span(),
+                    &format!("{key}.light"),
+                    "give the index of the light to orbit (from 0)",
+                ));
+            };
+            let n = scene.lights.len() as i64;
+            if !(0..n).contains(light.get_ref()) {
+                return Err(self.err(
+                    light.span(),
+                    &format!("{key}.light"),
+                    format!(
+                        "expected a light index in 0..{n}, found {}",
+                        light.get_ref()
+                    ),
+                ));
+            }
+            let degrees = self.num(
+                &f.degrees,
+                &format!("{key}.degrees"),
+                360.0,
+                |x| x.abs() <= 1e6,
+                "degrees",
+            )?;
+            anim.light_orbits.push((
+                *light.get_ref() as usize,
+                Orbit {
+                    axis: axis(&f.axis, &format!("{key}.axis"))?,
+                    degrees,
+                },
+            ));
+        }
+        for (i, sw) in a.sweep.iter().flatten().enumerate() {
+            let key = format!("animation.sweep[{i}]");
+            let f = sw.get_ref();
+            let (Some(path), Some(from), Some(to)) = (&f.path, &f.from, &f.to) else {
+                return Err(self.err(sw.span(), &key, "a sweep needs path, from and to"));
+            };
+            let sweep = Sweep {
+                path: path.get_ref().clone(),
+                from: self.num(
+                    &f.from,
+                    &format!("{key}.from"),
+                    0.0,
+                    |x| x.abs() < 1e30,
+                    "a number",
+                )?,
+                to: self.num(
+                    &f.to,
+                    &format!("{key}.to"),
+                    0.0,
+                    |x| x.abs() < 1e30,
+                    "a number",
+                )?,
+            };
+            let _ = (from, to);
+            crate::animate::check_sweep(scene, &sweep)
+                .map_err(|e| self.err(path.span(), &format!("{key}.path"), e))?;
+            anim.sweeps.push(sweep);
+        }
+        Ok(anim)
     }
 
     fn mesh(&self, v: &Spanned<toml::Value>, key: &str) -> Result<MeshSource> {

@@ -31,6 +31,8 @@ pub struct Scene {
     /// Named materials, in file order.
     pub materials: Vec<(String, Material)>,
     pub objects: Vec<Object>,
+    /// What changes from frame to frame of a dump.
+    pub animation: crate::animate::Animation,
     /// Directory relative mesh paths are resolved against.
     pub base_dir: PathBuf,
 }
@@ -298,6 +300,7 @@ impl Default for Scene {
             lights: Vec::new(),
             materials: Vec::new(),
             objects: Vec::new(),
+            animation: Default::default(),
             base_dir: PathBuf::from("."),
         }
     }
@@ -326,6 +329,8 @@ impl Scene {
 #[derive(Clone, Debug)]
 pub struct Draw {
     pub mesh: Arc<Mesh>,
+    /// Index of the scene object this draw belongs to.
+    pub object: usize,
     /// Index into `Prepared::materials`.
     pub material: usize,
     pub model: Mat4,
@@ -345,6 +350,39 @@ pub struct Prepared {
 impl Prepared {
     pub fn triangle_count(&self) -> usize {
         self.draws.iter().map(|d| d.mesh.triangle_count()).sum()
+    }
+
+    /// The same meshes under another state of the same scene (an animation frame): transforms
+    /// and scene materials come from `scene`, meshes and OBJ materials stay.
+    pub fn with_scene(&self, scene: &Scene) -> Result<Prepared> {
+        if scene.objects.len() != self.scene.objects.len()
+            || scene.materials.len() != self.scene.materials.len()
+        {
+            return Err(Error::runtime(
+                "internal: an animation frame changed the scene's objects or materials",
+            ));
+        }
+        let mut p = Prepared {
+            scene: scene.clone(),
+            materials: self.materials.clone(),
+            draws: self.draws.clone(),
+        };
+        for (i, (_, m)) in scene.materials.iter().enumerate() {
+            p.materials[i] = *m;
+        }
+        for d in &mut p.draws {
+            let model = scene.objects[d.object].model_matrix();
+            let normal_matrix = Mat3::from_mat4(model).inverse().transpose();
+            if !normal_matrix.is_finite() {
+                return Err(Error::input(format!(
+                    "object[{}]: the transform becomes singular",
+                    d.object
+                )));
+            }
+            d.model = model;
+            d.normal_matrix = normal_matrix;
+        }
+        Ok(p)
     }
 }
 
@@ -381,6 +419,7 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
             };
             draws.push(Draw {
                 mesh: Arc::new(part.mesh),
+                object: i,
                 material,
                 model,
                 normal_matrix,
