@@ -9,6 +9,7 @@ pub mod cli;
 pub mod compare;
 pub mod conform;
 pub mod cpu;
+pub mod dump;
 pub mod error;
 pub mod gpu;
 pub mod model;

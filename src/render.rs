@@ -42,6 +42,7 @@ pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
             width: prepared.scene.image.width,
             height: prepared.scene.image.height,
             slots: 1,
+            depth: false,
         };
         let mut renderer = Renderer::new(ctx, prepared, &desc)?;
         let out = renderer.render(prepared)?;

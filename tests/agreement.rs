@@ -193,6 +193,7 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
             width: base.scene.image.width,
             height: base.scene.image.height,
             slots: 1,
+            depth: false,
         };
         let mut renderer = Renderer::new(ctx.clone(), &base, &desc).expect("renderer");
         for shading in Shading::ALL {
@@ -282,6 +283,7 @@ fn screen_space_interpolation_agrees_without_clipping() {
         width: base.scene.image.width,
         height: base.scene.image.height,
         slots: 1,
+        depth: false,
     };
     let mut renderer = Renderer::new(ctx.clone(), &base, &desc).expect("renderer");
     let mut scenes = 0;

@@ -88,6 +88,7 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
             width: scene.image.width,
             height: scene.image.height,
             slots: 1,
+            depth: false,
         };
         let mut r = Renderer::new(ctx, &prepared, &desc)?;
         let init = ms(t.elapsed());

@@ -4,6 +4,7 @@
 mod bench;
 mod compare;
 mod conform;
+mod dump;
 mod info;
 
 use std::path::PathBuf;
@@ -28,6 +29,8 @@ Examples:
   litmus render scene.toml --backend cpu   the same image from the CPU reference model
   litmus check scene.toml --diff heat.png  render on both backends, compare, exit 1 if they disagree
   litmus compare a.png b.png --json        differences between two images
+  litmus dump examples/default.toml --frames 120 --orbit 360 --out frames
+  litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --out sweep
   litmus conform --filter 'litmus.lighting.spot.*' --out out    a slice of the conformance suite
   litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
 
@@ -82,6 +85,8 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Render a scene on the GPU and on the CPU reference model and check that they agree.
     Check(compare::CheckArgs),
+    /// Render an animation or parameter sweep to a folder of frames (pipelined, resumable).
+    Dump(dump::DumpArgs),
     /// Run the conformance suite: named cases on the device and the CPU model, CTS-style
     /// compares, deqp-runner-style statuses, baselines and outputs (`conform merge` for shards).
     Conform(conform::ConformArgs),
@@ -179,6 +184,7 @@ pub fn main() -> i32 {
         Some(Command::Compare(ref a)) => compare::run_compare(a),
         Some(Command::Check(ref a)) => compare::run_check(a, &cli.gpu.options()),
         Some(Command::Conform(ref a)) => conform::run(a, &cli.gpu),
+        Some(Command::Dump(ref a)) => dump::run(a, &cli.gpu.options()),
         Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
     };
     match result {
@@ -190,7 +196,7 @@ pub fn main() -> i32 {
     }
 }
 
-fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
+pub(crate) fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
     match path {
         Some(p) => scene::format::load(p),
         None => Ok(Scene::builtin_default()),

@@ -154,6 +154,7 @@ impl Worker {
             width: scene.image.width,
             height: scene.image.height,
             slots: 1,
+            depth: false,
         };
         match &mut self.renderer {
             Some(r) => r.load(&prepared, &desc)?,

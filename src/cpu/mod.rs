@@ -110,6 +110,11 @@ pub fn coverage_counts(prepared: &Prepared) -> Vec<u32> {
 
 /// Render a prepared scene on the CPU.
 pub fn render(prepared: &Prepared) -> Rgba8 {
+    render_with_depth(prepared).0
+}
+
+/// Render, and return the depth buffer too (window-space depth per pixel, rows top to bottom).
+pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
     let Frame {
         setups,
         env,
@@ -134,7 +139,8 @@ pub fn render(prepared: &Prepared) -> Rgba8 {
     }
 
     let background = fragment::to_rgba8(glam::Vec4::from(s.image.background));
-    let tiles: Vec<(u32, u32, Vec<[u8; 4]>)> = (0..tiles_x * tiles_y)
+    #[allow(clippy::type_complexity)]
+    let tiles: Vec<(u32, u32, Vec<[u8; 4]>, Vec<f32>)> = (0..tiles_x * tiles_y)
         .into_par_iter()
         .map(|index| {
             let (tx, ty) = (index % tiles_x, index / tiles_x);
@@ -163,16 +169,19 @@ pub fn render(prepared: &Prepared) -> Rgba8 {
                     }
                 }
             }
-            (x0, y0, color)
+            (x0, y0, color, depth)
         })
         .collect();
 
     let mut image = Rgba8::new(width, height);
-    for (x0, y0, color) in tiles {
+    let mut depth_buffer = vec![1.0f32; (width * height) as usize];
+    for (x0, y0, color, depth) in tiles {
         let w = TILE.min(width - x0);
         for (k, c) in color.iter().enumerate() {
-            image.put(x0 + k as u32 % w, y0 + k as u32 / w, *c);
+            let (x, y) = (x0 + k as u32 % w, y0 + k as u32 / w);
+            image.put(x, y, *c);
+            depth_buffer[(y * width + x) as usize] = depth[k];
         }
     }
-    image
+    (image, depth_buffer)
 }

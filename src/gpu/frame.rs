@@ -19,6 +19,8 @@ pub struct FrameSlot {
     /// Host-visible copy of the color target, `row_pitch` bytes per row.
     pub readback: Buffer,
     pub row_pitch: u64,
+    /// Host-visible copy of the depth target (f32 per pixel, tightly packed), when asked for.
+    pub depth_readback: Option<Buffer>,
     pub frame_ubo: Buffer,
     /// Every material's uniforms, `material_stride` bytes apart.
     pub material_ubo: Buffer,
@@ -37,6 +39,8 @@ pub struct SlotDesc {
     pub height: u32,
     pub materials: usize,
     pub material_stride: u64,
+    /// Also read the depth buffer back.
+    pub depth: bool,
     pub command_pool: vk::CommandPool,
     pub descriptor_pool: vk::DescriptorPool,
     pub frame_set_layout: vk::DescriptorSetLayout,
@@ -62,6 +66,7 @@ impl FrameSlot {
             depth: Image::null(),
             readback: Buffer::null(),
             row_pitch: 0,
+            depth_readback: None,
             frame_ubo: Buffer::null(),
             material_ubo: Buffer::null(),
             frame_set: vk::DescriptorSet::null(),
@@ -100,7 +105,8 @@ impl FrameSlot {
                 width: d.width,
                 height: d.height,
                 format: DEPTH_FORMAT,
-                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                    | vk::ImageUsageFlags::TRANSFER_SRC,
                 aspect: vk::ImageAspectFlags::DEPTH,
             },
         )?;
@@ -120,6 +126,17 @@ impl FrameSlot {
                 location: MemoryLocation::GpuToCpu,
             },
         )?;
+        if d.depth {
+            self.depth_readback = Some(Buffer::new(
+                ctx,
+                &BufferDesc {
+                    name: &format!("slot{i} depth readback"),
+                    size: 4 * d.width as u64 * d.height as u64,
+                    usage: vk::BufferUsageFlags::TRANSFER_DST,
+                    location: MemoryLocation::GpuToCpu,
+                },
+            )?);
+        }
         self.frame_ubo = Buffer::new(
             ctx,
             &BufferDesc {
@@ -210,6 +227,9 @@ impl FrameSlot {
         self.material_ubo.destroy(ctx);
         self.frame_ubo.destroy(ctx);
         self.readback.destroy(ctx);
+        if let Some(mut b) = self.depth_readback.take() {
+            b.destroy(ctx);
+        }
         self.depth.destroy(ctx);
         self.color.destroy(ctx);
     }

@@ -26,6 +26,8 @@ pub struct RenderDesc {
     pub height: u32,
     /// Frames that may be in flight at once.
     pub slots: usize,
+    /// Also read back the depth buffer of each frame.
+    pub depth: bool,
 }
 
 /// GPU time of one frame from timestamp queries, in nanoseconds.
@@ -45,6 +47,8 @@ impl GpuTimes {
 
 pub struct FrameOutput {
     pub image: Rgba8,
+    /// Window-space depth per pixel, row 0 at the top (with `RenderDesc::depth`).
+    pub depth: Option<Vec<f32>>,
     pub gpu: Option<GpuTimes>,
 }
 
@@ -132,6 +136,7 @@ impl Renderer {
                     height: desc.height,
                     materials,
                     material_stride: self.material_stride,
+                    depth: desc.depth,
                     command_pool: self.command_pool,
                     descriptor_pool: self.descriptor_pool,
                     frame_set_layout: self.pipelines.frame_set_layout,
@@ -398,7 +403,8 @@ impl Renderer {
                     vk::ImageAspectFlags::DEPTH,
                     vk::ImageLayout::UNDEFINED,
                     vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-                    vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                    // The previous frame's depth writes and (with depth readback) its copy.
+                    vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS | vk::PipelineStageFlags2::COPY,
                     vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
                     vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
                         | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
@@ -425,7 +431,11 @@ impl Renderer {
                 .image_view(s.depth.view)
                 .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .store_op(if s.depth_readback.is_some() {
+                    vk::AttachmentStoreOp::STORE
+                } else {
+                    vk::AttachmentStoreOp::DONT_CARE
+                })
                 .clear_value(vk::ClearValue {
                     depth_stencil: vk::ClearDepthStencilValue {
                         depth: 1.0,
@@ -525,6 +535,51 @@ impl Renderer {
                     height: self.height,
                     depth: 1,
                 });
+            if let Some(depth_buf) = &s.depth_readback {
+                let to_copy = [barrier::image(
+                    s.depth.raw,
+                    vk::ImageAspectFlags::DEPTH,
+                    vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::TRANSFER_READ,
+                )];
+                dev.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
+                );
+                let region = vk::BufferImageCopy::default()
+                    .image_subresource(
+                        vk::ImageSubresourceLayers::default()
+                            .aspect_mask(vk::ImageAspectFlags::DEPTH)
+                            .layer_count(1),
+                    )
+                    .image_extent(vk::Extent3D {
+                        width: self.width,
+                        height: self.height,
+                        depth: 1,
+                    });
+                dev.cmd_copy_image_to_buffer(
+                    cb,
+                    s.depth.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    depth_buf.raw,
+                    &[region],
+                );
+                let to_host = [barrier::buffer(
+                    depth_buf.raw,
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::TRANSFER_WRITE,
+                    vk::PipelineStageFlags2::HOST,
+                    vk::AccessFlags2::HOST_READ,
+                )];
+                dev.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
+                );
+            }
             dev.cmd_copy_image_to_buffer(
                 cb,
                 s.color.raw,
@@ -597,7 +652,15 @@ impl Renderer {
         } else {
             None
         };
+        let depth = match &s.depth_readback {
+            Some(b) => {
+                b.invalidate(&self.ctx)?;
+                Some(bytemuck::pod_collect_to_vec::<u8, f32>(b.mapped()))
+            }
+            None => None,
+        };
         Ok(FrameOutput {
+            depth,
             image: Rgba8 {
                 width: self.width,
                 height: self.height,

@@ -1,0 +1,171 @@
+//! `litmus dump`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use glam::Vec3;
+
+use super::{Backend, load_scene};
+use crate::animate::{Orbit, Sweep, parse_sweep};
+use crate::dump::{self, DumpOptions, Progress};
+use crate::error::{Error, Result};
+use crate::render::GpuOptions;
+
+#[derive(Args, Debug)]
+#[command(after_help = "\
+Animation comes from the scene's [animation] table (docs/scene-format.md) and from these options;
+frame i of N takes the values at t = i / (N - 1). Sweep paths name any numeric scene value:
+  material.NAME.shininess   material.NAME.diffuse.0   light.0.cutoff   light.1.position.2
+  object.1.rotate.1   object.0.scale   camera.fov_y   camera.eye.0   lighting.global_ambient.2
+
+Files: DIR/frame_00000.png ... (zero-padded to the width of the frame count), DIR/depth_*.png with
+--depth (16-bit, 0 = near plane, 65535 = far plane), and DIR/frames.csv: index, file, FNV-1a hash,
+the animated values. Files are written under a temporary name and renamed when complete; a frame
+is in frames.csv only once its file is. --resume skips frames whose files match frames.csv.
+
+Examples:
+  litmus dump examples/default.toml --frames 120 --orbit 360 --out orbit
+  litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --sweep light.0.cutoff=5:60 --out sweep
+  litmus dump scene.toml --frames 10000 --shard 2/8 --out part2      (frames 1, 9, 17, ...)")]
+pub struct DumpArgs {
+    /// Scene file (TOML). Default: the built-in scene.
+    scene: Option<PathBuf>,
+    /// Number of frames in the whole sequence. Default: the scene's animation.frames.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    frames: Option<u64>,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Also write each frame's depth buffer as a 16-bit PNG.
+    #[arg(long)]
+    depth: bool,
+    /// Which implementation renders.
+    #[arg(long, value_enum, default_value = "gpu")]
+    backend: Backend,
+    /// Skip frames already complete in DIR (files matching frames.csv); render the rest.
+    #[arg(long)]
+    resume: bool,
+    /// Render only frames A..B (B excluded) of the sequence, with the same file names.
+    #[arg(long, value_name = "A..B", value_parser = parse_range)]
+    range: Option<(u64, u64)>,
+    /// Render only every N-th frame starting at K-1 (1-based K), e.g. 2/8.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    shard: Option<(u64, u64)>,
+    /// Sweep a numeric scene value linearly over the run; repeat for several.
+    #[arg(long, value_name = "PATH=FROM:TO", value_parser = parse_sweep)]
+    sweep: Vec<Sweep>,
+    /// Orbit the camera this many degrees about its target over the run.
+    #[arg(long, value_name = "DEGREES", allow_hyphen_values = true)]
+    orbit: Option<f32>,
+    /// The camera orbit's axis.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_axis, default_value = "0,1,0")]
+    orbit_axis: Vec3,
+    /// Orbit light I this many degrees about the camera's target (axis Y); repeat for several.
+    #[arg(long, value_name = "I:DEGREES", value_parser = parse_light_orbit)]
+    light_orbit: Vec<(usize, f32)>,
+    /// No progress bar and no summary line.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn parse_range(s: &str) -> std::result::Result<(u64, u64), String> {
+    let bad = || format!("expected A..B such as 0..100, found `{s}`");
+    let (a, b) = s.split_once("..").ok_or_else(bad)?;
+    Ok((
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    ))
+}
+
+fn parse_shard(s: &str) -> std::result::Result<(u64, u64), String> {
+    let bad = || format!("expected K/N with 1 <= K <= N, such as 2/8, found `{s}`");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (u64, u64) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+fn parse_axis(s: &str) -> std::result::Result<Vec3, String> {
+    let v: std::result::Result<Vec<f32>, _> =
+        s.split(',').map(|p| p.trim().parse::<f32>()).collect();
+    match v {
+        Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => Vec3::new(v[0], v[1], v[2])
+            .try_normalize()
+            .ok_or_else(|| "the axis must not be zero".to_string()),
+        _ => Err(format!("expected X,Y,Z such as 0,1,0, found `{s}`")),
+    }
+}
+
+fn parse_light_orbit(s: &str) -> std::result::Result<(usize, f32), String> {
+    let bad = || format!("expected I:DEGREES such as 0:90, found `{s}`");
+    let (i, d) = s.split_once(':').ok_or_else(bad)?;
+    let d: f32 = d.trim().parse().map_err(|_| bad())?;
+    if !d.is_finite() {
+        return Err(bad());
+    }
+    Ok((i.trim().parse().map_err(|_| bad())?, d))
+}
+
+pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
+    let scene = load_scene(a.scene.as_ref())?;
+    let mut anim = scene.animation.clone();
+    anim.sweeps.extend(a.sweep.iter().cloned());
+    if let Some(deg) = a.orbit {
+        anim.camera_orbit = Some(Orbit {
+            axis: a.orbit_axis,
+            degrees: deg,
+        });
+    }
+    for &(i, degrees) in &a.light_orbit {
+        anim.light_orbits.push((
+            i,
+            Orbit {
+                axis: Vec3::Y,
+                degrees,
+            },
+        ));
+    }
+    let frames = a.frames.or(anim.frames.map(u64::from)).ok_or_else(|| {
+        Error::input("--frames: give the number of frames (or set animation.frames in the scene)")
+    })?;
+    let opts = DumpOptions {
+        frames,
+        out: a.out.clone(),
+        depth: a.depth,
+        backend: match a.backend {
+            Backend::Gpu => dump::Backend::Gpu,
+            Backend::Cpu => dump::Backend::Cpu,
+        },
+        resume: a.resume,
+        range: a.range,
+        shard: a.shard,
+        progress: if a.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Auto
+        },
+        gpu: gpu.clone(),
+        pipelined: true,
+    };
+    let report = dump::dump(&scene, &anim, &opts)?;
+    if !a.quiet {
+        println!(
+            "{}: {} frames written{}, {:.2} s, {:.1} frames/s",
+            a.out.display(),
+            report.rendered,
+            if report.skipped > 0 {
+                format!(" ({} already complete, skipped)", report.skipped)
+            } else {
+                String::new()
+            },
+            report.seconds,
+            report.fps()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,509 @@
+//! Frame dumping: an animation or a parameter sweep rendered to a folder of frames.
+//!
+//! Pipelined: several frame slots are in flight on the GPU while worker threads encode and write
+//! the frames already read back; a bounded queue keeps memory flat however long the run. Safe:
+//! every file is written under a temporary name and renamed when complete, and a frame enters the
+//! manifest (frames.csv) only after its file is in place, so `--resume` after a kill at any moment
+//! finishes with exactly the files an uninterrupted run writes.
+
+use std::collections::BTreeMap;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::time::Instant;
+
+use crate::animate::{self, Animation};
+use crate::error::{Error, Result};
+use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
+use crate::pixels::{Rgba8, write_atomic};
+use crate::render::{GpuOptions, check_validation};
+use crate::scene::{Prepared, Scene};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    Gpu,
+    Cpu,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Progress {
+    /// A bar on a terminal, one summary line otherwise.
+    Auto,
+    Quiet,
+}
+
+pub struct DumpOptions {
+    pub frames: u64,
+    pub out: PathBuf,
+    pub depth: bool,
+    pub backend: Backend,
+    pub resume: bool,
+    /// Frames A..B (B excluded).
+    pub range: Option<(u64, u64)>,
+    /// (K, N), 1-based K: frames with index % N == K - 1.
+    pub shard: Option<(u64, u64)>,
+    pub progress: Progress,
+    pub gpu: GpuOptions,
+    /// Overlap rendering, readback and encoding (false: the serial loop, for comparison).
+    pub pipelined: bool,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct DumpReport {
+    pub rendered: u64,
+    pub skipped: u64,
+    pub seconds: f64,
+}
+
+impl DumpReport {
+    pub fn fps(&self) -> f64 {
+        self.rendered as f64 / self.seconds.max(1e-9)
+    }
+}
+
+/// Name of frame i's file, zero-padded to the width of the frame count.
+pub fn frame_name(prefix: &str, i: u64, frames: u64, ext: &str) -> String {
+    let width = frames.to_string().len();
+    format!("{prefix}_{i:0width$}.{ext}")
+}
+
+/// FNV-1a, 64 bits: the manifest's content fingerprint (not a cryptographic hash).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// A 16-bit grayscale PNG of depth in [0, 1] (0 near, 65535 the far plane / background).
+pub fn encode_depth_png(depth: &[f32], width: u32, height: u32) -> Result<Vec<u8>> {
+    let words: Vec<u16> = depth
+        .iter()
+        .map(|d| (d.clamp(0.0, 1.0) * 65535.0).round() as u16)
+        .collect();
+    let mut out = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new(&mut out);
+    image::ImageEncoder::write_image(
+        encoder,
+        bytemuck::cast_slice(&words),
+        width,
+        height,
+        image::ExtendedColorType::L16,
+    )
+    .map_err(|e| Error::runtime(format!("PNG encoding failed: {e}")))?;
+    Ok(out)
+}
+
+/// One manifest row.
+#[derive(Clone, Debug, PartialEq)]
+struct Row {
+    index: u64,
+    line: String,
+}
+
+/// The manifest's columns and values (frames.csv).
+struct Manifest;
+
+impl Manifest {
+    fn header(anim: &Animation, depth: bool) -> String {
+        let mut h = String::from("index,file,hash");
+        if depth {
+            h += ",depth_file,depth_hash";
+        }
+        for (name, _) in anim.values(0.0) {
+            h += &format!(",{name}");
+        }
+        h
+    }
+
+    /// The row for frame i (without the file hashes, which come after writing).
+    fn values(anim: &Animation, t: f32) -> String {
+        anim.values(t)
+            .iter()
+            .map(|(_, v)| format!(",{v}"))
+            .collect()
+    }
+}
+
+struct Job {
+    index: u64,
+    image: Rgba8,
+    depth: Option<Vec<f32>>,
+}
+
+/// Encode and write one frame (and its depth); returns its manifest row.
+fn write_frame(out: &Path, frames: u64, job: &Job, values: &str) -> Result<Row> {
+    let name = frame_name("frame", job.index, frames, "png");
+    let png = job.image.encode_png()?;
+    write_atomic(&out.join(&name), &png)?;
+    let mut line = format!("{},{name},{:016x}", job.index, fnv1a(&png));
+    if let Some(d) = &job.depth {
+        let dname = frame_name("depth", job.index, frames, "png");
+        let bytes = encode_depth_png(d, job.image.width, job.image.height)?;
+        write_atomic(&out.join(&dname), &bytes)?;
+        line += &format!(",{dname},{:016x}", fnv1a(&bytes));
+    }
+    line += values;
+    Ok(Row {
+        index: job.index,
+        line,
+    })
+}
+
+/// Rows of an existing manifest whose files are complete and match (for --resume).
+fn valid_rows(out: &Path, header: &str) -> BTreeMap<u64, String> {
+    let mut rows = BTreeMap::new();
+    let Ok(text) = std::fs::read_to_string(out.join("frames.csv")) else {
+        return rows;
+    };
+    let mut lines = text.lines();
+    if lines.next() != Some(header) {
+        return rows; // another animation: nothing can be reused
+    }
+    let columns = header.split(',').count();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != columns {
+            continue;
+        }
+        let Ok(index) = f[0].parse::<u64>() else {
+            continue;
+        };
+        let file_ok = |name: &str, hash: &str| {
+            !name.contains('/')
+                && std::fs::read(out.join(name))
+                    .is_ok_and(|b| format!("{:016x}", fnv1a(&b)) == hash)
+        };
+        if !file_ok(f[1], f[2]) || (header.contains(",depth_file,") && !file_ok(f[3], f[4])) {
+            continue;
+        }
+        rows.insert(index, line.to_string());
+    }
+    rows
+}
+
+/// Render the frames the options select.
+pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpReport> {
+    let start = Instant::now();
+    let n = opts.frames;
+    if n == 0 {
+        return Err(Error::input("--frames: expected at least 1 frame"));
+    }
+    if let Some((a, b)) = opts.range {
+        if a >= b || b > n {
+            return Err(Error::input(format!(
+                "--range {a}..{b}: expected A..B with A < B <= {n} (the frame count)"
+            )));
+        }
+    }
+    for (i, _) in &anim.light_orbits {
+        animate::check_light_orbit(scene, *i)?;
+    }
+    for sw in &anim.sweeps {
+        animate::check_sweep(scene, sw)?;
+    }
+    let out = &opts.out;
+    if out.exists() && !out.is_dir() {
+        return Err(Error::input(format!(
+            "--out {}: exists and is not a directory",
+            out.display()
+        )));
+    }
+    std::fs::create_dir_all(out).map_err(|e| {
+        Error::input(format!(
+            "--out {}: cannot create the directory: {e}",
+            out.display()
+        ))
+    })?;
+    remove_temporaries(out);
+    let header = Manifest::header(anim, opts.depth);
+    let manifest_path = out.join("frames.csv");
+    let mut done = if opts.resume {
+        valid_rows(out, &header)
+    } else {
+        BTreeMap::new()
+    };
+    let selected: Vec<u64> = (0..n)
+        .filter(|i| opts.range.is_none_or(|(a, b)| (a..b).contains(i)))
+        .filter(|i| opts.shard.is_none_or(|(k, m)| i % m == k - 1))
+        .collect();
+    let todo: Vec<u64> = selected
+        .iter()
+        .copied()
+        .filter(|i| !done.contains_key(i))
+        .collect();
+    let skipped = (selected.len() - todo.len()) as u64;
+
+    // The journal: valid old rows first, then one line per completed frame, in completion order.
+    let mut journal = String::from(&header);
+    journal.push('\n');
+    for line in done.values() {
+        journal += line;
+        journal.push('\n');
+    }
+    write_atomic(&manifest_path, journal.as_bytes()).map_err(|e| match e {
+        Error::Runtime(m) => Error::input(format!("--out {}: not writable: {m}", out.display())),
+        e => e,
+    })?;
+    let mut journal_file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&manifest_path)
+        .map_err(|e| Error::runtime(format!("{}: {e}", manifest_path.display())))?;
+
+    let base = crate::scene::prepare(scene)?;
+    let frame_at = |i: u64| -> Result<Prepared> {
+        base.with_scene(&animate::apply(scene, anim, animate::frame_t(i, n)))
+    };
+    let values_of = |i: u64| Manifest::values(anim, animate::frame_t(i, n));
+
+    let mut bar = Bar::new(todo.len() as u64, opts.progress);
+    let log = Arc::new(ValidationLog::default());
+    // One closure so the validation log is checked on every way out of it.
+    #[allow(clippy::redundant_closure_call)]
+    let result = (|| -> Result<()> {
+        // Encoders: a bounded queue in, rows out. With `pipelined = false` frames are encoded inline.
+        let encoders = if opts.pipelined {
+            std::thread::available_parallelism()
+                .map_or(2, |n| n.get())
+                .clamp(1, 4)
+        } else {
+            0
+        };
+        let (job_tx, job_rx) = sync_channel::<(Job, String)>(encoders * 2);
+        let job_rx = Arc::new(std::sync::Mutex::new(job_rx));
+        let (row_tx, row_rx) = std::sync::mpsc::channel::<Result<Row>>();
+        let mut handles = Vec::new();
+        for _ in 0..encoders {
+            let (rx, tx, out) = (job_rx.clone(), row_tx.clone(), out.clone());
+            handles.push(std::thread::spawn(move || {
+                loop {
+                    let next = rx.lock().unwrap_or_else(|p| p.into_inner()).recv();
+                    let Ok((job, values)) = next else { break };
+                    if tx.send(write_frame(&out, n, &job, &values)).is_err() {
+                        break;
+                    }
+                }
+            }));
+        }
+        drop(row_tx);
+        let mut sink = Sink {
+            tx: opts.pipelined.then_some(job_tx),
+            rows: row_rx,
+            journal: &mut journal_file,
+            done: &mut done,
+            bar: &mut bar,
+            out,
+            frames: n,
+        };
+        let render_result = match opts.backend {
+            Backend::Cpu => (|| {
+                for &i in &todo {
+                    let frame = frame_at(i)?;
+                    let (image, depth) = crate::cpu::render_with_depth(&frame);
+                    sink.push(
+                        Job {
+                            index: i,
+                            image,
+                            depth: opts.depth.then_some(depth),
+                        },
+                        values_of(i),
+                    )?;
+                }
+                Ok(())
+            })(),
+            Backend::Gpu => (|| {
+                let ctx = Arc::new(Context::new(
+                    opts.gpu.validate,
+                    &opts.gpu.device,
+                    log.clone(),
+                )?);
+                let slots = if opts.pipelined { 3 } else { 1 };
+                let desc = RenderDesc {
+                    width: scene.image.width,
+                    height: scene.image.height,
+                    slots,
+                    depth: opts.depth,
+                };
+                let mut r = Renderer::new(ctx, &base, &desc)?;
+                let mut in_flight: std::collections::VecDeque<(usize, u64)> = Default::default();
+                for (k, &i) in todo.iter().enumerate() {
+                    let slot = k % slots;
+                    if in_flight.len() == slots {
+                        let (s, j) = in_flight.pop_front().expect("full");
+                        let o = r.collect(s)?;
+                        sink.push(
+                            Job {
+                                index: j,
+                                image: o.image,
+                                depth: o.depth,
+                            },
+                            values_of(j),
+                        )?;
+                    }
+                    r.submit(slot, &frame_at(i)?)?;
+                    in_flight.push_back((slot, i));
+                }
+                while let Some((s, j)) = in_flight.pop_front() {
+                    let o = r.collect(s)?;
+                    sink.push(
+                        Job {
+                            index: j,
+                            image: o.image,
+                            depth: o.depth,
+                        },
+                        values_of(j),
+                    )?;
+                }
+                Ok(())
+            })(),
+        };
+        let finish = sink.finish();
+        for h in handles {
+            let _ = h.join();
+        }
+        render_result.and(finish)
+    })();
+    check_validation(&log)?;
+    result?;
+    bar.finish();
+    // The final manifest: every completed frame, sorted by index.
+    let mut text = header;
+    text.push('\n');
+    for line in done.values() {
+        text += line;
+        text.push('\n');
+    }
+    write_atomic(&manifest_path, text.as_bytes())?;
+    Ok(DumpReport {
+        rendered: todo.len() as u64,
+        skipped,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Where finished frames go: the encoder queue (or inline encoding), then the journal.
+struct Sink<'a> {
+    tx: Option<SyncSender<(Job, String)>>,
+    rows: Receiver<Result<Row>>,
+    journal: &'a mut std::fs::File,
+    done: &'a mut BTreeMap<u64, String>,
+    bar: &'a mut Bar,
+    out: &'a Path,
+    frames: u64,
+}
+
+impl Sink<'_> {
+    fn push(&mut self, job: Job, values: String) -> Result<()> {
+        match &self.tx {
+            Some(tx) => {
+                tx.send((job, values))
+                    .map_err(|_| Error::runtime("an encoder thread stopped"))?;
+                while let Ok(row) = self.rows.try_recv() {
+                    self.record(row?)?;
+                }
+                Ok(())
+            }
+            None => {
+                let row = write_frame(self.out, self.frames, &job, &values)?;
+                self.record(row)
+            }
+        }
+    }
+
+    fn record(&mut self, row: Row) -> Result<()> {
+        writeln!(self.journal, "{}", row.line)
+            .map_err(|e| Error::runtime(format!("cannot append to frames.csv: {e}")))?;
+        self.done.insert(row.index, row.line);
+        self.bar.tick();
+        Ok(())
+    }
+
+    /// Close the queue and record what the encoders still finish.
+    fn finish(&mut self) -> Result<()> {
+        drop(self.tx.take());
+        let mut first_error = None;
+        while let Ok(row) = self.rows.recv() {
+            match row {
+                Ok(r) => self.record(r)?,
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        match first_error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Remove temporary files an interrupted run left (`.NAME.PID.tmp`).
+fn remove_temporaries(out: &Path) {
+    if let Ok(entries) = std::fs::read_dir(out) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.')
+                && name.ends_with(".tmp")
+                && (name.contains("frame_")
+                    || name.contains("depth_")
+                    || name.contains("frames.csv"))
+            {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+struct Bar {
+    total: u64,
+    done: u64,
+    start: Instant,
+    mode: Progress,
+    tty: bool,
+    last: Instant,
+}
+
+impl Bar {
+    fn new(total: u64, mode: Progress) -> Bar {
+        Bar {
+            total,
+            done: 0,
+            start: Instant::now(),
+            mode,
+            tty: std::io::stderr().is_terminal(),
+            last: Instant::now(),
+        }
+    }
+
+    fn tick(&mut self) {
+        self.done += 1;
+        if self.mode == Progress::Quiet || !self.tty {
+            return;
+        }
+        if self.last.elapsed().as_millis() < 100 && self.done < self.total {
+            return;
+        }
+        self.last = Instant::now();
+        let el = self.start.elapsed().as_secs_f64();
+        let fps = self.done as f64 / el.max(1e-9);
+        let eta = (self.total - self.done) as f64 / fps.max(1e-9);
+        let width = 30;
+        let filled = (width as u64 * self.done / self.total.max(1)) as usize;
+        eprint!(
+            "\r\x1b[2Kdump [{}{}] {}/{} frames  {fps:.1} frames/s  ETA {eta:.0} s",
+            "#".repeat(filled),
+            ".".repeat(width - filled),
+            self.done,
+            self.total
+        );
+    }
+
+    fn finish(&mut self) {
+        if self.mode == Progress::Quiet {
+            return;
+        }
+        if self.tty {
+            eprintln!();
+        }
+    }
+}

@@ -1,0 +1,386 @@
+//! `litmus dump` as a user runs it: names, manifest, resume after a kill, sweeps and orbits
+//! against single renders, ranges and shards, depth, errors.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use common::temp_dir;
+
+const SCENE: &str = "[image]
+width = 96
+height = 72
+[camera]
+eye = [0, 1, 5]
+[[light]]
+type = \"point\"
+position = [2, 2, 3]
+[material.m]
+specular = [0.8, 0.8, 0.8]
+shininess = 20
+[[object]]
+mesh = { sphere = { stacks = 12, slices = 24 } }
+material = \"m\"
+[[object]]
+mesh = { cube = {} }
+material = \"m\"
+translate = [1.6, 0, 0]
+scale = 0.5
+";
+
+fn litmus(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(args)
+        .current_dir(dir)
+        .env("LITMUS_VALIDATE", "1")
+        .output()
+        .expect("litmus runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn setup(tag: &str) -> std::path::PathBuf {
+    let dir = temp_dir(tag);
+    std::fs::write(dir.join("s.toml"), SCENE).unwrap();
+    dir
+}
+
+fn same_dirs(a: &Path, b: &Path) {
+    assert_eq!(files(a), files(b));
+    for f in files(a) {
+        assert!(
+            std::fs::read(a.join(&f)).unwrap() == std::fs::read(b.join(&f)).unwrap(),
+            "{f} differs"
+        );
+    }
+}
+
+#[test]
+fn frames_are_named_by_the_count_and_listed_in_the_manifest() {
+    let dir = setup("names");
+    let o = litmus(
+        &dir,
+        &[
+            "dump", "s.toml", "--frames", "12", "--orbit", "90", "--out", "out",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let mut expected: Vec<String> = (0..12).map(|i| format!("frame_{i:02}.png")).collect();
+    expected.push("frames.csv".into());
+    expected.sort();
+    assert_eq!(files(&dir.join("out")), expected);
+    let manifest = std::fs::read_to_string(dir.join("out/frames.csv")).unwrap();
+    let lines: Vec<&str> = manifest.lines().collect();
+    assert_eq!(lines[0], "index,file,hash,camera_orbit_degrees");
+    assert_eq!(lines.len(), 13);
+    assert!(lines[1].starts_with("0,frame_00.png,") && lines[1].ends_with(",0"));
+    assert!(lines[12].starts_with("11,frame_11.png,") && lines[12].ends_with(",90"));
+    // The hash column is the FNV-1a of the file.
+    let hash = lines[5].split(',').nth(2).unwrap();
+    assert_eq!(
+        hash,
+        format!(
+            "{:016x}",
+            litmus::dump::fnv1a(&std::fs::read(dir.join("out/frame_04.png")).unwrap())
+        )
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("12 frames written"));
+    // 100 frames: three digits.
+    let o = litmus(
+        &dir,
+        &[
+            "dump", "s.toml", "--frames", "100", "--range", "98..100", "--out", "wide", "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        files(&dir.join("wide")),
+        ["frame_098.png", "frame_099.png", "frames.csv"]
+    );
+    assert_eq!(o.stdout.len(), 0, "--quiet prints nothing");
+}
+
+#[test]
+fn a_killed_dump_resumes_to_exactly_the_uninterrupted_result() {
+    let dir = setup("resume");
+    let args = |out: &str| {
+        vec![
+            "dump".to_string(),
+            "s.toml".into(),
+            "--frames".into(),
+            "60".into(),
+            "--orbit".into(),
+            "180".into(),
+            "--sweep".into(),
+            "material.m.shininess=1:128".into(),
+            "--depth".into(),
+            "--out".into(),
+            out.into(),
+        ]
+    };
+    let o = litmus(
+        &dir,
+        &args("whole").iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    // Kill a second run part-way, twice, then resume.
+    for attempt in 0..2 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_litmus"))
+            .args(args("part"))
+            .args(if attempt > 0 {
+                vec!["--resume"]
+            } else {
+                vec![]
+            })
+            .current_dir(&dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        loop {
+            let n = std::fs::read_dir(dir.join("part"))
+                .map(|d| d.count())
+                .unwrap_or(0);
+            if n > 10 + 30 * attempt || start.elapsed() > Duration::from_secs(60) {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+    }
+    let partial = files(&dir.join("part")).len();
+    assert!(
+        partial < files(&dir.join("whole")).len(),
+        "the kill came too late to test anything"
+    );
+    let mut a = args("part");
+    a.push("--resume".into());
+    let o = litmus(&dir, &a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("already complete, skipped"),
+        "{}",
+        text(&o)
+    );
+    same_dirs(&dir.join("whole"), &dir.join("part"));
+}
+
+#[test]
+fn sweep_endpoints_and_orbit_start_equal_single_renders() {
+    let dir = setup("sweep");
+    let o = litmus(
+        &dir,
+        &[
+            "dump",
+            "s.toml",
+            "--frames",
+            "5",
+            "--sweep",
+            "material.m.shininess=1:128",
+            "--sweep",
+            "object.1.rotate.1=0:90",
+            "--out",
+            "sw",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    for (frame, shininess, rotate) in [("frame_0.png", "1", "0"), ("frame_4.png", "128", "90")] {
+        let scene = SCENE
+            .replace("shininess = 20", &format!("shininess = {shininess}"))
+            .replace(
+                "scale = 0.5",
+                &format!("scale = 0.5\nrotate = [0, {rotate}, 0]"),
+            );
+        std::fs::write(dir.join("single.toml"), scene).unwrap();
+        let o = litmus(&dir, &["render", "single.toml", "-o", "single.png"]);
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(
+            std::fs::read(dir.join("sw").join(frame)).unwrap()
+                == std::fs::read(dir.join("single.png")).unwrap(),
+            "{frame}"
+        );
+    }
+    let manifest = std::fs::read_to_string(dir.join("sw/frames.csv")).unwrap();
+    assert!(manifest.starts_with("index,file,hash,material.m.shininess,object.1.rotate.1\n"));
+    assert!(manifest.contains(",64.5,45\n"), "{manifest}");
+    let o = litmus(
+        &dir,
+        &[
+            "dump", "s.toml", "--frames", "3", "--orbit", "120", "--out", "orbit",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let o = litmus(&dir, &["render", "s.toml", "-o", "plain.png"]);
+    assert!(o.status.success());
+    assert!(
+        std::fs::read(dir.join("orbit/frame_0.png")).unwrap()
+            == std::fs::read(dir.join("plain.png")).unwrap()
+    );
+    assert!(
+        std::fs::read(dir.join("orbit/frame_1.png")).unwrap()
+            != std::fs::read(dir.join("plain.png")).unwrap()
+    );
+}
+
+#[test]
+fn ranges_and_shards_together_equal_the_whole() {
+    let dir = setup("pieces");
+    let run = |out: &str, extra: &[&str]| {
+        let mut a = vec![
+            "dump",
+            "s.toml",
+            "--frames",
+            "10",
+            "--light-orbit",
+            "0:180",
+            "--backend",
+            "cpu",
+            "--out",
+            out,
+        ];
+        a.extend(extra);
+        let o = litmus(&dir, &a);
+        assert!(o.status.success(), "{}", text(&o));
+    };
+    run("whole", &[]);
+    run("all", &["--range", "0..4"]);
+    run("b", &["--range", "4..10"]);
+    for k in 1..=3 {
+        run(&format!("s{k}"), &["--shard", &format!("{k}/3")]);
+    }
+    let whole_rows: Vec<String> = std::fs::read_to_string(dir.join("whole/frames.csv"))
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    for pieces in [vec!["all", "b"], vec!["s1", "s2", "s3"]] {
+        let mut rows = vec![whole_rows[0].clone()];
+        for p in &pieces {
+            let text = std::fs::read_to_string(dir.join(p).join("frames.csv")).unwrap();
+            let mut lines = text.lines();
+            assert_eq!(lines.next(), Some(whole_rows[0].as_str()));
+            rows.extend(lines.map(String::from));
+            for f in files(&dir.join(p))
+                .into_iter()
+                .filter(|f| f.ends_with(".png"))
+            {
+                assert!(
+                    std::fs::read(dir.join(p).join(&f)).unwrap()
+                        == std::fs::read(dir.join("whole").join(&f)).unwrap(),
+                    "{p}/{f}"
+                );
+            }
+        }
+        rows[1..].sort_by_key(|r| r.split(',').next().unwrap().parse::<u64>().unwrap());
+        assert_eq!(rows, whole_rows, "{pieces:?}");
+    }
+    assert_eq!(
+        files(&dir.join("s2")),
+        ["frame_01.png", "frame_04.png", "frame_07.png", "frames.csv"]
+    );
+}
+
+#[test]
+fn depth_frames_hold_the_depth_buffer() {
+    let dir = temp_dir("depth");
+    // Orthographic: depth is linear, (distance - near) / (far - near).
+    std::fs::write(
+        dir.join("q.toml"),
+        "[image]\nwidth = 32\nheight = 32\n[camera]\northo_height = 4.0\nnear = 1.0\nfar = 9.0\n[[object]]\nmesh = { plane = { divisions = 1 } }\nrotate = [90, 0, 0]\n",
+    )
+    .unwrap();
+    for backend in ["gpu", "cpu"] {
+        let out = format!("d_{backend}");
+        let o = litmus(
+            &dir,
+            &[
+                "dump",
+                "q.toml",
+                "--frames",
+                "1",
+                "--depth",
+                "--backend",
+                backend,
+                "--out",
+                &out,
+            ],
+        );
+        assert!(o.status.success(), "{}", text(&o));
+        let img = image::open(dir.join(&out).join("depth_0.png"))
+            .unwrap()
+            .to_luma16();
+        // Eye at z = 5, the quad at z = 0: (5 - 1) / 8 = 0.5.
+        assert!(
+            (img.get_pixel(16, 16).0[0] as i32 - 32768).abs() <= 1,
+            "{backend}: {}",
+            img.get_pixel(16, 16).0[0]
+        );
+        assert_eq!(
+            img.get_pixel(0, 0).0[0],
+            65535,
+            "{backend}: the background is the far plane"
+        );
+    }
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_no_frame() {
+    let dir = setup("bad");
+    for (args, expect) in [
+        (
+            vec!["--frames", "4", "--sweep", "material.x.shininess=1:2"],
+            "no material named `x`",
+        ),
+        (
+            vec!["--frames", "4", "--sweep", "material.m.shininess=1:500"],
+            "expected a number in 0..=128",
+        ),
+        (
+            vec!["--frames", "4", "--range", "3..9"],
+            "--range 3..9: expected A..B with A < B <= 4",
+        ),
+        (
+            vec!["--frames", "4", "--light-orbit", "5:90"],
+            "light 5: the scene has 1 lights",
+        ),
+        (vec!["--frames", "4", "--shard", "0/2"], "expected K/N"),
+        (vec![], "--frames: give the number of frames"),
+    ] {
+        let mut a = vec!["dump", "s.toml", "--out", "out"];
+        a.extend(&args);
+        let o = litmus(&dir, &a);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(expect), "{args:?}: {}", text(&o));
+        let written = std::fs::read_dir(dir.join("out"))
+            .map(|d| {
+                d.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".png"))
+                    .count()
+            })
+            .unwrap_or(0);
+        assert_eq!(written, 0, "{args:?} wrote frames");
+    }
+    std::fs::write(dir.join("file"), "x").unwrap();
+    let o = litmus(&dir, &["dump", "s.toml", "--frames", "2", "--out", "file"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("exists and is not a directory"));
+}
