@@ -22,77 +22,50 @@ struct Variant {
 
 /// The variants the renderer uses. Keep in sync with `src/gpu/pipeline.rs` (it looks them up by
 /// name and fails with a clear message if one is missing).
-const VARIANTS: &[Variant] = &[
-    v("unlit.vert", "lit.vert", true, &["SHADING_UNLIT"]),
-    v("unlit.frag", "lit.frag", false, &["SHADING_UNLIT"]),
-    v("flat.vert", "lit.vert", true, &["SHADING_FLAT"]),
-    v("flat.frag", "lit.frag", false, &["SHADING_FLAT"]),
-    v(
-        "gouraud_perspective.vert",
-        "lit.vert",
-        true,
-        &["SHADING_GOURAUD"],
-    ),
-    v(
-        "gouraud_perspective.frag",
-        "lit.frag",
-        false,
-        &["SHADING_GOURAUD"],
-    ),
-    v(
-        "gouraud_screen.vert",
-        "lit.vert",
-        true,
-        &["SHADING_GOURAUD", "INTERP_SCREEN"],
-    ),
-    v(
-        "gouraud_screen.frag",
-        "lit.frag",
-        false,
-        &["SHADING_GOURAUD", "INTERP_SCREEN"],
-    ),
-    v(
-        "phong_perspective.vert",
-        "lit.vert",
-        true,
-        &["SHADING_PHONG"],
-    ),
-    v(
-        "phong_perspective.frag",
-        "lit.frag",
-        false,
-        &["SHADING_PHONG"],
-    ),
-    v(
-        "phong_screen.vert",
-        "lit.vert",
-        true,
-        &["SHADING_PHONG", "INTERP_SCREEN"],
-    ),
-    v(
-        "phong_screen.frag",
-        "lit.frag",
-        false,
-        &["SHADING_PHONG", "INTERP_SCREEN"],
-    ),
+/// Each (name, defines) pair is compiled as NAME.vert and NAME.frag, and again with UNCLAMPED
+/// as NAME_hdr.vert / NAME_hdr.frag (the float-target variants frame dumps to EXR use).
+const PROGRAMS: &[(&str, &[&str])] = &[
+    ("unlit", &["SHADING_UNLIT"]),
+    ("flat", &["SHADING_FLAT"]),
+    ("gouraud_perspective", &["SHADING_GOURAUD"]),
+    ("gouraud_screen", &["SHADING_GOURAUD", "INTERP_SCREEN"]),
+    ("phong_perspective", &["SHADING_PHONG"]),
+    ("phong_screen", &["SHADING_PHONG", "INTERP_SCREEN"]),
 ];
 
-const fn v(
-    name: &'static str,
-    source: &'static str,
-    vertex: bool,
-    defines: &'static [&'static str],
-) -> Variant {
-    Variant {
-        name,
-        source,
-        kind: if vertex {
-            shaderc::ShaderKind::Vertex
-        } else {
-            shaderc::ShaderKind::Fragment
-        },
-        defines,
+fn variants() -> Vec<Variant> {
+    let mut v = Vec::new();
+    for (name, defines) in PROGRAMS {
+        for hdr in [false, true] {
+            let mut d: Vec<&'static str> = defines.to_vec();
+            let suffix = if hdr {
+                d.push("UNCLAMPED");
+                "_hdr"
+            } else {
+                ""
+            };
+            let d: &'static [&'static str] = Box::leak(d.into_boxed_slice());
+            for (stage, kind) in [
+                ("vert", shaderc::ShaderKind::Vertex),
+                ("frag", shaderc::ShaderKind::Fragment),
+            ] {
+                let name: &'static str =
+                    Box::leak(format!("{name}{suffix}.{stage}").into_boxed_str());
+                let source = if stage == "vert" {
+                    "lit.vert"
+                } else {
+                    "lit.frag"
+                };
+                v.push(Variant {
+                    name,
+                    source,
+                    kind,
+                    defines: d,
+                });
+            }
+        }
     }
+    v
 }
 
 fn main() {
@@ -109,7 +82,7 @@ fn main() {
     let mut structs: BTreeMap<String, StructLayout> = BTreeMap::new();
     let mut failed = false;
 
-    for variant in VARIANTS {
+    for variant in &variants() {
         let path = shader_dir.join(variant.source);
         let source = std::fs::read_to_string(&path)
             .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));

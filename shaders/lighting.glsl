@@ -78,7 +78,12 @@ vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
         float scale = attenuation(L, d) * spot(L, l);
         color += scale * (ambient(L.ambient.rgb) + diffuse(l, n, L.diffuse.rgb) + specular(l, n, v, L.specular.rgb));
     }
+#if defined(UNCLAMPED)
+    // HDR output (frame dumps to EXR): the sum as it is.
+    return vec4(color, material.diffuse.a);
+#else
     return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);
+#endif
 }
 
 // v: toward the eye for the local viewer, the camera's backward axis for the infinite viewer.

@@ -26,6 +26,25 @@ pub enum Backend {
     Cpu,
 }
 
+/// Frame file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// 8-bit RGBA PNG, as `litmus render` writes; depth as 16-bit grayscale PNG.
+    Png,
+    /// 32-bit float RGBA OpenEXR of the unclamped lighting (a float color target); depth as a
+    /// float EXR (the value in R, G and B).
+    Exr,
+}
+
+impl Format {
+    fn ext(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Exr => "exr",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Progress {
     /// A bar on a terminal, one summary line otherwise.
@@ -36,6 +55,7 @@ pub enum Progress {
 pub struct DumpOptions {
     pub frames: u64,
     pub out: PathBuf,
+    pub format: Format,
     pub depth: bool,
     pub backend: Backend,
     pub resume: bool,
@@ -94,6 +114,20 @@ pub fn encode_depth_png(depth: &[f32], width: u32, height: u32) -> Result<Vec<u8
     Ok(out)
 }
 
+/// A float image as OpenEXR (RGBA, or RGB when `channels` is 3).
+pub fn encode_exr(data: &[f32], width: u32, height: u32, channels: usize) -> Result<Vec<u8>> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    let color = if channels == 4 {
+        image::ExtendedColorType::Rgba32F
+    } else {
+        image::ExtendedColorType::Rgb32F
+    };
+    let encoder = image::codecs::openexr::OpenExrEncoder::new(&mut out);
+    image::ImageEncoder::write_image(encoder, bytemuck::cast_slice(data), width, height, color)
+        .map_err(|e| Error::runtime(format!("EXR encoding failed: {e}")))?;
+    Ok(out.into_inner())
+}
+
 /// One manifest row.
 #[derive(Clone, Debug, PartialEq)]
 struct Row {
@@ -128,18 +162,32 @@ impl Manifest {
 struct Job {
     index: u64,
     image: Rgba8,
+    /// Unclamped RGBA (EXR).
+    hdr: Option<Vec<f32>>,
     depth: Option<Vec<f32>>,
 }
 
 /// Encode and write one frame (and its depth); returns its manifest row.
-fn write_frame(out: &Path, frames: u64, job: &Job, values: &str) -> Result<Row> {
-    let name = frame_name("frame", job.index, frames, "png");
-    let png = job.image.encode_png()?;
-    write_atomic(&out.join(&name), &png)?;
-    let mut line = format!("{},{name},{:016x}", job.index, fnv1a(&png));
+fn write_frame(out: &Path, frames: u64, format: Format, job: &Job, values: &str) -> Result<Row> {
+    let (w, h) = (job.image.width, job.image.height);
+    let name = frame_name("frame", job.index, frames, format.ext());
+    let bytes = match (&job.hdr, format) {
+        (Some(hdr), Format::Exr) => encode_exr(hdr, w, h, 4)?,
+        _ => job.image.encode_png()?,
+    };
+    write_atomic(&out.join(&name), &bytes)?;
+    let mut line = format!("{},{name},{:016x}", job.index, fnv1a(&bytes));
     if let Some(d) = &job.depth {
-        let dname = frame_name("depth", job.index, frames, "png");
-        let bytes = encode_depth_png(d, job.image.width, job.image.height)?;
+        let dname = frame_name("depth", job.index, frames, format.ext());
+        let bytes = match format {
+            Format::Png => encode_depth_png(d, w, h)?,
+            Format::Exr => encode_exr(
+                &d.iter().flat_map(|&z| [z, z, z]).collect::<Vec<f32>>(),
+                w,
+                h,
+                3,
+            )?,
+        };
         write_atomic(&out.join(&dname), &bytes)?;
         line += &format!(",{dname},{:016x}", fnv1a(&bytes));
     }
@@ -273,13 +321,17 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         let job_rx = Arc::new(std::sync::Mutex::new(job_rx));
         let (row_tx, row_rx) = std::sync::mpsc::channel::<Result<Row>>();
         let mut handles = Vec::new();
+        let format = opts.format;
         for _ in 0..encoders {
             let (rx, tx, out) = (job_rx.clone(), row_tx.clone(), out.clone());
             handles.push(std::thread::spawn(move || {
                 loop {
                     let next = rx.lock().unwrap_or_else(|p| p.into_inner()).recv();
                     let Ok((job, values)) = next else { break };
-                    if tx.send(write_frame(&out, n, &job, &values)).is_err() {
+                    if tx
+                        .send(write_frame(&out, n, format, &job, &values))
+                        .is_err()
+                    {
                         break;
                     }
                 }
@@ -294,20 +346,39 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
             bar: &mut bar,
             out,
             frames: n,
+            format,
         };
         let render_result = match opts.backend {
             Backend::Cpu => (|| {
                 for &i in &todo {
                     let frame = frame_at(i)?;
-                    let (image, depth) = crate::cpu::render_with_depth(&frame);
-                    sink.push(
+                    let job = if opts.format == Format::Exr {
+                        let (hdr, depth) = crate::cpu::render_hdr(&frame);
+                        let pixels = hdr
+                            .iter()
+                            .map(|&x| crate::cpu::fragment::unorm8(x))
+                            .collect();
+                        let image = Rgba8 {
+                            width: frame.scene.image.width,
+                            height: frame.scene.image.height,
+                            pixels,
+                        };
                         Job {
                             index: i,
                             image,
+                            hdr: Some(hdr),
                             depth: opts.depth.then_some(depth),
-                        },
-                        values_of(i),
-                    )?;
+                        }
+                    } else {
+                        let (image, depth) = crate::cpu::render_with_depth(&frame);
+                        Job {
+                            index: i,
+                            image,
+                            hdr: None,
+                            depth: opts.depth.then_some(depth),
+                        }
+                    };
+                    sink.push(job, values_of(i))?;
                 }
                 Ok(())
             })(),
@@ -323,6 +394,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                     height: scene.image.height,
                     slots,
                     depth: opts.depth,
+                    hdr: opts.format == Format::Exr,
                 };
                 let mut r = Renderer::new(ctx, &base, &desc)?;
                 let mut in_flight: std::collections::VecDeque<(usize, u64)> = Default::default();
@@ -335,6 +407,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                             Job {
                                 index: j,
                                 image: o.image,
+                                hdr: o.hdr,
                                 depth: o.depth,
                             },
                             values_of(j),
@@ -349,6 +422,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                         Job {
                             index: j,
                             image: o.image,
+                            hdr: o.hdr,
                             depth: o.depth,
                         },
                         values_of(j),
@@ -390,6 +464,7 @@ struct Sink<'a> {
     bar: &'a mut Bar,
     out: &'a Path,
     frames: u64,
+    format: Format,
 }
 
 impl Sink<'_> {
@@ -404,7 +479,7 @@ impl Sink<'_> {
                 Ok(())
             }
             None => {
-                let row = write_frame(self.out, self.frames, &job, &values)?;
+                let row = write_frame(self.out, self.frames, self.format, &job, &values)?;
                 self.record(row)
             }
         }

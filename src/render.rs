@@ -43,6 +43,7 @@ pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
             height: prepared.scene.image.height,
             slots: 1,
             depth: false,
+            hdr: false,
         };
         let mut renderer = Renderer::new(ctx, prepared, &desc)?;
         let out = renderer.render(prepared)?;

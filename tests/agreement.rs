@@ -194,6 +194,7 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
             height: base.scene.image.height,
             slots: 1,
             depth: false,
+            hdr: false,
         };
         let mut renderer = Renderer::new(ctx.clone(), &base, &desc).expect("renderer");
         for shading in Shading::ALL {
@@ -284,6 +285,7 @@ fn screen_space_interpolation_agrees_without_clipping() {
         height: base.scene.image.height,
         slots: 1,
         depth: false,
+        hdr: false,
     };
     let mut renderer = Renderer::new(ctx.clone(), &base, &desc).expect("renderer");
     let mut scenes = 0;

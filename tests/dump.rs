@@ -384,3 +384,68 @@ fn bad_input_exits_2_and_writes_no_frame() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("exists and is not a directory"));
 }
+
+#[test]
+fn exr_frames_hold_the_unclamped_lighting_model() {
+    use glam::Vec3;
+    use litmus::model::lighting::{Environment, MaterialParams, unclamped};
+    let dir = temp_dir("exr");
+    // A quad facing the camera, lit by ambient, emission and a light together: above 1 in red.
+    let scene = "[image]\nwidth = 32\nheight = 32\n[camera]\northo_height = 4.0\n[lighting]\nglobal_ambient = [0.5, 0.5, 0.5]\n\
+        [[light]]\ndirection = [0.0, -0.6, -0.8]\ndiffuse = [1.0, 1.0, 1.0]\n\
+        [material.m]\nambient = [1.0, 1.0, 1.0]\ndiffuse = [0.9, 0.8, 0.7]\nemission = [0.25, 0.0, 0.0]\n\
+        [[object]]\nmesh = { plane = { divisions = 2 } }\nmaterial = \"m\"\nrotate = [90, 0, 0]\n";
+    std::fs::write(dir.join("bright.toml"), scene).unwrap();
+    let p = common::prepared(scene);
+    let env = Environment::from_scene(&p.scene);
+    let m = MaterialParams::from(&p.materials[0]);
+    let expected = unclamped(&env, &m, Vec3::ZERO, Vec3::Z, env.view_vector(Vec3::ZERO));
+    // 0.25 + 0.5 * 1 + 0.8 * 1.0 * 0.9 = 1.47 in red: unclamped above 1.
+    assert!(expected.x > 1.0, "{expected}");
+    for backend in ["gpu", "cpu"] {
+        let out = format!("e_{backend}");
+        let o = litmus(
+            &dir,
+            &[
+                "dump",
+                "bright.toml",
+                "--frames",
+                "1",
+                "--format",
+                "exr",
+                "--depth",
+                "--backend",
+                backend,
+                "--out",
+                &out,
+            ],
+        );
+        assert!(o.status.success(), "{}", text(&o));
+        assert_eq!(
+            files(&dir.join(&out)),
+            ["depth_0.exr", "frame_0.exr", "frames.csv"]
+        );
+        let img = image::open(dir.join(&out).join("frame_0.exr"))
+            .unwrap()
+            .to_rgba32f();
+        let px = img.get_pixel(16, 16).0;
+        for k in 0..3 {
+            assert!(
+                (px[k] - expected[k]).abs() < 1e-4,
+                "{backend} channel {k}: {} vs {}",
+                px[k],
+                expected[k]
+            );
+        }
+        assert_eq!(px[3], 1.0);
+        let d = image::open(dir.join(&out).join("depth_0.exr"))
+            .unwrap()
+            .to_rgb32f();
+        // Eye at z = 5, near 0.1, far 100: (5 - 0.1) / 99.9.
+        assert!(
+            (d.get_pixel(16, 16).0[0] - 4.9 / 99.9).abs() < 1e-5,
+            "{backend}: depth {}",
+            d.get_pixel(16, 16).0[0]
+        );
+    }
+}

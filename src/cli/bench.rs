@@ -27,6 +27,93 @@ pub struct BenchArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Benchmark `litmus dump` instead: a serial render -> readback -> encode -> write loop
+    /// against the pipelined dump, on this many frames of an orbit (use --size 512x512).
+    #[arg(long, value_name = "FRAMES")]
+    dump: Option<u64>,
+}
+
+/// Peak resident memory of this process so far, in MiB (Linux).
+fn peak_rss_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: f64 = s
+        .lines()
+        .find(|l| l.starts_with("VmHWM:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb / 1024.0)
+}
+
+fn run_dump_bench(args: &BenchArgs, frames: u64, opts: &GpuOptions) -> Result<()> {
+    use crate::animate::{Animation, Orbit};
+    use crate::dump::{DumpOptions, Progress, dump};
+    let mut scene = bench_scene(args.size.0, args.size.1);
+    scene.lighting.shading = args.shading.into();
+    let anim = Animation {
+        camera_orbit: Some(Orbit {
+            axis: Vec3::Y,
+            degrees: 360.0,
+        }),
+        ..Animation::default()
+    };
+    let base = std::env::temp_dir().join(format!("litmus-dump-bench-{}", std::process::id()));
+    let mut results = Vec::new();
+    for pipelined in [false, true] {
+        let out = base.join(if pipelined { "pipelined" } else { "serial" });
+        let o = DumpOptions {
+            frames,
+            out: out.clone(),
+            depth: false,
+            format: crate::dump::Format::Png,
+            backend: crate::dump::Backend::Gpu,
+            resume: false,
+            range: None,
+            shard: None,
+            progress: Progress::Quiet,
+            gpu: opts.clone(),
+            pipelined,
+        };
+        let r = dump(&scene, &anim, &o);
+        let _ = std::fs::remove_dir_all(&out);
+        let r = r?;
+        results.push((r.fps(), r.seconds, peak_rss_mib()));
+    }
+    let _ = std::fs::remove_dir_all(&base);
+    let (serial, pipelined) = (results[0], results[1]);
+    let tris = crate::scene::prepare(&scene)?.triangle_count();
+    if args.json {
+        let v = serde_json::json!({
+            "frames": frames, "width": args.size.0, "height": args.size.1, "triangles": tris,
+            "serial_fps": serial.0, "pipelined_fps": pipelined.0, "speedup": pipelined.0 / serial.0,
+            "serial_seconds": serial.1, "pipelined_seconds": pipelined.1,
+            "peak_rss_mib_after_serial": serial.2, "peak_rss_mib_after_pipelined": pipelined.2,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+        return Ok(());
+    }
+    println!(
+        "dump bench: {frames} frames of a {tris}-triangle sphere orbit, {}x{}, {}",
+        args.size.0,
+        args.size.1,
+        scene.lighting.shading.name()
+    );
+    println!(
+        "  serial loop (render, read back, encode, write; one slot)   {:7.1} frames/s  ({:.2} s)",
+        serial.0, serial.1
+    );
+    println!(
+        "  pipelined dump (3 slots in flight, encoder threads)        {:7.1} frames/s  ({:.2} s)",
+        pipelined.0, pipelined.1
+    );
+    println!(
+        "  speed-up {:.2}x; peak memory {:.0} MiB after the serial run, {:.0} MiB after the pipelined run",
+        pipelined.0 / serial.0,
+        serial.2.unwrap_or(0.0),
+        pipelined.2.unwrap_or(0.0)
+    );
+    Ok(())
 }
 
 /// The bench scene: a 25,000-triangle sphere (2 x 125 slices x 100 bands) filling the view.
@@ -76,6 +163,9 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
     if opts.validate {
         eprintln!("litmus: note: validation is on; timings include the layer's overhead");
     }
+    if let Some(frames) = args.dump {
+        return run_dump_bench(args, frames, opts);
+    }
     let mut scene = bench_scene(args.size.0, args.size.1);
     scene.lighting.shading = args.shading.into();
     let prepared = scene::prepare(&scene)?;
@@ -89,6 +179,7 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
             height: scene.image.height,
             slots: 1,
             depth: false,
+            hdr: false,
         };
         let mut r = Renderer::new(ctx, &prepared, &desc)?;
         let init = ms(t.elapsed());

@@ -36,7 +36,11 @@ pub struct DumpArgs {
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Also write each frame's depth buffer as a 16-bit PNG.
+    /// png: 8-bit RGBA as `litmus render` writes. exr: 32-bit float RGBA of the unclamped lighting,
+    /// rendered to a float color target, for HDR analysis.
+    #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
+    format: String,
+    /// Also write each frame's depth buffer: a 16-bit PNG (0 = near, 65535 = far) or a float EXR.
     #[arg(long)]
     depth: bool,
     /// Which implementation renders.
@@ -136,6 +140,11 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
     let opts = DumpOptions {
         frames,
         out: a.out.clone(),
+        format: if a.format == "exr" {
+            dump::Format::Exr
+        } else {
+            dump::Format::Png
+        },
         depth: a.depth,
         backend: match a.backend {
             Backend::Gpu => dump::Backend::Gpu,

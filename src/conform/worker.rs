@@ -155,6 +155,7 @@ impl Worker {
             height: scene.image.height,
             slots: 1,
             depth: false,
+            hdr: false,
         };
         match &mut self.renderer {
             Some(r) => r.load(&prepared, &desc)?,

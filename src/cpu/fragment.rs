@@ -4,7 +4,7 @@ use glam::{Vec3, Vec4};
 
 use super::clip::MAX_ATTRS;
 use super::vertex::Outputs;
-use crate::model::lighting::{Environment, MaterialParams, light_and_material};
+use crate::model::lighting::{Environment, MaterialParams, light_and_material, unclamped};
 use crate::scene::Shading;
 
 /// The color one fragment writes, before conversion to UNORM.
@@ -24,7 +24,12 @@ pub fn shade_fragment(
             if env.two_sided && !front {
                 n = -n;
             }
-            light_and_material(env, m, p, n, env.view_vector(p))
+            let v = env.view_vector(p);
+            if out.hdr {
+                unclamped(env, m, p, n, v).extend(m.diffuse.w)
+            } else {
+                light_and_material(env, m, p, n, v)
+            }
         }
         Shading::Gouraud => pick(attrs, front),
         Shading::Flat => pick(flat, front),

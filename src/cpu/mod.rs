@@ -39,12 +39,12 @@ struct Frame {
 }
 
 /// Vertex stage, clipping and triangle setup, in parallel chunks, kept in submission order.
-fn assemble(prepared: &Prepared) -> Frame {
+fn assemble(prepared: &Prepared, hdr: bool) -> Frame {
     let s = &prepared.scene;
     let (width, height) = (s.image.width, s.image.height);
     let env = Environment::from_scene(s);
     let view_projection = s.camera.projection(width as f32 / height as f32) * s.camera.view();
-    let out = Outputs::new(s.lighting.shading, s.lighting.interpolation);
+    let out = Outputs::new(s.lighting.shading, s.lighting.interpolation, hdr);
     let materials: Vec<MaterialParams> = prepared
         .materials
         .iter()
@@ -94,7 +94,7 @@ fn assemble(prepared: &Prepared) -> Frame {
 /// How many triangles cover each pixel centre (row-major), before any depth test: for checking
 /// the fill rule (a closed mesh covers each interior pixel exactly once).
 pub fn coverage_counts(prepared: &Prepared) -> Vec<u32> {
-    let f = assemble(prepared);
+    let f = assemble(prepared, false);
     let mut counts = vec![0u32; (f.width * f.height) as usize];
     for t in &f.setups {
         for py in t.min_y..=t.max_y {
@@ -115,6 +115,22 @@ pub fn render(prepared: &Prepared) -> Rgba8 {
 
 /// Render, and return the depth buffer too (window-space depth per pixel, rows top to bottom).
 pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
+    let (color, depth) = render_linear(prepared, false);
+    let mut image = Rgba8::new(prepared.scene.image.width, prepared.scene.image.height);
+    for (px, c) in image.pixels.chunks_exact_mut(4).zip(&color) {
+        px.copy_from_slice(&fragment::to_rgba8(*c));
+    }
+    (image, depth)
+}
+
+/// Render with the lighting left unclamped (HDR): linear RGBA per pixel, and depth.
+pub fn render_hdr(prepared: &Prepared) -> (Vec<f32>, Vec<f32>) {
+    let (color, depth) = render_linear(prepared, true);
+    (color.iter().flat_map(|c| c.to_array()).collect(), depth)
+}
+
+/// The frame as float colors (clamped by the lighting unless `hdr`) and depth, row-major.
+fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>) {
     let Frame {
         setups,
         env,
@@ -123,7 +139,7 @@ pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
         perspective,
         width,
         height,
-    } = assemble(prepared);
+    } = assemble(prepared, hdr);
     let s = &prepared.scene;
 
     // Binning: each tile lists the triangles whose bounds touch it, in submission order.
@@ -138,9 +154,9 @@ pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
         }
     }
 
-    let background = fragment::to_rgba8(glam::Vec4::from(s.image.background));
+    let background = glam::Vec4::from(s.image.background);
     #[allow(clippy::type_complexity)]
-    let tiles: Vec<(u32, u32, Vec<[u8; 4]>, Vec<f32>)> = (0..tiles_x * tiles_y)
+    let tiles: Vec<(u32, u32, Vec<glam::Vec4>, Vec<f32>)> = (0..tiles_x * tiles_y)
         .into_par_iter()
         .map(|index| {
             let (tx, ty) = (index % tiles_x, index / tiles_x);
@@ -165,7 +181,7 @@ pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
                         depth[k] = z;
                         let attrs = t.attributes(px, py, perspective);
                         let c = fragment::shade_fragment(&attrs, &t.flat, t.front, out, &env, m);
-                        color[k] = fragment::to_rgba8(c);
+                        color[k] = c;
                     }
                 }
             }
@@ -173,13 +189,13 @@ pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
         })
         .collect();
 
-    let mut image = Rgba8::new(width, height);
+    let mut image = vec![background; (width * height) as usize];
     let mut depth_buffer = vec![1.0f32; (width * height) as usize];
     for (x0, y0, color, depth) in tiles {
         let w = TILE.min(width - x0);
         for (k, c) in color.iter().enumerate() {
             let (x, y) = (x0 + k as u32 % w, y0 + k as u32 / w);
-            image.put(x, y, *c);
+            image[(y * width + x) as usize] = *c;
             depth_buffer[(y * width + x) as usize] = depth[k];
         }
     }

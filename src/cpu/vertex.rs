@@ -7,7 +7,7 @@
 use glam::{Mat4, Vec3};
 
 use super::clip::{ClipVertex, Interp, MAX_ATTRS};
-use crate::model::lighting::{Environment, MaterialParams, light_and_material};
+use crate::model::lighting::{Environment, MaterialParams, light_and_material, unclamped};
 use crate::scene::{Draw, Interpolation, Shading, Vertex};
 
 /// What one shading mode's vertices carry to the fragment stage.
@@ -16,10 +16,12 @@ pub struct Outputs {
     pub shading: Shading,
     pub interp: Interp,
     pub n_attrs: usize,
+    /// Lighting left unclamped (HDR dumps), as the shaders' UNCLAMPED variants.
+    pub hdr: bool,
 }
 
 impl Outputs {
-    pub fn new(shading: Shading, interpolation: Interpolation) -> Outputs {
+    pub fn new(shading: Shading, interpolation: Interpolation, hdr: bool) -> Outputs {
         let smooth = match interpolation {
             Interpolation::Perspective => Interp::Perspective,
             Interpolation::Screen => Interp::Linear,
@@ -30,22 +32,26 @@ impl Outputs {
                 shading,
                 interp: smooth,
                 n_attrs: 6,
+                hdr,
             },
             // front color (4) + back color (4)
             Shading::Gouraud => Outputs {
                 shading,
                 interp: smooth,
                 n_attrs: 8,
+                hdr,
             },
             Shading::Flat => Outputs {
                 shading,
                 interp: Interp::Flat,
                 n_attrs: 8,
+                hdr,
             },
             Shading::Unlit => Outputs {
                 shading,
                 interp: Interp::Perspective,
                 n_attrs: 0,
+                hdr,
             },
         }
     }
@@ -78,12 +84,15 @@ pub fn shade_vertex(
             };
             let n = (draw.normal_matrix * Vec3::from(raw)).normalize();
             let view = env.view_vector(p);
-            let front = light_and_material(env, material, p, n, view);
-            let back = if env.two_sided {
-                light_and_material(env, material, p, -n, view)
-            } else {
-                front
+            let light = |n: Vec3| {
+                if out.hdr {
+                    unclamped(env, material, p, n, view).extend(material.diffuse.w)
+                } else {
+                    light_and_material(env, material, p, n, view)
+                }
             };
+            let front = light(n);
+            let back = if env.two_sided { light(-n) } else { front };
             attrs[..4].copy_from_slice(&front.to_array());
             attrs[4..8].copy_from_slice(&back.to_array());
         }

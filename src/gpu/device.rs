@@ -13,6 +13,8 @@ use crate::error::{Error, Result, VkContext};
 /// The formats of the offscreen targets.
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// The float color target of HDR frame dumps (lighting left unclamped).
+pub const HDR_COLOR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 
 /// How to choose a device: the first suitable one, or by index or name (substring, any case).
 #[derive(Clone, Debug, Default)]

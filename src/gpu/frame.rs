@@ -5,7 +5,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::buffer::{Buffer, BufferDesc};
-use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT};
+use super::device::{Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
 use super::image::{Image, ImageDesc};
 use super::layout::{FrameUniforms, MaterialUniforms};
 use crate::error::{Result, VkContext};
@@ -41,6 +41,8 @@ pub struct SlotDesc {
     pub material_stride: u64,
     /// Also read the depth buffer back.
     pub depth: bool,
+    /// R8G8B8A8_UNORM, or R32G32B32A32_SFLOAT for HDR dumps.
+    pub color_format: vk::Format,
     pub command_pool: vk::CommandPool,
     pub descriptor_pool: vk::DescriptorPool,
     pub frame_set_layout: vk::DescriptorSetLayout,
@@ -93,7 +95,7 @@ impl FrameSlot {
                 name: &format!("slot{i} color target"),
                 width: d.width,
                 height: d.height,
-                format: COLOR_FORMAT,
+                format: d.color_format,
                 usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
                 aspect: vk::ImageAspectFlags::COLOR,
             },
@@ -116,7 +118,12 @@ impl FrameSlot {
             .optimal_buffer_copy_row_pitch_alignment
             .max(4)
             .next_power_of_two();
-        self.row_pitch = (d.width as u64 * 4).div_ceil(align) * align;
+        let texel = if d.color_format == HDR_COLOR_FORMAT {
+            16
+        } else {
+            4
+        };
+        self.row_pitch = (d.width as u64 * texel).div_ceil(align) * align;
         self.readback = Buffer::new(
             ctx,
             &BufferDesc {

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use ash::vk;
 
-use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT};
+use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
 use super::layout::ObjectPush;
 use super::shader;
 use crate::error::{Result, VkContext};
@@ -16,10 +16,12 @@ use crate::scene::{Interpolation, Shading, Vertex};
 pub struct Variant {
     pub shading: Shading,
     pub interpolation: Interpolation,
+    /// Unclamped lighting into a float color target (EXR frame dumps).
+    pub hdr: bool,
 }
 
 impl Variant {
-    pub fn new(shading: Shading, interpolation: Interpolation) -> Variant {
+    pub fn new(shading: Shading, interpolation: Interpolation, hdr: bool) -> Variant {
         let interpolation = match shading {
             Shading::Gouraud | Shading::Phong => interpolation,
             Shading::Flat | Shading::Unlit => Interpolation::Perspective,
@@ -27,16 +29,30 @@ impl Variant {
         Variant {
             shading,
             interpolation,
+            hdr,
+        }
+    }
+
+    pub fn color_format(self) -> vk::Format {
+        if self.hdr {
+            HDR_COLOR_FORMAT
+        } else {
+            COLOR_FORMAT
         }
     }
 
     /// Base name of the SPIR-V files build.rs produced for this variant.
     pub fn shader_name(self) -> String {
-        match self.shading {
+        let base = match self.shading {
             Shading::Gouraud | Shading::Phong => {
                 format!("{}_{}", self.shading.name(), self.interpolation.name())
             }
             _ => self.shading.name().to_string(),
+        };
+        if self.hdr {
+            format!("{base}_hdr")
+        } else {
+            base
         }
     }
 }
@@ -119,7 +135,7 @@ impl Pipelines {
                 return Err(e);
             }
         };
-        let result = self.create_with(ctx, vert, frag, &base);
+        let result = self.create_with(ctx, vert, frag, &base, variant.color_format());
         // Modules are only needed while the pipeline is created.
         unsafe {
             ctx.device.destroy_shader_module(vert, None);
@@ -134,6 +150,7 @@ impl Pipelines {
         vert: vk::ShaderModule,
         frag: vk::ShaderModule,
         name: &str,
+        color_format: vk::Format,
     ) -> Result<vk::Pipeline> {
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
@@ -188,7 +205,7 @@ impl Pipelines {
             vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let color_formats = [COLOR_FORMAT];
+        let color_formats = [color_format];
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)
             .depth_attachment_format(DEPTH_FORMAT);

@@ -9,7 +9,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::barrier;
 use super::buffer::{Buffer, BufferDesc};
-use super::device::Context;
+use super::device::{COLOR_FORMAT, Context, HDR_COLOR_FORMAT};
 use super::frame::{FrameSlot, SlotDesc, TIMESTAMPS};
 use super::layout::{self, FrameUniforms, MaterialUniforms, ObjectPush};
 use super::pipeline::{Pipelines, Variant};
@@ -28,6 +28,8 @@ pub struct RenderDesc {
     pub slots: usize,
     /// Also read back the depth buffer of each frame.
     pub depth: bool,
+    /// Render unclamped lighting into a float (R32G32B32A32) target (EXR frame dumps).
+    pub hdr: bool,
 }
 
 /// GPU time of one frame from timestamp queries, in nanoseconds.
@@ -49,6 +51,9 @@ pub struct FrameOutput {
     pub image: Rgba8,
     /// Window-space depth per pixel, row 0 at the top (with `RenderDesc::depth`).
     pub depth: Option<Vec<f32>>,
+    /// Unclamped linear RGBA per pixel (with `RenderDesc::hdr`); `image` is then its clamped
+    /// 8-bit conversion.
+    pub hdr: Option<Vec<f32>>,
     pub gpu: Option<GpuTimes>,
 }
 
@@ -70,6 +75,7 @@ pub struct Renderer {
     materials: usize,
     width: u32,
     height: u32,
+    hdr: bool,
 }
 
 impl Renderer {
@@ -86,6 +92,7 @@ impl Renderer {
             materials: 0,
             width: 0,
             height: 0,
+            hdr: false,
             ctx,
         };
         // From here on, an error drops `r`, and Drop destroys whatever was created.
@@ -117,6 +124,7 @@ impl Renderer {
         self.materials = materials;
         self.width = desc.width;
         self.height = desc.height;
+        self.hdr = desc.hdr;
         self.upload_meshes(prepared)?;
         let sets = (slots * (1 + materials)) as u32;
         let sizes = [vk::DescriptorPoolSize::default()
@@ -137,6 +145,11 @@ impl Renderer {
                     materials,
                     material_stride: self.material_stride,
                     depth: desc.depth,
+                    color_format: if desc.hdr {
+                        HDR_COLOR_FORMAT
+                    } else {
+                        COLOR_FORMAT
+                    },
                     command_pool: self.command_pool,
                     descriptor_pool: self.descriptor_pool,
                     frame_set_layout: self.pipelines.frame_set_layout,
@@ -332,6 +345,7 @@ impl Renderer {
         let variant = Variant::new(
             frame.scene.lighting.shading,
             frame.scene.lighting.interpolation,
+            self.hdr,
         );
         let pipeline = self.pipelines.get(&self.ctx, variant)?;
         let mut draws = Vec::with_capacity(frame.draws.len());
@@ -523,7 +537,7 @@ impl Renderer {
             );
             let region = vk::BufferImageCopy::default()
                 .buffer_offset(0)
-                .buffer_row_length((s.row_pitch / 4) as u32)
+                .buffer_row_length((s.row_pitch / if self.hdr { 16 } else { 4 }) as u32)
                 .buffer_image_height(self.height)
                 .image_subresource(
                     vk::ImageSubresourceLayers::default()
@@ -633,10 +647,23 @@ impl Renderer {
         let (w, h) = (self.width as usize, self.height as usize);
         let pitch = s.row_pitch as usize;
         let src = s.readback.mapped();
-        let mut pixels = Vec::with_capacity(w * h * 4);
+        let texel = if self.hdr { 16 } else { 4 };
+        let mut bytes = Vec::with_capacity(w * h * texel);
         for row in 0..h {
-            pixels.extend_from_slice(&src[row * pitch..row * pitch + w * 4]);
+            bytes.extend_from_slice(&src[row * pitch..row * pitch + w * texel]);
         }
+        let (pixels, hdr) = if self.hdr {
+            let floats: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
+            (
+                floats
+                    .iter()
+                    .map(|&x| crate::cpu::fragment::unorm8(x))
+                    .collect(),
+                Some(floats),
+            )
+        } else {
+            (bytes, None)
+        };
         let gpu = if s.timestamps != vk::QueryPool::null() {
             let mut ts = [0u64; TIMESTAMPS as usize];
             unsafe {
@@ -661,6 +688,7 @@ impl Renderer {
         };
         Ok(FrameOutput {
             depth,
+            hdr,
             image: Rgba8 {
                 width: self.width,
                 height: self.height,
