@@ -11,6 +11,7 @@ pub mod conform;
 pub mod cpu;
 pub mod dump;
 pub mod error;
+pub mod gallery;
 pub mod gpu;
 pub mod model;
 pub mod pixels;

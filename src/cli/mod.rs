@@ -31,6 +31,7 @@ Examples:
   litmus compare a.png b.png --json        differences between two images
   litmus dump examples/default.toml --frames 120 --orbit 360 --out frames
   litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --out sweep
+  litmus gallery --out gallery             the lecture's figures as contact sheets + index.html
   litmus conform --filter 'litmus.lighting.spot.*' --out out    a slice of the conformance suite
   litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
 
@@ -87,6 +88,8 @@ enum Command {
     Check(compare::CheckArgs),
     /// Render an animation or parameter sweep to a folder of frames (pipelined, resumable).
     Dump(dump::DumpArgs),
+    /// Render the lecture's figures as labeled contact sheets with an index.html.
+    Gallery(GalleryArgs),
     /// Run the conformance suite: named cases on the device and the CPU model, CTS-style
     /// compares, deqp-runner-style statuses, baselines and outputs (`conform merge` for shards).
     Conform(conform::ConformArgs),
@@ -120,6 +123,30 @@ pub enum Backend {
     Gpu,
     /// The CPU reference model (src/cpu), on every core (RAYON_NUM_THREADS to limit).
     Cpu,
+}
+
+#[derive(Args, Debug)]
+struct GalleryArgs {
+    /// Output directory: one PNG per figure and index.html.
+    #[arg(long, default_value = "gallery", value_name = "DIR")]
+    out: PathBuf,
+    /// Which implementation renders.
+    #[arg(long, value_enum, default_value = "gpu")]
+    backend: Backend,
+}
+
+fn gallery(a: &GalleryArgs, opts: &GpuOptions) -> Result<()> {
+    let start = Instant::now();
+    let written = crate::gallery::make(&a.out, a.backend == Backend::Cpu, opts)?;
+    for (f, w, h) in &written {
+        println!("{}: {w}x{h}", a.out.join(f).display());
+    }
+    println!(
+        "{}: open it in a browser ({:.2} s)",
+        a.out.join("index.html").display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -185,6 +212,7 @@ pub fn main() -> i32 {
         Some(Command::Check(ref a)) => compare::run_check(a, &cli.gpu.options()),
         Some(Command::Conform(ref a)) => conform::run(a, &cli.gpu),
         Some(Command::Dump(ref a)) => dump::run(a, &cli.gpu.options()),
+        Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
         Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
     };
     match result {

@@ -1,0 +1,325 @@
+//! The lecture's figures as labeled contact sheets, and an index.html that shows them with
+//! captions: `litmus gallery --out DIR`.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use font8x8::UnicodeFonts;
+
+use crate::error::Result;
+use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
+use crate::pixels::{Rgba8, write_atomic};
+use crate::render::{GpuOptions, check_validation};
+use crate::scene::{self, Prepared};
+
+/// One cell's side lengths (pixels).
+pub const CELL_W: u32 = 240;
+pub const CELL_H: u32 = 180;
+const MARGIN: u32 = 8;
+const LABEL_H: u32 = 22;
+const TITLE_H: u32 = 30;
+
+/// A figure: a title, a caption for the page, and cells (label, scene) in rows.
+pub struct Sheet {
+    pub file: &'static str,
+    pub title: &'static str,
+    pub caption: &'static str,
+    pub columns: u32,
+    pub cells: Vec<(String, String)>,
+}
+
+impl Sheet {
+    /// Top-left corner of cell i in the composed sheet.
+    pub fn cell_origin(&self, i: usize) -> (u32, u32) {
+        let (col, row) = (i as u32 % self.columns, i as u32 / self.columns);
+        (
+            MARGIN + col * (CELL_W + MARGIN),
+            TITLE_H + row * (CELL_H + LABEL_H + MARGIN),
+        )
+    }
+
+    pub fn size(&self) -> (u32, u32) {
+        let rows = (self.cells.len() as u32).div_ceil(self.columns);
+        (
+            MARGIN + self.columns * (CELL_W + MARGIN),
+            TITLE_H + rows * (CELL_H + LABEL_H + MARGIN) + MARGIN,
+        )
+    }
+}
+
+const LIGHTS: &str = "[[light]]\ntype = \"directional\"\ndirection = [-0.5, -0.55, -0.67]\n";
+
+fn scene(lighting: &str, lights: &str, material: &str, objects: &str, camera: &str) -> String {
+    format!(
+        "[image]\nwidth = {CELL_W}\nheight = {CELL_H}\nbackground = [0.06, 0.06, 0.09]\n{camera}\n[lighting]\nglobal_ambient = [0.15, 0.15, 0.15]\n{lighting}\n{lights}\n{material}\n{objects}"
+    )
+}
+
+fn sphere(stacks: u32, slices: u32) -> String {
+    format!(
+        "[[object]]\nmesh = {{ sphere = {{ stacks = {stacks}, slices = {slices} }} }}\nmaterial = \"m\"\n"
+    )
+}
+
+const BRASS: &str = "[material.m]\nambient = [0.33, 0.22, 0.03]\ndiffuse = [0.78, 0.57, 0.11]\nspecular = [0.99, 0.94, 0.81]\nshininess = 27.9\n";
+const CAMERA: &str = "[camera]\neye = [0.0, 0.4, 3.6]\n";
+
+/// The seed's figures.
+pub fn sheets() -> Vec<Sheet> {
+    let torus = "[[object]]\nmesh = { torus = { rings = 48, sides = 24, minor_radius = 0.35 } }\nmaterial = \"m\"\nrotate = [55, 0, 0]\n";
+    let mut out = Vec::new();
+    out.push(Sheet {
+        file: "1-light-simulation.png",
+        title: "Why do we need light?",
+        caption: "The same model without light simulation (unlit: the diffuse color) and with it (Phong shading, one directional light).",
+        columns: 2,
+        cells: vec![
+            ("without light simulation".into(), scene("shading = \"unlit\"", LIGHTS, BRASS, torus, CAMERA)),
+            ("with light simulation".into(), scene("shading = \"phong\"", LIGHTS, BRASS, torus, CAMERA)),
+        ],
+    });
+    // 80, 2,500 and 25,000 triangles (2 x slices x (stacks - 1)); the lecture's 81 is a quad count.
+    let counts = [(5, 10, "80"), (26, 50, "2,500"), (101, 125, "25,000")];
+    let mut cells = Vec::new();
+    for (stacks, slices, label) in counts {
+        for mode in ["flat", "gouraud", "phong"] {
+            cells.push((
+                format!("{mode}, {label} triangles"),
+                scene(
+                    &format!("shading = \"{mode}\""),
+                    LIGHTS,
+                    BRASS,
+                    &sphere(stacks, slices),
+                    CAMERA,
+                ),
+            ));
+        }
+    }
+    out.push(Sheet {
+        file: "2-shading-comparison.png",
+        title: "Flat, Gouraud and Phong shading",
+        caption: "Flat: one color per triangle; Gouraud: lit per vertex, colors interpolated; Phong: lit per pixel. Rows: 80, 2,500 and 25,000 triangles, as on the lecture's comparison slide.",
+        columns: 3,
+        cells,
+    });
+    let shiny = |s: u32| {
+        format!(
+            "[material.m]\nambient = [0.1, 0.05, 0.05]\ndiffuse = [0.6, 0.1, 0.1]\nspecular = [1.0, 1.0, 1.0]\nshininess = {s}.0\n"
+        )
+    };
+    out.push(Sheet {
+        file: "3-shininess.png",
+        title: "The shininess S sets the highlight's size",
+        caption: "specular = max(h.n, 0)^S * I_s * C_s with S = 10, 20 and 50 (the lecture's d1, d2, d3).",
+        columns: 3,
+        cells: [10, 20, 50].iter().map(|&s| (format!("S = {s}"), scene("shading = \"phong\"", LIGHTS, &shiny(s), &sphere(48, 96), CAMERA))).collect(),
+    });
+    let term = |name: &str, m: &str, ambient: &str| {
+        (
+            name.to_string(),
+            scene(
+                &format!("shading = \"phong\"\nglobal_ambient = {ambient}"),
+                &format!("{LIGHTS}ambient = [0.2, 0.2, 0.2]\n"),
+                m,
+                &sphere(48, 96),
+                CAMERA,
+            )
+            .replace("global_ambient = [0.15, 0.15, 0.15]\n", ""),
+        )
+    };
+    out.push(Sheet {
+        file: "4-reflection-terms.png",
+        title: "Specular + Diffuse + Ambient + Emissive",
+        caption: "Each reflection term alone, and their sum: the OpenGL standard lighting model.",
+        columns: 5,
+        cells: vec![
+            term("emissive", "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nemission = [0.1, 0.2, 0.35]\n", "[0, 0, 0]"),
+            term("ambient", "[material.m]\nambient = [0.8, 0.5, 0.2]\ndiffuse = [0, 0, 0]\n", "[0.3, 0.3, 0.3]"),
+            term("diffuse", "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0.8, 0.5, 0.2]\n", "[0, 0, 0]"),
+            term("specular", "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nspecular = [1, 1, 1]\nshininess = 30\n", "[0, 0, 0]"),
+            term("sum", "[material.m]\nambient = [0.8, 0.5, 0.2]\ndiffuse = [0.8, 0.5, 0.2]\nspecular = [1, 1, 1]\nemission = [0.1, 0.2, 0.35]\nshininess = 30\n", "[0.3, 0.3, 0.3]"),
+        ],
+    });
+    let floor = "[[object]]\nmesh = { plane = { divisions = 32 } }\nmaterial = \"f\"\ntranslate = [0, -1, 0]\nscale = 4\n[material.f]\ndiffuse = [0.6, 0.6, 0.6]\nspecular = [0.3, 0.3, 0.3]\nshininess = 10\n";
+    let spot = "[[light]]\ntype = \"spot\"\nposition = [1.5, 3.0, 1.5]\ndirection = [-0.4, -0.85, -0.35]\ncutoff = 25.0\nexponent = 6.0\ndiffuse = [1.0, 0.85, 0.6]\n";
+    let dir = "[[light]]\ntype = \"directional\"\ndirection = [0.6, -0.5, -0.6]\ndiffuse = [0.35, 0.45, 0.6]\nspecular = [0.5, 0.5, 0.6]\n";
+    let objects = format!("{}{floor}", sphere(48, 96));
+    let cam = "[camera]\neye = [0.0, 1.8, 5.0]\ntarget = [0.0, -0.3, 0.0]\n";
+    out.push(Sheet {
+        file: "5-spot-and-directional.png",
+        title: "A spotlight and a directional light",
+        caption: "The lecture's specular example: an object lit by a spotlight (warm, from above right) and a directional light (cool, from the left), alone and together.",
+        columns: 3,
+        cells: vec![
+            ("spotlight".into(), scene("shading = \"phong\"", spot, BRASS, &objects, cam)),
+            ("directional light".into(), scene("shading = \"phong\"", dir, BRASS, &objects, cam)),
+            ("both".into(), scene("shading = \"phong\"", &format!("{spot}{dir}"), BRASS, &objects, cam)),
+        ],
+    });
+    // A long floor in perspective under a near point light: screen-space interpolation of the
+    // big triangles' vertex colors visibly skews.
+    let coarse = "[[object]]\nmesh = { plane = { divisions = 1 } }\nmaterial = \"m\"\nscale = [1.0, 1.0, 3.5]\ntranslate = [0, -0.6, -4.0]\n";
+    let point = "[[light]]\ntype = \"point\"\nposition = [0.6, -0.3, -1.0]\nattenuation = [0.05, 0.5, 0.5]\n";
+    let white = "[material.m]\nambient = [0.1, 0.1, 0.1]\ndiffuse = [0.9, 0.9, 0.9]\n";
+    let low = "[camera]\neye = [0.0, 0.9, 2.2]\ntarget = [0.0, -0.6, -3.0]\n";
+    out.push(Sheet {
+        file: "6-gouraud-interpolation.png",
+        title: "Gouraud: perspective-correct or screen-space",
+        caption: "The same Gouraud-shaded floor (four big triangles) with perspective-correct interpolation and with the lecture's scanline formulas, linear in screen space (interpolation = \"screen\").",
+        columns: 2,
+        cells: vec![
+            ("perspective-correct".into(), scene("shading = \"gouraud\"\ninterpolation = \"perspective\"", point, white, coarse, low)),
+            ("screen-space".into(), scene("shading = \"gouraud\"\ninterpolation = \"screen\"", point, white, coarse, low)),
+        ],
+    });
+    let wall = "[[object]]\nmesh = { plane = { divisions = 64 } }\nmaterial = \"m\"\nrotate = [90, 0, 0]\nscale = 2.2\n";
+    let glossy = "[material.m]\nambient = [0.05, 0.05, 0.1]\ndiffuse = [0.2, 0.25, 0.5]\nspecular = [0.8, 0.8, 0.8]\nshininess = 20\n";
+    let head_on = "[[light]]\ntype = \"directional\"\ndirection = [-0.643, 0.0, -0.766]\n";
+    let near = "[camera]\neye = [0.0, 0.0, 2.2]\nfov_y = 80\n";
+    out.push(Sheet {
+        file: "7-local-and-infinite-viewer.png",
+        title: "Local and infinite viewer",
+        caption: "A flat glossy wall: with a local viewer v points at the eye from every point and the highlight is a spot; with an infinite viewer v is constant, so the highlight spreads evenly (OpenGL's default, cheaper).",
+        columns: 2,
+        cells: vec![
+            ("local viewer".into(), scene("shading = \"phong\"\nlocal_viewer = true", head_on, glossy, wall, near)),
+            ("infinite viewer".into(), scene("shading = \"phong\"\nlocal_viewer = false", head_on, glossy, wall, near)),
+        ],
+    });
+    out
+}
+
+/// Draw `text` with the 8x8 font at `scale`, top-left at (x, y).
+pub fn draw_text(img: &mut Rgba8, x: u32, y: u32, text: &str, scale: u32, color: [u8; 4]) {
+    let mut cx = x;
+    for ch in text.chars() {
+        let glyph = font8x8::BASIC_FONTS
+            .get(ch)
+            .or_else(|| font8x8::LATIN_FONTS.get(ch))
+            .unwrap_or([0; 8]);
+        for (row, bits) in glyph.iter().enumerate() {
+            for col in 0..8 {
+                if bits & (1 << col) != 0 {
+                    for dy in 0..scale {
+                        for dx in 0..scale {
+                            let (px, py) = (cx + col * scale + dx, y + row as u32 * scale + dy);
+                            if px < img.width && py < img.height {
+                                img.put(px, py, color);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        cx += 8 * scale;
+    }
+}
+
+/// Compose a sheet from rendered cells.
+pub fn compose(sheet: &Sheet, cells: &[Rgba8]) -> Rgba8 {
+    let (w, h) = sheet.size();
+    let mut img = Rgba8::new(w, h);
+    for p in img.pixels.chunks_mut(4) {
+        p.copy_from_slice(&[250, 250, 248, 255]);
+    }
+    // Titles too long for the sheet at double size are drawn at single size.
+    let scale = if sheet.title.len() as u32 * 16 + 2 * MARGIN <= w {
+        2
+    } else {
+        1
+    };
+    draw_text(
+        &mut img,
+        MARGIN,
+        if scale == 2 { 8 } else { 12 },
+        sheet.title,
+        scale,
+        [20, 20, 20, 255],
+    );
+    for (i, (cell, (label, _))) in cells.iter().zip(&sheet.cells).enumerate() {
+        let (x0, y0) = sheet.cell_origin(i);
+        for y in 0..CELL_H.min(cell.height) {
+            for x in 0..CELL_W.min(cell.width) {
+                img.put(x0 + x, y0 + y, cell.get(x, y));
+            }
+        }
+        draw_text(&mut img, x0, y0 + CELL_H + 7, label, 1, [40, 40, 40, 255]);
+    }
+    img
+}
+
+fn html(sheets: &[Sheet], backend: &str) -> String {
+    let mut s = String::from(
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>litmus gallery</title>\n\
+<style>body{font:15px system-ui,sans-serif;margin:2em;max-width:1300px;color:#222}figure{margin:0 0 2.5em 0}img{max-width:100%;border:1px solid #ddd}figcaption{margin-top:.4em}</style></head><body>\n",
+    );
+    s += &format!(
+        "<h1>litmus gallery: the figures of <i>Light and Material</i></h1>\n<p>Rendered by {backend}. Every cell is an ordinary scene; <code>litmus gallery --out DIR</code> makes this page.</p>\n"
+    );
+    for sh in sheets {
+        s += &format!(
+            "<figure><img src=\"{}\" alt=\"{}\"><figcaption><b>{}</b> {}</figcaption></figure>\n",
+            sh.file, sh.title, sh.title, sh.caption
+        );
+    }
+    s += "</body></html>\n";
+    s
+}
+
+/// Render every sheet into `out` on the GPU (or the CPU model), with index.html.
+pub fn make(out: &Path, cpu: bool, opts: &GpuOptions) -> Result<Vec<(String, u32, u32)>> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| crate::Error::input(format!("--out {}: cannot create: {e}", out.display())))?;
+    let sheets = sheets();
+    let log = Arc::new(ValidationLog::default());
+    let result = (|| {
+        let ctx = if cpu {
+            None
+        } else {
+            Some(Arc::new(Context::new(
+                opts.validate,
+                &opts.device,
+                log.clone(),
+            )?))
+        };
+        let backend = match &ctx {
+            Some(c) => format!("the Vulkan device {}", c.device_name()),
+            None => "the CPU reference model".to_string(),
+        };
+        let mut renderer: Option<Renderer> = None;
+        let mut written = Vec::new();
+        for sh in &sheets {
+            let mut cells = Vec::new();
+            for (label, text) in &sh.cells {
+                let s = scene::format::parse_str(text, label, ".".into())?;
+                let p: Prepared = scene::prepare(&s)?;
+                let img = match &ctx {
+                    None => crate::cpu::render(&p),
+                    Some(ctx) => {
+                        let desc = RenderDesc {
+                            width: CELL_W,
+                            height: CELL_H,
+                            slots: 1,
+                            depth: false,
+                            hdr: false,
+                        };
+                        match &mut renderer {
+                            Some(r) => r.load(&p, &desc)?,
+                            None => renderer = Some(Renderer::new(ctx.clone(), &p, &desc)?),
+                        }
+                        renderer.as_mut().expect("made").render(&p)?.image
+                    }
+                };
+                cells.push(img);
+            }
+            let img = compose(sh, &cells);
+            img.write_png(&out.join(sh.file))?;
+            written.push((sh.file.to_string(), img.width, img.height));
+        }
+        drop(renderer);
+        write_atomic(&out.join("index.html"), html(&sheets, &backend).as_bytes())?;
+        Ok(written)
+    })();
+    check_validation(&log)?;
+    result
+}
