@@ -36,6 +36,10 @@ pub fn with_sentinel(p: &Prepared) -> (Prepared, u8) {
 pub struct Checked {
     pub gpu: Rgba8,
     pub cpu: Rgba8,
+    pub gpu_stats: Option<crate::gpu::PipelineStats>,
+    pub gpu_times: Option<crate::gpu::GpuTimes>,
+    pub cpu_stats: crate::cpu::Stats,
+    pub cpu_ms: f64,
     pub sentinel: u8,
     pub metrics: Metrics,
 }
@@ -43,24 +47,36 @@ pub struct Checked {
 /// Render on both backends and compare.
 pub fn check(p: &Prepared, opts: &GpuOptions) -> Result<Checked> {
     let (q, sentinel) = with_sentinel(p);
-    let gpu = render_gpu(&q, opts)?.image;
-    finish(&q, sentinel, gpu)
+    let r = render_gpu(&q, opts)?;
+    finish(&q, sentinel, r.image, r.stats, r.gpu)
 }
 
 /// Render `frame` with an existing renderer (whose meshes `frame` draws) and on the CPU, and
 /// compare: for many scenes over one device, as the tests and the conformance runner do.
 pub fn check_with(renderer: &mut Renderer, frame: &Prepared) -> Result<Checked> {
     let (q, sentinel) = with_sentinel(frame);
-    let gpu = renderer.render(&q)?.image;
-    finish(&q, sentinel, gpu)
+    let o = renderer.render(&q)?;
+    finish(&q, sentinel, o.image, o.stats, o.gpu)
 }
 
-fn finish(q: &Prepared, sentinel: u8, gpu: Rgba8) -> Result<Checked> {
-    let cpu = cpu::render(q);
+fn finish(
+    q: &Prepared,
+    sentinel: u8,
+    gpu: Rgba8,
+    gpu_stats: Option<crate::gpu::PipelineStats>,
+    gpu_times: Option<crate::gpu::GpuTimes>,
+) -> Result<Checked> {
+    let t = std::time::Instant::now();
+    let (cpu, _, cpu_stats) = cpu::render_with_stats(q);
+    let cpu_ms = t.elapsed().as_secs_f64() * 1e3;
     let metrics = compare::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
     Ok(Checked {
         gpu,
         cpu,
+        gpu_stats,
+        gpu_times,
+        cpu_stats,
+        cpu_ms,
         sentinel,
         metrics,
     })

@@ -17,5 +17,6 @@ pub mod model;
 pub mod pixels;
 pub mod render;
 pub mod scene;
+pub mod stats;
 
 pub use error::{Error, Result};

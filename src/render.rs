@@ -26,6 +26,7 @@ impl GpuOptions {
 pub struct Rendered {
     pub image: Rgba8,
     pub gpu: Option<GpuTimes>,
+    pub stats: Option<crate::gpu::PipelineStats>,
     pub device: String,
     /// Wall time of the whole render: instance creation to teardown.
     pub elapsed: Duration,
@@ -55,6 +56,7 @@ pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
     Ok(Rendered {
         image: out.image,
         gpu: out.gpu,
+        stats: out.stats,
         device,
         elapsed: start.elapsed(),
     })

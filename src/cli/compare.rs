@@ -57,6 +57,10 @@ pub struct CheckArgs {
     /// Override the image size.
     #[arg(long, value_parser = super::parse_size, value_name = "WxH")]
     size: Option<(u32, u32)>,
+    /// Also print both pipelines' counters side by side (pipeline statistics, lighting
+    /// evaluations, time per pass).
+    #[arg(long)]
+    stats: bool,
 }
 
 fn parse_rgba8(s: &str) -> std::result::Result<[u8; 4], String> {
@@ -139,11 +143,28 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
         c.cpu.write_png(&dir.join("cpu.png"))?;
     }
     let agrees = c.metrics.agrees(args.tolerance);
+    let stats = args.stats.then(|| {
+        serde_json::json!({
+            "gpu": c.gpu_stats,
+            "gpu_lighting_evaluations": c.gpu_stats.as_ref().map(|s| crate::stats::gpu_lighting_evaluations(s, &scene)),
+            "cpu": c.cpu_stats,
+        })
+    });
     print(
         &c.metrics,
         args.json,
-        serde_json::json!({ "tolerance": args.tolerance, "agrees": agrees }),
+        serde_json::json!({ "tolerance": args.tolerance, "agrees": agrees, "stats": stats }),
     );
+    if args.stats && !args.json {
+        print!(
+            "{}",
+            crate::stats::table(
+                &scene,
+                c.gpu_stats.as_ref().map(|s| (s, c.gpu_times)),
+                Some((&c.cpu_stats, c.cpu_ms))
+            )
+        );
+    }
     if agrees {
         if !args.json {
             println!(

@@ -114,6 +114,14 @@ struct RenderArgs {
     /// Which implementation renders: the Vulkan device, or the CPU reference model.
     #[arg(long, value_enum, default_value = "gpu")]
     backend: Backend,
+    /// Print what the pipeline did: vertex and fragment invocations, clipping, lighting
+    /// evaluations, time per pass (the device's pipeline statistics and timestamp queries, or
+    /// the CPU model's own counters).
+    #[arg(long)]
+    stats: bool,
+    /// With --stats: print JSON instead of a table.
+    #[arg(long, requires = "stats")]
+    json: bool,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
@@ -253,15 +261,33 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
     let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
     check_output_path(&args.output)?;
     let prepared = scene::prepare(&scene)?;
-    let (image, device) = match args.backend {
+    let (image, device, table, json) = match args.backend {
         Backend::Gpu => {
             let r = render_gpu(&prepared, &gpu.options())?;
-            (r.image, r.device)
+            let table = r
+                .stats
+                .as_ref()
+                .map(|s| crate::stats::table(&scene, Some((s, r.gpu)), None));
+            let json = serde_json::json!({
+                "backend": "gpu", "device": r.device, "pipeline_statistics": r.stats,
+                "lighting_evaluations": r.stats.as_ref().map(|s| crate::stats::gpu_lighting_evaluations(s, &scene)),
+                "gpu_render_ms": r.gpu.map(|t| t.render_ns / 1e6), "gpu_copy_ms": r.gpu.map(|t| t.copy_ns / 1e6),
+            });
+            (r.image, r.device, table, json)
         }
-        Backend::Cpu => (
-            crate::cpu::render(&prepared),
-            format!("the CPU model ({} threads)", rayon::current_num_threads()),
-        ),
+        Backend::Cpu => {
+            let t = Instant::now();
+            let (image, _, stats) = crate::cpu::render_with_stats(&prepared);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            let table = Some(crate::stats::table(&scene, None, Some((&stats, ms))));
+            let json = serde_json::json!({ "backend": "cpu", "counters": stats, "frame_ms": ms });
+            (
+                image,
+                format!("the CPU model ({} threads)", rayon::current_num_threads()),
+                table,
+                json,
+            )
+        }
     };
     image.write_png(&args.output)?;
     println!(
@@ -275,6 +301,13 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
         device,
         start.elapsed().as_secs_f64()
     );
+    if args.stats {
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&json).expect("JSON"));
+        } else {
+            print!("{}", table.unwrap_or_else(|| "stats: this device has no pipelineStatisticsQuery\n".into()));
+        }
+    }
     Ok(())
 }
 

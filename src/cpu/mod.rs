@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 use crate::model::lighting::{Environment, MaterialParams};
 use crate::pixels::Rgba8;
-use crate::scene::Prepared;
+use crate::scene::{Prepared, Shading};
 use clip::{ClipVertex, Interp};
 use raster::Setup;
 use vertex::Outputs;
@@ -27,9 +27,43 @@ pub const TILE: u32 = 64;
 /// Triangles per unit of parallel vertex work.
 const CHUNK: usize = 512;
 
+/// What the model's pipeline did in one frame: the counters a GPU's pipeline statistics report,
+/// with the same definitions where they exist, and the number of lighting evaluations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Stats {
+    pub vertex_invocations: u64,
+    /// Triangles that reached clipping.
+    pub clipping_invocations: u64,
+    /// Triangles clipping emitted (clipped polygons count as their fans).
+    pub clipping_primitives: u64,
+    /// Pixel centres covered by a triangle, before the depth test.
+    pub fragments_covered: u64,
+    /// Fragments that passed the depth test and were shaded.
+    pub fragments_shaded: u64,
+    /// Fragment shader invocations as lavapipe counts them: 16 for every 4x4 pixel block (aligned
+    /// to the framebuffer) in which a triangle covers at least one pixel centre, since llvmpipe
+    /// shades whole blocks under a coverage mask.
+    pub fragment_invocations_4x4: u64,
+    /// Calls of the lighting equation (per vertex for flat and Gouraud, per fragment for Phong).
+    pub lighting_evaluations: u64,
+}
+
+impl Stats {
+    fn add(&mut self, o: &Stats) {
+        self.vertex_invocations += o.vertex_invocations;
+        self.clipping_invocations += o.clipping_invocations;
+        self.clipping_primitives += o.clipping_primitives;
+        self.fragments_covered += o.fragments_covered;
+        self.fragments_shaded += o.fragments_shaded;
+        self.fragment_invocations_4x4 += o.fragment_invocations_4x4;
+        self.lighting_evaluations += o.lighting_evaluations;
+    }
+}
+
 /// Everything the stages after setup need for one frame.
 struct Frame {
     setups: Vec<Setup>,
+    stats: Stats,
     env: Environment,
     out: Outputs,
     materials: Vec<MaterialParams>,
@@ -52,21 +86,29 @@ fn assemble(prepared: &Prepared, hdr: bool) -> Frame {
         .collect();
     let perspective = out.interp == Interp::Perspective;
     let mut setups: Vec<Setup> = Vec::new();
+    let mut stats = Stats::default();
     for draw in &prepared.draws {
         let m = &materials[draw.material];
-        let chunks: Vec<Vec<Setup>> = draw
+        let chunks: Vec<(Vec<Setup>, Stats)> = draw
             .mesh
             .vertices
             .par_chunks(3 * CHUNK)
             .map(|chunk| {
                 let mut clipped: Vec<[ClipVertex; 3]> = Vec::new();
                 let mut result = Vec::with_capacity(chunk.len() / 3);
+                let mut st = Stats::default();
                 for tri in chunk.chunks_exact(3) {
+                    st.vertex_invocations += 3;
+                    st.clipping_invocations += 1;
+                    if matches!(out.shading, Shading::Gouraud | Shading::Flat) {
+                        st.lighting_evaluations += 3 * (1 + env.two_sided as u64);
+                    }
                     let v = [0, 1, 2].map(|k| {
                         vertex::shade_vertex(&tri[k], draw, &view_projection, &env, m, out)
                     });
                     clipped.clear();
-                    clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped);
+                    st.clipping_primitives +=
+                        clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped) as u64;
                     for t in &clipped {
                         if let Some(setup) =
                             raster::setup(t, out.n_attrs, perspective, draw.material, width, height)
@@ -75,13 +117,17 @@ fn assemble(prepared: &Prepared, hdr: bool) -> Frame {
                         }
                     }
                 }
-                result
+                (result, st)
             })
             .collect();
-        setups.extend(chunks.into_iter().flatten());
+        for (c, st) in chunks {
+            setups.extend(c);
+            stats.add(&st);
+        }
     }
     Frame {
         setups,
+        stats,
         env,
         out,
         materials,
@@ -115,24 +161,31 @@ pub fn render(prepared: &Prepared) -> Rgba8 {
 
 /// Render, and return the depth buffer too (window-space depth per pixel, rows top to bottom).
 pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
-    let (color, depth) = render_linear(prepared, false);
+    let (image, depth, _) = render_with_stats(prepared);
+    (image, depth)
+}
+
+/// Render, with the depth buffer and the pipeline's counters.
+pub fn render_with_stats(prepared: &Prepared) -> (Rgba8, Vec<f32>, Stats) {
+    let (color, depth, stats) = render_linear(prepared, false);
     let mut image = Rgba8::new(prepared.scene.image.width, prepared.scene.image.height);
     for (px, c) in image.pixels.chunks_exact_mut(4).zip(&color) {
         px.copy_from_slice(&fragment::to_rgba8(*c));
     }
-    (image, depth)
+    (image, depth, stats)
 }
 
 /// Render with the lighting left unclamped (HDR): linear RGBA per pixel, and depth.
 pub fn render_hdr(prepared: &Prepared) -> (Vec<f32>, Vec<f32>) {
-    let (color, depth) = render_linear(prepared, true);
+    let (color, depth, _) = render_linear(prepared, true);
     (color.iter().flat_map(|c| c.to_array()).collect(), depth)
 }
 
 /// The frame as float colors (clamped by the lighting unless `hdr`) and depth, row-major.
-fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>) {
+fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>, Stats) {
     let Frame {
         setups,
+        mut stats,
         env,
         out,
         materials,
@@ -156,7 +209,7 @@ fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>) 
 
     let background = glam::Vec4::from(s.image.background);
     #[allow(clippy::type_complexity)]
-    let tiles: Vec<(u32, u32, Vec<glam::Vec4>, Vec<f32>)> = (0..tiles_x * tiles_y)
+    let tiles: Vec<(u32, u32, Vec<glam::Vec4>, Vec<f32>, u64, u64, u64)> = (0..tiles_x * tiles_y)
         .into_par_iter()
         .map(|index| {
             let (tx, ty) = (index % tiles_x, index / tiles_x);
@@ -164,14 +217,20 @@ fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>) 
             let (w, h) = (TILE.min(width - x0), TILE.min(height - y0));
             let mut color = vec![background; (w * h) as usize];
             let mut depth = vec![1.0f32; (w * h) as usize];
+            let (mut covered, mut shaded, mut blocks) = (0u64, 0u64, 0u64);
             for &i in &bins[index as usize] {
                 let t = &setups[i as usize];
+                // 4x4 blocks of this tile the triangle touches (TILE / 4 = 16 per side).
+                let mut touched = [0u64; 4];
                 let m = &materials[t.material];
                 for py in t.min_y.max(y0)..=t.max_y.min(y0 + h - 1) {
                     for px in t.min_x.max(x0)..=t.max_x.min(x0 + w - 1) {
                         if !t.covers(px, py) {
                             continue;
                         }
+                        covered += 1;
+                        let b = ((py - y0) / 4) * (TILE / 4) + (px - x0) / 4;
+                        touched[(b / 64) as usize] |= 1 << (b % 64);
                         let k = ((py - y0) * w + (px - x0)) as usize;
                         // Depth test LESS against the buffer cleared to 1.0 (NaN fails it).
                         let z = t.depth_at(px, py);
@@ -179,19 +238,24 @@ fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>) 
                             continue;
                         }
                         depth[k] = z;
+                        shaded += 1;
                         let attrs = t.attributes(px, py, perspective);
                         let c = fragment::shade_fragment(&attrs, &t.flat, t.front, out, &env, m);
                         color[k] = c;
                     }
                 }
+                blocks += touched.iter().map(|w| w.count_ones() as u64).sum::<u64>();
             }
-            (x0, y0, color, depth)
+            (x0, y0, color, depth, covered, shaded, blocks)
         })
         .collect();
 
     let mut image = vec![background; (width * height) as usize];
     let mut depth_buffer = vec![1.0f32; (width * height) as usize];
-    for (x0, y0, color, depth) in tiles {
+    for (x0, y0, color, depth, covered, shaded, blocks) in tiles {
+        stats.fragment_invocations_4x4 += 16 * blocks;
+        stats.fragments_covered += covered;
+        stats.fragments_shaded += shaded;
         let w = TILE.min(width - x0);
         for (k, c) in color.iter().enumerate() {
             let (x, y) = (x0 + k as u32 % w, y0 + k as u32 / w);
@@ -199,5 +263,8 @@ fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>) 
             depth_buffer[(y * width + x) as usize] = depth[k];
         }
     }
-    (image, depth_buffer)
+    if out.shading == Shading::Phong {
+        stats.lighting_evaluations += stats.fragments_shaded;
+    }
+    (image, depth_buffer, stats)
 }

@@ -13,6 +13,15 @@ use crate::error::{Result, VkContext};
 /// Timestamps written per frame: start, after rendering, after the readback copy.
 pub const TIMESTAMPS: u32 = 3;
 
+/// The counters `--stats` reports, in the order the query returns them (bit order).
+pub const PIPELINE_STATISTICS: vk::QueryPipelineStatisticFlags =
+    vk::QueryPipelineStatisticFlags::from_raw(
+        vk::QueryPipelineStatisticFlags::VERTEX_SHADER_INVOCATIONS.as_raw()
+            | vk::QueryPipelineStatisticFlags::CLIPPING_INVOCATIONS.as_raw()
+            | vk::QueryPipelineStatisticFlags::CLIPPING_PRIMITIVES.as_raw()
+            | vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS.as_raw(),
+    );
+
 pub struct FrameSlot {
     pub color: Image,
     pub depth: Image,
@@ -29,6 +38,8 @@ pub struct FrameSlot {
     pub cmd: vk::CommandBuffer,
     pub fence: vk::Fence,
     pub timestamps: vk::QueryPool,
+    /// Pipeline statistics of the frame's draws (where the device has pipelineStatisticsQuery).
+    pub statistics: vk::QueryPool,
     /// Submitted and not yet collected.
     pub in_flight: bool,
 }
@@ -76,6 +87,7 @@ impl FrameSlot {
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
             timestamps: vk::QueryPool::null(),
+            statistics: vk::QueryPool::null(),
             in_flight: false,
         };
         match slot.fill(ctx, d) {
@@ -204,6 +216,14 @@ impl FrameSlot {
                 .create_fence(&vk::FenceCreateInfo::default(), None)
         }
         .ctx(format!("vkCreateFence (slot{i})"))?;
+        if ctx.report.pipeline_statistics {
+            let info = vk::QueryPoolCreateInfo::default()
+                .query_type(vk::QueryType::PIPELINE_STATISTICS)
+                .query_count(1)
+                .pipeline_statistics(PIPELINE_STATISTICS);
+            self.statistics = unsafe { ctx.device.create_query_pool(&info, None) }
+                .ctx(format!("vkCreateQueryPool (slot{i} pipeline statistics)"))?;
+        }
         if ctx.report.timestamps {
             let info = vk::QueryPoolCreateInfo::default()
                 .query_type(vk::QueryType::TIMESTAMP)
@@ -217,6 +237,10 @@ impl FrameSlot {
     /// Destroy every object of the slot. The caller has made sure the GPU is done with it.
     pub fn destroy(&mut self, ctx: &Context, command_pool: vk::CommandPool) {
         unsafe {
+            if self.statistics != vk::QueryPool::null() {
+                ctx.device.destroy_query_pool(self.statistics, None);
+                self.statistics = vk::QueryPool::null();
+            }
             if self.timestamps != vk::QueryPool::null() {
                 ctx.device.destroy_query_pool(self.timestamps, None);
                 self.timestamps = vk::QueryPool::null();

@@ -15,4 +15,4 @@ pub mod shader;
 
 pub use device::{Context, DeviceChoice};
 pub use instance::ValidationLog;
-pub use renderer::{FrameOutput, GpuTimes, RenderDesc, Renderer};
+pub use renderer::{FrameOutput, GpuTimes, PipelineStats, RenderDesc, Renderer};

@@ -47,8 +47,20 @@ impl GpuTimes {
     }
 }
 
+/// The device's pipeline statistics for one frame's draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct PipelineStats {
+    pub vertex_invocations: u64,
+    /// Primitives that reached the clipping stage.
+    pub clipping_invocations: u64,
+    /// Primitives the clipping stage emitted.
+    pub clipping_primitives: u64,
+    pub fragment_invocations: u64,
+}
+
 pub struct FrameOutput {
     pub image: Rgba8,
+    pub stats: Option<PipelineStats>,
     /// Window-space depth per pixel, row 0 at the top (with `RenderDesc::depth`).
     pub depth: Option<Vec<f32>>,
     /// Unclamped linear RGBA per pixel (with `RenderDesc::hdr`); `image` is then its clamped
@@ -399,6 +411,9 @@ impl Renderer {
             if s.timestamps != vk::QueryPool::null() {
                 dev.cmd_reset_query_pool(cb, s.timestamps, 0, TIMESTAMPS);
             }
+            if s.statistics != vk::QueryPool::null() {
+                dev.cmd_reset_query_pool(cb, s.statistics, 0, 1);
+            }
             // Targets start UNDEFINED every frame: their old contents are cleared anyway. The source
             // scopes order this frame after the previous frame's copy (color) and depth writes.
             let to_attachment = [
@@ -465,6 +480,9 @@ impl Renderer {
                 .color_attachments(&color)
                 .depth_attachment(&depth);
             dev.cmd_begin_rendering(cb, &rendering);
+            if s.statistics != vk::QueryPool::null() {
+                dev.cmd_begin_query(cb, s.statistics, 0, vk::QueryControlFlags::empty());
+            }
             let viewport = vk::Viewport {
                 x: 0.0,
                 y: 0.0,
@@ -511,6 +529,9 @@ impl Renderer {
                     );
                     dev.cmd_draw(cb, *count, 1, *first, 0);
                 }
+            }
+            if s.statistics != vk::QueryPool::null() {
+                dev.cmd_end_query(cb, s.statistics, 0);
             }
             dev.cmd_end_rendering(cb);
             if s.timestamps != vk::QueryPool::null() {
@@ -686,9 +707,27 @@ impl Renderer {
             }
             None => None,
         };
+        let stats = if s.statistics != vk::QueryPool::null() {
+            // One query holding four counters: the element type is the whole query's result.
+            let mut q = [[0u64; 4]; 1];
+            unsafe {
+                dev.get_query_pool_results(s.statistics, 0, &mut q, vk::QueryResultFlags::TYPE_64)
+            }
+            .ctx("vkGetQueryPoolResults (pipeline statistics)")?;
+            let v = q[0];
+            Some(PipelineStats {
+                vertex_invocations: v[0],
+                clipping_invocations: v[1],
+                clipping_primitives: v[2],
+                fragment_invocations: v[3],
+            })
+        } else {
+            None
+        };
         Ok(FrameOutput {
             depth,
             hdr,
+            stats,
             image: Rgba8 {
                 width: self.width,
                 height: self.height,

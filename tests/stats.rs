@@ -1,0 +1,110 @@
+//! `--stats`: the device's pipeline statistics against the CPU model's own counters.
+
+mod common;
+
+use litmus::check::check;
+use litmus::render::GpuOptions;
+use litmus::scene::Shading;
+
+const SCENE: &str = "[image]
+width = 160
+height = 120
+[camera]
+eye = [0.3, 0.4, 3.0]
+near = 1.5
+[[light]]
+type = \"point\"
+position = [1, 2, 3]
+[[object]]
+mesh = { sphere = { stacks = 14, slices = 28 } }
+[[object]]
+mesh = { torus = { rings = 24, sides = 12, minor_radius = 0.3 } }
+translate = [0.8, -0.2, 0.6]
+rotate = [70, 0, 0]
+[[object]]
+mesh = { cube = {} }
+translate = [-2.4, 0, 0]
+";
+
+#[test]
+fn device_counters_and_model_counters_agree_where_their_definitions_match() {
+    let opts = GpuOptions {
+        validate: true,
+        ..Default::default()
+    };
+    for shading in Shading::ALL {
+        for two_sided in [false, true] {
+            let mut p = common::prepared(SCENE);
+            p.scene.lighting.shading = shading;
+            p.scene.lighting.two_sided = two_sided;
+            let tris = p.triangle_count() as u64;
+            let c = check(&p, &opts).unwrap();
+            let g = c.gpu_stats.expect("lavapipe has pipelineStatisticsQuery");
+            let m = c.cpu_stats;
+            let tag = format!("{} two_sided={two_sided}", shading.name());
+            // Non-indexed draws: three vertex invocations per triangle, on both.
+            assert_eq!(g.vertex_invocations, 3 * tris, "{tag}");
+            assert_eq!(m.vertex_invocations, 3 * tris, "{tag}");
+            assert_eq!(g.clipping_invocations, tris, "{tag}");
+            assert_eq!(m.clipping_invocations, tris, "{tag}");
+            // The scene crosses the near plane and the left border: clipping changes the count.
+            assert_ne!(m.clipping_primitives, tris, "{tag}");
+            assert_eq!(g.clipping_primitives, m.clipping_primitives, "{tag}");
+            // Fragment shader invocations as lavapipe counts them (whole 4x4 blocks).
+            assert_eq!(g.fragment_invocations, m.fragment_invocations_4x4, "{tag}");
+            assert!(
+                m.fragments_covered > m.fragments_shaded,
+                "{tag}: some fragments are hidden"
+            );
+            let sides = 1 + two_sided as u64;
+            let gpu_evals = litmus::stats::gpu_lighting_evaluations(&g, &p.scene);
+            match shading {
+                Shading::Phong => {
+                    assert_eq!(gpu_evals, g.fragment_invocations, "{tag}");
+                    assert_eq!(m.lighting_evaluations, m.fragments_shaded, "{tag}");
+                }
+                Shading::Gouraud | Shading::Flat => {
+                    assert_eq!(gpu_evals, sides * g.vertex_invocations, "{tag}");
+                    assert_eq!(
+                        m.lighting_evaluations,
+                        sides * m.vertex_invocations,
+                        "{tag}"
+                    );
+                }
+                Shading::Unlit => {
+                    assert_eq!(gpu_evals, 0);
+                    assert_eq!(m.lighting_evaluations, 0);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn render_stats_prints_the_table_and_json() {
+    let dir = common::temp_dir("stats");
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_litmus"))
+            .args(args)
+            .current_dir(&dir)
+            .env("LITMUS_VALIDATE", "1")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let table = run(&["render", "--stats", "--shading", "gouraud"]);
+    assert!(
+        table.contains("vertex shader invocations")
+            && table.contains("lighting evaluations (per vertex)"),
+        "{table}"
+    );
+    let json = run(&["render", "--stats", "--json", "--backend", "cpu"]);
+    let v: serde_json::Value =
+        serde_json::from_str(json.lines().skip(1).collect::<Vec<_>>().join("\n").as_str()).unwrap();
+    assert_eq!(v["backend"], "cpu");
+    assert_eq!(
+        v["counters"]["lighting_evaluations"], v["counters"]["fragments_shaded"],
+        "phong by default"
+    );
+}
