@@ -59,6 +59,10 @@ struct GpuArgs {
     /// Vulkan device to use: its index or part of its name (see `litmus info`). Default: the first suitable one.
     #[arg(long, global = true, value_name = "NAME|INDEX")]
     device: Option<String>,
+    /// Log every Vulkan object created and destroyed and every command recorded, in order, to
+    /// FILE (stderr without one).
+    #[arg(long, global = true, value_name = "FILE", num_args = 0..=1, default_missing_value = "-")]
+    trace: Option<PathBuf>,
 }
 
 impl GpuArgs {
@@ -205,6 +209,22 @@ pub fn main() -> i32 {
             return if e.use_stderr() { 2 } else { 0 };
         }
     };
+    if let Some(path) = &cli.gpu.trace {
+        if path.as_os_str() == "-" {
+            crate::gpu::trace::enable(Box::new(std::io::stderr()));
+        } else {
+            match std::fs::File::create(path) {
+                Ok(f) => crate::gpu::trace::enable(Box::new(std::io::BufWriter::new(f))),
+                Err(e) => {
+                    eprintln!(
+                        "litmus: error: --trace {}: cannot create: {e}",
+                        path.display()
+                    );
+                    return 2;
+                }
+            }
+        }
+    }
     let result = match cli.command {
         None => render(
             &RenderArgs {

@@ -4,6 +4,12 @@ use ash::vk;
 
 use super::image::subresource_range;
 
+/// Flags for the trace: `NONE` rather than an empty string.
+fn flags(f: impl std::fmt::Debug) -> String {
+    let s = format!("{f:?}");
+    if s.is_empty() { "NONE".into() } else { s }
+}
+
 /// A layout transition (and memory dependency) for one whole image.
 #[allow(clippy::too_many_arguments)]
 pub fn image(
@@ -16,6 +22,14 @@ pub fn image(
     dst_stage: vk::PipelineStageFlags2,
     dst_access: vk::AccessFlags2,
 ) -> vk::ImageMemoryBarrier2<'static> {
+    crate::trace!(
+        "    barrier image {}: {old:?} -> {new:?}, {}/{} -> {}/{}",
+        super::trace::h(image),
+        flags(src_stage),
+        flags(src_access),
+        flags(dst_stage),
+        flags(dst_access)
+    );
     vk::ImageMemoryBarrier2::default()
         .image(image)
         .subresource_range(subresource_range(aspect))
@@ -37,6 +51,14 @@ pub fn buffer(
     dst_stage: vk::PipelineStageFlags2,
     dst_access: vk::AccessFlags2,
 ) -> vk::BufferMemoryBarrier2<'static> {
+    crate::trace!(
+        "    barrier buffer {}: {}/{} -> {}/{}",
+        super::trace::h(buffer),
+        flags(src_stage),
+        flags(src_access),
+        flags(dst_stage),
+        flags(dst_access)
+    );
     vk::BufferMemoryBarrier2::default()
         .buffer(buffer)
         .offset(0)

@@ -5,6 +5,7 @@ use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::device::Context;
+use super::trace::h;
 use crate::error::{Error, Result, VkContext};
 
 /// What a buffer is for and where its memory lives.
@@ -40,6 +41,14 @@ impl Buffer {
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
         let raw = unsafe { ctx.device.create_buffer(&info, None) }
             .ctx(format!("vkCreateBuffer ({})", desc.name))?;
+        crate::trace!(
+            "create Buffer {} {:?} size={} usage={:?} memory={:?}",
+            h(raw),
+            desc.name,
+            desc.size,
+            desc.usage,
+            desc.location
+        );
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
         let allocation = ctx.allocator().allocate(&AllocationCreateDesc {
             name: desc.name,
@@ -52,6 +61,11 @@ impl Buffer {
             Ok(a) => a,
             Err(e) => {
                 unsafe { ctx.device.destroy_buffer(raw, None) };
+                crate::trace!(
+                    "destroy Buffer {} {:?} (allocation failed)",
+                    h(raw),
+                    desc.name
+                );
                 return Err(Error::runtime(format!(
                     "cannot allocate {} bytes for buffer {}: {e}",
                     desc.size, desc.name
@@ -59,6 +73,12 @@ impl Buffer {
             }
         };
         ctx.allocation_made();
+        crate::trace!(
+            "allocate Memory for buffer {} {:?} size={} (gpu-allocator)",
+            h(raw),
+            desc.name,
+            allocation.size()
+        );
         let mut buffer = Buffer {
             raw,
             size: desc.size,
@@ -132,9 +152,11 @@ impl Buffer {
                 log::error!("freeing buffer {}: {e}", self.name);
             }
             ctx.allocation_freed();
+            crate::trace!("free Memory for buffer {} {:?}", h(self.raw), self.name);
         }
         if self.raw != vk::Buffer::null() {
             unsafe { ctx.device.destroy_buffer(self.raw, None) };
+            crate::trace!("destroy Buffer {} {:?}", h(self.raw), self.name);
             self.raw = vk::Buffer::null();
         }
     }

@@ -218,6 +218,11 @@ impl Context {
             .push_next(&mut features);
         let device = unsafe { instance.raw.create_device(physical, &info, None) }
             .ctx(format!("vkCreateDevice ({})", report.name))?;
+        crate::trace!(
+            "create Device {} on {} (queue family {queue_family}; dynamicRendering, synchronization2)",
+            super::trace::h(device.handle()),
+            report.name
+        );
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.raw.clone(),
@@ -231,6 +236,7 @@ impl Context {
             Ok(a) => a,
             Err(e) => {
                 unsafe { device.destroy_device(None) };
+                crate::trace!("destroy Device {}", super::trace::h(device.handle()));
                 return Err(Error::runtime(format!(
                     "cannot create the memory allocator: {e}"
                 )));
@@ -290,6 +296,7 @@ impl Drop for Context {
             // gpu-allocator frees its memory blocks when dropped: before the device goes.
             ManuallyDrop::drop(&mut self.allocator);
             self.device.destroy_device(None);
+            crate::trace!("destroy Device {}", super::trace::h(self.device.handle()));
         }
     }
 }

@@ -8,6 +8,7 @@ use super::buffer::{Buffer, BufferDesc};
 use super::device::{Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
 use super::image::{Image, ImageDesc};
 use super::layout::{FrameUniforms, MaterialUniforms};
+use super::trace::h;
 use crate::error::{Result, VkContext};
 
 /// Timestamps written per frame: start, after rendering, after the readback copy.
@@ -184,6 +185,18 @@ impl FrameSlot {
             .ctx(format!("vkAllocateDescriptorSets (slot{i})"))?;
         self.frame_set = sets[0];
         self.material_sets = sets[1..].to_vec();
+        for (k, s) in sets.iter().enumerate() {
+            crate::trace!(
+                "allocate DescriptorSet {} from pool {} (slot{i} {})",
+                h(*s),
+                h(d.descriptor_pool),
+                if k == 0 {
+                    "frame uniforms".to_string()
+                } else {
+                    format!("material {}", k - 1)
+                }
+            );
+        }
         let frame_info = [vk::DescriptorBufferInfo::default()
             .buffer(self.frame_ubo.raw)
             .offset(0)
@@ -204,6 +217,10 @@ impl FrameSlot {
                 .map(|(&s, info)| write(s, info)),
         );
         unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
+        crate::trace!(
+            "update DescriptorSets: {} uniform-buffer writes (slot{i})",
+            writes.len()
+        );
 
         let info = vk::CommandBufferAllocateInfo::default()
             .command_pool(d.command_pool)
@@ -211,11 +228,17 @@ impl FrameSlot {
             .command_buffer_count(1);
         self.cmd = unsafe { ctx.device.allocate_command_buffers(&info) }
             .ctx(format!("vkAllocateCommandBuffers (slot{i})"))?[0];
+        crate::trace!(
+            "allocate CommandBuffer {} from pool {} (slot{i})",
+            h(self.cmd),
+            h(d.command_pool)
+        );
         self.fence = unsafe {
             ctx.device
                 .create_fence(&vk::FenceCreateInfo::default(), None)
         }
         .ctx(format!("vkCreateFence (slot{i})"))?;
+        crate::trace!("create Fence {} (slot{i})", h(self.fence));
         if ctx.report.pipeline_statistics {
             let info = vk::QueryPoolCreateInfo::default()
                 .query_type(vk::QueryType::PIPELINE_STATISTICS)
@@ -223,6 +246,10 @@ impl FrameSlot {
                 .pipeline_statistics(PIPELINE_STATISTICS);
             self.statistics = unsafe { ctx.device.create_query_pool(&info, None) }
                 .ctx(format!("vkCreateQueryPool (slot{i} pipeline statistics)"))?;
+            crate::trace!(
+                "create QueryPool {} pipeline statistics {PIPELINE_STATISTICS:?} (slot{i})",
+                h(self.statistics)
+            );
         }
         if ctx.report.timestamps {
             let info = vk::QueryPoolCreateInfo::default()
@@ -230,6 +257,10 @@ impl FrameSlot {
                 .query_count(TIMESTAMPS);
             self.timestamps = unsafe { ctx.device.create_query_pool(&info, None) }
                 .ctx(format!("vkCreateQueryPool (slot{i} timestamps)"))?;
+            crate::trace!(
+                "create QueryPool {} {TIMESTAMPS} timestamps (slot{i})",
+                h(self.timestamps)
+            );
         }
         Ok(())
     }
@@ -239,18 +270,22 @@ impl FrameSlot {
         unsafe {
             if self.statistics != vk::QueryPool::null() {
                 ctx.device.destroy_query_pool(self.statistics, None);
+                crate::trace!("destroy QueryPool {}", h(self.statistics));
                 self.statistics = vk::QueryPool::null();
             }
             if self.timestamps != vk::QueryPool::null() {
                 ctx.device.destroy_query_pool(self.timestamps, None);
+                crate::trace!("destroy QueryPool {}", h(self.timestamps));
                 self.timestamps = vk::QueryPool::null();
             }
             if self.fence != vk::Fence::null() {
                 ctx.device.destroy_fence(self.fence, None);
+                crate::trace!("destroy Fence {}", h(self.fence));
                 self.fence = vk::Fence::null();
             }
             if self.cmd != vk::CommandBuffer::null() {
                 ctx.device.free_command_buffers(command_pool, &[self.cmd]);
+                crate::trace!("free CommandBuffer {}", h(self.cmd));
                 self.cmd = vk::CommandBuffer::null();
             }
         }

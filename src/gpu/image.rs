@@ -5,6 +5,7 @@ use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::device::Context;
+use super::trace::h;
 use crate::error::{Error, Result, VkContext};
 
 pub struct ImageDesc<'a> {
@@ -58,6 +59,15 @@ impl Image {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         let raw = unsafe { ctx.device.create_image(&info, None) }
             .ctx(format!("vkCreateImage ({})", desc.name))?;
+        crate::trace!(
+            "create Image {} {:?} {}x{} format={:?} usage={:?}",
+            h(raw),
+            desc.name,
+            desc.width,
+            desc.height,
+            desc.format,
+            desc.usage
+        );
         let mut image = Image {
             raw,
             view: vk::ImageView::null(),
@@ -81,6 +91,12 @@ impl Image {
         match allocation {
             Ok(a) => {
                 ctx.allocation_made();
+                crate::trace!(
+                    "allocate Memory for image {} {:?} size={} (gpu-allocator)",
+                    h(raw),
+                    desc.name,
+                    a.size()
+                );
                 image.allocation = Some(a);
             }
             Err(e) => {
@@ -105,7 +121,10 @@ impl Image {
             .format(desc.format)
             .subresource_range(subresource_range(desc.aspect));
         match unsafe { ctx.device.create_image_view(&view_info, None) } {
-            Ok(v) => image.view = v,
+            Ok(v) => {
+                crate::trace!("create ImageView {} of {} {:?}", h(v), h(raw), desc.name);
+                image.view = v;
+            }
             Err(e) => {
                 image.destroy(ctx);
                 return Err(Error::Vulkan {
@@ -119,13 +138,16 @@ impl Image {
 
     /// Destroy view, image and memory. Safe to call twice.
     pub fn destroy(&mut self, ctx: &Context) {
+        let raw = self.raw;
         unsafe {
             if self.view != vk::ImageView::null() {
                 ctx.device.destroy_image_view(self.view, None);
+                crate::trace!("destroy ImageView {} {:?}", h(self.view), self.name);
                 self.view = vk::ImageView::null();
             }
             if self.raw != vk::Image::null() {
                 ctx.device.destroy_image(self.raw, None);
+                crate::trace!("destroy Image {} {:?}", h(self.raw), self.name);
                 self.raw = vk::Image::null();
             }
         }
@@ -134,6 +156,7 @@ impl Image {
                 log::error!("freeing image {}: {e}", self.name);
             }
             ctx.allocation_freed();
+            crate::trace!("free Memory for image {} {:?}", h(raw), self.name);
         }
     }
 }

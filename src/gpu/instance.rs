@@ -145,6 +145,15 @@ impl Instance {
                 });
             }
         };
+        crate::trace!(
+            "create Instance {} (Vulkan 1.3{})",
+            super::trace::h(raw.handle()),
+            if validate {
+                ", VK_LAYER_KHRONOS_validation"
+            } else {
+                ""
+            }
+        );
         let mut instance = Instance {
             entry,
             raw,
@@ -156,6 +165,10 @@ impl Instance {
             let du = ash::ext::debug_utils::Instance::new(&instance.entry, &instance.raw);
             let messenger = unsafe { du.create_debug_utils_messenger(&messenger_info, None) }
                 .ctx("vkCreateDebugUtilsMessengerEXT")?;
+            crate::trace!(
+                "create DebugUtilsMessengerEXT {} (warnings and errors)",
+                super::trace::h(messenger)
+            );
             instance.debug = Some((du, messenger));
         }
         Ok(instance)
@@ -175,8 +188,10 @@ impl Drop for Instance {
         unsafe {
             if let Some((du, m)) = self.debug.take() {
                 du.destroy_debug_utils_messenger(m, None);
+                crate::trace!("destroy DebugUtilsMessengerEXT {}", super::trace::h(m));
             }
             self.raw.destroy_instance(None);
+            crate::trace!("destroy Instance {}", super::trace::h(self.raw.handle()));
             // SAFETY: the messenger that held this pointer is gone, and so is the instance.
             drop(Arc::from_raw(self.log_ptr));
         }

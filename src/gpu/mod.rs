@@ -12,6 +12,7 @@ pub mod layout;
 pub mod pipeline;
 pub mod renderer;
 pub mod shader;
+pub mod trace;
 
 pub use device::{Context, DeviceChoice};
 pub use instance::ValidationLog;

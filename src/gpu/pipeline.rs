@@ -8,6 +8,7 @@ use ash::vk;
 use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
 use super::layout::ObjectPush;
 use super::shader;
+use super::trace::h;
 use crate::error::{Result, VkContext};
 use crate::scene::{Interpolation, Shading, Vertex};
 
@@ -77,8 +78,13 @@ fn ubo_set_layout(
         .descriptor_count(1)
         .stage_flags(stages)];
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-    unsafe { ctx.device.create_descriptor_set_layout(&info, None) }
-        .ctx(format!("vkCreateDescriptorSetLayout ({what})"))
+    let l = unsafe { ctx.device.create_descriptor_set_layout(&info, None) }
+        .ctx(format!("vkCreateDescriptorSetLayout ({what})"))?;
+    crate::trace!(
+        "create DescriptorSetLayout {} {what}: binding 0 = uniform buffer ({stages:?})",
+        h(l)
+    );
+    Ok(l)
 }
 
 impl Pipelines {
@@ -104,6 +110,11 @@ impl Pipelines {
                 .push_constant_ranges(&push);
             p.layout = unsafe { ctx.device.create_pipeline_layout(&info, None) }
                 .ctx("vkCreatePipelineLayout")?;
+            crate::trace!(
+                "create PipelineLayout {} sets [frame, material], push constants {} bytes (vertex)",
+                h(p.layout),
+                size_of::<ObjectPush>()
+            );
             Ok(())
         })();
         match result {
@@ -131,16 +142,14 @@ impl Pipelines {
         let frag = match shader::create_module(ctx, &format!("{base}.frag")) {
             Ok(f) => f,
             Err(e) => {
-                unsafe { ctx.device.destroy_shader_module(vert, None) };
+                shader::destroy_module(ctx, vert);
                 return Err(e);
             }
         };
         let result = self.create_with(ctx, vert, frag, &base, variant.color_format());
         // Modules are only needed while the pipeline is created.
-        unsafe {
-            ctx.device.destroy_shader_module(vert, None);
-            ctx.device.destroy_shader_module(frag, None);
-        }
+        shader::destroy_module(ctx, vert);
+        shader::destroy_module(ctx, frag);
         result
     }
 
@@ -227,6 +236,10 @@ impl Pipelines {
         }
         .map_err(|(_, e)| e)
         .ctx(format!("vkCreateGraphicsPipelines ({name})"))?;
+        crate::trace!(
+            "create Pipeline {} {name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor",
+            h(pipelines[0])
+        );
         Ok(pipelines[0])
     }
 
@@ -234,14 +247,17 @@ impl Pipelines {
         unsafe {
             for (_, p) in std::mem::take(&mut self.pipelines) {
                 ctx.device.destroy_pipeline(p, None);
+                crate::trace!("destroy Pipeline {}", h(p));
             }
             if self.layout != vk::PipelineLayout::null() {
                 ctx.device.destroy_pipeline_layout(self.layout, None);
+                crate::trace!("destroy PipelineLayout {}", h(self.layout));
                 self.layout = vk::PipelineLayout::null();
             }
             for l in [&mut self.frame_set_layout, &mut self.material_set_layout] {
                 if *l != vk::DescriptorSetLayout::null() {
                     ctx.device.destroy_descriptor_set_layout(*l, None);
+                    crate::trace!("destroy DescriptorSetLayout {}", h(*l));
                     *l = vk::DescriptorSetLayout::null();
                 }
             }

@@ -13,6 +13,7 @@ use super::device::{COLOR_FORMAT, Context, HDR_COLOR_FORMAT};
 use super::frame::{FrameSlot, SlotDesc, TIMESTAMPS};
 use super::layout::{self, FrameUniforms, MaterialUniforms, ObjectPush};
 use super::pipeline::{Pipelines, Variant};
+use super::trace::h;
 use crate::error::{Error, Result, VkContext};
 use crate::model::lighting::{Environment, LightParams};
 use crate::pixels::Rgba8;
@@ -113,6 +114,11 @@ impl Renderer {
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
         r.command_pool =
             unsafe { r.ctx.device.create_command_pool(&info, None) }.ctx("vkCreateCommandPool")?;
+        crate::trace!(
+            "create CommandPool {} (queue family {}, resettable buffers)",
+            h(r.command_pool),
+            r.ctx.queue_family
+        );
         r.load(prepared, desc)?;
         Ok(r)
     }
@@ -147,6 +153,10 @@ impl Renderer {
             .pool_sizes(&sizes);
         self.descriptor_pool = unsafe { self.ctx.device.create_descriptor_pool(&info, None) }
             .ctx("vkCreateDescriptorPool")?;
+        crate::trace!(
+            "create DescriptorPool {} ({sets} sets, {sets} uniform buffers)",
+            h(self.descriptor_pool)
+        );
         for index in 0..slots {
             let slot = FrameSlot::new(
                 &self.ctx,
@@ -197,6 +207,10 @@ impl Renderer {
                 ctx.device
                     .destroy_descriptor_pool(self.descriptor_pool, None)
             };
+            crate::trace!(
+                "destroy DescriptorPool {} (and its sets)",
+                h(self.descriptor_pool)
+            );
             self.descriptor_pool = vk::DescriptorPool::null();
         }
         self.vertices.destroy(&ctx);
@@ -258,6 +272,11 @@ impl Renderer {
             staging.mapped_mut().copy_from_slice(bytes);
             staging.flush(&self.ctx)?;
             self.one_time_commands("vertex upload", |dev, cb| unsafe {
+                crate::trace!(
+                    "    copy Buffer {} -> Buffer {}: {size} bytes",
+                    h(staging.raw),
+                    h(self.vertices.raw)
+                );
                 dev.cmd_copy_buffer(
                     cb,
                     staging.raw,
@@ -298,10 +317,19 @@ impl Renderer {
             .command_buffer_count(1);
         let cb = unsafe { dev.allocate_command_buffers(&info) }
             .ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
+        crate::trace!(
+            "allocate CommandBuffer {} from pool {} ({what})",
+            h(cb),
+            h(self.command_pool)
+        );
         let fence = match unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) } {
-            Ok(f) => f,
+            Ok(f) => {
+                crate::trace!("create Fence {} ({what})", h(f));
+                f
+            }
             Err(e) => {
                 unsafe { dev.free_command_buffers(self.command_pool, &[cb]) };
+                crate::trace!("free CommandBuffer {}", h(cb));
                 return Err(Error::Vulkan {
                     what: format!("vkCreateFence ({what})"),
                     result: e,
@@ -315,6 +343,7 @@ impl Renderer {
                     .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
             )
             .ctx(format!("vkBeginCommandBuffer ({what})"))?;
+            crate::trace!("  record {} ({what}):", h(cb));
             record(dev, cb);
             dev.end_command_buffer(cb)
                 .ctx(format!("vkEndCommandBuffer ({what})"))?;
@@ -322,6 +351,7 @@ impl Renderer {
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
             dev.queue_submit2(self.ctx.queue, &submit, fence)
                 .ctx(format!("vkQueueSubmit2 ({what})"))?;
+            crate::trace!("submit {} signalling fence {}; wait", h(cb), h(fence));
             wait_fence(dev, fence, what)
         })();
         unsafe {
@@ -332,6 +362,8 @@ impl Renderer {
             dev.destroy_fence(fence, None);
             dev.free_command_buffers(self.command_pool, &[cb]);
         }
+        crate::trace!("destroy Fence {}", h(fence));
+        crate::trace!("free CommandBuffer {}", h(cb));
         result
     }
 
@@ -400,6 +432,13 @@ impl Renderer {
             height: self.height,
         };
         unsafe {
+            crate::trace!(
+                "  record {} (frame, slot {slot}): write uniforms ({} + {} x {} bytes)",
+                h(cb),
+                size_of::<FrameUniforms>(),
+                frame.materials.len(),
+                self.material_stride
+            );
             dev.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
                 .ctx("vkResetCommandBuffer")?;
             dev.begin_command_buffer(
@@ -409,6 +448,7 @@ impl Renderer {
             )
             .ctx("vkBeginCommandBuffer (frame)")?;
             if s.timestamps != vk::QueryPool::null() {
+                crate::trace!("    reset query pools");
                 dev.cmd_reset_query_pool(cb, s.timestamps, 0, TIMESTAMPS);
             }
             if s.statistics != vk::QueryPool::null() {
@@ -446,6 +486,7 @@ impl Renderer {
                 &vk::DependencyInfo::default().image_memory_barriers(&to_attachment),
             );
             if s.timestamps != vk::QueryPool::null() {
+                crate::trace!("    write timestamp 0 (TOP_OF_PIPE)");
                 dev.cmd_write_timestamp2(cb, vk::PipelineStageFlags2::TOP_OF_PIPE, s.timestamps, 0);
             }
             let color = [vk::RenderingAttachmentInfo::default()
@@ -479,6 +520,19 @@ impl Renderer {
                 .layer_count(1)
                 .color_attachments(&color)
                 .depth_attachment(&depth);
+            crate::trace!(
+                "    begin rendering {}x{}: color {} load CLEAR {:?} store STORE; depth {} load CLEAR 1.0 store {}",
+                self.width,
+                self.height,
+                h(s.color.view),
+                bg,
+                h(s.depth.view),
+                if s.depth_readback.is_some() {
+                    "STORE"
+                } else {
+                    "DONT_CARE"
+                }
+            );
             dev.cmd_begin_rendering(cb, &rendering);
             if s.statistics != vk::QueryPool::null() {
                 dev.cmd_begin_query(cb, s.statistics, 0, vk::QueryControlFlags::empty());
@@ -491,6 +545,11 @@ impl Renderer {
                 min_depth: 0.0,
                 max_depth: 1.0,
             };
+            crate::trace!(
+                "    set viewport 0,0 {}x{} depth 0..1, scissor the same",
+                self.width,
+                self.height
+            );
             dev.cmd_set_viewport(cb, 0, &[viewport]);
             dev.cmd_set_scissor(
                 cb,
@@ -501,6 +560,11 @@ impl Renderer {
                 }],
             );
             if !draws.is_empty() {
+                crate::trace!(
+                    "    bind Pipeline {} ({})",
+                    h(pipeline),
+                    variant.shader_name()
+                );
                 dev.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
                 dev.cmd_bind_descriptor_sets(
                     cb,
@@ -510,8 +574,17 @@ impl Renderer {
                     &[s.frame_set],
                     &[],
                 );
+                crate::trace!(
+                    "    bind vertex buffer {}; bind DescriptorSet {} at set 0 (frame)",
+                    h(self.vertices.raw),
+                    h(s.frame_set)
+                );
                 dev.cmd_bind_vertex_buffers(cb, 0, &[self.vertices.raw], &[0]);
                 for (push, material, first, count) in &draws {
+                    crate::trace!(
+                        "    bind DescriptorSet {} at set 1 (material {material})",
+                        h(s.material_sets[*material])
+                    );
                     dev.cmd_bind_descriptor_sets(
                         cb,
                         vk::PipelineBindPoint::GRAPHICS,
@@ -520,6 +593,10 @@ impl Renderer {
                         &[s.material_sets[*material]],
                         &[],
                     );
+                    crate::trace!(
+                        "    push constants: {} bytes (model, normal matrix)",
+                        size_of::<ObjectPush>()
+                    );
                     dev.cmd_push_constants(
                         cb,
                         self.pipelines.layout,
@@ -527,12 +604,14 @@ impl Renderer {
                         0,
                         bytemuck::bytes_of(push),
                     );
+                    crate::trace!("    draw {count} vertices from {first}");
                     dev.cmd_draw(cb, *count, 1, *first, 0);
                 }
             }
             if s.statistics != vk::QueryPool::null() {
                 dev.cmd_end_query(cb, s.statistics, 0);
             }
+            crate::trace!("    end rendering");
             dev.cmd_end_rendering(cb);
             if s.timestamps != vk::QueryPool::null() {
                 dev.cmd_write_timestamp2(
@@ -596,6 +675,11 @@ impl Renderer {
                         height: self.height,
                         depth: 1,
                     });
+                crate::trace!(
+                    "    copy Image {} depth -> Buffer {}",
+                    h(s.depth.raw),
+                    h(depth_buf.raw)
+                );
                 dev.cmd_copy_image_to_buffer(
                     cb,
                     s.depth.raw,
@@ -615,6 +699,14 @@ impl Renderer {
                     &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
                 );
             }
+            crate::trace!(
+                "    copy Image {} (TRANSFER_SRC_OPTIMAL) -> Buffer {}: {}x{}, row length {} texels",
+                h(s.color.raw),
+                h(s.readback.raw),
+                self.width,
+                self.height,
+                s.row_pitch / if self.hdr { 16 } else { 4 }
+            );
             dev.cmd_copy_image_to_buffer(
                 cb,
                 s.color.raw,
@@ -645,6 +737,7 @@ impl Renderer {
                 .ctx("vkEndCommandBuffer (frame)")?;
             let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
+            crate::trace!("  end; submit {} signalling fence {}", h(cb), h(s.fence));
             dev.queue_submit2(self.ctx.queue, &submit, s.fence)
                 .ctx("vkQueueSubmit2 (frame)")?;
         }
@@ -661,8 +754,20 @@ impl Renderer {
             )));
         }
         let dev = &self.ctx.device;
+        crate::trace!(
+            "wait Fence {} (timeout {} s)",
+            h(s.fence),
+            FENCE_TIMEOUT.as_secs()
+        );
         wait_fence(dev, s.fence, "frame")?;
         s.in_flight = false;
+        crate::trace!(
+            "reset Fence {}; read back {} rows of {} bytes (pitch {})",
+            h(s.fence),
+            self.height,
+            self.width as usize * if self.hdr { 16 } else { 4 },
+            s.row_pitch
+        );
         unsafe { dev.reset_fences(&[s.fence]) }.ctx("vkResetFences")?;
         s.readback.invalidate(&self.ctx)?;
         let (w, h) = (self.width as usize, self.height as usize);
@@ -810,6 +915,7 @@ impl Drop for Renderer {
         let ctx = self.ctx.clone();
         if self.command_pool != vk::CommandPool::null() {
             unsafe { ctx.device.destroy_command_pool(self.command_pool, None) };
+            crate::trace!("destroy CommandPool {}", h(self.command_pool));
         }
         self.pipelines.destroy(&ctx);
     }

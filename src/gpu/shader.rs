@@ -32,6 +32,17 @@ pub fn create_module(ctx: &Context, name: &str) -> Result<vk::ShaderModule> {
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv(name)?))
         .map_err(|e| Error::runtime(format!("internal: shader {name} is not SPIR-V: {e}")))?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
-    unsafe { ctx.device.create_shader_module(&info, None) }
-        .ctx(format!("vkCreateShaderModule ({name})"))
+    let m = unsafe { ctx.device.create_shader_module(&info, None) }
+        .ctx(format!("vkCreateShaderModule ({name})"))?;
+    crate::trace!(
+        "create ShaderModule {} {name} ({} bytes of SPIR-V)",
+        super::trace::h(m),
+        words.len() * 4
+    );
+    Ok(m)
+}
+
+pub fn destroy_module(ctx: &Context, m: vk::ShaderModule) {
+    unsafe { ctx.device.destroy_shader_module(m, None) };
+    crate::trace!("destroy ShaderModule {}", super::trace::h(m));
 }
