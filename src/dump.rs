@@ -74,6 +74,10 @@ pub struct DumpReport {
     pub rendered: u64,
     pub skipped: u64,
     pub seconds: f64,
+    /// The device's pipeline statistics, summed over the frames rendered (GPU backend).
+    pub gpu_stats: Option<crate::gpu::PipelineStats>,
+    /// The CPU model's counters, summed over the frames rendered (CPU backend).
+    pub cpu_stats: Option<crate::cpu::Stats>,
 }
 
 impl DumpReport {
@@ -305,6 +309,8 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     let values_of = |i: u64| Manifest::values(anim, animate::frame_t(i, n));
 
     let mut bar = Bar::new(todo.len() as u64, opts.progress);
+    let mut gpu_total: Option<crate::gpu::PipelineStats> = None;
+    let mut cpu_total: Option<crate::cpu::Stats> = None;
     let log = Arc::new(ValidationLog::default());
     // One closure so the validation log is checked on every way out of it.
     #[allow(clippy::redundant_closure_call)]
@@ -353,7 +359,8 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                 for &i in &todo {
                     let frame = frame_at(i)?;
                     let job = if opts.format == Format::Exr {
-                        let (hdr, depth) = crate::cpu::render_hdr(&frame);
+                        let (hdr, depth, st) = crate::cpu::render_hdr(&frame);
+                        cpu_total.get_or_insert_with(Default::default).add(&st);
                         let pixels = hdr
                             .iter()
                             .map(|&x| crate::cpu::fragment::unorm8(x))
@@ -370,7 +377,8 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                             depth: opts.depth.then_some(depth),
                         }
                     } else {
-                        let (image, depth) = crate::cpu::render_with_depth(&frame);
+                        let (image, depth, st) = crate::cpu::render_with_stats(&frame);
+                        cpu_total.get_or_insert_with(Default::default).add(&st);
                         Job {
                             index: i,
                             image,
@@ -403,6 +411,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                     if in_flight.len() == slots {
                         let (s, j) = in_flight.pop_front().expect("full");
                         let o = r.collect(s)?;
+                        add_gpu(&mut gpu_total, o.stats);
                         sink.push(
                             Job {
                                 index: j,
@@ -418,6 +427,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                 }
                 while let Some((s, j)) = in_flight.pop_front() {
                     let o = r.collect(s)?;
+                    add_gpu(&mut gpu_total, o.stats);
                     sink.push(
                         Job {
                             index: j,
@@ -452,7 +462,19 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         rendered: todo.len() as u64,
         skipped,
         seconds: start.elapsed().as_secs_f64(),
+        gpu_stats: gpu_total,
+        cpu_stats: cpu_total,
     })
+}
+
+fn add_gpu(total: &mut Option<crate::gpu::PipelineStats>, s: Option<crate::gpu::PipelineStats>) {
+    if let Some(s) = s {
+        let t = total.get_or_insert_with(Default::default);
+        t.vertex_invocations += s.vertex_invocations;
+        t.clipping_invocations += s.clipping_invocations;
+        t.clipping_primitives += s.clipping_primitives;
+        t.fragment_invocations += s.fragment_invocations;
+    }
 }
 
 /// Where finished frames go: the encoder queue (or inline encoding), then the journal.

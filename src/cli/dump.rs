@@ -70,6 +70,9 @@ pub struct DumpArgs {
     /// No progress bar and no summary line.
     #[arg(long)]
     quiet: bool,
+    /// At the end, print the pipeline's counters summed over the frames rendered.
+    #[arg(long)]
+    stats: bool,
 }
 
 fn parse_range(s: &str) -> std::result::Result<(u64, u64), String> {
@@ -162,6 +165,17 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
         pipelined: true,
     };
     let report = dump::dump(&scene, &anim, &opts)?;
+    if a.stats {
+        let ms = report.seconds * 1e3 / report.rendered.max(1) as f64;
+        print!(
+            "{}",
+            crate::stats::table(
+                &scene,
+                report.gpu_stats.as_ref().map(|s| (s, None)),
+                report.cpu_stats.as_ref().map(|s| (s, ms))
+            )
+        );
+    }
     if !a.quiet {
         println!(
             "{}: {} frames written{}, {:.2} s, {:.1} frames/s",

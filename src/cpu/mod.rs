@@ -49,7 +49,7 @@ pub struct Stats {
 }
 
 impl Stats {
-    fn add(&mut self, o: &Stats) {
+    pub fn add(&mut self, o: &Stats) {
         self.vertex_invocations += o.vertex_invocations;
         self.clipping_invocations += o.clipping_invocations;
         self.clipping_primitives += o.clipping_primitives;
@@ -176,9 +176,13 @@ pub fn render_with_stats(prepared: &Prepared) -> (Rgba8, Vec<f32>, Stats) {
 }
 
 /// Render with the lighting left unclamped (HDR): linear RGBA per pixel, and depth.
-pub fn render_hdr(prepared: &Prepared) -> (Vec<f32>, Vec<f32>) {
-    let (color, depth, _) = render_linear(prepared, true);
-    (color.iter().flat_map(|c| c.to_array()).collect(), depth)
+pub fn render_hdr(prepared: &Prepared) -> (Vec<f32>, Vec<f32>, Stats) {
+    let (color, depth, stats) = render_linear(prepared, true);
+    (
+        color.iter().flat_map(|c| c.to_array()).collect(),
+        depth,
+        stats,
+    )
 }
 
 /// The frame as float colors (clamped by the lighting unless `hdr`) and depth, row-major.
