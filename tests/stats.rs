@@ -116,7 +116,20 @@ fn dump_stats_sum_the_frames_on_both_backends() {
     let mut rows = Vec::new();
     for backend in ["gpu", "cpu"] {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_litmus"))
-            .args(["dump", "s.toml", "--frames", "3", "--orbit", "30", "--stats", "--quiet", "--backend", backend, "--out", backend])
+            .args([
+                "dump",
+                "s.toml",
+                "--frames",
+                "3",
+                "--orbit",
+                "30",
+                "--stats",
+                "--quiet",
+                "--backend",
+                backend,
+                "--out",
+                backend,
+            ])
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")
             .output()
@@ -124,12 +137,26 @@ fn dump_stats_sum_the_frames_on_both_backends() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let text = String::from_utf8_lossy(&o.stdout).into_owned();
         let value = |name: &str| -> u64 {
-            let line = text.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_else(|| panic!("{name} missing: {text}"));
-            line.split_whitespace().filter_map(|w| w.parse().ok()).next().unwrap()
+            let line = text
+                .lines()
+                .find(|l| l.trim_start().starts_with(name))
+                .unwrap_or_else(|| panic!("{name} missing: {text}"));
+            line.split_whitespace()
+                .filter_map(|w| w.parse().ok())
+                .next()
+                .unwrap()
         };
-        rows.push((value("vertex shader invocations"), value("clipping: primitives out"), value("fragment shader invocations")));
+        rows.push((
+            value("vertex shader invocations"),
+            value("clipping: primitives out"),
+            value("fragment shader invocations"),
+        ));
     }
     let tris = common::prepared(SCENE).triangle_count() as u64;
-    assert_eq!(rows[0].0, 3 * 3 * tris, "three frames of 3 vertices per triangle");
+    assert_eq!(
+        rows[0].0,
+        3 * 3 * tris,
+        "three frames of 3 vertices per triangle"
+    );
     assert_eq!(rows[0], rows[1], "GPU and CPU model sums agree");
 }

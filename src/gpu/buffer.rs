@@ -39,7 +39,8 @@ impl Buffer {
             .size(desc.size)
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        let raw = unsafe { ctx.device.create_buffer(&info, None) }
+        let raw = super::fault::point("create_buffer")
+            .and_then(|_| unsafe { ctx.device.create_buffer(&info, None) })
             .ctx(format!("vkCreateBuffer ({})", desc.name))?;
         crate::trace!(
             "create Buffer {} {:?} size={} usage={:?} memory={:?}",
@@ -50,6 +51,7 @@ impl Buffer {
             desc.location
         );
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
+        let injected = super::fault::point("allocate buffer memory");
         let allocation = ctx.allocator().allocate(&AllocationCreateDesc {
             name: desc.name,
             requirements,
@@ -57,7 +59,10 @@ impl Buffer {
             linear: true,
             allocation_scheme: AllocationScheme::GpuAllocatorManaged,
         });
-        let allocation = match allocation {
+        let allocation = match injected
+            .map_err(|e| gpu_allocator::AllocationError::Internal(e.to_string()))
+            .and(allocation)
+        {
             Ok(a) => a,
             Err(e) => {
                 unsafe { ctx.device.destroy_buffer(raw, None) };
@@ -86,7 +91,9 @@ impl Buffer {
             allocation: Some(allocation),
         };
         let a = buffer.allocation.as_ref().expect("just set");
-        if let Err(e) = unsafe { ctx.device.bind_buffer_memory(raw, a.memory(), a.offset()) } {
+        if let Err(e) = super::fault::point("bind_buffer_memory")
+            .and_then(|_| unsafe { ctx.device.bind_buffer_memory(raw, a.memory(), a.offset()) })
+        {
             buffer.destroy(ctx);
             return Err(Error::Vulkan {
                 what: format!("vkBindBufferMemory ({})", desc.name),

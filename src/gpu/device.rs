@@ -216,7 +216,8 @@ impl Context {
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .push_next(&mut features);
-        let device = unsafe { instance.raw.create_device(physical, &info, None) }
+        let device = super::fault::point("create_device")
+            .and_then(|_| unsafe { instance.raw.create_device(physical, &info, None) })
             .ctx(format!("vkCreateDevice ({})", report.name))?;
         crate::trace!(
             "create Device {} on {} (queue family {queue_family}; dynamicRendering, synchronization2)",

@@ -181,7 +181,8 @@ impl FrameSlot {
         let info = vk::DescriptorSetAllocateInfo::default()
             .descriptor_pool(d.descriptor_pool)
             .set_layouts(&layouts);
-        let sets = unsafe { ctx.device.allocate_descriptor_sets(&info) }
+        let sets = super::fault::point("allocate_descriptor_sets")
+            .and_then(|_| unsafe { ctx.device.allocate_descriptor_sets(&info) })
             .ctx(format!("vkAllocateDescriptorSets (slot{i})"))?;
         self.frame_set = sets[0];
         self.material_sets = sets[1..].to_vec();
@@ -226,25 +227,28 @@ impl FrameSlot {
             .command_pool(d.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        self.cmd = unsafe { ctx.device.allocate_command_buffers(&info) }
+        self.cmd = super::fault::point("allocate_command_buffers")
+            .and_then(|_| unsafe { ctx.device.allocate_command_buffers(&info) })
             .ctx(format!("vkAllocateCommandBuffers (slot{i})"))?[0];
         crate::trace!(
             "allocate CommandBuffer {} from pool {} (slot{i})",
             h(self.cmd),
             h(d.command_pool)
         );
-        self.fence = unsafe {
-            ctx.device
-                .create_fence(&vk::FenceCreateInfo::default(), None)
-        }
-        .ctx(format!("vkCreateFence (slot{i})"))?;
+        self.fence = super::fault::point("create_fence")
+            .and_then(|_| unsafe {
+                ctx.device
+                    .create_fence(&vk::FenceCreateInfo::default(), None)
+            })
+            .ctx(format!("vkCreateFence (slot{i})"))?;
         crate::trace!("create Fence {} (slot{i})", h(self.fence));
         if ctx.report.pipeline_statistics {
             let info = vk::QueryPoolCreateInfo::default()
                 .query_type(vk::QueryType::PIPELINE_STATISTICS)
                 .query_count(1)
                 .pipeline_statistics(PIPELINE_STATISTICS);
-            self.statistics = unsafe { ctx.device.create_query_pool(&info, None) }
+            self.statistics = super::fault::point("create_query_pool")
+                .and_then(|_| unsafe { ctx.device.create_query_pool(&info, None) })
                 .ctx(format!("vkCreateQueryPool (slot{i} pipeline statistics)"))?;
             crate::trace!(
                 "create QueryPool {} pipeline statistics {PIPELINE_STATISTICS:?} (slot{i})",
@@ -255,7 +259,8 @@ impl FrameSlot {
             let info = vk::QueryPoolCreateInfo::default()
                 .query_type(vk::QueryType::TIMESTAMP)
                 .query_count(TIMESTAMPS);
-            self.timestamps = unsafe { ctx.device.create_query_pool(&info, None) }
+            self.timestamps = super::fault::point("create_query_pool")
+                .and_then(|_| unsafe { ctx.device.create_query_pool(&info, None) })
                 .ctx(format!("vkCreateQueryPool (slot{i} timestamps)"))?;
             crate::trace!(
                 "create QueryPool {} {TIMESTAMPS} timestamps (slot{i})",

@@ -57,7 +57,8 @@ impl Image {
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        let raw = unsafe { ctx.device.create_image(&info, None) }
+        let raw = super::fault::point("create_image")
+            .and_then(|_| unsafe { ctx.device.create_image(&info, None) })
             .ctx(format!("vkCreateImage ({})", desc.name))?;
         crate::trace!(
             "create Image {} {:?} {}x{} format={:?} usage={:?}",
@@ -81,6 +82,7 @@ impl Image {
             allocation: None,
         };
         let requirements = unsafe { ctx.device.get_image_memory_requirements(raw) };
+        let injected = super::fault::point("allocate image memory");
         let allocation = ctx.allocator().allocate(&AllocationCreateDesc {
             name: desc.name,
             requirements,
@@ -88,7 +90,10 @@ impl Image {
             linear: false,
             allocation_scheme: AllocationScheme::GpuAllocatorManaged,
         });
-        match allocation {
+        match injected
+            .map_err(|e| gpu_allocator::AllocationError::Internal(e.to_string()))
+            .and(allocation)
+        {
             Ok(a) => {
                 ctx.allocation_made();
                 crate::trace!(
@@ -108,7 +113,9 @@ impl Image {
             }
         }
         let a = image.allocation.as_ref().expect("just set");
-        if let Err(e) = unsafe { ctx.device.bind_image_memory(raw, a.memory(), a.offset()) } {
+        if let Err(e) = super::fault::point("bind_image_memory")
+            .and_then(|_| unsafe { ctx.device.bind_image_memory(raw, a.memory(), a.offset()) })
+        {
             image.destroy(ctx);
             return Err(Error::Vulkan {
                 what: format!("vkBindImageMemory ({})", desc.name),
@@ -120,7 +127,9 @@ impl Image {
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(desc.format)
             .subresource_range(subresource_range(desc.aspect));
-        match unsafe { ctx.device.create_image_view(&view_info, None) } {
+        match super::fault::point("create_image_view")
+            .and_then(|_| unsafe { ctx.device.create_image_view(&view_info, None) })
+        {
             Ok(v) => {
                 crate::trace!("create ImageView {} of {} {:?}", h(v), h(raw), desc.name);
                 image.view = v;

@@ -129,7 +129,9 @@ impl Instance {
             // Chained into instance creation so messages from vkCreateInstance itself are caught.
             info = info.push_next(&mut messenger_info).push_next(&mut features);
         }
-        let raw = match unsafe { entry.create_instance(&info, None) } {
+        let raw = match super::fault::point("create_instance")
+            .and_then(|_| unsafe { entry.create_instance(&info, None) })
+        {
             Ok(i) => i,
             Err(e) => {
                 // SAFETY: no messenger holds the pointer (instance creation failed).
@@ -163,7 +165,8 @@ impl Instance {
         };
         if validate {
             let du = ash::ext::debug_utils::Instance::new(&instance.entry, &instance.raw);
-            let messenger = unsafe { du.create_debug_utils_messenger(&messenger_info, None) }
+            let messenger = super::fault::point("create_debug_utils_messenger")
+                .and_then(|_| unsafe { du.create_debug_utils_messenger(&messenger_info, None) })
                 .ctx("vkCreateDebugUtilsMessengerEXT")?;
             crate::trace!(
                 "create DebugUtilsMessengerEXT {} (warnings and errors)",

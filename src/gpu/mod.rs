@@ -5,6 +5,7 @@
 pub mod barrier;
 pub mod buffer;
 pub mod device;
+pub mod fault;
 pub mod frame;
 pub mod image;
 pub mod instance;

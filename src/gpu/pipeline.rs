@@ -78,7 +78,8 @@ fn ubo_set_layout(
         .descriptor_count(1)
         .stage_flags(stages)];
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-    let l = unsafe { ctx.device.create_descriptor_set_layout(&info, None) }
+    let l = super::fault::point("create_descriptor_set_layout")
+        .and_then(|_| unsafe { ctx.device.create_descriptor_set_layout(&info, None) })
         .ctx(format!("vkCreateDescriptorSetLayout ({what})"))?;
     crate::trace!(
         "create DescriptorSetLayout {} {what}: binding 0 = uniform buffer ({stages:?})",
@@ -108,7 +109,8 @@ impl Pipelines {
             let info = vk::PipelineLayoutCreateInfo::default()
                 .set_layouts(&sets)
                 .push_constant_ranges(&push);
-            p.layout = unsafe { ctx.device.create_pipeline_layout(&info, None) }
+            p.layout = super::fault::point("create_pipeline_layout")
+                .and_then(|_| unsafe { ctx.device.create_pipeline_layout(&info, None) })
                 .ctx("vkCreatePipelineLayout")?;
             crate::trace!(
                 "create PipelineLayout {} sets [frame, material], push constants {} bytes (vertex)",
@@ -230,6 +232,8 @@ impl Pipelines {
             .dynamic_state(&dynamic)
             .layout(self.layout)
             .push_next(&mut rendering);
+        super::fault::point("create_graphics_pipelines")
+            .ctx(format!("vkCreateGraphicsPipelines ({name})"))?;
         let pipelines = unsafe {
             ctx.device
                 .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)

@@ -112,8 +112,9 @@ impl Renderer {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(r.ctx.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        r.command_pool =
-            unsafe { r.ctx.device.create_command_pool(&info, None) }.ctx("vkCreateCommandPool")?;
+        r.command_pool = super::fault::point("create_command_pool")
+            .and_then(|_| unsafe { r.ctx.device.create_command_pool(&info, None) })
+            .ctx("vkCreateCommandPool")?;
         crate::trace!(
             "create CommandPool {} (queue family {}, resettable buffers)",
             h(r.command_pool),
@@ -151,7 +152,8 @@ impl Renderer {
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(sets)
             .pool_sizes(&sizes);
-        self.descriptor_pool = unsafe { self.ctx.device.create_descriptor_pool(&info, None) }
+        self.descriptor_pool = super::fault::point("create_descriptor_pool")
+            .and_then(|_| unsafe { self.ctx.device.create_descriptor_pool(&info, None) })
             .ctx("vkCreateDescriptorPool")?;
         crate::trace!(
             "create DescriptorPool {} ({sets} sets, {sets} uniform buffers)",
@@ -315,14 +317,17 @@ impl Renderer {
             .command_pool(self.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        let cb = unsafe { dev.allocate_command_buffers(&info) }
+        let cb = super::fault::point("allocate_command_buffers")
+            .and_then(|_| unsafe { dev.allocate_command_buffers(&info) })
             .ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
         crate::trace!(
             "allocate CommandBuffer {} from pool {} ({what})",
             h(cb),
             h(self.command_pool)
         );
-        let fence = match unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) } {
+        let fence = match super::fault::point("create_fence")
+            .and_then(|_| unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) })
+        {
             Ok(f) => {
                 crate::trace!("create Fence {} ({what})", h(f));
                 f
@@ -349,7 +354,8 @@ impl Renderer {
                 .ctx(format!("vkEndCommandBuffer ({what})"))?;
             let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
-            dev.queue_submit2(self.ctx.queue, &submit, fence)
+            super::fault::point("queue_submit2")
+                .and_then(|_| dev.queue_submit2(self.ctx.queue, &submit, fence))
                 .ctx(format!("vkQueueSubmit2 ({what})"))?;
             crate::trace!("submit {} signalling fence {}; wait", h(cb), h(fence));
             wait_fence(dev, fence, what)
@@ -738,7 +744,8 @@ impl Renderer {
             let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
             crate::trace!("  end; submit {} signalling fence {}", h(cb), h(s.fence));
-            dev.queue_submit2(self.ctx.queue, &submit, s.fence)
+            super::fault::point("queue_submit2")
+                .and_then(|_| dev.queue_submit2(self.ctx.queue, &submit, s.fence))
                 .ctx("vkQueueSubmit2 (frame)")?;
         }
         s.in_flight = true;

@@ -32,7 +32,8 @@ pub fn create_module(ctx: &Context, name: &str) -> Result<vk::ShaderModule> {
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv(name)?))
         .map_err(|e| Error::runtime(format!("internal: shader {name} is not SPIR-V: {e}")))?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
-    let m = unsafe { ctx.device.create_shader_module(&info, None) }
+    let m = super::fault::point("create_shader_module")
+        .and_then(|_| unsafe { ctx.device.create_shader_module(&info, None) })
         .ctx(format!("vkCreateShaderModule ({name})"))?;
     crate::trace!(
         "create ShaderModule {} {name} ({} bytes of SPIR-V)",

@@ -1,0 +1,32 @@
+//! Fault injection for the tests: with LITMUS_FAULT_AT=N in the environment, the N-th Vulkan
+//! creation or allocation the process makes fails with ERROR_OUT_OF_DEVICE_MEMORY, so a test can
+//! make every site fail in turn and check the error and the teardown (no leaked object). Without
+//! the variable this is one relaxed atomic load per site.
+
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use ash::vk;
+
+static HITS: AtomicU64 = AtomicU64::new(0);
+
+fn fail_at() -> Option<u64> {
+    static AT: OnceLock<Option<u64>> = OnceLock::new();
+    *AT.get_or_init(|| {
+        std::env::var("LITMUS_FAULT_AT")
+            .ok()
+            .and_then(|v| v.parse().ok())
+    })
+}
+
+/// A creation or allocation site: fails if it is the one LITMUS_FAULT_AT names.
+pub fn point(what: &str) -> Result<(), vk::Result> {
+    let Some(at) = fail_at() else { return Ok(()) };
+    let hit = HITS.fetch_add(1, Ordering::Relaxed) + 1;
+    if hit == at {
+        crate::trace!("fault injected at site {hit}: {what}");
+        log::debug!("fault injected at site {hit}: {what}");
+        return Err(vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
+    }
+    Ok(())
+}
