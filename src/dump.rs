@@ -254,6 +254,17 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     for sw in &anim.sweeps {
         animate::check_sweep(scene, sw)?;
     }
+    // Three slots in flight and up to eight frames queued for the encoders.
+    let exr = opts.format == Format::Exr;
+    crate::render::check_memory(
+        scene.image.width,
+        scene.image.height,
+        3 + 8,
+        opts.depth,
+        exr,
+        opts.backend == Backend::Cpu,
+        opts.gpu.max_memory,
+    )?;
     let out = &opts.out;
     if out.exists() && !out.is_dir() {
         return Err(Error::input(format!(

@@ -132,6 +132,15 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
         }
     }
     let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
+    crate::render::check_memory(
+        scene.image.width,
+        scene.image.height,
+        1,
+        false,
+        false,
+        true,
+        opts.max_memory,
+    )?;
     let prepared = scene::prepare(&scene)?;
     let c = check(&prepared, opts)?;
     let coverage = Coverage::Alpha(c.sentinel);

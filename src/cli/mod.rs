@@ -63,6 +63,10 @@ struct GpuArgs {
     /// FILE (stderr without one).
     #[arg(long, global = true, value_name = "FILE", num_args = 0..=1, default_missing_value = "-")]
     trace: Option<PathBuf>,
+    /// Memory a render may use (e.g. 512M, 4G); a larger image fails at once with a message.
+    /// Default: half of the available memory.
+    #[arg(long, global = true, value_name = "SIZE", value_parser = crate::render::parse_bytes)]
+    max_memory: Option<u64>,
 }
 
 impl GpuArgs {
@@ -74,6 +78,7 @@ impl GpuArgs {
                 .as_deref()
                 .map(DeviceChoice::parse)
                 .unwrap_or_default(),
+            max_memory: self.max_memory,
         }
     }
 }
@@ -280,6 +285,15 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
     let start = Instant::now();
     let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
     check_output_path(&args.output)?;
+    crate::render::check_memory(
+        scene.image.width,
+        scene.image.height,
+        1,
+        false,
+        false,
+        args.backend == Backend::Cpu,
+        gpu.max_memory,
+    )?;
     let prepared = scene::prepare(&scene)?;
     let (image, device, table, json) = match args.backend {
         Backend::Gpu => {

@@ -251,7 +251,19 @@ impl Cx<'_> {
 
     /// A serde/TOML error, with the key taken from the offending line where there is one.
     fn toml_error(&self, e: &toml::de::Error) -> Error {
-        let msg = e.message().trim_end();
+        // serde names Rust types; say what the file should hold instead.
+        let msg = e
+            .message()
+            .trim_end()
+            .replace("expected i64", "expected an integer")
+            .replace("expected f64", "expected a number")
+            .replace("expected bool", "expected true or false")
+            .replace(
+                "expected a sequence",
+                "expected an array such as [1.0, 0.5, 0.0]",
+            )
+            .replace("expected a string", "expected a string in quotes");
+        let msg = msg.as_str();
         let Some(span) = e.span() else {
             return Error::input(format!("{}: {msg}", self.file));
         };

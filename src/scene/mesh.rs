@@ -82,6 +82,9 @@ pub enum MeshSource {
     },
 }
 
+/// The largest OBJ file read.
+pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+
 /// The most triangles one procedural mesh may have: bounds memory and time for absurd parameters.
 pub const MAX_TRIANGLES: u64 = 16 << 20;
 
@@ -247,6 +250,21 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
             "{shown}: is a directory, expected an OBJ file"
         )));
     }
+    if meta.len() > MAX_OBJ_BYTES {
+        return Err(Error::input(format!(
+            "{shown}: {} bytes; OBJ files of at most {MAX_OBJ_BYTES} bytes are read",
+            meta.len()
+        )));
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        Error::input(format!(
+            "{shown}: not a text OBJ file (invalid UTF-8 at byte {})",
+            e.valid_up_to()
+        ))
+    })?;
+    super::objcheck::check(text, &shown)?;
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
@@ -509,7 +527,7 @@ mod obj_tests {
             .unwrap()
             .to_string();
         assert!(
-            e.ends_with("empty.obj: the OBJ file has no triangles"),
+            e.ends_with("empty.obj: the OBJ file has no faces (`f` lines)"),
             "{e}"
         );
         let e = load(&MeshSource::Obj(d.join("none.obj")), Path::new("/"))

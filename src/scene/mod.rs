@@ -7,6 +7,7 @@
 
 pub mod format;
 pub mod mesh;
+mod objcheck;
 
 use std::path::PathBuf;
 use std::sync::Arc;

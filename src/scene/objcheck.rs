@@ -1,0 +1,159 @@
+//! A line-by-line check of an OBJ file before tobj reads it, so a broken file is reported with
+//! the line that breaks it (tobj's own errors do not say where).
+
+use crate::error::{Error, Result};
+
+/// Check the statements litmus uses (v, vn, vt, f); others are left to tobj, which ignores them.
+pub fn check(text: &str, file: &str) -> Result<()> {
+    let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    let mut faces = 0usize;
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        let err = |msg: String| Error::input(format!("{file}:{}: {msg}", i + 1));
+        let mut words = line.split_whitespace();
+        let Some(kw) = words.next() else { continue };
+        let rest: Vec<&str> = words.collect();
+        let numbers = |need: usize, what: &str| -> Result<()> {
+            if rest.len() < need {
+                return Err(err(format!(
+                    "`{kw}` needs {need} numbers ({what}), found {}",
+                    rest.len()
+                )));
+            }
+            for w in &rest[..need] {
+                match w.parse::<f64>() {
+                    Ok(x) if x.is_finite() && x.abs() < 1e30 => {}
+                    _ => {
+                        return Err(err(format!(
+                            "`{kw}`: expected a finite number, found `{w}`"
+                        )));
+                    }
+                }
+            }
+            Ok(())
+        };
+        match kw {
+            "v" => {
+                numbers(3, "x y z")?;
+                v += 1;
+            }
+            "vn" => {
+                numbers(3, "x y z")?;
+                vn += 1;
+            }
+            "vt" => {
+                numbers(1, "u [v [w]]")?;
+                vt += 1;
+            }
+            "f" => {
+                if rest.len() < 3 {
+                    return Err(err(format!(
+                        "a face needs at least 3 vertices, found {}",
+                        rest.len()
+                    )));
+                }
+                for corner in &rest {
+                    let parts: Vec<&str> = corner.split('/').collect();
+                    if parts.len() > 3 || parts[0].is_empty() {
+                        return Err(err(format!(
+                            "malformed face vertex `{corner}`: expected v, v/vt, v//vn or v/vt/vn"
+                        )));
+                    }
+                    for (k, (p, count, what)) in [
+                        (parts[0], v, "vertex"),
+                        (
+                            parts.get(1).copied().unwrap_or(""),
+                            vt,
+                            "texture coordinate",
+                        ),
+                        (parts.get(2).copied().unwrap_or(""), vn, "normal"),
+                    ]
+                    .into_iter()
+                    .enumerate()
+                    {
+                        if p.is_empty() && k > 0 {
+                            continue;
+                        }
+                        let idx: i64 = p.parse().map_err(|_| {
+                            err(format!(
+                                "malformed face vertex `{corner}`: `{p}` is not an index"
+                            ))
+                        })?;
+                        // OBJ indices start at 1; negative ones count back from the last defined.
+                        let ok = if idx > 0 {
+                            idx <= count
+                        } else {
+                            idx < 0 && -idx <= count
+                        };
+                        if !ok {
+                            return Err(err(if idx == 0 {
+                                format!("face {what} index 0: OBJ indices start at 1")
+                            } else {
+                                format!(
+                                    "face {what} index {idx} out of range: {count} defined so far"
+                                )
+                            }));
+                        }
+                    }
+                }
+                faces += 1;
+            }
+            _ => {}
+        }
+    }
+    if faces == 0 {
+        return Err(Error::input(format!(
+            "{file}: the OBJ file has no faces (`f` lines)"
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> String {
+        check(text, "m.obj").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn broken_files_name_the_line() {
+        let v = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+        check(&format!("{v}f 1 2 3\n"), "m.obj").unwrap();
+        check(&format!("{v}vn 0 0 1\nf -3//1 -2//1 -1//1\n"), "m.obj").unwrap();
+        assert_eq!(
+            err(&format!("{v}f 1 2 4\n")),
+            "m.obj:4: face vertex index 4 out of range: 3 defined so far"
+        );
+        assert_eq!(
+            err(&format!("{v}f 0 1 2\n")),
+            "m.obj:4: face vertex index 0: OBJ indices start at 1"
+        );
+        assert_eq!(
+            err(&format!("{v}f 1 2\n")),
+            "m.obj:4: a face needs at least 3 vertices, found 2"
+        );
+        assert_eq!(
+            err(&format!("{v}f 1 x 3\n")),
+            "m.obj:4: malformed face vertex `x`: `x` is not an index"
+        );
+        assert_eq!(
+            err(&format!("{v}f 1//2 2 3\n")),
+            "m.obj:4: face normal index 2 out of range: 0 defined so far"
+        );
+        assert_eq!(
+            err("v 0 nan 0\n"),
+            "m.obj:1: `v`: expected a finite number, found `nan`"
+        );
+        assert_eq!(
+            err("v 0 0\n"),
+            "m.obj:1: `v` needs 3 numbers (x y z), found 2"
+        );
+        assert_eq!(err(v), "m.obj: the OBJ file has no faces (`f` lines)");
+        assert_eq!(
+            err(&format!("{v}f 1/2/3/4 2 3\n")),
+            "m.obj:4: malformed face vertex `1/2/3/4`: expected v, v/vt, v//vn or v/vt/vn"
+        );
+    }
+}
