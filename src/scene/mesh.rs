@@ -265,13 +265,28 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
         ))
     })?;
     super::objcheck::check(text, &shown)?;
+    // tobj panics on some malformed MTL lines: check the MTL files the OBJ names first.
+    let dir = path.parent().unwrap_or(Path::new("."));
+    for lib in super::objcheck::mtllibs(text) {
+        let p = dir.join(&lib);
+        if let Ok(mtl) = std::fs::read(&p) {
+            let mtl = String::from_utf8_lossy(&mtl);
+            super::objcheck::check_mtl(&mtl, &p.display().to_string())?;
+        }
+    }
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
         ..Default::default()
     };
-    let (models, materials) = tobj::load_obj(path, &options)
-        .map_err(|e| Error::input(format!("{shown}: not a valid OBJ file: {e}")))?;
+    // A panic inside tobj is still an input error, not a crash.
+    let loaded = std::panic::catch_unwind(|| tobj::load_obj(path, &options)).map_err(|_| {
+        Error::input(format!(
+            "{shown}: not a valid OBJ/MTL file (the OBJ reader failed on it)"
+        ))
+    })?;
+    let (models, materials) =
+        loaded.map_err(|e| Error::input(format!("{shown}: not a valid OBJ file: {e}")))?;
     let materials = match materials {
         Ok(m) => m,
         Err(e) => {

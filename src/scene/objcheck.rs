@@ -109,12 +109,77 @@ pub fn check(text: &str, file: &str) -> Result<()> {
     Ok(())
 }
 
+/// Check an MTL file's color and number statements (tobj panics on some malformed ones).
+pub fn check_mtl(text: &str, file: &str) -> Result<()> {
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        let mut words = line.split_whitespace();
+        let Some(kw) = words.next() else { continue };
+        let rest: Vec<&str> = words.collect();
+        let need = match kw {
+            "Ka" | "Kd" | "Ks" | "Ke" | "Kt" | "Tf" => 3,
+            "Ns" | "Ni" | "d" | "Tr" | "illum" => 1,
+            _ => continue,
+        };
+        let err = |msg: String| Error::input(format!("{file}:{}: {msg}", i + 1));
+        if rest.len() < need {
+            return Err(err(format!(
+                "`{kw}` needs {need} number{}, found {}",
+                if need > 1 { "s" } else { "" },
+                rest.len()
+            )));
+        }
+        for w in &rest[..need] {
+            match w.parse::<f64>() {
+                Ok(x) if x.is_finite() => {}
+                _ => {
+                    return Err(err(format!(
+                        "`{kw}`: expected a finite number, found `{w}`"
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The MTL files an OBJ file names (`mtllib a.mtl b.mtl`).
+pub fn mtllibs(text: &str) -> Vec<String> {
+    text.lines()
+        .filter_map(|l| l.split('#').next()?.trim().strip_prefix("mtllib "))
+        .flat_map(|rest| {
+            rest.split_whitespace()
+                .map(String::from)
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn err(text: &str) -> String {
         check(text, "m.obj").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn broken_mtl_files_name_the_line() {
+        check_mtl("newmtl a\nKd 0.5 0.5 0.5\nNs 10\n", "m.mtl").unwrap();
+        assert_eq!(
+            check_mtl("newmtl a\nKd\n", "m.mtl")
+                .unwrap_err()
+                .to_string(),
+            "m.mtl:2: `Kd` needs 3 numbers, found 0"
+        );
+        assert_eq!(
+            check_mtl("Ns x\n", "m.mtl").unwrap_err().to_string(),
+            "m.mtl:1: `Ns`: expected a finite number, found `x`"
+        );
+        assert_eq!(
+            mtllibs("mtllib a.mtl b.mtl\nv 0 0 0\nmtllib c.mtl # x\n"),
+            ["a.mtl", "b.mtl", "c.mtl"]
+        );
     }
 
     #[test]
