@@ -75,3 +75,36 @@ fn every_creation_and_allocation_site_fails_cleanly() {
         "a dump with three slots and depth has more sites ({dump}) than a render ({render})"
     );
 }
+
+#[test]
+fn no_driver_is_a_runtime_error_that_says_what_to_install() {
+    let dir = common::temp_dir("nodriver");
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["render", "-o", "out.png"])
+        .current_dir(&dir)
+        // The loader finds no driver at all.
+        .env("VK_ICD_FILENAMES", dir.join("no-such-icd.json"))
+        .env("VK_DRIVER_FILES", dir.join("no-such-icd.json"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("no Vulkan 1.3 driver found")
+            && err.contains("apt-get install libvulkan1 mesa-vulkan-drivers"),
+        "{err}"
+    );
+    assert!(!dir.join("out.png").exists());
+    // The CPU backend needs no Vulkan driver at all.
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["render", "--backend", "cpu", "-o", "cpu.png"])
+        .current_dir(&dir)
+        .env("VK_ICD_FILENAMES", dir.join("no-such-icd.json"))
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "the CPU model needs no Vulkan driver: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
