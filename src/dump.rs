@@ -421,33 +421,13 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                     let slot = k % slots;
                     if in_flight.len() == slots {
                         let (s, j) = in_flight.pop_front().expect("full");
-                        let o = r.collect(s)?;
-                        add_gpu(&mut gpu_total, o.stats);
-                        sink.push(
-                            Job {
-                                index: j,
-                                image: o.image,
-                                hdr: o.hdr,
-                                depth: o.depth,
-                            },
-                            values_of(j),
-                        )?;
+                        collect_into(&mut r, s, j, &mut sink, &mut gpu_total, values_of(j))?;
                     }
                     r.submit(slot, &frame_at(i)?)?;
                     in_flight.push_back((slot, i));
                 }
                 while let Some((s, j)) = in_flight.pop_front() {
-                    let o = r.collect(s)?;
-                    add_gpu(&mut gpu_total, o.stats);
-                    sink.push(
-                        Job {
-                            index: j,
-                            image: o.image,
-                            hdr: o.hdr,
-                            depth: o.depth,
-                        },
-                        values_of(j),
-                    )?;
+                    collect_into(&mut r, s, j, &mut sink, &mut gpu_total, values_of(j))?;
                 }
                 Ok(())
             })(),
@@ -476,6 +456,28 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         gpu_stats: gpu_total,
         cpu_stats: cpu_total,
     })
+}
+
+/// Wait for the frame in `slot` (frame index `index`) and hand it to the encoders.
+fn collect_into(
+    r: &mut Renderer,
+    slot: usize,
+    index: u64,
+    sink: &mut Sink,
+    total: &mut Option<crate::gpu::PipelineStats>,
+    values: String,
+) -> Result<()> {
+    let o = r.collect(slot)?;
+    add_gpu(total, o.stats);
+    sink.push(
+        Job {
+            index,
+            image: o.image,
+            hdr: o.hdr,
+            depth: o.depth,
+        },
+        values,
+    )
 }
 
 fn add_gpu(total: &mut Option<crate::gpu::PipelineStats>, s: Option<crate::gpu::PipelineStats>) {
