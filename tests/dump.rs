@@ -449,3 +449,51 @@ fn exr_frames_hold_the_unclamped_lighting_model() {
         );
     }
 }
+
+#[test]
+fn a_full_disk_stops_the_dump_with_complete_frames_only() {
+    let dir = setup("full");
+    let small = dir.join("small");
+    std::fs::create_dir_all(&small).unwrap();
+    // A 300 KiB file system (root can mount tmpfs; elsewhere the test has nothing to check).
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=300k", "tmpfs"])
+        .arg(&small)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("note: cannot mount a small tmpfs here; the disk-full check was skipped");
+        return;
+    }
+    let o = litmus(&dir, &["dump", "--frames", "20", "--out", "small/frames"]);
+    let out = small.join("frames");
+    let names = files(&out);
+    let manifest = std::fs::read_to_string(out.join("frames.csv")).unwrap_or_default();
+    let frames: Vec<Vec<u8>> = names
+        .iter()
+        .filter(|n| n.starts_with("frame_"))
+        .map(|n| std::fs::read(out.join(n)).unwrap())
+        .collect();
+    let _ = Command::new("umount").arg(&small).status();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("No space left on device"), "{}", text(&o));
+    assert!(
+        names.iter().all(|n| !n.ends_with(".tmp")),
+        "a temporary file was left: {names:?}"
+    );
+    assert!(!frames.is_empty() && frames.len() < 20, "{names:?}");
+    for (n, bytes) in names
+        .iter()
+        .filter(|n| n.starts_with("frame_"))
+        .zip(&frames)
+    {
+        assert!(
+            manifest.contains(n.as_str()),
+            "{n} is on disk but not in frames.csv"
+        );
+        assert!(
+            image::load_from_memory(bytes).is_ok(),
+            "{n} is not a complete PNG"
+        );
+    }
+}
