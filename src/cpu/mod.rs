@@ -154,6 +154,97 @@ pub fn coverage_counts(prepared: &Prepared) -> Vec<u32> {
     counts
 }
 
+/// What every tile needs to draw itself.
+struct TileCtx<'a> {
+    setups: &'a [Setup],
+    bins: &'a [Vec<u32>],
+    materials: &'a [MaterialParams],
+    env: &'a Environment,
+    out: Outputs,
+    perspective: bool,
+    width: u32,
+    height: u32,
+    tiles_x: u32,
+    background: glam::Vec4,
+}
+
+/// One tile's pixels, depth and counters.
+struct TileOut {
+    x0: u32,
+    y0: u32,
+    color: Vec<glam::Vec4>,
+    depth: Vec<f32>,
+    covered: u64,
+    shaded: u64,
+    blocks: u64,
+}
+
+/// Draw one tile with the CPU's FMA instructions when it has them. `mul_add` is exactly rounded
+/// either way (hardware or libm), so the pixels are the same; only the speed differs.
+fn shade_tile_dispatch(tc: &TileCtx, index: u32) -> TileOut {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has FMA (checked just above).
+            return unsafe { shade_tile_fma(tc, index) };
+        }
+    }
+    shade_tile(tc, index)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn shade_tile_fma(tc: &TileCtx, index: u32) -> TileOut {
+    shade_tile(tc, index)
+}
+
+/// Rasterize and shade every triangle binned to tile `index`, in submission order.
+#[inline(always)]
+fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
+    let (tx, ty) = (index % tc.tiles_x, index / tc.tiles_x);
+    let (x0, y0) = (tx * TILE, ty * TILE);
+    let (w, h) = (TILE.min(tc.width - x0), TILE.min(tc.height - y0));
+    let mut color = vec![tc.background; (w * h) as usize];
+    let mut depth = vec![1.0f32; (w * h) as usize];
+    let (mut covered, mut shaded, mut blocks) = (0u64, 0u64, 0u64);
+    for &i in &tc.bins[index as usize] {
+        let t = &tc.setups[i as usize];
+        // 4x4 blocks of this tile the triangle touches (TILE / 4 = 16 per side).
+        let mut touched = [0u64; 4];
+        let m = &tc.materials[t.material];
+        for py in t.min_y.max(y0)..=t.max_y.min(y0 + h - 1) {
+            for px in t.min_x.max(x0)..=t.max_x.min(x0 + w - 1) {
+                if !t.covers(px, py) {
+                    continue;
+                }
+                covered += 1;
+                let b = ((py - y0) / 4) * (TILE / 4) + (px - x0) / 4;
+                touched[(b / 64) as usize] |= 1 << (b % 64);
+                let k = ((py - y0) * w + (px - x0)) as usize;
+                // Depth test LESS against the buffer cleared to 1.0 (NaN fails it).
+                let z = t.depth_at(px, py);
+                if z.partial_cmp(&depth[k]) != Some(std::cmp::Ordering::Less) {
+                    continue;
+                }
+                depth[k] = z;
+                shaded += 1;
+                let attrs = t.attributes(px, py, tc.perspective);
+                color[k] = fragment::shade_fragment(&attrs, &t.flat, t.front, tc.out, tc.env, m);
+            }
+        }
+        blocks += touched.iter().map(|w| w.count_ones() as u64).sum::<u64>();
+    }
+    TileOut {
+        x0,
+        y0,
+        color,
+        depth,
+        covered,
+        shaded,
+        blocks,
+    }
+}
+
 /// Render a prepared scene on the CPU.
 pub fn render(prepared: &Prepared) -> Rgba8 {
     render_with_depth(prepared).0
@@ -212,51 +303,35 @@ fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>, 
     }
 
     let background = glam::Vec4::from(s.image.background);
-    #[allow(clippy::type_complexity)]
-    let tiles: Vec<(u32, u32, Vec<glam::Vec4>, Vec<f32>, u64, u64, u64)> = (0..tiles_x * tiles_y)
+    let tc = TileCtx {
+        setups: &setups,
+        bins: &bins,
+        materials: &materials,
+        env: &env,
+        out,
+        perspective,
+        width,
+        height,
+        tiles_x,
+        background,
+    };
+    let tiles: Vec<TileOut> = (0..tiles_x * tiles_y)
         .into_par_iter()
-        .map(|index| {
-            let (tx, ty) = (index % tiles_x, index / tiles_x);
-            let (x0, y0) = (tx * TILE, ty * TILE);
-            let (w, h) = (TILE.min(width - x0), TILE.min(height - y0));
-            let mut color = vec![background; (w * h) as usize];
-            let mut depth = vec![1.0f32; (w * h) as usize];
-            let (mut covered, mut shaded, mut blocks) = (0u64, 0u64, 0u64);
-            for &i in &bins[index as usize] {
-                let t = &setups[i as usize];
-                // 4x4 blocks of this tile the triangle touches (TILE / 4 = 16 per side).
-                let mut touched = [0u64; 4];
-                let m = &materials[t.material];
-                for py in t.min_y.max(y0)..=t.max_y.min(y0 + h - 1) {
-                    for px in t.min_x.max(x0)..=t.max_x.min(x0 + w - 1) {
-                        if !t.covers(px, py) {
-                            continue;
-                        }
-                        covered += 1;
-                        let b = ((py - y0) / 4) * (TILE / 4) + (px - x0) / 4;
-                        touched[(b / 64) as usize] |= 1 << (b % 64);
-                        let k = ((py - y0) * w + (px - x0)) as usize;
-                        // Depth test LESS against the buffer cleared to 1.0 (NaN fails it).
-                        let z = t.depth_at(px, py);
-                        if z.partial_cmp(&depth[k]) != Some(std::cmp::Ordering::Less) {
-                            continue;
-                        }
-                        depth[k] = z;
-                        shaded += 1;
-                        let attrs = t.attributes(px, py, perspective);
-                        let c = fragment::shade_fragment(&attrs, &t.flat, t.front, out, &env, m);
-                        color[k] = c;
-                    }
-                }
-                blocks += touched.iter().map(|w| w.count_ones() as u64).sum::<u64>();
-            }
-            (x0, y0, color, depth, covered, shaded, blocks)
-        })
+        .map(|index| shade_tile_dispatch(&tc, index))
         .collect();
 
     let mut image = vec![background; (width * height) as usize];
     let mut depth_buffer = vec![1.0f32; (width * height) as usize];
-    for (x0, y0, color, depth, covered, shaded, blocks) in tiles {
+    for TileOut {
+        x0,
+        y0,
+        color,
+        depth,
+        covered,
+        shaded,
+        blocks,
+    } in tiles
+    {
         stats.fragment_invocations_4x4 += 16 * blocks;
         stats.fragments_covered += covered;
         stats.fragments_shaded += shaded;
