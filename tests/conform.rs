@@ -375,7 +375,7 @@ fn the_report_references_only_existing_images_and_renders_in_a_browser() {
         return;
     }
     let profile = dir.join("profile");
-    let o = Command::new(chromium)
+    let mut child = Command::new(chromium)
         .args([
             "--headless",
             "--no-sandbox",
@@ -389,8 +389,20 @@ fn the_report_references_only_existing_images_and_renders_in_a_browser() {
         .arg(format!("--user-data-dir={}", profile.display()))
         .arg("--dump-dom")
         .arg(format!("file://{}", r.join("report.html").display()))
-        .output()
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
         .expect("chromium runs");
+    // Never let a stuck browser hang the test suite.
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(90) {
+            let _ = child.kill();
+            panic!("chromium did not finish within 90 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
     let dom = String::from_utf8_lossy(&o.stdout);
     // The page's script records, after load, how many images decoded.
     assert!(
