@@ -627,110 +627,29 @@ impl Renderer {
                     1,
                 );
             }
-            let to_copy = [barrier::image(
-                s.color.raw,
-                vk::ImageAspectFlags::COLOR,
+            let texel = if self.hdr { 16 } else { 4 };
+            record_readback(
+                dev,
+                cb,
+                &s.color,
                 vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
                 vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_READ,
-            )];
-            dev.cmd_pipeline_barrier2(
-                cb,
-                &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
+                s.readback.raw,
+                (s.row_pitch / texel) as u32,
             );
-            let region = vk::BufferImageCopy::default()
-                .buffer_offset(0)
-                .buffer_row_length((s.row_pitch / if self.hdr { 16 } else { 4 }) as u32)
-                .buffer_image_height(self.height)
-                .image_subresource(
-                    vk::ImageSubresourceLayers::default()
-                        .aspect_mask(vk::ImageAspectFlags::COLOR)
-                        .layer_count(1),
-                )
-                .image_extent(vk::Extent3D {
-                    width: self.width,
-                    height: self.height,
-                    depth: 1,
-                });
             if let Some(depth_buf) = &s.depth_readback {
-                let to_copy = [barrier::image(
-                    s.depth.raw,
-                    vk::ImageAspectFlags::DEPTH,
+                record_readback(
+                    dev,
+                    cb,
+                    &s.depth,
                     vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                     vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
                     vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_READ,
-                )];
-                dev.cmd_pipeline_barrier2(
-                    cb,
-                    &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
-                );
-                let region = vk::BufferImageCopy::default()
-                    .image_subresource(
-                        vk::ImageSubresourceLayers::default()
-                            .aspect_mask(vk::ImageAspectFlags::DEPTH)
-                            .layer_count(1),
-                    )
-                    .image_extent(vk::Extent3D {
-                        width: self.width,
-                        height: self.height,
-                        depth: 1,
-                    });
-                crate::trace!(
-                    "    copy Image {} depth -> Buffer {}",
-                    h(s.depth.raw),
-                    h(depth_buf.raw)
-                );
-                dev.cmd_copy_image_to_buffer(
-                    cb,
-                    s.depth.raw,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                     depth_buf.raw,
-                    &[region],
-                );
-                let to_host = [barrier::buffer(
-                    depth_buf.raw,
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_WRITE,
-                    vk::PipelineStageFlags2::HOST,
-                    vk::AccessFlags2::HOST_READ,
-                )];
-                dev.cmd_pipeline_barrier2(
-                    cb,
-                    &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
+                    self.width,
                 );
             }
-            crate::trace!(
-                "    copy Image {} (TRANSFER_SRC_OPTIMAL) -> Buffer {}: {}x{}, row length {} texels",
-                h(s.color.raw),
-                h(s.readback.raw),
-                self.width,
-                self.height,
-                s.row_pitch / if self.hdr { 16 } else { 4 }
-            );
-            dev.cmd_copy_image_to_buffer(
-                cb,
-                s.color.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                s.readback.raw,
-                &[region],
-            );
-            let to_host = [barrier::buffer(
-                s.readback.raw,
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_WRITE,
-                vk::PipelineStageFlags2::HOST,
-                vk::AccessFlags2::HOST_READ,
-            )];
-            dev.cmd_pipeline_barrier2(
-                cb,
-                &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
-            );
             if s.timestamps != vk::QueryPool::null() {
                 dev.cmd_write_timestamp2(
                     cb,
@@ -847,6 +766,76 @@ impl Renderer {
             },
             gpu,
         })
+    }
+}
+
+/// Record the copy of a whole target into a host-visible buffer: the target to TRANSFER_SRC after
+/// the writes named by `src_stage`/`src_access`, the copy, then the buffer made visible to the host.
+#[allow(clippy::too_many_arguments)]
+unsafe fn record_readback(
+    dev: &ash::Device,
+    cb: vk::CommandBuffer,
+    image: &super::image::Image,
+    layout: vk::ImageLayout,
+    src_stage: vk::PipelineStageFlags2,
+    src_access: vk::AccessFlags2,
+    buffer: vk::Buffer,
+    row_length: u32,
+) {
+    let to_copy = [barrier::image(
+        image.raw,
+        image.aspect,
+        layout,
+        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        src_stage,
+        src_access,
+        vk::PipelineStageFlags2::COPY,
+        vk::AccessFlags2::TRANSFER_READ,
+    )];
+    let (width, height) = (image.extent.width, image.extent.height);
+    let region = vk::BufferImageCopy::default()
+        .buffer_row_length(row_length)
+        .buffer_image_height(height)
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(image.aspect)
+                .layer_count(1),
+        )
+        .image_extent(vk::Extent3D {
+            width,
+            height,
+            depth: 1,
+        });
+    let to_host = [barrier::buffer(
+        buffer,
+        vk::PipelineStageFlags2::COPY,
+        vk::AccessFlags2::TRANSFER_WRITE,
+        vk::PipelineStageFlags2::HOST,
+        vk::AccessFlags2::HOST_READ,
+    )];
+    crate::trace!(
+        "    copy Image {} {} -> Buffer {}: {width}x{height}, row length {row_length} texels ({})",
+        h(image.raw),
+        format!("{:?}", image.aspect).to_lowercase(),
+        h(buffer),
+        image.name
+    );
+    unsafe {
+        dev.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
+        );
+        dev.cmd_copy_image_to_buffer(
+            cb,
+            image.raw,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            buffer,
+            &[region],
+        );
+        dev.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
+        );
     }
 }
 
