@@ -17,7 +17,7 @@ use crate::animate::{self, Animation};
 use crate::error::{Error, Result};
 use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
 use crate::pixels::{Rgba8, write_atomic};
-use crate::render::{GpuOptions, check_validation};
+use crate::render::{GpuOptions, validated};
 use crate::scene::{Prepared, Scene};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -438,8 +438,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         }
         render_result.and(finish)
     })();
-    check_validation(&log)?;
-    result?;
+    validated(&log, result)?;
     bar.finish();
     // The final manifest: every completed frame, sorted by index.
     let mut text = header;

@@ -9,7 +9,7 @@ use font8x8::UnicodeFonts;
 use crate::error::Result;
 use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
 use crate::pixels::{Rgba8, write_atomic};
-use crate::render::{GpuOptions, check_validation};
+use crate::render::{GpuOptions, validated};
 use crate::scene::{self, Prepared};
 
 /// One cell's side lengths (pixels).
@@ -320,6 +320,5 @@ pub fn make(out: &Path, cpu: bool, opts: &GpuOptions) -> Result<Vec<(String, u32
         write_atomic(&out.join("index.html"), html(&sheets, &backend).as_bytes())?;
         Ok(written)
     })();
-    check_validation(&log)?;
-    result
+    validated(&log, result)
 }

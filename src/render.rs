@@ -53,8 +53,7 @@ pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
         Ok((out, device))
         // renderer and then the context drop here, before the log is read.
     })();
-    check_validation(&log)?;
-    let (out, device) = result?;
+    let (out, device) = validated(&log, result)?;
     Ok(Rendered {
         image: out.image,
         gpu: out.gpu,
@@ -64,13 +63,25 @@ pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
     })
 }
 
-/// An error if the validation layer said anything.
+/// `result`, checked against the validation log: the work's own error comes first (the
+/// messages are on stderr already), then any validation message or leak.
+pub fn validated<T>(log: &ValidationLog, result: Result<T>) -> Result<T> {
+    let value = result?;
+    check_validation(log)?;
+    Ok(value)
+}
+
+/// An error if the validation layer said anything, or a device was torn down with something
+/// still alive.
 pub fn check_validation(log: &ValidationLog) -> Result<()> {
-    match log.count() {
-        0 => Ok(()),
-        n => Err(Error::runtime(format!(
+    match (log.count(), log.leaks()) {
+        (0, 0) => Ok(()),
+        (n, 0) => Err(Error::runtime(format!(
             "the Vulkan validation layer reported {n} message(s) (printed above); this is a litmus bug or a driver bug"
         ))),
+        _ => Err(Error::runtime(
+            "Vulkan objects or memory were still alive when the device was destroyed (printed above); this is a litmus bug",
+        )),
     }
 }
 

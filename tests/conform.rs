@@ -469,3 +469,56 @@ fn list_show_and_bad_arguments() {
         assert!(text(&o).contains(expect), "{args:?}: {}", text(&o));
     }
 }
+
+/// Validation messages are counted over a worker's whole life: one in pipeline creation (the
+/// first thing a case does on a fresh worker) fails that case; a leak at the worker's device
+/// teardown, outside any case, fails the run.
+#[test]
+fn validation_messages_anywhere_in_a_worker_fail_the_case_or_the_run() {
+    let dir = temp_dir("worker-validation");
+    let run = |misuse: &str, out: &str| {
+        Command::new(env!("CARGO_BIN_EXE_litmus"))
+            .args(["conform", "--filter", "litmus.raster.fan.*", "--out", out])
+            .current_dir(&dir)
+            .env("LITMUS_VALIDATE", "1")
+            .env("LITMUS_MISUSE", misuse)
+            .env_remove("LITMUS_CONFORM_SELFTEST")
+            .output()
+            .unwrap()
+    };
+    let o = run("pipeline", "p");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let rows = std::fs::read_to_string(dir.join("p/results.csv")).unwrap();
+    let rows: Vec<&str> = rows.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    for r in &rows {
+        assert!(
+            r.contains(",Fail,") && r.contains("validation: 1 messages"),
+            "{r}"
+        );
+    }
+
+    let o = run("leak", "l");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert_eq!(status_of(&dir.join("l"), "litmus.raster.fan.n_8"), "Pass");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("l/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["ok"], false);
+    let errors = summary["errors"].as_array().unwrap();
+    assert!(!errors.is_empty());
+    for e in errors {
+        let e = e.as_str().unwrap();
+        assert!(
+            e.starts_with("a worker exited with code 1 at teardown: the validation layer or the leak check reported 2 message(s) outside any case"),
+            "{e}"
+        );
+    }
+    assert!(
+        text(&o).contains("error(s) outside the cases"),
+        "{}",
+        text(&o)
+    );
+    let html = std::fs::read_to_string(dir.join("l/report.html")).unwrap();
+    assert!(html.contains("Run error: a worker exited with code 1 at teardown"));
+}

@@ -1,79 +1,225 @@
-//! Fault injection: every Vulkan creation and allocation site made to fail in turn
-//! (LITMUS_FAULT_AT=N). Each failure is a clear error (exit 1), the teardown leaves nothing
-//! behind (the validation layer, which reports leaked objects at device destruction, says
-//! nothing), and no output file is written.
+//! Fault injection: every Vulkan creation and allocation site of every command that makes
+//! Vulkan objects (render, dump with depth in PNG and EXR, gallery, bench, a conformance
+//! worker) is made to fail in turn (LITMUS_FAULT_AT=N). Each failure must be one clear error
+//! line and nothing else on stderr: no validation message, no leak (litmus's own check of live
+//! objects and of the allocator's live allocations at device teardown, or gpu-allocator's
+//! warning), no panic; and no output file.
 
 mod common;
 
-use std::process::Command;
+use std::io::Write;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
 
-fn sweep(tag: &str, args: &[&str], output: &str) -> usize {
-    let dir = common::temp_dir(tag);
-    for n in 1..=200 {
-        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
-            .arg("--validate")
-            .args(args)
-            .current_dir(&dir)
-            .env("LITMUS_FAULT_AT", n.to_string())
-            .output()
+/// Sites of a render of the built-in scene (the figure the README gives).
+const RENDER_SITES: usize = 43;
+
+/// What stderr may hold after an injected fault: exactly one line, the error (after the
+/// `litmus: note:` lines some commands start with).
+fn assert_one_error_line(tag: &str, n: usize, err: &str) {
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.starts_with("litmus: note:"))
+        .collect();
+    assert!(
+        lines.len() == 1
+            && lines[0].starts_with("litmus: error:")
+            && (lines[0].contains("failed") || lines[0].contains("cannot allocate")),
+        "{tag} fault {n}: stderr must be one error line, found:\n{err}"
+    );
+}
+
+/// No temporary file anywhere below `dir`, and every frame on disk is in its frames.csv.
+fn assert_nothing_half_written(tag: &str, n: usize, dir: &Path) {
+    for e in walk(dir) {
+        let name = e.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(!name.ends_with(".tmp"), "{tag} fault {n}: left {name}");
+        if name.starts_with("frame_") || name.starts_with("depth_") {
+            let manifest =
+                std::fs::read_to_string(e.parent().unwrap().join("frames.csv")).unwrap_or_default();
+            assert!(
+                manifest.contains(&name),
+                "{tag} fault {n}: {name} is not in frames.csv"
+            );
+        }
+    }
+}
+
+fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+fn run(dir: &Path, args: &[&str], fault: usize, stdin: Option<&str>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    c.arg("--validate")
+        .args(args)
+        .current_dir(dir)
+        .env("LITMUS_FAULT_AT", fault.to_string())
+        .env_remove("LITMUS_MISUSE")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .stdin(if stdin.is_some() {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        });
+    let mut child = c.spawn().expect("litmus runs");
+    if let Some(text) = stdin {
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(text.as_bytes())
             .unwrap();
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// Make sites 1, 2, ... fail until the command succeeds; returns the number of sites. `done`
+/// is a file a successful run writes last; after a fault it must not exist.
+fn sweep(tag: &str, args: &[&str], done: Option<&str>) -> usize {
+    sweep_sites(tag, args, done, 1..=400)
+}
+
+fn sweep_sites(
+    tag: &str,
+    args: &[&str],
+    done: Option<&str>,
+    sites: impl Iterator<Item = usize>,
+) -> usize {
+    let dir = common::temp_dir(tag);
+    for n in sites {
+        let o = run(&dir, args, n, None);
         let err = String::from_utf8_lossy(&o.stderr);
         if o.status.success() {
-            assert!(dir.join(output).exists(), "{tag}: no output after success");
+            assert!(
+                err.lines().all(|l| l.starts_with("litmus: note:")),
+                "{tag}: a clean run printed:\n{err}"
+            );
+            if let Some(d) = done {
+                assert!(dir.join(d).exists(), "{tag}: no {d} after success");
+            }
             return n - 1;
         }
         assert_eq!(o.status.code(), Some(1), "{tag} fault {n}: {err}");
-        assert!(
-            err.contains("litmus: error:") && err.contains("failed"),
-            "{tag} fault {n}: {err}"
-        );
-        assert!(
-            !err.contains("validation"),
-            "{tag} fault {n} left something behind: {err}"
-        );
-        assert!(!err.contains("panicked"), "{tag} fault {n}: {err}");
-        if !output.contains('/') {
-            assert!(
-                !dir.join(output).exists(),
-                "{tag} fault {n}: wrote {output}"
-            );
+        assert_one_error_line(tag, n, &err);
+        if let Some(d) = done {
+            assert!(!dir.join(d).exists(), "{tag} fault {n}: wrote {d}");
         }
-        // Nothing half-written: no temporary file is left, and every frame on disk is in the manifest.
-        for sub in [dir.clone(), dir.join("frames")] {
-            for e in std::fs::read_dir(&sub).into_iter().flatten().flatten() {
-                let name = e.file_name().to_string_lossy().into_owned();
-                assert!(!name.ends_with(".tmp"), "{tag} fault {n}: left {name}");
-                if name.starts_with("frame_") {
-                    let manifest =
-                        std::fs::read_to_string(sub.join("frames.csv")).unwrap_or_default();
-                    assert!(
-                        manifest.contains(&name),
-                        "{tag} fault {n}: {name} is not in frames.csv"
-                    );
-                }
-            }
-        }
+        assert_nothing_half_written(tag, n, &dir);
     }
-    panic!("{tag}: still failing after 200 faults");
+    panic!("{tag}: still failing after the last fault site tried");
 }
 
 #[test]
-fn every_creation_and_allocation_site_fails_cleanly() {
+fn every_site_of_a_render_fails_cleanly() {
     let render = sweep(
         "render",
         &["render", "--size", "64x48", "-o", "out.png"],
-        "out.png",
+        Some("out.png"),
     );
-    assert!(render >= 40, "only {render} fault sites in a render");
-    let dump = sweep(
+    assert_eq!(render, RENDER_SITES, "fault sites in a render");
+}
+
+#[test]
+fn every_site_of_a_dump_with_depth_fails_cleanly() {
+    let png = sweep(
         "dump",
         &["dump", "--frames", "2", "--depth", "--out", "frames"],
-        "frames/frame_0.png",
+        // frames.csv is a journal, written as frames complete: checked for half-written files.
+        None,
     );
-    assert!(
-        dump > render,
-        "a dump with three slots and depth has more sites ({dump}) than a render ({render})"
+    // Three slots, each with a depth readback: more sites than a render.
+    assert!(png > RENDER_SITES, "{png} sites in a dump");
+    let exr = sweep(
+        "dump-exr",
+        &[
+            "dump", "--frames", "2", "--depth", "--format", "exr", "--out", "frames",
+        ],
+        None,
     );
+    assert_eq!(
+        exr, png,
+        "the EXR dump creates the same objects (float formats)"
+    );
+}
+
+#[test]
+fn every_site_of_the_gallery_fails_cleanly() {
+    // About 750 sites: every one through the first cells and the first scene reloads, then
+    // every 31st (the same creation sites again, one scene later each time).
+    let sites = (1..=90).chain((91..2000).step_by(31));
+    let n = sweep_sites(
+        "gallery",
+        &["gallery", "--out", "g"],
+        Some("g/index.html"),
+        sites,
+    );
+    assert!(n > 600, "{n} sites in the gallery");
+}
+
+#[test]
+fn every_site_of_bench_fails_cleanly() {
+    let n = sweep(
+        "bench",
+        &["bench", "--size", "48x48", "--frames", "1"],
+        None, // bench writes no file; success is exit 0 with a clean stderr
+    );
+    assert!(n >= RENDER_SITES - 2, "{n} sites in bench");
+}
+
+/// A conformance worker: device creation faults are its exit 1; faults inside a case are that
+/// case's Fail answer naming the failure, and the worker then tears down cleanly (exit 0).
+#[test]
+fn every_site_of_a_conformance_worker_fails_cleanly() {
+    let dir = common::temp_dir("worker");
+    let case = "litmus.raster.fan.n_8\n";
+    let args = ["conform-worker", "--out", "w", "--images", "none"];
+    for n in 1..=200 {
+        let o = run(&dir, &args, n, Some(case));
+        let err = String::from_utf8_lossy(&o.stderr);
+        let out = String::from_utf8_lossy(&o.stdout);
+        let answer: Option<serde_json::Value> = out
+            .lines()
+            .nth(1)
+            .and_then(|l| serde_json::from_str(l).ok());
+        match answer {
+            None => {
+                // Nothing was answered: the device could not be made.
+                assert_eq!(o.status.code(), Some(1), "worker fault {n}: {err}");
+                assert_one_error_line("worker", n, &err);
+            }
+            Some(a) if a["outcome"] == "Pass" => {
+                assert!(o.status.success() && err.is_empty(), "worker: {err}");
+                assert!(n > 10, "only {} sites in a worker", n - 1);
+                return;
+            }
+            Some(a) => {
+                assert_eq!(a["outcome"], "Fail", "worker fault {n}: {a}");
+                let metric = a["metric"].as_str().unwrap();
+                assert!(
+                    metric.starts_with("error: ")
+                        && (metric.contains("failed") || metric.contains("cannot allocate")),
+                    "worker fault {n}: {metric}"
+                );
+                // Torn down without a message or a leak.
+                assert!(
+                    o.status.success() && err.is_empty(),
+                    "worker fault {n} left something behind: {err}"
+                );
+            }
+        }
+    }
+    panic!("worker: still failing after 200 faults");
 }
 
 #[test]
@@ -107,4 +253,27 @@ fn no_driver_is_a_runtime_error_that_says_what_to_install() {
         "the CPU model needs no Vulkan driver: {}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+/// A leak is an error even without the validation layer: litmus's own ledger names it.
+#[test]
+fn a_leaked_object_fails_the_command_with_its_name() {
+    let dir = common::temp_dir("leak");
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["render", "--size", "32x32", "-o", "out.png"])
+        .current_dir(&dir)
+        .env("LITMUS_MISUSE", "leak")
+        .env_remove("LITMUS_VALIDATE")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(
+        err.lines().collect::<Vec<_>>(),
+        [
+            "litmus: leak: the device was destroyed with 1 CommandPool still alive",
+            "litmus: error: Vulkan objects or memory were still alive when the device was destroyed (printed above); this is a litmus bug"
+        ]
+    );
+    assert!(!dir.join("out.png").exists(), "no output after a leak");
 }

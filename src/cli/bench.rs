@@ -11,7 +11,7 @@ use glam::Vec3;
 use super::ShadingArg;
 use crate::error::Result;
 use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
-use crate::render::{GpuOptions, check_validation};
+use crate::render::{GpuOptions, validated};
 use crate::scene::{self, Light, LightKind, Material, MeshSource, Object, Scene};
 
 #[derive(Args, Debug)]
@@ -215,8 +215,7 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
             median(encode),
         ))
     })();
-    check_validation(&log)?;
-    let (device, init, first, steady, gpu, encode) = result?;
+    let (device, init, first, steady, gpu, encode) = validated(&log, result)?;
     // The CPU reference model on the same frame, in the same run.
     let t = Instant::now();
     let cpu_image = crate::cpu::render(&prepared);

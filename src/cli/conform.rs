@@ -102,8 +102,8 @@ pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
 
 pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     if let Some(MergeCommand::Merge { out, dirs }) = &a.merge {
-        let (rows, _) = runner::merge(out, dirs)?;
-        return finish(&rows, out);
+        let (rows, meta) = runner::merge(out, dirs)?;
+        return finish(&rows, &meta, out);
     }
     if let Some(name) = &a.show {
         let case = cases::all()
@@ -147,11 +147,15 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         validate: GpuOptions::validate_from_env(gpu.validate),
         device: gpu.device.clone(),
     };
-    let (rows, _) = runner::run(&opts)?;
-    finish(&rows, &a.out)
+    let (rows, meta) = runner::run(&opts)?;
+    finish(&rows, &meta, &a.out)
 }
 
-fn finish(rows: &[crate::conform::report::Row], out: &std::path::Path) -> Result<()> {
+fn finish(
+    rows: &[crate::conform::report::Row],
+    meta: &crate::conform::report::Meta,
+    out: &std::path::Path,
+) -> Result<()> {
     let c = counts(rows);
     let parts: Vec<String> = c
         .iter()
@@ -160,8 +164,17 @@ fn finish(rows: &[crate::conform::report::Row], out: &std::path::Path) -> Result
         .collect();
     println!("{} cases: {}", rows.len(), parts.join(", "));
     println!("results: {}", out.join("report.html").display());
-    if ok(rows) {
+    for e in &meta.errors {
+        eprintln!("litmus: error: {e}");
+    }
+    if ok(rows, meta) {
         Ok(())
+    } else if !meta.errors.is_empty() {
+        Err(Error::runtime(format!(
+            "{} error(s) outside the cases (printed above; see {})",
+            meta.errors.len(),
+            out.join("summary.json").display()
+        )))
     } else {
         let n = rows.iter().filter(|r| r.status.is_unexpected()).count();
         Err(Error::runtime(format!(

@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::gpu::ValidationLog;
 use crate::gpu::device::{DeviceReport, describe_devices};
 use crate::gpu::instance::Instance;
-use crate::render::{GpuOptions, check_validation};
+use crate::render::{GpuOptions, validated};
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {
@@ -24,8 +24,7 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
         let devices = describe_devices(&instance)?;
         Ok::<_, crate::Error>(devices.into_iter().map(|(_, r)| r).collect::<Vec<_>>())
     })();
-    check_validation(&log)?;
-    let reports = reports?;
+    let reports = validated(&log, reports)?;
     if args.json {
         let list: Vec<_> = reports.iter().map(to_json).collect();
         println!(

@@ -29,6 +29,9 @@ pub struct Meta {
     pub baseline: Option<String>,
     /// "K/N" for a shard, None for a whole run (or a merge).
     pub shard: Option<String>,
+    /// Errors outside any case: a worker whose device creation or teardown drew validation
+    /// messages or leaked. Any makes the run fail.
+    pub errors: Vec<String>,
 }
 
 fn csv_field(s: &str) -> String {
@@ -215,8 +218,8 @@ pub fn counts(rows: &[Row]) -> BTreeMap<&'static str, usize> {
     c
 }
 
-pub fn ok(rows: &[Row]) -> bool {
-    !rows.iter().any(|r| r.status.is_unexpected())
+pub fn ok(rows: &[Row], meta: &Meta) -> bool {
+    meta.errors.is_empty() && !rows.iter().any(|r| r.status.is_unexpected())
 }
 
 pub fn summary_json(rows: &[Row], meta: &Meta) -> String {
@@ -224,7 +227,8 @@ pub fn summary_json(rows: &[Row], meta: &Meta) -> String {
         "device": meta.device,
         "cases": rows.len(),
         "counts": counts(rows),
-        "ok": ok(rows),
+        "ok": ok(rows, meta),
+        "errors": meta.errors,
         "duration_s": (rows.iter().map(|r| r.seconds).sum::<f64>() * 1000.0).round() / 1000.0,
         "filters": meta.filters,
         "baseline": meta.baseline,
@@ -266,7 +270,7 @@ section{margin-top:1.5em}\n</style></head><body>\n",
     s += &parts.join(" &middot; ");
     s += &format!(
         "</p>\n<p>{}{}{}</p>\n",
-        if ok(rows) {
+        if ok(rows, meta) {
             "Nothing unexpected."
         } else {
             "<b class=\"Fail\">Unexpected results.</b>"
@@ -281,6 +285,9 @@ section{margin-top:1.5em}\n</style></head><body>\n",
             format!(" Filters: {}.", xml(&meta.filters.join(" ")))
         }
     );
+    for e in &meta.errors {
+        s += &format!("<p class=\"Fail\">Run error: {}</p>\n", xml(e));
+    }
     s += "<div id=\"filters\"><button class=\"on\" data-status=\"all\">all</button>";
     for (k, n) in c.iter().filter(|(_, n)| **n > 0) {
         s += &format!("<button data-status=\"{k}\">{k} ({n})</button>");

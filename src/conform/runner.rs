@@ -68,9 +68,50 @@ struct WorkerProc {
     child: Child,
     stdin: ChildStdin,
     lines: Receiver<String>,
+    log: PathBuf,
 }
 
 impl WorkerProc {
+    /// Close the worker's input and wait for it to tear its device down. A worker that exits
+    /// with an error here (validation messages or leaks outside any case) or does not exit
+    /// within `limit` is an error of the run: its message, with the log that holds the details.
+    fn finish(self, limit: Duration) -> std::result::Result<(), String> {
+        drop(self.stdin);
+        let mut child = self.child;
+        let start = Instant::now();
+        let status = loop {
+            match child.try_wait() {
+                Ok(Some(s)) => break s,
+                Ok(None) if start.elapsed() < limit => std::thread::sleep(Duration::from_millis(5)),
+                Ok(None) => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    return Err(format!(
+                        "a worker did not exit within {} s of its last case (see {})",
+                        limit.as_secs_f64(),
+                        self.log.display()
+                    ));
+                }
+                Err(e) => return Err(format!("a worker could not be waited for: {e}")),
+            }
+        };
+        if status.success() {
+            return Ok(());
+        }
+        let said = std::fs::read_to_string(&self.log).unwrap_or_default();
+        let last = said
+            .lines()
+            .rev()
+            .find(|l| l.starts_with("litmus: error:"))
+            .unwrap_or("no error line");
+        Err(format!(
+            "a worker {} at teardown: {} (see {})",
+            describe_exit(status),
+            last.trim_start_matches("litmus: error: "),
+            self.log.display()
+        ))
+    }
+
     fn kill(mut self) -> String {
         let _ = self.child.kill();
         match self.child.wait() {
@@ -103,6 +144,8 @@ struct Spawner {
     timeout: Duration,
     count: Mutex<usize>,
     device_name: Mutex<Option<String>>,
+    /// What went wrong outside any case (see `WorkerProc::finish`).
+    errors: Mutex<Vec<String>>,
 }
 
 impl Spawner {
@@ -115,7 +158,8 @@ impl Spawner {
         };
         let logs = self.out.join("logs");
         let _ = std::fs::create_dir_all(&logs);
-        let log = std::fs::File::create(logs.join(format!("worker-{lane}-{n}.log")))
+        let log_path = logs.join(format!("worker-{lane}-{n}.log"));
+        let log = std::fs::File::create(&log_path)
             .map_err(|e| format!("cannot create a worker log: {e}"))?;
         let mut cmd = Command::new(&self.exe);
         cmd.arg("conform-worker")
@@ -154,6 +198,7 @@ impl Spawner {
             child,
             stdin,
             lines,
+            log: log_path,
         };
         match w
             .lines
@@ -265,9 +310,13 @@ fn lane(
         }
     }
     if let Some(w) = worker {
-        drop(w.stdin);
-        let mut child = w.child;
-        let _ = child.wait();
+        if let Err(e) = w.finish(spawner.timeout.max(Duration::from_secs(30))) {
+            spawner
+                .errors
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .push(e);
+        }
     }
 }
 
@@ -383,6 +432,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         timeout: opts.timeout,
         count: Mutex::new(0),
         device_name: Mutex::new(None),
+        errors: Mutex::new(Vec::new()),
     });
     let names: Vec<String> = selected.iter().map(|c| c.name.clone()).collect();
     let jobs = opts.jobs.max(1);
@@ -463,6 +513,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         filters: opts.filters.clone(),
         baseline: opts.baseline.as_ref().map(|p| p.display().to_string()),
         shard: opts.shard.map(|(k, n)| format!("{k}/{n}")),
+        errors: std::mem::take(&mut *spawner.errors.lock().unwrap_or_else(|p| p.into_inner())),
     };
     report::write_all(&opts.out, &rows, &meta)?;
     Ok((rows, meta))
@@ -516,8 +567,17 @@ pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
                 .unwrap_or_default(),
             baseline: s["baseline"].as_str().map(String::from),
             shard: None,
+            errors: s["errors"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .filter_map(|v| v.as_str().map(String::from))
+                        .collect()
+                })
+                .unwrap_or_default(),
         };
-        if let Some(prev) = &meta {
+        if let Some(prev) = &mut meta {
+            prev.errors.extend(m.errors);
             if prev.filters != m.filters {
                 return Err(Error::input(format!(
                     "{}: run with other filters than the first directory",

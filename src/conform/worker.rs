@@ -60,6 +60,8 @@ pub fn image_dir(out: &Path, case: &str) -> PathBuf {
 struct Worker {
     ctx: Arc<Context>,
     log: Arc<ValidationLog>,
+    /// Validation messages and leaks already charged to a case.
+    charged: usize,
     renderer: Option<Renderer>,
     out: PathBuf,
     images: ImageMode,
@@ -83,7 +85,8 @@ pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions) -> Result<()> {
         .map_err(|e| Error::runtime(format!("worker: {e}")))?;
     let mut w = Worker {
         ctx,
-        log,
+        log: log.clone(),
+        charged: 0,
         renderer: None,
         out: out.to_path_buf(),
         images,
@@ -119,12 +122,44 @@ pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions) -> Result<()> {
         }
     }
     let _ = std::fs::remove_dir_all(&w.scratch);
-    drop(w.renderer.take());
+    // Tear the device down here, so its messages (leaks are reported when the device goes)
+    // are counted with those of device creation: whatever no case was charged with fails the
+    // worker, and the runner fails the run.
+    let charged = w.charged;
+    drop(w);
+    let outside = said(&log) - charged;
+    if outside > 0 {
+        return Err(Error::runtime(format!(
+            "the validation layer or the leak check reported {outside} message(s) outside any case (device creation or teardown; printed above)"
+        )));
+    }
     Ok(())
 }
 
+/// Validation messages and leaks so far.
+fn said(log: &ValidationLog) -> usize {
+    log.count() + log.leaks()
+}
+
 impl Worker {
+    /// Run a case; every validation message from here until its answer, in scene loading,
+    /// pipeline creation, upload or rendering, is charged to it (and fails it).
     fn run_case(&mut self, case: &Case) -> Result<(String, String)> {
+        let before = said(&self.log);
+        let result = self.run_case_inner(case);
+        let messages = said(&self.log) - before;
+        self.charged += messages;
+        let (outcome, metric) = result?;
+        if messages > 0 {
+            return Ok((
+                "Fail".into(),
+                format!("validation: {messages} messages; {metric}"),
+            ));
+        }
+        Ok((outcome, metric))
+    }
+
+    fn run_case_inner(&mut self, case: &Case) -> Result<(String, String)> {
         match case.selftest {
             Some(SelfTest::Crash) => std::process::abort(),
             Some(SelfTest::Sleep) => std::thread::sleep(std::time::Duration::from_secs(3600)),
@@ -162,7 +197,6 @@ impl Worker {
             None => self.renderer = Some(Renderer::new(self.ctx.clone(), &prepared, &desc)?),
         }
         let renderer = self.renderer.as_mut().expect("just made");
-        let before = self.log.count();
         let checked = check_with(renderer, &prepared)?;
         let mut reference = checked.cpu;
         if case.selftest == Some(SelfTest::Fail) {
@@ -181,11 +215,6 @@ impl Worker {
                 verdict.pass = false;
                 verdict.metric = format!("selftest: first run fails; {}", verdict.metric);
             }
-        }
-        let messages = self.log.count() - before;
-        if messages > 0 {
-            verdict.pass = false;
-            verdict.metric = format!("validation: {messages} messages; {}", verdict.metric);
         }
         if self.images == ImageMode::All || (self.images == ImageMode::Failed && !verdict.pass) {
             let dir = image_dir(&self.out, &case.name);

@@ -50,22 +50,25 @@ impl Buffer {
             desc.usage,
             desc.location
         );
+        ctx.ledger.created("Buffer");
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
-        let injected = super::fault::point("allocate buffer memory");
-        let allocation = ctx.allocator().allocate(&AllocationCreateDesc {
-            name: desc.name,
-            requirements,
-            location: desc.location,
-            linear: true,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        });
-        let allocation = match injected
+        // An injected fault stands in for the allocator's answer: nothing is allocated then.
+        let allocation = super::fault::point("allocate buffer memory")
             .map_err(|e| gpu_allocator::AllocationError::Internal(e.to_string()))
-            .and(allocation)
-        {
+            .and_then(|_| {
+                ctx.allocator().allocate(&AllocationCreateDesc {
+                    name: desc.name,
+                    requirements,
+                    location: desc.location,
+                    linear: true,
+                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+                })
+            });
+        let allocation = match allocation {
             Ok(a) => a,
             Err(e) => {
                 unsafe { ctx.device.destroy_buffer(raw, None) };
+                ctx.ledger.destroyed("Buffer");
                 crate::trace!(
                     "destroy Buffer {} {:?} (allocation failed)",
                     h(raw),
@@ -77,7 +80,6 @@ impl Buffer {
                 )));
             }
         };
-        ctx.allocation_made();
         crate::trace!(
             "allocate Memory for buffer {} {:?} size={} (gpu-allocator)",
             h(raw),
@@ -158,11 +160,11 @@ impl Buffer {
             if let Err(e) = ctx.allocator().free(a) {
                 log::error!("freeing buffer {}: {e}", self.name);
             }
-            ctx.allocation_freed();
             crate::trace!("free Memory for buffer {} {:?}", h(self.raw), self.name);
         }
         if self.raw != vk::Buffer::null() {
             unsafe { ctx.device.destroy_buffer(self.raw, None) };
+            ctx.ledger.destroyed("Buffer");
             crate::trace!("destroy Buffer {} {:?}", h(self.raw), self.name);
             self.raw = vk::Buffer::null();
         }

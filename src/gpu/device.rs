@@ -1,13 +1,13 @@
 //! Physical device choice, the logical device, its queue, and the memory allocator.
 
 use std::mem::ManuallyDrop;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use super::instance::{Instance, ValidationLog};
+use super::ledger::Ledger;
 use crate::error::{Error, Result, VkContext};
 
 /// The formats of the offscreen targets.
@@ -152,8 +152,8 @@ pub struct Context {
     pub queue_family: u32,
     pub report: DeviceReport,
     allocator: ManuallyDrop<Mutex<Allocator>>,
-    /// Live allocations made through `Context::allocate`; must be 0 at teardown.
-    live_allocations: AtomicUsize,
+    /// Live objects made on this device; empty at teardown, or a leak is logged.
+    pub ledger: Ledger,
     // Dropped last, after the device.
     pub instance: Instance,
 }
@@ -250,7 +250,7 @@ impl Context {
             queue_family,
             report,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
-            live_allocations: AtomicUsize::new(0),
+            ledger: Ledger::default(),
             instance,
         })
     }
@@ -261,16 +261,18 @@ impl Context {
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    pub(crate) fn allocation_made(&self) {
-        self.live_allocations.fetch_add(1, Ordering::SeqCst);
-    }
-
-    pub(crate) fn allocation_freed(&self) {
-        self.live_allocations.fetch_sub(1, Ordering::SeqCst);
-    }
-
-    pub fn live_allocations(&self) -> usize {
-        self.live_allocations.load(Ordering::SeqCst)
+    /// What is alive on the device: objects by kind (the ledger) and allocations by name (the
+    /// allocator's own report, so an allocation that escaped the ledger is seen too).
+    pub fn outstanding(&self) -> Vec<String> {
+        let mut out = self.ledger.outstanding();
+        out.extend(
+            self.allocator()
+                .generate_report()
+                .allocations
+                .iter()
+                .map(|a| format!("allocation {:?} ({} bytes)", a.name, a.size)),
+        );
+        out
     }
 
     pub fn validation(&self) -> &Arc<ValidationLog> {
@@ -290,9 +292,11 @@ impl Drop for Context {
     fn drop(&mut self) {
         unsafe {
             let _ = self.device.device_wait_idle();
-            let live = self.live_allocations();
-            if live != 0 {
-                log::error!("{live} GPU allocations were not freed before teardown");
+            // Checked before the allocator goes, so its own leak report (a log warning) is
+            // never the only sign: a leak counts like a validation message.
+            let leaked = self.outstanding();
+            if !leaked.is_empty() {
+                self.validation().leak(&leaked.join(", "));
             }
             // gpu-allocator frees its memory blocks when dropped: before the device goes.
             ManuallyDrop::drop(&mut self.allocator);

@@ -30,3 +30,20 @@ pub fn point(what: &str) -> Result<(), vk::Result> {
     }
     Ok(())
 }
+
+/// Deliberate API misuse for the tests, named by LITMUS_MISUSE (comma-separated): `pipeline`
+/// makes every graphics pipeline invalid for the validation layer (lineWidth 0 without the
+/// wideLines feature; drivers ignore it for triangles), `leak` leaves the renderer's command
+/// pool alive at teardown. They prove that a message in pipeline creation and a leak at device
+/// destruction are caught where they happen. Read once; without the variable, always false.
+pub fn misuse(what: &str) -> bool {
+    static MISUSE: OnceLock<Vec<String>> = OnceLock::new();
+    MISUSE
+        .get_or_init(|| {
+            std::env::var("LITMUS_MISUSE")
+                .map(|v| v.split(',').map(|s| s.trim().to_string()).collect())
+                .unwrap_or_default()
+        })
+        .iter()
+        .any(|m| m == what)
+}

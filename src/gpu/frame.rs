@@ -230,6 +230,7 @@ impl FrameSlot {
         self.cmd = super::fault::point("allocate_command_buffers")
             .and_then(|_| unsafe { ctx.device.allocate_command_buffers(&info) })
             .ctx(format!("vkAllocateCommandBuffers (slot{i})"))?[0];
+        ctx.ledger.created("CommandBuffer");
         crate::trace!(
             "allocate CommandBuffer {} from pool {} (slot{i})",
             h(self.cmd),
@@ -241,6 +242,7 @@ impl FrameSlot {
                     .create_fence(&vk::FenceCreateInfo::default(), None)
             })
             .ctx(format!("vkCreateFence (slot{i})"))?;
+        ctx.ledger.created("Fence");
         crate::trace!("create Fence {} (slot{i})", h(self.fence));
         if ctx.report.pipeline_statistics {
             let info = vk::QueryPoolCreateInfo::default()
@@ -250,6 +252,7 @@ impl FrameSlot {
             self.statistics = super::fault::point("create_query_pool")
                 .and_then(|_| unsafe { ctx.device.create_query_pool(&info, None) })
                 .ctx(format!("vkCreateQueryPool (slot{i} pipeline statistics)"))?;
+            ctx.ledger.created("QueryPool");
             crate::trace!(
                 "create QueryPool {} pipeline statistics {PIPELINE_STATISTICS:?} (slot{i})",
                 h(self.statistics)
@@ -262,6 +265,7 @@ impl FrameSlot {
             self.timestamps = super::fault::point("create_query_pool")
                 .and_then(|_| unsafe { ctx.device.create_query_pool(&info, None) })
                 .ctx(format!("vkCreateQueryPool (slot{i} timestamps)"))?;
+            ctx.ledger.created("QueryPool");
             crate::trace!(
                 "create QueryPool {} {TIMESTAMPS} timestamps (slot{i})",
                 h(self.timestamps)
@@ -275,21 +279,25 @@ impl FrameSlot {
         unsafe {
             if self.statistics != vk::QueryPool::null() {
                 ctx.device.destroy_query_pool(self.statistics, None);
+                ctx.ledger.destroyed("QueryPool");
                 crate::trace!("destroy QueryPool {}", h(self.statistics));
                 self.statistics = vk::QueryPool::null();
             }
             if self.timestamps != vk::QueryPool::null() {
                 ctx.device.destroy_query_pool(self.timestamps, None);
+                ctx.ledger.destroyed("QueryPool");
                 crate::trace!("destroy QueryPool {}", h(self.timestamps));
                 self.timestamps = vk::QueryPool::null();
             }
             if self.fence != vk::Fence::null() {
                 ctx.device.destroy_fence(self.fence, None);
+                ctx.ledger.destroyed("Fence");
                 crate::trace!("destroy Fence {}", h(self.fence));
                 self.fence = vk::Fence::null();
             }
             if self.cmd != vk::CommandBuffer::null() {
                 ctx.device.free_command_buffers(command_pool, &[self.cmd]);
+                ctx.ledger.destroyed("CommandBuffer");
                 crate::trace!("free CommandBuffer {}", h(self.cmd));
                 self.cmd = vk::CommandBuffer::null();
             }

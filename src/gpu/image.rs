@@ -69,6 +69,7 @@ impl Image {
             desc.format,
             desc.usage
         );
+        ctx.ledger.created("Image");
         let mut image = Image {
             raw,
             view: vk::ImageView::null(),
@@ -82,20 +83,20 @@ impl Image {
             allocation: None,
         };
         let requirements = unsafe { ctx.device.get_image_memory_requirements(raw) };
-        let injected = super::fault::point("allocate image memory");
-        let allocation = ctx.allocator().allocate(&AllocationCreateDesc {
-            name: desc.name,
-            requirements,
-            location: MemoryLocation::GpuOnly,
-            linear: false,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        });
-        match injected
+        // An injected fault stands in for the allocator's answer: nothing is allocated then.
+        let allocation = super::fault::point("allocate image memory")
             .map_err(|e| gpu_allocator::AllocationError::Internal(e.to_string()))
-            .and(allocation)
-        {
+            .and_then(|_| {
+                ctx.allocator().allocate(&AllocationCreateDesc {
+                    name: desc.name,
+                    requirements,
+                    location: MemoryLocation::GpuOnly,
+                    linear: false,
+                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+                })
+            });
+        match allocation {
             Ok(a) => {
-                ctx.allocation_made();
                 crate::trace!(
                     "allocate Memory for image {} {:?} size={} (gpu-allocator)",
                     h(raw),
@@ -131,6 +132,7 @@ impl Image {
             .and_then(|_| unsafe { ctx.device.create_image_view(&view_info, None) })
         {
             Ok(v) => {
+                ctx.ledger.created("ImageView");
                 crate::trace!("create ImageView {} of {} {:?}", h(v), h(raw), desc.name);
                 image.view = v;
             }
@@ -151,11 +153,13 @@ impl Image {
         unsafe {
             if self.view != vk::ImageView::null() {
                 ctx.device.destroy_image_view(self.view, None);
+                ctx.ledger.destroyed("ImageView");
                 crate::trace!("destroy ImageView {} {:?}", h(self.view), self.name);
                 self.view = vk::ImageView::null();
             }
             if self.raw != vk::Image::null() {
                 ctx.device.destroy_image(self.raw, None);
+                ctx.ledger.destroyed("Image");
                 crate::trace!("destroy Image {} {:?}", h(self.raw), self.name);
                 self.raw = vk::Image::null();
             }
@@ -164,7 +168,6 @@ impl Image {
             if let Err(e) = ctx.allocator().free(a) {
                 log::error!("freeing image {}: {e}", self.name);
             }
-            ctx.allocation_freed();
             crate::trace!("free Memory for image {} {:?}", h(raw), self.name);
         }
     }

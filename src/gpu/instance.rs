@@ -11,11 +11,13 @@ use crate::error::{Error, Result, VkContext};
 
 pub const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
-/// Every validation message, printed as it arrives and counted. Outlives the instance so the
-/// messages sent during teardown (leaked objects) are counted too.
+/// Every validation message, printed as it arrives and counted, and every leak the device's
+/// ledger found at teardown. Outlives the instance so the messages sent during teardown (leaked
+/// objects) are counted too.
 #[derive(Default, Debug)]
 pub struct ValidationLog {
     count: AtomicUsize,
+    leaks: AtomicUsize,
     messages: Mutex<Vec<String>>,
 }
 
@@ -23,6 +25,22 @@ impl ValidationLog {
     /// Warnings and errors the layer reported.
     pub fn count(&self) -> usize {
         self.count.load(Ordering::SeqCst)
+    }
+
+    /// Devices destroyed with objects or allocations still alive (see `Ledger`). Counted with
+    /// or without the validation layer: a leak is a litmus bug either way.
+    pub fn leaks(&self) -> usize {
+        self.leaks.load(Ordering::SeqCst)
+    }
+
+    /// Record a leak found at device teardown.
+    pub fn leak(&self, what: &str) {
+        let msg = format!("litmus: leak: the device was destroyed with {what} still alive");
+        eprintln!("{msg}");
+        self.leaks.fetch_add(1, Ordering::SeqCst);
+        if let Ok(mut m) = self.messages.lock() {
+            m.push(msg);
+        }
     }
 
     pub fn messages(&self) -> Vec<String> {

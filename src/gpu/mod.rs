@@ -10,6 +10,7 @@ pub mod frame;
 pub mod image;
 pub mod instance;
 pub mod layout;
+pub mod ledger;
 pub mod pipeline;
 pub mod renderer;
 pub mod shader;

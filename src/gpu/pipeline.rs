@@ -81,6 +81,7 @@ fn ubo_set_layout(
     let l = super::fault::point("create_descriptor_set_layout")
         .and_then(|_| unsafe { ctx.device.create_descriptor_set_layout(&info, None) })
         .ctx(format!("vkCreateDescriptorSetLayout ({what})"))?;
+    ctx.ledger.created("DescriptorSetLayout");
     crate::trace!(
         "create DescriptorSetLayout {} {what}: binding 0 = uniform buffer ({stages:?})",
         h(l)
@@ -112,6 +113,7 @@ impl Pipelines {
             p.layout = super::fault::point("create_pipeline_layout")
                 .and_then(|_| unsafe { ctx.device.create_pipeline_layout(&info, None) })
                 .ctx("vkCreatePipelineLayout")?;
+            ctx.ledger.created("PipelineLayout");
             crate::trace!(
                 "create PipelineLayout {} sets [frame, material], push constants {} bytes (vertex)",
                 h(p.layout),
@@ -202,7 +204,11 @@ impl Pipelines {
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(vk::CullModeFlags::NONE)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-            .line_width(1.0);
+            .line_width(if super::fault::misuse("pipeline") {
+                0.0
+            } else {
+                1.0
+            });
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
@@ -240,6 +246,7 @@ impl Pipelines {
         }
         .map_err(|(_, e)| e)
         .ctx(format!("vkCreateGraphicsPipelines ({name})"))?;
+        ctx.ledger.created("Pipeline");
         crate::trace!(
             "create Pipeline {} {name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor",
             h(pipelines[0])
@@ -251,16 +258,19 @@ impl Pipelines {
         unsafe {
             for (_, p) in std::mem::take(&mut self.pipelines) {
                 ctx.device.destroy_pipeline(p, None);
+                ctx.ledger.destroyed("Pipeline");
                 crate::trace!("destroy Pipeline {}", h(p));
             }
             if self.layout != vk::PipelineLayout::null() {
                 ctx.device.destroy_pipeline_layout(self.layout, None);
+                ctx.ledger.destroyed("PipelineLayout");
                 crate::trace!("destroy PipelineLayout {}", h(self.layout));
                 self.layout = vk::PipelineLayout::null();
             }
             for l in [&mut self.frame_set_layout, &mut self.material_set_layout] {
                 if *l != vk::DescriptorSetLayout::null() {
                     ctx.device.destroy_descriptor_set_layout(*l, None);
+                    ctx.ledger.destroyed("DescriptorSetLayout");
                     crate::trace!("destroy DescriptorSetLayout {}", h(*l));
                     *l = vk::DescriptorSetLayout::null();
                 }

@@ -115,6 +115,7 @@ impl Renderer {
         r.command_pool = super::fault::point("create_command_pool")
             .and_then(|_| unsafe { r.ctx.device.create_command_pool(&info, None) })
             .ctx("vkCreateCommandPool")?;
+        r.ctx.ledger.created("CommandPool");
         crate::trace!(
             "create CommandPool {} (queue family {}, resettable buffers)",
             h(r.command_pool),
@@ -155,6 +156,7 @@ impl Renderer {
         self.descriptor_pool = super::fault::point("create_descriptor_pool")
             .and_then(|_| unsafe { self.ctx.device.create_descriptor_pool(&info, None) })
             .ctx("vkCreateDescriptorPool")?;
+        self.ctx.ledger.created("DescriptorPool");
         crate::trace!(
             "create DescriptorPool {} ({sets} sets, {sets} uniform buffers)",
             h(self.descriptor_pool)
@@ -209,6 +211,7 @@ impl Renderer {
                 ctx.device
                     .destroy_descriptor_pool(self.descriptor_pool, None)
             };
+            ctx.ledger.destroyed("DescriptorPool");
             crate::trace!(
                 "destroy DescriptorPool {} (and its sets)",
                 h(self.descriptor_pool)
@@ -320,6 +323,7 @@ impl Renderer {
         let cb = super::fault::point("allocate_command_buffers")
             .and_then(|_| unsafe { dev.allocate_command_buffers(&info) })
             .ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
+        self.ctx.ledger.created("CommandBuffer");
         crate::trace!(
             "allocate CommandBuffer {} from pool {} ({what})",
             h(cb),
@@ -329,11 +333,13 @@ impl Renderer {
             .and_then(|_| unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) })
         {
             Ok(f) => {
+                self.ctx.ledger.created("Fence");
                 crate::trace!("create Fence {} ({what})", h(f));
                 f
             }
             Err(e) => {
                 unsafe { dev.free_command_buffers(self.command_pool, &[cb]) };
+                self.ctx.ledger.destroyed("CommandBuffer");
                 crate::trace!("free CommandBuffer {}", h(cb));
                 return Err(Error::Vulkan {
                     what: format!("vkCreateFence ({what})"),
@@ -368,6 +374,8 @@ impl Renderer {
             dev.destroy_fence(fence, None);
             dev.free_command_buffers(self.command_pool, &[cb]);
         }
+        self.ctx.ledger.destroyed("Fence");
+        self.ctx.ledger.destroyed("CommandBuffer");
         crate::trace!("destroy Fence {}", h(fence));
         crate::trace!("free CommandBuffer {}", h(cb));
         result
@@ -909,8 +917,9 @@ impl Drop for Renderer {
     fn drop(&mut self) {
         self.release_scene();
         let ctx = self.ctx.clone();
-        if self.command_pool != vk::CommandPool::null() {
+        if self.command_pool != vk::CommandPool::null() && !super::fault::misuse("leak") {
             unsafe { ctx.device.destroy_command_pool(self.command_pool, None) };
+            ctx.ledger.destroyed("CommandPool");
             crate::trace!("destroy CommandPool {}", h(self.command_pool));
         }
         self.pipelines.destroy(&ctx);

@@ -35,6 +35,7 @@ pub fn create_module(ctx: &Context, name: &str) -> Result<vk::ShaderModule> {
     let m = super::fault::point("create_shader_module")
         .and_then(|_| unsafe { ctx.device.create_shader_module(&info, None) })
         .ctx(format!("vkCreateShaderModule ({name})"))?;
+    ctx.ledger.created("ShaderModule");
     crate::trace!(
         "create ShaderModule {} {name} ({} bytes of SPIR-V)",
         super::trace::h(m),
@@ -45,5 +46,6 @@ pub fn create_module(ctx: &Context, name: &str) -> Result<vk::ShaderModule> {
 
 pub fn destroy_module(ctx: &Context, m: vk::ShaderModule) {
     unsafe { ctx.device.destroy_shader_module(m, None) };
+    ctx.ledger.destroyed("ShaderModule");
     crate::trace!("destroy ShaderModule {}", super::trace::h(m));
 }
