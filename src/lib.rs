@@ -11,6 +11,8 @@ pub mod conform;
 pub mod cpu;
 pub mod dump;
 pub mod error;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod gallery;
 pub mod gpu;
 pub mod model;

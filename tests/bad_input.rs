@@ -20,6 +20,9 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
+/// Rows of tests/bad/cases.tsv (the README gives this figure).
+const BAD_INPUTS: usize = 74;
+
 #[test]
 fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
     let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad");
@@ -71,7 +74,16 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
         if o.status.code() != Some(code) {
             problems.push(format!("exit {:?}, expected {code}", o.status.code()));
         }
-        if !err.contains(expect) {
+        if code == 0 {
+            // An unusual but valid input: it renders, and says nothing.
+            if !expect.is_empty() || !err.is_empty() {
+                problems.push(
+                    "exit 0 must come with an empty stderr and an empty expected text".into(),
+                );
+            }
+        } else if expect.is_empty() {
+            problems.push("a failing case must name the text its message contains".into());
+        } else if !err.contains(expect) {
             problems.push(format!("message lacks `{expect}`"));
         }
         if err.contains("panicked") || err.contains("validation") {
@@ -102,7 +114,8 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
             ));
         }
     }
-    assert!(count >= 40, "only {count} cases");
+    // The README's figure: 72 bad inputs and 2 unusual valid ones.
+    assert_eq!(count, BAD_INPUTS, "cases in tests/bad/cases.tsv");
     assert!(
         failures.is_empty(),
         "{} of {count} cases:\n{}",

@@ -337,3 +337,110 @@ fn compare_reports_known_differences_and_fails_past_the_tolerance() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("missing.png: cannot read"));
 }
+
+/// `--validate` makes any validation message an error (exit 1, no output), and it is the layer
+/// that catches it: the same deliberate misuse (LITMUS_MISUSE=pipeline: lineWidth 0, which the
+/// driver ignores for triangles) renders without it.
+#[test]
+fn validate_turns_a_validation_message_into_exit_1() {
+    let dir = temp_dir("validate");
+    let run = |validate: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+        if validate {
+            c.arg("--validate");
+        }
+        c.args(["render", "--size", "32x32", "-o", "out.png"])
+            .current_dir(&dir)
+            .env("LITMUS_MISUSE", "pipeline")
+            .env_remove("LITMUS_VALIDATE")
+            .output()
+            .unwrap()
+    };
+    let o = run(true);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(
+        lines[0].starts_with("validation error (VALIDATION)")
+            && lines[0].contains("VUID-VkGraphicsPipelineCreateInfo-pDynamicStates-00749"),
+        "{err}"
+    );
+    assert_eq!(
+        lines[1],
+        "litmus: error: the Vulkan validation layer reported 1 message(s) (printed above); this is a litmus bug or a driver bug"
+    );
+    assert!(!dir.join("out.png").exists());
+    let o = run(false);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("out.png").is_file());
+}
+
+/// `litmus bench` reports its figures: the sphere's size, the frame count, positive times, and
+/// the ratios computed from them.
+#[test]
+fn bench_reports_its_figures() {
+    let dir = temp_dir("bench");
+    let o = litmus(
+        &dir,
+        &[
+            "bench",
+            "--size",
+            "64x48",
+            "--frames",
+            "3",
+            "--shading",
+            "gouraud",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("bench --json is JSON");
+    assert_eq!(v["triangles"], 25000);
+    assert_eq!(v["frames"], 3);
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(64), Some(48))
+    );
+    assert_eq!(v["shading"], "gouraud");
+    let ms = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} missing: {v}"));
+    for k in [
+        "init_ms",
+        "first_frame_ms",
+        "steady_frame_ms",
+        "gpu_frame_ms",
+        "gpu_draw_ms",
+        "cpu_steady_frame_ms",
+        "png_encode_ms",
+    ] {
+        assert!(ms(k) > 0.0 && ms(k) < 60_000.0, "{k} = {}", ms(k));
+    }
+    // The driver's draw is part of its frame, and the ratios are the ones the figures give.
+    assert!(ms("gpu_draw_ms") <= ms("gpu_frame_ms"));
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+    assert!(close(
+        ms("steady_over_gpu"),
+        ms("steady_frame_ms") / ms("gpu_frame_ms")
+    ));
+    assert!(close(
+        ms("cpu_over_gpu"),
+        ms("cpu_steady_frame_ms") / ms("steady_frame_ms")
+    ));
+    // The human form carries the same figures.
+    let o = litmus(&dir, &["bench", "--size", "64x48", "--frames", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.starts_with("bench: 25000 triangles, 64x48, phong, 2 timed frames on "),
+        "{text}"
+    );
+    for row in [
+        "init",
+        "first frame",
+        "steady frame",
+        "driver timestamps",
+        "CPU model",
+    ] {
+        assert!(text.contains(row), "no `{row}` row: {text}");
+    }
+}

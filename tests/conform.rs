@@ -108,8 +108,9 @@ fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
         "litmus.selftest.*",
         "--filter",
         "litmus.raster.fan.*",
+        // Generous for real cases on a loaded machine; the self-test hang has its own 2 s deadline.
         "--timeout",
-        "3",
+        "120",
         "--jobs",
         "1",
         "--out",
@@ -121,6 +122,15 @@ fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
     assert_eq!(status_of(&a, "litmus.selftest.fail"), "Fail");
     assert_eq!(status_of(&a, "litmus.selftest.crash"), "Crash");
     assert_eq!(status_of(&a, "litmus.selftest.sleep"), "Timeout");
+    let results = std::fs::read_to_string(a.join("results.csv")).unwrap();
+    let sleep = results
+        .lines()
+        .find(|l| l.starts_with("litmus.selftest.sleep,"))
+        .unwrap();
+    assert!(
+        sleep.contains("no answer within 2 s"),
+        "the hang's own deadline: {sleep}"
+    );
     assert_eq!(status_of(&a, "litmus.selftest.flaky"), "Flake");
     // The cases after the crash and the hang still ran, in fresh workers.
     assert_eq!(status_of(&a, "litmus.raster.fan.n_37"), "Pass");
@@ -316,6 +326,10 @@ fn merged_shards_equal_a_full_run() {
     }
     let images = |d: &str| listing(&dir.join(d).join("images"));
     assert_eq!(images("merged"), images("full"));
+    // --images all: reference, result and difference for every case that ran (not the skips).
+    let ran = full.iter().filter(|(_, st)| st != "Skip").count();
+    assert!(ran > 10, "{ran} cases ran");
+    assert_eq!(images("full").len(), 3 * ran, "{:?}", images("full"));
     for f in images("full") {
         let a = std::fs::read(dir.join("full/images").join(&f)).unwrap();
         let b = std::fs::read(dir.join("merged/images").join(&f)).unwrap();
@@ -367,15 +381,19 @@ fn the_report_references_only_existing_images_and_renders_in_a_browser() {
     let first = html.find("<section id=\"litmus.selftest.fail\"").unwrap();
     assert!(first < html.find("<section id=\"litmus.raster.fan.n_37\"").unwrap());
 
-    let chromium = Path::new("/usr/bin/chromium");
-    if !chromium.exists() {
-        eprintln!(
-            "note: /usr/bin/chromium is not installed; the browser check was skipped (.ci/run installs it)"
-        );
+    let chromium = ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .find_map(|n| common::on_path(n));
+    if !common::require(
+        chromium.is_some(),
+        "a Chromium browser on PATH (chromium, chromium-browser or google-chrome)",
+        "apt-get install chromium",
+    ) {
         return;
     }
+    let chromium = chromium.expect("required");
     let profile = dir.join("profile");
-    let mut child = Command::new(chromium)
+    let mut child = Command::new(&chromium)
         .args([
             "--headless",
             "--no-sandbox",

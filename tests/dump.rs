@@ -56,6 +56,40 @@ fn files(dir: &Path) -> Vec<String> {
     v
 }
 
+/// frames.csv and the folder agree: every row's file exists with the row's hash, and (unless the
+/// dump was killed, which may leave a file renamed into place before its row was appended; a
+/// resume renders it again) every frame file on disk has a row. Returns the number of rows.
+fn journal_matches_files(out: &Path, killed: bool) -> usize {
+    let manifest = std::fs::read_to_string(out.join("frames.csv")).unwrap_or_default();
+    assert!(
+        killed || manifest.is_empty() || manifest.ends_with('\n'),
+        "frames.csv ends in a partial row"
+    );
+    // Complete rows only (a kill may cut the last one; a resume ignores it).
+    let complete = &manifest[..manifest.rfind('\n').map_or(0, |i| i + 1)];
+    let rows: Vec<&str> = complete.lines().skip(1).collect();
+    for row in &rows {
+        let f: Vec<&str> = row.split(',').collect();
+        let bytes = std::fs::read(out.join(f[1]))
+            .unwrap_or_else(|e| panic!("frames.csv lists {} but: {e}", f[1]));
+        assert_eq!(
+            f[2],
+            format!("{:016x}", litmus::dump::fnv1a(&bytes)),
+            "{} does not hash to its row",
+            f[1]
+        );
+    }
+    for n in files(out) {
+        if n.starts_with("frame_") && !killed {
+            assert!(
+                rows.iter().any(|r| r.split(',').nth(1) == Some(n.as_str())),
+                "{n} is on disk but not in frames.csv"
+            );
+        }
+    }
+    rows.len()
+}
+
 fn setup(tag: &str) -> std::path::PathBuf {
     let dir = temp_dir(tag);
     std::fs::write(dir.join("s.toml"), SCENE).unwrap();
@@ -154,24 +188,34 @@ fn a_killed_dump_resumes_to_exactly_the_uninterrupted_result() {
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
+        // Kill once the journal holds 10 (then 30) complete rows: a point in the run that
+        // does not depend on how fast this machine is.
+        let want = 10 + 20 * attempt;
         let start = Instant::now();
         loop {
-            let n = std::fs::read_dir(dir.join("part"))
-                .map(|d| d.count())
+            let rows = std::fs::read_to_string(dir.join("part/frames.csv"))
+                .map(|t| t.matches('\n').count().saturating_sub(1))
                 .unwrap_or(0);
-            if n > 10 + 30 * attempt || start.elapsed() > Duration::from_secs(60) {
+            if rows >= want {
                 break;
             }
-            std::thread::sleep(Duration::from_millis(5));
+            if let Some(status) = child.try_wait().unwrap() {
+                panic!("the dump ended ({status}) before {want} frames were journaled");
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(300),
+                "no {want} journaled frames within 300 s"
+            );
+            std::thread::sleep(Duration::from_millis(2));
         }
         child.kill().unwrap();
         child.wait().unwrap();
+        let rows = journal_matches_files(&dir.join("part"), true);
+        assert!(
+            rows >= want && rows < 60,
+            "killed after {want} rows: {rows} in the journal"
+        );
     }
-    let partial = files(&dir.join("part")).len();
-    assert!(
-        partial < files(&dir.join("whole")).len(),
-        "the kill came too late to test anything"
-    );
     let mut a = args("part");
     a.push("--resume".into());
     let o = litmus(&dir, &a.iter().map(String::as_str).collect::<Vec<_>>());
@@ -455,14 +499,20 @@ fn a_full_disk_stops_the_dump_with_complete_frames_only() {
     let dir = setup("full");
     let small = dir.join("small");
     std::fs::create_dir_all(&small).unwrap();
-    // A 300 KiB file system (root can mount tmpfs; elsewhere the test has nothing to check).
+    // A 300 KiB file system: mounting a tmpfs needs root (CI runs as root).
     let mounted = Command::new("mount")
         .args(["-t", "tmpfs", "-o", "size=300k", "tmpfs"])
         .arg(&small)
-        .status()
-        .is_ok_and(|s| s.success());
-    if !mounted {
-        eprintln!("note: cannot mount a small tmpfs here; the disk-full check was skipped");
+        .output();
+    let why = match &mounted {
+        Ok(o) => String::from_utf8_lossy(&o.stderr).trim().to_string(),
+        Err(e) => e.to_string(),
+    };
+    if !common::require(
+        mounted.as_ref().is_ok_and(|o| o.status.success()),
+        "a small tmpfs for the disk-full test",
+        &format!("run the tests as root, which may mount a tmpfs (mount said: {why})"),
+    ) {
         return;
     }
     let o = litmus(&dir, &["dump", "--frames", "20", "--out", "small/frames"]);
@@ -474,7 +524,9 @@ fn a_full_disk_stops_the_dump_with_complete_frames_only() {
         .filter(|n| n.starts_with("frame_"))
         .map(|n| std::fs::read(out.join(n)).unwrap())
         .collect();
+    let journal = std::panic::catch_unwind(|| journal_matches_files(&out, false));
     let _ = Command::new("umount").arg(&small).status();
+    let rows = journal.unwrap_or_else(|e| std::panic::resume_unwind(e));
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("No space left on device"), "{}", text(&o));
     assert!(
@@ -482,6 +534,11 @@ fn a_full_disk_stops_the_dump_with_complete_frames_only() {
         "a temporary file was left: {names:?}"
     );
     assert!(!frames.is_empty() && frames.len() < 20, "{names:?}");
+    assert_eq!(
+        rows,
+        frames.len(),
+        "a row for every frame and a frame for every row"
+    );
     for (n, bytes) in names
         .iter()
         .filter(|n| n.starts_with("frame_"))

@@ -29,11 +29,22 @@ fn assert_one_error_line(tag: &str, n: usize, err: &str) {
     );
 }
 
-/// No temporary file anywhere below `dir`, and every frame on disk is in its frames.csv.
+/// No temporary file anywhere below `dir`, every frame on disk is in its frames.csv, and every
+/// file frames.csv lists is on disk.
 fn assert_nothing_half_written(tag: &str, n: usize, dir: &Path) {
     for e in walk(dir) {
         let name = e.file_name().unwrap().to_string_lossy().into_owned();
         assert!(!name.ends_with(".tmp"), "{tag} fault {n}: left {name}");
+        if name == "frames.csv" {
+            let manifest = std::fs::read_to_string(&e).unwrap();
+            for row in manifest.lines().skip(1) {
+                let file = row.split(',').nth(1).unwrap_or("");
+                assert!(
+                    e.parent().unwrap().join(file).is_file(),
+                    "{tag} fault {n}: frames.csv lists {file}, which is not on disk"
+                );
+            }
+        }
         if name.starts_with("frame_") || name.starts_with("depth_") {
             let manifest =
                 std::fs::read_to_string(e.parent().unwrap().join("frames.csv")).unwrap_or_default();

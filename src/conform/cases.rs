@@ -29,6 +29,9 @@ pub struct Case {
     /// The largest image side the case needs (checked against maxImageDimension2D: Skip).
     pub needs_image_side: u32,
     pub selftest: Option<SelfTest>,
+    /// A deadline of the case's own, when shorter than `--timeout`: only the self-test hang has
+    /// one, so the runner's timeout is tested without a short limit on real cases.
+    pub timeout: Option<std::time::Duration>,
 }
 
 const MODES: [&str; 3] = ["flat", "gouraud", "phong"];
@@ -52,6 +55,7 @@ fn case(name: String, scene: String, method: Method) -> Case {
         method,
         needs_image_side: 0,
         selftest: None,
+        timeout: None,
     }
 }
 
@@ -753,6 +757,9 @@ fn selftest_cases(out: &mut Vec<Case>) {
             Method::Threshold(2),
         );
         c.selftest = Some(t);
+        if t == SelfTest::Sleep {
+            c.timeout = Some(std::time::Duration::from_secs(2));
+        }
         out.push(c);
     }
 }

@@ -2,7 +2,7 @@
 //! enforces the per-case timeout, turns dead or hung workers into Crash and Timeout, reruns
 //! failures once to find flakes, applies the baseline, shows progress, writes the outputs.
 
-use std::collections::{BTreeSet, VecDeque};
+use std::collections::{BTreeSet, HashMap, VecDeque};
 use std::io::{BufRead, BufReader, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
@@ -146,6 +146,16 @@ struct Spawner {
     device_name: Mutex<Option<String>>,
     /// What went wrong outside any case (see `WorkerProc::finish`).
     errors: Mutex<Vec<String>>,
+    /// Cases with a deadline of their own (shorter than `timeout`).
+    deadlines: HashMap<String, Duration>,
+}
+
+impl Spawner {
+    fn deadline(&self, case: &str) -> Duration {
+        self.deadlines
+            .get(case)
+            .map_or(self.timeout, |d| (*d).min(self.timeout))
+    }
 }
 
 impl Spawner {
@@ -257,9 +267,10 @@ fn lane(
                 }
             }
             let w = worker.as_mut().expect("spawned");
+            let limit = spawner.deadline(&case);
             let sent = writeln!(w.stdin, "{case}").and_then(|_| w.stdin.flush());
             let outcome = match sent.map_err(|e| e.to_string()).and_then(|_| {
-                match w.lines.recv_timeout(spawner.timeout) {
+                match w.lines.recv_timeout(limit) {
                     Ok(line) => Ok(line),
                     Err(RecvTimeoutError::Timeout) => Err("timeout".to_string()),
                     Err(RecvTimeoutError::Disconnected) => Err("closed".to_string()),
@@ -289,7 +300,7 @@ fn lane(
                         status: Status::Timeout,
                         metric: format!(
                             "no answer within {} s (the worker was stopped: {why})",
-                            spawner.timeout.as_secs_f64()
+                            limit.as_secs_f64()
                         ),
                         seconds: start.elapsed().as_secs_f64(),
                     }
@@ -433,6 +444,10 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         count: Mutex::new(0),
         device_name: Mutex::new(None),
         errors: Mutex::new(Vec::new()),
+        deadlines: selected
+            .iter()
+            .filter_map(|c| Some((c.name.clone(), c.timeout?)))
+            .collect(),
     });
     let names: Vec<String> = selected.iter().map(|c| c.name.clone()).collect();
     let jobs = opts.jobs.max(1);

@@ -63,3 +63,32 @@ pub fn project(s: &Scene, p: glam::Vec3) -> (f32, f32) {
     let ndc = clip.truncate() / clip.w;
     ((ndc.x + 1.0) * 0.5 * w, (ndc.y + 1.0) * 0.5 * h)
 }
+
+/// The variable that lets a test whose environment is missing skip instead of failing. CI never
+/// sets it; a developer without root or Chromium may (docs/conformance.md, README).
+pub const ALLOW_SKIP: &str = "LITMUS_TEST_ALLOW_SKIP";
+
+/// A test needs `what`: if `ok` is false the test fails with `how` (the package or permission to
+/// get), unless LITMUS_TEST_ALLOW_SKIP=1, when it returns false and the caller skips, saying so.
+pub fn require(ok: bool, what: &str, how: &str) -> bool {
+    if ok {
+        return true;
+    }
+    if std::env::var(ALLOW_SKIP).is_ok_and(|v| v == "1") {
+        eprintln!("SKIPPED ({ALLOW_SKIP}=1): {what} is missing: {how}");
+        return false;
+    }
+    panic!("{what} is missing: {how} (or set {ALLOW_SKIP}=1 to skip this test)");
+}
+
+/// A program found on PATH, as a shell would find it.
+pub fn on_path(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| {
+            use std::os::unix::fs::PermissionsExt;
+            p.metadata()
+                .is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+        })
+}
