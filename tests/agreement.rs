@@ -83,6 +83,16 @@ const LIGHTS: [(&str, &str); 3] = [
     ),
 ];
 
+// The figures the README gives for the matrix on lavapipe, asserted below.
+/// Pixels covered on both backends, summed over the 720 scenes.
+const COVERED_PIXELS: u64 = 8_783_280;
+/// Of those, the share with identical colours (documented: 99.997%).
+const IDENTICAL_PERCENT: f64 = 99.997;
+/// The worst scene's share of identical pixels (documented: 99.96%).
+const WORST_SCENE_PERCENT: f64 = 99.96;
+/// The largest channel difference anywhere (documented: 1 level of 255).
+const MAX_DIFF: u8 = 1;
+
 const SHININESS: [f32; 5] = [0.0, 1.0, 10.0, 50.0, 128.0];
 
 fn scene_text(
@@ -234,8 +244,8 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
                                 m.covered_both
                             );
                             if m.coverage_mismatches != 0
-                                || m.max_diff > 2
-                                || m.covered_identical_percent() < 99.9
+                                || m.max_diff > MAX_DIFF
+                                || m.covered_identical_percent() < WORST_SCENE_PERCENT
                             {
                                 failures.push(format!(
                                     "{name}: {} coverage mismatches, {:.3}% identical, max difference {}",
@@ -251,14 +261,20 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
         }
     }
     drop(ctx);
-    assert_eq!(scenes, 720);
+    let percent = 100.0 * identical as f64 / covered as f64;
     eprintln!(
-        "agreement: {scenes} scenes, {covered} covered pixels, {:.4}% identical, worst scene {worst_percent:.3}%, max difference {worst_diff}",
-        100.0 * identical as f64 / covered as f64
+        "agreement: {scenes} scenes, {covered} covered pixels, {percent:.4}% identical, worst scene {worst_percent:.4}%, max difference {worst_diff}"
+    );
+    // The README's figures, asserted: a regression from any of them fails here.
+    assert_eq!(scenes, 720);
+    assert_eq!(covered, COVERED_PIXELS, "covered pixels (coverage is the model's)");
+    assert!(
+        percent >= IDENTICAL_PERCENT,
+        "{percent:.4}% of covered pixels identical, documented {IDENTICAL_PERCENT}%"
     );
     assert!(
         failures.is_empty(),
-        "{} of {scenes} scenes disagree:\n{}",
+        "{} of {scenes} scenes disagree (documented: coverage identical, every scene at least {WORST_SCENE_PERCENT}% identical, at most {MAX_DIFF} level apart):\n{}",
         failures.len(),
         failures.join("\n")
     );

@@ -67,7 +67,7 @@ fn the_whole_suite_passes_on_lavapipe_with_its_baseline() {
     assert!(o.status.success(), "{}", text(&o));
     let out = dir.join("out");
     let s = statuses(&out);
-    assert!(s.len() >= 300, "{} cases", s.len());
+    assert_eq!(s.len(), 307, "the suite the README describes");
     let count = |st: &str| s.iter().filter(|(_, x)| x == st).count();
     assert_eq!(count("ExpectedFail"), 2, "the two known lavapipe bugs");
     assert_eq!(

@@ -107,6 +107,22 @@ fn render_stats_prints_the_table_and_json() {
         v["counters"]["lighting_evaluations"], v["counters"]["fragments_shaded"],
         "phong by default"
     );
+    // The default scene's figures docs/frame-walkthrough.md gives, on both backends.
+    let c = &v["counters"];
+    assert_eq!(c["vertex_invocations"], 43_812);
+    assert_eq!(c["clipping_invocations"], 14_604);
+    assert_eq!(c["clipping_primitives"], 14_367);
+    assert_eq!(c["fragment_invocations_4x4"], 737_232);
+    assert_eq!(c["lighting_evaluations"], 270_447);
+    let json = run(&["render", "--stats", "--json"]);
+    let v: serde_json::Value =
+        serde_json::from_str(json.lines().skip(1).collect::<Vec<_>>().join("\n").as_str()).unwrap();
+    let g = &v["pipeline_statistics"];
+    assert_eq!(g["vertex_invocations"], 43_812);
+    assert_eq!(g["clipping_invocations"], 14_604);
+    assert_eq!(g["clipping_primitives"], 14_367);
+    assert_eq!(g["fragment_invocations"], 737_232);
+    assert_eq!(v["lighting_evaluations"], 737_232);
 }
 
 #[test]
