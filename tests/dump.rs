@@ -431,8 +431,6 @@ fn bad_input_exits_2_and_writes_no_frame() {
 
 #[test]
 fn exr_frames_hold_the_unclamped_lighting_model() {
-    use glam::Vec3;
-    use litmus::model::lighting::{Environment, MaterialParams, unclamped};
     let dir = temp_dir("exr");
     // A quad facing the camera, lit by ambient, emission and a light together: above 1 in red.
     let scene = "[image]\nwidth = 32\nheight = 32\n[camera]\northo_height = 4.0\n[lighting]\nglobal_ambient = [0.5, 0.5, 0.5]\n\
@@ -440,12 +438,10 @@ fn exr_frames_hold_the_unclamped_lighting_model() {
         [material.m]\nambient = [1.0, 1.0, 1.0]\ndiffuse = [0.9, 0.8, 0.7]\nemission = [0.25, 0.0, 0.0]\n\
         [[object]]\nmesh = { plane = { divisions = 2 } }\nmaterial = \"m\"\nrotate = [90, 0, 0]\n";
     std::fs::write(dir.join("bright.toml"), scene).unwrap();
-    let p = common::prepared(scene);
-    let env = Environment::from_scene(&p.scene);
-    let m = MaterialParams::from(&p.materials[0]);
-    let expected = unclamped(&env, &m, Vec3::ZERO, Vec3::Z, env.view_vector(Vec3::ZERO));
-    // 0.25 + 0.5 * 1 + 0.8 * 1.0 * 0.9 = 1.47 in red: unclamped above 1.
-    assert!(expected.x > 1.0, "{expected}");
+    // The closed form, independent of litmus's model: emission + global ambient * ambient +
+    // n.l * diffuse, with n.l = 0.8 (l = (0, 0.6, 0.8), n = +Z) and no specular material:
+    // red 0.25 + 0.5 + 0.8 * 0.9 = 1.47, green 0.5 + 0.8 * 0.8 = 1.14, blue 0.5 + 0.8 * 0.7 = 1.06.
+    let expected = [1.47f32, 1.14, 1.06];
     for backend in ["gpu", "cpu"] {
         let out = format!("e_{backend}");
         let o = litmus(

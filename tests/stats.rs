@@ -123,6 +123,11 @@ fn render_stats_prints_the_table_and_json() {
     assert_eq!(g["clipping_primitives"], 14_367);
     assert_eq!(g["fragment_invocations"], 737_232);
     assert_eq!(v["lighting_evaluations"], 737_232);
+    // Gouraud lights each vertex once: the 43,812 the walkthrough gives, not a restated formula.
+    let json = run(&["render", "--stats", "--json", "--shading", "gouraud"]);
+    let v: serde_json::Value =
+        serde_json::from_str(json.lines().skip(1).collect::<Vec<_>>().join("\n").as_str()).unwrap();
+    assert_eq!(v["lighting_evaluations"], 43_812);
 }
 
 #[test]
