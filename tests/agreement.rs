@@ -267,7 +267,10 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
     );
     // The README's figures, asserted: a regression from any of them fails here.
     assert_eq!(scenes, 720);
-    assert_eq!(covered, COVERED_PIXELS, "covered pixels (coverage is the model's)");
+    assert_eq!(
+        covered, COVERED_PIXELS,
+        "covered pixels (coverage is the model's)"
+    );
     assert!(
         percent >= IDENTICAL_PERCENT,
         "{percent:.4}% of covered pixels identical, documented {IDENTICAL_PERCENT}%"

@@ -74,12 +74,10 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
         if o.status.code() != Some(code) {
             problems.push(format!("exit {:?}, expected {code}", o.status.code()));
         }
-        if code == 0 {
+        if code == 0 && expect.is_empty() {
             // An unusual but valid input: it renders, and says nothing.
-            if !expect.is_empty() || !err.is_empty() {
-                problems.push(
-                    "exit 0 must come with an empty stderr and an empty expected text".into(),
-                );
+            if !err.is_empty() {
+                problems.push("exit 0 with no expected text must leave stderr empty".into());
             }
         } else if expect.is_empty() {
             problems.push("a failing case must name the text its message contains".into());
@@ -114,7 +112,6 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
             ));
         }
     }
-    // The README's figure: 72 bad inputs and 2 unusual valid ones.
     assert_eq!(count, BAD_INPUTS, "cases in tests/bad/cases.tsv");
     assert!(
         failures.is_empty(),

@@ -1,6 +1,6 @@
 //! Fault injection: every Vulkan creation and allocation site of every command that makes
-//! Vulkan objects (render, dump with depth in PNG and EXR, gallery, bench, a conformance
-//! worker) is made to fail in turn (LITMUS_FAULT_AT=N). Each failure must be one clear error
+//! Vulkan objects (render, check, info, dump with depth in PNG and EXR, gallery, bench, a
+//! conformance worker) is made to fail in turn (LITMUS_FAULT_AT=N). Each failure must be one clear error
 //! line and nothing else on stderr: no validation message, no leak (litmus's own check of live
 //! objects and of the allocator's live allocations at device teardown, or gpu-allocator's
 //! warning), no panic; and no output file.
@@ -139,6 +139,19 @@ fn every_site_of_a_render_fails_cleanly() {
         Some("out.png"),
     );
     assert_eq!(render, RENDER_SITES, "fault sites in a render");
+}
+
+#[test]
+fn every_site_of_check_and_info_fails_cleanly() {
+    let check = sweep(
+        "check",
+        &["check", "--size", "64x48", "--diff", "heat.png"],
+        Some("heat.png"),
+    );
+    assert_eq!(check, RENDER_SITES, "check renders once on the device");
+    // info makes an instance only: its creation and the validation messenger's.
+    let info = sweep("info", &["info"], None);
+    assert_eq!(info, 2, "fault sites of info");
 }
 
 #[test]

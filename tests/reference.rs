@@ -82,7 +82,15 @@ fn normalize(a: [f64; 3]) -> [f64; 3] {
 }
 
 /// Pixels spread over the image (centre, halfway out, near the corners).
-const PROBES: [(u32, u32); 7] = [(32, 32), (16, 16), (48, 20), (8, 56), (60, 4), (40, 44), (2, 30)];
+const PROBES: [(u32, u32); 7] = [
+    (32, 32),
+    (16, 16),
+    (48, 20),
+    (8, 56),
+    (60, 4),
+    (40, 44),
+    (2, 30),
+];
 
 /// A point light at height h above the plane: n.l = h / d and att = 1 / (k0 + k1 d + k2 d^2),
 /// each attenuation coefficient alone, then together; diffuse and global ambient only.
@@ -149,11 +157,7 @@ fn spot_cone_edge_and_exponent_at_known_angles() {
             );
             let images = both(&scene);
             // Along the row through the centre: pixel centres at x = (px + 0.5 - 32) / 16.
-            for (angle, inside) in [
-                (0.0, true),
-                (cutoff - 3.0, true),
-                (cutoff + 3.0, false),
-            ] {
+            for (angle, inside) in [(0.0, true), (cutoff - 3.0, true), (cutoff + 3.0, false)] {
                 let r = h * f64::to_radians(angle).tan();
                 // The pixel whose centre is nearest r, and its own angle.
                 let px = (r / UNIT + 31.5).round() as u32;
@@ -275,7 +279,13 @@ fn local_and_infinite_viewer_give_their_half_vectors() {
 /// emission add to it.
 #[test]
 fn light_ambient_global_ambient_and_emission_add_up() {
-    let (e, a_g, a_m, a_l, k0) = ([0.1, 0.0, 0.05], [0.2, 0.1, 0.0], [0.5, 0.8, 1.0], [0.6, 0.4, 0.2], 2.0);
+    let (e, a_g, a_m, a_l, k0) = (
+        [0.1, 0.0, 0.05],
+        [0.2, 0.1, 0.0],
+        [0.5, 0.8, 1.0],
+        [0.6, 0.4, 0.2],
+        2.0,
+    );
     for shading in ["flat", "gouraud", "phong"] {
         let scene = plane_scene(
             shading,
@@ -293,7 +303,7 @@ fn light_ambient_global_ambient_and_emission_add_up() {
         let images = both(&scene);
         let expected = [0, 1, 2].map(|k| e[k] + a_g[k] * a_m[k] + a_l[k] * a_m[k] / k0);
         for (px, py) in PROBES {
-            assert_pixel(&images, px, py, expected, &format!("{shading}"));
+            assert_pixel(&images, px, py, expected, shading);
         }
     }
 }
@@ -310,7 +320,11 @@ fn the_sphere_pixel_under_the_light() {
         [[light]]\ndirection = [0, 0, -1]\ndiffuse = [0.5, 0.4, 0.3]\nspecular = [0.3, 0.3, 0.3]\n\
         [material.m]\nambient = [0.5, 0.5, 0.5]\ndiffuse = [0.8, 0.8, 0.8]\nspecular = [1, 1, 1]\nshininess = 4\n\
         [[object]]\nmesh = { sphere = { stacks = 64, slices = 128 } }\nmaterial = \"m\"\n";
-    let peak = [0.05 + 0.5 * 0.8 + 0.3, 0.05 + 0.4 * 0.8 + 0.3, 0.05 + 0.3 * 0.8 + 0.3];
+    let peak = [
+        0.05 + 0.5 * 0.8 + 0.3,
+        0.05 + 0.4 * 0.8 + 0.3,
+        0.05 + 0.3 * 0.8 + 0.3,
+    ];
     for (backend, img) in both(scene) {
         let brightest = common::pixels(&img)
             .map(|(_, _, c)| c)

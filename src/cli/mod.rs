@@ -37,6 +37,8 @@ Examples:
 
 Environment:
   LITMUS_VALIDATE=1   same as --validate
+  LITMUS_FAULT_AT=N   testing: the N-th Vulkan creation or allocation fails (docs/errors.md)
+  LITMUS_MISUSE=pipeline,leak   testing: a deliberate validation error or leak (docs/errors.md)
   RUST_LOG=debug      more logging (warnings are shown by default)
 
 Exit codes: 0 ok, 1 runtime failure (the message says what to install or do), 2 bad input
