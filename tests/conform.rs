@@ -242,26 +242,11 @@ fn without_durations(path: &Path) -> String {
 
 fn listing(dir: &Path) -> Vec<String> {
     let mut v = Vec::new();
-    for e in walk(dir) {
+    for e in common::walk(dir) {
         v.push(e.strip_prefix(dir).unwrap().display().to_string());
     }
     v.sort();
     v
-}
-
-fn walk(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    if let Ok(rd) = std::fs::read_dir(dir) {
-        for e in rd.flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                out.extend(walk(&p));
-            } else {
-                out.push(p);
-            }
-        }
-    }
-    out
 }
 
 #[test]

@@ -32,7 +32,7 @@ fn assert_one_error_line(tag: &str, n: usize, err: &str) {
 /// No temporary file anywhere below `dir`, every frame on disk is in its frames.csv, and every
 /// file frames.csv lists is on disk.
 fn assert_nothing_half_written(tag: &str, n: usize, dir: &Path) {
-    for e in walk(dir) {
+    for e in common::walk(dir) {
         let name = e.file_name().unwrap().to_string_lossy().into_owned();
         assert!(!name.ends_with(".tmp"), "{tag} fault {n}: left {name}");
         if name == "frames.csv" {
@@ -54,19 +54,6 @@ fn assert_nothing_half_written(tag: &str, n: usize, dir: &Path) {
             );
         }
     }
-}
-
-fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        let p = e.path();
-        if p.is_dir() {
-            out.extend(walk(&p));
-        } else {
-            out.push(p);
-        }
-    }
-    out
 }
 
 fn run(dir: &Path, args: &[&str], fault: usize, stdin: Option<&str>) -> Output {

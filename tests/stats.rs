@@ -99,9 +99,12 @@ fn render_stats_prints_the_table_and_json() {
             && table.contains("lighting evaluations (per vertex)"),
         "{table}"
     );
+    // stdout: the status line, then the JSON.
+    let json_after_status_line = |out: &str| -> serde_json::Value {
+        serde_json::from_str(&out.lines().skip(1).collect::<Vec<_>>().join("\n")).unwrap()
+    };
     let json = run(&["render", "--stats", "--json", "--backend", "cpu"]);
-    let v: serde_json::Value =
-        serde_json::from_str(json.lines().skip(1).collect::<Vec<_>>().join("\n").as_str()).unwrap();
+    let v = json_after_status_line(&json);
     assert_eq!(v["backend"], "cpu");
     assert_eq!(
         v["counters"]["lighting_evaluations"], v["counters"]["fragments_shaded"],
@@ -115,8 +118,7 @@ fn render_stats_prints_the_table_and_json() {
     assert_eq!(c["fragment_invocations_4x4"], 737_232);
     assert_eq!(c["lighting_evaluations"], 270_447);
     let json = run(&["render", "--stats", "--json"]);
-    let v: serde_json::Value =
-        serde_json::from_str(json.lines().skip(1).collect::<Vec<_>>().join("\n").as_str()).unwrap();
+    let v = json_after_status_line(&json);
     let g = &v["pipeline_statistics"];
     assert_eq!(g["vertex_invocations"], 43_812);
     assert_eq!(g["clipping_invocations"], 14_604);
@@ -125,8 +127,7 @@ fn render_stats_prints_the_table_and_json() {
     assert_eq!(v["lighting_evaluations"], 737_232);
     // Gouraud lights each vertex once: the 43,812 the walkthrough gives, not a restated formula.
     let json = run(&["render", "--stats", "--json", "--shading", "gouraud"]);
-    let v: serde_json::Value =
-        serde_json::from_str(json.lines().skip(1).collect::<Vec<_>>().join("\n").as_str()).unwrap();
+    let v = json_after_status_line(&json);
     assert_eq!(v["lighting_evaluations"], 43_812);
 }
 

@@ -557,6 +557,17 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
 }
 
 /// `litmus conform merge OUT DIR...`: the outputs one full run would have written.
+/// A JSON array of strings (anything else: empty).
+fn strings(v: &serde_json::Value) -> Vec<String> {
+    v.as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
     let mut rows: Vec<Row> = Vec::new();
     let mut meta: Option<Meta> = None;
@@ -572,24 +583,10 @@ pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
             .ok_or_else(|| Error::input(format!("{}: missing or not JSON", summary.display())))?;
         let m = Meta {
             device: s["device"].as_str().unwrap_or("unknown device").to_string(),
-            filters: s["filters"]
-                .as_array()
-                .map(|a| {
-                    a.iter()
-                        .filter_map(|v| v.as_str().map(String::from))
-                        .collect()
-                })
-                .unwrap_or_default(),
+            filters: strings(&s["filters"]),
             baseline: s["baseline"].as_str().map(String::from),
             shard: None,
-            errors: s["errors"]
-                .as_array()
-                .map(|a| {
-                    a.iter()
-                        .filter_map(|v| v.as_str().map(String::from))
-                        .collect()
-                })
-                .unwrap_or_default(),
+            errors: strings(&s["errors"]),
         };
         if let Some(prev) = &mut meta {
             prev.errors.extend(m.errors);
