@@ -165,6 +165,35 @@ fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
         assert_eq!(status_of(&b, c), "ExpectedFail", "{c}");
     }
 
+    // deqp-runner's rules: a case listed as Fail that crashes stays a Crash; one listed as
+    // Crash that fails is an UnexpectedImprovement; both make the run exit 1.
+    std::fs::write(
+        dir.join("kinds.csv"),
+        "litmus.selftest.crash,Fail\nlitmus.selftest.fail,Crash\n",
+    )
+    .unwrap();
+    let o = conform(
+        &dir,
+        &[
+            "--filter",
+            "litmus.selftest.crash",
+            "--filter",
+            "litmus.selftest.fail",
+            "--baseline",
+            "kinds.csv",
+            "--out",
+            "k",
+        ],
+        true,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let k = dir.join("k");
+    assert_eq!(status_of(&k, "litmus.selftest.crash"), "Crash");
+    assert_eq!(
+        status_of(&k, "litmus.selftest.fail"),
+        "UnexpectedImprovement"
+    );
+
     // A baseline entry for a case that passes is an UnexpectedPass, and exits 1.
     std::fs::write(
         dir.join("stale.csv"),

@@ -3,19 +3,7 @@
 //! a compare method, and what it needs of the device.
 
 use super::Method;
-
-/// A self-test case (present only with LITMUS_CONFORM_SELFTEST=1): exercises the runner itself.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SelfTest {
-    /// Compares against the reference of a different scene: fails on every device.
-    Fail,
-    /// The worker aborts in the middle of the case.
-    Crash,
-    /// The worker sleeps far past any timeout.
-    Sleep,
-    /// Fails the first time it runs in an output directory, passes when rerun.
-    Flaky,
-}
+use super::selftest::{self, SelfTest};
 
 #[derive(Clone, Debug)]
 pub struct Case {
@@ -740,33 +728,6 @@ fn bug_cases(out: &mut Vec<Case>) {
     ));
 }
 
-fn selftest_cases(out: &mut Vec<Case>) {
-    for (tag, t) in [
-        ("fail", SelfTest::Fail),
-        ("crash", SelfTest::Crash),
-        ("sleep", SelfTest::Sleep),
-        ("flaky", SelfTest::Flaky),
-    ] {
-        let scene = format!(
-            "{IMAGE}{CAMERA}{}{KEY_LIGHT}{MATERIAL}{SPHERE}",
-            lighting("phong", "")
-        );
-        let mut c = case(
-            format!("litmus.selftest.{tag}"),
-            scene,
-            Method::Threshold(2),
-        );
-        c.selftest = Some(t);
-        if t == SelfTest::Sleep {
-            c.timeout = Some(std::time::Duration::from_secs(2));
-        }
-        out.push(c);
-    }
-}
-
-/// Environment variable that adds the runner's self-test cases to the suite.
-pub const SELFTEST_ENV: &str = "LITMUS_CONFORM_SELFTEST";
-
 /// Every case, sorted by name.
 pub fn all() -> Vec<Case> {
     let mut out = Vec::new();
@@ -775,8 +736,17 @@ pub fn all() -> Vec<Case> {
     material_cases(&mut out);
     raster_cases(&mut out);
     bug_cases(&mut out);
-    if std::env::var(SELFTEST_ENV).is_ok_and(|v| v == "1") {
-        selftest_cases(&mut out);
+    if selftest::enabled() {
+        // They take an ordinary Phong sphere case's scene and method.
+        let scene = format!(
+            "{IMAGE}{CAMERA}{}{KEY_LIGHT}{MATERIAL}{SPHERE}",
+            lighting("phong", "")
+        );
+        out.extend(selftest::cases(&case(
+            String::new(),
+            scene,
+            Method::Threshold(2),
+        )));
     }
     out.sort_by(|a, b| a.name.cmp(&b.name));
     out

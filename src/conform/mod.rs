@@ -5,7 +5,11 @@
 pub mod cases;
 pub mod report;
 pub mod runner;
+pub mod selftest;
+pub mod status;
 pub mod worker;
+
+pub use status::Status;
 
 use crate::compare::{self, Coverage};
 use crate::pixels::Rgba8;
@@ -35,66 +39,6 @@ impl Method {
             }
             Method::Coverage => "coverage".into(),
         }
-    }
-}
-
-/// A case's result, as deqp-runner names them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Status {
-    Pass,
-    Fail,
-    Crash,
-    Timeout,
-    /// Not supported on this device.
-    Skip,
-    /// Failed, and the baseline expects it to.
-    ExpectedFail,
-    /// Passed, but the baseline expects it to fail.
-    UnexpectedPass,
-    /// Failed, then passed when rerun once.
-    Flake,
-}
-
-impl Status {
-    pub const ALL: [Status; 8] = [
-        Status::Pass,
-        Status::Fail,
-        Status::Crash,
-        Status::Timeout,
-        Status::Skip,
-        Status::ExpectedFail,
-        Status::UnexpectedPass,
-        Status::Flake,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Pass => "Pass",
-            Status::Fail => "Fail",
-            Status::Crash => "Crash",
-            Status::Timeout => "Timeout",
-            Status::Skip => "Skip",
-            Status::ExpectedFail => "ExpectedFail",
-            Status::UnexpectedPass => "UnexpectedPass",
-            Status::Flake => "Flake",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<Status> {
-        Status::ALL.into_iter().find(|t| t.name() == s)
-    }
-
-    /// A failure of the case itself (before any baseline).
-    pub fn is_failure(self) -> bool {
-        matches!(self, Status::Fail | Status::Crash | Status::Timeout)
-    }
-
-    /// Makes the run's exit code non-zero.
-    pub fn is_unexpected(self) -> bool {
-        matches!(
-            self,
-            Status::Fail | Status::Crash | Status::Timeout | Status::UnexpectedPass
-        )
     }
 }
 

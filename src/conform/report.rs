@@ -105,8 +105,10 @@ pub fn parse_results(text: &str, file: &str) -> Result<Vec<Row>> {
         let status = Status::parse(&f[1]).ok_or_else(bad)?;
         let seconds: f64 = f[2].parse().map_err(|_| bad())?;
         let (raw, metric) = match f[3].split_once(": ") {
+            // The raw status a baseline changed: a failure, or the Skip of an improvement.
             Some((p, rest))
-                if status != Status::Pass && Status::parse(p).is_some_and(Status::is_failure) =>
+                if status != Status::Pass
+                    && Status::parse(p).is_some_and(|s| s.is_failure() || s == Status::Skip) =>
             {
                 (Status::parse(p).expect("checked"), rest.to_string())
             }
@@ -135,27 +137,6 @@ pub fn failures_csv(rows: &[Row]) -> String {
     s
 }
 
-/// Read a baseline (failures.csv): case names expected to fail. Blank lines and `#` comments
-/// are allowed; the status column is optional.
-pub fn parse_baseline(text: &str, file: &str) -> Result<Vec<String>> {
-    let mut names = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let f = split_csv(line);
-        if f.len() > 2 || f[0].is_empty() || (f.len() == 2 && Status::parse(&f[1]).is_none()) {
-            return Err(Error::input(format!(
-                "{file}:{}: expected `case,Status` (deqp-runner failures.csv), found `{line}`",
-                i + 1
-            )));
-        }
-        names.push(f[0].clone());
-    }
-    Ok(names)
-}
-
 fn xml(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -165,7 +146,12 @@ fn xml(s: &str) -> String {
 
 pub fn junit_xml(rows: &[Row]) -> String {
     let count = |f: &dyn Fn(Status) -> bool| rows.iter().filter(|r| f(r.status)).count();
-    let failures = count(&|s| matches!(s, Status::Fail | Status::UnexpectedPass));
+    let failures = count(&|s| {
+        matches!(
+            s,
+            Status::Fail | Status::UnexpectedPass | Status::UnexpectedImprovement
+        )
+    });
     let errors = count(&|s| matches!(s, Status::Crash | Status::Timeout));
     let skipped = count(&|s| s == Status::Skip);
     let time: f64 = rows.iter().map(|r| r.seconds).sum();
@@ -187,6 +173,10 @@ pub fn junit_xml(rows: &[Row]) -> String {
             Status::UnexpectedPass => format!(
                 "    <failure message=\"unexpected pass: listed in the baseline; {}\"/>\n",
                 xml(&r.metric)
+            ),
+            Status::UnexpectedImprovement => format!(
+                "    <failure message=\"unexpected improvement: better than the baseline lists; {}\"/>\n",
+                xml(&metric_column(r))
             ),
             Status::Crash | Status::Timeout => format!(
                 "    <error message=\"{}: {}\"/>\n",
@@ -252,7 +242,7 @@ pub fn report_html(rows: &[Row], meta: &Meta, out: &Path) -> String {
 body{font:14px system-ui,sans-serif;margin:2em;color:#222}h1{font-size:1.4em}\
 table{border-collapse:collapse}td,th{padding:2px 8px;border-bottom:1px solid #ddd;text-align:left}\
 td.m{font-family:monospace;font-size:12px}\
-.Pass{color:#1a7f37}.Fail,.Crash,.Timeout,.UnexpectedPass{color:#c62828;font-weight:bold}.Skip{color:#777}.ExpectedFail,.Flake{color:#b26a00}\
+.Pass{color:#1a7f37}.Fail,.Crash,.Timeout,.UnexpectedPass,.UnexpectedImprovement{color:#c62828;font-weight:bold}.Skip{color:#777}.ExpectedFail,.Flake{color:#b26a00}\
 button{margin:0 4px 8px 0}button.on{background:#333;color:#fff}\
 figure{margin:0}.row{display:flex;gap:12px;flex-wrap:wrap}img{width:240px;image-rendering:pixelated;border:1px solid #ccc}figcaption{max-width:240px;font-size:12px}\
 section{margin-top:1.5em}\n</style></head><body>\n",
@@ -390,11 +380,15 @@ mod tests {
         );
         assert_eq!(parse_results(&text, "r.csv").unwrap(), rows);
         assert_eq!(failures_csv(&rows), "litmus.b,Fail\nlitmus.c,Timeout\n");
+        // failures.csv reads back as a baseline with each case's raw status.
+        let baseline = crate::conform::status::parse_baseline(&failures_csv(&rows), "f.csv");
         assert_eq!(
-            parse_baseline(&failures_csv(&rows), "f.csv").unwrap(),
-            ["litmus.b", "litmus.c"]
+            baseline.unwrap().into_iter().collect::<Vec<_>>(),
+            [
+                ("litmus.b".to_string(), Status::Fail),
+                ("litmus.c".to_string(), Status::Timeout)
+            ]
         );
-        assert!(parse_baseline("a,b,c\n", "f.csv").is_err());
         let j = junit_xml(&rows);
         assert!(j.contains("tests=\"3\" failures=\"0\" errors=\"1\" skipped=\"0\""));
         assert!(j.contains("<testcase classname=\"litmus\" name=\"a\" time=\"0.250\"/>"));

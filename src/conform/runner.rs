@@ -2,7 +2,7 @@
 //! enforces the per-case timeout, turns dead or hung workers into Crash and Timeout, reruns
 //! failures once to find flakes, applies the baseline, shows progress, writes the outputs.
 
-use std::collections::{BTreeSet, HashMap, VecDeque};
+use std::collections::{HashMap, VecDeque};
 use std::io::{BufRead, BufReader, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use super::cases::{self, Case};
 use super::report::{self, Meta, Row};
+use super::status::{Baseline, parse_baseline};
 use super::worker::{Answer, ImageMode};
 use super::{Status, glob_match};
 use crate::error::{Error, Result};
@@ -279,7 +280,7 @@ fn lane(
                 Ok(line) => match serde_json::from_str::<Answer>(&line) {
                     Ok(a) if a.case == case => Outcome {
                         case,
-                        status: Status::parse(&a.outcome).unwrap_or(Status::Fail),
+                        status: a.status,
                         metric: a.metric,
                         seconds: a.ms / 1e3,
                     },
@@ -420,15 +421,13 @@ impl Progress {
 /// Run the suite; returns the rows (sorted by case) and what the outputs say about the run.
 pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     let selected = select(&opts.filters, opts.shard)?;
-    let expected: BTreeSet<String> = match &opts.baseline {
-        None => BTreeSet::new(),
+    let expected: Baseline = match &opts.baseline {
+        None => Baseline::new(),
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| {
                 Error::input(format!("--baseline {}: cannot read: {e}", p.display()))
             })?;
-            report::parse_baseline(&text, &p.display().to_string())?
-                .into_iter()
-                .collect()
+            parse_baseline(&text, &p.display().to_string())?
         }
     };
     prepare_out_dir(&opts.out)?;
@@ -501,12 +500,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
                     }
                 }
             }
-            let listed = expected.contains(&o.case);
-            let status = match (raw, listed) {
-                (s, true) if s.is_failure() => Status::ExpectedFail,
-                (Status::Pass, true) => Status::UnexpectedPass,
-                (s, _) => s,
-            };
+            let status = raw.with_baseline(expected.get(&o.case).copied());
             Row {
                 case: o.case,
                 status,

@@ -9,9 +9,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::cases::{self, Case, SelfTest};
+use super::cases::{self, Case};
 use super::evaluate;
-use crate::check::{check_with, with_sentinel};
+use super::{Status, selftest};
+use crate::check::check_with;
 use crate::compare::{self, Coverage};
 use crate::error::{Error, Result};
 use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
@@ -46,8 +47,8 @@ impl ImageMode {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Answer {
     pub case: String,
-    /// "Pass", "Fail" or "Skip".
-    pub outcome: String,
+    /// Pass, Fail or Skip: a worker never reports the runner's statuses (Crash, Timeout, ...).
+    pub status: Status,
     pub metric: String,
     pub ms: f64,
 }
@@ -100,16 +101,16 @@ pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions) -> Result<()> {
             continue;
         }
         let start = Instant::now();
-        let (outcome, metric) = match by_name.get(name) {
-            None => ("Fail".to_string(), format!("error: no case named {name}")),
+        let (status, metric) = match by_name.get(name) {
+            None => (Status::Fail, format!("error: no case named {name}")),
             Some(case) => match w.run_case(case) {
                 Ok(v) => v,
-                Err(e) => ("Fail".to_string(), format!("error: {e}")),
+                Err(e) => (Status::Fail, format!("error: {e}")),
             },
         };
         let answer = Answer {
             case: name.to_string(),
-            outcome,
+            status,
             metric,
             ms: start.elapsed().as_secs_f64() * 1e3,
         };
@@ -144,31 +145,29 @@ fn said(log: &ValidationLog) -> usize {
 impl Worker {
     /// Run a case; every validation message from here until its answer, in scene loading,
     /// pipeline creation, upload or rendering, is charged to it (and fails it).
-    fn run_case(&mut self, case: &Case) -> Result<(String, String)> {
+    fn run_case(&mut self, case: &Case) -> Result<(Status, String)> {
         let before = said(&self.log);
         let result = self.run_case_inner(case);
         let messages = said(&self.log) - before;
         self.charged += messages;
-        let (outcome, metric) = result?;
+        let (status, metric) = result?;
         if messages > 0 {
             return Ok((
-                "Fail".into(),
+                Status::Fail,
                 format!("validation: {messages} messages; {metric}"),
             ));
         }
-        Ok((outcome, metric))
+        Ok((status, metric))
     }
 
-    fn run_case_inner(&mut self, case: &Case) -> Result<(String, String)> {
-        match case.selftest {
-            Some(SelfTest::Crash) => std::process::abort(),
-            Some(SelfTest::Sleep) => std::thread::sleep(std::time::Duration::from_secs(3600)),
-            _ => {}
+    fn run_case_inner(&mut self, case: &Case) -> Result<(Status, String)> {
+        if let Some(t) = case.selftest {
+            selftest::on_start(t);
         }
         let max = self.ctx.limits().max_image_dimension2_d;
         if case.needs_image_side > max {
             return Ok((
-                "Skip".into(),
+                Status::Skip,
                 format!(
                     "needs an image side of {}, maxImageDimension2D is {max}",
                     case.needs_image_side
@@ -198,23 +197,13 @@ impl Worker {
         }
         let renderer = self.renderer.as_mut().expect("just made");
         let checked = check_with(renderer, &prepared)?;
-        let mut reference = checked.cpu;
-        if case.selftest == Some(SelfTest::Fail) {
-            // The reference of another scene: this case fails on every device, on purpose.
-            let mut other = prepared.clone();
-            for m in &mut other.materials {
-                m.diffuse = [0.1, 0.9, 0.1, 1.0];
-            }
-            reference = crate::cpu::render(&with_sentinel(&other).0);
-        }
+        let reference = case
+            .selftest
+            .and_then(|t| selftest::reference(t, &prepared))
+            .unwrap_or(checked.cpu);
         let mut verdict = evaluate(case.method, &checked.gpu, &reference, checked.sentinel)?;
-        if case.selftest == Some(SelfTest::Flaky) {
-            let marker = self.out.join(format!(".flaky-{}", case.name));
-            if !marker.exists() {
-                let _ = std::fs::write(&marker, b"first run fails");
-                verdict.pass = false;
-                verdict.metric = format!("selftest: first run fails; {}", verdict.metric);
-            }
+        if let Some(t) = case.selftest {
+            selftest::adjust(t, &self.out, &case.name, &mut verdict);
         }
         if self.images == ImageMode::All || (self.images == ImageMode::Failed && !verdict.pass) {
             let dir = image_dir(&self.out, &case.name);
@@ -227,7 +216,11 @@ impl Worker {
                 .write_png(&dir.join("diff.png"))?;
         }
         Ok((
-            if verdict.pass { "Pass" } else { "Fail" }.to_string(),
+            if verdict.pass {
+                Status::Pass
+            } else {
+                Status::Fail
+            },
             verdict.metric,
         ))
     }
