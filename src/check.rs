@@ -5,10 +5,10 @@
 
 use crate::compare::{self, Coverage, Metrics};
 use crate::cpu;
-use crate::cpu::fragment::unorm8;
 use crate::error::Result;
 use crate::gpu::Renderer;
 use crate::pixels::Rgba8;
+use crate::pixels::unorm8;
 use crate::render::{GpuOptions, render_gpu};
 use crate::scene::Prepared;
 

@@ -13,11 +13,11 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::time::Instant;
 
-use crate::animate::{self, Animation};
 use crate::error::{Error, Result};
 use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
 use crate::pixels::{Rgba8, write_atomic};
 use crate::render::{GpuOptions, validated};
+use crate::scene::animate::{self, Animation};
 use crate::scene::{Prepared, Scene};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -372,10 +372,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                     let job = if opts.format == Format::Exr {
                         let (hdr, depth, st) = crate::cpu::render_hdr(&frame);
                         cpu_total.get_or_insert_with(Default::default).add(&st);
-                        let pixels = hdr
-                            .iter()
-                            .map(|&x| crate::cpu::fragment::unorm8(x))
-                            .collect();
+                        let pixels = hdr.iter().map(|&x| crate::pixels::unorm8(x)).collect();
                         let image = Rgba8 {
                             width: frame.scene.image.width,
                             height: frame.scene.image.height,

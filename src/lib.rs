@@ -3,7 +3,6 @@
 //! The data's path: `scene` (format, loading, meshes) -> `model` (the lighting equation) ->
 //! `gpu` (Vulkan, one file per concern) -> `pixels` (images, PNG) -> `cli`.
 
-pub mod animate;
 pub mod check;
 pub mod cli;
 pub mod compare;

@@ -7,6 +7,15 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 
+/// Float to UNORM8 as lavapipe converts: clamp, times 255 in f32, round to nearest with ties to
+/// even (0.7 -> 178.5 -> 178): the CPU model's conversion, and the host's of float read-backs.
+#[inline]
+pub fn unorm8(x: f32) -> u8 {
+    // NaN becomes 0, like the GPU's clamp.
+    let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+    (x * 255.0).round_ties_even() as u8
+}
+
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Rgba8 {
     pub width: u32,

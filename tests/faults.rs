@@ -209,13 +209,13 @@ fn every_site_of_a_conformance_worker_fails_cleanly() {
                 assert_eq!(o.status.code(), Some(1), "worker fault {n}: {err}");
                 assert_one_error_line("worker", n, &err);
             }
-            Some(a) if a["outcome"] == "Pass" => {
+            Some(a) if a["status"] == "Pass" => {
                 assert!(o.status.success() && err.is_empty(), "worker: {err}");
                 assert!(n > 10, "only {} sites in a worker", n - 1);
                 return;
             }
             Some(a) => {
-                assert_eq!(a["outcome"], "Fail", "worker fault {n}: {a}");
+                assert_eq!(a["status"], "Fail", "worker fault {n}: {a}");
                 let metric = a["metric"].as_str().unwrap();
                 assert!(
                     metric.starts_with("error: ")

@@ -47,8 +47,8 @@ fn peak_rss_mib() -> Option<f64> {
 }
 
 fn run_dump_bench(args: &BenchArgs, frames: u64, opts: &GpuOptions) -> Result<()> {
-    use crate::animate::{Animation, Orbit};
     use crate::dump::{DumpOptions, Progress, dump};
+    use crate::scene::animate::{Animation, Orbit};
     let mut scene = bench_scene(args.size.0, args.size.1);
     scene.lighting.shading = args.shading.into();
     let anim = Animation {

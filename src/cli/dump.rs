@@ -6,10 +6,10 @@ use clap::Args;
 use glam::Vec3;
 
 use super::{Backend, load_scene};
-use crate::animate::{Orbit, Sweep, parse_sweep};
 use crate::dump::{self, DumpOptions, Progress};
 use crate::error::{Error, Result};
 use crate::render::GpuOptions;
+use crate::scene::animate::{Orbit, Sweep, parse_sweep};
 
 #[derive(Args, Debug)]
 #[command(after_help = "\

@@ -42,14 +42,7 @@ fn pick(a: &[f32; MAX_ATTRS], front: bool) -> Vec4 {
     Vec4::new(a[k], a[k + 1], a[k + 2], a[k + 3])
 }
 
-/// Float to UNORM8 as lavapipe converts: clamp, times 255 in f32, round to nearest with ties to
-/// even (0.7 -> 178.5 -> 178).
-#[inline]
-pub fn unorm8(x: f32) -> u8 {
-    // NaN becomes 0, like the GPU's clamp.
-    let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
-    (x * 255.0).round_ties_even() as u8
-}
+use crate::pixels::unorm8;
 
 pub fn to_rgba8(c: Vec4) -> [u8; 4] {
     [unorm8(c.x), unorm8(c.y), unorm8(c.z), unorm8(c.w)]

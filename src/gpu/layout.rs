@@ -5,8 +5,9 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// Lights the per-frame block holds (GLSL `MAX_LIGHTS`; a different value fails the size check).
-pub const MAX_LIGHTS: usize = 16;
+/// Lights the per-frame block holds: the scene's limit (GLSL `MAX_LIGHTS`; a different value
+/// there fails the size check).
+pub use crate::scene::limits::MAX_LIGHTS;
 
 pub const LIGHT_DIRECTIONAL: i32 = 0;
 pub const LIGHT_POINT: i32 = 1;

@@ -715,10 +715,7 @@ impl Renderer {
         let (pixels, hdr) = if self.hdr {
             let floats: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
             (
-                floats
-                    .iter()
-                    .map(|&x| crate::cpu::fragment::unorm8(x))
-                    .collect(),
+                floats.iter().map(|&x| crate::pixels::unorm8(x)).collect(),
                 Some(floats),
             )
         } else {

@@ -12,13 +12,14 @@ use glam::Vec3;
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::limits;
 use super::mesh::{MAX_TRIANGLES, MeshSource};
 use super::{
     Camera, Color, ImageDesc, Interpolation, Light, LightKind, Lighting, MAX_LIGHTS, Material,
     Object, Projection, Scene, Shading,
 };
-use crate::animate::{Animation, Orbit, Sweep};
 use crate::error::{Error, Result};
+use crate::scene::animate::{Animation, Orbit, Sweep};
 
 /// The largest image side the format accepts; the device's maxImageDimension2D is checked too.
 pub const MAX_IMAGE_SIDE: i64 = 32768;
@@ -303,6 +304,11 @@ impl Cx<'_> {
         Ok(x as f32)
     }
 
+    /// A number in one of the ranges of `limits.rs`.
+    fn ranged(&self, v: &S<f64>, key: &str, default: f32, limit: limits::Limit) -> Result<f32> {
+        self.num(v, key, default, |x| limit.contains(x), limit.expected)
+    }
+
     fn int(&self, v: &S<i64>, key: &str, default: u32, lo: i64, hi: i64) -> Result<u32> {
         let Some(v) = v else { return Ok(default) };
         let x = *v.get_ref();
@@ -329,10 +335,7 @@ impl Cx<'_> {
         if c.len() != 3 && c.len() != 4 {
             return Err(bad(format!("found {} numbers", c.len())));
         }
-        if let Some(x) = c
-            .iter()
-            .find(|x| !(x.is_finite() && (0.0..=1.0).contains(*x)))
-        {
+        if let Some(x) = c.iter().find(|x| !limits::COLOR.contains(**x)) {
             return Err(bad(format!("found {x}")));
         }
         Ok([
@@ -402,12 +405,11 @@ impl Cx<'_> {
                 ));
             }
             (_, Some(_)) => Projection::Orthographic {
-                height: self.num(
+                height: self.ranged(
                     &f.ortho_height,
                     "camera.ortho_height",
                     0.0,
-                    |x| x > 0.0 && x < 1e30,
-                    "a positive number",
+                    limits::ORTHO_HEIGHT,
                 )?,
             },
             (fov, None) => {
@@ -415,13 +417,7 @@ impl Cx<'_> {
                     unreachable!()
                 };
                 Projection::Perspective {
-                    fov_y: self.num(
-                        fov,
-                        "camera.fov_y",
-                        fov_y,
-                        |x| x > 0.0 && x < 180.0,
-                        "degrees in (0, 180)",
-                    )?,
+                    fov_y: self.ranged(fov, "camera.fov_y", fov_y, limits::FOV_Y)?,
                 }
             }
         };
@@ -584,7 +580,7 @@ impl Cx<'_> {
             Some(v) => {
                 let a = v.get_ref();
                 let ok = a.len() == 3
-                    && a.iter().all(|x| x.is_finite() && *x >= 0.0 && *x < 1e30)
+                    && a.iter().all(|x| limits::ATTENUATION.contains(*x))
                     && a.iter().any(|x| *x > 0.0);
                 if !ok {
                     return Err(self.err(v.span(), &format!("{key}.attenuation"), format!("expected [constant, linear, quadratic], each >= 0 and not all 0, found {a:?}")));
@@ -600,19 +596,17 @@ impl Cx<'_> {
             diffuse: self.color(&f.diffuse, &format!("{key}.diffuse"), d.diffuse)?,
             specular: self.color(&f.specular, &format!("{key}.specular"), d.specular)?,
             attenuation,
-            cutoff: self.num(
+            cutoff: self.ranged(
                 &f.cutoff,
                 &format!("{key}.cutoff"),
                 d.cutoff,
-                |x| x > 0.0 && x <= 90.0,
-                "degrees with 0 < cutoff <= 90",
+                limits::CUTOFF,
             )?,
-            exponent: self.num(
+            exponent: self.ranged(
                 &f.exponent,
                 &format!("{key}.exponent"),
                 d.exponent,
-                |x| (0.0..=128.0).contains(&x),
-                "a number in 0..=128",
+                limits::EXPONENT,
             )?,
         })
     }
@@ -624,12 +618,11 @@ impl Cx<'_> {
             diffuse: self.color(&f.diffuse, &format!("{key}.diffuse"), d.diffuse)?,
             specular: self.color(&f.specular, &format!("{key}.specular"), d.specular)?,
             emission: self.color(&f.emission, &format!("{key}.emission"), d.emission)?,
-            shininess: self.num(
+            shininess: self.ranged(
                 &f.shininess,
                 &format!("{key}.shininess"),
                 d.shininess,
-                |x| (0.0..=128.0).contains(&x),
-                "a number in 0..=128",
+                limits::SHININESS,
             )?,
         })
     }
@@ -768,7 +761,7 @@ impl Cx<'_> {
                 )?,
             };
             let _ = (from, to);
-            crate::animate::check_sweep(scene, &sweep)
+            crate::scene::animate::check_sweep(scene, &sweep)
                 .map_err(|e| self.err(path.span(), &format!("{key}.path"), e))?;
             anim.sweeps.push(sweep);
         }

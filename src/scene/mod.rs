@@ -5,7 +5,9 @@
 //! values. `prepare` turns a `Scene` into `Prepared`: meshes generated or loaded, materials
 //! resolved, matrices computed: everything either backend needs to draw a frame.
 
+pub mod animate;
 pub mod format;
+pub mod limits;
 pub mod mesh;
 mod objcheck;
 
@@ -18,7 +20,7 @@ use crate::error::{Error, Result};
 pub use mesh::{Mesh, MeshSource, Vertex};
 
 /// Lights a scene may hold (the size of the shaders' light array).
-pub const MAX_LIGHTS: usize = crate::gpu::layout::MAX_LIGHTS;
+pub use limits::MAX_LIGHTS;
 
 /// Linear RGBA in [0, 1].
 pub type Color = [f32; 4];
@@ -33,7 +35,7 @@ pub struct Scene {
     pub materials: Vec<(String, Material)>,
     pub objects: Vec<Object>,
     /// What changes from frame to frame of a dump.
-    pub animation: crate::animate::Animation,
+    pub animation: crate::scene::animate::Animation,
     /// Directory relative mesh paths are resolved against.
     pub base_dir: PathBuf,
 }

@@ -5,7 +5,7 @@
 use glam::{Quat, Vec3};
 
 use crate::error::{Error, Result};
-use crate::scene::{LightKind, Projection, Scene};
+use crate::scene::{LightKind, Projection, Scene, limits};
 
 /// A rotation over the whole run: `degrees` about `axis` through the camera's target.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -144,6 +144,7 @@ pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
             Err(Error::input(format!("sweep {path} = {v}: expected {what}")))
         }
     };
+    let within = |l: limits::Limit| range(l.contains(v as f64), l.expected);
     let comp = |i: Option<&&str>, n: usize| -> Result<usize> {
         let c: usize = i.and_then(|c| c.parse().ok()).ok_or_else(bad_path)?;
         if c >= n {
@@ -155,7 +156,7 @@ pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
     };
     let color = |c: &mut [f32; 4], i: Option<&&str>| -> Result<()> {
         let k = comp(i, 4)?;
-        range((0.0..=1.0).contains(&v), "a color component in 0..=1")?;
+        within(limits::COLOR)?;
         c[k] = v;
         Ok(())
     };
@@ -181,7 +182,7 @@ pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
         }
         ["camera", "fov_y"] => match &mut s.camera.projection {
             Projection::Perspective { fov_y } => {
-                range(v > 0.0 && v < 180.0, "degrees in (0, 180)")?;
+                within(limits::FOV_Y)?;
                 *fov_y = v;
                 Ok(())
             }
@@ -191,7 +192,7 @@ pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
         },
         ["camera", "ortho_height"] => match &mut s.camera.projection {
             Projection::Orthographic { height } => {
-                range(v > 0.0, "a positive number")?;
+                within(limits::ORTHO_HEIGHT)?;
                 *height = v;
                 Ok(())
             }
@@ -235,7 +236,7 @@ pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
                 ("specular", [_]) => color(&mut l.specular, rest.first()),
                 ("attenuation", [_]) => {
                     let k = comp(rest.first(), 3)?;
-                    range(v >= 0.0, "an attenuation factor >= 0")?;
+                    within(limits::ATTENUATION)?;
                     l.attenuation[k] = v;
                     range(
                         l.attenuation.iter().any(|a| *a > 0.0),
@@ -243,12 +244,12 @@ pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
                     )
                 }
                 ("cutoff", []) if l.kind == LightKind::Spot => {
-                    range(v > 0.0 && v <= 90.0, "degrees with 0 < cutoff <= 90")?;
+                    within(limits::CUTOFF)?;
                     l.cutoff = v;
                     Ok(())
                 }
                 ("exponent", []) if l.kind == LightKind::Spot => {
-                    range((0.0..=128.0).contains(&v), "a number in 0..=128")?;
+                    within(limits::EXPONENT)?;
                     l.exponent = v;
                     Ok(())
                 }
@@ -281,7 +282,7 @@ pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
                 ("specular", [_]) => color(&mut m.specular, rest.first()),
                 ("emission", [_]) => color(&mut m.emission, rest.first()),
                 ("shininess", []) => {
-                    range((0.0..=128.0).contains(&v), "a number in 0..=128")?;
+                    within(limits::SHININESS)?;
                     m.shininess = v;
                     Ok(())
                 }

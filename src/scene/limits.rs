@@ -1,0 +1,75 @@
+//! Every range a scene value must lie in, defined once: the parser (`format.rs`) and the sweeps
+//! of `litmus dump` (`animate.rs`) check against these and say the same `expected` words. Owns
+//! the numbers only; it reads no file and knows no Vulkan (the device layer takes `MAX_LIGHTS`
+//! from here).
+
+/// A range a number must lie in, and how an error message says so ("expected ...").
+#[derive(Clone, Copy)]
+pub struct Limit {
+    ok: fn(f64) -> bool,
+    pub expected: &'static str,
+}
+
+impl Limit {
+    /// Finite and within the range.
+    pub fn contains(&self, x: f64) -> bool {
+        x.is_finite() && (self.ok)(x)
+    }
+}
+
+/// Lights a scene may have (the GLSL frame block's array size; a different value there fails
+/// the uniform layout's compile-time size check).
+pub const MAX_LIGHTS: usize = 16;
+
+/// A color component.
+pub const COLOR: Limit = Limit {
+    ok: |x| (0.0..=1.0).contains(&x),
+    expected: "a color component in 0..=1",
+};
+/// The vertical field of view, degrees.
+pub const FOV_Y: Limit = Limit {
+    ok: |x| x > 0.0 && x < 180.0,
+    expected: "degrees in (0, 180)",
+};
+/// The orthographic view's height, world units.
+pub const ORTHO_HEIGHT: Limit = Limit {
+    ok: |x| x > 0.0 && x < 1e30,
+    expected: "a positive number",
+};
+/// A spot light's cone half-angle, degrees.
+pub const CUTOFF: Limit = Limit {
+    ok: |x| x > 0.0 && x <= 90.0,
+    expected: "degrees with 0 < cutoff <= 90",
+};
+/// A spot light's exponent.
+pub const EXPONENT: Limit = Limit {
+    ok: |x| (0.0..=128.0).contains(&x),
+    expected: "a number in 0..=128",
+};
+/// A material's shininess (the specular exponent S).
+pub const SHININESS: Limit = Limit {
+    ok: |x| (0.0..=128.0).contains(&x),
+    expected: "a number in 0..=128",
+};
+/// One attenuation factor (constant, linear or quadratic); not all three may be 0.
+pub const ATTENUATION: Limit = Limit {
+    ok: |x| (0.0..1e30).contains(&x),
+    expected: "an attenuation factor >= 0",
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_include_and_exclude_their_ends_as_documented() {
+        assert!(CUTOFF.contains(90.0) && !CUTOFF.contains(0.0) && !CUTOFF.contains(90.5));
+        assert!(FOV_Y.contains(179.0) && !FOV_Y.contains(180.0) && !FOV_Y.contains(0.0));
+        assert!(SHININESS.contains(0.0) && SHININESS.contains(128.0) && !SHININESS.contains(128.5));
+        assert!(EXPONENT.contains(0.0) && !EXPONENT.contains(-1.0));
+        assert!(COLOR.contains(1.0) && !COLOR.contains(1.01) && !COLOR.contains(f64::NAN));
+        assert!(ATTENUATION.contains(0.0) && !ATTENUATION.contains(-0.1));
+        assert!(ORTHO_HEIGHT.contains(4.0) && !ORTHO_HEIGHT.contains(0.0));
+        assert!(!ORTHO_HEIGHT.contains(f64::INFINITY));
+    }
+}
