@@ -3,13 +3,14 @@
 //! Coverage is decided without guessing: the scene is rendered with a background alpha that no
 //! material produces (a sentinel), so a pixel is covered exactly when its alpha differs from it.
 
+use crate::backend::GpuOptions;
 use crate::compare::{self, Coverage, Metrics};
 use crate::cpu;
 use crate::error::Result;
 use crate::gpu::Renderer;
 use crate::pixels::Rgba8;
 use crate::pixels::unorm8;
-use crate::render::{GpuOptions, render_gpu};
+use crate::render::render_gpu;
 use crate::scene::Prepared;
 
 /// An 8-bit alpha no material of the scene writes: the scene's own background alpha if possible.

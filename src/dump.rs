@@ -13,18 +13,13 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::time::Instant;
 
+pub use crate::backend::Backend;
+use crate::backend::{self, GpuOptions};
 use crate::error::{Error, Result};
-use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
+use crate::gpu::{RenderDesc, Renderer};
 use crate::pixels::{Rgba8, write_atomic};
-use crate::render::{GpuOptions, validated};
 use crate::scene::animate::{self, Animation};
 use crate::scene::{Prepared, Scene};
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Backend {
-    Gpu,
-    Cpu,
-}
 
 /// Frame file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -256,15 +251,13 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     }
     // Three slots in flight and up to eight frames queued for the encoders.
     let exr = opts.format == Format::Exr;
-    crate::render::check_memory(
-        scene.image.width,
-        scene.image.height,
-        3 + 8,
-        opts.depth,
-        exr,
-        opts.backend == Backend::Cpu,
-        opts.gpu.max_memory,
-    )?;
+    crate::render::Footprint {
+        slots: 3 + 8,
+        depth: opts.depth,
+        hdr: exr,
+        ..crate::render::Footprint::frame(scene.image.width, scene.image.height, opts.backend)
+    }
+    .check(opts.gpu.max_memory)?;
     let out = &opts.out;
     if out.exists() && !out.is_dir() {
         return Err(Error::input(format!(
@@ -322,10 +315,8 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     let mut bar = Bar::new(todo.len() as u64, opts.progress);
     let mut gpu_total: Option<crate::gpu::PipelineStats> = None;
     let mut cpu_total: Option<crate::cpu::Stats> = None;
-    let log = Arc::new(ValidationLog::default());
-    // One closure so the validation log is checked on every way out of it.
-    #[allow(clippy::redundant_closure_call)]
-    let result = (|| -> Result<()> {
+    // The session is torn down and its validation log checked on every way out.
+    backend::run(opts.backend, &opts.gpu, |session| -> Result<()> {
         // Encoders: a bounded queue in, rows out. With `pipelined = false` frames are encoded inline.
         let encoders = if opts.pipelined {
             std::thread::available_parallelism()
@@ -399,32 +390,26 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                 Ok(())
             })(),
             Backend::Gpu => (|| {
-                let ctx = Arc::new(Context::new(
-                    opts.gpu.validate,
-                    &opts.gpu.device,
-                    log.clone(),
-                )?);
                 let slots = if opts.pipelined { 3 } else { 1 };
                 let desc = RenderDesc {
-                    width: scene.image.width,
-                    height: scene.image.height,
                     slots,
                     depth: opts.depth,
                     hdr: opts.format == Format::Exr,
+                    ..RenderDesc::single(scene)
                 };
-                let mut r = Renderer::new(ctx, &base, &desc)?;
+                let r = session.renderer(&base, &desc)?;
                 let mut in_flight: std::collections::VecDeque<(usize, u64)> = Default::default();
                 for (k, &i) in todo.iter().enumerate() {
                     let slot = k % slots;
                     if in_flight.len() == slots {
                         let (s, j) = in_flight.pop_front().expect("full");
-                        collect_into(&mut r, s, j, &mut sink, &mut gpu_total, values_of(j))?;
+                        collect_into(r, s, j, &mut sink, &mut gpu_total, values_of(j))?;
                     }
                     r.submit(slot, &frame_at(i)?)?;
                     in_flight.push_back((slot, i));
                 }
                 while let Some((s, j)) = in_flight.pop_front() {
-                    collect_into(&mut r, s, j, &mut sink, &mut gpu_total, values_of(j))?;
+                    collect_into(r, s, j, &mut sink, &mut gpu_total, values_of(j))?;
                 }
                 Ok(())
             })(),
@@ -434,8 +419,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
             let _ = h.join();
         }
         render_result.and(finish)
-    })();
-    validated(&log, result)?;
+    })?;
     bar.finish();
     // The final manifest: every completed frame, sorted by index.
     let mut text = header;

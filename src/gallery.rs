@@ -2,14 +2,12 @@
 //! captions: `litmus gallery --out DIR`.
 
 use std::path::Path;
-use std::sync::Arc;
 
 use font8x8::UnicodeFonts;
 
+use crate::backend::{self, Backend, GpuOptions};
 use crate::error::Result;
-use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
 use crate::pixels::{Rgba8, write_atomic};
-use crate::render::{GpuOptions, validated};
 use crate::scene::{self, Prepared};
 
 /// One cell's side lengths (pixels).
@@ -267,58 +265,28 @@ fn html(sheets: &[Sheet], backend: &str) -> String {
 }
 
 /// Render every sheet into `out` on the GPU (or the CPU model), with index.html.
-pub fn make(out: &Path, cpu: bool, opts: &GpuOptions) -> Result<Vec<(String, u32, u32)>> {
+pub fn make(out: &Path, backend: Backend, opts: &GpuOptions) -> Result<Vec<(String, u32, u32)>> {
     std::fs::create_dir_all(out)
         .map_err(|e| crate::Error::input(format!("--out {}: cannot create: {e}", out.display())))?;
     let sheets = sheets();
-    let log = Arc::new(ValidationLog::default());
-    let result = (|| {
-        let ctx = if cpu {
-            None
-        } else {
-            Some(Arc::new(Context::new(
-                opts.validate,
-                &opts.device,
-                log.clone(),
-            )?))
-        };
-        let backend = match &ctx {
+    backend::run(backend, opts, |session| {
+        let source = match session.context() {
             Some(c) => format!("the Vulkan device {}", c.device_name()),
             None => "the CPU reference model".to_string(),
         };
-        let mut renderer: Option<Renderer> = None;
         let mut written = Vec::new();
         for sh in &sheets {
             let mut cells = Vec::new();
             for (label, text) in &sh.cells {
                 let s = scene::format::parse_str(text, label, ".".into())?;
                 let p: Prepared = scene::prepare(&s)?;
-                let img = match &ctx {
-                    None => crate::cpu::render(&p),
-                    Some(ctx) => {
-                        let desc = RenderDesc {
-                            width: CELL_W,
-                            height: CELL_H,
-                            slots: 1,
-                            depth: false,
-                            hdr: false,
-                        };
-                        match &mut renderer {
-                            Some(r) => r.load(&p, &desc)?,
-                            None => renderer = Some(Renderer::new(ctx.clone(), &p, &desc)?),
-                        }
-                        renderer.as_mut().expect("made").render(&p)?.image
-                    }
-                };
-                cells.push(img);
+                cells.push(session.render(&p)?.image);
             }
             let img = compose(sh, &cells);
             img.write_png(&out.join(sh.file))?;
             written.push((sh.file.to_string(), img.width, img.height));
         }
-        drop(renderer);
-        write_atomic(&out.join("index.html"), html(&sheets, &backend).as_bytes())?;
+        write_atomic(&out.join("index.html"), html(&sheets, &source).as_bytes())?;
         Ok(written)
-    })();
-    validated(&log, result)
+    })
 }

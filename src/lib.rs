@@ -3,6 +3,8 @@
 //! The data's path: `scene` (format, loading, meshes) -> `model` (the lighting equation) ->
 //! `gpu` (Vulkan, one file per concern) -> `pixels` (images, PNG) -> `cli`.
 
+pub mod backend;
+pub mod bench;
 pub mod check;
 pub mod cli;
 pub mod compare;

@@ -1,107 +1,93 @@
-//! One render from start to finish on the GPU: context, renderer, frame, teardown, and the
-//! validation messages counted over all of it (teardown included, where leaks are reported).
+//! One render from start to finish on the GPU, and the memory budget every command checks
+//! before it allocates anything.
 
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use crate::backend::{self, Backend, GpuOptions};
 use crate::error::{Error, Result};
-use crate::gpu::{Context, DeviceChoice, GpuTimes, RenderDesc, Renderer, ValidationLog};
+use crate::gpu::{GpuTimes, PipelineStats};
 use crate::pixels::Rgba8;
 use crate::scene::Prepared;
-
-#[derive(Clone, Debug, Default)]
-pub struct GpuOptions {
-    /// Enable VK_LAYER_KHRONOS_validation; any message makes the result an error.
-    pub validate: bool,
-    pub device: DeviceChoice,
-    /// The memory budget in bytes (`--max-memory`); None: half of the available memory.
-    pub max_memory: Option<u64>,
-}
-
-impl GpuOptions {
-    /// `--validate` or the environment variable LITMUS_VALIDATE=1.
-    pub fn validate_from_env(flag: bool) -> bool {
-        flag || std::env::var("LITMUS_VALIDATE").is_ok_and(|v| !v.is_empty() && v != "0")
-    }
-}
 
 pub struct Rendered {
     pub image: Rgba8,
     pub gpu: Option<GpuTimes>,
-    pub stats: Option<crate::gpu::PipelineStats>,
+    pub stats: Option<PipelineStats>,
     pub device: String,
     /// Wall time of the whole render: instance creation to teardown.
     pub elapsed: Duration,
 }
 
-/// Render `prepared` once. With validation on, any validation message is an error (exit 1).
+/// Render `prepared` once on the GPU. With validation on, any validation message is an error.
 pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
     let start = Instant::now();
-    let log = Arc::new(ValidationLog::default());
-    let result = (|| {
-        let ctx = Arc::new(Context::new(opts.validate, &opts.device, log.clone())?);
-        let device = ctx.device_name().to_string();
-        let desc = RenderDesc {
-            width: prepared.scene.image.width,
-            height: prepared.scene.image.height,
-            slots: 1,
-            depth: false,
-            hdr: false,
-        };
-        let mut renderer = Renderer::new(ctx, prepared, &desc)?;
-        let out = renderer.render(prepared)?;
-        Ok((out, device))
-        // renderer and then the context drop here, before the log is read.
-    })();
-    let (out, device) = validated(&log, result)?;
+    let (frame, device) = backend::run(Backend::Gpu, opts, |s| {
+        Ok((s.render(prepared)?, s.device_name()))
+    })?;
     Ok(Rendered {
-        image: out.image,
-        gpu: out.gpu,
-        stats: out.stats,
+        image: frame.image,
+        gpu: frame.gpu,
+        stats: frame.stats,
         device,
         elapsed: start.elapsed(),
     })
 }
 
-/// `result`, checked against the validation log: the work's own error comes first (the
-/// messages are on stderr already), then any validation message or leak.
-pub fn validated<T>(log: &ValidationLog, result: Result<T>) -> Result<T> {
-    let value = result?;
-    check_validation(log)?;
-    Ok(value)
+/// What a command will hold in memory at once: frames of `width` x `height`, `slots` of them
+/// (frames in flight and queued for encoding), with depth, float (EXR) targets, on a backend.
+#[derive(Clone, Copy, Debug)]
+pub struct Footprint {
+    pub width: u32,
+    pub height: u32,
+    pub slots: u64,
+    pub depth: bool,
+    pub hdr: bool,
+    pub backend: Backend,
 }
 
-/// An error if the validation layer said anything, or a device was torn down with something
-/// still alive.
-pub fn check_validation(log: &ValidationLog) -> Result<()> {
-    match (log.count(), log.leaks()) {
-        (0, 0) => Ok(()),
-        (n, 0) => Err(Error::runtime(format!(
-            "the Vulkan validation layer reported {n} message(s) (printed above); this is a litmus bug or a driver bug"
-        ))),
-        _ => Err(Error::runtime(
-            "Vulkan objects or memory were still alive when the device was destroyed (printed above); this is a litmus bug",
-        )),
+impl Footprint {
+    /// One frame of the given size, no depth, 8-bit.
+    pub fn frame(width: u32, height: u32, backend: Backend) -> Footprint {
+        Footprint {
+            width,
+            height,
+            slots: 1,
+            depth: false,
+            hdr: false,
+            backend,
+        }
     }
-}
 
-/// Bytes a frame of `width` x `height` needs, roughly: on the GPU per frame slot a color target,
-/// a depth target, a readback buffer (and depth readback); on the host the read-back copy and
-/// the encoded file; for the CPU model its float tiles and depth buffer.
-pub fn estimate_bytes(
-    width: u32,
-    height: u32,
-    slots: u64,
-    depth: bool,
-    hdr: bool,
-    cpu: bool,
-) -> u64 {
-    let px = width as u64 * height as u64;
-    let texel = if hdr { 16 } else { 4 };
-    let per_slot = px * (texel + 4 + texel + if depth { 8 } else { 0 });
-    let host = px * (texel + 4) * 2;
-    let model = if cpu { px * (16 + 4 + 4) } else { 0 };
-    slots * per_slot + host + model
+    /// Fail fast, before any allocation, when the frames would not fit the budget.
+    pub fn check(&self, max: Option<u64>) -> Result<()> {
+        let need = self.bytes();
+        let (budget, source) = memory_budget(max);
+        if need > budget {
+            let (w, h) = (self.width, self.height);
+            return Err(Error::input(format!(
+                "image {w}x{h}: rendering needs about {}, over the memory budget of {} ({source}); use a smaller --size, or raise --max-memory",
+                gib(need),
+                gib(budget)
+            )));
+        }
+        Ok(())
+    }
+
+    /// Bytes the frames need, roughly: on the GPU per frame slot a color target, a depth
+    /// target, a readback buffer (and depth readback); on the host the read-back copy and the
+    /// encoded file; for the CPU model its float tiles and depth buffer.
+    pub fn bytes(&self) -> u64 {
+        let px = self.width as u64 * self.height as u64;
+        let texel = if self.hdr { 16 } else { 4 };
+        let per_slot = px * (texel + 4 + texel + if self.depth { 8 } else { 0 });
+        let host = px * (texel + 4) * 2;
+        let model = if self.backend == Backend::Cpu {
+            px * (16 + 4 + 4)
+        } else {
+            0
+        };
+        self.slots * per_slot + host + model
+    }
 }
 
 /// The memory budget: `--max-memory`, else half of the memory the system has available.
@@ -124,28 +110,6 @@ pub fn memory_budget(max: Option<u64>) -> (u64, &'static str) {
 
 fn gib(b: u64) -> String {
     format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64)
-}
-
-/// Fail fast, before any allocation, when a frame would not fit the budget.
-pub fn check_memory(
-    width: u32,
-    height: u32,
-    slots: u64,
-    depth: bool,
-    hdr: bool,
-    cpu: bool,
-    max: Option<u64>,
-) -> Result<()> {
-    let need = estimate_bytes(width, height, slots, depth, hdr, cpu);
-    let (budget, source) = memory_budget(max);
-    if need > budget {
-        return Err(Error::input(format!(
-            "image {width}x{height}: rendering needs about {}, over the memory budget of {} ({source}); use a smaller --size, or raise --max-memory",
-            gib(need),
-            gib(budget)
-        )));
-    }
-    Ok(())
 }
 
 /// Parse a byte count such as 512M, 2G, 1.5GiB or 1000000.

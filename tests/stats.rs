@@ -2,8 +2,8 @@
 
 mod common;
 
+use litmus::backend::GpuOptions;
 use litmus::check::check;
-use litmus::render::GpuOptions;
 use litmus::scene::Shading;
 
 const SCENE: &str = "[image]

@@ -5,11 +5,12 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{ShadingArg, check_output_path, scene_with_overrides};
+use crate::backend::Backend;
+use crate::backend::GpuOptions;
 use crate::check::check;
 use crate::compare::{self, Coverage, Metrics};
 use crate::error::{Error, Result};
 use crate::pixels::Rgba8;
-use crate::render::GpuOptions;
 use crate::scene;
 
 #[derive(Args, Debug)]
@@ -132,15 +133,9 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
         }
     }
     let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
-    crate::render::check_memory(
-        scene.image.width,
-        scene.image.height,
-        1,
-        false,
-        false,
-        true,
-        opts.max_memory,
-    )?;
+    // Both backends render: the CPU model's footprint is the larger.
+    crate::render::Footprint::frame(scene.image.width, scene.image.height, Backend::Cpu)
+        .check(opts.max_memory)?;
     let prepared = scene::prepare(&scene)?;
     let c = check(&prepared, opts)?;
     let coverage = Coverage::Alpha(c.sentinel);

@@ -6,12 +6,12 @@ use std::time::Duration;
 use clap::{Args, Subcommand};
 
 use super::GpuArgs;
+use crate::backend::GpuOptions;
 use crate::conform::cases;
 use crate::conform::report::{counts, ok};
 use crate::conform::runner::{self, RunOptions};
 use crate::conform::worker::{self, ImageMode};
 use crate::error::{Error, Result};
-use crate::render::GpuOptions;
 
 #[derive(Args, Debug)]
 #[command(
@@ -39,7 +39,7 @@ pub struct ConformArgs {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
     jobs: Option<u32>,
     /// Run the K-th of N deterministic slices of the (filtered) case list, e.g. 2/4.
-    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    #[arg(long, value_name = "K/N", value_parser = super::parse_shard::<usize>)]
     shard: Option<(usize, usize)>,
     /// Expected failures, in deqp-runner's failures.csv format (`case,Status` per line).
     #[arg(long, value_name = "FILE")]
@@ -79,19 +79,6 @@ pub struct WorkerArgs {
     out: PathBuf,
     #[arg(long, default_value = "failed")]
     images: String,
-}
-
-fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {
-    let bad = || format!("expected K/N with 1 <= K <= N, such as 2/4, found `{s}`");
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (
-        k.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if k == 0 || n == 0 || k > n {
-        return Err(bad());
-    }
-    Ok((k, n))
 }
 
 pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {

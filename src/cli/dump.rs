@@ -6,9 +6,9 @@ use clap::Args;
 use glam::Vec3;
 
 use super::{Backend, load_scene};
+use crate::backend::GpuOptions;
 use crate::dump::{self, DumpOptions, Progress};
 use crate::error::{Error, Result};
-use crate::render::GpuOptions;
 use crate::scene::animate::{Orbit, Sweep, parse_sweep};
 
 #[derive(Args, Debug)]
@@ -53,7 +53,7 @@ pub struct DumpArgs {
     #[arg(long, value_name = "A..B", value_parser = parse_range)]
     range: Option<(u64, u64)>,
     /// Render only every N-th frame starting at K-1 (1-based K), e.g. 2/8.
-    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    #[arg(long, value_name = "K/N", value_parser = super::parse_shard::<u64>)]
     shard: Option<(u64, u64)>,
     /// Sweep a numeric scene value linearly over the run; repeat for several.
     #[arg(long, value_name = "PATH=FROM:TO", value_parser = parse_sweep)]
@@ -82,19 +82,6 @@ fn parse_range(s: &str) -> std::result::Result<(u64, u64), String> {
         a.trim().parse().map_err(|_| bad())?,
         b.trim().parse().map_err(|_| bad())?,
     ))
-}
-
-fn parse_shard(s: &str) -> std::result::Result<(u64, u64), String> {
-    let bad = || format!("expected K/N with 1 <= K <= N, such as 2/8, found `{s}`");
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (u64, u64) = (
-        k.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if k == 0 || k > n {
-        return Err(bad());
-    }
-    Ok((k, n))
 }
 
 fn parse_axis(s: &str) -> std::result::Result<Vec3, String> {
@@ -149,10 +136,7 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
             dump::Format::Png
         },
         depth: a.depth,
-        backend: match a.backend {
-            Backend::Gpu => dump::Backend::Gpu,
-            Backend::Cpu => dump::Backend::Cpu,
-        },
+        backend: a.backend,
         resume: a.resume,
         range: a.range,
         shard: a.shard,

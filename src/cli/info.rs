@@ -1,14 +1,11 @@
 //! `litmus info`: the Vulkan devices, and the properties, limits and features litmus relies on.
 
-use std::sync::Arc;
-
 use clap::Args;
 
+use crate::backend::{GpuOptions, with_validation};
 use crate::error::Result;
-use crate::gpu::ValidationLog;
 use crate::gpu::device::{DeviceReport, describe_devices};
 use crate::gpu::instance::Instance;
-use crate::render::{GpuOptions, validated};
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {
@@ -18,13 +15,11 @@ pub struct InfoArgs {
 }
 
 pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
-    let log = Arc::new(ValidationLog::default());
-    let reports = (|| {
+    let reports = with_validation(|log| {
         let instance = Instance::new(opts.validate, log.clone())?;
         let devices = describe_devices(&instance)?;
-        Ok::<_, crate::Error>(devices.into_iter().map(|(_, r)| r).collect::<Vec<_>>())
-    })();
-    let reports = validated(&log, reports)?;
+        Ok(devices.into_iter().map(|(_, r)| r).collect::<Vec<_>>())
+    })?;
     if args.json {
         let list: Vec<_> = reports.iter().map(to_json).collect();
         println!(

@@ -12,9 +12,11 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+pub use crate::backend::Backend;
+use crate::backend::GpuOptions;
 use crate::error::{Error, Result};
 use crate::gpu::DeviceChoice;
-use crate::render::{GpuOptions, render_gpu};
+use crate::render::Footprint;
 use crate::scene::{self, Scene, Shading};
 
 const ABOUT: &str = "An explicit Vulkan renderer of the OpenGL standard lighting model \
@@ -135,15 +137,6 @@ struct RenderArgs {
     json: bool,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum Backend {
-    /// The Vulkan device (see --device).
-    #[default]
-    Gpu,
-    /// The CPU reference model (src/cpu), on every core (RAYON_NUM_THREADS to limit).
-    Cpu,
-}
-
 #[derive(Args, Debug)]
 struct GalleryArgs {
     /// Output directory: one PNG per figure and index.html.
@@ -156,7 +149,7 @@ struct GalleryArgs {
 
 fn gallery(a: &GalleryArgs, opts: &GpuOptions) -> Result<()> {
     let start = Instant::now();
-    let written = crate::gallery::make(&a.out, a.backend == Backend::Cpu, opts)?;
+    let written = crate::gallery::make(&a.out, a.backend, opts)?;
     for (f, w, h) in &written {
         println!("{}: {w}x{h}", a.out.join(f).display());
     }
@@ -189,6 +182,23 @@ impl From<ShadingArg> for Shading {
             ShadingArg::Unlit => Shading::Unlit,
         }
     }
+}
+
+/// `K/N` with 1 <= K <= N: shard K of N (`--shard` of dump and conform).
+fn parse_shard<T>(s: &str) -> std::result::Result<(T, T), String>
+where
+    T: std::str::FromStr + PartialOrd + From<u8>,
+{
+    let bad = || format!("expected K/N with 1 <= K <= N, such as 2/8, found `{s}`");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (T, T) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k < T::from(1) || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
 }
 
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -287,44 +297,30 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
     let start = Instant::now();
     let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
     check_output_path(&args.output)?;
-    crate::render::check_memory(
-        scene.image.width,
-        scene.image.height,
-        1,
-        false,
-        false,
-        args.backend == Backend::Cpu,
-        gpu.max_memory,
-    )?;
+    Footprint::frame(scene.image.width, scene.image.height, args.backend).check(gpu.max_memory)?;
     let prepared = scene::prepare(&scene)?;
-    let (image, device, table, json) = match args.backend {
-        Backend::Gpu => {
-            let r = render_gpu(&prepared, &gpu.options())?;
-            let table = r
-                .stats
+    let (frame, device, ms) = crate::backend::run(args.backend, &gpu.options(), |s| {
+        let t = Instant::now();
+        let frame = s.render(&prepared)?;
+        Ok((frame, s.device_name(), t.elapsed().as_secs_f64() * 1e3))
+    })?;
+    let (table, json) = match (&frame.counters, &frame.stats) {
+        (Some(counters), _) => (
+            Some(crate::stats::table(&scene, None, Some((counters, ms)))),
+            serde_json::json!({ "backend": "cpu", "counters": counters, "frame_ms": ms }),
+        ),
+        (None, stats) => (
+            stats
                 .as_ref()
-                .map(|s| crate::stats::table(&scene, Some((s, r.gpu)), None));
-            let json = serde_json::json!({
-                "backend": "gpu", "device": r.device, "pipeline_statistics": r.stats,
-                "lighting_evaluations": r.stats.as_ref().map(|s| crate::stats::gpu_lighting_evaluations(s, &scene)),
-                "gpu_render_ms": r.gpu.map(|t| t.render_ns / 1e6), "gpu_copy_ms": r.gpu.map(|t| t.copy_ns / 1e6),
-            });
-            (r.image, r.device, table, json)
-        }
-        Backend::Cpu => {
-            let t = Instant::now();
-            let (image, _, stats) = crate::cpu::render_with_stats(&prepared);
-            let ms = t.elapsed().as_secs_f64() * 1e3;
-            let table = Some(crate::stats::table(&scene, None, Some((&stats, ms))));
-            let json = serde_json::json!({ "backend": "cpu", "counters": stats, "frame_ms": ms });
-            (
-                image,
-                format!("the CPU model ({} threads)", rayon::current_num_threads()),
-                table,
-                json,
-            )
-        }
+                .map(|s| crate::stats::table(&scene, Some((s, frame.gpu)), None)),
+            serde_json::json!({
+                "backend": "gpu", "device": device, "pipeline_statistics": stats,
+                "lighting_evaluations": stats.as_ref().map(|s| crate::stats::gpu_lighting_evaluations(s, &scene)),
+                "gpu_render_ms": frame.gpu.map(|t| t.render_ns / 1e6), "gpu_copy_ms": frame.gpu.map(|t| t.copy_ns / 1e6),
+            }),
+        ),
     };
+    let image = frame.image;
     image.write_png(&args.output)?;
     println!(
         "{}: {}x{} {} ({} objects, {} triangles) on {} in {:.3} s",

@@ -12,11 +12,12 @@ use std::time::Instant;
 use super::cases::{self, Case};
 use super::evaluate;
 use super::{Status, selftest};
+use crate::backend::GpuOptions;
+use crate::backend::{Backend, Session};
 use crate::check::check_with;
 use crate::compare::{self, Coverage};
 use crate::error::{Error, Result};
-use crate::gpu::{Context, RenderDesc, Renderer, ValidationLog};
-use crate::render::GpuOptions;
+use crate::gpu::{RenderDesc, ValidationLog};
 use crate::scene;
 
 /// Which images a run keeps.
@@ -59,11 +60,12 @@ pub fn image_dir(out: &Path, case: &str) -> PathBuf {
 }
 
 struct Worker {
-    ctx: Arc<Context>,
+    session: Session,
+    /// The device's limit on image sides.
+    max_side: u32,
     log: Arc<ValidationLog>,
     /// Validation messages and leaks already charged to a case.
     charged: usize,
-    renderer: Option<Renderer>,
     out: PathBuf,
     images: ImageMode,
     scratch: PathBuf,
@@ -72,7 +74,12 @@ struct Worker {
 /// The worker's main loop.
 pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions) -> Result<()> {
     let log = Arc::new(ValidationLog::default());
-    let ctx = Arc::new(Context::new(opts.validate, &opts.device, log.clone())?);
+    let session = Session::open(Backend::Gpu, opts, &log)?;
+    let max_side = session
+        .context()
+        .expect("a GPU session")
+        .limits()
+        .max_image_dimension2_d;
     let by_name: HashMap<String, Case> = cases::all()
         .into_iter()
         .map(|c| (c.name.clone(), c))
@@ -80,15 +87,16 @@ pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions) -> Result<()> {
     let scratch = std::env::temp_dir().join(format!("litmus-conform-{}", std::process::id()));
     let mut stdout = std::io::stdout();
     // The greeting tells the runner the worker is up, and on which device.
-    let hello = serde_json::json!({ "device": ctx.device_name(), "max_image_dimension_2d": ctx.limits().max_image_dimension2_d });
+    let hello =
+        serde_json::json!({ "device": session.device_name(), "max_image_dimension_2d": max_side });
     writeln!(stdout, "{hello}")
         .and_then(|_| stdout.flush())
         .map_err(|e| Error::runtime(format!("worker: {e}")))?;
     let mut w = Worker {
-        ctx,
+        session,
+        max_side,
         log: log.clone(),
         charged: 0,
-        renderer: None,
         out: out.to_path_buf(),
         images,
         scratch,
@@ -164,7 +172,7 @@ impl Worker {
         if let Some(t) = case.selftest {
             selftest::on_start(t);
         }
-        let max = self.ctx.limits().max_image_dimension2_d;
+        let max = self.max_side;
         if case.needs_image_side > max {
             return Ok((
                 Status::Skip,
@@ -184,18 +192,9 @@ impl Worker {
         let scene = scene::format::parse_str(&case.scene, &case.name, dir.clone())?;
         let prepared = scene::prepare(&scene)?;
         let _ = std::fs::remove_dir_all(&dir);
-        let desc = RenderDesc {
-            width: scene.image.width,
-            height: scene.image.height,
-            slots: 1,
-            depth: false,
-            hdr: false,
-        };
-        match &mut self.renderer {
-            Some(r) => r.load(&prepared, &desc)?,
-            None => self.renderer = Some(Renderer::new(self.ctx.clone(), &prepared, &desc)?),
-        }
-        let renderer = self.renderer.as_mut().expect("just made");
+        let renderer = self
+            .session
+            .renderer(&prepared, &RenderDesc::single(&scene))?;
         let checked = check_with(renderer, &prepared)?;
         let reference = case
             .selftest

@@ -33,6 +33,19 @@ pub struct RenderDesc {
     pub hdr: bool,
 }
 
+impl RenderDesc {
+    /// One frame at a time of the scene's image size, 8-bit, no depth readback.
+    pub fn single(scene: &crate::scene::Scene) -> RenderDesc {
+        RenderDesc {
+            width: scene.image.width,
+            height: scene.image.height,
+            slots: 1,
+            depth: false,
+            hdr: false,
+        }
+    }
+}
+
 /// GPU time of one frame from timestamp queries, in nanoseconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GpuTimes {

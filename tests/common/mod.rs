@@ -5,8 +5,9 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use litmus::backend::GpuOptions;
 use litmus::pixels::Rgba8;
-use litmus::render::{GpuOptions, render_gpu};
+use litmus::render::render_gpu;
 use litmus::scene::{self, Prepared, Scene};
 
 pub fn scene(toml: &str) -> Scene {

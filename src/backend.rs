@@ -1,0 +1,188 @@
+//! The seam between the commands and the two implementations of the pipeline: which backend
+//! renders (`Backend`), and a `Session` that owns the device choice, the Vulkan context and
+//! renderer, and the validation count, and renders a frame on either backend. `run` is the one
+//! way a command opens a device: it tears everything down before it reads the validation log,
+//! so messages sent at teardown (leaks) are counted too. This module must not know about files,
+//! images on disk or command-line parsing.
+
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+use crate::gpu::{
+    Context, DeviceChoice, GpuTimes, PipelineStats, RenderDesc, Renderer, ValidationLog,
+};
+use crate::pixels::Rgba8;
+use crate::scene::Prepared;
+
+/// Which implementation renders.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// The Vulkan device (see --device).
+    #[default]
+    Gpu,
+    /// The CPU reference model (src/cpu), on every core (RAYON_NUM_THREADS to limit).
+    Cpu,
+}
+
+/// How to open the Vulkan device.
+#[derive(Clone, Debug, Default)]
+pub struct GpuOptions {
+    /// Enable VK_LAYER_KHRONOS_validation; any message makes the result an error.
+    pub validate: bool,
+    pub device: DeviceChoice,
+    /// The memory budget in bytes (`--max-memory`); None: half of the available memory.
+    pub max_memory: Option<u64>,
+}
+
+impl GpuOptions {
+    /// `--validate` or the environment variable LITMUS_VALIDATE=1.
+    pub fn validate_from_env(flag: bool) -> bool {
+        flag || std::env::var("LITMUS_VALIDATE").is_ok_and(|v| !v.is_empty() && v != "0")
+    }
+}
+
+/// One frame from either backend.
+pub struct Frame {
+    pub image: Rgba8,
+    /// The device's timestamps (GPU).
+    pub gpu: Option<GpuTimes>,
+    /// The device's pipeline statistics (GPU, where supported).
+    pub stats: Option<PipelineStats>,
+    /// The CPU model's counters (CPU).
+    pub counters: Option<crate::cpu::Stats>,
+}
+
+/// A backend opened for rendering: on the GPU a context and, once a frame asks for one, a
+/// renderer that later frames reuse (reloaded with each scene's meshes).
+pub struct Session {
+    backend: Backend,
+    // The renderer holds the context too; it is dropped first (field order).
+    renderer: Option<Renderer>,
+    ctx: Option<Arc<Context>>,
+}
+
+impl Session {
+    /// Open `backend`; on the GPU the device `opts` names, reporting to `log`.
+    pub fn open(backend: Backend, opts: &GpuOptions, log: &Arc<ValidationLog>) -> Result<Session> {
+        let ctx = match backend {
+            Backend::Cpu => None,
+            Backend::Gpu => Some(Arc::new(Context::new(
+                opts.validate,
+                &opts.device,
+                log.clone(),
+            )?)),
+        };
+        Ok(Session {
+            backend,
+            renderer: None,
+            ctx,
+        })
+    }
+
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The device's name, or the CPU model with its thread count.
+    pub fn device_name(&self) -> String {
+        match &self.ctx {
+            Some(c) => c.device_name().to_string(),
+            None => format!("the CPU model ({} threads)", rayon::current_num_threads()),
+        }
+    }
+
+    /// The Vulkan context (GPU sessions only).
+    pub fn context(&self) -> Option<&Arc<Context>> {
+        self.ctx.as_ref()
+    }
+
+    /// The Vulkan renderer for frames like `desc` with `prepared`'s meshes: made the first time,
+    /// reloaded after. An error on a CPU session.
+    pub fn renderer(&mut self, prepared: &Prepared, desc: &RenderDesc) -> Result<&mut Renderer> {
+        let Some(ctx) = &self.ctx else {
+            return Err(Error::runtime(
+                "internal: a Vulkan renderer was asked of the CPU backend",
+            ));
+        };
+        match &mut self.renderer {
+            Some(r) => r.load(prepared, desc)?,
+            None => self.renderer = Some(Renderer::new(ctx.clone(), prepared, desc)?),
+        }
+        Ok(self.renderer.as_mut().expect("just made"))
+    }
+
+    /// The renderer made by the last `renderer` call, if any (to render more frames of the
+    /// same scene without reloading its meshes).
+    pub fn current_renderer(&mut self) -> Option<&mut Renderer> {
+        self.renderer.as_mut()
+    }
+
+    /// One frame of `prepared` at its image size.
+    pub fn render(&mut self, prepared: &Prepared) -> Result<Frame> {
+        match self.backend {
+            Backend::Cpu => {
+                let (image, _, counters) = crate::cpu::render_with_stats(prepared);
+                Ok(Frame {
+                    image,
+                    gpu: None,
+                    stats: None,
+                    counters: Some(counters),
+                })
+            }
+            Backend::Gpu => {
+                let desc = RenderDesc::single(&prepared.scene);
+                let out = self.renderer(prepared, &desc)?.render(prepared)?;
+                Ok(Frame {
+                    image: out.image,
+                    gpu: out.gpu,
+                    stats: out.stats,
+                    counters: None,
+                })
+            }
+        }
+    }
+}
+
+/// Open a session on `backend`, run `f` with it, tear it down, and check the validation log:
+/// the work's own error first, then any validation message or leak (see `validated`).
+pub fn run<T>(
+    backend: Backend,
+    opts: &GpuOptions,
+    f: impl FnOnce(&mut Session) -> Result<T>,
+) -> Result<T> {
+    with_validation(|log| {
+        let mut session = Session::open(backend, opts, log)?;
+        f(&mut session)
+        // The session (renderer, then context) is dropped here, before the log is read.
+    })
+}
+
+/// Run `f` with a fresh validation log, then check the log (for work that makes its own
+/// Vulkan objects, such as `litmus info`'s instance).
+pub fn with_validation<T>(f: impl FnOnce(&Arc<ValidationLog>) -> Result<T>) -> Result<T> {
+    let log = Arc::new(ValidationLog::default());
+    let result = f(&log);
+    validated(&log, result)
+}
+
+/// `result`, checked against the validation log: the work's own error comes first (the
+/// messages are on stderr already), then any validation message or leak.
+pub fn validated<T>(log: &ValidationLog, result: Result<T>) -> Result<T> {
+    let value = result?;
+    check_validation(log)?;
+    Ok(value)
+}
+
+/// An error if the validation layer said anything, or a device was torn down with something
+/// still alive.
+pub fn check_validation(log: &ValidationLog) -> Result<()> {
+    match (log.count(), log.leaks()) {
+        (0, 0) => Ok(()),
+        (n, 0) => Err(Error::runtime(format!(
+            "the Vulkan validation layer reported {n} message(s) (printed above); this is a litmus bug or a driver bug"
+        ))),
+        _ => Err(Error::runtime(
+            "Vulkan objects or memory were still alive when the device was destroyed (printed above); this is a litmus bug",
+        )),
+    }
+}

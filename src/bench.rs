@@ -1,0 +1,243 @@
+//! The measurements behind `litmus bench`: on the bench scene (a 25,000-triangle sphere), both
+//! backends in one run (init, first frame, steady frame against the driver's timestamps, PNG
+//! encoding, the CPU model's frame), and the frame dumper serial against pipelined. Returns
+//! figures; printing them is the command line's job.
+
+use std::time::{Duration, Instant};
+
+use glam::Vec3;
+
+use crate::backend::{self, Backend, GpuOptions};
+use crate::error::Result;
+use crate::gpu::RenderDesc;
+use crate::scene::{self, Light, LightKind, Material, MeshSource, Object, Scene};
+
+/// The bench scene: a 25,000-triangle sphere (2 x 125 slices x 100 bands) filling the view,
+/// lit by a directional and a point light.
+pub fn bench_scene(width: u32, height: u32) -> Scene {
+    let mut s = Scene::default();
+    s.image.width = width;
+    s.image.height = height;
+    s.camera.eye = Vec3::new(0.0, 0.0, 3.2);
+    s.lights.push(Light {
+        direction: Vec3::new(-0.4, -0.5, -0.77).normalize(),
+        ..Light::default()
+    });
+    s.lights.push(Light {
+        kind: LightKind::Point,
+        position: Vec3::new(2.0, 2.0, 3.0),
+        diffuse: [0.5, 0.5, 0.5, 1.0],
+        attenuation: [1.0, 0.05, 0.0],
+        ..Light::default()
+    });
+    s.materials.push((
+        "shiny".into(),
+        Material {
+            specular: [0.8, 0.8, 0.8, 1.0],
+            shininess: 40.0,
+            ..Material::default()
+        },
+    ));
+    let mut o = Object::new(MeshSource::Sphere {
+        stacks: 101,
+        slices: 125,
+    });
+    o.material = Some("shiny".into());
+    s.objects.push(o);
+    s
+}
+
+/// The frame benchmark's figures, in milliseconds unless named otherwise. Fields in
+/// alphabetical order: the JSON output lists them so.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FrameBench {
+    pub cpu_first_frame_ms: f64,
+    /// The CPU model's steady frame over the GPU's.
+    pub cpu_over_gpu: f64,
+    pub cpu_steady_frame_ms: f64,
+    pub cpu_threads: usize,
+    pub device: String,
+    pub first_frame_ms: f64,
+    /// Steady frames timed (after the first).
+    pub frames: u32,
+    /// The driver's timestamps: clear + draw.
+    pub gpu_draw_ms: Option<f64>,
+    /// The driver's timestamps: clear + draw + copy.
+    pub gpu_frame_ms: Option<f64>,
+    pub height: u32,
+    /// Instance, device, pipeline layout, upload.
+    pub init_ms: f64,
+    pub png_encode_ms: f64,
+    pub shading: String,
+    /// Render + readback, median.
+    pub steady_frame_ms: f64,
+    /// Wall time over the driver's timestamps for the same frames.
+    pub steady_over_gpu: Option<f64>,
+    pub triangles: usize,
+    pub width: u32,
+    /// CPU frames timed.
+    #[serde(skip)]
+    pub cpu_frames: u32,
+}
+
+/// Time `frames` steady frames of `scene` on the GPU, then on the CPU model (up to 10).
+pub fn frames(scene: &Scene, frames: u32, opts: &GpuOptions) -> Result<FrameBench> {
+    let prepared = scene::prepare(scene)?;
+    let t = Instant::now();
+    let gpu = backend::run(Backend::Gpu, opts, |session| {
+        let device = session.device_name();
+        let r = session.renderer(&prepared, &RenderDesc::single(scene))?;
+        let init = ms(t.elapsed());
+        let t = Instant::now();
+        let mut last = r.render(&prepared)?.image;
+        let first = ms(t.elapsed());
+        let (mut wall, mut total, mut draw) = (Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..frames {
+            let t = Instant::now();
+            let out = r.render(&prepared)?;
+            wall.push(ms(t.elapsed()));
+            if let Some(g) = out.gpu {
+                total.push(g.total_ns() / 1e6);
+                draw.push(g.render_ns / 1e6);
+            }
+            last = out.image;
+        }
+        let mut encode = Vec::new();
+        for _ in 0..5 {
+            let t = Instant::now();
+            std::hint::black_box(last.encode_png()?);
+            encode.push(ms(t.elapsed()));
+        }
+        let timestamps = (!total.is_empty()).then(|| (median(total), median(draw)));
+        Ok((
+            device,
+            init,
+            first,
+            median(wall),
+            timestamps,
+            median(encode),
+        ))
+    })?;
+    let (device, init, first, steady, timestamps, encode) = gpu;
+    // The CPU reference model on the same frame, in the same run.
+    let t = Instant::now();
+    std::hint::black_box(crate::cpu::render(&prepared));
+    let cpu_first = ms(t.elapsed());
+    let cpu_frames = frames.min(10);
+    let mut cpu = Vec::new();
+    for _ in 0..cpu_frames {
+        let t = Instant::now();
+        std::hint::black_box(crate::cpu::render(&prepared));
+        cpu.push(ms(t.elapsed()));
+    }
+    let cpu_steady = median(cpu);
+    Ok(FrameBench {
+        cpu_first_frame_ms: cpu_first,
+        cpu_over_gpu: cpu_steady / steady,
+        cpu_steady_frame_ms: cpu_steady,
+        cpu_threads: rayon::current_num_threads(),
+        device,
+        first_frame_ms: first,
+        frames,
+        gpu_draw_ms: timestamps.map(|g| g.1),
+        gpu_frame_ms: timestamps.map(|g| g.0),
+        height: scene.image.height,
+        init_ms: init,
+        png_encode_ms: encode,
+        shading: scene.lighting.shading.name().to_string(),
+        steady_frame_ms: steady,
+        steady_over_gpu: timestamps.map(|g| steady / g.0),
+        triangles: prepared.triangle_count(),
+        width: scene.image.width,
+        cpu_frames,
+    })
+}
+
+/// The dump benchmark's figures (fields in alphabetical order, as the JSON lists them).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct DumpBench {
+    pub frames: u64,
+    pub height: u32,
+    pub peak_rss_mib_after_pipelined: Option<f64>,
+    pub peak_rss_mib_after_serial: Option<f64>,
+    pub pipelined_fps: f64,
+    pub pipelined_seconds: f64,
+    pub serial_fps: f64,
+    pub serial_seconds: f64,
+    pub speedup: f64,
+    pub triangles: usize,
+    pub width: u32,
+}
+
+/// `frames` frames of a camera orbit of `scene` through `litmus dump` on the GPU: serially
+/// (one slot, encoding inline), then pipelined (three slots, encoder threads).
+pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> {
+    use crate::dump::{DumpOptions, Format, Progress};
+    use crate::scene::animate::{Animation, Orbit};
+    let anim = Animation {
+        camera_orbit: Some(Orbit {
+            axis: Vec3::Y,
+            degrees: 360.0,
+        }),
+        ..Animation::default()
+    };
+    let base = std::env::temp_dir().join(format!("litmus-dump-bench-{}", std::process::id()));
+    let mut results = Vec::new();
+    for pipelined in [false, true] {
+        let out = base.join(if pipelined { "pipelined" } else { "serial" });
+        let o = DumpOptions {
+            frames,
+            out: out.clone(),
+            depth: false,
+            format: Format::Png,
+            backend: Backend::Gpu,
+            resume: false,
+            range: None,
+            shard: None,
+            progress: Progress::Quiet,
+            gpu: opts.clone(),
+            pipelined,
+        };
+        let r = crate::dump::dump(scene, &anim, &o);
+        let _ = std::fs::remove_dir_all(&out);
+        let r = r?;
+        results.push((r.fps(), r.seconds, peak_rss_mib()));
+    }
+    let _ = std::fs::remove_dir_all(&base);
+    let (serial, pipelined) = (results[0], results[1]);
+    Ok(DumpBench {
+        frames,
+        height: scene.image.height,
+        peak_rss_mib_after_pipelined: pipelined.2,
+        peak_rss_mib_after_serial: serial.2,
+        pipelined_fps: pipelined.0,
+        pipelined_seconds: pipelined.1,
+        serial_fps: serial.0,
+        serial_seconds: serial.1,
+        speedup: pipelined.0 / serial.0,
+        triangles: scene::prepare(scene)?.triangle_count(),
+        width: scene.image.width,
+    })
+}
+
+/// Peak resident memory of this process so far, in MiB (Linux).
+fn peak_rss_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: f64 = s
+        .lines()
+        .find(|l| l.starts_with("VmHWM:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb / 1024.0)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
