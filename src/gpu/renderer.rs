@@ -307,10 +307,8 @@ impl Renderer {
                 );
                 let b = [barrier::buffer(
                     self.vertices.raw,
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_WRITE,
-                    vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT,
-                    vk::AccessFlags2::VERTEX_ATTRIBUTE_READ,
+                    barrier::COPY_WRITE,
+                    barrier::VERTEX_INPUT,
                 )];
                 dev.cmd_pipeline_barrier2(
                     cb,
@@ -483,29 +481,29 @@ impl Renderer {
             }
             // Targets start UNDEFINED every frame: their old contents are cleared anyway. The source
             // scopes order this frame after the previous frame's copy (color) and depth writes.
+            let previous_copy = barrier::Access {
+                access: vk::AccessFlags2::NONE,
+                layout: vk::ImageLayout::UNDEFINED,
+                ..barrier::COPY_READ
+            };
+            // The previous frame's depth writes and (with depth readback) its copy.
+            let previous_depth = barrier::Access {
+                stage: barrier::DEPTH_WRITE.stage | vk::PipelineStageFlags2::COPY,
+                layout: vk::ImageLayout::UNDEFINED,
+                ..barrier::DEPTH_WRITE
+            };
             let to_attachment = [
                 barrier::image(
                     s.color.raw,
                     vk::ImageAspectFlags::COLOR,
-                    vk::ImageLayout::UNDEFINED,
-                    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::NONE,
-                    vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                    vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                    previous_copy,
+                    barrier::COLOR_WRITE,
                 ),
                 barrier::image(
                     s.depth.raw,
                     vk::ImageAspectFlags::DEPTH,
-                    vk::ImageLayout::UNDEFINED,
-                    vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-                    // The previous frame's depth writes and (with depth readback) its copy.
-                    vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS | vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                    vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
-                        | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
-                        | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                    previous_depth,
+                    barrier::DEPTH_TEST,
                 ),
             ];
             dev.cmd_pipeline_barrier2(
@@ -653,9 +651,7 @@ impl Renderer {
                 dev,
                 cb,
                 &s.color,
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                barrier::COLOR_WRITE,
                 s.readback.raw,
                 (s.row_pitch / texel) as u32,
             );
@@ -664,9 +660,7 @@ impl Renderer {
                     dev,
                     cb,
                     &s.depth,
-                    vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-                    vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-                    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                    barrier::DEPTH_WRITE,
                     depth_buf.raw,
                     self.width,
                 );
@@ -788,27 +782,20 @@ impl Renderer {
 }
 
 /// Record the copy of a whole target into a host-visible buffer: the target to TRANSFER_SRC after
-/// the writes named by `src_stage`/`src_access`, the copy, then the buffer made visible to the host.
-#[allow(clippy::too_many_arguments)]
+/// the writes `written` names, the copy, then the buffer made visible to the host.
 unsafe fn record_readback(
     dev: &ash::Device,
     cb: vk::CommandBuffer,
     image: &super::image::Image,
-    layout: vk::ImageLayout,
-    src_stage: vk::PipelineStageFlags2,
-    src_access: vk::AccessFlags2,
+    written: barrier::Access,
     buffer: vk::Buffer,
     row_length: u32,
 ) {
     let to_copy = [barrier::image(
         image.raw,
         image.aspect,
-        layout,
-        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        src_stage,
-        src_access,
-        vk::PipelineStageFlags2::COPY,
-        vk::AccessFlags2::TRANSFER_READ,
+        written,
+        barrier::COPY_READ,
     )];
     let (width, height) = (image.extent.width, image.extent.height);
     let region = vk::BufferImageCopy::default()
@@ -824,13 +811,7 @@ unsafe fn record_readback(
             height,
             depth: 1,
         });
-    let to_host = [barrier::buffer(
-        buffer,
-        vk::PipelineStageFlags2::COPY,
-        vk::AccessFlags2::TRANSFER_WRITE,
-        vk::PipelineStageFlags2::HOST,
-        vk::AccessFlags2::HOST_READ,
-    )];
+    let to_host = [barrier::buffer(buffer, barrier::COPY_WRITE, barrier::HOST_READ)];
     crate::trace!(
         "    copy Image {} {} -> Buffer {}: {width}x{height}, row length {row_length} texels ({})",
         h(image.raw),
