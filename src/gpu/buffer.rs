@@ -5,7 +5,6 @@ use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::device::Context;
-use super::trace::h;
 use crate::error::{Error, Result, VkContext};
 
 /// What a buffer is for and where its memory lives.
@@ -39,60 +38,46 @@ impl Buffer {
             .size(desc.size)
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        let raw = super::fault::point("create_buffer")
-            .and_then(|_| unsafe { ctx.device.create_buffer(&info, None) })
-            .ctx(format!("vkCreateBuffer ({})", desc.name))?;
-        crate::trace!(
-            "create Buffer {} {:?} size={} usage={:?} memory={:?}",
-            h(raw),
-            desc.name,
-            desc.size,
-            desc.usage,
-            desc.location
-        );
-        ctx.ledger.created("Buffer");
+        let raw = ctx.create(
+            "Buffer",
+            format!("vkCreateBuffer ({})", desc.name),
+            |d| unsafe { d.create_buffer(&info, None) },
+            || {
+                format!(
+                    "{:?} size={} usage={:?} memory={:?}",
+                    desc.name, desc.size, desc.usage, desc.location
+                )
+            },
+        )?;
+        // From here on, an error destroys what was made (`destroy` skips what was not).
+        let mut buffer = Buffer {
+            raw,
+            size: desc.size,
+            name: desc.name.to_string(),
+            allocation: None,
+        };
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
-        // An injected fault stands in for the allocator's answer: nothing is allocated then.
-        let allocation = super::fault::point("allocate buffer memory")
-            .map_err(|e| gpu_allocator::AllocationError::Internal(e.to_string()))
-            .and_then(|_| {
-                ctx.allocator().allocate(&AllocationCreateDesc {
-                    name: desc.name,
-                    requirements,
-                    location: desc.location,
-                    linear: true,
-                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-                })
-            });
-        let allocation = match allocation {
-            Ok(a) => a,
+        let allocation = ctx.allocate_memory(
+            "buffer",
+            raw,
+            &AllocationCreateDesc {
+                name: desc.name,
+                requirements,
+                location: desc.location,
+                linear: true,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            },
+        );
+        let a = match allocation {
+            Ok(a) => buffer.allocation.insert(a),
             Err(e) => {
-                unsafe { ctx.device.destroy_buffer(raw, None) };
-                ctx.ledger.destroyed("Buffer");
-                crate::trace!(
-                    "destroy Buffer {} {:?} (allocation failed)",
-                    h(raw),
-                    desc.name
-                );
+                buffer.destroy(ctx);
                 return Err(Error::runtime(format!(
                     "cannot allocate {} bytes for buffer {}: {e}",
                     desc.size, desc.name
                 )));
             }
         };
-        crate::trace!(
-            "allocate Memory for buffer {} {:?} size={} (gpu-allocator)",
-            h(raw),
-            desc.name,
-            allocation.size()
-        );
-        let mut buffer = Buffer {
-            raw,
-            size: desc.size,
-            name: desc.name.to_string(),
-            allocation: Some(allocation),
-        };
-        let a = buffer.allocation.as_ref().expect("just set");
         if let Err(e) = super::fault::point("bind_buffer_memory")
             .and_then(|_| unsafe { ctx.device.bind_buffer_memory(raw, a.memory(), a.offset()) })
         {
@@ -157,16 +142,11 @@ impl Buffer {
     /// Destroy the buffer and free its memory. Safe to call twice.
     pub fn destroy(&mut self, ctx: &Context) {
         if let Some(a) = self.allocation.take() {
-            if let Err(e) = ctx.allocator().free(a) {
-                log::error!("freeing buffer {}: {e}", self.name);
-            }
-            crate::trace!("free Memory for buffer {} {:?}", h(self.raw), self.name);
+            ctx.free_memory("buffer", self.raw, &self.name, a);
         }
-        if self.raw != vk::Buffer::null() {
-            unsafe { ctx.device.destroy_buffer(self.raw, None) };
-            ctx.ledger.destroyed("Buffer");
-            crate::trace!("destroy Buffer {} {:?}", h(self.raw), self.name);
-            self.raw = vk::Buffer::null();
-        }
+        let name = format!("{:?}", self.name);
+        ctx.destroy("Buffer", &mut self.raw, &name, |d, b| unsafe {
+            d.destroy_buffer(b, None)
+        });
     }
 }

@@ -4,7 +4,8 @@ use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use ash::vk;
-use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use gpu_allocator::AllocationError;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, AllocatorCreateDesc};
 
 use super::instance::{Instance, ValidationLog};
 use super::ledger::Ledger;
@@ -259,6 +260,76 @@ impl Context {
         // A panic while holding the lock cannot leave the allocator half-updated in a way that
         // matters for teardown, so a poisoned lock is still used.
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Make one Vulkan object of `kind` ("Fence", "Buffer", ...): the fault point, the call, an
+    /// error naming `what` (`vkCreateFence (slot0)`), the ledger entry and the trace line
+    /// (`create Fence 0x.. {detail}`), once for every creation site.
+    pub(crate) fn create<H: vk::Handle + Copy>(
+        &self,
+        kind: &'static str,
+        what: impl std::fmt::Display,
+        make: impl FnOnce(&ash::Device) -> ash::prelude::VkResult<H>,
+        detail: impl FnOnce() -> String,
+    ) -> Result<H> {
+        let handle = super::fault::point(kind)
+            .and_then(|_| make(&self.device))
+            .ctx(what)?;
+        self.ledger.created(kind);
+        if super::trace::enabled() {
+            let detail = detail();
+            let sep = if detail.is_empty() { "" } else { " " };
+            crate::trace!("create {kind} {}{sep}{detail}", super::trace::h(handle));
+        }
+        Ok(handle)
+    }
+
+    /// Destroy an object `create` made and set the handle to null; a null handle is skipped, so
+    /// an owner can release whatever it got to before an error. `note` goes on the trace line.
+    pub(crate) fn destroy<H: vk::Handle + Copy + PartialEq>(
+        &self,
+        kind: &'static str,
+        handle: &mut H,
+        note: &str,
+        destroy: impl FnOnce(&ash::Device, H),
+    ) {
+        let h = std::mem::replace(handle, H::from_raw(0));
+        if h.as_raw() == 0 {
+            return;
+        }
+        destroy(&self.device, h);
+        self.ledger.destroyed(kind);
+        let sep = if note.is_empty() { "" } else { " " };
+        crate::trace!("destroy {kind} {}{sep}{note}", super::trace::h(h));
+    }
+
+    /// Memory for the buffer or image (`of`) `handle`, named `desc.name`: the fault point (an
+    /// injected fault stands in for the allocator's answer and allocates nothing), the
+    /// allocator, the trace line. The caller binds it, and frees it with `free_memory`.
+    pub(crate) fn allocate_memory(
+        &self,
+        of: &str,
+        handle: impl vk::Handle,
+        desc: &AllocationCreateDesc,
+    ) -> std::result::Result<Allocation, AllocationError> {
+        let a = super::fault::point("allocate memory")
+            .map_err(|e| AllocationError::Internal(e.to_string()))
+            .and_then(|_| self.allocator().allocate(desc))?;
+        crate::trace!(
+            "allocate Memory for {of} {} {:?} size={} (gpu-allocator)",
+            super::trace::h(handle),
+            desc.name,
+            a.size()
+        );
+        Ok(a)
+    }
+
+    /// Return an allocation `allocate_memory` made.
+    pub(crate) fn free_memory(&self, of: &str, handle: impl vk::Handle, name: &str, a: Allocation) {
+        if let Err(e) = self.allocator().free(a) {
+            log::error!("freeing {of} {name}: {e}");
+        }
+        crate::trace!("free Memory for {of} {} {name:?}", super::trace::h(handle));
     }
 
     /// What is alive on the device: objects by kind (the ledger) and allocations by name (the

@@ -223,53 +223,35 @@ impl FrameSlot {
             writes.len()
         );
 
-        let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(d.command_pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        self.cmd = super::fault::point("allocate_command_buffers")
-            .and_then(|_| unsafe { ctx.device.allocate_command_buffers(&info) })
-            .ctx(format!("vkAllocateCommandBuffers (slot{i})"))?[0];
-        ctx.ledger.created("CommandBuffer");
-        crate::trace!(
-            "allocate CommandBuffer {} from pool {} (slot{i})",
-            h(self.cmd),
-            h(d.command_pool)
-        );
-        self.fence = super::fault::point("create_fence")
-            .and_then(|_| unsafe {
-                ctx.device
-                    .create_fence(&vk::FenceCreateInfo::default(), None)
-            })
-            .ctx(format!("vkCreateFence (slot{i})"))?;
-        ctx.ledger.created("Fence");
-        crate::trace!("create Fence {} (slot{i})", h(self.fence));
+        self.cmd = ctx.allocate_command_buffer(d.command_pool, &format!("slot{i}"))?;
+        self.fence = ctx.create(
+            "Fence",
+            format!("vkCreateFence (slot{i})"),
+            |d| unsafe { d.create_fence(&vk::FenceCreateInfo::default(), None) },
+            || format!("(slot{i})"),
+        )?;
         if ctx.report.pipeline_statistics {
             let info = vk::QueryPoolCreateInfo::default()
                 .query_type(vk::QueryType::PIPELINE_STATISTICS)
                 .query_count(1)
                 .pipeline_statistics(PIPELINE_STATISTICS);
-            self.statistics = super::fault::point("create_query_pool")
-                .and_then(|_| unsafe { ctx.device.create_query_pool(&info, None) })
-                .ctx(format!("vkCreateQueryPool (slot{i} pipeline statistics)"))?;
-            ctx.ledger.created("QueryPool");
-            crate::trace!(
-                "create QueryPool {} pipeline statistics {PIPELINE_STATISTICS:?} (slot{i})",
-                h(self.statistics)
-            );
+            self.statistics = ctx.create(
+                "QueryPool",
+                format!("vkCreateQueryPool (slot{i} pipeline statistics)"),
+                |d| unsafe { d.create_query_pool(&info, None) },
+                || format!("pipeline statistics {PIPELINE_STATISTICS:?} (slot{i})"),
+            )?;
         }
         if ctx.report.timestamps {
             let info = vk::QueryPoolCreateInfo::default()
                 .query_type(vk::QueryType::TIMESTAMP)
                 .query_count(TIMESTAMPS);
-            self.timestamps = super::fault::point("create_query_pool")
-                .and_then(|_| unsafe { ctx.device.create_query_pool(&info, None) })
-                .ctx(format!("vkCreateQueryPool (slot{i} timestamps)"))?;
-            ctx.ledger.created("QueryPool");
-            crate::trace!(
-                "create QueryPool {} {TIMESTAMPS} timestamps (slot{i})",
-                h(self.timestamps)
-            );
+            self.timestamps = ctx.create(
+                "QueryPool",
+                format!("vkCreateQueryPool (slot{i} timestamps)"),
+                |d| unsafe { d.create_query_pool(&info, None) },
+                || format!("{TIMESTAMPS} timestamps (slot{i})"),
+            )?;
         }
         Ok(())
     }
@@ -277,30 +259,13 @@ impl FrameSlot {
     /// Destroy every object of the slot. The caller has made sure the GPU is done with it.
     pub fn destroy(&mut self, ctx: &Context, command_pool: vk::CommandPool) {
         unsafe {
-            if self.statistics != vk::QueryPool::null() {
-                ctx.device.destroy_query_pool(self.statistics, None);
-                ctx.ledger.destroyed("QueryPool");
-                crate::trace!("destroy QueryPool {}", h(self.statistics));
-                self.statistics = vk::QueryPool::null();
+            for pool in [&mut self.statistics, &mut self.timestamps] {
+                ctx.destroy("QueryPool", pool, "", |d, p| d.destroy_query_pool(p, None));
             }
-            if self.timestamps != vk::QueryPool::null() {
-                ctx.device.destroy_query_pool(self.timestamps, None);
-                ctx.ledger.destroyed("QueryPool");
-                crate::trace!("destroy QueryPool {}", h(self.timestamps));
-                self.timestamps = vk::QueryPool::null();
-            }
-            if self.fence != vk::Fence::null() {
-                ctx.device.destroy_fence(self.fence, None);
-                ctx.ledger.destroyed("Fence");
-                crate::trace!("destroy Fence {}", h(self.fence));
-                self.fence = vk::Fence::null();
-            }
-            if self.cmd != vk::CommandBuffer::null() {
-                ctx.device.free_command_buffers(command_pool, &[self.cmd]);
-                ctx.ledger.destroyed("CommandBuffer");
-                crate::trace!("free CommandBuffer {}", h(self.cmd));
-                self.cmd = vk::CommandBuffer::null();
-            }
+            ctx.destroy("Fence", &mut self.fence, "", |d, f| {
+                d.destroy_fence(f, None)
+            });
+            ctx.free_command_buffer(command_pool, &mut self.cmd);
         }
         // Descriptor sets go with their pool.
         self.material_ubo.destroy(ctx);

@@ -5,8 +5,7 @@ use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::device::Context;
-use super::trace::h;
-use crate::error::{Error, Result, VkContext};
+use crate::error::{Error, Result};
 
 pub struct ImageDesc<'a> {
     pub name: &'a str,
@@ -57,19 +56,18 @@ impl Image {
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        let raw = super::fault::point("create_image")
-            .and_then(|_| unsafe { ctx.device.create_image(&info, None) })
-            .ctx(format!("vkCreateImage ({})", desc.name))?;
-        crate::trace!(
-            "create Image {} {:?} {}x{} format={:?} usage={:?}",
-            h(raw),
-            desc.name,
-            desc.width,
-            desc.height,
-            desc.format,
-            desc.usage
-        );
-        ctx.ledger.created("Image");
+        let raw = ctx.create(
+            "Image",
+            format!("vkCreateImage ({})", desc.name),
+            |d| unsafe { d.create_image(&info, None) },
+            || {
+                format!(
+                    "{:?} {}x{} format={:?} usage={:?}",
+                    desc.name, desc.width, desc.height, desc.format, desc.usage
+                )
+            },
+        )?;
+        // From here on, an error destroys what was made (`destroy` skips what was not).
         let mut image = Image {
             raw,
             view: vk::ImageView::null(),
@@ -83,28 +81,19 @@ impl Image {
             allocation: None,
         };
         let requirements = unsafe { ctx.device.get_image_memory_requirements(raw) };
-        // An injected fault stands in for the allocator's answer: nothing is allocated then.
-        let allocation = super::fault::point("allocate image memory")
-            .map_err(|e| gpu_allocator::AllocationError::Internal(e.to_string()))
-            .and_then(|_| {
-                ctx.allocator().allocate(&AllocationCreateDesc {
-                    name: desc.name,
-                    requirements,
-                    location: MemoryLocation::GpuOnly,
-                    linear: false,
-                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-                })
-            });
+        let allocation = ctx.allocate_memory(
+            "image",
+            raw,
+            &AllocationCreateDesc {
+                name: desc.name,
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            },
+        );
         match allocation {
-            Ok(a) => {
-                crate::trace!(
-                    "allocate Memory for image {} {:?} size={} (gpu-allocator)",
-                    h(raw),
-                    desc.name,
-                    a.size()
-                );
-                image.allocation = Some(a);
-            }
+            Ok(a) => image.allocation = Some(a),
             Err(e) => {
                 image.destroy(ctx);
                 return Err(Error::runtime(format!(
@@ -128,47 +117,32 @@ impl Image {
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(desc.format)
             .subresource_range(subresource_range(desc.aspect));
-        match super::fault::point("create_image_view")
-            .and_then(|_| unsafe { ctx.device.create_image_view(&view_info, None) })
-        {
-            Ok(v) => {
-                ctx.ledger.created("ImageView");
-                crate::trace!("create ImageView {} of {} {:?}", h(v), h(raw), desc.name);
-                image.view = v;
-            }
+        image.view = match ctx.create(
+            "ImageView",
+            format!("vkCreateImageView ({})", desc.name),
+            |d| unsafe { d.create_image_view(&view_info, None) },
+            || format!("of {} {:?}", super::trace::h(raw), desc.name),
+        ) {
+            Ok(v) => v,
             Err(e) => {
                 image.destroy(ctx);
-                return Err(Error::Vulkan {
-                    what: format!("vkCreateImageView ({})", desc.name),
-                    result: e,
-                });
+                return Err(e);
             }
-        }
+        };
         Ok(image)
     }
 
     /// Destroy view, image and memory. Safe to call twice.
     pub fn destroy(&mut self, ctx: &Context) {
-        let raw = self.raw;
-        unsafe {
-            if self.view != vk::ImageView::null() {
-                ctx.device.destroy_image_view(self.view, None);
-                ctx.ledger.destroyed("ImageView");
-                crate::trace!("destroy ImageView {} {:?}", h(self.view), self.name);
-                self.view = vk::ImageView::null();
-            }
-            if self.raw != vk::Image::null() {
-                ctx.device.destroy_image(self.raw, None);
-                ctx.ledger.destroyed("Image");
-                crate::trace!("destroy Image {} {:?}", h(self.raw), self.name);
-                self.raw = vk::Image::null();
-            }
-        }
+        let (raw, name) = (self.raw, format!("{:?}", self.name));
+        ctx.destroy("ImageView", &mut self.view, &name, |d, v| unsafe {
+            d.destroy_image_view(v, None)
+        });
+        ctx.destroy("Image", &mut self.raw, &name, |d, i| unsafe {
+            d.destroy_image(i, None)
+        });
         if let Some(a) = self.allocation.take() {
-            if let Err(e) = ctx.allocator().free(a) {
-                log::error!("freeing image {}: {e}", self.name);
-            }
-            crate::trace!("free Memory for image {} {:?}", h(raw), self.name);
+            ctx.free_memory("image", raw, &self.name, a);
         }
     }
 }

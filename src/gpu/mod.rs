@@ -14,6 +14,7 @@ pub mod ledger;
 pub mod pipeline;
 pub mod renderer;
 pub mod shader;
+pub mod submit;
 pub mod trace;
 
 pub use device::{Context, DeviceChoice};

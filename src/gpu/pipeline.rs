@@ -8,8 +8,7 @@ use ash::vk;
 use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
 use super::layout::ObjectPush;
 use super::shader;
-use super::trace::h;
-use crate::error::{Result, VkContext};
+use crate::error::Result;
 use crate::scene::{Interpolation, Shading, Vertex};
 
 /// Which shader variant a pipeline runs. Interpolation only matters for gouraud and phong.
@@ -78,15 +77,12 @@ fn ubo_set_layout(
         .descriptor_count(1)
         .stage_flags(stages)];
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-    let l = super::fault::point("create_descriptor_set_layout")
-        .and_then(|_| unsafe { ctx.device.create_descriptor_set_layout(&info, None) })
-        .ctx(format!("vkCreateDescriptorSetLayout ({what})"))?;
-    ctx.ledger.created("DescriptorSetLayout");
-    crate::trace!(
-        "create DescriptorSetLayout {} {what}: binding 0 = uniform buffer ({stages:?})",
-        h(l)
-    );
-    Ok(l)
+    ctx.create(
+        "DescriptorSetLayout",
+        format!("vkCreateDescriptorSetLayout ({what})"),
+        |d| unsafe { d.create_descriptor_set_layout(&info, None) },
+        || format!("{what}: binding 0 = uniform buffer ({stages:?})"),
+    )
 }
 
 impl Pipelines {
@@ -110,15 +106,17 @@ impl Pipelines {
             let info = vk::PipelineLayoutCreateInfo::default()
                 .set_layouts(&sets)
                 .push_constant_ranges(&push);
-            p.layout = super::fault::point("create_pipeline_layout")
-                .and_then(|_| unsafe { ctx.device.create_pipeline_layout(&info, None) })
-                .ctx("vkCreatePipelineLayout")?;
-            ctx.ledger.created("PipelineLayout");
-            crate::trace!(
-                "create PipelineLayout {} sets [frame, material], push constants {} bytes (vertex)",
-                h(p.layout),
-                size_of::<ObjectPush>()
-            );
+            p.layout = ctx.create(
+                "PipelineLayout",
+                "vkCreatePipelineLayout",
+                |d| unsafe { d.create_pipeline_layout(&info, None) },
+                || {
+                    format!(
+                        "sets [frame, material], push constants {} bytes (vertex)",
+                        size_of::<ObjectPush>()
+                    )
+                },
+            )?;
             Ok(())
         })();
         match result {
@@ -238,43 +236,31 @@ impl Pipelines {
             .dynamic_state(&dynamic)
             .layout(self.layout)
             .push_next(&mut rendering);
-        super::fault::point("create_graphics_pipelines")
-            .ctx(format!("vkCreateGraphicsPipelines ({name})"))?;
-        let pipelines = unsafe {
-            ctx.device
-                .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-        }
-        .map_err(|(_, e)| e)
-        .ctx(format!("vkCreateGraphicsPipelines ({name})"))?;
-        ctx.ledger.created("Pipeline");
-        crate::trace!(
-            "create Pipeline {} {name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor",
-            h(pipelines[0])
-        );
-        Ok(pipelines[0])
+        ctx.create(
+            "Pipeline",
+            format!("vkCreateGraphicsPipelines ({name})"),
+            |d| unsafe {
+                d.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+                    .map(|p| p[0])
+                    .map_err(|(_, e)| e)
+            },
+            || format!("{name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor"),
+        )
     }
 
     pub fn destroy(&mut self, ctx: &Context) {
-        unsafe {
-            for (_, p) in std::mem::take(&mut self.pipelines) {
-                ctx.device.destroy_pipeline(p, None);
-                ctx.ledger.destroyed("Pipeline");
-                crate::trace!("destroy Pipeline {}", h(p));
-            }
-            if self.layout != vk::PipelineLayout::null() {
-                ctx.device.destroy_pipeline_layout(self.layout, None);
-                ctx.ledger.destroyed("PipelineLayout");
-                crate::trace!("destroy PipelineLayout {}", h(self.layout));
-                self.layout = vk::PipelineLayout::null();
-            }
-            for l in [&mut self.frame_set_layout, &mut self.material_set_layout] {
-                if *l != vk::DescriptorSetLayout::null() {
-                    ctx.device.destroy_descriptor_set_layout(*l, None);
-                    ctx.ledger.destroyed("DescriptorSetLayout");
-                    crate::trace!("destroy DescriptorSetLayout {}", h(*l));
-                    *l = vk::DescriptorSetLayout::null();
-                }
-            }
+        for (_, mut p) in std::mem::take(&mut self.pipelines) {
+            ctx.destroy("Pipeline", &mut p, "", |d, p| unsafe {
+                d.destroy_pipeline(p, None)
+            });
+        }
+        ctx.destroy("PipelineLayout", &mut self.layout, "", |d, l| unsafe {
+            d.destroy_pipeline_layout(l, None)
+        });
+        for l in [&mut self.frame_set_layout, &mut self.material_set_layout] {
+            ctx.destroy("DescriptorSetLayout", l, "", |d, l| unsafe {
+                d.destroy_descriptor_set_layout(l, None)
+            });
         }
     }
 }

@@ -2,7 +2,6 @@
 //! frames. `submit` and `collect` are separate so several frame slots can be in flight.
 
 use std::sync::Arc;
-use std::time::Duration;
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -19,8 +18,7 @@ use crate::model::lighting::{Environment, LightParams};
 use crate::pixels::Rgba8;
 use crate::scene::{LightKind, Mesh, Prepared, Vertex};
 
-/// How long a fence wait may take before the device counts as hung.
-pub const FENCE_TIMEOUT: Duration = Duration::from_secs(120);
+pub use super::submit::FENCE_TIMEOUT;
 
 pub struct RenderDesc {
     pub width: u32,
@@ -125,15 +123,12 @@ impl Renderer {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(r.ctx.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        r.command_pool = super::fault::point("create_command_pool")
-            .and_then(|_| unsafe { r.ctx.device.create_command_pool(&info, None) })
-            .ctx("vkCreateCommandPool")?;
-        r.ctx.ledger.created("CommandPool");
-        crate::trace!(
-            "create CommandPool {} (queue family {}, resettable buffers)",
-            h(r.command_pool),
-            r.ctx.queue_family
-        );
+        r.command_pool = r.ctx.create(
+            "CommandPool",
+            "vkCreateCommandPool",
+            |d| unsafe { d.create_command_pool(&info, None) },
+            || format!("(queue family {}, resettable buffers)", r.ctx.queue_family),
+        )?;
         r.load(prepared, desc)?;
         Ok(r)
     }
@@ -166,14 +161,12 @@ impl Renderer {
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(sets)
             .pool_sizes(&sizes);
-        self.descriptor_pool = super::fault::point("create_descriptor_pool")
-            .and_then(|_| unsafe { self.ctx.device.create_descriptor_pool(&info, None) })
-            .ctx("vkCreateDescriptorPool")?;
-        self.ctx.ledger.created("DescriptorPool");
-        crate::trace!(
-            "create DescriptorPool {} ({sets} sets, {sets} uniform buffers)",
-            h(self.descriptor_pool)
-        );
+        self.descriptor_pool = self.ctx.create(
+            "DescriptorPool",
+            "vkCreateDescriptorPool",
+            |d| unsafe { d.create_descriptor_pool(&info, None) },
+            || format!("({sets} sets, {sets} uniform buffers)"),
+        )?;
         for index in 0..slots {
             let slot = FrameSlot::new(
                 &self.ctx,
@@ -219,18 +212,12 @@ impl Renderer {
         for mut s in std::mem::take(&mut self.slots) {
             s.destroy(&ctx, self.command_pool);
         }
-        if self.descriptor_pool != vk::DescriptorPool::null() {
-            unsafe {
-                ctx.device
-                    .destroy_descriptor_pool(self.descriptor_pool, None)
-            };
-            ctx.ledger.destroyed("DescriptorPool");
-            crate::trace!(
-                "destroy DescriptorPool {} (and its sets)",
-                h(self.descriptor_pool)
-            );
-            self.descriptor_pool = vk::DescriptorPool::null();
-        }
+        ctx.destroy(
+            "DescriptorPool",
+            &mut self.descriptor_pool,
+            "(and its sets)",
+            |d, p| unsafe { d.destroy_descriptor_pool(p, None) },
+        );
         self.vertices.destroy(&ctx);
         self.vertices = Buffer::null();
         self.meshes.clear();
@@ -289,106 +276,35 @@ impl Renderer {
         let result = (|| {
             staging.mapped_mut().copy_from_slice(bytes);
             staging.flush(&self.ctx)?;
-            self.one_time_commands("vertex upload", |dev, cb| unsafe {
-                crate::trace!(
-                    "    copy Buffer {} -> Buffer {}: {size} bytes",
-                    h(staging.raw),
-                    h(self.vertices.raw)
-                );
-                dev.cmd_copy_buffer(
-                    cb,
-                    staging.raw,
-                    self.vertices.raw,
-                    &[vk::BufferCopy {
-                        src_offset: 0,
-                        dst_offset: 0,
-                        size,
-                    }],
-                );
-                let b = [barrier::buffer(
-                    self.vertices.raw,
-                    barrier::COPY_WRITE,
-                    barrier::VERTEX_INPUT,
-                )];
-                dev.cmd_pipeline_barrier2(
-                    cb,
-                    &vk::DependencyInfo::default().buffer_memory_barriers(&b),
-                );
-            })
+            self.ctx
+                .one_time_commands(self.command_pool, "vertex upload", |dev, cb| unsafe {
+                    crate::trace!(
+                        "    copy Buffer {} -> Buffer {}: {size} bytes",
+                        h(staging.raw),
+                        h(self.vertices.raw)
+                    );
+                    dev.cmd_copy_buffer(
+                        cb,
+                        staging.raw,
+                        self.vertices.raw,
+                        &[vk::BufferCopy {
+                            src_offset: 0,
+                            dst_offset: 0,
+                            size,
+                        }],
+                    );
+                    let b = [barrier::buffer(
+                        self.vertices.raw,
+                        barrier::COPY_WRITE,
+                        barrier::VERTEX_INPUT,
+                    )];
+                    dev.cmd_pipeline_barrier2(
+                        cb,
+                        &vk::DependencyInfo::default().buffer_memory_barriers(&b),
+                    );
+                })
         })();
         staging.destroy(&self.ctx);
-        result
-    }
-
-    /// Record, submit and wait for a short command buffer (uploads at start-up only).
-    fn one_time_commands(
-        &self,
-        what: &str,
-        record: impl FnOnce(&ash::Device, vk::CommandBuffer),
-    ) -> Result<()> {
-        let dev = &self.ctx.device;
-        let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(self.command_pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        let cb = super::fault::point("allocate_command_buffers")
-            .and_then(|_| unsafe { dev.allocate_command_buffers(&info) })
-            .ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
-        self.ctx.ledger.created("CommandBuffer");
-        crate::trace!(
-            "allocate CommandBuffer {} from pool {} ({what})",
-            h(cb),
-            h(self.command_pool)
-        );
-        let fence = match super::fault::point("create_fence")
-            .and_then(|_| unsafe { dev.create_fence(&vk::FenceCreateInfo::default(), None) })
-        {
-            Ok(f) => {
-                self.ctx.ledger.created("Fence");
-                crate::trace!("create Fence {} ({what})", h(f));
-                f
-            }
-            Err(e) => {
-                unsafe { dev.free_command_buffers(self.command_pool, &[cb]) };
-                self.ctx.ledger.destroyed("CommandBuffer");
-                crate::trace!("free CommandBuffer {}", h(cb));
-                return Err(Error::Vulkan {
-                    what: format!("vkCreateFence ({what})"),
-                    result: e,
-                });
-            }
-        };
-        let result = (|| unsafe {
-            dev.begin_command_buffer(
-                cb,
-                &vk::CommandBufferBeginInfo::default()
-                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )
-            .ctx(format!("vkBeginCommandBuffer ({what})"))?;
-            crate::trace!("  record {} ({what}):", h(cb));
-            record(dev, cb);
-            dev.end_command_buffer(cb)
-                .ctx(format!("vkEndCommandBuffer ({what})"))?;
-            let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
-            let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
-            super::fault::point("queue_submit2")
-                .and_then(|_| dev.queue_submit2(self.ctx.queue, &submit, fence))
-                .ctx(format!("vkQueueSubmit2 ({what})"))?;
-            crate::trace!("submit {} signalling fence {}; wait", h(cb), h(fence));
-            wait_fence(dev, fence, what)
-        })();
-        unsafe {
-            if result.is_err() {
-                // The submission may still be running: wait before freeing what it uses.
-                let _ = dev.device_wait_idle();
-            }
-            dev.destroy_fence(fence, None);
-            dev.free_command_buffers(self.command_pool, &[cb]);
-        }
-        self.ctx.ledger.destroyed("Fence");
-        self.ctx.ledger.destroyed("CommandBuffer");
-        crate::trace!("destroy Fence {}", h(fence));
-        crate::trace!("free CommandBuffer {}", h(cb));
         result
     }
 
@@ -700,7 +616,7 @@ impl Renderer {
             h(s.fence),
             FENCE_TIMEOUT.as_secs()
         );
-        wait_fence(dev, s.fence, "frame")?;
+        self.ctx.wait_fence(s.fence, "frame")?;
         s.in_flight = false;
         crate::trace!(
             "reset Fence {}; read back {} rows of {} bytes (pitch {})",
@@ -811,7 +727,11 @@ unsafe fn record_readback(
             height,
             depth: 1,
         });
-    let to_host = [barrier::buffer(buffer, barrier::COPY_WRITE, barrier::HOST_READ)];
+    let to_host = [barrier::buffer(
+        buffer,
+        barrier::COPY_WRITE,
+        barrier::HOST_READ,
+    )];
     crate::trace!(
         "    copy Image {} {} -> Buffer {}: {width}x{height}, row length {row_length} texels ({})",
         h(image.raw),
@@ -835,17 +755,6 @@ unsafe fn record_readback(
             cb,
             &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
         );
-    }
-}
-
-fn wait_fence(dev: &ash::Device, fence: vk::Fence, what: &str) -> Result<()> {
-    match unsafe { dev.wait_for_fences(&[fence], true, FENCE_TIMEOUT.as_nanos() as u64) } {
-        Ok(()) => Ok(()),
-        Err(vk::Result::TIMEOUT) => Err(Error::runtime(format!(
-            "the GPU did not finish the {what} within {} s: the device or driver is hung",
-            FENCE_TIMEOUT.as_secs()
-        ))),
-        Err(e) => Err(e).ctx(format!("vkWaitForFences ({what})")),
     }
 }
 
@@ -908,10 +817,10 @@ impl Drop for Renderer {
     fn drop(&mut self) {
         self.release_scene();
         let ctx = self.ctx.clone();
-        if self.command_pool != vk::CommandPool::null() && !super::fault::misuse("leak") {
-            unsafe { ctx.device.destroy_command_pool(self.command_pool, None) };
-            ctx.ledger.destroyed("CommandPool");
-            crate::trace!("destroy CommandPool {}", h(self.command_pool));
+        if !super::fault::misuse("leak") {
+            ctx.destroy("CommandPool", &mut self.command_pool, "", |d, p| unsafe {
+                d.destroy_command_pool(p, None)
+            });
         }
         self.pipelines.destroy(&ctx);
     }

@@ -3,7 +3,7 @@
 use ash::vk;
 
 use super::device::Context;
-use crate::error::{Error, Result, VkContext};
+use crate::error::{Error, Result};
 
 mod table {
     include!(concat!(env!("OUT_DIR"), "/spirv_table.rs"));
@@ -32,20 +32,16 @@ pub fn create_module(ctx: &Context, name: &str) -> Result<vk::ShaderModule> {
     let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv(name)?))
         .map_err(|e| Error::runtime(format!("internal: shader {name} is not SPIR-V: {e}")))?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
-    let m = super::fault::point("create_shader_module")
-        .and_then(|_| unsafe { ctx.device.create_shader_module(&info, None) })
-        .ctx(format!("vkCreateShaderModule ({name})"))?;
-    ctx.ledger.created("ShaderModule");
-    crate::trace!(
-        "create ShaderModule {} {name} ({} bytes of SPIR-V)",
-        super::trace::h(m),
-        words.len() * 4
-    );
-    Ok(m)
+    ctx.create(
+        "ShaderModule",
+        format!("vkCreateShaderModule ({name})"),
+        |d| unsafe { d.create_shader_module(&info, None) },
+        || format!("{name} ({} bytes of SPIR-V)", words.len() * 4),
+    )
 }
 
-pub fn destroy_module(ctx: &Context, m: vk::ShaderModule) {
-    unsafe { ctx.device.destroy_shader_module(m, None) };
-    ctx.ledger.destroyed("ShaderModule");
-    crate::trace!("destroy ShaderModule {}", super::trace::h(m));
+pub fn destroy_module(ctx: &Context, mut m: vk::ShaderModule) {
+    ctx.destroy("ShaderModule", &mut m, "", |d, m| unsafe {
+        d.destroy_shader_module(m, None)
+    });
 }
