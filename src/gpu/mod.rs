@@ -12,10 +12,13 @@ pub mod instance;
 pub mod layout;
 pub mod ledger;
 pub mod pipeline;
+pub mod readback;
+pub mod record;
 pub mod renderer;
 pub mod shader;
 pub mod submit;
 pub mod trace;
+pub mod uniforms;
 
 pub use device::{Context, DeviceChoice};
 pub use instance::ValidationLog;

@@ -9,14 +9,16 @@ use gpu_allocator::MemoryLocation;
 use super::barrier;
 use super::buffer::{Buffer, BufferDesc};
 use super::device::{COLOR_FORMAT, Context, HDR_COLOR_FORMAT};
-use super::frame::{FrameSlot, SlotDesc, TIMESTAMPS};
-use super::layout::{self, FrameUniforms, MaterialUniforms, ObjectPush};
+use super::frame::{FrameSlot, SlotDesc};
+use super::layout::{FrameUniforms, MaterialUniforms};
 use super::pipeline::{Pipelines, Variant};
+use super::readback::read_frame;
+pub use super::readback::{FrameOutput, GpuTimes, PipelineStats};
+use super::record::{FrameCommands, record_frame};
 use super::trace::h;
+use super::uniforms::{frame_uniforms, object_push, write_materials};
 use crate::error::{Error, Result, VkContext};
-use crate::model::lighting::{Environment, LightParams};
-use crate::pixels::Rgba8;
-use crate::scene::{LightKind, Mesh, Prepared, Vertex};
+use crate::scene::{Mesh, Prepared, Vertex};
 
 pub use super::submit::FENCE_TIMEOUT;
 
@@ -42,43 +44,6 @@ impl RenderDesc {
             hdr: false,
         }
     }
-}
-
-/// GPU time of one frame from timestamp queries, in nanoseconds.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct GpuTimes {
-    /// Clear and draw.
-    pub render_ns: f64,
-    /// Copy of the color target into the readback buffer.
-    pub copy_ns: f64,
-}
-
-impl GpuTimes {
-    pub fn total_ns(&self) -> f64 {
-        self.render_ns + self.copy_ns
-    }
-}
-
-/// The device's pipeline statistics for one frame's draws.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-pub struct PipelineStats {
-    pub vertex_invocations: u64,
-    /// Primitives that reached the clipping stage.
-    pub clipping_invocations: u64,
-    /// Primitives the clipping stage emitted.
-    pub clipping_primitives: u64,
-    pub fragment_invocations: u64,
-}
-
-pub struct FrameOutput {
-    pub image: Rgba8,
-    pub stats: Option<PipelineStats>,
-    /// Window-space depth per pixel, row 0 at the top (with `RenderDesc::depth`).
-    pub depth: Option<Vec<f32>>,
-    /// Unclamped linear RGBA per pixel (with `RenderDesc::hdr`); `image` is then its clamped
-    /// 8-bit conversion.
-    pub hdr: Option<Vec<f32>>,
-    pub gpu: Option<GpuTimes>,
 }
 
 struct MeshRange {
@@ -338,16 +303,7 @@ impl Renderer {
             let range = self.meshes.iter().find(|m| Arc::ptr_eq(&m.mesh, &d.mesh)).ok_or_else(|| {
                 Error::runtime("internal: a frame drew a mesh that was not uploaded when the renderer was made")
             })?;
-            let n = d.normal_matrix;
-            let push = ObjectPush {
-                model: d.model.to_cols_array_2d(),
-                normal_matrix: [
-                    n.x_axis.extend(0.0).to_array(),
-                    n.y_axis.extend(0.0).to_array(),
-                    n.z_axis.extend(0.0).to_array(),
-                ],
-            };
-            draws.push((push, d.material, range.first, range.count));
+            draws.push((object_push(d), d.material, range.first, range.count));
         }
 
         let s = &mut self.slots[slot];
@@ -356,248 +312,45 @@ impl Renderer {
             .mapped_mut()
             .copy_from_slice(bytemuck::bytes_of(&uniforms));
         s.frame_ubo.flush(&self.ctx)?;
-        let stride = self.material_stride as usize;
-        let mats = s.material_ubo.mapped_mut();
-        for (i, m) in frame.materials.iter().enumerate() {
-            let u = material_uniforms(m);
-            mats[i * stride..i * stride + size_of::<MaterialUniforms>()]
-                .copy_from_slice(bytemuck::bytes_of(&u));
-        }
+        write_materials(
+            s.material_ubo.mapped_mut(),
+            self.material_stride as usize,
+            &frame.materials,
+        );
         s.material_ubo.flush(&self.ctx)?;
 
-        let dev = &self.ctx.device;
-        let cb = s.cmd;
-        let bg = frame.scene.image.background;
-        let extent = vk::Extent2D {
+        let texel = if self.hdr { 16 } else { 4 };
+        let commands = FrameCommands {
+            slot: s,
+            slot_index: slot,
+            pipeline,
+            variant: &variant.shader_name(),
+            layout: self.pipelines.layout,
+            vertices: self.vertices.raw,
+            draws: &draws,
+            background: frame.scene.image.background,
             width: self.width,
             height: self.height,
-        };
-        unsafe {
-            crate::trace!(
-                "  record {} (frame, slot {slot}): write uniforms ({} + {} x {} bytes)",
-                h(cb),
+            texel,
+            uniform_bytes: (
                 size_of::<FrameUniforms>(),
                 frame.materials.len(),
-                self.material_stride
-            );
-            dev.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
-                .ctx("vkResetCommandBuffer")?;
-            dev.begin_command_buffer(
-                cb,
-                &vk::CommandBufferBeginInfo::default()
-                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )
-            .ctx("vkBeginCommandBuffer (frame)")?;
-            if s.timestamps != vk::QueryPool::null() {
-                crate::trace!("    reset query pools");
-                dev.cmd_reset_query_pool(cb, s.timestamps, 0, TIMESTAMPS);
-            }
-            if s.statistics != vk::QueryPool::null() {
-                dev.cmd_reset_query_pool(cb, s.statistics, 0, 1);
-            }
-            // Targets start UNDEFINED every frame: their old contents are cleared anyway. The source
-            // scopes order this frame after the previous frame's copy (color) and depth writes.
-            let previous_copy = barrier::Access {
-                access: vk::AccessFlags2::NONE,
-                layout: vk::ImageLayout::UNDEFINED,
-                ..barrier::COPY_READ
-            };
-            // The previous frame's depth writes and (with depth readback) its copy.
-            let previous_depth = barrier::Access {
-                stage: barrier::DEPTH_WRITE.stage | vk::PipelineStageFlags2::COPY,
-                layout: vk::ImageLayout::UNDEFINED,
-                ..barrier::DEPTH_WRITE
-            };
-            let to_attachment = [
-                barrier::image(
-                    s.color.raw,
-                    vk::ImageAspectFlags::COLOR,
-                    previous_copy,
-                    barrier::COLOR_WRITE,
-                ),
-                barrier::image(
-                    s.depth.raw,
-                    vk::ImageAspectFlags::DEPTH,
-                    previous_depth,
-                    barrier::DEPTH_TEST,
-                ),
-            ];
-            dev.cmd_pipeline_barrier2(
-                cb,
-                &vk::DependencyInfo::default().image_memory_barriers(&to_attachment),
-            );
-            if s.timestamps != vk::QueryPool::null() {
-                crate::trace!("    write timestamp 0 (TOP_OF_PIPE)");
-                dev.cmd_write_timestamp2(cb, vk::PipelineStageFlags2::TOP_OF_PIPE, s.timestamps, 0);
-            }
-            let color = [vk::RenderingAttachmentInfo::default()
-                .image_view(s.color.view)
-                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(vk::ClearValue {
-                    color: vk::ClearColorValue { float32: bg },
-                })];
-            let depth = vk::RenderingAttachmentInfo::default()
-                .image_view(s.depth.view)
-                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(if s.depth_readback.is_some() {
-                    vk::AttachmentStoreOp::STORE
-                } else {
-                    vk::AttachmentStoreOp::DONT_CARE
-                })
-                .clear_value(vk::ClearValue {
-                    depth_stencil: vk::ClearDepthStencilValue {
-                        depth: 1.0,
-                        stencil: 0,
-                    },
-                });
-            let rendering = vk::RenderingInfo::default()
-                .render_area(vk::Rect2D {
-                    offset: vk::Offset2D::default(),
-                    extent,
-                })
-                .layer_count(1)
-                .color_attachments(&color)
-                .depth_attachment(&depth);
-            crate::trace!(
-                "    begin rendering {}x{}: color {} load CLEAR {:?} store STORE; depth {} load CLEAR 1.0 store {}",
-                self.width,
-                self.height,
-                h(s.color.view),
-                bg,
-                h(s.depth.view),
-                if s.depth_readback.is_some() {
-                    "STORE"
-                } else {
-                    "DONT_CARE"
-                }
-            );
-            dev.cmd_begin_rendering(cb, &rendering);
-            if s.statistics != vk::QueryPool::null() {
-                dev.cmd_begin_query(cb, s.statistics, 0, vk::QueryControlFlags::empty());
-            }
-            let viewport = vk::Viewport {
-                x: 0.0,
-                y: 0.0,
-                width: self.width as f32,
-                height: self.height as f32,
-                min_depth: 0.0,
-                max_depth: 1.0,
-            };
-            crate::trace!(
-                "    set viewport 0,0 {}x{} depth 0..1, scissor the same",
-                self.width,
-                self.height
-            );
-            dev.cmd_set_viewport(cb, 0, &[viewport]);
-            dev.cmd_set_scissor(
-                cb,
-                0,
-                &[vk::Rect2D {
-                    offset: vk::Offset2D::default(),
-                    extent,
-                }],
-            );
-            if !draws.is_empty() {
-                crate::trace!(
-                    "    bind Pipeline {} ({})",
-                    h(pipeline),
-                    variant.shader_name()
-                );
-                dev.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
-                dev.cmd_bind_descriptor_sets(
-                    cb,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    self.pipelines.layout,
-                    0,
-                    &[s.frame_set],
-                    &[],
-                );
-                crate::trace!(
-                    "    bind vertex buffer {}; bind DescriptorSet {} at set 0 (frame)",
-                    h(self.vertices.raw),
-                    h(s.frame_set)
-                );
-                dev.cmd_bind_vertex_buffers(cb, 0, &[self.vertices.raw], &[0]);
-                for (push, material, first, count) in &draws {
-                    crate::trace!(
-                        "    bind DescriptorSet {} at set 1 (material {material})",
-                        h(s.material_sets[*material])
-                    );
-                    dev.cmd_bind_descriptor_sets(
-                        cb,
-                        vk::PipelineBindPoint::GRAPHICS,
-                        self.pipelines.layout,
-                        1,
-                        &[s.material_sets[*material]],
-                        &[],
-                    );
-                    crate::trace!(
-                        "    push constants: {} bytes (model, normal matrix)",
-                        size_of::<ObjectPush>()
-                    );
-                    dev.cmd_push_constants(
-                        cb,
-                        self.pipelines.layout,
-                        vk::ShaderStageFlags::VERTEX,
-                        0,
-                        bytemuck::bytes_of(push),
-                    );
-                    crate::trace!("    draw {count} vertices from {first}");
-                    dev.cmd_draw(cb, *count, 1, *first, 0);
-                }
-            }
-            if s.statistics != vk::QueryPool::null() {
-                dev.cmd_end_query(cb, s.statistics, 0);
-            }
-            crate::trace!("    end rendering");
-            dev.cmd_end_rendering(cb);
-            if s.timestamps != vk::QueryPool::null() {
-                dev.cmd_write_timestamp2(
-                    cb,
-                    vk::PipelineStageFlags2::ALL_COMMANDS,
-                    s.timestamps,
-                    1,
-                );
-            }
-            let texel = if self.hdr { 16 } else { 4 };
-            record_readback(
-                dev,
-                cb,
-                &s.color,
-                barrier::COLOR_WRITE,
-                s.readback.raw,
-                (s.row_pitch / texel) as u32,
-            );
-            if let Some(depth_buf) = &s.depth_readback {
-                record_readback(
-                    dev,
-                    cb,
-                    &s.depth,
-                    barrier::DEPTH_WRITE,
-                    depth_buf.raw,
-                    self.width,
-                );
-            }
-            if s.timestamps != vk::QueryPool::null() {
-                dev.cmd_write_timestamp2(
-                    cb,
-                    vk::PipelineStageFlags2::ALL_COMMANDS,
-                    s.timestamps,
-                    2,
-                );
-            }
-            dev.end_command_buffer(cb)
-                .ctx("vkEndCommandBuffer (frame)")?;
-            let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
-            let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
-            crate::trace!("  end; submit {} signalling fence {}", h(cb), h(s.fence));
-            super::fault::point("queue_submit2")
-                .and_then(|_| dev.queue_submit2(self.ctx.queue, &submit, s.fence))
-                .ctx("vkQueueSubmit2 (frame)")?;
-        }
+                self.material_stride,
+            ),
+        };
+        // SAFETY: the slot is not in flight (checked above), so its command buffer is idle.
+        unsafe { record_frame(&self.ctx.device, &commands)? };
+        let cb = s.cmd;
+        let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
+        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
+        crate::trace!("  end; submit {} signalling fence {}", h(cb), h(s.fence));
+        super::fault::point("queue_submit2")
+            .and_then(|_| unsafe {
+                self.ctx
+                    .device
+                    .queue_submit2(self.ctx.queue, &submit, s.fence)
+            })
+            .ctx("vkQueueSubmit2 (frame)")?;
         s.in_flight = true;
         Ok(())
     }
@@ -626,190 +379,7 @@ impl Renderer {
             s.row_pitch
         );
         unsafe { dev.reset_fences(&[s.fence]) }.ctx("vkResetFences")?;
-        s.readback.invalidate(&self.ctx)?;
-        let (w, h) = (self.width as usize, self.height as usize);
-        let pitch = s.row_pitch as usize;
-        let src = s.readback.mapped();
-        let texel = if self.hdr { 16 } else { 4 };
-        let mut bytes = Vec::with_capacity(w * h * texel);
-        for row in 0..h {
-            bytes.extend_from_slice(&src[row * pitch..row * pitch + w * texel]);
-        }
-        let (pixels, hdr) = if self.hdr {
-            let floats: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
-            (
-                floats.iter().map(|&x| crate::pixels::unorm8(x)).collect(),
-                Some(floats),
-            )
-        } else {
-            (bytes, None)
-        };
-        let gpu = if s.timestamps != vk::QueryPool::null() {
-            let mut ts = [0u64; TIMESTAMPS as usize];
-            unsafe {
-                dev.get_query_pool_results(s.timestamps, 0, &mut ts, vk::QueryResultFlags::TYPE_64)
-            }
-            .ctx("vkGetQueryPoolResults (timestamps)")?;
-            let period = self.ctx.limits().timestamp_period as f64;
-            let ns = |a: u64, b: u64| b.wrapping_sub(a) as f64 * period;
-            Some(GpuTimes {
-                render_ns: ns(ts[0], ts[1]),
-                copy_ns: ns(ts[1], ts[2]),
-            })
-        } else {
-            None
-        };
-        let depth = match &s.depth_readback {
-            Some(b) => {
-                b.invalidate(&self.ctx)?;
-                Some(bytemuck::pod_collect_to_vec::<u8, f32>(b.mapped()))
-            }
-            None => None,
-        };
-        let stats = if s.statistics != vk::QueryPool::null() {
-            // One query holding four counters: the element type is the whole query's result.
-            let mut q = [[0u64; 4]; 1];
-            unsafe {
-                dev.get_query_pool_results(s.statistics, 0, &mut q, vk::QueryResultFlags::TYPE_64)
-            }
-            .ctx("vkGetQueryPoolResults (pipeline statistics)")?;
-            let v = q[0];
-            Some(PipelineStats {
-                vertex_invocations: v[0],
-                clipping_invocations: v[1],
-                clipping_primitives: v[2],
-                fragment_invocations: v[3],
-            })
-        } else {
-            None
-        };
-        Ok(FrameOutput {
-            depth,
-            hdr,
-            stats,
-            image: Rgba8 {
-                width: self.width,
-                height: self.height,
-                pixels,
-            },
-            gpu,
-        })
-    }
-}
-
-/// Record the copy of a whole target into a host-visible buffer: the target to TRANSFER_SRC after
-/// the writes `written` names, the copy, then the buffer made visible to the host.
-unsafe fn record_readback(
-    dev: &ash::Device,
-    cb: vk::CommandBuffer,
-    image: &super::image::Image,
-    written: barrier::Access,
-    buffer: vk::Buffer,
-    row_length: u32,
-) {
-    let to_copy = [barrier::image(
-        image.raw,
-        image.aspect,
-        written,
-        barrier::COPY_READ,
-    )];
-    let (width, height) = (image.extent.width, image.extent.height);
-    let region = vk::BufferImageCopy::default()
-        .buffer_row_length(row_length)
-        .buffer_image_height(height)
-        .image_subresource(
-            vk::ImageSubresourceLayers::default()
-                .aspect_mask(image.aspect)
-                .layer_count(1),
-        )
-        .image_extent(vk::Extent3D {
-            width,
-            height,
-            depth: 1,
-        });
-    let to_host = [barrier::buffer(
-        buffer,
-        barrier::COPY_WRITE,
-        barrier::HOST_READ,
-    )];
-    crate::trace!(
-        "    copy Image {} {} -> Buffer {}: {width}x{height}, row length {row_length} texels ({})",
-        h(image.raw),
-        format!("{:?}", image.aspect).to_lowercase(),
-        h(buffer),
-        image.name
-    );
-    unsafe {
-        dev.cmd_pipeline_barrier2(
-            cb,
-            &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
-        );
-        dev.cmd_copy_image_to_buffer(
-            cb,
-            image.raw,
-            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            buffer,
-            &[region],
-        );
-        dev.cmd_pipeline_barrier2(
-            cb,
-            &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
-        );
-    }
-}
-
-/// The per-frame uniform block for a prepared scene.
-pub fn frame_uniforms(frame: &Prepared, width: u32, height: u32) -> FrameUniforms {
-    let s = &frame.scene;
-    let env = Environment::from_scene(s);
-    let mut lights = [layout::Light::default(); layout::MAX_LIGHTS];
-    for (dst, l) in lights.iter_mut().zip(&env.lights) {
-        *dst = light_uniforms(l);
-    }
-    FrameUniforms {
-        view: s.camera.view().to_cols_array_2d(),
-        projection: s
-            .camera
-            .projection(width as f32 / height as f32)
-            .to_cols_array_2d(),
-        eye: env.eye.extend(1.0).to_array(),
-        viewer_axis: env.viewer_axis.extend(0.0).to_array(),
-        global_ambient: s.lighting.global_ambient,
-        light_count: env.lights.len() as i32,
-        local_viewer: env.local_viewer as i32,
-        two_sided: env.two_sided as i32,
-        _pad0: 0,
-        lights,
-    }
-}
-
-fn light_uniforms(l: &LightParams) -> layout::Light {
-    layout::Light {
-        position: l.position.extend(1.0).to_array(),
-        direction: l.direction.extend(0.0).to_array(),
-        ambient: l.ambient.extend(1.0).to_array(),
-        diffuse: l.diffuse.extend(1.0).to_array(),
-        specular: l.specular.extend(1.0).to_array(),
-        attenuation: l.attenuation.extend(0.0).to_array(),
-        spot_cos_cutoff: l.spot_cos_cutoff,
-        spot_exponent: l.spot_exponent,
-        kind: match l.kind {
-            LightKind::Directional => layout::LIGHT_DIRECTIONAL,
-            LightKind::Point => layout::LIGHT_POINT,
-            LightKind::Spot => layout::LIGHT_SPOT,
-        },
-        _pad0: 0,
-    }
-}
-
-fn material_uniforms(m: &crate::scene::Material) -> MaterialUniforms {
-    MaterialUniforms {
-        ambient: m.ambient,
-        diffuse: m.diffuse,
-        specular: m.specular,
-        emission: m.emission,
-        shininess: m.shininess,
-        ..Default::default()
+        read_frame(&self.ctx, s, self.width, self.height, self.hdr)
     }
 }
 

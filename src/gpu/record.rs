@@ -1,0 +1,327 @@
+//! Recording one frame's command buffer: reset the queries, move the targets to their
+//! attachment layouts, clear and draw with dynamic rendering, copy the targets into the
+//! host-visible readback buffers, with timestamps between the passes. It records only: the
+//! renderer packs the uniforms before and submits after.
+
+use ash::vk;
+
+use super::barrier;
+use super::frame::{FrameSlot, TIMESTAMPS};
+use super::layout::ObjectPush;
+use super::trace::h;
+use crate::error::{Result, VkContext};
+
+/// One draw: push constants, material index, first vertex, vertex count.
+pub type DrawCall = (ObjectPush, usize, u32, u32);
+
+/// Everything a frame's commands name.
+pub struct FrameCommands<'a> {
+    pub slot: &'a FrameSlot,
+    pub slot_index: usize,
+    pub pipeline: vk::Pipeline,
+    /// The pipeline's shader variant, for the trace.
+    pub variant: &'a str,
+    pub layout: vk::PipelineLayout,
+    pub vertices: vk::Buffer,
+    pub draws: &'a [DrawCall],
+    pub background: [f32; 4],
+    pub width: u32,
+    pub height: u32,
+    /// Bytes per texel of the color target (4, or 16 for float targets).
+    pub texel: u64,
+    /// For the trace: the uniform bytes written (frame block, materials, material stride).
+    pub uniform_bytes: (usize, usize, u64),
+}
+
+impl FrameCommands<'_> {
+    fn extent(&self) -> vk::Extent2D {
+        vk::Extent2D {
+            width: self.width,
+            height: self.height,
+        }
+    }
+}
+
+/// Record the whole frame into the slot's command buffer (reset first).
+///
+/// # Safety
+/// The slot's command buffer must not be in use by the device (its fence has signalled).
+pub unsafe fn record_frame(dev: &ash::Device, f: &FrameCommands) -> Result<()> {
+    let (s, cb) = (f.slot, f.slot.cmd);
+    let (frame_bytes, materials, stride) = f.uniform_bytes;
+    crate::trace!(
+        "  record {} (frame, slot {}): write uniforms ({frame_bytes} + {materials} x {stride} bytes)",
+        h(cb),
+        f.slot_index
+    );
+    unsafe {
+        dev.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
+            .ctx("vkResetCommandBuffer")?;
+        dev.begin_command_buffer(
+            cb,
+            &vk::CommandBufferBeginInfo::default()
+                .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+        )
+        .ctx("vkBeginCommandBuffer (frame)")?;
+        if s.timestamps != vk::QueryPool::null() {
+            crate::trace!("    reset query pools");
+            dev.cmd_reset_query_pool(cb, s.timestamps, 0, TIMESTAMPS);
+        }
+        if s.statistics != vk::QueryPool::null() {
+            dev.cmd_reset_query_pool(cb, s.statistics, 0, 1);
+        }
+        to_attachments(dev, s);
+        timestamp(dev, s, vk::PipelineStageFlags2::TOP_OF_PIPE, 0);
+        begin_rendering(dev, f);
+        draw(dev, f);
+        if s.statistics != vk::QueryPool::null() {
+            dev.cmd_end_query(cb, s.statistics, 0);
+        }
+        crate::trace!("    end rendering");
+        dev.cmd_end_rendering(cb);
+        timestamp(dev, s, vk::PipelineStageFlags2::ALL_COMMANDS, 1);
+        record_readback(
+            dev,
+            cb,
+            &s.color,
+            barrier::COLOR_WRITE,
+            s.readback.raw,
+            (s.row_pitch / f.texel) as u32,
+        );
+        if let Some(depth_buf) = &s.depth_readback {
+            record_readback(
+                dev,
+                cb,
+                &s.depth,
+                barrier::DEPTH_WRITE,
+                depth_buf.raw,
+                f.width,
+            );
+        }
+        timestamp(dev, s, vk::PipelineStageFlags2::ALL_COMMANDS, 2);
+        dev.end_command_buffer(cb)
+            .ctx("vkEndCommandBuffer (frame)")?;
+    }
+    Ok(())
+}
+
+/// Timestamp `index` after `stage`, where the device has timestamps.
+unsafe fn timestamp(dev: &ash::Device, s: &FrameSlot, stage: vk::PipelineStageFlags2, index: u32) {
+    if s.timestamps == vk::QueryPool::null() {
+        return;
+    }
+    if index == 0 {
+        crate::trace!("    write timestamp 0 (TOP_OF_PIPE)");
+    }
+    unsafe { dev.cmd_write_timestamp2(s.cmd, stage, s.timestamps, index) };
+}
+
+/// Targets start UNDEFINED every frame: their old contents are cleared anyway. The source scopes
+/// order this frame after the previous frame's copy (color) and depth writes.
+unsafe fn to_attachments(dev: &ash::Device, s: &FrameSlot) {
+    let previous_copy = barrier::Access {
+        access: vk::AccessFlags2::NONE,
+        layout: vk::ImageLayout::UNDEFINED,
+        ..barrier::COPY_READ
+    };
+    // The previous frame's depth writes and (with depth readback) its copy.
+    let previous_depth = barrier::Access {
+        stage: barrier::DEPTH_WRITE.stage | vk::PipelineStageFlags2::COPY,
+        layout: vk::ImageLayout::UNDEFINED,
+        ..barrier::DEPTH_WRITE
+    };
+    let to_attachment = [
+        barrier::image(
+            s.color.raw,
+            vk::ImageAspectFlags::COLOR,
+            previous_copy,
+            barrier::COLOR_WRITE,
+        ),
+        barrier::image(
+            s.depth.raw,
+            vk::ImageAspectFlags::DEPTH,
+            previous_depth,
+            barrier::DEPTH_TEST,
+        ),
+    ];
+    unsafe {
+        dev.cmd_pipeline_barrier2(
+            s.cmd,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_attachment),
+        )
+    };
+}
+
+/// Begin dynamic rendering (clear color and depth), start the statistics query, set the
+/// viewport and scissor to the whole target.
+unsafe fn begin_rendering(dev: &ash::Device, f: &FrameCommands) {
+    let (s, cb) = (f.slot, f.slot.cmd);
+    let store_depth = s.depth_readback.is_some();
+    let color = [vk::RenderingAttachmentInfo::default()
+        .image_view(s.color.view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue {
+            color: vk::ClearColorValue {
+                float32: f.background,
+            },
+        })];
+    let depth = vk::RenderingAttachmentInfo::default()
+        .image_view(s.depth.view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(if store_depth {
+            vk::AttachmentStoreOp::STORE
+        } else {
+            vk::AttachmentStoreOp::DONT_CARE
+        })
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        });
+    let whole = vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent: f.extent(),
+    };
+    let rendering = vk::RenderingInfo::default()
+        .render_area(whole)
+        .layer_count(1)
+        .color_attachments(&color)
+        .depth_attachment(&depth);
+    crate::trace!(
+        "    begin rendering {}x{}: color {} load CLEAR {:?} store STORE; depth {} load CLEAR 1.0 store {}",
+        f.width,
+        f.height,
+        h(s.color.view),
+        f.background,
+        h(s.depth.view),
+        if store_depth { "STORE" } else { "DONT_CARE" }
+    );
+    let viewport = vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: f.width as f32,
+        height: f.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    };
+    unsafe {
+        dev.cmd_begin_rendering(cb, &rendering);
+        if s.statistics != vk::QueryPool::null() {
+            dev.cmd_begin_query(cb, s.statistics, 0, vk::QueryControlFlags::empty());
+        }
+        crate::trace!(
+            "    set viewport 0,0 {}x{} depth 0..1, scissor the same",
+            f.width,
+            f.height
+        );
+        dev.cmd_set_viewport(cb, 0, &[viewport]);
+        dev.cmd_set_scissor(cb, 0, &[whole]);
+    }
+}
+
+/// Bind the pipeline, the vertex buffer and the frame's set once, then per draw the material's
+/// set and the object's push constants.
+unsafe fn draw(dev: &ash::Device, f: &FrameCommands) {
+    if f.draws.is_empty() {
+        return;
+    }
+    let (s, cb) = (f.slot, f.slot.cmd);
+    let graphics = vk::PipelineBindPoint::GRAPHICS;
+    crate::trace!("    bind Pipeline {} ({})", h(f.pipeline), f.variant);
+    unsafe {
+        dev.cmd_bind_pipeline(cb, graphics, f.pipeline);
+        dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, 0, &[s.frame_set], &[]);
+        crate::trace!(
+            "    bind vertex buffer {}; bind DescriptorSet {} at set 0 (frame)",
+            h(f.vertices),
+            h(s.frame_set)
+        );
+        dev.cmd_bind_vertex_buffers(cb, 0, &[f.vertices], &[0]);
+        for (push, material, first, count) in f.draws {
+            let set = s.material_sets[*material];
+            crate::trace!(
+                "    bind DescriptorSet {} at set 1 (material {material})",
+                h(set)
+            );
+            dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, 1, &[set], &[]);
+            crate::trace!(
+                "    push constants: {} bytes (model, normal matrix)",
+                size_of::<ObjectPush>()
+            );
+            dev.cmd_push_constants(
+                cb,
+                f.layout,
+                vk::ShaderStageFlags::VERTEX,
+                0,
+                bytemuck::bytes_of(push),
+            );
+            crate::trace!("    draw {count} vertices from {first}");
+            dev.cmd_draw(cb, *count, 1, *first, 0);
+        }
+    }
+}
+
+/// Record the copy of a whole target into a host-visible buffer: the target to TRANSFER_SRC after
+/// the writes `written` names, the copy, then the buffer made visible to the host.
+unsafe fn record_readback(
+    dev: &ash::Device,
+    cb: vk::CommandBuffer,
+    image: &super::image::Image,
+    written: barrier::Access,
+    buffer: vk::Buffer,
+    row_length: u32,
+) {
+    let to_copy = [barrier::image(
+        image.raw,
+        image.aspect,
+        written,
+        barrier::COPY_READ,
+    )];
+    let (width, height) = (image.extent.width, image.extent.height);
+    let region = vk::BufferImageCopy::default()
+        .buffer_row_length(row_length)
+        .buffer_image_height(height)
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(image.aspect)
+                .layer_count(1),
+        )
+        .image_extent(vk::Extent3D {
+            width,
+            height,
+            depth: 1,
+        });
+    let to_host = [barrier::buffer(
+        buffer,
+        barrier::COPY_WRITE,
+        barrier::HOST_READ,
+    )];
+    crate::trace!(
+        "    copy Image {} {} -> Buffer {}: {width}x{height}, row length {row_length} texels ({})",
+        h(image.raw),
+        format!("{:?}", image.aspect).to_lowercase(),
+        h(buffer),
+        image.name
+    );
+    unsafe {
+        dev.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_copy),
+        );
+        dev.cmd_copy_image_to_buffer(
+            cb,
+            image.raw,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            buffer,
+            &[region],
+        );
+        dev.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),
+        );
+    }
+}
