@@ -232,6 +232,82 @@ fn valid_rows(out: &Path, header: &str) -> BTreeMap<u64, String> {
 /// Render the frames the options select.
 pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpReport> {
     let start = Instant::now();
+    check_options(scene, anim, opts)?;
+    let out = &opts.out;
+    prepare_out_dir(out)?;
+    let header = Manifest::header(anim, opts.depth);
+    let manifest_path = out.join("frames.csv");
+    let mut done = if opts.resume {
+        valid_rows(out, &header)
+    } else {
+        BTreeMap::new()
+    };
+    let n = opts.frames;
+    let selected: Vec<u64> = (0..n)
+        .filter(|i| opts.range.is_none_or(|(a, b)| (a..b).contains(i)))
+        .filter(|i| opts.shard.is_none_or(|(k, m)| i % m == k - 1))
+        .collect();
+    let todo: Vec<u64> = selected
+        .iter()
+        .copied()
+        .filter(|i| !done.contains_key(i))
+        .collect();
+    let skipped = (selected.len() - todo.len()) as u64;
+    let mut journal = open_journal(&manifest_path, &header, &done)?;
+
+    let base = crate::scene::prepare(scene)?;
+    let frames = Frames {
+        scene,
+        anim,
+        base: &base,
+        n,
+    };
+    let mut bar = Bar::new(todo.len() as u64, opts.progress);
+    let mut totals = Totals::default();
+    // The session is torn down and its validation log checked on every way out.
+    backend::run(opts.backend, &opts.gpu, |session| -> Result<()> {
+        let (job_tx, rows, handles) = spawn_encoders(opts, out, n);
+        let mut sink = Sink {
+            tx: job_tx,
+            rows,
+            journal: &mut journal,
+            done: &mut done,
+            bar: &mut bar,
+            out,
+            frames: n,
+            format: opts.format,
+        };
+        let rendered = match opts.backend {
+            Backend::Cpu => render_cpu(&frames, &todo, opts, &mut sink, &mut totals),
+            Backend::Gpu => render_gpu(session, &frames, &todo, opts, &mut sink, &mut totals),
+        };
+        let finish = sink.finish();
+        for h in handles {
+            let _ = h.join();
+        }
+        rendered.and(finish)
+    })?;
+    bar.finish();
+    // The final manifest: every completed frame, sorted by index.
+    let mut text = header;
+    text.push('\n');
+    for line in done.values() {
+        text += line;
+        text.push('\n');
+    }
+    write_atomic(&manifest_path, text.as_bytes())?;
+    Ok(DumpReport {
+        rendered: todo.len() as u64,
+        skipped,
+        seconds: start.elapsed().as_secs_f64(),
+        gpu_stats: totals.gpu,
+        cpu_stats: totals.cpu,
+    })
+}
+
+/// Input errors before anything is touched: frame count, range, animated lights and sweep
+/// paths, and the memory the frames in flight need.
+fn check_options(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<()> {
     let n = opts.frames;
     if n == 0 {
         return Err(Error::input("--frames: expected at least 1 frame"));
@@ -250,15 +326,17 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         animate::check_sweep(scene, sw)?;
     }
     // Three slots in flight and up to eight frames queued for the encoders.
-    let exr = opts.format == Format::Exr;
     crate::render::Footprint {
         slots: 3 + 8,
         depth: opts.depth,
-        hdr: exr,
+        hdr: opts.format == Format::Exr,
         ..crate::render::Footprint::frame(scene.image.width, scene.image.height, opts.backend)
     }
-    .check(opts.gpu.max_memory)?;
-    let out = &opts.out;
+    .check(opts.gpu.max_memory)
+}
+
+/// The output directory, made if missing, without the temporary files an interrupted run left.
+fn prepare_out_dir(out: &Path) -> Result<()> {
     if out.exists() && !out.is_dir() {
         return Err(Error::input(format!(
             "--out {}: exists and is not a directory",
@@ -272,67 +350,55 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         ))
     })?;
     remove_temporaries(out);
-    let header = Manifest::header(anim, opts.depth);
-    let manifest_path = out.join("frames.csv");
-    let mut done = if opts.resume {
-        valid_rows(out, &header)
-    } else {
-        BTreeMap::new()
-    };
-    let selected: Vec<u64> = (0..n)
-        .filter(|i| opts.range.is_none_or(|(a, b)| (a..b).contains(i)))
-        .filter(|i| opts.shard.is_none_or(|(k, m)| i % m == k - 1))
-        .collect();
-    let todo: Vec<u64> = selected
-        .iter()
-        .copied()
-        .filter(|i| !done.contains_key(i))
-        .collect();
-    let skipped = (selected.len() - todo.len()) as u64;
+    Ok(())
+}
 
-    // The journal: valid old rows first, then one line per completed frame, in completion order.
-    let mut journal = String::from(&header);
+/// The journal: valid old rows first, then (appended as frames complete) one line per frame.
+fn open_journal(path: &Path, header: &str, done: &BTreeMap<u64, String>) -> Result<std::fs::File> {
+    let mut journal = String::from(header);
     journal.push('\n');
     for line in done.values() {
         journal += line;
         journal.push('\n');
     }
-    write_atomic(&manifest_path, journal.as_bytes()).map_err(|e| match e {
-        Error::Runtime(m) => Error::input(format!("--out {}: not writable: {m}", out.display())),
+    let dir = path.parent().unwrap_or(Path::new("."));
+    write_atomic(path, journal.as_bytes()).map_err(|e| match e {
+        Error::Runtime(m) => Error::input(format!("--out {}: not writable: {m}", dir.display())),
         e => e,
     })?;
-    let mut journal_file = std::fs::OpenOptions::new()
+    std::fs::OpenOptions::new()
         .append(true)
-        .open(&manifest_path)
-        .map_err(|e| Error::runtime(format!("{}: {e}", manifest_path.display())))?;
+        .open(path)
+        .map_err(|e| Error::runtime(format!("{}: {e}", path.display())))
+}
 
-    let base = crate::scene::prepare(scene)?;
-    let frame_at = |i: u64| -> Result<Prepared> {
-        base.with_scene(&animate::apply(scene, anim, animate::frame_t(i, n)))
+/// Encoder threads behind a bounded queue (none when not pipelined: frames are then encoded
+/// inline). Returns the queue's sender, the receiver of finished rows, and the threads.
+#[allow(clippy::type_complexity)]
+fn spawn_encoders(
+    opts: &DumpOptions,
+    out: &Path,
+    n: u64,
+) -> (
+    Option<SyncSender<(Job, String)>>,
+    Receiver<Result<Row>>,
+    Vec<std::thread::JoinHandle<()>>,
+) {
+    let encoders = if opts.pipelined {
+        std::thread::available_parallelism()
+            .map_or(2, |n| n.get())
+            .clamp(1, 4)
+    } else {
+        0
     };
-    let values_of = |i: u64| Manifest::values(anim, animate::frame_t(i, n));
-
-    let mut bar = Bar::new(todo.len() as u64, opts.progress);
-    let mut gpu_total: Option<crate::gpu::PipelineStats> = None;
-    let mut cpu_total: Option<crate::cpu::Stats> = None;
-    // The session is torn down and its validation log checked on every way out.
-    backend::run(opts.backend, &opts.gpu, |session| -> Result<()> {
-        // Encoders: a bounded queue in, rows out. With `pipelined = false` frames are encoded inline.
-        let encoders = if opts.pipelined {
-            std::thread::available_parallelism()
-                .map_or(2, |n| n.get())
-                .clamp(1, 4)
-        } else {
-            0
-        };
-        let (job_tx, job_rx) = sync_channel::<(Job, String)>(encoders * 2);
-        let job_rx = Arc::new(std::sync::Mutex::new(job_rx));
-        let (row_tx, row_rx) = std::sync::mpsc::channel::<Result<Row>>();
-        let mut handles = Vec::new();
-        let format = opts.format;
-        for _ in 0..encoders {
-            let (rx, tx, out) = (job_rx.clone(), row_tx.clone(), out.clone());
-            handles.push(std::thread::spawn(move || {
+    let (job_tx, job_rx) = sync_channel::<(Job, String)>(encoders * 2);
+    let job_rx = Arc::new(std::sync::Mutex::new(job_rx));
+    let (row_tx, row_rx) = std::sync::mpsc::channel::<Result<Row>>();
+    let format = opts.format;
+    let handles = (0..encoders)
+        .map(|_| {
+            let (rx, tx, out) = (job_rx.clone(), row_tx.clone(), out.to_path_buf());
+            std::thread::spawn(move || {
                 loop {
                     let next = rx.lock().unwrap_or_else(|p| p.into_inner()).recv();
                     let Ok((job, values)) = next else { break };
@@ -343,99 +409,107 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
                         break;
                     }
                 }
-            }));
-        }
-        drop(row_tx);
-        let mut sink = Sink {
-            tx: opts.pipelined.then_some(job_tx),
-            rows: row_rx,
-            journal: &mut journal_file,
-            done: &mut done,
-            bar: &mut bar,
-            out,
-            frames: n,
-            format,
-        };
-        let render_result = match opts.backend {
-            Backend::Cpu => (|| {
-                for &i in &todo {
-                    let frame = frame_at(i)?;
-                    let job = if opts.format == Format::Exr {
-                        let (hdr, depth, st) = crate::cpu::render_hdr(&frame);
-                        cpu_total.get_or_insert_with(Default::default).add(&st);
-                        let pixels = hdr.iter().map(|&x| crate::pixels::unorm8(x)).collect();
-                        let image = Rgba8 {
-                            width: frame.scene.image.width,
-                            height: frame.scene.image.height,
-                            pixels,
-                        };
-                        Job {
-                            index: i,
-                            image,
-                            hdr: Some(hdr),
-                            depth: opts.depth.then_some(depth),
-                        }
-                    } else {
-                        let (image, depth, st) = crate::cpu::render_with_stats(&frame);
-                        cpu_total.get_or_insert_with(Default::default).add(&st);
-                        Job {
-                            index: i,
-                            image,
-                            hdr: None,
-                            depth: opts.depth.then_some(depth),
-                        }
-                    };
-                    sink.push(job, values_of(i))?;
-                }
-                Ok(())
-            })(),
-            Backend::Gpu => (|| {
-                let slots = if opts.pipelined { 3 } else { 1 };
-                let desc = RenderDesc {
-                    slots,
-                    depth: opts.depth,
-                    hdr: opts.format == Format::Exr,
-                    ..RenderDesc::single(scene)
-                };
-                let r = session.renderer(&base, &desc)?;
-                let mut in_flight: std::collections::VecDeque<(usize, u64)> = Default::default();
-                for (k, &i) in todo.iter().enumerate() {
-                    let slot = k % slots;
-                    if in_flight.len() == slots {
-                        let (s, j) = in_flight.pop_front().expect("full");
-                        collect_into(r, s, j, &mut sink, &mut gpu_total, values_of(j))?;
-                    }
-                    r.submit(slot, &frame_at(i)?)?;
-                    in_flight.push_back((slot, i));
-                }
-                while let Some((s, j)) = in_flight.pop_front() {
-                    collect_into(r, s, j, &mut sink, &mut gpu_total, values_of(j))?;
-                }
-                Ok(())
-            })(),
-        };
-        let finish = sink.finish();
-        for h in handles {
-            let _ = h.join();
-        }
-        render_result.and(finish)
-    })?;
-    bar.finish();
-    // The final manifest: every completed frame, sorted by index.
-    let mut text = header;
-    text.push('\n');
-    for line in done.values() {
-        text += line;
-        text.push('\n');
+            })
+        })
+        .collect();
+    (opts.pipelined.then_some(job_tx), row_rx, handles)
+}
+
+/// The animated scene's frames.
+struct Frames<'a> {
+    scene: &'a Scene,
+    anim: &'a Animation,
+    base: &'a Prepared,
+    n: u64,
+}
+
+impl Frames<'_> {
+    fn at(&self, i: u64) -> Result<Prepared> {
+        let t = animate::frame_t(i, self.n);
+        self.base
+            .with_scene(&animate::apply(self.scene, self.anim, t))
     }
-    write_atomic(&manifest_path, text.as_bytes())?;
-    Ok(DumpReport {
-        rendered: todo.len() as u64,
-        skipped,
-        seconds: start.elapsed().as_secs_f64(),
-        gpu_stats: gpu_total,
-        cpu_stats: cpu_total,
-    })
+
+    /// The animated values of frame i, for its journal row.
+    fn values(&self, i: u64) -> String {
+        Manifest::values(self.anim, animate::frame_t(i, self.n))
+    }
+}
+
+/// Counters summed over the frames rendered.
+#[derive(Default)]
+struct Totals {
+    gpu: Option<crate::gpu::PipelineStats>,
+    cpu: Option<crate::cpu::Stats>,
+}
+
+/// The frames on the CPU model, one after another.
+fn render_cpu(
+    frames: &Frames,
+    todo: &[u64],
+    opts: &DumpOptions,
+    sink: &mut Sink,
+    totals: &mut Totals,
+) -> Result<()> {
+    for &i in todo {
+        let frame = frames.at(i)?;
+        let (image, hdr, depth, stats) = if opts.format == Format::Exr {
+            let (hdr, depth, st) = crate::cpu::render_hdr(&frame);
+            let pixels = hdr.iter().map(|&x| crate::pixels::unorm8(x)).collect();
+            let image = Rgba8 {
+                width: frame.scene.image.width,
+                height: frame.scene.image.height,
+                pixels,
+            };
+            (image, Some(hdr), depth, st)
+        } else {
+            let (image, depth, st) = crate::cpu::render_with_stats(&frame);
+            (image, None, depth, st)
+        };
+        totals.cpu.get_or_insert_with(Default::default).add(&stats);
+        let job = Job {
+            index: i,
+            image,
+            hdr,
+            depth: opts.depth.then_some(depth),
+        };
+        sink.push(job, frames.values(i))?;
+    }
+    Ok(())
+}
+
+/// The frames on the Vulkan device, with up to three in flight (one when not pipelined): a
+/// slot's frame is collected just before the slot is submitted again.
+fn render_gpu(
+    session: &mut backend::Session,
+    frames: &Frames,
+    todo: &[u64],
+    opts: &DumpOptions,
+    sink: &mut Sink,
+    totals: &mut Totals,
+) -> Result<()> {
+    let slots = if opts.pipelined { 3 } else { 1 };
+    let desc = RenderDesc {
+        slots,
+        depth: opts.depth,
+        hdr: opts.format == Format::Exr,
+        ..RenderDesc::single(frames.scene)
+    };
+    let r = session.renderer(frames.base, &desc)?;
+    let mut in_flight: std::collections::VecDeque<(usize, u64)> = Default::default();
+    for (k, &i) in todo.iter().enumerate() {
+        let slot = k % slots;
+        if in_flight.len() == slots {
+            let (s, j) = in_flight.pop_front().expect("full");
+            collect_into(r, s, j, sink, &mut totals.gpu, frames.values(j))?;
+        }
+        r.submit(slot, &frames.at(i)?)?;
+        in_flight.push_back((slot, i));
+    }
+    while let Some((s, j)) = in_flight.pop_front() {
+        collect_into(r, s, j, sink, &mut totals.gpu, frames.values(j))?;
+    }
+    Ok(())
 }
 
 /// Wait for the frame in `slot` (frame index `index`) and hand it to the encoders.

@@ -132,134 +132,17 @@ material.NAME.{ambient,diffuse,specular,emission}.C, material.NAME.shininess, ob
 /// Set the value a path names; errors say what is wrong with the path or the value.
 pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
     let parts: Vec<&str> = path.split('.').collect();
-    let bad_path = || {
-        Error::input(format!(
-            "sweep path `{path}`: not a numeric scene value; paths are {PATHS}"
-        ))
-    };
-    let range = |ok: bool, what: &str| {
-        if ok {
-            Ok(())
-        } else {
-            Err(Error::input(format!("sweep {path} = {v}: expected {what}")))
-        }
-    };
-    let within = |l: limits::Limit| range(l.contains(v as f64), l.expected);
-    let comp = |i: Option<&&str>, n: usize| -> Result<usize> {
-        let c: usize = i.and_then(|c| c.parse().ok()).ok_or_else(bad_path)?;
-        if c >= n {
-            return Err(Error::input(format!(
-                "sweep path `{path}`: component {c} out of range 0..{n}"
-            )));
-        }
-        Ok(c)
-    };
-    let color = |c: &mut [f32; 4], i: Option<&&str>| -> Result<()> {
-        let k = comp(i, 4)?;
-        within(limits::COLOR)?;
-        c[k] = v;
-        Ok(())
-    };
-    let vec3 = |x: &mut Vec3, i: Option<&&str>| -> Result<()> {
-        let k = comp(i, 3)?;
-        x[k] = v;
-        Ok(())
-    };
+    let at = Setter { path, v };
     match parts.as_slice() {
-        ["image", "background", ..] if parts.len() == 3 => {
-            color(&mut s.image.background, parts.get(2))
-        }
-        ["camera", key @ ("eye" | "target" | "up"), _] => {
-            let c = &mut s.camera;
-            vec3(
-                match *key {
-                    "eye" => &mut c.eye,
-                    "target" => &mut c.target,
-                    _ => &mut c.up,
-                },
-                parts.get(2),
-            )
-        }
-        ["camera", "fov_y"] => match &mut s.camera.projection {
-            Projection::Perspective { fov_y } => {
-                within(limits::FOV_Y)?;
-                *fov_y = v;
-                Ok(())
-            }
-            _ => Err(Error::input(format!(
-                "sweep {path}: the camera is orthographic"
-            ))),
-        },
-        ["camera", "ortho_height"] => match &mut s.camera.projection {
-            Projection::Orthographic { height } => {
-                within(limits::ORTHO_HEIGHT)?;
-                *height = v;
-                Ok(())
-            }
-            _ => Err(Error::input(format!(
-                "sweep {path}: the camera is perspective"
-            ))),
-        },
-        ["camera", "near"] => {
-            range(v > 0.0 && v < s.camera.far, "0 < near < camera.far")?;
-            s.camera.near = v;
-            Ok(())
-        }
-        ["camera", "far"] => {
-            range(v > s.camera.near, "far > camera.near")?;
-            s.camera.far = v;
-            Ok(())
-        }
-        ["lighting", "global_ambient", _] => color(&mut s.lighting.global_ambient, parts.get(2)),
-        ["light", i, key, rest @ ..] => {
+        ["image", "background", c] => at.color(&mut s.image.background, c),
+        ["camera", rest @ ..] => at.camera(&mut s.camera, rest),
+        ["lighting", "global_ambient", c] => at.color(&mut s.lighting.global_ambient, c),
+        ["light", i, rest @ ..] => {
             let n = s.lights.len();
-            let l = i
-                .parse::<usize>()
-                .ok()
-                .and_then(|i| s.lights.get_mut(i))
-                .ok_or_else(|| {
-                    Error::input(format!(
-                        "sweep path `{path}`: the scene has {n} lights (numbered from 0)"
-                    ))
-                })?;
-            match (*key, rest) {
-                ("position", [_]) => vec3(&mut l.position, rest.first()),
-                ("direction", [_]) => {
-                    vec3(&mut l.direction, rest.first())?;
-                    l.direction = l.direction.try_normalize().ok_or_else(|| {
-                        Error::input(format!("sweep {path} = {v}: the direction becomes zero"))
-                    })?;
-                    Ok(())
-                }
-                ("ambient", [_]) => color(&mut l.ambient, rest.first()),
-                ("diffuse", [_]) => color(&mut l.diffuse, rest.first()),
-                ("specular", [_]) => color(&mut l.specular, rest.first()),
-                ("attenuation", [_]) => {
-                    let k = comp(rest.first(), 3)?;
-                    within(limits::ATTENUATION)?;
-                    l.attenuation[k] = v;
-                    range(
-                        l.attenuation.iter().any(|a| *a > 0.0),
-                        "attenuation factors not all 0",
-                    )
-                }
-                ("cutoff", []) if l.kind == LightKind::Spot => {
-                    within(limits::CUTOFF)?;
-                    l.cutoff = v;
-                    Ok(())
-                }
-                ("exponent", []) if l.kind == LightKind::Spot => {
-                    within(limits::EXPONENT)?;
-                    l.exponent = v;
-                    Ok(())
-                }
-                ("cutoff" | "exponent", []) => Err(Error::input(format!(
-                    "sweep path `{path}`: light {i} is not a spot light"
-                ))),
-                _ => Err(bad_path()),
-            }
+            let l = at.index(i, &mut s.lights, n, "lights")?;
+            at.light(l, i, rest)
         }
-        ["material", name, key, rest @ ..] => {
+        ["material", name, rest @ ..] => {
             let known: Vec<String> = s.materials.iter().map(|(n, _)| n.clone()).collect();
             let m = s
                 .materials
@@ -276,46 +159,194 @@ pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
                         }
                     ))
                 })?;
-            match (*key, rest) {
-                ("ambient", [_]) => color(&mut m.ambient, rest.first()),
-                ("diffuse", [_]) => color(&mut m.diffuse, rest.first()),
-                ("specular", [_]) => color(&mut m.specular, rest.first()),
-                ("emission", [_]) => color(&mut m.emission, rest.first()),
-                ("shininess", []) => {
-                    within(limits::SHININESS)?;
-                    m.shininess = v;
-                    Ok(())
-                }
-                _ => Err(bad_path()),
-            }
+            at.material(m, rest)
         }
-        ["object", i, key, rest @ ..] => {
+        ["object", i, rest @ ..] => {
             let n = s.objects.len();
-            let o = i
-                .parse::<usize>()
-                .ok()
-                .and_then(|i| s.objects.get_mut(i))
-                .ok_or_else(|| {
-                    Error::input(format!(
-                        "sweep path `{path}`: the scene has {n} objects (numbered from 0)"
-                    ))
-                })?;
-            match (*key, rest) {
-                ("translate", [_]) => vec3(&mut o.translate, rest.first()),
-                ("rotate", [_]) => vec3(&mut o.rotate, rest.first()),
-                ("scale", []) => {
-                    range(v != 0.0, "a non-zero scale")?;
-                    o.scale = Vec3::splat(v);
+            let o = at.index(i, &mut s.objects, n, "objects")?;
+            at.object(o, rest)
+        }
+        _ => Err(at.bad_path()),
+    }
+}
+
+/// One `set`: the path (for messages) and the value, with the checks every key shares.
+struct Setter<'a> {
+    path: &'a str,
+    v: f32,
+}
+
+impl Setter<'_> {
+    fn bad_path(&self) -> Error {
+        Error::input(format!(
+            "sweep path `{}`: not a numeric scene value; paths are {PATHS}",
+            self.path
+        ))
+    }
+
+    fn range(&self, ok: bool, what: &str) -> Result<()> {
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::input(format!(
+                "sweep {} = {}: expected {what}",
+                self.path, self.v
+            )))
+        }
+    }
+
+    fn within(&self, l: limits::Limit) -> Result<()> {
+        self.range(l.contains(self.v as f64), l.expected)
+    }
+
+    /// Component `c` of a vector of `n`.
+    fn comp(&self, c: &str, n: usize) -> Result<usize> {
+        let c: usize = c.parse().map_err(|_| self.bad_path())?;
+        if c >= n {
+            return Err(Error::input(format!(
+                "sweep path `{}`: component {c} out of range 0..{n}",
+                self.path
+            )));
+        }
+        Ok(c)
+    }
+
+    /// Item `i` of a scene list of `n` `what`s.
+    fn index<'t, T>(&self, i: &str, list: &'t mut [T], n: usize, what: &str) -> Result<&'t mut T> {
+        i.parse::<usize>()
+            .ok()
+            .and_then(|i| list.get_mut(i))
+            .ok_or_else(|| {
+                Error::input(format!(
+                    "sweep path `{}`: the scene has {n} {what} (numbered from 0)",
+                    self.path
+                ))
+            })
+    }
+
+    fn color(&self, c: &mut [f32; 4], i: &str) -> Result<()> {
+        let k = self.comp(i, 4)?;
+        self.within(limits::COLOR)?;
+        c[k] = self.v;
+        Ok(())
+    }
+
+    fn vec3(&self, x: &mut Vec3, i: &str) -> Result<()> {
+        let k = self.comp(i, 3)?;
+        x[k] = self.v;
+        Ok(())
+    }
+
+    fn camera(&self, c: &mut crate::scene::Camera, rest: &[&str]) -> Result<()> {
+        let (path, v) = (self.path, self.v);
+        match rest {
+            ["eye", i] => self.vec3(&mut c.eye, i),
+            ["target", i] => self.vec3(&mut c.target, i),
+            ["up", i] => self.vec3(&mut c.up, i),
+            ["fov_y"] => match &mut c.projection {
+                Projection::Perspective { fov_y } => {
+                    self.within(limits::FOV_Y)?;
+                    *fov_y = v;
                     Ok(())
                 }
-                ("scale", [_]) => {
-                    range(v != 0.0, "a non-zero scale")?;
-                    vec3(&mut o.scale, rest.first())
+                _ => Err(Error::input(format!(
+                    "sweep {path}: the camera is orthographic"
+                ))),
+            },
+            ["ortho_height"] => match &mut c.projection {
+                Projection::Orthographic { height } => {
+                    self.within(limits::ORTHO_HEIGHT)?;
+                    *height = v;
+                    Ok(())
                 }
-                _ => Err(bad_path()),
+                _ => Err(Error::input(format!(
+                    "sweep {path}: the camera is perspective"
+                ))),
+            },
+            ["near"] => {
+                self.range(v > 0.0 && v < c.far, "0 < near < camera.far")?;
+                c.near = v;
+                Ok(())
             }
+            ["far"] => {
+                self.range(v > c.near, "far > camera.near")?;
+                c.far = v;
+                Ok(())
+            }
+            _ => Err(self.bad_path()),
         }
-        _ => Err(bad_path()),
+    }
+
+    fn light(&self, l: &mut crate::scene::Light, i: &str, rest: &[&str]) -> Result<()> {
+        let (path, v) = (self.path, self.v);
+        match rest {
+            ["position", c] => self.vec3(&mut l.position, c),
+            ["direction", c] => {
+                self.vec3(&mut l.direction, c)?;
+                l.direction = l.direction.try_normalize().ok_or_else(|| {
+                    Error::input(format!("sweep {path} = {v}: the direction becomes zero"))
+                })?;
+                Ok(())
+            }
+            ["ambient", c] => self.color(&mut l.ambient, c),
+            ["diffuse", c] => self.color(&mut l.diffuse, c),
+            ["specular", c] => self.color(&mut l.specular, c),
+            ["attenuation", c] => {
+                let k = self.comp(c, 3)?;
+                self.within(limits::ATTENUATION)?;
+                l.attenuation[k] = v;
+                self.range(
+                    l.attenuation.iter().any(|a| *a > 0.0),
+                    "attenuation factors not all 0",
+                )
+            }
+            ["cutoff"] if l.kind == LightKind::Spot => {
+                self.within(limits::CUTOFF)?;
+                l.cutoff = v;
+                Ok(())
+            }
+            ["exponent"] if l.kind == LightKind::Spot => {
+                self.within(limits::EXPONENT)?;
+                l.exponent = v;
+                Ok(())
+            }
+            ["cutoff" | "exponent"] => Err(Error::input(format!(
+                "sweep path `{path}`: light {i} is not a spot light"
+            ))),
+            _ => Err(self.bad_path()),
+        }
+    }
+
+    fn material(&self, m: &mut crate::scene::Material, rest: &[&str]) -> Result<()> {
+        match rest {
+            ["ambient", c] => self.color(&mut m.ambient, c),
+            ["diffuse", c] => self.color(&mut m.diffuse, c),
+            ["specular", c] => self.color(&mut m.specular, c),
+            ["emission", c] => self.color(&mut m.emission, c),
+            ["shininess"] => {
+                self.within(limits::SHININESS)?;
+                m.shininess = self.v;
+                Ok(())
+            }
+            _ => Err(self.bad_path()),
+        }
+    }
+
+    fn object(&self, o: &mut crate::scene::Object, rest: &[&str]) -> Result<()> {
+        match rest {
+            ["translate", c] => self.vec3(&mut o.translate, c),
+            ["rotate", c] => self.vec3(&mut o.rotate, c),
+            ["scale"] => {
+                self.range(self.v != 0.0, "a non-zero scale")?;
+                o.scale = Vec3::splat(self.v);
+                Ok(())
+            }
+            ["scale", c] => {
+                self.range(self.v != 0.0, "a non-zero scale")?;
+                self.vec3(&mut o.scale, c)
+            }
+            _ => Err(self.bad_path()),
+        }
     }
 }
 
