@@ -20,18 +20,12 @@ struct Variant {
     defines: &'static [&'static str],
 }
 
-/// The variants the renderer uses. Keep in sync with `src/gpu/pipeline.rs` (it looks them up by
-/// name and fails with a clear message if one is missing).
-/// Each (name, defines) pair is compiled as NAME.vert and NAME.frag, and again with UNCLAMPED
-/// as NAME_hdr.vert / NAME_hdr.frag (the float-target variants frame dumps to EXR use).
-const PROGRAMS: &[(&str, &[&str])] = &[
-    ("unlit", &["SHADING_UNLIT"]),
-    ("flat", &["SHADING_FLAT"]),
-    ("gouraud_perspective", &["SHADING_GOURAUD"]),
-    ("gouraud_screen", &["SHADING_GOURAUD", "INTERP_SCREEN"]),
-    ("phong_perspective", &["SHADING_PHONG"]),
-    ("phong_screen", &["SHADING_PHONG", "INTERP_SCREEN"]),
-];
+/// The constants and the program list the host shares with the shaders (src/interface.rs).
+#[allow(dead_code)]
+mod interface {
+    include!("src/interface.rs");
+}
+use interface::PROGRAMS;
 
 fn variants() -> Vec<Variant> {
     let mut v = Vec::new();
@@ -74,6 +68,7 @@ fn main() {
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").unwrap());
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=src/interface.rs");
 
     let compiler = shaderc::Compiler::new().expect("shaderc: cannot create a compiler");
     let mut table =
@@ -97,6 +92,9 @@ fn main() {
         options.set_warnings_as_errors();
         for d in variant.defines {
             options.add_macro_definition(d, None);
+        }
+        for (name, value) in interface::MACROS {
+            options.add_macro_definition(name, Some(&value.to_string()));
         }
         let dir = shader_dir.clone();
         options.set_include_callback(move |requested, _ty, _from, _depth| {

@@ -3,11 +3,8 @@
 // #[repr(C)] mirrors in src/gpu/layout.rs have the same member offsets and sizes.
 // Every block is padded explicitly to a multiple of 16 bytes so its size is visible in SPIR-V.
 
-#define MAX_LIGHTS 16
-
-#define LIGHT_DIRECTIONAL 0
-#define LIGHT_POINT 1
-#define LIGHT_SPOT 2
+// MAX_LIGHTS, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, SET_FRAME, SET_MATERIAL and the vertex
+// locations are macros build.rs passes from src/interface.rs: defined once, for both sides.
 
 struct Light {
     vec4 position;       // world position (point, spot)
@@ -23,7 +20,7 @@ struct Light {
 };
 
 // Set 0: per-frame data.
-layout(std140, set = 0, binding = 0) uniform FrameUniforms {
+layout(std140, set = SET_FRAME, binding = 0) uniform FrameUniforms {
     mat4 view;
     mat4 projection;
     vec4 eye;            // world-space eye position (local viewer)
@@ -37,7 +34,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
 } frame;
 
 // Set 1: one descriptor set per material.
-layout(std140, set = 1, binding = 0) uniform MaterialUniforms {
+layout(std140, set = SET_MATERIAL, binding = 0) uniform MaterialUniforms {
     vec4 ambient;        // a_mat
     vec4 diffuse;        // d_mat (the seed's C_D); its alpha is the output alpha
     vec4 specular;       // s_mat (the seed's C_s)

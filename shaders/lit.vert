@@ -6,9 +6,9 @@
 #include "lighting.glsl"
 #include "varyings.glsl"
 
-layout(location = 0) in vec3 in_position;
-layout(location = 1) in vec3 in_normal;
-layout(location = 2) in vec3 in_face_normal;  // geometric normal of this vertex's triangle
+layout(location = LOCATION_POSITION) in vec3 in_position;
+layout(location = LOCATION_NORMAL) in vec3 in_normal;
+layout(location = LOCATION_FACE_NORMAL) in vec3 in_face_normal;  // geometric normal of this vertex's triangle
 
 void main() {
     vec4 world = object.model * vec4(in_position, 1.0);

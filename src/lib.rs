@@ -16,6 +16,7 @@ pub mod error;
 pub mod fuzzing;
 pub mod gallery;
 pub mod gpu;
+pub mod interface;
 pub mod model;
 pub mod pixels;
 pub mod render;

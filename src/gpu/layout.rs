@@ -5,13 +5,9 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// Lights the per-frame block holds: the scene's limit (GLSL `MAX_LIGHTS`; a different value
-/// there fails the size check).
-pub use crate::scene::limits::MAX_LIGHTS;
-
-pub const LIGHT_DIRECTIONAL: i32 = 0;
-pub const LIGHT_POINT: i32 = 1;
-pub const LIGHT_SPOT: i32 = 2;
+/// Lights the per-frame block holds, and the `Light.kind` values: defined once in
+/// src/interface.rs, which build.rs passes to the shaders.
+pub use crate::interface::{LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, MAX_LIGHTS};
 
 /// GLSL `struct Light`.
 #[repr(C)]

@@ -9,7 +9,13 @@ use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
 use super::layout::ObjectPush;
 use super::shader;
 use crate::error::Result;
+use crate::interface::{
+    LOCATION_FACE_NORMAL, LOCATION_NORMAL, LOCATION_POSITION, SET_FRAME, SET_MATERIAL,
+};
 use crate::scene::{Interpolation, Shading, Vertex};
+
+// The pipeline layout lists the set layouts in this order.
+const _: () = assert!(SET_FRAME == 0 && SET_MATERIAL == 1);
 
 /// Which shader variant a pipeline runs. Interpolation only matters for gouraud and phong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -98,6 +104,7 @@ impl Pipelines {
         let result = (|| {
             p.frame_set_layout = ubo_set_layout(ctx, both, "frame set")?;
             p.material_set_layout = ubo_set_layout(ctx, both, "material set")?;
+            // The layouts in set order: SET_FRAME is 0, SET_MATERIAL 1 (asserted below).
             let sets = [p.frame_set_layout, p.material_set_layout];
             let push = [vk::PushConstantRange::default()
                 .stage_flags(vk::ShaderStageFlags::VERTEX)
@@ -185,9 +192,12 @@ impl Pipelines {
                 .offset(offset as u32)
         };
         let attributes = [
-            attribute(0, std::mem::offset_of!(Vertex, position)),
-            attribute(1, std::mem::offset_of!(Vertex, normal)),
-            attribute(2, std::mem::offset_of!(Vertex, face_normal)),
+            attribute(LOCATION_POSITION, std::mem::offset_of!(Vertex, position)),
+            attribute(LOCATION_NORMAL, std::mem::offset_of!(Vertex, normal)),
+            attribute(
+                LOCATION_FACE_NORMAL,
+                std::mem::offset_of!(Vertex, face_normal),
+            ),
         ];
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
@@ -262,5 +272,29 @@ impl Pipelines {
                 d.destroy_descriptor_set_layout(l, None)
             });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every variant a frame can ask for was compiled (src/interface.rs lists the programs).
+    #[test]
+    fn every_variant_has_its_shaders() {
+        let built: Vec<&str> = shader::variants().collect();
+        for shading in Shading::ALL {
+            for interpolation in [Interpolation::Perspective, Interpolation::Screen] {
+                for hdr in [false, true] {
+                    let name = Variant::new(shading, interpolation, hdr).shader_name();
+                    for stage in ["vert", "frag"] {
+                        let file = format!("{name}.{stage}");
+                        assert!(built.contains(&file.as_str()), "{file} was not built");
+                    }
+                }
+            }
+        }
+        // And nothing is built that no variant uses.
+        assert_eq!(built.len(), crate::interface::PROGRAMS.len() * 4);
     }
 }

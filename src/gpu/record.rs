@@ -10,6 +10,7 @@ use super::frame::{FrameSlot, TIMESTAMPS};
 use super::layout::ObjectPush;
 use super::trace::h;
 use crate::error::{Result, VkContext};
+use crate::interface::{SET_FRAME, SET_MATERIAL};
 
 /// One draw: push constants, material index, first vertex, vertex count.
 pub type DrawCall = (ObjectPush, usize, u32, u32);
@@ -234,7 +235,7 @@ unsafe fn draw(dev: &ash::Device, f: &FrameCommands) {
     crate::trace!("    bind Pipeline {} ({})", h(f.pipeline), f.variant);
     unsafe {
         dev.cmd_bind_pipeline(cb, graphics, f.pipeline);
-        dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, 0, &[s.frame_set], &[]);
+        dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, SET_FRAME, &[s.frame_set], &[]);
         crate::trace!(
             "    bind vertex buffer {}; bind DescriptorSet {} at set 0 (frame)",
             h(f.vertices),
@@ -247,7 +248,7 @@ unsafe fn draw(dev: &ash::Device, f: &FrameCommands) {
                 "    bind DescriptorSet {} at set 1 (material {material})",
                 h(set)
             );
-            dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, 1, &[set], &[]);
+            dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, SET_MATERIAL, &[set], &[]);
             crate::trace!(
                 "    push constants: {} bytes (model, normal matrix)",
                 size_of::<ObjectPush>()

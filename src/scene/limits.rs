@@ -1,7 +1,6 @@
 //! Every range a scene value must lie in, defined once: the parser (`format.rs`) and the sweeps
 //! of `litmus dump` (`animate.rs`) check against these and say the same `expected` words. Owns
-//! the numbers only; it reads no file and knows no Vulkan (the device layer takes `MAX_LIGHTS`
-//! from here).
+//! the numbers only; it reads no file and knows no Vulkan.
 
 /// A range a number must lie in, and how an error message says so ("expected ...").
 #[derive(Clone, Copy)]
@@ -17,9 +16,8 @@ impl Limit {
     }
 }
 
-/// Lights a scene may have (the GLSL frame block's array size; a different value there fails
-/// the uniform layout's compile-time size check).
-pub const MAX_LIGHTS: usize = 16;
+/// Lights a scene may have: the size of the shaders' light array (src/interface.rs).
+pub const MAX_LIGHTS: usize = crate::interface::MAX_LIGHTS;
 
 /// A color component.
 pub const COLOR: Limit = Limit {

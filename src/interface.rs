@@ -1,0 +1,48 @@
+// The constants the shaders and the host share, defined once. build.rs includes this file and
+// passes every entry of MACROS to each shader as a preprocessor macro (shaders/ use the names,
+// never the numbers); the host uses the constants directly. The shader programs are listed here
+// too, so build.rs compiles exactly the variants the pipelines ask for. A leaf module: no `use`,
+// no inner attributes (build.rs `include!`s it).
+
+/// Lights the per-frame uniform block holds (also the scene format's limit).
+pub const MAX_LIGHTS: usize = 16;
+
+/// `Light.kind` in the frame block.
+pub const LIGHT_DIRECTIONAL: i32 = 0;
+pub const LIGHT_POINT: i32 = 1;
+pub const LIGHT_SPOT: i32 = 2;
+
+/// Vertex input locations (binding 0, one interleaved `Vertex` per element).
+pub const LOCATION_POSITION: u32 = 0;
+pub const LOCATION_NORMAL: u32 = 1;
+pub const LOCATION_FACE_NORMAL: u32 = 2;
+
+/// Descriptor sets: per-frame uniforms and per-material uniforms (binding 0 in each).
+pub const SET_FRAME: u32 = 0;
+pub const SET_MATERIAL: u32 = 1;
+
+/// Every constant above, by the name the shaders use.
+pub const MACROS: &[(&str, i64)] = &[
+    ("MAX_LIGHTS", MAX_LIGHTS as i64),
+    ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL as i64),
+    ("LIGHT_POINT", LIGHT_POINT as i64),
+    ("LIGHT_SPOT", LIGHT_SPOT as i64),
+    ("LOCATION_POSITION", LOCATION_POSITION as i64),
+    ("LOCATION_NORMAL", LOCATION_NORMAL as i64),
+    ("LOCATION_FACE_NORMAL", LOCATION_FACE_NORMAL as i64),
+    ("SET_FRAME", SET_FRAME as i64),
+    ("SET_MATERIAL", SET_MATERIAL as i64),
+];
+
+/// The shader programs: (name, macros). Each is compiled as NAME.vert and NAME.frag, and again
+/// with UNCLAMPED as NAME_hdr.vert and NAME_hdr.frag (the float-target variants of EXR dumps).
+/// `gpu::pipeline::Variant::shader_name` names one of these for every variant it can ask for
+/// (a unit test there checks it).
+pub const PROGRAMS: &[(&str, &[&str])] = &[
+    ("unlit", &["SHADING_UNLIT"]),
+    ("flat", &["SHADING_FLAT"]),
+    ("gouraud_perspective", &["SHADING_GOURAUD"]),
+    ("gouraud_screen", &["SHADING_GOURAUD", "INTERP_SCREEN"]),
+    ("phong_perspective", &["SHADING_PHONG"]),
+    ("phong_screen", &["SHADING_PHONG", "INTERP_SCREEN"]),
+];
