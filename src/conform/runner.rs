@@ -418,18 +418,52 @@ impl Progress {
     }
 }
 
+/// The baseline file, if one is given (none: an empty baseline).
+fn read_baseline(path: Option<&Path>) -> Result<Baseline> {
+    let Some(p) = path else {
+        return Ok(Baseline::new());
+    };
+    let text = std::fs::read_to_string(p)
+        .map_err(|e| Error::input(format!("--baseline {}: cannot read: {e}", p.display())))?;
+    parse_baseline(&text, &p.display().to_string())
+}
+
+/// The rows of a run, sorted by case: a failure that passed when rerun is a Flake, then the
+/// baseline maps each status (`Status::with_baseline`).
+fn judge(first: Vec<Outcome>, reruns: &[Outcome], expected: &Baseline) -> Vec<Row> {
+    let mut rows: Vec<Row> = first
+        .into_iter()
+        .map(|o| {
+            let mut raw = o.status;
+            let mut metric = o.metric;
+            let passed_again = reruns
+                .iter()
+                .any(|r| r.case == o.case && r.status == Status::Pass);
+            if raw.is_failure() && passed_again {
+                raw = Status::Flake;
+                metric = format!(
+                    "failed first ({} {metric}), passed when rerun",
+                    o.status.name()
+                );
+            }
+            let status = raw.with_baseline(expected.get(&o.case).copied());
+            Row {
+                case: o.case,
+                status,
+                raw,
+                seconds: o.seconds,
+                metric,
+            }
+        })
+        .collect();
+    rows.sort_by(|a, b| a.case.cmp(&b.case));
+    rows
+}
+
 /// Run the suite; returns the rows (sorted by case) and what the outputs say about the run.
 pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     let selected = select(&opts.filters, opts.shard)?;
-    let expected: Baseline = match &opts.baseline {
-        None => Baseline::new(),
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| {
-                Error::input(format!("--baseline {}: cannot read: {e}", p.display()))
-            })?;
-            parse_baseline(&text, &p.display().to_string())?
-        }
-    };
+    let expected = read_baseline(opts.baseline.as_deref())?;
     prepare_out_dir(&opts.out)?;
     let exe = std::env::current_exe()
         .map_err(|e| Error::runtime(format!("cannot find the litmus executable: {e}")))?;
@@ -484,33 +518,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         reruns = execute(failed, jobs, 1, &spawner, &mut |o| p.update(o));
     }
 
-    let mut rows: Vec<Row> = first
-        .into_iter()
-        .map(|o| {
-            let mut raw = o.status;
-            let mut metric = o.metric;
-            if raw.is_failure() {
-                if let Some(r) = reruns.iter().find(|r| r.case == o.case) {
-                    if r.status == Status::Pass {
-                        raw = Status::Flake;
-                        metric = format!(
-                            "failed first ({} {metric}), passed when rerun",
-                            o.status.name()
-                        );
-                    }
-                }
-            }
-            let status = raw.with_baseline(expected.get(&o.case).copied());
-            Row {
-                case: o.case,
-                status,
-                raw,
-                seconds: o.seconds,
-                metric,
-            }
-        })
-        .collect();
-    rows.sort_by(|a, b| a.case.cmp(&b.case));
+    let rows = judge(first, &reruns, &expected);
     let device = spawner
         .device_name
         .lock()

@@ -1,4 +1,5 @@
-//! The fragment stage: the CPU twin of shaders/lit.frag, and the conversion to the 8-bit target.
+//! The fragment stage: the CPU twin of shaders/lit.frag, the depth test, and the conversion to
+//! the 8-bit target. Per fragment only: it knows nothing of triangles or tiles.
 
 use glam::{Vec3, Vec4};
 
@@ -44,6 +45,27 @@ fn pick(a: &[f32; MAX_ATTRS], front: bool) -> Vec4 {
 
 use crate::pixels::unorm8;
 
+/// The depth test, LESS against a buffer cleared to 1.0: the fragment at depth `z` passes when
+/// it is nearer than what is `stored` (a NaN on either side fails, as on the GPU).
+#[inline]
+pub fn depth_test(z: f32, stored: f32) -> bool {
+    z.partial_cmp(&stored) == Some(std::cmp::Ordering::Less)
+}
+
 pub fn to_rgba8(c: Vec4) -> [u8; 4] {
     [unorm8(c.x), unorm8(c.y), unorm8(c.z), unorm8(c.w)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::depth_test;
+
+    #[test]
+    fn depth_test_is_less_and_fails_on_nan() {
+        assert!(depth_test(0.5, 1.0));
+        assert!(!depth_test(1.0, 1.0), "LESS: equal depth fails");
+        assert!(!depth_test(0.7, 0.5));
+        assert!(!depth_test(f32::NAN, 1.0));
+        assert!(!depth_test(0.5, f32::NAN));
+    }
 }

@@ -221,9 +221,8 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
                 let b = ((py - y0) / 4) * (TILE / 4) + (px - x0) / 4;
                 touched[(b / 64) as usize] |= 1 << (b % 64);
                 let k = ((py - y0) * w + (px - x0)) as usize;
-                // Depth test LESS against the buffer cleared to 1.0 (NaN fails it).
                 let z = t.depth_at(px, py);
-                if z.partial_cmp(&depth[k]) != Some(std::cmp::Ordering::Less) {
+                if !fragment::depth_test(z, depth[k]) {
                     continue;
                 }
                 depth[k] = z;

@@ -100,7 +100,15 @@ impl FrameSlot {
         }
     }
 
+    /// Make the slot's objects in order; on an error the caller destroys what was made.
     fn fill(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
+        self.fill_targets(ctx, d)?;
+        self.fill_uniforms(ctx, d)?;
+        self.fill_commands(ctx, d)
+    }
+
+    /// The color and depth targets and the host-visible buffers they are copied into.
+    fn fill_targets(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
         let i = d.index;
         self.color = Image::new(
             ctx,
@@ -157,6 +165,12 @@ impl FrameSlot {
                 },
             )?);
         }
+        Ok(())
+    }
+
+    /// The uniform buffers and the descriptor sets that point at them.
+    fn fill_uniforms(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
+        let i = d.index;
         self.frame_ubo = Buffer::new(
             ctx,
             &BufferDesc {
@@ -222,7 +236,12 @@ impl FrameSlot {
             "update DescriptorSets: {} uniform-buffer writes (slot{i})",
             writes.len()
         );
+        Ok(())
+    }
 
+    /// The command buffer, its fence, and the query pools the device supports.
+    fn fill_commands(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
+        let i = d.index;
         self.cmd = ctx.allocate_command_buffer(d.command_pool, &format!("slot{i}"))?;
         self.fence = ctx.create(
             "Fence",
