@@ -277,9 +277,14 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
             frames: n,
             format: opts.format,
         };
+        let work = Work {
+            frames: &frames,
+            todo: &todo,
+            opts,
+        };
         let rendered = match opts.backend {
-            Backend::Cpu => render_cpu(&frames, &todo, opts, &mut sink, &mut totals),
-            Backend::Gpu => render_gpu(session, &frames, &todo, opts, &mut sink, &mut totals),
+            Backend::Cpu => work.on_cpu(&mut sink, &mut totals),
+            Backend::Gpu => work.on_gpu(session, &mut sink, &mut totals),
         };
         let finish = sink.finish();
         for h in handles {
@@ -443,73 +448,76 @@ struct Totals {
     cpu: Option<crate::cpu::Stats>,
 }
 
-/// The frames on the CPU model, one after another.
-fn render_cpu(
-    frames: &Frames,
-    todo: &[u64],
-    opts: &DumpOptions,
-    sink: &mut Sink,
-    totals: &mut Totals,
-) -> Result<()> {
-    for &i in todo {
-        let frame = frames.at(i)?;
-        let (image, hdr, depth, stats) = if opts.format == Format::Exr {
-            let (hdr, depth, st) = crate::cpu::render_hdr(&frame);
-            let pixels = hdr.iter().map(|&x| crate::pixels::unorm8(x)).collect();
-            let image = Rgba8 {
-                width: frame.scene.image.width,
-                height: frame.scene.image.height,
-                pixels,
-            };
-            (image, Some(hdr), depth, st)
-        } else {
-            let (image, depth, st) = crate::cpu::render_with_stats(&frame);
-            (image, None, depth, st)
-        };
-        totals.cpu.get_or_insert_with(Default::default).add(&stats);
-        let job = Job {
-            index: i,
-            image,
-            hdr,
-            depth: opts.depth.then_some(depth),
-        };
-        sink.push(job, frames.values(i))?;
-    }
-    Ok(())
+/// The frames to render, and how.
+struct Work<'a> {
+    frames: &'a Frames<'a>,
+    todo: &'a [u64],
+    opts: &'a DumpOptions,
 }
 
-/// The frames on the Vulkan device, with up to three in flight (one when not pipelined): a
-/// slot's frame is collected just before the slot is submitted again.
-fn render_gpu(
-    session: &mut backend::Session,
-    frames: &Frames,
-    todo: &[u64],
-    opts: &DumpOptions,
-    sink: &mut Sink,
-    totals: &mut Totals,
-) -> Result<()> {
-    let slots = if opts.pipelined { 3 } else { 1 };
-    let desc = RenderDesc {
-        slots,
-        depth: opts.depth,
-        hdr: opts.format == Format::Exr,
-        ..RenderDesc::single(frames.scene)
-    };
-    let r = session.renderer(frames.base, &desc)?;
-    let mut in_flight: std::collections::VecDeque<(usize, u64)> = Default::default();
-    for (k, &i) in todo.iter().enumerate() {
-        let slot = k % slots;
-        if in_flight.len() == slots {
-            let (s, j) = in_flight.pop_front().expect("full");
+impl Work<'_> {
+    /// The frames on the CPU model, one after another.
+    fn on_cpu(&self, sink: &mut Sink, totals: &mut Totals) -> Result<()> {
+        let (frames, opts) = (self.frames, self.opts);
+        for &i in self.todo {
+            let frame = frames.at(i)?;
+            let (image, hdr, depth, stats) = if opts.format == Format::Exr {
+                let (hdr, depth, st) = crate::cpu::render_hdr(&frame);
+                let pixels = hdr.iter().map(|&x| crate::pixels::unorm8(x)).collect();
+                let image = Rgba8 {
+                    width: frame.scene.image.width,
+                    height: frame.scene.image.height,
+                    pixels,
+                };
+                (image, Some(hdr), depth, st)
+            } else {
+                let (image, depth, st) = crate::cpu::render_with_stats(&frame);
+                (image, None, depth, st)
+            };
+            totals.cpu.get_or_insert_with(Default::default).add(&stats);
+            let job = Job {
+                index: i,
+                image,
+                hdr,
+                depth: opts.depth.then_some(depth),
+            };
+            sink.push(job, frames.values(i))?;
+        }
+        Ok(())
+    }
+
+    /// The frames on the Vulkan device, with up to three in flight (one when not pipelined): a
+    /// slot's frame is collected just before the slot is submitted again.
+    fn on_gpu(
+        &self,
+        session: &mut backend::Session,
+        sink: &mut Sink,
+        totals: &mut Totals,
+    ) -> Result<()> {
+        let (frames, opts) = (self.frames, self.opts);
+        let slots = if opts.pipelined { 3 } else { 1 };
+        let desc = RenderDesc {
+            slots,
+            depth: opts.depth,
+            hdr: opts.format == Format::Exr,
+            ..RenderDesc::single(frames.scene)
+        };
+        let r = session.renderer(frames.base, &desc)?;
+        let mut in_flight: std::collections::VecDeque<(usize, u64)> = Default::default();
+        for (k, &i) in self.todo.iter().enumerate() {
+            let slot = k % slots;
+            if in_flight.len() == slots {
+                let (s, j) = in_flight.pop_front().expect("full");
+                collect_into(r, s, j, sink, &mut totals.gpu, frames.values(j))?;
+            }
+            r.submit(slot, &frames.at(i)?)?;
+            in_flight.push_back((slot, i));
+        }
+        while let Some((s, j)) = in_flight.pop_front() {
             collect_into(r, s, j, sink, &mut totals.gpu, frames.values(j))?;
         }
-        r.submit(slot, &frames.at(i)?)?;
-        in_flight.push_back((slot, i));
+        Ok(())
     }
-    while let Some((s, j)) = in_flight.pop_front() {
-        collect_into(r, s, j, sink, &mut totals.gpu, frames.values(j))?;
-    }
-    Ok(())
 }
 
 /// Wait for the frame in `slot` (frame index `index`) and hand it to the encoders.

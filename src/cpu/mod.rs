@@ -321,24 +321,15 @@ fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>, 
 
     let mut image = vec![background; (width * height) as usize];
     let mut depth_buffer = vec![1.0f32; (width * height) as usize];
-    for TileOut {
-        x0,
-        y0,
-        color,
-        depth,
-        covered,
-        shaded,
-        blocks,
-    } in tiles
-    {
-        stats.fragment_invocations_4x4 += 16 * blocks;
-        stats.fragments_covered += covered;
-        stats.fragments_shaded += shaded;
-        let w = TILE.min(width - x0);
-        for (k, c) in color.iter().enumerate() {
-            let (x, y) = (x0 + k as u32 % w, y0 + k as u32 / w);
+    for t in tiles {
+        stats.fragment_invocations_4x4 += 16 * t.blocks;
+        stats.fragments_covered += t.covered;
+        stats.fragments_shaded += t.shaded;
+        let w = TILE.min(width - t.x0);
+        for (k, c) in t.color.iter().enumerate() {
+            let (x, y) = (t.x0 + k as u32 % w, t.y0 + k as u32 / w);
             image[(y * width + x) as usize] = *c;
-            depth_buffer[(y * width + x) as usize] = depth[k];
+            depth_buffer[(y * width + x) as usize] = t.depth[k];
         }
     }
     if out.shading == Shading::Phong {
