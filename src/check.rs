@@ -1,4 +1,5 @@
-//! `check`: one scene on both backends, compared.
+//! `check`: one scene on both backends, compared. It judges nothing itself: the metrics are
+//! `compare`'s.
 //!
 //! Coverage is decided without guessing: the scene is rendered with a background alpha that no
 //! material produces (a sentinel), so a pixel is covered exactly when its alpha differs from it.

@@ -1,4 +1,6 @@
-//! Frame dumping: an animation or a parameter sweep rendered to a folder of frames.
+//! Frame dumping: an animation or a parameter sweep rendered to a folder of frames. It opens its
+//! device through `backend` and must not write a file other than through `pixels::write_atomic`
+//! and the journal.
 //!
 //! Pipelined: several frame slots are in flight on the GPU while worker threads encode and write
 //! the frames already read back; a bounded queue keeps memory flat however long the run. Safe:

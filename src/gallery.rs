@@ -1,5 +1,6 @@
 //! The lecture's figures as labeled contact sheets, and an index.html that shows them with
-//! captions: `litmus gallery --out DIR`.
+//! captions: `litmus gallery --out DIR`. It renders through `backend::Session`, never a device
+//! of its own.
 
 use std::path::Path;
 

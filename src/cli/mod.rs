@@ -1,5 +1,6 @@
-//! The command line: a thin layer over the library. Exit codes: 0 ok, 1 runtime failure,
-//! 2 bad input (clap's usage errors are 2 as well).
+//! The command line: a thin layer over the library: parse, call, print. It must not open
+//! devices or measure anything itself (that is `backend`, `bench`, ...). Exit codes: 0 ok,
+//! 1 runtime failure, 2 bad input (clap's usage errors are 2 as well).
 
 mod bench;
 mod compare;

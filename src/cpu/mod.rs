@@ -1,5 +1,6 @@
 //! The CPU reference model: the whole pipeline of the lecture's "Rendering: from model to pixel"
-//! in Rust, stage by stage, with the same lighting model as the shaders.
+//! in Rust, stage by stage, with the same lighting model as the shaders. It must not depend on
+//! Vulkan or any device: it is what a device is judged against.
 //!
 //! vertex (vertex.rs) -> primitive assembly and clipping (clip.rs) -> rasterization with the
 //! fill rule (raster.rs) -> fragment shading and depth test (fragment.rs, here) -> frame buffer.

@@ -1,4 +1,7 @@
-//! Physical device choice, the logical device, its queue, and the memory allocator.
+//! Physical device choice, the logical device, its queue, and the memory allocator; and the one
+//! way objects and memory are made and released (`Context::create`/`destroy`,
+//! `allocate_memory`/`free_memory`), so fault points, names, the ledger and the trace cannot be
+//! forgotten at a site. No rendering here.
 
 use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex, MutexGuard};

@@ -1,6 +1,9 @@
 //! The Vulkan backend, one file per concern: instance (loader, validation), device (physical device
-//! choice, queue, allocator), buffer, image, shader, pipeline, barrier, frame (per-frame-slot
-//! resources), renderer (upload, record, submit, read back), layout (the uniform blocks).
+//! choice, queue, allocator, the one creation helper), ledger (live objects), submit (command
+//! buffers, fences), buffer, image, shader, pipeline, barrier, frame (per-frame-slot resources),
+//! uniforms (packing), record (a frame's commands), readback, renderer (orchestration), layout
+//! (the uniform blocks). It must not know about files, the command line or the CPU model; it
+//! takes a `Prepared` scene and gives back pixels.
 
 pub mod barrier;
 pub mod buffer;

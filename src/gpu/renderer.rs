@@ -1,5 +1,7 @@
-//! The GPU backend: uploads a prepared scene's meshes once, then records, submits and reads back
-//! frames. `submit` and `collect` are separate so several frame slots can be in flight.
+//! The GPU backend's orchestration: uploads a prepared scene's meshes once, then packs, records,
+//! submits and reads back frames. `submit` and `collect` are separate so several frame slots can
+//! be in flight. Packing (uniforms.rs), recording (record.rs) and reading back (readback.rs)
+//! live in their own files; this one must not grow their details back.
 
 use std::sync::Arc;
 

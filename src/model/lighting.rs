@@ -1,4 +1,5 @@
-//! The OpenGL standard lighting model, term by term with the seed's names.
+//! The OpenGL standard lighting model, term by term with the seed's names. Pure functions of the
+//! scene's values: no pixels, no devices.
 //! Its GLSL twin is shaders/lighting.glsl: keep the two identical, function for function.
 //!
 //!   color = e_mat + a_global*a_mat

@@ -1,4 +1,5 @@
-//! The scene: what is drawn, seen from where, lit how.
+//! The scene: what is drawn, seen from where, lit how. The bottom layer above `error`: it must
+//! not depend on the model, either backend or the command line.
 //!
 //! `Scene` is the validated description (from a TOML file, `format.rs`, or built in code). Its
 //! `Default` impls are the one place scene defaults live; docs/scene-format.md lists the same
