@@ -20,6 +20,7 @@ use crate::model::lighting::{Environment, MaterialParams};
 use crate::pixels::Rgba8;
 use crate::scene::{Prepared, Shading};
 use clip::{ClipVertex, Interp};
+pub use raster::RasterRules;
 use raster::Setup;
 use vertex::Outputs;
 
@@ -74,7 +75,7 @@ struct Frame {
 }
 
 /// Vertex stage, clipping and triangle setup, in parallel chunks, kept in submission order.
-fn assemble(prepared: &Prepared, hdr: bool) -> Frame {
+fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules) -> Frame {
     let s = &prepared.scene;
     let (width, height) = (s.image.width, s.image.height);
     let env = Environment::from_scene(s);
@@ -111,9 +112,15 @@ fn assemble(prepared: &Prepared, hdr: bool) -> Frame {
                     st.clipping_primitives +=
                         clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped) as u64;
                     for t in &clipped {
-                        if let Some(setup) =
-                            raster::setup(t, out.n_attrs, perspective, draw.material, width, height)
-                        {
+                        if let Some(setup) = raster::setup(
+                            t,
+                            out.n_attrs,
+                            perspective,
+                            draw.material,
+                            width,
+                            height,
+                            rules,
+                        ) {
                             result.push(setup);
                         }
                     }
@@ -141,7 +148,7 @@ fn assemble(prepared: &Prepared, hdr: bool) -> Frame {
 /// How many triangles cover each pixel centre (row-major), before any depth test: for checking
 /// the fill rule (a closed mesh covers each interior pixel exactly once).
 pub fn coverage_counts(prepared: &Prepared) -> Vec<u32> {
-    let f = assemble(prepared, false);
+    let f = assemble(prepared, false, RasterRules::LAVAPIPE);
     let mut counts = vec![0u32; (f.width * f.height) as usize];
     for t in &f.setups {
         for py in t.min_y..=t.max_y {
@@ -258,7 +265,12 @@ pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
 
 /// Render, with the depth buffer and the pipeline's counters.
 pub fn render_with_stats(prepared: &Prepared) -> (Rgba8, Vec<f32>, Stats) {
-    let (color, depth, stats) = render_linear(prepared, false);
+    render_with_rules(prepared, RasterRules::LAVAPIPE)
+}
+
+/// Render following another driver's rasterization rules: the image, depth and counters.
+pub fn render_with_rules(prepared: &Prepared, rules: RasterRules) -> (Rgba8, Vec<f32>, Stats) {
+    let (color, depth, stats) = render_linear(prepared, false, rules);
     let mut image = Rgba8::new(prepared.scene.image.width, prepared.scene.image.height);
     for (px, c) in image.pixels.chunks_exact_mut(4).zip(&color) {
         px.copy_from_slice(&fragment::to_rgba8(*c));
@@ -268,7 +280,7 @@ pub fn render_with_stats(prepared: &Prepared) -> (Rgba8, Vec<f32>, Stats) {
 
 /// Render with the lighting left unclamped (HDR): linear RGBA per pixel, and depth.
 pub fn render_hdr(prepared: &Prepared) -> (Vec<f32>, Vec<f32>, Stats) {
-    let (color, depth, stats) = render_linear(prepared, true);
+    let (color, depth, stats) = render_linear(prepared, true, RasterRules::LAVAPIPE);
     (
         color.iter().flat_map(|c| c.to_array()).collect(),
         depth,
@@ -277,7 +289,11 @@ pub fn render_hdr(prepared: &Prepared) -> (Vec<f32>, Vec<f32>, Stats) {
 }
 
 /// The frame as float colors (clamped by the lighting unless `hdr`) and depth, row-major.
-fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>, Stats) {
+fn render_linear(
+    prepared: &Prepared,
+    hdr: bool,
+    rules: RasterRules,
+) -> (Vec<glam::Vec4>, Vec<f32>, Stats) {
     let Frame {
         setups,
         mut stats,
@@ -287,7 +303,7 @@ fn render_linear(prepared: &Prepared, hdr: bool) -> (Vec<glam::Vec4>, Vec<f32>, 
         perspective,
         width,
         height,
-    } = assemble(prepared, hdr);
+    } = assemble(prepared, hdr, rules);
     let s = &prepared.scene;
 
     // Binning: each tile lists the triangles whose bounds touch it, in submission order.

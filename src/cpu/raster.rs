@@ -14,9 +14,31 @@ use glam::Vec4;
 
 use super::clip::{ClipVertex, MAX_ATTRS};
 
-/// Subpixel precision: 8 bits, lavapipe's subPixelPrecisionBits.
-pub const SUBPIXEL_BITS: u32 = 8;
-pub const SUBPIXEL_ONE: i64 = 1 << SUBPIXEL_BITS;
+/// How a driver rasterizes, as far as the model lets it vary: passed in, not built in, so the
+/// model can follow another driver's rules. The fill rule (top-left) and the clipping
+/// (Mesa's draw module, no guard band) are lavapipe's and fixed for now.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RasterRules {
+    /// Bits of subpixel precision window coordinates snap to (the device's
+    /// subPixelPrecisionBits).
+    pub subpixel_bits: u32,
+}
+
+impl RasterRules {
+    /// lavapipe (Mesa 22.3): 8 subpixel bits.
+    pub const LAVAPIPE: RasterRules = RasterRules { subpixel_bits: 8 };
+
+    /// One pixel in subpixel units.
+    pub fn one(self) -> i64 {
+        1 << self.subpixel_bits
+    }
+
+    /// Snap a window coordinate to the subpixel grid whose integer points are pixel centres.
+    /// Rounds to nearest, ties to even (the x86 conversion lavapipe uses).
+    pub fn snap(self, v: f32) -> i64 {
+        ((v - 0.5) * self.one() as f32).round_ties_even() as i64
+    }
+}
 
 /// A vertex in window coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,12 +60,6 @@ pub fn to_window(clip: Vec4, width: u32, height: u32) -> WindowVertex {
         z: clip.z * oow,
         oow,
     }
-}
-
-/// Snap a window coordinate to the subpixel grid whose integer points are pixel centres.
-/// Rounds to nearest, ties to even (the x86 conversion lavapipe uses).
-pub fn snap(v: f32) -> i64 {
-    ((v - 0.5) * SUBPIXEL_ONE as f32).round_ties_even() as i64
 }
 
 /// One edge function E(p) = c - dcdx * px + dcdy * py (>= 0 covered, bias included).
@@ -166,6 +182,8 @@ pub struct Setup {
     /// The provoking vertex's attributes (flat shading).
     pub flat: [f32; MAX_ATTRS],
     pub material: usize,
+    /// The subpixel bits the edges are in (pixel centres are at multiples of 1 << this).
+    pub subpixel_bits: u32,
 }
 
 /// Assemble and set up one post-clip triangle; None if it can cover no pixel (zero area after
@@ -177,10 +195,11 @@ pub fn setup(
     material: usize,
     width: u32,
     height: u32,
+    rules: RasterRules,
 ) -> Option<Setup> {
     let mut win = tri.map(|v| to_window(v.clip, width, height));
-    let mut x = win.map(|w| snap(w.x));
-    let mut y = win.map(|w| snap(w.y));
+    let mut x = win.map(|w| rules.snap(w.x));
+    let mut y = win.map(|w| rules.snap(w.y));
     let a = area(x, y);
     if a == 0 {
         return None;
@@ -199,9 +218,10 @@ pub fn setup(
         Edge::new(x[1], y[1], x[2], y[2]),
         Edge::new(x[2], y[2], x[0], y[0]),
     ];
-    // Pixel i's centre is at 256 * i: the covered columns lie in [ceil(min/256), floor(max/256)].
-    let lo = |m: i64| m.div_euclid(SUBPIXEL_ONE) + i64::from(m.rem_euclid(SUBPIXEL_ONE) != 0);
-    let hi = |m: i64| m.div_euclid(SUBPIXEL_ONE);
+    // Pixel i's centre is at one * i: the covered columns lie in [ceil(min/one), floor(max/one)].
+    let one = rules.one();
+    let lo = |m: i64| m.div_euclid(one) + i64::from(m.rem_euclid(one) != 0);
+    let hi = |m: i64| m.div_euclid(one);
     let min_x = lo(*x.iter().min().expect("3")).max(0);
     let min_y = lo(*y.iter().min().expect("3")).max(0);
     let max_x = hi(*x.iter().max().expect("3")).min(width as i64 - 1);
@@ -231,6 +251,7 @@ pub fn setup(
         n_attrs,
         flat: tri[0].attrs,
         material,
+        subpixel_bits: rules.subpixel_bits,
     })
 }
 
@@ -238,7 +259,10 @@ impl Setup {
     /// Is the centre of pixel (px, py) covered?
     #[inline]
     pub fn covers(&self, px: u32, py: u32) -> bool {
-        let (sx, sy) = (px as i64 * SUBPIXEL_ONE, py as i64 * SUBPIXEL_ONE);
+        let (sx, sy) = (
+            (px as i64) << self.subpixel_bits,
+            (py as i64) << self.subpixel_bits,
+        );
         self.edges.iter().all(|e| e.eval(sx, sy) >= 0)
     }
 
@@ -277,7 +301,7 @@ mod tests {
             clip: Vec4::new(2.0 * x / w as f32 - 1.0, 2.0 * y / h as f32 - 1.0, 0.5, 1.0),
             attrs: [0.0; MAX_ATTRS],
         });
-        setup(&v, 0, true, 0, w, h)
+        setup(&v, 0, true, 0, w, h, RasterRules::LAVAPIPE)
     }
 
     fn coverage(s: &Setup) -> Vec<(u32, u32)> {
@@ -294,10 +318,33 @@ mod tests {
 
     #[test]
     fn snapping_puts_pixel_centres_on_the_lattice() {
+        let snap = |v| RasterRules::LAVAPIPE.snap(v);
         assert_eq!(snap(0.5), 0);
         assert_eq!(snap(1.5), 256);
         assert_eq!(snap(0.5 + 1.0 / 512.0), 0, "a tie rounds to even");
         assert_eq!(snap(0.5 + 3.0 / 512.0), 2);
+    }
+
+    #[test]
+    fn fewer_subpixel_bits_snap_coarser_and_cover_differently() {
+        let four = RasterRules { subpixel_bits: 4 };
+        assert_eq!(four.snap(1.5), 16);
+        assert_eq!(
+            four.snap(0.5 + 1.0 / 32.0),
+            0,
+            "a tie at 1/32 rounds to even"
+        );
+        assert_eq!(RasterRules::LAVAPIPE.snap(0.5 + 1.0 / 32.0), 8);
+        // A sliver a third of a pixel wide across the centre of column 2 (x = 2.5): 8 bits
+        // keep its edges apart and cover the centre; with 1 bit both edges snap onto the
+        // same half-pixel grid and the sliver has no area left.
+        let v = [(2.4f32, 0.5f32), (2.7, 0.5), (2.4, 3.5)].map(|(x, y)| ClipVertex {
+            clip: Vec4::new(2.0 * x / 8.0 - 1.0, 2.0 * y / 8.0 - 1.0, 0.5, 1.0),
+            attrs: [0.0; MAX_ATTRS],
+        });
+        let fine = setup(&v, 0, true, 0, 8, 8, RasterRules::LAVAPIPE).expect("has area");
+        assert!(fine.covers(2, 1));
+        assert!(setup(&v, 0, true, 0, 8, 8, RasterRules { subpixel_bits: 1 }).is_none());
     }
 
     #[test]
