@@ -56,6 +56,18 @@ impl Buffer {
             name: desc.name.to_string(),
             allocation: None,
         };
+        match buffer.back(ctx, desc) {
+            Ok(()) => Ok(buffer),
+            Err(e) => {
+                buffer.destroy(ctx);
+                Err(e)
+            }
+        }
+    }
+
+    /// Memory for the buffer, bound. On an error the caller destroys the buffer.
+    fn back(&mut self, ctx: &Context, desc: &BufferDesc) -> Result<()> {
+        let raw = self.raw;
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
         let allocation = ctx.allocate_memory(
             "buffer",
@@ -69,25 +81,20 @@ impl Buffer {
             },
         );
         let a = match allocation {
-            Ok(a) => buffer.allocation.insert(a),
+            Ok(a) => self.allocation.insert(a),
             Err(e) => {
-                buffer.destroy(ctx);
                 return Err(Error::runtime(format!(
                     "cannot allocate {} bytes for buffer {}: {e}",
                     desc.size, desc.name
                 )));
             }
         };
-        if let Err(e) = super::fault::point("bind_buffer_memory")
+        super::fault::point("bind_buffer_memory")
             .and_then(|_| unsafe { ctx.device.bind_buffer_memory(raw, a.memory(), a.offset()) })
-        {
-            buffer.destroy(ctx);
-            return Err(Error::Vulkan {
+            .map_err(|e| Error::Vulkan {
                 what: format!("vkBindBufferMemory ({})", desc.name),
                 result: e,
-            });
-        }
-        Ok(buffer)
+            })
     }
 
     /// Host-visible memory as bytes (the allocation's whole mapped range may exceed `size`).

@@ -148,6 +148,54 @@ fn version_string(v: u32) -> String {
     )
 }
 
+/// The device `choice` names among `devices`: the first suitable one, an index, or a name.
+fn choose(
+    devices: &[(vk::PhysicalDevice, DeviceReport)],
+    choice: &DeviceChoice,
+) -> Result<(vk::PhysicalDevice, DeviceReport)> {
+    let listing = || {
+        devices
+            .iter()
+            .map(|(_, d)| format!("{}: {}", d.index, d.name))
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    let chosen = match choice {
+        DeviceChoice::First => devices
+            .iter()
+            .find(|(_, d)| d.unsuitable.is_none())
+            .ok_or_else(|| {
+                let why: Vec<String> = devices
+                    .iter()
+                    .map(|(_, d)| format!("{}: {}", d.name, d.unsuitable.as_deref().unwrap_or("ok")))
+                    .collect();
+                Error::runtime(format!(
+                    "no suitable Vulkan device (need Vulkan 1.3 with dynamic rendering and synchronization2): {}",
+                    why.join("; ")
+                ))
+            })?,
+        DeviceChoice::Index(i) => devices.get(*i).ok_or_else(|| {
+            Error::input(format!(
+                "--device {i}: no such device (devices: {})",
+                listing()
+            ))
+        })?,
+        DeviceChoice::Name(n) => {
+            let lower = n.to_lowercase();
+            devices
+                .iter()
+                .find(|(_, d)| d.name.to_lowercase().contains(&lower))
+                .ok_or_else(|| {
+                    Error::input(format!(
+                        "--device {n}: no device name contains it (devices: {})",
+                        listing()
+                    ))
+                })?
+        }
+    };
+    Ok(chosen.clone())
+}
+
 /// Instance, device, queue and allocator: what every GPU object is made from.
 pub struct Context {
     pub device: ash::Device,
@@ -171,31 +219,7 @@ impl Context {
                 "no Vulkan device found: apt-get install mesa-vulkan-drivers (lavapipe, a CPU driver)",
             ));
         }
-        let listing = || {
-            devices
-                .iter()
-                .map(|(_, d)| format!("{}: {}", d.index, d.name))
-                .collect::<Vec<_>>()
-                .join("; ")
-        };
-        let chosen = match choice {
-            DeviceChoice::First => devices.iter().find(|(_, d)| d.unsuitable.is_none()).ok_or_else(|| {
-                Error::runtime(format!(
-                    "no suitable Vulkan device (need Vulkan 1.3 with dynamic rendering and synchronization2): {}",
-                    devices.iter().map(|(_, d)| format!("{}: {}", d.name, d.unsuitable.as_deref().unwrap_or("ok"))).collect::<Vec<_>>().join("; ")
-                ))
-            })?,
-            DeviceChoice::Index(i) => devices.get(*i).ok_or_else(|| {
-                Error::input(format!("--device {i}: no such device (devices: {})", listing()))
-            })?,
-            DeviceChoice::Name(n) => {
-                let lower = n.to_lowercase();
-                devices.iter().find(|(_, d)| d.name.to_lowercase().contains(&lower)).ok_or_else(|| {
-                    Error::input(format!("--device {n}: no device name contains it (devices: {})", listing()))
-                })?
-            }
-        };
-        let (physical, report) = chosen.clone();
+        let (physical, report) = choose(&devices, choice)?;
         if let Some(why) = &report.unsuitable {
             return Err(Error::runtime(format!(
                 "device {} ({}) cannot be used: {why}",

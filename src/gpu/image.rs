@@ -80,6 +80,18 @@ impl Image {
             name: desc.name.to_string(),
             allocation: None,
         };
+        match image.back_and_view(ctx, desc) {
+            Ok(()) => Ok(image),
+            Err(e) => {
+                image.destroy(ctx);
+                Err(e)
+            }
+        }
+    }
+
+    /// Memory for the image, bound, and its view. On an error the caller destroys the image.
+    fn back_and_view(&mut self, ctx: &Context, desc: &ImageDesc) -> Result<()> {
+        let raw = self.raw;
         let requirements = unsafe { ctx.device.get_image_memory_requirements(raw) };
         let allocation = ctx.allocate_memory(
             "image",
@@ -92,44 +104,33 @@ impl Image {
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             },
         );
-        match allocation {
-            Ok(a) => image.allocation = Some(a),
+        let a = match allocation {
+            Ok(a) => self.allocation.insert(a),
             Err(e) => {
-                image.destroy(ctx);
                 return Err(Error::runtime(format!(
                     "cannot allocate {} bytes for image {} ({}x{}): {e}; try a smaller --size",
                     requirements.size, desc.name, desc.width, desc.height
                 )));
             }
-        }
-        let a = image.allocation.as_ref().expect("just set");
-        if let Err(e) = super::fault::point("bind_image_memory")
+        };
+        super::fault::point("bind_image_memory")
             .and_then(|_| unsafe { ctx.device.bind_image_memory(raw, a.memory(), a.offset()) })
-        {
-            image.destroy(ctx);
-            return Err(Error::Vulkan {
+            .map_err(|e| Error::Vulkan {
                 what: format!("vkBindImageMemory ({})", desc.name),
                 result: e,
-            });
-        }
+            })?;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(desc.format)
             .subresource_range(subresource_range(desc.aspect));
-        image.view = match ctx.create(
+        self.view = ctx.create(
             "ImageView",
             format!("vkCreateImageView ({})", desc.name),
             |d| unsafe { d.create_image_view(&view_info, None) },
             || format!("of {} {:?}", super::trace::h(raw), desc.name),
-        ) {
-            Ok(v) => v,
-            Err(e) => {
-                image.destroy(ctx);
-                return Err(e);
-            }
-        };
-        Ok(image)
+        )?;
+        Ok(())
     }
 
     /// Destroy view, image and memory. Safe to call twice.

@@ -63,6 +63,34 @@ impl Variant {
     }
 }
 
+/// The vertex buffer's layout: one interleaved `Vertex` per vertex, its three vectors at the
+/// shaders' input locations (src/interface.rs).
+fn vertex_layout() -> (
+    [vk::VertexInputBindingDescription; 1],
+    [vk::VertexInputAttributeDescription; 3],
+) {
+    let bindings = [vk::VertexInputBindingDescription::default()
+        .binding(0)
+        .stride(size_of::<Vertex>() as u32)
+        .input_rate(vk::VertexInputRate::VERTEX)];
+    let attribute = |location: u32, offset: usize| {
+        vk::VertexInputAttributeDescription::default()
+            .location(location)
+            .binding(0)
+            .format(vk::Format::R32G32B32_SFLOAT)
+            .offset(offset as u32)
+    };
+    let attributes = [
+        attribute(LOCATION_POSITION, std::mem::offset_of!(Vertex, position)),
+        attribute(LOCATION_NORMAL, std::mem::offset_of!(Vertex, normal)),
+        attribute(
+            LOCATION_FACE_NORMAL,
+            std::mem::offset_of!(Vertex, face_normal),
+        ),
+    ];
+    (bindings, attributes)
+}
+
 pub struct Pipelines {
     /// Set 0: the per-frame uniform buffer.
     pub frame_set_layout: vk::DescriptorSetLayout,
@@ -180,25 +208,7 @@ impl Pipelines {
                 .module(frag)
                 .name(c"main"),
         ];
-        let bindings = [vk::VertexInputBindingDescription::default()
-            .binding(0)
-            .stride(size_of::<Vertex>() as u32)
-            .input_rate(vk::VertexInputRate::VERTEX)];
-        let attribute = |location: u32, offset: usize| {
-            vk::VertexInputAttributeDescription::default()
-                .location(location)
-                .binding(0)
-                .format(vk::Format::R32G32B32_SFLOAT)
-                .offset(offset as u32)
-        };
-        let attributes = [
-            attribute(LOCATION_POSITION, std::mem::offset_of!(Vertex, position)),
-            attribute(LOCATION_NORMAL, std::mem::offset_of!(Vertex, normal)),
-            attribute(
-                LOCATION_FACE_NORMAL,
-                std::mem::offset_of!(Vertex, face_normal),
-            ),
-        ];
+        let (bindings, attributes) = vertex_layout();
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);
