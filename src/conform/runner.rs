@@ -267,55 +267,8 @@ fn lane(
                     }
                 }
             }
-            let w = worker.as_mut().expect("spawned");
             let limit = spawner.deadline(&case);
-            let sent = writeln!(w.stdin, "{case}").and_then(|_| w.stdin.flush());
-            let outcome = match sent.map_err(|e| e.to_string()).and_then(|_| {
-                match w.lines.recv_timeout(limit) {
-                    Ok(line) => Ok(line),
-                    Err(RecvTimeoutError::Timeout) => Err("timeout".to_string()),
-                    Err(RecvTimeoutError::Disconnected) => Err("closed".to_string()),
-                }
-            }) {
-                Ok(line) => match serde_json::from_str::<Answer>(&line) {
-                    Ok(a) if a.case == case => Outcome {
-                        case,
-                        status: a.status,
-                        metric: a.metric,
-                        seconds: a.ms / 1e3,
-                    },
-                    _ => {
-                        let why = worker.take().expect("alive").kill();
-                        Outcome {
-                            case,
-                            status: Status::Crash,
-                            metric: format!("garbled answer from the worker ({why})"),
-                            seconds: start.elapsed().as_secs_f64(),
-                        }
-                    }
-                },
-                Err(kind) if kind == "timeout" => {
-                    let why = worker.take().expect("alive").kill();
-                    Outcome {
-                        case,
-                        status: Status::Timeout,
-                        metric: format!(
-                            "no answer within {} s (the worker was stopped: {why})",
-                            limit.as_secs_f64()
-                        ),
-                        seconds: start.elapsed().as_secs_f64(),
-                    }
-                }
-                Err(_) => {
-                    let why = worker.take().expect("alive").kill();
-                    Outcome {
-                        case,
-                        status: Status::Crash,
-                        metric: format!("the worker died during the case ({why})"),
-                        seconds: start.elapsed().as_secs_f64(),
-                    }
-                }
-            };
+            let outcome = ask(&mut worker, case, limit, start);
             if tx.send(outcome).is_err() {
                 break;
             }
@@ -329,6 +282,62 @@ fn lane(
                 .unwrap_or_else(|p| p.into_inner())
                 .push(e);
         }
+    }
+}
+
+/// Why a worker gave no answer.
+enum NoAnswer {
+    Timeout,
+    Closed,
+}
+
+/// Send `case` to the (running) worker and wait up to `limit` for its answer. A worker that
+/// hangs, dies or garbles its answer is stopped, and `worker` left empty for a fresh one.
+fn ask(worker: &mut Option<WorkerProc>, case: String, limit: Duration, start: Instant) -> Outcome {
+    let w = worker.as_mut().expect("spawned");
+    let answer = writeln!(w.stdin, "{case}")
+        .and_then(|_| w.stdin.flush())
+        .map_err(|_| NoAnswer::Closed)
+        .and_then(|_| {
+            w.lines.recv_timeout(limit).map_err(|e| match e {
+                RecvTimeoutError::Timeout => NoAnswer::Timeout,
+                RecvTimeoutError::Disconnected => NoAnswer::Closed,
+            })
+        });
+    let mut stop = || worker.take().expect("alive").kill();
+    let (status, metric) = match answer {
+        Ok(line) => match serde_json::from_str::<Answer>(&line) {
+            Ok(a) if a.case == case => {
+                return Outcome {
+                    case,
+                    status: a.status,
+                    metric: a.metric,
+                    seconds: a.ms / 1e3,
+                };
+            }
+            _ => (
+                Status::Crash,
+                format!("garbled answer from the worker ({})", stop()),
+            ),
+        },
+        Err(NoAnswer::Timeout) => (
+            Status::Timeout,
+            format!(
+                "no answer within {} s (the worker was stopped: {})",
+                limit.as_secs_f64(),
+                stop()
+            ),
+        ),
+        Err(NoAnswer::Closed) => (
+            Status::Crash,
+            format!("the worker died during the case ({})", stop()),
+        ),
+    };
+    Outcome {
+        case,
+        status,
+        metric,
+        seconds: start.elapsed().as_secs_f64(),
     }
 }
 
