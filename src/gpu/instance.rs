@@ -105,16 +105,7 @@ impl Instance {
         let mut layers = Vec::new();
         let mut extensions = Vec::new();
         if validate {
-            let available = unsafe { entry.enumerate_instance_layer_properties() }
-                .ctx("vkEnumerateInstanceLayerProperties")?;
-            let found = available
-                .iter()
-                .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
-            if !found {
-                return Err(Error::runtime(
-                    "validation requested but VK_LAYER_KHRONOS_validation is not installed: apt-get install vulkan-validationlayers",
-                ));
-            }
+            require_validation_layer(&entry)?;
             layers.push(VALIDATION_LAYER.as_ptr());
             extensions.push(ash::ext::debug_utils::NAME.as_ptr());
         }
@@ -154,25 +145,17 @@ impl Instance {
             Err(e) => {
                 // SAFETY: no messenger holds the pointer (instance creation failed).
                 drop(unsafe { Arc::from_raw(log_ptr) });
-                return Err(match e {
-                    vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::runtime(format!(
-                        "no Vulkan 1.3 driver found (vkCreateInstance: {e}): {LOADER_HELP}"
-                    )),
-                    e => Error::Vulkan {
-                        what: "vkCreateInstance".into(),
-                        result: e,
-                    },
-                });
+                return Err(instance_error(e));
             }
         };
+        let with_layer = if validate {
+            ", VK_LAYER_KHRONOS_validation"
+        } else {
+            ""
+        };
         crate::trace!(
-            "create Instance {} (Vulkan 1.3{})",
-            super::trace::h(raw.handle()),
-            if validate {
-                ", VK_LAYER_KHRONOS_validation"
-            } else {
-                ""
-            }
+            "create Instance {} (Vulkan 1.3{with_layer})",
+            super::trace::h(raw.handle())
         );
         let mut instance = Instance {
             entry,
@@ -201,6 +184,34 @@ impl Instance {
 
     pub fn validating(&self) -> bool {
         self.debug.is_some()
+    }
+}
+
+/// The validation layer is installed, or an error that says which package provides it.
+fn require_validation_layer(entry: &ash::Entry) -> Result<()> {
+    let available = unsafe { entry.enumerate_instance_layer_properties() }
+        .ctx("vkEnumerateInstanceLayerProperties")?;
+    if available
+        .iter()
+        .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER))
+    {
+        return Ok(());
+    }
+    Err(Error::runtime(
+        "validation requested but VK_LAYER_KHRONOS_validation is not installed: apt-get install vulkan-validationlayers",
+    ))
+}
+
+/// vkCreateInstance's failure, with what to install when there is no driver at all.
+fn instance_error(e: vk::Result) -> Error {
+    match e {
+        vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::runtime(format!(
+            "no Vulkan 1.3 driver found (vkCreateInstance: {e}): {LOADER_HELP}"
+        )),
+        e => Error::Vulkan {
+            what: "vkCreateInstance".into(),
+            result: e,
+        },
     }
 }
 
