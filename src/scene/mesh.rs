@@ -243,31 +243,11 @@ pub fn torus(rings: u32, sides: u32, minor_radius: f32) -> Mesh {
 /// Load an OBJ file: polygons triangulated, one part per material group.
 fn load_obj(path: &Path) -> Result<Vec<Part>> {
     let shown = path.display().to_string();
-    let meta = std::fs::metadata(path)
-        .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
-    if meta.is_dir() {
-        return Err(Error::input(format!(
-            "{shown}: is a directory, expected an OBJ file"
-        )));
-    }
-    if meta.len() > MAX_OBJ_BYTES {
-        return Err(Error::input(format!(
-            "{shown}: {} bytes; OBJ files of at most {MAX_OBJ_BYTES} bytes are read",
-            meta.len()
-        )));
-    }
-    let bytes = std::fs::read(path)
-        .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
-    let text = std::str::from_utf8(&bytes).map_err(|e| {
-        Error::input(format!(
-            "{shown}: not a text OBJ file (invalid UTF-8 at byte {})",
-            e.valid_up_to()
-        ))
-    })?;
-    super::objcheck::check(text, &shown)?;
+    let text = read_obj_text(path, &shown)?;
+    super::objcheck::check(&text, &shown)?;
     // tobj panics on some malformed MTL lines: check the MTL files the OBJ names first.
     let dir = path.parent().unwrap_or(Path::new("."));
-    for lib in super::objcheck::mtllibs(text) {
+    for lib in super::objcheck::mtllibs(&text) {
         let p = dir.join(&lib);
         if let Ok(mtl) = std::fs::read(&p) {
             let mtl = String::from_utf8_lossy(&mtl);
@@ -287,85 +267,17 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
     })?;
     let (models, materials) =
         loaded.map_err(|e| Error::input(format!("{shown}: not a valid OBJ file: {e}")))?;
-    let materials = match materials {
-        Ok(m) => m,
-        Err(e) => {
-            log::warn!("{shown}: materials not loaded ({e}); the default material applies");
-            Vec::new()
-        }
-    };
+    let materials = materials.unwrap_or_else(|e| {
+        log::warn!("{shown}: materials not loaded ({e}); the default material applies");
+        Vec::new()
+    });
     let mut parts = Vec::new();
     for model in &models {
-        let m = &model.mesh;
-        let count = m.positions.len() / 3;
-        let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
-        if positions.iter().any(|p| !p.is_finite()) {
-            return Err(Error::input(format!(
-                "{shown}: object `{}` has a non-finite position",
-                model.name
-            )));
+        if let Some(mesh) = model_mesh(model, &shown)? {
+            let m = &model.mesh;
+            let material = m.material_id.and_then(|id| materials.get(id)).map(from_mtl);
+            parts.push(Part { mesh, material });
         }
-        let tris: Vec<[u32; 3]> = m
-            .indices
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]])
-            .collect();
-        if let Some(bad) = m.indices.iter().find(|&&i| i as usize >= count) {
-            return Err(Error::input(format!(
-                "{shown}: object `{}` has vertex index {} but only {count} positions",
-                model.name,
-                bad + 1
-            )));
-        }
-        if tris.is_empty() {
-            continue;
-        }
-        let mesh = if !m.normals.is_empty() && m.normal_indices.len() == m.indices.len() {
-            let normals: Vec<Vec3> = m.normals.chunks_exact(3).map(Vec3::from_slice).collect();
-            let mut vertices = Vec::with_capacity(m.indices.len());
-            for (t, tri) in tris.iter().enumerate() {
-                let p = tri.map(|i| positions[i as usize]);
-                let mut n = [Vec3::ZERO; 3];
-                for (k, nk) in n.iter_mut().enumerate() {
-                    let ni = m.normal_indices[t * 3 + k] as usize;
-                    let raw = *normals.get(ni).ok_or_else(|| {
-                        Error::input(format!(
-                            "{shown}: object `{}` has normal index {} out of range",
-                            model.name,
-                            ni + 1
-                        ))
-                    })?;
-                    *nk = raw.try_normalize().unwrap_or(Vec3::ZERO);
-                }
-                let face = face_normal(p[0], p[1], p[2]).unwrap_or(n[0]);
-                for k in 0..3 {
-                    let nk = if n[k] == Vec3::ZERO { face } else { n[k] };
-                    vertices.push(Vertex {
-                        position: p[k].to_array(),
-                        normal: nk.to_array(),
-                        face_normal: face.to_array(),
-                    });
-                }
-            }
-            Mesh { vertices }
-        } else {
-            // Area-weighted smooth normals: the unnormalised cross product's length is twice the area.
-            let mut acc = vec![Vec3::ZERO; count];
-            for tri in &tris {
-                let p = tri.map(|i| positions[i as usize]);
-                let n = (p[1] - p[0]).cross(p[2] - p[0]);
-                for &i in tri {
-                    acc[i as usize] += n;
-                }
-            }
-            let normals: Vec<Vec3> = acc
-                .iter()
-                .map(|n| n.try_normalize().unwrap_or(Vec3::Y))
-                .collect();
-            Mesh::from_indexed(&positions, &normals, &tris)
-        };
-        let material = m.material_id.and_then(|id| materials.get(id)).map(from_mtl);
-        parts.push(Part { mesh, material });
     }
     if parts.is_empty() {
         return Err(Error::input(format!(
@@ -373,6 +285,115 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
         )));
     }
     Ok(parts)
+}
+
+/// The OBJ file's text: a readable file, not a directory, not over the size limit, UTF-8.
+fn read_obj_text(path: &Path, shown: &str) -> Result<String> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
+    if meta.is_dir() {
+        return Err(Error::input(format!(
+            "{shown}: is a directory, expected an OBJ file"
+        )));
+    }
+    if meta.len() > MAX_OBJ_BYTES {
+        return Err(Error::input(format!(
+            "{shown}: {} bytes; OBJ files of at most {MAX_OBJ_BYTES} bytes are read",
+            meta.len()
+        )));
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
+    String::from_utf8(bytes).map_err(|e| {
+        Error::input(format!(
+            "{shown}: not a text OBJ file (invalid UTF-8 at byte {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+/// One OBJ object as a triangle list (None when it has no triangles): its own normals where
+/// the file gives one per corner, else area-weighted smooth normals.
+fn model_mesh(model: &tobj::Model, shown: &str) -> Result<Option<Mesh>> {
+    let m = &model.mesh;
+    let count = m.positions.len() / 3;
+    let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
+    if positions.iter().any(|p| !p.is_finite()) {
+        return Err(Error::input(format!(
+            "{shown}: object `{}` has a non-finite position",
+            model.name
+        )));
+    }
+    let tris: Vec<[u32; 3]> = m
+        .indices
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]])
+        .collect();
+    if let Some(bad) = m.indices.iter().find(|&&i| i as usize >= count) {
+        return Err(Error::input(format!(
+            "{shown}: object `{}` has vertex index {} but only {count} positions",
+            model.name,
+            bad + 1
+        )));
+    }
+    if tris.is_empty() {
+        return Ok(None);
+    }
+    if !m.normals.is_empty() && m.normal_indices.len() == m.indices.len() {
+        return with_file_normals(model, &positions, &tris, shown).map(Some);
+    }
+    // Area-weighted smooth normals: the unnormalised cross product's length is twice the area.
+    let mut acc = vec![Vec3::ZERO; count];
+    for tri in &tris {
+        let p = tri.map(|i| positions[i as usize]);
+        let n = (p[1] - p[0]).cross(p[2] - p[0]);
+        for &i in tri {
+            acc[i as usize] += n;
+        }
+    }
+    let normals: Vec<Vec3> = acc
+        .iter()
+        .map(|n| n.try_normalize().unwrap_or(Vec3::Y))
+        .collect();
+    Ok(Some(Mesh::from_indexed(&positions, &normals, &tris)))
+}
+
+/// A triangle list with the file's per-corner normals; a zero-length normal falls back to the
+/// face normal.
+fn with_file_normals(
+    model: &tobj::Model,
+    positions: &[Vec3],
+    tris: &[[u32; 3]],
+    shown: &str,
+) -> Result<Mesh> {
+    let m = &model.mesh;
+    let normals: Vec<Vec3> = m.normals.chunks_exact(3).map(Vec3::from_slice).collect();
+    let mut vertices = Vec::with_capacity(m.indices.len());
+    for (t, tri) in tris.iter().enumerate() {
+        let p = tri.map(|i| positions[i as usize]);
+        let mut n = [Vec3::ZERO; 3];
+        for (k, nk) in n.iter_mut().enumerate() {
+            let ni = m.normal_indices[t * 3 + k] as usize;
+            let raw = *normals.get(ni).ok_or_else(|| {
+                Error::input(format!(
+                    "{shown}: object `{}` has normal index {} out of range",
+                    model.name,
+                    ni + 1
+                ))
+            })?;
+            *nk = raw.try_normalize().unwrap_or(Vec3::ZERO);
+        }
+        let face = face_normal(p[0], p[1], p[2]).unwrap_or(n[0]);
+        for k in 0..3 {
+            let nk = if n[k] == Vec3::ZERO { face } else { n[k] };
+            vertices.push(Vertex {
+                position: p[k].to_array(),
+                normal: nk.to_array(),
+                face_normal: face.to_array(),
+            });
+        }
+    }
+    Ok(Mesh { vertices })
 }
 
 /// MTL to material: Ka, Kd, Ks, Ke, Ns, d -> ambient, diffuse, specular, emission, shininess, alpha.
