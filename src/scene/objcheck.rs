@@ -5,7 +5,8 @@ use crate::error::{Error, Result};
 
 /// Check the statements litmus uses (v, vn, vt, f); others are left to tobj, which ignores them.
 pub fn check(text: &str, file: &str) -> Result<()> {
-    let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    // Elements defined so far: v, vt, vn (faces may only refer back to these).
+    let mut defined = [0i64; 3];
     let mut faces = 0usize;
     for (i, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
@@ -13,37 +14,14 @@ pub fn check(text: &str, file: &str) -> Result<()> {
         let mut words = line.split_whitespace();
         let Some(kw) = words.next() else { continue };
         let rest: Vec<&str> = words.collect();
-        let numbers = |need: usize, what: &str| -> Result<()> {
-            if rest.len() < need {
-                return Err(err(format!(
-                    "`{kw}` needs {need} numbers ({what}), found {}",
-                    rest.len()
-                )));
-            }
-            for w in &rest[..need] {
-                match w.parse::<f64>() {
-                    Ok(x) if x.is_finite() && x.abs() < 1e30 => {}
-                    _ => {
-                        return Err(err(format!(
-                            "`{kw}`: expected a finite number, found `{w}`"
-                        )));
-                    }
-                }
-            }
-            Ok(())
-        };
         match kw {
-            "v" => {
-                numbers(3, "x y z")?;
-                v += 1;
-            }
-            "vn" => {
-                numbers(3, "x y z")?;
-                vn += 1;
+            "v" | "vn" => {
+                numbers(kw, &rest, 3, "x y z").map_err(err)?;
+                defined[if kw == "v" { 0 } else { 2 }] += 1;
             }
             "vt" => {
-                numbers(1, "u [v [w]]")?;
-                vt += 1;
+                numbers(kw, &rest, 1, "u [v [w]]").map_err(err)?;
+                defined[1] += 1;
             }
             "f" => {
                 if rest.len() < 3 {
@@ -53,48 +31,7 @@ pub fn check(text: &str, file: &str) -> Result<()> {
                     )));
                 }
                 for corner in &rest {
-                    let parts: Vec<&str> = corner.split('/').collect();
-                    if parts.len() > 3 || parts[0].is_empty() {
-                        return Err(err(format!(
-                            "malformed face vertex `{corner}`: expected v, v/vt, v//vn or v/vt/vn"
-                        )));
-                    }
-                    for (k, (p, count, what)) in [
-                        (parts[0], v, "vertex"),
-                        (
-                            parts.get(1).copied().unwrap_or(""),
-                            vt,
-                            "texture coordinate",
-                        ),
-                        (parts.get(2).copied().unwrap_or(""), vn, "normal"),
-                    ]
-                    .into_iter()
-                    .enumerate()
-                    {
-                        if p.is_empty() && k > 0 {
-                            continue;
-                        }
-                        let idx: i64 = p.parse().map_err(|_| {
-                            err(format!(
-                                "malformed face vertex `{corner}`: `{p}` is not an index"
-                            ))
-                        })?;
-                        // OBJ indices start at 1; negative ones count back from the last defined.
-                        let ok = if idx > 0 {
-                            idx <= count
-                        } else {
-                            idx < 0 && -idx <= count
-                        };
-                        if !ok {
-                            return Err(err(if idx == 0 {
-                                format!("face {what} index 0: OBJ indices start at 1")
-                            } else {
-                                format!(
-                                    "face {what} index {idx} out of range: {count} defined so far"
-                                )
-                            }));
-                        }
-                    }
+                    face_corner(corner, defined).map_err(err)?;
                 }
                 faces += 1;
             }
@@ -105,6 +42,61 @@ pub fn check(text: &str, file: &str) -> Result<()> {
         return Err(Error::input(format!(
             "{file}: the OBJ file has no faces (`f` lines)"
         )));
+    }
+    Ok(())
+}
+
+/// The first `need` words after keyword `kw` are finite numbers (`what` names them).
+fn numbers(kw: &str, rest: &[&str], need: usize, what: &str) -> std::result::Result<(), String> {
+    if rest.len() < need {
+        return Err(format!(
+            "`{kw}` needs {need} numbers ({what}), found {}",
+            rest.len()
+        ));
+    }
+    for w in &rest[..need] {
+        match w.parse::<f64>() {
+            Ok(x) if x.is_finite() && x.abs() < 1e30 => {}
+            _ => return Err(format!("`{kw}`: expected a finite number, found `{w}`")),
+        }
+    }
+    Ok(())
+}
+
+/// One face corner `v`, `v/vt`, `v//vn` or `v/vt/vn`, each index referring to an element
+/// already defined (`defined`: v, vt, vn counts).
+fn face_corner(corner: &str, defined: [i64; 3]) -> std::result::Result<(), String> {
+    let parts: Vec<&str> = corner.split('/').collect();
+    if parts.len() > 3 || parts[0].is_empty() {
+        return Err(format!(
+            "malformed face vertex `{corner}`: expected v, v/vt, v//vn or v/vt/vn"
+        ));
+    }
+    for (k, what) in ["vertex", "texture coordinate", "normal"]
+        .into_iter()
+        .enumerate()
+    {
+        let p = parts.get(k).copied().unwrap_or("");
+        if p.is_empty() && k > 0 {
+            continue;
+        }
+        let idx: i64 = p
+            .parse()
+            .map_err(|_| format!("malformed face vertex `{corner}`: `{p}` is not an index"))?;
+        let count = defined[k];
+        // OBJ indices start at 1; negative ones count back from the last defined.
+        let ok = if idx > 0 {
+            idx <= count
+        } else {
+            idx < 0 && -idx <= count
+        };
+        if !ok {
+            return Err(if idx == 0 {
+                format!("face {what} index 0: OBJ indices start at 1")
+            } else {
+                format!("face {what} index {idx} out of range: {count} defined so far")
+            });
+        }
     }
     Ok(())
 }
