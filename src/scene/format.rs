@@ -774,6 +774,59 @@ impl Cx<'_> {
         Ok(anim)
     }
 
+    /// A procedural mesh `shape` from its (already name-checked) parameters.
+    fn procedural(
+        &self,
+        shape: &str,
+        params: &toml::Table,
+        span: Range<usize>,
+        key: &str,
+    ) -> Result<MeshSource> {
+        let int = |name: &str, default: u32, lo: u32, hi: u32| -> Result<u32> {
+            match params.get(name) {
+                None => Ok(default),
+                Some(toml::Value::Integer(i)) if (lo as i64..=hi as i64).contains(i) => {
+                    Ok(*i as u32)
+                }
+                Some(other) => Err(self.err(
+                    span.clone(),
+                    &format!("{key}.{shape}.{name}"),
+                    format!("expected an integer in {lo}..={hi}, found {other}"),
+                )),
+            }
+        };
+        Ok(match shape {
+            "sphere" => MeshSource::Sphere {
+                stacks: int("stacks", 16, 2, 1 << 16)?,
+                slices: int("slices", 32, 3, 1 << 16)?,
+            },
+            "plane" => MeshSource::Plane {
+                divisions: int("divisions", 8, 1, 1 << 12)?,
+            },
+            "cube" => MeshSource::Cube,
+            _ => {
+                let minor_radius = match params.get("minor_radius") {
+                    None => 0.3,
+                    Some(x) => match as_f64(x) {
+                        Some(r) if r > 0.0 && r < 1.0 => r as f32,
+                        _ => {
+                            return Err(self.err(
+                                span,
+                                &format!("{key}.torus.minor_radius"),
+                                format!("expected a number with 0 < minor_radius < 1, found {x}"),
+                            ));
+                        }
+                    },
+                };
+                MeshSource::Torus {
+                    rings: int("rings", 32, 3, 1 << 16)?,
+                    sides: int("sides", 16, 3, 1 << 16)?,
+                    minor_radius,
+                }
+            }
+        })
+    }
+
     fn mesh(&self, v: &Spanned<toml::Value>, key: &str) -> Result<MeshSource> {
         let span = v.span();
         const SHAPES: &str = "a path to an OBJ file, or one of { sphere = { stacks, slices } }, { plane = { divisions } }, { cube = {} }, { torus = { rings, sides, minor_radius } }";
@@ -817,49 +870,7 @@ impl Cx<'_> {
                 format!("unknown parameter: `{shape}` takes {expected}"),
             ));
         }
-        let int = |name: &str, default: u32, lo: u32, hi: u32| -> Result<u32> {
-            match params.get(name) {
-                None => Ok(default),
-                Some(toml::Value::Integer(i)) if (lo as i64..=hi as i64).contains(i) => {
-                    Ok(*i as u32)
-                }
-                Some(other) => Err(self.err(
-                    span.clone(),
-                    &format!("{key}.{shape}.{name}"),
-                    format!("expected an integer in {lo}..={hi}, found {other}"),
-                )),
-            }
-        };
-        let source = match shape.as_str() {
-            "sphere" => MeshSource::Sphere {
-                stacks: int("stacks", 16, 2, 1 << 16)?,
-                slices: int("slices", 32, 3, 1 << 16)?,
-            },
-            "plane" => MeshSource::Plane {
-                divisions: int("divisions", 8, 1, 1 << 12)?,
-            },
-            "cube" => MeshSource::Cube,
-            _ => {
-                let minor_radius = match params.get("minor_radius") {
-                    None => 0.3,
-                    Some(x) => match as_f64(x) {
-                        Some(r) if r > 0.0 && r < 1.0 => r as f32,
-                        _ => {
-                            return Err(self.err(
-                                span,
-                                &format!("{key}.torus.minor_radius"),
-                                format!("expected a number with 0 < minor_radius < 1, found {x}"),
-                            ));
-                        }
-                    },
-                };
-                MeshSource::Torus {
-                    rings: int("rings", 32, 3, 1 << 16)?,
-                    sides: int("sides", 16, 3, 1 << 16)?,
-                    minor_radius,
-                }
-            }
-        };
+        let source = self.procedural(shape, params, span.clone(), key)?;
         let tris = source.procedural_triangles().unwrap_or(0);
         if tris > MAX_TRIANGLES {
             return Err(self.err(
