@@ -49,6 +49,11 @@ pub const SHININESS: Limit = Limit {
     ok: |x| (0.0..=128.0).contains(&x),
     expected: "a number in 0..=128",
 };
+/// An orbit's angle over the whole animation, degrees (either way round).
+pub const ORBIT_DEGREES: Limit = Limit {
+    ok: |x| x.abs() <= 1e6,
+    expected: "degrees",
+};
 /// One attenuation factor (constant, linear or quadratic); not all three may be 0.
 pub const ATTENUATION: Limit = Limit {
     ok: |x| (0.0..1e30).contains(&x),
