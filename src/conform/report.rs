@@ -235,6 +235,29 @@ fn has_images(out: &Path, case: &str) -> bool {
         .all(|f| d.join(f).is_file())
 }
 
+/// Each case with images, failures first then the rest by name: reference, result, difference.
+fn image_sections(rows: &[Row], out: &Path) -> String {
+    // Failures first, then the rest, each by name.
+    let mut s = String::new();
+    let mut with_images: Vec<&Row> = rows.iter().filter(|r| has_images(out, &r.case)).collect();
+    with_images.sort_by_key(|r| (!r.status.is_unexpected(), r.case.clone()));
+    if !with_images.is_empty() {
+        s += "<h2>Images: reference (CPU model), result (device), difference</h2>\n";
+        for r in with_images {
+            let d = format!("images/{}", r.case);
+            s += &format!(
+                "<section id=\"{c}\" data-status=\"{st}\"><h3>{c} <span class=\"{st}\">{st}</span></h3>\n\
+<div class=\"row\"><figure><img src=\"{d}/reference.png\" alt=\"reference\"><figcaption>reference (CPU model)</figcaption></figure>\
+<figure><img src=\"{d}/result.png\" alt=\"result\"><figcaption>result (device)</figcaption></figure>\
+<figure><img src=\"{d}/diff.png\" alt=\"difference\"><figcaption>difference: blue 1, cyan 2, green 3-4, yellow 5-16, red more, magenta coverage</figcaption></figure></div></section>\n",
+                c = xml(&r.case),
+                st = r.status.name()
+            );
+        }
+    }
+    s
+}
+
 pub fn report_html(rows: &[Row], meta: &Meta, out: &Path) -> String {
     let c = counts(rows);
     let mut s = String::from(
@@ -297,23 +320,7 @@ section{margin-top:1.5em}\n</style></head><body>\n",
         );
     }
     s += "</tbody></table>\n";
-    // Failures first, then the rest, each by name.
-    let mut with_images: Vec<&Row> = rows.iter().filter(|r| has_images(out, &r.case)).collect();
-    with_images.sort_by_key(|r| (!r.status.is_unexpected(), r.case.clone()));
-    if !with_images.is_empty() {
-        s += "<h2>Images: reference (CPU model), result (device), difference</h2>\n";
-        for r in with_images {
-            let d = format!("images/{}", r.case);
-            s += &format!(
-                "<section id=\"{c}\" data-status=\"{st}\"><h3>{c} <span class=\"{st}\">{st}</span></h3>\n\
-<div class=\"row\"><figure><img src=\"{d}/reference.png\" alt=\"reference\"><figcaption>reference (CPU model)</figcaption></figure>\
-<figure><img src=\"{d}/result.png\" alt=\"result\"><figcaption>result (device)</figcaption></figure>\
-<figure><img src=\"{d}/diff.png\" alt=\"difference\"><figcaption>difference: blue 1, cyan 2, green 3-4, yellow 5-16, red more, magenta coverage</figcaption></figure></div></section>\n",
-                c = xml(&r.case),
-                st = r.status.name()
-            );
-        }
-    }
+    s += &image_sections(rows, out);
     s += "<script>\nfor (const b of document.querySelectorAll('#filters button')) b.onclick = () => {\n\
   for (const o of document.querySelectorAll('#filters button')) o.classList.toggle('on', o === b);\n\
   const want = b.dataset.status;\n\
