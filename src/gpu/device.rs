@@ -58,85 +58,96 @@ pub struct DeviceReport {
 pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceReport)>> {
     let i = &instance.raw;
     let devices = unsafe { i.enumerate_physical_devices() }.ctx("vkEnumeratePhysicalDevices")?;
-    let mut out = Vec::new();
-    for (index, pd) in devices.into_iter().enumerate() {
-        let props = unsafe { i.get_physical_device_properties(pd) };
-        let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
-        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
-        unsafe { i.get_physical_device_properties2(pd, &mut props2) };
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
-        unsafe { i.get_physical_device_features2(pd, &mut f2) };
-        let features = f2.features;
-        let queues = unsafe { i.get_physical_device_queue_family_properties(pd) };
-        let queue_family = queues
-            .iter()
-            .position(|q| q.queue_flags.contains(vk::QueueFlags::GRAPHICS))
-            .map(|q| q as u32);
-        let timestamps = queue_family.is_some_and(|q| queues[q as usize].timestamp_valid_bits > 0)
-            && props.limits.timestamp_compute_and_graphics == vk::TRUE;
-        let v = props.api_version;
-        let name = props
-            .device_name_as_c_str()
-            .unwrap_or(c"?")
+    Ok(devices
+        .into_iter()
+        .enumerate()
+        .map(|(index, pd)| (pd, describe(i, index, pd)))
+        .collect())
+}
+
+/// What litmus needs to know of one physical device.
+fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceReport {
+    let props = unsafe { i.get_physical_device_properties(pd) };
+    let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+    unsafe { i.get_physical_device_properties2(pd, &mut props2) };
+    let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+    unsafe { i.get_physical_device_features2(pd, &mut f2) };
+    let features = f2.features;
+    let queues = unsafe { i.get_physical_device_queue_family_properties(pd) };
+    let queue_family = queues
+        .iter()
+        .position(|q| q.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+        .map(|q| q as u32);
+    let timestamps = queue_family.is_some_and(|q| queues[q as usize].timestamp_valid_bits > 0)
+        && props.limits.timestamp_compute_and_graphics == vk::TRUE;
+    let name = props
+        .device_name_as_c_str()
+        .unwrap_or(c"?")
+        .to_string_lossy()
+        .into_owned();
+    let driver = format!(
+        "{} {}",
+        driver_props
+            .driver_name_as_c_str()
+            .unwrap_or(c"")
+            .to_string_lossy(),
+        driver_props
+            .driver_info_as_c_str()
+            .unwrap_or(c"")
             .to_string_lossy()
-            .into_owned();
-        let driver = format!(
-            "{} {}",
-            driver_props
-                .driver_name_as_c_str()
-                .unwrap_or(c"")
-                .to_string_lossy(),
-            driver_props
-                .driver_info_as_c_str()
-                .unwrap_or(c"")
-                .to_string_lossy()
-        );
-        let format_ok = |f: vk::Format, need: vk::FormatFeatureFlags| {
-            let p = unsafe { i.get_physical_device_format_properties(pd, f) };
-            p.optimal_tiling_features.contains(need)
-        };
-        let unsuitable = if v < vk::API_VERSION_1_3 {
-            Some(format!("Vulkan {} < 1.3", version_string(v)))
-        } else if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
-            Some("no dynamicRendering or synchronization2".to_string())
-        } else if queue_family.is_none() {
-            Some("no graphics queue".to_string())
-        } else if !format_ok(
-            COLOR_FORMAT,
-            vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC,
-        ) {
-            Some("R8G8B8A8_UNORM is not a color attachment".to_string())
-        } else if !format_ok(
-            DEPTH_FORMAT,
-            vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT,
-        ) {
-            Some("D32_SFLOAT is not a depth attachment".to_string())
-        } else {
-            None
-        };
-        let kind = format!("{:?}", props.device_type)
+    );
+    let unsuitable = why_unsuitable(i, pd, props.api_version, &f13, queue_family);
+    DeviceReport {
+        index,
+        name,
+        kind: format!("{:?}", props.device_type)
             .to_lowercase()
-            .replace('_', " ");
-        out.push((
-            pd,
-            DeviceReport {
-                index,
-                name,
-                kind,
-                api_version: version_string(v),
-                driver: driver.trim().to_string(),
-                limits: props.limits,
-                dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
-                synchronization2: f13.synchronization2 == vk::TRUE,
-                pipeline_statistics: features.pipeline_statistics_query == vk::TRUE,
-                timestamps,
-                queue_family,
-                unsuitable,
-            },
-        ));
+            .replace('_', " "),
+        api_version: version_string(props.api_version),
+        driver: driver.trim().to_string(),
+        limits: props.limits,
+        dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
+        synchronization2: f13.synchronization2 == vk::TRUE,
+        pipeline_statistics: features.pipeline_statistics_query == vk::TRUE,
+        timestamps,
+        queue_family,
+        unsuitable,
     }
-    Ok(out)
+}
+
+/// Why litmus cannot render on the device, if it cannot.
+fn why_unsuitable(
+    i: &ash::Instance,
+    pd: vk::PhysicalDevice,
+    api: u32,
+    f13: &vk::PhysicalDeviceVulkan13Features,
+    queue_family: Option<u32>,
+) -> Option<String> {
+    let format_ok = |f: vk::Format, need: vk::FormatFeatureFlags| {
+        let p = unsafe { i.get_physical_device_format_properties(pd, f) };
+        p.optimal_tiling_features.contains(need)
+    };
+    if api < vk::API_VERSION_1_3 {
+        Some(format!("Vulkan {} < 1.3", version_string(api)))
+    } else if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
+        Some("no dynamicRendering or synchronization2".to_string())
+    } else if queue_family.is_none() {
+        Some("no graphics queue".to_string())
+    } else if !format_ok(
+        COLOR_FORMAT,
+        vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC,
+    ) {
+        Some("R8G8B8A8_UNORM is not a color attachment".to_string())
+    } else if !format_ok(
+        DEPTH_FORMAT,
+        vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT,
+    ) {
+        Some("D32_SFLOAT is not a depth attachment".to_string())
+    } else {
+        None
+    }
 }
 
 fn version_string(v: u32) -> String {
