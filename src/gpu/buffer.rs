@@ -4,6 +4,8 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
+use std::sync::Arc;
+
 use super::device::Context;
 use crate::error::{Error, Result, VkContext};
 
@@ -15,11 +17,14 @@ pub struct BufferDesc<'a> {
     pub location: MemoryLocation,
 }
 
+/// A buffer and its memory, released on drop.
 pub struct Buffer {
     pub raw: vk::Buffer,
     pub size: u64,
     pub name: String,
     allocation: Option<Allocation>,
+    /// The context that made it (None for a placeholder).
+    ctx: Option<Arc<Context>>,
 }
 
 impl Buffer {
@@ -30,10 +35,11 @@ impl Buffer {
             size: 0,
             name: String::new(),
             allocation: None,
+            ctx: None,
         }
     }
 
-    pub fn new(ctx: &Context, desc: &BufferDesc) -> Result<Buffer> {
+    pub fn new(ctx: &Arc<Context>, desc: &BufferDesc) -> Result<Buffer> {
         let info = vk::BufferCreateInfo::default()
             .size(desc.size)
             .usage(desc.usage)
@@ -49,20 +55,16 @@ impl Buffer {
                 )
             },
         )?;
-        // From here on, an error destroys what was made (`destroy` skips what was not).
+        // From here on, an error drops the buffer, which destroys what was made.
         let mut buffer = Buffer {
             raw,
             size: desc.size,
             name: desc.name.to_string(),
             allocation: None,
+            ctx: Some(ctx.clone()),
         };
-        match buffer.back(ctx, desc) {
-            Ok(()) => Ok(buffer),
-            Err(e) => {
-                buffer.destroy(ctx);
-                Err(e)
-            }
-        }
+        buffer.back(ctx, desc)?;
+        Ok(buffer)
     }
 
     /// Memory for the buffer, bound. On an error the caller destroys the buffer.
@@ -145,9 +147,12 @@ impl Buffer {
             }
         }
     }
+}
 
-    /// Destroy the buffer and free its memory. Safe to call twice.
-    pub fn destroy(&mut self, ctx: &Context) {
+impl Drop for Buffer {
+    /// Free the memory, then destroy the buffer.
+    fn drop(&mut self) {
+        let Some(ctx) = self.ctx.take() else { return };
         if let Some(a) = self.allocation.take() {
             ctx.free_memory("buffer", self.raw, &self.name, a);
         }

@@ -5,9 +5,12 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::buffer::{Buffer, BufferDesc};
+use std::sync::Arc;
+
 use super::device::{Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
 use super::image::{Image, ImageDesc};
 use super::layout::{FrameUniforms, MaterialUniforms};
+use super::owned::{CommandBuffer, Owned};
 use super::trace::h;
 use crate::error::{Result, VkContext};
 
@@ -23,24 +26,27 @@ pub const PIPELINE_STATISTICS: vk::QueryPipelineStatisticFlags =
             | vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS.as_raw(),
     );
 
+/// Everything one frame in flight owns. Fields drop in declaration order, the reverse of the
+/// order they are made in, so a slot releases itself (the caller waits for its fence first).
 pub struct FrameSlot {
-    pub color: Image,
-    pub depth: Image,
+    /// Pipeline statistics of the frame's draws (where the device has pipelineStatisticsQuery).
+    pub statistics: Option<Owned<vk::QueryPool>>,
+    pub timestamps: Option<Owned<vk::QueryPool>>,
+    pub fence: Owned<vk::Fence>,
+    pub cmd: CommandBuffer,
+    /// Descriptor sets go with their pool.
+    pub frame_set: vk::DescriptorSet,
+    pub material_sets: Vec<vk::DescriptorSet>,
+    /// Every material's uniforms, `material_stride` bytes apart.
+    pub material_ubo: Buffer,
+    pub frame_ubo: Buffer,
     /// Host-visible copy of the color target, `row_pitch` bytes per row.
     pub readback: Buffer,
     pub row_pitch: u64,
     /// Host-visible copy of the depth target (f32 per pixel, tightly packed), when asked for.
     pub depth_readback: Option<Buffer>,
-    pub frame_ubo: Buffer,
-    /// Every material's uniforms, `material_stride` bytes apart.
-    pub material_ubo: Buffer,
-    pub frame_set: vk::DescriptorSet,
-    pub material_sets: Vec<vk::DescriptorSet>,
-    pub cmd: vk::CommandBuffer,
-    pub fence: vk::Fence,
-    pub timestamps: vk::QueryPool,
-    /// Pipeline statistics of the frame's draws (where the device has pipelineStatisticsQuery).
-    pub statistics: vk::QueryPool,
+    pub depth: Image,
+    pub color: Image,
     /// Submitted and not yet collected.
     pub in_flight: bool,
 }
@@ -73,227 +79,236 @@ fn write(
 }
 
 impl FrameSlot {
-    /// Create the slot's objects one by one; on an error everything made so far is destroyed.
-    pub fn new(ctx: &Context, d: &SlotDesc) -> Result<FrameSlot> {
-        let mut slot = FrameSlot {
-            color: Image::null(),
-            depth: Image::null(),
-            readback: Buffer::null(),
-            row_pitch: 0,
-            depth_readback: None,
-            frame_ubo: Buffer::null(),
-            material_ubo: Buffer::null(),
-            frame_set: vk::DescriptorSet::null(),
-            material_sets: Vec::new(),
-            cmd: vk::CommandBuffer::null(),
-            fence: vk::Fence::null(),
-            timestamps: vk::QueryPool::null(),
-            statistics: vk::QueryPool::null(),
-            in_flight: false,
-        };
-        match slot.fill(ctx, d) {
-            Ok(()) => Ok(slot),
-            Err(e) => {
-                slot.destroy(ctx, d.command_pool);
-                Err(e)
-            }
-        }
+    pub fn timestamp_pool(&self) -> Option<vk::QueryPool> {
+        self.timestamps.as_ref().map(Owned::raw)
     }
 
-    /// Make the slot's objects in order; on an error the caller destroys what was made.
-    fn fill(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
-        self.fill_targets(ctx, d)?;
-        self.fill_uniforms(ctx, d)?;
-        self.fill_commands(ctx, d)
+    pub fn statistics_pool(&self) -> Option<vk::QueryPool> {
+        self.statistics.as_ref().map(Owned::raw)
     }
 
-    /// The color and depth targets and the host-visible buffers they are copied into.
-    fn fill_targets(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
+    /// Make the slot's objects one after another; on an error those made so far are dropped,
+    /// which destroys them.
+    pub fn new(ctx: &Arc<Context>, d: &SlotDesc) -> Result<FrameSlot> {
         let i = d.index;
-        self.color = Image::new(
+        let (color, depth) = targets(ctx, d)?;
+        let (readback, row_pitch, depth_readback) = readbacks(ctx, d)?;
+        let (frame_ubo, material_ubo) = uniform_buffers(ctx, d)?;
+        let (frame_set, material_sets) = descriptor_sets(ctx, d, &frame_ubo, &material_ubo)?;
+        let cmd = CommandBuffer::allocate(ctx, d.command_pool, &format!("slot{i}"))?;
+        let fence = Owned::create(
             ctx,
-            &ImageDesc {
-                name: &format!("slot{i} color target"),
-                width: d.width,
-                height: d.height,
-                format: d.color_format,
-                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-                aspect: vk::ImageAspectFlags::COLOR,
-            },
-        )?;
-        self.depth = Image::new(
-            ctx,
-            &ImageDesc {
-                name: &format!("slot{i} depth target"),
-                width: d.width,
-                height: d.height,
-                format: DEPTH_FORMAT,
-                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                    | vk::ImageUsageFlags::TRANSFER_SRC,
-                aspect: vk::ImageAspectFlags::DEPTH,
-            },
-        )?;
-        // Rows padded to the device's preferred copy pitch; the reader honours it.
-        let align = ctx
-            .limits()
-            .optimal_buffer_copy_row_pitch_alignment
-            .max(4)
-            .next_power_of_two();
-        let texel = if d.color_format == HDR_COLOR_FORMAT {
-            16
-        } else {
-            4
-        };
-        self.row_pitch = (d.width as u64 * texel).div_ceil(align) * align;
-        self.readback = Buffer::new(
-            ctx,
-            &BufferDesc {
-                name: &format!("slot{i} readback"),
-                size: self.row_pitch * d.height as u64,
-                usage: vk::BufferUsageFlags::TRANSFER_DST,
-                location: MemoryLocation::GpuToCpu,
-            },
-        )?;
-        if d.depth {
-            self.depth_readback = Some(Buffer::new(
-                ctx,
-                &BufferDesc {
-                    name: &format!("slot{i} depth readback"),
-                    size: 4 * d.width as u64 * d.height as u64,
-                    usage: vk::BufferUsageFlags::TRANSFER_DST,
-                    location: MemoryLocation::GpuToCpu,
-                },
-            )?);
-        }
-        Ok(())
-    }
-
-    /// The uniform buffers and the descriptor sets that point at them.
-    fn fill_uniforms(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
-        let i = d.index;
-        self.frame_ubo = Buffer::new(
-            ctx,
-            &BufferDesc {
-                name: &format!("slot{i} frame uniforms"),
-                size: size_of::<FrameUniforms>() as u64,
-                usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
-                location: MemoryLocation::CpuToGpu,
-            },
-        )?;
-        self.material_ubo = Buffer::new(
-            ctx,
-            &BufferDesc {
-                name: &format!("slot{i} material uniforms"),
-                size: d.material_stride * d.materials as u64,
-                usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
-                location: MemoryLocation::CpuToGpu,
-            },
-        )?;
-
-        let mut layouts = vec![d.frame_set_layout];
-        layouts.extend(std::iter::repeat_n(d.material_set_layout, d.materials));
-        let info = vk::DescriptorSetAllocateInfo::default()
-            .descriptor_pool(d.descriptor_pool)
-            .set_layouts(&layouts);
-        let sets = super::fault::point("allocate_descriptor_sets")
-            .and_then(|_| unsafe { ctx.device.allocate_descriptor_sets(&info) })
-            .ctx(format!("vkAllocateDescriptorSets (slot{i})"))?;
-        self.frame_set = sets[0];
-        self.material_sets = sets[1..].to_vec();
-        for (k, s) in sets.iter().enumerate() {
-            crate::trace!(
-                "allocate DescriptorSet {} from pool {} (slot{i} {})",
-                h(*s),
-                h(d.descriptor_pool),
-                if k == 0 {
-                    "frame uniforms".to_string()
-                } else {
-                    format!("material {}", k - 1)
-                }
-            );
-        }
-        let frame_info = [vk::DescriptorBufferInfo::default()
-            .buffer(self.frame_ubo.raw)
-            .offset(0)
-            .range(size_of::<FrameUniforms>() as u64)];
-        let material_infos: Vec<[vk::DescriptorBufferInfo; 1]> = (0..d.materials)
-            .map(|m| {
-                [vk::DescriptorBufferInfo::default()
-                    .buffer(self.material_ubo.raw)
-                    .offset(m as u64 * d.material_stride)
-                    .range(size_of::<MaterialUniforms>() as u64)]
-            })
-            .collect();
-        let mut writes = vec![write(self.frame_set, &frame_info)];
-        writes.extend(
-            self.material_sets
-                .iter()
-                .zip(&material_infos)
-                .map(|(&s, info)| write(s, info)),
-        );
-        unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
-        crate::trace!(
-            "update DescriptorSets: {} uniform-buffer writes (slot{i})",
-            writes.len()
-        );
-        Ok(())
-    }
-
-    /// The command buffer, its fence, and the query pools the device supports.
-    fn fill_commands(&mut self, ctx: &Context, d: &SlotDesc) -> Result<()> {
-        let i = d.index;
-        self.cmd = ctx.allocate_command_buffer(d.command_pool, &format!("slot{i}"))?;
-        self.fence = ctx.create(
             "Fence",
             format!("vkCreateFence (slot{i})"),
             |d| unsafe { d.create_fence(&vk::FenceCreateInfo::default(), None) },
             || format!("(slot{i})"),
+            |d, f| unsafe { d.destroy_fence(f, None) },
         )?;
-        if ctx.report.pipeline_statistics {
-            let info = vk::QueryPoolCreateInfo::default()
-                .query_type(vk::QueryType::PIPELINE_STATISTICS)
-                .query_count(1)
-                .pipeline_statistics(PIPELINE_STATISTICS);
-            self.statistics = ctx.create(
-                "QueryPool",
-                format!("vkCreateQueryPool (slot{i} pipeline statistics)"),
-                |d| unsafe { d.create_query_pool(&info, None) },
-                || format!("pipeline statistics {PIPELINE_STATISTICS:?} (slot{i})"),
-            )?;
-        }
-        if ctx.report.timestamps {
-            let info = vk::QueryPoolCreateInfo::default()
-                .query_type(vk::QueryType::TIMESTAMP)
-                .query_count(TIMESTAMPS);
-            self.timestamps = ctx.create(
-                "QueryPool",
-                format!("vkCreateQueryPool (slot{i} timestamps)"),
-                |d| unsafe { d.create_query_pool(&info, None) },
-                || format!("{TIMESTAMPS} timestamps (slot{i})"),
-            )?;
-        }
-        Ok(())
+        let (statistics, timestamps) = query_pools(ctx, i)?;
+        Ok(FrameSlot {
+            statistics,
+            timestamps,
+            fence,
+            cmd,
+            frame_set,
+            material_sets,
+            material_ubo,
+            frame_ubo,
+            readback,
+            row_pitch,
+            depth_readback,
+            depth,
+            color,
+            in_flight: false,
+        })
     }
+}
 
-    /// Destroy every object of the slot. The caller has made sure the GPU is done with it.
-    pub fn destroy(&mut self, ctx: &Context, command_pool: vk::CommandPool) {
-        unsafe {
-            for pool in [&mut self.statistics, &mut self.timestamps] {
-                ctx.destroy("QueryPool", pool, "", |d, p| d.destroy_query_pool(p, None));
+/// The color and depth targets.
+fn targets(ctx: &Arc<Context>, d: &SlotDesc) -> Result<(Image, Image)> {
+    let i = d.index;
+    let color = Image::new(
+        ctx,
+        &ImageDesc {
+            name: &format!("slot{i} color target"),
+            width: d.width,
+            height: d.height,
+            format: d.color_format,
+            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            aspect: vk::ImageAspectFlags::COLOR,
+        },
+    )?;
+    let depth = Image::new(
+        ctx,
+        &ImageDesc {
+            name: &format!("slot{i} depth target"),
+            width: d.width,
+            height: d.height,
+            format: DEPTH_FORMAT,
+            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSFER_SRC,
+            aspect: vk::ImageAspectFlags::DEPTH,
+        },
+    )?;
+    Ok((color, depth))
+}
+
+/// The host-visible buffers the targets are copied into, and the color rows' pitch.
+fn readbacks(ctx: &Arc<Context>, d: &SlotDesc) -> Result<(Buffer, u64, Option<Buffer>)> {
+    let i = d.index;
+    // Rows padded to the device's preferred copy pitch; the reader honours it.
+    let align = ctx
+        .limits()
+        .optimal_buffer_copy_row_pitch_alignment
+        .max(4)
+        .next_power_of_two();
+    let texel = if d.color_format == HDR_COLOR_FORMAT {
+        16
+    } else {
+        4
+    };
+    let row_pitch = (d.width as u64 * texel).div_ceil(align) * align;
+    let readback = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name: &format!("slot{i} readback"),
+            size: row_pitch * d.height as u64,
+            usage: vk::BufferUsageFlags::TRANSFER_DST,
+            location: MemoryLocation::GpuToCpu,
+        },
+    )?;
+    let depth_readback = if d.depth {
+        Some(Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: &format!("slot{i} depth readback"),
+                size: 4 * d.width as u64 * d.height as u64,
+                usage: vk::BufferUsageFlags::TRANSFER_DST,
+                location: MemoryLocation::GpuToCpu,
+            },
+        )?)
+    } else {
+        None
+    };
+    Ok((readback, row_pitch, depth_readback))
+}
+
+/// The frame's and the materials' uniform buffers.
+fn uniform_buffers(ctx: &Arc<Context>, d: &SlotDesc) -> Result<(Buffer, Buffer)> {
+    let i = d.index;
+    let frame_ubo = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name: &format!("slot{i} frame uniforms"),
+            size: size_of::<FrameUniforms>() as u64,
+            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )?;
+    let material_ubo = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name: &format!("slot{i} material uniforms"),
+            size: d.material_stride * d.materials as u64,
+            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )?;
+
+    Ok((frame_ubo, material_ubo))
+}
+
+/// The descriptor sets (from the renderer's pool), pointed at the uniform buffers.
+fn descriptor_sets(
+    ctx: &Context,
+    d: &SlotDesc,
+    frame_ubo: &Buffer,
+    material_ubo: &Buffer,
+) -> Result<(vk::DescriptorSet, Vec<vk::DescriptorSet>)> {
+    let i = d.index;
+    let mut layouts = vec![d.frame_set_layout];
+    layouts.extend(std::iter::repeat_n(d.material_set_layout, d.materials));
+    let info = vk::DescriptorSetAllocateInfo::default()
+        .descriptor_pool(d.descriptor_pool)
+        .set_layouts(&layouts);
+    let sets = super::fault::point("allocate_descriptor_sets")
+        .and_then(|_| unsafe { ctx.device.allocate_descriptor_sets(&info) })
+        .ctx(format!("vkAllocateDescriptorSets (slot{i})"))?;
+    let (frame_set, material_sets) = (sets[0], sets[1..].to_vec());
+    for (k, s) in sets.iter().enumerate() {
+        crate::trace!(
+            "allocate DescriptorSet {} from pool {} (slot{i} {})",
+            h(*s),
+            h(d.descriptor_pool),
+            if k == 0 {
+                "frame uniforms".to_string()
+            } else {
+                format!("material {}", k - 1)
             }
-            ctx.destroy("Fence", &mut self.fence, "", |d, f| {
-                d.destroy_fence(f, None)
-            });
-            ctx.free_command_buffer(command_pool, &mut self.cmd);
-        }
-        // Descriptor sets go with their pool.
-        self.material_ubo.destroy(ctx);
-        self.frame_ubo.destroy(ctx);
-        self.readback.destroy(ctx);
-        if let Some(mut b) = self.depth_readback.take() {
-            b.destroy(ctx);
-        }
-        self.depth.destroy(ctx);
-        self.color.destroy(ctx);
+        );
     }
+    let frame_info = [vk::DescriptorBufferInfo::default()
+        .buffer(frame_ubo.raw)
+        .offset(0)
+        .range(size_of::<FrameUniforms>() as u64)];
+    let material_infos: Vec<[vk::DescriptorBufferInfo; 1]> = (0..d.materials)
+        .map(|m| {
+            [vk::DescriptorBufferInfo::default()
+                .buffer(material_ubo.raw)
+                .offset(m as u64 * d.material_stride)
+                .range(size_of::<MaterialUniforms>() as u64)]
+        })
+        .collect();
+    let mut writes = vec![write(frame_set, &frame_info)];
+    writes.extend(
+        material_sets
+            .iter()
+            .zip(&material_infos)
+            .map(|(&s, info)| write(s, info)),
+    );
+    unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
+    crate::trace!(
+        "update DescriptorSets: {} uniform-buffer writes (slot{i})",
+        writes.len()
+    );
+    Ok((frame_set, material_sets))
+}
+
+/// The query pools the device supports: pipeline statistics, timestamps.
+#[allow(clippy::type_complexity)]
+fn query_pools(
+    ctx: &Arc<Context>,
+    i: usize,
+) -> Result<(Option<Owned<vk::QueryPool>>, Option<Owned<vk::QueryPool>>)> {
+    let destroy: fn(&ash::Device, vk::QueryPool) = |d, p| unsafe { d.destroy_query_pool(p, None) };
+    let mut statistics = None;
+    let mut timestamps = None;
+    if ctx.report.pipeline_statistics {
+        let info = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::PIPELINE_STATISTICS)
+            .query_count(1)
+            .pipeline_statistics(PIPELINE_STATISTICS);
+        statistics = Some(Owned::create(
+            ctx,
+            "QueryPool",
+            format!("vkCreateQueryPool (slot{i} pipeline statistics)"),
+            |d| unsafe { d.create_query_pool(&info, None) },
+            || format!("pipeline statistics {PIPELINE_STATISTICS:?} (slot{i})"),
+            destroy,
+        )?);
+    }
+    if ctx.report.timestamps {
+        let info = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::TIMESTAMP)
+            .query_count(TIMESTAMPS);
+        timestamps = Some(Owned::create(
+            ctx,
+            "QueryPool",
+            format!("vkCreateQueryPool (slot{i} timestamps)"),
+            |d| unsafe { d.create_query_pool(&info, None) },
+            || format!("{TIMESTAMPS} timestamps (slot{i})"),
+            destroy,
+        )?);
+    }
+    Ok((statistics, timestamps))
 }

@@ -4,6 +4,8 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
+use std::sync::Arc;
+
 use super::device::Context;
 use crate::error::{Error, Result};
 
@@ -16,6 +18,7 @@ pub struct ImageDesc<'a> {
     pub aspect: vk::ImageAspectFlags,
 }
 
+/// An image, its memory and its view, released on drop.
 pub struct Image {
     pub raw: vk::Image,
     pub view: vk::ImageView,
@@ -24,6 +27,8 @@ pub struct Image {
     pub aspect: vk::ImageAspectFlags,
     pub name: String,
     allocation: Option<Allocation>,
+    /// The context that made it (None for a placeholder).
+    ctx: Option<Arc<Context>>,
 }
 
 impl Image {
@@ -37,10 +42,11 @@ impl Image {
             aspect: vk::ImageAspectFlags::empty(),
             name: String::new(),
             allocation: None,
+            ctx: None,
         }
     }
 
-    pub fn new(ctx: &Context, desc: &ImageDesc) -> Result<Image> {
+    pub fn new(ctx: &Arc<Context>, desc: &ImageDesc) -> Result<Image> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
@@ -67,7 +73,7 @@ impl Image {
                 )
             },
         )?;
-        // From here on, an error destroys what was made (`destroy` skips what was not).
+        // From here on, an error drops the image, which destroys what was made.
         let mut image = Image {
             raw,
             view: vk::ImageView::null(),
@@ -79,14 +85,10 @@ impl Image {
             aspect: desc.aspect,
             name: desc.name.to_string(),
             allocation: None,
+            ctx: Some(ctx.clone()),
         };
-        match image.back_and_view(ctx, desc) {
-            Ok(()) => Ok(image),
-            Err(e) => {
-                image.destroy(ctx);
-                Err(e)
-            }
-        }
+        image.back_and_view(ctx, desc)?;
+        Ok(image)
     }
 
     /// Memory for the image, bound, and its view. On an error the caller destroys the image.
@@ -132,9 +134,12 @@ impl Image {
         )?;
         Ok(())
     }
+}
 
-    /// Destroy view, image and memory. Safe to call twice.
-    pub fn destroy(&mut self, ctx: &Context) {
+impl Drop for Image {
+    /// Destroy the view and the image, then free the memory.
+    fn drop(&mut self) {
+        let Some(ctx) = self.ctx.take() else { return };
         let (raw, name) = (self.raw, format!("{:?}", self.name));
         ctx.destroy("ImageView", &mut self.view, &name, |d, v| unsafe {
             d.destroy_image_view(v, None)

@@ -73,12 +73,10 @@ pub fn read_frame(
     } else {
         (bytes, None)
     };
-    let gpu = if s.timestamps != vk::QueryPool::null() {
+    let gpu = if let Some(pool) = s.timestamp_pool() {
         let mut ts = [0u64; TIMESTAMPS as usize];
-        unsafe {
-            dev.get_query_pool_results(s.timestamps, 0, &mut ts, vk::QueryResultFlags::TYPE_64)
-        }
-        .ctx("vkGetQueryPoolResults (timestamps)")?;
+        unsafe { dev.get_query_pool_results(pool, 0, &mut ts, vk::QueryResultFlags::TYPE_64) }
+            .ctx("vkGetQueryPoolResults (timestamps)")?;
         let period = ctx.limits().timestamp_period as f64;
         let ns = |a: u64, b: u64| b.wrapping_sub(a) as f64 * period;
         Some(GpuTimes {
@@ -95,13 +93,11 @@ pub fn read_frame(
         }
         None => None,
     };
-    let stats = if s.statistics != vk::QueryPool::null() {
+    let stats = if let Some(pool) = s.statistics_pool() {
         // One query holding four counters: the element type is the whole query's result.
         let mut q = [[0u64; 4]; 1];
-        unsafe {
-            dev.get_query_pool_results(s.statistics, 0, &mut q, vk::QueryResultFlags::TYPE_64)
-        }
-        .ctx("vkGetQueryPoolResults (pipeline statistics)")?;
+        unsafe { dev.get_query_pool_results(pool, 0, &mut q, vk::QueryResultFlags::TYPE_64) }
+            .ctx("vkGetQueryPoolResults (pipeline statistics)")?;
         let v = q[0];
         Some(PipelineStats {
             vertex_invocations: v[0],

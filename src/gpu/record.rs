@@ -48,7 +48,7 @@ impl FrameCommands<'_> {
 /// # Safety
 /// The slot's command buffer must not be in use by the device (its fence has signalled).
 pub unsafe fn record_frame(dev: &ash::Device, f: &FrameCommands) -> Result<()> {
-    let (s, cb) = (f.slot, f.slot.cmd);
+    let (s, cb) = (f.slot, f.slot.cmd.raw());
     let (frame_bytes, materials, stride) = f.uniform_bytes;
     crate::trace!(
         "  record {} (frame, slot {}): write uniforms ({frame_bytes} + {materials} x {stride} bytes)",
@@ -64,19 +64,19 @@ pub unsafe fn record_frame(dev: &ash::Device, f: &FrameCommands) -> Result<()> {
                 .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
         )
         .ctx("vkBeginCommandBuffer (frame)")?;
-        if s.timestamps != vk::QueryPool::null() {
+        if let Some(pool) = s.timestamp_pool() {
             crate::trace!("    reset query pools");
-            dev.cmd_reset_query_pool(cb, s.timestamps, 0, TIMESTAMPS);
+            dev.cmd_reset_query_pool(cb, pool, 0, TIMESTAMPS);
         }
-        if s.statistics != vk::QueryPool::null() {
-            dev.cmd_reset_query_pool(cb, s.statistics, 0, 1);
+        if let Some(pool) = s.statistics_pool() {
+            dev.cmd_reset_query_pool(cb, pool, 0, 1);
         }
         to_attachments(dev, s);
         timestamp(dev, s, vk::PipelineStageFlags2::TOP_OF_PIPE, 0);
         begin_rendering(dev, f);
         draw(dev, f);
-        if s.statistics != vk::QueryPool::null() {
-            dev.cmd_end_query(cb, s.statistics, 0);
+        if let Some(pool) = s.statistics_pool() {
+            dev.cmd_end_query(cb, pool, 0);
         }
         crate::trace!("    end rendering");
         dev.cmd_end_rendering(cb);
@@ -108,13 +108,13 @@ pub unsafe fn record_frame(dev: &ash::Device, f: &FrameCommands) -> Result<()> {
 
 /// Timestamp `index` after `stage`, where the device has timestamps.
 unsafe fn timestamp(dev: &ash::Device, s: &FrameSlot, stage: vk::PipelineStageFlags2, index: u32) {
-    if s.timestamps == vk::QueryPool::null() {
+    let Some(pool) = s.timestamp_pool() else {
         return;
-    }
+    };
     if index == 0 {
         crate::trace!("    write timestamp 0 (TOP_OF_PIPE)");
     }
-    unsafe { dev.cmd_write_timestamp2(s.cmd, stage, s.timestamps, index) };
+    unsafe { dev.cmd_write_timestamp2(s.cmd.raw(), stage, pool, index) };
 }
 
 /// Targets start UNDEFINED every frame: their old contents are cleared anyway. The source scopes
@@ -147,7 +147,7 @@ unsafe fn to_attachments(dev: &ash::Device, s: &FrameSlot) {
     ];
     unsafe {
         dev.cmd_pipeline_barrier2(
-            s.cmd,
+            s.cmd.raw(),
             &vk::DependencyInfo::default().image_memory_barriers(&to_attachment),
         )
     };
@@ -156,7 +156,7 @@ unsafe fn to_attachments(dev: &ash::Device, s: &FrameSlot) {
 /// Begin dynamic rendering (clear color and depth), start the statistics query, set the
 /// viewport and scissor to the whole target.
 unsafe fn begin_rendering(dev: &ash::Device, f: &FrameCommands) {
-    let (s, cb) = (f.slot, f.slot.cmd);
+    let (s, cb) = (f.slot, f.slot.cmd.raw());
     let store_depth = s.depth_readback.is_some();
     let color = [vk::RenderingAttachmentInfo::default()
         .image_view(s.color.view)
@@ -211,8 +211,8 @@ unsafe fn begin_rendering(dev: &ash::Device, f: &FrameCommands) {
     };
     unsafe {
         dev.cmd_begin_rendering(cb, &rendering);
-        if s.statistics != vk::QueryPool::null() {
-            dev.cmd_begin_query(cb, s.statistics, 0, vk::QueryControlFlags::empty());
+        if let Some(pool) = s.statistics_pool() {
+            dev.cmd_begin_query(cb, pool, 0, vk::QueryControlFlags::empty());
         }
         crate::trace!(
             "    set viewport 0,0 {}x{} depth 0..1, scissor the same",
@@ -230,7 +230,7 @@ unsafe fn draw(dev: &ash::Device, f: &FrameCommands) {
     if f.draws.is_empty() {
         return;
     }
-    let (s, cb) = (f.slot, f.slot.cmd);
+    let (s, cb) = (f.slot, f.slot.cmd.raw());
     let graphics = vk::PipelineBindPoint::GRAPHICS;
     crate::trace!("    bind Pipeline {} ({})", h(f.pipeline), f.variant);
     unsafe {

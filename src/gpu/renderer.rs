@@ -168,7 +168,7 @@ impl Renderer {
             .slots
             .iter()
             .filter(|s| s.in_flight)
-            .map(|s| s.fence)
+            .map(|s| s.fence.raw())
             .collect();
         if !fences.is_empty() {
             let _ = unsafe {
@@ -176,16 +176,15 @@ impl Renderer {
                     .wait_for_fences(&fences, true, FENCE_TIMEOUT.as_nanos() as u64)
             };
         }
-        for mut s in std::mem::take(&mut self.slots) {
-            s.destroy(&ctx, self.command_pool);
-        }
+        // Each slot releases its objects when dropped, in order.
+        self.slots.clear();
         ctx.destroy(
             "DescriptorPool",
             &mut self.descriptor_pool,
             "(and its sets)",
             |d, p| unsafe { d.destroy_descriptor_pool(p, None) },
         );
-        self.vertices.destroy(&ctx);
+        // The old vertex buffer is released as it is replaced.
         self.vertices = Buffer::null();
         self.meshes.clear();
     }
@@ -271,7 +270,7 @@ impl Renderer {
                     );
                 })
         })();
-        staging.destroy(&self.ctx);
+        drop(staging);
         result
     }
 
@@ -342,15 +341,15 @@ impl Renderer {
         };
         // SAFETY: the slot is not in flight (checked above), so its command buffer is idle.
         unsafe { record_frame(&self.ctx.device, &commands)? };
-        let cb = s.cmd;
+        let (cb, fence) = (s.cmd.raw(), s.fence.raw());
         let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
-        crate::trace!("  end; submit {} signalling fence {}", h(cb), h(s.fence));
+        crate::trace!("  end; submit {} signalling fence {}", h(cb), h(fence));
         super::fault::point("queue_submit2")
             .and_then(|_| unsafe {
                 self.ctx
                     .device
-                    .queue_submit2(self.ctx.queue, &submit, s.fence)
+                    .queue_submit2(self.ctx.queue, &submit, fence)
             })
             .ctx("vkQueueSubmit2 (frame)")?;
         s.in_flight = true;
@@ -368,19 +367,19 @@ impl Renderer {
         let dev = &self.ctx.device;
         crate::trace!(
             "wait Fence {} (timeout {} s)",
-            h(s.fence),
+            h(s.fence.raw()),
             FENCE_TIMEOUT.as_secs()
         );
-        self.ctx.wait_fence(s.fence, "frame")?;
+        self.ctx.wait_fence(s.fence.raw(), "frame")?;
         s.in_flight = false;
         crate::trace!(
             "reset Fence {}; read back {} rows of {} bytes (pitch {})",
-            h(s.fence),
+            h(s.fence.raw()),
             self.height,
             self.width as usize * if self.hdr { 16 } else { 4 },
             s.row_pitch
         );
-        unsafe { dev.reset_fences(&[s.fence]) }.ctx("vkResetFences")?;
+        unsafe { dev.reset_fences(&[s.fence.raw()]) }.ctx("vkResetFences")?;
         read_frame(&self.ctx, s, self.width, self.height, self.hdr)
     }
 }
