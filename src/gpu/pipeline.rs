@@ -5,8 +5,11 @@ use std::collections::BTreeMap;
 
 use ash::vk;
 
+use std::sync::Arc;
+
 use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
 use super::layout::ObjectPush;
+use super::owned::Owned;
 use super::shader;
 use crate::error::Result;
 use crate::interface::{
@@ -91,113 +94,115 @@ fn vertex_layout() -> (
     (bindings, attributes)
 }
 
+/// The pipeline layout, its set layouts and the pipelines made so far, released on drop in
+/// field order: pipelines, then the layout, then the set layouts.
 pub struct Pipelines {
+    pipelines: BTreeMap<Variant, Owned<vk::Pipeline>>,
+    layout: Owned<vk::PipelineLayout>,
     /// Set 0: the per-frame uniform buffer.
-    pub frame_set_layout: vk::DescriptorSetLayout,
+    frame_set_layout: Owned<vk::DescriptorSetLayout>,
     /// Set 1: one material uniform buffer.
-    pub material_set_layout: vk::DescriptorSetLayout,
-    pub layout: vk::PipelineLayout,
-    pipelines: BTreeMap<Variant, vk::Pipeline>,
+    material_set_layout: Owned<vk::DescriptorSetLayout>,
 }
 
 fn ubo_set_layout(
-    ctx: &Context,
+    ctx: &Arc<Context>,
     stages: vk::ShaderStageFlags,
     what: &str,
-) -> Result<vk::DescriptorSetLayout> {
+) -> Result<Owned<vk::DescriptorSetLayout>> {
     let bindings = [vk::DescriptorSetLayoutBinding::default()
         .binding(0)
         .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
         .descriptor_count(1)
         .stage_flags(stages)];
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-    ctx.create(
+    Owned::create(
+        ctx,
         "DescriptorSetLayout",
         format!("vkCreateDescriptorSetLayout ({what})"),
         |d| unsafe { d.create_descriptor_set_layout(&info, None) },
         || format!("{what}: binding 0 = uniform buffer ({stages:?})"),
+        |d, l| unsafe { d.destroy_descriptor_set_layout(l, None) },
     )
 }
 
 impl Pipelines {
-    pub fn new(ctx: &Context) -> Result<Pipelines> {
-        let mut p = Pipelines {
-            frame_set_layout: vk::DescriptorSetLayout::null(),
-            material_set_layout: vk::DescriptorSetLayout::null(),
-            layout: vk::PipelineLayout::null(),
-            pipelines: BTreeMap::new(),
-        };
-        // On error `p` is dropped half-built; `destroy` skips null handles.
+    pub fn new(ctx: &Arc<Context>) -> Result<Pipelines> {
         let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-        let result = (|| {
-            p.frame_set_layout = ubo_set_layout(ctx, both, "frame set")?;
-            p.material_set_layout = ubo_set_layout(ctx, both, "material set")?;
-            // The layouts in set order: SET_FRAME is 0, SET_MATERIAL 1 (asserted below).
-            let sets = [p.frame_set_layout, p.material_set_layout];
-            let push = [vk::PushConstantRange::default()
-                .stage_flags(vk::ShaderStageFlags::VERTEX)
-                .offset(0)
-                .size(size_of::<ObjectPush>() as u32)];
-            let info = vk::PipelineLayoutCreateInfo::default()
-                .set_layouts(&sets)
-                .push_constant_ranges(&push);
-            p.layout = ctx.create(
-                "PipelineLayout",
-                "vkCreatePipelineLayout",
-                |d| unsafe { d.create_pipeline_layout(&info, None) },
-                || {
-                    format!(
-                        "sets [frame, material], push constants {} bytes (vertex)",
-                        size_of::<ObjectPush>()
-                    )
-                },
-            )?;
-            Ok(())
-        })();
-        match result {
-            Ok(()) => Ok(p),
-            Err(e) => {
-                p.destroy(ctx);
-                Err(e)
-            }
-        }
+        let frame_set_layout = ubo_set_layout(ctx, both, "frame set")?;
+        let material_set_layout = ubo_set_layout(ctx, both, "material set")?;
+        // The layouts in set order: SET_FRAME is 0, SET_MATERIAL 1 (asserted above).
+        let sets = [frame_set_layout.raw(), material_set_layout.raw()];
+        let push = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::VERTEX)
+            .offset(0)
+            .size(size_of::<ObjectPush>() as u32)];
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&sets)
+            .push_constant_ranges(&push);
+        let layout = Owned::create(
+            ctx,
+            "PipelineLayout",
+            "vkCreatePipelineLayout",
+            |d| unsafe { d.create_pipeline_layout(&info, None) },
+            || {
+                format!(
+                    "sets [frame, material], push constants {} bytes (vertex)",
+                    size_of::<ObjectPush>()
+                )
+            },
+            |d, l| unsafe { d.destroy_pipeline_layout(l, None) },
+        )?;
+        Ok(Pipelines {
+            pipelines: BTreeMap::new(),
+            layout,
+            frame_set_layout,
+            material_set_layout,
+        })
+    }
+
+    pub fn layout(&self) -> vk::PipelineLayout {
+        self.layout.raw()
+    }
+
+    pub fn frame_set_layout(&self) -> vk::DescriptorSetLayout {
+        self.frame_set_layout.raw()
+    }
+
+    pub fn material_set_layout(&self) -> vk::DescriptorSetLayout {
+        self.material_set_layout.raw()
     }
 
     /// The pipeline for a variant, created on first use.
-    pub fn get(&mut self, ctx: &Context, variant: Variant) -> Result<vk::Pipeline> {
-        if let Some(&p) = self.pipelines.get(&variant) {
-            return Ok(p);
+    pub fn get(&mut self, ctx: &Arc<Context>, variant: Variant) -> Result<vk::Pipeline> {
+        if let Some(p) = self.pipelines.get(&variant) {
+            return Ok(p.raw());
         }
         let p = self.create(ctx, variant)?;
+        let raw = p.raw();
         self.pipelines.insert(variant, p);
-        Ok(p)
+        Ok(raw)
     }
 
-    fn create(&self, ctx: &Context, variant: Variant) -> Result<vk::Pipeline> {
+    fn create(&self, ctx: &Arc<Context>, variant: Variant) -> Result<Owned<vk::Pipeline>> {
         let base = variant.shader_name();
-        let vert = shader::create_module(ctx, &format!("{base}.vert"))?;
-        let frag = match shader::create_module(ctx, &format!("{base}.frag")) {
-            Ok(f) => f,
-            Err(e) => {
-                shader::destroy_module(ctx, vert);
-                return Err(e);
-            }
-        };
-        let result = self.create_with(ctx, vert, frag, &base, variant.color_format());
+        let vert = shader::module(ctx, &format!("{base}.vert"))?;
+        let frag = shader::module(ctx, &format!("{base}.frag"))?;
+        let result = self.create_with(ctx, vert.raw(), frag.raw(), &base, variant.color_format());
         // Modules are only needed while the pipeline is created.
-        shader::destroy_module(ctx, vert);
-        shader::destroy_module(ctx, frag);
+        drop(vert);
+        drop(frag);
         result
     }
 
     fn create_with(
         &self,
-        ctx: &Context,
+        ctx: &Arc<Context>,
         vert: vk::ShaderModule,
         frag: vk::ShaderModule,
         name: &str,
         color_format: vk::Format,
-    ) -> Result<vk::Pipeline> {
+    ) -> Result<Owned<vk::Pipeline>> {
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
@@ -254,9 +259,10 @@ impl Pipelines {
             .depth_stencil_state(&depth)
             .color_blend_state(&blend)
             .dynamic_state(&dynamic)
-            .layout(self.layout)
+            .layout(self.layout.raw())
             .push_next(&mut rendering);
-        ctx.create(
+        Owned::create(
+            ctx,
             "Pipeline",
             format!("vkCreateGraphicsPipelines ({name})"),
             |d| unsafe {
@@ -264,24 +270,13 @@ impl Pipelines {
                     .map(|p| p[0])
                     .map_err(|(_, e)| e)
             },
-            || format!("{name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor"),
+            || {
+                format!(
+                    "{name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor"
+                )
+            },
+            |d, p| unsafe { d.destroy_pipeline(p, None) },
         )
-    }
-
-    pub fn destroy(&mut self, ctx: &Context) {
-        for (_, mut p) in std::mem::take(&mut self.pipelines) {
-            ctx.destroy("Pipeline", &mut p, "", |d, p| unsafe {
-                d.destroy_pipeline(p, None)
-            });
-        }
-        ctx.destroy("PipelineLayout", &mut self.layout, "", |d, l| unsafe {
-            d.destroy_pipeline_layout(l, None)
-        });
-        for l in [&mut self.frame_set_layout, &mut self.material_set_layout] {
-            ctx.destroy("DescriptorSetLayout", l, "", |d, l| unsafe {
-                d.destroy_descriptor_set_layout(l, None)
-            });
-        }
     }
 }
 

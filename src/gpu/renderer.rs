@@ -151,8 +151,8 @@ impl Renderer {
                     },
                     command_pool: self.command_pool,
                     descriptor_pool: self.descriptor_pool,
-                    frame_set_layout: self.pipelines.frame_set_layout,
-                    material_set_layout: self.pipelines.material_set_layout,
+                    frame_set_layout: self.pipelines.frame_set_layout(),
+                    material_set_layout: self.pipelines.material_set_layout(),
                 },
             )?;
             self.slots.push(slot);
@@ -326,7 +326,7 @@ impl Renderer {
             slot_index: slot,
             pipeline,
             variant: &variant.shader_name(),
-            layout: self.pipelines.layout,
+            layout: self.pipelines.layout(),
             vertices: self.vertices.raw,
             draws: &draws,
             background: frame.scene.image.background,
@@ -393,6 +393,6 @@ impl Drop for Renderer {
                 d.destroy_command_pool(p, None)
             });
         }
-        self.pipelines.destroy(&ctx);
+        // The pipelines are released after this, with the renderer's fields.
     }
 }
