@@ -13,6 +13,8 @@ use crate::error::Result;
 pub struct Owned<H: vk::Handle + Copy + PartialEq> {
     ctx: Arc<Context>,
     kind: &'static str,
+    /// Said on the trace line when destroyed.
+    note: &'static str,
     raw: H,
     destroy: fn(&ash::Device, H),
 }
@@ -31,19 +33,33 @@ impl<H: vk::Handle + Copy + PartialEq> Owned<H> {
         Ok(Owned {
             ctx: ctx.clone(),
             kind,
+            note: "",
             raw,
             destroy,
         })
     }
 
+    /// The same, with `note` on the trace line of its destruction.
+    pub fn noted(mut self, note: &'static str) -> Owned<H> {
+        self.note = note;
+        self
+    }
+
     pub fn raw(&self) -> H {
         self.raw
+    }
+
+    /// Forget the object without destroying it: a deliberate leak (LITMUS_MISUSE=leak), which
+    /// the ledger then reports at device teardown.
+    pub fn leak(&mut self) {
+        self.raw = H::from_raw(0);
     }
 }
 
 impl<H: vk::Handle + Copy + PartialEq> Drop for Owned<H> {
     fn drop(&mut self) {
-        self.ctx.destroy(self.kind, &mut self.raw, "", self.destroy);
+        self.ctx
+            .destroy(self.kind, &mut self.raw, self.note, self.destroy);
     }
 }
 

@@ -13,6 +13,7 @@ use super::buffer::{Buffer, BufferDesc};
 use super::device::{COLOR_FORMAT, Context, HDR_COLOR_FORMAT};
 use super::frame::{FrameSlot, SlotDesc};
 use super::layout::{FrameUniforms, MaterialUniforms};
+use super::owned::Owned;
 use super::pipeline::{Pipelines, Variant};
 use super::readback::read_frame;
 pub use super::readback::{FrameOutput, GpuTimes, PipelineStats};
@@ -54,14 +55,16 @@ struct MeshRange {
     count: u32,
 }
 
+/// Fields drop in declaration order: the scene's objects (slots, descriptor pool, vertex
+/// buffer), then the command pool, then the pipelines (`Drop` waits for frames in flight first).
 pub struct Renderer {
-    ctx: Arc<Context>,
-    pipelines: Pipelines,
-    command_pool: vk::CommandPool,
-    descriptor_pool: vk::DescriptorPool,
+    slots: Vec<FrameSlot>,
+    descriptor_pool: Option<Owned<vk::DescriptorPool>>,
     vertices: Buffer,
     meshes: Vec<MeshRange>,
-    slots: Vec<FrameSlot>,
+    command_pool: Owned<vk::CommandPool>,
+    pipelines: Pipelines,
+    ctx: Arc<Context>,
     material_stride: u64,
     materials: usize,
     width: u32,
@@ -72,10 +75,23 @@ pub struct Renderer {
 impl Renderer {
     pub fn new(ctx: Arc<Context>, prepared: &Prepared, desc: &RenderDesc) -> Result<Renderer> {
         let align = ctx.limits().min_uniform_buffer_offset_alignment.max(1);
+        let pipelines = Pipelines::new(&ctx)?;
+        let info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(ctx.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        let command_pool = Owned::create(
+            &ctx,
+            "CommandPool",
+            "vkCreateCommandPool",
+            |d| unsafe { d.create_command_pool(&info, None) },
+            || format!("(queue family {}, resettable buffers)", ctx.queue_family),
+            |d, p| unsafe { d.destroy_command_pool(p, None) },
+        )?;
+        // From here on, an error drops `r`, which releases whatever was made.
         let mut r = Renderer {
-            pipelines: Pipelines::new(&ctx)?,
-            command_pool: vk::CommandPool::null(),
-            descriptor_pool: vk::DescriptorPool::null(),
+            pipelines,
+            command_pool,
+            descriptor_pool: None,
             vertices: Buffer::null(),
             meshes: Vec::new(),
             slots: Vec::new(),
@@ -86,16 +102,6 @@ impl Renderer {
             hdr: false,
             ctx,
         };
-        // From here on, an error drops `r`, and Drop destroys whatever was created.
-        let info = vk::CommandPoolCreateInfo::default()
-            .queue_family_index(r.ctx.queue_family)
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        r.command_pool = r.ctx.create(
-            "CommandPool",
-            "vkCreateCommandPool",
-            |d| unsafe { d.create_command_pool(&info, None) },
-            || format!("(queue family {}, resettable buffers)", r.ctx.queue_family),
-        )?;
         r.load(prepared, desc)?;
         Ok(r)
     }
@@ -128,12 +134,17 @@ impl Renderer {
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(sets)
             .pool_sizes(&sizes);
-        self.descriptor_pool = self.ctx.create(
+        let pool = Owned::create(
+            &self.ctx,
             "DescriptorPool",
             "vkCreateDescriptorPool",
             |d| unsafe { d.create_descriptor_pool(&info, None) },
             || format!("({sets} sets, {sets} uniform buffers)"),
-        )?;
+            |d, p| unsafe { d.destroy_descriptor_pool(p, None) },
+        )?
+        .noted("(and its sets)");
+        let descriptor_pool = pool.raw();
+        self.descriptor_pool = Some(pool);
         for index in 0..slots {
             let slot = FrameSlot::new(
                 &self.ctx,
@@ -149,8 +160,8 @@ impl Renderer {
                     } else {
                         COLOR_FORMAT
                     },
-                    command_pool: self.command_pool,
-                    descriptor_pool: self.descriptor_pool,
+                    command_pool: self.command_pool.raw(),
+                    descriptor_pool,
                     frame_set_layout: self.pipelines.frame_set_layout(),
                     material_set_layout: self.pipelines.material_set_layout(),
                 },
@@ -178,12 +189,8 @@ impl Renderer {
         }
         // Each slot releases its objects when dropped, in order.
         self.slots.clear();
-        ctx.destroy(
-            "DescriptorPool",
-            &mut self.descriptor_pool,
-            "(and its sets)",
-            |d, p| unsafe { d.destroy_descriptor_pool(p, None) },
-        );
+        // Its sets go with it.
+        self.descriptor_pool = None;
         // The old vertex buffer is released as it is replaced.
         self.vertices = Buffer::null();
         self.meshes.clear();
@@ -243,7 +250,7 @@ impl Renderer {
             staging.mapped_mut().copy_from_slice(bytes);
             staging.flush(&self.ctx)?;
             self.ctx
-                .one_time_commands(self.command_pool, "vertex upload", |dev, cb| unsafe {
+                .one_time_commands(self.command_pool.raw(), "vertex upload", |dev, cb| unsafe {
                     crate::trace!(
                         "    copy Buffer {} -> Buffer {}: {size} bytes",
                         h(staging.raw),
@@ -387,12 +394,9 @@ impl Renderer {
 impl Drop for Renderer {
     fn drop(&mut self) {
         self.release_scene();
-        let ctx = self.ctx.clone();
-        if !super::fault::misuse("leak") {
-            ctx.destroy("CommandPool", &mut self.command_pool, "", |d, p| unsafe {
-                d.destroy_command_pool(p, None)
-            });
+        if super::fault::misuse("leak") {
+            self.command_pool.leak();
         }
-        // The pipelines are released after this, with the renderer's fields.
+        // The command pool and then the pipelines are released after this, as fields.
     }
 }
