@@ -165,17 +165,24 @@ impl Instance {
             log_ptr,
         };
         if validate {
-            let du = ash::ext::debug_utils::Instance::new(&instance.entry, &instance.raw);
-            let messenger = super::fault::point("create_debug_utils_messenger")
-                .and_then(|_| unsafe { du.create_debug_utils_messenger(&messenger_info, None) })
-                .ctx("vkCreateDebugUtilsMessengerEXT")?;
-            crate::trace!(
-                "create DebugUtilsMessengerEXT {} (warnings and errors)",
-                super::trace::h(messenger)
-            );
-            instance.debug = Some((du, messenger));
+            instance.attach_messenger(&messenger_info)?;
         }
         Ok(instance)
+    }
+
+    /// The messenger that hands the layer's messages to the log, for the instance's lifetime
+    /// (creation's messages came through the chained create info).
+    fn attach_messenger(&mut self, info: &vk::DebugUtilsMessengerCreateInfoEXT) -> Result<()> {
+        let du = ash::ext::debug_utils::Instance::new(&self.entry, &self.raw);
+        let messenger = super::fault::point("create_debug_utils_messenger")
+            .and_then(|_| unsafe { du.create_debug_utils_messenger(info, None) })
+            .ctx("vkCreateDebugUtilsMessengerEXT")?;
+        crate::trace!(
+            "create DebugUtilsMessengerEXT {} (warnings and errors)",
+            super::trace::h(messenger)
+        );
+        self.debug = Some((du, messenger));
+        Ok(())
     }
 
     pub fn validation(&self) -> &Arc<ValidationLog> {

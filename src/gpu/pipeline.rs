@@ -203,15 +203,15 @@ impl Pipelines {
         name: &str,
         color_format: vk::Format,
     ) -> Result<Owned<vk::Pipeline>> {
+        let stage = |stage, module| {
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(stage)
+                .module(module)
+                .name(c"main")
+        };
         let stages = [
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::VERTEX)
-                .module(vert)
-                .name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(frag)
-                .name(c"main"),
+            stage(vk::ShaderStageFlags::VERTEX, vert),
+            stage(vk::ShaderStageFlags::FRAGMENT, frag),
         ];
         let (bindings, attributes) = vertex_layout();
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
@@ -222,16 +222,18 @@ impl Pipelines {
         let viewport = vk::PipelineViewportStateCreateInfo::default()
             .viewport_count(1)
             .scissor_count(1);
+        // LITMUS_MISUSE=pipeline: an invalid width the layer reports and drivers ignore.
+        let line_width = if super::fault::misuse("pipeline") {
+            0.0
+        } else {
+            1.0
+        };
         // Fixed state: no culling, counter-clockwise front faces (two-sided lighting needs both).
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(vk::CullModeFlags::NONE)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-            .line_width(if super::fault::misuse("pipeline") {
-                0.0
-            } else {
-                1.0
-            });
+            .line_width(line_width);
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
@@ -261,23 +263,33 @@ impl Pipelines {
             .dynamic_state(&dynamic)
             .layout(self.layout.raw())
             .push_next(&mut rendering);
-        Owned::create(
-            ctx,
-            "Pipeline",
-            format!("vkCreateGraphicsPipelines ({name})"),
-            |d| unsafe {
-                d.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-                    .map(|p| p[0])
-                    .map_err(|(_, e)| e)
-            },
-            || {
-                format!(
-                    "{name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor"
-                )
-            },
-            |d, p| unsafe { d.destroy_pipeline(p, None) },
-        )
+        make_pipeline(ctx, &info, name, color_format)
     }
+}
+
+/// The one vkCreateGraphicsPipelines call, owned.
+fn make_pipeline(
+    ctx: &Arc<Context>,
+    info: &vk::GraphicsPipelineCreateInfo,
+    name: &str,
+    color_format: vk::Format,
+) -> Result<Owned<vk::Pipeline>> {
+    Owned::create(
+        ctx,
+        "Pipeline",
+        format!("vkCreateGraphicsPipelines ({name})"),
+        |d| unsafe {
+            d.create_graphics_pipelines(vk::PipelineCache::null(), std::slice::from_ref(info), None)
+                .map(|p| p[0])
+                .map_err(|(_, e)| e)
+        },
+        || {
+            format!(
+                "{name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor"
+            )
+        },
+        |d, p| unsafe { d.destroy_pipeline(p, None) },
+    )
 }
 
 #[cfg(test)]

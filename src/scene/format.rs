@@ -374,6 +374,35 @@ impl Cx<'_> {
         })
     }
 
+    /// Perspective (`fov_y`, the default) or orthographic (`ortho_height`), not both.
+    fn projection(&self, f: &FileCamera, default: Projection) -> Result<Projection> {
+        Ok(match (&f.fov_y, &f.ortho_height) {
+            (Some(_), Some(o)) => {
+                return Err(self.err(
+                    o.span(),
+                    "camera.ortho_height",
+                    "give either fov_y (perspective) or ortho_height (orthographic), not both",
+                ));
+            }
+            (_, Some(_)) => Projection::Orthographic {
+                height: self.ranged(
+                    &f.ortho_height,
+                    "camera.ortho_height",
+                    0.0,
+                    limits::ORTHO_HEIGHT,
+                )?,
+            },
+            (fov, None) => {
+                let Projection::Perspective { fov_y } = default else {
+                    unreachable!()
+                };
+                Projection::Perspective {
+                    fov_y: self.ranged(fov, "camera.fov_y", fov_y, limits::FOV_Y)?,
+                }
+            }
+        })
+    }
+
     fn camera(&self, f: &FileCamera) -> Result<Camera> {
         let d = Camera::default();
         let eye = self.vec3(&f.eye, "camera.eye", d.eye)?;
@@ -396,31 +425,7 @@ impl Cx<'_> {
                 "must be non-zero and not parallel to the view direction",
             ));
         }
-        let projection = match (&f.fov_y, &f.ortho_height) {
-            (Some(_), Some(o)) => {
-                return Err(self.err(
-                    o.span(),
-                    "camera.ortho_height",
-                    "give either fov_y (perspective) or ortho_height (orthographic), not both",
-                ));
-            }
-            (_, Some(_)) => Projection::Orthographic {
-                height: self.ranged(
-                    &f.ortho_height,
-                    "camera.ortho_height",
-                    0.0,
-                    limits::ORTHO_HEIGHT,
-                )?,
-            },
-            (fov, None) => {
-                let Projection::Perspective { fov_y } = d.projection else {
-                    unreachable!()
-                };
-                Projection::Perspective {
-                    fov_y: self.ranged(fov, "camera.fov_y", fov_y, limits::FOV_Y)?,
-                }
-            }
-        };
+        let projection = self.projection(f, d.projection)?;
         let perspective = matches!(projection, Projection::Perspective { .. });
         let near = self.num(
             &f.near,
