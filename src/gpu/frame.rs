@@ -280,35 +280,42 @@ fn query_pools(
     ctx: &Arc<Context>,
     i: usize,
 ) -> Result<(Option<Owned<vk::QueryPool>>, Option<Owned<vk::QueryPool>>)> {
-    let destroy: fn(&ash::Device, vk::QueryPool) = |d, p| unsafe { d.destroy_query_pool(p, None) };
-    let mut statistics = None;
-    let mut timestamps = None;
-    if ctx.report.pipeline_statistics {
+    let statistics = if ctx.report.pipeline_statistics {
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::PIPELINE_STATISTICS)
             .query_count(1)
             .pipeline_statistics(PIPELINE_STATISTICS);
-        statistics = Some(Owned::create(
-            ctx,
-            "QueryPool",
-            format!("vkCreateQueryPool (slot{i} pipeline statistics)"),
-            |d| unsafe { d.create_query_pool(&info, None) },
-            || format!("pipeline statistics {PIPELINE_STATISTICS:?} (slot{i})"),
-            destroy,
-        )?);
-    }
-    if ctx.report.timestamps {
+        let what = format!("pipeline statistics {PIPELINE_STATISTICS:?}");
+        Some(query_pool(ctx, &info, i, "pipeline statistics", what)?)
+    } else {
+        None
+    };
+    let timestamps = if ctx.report.timestamps {
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(TIMESTAMPS);
-        timestamps = Some(Owned::create(
-            ctx,
-            "QueryPool",
-            format!("vkCreateQueryPool (slot{i} timestamps)"),
-            |d| unsafe { d.create_query_pool(&info, None) },
-            || format!("{TIMESTAMPS} timestamps (slot{i})"),
-            destroy,
-        )?);
-    }
+        let what = format!("{TIMESTAMPS} timestamps");
+        Some(query_pool(ctx, &info, i, "timestamps", what)?)
+    } else {
+        None
+    };
     Ok((statistics, timestamps))
+}
+
+/// One query pool of slot `i`: `kind` names it in errors, `detail` on the trace line.
+fn query_pool(
+    ctx: &Arc<Context>,
+    info: &vk::QueryPoolCreateInfo,
+    i: usize,
+    kind: &str,
+    detail: String,
+) -> Result<Owned<vk::QueryPool>> {
+    Owned::create(
+        ctx,
+        "QueryPool",
+        format!("vkCreateQueryPool (slot{i} {kind})"),
+        |d| unsafe { d.create_query_pool(info, None) },
+        || format!("{detail} (slot{i})"),
+        |d, p| unsafe { d.destroy_query_pool(p, None) },
+    )
 }
