@@ -91,6 +91,14 @@ impl Session {
         }
     }
 
+    /// How the device's images are judged (the CPU model is judged as lavapipe's twin).
+    pub fn profile(&self) -> crate::profile::Profile {
+        match &self.ctx {
+            Some(c) => crate::profile::for_device(&c.report),
+            None => crate::profile::for_driver(ash::vk::DriverId::MESA_LLVMPIPE, 8),
+        }
+    }
+
     /// The Vulkan context (GPU sessions only).
     pub fn context(&self) -> Option<&Arc<Context>> {
         self.ctx.as_ref()

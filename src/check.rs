@@ -11,6 +11,7 @@ use crate::error::Result;
 use crate::gpu::Renderer;
 use crate::pixels::Rgba8;
 use crate::pixels::unorm8;
+use crate::profile::Profile;
 use crate::render::render_gpu;
 use crate::scene::Prepared;
 
@@ -44,13 +45,15 @@ pub struct Checked {
     pub cpu_ms: f64,
     pub sentinel: u8,
     pub metrics: Metrics,
+    /// The rules the reference was rendered with.
+    pub profile: Profile,
 }
 
 /// Render on both backends and compare.
 pub fn check(p: &Prepared, opts: &GpuOptions) -> Result<Checked> {
     let (q, sentinel) = with_sentinel(p);
     let r = render_gpu(&q, opts)?;
-    finish(&q, sentinel, r.image, r.stats, r.gpu)
+    finish(&q, sentinel, r.image, r.stats, r.gpu, r.profile)
 }
 
 /// Render `frame` with an existing renderer (whose meshes `frame` draws) and on the CPU, and
@@ -58,7 +61,8 @@ pub fn check(p: &Prepared, opts: &GpuOptions) -> Result<Checked> {
 pub fn check_with(renderer: &mut Renderer, frame: &Prepared) -> Result<Checked> {
     let (q, sentinel) = with_sentinel(frame);
     let o = renderer.render(&q)?;
-    finish(&q, sentinel, o.image, o.stats, o.gpu)
+    let profile = crate::profile::for_device(&renderer.context().report);
+    finish(&q, sentinel, o.image, o.stats, o.gpu, profile)
 }
 
 fn finish(
@@ -67,9 +71,10 @@ fn finish(
     gpu: Rgba8,
     gpu_stats: Option<crate::gpu::PipelineStats>,
     gpu_times: Option<crate::gpu::GpuTimes>,
+    profile: Profile,
 ) -> Result<Checked> {
     let t = std::time::Instant::now();
-    let (cpu, _, cpu_stats) = cpu::render_with_stats(q);
+    let (cpu, _, cpu_stats) = cpu::render_with_rules(q, profile.rules);
     let cpu_ms = t.elapsed().as_secs_f64() * 1e3;
     let metrics = compare::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
     Ok(Checked {
@@ -81,5 +86,6 @@ fn finish(
         cpu_ms,
         sentinel,
         metrics,
+        profile,
     })
 }

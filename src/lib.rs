@@ -19,6 +19,7 @@ pub mod gpu;
 pub mod interface;
 pub mod model;
 pub mod pixels;
+pub mod profile;
 pub mod render;
 pub mod scene;
 pub mod stats;

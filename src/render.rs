@@ -14,6 +14,8 @@ pub struct Rendered {
     pub gpu: Option<GpuTimes>,
     pub stats: Option<PipelineStats>,
     pub device: String,
+    /// How the device is judged (the model's rules for it).
+    pub profile: crate::profile::Profile,
     /// Wall time of the whole render: instance creation to teardown.
     pub elapsed: Duration,
 }
@@ -21,14 +23,15 @@ pub struct Rendered {
 /// Render `prepared` once on the GPU. With validation on, any validation message is an error.
 pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
     let start = Instant::now();
-    let (frame, device) = backend::run(Backend::Gpu, opts, |s| {
-        Ok((s.render(prepared)?, s.device_name()))
+    let (frame, device, profile) = backend::run(Backend::Gpu, opts, |s| {
+        Ok((s.render(prepared)?, s.device_name(), s.profile()))
     })?;
     Ok(Rendered {
         image: frame.image,
         gpu: frame.gpu,
         stats: frame.stats,
         device,
+        profile,
         elapsed: start.elapsed(),
     })
 }

@@ -92,6 +92,14 @@ const IDENTICAL_PERCENT: f64 = 99.997;
 const WORST_SCENE_PERCENT: f64 = 99.96;
 /// The largest channel difference anywhere (documented: 1 level of 255).
 const MAX_DIFF: u8 = 1;
+// The same figures on SwiftShader, in its own profile (README).
+/// Measured 8,782,560 (lavapipe's differ: other snapping, 4 subpixel bits instead of 8).
+const SS_COVERED_PIXELS: u64 = 8_782_560;
+/// Measured 99.9960%.
+const SS_IDENTICAL_PERCENT: f64 = 99.995;
+/// Measured 99.6615%.
+const SS_WORST_SCENE_PERCENT: f64 = 99.6;
+const SS_MAX_DIFF: u8 = 1;
 
 const SHININESS: [f32; 5] = [0.0, 1.0, 10.0, 50.0, 128.0];
 
@@ -181,14 +189,38 @@ fn the_matrix_geometry_crosses_what_it_claims_to() {
     );
 }
 
-#[test]
-fn gpu_and_cpu_agree_on_the_scene_matrix() {
+/// What the matrix gave on one device.
+struct Figures {
+    scenes: usize,
+    covered: u64,
+    identical: u64,
+    worst_percent: f64,
+    worst_diff: u8,
+    coverage_mismatches: u64,
+    /// Scenes outside the documented bounds, with their figures.
+    failures: Vec<String>,
+}
+
+impl Figures {
+    fn percent(&self) -> f64 {
+        100.0 * self.identical as f64 / self.covered as f64
+    }
+}
+
+/// Render the 720 scenes on `device` and check each against the model (with the device's
+/// profile), with the validation layer on.
+fn run_matrix(device: DeviceChoice, max_diff: u8, worst_scene_percent: f64) -> Figures {
     let log = Arc::new(ValidationLog::default());
-    let ctx =
-        Arc::new(Context::new(true, &DeviceChoice::First, log.clone()).expect("Vulkan context"));
-    let mut failures = Vec::new();
-    let (mut scenes, mut covered, mut identical, mut worst_percent, mut worst_diff) =
-        (0, 0u64, 0u64, 100.0f64, 0u8);
+    let ctx = Arc::new(Context::new(true, &device, log.clone()).expect("Vulkan context"));
+    let mut f = Figures {
+        scenes: 0,
+        covered: 0,
+        identical: 0,
+        worst_percent: 100.0,
+        worst_diff: 0,
+        coverage_mismatches: 0,
+        failures: Vec::new(),
+    };
     for (gname, geometry) in GEOMETRY {
         // One renderer per geometry: the meshes stay, the lighting changes from frame to frame.
         let base = common::prepared(&scene_text(
@@ -233,21 +265,22 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
                                 if local_viewer { "local" } else { "infinite" },
                                 if two_sided { "two_sided" } else { "one_sided" }
                             );
-                            scenes += 1;
-                            covered += m.covered_both;
-                            identical += m.covered_identical;
-                            worst_percent = worst_percent.min(m.covered_identical_percent());
-                            worst_diff = worst_diff.max(m.max_diff);
+                            f.scenes += 1;
+                            f.covered += m.covered_both;
+                            f.identical += m.covered_identical;
+                            f.worst_percent = f.worst_percent.min(m.covered_identical_percent());
+                            f.worst_diff = f.worst_diff.max(m.max_diff);
+                            f.coverage_mismatches += m.coverage_mismatches;
                             assert!(
                                 m.covered_both > 1000,
                                 "{name}: too little covered ({})",
                                 m.covered_both
                             );
                             if m.coverage_mismatches != 0
-                                || m.max_diff > MAX_DIFF
-                                || m.covered_identical_percent() < WORST_SCENE_PERCENT
+                                || m.max_diff > max_diff
+                                || m.covered_identical_percent() < worst_scene_percent
                             {
-                                failures.push(format!(
+                                f.failures.push(format!(
                                     "{name}: {} coverage mismatches, {:.3}% identical, max difference {}",
                                     m.coverage_mismatches,
                                     m.covered_identical_percent(),
@@ -260,28 +293,61 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
             }
         }
     }
+    let device = ctx.device_name().to_string();
     drop(ctx);
-    let percent = 100.0 * identical as f64 / covered as f64;
+    assert_eq!(log.count(), 0, "validation messages: {:?}", log.messages());
     eprintln!(
-        "agreement: {scenes} scenes, {covered} covered pixels, {percent:.4}% identical, worst scene {worst_percent:.4}%, max difference {worst_diff}"
+        "agreement on {device}: {} scenes, {} covered pixels, {} coverage mismatches, {:.4}% identical, worst scene {:.4}%, max difference {}",
+        f.scenes,
+        f.covered,
+        f.coverage_mismatches,
+        f.percent(),
+        f.worst_percent,
+        f.worst_diff
     );
+    assert_eq!(f.scenes, 720);
+    assert!(
+        f.failures.is_empty(),
+        "{} of {} scenes on {device} disagree (documented: coverage identical, every scene at least {worst_scene_percent}% identical, at most {max_diff} level(s) apart):\n{}",
+        f.failures.len(),
+        f.scenes,
+        f.failures.join("\n")
+    );
+    f
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_the_scene_matrix() {
+    common::add_swiftshader();
+    let f = run_matrix(common::lavapipe(), MAX_DIFF, WORST_SCENE_PERCENT);
     // The README's figures, asserted: a regression from any of them fails here.
-    assert_eq!(scenes, 720);
     assert_eq!(
-        covered, COVERED_PIXELS,
+        f.covered, COVERED_PIXELS,
         "covered pixels (coverage is the model's)"
     );
     assert!(
-        percent >= IDENTICAL_PERCENT,
-        "{percent:.4}% of covered pixels identical, documented {IDENTICAL_PERCENT}%"
+        f.percent() >= IDENTICAL_PERCENT,
+        "{:.4}% of covered pixels identical, documented {IDENTICAL_PERCENT}%",
+        f.percent()
+    );
+}
+
+#[test]
+fn swiftshader_and_its_model_agree_on_the_scene_matrix() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let f = run_matrix(common::swiftshader(), SS_MAX_DIFF, SS_WORST_SCENE_PERCENT);
+    // Same geometry, SwiftShader's own rules: its coverage differs from lavapipe's.
+    assert_eq!(
+        f.covered, SS_COVERED_PIXELS,
+        "covered pixels on SwiftShader"
     );
     assert!(
-        failures.is_empty(),
-        "{} of {scenes} scenes disagree (documented: coverage identical, every scene at least {WORST_SCENE_PERCENT}% identical, at most {MAX_DIFF} level apart):\n{}",
-        failures.len(),
-        failures.join("\n")
+        f.percent() >= SS_IDENTICAL_PERCENT,
+        "{:.4}% of covered pixels identical on SwiftShader, documented {SS_IDENTICAL_PERCENT}%",
+        f.percent()
     );
-    assert_eq!(log.count(), 0, "validation messages: {:?}", log.messages());
 }
 
 /// Screen-space interpolation on both backends, for geometry that needs no clipping: lavapipe
@@ -290,8 +356,9 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
 #[test]
 fn screen_space_interpolation_agrees_without_clipping() {
     let log = Arc::new(ValidationLog::default());
+    common::add_swiftshader();
     let ctx =
-        Arc::new(Context::new(true, &DeviceChoice::First, log.clone()).expect("Vulkan context"));
+        Arc::new(Context::new(true, &common::lavapipe(), log.clone()).expect("Vulkan context"));
     let (gname, geometry) = GEOMETRY[0];
     let text = |shading: Shading, light: &str, shininess: f32| {
         scene_text(geometry, light, shading, shininess, true, false)

@@ -12,6 +12,7 @@
 pub mod clip;
 pub mod fragment;
 pub mod raster;
+pub mod spans;
 pub mod vertex;
 
 use rayon::prelude::*;
@@ -20,8 +21,8 @@ use crate::model::lighting::{Environment, MaterialParams};
 use crate::pixels::Rgba8;
 use crate::scene::{Prepared, Shading};
 use clip::{ClipVertex, Interp};
-pub use raster::RasterRules;
 use raster::Setup;
+pub use raster::{Arithmetic, RasterRules};
 use vertex::Outputs;
 
 /// Tile side in pixels.
@@ -108,6 +109,21 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules) -> Frame {
                     let v = [0, 1, 2].map(|k| {
                         vertex::shade_vertex(&tri[k], draw, &view_projection, &env, m, out)
                     });
+                    if rules.arithmetic == Arithmetic::SwiftShader {
+                        if let Some((setup, fan)) = spans::setup(
+                            &v,
+                            out.n_attrs,
+                            perspective,
+                            draw.material,
+                            width,
+                            height,
+                            rules,
+                        ) {
+                            st.clipping_primitives += fan as u64;
+                            result.push(setup);
+                        }
+                        continue;
+                    }
                     clipped.clear();
                     st.clipping_primitives +=
                         clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped) as u64;

@@ -15,18 +15,45 @@ use glam::Vec4;
 use super::clip::{ClipVertex, MAX_ATTRS};
 
 /// How a driver rasterizes, as far as the model lets it vary: passed in, not built in, so the
-/// model can follow another driver's rules. The fill rule (top-left) and the clipping
-/// (Mesa's draw module, no guard band) are lavapipe's and fixed for now.
+/// model follows the device it judges. `subpixel_bits` is the device's reported
+/// subPixelPrecisionBits; the arithmetic is a per-driver profile (docs/rasterization.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RasterRules {
     /// Bits of subpixel precision window coordinates snap to (the device's
     /// subPixelPrecisionBits).
     pub subpixel_bits: u32,
+    /// Whose snapping, clipping, coverage and plane arithmetic the model reproduces.
+    pub arithmetic: Arithmetic,
+}
+
+/// The two rasterizers whose arithmetic the model reproduces bit for bit. Both apply the
+/// top-left fill rule to pixel centres; they differ in how they get there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Arithmetic {
+    /// Mesa's llvmpipe (lavapipe): Mesa's draw module clips each triangle into a fan with
+    /// interpolated attributes; 64-bit edge functions; attribute planes from the unsnapped
+    /// window coordinates, evaluated with fused multiply-adds.
+    Lavapipe,
+    /// Google's SwiftShader: positions alone are clipped, into one polygon; its edges are
+    /// walked scanline by scanline (an exact integer DDA giving each row's span
+    /// `left <= x < right`); attribute planes are set up once per original triangle from the
+    /// snapped vertices in homogeneous form (the clipped vertices carry no attributes), and
+    /// evaluated unfused relative to the vertex with the largest w.
+    SwiftShader,
 }
 
 impl RasterRules {
     /// lavapipe (Mesa 22.3): 8 subpixel bits.
-    pub const LAVAPIPE: RasterRules = RasterRules { subpixel_bits: 8 };
+    pub const LAVAPIPE: RasterRules = RasterRules {
+        subpixel_bits: 8,
+        arithmetic: Arithmetic::Lavapipe,
+    };
+    /// SwiftShader as Chromium builds it (SWIFTSHADER_LEGACY_PRECISION): 4 subpixel bits.
+    pub const SWIFTSHADER: RasterRules = RasterRules {
+        subpixel_bits: 4,
+        arithmetic: Arithmetic::SwiftShader,
+    };
 
     /// One pixel in subpixel units.
     pub fn one(self) -> i64 {
@@ -163,10 +190,30 @@ impl Plane {
     }
 }
 
-/// A triangle ready to rasterize: edges, bounding box, facing and interpolation planes.
+/// Which pixel centres a primitive covers.
+#[derive(Clone, Debug)]
+pub enum Cover {
+    /// Inside all three edge functions (lavapipe).
+    Edges([Edge; 3]),
+    /// Row `first + i` covers `left <= x < right` for `(left, right) = rows[i]` (SwiftShader).
+    Spans { first: u32, rows: Vec<(u32, u32)> },
+}
+
+/// How a plane is evaluated at a pixel centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PlaneForm {
+    /// a0 + dadx * x + dady * y over pixel indices, with fused multiply-adds (lavapipe).
+    Fused,
+    /// (x - x0) * dadx + (a0 + (y - y0) * dady), unfused, relative to a snapped vertex
+    /// (SwiftShader; a0 is the value at that vertex).
+    Offset { x0: f32, y0: f32 },
+}
+
+/// A triangle ready to rasterize: coverage, bounding box, facing and interpolation planes.
 #[derive(Clone, Debug)]
 pub struct Setup {
-    pub edges: [Edge; 3],
+    pub cover: Cover,
+    pub form: PlaneForm,
     /// Inclusive pixel bounds, clamped to the framebuffer.
     pub min_x: u32,
     pub min_y: u32,
@@ -239,7 +286,8 @@ pub fn setup(
         *plane = ps.plane(values);
     }
     Some(Setup {
-        edges,
+        cover: Cover::Edges(edges),
+        form: PlaneForm::Fused,
         min_x: min_x as u32,
         min_y: min_y as u32,
         max_x: max_x as u32,
@@ -259,26 +307,44 @@ impl Setup {
     /// Is the centre of pixel (px, py) covered?
     #[inline]
     pub fn covers(&self, px: u32, py: u32) -> bool {
-        let (sx, sy) = (
-            (px as i64) << self.subpixel_bits,
-            (py as i64) << self.subpixel_bits,
-        );
-        self.edges.iter().all(|e| e.eval(sx, sy) >= 0)
+        match &self.cover {
+            Cover::Edges(edges) => {
+                let (sx, sy) = (
+                    (px as i64) << self.subpixel_bits,
+                    (py as i64) << self.subpixel_bits,
+                );
+                edges.iter().all(|e| e.eval(sx, sy) >= 0)
+            }
+            Cover::Spans { first, rows } => py
+                .checked_sub(*first)
+                .and_then(|i| rows.get(i as usize))
+                .is_some_and(|&(l, r)| l <= px && px < r),
+        }
+    }
+
+    /// A plane's value at the centre of pixel (px, py), in this setup's form.
+    #[inline]
+    fn eval(&self, p: &Plane, px: u32, py: u32) -> f32 {
+        match self.form {
+            PlaneForm::Fused => p.at(px as f32, py as f32),
+            PlaneForm::Offset { x0, y0 } => {
+                (px as f32 - x0) * p.dadx + (p.a0 + (py as f32 - y0) * p.dady)
+            }
+        }
     }
 
     /// Interpolated attributes at the centre of pixel (px, py): a / (1/w) for perspective-correct
     /// attributes, as the driver does (one division, then a multiply per attribute).
     #[inline]
     pub fn attributes(&self, px: u32, py: u32, perspective: bool) -> [f32; MAX_ATTRS] {
-        let (fx, fy) = (px as f32, py as f32);
         let mut out = [0.0; MAX_ATTRS];
         let w = if perspective {
-            1.0 / self.oow.at(fx, fy)
+            1.0 / self.eval(&self.oow, px, py)
         } else {
             1.0
         };
         for (o, plane) in out.iter_mut().zip(&self.attrs).take(self.n_attrs) {
-            let a = plane.at(fx, fy);
+            let a = self.eval(plane, px, py);
             *o = if perspective { a * w } else { a };
         }
         out
@@ -287,7 +353,7 @@ impl Setup {
     /// Window-space depth at the centre of pixel (px, py), clamped to the viewport's [0, 1].
     #[inline]
     pub fn depth_at(&self, px: u32, py: u32) -> f32 {
-        self.depth.at(px as f32, py as f32).clamp(0.0, 1.0)
+        self.eval(&self.depth, px, py).clamp(0.0, 1.0)
     }
 }
 
@@ -327,7 +393,10 @@ mod tests {
 
     #[test]
     fn fewer_subpixel_bits_snap_coarser_and_cover_differently() {
-        let four = RasterRules { subpixel_bits: 4 };
+        let four = RasterRules {
+            subpixel_bits: 4,
+            ..RasterRules::LAVAPIPE
+        };
         assert_eq!(four.snap(1.5), 16);
         assert_eq!(
             four.snap(0.5 + 1.0 / 32.0),
@@ -344,7 +413,21 @@ mod tests {
         });
         let fine = setup(&v, 0, true, 0, 8, 8, RasterRules::LAVAPIPE).expect("has area");
         assert!(fine.covers(2, 1));
-        assert!(setup(&v, 0, true, 0, 8, 8, RasterRules { subpixel_bits: 1 }).is_none());
+        assert!(
+            setup(
+                &v,
+                0,
+                true,
+                0,
+                8,
+                8,
+                RasterRules {
+                    subpixel_bits: 1,
+                    ..RasterRules::LAVAPIPE
+                }
+            )
+            .is_none()
+        );
     }
 
     #[test]

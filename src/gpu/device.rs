@@ -45,6 +45,10 @@ pub struct DeviceReport {
     pub kind: String,
     pub api_version: String,
     pub driver: String,
+    /// VkDriverId: which implementation this is (the key of the model's driver profiles).
+    pub driver_id: vk::DriverId,
+    /// The Vulkan conformance test suite version the driver passed, e.g. "1.3.3.1".
+    pub conformance: String,
     pub limits: vk::PhysicalDeviceLimits,
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
@@ -107,6 +111,11 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
             .replace('_', " "),
         api_version: version_string(props.api_version),
         driver: driver.trim().to_string(),
+        driver_id: driver_props.driver_id,
+        conformance: {
+            let c = driver_props.conformance_version;
+            format!("{}.{}.{}.{}", c.major, c.minor, c.subminor, c.patch)
+        },
         limits: props.limits,
         dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
         synchronization2: f13.synchronization2 == vk::TRUE,

@@ -24,6 +24,6 @@ pub mod submit;
 pub mod trace;
 pub mod uniforms;
 
-pub use device::{Context, DeviceChoice};
+pub use device::{Context, DeviceChoice, DeviceReport};
 pub use instance::ValidationLog;
 pub use renderer::{FrameOutput, GpuTimes, PipelineStats, RenderDesc, Renderer};

@@ -82,6 +82,46 @@ pub fn require(ok: bool, what: &str, how: &str) -> bool {
     panic!("{what} is missing: {how} (or set {ALLOW_SKIP}=1 to skip this test)");
 }
 
+/// SwiftShader's ICD file, from Debian's chromium package.
+pub const SWIFTSHADER_ICD: &str = "/usr/lib/chromium/vk_swiftshader_icd.json";
+
+/// lavapipe, chosen by name (with SwiftShader added it is no longer device 0).
+pub fn lavapipe() -> litmus::gpu::DeviceChoice {
+    litmus::gpu::DeviceChoice::Name("llvmpipe".into())
+}
+
+/// SwiftShader, chosen by name.
+pub fn swiftshader() -> litmus::gpu::DeviceChoice {
+    litmus::gpu::DeviceChoice::Name("SwiftShader".into())
+}
+
+/// Make SwiftShader visible to the Vulkan loader of this test process, beside lavapipe
+/// (VK_ADD_DRIVER_FILES, read when an instance is created). Every test of a file that uses it
+/// calls it before any Vulkan work, so the variable is set once, before any thread reads it.
+/// Returns whether the ICD is there.
+pub fn add_swiftshader() -> bool {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    let present = std::path::Path::new(SWIFTSHADER_ICD).exists();
+    ONCE.call_once(|| {
+        if present {
+            // SAFETY: called by every test of the file before it touches Vulkan or spawns
+            // threads that read the environment; the Once makes the others wait.
+            unsafe { std::env::set_var("VK_ADD_DRIVER_FILES", SWIFTSHADER_ICD) };
+        }
+    });
+    present
+}
+
+/// `add_swiftshader`, for a test that needs it: fails naming the package if the ICD is absent,
+/// or returns false (after saying so) under LITMUS_TEST_ALLOW_SKIP=1.
+pub fn require_swiftshader() -> bool {
+    require(
+        add_swiftshader(),
+        "SwiftShader (a second Vulkan driver, /usr/lib/chromium/vk_swiftshader_icd.json)",
+        "apt-get install chromium",
+    )
+}
+
 /// A program found on PATH, as a shell would find it.
 pub fn on_path(name: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;

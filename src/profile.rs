@@ -1,0 +1,89 @@
+//! Driver profiles: which rules of the CPU model a device is judged by. The subpixel precision
+//! comes from the device (subPixelPrecisionBits); the arithmetic (snapping, clipping, coverage
+//! walk, attribute planes) from a small table keyed by VkDriverId, for the drivers whose
+//! rasterizer the model reproduces bit for bit. Any other driver is judged by the Vulkan
+//! spec's bounds instead of one exact image (docs/conformance.md). This module must not render.
+
+use ash::vk;
+
+use crate::cpu::{Arithmetic, RasterRules};
+use crate::gpu::DeviceReport;
+
+/// How a device's images are judged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Profile {
+    /// The profile's name, as `litmus info` and the reports show it.
+    pub name: &'static str,
+    /// The rules the CPU model renders the reference with.
+    pub rules: RasterRules,
+    /// True when the model reproduces this driver's rasterization exactly; false when only the
+    /// spec's freedom bounds what the driver may do.
+    pub exact: bool,
+}
+
+/// The drivers whose rasterizer the model knows, by VkDriverId.
+const KNOWN: [(vk::DriverId, &str, Arithmetic); 2] = [
+    (
+        vk::DriverId::MESA_LLVMPIPE,
+        "lavapipe",
+        Arithmetic::Lavapipe,
+    ),
+    (
+        vk::DriverId::GOOGLE_SWIFTSHADER,
+        "swiftshader",
+        Arithmetic::SwiftShader,
+    ),
+];
+
+/// The profile for a device: its own subpixel precision, and the arithmetic of its driver if
+/// litmus knows it.
+pub fn for_device(report: &DeviceReport) -> Profile {
+    for_driver(report.driver_id, report.limits.sub_pixel_precision_bits)
+}
+
+/// The profile for a driver id and subpixel precision.
+pub fn for_driver(id: vk::DriverId, subpixel_bits: u32) -> Profile {
+    match KNOWN.iter().find(|k| k.0 == id) {
+        Some(&(_, name, arithmetic)) => Profile {
+            name,
+            rules: RasterRules {
+                subpixel_bits,
+                arithmetic,
+            },
+            exact: true,
+        },
+        None => Profile {
+            name: "spec",
+            rules: RasterRules {
+                subpixel_bits,
+                arithmetic: Arithmetic::Lavapipe,
+            },
+            exact: false,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_drivers_get_their_arithmetic_and_the_device_precision() {
+        let lvp = for_driver(vk::DriverId::MESA_LLVMPIPE, 8);
+        assert_eq!(
+            (lvp.name, lvp.rules, lvp.exact),
+            ("lavapipe", RasterRules::LAVAPIPE, true)
+        );
+        let ss = for_driver(vk::DriverId::GOOGLE_SWIFTSHADER, 4);
+        assert_eq!(ss.rules, RasterRules::SWIFTSHADER);
+        // A SwiftShader built without legacy precision reports 8 bits and is modelled so.
+        assert_eq!(
+            for_driver(vk::DriverId::GOOGLE_SWIFTSHADER, 8)
+                .rules
+                .subpixel_bits,
+            8
+        );
+        let other = for_driver(vk::DriverId::NVIDIA_PROPRIETARY, 8);
+        assert_eq!((other.name, other.exact), ("spec", false));
+    }
+}
