@@ -11,7 +11,7 @@ use crate::error::Result;
 use crate::gpu::Renderer;
 use crate::pixels::Rgba8;
 use crate::pixels::unorm8;
-use crate::profile::Profile;
+use crate::profile::{Judge, Profile};
 use crate::render::render_gpu;
 use crate::scene::Prepared;
 
@@ -47,21 +47,102 @@ pub struct Checked {
     pub metrics: Metrics,
     /// The rules the reference was rendered with.
     pub profile: Profile,
+    /// Under a spec profile: what the spec lets the device do.
+    pub spec: Option<cpu::SpecReference>,
+}
+
+impl Checked {
+    /// Inside the spec's bounds with `tolerance` at certain pixels (None under an exact profile).
+    pub fn bounds(&self, tolerance: u8) -> Option<compare::Bounds> {
+        let s = self.spec.as_ref()?;
+        Some(compare::bounds(&self.gpu, s, self.sentinel, tolerance))
+    }
+
+    /// The verdict with `tolerance` levels: exact agreement, or inside the spec's bounds.
+    pub fn agrees(&self, tolerance: u8) -> bool {
+        match self.bounds(tolerance) {
+            Some(b) => b.holds(tolerance),
+            None => self.metrics.agrees(tolerance),
+        }
+    }
 }
 
 /// Render on both backends and compare.
-pub fn check(p: &Prepared, opts: &GpuOptions) -> Result<Checked> {
+pub fn check(p: &Prepared, opts: &GpuOptions, judge: Judge) -> Result<Checked> {
     let (q, sentinel) = with_sentinel(p);
     let r = render_gpu(&q, opts)?;
-    finish(&q, sentinel, r.image, r.stats, r.gpu, r.profile)
+    finish(
+        &q,
+        sentinel,
+        r.image,
+        r.stats,
+        r.gpu,
+        r.profile.judged(judge),
+    )
+}
+
+/// Two devices' images of one scene, compared: the first is the reference.
+pub struct Differential {
+    pub a: crate::render::Rendered,
+    pub b: crate::render::Rendered,
+    pub sentinel: u8,
+    pub metrics: Metrics,
+    /// Where the spec lets the two differ: the model's spec reference at the coarser device's
+    /// precision with twice the slack (each may be off in its own direction), its image
+    /// replaced by A's and its color range widened to hold the same range around A's value.
+    pub spec: cpu::SpecReference,
+}
+
+impl Differential {
+    pub fn bounds(&self, tolerance: u8) -> compare::Bounds {
+        compare::bounds(&self.b.image, &self.spec, self.sentinel, tolerance)
+    }
+}
+
+/// Render on two devices and compare them with each other (no model involved but for the
+/// spec's band).
+pub fn differential(p: &Prepared, a: &GpuOptions, b: &GpuOptions) -> Result<Differential> {
+    let (q, sentinel) = with_sentinel(p);
+    let ra = render_gpu(&q, a)?;
+    let rb = render_gpu(&q, b)?;
+    let bits = ra
+        .profile
+        .rules
+        .subpixel_bits
+        .min(rb.profile.rules.subpixel_bits);
+    let rules = crate::cpu::RasterRules {
+        subpixel_bits: bits,
+        arithmetic: crate::cpu::Arithmetic::Lavapipe,
+    };
+    let mut spec = cpu::render_spec_with_slack(&q, rules, 2 * cpu::SPEC_SLACK);
+    // A is the reference: the range around the model's centre value, moved to hold A's.
+    for i in 0..spec.image.pixels.len() {
+        let a = ra.image.pixels[i];
+        let m = spec.image.pixels[i];
+        let (lo, hi) = (spec.lo.pixels[i], spec.hi.pixels[i]);
+        // The model's range, and the same range moved to centre on A's value.
+        let moved_lo = (lo as i16 - m as i16 + a as i16).clamp(0, a as i16) as u8;
+        let moved_hi = (hi as i16 - m as i16 + a as i16).clamp(a as i16, 255) as u8;
+        spec.lo.pixels[i] = lo.min(moved_lo);
+        spec.hi.pixels[i] = hi.max(moved_hi);
+    }
+    spec.image = ra.image.clone();
+    let metrics = compare::compare(&rb.image, &ra.image, &Coverage::Alpha(sentinel))?;
+    Ok(Differential {
+        a: ra,
+        b: rb,
+        sentinel,
+        metrics,
+        spec,
+    })
 }
 
 /// Render `frame` with an existing renderer (whose meshes `frame` draws) and on the CPU, and
 /// compare: for many scenes over one device, as the tests and the conformance runner do.
-pub fn check_with(renderer: &mut Renderer, frame: &Prepared) -> Result<Checked> {
+pub fn check_with(renderer: &mut Renderer, frame: &Prepared, judge: Judge) -> Result<Checked> {
     let (q, sentinel) = with_sentinel(frame);
     let o = renderer.render(&q)?;
-    let profile = crate::profile::for_device(&renderer.context().report);
+    let profile = crate::profile::for_device(&renderer.context().report).judged(judge);
     finish(&q, sentinel, o.image, o.stats, o.gpu, profile)
 }
 
@@ -77,6 +158,7 @@ fn finish(
     let (cpu, _, cpu_stats) = cpu::render_with_rules(q, profile.rules);
     let cpu_ms = t.elapsed().as_secs_f64() * 1e3;
     let metrics = compare::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
+    let spec = (!profile.exact).then(|| cpu::render_spec(q, profile.rules));
     Ok(Checked {
         gpu,
         cpu,
@@ -87,5 +169,6 @@ fn finish(
         sentinel,
         metrics,
         profile,
+        spec,
     })
 }

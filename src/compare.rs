@@ -165,6 +165,113 @@ pub fn compare(a: &Rgba8, b: &Rgba8, coverage: &Coverage) -> Result<Metrics> {
     Ok(m)
 }
 
+/// A verdict within the spec's bounds (the "spec" profile): what the device did outside what a
+/// conformant driver may do.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Bounds {
+    /// Pixels whose coverage the spec leaves open (near an edge, within the snapping band).
+    pub uncertain: u64,
+    /// Coverage mismatches at pixels the spec does not leave open.
+    pub certain_coverage_mismatches: u64,
+    /// Largest distance of a channel outside the reference's [lo, hi] range, at pixels
+    /// certainly covered by both.
+    pub certain_max_diff: u8,
+    /// Uncertain pixels whose color matches (within the tolerance) no pixel of the reference
+    /// within one pixel: not a color any nearby primitive has.
+    pub uncertain_unmatched: u64,
+}
+
+impl Bounds {
+    /// Inside the bounds with `tolerance` levels at certain pixels.
+    pub fn holds(&self, tolerance: u8) -> bool {
+        self.certain_coverage_mismatches == 0
+            && self.certain_max_diff <= tolerance
+            && self.uncertain_unmatched == 0
+    }
+
+    pub fn report(&self, tolerance: u8) -> String {
+        format!(
+            "  spec bounds: {} pixels open (edge bands, depth ties), {} coverage mismatches elsewhere, max difference elsewhere {} (tolerance {tolerance}), {} open pixels unlike any reference pixel within 1 px",
+            self.uncertain,
+            self.certain_coverage_mismatches,
+            self.certain_max_diff,
+            self.uncertain_unmatched
+        )
+    }
+}
+
+/// Judge `result` against a spec reference: at pixels it does not leave open coverage must
+/// agree and each channel lie within [lo - tolerance, hi + tolerance]; at open ones anything a
+/// primitive nearby could give (a reference color within one pixel, within `tolerance`, which
+/// includes the background at a silhouette) is allowed. Coverage through the alpha `sentinel`.
+pub fn bounds(
+    result: &Rgba8,
+    spec: &crate::cpu::SpecReference,
+    sentinel: u8,
+    tolerance: u8,
+) -> Bounds {
+    let reference = &spec.image;
+    let uncertain = &spec.open;
+    let (w, h) = (result.width as i64, result.height as i64);
+    let mut b = Bounds::default();
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let (p, q) = (
+                result.get(x as u32, y as u32),
+                reference.get(x as u32, y as u32),
+            );
+            // p within a reference pixel's [lo, hi] range, widened by the tolerance.
+            let within = |p: [u8; 4], qx: u32, qy: u32| {
+                let (l, h) = (spec.lo.get(qx, qy), spec.hi.get(qx, qy));
+                (0..4).all(|k| {
+                    p[k] as u16 + tolerance as u16 >= l[k] as u16
+                        && p[k] as u16 <= h[k] as u16 + tolerance as u16
+                })
+            };
+            if uncertain[i] {
+                b.uncertain += 1;
+                let found = (-1..=1).any(|dy| {
+                    (-1..=1).any(|dx| {
+                        let (qx, qy) = (x + dx, y + dy);
+                        qx >= 0 && qy >= 0 && qx < w && qy < h && within(p, qx as u32, qy as u32)
+                    })
+                });
+                // Uncovered passes only where the reference has background within a pixel (a
+                // silhouette), so a hole inside a mesh is still caught.
+                let (ol, oh) = (
+                    spec.open_lo.get(x as u32, y as u32),
+                    spec.open_hi.get(x as u32, y as u32),
+                );
+                let candidate = (0..4).all(|k| {
+                    p[k] as u16 + tolerance as u16 >= ol[k] as u16
+                        && p[k] as u16 <= oh[k] as u16 + tolerance as u16
+                });
+                if !found && !candidate {
+                    b.uncertain_unmatched += 1;
+                }
+                continue;
+            }
+            let (cp, cq) = (p[3] != sentinel, q[3] != sentinel);
+            if cp != cq {
+                b.certain_coverage_mismatches += 1;
+            } else if cp {
+                // Distance outside [lo, hi], channel by channel.
+                let (l, h) = (
+                    spec.lo.get(x as u32, y as u32),
+                    spec.hi.get(x as u32, y as u32),
+                );
+                let d = (0..4)
+                    .map(|k| l[k].saturating_sub(p[k]).max(p[k].saturating_sub(h[k])))
+                    .max()
+                    .unwrap_or(0);
+                b.certain_max_diff = b.certain_max_diff.max(d);
+            }
+        }
+    }
+    b
+}
+
 /// A heatmap: identical pixels show the first image dimmed to a quarter, differing pixels a
 /// color by magnitude (blue 1 level, cyan 2, green 3-4, yellow 5-16, red above), coverage
 /// mismatches magenta.

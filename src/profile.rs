@@ -21,6 +21,67 @@ pub struct Profile {
     pub exact: bool,
 }
 
+/// How to judge, as `--judge` says it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Judge {
+    /// Exact for a driver whose rasterizer the model knows, the spec's bounds otherwise.
+    #[default]
+    Auto,
+    /// The model's exact image (for an unknown driver: lavapipe's arithmetic at the device's
+    /// subpixel precision).
+    Exact,
+    /// The spec's bounds, for any conformant driver: pixels within the snapping band of an
+    /// edge may differ in coverage and take a neighbouring primitive's color.
+    Spec,
+}
+
+impl Judge {
+    pub fn name(self) -> &'static str {
+        match self {
+            Judge::Auto => "auto",
+            Judge::Exact => "exact",
+            Judge::Spec => "spec",
+        }
+    }
+}
+
+impl Profile {
+    /// This profile as `judge` asks.
+    pub fn judged(self, judge: Judge) -> Profile {
+        match judge {
+            Judge::Auto => self,
+            Judge::Exact => Profile {
+                exact: true,
+                ..self
+            },
+            Judge::Spec => Profile {
+                name: "spec",
+                rules: RasterRules {
+                    subpixel_bits: self.rules.subpixel_bits,
+                    arithmetic: Arithmetic::Lavapipe,
+                },
+                exact: false,
+            },
+        }
+    }
+
+    /// One line for people: the profile and what it means.
+    pub fn describe(&self) -> String {
+        if self.exact {
+            format!(
+                "{} (exact: {:?} arithmetic, {} subpixel bits)",
+                self.name, self.rules.arithmetic, self.rules.subpixel_bits
+            )
+        } else {
+            format!(
+                "spec (bounds: {} subpixel bits, edge band {} units)",
+                self.rules.subpixel_bits,
+                crate::cpu::SPEC_SLACK
+            )
+        }
+    }
+}
+
 /// The drivers whose rasterizer the model knows, by VkDriverId.
 const KNOWN: [(vk::DriverId, &str, Arithmetic); 2] = [
     (

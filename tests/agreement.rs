@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 use litmus::check::check_with;
 use litmus::gpu::{Context, DeviceChoice, RenderDesc, Renderer, ValidationLog};
+use litmus::profile::Judge;
 use litmus::scene::{Prepared, Shading};
 
 const GEOMETRY: [(&str, &str); 3] = [
@@ -197,6 +198,8 @@ struct Figures {
     worst_percent: f64,
     worst_diff: u8,
     coverage_mismatches: u64,
+    /// Under the spec's bounds: pixels the spec leaves open, summed.
+    open: u64,
     /// Scenes outside the documented bounds, with their figures.
     failures: Vec<String>,
 }
@@ -210,6 +213,17 @@ impl Figures {
 /// Render the 720 scenes on `device` and check each against the model (with the device's
 /// profile), with the validation layer on.
 fn run_matrix(device: DeviceChoice, max_diff: u8, worst_scene_percent: f64) -> Figures {
+    run_matrix_judged(device, Judge::Auto, max_diff, worst_scene_percent)
+}
+
+/// The matrix judged as `judge` says: under the spec's bounds a scene fails when the device is
+/// outside them (with `max_diff` levels of tolerance), whatever the raw figures.
+fn run_matrix_judged(
+    device: DeviceChoice,
+    judge: Judge,
+    max_diff: u8,
+    worst_scene_percent: f64,
+) -> Figures {
     let log = Arc::new(ValidationLog::default());
     let ctx = Arc::new(Context::new(true, &device, log.clone()).expect("Vulkan context"));
     let mut f = Figures {
@@ -219,6 +233,7 @@ fn run_matrix(device: DeviceChoice, max_diff: u8, worst_scene_percent: f64) -> F
         worst_percent: 100.0,
         worst_diff: 0,
         coverage_mismatches: 0,
+        open: 0,
         failures: Vec::new(),
     };
     for (gname, geometry) in GEOMETRY {
@@ -258,7 +273,8 @@ fn run_matrix(device: DeviceChoice, max_diff: u8, worst_scene_percent: f64) -> F
                                 materials: p.materials.clone(),
                                 draws: base.draws.clone(),
                             };
-                            let m = check_with(&mut renderer, &frame).expect("render").metrics;
+                            let checked = check_with(&mut renderer, &frame, judge).expect("render");
+                            let m = checked.metrics.clone();
                             let name = format!(
                                 "{gname}.{lname}.{}.shininess_{shininess}.{}.{}",
                                 shading.name(),
@@ -276,7 +292,12 @@ fn run_matrix(device: DeviceChoice, max_diff: u8, worst_scene_percent: f64) -> F
                                 "{name}: too little covered ({})",
                                 m.covered_both
                             );
-                            if m.coverage_mismatches != 0
+                            if let Some(b) = checked.bounds(max_diff) {
+                                f.open += b.uncertain;
+                                if !b.holds(max_diff) {
+                                    f.failures.push(format!("{name}: {b:?}"));
+                                }
+                            } else if m.coverage_mismatches != 0
                                 || m.max_diff > max_diff
                                 || m.covered_identical_percent() < worst_scene_percent
                             {
@@ -297,10 +318,11 @@ fn run_matrix(device: DeviceChoice, max_diff: u8, worst_scene_percent: f64) -> F
     drop(ctx);
     assert_eq!(log.count(), 0, "validation messages: {:?}", log.messages());
     eprintln!(
-        "agreement on {device}: {} scenes, {} covered pixels, {} coverage mismatches, {:.4}% identical, worst scene {:.4}%, max difference {}",
+        "agreement on {device} ({judge:?}): {} scenes, {} covered pixels, {} coverage mismatches, {} open pixels, {:.4}% identical, worst scene {:.4}%, max difference {}",
         f.scenes,
         f.covered,
         f.coverage_mismatches,
+        f.open,
         f.percent(),
         f.worst_percent,
         f.worst_diff
@@ -330,6 +352,28 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
         "{:.4}% of covered pixels identical, documented {IDENTICAL_PERCENT}%",
         f.percent()
     );
+}
+
+/// The spec's bounds hold on both drivers without their exact profiles: the verdict litmus
+/// gives a driver it does not know.
+#[test]
+fn both_drivers_are_inside_the_spec_bounds_on_the_scene_matrix() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    for device in [common::lavapipe(), common::swiftshader()] {
+        let f = run_matrix_judged(device, Judge::Spec, 2, 0.0);
+        assert!(f.failures.is_empty());
+        // The bounds must stay narrow to mean anything. Measured: 2.5% of the covered pixels
+        // open at lavapipe's 8 subpixel bits, 30.4% at SwiftShader's 4 (these small images
+        // are mostly edges at a sixteenth of a pixel); tests/mutants.rs shows what they catch.
+        assert!(
+            (f.open as f64) < 0.35 * f.covered as f64,
+            "{} of {} pixels open",
+            f.open,
+            f.covered
+        );
+    }
 }
 
 #[test]
@@ -388,7 +432,9 @@ fn screen_space_interpolation_agrees_without_clipping() {
                     materials: p.materials.clone(),
                     draws: base.draws.clone(),
                 };
-                let m = check_with(&mut renderer, &frame).expect("render").metrics;
+                let m = check_with(&mut renderer, &frame, Judge::Auto)
+                    .expect("render")
+                    .metrics;
                 let name = format!(
                     "{gname}.{lname}.{}.shininess_{shininess}.screen",
                     shading.name()

@@ -62,6 +62,11 @@ pub struct CheckArgs {
     /// evaluations, time per pass).
     #[arg(long)]
     stats: bool,
+    /// How to judge the device: `exact` against the model's image of its driver, `spec` within
+    /// the bounds the Vulkan spec allows any conformant driver. Default `auto`: exact for a
+    /// driver the model knows (lavapipe, SwiftShader), spec otherwise.
+    #[arg(long, value_enum, default_value_t, value_name = "HOW")]
+    judge: crate::profile::Judge,
 }
 
 fn parse_rgba8(s: &str) -> std::result::Result<[u8; 4], String> {
@@ -120,7 +125,7 @@ pub fn run_compare(args: &CompareArgs) -> Result<()> {
     }
 }
 
-pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
+pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>) -> Result<()> {
     for p in args.diff.iter() {
         check_output_path(p)?;
     }
@@ -137,7 +142,10 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
     crate::render::Footprint::frame(scene.image.width, scene.image.height, Backend::Cpu)
         .check(opts.max_memory)?;
     let prepared = scene::prepare(&scene)?;
-    let c = check(&prepared, opts)?;
+    if let Some(b) = second {
+        return run_differential(args, &prepared, opts, &b);
+    }
+    let c = check(&prepared, opts, args.judge)?;
     let coverage = Coverage::Alpha(c.sentinel);
     if let Some(d) = &args.diff {
         compare::heatmap(&c.gpu, &c.cpu, &coverage)?.write_png(d)?;
@@ -146,7 +154,8 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
         c.gpu.write_png(&dir.join("gpu.png"))?;
         c.cpu.write_png(&dir.join("cpu.png"))?;
     }
-    let agrees = c.metrics.agrees(args.tolerance);
+    let bounds = c.bounds(args.tolerance);
+    let agrees = c.agrees(args.tolerance);
     let stats = args.stats.then(|| {
         serde_json::json!({
             "gpu": c.gpu_stats,
@@ -157,8 +166,17 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
     print(
         &c.metrics,
         args.json,
-        serde_json::json!({ "tolerance": args.tolerance, "agrees": agrees, "stats": stats }),
+        serde_json::json!({
+            "tolerance": args.tolerance, "agrees": agrees, "stats": stats,
+            "profile": c.profile.describe(), "spec_bounds": bounds,
+        }),
     );
+    if !args.json {
+        println!("  judged by: {}", c.profile.describe());
+        if let Some(b) = &bounds {
+            println!("{}", b.report(args.tolerance));
+        }
+    }
     if args.stats && !args.json {
         print!(
             "{}",
@@ -169,18 +187,87 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions) -> Result<()> {
             )
         );
     }
-    if agrees {
-        if !args.json {
+    match (agrees, &bounds) {
+        (true, _) if args.json => Ok(()),
+        (true, None) => {
             println!(
                 "agree: coverage identical, every channel within {} levels",
                 args.tolerance
+            );
+            Ok(())
+        }
+        (true, Some(_)) => {
+            println!(
+                "agree: inside the spec's bounds (coverage and colors within {} levels away from edges)",
+                args.tolerance
+            );
+            Ok(())
+        }
+        (false, None) => Err(Error::runtime(format!(
+            "GPU and CPU disagree: {} coverage mismatches, max channel difference {} (tolerance {})",
+            c.metrics.coverage_mismatches, c.metrics.max_diff, args.tolerance
+        ))),
+        (false, Some(b)) => Err(Error::runtime(format!(
+            "the device is outside the spec's bounds: {} coverage mismatches away from edges, max difference there {} (tolerance {}), {} edge pixels unlike any nearby reference pixel",
+            b.certain_coverage_mismatches,
+            b.certain_max_diff,
+            args.tolerance,
+            b.uncertain_unmatched
+        ))),
+    }
+}
+
+/// `check --device A --device B`: the two devices against each other, A the reference.
+fn run_differential(
+    args: &CheckArgs,
+    prepared: &scene::Prepared,
+    a: &GpuOptions,
+    b: &GpuOptions,
+) -> Result<()> {
+    if args.stats {
+        return Err(Error::input(
+            "--stats compares a device with the model; with two --device options there is no model",
+        ));
+    }
+    let d = crate::check::differential(prepared, a, b)?;
+    let coverage = Coverage::Alpha(d.sentinel);
+    if let Some(p) = &args.diff {
+        compare::heatmap(&d.b.image, &d.a.image, &coverage)?.write_png(p)?;
+    }
+    if let Some(dir) = &args.save {
+        d.a.image.write_png(&dir.join("a.png"))?;
+        d.b.image.write_png(&dir.join("b.png"))?;
+    }
+    let bounds = d.bounds(args.tolerance);
+    let holds = bounds.holds(args.tolerance);
+    print(
+        &d.metrics,
+        args.json,
+        serde_json::json!({
+            "tolerance": args.tolerance, "agrees": holds, "spec_bounds": bounds,
+            "device_a": d.a.device, "device_b": d.b.device,
+        }),
+    );
+    if !args.json {
+        println!("  A (reference): {}; B: {}", d.a.device, d.b.device);
+        println!("{}", bounds.report(args.tolerance));
+    }
+    if holds {
+        if !args.json {
+            println!(
+                "agree within the spec: the devices differ only where the spec lets them ({} coverage mismatches, all near edges)",
+                d.metrics.coverage_mismatches
             );
         }
         Ok(())
     } else {
         Err(Error::runtime(format!(
-            "GPU and CPU disagree: {} coverage mismatches, max channel difference {} (tolerance {})",
-            c.metrics.coverage_mismatches, c.metrics.max_diff, args.tolerance
+            "{} and {} differ beyond the spec's bounds: {} coverage mismatches away from edges, max difference there {} (tolerance {})",
+            d.a.device,
+            d.b.device,
+            bounds.certain_coverage_mismatches,
+            bounds.certain_max_diff,
+            args.tolerance
         )))
     }
 }

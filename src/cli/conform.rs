@@ -32,6 +32,11 @@ Examples:
 pub struct ConformArgs {
     #[command(subcommand)]
     merge: Option<MergeCommand>,
+    /// How to judge the device: `exact` against the model's image of its driver (lavapipe,
+    /// SwiftShader), `spec` within the bounds the Vulkan spec allows any conformant driver
+    /// (docs/conformance.md). Default `auto`: exact for a known driver, spec otherwise.
+    #[arg(long, value_enum, default_value_t, value_name = "HOW")]
+    judge: crate::profile::Judge,
     /// Run only cases whose name matches (glob: * and ?); repeat to add more.
     #[arg(long, value_name = "GLOB")]
     filter: Vec<String>,
@@ -77,6 +82,8 @@ enum MergeCommand {
 pub struct WorkerArgs {
     #[arg(long)]
     out: PathBuf,
+    #[arg(long, value_enum, default_value_t)]
+    judge: crate::profile::Judge,
     #[arg(long, default_value = "failed")]
     images: String,
 }
@@ -84,7 +91,7 @@ pub struct WorkerArgs {
 pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
     let images =
         ImageMode::parse(&a.images).ok_or_else(|| Error::input("--images: failed, all or none"))?;
-    worker::run(&a.out, images, opts)
+    worker::run(&a.out, images, opts, a.judge)
 }
 
 pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
@@ -132,7 +139,8 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         images: ImageMode::parse(&a.images).expect("clap checked"),
         out: a.out.clone(),
         validate: GpuOptions::validate_from_env(gpu.validate),
-        device: gpu.device.clone(),
+        device: gpu.device.first().cloned(),
+        judge: a.judge,
     };
     let (rows, meta) = runner::run(&opts)?;
     finish(&rows, &meta, &a.out)

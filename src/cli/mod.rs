@@ -61,9 +61,15 @@ struct GpuArgs {
     /// Enable the Khronos validation layer; any warning or error makes the command exit 1.
     #[arg(long, global = true)]
     validate: bool,
-    /// Vulkan device to use: its index or part of its name (see `litmus info`). Default: the first suitable one.
+    /// Vulkan device to use: its index or part of its name (see `litmus info`). Default: the
+    /// first suitable one. `check` takes it twice to compare two devices.
     #[arg(long, global = true, value_name = "NAME|INDEX")]
-    device: Option<String>,
+    device: Vec<String>,
+    /// Add a Vulkan driver by its ICD manifest (repeatable), beside the system's: sets the
+    /// loader's VK_ADD_DRIVER_FILES before it starts. SwiftShader from Debian's chromium:
+    /// /usr/lib/chromium/vk_swiftshader_icd.json
+    #[arg(long, global = true, value_name = "ICD.json")]
+    driver_file: Vec<PathBuf>,
     /// Log every Vulkan object created and destroyed and every command recorded, in order, to
     /// FILE (stderr without one).
     #[arg(long, global = true, value_name = "FILE", num_args = 0..=1, default_missing_value = "-")]
@@ -75,17 +81,73 @@ struct GpuArgs {
 }
 
 impl GpuArgs {
+    /// The options for a command that uses one device (the first `--device`; `one_device`
+    /// has refused a second one).
     fn options(&self) -> GpuOptions {
+        self.options_for(self.device.first().map(String::as_str))
+    }
+
+    fn options_for(&self, device: Option<&str>) -> GpuOptions {
         GpuOptions {
             validate: GpuOptions::validate_from_env(self.validate),
-            device: self
-                .device
-                .as_deref()
-                .map(DeviceChoice::parse)
-                .unwrap_or_default(),
+            device: device.map(DeviceChoice::parse).unwrap_or_default(),
             max_memory: self.max_memory,
         }
     }
+
+    /// An input error if `--device` was given more than once to a command that uses one.
+    fn one_device(&self, command: &str) -> Result<()> {
+        if self.device.len() > 1 {
+            return Err(Error::input(format!(
+                "--device given {} times: `{command}` uses one device (only `check` compares two)",
+                self.device.len()
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Make each `--driver-file` known to the Vulkan loader before anything starts it: prepended
+/// to VK_ADD_DRIVER_FILES (which conformance workers inherit). Input errors for a file that is
+/// missing or is not an ICD manifest.
+fn add_driver_files(files: &[PathBuf]) -> Result<()> {
+    if files.is_empty() {
+        return Ok(());
+    }
+    let mut paths = Vec::new();
+    for f in files {
+        let shown = f.display();
+        let text = std::fs::read_to_string(f)
+            .map_err(|e| Error::input(format!("--driver-file {shown}: cannot read: {e}")))?;
+        let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            Error::input(format!(
+                "--driver-file {shown}: not JSON (line {}): {e}; expected a Vulkan ICD manifest",
+                e.line()
+            ))
+        })?;
+        if json
+            .get("ICD")
+            .and_then(|i| i.get("library_path"))
+            .is_none()
+        {
+            return Err(Error::input(format!(
+                "--driver-file {shown}: not a Vulkan ICD manifest (no \"ICD\": {{ \"library_path\": ... }})"
+            )));
+        }
+        // The loader resolves relative library paths against the manifest's folder; an
+        // absolute manifest path keeps that true for workers started elsewhere.
+        let abs = std::fs::canonicalize(f)
+            .map_err(|e| Error::input(format!("--driver-file {shown}: {e}")))?;
+        paths.push(abs.into_os_string());
+    }
+    if let Some(old) = std::env::var_os("VK_ADD_DRIVER_FILES").filter(|v| !v.is_empty()) {
+        paths.push(old);
+    }
+    let joined =
+        std::env::join_paths(paths).map_err(|e| Error::input(format!("--driver-file: {e}")))?;
+    // SAFETY: called from main before any thread is started or the loader is loaded.
+    unsafe { std::env::set_var("VK_ADD_DRIVER_FILES", joined) };
+    Ok(())
 }
 
 #[derive(Subcommand, Debug)]
@@ -110,6 +172,22 @@ enum Command {
     /// (internal) A conformance worker process, started by `litmus conform`.
     #[command(hide = true)]
     ConformWorker(conform::WorkerArgs),
+}
+
+impl Command {
+    fn name(&self) -> &'static str {
+        match self {
+            Command::Render(_) => "render",
+            Command::Info(_) => "info",
+            Command::Bench(_) => "bench",
+            Command::Compare(_) => "compare",
+            Command::Check(_) => "check",
+            Command::Dump(_) => "dump",
+            Command::Gallery(_) => "gallery",
+            Command::Conform(_) => "conform",
+            Command::ConformWorker(_) => "conform-worker",
+        }
+    }
 }
 
 #[derive(Args, Debug, Default)]
@@ -243,7 +321,12 @@ pub fn main() -> i32 {
             }
         }
     }
-    let result = match cli.command {
+    let result = add_driver_files(&cli.gpu.driver_file).and_then(|()| match &cli.command {
+        Some(Command::Check(_)) => Ok(()),
+        Some(Command::Render(_)) | None => cli.gpu.one_device("render"),
+        Some(c) => cli.gpu.one_device(c.name()),
+    });
+    let result = result.and_then(|()| match cli.command {
         None => render(
             &RenderArgs {
                 output: PathBuf::from("litmus.png"),
@@ -255,12 +338,16 @@ pub fn main() -> i32 {
         Some(Command::Info(ref a)) => info::run(a, &cli.gpu.options()),
         Some(Command::Bench(ref a)) => bench::run(a, &cli.gpu.options()),
         Some(Command::Compare(ref a)) => compare::run_compare(a),
-        Some(Command::Check(ref a)) => compare::run_check(a, &cli.gpu.options()),
+        Some(Command::Check(ref a)) => compare::run_check(
+            a,
+            &cli.gpu.options(),
+            cli.gpu.device.get(1).map(|d| cli.gpu.options_for(Some(d))),
+        ),
         Some(Command::Conform(ref a)) => conform::run(a, &cli.gpu),
         Some(Command::Dump(ref a)) => dump::run(a, &cli.gpu.options()),
         Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
         Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
-    };
+    });
     match result {
         Ok(()) => 0,
         Err(e) => {

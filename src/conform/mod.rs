@@ -50,11 +50,14 @@ pub struct Verdict {
 }
 
 /// Judge `result` (GPU) against `reference` (CPU model); coverage is exact through `sentinel`.
+/// With `uncertain` (the spec profile) the method's tolerance applies where the spec fixes the
+/// result, and the pixels it leaves open take any nearby primitive's color.
 pub fn evaluate(
     method: Method,
     result: &Rgba8,
     reference: &Rgba8,
     sentinel: u8,
+    spec: Option<&crate::cpu::SpecReference>,
 ) -> crate::Result<Verdict> {
     let m = compare::compare(result, reference, &Coverage::Alpha(sentinel))?;
     let base = format!(
@@ -63,6 +66,24 @@ pub fn evaluate(
         m.coverage_mismatches,
         m.covered_identical_percent()
     );
+    if let Some(u) = spec {
+        let t = match method {
+            Method::Exact => 0,
+            Method::Threshold(t) | Method::PositionDeviation { threshold: t, .. } => t,
+            Method::Coverage => u8::MAX,
+        };
+        let b = compare::bounds(result, u, sentinel, t);
+        return Ok(Verdict {
+            pass: b.holds(t),
+            metric: format!(
+                "{base} spec: open={} certain_mismatches={} certain_max_diff={} open_unmatched={}",
+                b.uncertain,
+                b.certain_coverage_mismatches,
+                b.certain_max_diff,
+                b.uncertain_unmatched
+            ),
+        });
+    }
     Ok(match method {
         Method::Exact => Verdict {
             pass: m.max_diff == 0,

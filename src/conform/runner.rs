@@ -29,6 +29,8 @@ pub struct RunOptions {
     /// Passed on to the workers.
     pub validate: bool,
     pub device: Option<String>,
+    /// How the workers judge (exact profile or the spec's bounds).
+    pub judge: crate::profile::Judge,
 }
 
 /// The cases a run covers: those matching any filter (all without filters), then the shard.
@@ -142,6 +144,7 @@ struct Spawner {
     images: ImageMode,
     validate: bool,
     device: Option<String>,
+    judge: crate::profile::Judge,
     timeout: Duration,
     count: Mutex<usize>,
     device_name: Mutex<Option<String>>,
@@ -184,6 +187,7 @@ impl Spawner {
         if let Some(d) = &self.device {
             cmd.arg("--device").arg(d);
         }
+        cmd.arg("--judge").arg(self.judge.name());
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log));
@@ -482,6 +486,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         images: opts.images,
         validate: opts.validate,
         device: opts.device.clone(),
+        judge: opts.judge,
         timeout: opts.timeout,
         count: Mutex::new(0),
         device_name: Mutex::new(None),

@@ -18,6 +18,7 @@ use crate::check::check_with;
 use crate::compare::{self, Coverage};
 use crate::error::{Error, Result};
 use crate::gpu::{RenderDesc, ValidationLog};
+use crate::profile::Judge;
 use crate::scene;
 
 /// Which images a run keeps.
@@ -69,10 +70,11 @@ struct Worker {
     out: PathBuf,
     images: ImageMode,
     scratch: PathBuf,
+    judge: Judge,
 }
 
 /// The worker's main loop.
-pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions) -> Result<()> {
+pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions, judge: Judge) -> Result<()> {
     let log = Arc::new(ValidationLog::default());
     let session = Session::open(Backend::Gpu, opts, &log)?;
     let max_side = session
@@ -87,12 +89,16 @@ pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions) -> Result<()> {
     let scratch = std::env::temp_dir().join(format!("litmus-conform-{}", std::process::id()));
     let mut stdout = std::io::stdout();
     // The greeting tells the runner the worker is up, and on which device.
-    let hello =
-        serde_json::json!({ "device": session.device_name(), "max_image_dimension_2d": max_side });
+    let hello = serde_json::json!({
+        "device": session.device_name(),
+        "profile": session.profile().judged(judge).describe(),
+        "max_image_dimension_2d": max_side,
+    });
     writeln!(stdout, "{hello}")
         .and_then(|_| stdout.flush())
         .map_err(|e| Error::runtime(format!("worker: {e}")))?;
     let mut w = Worker {
+        judge,
         session,
         max_side,
         log: log.clone(),
@@ -195,12 +201,19 @@ impl Worker {
         let renderer = self
             .session
             .renderer(&prepared, &RenderDesc::single(&scene))?;
-        let checked = check_with(renderer, &prepared)?;
+        let checked = check_with(renderer, &prepared, self.judge)?;
         let reference = case
             .selftest
             .and_then(|t| selftest::reference(t, &prepared))
             .unwrap_or(checked.cpu);
-        let mut verdict = evaluate(case.method, &checked.gpu, &reference, checked.sentinel)?;
+        let mut verdict = evaluate(
+            case.method,
+            &checked.gpu,
+            &reference,
+            checked.sentinel,
+            // Self-tests bring their own reference and are judged exactly against it.
+            checked.spec.as_ref().filter(|_| case.selftest.is_none()),
+        )?;
         if let Some(t) = case.selftest {
             selftest::adjust(t, &self.out, &case.name, &mut verdict);
         }

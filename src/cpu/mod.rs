@@ -178,6 +178,12 @@ pub fn coverage_counts(prepared: &Prepared) -> Vec<u32> {
     counts
 }
 
+/// Subpixel units the spec's freedom lets a vertex move: the device may snap to its grid by
+/// another rounding (1 unit), and clip and transform with other float arithmetic (far below a
+/// unit); 3 units is that with room to spare, measured against two drivers
+/// (docs/conformance.md, "Verdicts for any driver").
+pub const SPEC_SLACK: i64 = 3;
+
 /// What every tile needs to draw itself.
 struct TileCtx<'a> {
     setups: &'a [Setup],
@@ -190,6 +196,10 @@ struct TileCtx<'a> {
     height: u32,
     tiles_x: u32,
     background: glam::Vec4,
+    /// The spec profile: how far (pixels) the vertices may move; colors are bounded by
+    /// sampling that far beside each centre, and near depth ties are open.
+    spec: Option<f32>,
+    subpixel_bits: u32,
 }
 
 /// One tile's pixels, depth and counters.
@@ -201,6 +211,13 @@ struct TileOut {
     covered: u64,
     shaded: u64,
     blocks: u64,
+    /// Spec profile only: per pixel the lowest and highest color of the winner, whether the
+    /// pixel is open, and the range of the other primitives' colors there.
+    lo: Vec<glam::Vec4>,
+    hi: Vec<glam::Vec4>,
+    open: Vec<bool>,
+    olo: Vec<glam::Vec4>,
+    ohi: Vec<glam::Vec4>,
 }
 
 /// Draw one tile with the CPU's FMA instructions when it has them. `mul_add` is exactly rounded
@@ -230,6 +247,15 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
     let (w, h) = (TILE.min(tc.width - x0), TILE.min(tc.height - y0));
     let mut color = vec![tc.background; (w * h) as usize];
     let mut depth = vec![1.0f32; (w * h) as usize];
+    // The spec profile needs to know which triangle won each pixel.
+    let mut owner = vec![
+        u32::MAX;
+        if tc.spec.is_some() {
+            (w * h) as usize
+        } else {
+            0
+        }
+    ];
     let (mut covered, mut shaded, mut blocks) = (0u64, 0u64, 0u64);
     for &i in &tc.bins[index as usize] {
         let t = &tc.setups[i as usize];
@@ -253,11 +279,14 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
                 shaded += 1;
                 let attrs = t.attributes(px, py, tc.perspective);
                 color[k] = fragment::shade_fragment(&attrs, &t.flat, t.front, tc.out, tc.env, m);
+                if let Some(o) = owner.get_mut(k) {
+                    *o = i;
+                }
             }
         }
         blocks += touched.iter().map(|w| w.count_ones() as u64).sum::<u64>();
     }
-    TileOut {
+    let mut out = TileOut {
         x0,
         y0,
         color,
@@ -265,7 +294,100 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
         covered,
         shaded,
         blocks,
+        lo: Vec::new(),
+        hi: Vec::new(),
+        open: Vec::new(),
+        olo: Vec::new(),
+        ohi: Vec::new(),
+    };
+    if let Some(shift) = tc.spec {
+        spec_pass(tc, index, shift, &owner, &mut out);
     }
+    out
+}
+
+/// The spec profile's second pass over a tile, once the winners are known: each winner's color
+/// range (sampled `shift` pixels beside the centre), and the open pixels (edge bands and
+/// depth ties) with the range of every color a primitive there could give.
+fn spec_pass(tc: &TileCtx, index: u32, shift: f32, owner: &[u32], out: &mut TileOut) {
+    let (x0, y0) = (out.x0, out.y0);
+    let (w, h) = (TILE.min(tc.width - x0), TILE.min(tc.height - y0));
+    let n = (w * h) as usize;
+    (out.lo, out.hi) = (out.color.clone(), out.color.clone());
+    out.open = vec![false; n];
+    (out.olo, out.ohi) = (
+        vec![glam::Vec4::INFINITY; n],
+        vec![glam::Vec4::NEG_INFINITY; n],
+    );
+    let slack = (shift * (1u32 << tc.subpixel_bits) as f32) as i64;
+    for &i in &tc.bins[index as usize] {
+        let t = &tc.setups[i as usize];
+        let m = &tc.materials[t.material];
+        let (ya, yb) = (
+            t.min_y.saturating_sub(1).max(y0),
+            (t.max_y + 1).min(y0 + h - 1),
+        );
+        let (xa, xb) = (
+            t.min_x.saturating_sub(1).max(x0),
+            (t.max_x + 1).min(x0 + w - 1),
+        );
+        for py in ya..=yb {
+            for px in xa..=xb {
+                let k = ((py - y0) * w + (px - x0)) as usize;
+                let band = t.uncertain(px as i64, py as i64, slack);
+                if owner[k] == i {
+                    let (l, u) = spec_range(tc, t, m, px, py, shift, out.color[k]);
+                    (out.lo[k], out.hi[k]) = (l, u);
+                    if band {
+                        out.open[k] = true;
+                        out.olo[k] = out.olo[k].min(l);
+                        out.ohi[k] = out.ohi[k].max(u);
+                    }
+                    continue;
+                }
+                let tie = t.covers(px, py) && owner[k] != u32::MAX && {
+                    let winner = &tc.setups[owner[k] as usize];
+                    let s = t.depth_slack(shift) + winner.depth_slack(shift);
+                    (t.depth_at(px, py) - out.depth[k]).abs() <= s
+                };
+                if band || tie {
+                    let a = t.attributes(px, py, tc.perspective);
+                    let c = fragment::shade_fragment(&a, &t.flat, t.front, tc.out, tc.env, m);
+                    let (l, u) = spec_range(tc, t, m, px, py, shift, c);
+                    out.open[k] = true;
+                    out.olo[k] = out.olo[k].min(l);
+                    out.ohi[k] = out.ohi[k].max(u);
+                }
+            }
+        }
+    }
+}
+
+/// The spec profile's color bounds at a pixel: the lowest and highest of each channel over the
+/// centre and four points `shift` pixels beside it, where a driver that snapped or
+/// interpolated otherwise could have sampled.
+#[inline(always)]
+fn spec_range(
+    tc: &TileCtx,
+    t: &Setup,
+    m: &MaterialParams,
+    px: u32,
+    py: u32,
+    shift: f32,
+    centre: glam::Vec4,
+) -> (glam::Vec4, glam::Vec4) {
+    let (mut lo, mut hi) = (centre, centre);
+    if matches!(tc.out.shading, Shading::Flat | Shading::Unlit) {
+        return (lo, hi);
+    }
+    let (fx, fy) = (px as f32, py as f32);
+    for (dx, dy) in [(shift, 0.0), (-shift, 0.0), (0.0, shift), (0.0, -shift)] {
+        let a = t.attributes_at(fx + dx, fy + dy, tc.perspective);
+        let c = fragment::shade_fragment(&a, &t.flat, t.front, tc.out, tc.env, m);
+        lo = lo.min(c);
+        hi = hi.max(c);
+    }
+    (lo, hi)
 }
 
 /// Render a prepared scene on the CPU.
@@ -286,30 +408,91 @@ pub fn render_with_stats(prepared: &Prepared) -> (Rgba8, Vec<f32>, Stats) {
 
 /// Render following another driver's rasterization rules: the image, depth and counters.
 pub fn render_with_rules(prepared: &Prepared, rules: RasterRules) -> (Rgba8, Vec<f32>, Stats) {
-    let (color, depth, stats) = render_linear(prepared, false, rules);
+    let l = render_linear(prepared, false, rules, None);
+    (to_image(prepared, &l.color), l.depth, l.stats)
+}
+
+fn to_image(prepared: &Prepared, color: &[glam::Vec4]) -> Rgba8 {
     let mut image = Rgba8::new(prepared.scene.image.width, prepared.scene.image.height);
-    for (px, c) in image.pixels.chunks_exact_mut(4).zip(&color) {
+    for (px, c) in image.pixels.chunks_exact_mut(4).zip(color) {
         px.copy_from_slice(&fragment::to_rgba8(*c));
     }
-    (image, depth, stats)
+    image
+}
+
+/// The reference for any conformant driver: the model's image, and what the spec lets a
+/// driver do instead (docs/conformance.md, "Verdicts for any driver").
+pub struct SpecReference {
+    pub image: Rgba8,
+    /// Per pixel and channel, the lowest and highest value a driver sampling within the
+    /// snapping slack of the centre may give (before any tolerance).
+    pub lo: Rgba8,
+    pub hi: Rgba8,
+    /// Pixels the spec leaves open: in an edge's snapping band, or where two fragments' depths
+    /// are within what their interpolation may be off by.
+    pub open: Vec<bool>,
+    /// At open pixels, the range of the colors the primitives there give (empty, lo > hi,
+    /// where none does); the background is allowed where the reference shows it within a
+    /// pixel.
+    pub open_lo: Rgba8,
+    pub open_hi: Rgba8,
+}
+
+/// Render the spec reference with `rules`' precision (edge-function arithmetic), vertices free
+/// to move by SPEC_SLACK subpixel units.
+pub fn render_spec(prepared: &Prepared, rules: RasterRules) -> SpecReference {
+    render_spec_with_slack(prepared, rules, SPEC_SLACK)
+}
+
+/// `render_spec` with another slack (twice SPEC_SLACK between two devices).
+pub fn render_spec_with_slack(
+    prepared: &Prepared,
+    rules: RasterRules,
+    slack: i64,
+) -> SpecReference {
+    let shift = slack as f32 / rules.one() as f32;
+    let l = render_linear(prepared, false, rules, Some(shift));
+    let spec = l.spec.expect("asked for");
+    SpecReference {
+        image: to_image(prepared, &l.color),
+        lo: to_image(prepared, &spec.lo),
+        hi: to_image(prepared, &spec.hi),
+        open: spec.open,
+        open_lo: to_image(prepared, &spec.olo),
+        open_hi: to_image(prepared, &spec.ohi),
+    }
 }
 
 /// Render with the lighting left unclamped (HDR): linear RGBA per pixel, and depth.
 pub fn render_hdr(prepared: &Prepared) -> (Vec<f32>, Vec<f32>, Stats) {
-    let (color, depth, stats) = render_linear(prepared, true, RasterRules::LAVAPIPE);
+    let l = render_linear(prepared, true, RasterRules::LAVAPIPE, None);
     (
-        color.iter().flat_map(|c| c.to_array()).collect(),
-        depth,
-        stats,
+        l.color.iter().flat_map(|c| c.to_array()).collect(),
+        l.depth,
+        l.stats,
     )
 }
 
+/// A frame as float colors, depth, counters, and in the spec profile (lo, hi, open).
+struct Linear {
+    color: Vec<glam::Vec4>,
+    depth: Vec<f32>,
+    stats: Stats,
+    spec: Option<SpecLinear>,
+}
+
+/// The spec profile's per-pixel bounds, as floats: see `SpecReference`.
+#[derive(Default)]
+struct SpecLinear {
+    lo: Vec<glam::Vec4>,
+    hi: Vec<glam::Vec4>,
+    open: Vec<bool>,
+    olo: Vec<glam::Vec4>,
+    ohi: Vec<glam::Vec4>,
+}
+
 /// The frame as float colors (clamped by the lighting unless `hdr`) and depth, row-major.
-fn render_linear(
-    prepared: &Prepared,
-    hdr: bool,
-    rules: RasterRules,
-) -> (Vec<glam::Vec4>, Vec<f32>, Stats) {
+fn render_linear(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: Option<f32>) -> Linear {
     let Frame {
         setups,
         mut stats,
@@ -325,10 +508,20 @@ fn render_linear(
     // Binning: each tile lists the triangles whose bounds touch it, in submission order.
     let tiles_x = width.div_ceil(TILE);
     let tiles_y = height.div_ceil(TILE);
+    // The spec profile looks one pixel beyond each triangle's bounds (its edge band).
+    let grow = spec.is_some() as u32;
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); (tiles_x * tiles_y) as usize];
     for (i, t) in setups.iter().enumerate() {
-        for ty in t.min_y / TILE..=t.max_y / TILE {
-            for tx in t.min_x / TILE..=t.max_x / TILE {
+        let (ya, yb) = (
+            t.min_y.saturating_sub(grow),
+            (t.max_y + grow).min(height - 1),
+        );
+        let (xa, xb) = (
+            t.min_x.saturating_sub(grow),
+            (t.max_x + grow).min(width - 1),
+        );
+        for ty in ya / TILE..=yb / TILE {
+            for tx in xa / TILE..=xb / TILE {
                 bins[(ty * tiles_x + tx) as usize].push(i as u32);
             }
         }
@@ -346,6 +539,8 @@ fn render_linear(
         height,
         tiles_x,
         background,
+        spec,
+        subpixel_bits: rules.subpixel_bits,
     };
     let tiles: Vec<TileOut> = (0..tiles_x * tiles_y)
         .into_par_iter()
@@ -354,6 +549,18 @@ fn render_linear(
 
     let mut image = vec![background; (width * height) as usize];
     let mut depth_buffer = vec![1.0f32; (width * height) as usize];
+    let n = if spec.is_some() {
+        (width * height) as usize
+    } else {
+        0
+    };
+    let mut sl = SpecLinear {
+        lo: vec![background; n],
+        hi: vec![background; n],
+        open: vec![false; n],
+        olo: vec![glam::Vec4::INFINITY; n],
+        ohi: vec![glam::Vec4::NEG_INFINITY; n],
+    };
     for t in tiles {
         stats.fragment_invocations_4x4 += 16 * t.blocks;
         stats.fragments_covered += t.covered;
@@ -361,12 +568,22 @@ fn render_linear(
         let w = TILE.min(width - t.x0);
         for (k, c) in t.color.iter().enumerate() {
             let (x, y) = (t.x0 + k as u32 % w, t.y0 + k as u32 / w);
-            image[(y * width + x) as usize] = *c;
-            depth_buffer[(y * width + x) as usize] = t.depth[k];
+            let i = (y * width + x) as usize;
+            image[i] = *c;
+            depth_buffer[i] = t.depth[k];
+            if n > 0 {
+                (sl.lo[i], sl.hi[i], sl.open[i]) = (t.lo[k], t.hi[k], t.open[k]);
+                (sl.olo[i], sl.ohi[i]) = (t.olo[k], t.ohi[k]);
+            }
         }
     }
     if out.shading == Shading::Phong {
         stats.lighting_evaluations += stats.fragments_shaded;
     }
-    (image, depth_buffer, stats)
+    Linear {
+        color: image,
+        depth: depth_buffer,
+        stats,
+        spec: spec.map(|_| sl),
+    }
 }

@@ -233,8 +233,8 @@ pub struct Setup {
     pub subpixel_bits: u32,
 }
 
-/// Assemble and set up one post-clip triangle; None if it can cover no pixel (zero area after
-/// snapping, or entirely off the framebuffer).
+/// Assemble and set up one post-clip triangle; None if it has zero area after snapping or is
+/// entirely off the framebuffer.
 pub fn setup(
     tri: &[ClipVertex; 3],
     n_attrs: usize,
@@ -269,10 +269,18 @@ pub fn setup(
     let one = rules.one();
     let lo = |m: i64| m.div_euclid(one) + i64::from(m.rem_euclid(one) != 0);
     let hi = |m: i64| m.div_euclid(one);
-    let min_x = lo(*x.iter().min().expect("3")).max(0);
-    let min_y = lo(*y.iter().min().expect("3")).max(0);
-    let max_x = hi(*x.iter().max().expect("3")).min(width as i64 - 1);
-    let max_y = hi(*y.iter().max().expect("3")).min(height as i64 - 1);
+    let (xmin, xmax) = (*x.iter().min().expect("3"), *x.iter().max().expect("3"));
+    let (ymin, ymax) = (*y.iter().min().expect("3"), *y.iter().max().expect("3"));
+    let (mut min_x, mut max_x) = (lo(xmin), hi(xmax));
+    let (mut min_y, mut max_y) = (lo(ymin), hi(ymax));
+    if min_x > max_x || min_y > max_y {
+        // No pixel centre inside the bounds: kept with the pixels around it, which it does
+        // not cover, because another driver's snapping might give it one (the spec profile
+        // looks at its edge band there).
+        (min_x, max_x, min_y, max_y) = (hi(xmin), lo(xmax), hi(ymin), lo(ymax));
+    }
+    let (min_x, max_x) = (min_x.max(0), max_x.min(width as i64 - 1));
+    let (min_y, max_y) = (min_y.max(0), max_y.min(height as i64 - 1));
     if min_x > max_x || min_y > max_y {
         return None;
     }
@@ -322,21 +330,54 @@ impl Setup {
         }
     }
 
+    /// Could another conformant rasterizer cover (px, py) differently? True when the centre is
+    /// inside the triangle grown by `slack` subpixel units and outside it shrunk by as much:
+    /// the band in which a driver snapping the vertices differently (by up to about a subpixel
+    /// unit each, which the spec's subPixelPrecisionBits allows), or breaking a tie otherwise,
+    /// may flip the pixel. For edge-function setups only (the "spec" profile renders so).
+    pub fn uncertain(&self, px: i64, py: i64, slack: i64) -> bool {
+        let Cover::Edges(edges) = &self.cover else {
+            return false;
+        };
+        let (sx, sy) = (px << self.subpixel_bits, py << self.subpixel_bits);
+        let mut near = false;
+        for e in edges {
+            let band = slack * (e.dcdx.abs() + e.dcdy.abs());
+            let v = e.eval(sx, sy);
+            if v < -band {
+                return false;
+            }
+            near |= v <= band;
+        }
+        near
+    }
+
     /// A plane's value at the centre of pixel (px, py), in this setup's form.
     #[inline]
-    fn eval(&self, p: &Plane, px: u32, py: u32) -> f32 {
+    fn eval(&self, p: &Plane, px: f32, py: f32) -> f32 {
         match self.form {
-            PlaneForm::Fused => p.at(px as f32, py as f32),
-            PlaneForm::Offset { x0, y0 } => {
-                (px as f32 - x0) * p.dadx + (p.a0 + (py as f32 - y0) * p.dady)
-            }
+            PlaneForm::Fused => p.at(px, py),
+            PlaneForm::Offset { x0, y0 } => (px - x0) * p.dadx + (p.a0 + (py - y0) * p.dady),
         }
+    }
+
+    /// How far depth may be off at a pixel when the vertices move by `shift` pixels: the
+    /// depth test is open between fragments closer than the sum of theirs.
+    pub fn depth_slack(&self, shift: f32) -> f32 {
+        (self.depth.dadx.abs() + self.depth.dady.abs()) * shift + 1e-6
     }
 
     /// Interpolated attributes at the centre of pixel (px, py): a / (1/w) for perspective-correct
     /// attributes, as the driver does (one division, then a multiply per attribute).
     #[inline]
     pub fn attributes(&self, px: u32, py: u32, perspective: bool) -> [f32; MAX_ATTRS] {
+        self.attributes_at(px as f32, py as f32, perspective)
+    }
+
+    /// Interpolated attributes at any point (pixel units, pixel centres at integers): the spec
+    /// profile samples beside the centre to bound what other interpolation may give.
+    #[inline]
+    pub fn attributes_at(&self, px: f32, py: f32, perspective: bool) -> [f32; MAX_ATTRS] {
         let mut out = [0.0; MAX_ATTRS];
         let w = if perspective {
             1.0 / self.eval(&self.oow, px, py)
@@ -353,7 +394,7 @@ impl Setup {
     /// Window-space depth at the centre of pixel (px, py), clamped to the viewport's [0, 1].
     #[inline]
     pub fn depth_at(&self, px: u32, py: u32) -> f32 {
-        self.eval(&self.depth, px, py).clamp(0.0, 1.0)
+        self.eval(&self.depth, px as f32, py as f32).clamp(0.0, 1.0)
     }
 }
 

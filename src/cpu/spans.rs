@@ -27,10 +27,12 @@ fn clip_flags(p: Vec4) -> u32 {
     let mut f = 0;
     f |= if p.w < p.x { CLIP_RIGHT } else { 0 };
     f |= if p.w < p.y { CLIP_TOP } else { 0 };
-    f |= if !(-p.w <= p.x) { CLIP_LEFT } else { 0 };
-    f |= if !(-p.w <= p.y) { CLIP_BOTTOM } else { 0 };
+    // CmpNLE: "not less or equal", so a NaN is outside.
+    let nle = |a: f32, b: f32| a.partial_cmp(&b).is_none_or(|o| o.is_gt());
+    f |= if nle(-p.w, p.x) { CLIP_LEFT } else { 0 };
+    f |= if nle(-p.w, p.y) { CLIP_BOTTOM } else { 0 };
     f |= if p.w < p.z { CLIP_FAR } else { 0 };
-    f |= if !(0.0 <= p.z) { CLIP_NEAR } else { 0 };
+    f |= if nle(0.0, p.z) { CLIP_NEAR } else { 0 };
     let finite = |v: f32| v.abs() <= f32::MAX;
     if finite(p.x) && finite(p.y) && finite(p.z) {
         f |= CLIP_FINITE;
@@ -80,7 +82,8 @@ pub fn clip_positions(p: [Vec4; 3]) -> Option<(Vec<Vec4>, bool)> {
     if or == CLIP_FINITE {
         return Some((p.to_vec(), false));
     }
-    let stages: [(u32, fn(Vec4) -> f32); 6] = [
+    type Distance = fn(Vec4) -> f32;
+    let stages: [(u32, Distance); 6] = [
         (CLIP_NEAR, |v| v.z),
         (CLIP_FAR, |v| v.w - v.z),
         (CLIP_LEFT, |v| v.w + v.x),
