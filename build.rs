@@ -25,10 +25,37 @@ struct Variant {
 mod interface {
     include!("src/interface.rs");
 }
-use interface::PROGRAMS;
+use interface::{PROGRAMS, SHADER_MUTANTS};
+
+/// The deliberate-bug variants (debug builds only: a release binary carries none of them).
+fn mutant_variants() -> Vec<Variant> {
+    let mut v = Vec::new();
+    if std::env::var("PROFILE").as_deref() != Ok("debug") {
+        return v;
+    }
+    for (program, defines) in PROGRAMS {
+        for (mutant, define) in SHADER_MUTANTS {
+            let mut d: Vec<&'static str> = defines.to_vec();
+            d.push(define);
+            let d: &'static [&'static str] = Box::leak(d.into_boxed_slice());
+            for (stage, kind, source) in [
+                ("vert", shaderc::ShaderKind::Vertex, "lit.vert"),
+                ("frag", shaderc::ShaderKind::Fragment, "lit.frag"),
+            ] {
+                v.push(Variant {
+                    name: Box::leak(format!("{program}.mutant_{mutant}.{stage}").into_boxed_str()),
+                    source,
+                    kind,
+                    defines: d,
+                });
+            }
+        }
+    }
+    v
+}
 
 fn variants() -> Vec<Variant> {
-    let mut v = Vec::new();
+    let mut v = mutant_variants();
     for (name, defines) in PROGRAMS {
         for hdr in [false, true] {
             let mut d: Vec<&'static str> = defines.to_vec();

@@ -4,18 +4,30 @@
 //   color = e_mat + a_global*a_mat
 //         + sum_i att_i * spot_i * ( a_i*a_mat + max(n.l_i,0)*d_i*d_mat + f_i*max(n.h_i,0)^S*s_i*s_mat )
 
+// MUTANT_* macros are deliberate bugs, compiled only into debug builds for measuring what the
+// conformance suite catches (tests/mutants.rs, docs/conformance.md). No release build has them.
+
 // Emissive: light originating from the object itself.
 vec3 emissive() {
+#if defined(MUTANT_NO_EMISSIVE)
+    return vec3(0.0);
+#endif
     return material.emission.rgb;
 }
 
 // Ambient: undirected light times the ambient material color.
 vec3 ambient(vec3 a_light) {
+#if defined(MUTANT_NO_AMBIENT)
+    return vec3(0.0);
+#endif
     return a_light * material.ambient.rgb;
 }
 
 // Diffuse: Lambert's cosine law, max(l.n, 0) * I_D * C_D.
 vec3 diffuse(vec3 l, vec3 n, vec3 I_D) {
+#if defined(MUTANT_NO_DIFFUSE)
+    return vec3(0.0);
+#endif
     return max(dot(l, n), 0.0) * I_D * material.diffuse.rgb;
 }
 
@@ -23,15 +35,25 @@ vec3 diffuse(vec3 l, vec3 n, vec3 I_D) {
 // f = 1 only where the light reaches the front of the surface (n.l > 0). S = 0 gives a factor of 1
 // there: pow(0, 0) is never evaluated.
 vec3 specular(vec3 l, vec3 n, vec3 v, vec3 I_s) {
+#if defined(MUTANT_NO_SPECULAR)
+    return vec3(0.0);
+#endif
+#if !defined(MUTANT_SPECULAR_UNGATED)
     if (dot(n, l) <= 0.0) {
         return vec3(0.0);
     }
+#endif
     float S = material.shininess;
     float factor = 1.0;
     if (S != 0.0) {
+#if defined(MUTANT_REFLECTION)
+        // Phong's reflection vector instead of Blinn's half vector.
+        float hn = max(dot(reflect(-l, n), v), 0.0);
+#else
         vec3 lv = l + v;
         float len = length(lv);
         float hn = len > 0.0 ? max(dot(lv / len, n), 0.0) : 0.0;
+#endif
         factor = hn > 0.0 ? pow(hn, S) : 0.0;
     }
     return factor * I_s * material.specular.rgb;
@@ -39,6 +61,9 @@ vec3 specular(vec3 l, vec3 n, vec3 v, vec3 I_s) {
 
 // 1 / (k0 + k1*d + k2*d^2) for point and spot lights, 1 for directional lights.
 float attenuation(Light L, float d) {
+#if defined(MUTANT_NO_ATTENUATION)
+    return 1.0;
+#endif
     if (L.kind == LIGHT_DIRECTIONAL) {
         return 1.0;
     }
@@ -51,9 +76,14 @@ float spot(Light L, vec3 l) {
         return 1.0;
     }
     float c = dot(-l, L.direction.xyz);
+#if !defined(MUTANT_SPOT_NO_CUTOFF)
     if (c < L.spot_cos_cutoff) {
         return 0.0;
     }
+#endif
+#if defined(MUTANT_SPOT_NO_EXPONENT)
+    return 1.0;
+#endif
     if (L.spot_exponent == 0.0) {
         return 1.0;
     }
@@ -88,5 +118,8 @@ vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
 
 // v: toward the eye for the local viewer, the camera's backward axis for the infinite viewer.
 vec3 view_vector(vec3 p) {
+#if defined(MUTANT_INFINITE_VIEWER)
+    return frame.viewer_axis.xyz;
+#endif
     return frame.local_viewer != 0 ? normalize(frame.eye.xyz - p) : frame.viewer_axis.xyz;
 }

@@ -9,11 +9,17 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
 #if defined(SHADING_PHONG)
+#if defined(MUTANT_UNNORMALIZED_NORMAL)
+    vec3 n = v_normal;
+#else
     vec3 n = normalize(v_normal);
+#endif
     // Two-sided lighting: back faces (clockwise in window space) are lit with -n.
+#if !defined(MUTANT_TWO_SIDED_SIGN)
     if (frame.two_sided != 0 && !gl_FrontFacing) {
         n = -n;
     }
+#endif
     out_color = light_and_material(v_world, n, view_vector(v_world));
 #elif defined(SHADING_GOURAUD) || defined(SHADING_FLAT)
     out_color = gl_FrontFacing ? v_front : v_back;

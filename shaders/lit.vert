@@ -13,6 +13,10 @@ layout(location = LOCATION_FACE_NORMAL) in vec3 in_face_normal;  // geometric no
 void main() {
     vec4 world = object.model * vec4(in_position, 1.0);
     gl_Position = frame.projection * frame.view * world;
+#if defined(MUTANT_SUBPIXEL_OFFSET)
+    // A third of a pixel to the right at 640 pixels wide, a twelfth at 160 (NDC spans 2).
+    gl_Position.x += 0.001 * gl_Position.w;
+#endif
 #if defined(SHADING_PHONG)
     v_world = world.xyz;
     v_normal = object.normal_matrix * in_normal;
@@ -21,11 +25,17 @@ void main() {
     // Every vertex of the triangle is lit with the face normal; the provoking (first) vertex's
     // color is the one rasterization keeps.
     vec3 n = normalize(object.normal_matrix * in_face_normal);
+#elif defined(MUTANT_UNNORMALIZED_NORMAL)
+    vec3 n = object.normal_matrix * in_normal;
 #else
     vec3 n = normalize(object.normal_matrix * in_normal);
 #endif
     vec3 v = view_vector(world.xyz);
     v_front = light_and_material(world.xyz, n, v);
+#if defined(MUTANT_TWO_SIDED_SIGN)
+    v_back = v_front;
+#else
     v_back = frame.two_sided != 0 ? light_and_material(world.xyz, -n, v) : v_front;
+#endif
 #endif
 }

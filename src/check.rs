@@ -110,23 +110,7 @@ pub fn differential(p: &Prepared, a: &GpuOptions, b: &GpuOptions) -> Result<Diff
         .rules
         .subpixel_bits
         .min(rb.profile.rules.subpixel_bits);
-    let rules = crate::cpu::RasterRules {
-        subpixel_bits: bits,
-        arithmetic: crate::cpu::Arithmetic::Lavapipe,
-    };
-    let mut spec = cpu::render_spec_with_slack(&q, rules, 2 * cpu::SPEC_SLACK);
-    // A is the reference: the range around the model's centre value, moved to hold A's.
-    for i in 0..spec.image.pixels.len() {
-        let a = ra.image.pixels[i];
-        let m = spec.image.pixels[i];
-        let (lo, hi) = (spec.lo.pixels[i], spec.hi.pixels[i]);
-        // The model's range, and the same range moved to centre on A's value.
-        let moved_lo = (lo as i16 - m as i16 + a as i16).clamp(0, a as i16) as u8;
-        let moved_hi = (hi as i16 - m as i16 + a as i16).clamp(a as i16, 255) as u8;
-        spec.lo.pixels[i] = lo.min(moved_lo);
-        spec.hi.pixels[i] = hi.max(moved_hi);
-    }
-    spec.image = ra.image.clone();
+    let spec = spec_around(&q, &ra.image, bits);
     let metrics = compare::compare(&rb.image, &ra.image, &Coverage::Alpha(sentinel))?;
     Ok(Differential {
         a: ra,
@@ -135,6 +119,28 @@ pub fn differential(p: &Prepared, a: &GpuOptions, b: &GpuOptions) -> Result<Diff
         metrics,
         spec,
     })
+}
+
+/// What the spec lets a device show when another device's `image` is the reference: the
+/// model's spec reference at the coarser `subpixel_bits` with twice the slack (each device may
+/// be off in its own direction), re-centred on `image` (its range widened to hold the same
+/// range around the reference device's value).
+pub fn spec_around(q: &Prepared, image: &Rgba8, subpixel_bits: u32) -> cpu::SpecReference {
+    let rules = cpu::RasterRules {
+        subpixel_bits,
+        arithmetic: cpu::Arithmetic::Lavapipe,
+    };
+    let mut spec = cpu::render_spec_with_slack(q, rules, 2 * cpu::SPEC_SLACK);
+    for i in 0..spec.image.pixels.len() {
+        let (a, m) = (image.pixels[i], spec.image.pixels[i]);
+        let (lo, hi) = (spec.lo.pixels[i], spec.hi.pixels[i]);
+        let moved_lo = (lo as i16 - m as i16 + a as i16).clamp(0, a as i16) as u8;
+        let moved_hi = (hi as i16 - m as i16 + a as i16).clamp(a as i16, 255) as u8;
+        spec.lo.pixels[i] = lo.min(moved_lo);
+        spec.hi.pixels[i] = hi.max(moved_hi);
+    }
+    spec.image = image.clone();
+    spec
 }
 
 /// Render `frame` with an existing renderer (whose meshes `frame` draws) and on the CPU, and

@@ -444,3 +444,129 @@ fn bench_reports_its_figures() {
         assert!(text.contains(row), "no `{row}` row: {text}");
     }
 }
+
+/// A second driver through --driver-file: both devices listed with their profiles, chosen by
+/// name, two devices compared, and the option's mistakes as located input errors.
+#[test]
+fn a_second_driver_is_added_listed_judged_and_compared() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = temp_dir("drivers");
+    let icd = common::SWIFTSHADER_ICD;
+    let o = litmus(&dir, &["--driver-file", icd, "info", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let devices = v["devices"].as_array().unwrap();
+    let find = |id: &str| {
+        devices
+            .iter()
+            .find(|d| d["driver_id"] == id)
+            .unwrap_or_else(|| panic!("no {id} in {v}"))
+    };
+    let (ss, lvp) = (find("GOOGLE_SWIFTSHADER"), find("MESA_LLVMPIPE"));
+    assert_eq!(ss["limits"]["sub_pixel_precision_bits"], 4);
+    assert_eq!(lvp["limits"]["sub_pixel_precision_bits"], 8);
+    assert!(
+        ss["profile"]
+            .as_str()
+            .unwrap()
+            .starts_with("swiftshader (exact")
+    );
+    assert!(
+        lvp["profile"]
+            .as_str()
+            .unwrap()
+            .starts_with("lavapipe (exact")
+    );
+    assert_eq!(ss["conformance_version"], "1.3.3.1");
+
+    // The model follows the device: SwiftShader agrees with its own profile, exactly...
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
+    let scene = scene.to_str().unwrap();
+    let o = litmus(
+        &dir,
+        &[
+            "--driver-file",
+            icd,
+            "--device",
+            "SwiftShader",
+            "check",
+            scene,
+        ],
+    );
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", stderr(&o));
+    assert!(
+        out.contains("0 mismatches") && out.contains("judged by: swiftshader (exact"),
+        "{out}"
+    );
+    // ... and inside the spec's bounds.
+    let args = [
+        "--driver-file",
+        icd,
+        "--device",
+        "SwiftShader",
+        "check",
+        scene,
+        "--judge",
+        "spec",
+    ];
+    let o = litmus(&dir, &args);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", stderr(&o));
+    assert!(out.contains("agree: inside the spec's bounds"), "{out}");
+
+    // Two devices against each other: they differ (3 silhouette pixels, the spot cone's edge)
+    // but only where the spec lets them.
+    let heat = dir.join("heat.png");
+    let args = [
+        "--driver-file",
+        icd,
+        "check",
+        scene,
+        "--device",
+        "llvmpipe",
+        "--device",
+        "SwiftShader",
+        "--diff",
+        heat.to_str().unwrap(),
+        "--json",
+    ];
+    let o = litmus(&dir, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["agrees"], true);
+    assert_eq!(v["coverage_mismatches"], 3);
+    assert!(v["max_diff"].as_u64().unwrap() > 100, "{v}");
+    assert_eq!(v["spec_bounds"]["certain_coverage_mismatches"], 0);
+    assert!(v["device_b"].as_str().unwrap().contains("SwiftShader"));
+    assert!(heat.is_file());
+
+    // Mistakes: exit 2, one line naming the option.
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{\"file_format_version\": \"1.0.0\"}").unwrap();
+    for (args, expect) in [
+        (
+            vec!["--driver-file", "/no/such.json", "info"],
+            "--driver-file /no/such.json: cannot read",
+        ),
+        (
+            vec!["--driver-file", bad.to_str().unwrap(), "info"],
+            "not a Vulkan ICD manifest",
+        ),
+        (
+            vec!["--device", "0", "--device", "1", "render"],
+            "--device given 2 times: `render` uses one device",
+        ),
+    ] {
+        let o = litmus(&dir, &args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with("litmus: error: ") && err.contains(expect),
+            "{err}"
+        );
+    }
+}

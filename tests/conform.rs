@@ -56,6 +56,69 @@ fn baseline() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("conform/lavapipe-failures.csv")
 }
 
+/// SwiftShader, in its exact profile with its (empty) baseline, and both drivers judged by the
+/// spec's bounds: the verdict litmus gives a driver it does not know.
+#[test]
+fn the_whole_suite_passes_on_swiftshader_and_inside_the_spec_bounds_on_both() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = temp_dir("swiftshader");
+    let ss_baseline =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("conform/swiftshader-failures.csv");
+    let driver = ["--driver-file", common::SWIFTSHADER_ICD];
+    let run = |device: &str, judge: &str, baseline: &Path, out: &str| {
+        let mut args = driver.to_vec();
+        args.extend(["--device", device, "--judge", judge, "--out", out]);
+        args.extend(["--baseline", baseline.to_str().unwrap()]);
+        conform(&dir, &args, false)
+    };
+    for (device, judge, baseline, expected_fails) in [
+        ("SwiftShader", "auto", &ss_baseline, 0),
+        ("SwiftShader", "spec", &ss_baseline, 0),
+        ("llvmpipe", "spec", &baseline(), 2),
+    ] {
+        let out = format!("{device}-{judge}");
+        let o = run(device, judge, baseline, &out);
+        assert!(o.status.success(), "{device} {judge}: {}", text(&o));
+        let s = statuses(&dir.join(&out));
+        let count = |st: &str| s.iter().filter(|(_, x)| x == st).count();
+        assert_eq!(s.len(), 307);
+        assert_eq!(count("ExpectedFail"), expected_fails, "{device} {judge}");
+        assert_eq!(count("Skip"), 1, "{device} {judge}: the 32768-wide image");
+        assert_eq!(
+            count("Pass"),
+            306 - expected_fails,
+            "{device} {judge}: {}",
+            text(&o)
+        );
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(&out).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert!(
+            summary["device"].as_str().unwrap().contains(device),
+            "{summary}"
+        );
+    }
+    // One driver against the other as the reference: lavapipe differs from SwiftShader beyond
+    // the spec's bounds in exactly its two known bugs, and the other way round in nothing.
+    let mut args = driver.to_vec();
+    args.extend(["--device", "llvmpipe", "--reference-device", "SwiftShader"]);
+    args.extend(["--out", "lvp-vs-ss", "--images", "none"]);
+    let o = conform(&dir, &args, false);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("lvp-vs-ss/failures.csv")).unwrap(),
+        "litmus.bug.noperspective_clip.borders,Fail\nlitmus.bug.noperspective_clip.near,Fail\n"
+    );
+    let mut args = driver.to_vec();
+    args.extend(["--device", "SwiftShader", "--reference-device", "llvmpipe"]);
+    args.extend(["--out", "ss-vs-lvp", "--images", "none"]);
+    let o = conform(&dir, &args, false);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
 #[test]
 fn the_whole_suite_passes_on_lavapipe_with_its_baseline() {
     let dir = temp_dir("suite");

@@ -37,6 +37,10 @@ pub struct ConformArgs {
     /// (docs/conformance.md). Default `auto`: exact for a known driver, spec otherwise.
     #[arg(long, value_enum, default_value_t, value_name = "HOW")]
     judge: crate::profile::Judge,
+    /// Judge the device (`--device`) against another device's images instead of the CPU
+    /// model's, within the spec's bounds: where two drivers differ beyond what the spec allows.
+    #[arg(long, value_name = "NAME|INDEX")]
+    reference_device: Option<String>,
     /// Run only cases whose name matches (glob: * and ?); repeat to add more.
     #[arg(long, value_name = "GLOB")]
     filter: Vec<String>,
@@ -84,6 +88,8 @@ pub struct WorkerArgs {
     out: PathBuf,
     #[arg(long, value_enum, default_value_t)]
     judge: crate::profile::Judge,
+    #[arg(long)]
+    reference_device: Option<String>,
     #[arg(long, default_value = "failed")]
     images: String,
 }
@@ -91,7 +97,11 @@ pub struct WorkerArgs {
 pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
     let images =
         ImageMode::parse(&a.images).ok_or_else(|| Error::input("--images: failed, all or none"))?;
-    worker::run(&a.out, images, opts, a.judge)
+    let reference = a.reference_device.as_deref().map(|d| GpuOptions {
+        device: crate::gpu::DeviceChoice::parse(d),
+        ..opts.clone()
+    });
+    worker::run(&a.out, images, opts, a.judge, reference.as_ref())
 }
 
 pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
@@ -141,6 +151,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         validate: GpuOptions::validate_from_env(gpu.validate),
         device: gpu.device.first().cloned(),
         judge: a.judge,
+        reference_device: a.reference_device.clone(),
     };
     let (rows, meta) = runner::run(&opts)?;
     finish(&rows, &meta, &a.out)

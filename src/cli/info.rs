@@ -44,7 +44,14 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
             ""
         };
         println!("device {}: {} ({}){mark}", r.index, r.name, r.kind);
-        println!("  Vulkan {}, driver {}", r.api_version, r.driver);
+        println!(
+            "  Vulkan {}, driver {} ({:?}), conformance {}",
+            r.api_version, r.driver, r.driver_id, r.conformance
+        );
+        println!(
+            "  judged by: {}  (see --judge; docs/conformance.md)",
+            crate::profile::for_device(r).describe()
+        );
         match &r.unsuitable {
             None => println!("  usable by litmus: yes"),
             Some(why) => println!("  usable by litmus: no ({why})"),
@@ -69,8 +76,12 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
             l.max_push_constants_size, l.max_bound_descriptor_sets
         );
         println!(
-            "  subPixelPrecisionBits {}, viewportSubPixelBits {}  (rasterization snapping)",
-            l.sub_pixel_precision_bits, l.viewport_sub_pixel_bits
+            "  rasterization: subPixelPrecisionBits {}, viewportSubPixelBits {}, subTexelPrecisionBits {}, strictLines {}, standardSampleLocations {}",
+            l.sub_pixel_precision_bits,
+            l.viewport_sub_pixel_bits,
+            l.sub_texel_precision_bits,
+            yes(l.strict_lines == ash::vk::TRUE),
+            yes(l.standard_sample_locations == ash::vk::TRUE)
         );
         println!(
             "  timestampPeriod {} ns, optimalBufferCopyRowPitchAlignment {}",
@@ -88,6 +99,10 @@ fn to_json(r: &DeviceReport) -> serde_json::Value {
         "type": r.kind,
         "api_version": r.api_version,
         "driver": r.driver,
+        "driver_id": format!("{:?}", r.driver_id),
+        "conformance_version": r.conformance,
+        "profile": crate::profile::for_device(r).describe(),
+        "profile_exact": crate::profile::for_device(r).exact,
         "suitable": r.unsuitable.is_none(),
         "unsuitable_reason": r.unsuitable,
         "features": {
@@ -104,6 +119,9 @@ fn to_json(r: &DeviceReport) -> serde_json::Value {
             "max_bound_descriptor_sets": l.max_bound_descriptor_sets,
             "sub_pixel_precision_bits": l.sub_pixel_precision_bits,
             "viewport_sub_pixel_bits": l.viewport_sub_pixel_bits,
+            "sub_texel_precision_bits": l.sub_texel_precision_bits,
+            "strict_lines": l.strict_lines == ash::vk::TRUE,
+            "standard_sample_locations": l.standard_sample_locations == ash::vk::TRUE,
             "timestamp_period_ns": l.timestamp_period,
             "optimal_buffer_copy_row_pitch_alignment": l.optimal_buffer_copy_row_pitch_alignment,
         },

@@ -37,9 +37,14 @@ Examples:
   litmus gallery --out gallery             the lecture's figures as contact sheets + index.html
   litmus conform --filter 'litmus.lighting.spot.*' --out out    a slice of the conformance suite
   litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
+  litmus --driver-file /usr/lib/chromium/vk_swiftshader_icd.json --device SwiftShader conform --out ss
+                                           the suite on a second driver (SwiftShader, from chromium)
+  litmus check scene.toml --device llvmpipe --device SwiftShader --diff heat.png   two devices compared
+  litmus check scene.toml --judge spec     judged by the Vulkan spec's bounds, as for an unknown driver
 
 Environment:
   LITMUS_VALIDATE=1   same as --validate
+  VK_ADD_DRIVER_FILES=ICD.json   the Vulkan loader's: another driver (what --driver-file sets)
   LITMUS_FAULT_AT=N   testing: the N-th Vulkan creation or allocation fails (docs/errors.md)
   LITMUS_MISUSE=pipeline,leak   testing: a deliberate validation error or leak (docs/errors.md)
   RUST_LOG=debug      more logging (warnings are shown by default)

@@ -31,6 +31,8 @@ pub struct RunOptions {
     pub device: Option<String>,
     /// How the workers judge (exact profile or the spec's bounds).
     pub judge: crate::profile::Judge,
+    /// A second device whose images are the reference (`--reference-device`).
+    pub reference_device: Option<String>,
 }
 
 /// The cases a run covers: those matching any filter (all without filters), then the shard.
@@ -145,6 +147,7 @@ struct Spawner {
     validate: bool,
     device: Option<String>,
     judge: crate::profile::Judge,
+    reference_device: Option<String>,
     timeout: Duration,
     count: Mutex<usize>,
     device_name: Mutex<Option<String>>,
@@ -188,6 +191,9 @@ impl Spawner {
             cmd.arg("--device").arg(d);
         }
         cmd.arg("--judge").arg(self.judge.name());
+        if let Some(d) = &self.reference_device {
+            cmd.arg("--reference-device").arg(d);
+        }
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log));
@@ -487,6 +493,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         validate: opts.validate,
         device: opts.device.clone(),
         judge: opts.judge,
+        reference_device: opts.reference_device.clone(),
         timeout: opts.timeout,
         count: Mutex::new(0),
         device_name: Mutex::new(None),

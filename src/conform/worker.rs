@@ -71,12 +71,25 @@ struct Worker {
     images: ImageMode,
     scratch: PathBuf,
     judge: Judge,
+    /// `--reference-device`: a second device whose images are the reference instead of the
+    /// model's, judged within the spec's bounds.
+    reference: Option<Session>,
 }
 
 /// The worker's main loop.
-pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions, judge: Judge) -> Result<()> {
+pub fn run(
+    out: &Path,
+    images: ImageMode,
+    opts: &GpuOptions,
+    judge: Judge,
+    reference: Option<&GpuOptions>,
+) -> Result<()> {
     let log = Arc::new(ValidationLog::default());
     let session = Session::open(Backend::Gpu, opts, &log)?;
+    let reference = match reference {
+        Some(r) => Some(Session::open(Backend::Gpu, r, &log)?),
+        None => None,
+    };
     let max_side = session
         .context()
         .expect("a GPU session")
@@ -89,8 +102,12 @@ pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions, judge: Judge) -> Re
     let scratch = std::env::temp_dir().join(format!("litmus-conform-{}", std::process::id()));
     let mut stdout = std::io::stdout();
     // The greeting tells the runner the worker is up, and on which device.
+    let device = match &reference {
+        Some(r) => format!("{} against {}", session.device_name(), r.device_name()),
+        None => session.device_name(),
+    };
     let hello = serde_json::json!({
-        "device": session.device_name(),
+        "device": device,
         "profile": session.profile().judged(judge).describe(),
         "max_image_dimension_2d": max_side,
     });
@@ -99,6 +116,7 @@ pub fn run(out: &Path, images: ImageMode, opts: &GpuOptions, judge: Judge) -> Re
         .map_err(|e| Error::runtime(format!("worker: {e}")))?;
     let mut w = Worker {
         judge,
+        reference,
         session,
         max_side,
         log: log.clone(),
@@ -202,17 +220,32 @@ impl Worker {
             .session
             .renderer(&prepared, &RenderDesc::single(&scene))?;
         let checked = check_with(renderer, &prepared, self.judge)?;
-        let reference = case
-            .selftest
-            .and_then(|t| selftest::reference(t, &prepared))
-            .unwrap_or(checked.cpu);
+        let (reference, spec) = match self.reference.as_mut() {
+            Some(other) => {
+                let bits = self.session.profile().rules.subpixel_bits;
+                let (q, _) = crate::check::with_sentinel(&prepared);
+                let bits = bits.min(other.profile().rules.subpixel_bits);
+                let image = other
+                    .renderer(&q, &RenderDesc::single(&scene))?
+                    .render(&q)?
+                    .image;
+                let spec = crate::check::spec_around(&q, &image, bits);
+                (image, Some(spec))
+            }
+            None => (
+                case.selftest
+                    .and_then(|t| selftest::reference(t, &prepared))
+                    .unwrap_or(checked.cpu),
+                // Self-tests bring their own reference and are judged exactly against it.
+                checked.spec.filter(|_| case.selftest.is_none()),
+            ),
+        };
         let mut verdict = evaluate(
             case.method,
             &checked.gpu,
             &reference,
             checked.sentinel,
-            // Self-tests bring their own reference and are judged exactly against it.
-            checked.spec.as_ref().filter(|_| case.selftest.is_none()),
+            spec.as_ref(),
         )?;
         if let Some(t) = case.selftest {
             selftest::adjust(t, &self.out, &case.name, &mut verdict);

@@ -76,7 +76,13 @@ struct Frame {
 }
 
 /// Vertex stage, clipping and triangle setup, in parallel chunks, kept in submission order.
-fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules) -> Frame {
+/// `spec`: the spec profile, which keeps triangles of zero snapped area for their edge bands.
+fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> Frame {
+    let setup = if spec {
+        raster::setup_spec
+    } else {
+        raster::setup
+    };
     let s = &prepared.scene;
     let (width, height) = (s.image.width, s.image.height);
     let env = Environment::from_scene(s);
@@ -128,7 +134,7 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules) -> Frame {
                     st.clipping_primitives +=
                         clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped) as u64;
                     for t in &clipped {
-                        if let Some(setup) = raster::setup(
+                        if let Some(setup) = setup(
                             t,
                             out.n_attrs,
                             perspective,
@@ -164,7 +170,7 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules) -> Frame {
 /// How many triangles cover each pixel centre (row-major), before any depth test: for checking
 /// the fill rule (a closed mesh covers each interior pixel exactly once).
 pub fn coverage_counts(prepared: &Prepared) -> Vec<u32> {
-    let f = assemble(prepared, false, RasterRules::LAVAPIPE);
+    let f = assemble(prepared, false, RasterRules::LAVAPIPE, false);
     let mut counts = vec![0u32; (f.width * f.height) as usize];
     for t in &f.setups {
         for py in t.min_y..=t.max_y {
@@ -502,7 +508,7 @@ fn render_linear(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: Optio
         perspective,
         width,
         height,
-    } = assemble(prepared, hdr, rules);
+    } = assemble(prepared, hdr, rules, spec.is_some());
     let s = &prepared.scene;
 
     // Binning: each tile lists the triangles whose bounds touch it, in submission order.

@@ -197,6 +197,8 @@ pub enum Cover {
     Edges([Edge; 3]),
     /// Row `first + i` covers `left <= x < right` for `(left, right) = rows[i]` (SwiftShader).
     Spans { first: u32, rows: Vec<(u32, u32)> },
+    /// Nothing: a triangle of zero snapped area, kept by the spec profile for its edge band.
+    Band([Edge; 3]),
 }
 
 /// How a plane is evaluated at a pixel centre.
@@ -244,14 +246,68 @@ pub fn setup(
     height: u32,
     rules: RasterRules,
 ) -> Option<Setup> {
+    setup_inner(
+        tri,
+        n_attrs,
+        perspective,
+        material,
+        width,
+        height,
+        rules,
+        false,
+    )
+}
+
+/// `setup`, for the spec profile: a triangle whose snapped area is zero is kept as a band
+/// (`Cover::Band`) that covers nothing here but that another driver's snapping may make cover
+/// pixels; None only if it has no area at all.
+pub fn setup_spec(
+    tri: &[ClipVertex; 3],
+    n_attrs: usize,
+    perspective: bool,
+    material: usize,
+    width: u32,
+    height: u32,
+    rules: RasterRules,
+) -> Option<Setup> {
+    setup_inner(
+        tri,
+        n_attrs,
+        perspective,
+        material,
+        width,
+        height,
+        rules,
+        true,
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn setup_inner(
+    tri: &[ClipVertex; 3],
+    n_attrs: usize,
+    perspective: bool,
+    material: usize,
+    width: u32,
+    height: u32,
+    rules: RasterRules,
+    keep_zero_area: bool,
+) -> Option<Setup> {
     let mut win = tri.map(|v| to_window(v.clip, width, height));
     let mut x = win.map(|w| rules.snap(w.x));
     let mut y = win.map(|w| rules.snap(w.y));
     let a = area(x, y);
-    if a == 0 {
+    let band_only = a == 0;
+    if band_only && !keep_zero_area {
         return None;
     }
-    let front = a > 0;
+    // Facing from the snapped area, or for a band from the unsnapped one.
+    let unsnapped = (win[0].x - win[1].x) * (win[2].y - win[0].y)
+        - (win[2].x - win[0].x) * (win[0].y - win[1].y);
+    if band_only && !(unsnapped != 0.0 && unsnapped.is_finite()) {
+        return None;
+    }
+    let front = if band_only { unsnapped > 0.0 } else { a > 0 };
     let mut order = [0, 1, 2];
     if !front {
         // Canonical orientation, keeping vertex 0 (the provoking vertex) first.
@@ -294,7 +350,11 @@ pub fn setup(
         *plane = ps.plane(values);
     }
     Some(Setup {
-        cover: Cover::Edges(edges),
+        cover: if band_only {
+            Cover::Band(edges)
+        } else {
+            Cover::Edges(edges)
+        },
         form: PlaneForm::Fused,
         min_x: min_x as u32,
         min_y: min_y as u32,
@@ -327,6 +387,7 @@ impl Setup {
                 .checked_sub(*first)
                 .and_then(|i| rows.get(i as usize))
                 .is_some_and(|&(l, r)| l <= px && px < r),
+            Cover::Band(_) => false,
         }
     }
 
@@ -336,12 +397,15 @@ impl Setup {
     /// unit each, which the spec's subPixelPrecisionBits allows), or breaking a tie otherwise,
     /// may flip the pixel. For edge-function setups only (the "spec" profile renders so).
     pub fn uncertain(&self, px: i64, py: i64, slack: i64) -> bool {
-        let Cover::Edges(edges) = &self.cover else {
+        let (Cover::Edges(edges) | Cover::Band(edges)) = &self.cover else {
             return false;
         };
         let (sx, sy) = (px << self.subpixel_bits, py << self.subpixel_bits);
         let mut near = false;
         for e in edges {
+            if e.dcdx == 0 && e.dcdy == 0 {
+                continue; // a zero-length edge (two vertices snapped together) bounds nothing
+            }
             let band = slack * (e.dcdx.abs() + e.dcdy.abs());
             let v = e.eval(sx, sy);
             if v < -band {

@@ -232,6 +232,7 @@ pub struct Context {
 
 impl Context {
     pub fn new(validate: bool, choice: &DeviceChoice, log: Arc<ValidationLog>) -> Result<Context> {
+        super::mutant::check()?;
         let instance = Instance::new(validate, log)?;
         let devices = describe_devices(&instance)?;
         if devices.is_empty() {
@@ -261,9 +262,19 @@ impl Context {
         let mut features = vk::PhysicalDeviceFeatures2::default()
             .features(base)
             .push_next(&mut f13);
-        let info = vk::DeviceCreateInfo::default()
+        // Only the provoking_vertex_last mutant (debug builds) needs an extension.
+        let mut provoking =
+            vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
+        let extensions = [ash::ext::provoking_vertex::NAME.as_ptr()];
+        if super::mutant::provoking_last() {
+            features = features.push_next(&mut provoking);
+        }
+        let mut info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .push_next(&mut features);
+        if super::mutant::provoking_last() {
+            info = info.enabled_extension_names(&extensions);
+        }
         let device = super::fault::point("create_device")
             .and_then(|_| unsafe { instance.raw.create_device(physical, &info, None) })
             .ctx(format!("vkCreateDevice ({})", report.name))?;

@@ -14,6 +14,7 @@ pub mod image;
 pub mod instance;
 pub mod layout;
 pub mod ledger;
+pub mod mutant;
 pub mod owned;
 pub mod pipeline;
 pub mod readback;

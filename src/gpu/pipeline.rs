@@ -185,7 +185,7 @@ impl Pipelines {
     }
 
     fn create(&self, ctx: &Arc<Context>, variant: Variant) -> Result<Owned<vk::Pipeline>> {
-        let base = variant.shader_name();
+        let base = super::mutant::shader_name(&variant.shader_name());
         let vert = shader::module(ctx, &format!("{base}.vert"))?;
         let frag = shader::module(ctx, &format!("{base}.frag"))?;
         let result = self.create_with(ctx, vert.raw(), frag.raw(), &base, variant.color_format());
@@ -229,17 +229,22 @@ impl Pipelines {
             1.0
         };
         // Fixed state: no culling, counter-clockwise front faces (two-sided lighting needs both).
-        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+        let mut provoking = vk::PipelineRasterizationProvokingVertexStateCreateInfoEXT::default()
+            .provoking_vertex_mode(vk::ProvokingVertexModeEXT::LAST_VERTEX);
+        let mut raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(vk::CullModeFlags::NONE)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(line_width);
+        if super::mutant::provoking_last() {
+            raster = raster.push_next(&mut provoking);
+        }
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(true)
-            .depth_compare_op(vk::CompareOp::LESS);
+            .depth_compare_op(super::mutant::depth_compare());
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
             .blend_enable(false)
             .color_write_mask(vk::ColorComponentFlags::RGBA)];
@@ -311,7 +316,24 @@ mod tests {
                 }
             }
         }
-        // And nothing is built that no variant uses.
-        assert_eq!(built.len(), crate::interface::PROGRAMS.len() * 4);
+        // And nothing is built that no variant uses: in debug builds, the mutants beside them.
+        let programs = crate::interface::PROGRAMS.len();
+        let mutants = crate::interface::SHADER_MUTANTS.len();
+        let expected = if cfg!(debug_assertions) {
+            programs * 4 + programs * mutants * 2
+        } else {
+            programs * 4
+        };
+        assert_eq!(built.len(), expected);
+        for (program, _) in crate::interface::PROGRAMS {
+            for (mutant, _) in crate::interface::SHADER_MUTANTS {
+                let file = format!("{program}.mutant_{mutant}.frag");
+                assert_eq!(
+                    built.contains(&file.as_str()),
+                    cfg!(debug_assertions),
+                    "{file}"
+                );
+            }
+        }
     }
 }

@@ -1,0 +1,112 @@
+//! Sensitivity: the conformance suite run against deliberately wrong renderers (mutants: a
+//! lighting term missing or wrong, a wrong vector, attenuation or spot terms wrong, the two-sided
+//! sign, the provoking vertex, a sub-pixel position offset, the depth compare), on both drivers
+//! in their exact profiles. Every mutant must make some case fail; the table printed says which.
+//! Mutants exist in debug builds only (LITMUS_MUTANT, src/gpu/mutant.rs); a release build
+//! ignores the variable, which is asserted too.
+//!
+//! `cargo test --test mutants -- --ignored` also measures the kill rate under the spec's bounds.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use litmus::gpu::mutant;
+
+/// Run the suite with `mutant` on `device`; the cases that failed (baselined bugs excluded).
+fn failing_cases(device: &str, judge: &str, mutant: &str, out: &Path) -> Vec<String> {
+    let _ = std::fs::remove_dir_all(out);
+    let status = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["--driver-file", common::SWIFTSHADER_ICD, "--device", device])
+        .args(["conform", "--judge", judge, "--images", "none", "--out"])
+        .arg(out)
+        .env("LITMUS_MUTANT", mutant)
+        .env_remove("LITMUS_CONFORM_SELFTEST")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .expect("litmus runs");
+    let results = std::fs::read_to_string(out.join("results.csv"))
+        .unwrap_or_else(|e| panic!("{mutant} on {device}: no results.csv ({e}; exit {status})"));
+    results
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(1) == Some("Fail"))
+        .map(|l| l.split(',').next().unwrap_or("").to_string())
+        .filter(|c| !c.starts_with("litmus.bug."))
+        .collect()
+}
+
+/// Every mutant on both drivers under `judge`: the kill table, asserted complete.
+fn kill_table(judge: &str) {
+    let dir = common::temp_dir(&format!("mutants-{judge}"));
+    let mut survivors = Vec::new();
+    let mut lines = Vec::new();
+    for device in ["llvmpipe", "SwiftShader"] {
+        for m in mutant::all() {
+            let failed = failing_cases(device, judge, m, &dir.join(m));
+            if failed.is_empty() {
+                survivors.push(format!("{m} on {device}"));
+            }
+            lines.push(format!(
+                "{device:12} {m:22} {:4} cases fail, e.g. {}",
+                failed.len(),
+                failed.iter().take(2).cloned().collect::<Vec<_>>().join(" ")
+            ));
+        }
+    }
+    let total = 2 * mutant::all().len();
+    eprintln!(
+        "mutants ({judge}): {} of {total} caught\n{}",
+        total - survivors.len(),
+        lines.join("\n")
+    );
+    assert!(
+        mutant::all().len() >= 12,
+        "the issue asks for at least 12 mutants"
+    );
+    assert!(survivors.is_empty(), "mutants not caught: {survivors:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_mutant_is_caught_on_both_drivers() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    if !cfg!(debug_assertions) {
+        // A release build has no mutant shaders and ignores the variable: the suite passes.
+        let dir = common::temp_dir("mutants-release");
+        assert!(failing_cases("llvmpipe", "auto", "no_ambient", &dir).is_empty());
+        return;
+    }
+    kill_table("auto");
+}
+
+#[test]
+#[ignore = "3 minutes: run with --ignored to measure the kill rate under the spec's bounds"]
+fn every_mutant_is_caught_within_the_spec_bounds() {
+    if !common::require_swiftshader() || !cfg!(debug_assertions) {
+        return;
+    }
+    kill_table("spec");
+}
+
+#[test]
+fn an_unknown_mutant_is_an_input_error() {
+    if !cfg!(debug_assertions) {
+        return;
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["check", "--size", "32x24"])
+        .env("LITMUS_MUTANT", "no_such_bug")
+        .output()
+        .expect("litmus runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("LITMUS_MUTANT=no_such_bug: no such mutant (one of: no_emissive"),
+        "{err}"
+    );
+}
