@@ -73,22 +73,24 @@ fn the_whole_suite_passes_on_swiftshader_and_inside_the_spec_bounds_on_both() {
         args.extend(["--baseline", baseline.to_str().unwrap()]);
         conform(&dir, &args, false)
     };
-    for (device, judge, baseline, expected_fails) in [
-        ("SwiftShader", "auto", &ss_baseline, 0),
-        ("SwiftShader", "spec", &ss_baseline, 0),
-        ("llvmpipe", "spec", &baseline(), 2),
+    // SwiftShader skips two: images of 16384 and 32768 pixels exceed its 8192-pixel
+    // framebuffers (maxFramebufferWidth); lavapipe skips the 32768 one.
+    for (device, judge, baseline, expected_fails, skips) in [
+        ("SwiftShader", "auto", &ss_baseline, 0, 2),
+        ("SwiftShader", "spec", &ss_baseline, 0, 2),
+        ("llvmpipe", "spec", &baseline(), 2, 1),
     ] {
         let out = format!("{device}-{judge}");
         let o = run(device, judge, baseline, &out);
         assert!(o.status.success(), "{device} {judge}: {}", text(&o));
         let s = statuses(&dir.join(&out));
         let count = |st: &str| s.iter().filter(|(_, x)| x == st).count();
-        assert_eq!(s.len(), 307);
+        assert_eq!(s.len(), 308);
         assert_eq!(count("ExpectedFail"), expected_fails, "{device} {judge}");
-        assert_eq!(count("Skip"), 1, "{device} {judge}: the 32768-wide image");
+        assert_eq!(count("Skip"), skips, "{device} {judge}: the wide images");
         assert_eq!(
             count("Pass"),
-            306 - expected_fails,
+            308 - skips - expected_fails,
             "{device} {judge}: {}",
             text(&o)
         );
@@ -130,7 +132,7 @@ fn the_whole_suite_passes_on_lavapipe_with_its_baseline() {
     assert!(o.status.success(), "{}", text(&o));
     let out = dir.join("out");
     let s = statuses(&out);
-    assert_eq!(s.len(), 307, "the suite the README describes");
+    assert_eq!(s.len(), 308, "the suite the README describes");
     let count = |st: &str| s.iter().filter(|(_, x)| x == st).count();
     assert_eq!(count("ExpectedFail"), 2, "the two known lavapipe bugs");
     assert_eq!(

@@ -617,6 +617,22 @@ fn raster_cases(out: &mut Vec<Case>) {
             Method::Exact,
         ));
     }
+    // Where edges land: a quad and a triangle with edges at fractional positions, well inside a
+    // 640x480 image. A vertex off by a third of a pixel moves whole columns and rows of
+    // coverage, beyond any driver's snapping freedom (docs/conformance.md, "Sensitivity").
+    let (l, r, t, b) = (100.37f32, 500.81f32, 80.23f32, 400.66f32);
+    let tris = [
+        [(l, t), (l, b), (r, b)],
+        [(l, t), (r, b), (r, t)],
+        [(540.2, 30.9), (610.45, 450.1), (520.6, 460.3)],
+    ];
+    out.push(window_case(
+        "litmus.raster.position.edges_640x480".into(),
+        640,
+        480,
+        &tris,
+        Method::Exact,
+    ));
     // Geometry crossing each of the six clip planes, lit.
     let clips = [
         (

@@ -63,7 +63,7 @@ pub fn image_dir(out: &Path, case: &str) -> PathBuf {
 struct Worker {
     session: Session,
     /// The device's limit on image sides.
-    max_side: u32,
+    max_side: (u32, &'static str),
     log: Arc<ValidationLog>,
     /// Validation messages and leaks already charged to a case.
     charged: usize,
@@ -90,11 +90,14 @@ pub fn run(
         Some(r) => Some(Session::open(Backend::Gpu, r, &log)?),
         None => None,
     };
+    // The smallest side limit of the device (and of the reference device).
     let max_side = session
         .context()
-        .expect("a GPU session")
-        .limits()
-        .max_image_dimension2_d;
+        .into_iter()
+        .chain(reference.as_ref().and_then(|r| r.context()))
+        .flat_map(|c| [c.max_side(0), c.max_side(1)])
+        .min_by_key(|(v, _)| *v)
+        .expect("a GPU session");
     let by_name: HashMap<String, Case> = cases::all()
         .into_iter()
         .map(|c| (c.name.clone(), c))
@@ -109,7 +112,7 @@ pub fn run(
     let hello = serde_json::json!({
         "device": device,
         "profile": session.profile().judged(judge).describe(),
-        "max_image_dimension_2d": max_side,
+        "max_image_side": max_side.0,
     });
     writeln!(stdout, "{hello}")
         .and_then(|_| stdout.flush())
@@ -197,12 +200,12 @@ impl Worker {
             selftest::on_start(t);
         }
         let max = self.max_side;
-        if case.needs_image_side > max {
+        if case.needs_image_side > max.0 {
             return Ok((
                 Status::Skip,
                 format!(
-                    "needs an image side of {}, maxImageDimension2D is {max}",
-                    case.needs_image_side
+                    "needs an image side of {}, the device allows {} ({})",
+                    case.needs_image_side, max.0, max.1
                 ),
             ));
         }

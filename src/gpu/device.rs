@@ -216,6 +216,23 @@ fn choose(
     Ok(chosen.clone())
 }
 
+/// See `Context::max_side`.
+pub fn max_side(l: &vk::PhysicalDeviceLimits, axis: usize) -> (u32, &'static str) {
+    let (fb, fb_name) = if axis == 0 {
+        (l.max_framebuffer_width, "maxFramebufferWidth")
+    } else {
+        (l.max_framebuffer_height, "maxFramebufferHeight")
+    };
+    [
+        (l.max_image_dimension2_d, "maxImageDimension2D"),
+        (fb, fb_name),
+        (l.max_viewport_dimensions[axis], "maxViewportDimensions"),
+    ]
+    .into_iter()
+    .min_by_key(|(v, _)| *v)
+    .expect("three limits")
+}
+
 /// Instance, device, queue and allocator: what every GPU object is made from.
 pub struct Context {
     pub device: ash::Device,
@@ -410,6 +427,14 @@ impl Context {
 
     pub fn limits(&self) -> &vk::PhysicalDeviceLimits {
         &self.report.limits
+    }
+
+    /// The largest image side litmus can render along `axis` (0 = width, 1 = height) and the
+    /// limit that decides it: an image must fit maxImageDimension2D, and as a render target
+    /// maxFramebufferWidth/Height and maxViewportDimensions too (SwiftShader: 16384 images, but
+    /// 8192 framebuffers).
+    pub fn max_side(&self, axis: usize) -> (u32, &'static str) {
+        max_side(&self.report.limits, axis)
     }
 
     pub fn device_name(&self) -> &str {

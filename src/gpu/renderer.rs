@@ -110,11 +110,14 @@ impl Renderer {
     /// Pipelines stay (and with them the driver's compiled shaders), so one renderer can draw
     /// many scenes, as the conformance runner does.
     pub fn load(&mut self, prepared: &Prepared, desc: &RenderDesc) -> Result<()> {
-        let max = self.ctx.limits().max_image_dimension2_d;
-        for (key, v) in [("image.width", desc.width), ("image.height", desc.height)] {
+        for (axis, key, v) in [
+            (0, "image.width", desc.width),
+            (1, "image.height", desc.height),
+        ] {
+            let (max, limit) = self.ctx.max_side(axis);
             if v == 0 || v > max {
                 return Err(Error::input(format!(
-                    "{key} = {v}: this device ({}) supports 1..={max} (maxImageDimension2D)",
+                    "{key} = {v}: this device ({}) supports 1..={max} ({limit})",
                     self.ctx.device_name()
                 )));
             }
