@@ -78,11 +78,6 @@ struct Frame {
 /// Vertex stage, clipping and triangle setup, in parallel chunks, kept in submission order.
 /// `spec`: the spec profile, which keeps triangles of zero snapped area for their edge bands.
 fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> Frame {
-    let setup = if spec {
-        raster::setup_spec
-    } else {
-        raster::setup
-    };
     let s = &prepared.scene;
     let (width, height) = (s.image.width, s.image.height);
     let env = Environment::from_scene(s);
@@ -94,6 +89,14 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
         .map(MaterialParams::from)
         .collect();
     let perspective = out.interp == Interp::Perspective;
+    let target = raster::Target {
+        n_attrs: out.n_attrs,
+        perspective,
+        width,
+        height,
+        rules,
+        keep_zero_area: spec,
+    };
     let mut setups: Vec<Setup> = Vec::new();
     let mut stats = Stats::default();
     for draw in &prepared.draws {
@@ -116,15 +119,7 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
                         vertex::shade_vertex(&tri[k], draw, &view_projection, &env, m, out)
                     });
                     if rules.arithmetic == Arithmetic::SwiftShader {
-                        if let Some((setup, fan)) = spans::setup(
-                            &v,
-                            out.n_attrs,
-                            perspective,
-                            draw.material,
-                            width,
-                            height,
-                            rules,
-                        ) {
+                        if let Some((setup, fan)) = spans::setup(&v, draw.material, &target) {
                             st.clipping_primitives += fan as u64;
                             result.push(setup);
                         }
@@ -134,17 +129,7 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
                     st.clipping_primitives +=
                         clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped) as u64;
                     for t in &clipped {
-                        if let Some(setup) = setup(
-                            t,
-                            out.n_attrs,
-                            perspective,
-                            draw.material,
-                            width,
-                            height,
-                            rules,
-                        ) {
-                            result.push(setup);
-                        }
+                        result.extend(raster::setup(t, draw.material, &target));
                     }
                 }
                 (result, st)

@@ -235,64 +235,34 @@ pub struct Setup {
     pub subpixel_bits: u32,
 }
 
-/// Assemble and set up one post-clip triangle; None if it has zero area after snapping or is
-/// entirely off the framebuffer.
-pub fn setup(
-    tri: &[ClipVertex; 3],
-    n_attrs: usize,
-    perspective: bool,
-    material: usize,
-    width: u32,
-    height: u32,
-    rules: RasterRules,
-) -> Option<Setup> {
-    setup_inner(
-        tri,
+/// What every triangle of a frame is set up for: its attributes, the framebuffer and the rules.
+#[derive(Clone, Copy, Debug)]
+pub struct Target {
+    /// Attributes each vertex carries.
+    pub n_attrs: usize,
+    /// Perspective-correct interpolation (the planes hold a / w).
+    pub perspective: bool,
+    pub width: u32,
+    pub height: u32,
+    pub rules: RasterRules,
+    /// The spec profile: a triangle whose snapped area is zero is kept as a band
+    /// (`Cover::Band`) that covers nothing here but that another driver's snapping may make
+    /// cover pixels.
+    pub keep_zero_area: bool,
+}
+
+/// Assemble and set up one post-clip triangle; None if it has zero area after snapping (unless
+/// `target.keep_zero_area`; then only if it has no area at all) or is entirely off the
+/// framebuffer.
+pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<Setup> {
+    let Target {
         n_attrs,
         perspective,
-        material,
         width,
         height,
         rules,
-        false,
-    )
-}
-
-/// `setup`, for the spec profile: a triangle whose snapped area is zero is kept as a band
-/// (`Cover::Band`) that covers nothing here but that another driver's snapping may make cover
-/// pixels; None only if it has no area at all.
-pub fn setup_spec(
-    tri: &[ClipVertex; 3],
-    n_attrs: usize,
-    perspective: bool,
-    material: usize,
-    width: u32,
-    height: u32,
-    rules: RasterRules,
-) -> Option<Setup> {
-    setup_inner(
-        tri,
-        n_attrs,
-        perspective,
-        material,
-        width,
-        height,
-        rules,
-        true,
-    )
-}
-
-#[allow(clippy::too_many_arguments)]
-fn setup_inner(
-    tri: &[ClipVertex; 3],
-    n_attrs: usize,
-    perspective: bool,
-    material: usize,
-    width: u32,
-    height: u32,
-    rules: RasterRules,
-    keep_zero_area: bool,
-) -> Option<Setup> {
+        keep_zero_area,
+    } = *target;
     let mut win = tri.map(|v| to_window(v.clip, width, height));
     let mut x = win.map(|w| rules.snap(w.x));
     let mut y = win.map(|w| rules.snap(w.y));
@@ -463,8 +433,20 @@ impl Setup {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// A target without attributes.
+    pub(crate) fn target(width: u32, height: u32, rules: RasterRules) -> Target {
+        Target {
+            n_attrs: 0,
+            perspective: true,
+            width,
+            height,
+            rules,
+            keep_zero_area: false,
+        }
+    }
 
     fn tri_px(pts: [(f32, f32); 3], w: u32, h: u32) -> Option<Setup> {
         // Window coordinates given directly: clip = ((2x/w - 1), (2y/h - 1), 0.5, 1).
@@ -472,7 +454,7 @@ mod tests {
             clip: Vec4::new(2.0 * x / w as f32 - 1.0, 2.0 * y / h as f32 - 1.0, 0.5, 1.0),
             attrs: [0.0; MAX_ATTRS],
         });
-        setup(&v, 0, true, 0, w, h, RasterRules::LAVAPIPE)
+        setup(&v, 0, &target(w, h, RasterRules::LAVAPIPE))
     }
 
     fn coverage(s: &Setup) -> Vec<(u32, u32)> {
@@ -516,20 +498,20 @@ mod tests {
             clip: Vec4::new(2.0 * x / 8.0 - 1.0, 2.0 * y / 8.0 - 1.0, 0.5, 1.0),
             attrs: [0.0; MAX_ATTRS],
         });
-        let fine = setup(&v, 0, true, 0, 8, 8, RasterRules::LAVAPIPE).expect("has area");
+        let fine = setup(&v, 0, &target(8, 8, RasterRules::LAVAPIPE)).expect("has area");
         assert!(fine.covers(2, 1));
         assert!(
             setup(
                 &v,
                 0,
-                true,
-                0,
-                8,
-                8,
-                RasterRules {
-                    subpixel_bits: 1,
-                    ..RasterRules::LAVAPIPE
-                }
+                &target(
+                    8,
+                    8,
+                    RasterRules {
+                        subpixel_bits: 1,
+                        ..RasterRules::LAVAPIPE
+                    }
+                )
             )
             .is_none()
         );

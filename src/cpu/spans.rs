@@ -11,7 +11,7 @@
 use glam::Vec4;
 
 use super::clip::{ClipVertex, MAX_ATTRS};
-use super::raster::{Cover, Plane, PlaneForm, RasterRules, Setup};
+use super::raster::{Cover, Plane, PlaneForm, RasterRules, Setup, Target};
 
 /// Outcode bits, SwiftShader's names (Device/Clipper.hpp).
 const CLIP_RIGHT: u32 = 1 << 0;
@@ -353,17 +353,18 @@ impl Planes {
     }
 }
 
-/// Set up one triangle as SwiftShader does: None if clipping culls it or it covers no pixel
-/// centre. `tri` are the vertex stage's outputs; attributes are never clipped.
-pub fn setup(
-    tri: &[ClipVertex; 3],
-    n_attrs: usize,
-    perspective: bool,
-    material: usize,
-    width: u32,
-    height: u32,
-    rules: RasterRules,
-) -> Option<(Setup, usize)> {
+/// Set up one triangle as SwiftShader does, with the number of triangles its clipped polygon
+/// makes: None if clipping culls it or it covers no pixel centre. `tri` are the vertex stage's
+/// outputs; attributes are never clipped.
+pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<(Setup, usize)> {
+    let Target {
+        n_attrs,
+        perspective,
+        width,
+        height,
+        rules,
+        ..
+    } = *target;
     let (poly, _clipped) = clip_positions(tri.map(|v| v.clip))?;
     let vp = Viewport::new(width, height, rules);
     let proj = tri.map(|v| vp.project(v.clip));
@@ -450,15 +451,8 @@ mod tests {
         // top edges are in, the right and bottom out.
         let (w, h) = (16, 16);
         let tri = |p: [(f32, f32); 3]| {
-            setup(
-                &p.map(|(x, y)| at(x, y, w, h)),
-                0,
-                true,
-                0,
-                w,
-                h,
-                RasterRules::SWIFTSHADER,
-            )
+            let target = crate::cpu::raster::tests::target(w, h, RasterRules::SWIFTSHADER);
+            setup(&p.map(|(x, y)| at(x, y, w, h)), 0, &target)
             .expect("covers pixels")
             .0
         };

@@ -112,14 +112,17 @@ pub fn add_swiftshader() -> bool {
     present
 }
 
-/// `add_swiftshader`, for a test that needs it: fails naming the package if the ICD is absent,
-/// or returns false (after saying so) under LITMUS_TEST_ALLOW_SKIP=1.
+/// `add_swiftshader`, for a test that needs it. Where the ICD is absent the test skips with a
+/// visible message (the second driver is optional for a user; CI installs chromium, so there
+/// it is always present), and returns false.
 pub fn require_swiftshader() -> bool {
-    require(
-        add_swiftshader(),
-        "SwiftShader (a second Vulkan driver, /usr/lib/chromium/vk_swiftshader_icd.json)",
-        "apt-get install chromium",
-    )
+    if add_swiftshader() {
+        return true;
+    }
+    eprintln!(
+        "SKIPPED: SwiftShader (a second Vulkan driver) is absent: {SWIFTSHADER_ICD} not found; apt-get install chromium"
+    );
+    false
 }
 
 /// A program found on PATH, as a shell would find it.
