@@ -453,8 +453,8 @@ mod tests {
         let tri = |p: [(f32, f32); 3]| {
             let target = crate::cpu::raster::tests::target(w, h, RasterRules::SWIFTSHADER);
             setup(&p.map(|(x, y)| at(x, y, w, h)), 0, &target)
-            .expect("covers pixels")
-            .0
+                .expect("covers pixels")
+                .0
         };
         let a = tri([(2.5, 2.5), (2.5, 10.5), (10.5, 10.5)]);
         let b = tri([(2.5, 2.5), (10.5, 10.5), (10.5, 2.5)]);
