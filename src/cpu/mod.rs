@@ -254,10 +254,9 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
         let mut touched = [0u64; 4];
         let m = &tc.materials[t.material];
         for py in t.min_y.max(y0)..=t.max_y.min(y0 + h - 1) {
-            for px in t.min_x.max(x0)..=t.max_x.min(x0 + w - 1) {
-                if !t.covers(px, py) {
-                    continue;
-                }
+            // The covered run of this row, clipped to the tile: no per-pixel coverage test.
+            let (a, b) = t.row_span(py);
+            for px in a.max(x0)..b.min(x0 + w) {
                 covered += 1;
                 let b = ((py - y0) / 4) * (TILE / 4) + (px - x0) / 4;
                 touched[(b / 64) as usize] |= 1 << (b % 64);

@@ -184,7 +184,7 @@ impl PlaneSetup {
 
 impl Plane {
     /// The value at the centre of pixel (px, py).
-    #[inline]
+    #[inline(always)]
     pub fn at(&self, px: f32, py: f32) -> f32 {
         self.dady.mul_add(py, self.dadx.mul_add(px, self.a0))
     }
@@ -343,7 +343,7 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
 
 impl Setup {
     /// Is the centre of pixel (px, py) covered?
-    #[inline]
+    #[inline(always)]
     pub fn covers(&self, px: u32, py: u32) -> bool {
         match &self.cover {
             Cover::Edges(edges) => {
@@ -358,6 +358,41 @@ impl Setup {
                 .and_then(|i| rows.get(i as usize))
                 .is_some_and(|&(l, r)| l <= px && px < r),
             Cover::Band(_) => false,
+        }
+    }
+
+    /// The pixels of row `py` this triangle covers, as a half-open range of columns within its
+    /// bounds: the same pixels `covers` accepts, found per row instead of per pixel (each edge
+    /// function is linear along the row, so its sign changes once).
+    #[inline(always)]
+    pub fn row_span(&self, py: u32) -> (u32, u32) {
+        let (lo, hi) = (self.min_x as i64, self.max_x as i64 + 1);
+        match &self.cover {
+            Cover::Edges(edges) => {
+                let sy = (py as i64) << self.subpixel_bits;
+                let one = 1i64 << self.subpixel_bits;
+                let (mut a, mut b) = (lo, hi);
+                for e in edges {
+                    // Covered where k - d * px >= 0, with k = c + dcdy * sy and d = dcdx * one.
+                    let (k, d) = (e.c + e.dcdy * sy, e.dcdx * one);
+                    if d > 0 {
+                        b = b.min(k.div_euclid(d) + 1);
+                    } else if d < 0 {
+                        // px >= -k / m with m = -d > 0, rounded up: -floor(k / m).
+                        a = a.max(-(k.div_euclid(-d)));
+                    } else if k < 0 {
+                        return (0, 0);
+                    }
+                }
+                if a >= b { (0, 0) } else { (a as u32, b as u32) }
+            }
+            Cover::Spans { first, rows } => {
+                match py.checked_sub(*first).and_then(|i| rows.get(i as usize)) {
+                    Some(&(l, r)) if l < r => (l.max(self.min_x), r.min(self.max_x + 1)),
+                    _ => (0, 0),
+                }
+            }
+            Cover::Band(_) => (0, 0),
         }
     }
 
@@ -387,7 +422,7 @@ impl Setup {
     }
 
     /// A plane's value at the centre of pixel (px, py), in this setup's form.
-    #[inline]
+    #[inline(always)]
     fn eval(&self, p: &Plane, px: f32, py: f32) -> f32 {
         match self.form {
             PlaneForm::Fused => p.at(px, py),
@@ -403,30 +438,45 @@ impl Setup {
 
     /// Interpolated attributes at the centre of pixel (px, py): a / (1/w) for perspective-correct
     /// attributes, as the driver does (one division, then a multiply per attribute).
-    #[inline]
+    #[inline(always)]
     pub fn attributes(&self, px: u32, py: u32, perspective: bool) -> [f32; MAX_ATTRS] {
         self.attributes_at(px as f32, py as f32, perspective)
     }
 
     /// Interpolated attributes at any point (pixel units, pixel centres at integers): the spec
     /// profile samples beside the centre to bound what other interpolation may give.
-    #[inline]
+    // Always inlined: called from the FMA-enabled tile loop, where mul_add must become the
+    // instruction rather than a call to libm's fmaf (cpu/mod.rs, shade_tile_fma).
+    #[inline(always)]
     pub fn attributes_at(&self, px: f32, py: f32, perspective: bool) -> [f32; MAX_ATTRS] {
+        // The form is chosen once, outside the loop over planes, so each loop is as tight as
+        // a single form's would be.
+        match self.form {
+            PlaneForm::Fused => self.interpolate(|p| p.at(px, py), perspective),
+            PlaneForm::Offset { x0, y0 } => {
+                let (dx, dy) = (px - x0, py - y0);
+                self.interpolate(|p| dx * p.dadx + (p.a0 + dy * p.dady), perspective)
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn interpolate(&self, eval: impl Fn(&Plane) -> f32, perspective: bool) -> [f32; MAX_ATTRS] {
         let mut out = [0.0; MAX_ATTRS];
         let w = if perspective {
-            1.0 / self.eval(&self.oow, px, py)
+            1.0 / eval(&self.oow)
         } else {
             1.0
         };
         for (o, plane) in out.iter_mut().zip(&self.attrs).take(self.n_attrs) {
-            let a = self.eval(plane, px, py);
+            let a = eval(plane);
             *o = if perspective { a * w } else { a };
         }
         out
     }
 
     /// Window-space depth at the centre of pixel (px, py), clamped to the viewport's [0, 1].
-    #[inline]
+    #[inline(always)]
     pub fn depth_at(&self, px: u32, py: u32) -> f32 {
         self.eval(&self.depth, px as f32, py as f32).clamp(0.0, 1.0)
     }
@@ -515,6 +565,26 @@ pub(crate) mod tests {
             )
             .is_none()
         );
+    }
+
+    #[test]
+    fn row_spans_are_exactly_the_covered_pixels() {
+        // Pseudo-random triangles, both windings, subpixel positions, partly off screen.
+        let mut seed = 12345u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f32 / (1 << 24) as f32
+        };
+        for _ in 0..400 {
+            let p = [0, 1, 2].map(|_| (next() * 40.0 - 4.0, next() * 30.0 - 3.0));
+            let Some(s) = tri_px(p, 32, 24) else { continue };
+            for y in s.min_y..=s.max_y {
+                let (a, b) = s.row_span(y);
+                for x in s.min_x..=s.max_x {
+                    assert_eq!(s.covers(x, y), a <= x && x < b, "{p:?} at {x},{y}");
+                }
+            }
+        }
     }
 
     #[test]
