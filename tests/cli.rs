@@ -484,17 +484,19 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
     // The model follows the device: SwiftShader agrees with its own profile, exactly...
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
     let scene = scene.to_str().unwrap();
-    let o = litmus(
-        &dir,
-        &[
+    let on_swiftshader = |extra: &[&str]| {
+        let mut args = vec![
             "--driver-file",
             icd,
             "--device",
             "SwiftShader",
             "check",
             scene,
-        ],
-    );
+        ];
+        args.extend(extra);
+        litmus(&dir, &args)
+    };
+    let o = on_swiftshader(&[]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}{}", stderr(&o));
     assert!(
@@ -502,17 +504,7 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
         "{out}"
     );
     // ... and inside the spec's bounds.
-    let args = [
-        "--driver-file",
-        icd,
-        "--device",
-        "SwiftShader",
-        "check",
-        scene,
-        "--judge",
-        "spec",
-    ];
-    let o = litmus(&dir, &args);
+    let o = on_swiftshader(&["--judge", "spec"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}{}", stderr(&o));
     assert!(out.contains("agree: inside the spec's bounds"), "{out}");

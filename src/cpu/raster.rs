@@ -507,7 +507,8 @@ pub(crate) mod tests {
         setup(&v, 0, &target(w, h, RasterRules::LAVAPIPE))
     }
 
-    fn coverage(s: &Setup) -> Vec<(u32, u32)> {
+    /// Every pixel a setup covers, row by row.
+    pub(crate) fn coverage(s: &Setup) -> Vec<(u32, u32)> {
         let mut v = Vec::new();
         for y in s.min_y..=s.max_y {
             for x in s.min_x..=s.max_x {
@@ -591,15 +592,27 @@ pub(crate) mod tests {
     fn a_square_split_in_two_covers_each_pixel_once() {
         // Two triangles sharing the diagonal of an 8x8 square whose edges run through pixel centres.
         let (w, h) = (16, 16);
-        let a = tri_px([(2.5, 2.5), (2.5, 10.5), (10.5, 10.5)], w, h).unwrap();
-        let b = tri_px([(2.5, 2.5), (10.5, 10.5), (10.5, 2.5)], w, h).unwrap();
-        let mut all = coverage(&a);
-        all.extend(coverage(&b));
+        let a = tri_px(SPLIT_SQUARE[0], w, h).unwrap();
+        let b = tri_px(SPLIT_SQUARE[1], w, h).unwrap();
+        assert_split_square(&a, &b);
+    }
+
+    /// An 8x8 square whose edges run through pixel centres, split on its diagonal.
+    pub(crate) const SPLIT_SQUARE: [Tri; 2] = [
+        [(2.5, 2.5), (2.5, 10.5), (10.5, 10.5)],
+        [(2.5, 2.5), (10.5, 10.5), (10.5, 2.5)],
+    ];
+    type Tri = [(f32, f32); 3];
+
+    /// The two halves of SPLIT_SQUARE cover each pixel once, and by the top-left rule the
+    /// centres on the left and top edges are in, those on the right and bottom out.
+    pub(crate) fn assert_split_square(a: &Setup, b: &Setup) {
+        let mut all = coverage(a);
+        all.extend(coverage(b));
         let n = all.len();
         all.sort();
         all.dedup();
         assert_eq!(all.len(), n, "a pixel on the shared edge was covered twice");
-        // Top-left rule: centres on the left and top edges are in, right and bottom are out.
         assert_eq!(n, 64);
         assert!(all.contains(&(2, 2)) && !all.contains(&(10, 2)) && !all.contains(&(2, 10)));
     }

@@ -357,14 +357,8 @@ impl Planes {
 /// makes: None if clipping culls it or it covers no pixel centre. `tri` are the vertex stage's
 /// outputs; attributes are never clipped.
 pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<(Setup, usize)> {
-    let Target {
-        n_attrs,
-        perspective,
-        width,
-        height,
-        rules,
-        ..
-    } = *target;
+    let (width, height, rules) = (target.width, target.height, target.rules);
+    let (n_attrs, perspective) = (target.n_attrs, target.perspective);
     let (poly, _clipped) = clip_positions(tri.map(|v| v.clip))?;
     let vp = Viewport::new(width, height, rules);
     let proj = tri.map(|v| vp.project(v.clip));
@@ -425,24 +419,13 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cpu::raster::tests::{SPLIT_SQUARE, assert_split_square};
 
     fn at(x: f32, y: f32, w: u32, h: u32) -> ClipVertex {
         ClipVertex {
             clip: Vec4::new(2.0 * x / w as f32 - 1.0, 2.0 * y / h as f32 - 1.0, 0.5, 1.0),
             attrs: [0.0; MAX_ATTRS],
         }
-    }
-
-    fn covered(s: &Setup) -> Vec<(u32, u32)> {
-        let mut v = Vec::new();
-        for y in s.min_y..=s.max_y {
-            for x in s.min_x..=s.max_x {
-                if s.covers(x, y) {
-                    v.push((x, y));
-                }
-            }
-        }
-        v
     }
 
     #[test]
@@ -456,16 +439,9 @@ mod tests {
                 .expect("covers pixels")
                 .0
         };
-        let a = tri([(2.5, 2.5), (2.5, 10.5), (10.5, 10.5)]);
-        let b = tri([(2.5, 2.5), (10.5, 10.5), (10.5, 2.5)]);
-        let mut all = covered(&a);
-        all.extend(covered(&b));
-        let n = all.len();
-        all.sort();
-        all.dedup();
-        assert_eq!(all.len(), n, "a pixel on the shared edge was covered twice");
-        assert_eq!(n, 64);
-        assert!(all.contains(&(2, 2)) && !all.contains(&(10, 2)) && !all.contains(&(2, 10)));
+        let a = tri(SPLIT_SQUARE[0]);
+        let b = tri(SPLIT_SQUARE[1]);
+        assert_split_square(&a, &b);
         assert!(a.front && b.front == a.front);
     }
 
