@@ -1,12 +1,14 @@
 //! Frame dumping: an animation or a parameter sweep rendered to a folder of frames. It opens its
 //! device through `backend` and must not write a file other than through `pixels::write_atomic`
-//! and the journal.
+//! (the manifest), `pixels::write_complete` (frames) and the journal.
 //!
 //! Pipelined: several frame slots are in flight on the GPU while worker threads encode and write
 //! the frames already read back; a bounded queue keeps memory flat however long the run. Safe:
 //! every file is written under a temporary name and renamed when complete, and a frame enters the
 //! manifest (frames.csv) only after its file is in place, so `--resume` after a kill at any moment
-//! finishes with exactly the files an uninterrupted run writes.
+//! finishes with exactly the files an uninterrupted run writes. Durable without a sync per frame:
+//! the journal is synced every CHECKPOINT frames, and `--resume` checks every journaled file's
+//! hash, so a file a power cut emptied is rendered again.
 
 use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
@@ -19,7 +21,7 @@ pub use crate::backend::Backend;
 use crate::backend::{self, GpuOptions};
 use crate::error::{Error, Result};
 use crate::gpu::{RenderDesc, Renderer};
-use crate::pixels::{Rgba8, write_atomic};
+use crate::pixels::{Rgba8, write_atomic, write_complete};
 use crate::scene::animate::{self, Animation};
 use crate::scene::{Prepared, Scene};
 
@@ -176,7 +178,7 @@ fn write_frame(out: &Path, frames: u64, format: Format, job: &Job, values: &str)
         (Some(hdr), Format::Exr) => encode_exr(hdr, w, h, 4)?,
         _ => job.image.encode_png()?,
     };
-    write_atomic(&out.join(&name), &bytes)?;
+    write_complete(&out.join(&name), &bytes)?;
     let mut line = format!("{},{name},{:016x}", job.index, fnv1a(&bytes));
     if let Some(d) = &job.depth {
         let dname = frame_name("depth", job.index, frames, format.ext());
@@ -189,7 +191,7 @@ fn write_frame(out: &Path, frames: u64, format: Format, job: &Job, values: &str)
                 3,
             )?,
         };
-        write_atomic(&out.join(&dname), &bytes)?;
+        write_complete(&out.join(&dname), &bytes)?;
         line += &format!(",{dname},{:016x}", fnv1a(&bytes));
     }
     line += values;
@@ -278,6 +280,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
             out,
             frames: n,
             format: opts.format,
+            unsynced: 0,
         };
         let work = Work {
             frames: &frames,
@@ -564,7 +567,12 @@ struct Sink<'a> {
     out: &'a Path,
     frames: u64,
     format: Format,
+    /// Rows appended since the journal was last synced.
+    unsynced: u32,
 }
+
+/// Frames between syncs of the journal (see `Sink::checkpoint`).
+const CHECKPOINT: u32 = 32;
 
 impl Sink<'_> {
     fn push(&mut self, job: Job, values: String) -> Result<()> {
@@ -589,7 +597,23 @@ impl Sink<'_> {
             .map_err(|e| Error::runtime(format!("cannot append to frames.csv: {e}")))?;
         self.done.insert(row.index, row.line);
         self.bar.tick();
+        self.unsynced += 1;
+        if self.unsynced >= CHECKPOINT {
+            self.checkpoint()?;
+        }
         Ok(())
+    }
+
+    /// Make the journal and the renames so far durable: one sync per CHECKPOINT frames rather
+    /// than one per file (about 5 ms a frame here). Frames are written without a sync
+    /// (`write_complete`); a power cut can lose a journaled file's data, which `--resume`
+    /// sees by its hash and renders again.
+    fn checkpoint(&mut self) -> Result<()> {
+        self.unsynced = 0;
+        self.journal
+            .sync_data()
+            .and_then(|()| std::fs::File::open(self.out)?.sync_all())
+            .map_err(|e| Error::runtime(format!("cannot sync {}: {e}", self.out.display())))
     }
 
     /// Close the queue and record what the encoders still finish.

@@ -228,6 +228,38 @@ fn a_killed_dump_resumes_to_exactly_the_uninterrupted_result() {
     same_dirs(&dir.join("whole"), &dir.join("part"));
 }
 
+/// Frames are written without a sync each (the journal is synced at checkpoints): after a
+/// power cut a journaled file may be empty or hold old data. `--resume` checks every journaled
+/// file's hash and renders such frames again.
+#[test]
+fn resume_renders_again_journaled_frames_whose_files_a_power_cut_spoiled() {
+    let dir = setup("powercut");
+    fn args(out: &str) -> Vec<&str> {
+        vec!["dump", "s.toml", "--frames", "6", "--orbit", "90", "--depth", "--out", out]
+    }
+    let o = litmus(&dir, &args("whole"));
+    assert!(o.status.success(), "{}", text(&o));
+    let o = litmus(&dir, &args("cut"));
+    assert!(o.status.success(), "{}", text(&o));
+    // What a power cut can leave: a renamed file with no data, one with another frame's bytes,
+    // and a depth file cut short.
+    let cut = dir.join("cut");
+    std::fs::write(cut.join("frame_1.png"), b"").unwrap();
+    std::fs::copy(cut.join("frame_0.png"), cut.join("frame_3.png")).unwrap();
+    let d = std::fs::read(cut.join("depth_4.png")).unwrap();
+    std::fs::write(cut.join("depth_4.png"), &d[..d.len() / 2]).unwrap();
+    let mut a = args("cut");
+    a.push("--resume");
+    let o = litmus(&dir, &a);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("3 already complete, skipped"),
+        "{}",
+        text(&o)
+    );
+    same_dirs(&dir.join("whole"), &cut);
+}
+
 #[test]
 fn sweep_endpoints_and_orbit_start_equal_single_renders() {
     let dir = setup("sweep");
