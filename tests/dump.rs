@@ -235,7 +235,9 @@ fn a_killed_dump_resumes_to_exactly_the_uninterrupted_result() {
 fn resume_renders_again_journaled_frames_whose_files_a_power_cut_spoiled() {
     let dir = setup("powercut");
     fn args(out: &str) -> Vec<&str> {
-        vec!["dump", "s.toml", "--frames", "6", "--orbit", "90", "--depth", "--out", out]
+        vec![
+            "dump", "s.toml", "--frames", "6", "--orbit", "90", "--depth", "--out", out,
+        ]
     }
     let o = litmus(&dir, &args("whole"));
     assert!(o.status.success(), "{}", text(&o));
