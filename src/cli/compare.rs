@@ -187,7 +187,18 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
             )
         );
     }
-    match (agrees, &bounds) {
+    verdict(args, &c.metrics, agrees, bounds.as_ref())
+}
+
+/// The exit of `check`: its one line on agreement (not with --json), or the error saying how it
+/// disagreed, exactly or with the spec's bounds.
+fn verdict(
+    args: &CheckArgs,
+    m: &Metrics,
+    agrees: bool,
+    bounds: Option<&compare::Bounds>,
+) -> Result<()> {
+    match (agrees, bounds) {
         (true, _) if args.json => Ok(()),
         (true, None) => {
             println!(
@@ -205,7 +216,7 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
         }
         (false, None) => Err(Error::runtime(format!(
             "GPU and CPU disagree: {} coverage mismatches, max channel difference {} (tolerance {})",
-            c.metrics.coverage_mismatches, c.metrics.max_diff, args.tolerance
+            m.coverage_mismatches, m.max_diff, args.tolerance
         ))),
         (false, Some(b)) => Err(Error::runtime(format!(
             "the device is outside the spec's bounds: {} coverage mismatches away from edges, max difference there {} (tolerance {}), {} edge pixels unlike any nearby reference pixel",

@@ -179,20 +179,18 @@ impl Spawner {
         let log = std::fs::File::create(&log_path)
             .map_err(|e| format!("cannot create a worker log: {e}"))?;
         let mut cmd = Command::new(&self.exe);
-        cmd.arg("conform-worker")
-            .arg("--out")
-            .arg(&self.out)
-            .arg("--images")
-            .arg(self.images.name());
+        cmd.arg("conform-worker").arg("--out").arg(&self.out);
+        cmd.args(["--images", self.images.name(), "--judge", self.judge.name()]);
         if self.validate {
             cmd.arg("--validate");
         }
-        if let Some(d) = &self.device {
-            cmd.arg("--device").arg(d);
-        }
-        cmd.arg("--judge").arg(self.judge.name());
-        if let Some(d) = &self.reference_device {
-            cmd.arg("--reference-device").arg(d);
+        for (flag, d) in [
+            ("--device", &self.device),
+            ("--reference-device", &self.reference_device),
+        ] {
+            if let Some(d) = d {
+                cmd.arg(flag).arg(d);
+            }
         }
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())

@@ -481,25 +481,10 @@ struct SpecLinear {
     ohi: Vec<glam::Vec4>,
 }
 
-/// The frame as float colors (clamped by the lighting unless `hdr`) and depth, row-major.
-fn render_linear(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: Option<f32>) -> Linear {
-    let Frame {
-        setups,
-        mut stats,
-        env,
-        out,
-        materials,
-        perspective,
-        width,
-        height,
-    } = assemble(prepared, hdr, rules, spec.is_some());
-    let s = &prepared.scene;
-
-    // Binning: each tile lists the triangles whose bounds touch it, in submission order.
-    let tiles_x = width.div_ceil(TILE);
-    let tiles_y = height.div_ceil(TILE);
-    // The spec profile looks one pixel beyond each triangle's bounds (its edge band).
-    let grow = spec.is_some() as u32;
+/// Binning: each tile lists the triangles whose bounds, grown by `grow` pixels, touch it, in
+/// submission order. Returns the bins and the tile grid's size.
+fn bin(setups: &[Setup], width: u32, height: u32, grow: u32) -> (Vec<Vec<u32>>, u32, u32) {
+    let (tiles_x, tiles_y) = (width.div_ceil(TILE), height.div_ceil(TILE));
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); (tiles_x * tiles_y) as usize];
     for (i, t) in setups.iter().enumerate() {
         let (ya, yb) = (
@@ -516,6 +501,25 @@ fn render_linear(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: Optio
             }
         }
     }
+    (bins, tiles_x, tiles_y)
+}
+
+/// The frame as float colors (clamped by the lighting unless `hdr`) and depth, row-major.
+fn render_linear(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: Option<f32>) -> Linear {
+    let Frame {
+        setups,
+        mut stats,
+        env,
+        out,
+        materials,
+        perspective,
+        width,
+        height,
+    } = assemble(prepared, hdr, rules, spec.is_some());
+    let s = &prepared.scene;
+
+    // The spec profile looks one pixel beyond each triangle's bounds (its edge band).
+    let (bins, tiles_x, tiles_y) = bin(&setups, width, height, spec.is_some() as u32);
 
     let background = glam::Vec4::from(s.image.background);
     let tc = TileCtx {

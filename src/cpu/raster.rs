@@ -255,14 +255,8 @@ pub struct Target {
 /// `target.keep_zero_area`; then only if it has no area at all) or is entirely off the
 /// framebuffer.
 pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<Setup> {
-    let Target {
-        n_attrs,
-        perspective,
-        width,
-        height,
-        rules,
-        keep_zero_area,
-    } = *target;
+    let (n_attrs, perspective, rules) = (target.n_attrs, target.perspective, target.rules);
+    let (width, height, keep_zero_area) = (target.width, target.height, target.keep_zero_area);
     let mut win = tri.map(|v| to_window(v.clip, width, height));
     let mut x = win.map(|w| rules.snap(w.x));
     let mut y = win.map(|w| rules.snap(w.y));

@@ -249,8 +249,7 @@ pub struct Context {
 
 impl Context {
     pub fn new(validate: bool, choice: &DeviceChoice, log: Arc<ValidationLog>) -> Result<Context> {
-        super::mutant::check()?;
-        let instance = Instance::new(validate, log)?;
+        let instance = super::mutant::check().and_then(|()| Instance::new(validate, log))?;
         let devices = describe_devices(&instance)?;
         if devices.is_empty() {
             return Err(Error::runtime(
@@ -283,15 +282,14 @@ impl Context {
         let mut provoking =
             vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
         let extensions = [ash::ext::provoking_vertex::NAME.as_ptr()];
-        if super::mutant::provoking_last() {
+        let mutant = super::mutant::provoking_last();
+        if mutant {
             features = features.push_next(&mut provoking);
         }
-        let mut info = vk::DeviceCreateInfo::default()
+        let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
+            .enabled_extension_names(if mutant { &extensions } else { &[] })
             .push_next(&mut features);
-        if super::mutant::provoking_last() {
-            info = info.enabled_extension_names(&extensions);
-        }
         let device = super::fault::point("create_device")
             .and_then(|_| unsafe { instance.raw.create_device(physical, &info, None) })
             .ctx(format!("vkCreateDevice ({})", report.name))?;
