@@ -562,3 +562,53 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
         );
     }
 }
+
+/// `litmus bench SCENE` measures any scene file at its own size and shading unless told
+/// otherwise, with the same figures as the built-in sphere.
+#[test]
+fn bench_takes_any_scene_file() {
+    let dir = temp_dir("bench-scene");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
+    let o = litmus(
+        &dir,
+        &["bench", scene.to_str().unwrap(), "--frames", "2", "--json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(640), Some(480))
+    );
+    assert_eq!(v["shading"], "phong");
+    assert_eq!(v["frames"], 2);
+    // The default scene's four objects: the same triangle count `render --stats` reports.
+    assert_eq!(v["triangles"], 14_604);
+    assert!(v["steady_frame_ms"].as_f64().unwrap() > 0.0);
+    let args = [
+        "bench",
+        scene.to_str().unwrap(),
+        "--frames",
+        "1",
+        "--json",
+        "--size",
+        "64x48",
+    ];
+    let o = litmus(&dir, &[&args[..], &["--shading", "flat"]].concat());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (v["width"].as_u64(), v["shading"].as_str()),
+        (Some(64), Some("flat"))
+    );
+    let o = litmus(&dir, &["bench", "no_such.toml"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    let errors: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.starts_with("litmus: note:"))
+        .collect();
+    assert_eq!(errors.len(), 1, "{err}");
+    assert!(
+        errors[0].starts_with("litmus: error: no_such.toml: cannot read"),
+        "{err}"
+    );
+}

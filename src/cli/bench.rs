@@ -9,14 +9,18 @@ use crate::error::Result;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Image size.
-    #[arg(long, value_parser = super::parse_size, default_value = "1024x1024", value_name = "WxH")]
-    size: (u32, u32),
+    /// Scene file to benchmark (TOML). Default: the built-in 25,000-triangle sphere with two
+    /// lights, at 1024x1024, Phong.
+    scene: Option<std::path::PathBuf>,
+    /// Image size. Default: the scene's (1024x1024 for the built-in sphere).
+    #[arg(long, value_parser = super::parse_size, value_name = "WxH")]
+    size: Option<(u32, u32)>,
     /// Steady-state frames to time (after the first).
     #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=100000))]
     frames: u32,
-    #[arg(long, value_enum, default_value = "phong", value_name = "MODE")]
-    shading: ShadingArg,
+    /// Override lighting.shading. Default: the scene's (phong for the built-in sphere).
+    #[arg(long, value_enum, value_name = "MODE")]
+    shading: Option<ShadingArg>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -30,8 +34,16 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
     if opts.validate {
         eprintln!("litmus: note: validation is on; timings include the layer's overhead");
     }
-    let mut scene = bench_scene(args.size.0, args.size.1);
-    scene.lighting.shading = args.shading.into();
+    let mut scene = match &args.scene {
+        Some(p) => crate::scene::format::load(p)?,
+        None => bench_scene(1024, 1024),
+    };
+    if let Some((w, h)) = args.size {
+        (scene.image.width, scene.image.height) = (w, h);
+    }
+    if let Some(s) = args.shading {
+        scene.lighting.shading = s.into();
+    }
     if let Some(frames) = args.dump {
         let b = bench::dump(&scene, frames, opts)?;
         if args.json {
@@ -39,7 +51,7 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
             return Ok(());
         }
         println!(
-            "dump bench: {frames} frames of a {}-triangle sphere orbit, {}x{}, {}",
+            "dump bench: {frames} frames of a {}-triangle orbit, {}x{}, {}",
             b.triangles,
             b.width,
             b.height,

@@ -37,6 +37,7 @@ Examples:
   litmus gallery --out gallery             the lecture's figures as contact sheets + index.html
   litmus conform --filter 'litmus.lighting.spot.*' --out out    a slice of the conformance suite
   litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
+  litmus bench examples/default.toml --json   the same figures for any scene file
   litmus --driver-file /usr/lib/chromium/vk_swiftshader_icd.json --device SwiftShader conform --out ss
                                            the suite on a second driver (SwiftShader, from chromium)
   litmus check scene.toml --device llvmpipe --device SwiftShader --diff heat.png   two devices compared
@@ -161,7 +162,7 @@ enum Command {
     Render(RenderArgs),
     /// List Vulkan devices with the properties, limits and features litmus relies on.
     Info(info::InfoArgs),
-    /// Benchmark both backends on a 25,000-triangle sphere (init, first frame, steady frame, PNG).
+    /// Benchmark both backends on a scene (default: a 25,000-triangle sphere): init, first frame, steady frame, PNG.
     Bench(bench::BenchArgs),
     /// Compare two PNG images: channel differences, PSNR, coverage mismatches, a heatmap.
     Compare(compare::CompareArgs),
