@@ -161,10 +161,16 @@ fn finish(
     profile: Profile,
 ) -> Result<Checked> {
     let t = std::time::Instant::now();
-    let (cpu, _, cpu_stats) = cpu::render_with_rules(q, profile.rules);
+    // Under a spec profile the bounds' render is the model's image too: rendered once.
+    let (cpu, cpu_stats, spec) = if profile.exact {
+        let (cpu, _, stats) = cpu::render_with_rules(q, profile.rules);
+        (cpu, stats, None)
+    } else {
+        let s = cpu::render_spec(q, profile.rules);
+        (s.image.clone(), s.stats, Some(s))
+    };
     let cpu_ms = t.elapsed().as_secs_f64() * 1e3;
     let metrics = compare::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
-    let spec = (!profile.exact).then(|| cpu::render_spec(q, profile.rules));
     Ok(Checked {
         gpu,
         cpu,

@@ -221,32 +221,27 @@ pub fn bounds(
                 result.get(x as u32, y as u32),
                 reference.get(x as u32, y as u32),
             );
-            // p within a reference pixel's [lo, hi] range, widened by the tolerance.
-            let within = |p: [u8; 4], qx: u32, qy: u32| {
-                let (l, h) = (spec.lo.get(qx, qy), spec.hi.get(qx, qy));
-                (0..4).all(|k| {
-                    p[k] as u16 + tolerance as u16 >= l[k] as u16
-                        && p[k] as u16 <= h[k] as u16 + tolerance as u16
-                })
+            // p inside a [lo, hi] range widened by the tolerance, channel by channel.
+            let t = tolerance as u16;
+            let in_range = |l: [u8; 4], h: [u8; 4]| {
+                (0..4).all(|k| p[k] as u16 + t >= l[k] as u16 && p[k] as u16 <= h[k] as u16 + t)
             };
             if uncertain[i] {
                 b.uncertain += 1;
+                // A reference pixel's range within one pixel (uncovered passes only where the
+                // reference has background that near, a silhouette, so a hole inside a mesh is
+                // still caught), or the range of the primitives whose band reaches this pixel.
                 let found = (-1..=1).any(|dy| {
                     (-1..=1).any(|dx| {
                         let (qx, qy) = (x + dx, y + dy);
-                        qx >= 0 && qy >= 0 && qx < w && qy < h && within(p, qx as u32, qy as u32)
+                        qx >= 0 && qy >= 0 && qx < w && qy < h && {
+                            let (qx, qy) = (qx as u32, qy as u32);
+                            in_range(spec.lo.get(qx, qy), spec.hi.get(qx, qy))
+                        }
                     })
                 });
-                // Uncovered passes only where the reference has background within a pixel (a
-                // silhouette), so a hole inside a mesh is still caught.
-                let (ol, oh) = (
-                    spec.open_lo.get(x as u32, y as u32),
-                    spec.open_hi.get(x as u32, y as u32),
-                );
-                let candidate = (0..4).all(|k| {
-                    p[k] as u16 + tolerance as u16 >= ol[k] as u16
-                        && p[k] as u16 <= oh[k] as u16 + tolerance as u16
-                });
+                let (x, y) = (x as u32, y as u32);
+                let candidate = in_range(spec.open_lo.get(x, y), spec.open_hi.get(x, y));
                 if !found && !candidate {
                     b.uncertain_unmatched += 1;
                 }

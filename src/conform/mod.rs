@@ -50,7 +50,7 @@ pub struct Verdict {
 }
 
 /// Judge `result` (GPU) against `reference` (CPU model); coverage is exact through `sentinel`.
-/// With `uncertain` (the spec profile) the method's tolerance applies where the spec fixes the
+/// With `spec` (the spec profile) the method's tolerance applies where the spec fixes the
 /// result, and the pixels it leaves open take any nearby primitive's color.
 pub fn evaluate(
     method: Method,

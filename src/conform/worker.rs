@@ -219,37 +219,32 @@ impl Worker {
         let scene = scene::format::parse_str(&case.scene, &case.name, dir.clone())?;
         let prepared = scene::prepare(&scene)?;
         let _ = std::fs::remove_dir_all(&dir);
-        let renderer = self
-            .session
-            .renderer(&prepared, &RenderDesc::single(&scene))?;
-        let checked = check_with(renderer, &prepared, self.judge)?;
-        let (reference, spec) = match self.reference.as_mut() {
+        let desc = RenderDesc::single(&scene);
+        // The device's image, the reference it is judged against (another device's, or the CPU
+        // model's), and what the spec allows around that reference when it is judged by bounds.
+        let (gpu, sentinel, reference, spec) = match self.reference.as_mut() {
             Some(other) => {
+                let (q, sentinel) = crate::check::with_sentinel(&prepared);
                 let bits = self.session.profile().rules.subpixel_bits;
-                let (q, _) = crate::check::with_sentinel(&prepared);
                 let bits = bits.min(other.profile().rules.subpixel_bits);
-                let image = other
-                    .renderer(&q, &RenderDesc::single(&scene))?
-                    .render(&q)?
-                    .image;
+                let gpu = self.session.renderer(&prepared, &desc)?.render(&q)?.image;
+                let image = other.renderer(&prepared, &desc)?.render(&q)?.image;
                 let spec = crate::check::spec_around(&q, &image, bits);
-                (image, Some(spec))
+                (gpu, sentinel, image, Some(spec))
             }
-            None => (
-                case.selftest
+            None => {
+                let renderer = self.session.renderer(&prepared, &desc)?;
+                let checked = check_with(renderer, &prepared, self.judge)?;
+                let reference = case
+                    .selftest
                     .and_then(|t| selftest::reference(t, &prepared))
-                    .unwrap_or(checked.cpu),
+                    .unwrap_or(checked.cpu);
                 // Self-tests bring their own reference and are judged exactly against it.
-                checked.spec.filter(|_| case.selftest.is_none()),
-            ),
+                let spec = checked.spec.filter(|_| case.selftest.is_none());
+                (checked.gpu, checked.sentinel, reference, spec)
+            }
         };
-        let mut verdict = evaluate(
-            case.method,
-            &checked.gpu,
-            &reference,
-            checked.sentinel,
-            spec.as_ref(),
-        )?;
+        let mut verdict = evaluate(case.method, &gpu, &reference, sentinel, spec.as_ref())?;
         if let Some(t) = case.selftest {
             selftest::adjust(t, &self.out, &case.name, &mut verdict);
         }
@@ -257,11 +252,10 @@ impl Worker {
             let dir = image_dir(&self.out, &case.name);
             std::fs::create_dir_all(&dir)
                 .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
-            let coverage = Coverage::Alpha(checked.sentinel);
+            let coverage = Coverage::Alpha(sentinel);
             reference.write_png(&dir.join("reference.png"))?;
-            checked.gpu.write_png(&dir.join("result.png"))?;
-            compare::heatmap(&checked.gpu, &reference, &coverage)?
-                .write_png(&dir.join("diff.png"))?;
+            gpu.write_png(&dir.join("result.png"))?;
+            compare::heatmap(&gpu, &reference, &coverage)?.write_png(&dir.join("diff.png"))?;
         }
         Ok((
             if verdict.pass {

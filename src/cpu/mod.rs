@@ -187,10 +187,18 @@ struct TileCtx<'a> {
     height: u32,
     tiles_x: u32,
     background: glam::Vec4,
-    /// The spec profile: how far (pixels) the vertices may move; colors are bounded by
-    /// sampling that far beside each centre, and near depth ties are open.
-    spec: Option<f32>,
-    subpixel_bits: u32,
+    /// The spec profile: how far the vertices may move; colors are bounded by sampling that
+    /// far beside each centre, and near depth ties are open.
+    spec: Option<Slack>,
+}
+
+/// How far the spec lets a vertex move, in the two units the bounds use.
+#[derive(Clone, Copy, Debug)]
+struct Slack {
+    /// Subpixel units (edge bands, in edge-function arithmetic).
+    units: i64,
+    /// Pixels (sampling beside a centre, depth slopes).
+    pixels: f32,
 }
 
 /// One tile's pixels, depth and counters.
@@ -290,8 +298,8 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
         olo: Vec::new(),
         ohi: Vec::new(),
     };
-    if let Some(shift) = tc.spec {
-        spec_pass(tc, index, shift, &owner, &mut out);
+    if let Some(slack) = tc.spec {
+        spec_pass(tc, index, slack, &owner, &mut out);
     }
     out
 }
@@ -299,7 +307,8 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
 /// The spec profile's second pass over a tile, once the winners are known: each winner's color
 /// range (sampled `shift` pixels beside the centre), and the open pixels (edge bands and
 /// depth ties) with the range of every color a primitive there could give.
-fn spec_pass(tc: &TileCtx, index: u32, shift: f32, owner: &[u32], out: &mut TileOut) {
+fn spec_pass(tc: &TileCtx, index: u32, slack: Slack, owner: &[u32], out: &mut TileOut) {
+    let shift = slack.pixels;
     let (x0, y0) = (out.x0, out.y0);
     let (w, h) = (TILE.min(tc.width - x0), TILE.min(tc.height - y0));
     let n = (w * h) as usize;
@@ -309,7 +318,6 @@ fn spec_pass(tc: &TileCtx, index: u32, shift: f32, owner: &[u32], out: &mut Tile
         vec![glam::Vec4::INFINITY; n],
         vec![glam::Vec4::NEG_INFINITY; n],
     );
-    let slack = (shift * (1u32 << tc.subpixel_bits) as f32) as i64;
     for &i in &tc.bins[index as usize] {
         let t = &tc.setups[i as usize];
         let m = &tc.materials[t.material];
@@ -324,7 +332,7 @@ fn spec_pass(tc: &TileCtx, index: u32, shift: f32, owner: &[u32], out: &mut Tile
         for py in ya..=yb {
             for px in xa..=xb {
                 let k = ((py - y0) * w + (px - x0)) as usize;
-                let band = t.uncertain(px as i64, py as i64, slack);
+                let band = t.uncertain(px as i64, py as i64, slack.units);
                 if owner[k] == i {
                     let (l, u) = spec_range(tc, t, m, px, py, shift, out.color[k]);
                     (out.lo[k], out.hi[k]) = (l, u);
@@ -426,6 +434,9 @@ pub struct SpecReference {
     /// pixel.
     pub open_lo: Rgba8,
     pub open_hi: Rgba8,
+    /// The pipeline's counters (the same as the exact render's: the triangles kept only for
+    /// their bands cover nothing).
+    pub stats: Stats,
 }
 
 /// Render the spec reference with `rules`' precision (edge-function arithmetic), vertices free
@@ -440,8 +451,11 @@ pub fn render_spec_with_slack(
     rules: RasterRules,
     slack: i64,
 ) -> SpecReference {
-    let shift = slack as f32 / rules.one() as f32;
-    let l = render_linear(prepared, false, rules, Some(shift));
+    let slack = Slack {
+        units: slack,
+        pixels: slack as f32 / rules.one() as f32,
+    };
+    let l = render_linear(prepared, false, rules, Some(slack));
     let spec = l.spec.expect("asked for");
     SpecReference {
         image: to_image(prepared, &l.color),
@@ -450,6 +464,7 @@ pub fn render_spec_with_slack(
         open: spec.open,
         open_lo: to_image(prepared, &spec.olo),
         open_hi: to_image(prepared, &spec.ohi),
+        stats: l.stats,
     }
 }
 
@@ -472,7 +487,6 @@ struct Linear {
 }
 
 /// The spec profile's per-pixel bounds, as floats: see `SpecReference`.
-#[derive(Default)]
 struct SpecLinear {
     lo: Vec<glam::Vec4>,
     hi: Vec<glam::Vec4>,
@@ -505,7 +519,12 @@ fn bin(setups: &[Setup], width: u32, height: u32, grow: u32) -> (Vec<Vec<u32>>, 
 }
 
 /// The frame as float colors (clamped by the lighting unless `hdr`) and depth, row-major.
-fn render_linear(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: Option<f32>) -> Linear {
+fn render_linear(
+    prepared: &Prepared,
+    hdr: bool,
+    rules: RasterRules,
+    spec: Option<Slack>,
+) -> Linear {
     let Frame {
         setups,
         mut stats,
@@ -534,7 +553,6 @@ fn render_linear(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: Optio
         tiles_x,
         background,
         spec,
-        subpixel_bits: rules.subpixel_bits,
     };
     let tiles: Vec<TileOut> = (0..tiles_x * tiles_y)
         .into_par_iter()

@@ -245,9 +245,9 @@ pub struct Target {
     pub width: u32,
     pub height: u32,
     pub rules: RasterRules,
-    /// The spec profile: a triangle whose snapped area is zero is kept as a band
-    /// (`Cover::Band`) that covers nothing here but that another driver's snapping may make
-    /// cover pixels.
+    /// The spec profile: a triangle that covers no pixel centre here (zero snapped area, kept
+    /// as a `Cover::Band`, or no centre inside its bounds) is kept for its edge band, since
+    /// another driver's snapping may make it cover pixels.
     pub keep_zero_area: bool,
 }
 
@@ -293,10 +293,9 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
     let (ymin, ymax) = (*y.iter().min().expect("3"), *y.iter().max().expect("3"));
     let (mut min_x, mut max_x) = (lo(xmin), hi(xmax));
     let (mut min_y, mut max_y) = (lo(ymin), hi(ymax));
-    if min_x > max_x || min_y > max_y {
-        // No pixel centre inside the bounds: kept with the pixels around it, which it does
-        // not cover, because another driver's snapping might give it one (the spec profile
-        // looks at its edge band there).
+    if keep_zero_area && (min_x > max_x || min_y > max_y) {
+        // No pixel centre inside the bounds: for the spec profile kept with the pixels around
+        // it, which it does not cover, because another driver's snapping might give it one.
         (min_x, max_x, min_y, max_y) = (hi(xmin), lo(xmax), hi(ymin), lo(ymax));
     }
     let (min_x, max_x) = (min_x.max(0), max_x.min(width as i64 - 1));

@@ -73,14 +73,14 @@ fn clip_plane(poly: &[Vec4], dist: impl Fn(Vec4) -> f32) -> Vec<Vec4> {
 /// The clipped polygon of a triangle's positions: None when it is culled (all vertices out of
 /// one plane, a non-finite coordinate, or nothing left), the triangle itself when no vertex is
 /// outside. Planes in SwiftShader's order: near, far, left, right, top, bottom.
-pub fn clip_positions(p: [Vec4; 3]) -> Option<(Vec<Vec4>, bool)> {
+pub fn clip_positions(p: [Vec4; 3]) -> Option<Vec<Vec4>> {
     let f = p.map(clip_flags);
     if f[0] & f[1] & f[2] != CLIP_FINITE {
         return None;
     }
     let or = f[0] | f[1] | f[2];
     if or == CLIP_FINITE {
-        return Some((p.to_vec(), false));
+        return Some(p.to_vec());
     }
     type Distance = fn(Vec4) -> f32;
     let stages: [(u32, Distance); 6] = [
@@ -100,7 +100,7 @@ pub fn clip_positions(p: [Vec4; 3]) -> Option<(Vec<Vec4>, bool)> {
             }
         }
     }
-    Some((poly, true))
+    Some(poly)
 }
 
 /// The viewport transform in subpixel units, as DrawData holds it (Renderer.cpp).
@@ -359,7 +359,7 @@ impl Planes {
 pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<(Setup, usize)> {
     let (width, height, rules) = (target.width, target.height, target.rules);
     let (n_attrs, perspective) = (target.n_attrs, target.perspective);
-    let (poly, _clipped) = clip_positions(tri.map(|v| v.clip))?;
+    let poly = clip_positions(tri.map(|v| v.clip))?;
     let vp = Viewport::new(width, height, rules);
     let proj = tri.map(|v| vp.project(v.clip));
     // Facing from the original triangle's snapped area, its sign flipped when an odd number
@@ -503,8 +503,8 @@ mod tests {
             Vec4::new(3.0, 0.0, 0.5, 1.0),
             Vec4::new(0.0, 0.5, -0.5, 1.0),
         ];
-        let (poly, clipped) = clip_positions(p).expect("part is inside");
-        assert!(clipped);
+        let poly = clip_positions(p).expect("part is inside");
+        assert_ne!(poly, p.to_vec(), "clipped");
         assert!(poly.len() >= 3);
         for v in &poly {
             assert!(v.x <= v.w + 1e-6 && v.z >= -1e-6, "{v:?}");
