@@ -50,3 +50,29 @@ layout(push_constant, std430) uniform ObjectPush {
     mat4 model;
     mat3 normal_matrix;  // inverse transpose of model's upper 3x3
 } object;
+
+// Specialization constants: the scene's light configuration, fixed when a pipeline is made, so the
+// driver compiles only the lights the scene has (no loop over a uniform count, no branch on each
+// light's kind), as GL's fixed-function path compiles a program for the enabled lights.
+// SPEC_GENERIC, the default, reads the value from the frame block instead: the generic pipeline,
+// which draws any configuration. Both give the same pixels (tests/agreement.rs).
+layout(constant_id = SPEC_ID_LIGHT_COUNT) const int SPEC_LIGHT_COUNT = SPEC_GENERIC;
+layout(constant_id = SPEC_ID_LIGHT_KINDS) const int SPEC_LIGHT_KINDS = 0;  // 2 bits a light
+layout(constant_id = SPEC_ID_LOCAL_VIEWER) const int SPEC_LOCAL_VIEWER = SPEC_GENERIC;
+layout(constant_id = SPEC_ID_TWO_SIDED) const int SPEC_TWO_SIDED = SPEC_GENERIC;
+
+int light_count() {
+    return SPEC_LIGHT_COUNT != SPEC_GENERIC ? SPEC_LIGHT_COUNT : frame.light_count;
+}
+
+int light_kind(int i) {
+    return SPEC_LIGHT_COUNT != SPEC_GENERIC ? (SPEC_LIGHT_KINDS >> (2 * i)) & 3 : frame.lights[i].kind;
+}
+
+bool local_viewer() {
+    return SPEC_LOCAL_VIEWER != SPEC_GENERIC ? SPEC_LOCAL_VIEWER != 0 : frame.local_viewer != 0;
+}
+
+bool two_sided() {
+    return SPEC_TWO_SIDED != SPEC_GENERIC ? SPEC_TWO_SIDED != 0 : frame.two_sided != 0;
+}

@@ -94,8 +94,9 @@ float spot(Light L, vec3 l) {
 // The whole model at world position p with unit normal n; v is the unit vector toward the eye.
 vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
     vec3 color = emissive() + ambient(frame.global_ambient.rgb);
-    for (int i = 0; i < frame.light_count; ++i) {
+    for (int i = 0; i < light_count(); ++i) {
         Light L = frame.lights[i];
+        L.kind = light_kind(i);
         vec3 l;
         float d = 0.0;
         if (L.kind == LIGHT_DIRECTIONAL) {
@@ -121,5 +122,5 @@ vec3 view_vector(vec3 p) {
 #if defined(MUTANT_INFINITE_VIEWER)
     return frame.viewer_axis.xyz;
 #endif
-    return frame.local_viewer != 0 ? normalize(frame.eye.xyz - p) : frame.viewer_axis.xyz;
+    return local_viewer() ? normalize(frame.eye.xyz - p) : frame.viewer_axis.xyz;
 }

@@ -16,13 +16,15 @@ void main() {
 #endif
     // Two-sided lighting: back faces (clockwise in window space) are lit with -n.
 #if !defined(MUTANT_TWO_SIDED_SIGN)
-    if (frame.two_sided != 0 && !gl_FrontFacing) {
+    if (two_sided() && !gl_FrontFacing) {
         n = -n;
     }
 #endif
     out_color = light_and_material(v_world, n, view_vector(v_world));
 #elif defined(SHADING_GOURAUD) || defined(SHADING_FLAT)
-    out_color = gl_FrontFacing ? v_front : v_back;
+    // Without two-sided lighting v_back equals v_front: a specialized pipeline then never
+    // interpolates it.
+    out_color = two_sided() && !gl_FrontFacing ? v_back : v_front;
 #else
     // Unlit: the seed's "3D model without light simulation".
     out_color = material.diffuse;

@@ -7,8 +7,9 @@
 #include "varyings.glsl"
 
 layout(location = LOCATION_POSITION) in vec3 in_position;
+// The vertex normal; for flat shading, the geometric normal of this corner's triangle (flat
+// draws a triangle list of corners, since a vertex shared by triangles has several).
 layout(location = LOCATION_NORMAL) in vec3 in_normal;
-layout(location = LOCATION_FACE_NORMAL) in vec3 in_face_normal;  // geometric normal of this vertex's triangle
 
 void main() {
     vec4 world = object.model * vec4(in_position, 1.0);
@@ -24,7 +25,7 @@ void main() {
 #if defined(SHADING_FLAT)
     // Every vertex of the triangle is lit with the face normal; the provoking (first) vertex's
     // color is the one rasterization keeps.
-    vec3 n = normalize(object.normal_matrix * in_face_normal);
+    vec3 n = normalize(object.normal_matrix * in_normal);
 #elif defined(MUTANT_UNNORMALIZED_NORMAL)
     vec3 n = object.normal_matrix * in_normal;
 #else
@@ -35,7 +36,7 @@ void main() {
 #if defined(MUTANT_TWO_SIDED_SIGN)
     v_back = v_front;
 #else
-    v_back = frame.two_sided != 0 ? light_and_material(world.xyz, -n, v) : v_front;
+    v_back = two_sided() ? light_and_material(world.xyz, -n, v) : v_front;
 #endif
 #endif
 }

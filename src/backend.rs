@@ -32,6 +32,12 @@ pub struct GpuOptions {
     pub device: DeviceChoice,
     /// The memory budget in bytes (`--max-memory`); None: half of the available memory.
     pub max_memory: Option<u64>,
+    /// `--generic-pipelines`: draw with the generic pipelines, not ones specialized to the
+    /// scene's light configuration.
+    pub generic_pipelines: bool,
+    /// The folder of the persistent pipeline cache; None: no cache (`--no-pipeline-cache`, and
+    /// the library's default).
+    pub pipeline_cache: Option<std::path::PathBuf>,
 }
 
 impl GpuOptions {
@@ -59,6 +65,7 @@ pub struct Session {
     // The renderer holds the context too; it is dropped first (field order).
     renderer: Option<Renderer>,
     ctx: Option<Arc<Context>>,
+    generic_pipelines: bool,
 }
 
 impl Session {
@@ -66,16 +73,19 @@ impl Session {
     pub fn open(backend: Backend, opts: &GpuOptions, log: &Arc<ValidationLog>) -> Result<Session> {
         let ctx = match backend {
             Backend::Cpu => None,
-            Backend::Gpu => Some(Arc::new(Context::new(
-                opts.validate,
-                &opts.device,
-                log.clone(),
-            )?)),
+            Backend::Gpu => {
+                let ctx = Context::new(opts.validate, &opts.device, log.clone())?;
+                if let Some(dir) = &opts.pipeline_cache {
+                    ctx.open_pipeline_cache(dir)?;
+                }
+                Some(Arc::new(ctx))
+            }
         };
         Ok(Session {
             backend,
             renderer: None,
             ctx,
+            generic_pipelines: opts.generic_pipelines,
         })
     }
 
@@ -111,6 +121,10 @@ impl Session {
             return Err(Error::runtime(
                 "internal: a Vulkan renderer was asked of the CPU backend",
             ));
+        };
+        let desc = &RenderDesc {
+            generic: desc.generic || self.generic_pipelines,
+            ..*desc
         };
         match &mut self.renderer {
             Some(r) => r.load(prepared, desc)?,

@@ -44,13 +44,14 @@ pub fn obj_input(data: &[u8], dir: &Path) -> crate::Result<()> {
         .map_err(|e| crate::Error::runtime(format!("{}: {e}", dir.display())))?;
     let parts = load(&MeshSource::Obj(dir.join("m.obj")), dir)?;
     for p in parts {
-        for v in &p.mesh.vertices {
+        for v in p
+            .mesh
+            .vertices
+            .iter()
+            .chain(&p.mesh.flat_corners(0..p.mesh.triangle_count()))
+        {
             assert!(
-                v.position
-                    .iter()
-                    .chain(&v.normal)
-                    .chain(&v.face_normal)
-                    .all(|x| x.is_finite()),
+                v.position.iter().chain(&v.normal).all(|x| x.is_finite()),
                 "a non-finite vertex would be uploaded: {v:?}"
             );
         }

@@ -15,11 +15,19 @@ pub const LIGHT_SPOT: i32 = 2;
 /// Vertex input locations (binding 0, one interleaved `Vertex` per element).
 pub const LOCATION_POSITION: u32 = 0;
 pub const LOCATION_NORMAL: u32 = 1;
-pub const LOCATION_FACE_NORMAL: u32 = 2;
 
 /// Descriptor sets: per-frame uniforms and per-material uniforms (binding 0 in each).
 pub const SET_FRAME: u32 = 0;
 pub const SET_MATERIAL: u32 = 1;
+
+/// Specialization constant ids: the light configuration a pipeline is specialized to
+/// (src/gpu/pipeline.rs `LightConfig`). SPEC_GENERIC (each constant's default) means "read it from
+/// the frame uniforms": the generic pipeline. Light kinds are packed 2 bits a light, light 0 lowest.
+pub const SPEC_ID_LIGHT_COUNT: u32 = 0;
+pub const SPEC_ID_LIGHT_KINDS: u32 = 1;
+pub const SPEC_ID_LOCAL_VIEWER: u32 = 2;
+pub const SPEC_ID_TWO_SIDED: u32 = 3;
+pub const SPEC_GENERIC: i32 = -1;
 
 /// Every constant above, by the name the shaders use.
 pub const MACROS: &[(&str, i64)] = &[
@@ -29,9 +37,13 @@ pub const MACROS: &[(&str, i64)] = &[
     ("LIGHT_SPOT", LIGHT_SPOT as i64),
     ("LOCATION_POSITION", LOCATION_POSITION as i64),
     ("LOCATION_NORMAL", LOCATION_NORMAL as i64),
-    ("LOCATION_FACE_NORMAL", LOCATION_FACE_NORMAL as i64),
     ("SET_FRAME", SET_FRAME as i64),
     ("SET_MATERIAL", SET_MATERIAL as i64),
+    ("SPEC_ID_LIGHT_COUNT", SPEC_ID_LIGHT_COUNT as i64),
+    ("SPEC_ID_LIGHT_KINDS", SPEC_ID_LIGHT_KINDS as i64),
+    ("SPEC_ID_LOCAL_VIEWER", SPEC_ID_LOCAL_VIEWER as i64),
+    ("SPEC_ID_TWO_SIDED", SPEC_ID_TWO_SIDED as i64),
+    ("SPEC_GENERIC", SPEC_GENERIC as i64),
 ];
 
 /// The shader programs: (name, macros). Each is compiled as NAME.vert and NAME.frag, and again

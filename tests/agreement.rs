@@ -147,8 +147,8 @@ fn straddled_planes(p: &Prepared) -> u32 {
         * s.camera.view();
     let mut planes = 0;
     for d in &p.draws {
-        for tri in d.mesh.vertices.chunks_exact(3) {
-            let tri: [litmus::scene::Vertex; 3] = [tri[0], tri[1], tri[2]];
+        for t in 0..d.mesh.triangle_count() {
+            let tri = d.mesh.corners(t);
             let codes = tri.map(|v| {
                 litmus::cpu::clip::outcode(
                     vp * (d.model * glam::Vec3::from(v.position).extend(1.0)),
@@ -202,6 +202,8 @@ struct Figures {
     open: u64,
     /// Scenes outside the documented bounds, with their figures.
     failures: Vec<String>,
+    /// Scenes also drawn with the generic pipelines (compared byte for byte).
+    generic_compared: usize,
 }
 
 impl Figures {
@@ -235,9 +237,35 @@ fn run_matrix_judged(
         coverage_mismatches: 0,
         open: 0,
         failures: Vec::new(),
+        generic_compared: 0,
     };
+    // One renderer for the matrix: each geometry reloads its meshes, the pipelines stay (one per
+    // shading mode and light configuration). Beside it, with the Auto judge, the generic
+    // pipelines, whose images must be byte-identical to the specialized ones.
+    let first = common::prepared(&scene_text(
+        GEOMETRY[0].1,
+        LIGHTS[0].1,
+        Shading::Phong,
+        1.0,
+        true,
+        false,
+    ));
+    let desc = RenderDesc {
+        width: first.scene.image.width,
+        height: first.scene.image.height,
+        slots: 1,
+        depth: false,
+        hdr: false,
+        generic: false,
+    };
+    let generic_desc = RenderDesc {
+        generic: true,
+        ..desc
+    };
+    let mut renderer = Renderer::new(ctx.clone(), &first, &desc).expect("renderer");
+    let mut generic = (judge == Judge::Auto)
+        .then(|| Renderer::new(ctx.clone(), &first, &generic_desc).expect("generic renderer"));
     for (gname, geometry) in GEOMETRY {
-        // One renderer per geometry: the meshes stay, the lighting changes from frame to frame.
         let base = common::prepared(&scene_text(
             geometry,
             LIGHTS[0].1,
@@ -246,14 +274,10 @@ fn run_matrix_judged(
             true,
             false,
         ));
-        let desc = RenderDesc {
-            width: base.scene.image.width,
-            height: base.scene.image.height,
-            slots: 1,
-            depth: false,
-            hdr: false,
-        };
-        let mut renderer = Renderer::new(ctx.clone(), &base, &desc).expect("renderer");
+        renderer.load(&base, &desc).expect("load");
+        if let Some(g) = &mut generic {
+            g.load(&base, &generic_desc).expect("load");
+        }
         for shading in Shading::ALL {
             for (lname, light) in LIGHTS {
                 for shininess in SHININESS {
@@ -281,6 +305,17 @@ fn run_matrix_judged(
                                 if local_viewer { "local" } else { "infinite" },
                                 if two_sided { "two_sided" } else { "one_sided" }
                             );
+                            if let Some(g) = &mut generic {
+                                // (check_with renders with a sentinel background: render both here.)
+                                let image = g.render(&frame).expect("generic render").image;
+                                let special = renderer.render(&frame).expect("render").image;
+                                f.generic_compared += 1;
+                                if image.pixels != special.pixels {
+                                    f.failures.push(format!(
+                                        "{name}: the generic pipeline's image differs from the specialized one's"
+                                    ));
+                                }
+                            }
                             f.scenes += 1;
                             f.covered += m.covered_both;
                             f.identical += m.covered_identical;
@@ -315,6 +350,8 @@ fn run_matrix_judged(
         }
     }
     let device = ctx.device_name().to_string();
+    drop(renderer);
+    drop(generic);
     drop(ctx);
     assert_eq!(log.count(), 0, "validation messages: {:?}", log.messages());
     eprintln!(
@@ -328,6 +365,9 @@ fn run_matrix_judged(
         f.worst_diff
     );
     assert_eq!(f.scenes, 720);
+    if judge == Judge::Auto {
+        assert_eq!(f.generic_compared, 720, "every scene drawn both ways");
+    }
     assert!(
         f.failures.is_empty(),
         "{} of {} scenes on {device} disagree (documented: coverage identical, every scene at least {worst_scene_percent}% identical, at most {max_diff} level(s) apart):\n{}",
@@ -416,6 +456,7 @@ fn screen_space_interpolation_agrees_without_clipping() {
         slots: 1,
         depth: false,
         hdr: false,
+        generic: false,
     };
     let mut renderer = Renderer::new(ctx.clone(), &base, &desc).expect("renderer");
     let mut scenes = 0;

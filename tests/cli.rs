@@ -612,3 +612,64 @@ fn bench_takes_any_scene_file() {
         "{err}"
     );
 }
+
+/// The persistent pipeline cache: written to $XDG_CACHE_HOME/litmus, a damaged file ignored with
+/// a warning naming it and rewritten whole, nothing written with --no-pipeline-cache.
+#[test]
+fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
+    let dir = temp_dir("pipeline-cache");
+    let cache_home = dir.join("cache");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_litmus"))
+            .args(args)
+            .current_dir(&dir)
+            .env("LITMUS_VALIDATE", "1")
+            .env("XDG_CACHE_HOME", &cache_home)
+            .output()
+            .expect("litmus runs")
+    };
+    let cache_dir = cache_home.join("litmus");
+    let o = run(&[
+        "render",
+        "--size",
+        "64x48",
+        "-o",
+        "a.png",
+        "--no-pipeline-cache",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!cache_dir.exists(), "--no-pipeline-cache wrote a cache");
+    let o = run(&["render", "--size", "64x48", "-o", "a.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
+    let files = files_in(&cache_dir);
+    assert_eq!(files.len(), 1, "{files:?}");
+    assert!(
+        files[0].starts_with("pipelines-10005-") && files[0].ends_with(".bin"),
+        "lavapipe's cache, named by vendor, device and UUID: {files:?}"
+    );
+    let file = cache_dir.join(&files[0]);
+    let good = std::fs::read(&file).unwrap();
+    assert_eq!(&good[..8], b"LITMUSPC");
+    // The driver's own header follows litmus's 32 bytes: version 1, Mesa's vendor id.
+    assert_eq!(good[32 + 4], 1);
+    assert_eq!(&good[32 + 8..32 + 12], &0x10005u32.to_le_bytes());
+    for damaged in [&good[..good.len() - 3], b"garbage".as_slice()] {
+        std::fs::write(&file, damaged).unwrap();
+        let o = run(&["render", "--size", "64x48", "-o", "b.png"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains(&files[0]) && err.contains("ignored"),
+            "a warning naming the file: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
+        assert_eq!(
+            std::fs::read(dir.join("a.png")).unwrap(),
+            std::fs::read(dir.join("b.png")).unwrap(),
+            "the same image"
+        );
+        assert_eq!(std::fs::read(&file).unwrap(), good, "rewritten whole");
+    }
+    assert_eq!(files_in(&cache_dir), files, "no temporary file left");
+}

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
 /// Sites of a render of the built-in scene (the figure the README gives).
-const RENDER_SITES: usize = 43;
+const RENDER_SITES: usize = 53;
 
 /// What stderr may hold after an injected fault: exactly one line, the error (after the
 /// `litmus: note:` lines some commands start with).

@@ -249,9 +249,11 @@ fn flat_gives_each_triangle_the_color_of_its_first_vertex() {
     let m = MaterialParams::from(&p.materials[0]);
     let d = &p.draws[0];
     let mut expected = Vec::new();
-    for tri in d.mesh.vertices.chunks(3) {
-        let pos = d.model.transform_point3(Vec3::from(tri[0].position));
-        let n = (d.normal_matrix * Vec3::from(tri[0].face_normal)).normalize();
+    for t in 0..d.mesh.triangle_count() {
+        let pos = d
+            .model
+            .transform_point3(Vec3::from(d.mesh.corners(t)[0].position));
+        let n = (d.normal_matrix * d.mesh.face_normal(t)).normalize();
         let c = light_and_material(&env, &m, pos, n, env.view_vector(pos));
         expected.push([unorm(c.x), unorm(c.y), unorm(c.z)]);
     }

@@ -26,19 +26,24 @@ fn window_scene(w: u32, h: u32, tris: &[[Vec3; 3]]) -> Prepared {
     scene.camera.up = Vec3::new(0.0, -1.0, 0.0);
     scene.camera.projection = litmus::scene::Projection::Orthographic { height: h as f32 };
     let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
     for t in tris {
         let n = face_normal(t[0], t[1], t[2]).unwrap_or(Vec3::Z);
+        let first = vertices.len() as u32;
         for p in t {
             vertices.push(Vertex {
                 position: p.to_array(),
                 normal: n.to_array(),
-                face_normal: n.to_array(),
             });
         }
+        triangles.push([first, first + 1, first + 2]);
     }
     let draw = Draw {
         object: 0,
-        mesh: Arc::new(Mesh { vertices }),
+        mesh: Arc::new(Mesh {
+            vertices,
+            triangles,
+        }),
         material: 0,
         model: Mat4::IDENTITY,
         normal_matrix: Mat3::IDENTITY,

@@ -42,9 +42,23 @@ fn device_counters_and_model_counters_agree_where_their_definitions_match() {
             let g = c.gpu_stats.expect("lavapipe has pipelineStatisticsQuery");
             let m = c.cpu_stats;
             let tag = format!("{} two_sided={two_sided}", shading.name());
-            // Non-indexed draws: three vertex invocations per triangle, on both.
-            assert_eq!(g.vertex_invocations, 3 * tris, "{tag}");
-            assert_eq!(m.vertex_invocations, 3 * tris, "{tag}");
+            let distinct: u64 = p.draws.iter().map(|d| d.mesh.vertices.len() as u64).sum();
+            if shading == Shading::Flat {
+                // A list of corners: three vertex invocations per triangle, on both.
+                assert_eq!(g.vertex_invocations, 3 * tris, "{tag}");
+                assert_eq!(m.vertex_invocations, 3 * tris, "{tag}");
+            } else {
+                // Indexed: the model shades each distinct vertex once; a device may shade one
+                // again when it falls out of its post-transform cache, never more than once a
+                // corner (lavapipe: about 1.4 times the distinct count).
+                assert_eq!(m.vertex_invocations, distinct, "{tag}");
+                assert!(
+                    g.vertex_invocations >= distinct && g.vertex_invocations < 3 * tris,
+                    "{tag}: {} invocations, {distinct} distinct vertices, {tris} triangles",
+                    g.vertex_invocations
+                );
+                assert!(distinct < tris, "{tag}: the meshes share their vertices");
+            }
             assert_eq!(g.clipping_invocations, tris, "{tag}");
             assert_eq!(m.clipping_invocations, tris, "{tag}");
             // The scene crosses the near plane and the left border: clipping changes the count.
@@ -112,7 +126,7 @@ fn render_stats_prints_the_table_and_json() {
     );
     // The default scene's figures docs/frame-walkthrough.md gives, on both backends.
     let c = &v["counters"];
-    assert_eq!(c["vertex_invocations"], 43_812);
+    assert_eq!(c["vertex_invocations"], 7_768);
     assert_eq!(c["clipping_invocations"], 14_604);
     assert_eq!(c["clipping_primitives"], 14_367);
     assert_eq!(c["fragment_invocations_4x4"], 737_232);
@@ -120,13 +134,18 @@ fn render_stats_prints_the_table_and_json() {
     let json = run(&["render", "--stats", "--json"]);
     let v = json_after_status_line(&json);
     let g = &v["pipeline_statistics"];
-    assert_eq!(g["vertex_invocations"], 43_812);
+    // lavapipe's post-transform cache shades some of the 7,768 vertices again.
+    assert_eq!(g["vertex_invocations"], 10_759);
     assert_eq!(g["clipping_invocations"], 14_604);
     assert_eq!(g["clipping_primitives"], 14_367);
     assert_eq!(g["fragment_invocations"], 737_232);
     assert_eq!(v["lighting_evaluations"], 737_232);
-    // Gouraud lights each vertex once: the 43,812 the walkthrough gives, not a restated formula.
+    // Gouraud lights each vertex the device shades: the 10,759 the walkthrough gives, not a
+    // restated formula; flat lights every corner of its corner list, 3 x 14,604.
     let json = run(&["render", "--stats", "--json", "--shading", "gouraud"]);
+    let v = json_after_status_line(&json);
+    assert_eq!(v["lighting_evaluations"], 10_759);
+    let json = run(&["render", "--stats", "--json", "--shading", "flat"]);
     let v = json_after_status_line(&json);
     assert_eq!(v["lighting_evaluations"], 43_812);
 }
@@ -174,11 +193,25 @@ fn dump_stats_sum_the_frames_on_both_backends() {
             value("fragment shader invocations"),
         ));
     }
-    let tris = common::prepared(SCENE).triangle_count() as u64;
+    let p = common::prepared(SCENE);
+    let tris = p.triangle_count() as u64;
+    let distinct: u64 = p.draws.iter().map(|d| d.mesh.vertices.len() as u64).sum();
+    // Phong draws indexed: the model shades each distinct vertex once a frame, the device at
+    // least that (it may shade a vertex again), never more than once a corner.
     assert_eq!(
-        rows[0].0,
-        3 * 3 * tris,
-        "three frames of 3 vertices per triangle"
+        rows[1].0,
+        3 * distinct,
+        "three frames of each distinct vertex"
     );
-    assert_eq!(rows[0], rows[1], "GPU and CPU model sums agree");
+    assert!(
+        rows[0].0 >= rows[1].0 && rows[0].0 < 3 * 3 * tris,
+        "{} device invocations, {} the model's",
+        rows[0].0,
+        rows[1].0
+    );
+    assert_eq!(
+        (rows[0].1, rows[0].2),
+        (rows[1].1, rows[1].2),
+        "GPU and CPU model sums agree"
+    );
 }

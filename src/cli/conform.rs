@@ -152,6 +152,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         device: gpu.device.first().cloned(),
         judge: a.judge,
         reference_device: a.reference_device.clone(),
+        worker_switches: gpu.worker_switches(),
     };
     let (rows, meta) = runner::run(&opts)?;
     finish(&rows, &meta, &a.out)

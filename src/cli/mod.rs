@@ -84,6 +84,16 @@ struct GpuArgs {
     /// Default: half of the available memory.
     #[arg(long, global = true, value_name = "SIZE", value_parser = crate::render::parse_bytes)]
     max_memory: Option<u64>,
+    /// Draw with the generic pipelines, which loop over the lights the frame uniforms hold,
+    /// instead of pipelines specialized to the scene's light configuration (count, kinds,
+    /// viewer, two-sided). The same pixels, more shader work: for study and for checking.
+    #[arg(long, global = true)]
+    generic_pipelines: bool,
+    /// Do not load or save the persistent pipeline cache (by default
+    /// $XDG_CACHE_HOME/litmus/pipelines-*.bin, else ~/.cache/litmus/, one file per device and
+    /// driver build). A damaged or foreign file is ignored with a warning either way.
+    #[arg(long, global = true)]
+    no_pipeline_cache: bool,
 }
 
 impl GpuArgs {
@@ -98,7 +108,25 @@ impl GpuArgs {
             validate: GpuOptions::validate_from_env(self.validate),
             device: device.map(DeviceChoice::parse).unwrap_or_default(),
             max_memory: self.max_memory,
+            generic_pipelines: self.generic_pipelines,
+            pipeline_cache: if self.no_pipeline_cache {
+                None
+            } else {
+                crate::gpu::pipeline_cache::default_dir()
+            },
         }
+    }
+
+    /// The switches a conformance worker is started with so it renders as this process would.
+    pub(crate) fn worker_switches(&self) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        if self.generic_pipelines {
+            v.push("--generic-pipelines");
+        }
+        if self.no_pipeline_cache {
+            v.push("--no-pipeline-cache");
+        }
+        v
     }
 
     /// An input error if `--device` was given more than once to a command that uses one.

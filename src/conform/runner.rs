@@ -33,6 +33,8 @@ pub struct RunOptions {
     pub judge: crate::profile::Judge,
     /// A second device whose images are the reference (`--reference-device`).
     pub reference_device: Option<String>,
+    /// Switches passed on to every worker as they are (`--generic-pipelines`, ...).
+    pub worker_switches: Vec<&'static str>,
 }
 
 /// The cases a run covers: those matching any filter (all without filters), then the shard.
@@ -148,6 +150,7 @@ struct Spawner {
     device: Option<String>,
     judge: crate::profile::Judge,
     reference_device: Option<String>,
+    worker_switches: Vec<&'static str>,
     timeout: Duration,
     count: Mutex<usize>,
     device_name: Mutex<Option<String>>,
@@ -184,6 +187,7 @@ impl Spawner {
         if self.validate {
             cmd.arg("--validate");
         }
+        cmd.args(&self.worker_switches);
         for (flag, d) in [
             ("--device", &self.device),
             ("--reference-device", &self.reference_device),
@@ -492,6 +496,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         device: opts.device.clone(),
         judge: opts.judge,
         reference_device: opts.reference_device.clone(),
+        worker_switches: opts.worker_switches.clone(),
         timeout: opts.timeout,
         count: Mutex::new(0),
         device_name: Mutex::new(None),

@@ -101,23 +101,47 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
     let mut stats = Stats::default();
     for draw in &prepared.draws {
         let m = &materials[draw.material];
-        let chunks: Vec<(Vec<Setup>, Stats)> = draw
-            .mesh
-            .vertices
-            .par_chunks(3 * CHUNK)
-            .map(|chunk| {
+        let mesh = &draw.mesh;
+        let shade = |v: &crate::scene::Vertex| {
+            vertex::shade_vertex(v, draw, &view_projection, &env, m, out)
+        };
+        let sides = 1 + env.two_sided as u64;
+        let lit = matches!(out.shading, Shading::Gouraud | Shading::Flat);
+        // Smooth modes shade each vertex once, as an indexed draw lets a GPU do; flat lights
+        // every corner with its triangle's face normal (the provoking corner's color is kept).
+        let flat = out.shading == Shading::Flat;
+        let shaded: Vec<ClipVertex> = if flat {
+            Vec::new()
+        } else {
+            stats.vertex_invocations += mesh.vertices.len() as u64;
+            if lit {
+                stats.lighting_evaluations += mesh.vertices.len() as u64 * sides;
+            }
+            mesh.vertices
+                .par_iter()
+                .with_min_len(CHUNK)
+                .map(shade)
+                .collect()
+        };
+        let n = mesh.triangle_count();
+        let chunks: Vec<(Vec<Setup>, Stats)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let chunk = c * CHUNK..n.min((c + 1) * CHUNK);
                 let mut clipped: Vec<[ClipVertex; 3]> = Vec::new();
-                let mut result = Vec::with_capacity(chunk.len() / 3);
+                let mut result = Vec::with_capacity(chunk.len());
                 let mut st = Stats::default();
-                for tri in chunk.chunks_exact(3) {
-                    st.vertex_invocations += 3;
+                for t in chunk {
                     st.clipping_invocations += 1;
-                    if matches!(out.shading, Shading::Gouraud | Shading::Flat) {
-                        st.lighting_evaluations += 3 * (1 + env.two_sided as u64);
-                    }
-                    let v = [0, 1, 2].map(|k| {
-                        vertex::shade_vertex(&tri[k], draw, &view_projection, &env, m, out)
-                    });
+                    let v = if flat {
+                        st.vertex_invocations += 3;
+                        st.lighting_evaluations += 3 * sides;
+                        let face = mesh.face_normal(t).to_array();
+                        mesh.corners(t)
+                            .map(|c| shade(&crate::scene::Vertex { normal: face, ..c }))
+                    } else {
+                        mesh.triangles[t].map(|i| shaded[i as usize])
+                    };
                     if rules.arithmetic == Arithmetic::SwiftShader {
                         if let Some((setup, fan)) = spans::setup(&v, draw.material, &target) {
                             st.clipping_primitives += fan as u64;

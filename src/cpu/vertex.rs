@@ -77,12 +77,8 @@ pub fn shade_vertex(
             attrs[3..6].copy_from_slice(&n.to_array());
         }
         Shading::Gouraud | Shading::Flat => {
-            let raw = if out.shading == Shading::Flat {
-                v.face_normal
-            } else {
-                v.normal
-            };
-            let n = (draw.normal_matrix * Vec3::from(raw)).normalize();
+            // Flat: the corner carries its triangle's face normal (Mesh::flat_corners).
+            let n = (draw.normal_matrix * Vec3::from(v.normal)).normalize();
             let view = env.view_vector(p);
             let light = |n: Vec3| {
                 if out.hdr {

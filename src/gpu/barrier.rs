@@ -39,10 +39,15 @@ pub const COPY_READ: Access = access(
     vk::AccessFlags2::TRANSFER_READ,
     vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
 );
-/// The vertex input stage reading vertex buffers.
+/// The vertex input stage reading vertex and index buffers.
 pub const VERTEX_INPUT: Access = access(
-    vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT,
-    vk::AccessFlags2::VERTEX_ATTRIBUTE_READ,
+    vk::PipelineStageFlags2::from_raw(
+        vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT.as_raw()
+            | vk::PipelineStageFlags2::INDEX_INPUT.as_raw(),
+    ),
+    vk::AccessFlags2::from_raw(
+        vk::AccessFlags2::VERTEX_ATTRIBUTE_READ.as_raw() | vk::AccessFlags2::INDEX_READ.as_raw(),
+    ),
     vk::ImageLayout::UNDEFINED,
 );
 /// The host reading mapped memory.

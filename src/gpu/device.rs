@@ -50,6 +50,12 @@ pub struct DeviceReport {
     /// The Vulkan conformance test suite version the driver passed, e.g. "1.3.3.1".
     pub conformance: String,
     pub limits: vk::PhysicalDeviceLimits,
+    pub vendor_id: u32,
+    pub device_id: u32,
+    pub driver_version: u32,
+    /// What the device's pipeline cache data is compatible with (its header carries it).
+    pub pipeline_cache_uuid: [u8; vk::UUID_SIZE],
+    pub driver_uuid: [u8; vk::UUID_SIZE],
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
     pub pipeline_statistics: bool,
@@ -73,7 +79,10 @@ pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, 
 fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceReport {
     let props = unsafe { i.get_physical_device_properties(pd) };
     let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
-    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+    let mut id_props = vk::PhysicalDeviceIDProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default()
+        .push_next(&mut driver_props)
+        .push_next(&mut id_props);
     unsafe { i.get_physical_device_properties2(pd, &mut props2) };
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
     let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
@@ -117,6 +126,11 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
             format!("{}.{}.{}.{}", c.major, c.minor, c.subminor, c.patch)
         },
         limits: props.limits,
+        vendor_id: props.vendor_id,
+        device_id: props.device_id,
+        driver_version: props.driver_version,
+        pipeline_cache_uuid: props.pipeline_cache_uuid,
+        driver_uuid: id_props.driver_uuid,
         dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
         synchronization2: f13.synchronization2 == vk::TRUE,
         pipeline_statistics: features.pipeline_statistics_query == vk::TRUE,
@@ -243,6 +257,8 @@ pub struct Context {
     allocator: ManuallyDrop<Mutex<Allocator>>,
     /// Live objects made on this device; empty at teardown, or a leak is logged.
     pub ledger: Ledger,
+    /// The persistent pipeline cache, once `open_pipeline_cache` made it (pipeline_cache.rs).
+    pipeline_cache: Mutex<Option<super::pipeline_cache::PipelineCache>>,
     // Dropped last, after the device.
     pub instance: Instance,
 }
@@ -325,6 +341,7 @@ impl Context {
             report,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             ledger: Ledger::default(),
+            pipeline_cache: Mutex::new(None),
             instance,
         })
     }
@@ -440,10 +457,54 @@ impl Context {
     }
 }
 
+impl Context {
+    /// Load this device's pipeline cache from `dir` (see pipeline_cache.rs); pipelines made
+    /// after this use it, and it is saved when the context is dropped.
+    pub fn open_pipeline_cache(&self, dir: &std::path::Path) -> Result<()> {
+        let cache = super::pipeline_cache::PipelineCache::open(&self.device, &self.report, dir)
+            .ctx("vkCreatePipelineCache")?;
+        let mut slot = self
+            .pipeline_cache
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        if let Some(mut old) = slot.replace(cache) {
+            old.save(&self.device, &self.report);
+            old.destroy(&self.device);
+        }
+        Ok(())
+    }
+
+    /// The pipeline cache pipelines are made with (null without one).
+    pub fn pipeline_cache(&self) -> vk::PipelineCache {
+        let slot = self
+            .pipeline_cache
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        slot.as_ref().map_or(vk::PipelineCache::null(), |c| c.raw)
+    }
+
+    /// The file the pipeline cache is saved to, if there is one.
+    pub fn pipeline_cache_file(&self) -> Option<std::path::PathBuf> {
+        let slot = self
+            .pipeline_cache
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        slot.as_ref().map(|c| c.file().to_path_buf())
+    }
+}
+
 impl Drop for Context {
     fn drop(&mut self) {
         unsafe {
             let _ = self.device.device_wait_idle();
+            let cache = self
+                .pipeline_cache
+                .get_mut()
+                .unwrap_or_else(|p| p.into_inner());
+            if let Some(mut c) = cache.take() {
+                c.save(&self.device, &self.report);
+                c.destroy(&self.device);
+            }
             // Checked before the allocator goes, so its own leak report (a log warning) is
             // never the only sign: a leak counts like a validation message.
             let leaked = self.outstanding();

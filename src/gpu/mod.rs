@@ -1,6 +1,6 @@
 //! The Vulkan backend, one file per concern: instance (loader, validation), device (physical device
 //! choice, queue, allocator, the one creation helper), ledger (live objects), submit (command
-//! buffers, fences), buffer, image, shader, pipeline, barrier, frame (per-frame-slot resources),
+//! buffers, fences), buffer, upload (bounded staging), geometry (the meshes' buffers), image, shader, pipeline, pipeline_cache (persistent, per device), barrier, frame (per-frame-slot resources),
 //! uniforms (packing), record (a frame's commands), readback, renderer (orchestration), layout
 //! (the uniform blocks). It must not know about files, the command line or the CPU model; it
 //! takes a `Prepared` scene and gives back pixels.
@@ -10,6 +10,7 @@ pub mod buffer;
 pub mod device;
 pub mod fault;
 pub mod frame;
+pub mod geometry;
 pub mod image;
 pub mod instance;
 pub mod layout;
@@ -17,6 +18,7 @@ pub mod ledger;
 pub mod mutant;
 pub mod owned;
 pub mod pipeline;
+pub mod pipeline_cache;
 pub mod readback;
 pub mod record;
 pub mod renderer;
@@ -24,6 +26,7 @@ pub mod shader;
 pub mod submit;
 pub mod trace;
 pub mod uniforms;
+pub mod upload;
 
 pub use device::{Context, DeviceChoice, DeviceReport};
 pub use instance::ValidationLog;

@@ -13,12 +13,90 @@ use super::owned::Owned;
 use super::shader;
 use crate::error::Result;
 use crate::interface::{
-    LOCATION_FACE_NORMAL, LOCATION_NORMAL, LOCATION_POSITION, SET_FRAME, SET_MATERIAL,
+    LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, LOCATION_NORMAL, LOCATION_POSITION, MAX_LIGHTS,
+    SET_FRAME, SET_MATERIAL, SPEC_ID_LIGHT_COUNT, SPEC_ID_LIGHT_KINDS, SPEC_ID_LOCAL_VIEWER,
+    SPEC_ID_TWO_SIDED,
 };
-use crate::scene::{Interpolation, Shading, Vertex};
+use crate::scene::{Interpolation, LightKind, Scene, Shading, Vertex};
 
 // The pipeline layout lists the set layouts in this order.
 const _: () = assert!(SET_FRAME == 0 && SET_MATERIAL == 1);
+
+/// The light configuration a pipeline can be specialized to: the shaders' specialization
+/// constants (shaders/layout.glsl). The values themselves (colors, positions) stay uniforms, so
+/// one specialized pipeline draws every frame of an animation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct LightConfig {
+    pub count: u32,
+    /// Each light's `kind` (LIGHT_DIRECTIONAL | LIGHT_POINT | LIGHT_SPOT), 2 bits a light.
+    pub kinds: u32,
+    pub local_viewer: bool,
+    pub two_sided: bool,
+}
+
+const _: () = assert!(
+    2 * MAX_LIGHTS <= 32,
+    "light kinds are packed 2 bits a light in 32 bits"
+);
+// `constants` lists the values in id order, 4 bytes each.
+const _: () = assert!(
+    SPEC_ID_LIGHT_COUNT == 0
+        && SPEC_ID_LIGHT_KINDS == 1
+        && SPEC_ID_LOCAL_VIEWER == 2
+        && SPEC_ID_TWO_SIDED == 3
+);
+
+impl LightConfig {
+    pub fn of(scene: &Scene) -> LightConfig {
+        let kinds = scene.lights.iter().enumerate().fold(0u32, |acc, (i, l)| {
+            let kind = match l.kind {
+                LightKind::Directional => LIGHT_DIRECTIONAL,
+                LightKind::Point => LIGHT_POINT,
+                LightKind::Spot => LIGHT_SPOT,
+            };
+            acc | (kind as u32) << (2 * i)
+        });
+        LightConfig {
+            count: scene.lights.len() as u32,
+            kinds,
+            local_viewer: scene.lighting.local_viewer,
+            two_sided: scene.lighting.two_sided,
+        }
+    }
+
+    /// The specialization constants' values, in SPEC_ID order.
+    fn constants(self) -> [i32; 4] {
+        [
+            self.count as i32,
+            self.kinds as i32,
+            self.local_viewer as i32,
+            self.two_sided as i32,
+        ]
+    }
+
+    /// For names and traces, e.g. "2 lights [directional, spot], local viewer, two-sided".
+    pub fn describe(self) -> String {
+        let kinds: Vec<&str> = (0..self.count)
+            .map(|i| match ((self.kinds >> (2 * i)) & 3) as i32 {
+                LIGHT_DIRECTIONAL => "directional",
+                LIGHT_POINT => "point",
+                _ => "spot",
+            })
+            .collect();
+        format!(
+            "{} light{} [{}]{}{}",
+            self.count,
+            if self.count == 1 { "" } else { "s" },
+            kinds.join(", "),
+            if self.local_viewer {
+                ", local viewer"
+            } else {
+                ""
+            },
+            if self.two_sided { ", two-sided" } else { "" }
+        )
+    }
+}
 
 /// Which shader variant a pipeline runs. Interpolation only matters for gouraud and phong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -27,6 +105,9 @@ pub struct Variant {
     pub interpolation: Interpolation,
     /// Unclamped lighting into a float color target (EXR frame dumps).
     pub hdr: bool,
+    /// The light configuration the pipeline is specialized to; None: the generic pipeline, which
+    /// reads it from the frame uniforms. Unlit shades nothing, so it is never specialized.
+    pub lights: Option<LightConfig>,
 }
 
 impl Variant {
@@ -39,6 +120,23 @@ impl Variant {
             shading,
             interpolation,
             hdr,
+            lights: None,
+        }
+    }
+
+    /// The same variant specialized to `lights` (unlit stays generic: it lights nothing).
+    pub fn specialized(self, lights: LightConfig) -> Variant {
+        Variant {
+            lights: (self.shading != Shading::Unlit).then_some(lights),
+            ..self
+        }
+    }
+
+    /// For traces and errors: the shader name and, when specialized, the configuration.
+    pub fn describe(self) -> String {
+        match self.lights {
+            Some(l) => format!("{}, specialized to {}", self.shader_name(), l.describe()),
+            None => format!("{}, generic", self.shader_name()),
         }
     }
 
@@ -66,11 +164,11 @@ impl Variant {
     }
 }
 
-/// The vertex buffer's layout: one interleaved `Vertex` per vertex, its three vectors at the
+/// The vertex buffer's layout: one interleaved `Vertex` per vertex, its two vectors at the
 /// shaders' input locations (src/interface.rs).
 fn vertex_layout() -> (
     [vk::VertexInputBindingDescription; 1],
-    [vk::VertexInputAttributeDescription; 3],
+    [vk::VertexInputAttributeDescription; 2],
 ) {
     let bindings = [vk::VertexInputBindingDescription::default()
         .binding(0)
@@ -86,10 +184,6 @@ fn vertex_layout() -> (
     let attributes = [
         attribute(LOCATION_POSITION, std::mem::offset_of!(Vertex, position)),
         attribute(LOCATION_NORMAL, std::mem::offset_of!(Vertex, normal)),
-        attribute(
-            LOCATION_FACE_NORMAL,
-            std::mem::offset_of!(Vertex, face_normal),
-        ),
     ];
     (bindings, attributes)
 }
@@ -188,7 +282,7 @@ impl Pipelines {
         let base = super::mutant::shader_name(&variant.shader_name());
         let vert = shader::module(ctx, &format!("{base}.vert"))?;
         let frag = shader::module(ctx, &format!("{base}.frag"))?;
-        let result = self.create_with(ctx, vert.raw(), frag.raw(), &base, variant.color_format());
+        let result = self.create_with(ctx, vert.raw(), frag.raw(), variant, &base);
         // Modules are only needed while the pipeline is created.
         drop(vert);
         drop(frag);
@@ -200,14 +294,42 @@ impl Pipelines {
         ctx: &Arc<Context>,
         vert: vk::ShaderModule,
         frag: vk::ShaderModule,
-        name: &str,
-        color_format: vk::Format,
+        variant: Variant,
+        base: &str,
     ) -> Result<Owned<vk::Pipeline>> {
+        let color_format = variant.color_format();
+        let name = match variant.lights {
+            Some(l) => format!("{base}, specialized to {}", l.describe()),
+            None => format!("{base}, generic"),
+        };
+        let constants = variant.lights.map(LightConfig::constants);
+        let entries = [
+            SPEC_ID_LIGHT_COUNT,
+            SPEC_ID_LIGHT_KINDS,
+            SPEC_ID_LOCAL_VIEWER,
+            SPEC_ID_TWO_SIDED,
+        ]
+        .map(|id| {
+            vk::SpecializationMapEntry::default()
+                .constant_id(id)
+                .offset(4 * id)
+                .size(4)
+        });
+        let data: Option<&[u8]> = constants.as_ref().map(|c| bytemuck::cast_slice(c));
+        let specialization = data.map(|d| {
+            vk::SpecializationInfo::default()
+                .map_entries(&entries)
+                .data(d)
+        });
         let stage = |stage, module| {
-            vk::PipelineShaderStageCreateInfo::default()
+            let s = vk::PipelineShaderStageCreateInfo::default()
                 .stage(stage)
                 .module(module)
-                .name(c"main")
+                .name(c"main");
+            match &specialization {
+                Some(info) => s.specialization_info(info),
+                None => s,
+            }
         };
         let stages = [
             stage(vk::ShaderStageFlags::VERTEX, vert),
@@ -268,7 +390,7 @@ impl Pipelines {
             .dynamic_state(&dynamic)
             .layout(self.layout.raw())
             .push_next(&mut rendering);
-        make_pipeline(ctx, &info, name, color_format)
+        make_pipeline(ctx, &info, &name, color_format)
     }
 }
 
@@ -284,7 +406,7 @@ fn make_pipeline(
         "Pipeline",
         format!("vkCreateGraphicsPipelines ({name})"),
         |d| unsafe {
-            d.create_graphics_pipelines(vk::PipelineCache::null(), std::slice::from_ref(info), None)
+            d.create_graphics_pipelines(ctx.pipeline_cache(), std::slice::from_ref(info), None)
                 .map(|p| p[0])
                 .map_err(|(_, e)| e)
         },

@@ -7,13 +7,18 @@ use ash::vk;
 
 use super::barrier;
 use super::frame::{FrameSlot, TIMESTAMPS};
+use super::geometry::Geometry;
 use super::layout::ObjectPush;
 use super::trace::h;
 use crate::error::{Result, VkContext};
 use crate::interface::{SET_FRAME, SET_MATERIAL};
 
-/// One draw: push constants, material index, first vertex, vertex count.
-pub type DrawCall = (ObjectPush, usize, u32, u32);
+/// One draw: the object's push constants, its material's index, and its mesh's triangles.
+pub struct DrawCall {
+    pub push: ObjectPush,
+    pub material: usize,
+    pub geometry: Geometry,
+}
 
 /// Everything a frame's commands name.
 pub struct FrameCommands<'a> {
@@ -24,6 +29,8 @@ pub struct FrameCommands<'a> {
     pub variant: &'a str,
     pub layout: vk::PipelineLayout,
     pub vertices: vk::Buffer,
+    /// Null when every draw is a corner list (flat shading).
+    pub indices: vk::Buffer,
     pub draws: &'a [DrawCall],
     pub background: [f32; 4],
     pub width: u32,
@@ -242,7 +249,16 @@ unsafe fn draw(dev: &ash::Device, f: &FrameCommands) {
             h(s.frame_set)
         );
         dev.cmd_bind_vertex_buffers(cb, 0, &[f.vertices], &[0]);
-        for (push, material, first, count) in f.draws {
+        if f.indices != vk::Buffer::null() {
+            crate::trace!("    bind index buffer {} (uint32)", h(f.indices));
+            dev.cmd_bind_index_buffer(cb, f.indices, 0, vk::IndexType::UINT32);
+        }
+        for DrawCall {
+            push,
+            material,
+            geometry,
+        } in f.draws
+        {
             let set = s.material_sets[*material];
             crate::trace!(
                 "    bind DescriptorSet {} at set 1 (material {material})",
@@ -260,8 +276,25 @@ unsafe fn draw(dev: &ash::Device, f: &FrameCommands) {
                 0,
                 bytemuck::bytes_of(push),
             );
-            crate::trace!("    draw {count} vertices from {first}");
-            dev.cmd_draw(cb, *count, 1, *first, 0);
+            match *geometry {
+                Geometry::Indexed {
+                    first_index,
+                    index_count,
+                    vertex_offset,
+                } => {
+                    crate::trace!(
+                        "    draw indexed: {index_count} indices from {first_index}, vertex offset {vertex_offset}"
+                    );
+                    dev.cmd_draw_indexed(cb, index_count, 1, first_index, vertex_offset, 0);
+                }
+                Geometry::Corners {
+                    first_vertex,
+                    vertex_count,
+                } => {
+                    crate::trace!("    draw {vertex_count} vertices from {first_vertex}");
+                    dev.cmd_draw(cb, vertex_count, 1, first_vertex, 0);
+                }
+            }
         }
     }
 }

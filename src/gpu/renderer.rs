@@ -1,4 +1,4 @@
-//! The GPU backend's orchestration: uploads a prepared scene's meshes once, then packs, records,
+//! The GPU backend's orchestration: uploads a prepared scene's meshes once (geometry.rs), then packs, records,
 //! submits and reads back frames. `submit` and `collect` are separate so several frame slots can
 //! be in flight. Packing (uniforms.rs), recording (record.rs) and reading back (readback.rs)
 //! live in their own files; this one must not grow their details back.
@@ -6,25 +6,24 @@
 use std::sync::Arc;
 
 use ash::vk;
-use gpu_allocator::MemoryLocation;
 
-use super::barrier;
-use super::buffer::{Buffer, BufferDesc};
 use super::device::{COLOR_FORMAT, Context, HDR_COLOR_FORMAT};
 use super::frame::{FrameSlot, SlotDesc};
+use super::geometry::MeshBuffers;
 use super::layout::{FrameUniforms, MaterialUniforms};
 use super::owned::Owned;
-use super::pipeline::{Pipelines, Variant};
+use super::pipeline::{LightConfig, Pipelines, Variant};
 use super::readback::read_frame;
 pub use super::readback::{FrameOutput, GpuTimes, PipelineStats};
-use super::record::{FrameCommands, record_frame};
+use super::record::{DrawCall, FrameCommands, record_frame};
 use super::trace::h;
 use super::uniforms::{frame_uniforms, object_push, write_materials};
 use crate::error::{Error, Result, VkContext};
-use crate::scene::{Mesh, Prepared, Vertex};
+use crate::scene::{Mesh, Prepared, Shading};
 
 pub use super::submit::FENCE_TIMEOUT;
 
+#[derive(Clone, Copy, Debug)]
 pub struct RenderDesc {
     pub width: u32,
     pub height: u32,
@@ -34,6 +33,9 @@ pub struct RenderDesc {
     pub depth: bool,
     /// Render unclamped lighting into a float (R32G32B32A32) target (EXR frame dumps).
     pub hdr: bool,
+    /// Draw with the generic pipelines (lights read from the uniforms) instead of pipelines
+    /// specialized to the scene's light configuration: the same pixels, more shader work.
+    pub generic: bool,
 }
 
 impl RenderDesc {
@@ -45,14 +47,9 @@ impl RenderDesc {
             slots: 1,
             depth: false,
             hdr: false,
+            generic: false,
         }
     }
-}
-
-struct MeshRange {
-    mesh: Arc<Mesh>,
-    first: u32,
-    count: u32,
 }
 
 /// Fields drop in declaration order: the scene's objects (slots, descriptor pool, vertex
@@ -60,8 +57,11 @@ struct MeshRange {
 pub struct Renderer {
     slots: Vec<FrameSlot>,
     descriptor_pool: Option<Owned<vk::DescriptorPool>>,
-    vertices: Buffer,
-    meshes: Vec<MeshRange>,
+    /// The scene's distinct meshes, and their buffers as each kind of draw needs them (made
+    /// on first use: a renderer drawing only Phong never makes the flat corners).
+    meshes: Vec<Arc<Mesh>>,
+    indexed: Option<MeshBuffers>,
+    corners: Option<MeshBuffers>,
     command_pool: Owned<vk::CommandPool>,
     pipelines: Pipelines,
     ctx: Arc<Context>,
@@ -70,6 +70,7 @@ pub struct Renderer {
     width: u32,
     height: u32,
     hdr: bool,
+    generic: bool,
 }
 
 impl Renderer {
@@ -92,14 +93,16 @@ impl Renderer {
             pipelines,
             command_pool,
             descriptor_pool: None,
-            vertices: Buffer::null(),
             meshes: Vec::new(),
+            indexed: None,
+            corners: None,
             slots: Vec::new(),
             material_stride: (size_of::<MaterialUniforms>() as u64).div_ceil(align) * align,
             materials: 0,
             width: 0,
             height: 0,
             hdr: false,
+            generic: false,
             ctx,
         };
         r.load(prepared, desc)?;
@@ -129,7 +132,13 @@ impl Renderer {
         self.width = desc.width;
         self.height = desc.height;
         self.hdr = desc.hdr;
-        self.upload_meshes(prepared)?;
+        self.generic = desc.generic;
+        for d in &prepared.draws {
+            if !self.meshes.iter().any(|m| Arc::ptr_eq(m, &d.mesh)) {
+                self.meshes.push(d.mesh.clone());
+            }
+        }
+        self.mesh_buffers(prepared.scene.lighting.shading == Shading::Flat)?;
         let sets = (slots * (1 + materials)) as u32;
         let sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::UNIFORM_BUFFER)
@@ -194,8 +203,8 @@ impl Renderer {
         self.slots.clear();
         // Its sets go with it.
         self.descriptor_pool = None;
-        // The old vertex buffer is released as it is replaced.
-        self.vertices = Buffer::null();
+        self.indexed = None;
+        self.corners = None;
         self.meshes.clear();
     }
 
@@ -207,81 +216,19 @@ impl Renderer {
         self.slots.len()
     }
 
-    /// Copy every distinct mesh into one device-local vertex buffer through a staging buffer.
-    fn upload_meshes(&mut self, prepared: &Prepared) -> Result<()> {
-        let mut data: Vec<Vertex> = Vec::new();
-        for draw in &prepared.draws {
-            if self.meshes.iter().any(|m| Arc::ptr_eq(&m.mesh, &draw.mesh)) {
-                continue;
-            }
-            let first = data.len();
-            data.extend_from_slice(&draw.mesh.vertices);
-            let count = data.len() - first;
-            if data.len() > u32::MAX as usize {
-                return Err(Error::input("the scene has more than 2^32 vertices"));
-            }
-            self.meshes.push(MeshRange {
-                mesh: draw.mesh.clone(),
-                first: first as u32,
-                count: count as u32,
-            });
+    /// The meshes' buffers for flat shading (corners) or any other mode (indexed), uploaded
+    /// the first time a frame needs them.
+    fn mesh_buffers(&mut self, flat: bool) -> Result<&MeshBuffers> {
+        let (ctx, pool) = (&self.ctx, self.command_pool.raw());
+        let slot = if flat {
+            &mut self.corners
+        } else {
+            &mut self.indexed
+        };
+        if slot.is_none() {
+            *slot = Some(MeshBuffers::upload(ctx, pool, &self.meshes, flat)?);
         }
-        if data.is_empty() {
-            return Ok(());
-        }
-        let bytes: &[u8] = bytemuck::cast_slice(&data);
-        let size = bytes.len() as u64;
-        self.vertices = Buffer::new(
-            &self.ctx,
-            &BufferDesc {
-                name: "vertex buffer",
-                size,
-                usage: vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
-                location: MemoryLocation::GpuOnly,
-            },
-        )?;
-        let mut staging = Buffer::new(
-            &self.ctx,
-            &BufferDesc {
-                name: "vertex staging",
-                size,
-                usage: vk::BufferUsageFlags::TRANSFER_SRC,
-                location: MemoryLocation::CpuToGpu,
-            },
-        )?;
-        let result = (|| {
-            staging.mapped_mut().copy_from_slice(bytes);
-            staging.flush(&self.ctx)?;
-            self.ctx
-                .one_time_commands(self.command_pool.raw(), "vertex upload", |dev, cb| unsafe {
-                    crate::trace!(
-                        "    copy Buffer {} -> Buffer {}: {size} bytes",
-                        h(staging.raw),
-                        h(self.vertices.raw)
-                    );
-                    dev.cmd_copy_buffer(
-                        cb,
-                        staging.raw,
-                        self.vertices.raw,
-                        &[vk::BufferCopy {
-                            src_offset: 0,
-                            dst_offset: 0,
-                            size,
-                        }],
-                    );
-                    let b = [barrier::buffer(
-                        self.vertices.raw,
-                        barrier::COPY_WRITE,
-                        barrier::VERTEX_INPUT,
-                    )];
-                    dev.cmd_pipeline_barrier2(
-                        cb,
-                        &vk::DependencyInfo::default().buffer_memory_barriers(&b),
-                    );
-                })
-        })();
-        drop(staging);
-        result
+        Ok(slot.as_ref().expect("just made"))
     }
 
     /// Render one frame in slot 0 and read it back.
@@ -303,18 +250,27 @@ impl Renderer {
                 "internal: the frame has more materials than the renderer was built for",
             ));
         }
-        let variant = Variant::new(
+        let mut variant = Variant::new(
             frame.scene.lighting.shading,
             frame.scene.lighting.interpolation,
             self.hdr,
         );
+        if !self.generic {
+            variant = variant.specialized(LightConfig::of(&frame.scene));
+        }
         let pipeline = self.pipelines.get(&self.ctx, variant)?;
+        let buffers = self.mesh_buffers(variant.shading == Shading::Flat)?;
+        let (vertices, indices) = (buffers.vertices.raw, buffers.indices.raw);
         let mut draws = Vec::with_capacity(frame.draws.len());
         for d in &frame.draws {
-            let range = self.meshes.iter().find(|m| Arc::ptr_eq(&m.mesh, &d.mesh)).ok_or_else(|| {
+            let geometry = buffers.find(&d.mesh).ok_or_else(|| {
                 Error::runtime("internal: a frame drew a mesh that was not uploaded when the renderer was made")
             })?;
-            draws.push((object_push(d), d.material, range.first, range.count));
+            draws.push(DrawCall {
+                push: object_push(d),
+                material: d.material,
+                geometry,
+            });
         }
 
         let s = &mut self.slots[slot];
@@ -335,9 +291,10 @@ impl Renderer {
             slot: s,
             slot_index: slot,
             pipeline,
-            variant: &variant.shader_name(),
+            variant: &variant.describe(),
             layout: self.pipelines.layout(),
-            vertices: self.vertices.raw,
+            vertices,
+            indices,
             draws: &draws,
             background: frame.scene.image.background,
             width: self.width,

@@ -1,9 +1,11 @@
 //! Meshes: procedural shapes with exact analytic normals, and OBJ/MTL files through tobj.
 //!
-//! Every mesh is stored as a triangle list (three vertices per triangle, no index buffer) so each
-//! vertex can carry its triangle's geometric face normal for flat shading, and so both backends
-//! consume the very same vertex stream.
+//! Every mesh is indexed: each distinct vertex once, triangles as three indices. Both backends
+//! consume the same two arrays: the GPU draws them with an index buffer (the smooth modes) and
+//! the CPU model shades each vertex once. Flat shading lights each triangle's first (provoking)
+//! corner with the triangle's geometric normal, which `face_normal` computes from the positions.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use bytemuck::{Pod, Zeroable};
@@ -12,47 +14,104 @@ use glam::Vec3;
 use super::Material;
 use crate::error::{Error, Result};
 
-/// One triangle corner, as the vertex shader reads it (binding 0, locations 0, 1, 2).
+/// One vertex, as the vertex shader reads it (binding 0, locations 0 and 1).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
 pub struct Vertex {
     /// Object-space position.
     pub position: [f32; 3],
-    /// Object-space unit vertex normal (smooth shading).
+    /// Object-space unit normal: the vertex normal (smooth shading); in the flat stream the GPU
+    /// draws, the geometric normal of the corner's triangle.
     pub normal: [f32; 3],
-    /// Object-space unit geometric normal of the triangle this corner belongs to (flat shading).
-    pub face_normal: [f32; 3],
 }
 
-/// A triangle list. Counter-clockwise triangles (seen from outside) are front faces.
+/// An indexed triangle mesh. Counter-clockwise triangles (seen from outside) are front faces.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
+    /// Each distinct (position, normal) once, every one referenced by some triangle.
     pub vertices: Vec<Vertex>,
+    pub triangles: Vec<[u32; 3]>,
 }
 
 impl Mesh {
     pub fn triangle_count(&self) -> usize {
-        self.vertices.len() / 3
+        self.triangles.len()
     }
 
-    /// Build from indexed data; face normals come from the object-space positions.
-    /// Zero-area triangles are kept (they rasterize to nothing) with a zero face normal replaced by
-    /// the first corner's vertex normal so no NaN reaches the shaders.
-    pub fn from_indexed(positions: &[Vec3], normals: &[Vec3], indices: &[[u32; 3]]) -> Mesh {
-        let mut vertices = Vec::with_capacity(indices.len() * 3);
-        for tri in indices {
-            let p = tri.map(|i| positions[i as usize]);
-            let n = tri.map(|i| normals[i as usize]);
-            let face = face_normal(p[0], p[1], p[2]).unwrap_or(n[0]);
-            for k in 0..3 {
-                vertices.push(Vertex {
-                    position: p[k].to_array(),
-                    normal: n[k].to_array(),
-                    face_normal: face.to_array(),
+    /// Triangle `t`'s three corners, in order.
+    pub fn corners(&self, t: usize) -> [Vertex; 3] {
+        self.triangles[t].map(|i| self.vertices[i as usize])
+    }
+
+    /// Object-space unit geometric normal of triangle `t`, the normal flat shading lights with.
+    /// A zero-area triangle (it rasterizes to nothing) takes its first corner's vertex normal,
+    /// so no NaN reaches the shaders.
+    pub fn face_normal(&self, t: usize) -> Vec3 {
+        let c = self.corners(t);
+        let p = c.map(|v| Vec3::from(v.position));
+        face_normal(p[0], p[1], p[2]).unwrap_or(Vec3::from(c[0].normal))
+    }
+
+    /// The triangle list flat shading draws, for triangles `range`: three corners a triangle,
+    /// each with the triangle's face normal as its normal (a shared vertex would need several).
+    pub fn flat_corners(&self, range: std::ops::Range<usize>) -> Vec<Vertex> {
+        let mut out = Vec::with_capacity(3 * range.len());
+        for t in range {
+            let face = self.face_normal(t).to_array();
+            for &i in &self.triangles[t] {
+                out.push(Vertex {
+                    position: self.vertices[i as usize].position,
+                    normal: face,
                 });
             }
         }
-        Mesh { vertices }
+        out
+    }
+
+    /// Build from indexed data with one normal per position. Unreferenced positions are
+    /// dropped, so every vertex of the mesh is drawn.
+    pub fn from_indexed(positions: &[Vec3], normals: &[Vec3], indices: &[[u32; 3]]) -> Mesh {
+        const UNSEEN: u32 = u32::MAX;
+        let mut remap = vec![UNSEEN; positions.len()];
+        let mut vertices = Vec::new();
+        let triangles = indices
+            .iter()
+            .map(|tri| {
+                tri.map(|i| {
+                    let r = &mut remap[i as usize];
+                    if *r == UNSEEN {
+                        *r = vertices.len() as u32;
+                        vertices.push(Vertex {
+                            position: positions[i as usize].to_array(),
+                            normal: normals[i as usize].to_array(),
+                        });
+                    }
+                    *r
+                })
+            })
+            .collect();
+        Mesh {
+            vertices,
+            triangles,
+        }
+    }
+}
+
+/// Collects distinct vertices where one position may carry several normals (OBJ files with
+/// `vn`): the same position index with the same normal bits is one vertex.
+#[derive(Default)]
+struct Builder {
+    vertices: Vec<Vertex>,
+    seen: HashMap<(u32, [u32; 3]), u32>,
+}
+
+impl Builder {
+    fn vertex(&mut self, position_index: u32, v: Vertex) -> u32 {
+        let key = (position_index, v.normal.map(f32::to_bits));
+        *self.seen.entry(key).or_insert_with(|| {
+            self.vertices.push(v);
+            (self.vertices.len() - 1) as u32
+        })
     }
 }
 
@@ -368,7 +427,8 @@ fn with_file_normals(
 ) -> Result<Mesh> {
     let m = &model.mesh;
     let normals: Vec<Vec3> = m.normals.chunks_exact(3).map(Vec3::from_slice).collect();
-    let mut vertices = Vec::with_capacity(m.indices.len());
+    let mut builder = Builder::default();
+    let mut triangles = Vec::with_capacity(tris.len());
     for (t, tri) in tris.iter().enumerate() {
         let p = tri.map(|i| positions[i as usize]);
         let mut n = [Vec3::ZERO; 3];
@@ -384,16 +444,19 @@ fn with_file_normals(
             *nk = raw.try_normalize().unwrap_or(Vec3::ZERO);
         }
         let face = face_normal(p[0], p[1], p[2]).unwrap_or(n[0]);
-        for k in 0..3 {
+        triangles.push([0, 1, 2].map(|k| {
             let nk = if n[k] == Vec3::ZERO { face } else { n[k] };
-            vertices.push(Vertex {
+            let v = Vertex {
                 position: p[k].to_array(),
                 normal: nk.to_array(),
-                face_normal: face.to_array(),
-            });
-        }
+            };
+            builder.vertex(tri[k], v)
+        }));
     }
-    Ok(Mesh { vertices })
+    Ok(Mesh {
+        vertices: builder.vertices,
+        triangles,
+    })
 }
 
 /// MTL to material: Ka, Kd, Ks, Ke, Ns, d -> ambient, diffuse, specular, emission, shininess, alpha.
@@ -429,11 +492,13 @@ mod tests {
     use super::*;
 
     fn check_outward(mesh: &Mesh) {
-        for v in &mesh.vertices {
-            let f = Vec3::from(v.face_normal);
-            let n = Vec3::from(v.normal);
-            assert!(f.dot(n) > 0.0, "face normal {f} against vertex normal {n}");
-            assert!((n.length() - 1.0).abs() < 1e-5);
+        for t in 0..mesh.triangle_count() {
+            let f = mesh.face_normal(t);
+            for v in mesh.corners(t) {
+                let n = Vec3::from(v.normal);
+                assert!(f.dot(n) > 0.0, "face normal {f} against vertex normal {n}");
+                assert!((n.length() - 1.0).abs() < 1e-5);
+            }
         }
     }
 
@@ -503,8 +568,10 @@ mod obj_tests {
         let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
         let m = &parts[0].mesh;
         assert_eq!(m.triangle_count(), 2);
-        let f0 = Vec3::from(m.vertices[0].face_normal);
-        assert_eq!(f0, Vec3::Z);
+        assert_eq!(m.face_normal(0), Vec3::Z);
+        // Four positions, each with one normal: four vertices, not six corners.
+        assert_eq!(m.vertices.len(), 4);
+        assert_eq!(m.triangles, vec![[0, 1, 2], [1, 3, 2]]);
         // Vertex 2 (index 1) is shared: its normal is the area-weighted mean of both faces.
         let shared = Vec3::from(m.vertices[1].normal);
         let n0 = (Vec3::new(4.0, 0.0, 0.0)).cross(Vec3::new(0.0, 4.0, 0.0));
@@ -518,7 +585,7 @@ mod obj_tests {
             &format!("{base}vn 0 0 2\nvn 1 0 0\nf 1//1 2//2 3//1\n"),
         );
         let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
-        let v = &parts[0].mesh.vertices;
+        let v = parts[0].mesh.corners(0);
         assert_eq!(v[0].normal, [0.0, 0.0, 1.0]);
         assert_eq!(v[1].normal, [1.0, 0.0, 0.0]);
     }

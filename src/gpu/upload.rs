@@ -1,0 +1,117 @@
+//! Filling device-local buffers through one bounded staging buffer: the data arrives as slices,
+//! is gathered into the staging buffer and copied over a chunk at a time, so an upload of any
+//! size needs its source data plus at most STAGING_BYTES more, never a second copy of it all.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::barrier;
+use super::buffer::{Buffer, BufferDesc};
+use super::device::Context;
+use super::trace::h;
+use crate::error::Result;
+
+/// The staging buffer's size: large enough that a chunk's copy costs far more than its submit.
+pub const STAGING_BYTES: u64 = 8 << 20;
+
+/// One upload into `dst`, in order, from byte 0.
+pub struct Upload<'a> {
+    ctx: &'a Arc<Context>,
+    pool: vk::CommandPool,
+    dst: vk::Buffer,
+    what: &'a str,
+    staging: Buffer,
+    /// Bytes gathered in the staging buffer, not yet copied.
+    filled: usize,
+    /// Bytes of `dst` written so far.
+    written: u64,
+}
+
+impl<'a> Upload<'a> {
+    /// An upload of `total` bytes into `dst`; `what` names it in errors and the trace.
+    pub fn new(
+        ctx: &'a Arc<Context>,
+        pool: vk::CommandPool,
+        dst: &Buffer,
+        total: u64,
+        what: &'a str,
+    ) -> Result<Upload<'a>> {
+        let staging = Buffer::new(
+            ctx,
+            &BufferDesc {
+                name: &format!("{what} staging"),
+                size: total.clamp(1, STAGING_BYTES),
+                usage: vk::BufferUsageFlags::TRANSFER_SRC,
+                location: MemoryLocation::CpuToGpu,
+            },
+        )?;
+        Ok(Upload {
+            ctx,
+            pool,
+            dst: dst.raw,
+            what,
+            staging,
+            filled: 0,
+            written: 0,
+        })
+    }
+
+    /// Append `bytes` to the upload, copying whole chunks as the staging buffer fills.
+    pub fn push(&mut self, mut bytes: &[u8]) -> Result<()> {
+        while !bytes.is_empty() {
+            let room = self.staging.mapped().len() - self.filled;
+            let n = room.min(bytes.len());
+            self.staging.mapped_mut()[self.filled..self.filled + n].copy_from_slice(&bytes[..n]);
+            self.filled += n;
+            bytes = &bytes[n..];
+            if self.filled == self.staging.mapped().len() {
+                self.copy()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Copy what is gathered, then order it before the vertex input stage's reads. The fence
+    /// wait lets the staging buffer be refilled; the barrier makes the data visible to draws.
+    fn copy(&mut self) -> Result<()> {
+        if self.filled == 0 {
+            return Ok(());
+        }
+        self.staging.flush(self.ctx)?;
+        let (size, dst_offset) = (self.filled as u64, self.written);
+        let (src, dst) = (self.staging.raw, self.dst);
+        self.ctx
+            .one_time_commands(self.pool, self.what, |dev, cb| unsafe {
+                crate::trace!(
+                    "    copy Buffer {} -> Buffer {} at {dst_offset}: {size} bytes",
+                    h(src),
+                    h(dst)
+                );
+                let region = vk::BufferCopy {
+                    src_offset: 0,
+                    dst_offset,
+                    size,
+                };
+                dev.cmd_copy_buffer(cb, src, dst, &[region]);
+                let b = [barrier::buffer(
+                    dst,
+                    barrier::COPY_WRITE,
+                    barrier::VERTEX_INPUT,
+                )];
+                dev.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().buffer_memory_barriers(&b),
+                );
+            })?;
+        self.written += size;
+        self.filled = 0;
+        Ok(())
+    }
+
+    /// Copy the last chunk; the staging buffer is released.
+    pub fn finish(mut self) -> Result<()> {
+        self.copy()
+    }
+}
