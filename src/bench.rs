@@ -161,7 +161,12 @@ pub struct DumpBench {
     pub peak_rss_mib_after_pipelined: Option<f64>,
     pub peak_rss_mib_after_serial: Option<f64>,
     pub pipelined_fps: f64,
+    /// The pipelined dump's rate over `render_only_fps`: 1 when encoding and writing are hidden.
+    pub pipelined_over_render_only: f64,
     pub pipelined_seconds: f64,
+    /// The same frames rendered and read back only (three slots in flight, nothing encoded or
+    /// written): the rate a dump could at best reach.
+    pub render_only_fps: f64,
     pub serial_fps: f64,
     pub serial_seconds: f64,
     pub speedup: f64,
@@ -181,6 +186,7 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
         }),
         ..Animation::default()
     };
+    let render_only = render_only_fps(scene, &anim, frames, opts)?;
     let base = std::env::temp_dir().join(format!("litmus-dump-bench-{}", std::process::id()));
     let mut results = Vec::new();
     for pipelined in [false, true] {
@@ -211,12 +217,53 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
         peak_rss_mib_after_pipelined: pipelined.2,
         peak_rss_mib_after_serial: serial.2,
         pipelined_fps: pipelined.0,
+        pipelined_over_render_only: pipelined.0 / render_only,
         pipelined_seconds: pipelined.1,
+        render_only_fps: render_only,
         serial_fps: serial.0,
         serial_seconds: serial.1,
         speedup: pipelined.0 / serial.0,
         triangles: scene::prepare(scene)?.triangle_count(),
         width: scene.image.width,
+    })
+}
+
+/// Frames per second of the orbit rendered and read back with three slots in flight, no encoding,
+/// no files: what the GPU and the readback alone allow.
+fn render_only_fps(
+    scene: &Scene,
+    anim: &crate::scene::animate::Animation,
+    frames: u64,
+    opts: &GpuOptions,
+) -> Result<f64> {
+    use crate::scene::animate;
+    let prepared = scene::prepare(scene)?;
+    let slots = 3;
+    let desc = RenderDesc {
+        slots,
+        ..RenderDesc::single(scene)
+    };
+    backend::run(Backend::Gpu, opts, |session| {
+        let r = session.renderer(&prepared, &desc)?;
+        // One frame first, so the driver's compile is not timed (as in the dump runs, whose
+        // pipelines the driver's disk cache then holds).
+        r.render(&prepared)?;
+        let t = Instant::now();
+        for i in 0..frames + slots as u64 {
+            let slot = (i % slots as u64) as usize;
+            if i >= slots as u64 {
+                std::hint::black_box(r.collect(slot)?);
+            }
+            if i < frames {
+                let f = prepared.with_scene(&animate::apply(
+                    scene,
+                    anim,
+                    animate::frame_t(i, frames),
+                ))?;
+                r.submit(slot, &f)?;
+            }
+        }
+        Ok(frames as f64 / t.elapsed().as_secs_f64())
     })
 }
 

@@ -1,3 +1,27 @@
 fn main() {
+    keep_freed_memory();
     std::process::exit(litmus::cli::main());
 }
+
+/// Let glibc's allocator keep freed memory for reuse instead of returning it to the kernel: the
+/// driver (lavapipe, in this process) allocates and frees megabytes of bin and vertex memory every
+/// frame, and each fresh mmap costs a page fault per 4 KiB page, zeroed. Measured on the 512x512
+/// bench sphere: 183,000 page faults in 200 frames down to 33,000, 13% less CPU time, the steady
+/// frame 8.9 -> 7.3 ms (docs/performance.md). Blocks over 32 MiB (meshes) are still mapped.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn keep_freed_memory() {
+    // From glibc's <malloc.h>.
+    const M_TRIM_THRESHOLD: i32 = -1;
+    const M_MMAP_THRESHOLD: i32 = -3;
+    unsafe extern "C" {
+        fn mallopt(param: i32, value: i32) -> i32;
+    }
+    // SAFETY: mallopt only sets allocator parameters; called before any thread starts.
+    unsafe {
+        mallopt(M_MMAP_THRESHOLD, 32 << 20);
+        mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn keep_freed_memory() {}

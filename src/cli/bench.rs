@@ -58,6 +58,10 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
             scene.lighting.shading.name()
         );
         println!(
+            "  render + read back only (3 slots in flight, no files)      {:7.1} frames/s",
+            b.render_only_fps
+        );
+        println!(
             "  serial loop (render, read back, encode, write; one slot)   {:7.1} frames/s  ({:.2} s)",
             b.serial_fps, b.serial_seconds
         );
@@ -66,7 +70,8 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
             b.pipelined_fps, b.pipelined_seconds
         );
         println!(
-            "  speed-up {:.2}x; peak memory {:.0} MiB after the serial run, {:.0} MiB after the pipelined run",
+            "  pipelined / render-only {:.2}; speed-up over serial {:.2}x; peak memory {:.0} MiB after the serial run, {:.0} MiB after the pipelined run",
+            b.pipelined_over_render_only,
             b.speedup,
             b.peak_rss_mib_after_serial.unwrap_or(0.0),
             b.peak_rss_mib_after_pipelined.unwrap_or(0.0)
