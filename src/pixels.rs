@@ -13,7 +13,39 @@ use crate::error::{Error, Result};
 pub fn unorm8(x: f32) -> u8 {
     // NaN becomes 0, like the GPU's clamp.
     let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
-    (x * 255.0).round_ties_even() as u8
+    // Rounded to nearest, ties to even, as round_ties_even does, without its libm call: adding
+    // 1.5 * 2^23 leaves no fraction bits, so the addition itself rounds (exact for 0..=255).
+    const ROUND: f32 = 12_582_912.0;
+    ((x * 255.0 + ROUND) - ROUND) as u8
+}
+
+#[cfg(test)]
+mod unorm_tests {
+    /// The fast rounding is round_ties_even's, for every f32 in [0, 1] around each step.
+    #[test]
+    fn unorm8_rounds_to_nearest_even() {
+        let mut x = 0.0f32;
+        let mut checked = 0u32;
+        while x <= 1.0 {
+            let expected = (x * 255.0).round_ties_even() as u8;
+            assert_eq!(super::unorm8(x), expected, "{x}");
+            checked += 1;
+            // Every float near the half steps, a sample elsewhere.
+            let frac = (x * 255.0).fract();
+            x = if (frac - 0.5).abs() < 1e-3 {
+                f32::from_bits(x.to_bits() + 1)
+            } else {
+                x + 1.0 / 65536.0
+            };
+        }
+        assert!(checked > 65_000, "{checked}");
+        assert_eq!(super::unorm8(0.5), 128, "127.5 rounds to even 128");
+        assert_eq!(super::unorm8(1.5 / 255.0), 2, "1.5 rounds to even 2");
+        assert_eq!(super::unorm8(2.5 / 255.0), 2, "2.5 rounds to even 2");
+        assert_eq!(super::unorm8(f32::NAN), 0);
+        assert_eq!(super::unorm8(7.0), 255);
+        assert_eq!(super::unorm8(-1.0), 0);
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -211,6 +211,9 @@ struct TileCtx<'a> {
     height: u32,
     tiles_x: u32,
     background: glam::Vec4,
+    /// Keep float colors (HDR, the spec profile's bounds); otherwise each fragment's color is
+    /// converted to 8 bits as it is written, and tiles hold bytes.
+    float: bool,
     /// The spec profile: how far the vertices may move; colors are bounded by sampling that
     /// far beside each centre, and near depth ties are open.
     spec: Option<Slack>,
@@ -229,7 +232,9 @@ struct Slack {
 struct TileOut {
     x0: u32,
     y0: u32,
+    /// Float colors (with `TileCtx::float`), else the 8-bit ones in `rgba`.
     color: Vec<glam::Vec4>,
+    rgba: Vec<[u8; 4]>,
     depth: Vec<f32>,
     covered: u64,
     shaded: u64,
@@ -268,7 +273,9 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
     let (tx, ty) = (index % tc.tiles_x, index / tc.tiles_x);
     let (x0, y0) = (tx * TILE, ty * TILE);
     let (w, h) = (TILE.min(tc.width - x0), TILE.min(tc.height - y0));
-    let mut color = vec![tc.background; (w * h) as usize];
+    let n = (w * h) as usize;
+    let mut color = vec![tc.background; if tc.float { n } else { 0 }];
+    let mut rgba = vec![fragment::to_rgba8(tc.background); if tc.float { 0 } else { n }];
     let mut depth = vec![1.0f32; (w * h) as usize];
     // The spec profile needs to know which triangle won each pixel.
     let mut owner = vec![
@@ -282,6 +289,14 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
     let (mut covered, mut shaded, mut blocks) = (0u64, 0u64, 0u64);
     for &i in &tc.bins[index as usize] {
         let t = &tc.setups[i as usize];
+        // The attributes the fragment stage reads: Phong all, Gouraud the color of the side it
+        // shows, flat (its provoking colors) and unlit none.
+        let needed = match tc.out.shading {
+            Shading::Phong => 0..tc.out.n_attrs,
+            Shading::Gouraud if t.front => 0..4,
+            Shading::Gouraud => 4..8,
+            Shading::Flat | Shading::Unlit => 0..0,
+        };
         // 4x4 blocks of this tile the triangle touches (TILE / 4 = 16 per side).
         let mut touched = [0u64; 4];
         let m = &tc.materials[t.material];
@@ -299,8 +314,17 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
                 }
                 depth[k] = z;
                 shaded += 1;
-                let attrs = t.attributes(px, py, tc.perspective);
-                color[k] = fragment::shade_fragment(&attrs, &t.flat, t.front, tc.out, tc.env, m);
+                let attrs = if needed.is_empty() {
+                    [0.0; clip::MAX_ATTRS]
+                } else {
+                    t.attributes_in(px as f32, py as f32, tc.perspective, needed.clone())
+                };
+                let c = fragment::shade_fragment(&attrs, &t.flat, t.front, tc.out, tc.env, m);
+                if tc.float {
+                    color[k] = c;
+                } else {
+                    rgba[k] = fragment::to_rgba8(c);
+                }
                 if let Some(o) = owner.get_mut(k) {
                     *o = i;
                 }
@@ -312,6 +336,7 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
         x0,
         y0,
         color,
+        rgba,
         depth,
         covered,
         shaded,
@@ -431,14 +456,22 @@ pub fn render_with_stats(prepared: &Prepared) -> (Rgba8, Vec<f32>, Stats) {
 /// Render following another driver's rasterization rules: the image, depth and counters.
 pub fn render_with_rules(prepared: &Prepared, rules: RasterRules) -> (Rgba8, Vec<f32>, Stats) {
     let l = render_linear(prepared, false, rules, None);
-    (to_image(prepared, &l.color), l.depth, l.stats)
+    (l.rgba, l.depth, l.stats)
 }
 
 fn to_image(prepared: &Prepared, color: &[glam::Vec4]) -> Rgba8 {
-    let mut image = Rgba8::new(prepared.scene.image.width, prepared.scene.image.height);
-    for (px, c) in image.pixels.chunks_exact_mut(4).zip(color) {
-        px.copy_from_slice(&fragment::to_rgba8(*c));
-    }
+    let (w, h) = (prepared.scene.image.width, prepared.scene.image.height);
+    let mut image = Rgba8::new(w, h);
+    let row = 4 * w as usize;
+    image
+        .pixels
+        .par_chunks_mut(row)
+        .zip(color.par_chunks(w as usize))
+        .for_each(|(out, colors)| {
+            for (px, c) in out.chunks_exact_mut(4).zip(colors) {
+                px.copy_from_slice(&fragment::to_rgba8(*c));
+            }
+        });
     image
 }
 
@@ -482,7 +515,7 @@ pub fn render_spec_with_slack(
     let l = render_linear(prepared, false, rules, Some(slack));
     let spec = l.spec.expect("asked for");
     SpecReference {
-        image: to_image(prepared, &l.color),
+        image: l.rgba,
         lo: to_image(prepared, &spec.lo),
         hi: to_image(prepared, &spec.hi),
         open: spec.open,
@@ -502,8 +535,11 @@ pub fn render_hdr(prepared: &Prepared) -> (Vec<f32>, Vec<f32>, Stats) {
     )
 }
 
-/// A frame as float colors, depth, counters, and in the spec profile (lo, hi, open).
+/// A frame as 8-bit colors (and with `hdr` float colors), depth, counters, and in the spec
+/// profile (lo, hi, open).
 struct Linear {
+    rgba: Rgba8,
+    /// Only with `hdr`.
     color: Vec<glam::Vec4>,
     depth: Vec<f32>,
     stats: Stats,
@@ -576,20 +612,17 @@ fn render_linear(
         height,
         tiles_x,
         background,
+        float: hdr || spec.is_some(),
         spec,
     };
-    let tiles: Vec<TileOut> = (0..tiles_x * tiles_y)
-        .into_par_iter()
-        .map(|index| shade_tile_dispatch(&tc, index))
-        .collect();
-
-    let mut image = vec![background; (width * height) as usize];
-    let mut depth_buffer = vec![1.0f32; (width * height) as usize];
-    let n = if spec.is_some() {
-        (width * height) as usize
-    } else {
-        0
-    };
+    let (w, h) = (width as usize, height as usize);
+    let band = w * TILE as usize;
+    // The outputs, cut into bands of TILE rows: each band's tiles are drawn by one task and
+    // written straight into it (no whole-frame float image to copy or convert).
+    let mut rgba = vec![0u8; 4 * w * h];
+    let mut float_color = vec![glam::Vec4::ZERO; if hdr { w * h } else { 0 }];
+    let mut depth_buffer = vec![1.0f32; w * h];
+    let n = if spec.is_some() { w * h } else { 0 };
     let mut sl = SpecLinear {
         lo: vec![background; n],
         hi: vec![background; n],
@@ -597,29 +630,102 @@ fn render_linear(
         olo: vec![glam::Vec4::INFINITY; n],
         ohi: vec![glam::Vec4::NEG_INFINITY; n],
     };
-    for t in tiles {
-        stats.fragment_invocations_4x4 += 16 * t.blocks;
-        stats.fragments_covered += t.covered;
-        stats.fragments_shaded += t.shaded;
-        let w = TILE.min(width - t.x0);
-        for (k, c) in t.color.iter().enumerate() {
-            let (x, y) = (t.x0 + k as u32 % w, t.y0 + k as u32 / w);
-            let i = (y * width + x) as usize;
-            image[i] = *c;
-            depth_buffer[i] = t.depth[k];
-            if n > 0 {
-                (sl.lo[i], sl.hi[i], sl.open[i]) = (t.lo[k], t.hi[k], t.open[k]);
-                (sl.olo[i], sl.ohi[i]) = (t.olo[k], t.ohi[k]);
-            }
+    let mut bands: Vec<BandOut> = Vec::with_capacity(tiles_y as usize);
+    {
+        let mut rgba = rgba.chunks_mut(4 * band);
+        let mut float_color = float_color.chunks_mut(band);
+        let mut depth = depth_buffer.chunks_mut(band);
+        let mut lo = sl.lo.chunks_mut(band);
+        let mut hi = sl.hi.chunks_mut(band);
+        let mut open = sl.open.chunks_mut(band);
+        let mut olo = sl.olo.chunks_mut(band);
+        let mut ohi = sl.ohi.chunks_mut(band);
+        for ty in 0..tiles_y {
+            bands.push(BandOut {
+                ty,
+                rgba: rgba.next().unwrap_or(&mut []),
+                float_color: float_color.next().unwrap_or(&mut []),
+                depth: depth.next().unwrap_or(&mut []),
+                lo: lo.next().unwrap_or(&mut []),
+                hi: hi.next().unwrap_or(&mut []),
+                open: open.next().unwrap_or(&mut []),
+                olo: olo.next().unwrap_or(&mut []),
+                ohi: ohi.next().unwrap_or(&mut []),
+            });
         }
+    }
+    let counts: Vec<(u64, u64, u64)> = bands
+        .into_par_iter()
+        .map(|mut b| draw_band(&tc, &mut b))
+        .collect();
+    for (blocks, covered, shaded) in counts {
+        stats.fragment_invocations_4x4 += 16 * blocks;
+        stats.fragments_covered += covered;
+        stats.fragments_shaded += shaded;
     }
     if out.shading == Shading::Phong {
         stats.lighting_evaluations += stats.fragments_shaded;
     }
     Linear {
-        color: image,
+        rgba: Rgba8 {
+            width,
+            height,
+            pixels: rgba,
+        },
+        color: float_color,
         depth: depth_buffer,
         stats,
         spec: spec.map(|_| sl),
     }
+}
+
+/// One band of TILE rows of every output (slices of the frame's buffers; empty where unused).
+struct BandOut<'a> {
+    ty: u32,
+    rgba: &'a mut [u8],
+    float_color: &'a mut [glam::Vec4],
+    depth: &'a mut [f32],
+    lo: &'a mut [glam::Vec4],
+    hi: &'a mut [glam::Vec4],
+    open: &'a mut [bool],
+    olo: &'a mut [glam::Vec4],
+    ohi: &'a mut [glam::Vec4],
+}
+
+/// Draw the tiles of band `b` left to right and write their rows into it; returns the 4x4
+/// blocks touched, the fragments covered and shaded.
+fn draw_band(tc: &TileCtx, b: &mut BandOut) -> (u64, u64, u64) {
+    let mut counts = (0, 0, 0);
+    let width = tc.width as usize;
+    for tx in 0..tc.tiles_x {
+        let t = shade_tile_dispatch(tc, b.ty * tc.tiles_x + tx);
+        counts.0 += t.blocks;
+        counts.1 += t.covered;
+        counts.2 += t.shaded;
+        let w = TILE.min(tc.width - t.x0) as usize;
+        for r in 0..t.depth.len() / w {
+            let (src, dst) = (r * w..(r + 1) * w, r * width + t.x0 as usize);
+            let dst = dst..dst + w;
+            let rgba = &mut b.rgba[4 * dst.start..4 * dst.end];
+            if tc.float {
+                for (px, c) in rgba.chunks_exact_mut(4).zip(&t.color[src.clone()]) {
+                    px.copy_from_slice(&fragment::to_rgba8(*c));
+                }
+            } else {
+                rgba.copy_from_slice(t.rgba[src.clone()].as_flattened());
+            }
+            if !b.float_color.is_empty() {
+                b.float_color[dst.clone()].copy_from_slice(&t.color[src.clone()]);
+            }
+            b.depth[dst.clone()].copy_from_slice(&t.depth[src.clone()]);
+            if !b.lo.is_empty() {
+                b.lo[dst.clone()].copy_from_slice(&t.lo[src.clone()]);
+                b.hi[dst.clone()].copy_from_slice(&t.hi[src.clone()]);
+                b.open[dst.clone()].copy_from_slice(&t.open[src.clone()]);
+                b.olo[dst.clone()].copy_from_slice(&t.olo[src.clone()]);
+                b.ohi[dst].copy_from_slice(&t.ohi[src]);
+            }
+        }
+    }
+    counts
 }

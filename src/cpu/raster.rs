@@ -369,10 +369,10 @@ impl Setup {
                     // Covered where k - d * px >= 0, with k = c + dcdy * sy and d = dcdx * one.
                     let (k, d) = (e.c + e.dcdy * sy, e.dcdx * one);
                     if d > 0 {
-                        b = b.min(k.div_euclid(d) + 1);
+                        b = b.min(floor_div(k, d) + 1);
                     } else if d < 0 {
                         // px >= -k / m with m = -d > 0, rounded up: -floor(k / m).
-                        a = a.max(-(k.div_euclid(-d)));
+                        a = a.max(-floor_div(k, -d));
                     } else if k < 0 {
                         return (0, 0);
                     }
@@ -442,28 +442,47 @@ impl Setup {
     // instruction rather than a call to libm's fmaf (cpu/mod.rs, shade_tile_fma).
     #[inline(always)]
     pub fn attributes_at(&self, px: f32, py: f32, perspective: bool) -> [f32; MAX_ATTRS] {
+        self.attributes_in(px, py, perspective, 0..self.n_attrs)
+    }
+
+    /// Only the attributes `range` (the others 0): the fragment stage may need just some, as
+    /// Gouraud needs the front or the back color. Each is computed as `attributes_at` would.
+    #[inline(always)]
+    pub fn attributes_in(
+        &self,
+        px: f32,
+        py: f32,
+        perspective: bool,
+        range: std::ops::Range<usize>,
+    ) -> [f32; MAX_ATTRS] {
         // The form is chosen once, outside the loop over planes, so each loop is as tight as
         // a single form's would be.
         match self.form {
-            PlaneForm::Fused => self.interpolate(|p| p.at(px, py), perspective),
+            PlaneForm::Fused => self.interpolate(|p| p.at(px, py), perspective, range),
             PlaneForm::Offset { x0, y0 } => {
                 let (dx, dy) = (px - x0, py - y0);
-                self.interpolate(|p| dx * p.dadx + (p.a0 + dy * p.dady), perspective)
+                self.interpolate(|p| dx * p.dadx + (p.a0 + dy * p.dady), perspective, range)
             }
         }
     }
 
     #[inline(always)]
-    fn interpolate(&self, eval: impl Fn(&Plane) -> f32, perspective: bool) -> [f32; MAX_ATTRS] {
+    fn interpolate(
+        &self,
+        eval: impl Fn(&Plane) -> f32,
+        perspective: bool,
+        range: std::ops::Range<usize>,
+    ) -> [f32; MAX_ATTRS] {
         let mut out = [0.0; MAX_ATTRS];
         let w = if perspective {
             1.0 / eval(&self.oow)
         } else {
             1.0
         };
-        for (o, plane) in out.iter_mut().zip(&self.attrs).take(self.n_attrs) {
-            let a = eval(plane);
-            *o = if perspective { a * w } else { a };
+        let end = range.end.min(self.n_attrs);
+        for k in range.start..end {
+            let a = eval(&self.attrs[k]);
+            out[k] = if perspective { a * w } else { a };
         }
         out
     }
@@ -475,8 +494,55 @@ impl Setup {
     }
 }
 
+/// floor(k / d) for d > 0, exactly as `k.div_euclid(d)`, through a float division and a one-step
+/// correction: an i64 division costs several times more, and this runs per row and edge.
+#[inline(always)]
+fn floor_div(k: i64, d: i64) -> i64 {
+    const EXACT: u64 = 1 << 52;
+    if k.unsigned_abs() >= EXACT || d as u64 >= EXACT {
+        return k.div_euclid(d);
+    }
+    // Both are exact as f64 and the quotient is correctly rounded, so its floor is off by at
+    // most one where k / d is within an ulp of an integer.
+    let q = (k as f64 / d as f64).floor() as i64;
+    if q * d > k {
+        q - 1
+    } else if (q + 1) * d <= k {
+        q + 1
+    } else {
+        q
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
+    #[test]
+    fn floor_div_is_div_euclid() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        for i in 0..1_000_000 {
+            let bits = 8 + (i % 48) as u32;
+            let k = (next() >> (64 - bits)) as i64 - (1i64 << (bits - 1));
+            let d = 1 + (next() >> (64 - bits.min(40))) as i64;
+            // Near-integer quotients too: k a multiple of d, give or take one.
+            let k = if i % 3 == 0 {
+                (k / d) * d + (i % 5) as i64 - 2
+            } else {
+                k
+            };
+            assert_eq!(super::floor_div(k, d), k.div_euclid(d), "{k} / {d}");
+        }
+        assert_eq!(
+            super::floor_div(i64::MIN + 1, 3),
+            (i64::MIN + 1).div_euclid(3)
+        );
+    }
+
     use super::*;
 
     /// A target without attributes.
