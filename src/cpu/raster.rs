@@ -479,10 +479,10 @@ impl Setup {
         } else {
             1.0
         };
-        let end = range.end.min(self.n_attrs);
-        for k in range.start..end {
-            let a = eval(&self.attrs[k]);
-            out[k] = if perspective { a * w } else { a };
+        let range = range.start..range.end.min(self.n_attrs);
+        for (o, plane) in out[range.clone()].iter_mut().zip(&self.attrs[range]) {
+            let a = eval(plane);
+            *o = if perspective { a * w } else { a };
         }
         out
     }
