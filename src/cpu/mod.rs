@@ -90,12 +90,18 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
         .collect();
     let perspective = out.interp == Interp::Perspective;
     let target = raster::Target {
-        n_attrs: out.n_attrs,
+        // Flat reads the provoking vertex's values (Setup::flat), no interpolated ones.
+        n_attrs: if out.interp == Interp::Flat {
+            0
+        } else {
+            out.n_attrs
+        },
         perspective,
         width,
         height,
         rules,
         keep_zero_area: spec,
+        two_colors: out.shading == Shading::Gouraud,
     };
     let mut setups: Vec<Setup> = Vec::new();
     let mut stats = Stats::default();
@@ -297,16 +303,20 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
             Shading::Gouraud => 4..8,
             Shading::Flat | Shading::Unlit => 0..0,
         };
-        // 4x4 blocks of this tile the triangle touches (TILE / 4 = 16 per side).
-        let mut touched = [0u64; 4];
+        // 4x4 blocks of this tile the triangle touches: a row of 16 bits per block row.
+        let mut touched = [0u16; (TILE / 4) as usize];
         let m = &tc.materials[t.material];
         for py in t.min_y.max(y0)..=t.max_y.min(y0 + h - 1) {
             // The covered run of this row, clipped to the tile: no per-pixel coverage test.
             let (a, b) = t.row_span(py);
-            for px in a.max(x0)..b.min(x0 + w) {
-                covered += 1;
-                let b = ((py - y0) / 4) * (TILE / 4) + (px - x0) / 4;
-                touched[(b / 64) as usize] |= 1 << (b % 64);
+            let (a, b) = (a.max(x0), b.min(x0 + w));
+            if a >= b {
+                continue;
+            }
+            covered += (b - a) as u64;
+            let (first, last) = ((a - x0) / 4, (b - 1 - x0) / 4);
+            touched[((py - y0) / 4) as usize] |= ((2u32 << last) - (1u32 << first)) as u16;
+            for px in a..b {
                 let k = ((py - y0) * w + (px - x0)) as usize;
                 let z = t.depth_at(px, py);
                 if !fragment::depth_test(z, depth[k]) {
@@ -330,7 +340,7 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
                 }
             }
         }
-        blocks += touched.iter().map(|w| w.count_ones() as u64).sum::<u64>();
+        blocks += touched.iter().map(|r| r.count_ones() as u64).sum::<u64>();
     }
     let mut out = TileOut {
         x0,

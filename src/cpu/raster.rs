@@ -249,6 +249,9 @@ pub struct Target {
     /// as a `Cover::Band`, or no centre inside its bounds) is kept for its edge band, since
     /// another driver's snapping may make it cover pixels.
     pub keep_zero_area: bool,
+    /// The attributes are a front and a back RGBA color (Gouraud) and only the side a triangle
+    /// shows is read: the other side's planes are not set up.
+    pub two_colors: bool,
 }
 
 /// Assemble and set up one post-clip triangle; None if it has zero area after snapping (unless
@@ -305,7 +308,15 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
     }
     let ps = PlaneSetup::new(&win);
     let mut attrs = [Plane::default(); MAX_ATTRS];
+    let used = match (target.two_colors, front) {
+        (true, true) => 0..4,
+        (true, false) => 4..8,
+        (false, _) => 0..n_attrs,
+    };
     for (k, plane) in attrs.iter_mut().enumerate().take(n_attrs) {
+        if !used.contains(&k) {
+            continue;
+        }
         let values = [0, 1, 2].map(|i| {
             let v = tri[order[i]].attrs[k];
             if perspective { v * win[i].oow } else { v }
@@ -479,7 +490,8 @@ impl Setup {
         } else {
             1.0
         };
-        let range = range.start..range.end.min(self.n_attrs);
+        let end = range.end.min(self.n_attrs);
+        let range = range.start.min(end)..end;
         for (o, plane) in out[range.clone()].iter_mut().zip(&self.attrs[range]) {
             let a = eval(plane);
             *o = if perspective { a * w } else { a };
@@ -554,6 +566,7 @@ pub(crate) mod tests {
             height,
             rules,
             keep_zero_area: false,
+            two_colors: false,
         }
     }
 
