@@ -673,3 +673,48 @@ fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
     }
     assert_eq!(files_in(&cache_dir), files, "no temporary file left");
 }
+
+/// SwiftShader hands back its header followed by the data it was given: the cache file must not
+/// grow by a header each run.
+#[test]
+fn the_pipeline_cache_does_not_grow_on_a_driver_that_echoes_its_data() {
+    // Not common::require_swiftshader: it sets VK_ADD_DRIVER_FILES for this whole process, and
+    // the other tests here start litmus expecting lavapipe as the first device.
+    if !Path::new(common::SWIFTSHADER_ICD).exists() {
+        eprintln!(
+            "SKIPPED: SwiftShader absent ({}); apt-get install chromium",
+            common::SWIFTSHADER_ICD
+        );
+        return;
+    }
+    let dir = temp_dir("pipeline-cache-echo");
+    let mut sizes = Vec::new();
+    for _ in 0..3 {
+        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+            .args([
+                "render",
+                "--size",
+                "32x24",
+                "-o",
+                "a.png",
+                "--device",
+                "swiftshader",
+            ])
+            .args(["--driver-file", common::SWIFTSHADER_ICD])
+            .current_dir(&dir)
+            .env("LITMUS_VALIDATE", "1")
+            .env("XDG_CACHE_HOME", dir.join("cache"))
+            .output()
+            .expect("litmus runs");
+        assert!(o.status.success(), "{}", stderr(&o));
+        let files = files_in(&dir.join("cache/litmus"));
+        assert_eq!(files.len(), 1, "{files:?}");
+        sizes.push(
+            std::fs::metadata(dir.join("cache/litmus").join(&files[0]))
+                .unwrap()
+                .len(),
+        );
+    }
+    // litmus's 32-byte header and SwiftShader's 32-byte one, every time.
+    assert_eq!(sizes, [64, 64, 64]);
+}

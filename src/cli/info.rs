@@ -87,8 +87,22 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
             "  timestampPeriod {} ns, optimalBufferCopyRowPitchAlignment {}",
             l.timestamp_period, l.optimal_buffer_copy_row_pitch_alignment
         );
+        match cache_file(r) {
+            Some((path, Some(bytes))) => {
+                println!("  pipeline cache: {} ({bytes} bytes)", path.display())
+            }
+            Some((path, None)) => println!("  pipeline cache: {} (not made yet)", path.display()),
+            None => println!("  pipeline cache: none (no $XDG_CACHE_HOME or $HOME)"),
+        }
     }
     Ok(())
+}
+
+/// The device's persistent pipeline cache file and its size, if it exists.
+fn cache_file(r: &DeviceReport) -> Option<(std::path::PathBuf, Option<u64>)> {
+    let path = crate::gpu::pipeline_cache::file_for(&crate::gpu::pipeline_cache::default_dir()?, r);
+    let bytes = std::fs::metadata(&path).ok().map(|m| m.len());
+    Some((path, bytes))
 }
 
 fn to_json(r: &DeviceReport) -> serde_json::Value {
@@ -104,6 +118,10 @@ fn to_json(r: &DeviceReport) -> serde_json::Value {
         "profile": crate::profile::for_device(r).describe(),
         "profile_exact": crate::profile::for_device(r).exact,
         "suitable": r.unsuitable.is_none(),
+        "pipeline_cache": cache_file(r).map(|(p, bytes)| serde_json::json!({
+            "file": p.display().to_string(),
+            "bytes": bytes,
+        })),
         "unsuitable_reason": r.unsuitable,
         "features": {
             "dynamic_rendering": r.dynamic_rendering,

@@ -52,10 +52,9 @@ pub struct DeviceReport {
     pub limits: vk::PhysicalDeviceLimits,
     pub vendor_id: u32,
     pub device_id: u32,
-    pub driver_version: u32,
-    /// What the device's pipeline cache data is compatible with (its header carries it).
+    /// What the device's pipeline cache data is compatible with (its header carries it): the
+    /// driver build's UUID for caches.
     pub pipeline_cache_uuid: [u8; vk::UUID_SIZE],
-    pub driver_uuid: [u8; vk::UUID_SIZE],
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
     pub pipeline_statistics: bool,
@@ -79,10 +78,7 @@ pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, 
 fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceReport {
     let props = unsafe { i.get_physical_device_properties(pd) };
     let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
-    let mut id_props = vk::PhysicalDeviceIDProperties::default();
-    let mut props2 = vk::PhysicalDeviceProperties2::default()
-        .push_next(&mut driver_props)
-        .push_next(&mut id_props);
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
     unsafe { i.get_physical_device_properties2(pd, &mut props2) };
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
     let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
@@ -128,9 +124,7 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
         limits: props.limits,
         vendor_id: props.vendor_id,
         device_id: props.device_id,
-        driver_version: props.driver_version,
         pipeline_cache_uuid: props.pipeline_cache_uuid,
-        driver_uuid: id_props.driver_uuid,
         dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
         synchronization2: f13.synchronization2 == vk::TRUE,
         pipeline_statistics: features.pipeline_statistics_query == vk::TRUE,

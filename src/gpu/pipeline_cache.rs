@@ -113,6 +113,18 @@ pub fn unwrap<'a>(file: &'a [u8], report: &DeviceReport) -> Result<&'a [u8], Str
     Ok(blob)
 }
 
+/// The part of the driver's `data` worth keeping. SwiftShader returns its header followed by the
+/// initial data it was given, whole, so saving that would grow the file by a header a run (the
+/// 64-byte file reached 1,632 bytes in 50 runs before this rule); its header alone is then what
+/// the cache holds.
+pub fn new_data<'a>(data: &'a [u8], loaded: &[u8]) -> &'a [u8] {
+    if data.len() >= 32 && !loaded.is_empty() && data[32..] == *loaded {
+        &data[..32]
+    } else {
+        data
+    }
+}
+
 /// The device's pipeline cache and the file it came from. Destroyed (after saving) by the
 /// context before the device.
 pub struct PipelineCache {
@@ -172,8 +184,10 @@ impl PipelineCache {
         &self.file
     }
 
+    /// The driver's data, with what it only echoes dropped (see `new_data`).
     fn data(&self, device: &ash::Device) -> Option<Vec<u8>> {
-        unsafe { device.get_pipeline_cache_data(self.raw) }.ok()
+        let data = unsafe { device.get_pipeline_cache_data(self.raw) }.ok()?;
+        Some(new_data(&data, &self.loaded).to_vec())
     }
 
     /// Write the cache back if the driver's data changed: first merge what another process
@@ -238,9 +252,7 @@ mod tests {
             limits: Default::default(),
             vendor_id: 0x10005,
             device_id: 0,
-            driver_version: 1,
             pipeline_cache_uuid: [7; 16],
-            driver_uuid: [0; 16],
             dynamic_rendering: true,
             synchronization2: true,
             pipeline_statistics: true,
@@ -258,6 +270,19 @@ mod tests {
         b.extend_from_slice(&r.pipeline_cache_uuid);
         b.extend_from_slice(b"compiled pipelines");
         b
+    }
+
+    #[test]
+    fn an_echo_of_the_loaded_data_is_not_saved_again() {
+        let header = [1u8; 32];
+        let loaded = [header, header].concat();
+        // A driver that prepends its header to the initial data: the header alone is kept.
+        let echoed = [&header[..], &loaded].concat();
+        assert_eq!(new_data(&echoed, &loaded), &header[..]);
+        // A driver that returns new pipelines is kept whole; so is a first save.
+        let grown = [&loaded[..], b"new pipeline"].concat();
+        assert_eq!(new_data(&grown, &loaded), &grown[..]);
+        assert_eq!(new_data(&header, &[]), &header[..]);
     }
 
     #[test]
