@@ -620,8 +620,10 @@ fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
     let dir = temp_dir("pipeline-cache");
     let cache_home = dir.join("cache");
     let run = |args: &[&str]| {
+        // lavapipe by name: another test of this file adds SwiftShader to the environment.
         Command::new(env!("CARGO_BIN_EXE_litmus"))
             .args(args)
+            .args(["--device", "llvmpipe"])
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")
             .env("XDG_CACHE_HOME", &cache_home)
@@ -700,7 +702,6 @@ fn the_pipeline_cache_does_not_grow_on_a_driver_that_echoes_its_data() {
                 "--device",
                 "swiftshader",
             ])
-            .args(["--driver-file", common::SWIFTSHADER_ICD])
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")
             .env("XDG_CACHE_HOME", dir.join("cache"))
