@@ -9,7 +9,7 @@
 # Build an older commit beside yours with:
 #   git worktree add /tmp/before COMMIT && cargo build --release --manifest-path /tmp/before/Cargo.toml \
 #       --target-dir /tmp/before-target
-set -euo pipefail
+set -uo pipefail
 
 rounds=3
 if [ "${1:-}" = "-r" ]; then rounds=$2; shift 2; fi
@@ -62,11 +62,11 @@ measure() {
     record $i "dump pipelined fps" "$(echo "$out" | field 'pipelined dump' | awk '{print $(NF-3)}')"
     record $i "dump serial fps" "$(echo "$out" | field 'serial loop' | awk '{print $(NF-3)}')"
     ro=$(echo "$out" | field 'render + read back only' | awk '{print $(NF-1)}')
-    [ -n "$ro" ] && record $i "dump render-only fps" "$ro"
+    if [ -n "$ro" ]; then record $i "dump render-only fps" "$ro"; fi
     /usr/bin/time -f "%e %M" -o "$tmp/time" $bin render "$tmp/big.toml" -o "$tmp/big.png" >/dev/null 2>&1
     read -r secs kb < "$tmp/time"
     record $i "4M triangles s" "$secs"
-    record $i "4M triangles bytes/triangle" "$(echo "$kb" | awk '{printf "%.0f", $1 * 1024 / 4000000}')"
+    record $i "4M triangles peak bytes per triangle" "$(echo "$kb" | awk '{printf "%.0f", $1 * 1024 / 4000000}')"
     /usr/bin/time -f "%e" -o "$tmp/time" $bin render -o "$tmp/default.png" >/dev/null 2>&1
     record $i "default render s" "$(cat "$tmp/time")"
 }
@@ -87,7 +87,7 @@ for n in "${names[@]}"; do printf ' %s |' "$n"; done
 printf '\n|---|'
 for _ in "${names[@]}"; do printf -- '---|'; done
 printf '\n'
-for key in $(ls "$tmp" | grep '^0\.' | sed 's/^0\.//' | sort -u | tr ' ' '@'); do
+for key in $(ls "$tmp" | grep -E '^[0-9]+\.' | sed -E 's/^[0-9]+\.//' | sort -u | tr ' ' '@'); do
     k=${key//@/ }
     printf '| %s |' "$k"
     for i in "${!bins[@]}"; do printf ' %s |' "$(range "$tmp/$i.$k")"; done

@@ -77,13 +77,18 @@ fn device_counters_and_model_counters_agree_where_their_definitions_match() {
                     assert_eq!(gpu_evals, g.fragment_invocations, "{tag}");
                     assert_eq!(m.lighting_evaluations, m.fragments_shaded, "{tag}");
                 }
-                Shading::Gouraud | Shading::Flat => {
+                Shading::Gouraud => {
                     assert_eq!(gpu_evals, sides * g.vertex_invocations, "{tag}");
                     assert_eq!(
                         m.lighting_evaluations,
                         sides * m.vertex_invocations,
                         "{tag}"
                     );
+                }
+                Shading::Flat => {
+                    // The device lights every corner; the model the provoking one it keeps.
+                    assert_eq!(gpu_evals, sides * g.vertex_invocations, "{tag}");
+                    assert_eq!(m.lighting_evaluations, sides * tris, "{tag}");
                 }
                 Shading::Unlit => {
                     assert_eq!(gpu_evals, 0);

@@ -8,7 +8,9 @@ use super::vertex::Outputs;
 use crate::model::lighting::{Environment, MaterialParams, light_and_material, unclamped};
 use crate::scene::Shading;
 
-/// The color one fragment writes, before conversion to UNORM.
+/// The color one fragment writes, before conversion to UNORM. Always inlined: it runs in the
+/// FMA-enabled tile loop (cpu/mod.rs), once per fragment.
+#[inline(always)]
 pub fn shade_fragment(
     attrs: &[f32; MAX_ATTRS],
     flat: &[f32; MAX_ATTRS],

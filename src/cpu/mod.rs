@@ -114,7 +114,7 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
         let sides = 1 + env.two_sided as u64;
         let lit = matches!(out.shading, Shading::Gouraud | Shading::Flat);
         // Smooth modes shade each vertex once, as an indexed draw lets a GPU do; flat lights
-        // every corner with its triangle's face normal (the provoking corner's color is kept).
+        // each triangle's provoking corner with the face normal.
         let flat = out.shading == Shading::Flat;
         let shaded: Vec<ClipVertex> = if flat {
             Vec::new()
@@ -140,11 +140,23 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
                 for t in chunk {
                     st.clipping_invocations += 1;
                     let v = if flat {
+                        // Only the provoking corner's color is kept: light it alone (a GPU
+                        // lights all three, not knowing), transform the other two.
                         st.vertex_invocations += 3;
-                        st.lighting_evaluations += 3 * sides;
-                        let face = mesh.face_normal(t).to_array();
-                        mesh.corners(t)
-                            .map(|c| shade(&crate::scene::Vertex { normal: face, ..c }))
+                        st.lighting_evaluations += sides;
+                        let c = mesh.corners(t);
+                        let first = crate::scene::Vertex {
+                            normal: mesh.face_normal(t).to_array(),
+                            ..c[0]
+                        };
+                        let unlit = Outputs {
+                            shading: Shading::Unlit,
+                            ..out
+                        };
+                        let place = |v: &crate::scene::Vertex| {
+                            vertex::shade_vertex(v, draw, &view_projection, &env, m, unlit)
+                        };
+                        [shade(&first), place(&c[1]), place(&c[2])]
                     } else {
                         mesh.triangles[t].map(|i| shaded[i as usize])
                     };

@@ -490,6 +490,31 @@ impl Setup {
         } else {
             1.0
         };
+        // One RGBA color (Gouraud's side): four planes with a fixed count, which the compiler
+        // turns into one vector operation of each kind; the same operations lane by lane.
+        if range.len() == 4 && range.end <= self.n_attrs {
+            let k = range.start;
+            let p = &self.attrs[k..k + 4];
+            let a = [eval(&p[0]), eval(&p[1]), eval(&p[2]), eval(&p[3])];
+            let a = if perspective { a.map(|a| a * w) } else { a };
+            out[k..k + 4].copy_from_slice(&a);
+            return out;
+        }
+        // Phong's position and normal: six, likewise.
+        if range == (0..6) && self.n_attrs >= 6 {
+            let p = &self.attrs[..6];
+            let a = [
+                eval(&p[0]),
+                eval(&p[1]),
+                eval(&p[2]),
+                eval(&p[3]),
+                eval(&p[4]),
+                eval(&p[5]),
+            ];
+            let a = if perspective { a.map(|a| a * w) } else { a };
+            out[..6].copy_from_slice(&a);
+            return out;
+        }
         let end = range.end.min(self.n_attrs);
         let range = range.start.min(end)..end;
         for (o, plane) in out[range.clone()].iter_mut().zip(&self.attrs[range]) {
