@@ -45,38 +45,7 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
         scene.lighting.shading = s.into();
     }
     if let Some(frames) = args.dump {
-        let b = bench::dump(&scene, frames, opts)?;
-        if args.json {
-            println!("{}", serde_json::to_string_pretty(&b).expect("JSON"));
-            return Ok(());
-        }
-        println!(
-            "dump bench: {frames} frames of a {}-triangle orbit, {}x{}, {}",
-            b.triangles,
-            b.width,
-            b.height,
-            scene.lighting.shading.name()
-        );
-        println!(
-            "  render + read back only (3 slots in flight, no files)      {:7.1} frames/s",
-            b.render_only_fps
-        );
-        println!(
-            "  serial loop (render, read back, encode, write; one slot)   {:7.1} frames/s  ({:.2} s)",
-            b.serial_fps, b.serial_seconds
-        );
-        println!(
-            "  pipelined dump (3 slots in flight, encoder threads)        {:7.1} frames/s  ({:.2} s)",
-            b.pipelined_fps, b.pipelined_seconds
-        );
-        println!(
-            "  pipelined / render-only {:.2}; speed-up over serial {:.2}x; peak memory {:.0} MiB after the serial run, {:.0} MiB after the pipelined run",
-            b.pipelined_over_render_only,
-            b.speedup,
-            b.peak_rss_mib_after_serial.unwrap_or(0.0),
-            b.peak_rss_mib_after_pipelined.unwrap_or(0.0)
-        );
-        return Ok(());
+        return dump(&scene, frames, args.json, opts);
     }
     let b = bench::frames(&scene, args.frames, opts)?;
     if args.json {
@@ -111,6 +80,42 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
     println!(
         "  CPU model, {} threads: first frame {:.2} ms, steady frame {:.2} ms (median of {}) = {:.2} x the GPU frame",
         b.cpu_threads, b.cpu_first_frame_ms, b.cpu_steady_frame_ms, b.cpu_frames, b.cpu_over_gpu
+    );
+    Ok(())
+}
+
+/// `bench --dump FRAMES`: the dump benchmark, as a table or JSON.
+fn dump(scene: &crate::scene::Scene, frames: u64, json: bool, opts: &GpuOptions) -> Result<()> {
+    let b = bench::dump(scene, frames, opts)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&b).expect("JSON"));
+        return Ok(());
+    }
+    println!(
+        "dump bench: {frames} frames of a {}-triangle orbit, {}x{}, {}",
+        b.triangles,
+        b.width,
+        b.height,
+        scene.lighting.shading.name()
+    );
+    println!(
+        "  render + read back only (3 slots in flight, no files)      {:7.1} frames/s",
+        b.render_only_fps
+    );
+    println!(
+        "  serial loop (render, read back, encode, write; one slot)   {:7.1} frames/s  ({:.2} s)",
+        b.serial_fps, b.serial_seconds
+    );
+    println!(
+        "  pipelined dump (3 slots in flight, encoder threads)        {:7.1} frames/s  ({:.2} s)",
+        b.pipelined_fps, b.pipelined_seconds
+    );
+    println!(
+        "  pipelined / render-only {:.2}; speed-up over serial {:.2}x; peak memory {:.0} MiB after the serial run, {:.0} MiB after the pipelined run",
+        b.pipelined_over_render_only,
+        b.speedup,
+        b.peak_rss_mib_after_serial.unwrap_or(0.0),
+        b.peak_rss_mib_after_pipelined.unwrap_or(0.0)
     );
     Ok(())
 }

@@ -36,13 +36,17 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
         .find(|r| r.unsuitable.is_none())
         .map(|r| r.index);
     for r in &reports {
+        print_device(r, Some(r.index) == first_suitable);
+    }
+    Ok(())
+}
+
+/// One device as `litmus info` lists it; `default` marks the one litmus picks.
+fn print_device(r: &DeviceReport, default: bool) {
+    {
         let l = &r.limits;
         let yes = |b: bool| if b { "yes" } else { "no" };
-        let mark = if Some(r.index) == first_suitable {
-            "  <- default"
-        } else {
-            ""
-        };
+        let mark = if default { "  <- default" } else { "" };
         println!("device {}: {} ({}){mark}", r.index, r.name, r.kind);
         println!(
             "  Vulkan {}, driver {} ({:?}), conformance {}",
@@ -95,7 +99,6 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
             None => println!("  pipeline cache: none (no $XDG_CACHE_HOME or $HOME)"),
         }
     }
-    Ok(())
 }
 
 /// The device's persistent pipeline cache file and its size, if it exists.

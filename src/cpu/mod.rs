@@ -106,78 +106,14 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
     let mut setups: Vec<Setup> = Vec::new();
     let mut stats = Stats::default();
     for draw in &prepared.draws {
-        let m = &materials[draw.material];
-        let mesh = &draw.mesh;
-        let shade = |v: &crate::scene::Vertex| {
-            vertex::shade_vertex(v, draw, &view_projection, &env, m, out)
+        let stage = VertexStage {
+            draw,
+            material: &materials[draw.material],
+            view_projection,
+            env: &env,
+            out,
         };
-        let sides = 1 + env.two_sided as u64;
-        let lit = matches!(out.shading, Shading::Gouraud | Shading::Flat);
-        // Smooth modes shade each vertex once, as an indexed draw lets a GPU do; flat lights
-        // each triangle's provoking corner with the face normal.
-        let flat = out.shading == Shading::Flat;
-        let shaded: Vec<ClipVertex> = if flat {
-            Vec::new()
-        } else {
-            stats.vertex_invocations += mesh.vertices.len() as u64;
-            if lit {
-                stats.lighting_evaluations += mesh.vertices.len() as u64 * sides;
-            }
-            mesh.vertices
-                .par_iter()
-                .with_min_len(CHUNK)
-                .map(shade)
-                .collect()
-        };
-        let n = mesh.triangle_count();
-        let chunks: Vec<(Vec<Setup>, Stats)> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let chunk = c * CHUNK..n.min((c + 1) * CHUNK);
-                let mut clipped: Vec<[ClipVertex; 3]> = Vec::new();
-                let mut result = Vec::with_capacity(chunk.len());
-                let mut st = Stats::default();
-                for t in chunk {
-                    st.clipping_invocations += 1;
-                    let v = if flat {
-                        // Only the provoking corner's color is kept: light it alone (a GPU
-                        // lights all three, not knowing), transform the other two.
-                        st.vertex_invocations += 3;
-                        st.lighting_evaluations += sides;
-                        let c = mesh.corners(t);
-                        let first = crate::scene::Vertex {
-                            normal: mesh.face_normal(t).to_array(),
-                            ..c[0]
-                        };
-                        let unlit = Outputs {
-                            shading: Shading::Unlit,
-                            ..out
-                        };
-                        let place = |v: &crate::scene::Vertex| {
-                            vertex::shade_vertex(v, draw, &view_projection, &env, m, unlit)
-                        };
-                        [shade(&first), place(&c[1]), place(&c[2])]
-                    } else {
-                        mesh.triangles[t].map(|i| shaded[i as usize])
-                    };
-                    if rules.arithmetic == Arithmetic::SwiftShader {
-                        if let Some((setup, fan)) = spans::setup(&v, draw.material, &target) {
-                            st.clipping_primitives += fan as u64;
-                            result.push(setup);
-                        }
-                        continue;
-                    }
-                    clipped.clear();
-                    st.clipping_primitives +=
-                        clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped) as u64;
-                    for t in &clipped {
-                        result.extend(raster::setup(t, draw.material, &target));
-                    }
-                }
-                (result, st)
-            })
-            .collect();
-        for (c, st) in chunks {
+        for (c, st) in stage.setups(&target) {
             setups.extend(c);
             stats.add(&st);
         }
@@ -191,6 +127,118 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
         perspective,
         width,
         height,
+    }
+}
+
+/// One draw's way through the vertex stage, clipping and setup.
+struct VertexStage<'a> {
+    draw: &'a crate::scene::Draw,
+    material: &'a MaterialParams,
+    view_projection: glam::Mat4,
+    env: &'a Environment,
+    out: Outputs,
+}
+
+impl VertexStage<'_> {
+    fn shade(&self, v: &crate::scene::Vertex, out: Outputs) -> ClipVertex {
+        let (d, vp, env, m) = (self.draw, &self.view_projection, self.env, self.material);
+        vertex::shade_vertex(v, d, vp, env, m, out)
+    }
+
+    /// The draw's triangles set up for `target`, in chunks in submission order, with counts.
+    /// Smooth modes shade each vertex once, as an indexed draw lets a GPU do; flat lights each
+    /// triangle's provoking corner with the face normal.
+    fn setups(&self, target: &raster::Target) -> Vec<(Vec<Setup>, Stats)> {
+        let (mesh, out) = (&self.draw.mesh, self.out);
+        let sides = 1 + self.env.two_sided as u64;
+        let flat = out.shading == Shading::Flat;
+        let mut first = Stats::default();
+        let shaded: Vec<ClipVertex> = if flat {
+            Vec::new()
+        } else {
+            first.vertex_invocations = mesh.vertices.len() as u64;
+            if out.shading == Shading::Gouraud {
+                first.lighting_evaluations = mesh.vertices.len() as u64 * sides;
+            }
+            let shade = |v: &crate::scene::Vertex| self.shade(v, out);
+            mesh.vertices
+                .par_iter()
+                .with_min_len(CHUNK)
+                .map(shade)
+                .collect()
+        };
+        let n = mesh.triangle_count();
+        let mut chunks: Vec<(Vec<Setup>, Stats)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut result = Vec::with_capacity(CHUNK);
+                let mut st = Stats::default();
+                let mut clipped = Vec::new();
+                for t in c * CHUNK..n.min((c + 1) * CHUNK) {
+                    let v = if flat {
+                        st.vertex_invocations += 3;
+                        st.lighting_evaluations += sides;
+                        self.flat_corners(t)
+                    } else {
+                        mesh.triangles[t].map(|i| shaded[i as usize])
+                    };
+                    self.set_up(v, target, &mut clipped, &mut result, &mut st);
+                }
+                (result, st)
+            })
+            .collect();
+        match chunks.first_mut() {
+            Some((_, st)) => st.add(&first),
+            None => chunks.push((Vec::new(), first)),
+        }
+        chunks
+    }
+
+    /// Triangle `t` for flat shading: only the provoking corner's color is kept, so it alone is
+    /// lit (a GPU lights all three, not knowing), with the face normal; the others are placed.
+    fn flat_corners(&self, t: usize) -> [ClipVertex; 3] {
+        let mesh = &self.draw.mesh;
+        let c = mesh.corners(t);
+        let first = crate::scene::Vertex {
+            normal: mesh.face_normal(t).to_array(),
+            ..c[0]
+        };
+        let unlit = Outputs {
+            shading: Shading::Unlit,
+            ..self.out
+        };
+        [
+            self.shade(&first, self.out),
+            self.shade(&c[1], unlit),
+            self.shade(&c[2], unlit),
+        ]
+    }
+
+    /// Clip one shaded triangle and set up what remains (SwiftShader: its own polygon setup).
+    /// `clipped` is scratch space, reused from triangle to triangle.
+    fn set_up(
+        &self,
+        v: [ClipVertex; 3],
+        target: &raster::Target,
+        clipped: &mut Vec<[ClipVertex; 3]>,
+        result: &mut Vec<Setup>,
+        st: &mut Stats,
+    ) {
+        let material = self.draw.material;
+        st.clipping_invocations += 1;
+        if target.rules.arithmetic == Arithmetic::SwiftShader {
+            if let Some((setup, fan)) = spans::setup(&v, material, target) {
+                st.clipping_primitives += fan as u64;
+                result.push(setup);
+            }
+            return;
+        }
+        clipped.clear();
+        st.clipping_primitives +=
+            clip::clip_triangle(v, self.out.interp, self.out.n_attrs, clipped) as u64;
+        for t in clipped.iter() {
+            result.extend(raster::setup(t, material, target));
+        }
     }
 }
 
@@ -235,6 +283,20 @@ struct TileCtx<'a> {
     /// The spec profile: how far the vertices may move; colors are bounded by sampling that
     /// far beside each centre, and near depth ties are open.
     spec: Option<Slack>,
+}
+
+impl TileCtx<'_> {
+    /// The attributes the fragment stage reads of `t`: Phong all, Gouraud the color of the side
+    /// it shows, flat (its provoking colors) and unlit none.
+    #[inline(always)]
+    fn needed(&self, t: &Setup) -> std::ops::Range<usize> {
+        match self.out.shading {
+            Shading::Phong => 0..self.out.n_attrs,
+            Shading::Gouraud if t.front => 0..4,
+            Shading::Gouraud => 4..8,
+            Shading::Flat | Shading::Unlit => 0..0,
+        }
+    }
 }
 
 /// How far the spec lets a vertex move, in the two units the bounds use.
@@ -294,27 +356,13 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
     let n = (w * h) as usize;
     let mut color = vec![tc.background; if tc.float { n } else { 0 }];
     let mut rgba = vec![fragment::to_rgba8(tc.background); if tc.float { 0 } else { n }];
-    let mut depth = vec![1.0f32; (w * h) as usize];
+    let mut depth = vec![1.0f32; n];
     // The spec profile needs to know which triangle won each pixel.
-    let mut owner = vec![
-        u32::MAX;
-        if tc.spec.is_some() {
-            (w * h) as usize
-        } else {
-            0
-        }
-    ];
+    let mut owner = vec![u32::MAX; if tc.spec.is_some() { n } else { 0 }];
     let (mut covered, mut shaded, mut blocks) = (0u64, 0u64, 0u64);
     for &i in &tc.bins[index as usize] {
         let t = &tc.setups[i as usize];
-        // The attributes the fragment stage reads: Phong all, Gouraud the color of the side it
-        // shows, flat (its provoking colors) and unlit none.
-        let needed = match tc.out.shading {
-            Shading::Phong => 0..tc.out.n_attrs,
-            Shading::Gouraud if t.front => 0..4,
-            Shading::Gouraud => 4..8,
-            Shading::Flat | Shading::Unlit => 0..0,
-        };
+        let needed = tc.needed(t);
         // 4x4 blocks of this tile the triangle touches: a row of 16 bits per block row.
         let mut touched = [0u16; (TILE / 4) as usize];
         let m = &tc.materials[t.material];
@@ -637,45 +685,8 @@ fn render_linear(
         float: hdr || spec.is_some(),
         spec,
     };
-    let (w, h) = (width as usize, height as usize);
-    let band = w * TILE as usize;
-    // The outputs, cut into bands of TILE rows: each band's tiles are drawn by one task and
-    // written straight into it (no whole-frame float image to copy or convert).
-    let mut rgba = vec![0u8; 4 * w * h];
-    let mut float_color = vec![glam::Vec4::ZERO; if hdr { w * h } else { 0 }];
-    let mut depth_buffer = vec![1.0f32; w * h];
-    let n = if spec.is_some() { w * h } else { 0 };
-    let mut sl = SpecLinear {
-        lo: vec![background; n],
-        hi: vec![background; n],
-        open: vec![false; n],
-        olo: vec![glam::Vec4::INFINITY; n],
-        ohi: vec![glam::Vec4::NEG_INFINITY; n],
-    };
-    let mut bands: Vec<BandOut> = Vec::with_capacity(tiles_y as usize);
-    {
-        let mut rgba = rgba.chunks_mut(4 * band);
-        let mut float_color = float_color.chunks_mut(band);
-        let mut depth = depth_buffer.chunks_mut(band);
-        let mut lo = sl.lo.chunks_mut(band);
-        let mut hi = sl.hi.chunks_mut(band);
-        let mut open = sl.open.chunks_mut(band);
-        let mut olo = sl.olo.chunks_mut(band);
-        let mut ohi = sl.ohi.chunks_mut(band);
-        for ty in 0..tiles_y {
-            bands.push(BandOut {
-                ty,
-                rgba: rgba.next().unwrap_or(&mut []),
-                float_color: float_color.next().unwrap_or(&mut []),
-                depth: depth.next().unwrap_or(&mut []),
-                lo: lo.next().unwrap_or(&mut []),
-                hi: hi.next().unwrap_or(&mut []),
-                open: open.next().unwrap_or(&mut []),
-                olo: olo.next().unwrap_or(&mut []),
-                ohi: ohi.next().unwrap_or(&mut []),
-            });
-        }
-    }
+    let mut buffers = Buffers::new(width, height, hdr, spec.is_some(), background);
+    let bands = buffers.bands(tiles_y);
     let counts: Vec<(u64, u64, u64)> = bands
         .into_par_iter()
         .map(|mut b| draw_band(&tc, &mut b))
@@ -692,12 +703,70 @@ fn render_linear(
         rgba: Rgba8 {
             width,
             height,
-            pixels: rgba,
+            pixels: buffers.rgba,
         },
-        color: float_color,
-        depth: depth_buffer,
+        color: buffers.float_color,
+        depth: buffers.depth,
         stats,
-        spec: spec.map(|_| sl),
+        spec: spec.map(|_| buffers.spec),
+    }
+}
+
+/// The frame's outputs: 8-bit colors, depth, and where asked for float colors (HDR) and the
+/// spec profile's bounds (empty otherwise).
+struct Buffers {
+    width: usize,
+    rgba: Vec<u8>,
+    float_color: Vec<glam::Vec4>,
+    depth: Vec<f32>,
+    spec: SpecLinear,
+}
+
+impl Buffers {
+    fn new(width: u32, height: u32, hdr: bool, spec: bool, background: glam::Vec4) -> Buffers {
+        let n = width as usize * height as usize;
+        let s = if spec { n } else { 0 };
+        Buffers {
+            width: width as usize,
+            rgba: vec![0u8; 4 * n],
+            float_color: vec![glam::Vec4::ZERO; if hdr { n } else { 0 }],
+            depth: vec![1.0f32; n],
+            spec: SpecLinear {
+                lo: vec![background; s],
+                hi: vec![background; s],
+                open: vec![false; s],
+                olo: vec![glam::Vec4::INFINITY; s],
+                ohi: vec![glam::Vec4::NEG_INFINITY; s],
+            },
+        }
+    }
+
+    /// Every output cut into bands of TILE rows: each band's tiles are drawn by one task and
+    /// written straight into it (no whole-frame float image to copy or convert).
+    fn bands(&mut self, tiles_y: u32) -> Vec<BandOut<'_>> {
+        let band = self.width * TILE as usize;
+        let mut rgba = self.rgba.chunks_mut(4 * band);
+        let mut float_color = self.float_color.chunks_mut(band);
+        let mut depth = self.depth.chunks_mut(band);
+        let sl = &mut self.spec;
+        let mut lo = sl.lo.chunks_mut(band);
+        let mut hi = sl.hi.chunks_mut(band);
+        let mut open = sl.open.chunks_mut(band);
+        let mut olo = sl.olo.chunks_mut(band);
+        let mut ohi = sl.ohi.chunks_mut(band);
+        (0..tiles_y)
+            .map(|ty| BandOut {
+                ty,
+                rgba: rgba.next().unwrap_or(&mut []),
+                float_color: float_color.next().unwrap_or(&mut []),
+                depth: depth.next().unwrap_or(&mut []),
+                lo: lo.next().unwrap_or(&mut []),
+                hi: hi.next().unwrap_or(&mut []),
+                open: open.next().unwrap_or(&mut []),
+                olo: olo.next().unwrap_or(&mut []),
+                ohi: ohi.next().unwrap_or(&mut []),
+            })
+            .collect()
     }
 }
 

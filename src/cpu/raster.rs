@@ -258,7 +258,7 @@ pub struct Target {
 /// `target.keep_zero_area`; then only if it has no area at all) or is entirely off the
 /// framebuffer.
 pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<Setup> {
-    let (n_attrs, perspective, rules) = (target.n_attrs, target.perspective, target.rules);
+    let (n_attrs, rules) = (target.n_attrs, target.rules);
     let (width, height, keep_zero_area) = (target.width, target.height, target.keep_zero_area);
     let mut win = tri.map(|v| to_window(v.clip, width, height));
     let mut x = win.map(|w| rules.snap(w.x));
@@ -307,22 +307,7 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
         return None;
     }
     let ps = PlaneSetup::new(&win);
-    let mut attrs = [Plane::default(); MAX_ATTRS];
-    let used = match (target.two_colors, front) {
-        (true, true) => 0..4,
-        (true, false) => 4..8,
-        (false, _) => 0..n_attrs,
-    };
-    for (k, plane) in attrs.iter_mut().enumerate().take(n_attrs) {
-        if !used.contains(&k) {
-            continue;
-        }
-        let values = [0, 1, 2].map(|i| {
-            let v = tri[order[i]].attrs[k];
-            if perspective { v * win[i].oow } else { v }
-        });
-        *plane = ps.plane(values);
-    }
+    let attrs = attribute_planes(tri, &win, order, &ps, target, front);
     Some(Setup {
         cover: if band_only {
             Cover::Band(edges)
@@ -343,6 +328,39 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
         material,
         subpixel_bits: rules.subpixel_bits,
     })
+}
+
+/// The planes of the attributes a triangle's fragments read (Gouraud: the side it shows), the
+/// vertices in `order`, multiplied by 1/w when perspective-correct.
+fn attribute_planes(
+    tri: &[ClipVertex; 3],
+    win: &[WindowVertex; 3],
+    order: [usize; 3],
+    ps: &PlaneSetup,
+    target: &Target,
+    front: bool,
+) -> [Plane; MAX_ATTRS] {
+    let mut attrs = [Plane::default(); MAX_ATTRS];
+    let used = match (target.two_colors, front) {
+        (true, true) => 0..4,
+        (true, false) => 4..8,
+        (false, _) => 0..target.n_attrs,
+    };
+    for (k, plane) in attrs.iter_mut().enumerate().take(target.n_attrs) {
+        if !used.contains(&k) {
+            continue;
+        }
+        let values = [0, 1, 2].map(|i| {
+            let v = tri[order[i]].attrs[k];
+            if target.perspective {
+                v * win[i].oow
+            } else {
+                v
+            }
+        });
+        *plane = ps.plane(values);
+    }
+    attrs
 }
 
 impl Setup {

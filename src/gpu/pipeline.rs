@@ -98,6 +98,39 @@ impl LightConfig {
     }
 }
 
+/// The specialization constants of a light configuration, as both stages receive them.
+struct Specialization {
+    entries: [vk::SpecializationMapEntry; 4],
+    values: [i32; 4],
+}
+
+impl Specialization {
+    fn new(lights: LightConfig) -> Specialization {
+        let entries = [
+            SPEC_ID_LIGHT_COUNT,
+            SPEC_ID_LIGHT_KINDS,
+            SPEC_ID_LOCAL_VIEWER,
+            SPEC_ID_TWO_SIDED,
+        ]
+        .map(|id| {
+            vk::SpecializationMapEntry::default()
+                .constant_id(id)
+                .offset(4 * id)
+                .size(4)
+        });
+        Specialization {
+            entries,
+            values: lights.constants(),
+        }
+    }
+
+    fn info(&self) -> vk::SpecializationInfo<'_> {
+        vk::SpecializationInfo::default()
+            .map_entries(&self.entries)
+            .data(bytemuck::cast_slice(&self.values))
+    }
+}
+
 /// Which shader variant a pipeline runs. Interpolation only matters for gouraud and phong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Variant {
@@ -302,39 +335,13 @@ impl Pipelines {
             Some(l) => format!("{base}, specialized to {}", l.describe()),
             None => format!("{base}, generic"),
         };
-        let constants = variant.lights.map(LightConfig::constants);
-        let entries = [
-            SPEC_ID_LIGHT_COUNT,
-            SPEC_ID_LIGHT_KINDS,
-            SPEC_ID_LOCAL_VIEWER,
-            SPEC_ID_TWO_SIDED,
-        ]
-        .map(|id| {
-            vk::SpecializationMapEntry::default()
-                .constant_id(id)
-                .offset(4 * id)
-                .size(4)
-        });
-        let data: Option<&[u8]> = constants.as_ref().map(|c| bytemuck::cast_slice(c));
-        let specialization = data.map(|d| {
-            vk::SpecializationInfo::default()
-                .map_entries(&entries)
-                .data(d)
-        });
-        let stage = |stage, module| {
-            let s = vk::PipelineShaderStageCreateInfo::default()
-                .stage(stage)
-                .module(module)
-                .name(c"main");
-            match &specialization {
-                Some(info) => s.specialization_info(info),
-                None => s,
-            }
-        };
+        let constants = variant.lights.map(Specialization::new);
+        let specialization = constants.as_ref().map(Specialization::info);
         let stages = [
-            stage(vk::ShaderStageFlags::VERTEX, vert),
-            stage(vk::ShaderStageFlags::FRAGMENT, frag),
-        ];
+            (vk::ShaderStageFlags::VERTEX, vert),
+            (vk::ShaderStageFlags::FRAGMENT, frag),
+        ]
+        .map(|(stage, module)| shader_stage(stage, module, specialization.as_ref()));
         let (bindings, attributes) = vertex_layout();
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
@@ -391,6 +398,22 @@ impl Pipelines {
             .layout(self.layout.raw())
             .push_next(&mut rendering);
         make_pipeline(ctx, &info, &name, color_format)
+    }
+}
+
+/// One stage's entry point `main` in `module`, with the specialization constants if any.
+fn shader_stage<'a>(
+    stage: vk::ShaderStageFlags,
+    module: vk::ShaderModule,
+    specialization: Option<&'a vk::SpecializationInfo<'a>>,
+) -> vk::PipelineShaderStageCreateInfo<'a> {
+    let s = vk::PipelineShaderStageCreateInfo::default()
+        .stage(stage)
+        .module(module)
+        .name(c"main");
+    match specialization {
+        Some(info) => s.specialization_info(info),
+        None => s,
     }
 }
 

@@ -261,17 +261,7 @@ impl Renderer {
         let pipeline = self.pipelines.get(&self.ctx, variant)?;
         let buffers = self.mesh_buffers(variant.shading == Shading::Flat)?;
         let (vertices, indices) = (buffers.vertices.raw, buffers.indices.raw);
-        let mut draws = Vec::with_capacity(frame.draws.len());
-        for d in &frame.draws {
-            let geometry = buffers.find(&d.mesh).ok_or_else(|| {
-                Error::runtime("internal: a frame drew a mesh that was not uploaded when the renderer was made")
-            })?;
-            draws.push(DrawCall {
-                push: object_push(d),
-                material: d.material,
-                geometry,
-            });
-        }
+        let draws = draw_calls(buffers, frame)?;
 
         let s = &mut self.slots[slot];
         let uniforms = frame_uniforms(frame, self.width, self.height);
@@ -349,6 +339,26 @@ impl Renderer {
         unsafe { dev.reset_fences(&[s.fence.raw()]) }.ctx("vkResetFences")?;
         read_frame(&self.ctx, s, self.width, self.height, self.hdr)
     }
+}
+
+/// Each draw of `frame`: its push constants, material, and where its mesh lies in `buffers`.
+fn draw_calls(buffers: &MeshBuffers, frame: &Prepared) -> Result<Vec<DrawCall>> {
+    frame
+        .draws
+        .iter()
+        .map(|d| {
+            let geometry = buffers.find(&d.mesh).ok_or_else(|| {
+                Error::runtime(
+                    "internal: a frame drew a mesh that was not uploaded when the renderer was made",
+                )
+            })?;
+            Ok(DrawCall {
+                push: object_push(d),
+                material: d.material,
+                geometry,
+            })
+        })
+        .collect()
 }
 
 impl Drop for Renderer {
