@@ -242,14 +242,23 @@ fn tiny_and_odd_image_sizes() {
 
 #[test]
 fn cpu_render_is_identical_for_any_thread_count() {
-    let p = prepared(litmus::scene::DEFAULT_SCENE_TOML);
-    let reference = litmus::cpu::render(&p);
-    for threads in [1, 2, 3, 8] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let img = pool.install(|| litmus::cpu::render(&p));
-        assert!(img == reference, "{threads} threads gave a different image");
+    // Every shading mode: each reads other attributes and writes bands of its own.
+    for shading in litmus::scene::Shading::ALL {
+        let mut p = prepared(litmus::scene::DEFAULT_SCENE_TOML);
+        p.scene.lighting.shading = shading;
+        p.scene.lighting.two_sided = shading == litmus::scene::Shading::Gouraud;
+        let reference = litmus::cpu::render(&p);
+        for threads in [1, 2, 3, 8] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let img = pool.install(|| litmus::cpu::render(&p));
+            assert!(
+                img == reference,
+                "{}: {threads} threads gave a different image",
+                shading.name()
+            );
+        }
     }
 }

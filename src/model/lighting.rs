@@ -93,6 +93,7 @@ impl Environment {
     }
 
     /// v: toward the eye for the local viewer, the camera's backward axis for the infinite viewer.
+    #[inline(always)]
     pub fn view_vector(&self, p: Vec3) -> Vec3 {
         if self.local_viewer {
             (self.eye - p).normalize()
@@ -103,22 +104,26 @@ impl Environment {
 }
 
 /// Emissive: light originating from the object itself.
+#[inline(always)]
 pub fn emissive(m: &MaterialParams) -> Vec3 {
     m.emission
 }
 
 /// Ambient: undirected light times the ambient material color.
+#[inline(always)]
 pub fn ambient(m: &MaterialParams, a_light: Vec3) -> Vec3 {
     a_light * m.ambient
 }
 
 /// Diffuse: Lambert's cosine law, max(l.n, 0) * I_D * C_D.
+#[inline(always)]
 pub fn diffuse(m: &MaterialParams, l: Vec3, n: Vec3, i_d: Vec3) -> Vec3 {
     l.dot(n).max(0.0) * i_d * m.diffuse.truncate()
 }
 
 /// Specular: Blinn-Phong, f * max(h.n, 0)^S * I_s * C_s with h = normalize(l + v).
 /// f = 1 only where n.l > 0; S = 0 gives a factor of 1 there (pow(0, 0) is never evaluated).
+#[inline(always)]
 pub fn specular(m: &MaterialParams, l: Vec3, n: Vec3, v: Vec3, i_s: Vec3) -> Vec3 {
     if n.dot(l) <= 0.0 {
         return Vec3::ZERO;
@@ -139,6 +144,7 @@ pub fn specular(m: &MaterialParams, l: Vec3, n: Vec3, v: Vec3, i_s: Vec3) -> Vec
 }
 
 /// 1 / (k0 + k1*d + k2*d^2) for point and spot lights, 1 for directional lights.
+#[inline(always)]
 pub fn attenuation(light: &LightParams, d: f32) -> f32 {
     if light.kind == LightKind::Directional {
         return 1.0;
@@ -148,6 +154,7 @@ pub fn attenuation(light: &LightParams, d: f32) -> f32 {
 }
 
 /// max(-l.s, 0)^exponent inside the cone (-l.s >= cos(cutoff)), 0 outside; 1 for other lights.
+#[inline(always)]
 pub fn spot(light: &LightParams, l: Vec3) -> f32 {
     if light.kind != LightKind::Spot {
         return 1.0;
@@ -169,6 +176,7 @@ pub fn spot(light: &LightParams, l: Vec3) -> f32 {
 
 /// The whole model at world position p with unit normal n; v is the unit vector toward the eye.
 /// RGB clamped to [0, 1]; alpha is the material's diffuse alpha.
+#[inline(always)]
 pub fn light_and_material(
     env: &Environment,
     m: &MaterialParams,
@@ -180,6 +188,9 @@ pub fn light_and_material(
 }
 
 /// The sum before the final clamp (for HDR output and for tests of single terms).
+// The model's functions are always inlined: the CPU model calls them per fragment (Phong) from
+// its tile loop, where being one function with it is worth a sixth of the frame.
+#[inline(always)]
 pub fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
     let mut color = emissive(m) + ambient(m, env.global_ambient);
     for light in &env.lights {
