@@ -87,6 +87,20 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
         if err.contains("panicked") || err.contains("validation") {
             problems.push("panic or validation message".to_string());
         }
+        // One format for every message (docs/errors.md): errors, clap's included, start
+        // `litmus: error:`, warnings `litmus: warning:`.
+        let prefix = if code == 0 {
+            "litmus: warning:"
+        } else {
+            "litmus: error:"
+        };
+        if !expect.is_empty()
+            && !err
+                .lines()
+                .any(|l| l.starts_with(prefix) && l.contains(expect))
+        {
+            problems.push(format!("no line starting `{prefix}` names `{expect}`"));
+        }
         if code != 0 {
             if err
                 .lines()

@@ -662,7 +662,9 @@ fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
         assert!(o.status.success(), "{}", stderr(&o));
         let err = stderr(&o);
         assert!(
-            err.contains(&files[0]) && err.contains("ignored"),
+            err.starts_with("litmus: warning: pipeline cache ")
+                && err.contains(&files[0])
+                && err.contains("ignored"),
             "a warning naming the file: {err}"
         );
         assert_eq!(err.lines().count(), 1, "one line: {err}");

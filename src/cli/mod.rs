@@ -327,16 +327,37 @@ fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
 }
 
 /// Parse the command line, run, print errors; returns the process exit code.
-pub fn main() -> i32 {
+/// Every message litmus prints on stderr starts `litmus: LEVEL:` (error, warning, note), so a
+/// log scanner or a user's grep finds them alike (docs/errors.md).
+fn init_logging() {
+    use std::io::Write;
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
-        .format_timestamp(None)
-        .format_target(false)
+        .format(|buf, record| {
+            let level = match record.level() {
+                log::Level::Error => "error",
+                log::Level::Warn => "warning",
+                log::Level::Info => "note",
+                log::Level::Debug => "debug",
+                log::Level::Trace => "trace",
+            };
+            writeln!(buf, "litmus: {level}: {}", record.args())
+        })
         .init();
+}
+
+pub fn main() -> i32 {
+    init_logging();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
+        Err(e) if e.use_stderr() => {
+            // clap's message starts `error: `; the usage and the hint follow it.
+            eprint!("litmus: {}", e.render());
+            return 2;
+        }
         Err(e) => {
+            // --help and --version, on stdout.
             let _ = e.print();
-            return if e.use_stderr() { 2 } else { 0 };
+            return 0;
         }
     };
     if let Some(path) = &cli.gpu.trace {
