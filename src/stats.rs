@@ -88,14 +88,17 @@ pub fn table(
             format!("{ms:.2}"),
         ));
     }
+    // The name column as wide as its longest name, so every row lines up.
+    let width = rows.iter().map(|(n, _, _)| n.len()).max().unwrap_or(0);
     let mut out = format!(
-        "{:<46} {:>14} {:>14}\n",
+        "{:<w$} {:>14} {:>14}\n",
         format!("stats ({} shading)", scene.lighting.shading.name()),
         "GPU",
-        "CPU model"
+        "CPU model",
+        w = width + 2
     );
     for (name, a, b) in rows {
-        out += &format!("  {name:<44} {a:>14} {b:>14}\n");
+        out += &format!("  {name:<width$} {a:>14} {b:>14}\n");
     }
     out
 }

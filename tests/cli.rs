@@ -8,12 +8,19 @@ use std::process::{Command, Output};
 use common::temp_dir;
 
 fn litmus(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_litmus"))
-        .args(args)
-        .current_dir(dir)
-        .env("LITMUS_VALIDATE", "1")
-        .output()
-        .expect("litmus runs")
+    litmus_env(dir, args, &[])
+}
+
+/// lavapipe unless a test names its device: a test of this file adds SwiftShader to the
+/// environment (common::require_swiftshader), and the default device would then be whichever
+/// the loader lists first.
+fn pin_device(c: &mut Command, args: &[&str]) {
+    if !args
+        .iter()
+        .any(|a| a.starts_with("--device") || *a == "--help")
+    {
+        c.args(["--device", "llvmpipe"]);
+    }
 }
 
 fn stderr(o: &Output) -> String {
@@ -229,6 +236,7 @@ fn help_explains_commands_and_exit_codes() {
 fn litmus_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
     c.args(args).current_dir(dir).env("LITMUS_VALIDATE", "1");
+    pin_device(&mut c, args);
     for (k, v) in env {
         c.env(k, v);
     }
@@ -720,4 +728,68 @@ fn the_pipeline_cache_does_not_grow_on_a_driver_that_echoes_its_data() {
     }
     // litmus's 32-byte header and SwiftShader's 32-byte one, every time.
     assert_eq!(sizes, [64, 64, 64]);
+}
+
+/// `--json`: stdout holds one JSON document and nothing else, for render, dump and gallery;
+/// the human lines go to stderr (`--quiet` silences them); counts are singular where they are 1.
+#[test]
+fn json_output_is_alone_on_stdout() {
+    let dir = temp_dir("json-stdout");
+    let parse = |o: &Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", stderr(o));
+        serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+            panic!(
+                "stdout is not JSON ({e}): {}",
+                String::from_utf8_lossy(&o.stdout)
+            )
+        })
+    };
+    let o = litmus(
+        &dir,
+        &[
+            "render", "--json", "--stats", "--size", "64x48", "-o", "r.png",
+        ],
+    );
+    let v = parse(&o);
+    assert_eq!(v["output"], "r.png");
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(64), Some(48))
+    );
+    assert_eq!(v["triangles"], 14_604);
+    assert_eq!(v["pipeline_statistics"]["clipping_invocations"], 14_604);
+    assert!(stderr(&o).starts_with("r.png: 64x48 phong (5 objects, 14604 triangles)"));
+    let o = litmus(
+        &dir,
+        &[
+            "render", "--json", "--quiet", "--size", "64x48", "-o", "q.png",
+        ],
+    );
+    assert_eq!(parse(&o)["objects"], 5);
+    assert_eq!(stderr(&o), "", "--quiet");
+    // One object, one light: the status line says so in the singular.
+    std::fs::write(
+        dir.join("one.toml"),
+        "[image]\nwidth = 32\nheight = 24\n[[object]]\nmesh = { cube = {} }\n",
+    )
+    .unwrap();
+    let o = litmus(&dir, &["render", "one.toml", "-o", "one.png"]);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("(1 object, 12 triangles)"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let o = litmus(
+        &dir,
+        &["dump", "one.toml", "--frames", "2", "--out", "d", "--json"],
+    );
+    let v = parse(&o);
+    assert_eq!(v["frames_written"], 2);
+    assert_eq!(v["frames_skipped"], 0);
+    assert!(v["frames_per_second"].as_f64().unwrap() > 0.0);
+    let o = litmus(&dir, &["gallery", "--out", "g", "--json"]);
+    let v = parse(&o);
+    assert_eq!(v["sheets"].as_array().unwrap().len(), 7);
+    assert!(dir.join("g/index.html").is_file());
+    assert!(stderr(&o).contains("index.html: open it in a browser"));
 }

@@ -15,6 +15,12 @@ fn conform(dir: &Path, args: &[&str], selftest: bool) -> Output {
         .args(args)
         .current_dir(dir)
         .env("LITMUS_VALIDATE", "1");
+    // lavapipe unless a test names its device: tests of this file add SwiftShader to the
+    // environment (common::require_swiftshader), and the default device would then be
+    // whichever the loader lists first, changing from run to run.
+    if !args.contains(&"--device") {
+        c.args(["--device", "llvmpipe"]);
+    }
     if selftest {
         c.env("LITMUS_CONFORM_SELFTEST", "1");
     } else {
@@ -154,6 +160,22 @@ fn the_whole_suite_passes_on_lavapipe_with_its_baseline() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["ok"], true);
     assert_eq!(summary["cases"], s.len());
+    // Each status by its final name, and only unexpected ones counted as failures.
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("ExpectedFail litmus.bug.noperspective_clip.near: ")),
+        "{err}"
+    );
+    assert!(!err.lines().any(|l| l.starts_with("Fail ")), "{err}");
+    assert!(
+        err.contains("308/308 done, 0 failures (2 expected)"),
+        "{err}"
+    );
+    // duration_s is the run's wall clock (the progress line's); the cases' own, summed, beside.
+    let wall = summary["duration_s"].as_f64().unwrap();
+    assert!(wall > 0.0 && wall < 120.0, "{wall}");
+    assert!(summary["cases_duration_s"].as_f64().unwrap() > 0.0);
     // failures.csv lists the expected failures with their raw status: ready to be the baseline.
     assert_eq!(
         std::fs::read_to_string(out.join("failures.csv")).unwrap(),
@@ -312,7 +334,7 @@ fn without_durations(path: &Path) -> String {
             .collect(),
         "summary.json" => t
             .lines()
-            .filter(|l| !l.contains("\"duration_s\""))
+            .filter(|l| !l.contains("duration_s\""))
             .collect::<Vec<_>>()
             .join("\n"),
         "report.html" => t

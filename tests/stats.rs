@@ -118,10 +118,15 @@ fn render_stats_prints_the_table_and_json() {
             && table.contains("lighting evaluations (per vertex)"),
         "{table}"
     );
-    // stdout: the status line, then the JSON.
-    let json_after_status_line = |out: &str| -> serde_json::Value {
-        serde_json::from_str(&out.lines().skip(1).collect::<Vec<_>>().join("\n")).unwrap()
-    };
+    // Every row of the table lines up with the header (after the status line).
+    let lengths: Vec<usize> = table.lines().skip(1).map(|l| l.chars().count()).collect();
+    assert!(
+        lengths.len() > 5 && lengths.iter().all(|&n| n == lengths[0]),
+        "misaligned:\n{table}"
+    );
+    // With --json stdout holds the JSON alone (the status line goes to stderr).
+    let json_after_status_line =
+        |out: &str| -> serde_json::Value { serde_json::from_str(out).unwrap() };
     let json = run(&["render", "--stats", "--json", "--backend", "cpu"]);
     let v = json_after_status_line(&json);
     assert_eq!(v["backend"], "cpu");

@@ -73,6 +73,10 @@ pub struct DumpArgs {
     /// At the end, print the pipeline's counters summed over the frames rendered.
     #[arg(long)]
     stats: bool,
+    /// Print the summary as one JSON object on stdout (the folder, frames written and skipped,
+    /// time, frames/s; with --stats the counters); the progress bar stays on stderr.
+    #[arg(long)]
+    json: bool,
 }
 
 fn parse_range(s: &str) -> std::result::Result<(u64, u64), String> {
@@ -149,6 +153,19 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
         pipelined: true,
     };
     let report = dump::dump(&scene, &anim, &opts)?;
+    if a.json {
+        let json = serde_json::json!({
+            "out": a.out.display().to_string(),
+            "frames_written": report.rendered,
+            "frames_skipped": report.skipped,
+            "seconds": report.seconds,
+            "frames_per_second": report.fps(),
+            "pipeline_statistics": if a.stats { serde_json::json!(report.gpu_stats) } else { serde_json::Value::Null },
+            "counters": if a.stats { serde_json::json!(report.cpu_stats) } else { serde_json::Value::Null },
+        });
+        println!("{}", serde_json::to_string_pretty(&json).expect("JSON"));
+        return Ok(());
+    }
     if a.stats {
         let ms = report.seconds * 1e3 / report.rendered.max(1) as f64;
         print!(

@@ -245,9 +245,14 @@ struct RenderArgs {
     /// the CPU model's own counters).
     #[arg(long)]
     stats: bool,
-    /// With --stats: print JSON instead of a table.
-    #[arg(long, requires = "stats")]
+    /// Print the result as one JSON object on stdout (the output, its size, mode, device and
+    /// time; with --stats the counters too) and the human status line on stderr, so stdout
+    /// can go straight to a JSON parser.
+    #[arg(long)]
     json: bool,
+    /// Print nothing on success (errors and warnings still go to stderr).
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Args, Debug)]
@@ -258,19 +263,45 @@ struct GalleryArgs {
     /// Which implementation renders.
     #[arg(long, value_enum, default_value = "gpu")]
     backend: Backend,
+    /// Print the files written as one JSON object on stdout (the human lines go to stderr).
+    #[arg(long)]
+    json: bool,
 }
 
 fn gallery(a: &GalleryArgs, opts: &GpuOptions) -> Result<()> {
     let start = Instant::now();
     let written = crate::gallery::make(&a.out, a.backend, opts)?;
+    let index = a.out.join("index.html");
+    let seconds = start.elapsed().as_secs_f64();
+    let human = |line: String| {
+        if a.json {
+            eprintln!("{line}")
+        } else {
+            println!("{line}")
+        }
+    };
     for (f, w, h) in &written {
-        println!("{}: {w}x{h}", a.out.join(f).display());
+        human(format!("{}: {w}x{h}", a.out.join(f).display()));
     }
-    println!(
-        "{}: open it in a browser ({:.2} s)",
-        a.out.join("index.html").display(),
-        start.elapsed().as_secs_f64()
-    );
+    human(format!(
+        "{}: open it in a browser ({seconds:.2} s)",
+        index.display()
+    ));
+    if a.json {
+        let sheets: Vec<_> = written
+            .iter()
+            .map(|(f, w, h)| {
+                serde_json::json!({ "file": a.out.join(f).display().to_string(), "width": w, "height": h })
+            })
+            .collect();
+        let json = serde_json::json!({
+            "out": a.out.display().to_string(),
+            "index": index.display().to_string(),
+            "sheets": sheets,
+            "seconds": seconds,
+        });
+        println!("{}", serde_json::to_string_pretty(&json).expect("JSON"));
+    }
     Ok(())
 }
 
@@ -465,25 +496,56 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
     };
     let image = frame.image;
     image.write_png(&args.output)?;
-    println!(
-        "{}: {}x{} {} ({} objects, {} triangles) on {} in {:.3} s",
+    let seconds = start.elapsed().as_secs_f64();
+    let (objects, triangles) = (scene.objects.len(), prepared.triangle_count());
+    let status = format!(
+        "{}: {}x{} {} ({}, {}) on {device} in {seconds:.3} s",
         args.output.display(),
         scene.image.width,
         scene.image.height,
         scene.lighting.shading.name(),
-        scene.objects.len(),
-        prepared.triangle_count(),
-        device,
-        start.elapsed().as_secs_f64()
+        count(objects, "object"),
+        count(triangles, "triangle"),
     );
-    if args.stats {
-        if args.json {
-            println!("{}", serde_json::to_string_pretty(&json).expect("JSON"));
-        } else {
-            print!("{}", table.unwrap_or_else(|| "stats: this device has no pipelineStatisticsQuery\n".into()));
+    if args.json {
+        if !args.quiet {
+            eprintln!("{status}");
         }
+        let mut out = serde_json::json!({
+            "output": args.output.display().to_string(),
+            "width": scene.image.width,
+            "height": scene.image.height,
+            "shading": scene.lighting.shading.name(),
+            "objects": objects,
+            "triangles": triangles,
+            "device": device,
+            "seconds": seconds,
+        });
+        if let (true, serde_json::Value::Object(stats)) = (args.stats, json) {
+            out.as_object_mut().expect("an object").extend(stats);
+        }
+        println!("{}", serde_json::to_string_pretty(&out).expect("JSON"));
+        return Ok(());
+    }
+    if !args.quiet {
+        println!("{status}");
+    }
+    if args.stats {
+        print!(
+            "{}",
+            table.unwrap_or_else(|| "stats: this device has no pipelineStatisticsQuery\n".into())
+        );
     }
     Ok(())
+}
+
+/// "1 object", "5 objects".
+pub(crate) fn count(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
 }
 
 /// Fail before rendering when the output cannot be written where asked.

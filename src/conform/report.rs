@@ -32,6 +32,9 @@ pub struct Meta {
     /// Errors outside any case: a worker whose device creation or teardown drew validation
     /// messages or leaked. Any makes the run fail.
     pub errors: Vec<String>,
+    /// Wall-clock seconds of the run, reruns included (a merge: its longest part's, since
+    /// shards run side by side).
+    pub wall_s: f64,
 }
 
 fn csv_field(s: &str) -> String {
@@ -219,7 +222,10 @@ pub fn summary_json(rows: &[Row], meta: &Meta) -> String {
         "counts": counts(rows),
         "ok": ok(rows, meta),
         "errors": meta.errors,
-        "duration_s": (rows.iter().map(|r| r.seconds).sum::<f64>() * 1000.0).round() / 1000.0,
+        // The run's wall clock, as the progress line shows it; the cases' own times summed
+        // (they overlap, one per worker) beside it.
+        "duration_s": (meta.wall_s * 1000.0).round() / 1000.0,
+        "cases_duration_s": (rows.iter().map(|r| r.seconds).sum::<f64>() * 1000.0).round() / 1000.0,
         "filters": meta.filters,
         "baseline": meta.baseline,
         "shard": meta.shard,

@@ -383,26 +383,58 @@ fn execute(
     out
 }
 
-/// Progress on stderr: a bar on a terminal, plain lines otherwise.
-struct Progress {
+/// Progress on stderr: a bar on a terminal, plain lines otherwise. A failing case is printed
+/// by its final status (ExpectedFail when the baseline lists it) and counted as a failure only
+/// when it is not expected.
+struct Progress<'a> {
     total: usize,
     done: usize,
     failures: usize,
+    expected_failures: usize,
     start: Instant,
     tty: bool,
     last_tenth: usize,
     phase: &'static str,
+    baseline: &'a Baseline,
 }
 
-impl Progress {
+impl<'a> Progress<'a> {
+    fn new(total: usize, phase: &'static str, tty: bool, baseline: &'a Baseline) -> Self {
+        Progress {
+            total,
+            done: 0,
+            failures: 0,
+            expected_failures: 0,
+            start: Instant::now(),
+            tty,
+            last_tenth: 0,
+            phase,
+            baseline,
+        }
+    }
+
+    /// "2 failures", with the expected ones beside when there are any.
+    fn failures(&self) -> String {
+        let mut s = format!("{} failures", self.failures);
+        if self.expected_failures > 0 {
+            s += &format!(" ({} expected)", self.expected_failures);
+        }
+        s
+    }
+
     fn update(&mut self, o: &Outcome) {
         self.done += 1;
         if o.status.is_failure() {
-            self.failures += 1;
+            let status = o.status.with_baseline(self.baseline.get(&o.case).copied());
+            if status.is_failure() {
+                self.failures += 1;
+            } else {
+                self.expected_failures += 1;
+            }
             if self.tty {
                 eprint!("\r\x1b[2K");
             }
-            eprintln!("{} {}: {}", o.status.name(), o.case, o.metric);
+            eprintln!("{} {}: {}", status.name(), o.case, o.metric);
         }
         let elapsed = self.start.elapsed().as_secs_f64();
         let eta = if self.done > 0 {
@@ -414,13 +446,13 @@ impl Progress {
             let width = 30;
             let filled = width * self.done / self.total.max(1);
             eprint!(
-                "\r\x1b[2K{} [{}{}] {}/{}  failures {}  ETA {:.0} s",
+                "\r\x1b[2K{} [{}{}] {}/{}  {}  ETA {:.0} s",
                 self.phase,
                 "#".repeat(filled),
                 ".".repeat(width - filled),
                 self.done,
                 self.total,
-                self.failures,
+                self.failures(),
                 eta
             );
             if self.done == self.total {
@@ -431,8 +463,12 @@ impl Progress {
             if tenth > self.last_tenth || self.done == self.total {
                 self.last_tenth = tenth;
                 eprintln!(
-                    "{}: {}/{} done, {} failures, {:.1} s",
-                    self.phase, self.done, self.total, self.failures, elapsed
+                    "{}: {}/{} done, {}, {:.1} s",
+                    self.phase,
+                    self.done,
+                    self.total,
+                    self.failures(),
+                    elapsed
                 );
             }
         }
@@ -511,15 +547,8 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     // A group per worker: a few groups per lane keep the lanes balanced.
     let group = names.len().div_ceil(jobs * 4).max(1);
     let tty = std::io::stderr().is_terminal();
-    let mut progress = Progress {
-        total: names.len(),
-        done: 0,
-        failures: 0,
-        start: Instant::now(),
-        tty,
-        last_tenth: 0,
-        phase: "conform",
-    };
+    let start = Instant::now();
+    let mut progress = Progress::new(names.len(), "conform", tty, &expected);
     let first = execute(names, jobs, group, &spawner, &mut |o| progress.update(o));
 
     // Rerun every failure once: one that passes now is a flake.
@@ -530,15 +559,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         .collect();
     let mut reruns = Vec::new();
     if !failed.is_empty() {
-        let mut p = Progress {
-            total: failed.len(),
-            done: 0,
-            failures: 0,
-            start: Instant::now(),
-            tty,
-            last_tenth: 0,
-            phase: "rerun of failures",
-        };
+        let mut p = Progress::new(failed.len(), "rerun of failures", tty, &expected);
         reruns = execute(failed, jobs, 1, &spawner, &mut |o| p.update(o));
     }
 
@@ -555,6 +576,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         baseline: opts.baseline.as_ref().map(|p| p.display().to_string()),
         shard: opts.shard.map(|(k, n)| format!("{k}/{n}")),
         errors: std::mem::take(&mut *spawner.errors.lock().unwrap_or_else(|p| p.into_inner())),
+        wall_s: start.elapsed().as_secs_f64(),
     };
     report::write_all(&opts.out, &rows, &meta)?;
     Ok((rows, meta))
@@ -613,9 +635,11 @@ pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
             baseline: s["baseline"].as_str().map(String::from),
             shard: None,
             errors: strings(&s["errors"]),
+            wall_s: s["duration_s"].as_f64().unwrap_or(0.0),
         };
         if let Some(prev) = &mut meta {
             prev.errors.extend(m.errors);
+            prev.wall_s = prev.wall_s.max(m.wall_s);
             if prev.filters != m.filters {
                 return Err(Error::input(format!(
                     "{}: run with other filters than the first directory",
