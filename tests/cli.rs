@@ -793,3 +793,25 @@ fn json_output_is_alone_on_stdout() {
     assert!(dir.join("g/index.html").is_file());
     assert!(stderr(&o).contains("index.html: open it in a browser"));
 }
+
+/// The sweep example `dump --help` gives works on the built-in scene (light 1 is its spot).
+#[test]
+fn the_dump_help_sweep_example_runs_on_the_default_scene() {
+    let dir = temp_dir("dump-help-example");
+    let help = litmus(&dir, &["dump", "--help"]);
+    let text = String::from_utf8_lossy(&help.stdout).into_owned();
+    let sweep = text
+        .split_whitespace()
+        .skip_while(|w| *w != "--sweep")
+        .find(|w| w.starts_with("light.") && w.contains('='))
+        .expect("a light sweep in the examples")
+        .to_string();
+    let o = litmus(
+        &dir,
+        &[
+            "dump", "--frames", "2", "--sweep", &sweep, "--out", "sw", "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{sweep}: {}", stderr(&o));
+    assert!(dir.join("sw/frames.csv").is_file());
+}

@@ -15,7 +15,7 @@ use crate::scene::animate::{Orbit, Sweep, parse_sweep};
 #[command(after_help = "\
 Animation comes from the scene's [animation] table (docs/scene-format.md) and from these options;
 frame i of N takes the values at t = i / (N - 1). Sweep paths name any numeric scene value:
-  material.NAME.shininess   material.NAME.diffuse.0   light.0.cutoff   light.1.position.2
+  material.NAME.shininess   material.NAME.diffuse.0   light.1.cutoff   light.1.position.2
   object.1.rotate.1   object.0.scale   camera.fov_y   camera.eye.0   lighting.global_ambient.2
 
 Files: DIR/frame_00000.png ... (zero-padded to the width of the frame count), DIR/depth_*.png with
@@ -25,7 +25,7 @@ is in frames.csv only once its file is. --resume skips frames whose files match 
 
 Examples:
   litmus dump examples/default.toml --frames 120 --orbit 360 --out orbit
-  litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --sweep light.0.cutoff=5:60 --out sweep
+  litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --sweep light.1.cutoff=5:60 --out sweep
   litmus dump scene.toml --frames 10000 --shard 2/8 --out part2      (frames 1, 9, 17, ...)")]
 pub struct DumpArgs {
     /// Scene file (TOML). Default: the built-in scene.
