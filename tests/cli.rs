@@ -815,3 +815,71 @@ fn the_dump_help_sweep_example_runs_on_the_default_scene() {
     assert!(o.status.success(), "{sweep}: {}", stderr(&o));
     assert!(dir.join("sw/frames.csv").is_file());
 }
+
+/// Only PNG is written where a PNG is asked for, `-o -` writes it to stdout, a scene `-` is read
+/// from stdin, and an output error names the option it is about.
+#[test]
+fn outputs_are_png_stdout_works_and_errors_name_their_option() {
+    let dir = temp_dir("stdio");
+    let o = litmus(&dir, &["render", "-o", "out.jpg"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).starts_with("litmus: error: -o out.jpg: litmus writes PNG images here; give a name ending .png (or - for stdout)"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("out.jpg").exists());
+    let o = litmus(&dir, &["render", "--size", "32x24", "-o", "a.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for args in [
+        vec!["compare", "a.png", "a.png", "--diff", "nodir/h.png"],
+        vec!["check", "--size", "32x24", "--diff", "nodir/h.png"],
+    ] {
+        let o = litmus(&dir, &args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            stderr(&o).starts_with(
+                "litmus: error: --diff nodir/h.png: the directory nodir does not exist"
+            ),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+    let o = litmus(&dir, &["check", "--size", "32x24", "--diff", "h.bmp"]);
+    assert!(
+        stderr(&o).contains("--diff h.bmp: litmus writes PNG images here"),
+        "{}",
+        stderr(&o)
+    );
+    // The scene from stdin, the image to stdout: the same bytes as from and to files.
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
+    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    c.args([
+        "render", "-", "--size", "32x24", "-o", "-", "--device", "llvmpipe",
+    ])
+    .current_dir(&dir)
+    .env("LITMUS_VALIDATE", "1")
+    .stdin(std::fs::File::open(&scene).unwrap());
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).starts_with("-: 32x24 phong"),
+        "the status line on stderr"
+    );
+    let f = litmus(
+        &dir,
+        &[
+            "render",
+            scene.to_str().unwrap(),
+            "--size",
+            "32x24",
+            "-o",
+            "f.png",
+        ],
+    );
+    assert!(f.status.success());
+    assert_eq!(o.stdout, std::fs::read(dir.join("f.png")).unwrap());
+    let o = litmus(&dir, &["render", "-o", "-", "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("both want stdout"));
+}

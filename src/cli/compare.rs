@@ -99,7 +99,7 @@ fn print(m: &Metrics, json: bool, extra: serde_json::Value) {
 
 pub fn run_compare(args: &CompareArgs) -> Result<()> {
     if let Some(d) = &args.diff {
-        check_output_path(d)?;
+        check_output_path("--diff", d)?;
     }
     let a = Rgba8::read_png(&args.a)?;
     let b = Rgba8::read_png(&args.b)?;
@@ -127,7 +127,7 @@ pub fn run_compare(args: &CompareArgs) -> Result<()> {
 
 pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>) -> Result<()> {
     for p in args.diff.iter() {
-        check_output_path(p)?;
+        check_output_path("--diff", p)?;
     }
     if let Some(dir) = &args.save {
         if !dir.is_dir() {

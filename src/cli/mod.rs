@@ -226,9 +226,10 @@ impl Command {
 
 #[derive(Args, Debug, Default)]
 struct RenderArgs {
-    /// Scene file (TOML, see docs/scene-format.md). Default: the built-in scene (examples/default.toml).
+    /// Scene file (TOML, see docs/scene-format.md; `-` reads it from stdin). Default: the
+    /// built-in scene (examples/default.toml).
     scene: Option<PathBuf>,
-    /// Output PNG path.
+    /// Output PNG path (`-`: write the PNG to stdout, the status line then goes to stderr).
     #[arg(short, long, default_value = "litmus.png", value_name = "OUT.png")]
     output: PathBuf,
     /// Override lighting.shading.
@@ -443,8 +444,20 @@ pub fn main() -> i32 {
     }
 }
 
+/// The scene file at `path` (`-`: standard input, relative paths from the current folder), or
+/// the built-in scene.
 pub(crate) fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
     match path {
+        Some(p) if p.as_os_str() == "-" => {
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut std::io::stdin(), &mut text).map_err(|e| {
+                Error::input(format!(
+                    "<stdin>: cannot read the scene: {e} (expected TOML text)"
+                ))
+            })?;
+            let here = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+            scene::format::parse_str(&text, "<stdin>", here)
+        }
         Some(p) => scene::format::load(p),
         None => Ok(Scene::builtin_default()),
     }
@@ -470,7 +483,14 @@ fn scene_with_overrides(
 fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
     let start = Instant::now();
     let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
-    check_output_path(&args.output)?;
+    let to_stdout = args.output.as_os_str() == "-";
+    if !to_stdout {
+        check_output_path("-o", &args.output)?;
+    } else if args.json {
+        return Err(Error::input(
+            "-o - and --json both want stdout: write the image to a file, or leave out --json",
+        ));
+    }
     Footprint::frame(scene.image.width, scene.image.height, args.backend).check(gpu.max_memory)?;
     let prepared = scene::prepare(&scene)?;
     let (frame, device, ms) = crate::backend::run(args.backend, &gpu.options(), |s| {
@@ -495,7 +515,16 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
         ),
     };
     let image = frame.image;
-    image.write_png(&args.output)?;
+    if to_stdout {
+        use std::io::Write;
+        let bytes = image.encode_png()?;
+        std::io::stdout()
+            .lock()
+            .write_all(&bytes)
+            .map_err(|e| Error::runtime(format!("cannot write the PNG to stdout: {e}")))?;
+    } else {
+        image.write_png(&args.output)?;
+    }
     let seconds = start.elapsed().as_secs_f64();
     let (objects, triangles) = (scene.objects.len(), prepared.triangle_count());
     let status = format!(
@@ -528,13 +557,20 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
         return Ok(());
     }
     if !args.quiet {
-        println!("{status}");
+        if to_stdout {
+            eprintln!("{status}");
+        } else {
+            println!("{status}");
+        }
     }
     if args.stats {
-        print!(
-            "{}",
-            table.unwrap_or_else(|| "stats: this device has no pipelineStatisticsQuery\n".into())
-        );
+        let table =
+            table.unwrap_or_else(|| "stats: this device has no pipelineStatisticsQuery\n".into());
+        if to_stdout {
+            eprint!("{table}");
+        } else {
+            print!("{table}");
+        }
     }
     Ok(())
 }
@@ -549,11 +585,25 @@ pub(crate) fn count(n: usize, what: &str) -> String {
 }
 
 /// Fail before rendering when the output cannot be written where asked.
-pub(crate) fn check_output_path(path: &std::path::Path) -> Result<()> {
+pub(crate) fn check_output_path(option: &str, path: &std::path::Path) -> Result<()> {
+    let shown = path.display();
+    let png = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if path.is_dir() {
         return Err(Error::input(format!(
-            "-o {}: is a directory; give a file name such as out.png",
-            path.display()
+            "{option} {shown}: is a directory; give a file name such as out.png"
+        )));
+    }
+    if !png {
+        return Err(Error::input(format!(
+            "{option} {shown}: litmus writes PNG images here; give a name ending .png{}",
+            if option == "-o" {
+                " (or - for stdout)"
+            } else {
+                ""
+            }
         )));
     }
     let dir = path
@@ -562,8 +612,7 @@ pub(crate) fn check_output_path(path: &std::path::Path) -> Result<()> {
         .unwrap_or(std::path::Path::new("."));
     if !dir.is_dir() {
         return Err(Error::input(format!(
-            "-o {}: the directory {} does not exist",
-            path.display(),
+            "{option} {shown}: the directory {} does not exist",
             dir.display()
         )));
     }
