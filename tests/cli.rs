@@ -883,3 +883,21 @@ fn outputs_are_png_stdout_works_and_errors_name_their_option() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("both want stdout"));
 }
+
+/// One rule for output folders: `check --save`, like `dump --out`, makes a missing one; a file
+/// in its place is an input error.
+#[test]
+fn output_folders_are_made_when_missing() {
+    let dir = temp_dir("save-dir");
+    let o = litmus(&dir, &["check", "--size", "32x24", "--save", "new/deeper"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("new/deeper/gpu.png").is_file() && dir.join("new/deeper/cpu.png").is_file());
+    std::fs::write(dir.join("afile"), "x").unwrap();
+    let o = litmus(&dir, &["check", "--size", "32x24", "--save", "afile"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--save afile: is a file; expected a folder"),
+        "{}",
+        stderr(&o)
+    );
+}

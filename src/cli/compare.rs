@@ -45,7 +45,8 @@ pub struct CheckArgs {
     /// Write a difference heatmap (see `litmus compare --help`).
     #[arg(long, value_name = "HEAT.png")]
     diff: Option<PathBuf>,
-    /// Also write the two renders: DIR/gpu.png and DIR/cpu.png. Their background alpha is a
+    /// Also write the two renders: DIR/gpu.png and DIR/cpu.png (DIR is made if missing, as
+    /// every output folder is). Their background alpha is a
     /// sentinel no material writes (the scene's own when possible), which makes coverage exact.
     #[arg(long, value_name = "DIR")]
     save: Option<PathBuf>,
@@ -130,9 +131,10 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
         check_output_path("--diff", p)?;
     }
     if let Some(dir) = &args.save {
-        if !dir.is_dir() {
+        // The rule for every output folder (dump --out, conform --out): made if missing.
+        if dir.exists() && !dir.is_dir() {
             return Err(Error::input(format!(
-                "--save {}: not a directory",
+                "--save {}: is a file; expected a folder (made if missing)",
                 dir.display()
             )));
         }
@@ -151,6 +153,7 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
         compare::heatmap(&c.gpu, &c.cpu, &coverage)?.write_png(d)?;
     }
     if let Some(dir) = &args.save {
+        make_dir(dir)?;
         c.gpu.write_png(&dir.join("gpu.png"))?;
         c.cpu.write_png(&dir.join("cpu.png"))?;
     }
@@ -246,6 +249,7 @@ fn run_differential(
         compare::heatmap(&d.b.image, &d.a.image, &coverage)?.write_png(p)?;
     }
     if let Some(dir) = &args.save {
+        make_dir(dir)?;
         d.a.image.write_png(&dir.join("a.png"))?;
         d.b.image.write_png(&dir.join("b.png"))?;
     }
@@ -281,4 +285,14 @@ fn run_differential(
             args.tolerance
         )))
     }
+}
+
+/// `--save DIR`, made (with its parents) when it does not exist yet.
+fn make_dir(dir: &std::path::Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Error::runtime(format!(
+            "--save {}: cannot make the folder: {e}",
+            dir.display()
+        ))
+    })
 }
