@@ -456,7 +456,7 @@ pub(crate) fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
                 ))
             })?;
             let here = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
-            scene::format::parse_str(&text, "<stdin>", here)
+            scene::format::load_text(&text, "<stdin>", here)
         }
         Some(p) => scene::format::load(p),
         None => Ok(Scene::builtin_default()),

@@ -151,7 +151,7 @@ pub fn load(path: &Path) -> Result<Scene> {
         ))
     })?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    parse_str(
+    let scene = parse_str(
         &text,
         &shown,
         if base.as_os_str().is_empty() {
@@ -159,7 +159,63 @@ pub fn load(path: &Path) -> Result<Scene> {
         } else {
             base
         },
-    )
+    )?;
+    warn_about(&scene, &shown);
+    Ok(scene)
+}
+
+/// A scene file's text read from standard input (`-`), with the warnings `load` gives.
+pub fn load_text(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
+    let scene = parse_str(text, file, base_dir)?;
+    warn_about(&scene, file);
+    Ok(scene)
+}
+
+/// serde's "unknown field `cuttoff`, expected one of `a`, `b`, ..." with the nearest valid key
+/// named when one is within two edits: "...; did you mean `cutoff`?".
+fn with_suggestion(msg: &str) -> String {
+    let Some(rest) = msg.strip_prefix("unknown field `") else {
+        return msg.to_string();
+    };
+    let Some((unknown, valid)) = rest.split_once('`') else {
+        return msg.to_string();
+    };
+    let nearest = valid
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(|k| (edit_distance(unknown, k), k))
+        .min();
+    match nearest {
+        Some((d, k)) if d <= 2 && d < unknown.len() => format!("{msg}; did you mean `{k}`?"),
+        _ => msg.to_string(),
+    }
+}
+
+/// Levenshtein distance (insertions, deletions, substitutions), for key suggestions.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let up = row[j + 1];
+            row[j + 1] = (diag + usize::from(ca != cb)).min(up + 1).min(row[j] + 1);
+            diag = up;
+        }
+    }
+    row[b.len()]
+}
+
+/// A linter's warnings for a scene that loads but may not be what was meant.
+fn warn_about(scene: &Scene, file: &str) {
+    if scene.objects.is_empty() {
+        log::warn!("{file}: no [[object]]: the image is the background alone");
+    }
+    if scene.lights.is_empty() && scene.lighting.shading != crate::scene::Shading::Unlit {
+        log::warn!("{file}: no [[light]]: only emission and the global ambient light the objects");
+    }
 }
 
 /// Parse scene text; `file` is the name used in messages.
@@ -264,6 +320,7 @@ impl Cx<'_> {
                 "expected an array such as [1.0, 0.5, 0.0]",
             )
             .replace("expected a string", "expected a string in quotes");
+        let msg = with_suggestion(&msg);
         let msg = msg.as_str();
         let Some(span) = e.span() else {
             return Error::input(format!("{}: {msg}", self.file));
@@ -899,6 +956,22 @@ fn as_f64(v: &toml::Value) -> Option<f64> {
         toml::Value::Integer(i) => Some(*i as f64),
         toml::Value::Float(x) => Some(*x),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod suggestion_tests {
+    #[test]
+    fn a_misspelled_key_gets_the_nearest_valid_one() {
+        let m = "unknown field `cuttoff`, expected one of `type`, `cutoff`, `exponent`";
+        assert_eq!(
+            super::with_suggestion(m),
+            format!("{m}; did you mean `cutoff`?")
+        );
+        let far = "unknown field `zzz`, expected one of `type`, `cutoff`";
+        assert_eq!(super::with_suggestion(far), far, "nothing near: no guess");
+        assert_eq!(super::edit_distance("widht", "width"), 2);
+        assert_eq!(super::edit_distance("", "ab"), 2);
     }
 }
 

@@ -306,11 +306,21 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
     super::objcheck::check(&text, &shown)?;
     // tobj panics on some malformed MTL lines: check the MTL files the OBJ names first.
     let dir = path.parent().unwrap_or(Path::new("."));
+    let mut missing = false;
     for lib in super::objcheck::mtllibs(&text) {
         let p = dir.join(&lib);
-        if let Ok(mtl) = std::fs::read(&p) {
-            let mtl = String::from_utf8_lossy(&mtl);
-            super::objcheck::check_mtl(&mtl, &p.display().to_string())?;
+        match std::fs::read(&p) {
+            Ok(mtl) => {
+                let mtl = String::from_utf8_lossy(&mtl);
+                super::objcheck::check_mtl(&mtl, &p.display().to_string())?;
+            }
+            Err(e) => {
+                missing = true;
+                log::warn!(
+                    "{shown}: materials not loaded: cannot read its MTL file {} ({e}); the default material applies",
+                    p.display()
+                );
+            }
         }
     }
     let options = tobj::LoadOptions {
@@ -327,7 +337,10 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
     let (models, materials) =
         loaded.map_err(|e| Error::input(format!("{shown}: not a valid OBJ file: {e}")))?;
     let materials = materials.unwrap_or_else(|e| {
-        log::warn!("{shown}: materials not loaded ({e}); the default material applies");
+        // A missing MTL file was named above already.
+        if !missing {
+            log::warn!("{shown}: materials not loaded ({e}); the default material applies");
+        }
         Vec::new()
     });
     let mut parts = Vec::new();
