@@ -198,6 +198,7 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
             format: Format::Png,
             backend: Backend::Gpu,
             resume: false,
+            force: true,
             range: None,
             shard: None,
             progress: Progress::Quiet,

@@ -10,6 +10,8 @@
 //! the journal is synced every CHECKPOINT frames, and `--resume` checks every journaled file's
 //! hash, so a file a power cut emptied is rendered again.
 
+mod fingerprint;
+
 use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -58,6 +60,8 @@ pub struct DumpOptions {
     pub depth: bool,
     pub backend: Backend,
     pub resume: bool,
+    /// Remove a dump already in `out` first (litmus's own files only).
+    pub force: bool,
     /// Frames A..B (B excluded).
     pub range: Option<(u64, u64)>,
     /// (K, N), 1-based K: frames with index % N == K - 1.
@@ -239,6 +243,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     check_options(scene, anim, opts)?;
     let out = &opts.out;
     prepare_out_dir(out)?;
+    fingerprint::claim_folder(out, opts.resume, opts.force)?;
     let header = Manifest::header(anim, opts.depth);
     let manifest_path = out.join("frames.csv");
     let mut done = if opts.resume {
@@ -257,8 +262,6 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         .filter(|i| !done.contains_key(i))
         .collect();
     let skipped = (selected.len() - todo.len()) as u64;
-    let mut journal = open_journal(&manifest_path, &header, &done)?;
-
     let base = crate::scene::prepare(scene)?;
     let frames = Frames {
         scene,
@@ -270,6 +273,10 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     let mut totals = Totals::default();
     // The session is torn down and its validation log checked on every way out.
     backend::run(opts.backend, &opts.gpu, |session| -> Result<()> {
+        // What decides the pixels, checked against the folder's before anything is written.
+        let print = fingerprint::Fingerprint::of(scene, anim, &base, opts, session);
+        print.check_and_write(out, opts.resume)?;
+        let mut journal = open_journal(&manifest_path, &header, &done)?;
         let (job_tx, rows, handles) = spawn_encoders(opts, out, n);
         let mut sink = Sink {
             tx: job_tx,

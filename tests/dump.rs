@@ -118,6 +118,7 @@ fn frames_are_named_by_the_count_and_listed_in_the_manifest() {
     assert!(o.status.success(), "{}", text(&o));
     let mut expected: Vec<String> = (0..12).map(|i| format!("frame_{i:02}.png")).collect();
     expected.push("frames.csv".into());
+    expected.push("dump.json".into());
     expected.sort();
     assert_eq!(files(&dir.join("out")), expected);
     let manifest = std::fs::read_to_string(dir.join("out/frames.csv")).unwrap();
@@ -146,7 +147,7 @@ fn frames_are_named_by_the_count_and_listed_in_the_manifest() {
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(
         files(&dir.join("wide")),
-        ["frame_098.png", "frame_099.png", "frames.csv"]
+        ["dump.json", "frame_098.png", "frame_099.png", "frames.csv"]
     );
     assert_eq!(o.stdout.len(), 0, "--quiet prints nothing");
 }
@@ -373,7 +374,13 @@ fn ranges_and_shards_together_equal_the_whole() {
     }
     assert_eq!(
         files(&dir.join("s2")),
-        ["frame_01.png", "frame_04.png", "frame_07.png", "frames.csv"]
+        [
+            "dump.json",
+            "frame_01.png",
+            "frame_04.png",
+            "frame_07.png",
+            "frames.csv"
+        ]
     );
 }
 
@@ -497,7 +504,7 @@ fn exr_frames_hold_the_unclamped_lighting_model() {
         assert!(o.status.success(), "{}", text(&o));
         assert_eq!(
             files(&dir.join(&out)),
-            ["depth_0.exr", "frame_0.exr", "frames.csv"]
+            ["depth_0.exr", "dump.json", "frame_0.exr", "frames.csv"]
         );
         let img = image::open(dir.join(&out).join("frame_0.exr"))
             .unwrap()
@@ -583,4 +590,77 @@ fn a_full_disk_stops_the_dump_with_complete_frames_only() {
             "{n} is not a complete PNG"
         );
     }
+}
+
+/// A folder holding a dump is not mixed into silently: a new dump is refused unless it resumes
+/// (same fingerprint) or `--force` replaces it; a resume after the scene changed is refused and
+/// names what changed, and `--force` then renders every frame again.
+#[test]
+fn a_dump_never_mixes_with_another_runs_frames() {
+    let dir = setup("fingerprint");
+    let dump = |extra: &[&str]| {
+        let mut a = vec![
+            "dump", "s.toml", "--frames", "6", "--orbit", "90", "--out", "f",
+        ];
+        a.extend(extra);
+        litmus(&dir, &a)
+    };
+    let o = dump(&[]);
+    assert!(o.status.success(), "{}", text(&o));
+    let red = std::fs::read(dir.join("f/frame_0.png")).unwrap();
+    // A stranger's file in the folder stays whatever happens.
+    std::fs::write(dir.join("f/notes.txt"), "mine").unwrap();
+    let o = dump(&[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("holds another dump")
+            && text(&o).contains("--resume")
+            && text(&o).contains("--force"),
+        "{}",
+        text(&o)
+    );
+    // The same scene resumes: every frame is complete already.
+    let o = dump(&["--resume"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("6 already complete"), "{}", text(&o));
+    // Another diffuse color: the resume is refused, naming the scene.
+    let scene = SCENE.replace("[material.m]", "[material.m]\ndiffuse = [0.1, 0.8, 0.1]");
+    std::fs::write(dir.join("s.toml"), scene).unwrap();
+    let o = dump(&["--resume"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("were made from something else: the scene, the materials"),
+        "{}",
+        text(&o)
+    );
+    assert_eq!(
+        std::fs::read(dir.join("f/frame_0.png")).unwrap(),
+        red,
+        "nothing touched"
+    );
+    // Other options are named with both values.
+    let o = litmus(
+        &dir,
+        &[
+            "dump", "s.toml", "--frames", "6", "--orbit", "90", "--out", "f", "--resume", "--depth",
+        ],
+    );
+    assert!(
+        text(&o)
+            .contains("the options (6 frames, png, Gpu then, 6 frames, png with depth, Gpu now)"),
+        "{}",
+        text(&o)
+    );
+    let o = dump(&["--force"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_ne!(
+        std::fs::read(dir.join("f/frame_0.png")).unwrap(),
+        red,
+        "rendered again, green"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("f/notes.txt")).unwrap(),
+        "mine"
+    );
+    journal_matches_files(&dir.join("f"), false);
 }

@@ -145,7 +145,9 @@ fn every_site_of_check_and_info_fails_cleanly() {
 fn every_site_of_a_dump_with_depth_fails_cleanly() {
     let png = sweep(
         "dump",
-        &["dump", "--frames", "2", "--depth", "--out", "frames"],
+        &[
+            "dump", "--frames", "2", "--depth", "--out", "frames", "--force",
+        ],
         // frames.csv is a journal, written as frames complete: checked for half-written files.
         None,
     );
@@ -154,7 +156,7 @@ fn every_site_of_a_dump_with_depth_fails_cleanly() {
     let exr = sweep(
         "dump-exr",
         &[
-            "dump", "--frames", "2", "--depth", "--format", "exr", "--out", "frames",
+            "dump", "--frames", "2", "--depth", "--format", "exr", "--out", "frames", "--force",
         ],
         None,
     );

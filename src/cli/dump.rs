@@ -46,9 +46,15 @@ pub struct DumpArgs {
     /// Which implementation renders.
     #[arg(long, value_enum, default_value = "gpu")]
     backend: Backend,
-    /// Skip frames already complete in DIR (files matching frames.csv); render the rest.
+    /// Continue the dump in DIR: skip the frames already complete there (files matching
+    /// frames.csv), render the rest. Refused when DIR's dump.json says its frames came from
+    /// another scene, meshes, options, litmus version or device (the message says which).
     #[arg(long)]
     resume: bool,
+    /// Replace the dump in DIR: remove litmus's own frame files, frames.csv and dump.json
+    /// there first (nothing else). Without --force or --resume a DIR holding a dump is refused.
+    #[arg(long, conflicts_with = "resume")]
+    force: bool,
     /// Render only frames A..B (B excluded) of the sequence, with the same file names.
     #[arg(long, value_name = "A..B", value_parser = parse_range)]
     range: Option<(u64, u64)>,
@@ -142,6 +148,7 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
         depth: a.depth,
         backend: a.backend,
         resume: a.resume,
+        force: a.force,
         range: a.range,
         shard: a.shard,
         progress: if a.quiet {

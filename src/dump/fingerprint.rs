@@ -1,0 +1,205 @@
+//! What a folder of frames was made from: a fingerprint of everything that decides the pixels
+//! (the scene as loaded, its meshes and OBJ/MTL materials, the animation, the options, the litmus
+//! version, the device and driver), kept in DIR/dump.json. `--resume` continues a dump only when
+//! the fingerprint is the same, and says which part changed when it is not; a new dump into a
+//! folder that holds one is refused unless `--force` replaces it.
+
+use std::path::Path;
+
+use super::{DumpOptions, fnv1a};
+use crate::backend::Session;
+use crate::error::{Error, Result};
+use crate::pixels::write_atomic;
+use crate::scene::animate::Animation;
+use crate::scene::{Prepared, Scene};
+
+const FILE: &str = "dump.json";
+
+/// The parts, each a hash or a name; compared part by part so a refusal can say what changed.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Fingerprint {
+    pub litmus: String,
+    pub scene: String,
+    pub meshes: String,
+    pub materials: String,
+    pub animation: String,
+    pub options: String,
+    pub device: String,
+}
+
+fn hex(bytes: &[u8]) -> String {
+    format!("{:016x}", fnv1a(bytes))
+}
+
+impl Fingerprint {
+    pub fn of(
+        scene: &Scene,
+        anim: &Animation,
+        base: &Prepared,
+        opts: &DumpOptions,
+        session: &Session,
+    ) -> Fingerprint {
+        // The folder the scene was read from decides nothing the meshes do not show.
+        let scene = Scene {
+            base_dir: Default::default(),
+            ..scene.clone()
+        };
+        let mut meshes = Vec::new();
+        for d in &base.draws {
+            meshes.extend_from_slice(bytemuck::cast_slice(&d.mesh.vertices));
+            meshes.extend_from_slice(bytemuck::cast_slice(&d.mesh.triangles));
+        }
+
+        let device = match session.context() {
+            Some(c) => format!("{} ({})", c.device_name(), c.report.driver),
+            None => session.device_name(),
+        };
+        Fingerprint {
+            litmus: env!("CARGO_PKG_VERSION").to_string(),
+            scene: hex(format!("{scene:?}").as_bytes()),
+            meshes: hex(&meshes),
+            materials: hex(format!("{:?}", base.materials).as_bytes()),
+            animation: hex(format!("{anim:?}").as_bytes()),
+            options: format!(
+                "{} frames, {}{}, {:?}",
+                opts.frames,
+                opts.format.ext(),
+                if opts.depth { " with depth" } else { "" },
+                opts.backend
+            ),
+            device,
+        }
+    }
+
+    /// The parts that differ from `old`, by name.
+    fn changed(&self, old: &Fingerprint) -> Vec<String> {
+        let pairs = [
+            ("the litmus version", &self.litmus, &old.litmus),
+            ("the scene", &self.scene, &old.scene),
+            ("the meshes", &self.meshes, &old.meshes),
+            (
+                "the materials (the scene's and the MTL files')",
+                &self.materials,
+                &old.materials,
+            ),
+            (
+                "the animation (orbits, sweeps)",
+                &self.animation,
+                &old.animation,
+            ),
+            ("the options", &self.options, &old.options),
+            ("the device", &self.device, &old.device),
+        ];
+        pairs
+            .iter()
+            .filter(|(_, a, b)| a != b)
+            .map(|(what, a, b)| {
+                if what.contains("options") || what.contains("device") || what.contains("version") {
+                    format!("{what} ({b} then, {a} now)")
+                } else {
+                    what.to_string()
+                }
+            })
+            .collect()
+    }
+
+    /// With `resume`: refuse unless the folder's fingerprint is this one. Then (re)write it.
+    pub fn check_and_write(&self, out: &Path, resume: bool) -> Result<()> {
+        let file = out.join(FILE);
+        if resume && out.join("frames.csv").exists() {
+            let old: Option<Fingerprint> = std::fs::read_to_string(&file)
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok());
+            let changed = match &old {
+                Some(old) => self.changed(old),
+                None => vec![format!(
+                    "unknown: {} is missing or unreadable",
+                    file.display()
+                )],
+            };
+            if !changed.is_empty() {
+                return Err(Error::input(format!(
+                    "--resume: the frames in {} were made from something else: {} changed; render them again with --force",
+                    out.display(),
+                    changed.join(", ")
+                )));
+            }
+        }
+        let text = serde_json::to_string_pretty(self).expect("JSON") + "\n";
+        write_atomic(&file, text.as_bytes())
+    }
+}
+
+/// Is `name` one of the files a dump writes?
+fn is_dump_file(name: &str) -> bool {
+    let frame = |prefix: &str| {
+        name.strip_prefix(prefix).is_some_and(|rest| {
+            rest.strip_suffix(".png")
+                .or_else(|| rest.strip_suffix(".exr"))
+                .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+        })
+    };
+    name == "frames.csv" || name == FILE || frame("frame_") || frame("depth_")
+}
+
+/// Make `out` this run's: a folder holding another dump is refused unless the run resumes it or
+/// `force` removes that dump's files (litmus's own: frames, depth, frames.csv, dump.json).
+pub fn claim_folder(out: &Path, resume: bool, force: bool) -> Result<()> {
+    let ours: Vec<std::path::PathBuf> = std::fs::read_dir(out)
+        .map(|d| {
+            d.flatten()
+                .filter(|e| e.file_name().to_str().is_some_and(is_dump_file))
+                .map(|e| e.path())
+                .collect()
+        })
+        .unwrap_or_default();
+    // frames.csv and dump.json without a frame: a run that stopped before its first frame,
+    // nothing to protect.
+    let frames = ours
+        .iter()
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("frame_") || n.starts_with("depth_"))
+        })
+        .count();
+    if ours.is_empty() || resume {
+        return Ok(());
+    }
+    if !force && frames > 0 {
+        return Err(Error::input(format!(
+            "--out {}: holds another dump ({frames} frame files); continue it with --resume, or replace it with --force",
+            out.display()
+        )));
+    }
+    for p in ours {
+        std::fs::remove_file(&p)
+            .map_err(|e| Error::runtime(format!("--force: cannot remove {}: {e}", p.display())))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn only_litmus_names_are_dump_files() {
+        for n in [
+            "frames.csv",
+            "dump.json",
+            "frame_007.png",
+            "depth_12.exr",
+            "frame_0.exr",
+        ] {
+            assert!(super::is_dump_file(n), "{n}");
+        }
+        for n in [
+            "frame_.png",
+            "frame_01.jpg",
+            "notes.txt",
+            "frame_1a.png",
+            "my_frame_1.png",
+        ] {
+            assert!(!super::is_dump_file(n), "{n}");
+        }
+    }
+}
