@@ -256,11 +256,8 @@ fn render_only_fps(
                 std::hint::black_box(r.collect(slot)?);
             }
             if i < frames {
-                let f = prepared.with_scene(&animate::apply(
-                    scene,
-                    anim,
-                    animate::frame_t(i, frames),
-                ))?;
+                let f =
+                    prepared.with_scene(&animate::apply(scene, anim, anim.frame_t(i, frames)))?;
                 r.submit(slot, &f)?;
             }
         }

@@ -442,14 +442,14 @@ struct Frames<'a> {
 
 impl Frames<'_> {
     fn at(&self, i: u64) -> Result<Prepared> {
-        let t = animate::frame_t(i, self.n);
+        let t = self.anim.frame_t(i, self.n);
         self.base
             .with_scene(&animate::apply(self.scene, self.anim, t))
     }
 
     /// The animated values of frame i, for its journal row.
     fn values(&self, i: u64) -> String {
-        Manifest::values(self.anim, animate::frame_t(i, self.n))
+        Manifest::values(self.anim, self.anim.frame_t(i, self.n))
     }
 }
 

@@ -664,3 +664,42 @@ fn a_dump_never_mixes_with_another_runs_frames() {
     );
     journal_matches_files(&dir.join("f"), false);
 }
+
+/// A whole turn loops by default: the last frame is a step before the first, not the first again;
+/// `--loop never` ends on the end state.
+#[test]
+fn a_full_orbit_loops_without_repeating_its_first_frame() {
+    let dir = setup("loop");
+    let degrees = |extra: &[&str], out: &str| -> Vec<String> {
+        let mut a = vec![
+            "dump", "s.toml", "--frames", "4", "--orbit", "360", "--out", out,
+        ];
+        a.extend(extra);
+        let o = litmus(&dir, &a);
+        assert!(o.status.success(), "{}", text(&o));
+        std::fs::read_to_string(dir.join(out).join("frames.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(degrees(&[], "auto"), ["0", "90", "180", "270"]);
+    assert_eq!(
+        degrees(&["--loop", "never"], "never"),
+        ["0", "120", "240", "360"]
+    );
+    assert_ne!(
+        std::fs::read(dir.join("auto/frame_3.png")).unwrap(),
+        std::fs::read(dir.join("auto/frame_0.png")).unwrap()
+    );
+    // A quarter turn is not a loop unless asked.
+    let mut a = vec![
+        "dump", "s.toml", "--frames", "4", "--orbit", "90", "--out", "q", "--loop", "always",
+    ];
+    let o = litmus(&dir, &a);
+    assert!(o.status.success(), "{}", text(&o));
+    a.clear();
+    let last = std::fs::read_to_string(dir.join("q/frames.csv")).unwrap();
+    assert!(last.trim_end().ends_with(",67.5"), "{last}");
+}

@@ -73,6 +73,12 @@ pub struct DumpArgs {
     /// Orbit light I this many degrees about the camera's target (axis Y); repeat for several.
     #[arg(long, value_name = "I:DEGREES", value_parser = parse_light_orbit)]
     light_orbit: Vec<(usize, f32)>,
+    /// Whether the run is a loop. A loop's end is exclusive (frame i of N at i/N), so the last
+    /// frame does not repeat the first and the sequence plays round without a stutter; otherwise
+    /// the last frame is the end state (i/(N-1)). auto: a loop when the run is only orbits of
+    /// whole turns (--orbit 360, 720, ...).
+    #[arg(long = "loop", value_enum, default_value = "auto", value_name = "WHEN")]
+    looped: LoopArg,
     /// No progress bar and no summary line.
     #[arg(long)]
     quiet: bool,
@@ -105,6 +111,13 @@ fn parse_axis(s: &str) -> std::result::Result<Vec3, String> {
     }
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum LoopArg {
+    Auto,
+    Always,
+    Never,
+}
+
 fn parse_light_orbit(s: &str) -> std::result::Result<(usize, f32), String> {
     let bad = || format!("expected I:DEGREES such as 0:90, found `{s}`");
     let (i, d) = s.split_once(':').ok_or_else(bad)?;
@@ -119,6 +132,11 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
     let scene = load_scene(a.scene.as_ref())?;
     let mut anim = scene.animation.clone();
     anim.sweeps.extend(a.sweep.iter().cloned());
+    anim.looped = match a.looped {
+        LoopArg::Auto => None,
+        LoopArg::Always => Some(true),
+        LoopArg::Never => Some(false),
+    };
     if let Some(deg) = a.orbit {
         anim.camera_orbit = Some(Orbit {
             axis: a.orbit_axis,

@@ -1,6 +1,8 @@
 //! Animation: what changes from frame to frame of a dump. A camera orbit, light orbits, and
 //! linear sweeps of any numeric scene value named by its path (docs/scene-format.md,
-//! "Animation"). Frame i of N is the scene at t = i / (N - 1).
+//! "Animation"). Frame i of N is the scene at t = i / (N - 1), its last frame the end state; a
+//! loop (by default: only orbits, each a whole number of turns) ends before it, t = i / N, so
+//! the last frame does not repeat the first and the sequence plays in a loop without a stutter.
 
 use glam::{Quat, Vec3};
 
@@ -29,9 +31,36 @@ pub struct Animation {
     /// (light index, orbit)
     pub light_orbits: Vec<(usize, Orbit)>,
     pub sweeps: Vec<Sweep>,
+    /// Whether the run is a loop with an exclusive end (None: `is_full_turn`).
+    pub looped: Option<bool>,
 }
 
 impl Animation {
+    /// Only orbits, each a whole, nonzero number of turns: the end state is the start state.
+    pub fn is_full_turn(&self) -> bool {
+        let whole = |o: &Orbit| o.degrees != 0.0 && (o.degrees / 360.0).fract() == 0.0;
+        let orbits: Vec<&Orbit> = self
+            .camera_orbit
+            .iter()
+            .chain(self.light_orbits.iter().map(|(_, o)| o))
+            .collect();
+        self.sweeps.is_empty() && !orbits.is_empty() && orbits.into_iter().all(whole)
+    }
+
+    /// Is the end exclusive (a loop)?
+    pub fn loops(&self) -> bool {
+        self.looped.unwrap_or_else(|| self.is_full_turn())
+    }
+
+    /// t of frame `i` of `n`: i / (n - 1), or for a loop i / n.
+    pub fn frame_t(&self, i: u64, n: u64) -> f32 {
+        if self.loops() {
+            (i as f64 / n.max(1) as f64) as f32
+        } else {
+            frame_t(i, n)
+        }
+    }
+
     pub fn is_empty(&self) -> bool {
         self.camera_orbit.is_none() && self.light_orbits.is_empty() && self.sweeps.is_empty()
     }
@@ -56,7 +85,7 @@ fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t
 }
 
-/// t of frame `i` of `n`.
+/// t of frame `i` of `n`, the last frame at t = 1 (see `Animation::frame_t` for loops).
 pub fn frame_t(i: u64, n: u64) -> f32 {
     if n <= 1 {
         0.0
@@ -387,6 +416,37 @@ mod tests {
         assert_eq!(frame_t(0, 10), 0.0);
         assert_eq!(frame_t(9, 10), 1.0);
         assert_eq!(frame_t(0, 1), 0.0);
+        // A whole turn loops: the last of 4 frames is at 270 degrees, not 360 again.
+        let turn = Animation {
+            camera_orbit: Some(Orbit {
+                axis: Vec3::Y,
+                degrees: 360.0,
+            }),
+            ..Animation::default()
+        };
+        let degrees: Vec<f32> = (0..4)
+            .map(|i| turn.values(turn.frame_t(i, 4))[0].1)
+            .collect();
+        assert_eq!(degrees, [0.0, 90.0, 180.0, 270.0]);
+        // Not a loop: a quarter turn, a sweep beside a turn, or asked not to.
+        let quarter = Animation {
+            camera_orbit: Some(Orbit {
+                axis: Vec3::Y,
+                degrees: 90.0,
+            }),
+            ..Animation::default()
+        };
+        assert_eq!(quarter.frame_t(3, 4), 1.0);
+        let swept = Animation {
+            sweeps: vec![parse_sweep("material.m.shininess=1:128").unwrap()],
+            ..turn.clone()
+        };
+        assert_eq!(swept.frame_t(3, 4), 1.0);
+        let no = Animation {
+            looped: Some(false),
+            ..turn.clone()
+        };
+        assert_eq!(no.frame_t(3, 4), 1.0);
     }
 
     #[test]
