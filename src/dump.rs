@@ -135,6 +135,22 @@ pub fn encode_exr(data: &[f32], width: u32, height: u32, channels: usize) -> Res
     Ok(out.into_inner())
 }
 
+/// A depth buffer as OpenEXR with one float channel, `Z` (OpenEXR's name for depth).
+pub fn encode_exr_depth(depth: &[f32], width: u32, height: u32) -> Result<Vec<u8>> {
+    use exr::prelude::{Image, SpecificChannels, Vec2, WritableImage};
+    let w = width as usize;
+    let pixels = SpecificChannels::build()
+        .with_channel("Z")
+        .with_pixel_fn(|p: Vec2<usize>| (depth[p.1 * w + p.0],));
+    let image = Image::from_channels((w, height as usize), pixels);
+    let mut out = std::io::Cursor::new(Vec::new());
+    image
+        .write()
+        .to_buffered(&mut out)
+        .map_err(|e| Error::runtime(format!("EXR encoding failed: {e}")))?;
+    Ok(out.into_inner())
+}
+
 /// One manifest row.
 #[derive(Clone, Debug, PartialEq)]
 struct Row {
@@ -188,12 +204,7 @@ fn write_frame(out: &Path, frames: u64, format: Format, job: &Job, values: &str)
         let dname = frame_name("depth", job.index, frames, format.ext());
         let bytes = match format {
             Format::Png => encode_depth_png(d, w, h)?,
-            Format::Exr => encode_exr(
-                &d.iter().flat_map(|&z| [z, z, z]).collect::<Vec<f32>>(),
-                w,
-                h,
-                3,
-            )?,
+            Format::Exr => encode_exr_depth(d, w, h)?,
         };
         write_complete(&out.join(&dname), &bytes)?;
         line += &format!(",{dname},{:016x}", fnv1a(&bytes));
@@ -262,6 +273,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         .filter(|i| !done.contains_key(i))
         .collect();
     let skipped = (selected.len() - todo.len()) as u64;
+    note_size(scene, opts, todo.len() as u64);
     let base = crate::scene::prepare(scene)?;
     let frames = Frames {
         scene,
@@ -320,6 +332,55 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         gpu_stats: totals.gpu,
         cpu_stats: totals.cpu,
     })
+}
+
+/// Before a large dump, say how much it may write: its frames' uncompressed sizes, an upper
+/// bound (PNG compresses; EXR is stored so), from 512 MiB on.
+fn note_size(scene: &Scene, opts: &DumpOptions, frames: u64) {
+    let bytes = size_bound(
+        (scene.image.width, scene.image.height),
+        opts.format,
+        opts.depth,
+        frames,
+    );
+    if bytes >= 512 << 20 && opts.progress != Progress::Quiet {
+        eprintln!(
+            "litmus: note: this dump writes up to {} ({frames} frames of {}x{} {}{}, uncompressed)",
+            crate::render::gib(bytes),
+            scene.image.width,
+            scene.image.height,
+            opts.format.ext().to_uppercase(),
+            if opts.depth { " with depth" } else { "" }
+        );
+    }
+}
+
+/// Bytes `frames` frames of `size` take uncompressed: RGBA8 PNG (and 16-bit depth), or RGBA32F
+/// EXR (and one f32 channel of depth).
+fn size_bound(size: (u32, u32), format: Format, depth: bool, frames: u64) -> u64 {
+    let px = size.0 as u64 * size.1 as u64;
+    let (color, z) = match format {
+        Format::Png => (4, 2),
+        Format::Exr => (16, 4),
+    };
+    frames * px * (color + if depth { z } else { 0 })
+}
+
+#[cfg(test)]
+mod size_tests {
+    #[test]
+    fn the_size_bound_counts_each_frame_and_its_depth() {
+        use super::{Format, size_bound};
+        // The README's 240-frame EXR example: 1024x768, RGBA f32 and one f32 depth channel.
+        assert_eq!(
+            size_bound((1024, 768), Format::Exr, true, 240),
+            240 * 786_432 * 20
+        );
+        assert_eq!(
+            size_bound((640, 480), Format::Png, false, 10),
+            10 * 307_200 * 4
+        );
+    }
 }
 
 /// Input errors before anything is touched: frame count, range, animated lights and sweep

@@ -111,7 +111,8 @@ pub fn memory_budget(max: Option<u64>) -> (u64, &'static str) {
     }
 }
 
-fn gib(b: u64) -> String {
+/// A byte count in GiB, one decimal.
+pub fn gib(b: u64) -> String {
     format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64)
 }
 

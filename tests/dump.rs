@@ -519,15 +519,19 @@ fn exr_frames_hold_the_unclamped_lighting_model() {
             );
         }
         assert_eq!(px[3], 1.0);
-        let d = image::open(dir.join(&out).join("depth_0.exr"))
-            .unwrap()
-            .to_rgb32f();
+        // Depth: one float channel, Z.
+        let d = exr::prelude::read_first_flat_layer_from_file(dir.join(&out).join("depth_0.exr"))
+            .unwrap();
+        let channels = &d.layer_data.channel_data.list;
+        assert_eq!(channels.len(), 1, "one channel");
+        assert_eq!(channels[0].name.to_string(), "Z");
+        let exr::prelude::FlatSamples::F32(z) = &channels[0].sample_data else {
+            panic!("depth is not f32");
+        };
+        let width = d.layer_data.size.width();
         // Eye at z = 5, near 0.1, far 100: (5 - 0.1) / 99.9.
-        assert!(
-            (d.get_pixel(16, 16).0[0] - 4.9 / 99.9).abs() < 1e-5,
-            "{backend}: depth {}",
-            d.get_pixel(16, 16).0[0]
-        );
+        let at = z[16 * width + 16];
+        assert!((at - 4.9 / 99.9).abs() < 1e-5, "{backend}: depth {at}");
     }
 }
 

@@ -40,7 +40,8 @@ pub struct DumpArgs {
     /// rendered to a float color target, for HDR analysis.
     #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
     format: String,
-    /// Also write each frame's depth buffer: a 16-bit PNG (0 = near, 65535 = far) or a float EXR.
+    /// Also write each frame's depth buffer: a 16-bit PNG (0 = near, 65535 = far) or a float EXR
+    /// with one channel, Z.
     #[arg(long)]
     depth: bool,
     /// Which implementation renders.
