@@ -901,3 +901,50 @@ fn output_folders_are_made_when_missing() {
         stderr(&o)
     );
 }
+
+/// `litmus lint` checks scene files without rendering: valid ones say what they hold (with the
+/// warnings a render gives), a bad one exits 2 naming its line, and nothing is written.
+#[test]
+fn lint_validates_scene_files_without_rendering() {
+    let dir = temp_dir("lint");
+    std::fs::write(dir.join("cube.toml"), "[[object]]\nmesh = { cube = {} }\n").unwrap();
+    std::fs::write(dir.join("bad.toml"), "[image]\nwidth = -3\n").unwrap();
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
+    let o = litmus(&dir, &["lint", example.to_str().unwrap(), "cube.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("default.toml: ok (5 objects, 14604 triangles, 2 lights)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("cube.toml: ok (1 object, 12 triangles, 0 lights)"),
+        "{out}"
+    );
+    assert!(
+        stderr(&o).starts_with("litmus: warning: cube.toml: no [[light]]"),
+        "{}",
+        stderr(&o)
+    );
+    let o = litmus(&dir, &["lint", "bad.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).starts_with("litmus: error: bad.toml:2:9: image.width"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(stderr(&o).lines().count(), 1);
+    let o = litmus(&dir, &["lint", "cube.toml", "bad.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("1 of 2 scene files have errors: bad.toml"),
+        "{}",
+        stderr(&o)
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["bad.toml", "cube.toml"], "lint writes nothing");
+}

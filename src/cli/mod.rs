@@ -200,6 +200,10 @@ enum Command {
     Dump(dump::DumpArgs),
     /// Render the lecture's figures as labeled contact sheets with an index.html.
     Gallery(GalleryArgs),
+    /// Check scene files without rendering: syntax, keys, ranges, meshes and MTL files, with
+    /// the warnings a render would give. No device is opened (its limits are checked when
+    /// rendering). Exit 0 when every file is valid, 2 otherwise.
+    Lint(LintArgs),
     /// Run the conformance suite: named cases on the device and the CPU model, CTS-style
     /// compares, deqp-runner-style statuses, baselines and outputs (`conform merge` for shards).
     Conform(conform::ConformArgs),
@@ -218,6 +222,7 @@ impl Command {
             Command::Check(_) => "check",
             Command::Dump(_) => "dump",
             Command::Gallery(_) => "gallery",
+            Command::Lint(_) => "lint",
             Command::Conform(_) => "conform",
             Command::ConformWorker(_) => "conform-worker",
         }
@@ -254,6 +259,46 @@ struct RenderArgs {
     /// Print nothing on success (errors and warnings still go to stderr).
     #[arg(long, short)]
     quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct LintArgs {
+    /// Scene files (TOML; `-` reads one from stdin).
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+}
+
+/// `litmus lint`: each file loaded and prepared as a render would, nothing rendered or written.
+fn lint(a: &LintArgs) -> Result<()> {
+    let mut bad = Vec::new();
+    for p in &a.scenes {
+        let checked = load_scene(Some(p)).and_then(|s| Ok((scene::prepare(&s)?, s)));
+        match checked {
+            Ok((prepared, s)) => println!(
+                "{}: ok ({}, {}, {})",
+                p.display(),
+                count(s.objects.len(), "object"),
+                count(prepared.triangle_count(), "triangle"),
+                count(s.lights.len(), "light")
+            ),
+            // One file: its error is the command's. Several: each printed, then a summary.
+            Err(e) if a.scenes.len() == 1 => return Err(e),
+            Err(e) => {
+                eprintln!("litmus: error: {e}");
+                bad.push(p.display().to_string());
+            }
+        }
+    }
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::input(format!(
+            "{} of {} scene files have errors: {}",
+            bad.len(),
+            a.scenes.len(),
+            bad.join(", ")
+        )))
+    }
 }
 
 #[derive(Args, Debug)]
@@ -433,6 +478,7 @@ pub fn main() -> i32 {
         Some(Command::Conform(ref a)) => conform::run(a, &cli.gpu),
         Some(Command::Dump(ref a)) => dump::run(a, &cli.gpu.options()),
         Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
+        Some(Command::Lint(ref a)) => lint(a),
         Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
     });
     match result {
