@@ -200,9 +200,11 @@ enum Command {
     Dump(dump::DumpArgs),
     /// Render the lecture's figures as labeled contact sheets with an index.html.
     Gallery(GalleryArgs),
-    /// Check scene files without rendering: syntax, keys, ranges, meshes and MTL files, with
-    /// the warnings a render would give. No device is opened (its limits are checked when
-    /// rendering). Exit 0 when every file is valid, 2 otherwise.
+    /// Check scene files without rendering (exit 2 on an error).
+    ///
+    /// Syntax, keys, ranges, meshes and MTL files, with the warnings a render would give. No
+    /// device is opened (its limits are checked when rendering). Exit 0 when every file is
+    /// valid, 2 otherwise.
     Lint(LintArgs),
     /// Run the conformance suite: named cases on the device and the CPU model, CTS-style
     /// compares, deqp-runner-style statuses, baselines and outputs (`conform merge` for shards).
