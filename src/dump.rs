@@ -95,12 +95,8 @@ pub fn frame_name(prefix: &str, i: u64, frames: u64, ext: &str) -> String {
     format!("{prefix}_{i:0width$}.{ext}")
 }
 
-/// FNV-1a, 64 bits: the manifest's content fingerprint (not a cryptographic hash).
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
+/// The manifest's content fingerprint of a file.
+pub use crate::pixels::fnv1a;
 
 /// A 16-bit grayscale PNG of depth in [0, 1] (0 near, 65535 the far plane / background).
 pub fn encode_depth_png(depth: &[f32], width: u32, height: u32) -> Result<Vec<u8>> {

@@ -109,6 +109,14 @@ impl Rgba8 {
     }
 }
 
+/// FNV-1a, 64 bits: a content fingerprint for files litmus writes and checks (frame manifests,
+/// the pipeline cache), not a cryptographic hash.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
 /// Write `bytes` to `path` through a temporary file in the same directory and a rename, the
 /// data synced to disk before the rename: the file is there whole or not at all, even after a
 /// power cut.

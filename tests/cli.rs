@@ -941,10 +941,9 @@ fn lint_validates_scene_files_without_rendering() {
         "{}",
         stderr(&o)
     );
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    assert_eq!(names, ["bad.toml", "cube.toml"], "lint writes nothing");
+    assert_eq!(
+        files_in(&dir),
+        ["bad.toml", "cube.toml"],
+        "lint writes nothing"
+    );
 }

@@ -73,32 +73,32 @@ impl Fingerprint {
 
     /// The parts that differ from `old`, by name.
     fn changed(&self, old: &Fingerprint) -> Vec<String> {
-        let pairs = [
-            ("the litmus version", &self.litmus, &old.litmus),
-            ("the scene", &self.scene, &old.scene),
-            ("the meshes", &self.meshes, &old.meshes),
+        // (what, now, then, shown): hashes are named alone, names and versions shown.
+        let parts = [
+            ("the litmus version", &self.litmus, &old.litmus, true),
+            ("the scene", &self.scene, &old.scene, false),
+            ("the meshes", &self.meshes, &old.meshes, false),
             (
                 "the materials (the scene's and the MTL files')",
                 &self.materials,
                 &old.materials,
+                false,
             ),
             (
                 "the animation (orbits, sweeps)",
                 &self.animation,
                 &old.animation,
+                false,
             ),
-            ("the options", &self.options, &old.options),
-            ("the device", &self.device, &old.device),
+            ("the options", &self.options, &old.options, true),
+            ("the device", &self.device, &old.device, true),
         ];
-        pairs
+        parts
             .iter()
-            .filter(|(_, a, b)| a != b)
-            .map(|(what, a, b)| {
-                if what.contains("options") || what.contains("device") || what.contains("version") {
-                    format!("{what} ({b} then, {a} now)")
-                } else {
-                    what.to_string()
-                }
+            .filter(|(_, now, then, _)| now != then)
+            .map(|(what, now, then, shown)| match shown {
+                true => format!("{what} ({then} then, {now} now)"),
+                false => what.to_string(),
             })
             .collect()
     }

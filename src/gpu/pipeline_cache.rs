@@ -21,6 +21,7 @@ use ash::vk;
 
 use super::device::DeviceReport;
 use super::trace::h;
+use crate::pixels::{fnv1a, write_complete};
 
 const MAGIC: &[u8; 8] = b"LITMUSPC";
 const FORMAT: u32 = 1;
@@ -51,12 +52,6 @@ pub fn file_for(dir: &Path, report: &DeviceReport) -> PathBuf {
         "pipelines-{:04x}-{:04x}-{uuid}.bin",
         report.vendor_id, report.device_id
     ))
-}
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
 }
 
 /// The file's bytes for the driver's `blob`.
@@ -208,7 +203,13 @@ impl PipelineCache {
         let Some(data) = self.data(device) else {
             return;
         };
-        if let Err(e) = write_atomically(&self.file, &wrap(&data)) {
+        // Complete or absent, through a temporary file and a rename; not synced: a cache
+        // lost to a power cut costs a compile, and a damaged one is caught by its checksum.
+        let dir = self.file.parent().unwrap_or(Path::new("."));
+        let written = std::fs::create_dir_all(dir)
+            .map_err(|e| e.to_string())
+            .and_then(|()| write_complete(&self.file, &wrap(&data)).map_err(|e| e.to_string()));
+        if let Err(e) = written {
             log::warn!("pipeline cache {}: not saved: {e}", self.file.display());
         }
     }
@@ -218,22 +219,6 @@ impl PipelineCache {
         unsafe { device.destroy_pipeline_cache(self.raw, None) };
         self.raw = vk::PipelineCache::null();
     }
-}
-
-/// `bytes` into `file` through a temporary file in the same folder and a rename.
-fn write_atomically(file: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = file.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        file.file_name().and_then(|n| n.to_str()).unwrap_or("cache"),
-        std::process::id()
-    ));
-    let result = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, file));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 #[cfg(test)]
