@@ -11,6 +11,9 @@
 //! hash, so a file a power cut emptied is rendered again.
 
 mod fingerprint;
+mod merge;
+
+pub use merge::merge;
 
 use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
@@ -95,8 +98,34 @@ pub fn frame_name(prefix: &str, i: u64, frames: u64, ext: &str) -> String {
     format!("{prefix}_{i:0width$}.{ext}")
 }
 
-/// The manifest's content fingerprint of a file.
 pub use crate::pixels::fnv1a;
+
+/// A file's SHA-256 in hex, as frames.csv and SHA256SUMS hold it (so `sha256sum -c` checks a dump).
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    let digest = sha2::Sha256::digest(bytes);
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SHA256SUMS: every file frames.csv lists, in `sha256sum`'s format (hash, two spaces, name),
+/// sorted by name.
+fn write_sums(out: &Path, header: &str, rows: &BTreeMap<u64, String>) -> Result<()> {
+    let depth = header.contains(",depth_file,");
+    let mut sums: Vec<(String, String)> = Vec::new();
+    for line in rows.values() {
+        let f: Vec<&str> = line.split(',').collect();
+        sums.push((f[1].to_string(), f[2].to_string()));
+        if depth {
+            sums.push((f[3].to_string(), f[4].to_string()));
+        }
+    }
+    sums.sort();
+    let text: String = sums.iter().map(|(n, h)| format!("{h}  {n}\n")).collect();
+    write_atomic(&out.join(SUMS), text.as_bytes())
+}
+
+/// The checksum file beside frames.csv.
+pub const SUMS: &str = "SHA256SUMS";
 
 /// A 16-bit grayscale PNG of depth in [0, 1] (0 near, 65535 the far plane / background).
 pub fn encode_depth_png(depth: &[f32], width: u32, height: u32) -> Result<Vec<u8>> {
@@ -159,9 +188,9 @@ struct Manifest;
 
 impl Manifest {
     fn header(anim: &Animation, depth: bool) -> String {
-        let mut h = String::from("index,file,hash");
+        let mut h = String::from("index,file,sha256");
         if depth {
-            h += ",depth_file,depth_hash";
+            h += ",depth_file,depth_sha256";
         }
         for (name, _) in anim.values(0.0) {
             h += &format!(",{name}");
@@ -195,7 +224,7 @@ fn write_frame(out: &Path, frames: u64, format: Format, job: &Job, values: &str)
         _ => job.image.encode_png()?,
     };
     write_complete(&out.join(&name), &bytes)?;
-    let mut line = format!("{},{name},{:016x}", job.index, fnv1a(&bytes));
+    let mut line = format!("{},{name},{}", job.index, sha256_hex(&bytes));
     if let Some(d) = &job.depth {
         let dname = frame_name("depth", job.index, frames, format.ext());
         let bytes = match format {
@@ -203,7 +232,7 @@ fn write_frame(out: &Path, frames: u64, format: Format, job: &Job, values: &str)
             Format::Exr => encode_exr_depth(d, w, h)?,
         };
         write_complete(&out.join(&dname), &bytes)?;
-        line += &format!(",{dname},{:016x}", fnv1a(&bytes));
+        line += &format!(",{dname},{}", sha256_hex(&bytes));
     }
     line += values;
     Ok(Row {
@@ -213,7 +242,7 @@ fn write_frame(out: &Path, frames: u64, format: Format, job: &Job, values: &str)
 }
 
 /// Rows of an existing manifest whose files are complete and match (for --resume).
-fn valid_rows(out: &Path, header: &str) -> BTreeMap<u64, String> {
+pub(crate) fn valid_rows(out: &Path, header: &str) -> BTreeMap<u64, String> {
     let mut rows = BTreeMap::new();
     let Ok(text) = std::fs::read_to_string(out.join("frames.csv")) else {
         return rows;
@@ -233,8 +262,7 @@ fn valid_rows(out: &Path, header: &str) -> BTreeMap<u64, String> {
         };
         let file_ok = |name: &str, hash: &str| {
             !name.contains('/')
-                && std::fs::read(out.join(name))
-                    .is_ok_and(|b| format!("{:016x}", fnv1a(&b)) == hash)
+                && std::fs::read(out.join(name)).is_ok_and(|b| sha256_hex(&b) == hash)
         };
         if !file_ok(f[1], f[2]) || (header.contains(",depth_file,") && !file_ok(f[3], f[4])) {
             continue;
@@ -314,13 +342,14 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     })?;
     bar.finish();
     // The final manifest: every completed frame, sorted by index.
-    let mut text = header;
+    let mut text = header.clone();
     text.push('\n');
     for line in done.values() {
         text += line;
         text.push('\n');
     }
     write_atomic(&manifest_path, text.as_bytes())?;
+    write_sums(out, &header, &done)?;
     Ok(DumpReport {
         rendered: todo.len() as u64,
         skipped,

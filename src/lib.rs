@@ -22,6 +22,7 @@ pub mod pixels;
 pub mod profile;
 pub mod render;
 pub mod scene;
+pub mod shard;
 pub mod stats;
 
 pub use error::{Error, Result};

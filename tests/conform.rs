@@ -10,7 +10,27 @@ use std::process::{Command, Output};
 use common::temp_dir;
 
 fn conform(dir: &Path, args: &[&str], selftest: bool) -> Output {
+    conform_env(dir, args, selftest, &[])
+}
+
+/// The shard variables of the job engines (GitLab, Kubernetes, Slurm), removed unless given.
+const ENGINE_VARS: [&str; 8] = [
+    "CI_NODE_INDEX",
+    "CI_NODE_TOTAL",
+    "JOB_COMPLETION_INDEX",
+    "SLURM_ARRAY_JOB_ID",
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_MAX",
+];
+
+fn conform_env(dir: &Path, args: &[&str], selftest: bool, env: &[(&str, &str)]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    for v in ENGINE_VARS {
+        c.env_remove(v);
+    }
+    c.envs(env.iter().copied());
     c.arg("conform")
         .args(args)
         .current_dir(dir)
@@ -376,23 +396,66 @@ fn merged_shards_equal_a_full_run() {
         "--filter",
         "litmus.raster.size.*",
     ];
-    let run = |out: &str, extra: &[&str]| {
+    let run = |out: &str, extra: &[&str], env: &[(&str, &str)]| {
         let mut a: Vec<&str> = filters.to_vec();
         a.extend(["--images", "all", "--out", out]);
         a.extend(extra);
-        conform(&dir, &a, true)
+        conform_env(&dir, &a, true, env)
     };
-    assert_eq!(run("full", &[]).status.code(), Some(1));
-    for k in ["1/3", "2/3", "3/3"] {
-        let o = run(&format!("shard{}", &k[..1]), &["--shard", k]);
+    assert_eq!(run("full", &[], &[]).status.code(), Some(1));
+    // Each shard as a job engine starts it, `--shard auto` reading its variables; the outputs in
+    // nested folders, as CI artifacts arrive.
+    type Vars<'a> = &'a [(&'a str, &'a str)];
+    let engines: [(&str, &str, Vars); 3] = [
+        (
+            "artifacts/gitlab/shard1",
+            "auto",
+            &[("CI_NODE_INDEX", "1"), ("CI_NODE_TOTAL", "3")],
+        ),
+        (
+            "artifacts/k8s/pod-1/shard2",
+            "auto/3",
+            &[("JOB_COMPLETION_INDEX", "1")],
+        ),
+        (
+            "artifacts/slurm/shard3",
+            "auto",
+            &[
+                ("SLURM_ARRAY_JOB_ID", "41"),
+                ("SLURM_ARRAY_TASK_ID", "7"),
+                ("SLURM_ARRAY_TASK_MIN", "5"),
+                ("SLURM_ARRAY_TASK_MAX", "7"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ],
+        ),
+    ];
+    for (k, (out, shard, env)) in engines.iter().enumerate() {
+        let o = run(out, &["--shard", shard], env);
         assert!(
             o.status.code() == Some(0) || o.status.code() == Some(1),
             "{}",
             text(&o)
         );
+        let said = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            said.contains(&format!("--shard auto: shard {}/3 from the", k + 1)),
+            "{said}"
+        );
     }
-    let shards: Vec<usize> = (1..=3)
-        .map(|k| statuses(&dir.join(format!("shard{k}"))).len())
+    // Partly set or missing variables: refused before anything is written.
+    for (env, expect) in [
+        (&[("CI_NODE_INDEX", "2")][..], "CI_NODE_TOTAL is not"),
+        (&[("JOB_COMPLETION_INDEX", "0")][..], "auto/N"),
+        (&[][..], "no job engine"),
+    ] {
+        let o = run("refused", &["--shard", "auto"], env);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        assert!(text(&o).contains(expect), "{}", text(&o));
+        assert!(!dir.join("refused").exists());
+    }
+    let shards: Vec<usize> = engines
+        .iter()
+        .map(|(out, _, _)| statuses(&dir.join(out)).len())
         .collect();
     let full = statuses(&dir.join("full"));
     assert_eq!(
@@ -402,7 +465,7 @@ fn merged_shards_equal_a_full_run() {
     );
     assert!(shards.iter().all(|&n| n > 0));
     let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
-        .args(["conform", "merge", "merged", "shard1", "shard2", "shard3"])
+        .args(["conform", "merge", "merged", "artifacts"])
         .current_dir(&dir)
         .output()
         .unwrap();

@@ -74,7 +74,7 @@ fn journal_matches_files(out: &Path, killed: bool) -> usize {
             .unwrap_or_else(|e| panic!("frames.csv lists {} but: {e}", f[1]));
         assert_eq!(
             f[2],
-            format!("{:016x}", litmus::dump::fnv1a(&bytes)),
+            litmus::dump::sha256_hex(&bytes),
             "{} does not hash to its row",
             f[1]
         );
@@ -119,23 +119,35 @@ fn frames_are_named_by_the_count_and_listed_in_the_manifest() {
     let mut expected: Vec<String> = (0..12).map(|i| format!("frame_{i:02}.png")).collect();
     expected.push("frames.csv".into());
     expected.push("dump.json".into());
+    expected.push("SHA256SUMS".into());
     expected.sort();
     assert_eq!(files(&dir.join("out")), expected);
     let manifest = std::fs::read_to_string(dir.join("out/frames.csv")).unwrap();
     let lines: Vec<&str> = manifest.lines().collect();
-    assert_eq!(lines[0], "index,file,hash,camera_orbit_degrees");
+    assert_eq!(lines[0], "index,file,sha256,camera_orbit_degrees");
     assert_eq!(lines.len(), 13);
     assert!(lines[1].starts_with("0,frame_00.png,") && lines[1].ends_with(",0"));
     assert!(lines[12].starts_with("11,frame_11.png,") && lines[12].ends_with(",90"));
-    // The hash column is the FNV-1a of the file.
+    // The hash column is the file's SHA-256, and SHA256SUMS lists them so coreutils' sha256sum
+    // checks the folder (and notices a changed frame).
     let hash = lines[5].split(',').nth(2).unwrap();
-    assert_eq!(
-        hash,
-        format!(
-            "{:016x}",
-            litmus::dump::fnv1a(&std::fs::read(dir.join("out/frame_04.png")).unwrap())
-        )
-    );
+    let sums = std::fs::read_to_string(dir.join("out/SHA256SUMS")).unwrap();
+    assert_eq!(sums.lines().count(), 12);
+    assert!(sums.contains(&format!("{hash}  frame_04.png\n")), "{sums}");
+    let check = |what: &str| {
+        Command::new("sha256sum")
+            .args(["-c", "--quiet", "SHA256SUMS"])
+            .current_dir(dir.join("out"))
+            .output()
+            .unwrap_or_else(|e| panic!("sha256sum ({what}): {e}"))
+    };
+    assert!(check("as written").status.success());
+    let frame = std::fs::read(dir.join("out/frame_04.png")).unwrap();
+    std::fs::write(dir.join("out/frame_04.png"), &frame[..frame.len() - 1]).unwrap();
+    let o2 = check("one frame cut short");
+    assert!(!o2.status.success());
+    assert!(String::from_utf8_lossy(&o2.stdout).contains("frame_04.png: FAILED"));
+    std::fs::write(dir.join("out/frame_04.png"), &frame).unwrap();
     assert!(String::from_utf8_lossy(&o.stdout).contains("12 frames written"));
     // 100 frames: three digits.
     let o = litmus(
@@ -147,7 +159,13 @@ fn frames_are_named_by_the_count_and_listed_in_the_manifest() {
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(
         files(&dir.join("wide")),
-        ["dump.json", "frame_098.png", "frame_099.png", "frames.csv"]
+        [
+            "SHA256SUMS",
+            "dump.json",
+            "frame_098.png",
+            "frame_099.png",
+            "frames.csv"
+        ]
     );
     assert_eq!(o.stdout.len(), 0, "--quiet prints nothing");
 }
@@ -299,7 +317,7 @@ fn sweep_endpoints_and_orbit_start_equal_single_renders() {
         );
     }
     let manifest = std::fs::read_to_string(dir.join("sw/frames.csv")).unwrap();
-    assert!(manifest.starts_with("index,file,hash,material.m.shininess,object.1.rotate.1\n"));
+    assert!(manifest.starts_with("index,file,sha256,material.m.shininess,object.1.rotate.1\n"));
     assert!(manifest.contains(",64.5,45\n"), "{manifest}");
     let o = litmus(
         &dir,
@@ -372,9 +390,67 @@ fn ranges_and_shards_together_equal_the_whole() {
         rows[1..].sort_by_key(|r| r.split(',').next().unwrap().parse::<u64>().unwrap());
         assert_eq!(rows, whole_rows, "{pieces:?}");
     }
+    // `dump merge` joins the parts into the whole dump's folder, byte for byte; the shards
+    // from nested folders (CI artifacts), started as a Slurm array starts them (--shard auto).
+    for k in 0..3u64 {
+        let id = (k + 4).to_string();
+        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+            .args(["dump", "s.toml", "--frames", "10", "--light-orbit", "0:180"])
+            .args(["--backend", "cpu", "--shard", "auto", "--quiet", "--out"])
+            .arg(format!("arts/task-{id}/frames"))
+            .env("SLURM_ARRAY_JOB_ID", "9")
+            .env("SLURM_ARRAY_TASK_ID", &id)
+            .env("SLURM_ARRAY_TASK_MIN", "4")
+            .env("SLURM_ARRAY_TASK_MAX", "6")
+            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+        same_dirs(
+            &dir.join(format!("arts/task-{id}/frames")),
+            &dir.join(format!("s{}", k + 1)),
+        );
+    }
+    for (out, parts) in [("m1", vec!["all", "b"]), ("m2", vec!["arts"])] {
+        let mut a = vec!["dump", "merge", out];
+        a.extend(parts);
+        let o = litmus(&dir, &a);
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(String::from_utf8_lossy(&o.stdout).contains(": 10 frames merged from"));
+        same_dirs(&dir.join(out), &dir.join("whole"));
+    }
+    // Refused, OUT not made: a frame in no part; parts of different dumps; a part's frame spoilt.
+    let o = litmus(&dir, &["dump", "merge", "r1", "s1", "s3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("3 of 10 frames are in no part (frames 1, 4, 7)"),
+        "{}",
+        text(&o)
+    );
+    run("other", &["--shard", "2/3", "--orbit", "10"]);
+    let o = litmus(&dir, &["dump", "merge", "r2", "s1", "other", "s3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("are parts of different dumps: the animation"),
+        "{}",
+        text(&o)
+    );
+    std::fs::write(dir.join("s2/frame_04.png"), b"not a png").unwrap();
+    let o = litmus(&dir, &["dump", "merge", "r3", "s1", "s2", "s3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o).contains("1 of its 3 frames are missing or do not match"),
+        "{}",
+        text(&o)
+    );
+    for r in ["r1", "r2", "r3"] {
+        assert!(!dir.join(r).exists(), "{r}");
+    }
     assert_eq!(
         files(&dir.join("s2")),
         [
+            "SHA256SUMS",
             "dump.json",
             "frame_01.png",
             "frame_04.png",
@@ -504,7 +580,13 @@ fn exr_frames_hold_the_unclamped_lighting_model() {
         assert!(o.status.success(), "{}", text(&o));
         assert_eq!(
             files(&dir.join(&out)),
-            ["depth_0.exr", "dump.json", "frame_0.exr", "frames.csv"]
+            [
+                "SHA256SUMS",
+                "depth_0.exr",
+                "dump.json",
+                "frame_0.exr",
+                "frames.csv"
+            ]
         );
         let img = image::open(dir.join(&out).join("frame_0.exr"))
             .unwrap()

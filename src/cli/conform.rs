@@ -47,9 +47,11 @@ pub struct ConformArgs {
     /// Worker processes running at once. Default: the number of cores.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
     jobs: Option<u32>,
-    /// Run the K-th of N deterministic slices of the (filtered) case list, e.g. 2/4.
-    #[arg(long, value_name = "K/N", value_parser = super::parse_shard::<usize>)]
-    shard: Option<(usize, usize)>,
+    /// Run the K-th of N deterministic slices of the (filtered) case list, e.g. 2/4. `auto`
+    /// takes K and N from the job engine: GitLab `parallel:`, a Slurm job array, or a
+    /// Kubernetes Indexed Job (`auto/N`, N = its completions). See docs/conformance.md.
+    #[arg(long, value_name = "K/N|auto", value_parser = crate::shard::parse)]
+    shard: Option<crate::shard::ShardArg>,
     /// Expected failures, in deqp-runner's failures.csv format (`case,Status` per line).
     #[arg(long, value_name = "FILE")]
     baseline: Option<PathBuf>,
@@ -76,7 +78,8 @@ enum MergeCommand {
     Merge {
         /// Output directory for the merged results.
         out: PathBuf,
-        /// Shard output directories.
+        /// Shard output directories, or folders holding them (searched below, as CI
+        /// artifacts arrive).
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
     },
@@ -130,7 +133,12 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
             a.timeout
         )));
     }
-    let selected = runner::select(&a.filter, a.shard)?;
+    let shard = a
+        .shard
+        .map(crate::shard::resolve)
+        .transpose()?
+        .map(|(k, n)| (k as usize, n as usize));
+    let selected = runner::select(&a.filter, shard)?;
     if a.list {
         for c in &selected {
             println!("{}", c.name);
@@ -143,7 +151,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
             .jobs
             .map(|j| j as usize)
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get())),
-        shard: a.shard,
+        shard,
         baseline: a.baseline.clone(),
         timeout: Duration::from_secs_f64(a.timeout),
         images: ImageMode::parse(&a.images).expect("clap checked"),

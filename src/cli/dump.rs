@@ -12,7 +12,10 @@ use crate::error::{Error, Result};
 use crate::scene::animate::{Orbit, Sweep, parse_sweep};
 
 #[derive(Args, Debug)]
-#[command(after_help = "\
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    after_help = "\
 Animation comes from the scene's [animation] table (docs/scene-format.md) and from these options;
 frame i of N takes the values at t = i / (N - 1). Sweep paths name any numeric scene value:
   material.NAME.shininess   material.NAME.diffuse.0   light.1.cutoff   light.1.position.2
@@ -26,16 +29,19 @@ is in frames.csv only once its file is. --resume skips frames whose files match 
 Examples:
   litmus dump examples/default.toml --frames 120 --orbit 360 --out orbit
   litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --sweep light.1.cutoff=5:60 --out sweep
-  litmus dump scene.toml --frames 10000 --shard 2/8 --out part2      (frames 1, 9, 17, ...)")]
+  litmus dump scene.toml --frames 10000 --shard 2/8 --out part2      (frames 1, 9, 17, ...)"
+)]
 pub struct DumpArgs {
+    #[command(subcommand)]
+    merge: Option<MergeCommand>,
     /// Scene file (TOML). Default: the built-in scene.
     scene: Option<PathBuf>,
     /// Number of frames in the whole sequence. Default: the scene's animation.frames.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     frames: Option<u64>,
     /// Output directory (created if missing).
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
+    #[arg(long, value_name = "DIR", required = true)]
+    out: Option<PathBuf>,
     /// png: 8-bit RGBA as `litmus render` writes. exr: 32-bit float RGBA of the unclamped lighting,
     /// rendered to a float color target, for HDR analysis.
     #[arg(long, default_value = "png", value_parser = ["png", "exr"])]
@@ -59,9 +65,11 @@ pub struct DumpArgs {
     /// Render only frames A..B (B excluded) of the sequence, with the same file names.
     #[arg(long, value_name = "A..B", value_parser = parse_range)]
     range: Option<(u64, u64)>,
-    /// Render only every N-th frame starting at K-1 (1-based K), e.g. 2/8.
-    #[arg(long, value_name = "K/N", value_parser = super::parse_shard::<u64>)]
-    shard: Option<(u64, u64)>,
+    /// Render only every N-th frame starting at K-1 (1-based K), e.g. 2/8. `auto` takes K and N
+    /// from the job engine (GitLab `parallel:`, a Slurm array, a Kubernetes Indexed Job with
+    /// `auto/N`); `litmus dump merge` joins the parts.
+    #[arg(long, value_name = "K/N|auto", value_parser = crate::shard::parse)]
+    shard: Option<crate::shard::ShardArg>,
     /// Sweep a numeric scene value linearly over the run; repeat for several.
     #[arg(long, value_name = "PATH=FROM:TO", value_parser = parse_sweep)]
     sweep: Vec<Sweep>,
@@ -129,7 +137,44 @@ fn parse_light_orbit(s: &str) -> std::result::Result<(usize, f32), String> {
     Ok((i.trim().parse().map_err(|_| bad())?, d))
 }
 
+#[derive(clap::Subcommand, Debug)]
+enum MergeCommand {
+    /// Join the parts of a dump split with --shard or --range into the folder one whole dump
+    /// writes, byte for byte (frames, frames.csv, SHA256SUMS, dump.json). Each DIR is a part or
+    /// holds parts in folders below it (CI artifacts); all must have the same fingerprint and
+    /// together hold every frame.
+    Merge {
+        /// Output folder for the merged dump (new or empty).
+        out: PathBuf,
+        /// Part folders, or folders holding them.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Print the result as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
 pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
+    if let Some(MergeCommand::Merge { out, dirs, json }) = &a.merge {
+        let r = dump::merge(out, dirs)?;
+        if *json {
+            let v = serde_json::json!({ "out": out.display().to_string(), "parts": r.parts, "frames": r.frames });
+            println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+        } else {
+            println!(
+                "{}: {} merged from {}",
+                out.display(),
+                super::count(r.frames as usize, "frame"),
+                super::count(r.parts, "part")
+            );
+        }
+        return Ok(());
+    }
+    let out = a
+        .out
+        .clone()
+        .expect("clap requires --out without a subcommand");
     let scene = load_scene(a.scene.as_ref())?;
     let mut anim = scene.animation.clone();
     anim.sweeps.extend(a.sweep.iter().cloned());
@@ -158,7 +203,7 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
     })?;
     let opts = DumpOptions {
         frames,
-        out: a.out.clone(),
+        out: out.clone(),
         format: if a.format == "exr" {
             dump::Format::Exr
         } else {
@@ -169,7 +214,7 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
         resume: a.resume,
         force: a.force,
         range: a.range,
-        shard: a.shard,
+        shard: a.shard.map(crate::shard::resolve).transpose()?,
         progress: if a.quiet {
             Progress::Quiet
         } else {
@@ -181,7 +226,7 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
     let report = dump::dump(&scene, &anim, &opts)?;
     if a.json {
         let json = serde_json::json!({
-            "out": a.out.display().to_string(),
+            "out": out.display().to_string(),
             "frames_written": report.rendered,
             "frames_skipped": report.skipped,
             "seconds": report.seconds,
@@ -206,7 +251,7 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
     if !a.quiet {
         println!(
             "{}: {} frames written{}, {:.2} s, {:.1} frames/s",
-            a.out.display(),
+            out.display(),
             report.rendered,
             if report.skipped > 0 {
                 format!(" ({} already complete, skipped)", report.skipped)

@@ -376,23 +376,6 @@ impl From<ShadingArg> for Shading {
     }
 }
 
-/// `K/N` with 1 <= K <= N: shard K of N (`--shard` of dump and conform).
-fn parse_shard<T>(s: &str) -> std::result::Result<(T, T), String>
-where
-    T: std::str::FromStr + PartialOrd + From<u8>,
-{
-    let bad = || format!("expected K/N with 1 <= K <= N, such as 2/8, found `{s}`");
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (T, T) = (
-        k.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if k < T::from(1) || k > n {
-        return Err(bad());
-    }
-    Ok((k, n))
-}
-
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     let bad = || format!("expected WIDTHxHEIGHT such as 640x480, found `{s}`");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;

@@ -604,7 +604,6 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// `litmus conform merge OUT DIR...`: the outputs one full run would have written.
 /// A JSON array of strings (anything else: empty).
 fn strings(v: &serde_json::Value) -> Vec<String> {
     v.as_array()
@@ -616,10 +615,12 @@ fn strings(v: &serde_json::Value) -> Vec<String> {
         .unwrap_or_default()
 }
 
+/// `litmus conform merge OUT DIR...`: the outputs one full run would have written. Each DIR is
+/// a shard's output folder or holds such folders below it (CI artifacts).
 pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
     let mut rows: Vec<Row> = Vec::new();
     let mut meta: Option<Meta> = None;
-    for d in dirs {
+    for d in &crate::shard::find_parts(dirs, "results.csv")? {
         let results = d.join("results.csv");
         let text = std::fs::read_to_string(&results)
             .map_err(|e| Error::input(format!("{}: cannot read: {e}", results.display())))?;

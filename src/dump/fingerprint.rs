@@ -13,12 +13,14 @@ use crate::pixels::write_atomic;
 use crate::scene::animate::Animation;
 use crate::scene::{Prepared, Scene};
 
-const FILE: &str = "dump.json";
+pub const FILE: &str = "dump.json";
 
 /// The parts, each a hash or a name; compared part by part so a refusal can say what changed.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Fingerprint {
     pub litmus: String,
+    /// The whole sequence's frame count (also in `options`): what a merge must cover.
+    pub frames: u64,
     pub scene: String,
     pub meshes: String,
     pub materials: String,
@@ -56,6 +58,7 @@ impl Fingerprint {
         };
         Fingerprint {
             litmus: env!("CARGO_PKG_VERSION").to_string(),
+            frames: opts.frames,
             scene: hex(format!("{scene:?}").as_bytes()),
             meshes: hex(&meshes),
             materials: hex(format!("{:?}", base.materials).as_bytes()),
@@ -72,7 +75,7 @@ impl Fingerprint {
     }
 
     /// The parts that differ from `old`, by name.
-    fn changed(&self, old: &Fingerprint) -> Vec<String> {
+    pub fn changed(&self, old: &Fingerprint) -> Vec<String> {
         // (what, now, then, shown): hashes are named alone, names and versions shown.
         let parts = [
             ("the litmus version", &self.litmus, &old.litmus, true),
@@ -125,8 +128,25 @@ impl Fingerprint {
                 )));
             }
         }
+        self.write(out)
+    }
+
+    pub fn write(&self, out: &Path) -> Result<()> {
         let text = serde_json::to_string_pretty(self).expect("JSON") + "\n";
-        write_atomic(&file, text.as_bytes())
+        write_atomic(&out.join(FILE), text.as_bytes())
+    }
+
+    /// The fingerprint a folder holds.
+    pub fn read(dir: &Path) -> Result<Fingerprint> {
+        let file = dir.join(FILE);
+        let text = std::fs::read_to_string(&file)
+            .map_err(|e| Error::input(format!("{}: cannot read: {e}", file.display())))?;
+        serde_json::from_str(&text).map_err(|e| {
+            Error::input(format!(
+                "{}: not a litmus dump fingerprint ({e})",
+                file.display()
+            ))
+        })
     }
 }
 
@@ -139,7 +159,11 @@ fn is_dump_file(name: &str) -> bool {
                 .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
         })
     };
-    name == "frames.csv" || name == FILE || frame("frame_") || frame("depth_")
+    name == "frames.csv"
+        || name == FILE
+        || name == super::SUMS
+        || frame("frame_")
+        || frame("depth_")
 }
 
 /// Make `out` this run's: a folder holding another dump is refused unless the run resumes it or
