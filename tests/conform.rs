@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::temp_dir;
+use common::{temp_dir, without_durations};
 
 fn conform(dir: &Path, args: &[&str], selftest: bool) -> Output {
     conform_env(dir, args, selftest, &[])
@@ -325,55 +325,6 @@ fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
         "UnexpectedPass"
     );
     assert_eq!(status_of(&dir.join("c"), "litmus.raster.fan.n_37"), "Pass");
-}
-
-/// A file with the run-to-run varying parts (durations) blanked out.
-fn without_durations(path: &Path) -> String {
-    let t = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let name = path.file_name().unwrap().to_string_lossy();
-    match name.as_ref() {
-        "results.csv" => t
-            .lines()
-            .map(|l| {
-                let f: Vec<&str> = l.splitn(4, ',').collect();
-                format!("{},{},_,{}", f[0], f[1], f.get(3).unwrap_or(&""))
-            })
-            .collect::<Vec<_>>()
-            .join("\n"),
-        "junit.xml" => t
-            .split("time=\"")
-            .enumerate()
-            .map(|(i, p)| {
-                if i == 0 {
-                    p.to_string()
-                } else {
-                    p.split_once('"')
-                        .map_or(p.to_string(), |(_, r)| r.to_string())
-                }
-            })
-            .collect(),
-        "summary.json" => t
-            .lines()
-            .filter(|l| !l.contains("duration_s\""))
-            .collect::<Vec<_>>()
-            .join("\n"),
-        "report.html" => t
-            .split("</td><td>")
-            .map(|p| {
-                if p.split("</td>")
-                    .next()
-                    .is_some_and(|d| d.parse::<f64>().is_ok())
-                {
-                    p.split_once("</td>")
-                        .map_or(p.to_string(), |(_, r)| r.to_string())
-                } else {
-                    p.to_string()
-                }
-            })
-            .collect::<Vec<_>>()
-            .join("|"),
-        _ => t,
-    }
 }
 
 fn listing(dir: &Path) -> Vec<String> {

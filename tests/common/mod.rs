@@ -150,3 +150,52 @@ pub fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
     }
     out
 }
+
+/// A file with the run-to-run varying parts (durations) blanked out.
+pub fn without_durations(path: &std::path::Path) -> String {
+    let t = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let name = path.file_name().unwrap().to_string_lossy();
+    match name.as_ref() {
+        "results.csv" => t
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.splitn(4, ',').collect();
+                format!("{},{},_,{}", f[0], f[1], f.get(3).unwrap_or(&""))
+            })
+            .collect::<Vec<_>>()
+            .join("\n"),
+        "junit.xml" => t
+            .split("time=\"")
+            .enumerate()
+            .map(|(i, p)| {
+                if i == 0 {
+                    p.to_string()
+                } else {
+                    p.split_once('"')
+                        .map_or(p.to_string(), |(_, r)| r.to_string())
+                }
+            })
+            .collect(),
+        "summary.json" => t
+            .lines()
+            .filter(|l| !l.contains("duration_s\""))
+            .collect::<Vec<_>>()
+            .join("\n"),
+        "report.html" => t
+            .split("</td><td>")
+            .map(|p| {
+                if p.split("</td>")
+                    .next()
+                    .is_some_and(|d| d.parse::<f64>().is_ok())
+                {
+                    p.split_once("</td>")
+                        .map_or(p.to_string(), |(_, r)| r.to_string())
+                } else {
+                    p.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("|"),
+        _ => t,
+    }
+}
