@@ -16,7 +16,7 @@ mod merge;
 pub use merge::merge;
 
 use std::collections::BTreeMap;
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
@@ -745,56 +745,26 @@ fn remove_temporaries(out: &Path) {
     }
 }
 
-struct Bar {
-    total: u64,
-    done: u64,
-    start: Instant,
-    mode: Progress,
-    tty: bool,
-    last: Instant,
-}
+/// The dump's progress: frames, rate and ETA on a terminal; nothing otherwise (the summary line
+/// says it at the end).
+struct Bar(crate::progress::Bar);
 
 impl Bar {
     fn new(total: u64, mode: Progress) -> Bar {
-        Bar {
+        Bar(crate::progress::Bar::new(
             total,
-            done: 0,
-            start: Instant::now(),
-            mode,
-            tty: std::io::stderr().is_terminal(),
-            last: Instant::now(),
-        }
+            "dump",
+            "frames",
+            mode == Progress::Auto,
+            false,
+        ))
     }
 
     fn tick(&mut self) {
-        self.done += 1;
-        if self.mode == Progress::Quiet || !self.tty {
-            return;
-        }
-        if self.last.elapsed().as_millis() < 100 && self.done < self.total {
-            return;
-        }
-        self.last = Instant::now();
-        let el = self.start.elapsed().as_secs_f64();
-        let fps = self.done as f64 / el.max(1e-9);
-        let eta = (self.total - self.done) as f64 / fps.max(1e-9);
-        let width = 30;
-        let filled = (width as u64 * self.done / self.total.max(1)) as usize;
-        eprint!(
-            "\r\x1b[2Kdump [{}{}] {}/{} frames  {fps:.1} frames/s  ETA {eta:.0} s",
-            "#".repeat(filled),
-            ".".repeat(width - filled),
-            self.done,
-            self.total
-        );
+        self.0.inc("");
     }
 
     fn finish(&mut self) {
-        if self.mode == Progress::Quiet {
-            return;
-        }
-        if self.tty {
-            eprintln!();
-        }
+        self.0.finish();
     }
 }

@@ -20,6 +20,7 @@ pub mod interface;
 pub mod model;
 pub mod pixels;
 pub mod profile;
+pub mod progress;
 pub mod render;
 pub mod scene;
 pub mod shard;

@@ -655,3 +655,159 @@ fn validation_messages_anywhere_in_a_worker_fail_the_case_or_the_run() {
     let html = std::fs::read_to_string(dir.join("l/report.html")).unwrap();
     assert!(html.contains("Run error: a worker exited with code 1 at teardown"));
 }
+
+/// deqp-runner's case files (--caselist names, --skips regexes), a flakes list, a baseline
+/// written from a run (--update-baseline), and `conform diff` between runs, through the CLI.
+#[test]
+fn caselists_skips_flakes_baseline_updates_and_diffs() {
+    let dir = temp_dir("lists");
+    let w = |name: &str, text: &str| std::fs::write(dir.join(name), text).unwrap();
+    w(
+        "cases.txt",
+        "# the cases of this test\nlitmus.selftest.fail\nlitmus.lighting.spot.cutoff_30.gouraud\n\nlitmus.lighting.spot.cutoff_30.phong\nlitmus.raster.size.1x1\n",
+    );
+    w("skips.txt", "# slow here\nsize\\.1x1$\n");
+    let listed = |extra: &[&str]| {
+        let mut a = vec!["--list", "--caselist", "cases.txt", "--skips", "skips.txt"];
+        a.extend(extra);
+        let o = conform(&dir, &a, true);
+        assert!(o.status.success(), "{}", text(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    assert_eq!(
+        listed(&[]),
+        "litmus.lighting.spot.cutoff_30.gouraud\nlitmus.lighting.spot.cutoff_30.phong\nlitmus.selftest.fail\n"
+    );
+    assert_eq!(
+        listed(&["--filter", "*.phong"]),
+        "litmus.lighting.spot.cutoff_30.phong\n"
+    );
+    // Mistakes in the files: exit 2 naming file:line.
+    w(
+        "bad-cases.txt",
+        "litmus.selftest.fail\nlitmus.no.such.case\n",
+    );
+    w("bad-skips.txt", "ok\n# fine\n(unclosed\n");
+    for (args, said) in [
+        (
+            ["--caselist", "bad-cases.txt"],
+            "bad-cases.txt:2: no case named `litmus.no.such.case`",
+        ),
+        (
+            ["--skips", "bad-skips.txt"],
+            "bad-skips.txt:3: `(unclosed` is not a regular expression: unclosed group",
+        ),
+        (
+            ["--flakes", "missing.txt"],
+            "--flakes missing.txt: cannot read",
+        ),
+    ] {
+        let o = conform(&dir, &[&args[..], &["--out", "x"]].concat(), true);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("litmus: error: {said}")), "{err}");
+    }
+
+    // A run with the skips noted, then the selftest failure as a known flake: Flake, exit 0.
+    let run = |out: &str, extra: &[&str]| {
+        let mut a = vec![
+            "--caselist",
+            "cases.txt",
+            "--skips",
+            "skips.txt",
+            "--out",
+            out,
+        ];
+        a.extend(extra);
+        conform(&dir, &a, true)
+    };
+    let o = run("before", &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("litmus: note: --skips: 1 case left out"));
+    assert_eq!(
+        status_of(&dir.join("before"), "litmus.selftest.fail"),
+        "Fail"
+    );
+    assert_eq!(statuses(&dir.join("before")).len(), 3);
+    w("flakes.txt", "selftest\\.fa\n");
+    w(
+        "base.csv",
+        "litmus.other.case,Crash\nlitmus.lighting.spot.cutoff_30.phong,Fail\n",
+    );
+    let o = run(
+        "after",
+        &["--flakes", "flakes.txt", "--update-baseline", "base.csv"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("Flake litmus.selftest.fail:"), "{err}");
+    assert!(!err.contains("Fail litmus.selftest.fail"), "{err}");
+    assert!(err.contains("1 known flake"), "{err}");
+    let rows = std::fs::read_to_string(dir.join("after/results.csv")).unwrap();
+    assert!(
+        rows.contains("litmus.selftest.fail,Flake,")
+            && rows.contains("known flake (flakes.txt:1): Fail"),
+        "{rows}"
+    );
+    // The baseline written: the cases run that failed (none: the flake is not one), those the
+    // run did not cover kept, the phong case (run, passed) dropped.
+    assert_eq!(
+        std::fs::read_to_string(dir.join("base.csv")).unwrap(),
+        "litmus.other.case,Crash\n"
+    );
+    let o = run("blessed", &["--update-baseline", "base2.csv"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("base2.csv")).unwrap(),
+        "litmus.selftest.fail,Fail\n"
+    );
+    assert!(run("green", &["--baseline", "base2.csv"]).status.success());
+
+    // conform diff: what moved, exit 1 on a regression; JSON for tools.
+    let diff = |a: &str, b: &str, json: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+        c.args(["conform", "diff", a, b]).current_dir(&dir);
+        if json {
+            c.arg("--json");
+        }
+        c.output().unwrap()
+    };
+    let o = diff("before", "after", false);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.starts_with("3 cases before, 3 after: 0 regressions, 1 fix, 0 other changes, 0 new cases, 0 removed cases\n"),
+        "{out}"
+    );
+    assert!(
+        out.contains("Fail -> Flake         litmus.selftest.fail\n"),
+        "{out}"
+    );
+    let o = diff("after", "before/results.csv", false);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("1 regression,"));
+    assert!(text(&o).contains("litmus: error: 1 regression from after to before/results.csv"));
+    // A new failing case is a regression; a removed one is listed.
+    let full = std::fs::read_to_string(dir.join("before/results.csv")).unwrap();
+    let fewer: String = full
+        .lines()
+        .filter(|l| !l.starts_with("litmus.selftest.fail,"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    w("fewer.csv", &fewer);
+    let o = diff("fewer.csv", "before", true);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is JSON alone");
+    assert_eq!(v.as_array().unwrap().len(), 1);
+    assert_eq!(v[0]["case"], "litmus.selftest.fail");
+    assert_eq!(v[0]["kind"], "regression");
+    assert_eq!(v[0]["old"], serde_json::Value::Null);
+    assert_eq!(v[0]["new"], "Fail");
+    let o = diff("before", "fewer.csv", true);
+    assert_eq!(o.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v[0]["kind"], "removed");
+    let o = diff("before", "nowhere", false);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("nowhere: cannot read"), "{}", text(&o));
+}

@@ -10,6 +10,7 @@ use crate::backend::GpuOptions;
 use crate::conform::cases;
 use crate::conform::report::{counts, ok};
 use crate::conform::runner::{self, RunOptions};
+use crate::conform::selection::{Selection, select};
 use crate::conform::worker::{self, ImageMode};
 use crate::error::{Error, Result};
 
@@ -27,7 +28,11 @@ report.html (open in a browser), images/CASE/{reference,result,diff}.png, logs/ 
 Examples:
   litmus conform --list --filter 'litmus.raster.*'
   litmus conform --baseline conform/lavapipe-failures.csv --out out
-  litmus conform --shard 1/4 --out shard1    ...    litmus conform merge all shard1 shard2 shard3 shard4"
+  litmus conform --shard 1/4 --out shard1    ...    litmus conform merge all shard1 shard2 shard3 shard4
+  litmus conform --shard auto --out shards/$CI_NODE_INDEX     (GitLab parallel:; Slurm arrays too)
+  litmus conform --caselist cases.txt --skips skips.txt --flakes flakes.txt
+  litmus conform diff yesterday/ today/                       (exit 1 on regressions)
+  litmus conform --update-baseline conform/lavapipe-failures.csv"
 )]
 pub struct ConformArgs {
     #[command(subcommand)]
@@ -41,9 +46,26 @@ pub struct ConformArgs {
     /// model's, within the spec's bounds: where two drivers differ beyond what the spec allows.
     #[arg(long, value_name = "NAME|INDEX")]
     reference_device: Option<String>,
-    /// Run only cases whose name matches (glob: * and ?); repeat to add more.
+    /// Run only cases whose name matches (glob: *, ? and [...]); repeat to add more.
     #[arg(long, value_name = "GLOB")]
     filter: Vec<String>,
+    /// Run only the cases this file names, one a line (deqp-runner's caselist; # comments).
+    /// Repeatable; with --filter, the cases both select.
+    #[arg(long, value_name = "FILE")]
+    caselist: Vec<PathBuf>,
+    /// Leave out (not run, not reported) cases matching any regex of this file, one a line,
+    /// matched anywhere in the name, as deqp-runner and Mesa's CI *-skips.txt. Repeatable.
+    #[arg(long, value_name = "FILE")]
+    skips: Vec<PathBuf>,
+    /// Known flaky cases (regexes, as --skips): a failure of one is a Flake, which does not
+    /// fail the run. Repeatable.
+    #[arg(long, value_name = "FILE")]
+    flakes: Vec<PathBuf>,
+    /// After the run, write the baseline it implies to FILE: each failing case with its status.
+    /// FILE's entries for cases this run did not select are kept. The run's own verdict is
+    /// still judged against --baseline.
+    #[arg(long, value_name = "FILE")]
+    update_baseline: Option<PathBuf>,
     /// Worker processes running at once. Default: the number of cores.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
     jobs: Option<u32>,
@@ -83,6 +105,19 @@ enum MergeCommand {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
     },
+    /// List every case whose status moved between two runs (regressions, fixes, other
+    /// changes, new and removed cases) with both metrics. Exit 1 if any regressed: a case that
+    /// now fails the run (Fail, Crash, Timeout, UnexpectedPass, UnexpectedImprovement) and did
+    /// not before, or a new case that does.
+    Diff {
+        /// The earlier run: its output folder or its results.csv.
+        old: PathBuf,
+        /// The later run.
+        new: PathBuf,
+        /// Print the moves as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Args, Debug)]
@@ -108,9 +143,13 @@ pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
 }
 
 pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
-    if let Some(MergeCommand::Merge { out, dirs }) = &a.merge {
-        let (rows, meta) = runner::merge(out, dirs)?;
-        return finish(&rows, &meta, out);
+    match &a.merge {
+        Some(MergeCommand::Merge { out, dirs }) => {
+            let (rows, meta) = runner::merge(out, dirs)?;
+            return finish(&rows, &meta, out);
+        }
+        Some(MergeCommand::Diff { old, new, json }) => return diff(old, new, *json),
+        None => {}
     }
     if let Some(name) = &a.show {
         let case = cases::all()
@@ -138,7 +177,12 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         .map(crate::shard::resolve)
         .transpose()?
         .map(|(k, n)| (k as usize, n as usize));
-    let selected = runner::select(&a.filter, shard)?;
+    let selection = Selection {
+        filters: a.filter.clone(),
+        caselists: a.caselist.clone(),
+        skips: a.skips.clone(),
+    };
+    let (selected, _) = select(&selection, shard)?;
     if a.list {
         for c in &selected {
             println!("{}", c.name);
@@ -146,7 +190,9 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         return Ok(());
     }
     let opts = RunOptions {
-        filters: a.filter.clone(),
+        selection,
+        flakes: a.flakes.clone(),
+        update_baseline: a.update_baseline.clone(),
         jobs: a
             .jobs
             .map(|j| j as usize)
@@ -164,6 +210,26 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     };
     let (rows, meta) = runner::run(&opts)?;
     finish(&rows, &meta, &a.out)
+}
+
+fn diff(old: &std::path::Path, new: &std::path::Path, json: bool) -> Result<()> {
+    use crate::conform::diff::{self, Kind};
+    let moved = diff::diff(old, new)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&moved).expect("JSON"));
+    } else {
+        print!("{}", diff::text(&moved, diff::sizes(old, new)?));
+    }
+    let regressions = moved.iter().filter(|m| m.kind == Kind::Regression).count();
+    match regressions {
+        0 => Ok(()),
+        n => Err(Error::runtime(format!(
+            "{} from {} to {}",
+            super::count(n, "regression"),
+            old.display(),
+            new.display()
+        ))),
+    }
 }
 
 fn finish(

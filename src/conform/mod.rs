@@ -3,8 +3,10 @@
 //! methods) and Mesa's deqp-runner (statuses, baselines, output files) do. docs/conformance.md.
 
 pub mod cases;
+pub mod diff;
 pub mod report;
 pub mod runner;
+pub mod selection;
 pub mod selftest;
 pub mod status;
 pub mod worker;
@@ -139,60 +141,9 @@ pub fn position_deviation_failures(a: &Rgba8, b: &Rgba8, threshold: u8, radius: 
     bad
 }
 
-/// `*` any run of characters, `?` one character; everything else literal.
-pub fn glob_match(pattern: &str, name: &str) -> bool {
-    let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
-    let (mut pi, mut ni, mut star, mut mark) = (0, 0, None, 0);
-    while ni < n.len() {
-        if pi < p.len() && (p[pi] == '?' || p[pi] == n[ni]) {
-            pi += 1;
-            ni += 1;
-        } else if pi < p.len() && p[pi] == '*' {
-            star = Some(pi);
-            mark = ni;
-            pi += 1;
-        } else if let Some(s) = star {
-            pi = s + 1;
-            mark += 1;
-            ni = mark;
-        } else {
-            return false;
-        }
-    }
-    p[pi..].iter().all(|&c| c == '*')
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn globs() {
-        assert!(glob_match(
-            "litmus.lighting.*",
-            "litmus.lighting.spot.cutoff_30.gouraud"
-        ));
-        assert!(glob_match(
-            "*.gouraud",
-            "litmus.lighting.spot.cutoff_30.gouraud"
-        ));
-        assert!(glob_match(
-            "litmus.*.cutoff_?0.*",
-            "litmus.lighting.spot.cutoff_30.gouraud"
-        ));
-        assert!(!glob_match(
-            "litmus.raster.*",
-            "litmus.lighting.spot.cutoff_30.gouraud"
-        ));
-        assert!(glob_match(
-            "litmus.raster.size.1x1",
-            "litmus.raster.size.1x1"
-        ));
-        assert!(!glob_match(
-            "litmus.raster.size.1x1",
-            "litmus.raster.size.1x17"
-        ));
-    }
 
     #[test]
     fn the_suite_is_large_named_uniquely_and_sorted() {

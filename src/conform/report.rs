@@ -37,34 +37,6 @@ pub struct Meta {
     pub wall_s: f64,
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 /// The metric column carries the raw status when it differs, e.g. "Fail: max_diff=3 ...".
 fn metric_column(r: &Row) -> String {
     if r.raw != r.status && r.raw != Status::Pass {
@@ -74,40 +46,67 @@ fn metric_column(r: &Row) -> String {
     }
 }
 
-pub fn results_csv(rows: &[Row]) -> String {
-    let mut s = String::from("case,status,duration,metric\n");
-    for r in rows {
-        s += &format!(
-            "{},{},{:.3},{}\n",
-            r.case,
-            r.status.name(),
-            r.seconds,
-            csv_field(&metric_column(r))
-        );
-    }
-    s
+/// A results.csv record as the `csv` crate writes and reads it (its quoting rules: a field with a
+/// comma, quote or line break is quoted, quotes doubled).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CsvRow {
+    case: String,
+    status: String,
+    duration: String,
+    metric: String,
 }
 
-/// Read a results.csv back (for `conform merge`).
+const RESULTS_HEADER: [&str; 4] = ["case", "status", "duration", "metric"];
+
+pub fn results_csv(rows: &[Row]) -> String {
+    // The header is written by hand so a run of no cases still has one.
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    w.write_record(RESULTS_HEADER).expect("writing to memory");
+    for r in rows {
+        w.serialize(CsvRow {
+            case: r.case.clone(),
+            status: r.status.name().into(),
+            duration: format!("{:.3}", r.seconds),
+            metric: metric_column(r),
+        })
+        .expect("writing to memory");
+    }
+    String::from_utf8(w.into_inner().expect("writing to memory")).expect("UTF-8 fields")
+}
+
+/// Read a results.csv back (for `conform merge` and `conform diff`).
 pub fn parse_results(text: &str, file: &str) -> Result<Vec<Row>> {
+    let mut reader = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+    let header_ok = reader
+        .headers()
+        .is_ok_and(|h| h.iter().eq(RESULTS_HEADER.iter().copied()));
+    if !header_ok {
+        return Err(Error::input(format!(
+            "{file}:1: expected the header case,status,duration,metric"
+        )));
+    }
     let mut rows = Vec::new();
-    for (i, line) in text.lines().enumerate().skip(1) {
-        if line.is_empty() {
-            continue;
-        }
-        let f = split_csv(line);
-        let bad = || {
+    let headers = csv::StringRecord::from(RESULTS_HEADER.to_vec());
+    let mut record = csv::StringRecord::new();
+    loop {
+        let bad = |line: u64| {
             Error::input(format!(
-                "{file}:{}: expected case,status,duration,metric",
-                i + 1
+                "{file}:{line}: expected case,status,duration,metric"
             ))
         };
-        if f.len() != 4 {
-            return Err(bad());
+        let next_line = reader.position().line() + 1;
+        match reader.read_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => return Err(bad(e.position().map_or(next_line, |p| p.line()))),
         }
-        let status = Status::parse(&f[1]).ok_or_else(bad)?;
-        let seconds: f64 = f[2].parse().map_err(|_| bad())?;
-        let (raw, metric) = match f[3].split_once(": ") {
+        let line = record.position().map_or(next_line, |p| p.line());
+        let f: CsvRow = record.deserialize(Some(&headers)).map_err(|_| bad(line))?;
+        let status = Status::parse(&f.status).ok_or_else(|| bad(line))?;
+        let seconds: f64 = f.duration.parse().map_err(|_| bad(line))?;
+        let (raw, metric) = match f.metric.split_once(": ") {
             // The raw status a baseline changed: a failure, or the Skip of an improvement.
             Some((p, rest))
                 if status != Status::Pass
@@ -115,10 +114,10 @@ pub fn parse_results(text: &str, file: &str) -> Result<Vec<Row>> {
             {
                 (Status::parse(p).expect("checked"), rest.to_string())
             }
-            _ => (status, f[3].clone()),
+            _ => (status, f.metric.clone()),
         };
         rows.push(Row {
-            case: f[0].clone(),
+            case: f.case,
             status,
             raw,
             seconds,
@@ -140,14 +139,40 @@ pub fn failures_csv(rows: &[Row]) -> String {
     s
 }
 
-fn xml(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// Text escaped for HTML (quick-xml's escaping: & < > ' ").
+fn html(s: &str) -> String {
+    quick_xml::escape::escape(s).into_owned()
 }
 
+/// The JUnit element of one case's outcome (None: a pass) and its message.
+fn junit_outcome(r: &Row) -> Option<(&'static str, String)> {
+    Some(match r.status {
+        Status::Pass => return None,
+        Status::Fail => ("failure", r.metric.clone()),
+        Status::UnexpectedPass => (
+            "failure",
+            format!("unexpected pass: listed in the baseline; {}", r.metric),
+        ),
+        Status::UnexpectedImprovement => (
+            "failure",
+            format!(
+                "unexpected improvement: better than the baseline lists; {}",
+                metric_column(r)
+            ),
+        ),
+        Status::Crash | Status::Timeout => ("error", format!("{}: {}", r.status.name(), r.metric)),
+        Status::Skip => ("skipped", r.metric.clone()),
+        Status::ExpectedFail | Status::Flake => (
+            "system-out",
+            format!("{}: {}", r.status.name(), metric_column(r)),
+        ),
+    })
+}
+
+/// junit.xml, as CI systems read it (GitLab's test reports, Jenkins): one testsuite, a
+/// testcase a case (class: the name up to its last dot), written by quick-xml, which escapes.
 pub fn junit_xml(rows: &[Row]) -> String {
+    use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
     let count = |f: &dyn Fn(Status) -> bool| rows.iter().filter(|r| f(r.status)).count();
     let failures = count(&|s| {
         matches!(
@@ -158,49 +183,55 @@ pub fn junit_xml(rows: &[Row]) -> String {
     let errors = count(&|s| matches!(s, Status::Crash | Status::Timeout));
     let skipped = count(&|s| s == Status::Skip);
     let time: f64 = rows.iter().map(|r| r.seconds).sum();
-    let mut s = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n<testsuite name=\"litmus\" tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" skipped=\"{skipped}\" time=\"{time:.3}\">\n",
-        rows.len()
+    let mut w = quick_xml::Writer::new_with_indent(Vec::new(), b' ', 2);
+    let mut put = |e: Event| w.write_event(e).expect("writing to memory");
+    put(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+    put(Event::Start(BytesStart::new("testsuites")));
+    let (tests, failures, errors, skipped, time) = (
+        rows.len().to_string(),
+        failures.to_string(),
+        errors.to_string(),
+        skipped.to_string(),
+        format!("{time:.3}"),
     );
+    put(Event::Start(BytesStart::new("testsuite").with_attributes(
+        [
+            ("name", "litmus"),
+            ("tests", tests.as_str()),
+            ("failures", failures.as_str()),
+            ("errors", errors.as_str()),
+            ("skipped", skipped.as_str()),
+            ("time", time.as_str()),
+        ],
+    )));
     for r in rows {
         let (class, name) = r.case.rsplit_once('.').unwrap_or(("litmus", &r.case));
-        s += &format!(
-            "  <testcase classname=\"{}\" name=\"{}\" time=\"{:.3}\"",
-            xml(class),
-            xml(name),
-            r.seconds
-        );
-        let body = match r.status {
-            Status::Pass => String::new(),
-            Status::Fail => format!("    <failure message=\"{}\"/>\n", xml(&r.metric)),
-            Status::UnexpectedPass => format!(
-                "    <failure message=\"unexpected pass: listed in the baseline; {}\"/>\n",
-                xml(&r.metric)
-            ),
-            Status::UnexpectedImprovement => format!(
-                "    <failure message=\"unexpected improvement: better than the baseline lists; {}\"/>\n",
-                xml(&metric_column(r))
-            ),
-            Status::Crash | Status::Timeout => format!(
-                "    <error message=\"{}: {}\"/>\n",
-                r.status.name(),
-                xml(&r.metric)
-            ),
-            Status::Skip => format!("    <skipped message=\"{}\"/>\n", xml(&r.metric)),
-            Status::ExpectedFail | Status::Flake => format!(
-                "    <system-out>{}: {}</system-out>\n",
-                r.status.name(),
-                xml(&metric_column(r))
-            ),
-        };
-        if body.is_empty() {
-            s += "/>\n";
-        } else {
-            s += &format!(">\n{body}  </testcase>\n");
+        let seconds = format!("{:.3}", r.seconds);
+        let case = BytesStart::new("testcase").with_attributes([
+            ("classname", class),
+            ("name", name),
+            ("time", seconds.as_str()),
+        ]);
+        match junit_outcome(r) {
+            None => put(Event::Empty(case)),
+            Some((element, message)) => {
+                put(Event::Start(case));
+                if element == "system-out" {
+                    put(Event::Start(BytesStart::new(element)));
+                    put(Event::Text(BytesText::new(&message)));
+                    put(Event::End(BytesEnd::new(element)));
+                } else {
+                    let e =
+                        BytesStart::new(element).with_attributes([("message", message.as_str())]);
+                    put(Event::Empty(e));
+                }
+                put(Event::End(BytesEnd::new("testcase")));
+            }
         }
     }
-    s += "</testsuite>\n</testsuites>\n";
-    s
+    put(Event::End(BytesEnd::new("testsuite")));
+    put(Event::End(BytesEnd::new("testsuites")));
+    String::from_utf8(w.into_inner()).expect("UTF-8") + "\n"
 }
 
 pub fn counts(rows: &[Row]) -> BTreeMap<&'static str, usize> {
@@ -256,7 +287,7 @@ fn image_sections(rows: &[Row], out: &Path) -> String {
 <div class=\"row\"><figure><img src=\"{d}/reference.png\" alt=\"reference\"><figcaption>reference (CPU model)</figcaption></figure>\
 <figure><img src=\"{d}/result.png\" alt=\"result\"><figcaption>result (device)</figcaption></figure>\
 <figure><img src=\"{d}/diff.png\" alt=\"difference\"><figcaption>difference: blue 1, cyan 2, green 3-4, yellow 5-16, red more, magenta coverage</figcaption></figure></div></section>\n",
-                c = xml(&r.case),
+                c = html(&r.case),
                 st = r.status.name()
             );
         }
@@ -279,7 +310,7 @@ section{margin-top:1.5em}\n</style></head><body>\n",
     s += &format!(
         "<h1>litmus conformance: {} cases on {}</h1>\n<p id=\"totals\">",
         rows.len(),
-        xml(&meta.device)
+        html(&meta.device)
     );
     let parts: Vec<String> = c
         .iter()
@@ -296,16 +327,16 @@ section{margin-top:1.5em}\n</style></head><body>\n",
         },
         meta.baseline
             .as_ref()
-            .map(|b| format!(" Baseline: {}.", xml(b)))
+            .map(|b| format!(" Baseline: {}.", html(b)))
             .unwrap_or_default(),
         if meta.filters.is_empty() {
             String::new()
         } else {
-            format!(" Filters: {}.", xml(&meta.filters.join(" ")))
+            format!(" Filters: {}.", html(&meta.filters.join(" ")))
         }
     );
     for e in &meta.errors {
-        s += &format!("<p class=\"Fail\">Run error: {}</p>\n", xml(e));
+        s += &format!("<p class=\"Fail\">Run error: {}</p>\n", html(e));
     }
     s += "<div id=\"filters\"><button class=\"on\" data-status=\"all\">all</button>";
     for (k, n) in c.iter().filter(|(_, n)| **n > 0) {
@@ -314,14 +345,14 @@ section{margin-top:1.5em}\n</style></head><body>\n",
     s += "</div>\n<table id=\"results\"><thead><tr><th>case</th><th>status</th><th>seconds</th><th>metric</th></tr></thead><tbody>\n";
     for r in rows {
         let link = if has_images(out, &r.case) {
-            format!("<a href=\"#{0}\">{0}</a>", xml(&r.case))
+            format!("<a href=\"#{0}\">{0}</a>", html(&r.case))
         } else {
-            xml(&r.case)
+            html(&r.case)
         };
         s += &format!(
             "<tr data-status=\"{st}\"><td>{link}</td><td class=\"{st}\">{st}</td><td>{:.3}</td><td class=\"m\">{}</td></tr>\n",
             r.seconds,
-            xml(&metric_column(r)),
+            html(&metric_column(r)),
             st = r.status.name()
         );
     }
@@ -392,6 +423,19 @@ mod tests {
             )
         );
         assert_eq!(parse_results(&text, "r.csv").unwrap(), rows);
+        // A bad record is reported at its line; a file of another kind at its header.
+        let bad = "case,status,duration,metric\nlitmus.a,Pass,0.1,x\nlitmus.b,Nope,0.1,y\n";
+        let e = parse_results(bad, "r.csv").unwrap_err().to_string();
+        assert_eq!(e, "r.csv:3: expected case,status,duration,metric");
+        let e = parse_results("case,Fail\n", "f.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("f.csv:1: expected the header"), "{e}");
+        let e = parse_results("case,status,duration,metric\na,Pass,0.1\n", "r.csv");
+        assert_eq!(
+            e.unwrap_err().to_string(),
+            "r.csv:2: expected case,status,duration,metric"
+        );
         assert_eq!(failures_csv(&rows), "litmus.b,Fail\nlitmus.c,Timeout\n");
         // failures.csv reads back as a baseline with each case's raw status.
         let baseline = crate::conform::status::parse_baseline(&failures_csv(&rows), "f.csv");
@@ -405,5 +449,15 @@ mod tests {
         let j = junit_xml(&rows);
         assert!(j.contains("tests=\"3\" failures=\"0\" errors=\"1\" skipped=\"0\""));
         assert!(j.contains("<testcase classname=\"litmus\" name=\"a\" time=\"0.250\"/>"));
+        assert!(
+            j.contains(
+                "<system-out>ExpectedFail: Fail: max_diff=9, with &quot;quotes&quot;</system-out>"
+            ),
+            "{j}"
+        );
+        assert!(
+            j.contains("<error message=\"Timeout: no answer within 2 s\"/>"),
+            "{j}"
+        );
     }
 }

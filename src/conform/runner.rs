@@ -3,22 +3,26 @@
 //! failures once to find flakes, applies the baseline, shows progress, writes the outputs.
 
 use std::collections::{HashMap, VecDeque};
-use std::io::{BufRead, BufReader, IsTerminal, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use super::cases::{self, Case};
+use super::Status;
 use super::report::{self, Meta, Row};
+use super::selection::{RegexList, Selection, select};
 use super::status::{Baseline, parse_baseline};
 use super::worker::{Answer, ImageMode};
-use super::{Status, glob_match};
 use crate::error::{Error, Result};
 
 pub struct RunOptions {
-    pub filters: Vec<String>,
+    pub selection: Selection,
+    /// Regex files of known flaky cases: a failure of one is a Flake, not a failure.
+    pub flakes: Vec<PathBuf>,
+    /// Write the baseline this run implies here (entries of cases not run are kept).
+    pub update_baseline: Option<PathBuf>,
     pub jobs: usize,
     /// (K, N), 1-based K.
     pub shard: Option<(usize, usize)>,
@@ -35,31 +39,6 @@ pub struct RunOptions {
     pub reference_device: Option<String>,
     /// Switches passed on to every worker as they are (`--generic-pipelines`, ...).
     pub worker_switches: Vec<&'static str>,
-}
-
-/// The cases a run covers: those matching any filter (all without filters), then the shard.
-pub fn select(filters: &[String], shard: Option<(usize, usize)>) -> Result<Vec<Case>> {
-    let all = cases::all();
-    for f in filters {
-        if !all.iter().any(|c| glob_match(f, &c.name)) {
-            return Err(Error::input(format!(
-                "--filter {f}: matches no case (see `litmus conform --list`)"
-            )));
-        }
-    }
-    let picked: Vec<Case> = all
-        .into_iter()
-        .filter(|c| filters.is_empty() || filters.iter().any(|f| glob_match(f, &c.name)))
-        .collect();
-    Ok(match shard {
-        None => picked,
-        Some((k, n)) => picked
-            .into_iter()
-            .enumerate()
-            .filter(|(i, _)| i % n == k - 1)
-            .map(|(_, c)| c)
-            .collect(),
-    })
 }
 
 /// One case's outcome in one attempt.
@@ -387,91 +366,59 @@ fn execute(
 /// by its final status (ExpectedFail when the baseline lists it) and counted as a failure only
 /// when it is not expected.
 struct Progress<'a> {
-    total: usize,
-    done: usize,
+    bar: crate::progress::Bar,
     failures: usize,
     expected_failures: usize,
-    start: Instant,
-    tty: bool,
-    last_tenth: usize,
-    phase: &'static str,
+    known_flakes: usize,
     baseline: &'a Baseline,
+    flakes: &'a RegexList,
 }
 
 impl<'a> Progress<'a> {
-    fn new(total: usize, phase: &'static str, tty: bool, baseline: &'a Baseline) -> Self {
+    fn new(total: usize, phase: &str, baseline: &'a Baseline, flakes: &'a RegexList) -> Self {
         Progress {
-            total,
-            done: 0,
+            bar: crate::progress::Bar::new(total as u64, phase, "cases", true, true),
             failures: 0,
             expected_failures: 0,
-            start: Instant::now(),
-            tty,
-            last_tenth: 0,
-            phase,
+            known_flakes: 0,
             baseline,
+            flakes,
         }
     }
 
-    /// "2 failures", with the expected ones beside when there are any.
+    /// "2 failures", with the expected ones and known flakes beside when there are any.
     fn failures(&self) -> String {
-        let mut s = format!("{} failures", self.failures);
+        let mut s = crate::cli::count(self.failures, "failure");
+        let mut aside = Vec::new();
         if self.expected_failures > 0 {
-            s += &format!(" ({} expected)", self.expected_failures);
+            aside.push(format!("{} expected", self.expected_failures));
+        }
+        if self.known_flakes > 0 {
+            aside.push(crate::cli::count(self.known_flakes, "known flake"));
+        }
+        if !aside.is_empty() {
+            s += &format!(" ({})", aside.join(", "));
         }
         s
     }
 
+    /// A case finished: failures are printed by the status the run will report for them.
     fn update(&mut self, o: &Outcome) {
-        self.done += 1;
         if o.status.is_failure() {
-            let status = o.status.with_baseline(self.baseline.get(&o.case).copied());
-            if status.is_failure() {
-                self.failures += 1;
-            } else {
-                self.expected_failures += 1;
+            let status = match self.flakes.matching(&o.case) {
+                Some(_) => Status::Flake,
+                None => o.status.with_baseline(self.baseline.get(&o.case).copied()),
+            };
+            match status {
+                Status::Flake => self.known_flakes += 1,
+                s if s.is_failure() => self.failures += 1,
+                _ => self.expected_failures += 1,
             }
-            if self.tty {
-                eprint!("\r\x1b[2K");
-            }
-            eprintln!("{} {}: {}", status.name(), o.case, o.metric);
+            self.bar
+                .println(&format!("{} {}: {}", status.name(), o.case, o.metric));
         }
-        let elapsed = self.start.elapsed().as_secs_f64();
-        let eta = if self.done > 0 {
-            elapsed / self.done as f64 * (self.total - self.done) as f64
-        } else {
-            0.0
-        };
-        if self.tty {
-            let width = 30;
-            let filled = width * self.done / self.total.max(1);
-            eprint!(
-                "\r\x1b[2K{} [{}{}] {}/{}  {}  ETA {:.0} s",
-                self.phase,
-                "#".repeat(filled),
-                ".".repeat(width - filled),
-                self.done,
-                self.total,
-                self.failures(),
-                eta
-            );
-            if self.done == self.total {
-                eprintln!();
-            }
-        } else {
-            let tenth = 10 * self.done / self.total.max(1);
-            if tenth > self.last_tenth || self.done == self.total {
-                self.last_tenth = tenth;
-                eprintln!(
-                    "{}: {}/{} done, {}, {:.1} s",
-                    self.phase,
-                    self.done,
-                    self.total,
-                    self.failures(),
-                    elapsed
-                );
-            }
-        }
+        let msg = self.failures();
+        self.bar.inc(&msg);
     }
 }
 
@@ -485,9 +432,15 @@ fn read_baseline(path: Option<&Path>) -> Result<Baseline> {
     parse_baseline(&text, &p.display().to_string())
 }
 
-/// The rows of a run, sorted by case: a failure that passed when rerun is a Flake, then the
+/// The rows of a run, sorted by case: a failure that passed when rerun, or that a --flakes regex
+/// matches, is a Flake; then the
 /// baseline maps each status (`Status::with_baseline`).
-fn judge(first: Vec<Outcome>, reruns: &[Outcome], expected: &Baseline) -> Vec<Row> {
+fn judge(
+    first: Vec<Outcome>,
+    reruns: &[Outcome],
+    expected: &Baseline,
+    flakes: &RegexList,
+) -> Vec<Row> {
     let mut rows: Vec<Row> = first
         .into_iter()
         .map(|o| {
@@ -502,6 +455,9 @@ fn judge(first: Vec<Outcome>, reruns: &[Outcome], expected: &Baseline) -> Vec<Ro
                     "failed first ({} {metric}), passed when rerun",
                     o.status.name()
                 );
+            } else if let Some(at) = flakes.matching(&o.case).filter(|_| raw.is_failure()) {
+                raw = Status::Flake;
+                metric = format!("known flake ({at}): {} {metric}", o.status.name());
             }
             let status = raw.with_baseline(expected.get(&o.case).copied());
             Row {
@@ -519,7 +475,14 @@ fn judge(first: Vec<Outcome>, reruns: &[Outcome], expected: &Baseline) -> Vec<Ro
 
 /// Run the suite; returns the rows (sorted by case) and what the outputs say about the run.
 pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
-    let selected = select(&opts.filters, opts.shard)?;
+    let (selected, skipped) = select(&opts.selection, opts.shard)?;
+    if skipped > 0 {
+        eprintln!(
+            "litmus: note: --skips: {} left out",
+            crate::cli::count(skipped, "case")
+        );
+    }
+    let flakes = RegexList::read(&opts.flakes, "--flakes")?;
     let expected = read_baseline(opts.baseline.as_deref())?;
     prepare_out_dir(&opts.out)?;
     let exe = std::env::current_exe()
@@ -546,10 +509,10 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     let jobs = opts.jobs.max(1);
     // A group per worker: a few groups per lane keep the lanes balanced.
     let group = names.len().div_ceil(jobs * 4).max(1);
-    let tty = std::io::stderr().is_terminal();
     let start = Instant::now();
-    let mut progress = Progress::new(names.len(), "conform", tty, &expected);
+    let mut progress = Progress::new(names.len(), "conform", &expected, &flakes);
     let first = execute(names, jobs, group, &spawner, &mut |o| progress.update(o));
+    progress.bar.finish();
 
     // Rerun every failure once: one that passes now is a flake.
     let failed: Vec<String> = first
@@ -559,11 +522,12 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         .collect();
     let mut reruns = Vec::new();
     if !failed.is_empty() {
-        let mut p = Progress::new(failed.len(), "rerun of failures", tty, &expected);
+        let mut p = Progress::new(failed.len(), "rerun of failures", &expected, &flakes);
         reruns = execute(failed, jobs, 1, &spawner, &mut |o| p.update(o));
+        p.bar.finish();
     }
 
-    let rows = judge(first, &reruns, &expected);
+    let rows = judge(first, &reruns, &expected, &flakes);
     let device = spawner
         .device_name
         .lock()
@@ -572,14 +536,44 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         .unwrap_or_else(|| "unknown device".into());
     let meta = Meta {
         device,
-        filters: opts.filters.clone(),
+        filters: opts.selection.filters.clone(),
         baseline: opts.baseline.as_ref().map(|p| p.display().to_string()),
         shard: opts.shard.map(|(k, n)| format!("{k}/{n}")),
         errors: std::mem::take(&mut *spawner.errors.lock().unwrap_or_else(|p| p.into_inner())),
         wall_s: start.elapsed().as_secs_f64(),
     };
     report::write_all(&opts.out, &rows, &meta)?;
+    if let Some(file) = &opts.update_baseline {
+        update_baseline(file, &rows)?;
+    }
     Ok((rows, meta))
+}
+
+/// `--update-baseline FILE`: the baseline this run implies (each failing case with its raw
+/// status, as failures.csv), keeping FILE's entries for cases this run did not cover (other
+/// filters, shards), so blessing a part of the suite does not forget the rest.
+fn update_baseline(file: &Path, rows: &[Row]) -> Result<()> {
+    let mut kept = match std::fs::read_to_string(file) {
+        Ok(text) => parse_baseline(&text, &file.display().to_string())?,
+        Err(_) => Baseline::new(),
+    };
+    for r in rows {
+        kept.remove(&r.case);
+        if r.raw.is_failure() {
+            kept.insert(r.case.clone(), r.raw);
+        }
+    }
+    let text: String = kept
+        .iter()
+        .map(|(case, status)| format!("{case},{}\n", status.name()))
+        .collect();
+    crate::pixels::write_atomic(file, text.as_bytes())?;
+    eprintln!(
+        "litmus: note: --update-baseline: {} lists {}",
+        file.display(),
+        crate::cli::count(kept.len(), "expected failure")
+    );
+    Ok(())
 }
 
 /// Make the output directory and clear what a previous run left that would be taken for this
