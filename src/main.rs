@@ -1,6 +1,24 @@
 fn main() {
     keep_freed_memory();
+    quiet_on_a_closed_pipe();
     std::process::exit(litmus::cli::main());
+}
+
+/// `litmus conform --list | head`: stdout closed early is the reader's choice, not a failure to
+/// report with a panic. Exit as a process killed by SIGPIPE would (128 + 13), silently. (SIGPIPE
+/// itself stays ignored: the conformance runner must survive writing to a worker that died.)
+fn quiet_on_a_closed_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map_or("", String::as_str);
+        if msg.starts_with("failed printing to std") && msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
 }
 
 /// Let glibc's allocator keep freed memory for reuse instead of returning it to the kernel: the

@@ -15,9 +15,14 @@ fn litmus(dir: &Path, args: &[&str]) -> Output {
 /// environment (common::require_swiftshader), and the default device would then be whichever
 /// the loader lists first.
 fn pin_device(c: &mut Command, args: &[&str]) {
-    if !args
+    // compare, lint and info use no device (and refuse --device).
+    let deviceless = args
         .iter()
-        .any(|a| a.starts_with("--device") || *a == "--help")
+        .any(|a| matches!(*a, "compare" | "lint" | "info"));
+    if !deviceless
+        && !args
+            .iter()
+            .any(|a| a.starts_with("--device") || *a == "--help")
     {
         c.args(["--device", "llvmpipe"]);
     }
@@ -231,6 +236,82 @@ fn help_explains_commands_and_exit_codes() {
     for needle in ["render", "info", "bench", "--validate", "Exit codes"] {
         assert!(text.contains(needle), "--help lacks {needle}");
     }
+}
+
+/// The GPU options are global, but a command lists and takes only those it uses.
+#[test]
+fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
+    let help = |cmd: &str| {
+        let o = litmus(Path::new("/"), &[cmd, "--help"]);
+        assert!(o.status.success());
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let (compare, info, render) = (help("compare"), help("info"), help("render"));
+    for flag in [
+        "--device",
+        "--validate",
+        "--trace",
+        "--max-memory",
+        "--driver-file",
+    ] {
+        assert!(!compare.contains(flag), "compare --help lists {flag}");
+        assert!(render.contains(flag), "render --help lacks {flag}");
+    }
+    for flag in ["--device", "--trace", "--max-memory", "--generic-pipelines"] {
+        assert!(!info.contains(flag), "info --help lists {flag}");
+    }
+    assert!(info.contains("--driver-file") && info.contains("--validate"));
+    for (args, said) in [
+        (
+            &["compare", "a.png", "b.png", "--device", "0"][..],
+            "`litmus compare` does not use --device",
+        ),
+        (
+            &["--trace", "t.log", "info"][..],
+            "`litmus info` does not use --trace",
+        ),
+        (
+            &["info", "--max-memory", "1G", "--device", "0"][..],
+            "`litmus info` does not use --device, --max-memory",
+        ),
+        (
+            &["lint", "x.toml", "--validate"][..],
+            "`litmus lint` does not use --validate",
+        ),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            stderr(&o).starts_with(&format!("litmus: error: {said}")),
+            "{}",
+            stderr(&o)
+        );
+        assert!(o.stdout.is_empty());
+    }
+}
+
+/// `litmus conform --list | head -1`: the reader closing the pipe ends litmus quietly, as
+/// SIGPIPE would, not with a panic.
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["conform", "--list"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("litmus."), "{first}");
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(141), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
 }
 
 fn litmus_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {

@@ -407,9 +407,125 @@ fn init_logging() {
         .init();
 }
 
+/// The global GPU options (clap ids) each command uses; any other given to it is refused, and
+/// hidden from its --help. Commands not listed use them all.
+const GPU_OPTIONS_USED: [(&str, &[&str]); 3] = [
+    ("compare", &[]),
+    ("lint", &[]),
+    ("info", &["validate", "driver_file"]),
+];
+
+const GPU_OPTION_IDS: [&str; 7] = [
+    "validate",
+    "device",
+    "driver_file",
+    "trace",
+    "max_memory",
+    "generic_pipelines",
+    "no_pipeline_cache",
+];
+
+/// The option of a GPU argument id, as typed.
+fn gpu_flag(id: &str) -> &'static str {
+    match id {
+        "validate" => "validate",
+        "device" => "device",
+        "driver_file" => "driver-file",
+        "trace" => "trace",
+        "max_memory" => "max-memory",
+        "generic_pipelines" => "generic-pipelines",
+        _ => "no-pipeline-cache",
+    }
+}
+
+/// The command line's definition, with the GPU options a command does not use hidden from its
+/// help. They are global, so clap would list them under every command; a command that has an
+/// argument of the same id keeps its own (clap does not propagate a global over it), so each
+/// unused one gets a hidden stand-in, which `refuse_unused_gpu_options` then refuses.
+fn command() -> clap::Command {
+    use clap::{Arg, ArgAction, CommandFactory};
+    let mut cmd = Cli::command();
+    for (name, used) in GPU_OPTIONS_USED {
+        cmd = cmd.mut_subcommand(name, |sub| {
+            sub.args(
+                GPU_OPTION_IDS
+                    .iter()
+                    .filter(|id| !used.contains(id))
+                    .map(|id| {
+                        let a = Arg::new(*id).long(gpu_flag(id)).hide(true);
+                        match *id {
+                            "validate" | "generic_pipelines" | "no_pipeline_cache" => {
+                                a.action(ArgAction::SetTrue)
+                            }
+                            // The same value types as the globals': clap hands a value
+                            // given here on to the global of the same id.
+                            "trace" => a
+                                .num_args(0..=1)
+                                .default_missing_value("-")
+                                .value_parser(clap::value_parser!(PathBuf))
+                                .action(ArgAction::Set),
+                            "max_memory" => a
+                                .value_parser(crate::render::parse_bytes)
+                                .action(ArgAction::Set),
+                            "driver_file" => a
+                                .value_parser(clap::value_parser!(PathBuf))
+                                .action(ArgAction::Append),
+                            _ => a.action(ArgAction::Append),
+                        }
+                    }),
+            )
+        });
+    }
+    cmd
+}
+
+/// An input error for a GPU option given to a command that does not use it, before the
+/// command's name (`cli.gpu`) or after it (the hidden stand-ins, in its matches).
+fn refuse_unused_gpu_options(cli: &Cli, matches: &clap::ArgMatches) -> Result<()> {
+    let Some(name) = cli.command.as_ref().map(Command::name) else {
+        return Ok(());
+    };
+    let Some((_, used)) = GPU_OPTIONS_USED.iter().find(|(n, _)| *n == name) else {
+        return Ok(());
+    };
+    let g = &cli.gpu;
+    let before = [
+        g.validate,
+        !g.device.is_empty(),
+        !g.driver_file.is_empty(),
+        g.trace.is_some(),
+        g.max_memory.is_some(),
+        g.generic_pipelines,
+        g.no_pipeline_cache,
+    ];
+    let sub = matches.subcommand_matches(name);
+    let unused: Vec<String> = GPU_OPTION_IDS
+        .iter()
+        .zip(before)
+        .filter(|(id, given)| {
+            !used.contains(id)
+                && (*given
+                    || sub.is_some_and(|m| {
+                        m.value_source(id) == Some(clap::parser::ValueSource::CommandLine)
+                    }))
+        })
+        .map(|(id, _)| format!("--{}", gpu_flag(id)))
+        .collect();
+    match unused.as_slice() {
+        [] => Ok(()),
+        flags => Err(Error::input(format!(
+            "`litmus {name}` does not use {} (see `litmus {name} --help`)",
+            flags.join(", ")
+        ))),
+    }
+}
+
 pub fn main() -> i32 {
     init_logging();
-    let cli = match Cli::try_parse() {
+    let parsed = command()
+        .try_get_matches()
+        .and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m).map(|c| (c, m)));
+    let (cli, matches) = match parsed {
         Ok(c) => c,
         Err(e) if e.use_stderr() => {
             // clap's message starts `error: `; the usage and the hint follow it.
@@ -438,11 +554,13 @@ pub fn main() -> i32 {
             }
         }
     }
-    let result = add_driver_files(&cli.gpu.driver_file).and_then(|()| match &cli.command {
-        Some(Command::Check(_)) => Ok(()),
-        Some(Command::Render(_)) | None => cli.gpu.one_device("render"),
-        Some(c) => cli.gpu.one_device(c.name()),
-    });
+    let result = refuse_unused_gpu_options(&cli, &matches)
+        .and_then(|()| add_driver_files(&cli.gpu.driver_file))
+        .and_then(|()| match &cli.command {
+            Some(Command::Check(_)) => Ok(()),
+            Some(Command::Render(_)) | None => cli.gpu.one_device("render"),
+            Some(c) => cli.gpu.one_device(c.name()),
+        });
     let result = result.and_then(|()| match cli.command {
         None => render(
             &RenderArgs {
