@@ -26,6 +26,16 @@ impl Error {
         Error::Runtime(msg.into())
     }
 
+    /// The same error said about `subject` ("s.toml:5:8: object[2].mesh: ./x.obj: cannot ..."):
+    /// the place an input error came from, prefixed where the error is found later than read.
+    pub fn within(self, subject: &str) -> Error {
+        match self {
+            Error::Input(m) => Error::Input(format!("{subject}: {m}")),
+            Error::Runtime(m) => Error::Runtime(format!("{subject}: {m}")),
+            e => e,
+        }
+    }
+
     /// Process exit code: 2 for bad input, 1 for everything else.
     pub fn exit_code(&self) -> i32 {
         match self {

@@ -625,6 +625,9 @@ fn scene_with_overrides(
     if let Some((w, h)) = size {
         scene.image.width = w;
         scene.image.height = h;
+        let given = scene::Origin::Option(format!("--size {w}x{h}"));
+        scene.provenance.width = given.clone();
+        scene.provenance.height = given;
     }
     Ok(scene)
 }

@@ -44,6 +44,7 @@ impl Fingerprint {
         // The folder the scene was read from decides nothing the meshes do not show.
         let scene = Scene {
             base_dir: Default::default(),
+            provenance: Default::default(),
             ..scene.clone()
         };
         let mut meshes = Vec::new();

@@ -113,14 +113,16 @@ impl Renderer {
     /// Pipelines stay (and with them the driver's compiled shaders), so one renderer can draw
     /// many scenes, as the conformance runner does.
     pub fn load(&mut self, prepared: &Prepared, desc: &RenderDesc) -> Result<()> {
-        for (axis, key, v) in [
-            (0, "image.width", desc.width),
-            (1, "image.height", desc.height),
+        let p = &prepared.scene.provenance;
+        for (axis, key, what, v, origin) in [
+            (0, "image.width", "width", desc.width, &p.width),
+            (1, "image.height", "height", desc.height, &p.height),
         ] {
             let (max, limit) = self.ctx.max_side(axis);
             if v == 0 || v > max {
                 return Err(Error::input(format!(
-                    "{key} = {v}: this device ({}) supports 1..={max} ({limit})",
+                    "{}: this device ({}) supports 1..={max} ({limit})",
+                    origin.subject(key, what, v),
                     self.ctx.device_name()
                 )));
             }

@@ -228,6 +228,8 @@ pub fn parse_str(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
     };
     if let Some(img) = &parsed.image {
         scene.image = cx.image(img)?;
+        scene.provenance.width = cx.origin(img.width.as_ref().map(|v| v.span()));
+        scene.provenance.height = cx.origin(img.height.as_ref().map(|v| v.span()));
     }
     if let Some(cam) = &parsed.camera {
         scene.camera = cx.camera(cam)?;
@@ -279,6 +281,11 @@ pub fn parse_str(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
             }
         }
         scene.objects.push(o);
+        let mesh = object.get_ref().mesh.as_ref().map(|m| m.span());
+        scene
+            .provenance
+            .objects
+            .push(cx.origin(mesh.or(Some(object.span()))));
     }
     if let Some(a) = &parsed.animation {
         scene.animation = cx.animation(a, &scene)?;
@@ -299,6 +306,17 @@ impl Cx<'_> {
         let line = before.matches('\n').count() + 1;
         let col = before.rfind('\n').map_or(offset, |nl| offset - nl - 1) + 1;
         (line, col)
+    }
+
+    /// The origin of a value at `span` (none: the default).
+    fn origin(&self, span: Option<Range<usize>>) -> crate::scene::Origin {
+        match span {
+            Some(span) => {
+                let (line, col) = self.line_col(span.start);
+                crate::scene::Origin::File(format!("{}:{line}:{col}", self.file))
+            }
+            None => crate::scene::Origin::Default,
+        }
     }
 
     fn err(&self, span: Range<usize>, key: &str, msg: impl std::fmt::Display) -> Error {

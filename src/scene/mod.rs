@@ -39,6 +39,66 @@ pub struct Scene {
     pub animation: crate::scene::animate::Animation,
     /// Directory relative mesh paths are resolved against.
     pub base_dir: PathBuf,
+    /// Where the image size and the objects came from, for messages about them found after
+    /// loading (a mesh file read at prepare, a device limit at render).
+    pub provenance: Provenance,
+}
+
+/// Where a value of a scene came from.
+#[derive(Clone, Debug, Default)]
+pub enum Origin {
+    /// The default (or a scene made in code).
+    #[default]
+    Default,
+    /// The scene file, at `FILE:LINE:COL`.
+    File(String),
+    /// A command-line option, as given (`--size 20000x100`).
+    Option(String),
+}
+
+impl Origin {
+    /// A message's subject: `key` (whose `what` is `value`) said with where it came from:
+    /// "s.toml:3:9: image.width = 20000", "--size 20000x100: the width 20000".
+    pub fn subject(&self, key: &str, what: &str, value: impl std::fmt::Display) -> String {
+        match self {
+            Origin::Default => format!("{key} = {value}"),
+            Origin::File(at) => format!("{at}: {key} = {value}"),
+            Origin::Option(o) => format!("{o}: the {what} {value}"),
+        }
+    }
+
+    /// A prefix naming `key` and where it came from: "s.toml:5:8: object[2].mesh".
+    pub fn at(&self, key: &str) -> String {
+        match self {
+            Origin::Default => key.to_string(),
+            Origin::File(at) => format!("{at}: {key}"),
+            Origin::Option(o) => format!("{o}: {key}"),
+        }
+    }
+}
+
+/// Where a scene's values came from (see `Origin`).
+#[derive(Clone, Debug, Default)]
+pub struct Provenance {
+    pub width: Origin,
+    pub height: Origin,
+    /// Each object's `mesh` key, by object index.
+    pub objects: Vec<Origin>,
+}
+
+impl Provenance {
+    /// The origin of object `i`'s mesh.
+    pub fn object(&self, i: usize) -> &Origin {
+        self.objects.get(i).unwrap_or(&Origin::Default)
+    }
+}
+
+/// Where a value came from is not part of the scene's value: two scenes with the same values are
+/// equal wherever they were read.
+impl PartialEq for Provenance {
+    fn eq(&self, _: &Provenance) -> bool {
+        true
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -306,6 +366,7 @@ impl Default for Scene {
             objects: Vec::new(),
             animation: Default::default(),
             base_dir: PathBuf::from("."),
+            provenance: Provenance::default(),
         }
     }
 }
@@ -398,18 +459,25 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
     for (i, object) in scene.objects.iter().enumerate() {
         let model = object.model_matrix();
         let normal_matrix = Mat3::from_mat4(model).inverse().transpose();
+        let origin = scene.provenance.object(i);
         if !normal_matrix.is_finite() {
             return Err(Error::input(format!(
-                "object[{i}]: the transform is singular (zero scale?)"
+                "{}: the transform is singular (zero scale?)",
+                origin.at(&format!("object[{i}]"))
             )));
         }
         let override_material = match &object.material {
             Some(name) => Some(scene.material_index(name).ok_or_else(|| {
-                Error::input(format!("object[{i}].material: no material named `{name}`"))
+                Error::input(format!(
+                    "{}: no material named `{name}`",
+                    origin.at(&format!("object[{i}].material"))
+                ))
             })?),
             None => None,
         };
-        for part in mesh::load(&object.mesh, &scene.base_dir)? {
+        let parts = mesh::load(&object.mesh, &scene.base_dir)
+            .map_err(|e| e.within(&origin.at(&format!("object[{i}].mesh"))))?;
+        for part in parts {
             let material = match (override_material, part.material) {
                 (Some(m), _) => m,
                 (None, Some(m)) => {
