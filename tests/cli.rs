@@ -247,6 +247,14 @@ fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
         String::from_utf8(o.stdout).unwrap()
     };
     let (compare, info, render) = (help("compare"), help("info"), help("render"));
+    let merge = {
+        let o = litmus(Path::new("/"), &["dump", "merge", "--help"]);
+        String::from_utf8(o.stdout).unwrap()
+    };
+    assert!(
+        merge.contains("--json") && !merge.contains("--device"),
+        "{merge}"
+    );
     for flag in [
         "--device",
         "--validate",
@@ -278,6 +286,14 @@ fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
             &["lint", "x.toml", "--validate"][..],
             "`litmus lint` does not use --validate",
         ),
+        (
+            &["dump", "merge", "out", "parts", "--device", "0"][..],
+            "`litmus dump merge` does not use --device",
+        ),
+        (
+            &["--generic-pipelines", "conform", "diff", "a", "b"][..],
+            "`litmus conform diff` does not use --generic-pipelines",
+        ),
     ] {
         let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
             .args(args)
@@ -294,22 +310,17 @@ fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
 }
 
 /// `litmus conform --list | head -1`: the reader closing the pipe ends litmus quietly, as
-/// SIGPIPE would, not with a panic.
+/// SIGPIPE would, not with a panic. The pipe's reading end is closed before litmus starts, so
+/// its first line already meets the closed pipe (the whole list would fit the pipe's buffer).
 #[test]
 fn a_closed_stdout_ends_quietly() {
-    use std::io::{BufRead, BufReader};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
         .args(["conform", "--list"])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
+        .stdout(writer)
+        .output()
         .unwrap();
-    let mut first = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut first)
-        .unwrap();
-    assert!(first.starts_with("litmus."), "{first}");
-    let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(141), "{}", stderr(&o));
     assert_eq!(stderr(&o), "");
 }

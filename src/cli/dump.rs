@@ -22,14 +22,17 @@ frame i of N takes the values at t = i / (N - 1). Sweep paths name any numeric s
   object.1.rotate.1   object.0.scale   camera.fov_y   camera.eye.0   lighting.global_ambient.2
 
 Files: DIR/frame_00000.png ... (zero-padded to the width of the frame count), DIR/depth_*.png with
---depth (16-bit, 0 = near plane, 65535 = far plane), and DIR/frames.csv: index, file, FNV-1a hash,
-the animated values. Files are written under a temporary name and renamed when complete; a frame
-is in frames.csv only once its file is. --resume skips frames whose files match frames.csv.
+--depth (16-bit, 0 = near plane, 65535 = far plane), DIR/frames.csv: index, file, SHA-256, the
+animated values, DIR/SHA256SUMS (check with `sha256sum -c SHA256SUMS`) and DIR/dump.json (what
+the frames were made from). Files are written under a temporary name and renamed when complete; a
+frame is in frames.csv only once its file is. --resume skips frames whose files match frames.csv.
 
 Examples:
   litmus dump examples/default.toml --frames 120 --orbit 360 --out orbit
   litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --sweep light.1.cutoff=5:60 --out sweep
-  litmus dump scene.toml --frames 10000 --shard 2/8 --out part2      (frames 1, 9, 17, ...)"
+  litmus dump scene.toml --frames 10000 --shard 2/8 --out part2      (frames 1, 9, 17, ...)
+  litmus dump scene.toml --frames 10000 --shard auto --out parts/$SLURM_ARRAY_TASK_ID   (a job array)
+  litmus dump merge all parts                                        (the parts as one dump)"
 )]
 pub struct DumpArgs {
     #[command(subcommand)]

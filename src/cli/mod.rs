@@ -409,10 +409,13 @@ fn init_logging() {
 
 /// The global GPU options (clap ids) each command uses; any other given to it is refused, and
 /// hidden from its --help. Commands not listed use them all.
-const GPU_OPTIONS_USED: [(&str, &[&str]); 3] = [
-    ("compare", &[]),
-    ("lint", &[]),
-    ("info", &["validate", "driver_file"]),
+const GPU_OPTIONS_USED: [(&[&str], &[&str]); 6] = [
+    (&["compare"], &[]),
+    (&["lint"], &[]),
+    (&["info"], &["validate", "driver_file"]),
+    (&["dump", "merge"], &[]),
+    (&["conform", "merge"], &[]),
+    (&["conform", "diff"], &[]),
 ];
 
 const GPU_OPTION_IDS: [&str; 7] = [
@@ -445,36 +448,40 @@ fn gpu_flag(id: &str) -> &'static str {
 fn command() -> clap::Command {
     use clap::{Arg, ArgAction, CommandFactory};
     let mut cmd = Cli::command();
-    for (name, used) in GPU_OPTIONS_USED {
-        cmd = cmd.mut_subcommand(name, |sub| {
-            sub.args(
-                GPU_OPTION_IDS
-                    .iter()
-                    .filter(|id| !used.contains(id))
-                    .map(|id| {
-                        let a = Arg::new(*id).long(gpu_flag(id)).hide(true);
-                        match *id {
-                            "validate" | "generic_pipelines" | "no_pipeline_cache" => {
-                                a.action(ArgAction::SetTrue)
-                            }
-                            // The same value types as the globals': clap hands a value
-                            // given here on to the global of the same id.
-                            "trace" => a
-                                .num_args(0..=1)
-                                .default_missing_value("-")
-                                .value_parser(clap::value_parser!(PathBuf))
-                                .action(ArgAction::Set),
-                            "max_memory" => a
-                                .value_parser(crate::render::parse_bytes)
-                                .action(ArgAction::Set),
-                            "driver_file" => a
-                                .value_parser(clap::value_parser!(PathBuf))
-                                .action(ArgAction::Append),
-                            _ => a.action(ArgAction::Append),
-                        }
-                    }),
-            )
-        });
+    for (path, used) in GPU_OPTIONS_USED {
+        let stand_ins: Vec<Arg> = GPU_OPTION_IDS
+            .iter()
+            .filter(|id| !used.contains(id))
+            .map(|id| {
+                let a = Arg::new(*id).long(gpu_flag(id)).hide(true);
+                match *id {
+                    "validate" | "generic_pipelines" | "no_pipeline_cache" => {
+                        a.action(ArgAction::SetTrue)
+                    }
+                    // The same value types as the globals': clap hands a value given here on
+                    // to the global of the same id.
+                    "trace" => a
+                        .num_args(0..=1)
+                        .default_missing_value("-")
+                        .value_parser(clap::value_parser!(PathBuf))
+                        .action(ArgAction::Set),
+                    "max_memory" => a
+                        .value_parser(crate::render::parse_bytes)
+                        .action(ArgAction::Set),
+                    "driver_file" => a
+                        .value_parser(clap::value_parser!(PathBuf))
+                        .action(ArgAction::Append),
+                    _ => a.action(ArgAction::Append),
+                }
+            })
+            .collect();
+        cmd = match path {
+            [name] => cmd.mut_subcommand(*name, |sub| sub.args(stand_ins)),
+            [name, inner] => cmd.mut_subcommand(*name, |sub| {
+                sub.mut_subcommand(*inner, |sub| sub.args(stand_ins))
+            }),
+            _ => unreachable!("commands are one or two words"),
+        };
     }
     cmd
 }
@@ -482,14 +489,19 @@ fn command() -> clap::Command {
 /// An input error for a GPU option given to a command that does not use it, before the
 /// command's name (`cli.gpu`) or after it (the hidden stand-ins, in its matches).
 fn refuse_unused_gpu_options(cli: &Cli, matches: &clap::ArgMatches) -> Result<()> {
-    let Some(name) = cli.command.as_ref().map(Command::name) else {
+    // The command's words, as matched: `dump merge`, `info`, ...
+    let mut path = Vec::new();
+    let mut m = matches;
+    while let Some((name, sub)) = m.subcommand() {
+        path.push(name);
+        m = sub;
+    }
+    let Some((_, used)) = GPU_OPTIONS_USED.iter().find(|(p, _)| *p == path.as_slice()) else {
         return Ok(());
     };
-    let Some((_, used)) = GPU_OPTIONS_USED.iter().find(|(n, _)| *n == name) else {
-        return Ok(());
-    };
+    // Given before the command's name or after it (to a stand-in), the value is in `cli.gpu`.
     let g = &cli.gpu;
-    let before = [
+    let given = [
         g.validate,
         !g.device.is_empty(),
         !g.driver_file.is_empty(),
@@ -498,19 +510,13 @@ fn refuse_unused_gpu_options(cli: &Cli, matches: &clap::ArgMatches) -> Result<()
         g.generic_pipelines,
         g.no_pipeline_cache,
     ];
-    let sub = matches.subcommand_matches(name);
     let unused: Vec<String> = GPU_OPTION_IDS
         .iter()
-        .zip(before)
-        .filter(|(id, given)| {
-            !used.contains(id)
-                && (*given
-                    || sub.is_some_and(|m| {
-                        m.value_source(id) == Some(clap::parser::ValueSource::CommandLine)
-                    }))
-        })
+        .zip(given)
+        .filter(|(id, given)| *given && !used.contains(id))
         .map(|(id, _)| format!("--{}", gpu_flag(id)))
         .collect();
+    let name = path.join(" ");
     match unused.as_slice() {
         [] => Ok(()),
         flags => Err(Error::input(format!(
