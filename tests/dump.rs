@@ -412,14 +412,21 @@ fn ranges_and_shards_together_equal_the_whole() {
             &dir.join(format!("s{}", k + 1)),
         );
     }
-    for (out, parts) in [("m1", vec!["all", "b"]), ("m2", vec!["arts"])] {
-        let mut a = vec!["dump", "merge", out];
-        a.extend(parts);
-        let o = litmus(&dir, &a);
-        assert!(o.status.success(), "{}", text(&o));
-        assert!(String::from_utf8_lossy(&o.stdout).contains(": 10 frames merged from"));
-        same_dirs(&dir.join(out), &dir.join("whole"));
-    }
+    let o = litmus(&dir, &["dump", "merge", "m1", "all", "b"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "m1: 10 frames merged from 2 parts\n"
+    );
+    same_dirs(&dir.join("m1"), &dir.join("whole"));
+    let o = litmus(&dir, &["dump", "merge", "m2", "arts", "--json"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is JSON alone");
+    assert_eq!(
+        (v["frames"].as_u64(), v["parts"].as_u64()),
+        (Some(10), Some(3))
+    );
+    same_dirs(&dir.join("m2"), &dir.join("whole"));
     // Refused, OUT not made: a frame in no part; parts of different dumps; a part's frame spoilt.
     let o = litmus(&dir, &["dump", "merge", "r1", "s1", "s3"]);
     assert_eq!(o.status.code(), Some(2));
