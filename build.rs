@@ -109,11 +109,13 @@ fn main() {
         let source = std::fs::read_to_string(&path)
             .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
         let mut options = shaderc::CompileOptions::new().expect("shaderc: cannot create options");
+        // SPIR-V 1.5, the newest a Vulkan 1.2 device takes: litmus also runs on 1.2 devices with
+        // the dynamic rendering and synchronization2 extensions (src/gpu/dispatch.rs).
         options.set_target_env(
             shaderc::TargetEnv::Vulkan,
-            shaderc::EnvVersion::Vulkan1_3 as u32,
+            shaderc::EnvVersion::Vulkan1_2 as u32,
         );
-        options.set_target_spirv(shaderc::SpirvVersion::V1_6);
+        options.set_target_spirv(shaderc::SpirvVersion::V1_5);
         // Unoptimised on purpose: keeps OpName/OpMemberName for reflection; the driver optimises.
         options.set_optimization_level(shaderc::OptimizationLevel::Zero);
         options.set_warnings_as_errors();

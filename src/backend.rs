@@ -38,6 +38,9 @@ pub struct GpuOptions {
     /// The folder of the persistent pipeline cache; None: no cache (`--no-pipeline-cache`, and
     /// the library's default).
     pub pipeline_cache: Option<std::path::PathBuf>,
+    /// Capture frames into this RenderDoc capture file (`--capture`): the first frame a session
+    /// renders, or the one `Session::capture_next` names.
+    pub capture: Option<std::path::PathBuf>,
 }
 
 impl GpuOptions {
@@ -66,11 +69,22 @@ pub struct Session {
     renderer: Option<Renderer>,
     ctx: Option<Arc<Context>>,
     generic_pipelines: bool,
+    /// RenderDoc, loaded before the instance, and whether the next frame is captured.
+    capture: Option<(crate::gpu::capture::Capture, bool)>,
 }
 
 impl Session {
     /// Open `backend`; on the GPU the device `opts` names, reporting to `log`.
     pub fn open(backend: Backend, opts: &GpuOptions, log: &Arc<ValidationLog>) -> Result<Session> {
+        let capture = match (&opts.capture, backend) {
+            (Some(out), Backend::Gpu) => Some((crate::gpu::capture::Capture::load(out)?, true)),
+            (Some(_), Backend::Cpu) => {
+                return Err(Error::input(
+                    "--capture: RenderDoc captures Vulkan frames; the CPU backend has none (use --backend gpu)",
+                ));
+            }
+            (None, _) => None,
+        };
         let ctx = match backend {
             Backend::Cpu => None,
             Backend::Gpu => {
@@ -86,6 +100,7 @@ impl Session {
             renderer: None,
             ctx,
             generic_pipelines: opts.generic_pipelines,
+            capture,
         })
     }
 
@@ -139,6 +154,29 @@ impl Session {
         self.renderer.as_mut()
     }
 
+    /// Start the RenderDoc capture `GpuOptions::capture` asked for, unless one was made
+    /// already; returns whether it started (then `capture_finish` must follow).
+    pub fn capture_start(&mut self) -> bool {
+        let instance = self.ctx.as_ref().map(|c| c.instance.raw.handle());
+        match (&mut self.capture, instance) {
+            (Some((c, pending @ true)), Some(i)) => {
+                *pending = false;
+                c.start(i);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// End the capture `capture_start` began and write its file; returns its path.
+    pub fn capture_finish(&mut self) -> Result<std::path::PathBuf> {
+        let instance = self.ctx.as_ref().map(|c| c.instance.raw.handle());
+        match (&mut self.capture, instance) {
+            (Some((c, false)), Some(i)) => c.finish(i),
+            _ => Err(Error::runtime("internal: no capture was started")),
+        }
+    }
+
     /// One frame of `prepared` at its image size.
     pub fn render(&mut self, prepared: &Prepared) -> Result<Frame> {
         match self.backend {
@@ -153,7 +191,14 @@ impl Session {
             }
             Backend::Gpu => {
                 let desc = RenderDesc::single(&prepared.scene);
-                let out = self.renderer(prepared, &desc)?.render(prepared)?;
+                // The renderer (and its pipelines) first, so a capture holds the frame alone.
+                self.renderer(prepared, &desc)?;
+                let capturing = self.capture_start();
+                let out = self.current_renderer().expect("just made").render(prepared);
+                if capturing {
+                    self.capture_finish()?;
+                }
+                let out = out?;
                 Ok(Frame {
                     image: out.image,
                     gpu: out.gpu,

@@ -202,6 +202,7 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
             range: None,
             shard: None,
             progress: Progress::Quiet,
+            capture_frame: None,
             gpu: opts.clone(),
             pipelined,
         };

@@ -70,6 +70,8 @@ pub struct DumpOptions {
     /// (K, N), 1-based K: frames with index % N == K - 1.
     pub shard: Option<(u64, u64)>,
     pub progress: Progress,
+    /// Capture this frame with RenderDoc (into `gpu.capture`).
+    pub capture_frame: Option<u64>,
     pub gpu: GpuOptions,
     /// Overlap rendering, readback and encoding (false: the serial loop, for comparison).
     pub pipelined: bool,
@@ -287,15 +289,17 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
         BTreeMap::new()
     };
     let n = opts.frames;
-    let selected: Vec<u64> = (0..n)
-        .filter(|i| opts.range.is_none_or(|(a, b)| (a..b).contains(i)))
-        .filter(|i| opts.shard.is_none_or(|(k, m)| i % m == k - 1))
-        .collect();
+    let selected = selected(opts);
     let todo: Vec<u64> = selected
         .iter()
         .copied()
         .filter(|i| !done.contains_key(i))
         .collect();
+    if let Some(c) = opts.capture_frame.filter(|c| !todo.contains(c)) {
+        return Err(Error::input(format!(
+            "--capture-frame {c}: frame {c} is complete already (--resume); render it again with --force"
+        )));
+    }
     let skipped = (selected.len() - todo.len()) as u64;
     note_size(scene, opts, todo.len() as u64);
     let base = crate::scene::prepare(scene)?;
@@ -410,6 +414,14 @@ mod size_tests {
 
 /// Input errors before anything is touched: frame count, range, animated lights and sweep
 /// paths, and the memory the frames in flight need.
+/// The frames the options select (range, shard), in order.
+fn selected(opts: &DumpOptions) -> Vec<u64> {
+    (0..opts.frames)
+        .filter(|i| opts.range.is_none_or(|(a, b)| (a..b).contains(i)))
+        .filter(|i| opts.shard.is_none_or(|(k, m)| i % m == k - 1))
+        .collect()
+}
+
 fn check_options(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<()> {
     let n = opts.frames;
     if n == 0 {
@@ -421,6 +433,16 @@ fn check_options(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<
                 "--range {a}..{b}: expected A..B with A < B <= {n} (the frame count)"
             )));
         }
+    }
+    if let Some(c) = opts.capture_frame.filter(|c| !selected(opts).contains(c)) {
+        return Err(Error::input(format!(
+            "--capture-frame {c}: not a frame this run renders (frames 0..{n}{})",
+            match (opts.range, opts.shard) {
+                (Some((a, b)), _) => format!(", --range {a}..{b}"),
+                (_, Some((k, m))) => format!(", --shard {k}/{m}"),
+                _ => String::new(),
+            }
+        )));
     }
     for (i, _) in &anim.light_orbits {
         animate::check_light_orbit(scene, *i)?;
@@ -600,17 +622,37 @@ impl Work<'_> {
             hdr: opts.format == Format::Exr,
             ..RenderDesc::single(frames.scene)
         };
-        let r = session.renderer(frames.base, &desc)?;
+        session.renderer(frames.base, &desc)?;
         let mut in_flight: std::collections::VecDeque<(usize, u64)> = Default::default();
         for (k, &i) in self.todo.iter().enumerate() {
             let slot = k % slots;
-            if in_flight.len() == slots {
-                let (s, j) = in_flight.pop_front().expect("full");
-                collect_into(r, s, j, sink, &mut totals.gpu, frames.values(j))?;
+            // The captured frame alone between the capture's start and end: the frames before
+            // it finished first, the ones after it submitted after.
+            let capture = opts.capture_frame == Some(i);
+            let r = session.current_renderer().expect("made above");
+            if in_flight.len() == slots || capture {
+                while let Some((s, j)) = in_flight.pop_front() {
+                    collect_into(r, s, j, sink, &mut totals.gpu, frames.values(j))?;
+                    if !capture {
+                        break;
+                    }
+                }
             }
+            if capture && !session.capture_start() {
+                return Err(Error::runtime(
+                    "internal: --capture-frame without a capture",
+                ));
+            }
+            let r = session.current_renderer().expect("made above");
             r.submit(slot, &frames.at(i)?)?;
-            in_flight.push_back((slot, i));
+            if capture {
+                collect_into(r, slot, i, sink, &mut totals.gpu, frames.values(i))?;
+                session.capture_finish()?;
+            } else {
+                in_flight.push_back((slot, i));
+            }
         }
+        let r = session.current_renderer().expect("made above");
         while let Some((s, j)) = in_flight.pop_front() {
             collect_into(r, s, j, sink, &mut totals.gpu, frames.values(j))?;
         }

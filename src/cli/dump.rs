@@ -91,6 +91,14 @@ pub struct DumpArgs {
     /// whole turns (--orbit 360, 720, ...).
     #[arg(long = "loop", value_enum, default_value = "auto", value_name = "WHEN")]
     looped: LoopArg,
+    /// Record frame N with RenderDoc (into --capture, default DIR/frame_N.rdc): the frames before
+    /// it finish first, so the capture holds that frame alone. GPU backend only; RenderDoc's
+    /// library (Debian: librenderdoc) is loaded at run time.
+    #[arg(long, value_name = "N")]
+    capture_frame: Option<u64>,
+    /// Where --capture-frame writes its capture.
+    #[arg(long, value_name = "FRAME.rdc", requires = "capture_frame")]
+    capture: Option<PathBuf>,
     /// No progress bar and no summary line.
     #[arg(long)]
     quiet: bool,
@@ -204,6 +212,9 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
     let frames = a.frames.or(anim.frames.map(u64::from)).ok_or_else(|| {
         Error::input("--frames: give the number of frames (or set animation.frames in the scene)")
     })?;
+    if let Some(c) = &a.capture {
+        super::check_output_file("--capture", c, "rdc", "RenderDoc captures")?;
+    }
     let opts = DumpOptions {
         frames,
         out: out.clone(),
@@ -223,7 +234,15 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
         } else {
             Progress::Auto
         },
-        gpu: gpu.clone(),
+        capture_frame: a.capture_frame,
+        gpu: GpuOptions {
+            capture: a.capture_frame.map(|i| {
+                a.capture
+                    .clone()
+                    .unwrap_or_else(|| out.join(dump::frame_name("frame", i, frames, "rdc")))
+            }),
+            ..gpu.clone()
+        },
         pipelined: true,
     };
     let report = dump::dump(&scene, &anim, &opts)?;
@@ -234,6 +253,7 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
             "frames_skipped": report.skipped,
             "seconds": report.seconds,
             "frames_per_second": report.fps(),
+            "capture": opts.gpu.capture.as_ref().map(|c| c.display().to_string()),
             "pipeline_statistics": if a.stats { serde_json::json!(report.gpu_stats) } else { serde_json::Value::Null },
             "counters": if a.stats { serde_json::json!(report.cpu_stats) } else { serde_json::Value::Null },
         });
@@ -249,6 +269,12 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
                 report.gpu_stats.as_ref().map(|s| (s, None)),
                 report.cpu_stats.as_ref().map(|s| (s, ms))
             )
+        );
+    }
+    if let (false, Some(c)) = (a.quiet, &opts.gpu.capture) {
+        println!(
+            "capture: {} (open it with qrenderdoc; docs/study.md)",
+            c.display()
         );
     }
     if !a.quiet {

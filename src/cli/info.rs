@@ -57,7 +57,10 @@ fn print_device(r: &DeviceReport, default: bool) {
             crate::profile::for_device(r).describe()
         );
         match &r.unsuitable {
-            None => println!("  usable by litmus: yes"),
+            None => println!(
+                "  usable by litmus: yes ({})",
+                r.api.map_or("?", crate::gpu::dispatch::Api::describe)
+            ),
             Some(why) => println!("  usable by litmus: no ({why})"),
         }
         println!(
@@ -121,6 +124,7 @@ fn to_json(r: &DeviceReport) -> serde_json::Value {
         "profile": crate::profile::for_device(r).describe(),
         "profile_exact": crate::profile::for_device(r).exact,
         "suitable": r.unsuitable.is_none(),
+        "api": r.api.map(crate::gpu::dispatch::Api::describe),
         "pipeline_cache": cache_file(r).map(|(p, bytes)| serde_json::json!({
             "file": p.display().to_string(),
             "bytes": bytes,

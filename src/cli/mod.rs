@@ -109,6 +109,7 @@ impl GpuArgs {
             device: device.map(DeviceChoice::parse).unwrap_or_default(),
             max_memory: self.max_memory,
             generic_pipelines: self.generic_pipelines,
+            capture: None,
             pipeline_cache: if self.no_pipeline_cache {
                 None
             } else {
@@ -261,6 +262,10 @@ struct RenderArgs {
     /// Print nothing on success (errors and warnings still go to stderr).
     #[arg(long, short)]
     quiet: bool,
+    /// Record the frame with RenderDoc into FRAME.rdc (open it with qrenderdoc or renderdoccmd):
+    /// RenderDoc's library (Debian: librenderdoc) is loaded at run time, GPU backend only.
+    #[arg(long, value_name = "FRAME.rdc")]
+    capture: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -649,9 +654,16 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
             "-o - and --json both want stdout: write the image to a file, or leave out --json",
         ));
     }
+    if let Some(c) = &args.capture {
+        check_output_file("--capture", c, "rdc", "RenderDoc captures")?;
+    }
     Footprint::frame(scene.image.width, scene.image.height, args.backend).check(gpu.max_memory)?;
     let prepared = scene::prepare(&scene)?;
-    let (frame, device, ms) = crate::backend::run(args.backend, &gpu.options(), |s| {
+    let opts = GpuOptions {
+        capture: args.capture.clone(),
+        ..gpu.options()
+    };
+    let (frame, device, ms) = crate::backend::run(args.backend, &opts, |s| {
         let t = Instant::now();
         let frame = s.render(&prepared)?;
         Ok((frame, s.device_name(), t.elapsed().as_secs_f64() * 1e3))
@@ -685,7 +697,7 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
     }
     let seconds = start.elapsed().as_secs_f64();
     let (objects, triangles) = (scene.objects.len(), prepared.triangle_count());
-    let status = format!(
+    let mut status = format!(
         "{}: {}x{} {} ({}, {}) on {device} in {seconds:.3} s",
         args.output.display(),
         scene.image.width,
@@ -694,6 +706,12 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
         count(objects, "object"),
         count(triangles, "triangle"),
     );
+    if let Some(c) = &args.capture {
+        status += &format!(
+            "\ncapture: {} (open it with qrenderdoc; docs/study.md)",
+            c.display()
+        );
+    }
     if args.json {
         if !args.quiet {
             eprintln!("{status}");
@@ -707,6 +725,7 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
             "triangles": triangles,
             "device": device,
             "seconds": seconds,
+            "capture": args.capture.as_ref().map(|c| c.display().to_string()),
         });
         if let (true, serde_json::Value::Object(stats)) = (args.stats, json) {
             out.as_object_mut().expect("an object").extend(stats);
@@ -744,19 +763,30 @@ pub(crate) fn count(n: usize, what: &str) -> String {
 
 /// Fail before rendering when the output cannot be written where asked.
 pub(crate) fn check_output_path(option: &str, path: &std::path::Path) -> Result<()> {
+    check_output_file(option, path, "png", "PNG images")
+}
+
+/// An output file's path: not a directory, named `*.EXT` (litmus writes `what` there), in a
+/// directory that exists.
+pub(crate) fn check_output_file(
+    option: &str,
+    path: &std::path::Path,
+    ext: &str,
+    what: &str,
+) -> Result<()> {
     let shown = path.display();
-    let png = path
+    let named = path
         .extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext));
     if path.is_dir() {
         return Err(Error::input(format!(
-            "{option} {shown}: is a directory; give a file name such as out.png"
+            "{option} {shown}: is a directory; give a file name such as out.{ext}"
         )));
     }
-    if !png {
+    if !named {
         return Err(Error::input(format!(
-            "{option} {shown}: litmus writes PNG images here; give a name ending .png{}",
+            "{option} {shown}: litmus writes {what} here; give a name ending .{ext}{}",
             if option == "-o" {
                 " (or - for stdout)"
             } else {

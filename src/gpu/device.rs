@@ -57,6 +57,8 @@ pub struct DeviceReport {
     pub pipeline_cache_uuid: [u8; vk::UUID_SIZE],
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
+    /// How those two are reached (core 1.3, or the KHR extensions on 1.2); None: neither.
+    pub api: Option<super::dispatch::Api>,
     pub pipeline_statistics: bool,
     pub timestamps: bool,
     pub queue_family: Option<u32>,
@@ -80,10 +82,21 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
     let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
     unsafe { i.get_physical_device_properties2(pd, &mut props2) };
-    let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+    let api = api_path(i, pd, props.api_version);
+    // The features' own structs (not Vulkan13Features): valid on 1.3 and, with the
+    // extensions, on 1.2 alike; not chained where the device has neither.
+    let mut rendering = vk::PhysicalDeviceDynamicRenderingFeatures::default();
+    let mut sync2 = vk::PhysicalDeviceSynchronization2Features::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default();
+    if api.is_some() {
+        f2 = f2.push_next(&mut rendering).push_next(&mut sync2);
+    }
     unsafe { i.get_physical_device_features2(pd, &mut f2) };
     let features = f2.features;
+    let (dynamic_rendering, synchronization2) = (
+        rendering.dynamic_rendering == vk::TRUE,
+        sync2.synchronization2 == vk::TRUE,
+    );
     let queues = unsafe { i.get_physical_device_queue_family_properties(pd) };
     let queue_family = queues
         .iter()
@@ -107,7 +120,13 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
             .unwrap_or(c"")
             .to_string_lossy()
     );
-    let unsuitable = why_unsuitable(i, pd, props.api_version, &f13, queue_family);
+    let unsuitable = why_unsuitable(
+        i,
+        pd,
+        (props.api_version, api),
+        dynamic_rendering && synchronization2,
+        queue_family,
+    );
     DeviceReport {
         index,
         name,
@@ -125,8 +144,9 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
         vendor_id: props.vendor_id,
         device_id: props.device_id,
         pipeline_cache_uuid: props.pipeline_cache_uuid,
-        dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
-        synchronization2: f13.synchronization2 == vk::TRUE,
+        dynamic_rendering,
+        synchronization2,
+        api,
         pipeline_statistics: features.pipeline_statistics_query == vk::TRUE,
         timestamps,
         queue_family,
@@ -138,17 +158,20 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
 fn why_unsuitable(
     i: &ash::Instance,
     pd: vk::PhysicalDevice,
-    api: u32,
-    f13: &vk::PhysicalDeviceVulkan13Features,
+    (version, api): (u32, Option<super::dispatch::Api>),
+    features: bool,
     queue_family: Option<u32>,
 ) -> Option<String> {
     let format_ok = |f: vk::Format, need: vk::FormatFeatureFlags| {
         let p = unsafe { i.get_physical_device_format_properties(pd, f) };
         p.optimal_tiling_features.contains(need)
     };
-    if api < vk::API_VERSION_1_3 {
-        Some(format!("Vulkan {} < 1.3", version_string(api)))
-    } else if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
+    if api.is_none() {
+        Some(format!(
+            "Vulkan {}: litmus needs 1.3, or 1.2 with VK_KHR_dynamic_rendering and VK_KHR_synchronization2",
+            version_string(version)
+        ))
+    } else if !features {
         Some("no dynamicRendering or synchronization2".to_string())
     } else if queue_family.is_none() {
         Some("no graphics queue".to_string())
@@ -165,6 +188,32 @@ fn why_unsuitable(
     } else {
         None
     }
+}
+
+/// How the device offers dynamic rendering and synchronization2, if it does.
+fn api_path(
+    i: &ash::Instance,
+    pd: vk::PhysicalDevice,
+    version: u32,
+) -> Option<super::dispatch::Api> {
+    use super::dispatch::Api;
+    if version >= vk::API_VERSION_1_3 {
+        return Some(Api::Core13);
+    }
+    if version < vk::API_VERSION_1_2 {
+        return None;
+    }
+    let available = unsafe { i.enumerate_device_extension_properties(pd) }.unwrap_or_default();
+    let has = |name: &std::ffi::CStr| {
+        available
+            .iter()
+            .any(|e| e.extension_name_as_c_str() == Ok(name))
+    };
+    Api::Khr12
+        .extensions()
+        .iter()
+        .all(|n| has(n))
+        .then_some(Api::Khr12)
 }
 
 fn version_string(v: u32) -> String {
@@ -198,7 +247,7 @@ fn choose(
                     .map(|(_, d)| format!("{}: {}", d.name, d.unsuitable.as_deref().unwrap_or("ok")))
                     .collect();
                 Error::runtime(format!(
-                    "no suitable Vulkan device (need Vulkan 1.3 with dynamic rendering and synchronization2): {}",
+                    "no suitable Vulkan device (need Vulkan 1.3, or 1.2 with VK_KHR_dynamic_rendering and VK_KHR_synchronization2): {}",
                     why.join("; ")
                 ))
             })?,
@@ -243,7 +292,7 @@ pub fn max_side(l: &vk::PhysicalDeviceLimits, axis: usize) -> (u32, &'static str
 
 /// Instance, device, queue and allocator: what every GPU object is made from.
 pub struct Context {
-    pub device: ash::Device,
+    pub device: super::dispatch::Device,
     pub physical: vk::PhysicalDevice,
     pub queue: vk::Queue,
     pub queue_family: u32,
@@ -280,38 +329,44 @@ impl Context {
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
-            .dynamic_rendering(true)
-            .synchronization2(true);
+        let api = report.api.expect("suitable devices have an API path");
+        let mut rendering =
+            vk::PhysicalDeviceDynamicRenderingFeatures::default().dynamic_rendering(true);
+        let mut sync2 =
+            vk::PhysicalDeviceSynchronization2Features::default().synchronization2(true);
         let base = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(report.pipeline_statistics);
         let mut features = vk::PhysicalDeviceFeatures2::default()
             .features(base)
-            .push_next(&mut f13);
-        // Only the provoking_vertex_last mutant (debug builds) needs an extension.
+            .push_next(&mut rendering)
+            .push_next(&mut sync2);
+        let mut extensions: Vec<*const std::ffi::c_char> =
+            api.extensions().iter().map(|n| n.as_ptr()).collect();
+        // The provoking_vertex_last mutant (debug builds) needs an extension too.
         let mut provoking =
             vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
-        let extensions = [ash::ext::provoking_vertex::NAME.as_ptr()];
-        let mutant = super::mutant::provoking_last();
-        if mutant {
+        if super::mutant::provoking_last() {
             features = features.push_next(&mut provoking);
+            extensions.push(ash::ext::provoking_vertex::NAME.as_ptr());
         }
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
-            .enabled_extension_names(if mutant { &extensions } else { &[] })
+            .enabled_extension_names(&extensions)
             .push_next(&mut features);
         let device = super::fault::point("create_device")
             .and_then(|_| unsafe { instance.raw.create_device(physical, &info, None) })
             .ctx(format!("vkCreateDevice ({})", report.name))?;
         crate::trace!(
-            "create Device {} on {} (queue family {queue_family}; dynamicRendering, synchronization2)",
+            "create Device {} on {} (queue family {queue_family}; dynamicRendering, synchronization2: {})",
             super::trace::h(device.handle()),
-            report.name
+            report.name,
+            api.describe()
         );
+        let device = super::dispatch::Device::new(&instance.raw, device, api);
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.raw.clone(),
-            device: device.clone(),
+            device: device.raw.clone(),
             physical_device: physical,
             debug_settings: Default::default(),
             buffer_device_address: false,

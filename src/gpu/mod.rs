@@ -7,7 +7,9 @@
 
 pub mod barrier;
 pub mod buffer;
+pub mod capture;
 pub mod device;
+pub mod dispatch;
 pub mod fault;
 pub mod frame;
 pub mod geometry;

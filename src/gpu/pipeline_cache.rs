@@ -240,6 +240,7 @@ mod tests {
             pipeline_cache_uuid: [7; 16],
             dynamic_rendering: true,
             synchronization2: true,
+            api: Some(crate::gpu::dispatch::Api::Core13),
             pipeline_statistics: true,
             timestamps: true,
             queue_family: Some(0),

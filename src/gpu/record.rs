@@ -54,7 +54,7 @@ impl FrameCommands<'_> {
 ///
 /// # Safety
 /// The slot's command buffer must not be in use by the device (its fence has signalled).
-pub unsafe fn record_frame(dev: &ash::Device, f: &FrameCommands) -> Result<()> {
+pub unsafe fn record_frame(dev: &super::dispatch::Device, f: &FrameCommands) -> Result<()> {
     let (s, cb) = (f.slot, f.slot.cmd.raw());
     let (frame_bytes, materials, stride) = f.uniform_bytes;
     crate::trace!(
@@ -114,7 +114,12 @@ pub unsafe fn record_frame(dev: &ash::Device, f: &FrameCommands) -> Result<()> {
 }
 
 /// Timestamp `index` after `stage`, where the device has timestamps.
-unsafe fn timestamp(dev: &ash::Device, s: &FrameSlot, stage: vk::PipelineStageFlags2, index: u32) {
+unsafe fn timestamp(
+    dev: &super::dispatch::Device,
+    s: &FrameSlot,
+    stage: vk::PipelineStageFlags2,
+    index: u32,
+) {
     let Some(pool) = s.timestamp_pool() else {
         return;
     };
@@ -126,7 +131,7 @@ unsafe fn timestamp(dev: &ash::Device, s: &FrameSlot, stage: vk::PipelineStageFl
 
 /// Targets start UNDEFINED every frame: their old contents are cleared anyway. The source scopes
 /// order this frame after the previous frame's copy (color) and depth writes.
-unsafe fn to_attachments(dev: &ash::Device, s: &FrameSlot) {
+unsafe fn to_attachments(dev: &super::dispatch::Device, s: &FrameSlot) {
     let previous_copy = barrier::Access {
         access: vk::AccessFlags2::NONE,
         layout: vk::ImageLayout::UNDEFINED,
@@ -162,7 +167,7 @@ unsafe fn to_attachments(dev: &ash::Device, s: &FrameSlot) {
 
 /// Begin dynamic rendering (clear color and depth), start the statistics query, set the
 /// viewport and scissor to the whole target.
-unsafe fn begin_rendering(dev: &ash::Device, f: &FrameCommands) {
+unsafe fn begin_rendering(dev: &super::dispatch::Device, f: &FrameCommands) {
     let (s, cb) = (f.slot, f.slot.cmd.raw());
     let store_depth = s.depth_readback.is_some();
     let color = [vk::RenderingAttachmentInfo::default()
@@ -233,7 +238,7 @@ unsafe fn begin_rendering(dev: &ash::Device, f: &FrameCommands) {
 
 /// Bind the pipeline, the vertex buffer and the frame's set once, then per draw the material's
 /// set and the object's push constants.
-unsafe fn draw(dev: &ash::Device, f: &FrameCommands) {
+unsafe fn draw(dev: &super::dispatch::Device, f: &FrameCommands) {
     if f.draws.is_empty() {
         return;
     }
@@ -302,7 +307,7 @@ unsafe fn draw(dev: &ash::Device, f: &FrameCommands) {
 /// Record the copy of a whole target into a host-visible buffer: the target to TRANSFER_SRC after
 /// the writes `written` names, the copy, then the buffer made visible to the host.
 unsafe fn record_readback(
-    dev: &ash::Device,
+    dev: &super::dispatch::Device,
     cb: vk::CommandBuffer,
     image: &super::image::Image,
     written: barrier::Access,

@@ -69,7 +69,7 @@ impl Context {
         &self,
         pool: vk::CommandPool,
         what: &str,
-        record: impl FnOnce(&ash::Device, vk::CommandBuffer),
+        record: impl FnOnce(&super::dispatch::Device, vk::CommandBuffer),
     ) -> Result<()> {
         let mut cb = self.allocate_command_buffer(pool, what)?;
         let mut fence = match self.create(

@@ -1,0 +1,106 @@
+//! The logical device and the four commands litmus uses that Vulkan 1.3 made core: dynamic
+//! rendering (begin/end) and synchronization2 (barriers, submits). On a 1.3 device they are
+//! the core entry points; on a device that reports 1.2 with VK_KHR_dynamic_rendering and
+//! VK_KHR_synchronization2 (RenderDoc 1.24's capture layer presents lavapipe so, and older
+//! drivers are so) they are the extensions' entry points: the same commands, so the same
+//! pixels. Everything else goes to `ash::Device` through `Deref`.
+
+use ash::prelude::VkResult;
+use ash::vk;
+
+/// Which entry points the four commands use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Api {
+    /// Vulkan 1.3: the core commands.
+    Core13,
+    /// Vulkan 1.2 with VK_KHR_dynamic_rendering and VK_KHR_synchronization2.
+    Khr12,
+}
+
+impl Api {
+    /// The device extensions this path enables.
+    pub fn extensions(self) -> &'static [&'static std::ffi::CStr] {
+        match self {
+            Api::Core13 => &[],
+            Api::Khr12 => &[
+                ash::khr::dynamic_rendering::NAME,
+                ash::khr::synchronization2::NAME,
+            ],
+        }
+    }
+
+    pub fn describe(self) -> &'static str {
+        match self {
+            Api::Core13 => "Vulkan 1.3 core",
+            Api::Khr12 => "Vulkan 1.2 with VK_KHR_dynamic_rendering and VK_KHR_synchronization2",
+        }
+    }
+}
+
+struct Khr {
+    rendering: ash::khr::dynamic_rendering::Device,
+    sync2: ash::khr::synchronization2::Device,
+}
+
+pub struct Device {
+    pub raw: ash::Device,
+    khr: Option<Khr>,
+}
+
+impl std::ops::Deref for Device {
+    type Target = ash::Device;
+    fn deref(&self) -> &ash::Device {
+        &self.raw
+    }
+}
+
+impl Device {
+    pub fn new(instance: &ash::Instance, raw: ash::Device, api: Api) -> Device {
+        let khr = (api == Api::Khr12).then(|| Khr {
+            rendering: ash::khr::dynamic_rendering::Device::new(instance, &raw),
+            sync2: ash::khr::synchronization2::Device::new(instance, &raw),
+        });
+        Device { raw, khr }
+    }
+
+    /// # Safety
+    /// As vkCmdBeginRendering.
+    pub unsafe fn cmd_begin_rendering(&self, cb: vk::CommandBuffer, info: &vk::RenderingInfo) {
+        match &self.khr {
+            Some(k) => unsafe { k.rendering.cmd_begin_rendering(cb, info) },
+            None => unsafe { self.raw.cmd_begin_rendering(cb, info) },
+        }
+    }
+
+    /// # Safety
+    /// As vkCmdEndRendering.
+    pub unsafe fn cmd_end_rendering(&self, cb: vk::CommandBuffer) {
+        match &self.khr {
+            Some(k) => unsafe { k.rendering.cmd_end_rendering(cb) },
+            None => unsafe { self.raw.cmd_end_rendering(cb) },
+        }
+    }
+
+    /// # Safety
+    /// As vkCmdPipelineBarrier2.
+    pub unsafe fn cmd_pipeline_barrier2(&self, cb: vk::CommandBuffer, info: &vk::DependencyInfo) {
+        match &self.khr {
+            Some(k) => unsafe { k.sync2.cmd_pipeline_barrier2(cb, info) },
+            None => unsafe { self.raw.cmd_pipeline_barrier2(cb, info) },
+        }
+    }
+
+    /// # Safety
+    /// As vkQueueSubmit2.
+    pub unsafe fn queue_submit2(
+        &self,
+        queue: vk::Queue,
+        submits: &[vk::SubmitInfo2],
+        fence: vk::Fence,
+    ) -> VkResult<()> {
+        match &self.khr {
+            Some(k) => unsafe { k.sync2.queue_submit2(queue, submits, fence) },
+            None => unsafe { self.raw.queue_submit2(queue, submits, fence) },
+        }
+    }
+}

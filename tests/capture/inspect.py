@@ -1,0 +1,68 @@
+"""Open a RenderDoc capture with RenderDoc's replay module and print, as JSON, what it holds:
+its actions (draws with their index counts, rendering passes, copies), its resources by kind,
+the pipeline and descriptor sets bound at the last draw, and the colour target's bytes after
+the frame. Used by tests/capture.rs: python3 inspect.py FRAME.rdc (Debian: python3-renderdoc,
+imported by /usr/bin/python3)."""
+import json
+import sys
+
+import renderdoc as rd
+
+
+def walk(actions):
+    for a in actions:
+        yield a
+        yield from walk(a.children)
+
+
+def main(path):
+    rd.InitialiseReplay(rd.GlobalEnvironment(), [])
+    cap = rd.OpenCaptureFile()
+    result = cap.OpenFile(path, "", None)
+    if result != rd.ResultCode.Succeeded:
+        raise SystemExit(f"{path}: cannot open: {result}")
+    status, ctrl = cap.OpenCapture(rd.ReplayOptions(), None)
+    if status != rd.ResultCode.Succeeded:
+        raise SystemExit(f"{path}: cannot replay: {status}")
+    sf = ctrl.GetStructuredFile()
+    actions = list(walk(ctrl.GetRootActions()))
+    draws = [a for a in actions if a.flags & rd.ActionFlags.Drawcall]
+    out = {
+        "vulkan": ctrl.GetAPIProperties().pipelineType == rd.GraphicsAPI.Vulkan,
+        "draws": [{"name": a.GetName(sf), "indices": a.numIndices} for a in draws],
+        "rendering_passes": sum(1 for a in actions if a.GetName(sf).startswith("vkCmdBeginRendering")),
+        "copies": [a.GetName(sf) for a in actions if a.flags & rd.ActionFlags.Copy],
+        "resources": {},
+    }
+    for r in ctrl.GetResources():
+        # RenderDoc's default names ("Graphics Pipeline 172"), by kind without the id.
+        kind = " ".join(w for w in r.name.split(" ") if not w.isdigit())
+        out["resources"][kind] = out["resources"].get(kind, 0) + 1
+    if draws:
+        ctrl.SetFrameEvent(draws[-1].eventId, False)
+        vk = ctrl.GetVulkanPipelineState()
+        out["last_draw"] = {
+            "pipeline_bound": vk.graphics.pipelineResourceId != rd.ResourceId.Null(),
+            "descriptor_sets_bound": len(vk.graphics.descriptorSets),
+            "vertex_buffers_bound": len(vk.vertexInput.vertexBuffers),
+            "index_buffer_bound": vk.inputAssembly.indexBuffer.resourceId != rd.ResourceId.Null(),
+            "viewport": [vk.viewportScissor.viewportScissors[0].vp.width,
+                         vk.viewportScissor.viewportScissors[0].vp.height],
+        }
+        # The colour target after the last draw is the frame's image: read it at the same
+        # event. (Replaying again to a later event, the end of the pass or the readback copy,
+        # crashed RenderDoc 1.24's replay on lavapipe in one run of three.)
+        targets = [t for t in ctrl.GetTextures()
+                   if t.format.compType == rd.CompType.UNorm and t.format.compCount == 4]
+        if targets:
+            t = targets[0]
+            data = ctrl.GetTextureData(t.resourceId, rd.Subresource())
+            out["color_target"] = {"width": t.width, "height": t.height, "hex": bytes(data).hex()}
+    print(json.dumps(out), flush=True)
+    ctrl.Shutdown()
+    cap.Shutdown()
+    rd.ShutdownReplay()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
