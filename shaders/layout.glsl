@@ -61,6 +61,9 @@ layout(constant_id = SPEC_ID_LIGHT_KINDS) const int SPEC_LIGHT_KINDS = 0;  // 2 
 layout(constant_id = SPEC_ID_LOCAL_VIEWER) const int SPEC_LOCAL_VIEWER = SPEC_GENERIC;
 layout(constant_id = SPEC_ID_TWO_SIDED) const int SPEC_TWO_SIDED = SPEC_GENERIC;
 
+// What the pipeline writes: TERM_FULL (the normal render) or one term alone (`render --term`).
+layout(constant_id = SPEC_ID_TERM) const int SPEC_TERM = TERM_FULL;
+
 int light_count() {
     return SPEC_LIGHT_COUNT != SPEC_GENERIC ? SPEC_LIGHT_COUNT : frame.light_count;
 }

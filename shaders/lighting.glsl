@@ -92,8 +92,20 @@ float spot(Light L, vec3 l) {
 }
 
 // The whole model at world position p with unit normal n; v is the unit vector toward the eye.
+// With SPEC_TERM other than TERM_FULL, one term alone (`render --term`; the same selection as
+// src/model/lighting.rs `unclamped`).
 vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
-    vec3 color = emissive() + ambient(frame.global_ambient.rgb);
+    if (SPEC_TERM == TERM_NORMAL) {
+        return vec4(n * 0.5 + 0.5, material.diffuse.a);
+    }
+    vec3 color = vec3(0.0);
+    if (SPEC_TERM == TERM_FULL) {
+        color = emissive() + ambient(frame.global_ambient.rgb);
+    } else if (SPEC_TERM == TERM_EMISSIVE) {
+        color = emissive();
+    } else if (SPEC_TERM == TERM_AMBIENT) {
+        color = ambient(frame.global_ambient.rgb);
+    }
     for (int i = 0; i < light_count(); ++i) {
         Light L = frame.lights[i];
         L.kind = light_kind(i);
@@ -106,8 +118,19 @@ vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
             d = length(to_light);
             l = to_light / d;
         }
+        if (SPEC_TERM == TERM_N_DOT_L) {
+            return vec4(vec3(max(dot(l, n), 0.0)), material.diffuse.a);
+        }
         float scale = attenuation(L, d) * spot(L, l);
-        color += scale * (ambient(L.ambient.rgb) + diffuse(l, n, L.diffuse.rgb) + specular(l, n, v, L.specular.rgb));
+        if (SPEC_TERM == TERM_FULL) {
+            color += scale * (ambient(L.ambient.rgb) + diffuse(l, n, L.diffuse.rgb) + specular(l, n, v, L.specular.rgb));
+        } else if (SPEC_TERM == TERM_AMBIENT) {
+            color += scale * ambient(L.ambient.rgb);
+        } else if (SPEC_TERM == TERM_DIFFUSE) {
+            color += scale * diffuse(l, n, L.diffuse.rgb);
+        } else if (SPEC_TERM == TERM_SPECULAR) {
+            color += scale * specular(l, n, v, L.specular.rgb);
+        }
     }
 #if defined(UNCLAMPED)
     // HDR output (frame dumps to EXR): the sum as it is.

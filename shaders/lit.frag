@@ -29,4 +29,7 @@ void main() {
     // Unlit: the seed's "3D model without light simulation".
     out_color = material.diffuse;
 #endif
+    if (SPEC_TERM == TERM_DEPTH) {
+        out_color = vec4(vec3(gl_FragCoord.z), 1.0);
+    }
 }

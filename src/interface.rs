@@ -28,6 +28,16 @@ pub const SPEC_ID_LIGHT_KINDS: u32 = 1;
 pub const SPEC_ID_LOCAL_VIEWER: u32 = 2;
 pub const SPEC_ID_TWO_SIDED: u32 = 3;
 pub const SPEC_GENERIC: i32 = -1;
+/// What a pipeline writes (`render --term`): `scene::Term::code`, TERM_FULL the normal render.
+pub const SPEC_ID_TERM: u32 = 4;
+pub const TERM_FULL: i32 = 0;
+pub const TERM_EMISSIVE: i32 = 1;
+pub const TERM_AMBIENT: i32 = 2;
+pub const TERM_DIFFUSE: i32 = 3;
+pub const TERM_SPECULAR: i32 = 4;
+pub const TERM_NORMAL: i32 = 5;
+pub const TERM_N_DOT_L: i32 = 6;
+pub const TERM_DEPTH: i32 = 7;
 
 /// Every constant above, by the name the shaders use.
 pub const MACROS: &[(&str, i64)] = &[
@@ -44,6 +54,15 @@ pub const MACROS: &[(&str, i64)] = &[
     ("SPEC_ID_LOCAL_VIEWER", SPEC_ID_LOCAL_VIEWER as i64),
     ("SPEC_ID_TWO_SIDED", SPEC_ID_TWO_SIDED as i64),
     ("SPEC_GENERIC", SPEC_GENERIC as i64),
+    ("SPEC_ID_TERM", SPEC_ID_TERM as i64),
+    ("TERM_FULL", TERM_FULL as i64),
+    ("TERM_EMISSIVE", TERM_EMISSIVE as i64),
+    ("TERM_AMBIENT", TERM_AMBIENT as i64),
+    ("TERM_DIFFUSE", TERM_DIFFUSE as i64),
+    ("TERM_SPECULAR", TERM_SPECULAR as i64),
+    ("TERM_NORMAL", TERM_NORMAL as i64),
+    ("TERM_N_DOT_L", TERM_N_DOT_L as i64),
+    ("TERM_DEPTH", TERM_DEPTH as i64),
 ];
 
 /// The shader programs: (name, macros). Each is compiled as NAME.vert and NAME.frag, and again

@@ -309,6 +309,68 @@ fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
     }
 }
 
+/// `render --term`: one term as the image, on either backend; refused where nothing is lit.
+#[test]
+fn term_images_come_from_the_command_line() {
+    let dir = temp_dir("term");
+    for backend in ["gpu", "cpu"] {
+        let out = format!("spec-{backend}.png");
+        let o = litmus(
+            &dir,
+            &[
+                "render",
+                "--term",
+                "specular",
+                "--backend",
+                backend,
+                "-o",
+                &out,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let gpu = litmus::pixels::Rgba8::read_png(&dir.join("spec-gpu.png")).unwrap();
+    let cpu = litmus::pixels::Rgba8::read_png(&dir.join("spec-cpu.png")).unwrap();
+    let full = {
+        let o = litmus(&dir, &["render", "-o", "full.png"]);
+        assert!(o.status.success());
+        litmus::pixels::Rgba8::read_png(&dir.join("full.png")).unwrap()
+    };
+    // Specular alone is darker than the picture everywhere, and mostly black.
+    let dark = common::pixels(&gpu)
+        .filter(|(_, _, p)| p[..3] == [0, 0, 0])
+        .count();
+    assert!(dark > 100_000, "{dark} black pixels");
+    assert!(
+        common::pixels(&gpu)
+            .all(|(x, y, p)| (0..3).all(|c| p[c] <= full.get(x, y)[c] || full.get(x, y)[c] == 255))
+    );
+    let same = common::pixels(&gpu)
+        .filter(|(x, y, p)| *p == cpu.get(*x, *y))
+        .count();
+    assert!(same as f64 > 0.9999 * (640.0 * 480.0), "{same}");
+    let o = litmus(
+        &dir,
+        &[
+            "render",
+            "--term",
+            "diffuse",
+            "--shading",
+            "unlit",
+            "-o",
+            "u.png",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o)
+            .starts_with("litmus: error: --term diffuse: unlit shading evaluates no lighting"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("u.png").exists());
+}
+
 /// `litmus conform --list | head -1`: the reader closing the pipe ends litmus quietly, as
 /// SIGPIPE would, not with a panic. The pipe's reading end is closed before litmus starts, so
 /// its first line already meets the closed pipe (the whole list would fit the pipe's buffer).

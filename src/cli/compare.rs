@@ -59,6 +59,9 @@ pub struct CheckArgs {
     /// Override the image size.
     #[arg(long, value_parser = super::parse_size, value_name = "WxH")]
     size: Option<(u32, u32)>,
+    /// Compare one term of the lighting equation instead of the lit color (see `render --term`).
+    #[arg(long, value_enum, value_name = "TERM")]
+    term: Option<super::TermArg>,
     /// Also print both pipelines' counters side by side (pipeline statistics, lighting
     /// evaluations, time per pass).
     #[arg(long)]
@@ -139,7 +142,7 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
             )));
         }
     }
-    let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size)?;
+    let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size, args.term)?;
     // Both backends render: the CPU model's footprint is the larger.
     crate::render::Footprint::frame(scene.image.width, scene.image.height, Backend::Cpu)
         .check(opts.max_memory)?;

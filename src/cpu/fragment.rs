@@ -11,14 +11,19 @@ use crate::scene::Shading;
 /// The color one fragment writes, before conversion to UNORM. Always inlined: it runs in the
 /// FMA-enabled tile loop (cpu/mod.rs), once per fragment.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn shade_fragment(
     attrs: &[f32; MAX_ATTRS],
     flat: &[f32; MAX_ATTRS],
     front: bool,
+    z: f32,
     out: Outputs,
     env: &Environment,
     m: &MaterialParams,
 ) -> Vec4 {
+    if env.term == crate::scene::Term::Depth {
+        return Vec4::new(z, z, z, 1.0);
+    }
     match out.shading {
         Shading::Phong => {
             let p = Vec3::new(attrs[0], attrs[1], attrs[2]);

@@ -389,7 +389,7 @@ fn shade_tile(tc: &TileCtx, index: u32) -> TileOut {
                 } else {
                     t.attributes_in(px as f32, py as f32, tc.perspective, needed.clone())
                 };
-                let c = fragment::shade_fragment(&attrs, &t.flat, t.front, tc.out, tc.env, m);
+                let c = fragment::shade_fragment(&attrs, &t.flat, t.front, z, tc.out, tc.env, m);
                 if tc.float {
                     color[k] = c;
                 } else {
@@ -469,7 +469,8 @@ fn spec_pass(tc: &TileCtx, index: u32, slack: Slack, owner: &[u32], out: &mut Ti
                 };
                 if band || tie {
                     let a = t.attributes(px, py, tc.perspective);
-                    let c = fragment::shade_fragment(&a, &t.flat, t.front, tc.out, tc.env, m);
+                    let z = t.depth_at(px, py);
+                    let c = fragment::shade_fragment(&a, &t.flat, t.front, z, tc.out, tc.env, m);
                     let (l, u) = spec_range(tc, t, m, px, py, shift, c);
                     out.open[k] = true;
                     out.olo[k] = out.olo[k].min(l);
@@ -500,7 +501,8 @@ fn spec_range(
     let (fx, fy) = (px as f32, py as f32);
     for (dx, dy) in [(shift, 0.0), (-shift, 0.0), (0.0, shift), (0.0, -shift)] {
         let a = t.attributes_at(fx + dx, fy + dy, tc.perspective);
-        let c = fragment::shade_fragment(&a, &t.flat, t.front, tc.out, tc.env, m);
+        let z = t.depth_at(px, py);
+        let c = fragment::shade_fragment(&a, &t.flat, t.front, z, tc.out, tc.env, m);
         lo = lo.min(c);
         hi = hi.max(c);
     }

@@ -15,9 +15,9 @@ use crate::error::Result;
 use crate::interface::{
     LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, LOCATION_NORMAL, LOCATION_POSITION, MAX_LIGHTS,
     SET_FRAME, SET_MATERIAL, SPEC_ID_LIGHT_COUNT, SPEC_ID_LIGHT_KINDS, SPEC_ID_LOCAL_VIEWER,
-    SPEC_ID_TWO_SIDED,
+    SPEC_ID_TERM, SPEC_ID_TWO_SIDED,
 };
-use crate::scene::{Interpolation, LightKind, Scene, Shading, Vertex};
+use crate::scene::{Interpolation, LightKind, Scene, Shading, Term, Vertex};
 
 // The pipeline layout lists the set layouts in this order.
 const _: () = assert!(SET_FRAME == 0 && SET_MATERIAL == 1);
@@ -100,28 +100,37 @@ impl LightConfig {
 
 /// The specialization constants of a light configuration, as both stages receive them.
 struct Specialization {
-    entries: [vk::SpecializationMapEntry; 4],
-    values: [i32; 4],
+    entries: Vec<vk::SpecializationMapEntry>,
+    values: Vec<i32>,
 }
 
 impl Specialization {
-    fn new(lights: LightConfig) -> Specialization {
-        let entries = [
-            SPEC_ID_LIGHT_COUNT,
-            SPEC_ID_LIGHT_KINDS,
-            SPEC_ID_LOCAL_VIEWER,
-            SPEC_ID_TWO_SIDED,
-        ]
-        .map(|id| {
-            vk::SpecializationMapEntry::default()
-                .constant_id(id)
-                .offset(4 * id)
-                .size(4)
-        });
-        Specialization {
-            entries,
-            values: lights.constants(),
+    /// The light configuration's constants (none: the generic pipeline's defaults) and the term.
+    fn new(lights: Option<LightConfig>, term: Term) -> Specialization {
+        let mut ids = Vec::new();
+        let mut values = Vec::new();
+        if let Some(l) = lights {
+            ids.extend([
+                SPEC_ID_LIGHT_COUNT,
+                SPEC_ID_LIGHT_KINDS,
+                SPEC_ID_LOCAL_VIEWER,
+                SPEC_ID_TWO_SIDED,
+            ]);
+            values.extend(l.constants());
         }
+        ids.push(SPEC_ID_TERM);
+        values.push(term.code());
+        let entries = ids
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| {
+                vk::SpecializationMapEntry::default()
+                    .constant_id(id)
+                    .offset(4 * k as u32)
+                    .size(4)
+            })
+            .collect();
+        Specialization { entries, values }
     }
 
     fn info(&self) -> vk::SpecializationInfo<'_> {
@@ -141,6 +150,8 @@ pub struct Variant {
     /// The light configuration the pipeline is specialized to; None: the generic pipeline, which
     /// reads it from the frame uniforms. Unlit shades nothing, so it is never specialized.
     pub lights: Option<LightConfig>,
+    /// What the pipeline writes: the lit color or one term (`render --term`).
+    pub term: Term,
 }
 
 impl Variant {
@@ -154,6 +165,7 @@ impl Variant {
             interpolation,
             hdr,
             lights: None,
+            term: Term::Full,
         }
     }
 
@@ -165,11 +177,24 @@ impl Variant {
         }
     }
 
-    /// For traces and errors: the shader name and, when specialized, the configuration.
+    /// The same variant writing `term`.
+    pub fn writing(self, term: Term) -> Variant {
+        Variant { term, ..self }
+    }
+
+    /// For traces and errors: the shader name, the configuration when specialized, the term.
     pub fn describe(self) -> String {
+        let term = match self.term {
+            Term::Full => String::new(),
+            t => format!(", writing {}", t.name()),
+        };
         match self.lights {
-            Some(l) => format!("{}, specialized to {}", self.shader_name(), l.describe()),
-            None => format!("{}, generic", self.shader_name()),
+            Some(l) => format!(
+                "{}, specialized to {}{term}",
+                self.shader_name(),
+                l.describe()
+            ),
+            None => format!("{}, generic{term}", self.shader_name()),
         }
     }
 
@@ -331,12 +356,9 @@ impl Pipelines {
         base: &str,
     ) -> Result<Owned<vk::Pipeline>> {
         let color_format = variant.color_format();
-        let name = match variant.lights {
-            Some(l) => format!("{base}, specialized to {}", l.describe()),
-            None => format!("{base}, generic"),
-        };
-        let constants = variant.lights.map(Specialization::new);
-        let specialization = constants.as_ref().map(Specialization::info);
+        let name = variant.describe().replacen(&variant.shader_name(), base, 1);
+        let constants = Specialization::new(variant.lights, variant.term);
+        let specialization = Some(constants.info());
         let stages = [
             (vk::ShaderStageFlags::VERTEX, vert),
             (vk::ShaderStageFlags::FRAGMENT, frag),

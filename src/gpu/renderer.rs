@@ -256,7 +256,8 @@ impl Renderer {
             frame.scene.lighting.shading,
             frame.scene.lighting.interpolation,
             self.hdr,
-        );
+        )
+        .writing(frame.scene.lighting.term);
         if !self.generic {
             variant = variant.specialized(LightConfig::of(&frame.scene));
         }

@@ -77,6 +77,8 @@ pub struct Environment {
     pub local_viewer: bool,
     pub two_sided: bool,
     pub lights: Vec<LightParams>,
+    /// What is evaluated: the whole equation or one term (`render --term`).
+    pub term: scene::Term,
 }
 
 impl Environment {
@@ -89,6 +91,7 @@ impl Environment {
             local_viewer: s.lighting.local_viewer,
             two_sided: s.lighting.two_sided,
             lights: s.lights.iter().map(LightParams::from).collect(),
+            term: s.lighting.term,
         }
     }
 
@@ -192,7 +195,17 @@ pub fn light_and_material(
 // its tile loop, where being one function with it is worth a sixth of the frame.
 #[inline(always)]
 pub fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
-    let mut color = emissive(m) + ambient(m, env.global_ambient);
+    use scene::Term;
+    let term = env.term;
+    if term == Term::Normal {
+        return n * 0.5 + 0.5;
+    }
+    let mut color = match term {
+        Term::Full => emissive(m) + ambient(m, env.global_ambient),
+        Term::Emissive => emissive(m),
+        Term::Ambient => ambient(m, env.global_ambient),
+        _ => Vec3::ZERO,
+    };
     for light in &env.lights {
         let (l, d) = match light.kind {
             LightKind::Directional => (-light.direction, 0.0),
@@ -202,11 +215,22 @@ pub fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec
                 (to_light / d, d)
             }
         };
+        if term == Term::NDotL {
+            return Vec3::splat(l.dot(n).max(0.0));
+        }
         let scale = attenuation(light, d) * spot(light, l);
         color += scale
-            * (ambient(m, light.ambient)
-                + diffuse(m, l, n, light.diffuse)
-                + specular(m, l, n, v, light.specular));
+            * match term {
+                Term::Full => {
+                    ambient(m, light.ambient)
+                        + diffuse(m, l, n, light.diffuse)
+                        + specular(m, l, n, v, light.specular)
+                }
+                Term::Ambient => ambient(m, light.ambient),
+                Term::Diffuse => diffuse(m, l, n, light.diffuse),
+                Term::Specular => specular(m, l, n, v, light.specular),
+                _ => Vec3::ZERO,
+            };
     }
     color
 }
@@ -227,6 +251,7 @@ mod tests {
             local_viewer: true,
             two_sided: false,
             lights,
+            term: scene::Term::Full,
         }
     }
 

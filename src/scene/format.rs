@@ -574,6 +574,7 @@ impl Cx<'_> {
                 .as_ref()
                 .map_or(d.local_viewer, |v| *v.get_ref()),
             two_sided: f.two_sided.as_ref().map_or(d.two_sided, |v| *v.get_ref()),
+            term: d.term,
         })
     }
 

@@ -205,6 +205,61 @@ impl Shading {
     }
 }
 
+/// What a render writes: the lit color, or one quantity of the equation alone (`render --term`),
+/// evaluated where the shading mode evaluates lighting (per vertex for flat and Gouraud, per
+/// fragment for Phong), so the term images add up to the picture the mode draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Term {
+    /// The whole equation (the normal render).
+    #[default]
+    Full,
+    /// e_mat.
+    Emissive,
+    /// a_global * a_mat + sum_i att_i * spot_i * a_i * a_mat.
+    Ambient,
+    /// sum_i att_i * spot_i * max(n.l_i, 0) * d_i * d_mat.
+    Diffuse,
+    /// sum_i att_i * spot_i * f_i * max(n.h_i, 0)^S * s_i * s_mat.
+    Specular,
+    /// The unit normal n the lighting uses, as color: n * 0.5 + 0.5.
+    Normal,
+    /// max(n.l, 0) of light 0, as gray (black without lights).
+    NDotL,
+    /// Window-space depth z, as gray (0 near plane, 1 far plane).
+    Depth,
+}
+
+impl Term {
+    pub const ALL: [Term; 8] = [
+        Term::Full,
+        Term::Emissive,
+        Term::Ambient,
+        Term::Diffuse,
+        Term::Specular,
+        Term::Normal,
+        Term::NDotL,
+        Term::Depth,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Term::Full => "full",
+            Term::Emissive => "emissive",
+            Term::Ambient => "ambient",
+            Term::Diffuse => "diffuse",
+            Term::Specular => "specular",
+            Term::Normal => "normal",
+            Term::NDotL => "n-dot-l",
+            Term::Depth => "depth",
+        }
+    }
+
+    /// The shaders' TERM_* value (src/interface.rs).
+    pub fn code(self) -> i32 {
+        Term::ALL.iter().position(|&t| t == self).expect("listed") as i32
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Interpolation {
     /// Perspective-correct (GLSL `smooth`).
@@ -235,6 +290,8 @@ pub struct Lighting {
     pub global_ambient: Color,
     pub local_viewer: bool,
     pub two_sided: bool,
+    /// What the render writes (`render --term`; not a scene-file key).
+    pub term: Term,
 }
 
 impl Default for Lighting {
@@ -245,6 +302,7 @@ impl Default for Lighting {
             global_ambient: [0.2, 0.2, 0.2, 1.0],
             local_viewer: true,
             two_sided: false,
+            term: Term::Full,
         }
     }
 }
