@@ -168,19 +168,7 @@ enum MergeCommand {
 
 pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
     if let Some(MergeCommand::Merge { out, dirs, json }) = &a.merge {
-        let r = dump::merge(out, dirs)?;
-        if *json {
-            let v = serde_json::json!({ "out": out.display().to_string(), "parts": r.parts, "frames": r.frames });
-            println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
-        } else {
-            println!(
-                "{}: {} merged from {}",
-                out.display(),
-                super::count(r.frames as usize, "frame"),
-                super::count(r.parts, "part")
-            );
-        }
-        return Ok(());
+        return merge(out, dirs, *json);
     }
     let out = a
         .out
@@ -246,6 +234,36 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
         pipelined: true,
     };
     let report = dump::dump(&scene, &anim, &opts)?;
+    print_report(a, &scene, &out, &opts, &report);
+    Ok(())
+}
+
+/// `dump merge`.
+fn merge(out: &std::path::Path, dirs: &[PathBuf], json: bool) -> Result<()> {
+    let r = dump::merge(out, dirs)?;
+    if json {
+        let v = serde_json::json!({ "out": out.display().to_string(), "parts": r.parts, "frames": r.frames });
+        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+    } else {
+        println!(
+            "{}: {} merged from {}",
+            out.display(),
+            super::count(r.frames as usize, "frame"),
+            super::count(r.parts, "part")
+        );
+    }
+    Ok(())
+}
+
+/// What the dump did: JSON alone on stdout with --json, else the counters (--stats), the
+/// capture and the summary line (none with --quiet).
+fn print_report(
+    a: &DumpArgs,
+    scene: &crate::scene::Scene,
+    out: &std::path::Path,
+    opts: &DumpOptions,
+    report: &dump::DumpReport,
+) {
     if a.json {
         let json = serde_json::json!({
             "out": out.display().to_string(),
@@ -258,14 +276,14 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
             "counters": if a.stats { serde_json::json!(report.cpu_stats) } else { serde_json::Value::Null },
         });
         println!("{}", serde_json::to_string_pretty(&json).expect("JSON"));
-        return Ok(());
+        return;
     }
     if a.stats {
         let ms = report.seconds * 1e3 / report.rendered.max(1) as f64;
         print!(
             "{}",
             crate::stats::table(
-                &scene,
+                scene,
                 report.gpu_stats.as_ref().map(|s| (s, None)),
                 report.cpu_stats.as_ref().map(|s| (s, ms))
             )
@@ -291,5 +309,4 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
             report.fps()
         );
     }
-    Ok(())
 }

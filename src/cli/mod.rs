@@ -6,6 +6,7 @@ mod bench;
 mod compare;
 mod conform;
 mod dump;
+mod explain;
 mod info;
 
 use std::path::PathBuf;
@@ -207,6 +208,9 @@ enum Command {
     /// device is opened (its limits are checked when rendering). Exit 0 when every file is
     /// valid, 2 otherwise.
     Lint(LintArgs),
+    /// Explain one pixel term by term: coverage, depth test, snapping, weights, the lighting
+    /// equation light by light, the UNORM value, and the device's pixel beside the model's.
+    Explain(explain::ExplainArgs),
     /// Run the conformance suite: named cases on the device and the CPU model, CTS-style
     /// compares, deqp-runner-style statuses, baselines and outputs (`conform merge` for shards).
     Conform(conform::ConformArgs),
@@ -226,6 +230,7 @@ impl Command {
             Command::Dump(_) => "dump",
             Command::Gallery(_) => "gallery",
             Command::Lint(_) => "lint",
+            Command::Explain(_) => "explain",
             Command::Conform(_) => "conform",
             Command::ConformWorker(_) => "conform-worker",
         }
@@ -634,6 +639,7 @@ pub fn main() -> i32 {
         Some(Command::Dump(ref a)) => dump::run(a, &cli.gpu.options()),
         Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
         Some(Command::Lint(ref a)) => lint(a),
+        Some(Command::Explain(ref a)) => explain::run(a, &cli.gpu.options()),
         Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
     });
     match result {

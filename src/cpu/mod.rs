@@ -10,6 +10,7 @@
 //! its triangles in order, so the image is the same for any thread count.
 
 pub mod clip;
+pub mod explain;
 pub mod fragment;
 pub mod raster;
 pub mod spans;

@@ -1,2 +1,3 @@
 //! The lighting model in Rust: the CPU twin of shaders/lighting.glsl.
+pub mod explain;
 pub mod lighting;
