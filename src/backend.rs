@@ -88,7 +88,16 @@ impl Session {
         let ctx = match backend {
             Backend::Cpu => None,
             Backend::Gpu => {
-                let ctx = Context::new(opts.validate, &opts.device, log.clone())?;
+                let mut ctx = Context::new(opts.validate, &opts.device, log.clone())?;
+                if capture.is_some() {
+                    // A captured frame holds no queries: RenderDoc 1.24's replay on lavapipe
+                    // crashed (SIGSEGV) replaying a frame with both a pipeline-statistics and
+                    // a timestamp query again, at the second event chosen (0 of 16 stress runs
+                    // lived; either query alone, or none, 16 of 16). --stats has no device
+                    // counters then.
+                    ctx.report.pipeline_statistics = false;
+                    ctx.report.timestamps = false;
+                }
                 if let Some(dir) = &opts.pipeline_cache {
                     ctx.open_pipeline_cache(dir)?;
                 }

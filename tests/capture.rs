@@ -131,6 +131,30 @@ fn a_captured_frame_replays_in_renderdoc_with_the_draws_litmus_recorded() {
     );
     assert_eq!(last["index_buffer_bound"], true);
     assert_eq!(last["viewport"], serde_json::json!([640.0, 480.0]));
+    // The blocks as RenderDoc decodes them at the last draw: the frame's lights and viewer,
+    // the material of the last object, the specialization constants of the pipeline.
+    let u = &v["uniforms"];
+    let scene = &prepared.scene;
+    assert_eq!(
+        u["frame"]["light_count"],
+        serde_json::json!([scene.lights.len()])
+    );
+    assert_eq!(u["frame"]["local_viewer"], serde_json::json!([1]));
+    let material = &prepared.materials[prepared.draws.last().unwrap().material];
+    assert_eq!(
+        u["material"]["diffuse"],
+        serde_json::json!(material.diffuse)
+    );
+    assert_eq!(
+        u["material"]["shininess"],
+        serde_json::json!([material.shininess])
+    );
+    let spec = &u["Specialization Constants"];
+    assert_eq!(
+        spec["SPEC_LIGHT_COUNT"],
+        serde_json::json!([scene.lights.len()])
+    );
+    assert_eq!(spec["SPEC_TERM"], serde_json::json!([0]));
     // RenderDoc's replay of the frame on this machine's driver gives litmus's image.
     let png = litmus::pixels::Rgba8::read_png(&dir.join("frame.png")).unwrap();
     let ct = &v["color_target"];

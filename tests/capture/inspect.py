@@ -15,6 +15,29 @@ def walk(actions):
         yield from walk(a.children)
 
 
+def uniforms(ctrl):
+    """The fragment shader's blocks at the current event as RenderDoc decodes them: each
+    scalar or vector member's values (matrices and arrays left out), by block and name."""
+    ps = ctrl.GetPipelineState()
+    stage = rd.ShaderStage.Fragment
+    refl = ps.GetShaderReflection(stage)
+    blocks = {}
+    for i, block in enumerate(refl.constantBlocks):
+        b = ps.GetConstantBuffer(stage, i, 0)
+        members = ctrl.GetCBufferVariableContents(
+            ps.GetGraphicsPipelineObject(), refl.resourceId, stage,
+            ps.GetShaderEntryPoint(stage), i, b.resourceId, b.byteOffset, b.byteSize)
+        values = {}
+        for v in members:
+            if v.members or v.rows > 1:
+                continue
+            n = v.columns
+            values[v.name] = (list(v.value.f32v[:n]) if v.type == rd.VarType.Float
+                              else list(v.value.s32v[:n]))
+        blocks[block.name] = values
+    return blocks
+
+
 def main(path):
     rd.InitialiseReplay(rd.GlobalEnvironment(), [])
     cap = rd.OpenCaptureFile()
@@ -49,9 +72,8 @@ def main(path):
             "viewport": [vk.viewportScissor.viewportScissors[0].vp.width,
                          vk.viewportScissor.viewportScissors[0].vp.height],
         }
-        # The colour target after the last draw is the frame's image: read it at the same
-        # event. (Replaying again to a later event, the end of the pass or the readback copy,
-        # crashed RenderDoc 1.24's replay on lavapipe in one run of three.)
+        out["uniforms"] = uniforms(ctrl)
+        # The colour target after the last draw is the frame's image: read it at the same event.
         targets = [t for t in ctrl.GetTextures()
                    if t.format.compType == rd.CompType.UNorm and t.format.compCount == 4]
         if targets:
