@@ -61,7 +61,7 @@ pub struct CheckArgs {
     size: Option<(u32, u32)>,
     /// Compare one term of the lighting equation instead of the lit color (see `render --term`).
     #[arg(long, value_enum, value_name = "TERM")]
-    term: Option<super::TermArg>,
+    term: Option<crate::scene::Term>,
     /// Also print both pipelines' counters side by side (pipeline statistics, lighting
     /// evaluations, time per pass).
     #[arg(long)]

@@ -255,7 +255,7 @@ struct RenderArgs {
     /// evaluated where the shading mode lights (per vertex for flat and Gouraud, per fragment
     /// for Phong): the seed's term-by-term figure for any scene. Both backends.
     #[arg(long, value_enum, value_name = "TERM")]
-    term: Option<TermArg>,
+    term: Option<Term>,
     /// Which implementation renders: the Vulkan device, or the CPU reference model.
     #[arg(long, value_enum, default_value = "gpu")]
     backend: Backend,
@@ -366,42 +366,6 @@ fn gallery(a: &GalleryArgs, opts: &GpuOptions) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&json).expect("JSON"));
     }
     Ok(())
-}
-
-/// `--term`: one quantity of the lighting equation as the image (scene::Term).
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub(crate) enum TermArg {
-    /// The whole equation: the normal image.
-    Full,
-    /// e_mat alone.
-    Emissive,
-    /// The ambient terms: a_global*a_mat + sum of att*spot*a_i*a_mat.
-    Ambient,
-    /// The diffuse terms: sum of att*spot*max(n.l,0)*d_i*d_mat.
-    Diffuse,
-    /// The specular terms: sum of att*spot*f*max(n.h,0)^S*s_i*s_mat.
-    Specular,
-    /// The unit normal the lighting uses, as color n*0.5+0.5.
-    Normal,
-    /// max(n.l, 0) of light 0, as gray.
-    NDotL,
-    /// Window-space depth, as gray (0 at the near plane).
-    Depth,
-}
-
-impl From<TermArg> for Term {
-    fn from(t: TermArg) -> Term {
-        match t {
-            TermArg::Full => Term::Full,
-            TermArg::Emissive => Term::Emissive,
-            TermArg::Ambient => Term::Ambient,
-            TermArg::Diffuse => Term::Diffuse,
-            TermArg::Specular => Term::Specular,
-            TermArg::Normal => Term::Normal,
-            TermArg::NDotL => Term::NDotL,
-            TermArg::Depth => Term::Depth,
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -675,14 +639,13 @@ fn scene_with_overrides(
     path: Option<&PathBuf>,
     shading: Option<ShadingArg>,
     size: Option<(u32, u32)>,
-    term: Option<TermArg>,
+    term: Option<Term>,
 ) -> Result<Scene> {
     let mut scene = load_scene(path)?;
     if let Some(s) = shading {
         scene.lighting.shading = s.into();
     }
-    if let Some(t) = term {
-        let term = t.into();
+    if let Some(term) = term {
         if scene.lighting.shading == Shading::Unlit && !matches!(term, Term::Depth | Term::Full) {
             return Err(Error::input(format!(
                 "--term {}: unlit shading evaluates no lighting; give --shading flat, gouraud or phong (or --term depth)",

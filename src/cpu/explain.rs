@@ -100,19 +100,7 @@ fn coverings(prepared: &Prepared, rules: RasterRules, x: u32, y: u32) -> Vec<Cov
         .iter()
         .map(MaterialParams::from)
         .collect();
-    let target = raster::Target {
-        n_attrs: if out.interp == clip::Interp::Flat {
-            0
-        } else {
-            out.n_attrs
-        },
-        perspective: out.interp == clip::Interp::Perspective,
-        width,
-        height,
-        rules,
-        keep_zero_area: false,
-        two_colors: false,
-    };
+    let target = raster::Target::of(out, width, height, rules, false);
     let mut found = Vec::new();
     let mut clipped = Vec::new();
     for (di, draw) in prepared.draws.iter().enumerate() {

@@ -22,8 +22,8 @@ use crate::model::lighting::{Environment, MaterialParams};
 use crate::pixels::Rgba8;
 use crate::scene::{Prepared, Shading};
 use clip::{ClipVertex, Interp};
-use raster::Setup;
 pub use raster::{Arithmetic, RasterRules};
+use raster::{Setup, Target};
 use vertex::Outputs;
 
 /// Tile side in pixels.
@@ -90,20 +90,7 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
         .map(MaterialParams::from)
         .collect();
     let perspective = out.interp == Interp::Perspective;
-    let target = raster::Target {
-        // Flat reads the provoking vertex's values (Setup::flat), no interpolated ones.
-        n_attrs: if out.interp == Interp::Flat {
-            0
-        } else {
-            out.n_attrs
-        },
-        perspective,
-        width,
-        height,
-        rules,
-        keep_zero_area: spec,
-        two_colors: out.shading == Shading::Gouraud,
-    };
+    let target = Target::of(out, width, height, rules, spec);
     let mut setups: Vec<Setup> = Vec::new();
     let mut stats = Stats::default();
     for draw in &prepared.draws {
@@ -128,6 +115,27 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
         perspective,
         width,
         height,
+    }
+}
+
+impl raster::Target {
+    /// What a frame's triangles are set up for, by its outputs and rules (`spec`: keep
+    /// zero-area triangles for their edge bands).
+    fn of(out: Outputs, width: u32, height: u32, rules: RasterRules, spec: bool) -> Target {
+        Target {
+            // Flat reads the provoking vertex's values (Setup::flat), no interpolated ones.
+            n_attrs: if out.interp == Interp::Flat {
+                0
+            } else {
+                out.n_attrs
+            },
+            perspective: out.interp == Interp::Perspective,
+            width,
+            height,
+            rules,
+            keep_zero_area: spec,
+            two_colors: out.shading == Shading::Gouraud,
+        }
     }
 }
 

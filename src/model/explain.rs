@@ -6,7 +6,7 @@ use glam::Vec3;
 
 use super::lighting::{
     Environment, LightParams, MaterialParams, ambient, attenuation, diffuse, emissive, specular,
-    spot,
+    spot, to_light,
 };
 use crate::scene::LightKind;
 
@@ -81,14 +81,7 @@ fn light_terms(
     n: Vec3,
     v: Vec3,
 ) -> (LightTerms, Vec3) {
-    let (l, d) = match light.kind {
-        LightKind::Directional => (-light.direction, 0.0),
-        _ => {
-            let to_light = light.position - p;
-            let d = to_light.length();
-            (to_light / d, d)
-        }
-    };
+    let (l, d) = to_light(light, p);
     let (att, sp) = (attenuation(light, d), spot(light, l));
     let scale = att * sp;
     let (a, df, s) = (

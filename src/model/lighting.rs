@@ -146,6 +146,19 @@ pub fn specular(m: &MaterialParams, l: Vec3, n: Vec3, v: Vec3, i_s: Vec3) -> Vec
     factor * i_s * m.specular
 }
 
+/// The unit vector from p toward the light, and the distance (0 for a directional light).
+#[inline(always)]
+pub fn to_light(light: &LightParams, p: Vec3) -> (Vec3, f32) {
+    match light.kind {
+        LightKind::Directional => (-light.direction, 0.0),
+        _ => {
+            let to_light = light.position - p;
+            let d = to_light.length();
+            (to_light / d, d)
+        }
+    }
+}
+
 /// 1 / (k0 + k1*d + k2*d^2) for point and spot lights, 1 for directional lights.
 #[inline(always)]
 pub fn attenuation(light: &LightParams, d: f32) -> f32 {
@@ -207,14 +220,7 @@ pub fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec
         _ => Vec3::ZERO,
     };
     for light in &env.lights {
-        let (l, d) = match light.kind {
-            LightKind::Directional => (-light.direction, 0.0),
-            _ => {
-                let to_light = light.position - p;
-                let d = to_light.length();
-                (to_light / d, d)
-            }
-        };
+        let (l, d) = to_light(light, p);
         if term == Term::NDotL {
             return Vec3::splat(l.dot(n).max(0.0));
         }

@@ -208,24 +208,24 @@ impl Shading {
 /// What a render writes: the lit color, or one quantity of the equation alone (`render --term`),
 /// evaluated where the shading mode evaluates lighting (per vertex for flat and Gouraud, per
 /// fragment for Phong), so the term images add up to the picture the mode draws.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, clap::ValueEnum)]
 pub enum Term {
-    /// The whole equation (the normal render).
+    /// The whole equation: the normal image.
     #[default]
     Full,
-    /// e_mat.
+    /// e_mat alone.
     Emissive,
-    /// a_global * a_mat + sum_i att_i * spot_i * a_i * a_mat.
+    /// The ambient terms: a_global*a_mat + sum of att*spot*a_i*a_mat.
     Ambient,
-    /// sum_i att_i * spot_i * max(n.l_i, 0) * d_i * d_mat.
+    /// The diffuse terms: sum of att*spot*max(n.l,0)*d_i*d_mat.
     Diffuse,
-    /// sum_i att_i * spot_i * f_i * max(n.h_i, 0)^S * s_i * s_mat.
+    /// The specular terms: sum of att*spot*f*max(n.h,0)^S*s_i*s_mat.
     Specular,
-    /// The unit normal n the lighting uses, as color: n * 0.5 + 0.5.
+    /// The unit normal n the lighting uses, as color n*0.5+0.5.
     Normal,
     /// max(n.l, 0) of light 0, as gray (black without lights).
     NDotL,
-    /// Window-space depth z, as gray (0 near plane, 1 far plane).
+    /// Window-space depth, as gray (0 at the near plane, 1 at the far plane).
     Depth,
 }
 
