@@ -7,6 +7,35 @@ use crate::pixels::Rgba8;
 /// Thresholds (in 8-bit levels) the pixel counts are reported for.
 pub const THRESHOLDS: [u8; 4] = [0, 1, 2, 8];
 
+/// How an image is judged against its reference (a conformance case's compare, a user case's
+/// `[expect]`): VK-GL-CTS's compare methods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Every channel of every pixel identical.
+    Exact,
+    /// Coverage identical and every channel within the threshold (8-bit levels).
+    Threshold(u8),
+    /// A pixel passes if a pixel of the other image within `radius` (Chebyshev distance) matches
+    /// it within `threshold` on every channel, both ways (CTS's
+    /// intThresholdPositionDeviationCompare).
+    PositionDeviation { threshold: u8, radius: u32 },
+    /// The same pixels covered; colors not compared.
+    Coverage,
+}
+
+impl Method {
+    pub fn describe(self) -> String {
+        match self {
+            Method::Exact => "exact".into(),
+            Method::Threshold(t) => format!("threshold {t}"),
+            Method::PositionDeviation { threshold, radius } => {
+                format!("threshold {threshold} within {radius} px")
+            }
+            Method::Coverage => "coverage".into(),
+        }
+    }
+}
+
 /// Which pixels a primitive covered, per image.
 pub enum Coverage<'a> {
     /// Covered = not exactly this color.

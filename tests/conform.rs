@@ -441,10 +441,11 @@ fn merged_shards_equal_a_full_run() {
     }
     let images = |d: &str| listing(&dir.join(d).join("images"));
     assert_eq!(images("merged"), images("full"));
-    // --images all: reference, result and difference for every case that ran (not the skips).
+    // --images all: reference, result, difference and the reference's caption (reference.txt)
+    // for every case that ran (not the skips).
     let ran = full.iter().filter(|(_, st)| st != "Skip").count();
     assert!(ran > 10, "{ran} cases ran");
-    assert_eq!(images("full").len(), 3 * ran, "{:?}", images("full"));
+    assert_eq!(images("full").len(), 4 * ran, "{:?}", images("full"));
     for f in images("full") {
         let a = std::fs::read(dir.join("full/images").join(&f)).unwrap();
         let b = std::fs::read(dir.join("merged/images").join(&f)).unwrap();

@@ -7,7 +7,6 @@ use clap::{Args, Subcommand};
 
 use super::GpuArgs;
 use crate::backend::GpuOptions;
-use crate::conform::cases;
 use crate::conform::report::{counts, ok};
 use crate::conform::runner::{self, RunOptions};
 use crate::conform::selection::{Selection, select};
@@ -32,7 +31,9 @@ Examples:
   litmus conform --shard auto --out shards/$CI_NODE_INDEX     (GitLab parallel:; Slurm arrays too)
   litmus conform --caselist cases.txt --skips skips.txt --flakes flakes.txt
   litmus conform diff yesterday/ today/                       (exit 1 on regressions)
-  litmus conform --update-baseline conform/lavapipe-failures.csv"
+  litmus conform --update-baseline conform/lavapipe-failures.csv
+  litmus conform --suite examples/suite --out out             (your own case files, docs/scene-format.md)
+  litmus conform --suite examples/suite --update-references   (bless the suite's golden images)"
 )]
 pub struct ConformArgs {
     #[command(subcommand)]
@@ -46,6 +47,19 @@ pub struct ConformArgs {
     /// model's, within the spec's bounds: where two drivers differ beyond what the spec allows.
     #[arg(long, value_name = "NAME|INDEX")]
     reference_device: Option<String>,
+    /// A user suite: every *.toml scene file below DIR is a case named by its path
+    /// (`lighting/my_spot.toml` is `user.lighting.my_spot`), judged as its [expect] table says
+    /// (docs/scene-format.md). Repeatable; the built-in cases run too unless --no-builtin.
+    #[arg(long, value_name = "DIR")]
+    suite: Vec<PathBuf>,
+    /// Leave out the built-in cases: run the --suite cases alone.
+    #[arg(long)]
+    no_builtin: bool,
+    /// Bless: write each selected suite case's device image as its reference image (only the
+    /// cases whose [expect.reference] names one), instead of judging it. Review the images,
+    /// commit them, and later runs fail where the device's image moved.
+    #[arg(long)]
+    update_references: bool,
     /// Run only cases whose name matches (glob: *, ? and [...]); repeat to add more.
     #[arg(long, value_name = "GLOB")]
     filter: Vec<String>,
@@ -130,6 +144,10 @@ pub struct WorkerArgs {
     reference_device: Option<String>,
     #[arg(long, default_value = "failed")]
     images: String,
+    #[arg(long)]
+    suite: Vec<PathBuf>,
+    #[arg(long)]
+    update_references: bool,
 }
 
 pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
@@ -139,7 +157,15 @@ pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
         device: crate::gpu::DeviceChoice::parse(d),
         ..opts.clone()
     });
-    worker::run(&a.out, images, opts, a.judge, reference.as_ref())
+    let desc = worker::WorkerDesc {
+        out: &a.out,
+        images,
+        judge: a.judge,
+        reference: reference.as_ref(),
+        suites: &a.suite,
+        blessing: a.update_references,
+    };
+    worker::run(&desc, opts)
 }
 
 pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
@@ -151,12 +177,29 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         Some(MergeCommand::Diff { old, new, json }) => return diff(old, new, *json),
         None => {}
     }
+    let selection = Selection {
+        filters: a.filter.clone(),
+        caselists: a.caselist.clone(),
+        skips: a.skips.clone(),
+        suites: a.suite.clone(),
+        no_builtin: a.no_builtin,
+        blessing: a.update_references,
+    };
+    if a.update_references && a.suite.is_empty() {
+        return Err(Error::input(
+            "--update-references: blesses the golden images of user suites; give them with --suite DIR",
+        ));
+    }
     if let Some(name) = &a.show {
-        let case = cases::all()
+        let case = selection
+            .cases()?
             .into_iter()
             .find(|c| &c.name == name)
             .ok_or_else(|| Error::input(format!("--show {name}: no such case (see --list)")))?;
-        println!("# {} (compare: {})", case.name, case.method.describe());
+        match &case.user {
+            Some(u) => println!("# {}: {}", case.name, u.file.display()),
+            None => println!("# {} (compare: {})", case.name, case.method.describe()),
+        }
         for (file, text) in &case.files {
             println!(
                 "# needs {file} next to the scene:\n# {}",
@@ -177,11 +220,6 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         .map(crate::shard::resolve)
         .transpose()?
         .map(|(k, n)| (k as usize, n as usize));
-    let selection = Selection {
-        filters: a.filter.clone(),
-        caselists: a.caselist.clone(),
-        skips: a.skips.clone(),
-    };
     let (selected, _) = select(&selection, shard)?;
     if a.list {
         for c in &selected {

@@ -289,14 +289,27 @@ struct LintArgs {
 fn lint(a: &LintArgs) -> Result<()> {
     let mut bad = Vec::new();
     for p in &a.scenes {
-        let checked = load_scene(Some(p)).and_then(|s| Ok((scene::prepare(&s)?, s)));
+        let checked = load_scene(Some(p)).and_then(|s| {
+            // A conformance case's golden image must be there to be judged against.
+            if let Some(r) = s.expect.as_ref().and_then(|e| e.reference.as_ref()) {
+                r.check_present()?;
+            }
+            Ok((scene::prepare(&s)?, s))
+        });
         match checked {
             Ok((prepared, s)) => println!(
-                "{}: ok ({}, {}, {})",
+                "{}: ok ({}, {}, {}{})",
                 p.display(),
                 count(s.objects.len(), "object"),
                 count(prepared.triangle_count(), "triangle"),
-                count(s.lights.len(), "light")
+                count(s.lights.len(), "light"),
+                s.expect.as_ref().map_or(String::new(), |e| format!(
+                    "; a conformance case, compare: {}{}",
+                    e.method().describe(),
+                    e.reference
+                        .as_ref()
+                        .map_or(String::new(), |r| format!(" against {}", r.path.display()))
+                ))
             ),
             // One file: its error is the command's. Several: each printed, then a summary.
             Err(e) if a.scenes.len() == 1 => return Err(e),

@@ -20,6 +20,8 @@ pub struct Case {
     /// A deadline of the case's own, when shorter than `--timeout`: only the self-test hang has
     /// one, so the runner's timeout is tested without a short limit on real cases.
     pub timeout: Option<std::time::Duration>,
+    /// A user suite's case (conform --suite): its scene file and what its `[expect]` says.
+    pub user: Option<super::suite::UserCase>,
 }
 
 const MODES: [&str; 3] = ["flat", "gouraud", "phong"];
@@ -44,6 +46,7 @@ fn case(name: String, scene: String, method: Method) -> Case {
         needs_image_side: 0,
         selftest: None,
         timeout: None,
+        user: None,
     }
 }
 
@@ -744,7 +747,39 @@ fn bug_cases(out: &mut Vec<Case>) {
     ));
 }
 
-/// Every case, sorted by name.
+/// The built-in cases and those of the user's suites (`--suite`), sorted by name; without
+/// `builtin`, the suites' alone. `blessing`: references may be missing (about to be written).
+pub fn collect(
+    suites: &[std::path::PathBuf],
+    builtin: bool,
+    blessing: bool,
+) -> crate::Result<Vec<Case>> {
+    let mut out = if builtin { all() } else { Vec::new() };
+    out.extend(super::suite::load(suites, blessing)?);
+    out.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(out)
+}
+
+impl Case {
+    /// The case's scene, read as the worker renders it: a built-in case's files written to
+    /// `scratch` beside it, a user case's file from its own folder.
+    pub fn load(&self, scratch: &std::path::Path) -> crate::Result<crate::scene::Scene> {
+        use crate::error::Error;
+        if let Some(u) = &self.user {
+            return super::suite::read_scene(&u.file);
+        }
+        let dir = scratch.join(&self.name);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
+        for (file, text) in &self.files {
+            std::fs::write(dir.join(file), text)
+                .map_err(|e| Error::runtime(format!("{}: {e}", dir.join(file).display())))?;
+        }
+        crate::scene::format::parse_str(&self.scene, &self.name, dir)
+    }
+}
+
+/// Every built-in case, sorted by name.
 pub fn all() -> Vec<Case> {
     let mut out = Vec::new();
     lighting_cases(&mut out);

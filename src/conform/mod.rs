@@ -9,40 +9,14 @@ pub mod runner;
 pub mod selection;
 pub mod selftest;
 pub mod status;
+pub mod suite;
 pub mod worker;
 
+pub use crate::compare::Method;
 pub use status::Status;
 
 use crate::compare::{self, Coverage};
 use crate::pixels::Rgba8;
-
-/// How a case's GPU image is judged against the CPU reference.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
-    /// Every channel of every pixel identical.
-    Exact,
-    /// Coverage identical and every channel within the threshold (8-bit levels).
-    Threshold(u8),
-    /// A pixel passes if a pixel of the other image within `radius` (Chebyshev distance) matches
-    /// it within `threshold` on every channel, both ways (CTS's
-    /// intThresholdPositionDeviationCompare).
-    PositionDeviation { threshold: u8, radius: u32 },
-    /// The same pixels covered; colors not compared.
-    Coverage,
-}
-
-impl Method {
-    pub fn describe(self) -> String {
-        match self {
-            Method::Exact => "exact".into(),
-            Method::Threshold(t) => format!("threshold {t}"),
-            Method::PositionDeviation { threshold, radius } => {
-                format!("threshold {threshold} within {radius} px")
-            }
-            Method::Coverage => "coverage".into(),
-        }
-    }
-}
 
 /// The verdict of one compare.
 #[derive(Clone, Debug, PartialEq)]
@@ -61,31 +35,61 @@ pub fn evaluate(
     sentinel: u8,
     spec: Option<&crate::cpu::SpecReference>,
 ) -> crate::Result<Verdict> {
-    let m = compare::compare(result, reference, &Coverage::Alpha(sentinel))?;
-    let base = format!(
+    let coverage = Coverage::Alpha(sentinel);
+    let Some(u) = spec else {
+        return by_method(method, result, reference, &coverage);
+    };
+    let base = base_metric(&compare::compare(result, reference, &coverage)?);
+    let t = match method {
+        Method::Exact => 0,
+        Method::Threshold(t) | Method::PositionDeviation { threshold: t, .. } => t,
+        Method::Coverage => u8::MAX,
+    };
+    let b = compare::bounds(result, u, sentinel, t);
+    Ok(Verdict {
+        pass: b.holds(t),
+        metric: format!(
+            "{base} spec: open={} certain_mismatches={} certain_max_diff={} open_unmatched={}",
+            b.uncertain, b.certain_coverage_mismatches, b.certain_max_diff, b.uncertain_unmatched
+        ),
+    })
+}
+
+/// Judge `result` against a reference image file (a user case's golden image), which carries
+/// no coverage sentinel: the colors are compared everywhere, and the coverage method takes
+/// "covered" to mean "not the background color".
+pub fn evaluate_image(
+    method: Method,
+    result: &Rgba8,
+    reference: &Rgba8,
+    background: [u8; 4],
+) -> crate::Result<Verdict> {
+    let everywhere = vec![true; result.pixels.len() / 4];
+    let coverage = match method {
+        Method::Coverage => Coverage::Background(background),
+        _ => Coverage::Masks(&everywhere, &everywhere),
+    };
+    by_method(method, result, reference, &coverage)
+}
+
+fn base_metric(m: &compare::Metrics) -> String {
+    format!(
         "max_diff={} coverage_mismatches={} identical={:.3}%",
         m.max_diff,
         m.coverage_mismatches,
         m.covered_identical_percent()
-    );
-    if let Some(u) = spec {
-        let t = match method {
-            Method::Exact => 0,
-            Method::Threshold(t) | Method::PositionDeviation { threshold: t, .. } => t,
-            Method::Coverage => u8::MAX,
-        };
-        let b = compare::bounds(result, u, sentinel, t);
-        return Ok(Verdict {
-            pass: b.holds(t),
-            metric: format!(
-                "{base} spec: open={} certain_mismatches={} certain_max_diff={} open_unmatched={}",
-                b.uncertain,
-                b.certain_coverage_mismatches,
-                b.certain_max_diff,
-                b.uncertain_unmatched
-            ),
-        });
-    }
+    )
+}
+
+/// The verdict of `method` alone, coverage as `coverage` says.
+fn by_method(
+    method: Method,
+    result: &Rgba8,
+    reference: &Rgba8,
+    coverage: &Coverage,
+) -> crate::Result<Verdict> {
+    let m = compare::compare(result, reference, coverage)?;
+    let base = base_metric(&m);
     Ok(match method {
         Method::Exact => Verdict {
             pass: m.max_diff == 0,

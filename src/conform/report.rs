@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::Status;
-use super::worker::image_dir;
+use super::worker::{CAPTION_FILE, image_dir};
 use crate::error::{Error, Result};
 use crate::pixels::write_atomic;
 
@@ -279,16 +279,20 @@ fn image_sections(rows: &[Row], out: &Path) -> String {
     let mut with_images: Vec<&Row> = rows.iter().filter(|r| has_images(out, &r.case)).collect();
     with_images.sort_by_key(|r| (!r.status.is_unexpected(), r.case.clone()));
     if !with_images.is_empty() {
-        s += "<h2>Images: reference (CPU model), result (device), difference</h2>\n";
+        s += "<h2>Images: reference, result (device), difference</h2>\n";
         for r in with_images {
             let d = format!("images/{}", r.case);
+            // What the reference is, as the worker wrote it (older runs: the CPU model).
+            let caption = std::fs::read_to_string(image_dir(out, &r.case).join(CAPTION_FILE))
+                .unwrap_or_else(|_| "CPU model".into());
             s += &format!(
                 "<section id=\"{c}\" data-status=\"{st}\"><h3>{c} <span class=\"{st}\">{st}</span></h3>\n\
-<div class=\"row\"><figure><img src=\"{d}/reference.png\" alt=\"reference\"><figcaption>reference (CPU model)</figcaption></figure>\
+<div class=\"row\"><figure><img src=\"{d}/reference.png\" alt=\"reference\"><figcaption>reference ({caption})</figcaption></figure>\
 <figure><img src=\"{d}/result.png\" alt=\"result\"><figcaption>result (device)</figcaption></figure>\
 <figure><img src=\"{d}/diff.png\" alt=\"difference\"><figcaption>difference: blue 1, cyan 2, green 3-4, yellow 5-16, red more, magenta coverage</figcaption></figure></div></section>\n",
                 c = html(&r.case),
-                st = r.status.name()
+                st = r.status.name(),
+                caption = html(caption.trim()),
             );
         }
     }

@@ -130,6 +130,9 @@ struct Spawner {
     judge: crate::profile::Judge,
     reference_device: Option<String>,
     worker_switches: Vec<&'static str>,
+    /// The user suites and `--update-references`, as the workers must know them.
+    suites: Vec<PathBuf>,
+    blessing: bool,
     timeout: Duration,
     count: Mutex<usize>,
     device_name: Mutex<Option<String>>,
@@ -167,6 +170,12 @@ impl Spawner {
             cmd.arg("--validate");
         }
         cmd.args(&self.worker_switches);
+        for dir in &self.suites {
+            cmd.arg("--suite").arg(dir);
+        }
+        if self.blessing {
+            cmd.arg("--update-references");
+        }
         for (flag, d) in [
             ("--device", &self.device),
             ("--reference-device", &self.reference_device),
@@ -496,6 +505,8 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         judge: opts.judge,
         reference_device: opts.reference_device.clone(),
         worker_switches: opts.worker_switches.clone(),
+        suites: opts.selection.suites.clone(),
+        blessing: opts.selection.blessing,
         timeout: opts.timeout,
         count: Mutex::new(0),
         device_name: Mutex::new(None),
@@ -650,7 +661,7 @@ pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
                 let dst = super::worker::image_dir(out, &r.case);
                 std::fs::create_dir_all(&dst)
                     .map_err(|e| Error::runtime(format!("{}: {e}", dst.display())))?;
-                for f in ["reference.png", "result.png", "diff.png"] {
+                for f in super::worker::IMAGE_FILES {
                     if src.join(f).is_file() {
                         std::fs::copy(src.join(f), dst.join(f)).map_err(|e| {
                             Error::runtime(format!("copying {}: {e}", src.join(f).display()))

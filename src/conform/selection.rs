@@ -17,6 +17,25 @@ pub struct Selection {
     pub caselists: Vec<PathBuf>,
     /// Regex files: cases matching any are left out, not run and not reported.
     pub skips: Vec<PathBuf>,
+    /// User suites (`--suite DIR`): their case files join the built-in cases.
+    pub suites: Vec<PathBuf>,
+    /// `--no-builtin`: the suites' cases alone.
+    pub no_builtin: bool,
+    /// `--update-references`: the suites' reference images may be missing (they are about to
+    /// be written).
+    pub blessing: bool,
+}
+
+impl Selection {
+    /// Every case there is to select from.
+    pub fn cases(&self) -> Result<Vec<Case>> {
+        if self.no_builtin && self.suites.is_empty() {
+            return Err(Error::input(
+                "--no-builtin: give the cases to run with --suite DIR",
+            ));
+        }
+        cases::collect(&self.suites, !self.no_builtin, self.blessing)
+    }
 }
 
 /// Each filter compiled (globset), or the option's error.
@@ -35,7 +54,7 @@ fn globs(filters: &[String]) -> Result<Vec<globset::GlobMatcher>> {
 /// then the shard (K of N, 1-based: every N-th from the K-th). Also returns how many the skips
 /// left out.
 pub fn select(sel: &Selection, shard: Option<(usize, usize)>) -> Result<(Vec<Case>, usize)> {
-    let all = cases::all();
+    let all = sel.cases()?;
     let matchers = globs(&sel.filters)?;
     for (f, m) in sel.filters.iter().zip(&matchers) {
         if !all.iter().any(|c| m.is_match(&c.name)) {

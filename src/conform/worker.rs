@@ -11,15 +11,18 @@ use std::time::Instant;
 
 use super::cases::{self, Case};
 use super::evaluate;
-use super::{Status, selftest};
+use super::{Status, selftest, suite};
 use crate::backend::GpuOptions;
 use crate::backend::{Backend, Session};
 use crate::check::check_with;
 use crate::compare::{self, Coverage};
 use crate::error::{Error, Result};
+use crate::gpu::requirements;
 use crate::gpu::{RenderDesc, ValidationLog};
+use crate::pixels::write_atomic;
 use crate::profile::Judge;
 use crate::scene;
+use crate::scene::expect::Reference;
 
 /// Which images a run keeps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,6 +58,11 @@ pub struct Answer {
     pub ms: f64,
 }
 
+/// The files a case's image folder may hold: the images, and the caption saying what the
+/// reference is (the CPU model, another device, a golden image).
+pub const IMAGE_FILES: [&str; 4] = ["reference.png", "result.png", "diff.png", CAPTION_FILE];
+pub const CAPTION_FILE: &str = "reference.txt";
+
 /// Where a case's images go.
 pub fn image_dir(out: &Path, case: &str) -> PathBuf {
     out.join("images").join(case)
@@ -74,16 +82,31 @@ struct Worker {
     /// `--reference-device`: a second device whose images are the reference instead of the
     /// model's, judged within the spec's bounds.
     reference: Option<Session>,
+    blessing: bool,
+}
+
+/// What a worker is asked to do besides its device options.
+pub struct WorkerDesc<'a> {
+    pub out: &'a Path,
+    pub images: ImageMode,
+    pub judge: Judge,
+    /// `--reference-device`.
+    pub reference: Option<&'a GpuOptions>,
+    /// The user suites whose cases it may be sent.
+    pub suites: &'a [PathBuf],
+    /// `--update-references`: write golden cases' images instead of judging them.
+    pub blessing: bool,
 }
 
 /// The worker's main loop.
-pub fn run(
-    out: &Path,
-    images: ImageMode,
-    opts: &GpuOptions,
-    judge: Judge,
-    reference: Option<&GpuOptions>,
-) -> Result<()> {
+pub fn run(desc: &WorkerDesc, opts: &GpuOptions) -> Result<()> {
+    let WorkerDesc {
+        out,
+        images,
+        judge,
+        reference,
+        ..
+    } = *desc;
     let log = Arc::new(ValidationLog::default());
     let session = Session::open(Backend::Gpu, opts, &log)?;
     let reference = match reference {
@@ -98,7 +121,7 @@ pub fn run(
         .flat_map(|c| [c.max_side(0), c.max_side(1)])
         .min_by_key(|(v, _)| *v)
         .expect("a GPU session");
-    let by_name: HashMap<String, Case> = cases::all()
+    let by_name: HashMap<String, Case> = cases::collect(desc.suites, true, desc.blessing)?
         .into_iter()
         .map(|c| (c.name.clone(), c))
         .collect();
@@ -127,6 +150,7 @@ pub fn run(
         out: out.to_path_buf(),
         images,
         scratch,
+        blessing: desc.blessing,
     };
     let stdin = std::io::stdin();
     for line in stdin.lock().lines() {
@@ -209,16 +233,15 @@ impl Worker {
                 ),
             ));
         }
-        let dir = self.scratch.join(&case.name);
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
-        for (file, text) in &case.files {
-            std::fs::write(dir.join(file), text)
-                .map_err(|e| Error::runtime(format!("{}: {e}", dir.join(file).display())))?;
+        if let Some(why) = case.user.as_ref().and_then(|u| self.unmet(&u.expect)) {
+            return Ok((Status::Skip, why));
         }
-        let scene = scene::format::parse_str(&case.scene, &case.name, dir.clone())?;
+        let scene = case.load(&self.scratch)?;
         let prepared = scene::prepare(&scene)?;
-        let _ = std::fs::remove_dir_all(&dir);
+        let _ = std::fs::remove_dir_all(self.scratch.join(&case.name));
+        if let Some(golden) = case.user.as_ref().and_then(|u| u.expect.reference.as_ref()) {
+            return self.run_golden(case, golden, &prepared);
+        }
         let desc = RenderDesc::single(&scene);
         // The device's image, the reference it is judged against (another device's, or the CPU
         // model's), and what the spec allows around that reference when it is judged by bounds.
@@ -249,13 +272,12 @@ impl Worker {
             selftest::adjust(t, &self.out, &case.name, &mut verdict);
         }
         if self.images == ImageMode::All || (self.images == ImageMode::Failed && !verdict.pass) {
-            let dir = image_dir(&self.out, &case.name);
-            std::fs::create_dir_all(&dir)
-                .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
+            let caption = match &self.reference {
+                Some(other) => format!("device {}", other.device_name()),
+                None => "CPU model".to_string(),
+            };
             let coverage = Coverage::Alpha(sentinel);
-            reference.write_png(&dir.join("reference.png"))?;
-            gpu.write_png(&dir.join("result.png"))?;
-            compare::heatmap(&gpu, &reference, &coverage)?.write_png(&dir.join("diff.png"))?;
+            self.keep_images(case, &reference, &gpu, &coverage, &caption)?;
         }
         Ok((
             if verdict.pass {
@@ -265,5 +287,80 @@ impl Worker {
             },
             verdict.metric,
         ))
+    }
+
+    /// Why the device (and the reference device) cannot run a case expecting `e`, if so.
+    fn unmet(&self, e: &crate::scene::expect::Expect) -> Option<String> {
+        let r = &e.requires;
+        let sessions = std::iter::once(&self.session).chain(self.reference.as_ref());
+        sessions.filter_map(|s| s.context()).find_map(|c| {
+            let report = &c.report;
+            let why = requirements::unmet(&report.features, &report.limits, &r.features, &r.limits);
+            why.map(|w| format!("{w} ({})", report.name))
+        })
+    }
+
+    /// A case judged against its golden image (or, blessing, whose image becomes it).
+    fn run_golden(
+        &mut self,
+        case: &Case,
+        golden: &Reference,
+        prepared: &scene::Prepared,
+    ) -> Result<(Status, String)> {
+        let image = self.session.render(prepared)?.image;
+        let shown = golden.path.display();
+        if self.blessing {
+            let bytes = suite::encode_reference(&image, &golden.path)?;
+            if std::fs::read(&golden.path).is_ok_and(|old| old == bytes) {
+                return Ok((Status::Pass, format!("reference unchanged: {shown}")));
+            }
+            if let Some(dir) = golden.path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
+            }
+            write_atomic(&golden.path, &bytes)?;
+            return Ok((Status::Pass, format!("reference written: {shown}")));
+        }
+        let reference = suite::read_reference(&golden.path)?;
+        if (reference.width, reference.height) != (image.width, image.height) {
+            return Ok((
+                Status::Fail,
+                format!(
+                    "reference={shown} is {}x{}, the result {}x{} (bless it again with --update-references)",
+                    reference.width, reference.height, image.width, image.height
+                ),
+            ));
+        }
+        let background = prepared.scene.image.background.map(crate::pixels::unorm8);
+        let verdict = super::evaluate_image(golden.method, &image, &reference, background)?;
+        if self.images == ImageMode::All || (self.images == ImageMode::Failed && !verdict.pass) {
+            let coverage = Coverage::Background(background);
+            let caption = format!("golden image {shown}");
+            self.keep_images(case, &reference, &image, &coverage, &caption)?;
+        }
+        let status = if verdict.pass {
+            Status::Pass
+        } else {
+            Status::Fail
+        };
+        Ok((status, format!("reference={shown} {}", verdict.metric)))
+    }
+
+    /// A case's reference, result and difference images, and what the reference is.
+    fn keep_images(
+        &self,
+        case: &Case,
+        reference: &crate::pixels::Rgba8,
+        result: &crate::pixels::Rgba8,
+        coverage: &Coverage,
+        caption: &str,
+    ) -> Result<()> {
+        let dir = image_dir(&self.out, &case.name);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
+        reference.write_png(&dir.join("reference.png"))?;
+        result.write_png(&dir.join("result.png"))?;
+        compare::heatmap(result, reference, coverage)?.write_png(&dir.join("diff.png"))?;
+        write_atomic(&dir.join(CAPTION_FILE), caption.as_bytes())
     }
 }

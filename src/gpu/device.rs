@@ -50,6 +50,8 @@ pub struct DeviceReport {
     /// The Vulkan conformance test suite version the driver passed, e.g. "1.3.3.1".
     pub conformance: String,
     pub limits: vk::PhysicalDeviceLimits,
+    /// The core features (a user case's `[expect.requires] features` are checked against them).
+    pub features: vk::PhysicalDeviceFeatures,
     pub vendor_id: u32,
     pub device_id: u32,
     /// What the device's pipeline cache data is compatible with (its header carries it): the
@@ -141,6 +143,7 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
             format!("{}.{}.{}.{}", c.major, c.minor, c.subminor, c.patch)
         },
         limits: props.limits,
+        features,
         vendor_id: props.vendor_id,
         device_id: props.device_id,
         pipeline_cache_uuid: props.pipeline_cache_uuid,

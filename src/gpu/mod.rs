@@ -24,6 +24,7 @@ pub mod pipeline_cache;
 pub mod readback;
 pub mod record;
 pub mod renderer;
+pub mod requirements;
 pub mod shader;
 pub mod submit;
 pub mod trace;

@@ -235,6 +235,7 @@ mod tests {
             driver_id: vk::DriverId::MESA_LLVMPIPE,
             conformance: String::new(),
             limits: Default::default(),
+            features: Default::default(),
             vendor_id: 0x10005,
             device_id: 0,
             pipeline_cache_uuid: [7; 16],

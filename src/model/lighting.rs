@@ -208,13 +208,31 @@ pub fn light_and_material(
 // its tile loop, where being one function with it is worth a sixth of the frame.
 #[inline(always)]
 pub fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
+    if env.term != scene::Term::Full {
+        return one_term(env, m, p, n, v);
+    }
+    let mut color = emissive(m) + ambient(m, env.global_ambient);
+    for light in &env.lights {
+        let (l, d) = to_light(light, p);
+        let scale = attenuation(light, d) * spot(light, l);
+        color += scale
+            * (ambient(m, light.ambient)
+                + diffuse(m, l, n, light.diffuse)
+                + specular(m, l, n, v, light.specular));
+    }
+    color
+}
+
+/// One term of the sum alone (`render --term`), the same selection as the shader's SPEC_TERM.
+/// Out of line: the whole equation's loop above stays as small as it was.
+#[inline(never)]
+fn one_term(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
     use scene::Term;
     let term = env.term;
     if term == Term::Normal {
         return n * 0.5 + 0.5;
     }
     let mut color = match term {
-        Term::Full => emissive(m) + ambient(m, env.global_ambient),
         Term::Emissive => emissive(m),
         Term::Ambient => ambient(m, env.global_ambient),
         _ => Vec3::ZERO,
@@ -227,11 +245,6 @@ pub fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec
         let scale = attenuation(light, d) * spot(light, l);
         color += scale
             * match term {
-                Term::Full => {
-                    ambient(m, light.ambient)
-                        + diffuse(m, l, n, light.diffuse)
-                        + specular(m, l, n, v, light.specular)
-                }
                 Term::Ambient => ambient(m, light.ambient),
                 Term::Diffuse => diffuse(m, l, n, light.diffuse),
                 Term::Specular => specular(m, l, n, v, light.specular),

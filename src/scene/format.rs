@@ -39,6 +39,7 @@ struct FileScene {
     material: Option<BTreeMap<Spanned<String>, FileMaterial>>,
     object: Option<Vec<Spanned<FileObject>>>,
     animation: Option<FileAnimation>,
+    expect: Option<super::expect::FileExpect>,
 }
 
 #[derive(Deserialize)]
@@ -180,16 +181,21 @@ fn with_suggestion(msg: &str) -> String {
     let Some((unknown, valid)) = rest.split_once('`') else {
         return msg.to_string();
     };
-    let nearest = valid
-        .split('`')
-        .skip(1)
-        .step_by(2)
-        .map(|k| (edit_distance(unknown, k), k))
-        .min();
-    match nearest {
-        Some((d, k)) if d <= 2 && d < unknown.len() => format!("{msg}; did you mean `{k}`?"),
-        _ => msg.to_string(),
+    let valid: Vec<&str> = valid.split('`').skip(1).step_by(2).collect();
+    match nearest(unknown, &valid) {
+        Some(k) => format!("{msg}; did you mean `{k}`?"),
+        None => msg.to_string(),
     }
+}
+
+/// The valid name nearest to `unknown`, when it is within two edits (a likely misspelling).
+pub(super) fn nearest<'a>(unknown: &str, valid: &[&'a str]) -> Option<&'a str> {
+    valid
+        .iter()
+        .map(|k| (edit_distance(unknown, k), *k))
+        .min()
+        .filter(|(d, _)| *d <= 2 && *d < unknown.len())
+        .map(|(_, k)| k)
 }
 
 /// Levenshtein distance (insertions, deletions, substitutions), for key suggestions.
@@ -290,11 +296,14 @@ pub fn parse_str(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
     if let Some(a) = &parsed.animation {
         scene.animation = cx.animation(a, &scene)?;
     }
+    if let Some(e) = &parsed.expect {
+        scene.expect = Some(cx.expect(e, &scene.base_dir)?);
+    }
     Ok(scene)
 }
 
 /// Parsing context: the source text and its name, to turn byte spans into `file:line:col`.
-struct Cx<'a> {
+pub(super) struct Cx<'a> {
     src: &'a str,
     file: &'a str,
 }
@@ -319,9 +328,14 @@ impl Cx<'_> {
         }
     }
 
-    fn err(&self, span: Range<usize>, key: &str, msg: impl std::fmt::Display) -> Error {
+    pub(super) fn err(&self, span: Range<usize>, key: &str, msg: impl std::fmt::Display) -> Error {
+        Error::input(format!("{}: {msg}", self.at(span, key)))
+    }
+
+    /// `FILE:LINE:COL: key`, the start of a message about the value at `span`.
+    pub(super) fn at(&self, span: Range<usize>, key: &str) -> String {
         let (line, col) = self.line_col(span.start);
-        Error::input(format!("{}:{line}:{col}: {key}: {msg}", self.file))
+        format!("{}:{line}:{col}: {key}", self.file)
     }
 
     /// A serde/TOML error, with the key taken from the offending line where there is one.
@@ -384,7 +398,7 @@ impl Cx<'_> {
         self.num(v, key, default, |x| limit.contains(x), limit.expected)
     }
 
-    fn int(&self, v: &S<i64>, key: &str, default: u32, lo: i64, hi: i64) -> Result<u32> {
+    pub(super) fn int(&self, v: &S<i64>, key: &str, default: u32, lo: i64, hi: i64) -> Result<u32> {
         let Some(v) = v else { return Ok(default) };
         let x = *v.get_ref();
         if !(lo..=hi).contains(&x) {

@@ -7,6 +7,7 @@
 //! resolved, matrices computed: everything either backend needs to draw a frame.
 
 pub mod animate;
+pub mod expect;
 pub mod format;
 pub mod limits;
 pub mod mesh;
@@ -42,6 +43,8 @@ pub struct Scene {
     /// Where the image size and the objects came from, for messages about them found after
     /// loading (a mesh file read at prepare, a device limit at render).
     pub provenance: Provenance,
+    /// The `[expect]` table: what the scene expects as a conformance case (conform --suite).
+    pub expect: Option<expect::Expect>,
 }
 
 /// Where a value of a scene came from.
@@ -425,6 +428,7 @@ impl Default for Scene {
             animation: Default::default(),
             base_dir: PathBuf::from("."),
             provenance: Provenance::default(),
+            expect: None,
         }
     }
 }

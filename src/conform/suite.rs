@@ -1,0 +1,238 @@
+//! A user's suite (`litmus conform --suite DIR`): every `*.toml` scene file below DIR is a case,
+//! named by its path (`lighting/my_spot.toml` is `user.lighting.my_spot`), judged as its
+//! `[expect]` table says (scene/expect.rs). The files are read and checked here, before a
+//! worker starts, so a mistake in one is a located error (exit 2), not a failing case.
+
+use std::path::{Path, PathBuf};
+
+use super::cases::Case;
+use crate::error::{Error, Result};
+use crate::pixels::{Rgba8, unorm8};
+use crate::scene::expect::Expect;
+use crate::scene::{self, Scene};
+
+/// The first part of every user case's name (built-in cases start `litmus.`).
+pub const PREFIX: &str = "user";
+
+/// What a user case adds to a built-in one.
+#[derive(Clone, Debug)]
+pub struct UserCase {
+    /// The scene file: messages name it, meshes are found beside it.
+    pub file: PathBuf,
+    pub expect: Expect,
+}
+
+/// Read a case's scene file (no linter warnings: the suite's loading gave them).
+pub fn read_scene(file: &Path) -> Result<Scene> {
+    Ok(read_case_file(file)?.1)
+}
+
+/// A case file's text and the scene it holds.
+fn read_case_file(file: &Path) -> Result<(String, Scene)> {
+    let shown = file.display().to_string();
+    let text = std::fs::read(file)
+        .map_err(|e| Error::input(format!("{shown}: cannot read the case file: {e}")))?;
+    let text = String::from_utf8(text).map_err(|_| {
+        Error::input(format!(
+            "{shown}: not UTF-8 text: expected a TOML scene file"
+        ))
+    })?;
+    let dir = match file.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let scene = scene::format::parse_str(&text, &shown, dir)?;
+    Ok((text, scene))
+}
+
+/// Every case of the suites below `dirs`, checked (scene, meshes, reference images unless
+/// `blessing`), sorted by name. Two files of one name (in two suites) are an error.
+pub fn load(dirs: &[PathBuf], blessing: bool) -> Result<Vec<Case>> {
+    let mut cases: Vec<Case> = Vec::new();
+    for dir in dirs {
+        let meta = std::fs::metadata(dir).map_err(|e| {
+            Error::input(format!(
+                "--suite {}: cannot read the folder: {e}",
+                dir.display()
+            ))
+        })?;
+        if !meta.is_dir() {
+            return Err(Error::input(format!(
+                "--suite {}: not a folder (give the folder holding the case files)",
+                dir.display()
+            )));
+        }
+        let mut files = Vec::new();
+        walk(dir, &mut files)?;
+        if files.is_empty() {
+            return Err(Error::input(format!(
+                "--suite {}: no *.toml case files below it",
+                dir.display()
+            )));
+        }
+        files.sort();
+        for file in files {
+            let case = user_case(dir, &file, blessing)?;
+            if let Some(other) = cases.iter().find(|c| c.name == case.name) {
+                let first = other.user.as_ref().map(|u| u.file.display().to_string());
+                return Err(Error::input(format!(
+                    "{}: names the case {}, as {} does (give the suites different folder names)",
+                    file.display(),
+                    case.name,
+                    first.unwrap_or_default()
+                )));
+            }
+            cases.push(case);
+        }
+    }
+    cases.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(cases)
+}
+
+/// The `*.toml` files below `dir`, leaving out hidden entries and not following links to
+/// folders (a link loop would never end).
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| Error::input(format!("{}: cannot read the folder: {e}", dir.display())))?;
+    for entry in entries {
+        let entry =
+            entry.map_err(|e| Error::input(format!("{}: cannot read: {e}", dir.display())))?;
+        let path = entry.path();
+        if entry.file_name().to_string_lossy().starts_with('.') {
+            continue;
+        }
+        let link = entry.file_type().map(|t| t.is_symlink()).unwrap_or(false);
+        if path.is_dir() {
+            if !link {
+                walk(&path, out)?;
+            }
+        } else if path.extension().is_some_and(|e| e == "toml") {
+            out.push(path);
+        }
+    }
+    Ok(())
+}
+
+/// The case name of `file` below `dir`: `user.` and its path's parts, dot-separated.
+pub fn case_name(dir: &Path, file: &Path) -> Result<String> {
+    let rel = file.strip_prefix(dir).unwrap_or(file).with_extension("");
+    let mut name = String::from(PREFIX);
+    for part in rel.components() {
+        let part = part.as_os_str().to_string_lossy();
+        let ok = !part.is_empty()
+            && part
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        if !ok {
+            return Err(Error::input(format!(
+                "{}: a case's file and folder names may hold only letters, digits, _ and - (they make its dot-separated name), found \"{part}\"",
+                file.display()
+            )));
+        }
+        name.push('.');
+        name.push_str(&part);
+    }
+    Ok(name)
+}
+
+fn user_case(dir: &Path, file: &Path, blessing: bool) -> Result<Case> {
+    let name = case_name(dir, file)?;
+    let (text, scene) = read_case_file(file)?;
+    // The meshes and MTL files are read now, so a missing one is a located error too.
+    let prepared = scene::prepare(&scene)?;
+    let expect = scene.expect.clone().unwrap_or(Expect {
+        method: None,
+        requires: Default::default(),
+        reference: None,
+    });
+    if let Some(r) = &expect.reference {
+        if !blessing {
+            r.check_present()?;
+        }
+    }
+    let image = &prepared.scene.image;
+    Ok(Case {
+        name,
+        scene: text,
+        files: Vec::new(),
+        method: expect.method(),
+        needs_image_side: image
+            .width
+            .max(image.height)
+            .max(expect.requires.image_side),
+        selftest: None,
+        timeout: None,
+        user: Some(UserCase {
+            file: file.to_path_buf(),
+            expect,
+        }),
+    })
+}
+
+/// Whether a reference path is an OpenEXR file (else PNG: the scene format allows no other).
+fn is_exr(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+}
+
+/// A golden image as 8-bit RGBA: a PNG as it is, an EXR's floats converted as the device
+/// converts its colors (clamp, times 255, round to nearest even), so either bless format holds
+/// the same 8-bit values.
+pub fn read_reference(path: &Path) -> Result<Rgba8> {
+    let shown = path.display();
+    if !is_exr(path) {
+        return Rgba8::read_png(path);
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| Error::input(format!("{shown}: cannot read: {e}")))?;
+    let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::OpenExr)
+        .map_err(|e| Error::input(format!("{shown}: not a readable OpenEXR image: {e}")))?;
+    let rgba = img.to_rgba32f();
+    Ok(Rgba8 {
+        width: rgba.width(),
+        height: rgba.height(),
+        pixels: rgba.into_raw().into_iter().map(unorm8).collect(),
+    })
+}
+
+/// A device image encoded as the reference file `path` wants it: PNG, or EXR holding each
+/// 8-bit value as value / 255 (read back exactly by `read_reference`).
+pub fn encode_reference(image: &Rgba8, path: &Path) -> Result<Vec<u8>> {
+    if !is_exr(path) {
+        return image.encode_png();
+    }
+    let floats: Vec<f32> = image.pixels.iter().map(|&v| v as f32 / 255.0).collect();
+    crate::dump::encode_exr(&floats, image.width, image.height, 4)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_follow_the_path() {
+        let d = Path::new("suite");
+        let n = |f: &str| case_name(d, &d.join(f));
+        assert_eq!(n("lighting/my_spot.toml").unwrap(), "user.lighting.my_spot");
+        assert_eq!(n("a-b/c_d/e.toml").unwrap(), "user.a-b.c_d.e");
+        let e = n("lighting/my.spot.toml").unwrap_err().to_string();
+        assert!(e.contains("found \"my.spot\""), "{e}");
+        assert!(n("my spot.toml").is_err());
+    }
+
+    #[test]
+    fn an_exr_reference_reads_back_the_8_bit_values_it_was_blessed_with() {
+        let mut img = Rgba8::new(16, 16);
+        for (i, v) in img.pixels.iter_mut().enumerate() {
+            *v = (i % 256) as u8;
+        }
+        let dir = std::env::temp_dir().join(format!("litmus-suite-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for name in ["golden.exr", "golden.png"] {
+            let path = dir.join(name);
+            std::fs::write(&path, encode_reference(&img, &path).unwrap()).unwrap();
+            assert_eq!(read_reference(&path).unwrap(), img, "{name}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
