@@ -77,7 +77,9 @@ pub struct WindowVertex {
     pub oow: f32,
 }
 
-/// Viewport transform of a clip-space position for a width x height framebuffer.
+/// Viewport transform of a clip-space position for a width x height framebuffer. Inlined: it
+/// is part of `setup`'s per-triangle work (explain.rs calls it too).
+#[inline]
 pub fn to_window(clip: Vec4, width: u32, height: u32) -> WindowVertex {
     let oow = 1.0 / clip.w;
     let (sx, sy) = (width as f32 * 0.5, height as f32 * 0.5);
