@@ -21,7 +21,7 @@ fn copy_dir(from: &Path, to: &Path) {
 }
 
 /// Rows of tests/bad/cases.tsv (the README gives this figure).
-const BAD_INPUTS: usize = 78;
+const BAD_INPUTS: usize = 82;
 
 #[test]
 fn every_bad_input_in_the_corpus_is_reported_and_harmless() {

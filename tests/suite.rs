@@ -126,7 +126,7 @@ fn the_example_suite_runs_on_lavapipe_with_a_skip_for_the_missing_feature() {
 }
 
 #[test]
-fn the_example_suite_passes_on_swiftshader_where_the_feature_is_there() {
+fn the_example_suite_passes_on_swiftshader_with_builtin_cases_and_the_feature_there() {
     if !common::require_swiftshader() {
         return;
     }
@@ -141,14 +141,19 @@ fn the_example_suite_passes_on_swiftshader_where_the_feature_is_there() {
             "conform",
             "--suite",
             EXAMPLE,
-            "--no-builtin",
+            "--filter",
+            "litmus.lighting.term.*",
+            "--filter",
+            "user.*",
             "--out",
             "out",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    let statuses: Vec<String> = results(&dir.join("out")).into_iter().map(|r| r.1).collect();
-    assert_eq!(statuses, ["Pass"; 5]);
+    // With the built-in cases of the terms: all pass, the depthBounds case too.
+    let rows = results(&dir.join("out"));
+    assert_eq!(rows.len(), 15 + 5);
+    assert!(rows.iter().all(|r| r.1 == "Pass"), "{rows:?}");
     // The lavapipe-blessed golden image holds within its position-deviation tolerance.
     let (_, metric) = row(&dir.join("out"), "user.golden.spot_floor");
     assert!(metric.ends_with("deviating_pixels=0"), "{metric}");

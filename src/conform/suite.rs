@@ -140,11 +140,7 @@ fn user_case(dir: &Path, file: &Path, blessing: bool) -> Result<Case> {
     let (text, scene) = read_case_file(file)?;
     // The meshes and MTL files are read now, so a missing one is a located error too.
     let prepared = scene::prepare(&scene)?;
-    let expect = scene.expect.clone().unwrap_or(Expect {
-        method: None,
-        requires: Default::default(),
-        reference: None,
-    });
+    let expect = scene.expect.clone().unwrap_or_default();
     if let Some(r) = &expect.reference {
         if !blessing {
             r.check_present()?;

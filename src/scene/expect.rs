@@ -52,8 +52,8 @@ struct FileReference {
     radius: S<i64>,
 }
 
-/// What a case expects.
-#[derive(Clone, Debug, PartialEq)]
+/// What a case expects (Default: a scene file without `[expect]`).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Expect {
     /// The compare against the CPU model (None: DEFAULT_MODEL_METHOD); unused with a reference.
     pub method: Option<Method>,
@@ -282,13 +282,12 @@ impl Cx<'_> {
     }
 }
 
-/// "not a NAME: `x`; did you mean `y`? (one of: ...)".
+/// "`x` is not a NAME litmus knows; did you mean `y`?", or with the known names listed when
+/// none is near.
 fn unknown(what: &str, name: &str, valid: &[&str]) -> String {
-    let hint = super::format::nearest(name, valid)
-        .map(|k| format!("did you mean `{k}`? "))
-        .unwrap_or_default();
-    format!(
-        "`{name}` is not a {what} litmus knows; {hint}(known: {})",
-        valid.join(", ")
-    )
+    let said = format!("`{name}` is not a {what} litmus knows");
+    match super::format::nearest(name, valid) {
+        Some(k) => format!("{said}; did you mean `{k}`?"),
+        None => format!("{said} (known: {})", valid.join(", ")),
+    }
 }
