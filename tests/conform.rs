@@ -208,6 +208,29 @@ fn the_whole_suite_passes_on_lavapipe_with_its_baseline() {
 }
 
 #[test]
+fn no_rerun_leaves_a_flaky_failure_a_failure() {
+    let dir = temp_dir("no-rerun");
+    let args = [
+        "--filter",
+        "litmus.selftest.flaky",
+        "--no-rerun",
+        "--out",
+        "a",
+    ];
+    let o = conform(&dir, &args, true);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert_eq!(status_of(&dir.join("a"), "litmus.selftest.flaky"), "Fail");
+    assert!(!text(&o).contains("rerun of failures"), "{}", text(&o));
+    // Rerun (the default), the same case is a Flake.
+    let o = conform(&dir, &args[..2], true);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        status_of(&dir.join("conform-out"), "litmus.selftest.flaky"),
+        "Flake"
+    );
+}
+
+#[test]
 fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
     let dir = temp_dir("selftest");
     let args = [

@@ -19,7 +19,16 @@ fn failing_cases(device: &str, judge: &str, mutant: &str, out: &Path) -> Vec<Str
     let _ = std::fs::remove_dir_all(out);
     let status = Command::new(env!("CARGO_BIN_EXE_litmus"))
         .args(["--driver-file", common::SWIFTSHADER_ICD, "--device", device])
-        .args(["conform", "--judge", judge, "--images", "none", "--out"])
+        // Most cases fail under a mutant: rerunning them to tell flakes would double the time.
+        .args([
+            "conform",
+            "--judge",
+            judge,
+            "--images",
+            "none",
+            "--no-rerun",
+            "--out",
+        ])
         .arg(out)
         .env("LITMUS_MUTANT", mutant)
         .env_remove("LITMUS_CONFORM_SELFTEST")

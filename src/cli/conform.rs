@@ -75,6 +75,11 @@ pub struct ConformArgs {
     /// fail the run. Repeatable.
     #[arg(long, value_name = "FILE")]
     flakes: Vec<PathBuf>,
+    /// Do not rerun failures once to tell flakes from failures: for runs whose failures come
+    /// in bulk (a new driver's first run, a sensitivity measurement), where the reruns would
+    /// double the time and find nothing.
+    #[arg(long)]
+    no_rerun: bool,
     /// After the run, write the baseline it implies to FILE: each failing case with its status.
     /// FILE's entries for cases this run did not select are kept. The run's own verdict is
     /// still judged against --baseline.
@@ -231,6 +236,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         selection,
         flakes: a.flakes.clone(),
         update_baseline: a.update_baseline.clone(),
+        rerun: !a.no_rerun,
         jobs: a
             .jobs
             .map(|j| j as usize)

@@ -23,6 +23,8 @@ pub struct RunOptions {
     pub flakes: Vec<PathBuf>,
     /// Write the baseline this run implies here (entries of cases not run are kept).
     pub update_baseline: Option<PathBuf>,
+    /// Rerun each failure once to tell flakes (`--no-rerun`: not).
+    pub rerun: bool,
     pub jobs: usize,
     /// (K, N), 1-based K.
     pub shard: Option<(usize, usize)>,
@@ -525,10 +527,10 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     let first = execute(names, jobs, group, &spawner, &mut |o| progress.update(o));
     progress.bar.finish();
 
-    // Rerun every failure once: one that passes now is a flake.
+    // Rerun every failure once (unless --no-rerun): one that passes now is a flake.
     let failed: Vec<String> = first
         .iter()
-        .filter(|o| o.status.is_failure())
+        .filter(|o| opts.rerun && o.status.is_failure())
         .map(|o| o.case.clone())
         .collect();
     let mut reruns = Vec::new();
