@@ -343,6 +343,57 @@ fn a_golden_image_is_blessed_then_a_changed_image_is_caught() {
     );
 }
 
+#[test]
+fn golden_images_with_edges_are_blessed_per_driver() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = temp_dir("suite-per-driver");
+    std::fs::create_dir_all(dir.join("cases")).unwrap();
+    let sphere = "[image]\nwidth = 64\nheight = 64\n[[light]]\ndirection = [-0.4, -0.5, -0.77]\n\
+[material.m]\ndiffuse = [0.8, 0.5, 0.2]\nspecular = [0.9, 0.9, 0.9]\nshininess = 20.0\n\
+[camera]\neye = [0.0, 0.0, 3.2]\n[[object]]\nmesh = { sphere = {} }\nmaterial = \"m\"\n\
+[expect.reference]\nimage = \"golden/sphere.{driver}.png\"\n";
+    std::fs::write(dir.join("cases/sphere.toml"), sphere).unwrap();
+    let on = |device: &str, extra: &[&str]| {
+        let mut args = vec!["--driver-file", common::SWIFTSHADER_ICD, "--device", device];
+        args.extend(["conform", "--suite", "cases", "--no-builtin"]);
+        args.extend(extra);
+        litmus(&dir, &args)
+    };
+    let lavapipe = dir.join("cases/golden/sphere.mesa_llvmpipe.png");
+    let swiftshader = dir.join("cases/golden/sphere.google_swiftshader.png");
+    // The suite loads without the images: each driver's is looked for when it runs.
+    let o = on("llvmpipe", &["--update-references", "--out", "bless-lp"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(lavapipe.is_file() && !swiftshader.exists());
+    let o = on("SwiftShader", &["--out", "ss-unblessed"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let (status, metric) = row(&dir.join("ss-unblessed"), "user.sphere");
+    assert_eq!(status, "Fail");
+    assert!(
+        metric.starts_with(
+            "no golden image for this driver: cases/golden/sphere.google_swiftshader.png"
+        ),
+        "{metric}"
+    );
+    let o = on("SwiftShader", &["--update-references", "--out", "bless-ss"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The drivers rasterize the silhouette differently: their golden images differ.
+    let (a, b) = (
+        litmus::pixels::Rgba8::read_png(&lavapipe).unwrap(),
+        litmus::pixels::Rgba8::read_png(&swiftshader).unwrap(),
+    );
+    assert_ne!(a, b);
+    for (device, out) in [("llvmpipe", "lp"), ("SwiftShader", "ss")] {
+        let o = on(device, &["--out", out]);
+        assert!(o.status.success(), "{device}: {}", stderr(&o));
+        let (status, metric) = row(&dir.join(out), "user.sphere");
+        assert_eq!(status, "Pass");
+        assert!(metric.contains(" max_diff=0 "), "{device}: {metric}");
+    }
+}
+
 /// A suite of one case file with `text` (and a second file if given), and the error its run
 /// gives: exit 2, one line.
 fn mistake(files: &[(&str, &str)], extra: &[&str]) -> String {
@@ -401,6 +452,11 @@ fn case_files_with_mistakes_get_located_errors() {
     let e = one("[expect.requires]\nlimits = { maxImageDimension2D = -1 }\n");
     assert!(
         e.contains("expect.requires.limits.maxImageDimension2D: expected the least value"),
+        "{e}"
+    );
+    let e = one("[expect.reference]\nimage = \"g.{drivers}.png\"\n");
+    assert!(
+        e.contains("the only placeholder a file name may hold is {driver}"),
         "{e}"
     );
     let e = one("[expect.reference]\nimage = \"g.jpg\"\n");

@@ -22,7 +22,7 @@ use crate::gpu::{RenderDesc, ValidationLog};
 use crate::pixels::write_atomic;
 use crate::profile::Judge;
 use crate::scene;
-use crate::scene::expect::Reference;
+use crate::scene::expect::{self, Reference};
 
 /// Which images a run keeps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -308,20 +308,32 @@ impl Worker {
         prepared: &scene::Prepared,
     ) -> Result<(Status, String)> {
         let image = self.session.render(prepared)?.image;
-        let shown = golden.path.display();
+        let path = match self.session.context() {
+            Some(c) => golden.path_for(&expect::driver_key(c.report.driver_id)),
+            None => golden.path.clone(),
+        };
+        let shown = path.display();
         if self.blessing {
-            let bytes = suite::encode_reference(&image, &golden.path)?;
-            if std::fs::read(&golden.path).is_ok_and(|old| old == bytes) {
+            let bytes = suite::encode_reference(&image, &path)?;
+            if std::fs::read(&path).is_ok_and(|old| old == bytes) {
                 return Ok((Status::Pass, format!("reference unchanged: {shown}")));
             }
-            if let Some(dir) = golden.path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir)
                     .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
             }
-            write_atomic(&golden.path, &bytes)?;
+            write_atomic(&path, &bytes)?;
             return Ok((Status::Pass, format!("reference written: {shown}")));
         }
-        let reference = suite::read_reference(&golden.path)?;
+        if !path.is_file() {
+            return Ok((
+                Status::Fail,
+                format!(
+                    "no golden image for this driver: {shown} (bless it on this driver with --update-references)"
+                ),
+            ));
+        }
+        let reference = suite::read_reference(&path)?;
         if (reference.width, reference.height) != (image.width, image.height) {
             return Ok((
                 Status::Fail,

@@ -25,6 +25,25 @@ pub const DEFAULT_REFERENCE_METHOD: Method = Method::Exact;
 /// The image file formats a reference may be in.
 pub const REFERENCE_EXTENSIONS: [&str; 2] = ["png", "exr"];
 
+/// In a reference's file name: the driver's name (`mesa_llvmpipe`, `google_swiftshader`), for
+/// golden images that are each driver's own.
+pub const DRIVER_PLACEHOLDER: &str = "{driver}";
+
+#[cfg(test)]
+mod tests {
+    use ash::vk::DriverId;
+
+    #[test]
+    fn driver_keys_are_the_driver_ids_in_lower_case() {
+        assert_eq!(super::driver_key(DriverId::MESA_LLVMPIPE), "mesa_llvmpipe");
+        assert_eq!(
+            super::driver_key(DriverId::GOOGLE_SWIFTSHADER),
+            "google_swiftshader"
+        );
+        assert_eq!(super::driver_key(DriverId::from_raw(9999)), "driver_9999");
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct FileExpect {
@@ -93,9 +112,24 @@ pub struct Reference {
 }
 
 impl Reference {
-    /// An error unless the reference file is there (a case is run against it).
+    /// Whether the file is each driver's own (its name holds `{driver}`).
+    pub fn per_driver(&self) -> bool {
+        self.path.to_string_lossy().contains(DRIVER_PLACEHOLDER)
+    }
+
+    /// The file for the driver named `driver` (see `driver_key`).
+    pub fn path_for(&self, driver: &str) -> PathBuf {
+        PathBuf::from(
+            self.path
+                .to_string_lossy()
+                .replace(DRIVER_PLACEHOLDER, driver),
+        )
+    }
+
+    /// An error unless the reference file is there (a case is run against it); a per-driver
+    /// file is looked for when the driver is known, by the worker.
     pub fn check_present(&self) -> Result<()> {
-        if self.path.is_file() {
+        if self.per_driver() || self.path.is_file() {
             return Ok(());
         }
         Err(crate::error::Error::input(format!(
@@ -156,6 +190,14 @@ impl Cx<'_> {
                 image.span(),
                 key,
                 format!("expected a .png or .exr file, found \"{written}\""),
+            ));
+        }
+        let braces = written.replace(DRIVER_PLACEHOLDER, "");
+        if braces.contains('{') || braces.contains('}') {
+            return Err(self.err(
+                image.span(),
+                key,
+                format!("the only placeholder a file name may hold is {DRIVER_PLACEHOLDER}, found \"{written}\""),
             ));
         }
         let default = Some(DEFAULT_REFERENCE_METHOD);
@@ -279,6 +321,23 @@ impl Cx<'_> {
             out.limits.push((n.clone(), v as u32));
         }
         Ok(out)
+    }
+}
+
+/// A driver's name in per-driver reference files: its VkDriverId in lower case
+/// (`mesa_llvmpipe`, `google_swiftshader`), or `driver_N` for an id ash does not name.
+pub fn driver_key(id: ash::vk::DriverId) -> String {
+    let name = format!("{id:?}");
+    // ash prints an id it does not name as the bare number.
+    let named = name.starts_with(|c: char| c.is_ascii_uppercase());
+    if named
+        && name
+            .chars()
+            .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+    {
+        name.to_ascii_lowercase()
+    } else {
+        format!("driver_{}", id.as_raw())
     }
 }
 
