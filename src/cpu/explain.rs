@@ -8,8 +8,8 @@
 use glam::{Vec3, Vec4};
 
 use super::clip::{self, ClipVertex};
+use super::fragment;
 use super::raster::{self, RasterRules, Setup};
-use super::{VertexStage, fragment};
 use crate::model::explain::{Terms, explain};
 use crate::model::lighting::{Environment, MaterialParams};
 use crate::scene::{Prepared, Shading};
@@ -90,27 +90,12 @@ struct Covering {
 /// Walk every triangle of `prepared` through the vertex stage, clipping and setup with `rules`,
 /// keeping those that cover pixel (x, y) (x from the left, y from the top).
 fn coverings(prepared: &Prepared, rules: RasterRules, x: u32, y: u32) -> Vec<Covering> {
-    let s = &prepared.scene;
-    let (width, height) = (s.image.width, s.image.height);
-    let env = Environment::from_scene(s);
-    let view_projection = s.camera.projection(width as f32 / height as f32) * s.camera.view();
-    let out = super::vertex::Outputs::new(s.lighting.shading, s.lighting.interpolation, false);
-    let materials: Vec<MaterialParams> = prepared
-        .materials
-        .iter()
-        .map(MaterialParams::from)
-        .collect();
-    let target = raster::Target::of(out, width, height, rules, false);
+    let st = super::Staging::new(prepared, false, rules, false);
+    let (out, target) = (st.out, &st.target);
     let mut found = Vec::new();
     let mut clipped = Vec::new();
     for (di, draw) in prepared.draws.iter().enumerate() {
-        let stage = VertexStage {
-            draw,
-            material: &materials[draw.material],
-            view_projection,
-            env: &env,
-            out,
-        };
+        let stage = st.stage(draw);
         for t in 0..draw.mesh.triangle_count() {
             let v = if out.shading == Shading::Flat {
                 stage.flat_corners(t)
@@ -120,7 +105,7 @@ fn coverings(prepared: &Prepared, rules: RasterRules, x: u32, y: u32) -> Vec<Cov
             clipped.clear();
             clip::clip_triangle(v, out.interp, out.n_attrs, &mut clipped);
             for (piece, tri) in clipped.iter().enumerate() {
-                let Some(setup) = raster::setup(tri, draw.material, &target) else {
+                let Some(setup) = raster::setup(tri, draw.material, target) else {
                     continue;
                 };
                 if x < setup.min_x || x > setup.max_x || y < setup.min_y || y > setup.max_y {

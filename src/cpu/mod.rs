@@ -79,42 +79,64 @@ struct Frame {
 /// Vertex stage, clipping and triangle setup, in parallel chunks, kept in submission order.
 /// `spec`: the spec profile, which keeps triangles of zero snapped area for their edge bands.
 fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> Frame {
-    let s = &prepared.scene;
-    let (width, height) = (s.image.width, s.image.height);
-    let env = Environment::from_scene(s);
-    let view_projection = s.camera.projection(width as f32 / height as f32) * s.camera.view();
-    let out = Outputs::new(s.lighting.shading, s.lighting.interpolation, hdr);
-    let materials: Vec<MaterialParams> = prepared
-        .materials
-        .iter()
-        .map(MaterialParams::from)
-        .collect();
-    let perspective = out.interp == Interp::Perspective;
-    let target = Target::of(out, width, height, rules, spec);
+    let st = Staging::new(prepared, hdr, rules, spec);
     let mut setups: Vec<Setup> = Vec::new();
     let mut stats = Stats::default();
     for draw in &prepared.draws {
-        let stage = VertexStage {
-            draw,
-            material: &materials[draw.material],
-            view_projection,
-            env: &env,
-            out,
-        };
-        for (c, st) in stage.setups(&target) {
+        for (c, counts) in st.stage(draw).setups(&st.target) {
             setups.extend(c);
-            stats.add(&st);
+            stats.add(&counts);
         }
     }
     Frame {
         setups,
         stats,
-        env,
-        out,
-        materials,
-        perspective,
-        width,
-        height,
+        perspective: st.out.interp == Interp::Perspective,
+        width: st.target.width,
+        height: st.target.height,
+        env: st.env,
+        out: st.out,
+        materials: st.materials,
+    }
+}
+
+/// What every draw of a frame goes through the vertex stage and setup with, made once a frame
+/// (for the frame, and for `explain`'s walk of one pixel).
+struct Staging {
+    env: Environment,
+    view_projection: glam::Mat4,
+    out: Outputs,
+    materials: Vec<MaterialParams>,
+    target: Target,
+}
+
+impl Staging {
+    fn new(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> Staging {
+        let s = &prepared.scene;
+        let (width, height) = (s.image.width, s.image.height);
+        let out = Outputs::new(s.lighting.shading, s.lighting.interpolation, hdr);
+        Staging {
+            env: Environment::from_scene(s),
+            view_projection: s.camera.projection(width as f32 / height as f32) * s.camera.view(),
+            out,
+            materials: prepared
+                .materials
+                .iter()
+                .map(MaterialParams::from)
+                .collect(),
+            target: Target::of(out, width, height, rules, spec),
+        }
+    }
+
+    /// The vertex stage of one draw.
+    fn stage<'a>(&'a self, draw: &'a crate::scene::Draw) -> VertexStage<'a> {
+        VertexStage {
+            draw,
+            material: &self.materials[draw.material],
+            view_projection: self.view_projection,
+            env: &self.env,
+            out: self.out,
+        }
     }
 }
 
