@@ -135,30 +135,40 @@ pub fn encode_depth_png(depth: &[f32], width: u32, height: u32) -> Result<Vec<u8
         .iter()
         .map(|d| (d.clamp(0.0, 1.0) * 65535.0).round() as u16)
         .collect();
-    let mut out = Vec::new();
-    let encoder = image::codecs::png::PngEncoder::new(&mut out);
-    image::ImageEncoder::write_image(
-        encoder,
+    crate::pixels::encode_png(
         bytemuck::cast_slice(&words),
         width,
         height,
-        image::ExtendedColorType::L16,
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
     )
-    .map_err(|e| Error::runtime(format!("PNG encoding failed: {e}")))?;
-    Ok(out)
 }
 
 /// A float image as OpenEXR (RGBA, or RGB when `channels` is 3).
 pub fn encode_exr(data: &[f32], width: u32, height: u32, channels: usize) -> Result<Vec<u8>> {
+    use exr::prelude::{Image, SpecificChannels, Vec2, WritableImage};
+    let w = width as usize;
+    let size = (w, height as usize);
+    let at = |p: Vec2<usize>| (p.1 * w + p.0) * channels;
     let mut out = std::io::Cursor::new(Vec::new());
-    let color = if channels == 4 {
-        image::ExtendedColorType::Rgba32F
+    let written = if channels == 4 {
+        let pixels = SpecificChannels::rgba(|p: Vec2<usize>| {
+            let i = at(p);
+            (data[i], data[i + 1], data[i + 2], data[i + 3])
+        });
+        Image::from_channels(size, pixels)
+            .write()
+            .to_buffered(&mut out)
     } else {
-        image::ExtendedColorType::Rgb32F
+        let pixels = SpecificChannels::rgb(|p: Vec2<usize>| {
+            let i = at(p);
+            (data[i], data[i + 1], data[i + 2])
+        });
+        Image::from_channels(size, pixels)
+            .write()
+            .to_buffered(&mut out)
     };
-    let encoder = image::codecs::openexr::OpenExrEncoder::new(&mut out);
-    image::ImageEncoder::write_image(encoder, bytemuck::cast_slice(data), width, height, color)
-        .map_err(|e| Error::runtime(format!("EXR encoding failed: {e}")))?;
+    written.map_err(|e| Error::runtime(format!("EXR encoding failed: {e}")))?;
     Ok(out.into_inner())
 }
 
@@ -176,6 +186,30 @@ pub fn encode_exr_depth(depth: &[f32], width: u32, height: u32) -> Result<Vec<u8
         .to_buffered(&mut out)
         .map_err(|e| Error::runtime(format!("EXR encoding failed: {e}")))?;
     Ok(out.into_inner())
+}
+
+/// The first RGB(A) layer of an OpenEXR file as RGBA floats (alpha 1 where it has none), with
+/// its width and height.
+pub fn decode_exr_rgba(bytes: &[u8]) -> exr::error::Result<(u32, u32, Vec<f32>)> {
+    use exr::prelude::{ReadChannels, ReadLayers, Vec2, read};
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |size: Vec2<usize>, _| (size.0, vec![0.0f32; size.0 * size.1 * 4]),
+            |(w, px): &mut (usize, Vec<f32>),
+             p: Vec2<usize>,
+             (r, g, b, a): (f32, f32, f32, f32)| {
+                let i = (p.1 * *w + p.0) * 4;
+                px[i..i + 4].copy_from_slice(&[r, g, b, a]);
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))?;
+    let size = image.layer_data.size;
+    let (_, pixels) = image.layer_data.channel_data.pixels;
+    Ok((size.0 as u32, size.1 as u32, pixels))
 }
 
 /// One manifest row.

@@ -76,37 +76,109 @@ impl Rgba8 {
     }
 
     pub fn encode_png(&self) -> Result<Vec<u8>> {
-        let mut out = Vec::new();
-        let encoder = image::codecs::png::PngEncoder::new(&mut out);
-        image::ImageEncoder::write_image(
-            encoder,
+        encode_png(
             &self.pixels,
             self.width,
             self.height,
-            image::ExtendedColorType::Rgba8,
+            png::ColorType::Rgba,
+            png::BitDepth::Eight,
         )
-        .map_err(|e| Error::runtime(format!("PNG encoding failed: {e}")))?;
-        Ok(out)
     }
 
     pub fn read_png(path: &Path) -> Result<Rgba8> {
         let shown = path.display();
         let bytes =
             std::fs::read(path).map_err(|e| Error::input(format!("{shown}: cannot read: {e}")))?;
-        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
-            .map_err(|e| Error::input(format!("{shown}: not a readable PNG: {e}")))?;
-        let rgba = img.to_rgba8();
-        Ok(Rgba8 {
-            width: rgba.width(),
-            height: rgba.height(),
-            pixels: rgba.into_raw(),
-        })
+        decode_png(&bytes).map_err(|e| Error::input(format!("{shown}: not a readable PNG: {e}")))
     }
 
     /// Encode and write atomically.
     pub fn write_png(&self, path: &Path) -> Result<()> {
         write_atomic(path, &self.encode_png()?)
     }
+}
+
+/// The most a decoded PNG may take in memory (the image crate's default limit, kept when litmus
+/// moved to the png crate itself).
+const PNG_DECODE_LIMIT: usize = 512 << 20;
+
+/// Encode 8-bit RGBA or 16-bit grayscale (`data` native-endian) as PNG: fast deflate with
+/// adaptive filters, the settings litmus's files have always had (byte-identical output).
+pub fn encode_png(
+    data: &[u8],
+    width: u32,
+    height: u32,
+    color: png::ColorType,
+    depth: png::BitDepth,
+) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, width, height);
+    encoder.set_color(color);
+    encoder.set_depth(depth);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::Filter::Adaptive);
+    // PNG samples are big-endian.
+    let swapped: Vec<u8>;
+    let data = if depth == png::BitDepth::Sixteen && cfg!(target_endian = "little") {
+        swapped = data.chunks_exact(2).flat_map(|w| [w[1], w[0]]).collect();
+        &swapped
+    } else {
+        data
+    };
+    let fail = |e: png::EncodingError| Error::runtime(format!("PNG encoding failed: {e}"));
+    let mut writer = encoder.write_header().map_err(fail)?;
+    writer.write_image_data(data).map_err(fail)?;
+    writer.finish().map_err(fail)?;
+    Ok(out)
+}
+
+/// Any PNG (grey, grey-alpha, RGB, RGBA, palette; 1 to 16 bits) as 8-bit RGBA: 16-bit samples
+/// rounded to the nearest 8-bit value, a missing alpha 255.
+pub fn decode_png(bytes: &[u8]) -> std::result::Result<Rgba8, png::DecodingError> {
+    let mut decoder = png::Decoder::new_with_limits(
+        std::io::Cursor::new(bytes),
+        png::Limits {
+            bytes: PNG_DECODE_LIMIT,
+        },
+    );
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info()?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or(png::DecodingError::LimitsExceeded)?;
+    let mut buf = vec![0; size];
+    let info = reader.next_frame(&mut buf)?;
+    buf.truncate(info.buffer_size());
+    let samples: Vec<u8> = match info.bit_depth {
+        png::BitDepth::Sixteen => buf
+            .chunks_exact(2)
+            .map(|w| ((u16::from_be_bytes([w[0], w[1]]) as u32 + 128) / 257) as u8)
+            .collect(),
+        _ => buf,
+    };
+    let pixels = match info.color_type {
+        png::ColorType::Rgba => samples,
+        png::ColorType::Rgb => samples
+            .chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect(),
+        png::ColorType::GrayscaleAlpha => samples
+            .chunks_exact(2)
+            .flat_map(|p| [p[0], p[0], p[0], p[1]])
+            .collect(),
+        png::ColorType::Grayscale => samples.iter().flat_map(|&g| [g, g, g, 255]).collect(),
+        // EXPAND turns a palette into RGB(A).
+        png::ColorType::Indexed => {
+            return Err(png::DecodingError::IoError(std::io::Error::other(
+                "palette left unexpanded",
+            )));
+        }
+    };
+    Ok(Rgba8 {
+        width: info.width,
+        height: info.height,
+        pixels,
+    })
 }
 
 /// FNV-1a, 64 bits: a content fingerprint for files litmus writes and checks (frame manifests,
@@ -166,4 +238,109 @@ fn write_renamed(path: &Path, bytes: &[u8], sync: bool) -> Result<()> {
         return Err(Error::runtime(format!("cannot write {shown}: {e}")));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod png_tests {
+    use super::*;
+
+    /// A 2x1 PNG of `color`/`depth` holding `data` (big-endian samples), with `palette` if given.
+    fn png_of(color: png::ColorType, depth: png::BitDepth, data: &[u8], palette: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        let mut e = png::Encoder::new(&mut out, 2, 1);
+        e.set_color(color);
+        e.set_depth(depth);
+        if !palette.is_empty() {
+            e.set_palette(palette.to_vec());
+        }
+        let mut w = e.write_header().unwrap();
+        w.write_image_data(data).unwrap();
+        w.finish().unwrap();
+        out
+    }
+
+    #[test]
+    fn every_png_colour_type_reads_as_rgba8() {
+        use png::{BitDepth::*, ColorType::*};
+        // Colour type, bit depth, samples, palette, the RGBA8 expected.
+        type Case = (
+            png::ColorType,
+            png::BitDepth,
+            &'static [u8],
+            &'static [u8],
+            [u8; 8],
+        );
+        let cases: [Case; 7] = [
+            (
+                Rgba,
+                Eight,
+                &[1, 2, 3, 4, 5, 6, 7, 8],
+                &[],
+                [1, 2, 3, 4, 5, 6, 7, 8],
+            ),
+            (
+                Rgb,
+                Eight,
+                &[1, 2, 3, 4, 5, 6],
+                &[],
+                [1, 2, 3, 255, 4, 5, 6, 255],
+            ),
+            (
+                Grayscale,
+                Eight,
+                &[9, 200],
+                &[],
+                [9, 9, 9, 255, 200, 200, 200, 255],
+            ),
+            (
+                GrayscaleAlpha,
+                Eight,
+                &[9, 10, 11, 12],
+                &[],
+                [9, 9, 9, 10, 11, 11, 11, 12],
+            ),
+            // 16 bits: (v + 128) / 257 in integers (0x7f80 = 32640: 32768 / 257 = 127.5, so 127).
+            (
+                Grayscale,
+                Sixteen,
+                &[0xff, 0xff, 0x7f, 0x80],
+                &[],
+                [255, 255, 255, 255, 127, 127, 127, 255],
+            ),
+            (
+                Rgba,
+                Sixteen,
+                &[
+                    0, 0, 1, 0, 0x80, 0x80, 0xff, 0xff, 0, 129, 0, 128, 0, 0, 0, 0,
+                ],
+                &[],
+                [0, 1, 128, 255, 1, 0, 0, 0],
+            ),
+            // A 4-bit palette: indices 1 and 0 in one byte.
+            (
+                Indexed,
+                Four,
+                &[0x10],
+                &[10, 20, 30, 40, 50, 60],
+                [40, 50, 60, 255, 10, 20, 30, 255],
+            ),
+        ];
+        for (color, depth, data, palette, want) in cases {
+            let img = decode_png(&png_of(color, depth, data, palette)).unwrap();
+            assert_eq!((img.width, img.height), (2, 1));
+            assert_eq!(img.pixels, want, "{color:?} {depth:?}");
+        }
+    }
+
+    #[test]
+    fn encoded_pngs_read_back_and_garbage_is_an_error() {
+        let mut img = Rgba8::new(5, 3);
+        for (i, v) in img.pixels.iter_mut().enumerate() {
+            *v = (i * 37 % 256) as u8;
+        }
+        assert_eq!(decode_png(&img.encode_png().unwrap()).unwrap(), img);
+        let bytes = img.encode_png().unwrap();
+        assert!(decode_png(&bytes[..bytes.len() / 2]).is_err(), "truncated");
+        assert!(decode_png(b"not a png").is_err());
+    }
 }

@@ -493,17 +493,16 @@ fn depth_frames_hold_the_depth_buffer() {
             ],
         );
         assert!(o.status.success(), "{}", text(&o));
-        let img = image::open(dir.join(&out).join("depth_0.png"))
-            .unwrap()
-            .to_luma16();
+        let (width, depth) = gray16(&dir.join(&out).join("depth_0.png"));
+        let at = |x: usize, y: usize| depth[y * width + x];
         // Eye at z = 5, the quad at z = 0: (5 - 1) / 8 = 0.5.
         assert!(
-            (img.get_pixel(16, 16).0[0] as i32 - 32768).abs() <= 1,
+            (at(16, 16) as i32 - 32768).abs() <= 1,
             "{backend}: {}",
-            img.get_pixel(16, 16).0[0]
+            at(16, 16)
         );
         assert_eq!(
-            img.get_pixel(0, 0).0[0],
+            at(0, 0),
             65535,
             "{backend}: the background is the far plane"
         );
@@ -595,10 +594,16 @@ fn exr_frames_hold_the_unclamped_lighting_model() {
                 "frames.csv"
             ]
         );
-        let img = image::open(dir.join(&out).join("frame_0.exr"))
-            .unwrap()
-            .to_rgba32f();
-        let px = img.get_pixel(16, 16).0;
+        let img = exr::prelude::read_first_rgba_layer_from_file(
+            dir.join(&out).join("frame_0.exr"),
+            |size, _| (size.0, vec![[0.0f32; 4]; size.0 * size.1]),
+            |(w, px): &mut (usize, Vec<[f32; 4]>),
+             p: exr::prelude::Vec2<usize>,
+             (r, g, b, a): (f32, f32, f32, f32)| px[p.1 * *w + p.0] = [r, g, b, a],
+        )
+        .unwrap();
+        let (w, pixels) = &img.layer_data.channel_data.pixels;
+        let px = pixels[16 * w + 16];
         for k in 0..3 {
             assert!(
                 (px[k] - expected[k]).abs() < 1e-4,
@@ -679,10 +684,29 @@ fn a_full_disk_stops_the_dump_with_complete_frames_only() {
             "{n} is on disk but not in frames.csv"
         );
         assert!(
-            image::load_from_memory(bytes).is_ok(),
+            litmus::pixels::decode_png(bytes).is_ok(),
             "{n} is not a complete PNG"
         );
     }
+}
+
+/// A 16-bit greyscale PNG's width and samples, read with the png crate itself.
+fn gray16(path: &Path) -> (usize, Vec<u16>) {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut reader = png::Decoder::new(file).read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(
+        (info.color_type, info.bit_depth),
+        (png::ColorType::Grayscale, png::BitDepth::Sixteen),
+        "{}",
+        path.display()
+    );
+    let samples = buf[..info.buffer_size()]
+        .chunks_exact(2)
+        .map(|b| u16::from_be_bytes([b[0], b[1]]))
+        .collect();
+    (info.width as usize, samples)
 }
 
 /// A folder holding a dump is not mixed into silently: a new dump is refused unless it resumes

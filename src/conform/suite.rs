@@ -181,13 +181,12 @@ pub fn read_reference(path: &Path) -> Result<Rgba8> {
     }
     let bytes =
         std::fs::read(path).map_err(|e| Error::input(format!("{shown}: cannot read: {e}")))?;
-    let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::OpenExr)
+    let (width, height, floats) = crate::dump::decode_exr_rgba(&bytes)
         .map_err(|e| Error::input(format!("{shown}: not a readable OpenEXR image: {e}")))?;
-    let rgba = img.to_rgba32f();
     Ok(Rgba8 {
-        width: rgba.width(),
-        height: rgba.height(),
-        pixels: rgba.into_raw().into_iter().map(unorm8).collect(),
+        width,
+        height,
+        pixels: floats.into_iter().map(unorm8).collect(),
     })
 }
 
