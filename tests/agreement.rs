@@ -4,6 +4,10 @@
 //!
 //! Agreement required in every scene: identical coverage, at least 99.9% of covered pixels
 //! identical in every channel, none more than 2 levels apart.
+//!
+//! `cargo test` draws every 7th scene of the 720 (103 scenes: 7 is prime to every axis's
+//! length, so each value of each axis is drawn); the second tier (`cargo test -- --ignored`,
+//! which CI runs) draws all 720, with the README's figures asserted.
 
 mod common;
 
@@ -103,6 +107,32 @@ const SS_WORST_SCENE_PERCENT: f64 = 99.6;
 const SS_MAX_DIFF: u8 = 1;
 
 const SHININESS: [f32; 5] = [0.0, 1.0, 10.0, 50.0, 128.0];
+
+/// Which scenes of the matrix a test draws: every `stride`-th in the loops' order.
+#[derive(Clone, Copy)]
+struct Sample {
+    stride: usize,
+    /// The number of scenes that gives.
+    scenes: usize,
+}
+
+const WHOLE: Sample = Sample {
+    stride: 1,
+    scenes: 720,
+};
+const EVERY_7TH: Sample = Sample {
+    stride: 7,
+    scenes: 103,
+};
+
+// The sample's figures, as the whole matrix's above (measured, asserted by the tier-1 tests).
+/// lavapipe: covered pixels of the 103 scenes.
+const SAMPLE_COVERED_PIXELS: u64 = 1_251_895;
+/// Measured 99.9964% (the worst scene, 99.9605%, is in the sample).
+const SAMPLE_IDENTICAL_PERCENT: f64 = 99.996;
+/// SwiftShader: measured 1,251,789 covered, 99.9918% identical.
+const SS_SAMPLE_COVERED_PIXELS: u64 = 1_251_789;
+const SS_SAMPLE_IDENTICAL_PERCENT: f64 = 99.991;
 
 fn scene_text(
     geometry: &str,
@@ -212,15 +242,21 @@ impl Figures {
     }
 }
 
-/// Render the 720 scenes on `device` and check each against the model (with the device's
+/// Render the sample's scenes on `device` and check each against the model (with the device's
 /// profile), with the validation layer on.
-fn run_matrix(device: DeviceChoice, max_diff: u8, worst_scene_percent: f64) -> Figures {
-    run_matrix_judged(device, Judge::Auto, max_diff, worst_scene_percent)
+fn run_matrix(
+    sample: Sample,
+    device: DeviceChoice,
+    max_diff: u8,
+    worst_scene_percent: f64,
+) -> Figures {
+    run_matrix_judged(sample, device, Judge::Auto, max_diff, worst_scene_percent)
 }
 
 /// The matrix judged as `judge` says: under the spec's bounds a scene fails when the device is
 /// outside them (with `max_diff` levels of tolerance), whatever the raw figures.
 fn run_matrix_judged(
+    sample: Sample,
     device: DeviceChoice,
     judge: Judge,
     max_diff: u8,
@@ -265,6 +301,7 @@ fn run_matrix_judged(
     let mut renderer = Renderer::new(ctx.clone(), &first, &desc).expect("renderer");
     let mut generic = (judge == Judge::Auto)
         .then(|| Renderer::new(ctx.clone(), &first, &generic_desc).expect("generic renderer"));
+    let mut index = 0;
     for (gname, geometry) in GEOMETRY {
         let base = common::prepared(&scene_text(
             geometry,
@@ -283,6 +320,10 @@ fn run_matrix_judged(
                 for shininess in SHININESS {
                     for local_viewer in [true, false] {
                         for two_sided in [false, true] {
+                            index += 1;
+                            if (index - 1) % sample.stride != 0 {
+                                continue;
+                            }
                             let p = common::prepared(&scene_text(
                                 geometry,
                                 light,
@@ -364,9 +405,10 @@ fn run_matrix_judged(
         f.worst_percent,
         f.worst_diff
     );
-    assert_eq!(f.scenes, 720);
+    assert_eq!(index, 720, "the whole matrix");
+    assert_eq!(f.scenes, sample.scenes);
     if judge == Judge::Auto {
-        assert_eq!(f.generic_compared, 720, "every scene drawn both ways");
+        assert_eq!(f.generic_compared, f.scenes, "every scene drawn both ways");
     }
     assert!(
         f.failures.is_empty(),
@@ -379,9 +421,22 @@ fn run_matrix_judged(
 }
 
 #[test]
+fn gpu_and_cpu_agree_on_a_sample_of_the_matrix() {
+    common::add_swiftshader();
+    let f = run_matrix(EVERY_7TH, common::lavapipe(), MAX_DIFF, WORST_SCENE_PERCENT);
+    assert_eq!(f.covered, SAMPLE_COVERED_PIXELS, "covered pixels");
+    assert!(
+        f.percent() >= SAMPLE_IDENTICAL_PERCENT,
+        "{:.4}%",
+        f.percent()
+    );
+}
+
+#[test]
+#[ignore = "tier 2 (CI): all 720 scenes, lavapipe, exact and generic pipelines"]
 fn gpu_and_cpu_agree_on_the_scene_matrix() {
     common::add_swiftshader();
-    let f = run_matrix(common::lavapipe(), MAX_DIFF, WORST_SCENE_PERCENT);
+    let f = run_matrix(WHOLE, common::lavapipe(), MAX_DIFF, WORST_SCENE_PERCENT);
     // The README's figures, asserted: a regression from any of them fails here.
     assert_eq!(
         f.covered, COVERED_PIXELS,
@@ -396,13 +451,12 @@ fn gpu_and_cpu_agree_on_the_scene_matrix() {
 
 /// The spec's bounds hold on both drivers without their exact profiles: the verdict litmus
 /// gives a driver it does not know.
-#[test]
-fn both_drivers_are_inside_the_spec_bounds_on_the_scene_matrix() {
+fn spec_bounds_hold_on_both_drivers(sample: Sample) {
     if !common::require_swiftshader() {
         return;
     }
     for device in [common::lavapipe(), common::swiftshader()] {
-        let f = run_matrix_judged(device, Judge::Spec, 2, 0.0);
+        let f = run_matrix_judged(sample, device, Judge::Spec, 2, 0.0);
         assert!(f.failures.is_empty());
         // The bounds must stay narrow to mean anything. Measured: 2.5% of the covered pixels
         // open at lavapipe's 8 subpixel bits, 30.4% at SwiftShader's 4 (these small images
@@ -417,11 +471,47 @@ fn both_drivers_are_inside_the_spec_bounds_on_the_scene_matrix() {
 }
 
 #[test]
+fn both_drivers_are_inside_the_spec_bounds_on_a_sample_of_the_matrix() {
+    spec_bounds_hold_on_both_drivers(EVERY_7TH);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): all 720 scenes, both drivers, judged by the spec's bounds"]
+fn both_drivers_are_inside_the_spec_bounds_on_the_scene_matrix() {
+    spec_bounds_hold_on_both_drivers(WHOLE);
+}
+
+#[test]
+fn swiftshader_and_its_model_agree_on_a_sample_of_the_matrix() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let f = run_matrix(
+        EVERY_7TH,
+        common::swiftshader(),
+        SS_MAX_DIFF,
+        SS_WORST_SCENE_PERCENT,
+    );
+    assert_eq!(f.covered, SS_SAMPLE_COVERED_PIXELS, "covered pixels");
+    assert!(
+        f.percent() >= SS_SAMPLE_IDENTICAL_PERCENT,
+        "{:.4}%",
+        f.percent()
+    );
+}
+
+#[test]
+#[ignore = "tier 2 (CI): all 720 scenes, SwiftShader, exact and generic pipelines"]
 fn swiftshader_and_its_model_agree_on_the_scene_matrix() {
     if !common::require_swiftshader() {
         return;
     }
-    let f = run_matrix(common::swiftshader(), SS_MAX_DIFF, SS_WORST_SCENE_PERCENT);
+    let f = run_matrix(
+        WHOLE,
+        common::swiftshader(),
+        SS_MAX_DIFF,
+        SS_WORST_SCENE_PERCENT,
+    );
     // Same geometry, SwiftShader's own rules: its coverage differs from lavapipe's.
     assert_eq!(
         f.covered, SS_COVERED_PIXELS,

@@ -845,7 +845,10 @@ fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
 #[test]
 fn the_pipeline_cache_does_not_grow_on_a_driver_that_echoes_its_data() {
     // Not common::require_swiftshader: it sets VK_ADD_DRIVER_FILES for this whole process, and
-    // the other tests here start litmus expecting lavapipe as the first device.
+    // the other tests here start litmus expecting lavapipe as the first device. `--driver-file`
+    // adds SwiftShader to this command alone (the test passed before only when another test of
+    // this process had set the variable first: a test runner with one process per test, such as
+    // cargo-nextest, found no SwiftShader device).
     if !Path::new(common::SWIFTSHADER_ICD).exists() {
         eprintln!(
             "SKIPPED: SwiftShader absent ({}); apt-get install chromium",
@@ -865,6 +868,8 @@ fn the_pipeline_cache_does_not_grow_on_a_driver_that_echoes_its_data() {
                 "a.png",
                 "--device",
                 "swiftshader",
+                "--driver-file",
+                common::SWIFTSHADER_ICD,
             ])
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")

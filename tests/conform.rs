@@ -82,59 +82,50 @@ fn baseline() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("conform/lavapipe-failures.csv")
 }
 
-/// SwiftShader, in its exact profile with its (empty) baseline, and both drivers judged by the
-/// spec's bounds: the verdict litmus gives a driver it does not know.
-#[test]
-fn the_whole_suite_passes_on_swiftshader_and_inside_the_spec_bounds_on_both() {
-    if !common::require_swiftshader() {
-        return;
-    }
-    let dir = temp_dir("swiftshader");
-    let ss_baseline =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("conform/swiftshader-failures.csv");
+/// The whole suite on a driver under a judge, with a baseline: the counts of ExpectedFail and
+/// Skip, every other case a Pass, and the device named in summary.json.
+fn whole_suite(dir: &Path, device: &str, judge: &str, baseline: &Path, fails: usize, skips: usize) {
+    let out = format!("{device}-{judge}");
+    let mut args = vec!["--driver-file", common::SWIFTSHADER_ICD];
+    args.extend(["--device", device, "--judge", judge, "--out", &out]);
+    args.extend(["--baseline", baseline.to_str().unwrap()]);
+    let o = conform(dir, &args, false);
+    assert!(o.status.success(), "{device} {judge}: {}", text(&o));
+    let s = statuses(&dir.join(&out));
+    let count = |st: &str| s.iter().filter(|(_, x)| x == st).count();
+    assert_eq!(s.len(), 308);
+    assert_eq!(count("ExpectedFail"), fails, "{device} {judge}");
+    assert_eq!(count("Skip"), skips, "{device} {judge}: the wide images");
+    assert_eq!(
+        count("Pass"),
+        308 - skips - fails,
+        "{device} {judge}: {}",
+        text(&o)
+    );
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join(&out).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        summary["device"].as_str().unwrap().contains(device),
+        "{summary}"
+    );
+}
+
+fn swiftshader_baseline() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("conform/swiftshader-failures.csv")
+}
+
+/// One driver against the other as the reference, on the cases `filters` select (all without):
+/// lavapipe differs from SwiftShader beyond the spec's bounds in exactly its two known bugs,
+/// and the other way round in nothing.
+fn drivers_against_each_other(dir: &Path, filters: &[&str]) {
     let driver = ["--driver-file", common::SWIFTSHADER_ICD];
-    let run = |device: &str, judge: &str, baseline: &Path, out: &str| {
-        let mut args = driver.to_vec();
-        args.extend(["--device", device, "--judge", judge, "--out", out]);
-        args.extend(["--baseline", baseline.to_str().unwrap()]);
-        conform(&dir, &args, false)
-    };
-    // SwiftShader skips two: images of 16384 and 32768 pixels exceed its 8192-pixel
-    // framebuffers (maxFramebufferWidth); lavapipe skips the 32768 one.
-    for (device, judge, baseline, expected_fails, skips) in [
-        ("SwiftShader", "auto", &ss_baseline, 0, 2),
-        ("SwiftShader", "spec", &ss_baseline, 0, 2),
-        ("llvmpipe", "spec", &baseline(), 2, 1),
-    ] {
-        let out = format!("{device}-{judge}");
-        let o = run(device, judge, baseline, &out);
-        assert!(o.status.success(), "{device} {judge}: {}", text(&o));
-        let s = statuses(&dir.join(&out));
-        let count = |st: &str| s.iter().filter(|(_, x)| x == st).count();
-        assert_eq!(s.len(), 308);
-        assert_eq!(count("ExpectedFail"), expected_fails, "{device} {judge}");
-        assert_eq!(count("Skip"), skips, "{device} {judge}: the wide images");
-        assert_eq!(
-            count("Pass"),
-            308 - skips - expected_fails,
-            "{device} {judge}: {}",
-            text(&o)
-        );
-        let summary: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(dir.join(&out).join("summary.json")).unwrap(),
-        )
-        .unwrap();
-        assert!(
-            summary["device"].as_str().unwrap().contains(device),
-            "{summary}"
-        );
-    }
-    // One driver against the other as the reference: lavapipe differs from SwiftShader beyond
-    // the spec's bounds in exactly its two known bugs, and the other way round in nothing.
     let mut args = driver.to_vec();
     args.extend(["--device", "llvmpipe", "--reference-device", "SwiftShader"]);
     args.extend(["--out", "lvp-vs-ss", "--images", "none"]);
-    let o = conform(&dir, &args, false);
+    args.extend(filters.iter().flat_map(|f| ["--filter", f]));
+    let o = conform(dir, &args, false);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert_eq!(
         std::fs::read_to_string(dir.join("lvp-vs-ss/failures.csv")).unwrap(),
@@ -143,8 +134,43 @@ fn the_whole_suite_passes_on_swiftshader_and_inside_the_spec_bounds_on_both() {
     let mut args = driver.to_vec();
     args.extend(["--device", "SwiftShader", "--reference-device", "llvmpipe"]);
     args.extend(["--out", "ss-vs-lvp", "--images", "none"]);
-    let o = conform(&dir, &args, false);
+    args.extend(filters.iter().flat_map(|f| ["--filter", f]));
+    let o = conform(dir, &args, false);
     assert!(o.status.success(), "{}", text(&o));
+    let passed = statuses(&dir.join("ss-vs-lvp"));
+    assert!(
+        passed.iter().any(|(c, _)| c.starts_with("litmus.bug.")) && passed.len() > 40,
+        "{passed:?}"
+    );
+}
+
+/// SwiftShader in its exact profile with its (empty) baseline; the two drivers as each other's
+/// reference on the bugs, shading and material cases.
+#[test]
+fn the_whole_suite_passes_on_swiftshader_and_the_drivers_agree_with_each_other() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = temp_dir("swiftshader");
+    // SwiftShader skips two: images of 16384 and 32768 pixels exceed its 8192-pixel
+    // framebuffers (maxFramebufferWidth); lavapipe skips the 32768 one.
+    whole_suite(&dir, "SwiftShader", "auto", &swiftshader_baseline(), 0, 2);
+    let some = ["litmus.bug.*", "litmus.shading.*", "litmus.material.*"];
+    drivers_against_each_other(&dir, &some);
+}
+
+/// Both drivers judged by the spec's bounds (the verdict litmus gives a driver it does not
+/// know), and each driver the other's reference on the whole suite.
+#[test]
+#[ignore = "tier 2 (CI): the whole suite judged by the spec on both drivers, and each the other's reference"]
+fn the_whole_suite_is_inside_the_spec_bounds_on_both_drivers_and_against_each_other() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = temp_dir("spec");
+    whole_suite(&dir, "SwiftShader", "spec", &swiftshader_baseline(), 0, 2);
+    whole_suite(&dir, "llvmpipe", "spec", &baseline(), 2, 1);
+    drivers_against_each_other(&dir, &[]);
 }
 
 #[test]
@@ -238,7 +264,7 @@ fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
         "litmus.selftest.*",
         "--filter",
         "litmus.raster.fan.*",
-        // Generous for real cases on a loaded machine; the self-test hang has its own 2 s deadline.
+        // Generous for real cases on a loaded machine; the self-test hang has its own 1 s deadline.
         "--timeout",
         "120",
         "--jobs",
@@ -258,7 +284,7 @@ fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
         .find(|l| l.starts_with("litmus.selftest.sleep,"))
         .unwrap();
     assert!(
-        sleep.contains("no answer within 2 s"),
+        sleep.contains("no answer within 1 s"),
         "the hang's own deadline: {sleep}"
     );
     assert_eq!(status_of(&a, "litmus.selftest.flaky"), "Flake");

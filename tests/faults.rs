@@ -4,6 +4,11 @@
 //! line and nothing else on stderr: no validation message, no leak (litmus's own check of live
 //! objects and of the allocator's live allocations at device teardown, or gpu-allocator's
 //! warning), no panic; and no output file.
+//!
+//! `cargo test` fails a sample of each command's sites: the first three (instance, messenger,
+//! device), six spread over the rest, and those a bisection for the number of sites visits (the
+//! last site must fail and the one after it succeed, so the counts are asserted exactly). The
+//! second tier (`cargo test -- --ignored`, which CI runs) fails every site.
 
 mod common;
 
@@ -82,20 +87,76 @@ fn run(dir: &Path, args: &[&str], fault: usize, stdin: Option<&str>) -> Output {
     child.wait_with_output().unwrap()
 }
 
-/// Make sites 1, 2, ... fail until the command succeeds; returns the number of sites. `done`
-/// is a file a successful run writes last; after a fault it must not exist.
-fn sweep(tag: &str, args: &[&str], done: Option<&str>) -> usize {
-    sweep_sites(tag, args, done, 1..=400)
+/// How many of a command's fault sites a test makes fail.
+#[derive(Clone, Copy, Debug)]
+enum Sweep {
+    /// Every site in turn until the command succeeds.
+    Every,
+    /// A sample (see the top of this file).
+    Sample,
+}
+
+/// Find the number of fault sites with `probe(n)`, which runs the command with site n failing,
+/// checks the failure, and says whether the command succeeded instead (n beyond the last
+/// site). `every` lists the sites to try in turn under Sweep::Every; under Sweep::Sample the
+/// count is bisected below `max` and a sample of sites is tried.
+fn sites_of(
+    tag: &str,
+    sweep: Sweep,
+    every: impl Iterator<Item = usize>,
+    max: usize,
+    mut probe: impl FnMut(usize) -> bool,
+) -> usize {
+    match sweep {
+        Sweep::Every => {
+            for n in every {
+                if probe(n) {
+                    return n - 1;
+                }
+            }
+            panic!("{tag}: still failing after the last fault site tried");
+        }
+        Sweep::Sample => {
+            // Invariant: `failing` fails (or is 0), `passing` succeeds.
+            let (mut failing, mut passing) = (0, max);
+            assert!(
+                probe(passing),
+                "{tag}: still failing with site {max} failing"
+            );
+            while passing - failing > 1 {
+                let mid = (failing + passing) / 2;
+                if probe(mid) {
+                    passing = mid;
+                } else {
+                    failing = mid;
+                }
+            }
+            let count = failing;
+            let spread = (1..=6).map(|k| (count * k / 7).max(1));
+            for n in (1..=3.min(count)).chain(spread) {
+                assert!(!probe(n), "{tag}: site {n} of {count} did not fail");
+            }
+            count
+        }
+    }
+}
+
+/// Make the command's sites fail as `sweep` says; returns the number of sites. `done` is a
+/// file a successful run writes last; after a fault it must not exist.
+fn sweep(tag: &str, args: &[&str], done: Option<&str>, sweep: Sweep) -> usize {
+    sweep_sites(tag, args, done, sweep, 1..=400, 400)
 }
 
 fn sweep_sites(
     tag: &str,
     args: &[&str],
     done: Option<&str>,
-    sites: impl Iterator<Item = usize>,
+    sweep: Sweep,
+    every: impl Iterator<Item = usize>,
+    max: usize,
 ) -> usize {
     let dir = common::temp_dir(tag);
-    for n in sites {
+    sites_of(tag, sweep, every, max, |n| {
         let o = run(&dir, args, n, None);
         let err = String::from_utf8_lossy(&o.stderr);
         if o.status.success() {
@@ -105,8 +166,10 @@ fn sweep_sites(
             );
             if let Some(d) = done {
                 assert!(dir.join(d).exists(), "{tag}: no {d} after success");
+                // The next probe starts from nothing again.
+                let _ = std::fs::remove_file(dir.join(d));
             }
-            return n - 1;
+            return true;
         }
         assert_eq!(o.status.code(), Some(1), "{tag} fault {n}: {err}");
         assert_one_error_line(tag, n, &err);
@@ -114,35 +177,56 @@ fn sweep_sites(
             assert!(!dir.join(d).exists(), "{tag} fault {n}: wrote {d}");
         }
         assert_nothing_half_written(tag, n, &dir);
-    }
-    panic!("{tag}: still failing after the last fault site tried");
+        false
+    })
 }
 
-#[test]
-fn every_site_of_a_render_fails_cleanly() {
+fn render_sites(s: Sweep) {
     let render = sweep(
         "render",
         &["render", "--size", "64x48", "-o", "out.png"],
         Some("out.png"),
+        s,
     );
     assert_eq!(render, RENDER_SITES, "fault sites in a render");
 }
 
 #[test]
-fn every_site_of_check_and_info_fails_cleanly() {
+fn a_sample_of_the_sites_of_a_render_fails_cleanly() {
+    render_sites(Sweep::Sample);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): every fault site"]
+fn every_site_of_a_render_fails_cleanly() {
+    render_sites(Sweep::Every);
+}
+
+fn check_and_info_sites(s: Sweep) {
     let check = sweep(
         "check",
         &["check", "--size", "64x48", "--diff", "heat.png"],
         Some("heat.png"),
+        s,
     );
     assert_eq!(check, RENDER_SITES, "check renders once on the device");
     // info makes an instance only: its creation and the validation messenger's.
-    let info = sweep("info", &["info"], None);
+    let info = sweep("info", &["info"], None, s);
     assert_eq!(info, 2, "fault sites of info");
 }
 
 #[test]
-fn every_site_of_a_dump_with_depth_fails_cleanly() {
+fn a_sample_of_the_sites_of_check_and_info_fails_cleanly() {
+    check_and_info_sites(Sweep::Sample);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): every fault site"]
+fn every_site_of_check_and_info_fails_cleanly() {
+    check_and_info_sites(Sweep::Every);
+}
+
+fn dump_sites(s: Sweep) {
     let png = sweep(
         "dump",
         &[
@@ -150,6 +234,7 @@ fn every_site_of_a_dump_with_depth_fails_cleanly() {
         ],
         // frames.csv is a journal, written as frames complete: checked for half-written files.
         None,
+        s,
     );
     // Three slots, each with a depth readback: more sites than a render.
     assert!(png > RENDER_SITES, "{png} sites in a dump");
@@ -159,6 +244,7 @@ fn every_site_of_a_dump_with_depth_fails_cleanly() {
             "dump", "--frames", "2", "--depth", "--format", "exr", "--out", "frames", "--force",
         ],
         None,
+        s,
     );
     assert_eq!(
         exr, png,
@@ -167,37 +253,70 @@ fn every_site_of_a_dump_with_depth_fails_cleanly() {
 }
 
 #[test]
-fn every_site_of_the_gallery_fails_cleanly() {
+fn a_sample_of_the_sites_of_a_dump_with_depth_fails_cleanly() {
+    dump_sites(Sweep::Sample);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): every fault site"]
+fn every_site_of_a_dump_with_depth_fails_cleanly() {
+    dump_sites(Sweep::Every);
+}
+
+fn gallery_sites(s: Sweep) {
     // About 750 sites: every one through the first cells and the first scene reloads, then
     // every 31st (the same creation sites again, one scene later each time).
-    let sites = (1..=90).chain((91..2000).step_by(31));
+    let every = (1..=90).chain((91..2000).step_by(31));
     let n = sweep_sites(
         "gallery",
         &["gallery", "--out", "g"],
         Some("g/index.html"),
-        sites,
+        s,
+        every,
+        2000,
     );
     assert!(n > 600, "{n} sites in the gallery");
 }
 
 #[test]
-fn every_site_of_bench_fails_cleanly() {
+fn a_sample_of_the_sites_of_the_gallery_fails_cleanly() {
+    gallery_sites(Sweep::Sample);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): every fault site"]
+fn every_site_of_the_gallery_fails_cleanly() {
+    gallery_sites(Sweep::Every);
+}
+
+fn bench_sites(s: Sweep) {
     let n = sweep(
         "bench",
         &["bench", "--size", "48x48", "--frames", "1"],
         None, // bench writes no file; success is exit 0 with a clean stderr
+        s,
     );
     assert!(n >= RENDER_SITES - 2, "{n} sites in bench");
 }
 
+#[test]
+fn a_sample_of_the_sites_of_bench_fails_cleanly() {
+    bench_sites(Sweep::Sample);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): every fault site"]
+fn every_site_of_bench_fails_cleanly() {
+    bench_sites(Sweep::Every);
+}
+
 /// A conformance worker: device creation faults are its exit 1; faults inside a case are that
 /// case's Fail answer naming the failure, and the worker then tears down cleanly (exit 0).
-#[test]
-fn every_site_of_a_conformance_worker_fails_cleanly() {
+fn worker_sites(s: Sweep) {
     let dir = common::temp_dir("worker");
     let case = "litmus.raster.fan.n_8\n";
     let args = ["conform-worker", "--out", "w", "--images", "none"];
-    for n in 1..=200 {
+    let n = sites_of("worker", s, 1..=200, 200, |n| {
         let o = run(&dir, &args, n, Some(case));
         let err = String::from_utf8_lossy(&o.stderr);
         let out = String::from_utf8_lossy(&o.stdout);
@@ -210,11 +329,11 @@ fn every_site_of_a_conformance_worker_fails_cleanly() {
                 // Nothing was answered: the device could not be made.
                 assert_eq!(o.status.code(), Some(1), "worker fault {n}: {err}");
                 assert_one_error_line("worker", n, &err);
+                false
             }
             Some(a) if a["status"] == "Pass" => {
                 assert!(o.status.success() && err.is_empty(), "worker: {err}");
-                assert!(n > 10, "only {} sites in a worker", n - 1);
-                return;
+                true
             }
             Some(a) => {
                 assert_eq!(a["status"], "Fail", "worker fault {n}: {a}");
@@ -229,10 +348,22 @@ fn every_site_of_a_conformance_worker_fails_cleanly() {
                     o.status.success() && err.is_empty(),
                     "worker fault {n} left something behind: {err}"
                 );
+                false
             }
         }
-    }
-    panic!("worker: still failing after 200 faults");
+    });
+    assert!(n >= 10, "only {n} sites in a worker");
+}
+
+#[test]
+fn a_sample_of_the_sites_of_a_conformance_worker_fails_cleanly() {
+    worker_sites(Sweep::Sample);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): every fault site"]
+fn every_site_of_a_conformance_worker_fails_cleanly() {
+    worker_sites(Sweep::Every);
 }
 
 #[test]

@@ -1,11 +1,13 @@
 //! Sensitivity: the conformance suite run against deliberately wrong renderers (mutants: a
 //! lighting term missing or wrong, a wrong vector, attenuation or spot terms wrong, the two-sided
-//! sign, the provoking vertex, a sub-pixel position offset, the depth compare), on both drivers
-//! in their exact profiles. Every mutant must make some case fail; the table printed says which.
+//! sign, the provoking vertex, a sub-pixel position offset, the depth compare), on both drivers.
+//! Every mutant must make some case fail; the table printed says which.
 //! Mutants exist in debug builds only (LITMUS_MUTANT, src/gpu/mutant.rs); a release build
 //! ignores the variable, which is asserted too.
 //!
-//! `cargo test --test mutants -- --ignored` also measures the kill rate under the spec's bounds.
+//! `cargo test` runs three mutants of different kinds (a lighting term, a sub-pixel position,
+//! a pipeline state) on both drivers; the second tier (`cargo test -- --ignored`, which CI runs)
+//! runs every mutant on both drivers in their exact profiles and under the spec's bounds.
 
 mod common;
 
@@ -47,13 +49,13 @@ fn failing_cases(device: &str, judge: &str, mutant: &str, out: &Path) -> Vec<Str
         .collect()
 }
 
-/// Every mutant on both drivers under `judge`: the kill table, asserted complete.
-fn kill_table(judge: &str) {
+/// `mutants` on both drivers under `judge`: the kill table, asserted complete.
+fn kill_table(judge: &str, mutants: &[&str]) {
     let dir = common::temp_dir(&format!("mutants-{judge}"));
     let mut survivors = Vec::new();
     let mut lines = Vec::new();
     for device in ["llvmpipe", "SwiftShader"] {
-        for m in mutant::all() {
+        for &m in mutants {
             let failed = failing_cases(device, judge, m, &dir.join(m));
             if failed.is_empty() {
                 survivors.push(format!("{m} on {device}"));
@@ -65,22 +67,22 @@ fn kill_table(judge: &str) {
             ));
         }
     }
-    let total = 2 * mutant::all().len();
+    let total = 2 * mutants.len();
     eprintln!(
         "mutants ({judge}): {} of {total} caught\n{}",
         total - survivors.len(),
         lines.join("\n")
     );
-    assert!(
-        mutant::all().len() >= 12,
-        "the issue asks for at least 12 mutants"
-    );
     assert!(survivors.is_empty(), "mutants not caught: {survivors:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// One mutant of each kind: a lighting term in the shader, the vertices' sub-pixel position,
+/// and a pipeline state rather than a shader.
+const SAMPLE: [&str; 3] = ["no_specular", "subpixel_offset", "provoking_vertex_last"];
+
 #[test]
-fn every_mutant_is_caught_on_both_drivers() {
+fn a_mutant_of_each_kind_is_caught_on_both_drivers() {
     if !common::require_swiftshader() {
         return;
     }
@@ -90,16 +92,33 @@ fn every_mutant_is_caught_on_both_drivers() {
         assert!(failing_cases("llvmpipe", "auto", "no_ambient", &dir).is_empty());
         return;
     }
-    kill_table("auto");
+    for m in SAMPLE {
+        assert!(mutant::all().contains(&m), "{m} is a mutant");
+    }
+    assert!(mutant::PIPELINE_MUTANTS.contains(&SAMPLE[2]));
+    kill_table("auto", &SAMPLE);
 }
 
 #[test]
-#[ignore = "3 minutes: run with --ignored to measure the kill rate under the spec's bounds"]
+#[ignore = "tier 2 (CI): every mutant, both drivers, exact profiles (30 suite runs)"]
+fn every_mutant_is_caught_on_both_drivers() {
+    if !common::require_swiftshader() || !cfg!(debug_assertions) {
+        return;
+    }
+    assert!(
+        mutant::all().len() >= 12,
+        "the issue asks for at least 12 mutants"
+    );
+    kill_table("auto", &mutant::all());
+}
+
+#[test]
+#[ignore = "tier 2 (CI): every mutant, both drivers, judged by the spec's bounds (30 suite runs)"]
 fn every_mutant_is_caught_within_the_spec_bounds() {
     if !common::require_swiftshader() || !cfg!(debug_assertions) {
         return;
     }
-    kill_table("spec");
+    kill_table("spec", &mutant::all());
 }
 
 #[test]

@@ -1,7 +1,9 @@
 //! The Slurm path end to end: a real one-node Slurm cluster (Debian's slurm-wlm and munge) that
 //! this test starts in a temporary folder and stops, `sbatch --wait` of examples/ci/slurm.sbatch
 //! as a 3-task array, then `conform merge` and `dump merge`: the merged results equal one run's,
-//! the merged dump equals one dump byte for byte.
+//! the merged dump equals one dump byte for byte. A real service: the second tier
+//! (`cargo test -- --ignored`, which CI runs); `--shard auto`'s reading of Slurm's variables is
+//! tested in the first (tests/conform.rs, src/shard.rs).
 
 mod common;
 
@@ -210,6 +212,7 @@ fn listing(dir: &Path) -> Vec<PathBuf> {
 const FILTER: &str = "litmus.lighting.spot.*";
 
 #[test]
+#[ignore = "tier 2 (CI): a real Slurm cluster, started and stopped by the test"]
 fn a_slurm_array_shards_conformance_and_a_dump_that_merge_into_one_run() {
     let tools = ["sbatch", "slurmctld", "slurmd", "munged", "mungekey"];
     let have = tools

@@ -18,7 +18,7 @@ pub enum SelfTest {
     Fail,
     /// The worker aborts in the middle of the case.
     Crash,
-    /// The worker hangs; the case's own 2 s deadline stops it.
+    /// The worker hangs; the case's own 1 s deadline stops it.
     Sleep,
     /// Fails the first time it runs in an output directory, passes when rerun.
     Flaky,
@@ -44,7 +44,7 @@ pub fn cases(base: &Case) -> Vec<Case> {
     .map(|(tag, t)| Case {
         name: format!("litmus.selftest.{tag}"),
         selftest: Some(t),
-        timeout: (t == SelfTest::Sleep).then_some(Duration::from_secs(2)),
+        timeout: (t == SelfTest::Sleep).then_some(Duration::from_secs(1)),
         ..base.clone()
     })
     .collect()
