@@ -192,6 +192,20 @@ pub fn encode_exr_depth(depth: &[f32], width: u32, height: u32) -> Result<Vec<u8
 /// its width and height.
 pub fn decode_exr_rgba(bytes: &[u8]) -> exr::error::Result<(u32, u32, Vec<f32>)> {
     use exr::prelude::{ReadChannels, ReadLayers, Vec2, read};
+    use std::borrow::Cow;
+    // The headers first: a small file may declare a huge image, refused before allocating
+    // (the decoded image may take what an image file may, files.rs).
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)?;
+    let limit = crate::files::Kind::Image.bound().0 as u128;
+    for h in &meta.headers {
+        let (w, hh) = (h.layer_size.0 as u128, h.layer_size.1 as u128);
+        if w * hh * 16 > limit {
+            return Err(exr::error::Error::Invalid(Cow::Owned(format!(
+                "declares a {w}x{hh} image, over the {} MiB an image may take",
+                limit >> 20
+            ))));
+        }
+    }
     let image = read()
         .no_deep_data()
         .largest_resolution_level()

@@ -42,7 +42,7 @@ pub fn obj_input(data: &[u8], dir: &Path) -> crate::Result<()> {
     std::fs::write(dir.join("m.obj"), &text)
         .and_then(|_| std::fs::write(dir.join("m.mtl"), mtl))
         .map_err(|e| crate::Error::runtime(format!("{}: {e}", dir.display())))?;
-    let parts = load(&MeshSource::Obj(dir.join("m.obj")), dir)?;
+    let parts = load(&MeshSource::Obj(dir.join("m.obj")), dir, None)?;
     for p in parts {
         for v in p
             .mesh

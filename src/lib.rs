@@ -12,11 +12,13 @@ pub mod conform;
 pub mod cpu;
 pub mod dump;
 pub mod error;
+pub mod files;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod gallery;
 pub mod gpu;
 pub mod interface;
+pub mod memory;
 pub mod model;
 pub mod pixels;
 pub mod profile;

@@ -85,10 +85,10 @@ impl Rgba8 {
         )
     }
 
+    /// A PNG file the command line names (`litmus compare a.png b.png`), read bounded.
     pub fn read_png(path: &Path) -> Result<Rgba8> {
         let shown = path.display();
-        let bytes =
-            std::fs::read(path).map_err(|e| Error::input(format!("{shown}: cannot read: {e}")))?;
+        let bytes = crate::files::read_given(path, crate::files::Kind::Image)?;
         decode_png(&bytes).map_err(|e| Error::input(format!("{shown}: not a readable PNG: {e}")))
     }
 
@@ -97,10 +97,6 @@ impl Rgba8 {
         write_atomic(path, &self.encode_png()?)
     }
 }
-
-/// The most a decoded PNG may take in memory (the image crate's default limit, kept when litmus
-/// moved to the png crate itself).
-const PNG_DECODE_LIMIT: usize = 512 << 20;
 
 /// Encode 8-bit RGBA or 16-bit grayscale (`data` native-endian) as PNG: fast deflate with
 /// adaptive filters, the settings litmus's files have always had (byte-identical output).
@@ -135,12 +131,11 @@ pub fn encode_png(
 /// Any PNG (grey, grey-alpha, RGB, RGBA, palette; 1 to 16 bits) as 8-bit RGBA: 16-bit samples
 /// rounded to the nearest 8-bit value, a missing alpha 255.
 pub fn decode_png(bytes: &[u8]) -> std::result::Result<Rgba8, png::DecodingError> {
-    let mut decoder = png::Decoder::new_with_limits(
-        std::io::Cursor::new(bytes),
-        png::Limits {
-            bytes: PNG_DECODE_LIMIT,
-        },
-    );
+    // The decoded image may take what an image file may (files.rs: at most 512 MiB, less on a
+    // small memory budget): a tiny file declaring a huge image is refused before allocating.
+    let limit = crate::files::Kind::Image.bound().0 as usize;
+    let mut decoder =
+        png::Decoder::new_with_limits(std::io::Cursor::new(bytes), png::Limits { bytes: limit });
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info()?;
     let size = reader

@@ -1,5 +1,5 @@
-//! One render from start to finish on the GPU, and the memory budget every command checks
-//! before it allocates anything.
+//! One render from start to finish on the GPU, and the frames' footprint every command checks
+//! against the memory budget (memory.rs) before it allocates anything.
 
 use std::time::{Duration, Instant};
 
@@ -93,50 +93,4 @@ impl Footprint {
     }
 }
 
-/// The memory budget: `--max-memory`, else half of the memory the system has available.
-pub fn memory_budget(max: Option<u64>) -> (u64, &'static str) {
-    if let Some(m) = max {
-        return (m, "--max-memory");
-    }
-    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
-        let line = s
-            .lines()
-            .find(|l| l.starts_with("MemAvailable:"))?
-            .to_string();
-        line.split_whitespace().nth(1)?.parse::<u64>().ok()
-    });
-    match available {
-        Some(kb) => (kb * 1024 / 2, "half of the available memory"),
-        None => (4 << 30, "the default of 4 GiB"),
-    }
-}
-
-/// A byte count in GiB, one decimal.
-pub fn gib(b: u64) -> String {
-    format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64)
-}
-
-/// Parse a byte count such as 512M, 2G, 1.5GiB or 1000000.
-pub fn parse_bytes(s: &str) -> std::result::Result<u64, String> {
-    let t = s.trim();
-    let split = t
-        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
-        .unwrap_or(t.len());
-    let (num, unit) = t.split_at(split);
-    let n: f64 = num
-        .parse()
-        .map_err(|_| format!("expected a size such as 512M or 2G, found `{s}`"))?;
-    let mult: f64 = match unit.trim().to_ascii_lowercase().as_str() {
-        "" | "b" => 1.0,
-        "k" | "kb" | "kib" => 1024.0,
-        "m" | "mb" | "mib" => 1024.0 * 1024.0,
-        "g" | "gb" | "gib" => 1024.0 * 1024.0 * 1024.0,
-        "t" | "tb" | "tib" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
-        _ => return Err(format!("expected a size such as 512M or 2G, found `{s}`")),
-    };
-    let v = n * mult;
-    if !(v.is_finite() && v >= 1.0) {
-        return Err(format!("expected a positive size, found `{s}`"));
-    }
-    Ok(v as u64)
-}
+pub use crate::memory::{gib, memory_budget, parse_bytes};

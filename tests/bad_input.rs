@@ -1,12 +1,38 @@
 //! The corpus of bad inputs in tests/bad/ (cases.tsv: name, arguments, exit code, text the
 //! message must contain): each gives its exit code and message, with no panic, no hang, no
-//! validation message, and nothing written at the output path.
+//! validation message, and nothing written at the output path, in under 5 s and with a peak
+//! resident memory (the child's, from wait4) under 512 MiB.
 
 mod common;
 
+use std::os::unix::fs::symlink;
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use common::run_measured;
+
+/// The files git cannot hold, made in each case's folder: FIFOs, symbolic links (to a device,
+/// out of a suite), a 3 GiB sparse file.
+fn make_special_files(dir: &Path) {
+    for fifo in ["fifo.obj", "fifo.mtl", "suites/mesh_fifo/fifo.obj"] {
+        let c = std::ffi::CString::new(dir.join(fifo).to_str().unwrap()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        assert_eq!(
+            unsafe { libc::mkfifo(c.as_ptr(), 0o644) },
+            0,
+            "mkfifo {fifo}"
+        );
+    }
+    symlink("/dev/zero", dir.join("zero.obj")).unwrap();
+    symlink("../../tri.obj", dir.join("suites/mesh_link/link.obj")).unwrap();
+    symlink("../../good.png", dir.join("suites/golden_link/golden.png")).unwrap();
+    symlink("../../good.toml", dir.join("suites/case_link/case.toml")).unwrap();
+    std::fs::File::create(dir.join("sparse.obj"))
+        .unwrap()
+        .set_len(3 << 30)
+        .unwrap();
+}
 
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
@@ -21,7 +47,7 @@ fn copy_dir(from: &Path, to: &Path) {
 }
 
 /// Rows of tests/bad/cases.tsv (the README gives this figure).
-const BAD_INPUTS: usize = 82;
+const BAD_INPUTS: usize = 101;
 
 #[test]
 fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
@@ -29,6 +55,7 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
     let table = std::fs::read_to_string(corpus.join("cases.tsv")).unwrap();
     let mut count = 0;
     let mut failures = Vec::new();
+    let (mut slowest, mut largest) = (Duration::ZERO, 0);
     for line in table
         .lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
@@ -49,30 +76,35 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
         litmus::pixels::Rgba8::new(3, 4)
             .write_png(&dir.join("other.png"))
             .unwrap();
+        make_special_files(&dir);
         let before: Vec<String> = list(&dir);
-        let mut child = Command::new(env!("CARGO_BIN_EXE_litmus"))
-            .args(args.split_whitespace())
-            .current_dir(&dir)
-            .env("LITMUS_VALIDATE", "1")
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let start = Instant::now();
-        while child.try_wait().unwrap().is_none() {
-            if start.elapsed() > Duration::from_secs(60) {
-                child.kill().unwrap();
-                panic!("{name}: hung for 60 s");
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        let o = child.wait_with_output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
+        let m = run_measured(
+            Command::new(env!("CARGO_BIN_EXE_litmus"))
+                .args(args.split_whitespace())
+                .current_dir(&dir)
+                .env("LITMUS_VALIDATE", "1"),
+            Stdio::null(),
+        );
+        eprintln!(
+            "{name}: exit {:?} in {:.3} s, peak {} MiB",
+            m.code,
+            m.elapsed.as_secs_f64(),
+            m.max_rss_kib >> 10
+        );
+        let err = &m.stderr;
         count += 1;
+        slowest = slowest.max(m.elapsed);
+        largest = largest.max(m.max_rss_kib);
         let mut problems = Vec::new();
-        if o.status.code() != Some(code) {
-            problems.push(format!("exit {:?}, expected {code}", o.status.code()));
+        if m.elapsed > Duration::from_secs(5) {
+            problems.push(format!("took {:.1} s", m.elapsed.as_secs_f64()));
+        }
+        if m.max_rss_kib > 512 << 10 {
+            problems.push(format!("peak memory {} MiB", m.max_rss_kib >> 10));
+        }
+        let mut problems = Vec::new();
+        if m.code != Some(code) {
+            problems.push(format!("exit {:?}, expected {code}", m.code));
         }
         if code == 0 && expect.is_empty() {
             // An unusual but valid input: it renders, and says nothing.
@@ -126,6 +158,11 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
             ));
         }
     }
+    eprintln!(
+        "{count} bad inputs: the slowest took {:.2} s, the largest peak memory {} MiB",
+        slowest.as_secs_f64(),
+        largest >> 10
+    );
     assert_eq!(count, BAD_INPUTS, "cases in tests/bad/cases.tsv");
     assert!(
         failures.is_empty(),

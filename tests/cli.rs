@@ -255,16 +255,12 @@ fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
         merge.contains("--json") && !merge.contains("--device"),
         "{merge}"
     );
-    for flag in [
-        "--device",
-        "--validate",
-        "--trace",
-        "--max-memory",
-        "--driver-file",
-    ] {
+    for flag in ["--device", "--validate", "--trace", "--driver-file"] {
         assert!(!compare.contains(flag), "compare --help lists {flag}");
         assert!(render.contains(flag), "render --help lacks {flag}");
     }
+    // The budget bounds the images compare reads (files.rs), as it bounds a render.
+    assert!(compare.contains("--max-memory") && render.contains("--max-memory"));
     for flag in ["--device", "--trace", "--max-memory", "--generic-pipelines"] {
         assert!(!info.contains(flag), "info --help lists {flag}");
     }

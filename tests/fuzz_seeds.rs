@@ -5,8 +5,8 @@ mod common;
 
 use std::path::Path;
 
-const SCENE_SEEDS: usize = 58;
-const OBJ_SEEDS: usize = 11;
+const SCENE_SEEDS: usize = 63;
+const OBJ_SEEDS: usize = 14;
 /// The seeds the parser accepts (the OBJ ones are not loaded here: their errors come when the
 /// files are read, and `width_device` is refused by the device, not the parser).
 const ACCEPTED_SCENES: &[&str] = &[
@@ -14,6 +14,12 @@ const ACCEPTED_SCENES: &[&str] = &[
     "default.toml",
     "degenerate.toml",
     "empty_obj.toml",
+    // [expect] tables (a golden image outside a suite folder is refused when a suite loads
+    // the case, not by the parser).
+    "expect_golden.toml",
+    "expect_golden_outside.toml",
+    "expect_requires.toml",
+    "expect_spot_cone.toml",
     "good.toml",
     "malformed_face.toml",
     "missing_mtl.toml",

@@ -49,6 +49,7 @@ Environment:
   VK_ADD_DRIVER_FILES=ICD.json   the Vulkan loader's: another driver (what --driver-file sets)
   LITMUS_FAULT_AT=N   testing: the N-th Vulkan creation or allocation fails (docs/errors.md)
   LITMUS_MISUSE=pipeline,leak   testing: a deliberate validation error or leak (docs/errors.md)
+  LITMUS_STALL_LOADING=CASE   testing: a conformance worker hangs loading CASE (docs/security.md)
   RUST_LOG=debug      more logging (warnings are shown by default)
 
 Exit codes: 0 ok, 1 runtime failure (the message says what to install or do), 2 bad input
@@ -83,7 +84,7 @@ struct GpuArgs {
     trace: Option<PathBuf>,
     /// Memory a render may use (e.g. 512M, 4G); a larger image fails at once with a message.
     /// Default: half of the available memory.
-    #[arg(long, global = true, value_name = "SIZE", value_parser = crate::render::parse_bytes)]
+    #[arg(long, global = true, value_name = "SIZE", value_parser = crate::memory::parse_bytes)]
     max_memory: Option<u64>,
     /// Draw with the generic pipelines, which loop over the lights the frame uniforms hold,
     /// instead of pipelines specialized to the scene's light configuration (count, kinds,
@@ -120,13 +121,17 @@ impl GpuArgs {
     }
 
     /// The switches a conformance worker is started with so it renders as this process would.
-    pub(crate) fn worker_switches(&self) -> Vec<&'static str> {
+    pub(crate) fn worker_switches(&self) -> Vec<String> {
         let mut v = Vec::new();
         if self.generic_pipelines {
-            v.push("--generic-pipelines");
+            v.push("--generic-pipelines".to_string());
         }
         if self.no_pipeline_cache {
-            v.push("--no-pipeline-cache");
+            v.push("--no-pipeline-cache".to_string());
+        }
+        if let Some(m) = self.max_memory {
+            // The budget bounds the files a worker reads too (memory.rs, files.rs).
+            v.extend(["--max-memory".to_string(), m.to_string()]);
         }
         v
     }
@@ -153,8 +158,7 @@ fn add_driver_files(files: &[PathBuf]) -> Result<()> {
     let mut paths = Vec::new();
     for f in files {
         let shown = f.display();
-        let text = std::fs::read_to_string(f)
-            .map_err(|e| Error::input(format!("--driver-file {shown}: cannot read: {e}")))?;
+        let text = crate::files::read_option_text("--driver-file", f, crate::files::Kind::List)?;
         let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
             Error::input(format!(
                 "--driver-file {shown}: not JSON (line {}): {e}; expected a Vulkan ICD manifest",
@@ -438,8 +442,8 @@ fn init_logging() {
 /// The global GPU options (clap ids) each command uses; any other given to it is refused, and
 /// hidden from its --help. Commands not listed use them all.
 const GPU_OPTIONS_USED: [(&[&str], &[&str]); 6] = [
-    (&["compare"], &[]),
-    (&["lint"], &[]),
+    (&["compare"], &["max_memory"]),
+    (&["lint"], &["max_memory"]),
     (&["info"], &["validate", "driver_file"]),
     (&["dump", "merge"], &[]),
     (&["conform", "merge"], &[]),
@@ -572,6 +576,7 @@ pub fn main() -> i32 {
             return 0;
         }
     };
+    crate::memory::set_max_memory(cli.gpu.max_memory);
     if let Some(path) = &cli.gpu.trace {
         if path.as_os_str() == "-" {
             crate::gpu::trace::enable(Box::new(std::io::stderr()));
@@ -633,10 +638,11 @@ pub fn main() -> i32 {
 pub(crate) fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
     match path {
         Some(p) if p.as_os_str() == "-" => {
-            let mut text = String::new();
-            std::io::Read::read_to_string(&mut std::io::stdin(), &mut text).map_err(|e| {
+            let bytes = crate::files::read_stdin(crate::files::Kind::Scene)?;
+            let text = String::from_utf8(bytes).map_err(|e| {
                 Error::input(format!(
-                    "<stdin>: cannot read the scene: {e} (expected TOML text)"
+                    "<stdin>: not UTF-8 text (byte {}): expected a TOML scene",
+                    e.utf8_error().valid_up_to()
                 ))
             })?;
             let here = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));

@@ -766,7 +766,7 @@ impl Case {
     pub fn load(&self, scratch: &std::path::Path) -> crate::Result<crate::scene::Scene> {
         use crate::error::Error;
         if let Some(u) = &self.user {
-            return super::suite::read_scene(&u.file);
+            return super::suite::read_scene(&u.file, &u.suite);
         }
         let dir = scratch.join(&self.name);
         std::fs::create_dir_all(&dir)

@@ -40,7 +40,7 @@ pub struct RunOptions {
     /// A second device whose images are the reference (`--reference-device`).
     pub reference_device: Option<String>,
     /// Switches passed on to every worker as they are (`--generic-pipelines`, ...).
-    pub worker_switches: Vec<&'static str>,
+    pub worker_switches: Vec<String>,
 }
 
 /// One case's outcome in one attempt.
@@ -131,7 +131,7 @@ struct Spawner {
     device: Option<String>,
     judge: crate::profile::Judge,
     reference_device: Option<String>,
-    worker_switches: Vec<&'static str>,
+    worker_switches: Vec<String>,
     /// The user suites and `--update-references`, as the workers must know them.
     suites: Vec<PathBuf>,
     blessing: bool,
@@ -438,8 +438,7 @@ fn read_baseline(path: Option<&Path>) -> Result<Baseline> {
     let Some(p) = path else {
         return Ok(Baseline::new());
     };
-    let text = std::fs::read_to_string(p)
-        .map_err(|e| Error::input(format!("--baseline {}: cannot read: {e}", p.display())))?;
+    let text = crate::files::read_option_text("--baseline", p, crate::files::Kind::List)?;
     parse_baseline(&text, &p.display().to_string())
 }
 

@@ -91,8 +91,7 @@ pub fn select(sel: &Selection, shard: Option<(usize, usize)>) -> Result<(Vec<Cas
 
 /// Each non-blank, non-comment line of `path` with its 1-based line number.
 fn lines(path: &Path, option: &str) -> Result<Vec<(usize, String)>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::input(format!("{option} {}: cannot read: {e}", path.display())))?;
+    let text = crate::files::read_option_text(option, path, crate::files::Kind::List)?;
     Ok(text
         .lines()
         .enumerate()

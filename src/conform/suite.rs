@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::cases::Case;
 use crate::error::{Error, Result};
+use crate::files::{self, Confine, Kind};
 use crate::pixels::{Rgba8, unorm8};
 use crate::scene::expect::Expect;
 use crate::scene::{self, Scene};
@@ -19,19 +20,20 @@ pub const PREFIX: &str = "user";
 pub struct UserCase {
     /// The scene file: messages name it, meshes are found beside it.
     pub file: PathBuf,
+    /// The suite's folder, which every file the case names must resolve inside.
+    pub suite: Confine,
     pub expect: Expect,
 }
 
 /// Read a case's scene file (no linter warnings: the suite's loading gave them).
-pub fn read_scene(file: &Path) -> Result<Scene> {
-    Ok(read_case_file(file)?.1)
+pub fn read_scene(file: &Path, suite: &Confine) -> Result<Scene> {
+    Ok(read_case_file(file, suite)?.1)
 }
 
-/// A case file's text and the scene it holds.
-fn read_case_file(file: &Path) -> Result<(String, Scene)> {
+/// A case file's text and the scene it holds, which may name files inside the suite only.
+fn read_case_file(file: &Path, suite: &Confine) -> Result<(String, Scene)> {
     let shown = file.display().to_string();
-    let text = std::fs::read(file)
-        .map_err(|e| Error::input(format!("{shown}: cannot read the case file: {e}")))?;
+    let text = files::read_named(file, Kind::Scene, Some(suite))?;
     let text = String::from_utf8(text).map_err(|_| {
         Error::input(format!(
             "{shown}: not UTF-8 text: expected a TOML scene file"
@@ -41,7 +43,8 @@ fn read_case_file(file: &Path) -> Result<(String, Scene)> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let scene = scene::format::parse_str(&text, &shown, dir)?;
+    let mut scene = scene::format::parse_str(&text, &shown, dir)?;
+    scene.confine = Some(suite.clone());
     Ok((text, scene))
 }
 
@@ -62,6 +65,7 @@ pub fn load(dirs: &[PathBuf], blessing: bool) -> Result<Vec<Case>> {
                 dir.display()
             )));
         }
+        let suite = Confine::new(dir)?;
         let mut files = Vec::new();
         walk(dir, &mut files)?;
         if files.is_empty() {
@@ -72,7 +76,7 @@ pub fn load(dirs: &[PathBuf], blessing: bool) -> Result<Vec<Case>> {
         }
         files.sort();
         for file in files {
-            let case = user_case(dir, &file, blessing)?;
+            let case = user_case(&suite, &file, blessing)?;
             if let Some(other) = cases.iter().find(|c| c.name == case.name) {
                 let first = other.user.as_ref().map(|u| u.file.display().to_string());
                 return Err(Error::input(format!(
@@ -135,13 +139,16 @@ pub fn case_name(dir: &Path, file: &Path) -> Result<String> {
     Ok(name)
 }
 
-fn user_case(dir: &Path, file: &Path, blessing: bool) -> Result<Case> {
-    let name = case_name(dir, file)?;
-    let (text, scene) = read_case_file(file)?;
-    // The meshes and MTL files are read now, so a missing one is a located error too.
+fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
+    let name = case_name(&suite.given, file)?;
+    let (text, scene) = read_case_file(file, suite)?;
+    // The meshes and MTL files are read now, so a missing one (or one outside the suite) is a
+    // located error too.
     let prepared = scene::prepare(&scene)?;
     let expect = scene.expect.clone().unwrap_or_default();
     if let Some(r) = &expect.reference {
+        // Where every driver's image would be: a per-driver name's folders are the same.
+        files::check_inside(&r.path_for("driver"), suite).map_err(|e| e.within(&r.origin))?;
         if !blessing {
             r.check_present()?;
         }
@@ -160,6 +167,7 @@ fn user_case(dir: &Path, file: &Path, blessing: bool) -> Result<Case> {
         timeout: None,
         user: Some(UserCase {
             file: file.to_path_buf(),
+            suite: suite.clone(),
             expect,
         }),
     })
@@ -174,13 +182,13 @@ fn is_exr(path: &Path) -> bool {
 /// A golden image as 8-bit RGBA: a PNG as it is, an EXR's floats converted as the device
 /// converts its colors (clamp, times 255, round to nearest even), so either bless format holds
 /// the same 8-bit values.
-pub fn read_reference(path: &Path) -> Result<Rgba8> {
+pub fn read_reference(path: &Path, suite: &Confine) -> Result<Rgba8> {
     let shown = path.display();
+    let bytes = files::read_named(path, Kind::Image, Some(suite))?;
     if !is_exr(path) {
-        return Rgba8::read_png(path);
+        return crate::pixels::decode_png(&bytes)
+            .map_err(|e| Error::input(format!("{shown}: not a readable PNG: {e}")));
     }
-    let bytes =
-        std::fs::read(path).map_err(|e| Error::input(format!("{shown}: cannot read: {e}")))?;
     let (width, height, floats) = crate::dump::decode_exr_rgba(&bytes)
         .map_err(|e| Error::input(format!("{shown}: not a readable OpenEXR image: {e}")))?;
     Ok(Rgba8 {
@@ -223,10 +231,11 @@ mod tests {
         }
         let dir = std::env::temp_dir().join(format!("litmus-suite-exr-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
+        let suite = Confine::new(&dir).unwrap();
         for name in ["golden.exr", "golden.png"] {
             let path = dir.join(name);
             std::fs::write(&path, encode_reference(&img, &path).unwrap()).unwrap();
-            assert_eq!(read_reference(&path).unwrap(), img, "{name}");
+            assert_eq!(read_reference(&path, &suite).unwrap(), img, "{name}");
         }
         let _ = std::fs::remove_dir_all(&dir);
     }

@@ -17,6 +17,7 @@ use crate::backend::{Backend, Session};
 use crate::check::check_with;
 use crate::compare::{self, Coverage};
 use crate::error::{Error, Result};
+use crate::files;
 use crate::gpu::requirements;
 use crate::gpu::{RenderDesc, ValidationLog};
 use crate::pixels::write_atomic;
@@ -236,6 +237,7 @@ impl Worker {
         if let Some(why) = case.user.as_ref().and_then(|u| self.unmet(&u.expect)) {
             return Ok((Status::Skip, why));
         }
+        crate::gpu::fault::stall_loading(&case.name);
         let scene = case.load(&self.scratch)?;
         let prepared = scene::prepare(&scene)?;
         let _ = std::fs::remove_dir_all(self.scratch.join(&case.name));
@@ -313,16 +315,17 @@ impl Worker {
             None => golden.path.clone(),
         };
         let shown = path.display();
+        let suite = &case.user.as_ref().expect("a golden case is a user's").suite;
         if self.blessing {
             let bytes = suite::encode_reference(&image, &path)?;
-            if std::fs::read(&path).is_ok_and(|old| old == bytes) {
+            let unchanged = files::read_named(&path, files::Kind::Image, Some(suite))
+                .is_ok_and(|old| old == bytes);
+            if unchanged {
                 return Ok((Status::Pass, format!("reference unchanged: {shown}")));
             }
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)
-                    .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
-            }
-            write_atomic(&path, &bytes)?;
+            // Inside the suite, its folders made there, never through a link.
+            let target = files::write_target(&path, suite)?;
+            write_atomic(&target, &bytes)?;
             return Ok((Status::Pass, format!("reference written: {shown}")));
         }
         if !path.is_file() {
@@ -333,7 +336,7 @@ impl Worker {
                 ),
             ));
         }
-        let reference = suite::read_reference(&path)?;
+        let reference = suite::read_reference(&path, suite)?;
         if (reference.width, reference.height) != (image.width, image.height) {
             return Ok((
                 Status::Fail,

@@ -45,6 +45,7 @@ impl Fingerprint {
         let scene = Scene {
             base_dir: Default::default(),
             provenance: Default::default(),
+            confine: None,
             ..scene.clone()
         };
         let mut meshes = Vec::new();

@@ -47,3 +47,14 @@ pub fn misuse(what: &str) -> bool {
         .iter()
         .any(|m| m == what)
 }
+
+/// LITMUS_STALL_LOADING=CASE, for the tests: a conformance worker stops answering while it
+/// loads that case's files, as on a stuck network file system; the runner's per-case timeout
+/// must end it and report the case (docs/security.md).
+pub fn stall_loading(case: &str) {
+    if std::env::var("LITMUS_STALL_LOADING").is_ok_and(|c| c == case) {
+        loop {
+            std::thread::sleep(std::time::Duration::from_secs(3600));
+        }
+    }
+}

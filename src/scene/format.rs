@@ -136,15 +136,9 @@ struct FileObject {
 /// Read and parse a scene file; relative mesh paths resolve against its directory.
 pub fn load(path: &Path) -> Result<Scene> {
     let shown = path.display().to_string();
-    let meta = std::fs::metadata(path)
-        .map_err(|e| Error::input(format!("{shown}: cannot read the scene file: {e}")))?;
-    if meta.is_dir() {
-        return Err(Error::input(format!(
-            "{shown}: is a directory, expected a scene file (.toml)"
-        )));
-    }
-    let bytes = std::fs::read(path)
-        .map_err(|e| Error::input(format!("{shown}: cannot read the scene file: {e}")))?;
+    // The command line named it: a pipe is fine (`litmus render <(make-scene)`), the read is
+    // bounded all the same.
+    let bytes = crate::files::read_given(path, crate::files::Kind::Scene)?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::input(format!(
             "{shown}: not UTF-8 text (byte {}): expected a TOML scene file",

@@ -5,6 +5,7 @@
 //! the CPU model shades each vertex once. Flat shading lights each triangle's first (provoking)
 //! corner with the triangle's geometric normal, which `face_normal` computes from the positions.
 
+use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -13,6 +14,7 @@ use glam::Vec3;
 
 use super::Material;
 use crate::error::{Error, Result};
+use crate::files::{self, Confine, Kind};
 
 /// One vertex, as the vertex shader reads it (binding 0, locations 0 and 1).
 #[repr(C)]
@@ -141,11 +143,12 @@ pub enum MeshSource {
     },
 }
 
-/// The largest OBJ file read.
-pub const MAX_OBJ_BYTES: u64 = 1 << 30;
-
 /// The most triangles one procedural mesh may have: bounds memory and time for absurd parameters.
 pub const MAX_TRIANGLES: u64 = 16 << 20;
+
+/// Memory a triangle takes at its peak, generated and uploaded (vertices, indices, the flat
+/// corners, the staging copy): measured 105 bytes on a 4M-triangle render (docs/performance.md).
+pub const BYTES_PER_TRIANGLE: u64 = 128;
 
 impl MeshSource {
     /// Triangles the procedural mesh will have (None for OBJ files).
@@ -166,15 +169,28 @@ pub struct Part {
     pub material: Option<Material>,
 }
 
-pub fn load(source: &MeshSource, base_dir: &Path) -> Result<Vec<Part>> {
+/// Generate the mesh, or load it from the OBJ file (a path relative to `base_dir`, the scene
+/// file's folder), which must resolve inside `confine` when given (a suite's case).
+pub fn load(source: &MeshSource, base_dir: &Path, confine: Option<&Confine>) -> Result<Vec<Part>> {
     let procedural = |mesh| {
         Ok(vec![Part {
             mesh,
             material: None,
         }])
     };
+    if let Some(t) = source.procedural_triangles() {
+        // Refused before generating: an allocation past the memory would abort, not fail.
+        let (budget, why) = crate::memory::budget();
+        if t * BYTES_PER_TRIANGLE > budget {
+            return Err(Error::input(format!(
+                "{t} triangles need about {}, over the memory budget of {} ({why}); make the mesh smaller, or raise --max-memory",
+                crate::memory::gib(t * BYTES_PER_TRIANGLE),
+                crate::memory::gib(budget)
+            )));
+        }
+    }
     match *source {
-        MeshSource::Obj(ref path) => load_obj(&base_dir.join(path)),
+        MeshSource::Obj(ref path) => load_obj(&base_dir.join(path), confine),
         MeshSource::Sphere { stacks, slices } => procedural(sphere(stacks, slices)),
         MeshSource::Plane { divisions } => procedural(plane(divisions)),
         MeshSource::Cube => procedural(cube()),
@@ -299,46 +315,67 @@ pub fn torus(rings: u32, sides: u32, minor_radius: f32) -> Mesh {
     Mesh::from_indexed(&positions, &normals, &indices)
 }
 
-/// Load an OBJ file: polygons triangulated, one part per material group.
-fn load_obj(path: &Path) -> Result<Vec<Part>> {
+/// Load an OBJ file: polygons triangulated, one part per material group. Its MTL files are
+/// read by the rule of every file a scene names (files.rs), by litmus rather than by tobj,
+/// which would open them itself: one outside the suite, or malformed, is an error; one that
+/// cannot be read (missing, a device, too large) a warning, and the default material applies.
+fn load_obj(path: &Path, confine: Option<&Confine>) -> Result<Vec<Part>> {
     let shown = path.display().to_string();
-    let text = read_obj_text(path, &shown)?;
+    let text = read_obj_text(path, &shown, confine)?;
     super::objcheck::check(&text, &shown)?;
-    // tobj panics on some malformed MTL lines: check the MTL files the OBJ names first.
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut missing = false;
-    for lib in super::objcheck::mtllibs(&text) {
-        let p = dir.join(&lib);
-        match std::fs::read(&p) {
-            Ok(mtl) => {
-                let mtl = String::from_utf8_lossy(&mtl);
-                super::objcheck::check_mtl(&mtl, &p.display().to_string())?;
-            }
-            Err(e) => {
-                missing = true;
-                log::warn!(
-                    "{shown}: materials not loaded: cannot read its MTL file {} ({e}); the default material applies",
-                    p.display()
-                );
+    let fatal: RefCell<Option<Error>> = RefCell::new(None);
+    let warned = Cell::new(false);
+    let load_mtl = |lib: &Path| -> tobj::MTLLoadResult {
+        let file = dir.join(lib);
+        let fail = |e: Error| {
+            fatal
+                .borrow_mut()
+                .get_or_insert(e.within(&format!("{shown}: mtllib")));
+            Err(tobj::LoadError::OpenFileFailed)
+        };
+        if let Some(c) = confine {
+            if let Err(e) = files::check_inside(&file, c) {
+                return fail(e);
             }
         }
-    }
+        let bytes = match files::read_named(&file, Kind::Mtl, confine) {
+            Ok(b) => b,
+            Err(e) => {
+                warned.set(true);
+                log::warn!("{shown}: materials not loaded (the default material applies): {e}");
+                return Err(tobj::LoadError::OpenFileFailed);
+            }
+        };
+        let mtl = String::from_utf8_lossy(&bytes);
+        // tobj panics on some malformed MTL lines: they are located errors instead.
+        if let Err(e) = super::objcheck::check_mtl(&mtl, &file.display().to_string()) {
+            return fail(e);
+        }
+        tobj::load_mtl_buf(&mut mtl.as_bytes())
+    };
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
         ..Default::default()
     };
     // A panic inside tobj is still an input error, not a crash.
-    let loaded = std::panic::catch_unwind(|| tobj::load_obj(path, &options)).map_err(|_| {
+    let loaded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        tobj::load_obj_buf(&mut text.as_bytes(), &options, load_mtl)
+    }))
+    .map_err(|_| {
         Error::input(format!(
             "{shown}: not a valid OBJ/MTL file (the OBJ reader failed on it)"
         ))
     })?;
+    if let Some(e) = fatal.into_inner() {
+        return Err(e);
+    }
     let (models, materials) =
         loaded.map_err(|e| Error::input(format!("{shown}: not a valid OBJ file: {e}")))?;
     let materials = materials.unwrap_or_else(|e| {
-        // A missing MTL file was named above already.
-        if !missing {
+        // An MTL file that could not be read was named above already.
+        if !warned.get() {
             log::warn!("{shown}: materials not loaded ({e}); the default material applies");
         }
         Vec::new()
@@ -359,23 +396,9 @@ fn load_obj(path: &Path) -> Result<Vec<Part>> {
     Ok(parts)
 }
 
-/// The OBJ file's text: a readable file, not a directory, not over the size limit, UTF-8.
-fn read_obj_text(path: &Path, shown: &str) -> Result<String> {
-    let meta = std::fs::metadata(path)
-        .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
-    if meta.is_dir() {
-        return Err(Error::input(format!(
-            "{shown}: is a directory, expected an OBJ file"
-        )));
-    }
-    if meta.len() > MAX_OBJ_BYTES {
-        return Err(Error::input(format!(
-            "{shown}: {} bytes; OBJ files of at most {MAX_OBJ_BYTES} bytes are read",
-            meta.len()
-        )));
-    }
-    let bytes = std::fs::read(path)
-        .map_err(|e| Error::input(format!("{shown}: cannot read the mesh: {e}")))?;
+/// The OBJ file's text: read by the rule of every file a scene names, UTF-8.
+fn read_obj_text(path: &Path, shown: &str, confine: Option<&Confine>) -> Result<String> {
+    let bytes = files::read_named(path, Kind::Mesh, confine)?;
     String::from_utf8(bytes).map_err(|e| {
         Error::input(format!(
             "{shown}: not a text OBJ file (invalid UTF-8 at byte {})",
@@ -578,7 +601,7 @@ mod obj_tests {
         // Two faces sharing the edge 1-2: a big one in z = 0 and a small one tilted up.
         let base = "v 0 0 0\nv 4 0 0\nv 0 4 0\nv 1 1 1\n";
         let p = write(&d, "smooth.obj", &format!("{base}f 1 2 3\nf 2 4 3\n"));
-        let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
+        let parts = load(&MeshSource::Obj(p), Path::new("/"), None).unwrap();
         let m = &parts[0].mesh;
         assert_eq!(m.triangle_count(), 2);
         assert_eq!(m.face_normal(0), Vec3::Z);
@@ -597,7 +620,7 @@ mod obj_tests {
             "given.obj",
             &format!("{base}vn 0 0 2\nvn 1 0 0\nf 1//1 2//2 3//1\n"),
         );
-        let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
+        let parts = load(&MeshSource::Obj(p), Path::new("/"), None).unwrap();
         let v = parts[0].mesh.corners(0);
         assert_eq!(v[0].normal, [0.0, 0.0, 1.0]);
         assert_eq!(v[1].normal, [1.0, 0.0, 0.0]);
@@ -616,7 +639,7 @@ mod obj_tests {
             "q.obj",
             "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl shiny\nf 1 2 3 4\n",
         );
-        let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
+        let parts = load(&MeshSource::Obj(p), Path::new("/"), None).unwrap();
         assert_eq!(parts.len(), 1);
         assert_eq!(parts[0].mesh.triangle_count(), 2);
         let m = parts[0].material.unwrap();
@@ -635,10 +658,10 @@ mod obj_tests {
             "nomtl.obj",
             "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n",
         );
-        let parts = load(&MeshSource::Obj(p), Path::new("/")).unwrap();
+        let parts = load(&MeshSource::Obj(p), Path::new("/"), None).unwrap();
         assert!(parts[0].material.is_none());
         let p = write(&d, "empty.obj", "v 0 0 0\n");
-        let e = load(&MeshSource::Obj(p), Path::new("/"))
+        let e = load(&MeshSource::Obj(p), Path::new("/"), None)
             .err()
             .unwrap()
             .to_string();
@@ -646,7 +669,7 @@ mod obj_tests {
             e.ends_with("empty.obj: the OBJ file has no faces (`f` lines)"),
             "{e}"
         );
-        let e = load(&MeshSource::Obj(d.join("none.obj")), Path::new("/"))
+        let e = load(&MeshSource::Obj(d.join("none.obj")), Path::new("/"), None)
             .err()
             .unwrap();
         assert_eq!(e.exit_code(), 2);

@@ -45,6 +45,9 @@ pub struct Scene {
     pub provenance: Provenance,
     /// The `[expect]` table: what the scene expects as a conformance case (conform --suite).
     pub expect: Option<expect::Expect>,
+    /// The folder every file the scene names must resolve inside: its suite's, for a suite's
+    /// case (files.rs); None for a scene the command line names.
+    pub confine: Option<crate::files::Confine>,
 }
 
 /// Where a value of a scene came from.
@@ -429,6 +432,7 @@ impl Default for Scene {
             base_dir: PathBuf::from("."),
             provenance: Provenance::default(),
             expect: None,
+            confine: None,
         }
     }
 }
@@ -537,7 +541,7 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
             })?),
             None => None,
         };
-        let parts = mesh::load(&object.mesh, &scene.base_dir)
+        let parts = mesh::load(&object.mesh, &scene.base_dir, scene.confine.as_ref())
             .map_err(|e| e.within(&origin.at(&format!("object[{i}].mesh"))))?;
         for part in parts {
             let material = match (override_material, part.material) {

@@ -135,18 +135,6 @@ pub fn check_mtl(text: &str, file: &str) -> Result<()> {
     Ok(())
 }
 
-/// The MTL files an OBJ file names (`mtllib a.mtl b.mtl`).
-pub fn mtllibs(text: &str) -> Vec<String> {
-    text.lines()
-        .filter_map(|l| l.split('#').next()?.trim().strip_prefix("mtllib "))
-        .flat_map(|rest| {
-            rest.split_whitespace()
-                .map(String::from)
-                .collect::<Vec<_>>()
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,10 +155,6 @@ mod tests {
         assert_eq!(
             check_mtl("Ns x\n", "m.mtl").unwrap_err().to_string(),
             "m.mtl:1: `Ns`: expected a finite number, found `x`"
-        );
-        assert_eq!(
-            mtllibs("mtllib a.mtl b.mtl\nv 0 0 0\nmtllib c.mtl # x\n"),
-            ["a.mtl", "b.mtl", "c.mtl"]
         );
     }
 

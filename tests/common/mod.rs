@@ -2,8 +2,11 @@
 //! and fails on any message.
 #![allow(dead_code)]
 
+use std::io::Read;
 use std::path::PathBuf;
+use std::process::Stdio;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 use litmus::backend::GpuOptions;
 use litmus::pixels::Rgba8;
@@ -197,5 +200,56 @@ pub fn without_durations(path: &std::path::Path) -> String {
             .collect::<Vec<_>>()
             .join("|"),
         _ => t,
+    }
+}
+
+/// What a finished child did: exit code, stderr, wall time and peak resident memory (KiB).
+pub struct Measured {
+    pub code: Option<i32>,
+    pub stderr: String,
+    pub elapsed: Duration,
+    pub max_rss_kib: i64,
+}
+
+/// Run `cmd` to its end (killed after 60 s) with `stdin`, measuring it with wait4.
+// The child is reaped by wait4, which std's Child does not know about.
+#[allow(clippy::zombie_processes)]
+pub fn run_measured(cmd: &mut std::process::Command, stdin: Stdio) -> Measured {
+    let mut child = cmd
+        .stdin(stdin)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut pipe = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = pipe.read_to_string(&mut s);
+        s
+    });
+    let pid = child.id() as libc::pid_t;
+    let start = Instant::now();
+    let mut status = 0;
+    // SAFETY: rusage is plain data, filled by wait4.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    loop {
+        // SAFETY: waits for our own child, with valid pointers.
+        let r = unsafe { libc::wait4(pid, &mut status, libc::WNOHANG, &mut usage) };
+        if r == pid {
+            break;
+        }
+        assert_eq!(r, 0, "wait4 failed");
+        if start.elapsed() > Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("{cmd:?}: hung for 60 s");
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let elapsed = start.elapsed();
+    Measured {
+        code: libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status)),
+        stderr: reader.join().unwrap(),
+        elapsed,
+        max_rss_kib: usage.ru_maxrss,
     }
 }

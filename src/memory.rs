@@ -1,0 +1,83 @@
+//! The memory budget: how much litmus lets one command hold, `--max-memory` or half of the
+//! memory the system has available. Frames are checked against it before anything is
+//! allocated (render.rs `Footprint`), and so are the files a scene names before they are read
+//! (files.rs).
+
+use std::sync::OnceLock;
+
+/// `--max-memory` as the command line gave it, set once at start.
+static MAX_MEMORY: OnceLock<Option<u64>> = OnceLock::new();
+
+/// Record the command line's `--max-memory` for the whole process (the first call wins).
+pub fn set_max_memory(max: Option<u64>) {
+    let _ = MAX_MEMORY.set(max);
+}
+
+/// The process's budget: `--max-memory` if the command line gave one, else the default.
+pub fn budget() -> (u64, &'static str) {
+    memory_budget(MAX_MEMORY.get().copied().flatten())
+}
+
+/// The memory budget: `--max-memory`, else half of the memory the system has available, or a
+/// quarter of the process's address-space limit (`ulimit -v`) if that is smaller: the Vulkan
+/// driver maps much more than it touches, and an allocation past the limit would abort.
+pub fn memory_budget(max: Option<u64>) -> (u64, &'static str) {
+    if let Some(m) = max {
+        return (m, "--max-memory");
+    }
+    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        let line = s
+            .lines()
+            .find(|l| l.starts_with("MemAvailable:"))?
+            .to_string();
+        line.split_whitespace().nth(1)?.parse::<u64>().ok()
+    });
+    let by_memory = match available {
+        Some(kb) => (kb * 1024 / 2, "half of the available memory"),
+        None => (4 << 30, "the default of 4 GiB"),
+    };
+    match address_space_limit() {
+        Some(limit) if limit / 4 < by_memory.0 => {
+            (limit / 4, "a quarter of the address-space limit, ulimit -v")
+        }
+        _ => by_memory,
+    }
+}
+
+/// RLIMIT_AS, if the process has one.
+fn address_space_limit() -> Option<u64> {
+    // SAFETY: getrlimit fills the struct it is given.
+    let mut r: libc::rlimit = unsafe { std::mem::zeroed() };
+    let ok = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut r) } == 0;
+    (ok && r.rlim_cur != libc::RLIM_INFINITY).then_some(r.rlim_cur)
+}
+
+/// A byte count in GiB, one decimal.
+pub fn gib(b: u64) -> String {
+    format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64)
+}
+
+/// Parse a byte count such as 512M, 2G, 1.5GiB or 1000000.
+pub fn parse_bytes(s: &str) -> std::result::Result<u64, String> {
+    let t = s.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let n: f64 = num
+        .parse()
+        .map_err(|_| format!("expected a size such as 512M or 2G, found `{s}`"))?;
+    let mult: f64 = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 1.0,
+        "k" | "kb" | "kib" => 1024.0,
+        "m" | "mb" | "mib" => 1024.0 * 1024.0,
+        "g" | "gb" | "gib" => 1024.0 * 1024.0 * 1024.0,
+        "t" | "tb" | "tib" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
+        _ => return Err(format!("expected a size such as 512M or 2G, found `{s}`")),
+    };
+    let v = n * mult;
+    if !(v.is_finite() && v >= 1.0) {
+        return Err(format!("expected a positive size, found `{s}`"));
+    }
+    Ok(v as u64)
+}
