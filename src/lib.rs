@@ -27,5 +27,6 @@ pub mod render;
 pub mod scene;
 pub mod shard;
 pub mod stats;
+pub mod view;
 
 pub use error::{Error, Result};

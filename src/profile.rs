@@ -98,6 +98,23 @@ const KNOWN: [(vk::DriverId, &str, Arithmetic); 2] = [
 
 /// The profile for a device: its own subpixel precision, and the arithmetic of its driver if
 /// litmus knows it.
+impl Profile {
+    /// The rules `explain` walks a pixel of this device through, and a note when they are not
+    /// the device's own: the explanation follows lavapipe's setup (cpu/explain.rs), so a driver
+    /// the model reproduces another way (SwiftShader's spans) is explained by lavapipe's rules.
+    pub fn explain_rules(&self, device: &str) -> (RasterRules, Option<String>) {
+        match self.rules.arithmetic {
+            Arithmetic::Lavapipe => (self.rules, None),
+            _ => (
+                RasterRules::LAVAPIPE,
+                Some(format!(
+                    "{device} sets triangles up its own way (the model's spans.rs); explain follows lavapipe's rules"
+                )),
+            ),
+        }
+    }
+}
+
 pub fn for_device(report: &DeviceReport) -> Profile {
     for_driver(report.driver_id, report.limits.sub_pixel_precision_bits)
 }

@@ -8,6 +8,7 @@ mod conform;
 mod dump;
 mod explain;
 mod info;
+mod view;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -218,6 +219,9 @@ enum Command {
     /// Run the conformance suite: named cases on the device and the CPU model, CTS-style
     /// compares, deqp-runner-style statuses, baselines and outputs (`conform merge` for shards).
     Conform(conform::ConformArgs),
+    /// Show a scene live in a window: orbit, hot reload on save, shading keys, a UI to edit the
+    /// lights and materials, any pixel explained with a click.
+    View(view::ViewArgs),
     /// (internal) A conformance worker process, started by `litmus conform`.
     #[command(hide = true)]
     ConformWorker(conform::WorkerArgs),
@@ -235,6 +239,7 @@ impl Command {
             Command::Gallery(_) => "gallery",
             Command::Lint(_) => "lint",
             Command::Explain(_) => "explain",
+            Command::View(_) => "view",
             Command::Conform(_) => "conform",
             Command::ConformWorker(_) => "conform-worker",
         }
@@ -622,6 +627,7 @@ pub fn main() -> i32 {
         Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
         Some(Command::Lint(ref a)) => lint(a),
         Some(Command::Explain(ref a)) => explain::run(a, &cli.gpu.options()),
+        Some(Command::View(ref a)) => view::run(a, &cli.gpu),
         Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
     });
     match result {

@@ -11,6 +11,7 @@
 
 pub mod clip;
 pub mod explain;
+pub mod explain_text;
 pub mod fragment;
 pub mod raster;
 pub mod spans;

@@ -305,13 +305,47 @@ pub struct Context {
     pub ledger: Ledger,
     /// The persistent pipeline cache, once `open_pipeline_cache` made it (pipeline_cache.rs).
     pipeline_cache: Mutex<Option<super::pipeline_cache::PipelineCache>>,
+    /// The window's surface, for a context that presents (`litmus view`): after the device,
+    /// before the instance.
+    pub surface: Option<super::surface::Surface>,
     // Dropped last, after the device.
     pub instance: Instance,
 }
 
 impl Context {
     pub fn new(validate: bool, choice: &DeviceChoice, log: Arc<ValidationLog>) -> Result<Context> {
-        let instance = super::mutant::check().and_then(|()| Instance::new(validate, log))?;
+        Context::create_with(validate, choice, log, None)
+    }
+
+    /// A context that can present to `window` (litmus view): the instance has the surface
+    /// extensions the window system needs, the device VK_KHR_swapchain, and its queue family
+    /// can present to the window's surface, which the context owns.
+    pub fn for_window(
+        validate: bool,
+        choice: &DeviceChoice,
+        log: Arc<ValidationLog>,
+        window: super::surface::WindowHandles,
+    ) -> Result<Context> {
+        Context::create_with(validate, choice, log, Some(window))
+    }
+
+    fn create_with(
+        validate: bool,
+        choice: &DeviceChoice,
+        log: Arc<ValidationLog>,
+        window: Option<super::surface::WindowHandles>,
+    ) -> Result<Context> {
+        let surface_extensions = match window {
+            Some(w) => super::surface::instance_extensions(w)?,
+            None => &[],
+        };
+        let instance = super::mutant::check()
+            .and_then(|()| Instance::with_extensions(validate, log, surface_extensions))?;
+        // Dropped before `instance` on an error below (locals drop in reverse order).
+        let surface = match window {
+            Some(w) => Some(super::surface::Surface::new(&instance, w)?),
+            None => None,
+        };
         let devices = describe_devices(&instance)?;
         if devices.is_empty() {
             return Err(Error::runtime(
@@ -328,6 +362,9 @@ impl Context {
         let queue_family = report
             .queue_family
             .expect("suitable devices have a graphics queue");
+        if let Some(surface) = &surface {
+            surface.check_support(physical, queue_family, &report.name)?;
+        }
         let priorities = [1.0];
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
@@ -351,6 +388,9 @@ impl Context {
         if super::mutant::provoking_last() {
             features = features.push_next(&mut provoking);
             extensions.push(ash::ext::provoking_vertex::NAME.as_ptr());
+        }
+        if surface.is_some() {
+            extensions.push(ash::khr::swapchain::NAME.as_ptr());
         }
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
@@ -394,6 +434,7 @@ impl Context {
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             ledger: Ledger::default(),
             pipeline_cache: Mutex::new(None),
+            surface,
             instance,
         })
     }

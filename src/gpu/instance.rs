@@ -95,6 +95,15 @@ const LOADER_HELP: &str = "install the Vulkan loader and a driver: apt-get insta
 
 impl Instance {
     pub fn new(validate: bool, log: Arc<ValidationLog>) -> Result<Instance> {
+        Instance::with_extensions(validate, log, &[])
+    }
+
+    /// An instance that also enables `extra` instance extensions (a window's surface ones).
+    pub fn with_extensions(
+        validate: bool,
+        log: Arc<ValidationLog>,
+        extra: &[*const std::ffi::c_char],
+    ) -> Result<Instance> {
         // SAFETY: loading libvulkan.so.1 runs its initialisers; that is what it is for.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| {
             Error::runtime(format!(
@@ -102,8 +111,26 @@ impl Instance {
             ))
         })?;
 
+        // The loader would refuse a missing extension with a bare error code: name it.
+        if !extra.is_empty() {
+            let available = unsafe { entry.enumerate_instance_extension_properties(None) }
+                .ctx("vkEnumerateInstanceExtensionProperties")?;
+            for &name in extra {
+                // SAFETY: the names are ash's (or ash-window's) static C strings.
+                let name = unsafe { std::ffi::CStr::from_ptr(name) };
+                if !available
+                    .iter()
+                    .any(|e| e.extension_name_as_c_str() == Ok(name))
+                {
+                    return Err(Error::runtime(format!(
+                        "no Vulkan driver here offers {} (needed to show a window); litmus render works without one",
+                        name.to_string_lossy()
+                    )));
+                }
+            }
+        }
         let mut layers = Vec::new();
-        let mut extensions = Vec::new();
+        let mut extensions = extra.to_vec();
         if validate {
             require_validation_layer(&entry)?;
             layers.push(VALIDATION_LAYER.as_ptr());

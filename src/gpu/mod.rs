@@ -2,7 +2,8 @@
 //! choice, queue, allocator, the one creation helper), ledger (live objects), submit (command
 //! buffers, fences), buffer, upload (bounded staging), geometry (the meshes' buffers), image, shader, pipeline, pipeline_cache (persistent, per device), barrier, frame (per-frame-slot resources),
 //! uniforms (packing), record (a frame's commands), readback, renderer (orchestration), layout
-//! (the uniform blocks). It must not know about files, the command line or the CPU model; it
+//! (the uniform blocks); surface (a window's surface and swapchain) and present (showing a
+//! rendered frame in it) for `litmus view`. It must not know about files, the command line or the CPU model; it
 //! takes a `Prepared` scene and gives back pixels.
 
 pub mod barrier;
@@ -21,12 +22,14 @@ pub mod mutant;
 pub mod owned;
 pub mod pipeline;
 pub mod pipeline_cache;
+pub mod present;
 pub mod readback;
 pub mod record;
 pub mod renderer;
 pub mod requirements;
 pub mod shader;
 pub mod submit;
+pub mod surface;
 pub mod trace;
 pub mod uniforms;
 pub mod upload;

@@ -218,6 +218,16 @@ impl Renderer {
         self.slots.len()
     }
 
+    /// The color target of `slot`, for a window to show once its frame is collected (it is
+    /// then in TRANSFER_SRC_OPTIMAL; present.rs).
+    pub fn color_target(&self, slot: usize) -> super::present::Source {
+        super::present::Source {
+            image: self.slots[slot].color.raw,
+            width: self.width,
+            height: self.height,
+        }
+    }
+
     /// The meshes' buffers for flat shading (corners) or any other mode (indexed), uploaded
     /// the first time a frame needs them.
     fn mesh_buffers(&mut self, flat: bool) -> Result<&MeshBuffers> {

@@ -396,6 +396,22 @@ fn load_obj(path: &Path, confine: Option<&Confine>) -> Result<Vec<Part>> {
     Ok(parts)
 }
 
+/// The files an OBJ mesh reads: itself and the MTL files it names (as tobj reads `mtllib`:
+/// the rest of the line, relative to the OBJ), for a viewer to watch. An unreadable OBJ names
+/// only itself.
+pub fn obj_files(path: &Path, confine: Option<&Confine>) -> Vec<PathBuf> {
+    let mut files = vec![path.to_path_buf()];
+    if let Ok(bytes) = files::read_named(path, Kind::Mesh, confine) {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        for line in String::from_utf8_lossy(&bytes).lines() {
+            if let Some(lib) = line.trim_start().strip_prefix("mtllib ") {
+                files.push(dir.join(lib.trim()));
+            }
+        }
+    }
+    files
+}
+
 /// The OBJ file's text: read by the rule of every file a scene names, UTF-8.
 fn read_obj_text(path: &Path, shown: &str, confine: Option<&Confine>) -> Result<String> {
     let bytes = files::read_named(path, Kind::Mesh, confine)?;

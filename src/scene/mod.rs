@@ -12,6 +12,7 @@ pub mod format;
 pub mod limits;
 pub mod mesh;
 mod objcheck;
+pub mod write;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -515,6 +516,21 @@ impl Prepared {
         }
         Ok(p)
     }
+}
+
+/// Every file the scene reads: its OBJ meshes and their MTL files (not the scene file itself).
+pub fn named_files(scene: &Scene) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for o in &scene.objects {
+        if let MeshSource::Obj(p) = &o.mesh {
+            for f in mesh::obj_files(&scene.base_dir.join(p), scene.confine.as_ref()) {
+                if !out.contains(&f) {
+                    out.push(f);
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Generate or load every mesh and resolve materials.

@@ -1,0 +1,356 @@
+//! The half of Vulkan that puts a picture on a screen (`litmus view`): the window's surface
+//! (an instance object, owned by the context), and the swapchain of images the window system
+//! shows, made for the window's size and remade when it changes or the surface says it is out
+//! of date.
+
+use std::sync::Arc;
+
+use ash::vk;
+use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
+
+use super::device::Context;
+use super::instance::Instance;
+use super::owned::Owned;
+use super::trace::h;
+use crate::error::{Error, Result, VkContext};
+
+/// A window's handles, as winit gives them.
+#[derive(Clone, Copy, Debug)]
+pub struct WindowHandles {
+    pub display: RawDisplayHandle,
+    pub window: RawWindowHandle,
+}
+
+impl WindowHandles {
+    /// The same window through XCB where winit gave Xlib handles: both drivers here offer
+    /// VK_KHR_xcb_surface, SwiftShader (Chromium's build) no xlib one, and an Xlib display
+    /// has an XCB connection underneath (XGetXCBConnection, libX11-xcb, which winit loads too).
+    pub fn preferring_xcb(self) -> Result<WindowHandles> {
+        use raw_window_handle::{XcbDisplayHandle, XcbWindowHandle};
+        let (RawDisplayHandle::Xlib(d), RawWindowHandle::Xlib(w)) = (self.display, self.window)
+        else {
+            return Ok(self);
+        };
+        let (Some(display), Some(window)) = (d.display, std::num::NonZeroU32::new(w.window as u32))
+        else {
+            return Ok(self);
+        };
+        type GetConnection = unsafe extern "C" fn(*mut std::ffi::c_void) -> *mut std::ffi::c_void;
+        static LIB: std::sync::OnceLock<std::result::Result<libloading::Library, String>> =
+            std::sync::OnceLock::new();
+        // SAFETY: loading a system library; it stays loaded for the process (static).
+        let lib = LIB
+            .get_or_init(|| {
+                unsafe { libloading::Library::new("libX11-xcb.so.1") }.map_err(|e| e.to_string())
+            })
+            .as_ref()
+            .map_err(|e| {
+                Error::runtime(format!(
+                    "cannot load libX11-xcb.so.1 ({e}): apt-get install libx11-xcb1"
+                ))
+            })?;
+        // SAFETY: XGetXCBConnection takes the Display* winit made and returns its connection.
+        let connection = unsafe {
+            let get: libloading::Symbol<GetConnection> = lib
+                .get(b"XGetXCBConnection\0")
+                .map_err(|e| Error::runtime(format!("libX11-xcb has no XGetXCBConnection: {e}")))?;
+            get(display.as_ptr())
+        };
+        let Some(connection) = std::ptr::NonNull::new(connection) else {
+            return Ok(self);
+        };
+        Ok(WindowHandles {
+            display: RawDisplayHandle::Xcb(XcbDisplayHandle::new(Some(connection), d.screen)),
+            window: RawWindowHandle::Xcb(XcbWindowHandle::new(window)),
+        })
+    }
+}
+
+/// The instance extensions a surface for this display needs (VK_KHR_surface and the window
+/// system's own: xlib, xcb or wayland).
+pub fn instance_extensions(w: WindowHandles) -> Result<&'static [*const std::ffi::c_char]> {
+    ash_window::enumerate_required_extensions(w.display).map_err(|e| {
+        Error::runtime(format!(
+            "this window system has no Vulkan surface extension ({e}); litmus render works without a window"
+        ))
+    })
+}
+
+/// The window's VkSurfaceKHR, destroyed with it.
+pub struct Surface {
+    pub loader: ash::khr::surface::Instance,
+    pub raw: vk::SurfaceKHR,
+}
+
+impl Surface {
+    pub fn new(instance: &Instance, w: WindowHandles) -> Result<Surface> {
+        let loader = ash::khr::surface::Instance::new(&instance.entry, &instance.raw);
+        // SAFETY: the handles are the live window's, which outlives the context (view.rs).
+        let raw = super::fault::point("create_surface")
+            .and_then(|_| unsafe {
+                ash_window::create_surface(
+                    &instance.entry,
+                    &instance.raw,
+                    w.display,
+                    w.window,
+                    None,
+                )
+            })
+            .ctx("vkCreate*SurfaceKHR (the window)")?;
+        crate::trace!("create SurfaceKHR {} (the window)", h(raw));
+        Ok(Surface { loader, raw })
+    }
+
+    /// An error unless the device's queue family can present to this surface.
+    pub fn check_support(&self, pd: vk::PhysicalDevice, family: u32, name: &str) -> Result<()> {
+        let ok = unsafe {
+            self.loader
+                .get_physical_device_surface_support(pd, family, self.raw)
+        }
+        .ctx("vkGetPhysicalDeviceSurfaceSupportKHR")?;
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::runtime(format!(
+                "device {name} cannot present to this window (its queue family {family} has no surface support); choose another with --device"
+            )))
+        }
+    }
+}
+
+impl Drop for Surface {
+    fn drop(&mut self) {
+        unsafe { self.loader.destroy_surface(self.raw, None) };
+        crate::trace!("destroy SurfaceKHR {}", h(self.raw));
+    }
+}
+
+/// The present modes `--present-mode` takes, by name.
+pub const PRESENT_MODES: [(&str, vk::PresentModeKHR); 4] = [
+    ("fifo", vk::PresentModeKHR::FIFO),
+    ("mailbox", vk::PresentModeKHR::MAILBOX),
+    ("immediate", vk::PresentModeKHR::IMMEDIATE),
+    ("fifo-relaxed", vk::PresentModeKHR::FIFO_RELAXED),
+];
+
+pub fn present_mode_name(m: vk::PresentModeKHR) -> &'static str {
+    PRESENT_MODES
+        .iter()
+        .find(|(_, v)| *v == m)
+        .map_or("other", |(n, _)| n)
+}
+
+/// The formats the picture may be shown in: 8-bit UNORM, so a blit from litmus's RGBA8 image
+/// only reorders the channels and the window shows the very bytes `litmus render` writes (an
+/// sRGB format would re-encode them).
+const FORMATS: [vk::Format; 2] = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM];
+
+/// The swapchain and a view of each of its images (the UI draws into them).
+pub struct Swapchain {
+    ctx: Arc<Context>,
+    loader: ash::khr::swapchain::Device,
+    raw: vk::SwapchainKHR,
+    pub images: Vec<vk::Image>,
+    pub views: Vec<Owned<vk::ImageView>>,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    pub present_mode: vk::PresentModeKHR,
+}
+
+/// What a swapchain is made for.
+#[derive(Clone, Copy, Debug)]
+pub struct SwapchainDesc {
+    /// The window's client area in pixels (used where the surface leaves the size to us).
+    pub width: u32,
+    pub height: u32,
+    pub present_mode: vk::PresentModeKHR,
+}
+
+impl Swapchain {
+    /// Make a swapchain for the context's surface.
+    pub fn new(ctx: &Arc<Context>, desc: &SwapchainDesc) -> Result<Swapchain> {
+        Swapchain::create(ctx, desc, vk::SwapchainKHR::null())
+    }
+
+    /// Replace this swapchain with one for `desc` (a new size): the old one is handed to the
+    /// driver as `oldSwapchain` (a window may have one swapchain at a time otherwise:
+    /// ERROR_NATIVE_WINDOW_IN_USE_KHR) and destroyed once the new one exists. Nothing may be
+    /// using its images (the caller waits).
+    pub fn remake(&mut self, desc: &SwapchainDesc) -> Result<()> {
+        let new = Swapchain::create(&self.ctx, desc, self.raw)?;
+        *self = new;
+        Ok(())
+    }
+
+    fn create(
+        ctx: &Arc<Context>,
+        desc: &SwapchainDesc,
+        old_raw: vk::SwapchainKHR,
+    ) -> Result<Swapchain> {
+        let surface = ctx.surface.as_ref().ok_or_else(|| {
+            Error::runtime("internal: a swapchain needs a context made for a window")
+        })?;
+        let pd = ctx.physical;
+        let (loader_s, s) = (&surface.loader, surface.raw);
+        let caps = unsafe { loader_s.get_physical_device_surface_capabilities(pd, s) }
+            .ctx("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
+        let formats = unsafe { loader_s.get_physical_device_surface_formats(pd, s) }
+            .ctx("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
+        let modes = unsafe { loader_s.get_physical_device_surface_present_modes(pd, s) }
+            .ctx("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
+        let format = FORMATS
+            .into_iter()
+            .find(|f| {
+                formats.iter().any(|sf| {
+                    sf.format == *f && sf.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
+                })
+            })
+            .ok_or_else(|| {
+                Error::runtime(format!(
+                    "the window offers no 8-bit UNORM format to show litmus's pixels unchanged (it offers {:?})",
+                    formats.iter().map(|f| f.format).collect::<Vec<_>>()
+                ))
+            })?;
+        let props = unsafe {
+            ctx.instance
+                .raw
+                .get_physical_device_format_properties(pd, format)
+        };
+        if !props
+            .optimal_tiling_features
+            .contains(vk::FormatFeatureFlags::BLIT_DST)
+        {
+            return Err(Error::runtime(format!(
+                "{format:?} cannot be a blit destination on {}",
+                ctx.device_name()
+            )));
+        }
+        if !modes.contains(&desc.present_mode) {
+            return Err(Error::input(format!(
+                "--present-mode {}: this window and device offer {}",
+                present_mode_name(desc.present_mode),
+                modes
+                    .iter()
+                    .map(|m| present_mode_name(*m))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        let extent = if caps.current_extent.width != u32::MAX {
+            caps.current_extent
+        } else {
+            vk::Extent2D {
+                width: desc
+                    .width
+                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+                height: desc
+                    .height
+                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+            }
+        };
+        let mut count = caps.min_image_count + 1;
+        if caps.max_image_count > 0 {
+            count = count.min(caps.max_image_count);
+        }
+        let loader = ash::khr::swapchain::Device::new(&ctx.instance.raw, &ctx.device);
+        let info = vk::SwapchainCreateInfoKHR::default()
+            .surface(s)
+            .min_image_count(count)
+            .image_format(format)
+            .image_color_space(vk::ColorSpaceKHR::SRGB_NONLINEAR)
+            .image_extent(extent)
+            .image_array_layers(1)
+            .image_usage(vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::COLOR_ATTACHMENT)
+            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .pre_transform(caps.current_transform)
+            .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
+            .present_mode(desc.present_mode)
+            .clipped(true)
+            .old_swapchain(old_raw);
+        let raw = ctx.create(
+            "SwapchainKHR",
+            "vkCreateSwapchainKHR",
+            |_| unsafe { loader.create_swapchain(&info, None) },
+            || {
+                format!(
+                    "({}x{} {format:?}, {count} images, {})",
+                    extent.width,
+                    extent.height,
+                    present_mode_name(desc.present_mode)
+                )
+            },
+        )?;
+        let mut chain = Swapchain {
+            ctx: ctx.clone(),
+            loader,
+            raw,
+            images: Vec::new(),
+            views: Vec::new(),
+            format,
+            extent,
+            present_mode: desc.present_mode,
+        };
+        chain.images =
+            unsafe { chain.loader.get_swapchain_images(raw) }.ctx("vkGetSwapchainImagesKHR")?;
+        for (i, &image) in chain.images.iter().enumerate() {
+            let view_info = vk::ImageViewCreateInfo::default()
+                .image(image)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(format)
+                .subresource_range(super::image::subresource_range(vk::ImageAspectFlags::COLOR));
+            chain.views.push(Owned::create(
+                ctx,
+                "ImageView",
+                format!("vkCreateImageView (swapchain image {i})"),
+                |d| unsafe { d.create_image_view(&view_info, None) },
+                || format!("(swapchain image {i})"),
+                |d, v| unsafe { d.destroy_image_view(v, None) },
+            )?);
+        }
+        Ok(chain)
+    }
+
+    /// The next image to draw into, signalling `acquired` when the window system is done with
+    /// it; None when the swapchain is out of date (remake it).
+    pub fn acquire(&self, acquired: vk::Semaphore) -> Result<Option<(u32, bool)>> {
+        let r = super::fault::point("acquire_next_image").and_then(|_| unsafe {
+            self.loader
+                .acquire_next_image(self.raw, u64::MAX, acquired, vk::Fence::null())
+        });
+        match r {
+            Ok((index, suboptimal)) => Ok(Some((index, suboptimal))),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(None),
+            Err(e) => Err(e).ctx("vkAcquireNextImageKHR"),
+        }
+    }
+
+    /// Present image `index` once `rendered` is signalled; false when the swapchain is out of
+    /// date or suboptimal (remake it).
+    pub fn present(&self, index: u32, rendered: vk::Semaphore) -> Result<bool> {
+        let waits = [rendered];
+        let chains = [self.raw];
+        let indices = [index];
+        let info = vk::PresentInfoKHR::default()
+            .wait_semaphores(&waits)
+            .swapchains(&chains)
+            .image_indices(&indices);
+        crate::trace!("present SwapchainKHR {} image {index}", h(self.raw));
+        match unsafe { self.loader.queue_present(self.ctx.queue, &info) } {
+            Ok(suboptimal) => Ok(!suboptimal),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(false),
+            Err(e) => Err(e).ctx("vkQueuePresentKHR"),
+        }
+    }
+}
+
+impl Drop for Swapchain {
+    fn drop(&mut self) {
+        // The views go first (they are of the swapchain's images), then the swapchain.
+        self.views.clear();
+        let loader = &self.loader;
+        self.ctx
+            .destroy("SwapchainKHR", &mut self.raw, "", |_, s| unsafe {
+                loader.destroy_swapchain(s, None)
+            });
+    }
+}

@@ -1,0 +1,718 @@
+//! The viewer's event loop: the window, the device that draws into it, the scene being shown
+//! and what changes it (keys, drags, saved files, the UI, the animation clock).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
+
+use super::orbit::Orbit;
+use super::ui::Ui;
+use super::watch::Watch;
+use super::{SHADING_KEYS, ViewOptions, next_term, no_display};
+use crate::error::{Error, Result};
+use crate::gpu::present::{Presented, Presenter};
+use crate::gpu::surface::{Swapchain, SwapchainDesc, WindowHandles};
+use crate::gpu::{Context, FrameOutput, RenderDesc, Renderer, ValidationLog};
+use crate::scene::{self, Prepared, Scene, Shading, Term};
+
+/// How long after a file change the viewer waits for more before reloading: an editor's save
+/// is often a write, a rename and a chmod within a few milliseconds.
+const DEBOUNCE: Duration = Duration::from_millis(15);
+
+/// Animation frames per second when playing (a scene's animation is its frame count long).
+const ANIMATION_FPS: f32 = 30.0;
+
+pub enum UserEvent {
+    /// A watched file changed at this time.
+    Changed(Instant),
+}
+
+/// The device side. Fields drop in order: frames in flight are waited for (presenter), the
+/// UI's objects, the swapchain, the renderer, then the context (device, surface, instance).
+struct Gpu {
+    presenter: Presenter,
+    ui: Option<Ui>,
+    swapchain: Swapchain,
+    renderer: Renderer,
+    ctx: Arc<Context>,
+    /// The renderer's size (it renders at the swapchain's).
+    size: (u32, u32),
+    /// The last frame rendered, read back (for `S` and the explained pixel).
+    last: Option<FrameOutput>,
+    remake: bool,
+}
+
+struct App {
+    opts: ViewOptions,
+    log: Arc<ValidationLog>,
+    proxy: EventLoopProxy<UserEvent>,
+    // Dropped before the window, whose surface it holds.
+    gpu: Option<Gpu>,
+    window: Option<Arc<Window>>,
+    watch: Option<Watch>,
+    /// The scene as last loaded without error, and its meshes.
+    base: Scene,
+    prepared: Prepared,
+    orbit: Orbit,
+    shading: Shading,
+    term: Term,
+    /// Animation time in [0, 1), and whether it runs.
+    t: f32,
+    playing: bool,
+    clock: Instant,
+    cursor: (f64, f64),
+    dragging: bool,
+    /// A new frame must be rendered / the last one presented again.
+    render: bool,
+    /// The meshes changed (a reload): the renderer uploads them again.
+    meshes_changed: bool,
+    present: bool,
+    /// A reload is due at this time; the first change it answers happened at the second.
+    reload_at: Option<(Instant, Instant)>,
+    /// The change a frame on screen is waiting to answer (for the latency note).
+    answering: Option<Instant>,
+    /// The last reload's error, shown until a good save.
+    error: Option<String>,
+    /// Lights the UI switched off.
+    lights_off: std::collections::BTreeSet<usize>,
+    /// The explained pixel's text (a click on the picture with the UI shown).
+    explained: Option<String>,
+    /// Where the left button went down (a click, not a drag, explains a pixel).
+    pressed_at: Option<(f64, f64)>,
+    /// The last frames' render times, ms (the UI plots them).
+    recent: std::collections::VecDeque<f64>,
+    /// The frame times of `--frames`, ms.
+    times: Vec<f64>,
+    result: Result<()>,
+}
+
+/// Run the viewer on `first` (the scene as first loaded).
+pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<()> {
+    let prepared = scene::prepare(&first)?;
+    let event_loop = EventLoop::<UserEvent>::with_user_event()
+        .build()
+        .map_err(no_display)?;
+    let proxy = event_loop.create_proxy();
+    let (shading, term) = (first.lighting.shading, first.lighting.term);
+    let mut app = App {
+        opts,
+        log,
+        proxy,
+        gpu: None,
+        window: None,
+        watch: None,
+        base: first,
+        prepared,
+        orbit: Orbit::default(),
+        shading,
+        term,
+        t: 0.0,
+        playing: false,
+        clock: Instant::now(),
+        cursor: (0.0, 0.0),
+        dragging: false,
+        render: true,
+        meshes_changed: false,
+        present: false,
+        reload_at: None,
+        answering: None,
+        error: None,
+        lights_off: Default::default(),
+        explained: None,
+        pressed_at: None,
+        recent: Default::default(),
+        times: Vec::new(),
+        result: Ok(()),
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| Error::runtime(format!("the window's event loop failed: {e}")))?;
+    // Everything on the device goes before the log is read (with_validation reads it).
+    app.gpu = None;
+    app.window = None;
+    app.result?;
+    if let Some(n) = app.opts.frames {
+        report_frames(n, &app.times);
+    }
+    Ok(())
+}
+
+/// `--frames`: the frame times and the rate they give.
+fn report_frames(n: u32, times: &[f64]) {
+    let mut t = times.to_vec();
+    t.sort_by(f64::total_cmp);
+    if t.is_empty() {
+        return;
+    }
+    let median = t[t.len() / 2];
+    eprintln!(
+        "litmus: note: {n} frames: render + present {:.1} ms median ({:.1} to {:.1}), {:.1} frames/s",
+        median,
+        t[0],
+        t[t.len() - 1],
+        1000.0 / median
+    );
+}
+
+impl App {
+    fn title(&self) -> String {
+        let name = match &self.opts.scene {
+            Some(p) => p.display().to_string(),
+            None => "built-in scene".to_string(),
+        };
+        match &self.error {
+            Some(_) => format!("litmus: {name} (not reloaded: the file has an error)"),
+            None => format!("litmus: {name}"),
+        }
+    }
+
+    /// The scene shown now: the loaded one at the animation's time, the orbit applied, with
+    /// the keys' shading and term, at the window's size.
+    fn frame_scene(&self, width: u32, height: u32) -> Scene {
+        let mut s = if self.t > 0.0 {
+            scene::animate::apply(&self.base, &self.base.animation, self.t)
+        } else {
+            self.base.clone()
+        };
+        s.camera = self.orbit.apply(&s.camera);
+        s.lights = s
+            .lights
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !self.lights_off.contains(i))
+            .map(|(_, l)| *l)
+            .collect();
+        s.lighting.shading = self.shading;
+        s.lighting.term = self.term;
+        s.image.width = width;
+        s.image.height = height;
+        s
+    }
+
+    fn fail(&mut self, el: &ActiveEventLoop, e: Error) {
+        if self.result.is_ok() {
+            self.result = Err(e);
+        }
+        el.exit();
+    }
+
+    /// The window and the device drawing into it.
+    fn open(&mut self, el: &ActiveEventLoop) -> Result<()> {
+        let (w, h) = (self.base.image.width, self.base.image.height);
+        let attrs = Window::default_attributes()
+            .with_title(self.title())
+            .with_inner_size(PhysicalSize::new(w, h));
+        let window = Arc::new(
+            el.create_window(attrs)
+                .map_err(|e| no_display(format!("cannot open a window: {e}")))?,
+        );
+        use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+        let handles = WindowHandles {
+            display: window
+                .display_handle()
+                .map_err(|e| no_display(format!("no display handle: {e}")))?
+                .as_raw(),
+            window: window
+                .window_handle()
+                .map_err(|e| no_display(format!("no window handle: {e}")))?
+                .as_raw(),
+        }
+        .preferring_xcb()?;
+        self.window = Some(window.clone());
+        let g = &self.opts.gpu;
+        let ctx = Arc::new(Context::for_window(
+            g.validate,
+            &g.device,
+            self.log.clone(),
+            handles,
+        )?);
+        if let Some(dir) = &g.pipeline_cache {
+            ctx.open_pipeline_cache(dir)?;
+        }
+        let size = window.inner_size();
+        let swapchain = Swapchain::new(
+            &ctx,
+            &SwapchainDesc {
+                width: size.width.max(1),
+                height: size.height.max(1),
+                present_mode: self.opts.present_mode,
+            },
+        )?;
+        let (sw, sh) = (swapchain.extent.width, swapchain.extent.height);
+        let frame = self.prepared.with_scene(&self.frame_scene(sw, sh))?;
+        let renderer = Renderer::new(ctx.clone(), &frame, &desc(sw, sh, g.generic_pipelines))?;
+        let presenter = Presenter::new(&ctx, &swapchain)?;
+        let ui = if self.opts.ui {
+            Some(Ui::new(&ctx, &window, swapchain.format)?)
+        } else {
+            None
+        };
+        log::info!(
+            "{} on {}, {}x{sw}x{sh} swapchain, present mode {}",
+            self.title(),
+            ctx.device_name(),
+            swapchain.images.len(),
+            crate::gpu::surface::present_mode_name(swapchain.present_mode)
+        );
+        self.gpu = Some(Gpu {
+            presenter,
+            ui,
+            swapchain,
+            renderer,
+            ctx,
+            size: (sw, sh),
+            last: None,
+            remake: false,
+        });
+        self.start_watching()?;
+        self.render = true;
+        window.request_redraw();
+        Ok(())
+    }
+
+    /// Watch the scene file and every file it reads.
+    fn start_watching(&mut self) -> Result<()> {
+        let Some(file) = self.opts.scene.clone() else {
+            return Ok(());
+        };
+        if file.as_os_str() == "-" {
+            return Ok(());
+        }
+        if self.watch.is_none() {
+            let proxy = self.proxy.clone();
+            self.watch = Some(Watch::new(move |at| {
+                let _ = proxy.send_event(UserEvent::Changed(at));
+            })?);
+        }
+        let mut files: Vec<PathBuf> = vec![file];
+        files.extend(scene::named_files(&self.base));
+        self.watch.as_mut().expect("made above").set(&files)
+    }
+
+    /// Load the scene file again; a broken file keeps the last good scene and says why.
+    fn reload(&mut self) {
+        let loaded = (self.opts.load)().and_then(|s| {
+            let p = scene::prepare(&s)?;
+            Ok((s, p))
+        });
+        match loaded {
+            Ok((s, p)) => {
+                let same = s == self.base && self.error.is_none();
+                self.base = s;
+                self.prepared = p;
+                self.meshes_changed = true;
+                self.error = None;
+                if let Err(e) = self.start_watching() {
+                    log::warn!("{e}");
+                }
+                // A save that changed nothing the picture shows renders nothing.
+                if !same {
+                    self.render = true;
+                } else {
+                    self.answering = None;
+                }
+            }
+            Err(e) => {
+                let message = e.to_string();
+                if self.error.as_deref() != Some(message.as_str()) {
+                    eprintln!("litmus: error: {message}");
+                }
+                self.error = Some(message);
+                self.answering = None;
+                // The UI shows the error; without it the title does.
+                self.present = true;
+            }
+        }
+        if let Some(w) = &self.window {
+            w.set_title(&self.title());
+            w.request_redraw();
+        }
+    }
+
+    /// Render if needed, then present.
+    fn redraw(&mut self) -> Result<()> {
+        let Some(window) = self.window.clone() else {
+            return Ok(());
+        };
+        let size = window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            return Ok(());
+        }
+        let frame_started = Instant::now();
+        let Some(gpu) = self.gpu.as_mut() else {
+            // The window opened but its device did not (the error ends the loop).
+            return Ok(());
+        };
+        let extent = gpu.swapchain.extent;
+        if gpu.remake || (extent.width, extent.height) != (size.width, size.height) {
+            // The swapchain's images may still be being presented: everything drains first
+            // (a resize is rare; frames otherwise wait only for their own fences).
+            gpu.presenter.drain()?;
+            gpu.swapchain.remake(&SwapchainDesc {
+                width: size.width,
+                height: size.height,
+                present_mode: self.opts.present_mode,
+            })?;
+            gpu.presenter.swapchain_changed(&gpu.swapchain)?;
+            gpu.remake = false;
+            self.render = true;
+        }
+        let (w, h) = (gpu.swapchain.extent.width, gpu.swapchain.extent.height);
+        if self.render {
+            let scene = self.frame_scene(w, h);
+            let frame = self.prepared.with_scene(&scene)?;
+            let gpu = self.gpu.as_mut().expect("open made it");
+            if gpu.size != (w, h) || gpu.last.is_none() || self.meshes_changed {
+                // The frames being presented blit from the target `load` replaces.
+                gpu.presenter.wait_all()?;
+                gpu.renderer
+                    .load(&frame, &desc(w, h, self.opts.gpu.generic_pipelines))?;
+                gpu.size = (w, h);
+                self.meshes_changed = false;
+            }
+            let started = Instant::now();
+            gpu.renderer.submit(0, &frame)?;
+            gpu.last = Some(gpu.renderer.collect(0)?);
+            self.recent.push_back(started.elapsed().as_secs_f64() * 1e3);
+            if self.recent.len() > 120 {
+                self.recent.pop_front();
+            }
+            self.render = false;
+        }
+        let App {
+            gpu,
+            base,
+            shading,
+            term,
+            playing,
+            lights_off,
+            error,
+            explained,
+            recent,
+            ..
+        } = self;
+        let gpu = gpu.as_mut().expect("open made it");
+        let source = gpu.renderer.color_target(0);
+        let (presented, edited) = match gpu.ui.as_mut() {
+            Some(ui) => {
+                let recent = recent.make_contiguous();
+                let mut state = super::ui::State {
+                    scene: base,
+                    shading,
+                    term,
+                    playing,
+                    lights_off,
+                    error: error.as_deref(),
+                    frame_ms: recent,
+                    device: gpu.ctx.device_name(),
+                    explained,
+                };
+                ui.present(
+                    &window,
+                    &mut gpu.presenter,
+                    &gpu.swapchain,
+                    source,
+                    &mut state,
+                )?
+            }
+            None => (gpu.presenter.present(&gpu.swapchain, source, None)?, false),
+        };
+        self.present = false;
+        if edited {
+            self.render = true;
+            window.request_redraw();
+        }
+        if presented == Presented::Remake {
+            self.gpu.as_mut().expect("open made it").remake = true;
+            window.request_redraw();
+            return Ok(());
+        }
+        if let Some(changed) = self.answering.take() {
+            eprintln!(
+                "litmus: note: reloaded {} ({} ms after the change)",
+                self.opts
+                    .scene
+                    .as_ref()
+                    .map_or("the scene".into(), |p| p.display().to_string()),
+                changed.elapsed().as_millis()
+            );
+        }
+        if self.opts.frames.is_some() {
+            self.times.push(frame_started.elapsed().as_secs_f64() * 1e3);
+        }
+        Ok(())
+    }
+
+    /// A click on the picture: that pixel of the frame shown, walked through the model
+    /// (cpu/explain.rs) beside the device's pixel.
+    fn explain(&mut self, x: u32, y: u32) -> Result<()> {
+        let Some(gpu) = self.gpu.as_ref() else {
+            return Ok(());
+        };
+        let Some(last) = &gpu.last else {
+            return Ok(());
+        };
+        let (w, h) = gpu.size;
+        if x >= w || y >= h {
+            return Ok(());
+        }
+        let scene = self.frame_scene(w, h);
+        let prepared = self.prepared.with_scene(&scene)?;
+        let name = gpu.ctx.device_name().to_string();
+        let profile = crate::profile::for_device(&gpu.ctx.report);
+        let (rules, note) = profile.explain_rules(&name);
+        let e = crate::cpu::explain::explain_pixel(&prepared, rules, x, y);
+        let device = crate::cpu::explain_text::DevicePixel {
+            name,
+            pixel: last.image.get(x, y),
+            note,
+        };
+        let shown = self
+            .opts
+            .scene
+            .as_ref()
+            .map_or("the built-in scene".into(), |p| p.display().to_string());
+        self.explained = Some(crate::cpu::explain_text::text(
+            &e,
+            &shown,
+            &scene,
+            Some(&device),
+        ));
+        self.present = true;
+        Ok(())
+    }
+
+    fn key(&mut self, el: &ActiveEventLoop, key: &Key) {
+        log::debug!("key {key:?}");
+        let text = match key {
+            Key::Character(c) => c.to_lowercase(),
+            _ => String::new(),
+        };
+        match (key, text.as_str()) {
+            (Key::Named(NamedKey::Escape), _) | (_, "q") => el.exit(),
+            (_, k) if SHADING_KEYS.iter().any(|(n, _)| *n == k) => {
+                let shading = SHADING_KEYS.iter().find(|(n, _)| *n == k).expect("found").1;
+                self.shading = shading;
+                if shading == Shading::Unlit && !matches!(self.term, Term::Full | Term::Depth) {
+                    self.term = Term::Full;
+                }
+                self.render = true;
+            }
+            (_, "t") => {
+                self.term = next_term(self.term, self.shading);
+                self.render = true;
+            }
+            (Key::Named(NamedKey::Space), _) | (_, " ") => {
+                self.playing = !self.playing;
+                self.clock = Instant::now();
+            }
+            (_, "r") => {
+                self.orbit = Orbit::default();
+                self.render = true;
+            }
+            (_, "s") => match self.save() {
+                Ok(note) => eprintln!("litmus: note: {note}"),
+                Err(e) => eprintln!("litmus: error: {e}"),
+            },
+            (Key::Named(NamedKey::F1), _) => {
+                if let Err(e) = self.toggle_ui() {
+                    self.fail(el, e);
+                    return;
+                }
+                self.present = true;
+            }
+            _ => {}
+        }
+        if self.render || self.present {
+            if let Some(w) = &self.window {
+                w.request_redraw();
+            }
+        }
+    }
+
+    fn toggle_ui(&mut self) -> Result<()> {
+        let (Some(gpu), Some(window)) = (self.gpu.as_mut(), self.window.as_ref()) else {
+            return Ok(());
+        };
+        gpu.presenter.wait_all()?;
+        gpu.ui = match gpu.ui.take() {
+            Some(_) => None,
+            None => Some(Ui::new(&gpu.ctx, window, gpu.swapchain.format)?),
+        };
+        Ok(())
+    }
+
+    /// `S`: the view as a scene file and the PNG `litmus render` makes of that file.
+    fn save(&mut self) -> Result<String> {
+        let gpu = self.gpu.as_ref().expect("open made it");
+        let (w, h) = gpu.size;
+        let scene = self.frame_scene(w, h);
+        super::save::save(&scene, self.opts.scene.as_deref(), &self.opts)
+    }
+
+    /// Advance the animation clock; whether a new frame is due.
+    fn tick(&mut self) -> bool {
+        if !self.playing {
+            return false;
+        }
+        let frames = self.base.animation.frames.unwrap_or(0);
+        if frames < 2 {
+            return false;
+        }
+        let now = Instant::now();
+        let dt = now.duration_since(self.clock).as_secs_f32();
+        self.clock = now;
+        self.t = (self.t + dt * ANIMATION_FPS / frames as f32).fract();
+        true
+    }
+}
+
+fn desc(width: u32, height: u32, generic: bool) -> RenderDesc {
+    RenderDesc {
+        width,
+        height,
+        slots: 1,
+        depth: false,
+        hdr: false,
+        generic,
+    }
+}
+
+impl ApplicationHandler<UserEvent> for App {
+    fn resumed(&mut self, el: &ActiveEventLoop) {
+        if self.window.is_none() {
+            if let Err(e) = self.open(el) {
+                self.fail(el, e);
+            }
+        }
+    }
+
+    fn user_event(&mut self, _el: &ActiveEventLoop, event: UserEvent) {
+        let UserEvent::Changed(at) = event;
+        let first = self.reload_at.map_or(at, |(_, first)| first);
+        self.reload_at = Some((Instant::now() + DEBOUNCE, first));
+    }
+
+    fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        if let (Some(gpu), Some(window)) = (self.gpu.as_mut(), self.window.as_ref()) {
+            if let Some(ui) = gpu.ui.as_mut() {
+                let (consumed, repaint) = ui.on_event(window, &event);
+                if repaint {
+                    self.present = true;
+                    window.request_redraw();
+                }
+                if consumed {
+                    return;
+                }
+            }
+        }
+        match event {
+            WindowEvent::CloseRequested => el.exit(),
+            WindowEvent::Resized(_) => {
+                if let Some(w) = &self.window {
+                    w.request_redraw();
+                }
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.redraw() {
+                    self.fail(el, e);
+                }
+            }
+            // Synthetic presses come with a focus change (keys held then), not from the user.
+            WindowEvent::KeyboardInput {
+                event,
+                is_synthetic: false,
+                ..
+            } if event.state == ElementState::Pressed && !event.repeat => {
+                self.key(el, &event.logical_key);
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => {
+                self.dragging = state == ElementState::Pressed;
+                if self.dragging {
+                    self.pressed_at = Some(self.cursor);
+                } else if let Some((px, py)) = self.pressed_at.take() {
+                    // A click (the button let go where it went down) explains the pixel.
+                    let (x, y) = self.cursor;
+                    let ui_shown = self
+                        .gpu
+                        .as_ref()
+                        .and_then(|g| g.ui.as_ref())
+                        .is_some_and(|ui| !ui.wants_pointer());
+                    if ui_shown && (x - px).abs() + (y - py).abs() < 3.0 {
+                        if let Err(e) = self.explain(x as u32, y as u32) {
+                            self.fail(el, e);
+                        }
+                        if let Some(w) = &self.window {
+                            w.request_redraw();
+                        }
+                    }
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let (x, y) = (position.x, position.y);
+                if self.dragging {
+                    self.orbit
+                        .drag((x - self.cursor.0) as f32, (y - self.cursor.1) as f32);
+                    self.render = true;
+                    if let Some(w) = &self.window {
+                        w.request_redraw();
+                    }
+                }
+                self.cursor = (x, y);
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let steps = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
+                };
+                self.orbit.wheel(steps);
+                self.render = true;
+                if let Some(w) = &self.window {
+                    w.request_redraw();
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, el: &ActiveEventLoop) {
+        if let Some((at, first)) = self.reload_at {
+            if Instant::now() >= at {
+                self.reload_at = None;
+                self.answering = Some(first);
+                self.reload();
+            }
+        }
+        if self.tick() {
+            self.render = true;
+        }
+        if let Some(n) = self.opts.frames {
+            if self.times.len() as u32 >= n {
+                el.exit();
+                return;
+            }
+            self.render = true;
+        }
+        if self.render || self.present {
+            if let Some(w) = &self.window {
+                w.request_redraw();
+            }
+        }
+        el.set_control_flow(match self.reload_at {
+            Some((at, _)) => ControlFlow::WaitUntil(at),
+            None if self.playing || self.opts.frames.is_some() => ControlFlow::Poll,
+            None => ControlFlow::Wait,
+        });
+    }
+}

@@ -1,0 +1,94 @@
+//! `litmus view`: the lighting model live in a window. winit gives the window and its events;
+//! the picture is the one `litmus render` makes (the same renderer, pipelines and image), shown
+//! through a swapchain (gpu/surface.rs, gpu/present.rs); the scene's files are watched and
+//! reloaded on save (watch.rs); a drag orbits the camera (orbit.rs); the UI (ui.rs, egui) is
+//! drawn over the picture in the swapchain image only, never into what is rendered or saved.
+//!
+//! Nothing is rendered that would repeat the last frame: the event loop sleeps until an input,
+//! a file change or the animation asks for a new one, and the window system's own redraws
+//! present the last frame again without rendering it.
+
+mod app;
+mod orbit;
+mod save;
+mod ui;
+mod watch;
+
+use std::path::PathBuf;
+
+use ash::vk;
+
+use crate::backend::GpuOptions;
+use crate::error::{Error, Result};
+use crate::scene::{Scene, Shading, Term};
+
+pub use orbit::Orbit;
+
+/// What `litmus view` was asked for.
+pub struct ViewOptions {
+    /// The scene file (None: the built-in scene); hot reload watches it.
+    pub scene: Option<PathBuf>,
+    /// Load the scene (with the command line's overrides) again: at start and on each save.
+    pub load: Box<dyn Fn() -> Result<Scene>>,
+    /// Draw the UI over the picture (`--no-ui` turns it off; F1 toggles it).
+    pub ui: bool,
+    pub present_mode: vk::PresentModeKHR,
+    /// `--frames N`: render N frames as fast as presenting allows, print their times, exit.
+    pub frames: Option<u32>,
+    /// Where `S` writes its scene files and PNGs.
+    pub save_dir: PathBuf,
+    pub gpu: GpuOptions,
+}
+
+/// The keys, as `--help` lists them.
+pub const KEYS: &str = "\
+  left drag    orbit the camera about its target      wheel   move closer / farther
+  1 2 3 4      flat, Gouraud, Phong, unlit shading      T       next term (full, emissive, ...)
+  Space        play / pause the scene's animation       R       reset the camera
+  S            save the view: a scene file and its PNG (litmus render of the file gives the PNG)
+  F1           show / hide the UI                       click   explain that pixel (UI shown)
+  Esc, Q       quit";
+
+/// An error unless there is a display to open a window on.
+fn require_display() -> Result<()> {
+    let set = |v: &str| std::env::var_os(v).is_some_and(|x| !x.is_empty());
+    if set("DISPLAY") || set("WAYLAND_DISPLAY") {
+        Ok(())
+    } else {
+        Err(no_display("neither DISPLAY nor WAYLAND_DISPLAY is set"))
+    }
+}
+
+fn no_display(why: impl std::fmt::Display) -> Error {
+    Error::runtime(format!(
+        "no display to open a window on ({why}): litmus view needs X11 or Wayland; `litmus render` writes the same picture to a PNG without one"
+    ))
+}
+
+/// Open the window and run until it is closed.
+pub fn run(opts: ViewOptions) -> Result<()> {
+    require_display()?;
+    let first = (opts.load)()?;
+    crate::backend::with_validation(|log| app::run(opts, first, log.clone()))
+}
+
+/// The shading modes keys 1 to 4 choose.
+const SHADING_KEYS: [(&str, Shading); 4] = [
+    ("1", Shading::Flat),
+    ("2", Shading::Gouraud),
+    ("3", Shading::Phong),
+    ("4", Shading::Unlit),
+];
+
+/// The term after `t` in `Term::ALL` (T cycles; unlit shading has only full and depth).
+fn next_term(t: Term, shading: Shading) -> Term {
+    let all = Term::ALL;
+    let mut i = all.iter().position(|x| *x == t).unwrap_or(0);
+    loop {
+        i = (i + 1) % all.len();
+        let next = all[i];
+        if shading != Shading::Unlit || matches!(next, Term::Full | Term::Depth) {
+            return next;
+        }
+    }
+}
