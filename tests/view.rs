@@ -112,7 +112,9 @@ impl<'a> Viewer<'a> {
         if let Some(d) = driver {
             c.env("VK_ICD_FILENAMES", d);
         }
-        c.arg("--validate")
+        // RUST_LOG=info: the notes (a reload's latency, an explained pixel) on stderr.
+        c.env("RUST_LOG", "litmus=info")
+            .arg("--validate")
             .arg("view")
             .args(args)
             .current_dir(dir)
@@ -561,9 +563,10 @@ fn keys_change_the_shading_a_drag_orbits_and_s_saves_a_reproducible_view() {
     );
 }
 
-/// With the UI the picture has panels over it; F1 hides them and the window is the render.
+/// With the UI the picture has panels over it; a click on the picture explains that pixel (the
+/// model beside the device); F1 hides the UI and the window is the render.
 #[test]
-fn the_ui_is_drawn_over_the_picture_and_f1_hides_it() {
+fn the_ui_is_drawn_over_the_picture_a_click_explains_a_pixel_and_f1_hides_it() {
     let Some(x) = Xvfb::start() else { return };
     let dir = temp_dir("view-ui");
     let v = Viewer::start(
@@ -593,6 +596,37 @@ fn the_ui_is_drawn_over_the_picture_and_f1_hides_it() {
         );
         std::thread::sleep(Duration::from_millis(50));
     }
+    // A click on the picture explains that pixel (the model's value beside the device's).
+    v.xdotool(&["mousemove", "--window", &v.window, "420", "280"]);
+    let start = Instant::now();
+    while !v.log().contains("explained pixel 420,280") {
+        // egui learns where the pointer is from a frame drawn after it moved.
+        v.xdotool(&["click", "1"]);
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "no pixel explained: {}",
+            v.log()
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    let line = v
+        .log()
+        .lines()
+        .find(|l| l.contains("explained pixel 420,280"))
+        .unwrap()
+        .to_string();
+    let values: Vec<i32> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|t| !t.is_empty())
+        .map(|t| t.parse().unwrap())
+        .collect();
+    // 420, 280, then the model's RGBA and the device's.
+    let (model, device) = (&values[2..6], &values[6..10]);
+    assert_eq!(device, &plain.get(420, 280).map(i32::from)[..], "{line}");
+    assert!(
+        model.iter().zip(device).all(|(m, d)| (m - d).abs() <= 1),
+        "{line}"
+    );
     v.key("F1");
     v.shows(&plain, Duration::from_secs(5), "F1: the picture alone");
     v.key("F1");

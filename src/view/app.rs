@@ -74,6 +74,8 @@ struct App {
     /// The meshes changed (a reload): the renderer uploads them again.
     meshes_changed: bool,
     present: bool,
+    /// egui asked to be drawn again at this time (its own animations).
+    ui_again: Option<Instant>,
     /// A reload is due at this time; the first change it answers happened at the second.
     reload_at: Option<(Instant, Instant)>,
     /// The change a frame on screen is waiting to answer (for the latency note).
@@ -88,8 +90,9 @@ struct App {
     pressed_at: Option<(f64, f64)>,
     /// The last frames' render times, ms (the UI plots them).
     recent: std::collections::VecDeque<f64>,
-    /// The frame times of `--frames`, ms.
+    /// The frame times of `--frames`, ms, and when the first began.
     times: Vec<f64>,
+    first_frame: Option<Instant>,
     result: Result<()>,
 }
 
@@ -120,6 +123,7 @@ pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<(
         dragging: false,
         render: true,
         meshes_changed: false,
+        ui_again: None,
         present: false,
         reload_at: None,
         answering: None,
@@ -129,6 +133,7 @@ pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<(
         pressed_at: None,
         recent: Default::default(),
         times: Vec::new(),
+        first_frame: None,
         result: Ok(()),
     };
     event_loop
@@ -139,13 +144,15 @@ pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<(
     app.window = None;
     app.result?;
     if let Some(n) = app.opts.frames {
-        report_frames(n, &app.times);
+        let wall = app.first_frame.map_or(0.0, |t| t.elapsed().as_secs_f64());
+        report_frames(n, &app.times, wall);
     }
     Ok(())
 }
 
-/// `--frames`: the frame times and the rate they give.
-fn report_frames(n: u32, times: &[f64]) {
+/// `--frames`: the frame times, and the rate over the whole run (`wall` seconds from the first
+/// frame's start to the end).
+fn report_frames(n: u32, times: &[f64], wall: f64) {
     let mut t = times.to_vec();
     t.sort_by(f64::total_cmp);
     if t.is_empty() {
@@ -153,11 +160,11 @@ fn report_frames(n: u32, times: &[f64]) {
     }
     let median = t[t.len() / 2];
     eprintln!(
-        "litmus: note: {n} frames: render + present {:.1} ms median ({:.1} to {:.1}), {:.1} frames/s",
+        "litmus: note: {n} frames in {wall:.2} s, {:.1} frames/s; a frame (render + present) {:.1} ms median, {:.1} to {:.1}",
+        n as f64 / wall,
         median,
         t[0],
-        t[t.len() - 1],
-        1000.0 / median
+        t[t.len() - 1]
     );
 }
 
@@ -400,7 +407,7 @@ impl App {
         } = self;
         let gpu = gpu.as_mut().expect("open made it");
         let source = gpu.renderer.color_target(0);
-        let (presented, edited) = match gpu.ui.as_mut() {
+        let (presented, edited, again) = match gpu.ui.as_mut() {
             Some(ui) => {
                 let recent = recent.make_contiguous();
                 let mut state = super::ui::State {
@@ -422,9 +429,14 @@ impl App {
                     &mut state,
                 )?
             }
-            None => (gpu.presenter.present(&gpu.swapchain, source, None)?, false),
+            None => (
+                gpu.presenter.present(&gpu.swapchain, source, None)?,
+                false,
+                None,
+            ),
         };
         self.present = false;
+        self.ui_again = again.map(|d| Instant::now() + d);
         if edited {
             self.render = true;
             window.request_redraw();
@@ -445,6 +457,7 @@ impl App {
             );
         }
         if self.opts.frames.is_some() {
+            self.first_frame.get_or_insert(frame_started);
             self.times.push(frame_started.elapsed().as_secs_f64() * 1e3);
         }
         Ok(())
@@ -474,6 +487,11 @@ impl App {
             pixel: last.image.get(x, y),
             note,
         };
+        log::info!(
+            "explained pixel {x},{y}: model {:?}, device {:?}",
+            e.rgba8,
+            device.pixel
+        );
         let shown = self
             .opts
             .scene
@@ -601,8 +619,15 @@ impl ApplicationHandler<UserEvent> for App {
     }
 
     fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        log::trace!("window event {event:?}");
         if let (Some(gpu), Some(window)) = (self.gpu.as_mut(), self.window.as_ref()) {
-            if let Some(ui) = gpu.ui.as_mut() {
+            // A redraw is the window system's, not an input: egui would ask for another
+            // one each time, and the viewer would never sleep.
+            if let Some(ui) = gpu
+                .ui
+                .as_mut()
+                .filter(|_| event != WindowEvent::RedrawRequested)
+            {
                 let (consumed, repaint) = ui.on_event(window, &event);
                 if repaint {
                     self.present = true;
@@ -648,7 +673,7 @@ impl ApplicationHandler<UserEvent> for App {
                         .gpu
                         .as_ref()
                         .and_then(|g| g.ui.as_ref())
-                        .is_some_and(|ui| !ui.wants_pointer());
+                        .is_some_and(|ui| !ui.covers(x, y));
                     if ui_shown && (x - px).abs() + (y - py).abs() < 3.0 {
                         if let Err(e) = self.explain(x as u32, y as u32) {
                             self.fail(el, e);
@@ -697,6 +722,10 @@ impl ApplicationHandler<UserEvent> for App {
         if self.tick() {
             self.render = true;
         }
+        if self.ui_again.is_some_and(|at| Instant::now() >= at) {
+            self.ui_again = None;
+            self.present = true;
+        }
         if let Some(n) = self.opts.frames {
             if self.times.len() as u32 >= n {
                 el.exit();
@@ -709,9 +738,13 @@ impl ApplicationHandler<UserEvent> for App {
                 w.request_redraw();
             }
         }
-        el.set_control_flow(match self.reload_at {
-            Some((at, _)) => ControlFlow::WaitUntil(at),
-            None if self.playing || self.opts.frames.is_some() => ControlFlow::Poll,
+        let wake = [self.reload_at.map(|(at, _)| at), self.ui_again]
+            .into_iter()
+            .flatten()
+            .min();
+        el.set_control_flow(match wake {
+            _ if self.playing || self.opts.frames.is_some() => ControlFlow::Poll,
+            Some(at) => ControlFlow::WaitUntil(at),
             None => ControlFlow::Wait,
         });
     }

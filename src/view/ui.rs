@@ -40,6 +40,9 @@ pub struct Ui {
     ctx: Arc<Context>,
     /// Textures egui freed, released once no frame in flight can use them.
     to_free: Vec<egui::TextureId>,
+    /// Where the last frame's panels and windows are, in points.
+    areas: Vec<egui::Rect>,
+    pixels_per_point: f32,
 }
 
 fn ui_error(e: impl std::fmt::Display) -> Error {
@@ -79,6 +82,8 @@ impl Ui {
             renderer,
             ctx: ctx.clone(),
             to_free: Vec::new(),
+            areas: Vec::new(),
+            pixels_per_point: window.scale_factor() as f32,
         })
     }
 
@@ -89,13 +94,17 @@ impl Ui {
         (r.consumed, r.repaint)
     }
 
-    /// Whether the pointer is over a panel (a click there is the UI's, not the picture's).
-    pub fn wants_pointer(&self) -> bool {
-        self.egui.wants_pointer_input() || self.egui.is_pointer_over_area()
+    /// Whether window pixel (x, y) is under a panel or window of the UI as last drawn (a
+    /// click there is the UI's, not the picture's).
+    pub fn covers(&self, x: f64, y: f64) -> bool {
+        let p = egui::pos2(x as f32, y as f32) / self.pixels_per_point;
+        self.egui.wants_pointer_input() || self.areas.iter().any(|r| r.contains(p))
     }
 
     /// Run the UI on `state`, then present `source` with the UI over it. Returns what the
-    /// presentation did and whether the UI changed the scene (a new frame is due).
+    /// presentation did, whether the UI changed the scene (a new frame is due), and when
+    /// egui wants to be drawn again by itself (an animation of its own; None: not until an
+    /// input).
     pub fn present(
         &mut self,
         window: &Window,
@@ -103,13 +112,23 @@ impl Ui {
         chain: &Swapchain,
         source: Source,
         state: &mut State,
-    ) -> Result<(Presented, bool)> {
+    ) -> Result<(Presented, bool, Option<std::time::Duration>)> {
         let input = self.winit.take_egui_input(window);
         let mut changed = false;
-        let out = self.egui.run(input, |c| changed = panels(c, state));
+        let mut areas = Vec::new();
+        let out = self
+            .egui
+            .run(input, |c| (changed, areas) = panels(c, state));
+        self.areas = areas;
         self.winit
             .handle_platform_output(window, out.platform_output);
+        let again = out
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map(|v| v.repaint_delay)
+            .filter(|d| *d < std::time::Duration::from_secs(3600));
         let ppp = out.pixels_per_point;
+        self.pixels_per_point = ppp;
         let primitives = self.egui.tessellate(out.shapes, ppp);
         // egui's vertex buffers are per frame in flight, picked by its own count of draws; and
         // its texture uploads wait for the queue. Both are safe once no frame is in flight.
@@ -132,7 +151,7 @@ impl Ui {
                 .map_err(ui_error)
         };
         let presented = presenter.present(chain, source, Some(&mut draw))?;
-        Ok((presented, changed))
+        Ok((presented, changed, again))
     }
 }
 
@@ -163,25 +182,28 @@ fn vec3_edit(ui: &mut egui::Ui, label: &str, v: &mut glam::Vec3, speed: f32) -> 
     .inner
 }
 
-/// The panels; whether the scene changed.
-fn panels(c: &egui::Context, s: &mut State) -> bool {
+/// The panels; whether the scene changed, and where the panels are.
+fn panels(c: &egui::Context, s: &mut State) -> (bool, Vec<egui::Rect>) {
     let mut changed = false;
-    egui::SidePanel::left("scene")
+    let mut areas = Vec::new();
+    let side = egui::SidePanel::left("scene")
         .resizable(true)
         .default_width(260.0)
         .show(c, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| changed = scene_panel(ui, s));
         });
+    areas.push(side.response.rect);
     if let Some(e) = s.error {
-        egui::TopBottomPanel::bottom("error").show(c, |ui| {
+        let bottom = egui::TopBottomPanel::bottom("error").show(c, |ui| {
             ui.label(
                 RichText::new(format!("not reloaded: {e}")).color(Color32::from_rgb(255, 110, 90)),
             );
         });
+        areas.push(bottom.response.rect);
     }
     let mut open = s.explained.is_some();
     if let Some(text) = s.explained.as_deref() {
-        egui::Window::new("explained pixel")
+        let window = egui::Window::new("explained pixel")
             .open(&mut open)
             .default_width(560.0)
             .show(c, |ui| {
@@ -189,11 +211,14 @@ fn panels(c: &egui::Context, s: &mut State) -> bool {
                     ui.label(RichText::new(text).monospace().size(11.0));
                 });
             });
+        if let Some(w) = window {
+            areas.push(w.response.rect);
+        }
     }
     if !open {
         *s.explained = None;
     }
-    changed
+    (changed, areas)
 }
 
 fn scene_panel(ui: &mut egui::Ui, s: &mut State) -> bool {
