@@ -425,6 +425,44 @@ fn saved_edits_show_broken_ones_keep_the_picture_and_fixed_ones_resume() {
     eprintln!("{}", notes.join("\n"));
 }
 
+/// The files a scene reads are watched too: an OBJ's MTL file saved with another color shows.
+#[test]
+fn a_saved_mtl_file_shows_too() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = temp_dir("view-mtl");
+    std::fs::write(
+        dir.join("s.toml"),
+        "[image]\nwidth = 160\nheight = 120\n[lighting]\nglobal_ambient = [1, 1, 1]\n[[object]]\nmesh = \"m/quad.obj\"\n",
+    )
+    .unwrap();
+    std::fs::create_dir_all(dir.join("m")).unwrap();
+    std::fs::write(
+        dir.join("m/quad.obj"),
+        "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nusemtl q\nf 1 2 3 4\n",
+    )
+    .unwrap();
+    let mtl = |ka: &str| {
+        std::fs::write(
+            dir.join("m/.quad.mtl.new"),
+            format!("newmtl q\nKa {ka}\nKd 0 0 0\n"),
+        )
+        .unwrap();
+        std::fs::rename(dir.join("m/.quad.mtl.new"), dir.join("m/quad.mtl")).unwrap();
+    };
+    mtl("0.2 0.4 0.6");
+    let v = Viewer::start(&x, &dir, None, &["--no-ui", "s.toml"], "litmus: s.toml");
+    v.shows(
+        &rendered(&dir, None, &["s.toml"]),
+        Duration::from_secs(20),
+        "the first frame",
+    );
+    mtl("0.6 0.4 0.2");
+    let after = rendered(&dir, None, &["s.toml"]);
+    v.shows(&after, Duration::from_secs(1), "the saved MTL file");
+    let (code, log) = v.quit();
+    assert_eq!(code, Some(0), "{log}");
+}
+
 /// The shading keys re-render in that mode; a drag orbits the camera; `S` saves a scene file
 /// whose `litmus render` is the saved PNG, which is what the window shows.
 #[test]

@@ -311,7 +311,15 @@ impl App {
         });
         match loaded {
             Ok((s, p)) => {
-                let same = s == self.base && self.error.is_none();
+                // The same picture: the scene, and what its files gave (meshes, MTL materials).
+                let same = s == self.base
+                    && self.error.is_none()
+                    && p.materials == self.prepared.materials
+                    && p.draws.len() == self.prepared.draws.len()
+                    && p.draws.iter().zip(&self.prepared.draws).all(|(a, b)| {
+                        a.material == b.material
+                            && (Arc::ptr_eq(&a.mesh, &b.mesh) || a.mesh == b.mesh)
+                    });
                 self.base = s;
                 self.prepared = p;
                 self.meshes_changed = true;
