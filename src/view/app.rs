@@ -427,6 +427,13 @@ impl App {
                     error: error.as_deref(),
                     frame_ms: recent,
                     device: gpu.ctx.device_name(),
+                    swapchain: format!(
+                        "swapchain: {} images {}x{}, present mode {}",
+                        gpu.swapchain.images.len(),
+                        gpu.swapchain.extent.width,
+                        gpu.swapchain.extent.height,
+                        crate::gpu::surface::present_mode_name(gpu.swapchain.present_mode)
+                    ),
                     explained,
                 };
                 ui.present(

@@ -29,6 +29,8 @@ pub struct State<'a> {
     /// The last frames' render times, ms, oldest first.
     pub frame_ms: &'a [f64],
     pub device: &'a str,
+    /// The swapchain: present mode and image count, as shown.
+    pub swapchain: String,
     /// The explained pixel's text (a click on the picture), and whether to keep showing it.
     pub explained: &'a mut Option<String>,
 }
@@ -225,6 +227,7 @@ fn scene_panel(ui: &mut egui::Ui, s: &mut State) -> bool {
     let mut changed = false;
     ui.heading("litmus view");
     ui.label(s.device);
+    ui.label(&s.swapchain);
     frame_plot(ui, s.frame_ms);
     ui.separator();
     ui.horizontal(|ui| {
