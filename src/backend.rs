@@ -37,7 +37,7 @@ pub struct GpuOptions {
     pub generic_pipelines: bool,
     /// The folder of the persistent pipeline cache; None: no cache (`--no-pipeline-cache`, and
     /// the library's default).
-    pub pipeline_cache: Option<std::path::PathBuf>,
+    pub pipeline_cache: Option<crate::gpu::pipeline_cache::CacheAt>,
     /// Capture frames into this RenderDoc capture file (`--capture`): the first frame a session
     /// renders, or the one `Session::capture_next` names.
     pub capture: Option<std::path::PathBuf>,

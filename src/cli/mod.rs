@@ -5,6 +5,7 @@
 mod bench;
 mod compare;
 mod conform;
+mod deqp;
 mod dump;
 mod explain;
 mod info;
@@ -117,6 +118,7 @@ impl GpuArgs {
                 None
             } else {
                 crate::gpu::pipeline_cache::default_dir()
+                    .map(crate::gpu::pipeline_cache::CacheAt::Dir)
             },
         }
     }
@@ -219,6 +221,9 @@ enum Command {
     /// Run the conformance suite: named cases on the device and the CPU model, CTS-style
     /// compares, deqp-runner-style statuses, baselines and outputs (`conform merge` for shards).
     Conform(conform::ConformArgs),
+    /// Run conformance cases as a dEQP binary does (deqp-runner's protocol): `Test case` lines
+    /// and statuses on stdout, a QPA log; deqp-runner runs it as it runs deqp-vk.
+    Deqp(deqp::DeqpArgs),
     /// Show a scene live in a window: orbit, hot reload on save, shading keys, a UI to edit the
     /// lights and materials, any pixel explained with a click.
     View(view::ViewArgs),
@@ -240,6 +245,7 @@ impl Command {
             Command::Lint(_) => "lint",
             Command::Explain(_) => "explain",
             Command::View(_) => "view",
+            Command::Deqp(_) => "deqp",
             Command::Conform(_) => "conform",
             Command::ConformWorker(_) => "conform-worker",
         }
@@ -565,8 +571,9 @@ fn refuse_unused_gpu_options(cli: &Cli, matches: &clap::ArgMatches) -> Result<()
 
 pub fn main() -> i32 {
     init_logging();
+    let args = deqp::drop_unknown_deqp_options(std::env::args_os().collect());
     let parsed = command()
-        .try_get_matches()
+        .try_get_matches_from(args)
         .and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m).map(|c| (c, m)));
     let (cli, matches) = match parsed {
         Ok(c) => c,
@@ -628,6 +635,7 @@ pub fn main() -> i32 {
         Some(Command::Lint(ref a)) => lint(a),
         Some(Command::Explain(ref a)) => explain::run(a, &cli.gpu.options()),
         Some(Command::View(ref a)) => view::run(a, &cli.gpu),
+        Some(Command::Deqp(ref a)) => deqp::run(a, &cli.gpu),
         Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
     });
     match result {

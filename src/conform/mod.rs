@@ -3,6 +3,7 @@
 //! methods) and Mesa's deqp-runner (statuses, baselines, output files) do. docs/conformance.md.
 
 pub mod cases;
+pub mod deqp;
 pub mod diff;
 pub mod report;
 pub mod runner;

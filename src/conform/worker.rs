@@ -69,7 +69,7 @@ pub fn image_dir(out: &Path, case: &str) -> PathBuf {
     out.join("images").join(case)
 }
 
-struct Worker {
+pub struct Worker {
     session: Session,
     /// The device's limit on image sides.
     max_side: (u32, &'static str),
@@ -101,58 +101,21 @@ pub struct WorkerDesc<'a> {
 
 /// The worker's main loop.
 pub fn run(desc: &WorkerDesc, opts: &GpuOptions) -> Result<()> {
-    let WorkerDesc {
-        out,
-        images,
-        judge,
-        reference,
-        ..
-    } = *desc;
-    let log = Arc::new(ValidationLog::default());
-    let session = Session::open(Backend::Gpu, opts, &log)?;
-    let reference = match reference {
-        Some(r) => Some(Session::open(Backend::Gpu, r, &log)?),
-        None => None,
-    };
-    // The smallest side limit of the device (and of the reference device).
-    let max_side = session
-        .context()
-        .into_iter()
-        .chain(reference.as_ref().and_then(|r| r.context()))
-        .flat_map(|c| [c.max_side(0), c.max_side(1)])
-        .min_by_key(|(v, _)| *v)
-        .expect("a GPU session");
+    let mut w = Worker::open(desc, opts)?;
     let by_name: HashMap<String, Case> = cases::collect(desc.suites, true, desc.blessing)?
         .into_iter()
         .map(|c| (c.name.clone(), c))
         .collect();
-    let scratch = std::env::temp_dir().join(format!("litmus-conform-{}", std::process::id()));
     let mut stdout = std::io::stdout();
     // The greeting tells the runner the worker is up, and on which device.
-    let device = match &reference {
-        Some(r) => format!("{} against {}", session.device_name(), r.device_name()),
-        None => session.device_name(),
-    };
     let hello = serde_json::json!({
-        "device": device,
-        "profile": session.profile().judged(judge).describe(),
-        "max_image_side": max_side.0,
+        "device": w.device(),
+        "profile": w.session.profile().judged(w.judge).describe(),
+        "max_image_side": w.max_side.0,
     });
     writeln!(stdout, "{hello}")
         .and_then(|_| stdout.flush())
         .map_err(|e| Error::runtime(format!("worker: {e}")))?;
-    let mut w = Worker {
-        judge,
-        reference,
-        session,
-        max_side,
-        log: log.clone(),
-        charged: 0,
-        out: out.to_path_buf(),
-        images,
-        scratch,
-        blessing: desc.blessing,
-    };
     let stdin = std::io::stdin();
     for line in stdin.lock().lines() {
         let line = line.map_err(|e| Error::runtime(format!("worker: reading stdin: {e}")))?;
@@ -163,10 +126,7 @@ pub fn run(desc: &WorkerDesc, opts: &GpuOptions) -> Result<()> {
         let start = Instant::now();
         let (status, metric) = match by_name.get(name) {
             None => (Status::Fail, format!("error: no case named {name}")),
-            Some(case) => match w.run_case(case) {
-                Ok(v) => v,
-                Err(e) => (Status::Fail, format!("error: {e}")),
-            },
+            Some(case) => w.run(case),
         };
         let answer = Answer {
             case: name.to_string(),
@@ -182,19 +142,83 @@ pub fn run(desc: &WorkerDesc, opts: &GpuOptions) -> Result<()> {
             break; // the runner went away
         }
     }
-    let _ = std::fs::remove_dir_all(&w.scratch);
-    // Tear the device down here, so its messages (leaks are reported when the device goes)
-    // are counted with those of device creation: whatever no case was charged with fails the
-    // worker, and the runner fails the run.
-    let charged = w.charged;
-    drop(w);
-    let outside = said(&log) - charged;
-    if outside > 0 {
-        return Err(Error::runtime(format!(
-            "the validation layer or the leak check reported {outside} message(s) outside any case (device creation or teardown; printed above)"
-        )));
+    w.finish()
+}
+
+impl Worker {
+    /// The device (and the reference device) a worker judges cases on, as `desc` says.
+    pub fn open(desc: &WorkerDesc, opts: &GpuOptions) -> Result<Worker> {
+        let WorkerDesc {
+            out,
+            images,
+            judge,
+            reference,
+            ..
+        } = *desc;
+        let log = Arc::new(ValidationLog::default());
+        let session = Session::open(Backend::Gpu, opts, &log)?;
+        let reference = match reference {
+            Some(r) => Some(Session::open(Backend::Gpu, r, &log)?),
+            None => None,
+        };
+        // The smallest side limit of the device (and of the reference device).
+        let max_side = session
+            .context()
+            .into_iter()
+            .chain(reference.as_ref().and_then(|r| r.context()))
+            .flat_map(|c| [c.max_side(0), c.max_side(1)])
+            .min_by_key(|(v, _)| *v)
+            .expect("a GPU session");
+        let scratch = std::env::temp_dir().join(format!("litmus-conform-{}", std::process::id()));
+        Ok(Worker {
+            judge,
+            reference,
+            session,
+            max_side,
+            log,
+            charged: 0,
+            out: out.to_path_buf(),
+            images,
+            scratch,
+            blessing: desc.blessing,
+        })
     }
-    Ok(())
+
+    /// The device's name (with the reference device's).
+    pub fn device(&self) -> String {
+        match &self.reference {
+            Some(r) => format!("{} against {}", self.session.device_name(), r.device_name()),
+            None => self.session.device_name(),
+        }
+    }
+
+    /// The device's session.
+    pub fn session(&self) -> &Session {
+        &self.session
+    }
+
+    /// Run one case: its status and metric (an error is the case's Fail).
+    pub fn run(&mut self, case: &Case) -> (Status, String) {
+        match self.run_case(case) {
+            Ok(v) => v,
+            Err(e) => (Status::Fail, format!("error: {e}")),
+        }
+    }
+
+    /// Tear the device down, so its messages (leaks are reported when the device goes) are
+    /// counted with those of device creation: whatever no case was charged with is an error.
+    pub fn finish(self) -> Result<()> {
+        let _ = std::fs::remove_dir_all(&self.scratch);
+        let (charged, log) = (self.charged, self.log.clone());
+        drop(self);
+        let outside = said(&log) - charged;
+        if outside > 0 {
+            return Err(Error::runtime(format!(
+                "the validation layer or the leak check reported {outside} message(s) outside any case (device creation or teardown; printed above)"
+            )));
+        }
+        Ok(())
+    }
 }
 
 /// Validation messages and leaks so far.

@@ -551,10 +551,10 @@ impl Context {
 }
 
 impl Context {
-    /// Load this device's pipeline cache from `dir` (see pipeline_cache.rs); pipelines made
+    /// Load this device's pipeline cache from `at` (see pipeline_cache.rs); pipelines made
     /// after this use it, and it is saved when the context is dropped.
-    pub fn open_pipeline_cache(&self, dir: &std::path::Path) -> Result<()> {
-        let cache = super::pipeline_cache::PipelineCache::open(&self.device, &self.report, dir)
+    pub fn open_pipeline_cache(&self, at: &super::pipeline_cache::CacheAt) -> Result<()> {
+        let cache = super::pipeline_cache::PipelineCache::open(&self.device, &self.report, at)
             .ctx("vkCreatePipelineCache")?;
         let mut slot = self
             .pipeline_cache

@@ -41,6 +41,24 @@ pub fn default_dir() -> Option<PathBuf> {
     Some(base.join("litmus"))
 }
 
+/// Where a cache lives: a folder (the file in it named by the device and driver build), or a
+/// file named outright (`litmus deqp --deqp-shadercache-filename`, one per deqp-runner thread).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CacheAt {
+    Dir(PathBuf),
+    File(PathBuf),
+}
+
+impl CacheAt {
+    /// The file for `report`'s device.
+    pub fn file(&self, report: &DeviceReport) -> PathBuf {
+        match self {
+            CacheAt::Dir(d) => file_for(d, report),
+            CacheAt::File(f) => f.clone(),
+        }
+    }
+}
+
 /// The cache file of a device in `dir`.
 pub fn file_for(dir: &Path, report: &DeviceReport) -> PathBuf {
     let uuid: String = report
@@ -152,14 +170,14 @@ fn read_valid(file: &Path, report: &DeviceReport, warn: bool) -> Vec<u8> {
 }
 
 impl PipelineCache {
-    /// Open the cache of `report`'s device from `dir` (created on save). A bad file is ignored
+    /// Open the cache of `report`'s device from `at` (created on save). A bad file is ignored
     /// with a warning; only the driver failing to make a cache is an error.
     pub fn open(
         device: &ash::Device,
         report: &DeviceReport,
-        dir: &Path,
+        at: &CacheAt,
     ) -> Result<PipelineCache, vk::Result> {
-        let file = file_for(dir, report);
+        let file = at.file(report);
         let loaded = read_valid(&file, report, true);
         // Data the driver finds incompatible despite the header checks makes an empty cache
         // (the spec's rule), so only a real failure is an error here.
