@@ -111,6 +111,25 @@ pub struct ConformArgs {
     /// Print one case's scene file (to run it with `litmus check`) and exit.
     #[arg(long, value_name = "CASE")]
     show: Option<String>,
+    /// Run every N-th case of the selection (deqp-runner's --fraction): a quick, deterministic
+    /// subset, e.g. for a pre-merge job.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    fraction: Option<u32>,
+    /// With --fraction, start at the K-th case (1-based; deqp-runner's --fraction-start).
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    fraction_start: u32,
+    /// Before running, the device's name must match REGEX (deqp-runner's --renderer-check): a
+    /// lavapipe baseline never runs on another driver by mistake.
+    #[arg(long, value_name = "REGEX")]
+    renderer_check: Option<String>,
+    /// The device's API and driver version (`Vulkan 1.3.230 llvmpipe Mesa 22.3.6 ...`) must
+    /// match REGEX (deqp-runner's --version-check).
+    #[arg(long, value_name = "REGEX")]
+    version_check: Option<String>,
+    /// The device's extensions must be exactly those FILE lists, one a line (deqp-runner's
+    /// --extensions-check).
+    #[arg(long, value_name = "FILE")]
+    extensions_check: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -189,6 +208,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         suites: a.suite.clone(),
         no_builtin: a.no_builtin,
         blessing: a.update_references,
+        fraction: a.fraction.map(|n| (n as usize, a.fraction_start as usize)),
     };
     if a.update_references && a.suite.is_empty() {
         return Err(Error::input(
@@ -231,6 +251,18 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
             println!("{}", c.name);
         }
         return Ok(());
+    }
+    if a.renderer_check.is_some() || a.version_check.is_some() || a.extensions_check.is_some() {
+        let opts = gpu.options();
+        crate::backend::with_validation(|log| {
+            let ctx = crate::gpu::Context::new(opts.validate, &opts.device, log.clone())?;
+            crate::conform::deqp::check_driver(
+                &crate::conform::deqp::driver_info(&ctx),
+                a.renderer_check.as_deref(),
+                a.version_check.as_deref(),
+                a.extensions_check.as_deref(),
+            )
+        })?;
     }
     let opts = RunOptions {
         selection,

@@ -104,7 +104,8 @@ pub struct DeqpArgs {
         value_name = "enable|disable"
     )]
     shadercache: OnOff,
-    /// The pipeline cache file (deqp-runner gives one per thread); default: litmus's own cache.
+    /// The pipeline cache file (deqp-runner gives one per thread; the device's key is appended,
+    /// as a suite gives every device the same name); default: litmus's own cache.
     #[arg(long = "deqp-shadercache-filename", value_name = "FILE")]
     shadercache_filename: Option<PathBuf>,
     /// Start from an empty cache file.
@@ -146,6 +147,24 @@ pub struct DeqpArgs {
     reference_device: Option<String>,
 }
 
+/// `--deqp-shadercache-truncate=enable`: the cache files made from FILE (one per device) go.
+fn truncate_caches(file: &std::path::Path) {
+    let (Some(dir), Some(name)) = (file.parent(), file.file_name()) else {
+        return;
+    };
+    let dir = if dir.as_os_str().is_empty() {
+        std::path::Path::new(".")
+    } else {
+        dir
+    };
+    let prefix = format!("{}.", name.to_string_lossy());
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        if e.file_name().to_string_lossy().starts_with(&prefix) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 pub fn run(a: &DeqpArgs, gpu: &GpuArgs) -> Result<()> {
     if a.surface_width.is_some() || a.surface_height.is_some() {
         eprintln!(
@@ -165,7 +184,7 @@ pub fn run(a: &DeqpArgs, gpu: &GpuArgs) -> Result<()> {
         (OnOff::Disable, _) => None,
         (OnOff::Enable, Some(f)) => {
             if a.shadercache_truncate == OnOff::Enable {
-                let _ = std::fs::remove_file(f);
+                truncate_caches(f);
             }
             Some(CacheAt::File(f.clone()))
         }

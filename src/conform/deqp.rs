@@ -358,30 +358,92 @@ fn one_line(s: &str) -> String {
     s.replace(['\n', '\r'], " ")
 }
 
+/// What deqp-runner's driver guard asks of a device: its name, the API and driver versions,
+/// the device extensions (sorted).
+pub struct DriverInfo {
+    pub renderer: String,
+    pub version: String,
+    pub extensions: Vec<String>,
+}
+
+pub fn driver_info(ctx: &crate::gpu::Context) -> DriverInfo {
+    let r = &ctx.report;
+    let exts = unsafe {
+        ctx.instance
+            .raw
+            .enumerate_device_extension_properties(ctx.physical)
+    }
+    .unwrap_or_default();
+    let mut extensions: Vec<String> = exts
+        .iter()
+        .filter_map(|e| e.extension_name_as_c_str().ok())
+        .map(|n| n.to_string_lossy().into_owned())
+        .collect();
+    extensions.sort();
+    DriverInfo {
+        renderer: r.name.clone(),
+        version: format!("Vulkan {} {}", r.api_version, r.driver),
+        extensions,
+    }
+}
+
+/// The checks deqp-runner makes before a run (`--renderer-check`, `--version-check`,
+/// `--extensions-check`), made by litmus on the device it opened; each result is printed as
+/// deqp-runner prints it.
+pub fn check_driver(
+    info: &DriverInfo,
+    renderer: Option<&str>,
+    version: Option<&str>,
+    extensions: Option<&Path>,
+) -> Result<()> {
+    println!("renderer: {}", info.renderer);
+    println!("version: {}", info.version);
+    for (option, regex, text) in [
+        ("--renderer-check", renderer, &info.renderer),
+        ("--version-check", version, &info.version),
+    ] {
+        let Some(regex) = regex else { continue };
+        let re = regex::Regex::new(regex).map_err(|e| {
+            Error::input(format!("{option} {regex}: not a regular expression: {e}"))
+        })?;
+        if !re.is_match(text) {
+            return Err(Error::runtime(format!(
+                "{option} {regex}: the device says `{text}`, which does not match: this run is not for this driver"
+            )));
+        }
+    }
+    if let Some(file) = extensions {
+        let text =
+            crate::files::read_option_text("--extensions-check", file, crate::files::Kind::List)?;
+        let want: std::collections::BTreeSet<&str> = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        let have: std::collections::BTreeSet<&str> =
+            info.extensions.iter().map(String::as_str).collect();
+        let missing: Vec<&&str> = want.difference(&have).collect();
+        let unexpected: Vec<&&str> = have.difference(&want).collect();
+        if !missing.is_empty() || !unexpected.is_empty() {
+            return Err(Error::runtime(format!(
+                "--extensions-check {}: the device's extensions differ: missing {missing:?}, unexpected {unexpected:?}",
+                file.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// The info cases' texts: the device, the driver and API versions, the device extensions.
 fn info_texts(w: &Worker, what: &str) -> Vec<String> {
     let Some(ctx) = w.session().context() else {
         return Vec::new();
     };
-    let r = &ctx.report;
+    let info = driver_info(ctx);
     match what {
-        "renderer" => vec![r.name.clone()],
-        "version" => vec![format!("Vulkan {} {}", r.api_version, r.driver)],
-        _ => {
-            let exts = unsafe {
-                ctx.instance
-                    .raw
-                    .enumerate_device_extension_properties(ctx.physical)
-            }
-            .unwrap_or_default();
-            let mut names: Vec<String> = exts
-                .iter()
-                .filter_map(|e| e.extension_name_as_c_str().ok())
-                .map(|n| n.to_string_lossy().into_owned())
-                .collect();
-            names.sort();
-            names
-        }
+        "renderer" => vec![info.renderer],
+        "version" => vec![info.version],
+        _ => info.extensions,
     }
 }
 

@@ -24,6 +24,9 @@ pub struct Selection {
     /// `--update-references`: the suites' reference images may be missing (they are about to
     /// be written).
     pub blessing: bool,
+    /// `--fraction N` and `--fraction-start K` (deqp-runner's): every N-th case from the K-th
+    /// (1-based) of the selection, before sharding.
+    pub fraction: Option<(usize, usize)>,
 }
 
 impl Selection {
@@ -77,6 +80,10 @@ pub fn select(sel: &Selection, shard: Option<(usize, usize)>) -> Result<(Vec<Cas
             !skip
         })
         .collect();
+    let picked: Vec<Case> = match sel.fraction {
+        None => picked,
+        Some((n, start)) => picked.into_iter().skip(start - 1).step_by(n).collect(),
+    };
     let picked = match shard {
         None => picked,
         Some((k, n)) => picked

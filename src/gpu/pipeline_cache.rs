@@ -42,7 +42,8 @@ pub fn default_dir() -> Option<PathBuf> {
 }
 
 /// Where a cache lives: a folder (the file in it named by the device and driver build), or a
-/// file named outright (`litmus deqp --deqp-shadercache-filename`, one per deqp-runner thread).
+/// file named by its caller (`litmus deqp --deqp-shadercache-filename`: deqp-runner gives one
+/// per thread, the same to every device of a suite, so the device's key is appended to it).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum CacheAt {
     Dir(PathBuf),
@@ -54,7 +55,14 @@ impl CacheAt {
     pub fn file(&self, report: &DeviceReport) -> PathBuf {
         match self {
             CacheAt::Dir(d) => file_for(d, report),
-            CacheAt::File(f) => f.clone(),
+            CacheAt::File(f) => {
+                let key = file_for(Path::new(""), report);
+                let key = key.to_string_lossy();
+                let key = key
+                    .trim_start_matches("pipelines-")
+                    .trim_end_matches(".bin");
+                PathBuf::from(format!("{}.{key}", f.display()))
+            }
         }
     }
 }
