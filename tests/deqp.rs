@@ -288,8 +288,7 @@ fn run_deqp_runner(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
 fn summary(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout)
         .lines()
-        .filter(|l| l.starts_with("Pass: "))
-        .last()
+        .rfind(|l| l.starts_with("Pass: "))
         .unwrap_or("")
         .to_string()
 }
