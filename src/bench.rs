@@ -205,6 +205,7 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
             capture_frame: None,
             gpu: opts.clone(),
             pipelined,
+            video: None,
         };
         let r = crate::dump::dump(scene, &anim, &o);
         let _ = std::fs::remove_dir_all(&out);

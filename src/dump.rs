@@ -12,6 +12,7 @@
 
 mod fingerprint;
 mod merge;
+pub mod video;
 
 pub use merge::merge;
 
@@ -75,10 +76,14 @@ pub struct DumpOptions {
     pub gpu: GpuOptions,
     /// Overlap rendering, readback and encoding (false: the serial loop, for comparison).
     pub pipelined: bool,
+    /// `--video FILE`: the frames also as a video, at this rate.
+    pub video: Option<(PathBuf, f64)>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct DumpReport {
+    /// The video written, if `--video` asked for one.
+    pub video: Option<PathBuf>,
     pub rendered: u64,
     pub skipped: u64,
     pub seconds: f64,
@@ -351,6 +356,21 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     let skipped = (selected.len() - todo.len()) as u64;
     note_size(scene, opts, todo.len() as u64);
     let base = crate::scene::prepare(scene)?;
+    // The video is written as the frames render; a resumed dump, whose first frames are on
+    // disk already, makes it from the folder at the end.
+    let mut feed = match &opts.video {
+        Some((path, fps)) if skipped == 0 => Some(video::Feed::start(video::Video::create(
+            video::VideoDesc {
+                path: path.clone(),
+                format: video::VideoFormat::of("--video", path)?,
+                width: scene.image.width,
+                height: scene.image.height,
+                fps: *fps,
+                frames: n,
+            },
+        )?)),
+        _ => None,
+    };
     let frames = Frames {
         scene,
         anim,
@@ -376,6 +396,7 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
             frames: n,
             format: opts.format,
             unsynced: 0,
+            video: feed.as_mut(),
         };
         let work = Work {
             frames: &frames,
@@ -402,7 +423,15 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
     }
     write_atomic(&manifest_path, text.as_bytes())?;
     write_sums(out, &header, &done)?;
+    let video = match (feed, &opts.video) {
+        (Some(f), _) => Some(f.finish()?),
+        (None, Some((path, fps))) => {
+            Some(video::from_folder(out, path, Some(*fps), opts.progress)?.0)
+        }
+        (None, None) => None,
+    };
     Ok(DumpReport {
+        video,
         rendered: todo.len() as u64,
         skipped,
         seconds: start.elapsed().as_secs_f64(),
@@ -414,20 +443,31 @@ pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpR
 /// Before a large dump, say how much it may write: its frames' uncompressed sizes, an upper
 /// bound (PNG compresses; EXR is stored so), from 512 MiB on.
 fn note_size(scene: &Scene, opts: &DumpOptions, frames: u64) {
-    let bytes = size_bound(
-        (scene.image.width, scene.image.height),
-        opts.format,
-        opts.depth,
-        frames,
-    );
+    let size = (scene.image.width, scene.image.height);
+    let mut bytes = size_bound(size, opts.format, opts.depth, frames);
+    // A lossless video holds the frames again (MP4, WebM and GIF much less).
+    let lossless = opts.video.as_ref().is_some_and(|(p, _)| {
+        matches!(
+            video::VideoFormat::of("--video", p),
+            Ok(video::VideoFormat::Mkv | video::VideoFormat::Apng)
+        )
+    });
+    if lossless {
+        bytes += size_bound(size, Format::Png, false, opts.frames);
+    }
     if bytes >= 512 << 20 && opts.progress != Progress::Quiet {
         eprintln!(
-            "litmus: note: this dump writes up to {} ({frames} frames of {}x{} {}{}, uncompressed)",
+            "litmus: note: this dump writes up to {} ({frames} frames of {}x{} {}{}{}, uncompressed)",
             crate::render::gib(bytes),
             scene.image.width,
             scene.image.height,
             opts.format.ext().to_uppercase(),
-            if opts.depth { " with depth" } else { "" }
+            if opts.depth { " with depth" } else { "" },
+            if lossless {
+                " and the lossless video"
+            } else {
+                ""
+            }
         );
     }
 }
@@ -491,6 +531,26 @@ fn check_options(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<
                 _ => String::new(),
             }
         )));
+    }
+    if let Some((path, fps)) = &opts.video {
+        let format = video::VideoFormat::of("--video", path)?;
+        if opts.range.is_some() || opts.shard.is_some() {
+            return Err(Error::input(format!(
+                "--video {}: a part of a dump (--range, --shard) writes no video; make it from the merged folder: litmus dump merge OUT PARTS --video {}",
+                path.display(),
+                path.display()
+            )));
+        }
+        if opts.format == Format::Exr {
+            return Err(Error::input(format!(
+                "--video {}: the video is of the 8-bit frames; give --format png",
+                path.display()
+            )));
+        }
+        video::check_fps(*fps)?;
+        video::check_target(path)?;
+        // Before anything renders: a missing ffmpeg is found now, not after the frames.
+        video::require(format, path)?;
     }
     for (i, _) in &anim.light_orbits {
         animate::check_light_orbit(scene, *i)?;
@@ -752,6 +812,8 @@ struct Sink<'a> {
     format: Format,
     /// Rows appended since the journal was last synced.
     unsynced: u32,
+    /// The video being written as the frames render, in order.
+    video: Option<&'a mut video::Feed>,
 }
 
 /// Frames between syncs of the journal (see `Sink::checkpoint`).
@@ -759,6 +821,9 @@ const CHECKPOINT: u32 = 32;
 
 impl Sink<'_> {
     fn push(&mut self, job: Job, values: String) -> Result<()> {
+        if let Some(v) = self.video.as_mut() {
+            v.send(job.image.pixels.clone())?;
+        }
         match &self.tx {
             Some(tx) => {
                 tx.send((job, values))

@@ -188,6 +188,34 @@ pub fn sheets() -> Vec<Sheet> {
     out
 }
 
+/// The shininess sweep as a clip beside figure 3: S from 1 to 128 and back in geometric steps (the
+/// highlight shrinks by about the same amount each frame), one cell-sized APNG that loops.
+pub const CLIP_FILE: &str = "3-shininess-sweep.apng";
+pub const CLIP_FRAMES: u32 = 48;
+const CLIP_FPS: f64 = 16.0;
+
+/// The shininess of clip frame `f`: 1 at frame 0, 128 at the middle frame.
+pub fn clip_shininess(f: u32) -> f64 {
+    let half = CLIP_FRAMES / 2;
+    let step = if f <= half { f } else { CLIP_FRAMES - f };
+    128f64.powf(f64::from(step) / f64::from(half))
+}
+
+/// Clip frame `f`'s scene: figure 3's sphere and material at `clip_shininess(f)`.
+pub fn clip_scene(f: u32) -> String {
+    let material = format!(
+        "[material.m]\nambient = [0.1, 0.05, 0.05]\ndiffuse = [0.6, 0.1, 0.1]\nspecular = [1.0, 1.0, 1.0]\nshininess = {:.3}\n",
+        clip_shininess(f)
+    );
+    scene(
+        "shading = \"phong\"",
+        LIGHTS,
+        &material,
+        &sphere(48, 96),
+        CAMERA,
+    )
+}
+
 /// Draw `text` with the 8x8 font at `scale`, top-left at (x, y).
 pub fn draw_text(img: &mut Rgba8, x: u32, y: u32, text: &str, scale: u32, color: [u8; 4]) {
     let mut cx = x;
@@ -260,6 +288,11 @@ fn html(sheets: &[Sheet], backend: &str) -> String {
             "<figure><img src=\"{}\" alt=\"{}\"><figcaption><b>{}</b> {}</figcaption></figure>\n",
             sh.file, sh.title, sh.title, sh.caption
         );
+        if sh.file == "3-shininess.png" {
+            s += &format!(
+                "<figure><img src=\"{CLIP_FILE}\" alt=\"The shininess swept\"><figcaption><b>The shininess swept</b> S from 1 to 128 and back, {CLIP_FRAMES} frames in geometric steps (an animated PNG, lossless).</figcaption></figure>\n"
+            );
+        }
     }
     s += "</body></html>\n";
     s
@@ -287,7 +320,33 @@ pub fn make(out: &Path, backend: Backend, opts: &GpuOptions) -> Result<Vec<(Stri
             img.write_png(&out.join(sh.file))?;
             written.push((sh.file.to_string(), img.width, img.height));
         }
+        clip(session, &out.join(CLIP_FILE))?;
+        written.push((CLIP_FILE.to_string(), CELL_W, CELL_H));
         write_atomic(&out.join("index.html"), html(&sheets, &source).as_bytes())?;
         Ok(written)
     })
+}
+
+/// Render the shininess clip, each frame labeled with its S, into an APNG at `path` (written
+/// under a temporary name and renamed, as every video).
+fn clip(session: &mut backend::Session, path: &Path) -> Result<()> {
+    use crate::dump::video::{Video, VideoDesc, VideoFormat};
+    let mut video = Video::create(VideoDesc {
+        path: path.to_path_buf(),
+        format: VideoFormat::Apng,
+        width: CELL_W,
+        height: CELL_H,
+        fps: CLIP_FPS,
+        frames: u64::from(CLIP_FRAMES),
+    })?;
+    for f in 0..CLIP_FRAMES {
+        let text = clip_scene(f);
+        let s = scene::format::parse_str(&text, CLIP_FILE, ".".into())?;
+        let mut img = session.render(&scene::prepare(&s)?)?.image;
+        let label = format!("S = {:.1}", clip_shininess(f));
+        draw_text(&mut img, 6, 6, &label, 1, [235, 235, 235, 255]);
+        video.frame(&img.pixels)?;
+    }
+    video.finish()?;
+    Ok(())
 }

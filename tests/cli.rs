@@ -944,7 +944,8 @@ fn json_output_is_alone_on_stdout() {
     assert!(v["frames_per_second"].as_f64().unwrap() > 0.0);
     let o = litmus(&dir, &["gallery", "--out", "g", "--json"]);
     let v = parse(&o);
-    assert_eq!(v["sheets"].as_array().unwrap().len(), 7);
+    // The seven figures and the shininess clip.
+    assert_eq!(v["sheets"].as_array().unwrap().len(), 8);
     assert!(dir.join("g/index.html").is_file());
     assert!(stderr(&o).contains("index.html: open it in a browser"));
 }

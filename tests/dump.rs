@@ -336,6 +336,46 @@ fn sweep_endpoints_and_orbit_start_equal_single_renders() {
         std::fs::read(dir.join("orbit/frame_1.png")).unwrap()
             != std::fs::read(dir.join("plain.png")).unwrap()
     );
+    // --size and --shading as render has them: the first frame is that render.
+    let o = litmus(
+        &dir,
+        &[
+            "dump",
+            "s.toml",
+            "--frames",
+            "2",
+            "--orbit",
+            "90",
+            "--size",
+            "40x30",
+            "--shading",
+            "flat",
+            "--out",
+            "small",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let o = litmus(
+        &dir,
+        &[
+            "render",
+            "s.toml",
+            "--size",
+            "40x30",
+            "--shading",
+            "flat",
+            "-o",
+            "small.png",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let first = std::fs::read(dir.join("small/frame_0.png")).unwrap();
+    assert!(first == std::fs::read(dir.join("small.png")).unwrap());
+    assert_eq!(
+        &first[16..24],
+        &[0, 0, 0, 40, 0, 0, 0, 30],
+        "IHDR width, height"
+    );
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! Fault injection: every Vulkan creation and allocation site of every command that makes
-//! Vulkan objects (render, check, info, dump with depth in PNG and EXR, gallery, bench, a
+//! Vulkan objects (render, check, info, dump with depth in PNG and EXR and with a video, gallery, bench, a
 //! conformance worker) is made to fail in turn (LITMUS_FAULT_AT=N). Each failure must be one clear error
 //! line and nothing else on stderr: no validation message, no leak (litmus's own check of live
 //! objects and of the allocator's live allocations at device teardown, or gpu-allocator's
@@ -250,6 +250,25 @@ fn dump_sites(s: Sweep) {
         exr, png,
         "the EXR dump creates the same objects (float formats)"
     );
+    // A video beside the frames: a dump that fails leaves neither the video nor its temporary
+    // file (the encoder is told a video is complete, never assumes it).
+    let video = sweep(
+        "dump-video",
+        &[
+            "dump",
+            "--frames",
+            "2",
+            "--depth",
+            "--out",
+            "frames",
+            "--force",
+            "--video",
+            "clip.apng",
+        ],
+        Some("clip.apng"),
+        s,
+    );
+    assert_eq!(video, png, "the video makes no Vulkan objects");
 }
 
 #[test]
@@ -264,18 +283,22 @@ fn every_site_of_a_dump_with_depth_fails_cleanly() {
 }
 
 fn gallery_sites(s: Sweep) {
-    // About 750 sites: every one through the first cells and the first scene reloads, then
-    // every 31st (the same creation sites again, one scene later each time).
-    let every = (1..=90).chain((91..2000).step_by(31));
+    // 3,115 sites: about 750 for the sheets' cells, then the shininess clip's 48 renders and
+    // its APNG. Every one through the first cells and the first scene reloads, every 31st
+    // through the sheets (the same creation sites again, one scene later each time), every
+    // 97th through the clip.
+    let every = (1..=90)
+        .chain((91..1000).step_by(31))
+        .chain((1000..8000).step_by(97));
     let n = sweep_sites(
         "gallery",
         &["gallery", "--out", "g"],
         Some("g/index.html"),
         s,
         every,
-        2000,
+        8000,
     );
-    assert!(n > 600, "{n} sites in the gallery");
+    assert!(n > 3000, "{n} sites in the gallery");
 }
 
 #[test]

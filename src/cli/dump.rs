@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use glam::Vec3;
 
-use super::{Backend, load_scene};
+use super::{Backend, ShadingArg, parse_size, scene_with_overrides};
 use crate::backend::GpuOptions;
 use crate::dump::{self, DumpOptions, Progress};
 use crate::error::{Error, Result};
@@ -32,13 +32,21 @@ Examples:
   litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --sweep light.1.cutoff=5:60 --out sweep
   litmus dump scene.toml --frames 10000 --shard 2/8 --out part2      (frames 1, 9, 17, ...)
   litmus dump scene.toml --frames 10000 --shard auto --out parts/$SLURM_ARRAY_TASK_ID   (a job array)
-  litmus dump merge all parts                                        (the parts as one dump)"
+  litmus dump merge all parts                                        (the parts as one dump)
+  litmus dump examples/default.toml --frames 120 --orbit 360 --out orbit --video orbit.mp4
+  litmus dump video orbit -o orbit.apng --fps 24                     (a video of a finished dump)"
 )]
 pub struct DumpArgs {
     #[command(subcommand)]
     merge: Option<MergeCommand>,
     /// Scene file (TOML). Default: the built-in scene.
     scene: Option<PathBuf>,
+    /// Override lighting.shading for every frame.
+    #[arg(long, value_enum, value_name = "MODE")]
+    shading: Option<ShadingArg>,
+    /// Override the image size, e.g. 320x240 (a small orbit for a README, a big one to print).
+    #[arg(long, value_parser = parse_size, value_name = "WxH")]
+    size: Option<(u32, u32)>,
     /// Number of frames in the whole sequence. Default: the scene's animation.frames.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     frames: Option<u64>,
@@ -109,6 +117,15 @@ pub struct DumpArgs {
     /// time, frames/s; with --stats the counters); the progress bar stays on stderr.
     #[arg(long)]
     json: bool,
+    /// Also write the frames as a video, while they render: .mkv (FFV1, lossless), .mp4 (H.264,
+    /// plays in a browser), .webm (VP9) through ffmpeg; .apng (lossless) and .gif by litmus.
+    /// Written under a temporary name and renamed when complete; a --resume'd dump writes it
+    /// from the folder's frames at the end.
+    #[arg(long, value_name = "FILE")]
+    video: Option<PathBuf>,
+    /// The video's frames per second (default: the scene's animation.fps, else 30).
+    #[arg(long, value_name = "N")]
+    fps: Option<f64>,
 }
 
 fn parse_range(s: &str) -> std::result::Result<(u64, u64), String> {
@@ -163,18 +180,79 @@ enum MergeCommand {
         /// Print the result as JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// Also make a video of the merged frames (as `litmus dump video OUT -o FILE`).
+        #[arg(long, value_name = "FILE")]
+        video: Option<PathBuf>,
+        /// The video's frames per second. Default: the scene's animation.fps (dump.json
+        /// records it), else 30.
+        #[arg(long, value_name = "N")]
+        fps: Option<f64>,
+    },
+    /// A video of a finished or merged dump folder, its frames checked against SHA256SUMS
+    /// first: .mkv (FFV1, lossless), .mp4 (H.264), .webm (VP9) through ffmpeg, .apng (lossless)
+    /// and .gif by litmus itself.
+    Video {
+        /// The dump folder.
+        dir: PathBuf,
+        /// The video file; its extension picks the format.
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+        /// Frames per second. Default: the scene's animation.fps (dump.json records it), else
+        /// 30.
+        #[arg(long, value_name = "N")]
+        fps: Option<f64>,
+        /// No progress bar and no summary line.
+        #[arg(long)]
+        quiet: bool,
     },
 }
 
 pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
-    if let Some(MergeCommand::Merge { out, dirs, json }) = &a.merge {
-        return merge(out, dirs, *json);
+    match &a.merge {
+        Some(MergeCommand::Merge {
+            out,
+            dirs,
+            json,
+            video,
+            fps,
+        }) => {
+            if let Some(v) = video {
+                dump::video::VideoFormat::of("--video", v)?;
+                dump::video::check_target(v)?;
+            }
+            merge(out, dirs, *json)?;
+            if let Some(v) = video {
+                let (path, n, fps) = dump::video::from_folder(out, v, *fps, Progress::Auto)?;
+                if !*json {
+                    println!("{}: {n} frames at {fps} frames/s", path.display());
+                }
+            }
+            return Ok(());
+        }
+        Some(MergeCommand::Video {
+            dir,
+            output,
+            fps,
+            quiet,
+        }) => {
+            let progress = if *quiet {
+                Progress::Quiet
+            } else {
+                Progress::Auto
+            };
+            let (path, n, fps) = dump::video::from_folder(dir, output, *fps, progress)?;
+            if !quiet {
+                println!("{}: {n} frames at {fps} frames/s", path.display());
+            }
+            return Ok(());
+        }
+        None => {}
     }
     let out = a
         .out
         .clone()
         .expect("clap requires --out without a subcommand");
-    let scene = load_scene(a.scene.as_ref())?;
+    let scene = scene_with_overrides(a.scene.as_ref(), a.shading, a.size, None)?;
     let mut anim = scene.animation.clone();
     anim.sweeps.extend(a.sweep.iter().cloned());
     anim.looped = match a.looped {
@@ -232,6 +310,13 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
             ..gpu.clone()
         },
         pipelined: true,
+        video: a.video.clone().map(|v| {
+            let fps = a
+                .fps
+                .or(scene.animation.fps.map(f64::from))
+                .unwrap_or(dump::video::DEFAULT_FPS);
+            (v, fps)
+        }),
     };
     let report = dump::dump(&scene, &anim, &opts)?;
     print_report(a, &scene, &out, &opts, &report);
@@ -272,6 +357,7 @@ fn print_report(
             "seconds": report.seconds,
             "frames_per_second": report.fps(),
             "capture": opts.gpu.capture.as_ref().map(|c| c.display().to_string()),
+            "video": report.video.as_ref().map(|v| v.display().to_string()),
             "pipeline_statistics": if a.stats { serde_json::json!(report.gpu_stats) } else { serde_json::Value::Null },
             "counters": if a.stats { serde_json::json!(report.cpu_stats) } else { serde_json::Value::Null },
         });
@@ -294,6 +380,9 @@ fn print_report(
             "capture: {} (open it with qrenderdoc; docs/study.md)",
             c.display()
         );
+    }
+    if let (false, Some(v)) = (a.quiet, &report.video) {
+        println!("video: {}", v.display());
     }
     if !a.quiet {
         println!(

@@ -20,12 +20,11 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
         let devices = describe_devices(&instance)?;
         Ok(devices.into_iter().map(|(_, r)| r).collect::<Vec<_>>())
     })?;
+    let ffmpeg = crate::dump::video::ffmpeg_version();
     if args.json {
         let list: Vec<_> = reports.iter().map(to_json).collect();
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&serde_json::json!({ "devices": list })).expect("JSON")
-        );
+        let v = serde_json::json!({ "devices": list, "ffmpeg": ffmpeg });
+        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
         return Ok(());
     }
     if reports.is_empty() {
@@ -37,6 +36,12 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
         .map(|r| r.index);
     for r in &reports {
         print_device(r, Some(r.index) == first_suitable);
+    }
+    match ffmpeg {
+        Some(v) => println!("ffmpeg: {v} (dump --video .mkv, .mp4, .webm)"),
+        None => println!(
+            "ffmpeg: not found (dump --video .mkv, .mp4 and .webm need it: apt-get install ffmpeg; .apng and .gif do not)"
+        ),
     }
     Ok(())
 }

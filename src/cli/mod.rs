@@ -397,7 +397,7 @@ fn gallery(a: &GalleryArgs, opts: &GpuOptions) -> Result<()> {
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
-enum ShadingArg {
+pub(super) enum ShadingArg {
     /// One color per triangle, lit at its first vertex with the face normal.
     Flat,
     /// Lit per vertex, colors interpolated.
@@ -419,7 +419,7 @@ impl From<ShadingArg> for Shading {
     }
 }
 
-fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
+pub(super) fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     let bad = || format!("expected WIDTHxHEIGHT such as 640x480, found `{s}`");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     let w: u32 = w.trim().parse().map_err(|_| bad())?;
@@ -668,7 +668,7 @@ pub(crate) fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
 }
 
 /// Load a scene (or the built-in one) and apply the command line's overrides.
-fn scene_with_overrides(
+pub(super) fn scene_with_overrides(
     path: Option<&PathBuf>,
     shading: Option<ShadingArg>,
     size: Option<(u32, u32)>,

@@ -27,6 +27,10 @@ pub struct Fingerprint {
     pub animation: String,
     pub options: String,
     pub device: String,
+    /// The animation's frames per second (`animation.fps`), if the scene gives one: the rate
+    /// `litmus dump video` uses without `--fps`. Part of the scene's hash already.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fps: Option<String>,
 }
 
 fn hex(bytes: &[u8]) -> String {
@@ -73,6 +77,7 @@ impl Fingerprint {
                 opts.backend
             ),
             device,
+            fps: anim.fps.map(|f| f.to_string()),
         }
     }
 

@@ -27,6 +27,9 @@ pub struct Sweep {
 pub struct Animation {
     /// Frames when the command line does not say.
     pub frames: Option<u32>,
+    /// Frames per second of its playback: a dump's video (`--fps` overrides), the viewer's
+    /// Space. None: 30.
+    pub fps: Option<f32>,
     pub camera_orbit: Option<Orbit>,
     /// (light index, orbit)
     pub light_orbits: Vec<(usize, Orbit)>,

@@ -46,6 +46,7 @@ struct FileScene {
 #[serde(deny_unknown_fields)]
 struct FileAnimation {
     frames: S<i64>,
+    fps: S<f64>,
     camera_orbit: S<f64>,
     camera_orbit_axis: S<Vec<f64>>,
     light_orbit: Option<Vec<Spanned<FileLightOrbit>>>,
@@ -773,6 +774,9 @@ impl Cx<'_> {
         let mut anim = Animation::default();
         if a.frames.is_some() {
             anim.frames = Some(self.int(&a.frames, "animation.frames", 1, 1, MAX_FRAMES)?);
+        }
+        if a.fps.is_some() {
+            anim.fps = Some(self.ranged(&a.fps, "animation.fps", 30.0, limits::FPS)?);
         }
         if a.camera_orbit.is_some() || a.camera_orbit_axis.is_some() {
             anim.camera_orbit = Some(Orbit {

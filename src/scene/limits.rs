@@ -19,6 +19,11 @@ impl Limit {
 /// Lights a scene may have: the size of the shaders' light array (src/interface.rs).
 pub const MAX_LIGHTS: usize = crate::interface::MAX_LIGHTS;
 
+/// An animation's rate (frames per second): its videos' and the viewer's playback.
+pub const FPS: Limit = Limit {
+    ok: |x| x > 0.0 && x <= 1000.0,
+    expected: "frames per second in (0, 1000]",
+};
 /// A color component.
 pub const COLOR: Limit = Limit {
     ok: |x| (0.0..=1.0).contains(&x),

@@ -26,7 +26,8 @@ use crate::scene::{self, Prepared, Scene, Shading, Term};
 /// is often a write, a rename and a chmod within a few milliseconds.
 const DEBOUNCE: Duration = Duration::from_millis(15);
 
-/// Animation frames per second when playing (a scene's animation is its frame count long).
+/// Animation frames per second when playing, unless the scene's `animation.fps` says (a
+/// scene's animation is its frame count long).
 const ANIMATION_FPS: f32 = 30.0;
 
 pub enum UserEvent {
@@ -602,7 +603,8 @@ impl App {
         let now = Instant::now();
         let dt = now.duration_since(self.clock).as_secs_f32();
         self.clock = now;
-        self.t = (self.t + dt * ANIMATION_FPS / frames as f32).fract();
+        let fps = self.base.animation.fps.unwrap_or(ANIMATION_FPS);
+        self.t = (self.t + dt * fps / frames as f32).fract();
         true
     }
 }

@@ -253,3 +253,27 @@ pub fn run_measured(cmd: &mut std::process::Command, stdin: Stdio) -> Measured {
         max_rss_kib: usage.ru_maxrss,
     }
 }
+
+/// An APNG's frames, read with the png crate.
+pub fn apng_frames(path: &std::path::Path) -> Vec<Rgba8> {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut reader = png::Decoder::new(file).read_info().unwrap();
+    let n = reader
+        .info()
+        .animation_control()
+        .expect("an APNG")
+        .num_frames;
+    let (w, h) = (reader.info().width, reader.info().height);
+    let mut out = Vec::new();
+    for _ in 0..n {
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width, info.height), (w, h), "whole frames");
+        out.push(Rgba8 {
+            width: w,
+            height: h,
+            pixels: buf[..info.buffer_size()].to_vec(),
+        });
+    }
+    out
+}
