@@ -7,34 +7,8 @@ use crate::pixels::Rgba8;
 /// Thresholds (in 8-bit levels) the pixel counts are reported for.
 pub const THRESHOLDS: [u8; 4] = [0, 1, 2, 8];
 
-/// How an image is judged against its reference (a conformance case's compare, a user case's
-/// `[expect]`): VK-GL-CTS's compare methods.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
-    /// Every channel of every pixel identical.
-    Exact,
-    /// Coverage identical and every channel within the threshold (8-bit levels).
-    Threshold(u8),
-    /// A pixel passes if a pixel of the other image within `radius` (Chebyshev distance) matches
-    /// it within `threshold` on every channel, both ways (CTS's
-    /// intThresholdPositionDeviationCompare).
-    PositionDeviation { threshold: u8, radius: u32 },
-    /// The same pixels covered; colors not compared.
-    Coverage,
-}
-
-impl Method {
-    pub fn describe(self) -> String {
-        match self {
-            Method::Exact => "exact".into(),
-            Method::Threshold(t) => format!("threshold {t}"),
-            Method::PositionDeviation { threshold, radius } => {
-                format!("threshold {threshold} within {radius} px")
-            }
-            Method::Coverage => "coverage".into(),
-        }
-    }
-}
+/// How an image is judged (defined with the `[expect]` table that names it).
+pub use crate::scene::expect::Method;
 
 /// Which pixels a primitive covered, per image.
 pub enum Coverage<'a> {
@@ -46,10 +20,14 @@ pub enum Coverage<'a> {
     Masks(&'a [bool], &'a [bool]),
 }
 
+/// What a compare of two images found: the figures `litmus compare` prints.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Metrics {
+    /// The images' width.
     pub width: u32,
+    /// The images' height.
     pub height: u32,
+    /// width * height.
     pub pixels: u64,
     /// Largest difference of any channel of any pixel.
     pub max_diff: u8,
@@ -59,7 +37,9 @@ pub struct Metrics {
     pub over: Vec<(u8, u64)>,
     /// Over the RGB channels; infinite for identical images.
     pub psnr_db: f64,
+    /// Pixels the first image covered (not the background's color).
     pub covered_a: u64,
+    /// Pixels the second image covered.
     pub covered_b: u64,
     /// Pixels covered in one image and background in the other.
     pub coverage_mismatches: u64,
@@ -80,6 +60,7 @@ impl Metrics {
             .map_or(0, |(_, n)| *n)
     }
 
+    /// `n` as a percentage of the pixels.
     pub fn percent(&self, n: u64) -> f64 {
         100.0 * n as f64 / self.pixels.max(1) as f64
     }
@@ -98,6 +79,7 @@ impl Metrics {
         self.coverage_mismatches == 0 && self.max_diff <= tolerance
     }
 
+    /// The figures as `litmus compare` prints them, several lines.
     pub fn report(&self) -> String {
         let mut s = format!(
             "{}x{} pixels: max channel difference {}, mean {:.4}\n",

@@ -2,8 +2,10 @@
 
 use ash::vk;
 
+/// litmus's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// What went wrong, said so that a person can act on it.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// The user's input is wrong: the message names the file, line or key and what was expected.
@@ -14,19 +16,26 @@ pub enum Error {
     Runtime(String),
     /// A Vulkan call failed; `what` names the call and the object it was for.
     #[error("Vulkan: {what} failed: {result}")]
-    Vulkan { what: String, result: vk::Result },
+    Vulkan {
+        /// The call and the object, e.g. `vkCreateImage (slot0 color target)`.
+        what: String,
+        /// What the call returned.
+        result: vk::Result,
+    },
 }
 
 impl Error {
+    /// An [`Error::Input`].
     pub fn input(msg: impl Into<String>) -> Error {
         Error::Input(msg.into())
     }
 
+    /// An [`Error::Runtime`].
     pub fn runtime(msg: impl Into<String>) -> Error {
         Error::Runtime(msg.into())
     }
 
-    /// The same error said about `subject` ("s.toml:5:8: object[2].mesh: ./x.obj: cannot ..."):
+    /// The same error said about `subject` (`s.toml:5:8: object[2].mesh: ./x.obj: cannot ...`):
     /// the place an input error came from, prefixed where the error is found later than read.
     pub fn within(self, subject: &str) -> Error {
         match self {

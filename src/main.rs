@@ -1,7 +1,11 @@
+//! `litmus`, the command line: a thin layer over the library (parsing, printing, exit codes).
+
+mod cli;
+
 fn main() {
     keep_freed_memory();
     quiet_on_a_closed_pipe();
-    std::process::exit(litmus::cli::main());
+    std::process::exit(cli::main());
 }
 
 /// `litmus conform --list | head`: stdout closed early is the reader's choice, not a failure to

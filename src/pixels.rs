@@ -48,15 +48,20 @@ mod unorm_tests {
     }
 }
 
+/// An RGBA image, 8 bits a channel, rows top to bottom: what a render returns, and what the
+/// PNG files litmus writes hold.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Rgba8 {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
     /// width * height * 4 bytes, rows top to bottom.
     pub pixels: Vec<u8>,
 }
 
 impl Rgba8 {
+    /// An image of transparent black.
     pub fn new(width: u32, height: u32) -> Rgba8 {
         Rgba8 {
             width,
@@ -65,16 +70,19 @@ impl Rgba8 {
         }
     }
 
+    /// The pixel at column x, row y (from the top).
     pub fn get(&self, x: u32, y: u32) -> [u8; 4] {
         let i = (y as usize * self.width as usize + x as usize) * 4;
         self.pixels[i..i + 4].try_into().expect("4 bytes")
     }
 
+    /// Set the pixel at column x, row y.
     pub fn put(&mut self, x: u32, y: u32, c: [u8; 4]) {
         let i = (y as usize * self.width as usize + x as usize) * 4;
         self.pixels[i..i + 4].copy_from_slice(&c);
     }
 
+    /// The image as a PNG file's bytes (the settings `litmus render` writes with).
     pub fn encode_png(&self) -> Result<Vec<u8>> {
         encode_png(
             &self.pixels,

@@ -80,3 +80,12 @@ impl Drop for Bar {
         self.finish();
     }
 }
+
+/// "1 object", "5 objects": a count in a message.
+pub fn count(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
+}

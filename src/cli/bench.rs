@@ -1,11 +1,11 @@
-//! `litmus bench`: prints the figures `crate::bench` measures, as a table or JSON.
+//! `litmus bench`: prints the figures `litmus::bench` measures, as a table or JSON.
 
 use clap::Args;
 
 use super::ShadingArg;
-use crate::backend::GpuOptions;
-use crate::bench::{self, bench_scene};
-use crate::error::Result;
+use litmus::backend::GpuOptions;
+use litmus::bench::{self, bench_scene};
+use litmus::error::Result;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
@@ -35,7 +35,7 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
         eprintln!("litmus: note: validation is on; timings include the layer's overhead");
     }
     let mut scene = match &args.scene {
-        Some(p) => crate::scene::format::load(p)?,
+        Some(p) => litmus::scene::format::load(p)?,
         None => bench_scene(1024, 1024),
     };
     if let Some((w, h)) = args.size {
@@ -85,7 +85,7 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
 }
 
 /// `bench --dump FRAMES`: the dump benchmark, as a table or JSON.
-fn dump(scene: &crate::scene::Scene, frames: u64, json: bool, opts: &GpuOptions) -> Result<()> {
+fn dump(scene: &litmus::scene::Scene, frames: u64, json: bool, opts: &GpuOptions) -> Result<()> {
     let b = bench::dump(scene, frames, opts)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&b).expect("JSON"));

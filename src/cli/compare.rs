@@ -5,13 +5,13 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{ShadingArg, check_output_path, scene_with_overrides};
-use crate::backend::Backend;
-use crate::backend::GpuOptions;
-use crate::check::check;
-use crate::compare::{self, Coverage, Metrics};
-use crate::error::{Error, Result};
-use crate::pixels::Rgba8;
-use crate::scene;
+use litmus::backend::Backend;
+use litmus::backend::GpuOptions;
+use litmus::check::check;
+use litmus::compare::{self, Coverage, Metrics};
+use litmus::error::{Error, Result};
+use litmus::pixels::Rgba8;
+use litmus::scene;
 
 #[derive(Args, Debug)]
 pub struct CompareArgs {
@@ -61,7 +61,7 @@ pub struct CheckArgs {
     size: Option<(u32, u32)>,
     /// Compare one term of the lighting equation instead of the lit color (see `render --term`).
     #[arg(long, value_enum, value_name = "TERM")]
-    term: Option<crate::scene::Term>,
+    term: Option<litmus::scene::Term>,
     /// Also print both pipelines' counters side by side (pipeline statistics, lighting
     /// evaluations, time per pass).
     #[arg(long)]
@@ -70,7 +70,7 @@ pub struct CheckArgs {
     /// the bounds the Vulkan spec allows any conformant driver. Default `auto`: exact for a
     /// driver the model knows (lavapipe, SwiftShader), spec otherwise.
     #[arg(long, value_enum, default_value_t, value_name = "HOW")]
-    judge: crate::profile::Judge,
+    judge: litmus::profile::Judge,
 }
 
 fn parse_rgba8(s: &str) -> std::result::Result<[u8; 4], String> {
@@ -144,7 +144,7 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
     }
     let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size, args.term)?;
     // Both backends render: the CPU model's footprint is the larger.
-    crate::render::Footprint::frame(scene.image.width, scene.image.height, Backend::Cpu)
+    litmus::render::Footprint::frame(scene.image.width, scene.image.height, Backend::Cpu)
         .check(opts.max_memory)?;
     let prepared = scene::prepare(&scene)?;
     if let Some(b) = second {
@@ -165,7 +165,7 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
     let stats = args.stats.then(|| {
         serde_json::json!({
             "gpu": c.gpu_stats,
-            "gpu_lighting_evaluations": c.gpu_stats.as_ref().map(|s| crate::stats::gpu_lighting_evaluations(s, &scene)),
+            "gpu_lighting_evaluations": c.gpu_stats.as_ref().map(|s| litmus::stats::gpu_lighting_evaluations(s, &scene)),
             "cpu": c.cpu_stats,
         })
     });
@@ -186,7 +186,7 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
     if args.stats && !args.json {
         print!(
             "{}",
-            crate::stats::table(
+            litmus::stats::table(
                 &scene,
                 c.gpu_stats.as_ref().map(|s| (s, c.gpu_times)),
                 Some((&c.cpu_stats, c.cpu_ms))
@@ -246,7 +246,7 @@ fn run_differential(
             "--stats compares a device with the model; with two --device options there is no model",
         ));
     }
-    let d = crate::check::differential(prepared, a, b)?;
+    let d = litmus::check::differential(prepared, a, b)?;
     let coverage = Coverage::Alpha(d.sentinel);
     if let Some(p) = &args.diff {
         compare::heatmap(&d.b.image, &d.a.image, &coverage)?.write_png(p)?;

@@ -6,12 +6,12 @@ use std::time::Duration;
 use clap::{Args, Subcommand};
 
 use super::GpuArgs;
-use crate::backend::GpuOptions;
-use crate::conform::report::{counts, ok};
-use crate::conform::runner::{self, RunOptions};
-use crate::conform::selection::{Selection, select};
-use crate::conform::worker::{self, ImageMode};
-use crate::error::{Error, Result};
+use litmus::backend::GpuOptions;
+use litmus::conform::report::{counts, ok};
+use litmus::conform::runner::{self, RunOptions};
+use litmus::conform::selection::{Selection, select};
+use litmus::conform::worker::{self, ImageMode};
+use litmus::error::{Error, Result};
 
 #[derive(Args, Debug)]
 #[command(
@@ -42,7 +42,7 @@ pub struct ConformArgs {
     /// SwiftShader), `spec` within the bounds the Vulkan spec allows any conformant driver
     /// (docs/conformance.md). Default `auto`: exact for a known driver, spec otherwise.
     #[arg(long, value_enum, default_value_t, value_name = "HOW")]
-    judge: crate::profile::Judge,
+    judge: litmus::profile::Judge,
     /// Judge the device (`--device`) against another device's images instead of the CPU
     /// model's, within the spec's bounds: where two drivers differ beyond what the spec allows.
     #[arg(long, value_name = "NAME|INDEX")]
@@ -91,8 +91,8 @@ pub struct ConformArgs {
     /// Run the K-th of N deterministic slices of the (filtered) case list, e.g. 2/4. `auto`
     /// takes K and N from the job engine: GitLab `parallel:`, a Slurm job array, or a
     /// Kubernetes Indexed Job (`auto/N`, N = its completions). See docs/conformance.md.
-    #[arg(long, value_name = "K/N|auto", value_parser = crate::shard::parse)]
-    shard: Option<crate::shard::ShardArg>,
+    #[arg(long, value_name = "K/N|auto", value_parser = litmus::shard::parse)]
+    shard: Option<litmus::shard::ShardArg>,
     /// Expected failures, in deqp-runner's failures.csv format (`case,Status` per line).
     #[arg(long, value_name = "FILE")]
     baseline: Option<PathBuf>,
@@ -163,7 +163,7 @@ pub struct WorkerArgs {
     #[arg(long)]
     out: PathBuf,
     #[arg(long, value_enum, default_value_t)]
-    judge: crate::profile::Judge,
+    judge: litmus::profile::Judge,
     #[arg(long)]
     reference_device: Option<String>,
     #[arg(long, default_value = "failed")]
@@ -178,7 +178,7 @@ pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
     let images =
         ImageMode::parse(&a.images).ok_or_else(|| Error::input("--images: failed, all or none"))?;
     let reference = a.reference_device.as_deref().map(|d| GpuOptions {
-        device: crate::gpu::DeviceChoice::parse(d),
+        device: litmus::gpu::DeviceChoice::parse(d),
         ..opts.clone()
     });
     let desc = worker::WorkerDesc {
@@ -242,7 +242,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     }
     let shard = a
         .shard
-        .map(crate::shard::resolve)
+        .map(litmus::shard::resolve)
         .transpose()?
         .map(|(k, n)| (k as usize, n as usize));
     let (selected, _) = select(&selection, shard)?;
@@ -254,10 +254,10 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     }
     if a.renderer_check.is_some() || a.version_check.is_some() || a.extensions_check.is_some() {
         let opts = gpu.options();
-        crate::backend::with_validation(|log| {
-            let ctx = crate::gpu::Context::new(opts.validate, &opts.device, log.clone())?;
-            crate::conform::deqp::check_driver(
-                &crate::conform::deqp::driver_info(&ctx),
+        litmus::backend::with_validation(|log| {
+            let ctx = litmus::gpu::Context::new(opts.validate, &opts.device, log.clone())?;
+            litmus::conform::deqp::check_driver(
+                &litmus::conform::deqp::driver_info(&ctx),
                 a.renderer_check.as_deref(),
                 a.version_check.as_deref(),
                 a.extensions_check.as_deref(),
@@ -289,7 +289,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
 }
 
 fn diff(old: &std::path::Path, new: &std::path::Path, json: bool) -> Result<()> {
-    use crate::conform::diff::{self, Kind};
+    use litmus::conform::diff::{self, Kind};
     let moved = diff::diff(old, new)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&moved).expect("JSON"));
@@ -309,8 +309,8 @@ fn diff(old: &std::path::Path, new: &std::path::Path, json: bool) -> Result<()> 
 }
 
 fn finish(
-    rows: &[crate::conform::report::Row],
-    meta: &crate::conform::report::Meta,
+    rows: &[litmus::conform::report::Row],
+    meta: &litmus::conform::report::Meta,
     out: &std::path::Path,
 ) -> Result<()> {
     let c = counts(rows);

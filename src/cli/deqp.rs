@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 
 use super::GpuArgs;
-use crate::conform::deqp::{DeqpOptions, RunMode};
-use crate::error::{Error, Result};
-use crate::gpu::pipeline_cache::CacheAt;
+use litmus::conform::deqp::{DeqpOptions, RunMode};
+use litmus::error::{Error, Result};
+use litmus::gpu::pipeline_cache::CacheAt;
 
 /// The `--deqp-*` options `litmus deqp` takes (the others are warned about and dropped).
 pub const KNOWN: [&str; 12] = [
@@ -141,7 +141,7 @@ pub struct DeqpArgs {
     no_builtin: bool,
     /// How the device is judged, as `conform --judge`.
     #[arg(long, value_enum, default_value_t)]
-    judge: crate::profile::Judge,
+    judge: litmus::profile::Judge,
     /// Judge against this device's images instead of the CPU model, as `conform --reference-device`.
     #[arg(long, value_name = "NAME|INDEX")]
     reference_device: Option<String>,
@@ -178,7 +178,7 @@ pub fn run(a: &DeqpArgs, gpu: &GpuArgs) -> Result<()> {
     }
     let mut opts = gpu.options();
     if let Some(n) = a.vk_device_id {
-        opts.device = crate::gpu::DeviceChoice::Index(n as usize - 1);
+        opts.device = litmus::gpu::DeviceChoice::Index(n as usize - 1);
     }
     opts.pipeline_cache = match (a.shadercache, &a.shadercache_filename) {
         (OnOff::Disable, _) => None,
@@ -193,8 +193,8 @@ pub fn run(a: &DeqpArgs, gpu: &GpuArgs) -> Result<()> {
     let reference = a
         .reference_device
         .as_deref()
-        .map(|d| crate::backend::GpuOptions {
-            device: crate::gpu::DeviceChoice::parse(d),
+        .map(|d| litmus::backend::GpuOptions {
+            device: litmus::gpu::DeviceChoice::parse(d),
             ..opts.clone()
         });
     let o = DeqpOptions {
@@ -213,5 +213,5 @@ pub fn run(a: &DeqpArgs, gpu: &GpuArgs) -> Result<()> {
         builtin: !a.no_builtin,
         command_line: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
     };
-    crate::conform::deqp::run(&o, &opts)
+    litmus::conform::deqp::run(&o, &opts)
 }

@@ -6,10 +6,10 @@ use clap::Args;
 use glam::Vec3;
 
 use super::{Backend, ShadingArg, parse_size, scene_with_overrides};
-use crate::backend::GpuOptions;
-use crate::dump::{self, DumpOptions, Progress};
-use crate::error::{Error, Result};
-use crate::scene::animate::{Orbit, Sweep, parse_sweep};
+use litmus::backend::GpuOptions;
+use litmus::dump::{self, DumpOptions, Progress};
+use litmus::error::{Error, Result};
+use litmus::scene::animate::{Orbit, Sweep, parse_sweep};
 
 #[derive(Args, Debug)]
 #[command(
@@ -79,8 +79,8 @@ pub struct DumpArgs {
     /// Render only every N-th frame starting at K-1 (1-based K), e.g. 2/8. `auto` takes K and N
     /// from the job engine (GitLab `parallel:`, a Slurm array, a Kubernetes Indexed Job with
     /// `auto/N`); `litmus dump merge` joins the parts.
-    #[arg(long, value_name = "K/N|auto", value_parser = crate::shard::parse)]
-    shard: Option<crate::shard::ShardArg>,
+    #[arg(long, value_name = "K/N|auto", value_parser = litmus::shard::parse)]
+    shard: Option<litmus::shard::ShardArg>,
     /// Sweep a numeric scene value linearly over the run; repeat for several.
     #[arg(long, value_name = "PATH=FROM:TO", value_parser = parse_sweep)]
     sweep: Vec<Sweep>,
@@ -294,7 +294,7 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
         resume: a.resume,
         force: a.force,
         range: a.range,
-        shard: a.shard.map(crate::shard::resolve).transpose()?,
+        shard: a.shard.map(litmus::shard::resolve).transpose()?,
         progress: if a.quiet {
             Progress::Quiet
         } else {
@@ -344,7 +344,7 @@ fn merge(out: &std::path::Path, dirs: &[PathBuf], json: bool) -> Result<()> {
 /// capture and the summary line (none with --quiet).
 fn print_report(
     a: &DumpArgs,
-    scene: &crate::scene::Scene,
+    scene: &litmus::scene::Scene,
     out: &std::path::Path,
     opts: &DumpOptions,
     report: &dump::DumpReport,
@@ -368,7 +368,7 @@ fn print_report(
         let ms = report.seconds * 1e3 / report.rendered.max(1) as f64;
         print!(
             "{}",
-            crate::stats::table(
+            litmus::stats::table(
                 scene,
                 report.gpu_stats.as_ref().map(|s| (s, None)),
                 report.cpu_stats.as_ref().map(|s| (s, ms))

@@ -6,11 +6,11 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{ShadingArg, scene_with_overrides};
-use crate::backend::{self, Backend, GpuOptions};
-use crate::cpu::explain::explain_pixel;
-use crate::cpu::explain_text::{DevicePixel, diff, text};
-use crate::cpu::raster::RasterRules;
-use crate::error::{Error, Result};
+use litmus::backend::{self, Backend, GpuOptions};
+use litmus::cpu::explain::explain_pixel;
+use litmus::cpu::explain_text::{DevicePixel, diff, text};
+use litmus::cpu::raster::RasterRules;
+use litmus::error::{Error, Result};
 
 #[derive(Args, Debug)]
 #[command(after_help = "\
@@ -61,7 +61,7 @@ struct Device {
 }
 
 fn on_device(
-    prepared: &crate::scene::Prepared,
+    prepared: &litmus::scene::Prepared,
     gpu: &GpuOptions,
     x: u32,
     y: u32,
@@ -90,7 +90,7 @@ pub fn run(a: &ExplainArgs, gpu: &GpuOptions) -> Result<()> {
             "--pixel {x},{y}: outside the {w}x{h} image (X in 0..{w}, Y in 0..{h}, row 0 at the top)"
         )));
     }
-    let prepared = crate::scene::prepare(&scene)?;
+    let prepared = litmus::scene::prepare(&scene)?;
     let device = match a.no_device {
         true => None,
         false => Some(on_device(&prepared, gpu, x, y)?),
@@ -98,7 +98,7 @@ pub fn run(a: &ExplainArgs, gpu: &GpuOptions) -> Result<()> {
     let rules = device.as_ref().map_or(RasterRules::LAVAPIPE, |d| d.rules);
     let e = explain_pixel(&prepared, rules, x, y);
     // The explanation runs the model's stages for this pixel alone; the whole image must agree.
-    let image = crate::cpu::render_with_rules(&prepared, rules).0;
+    let image = litmus::cpu::render_with_rules(&prepared, rules).0;
     if image.get(x, y) != e.rgba8 {
         return Err(Error::runtime(format!(
             "internal: the explanation gives {:?} but the model's image holds {:?} at {x},{y}",

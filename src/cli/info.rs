@@ -2,10 +2,10 @@
 
 use clap::Args;
 
-use crate::backend::{GpuOptions, with_validation};
-use crate::error::Result;
-use crate::gpu::device::{DeviceReport, describe_devices};
-use crate::gpu::instance::Instance;
+use litmus::backend::{GpuOptions, with_validation};
+use litmus::error::Result;
+use litmus::gpu::device::{DeviceReport, describe_devices};
+use litmus::gpu::instance::Instance;
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {
@@ -20,7 +20,7 @@ pub fn run(args: &InfoArgs, opts: &GpuOptions) -> Result<()> {
         let devices = describe_devices(&instance)?;
         Ok(devices.into_iter().map(|(_, r)| r).collect::<Vec<_>>())
     })?;
-    let ffmpeg = crate::dump::video::ffmpeg_version();
+    let ffmpeg = litmus::dump::video::ffmpeg_version();
     if args.json {
         let list: Vec<_> = reports.iter().map(to_json).collect();
         let v = serde_json::json!({ "devices": list, "ffmpeg": ffmpeg });
@@ -59,12 +59,12 @@ fn print_device(r: &DeviceReport, default: bool) {
         );
         println!(
             "  judged by: {}  (see --judge; docs/conformance.md)",
-            crate::profile::for_device(r).describe()
+            litmus::profile::for_device(r).describe()
         );
         match &r.unsuitable {
             None => println!(
                 "  usable by litmus: yes ({})",
-                r.api.map_or("?", crate::gpu::dispatch::Api::describe)
+                r.api.map_or("?", litmus::gpu::dispatch::Api::describe)
             ),
             Some(why) => println!("  usable by litmus: no ({why})"),
         }
@@ -111,7 +111,8 @@ fn print_device(r: &DeviceReport, default: bool) {
 
 /// The device's persistent pipeline cache file and its size, if it exists.
 fn cache_file(r: &DeviceReport) -> Option<(std::path::PathBuf, Option<u64>)> {
-    let path = crate::gpu::pipeline_cache::file_for(&crate::gpu::pipeline_cache::default_dir()?, r);
+    let path =
+        litmus::gpu::pipeline_cache::file_for(&litmus::gpu::pipeline_cache::default_dir()?, r);
     let bytes = std::fs::metadata(&path).ok().map(|m| m.len());
     Some((path, bytes))
 }
@@ -126,10 +127,10 @@ fn to_json(r: &DeviceReport) -> serde_json::Value {
         "driver": r.driver,
         "driver_id": format!("{:?}", r.driver_id),
         "conformance_version": r.conformance,
-        "profile": crate::profile::for_device(r).describe(),
-        "profile_exact": crate::profile::for_device(r).exact,
+        "profile": litmus::profile::for_device(r).describe(),
+        "profile_exact": litmus::profile::for_device(r).exact,
         "suitable": r.unsuitable.is_none(),
-        "api": r.api.map(crate::gpu::dispatch::Api::describe),
+        "api": r.api.map(litmus::gpu::dispatch::Api::describe),
         "pipeline_cache": cache_file(r).map(|(p, bytes)| serde_json::json!({
             "file": p.display().to_string(),
             "bytes": bytes,

@@ -16,12 +16,12 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-pub use crate::backend::Backend;
-use crate::backend::GpuOptions;
-use crate::error::{Error, Result};
-use crate::gpu::DeviceChoice;
-use crate::render::Footprint;
-use crate::scene::{self, Scene, Shading, Term};
+pub use litmus::backend::Backend;
+use litmus::backend::GpuOptions;
+use litmus::error::{Error, Result};
+use litmus::gpu::DeviceChoice;
+use litmus::render::Footprint;
+use litmus::scene::{self, Scene, Shading, Term};
 
 const ABOUT: &str = "An explicit Vulkan renderer of the OpenGL standard lighting model \
 (emissive + ambient + diffuse + Blinn-Phong specular; directional, point and spot lights; \
@@ -86,7 +86,7 @@ struct GpuArgs {
     trace: Option<PathBuf>,
     /// Memory a render may use (e.g. 512M, 4G); a larger image fails at once with a message.
     /// Default: half of the available memory.
-    #[arg(long, global = true, value_name = "SIZE", value_parser = crate::memory::parse_bytes)]
+    #[arg(long, global = true, value_name = "SIZE", value_parser = litmus::memory::parse_bytes)]
     max_memory: Option<u64>,
     /// Draw with the generic pipelines, which loop over the lights the frame uniforms hold,
     /// instead of pipelines specialized to the scene's light configuration (count, kinds,
@@ -117,8 +117,8 @@ impl GpuArgs {
             pipeline_cache: if self.no_pipeline_cache {
                 None
             } else {
-                crate::gpu::pipeline_cache::default_dir()
-                    .map(crate::gpu::pipeline_cache::CacheAt::Dir)
+                litmus::gpu::pipeline_cache::default_dir()
+                    .map(litmus::gpu::pipeline_cache::CacheAt::Dir)
             },
         }
     }
@@ -161,7 +161,7 @@ fn add_driver_files(files: &[PathBuf]) -> Result<()> {
     let mut paths = Vec::new();
     for f in files {
         let shown = f.display();
-        let text = crate::files::read_option_text("--driver-file", f, crate::files::Kind::List)?;
+        let text = litmus::files::read_option_text("--driver-file", f, litmus::files::Kind::List)?;
         let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
             Error::input(format!(
                 "--driver-file {shown}: not JSON (line {}): {e}; expected a Vulkan ICD manifest",
@@ -361,7 +361,7 @@ struct GalleryArgs {
 
 fn gallery(a: &GalleryArgs, opts: &GpuOptions) -> Result<()> {
     let start = Instant::now();
-    let written = crate::gallery::make(&a.out, a.backend, opts)?;
+    let written = litmus::gallery::make(&a.out, a.backend, opts)?;
     let index = a.out.join("index.html");
     let seconds = start.elapsed().as_secs_f64();
     let human = |line: String| {
@@ -509,7 +509,7 @@ fn command() -> clap::Command {
                         .value_parser(clap::value_parser!(PathBuf))
                         .action(ArgAction::Set),
                     "max_memory" => a
-                        .value_parser(crate::render::parse_bytes)
+                        .value_parser(litmus::render::parse_bytes)
                         .action(ArgAction::Set),
                     "driver_file" => a
                         .value_parser(clap::value_parser!(PathBuf))
@@ -588,13 +588,13 @@ pub fn main() -> i32 {
             return 0;
         }
     };
-    crate::memory::set_max_memory(cli.gpu.max_memory);
+    litmus::memory::set_max_memory(cli.gpu.max_memory);
     if let Some(path) = &cli.gpu.trace {
         if path.as_os_str() == "-" {
-            crate::gpu::trace::enable(Box::new(std::io::stderr()));
+            litmus::gpu::trace::enable(Box::new(std::io::stderr()));
         } else {
             match std::fs::File::create(path) {
-                Ok(f) => crate::gpu::trace::enable(Box::new(std::io::BufWriter::new(f))),
+                Ok(f) => litmus::gpu::trace::enable(Box::new(std::io::BufWriter::new(f))),
                 Err(e) => {
                     eprintln!(
                         "litmus: error: --trace {}: cannot create: {e}",
@@ -652,7 +652,7 @@ pub fn main() -> i32 {
 pub(crate) fn load_scene(path: Option<&PathBuf>) -> Result<Scene> {
     match path {
         Some(p) if p.as_os_str() == "-" => {
-            let bytes = crate::files::read_stdin(crate::files::Kind::Scene)?;
+            let bytes = litmus::files::read_stdin(litmus::files::Kind::Scene)?;
             let text = String::from_utf8(bytes).map_err(|e| {
                 Error::input(format!(
                     "<stdin>: not UTF-8 text (byte {}): expected a TOML scene",
@@ -717,23 +717,23 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
         capture: args.capture.clone(),
         ..gpu.options()
     };
-    let (frame, device, ms) = crate::backend::run(args.backend, &opts, |s| {
+    let (frame, device, ms) = litmus::backend::run(args.backend, &opts, |s| {
         let t = Instant::now();
         let frame = s.render(&prepared)?;
         Ok((frame, s.device_name(), t.elapsed().as_secs_f64() * 1e3))
     })?;
     let (table, json) = match (&frame.counters, &frame.stats) {
         (Some(counters), _) => (
-            Some(crate::stats::table(&scene, None, Some((counters, ms)))),
+            Some(litmus::stats::table(&scene, None, Some((counters, ms)))),
             serde_json::json!({ "backend": "cpu", "counters": counters, "frame_ms": ms }),
         ),
         (None, stats) => (
             stats
                 .as_ref()
-                .map(|s| crate::stats::table(&scene, Some((s, frame.gpu)), None)),
+                .map(|s| litmus::stats::table(&scene, Some((s, frame.gpu)), None)),
             serde_json::json!({
                 "backend": "gpu", "device": device, "pipeline_statistics": stats,
-                "lighting_evaluations": stats.as_ref().map(|s| crate::stats::gpu_lighting_evaluations(s, &scene)),
+                "lighting_evaluations": stats.as_ref().map(|s| litmus::stats::gpu_lighting_evaluations(s, &scene)),
                 "gpu_render_ms": frame.gpu.map(|t| t.render_ns / 1e6), "gpu_copy_ms": frame.gpu.map(|t| t.copy_ns / 1e6),
             }),
         ),
@@ -806,14 +806,7 @@ fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
     Ok(())
 }
 
-/// "1 object", "5 objects".
-pub(crate) fn count(n: usize, what: &str) -> String {
-    if n == 1 {
-        format!("1 {what}")
-    } else {
-        format!("{n} {what}s")
-    }
-}
+pub(crate) use litmus::progress::count;
 
 /// Fail before rendering when the output cannot be written where asked.
 pub(crate) fn check_output_path(option: &str, path: &std::path::Path) -> Result<()> {

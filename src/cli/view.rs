@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 
 use super::{GpuArgs, ShadingArg, parse_size, scene_with_overrides};
-use crate::error::Result;
-use crate::gpu::surface::PRESENT_MODES;
-use crate::scene::Term;
+use litmus::error::Result;
+use litmus::gpu::surface::PRESENT_MODES;
+use litmus::scene::Term;
 
 #[derive(Clone, Copy, Debug, Default, ValueEnum)]
 pub enum PresentModeArg {
@@ -85,7 +85,7 @@ pub fn run(a: &ViewArgs, gpu: &GpuArgs) -> Result<()> {
         .find(|(n, _)| *n == name)
         .expect("every mode is in the table")
         .1;
-    crate::view::run(crate::view::ViewOptions {
+    litmus::view::run(litmus::view::ViewOptions {
         scene: a.scene.clone(),
         load: Box::new(move || scene_with_overrides(path.as_ref(), shading, size, term)),
         ui: !a.no_ui,

@@ -124,7 +124,7 @@ pub fn text(moved: &[Moved], cases: (usize, usize)) -> String {
     let parts: Vec<String> = kinds.iter().map(|&k| k.counted(n(k))).collect();
     let mut s = format!(
         "{} before, {} after: {}\n",
-        crate::cli::count(cases.0, "case"),
+        crate::progress::count(cases.0, "case"),
         cases.1,
         parts.join(", ")
     );

@@ -399,13 +399,13 @@ impl<'a> Progress<'a> {
 
     /// "2 failures", with the expected ones and known flakes beside when there are any.
     fn failures(&self) -> String {
-        let mut s = crate::cli::count(self.failures, "failure");
+        let mut s = crate::progress::count(self.failures, "failure");
         let mut aside = Vec::new();
         if self.expected_failures > 0 {
             aside.push(format!("{} expected", self.expected_failures));
         }
         if self.known_flakes > 0 {
-            aside.push(crate::cli::count(self.known_flakes, "known flake"));
+            aside.push(crate::progress::count(self.known_flakes, "known flake"));
         }
         if !aside.is_empty() {
             s += &format!(" ({})", aside.join(", "));
@@ -489,7 +489,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     if skipped > 0 {
         eprintln!(
             "litmus: note: --skips: {} left out",
-            crate::cli::count(skipped, "case")
+            crate::progress::count(skipped, "case")
         );
     }
     let flakes = RegexList::read(&opts.flakes, "--flakes")?;
@@ -583,7 +583,7 @@ fn update_baseline(file: &Path, rows: &[Row]) -> Result<()> {
     eprintln!(
         "litmus: note: --update-baseline: {} lists {}",
         file.display(),
-        crate::cli::count(kept.len(), "expected failure")
+        crate::progress::count(kept.len(), "expected failure")
     );
     Ok(())
 }

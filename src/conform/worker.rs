@@ -18,12 +18,12 @@ use crate::check::check_with;
 use crate::compare::{self, Coverage};
 use crate::error::{Error, Result};
 use crate::files;
-use crate::gpu::requirements;
 use crate::gpu::{RenderDesc, ValidationLog};
 use crate::pixels::write_atomic;
 use crate::profile::Judge;
 use crate::scene;
 use crate::scene::expect::{self, Reference};
+use crate::scene::requirements;
 
 /// Which images a run keeps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

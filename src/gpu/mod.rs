@@ -26,7 +26,6 @@ pub mod present;
 pub mod readback;
 pub mod record;
 pub mod renderer;
-pub mod requirements;
 pub mod shader;
 pub mod submit;
 pub mod surface;

@@ -10,9 +10,37 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::format::{Cx, MAX_IMAGE_SIDE};
-use crate::compare::Method;
+use super::requirements;
 use crate::error::Result;
-use crate::gpu::requirements;
+
+/// How an image is judged against its reference (a conformance case's compare, a user case's
+/// `[expect]`): VK-GL-CTS's compare methods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Every channel of every pixel identical.
+    Exact,
+    /// Coverage identical and every channel within the threshold (8-bit levels).
+    Threshold(u8),
+    /// A pixel passes if a pixel of the other image within `radius` (Chebyshev distance) matches
+    /// it within `threshold` on every channel, both ways (CTS's
+    /// intThresholdPositionDeviationCompare).
+    PositionDeviation { threshold: u8, radius: u32 },
+    /// The same pixels covered; colors not compared.
+    Coverage,
+}
+
+impl Method {
+    pub fn describe(self) -> String {
+        match self {
+            Method::Exact => "exact".into(),
+            Method::Threshold(t) => format!("threshold {t}"),
+            Method::PositionDeviation { threshold, radius } => {
+                format!("threshold {threshold} within {radius} px")
+            }
+            Method::Coverage => "coverage".into(),
+        }
+    }
+}
 
 type S<T> = Option<Spanned<T>>;
 

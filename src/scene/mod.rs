@@ -12,6 +12,7 @@ pub mod format;
 pub mod limits;
 pub mod mesh;
 mod objcheck;
+pub mod requirements;
 pub mod write;
 
 use std::path::PathBuf;
@@ -182,15 +183,21 @@ impl Camera {
     }
 }
 
+/// Where the lighting equation is evaluated (the seed's shading models).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Shading {
+    /// Once per triangle, at its provoking vertex: one color a triangle.
     Flat,
+    /// Per vertex, the colors interpolated across the triangle.
     Gouraud,
+    /// Per fragment, with the interpolated normal.
     Phong,
+    /// No lighting: the diffuse color.
     Unlit,
 }
 
 impl Shading {
+    /// Every mode.
     pub const ALL: [Shading; 4] = [
         Shading::Flat,
         Shading::Gouraud,
@@ -198,6 +205,7 @@ impl Shading {
         Shading::Unlit,
     ];
 
+    /// The mode's name in scene files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Shading::Flat => "flat",
@@ -207,6 +215,7 @@ impl Shading {
         }
     }
 
+    /// The mode a name names.
     pub fn parse(s: &str) -> Option<Shading> {
         Shading::ALL.into_iter().find(|m| m.name() == s)
     }
@@ -237,6 +246,7 @@ pub enum Term {
 }
 
 impl Term {
+    /// Every term.
     pub const ALL: [Term; 8] = [
         Term::Full,
         Term::Emissive,
@@ -248,6 +258,7 @@ impl Term {
         Term::Depth,
     ];
 
+    /// The term's name on the command line (`litmus render --term`).
     pub fn name(self) -> &'static str {
         match self {
             Term::Full => "full",

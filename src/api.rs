@@ -1,0 +1,830 @@
+//! The library's public surface: a scene (loaded, or built in code), a device to render it on
+//! (a Vulkan device, or the CPU reference model), an image, the compare, the conformance cases
+//! and an animation's frames. Everything here is a thin layer over the modules the command line
+//! uses, so the library and `litmus` render the same bytes; the crate page (`src/lib.rs`) teaches
+//! the path with an example.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::backend::{Backend, GpuOptions, Session};
+use crate::error::{Error, Result};
+use crate::gpu::{DeviceChoice, ValidationLog};
+use crate::scene;
+
+pub use crate::scene::{Shading, Term};
+
+pub use crate::pixels::Rgba8 as Image;
+
+/// A scene: image size, camera, lighting, lights, materials and objects, checked as `litmus
+/// render` checks a scene file (every range, every name, the defaults of docs/scene-format.md).
+#[derive(Clone, Debug)]
+pub struct Scene {
+    inner: scene::Scene,
+}
+
+impl Default for Scene {
+    /// The scene `litmus` renders with no arguments (examples/default.toml).
+    fn default() -> Scene {
+        Scene {
+            inner: scene::Scene::builtin_default(),
+        }
+    }
+}
+
+impl Scene {
+    /// A scene from the text of a scene file. Relative mesh paths resolve against the current
+    /// directory.
+    ///
+    /// ```
+    /// let scene = litmus::Scene::from_toml("[image]\nwidth = 32\nheight = 24\n")?;
+    /// assert_eq!((scene.width(), scene.height()), (32, 24));
+    /// // Mistakes are errors that name the key and what was expected.
+    /// let e = litmus::Scene::from_toml("[material.m]\nshininess = -3\n").unwrap_err();
+    /// assert!(e.to_string().contains("material.m.shininess: expected a number in 0..=128, found -3"));
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn from_toml(text: &str) -> Result<Scene> {
+        Scene::from_toml_named(text, "<string>")
+    }
+
+    fn from_toml_named(text: &str, name: &str) -> Result<Scene> {
+        let inner = scene::format::parse_str(text, name, ".".into())?;
+        Ok(Scene { inner })
+    }
+
+    /// A scene file; its relative mesh paths resolve against its folder. The file is read as
+    /// the command line reads one (a regular file or a pipe, of bounded size).
+    ///
+    /// ```
+    /// let scene = litmus::Scene::load("examples/default.toml")?;
+    /// assert_eq!((scene.width(), scene.height()), (640, 480));
+    /// let e = litmus::Scene::load("no/such.toml").unwrap_err();
+    /// assert!(e.to_string().starts_with("no/such.toml: cannot read the scene file"), "{e}");
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
+        let inner = scene::format::load(path.as_ref())?;
+        Ok(Scene { inner })
+    }
+
+    /// A scene built in code; see [`SceneBuilder`].
+    pub fn builder() -> SceneBuilder {
+        SceneBuilder::default()
+    }
+
+    /// The image width in pixels.
+    pub fn width(&self) -> u32 {
+        self.inner.image.width
+    }
+
+    /// The image height in pixels.
+    pub fn height(&self) -> u32 {
+        self.inner.image.height
+    }
+
+    /// The shading mode.
+    pub fn shading(&self) -> Shading {
+        self.inner.lighting.shading
+    }
+
+    /// The same scene at another image size (`litmus render --size`).
+    pub fn with_size(mut self, width: u32, height: u32) -> Result<Scene> {
+        if !(1..=scene::format::MAX_IMAGE_SIDE as u32).contains(&width)
+            || !(1..=scene::format::MAX_IMAGE_SIDE as u32).contains(&height)
+        {
+            return Err(Error::input(format!(
+                "size {width}x{height}: each side must be in 1..={}",
+                scene::format::MAX_IMAGE_SIDE
+            )));
+        }
+        self.inner.image.width = width;
+        self.inner.image.height = height;
+        Ok(self)
+    }
+
+    /// The same scene in another shading mode (`litmus render --shading`).
+    pub fn with_shading(mut self, shading: Shading) -> Scene {
+        self.inner.lighting.shading = shading;
+        self
+    }
+
+    /// The same scene drawing one term of the lighting equation alone (`litmus render --term`).
+    pub fn with_term(mut self, term: Term) -> Scene {
+        self.inner.lighting.term = term;
+        self
+    }
+
+    /// Set one number by the path `litmus dump --sweep` takes, e.g. `material.m.shininess`,
+    /// `light.0.position.1` or `camera.fov_y` (docs/scene-format.md lists them); the value is
+    /// checked against the key's range.
+    ///
+    /// ```
+    /// let mut scene = litmus::Scene::default();
+    /// scene.set("material.brass.shininess", 64.0)?;
+    /// assert!(scene.set("material.tin.shininess", 64.0).is_err(), "no such material");
+    /// assert!(scene.set("material.brass.shininess", 500.0).is_err(), "out of range");
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn set(&mut self, path: &str, value: f32) -> Result<()> {
+        scene::animate::set(&mut self.inner, path, value)
+    }
+
+    /// The scene as a scene file: `Scene::from_toml` of it renders the same image.
+    ///
+    /// ```
+    /// let scene = litmus::Scene::default().with_size(40, 30)?;
+    /// let again = litmus::Scene::from_toml(&scene.to_toml())?;
+    /// let mut model = litmus::Device::cpu();
+    /// assert_eq!(model.render(&scene)?, model.render(&again)?);
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn to_toml(&self) -> String {
+        scene::write::to_toml(&self.inner, "", |p| p.display().to_string())
+    }
+
+    pub(crate) fn prepared(&self) -> Result<scene::Prepared> {
+        scene::prepare(&self.inner)
+    }
+}
+
+/// Builds a [`Scene`] in code. Every value goes through the scene-file loader, so a built scene
+/// is checked and defaulted exactly as a file is (a key left out takes the file format's
+/// default).
+///
+/// ```
+/// use litmus::{Light, Material, Object, Scene, Shading};
+/// let scene = Scene::builder()
+///     .size(64, 48)
+///     .camera([0.0, 0.5, 4.0], [0.0, 0.0, 0.0])
+///     .shading(Shading::Gouraud)
+///     .light(Light::point([2.0, 2.0, 3.0]))
+///     .material("red", Material::new().diffuse([0.8, 0.1, 0.1]).specular([1.0; 3]).shininess(40.0))
+///     .object(Object::sphere(16, 32).material("red"))
+///     .build()?;
+/// assert_eq!(scene.shading(), Shading::Gouraud);
+/// # Ok::<(), litmus::Error>(())
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct SceneBuilder {
+    image: Vec<String>,
+    camera: Vec<String>,
+    lighting: Vec<String>,
+    lights: Vec<Light>,
+    materials: Vec<(String, Material)>,
+    objects: Vec<Object>,
+}
+
+/// A number as TOML writes it (NaN and the infinities as TOML spells them, for the loader to
+/// refuse by name).
+fn num(v: f32) -> String {
+    if v.is_nan() {
+        "nan".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{v:?}")
+    }
+}
+
+fn vec_of(v: &[f32]) -> String {
+    let parts: Vec<String> = v.iter().map(|&x| num(x)).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// A TOML basic string.
+fn quoted(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+impl SceneBuilder {
+    /// The image size in pixels.
+    pub fn size(mut self, width: u32, height: u32) -> Self {
+        self.image.push(format!("width = {width}"));
+        self.image.push(format!("height = {height}"));
+        self
+    }
+
+    /// The background color (RGBA, 0 to 1).
+    pub fn background(mut self, rgba: [f32; 4]) -> Self {
+        self.image.push(format!("background = {}", vec_of(&rgba)));
+        self
+    }
+
+    /// Where the camera is and what it looks at.
+    pub fn camera(mut self, eye: [f32; 3], target: [f32; 3]) -> Self {
+        self.camera.push(format!("eye = {}", vec_of(&eye)));
+        self.camera.push(format!("target = {}", vec_of(&target)));
+        self
+    }
+
+    /// The vertical field of view in degrees.
+    pub fn fov_y(mut self, degrees: f32) -> Self {
+        self.camera.push(format!("fov_y = {}", num(degrees)));
+        self
+    }
+
+    /// The shading mode.
+    pub fn shading(mut self, shading: Shading) -> Self {
+        self.lighting
+            .push(format!("shading = {}", quoted(shading.name())));
+        self
+    }
+
+    /// The global ambient light (RGB).
+    pub fn global_ambient(mut self, rgb: [f32; 3]) -> Self {
+        self.lighting
+            .push(format!("global_ambient = {}", vec_of(&rgb)));
+        self
+    }
+
+    /// A local viewer (the seed's V from each point to the eye) or an infinite one.
+    pub fn local_viewer(mut self, local: bool) -> Self {
+        self.lighting.push(format!("local_viewer = {local}"));
+        self
+    }
+
+    /// Two-sided lighting: back faces lit with the reversed normal.
+    pub fn two_sided(mut self, on: bool) -> Self {
+        self.lighting.push(format!("two_sided = {on}"));
+        self
+    }
+
+    /// Add a light (at most 16).
+    pub fn light(mut self, light: Light) -> Self {
+        self.lights.push(light);
+        self
+    }
+
+    /// Add a material under `name`, for objects to name.
+    pub fn material(mut self, name: &str, material: Material) -> Self {
+        self.materials.push((name.to_string(), material));
+        self
+    }
+
+    /// Add an object.
+    pub fn object(mut self, object: Object) -> Self {
+        self.objects.push(object);
+        self
+    }
+
+    /// The scene file this builder describes.
+    pub fn to_toml(&self) -> String {
+        let mut s = String::new();
+        let mut table = |name: &str, lines: &[String]| {
+            if !lines.is_empty() {
+                s += &format!("[{name}]\n{}\n", lines.join("\n"));
+            }
+        };
+        table("image", &self.image);
+        table("camera", &self.camera);
+        table("lighting", &self.lighting);
+        for l in &self.lights {
+            s += &format!("[[light]]\n{}\n", l.keys.join("\n"));
+        }
+        for (name, m) in &self.materials {
+            s += &format!("[material.{}]\n{}\n", quoted(name), m.keys.join("\n"));
+        }
+        for o in &self.objects {
+            s += &format!("[[object]]\n{}\n", o.keys.join("\n"));
+        }
+        s
+    }
+
+    /// The scene, checked; an error names the key and what was expected, as for a file (its
+    /// place given as `SceneBuilder:LINE:COL` of [`SceneBuilder::to_toml`]'s text).
+    pub fn build(&self) -> Result<Scene> {
+        Scene::from_toml_named(&self.to_toml(), "SceneBuilder")
+    }
+}
+
+/// A light for [`SceneBuilder::light`]: directional, point or spot, with the seed's colors and
+/// attenuation.
+#[derive(Clone, Debug)]
+pub struct Light {
+    keys: Vec<String>,
+}
+
+impl Light {
+    fn of(kind: &str) -> Light {
+        Light {
+            keys: vec![format!("type = {}", quoted(kind))],
+        }
+    }
+
+    fn key(mut self, key: &str, value: String) -> Light {
+        self.keys.push(format!("{key} = {value}"));
+        self
+    }
+
+    /// A directional light shining along `direction` (from the light).
+    pub fn directional(direction: [f32; 3]) -> Light {
+        Light::of("directional").key("direction", vec_of(&direction))
+    }
+
+    /// A point light at `position`.
+    pub fn point(position: [f32; 3]) -> Light {
+        Light::of("point").key("position", vec_of(&position))
+    }
+
+    /// A spotlight at `position` shining along `direction`, its cone `cutoff` degrees wide
+    /// from the axis (0 to 90).
+    pub fn spot(position: [f32; 3], direction: [f32; 3], cutoff: f32) -> Light {
+        Light::of("spot")
+            .key("position", vec_of(&position))
+            .key("direction", vec_of(&direction))
+            .key("cutoff", num(cutoff))
+    }
+
+    /// The light's ambient color I_a (RGB).
+    pub fn ambient(self, rgb: [f32; 3]) -> Light {
+        self.key("ambient", vec_of(&rgb))
+    }
+
+    /// The light's diffuse color I_d (RGB).
+    pub fn diffuse(self, rgb: [f32; 3]) -> Light {
+        self.key("diffuse", vec_of(&rgb))
+    }
+
+    /// The light's specular color I_s (RGB).
+    pub fn specular(self, rgb: [f32; 3]) -> Light {
+        self.key("specular", vec_of(&rgb))
+    }
+
+    /// Attenuation 1 / (c + l d + q d^2) (point and spot lights).
+    pub fn attenuation(self, constant: f32, linear: f32, quadratic: f32) -> Light {
+        self.key("attenuation", vec_of(&[constant, linear, quadratic]))
+    }
+
+    /// The spotlight's exponent (0 to 128).
+    pub fn exponent(self, exponent: f32) -> Light {
+        self.key("exponent", num(exponent))
+    }
+}
+
+/// A material for [`SceneBuilder::material`]: the seed's C_A, C_D, C_S, emission and
+/// shininess S.
+#[derive(Clone, Debug, Default)]
+pub struct Material {
+    keys: Vec<String>,
+}
+
+impl Material {
+    /// A material with the file format's defaults.
+    pub fn new() -> Material {
+        Material::default()
+    }
+
+    fn key(mut self, key: &str, value: String) -> Material {
+        self.keys.push(format!("{key} = {value}"));
+        self
+    }
+
+    /// Ambient reflectance C_A (RGB, or RGBA).
+    pub fn ambient(self, rgb: [f32; 3]) -> Material {
+        self.key("ambient", vec_of(&rgb))
+    }
+
+    /// Diffuse reflectance C_D (RGB); its alpha is the image's.
+    pub fn diffuse(self, rgb: [f32; 3]) -> Material {
+        self.key("diffuse", vec_of(&rgb))
+    }
+
+    /// Specular reflectance C_S (RGB).
+    pub fn specular(self, rgb: [f32; 3]) -> Material {
+        self.key("specular", vec_of(&rgb))
+    }
+
+    /// Emission (RGB).
+    pub fn emission(self, rgb: [f32; 3]) -> Material {
+        self.key("emission", vec_of(&rgb))
+    }
+
+    /// The shininess S, 0 to 128.
+    pub fn shininess(self, s: f32) -> Material {
+        self.key("shininess", num(s))
+    }
+}
+
+/// An object for [`SceneBuilder::object`]: a procedural mesh or an OBJ file, a material and a
+/// transform.
+#[derive(Clone, Debug)]
+pub struct Object {
+    keys: Vec<String>,
+}
+
+impl Object {
+    fn of(mesh: String) -> Object {
+        Object {
+            keys: vec![format!("mesh = {mesh}")],
+        }
+    }
+
+    fn key(mut self, key: &str, value: String) -> Object {
+        self.keys.push(format!("{key} = {value}"));
+        self
+    }
+
+    /// A UV sphere of radius 1.
+    pub fn sphere(stacks: u32, slices: u32) -> Object {
+        Object::of(format!(
+            "{{ sphere = {{ stacks = {stacks}, slices = {slices} }} }}"
+        ))
+    }
+
+    /// A cube of side 2.
+    pub fn cube() -> Object {
+        Object::of("{ cube = {} }".into())
+    }
+
+    /// A torus about the Y axis: major radius 1, the tube's radius `minor_radius`.
+    pub fn torus(rings: u32, sides: u32, minor_radius: f32) -> Object {
+        Object::of(format!(
+            "{{ torus = {{ rings = {rings}, sides = {sides}, minor_radius = {} }} }}",
+            num(minor_radius)
+        ))
+    }
+
+    /// A square of side 2 in the XZ plane, facing +Y, cut into `divisions`^2 quads.
+    pub fn plane(divisions: u32) -> Object {
+        Object::of(format!("{{ plane = {{ divisions = {divisions} }} }}"))
+    }
+
+    /// A Wavefront OBJ file (with its MTL materials), read when the scene is rendered.
+    pub fn obj(path: impl AsRef<Path>) -> Object {
+        Object::of(quoted(&path.as_ref().display().to_string()))
+    }
+
+    /// The material the object is drawn with.
+    pub fn material(self, name: &str) -> Object {
+        self.key("material", quoted(name))
+    }
+
+    /// Move the object.
+    pub fn translate(self, by: [f32; 3]) -> Object {
+        self.key("translate", vec_of(&by))
+    }
+
+    /// Rotate it (degrees about X, then Y, then Z).
+    pub fn rotate(self, degrees: [f32; 3]) -> Object {
+        self.key("rotate", vec_of(&degrees))
+    }
+
+    /// Scale it uniformly.
+    pub fn scale(self, s: f32) -> Object {
+        self.key("scale", num(s))
+    }
+}
+
+/// How to open a [`Device`].
+#[derive(Clone, Debug, Default)]
+pub struct DeviceOptions {
+    /// Run with the Khronos validation layer: any message makes [`Device::close`] fail (the
+    /// layer must be installed: `apt-get install vulkan-validationlayers`).
+    pub validate: bool,
+    /// Which Vulkan device: its index or part of its name as `litmus info` lists them (None:
+    /// the first suitable one). A second driver is added to the Vulkan loader with the
+    /// environment variable `VK_ADD_DRIVER_FILES`, set before the first device opens.
+    pub device: Option<String>,
+}
+
+/// Something to render on: a Vulkan device, or the CPU reference model. A device keeps its
+/// renderer between frames (compiled pipelines, uploaded meshes), so many renders on one
+/// device cost little more than their frames.
+pub struct Device {
+    // Dropped before the log is read in `close` (the renderer, then the context).
+    session: Option<Session>,
+    log: Arc<ValidationLog>,
+}
+
+impl Device {
+    /// Open a Vulkan device.
+    ///
+    /// ```
+    /// // With the Khronos validation layer: any message fails `close`.
+    /// let options = litmus::DeviceOptions { validate: true, ..Default::default() };
+    /// let mut device = litmus::Device::open(&options)?;
+    /// let image = device.render(&litmus::Scene::default().with_size(64, 48)?)?;
+    /// assert_eq!((image.width, image.height), (64, 48));
+    /// device.close()?;
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn open(options: &DeviceOptions) -> Result<Device> {
+        let opts = GpuOptions {
+            validate: options.validate,
+            device: options
+                .device
+                .as_deref()
+                .map(DeviceChoice::parse)
+                .unwrap_or_default(),
+            ..GpuOptions::default()
+        };
+        Device::with(Backend::Gpu, &opts)
+    }
+
+    /// The CPU reference model: the seed's pipeline stages in Rust, on every core.
+    ///
+    /// ```
+    /// let mut model = litmus::Device::cpu();
+    /// let image = model.render(&litmus::Scene::default().with_size(32, 24)?)?;
+    /// assert_eq!(image.pixels.len(), 32 * 24 * 4);
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn cpu() -> Device {
+        Device::with(Backend::Cpu, &GpuOptions::default()).expect("the CPU model opens")
+    }
+
+    fn with(backend: Backend, opts: &GpuOptions) -> Result<Device> {
+        let log = Arc::new(ValidationLog::default());
+        let session = Session::open(backend, opts, &log)?;
+        Ok(Device {
+            session: Some(session),
+            log,
+        })
+    }
+
+    fn session(&mut self) -> &mut Session {
+        self.session.as_mut().expect("open until close")
+    }
+
+    /// The device's name (`llvmpipe (LLVM 15.0.6, 256 bits)`), or the CPU model's.
+    pub fn name(&self) -> String {
+        self.session.as_ref().expect("open").device_name()
+    }
+
+    /// Render `scene` at its image size: the bytes `litmus render` writes to its PNG.
+    pub fn render(&mut self, scene: &Scene) -> Result<Image> {
+        let prepared = scene.prepared()?;
+        Ok(self.session().render(&prepared)?.image)
+    }
+
+    /// Render `frames` frames of `animation` applied to `scene` in order, handing each to
+    /// `each` (frame index, image) as `litmus dump` would write it; an error from `each` stops
+    /// the run.
+    ///
+    /// ```
+    /// let scene = litmus::Scene::default().with_size(32, 24)?;
+    /// let turn = litmus::Animation::new().orbit(360.0);
+    /// let mut sizes = Vec::new();
+    /// litmus::Device::cpu().render_frames(&scene, &turn, 4, |i, image| {
+    ///     sizes.push((i, image.width));
+    ///     Ok(())
+    /// })?;
+    /// assert_eq!(sizes, [(0, 32), (1, 32), (2, 32), (3, 32)]);
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn render_frames(
+        &mut self,
+        scene: &Scene,
+        animation: &Animation,
+        frames: u64,
+        mut each: impl FnMut(u64, &Image) -> Result<()>,
+    ) -> Result<()> {
+        for sweep in &animation.inner.sweeps {
+            scene::animate::check_sweep(&scene.inner, sweep)?;
+        }
+        let base = scene.prepared()?;
+        for i in 0..frames {
+            let t = animation.inner.frame_t(i, frames);
+            let frame =
+                base.with_scene(&scene::animate::apply(&scene.inner, &animation.inner, t))?;
+            let image = self.session().render(&frame)?.image;
+            each(i, &image)?;
+        }
+        Ok(())
+    }
+
+    /// Close the device, then report what the validation layer said (with
+    /// [`DeviceOptions::validate`]) and any Vulkan object or allocation left alive: the check
+    /// every `litmus` command makes. Dropping a device closes it without the check.
+    pub fn close(mut self) -> Result<()> {
+        drop(self.session.take());
+        crate::backend::check_validation(&self.log)
+    }
+}
+
+/// What changes from frame to frame in [`Device::render_frames`], as a scene's `[animation]`
+/// says it: a camera orbit and sweeps of numbers by path. Frame i of N takes the values at
+/// t = i / (N - 1), or at t = i / N for a loop (an orbit of whole turns alone).
+#[derive(Clone, Debug, Default)]
+pub struct Animation {
+    inner: scene::animate::Animation,
+}
+
+impl Animation {
+    /// No change: every frame the scene itself.
+    pub fn new() -> Animation {
+        Animation::default()
+    }
+
+    /// Orbit the camera `degrees` about its target (about Y) over the run.
+    pub fn orbit(mut self, degrees: f32) -> Animation {
+        self.inner.camera_orbit = Some(scene::animate::Orbit {
+            axis: glam::Vec3::Y,
+            degrees,
+        });
+        self
+    }
+
+    /// Sweep the number at `path` (as [`Scene::set`] takes it) linearly from `from` to `to`.
+    ///
+    /// ```
+    /// // The highlight shrinks as the shininess rises: fewer near-white pixels each frame.
+    /// use litmus::{Light, Material, Object, Scene};
+    /// let scene = Scene::builder()
+    ///     .size(64, 48)
+    ///     .light(Light::directional([-0.5, -0.55, -0.67]))
+    ///     .material("red", Material::new().diffuse([0.6, 0.1, 0.1]).specular([1.0; 3]))
+    ///     .object(Object::sphere(24, 48).material("red"))
+    ///     .build()?;
+    /// let sweep = litmus::Animation::new().sweep("material.red.shininess", 2.0, 128.0);
+    /// let mut bright = Vec::new();
+    /// litmus::Device::cpu().render_frames(&scene, &sweep, 3, |_, image| {
+    ///     bright.push(image.pixels.chunks(4).filter(|p| p[..3].iter().all(|&c| c > 200)).count());
+    ///     Ok(())
+    /// })?;
+    /// assert!(bright[0] > bright[1] && bright[1] > bright[2], "{bright:?}");
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn sweep(mut self, path: &str, from: f32, to: f32) -> Animation {
+        self.inner.sweeps.push(scene::animate::Sweep {
+            path: path.to_string(),
+            from,
+            to,
+        });
+        self
+    }
+}
+
+/// The figures `litmus compare` prints for two images of the same size.
+///
+/// ```
+/// let scene = litmus::Scene::default().with_size(48, 36)?;
+/// let a = litmus::Device::cpu().render(&scene)?;
+/// let b = litmus::Device::cpu().render(&scene.clone().with_shading(litmus::Shading::Flat))?;
+/// let same = litmus::compare(&a, &a)?;
+/// assert_eq!((same.max_diff, same.coverage_mismatches), (0, 0));
+/// let differ = litmus::compare(&a, &b)?;
+/// assert!(differ.max_diff > 0 && differ.psnr_db.is_finite());
+/// println!("{}", differ.report());
+/// # Ok::<(), litmus::Error>(())
+/// ```
+pub fn compare(a: &Image, b: &Image) -> Result<Comparison> {
+    // Coverage as the command line judges it: anything not the background's color.
+    let background = crate::compare::guess_background(a);
+    crate::compare::compare(a, b, &crate::compare::Coverage::Background(background))
+}
+
+pub use crate::compare::Metrics as Comparison;
+
+/// A conformance case's outcome on a device.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Rendered as the reference says (the CPU model's image, exact or within the case's
+    /// compare).
+    Pass,
+    /// Rendered differently, or the device failed.
+    Fail,
+    /// Not supported on this device (a feature or an image size).
+    Skip,
+}
+
+/// One case run by [`Conformance::run`].
+#[derive(Clone, Debug)]
+pub struct CaseResult {
+    /// The case's name, e.g. `litmus.lighting.spot.cutoff_30.gouraud`.
+    pub name: String,
+    /// Its status.
+    pub status: Status,
+    /// The figure it was judged by, or why it failed or was skipped.
+    pub detail: String,
+}
+
+/// The conformance suite (`litmus conform`) run inside the caller's process: one device and
+/// renderer for every case, each judged against the CPU model (exactly for lavapipe and
+/// SwiftShader, within the spec's bounds for other drivers), no files written.
+pub struct Conformance {
+    worker: crate::conform::worker::Worker,
+    cases: Vec<crate::conform::cases::Case>,
+    scratch: tempdir::Scratch,
+}
+
+mod tempdir {
+    /// A folder of the process's own for the files a case's scene names, removed at drop.
+    pub struct Scratch(pub std::path::PathBuf);
+
+    impl Scratch {
+        pub fn new() -> Scratch {
+            use std::sync::atomic::{AtomicUsize, Ordering};
+            static N: AtomicUsize = AtomicUsize::new(0);
+            Scratch(std::env::temp_dir().join(format!(
+                "litmus-api-{}-{}",
+                std::process::id(),
+                N.fetch_add(1, Ordering::Relaxed)
+            )))
+        }
+    }
+
+    impl Drop for Scratch {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+impl Conformance {
+    /// The built-in cases on the device `options` names; with `suite`, also the cases of a
+    /// user suite folder (as `litmus conform --suite DIR`).
+    pub fn open(options: &DeviceOptions, suite: Option<&Path>) -> Result<Conformance> {
+        let suites: Vec<std::path::PathBuf> = suite.into_iter().map(Path::to_path_buf).collect();
+        let cases = crate::conform::cases::collect(&suites, true, false)?;
+        let scratch = tempdir::Scratch::new();
+        let desc = crate::conform::worker::WorkerDesc {
+            out: &scratch.0,
+            images: crate::conform::worker::ImageMode::None,
+            judge: crate::profile::Judge::Auto,
+            reference: None,
+            suites: &suites,
+            blessing: false,
+        };
+        let opts = GpuOptions {
+            validate: options.validate,
+            device: options
+                .device
+                .as_deref()
+                .map(DeviceChoice::parse)
+                .unwrap_or_default(),
+            ..GpuOptions::default()
+        };
+        let worker = crate::conform::worker::Worker::open(&desc, &opts)?;
+        Ok(Conformance {
+            worker,
+            cases,
+            scratch,
+        })
+    }
+
+    /// The names of every case, sorted.
+    pub fn case_names(&self) -> Vec<&str> {
+        self.cases.iter().map(|c| c.name.as_str()).collect()
+    }
+
+    /// Run the cases whose names match `pattern` (`*` any run of characters, as
+    /// `--deqp-case` and `conform --filter` take it), in name order.
+    ///
+    /// ```
+    /// let options = litmus::DeviceOptions { validate: true, ..Default::default() };
+    /// let mut suite = litmus::Conformance::open(&options, None)?;
+    /// let results = suite.run("litmus.lighting.spot.*.phong")?;
+    /// assert!(!results.is_empty());
+    /// assert!(results.iter().all(|r| r.status == litmus::Status::Pass), "{results:?}");
+    /// suite.close()?;
+    /// # Ok::<(), litmus::Error>(())
+    /// ```
+    pub fn run(&mut self, pattern: &str) -> Result<Vec<CaseResult>> {
+        let glob = globset::Glob::new(pattern)
+            .map_err(|e| Error::input(format!("{pattern}: not a glob: {e}")))?
+            .compile_matcher();
+        let mut out = Vec::new();
+        for case in self.cases.iter().filter(|c| glob.is_match(&c.name)) {
+            let (status, detail) = self.worker.run(case);
+            let status = match status {
+                crate::conform::status::Status::Pass => Status::Pass,
+                crate::conform::status::Status::Skip => Status::Skip,
+                _ => Status::Fail,
+            };
+            out.push(CaseResult {
+                name: case.name.clone(),
+                status,
+                detail,
+            });
+        }
+        if out.is_empty() {
+            return Err(Error::input(format!(
+                "{pattern}: matches no case (see Conformance::case_names)"
+            )));
+        }
+        Ok(out)
+    }
+
+    /// Close the device; an error if the validation layer or the leak check reported anything
+    /// outside the cases (each case's own messages fail that case).
+    pub fn close(self) -> Result<()> {
+        let Conformance {
+            worker, scratch, ..
+        } = self;
+        let done = worker.finish();
+        drop(scratch);
+        done
+    }
+}

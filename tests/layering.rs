@@ -1,0 +1,139 @@
+//! The layering the crate's modules keep: the data's path, scene -> model -> cpu / gpu ->
+//! compare, over a base of errors, files and images; the commands (backend, render, dump,
+//! conform, ...) above them all. A module may name (`crate::X`) only modules of its own layer or
+//! below, so no cycle can come back between them; this test reads the sources and fails naming
+//! the file and the import that breaks it.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// The layers, lowest first; modules in one layer may not name each other unless listed
+/// together in `SIBLINGS`.
+const LAYERS: &[&[&str]] = &[
+    &["error"],
+    &["memory"],
+    &["files"],
+    &["pixels", "interface"],
+    &["scene"],
+    &["model"],
+    &["cpu", "gpu"],
+    &["compare"],
+];
+
+/// Same-layer pairs allowed to name each other: none (the two backends stay independent).
+const SIBLINGS: &[(&str, &str)] = &[];
+
+fn layer(module: &str) -> Option<usize> {
+    LAYERS.iter().position(|l| l.contains(&module))
+}
+
+/// Every `crate::NAME` a module's files use, with the file.
+fn imports(root: &Path, module: &str) -> Vec<(String, String)> {
+    let mut files = Vec::new();
+    let single = root.join(format!("{module}.rs"));
+    if single.is_file() {
+        files.push(single);
+    }
+    let dir = root.join(module);
+    if dir.is_dir() {
+        let mut stack = vec![dir];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.extension().is_some_and(|x| x == "rs") {
+                    files.push(p);
+                }
+            }
+        }
+    }
+    assert!(!files.is_empty(), "no source for module {module}");
+    let mut out = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (i, _) in text.match_indices("crate::") {
+            let name: String = text[i + 7..]
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            out.push((f.display().to_string(), name));
+        }
+    }
+    out
+}
+
+/// The imports of `root` (a `src` folder) against the layering, one line each.
+fn violations(root: &Path) -> (usize, BTreeSet<String>) {
+    let mut broken = BTreeSet::new();
+    let mut checked = 0;
+    for (rank, modules) in LAYERS.iter().enumerate() {
+        for &m in *modules {
+            for (file, name) in imports(root, m) {
+                checked += 1;
+                let ok = name == m
+                    // crate::trace! and the like: macros exported at the crate root.
+                    || name == "trace"
+                    || match layer(&name) {
+                        Some(r) if r < rank => true,
+                        Some(r) if r == rank => SIBLINGS.contains(&(m, name.as_str())),
+                        _ => false,
+                    };
+                if !ok {
+                    broken.insert(format!("{file}: `{m}` names crate::{name}"));
+                }
+            }
+        }
+    }
+    (checked, broken)
+}
+
+#[test]
+fn modules_name_only_their_layer_and_below() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let (checked, broken) = violations(&root);
+    assert!(
+        checked > 50,
+        "only {checked} imports found: is the source where it was?"
+    );
+    assert!(
+        broken.is_empty(),
+        "imports against the layering:\n{}",
+        broken.into_iter().collect::<Vec<_>>().join("\n")
+    );
+}
+
+/// The check catches what it is for: in a tree where the scene format reaches up into the
+/// compare (the cycle the last sessions had) and the CPU model into the GPU, both are named,
+/// and nothing else.
+#[test]
+fn an_upward_or_sideways_import_is_named() {
+    let root = std::env::temp_dir().join(format!("litmus-layering-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(root.join("scene")).unwrap();
+    for m in LAYERS.iter().flat_map(|l| l.iter()) {
+        std::fs::write(root.join(format!("{m}.rs")), "use crate::error::Result;\n").unwrap();
+    }
+    std::fs::write(
+        root.join("scene/expect.rs"),
+        "use crate::compare::Method;\nuse crate::scene::format;\n",
+    )
+    .unwrap();
+    std::fs::write(
+        root.join("cpu.rs"),
+        "fn f() { crate::gpu::x(); crate::model::y(); }\n",
+    )
+    .unwrap();
+    let (_, broken) = violations(&root);
+    let _ = std::fs::remove_dir_all(&root);
+    let want: BTreeSet<String> = [
+        format!("{}: `cpu` names crate::gpu", root.join("cpu.rs").display()),
+        format!(
+            "{}: `scene` names crate::compare",
+            root.join("scene/expect.rs").display()
+        ),
+    ]
+    .into_iter()
+    .collect();
+    assert_eq!(broken, want);
+}
