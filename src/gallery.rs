@@ -63,20 +63,40 @@ fn sphere(stacks: u32, slices: u32) -> String {
 const BRASS: &str = "[material.m]\nambient = [0.33, 0.22, 0.03]\ndiffuse = [0.78, 0.57, 0.11]\nspecular = [0.99, 0.94, 0.81]\nshininess = 27.9\n";
 const CAMERA: &str = "[camera]\neye = [0.0, 0.4, 3.6]\n";
 
-/// The seed's figures.
+/// The seed's figures, in the lecture's order.
 pub fn sheets() -> Vec<Sheet> {
+    vec![
+        light_simulation(),
+        shading_comparison(),
+        shininess(),
+        reflection_terms(),
+        spot_and_directional(),
+        gouraud_interpolation(),
+        local_and_infinite_viewer(),
+    ]
+}
+
+fn light_simulation() -> Sheet {
     let torus = "[[object]]\nmesh = { torus = { rings = 48, sides = 24, minor_radius = 0.35 } }\nmaterial = \"m\"\nrotate = [55, 0, 0]\n";
-    let mut out = Vec::new();
-    out.push(Sheet {
+    Sheet {
         file: "1-light-simulation.png",
         title: "Why do we need light?",
         caption: "The same model without light simulation (unlit: the diffuse color) and with it (Phong shading, one directional light).",
         columns: 2,
         cells: vec![
-            ("without light simulation".into(), scene("shading = \"unlit\"", LIGHTS, BRASS, torus, CAMERA)),
-            ("with light simulation".into(), scene("shading = \"phong\"", LIGHTS, BRASS, torus, CAMERA)),
+            (
+                "without light simulation".into(),
+                scene("shading = \"unlit\"", LIGHTS, BRASS, torus, CAMERA),
+            ),
+            (
+                "with light simulation".into(),
+                scene("shading = \"phong\"", LIGHTS, BRASS, torus, CAMERA),
+            ),
         ],
-    });
+    }
+}
+
+fn shading_comparison() -> Sheet {
     // 80, 2,500 and 25,000 triangles (2 x slices x (stacks - 1)); the lecture's 81 is a quad count.
     let counts = [(5, 10, "80"), (26, 50, "2,500"), (101, 125, "25,000")];
     let mut cells = Vec::new();
@@ -94,25 +114,45 @@ pub fn sheets() -> Vec<Sheet> {
             ));
         }
     }
-    out.push(Sheet {
+    Sheet {
         file: "2-shading-comparison.png",
         title: "Flat, Gouraud and Phong shading",
         caption: "Flat: one color per triangle; Gouraud: lit per vertex, colors interpolated; Phong: lit per pixel. Rows: 80, 2,500 and 25,000 triangles, as on the lecture's comparison slide.",
         columns: 3,
         cells,
-    });
+    }
+}
+
+fn shininess() -> Sheet {
     let shiny = |s: u32| {
         format!(
             "[material.m]\nambient = [0.1, 0.05, 0.05]\ndiffuse = [0.6, 0.1, 0.1]\nspecular = [1.0, 1.0, 1.0]\nshininess = {s}.0\n"
         )
     };
-    out.push(Sheet {
+    Sheet {
         file: "3-shininess.png",
         title: "The shininess S sets the highlight's size",
         caption: "specular = max(h.n, 0)^S * I_s * C_s with S = 10, 20 and 50 (the lecture's d1, d2, d3).",
         columns: 3,
-        cells: [10, 20, 50].iter().map(|&s| (format!("S = {s}"), scene("shading = \"phong\"", LIGHTS, &shiny(s), &sphere(48, 96), CAMERA))).collect(),
-    });
+        cells: [10, 20, 50]
+            .iter()
+            .map(|&s| {
+                (
+                    format!("S = {s}"),
+                    scene(
+                        "shading = \"phong\"",
+                        LIGHTS,
+                        &shiny(s),
+                        &sphere(48, 96),
+                        CAMERA,
+                    ),
+                )
+            })
+            .collect(),
+    }
+}
+
+fn reflection_terms() -> Sheet {
     let term = |name: &str, m: &str, ambient: &str| {
         (
             name.to_string(),
@@ -126,66 +166,145 @@ pub fn sheets() -> Vec<Sheet> {
             .replace("global_ambient = [0.15, 0.15, 0.15]\n", ""),
         )
     };
-    out.push(Sheet {
+    Sheet {
         file: "4-reflection-terms.png",
         title: "Specular + Diffuse + Ambient + Emissive",
         caption: "Each reflection term alone, and their sum: the OpenGL standard lighting model.",
         columns: 5,
         cells: vec![
-            term("emissive", "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nemission = [0.1, 0.2, 0.35]\n", "[0, 0, 0]"),
-            term("ambient", "[material.m]\nambient = [0.8, 0.5, 0.2]\ndiffuse = [0, 0, 0]\n", "[0.3, 0.3, 0.3]"),
-            term("diffuse", "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0.8, 0.5, 0.2]\n", "[0, 0, 0]"),
-            term("specular", "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nspecular = [1, 1, 1]\nshininess = 30\n", "[0, 0, 0]"),
-            term("sum", "[material.m]\nambient = [0.8, 0.5, 0.2]\ndiffuse = [0.8, 0.5, 0.2]\nspecular = [1, 1, 1]\nemission = [0.1, 0.2, 0.35]\nshininess = 30\n", "[0.3, 0.3, 0.3]"),
+            term(
+                "emissive",
+                "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nemission = [0.1, 0.2, 0.35]\n",
+                "[0, 0, 0]",
+            ),
+            term(
+                "ambient",
+                "[material.m]\nambient = [0.8, 0.5, 0.2]\ndiffuse = [0, 0, 0]\n",
+                "[0.3, 0.3, 0.3]",
+            ),
+            term(
+                "diffuse",
+                "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0.8, 0.5, 0.2]\n",
+                "[0, 0, 0]",
+            ),
+            term(
+                "specular",
+                "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nspecular = [1, 1, 1]\nshininess = 30\n",
+                "[0, 0, 0]",
+            ),
+            term(
+                "sum",
+                "[material.m]\nambient = [0.8, 0.5, 0.2]\ndiffuse = [0.8, 0.5, 0.2]\nspecular = [1, 1, 1]\nemission = [0.1, 0.2, 0.35]\nshininess = 30\n",
+                "[0.3, 0.3, 0.3]",
+            ),
         ],
-    });
+    }
+}
+
+fn spot_and_directional() -> Sheet {
     let floor = "[[object]]\nmesh = { plane = { divisions = 32 } }\nmaterial = \"f\"\ntranslate = [0, -1, 0]\nscale = 4\n[material.f]\ndiffuse = [0.6, 0.6, 0.6]\nspecular = [0.3, 0.3, 0.3]\nshininess = 10\n";
     let spot = "[[light]]\ntype = \"spot\"\nposition = [1.5, 3.0, 1.5]\ndirection = [-0.4, -0.85, -0.35]\ncutoff = 25.0\nexponent = 6.0\ndiffuse = [1.0, 0.85, 0.6]\n";
     let dir = "[[light]]\ntype = \"directional\"\ndirection = [0.6, -0.5, -0.6]\ndiffuse = [0.35, 0.45, 0.6]\nspecular = [0.5, 0.5, 0.6]\n";
     let objects = format!("{}{floor}", sphere(48, 96));
     let cam = "[camera]\neye = [0.0, 1.8, 5.0]\ntarget = [0.0, -0.3, 0.0]\n";
-    out.push(Sheet {
+    Sheet {
         file: "5-spot-and-directional.png",
         title: "A spotlight and a directional light",
         caption: "The lecture's specular example: an object lit by a spotlight (warm, from above right) and a directional light (cool, from the left), alone and together.",
         columns: 3,
         cells: vec![
-            ("spotlight".into(), scene("shading = \"phong\"", spot, BRASS, &objects, cam)),
-            ("directional light".into(), scene("shading = \"phong\"", dir, BRASS, &objects, cam)),
-            ("both".into(), scene("shading = \"phong\"", &format!("{spot}{dir}"), BRASS, &objects, cam)),
+            (
+                "spotlight".into(),
+                scene("shading = \"phong\"", spot, BRASS, &objects, cam),
+            ),
+            (
+                "directional light".into(),
+                scene("shading = \"phong\"", dir, BRASS, &objects, cam),
+            ),
+            (
+                "both".into(),
+                scene(
+                    "shading = \"phong\"",
+                    &format!("{spot}{dir}"),
+                    BRASS,
+                    &objects,
+                    cam,
+                ),
+            ),
         ],
-    });
+    }
+}
+
+fn gouraud_interpolation() -> Sheet {
     // A long floor in perspective under a near point light: screen-space interpolation of the
     // big triangles' vertex colors visibly skews.
     let coarse = "[[object]]\nmesh = { plane = { divisions = 1 } }\nmaterial = \"m\"\nscale = [1.0, 1.0, 3.5]\ntranslate = [0, -0.6, -4.0]\n";
     let point = "[[light]]\ntype = \"point\"\nposition = [0.6, -0.3, -1.0]\nattenuation = [0.05, 0.5, 0.5]\n";
     let white = "[material.m]\nambient = [0.1, 0.1, 0.1]\ndiffuse = [0.9, 0.9, 0.9]\n";
     let low = "[camera]\neye = [0.0, 0.9, 2.2]\ntarget = [0.0, -0.6, -3.0]\n";
-    out.push(Sheet {
+    Sheet {
         file: "6-gouraud-interpolation.png",
         title: "Gouraud: perspective-correct or screen-space",
         caption: "The same Gouraud-shaded floor (four big triangles) with perspective-correct interpolation and with the lecture's scanline formulas, linear in screen space (interpolation = \"screen\").",
         columns: 2,
         cells: vec![
-            ("perspective-correct".into(), scene("shading = \"gouraud\"\ninterpolation = \"perspective\"", point, white, coarse, low)),
-            ("screen-space".into(), scene("shading = \"gouraud\"\ninterpolation = \"screen\"", point, white, coarse, low)),
+            (
+                "perspective-correct".into(),
+                scene(
+                    "shading = \"gouraud\"\ninterpolation = \"perspective\"",
+                    point,
+                    white,
+                    coarse,
+                    low,
+                ),
+            ),
+            (
+                "screen-space".into(),
+                scene(
+                    "shading = \"gouraud\"\ninterpolation = \"screen\"",
+                    point,
+                    white,
+                    coarse,
+                    low,
+                ),
+            ),
         ],
-    });
+    }
+}
+
+fn local_and_infinite_viewer() -> Sheet {
     let wall = "[[object]]\nmesh = { plane = { divisions = 64 } }\nmaterial = \"m\"\nrotate = [90, 0, 0]\nscale = 2.2\n";
     let glossy = "[material.m]\nambient = [0.05, 0.05, 0.1]\ndiffuse = [0.2, 0.25, 0.5]\nspecular = [0.8, 0.8, 0.8]\nshininess = 20\n";
     let head_on = "[[light]]\ntype = \"directional\"\ndirection = [-0.643, 0.0, -0.766]\n";
     let near = "[camera]\neye = [0.0, 0.0, 2.2]\nfov_y = 80\n";
-    out.push(Sheet {
+    Sheet {
         file: "7-local-and-infinite-viewer.png",
         title: "Local and infinite viewer",
         caption: "A flat glossy wall: with a local viewer v points at the eye from every point and the highlight is a spot; with an infinite viewer v is constant, so the highlight spreads evenly (OpenGL's default, cheaper).",
         columns: 2,
         cells: vec![
-            ("local viewer".into(), scene("shading = \"phong\"\nlocal_viewer = true", head_on, glossy, wall, near)),
-            ("infinite viewer".into(), scene("shading = \"phong\"\nlocal_viewer = false", head_on, glossy, wall, near)),
+            (
+                "local viewer".into(),
+                scene(
+                    "shading = \"phong\"\nlocal_viewer = true",
+                    head_on,
+                    glossy,
+                    wall,
+                    near,
+                ),
+            ),
+            (
+                "infinite viewer".into(),
+                scene(
+                    "shading = \"phong\"\nlocal_viewer = false",
+                    head_on,
+                    glossy,
+                    wall,
+                    near,
+                ),
+            ),
         ],
-    });
-    out
+    }
 }
 
 /// The shininess sweep as a clip beside figure 3: S from 1 to 128 and back in geometric steps (the

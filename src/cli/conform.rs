@@ -216,23 +216,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         ));
     }
     if let Some(name) = &a.show {
-        let case = selection
-            .cases()?
-            .into_iter()
-            .find(|c| &c.name == name)
-            .ok_or_else(|| Error::input(format!("--show {name}: no such case (see --list)")))?;
-        match &case.user {
-            Some(u) => println!("# {}: {}", case.name, u.file.display()),
-            None => println!("# {} (compare: {})", case.name, case.method.describe()),
-        }
-        for (file, text) in &case.files {
-            println!(
-                "# needs {file} next to the scene:\n# {}",
-                text.trim_end().replace('\n', "\n# ")
-            );
-        }
-        print!("{}", case.scene);
-        return Ok(());
+        return show(&selection, name);
     }
     if !(a.timeout > 0.0 && a.timeout.is_finite()) {
         return Err(Error::input(format!(
@@ -252,18 +236,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         }
         return Ok(());
     }
-    if a.renderer_check.is_some() || a.version_check.is_some() || a.extensions_check.is_some() {
-        let opts = gpu.options();
-        litmus::backend::with_validation(|log| {
-            let ctx = litmus::gpu::Context::new(opts.validate, &opts.device, log.clone())?;
-            litmus::conform::deqp::check_driver(
-                &litmus::conform::deqp::driver_info(&ctx),
-                a.renderer_check.as_deref(),
-                a.version_check.as_deref(),
-                a.extensions_check.as_deref(),
-            )
-        })?;
-    }
+    check_driver(a, gpu)?;
     let opts = RunOptions {
         selection,
         flakes: a.flakes.clone(),
@@ -286,6 +259,44 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     };
     let (rows, meta) = runner::run(&opts)?;
     finish(&rows, &meta, &a.out)
+}
+
+/// `--show NAME`: the case's scene file, and the files it needs.
+fn show(selection: &Selection, name: &str) -> Result<()> {
+    let case = selection
+        .cases()?
+        .into_iter()
+        .find(|c| c.name == name)
+        .ok_or_else(|| Error::input(format!("--show {name}: no such case (see --list)")))?;
+    match &case.user {
+        Some(u) => println!("# {}: {}", case.name, u.file.display()),
+        None => println!("# {} (compare: {})", case.name, case.method.describe()),
+    }
+    for (file, text) in &case.files {
+        println!(
+            "# needs {file} next to the scene:\n# {}",
+            text.trim_end().replace('\n', "\n# ")
+        );
+    }
+    print!("{}", case.scene);
+    Ok(())
+}
+
+/// `--renderer-check`, `--version-check`, `--extensions-check`: the driver is the one meant.
+fn check_driver(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
+    if a.renderer_check.is_none() && a.version_check.is_none() && a.extensions_check.is_none() {
+        return Ok(());
+    }
+    let opts = gpu.options();
+    litmus::backend::with_validation(|log| {
+        let ctx = litmus::gpu::Context::new(opts.validate, &opts.device, log.clone())?;
+        litmus::conform::deqp::check_driver(
+            &litmus::conform::deqp::driver_info(&ctx),
+            a.renderer_check.as_deref(),
+            a.version_check.as_deref(),
+            a.extensions_check.as_deref(),
+        )
+    })
 }
 
 fn diff(old: &std::path::Path, new: &std::path::Path, json: bool) -> Result<()> {

@@ -208,73 +208,15 @@ enum MergeCommand {
 }
 
 pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
-    match &a.merge {
-        Some(MergeCommand::Merge {
-            out,
-            dirs,
-            json,
-            video,
-            fps,
-        }) => {
-            if let Some(v) = video {
-                dump::video::VideoFormat::of("--video", v)?;
-                dump::video::check_target(v)?;
-            }
-            merge(out, dirs, *json)?;
-            if let Some(v) = video {
-                let (path, n, fps) = dump::video::from_folder(out, v, *fps, Progress::Auto)?;
-                if !*json {
-                    println!("{}: {n} frames at {fps} frames/s", path.display());
-                }
-            }
-            return Ok(());
-        }
-        Some(MergeCommand::Video {
-            dir,
-            output,
-            fps,
-            quiet,
-        }) => {
-            let progress = if *quiet {
-                Progress::Quiet
-            } else {
-                Progress::Auto
-            };
-            let (path, n, fps) = dump::video::from_folder(dir, output, *fps, progress)?;
-            if !quiet {
-                println!("{}: {n} frames at {fps} frames/s", path.display());
-            }
-            return Ok(());
-        }
-        None => {}
+    if let Some(sub) = &a.merge {
+        return subcommand(sub);
     }
     let out = a
         .out
         .clone()
         .expect("clap requires --out without a subcommand");
     let scene = scene_with_overrides(a.scene.as_ref(), a.shading, a.size, None)?;
-    let mut anim = scene.animation.clone();
-    anim.sweeps.extend(a.sweep.iter().cloned());
-    anim.looped = match a.looped {
-        LoopArg::Auto => None,
-        LoopArg::Always => Some(true),
-        LoopArg::Never => Some(false),
-    };
-    if let Some(deg) = a.orbit {
-        anim.camera_orbit = Some(Orbit {
-            axis: a.orbit_axis,
-            degrees: deg,
-        });
-    }
-    for &(i, degrees) in &a.light_orbit {
-        anim.light_orbits.push((
-            i,
-            Orbit {
-                axis: Vec3::Y,
-                degrees,
-            },
-        ));
-    }
+    let anim = animation(a, &scene);
     let frames = a.frames.or(anim.frames.map(u64::from)).ok_or_else(|| {
         Error::input("--frames: give the number of frames (or set animation.frames in the scene)")
     })?;
@@ -321,6 +263,76 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
     let report = dump::dump(&scene, &anim, &opts)?;
     print_report(a, &scene, &out, &opts, &report);
     Ok(())
+}
+
+/// The scene's animation with the command line's additions.
+fn animation(a: &DumpArgs, scene: &litmus::scene::Scene) -> litmus::scene::animate::Animation {
+    let mut anim = scene.animation.clone();
+    anim.sweeps.extend(a.sweep.iter().cloned());
+    anim.looped = match a.looped {
+        LoopArg::Auto => None,
+        LoopArg::Always => Some(true),
+        LoopArg::Never => Some(false),
+    };
+    if let Some(deg) = a.orbit {
+        anim.camera_orbit = Some(Orbit {
+            axis: a.orbit_axis,
+            degrees: deg,
+        });
+    }
+    for &(i, degrees) in &a.light_orbit {
+        anim.light_orbits.push((
+            i,
+            Orbit {
+                axis: Vec3::Y,
+                degrees,
+            },
+        ));
+    }
+    anim
+}
+
+/// `dump merge` and `dump video`.
+fn subcommand(sub: &MergeCommand) -> Result<()> {
+    match sub {
+        MergeCommand::Merge {
+            out,
+            dirs,
+            json,
+            video,
+            fps,
+        } => {
+            if let Some(v) = video {
+                dump::video::VideoFormat::of("--video", v)?;
+                dump::video::check_target(v)?;
+            }
+            merge(out, dirs, *json)?;
+            if let Some(v) = video {
+                let (path, n, fps) = dump::video::from_folder(out, v, *fps, Progress::Auto)?;
+                if !*json {
+                    println!("{}: {n} frames at {fps} frames/s", path.display());
+                }
+            }
+            Ok(())
+        }
+        MergeCommand::Video {
+            dir,
+            output,
+            fps,
+            quiet,
+        } => {
+            let progress = if *quiet {
+                Progress::Quiet
+            } else {
+                Progress::Auto
+            };
+            let (path, n, fps) = dump::video::from_folder(dir, output, *fps, progress)?;
+            if !quiet {
+                println!("{}: {n} frames at {fps} frames/s", path.display());
+            }
+            Ok(())
+        }
+    }
 }
 
 /// `dump merge`.

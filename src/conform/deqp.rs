@@ -457,6 +457,15 @@ struct Totals {
 }
 
 impl Totals {
+    fn add(&mut self, status: Status) {
+        self.all += 1;
+        match status {
+            Status::Pass => self.pass += 1,
+            Status::Skip => self.not_supported += 1,
+            _ => self.fail += 1,
+        }
+    }
+
     fn print(&self, out: &mut impl Write) -> std::io::Result<()> {
         let pct = |n: usize| {
             if self.all == 0 {
@@ -492,6 +501,61 @@ impl Totals {
     }
 }
 
+/// The worker `litmus deqp` judges its cases with, keeping images in `scratch`.
+fn open_worker(o: &DeqpOptions, gpu: &GpuOptions, scratch: &std::path::Path) -> Result<Worker> {
+    let desc = WorkerDesc {
+        out: scratch,
+        images: if o.images {
+            ImageMode::Failed
+        } else {
+            ImageMode::None
+        },
+        judge: o.judge,
+        reference: o.reference.as_ref(),
+        suites: &o.suites,
+        blessing: false,
+    };
+    Worker::open(&desc, gpu)
+}
+
+/// Run case `name` (or answer an information case), writing what the QPA log keeps of it into
+/// `x`: its status and its one-line figure.
+fn run_one(
+    worker: &mut Worker,
+    x: &mut CaseXml,
+    by_name: &std::collections::HashMap<&str, &Case>,
+    name: &str,
+    scratch: &std::path::Path,
+) -> Result<(Status, String)> {
+    Ok(if let Some(what) = info_case(name) {
+        for t in info_texts(worker, what) {
+            x.text(&t)?;
+        }
+        (Status::Pass, format!("{what} of {}", worker.device()))
+    } else if let Some(case) = by_name.get(name) {
+        // (The crash self-test aborts inside, as a crashing dEQP case takes dEQP down.)
+        let (status, metric) = worker.run(case);
+        x.open(
+            "Section",
+            &[
+                ("Name", "Case"),
+                ("Description", "The scene file and how it is judged"),
+            ],
+        )?;
+        x.text(&format!("compare: {:?}", case.method))?;
+        x.text(&case.scene)?;
+        x.close("Section")?;
+        x.text(&metric)?;
+        numbers(x, &metric)?;
+        if status == Status::Fail {
+            image_set(x, &super::worker::image_dir(scratch, name))?;
+        }
+        (status, metric)
+    } else {
+        (Status::Fail, format!("no case named {name} in this litmus"))
+    })
+}
+
 /// Run `litmus deqp`.
 pub fn run(o: &DeqpOptions, gpu: &GpuOptions) -> Result<()> {
     let all = cases::collect(&o.suites, o.builtin, false)?;
@@ -515,19 +579,7 @@ pub fn run(o: &DeqpOptions, gpu: &GpuOptions) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let desc = WorkerDesc {
-        out: &scratch,
-        images: if o.images {
-            ImageMode::Failed
-        } else {
-            ImageMode::None
-        },
-        judge: o.judge,
-        reference: o.reference.as_ref(),
-        suites: &o.suites,
-        blessing: false,
-    };
-    let mut worker = Worker::open(&desc, gpu)?;
+    let mut worker = open_worker(o, gpu, &scratch)?;
     let mut qpa = Qpa::open(&log, o.flush, &worker.device(), &o.command_line)?;
     let by_name: std::collections::HashMap<&str, &Case> =
         all.iter().map(|c| (c.name.as_str(), c)).collect();
@@ -551,33 +603,7 @@ pub fn run(o: &DeqpOptions, gpu: &GpuOptions) -> Result<()> {
         say(&mut out, format!("\nTest case '{name}'..\n"))?;
         let start = Instant::now();
         let mut x = CaseXml::new(name)?;
-        let (status, metric) = if let Some(what) = info_case(name) {
-            for t in info_texts(&worker, what) {
-                x.text(&t)?;
-            }
-            (Status::Pass, format!("{what} of {}", worker.device()))
-        } else if let Some(case) = by_name.get(name.as_str()) {
-            // (The crash self-test aborts inside, as a crashing dEQP case takes dEQP down.)
-            let (status, metric) = worker.run(case);
-            x.open(
-                "Section",
-                &[
-                    ("Name", "Case"),
-                    ("Description", "The scene file and how it is judged"),
-                ],
-            )?;
-            x.text(&format!("compare: {:?}", case.method))?;
-            x.text(&case.scene)?;
-            x.close("Section")?;
-            x.text(&metric)?;
-            numbers(&mut x, &metric)?;
-            if status == Status::Fail {
-                image_set(&mut x, &super::worker::image_dir(&scratch, name))?;
-            }
-            (status, metric)
-        } else {
-            (Status::Fail, format!("no case named {name} in this litmus"))
-        };
+        let (status, metric) = run_one(&mut worker, &mut x, &by_name, name, &scratch)?;
         x.number(
             "TestDuration",
             "Test case duration in microseconds",
@@ -587,12 +613,7 @@ pub fn run(o: &DeqpOptions, gpu: &GpuOptions) -> Result<()> {
         let code = deqp_status(status);
         qpa.case(name, &x.finish(code, &one_line(&metric))?)?;
         let _ = std::fs::remove_dir_all(super::worker::image_dir(&scratch, name));
-        totals.all += 1;
-        match status {
-            Status::Pass => totals.pass += 1,
-            Status::Skip => totals.not_supported += 1,
-            _ => totals.fail += 1,
-        }
+        totals.add(status);
         say(&mut out, format!("  {code} ({})\n", one_line(&metric)))?;
     }
     qpa.end()?;

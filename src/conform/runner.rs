@@ -153,18 +153,8 @@ impl Spawner {
 }
 
 impl Spawner {
-    /// Start a worker and wait for its greeting (the device it opened).
-    fn spawn(&self, lane: usize) -> std::result::Result<WorkerProc, String> {
-        let n = {
-            let mut c = self.count.lock().unwrap_or_else(|p| p.into_inner());
-            *c += 1;
-            *c
-        };
-        let logs = self.out.join("logs");
-        let _ = std::fs::create_dir_all(&logs);
-        let log_path = logs.join(format!("worker-{lane}-{n}.log"));
-        let log = std::fs::File::create(&log_path)
-            .map_err(|e| format!("cannot create a worker log: {e}"))?;
+    /// The worker's command line: the run's options, passed on.
+    fn command(&self) -> Command {
         let mut cmd = Command::new(&self.exe);
         cmd.arg("conform-worker").arg("--out").arg(&self.out);
         cmd.args(["--images", self.images.name(), "--judge", self.judge.name()]);
@@ -186,6 +176,22 @@ impl Spawner {
                 cmd.arg(flag).arg(d);
             }
         }
+        cmd
+    }
+
+    /// Start a worker and wait for its greeting (the device it opened).
+    fn spawn(&self, lane: usize) -> std::result::Result<WorkerProc, String> {
+        let n = {
+            let mut c = self.count.lock().unwrap_or_else(|p| p.into_inner());
+            *c += 1;
+            *c
+        };
+        let logs = self.out.join("logs");
+        let _ = std::fs::create_dir_all(&logs);
+        let log_path = logs.join(format!("worker-{lane}-{n}.log"));
+        let log = std::fs::File::create(&log_path)
+            .map_err(|e| format!("cannot create a worker log: {e}"))?;
+        let mut cmd = self.command();
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log));
@@ -213,25 +219,19 @@ impl Spawner {
             lines,
             log: log_path,
         };
-        match w
+        let hello = w
             .lines
-            .recv_timeout(self.timeout.max(Duration::from_secs(30)))
-        {
-            Ok(hello) => {
-                let v: serde_json::Value = serde_json::from_str(&hello).unwrap_or_default();
-                if let Some(d) = v["device"].as_str() {
-                    *self.device_name.lock().unwrap_or_else(|p| p.into_inner()) =
-                        Some(d.to_string());
-                    Ok(w)
-                } else {
-                    let why = w.kill();
-                    Err(format!(
-                        "the worker did not start ({why}; see {})",
-                        logs.display()
-                    ))
-                }
+            .recv_timeout(self.timeout.max(Duration::from_secs(30)));
+        let device = hello.ok().and_then(|h| {
+            let v: serde_json::Value = serde_json::from_str(&h).unwrap_or_default();
+            v["device"].as_str().map(str::to_string)
+        });
+        match device {
+            Some(d) => {
+                *self.device_name.lock().unwrap_or_else(|p| p.into_inner()) = Some(d);
+                Ok(w)
             }
-            Err(_) => {
+            None => {
                 let why = w.kill();
                 Err(format!(
                     "the worker did not start ({why}; see {})",

@@ -470,7 +470,7 @@ impl Setup {
     /// Interpolated attributes at any point (pixel units, pixel centres at integers): the spec
     /// profile samples beside the centre to bound what other interpolation may give.
     // Always inlined: called from the FMA-enabled tile loop, where mul_add must become the
-    // instruction rather than a call to libm's fmaf (cpu/mod.rs, shade_tile_fma).
+    // instruction rather than a call to libm's fmaf (cpu/tiles.rs, shade_tile_fma).
     #[inline(always)]
     pub fn attributes_at(&self, px: f32, py: f32, perspective: bool) -> [f32; MAX_ATTRS] {
         self.attributes_in(px, py, perspective, 0..self.n_attrs)

@@ -252,6 +252,47 @@ fn delay(fps: f64) -> (u16, u16) {
     )
 }
 
+/// ffmpeg started on `desc`, writing to `tmp`, its stdin the frames' pipe.
+fn spawn_ffmpeg(desc: &VideoDesc, tmp: &Path, args: &[&str]) -> Result<Encoder> {
+    let (w, h) = (desc.width, desc.height);
+    let mut child = Command::new("ffmpeg")
+        .args(["-hide_banner", "-loglevel", "error", "-f", "rawvideo"])
+        .args(["-pix_fmt", "rgba", "-s", &format!("{w}x{h}")])
+        .args(["-r", &format!("{}", desc.fps), "-i", "-"])
+        .args(args)
+        // No date, random segment id or version string: the same frames make the
+        // same bytes (with the thread counts fixed above, on any machine).
+        .args(["-fflags", "+bitexact", "-flags:v", "+bitexact"])
+        .arg("-y")
+        .arg(tmp)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| {
+            Error::runtime(format!("cannot start ffmpeg ({e}): apt-get install ffmpeg"))
+        })?;
+    let stdin = child.stdin.take();
+    if let Some(pipe) = &stdin {
+        // A frame is megabytes: a pipe of 1 MiB (the unprivileged maximum) rather
+        // than 64 KiB takes it in a few writes, not dozens of wake-ups. Best effort.
+        use std::os::fd::AsRawFd;
+        // SAFETY: fcntl on a descriptor this process owns; no memory is passed.
+        unsafe { libc::fcntl(pipe.as_raw_fd(), libc::F_SETPIPE_SZ, 1 << 20) };
+    }
+    let mut pipe = child.stderr.take().expect("piped");
+    let stderr = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = std::io::Read::read_to_string(&mut pipe, &mut s);
+        s
+    });
+    Ok(Encoder::Ffmpeg {
+        child,
+        stdin,
+        stderr,
+    })
+}
+
 impl Video {
     pub fn create(desc: VideoDesc) -> Result<Video> {
         remove_stale(&desc.path);
@@ -261,44 +302,7 @@ impl Video {
         };
         let (w, h) = (desc.width, desc.height);
         let encoder = match desc.format.ffmpeg_args() {
-            Some(args) => {
-                let mut child = Command::new("ffmpeg")
-                    .args(["-hide_banner", "-loglevel", "error", "-f", "rawvideo"])
-                    .args(["-pix_fmt", "rgba", "-s", &format!("{w}x{h}")])
-                    .args(["-r", &format!("{}", desc.fps), "-i", "-"])
-                    .args(args)
-                    // No date, random segment id or version string: the same frames make the
-                    // same bytes (with the thread counts fixed above, on any machine).
-                    .args(["-fflags", "+bitexact", "-flags:v", "+bitexact"])
-                    .arg("-y")
-                    .arg(&tmp)
-                    .stdin(Stdio::piped())
-                    .stdout(Stdio::null())
-                    .stderr(Stdio::piped())
-                    .spawn()
-                    .map_err(|e| {
-                        Error::runtime(format!("cannot start ffmpeg ({e}): apt-get install ffmpeg"))
-                    })?;
-                let stdin = child.stdin.take();
-                if let Some(pipe) = &stdin {
-                    // A frame is megabytes: a pipe of 1 MiB (the unprivileged maximum) rather
-                    // than 64 KiB takes it in a few writes, not dozens of wake-ups. Best effort.
-                    use std::os::fd::AsRawFd;
-                    // SAFETY: fcntl on a descriptor this process owns; no memory is passed.
-                    unsafe { libc::fcntl(pipe.as_raw_fd(), libc::F_SETPIPE_SZ, 1 << 20) };
-                }
-                let mut pipe = child.stderr.take().expect("piped");
-                let stderr = std::thread::spawn(move || {
-                    let mut s = String::new();
-                    let _ = std::io::Read::read_to_string(&mut pipe, &mut s);
-                    s
-                });
-                Encoder::Ffmpeg {
-                    child,
-                    stdin,
-                    stderr,
-                }
-            }
+            Some(args) => spawn_ffmpeg(&desc, &tmp, args)?,
             None => {
                 let file = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(cannot)?);
                 if desc.format == VideoFormat::Apng {
@@ -519,22 +523,8 @@ impl Drop for Feed {
     }
 }
 
-/// The video of the finished (or merged) dump in `dir`, after checking it: every frame of the
-/// sequence listed in frames.csv, its file's SHA-256 that of SHA256SUMS and of its row. A
-/// missing or damaged frame is refused, naming the first few. Returns the video, its frame
-/// count and its rate.
-pub fn from_folder(
-    dir: &Path,
-    path: &Path,
-    fps: Option<f64>,
-    progress: super::Progress,
-) -> Result<(PathBuf, u64, f64)> {
-    let format = VideoFormat::of("--video", path)?;
-    check_target(path)?;
-    if let Some(f) = fps {
-        check_fps(f)?;
-    }
-    require(format, path)?;
+/// The fingerprint of the dump folder `dir`, or what is wrong with the folder.
+fn read_folder(dir: &Path) -> Result<super::fingerprint::Fingerprint> {
     if !dir.is_dir() {
         return Err(Error::input(format!(
             "{}: no such folder (give the --out folder of a finished or merged `litmus dump`)",
@@ -547,11 +537,12 @@ pub fn from_folder(
             dir.display()
         )));
     }
-    let print = super::fingerprint::Fingerprint::read(dir)?;
-    // The scene's rate, as the dump recorded it, unless the command line gives one.
-    let fps = fps
-        .or(print.fps.as_deref().and_then(|f| f.parse().ok()))
-        .unwrap_or(DEFAULT_FPS);
+    super::fingerprint::Fingerprint::read(dir)
+}
+
+/// The PNG files of frames 0..frames of `dir`, in order, each listed in frames.csv with the
+/// SHA-256 SHA256SUMS gives and its file matching it; an error naming the frames that are not.
+fn checked_frames(dir: &Path, frames: u64) -> Result<Vec<String>> {
     let manifest = dir.join("frames.csv");
     let text = std::fs::read_to_string(&manifest)
         .map_err(|e| Error::input(format!("{}: cannot read: {e}", manifest.display())))?;
@@ -567,7 +558,7 @@ pub fn from_folder(
         .collect();
     let mut bad = Vec::new();
     let mut files = Vec::new();
-    for i in 0..print.frames {
+    for i in 0..frames {
         let ok = rows.get(&i).and_then(|row| {
             let f: Vec<&str> = row.split(',').collect();
             (sums.get(f[1]) == Some(&f[2])).then(|| f[1].to_string())
@@ -587,13 +578,37 @@ pub fn from_folder(
         let shown: Vec<String> = bad.iter().take(8).map(|i| i.to_string()).collect();
         let more = if bad.len() > 8 { ", ..." } else { "" };
         return Err(Error::input(format!(
-            "{}: {} of its {} frames are missing or do not match SHA256SUMS (frames {}{more}); finish the dump with `litmus dump --resume` first",
+            "{}: {} of its {frames} frames are missing or do not match SHA256SUMS (frames {}{more}); finish the dump with `litmus dump --resume` first",
             dir.display(),
             bad.len(),
-            print.frames,
             shown.join(", ")
         )));
     }
+    Ok(files)
+}
+
+/// The video of the finished (or merged) dump in `dir`, after checking it: every frame of the
+/// sequence listed in frames.csv, its file's SHA-256 that of SHA256SUMS and of its row. A
+/// missing or damaged frame is refused, naming the first few. Returns the video, its frame
+/// count and its rate.
+pub fn from_folder(
+    dir: &Path,
+    path: &Path,
+    fps: Option<f64>,
+    progress: super::Progress,
+) -> Result<(PathBuf, u64, f64)> {
+    let format = VideoFormat::of("--video", path)?;
+    check_target(path)?;
+    if let Some(f) = fps {
+        check_fps(f)?;
+    }
+    require(format, path)?;
+    let print = read_folder(dir)?;
+    // The scene's rate, as the dump recorded it, unless the command line gives one.
+    let fps = fps
+        .or(print.fps.as_deref().and_then(|f| f.parse().ok()))
+        .unwrap_or(DEFAULT_FPS);
+    let files = checked_frames(dir, print.frames)?;
     let mut bar = crate::progress::Bar::new(
         files.len() as u64,
         "video",

@@ -312,6 +312,58 @@ pub struct Context {
     pub instance: Instance,
 }
 
+/// The logical device on `physical`: one graphics queue, dynamic rendering and
+/// synchronization2 (core or by extension, as `report.api` says), pipeline statistics where
+/// supported, and the swapchain extension for a window.
+fn logical_device(
+    instance: &Instance,
+    physical: vk::PhysicalDevice,
+    report: &DeviceReport,
+    queue_family: u32,
+    swapchain: bool,
+) -> Result<ash::Device> {
+    let priorities = [1.0];
+    let queue_info = [vk::DeviceQueueCreateInfo::default()
+        .queue_family_index(queue_family)
+        .queue_priorities(&priorities)];
+    let api = report.api.expect("suitable devices have an API path");
+    let mut rendering =
+        vk::PhysicalDeviceDynamicRenderingFeatures::default().dynamic_rendering(true);
+    let mut sync2 = vk::PhysicalDeviceSynchronization2Features::default().synchronization2(true);
+    let base =
+        vk::PhysicalDeviceFeatures::default().pipeline_statistics_query(report.pipeline_statistics);
+    let mut features = vk::PhysicalDeviceFeatures2::default()
+        .features(base)
+        .push_next(&mut rendering)
+        .push_next(&mut sync2);
+    let mut extensions: Vec<*const std::ffi::c_char> =
+        api.extensions().iter().map(|n| n.as_ptr()).collect();
+    // The provoking_vertex_last mutant (debug builds) needs an extension too.
+    let mut provoking =
+        vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
+    if super::mutant::provoking_last() {
+        features = features.push_next(&mut provoking);
+        extensions.push(ash::ext::provoking_vertex::NAME.as_ptr());
+    }
+    if swapchain {
+        extensions.push(ash::khr::swapchain::NAME.as_ptr());
+    }
+    let info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queue_info)
+        .enabled_extension_names(&extensions)
+        .push_next(&mut features);
+    let device = super::fault::point("create_device")
+        .and_then(|_| unsafe { instance.raw.create_device(physical, &info, None) })
+        .ctx(format!("vkCreateDevice ({})", report.name))?;
+    crate::trace!(
+        "create Device {} on {} (queue family {queue_family}; dynamicRendering, synchronization2: {})",
+        super::trace::h(device.handle()),
+        report.name,
+        api.describe()
+    );
+    Ok(device)
+}
+
 impl Context {
     pub fn new(validate: bool, choice: &DeviceChoice, log: Arc<ValidationLog>) -> Result<Context> {
         Context::create_with(validate, choice, log, None)
@@ -365,46 +417,14 @@ impl Context {
         if let Some(surface) = &surface {
             surface.check_support(physical, queue_family, &report.name)?;
         }
-        let priorities = [1.0];
-        let queue_info = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
-            .queue_priorities(&priorities)];
         let api = report.api.expect("suitable devices have an API path");
-        let mut rendering =
-            vk::PhysicalDeviceDynamicRenderingFeatures::default().dynamic_rendering(true);
-        let mut sync2 =
-            vk::PhysicalDeviceSynchronization2Features::default().synchronization2(true);
-        let base = vk::PhysicalDeviceFeatures::default()
-            .pipeline_statistics_query(report.pipeline_statistics);
-        let mut features = vk::PhysicalDeviceFeatures2::default()
-            .features(base)
-            .push_next(&mut rendering)
-            .push_next(&mut sync2);
-        let mut extensions: Vec<*const std::ffi::c_char> =
-            api.extensions().iter().map(|n| n.as_ptr()).collect();
-        // The provoking_vertex_last mutant (debug builds) needs an extension too.
-        let mut provoking =
-            vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
-        if super::mutant::provoking_last() {
-            features = features.push_next(&mut provoking);
-            extensions.push(ash::ext::provoking_vertex::NAME.as_ptr());
-        }
-        if surface.is_some() {
-            extensions.push(ash::khr::swapchain::NAME.as_ptr());
-        }
-        let info = vk::DeviceCreateInfo::default()
-            .queue_create_infos(&queue_info)
-            .enabled_extension_names(&extensions)
-            .push_next(&mut features);
-        let device = super::fault::point("create_device")
-            .and_then(|_| unsafe { instance.raw.create_device(physical, &info, None) })
-            .ctx(format!("vkCreateDevice ({})", report.name))?;
-        crate::trace!(
-            "create Device {} on {} (queue family {queue_family}; dynamicRendering, synchronization2: {})",
-            super::trace::h(device.handle()),
-            report.name,
-            api.describe()
-        );
+        let device = logical_device(
+            &instance,
+            physical,
+            &report,
+            queue_family,
+            surface.is_some(),
+        )?;
         let device = super::dispatch::Device::new(&instance.raw, device, api);
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let allocator = Allocator::new(&AllocatorCreateDesc {

@@ -93,6 +93,30 @@ unsafe impl Sync for Instance {}
 
 const LOADER_HELP: &str = "install the Vulkan loader and a driver: apt-get install libvulkan1 mesa-vulkan-drivers (lavapipe, a CPU driver)";
 
+/// An error naming the first of `extra` (a window's surface extensions) no driver offers: the
+/// loader would refuse it with a bare error code.
+fn check_extensions(entry: &ash::Entry, extra: &[*const std::ffi::c_char]) -> Result<()> {
+    if extra.is_empty() {
+        return Ok(());
+    }
+    let available = unsafe { entry.enumerate_instance_extension_properties(None) }
+        .ctx("vkEnumerateInstanceExtensionProperties")?;
+    for &name in extra {
+        // SAFETY: the names are ash's (or ash-window's) static C strings.
+        let name = unsafe { std::ffi::CStr::from_ptr(name) };
+        if !available
+            .iter()
+            .any(|e| e.extension_name_as_c_str() == Ok(name))
+        {
+            return Err(Error::runtime(format!(
+                "no Vulkan driver here offers {} (needed to show a window); litmus render works without one",
+                name.to_string_lossy()
+            )));
+        }
+    }
+    Ok(())
+}
+
 impl Instance {
     pub fn new(validate: bool, log: Arc<ValidationLog>) -> Result<Instance> {
         Instance::with_extensions(validate, log, &[])
@@ -111,24 +135,7 @@ impl Instance {
             ))
         })?;
 
-        // The loader would refuse a missing extension with a bare error code: name it.
-        if !extra.is_empty() {
-            let available = unsafe { entry.enumerate_instance_extension_properties(None) }
-                .ctx("vkEnumerateInstanceExtensionProperties")?;
-            for &name in extra {
-                // SAFETY: the names are ash's (or ash-window's) static C strings.
-                let name = unsafe { std::ffi::CStr::from_ptr(name) };
-                if !available
-                    .iter()
-                    .any(|e| e.extension_name_as_c_str() == Ok(name))
-                {
-                    return Err(Error::runtime(format!(
-                        "no Vulkan driver here offers {} (needed to show a window); litmus render works without one",
-                        name.to_string_lossy()
-                    )));
-                }
-            }
-        }
+        check_extensions(&entry, extra)?;
         let mut layers = Vec::new();
         let mut extensions = extra.to_vec();
         if validate {

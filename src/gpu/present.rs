@@ -73,6 +73,50 @@ fn semaphore(ctx: &Arc<Context>, what: String) -> Result<Owned<vk::Semaphore>> {
     )
 }
 
+/// The UI over swapchain image `target` (just blitted to): a barrier from the blit's write
+/// to color writes, and `draw` inside dynamic rendering on the image's `view`.
+///
+/// # Safety
+/// `cb` is recording; `target` and `view` are the swapchain image being presented.
+unsafe fn record_overlay(
+    dev: &super::dispatch::Device,
+    cb: vk::CommandBuffer,
+    (target, index): (vk::Image, u32),
+    view: vk::ImageView,
+    extent: vk::Extent2D,
+    draw: &mut dyn FnMut(vk::CommandBuffer, vk::ImageView, vk::Extent2D) -> Result<()>,
+) -> Result<()> {
+    let to_draw = [barrier::image(
+        target,
+        vk::ImageAspectFlags::COLOR,
+        BLIT_WRITE,
+        barrier::COLOR_WRITE,
+    )];
+    let color = [vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::LOAD)
+        .store_op(vk::AttachmentStoreOp::STORE)];
+    let rendering = vk::RenderingInfo::default()
+        .render_area(vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent,
+        })
+        .layer_count(1)
+        .color_attachments(&color);
+    unsafe {
+        dev.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_draw),
+        );
+        crate::trace!("    begin rendering: the UI over swapchain image {index}");
+        dev.cmd_begin_rendering(cb, &rendering);
+        let drawn = draw(cb, view, extent);
+        dev.cmd_end_rendering(cb);
+        drawn
+    }
+}
+
 impl Presenter {
     pub fn new(ctx: &Arc<Context>, chain: &Swapchain) -> Result<Presenter> {
         let info = vk::CommandPoolCreateInfo::default()
@@ -185,34 +229,8 @@ impl Presenter {
             record_blit(dev, cb, source, target, chain.extent);
             match overlay {
                 Some(draw) => {
-                    let to_draw = [barrier::image(
-                        target,
-                        vk::ImageAspectFlags::COLOR,
-                        BLIT_WRITE,
-                        barrier::COLOR_WRITE,
-                    )];
-                    dev.cmd_pipeline_barrier2(
-                        cb,
-                        &vk::DependencyInfo::default().image_memory_barriers(&to_draw),
-                    );
                     let view = chain.views[index as usize].raw();
-                    let color = [vk::RenderingAttachmentInfo::default()
-                        .image_view(view)
-                        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                        .load_op(vk::AttachmentLoadOp::LOAD)
-                        .store_op(vk::AttachmentStoreOp::STORE)];
-                    let rendering = vk::RenderingInfo::default()
-                        .render_area(vk::Rect2D {
-                            offset: vk::Offset2D::default(),
-                            extent: chain.extent,
-                        })
-                        .layer_count(1)
-                        .color_attachments(&color);
-                    crate::trace!("    begin rendering: the UI over swapchain image {index}");
-                    dev.cmd_begin_rendering(cb, &rendering);
-                    let drawn = draw(cb, view, chain.extent);
-                    dev.cmd_end_rendering(cb);
-                    drawn?;
+                    record_overlay(dev, cb, (target, index), view, chain.extent, draw)?;
                     to_present(dev, cb, target, barrier::COLOR_WRITE);
                 }
                 None => to_present(dev, cb, target, BLIT_WRITE),

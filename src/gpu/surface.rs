@@ -166,6 +166,87 @@ pub struct SwapchainDesc {
     pub present_mode: vk::PresentModeKHR,
 }
 
+/// What a swapchain for `desc` on this surface will be: the surface's capabilities, the first
+/// of FORMATS it offers (and the device can blit to), the extent and the image count; an error
+/// if the present mode asked for is not offered.
+struct Choice {
+    caps: vk::SurfaceCapabilitiesKHR,
+    format: vk::Format,
+    extent: vk::Extent2D,
+    count: u32,
+}
+
+fn choose(ctx: &Context, surface: &Surface, desc: &SwapchainDesc) -> Result<Choice> {
+    let pd = ctx.physical;
+    let (loader_s, s) = (&surface.loader, surface.raw);
+    let caps = unsafe { loader_s.get_physical_device_surface_capabilities(pd, s) }
+        .ctx("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
+    let formats = unsafe { loader_s.get_physical_device_surface_formats(pd, s) }
+        .ctx("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
+    let modes = unsafe { loader_s.get_physical_device_surface_present_modes(pd, s) }
+        .ctx("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
+    let format = FORMATS
+        .into_iter()
+        .find(|f| {
+            formats.iter().any(|sf| {
+                sf.format == *f && sf.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
+            })
+        })
+        .ok_or_else(|| {
+            Error::runtime(format!(
+                "the window offers no 8-bit UNORM format to show litmus's pixels unchanged (it offers {:?})",
+                formats.iter().map(|f| f.format).collect::<Vec<_>>()
+            ))
+        })?;
+    let props = unsafe {
+        ctx.instance
+            .raw
+            .get_physical_device_format_properties(pd, format)
+    };
+    if !props
+        .optimal_tiling_features
+        .contains(vk::FormatFeatureFlags::BLIT_DST)
+    {
+        return Err(Error::runtime(format!(
+            "{format:?} cannot be a blit destination on {}",
+            ctx.device_name()
+        )));
+    }
+    if !modes.contains(&desc.present_mode) {
+        return Err(Error::input(format!(
+            "--present-mode {}: this window and device offer {}",
+            present_mode_name(desc.present_mode),
+            modes
+                .iter()
+                .map(|m| present_mode_name(*m))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let extent = if caps.current_extent.width != u32::MAX {
+        caps.current_extent
+    } else {
+        vk::Extent2D {
+            width: desc
+                .width
+                .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+            height: desc
+                .height
+                .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+        }
+    };
+    let mut count = caps.min_image_count + 1;
+    if caps.max_image_count > 0 {
+        count = count.min(caps.max_image_count);
+    }
+    Ok(Choice {
+        caps,
+        format,
+        extent,
+        count,
+    })
+}
+
 impl Swapchain {
     /// Make a swapchain for the context's surface.
     pub fn new(ctx: &Arc<Context>, desc: &SwapchainDesc) -> Result<Swapchain> {
@@ -190,68 +271,13 @@ impl Swapchain {
         let surface = ctx.surface.as_ref().ok_or_else(|| {
             Error::runtime("internal: a swapchain needs a context made for a window")
         })?;
-        let pd = ctx.physical;
-        let (loader_s, s) = (&surface.loader, surface.raw);
-        let caps = unsafe { loader_s.get_physical_device_surface_capabilities(pd, s) }
-            .ctx("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
-        let formats = unsafe { loader_s.get_physical_device_surface_formats(pd, s) }
-            .ctx("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
-        let modes = unsafe { loader_s.get_physical_device_surface_present_modes(pd, s) }
-            .ctx("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
-        let format = FORMATS
-            .into_iter()
-            .find(|f| {
-                formats.iter().any(|sf| {
-                    sf.format == *f && sf.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
-                })
-            })
-            .ok_or_else(|| {
-                Error::runtime(format!(
-                    "the window offers no 8-bit UNORM format to show litmus's pixels unchanged (it offers {:?})",
-                    formats.iter().map(|f| f.format).collect::<Vec<_>>()
-                ))
-            })?;
-        let props = unsafe {
-            ctx.instance
-                .raw
-                .get_physical_device_format_properties(pd, format)
-        };
-        if !props
-            .optimal_tiling_features
-            .contains(vk::FormatFeatureFlags::BLIT_DST)
-        {
-            return Err(Error::runtime(format!(
-                "{format:?} cannot be a blit destination on {}",
-                ctx.device_name()
-            )));
-        }
-        if !modes.contains(&desc.present_mode) {
-            return Err(Error::input(format!(
-                "--present-mode {}: this window and device offer {}",
-                present_mode_name(desc.present_mode),
-                modes
-                    .iter()
-                    .map(|m| present_mode_name(*m))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )));
-        }
-        let extent = if caps.current_extent.width != u32::MAX {
-            caps.current_extent
-        } else {
-            vk::Extent2D {
-                width: desc
-                    .width
-                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
-                height: desc
-                    .height
-                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
-            }
-        };
-        let mut count = caps.min_image_count + 1;
-        if caps.max_image_count > 0 {
-            count = count.min(caps.max_image_count);
-        }
+        let s = surface.raw;
+        let Choice {
+            caps,
+            format,
+            extent,
+            count,
+        } = choose(ctx, surface, desc)?;
         let loader = ash::khr::swapchain::Device::new(&ctx.instance.raw, &ctx.device);
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(s)
@@ -308,6 +334,17 @@ impl Swapchain {
             )?);
         }
         Ok(chain)
+    }
+
+    /// "swapchain: 3 images 800x600, present mode FIFO", for the viewer's panel.
+    pub fn describe(&self) -> String {
+        format!(
+            "swapchain: {} images {}x{}, present mode {}",
+            self.images.len(),
+            self.extent.width,
+            self.extent.height,
+            present_mode_name(self.present_mode)
+        )
     }
 
     /// The next image to draw into, signalling `acquired` when the window system is done with

@@ -93,33 +93,7 @@ pub fn to_toml(scene: &Scene, header: &str, mesh_path: impl Fn(&Path) -> String)
         l.two_sided
     );
     for light in &scene.lights {
-        let _ = writeln!(t, "\n[[light]]\ntype = {}", string(light.kind.name()));
-        if matches!(light.kind, LightKind::Directional | LightKind::Spot) {
-            let _ = writeln!(t, "direction = {}", vec3(light.direction));
-        }
-        if matches!(light.kind, LightKind::Point | LightKind::Spot) {
-            let _ = writeln!(
-                t,
-                "position = {}\nattenuation = {}",
-                vec3(light.position),
-                list(&light.attenuation)
-            );
-        }
-        if light.kind == LightKind::Spot {
-            let _ = writeln!(
-                t,
-                "cutoff = {}\nexponent = {}",
-                num(light.cutoff),
-                num(light.exponent)
-            );
-        }
-        let _ = writeln!(
-            t,
-            "ambient = {}\ndiffuse = {}\nspecular = {}",
-            color(&light.ambient),
-            color(&light.diffuse),
-            color(&light.specular)
-        );
+        write_light(&mut t, light);
     }
     for (name, m) in &scene.materials {
         let _ = writeln!(
@@ -134,37 +108,78 @@ pub fn to_toml(scene: &Scene, header: &str, mesh_path: impl Fn(&Path) -> String)
         );
     }
     for o in &scene.objects {
-        let mesh = match &o.mesh {
-            MeshSource::Obj(p) => string(&mesh_path(&scene.base_dir.join(p))),
-            MeshSource::Sphere { stacks, slices } => {
-                format!("{{ sphere = {{ stacks = {stacks}, slices = {slices} }} }}")
-            }
-            MeshSource::Plane { divisions } => {
-                format!("{{ plane = {{ divisions = {divisions} }} }}")
-            }
-            MeshSource::Cube => "{ cube = {} }".to_string(),
-            MeshSource::Torus {
-                rings,
-                sides,
-                minor_radius,
-            } => format!(
-                "{{ torus = {{ rings = {rings}, sides = {sides}, minor_radius = {} }} }}",
-                num(*minor_radius)
-            ),
-        };
-        let _ = writeln!(t, "\n[[object]]\nmesh = {mesh}");
-        if let Some(m) = &o.material {
-            let _ = writeln!(t, "material = {}", string(m));
-        }
-        let _ = writeln!(
-            t,
-            "translate = {}\nrotate = {}\nscale = {}",
-            vec3(o.translate),
-            vec3(o.rotate),
-            vec3(o.scale)
-        );
+        write_object(&mut t, o, &scene.base_dir, &mesh_path);
     }
     t
+}
+
+/// One `[[light]]` table: the keys its kind takes.
+fn write_light(t: &mut String, light: &super::Light) {
+    let _ = writeln!(t, "\n[[light]]\ntype = {}", string(light.kind.name()));
+    if matches!(light.kind, LightKind::Directional | LightKind::Spot) {
+        let _ = writeln!(t, "direction = {}", vec3(light.direction));
+    }
+    if matches!(light.kind, LightKind::Point | LightKind::Spot) {
+        let _ = writeln!(
+            t,
+            "position = {}\nattenuation = {}",
+            vec3(light.position),
+            list(&light.attenuation)
+        );
+    }
+    if light.kind == LightKind::Spot {
+        let _ = writeln!(
+            t,
+            "cutoff = {}\nexponent = {}",
+            num(light.cutoff),
+            num(light.exponent)
+        );
+    }
+    let _ = writeln!(
+        t,
+        "ambient = {}\ndiffuse = {}\nspecular = {}",
+        color(&light.ambient),
+        color(&light.diffuse),
+        color(&light.specular)
+    );
+}
+
+/// One `[[object]]` table; an OBJ mesh named by `mesh_path`.
+fn write_object(
+    t: &mut String,
+    o: &super::Object,
+    base_dir: &Path,
+    mesh_path: &impl Fn(&Path) -> String,
+) {
+    let mesh = match &o.mesh {
+        MeshSource::Obj(p) => string(&mesh_path(&base_dir.join(p))),
+        MeshSource::Sphere { stacks, slices } => {
+            format!("{{ sphere = {{ stacks = {stacks}, slices = {slices} }} }}")
+        }
+        MeshSource::Plane { divisions } => {
+            format!("{{ plane = {{ divisions = {divisions} }} }}")
+        }
+        MeshSource::Cube => "{ cube = {} }".to_string(),
+        MeshSource::Torus {
+            rings,
+            sides,
+            minor_radius,
+        } => format!(
+            "{{ torus = {{ rings = {rings}, sides = {sides}, minor_radius = {} }} }}",
+            num(*minor_radius)
+        ),
+    };
+    let _ = writeln!(t, "\n[[object]]\nmesh = {mesh}");
+    if let Some(m) = &o.material {
+        let _ = writeln!(t, "material = {}", string(m));
+    }
+    let _ = writeln!(
+        t,
+        "translate = {}\nrotate = {}\nscale = {}",
+        vec3(o.translate),
+        vec3(o.rotate),
+        vec3(o.scale)
+    );
 }
 
 #[cfg(test)]

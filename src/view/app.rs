@@ -362,45 +362,15 @@ impl App {
             return Ok(());
         }
         let frame_started = Instant::now();
-        let Some(gpu) = self.gpu.as_mut() else {
+        if self.gpu.is_none() {
             // The window opened but its device did not (the error ends the loop).
             return Ok(());
-        };
-        let extent = gpu.swapchain.extent;
-        if gpu.remake || (extent.width, extent.height) != (size.width, size.height) {
-            // The swapchain's images may still be being presented: everything drains first
-            // (a resize is rare; frames otherwise wait only for their own fences).
-            gpu.presenter.drain()?;
-            gpu.swapchain.remake(&SwapchainDesc {
-                width: size.width,
-                height: size.height,
-                present_mode: self.opts.present_mode,
-            })?;
-            gpu.presenter.swapchain_changed(&gpu.swapchain)?;
-            gpu.remake = false;
-            self.render = true;
         }
+        self.remake_if_resized(size.width, size.height)?;
+        let gpu = self.gpu.as_mut().expect("open made it");
         let (w, h) = (gpu.swapchain.extent.width, gpu.swapchain.extent.height);
         if self.render {
-            let scene = self.frame_scene(w, h);
-            let frame = self.prepared.with_scene(&scene)?;
-            let gpu = self.gpu.as_mut().expect("open made it");
-            if gpu.size != (w, h) || gpu.last.is_none() || self.meshes_changed {
-                // The frames being presented blit from the target `load` replaces.
-                gpu.presenter.wait_all()?;
-                gpu.renderer
-                    .load(&frame, &desc(w, h, self.opts.gpu.generic_pipelines))?;
-                gpu.size = (w, h);
-                self.meshes_changed = false;
-            }
-            let started = Instant::now();
-            gpu.renderer.submit(0, &frame)?;
-            gpu.last = Some(gpu.renderer.collect(0)?);
-            self.recent.push_back(started.elapsed().as_secs_f64() * 1e3);
-            if self.recent.len() > 120 {
-                self.recent.pop_front();
-            }
-            self.render = false;
+            self.render_frame(w, h)?;
         }
         let App {
             gpu,
@@ -428,13 +398,7 @@ impl App {
                     error: error.as_deref(),
                     frame_ms: recent,
                     device: gpu.ctx.device_name(),
-                    swapchain: format!(
-                        "swapchain: {} images {}x{}, present mode {}",
-                        gpu.swapchain.images.len(),
-                        gpu.swapchain.extent.width,
-                        gpu.swapchain.extent.height,
-                        crate::gpu::surface::present_mode_name(gpu.swapchain.present_mode)
-                    ),
+                    swapchain: gpu.swapchain.describe(),
                     explained,
                 };
                 ui.present(
@@ -462,6 +426,56 @@ impl App {
             window.request_redraw();
             return Ok(());
         }
+        self.after_present(frame_started);
+        Ok(())
+    }
+
+    /// A new swapchain when the window's size changed or the last present said so.
+    fn remake_if_resized(&mut self, width: u32, height: u32) -> Result<()> {
+        let gpu = self.gpu.as_mut().expect("open made it");
+        let extent = gpu.swapchain.extent;
+        if gpu.remake || (extent.width, extent.height) != (width, height) {
+            // The swapchain's images may still be being presented: everything drains first
+            // (a resize is rare; frames otherwise wait only for their own fences).
+            gpu.presenter.drain()?;
+            gpu.swapchain.remake(&SwapchainDesc {
+                width,
+                height,
+                present_mode: self.opts.present_mode,
+            })?;
+            gpu.presenter.swapchain_changed(&gpu.swapchain)?;
+            gpu.remake = false;
+            self.render = true;
+        }
+        Ok(())
+    }
+
+    /// Render the frame the view shows at w x h into the renderer's target.
+    fn render_frame(&mut self, w: u32, h: u32) -> Result<()> {
+        let scene = self.frame_scene(w, h);
+        let frame = self.prepared.with_scene(&scene)?;
+        let gpu = self.gpu.as_mut().expect("open made it");
+        if gpu.size != (w, h) || gpu.last.is_none() || self.meshes_changed {
+            // The frames being presented blit from the target `load` replaces.
+            gpu.presenter.wait_all()?;
+            gpu.renderer
+                .load(&frame, &desc(w, h, self.opts.gpu.generic_pipelines))?;
+            gpu.size = (w, h);
+            self.meshes_changed = false;
+        }
+        let started = Instant::now();
+        gpu.renderer.submit(0, &frame)?;
+        gpu.last = Some(gpu.renderer.collect(0)?);
+        self.recent.push_back(started.elapsed().as_secs_f64() * 1e3);
+        if self.recent.len() > 120 {
+            self.recent.pop_front();
+        }
+        self.render = false;
+        Ok(())
+    }
+
+    /// After a frame was shown: the reload's note, the frame's time (`--frames`).
+    fn after_present(&mut self, frame_started: Instant) {
         if let Some(changed) = self.answering.take() {
             eprintln!(
                 "litmus: note: reloaded {} ({} ms after the change)",
@@ -476,7 +490,6 @@ impl App {
             self.first_frame.get_or_insert(frame_started);
             self.times.push(frame_started.elapsed().as_secs_f64() * 1e3);
         }
-        Ok(())
     }
 
     /// A click on the picture: that pixel of the frame shown, walked through the model
@@ -620,6 +633,33 @@ fn desc(width: u32, height: u32, generic: bool) -> RenderDesc {
     }
 }
 
+impl App {
+    /// The left button: a press starts a drag (orbit); a release where it went down is a
+    /// click, which explains that pixel.
+    fn left_button(&mut self, el: &ActiveEventLoop, state: ElementState) {
+        self.dragging = state == ElementState::Pressed;
+        if self.dragging {
+            self.pressed_at = Some(self.cursor);
+        } else if let Some((px, py)) = self.pressed_at.take() {
+            // A click (the button let go where it went down) explains the pixel.
+            let (x, y) = self.cursor;
+            let ui_shown = self
+                .gpu
+                .as_ref()
+                .and_then(|g| g.ui.as_ref())
+                .is_some_and(|ui| !ui.covers(x, y));
+            if ui_shown && (x - px).abs() + (y - py).abs() < 3.0 {
+                if let Err(e) = self.explain(x as u32, y as u32) {
+                    self.fail(el, e);
+                }
+                if let Some(w) = &self.window {
+                    w.request_redraw();
+                }
+            }
+        }
+    }
+}
+
 impl ApplicationHandler<UserEvent> for App {
     fn resumed(&mut self, el: &ActiveEventLoop) {
         if self.window.is_none() {
@@ -679,28 +719,7 @@ impl ApplicationHandler<UserEvent> for App {
                 state,
                 button: MouseButton::Left,
                 ..
-            } => {
-                self.dragging = state == ElementState::Pressed;
-                if self.dragging {
-                    self.pressed_at = Some(self.cursor);
-                } else if let Some((px, py)) = self.pressed_at.take() {
-                    // A click (the button let go where it went down) explains the pixel.
-                    let (x, y) = self.cursor;
-                    let ui_shown = self
-                        .gpu
-                        .as_ref()
-                        .and_then(|g| g.ui.as_ref())
-                        .is_some_and(|ui| !ui.covers(x, y));
-                    if ui_shown && (x - px).abs() + (y - py).abs() < 3.0 {
-                        if let Err(e) = self.explain(x as u32, y as u32) {
-                            self.fail(el, e);
-                        }
-                        if let Some(w) = &self.window {
-                            w.request_redraw();
-                        }
-                    }
-                }
-            }
+            } => self.left_button(el, state),
             WindowEvent::CursorMoved { position, .. } => {
                 let (x, y) = (position.x, position.y);
                 if self.dragging {

@@ -257,52 +257,7 @@ fn scene_panel(ui: &mut egui::Ui, s: &mut State) -> bool {
         .changed();
     ui.separator();
     for (i, light) in s.scene.lights.iter_mut().enumerate() {
-        egui::CollapsingHeader::new(format!("light {i}: {}", light.kind.name()))
-            .id_salt(("light", i))
-            .show(ui, |ui| {
-                let mut on = !s.lights_off.contains(&i);
-                if ui.checkbox(&mut on, "on").changed() {
-                    if on {
-                        s.lights_off.remove(&i);
-                    } else {
-                        s.lights_off.insert(i);
-                    }
-                    changed = true;
-                }
-                ui.horizontal(|ui| {
-                    for k in [LightKind::Directional, LightKind::Point, LightKind::Spot] {
-                        changed |= ui.selectable_value(&mut light.kind, k, k.name()).changed();
-                    }
-                });
-                changed |= color_edit(ui, "ambient", &mut light.ambient);
-                changed |= color_edit(ui, "diffuse", &mut light.diffuse);
-                changed |= color_edit(ui, "specular", &mut light.specular);
-                if light.kind != LightKind::Directional {
-                    changed |= vec3_edit(ui, "position", &mut light.position, 0.05);
-                    ui.horizontal(|ui| {
-                        for k in &mut light.attenuation {
-                            changed |= ui
-                                .add(egui::DragValue::new(k).speed(0.01).range(0.0..=10.0))
-                                .changed();
-                        }
-                        ui.label("attenuation k0 k1 k2");
-                    });
-                }
-                if light.kind != LightKind::Point
-                    && vec3_edit(ui, "direction", &mut light.direction, 0.02)
-                {
-                    light.direction = light.direction.try_normalize().unwrap_or(glam::Vec3::NEG_Z);
-                    changed = true;
-                }
-                if light.kind == LightKind::Spot {
-                    changed |= ui
-                        .add(egui::Slider::new(&mut light.cutoff, 0.0..=90.0).text("cutoff"))
-                        .changed();
-                    changed |= ui
-                        .add(egui::Slider::new(&mut light.exponent, 0.0..=128.0).text("exponent"))
-                        .changed();
-                }
-            });
+        changed |= light_panel(ui, i, light, s.lights_off);
     }
     ui.separator();
     for (name, m) in s.scene.materials.iter_mut() {
@@ -320,6 +275,64 @@ fn scene_panel(ui: &mut egui::Ui, s: &mut State) -> bool {
     }
     ui.separator();
     ui.label("click the picture: explain that pixel; F1: hide this");
+    changed
+}
+
+/// One light's section: on/off, kind, colors, and the position, attenuation, direction and
+/// cone its kind has. Whether anything changed.
+fn light_panel(
+    ui: &mut egui::Ui,
+    i: usize,
+    light: &mut crate::scene::Light,
+    lights_off: &mut std::collections::BTreeSet<usize>,
+) -> bool {
+    let mut changed = false;
+    egui::CollapsingHeader::new(format!("light {i}: {}", light.kind.name()))
+        .id_salt(("light", i))
+        .show(ui, |ui| {
+            let mut on = !lights_off.contains(&i);
+            if ui.checkbox(&mut on, "on").changed() {
+                if on {
+                    lights_off.remove(&i);
+                } else {
+                    lights_off.insert(i);
+                }
+                changed = true;
+            }
+            ui.horizontal(|ui| {
+                for k in [LightKind::Directional, LightKind::Point, LightKind::Spot] {
+                    changed |= ui.selectable_value(&mut light.kind, k, k.name()).changed();
+                }
+            });
+            changed |= color_edit(ui, "ambient", &mut light.ambient);
+            changed |= color_edit(ui, "diffuse", &mut light.diffuse);
+            changed |= color_edit(ui, "specular", &mut light.specular);
+            if light.kind != LightKind::Directional {
+                changed |= vec3_edit(ui, "position", &mut light.position, 0.05);
+                ui.horizontal(|ui| {
+                    for k in &mut light.attenuation {
+                        changed |= ui
+                            .add(egui::DragValue::new(k).speed(0.01).range(0.0..=10.0))
+                            .changed();
+                    }
+                    ui.label("attenuation k0 k1 k2");
+                });
+            }
+            if light.kind != LightKind::Point
+                && vec3_edit(ui, "direction", &mut light.direction, 0.02)
+            {
+                light.direction = light.direction.try_normalize().unwrap_or(glam::Vec3::NEG_Z);
+                changed = true;
+            }
+            if light.kind == LightKind::Spot {
+                changed |= ui
+                    .add(egui::Slider::new(&mut light.cutoff, 0.0..=90.0).text("cutoff"))
+                    .changed();
+                changed |= ui
+                    .add(egui::Slider::new(&mut light.exponent, 0.0..=128.0).text("exponent"))
+                    .changed();
+            }
+        });
     changed
 }
 
