@@ -175,37 +175,8 @@ pub struct SceneBuilder {
     objects: Vec<Object>,
 }
 
-/// A number as TOML writes it (NaN and the infinities as TOML spells them, for the loader to
-/// refuse by name).
-fn num(v: f32) -> String {
-    if v.is_nan() {
-        "nan".into()
-    } else if v.is_infinite() {
-        if v > 0.0 { "inf".into() } else { "-inf".into() }
-    } else {
-        format!("{v:?}")
-    }
-}
-
-fn vec_of(v: &[f32]) -> String {
-    let parts: Vec<String> = v.iter().map(|&x| num(x)).collect();
-    format!("[{}]", parts.join(", "))
-}
-
-/// A TOML basic string.
-fn quoted(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
+// Numbers, arrays and strings as the scene writer spells them (scene/write.rs).
+use crate::scene::write::{list as vec_of, num, string as quoted};
 
 impl SceneBuilder {
     /// The image size in pixels.
@@ -826,5 +797,77 @@ impl Conformance {
         let done = worker.finish();
         drop(scratch);
         done
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_built_scene_is_the_scene_file_it_spells() {
+        let built = Scene::builder()
+            .size(40, 30)
+            .background([0.1, 0.2, 0.3, 1.0])
+            .camera([0.0, 1.0, 4.0], [0.0, 0.0, 0.0])
+            .fov_y(50.0)
+            .shading(Shading::Flat)
+            .global_ambient([0.2, 0.2, 0.2])
+            .local_viewer(true)
+            .two_sided(true)
+            .light(Light::spot([1.0, 2.0, 3.0], [0.0, -1.0, 0.0], 30.0).exponent(4.0))
+            .light(Light::directional([0.0, 0.0, -1.0]).specular([0.5; 3]))
+            .material(
+                "a \"quoted\" name",
+                Material::new().emission([0.1, 0.0, 0.0]),
+            )
+            .object(
+                Object::torus(12, 8, 0.3)
+                    .material("a \"quoted\" name")
+                    .scale(0.5),
+            )
+            .object(
+                Object::cube()
+                    .rotate([10.0, 20.0, 30.0])
+                    .translate([1.0, 0.0, 0.0]),
+            );
+        let scene = built.build().unwrap();
+        let s = &scene.inner;
+        assert_eq!((s.image.width, s.image.height), (40, 30));
+        assert_eq!(s.image.background, [0.1, 0.2, 0.3, 1.0]);
+        assert_eq!(s.lights.len(), 2);
+        assert_eq!(s.lights[0].cutoff, 30.0);
+        assert_eq!(s.lights[0].exponent, 4.0);
+        assert_eq!(s.materials[0].0, "a \"quoted\" name");
+        assert_eq!(s.objects.len(), 2);
+        assert!(s.lighting.local_viewer && s.lighting.two_sided);
+        // The same text through the file loader is the same scene.
+        let again = Scene::from_toml(&built.to_toml()).unwrap();
+        let mut model = Device::cpu();
+        assert_eq!(model.render(&scene).unwrap(), model.render(&again).unwrap());
+    }
+
+    #[test]
+    fn a_bad_value_is_refused_by_its_key() {
+        let e = Scene::builder()
+            .material("m", Material::new().shininess(f32::NAN))
+            .build()
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("SceneBuilder:"), "{e}");
+        assert!(e.contains("material.m.shininess"), "{e}");
+        let e = Scene::builder()
+            .light(Light::spot([0.0; 3], [0.0, -1.0, 0.0], 120.0))
+            .build()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("light[0].cutoff"), "{e}");
+        let e = Scene::builder()
+            .object(Object::sphere(8, 8).material("none"))
+            .build()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no material named `none`"), "{e}");
+        assert!(Scene::default().with_size(0, 10).is_err());
     }
 }

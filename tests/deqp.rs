@@ -6,6 +6,8 @@
 
 mod common;
 
+use common::text;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -21,14 +23,6 @@ fn litmus(dir: &Path, args: &[&str]) -> Output {
         .env_remove("LITMUS_CONFORM_SELFTEST")
         .output()
         .expect("litmus runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
 }
 
 fn manifest(p: &str) -> PathBuf {

@@ -3,8 +3,10 @@
 
 mod common;
 
+use common::{litmus_in as litmus, text};
+
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::temp_dir;
@@ -29,23 +31,6 @@ material = \"m\"
 translate = [1.6, 0, 0]
 scale = 0.5
 ";
-
-fn litmus(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_litmus"))
-        .args(args)
-        .current_dir(dir)
-        .env("LITMUS_VALIDATE", "1")
-        .output()
-        .expect("litmus runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
 
 fn files(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)

@@ -5,31 +5,16 @@
 
 mod common;
 
+use common::{litmus_in as litmus, text};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::temp_dir;
 use litmus::pixels::Rgba8;
 
 const SCENE: &str = "[image]\nwidth = 96\nheight = 72\n[[light]]\ntype = \"point\"\nposition = [1, 2, 3]\n[material.m]\ndiffuse = [0.8, 0.3, 0.2]\nspecular = [0.6, 0.6, 0.6]\nshininess = 20\n[[object]]\nmesh = { torus = { rings = 24, sides = 12, minor_radius = 0.4 } }\nmaterial = \"m\"\nrotate = [60, 0, 0]\n";
-
-fn litmus(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_litmus"))
-        .args(args)
-        .current_dir(dir)
-        .env("LITMUS_VALIDATE", "1")
-        .output()
-        .expect("litmus runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
 
 fn ffmpeg_present() -> bool {
     common::require(

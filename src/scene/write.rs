@@ -8,8 +8,12 @@ use std::path::Path;
 
 use super::{Color, LightKind, MeshSource, Projection, Scene};
 
-/// A number that reads back to exactly `x`.
-fn num(x: f32) -> String {
+/// A number that reads back to exactly `x` (NaN and the infinities as TOML spells them, for the
+/// reader to refuse by name).
+pub(crate) fn num(x: f32) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
     let s = format!("{}", x as f64);
     // TOML floats need a point (or an exponent).
     if s.contains(['.', 'e', 'E']) || s.contains("inf") || s.contains("nan") {
@@ -19,7 +23,8 @@ fn num(x: f32) -> String {
     }
 }
 
-fn list(v: &[f32]) -> String {
+/// A TOML array of numbers.
+pub(crate) fn list(v: &[f32]) -> String {
     let items: Vec<String> = v.iter().map(|x| num(*x)).collect();
     format!("[{}]", items.join(", "))
 }
@@ -33,7 +38,7 @@ fn vec3(v: glam::Vec3) -> String {
 }
 
 /// A TOML basic string.
-fn string(s: &str) -> String {
+pub(crate) fn string(s: &str) -> String {
     let mut out = String::from("\"");
     for c in s.chars() {
         match c {

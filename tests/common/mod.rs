@@ -277,3 +277,22 @@ pub fn apng_frames(path: &std::path::Path) -> Vec<Rgba8> {
     }
     out
 }
+
+/// `litmus ARGS` run in `dir`, with the validation layer on (LITMUS_VALIDATE=1).
+pub fn litmus_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(args)
+        .current_dir(dir)
+        .env("LITMUS_VALIDATE", "1")
+        .output()
+        .expect("litmus runs")
+}
+
+/// A run's stdout and stderr together, for assertions and their messages.
+pub fn text(o: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
