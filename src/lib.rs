@@ -78,6 +78,8 @@ pub mod error;
 #[doc(hidden)]
 pub mod files;
 #[doc(hidden)]
+pub mod fuzz;
+#[doc(hidden)]
 pub mod fuzzing;
 #[doc(hidden)]
 pub mod gallery;

@@ -256,6 +256,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         judge: a.judge,
         reference_device: a.reference_device.clone(),
         worker_switches: gpu.worker_switches(),
+        quiet: false,
     };
     let (rows, meta) = runner::run(&opts)?;
     finish(&rows, &meta, &a.out)

@@ -8,6 +8,7 @@ mod conform;
 mod deqp;
 mod dump;
 mod explain;
+mod fuzz;
 mod gallery;
 mod info;
 mod render;
@@ -232,6 +233,9 @@ enum Command {
     /// Show a scene live in a window: orbit, hot reload on save, shading keys, a UI to edit the
     /// lights and materials, any pixel explained with a click.
     View(view::ViewArgs),
+    /// Generate random scenes, judge each as a conformance case, and reduce every failure to
+    /// a small suite case in OUT/findings/.
+    Fuzz(fuzz::FuzzArgs),
     /// (internal) A conformance worker process, started by `litmus conform`.
     #[command(hide = true)]
     ConformWorker(conform::WorkerArgs),
@@ -252,6 +256,7 @@ impl Command {
             Command::View(_) => "view",
             Command::Deqp(_) => "deqp",
             Command::Conform(_) => "conform",
+            Command::Fuzz(_) => "fuzz",
             Command::ConformWorker(_) => "conform-worker",
         }
     }
@@ -491,6 +496,7 @@ pub fn main() -> i32 {
             cli.gpu.device.get(1).map(|d| cli.gpu.options_for(Some(d))),
         ),
         Some(Command::Conform(ref a)) => conform::run(a, &cli.gpu),
+        Some(Command::Fuzz(ref a)) => fuzz::run(a, &cli.gpu),
         Some(Command::Dump(ref a)) => dump::run(a, &cli.gpu.options()),
         Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
         Some(Command::Lint(ref a)) => lint(a),

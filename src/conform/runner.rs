@@ -41,6 +41,8 @@ pub struct RunOptions {
     pub reference_device: Option<String>,
     /// Switches passed on to every worker as they are (`--generic-pipelines`, ...).
     pub worker_switches: Vec<String>,
+    /// No progress and no failure lines on stderr (the fuzzer's many small runs).
+    pub quiet: bool,
 }
 
 /// One case's outcome in one attempt.
@@ -383,12 +385,19 @@ struct Progress<'a> {
     known_flakes: usize,
     baseline: &'a Baseline,
     flakes: &'a RegexList,
+    quiet: bool,
 }
 
 impl<'a> Progress<'a> {
-    fn new(total: usize, phase: &str, baseline: &'a Baseline, flakes: &'a RegexList) -> Self {
+    fn new(
+        total: usize,
+        phase: &str,
+        (baseline, flakes): (&'a Baseline, &'a RegexList),
+        quiet: bool,
+    ) -> Self {
         Progress {
-            bar: crate::progress::Bar::new(total as u64, phase, "cases", true, true),
+            bar: crate::progress::Bar::new(total as u64, phase, "cases", !quiet, !quiet),
+            quiet,
             failures: 0,
             expected_failures: 0,
             known_flakes: 0,
@@ -425,8 +434,10 @@ impl<'a> Progress<'a> {
                 s if s.is_failure() => self.failures += 1,
                 _ => self.expected_failures += 1,
             }
-            self.bar
-                .println(&format!("{} {}: {}", status.name(), o.case, o.metric));
+            if !self.quiet {
+                self.bar
+                    .println(&format!("{} {}: {}", status.name(), o.case, o.metric));
+            }
         }
         let msg = self.failures();
         self.bar.inc(&msg);
@@ -522,7 +533,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     // A group per worker: a few groups per lane keep the lanes balanced.
     let group = names.len().div_ceil(jobs * 4).max(1);
     let start = Instant::now();
-    let mut progress = Progress::new(names.len(), "conform", &expected, &flakes);
+    let mut progress = Progress::new(names.len(), "conform", (&expected, &flakes), opts.quiet);
     let first = execute(names, jobs, group, &spawner, &mut |o| progress.update(o));
     progress.bar.finish();
 
@@ -534,7 +545,12 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         .collect();
     let mut reruns = Vec::new();
     if !failed.is_empty() {
-        let mut p = Progress::new(failed.len(), "rerun of failures", &expected, &flakes);
+        let mut p = Progress::new(
+            failed.len(),
+            "rerun of failures",
+            (&expected, &flakes),
+            opts.quiet,
+        );
         reruns = execute(failed, jobs, 1, &spawner, &mut |o| p.update(o));
         p.bar.finish();
     }

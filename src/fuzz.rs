@@ -1,0 +1,739 @@
+//! `litmus fuzz`: scenes nobody wrote, judged as conformance cases, and each failure reduced to a
+//! small suite case. A scene is generated from (seed, case number) alone, so a finding names what
+//! regenerates it; the generator aims at what breaks rasterizers and lighting code (geometry
+//! through the near plane, slivers, huge and tiny triangles, extreme image sizes, spot cutoffs
+//! near their ends, shininess 0 and 128, many lights). Batches of generated scenes run as a user
+//! suite through the conformance runner (worker processes, so a crash or a hang costs one case),
+//! and a failing scene is shrunk (objects, lights, image size, then numbers rounded) while it
+//! still fails the same way. docs/conformance.md, "Fuzzing".
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crate::conform::report::Row;
+use crate::conform::runner::{self, RunOptions};
+use crate::conform::selection::Selection;
+use crate::conform::status::Status;
+use crate::conform::worker::ImageMode;
+use crate::error::{Error, Result};
+use crate::profile::Judge;
+
+/// SplitMix64: tiny, fast and the same everywhere, so a seed means one scene on any machine.
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64, case: u64) -> Rng {
+        let mut r = Rng(seed ^ case.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        r.next();
+        r
+    }
+
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n.max(1)
+    }
+
+    fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+
+    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
+        &items[self.below(items.len() as u64) as usize]
+    }
+
+    /// A value in [lo, hi], often one of its ends or a value just inside them: the corners.
+    fn cornered(&mut self, lo: f64, hi: f64) -> f64 {
+        match self.below(6) {
+            0 => lo,
+            1 => hi,
+            2 => lo + (hi - lo) * 1e-3,
+            3 => hi - (hi - lo) * 1e-3,
+            _ => self.range(lo, hi),
+        }
+    }
+}
+
+/// A generated scene in parts, so the reducer can take parts away: each part is the text of
+/// one table of the scene file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Generated {
+    pub width: u32,
+    pub height: u32,
+    /// `[camera]` and `[lighting]`, and the `[material.*]` tables.
+    pub head: Vec<String>,
+    pub lights: Vec<String>,
+    pub objects: Vec<String>,
+    /// OBJ files the objects name: (file name, contents).
+    pub files: Vec<(String, String)>,
+}
+
+fn v3(r: &mut Rng, scale: f64) -> String {
+    format!(
+        "[{:.4}, {:.4}, {:.4}]",
+        r.range(-scale, scale),
+        r.range(-scale, scale),
+        r.range(-scale, scale)
+    )
+}
+
+fn rgb(r: &mut Rng) -> String {
+    format!(
+        "[{:.3}, {:.3}, {:.3}]",
+        r.cornered(0.0, 1.0),
+        r.cornered(0.0, 1.0),
+        r.cornered(0.0, 1.0)
+    )
+}
+
+impl Generated {
+    /// The scene for (`seed`, `case`).
+    pub fn new(seed: u64, case: u64) -> Generated {
+        let mut r = Rng::new(seed, case);
+        let (width, height) = match r.below(8) {
+            0 => (1 + r.below(4) as u32, 1 + r.below(4) as u32),
+            1 => (1 + r.below(3) as u32, 64 + r.below(64) as u32),
+            2 => (200 + r.below(120) as u32, 150 + r.below(90) as u32),
+            _ => (16 + r.below(112) as u32, 16 + r.below(112) as u32),
+        };
+        let mut head = vec![Generated::camera(&mut r), Generated::lighting(&mut r)];
+        let materials = 1 + r.below(3);
+        for m in 0..materials {
+            head.push(Generated::material(&mut r, m));
+        }
+        // Usually a few lights, now and then up to the limit of 16.
+        let most = if r.chance(0.1) { 17 } else { 5 };
+        let lights = (0..r.below(most))
+            .map(|_| Generated::light(&mut r))
+            .collect();
+        let mut files = Vec::new();
+        let objects = (0..1 + r.below(4))
+            .map(|i| Generated::object(&mut r, i, materials, &mut files))
+            .collect();
+        Generated {
+            width,
+            height,
+            head,
+            lights,
+            objects,
+            files,
+        }
+    }
+
+    fn camera(r: &mut Rng) -> String {
+        // Near the geometry often, so triangles cross the near plane (and w goes through 0).
+        let distance = if r.chance(0.3) {
+            r.range(0.3, 1.5)
+        } else {
+            r.range(2.0, 8.0)
+        };
+        let (theta, phi) = (r.range(0.0, std::f64::consts::TAU), r.range(-1.3, 1.3));
+        let eye = [
+            distance * phi.cos() * theta.sin(),
+            distance * phi.sin(),
+            distance * phi.cos() * theta.cos(),
+        ];
+        let near = if r.chance(0.2) {
+            r.cornered(0.001, 0.1)
+        } else {
+            r.range(0.05, 1.0)
+        };
+        let far = near + r.range(2.0, 40.0);
+        let projection = if r.chance(0.15) {
+            format!("ortho_height = {:.3}", r.range(0.5, 8.0))
+        } else {
+            format!("fov_y = {:.3}", r.cornered(5.0, 150.0))
+        };
+        format!(
+            "[camera]\neye = [{:.4}, {:.4}, {:.4}]\ntarget = {}\n{projection}\nnear = {near:.4}\nfar = {far:.4}\n",
+            eye[0],
+            eye[1],
+            eye[2],
+            v3(r, 0.3)
+        )
+    }
+
+    fn lighting(r: &mut Rng) -> String {
+        let shading = *r.pick(&["flat", "gouraud", "phong", "unlit"]);
+        let interpolation = *r.pick(&["perspective", "screen"]);
+        format!(
+            "[lighting]\nshading = \"{shading}\"\ninterpolation = \"{interpolation}\"\nglobal_ambient = {}\nlocal_viewer = {}\ntwo_sided = {}\n",
+            rgb(r),
+            r.chance(0.5),
+            r.chance(0.4)
+        )
+    }
+
+    fn material(r: &mut Rng, m: u64) -> String {
+        let shininess = match r.below(4) {
+            0 => 0.0,
+            1 => 128.0,
+            _ => r.range(0.0, 128.0),
+        };
+        if r.chance(0.1) {
+            // Emission only: the lights must change nothing.
+            return format!(
+                "[material.m{m}]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nspecular = [0, 0, 0]\nemission = {}\n",
+                rgb(r)
+            );
+        }
+        format!(
+            "[material.m{m}]\nambient = {}\ndiffuse = {}\nspecular = {}\nemission = {}\nshininess = {shininess:.3}\n",
+            rgb(r),
+            rgb(r),
+            rgb(r),
+            if r.chance(0.2) {
+                rgb(r)
+            } else {
+                "[0, 0, 0]".into()
+            }
+        )
+    }
+
+    fn light(r: &mut Rng) -> String {
+        let kind = *r.pick(&["directional", "point", "spot"]);
+        let mut t = format!(
+            "[[light]]\ntype = \"{kind}\"\nambient = {}\ndiffuse = {}\nspecular = {}\n",
+            rgb(r),
+            rgb(r),
+            rgb(r)
+        );
+        if kind != "point" {
+            t += &format!(
+                "direction = {}\n",
+                v3(r, 1.0).replace("0.0000, 0.0000, 0.0000", "0, 0, -1")
+            );
+        }
+        if kind != "directional" {
+            t += &format!("position = {}\n", v3(r, 4.0));
+            let k = |r: &mut Rng| {
+                if r.chance(0.3) {
+                    0.0
+                } else {
+                    r.cornered(0.0, 2.0)
+                }
+            };
+            let (c, l, q) = (r.cornered(0.05, 2.0), k(r), k(r));
+            t += &format!("attenuation = [{c:.4}, {l:.4}, {q:.4}]\n");
+        }
+        if kind == "spot" {
+            t += &format!(
+                "cutoff = {:.4}\nexponent = {:.3}\n",
+                r.cornered(0.5, 90.0),
+                r.cornered(0.0, 128.0)
+            );
+        }
+        t
+    }
+
+    fn object(r: &mut Rng, i: u64, materials: u64, files: &mut Vec<(String, String)>) -> String {
+        let mesh = match r.below(6) {
+            0 => format!(
+                "{{ sphere = {{ stacks = {}, slices = {} }} }}",
+                2 + r.below(20),
+                3 + r.below(30)
+            ),
+            1 => "{ cube = {} }".to_string(),
+            2 => format!(
+                "{{ torus = {{ rings = {}, sides = {}, minor_radius = {:.3} }} }}",
+                3 + r.below(24),
+                3 + r.below(12),
+                r.range(0.05, 0.9)
+            ),
+            3 => format!("{{ plane = {{ divisions = {} }} }}", 1 + r.below(8)),
+            _ => {
+                let name = format!("soup{i}.obj");
+                files.push((name.clone(), Generated::soup(r)));
+                format!("\"{name}\"")
+            }
+        };
+        let scale = if r.chance(0.1) {
+            r.range(5.0, 60.0)
+        } else {
+            r.range(0.2, 1.5)
+        };
+        format!(
+            "[[object]]\nmesh = {mesh}\nmaterial = \"m{}\"\ntranslate = {}\nrotate = {}\nscale = {scale:.4}\n",
+            r.below(materials),
+            v3(r, 1.5),
+            v3(r, 180.0)
+        )
+    }
+
+    /// A random triangle soup: slivers, shared edges and degenerate triangles among others.
+    fn soup(r: &mut Rng) -> String {
+        let mut v = Vec::new();
+        let mut f = Vec::new();
+        for _ in 0..1 + r.below(12) {
+            let base = v.len();
+            let a = [r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)];
+            let b = [r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)];
+            let c = match r.below(4) {
+                // A sliver: c close to the line through a and b.
+                0 => [
+                    (a[0] + b[0]) / 2.0 + r.range(-1e-3, 1e-3),
+                    (a[1] + b[1]) / 2.0 + r.range(-1e-3, 1e-3),
+                    (a[2] + b[2]) / 2.0,
+                ],
+                // Degenerate: c on a.
+                1 => a,
+                _ => [r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)],
+            };
+            v.extend([a, b, c]);
+            f.push([base + 1, base + 2, base + 3]);
+            if r.chance(0.3) {
+                // A neighbour sharing the edge b-c.
+                let d = [r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)];
+                v.push(d);
+                f.push([base + 3, base + 2, v.len()]);
+            }
+        }
+        let mut s = String::new();
+        for p in &v {
+            s += &format!("v {:.5} {:.5} {:.5}\n", p[0], p[1], p[2]);
+        }
+        for t in &f {
+            s += &format!("f {} {} {}\n", t[0], t[1], t[2]);
+        }
+        s
+    }
+
+    /// The scene file.
+    pub fn to_toml(&self) -> String {
+        let mut s = format!(
+            "[image]\nwidth = {}\nheight = {}\nbackground = [0.05, 0.05, 0.1]\n",
+            self.width, self.height
+        );
+        for part in self.head.iter().chain(&self.lights).chain(&self.objects) {
+            s += part;
+        }
+        s
+    }
+
+    /// Write the scene and the OBJ files its objects still name into `dir` as `name.toml`.
+    fn write(&self, dir: &Path, name: &str) -> Result<()> {
+        let text = self.to_toml();
+        let fail = |p: &Path, e: std::io::Error| Error::runtime(format!("{}: {e}", p.display()));
+        std::fs::create_dir_all(dir).map_err(|e| fail(dir, e))?;
+        for (file, body) in &self.files {
+            if text.contains(&format!("\"{file}\"")) {
+                std::fs::write(dir.join(file), body).map_err(|e| fail(&dir.join(file), e))?;
+            }
+        }
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).map_err(|e| fail(&path, e))
+    }
+
+    /// Smaller scenes to try, the biggest cut first: an object, a light, half the image, then
+    /// numbers with fewer digits.
+    fn shrinks(&self) -> Vec<Generated> {
+        let mut out = Vec::new();
+        for i in 0..self.objects.len() {
+            if self.objects.len() > 1 {
+                let mut g = self.clone();
+                g.objects.remove(i);
+                out.push(g);
+            }
+        }
+        for i in 0..self.lights.len() {
+            let mut g = self.clone();
+            g.lights.remove(i);
+            out.push(g);
+        }
+        for (i, part) in self.head.iter().enumerate() {
+            // A material no object names.
+            let name = part
+                .strip_prefix("[material.")
+                .and_then(|t| t.split(']').next());
+            if let Some(name) = name {
+                let named = format!("material = \"{name}\"");
+                if !self.objects.iter().any(|o| o.contains(&named)) {
+                    let mut g = self.clone();
+                    g.head.remove(i);
+                    out.push(g);
+                }
+            }
+        }
+        if self.width > 4 || self.height > 4 {
+            let mut g = self.clone();
+            g.width = (self.width / 2).max(1);
+            g.height = (self.height / 2).max(1);
+            out.push(g);
+        }
+        let rounded = Generated {
+            head: self.head.iter().map(|t| round_numbers(t)).collect(),
+            lights: self.lights.iter().map(|t| round_numbers(t)).collect(),
+            objects: self.objects.iter().map(|t| round_numbers(t)).collect(),
+            ..self.clone()
+        };
+        if rounded != *self {
+            out.push(rounded);
+        }
+        out
+    }
+}
+
+/// Every decimal number in `text` with one digit fewer after the point.
+fn round_numbers(text: &str) -> String {
+    let re = regex::Regex::new(r"-?\d+\.(\d+)").expect("a valid pattern");
+    re.replace_all(text, |c: &regex::Captures| {
+        let digits = c[1].len();
+        if digits <= 1 {
+            return c[0].to_string();
+        }
+        let x: f64 = c[0].parse().unwrap_or(0.0);
+        format!("{x:.*}", digits - 1)
+    })
+    .into_owned()
+}
+
+/// Write finding `f`'s reduced scene into `dir` as a suite case: a header saying what it is,
+/// the scene, the compare that fails, and (from a last run of it) its images.
+fn write_finding(
+    o: &FuzzOptions,
+    g: &Generated,
+    f: &Finding,
+    device: &str,
+    dir: &Path,
+) -> Result<()> {
+    g.write(dir, "case")?;
+    let path = dir.join("case.toml");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| Error::runtime(format!("{}: {e}", path.display())))?;
+    let header = format!(
+        "# litmus fuzz finding {}: {} on {device}\n# first met as case {} of seed {}, then reduced (findings.json counts how often)\n# regenerate the original: litmus fuzz --seed {} --cases {} (the last case)\n",
+        f.signature,
+        f.metric,
+        f.case,
+        f.seed,
+        f.seed,
+        f.case + 1
+    );
+    let expect = "\n[expect]\ncompare = \"threshold\"\nthreshold = 2\n";
+    std::fs::write(&path, format!("{header}{text}{expect}"))
+        .map_err(|e| Error::runtime(format!("{}: {e}", path.display())))?;
+    // The images of a run of the case as written, beside it.
+    let run = o.out.join("work/final");
+    if o.run_suite(dir, &run, 1, false).is_ok() {
+        for file in ["reference.png", "result.png", "diff.png"] {
+            let _ = std::fs::copy(run.join("images/user.case").join(file), dir.join(file));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&run);
+    Ok(())
+}
+
+/// How a case failed, coarsely: what the reducer keeps and what names a finding.
+fn kind(row: &Row) -> String {
+    let m = &row.metric;
+    match row.status {
+        Status::Crash => "crash".into(),
+        Status::Timeout => "timeout".into(),
+        _ if m.starts_with("validation") => "validation".into(),
+        _ if m.starts_with("error") => "error".into(),
+        _ if m.contains("coverage_mismatches=") && !m.contains("coverage_mismatches=0 ") => {
+            "coverage".into()
+        }
+        _ if m.contains("coverage mismatches elsewhere") => "spec-bounds".into(),
+        _ => "color".into(),
+    }
+}
+
+/// What `litmus fuzz` is asked to do.
+pub struct FuzzOptions {
+    pub out: PathBuf,
+    pub seed: u64,
+    /// Stop after this many cases...
+    pub cases: Option<u64>,
+    /// ... or after this long.
+    pub minutes: Option<f64>,
+    pub jobs: usize,
+    pub judge: Judge,
+    pub device: Option<String>,
+    pub reference_device: Option<String>,
+    pub validate: bool,
+    pub worker_switches: Vec<String>,
+    pub quiet: bool,
+}
+
+/// One finding: a failure kind, the reduced case that shows it, and how often it was met.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Finding {
+    pub signature: String,
+    pub kind: String,
+    /// The first (seed, case) that showed it: `litmus fuzz --seed S --first-case C --cases 1`
+    /// generates it again.
+    pub seed: u64,
+    pub case: u64,
+    pub count: u64,
+    /// Seconds into the run when it was first met (before its reduction).
+    #[serde(default)]
+    pub found_after_s: f64,
+    pub metric: String,
+    /// The reduced scene file, inside `out/findings/`.
+    pub file: String,
+}
+
+/// What a fuzz run did.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct FuzzReport {
+    pub seed: u64,
+    pub cases: u64,
+    pub failed: u64,
+    pub flaky: u64,
+    pub seconds: f64,
+    pub device: String,
+    pub findings: Vec<Finding>,
+}
+
+const BATCH: u64 = 64;
+
+impl FuzzOptions {
+    fn run_suite(&self, suite: &Path, out: &Path, jobs: usize, rerun: bool) -> Result<Vec<Row>> {
+        let opts = RunOptions {
+            selection: Selection {
+                filters: Vec::new(),
+                caselists: Vec::new(),
+                skips: Vec::new(),
+                suites: vec![suite.to_path_buf()],
+                no_builtin: true,
+                blessing: false,
+                fraction: None,
+            },
+            flakes: Vec::new(),
+            update_baseline: None,
+            rerun,
+            jobs,
+            shard: None,
+            baseline: None,
+            timeout: Duration::from_secs(60),
+            images: ImageMode::Failed,
+            out: out.to_path_buf(),
+            validate: self.validate,
+            device: self.device.clone(),
+            judge: self.judge,
+            reference_device: self.reference_device.clone(),
+            worker_switches: self.worker_switches.clone(),
+            quiet: true,
+        };
+        Ok(runner::run(&opts)?.0)
+    }
+
+    /// Shrink `g` while it still fails as `want`; the smallest scene and its row.
+    fn reduce(&self, g: &Generated, want: &str, row: Row, work: &Path) -> Result<(Generated, Row)> {
+        let (mut best, mut best_row) = (g.clone(), row);
+        let mut tries = 0;
+        'outer: while tries < 60 {
+            for candidate in best.shrinks() {
+                tries += 1;
+                let dir = work.join(format!("try{tries}"));
+                let suite = dir.join("suite");
+                candidate.write(&suite, "case")?;
+                // A candidate the format refuses (a number rounded out of its range) is no
+                // smaller case of the same failure.
+                let rows = self
+                    .run_suite(&suite, &dir.join("run"), 1, false)
+                    .unwrap_or_default();
+                let _ = std::fs::remove_dir_all(&dir);
+                if let Some(r) = rows.into_iter().next().filter(|r| r.status.is_failure()) {
+                    if kind(&r) == want {
+                        best = candidate;
+                        best_row = r;
+                        continue 'outer;
+                    }
+                }
+                if tries >= 60 {
+                    break 'outer;
+                }
+            }
+            break;
+        }
+        Ok((best, best_row))
+    }
+}
+
+fn shading_of(g: &Generated) -> String {
+    let lighting = g.head.iter().find(|t| t.starts_with("[lighting]"));
+    let get = |key: &str| {
+        lighting
+            .and_then(|t| t.lines().find(|l| l.starts_with(key)))
+            .and_then(|l| l.split('"').nth(1))
+            .unwrap_or("?")
+            .to_string()
+    };
+    format!("{}-{}", get("shading"), get("interpolation"))
+}
+
+/// Run the fuzzer.
+pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
+    if o.cases.is_none() && o.minutes.is_none() {
+        return Err(Error::input("give --cases N or --minutes M"));
+    }
+    let start = Instant::now();
+    let deadline = o.minutes.map(|m| start + Duration::from_secs_f64(m * 60.0));
+    let findings_dir = o.out.join("findings");
+    let work = o.out.join("work");
+    let _ = std::fs::remove_dir_all(&work);
+    std::fs::create_dir_all(&findings_dir)
+        .map_err(|e| Error::input(format!("--out {}: {e}", o.out.display())))?;
+    // The findings of earlier runs into the same folder: one bug met again is counted, not
+    // reduced and written again.
+    let mut found: BTreeMap<String, Finding> = std::fs::read_to_string(o.out.join("findings.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<FuzzReport>(&t).ok())
+        .map(|r| {
+            r.findings
+                .into_iter()
+                .filter(|f| o.out.join(&f.file).is_file())
+                .map(|f| (f.signature.clone(), f))
+                .collect()
+        })
+        .unwrap_or_default();
+    let (mut done, mut failed, mut flaky) = (0u64, 0u64, 0u64);
+    let mut device = String::new();
+    loop {
+        let left = o.cases.map_or(BATCH, |n| n.saturating_sub(done)).min(BATCH);
+        if left == 0 || deadline.is_some_and(|d| Instant::now() >= d) {
+            break;
+        }
+        let suite = work.join("batch");
+        let _ = std::fs::remove_dir_all(&suite);
+        let batch: Vec<(u64, Generated)> = (done..done + left)
+            .map(|c| (c, Generated::new(o.seed, c)))
+            .collect();
+        for (c, g) in &batch {
+            g.write(&suite.join(format!("c{c:07}")), "case")?;
+        }
+        let rows = o.run_suite(&suite, &work.join("run"), o.jobs, true)?;
+        if device.is_empty() {
+            device = std::fs::read_to_string(work.join("run/summary.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                .and_then(|v| v["device"].as_str().map(str::to_string))
+                .unwrap_or_default();
+        }
+        for row in rows {
+            if row.status == Status::Flake {
+                flaky += 1;
+                continue;
+            }
+            if !row.status.is_failure() {
+                continue;
+            }
+            failed += 1;
+            let c: u64 = row
+                .case
+                .trim_start_matches("user.c")
+                .split('.')
+                .next()
+                .and_then(|n| n.parse().ok())
+                .unwrap_or(0);
+            let g = &batch
+                .iter()
+                .find(|(k, _)| *k == c)
+                .expect("a case of the batch")
+                .1;
+            let k = kind(&row);
+            let signature = format!("{k}-{}", shading_of(g));
+            if let Some(f) = found.get_mut(&signature) {
+                f.count += 1;
+                continue;
+            }
+            let met_at = start.elapsed().as_secs_f64();
+            if !o.quiet {
+                eprintln!(
+                    "litmus: note: case {c} fails ({signature}): {}; reducing",
+                    row.metric
+                );
+            }
+            let (small, small_row) = o.reduce(g, &k, row, &work.join("reduce"))?;
+            let finding = Finding {
+                file: format!("findings/{signature}/case.toml"),
+                signature: signature.clone(),
+                kind: k,
+                seed: o.seed,
+                case: c,
+                count: 1,
+                found_after_s: met_at,
+                metric: small_row.metric,
+            };
+            write_finding(o, &small, &finding, &device, &findings_dir.join(&signature))?;
+            found.insert(signature, finding);
+        }
+        done += left;
+        if !o.quiet {
+            eprintln!(
+                "litmus: note: {done} cases, {failed} failed, {} findings, {:.1} cases/s",
+                found.len(),
+                done as f64 / start.elapsed().as_secs_f64()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    let report = FuzzReport {
+        seed: o.seed,
+        cases: done,
+        failed,
+        flaky,
+        seconds: start.elapsed().as_secs_f64(),
+        device,
+        findings: found.into_values().collect(),
+    };
+    let json = serde_json::to_string_pretty(&report).expect("JSON");
+    crate::pixels::write_atomic(&o.out.join("findings.json"), json.as_bytes())?;
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_seed_and_case_make_one_scene_and_every_scene_loads() {
+        assert_eq!(Generated::new(7, 3), Generated::new(7, 3));
+        assert_ne!(Generated::new(7, 3), Generated::new(7, 4));
+        assert_ne!(Generated::new(7, 3), Generated::new(8, 3));
+        let dir = std::env::temp_dir().join(format!("litmus-fuzz-gen-{}", std::process::id()));
+        for c in 0..300 {
+            let g = Generated::new(1, c);
+            g.write(&dir, "s").unwrap();
+            let loaded = crate::scene::format::load(&dir.join("s.toml"))
+                .and_then(|s| crate::scene::prepare(&s).map(|_| ()));
+            assert!(
+                loaded.is_ok(),
+                "case {c}: {:?}\n{}",
+                loaded.err(),
+                g.to_toml()
+            );
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn shrinks_take_parts_away_and_round_numbers() {
+        let g = Generated::new(3, 1);
+        let s = g.shrinks();
+        assert!(s.iter().all(|x| x.objects.len() <= g.objects.len()));
+        assert!(s.iter().any(|x| x.lights.len() < g.lights.len()) || g.lights.is_empty());
+        assert_eq!(
+            round_numbers("x = [0.1234, -2.5, 3]"),
+            "x = [0.123, -2.5, 3]"
+        );
+    }
+}
