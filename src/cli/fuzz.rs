@@ -30,7 +30,7 @@ pub struct FuzzArgs {
     /// The seed the scenes are generated from.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Stop after this many cases.
+    /// Stop after this many cases (with --minutes: whichever comes first; without either: 256).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     cases: Option<u64>,
     /// Stop after this many minutes (at the end of a batch).
