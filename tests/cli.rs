@@ -233,7 +233,17 @@ fn help_explains_commands_and_exit_codes() {
     let o = litmus(Path::new("/"), &["--help"]);
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    for needle in ["render", "info", "bench", "--validate", "Exit codes"] {
+    for needle in [
+        "render",
+        "info",
+        "bench",
+        "fuzz",
+        "view",
+        "deqp",
+        "--video",
+        "--validate",
+        "Exit codes",
+    ] {
         assert!(text.contains(needle), "--help lacks {needle}");
     }
 }

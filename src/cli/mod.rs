@@ -45,6 +45,8 @@ Examples:
   litmus dump scene.toml --frames 64 --sweep material.brass.shininess=1:128 --out sweep
   litmus gallery --out gallery             the lecture's figures as contact sheets + index.html
   litmus conform --filter 'litmus.lighting.spot.*' --out out    a slice of the conformance suite
+  litmus fuzz --out fz --cases 512         random scenes judged as cases; failures reduced to fz/findings/
+  litmus dump --frames 48 --orbit 360 --out orbit --video orbit.mp4   the frames as a video too
   litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
   litmus bench examples/default.toml --json   the same figures for any scene file
   litmus --driver-file /usr/lib/chromium/vk_swiftshader_icd.json --device SwiftShader conform --out ss
