@@ -32,6 +32,9 @@ pub enum Kind {
     Image,
     /// A list the command line names (caselists, baselines, skips and flakes files).
     List,
+    /// A frame file of a dump folder (PNG, EXR, depth), read to check its hash or to make a
+    /// video: as large as the largest frame a dump writes.
+    Frame,
 }
 
 impl Kind {
@@ -43,6 +46,7 @@ impl Kind {
             Kind::Mtl => "MTL file",
             Kind::Image => "image file",
             Kind::List => "list file",
+            Kind::Frame => "frame file",
         }
     }
 
@@ -54,6 +58,7 @@ impl Kind {
             Kind::Mtl => "an MTL file",
             Kind::Image => "an image file",
             Kind::List => "a list file",
+            Kind::Frame => "a frame file",
         }
     }
 
@@ -68,6 +73,8 @@ impl Kind {
             Kind::Mtl => (16 << 20, 16),
             Kind::Image => (512 << 20, 8),
             Kind::List => (64 << 20, 16),
+            // 32768 x 32768 RGBA in 32-bit floats, held once while it is hashed or decoded.
+            Kind::Frame => (16 << 30, 2),
         }
     }
 

@@ -429,7 +429,7 @@ fn write_finding(
     std::fs::write(&path, format!("{header}{text}{expect}"))
         .map_err(|e| Error::runtime(format!("{}: {e}", path.display())))?;
     // The images of a run of the case as written, beside it.
-    let run = o.out.join("work/final");
+    let run = o.out.join(WORK).join("final");
     if o.run_suite(dir, &run, 1, false).is_ok() {
         for file in ["reference.png", "result.png", "diff.png"] {
             let _ = std::fs::copy(run.join("images/user.case").join(file), dir.join(file));
@@ -503,6 +503,10 @@ pub struct FuzzReport {
 }
 
 const BATCH: u64 = 64;
+
+/// The folder inside --out the batches and reductions run in, removed at the end: a name of
+/// litmus's own, so a folder of the user's in --out is never touched.
+const WORK: &str = ".litmus-fuzz-work";
 
 impl FuzzOptions {
     fn run_suite(&self, suite: &Path, out: &Path, jobs: usize, rerun: bool) -> Result<Vec<Row>> {
@@ -588,15 +592,17 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
     let start = Instant::now();
     let deadline = o.minutes.map(|m| start + Duration::from_secs_f64(m * 60.0));
     let findings_dir = o.out.join("findings");
-    let work = o.out.join("work");
+    let work = o.out.join(WORK);
     let _ = std::fs::remove_dir_all(&work);
     std::fs::create_dir_all(&findings_dir)
         .map_err(|e| Error::input(format!("--out {}: {e}", o.out.display())))?;
     // The findings of earlier runs into the same folder: one bug met again is counted, not
     // reduced and written again.
-    let mut found: BTreeMap<String, Finding> = std::fs::read_to_string(o.out.join("findings.json"))
+    let earlier =
+        crate::files::read_named(&o.out.join("findings.json"), crate::files::Kind::List, None);
+    let mut found: BTreeMap<String, Finding> = earlier
         .ok()
-        .and_then(|t| serde_json::from_str::<FuzzReport>(&t).ok())
+        .and_then(|t| serde_json::from_slice::<FuzzReport>(&t).ok())
         .map(|r| {
             r.findings
                 .into_iter()

@@ -209,6 +209,21 @@ fn on_swiftshader_it_finds_nothing_and_a_mutant_is_found() {
 fn bad_arguments_are_named() {
     common::add_swiftshader();
     let dir = common::temp_dir("fuzz-args");
+    // A folder of the user's inside --out is left alone (the fuzzer works in one of its own).
+    std::fs::create_dir_all(dir.join("mine/work")).unwrap();
+    std::fs::write(dir.join("mine/work/keep"), "x").unwrap();
+    let o = litmus(
+        &dir,
+        &[
+            "--device", "llvmpipe", "fuzz", "--out", "mine", "--cases", "2", "--quiet",
+        ],
+    );
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    assert!(dir.join("mine/work/keep").is_file());
+    assert!(
+        !dir.join("mine/.litmus-fuzz-work").exists(),
+        "its work folder is removed"
+    );
     for (args, said) in [
         (
             vec!["fuzz", "--out", "x", "--minutes", "0"],

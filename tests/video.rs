@@ -332,6 +332,29 @@ fn damaged_or_missing_frames_are_refused_and_bad_arguments_named() {
         text(&o)
     );
     assert!(!dir.join("v.apng").exists());
+    // A frame swapped for a FIFO or a link to a device (a folder from elsewhere) is refused at
+    // once, not waited on or read forever.
+    let mut a = DUMP.to_vec();
+    a.extend(["--out", "f"]);
+    assert!(litmus(&dir, &a).status.success());
+    std::fs::remove_file(dir.join("f/frame_03.png")).unwrap();
+    let made = std::process::Command::new("mkfifo")
+        .arg(dir.join("f/frame_03.png"))
+        .status()
+        .unwrap();
+    assert!(made.success());
+    std::fs::remove_file(dir.join("f/frame_05.png")).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", dir.join("f/frame_05.png")).unwrap();
+    let started = Instant::now();
+    let o = litmus(&dir, &["dump", "video", "f", "-o", "v.apng"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o)
+            .contains("f: 2 of its 24 frames are missing or do not match SHA256SUMS (frames 3, 5)"),
+        "{}",
+        text(&o)
+    );
+    assert!(started.elapsed() < Duration::from_secs(10));
     std::fs::create_dir(dir.join("empty")).unwrap();
     for (folder, said) in [
         ("nodir", "nodir: no such folder (give the --out folder"),

@@ -225,8 +225,7 @@ pub(crate) fn valid_rows(out: &Path, header: &str) -> BTreeMap<u64, String> {
             continue;
         };
         let file_ok = |name: &str, hash: &str| {
-            !name.contains('/')
-                && std::fs::read(out.join(name)).is_ok_and(|b| sha256_hex(&b) == hash)
+            !name.contains('/') && read_frame(&out.join(name)).is_ok_and(|b| sha256_hex(&b) == hash)
         };
         if !file_ok(f[1], f[2]) || (header.contains(",depth_file,") && !file_ok(f[3], f[4])) {
             continue;
@@ -290,4 +289,11 @@ pub(super) fn remove_temporaries(out: &Path) {
             }
         }
     }
+}
+
+/// A frame file of a dump folder, read by the one rule for files litmus did not just write
+/// (files.rs): a regular file, links followed, opened without blocking, bounded; a FIFO or a
+/// link to a device in a folder from elsewhere (a shard's artifact) is refused, not waited on.
+pub(crate) fn read_frame(path: &Path) -> Result<Vec<u8>> {
+    crate::files::read_named(path, crate::files::Kind::Frame, None)
 }

@@ -116,8 +116,7 @@ pub fn merge(out: &Path, roots: &[PathBuf]) -> Result<MergeReport> {
         let f: Vec<&str> = row.split(',').collect();
         let names = if depth { vec![f[1], f[3]] } else { vec![f[1]] };
         for name in names {
-            let bytes = std::fs::read(dir.join(name))
-                .map_err(|e| Error::runtime(format!("{}: {e}", dir.join(name).display())))?;
+            let bytes = super::read_frame(&dir.join(name))?;
             write_complete(&out.join(name), &bytes)?;
         }
     }

@@ -618,8 +618,7 @@ pub fn from_folder(
     );
     let mut video: Option<Video> = None;
     for name in &files {
-        let bytes = std::fs::read(dir.join(name))
-            .map_err(|e| Error::runtime(format!("{}: {e}", dir.join(name).display())))?;
+        let bytes = super::read_frame(&dir.join(name))?;
         let img = crate::pixels::decode_png(&bytes).map_err(|e| {
             Error::input(format!(
                 "{}: not a readable PNG: {e}",
