@@ -19,6 +19,9 @@ use crate::conform::worker::ImageMode;
 use crate::error::{Error, Result};
 use crate::profile::Judge;
 
+mod report;
+pub use report::merge;
+
 /// SplitMix64: tiny, fast and the same everywhere, so a seed means one scene on any machine.
 struct Rng(u64);
 
@@ -430,7 +433,7 @@ fn write_finding(
         .map_err(|e| Error::runtime(format!("{}: {e}", path.display())))?;
     // The images of a run of the case as written, beside it.
     let run = o.out.join(WORK).join("final");
-    if o.run_suite(dir, &run, 1, false).is_ok() {
+    if o.run_suite(dir, &run, o.judge, 1).is_ok() {
         for file in ["reference.png", "result.png", "diff.png"] {
             let _ = std::fs::copy(run.join("images/user.case").join(file), dir.join(file));
         }
@@ -459,10 +462,12 @@ fn kind(row: &Row) -> String {
 pub struct FuzzOptions {
     pub out: PathBuf,
     pub seed: u64,
-    /// Stop after this many cases...
+    /// Stop after this many cases (case numbers 0..N, over all shards)...
     pub cases: Option<u64>,
     /// ... or after this long.
     pub minutes: Option<f64>,
+    /// This process's slice (K, N), 1 <= K <= N: the case numbers c with c % N == K - 1.
+    pub shard: (u64, u64),
     pub jobs: usize,
     pub judge: Judge,
     pub device: Option<String>,
@@ -472,13 +477,38 @@ pub struct FuzzOptions {
     pub quiet: bool,
 }
 
+/// What a failure says about whom: the driver did what the spec forbids, or it did what the
+/// spec allows and the exact model did not foresee.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Class {
+    /// Outside the spec's bounds (or judged by them, or against a reference device): a bug to
+    /// report, in the driver (or in litmus's model, to be shown otherwise).
+    Driver,
+    /// Fails the exact profile, passes the spec's bounds: the driver's choice is allowed; the
+    /// model's imitation of it is incomplete (a depth tie decided by the last bit, say).
+    ModelGap,
+}
+
+impl Class {
+    /// The folder inside --out its findings go to.
+    pub fn folder(self) -> &'static str {
+        match self {
+            Class::Driver => "findings",
+            Class::ModelGap => "model-gaps",
+        }
+    }
+}
+
 /// One finding: a failure kind, the reduced case that shows it, and how often it was met.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Finding {
     pub signature: String,
     pub kind: String,
-    /// The first (seed, case) that showed it: `litmus fuzz --seed S --first-case C --cases 1`
-    /// generates it again.
+    #[serde(default = "driver")]
+    pub class: Class,
+    /// The first (seed, case) that showed it: `litmus fuzz --seed S --cases C+1` generates it
+    /// again as its last case.
     pub seed: u64,
     pub case: u64,
     pub count: u64,
@@ -486,8 +516,12 @@ pub struct Finding {
     #[serde(default)]
     pub found_after_s: f64,
     pub metric: String,
-    /// The reduced scene file, inside `out/findings/`.
+    /// The reduced scene file, inside `out/findings/` (or `out/model-gaps/`).
     pub file: String,
+}
+
+fn driver() -> Class {
+    Class::Driver
 }
 
 /// What a fuzz run did.
@@ -499,7 +533,17 @@ pub struct FuzzReport {
     pub flaky: u64,
     pub seconds: f64,
     pub device: String,
+    /// "K/N" of a sharded run.
+    #[serde(default)]
+    pub shard: Option<String>,
     pub findings: Vec<Finding>,
+}
+
+impl FuzzReport {
+    /// The findings of one class.
+    pub fn of(&self, class: Class) -> impl Iterator<Item = &Finding> {
+        self.findings.iter().filter(move |f| f.class == class)
+    }
 }
 
 const BATCH: u64 = 64;
@@ -508,8 +552,28 @@ const BATCH: u64 = 64;
 /// litmus's own, so a folder of the user's in --out is never touched.
 const WORK: &str = ".litmus-fuzz-work";
 
+/// A reduction stops after this many candidate runs.
+const MAX_TRIES: usize = 60;
+
 impl FuzzOptions {
-    fn run_suite(&self, suite: &Path, out: &Path, jobs: usize, rerun: bool) -> Result<Vec<Row>> {
+    /// Whether failures are judged exactly (and so can be told apart by the spec's bounds).
+    fn exact_possible(&self) -> bool {
+        self.judge != Judge::Spec && self.reference_device.is_none()
+    }
+
+    fn run_suite(&self, suite: &Path, out: &Path, judge: Judge, jobs: usize) -> Result<Vec<Row>> {
+        self.run_suite_with(suite, out, judge, jobs, false)
+    }
+
+    /// `run_suite`, rerunning failures once (a batch: a flaky failure is no finding).
+    fn run_suite_with(
+        &self,
+        suite: &Path,
+        out: &Path,
+        judge: Judge,
+        jobs: usize,
+        rerun: bool,
+    ) -> Result<Vec<Row>> {
         let opts = RunOptions {
             selection: Selection {
                 filters: Vec::new(),
@@ -531,7 +595,7 @@ impl FuzzOptions {
             out: out.to_path_buf(),
             validate: self.validate,
             device: self.device.clone(),
-            judge: self.judge,
+            judge,
             reference_device: self.reference_device.clone(),
             worker_switches: self.worker_switches.clone(),
             quiet: true,
@@ -539,37 +603,106 @@ impl FuzzOptions {
         Ok(runner::run(&opts)?.0)
     }
 
-    /// Shrink `g` while it still fails as `want`; the smallest scene and its row.
-    fn reduce(&self, g: &Generated, want: &str, row: Row, work: &Path) -> Result<(Generated, Row)> {
+    /// Run one scene as a case under `judge`; None where the format refuses it (a candidate
+    /// whose number was rounded out of its range is no smaller case of anything).
+    fn run_one(&self, g: &Generated, dir: &Path, judge: Judge) -> Option<Row> {
+        let suite = dir.join("suite");
+        let row = g
+            .write(&suite, "case")
+            .ok()
+            .and_then(|_| self.run_suite(&suite, &dir.join("run"), judge, 1).ok())
+            .and_then(|rows| rows.into_iter().next());
+        let _ = std::fs::remove_dir_all(dir);
+        row
+    }
+
+    /// Does `g` fail as `want` of `class`? The row that shows it.
+    fn fails_as(&self, g: &Generated, want: &str, class: Class, dir: &Path) -> Option<Row> {
+        match class {
+            // A driver finding stays outside the spec's bounds while it shrinks.
+            Class::Driver => {
+                let judge = if self.exact_possible() {
+                    Judge::Spec
+                } else {
+                    self.judge
+                };
+                self.run_one(g, dir, judge)
+                    .filter(|r| r.status.is_failure() && kind(r) == want)
+            }
+            // A model gap keeps failing exactly and passing the bounds.
+            Class::ModelGap => {
+                let r = self
+                    .run_one(g, dir, self.judge)
+                    .filter(|r| r.status.is_failure() && kind(r) == want)?;
+                let spec = self.run_one(g, dir, Judge::Spec)?;
+                (spec.status == Status::Pass).then_some(r)
+            }
+        }
+    }
+
+    /// Shrink `g` while it still fails as `want` of `class`; the smallest scene and its row.
+    fn reduce(
+        &self,
+        g: &Generated,
+        want: &str,
+        class: Class,
+        row: Row,
+        work: &Path,
+    ) -> (Generated, Row) {
         let (mut best, mut best_row) = (g.clone(), row);
         let mut tries = 0;
-        'outer: while tries < 60 {
+        'outer: while tries < MAX_TRIES {
             for candidate in best.shrinks() {
                 tries += 1;
                 let dir = work.join(format!("try{tries}"));
-                let suite = dir.join("suite");
-                candidate.write(&suite, "case")?;
-                // A candidate the format refuses (a number rounded out of its range) is no
-                // smaller case of the same failure.
-                let rows = self
-                    .run_suite(&suite, &dir.join("run"), 1, false)
-                    .unwrap_or_default();
-                let _ = std::fs::remove_dir_all(&dir);
-                if let Some(r) = rows.into_iter().next().filter(|r| r.status.is_failure()) {
-                    if kind(&r) == want {
-                        best = candidate;
-                        best_row = r;
-                        continue 'outer;
-                    }
+                if let Some(r) = self.fails_as(&candidate, want, class, &dir) {
+                    best = candidate;
+                    best_row = r;
+                    continue 'outer;
                 }
-                if tries >= 60 {
+                if tries >= MAX_TRIES {
                     break 'outer;
                 }
             }
             break;
         }
-        Ok((best, best_row))
+        (best, best_row)
     }
+
+    /// The failures of a batch that pass within the spec's bounds (model gaps), by case name.
+    fn within_spec(&self, failures: &[(&Row, &Generated)], work: &Path) -> Result<Vec<String>> {
+        if !self.exact_possible() || failures.is_empty() {
+            return Ok(Vec::new());
+        }
+        let suite = work.join("respec");
+        let _ = std::fs::remove_dir_all(&suite);
+        for (row, g) in failures {
+            g.write(&suite.join(case_folder(row)), "case")?;
+        }
+        let rows = self.run_suite(&suite, &work.join("respec-run"), Judge::Spec, self.jobs)?;
+        let _ = std::fs::remove_dir_all(&suite);
+        Ok(rows
+            .into_iter()
+            .filter(|r| r.status == Status::Pass)
+            .map(|r| r.case)
+            .collect())
+    }
+
+    /// The case numbers this process runs, in order, from the i-th of its slice on.
+    fn case_number(&self, i: u64) -> u64 {
+        let (k, n) = self.shard;
+        i * n + (k - 1)
+    }
+}
+
+/// The folder a case of a batch is written to: `c0000042` (case `user.c0000042.case`).
+fn case_folder(row: &Row) -> String {
+    row.case
+        .trim_start_matches("user.")
+        .split('.')
+        .next()
+        .unwrap_or("")
+        .to_string()
 }
 
 fn shading_of(g: &Generated) -> String {
@@ -584,6 +717,107 @@ fn shading_of(g: &Generated) -> String {
     format!("{}-{}", get("shading"), get("interpolation"))
 }
 
+/// The findings an earlier run left in `out` (whose case files are still there).
+fn earlier_findings(out: &Path) -> BTreeMap<String, Finding> {
+    let earlier =
+        crate::files::read_named(&out.join("findings.json"), crate::files::Kind::List, None);
+    earlier
+        .ok()
+        .and_then(|t| serde_json::from_slice::<FuzzReport>(&t).ok())
+        .map(|r| {
+            r.findings
+                .into_iter()
+                .filter(|f| out.join(&f.file).is_file())
+                .map(|f| (f.signature.clone(), f))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// A fuzz run in progress: what it found and counted so far.
+struct Run<'a> {
+    o: &'a FuzzOptions,
+    start: Instant,
+    work: PathBuf,
+    found: BTreeMap<String, Finding>,
+    failed: u64,
+    flaky: u64,
+    device: String,
+    bar: crate::progress::Bar,
+}
+
+impl Run<'_> {
+    /// Judge one batch's rows: count, classify, and reduce and write each new finding.
+    fn take(&mut self, rows: Vec<Row>, batch: &[(u64, Generated)]) -> Result<()> {
+        let mut failures = Vec::new();
+        for row in &rows {
+            match row.status {
+                Status::Flake => self.flaky += 1,
+                s if s.is_failure() => {
+                    let name = case_folder(row);
+                    let g = &batch
+                        .iter()
+                        .find(|(c, _)| format!("c{c:07}") == name)
+                        .expect("a case of the batch")
+                        .1;
+                    failures.push((row, g));
+                }
+                _ => {}
+            }
+        }
+        self.failed += failures.len() as u64;
+        let gaps = self.o.within_spec(&failures, &self.work)?;
+        for (row, g) in failures {
+            let class = match gaps.contains(&row.case) {
+                true => Class::ModelGap,
+                false => Class::Driver,
+            };
+            let c: u64 = case_folder(row)[1..].parse().unwrap_or(0);
+            self.finding(row.clone(), g, c, class)?;
+        }
+        Ok(())
+    }
+
+    /// Count a failure of case `c`, or reduce and write it if its signature is new.
+    fn finding(&mut self, row: Row, g: &Generated, c: u64, class: Class) -> Result<()> {
+        let k = kind(&row);
+        let prefix = match class {
+            Class::Driver => "",
+            Class::ModelGap => "within-spec-",
+        };
+        let signature = format!("{prefix}{k}-{}", shading_of(g));
+        if let Some(f) = self.found.get_mut(&signature) {
+            f.count += 1;
+            return Ok(());
+        }
+        let met_at = self.start.elapsed().as_secs_f64();
+        if !self.o.quiet {
+            self.bar.println(&format!(
+                "litmus: note: case {c} fails ({signature}): {}; reducing",
+                row.metric
+            ));
+        }
+        let reduce_dir = self.work.join("reduce");
+        let (small, small_row) = self.o.reduce(g, &k, class, row, &reduce_dir);
+        let file = format!("{}/{signature}/case.toml", class.folder());
+        let finding = Finding {
+            file: file.clone(),
+            signature: signature.clone(),
+            kind: k,
+            class,
+            seed: self.o.seed,
+            case: c,
+            count: 1,
+            found_after_s: met_at,
+            metric: small_row.metric,
+        };
+        let dir = self.o.out.join(class.folder()).join(&signature);
+        write_finding(self.o, &small, &finding, &self.device, &dir)?;
+        self.found.insert(signature, finding);
+        Ok(())
+    }
+}
+
 /// Run the fuzzer.
 pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
     if o.cases.is_none() && o.minutes.is_none() {
@@ -591,118 +825,85 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
     }
     let start = Instant::now();
     let deadline = o.minutes.map(|m| start + Duration::from_secs_f64(m * 60.0));
-    let findings_dir = o.out.join("findings");
     let work = o.out.join(WORK);
     let _ = std::fs::remove_dir_all(&work);
-    std::fs::create_dir_all(&findings_dir)
+    std::fs::create_dir_all(o.out.join("findings"))
         .map_err(|e| Error::input(format!("--out {}: {e}", o.out.display())))?;
-    // The findings of earlier runs into the same folder: one bug met again is counted, not
-    // reduced and written again.
-    let earlier =
-        crate::files::read_named(&o.out.join("findings.json"), crate::files::Kind::List, None);
-    let mut found: BTreeMap<String, Finding> = earlier
-        .ok()
-        .and_then(|t| serde_json::from_slice::<FuzzReport>(&t).ok())
-        .map(|r| {
-            r.findings
-                .into_iter()
-                .filter(|f| o.out.join(&f.file).is_file())
-                .map(|f| (f.signature.clone(), f))
-                .collect()
-        })
-        .unwrap_or_default();
-    let (mut done, mut failed, mut flaky) = (0u64, 0u64, 0u64);
-    let mut device = String::new();
+    // This shard's share of --cases (all of them unsharded); unknown for --minutes alone.
+    let total = o.cases.map_or(0, |n| {
+        let (k, parts) = o.shard;
+        n.saturating_sub(k - 1).div_ceil(parts)
+    });
+    let mut run = Run {
+        o,
+        start,
+        work: work.clone(),
+        // The findings of earlier runs into the same folder: one bug met again is counted,
+        // not reduced and written again.
+        found: earlier_findings(&o.out),
+        failed: 0,
+        flaky: 0,
+        device: String::new(),
+        bar: crate::progress::Bar::new(total, "fuzz", "cases", !o.quiet, false),
+    };
+    let mut done = 0u64;
     loop {
-        let left = o.cases.map_or(BATCH, |n| n.saturating_sub(done)).min(BATCH);
+        let left = match o.cases {
+            Some(_) => total.saturating_sub(done).min(BATCH),
+            None => BATCH,
+        };
         if left == 0 || deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
         let suite = work.join("batch");
         let _ = std::fs::remove_dir_all(&suite);
         let batch: Vec<(u64, Generated)> = (done..done + left)
+            .map(|i| o.case_number(i))
             .map(|c| (c, Generated::new(o.seed, c)))
             .collect();
         for (c, g) in &batch {
             g.write(&suite.join(format!("c{c:07}")), "case")?;
         }
-        let rows = o.run_suite(&suite, &work.join("run"), o.jobs, true)?;
-        if device.is_empty() {
-            device = std::fs::read_to_string(work.join("run/summary.json"))
+        let rows = o.run_suite_with(&suite, &work.join("run"), o.judge, o.jobs, true)?;
+        if run.device.is_empty() {
+            run.device = std::fs::read_to_string(work.join("run/summary.json"))
                 .ok()
                 .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
                 .and_then(|v| v["device"].as_str().map(str::to_string))
                 .unwrap_or_default();
         }
-        for row in rows {
-            if row.status == Status::Flake {
-                flaky += 1;
-                continue;
-            }
-            if !row.status.is_failure() {
-                continue;
-            }
-            failed += 1;
-            let c: u64 = row
-                .case
-                .trim_start_matches("user.c")
-                .split('.')
-                .next()
-                .and_then(|n| n.parse().ok())
-                .unwrap_or(0);
-            let g = &batch
-                .iter()
-                .find(|(k, _)| *k == c)
-                .expect("a case of the batch")
-                .1;
-            let k = kind(&row);
-            let signature = format!("{k}-{}", shading_of(g));
-            if let Some(f) = found.get_mut(&signature) {
-                f.count += 1;
-                continue;
-            }
-            let met_at = start.elapsed().as_secs_f64();
-            if !o.quiet {
-                eprintln!(
-                    "litmus: note: case {c} fails ({signature}): {}; reducing",
-                    row.metric
-                );
-            }
-            let (small, small_row) = o.reduce(g, &k, row, &work.join("reduce"))?;
-            let finding = Finding {
-                file: format!("findings/{signature}/case.toml"),
-                signature: signature.clone(),
-                kind: k,
-                seed: o.seed,
-                case: c,
-                count: 1,
-                found_after_s: met_at,
-                metric: small_row.metric,
-            };
-            write_finding(o, &small, &finding, &device, &findings_dir.join(&signature))?;
-            found.insert(signature, finding);
-        }
+        run.take(rows, &batch)?;
         done += left;
-        if !o.quiet {
-            eprintln!(
-                "litmus: note: {done} cases, {failed} failed, {} findings, {:.1} cases/s",
-                found.len(),
-                done as f64 / start.elapsed().as_secs_f64()
-            );
+        let drivers = run
+            .found
+            .values()
+            .filter(|f| f.class == Class::Driver)
+            .count();
+        let line = format!(
+            "{done} cases, {} failed, {drivers} findings, {} model gaps, {:.1} cases/s",
+            run.failed,
+            run.found.len() - drivers,
+            done as f64 / start.elapsed().as_secs_f64()
+        );
+        run.bar.inc_by(left, &line);
+        if !o.quiet && !run.bar.drawn() {
+            eprintln!("litmus: note: {line}");
         }
     }
+    run.bar.finish();
     let _ = std::fs::remove_dir_all(&work);
+    let (k, n) = o.shard;
     let report = FuzzReport {
         seed: o.seed,
         cases: done,
-        failed,
-        flaky,
+        failed: run.failed,
+        flaky: run.flaky,
         seconds: start.elapsed().as_secs_f64(),
-        device,
-        findings: found.into_values().collect(),
+        device: run.device,
+        shard: (n > 1).then(|| format!("{k}/{n}")),
+        findings: run.found.into_values().collect(),
     };
-    let json = serde_json::to_string_pretty(&report).expect("JSON");
-    crate::pixels::write_atomic(&o.out.join("findings.json"), json.as_bytes())?;
+    report::write(&o.out, &report)?;
     Ok(report)
 }
 

@@ -24,10 +24,14 @@ impl Bar {
             true => ProgressDrawTarget::stderr_with_hz(10),
             false => ProgressDrawTarget::hidden(),
         };
-        let bar = ProgressBar::with_draw_target(Some(total), target);
-        let template = format!(
-            "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit}  {{msg}}  {{per_sec}}  ETA {{eta}}"
-        );
+        // A total of 0: the length is not known (work until a deadline).
+        let bar = ProgressBar::with_draw_target((total > 0).then_some(total), target);
+        let template = match total {
+            0 => format!("{{prefix}} {{pos}} {unit}  {{msg}}  {{elapsed}}"),
+            _ => format!(
+                "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit}  {{msg}}  {{per_sec}}  ETA {{eta}}"
+            ),
+        };
         bar.set_style(
             ProgressStyle::with_template(&template)
                 .expect("a valid template")
@@ -60,6 +64,17 @@ impl Bar {
                 self.start.elapsed().as_secs_f64()
             );
         }
+    }
+
+    /// `n` more steps done at once.
+    pub fn inc_by(&mut self, n: u64, msg: &str) {
+        self.bar.inc(n);
+        self.bar.set_message(msg.to_string());
+    }
+
+    /// Whether the bar is drawn (a terminal, not --quiet): otherwise a caller logs by lines.
+    pub fn drawn(&self) -> bool {
+        !self.bar.is_hidden()
     }
 
     /// A line on stderr above the bar (the bar is hidden while it is written).

@@ -1,7 +1,9 @@
 //! `litmus fuzz` as a user runs it: on lavapipe it finds the driver's known bug (screen-space
 //! interpolation of clipped triangles) and nothing else, reduces each finding to a suite case
 //! that fails on lavapipe and passes on SwiftShader, and is reproducible; on SwiftShader it
-//! finds nothing; with a mutant (a wrong shader) it finds that; bad arguments are named.
+//! finds nothing; with a mutant (a wrong shader) it finds that; a failure within the spec's
+//! bounds is a model gap, not a finding; shards merge into the unsharded run; bad arguments are
+//! named.
 
 mod common;
 
@@ -15,11 +17,34 @@ fn report(dir: &Path) -> serde_json::Value {
 }
 
 fn signatures(r: &serde_json::Value) -> Vec<String> {
+    of_class(r, "driver")
+}
+
+/// The signatures of one class of findings (`driver`, `model-gap`).
+fn of_class(r: &serde_json::Value, class: &str) -> Vec<String> {
     r["findings"]
         .as_array()
         .unwrap()
         .iter()
+        .filter(|f| f["class"] == class)
         .map(|f| f["signature"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// Each finding's (signature, count, seed, case).
+fn counted(r: &serde_json::Value) -> Vec<(String, u64, u64, u64)> {
+    r["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            (
+                f["signature"].as_str().unwrap().to_string(),
+                f["count"].as_u64().unwrap(),
+                f["seed"].as_u64().unwrap(),
+                f["case"].as_u64().unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -46,6 +71,20 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
     assert_eq!(r["cases"], 64);
     let sigs = signatures(&r);
     assert!(!sigs.is_empty(), "no finding");
+    // The page shows each finding with its three images.
+    let page = std::fs::read_to_string(dir.join("a/index.html")).unwrap();
+    for s in &sigs {
+        assert!(
+            page.contains(&format!("<h3>{s}</h3>")),
+            "{s} not on the page"
+        );
+        for img in ["result.png", "reference.png", "diff.png"] {
+            assert!(
+                page.contains(&format!("src=\"findings/{s}/{img}\"")),
+                "{s}: {img}"
+            );
+        }
+    }
     // Every one is the known lavapipe bug: screen-space (noperspective) interpolation.
     assert!(sigs.iter().all(|s| s.ends_with("-screen")), "{sigs:?}");
     for s in &sigs {
@@ -116,6 +155,34 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
         };
         assert!(f("a") == f("b"), "{s} differs between runs");
     }
+    // Two shards cover the run's cases between them; merged, they are the run.
+    for k in ["1/2", "2/2"] {
+        let out = format!("s{}", &k[..1]);
+        let o = litmus(
+            &dir,
+            &[
+                "--device", "llvmpipe", "fuzz", "--out", &out, "--cases", "64", "--seed", "1",
+                "--shard", k, "--jobs", "2", "--quiet",
+            ],
+        );
+        assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+        assert_eq!(report(&dir.join(&out))["cases"], 32, "{k}");
+        assert_eq!(report(&dir.join(&out))["shard"], k);
+    }
+    let o = litmus(&dir, &["fuzz", "merge", "m", "s1", "s2", "--json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let m = report(&dir.join("m"));
+    assert_eq!(m["cases"], 64);
+    assert_eq!(m["failed"], r["failed"]);
+    let (one, merged) = (counted(&r), counted(&m));
+    assert_eq!(merged, one, "merged shards against the unsharded run");
+    for s in &sigs {
+        assert!(dir.join("m/findings").join(s).join("case.toml").is_file());
+    }
+    let o = litmus(&dir, &["fuzz", "merge", "s1", "s1", "s2"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("is the --out folder"), "{}", text(&o));
+
     let before: Vec<u64> = report(&dir.join("a"))["findings"]
         .as_array()
         .unwrap()
@@ -236,5 +303,115 @@ fn bad_arguments_are_named() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
         assert!(text(&o).contains(said), "{args:?}: {}", text(&o));
         assert!(!dir.join("x").exists(), "{args:?} wrote");
+    }
+}
+
+/// The far-plane ties the fuzzer met on lavapipe (tests/far_plane/, reduced by it): a fragment
+/// whose depth is within a unit in the last place of the cleared 1.0 is drawn or not by the
+/// driver's last bit. The spec's bounds leave those pixels open, so lavapipe passes them there;
+/// SwiftShader agrees with the exact model; the exact lavapipe profile does not foresee them
+/// (a model gap, which `litmus fuzz` reports as one and does not count as a finding).
+#[test]
+fn far_plane_ties_are_open_in_the_spec_bounds() {
+    common::add_swiftshader();
+    let dir = common::temp_dir("fuzz-far");
+    let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/far_plane");
+    let suite = suite.to_str().unwrap();
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "--device",
+            "llvmpipe",
+            "conform",
+            "--suite",
+            suite,
+            "--no-builtin",
+        ];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--no-rerun", "--out", out]);
+        litmus(&dir, &args)
+    };
+    let o = run(&["--judge", "spec"], "spec");
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("4 cases: Pass 4"), "{}", text(&o));
+    let o = run(&["--judge", "exact"], "exact");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("4 cases: Fail 4"), "{}", text(&o));
+    // One or three pixels each, all coverage: the tie, nothing else.
+    let results = std::fs::read_to_string(dir.join("exact/results.csv")).unwrap();
+    for line in results.lines().skip(1) {
+        assert!(line.contains("identical=100.000%"), "{line}");
+        assert!(!line.contains("coverage_mismatches=0 "), "{line}");
+    }
+    if common::require_swiftshader() {
+        let o = litmus(
+            &dir,
+            &[
+                "--driver-file",
+                SS,
+                "--device",
+                "SwiftShader",
+                "conform",
+                "--suite",
+                suite,
+                "--no-builtin",
+                "--out",
+                "ss",
+            ],
+        );
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(text(&o).contains("4 cases: Pass 4"), "{}", text(&o));
+    }
+}
+
+/// A longer seeded run (tier 2): on lavapipe every finding is the noperspective bug; every
+/// model gap passes within the spec's bounds and fails the exact profile, as it says.
+#[test]
+#[ignore = "tier 2 (CI): 256 fuzz cases and their reductions"]
+fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
+    common::add_swiftshader();
+    let dir = common::temp_dir("fuzz-long");
+    let o = litmus(
+        &dir,
+        &[
+            "--device", "llvmpipe", "fuzz", "--out", "f", "--cases", "256", "--seed", "6",
+            "--quiet",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let r = report(&dir.join("f"));
+    assert_eq!(r["cases"], 256);
+    let (sigs, gaps) = (signatures(&r), of_class(&r, "model-gap"));
+    assert!(
+        !sigs.is_empty() && sigs.iter().all(|s| s.ends_with("-screen")),
+        "{sigs:?}"
+    );
+    assert!(!gaps.is_empty(), "seed 6 meets depth ties: {r}");
+    assert!(
+        gaps.iter().all(|s| s.starts_with("within-spec-")),
+        "{gaps:?}"
+    );
+    let n = gaps.len();
+    for (judge, code, said) in [
+        ("spec", 0, format!("{n} cases: Pass {n}")),
+        ("exact", 1, format!("{n} cases: Fail {n}")),
+    ] {
+        let o = litmus(
+            &dir,
+            &[
+                "--device",
+                "llvmpipe",
+                "conform",
+                "--suite",
+                "f/model-gaps",
+                "--no-builtin",
+                "--judge",
+                judge,
+                "--no-rerun",
+                "--out",
+                judge,
+            ],
+        );
+        assert_eq!(o.status.code(), Some(code), "{judge}: {}", text(&o));
+        assert!(text(&o).contains(&said), "{judge}: {}", text(&o));
     }
 }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{Args, Subcommand};
 
 use super::GpuArgs;
 use litmus::backend::GpuOptions;
@@ -22,11 +22,28 @@ one folder per kind of failure (findings.json counts how often each was met):
   litmus fuzz --out fz --cases 500
   litmus fuzz --out fz --minutes 10 --seed 7 --jobs 2
   litmus conform --suite fz/findings --no-builtin --out rerun     the findings as regression cases
-  litmus explain fz/findings/SIGNATURE/case.toml --pixel X,Y      a failing pixel, term by term")]
+  litmus explain fz/findings/SIGNATURE/case.toml --pixel X,Y      a failing pixel, term by term
+
+A failure the exact judge finds is judged again within the spec's bounds: one that passes there
+is no driver bug but a gap in the model's imitation of the driver (a depth tie decided by the
+last bit, say), written to OUT/model-gaps/ and not counted as a finding. OUT/index.html shows
+every finding with its images. Spread a long run over a CI engine's jobs and merge them:
+
+  litmus fuzz --out fz-$CI_NODE_INDEX --shard auto --minutes 30
+  litmus fuzz merge fz fz-1 fz-2 fz-3 fz-4
+
+Speed: every generated scene has a light configuration of its own, so a pipeline is compiled
+for nearly every case. On SwiftShader that is 3/4 of the time: `litmus --generic-pipelines fuzz`
+(one pipeline per shading mode, the same pixels) runs 3.4x as many cases a second. On lavapipe
+it is not faster (each worker compiles the larger generic shaders anew).")]
+#[command(subcommand_negates_reqs = true)]
 pub struct FuzzArgs {
-    /// Output folder: findings/ (one suite case per kind of failure) and findings.json.
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
+    #[command(subcommand)]
+    merge: Option<FuzzCommand>,
+    /// Output folder: findings/ (one suite case per kind of failure), model-gaps/,
+    /// findings.json and index.html.
+    #[arg(long, value_name = "DIR", required = true)]
+    out: Option<PathBuf>,
     /// The seed the scenes are generated from.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -45,6 +62,11 @@ pub struct FuzzArgs {
     /// A second device whose images are the reference (as `litmus conform`).
     #[arg(long, value_name = "NAME|INDEX")]
     reference_device: Option<String>,
+    /// Run the K-th of N slices of the case numbers (case c where c % N = K - 1), e.g. 2/4;
+    /// `auto` takes K and N from the job engine (as `litmus conform --shard`). --cases counts
+    /// the cases of all shards.
+    #[arg(long, value_name = "K/N|auto", value_parser = litmus::shard::parse)]
+    shard: Option<litmus::shard::ShardArg>,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -53,7 +75,28 @@ pub struct FuzzArgs {
     quiet: bool,
 }
 
+#[derive(Subcommand, Debug)]
+enum FuzzCommand {
+    /// Combine the output folders of a sharded run into one: each finding once, counts summed,
+    /// the first case met kept; findings.json and index.html as one run writes them.
+    Merge {
+        /// Output folder for the merged findings.
+        out: PathBuf,
+        /// The shards' output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Print the merged report as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
 pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
+    if let Some(FuzzCommand::Merge { out, dirs, json }) = &a.merge {
+        let r = litmus::fuzz::merge(out, dirs)?;
+        return report(&r, out, *json);
+    }
+    let out = a.out.clone().expect("clap requires --out");
     if let Some(m) = a.minutes {
         if !(m > 0.0 && m.is_finite()) {
             return Err(litmus::Error::input(format!(
@@ -61,8 +104,14 @@ pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
             )));
         }
     }
+    let shard = a
+        .shard
+        .map(litmus::shard::resolve)
+        .transpose()?
+        .unwrap_or((1, 1));
     let opts = FuzzOptions {
-        out: a.out.clone(),
+        out: out.clone(),
+        shard,
         seed: a.seed,
         cases: a
             .cases
@@ -80,38 +129,50 @@ pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
         quiet: a.quiet,
     };
     let r = fuzz(&opts)?;
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&r).expect("JSON"));
+    report(&r, &out, a.json)
+}
+
+/// Print the report (text or JSON); exit 1 if it holds findings.
+fn report(r: &litmus::fuzz::FuzzReport, out: &std::path::Path, json: bool) -> Result<()> {
+    use litmus::fuzz::Class;
+    let drivers = r.of(Class::Driver).count();
+    if json {
+        println!("{}", serde_json::to_string_pretty(r).expect("JSON"));
     } else {
         println!(
-            "{}: {} cases (seed {}) on {} in {:.1} s: {} failed, {} flaky, {} findings",
-            a.out.display(),
+            "{}: {} cases (seed {}{}) on {} in {:.1} s: {} failed, {} flaky, {drivers} findings, {} model gaps (see {})",
+            out.display(),
             r.cases,
             r.seed,
+            r.shard
+                .as_ref()
+                .map(|k| format!(", shard {k}"))
+                .unwrap_or_default(),
             r.device,
             r.seconds,
             r.failed,
             r.flaky,
-            r.findings.len()
+            r.findings.len() - drivers,
+            out.join("index.html").display()
         );
         for f in &r.findings {
             println!(
                 "  {} x{}: {} (first: seed {} case {}; {})",
                 f.signature,
                 f.count,
-                a.out.join(&f.file).display(),
+                out.join(&f.file).display(),
                 f.seed,
                 f.case,
                 f.metric
             );
         }
     }
-    if r.findings.is_empty() {
+    if drivers == 0 {
         return Ok(());
     }
     Err(litmus::Error::runtime(format!(
         "{} (see {})",
-        litmus::progress::count(r.findings.len(), "finding"),
-        a.out.join("findings.json").display()
+        litmus::progress::count(drivers, "finding"),
+        out.join("findings.json").display()
     )))
 }

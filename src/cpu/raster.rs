@@ -235,6 +235,10 @@ pub struct Setup {
     pub material: usize,
     /// The subpixel bits the edges are in (pixel centres are at multiples of 1 << this).
     pub subpixel_bits: u32,
+    /// Extra band (subpixel units) of each edge for the spec profile: an edge the near or far
+    /// plane made lies where depth crosses 0 or 1, which a driver's last bit of depth moves by
+    /// DEPTH_EPSILON / the depth slope (far, for a triangle grazing the plane). 0 otherwise.
+    pub depth_band: [i64; 3],
 }
 
 /// What every triangle of a frame is set up for: its attributes, the framebuffer and the rules.
@@ -310,6 +314,12 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
     }
     let ps = PlaneSetup::new(&win);
     let attrs = attribute_planes(tri, &win, order, &ps, target, front);
+    let depth = ps.plane(win.map(|w| w.z));
+    let depth_band = if keep_zero_area {
+        clip_plane_bands(&win, &depth, one)
+    } else {
+        [0; 3]
+    };
     Some(Setup {
         cover: if band_only {
             Cover::Band(edges)
@@ -322,13 +332,43 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
         max_x: max_x as u32,
         max_y: max_y as u32,
         front,
-        depth: ps.plane(win.map(|w| w.z)),
+        depth,
         oow: ps.plane(win.map(|w| w.oow)),
         attrs,
         n_attrs,
         flat: tri[0].attrs,
         material,
         subpixel_bits: rules.subpixel_bits,
+        depth_band,
+    })
+}
+
+/// How far depth may be off where it meets the clip volume's near or far plane: a few units in
+/// the last place of 1.0, the float arithmetic of another clipper and vertex transform.
+pub const DEPTH_EPSILON: f32 = 1e-6;
+
+/// The widest band a clip-plane edge gets, in pixels: a triangle all but parallel to the plane
+/// would otherwise leave its whole interior open.
+const MAX_DEPTH_BAND_PIXELS: f32 = 64.0;
+
+/// The extra band of each edge (vertices in canonical order, edge i from vertex i to i+1) that
+/// lies on the near or far plane (both ends at depth 0 or 1): DEPTH_EPSILON over the depth
+/// slope, in subpixel units (`one` a pixel).
+fn clip_plane_bands(win: &[WindowVertex; 3], depth: &Plane, one: i64) -> [i64; 3] {
+    let on_plane = |z: f32| (1.0 - z).abs() <= DEPTH_EPSILON || z.abs() <= DEPTH_EPSILON;
+    let slope = depth.dadx.abs().max(depth.dady.abs());
+    let pixels = if slope > 0.0 {
+        (DEPTH_EPSILON / slope).min(MAX_DEPTH_BAND_PIXELS)
+    } else {
+        MAX_DEPTH_BAND_PIXELS
+    };
+    [0, 1, 2].map(|i| {
+        let (a, b) = (win[i].z, win[(i + 1) % 3].z);
+        if on_plane(a) && on_plane(b) {
+            (pixels * one as f32).ceil() as i64
+        } else {
+            0
+        }
     })
 }
 
@@ -431,11 +471,11 @@ impl Setup {
         };
         let (sx, sy) = (px << self.subpixel_bits, py << self.subpixel_bits);
         let mut near = false;
-        for e in edges {
+        for (e, extra) in edges.iter().zip(self.depth_band) {
             if e.dcdx == 0 && e.dcdy == 0 {
                 continue; // a zero-length edge (two vertices snapped together) bounds nothing
             }
-            let band = slack * (e.dcdx.abs() + e.dcdy.abs());
+            let band = slack.max(extra) * (e.dcdx.abs() + e.dcdy.abs());
             let v = e.eval(sx, sy);
             if v < -band {
                 return false;

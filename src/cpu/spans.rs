@@ -412,6 +412,7 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
         flat: tri[0].attrs,
         material,
         subpixel_bits: rules.subpixel_bits,
+        depth_band: [0; 3],
     };
     Some((setup, poly.len() - 2))
 }

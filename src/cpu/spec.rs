@@ -37,22 +37,35 @@ pub(super) fn spec_pass(tc: &TileCtx, index: u32, slack: Slack, owner: &[u32], o
     for &i in &tc.bins[index as usize] {
         let t = &tc.setups[i as usize];
         let m = &tc.materials[t.material];
+        // One pixel around the bounds, more beside an edge the near or far plane made.
+        let reach = 1 + (t.depth_band.iter().max().copied().unwrap_or(0) >> t.subpixel_bits) as u32;
         let (ya, yb) = (
-            t.min_y.saturating_sub(1).max(y0),
-            (t.max_y + 1).min(y0 + h - 1),
+            t.min_y.saturating_sub(reach).max(y0),
+            t.max_y.saturating_add(reach).min(y0 + h - 1),
         );
         let (xa, xb) = (
-            t.min_x.saturating_sub(1).max(x0),
-            (t.max_x + 1).min(x0 + w - 1),
+            t.min_x.saturating_sub(reach).max(x0),
+            t.max_x.saturating_add(reach).min(x0 + w - 1),
         );
         for py in ya..=yb {
             for px in xa..=xb {
                 let k = ((py - y0) * w + (px - x0)) as usize;
                 let band = t.uncertain(px as i64, py as i64, slack.units);
+                // Against the cleared depth (1.0) a fragment at the far plane ties too: the
+                // driver's last bit of depth decides whether it is drawn (where no nearer
+                // fragment hides it).
+                let far_tie = (owner[k] == i || owner[k] == u32::MAX)
+                    && t.covers(px, py)
+                    && 1.0 - t.depth_at(px, py) <= t.depth_slack(shift);
+                if far_tie {
+                    out.open[k] = true;
+                    out.olo[k] = out.olo[k].min(tc.background);
+                    out.ohi[k] = out.ohi[k].max(tc.background);
+                }
                 if owner[k] == i {
                     let (l, u) = spec_range(tc, t, m, px, py, shift, out.color[k]);
                     (out.lo[k], out.hi[k]) = (l, u);
-                    if band {
+                    if band || far_tie {
                         out.open[k] = true;
                         out.olo[k] = out.olo[k].min(l);
                         out.ohi[k] = out.ohi[k].max(u);
@@ -64,7 +77,7 @@ pub(super) fn spec_pass(tc: &TileCtx, index: u32, slack: Slack, owner: &[u32], o
                     let s = t.depth_slack(shift) + winner.depth_slack(shift);
                     (t.depth_at(px, py) - out.depth[k]).abs() <= s
                 };
-                if band || tie {
+                if band || tie || far_tie {
                     let a = t.attributes(px, py, tc.perspective);
                     let z = t.depth_at(px, py);
                     let c = fragment::shade_fragment(&a, &t.flat, t.front, z, tc.out, tc.env, m);
