@@ -772,7 +772,10 @@ impl Run<'_> {
                 true => Class::ModelGap,
                 false => Class::Driver,
             };
-            let c: u64 = case_folder(row)[1..].parse().unwrap_or(0);
+            let c: u64 = case_folder(row)
+                .get(1..)
+                .and_then(|n| n.parse().ok())
+                .unwrap_or(0);
             self.finding(row.clone(), g, c, class)?;
         }
         Ok(())

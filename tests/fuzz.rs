@@ -182,6 +182,28 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
     let o = litmus(&dir, &["fuzz", "merge", "s1", "s1", "s2"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("is the --out folder"), "{}", text(&o));
+    // A shard's folder from elsewhere is read only inside: a finding naming a path out of it,
+    // or a finding folder that is a link, is refused before anything is written.
+    let (t, l) = (dir.join("t"), dir.join("l"));
+    std::fs::create_dir_all(&t).unwrap();
+    let mut forged = r.clone();
+    forged["findings"][0]["file"] = "../../a/findings.json".into();
+    std::fs::write(t.join("findings.json"), forged.to_string()).unwrap();
+    std::fs::create_dir_all(l.join("findings")).unwrap();
+    std::fs::copy(dir.join("a/findings.json"), l.join("findings.json")).unwrap();
+    for s in &sigs {
+        std::os::unix::fs::symlink(dir.join("a/findings").join(s), l.join("findings").join(s))
+            .unwrap();
+    }
+    for (part, said) in [
+        ("t", "is not inside findings/ or model-gaps/"),
+        ("l", "not a folder of the shard's own"),
+    ] {
+        let o = litmus(&dir, &["fuzz", "merge", "m2", part]);
+        assert_eq!(o.status.code(), Some(2), "{part}: {}", text(&o));
+        assert!(text(&o).contains(said), "{part}: {}", text(&o));
+        assert!(!dir.join("m2").exists(), "{part}: wrote");
+    }
 
     let before: Vec<u64> = report(&dir.join("a"))["findings"]
         .as_array()

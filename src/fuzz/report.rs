@@ -118,11 +118,14 @@ pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
             )));
         }
         let file = p.join("findings.json");
-        let text = crate::files::read_named(&file, crate::files::Kind::List, None)
-            .map_err(|e| Error::input(format!("{}: {e}", file.display())))?;
+        // read_named's errors name the file.
+        let text = crate::files::read_named(&file, crate::files::Kind::List, None)?;
         let r: FuzzReport = serde_json::from_slice(&text).map_err(|e| {
             Error::input(format!("{}: not a litmus fuzz report: {e}", file.display()))
         })?;
+        for f in &r.findings {
+            finding_dir(f).map_err(|e| Error::input(format!("{}: {e}", file.display())))?;
+        }
         reports.push((p, r));
     }
     let Some((_, first)) = reports.first() else {
@@ -136,8 +139,6 @@ pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
             r.seed
         )));
     }
-    std::fs::create_dir_all(out)
-        .map_err(|e| Error::input(format!("--out {}: {e}", out.display())))?;
     let mut found: BTreeMap<String, (Finding, &Path)> = BTreeMap::new();
     for (p, r) in &reports {
         for f in &r.findings {
@@ -155,6 +156,12 @@ pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
             }
         }
     }
+    // Every source checked before anything is written: a refused shard leaves no half merge.
+    for (f, from) in found.values() {
+        source_dir(from, f)?;
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| Error::input(format!("--out {}: {e}", out.display())))?;
     for (f, from) in found.values() {
         copy_finding(from, out, f)?;
     }
@@ -179,22 +186,49 @@ fn same_folder(a: &Path, b: &Path) -> bool {
     }
 }
 
+/// The folder of a finding's case inside a run's folder: `findings/SIG` or `model-gaps/SIG`,
+/// nothing else (a report from elsewhere may name any path).
+fn finding_dir(f: &Finding) -> std::result::Result<&Path, String> {
+    use std::path::Component::Normal;
+    let rel = Path::new(&f.file).parent().unwrap_or(Path::new(""));
+    let parts: Vec<_> = rel.components().collect();
+    let inside = matches!(parts.as_slice(), [Normal(top), Normal(_)]
+        if [Class::Driver, Class::ModelGap].iter().any(|c| *top == c.folder()));
+    match inside {
+        true => Ok(rel),
+        false => Err(format!(
+            "finding {}: its file {} is not inside findings/ or model-gaps/",
+            f.signature, f.file
+        )),
+    }
+}
+
+/// A finding's folder in a shard's folder, read only if it is inside: neither it nor its
+/// parent may be a link out of it.
+fn source_dir(from: &Path, f: &Finding) -> Result<PathBuf> {
+    let rel = finding_dir(f).map_err(Error::input)?;
+    let src = from.join(rel);
+    for d in [
+        from.join(rel.parent().unwrap_or(Path::new(""))),
+        src.clone(),
+    ] {
+        let real_dir = std::fs::symlink_metadata(&d).is_ok_and(|m| m.file_type().is_dir());
+        if !real_dir {
+            return Err(Error::input(format!(
+                "{}: finding {}: not a folder of the shard's own (a link, or missing)",
+                d.display(),
+                f.signature
+            )));
+        }
+    }
+    Ok(src)
+}
+
 /// Copy a finding's folder (its case, meshes and images: regular files only, never a link)
 /// from a shard's folder into `out`.
 fn copy_finding(from: &Path, out: &Path, f: &Finding) -> Result<()> {
-    let rel = Path::new(&f.file).parent().unwrap_or(Path::new(""));
-    let safe = rel
-        .components()
-        .all(|c| matches!(c, std::path::Component::Normal(_)));
-    if !safe || rel.components().count() != 2 {
-        return Err(Error::input(format!(
-            "{}: finding {}: its file {} is not inside findings/ or model-gaps/",
-            from.join("findings.json").display(),
-            f.signature,
-            f.file
-        )));
-    }
-    let (src, dst) = (from.join(rel), out.join(rel));
+    let src = source_dir(from, f)?;
+    let dst = out.join(finding_dir(f).map_err(Error::input)?);
     std::fs::create_dir_all(&dst).map_err(|e| Error::runtime(format!("{}: {e}", dst.display())))?;
     let entries =
         std::fs::read_dir(&src).map_err(|e| Error::input(format!("{}: {e}", src.display())))?;
