@@ -25,37 +25,18 @@ struct Variant {
 mod interface {
     include!("src/interface.rs");
 }
-use interface::{PROGRAMS, SHADER_MUTANTS};
+use interface::PROGRAMS;
 
-/// The deliberate-bug variants (debug builds only: a release binary carries none of them).
-fn mutant_variants() -> Vec<Variant> {
-    let mut v = Vec::new();
-    if std::env::var("PROFILE").as_deref() != Ok("debug") {
-        return v;
-    }
-    for (program, defines) in PROGRAMS {
-        for (mutant, define) in SHADER_MUTANTS {
-            let mut d: Vec<&'static str> = defines.to_vec();
-            d.push(define);
-            let d: &'static [&'static str] = Box::leak(d.into_boxed_slice());
-            for (stage, kind, source) in [
-                ("vert", shaderc::ShaderKind::Vertex, "lit.vert"),
-                ("frag", shaderc::ShaderKind::Fragment, "lit.frag"),
-            ] {
-                v.push(Variant {
-                    name: Box::leak(format!("{program}.mutant_{mutant}.{stage}").into_boxed_str()),
-                    source,
-                    kind,
-                    defines: d,
-                });
-            }
-        }
-    }
-    v
+/// The compile options, shared with the run-time compiler (src/gpu/glsl.rs).
+#[allow(dead_code)]
+mod glsl {
+    include!("src/gpu/glsl.rs");
 }
 
+/// Every program, clamped and unclamped (`_hdr`), both stages. The catalogue's mistakes
+/// (LITMUS_MUTANT, `litmus grade`) are compiled at run time, not here.
 fn variants() -> Vec<Variant> {
-    let mut v = mutant_variants();
+    let mut v = Vec::new();
     for (name, defines) in PROGRAMS {
         for hdr in [false, true] {
             let mut d: Vec<&'static str> = defines.to_vec();
@@ -66,21 +47,14 @@ fn variants() -> Vec<Variant> {
                 ""
             };
             let d: &'static [&'static str] = Box::leak(d.into_boxed_slice());
-            for (stage, kind) in [
-                ("vert", shaderc::ShaderKind::Vertex),
-                ("frag", shaderc::ShaderKind::Fragment),
-            ] {
+            for source in ["lit.vert", "lit.frag"] {
+                let stage = &source[4..];
                 let name: &'static str =
                     Box::leak(format!("{name}{suffix}.{stage}").into_boxed_str());
-                let source = if stage == "vert" {
-                    "lit.vert"
-                } else {
-                    "lit.frag"
-                };
                 v.push(Variant {
                     name,
                     source,
-                    kind,
+                    kind: glsl::stage_of(source),
                     defines: d,
                 });
             }
@@ -96,6 +70,7 @@ fn main() {
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=src/interface.rs");
+    println!("cargo:rerun-if-changed=src/gpu/glsl.rs");
 
     let compiler = shaderc::Compiler::new().expect("shaderc: cannot create a compiler");
     let mut table =
@@ -108,23 +83,8 @@ fn main() {
         let path = shader_dir.join(variant.source);
         let source = std::fs::read_to_string(&path)
             .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-        let mut options = shaderc::CompileOptions::new().expect("shaderc: cannot create options");
-        // SPIR-V 1.5, the newest a Vulkan 1.2 device takes: litmus also runs on 1.2 devices with
-        // the dynamic rendering and synchronization2 extensions (src/gpu/dispatch.rs).
-        options.set_target_env(
-            shaderc::TargetEnv::Vulkan,
-            shaderc::EnvVersion::Vulkan1_2 as u32,
-        );
-        options.set_target_spirv(shaderc::SpirvVersion::V1_5);
-        // Unoptimised on purpose: keeps OpName/OpMemberName for reflection; the driver optimises.
-        options.set_optimization_level(shaderc::OptimizationLevel::Zero);
-        options.set_warnings_as_errors();
-        for d in variant.defines {
-            options.add_macro_definition(d, None);
-        }
-        for (name, value) in interface::MACROS {
-            options.add_macro_definition(name, Some(&value.to_string()));
-        }
+        let options = glsl::options(variant.defines, interface::MACROS, true);
+        let mut options = options.unwrap_or_else(|e| panic!("{e}"));
         let dir = shader_dir.clone();
         options.set_include_callback(move |requested, _ty, _from, _depth| {
             let p = dir.join(requested);

@@ -79,3 +79,13 @@ bool local_viewer() {
 bool two_sided() {
     return SPEC_TWO_SIDED != SPEC_GENERIC ? SPEC_TWO_SIDED != 0 : frame.two_sided != 0;
 }
+
+// The v the lighting function is handed (its third argument): toward the eye for the local
+// viewer, the camera's backward axis for the infinite viewer. Here rather than in lighting.glsl,
+// so a user's file (--shader), which replaces that one, need not define it.
+vec3 view_vector(vec3 p) {
+#if defined(MUTANT_INFINITE_VIEWER)
+    return frame.viewer_axis.xyz;
+#endif
+    return local_viewer() ? normalize(frame.eye.xyz - p) : frame.viewer_axis.xyz;
+}

@@ -4,8 +4,13 @@
 //   color = e_mat + a_global*a_mat
 //         + sum_i att_i * spot_i * ( a_i*a_mat + max(n.l_i,0)*d_i*d_mat + f_i*max(n.h_i,0)^S*s_i*s_mat )
 
-// MUTANT_* macros are deliberate bugs, compiled only into debug builds for measuring what the
-// conformance suite catches (tests/mutants.rs, docs/conformance.md). No release build has them.
+// This file is the lighting function `litmus grade` checks: a user's file (--shader) replaces it
+// whole, against the names of layout.glsl (docs/grading.md).
+//
+// MUTANT_* macros are the catalogue of known mistakes (src/interface.rs SHADER_MUTANTS): each
+// compiled at run time for `litmus grade`'s diagnosis and `--mistake NAME`, and for measuring
+// what the conformance suite catches (LITMUS_MUTANT, tests/mutants.rs). Without one defined,
+// this is the model.
 
 // Emissive: light originating from the object itself.
 vec3 emissive() {
@@ -28,6 +33,9 @@ vec3 diffuse(vec3 l, vec3 n, vec3 I_D) {
 #if defined(MUTANT_NO_DIFFUSE)
     return vec3(0.0);
 #endif
+#if defined(MUTANT_NDOTL_UNCLAMPED)
+    return dot(l, n) * I_D * material.diffuse.rgb;
+#endif
     return max(dot(l, n), 0.0) * I_D * material.diffuse.rgb;
 }
 
@@ -49,6 +57,9 @@ vec3 specular(vec3 l, vec3 n, vec3 v, vec3 I_s) {
 #if defined(MUTANT_REFLECTION)
         // Phong's reflection vector instead of Blinn's half vector.
         float hn = max(dot(reflect(-l, n), v), 0.0);
+#elif defined(MUTANT_HALF_UNNORMALIZED)
+        // h = l + v, never divided by its length.
+        float hn = max(dot(l + v, n), 0.0);
 #else
         vec3 lv = l + v;
         float len = length(lv);
@@ -67,6 +78,9 @@ float attenuation(Light L, float d) {
     if (L.kind == LIGHT_DIRECTIONAL) {
         return 1.0;
     }
+#if defined(MUTANT_NO_QUADRATIC)
+    return 1.0 / (L.attenuation.x + L.attenuation.y * d);
+#endif
     return 1.0 / (L.attenuation.x + L.attenuation.y * d + L.attenuation.z * d * d);
 }
 
@@ -76,7 +90,12 @@ float spot(Light L, vec3 l) {
         return 1.0;
     }
     float c = dot(-l, L.direction.xyz);
-#if !defined(MUTANT_SPOT_NO_CUTOFF)
+#if defined(MUTANT_CUTOFF_ANGLE)
+    // The angle to the axis (radians) compared with the cutoff's cosine.
+    if (acos(c) > L.spot_cos_cutoff) {
+        return 0.0;
+    }
+#elif !defined(MUTANT_SPOT_NO_CUTOFF)
     if (c < L.spot_cos_cutoff) {
         return 0.0;
     }
@@ -95,6 +114,10 @@ float spot(Light L, vec3 l) {
 // With SPEC_TERM other than TERM_FULL, one term alone (`render --term`; the same selection as
 // src/model/lighting.rs `unclamped`).
 vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
+#if defined(MUTANT_VIEW_FROM_ORIGIN)
+    // The eye taken to be at the origin, as in eye space; p is in world space.
+    v = normalize(-p);
+#endif
     if (SPEC_TERM == TERM_NORMAL) {
         return vec4(n * 0.5 + 0.5, material.diffuse.a);
     }
@@ -112,7 +135,11 @@ vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
         vec3 l;
         float d = 0.0;
         if (L.kind == LIGHT_DIRECTIONAL) {
+#if defined(MUTANT_DIRECTIONAL_NOT_NEGATED)
+            l = L.direction.xyz;
+#else
             l = -L.direction.xyz;
+#endif
         } else {
             vec3 to_light = L.position.xyz - p;
             d = length(to_light);
@@ -138,12 +165,4 @@ vec4 light_and_material(vec3 p, vec3 n, vec3 v) {
 #else
     return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);
 #endif
-}
-
-// v: toward the eye for the local viewer, the camera's backward axis for the infinite viewer.
-vec3 view_vector(vec3 p) {
-#if defined(MUTANT_INFINITE_VIEWER)
-    return frame.viewer_axis.xyz;
-#endif
-    return local_viewer() ? normalize(frame.eye.xyz - p) : frame.viewer_axis.xyz;
 }

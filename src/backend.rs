@@ -9,7 +9,8 @@ use std::sync::Arc;
 
 use crate::error::{Error, Result};
 use crate::gpu::{
-    Context, DeviceChoice, GpuTimes, PipelineStats, RenderDesc, Renderer, ValidationLog,
+    Context, DeviceChoice, GpuTimes, LightingFunction, PipelineStats, RenderDesc, Renderer,
+    ValidationLog,
 };
 use crate::pixels::Rgba8;
 use crate::scene::Prepared;
@@ -41,6 +42,10 @@ pub struct GpuOptions {
     /// Capture frames into this RenderDoc capture file (`--capture`): the first frame a session
     /// renders, or the one `Session::capture_next` names.
     pub capture: Option<std::path::PathBuf>,
+    /// The lighting function the pipelines are compiled with (`--shader FILE`, `--mistake
+    /// NAME`); None: litmus's own. The CPU model has only its own: a session on the CPU
+    /// backend refuses another.
+    pub function: Option<Arc<LightingFunction>>,
 }
 
 impl GpuOptions {
@@ -69,6 +74,7 @@ pub struct Session {
     renderer: Option<Renderer>,
     ctx: Option<Arc<Context>>,
     generic_pipelines: bool,
+    function: Arc<LightingFunction>,
     /// RenderDoc, loaded before the instance, and whether the next frame is captured.
     capture: Option<(crate::gpu::capture::Capture, bool)>,
 }
@@ -85,6 +91,12 @@ impl Session {
             }
             (None, _) => None,
         };
+        if let (Some(f), Backend::Cpu) = (&opts.function, backend) {
+            return Err(Error::input(format!(
+                "{}: a lighting function of GLSL runs on the Vulkan device; the CPU backend is litmus's model (use --backend gpu)",
+                f.describe()
+            )));
+        }
         let ctx = match backend {
             Backend::Cpu => None,
             Backend::Gpu => {
@@ -109,6 +121,10 @@ impl Session {
             renderer: None,
             ctx,
             generic_pipelines: opts.generic_pipelines,
+            function: opts
+                .function
+                .clone()
+                .unwrap_or_else(LightingFunction::builtin),
             capture,
         })
     }
@@ -152,9 +168,25 @@ impl Session {
         };
         match &mut self.renderer {
             Some(r) => r.load(prepared, desc)?,
-            None => self.renderer = Some(Renderer::new(ctx.clone(), prepared, desc)?),
+            None => {
+                let f = self.function.clone();
+                self.renderer = Some(Renderer::with_function(ctx.clone(), prepared, desc, f)?)
+            }
         }
         Ok(self.renderer.as_mut().expect("just made"))
+    }
+
+    /// The lighting function the device's pipelines are compiled with.
+    pub fn function(&self) -> &Arc<LightingFunction> {
+        &self.function
+    }
+
+    /// Compile later frames' pipelines with `function` (a worker switching cases' functions).
+    pub fn set_function(&mut self, function: Arc<LightingFunction>) {
+        if let Some(r) = &mut self.renderer {
+            r.set_function(function.clone());
+        }
+        self.function = function;
     }
 
     /// The renderer made by the last `renderer` call, if any (to render more frames of the

@@ -35,6 +35,8 @@ pub enum Kind {
     /// A frame file of a dump folder (PNG, EXR, depth), read to check its hash or to make a
     /// video: as large as the largest frame a dump writes.
     Frame,
+    /// A user's GLSL (`--shader`, `litmus grade`) and the files it includes.
+    Shader,
 }
 
 impl Kind {
@@ -47,6 +49,7 @@ impl Kind {
             Kind::Image => "image file",
             Kind::List => "list file",
             Kind::Frame => "frame file",
+            Kind::Shader => "GLSL file",
         }
     }
 
@@ -59,6 +62,7 @@ impl Kind {
             Kind::Image => "an image file",
             Kind::List => "a list file",
             Kind::Frame => "a frame file",
+            Kind::Shader => "a GLSL file",
         }
     }
 
@@ -75,6 +79,8 @@ impl Kind {
             Kind::List => (64 << 20, 16),
             // 32768 x 32768 RGBA in 32-bit floats, held once while it is hashed or decoded.
             Kind::Frame => (16 << 30, 2),
+            // A lighting function is a page or two; a megabyte is no student's.
+            Kind::Shader => (1 << 20, 16),
         }
     }
 
@@ -168,6 +174,10 @@ pub struct Confine {
     pub given: PathBuf,
     /// Canonical.
     pub root: PathBuf,
+    /// What the folder is, for messages: "the suite folder".
+    role: &'static str,
+    /// Why its files must stay inside.
+    rule: &'static str,
 }
 
 impl Confine {
@@ -181,14 +191,30 @@ impl Confine {
         Ok(Confine {
             given: dir.to_path_buf(),
             root,
+            role: "the suite folder",
+            rule: "a suite's files must stay inside the folder given to --suite",
+        })
+    }
+
+    /// The folder of a user's GLSL file, which the files it includes must stay inside.
+    pub fn shader_folder(dir: &Path) -> Result<Confine> {
+        let root = std::fs::canonicalize(dir)
+            .map_err(|e| Error::input(format!("{}: cannot read the folder: {e}", dir.display())))?;
+        Ok(Confine {
+            given: dir.to_path_buf(),
+            root,
+            role: "the shader's folder",
+            rule: "a GLSL file may include files of its own folder and below only",
         })
     }
 
     fn outside(&self, shown: &str, real: &Path) -> Error {
         Error::input(format!(
-            "{shown}: resolves to {}, outside the suite folder {} (a suite's files must stay inside the folder given to --suite)",
+            "{shown}: resolves to {}, outside {} {} ({})",
             real.display(),
-            self.given.display()
+            self.role,
+            self.given.display(),
+            self.rule
         ))
     }
 

@@ -575,6 +575,8 @@ impl FuzzOptions {
         rerun: bool,
     ) -> Result<Vec<Row>> {
         let opts = RunOptions {
+            cases: None,
+            label: "fuzz",
             selection: Selection {
                 filters: Vec::new(),
                 caselists: Vec::new(),

@@ -77,22 +77,3 @@ pub const PROGRAMS: &[(&str, &[&str])] = &[
     ("phong_perspective", &["SHADING_PHONG"]),
     ("phong_screen", &["SHADING_PHONG", "INTERP_SCREEN"]),
 ];
-
-/// Deliberate shader bugs (name, macro): each is compiled, in debug builds only, as a variant of
-/// every program named `PROGRAM.mutant_NAME.vert|frag`, and chosen with LITMUS_MUTANT=NAME to
-/// measure what the conformance suite catches (src/gpu/mutant.rs, tests/mutants.rs).
-pub const SHADER_MUTANTS: &[(&str, &str)] = &[
-    ("no_emissive", "MUTANT_NO_EMISSIVE"),
-    ("no_ambient", "MUTANT_NO_AMBIENT"),
-    ("no_diffuse", "MUTANT_NO_DIFFUSE"),
-    ("no_specular", "MUTANT_NO_SPECULAR"),
-    ("specular_ungated", "MUTANT_SPECULAR_UNGATED"),
-    ("reflection_vector", "MUTANT_REFLECTION"),
-    ("unnormalized_normal", "MUTANT_UNNORMALIZED_NORMAL"),
-    ("no_attenuation", "MUTANT_NO_ATTENUATION"),
-    ("spot_no_cutoff", "MUTANT_SPOT_NO_CUTOFF"),
-    ("spot_no_exponent", "MUTANT_SPOT_NO_EXPONENT"),
-    ("infinite_viewer", "MUTANT_INFINITE_VIEWER"),
-    ("two_sided_sign", "MUTANT_TWO_SIDED_SIGN"),
-    ("subpixel_offset", "MUTANT_SUBPIXEL_OFFSET"),
-];

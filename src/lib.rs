@@ -86,6 +86,8 @@ pub mod gallery;
 #[doc(hidden)]
 pub mod gpu;
 #[doc(hidden)]
+pub mod grade;
+#[doc(hidden)]
 pub mod interface;
 #[doc(hidden)]
 pub mod memory;

@@ -697,3 +697,108 @@ fn without_a_display_the_viewer_says_so_and_exits_1() {
         "{err}"
     );
 }
+
+/// `--shader`: the user's function draws the window and its file is watched like the scene: a
+/// saved edit shows within a second, a compile error keeps the picture and names FILE:LINE on
+/// stderr, the fix resumes; M shows the model's picture, then the difference of the two.
+#[test]
+fn a_users_shader_is_watched_and_m_cycles_yours_the_models_and_the_difference() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = temp_dir("view-shader");
+    let student = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/grade/student.glsl"),
+    )
+    .unwrap();
+    let no_specular = student.replace("(a + dif + spec)", "(a + dif)");
+    let save = |text: &str| {
+        std::fs::write(dir.join(".mine.glsl.new"), text).unwrap();
+        std::fs::rename(dir.join(".mine.glsl.new"), dir.join("mine.glsl")).unwrap();
+    };
+    save(&no_specular);
+    let size = ["--size", "240x180"];
+    let v = Viewer::start(
+        &x,
+        &dir,
+        None,
+        &["--no-ui", "--size", "240x180", "--shader", "mine.glsl"],
+        "litmus: built-in scene [mine.glsl: yours]",
+    );
+    let raw = |args: &[&str]| {
+        let out = dir.join("raw.png");
+        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+            .arg("render")
+            .args(size)
+            .args(args)
+            .arg("-o")
+            .arg(&out)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        Rgba8::read_png(&out).unwrap()
+    };
+    let yours = raw(&["--shader", "mine.glsl"]);
+    let model = raw(&[]);
+    assert_ne!(yours, model, "no specular term: the highlight is missing");
+    v.shows(
+        &opaque(yours.clone()),
+        Duration::from_secs(20),
+        "your function's picture",
+    );
+    v.key("m");
+    v.shows(
+        &opaque(model.clone()),
+        Duration::from_secs(5),
+        "the model's picture",
+    );
+    v.key("m");
+    let bg = litmus::scene::Scene::builtin_default()
+        .image
+        .background
+        .map(litmus::pixels::unorm8);
+    let coverage = litmus::compare::Coverage::Background(bg);
+    let heat = litmus::compare::heatmap(&yours, &model, &coverage).unwrap();
+    v.shows(&opaque(heat), Duration::from_secs(5), "the difference");
+    v.key("m");
+    v.shows(&opaque(yours), Duration::from_secs(5), "yours again");
+
+    // The fixed function, saved: on screen within a second.
+    std::fs::write(dir.join("fixed.glsl"), &student).unwrap();
+    let fixed = opaque(raw(&["--shader", "fixed.glsl"]));
+    save(&student);
+    v.shows(&fixed, Duration::from_secs(1), "the saved edit");
+    // A compile error keeps the picture and says where.
+    save(&student.replace(
+        "float nl = max(dot(n, l), 0.0);",
+        "float nl = max(dot(n, l), 0.0)",
+    ));
+    let start = Instant::now();
+    while !v.log().contains("litmus: error: mine.glsl:") {
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "no error: {}",
+            v.log()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(
+        v.capture(),
+        fixed,
+        "a broken save keeps the last good picture"
+    );
+    save(&no_specular);
+    v.shows(
+        &opaque(raw(&["--shader", "mine.glsl"])),
+        Duration::from_secs(1),
+        "the fixed save",
+    );
+    let (code, log) = v.quit();
+    assert_eq!(code, Some(0), "{log}");
+    assert!(!log.contains("validation"), "{log}");
+    let notes: Vec<&str> = log
+        .lines()
+        .filter(|l| l.contains("reloaded mine.glsl"))
+        .collect();
+    assert_eq!(notes.len(), 2, "one note per good save: {log}");
+    eprintln!("{}", notes.join("\n"));
+}

@@ -146,7 +146,8 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
     // Both backends render: the CPU model's footprint is the larger.
     litmus::render::Footprint::frame(scene.image.width, scene.image.height, Backend::Cpu)
         .check(opts.max_memory)?;
-    let prepared = scene::prepare(&scene)?;
+    let mut prepared = scene::prepare(&scene)?;
+    super::term_for_function(&mut prepared, opts.function.as_deref())?;
     if let Some(b) = second {
         return run_differential(args, &prepared, opts, &b);
     }

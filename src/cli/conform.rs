@@ -238,6 +238,8 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     }
     check_driver(a, gpu)?;
     let opts = RunOptions {
+        cases: None,
+        label: "conform",
         selection,
         flakes: a.flakes.clone(),
         update_baseline: a.update_baseline.clone(),

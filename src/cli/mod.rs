@@ -10,6 +10,7 @@ mod dump;
 mod explain;
 mod fuzz;
 mod gallery;
+mod grade;
 mod info;
 mod render;
 mod view;
@@ -106,6 +107,25 @@ struct GpuArgs {
     /// driver build). A damaged or foreign file is ignored with a warning either way.
     #[arg(long, global = true)]
     no_pipeline_cache: bool,
+    /// Light with your own GLSL instead of litmus's: a file defining
+    /// `vec4 light_and_material(vec3 p, vec3 n, vec3 v)` against litmus's uniforms (`litmus
+    /// grade --template` prints one to start from; docs/grading.md). It replaces
+    /// shaders/lighting.glsl in every shading mode; the CPU model stays litmus's, so `check`
+    /// and `conform` judge your function against it.
+    #[arg(
+        long,
+        global = true,
+        value_name = "FILE.glsl",
+        conflicts_with = "mistake"
+    )]
+    shader: Option<PathBuf>,
+    /// Light with one of the catalogue's known mistakes instead (docs/mistakes.md; `litmus
+    /// grade --catalogue` lists them): what the mistake looks like.
+    #[arg(long, global = true, value_name = "NAME")]
+    mistake: Option<String>,
+    /// The function `--shader` or `--mistake` named, compiled (`load_function`).
+    #[arg(skip)]
+    function: Option<std::sync::Arc<litmus::gpu::LightingFunction>>,
 }
 
 impl GpuArgs {
@@ -122,6 +142,7 @@ impl GpuArgs {
             max_memory: self.max_memory,
             generic_pipelines: self.generic_pipelines,
             capture: None,
+            function: self.function.clone(),
             pipeline_cache: if self.no_pipeline_cache {
                 None
             } else {
@@ -131,9 +152,28 @@ impl GpuArgs {
         }
     }
 
+    /// Compile the function `--shader` or `--mistake` names (its errors are the user's: a
+    /// FILE:LINE:COL input error), before any device is opened.
+    fn load_function(&mut self) -> Result<()> {
+        self.function = match (&self.shader, &self.mistake) {
+            (Some(file), _) => Some(litmus::gpu::LightingFunction::user(file)?),
+            (None, Some(name)) => Some(litmus::gpu::LightingFunction::mistake(name)?),
+            (None, None) => None,
+        };
+        Ok(())
+    }
+
     /// The switches a conformance worker is started with so it renders as this process would.
     pub(crate) fn worker_switches(&self) -> Vec<String> {
         let mut v = Vec::new();
+        if let Some(f) = &self.shader {
+            // Absolute: a worker's folder is not ours.
+            let abs = std::path::absolute(f).unwrap_or_else(|_| f.clone());
+            v.extend(["--shader".into(), abs.display().to_string()]);
+        }
+        if let Some(m) = &self.mistake {
+            v.extend(["--mistake".into(), m.clone()]);
+        }
         if self.generic_pipelines {
             v.push("--generic-pipelines".to_string());
         }
@@ -238,6 +278,9 @@ enum Command {
     /// Generate random scenes, judge each as a conformance case, and reduce every failure to
     /// a small suite case in OUT/findings/.
     Fuzz(fuzz::FuzzArgs),
+    /// Grade your own lighting function (GLSL) against the model, term by term, and name the
+    /// mistake of a failing term.
+    Grade(grade::GradeArgs),
     /// (internal) A conformance worker process, started by `litmus conform`.
     #[command(hide = true)]
     ConformWorker(conform::WorkerArgs),
@@ -259,6 +302,7 @@ impl Command {
             Command::Deqp(_) => "deqp",
             Command::Conform(_) => "conform",
             Command::Fuzz(_) => "fuzz",
+            Command::Grade(_) => "grade",
             Command::ConformWorker(_) => "conform-worker",
         }
     }
@@ -320,16 +364,28 @@ fn init_logging() {
 
 /// The global GPU options (clap ids) each command uses; any other given to it is refused, and
 /// hidden from its --help. Commands not listed use them all.
-const GPU_OPTIONS_USED: [(&[&str], &[&str]); 6] = [
+const GPU_OPTIONS_USED: [(&[&str], &[&str]); 7] = [
     (&["compare"], &["max_memory"]),
     (&["lint"], &["max_memory"]),
     (&["info"], &["validate", "driver_file"]),
     (&["dump", "merge"], &[]),
     (&["conform", "merge"], &[]),
     (&["conform", "diff"], &[]),
+    (
+        &["grade"],
+        &[
+            "validate",
+            "device",
+            "driver_file",
+            "trace",
+            "max_memory",
+            "generic_pipelines",
+            "no_pipeline_cache",
+        ],
+    ),
 ];
 
-const GPU_OPTION_IDS: [&str; 7] = [
+const GPU_OPTION_IDS: [&str; 9] = [
     "validate",
     "device",
     "driver_file",
@@ -337,6 +393,8 @@ const GPU_OPTION_IDS: [&str; 7] = [
     "max_memory",
     "generic_pipelines",
     "no_pipeline_cache",
+    "shader",
+    "mistake",
 ];
 
 /// The option of a GPU argument id, as typed.
@@ -348,6 +406,8 @@ fn gpu_flag(id: &str) -> &'static str {
         "trace" => "trace",
         "max_memory" => "max-memory",
         "generic_pipelines" => "generic-pipelines",
+        "shader" => "shader",
+        "mistake" => "mistake",
         _ => "no-pipeline-cache",
     }
 }
@@ -379,6 +439,10 @@ fn command() -> clap::Command {
                     "max_memory" => a
                         .value_parser(litmus::render::parse_bytes)
                         .action(ArgAction::Set),
+                    "shader" => a
+                        .value_parser(clap::value_parser!(PathBuf))
+                        .action(ArgAction::Set),
+                    "mistake" => a.action(ArgAction::Set),
                     "driver_file" => a
                         .value_parser(clap::value_parser!(PathBuf))
                         .action(ArgAction::Append),
@@ -420,6 +484,8 @@ fn refuse_unused_gpu_options(cli: &Cli, matches: &clap::ArgMatches) -> Result<()
         g.max_memory.is_some(),
         g.generic_pipelines,
         g.no_pipeline_cache,
+        g.shader.is_some(),
+        g.mistake.is_some(),
     ];
     let unused: Vec<String> = GPU_OPTION_IDS
         .iter()
@@ -443,7 +509,7 @@ pub fn main() -> i32 {
     let parsed = command()
         .try_get_matches_from(args)
         .and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m).map(|c| (c, m)));
-    let (cli, matches) = match parsed {
+    let (mut cli, matches) = match parsed {
         Ok(c) => c,
         Err(e) if e.use_stderr() => {
             // clap's message starts `error: `; the usage and the hint follow it.
@@ -475,6 +541,7 @@ pub fn main() -> i32 {
     }
     let result = refuse_unused_gpu_options(&cli, &matches)
         .and_then(|()| add_driver_files(&cli.gpu.driver_file))
+        .and_then(|()| cli.gpu.load_function())
         .and_then(|()| match &cli.command {
             Some(Command::Check(_)) => Ok(()),
             Some(Command::Render(_)) | None => cli.gpu.one_device("render"),
@@ -499,6 +566,7 @@ pub fn main() -> i32 {
         ),
         Some(Command::Conform(ref a)) => conform::run(a, &cli.gpu),
         Some(Command::Fuzz(ref a)) => fuzz::run(a, &cli.gpu),
+        Some(Command::Grade(ref a)) => grade::run(a, &cli.gpu),
         Some(Command::Dump(ref a)) => dump::run(a, &cli.gpu.options()),
         Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
         Some(Command::Lint(ref a)) => lint(a),
@@ -564,6 +632,30 @@ pub(super) fn scene_with_overrides(
         scene.provenance.height = given;
     }
     Ok(scene)
+}
+
+/// `--term` with a user's function (`--shader`), which has no switch for one term: the term
+/// isolated by its inputs instead (every other coefficient zeroed), for the model too, so both
+/// backends show the same quantity. The normal and n.l cannot be isolated so: an input error.
+pub(super) fn term_for_function(
+    prepared: &mut litmus::scene::Prepared,
+    function: Option<&litmus::gpu::LightingFunction>,
+) -> Result<()> {
+    let term = prepared.scene.lighting.term;
+    match function {
+        Some(f) if f.is_user() => {
+            if litmus::conform::probe::isolate_term(prepared, term) {
+                Ok(())
+            } else {
+                Err(Error::input(format!(
+                    "--term {} with --shader: your function computes the color only; litmus shows it term by term by zeroing the other terms' inputs, which gives emissive, ambient, diffuse and specular (and depth), not {}",
+                    term.name(),
+                    term.name()
+                )))
+            }
+        }
+        _ => Ok(()),
+    }
 }
 
 pub(crate) use litmus::progress::count;

@@ -58,7 +58,8 @@ pub(super) fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
         check_output_file("--capture", c, "rdc", "RenderDoc captures")?;
     }
     Footprint::frame(scene.image.width, scene.image.height, args.backend).check(gpu.max_memory)?;
-    let prepared = scene::prepare(&scene)?;
+    let mut prepared = scene::prepare(&scene)?;
+    super::term_for_function(&mut prepared, gpu.function.as_deref())?;
     let opts = GpuOptions {
         capture: args.capture.clone(),
         ..gpu.options()

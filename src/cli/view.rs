@@ -36,7 +36,12 @@ Keys and mouse:
   Space        play / pause the scene's animation       R       reset the camera
   S            save the view: a scene file and its PNG (litmus render of the file gives the PNG)
   F1           show / hide the UI                       click   explain that pixel (UI shown)
+  M            with --shader: your function's picture, the model's, their difference
   Esc, Q       quit", "
+
+With --shader FILE your lighting function draws the picture and FILE is watched like the scene:
+a save shows within a frame or two; a compile error keeps the last picture and shows
+FILE:LINE:COL in the window and on stderr.
 
 Needs a display (X11 or Wayland); without one it exits 1 saying so.
 
@@ -44,7 +49,8 @@ Examples:
   litmus view                                   the built-in scene
   litmus view examples/default.toml --shading gouraud
   litmus view scene.toml --no-ui --size 800x600 the picture alone, as litmus render draws it
-  litmus view --frames 300 --no-ui              a benchmark: frame times, then exit"))]
+  litmus view --frames 300 --no-ui              a benchmark: frame times, then exit
+  litmus view --shader mine.glsl                your lighting function, live; M compares it"))]
 pub struct ViewArgs {
     /// Scene file (TOML; watched and reloaded on save). Default: the built-in scene.
     scene: Option<PathBuf>,
@@ -92,6 +98,7 @@ pub fn run(a: &ViewArgs, gpu: &GpuArgs) -> Result<()> {
         present_mode: mode,
         frames: a.frames,
         save_dir: a.save_dir.clone(),
+        shader: gpu.shader.clone(),
         gpu: gpu.options(),
     })
 }

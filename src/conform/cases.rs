@@ -27,6 +27,8 @@ pub struct Case {
     pub timeout: Option<std::time::Duration>,
     /// A user suite's case (conform --suite): its scene file and what its `[expect]` says.
     pub user: Option<super::suite::UserCase>,
+    /// A probe of another case (`litmus grade`): that case's scene with its inputs changed.
+    pub probe: Option<super::probe::Probe>,
 }
 
 const MODES: [&str; 3] = ["flat", "gouraud", "phong"];
@@ -52,6 +54,7 @@ fn case(name: String, scene: String, method: Method) -> Case {
         selftest: None,
         timeout: None,
         user: None,
+        probe: None,
     }
 }
 
@@ -276,6 +279,24 @@ pub fn collect(
 }
 
 impl Case {
+    /// The probe `probe` of this case: its scene, judged against the model with the built-in
+    /// cases' compare (a golden image is not what a probe is judged by).
+    pub fn probed(&self, probe: &super::probe::Probe) -> Case {
+        let mut user = self.user.clone();
+        if let Some(u) = &mut user {
+            u.expect.reference = None;
+        }
+        Case {
+            name: probe.name(),
+            method: crate::scene::expect::DEFAULT_MODEL_METHOD,
+            selftest: None,
+            timeout: None,
+            user,
+            probe: Some(probe.clone()),
+            ..self.clone()
+        }
+    }
+
     /// The case's scene, read as the worker renders it: a built-in case's files written to
     /// `scratch` beside it, a user case's file from its own folder.
     pub fn load(&self, scratch: &std::path::Path) -> crate::Result<crate::scene::Scene> {

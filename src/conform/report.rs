@@ -35,6 +35,9 @@ pub struct Meta {
     /// Wall-clock seconds of the run, reruns included (a merge: its longest part's, since
     /// shards run side by side).
     pub wall_s: f64,
+    /// How the workers judged (the profile their greeting named).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<String>,
 }
 
 /// The metric column carries the raw status when it differs, e.g. "Fail: max_diff=3 ...".

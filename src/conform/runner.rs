@@ -19,6 +19,9 @@ use crate::error::{Error, Result};
 
 pub struct RunOptions {
     pub selection: Selection,
+    /// Exactly these cases instead of the selection's (`litmus grade`'s probes); the
+    /// selection's suites still tell the workers where their base cases are.
+    pub cases: Option<Vec<super::cases::Case>>,
     /// Regex files of known flaky cases: a failure of one is a Flake, not a failure.
     pub flakes: Vec<PathBuf>,
     /// Write the baseline this run implies here (entries of cases not run are kept).
@@ -43,6 +46,8 @@ pub struct RunOptions {
     pub worker_switches: Vec<String>,
     /// No progress and no failure lines on stderr (the fuzzer's many small runs).
     pub quiet: bool,
+    /// What the progress bar calls the run ("conform", "grade").
+    pub label: &'static str,
 }
 
 /// One case's outcome in one attempt.
@@ -140,6 +145,8 @@ struct Spawner {
     timeout: Duration,
     count: Mutex<usize>,
     device_name: Mutex<Option<String>>,
+    /// How the workers judge, as their greeting says.
+    profile: Mutex<Option<String>>,
     /// What went wrong outside any case (see `WorkerProc::finish`).
     errors: Mutex<Vec<String>>,
     /// Cases with a deadline of their own (shorter than `timeout`).
@@ -224,13 +231,16 @@ impl Spawner {
         let hello = w
             .lines
             .recv_timeout(self.timeout.max(Duration::from_secs(30)));
-        let device = hello.ok().and_then(|h| {
-            let v: serde_json::Value = serde_json::from_str(&h).unwrap_or_default();
-            v["device"].as_str().map(str::to_string)
-        });
-        match device {
+        let hello: serde_json::Value = hello
+            .ok()
+            .and_then(|h| serde_json::from_str(&h).ok())
+            .unwrap_or_default();
+        match hello["device"].as_str() {
             Some(d) => {
-                *self.device_name.lock().unwrap_or_else(|p| p.into_inner()) = Some(d);
+                *self.device_name.lock().unwrap_or_else(|p| p.into_inner()) = Some(d.to_string());
+                if let Some(p) = hello["profile"].as_str() {
+                    *self.profile.lock().unwrap_or_else(|p| p.into_inner()) = Some(p.to_string());
+                }
                 Ok(w)
             }
             None => {
@@ -496,7 +506,10 @@ fn judge(
 
 /// Run the suite; returns the rows (sorted by case) and what the outputs say about the run.
 pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
-    let (selected, skipped) = select(&opts.selection, opts.shard)?;
+    let (selected, skipped) = match &opts.cases {
+        Some(cases) => (cases.clone(), 0),
+        None => select(&opts.selection, opts.shard)?,
+    };
     if skipped > 0 {
         eprintln!(
             "litmus: note: --skips: {} left out",
@@ -522,6 +535,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         timeout: opts.timeout,
         count: Mutex::new(0),
         device_name: Mutex::new(None),
+        profile: Mutex::new(None),
         errors: Mutex::new(Vec::new()),
         deadlines: selected
             .iter()
@@ -533,7 +547,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     // A group per worker: a few groups per lane keep the lanes balanced.
     let group = names.len().div_ceil(jobs * 4).max(1);
     let start = Instant::now();
-    let mut progress = Progress::new(names.len(), "conform", (&expected, &flakes), opts.quiet);
+    let mut progress = Progress::new(names.len(), opts.label, (&expected, &flakes), opts.quiet);
     let first = execute(names, jobs, group, &spawner, &mut |o| progress.update(o));
     progress.bar.finish();
 
@@ -569,6 +583,11 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         shard: opts.shard.map(|(k, n)| format!("{k}/{n}")),
         errors: std::mem::take(&mut *spawner.errors.lock().unwrap_or_else(|p| p.into_inner())),
         wall_s: start.elapsed().as_secs_f64(),
+        profile: spawner
+            .profile
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone(),
     };
     report::write_all(&opts.out, &rows, &meta)?;
     if let Some(file) = &opts.update_baseline {
@@ -659,6 +678,7 @@ pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
             shard: None,
             errors: strings(&s["errors"]),
             wall_s: s["duration_s"].as_f64().unwrap_or(0.0),
+            profile: None,
         };
         if let Some(prev) = &mut meta {
             prev.errors.extend(m.errors);

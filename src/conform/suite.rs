@@ -170,6 +170,7 @@ fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
             suite: suite.clone(),
             expect,
         }),
+        probe: None,
     })
 }
 

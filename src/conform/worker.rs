@@ -18,7 +18,7 @@ use crate::check::check_with;
 use crate::compare::{self, Coverage};
 use crate::error::{Error, Result};
 use crate::files;
-use crate::gpu::{RenderDesc, ValidationLog};
+use crate::gpu::{LightingFunction, RenderDesc, ValidationLog};
 use crate::pixels::write_atomic;
 use crate::profile::Judge;
 use crate::scene;
@@ -84,6 +84,10 @@ pub struct Worker {
     /// model's, judged within the spec's bounds.
     reference: Option<Session>,
     blessing: bool,
+    /// The function the session was opened with, and the catalogue's mistakes that probes
+    /// asked for so far (compiled once each).
+    function: Arc<LightingFunction>,
+    mistakes: HashMap<String, Arc<LightingFunction>>,
 }
 
 /// What a worker is asked to do besides its device options.
@@ -97,6 +101,15 @@ pub struct WorkerDesc<'a> {
     pub suites: &'a [PathBuf],
     /// `--update-references`: write golden cases' images instead of judging them.
     pub blessing: bool,
+}
+
+/// The case `name` names: one of `cases`, or a probe of one (`litmus grade`'s).
+fn lookup(cases: &HashMap<String, Case>, name: &str) -> Option<Case> {
+    if let Some(c) = cases.get(name) {
+        return Some(c.clone());
+    }
+    let probe = super::probe::Probe::parse(name)?;
+    Some(cases.get(&probe.base)?.probed(&probe))
 }
 
 /// The worker's main loop.
@@ -124,9 +137,9 @@ pub fn run(desc: &WorkerDesc, opts: &GpuOptions) -> Result<()> {
             continue;
         }
         let start = Instant::now();
-        let (status, metric) = match by_name.get(name) {
+        let (status, metric) = match lookup(&by_name, name) {
             None => (Status::Fail, format!("error: no case named {name}")),
-            Some(case) => w.run(case),
+            Some(case) => w.run(&case),
         };
         let answer = Answer {
             case: name.to_string(),
@@ -170,7 +183,10 @@ impl Worker {
             .min_by_key(|(v, _)| *v)
             .expect("a GPU session");
         let scratch = std::env::temp_dir().join(format!("litmus-conform-{}", std::process::id()));
+        let function = session.function().clone();
         Ok(Worker {
+            function,
+            mistakes: HashMap::new(),
             judge,
             reference,
             session,
@@ -263,8 +279,17 @@ impl Worker {
         }
         crate::gpu::fault::stall_loading(&case.name);
         let scene = case.load(&self.scratch)?;
-        let prepared = scene::prepare(&scene)?;
+        let mut prepared = scene::prepare(&scene)?;
         let _ = std::fs::remove_dir_all(self.scratch.join(&case.name));
+        let function = match case.probe.as_ref().and_then(|p| p.mistake.as_ref()) {
+            Some(m) => self.mistake(m)?,
+            None => self.function.clone(),
+        };
+        self.session.set_function(function);
+        if let Some(p) = &case.probe {
+            p.apply(&mut prepared);
+        }
+        let scene = prepared.scene.clone();
         if let Some(golden) = case.user.as_ref().and_then(|u| u.expect.reference.as_ref()) {
             return self.run_golden(case, golden, &prepared);
         }
@@ -313,6 +338,16 @@ impl Worker {
             },
             verdict.metric,
         ))
+    }
+
+    /// The catalogue's mistake `name`, compiled the first time a probe asks for it.
+    fn mistake(&mut self, name: &str) -> Result<Arc<LightingFunction>> {
+        if let Some(f) = self.mistakes.get(name) {
+            return Ok(f.clone());
+        }
+        let f = LightingFunction::mistake(name)?;
+        self.mistakes.insert(name.to_string(), f.clone());
+        Ok(f)
     }
 
     /// Why the device (and the reference device) cannot run a case expecting `e`, if so.

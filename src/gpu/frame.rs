@@ -134,7 +134,11 @@ fn targets(ctx: &Arc<Context>, d: &SlotDesc) -> Result<(Image, Image)> {
             width: d.width,
             height: d.height,
             format: d.color_format,
-            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            // TRANSFER_DST: the viewer may write a picture made on the CPU into it
+            // (upload.rs `image_pixels`).
+            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSFER_SRC
+                | vk::ImageUsageFlags::TRANSFER_DST,
             aspect: vk::ImageAspectFlags::COLOR,
         },
     )?;

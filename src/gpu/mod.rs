@@ -1,6 +1,7 @@
 //! The Vulkan backend, one file per concern: instance (loader, validation), device (physical device
 //! choice, queue, allocator, the one creation helper), ledger (live objects), submit (command
-//! buffers, fences), buffer, upload (bounded staging), geometry (the meshes' buffers), image, shader, pipeline, pipeline_cache (persistent, per device), barrier, frame (per-frame-slot resources),
+//! buffers, fences), buffer, upload (bounded staging), geometry (the meshes' buffers), image, shader (the embedded SPIR-V), glsl and function (the lighting function compiled at run
+//! time: a user's `--shader`, the catalogue's mistakes), pipeline, pipeline_cache (persistent, per device), barrier, frame (per-frame-slot resources),
 //! uniforms (packing), record (a frame's commands), readback, renderer (orchestration), layout
 //! (the uniform blocks); surface (a window's surface and swapchain) and present (showing a
 //! rendered frame in it) for `litmus view`. It must not know about files, the command line or the CPU model; it
@@ -13,7 +14,9 @@ pub mod device;
 pub mod dispatch;
 pub mod fault;
 pub mod frame;
+pub mod function;
 pub mod geometry;
+pub mod glsl;
 pub mod image;
 pub mod instance;
 pub mod layout;
@@ -34,5 +37,6 @@ pub mod uniforms;
 pub mod upload;
 
 pub use device::{Context, DeviceChoice, DeviceReport};
+pub use function::LightingFunction;
 pub use instance::ValidationLog;
 pub use renderer::{FrameOutput, GpuTimes, PipelineStats, RenderDesc, Renderer};

@@ -8,9 +8,9 @@ use ash::vk;
 use std::sync::Arc;
 
 use super::device::{COLOR_FORMAT, Context, DEPTH_FORMAT, HDR_COLOR_FORMAT};
+use super::function::LightingFunction;
 use super::layout::ObjectPush;
 use super::owned::Owned;
-use super::shader;
 use crate::error::Result;
 use crate::interface::{
     LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, LOCATION_NORMAL, LOCATION_POSITION, MAX_LIGHTS,
@@ -246,10 +246,14 @@ fn vertex_layout() -> (
     (bindings, attributes)
 }
 
-/// The pipeline layout, its set layouts and the pipelines made so far, released on drop in
-/// field order: pipelines, then the layout, then the set layouts.
+/// The pipeline layout, its set layouts and the pipelines made so far (per lighting function and
+/// variant), released on drop in field order: pipelines, then the layout, then the set layouts.
 pub struct Pipelines {
-    pipelines: BTreeMap<Variant, Owned<vk::Pipeline>>,
+    pipelines: BTreeMap<(String, Variant), Owned<vk::Pipeline>>,
+    /// The lighting function new pipelines are compiled with.
+    function: Arc<LightingFunction>,
+    /// The user's function whose pipelines are among them, if any.
+    user: Option<String>,
     layout: Owned<vk::PipelineLayout>,
     /// Set 0: the per-frame uniform buffer.
     frame_set_layout: Owned<vk::DescriptorSetLayout>,
@@ -279,7 +283,7 @@ fn ubo_set_layout(
 }
 
 impl Pipelines {
-    pub fn new(ctx: &Arc<Context>) -> Result<Pipelines> {
+    pub fn new(ctx: &Arc<Context>, function: Arc<LightingFunction>) -> Result<Pipelines> {
         let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         let frame_set_layout = ubo_set_layout(ctx, both, "frame set")?;
         let material_set_layout = ubo_set_layout(ctx, both, "material set")?;
@@ -307,6 +311,8 @@ impl Pipelines {
         )?;
         Ok(Pipelines {
             pipelines: BTreeMap::new(),
+            user: function.is_user().then(|| function.id()),
+            function,
             layout,
             frame_set_layout,
             material_set_layout,
@@ -325,21 +331,47 @@ impl Pipelines {
         self.material_set_layout.raw()
     }
 
+    /// The lighting function new pipelines are compiled with.
+    pub fn function(&self) -> &Arc<LightingFunction> {
+        &self.function
+    }
+
+    /// Compile later pipelines with `function` (those of others made so far are kept: switching
+    /// back costs nothing), but for a user's function another user's replaces (an edit saved in
+    /// the viewer), which is not coming back: its pipelines are destroyed (`replaces` says so
+    /// first, so the caller can wait for the frames using them).
+    pub fn set_function(&mut self, function: Arc<LightingFunction>) {
+        if function.is_user() {
+            let id = function.id();
+            if let Some(old) = self.user.replace(id.clone()).filter(|old| *old != id) {
+                self.pipelines.retain(|(f, _), _| *f != old);
+            }
+        }
+        self.function = function;
+    }
+
+    /// Whether `set_function(function)` destroys pipelines: those of another user's function.
+    pub fn replaces(&self, function: &LightingFunction) -> bool {
+        function.is_user() && self.user.as_ref().is_some_and(|old| *old != function.id())
+    }
+
     /// The pipeline for a variant, created on first use.
     pub fn get(&mut self, ctx: &Arc<Context>, variant: Variant) -> Result<vk::Pipeline> {
-        if let Some(p) = self.pipelines.get(&variant) {
+        let key = (self.function.id(), variant);
+        if let Some(p) = self.pipelines.get(&key) {
             return Ok(p.raw());
         }
         let p = self.create(ctx, variant)?;
         let raw = p.raw();
-        self.pipelines.insert(variant, p);
+        self.pipelines.insert(key, p);
         Ok(raw)
     }
 
     fn create(&self, ctx: &Arc<Context>, variant: Variant) -> Result<Owned<vk::Pipeline>> {
-        let base = super::mutant::shader_name(&variant.shader_name());
-        let vert = shader::module(ctx, &format!("{base}.vert"))?;
-        let frag = shader::module(ctx, &format!("{base}.frag"))?;
+        let shaders = variant.shader_name();
+        let vert = self.function.module(ctx, &format!("{shaders}.vert"))?;
+        let frag = self.function.module(ctx, &format!("{shaders}.frag"))?;
+        let base = format!("{shaders}{}", self.function.label());
         let result = self.create_with(ctx, vert.raw(), frag.raw(), variant, &base);
         // Modules are only needed while the pipeline is created.
         drop(vert);
@@ -419,7 +451,13 @@ impl Pipelines {
             .dynamic_state(&dynamic)
             .layout(self.layout.raw())
             .push_next(&mut rendering);
-        make_pipeline(ctx, &info, &name, color_format)
+        // A user's functions change with every edit: they stay out of the persistent cache.
+        let cache = if self.function.is_user() {
+            vk::PipelineCache::null()
+        } else {
+            ctx.pipeline_cache()
+        };
+        make_pipeline(ctx, &info, &name, color_format, cache)
     }
 }
 
@@ -445,13 +483,14 @@ fn make_pipeline(
     info: &vk::GraphicsPipelineCreateInfo,
     name: &str,
     color_format: vk::Format,
+    cache: vk::PipelineCache,
 ) -> Result<Owned<vk::Pipeline>> {
     Owned::create(
         ctx,
         "Pipeline",
         format!("vkCreateGraphicsPipelines ({name})"),
         |d| unsafe {
-            d.create_graphics_pipelines(ctx.pipeline_cache(), std::slice::from_ref(info), None)
+            d.create_graphics_pipelines(cache, std::slice::from_ref(info), None)
                 .map(|p| p[0])
                 .map_err(|(_, e)| e)
         },
@@ -471,7 +510,7 @@ mod tests {
     /// Every variant a frame can ask for was compiled (src/interface.rs lists the programs).
     #[test]
     fn every_variant_has_its_shaders() {
-        let built: Vec<&str> = shader::variants().collect();
+        let built: Vec<&str> = super::super::shader::variants().collect();
         for shading in Shading::ALL {
             for interpolation in [Interpolation::Perspective, Interpolation::Screen] {
                 for hdr in [false, true] {
@@ -483,24 +522,7 @@ mod tests {
                 }
             }
         }
-        // And nothing is built that no variant uses: in debug builds, the mutants beside them.
-        let programs = crate::interface::PROGRAMS.len();
-        let mutants = crate::interface::SHADER_MUTANTS.len();
-        let expected = if cfg!(debug_assertions) {
-            programs * 4 + programs * mutants * 2
-        } else {
-            programs * 4
-        };
-        assert_eq!(built.len(), expected);
-        for (program, _) in crate::interface::PROGRAMS {
-            for (mutant, _) in crate::interface::SHADER_MUTANTS {
-                let file = format!("{program}.mutant_{mutant}.frag");
-                assert_eq!(
-                    built.contains(&file.as_str()),
-                    cfg!(debug_assertions),
-                    "{file}"
-                );
-            }
-        }
+        // And nothing is built that no variant uses (the mistakes are compiled at run time).
+        assert_eq!(built.len(), crate::interface::PROGRAMS.len() * 4);
     }
 }

@@ -9,6 +9,7 @@ use ash::vk;
 
 use super::device::{COLOR_FORMAT, Context, HDR_COLOR_FORMAT};
 use super::frame::{FrameSlot, SlotDesc};
+use super::function::LightingFunction;
 use super::geometry::MeshBuffers;
 use super::layout::{FrameUniforms, MaterialUniforms};
 use super::owned::Owned;
@@ -74,9 +75,20 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// A renderer of litmus's own lighting function.
     pub fn new(ctx: Arc<Context>, prepared: &Prepared, desc: &RenderDesc) -> Result<Renderer> {
+        Renderer::with_function(ctx, prepared, desc, LightingFunction::builtin())
+    }
+
+    /// A renderer whose pipelines are compiled with `function` (a user's `--shader`, a mistake).
+    pub fn with_function(
+        ctx: Arc<Context>,
+        prepared: &Prepared,
+        desc: &RenderDesc,
+        function: Arc<LightingFunction>,
+    ) -> Result<Renderer> {
         let align = ctx.limits().min_uniform_buffer_offset_alignment.max(1);
-        let pipelines = Pipelines::new(&ctx)?;
+        let pipelines = Pipelines::new(&ctx, function)?;
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(ctx.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
@@ -107,6 +119,38 @@ impl Renderer {
         };
         r.load(prepared, desc)?;
         Ok(r)
+    }
+
+    /// The lighting function the pipelines are compiled with.
+    pub fn function(&self) -> &Arc<LightingFunction> {
+        self.pipelines.function()
+    }
+
+    /// Draw later frames with `function` (its pipelines made on first use, the others kept;
+    /// those of a user's function another user's replaces are destroyed, once no frame in
+    /// flight uses them).
+    pub fn set_function(&mut self, function: Arc<LightingFunction>) {
+        if self.pipelines.replaces(&function) {
+            self.wait_in_flight();
+        }
+        self.pipelines.set_function(function);
+    }
+
+    /// Wait for every frame still in flight.
+    fn wait_in_flight(&self) {
+        let fences: Vec<vk::Fence> = self
+            .slots
+            .iter()
+            .filter(|s| s.in_flight)
+            .map(|s| s.fence.raw())
+            .collect();
+        if !fences.is_empty() {
+            let _ = unsafe {
+                self.ctx
+                    .device
+                    .wait_for_fences(&fences, true, FENCE_TIMEOUT.as_nanos() as u64)
+            };
+        }
     }
 
     /// Replace the scene: upload its meshes and make frame slots for its size and materials.
@@ -188,19 +232,7 @@ impl Renderer {
     /// Destroy the scene's objects (slots, descriptor pool, vertex buffer), waiting for frames
     /// still in flight first.
     fn release_scene(&mut self) {
-        let ctx = self.ctx.clone();
-        let fences: Vec<vk::Fence> = self
-            .slots
-            .iter()
-            .filter(|s| s.in_flight)
-            .map(|s| s.fence.raw())
-            .collect();
-        if !fences.is_empty() {
-            let _ = unsafe {
-                ctx.device
-                    .wait_for_fences(&fences, true, FENCE_TIMEOUT.as_nanos() as u64)
-            };
-        }
+        self.wait_in_flight();
         // Each slot releases its objects when dropped, in order.
         self.slots.clear();
         // Its sets go with it.
@@ -226,6 +258,27 @@ impl Renderer {
             width: self.width,
             height: self.height,
         }
+    }
+
+    /// Show `image` (the renderer's size) in slot `slot`'s color target instead of its last
+    /// frame (`color_target` then gives it): the viewer's difference of two frames. The
+    /// frame in the slot must have been collected, and nothing may still be reading it.
+    pub fn show(&mut self, slot: usize, image: &crate::pixels::Rgba8) -> Result<()> {
+        if (image.width, image.height) != (self.width, self.height) || self.hdr {
+            return Err(Error::runtime(format!(
+                "internal: a {}x{} picture shown in a {}x{} target",
+                image.width, image.height, self.width, self.height
+            )));
+        }
+        let target = self.slots[slot].color.raw;
+        super::upload::image_pixels(
+            &self.ctx,
+            self.command_pool.raw(),
+            target,
+            (self.width, self.height),
+            &image.pixels,
+            "picture shown",
+        )
     }
 
     /// The meshes' buffers for flat shading (corners) or any other mode (indexed), uploaded
@@ -340,7 +393,16 @@ impl Renderer {
             h(s.fence.raw()),
             FENCE_TIMEOUT.as_secs()
         );
-        self.ctx.wait_fence(s.fence.raw(), "frame")?;
+        let function = self.pipelines.function();
+        if function.is_user() {
+            // A user's function may never return: its frame gets a deadline of its own.
+            let limit = super::function::USER_FRAME_DEADLINE;
+            if !self.ctx.wait_fence_within(s.fence.raw(), "frame", limit)? {
+                function.never_returned(limit);
+            }
+        } else {
+            self.ctx.wait_fence(s.fence.raw(), "frame")?;
+        }
         s.in_flight = false;
         crate::trace!(
             "reset Fence {}; read back {} rows of {} bytes (pitch {})",

@@ -50,15 +50,28 @@ impl Context {
 
     /// Wait for `fence`; a wait past `FENCE_TIMEOUT` is reported as a hung device.
     pub(crate) fn wait_fence(&self, fence: vk::Fence, what: &str) -> Result<()> {
+        if self.wait_fence_within(fence, what, FENCE_TIMEOUT)? {
+            return Ok(());
+        }
+        Err(Error::runtime(format!(
+            "the GPU did not finish the {what} within {} s: the device or driver is hung",
+            FENCE_TIMEOUT.as_secs()
+        )))
+    }
+
+    /// Wait for `fence` at most `limit`: false if it did not signal in time.
+    pub(crate) fn wait_fence_within(
+        &self,
+        fence: vk::Fence,
+        what: &str,
+        limit: Duration,
+    ) -> Result<bool> {
         match unsafe {
             self.device
-                .wait_for_fences(&[fence], true, FENCE_TIMEOUT.as_nanos() as u64)
+                .wait_for_fences(&[fence], true, limit.as_nanos() as u64)
         } {
-            Ok(()) => Ok(()),
-            Err(vk::Result::TIMEOUT) => Err(Error::runtime(format!(
-                "the GPU did not finish the {what} within {} s: the device or driver is hung",
-                FENCE_TIMEOUT.as_secs()
-            ))),
+            Ok(()) => Ok(true),
+            Err(vk::Result::TIMEOUT) => Ok(false),
             Err(e) => Err(e).ctx(format!("vkWaitForFences ({what})")),
         }
     }

@@ -1,6 +1,7 @@
 //! Filling device-local buffers through one bounded staging buffer: the data arrives as slices,
 //! is gathered into the staging buffer and copied over a chunk at a time, so an upload of any
 //! size needs its source data plus at most STAGING_BYTES more, never a second copy of it all.
+//! And writing a picture into a color target (`image_pixels`).
 
 use std::sync::Arc;
 
@@ -114,4 +115,85 @@ impl<'a> Upload<'a> {
     pub fn finish(mut self) -> Result<()> {
         self.copy()
     }
+}
+
+/// Between frames a color target is read: by the readback's copy and by the viewer's blit.
+const TARGET_READ: barrier::Access = barrier::Access {
+    stage: vk::PipelineStageFlags2::from_raw(
+        vk::PipelineStageFlags2::COPY.as_raw() | vk::PipelineStageFlags2::BLIT.as_raw(),
+    ),
+    access: vk::AccessFlags2::TRANSFER_READ,
+    layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+};
+
+/// Write RGBA8 `pixels` (`width` x `height`, rows packed) into the color target `image`, which
+/// is in TRANSFER_SRC_OPTIMAL between frames and stays so: a picture made on the CPU (the
+/// viewer's difference of two frames) shown through the renderer's own target. The caller has
+/// waited for every frame and blit that uses the image.
+pub fn image_pixels(
+    ctx: &Arc<Context>,
+    pool: vk::CommandPool,
+    image: vk::Image,
+    (width, height): (u32, u32),
+    pixels: &[u8],
+    what: &str,
+) -> Result<()> {
+    let mut staging = Buffer::new(
+        ctx,
+        &BufferDesc {
+            name: &format!("{what} staging"),
+            size: pixels.len().max(1) as u64,
+            usage: vk::BufferUsageFlags::TRANSFER_SRC,
+            location: MemoryLocation::CpuToGpu,
+        },
+    )?;
+    staging.mapped_mut()[..pixels.len()].copy_from_slice(pixels);
+    staging.flush(ctx)?;
+    let src = staging.raw;
+    ctx.one_time_commands(pool, what, |dev, cb| unsafe {
+        crate::trace!(
+            "    copy Buffer {} -> Image {}: {width}x{height} RGBA8",
+            h(src),
+            h(image)
+        );
+        let color = vk::ImageAspectFlags::COLOR;
+        let before = [barrier::image(
+            image,
+            color,
+            TARGET_READ,
+            barrier::COPY_WRITE,
+        )];
+        dev.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().image_memory_barriers(&before),
+        );
+        let region = vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(color)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D {
+                width,
+                height,
+                depth: 1,
+            });
+        dev.cmd_copy_buffer_to_image(
+            cb,
+            src,
+            image,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &[region],
+        );
+        let after = [barrier::image(
+            image,
+            color,
+            barrier::COPY_WRITE,
+            TARGET_READ,
+        )];
+        dev.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().image_memory_barriers(&after),
+        );
+    })
 }

@@ -15,11 +15,11 @@ use winit::window::{Window, WindowId};
 use super::orbit::Orbit;
 use super::ui::Ui;
 use super::watch::Watch;
-use super::{SHADING_KEYS, ViewOptions, next_term, no_display};
+use super::{Picture, SHADING_KEYS, ViewOptions, next_term, no_display};
 use crate::error::{Error, Result};
 use crate::gpu::present::{Presented, Presenter};
 use crate::gpu::surface::{Swapchain, SwapchainDesc, WindowHandles};
-use crate::gpu::{Context, FrameOutput, RenderDesc, Renderer, ValidationLog};
+use crate::gpu::{Context, FrameOutput, LightingFunction, RenderDesc, Renderer, ValidationLog};
 use crate::scene::{self, Prepared, Scene, Shading, Term};
 
 /// How long after a file change the viewer waits for more before reloading: an editor's save
@@ -91,6 +91,13 @@ struct App {
     pressed_at: Option<(f64, f64)>,
     /// The last frames' render times, ms (the UI plots them).
     recent: std::collections::VecDeque<f64>,
+    /// `--shader`: the user's function as last compiled without error, and which picture the
+    /// window shows (M cycles yours, the model's, the difference).
+    function: Option<Arc<LightingFunction>>,
+    builtin: Arc<LightingFunction>,
+    picture: Picture,
+    /// What the last reload changed, for its note ("the scene", the shader's file).
+    reloaded: String,
     /// The frame times of `--frames`, ms, and when the first began.
     times: Vec<f64>,
     first_frame: Option<Instant>,
@@ -105,6 +112,13 @@ pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<(
         .map_err(no_display)?;
     let proxy = event_loop.create_proxy();
     let (shading, term) = (first.lighting.shading, first.lighting.term);
+    let function = opts.gpu.function.clone().filter(|f| f.is_user());
+    if function.is_some() && matches!(term, Term::Normal | Term::NDotL) {
+        return Err(Error::input(format!(
+            "--term {} with --shader: your function's terms are isolated by input, which gives emissive, ambient, diffuse and specular (and depth)",
+            term.name()
+        )));
+    }
     let mut app = App {
         opts,
         log,
@@ -133,10 +147,15 @@ pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<(
         explained: None,
         pressed_at: None,
         recent: Default::default(),
+        function: None,
+        builtin: LightingFunction::builtin(),
+        picture: Picture::Yours,
+        reloaded: String::new(),
         times: Vec::new(),
         first_frame: None,
         result: Ok(()),
     };
+    app.function = function;
     event_loop
         .run_app(&mut app)
         .map_err(|e| Error::runtime(format!("the window's event loop failed: {e}")))?;
@@ -144,6 +163,7 @@ pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<(
     app.gpu = None;
     app.window = None;
     app.result?;
+    drop(app.function);
     if let Some(n) = app.opts.frames {
         let wall = app.first_frame.map_or(0.0, |t| t.elapsed().as_secs_f64());
         report_frames(n, &app.times, wall);
@@ -175,9 +195,13 @@ impl App {
             Some(p) => p.display().to_string(),
             None => "built-in scene".to_string(),
         };
+        let picture = match &self.function {
+            Some(f) => format!(" [{}: {}]", f.describe(), self.picture.name()),
+            None => String::new(),
+        };
         match &self.error {
-            Some(_) => format!("litmus: {name} (not reloaded: the file has an error)"),
-            None => format!("litmus: {name}"),
+            Some(_) => format!("litmus: {name}{picture} (not reloaded: a file has an error)"),
+            None => format!("litmus: {name}{picture}"),
         }
     }
 
@@ -255,7 +279,12 @@ impl App {
         )?;
         let (sw, sh) = (swapchain.extent.width, swapchain.extent.height);
         let frame = self.prepared.with_scene(&self.frame_scene(sw, sh))?;
-        let renderer = Renderer::new(ctx.clone(), &frame, &desc(sw, sh, g.generic_pipelines))?;
+        let f = self
+            .function
+            .clone()
+            .unwrap_or_else(|| self.builtin.clone());
+        let renderer =
+            Renderer::with_function(ctx.clone(), &frame, &desc(sw, sh, g.generic_pipelines), f)?;
         let presenter = Presenter::new(&ctx, &swapchain)?;
         let ui = if self.opts.ui {
             Some(Ui::new(&ctx, &window, swapchain.format)?)
@@ -285,12 +314,19 @@ impl App {
         Ok(())
     }
 
-    /// Watch the scene file and every file it reads.
+    /// Watch the scene file and every file it reads, and the user's shader and its includes.
     fn start_watching(&mut self) -> Result<()> {
-        let Some(file) = self.opts.scene.clone() else {
-            return Ok(());
-        };
-        if file.as_os_str() == "-" {
+        let mut files: Vec<PathBuf> = Vec::new();
+        if let Some(file) = self.opts.scene.clone().filter(|f| f.as_os_str() != "-") {
+            files.push(file);
+            files.extend(scene::named_files(&self.base));
+        }
+        if let Some(f) = &self.function {
+            files.extend(f.files());
+        } else if let Some(shader) = &self.opts.shader {
+            files.push(shader.clone());
+        }
+        if files.is_empty() {
             return Ok(());
         }
         if self.watch.is_none() {
@@ -299,21 +335,54 @@ impl App {
                 let _ = proxy.send_event(UserEvent::Changed(at));
             })?);
         }
-        let mut files: Vec<PathBuf> = vec![file];
-        files.extend(scene::named_files(&self.base));
         self.watch.as_mut().expect("made above").set(&files)
     }
 
-    /// Load the scene file again; a broken file keeps the last good scene and says why.
+    /// Compile the user's shader again if its file changed: true if the function did (a new
+    /// picture), an error (FILE:LINE:COL) keeping the last good one.
+    fn reload_shader(&mut self) -> Result<bool> {
+        let Some(path) = self.opts.shader.clone() else {
+            return Ok(false);
+        };
+        let f = LightingFunction::user(&path)?;
+        if self.function.as_ref().is_some_and(|old| old.id() == f.id()) {
+            return Ok(false);
+        }
+        if let Some(gpu) = &mut self.gpu {
+            gpu.renderer.set_function(f.clone());
+        }
+        self.function = Some(f);
+        self.reloaded = path.display().to_string();
+        Ok(true)
+    }
+
+    /// Load the scene file (and the user's shader) again; a broken file keeps the last good
+    /// scene and function and says why.
     fn reload(&mut self) {
         let loaded = (self.opts.load)().and_then(|s| {
             let p = scene::prepare(&s)?;
             Ok((s, p))
         });
+        let shader = match &loaded {
+            Ok(_) => self.reload_shader(),
+            Err(_) => Ok(false),
+        };
+        let loaded = match (loaded, shader) {
+            (Ok(l), Ok(changed)) => Ok((l, changed)),
+            (Err(e), _) | (_, Err(e)) => Err(e),
+        };
         match loaded {
-            Ok((s, p)) => {
+            Ok(((s, p), shader_changed)) => {
+                if !shader_changed {
+                    self.reloaded = self
+                        .opts
+                        .scene
+                        .as_ref()
+                        .map_or("the scene".into(), |p| p.display().to_string());
+                }
                 // The same picture: the scene, and what its files gave (meshes, MTL materials).
-                let same = s == self.base
+                let same = !shader_changed
+                    && s == self.base
                     && self.error.is_none()
                     && p.materials == self.prepared.materials
                     && p.draws.len() == self.prepared.draws.len()
@@ -382,6 +451,8 @@ impl App {
             error,
             explained,
             recent,
+            function,
+            picture,
             ..
         } = self;
         let gpu = gpu.as_mut().expect("open made it");
@@ -400,6 +471,7 @@ impl App {
                     device: gpu.ctx.device_name(),
                     swapchain: gpu.swapchain.describe(),
                     explained,
+                    picture: function.as_ref().map(|f| (f.describe(), *picture)),
                 };
                 ui.present(
                     &window,
@@ -464,8 +536,33 @@ impl App {
             self.meshes_changed = false;
         }
         let started = Instant::now();
-        gpu.renderer.submit(0, &frame)?;
-        gpu.last = Some(gpu.renderer.collect(0)?);
+        match (&self.function, self.picture) {
+            (None, _) => {
+                gpu.renderer.submit(0, &frame)?;
+                gpu.last = Some(gpu.renderer.collect(0)?);
+            }
+            (Some(f), picture) => {
+                // The user's function's terms are isolated by input (it has no term switch).
+                let mut yours = frame.clone();
+                crate::conform::probe::isolate_term(&mut yours, self.term);
+                let image = draw(&mut gpu.renderer, f, &yours)?;
+                // The target the window shows holds the last frame drawn.
+                match picture {
+                    Picture::Yours => {}
+                    Picture::Model => {
+                        draw(&mut gpu.renderer, &self.builtin, &frame)?;
+                    }
+                    Picture::Difference => {
+                        let model = draw(&mut gpu.renderer, &self.builtin, &frame)?;
+                        let bg = frame.scene.image.background.map(crate::pixels::unorm8);
+                        let coverage = crate::compare::Coverage::Background(bg);
+                        let heat = crate::compare::heatmap(&image.image, &model.image, &coverage)?;
+                        gpu.renderer.show(0, &heat)?;
+                    }
+                }
+                gpu.last = Some(image);
+            }
+        }
         self.recent.push_back(started.elapsed().as_secs_f64() * 1e3);
         if self.recent.len() > 120 {
             self.recent.pop_front();
@@ -479,10 +576,7 @@ impl App {
         if let Some(changed) = self.answering.take() {
             eprintln!(
                 "litmus: note: reloaded {} ({} ms after the change)",
-                self.opts
-                    .scene
-                    .as_ref()
-                    .map_or("the scene".into(), |p| p.display().to_string()),
+                self.reloaded,
                 changed.elapsed().as_millis()
             );
         }
@@ -553,8 +647,21 @@ impl App {
                 self.render = true;
             }
             (_, "t") => {
-                self.term = next_term(self.term, self.shading);
+                self.term = next_term(self.term, self.shading, self.function.is_some());
                 self.render = true;
+            }
+            (_, "m") => {
+                if self.function.is_some() {
+                    self.picture = self.picture.next();
+                    self.render = true;
+                    if let Some(w) = &self.window {
+                        w.set_title(&self.title());
+                    }
+                } else {
+                    eprintln!(
+                        "litmus: note: M compares your lighting function with the model's: start with --shader FILE"
+                    );
+                }
             }
             (Key::Named(NamedKey::Space), _) | (_, " ") => {
                 self.playing = !self.playing;
@@ -620,6 +727,17 @@ impl App {
         self.t = (self.t + dt * fps / frames as f32).fract();
         true
     }
+}
+
+/// One frame of `frame` drawn with `function`, read back.
+fn draw(
+    r: &mut Renderer,
+    function: &Arc<LightingFunction>,
+    frame: &Prepared,
+) -> Result<FrameOutput> {
+    r.set_function(function.clone());
+    r.submit(0, frame)?;
+    r.collect(0)
 }
 
 fn desc(width: u32, height: u32, generic: bool) -> RenderDesc {

@@ -37,6 +37,9 @@ pub struct ViewOptions {
     pub frames: Option<u32>,
     /// Where `S` writes its scene files and PNGs.
     pub save_dir: PathBuf,
+    /// `--shader FILE`: the user's lighting function, watched and compiled again on save (the
+    /// first compile is `gpu.function`).
+    pub shader: Option<PathBuf>,
     pub gpu: GpuOptions,
 }
 
@@ -47,6 +50,7 @@ pub const KEYS: &str = "\
   Space        play / pause the scene's animation       R       reset the camera
   S            save the view: a scene file and its PNG (litmus render of the file gives the PNG)
   F1           show / hide the UI                       click   explain that pixel (UI shown)
+  M            with --shader: your function's picture, the model's, their difference
   Esc, Q       quit";
 
 /// An error unless there is a display to open a window on.
@@ -80,15 +84,46 @@ const SHADING_KEYS: [(&str, Shading); 4] = [
     ("4", Shading::Unlit),
 ];
 
-/// The term after `t` in `Term::ALL` (T cycles; unlit shading has only full and depth).
-fn next_term(t: Term, shading: Shading) -> Term {
+/// The term after `t` in `Term::ALL` (T cycles; unlit shading has only full and depth; a
+/// user's function, whose terms are isolated by input, has no normal or n.l image).
+fn next_term(t: Term, shading: Shading, users: bool) -> Term {
     let all = Term::ALL;
     let mut i = all.iter().position(|x| *x == t).unwrap_or(0);
     loop {
         i = (i + 1) % all.len();
         let next = all[i];
-        if shading != Shading::Unlit || matches!(next, Term::Full | Term::Depth) {
+        let lit = shading != Shading::Unlit || matches!(next, Term::Full | Term::Depth);
+        if lit && !(users && matches!(next, Term::Normal | Term::NDotL)) {
             return next;
+        }
+    }
+}
+
+/// What the window shows with a user's function (`M` cycles).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Picture {
+    /// The user's function's frame.
+    Yours,
+    /// litmus's own lighting's frame (the model's twin on the device).
+    Model,
+    /// Where the two differ: `litmus compare`'s heatmap (gray where equal).
+    Difference,
+}
+
+impl Picture {
+    pub fn name(self) -> &'static str {
+        match self {
+            Picture::Yours => "yours",
+            Picture::Model => "the model's",
+            Picture::Difference => "the difference",
+        }
+    }
+
+    fn next(self) -> Picture {
+        match self {
+            Picture::Yours => Picture::Model,
+            Picture::Model => Picture::Difference,
+            Picture::Difference => Picture::Yours,
         }
     }
 }

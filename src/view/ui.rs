@@ -33,6 +33,8 @@ pub struct State<'a> {
     pub swapchain: String,
     /// The explained pixel's text (a click on the picture), and whether to keep showing it.
     pub explained: &'a mut Option<String>,
+    /// With a user's function: its file and which picture is shown (M cycles).
+    pub picture: Option<(String, super::Picture)>,
 }
 
 pub struct Ui {
@@ -228,6 +230,13 @@ fn scene_panel(ui: &mut egui::Ui, s: &mut State) -> bool {
     ui.heading("litmus view");
     ui.label(s.device);
     ui.label(&s.swapchain);
+    if let Some((file, picture)) = &s.picture {
+        ui.label(format!("lighting: {file}"));
+        ui.label(format!(
+            "picture: {} (M: yours, the model's, the difference)",
+            picture.name()
+        ));
+    }
     frame_plot(ui, s.frame_ms);
     ui.separator();
     ui.horizontal(|ui| {

@@ -1,0 +1,187 @@
+//! `litmus grade FILE.glsl`: a user's lighting function, term by term, and its mistake named.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::Args;
+
+use super::GpuArgs;
+use litmus::backend::GpuOptions;
+use litmus::error::{Error, Result};
+use litmus::grade::{GradeOptions, html, json, table};
+
+#[derive(Args, Debug)]
+#[command(after_help = "\
+Your FILE defines vec4 light_and_material(vec3 p, vec3 n, vec3 v) against litmus's uniforms; it
+replaces litmus's shaders/lighting.glsl in every shading mode. Start from the template:
+
+  litmus grade --template > mine.glsl       the uniforms documented, a function returning the emission
+  litmus grade mine.glsl                    the table: term, verdict, worst pixel, mistake
+  litmus grade mine.glsl --html report      the pictures of each failing term, its pixel explained
+  litmus grade mine.glsl --json             the same for a program (a course's autograder)
+  litmus render --shader mine.glsl          your function's picture; `litmus view --shader` live
+
+Each term is judged on its own by input: the built-in lighting cases (or --suite's), in flat,
+Gouraud and Phong shading, with every coefficient but that term's zeroed. A part that also
+needs another term (attenuation needs the light's terms) is judged only through terms that pass:
+a wrong diffuse term is not also reported as wrong attenuation. The device's pixels are judged
+against litmus's CPU model as `litmus conform` judges (exactly on lavapipe and SwiftShader,
+within the Vulkan spec's bounds elsewhere) with a tolerance of 2 levels. A failing term's pixels
+are compared with those of every mistake in the catalogue (`--catalogue`; docs/mistakes.md)
+that touches it: the one that reproduces 99% of them is named; when none does, none is named.
+
+Exit codes: 0 every term passes, 1 a term fails (or the function never returns), 2 bad input
+(a compile error is FILE:LINE:COL).")]
+pub struct GradeArgs {
+    /// Your GLSL file.
+    #[arg(value_name = "FILE.glsl", required_unless_present_any = ["template", "catalogue"])]
+    file: Option<PathBuf>,
+    /// Print the grade as JSON on stdout: {"pass", "terms": [{"term", "pass", ...}],
+    /// "diagnosis": [{"term", "mistake", ...}]}.
+    #[arg(long)]
+    json: bool,
+    /// Write an HTML report to DIR: each failing term's images (yours, the model's, the
+    /// difference, the named mistake's) and its worst pixel explained.
+    #[arg(long, value_name = "DIR")]
+    html: Option<PathBuf>,
+    /// Worker processes (default: the number of cores).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
+    jobs: Option<u32>,
+    /// Probe the cases of a suite (`litmus conform --suite`'s folders) instead of the built-in
+    /// lighting cases (repeatable).
+    #[arg(long, value_name = "DIR")]
+    suite: Vec<PathBuf>,
+    /// Seconds a probe may take: a function still running then is taken for an endless loop.
+    #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
+    timeout: f64,
+    /// How to judge the device (as `litmus conform --judge`).
+    #[arg(long, value_enum, default_value_t, value_name = "HOW")]
+    judge: litmus::profile::Judge,
+    /// No progress on stderr.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Print a starting file: the uniforms documented and a function that returns the emission.
+    #[arg(long, conflicts_with_all = ["file", "catalogue"])]
+    template: bool,
+    /// List the catalogue of known mistakes the diagnosis compares with.
+    #[arg(long, conflicts_with = "file")]
+    catalogue: bool,
+    /// With --catalogue: write a picture of each mistake to DIR (the model's frame, the
+    /// mistake's and their difference: docs/mistakes.md's pictures).
+    #[arg(long, value_name = "DIR", requires = "catalogue")]
+    pictures: Option<PathBuf>,
+}
+
+/// Removes the grade's scratch folder however the grade ends.
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
+    if a.template {
+        print!("{}", litmus::grade::TEMPLATE);
+        return Ok(());
+    }
+    if a.catalogue {
+        print!("{}", litmus::grade::catalogue());
+        if let Some(dir) = &a.pictures {
+            let opts = GpuOptions {
+                validate: GpuOptions::validate_from_env(gpu.validate),
+                ..gpu.options()
+            };
+            let written = litmus::grade::pictures(dir, &opts)?;
+            eprintln!(
+                "litmus: note: {} in {}",
+                litmus::progress::count(written.len(), "picture"),
+                dir.display()
+            );
+        }
+        return Ok(());
+    }
+    let file = a.file.clone().expect("clap requires FILE");
+    if !(a.timeout > 0.0 && a.timeout.is_finite()) {
+        return Err(Error::input(format!(
+            "--timeout {}: expected a positive number of seconds",
+            a.timeout
+        )));
+    }
+    if let Some(dir) = &a.html {
+        if dir.is_file() {
+            return Err(Error::input(format!(
+                "--html {}: is a file; give a folder for index.html and its images",
+                dir.display()
+            )));
+        }
+    }
+    let scratch =
+        Scratch(std::env::temp_dir().join(format!("litmus-grade-{}", std::process::id())));
+    let abs = std::path::absolute(&file).unwrap_or_else(|_| file.clone());
+    let mut switches = gpu.worker_switches();
+    switches.extend(["--shader".to_string(), abs.display().to_string()]);
+    let opts = GradeOptions {
+        file,
+        suites: a.suite.clone(),
+        jobs: a
+            .jobs
+            .map(|j| j as usize)
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get())),
+        timeout: Duration::from_secs_f64(a.timeout),
+        validate: GpuOptions::validate_from_env(gpu.validate),
+        device: gpu.device.first().cloned(),
+        judge: a.judge,
+        worker_switches: switches,
+        scratch: scratch.0.clone(),
+        quiet: a.quiet || a.json,
+    };
+    let g = litmus::grade::run(&opts)?;
+    if let Some(dir) = &a.html {
+        html(&g, dir)?;
+        if !a.json {
+            eprintln!(
+                "litmus: note: the report: {}",
+                dir.join("index.html").display()
+            );
+        }
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json(&g)).expect("the grade serializes")
+        );
+    } else {
+        print!("{}", table(&g));
+    }
+    if g.pass() {
+        return Ok(());
+    }
+    // Exit 1 with one line saying what failed (the table or the JSON said the rest).
+    let failing: Vec<String> = g
+        .terms
+        .iter()
+        .filter(|t| t.verdict == litmus::grade::Verdict::Fail)
+        .map(|t| {
+            match g
+                .diagnosis
+                .iter()
+                .find(|d| d.term == t.term)
+                .and_then(|d| d.mistake)
+            {
+                Some(m) => format!("{} ({m})", t.term),
+                None => t.term.to_string(),
+            }
+        })
+        .collect();
+    Err(Error::runtime(if g.broken.is_empty() {
+        format!("{}: failing: {}", g.file.display(), failing.join(", "))
+    } else {
+        format!(
+            "{}: light_and_material did not finish on {} (an endless loop?): see the table",
+            g.file.display(),
+            litmus::progress::count(g.broken.len(), "probe")
+        )
+    }))
+}

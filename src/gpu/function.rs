@@ -1,0 +1,558 @@
+//! The lighting function the pipelines are compiled with: litmus's own (shaders/lighting.glsl,
+//! whose SPIR-V build.rs embedded), a user's file that replaces it whole (`--shader FILE`,
+//! `litmus grade`), or a mistake of the catalogue (`--mistake NAME`, the grade's diagnosis,
+//! LITMUS_MUTANT). The last two are compiled here at run time with shaderc, with the options
+//! build.rs uses (glsl.rs), into the same vertex and fragment shaders as litmus's own: a
+//! user's file is what lit.vert and lit.frag include as "lighting.glsl".
+//!
+//! A user's file is untrusted: bounded in size (files.rs), its `#include`s resolved beside it and
+//! confined to its folder, its compile errors given as FILE:LINE:COL (input errors, exit 2). A
+//! function that never returns is stopped by whoever waits for the frame (the conformance
+//! workers' per-case timeout, the frame fence's deadline).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use ash::vk;
+
+use super::device::Context;
+use super::glsl;
+use super::mutant::{self, ShaderMutant};
+use super::owned::Owned;
+use crate::error::{Error, Result};
+use crate::files::{self, Confine, Kind};
+
+/// litmus's shader sources, embedded for compiling at run time, by the name `#include` uses.
+const SOURCES: [(&str, &str); 5] = [
+    ("lit.vert", include_str!("../../shaders/lit.vert")),
+    ("lit.frag", include_str!("../../shaders/lit.frag")),
+    ("layout.glsl", include_str!("../../shaders/layout.glsl")),
+    ("lighting.glsl", include_str!("../../shaders/lighting.glsl")),
+    ("varyings.glsl", include_str!("../../shaders/varyings.glsl")),
+];
+
+/// How litmus's own files are named in compile errors: never a path a user's file can have.
+const OWN: &str = "litmus:shaders/";
+
+/// Includes a user's file may nest, and the signature its file must define.
+const MAX_INCLUDE_DEPTH: usize = 8;
+pub const ENTRY_POINT: &str = "vec4 light_and_material(vec3 p, vec3 n, vec3 v)";
+
+/// How long a frame drawn with a user's function may take before it is taken for one that never
+/// returns (an endless loop): far longer than any frame litmus draws, short enough to wait for.
+pub const USER_FRAME_DEADLINE: std::time::Duration = std::time::Duration::from_secs(20);
+
+/// The shaders a user's file is first compiled into, to report its errors before any frame: a
+/// vertex stage that lights (Gouraud) and a fragment stage that does (Phong).
+const CHECKED: [&str; 2] = ["gouraud_perspective.vert", "phong_perspective.frag"];
+
+enum Source {
+    Builtin,
+    Mistake(&'static ShaderMutant),
+    User(UserFile),
+}
+
+struct UserFile {
+    /// As given: what messages name.
+    path: PathBuf,
+    text: String,
+    /// Its folder, which includes must stay inside.
+    folder: Confine,
+    /// A hash of the text: a reloaded file is another function (other pipelines).
+    digest: String,
+}
+
+/// A lighting function and the SPIR-V made of it so far.
+pub struct LightingFunction {
+    source: Source,
+    /// Compiled shaders by name ("phong_perspective.frag"), made on first use.
+    compiled: Mutex<BTreeMap<String, Arc<Vec<u32>>>>,
+    /// The files a user's file included, by the name they were included as: read once.
+    included: Mutex<BTreeMap<String, Arc<String>>>,
+}
+
+impl std::fmt::Debug for LightingFunction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.id())
+    }
+}
+
+impl LightingFunction {
+    fn new(source: Source) -> Arc<LightingFunction> {
+        Arc::new(LightingFunction {
+            source,
+            compiled: Mutex::new(BTreeMap::new()),
+            included: Mutex::new(BTreeMap::new()),
+        })
+    }
+
+    /// litmus's own lighting.glsl.
+    pub fn builtin() -> Arc<LightingFunction> {
+        LightingFunction::new(Source::Builtin)
+    }
+
+    /// The catalogue's mistake `name` (an input error naming the catalogue if there is none).
+    pub fn mistake(name: &str) -> Result<Arc<LightingFunction>> {
+        let m = mutant::shader_mutant(name).ok_or_else(|| {
+            let names: Vec<&str> = mutant::SHADER_MUTANTS.iter().map(|m| m.name).collect();
+            Error::input(format!(
+                "--mistake {name}: no such mistake (one of: {}; docs/mistakes.md)",
+                names.join(", ")
+            ))
+        })?;
+        Ok(LightingFunction::new(Source::Mistake(m)))
+    }
+
+    /// A user's GLSL file, read by the untrusted-file rule and compiled into a vertex and a
+    /// fragment stage at once, so a mistake in it is an input error before anything renders.
+    pub fn user(path: &Path) -> Result<Arc<LightingFunction>> {
+        let shown = path.display().to_string();
+        let bytes = files::read_given(path, Kind::Shader)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            Error::input(format!(
+                "{shown}: not UTF-8 text (byte {}): expected GLSL defining {ENTRY_POINT}",
+                e.utf8_error().valid_up_to()
+            ))
+        })?;
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let folder = Confine::shader_folder(dir)?;
+        let digest: String = {
+            use sha2::Digest;
+            let d = sha2::Sha256::digest(text.as_bytes());
+            d.iter().take(6).map(|b| format!("{b:02x}")).collect()
+        };
+        let f = LightingFunction::new(Source::User(UserFile {
+            path: path.to_path_buf(),
+            text,
+            folder,
+            digest,
+        }));
+        for shader in CHECKED {
+            f.spirv(shader)?;
+        }
+        Ok(f)
+    }
+
+    /// Names this function among others (pipelines are made per function).
+    pub fn id(&self) -> String {
+        match &self.source {
+            Source::Builtin => "litmus".into(),
+            Source::Mistake(m) => format!("mistake:{}", m.name),
+            Source::User(u) => format!("user:{}@{}", u.path.display(), u.digest),
+        }
+    }
+
+    /// For messages and captions: "litmus's lighting.glsl", "the mistake half_unnormalized",
+    /// or the user's file.
+    pub fn describe(&self) -> String {
+        match &self.source {
+            Source::Builtin => "litmus's lighting.glsl".into(),
+            Source::Mistake(m) => format!("the mistake {}", m.name),
+            Source::User(u) => u.path.display().to_string(),
+        }
+    }
+
+    /// litmus's own function (the model's twin).
+    pub fn is_builtin(&self) -> bool {
+        matches!(self.source, Source::Builtin)
+    }
+
+    /// A user's file (not litmus's, not the catalogue's).
+    pub fn is_user(&self) -> bool {
+        matches!(self.source, Source::User(_))
+    }
+
+    /// A frame drawn with this (a user's) function did not finish within `limit`: say so and
+    /// end the process. A device still running the function cannot be torn down (its queue
+    /// never idles), so nothing is released; the OS takes it all back.
+    pub fn never_returned(&self, limit: std::time::Duration) -> ! {
+        eprintln!(
+            "litmus: error: {}: a frame did not finish within {} s: light_and_material does not return (an endless loop?); litmus stops without tearing the device down",
+            self.describe(),
+            limit.as_secs()
+        );
+        std::process::exit(1)
+    }
+
+    /// The user's file and the files it included so far (what `view` watches).
+    pub fn files(&self) -> Vec<PathBuf> {
+        let Source::User(u) = &self.source else {
+            return Vec::new();
+        };
+        let mut v = vec![u.path.clone()];
+        v.extend(lock(&self.included).keys().map(PathBuf::from));
+        v
+    }
+
+    /// The shader name's suffix in pipeline names and traces: "" for litmus's own,
+    /// ".mutant_NAME" under LITMUS_MUTANT, " (FILE)" for a user's or a mistake's.
+    pub fn label(&self) -> String {
+        match (&self.source, mutant::active_shader()) {
+            (Source::Builtin, None) => String::new(),
+            (Source::Builtin, Some(m)) => format!(".mutant_{}", m.name),
+            (Source::Mistake(m), _) => format!(" (mistake {})", m.name),
+            (Source::User(u), _) => format!(" ({})", u.path.display()),
+        }
+    }
+
+    /// The SPIR-V of `shader` ("phong_perspective_hdr.frag"): embedded for litmus's own
+    /// function, compiled on first use otherwise.
+    pub fn spirv(&self, shader: &str) -> Result<Arc<Vec<u32>>> {
+        if let Some(w) = lock(&self.compiled).get(shader) {
+            return Ok(w.clone());
+        }
+        let words = match (&self.source, mutant::active_shader()) {
+            (Source::Builtin, None) => {
+                let bytes = super::shader::spirv(shader)?;
+                // include_bytes! gives no 4-byte alignment; read_spv copies into u32 words.
+                ash::util::read_spv(&mut std::io::Cursor::new(bytes)).map_err(|e| {
+                    Error::runtime(format!("internal: shader {shader} is not SPIR-V: {e}"))
+                })?
+            }
+            _ => self.compile(shader)?,
+        };
+        let words = Arc::new(words);
+        lock(&self.compiled).insert(shader.to_string(), words.clone());
+        Ok(words)
+    }
+
+    /// The shader module of `shader`, destroyed when dropped.
+    pub fn module(&self, ctx: &Arc<Context>, shader: &str) -> Result<Owned<vk::ShaderModule>> {
+        let words = self.spirv(shader)?;
+        let info = vk::ShaderModuleCreateInfo::default().code(&words);
+        let name = format!("{shader}{}", self.label());
+        Owned::create(
+            ctx,
+            "ShaderModule",
+            format!("vkCreateShaderModule ({name})"),
+            |d| unsafe { d.create_shader_module(&info, None) },
+            || format!("{name} ({} bytes of SPIR-V)", words.len() * 4),
+            |d, m| unsafe { d.destroy_shader_module(m, None) },
+        )
+    }
+
+    /// The macros `shader` is compiled with: its program's, UNCLAMPED for `_hdr`, and the
+    /// mistake's (a mistake's own, or LITMUS_MUTANT's in a debug build for litmus's and a
+    /// user's function: the stages' mutants apply to any function).
+    fn defines(&self, shader: &str) -> Result<(Vec<&'static str>, &'static str)> {
+        let internal = || Error::runtime(format!("internal: no shader program {shader}"));
+        let (base, stage) = shader.rsplit_once('.').ok_or_else(internal)?;
+        let (program, hdr) = match base.strip_suffix("_hdr") {
+            Some(p) => (p, true),
+            None => (base, false),
+        };
+        let (_, program_defines) = crate::interface::PROGRAMS
+            .iter()
+            .find(|(n, _)| *n == program)
+            .ok_or_else(internal)?;
+        let mut defines = program_defines.to_vec();
+        if hdr {
+            defines.push("UNCLAMPED");
+        }
+        match &self.source {
+            Source::Mistake(m) => defines.push(m.define),
+            _ => defines.extend(mutant::active_shader().map(|m| m.define)),
+        }
+        let source = match stage {
+            "vert" => "lit.vert",
+            "frag" => "lit.frag",
+            _ => return Err(internal()),
+        };
+        Ok((defines, source))
+    }
+
+    fn compile(&self, shader: &str) -> Result<Vec<u32>> {
+        let started = std::time::Instant::now();
+        let words = self.compile_now(shader);
+        log::debug!(
+            "compiled {shader}{} in {:.1} ms",
+            self.label(),
+            started.elapsed().as_secs_f64() * 1e3
+        );
+        words
+    }
+
+    fn compile_now(&self, shader: &str) -> Result<Vec<u32>> {
+        let (defines, source) = self.defines(shader)?;
+        let fail = |e: String| Error::runtime(format!("shaderc: {e}"));
+        // Declared before the options that borrow it.
+        let state = IncludeState {
+            budget: Mutex::new(Kind::Shader.bound().0),
+            failed: Mutex::new(None),
+        };
+        let compiler = compiler().map_err(fail)?;
+        let mut options = glsl::options(&defines, crate::interface::MACROS, false).map_err(fail)?;
+        options.set_include_callback(|requested, ty, requester, depth| {
+            self.include(requested, ty, requester, depth, &state)
+        });
+        let main = format!("{OWN}{source}");
+        let text = own_source(source);
+        match compiler.compile_into_spirv(
+            text,
+            glsl::stage_of(source),
+            &main,
+            "main",
+            Some(&options),
+        ) {
+            Ok(artifact) => {
+                let warnings = artifact.get_warning_messages();
+                if self.is_user() && !warnings.trim().is_empty() && CHECKED.contains(&shader) {
+                    for w in warnings.lines().filter(|l| l.contains(": warning:")) {
+                        log::warn!("{} (a warning)", self.located(w));
+                    }
+                }
+                Ok(artifact.as_binary().to_vec())
+            }
+            Err(shaderc::Error::CompilationError(n, text)) => Err(self.compile_error(n, &text)),
+            Err(e) => Err(fail(e.to_string())),
+        }
+    }
+
+    /// The text of the lighting function (what lit.vert and lit.frag include as lighting.glsl)
+    /// and the name errors give it.
+    fn lighting(&self) -> (String, Arc<String>) {
+        match &self.source {
+            Source::User(u) => (u.path.display().to_string(), Arc::new(u.text.clone())),
+            _ => (
+                format!("{OWN}lighting.glsl"),
+                Arc::new(own_source("lighting.glsl").to_string()),
+            ),
+        }
+    }
+
+    /// Resolve an `#include`: litmus's files include theirs (and the function); a user's file
+    /// includes files beside it, inside its folder, bounded in depth and in total size.
+    fn include(
+        &self,
+        requested: &str,
+        ty: shaderc::IncludeType,
+        requester: &str,
+        depth: usize,
+        state: &IncludeState,
+    ) -> shaderc::IncludeCallbackResult {
+        let resolved = |name: String, content: Arc<String>| shaderc::ResolvedInclude {
+            resolved_name: name,
+            content: content.as_str().to_string(),
+        };
+        if requester.starts_with(OWN) {
+            if requested == "lighting.glsl" {
+                let (name, text) = self.lighting();
+                return Ok(resolved(name, text));
+            }
+            return match SOURCES.iter().find(|(n, _)| *n == requested) {
+                Some((n, t)) => Ok(resolved(format!("{OWN}{n}"), Arc::new(t.to_string()))),
+                None => Err(format!("internal: litmus has no shader file {requested}")),
+            };
+        }
+        let Source::User(u) = &self.source else {
+            return Err(format!("internal: {requester} is not litmus's"));
+        };
+        if ty == shaderc::IncludeType::Standard {
+            // glslang asks for "FILE" as <FILE> again when the first answer was an error: that
+            // error is the one to give.
+            if let Some((r, why)) = lock(&state.failed).take()
+                && r == requested
+            {
+                return Err(why);
+            }
+            return Err(format!(
+                "#include <{requested}> names no file: litmus includes its header (layout.glsl) before your file; include your own files as #include \"FILE\", beside {}",
+                u.path.display()
+            ));
+        }
+        let result = self.include_user(u, requested, requester, depth, state);
+        if let Err(why) = &result {
+            *lock(&state.failed) = Some((requested.to_string(), why.clone()));
+        }
+        result
+    }
+
+    /// `#include "requested"` in a user's file `requester`.
+    fn include_user(
+        &self,
+        u: &UserFile,
+        requested: &str,
+        requester: &str,
+        depth: usize,
+        state: &IncludeState,
+    ) -> shaderc::IncludeCallbackResult {
+        let resolved = |name: String, content: Arc<String>| shaderc::ResolvedInclude {
+            resolved_name: name,
+            content: content.as_str().to_string(),
+        };
+        if depth > MAX_INCLUDE_DEPTH {
+            return Err(format!(
+                "#include \"{requested}\": includes nest more than {MAX_INCLUDE_DEPTH} deep"
+            ));
+        }
+        let base = Path::new(requester).parent().unwrap_or(Path::new("."));
+        let path = base.join(requested);
+        let name = path.display().to_string();
+        if let Some(t) = lock(&self.included).get(&name) {
+            return Ok(resolved(name, t.clone()));
+        }
+        let bytes =
+            files::read_named(&path, Kind::Shader, Some(&u.folder)).map_err(|e| e.to_string())?;
+        {
+            let mut left = lock(&state.budget);
+            if bytes.len() as u64 > *left {
+                return Err(format!(
+                    "#include \"{requested}\": the included files exceed the {} bytes a GLSL file may have with its includes",
+                    Kind::Shader.bound().0
+                ));
+            }
+            *left -= bytes.len() as u64;
+        }
+        let text = String::from_utf8(bytes).map_err(|_| format!("{name}: not UTF-8 text"))?;
+        let text = Arc::new(text);
+        lock(&self.included).insert(name.clone(), text.clone());
+        Ok(resolved(name, text))
+    }
+
+    /// shaderc's errors as an input error: the first as FILE:LINE:COL: message (a column found
+    /// from the token glslang quotes), and how many more there were.
+    fn compile_error(&self, count: u32, text: &str) -> Error {
+        let errors: Vec<&str> = text.lines().filter(|l| l.contains(": error: ")).collect();
+        let Some(first) = errors.first() else {
+            return Error::input(format!("{}: {}", self.describe(), text.trim()));
+        };
+        let mut msg = self.located(first);
+        let more = (count as usize).max(errors.len()) - 1;
+        // After an include that failed, the rest follow from it.
+        if more > 0 && !first.contains("'#include' : ") {
+            msg += &format!(" (and {more} more)");
+        }
+        Error::input(msg)
+    }
+
+    /// One line of shaderc's (`NAME:LINE: error: 'TOKEN' : what`) with the column of TOKEN in
+    /// that line of the file. An error inside litmus's own shaders (the function missing, or
+    /// of another signature) is put on the user's file, saying what litmus calls.
+    fn located(&self, line: &str) -> String {
+        let Some((name, line_no, rest)) = split_message(line) else {
+            return format!("{}: {line}", self.describe());
+        };
+        if let Some(own) = name.strip_prefix(OWN) {
+            return self.about_entry_point(own, line_no, rest);
+        }
+        let text = match &self.source {
+            Source::User(u) if u.path.display().to_string() == name => Some(u.text.clone()),
+            _ => lock(&self.included)
+                .get(name)
+                .map(|t| t.as_str().to_string()),
+        };
+        let col = text
+            .as_deref()
+            .and_then(|t| t.lines().nth(line_no.saturating_sub(1)))
+            .map_or(1, |l| column(l, rest));
+        format!("{name}:{line_no}:{col}: {}", strip_level(rest))
+    }
+
+    /// An error in litmus's own shader `file` at `line`: the function is missing or has
+    /// another signature. Put on the function's definition in the user's file if it has one.
+    fn about_entry_point(&self, file: &str, line: usize, rest: &str) -> String {
+        let (user, text) = self.lighting();
+        let said = format!("shaders/{file}:{line} says {}", strip_level(rest));
+        let found = text.lines().enumerate().find_map(|(i, l)| {
+            let code = l.split("//").next().unwrap_or("");
+            code.find("light_and_material")
+                .map(|c| (i + 1, code[..c].chars().count() + 1))
+        });
+        match found {
+            Some((l, c)) => format!("{user}:{l}:{c}: litmus calls {ENTRY_POINT} (its {said})"),
+            None => format!(
+                "{user}:1:1: no {ENTRY_POINT} defined (litmus's {said}); `litmus grade --template` prints a file to start from"
+            ),
+        }
+    }
+}
+
+/// shaderc's `error: ` or `warning: ` taken off a message (the caller says which it is), and
+/// glslang's words around an include callback's own message.
+fn strip_level(m: &str) -> String {
+    let m = m.strip_prefix("error: ").unwrap_or(m).trim();
+    match m.strip_prefix("'#include' : ") {
+        Some(inc) => inc
+            .rsplit_once(" for header name: ")
+            .map_or(inc, |(why, _)| why)
+            .to_string(),
+        None => m.to_string(),
+    }
+}
+
+/// The process's one compiler. Kept alive: releasing the last one makes glslang free its
+/// built-in symbol tables, which the next compile would build again (about 100 ms a compile
+/// instead of a few).
+fn compiler() -> std::result::Result<&'static shaderc::Compiler, String> {
+    static COMPILER: std::sync::OnceLock<Option<shaderc::Compiler>> = std::sync::OnceLock::new();
+    COMPILER
+        .get_or_init(|| shaderc::Compiler::new().ok())
+        .as_ref()
+        .ok_or_else(|| "cannot start the compiler".to_string())
+}
+
+/// What one compile's include callback keeps between its calls.
+struct IncludeState {
+    /// The bytes a user's includes may still add.
+    budget: Mutex<u64>,
+    /// The last include that failed, and why.
+    failed: Mutex<Option<(String, String)>>,
+}
+
+/// litmus's shader source called `name`.
+fn own_source(name: &str) -> &'static str {
+    SOURCES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+        .expect("one of SOURCES")
+}
+
+/// `NAME:LINE: error: ...` split into the name, the line and `error: ...`.
+fn split_message(line: &str) -> Option<(&str, usize, &str)> {
+    let at = line
+        .find(": error: ")
+        .or_else(|| line.find(": warning: "))?;
+    let (head, rest) = (&line[..at], &line[at + 2..]);
+    let (name, n) = head.rsplit_once(':')?;
+    Some((name, n.trim().parse().ok()?, rest))
+}
+
+/// The 1-based column of the token glslang quotes in `message` ('foo' : ...), within `line`;
+/// else the first column that is not blank.
+fn column(line: &str, message: &str) -> usize {
+    let quoted = message
+        .split_once('\'')
+        .and_then(|(_, r)| r.split_once('\''))
+        .map(|(t, _)| t.trim())
+        .filter(|t| !t.is_empty());
+    let at = quoted
+        .and_then(|t| line.find(t))
+        .or_else(|| line.find(|c: char| !c.is_whitespace()))
+        .unwrap_or(0);
+    line[..at].chars().count() + 1
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_are_split_and_located_at_the_quoted_token() {
+        let (name, line, rest) =
+            split_message("dir/my file.glsl:12: error: 'nrm' : undeclared identifier").unwrap();
+        assert_eq!((name, line), ("dir/my file.glsl", 12));
+        assert_eq!(rest, "error: 'nrm' : undeclared identifier");
+        assert_eq!(column("    float x = dot(nrm, l);", rest), 19);
+        // No token: the first column with text.
+        assert_eq!(column("  }", "error: '' : syntax error"), 3);
+    }
+}

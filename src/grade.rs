@@ -1,0 +1,581 @@
+//! `litmus grade FILE.glsl`: a user's lighting function run against the model, term by term,
+//! and the mistake named.
+//!
+//! The function replaces shaders/lighting.glsl (gpu/function.rs). Its terms are isolated by
+//! input, not by its cooperation: each part of a term (parts.rs) is a kind of probe
+//! (conform/probe.rs) that zeroes every input but that term's, made of the built-in lighting
+//! cases (or a suite's), in each lit shading mode. The probes run as conformance cases in the
+//! runner's worker processes (a crash or an endless loop costs a case, not the grade), judged
+//! against the CPU model with the device's profile. A failing term's pixels are compared with
+//! those of every catalogued mistake that touches it (diagnose.rs); the one that reproduces
+//! them is named, none if none does.
+
+mod diagnose;
+mod parts;
+mod pictures;
+mod report;
+
+pub use parts::{PARTS, SUM, TERMS, all_parts};
+pub use pictures::pictures;
+pub use report::{catalogue, html, json, table};
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crate::check::coverage_sentinel;
+use crate::conform::cases::{self, Case};
+use crate::conform::runner::{self, RunOptions};
+use crate::conform::selection::Selection;
+use crate::conform::worker::{ImageMode, image_dir};
+use crate::conform::{Status, suite};
+use crate::error::{Error, Result};
+use crate::gpu::LightingFunction;
+use crate::pixels::Rgba8;
+use crate::profile::Judge;
+use parts::Planned;
+
+/// A channel difference the grade forgives: the built-in suite's (the rounding of the same
+/// arithmetic written another way).
+pub const TOLERANCE: u8 = 2;
+
+/// What `litmus grade` is asked.
+pub struct GradeOptions {
+    /// The user's GLSL file.
+    pub file: PathBuf,
+    /// `--suite DIR`: its cases are the base cases instead of the built-in lighting cases.
+    pub suites: Vec<PathBuf>,
+    pub jobs: usize,
+    /// Per probe: a function that takes longer is taken for one that never returns.
+    pub timeout: Duration,
+    pub validate: bool,
+    pub device: Option<String>,
+    pub judge: Judge,
+    /// Passed on to the workers as they are (`--driver-file` is in the environment).
+    pub worker_switches: Vec<String>,
+    /// Where the runs' outputs go (made here, removed by the caller).
+    pub scratch: PathBuf,
+    pub quiet: bool,
+}
+
+/// A pixel of a probe: where, and the user's and the model's values.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Pixel {
+    /// The probe's base case and part.
+    pub case: String,
+    pub probe: String,
+    pub x: u32,
+    pub y: u32,
+    pub yours: [u8; 4],
+    pub model: [u8; 4],
+    /// Largest channel difference (255 when only one covers the pixel).
+    pub diff: u8,
+    /// The model's equation at that pixel, one line per quantity.
+    pub model_terms: Vec<String>,
+}
+
+/// How a part or a term came out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    Pass,
+    Fail,
+    /// Every probe set aside: a term it depends on fails.
+    NotJudged,
+    /// No base case has what it probes (a suite without spot lights).
+    Untested,
+    /// Its probes did not run: the grade stopped first (a function that never returns).
+    NotRun,
+}
+
+impl Verdict {
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "fail",
+            Verdict::NotJudged => "not_judged",
+            Verdict::Untested => "untested",
+            Verdict::NotRun => "not_run",
+        }
+    }
+}
+
+/// One part's result.
+#[derive(Clone, Debug)]
+pub struct PartResult {
+    pub part: &'static str,
+    pub verdict: Verdict,
+    pub probes: usize,
+    pub failing_probes: usize,
+    /// Probes not judged because a term they depend on fails.
+    pub set_aside: usize,
+    pub failing_pixels: u64,
+}
+
+/// One term's result.
+#[derive(Clone, Debug)]
+pub struct TermResult {
+    pub term: &'static str,
+    pub verdict: Verdict,
+    pub parts: Vec<PartResult>,
+    /// The terms whose failure set some of its probes aside.
+    pub set_aside_by: Vec<&'static str>,
+    pub worst: Option<Pixel>,
+    /// The probe holding the worst pixel (images for the HTML report).
+    pub worst_probe: Option<String>,
+}
+
+impl TermResult {
+    pub fn probes(&self) -> usize {
+        self.parts.iter().map(|p| p.probes).sum()
+    }
+    pub fn failing_probes(&self) -> usize {
+        self.parts.iter().map(|p| p.failing_probes).sum()
+    }
+    pub fn failing_pixels(&self) -> u64 {
+        self.parts.iter().map(|p| p.failing_pixels).sum()
+    }
+}
+
+/// A failing term's diagnosis.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Diagnosis {
+    pub term: &'static str,
+    /// The catalogued mistake that reproduces the failing pixels; None: none does.
+    pub mistake: Option<&'static str>,
+    pub summary: Option<&'static str>,
+    /// Of the pixels where yours or the mistake's differ from the model, the share where
+    /// yours equals the mistake's within the tolerance.
+    pub reproduced: f64,
+    /// The catalogue entry closest when none reproduces the pixels, and its share.
+    pub closest: Option<(&'static str, f64)>,
+    /// Others that reproduce them as well.
+    pub also: Vec<&'static str>,
+    pub candidates: usize,
+}
+
+/// The whole grade.
+pub struct Grade {
+    pub file: PathBuf,
+    pub device: String,
+    pub profile: String,
+    pub probes: usize,
+    pub seconds: f64,
+    pub terms: Vec<TermResult>,
+    pub diagnosis: Vec<Diagnosis>,
+    /// Probes that did not finish (crash, timeout), with the status and metric.
+    pub broken: Vec<(String, Status, String)>,
+    /// The run folders holding the probes' images (the user's first).
+    pub runs: Vec<PathBuf>,
+}
+
+impl Grade {
+    /// Every term passed (untested ones aside).
+    pub fn pass(&self) -> bool {
+        self.broken.is_empty()
+            && self
+                .terms
+                .iter()
+                .all(|t| matches!(t.verdict, Verdict::Pass | Verdict::Untested))
+    }
+}
+
+/// One probe's outcome for one function.
+pub(crate) struct Outcome {
+    status: Status,
+    metric: String,
+    /// The failing pixels when it failed.
+    failing: Vec<Failing>,
+}
+
+/// A pixel where a function's image and the model's differ beyond the tolerance.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Failing {
+    /// Row-major index.
+    pub at: usize,
+    pub value: [u8; 4],
+    pub model: [u8; 4],
+    /// Covered in one image only.
+    pub coverage: bool,
+}
+
+impl Failing {
+    /// How far apart: the largest channel difference, 255 for a coverage mismatch.
+    fn distance(&self) -> u8 {
+        if self.coverage {
+            255
+        } else {
+            channel_diff(self.value, self.model)
+        }
+    }
+}
+
+/// The base cases: the built-in lighting cases, or the suites' cases.
+fn base_cases(suites: &[PathBuf]) -> Result<Vec<Case>> {
+    if suites.is_empty() {
+        Ok(cases::all()
+            .into_iter()
+            .filter(|c| c.name.starts_with("litmus.lighting."))
+            .collect())
+    } else {
+        suite::load(suites, false)
+    }
+}
+
+/// Grade `opts.file`.
+pub fn run(opts: &GradeOptions) -> Result<Grade> {
+    let start = Instant::now();
+    // The file's own mistakes (FILE:LINE:COL) before any worker starts.
+    LightingFunction::user(&opts.file)?;
+    let bases = base_cases(&opts.suites)?;
+    let mut prepared = Vec::new();
+    let load_dir = opts.scratch.join("cases");
+    for c in &bases {
+        let scene = c.load(&load_dir)?;
+        let mut p = crate::scene::prepare(&scene)?;
+        // The scene as the worker judges it, with the coverage sentinel's background.
+        p = crate::check::with_sentinel(&p).0;
+        prepared.push((c.name.clone(), p));
+    }
+    let by_name: BTreeMap<&str, &Case> = bases.iter().map(|c| (c.name.as_str(), c)).collect();
+    let plan = parts::plan(&prepared);
+    if plan.is_empty() {
+        return Err(Error::input(
+            "--suite: no case lights anything the grade can probe (give scenes with lights and a lit shading mode)",
+        ));
+    }
+    let case_of = |p: &Planned| by_name[p.probe.base.as_str()].probed(&p.probe);
+
+    // First one probe, then one of each other part, then the rest: a function that never
+    // returns stops the grade after one timeout (one a part, if only some parts loop) rather
+    // than one a probe.
+    let mut first: Vec<usize> = Vec::new();
+    for (i, p) in plan.iter().enumerate() {
+        if !first.iter().any(|&f| plan[f].part == p.part) {
+            first.push(i);
+        }
+    }
+    let rest: Vec<usize> = (0..plan.len()).filter(|i| !first.contains(i)).collect();
+    let stages: [(&[usize], &'static str); 3] = [
+        (&first[..1], "grade (a first probe)"),
+        (&first[1..], "grade (a probe of each part)"),
+        (&rest, "grade"),
+    ];
+    let runner = Runs::new(opts);
+    let mut outcomes = BTreeMap::new();
+    let mut meta = None;
+    for (stage, label) in stages {
+        let cases: Vec<Case> = stage.iter().map(|&i| case_of(&plan[i])).collect();
+        if cases.is_empty() {
+            continue;
+        }
+        let (done, m) = runner.run(&cases, &plan, label)?;
+        outcomes.extend(done);
+        meta.get_or_insert(m);
+        if outcomes
+            .values()
+            .any(|o| matches!(o.status, Status::Crash | Status::Timeout))
+        {
+            break;
+        }
+    }
+    let meta = meta.expect("a first stage ran");
+    let broken: Vec<(String, Status, String)> = outcomes
+        .iter()
+        .filter(|(_, o)| matches!(o.status, Status::Crash | Status::Timeout))
+        .map(|(n, o)| (n.clone(), o.status, o.metric.clone()))
+        .collect();
+    let mut terms = judge_terms(&plan, &outcomes);
+    let mut diagnosis = Vec::new();
+    if broken.is_empty() {
+        let failed = diagnose::failed_parts(&terms);
+        let case_of = |p: &crate::conform::probe::Probe| by_name[p.base.as_str()].probed(p);
+        for t in &terms {
+            if t.verdict == Verdict::Fail {
+                let d = diagnose::diagnose(t.term, &plan, &outcomes, &failed, &case_of, &runner)?;
+                diagnosis.push(d);
+            }
+        }
+    }
+    for t in &mut terms {
+        explain_worst(t, &plan);
+    }
+    Ok(Grade {
+        file: opts.file.clone(),
+        device: meta.device,
+        profile: meta.profile.unwrap_or_else(|| "unknown".into()),
+        probes: plan.len(),
+        seconds: start.elapsed().as_secs_f64(),
+        terms,
+        diagnosis,
+        broken,
+        runs: runner.dirs(),
+    })
+}
+
+/// The runs of probes through the conformance runner, each in a folder of its own.
+pub(crate) struct Runs<'a> {
+    opts: &'a GradeOptions,
+    switches: Vec<String>,
+    count: std::cell::Cell<usize>,
+}
+
+impl<'a> Runs<'a> {
+    fn new(opts: &'a GradeOptions) -> Runs<'a> {
+        Runs {
+            opts,
+            switches: opts.worker_switches.clone(),
+            count: std::cell::Cell::new(0),
+        }
+    }
+
+    fn dir(&self, n: usize) -> PathBuf {
+        self.opts.scratch.join(format!("run-{n}"))
+    }
+
+    fn dirs(&self) -> Vec<PathBuf> {
+        (1..=self.count.get()).map(|n| self.dir(n)).collect()
+    }
+
+    /// Run `cases` (probes of `plan`) and read each one's outcome, by case name.
+    fn run(
+        &self,
+        cases: &[Case],
+        plan: &[Planned],
+        label: &'static str,
+    ) -> Result<(BTreeMap<String, Outcome>, crate::conform::report::Meta)> {
+        self.count.set(self.count.get() + 1);
+        let out = self.dir(self.count.get());
+        let o = self.opts;
+        let run = RunOptions {
+            cases: Some(cases.to_vec()),
+            selection: Selection {
+                suites: o.suites.clone(),
+                ..Default::default()
+            },
+            flakes: Vec::new(),
+            update_baseline: None,
+            rerun: false,
+            jobs: o.jobs,
+            shard: None,
+            baseline: None,
+            timeout: o.timeout,
+            images: ImageMode::Failed,
+            out: out.clone(),
+            validate: o.validate,
+            device: o.device.clone(),
+            judge: o.judge,
+            reference_device: None,
+            worker_switches: self.switches.clone(),
+            quiet: o.quiet,
+            label,
+        };
+        let (rows, meta) = runner::run(&run)?;
+        if let Some(e) = meta.errors.first() {
+            return Err(Error::runtime(format!("grade: {e}")));
+        }
+        let sentinels: BTreeMap<String, u8> = plan
+            .iter()
+            .map(|p| (p.probe.name(), coverage_sentinel(&p.prepared)))
+            .collect();
+        let mut outcomes = BTreeMap::new();
+        for r in rows {
+            let failing = if r.status == Status::Fail {
+                // A mistake's probe is named for it; its scene (and sentinel) is the probe's.
+                let base = r.case.split('@').next().unwrap_or(&r.case);
+                let sentinel = sentinels.get(base).copied().unwrap_or(0);
+                failing_pixels(&image_dir(&out, &r.case), sentinel)?
+            } else {
+                Vec::new()
+            };
+            outcomes.insert(
+                r.case,
+                Outcome {
+                    status: r.status,
+                    metric: r.metric,
+                    failing,
+                },
+            );
+        }
+        Ok((outcomes, meta))
+    }
+}
+
+/// The pixels of a failed probe where the result and the model's image differ by more than the
+/// tolerance or in coverage (alpha against `sentinel`).
+fn failing_pixels(dir: &Path, sentinel: u8) -> Result<Vec<Failing>> {
+    let result = Rgba8::read_png(&dir.join("result.png"))?;
+    let reference = Rgba8::read_png(&dir.join("reference.png"))?;
+    let mut out = Vec::new();
+    for (i, (a, b)) in result
+        .pixels
+        .chunks_exact(4)
+        .zip(reference.pixels.chunks_exact(4))
+        .enumerate()
+    {
+        let (a, b) = ([a[0], a[1], a[2], a[3]], [b[0], b[1], b[2], b[3]]);
+        let coverage = (a[3] == sentinel) != (b[3] == sentinel);
+        if coverage || channel_diff(a, b) > TOLERANCE {
+            out.push(Failing {
+                at: i,
+                value: a,
+                model: b,
+                coverage,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The largest channel difference of two pixels.
+pub(crate) fn channel_diff(a: [u8; 4], b: [u8; 4]) -> u8 {
+    (0..4).map(|c| a[c].abs_diff(b[c])).max().unwrap_or(0)
+}
+
+/// A part's worst pixel so far: the distance, the probe, the pixel, yours, the model's, and
+/// how many lights the probe has.
+type Worst = (u8, String, usize, [u8; 4], [u8; 4], usize);
+
+/// The verdict of every part and term, each part judged through the probes whose owners pass.
+fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<TermResult> {
+    let parts: Vec<&parts::Part> = all_parts().collect();
+    let mut verdicts: Vec<Verdict> = Vec::new();
+    let mut results: Vec<PartResult> = Vec::new();
+    let mut aside_by: Vec<Vec<&'static str>> = Vec::new();
+    let mut worst: Vec<Option<Worst>> = Vec::new();
+    for (pi, part) in parts.iter().enumerate() {
+        let mut r = PartResult {
+            part: part.part,
+            verdict: Verdict::Untested,
+            probes: 0,
+            failing_probes: 0,
+            set_aside: 0,
+            failing_pixels: 0,
+        };
+        let mut by = Vec::new();
+        let mut w: Option<Worst> = None;
+        let mut not_run = 0;
+        for p in plan.iter().filter(|p| p.part == pi) {
+            r.probes += 1;
+            let failing_owner = p
+                .owners
+                .iter()
+                .find(|&&o| verdicts.get(o) == Some(&Verdict::Fail));
+            if let Some(&o) = failing_owner {
+                r.set_aside += 1;
+                if !by.contains(&parts[o].term) {
+                    by.push(parts[o].term);
+                }
+                continue;
+            }
+            let name = p.probe.name();
+            let Some(o) = outcomes.get(&name) else {
+                not_run += 1;
+                continue;
+            };
+            if o.status.is_failure() {
+                r.failing_probes += 1;
+                r.failing_pixels += o.failing.len() as u64;
+                // The farthest pixel; among equals, the one of the probe with the fewest
+                // lights (the easiest to read).
+                let lights = p.prepared.scene.lights.len();
+                for f in &o.failing {
+                    let d = f.distance();
+                    let key = (d, std::cmp::Reverse(lights));
+                    if w.as_ref()
+                        .is_none_or(|(wd, _, _, _, _, wl)| key > (*wd, std::cmp::Reverse(*wl)))
+                    {
+                        w = Some((d, name.clone(), f.at, f.value, f.model, lights));
+                    }
+                }
+            }
+        }
+        let judged = r.probes - r.set_aside;
+        r.verdict = match (r.probes, judged, r.failing_probes) {
+            (0, _, _) => Verdict::Untested,
+            (_, 0, _) => Verdict::NotJudged,
+            (_, _, 0) if not_run > 0 => Verdict::NotRun,
+            (_, _, 0) => Verdict::Pass,
+            _ => Verdict::Fail,
+        };
+        verdicts.push(r.verdict);
+        results.push(r);
+        aside_by.push(by);
+        worst.push(w);
+    }
+    TERMS
+        .iter()
+        .map(|&term| {
+            let idx: Vec<usize> = (0..parts.len())
+                .filter(|&i| parts[i].term == term)
+                .collect();
+            let vs: Vec<Verdict> = idx.iter().map(|&i| verdicts[i]).collect();
+            let verdict = if vs.contains(&Verdict::Fail) {
+                Verdict::Fail
+            } else if vs.contains(&Verdict::NotRun) {
+                Verdict::NotRun
+            } else if vs.contains(&Verdict::NotJudged) {
+                Verdict::NotJudged
+            } else if vs.contains(&Verdict::Pass) {
+                Verdict::Pass
+            } else {
+                Verdict::Untested
+            };
+            let mut set_aside_by: Vec<&'static str> = Vec::new();
+            for &i in &idx {
+                for t in &aside_by[i] {
+                    if !set_aside_by.contains(t) {
+                        set_aside_by.push(t);
+                    }
+                }
+            }
+            let w = idx
+                .iter()
+                .filter_map(|&i| worst[i].clone())
+                .max_by_key(|(d, _, _, _, _, lights)| (*d, std::cmp::Reverse(*lights)));
+            let (worst, worst_probe) = match w {
+                Some((diff, probe, i, yours, model, _)) => {
+                    let planned = plan.iter().find(|p| p.probe.name() == probe);
+                    let width = planned.map_or(1, |p| p.prepared.scene.image.width);
+                    let pixel = Pixel {
+                        case: planned.map(|p| p.probe.base.clone()).unwrap_or_default(),
+                        probe: probe.clone(),
+                        x: i as u32 % width,
+                        y: i as u32 / width,
+                        yours,
+                        model,
+                        diff,
+                        model_terms: Vec::new(),
+                    };
+                    (Some(pixel), Some(probe))
+                }
+                None => (None, None),
+            };
+            TermResult {
+                term,
+                verdict,
+                parts: idx.iter().map(|&i| results[i].clone()).collect(),
+                set_aside_by,
+                worst,
+                worst_probe,
+            }
+        })
+        .collect()
+}
+
+/// The model's numbers at a term's worst pixel.
+fn explain_worst(t: &mut TermResult, plan: &[Planned]) {
+    let Some(w) = &mut t.worst else { return };
+    let Some(p) = plan.iter().find(|p| p.probe.name() == w.probe) else {
+        return;
+    };
+    let e = crate::cpu::explain::explain_pixel(
+        &p.prepared,
+        crate::cpu::RasterRules::LAVAPIPE,
+        w.x,
+        w.y,
+    );
+    w.model_terms = report::model_numbers(&e, t.term);
+}
+
+/// The starting file `litmus grade --template` prints.
+pub const TEMPLATE: &str = include_str!("../shaders/template.glsl");

@@ -1,0 +1,215 @@
+//! Naming a failing term's mistake: every catalogued mistake that touches the term
+//! (gpu/mutant.rs) draws the term's probes too, and the one whose pixels are the user's is it.
+//! "The user's" means: of the pixels where either image differs from the model beyond the
+//! tolerance, at least 99% hold the same color in both (within the tolerance) and the same
+//! coverage. That asks the mistake to be wrong where the user is and right where the user is,
+//! so a mistake that merely touches the same pixels is not named. None that does: none named.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use super::parts::{Planned, all_parts};
+use super::{Diagnosis, Failing, Outcome, Runs, TOLERANCE, TermResult, Verdict, channel_diff};
+use crate::check::coverage_sentinel;
+use crate::conform::cases::Case;
+use crate::conform::probe::Probe;
+use crate::error::Result;
+use crate::gpu::mutant::{SHADER_MUTANTS, ShaderMutant};
+
+/// The share of shared pixels a mistake must reproduce to be named.
+pub const REPRODUCED: f64 = 0.99;
+/// The share on the first few probes that earns a mistake the larger sample.
+const CLOSE: f64 = 0.9;
+/// Probes: the first look, and the sample (failing and passing ones).
+const SCREEN: usize = 4;
+const SAMPLE_FAILING: usize = 24;
+const SAMPLE_PASSING: usize = 8;
+
+/// At most `n` of `probes`, spread over parts and shading modes: one of each in turn, the
+/// one with the most failing pixels first.
+fn spread<'p>(
+    probes: &[&'p Planned],
+    outcomes: &BTreeMap<String, Outcome>,
+    n: usize,
+) -> Vec<&'p Planned> {
+    let failing = |p: &Planned| outcomes.get(&p.probe.name()).map_or(0, |o| o.failing.len());
+    let mut groups: BTreeMap<(usize, String), Vec<&'p Planned>> = BTreeMap::new();
+    for p in probes {
+        let mode = p.prepared.scene.lighting.shading.name().to_string();
+        groups.entry((p.part, mode)).or_default().push(p);
+    }
+    for g in groups.values_mut() {
+        g.sort_by_key(|p| std::cmp::Reverse(failing(p)));
+    }
+    let mut out = Vec::new();
+    let mut round = 0;
+    while out.len() < n && groups.values().any(|g| g.len() > round) {
+        for g in groups.values() {
+            if let Some(p) = g.get(round)
+                && out.len() < n
+            {
+                out.push(*p);
+            }
+        }
+        round += 1;
+    }
+    out
+}
+
+/// The parts that failed, by index into `all_parts`.
+pub(super) fn failed_parts(terms: &[TermResult]) -> BTreeSet<usize> {
+    all_parts()
+        .enumerate()
+        .filter(|(_, p)| {
+            terms.iter().any(|t| {
+                t.term == p.term
+                    && t.parts
+                        .iter()
+                        .any(|r| r.part == p.part && r.verdict == Verdict::Fail)
+            })
+        })
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// The judged probes of `term`: its parts' probes whose owners all pass.
+fn judged<'p>(term: &str, plan: &'p [Planned], failed: &BTreeSet<usize>) -> Vec<&'p Planned> {
+    let parts: Vec<_> = all_parts().collect();
+    plan.iter()
+        .filter(|p| parts[p.part].term == term && p.owners.is_disjoint(failed))
+        .collect()
+}
+
+/// The mistake that reproduces the failing pixels of `term`, if one does.
+pub(super) fn diagnose(
+    term: &'static str,
+    plan: &[Planned],
+    outcomes: &BTreeMap<String, Outcome>,
+    failed: &BTreeSet<usize>,
+    case_of: &dyn Fn(&Probe) -> Case,
+    runs: &Runs,
+) -> Result<Diagnosis> {
+    let probes = judged(term, plan, failed);
+    let candidates: Vec<&'static ShaderMutant> = SHADER_MUTANTS
+        .iter()
+        .filter(|m| m.terms.contains(&term))
+        .collect();
+    let failed_here = |p: &&Planned| {
+        outcomes
+            .get(&p.probe.name())
+            .is_some_and(|o| !o.failing.is_empty())
+    };
+    let (failing, passing): (Vec<&Planned>, Vec<&Planned>) =
+        probes.iter().copied().partition(failed_here);
+    // First every candidate on a few of the failing probes, then those that came close on a
+    // sample of the rest: failing probes across parts and modes, and passing ones (where a
+    // mistake must be right too).
+    let screen = spread(&failing, outcomes, SCREEN);
+    let cases = |ms: &[&ShaderMutant], ps: &[&Planned]| -> Vec<Case> {
+        ms.iter()
+            .flat_map(|m| ps.iter().map(|p| case_of(&p.probe.drawn_by(m.name))))
+            .collect()
+    };
+    let (mut drawn, _) = runs.run(
+        &cases(&candidates, &screen),
+        plan,
+        "grade (the catalogue's mistakes)",
+    )?;
+    let close: Vec<&ShaderMutant> = candidates
+        .iter()
+        .copied()
+        .filter(|m| share(&screen, outcomes, &drawn, m.name) >= CLOSE)
+        .collect();
+    let mut sample: Vec<&Planned> = spread(&failing, outcomes, SAMPLE_FAILING);
+    sample.extend(spread(&passing, outcomes, SAMPLE_PASSING));
+    let more: Vec<&Planned> = sample
+        .iter()
+        .copied()
+        .filter(|p| !screen.iter().any(|s| s.probe == p.probe))
+        .collect();
+    if !close.is_empty() && !more.is_empty() {
+        let (rest, _) = runs.run(&cases(&close, &more), plan, "grade (the closest mistakes)")?;
+        drawn.extend(rest);
+    }
+    let mut scored: Vec<(&'static ShaderMutant, f64)> = candidates
+        .iter()
+        .map(|m| {
+            let on = if close.contains(m) { &sample } else { &screen };
+            (*m, share(on, outcomes, &drawn, m.name))
+        })
+        .collect();
+    // Best first; the catalogue's order among equals.
+    scored.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let named: Vec<&(&ShaderMutant, f64)> =
+        scored.iter().filter(|(_, s)| *s >= REPRODUCED).collect();
+    let best = scored.first().copied();
+    Ok(match named.first() {
+        Some((m, s)) => Diagnosis {
+            term,
+            mistake: Some(m.name),
+            summary: Some(m.summary),
+            reproduced: *s,
+            closest: None,
+            also: named[1..].iter().map(|(m, _)| m.name).collect(),
+            candidates: candidates.len(),
+        },
+        None => Diagnosis {
+            term,
+            mistake: None,
+            summary: None,
+            reproduced: best.map_or(0.0, |b| b.1),
+            closest: best.map(|(m, s)| (m.name, s)),
+            also: Vec::new(),
+            candidates: candidates.len(),
+        },
+    })
+}
+
+/// Of the pixels where the user's or mistake `m`'s image differ from the model, the share where
+/// the two agree within the tolerance and in coverage.
+fn share(
+    probes: &[&Planned],
+    user: &BTreeMap<String, Outcome>,
+    drawn: &BTreeMap<String, Outcome>,
+    m: &str,
+) -> f64 {
+    let (mut all, mut same) = (0u64, 0u64);
+    let none: Vec<Failing> = Vec::new();
+    for p in probes {
+        let name = p.probe.name();
+        let theirs = drawn.get(&p.probe.drawn_by(m).name());
+        let ours = user.get(&name).map_or(&none, |o| &o.failing);
+        let Some(theirs) = theirs else { continue };
+        if !matches!(
+            theirs.status,
+            crate::conform::Status::Pass | crate::conform::Status::Fail
+        ) {
+            // A mistake that crashed or hung reproduces nothing of this probe.
+            all += ours.len() as u64;
+            continue;
+        }
+        let sentinel = coverage_sentinel(&p.prepared);
+        let covered = |px: [u8; 4]| px[3] != sentinel;
+        let a: BTreeMap<usize, &Failing> = ours.iter().map(|f| (f.at, f)).collect();
+        let b: BTreeMap<usize, &Failing> = theirs.failing.iter().map(|f| (f.at, f)).collect();
+        let at: BTreeSet<usize> = a.keys().chain(b.keys()).copied().collect();
+        for i in at {
+            // Where one of them agrees with the model, its value is the model's (within the
+            // tolerance): the other image's model value stands in for it.
+            let (x, y) = match (a.get(&i), b.get(&i)) {
+                (Some(f), Some(g)) => (f.value, g.value),
+                (Some(f), None) => (f.value, f.model),
+                (None, Some(g)) => (g.model, g.value),
+                (None, None) => unreachable!("a pixel of one of the sets"),
+            };
+            all += 1;
+            if covered(x) == covered(y) && channel_diff(x, y) <= TOLERANCE {
+                same += 1;
+            }
+        }
+    }
+    if all == 0 {
+        0.0
+    } else {
+        same as f64 / all as f64
+    }
+}

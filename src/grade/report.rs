@@ -1,0 +1,511 @@
+//! The grade for people and for programs: the table a student reads at a glance, its JSON, and
+//! an HTML page with each failing term's pictures (yours, the model's, their difference, the
+//! named mistake's) and its worst pixel explained.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde_json::json;
+
+use super::{Diagnosis, Grade, TermResult, Verdict, all_parts};
+use crate::conform::worker::image_dir;
+use crate::cpu::explain::{PixelExplanation, Shade};
+use crate::error::{Error, Result};
+use crate::gpu::mutant;
+use crate::model::explain::Terms;
+use crate::pixels::write_atomic;
+
+fn v3(v: [f32; 3]) -> String {
+    format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
+}
+
+fn px(v: [u8; 4]) -> String {
+    format!("({}, {}, {})", v[0], v[1], v[2])
+}
+
+/// The model's numbers for `term` at one point, a line each.
+fn term_lines(t: &Terms, term: &str, out: &mut Vec<String>) {
+    out.push(format!("n = {}, v = {}", v3(t.n), v3(t.v)));
+    match term {
+        "emissive" => out.push(format!("e_mat = {}", v3(t.emissive))),
+        "ambient" => out.push(format!("a_global*a_mat = {}", v3(t.global_ambient))),
+        _ => {}
+    }
+    // The lights that matter most here, at most four (a case has up to sixteen).
+    let weight = |l: &crate::model::explain::LightTerms| {
+        let v = match term {
+            "ambient" => l.ambient,
+            "diffuse" | "two_sided" => l.diffuse,
+            "specular" | "viewer" => l.specular,
+            _ => l.contribution,
+        };
+        (v[0] + v[1] + v[2]) * l.attenuation * l.spot
+    };
+    let mut lights: Vec<&crate::model::explain::LightTerms> = t.lights.iter().collect();
+    if lights.len() > 4 {
+        lights.sort_by(|a, b| weight(b).total_cmp(&weight(a)).then(a.index.cmp(&b.index)));
+        lights.truncate(4);
+        lights.sort_by_key(|l| l.index);
+    }
+    for l in lights {
+        let head = format!("light {} ({})", l.index, l.kind);
+        let line = match term {
+            "ambient" => format!(
+                "{head}: a_i*a_mat = {}, times att*spot = {:.4}",
+                v3(l.ambient),
+                l.attenuation * l.spot
+            ),
+            "diffuse" | "two_sided" => format!(
+                "{head}: l = {}, n.l = {:.4}, max(n.l,0)*d_i*d_mat = {}",
+                v3(l.l),
+                l.n_dot_l,
+                v3(l.diffuse)
+            ),
+            "specular" | "viewer" => format!(
+                "{head}: l = {}, h = {}, n.l = {:.4}, n.h = {:.4}, S = {}, f*max(n.h,0)^S*s_i*s_mat = {}",
+                v3(l.l),
+                v3(l.h),
+                l.n_dot_l,
+                l.n_dot_h,
+                t.shininess,
+                v3(l.specular)
+            ),
+            "attenuation" => format!(
+                "{head}: d = {:.4}, att = 1/(k0 + k1 d + k2 d^2) = {:.5}",
+                l.d, l.attenuation
+            ),
+            "spot" => match (l.spot_cos, l.spot_cos_cutoff) {
+                (Some(c), Some(k)) => format!(
+                    "{head}: -l.s = {c:.5} against cos(cutoff) = {k:.5}: spot = {:.5}",
+                    l.spot
+                ),
+                _ => format!("{head}: no spot light, spot = 1"),
+            },
+            _ => format!(
+                "{head}: contribution att*spot*(ambient + diffuse + specular) = {}",
+                v3(l.contribution)
+            ),
+        };
+        out.push(line);
+    }
+    if t.lights.len() > 4 {
+        out.push(format!(
+            "(the other {} lights add less here)",
+            t.lights.len() - 4
+        ));
+    }
+    out.push(format!(
+        "the sum {}, clamped {}",
+        v3(t.sum),
+        v3([t.color[0], t.color[1], t.color[2]])
+    ));
+}
+
+/// The model's equation at an explained pixel for `term`, as the pixel's shading mode
+/// evaluates it.
+pub fn model_numbers(e: &PixelExplanation, term: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    match &e.shade {
+        Some(Shade::Phong { terms, .. }) => {
+            out.push("Phong: lit at the pixel".into());
+            term_lines(terms, term, &mut out);
+        }
+        Some(Shade::Flat { terms }) => {
+            out.push("flat: lit once, at the triangle's first vertex with its face normal".into());
+            term_lines(terms, term, &mut out);
+        }
+        Some(Shade::Gouraud { corners, .. }) => {
+            // The corner that weighs most in this pixel's interpolated color.
+            let w = e
+                .geometry
+                .as_ref()
+                .map_or([1.0, 0.0, 0.0], |g| g.perspective);
+            let k = (0..3).max_by(|&a, &b| w[a].total_cmp(&w[b])).unwrap_or(0);
+            out.push(format!(
+                "Gouraud: lit at the corners, colors interpolated; corner {k} (weight {:.3}):",
+                w[k]
+            ));
+            if let Some(t) = corners.get(k) {
+                term_lines(t, term, &mut out);
+            }
+        }
+        Some(Shade::Unlit { .. }) => out.push("unlit".into()),
+        None => out.push("the model covers nothing here: the background".into()),
+    }
+    out
+}
+
+fn verdict_word(t: &TermResult) -> &'static str {
+    match t.verdict {
+        Verdict::Pass => "pass",
+        Verdict::Fail => "FAIL",
+        Verdict::NotJudged => "not judged",
+        Verdict::Untested => "untested",
+        Verdict::NotRun => "not run",
+    }
+}
+
+fn diagnosis_of<'g>(g: &'g Grade, term: &str) -> Option<&'g Diagnosis> {
+    g.diagnosis.iter().find(|d| d.term == term)
+}
+
+/// The mistake column: the named mistake, or why there is none.
+fn mistake_cell(g: &Grade, t: &TermResult) -> String {
+    match (t.verdict, diagnosis_of(g, t.term)) {
+        (Verdict::Fail, Some(d)) => match d.mistake {
+            Some(m) => m.to_string(),
+            None => "unknown".into(),
+        },
+        (Verdict::NotJudged, _) => format!("(depends on {})", t.set_aside_by.join(", ")),
+        (Verdict::Fail, None) if !g.broken.is_empty() => "(did not finish)".into(),
+        _ => String::new(),
+    }
+}
+
+/// The grade as a table, with each failing term's worst pixel and diagnosis below it.
+pub fn table(g: &Grade) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "litmus grade {} on {}\njudged {}: {} probes in {:.1} s\n",
+        g.file.display(),
+        g.device,
+        g.profile,
+        g.probes,
+        g.seconds
+    );
+    let _ = writeln!(
+        s,
+        "{:<12} {:<10} {:>9} {:>10}  {:<28} mistake",
+        "term", "verdict", "probes", "failing px", "worst pixel (yours / model)"
+    );
+    for t in &g.terms {
+        let probes = match t.verdict {
+            Verdict::Fail => format!("{}/{}", t.failing_probes(), t.probes()),
+            _ => t.probes().to_string(),
+        };
+        let worst = t
+            .worst
+            .as_ref()
+            .map(|w| format!("{} / {}", px(w.yours), px(w.model)))
+            .unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "{:<12} {:<10} {:>9} {:>10}  {:<28} {}",
+            t.term,
+            verdict_word(t),
+            probes,
+            if t.verdict == Verdict::Fail {
+                t.failing_pixels().to_string()
+            } else {
+                String::new()
+            },
+            worst,
+            mistake_cell(g, t)
+        );
+    }
+    for (name, status, metric) in &g.broken {
+        let _ = writeln!(s, "\n{name}: {} ({metric})", status.name());
+    }
+    if !g.broken.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nlight_and_material did not finish on these probes (an endless loop, or a crash in the driver): the grade stops here."
+        );
+    }
+    for t in g.terms.iter().filter(|t| t.verdict == Verdict::Fail) {
+        let _ = writeln!(s, "\n{}: {}", t.term, part_summary(t));
+        if let Some(w) = &t.worst {
+            let _ = writeln!(
+                s,
+                "  worst pixel ({}, {}) of {} ({}): yours {}, the model's {}",
+                w.x,
+                w.y,
+                w.case,
+                w.probe,
+                px(w.yours),
+                px(w.model)
+            );
+            for line in &w.model_terms {
+                let _ = writeln!(s, "    {line}");
+            }
+        }
+        if let Some(d) = diagnosis_of(g, t.term) {
+            let _ = writeln!(s, "  {}", diagnosis_text(d));
+        }
+    }
+    let aside: Vec<String> = g
+        .terms
+        .iter()
+        .filter(|t| t.verdict != Verdict::Fail && !t.set_aside_by.is_empty())
+        .map(|t| format!("{} (needs {})", t.term, t.set_aside_by.join(", ")))
+        .collect();
+    if !aside.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nset aside, as they also need a term that fails on its own: the probes of {}",
+            aside.join(", ")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n{}",
+        if g.pass() {
+            "every term passes".to_string()
+        } else {
+            let failing: Vec<&str> = g
+                .terms
+                .iter()
+                .filter(|t| t.verdict == Verdict::Fail)
+                .map(|t| t.term)
+                .collect();
+            format!("failing: {}", failing.join(", "))
+        }
+    );
+    s
+}
+
+/// "directional pass 36, point FAIL 20/36": each part of a failing term.
+fn part_summary(t: &TermResult) -> String {
+    t.parts
+        .iter()
+        .map(|p| match p.verdict {
+            Verdict::Fail => format!(
+                "{} FAIL ({} of {} probes)",
+                p.part, p.failing_probes, p.probes
+            ),
+            v => format!("{} {} ({} probes)", p.part, v.name(), p.probes),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// What the diagnosis says, in a sentence.
+fn diagnosis_text(d: &Diagnosis) -> String {
+    match (d.mistake, d.summary) {
+        (Some(m), Some(what)) => {
+            let mut s = format!(
+                "mistake: {m}: {what} (reproduces {:.1}% of the differing pixels; docs/mistakes.md#{m})",
+                100.0 * d.reproduced
+            );
+            if !d.also.is_empty() {
+                s += &format!("; {} reproduce them as well", d.also.join(", "));
+            }
+            s
+        }
+        _ => {
+            let closest = d
+                .closest
+                .map(|(m, r)| format!(" (the closest, {m}, reproduces {:.1}%)", 100.0 * r))
+                .unwrap_or_default();
+            format!(
+                "no catalogued mistake reproduces these pixels: {} of the catalogue tried{closest}; the pixels above are the place to look",
+                d.candidates
+            )
+        }
+    }
+}
+
+/// The grade as JSON.
+pub fn json(g: &Grade) -> serde_json::Value {
+    let terms: Vec<serde_json::Value> = g
+        .terms
+        .iter()
+        .map(|t| {
+            json!({
+                "term": t.term,
+                "pass": match t.verdict {
+                    Verdict::Pass | Verdict::Untested => json!(true),
+                    Verdict::Fail => json!(false),
+                    Verdict::NotJudged | Verdict::NotRun => serde_json::Value::Null,
+                },
+                "verdict": t.verdict.name(),
+                "probes": t.probes(),
+                "failing_probes": t.failing_probes(),
+                "failing_pixels": t.failing_pixels(),
+                "set_aside_by": t.set_aside_by,
+                "parts": t.parts.iter().map(|p| json!({
+                    "part": p.part,
+                    "pass": p.verdict != Verdict::Fail,
+                    "verdict": p.verdict.name(),
+                    "probes": p.probes,
+                    "failing_probes": p.failing_probes,
+                    "set_aside": p.set_aside,
+                    "failing_pixels": p.failing_pixels,
+                })).collect::<Vec<_>>(),
+                "worst": t.worst,
+            })
+        })
+        .collect();
+    let diagnosis: Vec<serde_json::Value> = g
+        .diagnosis
+        .iter()
+        .map(|d| {
+            json!({
+                "term": d.term,
+                "mistake": d.mistake,
+                "summary": d.summary,
+                "reproduced": d.reproduced,
+                "closest": d.closest.map(|(m, r)| json!({"mistake": m, "reproduced": r})),
+                "also": d.also,
+                "candidates": d.candidates,
+            })
+        })
+        .collect();
+    json!({
+        "file": g.file.display().to_string(),
+        "device": g.device,
+        "profile": g.profile,
+        "probes": g.probes,
+        "seconds": g.seconds,
+        "pass": g.pass(),
+        "terms": terms,
+        "diagnosis": diagnosis,
+        "broken": g.broken.iter().map(|(n, s, m)| json!({"probe": n, "status": s.name(), "metric": m})).collect::<Vec<_>>(),
+    })
+}
+
+fn esc(s: &str) -> String {
+    quick_xml::escape::escape(s).into_owned()
+}
+
+/// The folder of a probe's images in whichever run drew it (a failing probe's only).
+fn images_of(g: &Grade, probe: &str) -> Option<PathBuf> {
+    g.runs
+        .iter()
+        .map(|r| image_dir(r, probe))
+        .find(|d| d.join("result.png").is_file())
+}
+
+/// `--html DIR`: index.html with every failing term's pictures and its explained pixel.
+pub fn html(g: &Grade, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Error::input(format!("--html {}: cannot create: {e}", dir.display())))?;
+    let mut body = String::new();
+    let _ = write!(
+        body,
+        "<h1>litmus grade {}</h1>\n<p>{} &middot; judged {} &middot; {} probes in {:.1} s &middot; <b>{}</b></p>\n<table>\n<tr><th>term</th><th>verdict</th><th>probes</th><th>failing pixels</th><th>mistake</th></tr>\n",
+        esc(&g.file.display().to_string()),
+        esc(&g.device),
+        esc(&g.profile),
+        g.probes,
+        g.seconds,
+        if g.pass() {
+            "every term passes"
+        } else {
+            "failing"
+        }
+    );
+    for t in &g.terms {
+        let _ = writeln!(
+            body,
+            "<tr class=\"{}\"><td><a href=\"#{}\">{}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            t.verdict.name(),
+            t.term,
+            t.term,
+            verdict_word(t),
+            t.probes(),
+            t.failing_pixels(),
+            esc(&mistake_cell(g, t))
+        );
+    }
+    body.push_str("</table>\n");
+    for t in g.terms.iter().filter(|t| t.verdict == Verdict::Fail) {
+        let _ = writeln!(
+            body,
+            "<h2 id=\"{}\">{}: {}</h2>",
+            t.term,
+            t.term,
+            esc(&part_summary(t))
+        );
+        let parts: Vec<String> = all_parts()
+            .filter(|p| p.term == t.term)
+            .map(|p| format!("<b>{}</b>: {}", p.part, esc(p.what)))
+            .collect();
+        let _ = writeln!(body, "<p>{}</p>", parts.join("; "));
+        if let (Some(w), Some(probe)) = (&t.worst, &t.worst_probe) {
+            let mut cells = Vec::new();
+            if let Some(src) = images_of(g, probe) {
+                for (file, caption) in [
+                    ("result.png", "yours"),
+                    ("reference.png", "the model's"),
+                    ("diff.png", "difference"),
+                ] {
+                    let name = format!("{}-{file}", t.term);
+                    copy(&src.join(file), &dir.join(&name))?;
+                    cells.push((name, caption.to_string()));
+                }
+            }
+            if let Some(m) = diagnosis_of(g, t.term).and_then(|d| d.mistake) {
+                let theirs = format!("{probe}@{m}");
+                let name = format!("{}-mistake.png", t.term);
+                match images_of(g, &theirs) {
+                    Some(src) => {
+                        copy(&src.join("result.png"), &dir.join(&name))?;
+                        cells.push((name, format!("the mistake {m}")));
+                    }
+                    None => cells.push((
+                        format!("{}-reference.png", t.term),
+                        format!("the mistake {m} (as the model's here)"),
+                    )),
+                }
+            }
+            body.push_str("<div class=\"row\">");
+            for (src, caption) in &cells {
+                let _ = write!(
+                    body,
+                    "<figure><img src=\"{}\" width=\"288\"><figcaption>{}</figcaption></figure>",
+                    esc(src),
+                    esc(caption)
+                );
+            }
+            body.push_str("</div>\n");
+            let _ = writeln!(
+                body,
+                "<p>Worst pixel ({}, {}) of <code>{}</code> (probe <code>{}</code>): yours {}, the model's {}</p>\n<pre>{}</pre>",
+                w.x,
+                w.y,
+                esc(&w.case),
+                esc(&w.probe),
+                px(w.yours),
+                px(w.model),
+                esc(&w.model_terms.join("\n"))
+            );
+        }
+        if let Some(d) = diagnosis_of(g, t.term) {
+            let _ = writeln!(body, "<p>{}</p>", esc(&diagnosis_text(d)));
+        }
+    }
+    let page = format!(
+        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>litmus grade</title>\n<style>body{{font-family:sans-serif;margin:2em;max-width:70em}} table{{border-collapse:collapse}} td,th{{padding:.2em .8em;border-bottom:1px solid #ccc;text-align:left}} tr.fail td{{background:#fdd}} tr.not_judged td{{color:#888}} .row{{display:flex;gap:1em;flex-wrap:wrap}} figure{{margin:0}} img{{image-rendering:pixelated;border:1px solid #999}} pre{{background:#f4f4f4;padding:.6em}}</style></head>\n<body>\n{body}</body></html>\n"
+    );
+    write_atomic(&dir.join("index.html"), page.as_bytes())
+}
+
+fn copy(from: &Path, to: &Path) -> Result<()> {
+    let bytes = std::fs::read(from)
+        .map_err(|e| Error::runtime(format!("{}: cannot read: {e}", from.display())))?;
+    write_atomic(to, &bytes)
+}
+
+/// The catalogue as `litmus grade --catalogue` prints it.
+pub fn catalogue() -> String {
+    let mut s = String::from(
+        "The catalogue of known mistakes (docs/mistakes.md; `litmus render --mistake NAME` draws one):\n\n",
+    );
+    for m in mutant::SHADER_MUTANTS {
+        let place = match m.place {
+            mutant::Place::Function => "in the function",
+            mutant::Place::Stage => "in litmus's stages",
+        };
+        let _ = writeln!(
+            s,
+            "{:<24} {:<20} {:<24} {}",
+            m.name,
+            place,
+            m.terms.join(", "),
+            m.summary
+        );
+    }
+    s
+}

@@ -1,0 +1,609 @@
+//! `litmus grade`: a user's lighting function judged term by term and its mistake named, and
+//! the same function everywhere (`--shader`). The user's files are tests/grade/student.glsl (a
+//! correct function written apart from litmus's) and each catalogued mistake made in it by one
+//! edit; the mistakes that live in litmus's stages, which no user's file can make, are made by
+//! LITMUS_MUTANT in a debug build. Every run has the validation layer on.
+//!
+//! The first tier grades litmus's own lighting.glsl on both drivers, the student's file, one
+//! catalogued mistake, one outside the catalogue, a compile error, an endless loop, and checks
+//! `render --shader`, `check`, `conform` and `dump` with a user's file. The second tier grades
+//! every catalogued mistake.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use litmus::gpu::mutant::{Place, SHADER_MUTANTS};
+use serde_json::Value;
+
+fn manifest() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn student() -> String {
+    std::fs::read_to_string(manifest().join("tests/grade/student.glsl")).unwrap()
+}
+
+/// The student's file with one mistake: each (find, replace) must match once.
+fn with_mistake(edits: &[(&str, &str)]) -> String {
+    let mut s = student();
+    for (find, replace) in edits {
+        assert_eq!(
+            s.matches(find).count(),
+            1,
+            "`{find}` is in student.glsl once"
+        );
+        s = s.replace(find, replace);
+    }
+    s
+}
+
+/// Each catalogued mistake of the function, as a student makes it in student.glsl.
+fn edits(mistake: &str) -> Vec<(&'static str, &'static str)> {
+    match mistake {
+        "no_emissive" => vec![(
+            "material.emission.rgb + frame.global_ambient",
+            "frame.global_ambient",
+        )],
+        "no_ambient" => vec![
+            (" + frame.global_ambient.rgb * material.ambient.rgb;", ";"),
+            (
+                "vec3 a = frame.lights[i].ambient.rgb * material.ambient.rgb;",
+                "vec3 a = vec3(0.0);",
+            ),
+        ],
+        "no_diffuse" => vec![("vec3 dif = nl * frame", "vec3 dif = 0.0 * frame")],
+        "no_specular" => vec![("(a + dif + spec)", "(a + dif)")],
+        "specular_ungated" => vec![("if (dot(n, l) > 0.0) {", "if (true) {")],
+        "reflection_vector" => vec![(
+            "float nh = max(dot(n, h), 0.0);",
+            "float nh = max(dot(reflect(-l, n), eye), 0.0);",
+        )],
+        "no_attenuation" => vec![("factor = attenuation_of(i, d);", "factor = 1.0;")],
+        "spot_no_cutoff" => vec![("if (c < frame.lights[i].spot_cos_cutoff) {", "if (false) {")],
+        "spot_no_exponent" => vec![(
+            "return e == 0.0 ? 1.0 : pow(max(c, 0.0), e);",
+            "return 1.0;",
+        )],
+        "infinite_viewer" => vec![("vec3 eye = v;", "vec3 eye = frame.viewer_axis.xyz;")],
+        "half_unnormalized" => vec![("vec3 h = normalize(l + eye);", "vec3 h = l + eye;")],
+        "directional_not_negated" => vec![(
+            "l = -frame.lights[i].direction.xyz;",
+            "l = frame.lights[i].direction.xyz;",
+        )],
+        "cutoff_angle" => vec![(
+            "if (c < frame.lights[i].spot_cos_cutoff) {",
+            "if (acos(c) > frame.lights[i].spot_cos_cutoff) {",
+        )],
+        "no_quadratic" => vec![(
+            "return 1.0 / (k.x + k.y * d + k.z * d * d);",
+            "return 1.0 / (k.x + k.y * d);",
+        )],
+        "ndotl_unclamped" => vec![("float nl = max(dot(n, l), 0.0);", "float nl = dot(n, l);")],
+        "view_from_origin" => vec![("vec3 eye = v;", "vec3 eye = normalize(-p);")],
+        _ => Vec::new(),
+    }
+}
+
+/// `litmus [DEVICE] grade FILE --json` with validation, and its JSON.
+fn grade(device: &str, file: &Path, mutant: Option<&str>) -> (Output, Value) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    cmd.args([
+        "--driver-file",
+        common::SWIFTSHADER_ICD,
+        "--device",
+        device,
+        "--validate",
+    ])
+    .arg("grade")
+    .arg(file)
+    .arg("--json")
+    .env_remove("LITMUS_MUTANT");
+    if let Some(m) = mutant {
+        cmd.env("LITMUS_MUTANT", m);
+    }
+    let out = cmd.output().expect("litmus runs");
+    let json = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "grade {}: not JSON ({e}): {}",
+            file.display(),
+            common::text(&out)
+        )
+    });
+    (out, json)
+}
+
+fn term<'a>(json: &'a Value, name: &str) -> &'a Value {
+    json["terms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["term"] == name)
+        .unwrap_or_else(|| panic!("no term {name} in {json}"))
+}
+
+fn verdicts(json: &Value) -> Vec<(String, String)> {
+    json["terms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            (
+                t["term"].as_str().unwrap().to_string(),
+                t["verdict"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// A mistake's grade: it fails exactly its own terms, every other term passes or is not judged
+/// because one of those fails, and the diagnosis of each failing term names it.
+fn assert_diagnosed(json: &Value, mistake: &str, own: &[&str]) {
+    assert_eq!(json["pass"], false, "{mistake}: {json}");
+    for (t, v) in verdicts(json) {
+        if own.contains(&t.as_str()) {
+            assert_eq!(v, "fail", "{mistake} fails {t}: {json}");
+            continue;
+        }
+        match v.as_str() {
+            "pass" => {}
+            "not_judged" => {
+                let by: Vec<&str> = term(json, &t)["set_aside_by"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|b| b.as_str().unwrap())
+                    .collect();
+                assert!(
+                    by.iter().all(|b| own.contains(b)),
+                    "{mistake}: {t} set aside by {by:?}"
+                );
+            }
+            other => panic!("{mistake}: {t} is {other}, expected pass: {json}"),
+        }
+    }
+    let named: Vec<(&str, Option<&str>)> = json["diagnosis"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| (d["term"].as_str().unwrap(), d["mistake"].as_str()))
+        .collect();
+    assert_eq!(named.len(), own.len(), "{mistake}: {named:?}");
+    for (t, m) in named {
+        assert_eq!(m, Some(mistake), "{mistake}: the diagnosis of {t}: {json}");
+    }
+}
+
+#[test]
+fn litmus_own_lighting_grades_all_pass_on_both_drivers() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let file = manifest().join("shaders/lighting.glsl");
+    for device in ["llvmpipe", "SwiftShader"] {
+        let (out, json) = grade(device, &file, None);
+        assert!(out.status.success(), "{device}: {}", common::text(&out));
+        assert_eq!(json["pass"], true, "{device}: {json}");
+        let names: Vec<String> = verdicts(&json).into_iter().map(|(t, _)| t).collect();
+        assert_eq!(names, litmus::grade::TERMS, "{device}");
+        for (t, v) in verdicts(&json) {
+            assert_eq!(v, "pass", "{device}: {t}");
+            assert!(
+                term(&json, &t)["probes"].as_u64().unwrap() >= 18,
+                "{device}: {t}"
+            );
+        }
+        assert!(json["probes"].as_u64().unwrap() > 900, "{json}");
+        assert!(json["diagnosis"].as_array().unwrap().is_empty());
+    }
+}
+
+#[test]
+fn a_students_function_passes_and_its_mistake_is_named_with_pictures() {
+    let dir = common::temp_dir("grade-student");
+    let (out, json) = grade(
+        "llvmpipe",
+        &manifest().join("tests/grade/student.glsl"),
+        None,
+    );
+    assert!(out.status.success(), "{}", common::text(&out));
+    assert_eq!(json["pass"], true, "{json}");
+
+    let file = write(
+        &dir,
+        "mine.glsl",
+        &with_mistake(&edits("reflection_vector")),
+    );
+    let (out, json) = grade("llvmpipe", &file, None);
+    assert_eq!(out.status.code(), Some(1), "{}", common::text(&out));
+    assert_diagnosed(&json, "reflection_vector", &["specular"]);
+    let s = term(&json, "specular");
+    assert!(s["failing_pixels"].as_u64().unwrap() > 1000, "{s}");
+    // The worst pixel: the user's value beside the model's, with the model's numbers.
+    let w = &s["worst"];
+    assert_ne!(w["yours"], w["model"], "{w}");
+    let lines: Vec<&str> = w["model_terms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap())
+        .collect();
+    assert!(lines.iter().any(|l| l.contains("n.h = ")), "{lines:?}");
+    // The stderr line says what failed; the table says it at a glance.
+    assert!(common::text(&out).contains("failing: specular (reflection_vector)"));
+    let html = dir.join("report");
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["--validate", "grade"])
+        .arg(&file)
+        .arg("--html")
+        .arg(&html)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    let row = table.lines().find(|l| l.starts_with("specular ")).unwrap();
+    assert!(
+        row.contains("FAIL") && row.ends_with("reflection_vector"),
+        "{row}"
+    );
+    assert!(
+        table
+            .lines()
+            .any(|l| l.starts_with("diffuse ") && l.contains("pass")),
+        "{table}"
+    );
+    let page = std::fs::read_to_string(html.join("index.html")).unwrap();
+    for img in [
+        "specular-result.png",
+        "specular-reference.png",
+        "specular-diff.png",
+        "specular-mistake.png",
+    ] {
+        assert!(page.contains(img), "{img} on the page");
+        let png = litmus::pixels::Rgba8::read_png(&html.join(img)).unwrap();
+        assert_eq!((png.width, png.height), (96, 72), "{img}");
+    }
+    // The mistake's picture is the user's, pixel for pixel within the tolerance.
+    let a = litmus::pixels::Rgba8::read_png(&html.join("specular-result.png")).unwrap();
+    let b = litmus::pixels::Rgba8::read_png(&html.join("specular-mistake.png")).unwrap();
+    let m = litmus::compare::compare(&a, &b, &litmus::compare::Coverage::Alpha(0)).unwrap();
+    assert!(m.max_diff <= litmus::grade::TOLERANCE, "{}", m.report());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_mistake_outside_the_catalogue_fails_its_term_and_is_unknown() {
+    let dir = common::temp_dir("grade-unknown");
+    // A headlight: the diffuse term's cosine taken with the view vector instead of the light's.
+    let text = with_mistake(&[(
+        "float nl = max(dot(n, l), 0.0);",
+        "float nl = max(dot(n, eye), 0.0);",
+    )]);
+    let (out, json) = grade("llvmpipe", &write(&dir, "headlight.glsl", &text), None);
+    assert_eq!(out.status.code(), Some(1), "{}", common::text(&out));
+    assert_eq!(term(&json, "diffuse")["verdict"], "fail");
+    for t in ["emissive", "ambient", "specular"] {
+        assert_eq!(term(&json, t)["verdict"], "pass", "{t}");
+    }
+    let d = &json["diagnosis"][0];
+    assert_eq!(
+        (d["term"].as_str(), d["mistake"].as_str()),
+        (Some("diffuse"), None),
+        "{d}"
+    );
+    assert!(d["candidates"].as_u64().unwrap() >= 4, "{d}");
+    assert!(d["reproduced"].as_f64().unwrap() < 0.99, "{d}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_compile_error_is_file_line_col_and_exits_2() {
+    let dir = common::temp_dir("grade-errors");
+    let cases = [
+        (
+            "typo.glsl",
+            "vec4 light_and_material(vec3 p, vec3 n, vec3 v) {\n    vec3 c = material.emission.rgb;\n    return vec4(c * nrm, 1.0);\n}\n",
+            "typo.glsl:3:21: 'nrm' : undeclared identifier",
+        ),
+        (
+            "named.glsl",
+            "vec4 light_and_materal(vec3 p, vec3 n, vec3 v) {\n    return vec4(1.0);\n}\n",
+            "named.glsl:1:1: no vec4 light_and_material(vec3 p, vec3 n, vec3 v) defined",
+        ),
+        (
+            "vec3.glsl",
+            "// returns the emission\nvec3 light_and_material(vec3 p, vec3 n, vec3 v) {\n    return material.emission.rgb;\n}\n",
+            "vec3.glsl:2:6: litmus calls vec4 light_and_material(vec3 p, vec3 n, vec3 v)",
+        ),
+        (
+            "escape.glsl",
+            "#include \"../../etc/passwd\"\n",
+            "escape.glsl:1:1: ../../etc/passwd: resolves to /etc/passwd, outside the shader's folder",
+        ),
+    ];
+    for (name, text, expected) in cases {
+        let file = write(&dir, name, text);
+        for args in [
+            vec!["grade", name],
+            vec!["render", "--shader", name, "-o", "x.png"],
+        ] {
+            let o = common::litmus_in(&dir, &args);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {}", common::text(&o));
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                err.starts_with(&format!("litmus: error: {expected}")),
+                "{args:?}: {err}"
+            );
+            assert_eq!(err.lines().count(), 1, "one line: {err}");
+        }
+        assert!(file.is_file() && !dir.join("x.png").exists());
+    }
+    // An include beside the file is fine; the template compiles and returns the emission alone.
+    write(
+        &dir,
+        "helpers.glsl",
+        "vec3 emission() { return material.emission.rgb; }\n",
+    );
+    write(
+        &dir,
+        "main.glsl",
+        "#include \"helpers.glsl\"\nvec4 light_and_material(vec3 p, vec3 n, vec3 v) { return vec4(emission(), 1.0); }\n",
+    );
+    let o = common::litmus_in(
+        &dir,
+        &[
+            "render",
+            "--shader",
+            "main.glsl",
+            "--size",
+            "32x24",
+            "-o",
+            "a.png",
+        ],
+    );
+    assert!(o.status.success(), "{}", common::text(&o));
+    let template = common::litmus_in(&dir, &["grade", "--template"]);
+    assert!(template.status.success());
+    std::fs::write(dir.join("t.glsl"), &template.stdout).unwrap();
+    let text = String::from_utf8_lossy(&template.stdout);
+    for name in [
+        "frame.lights[i]",
+        "light_count()",
+        "light_kind(i)",
+        "spot_cos_cutoff",
+        "material.shininess",
+        "frame.global_ambient",
+    ] {
+        assert!(text.contains(name), "the template documents {name}");
+    }
+    let o = common::litmus_in(
+        &dir,
+        &[
+            "render", "--shader", "t.glsl", "--size", "32x24", "-o", "b.png",
+        ],
+    );
+    assert!(o.status.success(), "{}", common::text(&o));
+    let o = common::litmus_in(
+        &dir,
+        &[
+            "render",
+            "--mistake",
+            "no_ambient",
+            "--size",
+            "32x24",
+            "-o",
+            "c.png",
+            "--term",
+            "emissive",
+        ],
+    );
+    assert!(o.status.success(), "{}", common::text(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_endless_loop_is_stopped_by_the_timeout() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = common::temp_dir("grade-loop");
+    // lavapipe ends every loop after 65,535 turns; SwiftShader runs this one for ever.
+    let file = write(
+        &dir,
+        "loop.glsl",
+        "vec4 light_and_material(vec3 p, vec3 n, vec3 v) {\n    vec3 c = material.emission.rgb;\n    for (int j = 0; j < 2000000000 + light_count(); j++) {\n        for (int i = 0; i < 2000000000 + light_count(); i++) { c = c * 0.5 + n * 0.001; }\n    }\n    return vec4(c, 1.0);\n}\n",
+    );
+    let start = std::time::Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args([
+            "--driver-file",
+            common::SWIFTSHADER_ICD,
+            "--device",
+            "SwiftShader",
+        ])
+        .args(["grade", "--timeout", "3", "--json"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    assert!(
+        start.elapsed().as_secs() < 30,
+        "stopped after one timeout: {:?}",
+        start.elapsed()
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("light_and_material did not finish on 1 probe (an endless loop?)"),
+        "{err}"
+    );
+    let json: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["broken"][0]["status"], "Timeout", "{json}");
+    assert_eq!(json["pass"], false);
+    assert!(
+        verdicts(&json).iter().any(|(_, v)| v == "not_run"),
+        "{json}"
+    );
+    // A single render stops too, after its frame's deadline, exit 1 and one line.
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args([
+            "--driver-file",
+            common::SWIFTSHADER_ICD,
+            "--device",
+            "SwiftShader",
+            "render",
+            "--size",
+            "16x12",
+            "--shader",
+        ])
+        .arg(&file)
+        .arg("-o")
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("a frame did not finish within 20 s"),
+        "{}",
+        common::text(&o)
+    );
+    assert!(!dir.join("x.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The PNG `litmus render ARGS` writes, as bytes.
+fn render_bytes(dir: &Path, args: &[&str]) -> Vec<u8> {
+    let mut a = vec!["render"];
+    a.extend_from_slice(args);
+    a.extend(["--size", "160x120", "-o", "out.png"]);
+    let o = common::litmus_in(dir, &a);
+    assert!(o.status.success(), "{a:?}: {}", common::text(&o));
+    std::fs::read(dir.join("out.png")).unwrap()
+}
+
+#[test]
+fn the_same_function_everywhere_render_check_conform_dump() {
+    let dir = common::temp_dir("grade-everywhere");
+    let lighting = manifest().join("shaders/lighting.glsl");
+    let lighting = lighting.to_str().unwrap();
+    // litmus's own file as a user's: the very bytes of litmus's render, in every mode.
+    for shading in ["flat", "gouraud", "phong", "unlit"] {
+        let own = render_bytes(&dir, &["--shading", shading]);
+        let theirs = render_bytes(&dir, &["--shading", shading, "--shader", lighting]);
+        assert!(
+            own == theirs,
+            "{shading}: render --shader lighting.glsl differs from render"
+        );
+    }
+    let mine = write(&dir, "mine.glsl", &with_mistake(&edits("no_specular")));
+    let mine = mine.to_str().unwrap();
+    // A mistake changes the picture; --term isolates a term by input for a user's function.
+    assert!(render_bytes(&dir, &["--shader", mine]) != render_bytes(&dir, &[]));
+    assert!(
+        render_bytes(&dir, &["--shader", mine, "--term", "diffuse"])
+            == render_bytes(&dir, &["--term", "diffuse"])
+    );
+    let o = common::litmus_in(
+        &dir,
+        &[
+            "render", "--shader", mine, "--term", "normal", "-o", "n.png",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", common::text(&o));
+    // check judges the user's function against the model.
+    let ok = common::litmus_in(&dir, &["check", "--shader", lighting, "--size", "160x120"]);
+    assert!(ok.status.success(), "{}", common::text(&ok));
+    let bad = common::litmus_in(&dir, &["check", "--shader", mine, "--size", "160x120"]);
+    assert_eq!(bad.status.code(), Some(1), "{}", common::text(&bad));
+    // conform: a driver tester's shaders through the suite.
+    let student = manifest().join("tests/grade/student.glsl");
+    let conform = |shader: &str, out: &str| {
+        common::litmus_in(
+            &dir,
+            &[
+                "conform",
+                "--shader",
+                shader,
+                "--filter",
+                "litmus.lighting.spot.*",
+                "--no-rerun",
+                "--out",
+                out,
+            ],
+        )
+    };
+    let o = conform(student.to_str().unwrap(), "c1");
+    assert!(o.status.success(), "{}", common::text(&o));
+    let o = conform(mine, "c2");
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    // The CPU backend has only the model's own lighting.
+    let o = common::litmus_in(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--shader",
+            mine,
+            "-o",
+            "cpu.png",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", common::text(&o));
+    // dump: every frame drawn with the user's function.
+    let o = common::litmus_in(
+        &dir,
+        &[
+            "dump", "--shader", mine, "--frames", "2", "--orbit", "90", "--size", "160x120",
+            "--out", "frames",
+        ],
+    );
+    assert!(o.status.success(), "{}", common::text(&o));
+    let first = std::fs::read(dir.join("frames/frame_0.png")).unwrap();
+    assert!(
+        first == render_bytes(&dir, &["--shader", mine]),
+        "a dump's first frame is render's"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): every catalogued mistake graded and named (19 grades)"]
+fn every_catalogued_mistake_fails_its_own_terms_and_is_named() {
+    let dir = common::temp_dir("grade-catalogue");
+    for m in SHADER_MUTANTS {
+        let e = edits(m.name);
+        let (file, mutant) = match (m.place, e.is_empty()) {
+            (_, false) => (
+                write(&dir, &format!("{}.glsl", m.name), &with_mistake(&e)),
+                None,
+            ),
+            // In litmus's stages: no user's file can make it; a debug build's mutant does.
+            (Place::Stage, true) if cfg!(debug_assertions) => {
+                (manifest().join("tests/grade/student.glsl"), Some(m.name))
+            }
+            (Place::Stage, true) => continue,
+            (Place::Function, true) => panic!(
+                "{}: no student's edit for a mistake of the function",
+                m.name
+            ),
+        };
+        let (out, json) = grade("llvmpipe", &file, mutant);
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{}: {}",
+            m.name,
+            common::text(&out)
+        );
+        assert_diagnosed(&json, m.name, m.terms);
+        eprintln!("{}: {:?}", m.name, verdicts(&json));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
