@@ -86,6 +86,9 @@ float attenuation(Light L, float d) {
 
 // max(-l.s, 0)^exponent inside the cone (-l.s >= cos(cutoff)), 0 outside; 1 for other lights.
 float spot(Light L, vec3 l) {
+#if defined(MUTANT_NO_SPOT)
+    return 1.0;
+#endif
     if (L.kind != LIGHT_SPOT) {
         return 1.0;
     }

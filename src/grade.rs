@@ -151,6 +151,8 @@ pub struct Diagnosis {
     /// Others that reproduce them as well.
     pub also: Vec<&'static str>,
     pub candidates: usize,
+    /// The probes the share was measured on (a sample of the term's, its worst one first).
+    pub probes: usize,
 }
 
 /// The whole grade.
@@ -270,6 +272,9 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         }
         let (done, m) = runner.run(&cases, &plan, label)?;
         outcomes.extend(done);
+        if meta.is_none() {
+            runner.choose_pipelines(m.profile.as_deref());
+        }
         meta.get_or_insert(m);
         if outcomes
             .values()
@@ -291,7 +296,10 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         let case_of = |p: &crate::conform::probe::Probe| by_name[p.base.as_str()].probed(p);
         for t in &terms {
             if t.verdict == Verdict::Fail {
-                let d = diagnose::diagnose(t.term, &plan, &outcomes, &failed, &case_of, &runner)?;
+                let worst = t.worst_probe.as_deref();
+                let d = diagnose::diagnose(
+                    t.term, worst, &plan, &outcomes, &failed, &case_of, &runner,
+                )?;
                 diagnosis.push(d);
             }
         }
@@ -315,7 +323,7 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
 /// The runs of probes through the conformance runner, each in a folder of its own.
 pub(crate) struct Runs<'a> {
     opts: &'a GradeOptions,
-    switches: Vec<String>,
+    switches: std::cell::RefCell<Vec<String>>,
     count: std::cell::Cell<usize>,
 }
 
@@ -323,8 +331,21 @@ impl<'a> Runs<'a> {
     fn new(opts: &'a GradeOptions) -> Runs<'a> {
         Runs {
             opts,
-            switches: opts.worker_switches.clone(),
+            switches: std::cell::RefCell::new(opts.worker_switches.clone()),
             count: std::cell::Cell::new(0),
+        }
+    }
+
+    /// The probes have dozens of light configurations, each a pipeline a worker compiles
+    /// (the user's function is not in the persistent cache). lavapipe compiles them fast and
+    /// draws specialized ones faster; on other drivers (SwiftShader: 15-16 s against 5.5-6.4 s
+    /// for the whole grade) the generic pipelines, one per shading mode, win. `profile` is what
+    /// the first run's workers said; `--generic-pipelines` given is kept either way.
+    fn choose_pipelines(&self, profile: Option<&str>) {
+        let mut s = self.switches.borrow_mut();
+        let lavapipe = profile.is_some_and(|p| p.starts_with("lavapipe"));
+        if !lavapipe && !s.iter().any(|a| a == "--generic-pipelines") {
+            s.push("--generic-pipelines".into());
         }
     }
 
@@ -365,7 +386,7 @@ impl<'a> Runs<'a> {
             device: o.device.clone(),
             judge: o.judge,
             reference_device: None,
-            worker_switches: self.switches.clone(),
+            worker_switches: self.switches.borrow().clone(),
             quiet: o.quiet,
             label,
         };
@@ -431,9 +452,15 @@ pub(crate) fn channel_diff(a: [u8; 4], b: [u8; 4]) -> u8 {
     (0..4).map(|c| a[c].abs_diff(b[c])).max().unwrap_or(0)
 }
 
-/// A part's worst pixel so far: the distance, the probe, the pixel, yours, the model's, and
-/// how many lights the probe has.
-type Worst = (u8, String, usize, [u8; 4], [u8; 4], usize);
+/// A part's pixel for the report so far: how it ranks, its probe and the pixel.
+#[derive(Clone)]
+struct Worst {
+    /// Fewest lights, Phong before Gouraud before flat, seen from outside, farthest, most
+    /// pixels wrong.
+    key: (std::cmp::Reverse<usize>, u8, bool, u8, usize),
+    probe: String,
+    at: Failing,
+}
 
 /// The verdict of every part and term, each part judged through the probes whose owners pass.
 fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<TermResult> {
@@ -456,14 +483,18 @@ fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<Te
         let mut not_run = 0;
         for p in plan.iter().filter(|p| p.part == pi) {
             r.probes += 1;
-            let failing_owner = p
+            let failing: Vec<usize> = p
                 .owners
                 .iter()
-                .find(|&&o| verdicts.get(o) == Some(&Verdict::Fail));
-            if let Some(&o) = failing_owner {
+                .copied()
+                .filter(|&o| verdicts.get(o) == Some(&Verdict::Fail))
+                .collect();
+            if !failing.is_empty() {
                 r.set_aside += 1;
-                if !by.contains(&parts[o].term) {
-                    by.push(parts[o].term);
+                for o in failing {
+                    if !by.contains(&parts[o].term) {
+                        by.push(parts[o].term);
+                    }
                 }
                 continue;
             }
@@ -475,16 +506,37 @@ fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<Te
             if o.status.is_failure() {
                 r.failing_probes += 1;
                 r.failing_pixels += o.failing.len() as u64;
-                // The farthest pixel; among equals, the one of the probe with the fewest
-                // lights (the easiest to read).
+                // The report's picture: of the failing probes, one with the fewest lights (the
+                // easiest to follow through the model's numbers), in Phong shading if it can (the
+                // clearest picture), an object seen from outside (a probe wrong nearly
+                // everywhere is a view from inside a sphere), then the farthest pixel, then
+                // the most pixels wrong.
+                let far = o
+                    .failing
+                    .iter()
+                    .max_by_key(|f| (f.distance(), std::cmp::Reverse(f.at)));
+                let rank = match p.prepared.scene.lighting.shading {
+                    crate::scene::Shading::Phong => 2,
+                    crate::scene::Shading::Gouraud => 1,
+                    _ => 0,
+                };
                 let lights = p.prepared.scene.lights.len();
-                for f in &o.failing {
-                    let d = f.distance();
-                    let key = (d, std::cmp::Reverse(lights));
-                    if w.as_ref()
-                        .is_none_or(|(wd, _, _, _, _, wl)| key > (*wd, std::cmp::Reverse(*wl)))
-                    {
-                        w = Some((d, name.clone(), f.at, f.value, f.model, lights));
+                let image = &p.prepared.scene.image;
+                let outside = o.failing.len() * 10 < (image.width * image.height) as usize * 6;
+                if let Some(f) = far {
+                    let key = (
+                        std::cmp::Reverse(lights),
+                        rank,
+                        outside,
+                        f.distance(),
+                        o.failing.len(),
+                    );
+                    if w.as_ref().is_none_or(|old| key > old.key) {
+                        w = Some(Worst {
+                            key,
+                            probe: name.clone(),
+                            at: *f,
+                        });
                     }
                 }
             }
@@ -531,9 +583,10 @@ fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<Te
             let w = idx
                 .iter()
                 .filter_map(|&i| worst[i].clone())
-                .max_by_key(|(d, _, _, _, _, lights)| (*d, std::cmp::Reverse(*lights)));
+                .max_by_key(|w| w.key);
             let (worst, worst_probe) = match w {
-                Some((diff, probe, i, yours, model, _)) => {
+                Some(Worst { probe, at, .. }) => {
+                    let (diff, i, yours, model) = (at.distance(), at.at, at.value, at.model);
                     let planned = plan.iter().find(|p| p.probe.name() == probe);
                     let width = planned.map_or(1, |p| p.prepared.scene.image.width);
                     let pixel = Pixel {

@@ -80,6 +80,7 @@ fn edits(mistake: &str) -> Vec<(&'static str, &'static str)> {
             "return 1.0 / (k.x + k.y * d + k.z * d * d);",
             "return 1.0 / (k.x + k.y * d);",
         )],
+        "no_spot" => vec![("factor *= spot_of(i, l);", "factor *= 1.0;")],
         "ndotl_unclamped" => vec![("float nl = max(dot(n, l), 0.0);", "float nl = dot(n, l);")],
         "view_from_origin" => vec![("vec3 eye = v;", "vec3 eye = normalize(-p);")],
         _ => Vec::new(),
@@ -574,7 +575,7 @@ fn the_same_function_everywhere_render_check_conform_dump() {
 }
 
 #[test]
-#[ignore = "tier 2 (CI): every catalogued mistake graded and named (19 grades)"]
+#[ignore = "tier 2 (CI): every catalogued mistake graded and named (20 grades)"]
 fn every_catalogued_mistake_fails_its_own_terms_and_is_named() {
     let dir = common::temp_dir("grade-catalogue");
     for m in SHADER_MUTANTS {
@@ -606,4 +607,33 @@ fn every_catalogued_mistake_fails_its_own_terms_and_is_named() {
         eprintln!("{}: {:?}", m.name, verdicts(&json));
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+#[ignore = "tier 2 (CI): docs/grading.md's walk-through files (two grades)"]
+fn the_walkthroughs_files_grade_as_docs_grading_md_says() {
+    let examples = manifest().join("examples/grade");
+    let (out, json) = grade("llvmpipe", &examples.join("first.glsl"), None);
+    assert_eq!(out.status.code(), Some(1), "{}", common::text(&out));
+    let named: Vec<(&str, Option<&str>)> = json["diagnosis"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| (d["term"].as_str().unwrap(), d["mistake"].as_str()))
+        .collect();
+    assert_eq!(
+        named,
+        [
+            ("specular", Some("reflection_vector")),
+            ("attenuation", Some("no_attenuation")),
+            ("spot", Some("no_spot"))
+        ],
+        "{json}"
+    );
+    for t in ["emissive", "ambient", "diffuse", "two_sided"] {
+        assert_eq!(term(&json, t)["verdict"], "pass", "{t}");
+    }
+    let (out, json) = grade("llvmpipe", &examples.join("second.glsl"), None);
+    assert!(out.status.success(), "{}", common::text(&out));
+    assert_eq!(json["pass"], true, "{json}");
 }

@@ -48,6 +48,9 @@ Examples:
   litmus conform --filter 'litmus.lighting.spot.*' --out out    a slice of the conformance suite
   litmus fuzz --out fz --cases 512         random scenes judged as cases; failures reduced to fz/findings/
   litmus dump --frames 48 --orbit 360 --out orbit --video orbit.mp4   the frames as a video too
+  litmus grade --template > mine.glsl      a starting file for your own lighting function
+  litmus grade mine.glsl --html report     your function judged term by term, its mistake named
+  litmus render --shader mine.glsl         any command, lit by your function (view: live)
   litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
   litmus bench examples/default.toml --json   the same figures for any scene file
   litmus --driver-file /usr/lib/chromium/vk_swiftshader_icd.json --device SwiftShader conform --out ss

@@ -70,11 +70,17 @@ impl Fingerprint {
             materials: hex(format!("{:?}", base.materials).as_bytes()),
             animation: hex(format!("{anim:?}").as_bytes()),
             options: format!(
-                "{} frames, {}{}, {:?}",
+                "{} frames, {}{}, {:?}{}",
                 opts.frames,
                 opts.format.ext(),
                 if opts.depth { " with depth" } else { "" },
-                opts.backend
+                opts.backend,
+                // A user's function or a mistake draws other frames (`--shader`, `--mistake`):
+                // its id, with a hash of the user's text, so an edited file is not resumed.
+                match session.function() {
+                    f if f.is_builtin() => String::new(),
+                    f => format!(", lighting {}", f.id()),
+                }
             ),
             device,
             fps: anim.fps.map(|f| f.to_string()),

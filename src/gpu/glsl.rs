@@ -1,7 +1,7 @@
 // How litmus compiles its GLSL to SPIR-V, defined once for both times it does: at build time
 // (build.rs `include!`s this file for the embedded shaders) and at run time (a user's lighting
 // function, `--shader`, and the catalogue's mistakes, src/gpu/function.rs). A leaf module: std
-// and shaderc only, no `use crate::`, no inner attributes.
+// and shaderc only, nothing of the crate, no inner attributes.
 
 /// The compile options of every litmus shader: Vulkan 1.2 / SPIR-V 1.5, unoptimised, with
 /// `defines` (a program's SHADING_* and the like, each defined to nothing) and `macros` (the

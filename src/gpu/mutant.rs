@@ -174,6 +174,13 @@ pub const SHADER_MUTANTS: &[ShaderMutant] = &[
         &["attenuation"],
     ),
     m(
+        "no_spot",
+        "MUTANT_NO_SPOT",
+        "the spot factor left out: a spotlight lights as a point light",
+        Function,
+        &["spot"],
+    ),
+    m(
         "ndotl_unclamped",
         "MUTANT_NDOTL_UNCLAMPED",
         "n.l not clamped at 0: a light behind the surface subtracts",

@@ -82,6 +82,7 @@ fn judged<'p>(term: &str, plan: &'p [Planned], failed: &BTreeSet<usize>) -> Vec<
 /// The mistake that reproduces the failing pixels of `term`, if one does.
 pub(super) fn diagnose(
     term: &'static str,
+    worst: Option<&str>,
     plan: &[Planned],
     outcomes: &BTreeMap<String, Outcome>,
     failed: &BTreeSet<usize>,
@@ -103,7 +104,13 @@ pub(super) fn diagnose(
     // First every candidate on a few of the failing probes, then those that came close on a
     // sample of the rest: failing probes across parts and modes, and passing ones (where a
     // mistake must be right too).
-    let screen = spread(&failing, outcomes, SCREEN);
+    let mut screen = spread(&failing, outcomes, SCREEN);
+    // The probe of the term's worst pixel, the one the report shows, is always looked at.
+    if let Some(w) = worst.and_then(|w| failing.iter().find(|p| p.probe.name() == w))
+        && !screen.iter().any(|s| s.probe == w.probe)
+    {
+        screen.insert(0, w);
+    }
     let cases = |ms: &[&ShaderMutant], ps: &[&Planned]| -> Vec<Case> {
         ms.iter()
             .flat_map(|m| ps.iter().map(|p| case_of(&p.probe.drawn_by(m.name))))
@@ -119,7 +126,12 @@ pub(super) fn diagnose(
         .copied()
         .filter(|m| share(&screen, outcomes, &drawn, m.name) >= CLOSE)
         .collect();
-    let mut sample: Vec<&Planned> = spread(&failing, outcomes, SAMPLE_FAILING);
+    let mut sample: Vec<&Planned> = screen.clone();
+    for p in spread(&failing, outcomes, SAMPLE_FAILING) {
+        if !sample.iter().any(|s| s.probe == p.probe) {
+            sample.push(p);
+        }
+    }
     sample.extend(spread(&passing, outcomes, SAMPLE_PASSING));
     let more: Vec<&Planned> = sample
         .iter()
@@ -130,12 +142,10 @@ pub(super) fn diagnose(
         let (rest, _) = runs.run(&cases(&close, &more), plan, "grade (the closest mistakes)")?;
         drawn.extend(rest);
     }
+    let on = |m: &ShaderMutant| if close.contains(&m) { &sample } else { &screen };
     let mut scored: Vec<(&'static ShaderMutant, f64)> = candidates
         .iter()
-        .map(|m| {
-            let on = if close.contains(m) { &sample } else { &screen };
-            (*m, share(on, outcomes, &drawn, m.name))
-        })
+        .map(|m| (*m, share(on(m), outcomes, &drawn, m.name)))
         .collect();
     // Best first; the catalogue's order among equals.
     scored.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -151,6 +161,7 @@ pub(super) fn diagnose(
             closest: None,
             also: named[1..].iter().map(|(m, _)| m.name).collect(),
             candidates: candidates.len(),
+            probes: on(m).len(),
         },
         None => Diagnosis {
             term,
@@ -160,6 +171,7 @@ pub(super) fn diagnose(
             closest: best.map(|(m, s)| (m.name, s)),
             also: Vec::new(),
             candidates: candidates.len(),
+            probes: best.map_or(0, |(m, _)| on(m).len()),
         },
     })
 }

@@ -88,11 +88,10 @@ fn term_lines(t: &Terms, term: &str, out: &mut Vec<String>) {
         };
         out.push(line);
     }
-    if t.lights.len() > 4 {
-        out.push(format!(
-            "(the other {} lights add less here)",
-            t.lights.len() - 4
-        ));
+    match t.lights.len() {
+        0..=4 => {}
+        5 => out.push("(the other light adds less here)".into()),
+        n => out.push(format!("(the other {} lights add less here)", n - 4)),
     }
     out.push(format!(
         "the sum {}, clamped {}",
@@ -285,8 +284,9 @@ fn diagnosis_text(d: &Diagnosis) -> String {
     match (d.mistake, d.summary) {
         (Some(m), Some(what)) => {
             let mut s = format!(
-                "mistake: {m}: {what} (reproduces {:.1}% of the differing pixels; docs/mistakes.md#{m})",
-                100.0 * d.reproduced
+                "mistake: {m}: {what} (reproduces {:.1}% of the pixels that differ from the model's on {} probes; docs/mistakes.md#{m})",
+                100.0 * d.reproduced,
+                d.probes
             );
             if !d.also.is_empty() {
                 s += &format!("; {} reproduce them as well", d.also.join(", "));
@@ -296,7 +296,13 @@ fn diagnosis_text(d: &Diagnosis) -> String {
         _ => {
             let closest = d
                 .closest
-                .map(|(m, r)| format!(" (the closest, {m}, reproduces {:.1}%)", 100.0 * r))
+                .map(|(m, r)| {
+                    format!(
+                        " (the closest, {m}, reproduces {:.1}% on {} probes)",
+                        100.0 * r,
+                        d.probes
+                    )
+                })
                 .unwrap_or_default();
             format!(
                 "no catalogued mistake reproduces these pixels: {} of the catalogue tried{closest}; the pixels above are the place to look",
@@ -349,6 +355,7 @@ pub fn json(g: &Grade) -> serde_json::Value {
                 "closest": d.closest.map(|(m, r)| json!({"mistake": m, "reproduced": r})),
                 "also": d.also,
                 "candidates": d.candidates,
+                "probes": d.probes,
             })
         })
         .collect();
@@ -508,4 +515,113 @@ pub fn catalogue() -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grade::{PartResult, Pixel};
+
+    fn term(term: &'static str, verdict: Verdict, failing: usize) -> TermResult {
+        TermResult {
+            term,
+            verdict,
+            parts: vec![PartResult {
+                part: "all",
+                verdict,
+                probes: 10,
+                failing_probes: failing,
+                set_aside: 0,
+                failing_pixels: 100 * failing as u64,
+            }],
+            set_aside_by: if verdict == Verdict::NotJudged {
+                vec!["specular"]
+            } else {
+                Vec::new()
+            },
+            worst: (failing > 0).then(|| Pixel {
+                case: "litmus.lighting.term.all.phong".into(),
+                probe: "probe.specular.directional.infinite.one.litmus.lighting.term.all.phong"
+                    .into(),
+                x: 40,
+                y: 30,
+                yours: [9, 8, 7, 255],
+                model: [90, 80, 70, 255],
+                diff: 81,
+                model_terms: vec!["Phong: lit at the pixel".into()],
+            }),
+            worst_probe: None,
+        }
+    }
+
+    /// A row a term, the failing one with its counts, worst pixel and mistake, the one it
+    /// sets aside saying so; then the details of the failing term and the verdict.
+    #[test]
+    fn the_table_reads_at_a_glance() {
+        let g = Grade {
+            file: "mine.glsl".into(),
+            device: "llvmpipe".into(),
+            profile: "lavapipe (exact)".into(),
+            probes: 30,
+            seconds: 1.5,
+            terms: vec![
+                term("diffuse", Verdict::Pass, 0),
+                term("specular", Verdict::Fail, 4),
+                term("viewer", Verdict::NotJudged, 0),
+            ],
+            diagnosis: vec![Diagnosis {
+                term: "specular",
+                mistake: Some("reflection_vector"),
+                summary: Some("Phong's reflection vector"),
+                reproduced: 0.995,
+                closest: None,
+                also: Vec::new(),
+                candidates: 8,
+                probes: 12,
+            }],
+            broken: Vec::new(),
+            runs: Vec::new(),
+        };
+        let t = table(&g);
+        let rows: Vec<&str> = t
+            .lines()
+            .filter(|l| l.starts_with(['d', 's', 'v']))
+            .collect();
+        assert_eq!(
+            rows[0].split_whitespace().collect::<Vec<_>>(),
+            ["diffuse", "pass", "10"]
+        );
+        assert_eq!(
+            rows[1].split_whitespace().collect::<Vec<_>>(),
+            [
+                "specular",
+                "FAIL",
+                "4/10",
+                "400",
+                "(9,",
+                "8,",
+                "7)",
+                "/",
+                "(90,",
+                "80,",
+                "70)",
+                "reflection_vector"
+            ]
+        );
+        assert!(
+            rows[2].starts_with("viewer       not judged")
+                && rows[2].ends_with("(depends on specular)")
+        );
+        assert!(
+            t.contains("  worst pixel (40, 30) of litmus.lighting.term.all.phong"),
+            "{t}"
+        );
+        assert!(t.contains("mistake: reflection_vector: Phong's reflection vector (reproduces 99.5% of the pixels that differ from the model's on 12 probes"), "{t}");
+        assert!(t.trim_end().ends_with("failing: specular"), "{t}");
+        let j = json(&g);
+        assert_eq!(j["pass"], false);
+        assert_eq!(j["terms"][1]["term"], "specular");
+        assert_eq!(j["terms"][2]["pass"], serde_json::Value::Null);
+        assert_eq!(j["diagnosis"][0]["mistake"], "reflection_vector");
+    }
 }
