@@ -480,7 +480,7 @@ fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<Te
         };
         let mut by = Vec::new();
         let mut w: Option<Worst> = None;
-        let mut not_run = 0;
+        let (mut not_run, mut skipped) = (0, 0);
         for p in plan.iter().filter(|p| p.part == pi) {
             r.probes += 1;
             let failing: Vec<usize> = p
@@ -499,10 +499,16 @@ fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<Te
                 continue;
             }
             let name = p.probe.name();
+            // Not run: the grade stopped first.
             let Some(o) = outcomes.get(&name) else {
                 not_run += 1;
                 continue;
             };
+            // Skipped: the device cannot (a suite's case may ask for a feature).
+            if o.status == Status::Skip {
+                skipped += 1;
+                continue;
+            }
             if o.status.is_failure() {
                 r.failing_probes += 1;
                 r.failing_pixels += o.failing.len() as u64;
@@ -542,7 +548,7 @@ fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<Te
             }
         }
         let judged = r.probes - r.set_aside;
-        r.verdict = match (r.probes, judged, r.failing_probes) {
+        r.verdict = match (r.probes - skipped, judged, r.failing_probes) {
             (0, _, _) => Verdict::Untested,
             (_, 0, _) => Verdict::NotJudged,
             (_, _, 0) if not_run > 0 => Verdict::NotRun,

@@ -89,6 +89,11 @@ fn edits(mistake: &str) -> Vec<(&'static str, &'static str)> {
 
 /// `litmus [DEVICE] grade FILE --json` with validation, and its JSON.
 fn grade(device: &str, file: &Path, mutant: Option<&str>) -> (Output, Value) {
+    grade_with(device, file, mutant, &[])
+}
+
+/// The same with more arguments to `grade`.
+fn grade_with(device: &str, file: &Path, mutant: Option<&str>, extra: &[&str]) -> (Output, Value) {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_litmus"));
     cmd.args([
         "--driver-file",
@@ -100,6 +105,7 @@ fn grade(device: &str, file: &Path, mutant: Option<&str>) -> (Output, Value) {
     .arg("grade")
     .arg(file)
     .arg("--json")
+    .args(extra)
     .env_remove("LITMUS_MUTANT");
     if let Some(m) = mutant {
         cmd.env("LITMUS_MUTANT", m);
@@ -138,6 +144,16 @@ fn verdicts(json: &Value) -> Vec<(String, String)> {
         .collect()
 }
 
+/// The diagnosis: (term, the mistake named) a failing term.
+fn diagnosed(json: &Value) -> Vec<(&str, Option<&str>)> {
+    json["diagnosis"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| (d["term"].as_str().unwrap(), d["mistake"].as_str()))
+        .collect()
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
@@ -170,12 +186,7 @@ fn assert_diagnosed(json: &Value, mistake: &str, own: &[&str]) {
             other => panic!("{mistake}: {t} is {other}, expected pass: {json}"),
         }
     }
-    let named: Vec<(&str, Option<&str>)> = json["diagnosis"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|d| (d["term"].as_str().unwrap(), d["mistake"].as_str()))
-        .collect();
+    let named = diagnosed(json);
     assert_eq!(named.len(), own.len(), "{mistake}: {named:?}");
     for (t, m) in named {
         assert_eq!(m, Some(mistake), "{mistake}: the diagnosis of {t}: {json}");
@@ -222,7 +233,8 @@ fn a_students_function_passes_and_its_mistake_is_named_with_pictures() {
         "mine.glsl",
         &with_mistake(&edits("reflection_vector")),
     );
-    let (out, json) = grade("llvmpipe", &file, None);
+    let html = dir.join("report");
+    let (out, json) = grade_with("llvmpipe", &file, None, &["--html", html.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1), "{}", common::text(&out));
     assert_diagnosed(&json, "reflection_vector", &["specular"]);
     let s = term(&json, "specular");
@@ -237,29 +249,8 @@ fn a_students_function_passes_and_its_mistake_is_named_with_pictures() {
         .map(|l| l.as_str().unwrap())
         .collect();
     assert!(lines.iter().any(|l| l.contains("n.h = ")), "{lines:?}");
-    // The stderr line says what failed; the table says it at a glance.
+    // The stderr line says what failed (the table's rows: the unit test of report.rs).
     assert!(common::text(&out).contains("failing: specular (reflection_vector)"));
-    let html = dir.join("report");
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
-        .args(["--validate", "grade"])
-        .arg(&file)
-        .arg("--html")
-        .arg(&html)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
-    let table = String::from_utf8_lossy(&o.stdout);
-    let row = table.lines().find(|l| l.starts_with("specular ")).unwrap();
-    assert!(
-        row.contains("FAIL") && row.ends_with("reflection_vector"),
-        "{row}"
-    );
-    assert!(
-        table
-            .lines()
-            .any(|l| l.starts_with("diffuse ") && l.contains("pass")),
-        "{table}"
-    );
     let page = std::fs::read_to_string(html.join("index.html")).unwrap();
     for img in [
         "specular-result.png",
@@ -615,12 +606,7 @@ fn the_walkthroughs_files_grade_as_docs_grading_md_says() {
     let examples = manifest().join("examples/grade");
     let (out, json) = grade("llvmpipe", &examples.join("first.glsl"), None);
     assert_eq!(out.status.code(), Some(1), "{}", common::text(&out));
-    let named: Vec<(&str, Option<&str>)> = json["diagnosis"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|d| (d["term"].as_str().unwrap(), d["mistake"].as_str()))
-        .collect();
+    let named = diagnosed(&json);
     assert_eq!(
         named,
         [
@@ -636,4 +622,44 @@ fn the_walkthroughs_files_grade_as_docs_grading_md_says() {
     let (out, json) = grade("llvmpipe", &examples.join("second.glsl"), None);
     assert!(out.status.success(), "{}", common::text(&out));
     assert_eq!(json["pass"], true, "{json}");
+}
+
+#[test]
+fn a_suite_is_graded_on_its_own_cases() {
+    let dir = common::temp_dir("grade-suite");
+    let suite = manifest().join("examples/suite");
+    let suite = suite.to_str().unwrap();
+    let (out, json) = grade_with(
+        "llvmpipe",
+        &manifest().join("shaders/lighting.glsl"),
+        None,
+        &["--suite", suite],
+    );
+    assert!(out.status.success(), "{}", common::text(&out));
+    let probes = json["probes"].as_u64().unwrap();
+    assert!(
+        (20..200).contains(&probes),
+        "the suite's few cases: {probes} probes"
+    );
+    let file = write(&dir, "noatt.glsl", &with_mistake(&edits("no_attenuation")));
+    let (out, json) = grade_with("llvmpipe", &file, None, &["--suite", suite]);
+    assert_eq!(out.status.code(), Some(1), "{}", common::text(&out));
+    assert_diagnosed(&json, "no_attenuation", &["attenuation"]);
+    // The suite has mixed attenuation only: the single-coefficient parts have no case.
+    let parts: Vec<(&str, &str)> = term(&json, "attenuation")["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p["part"].as_str().unwrap(), p["verdict"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        parts,
+        [
+            ("constant", "untested"),
+            ("linear", "untested"),
+            ("quadratic", "untested"),
+            ("mixed", "fail")
+        ]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

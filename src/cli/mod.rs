@@ -374,18 +374,8 @@ const GPU_OPTIONS_USED: [(&[&str], &[&str]); 7] = [
     (&["dump", "merge"], &[]),
     (&["conform", "merge"], &[]),
     (&["conform", "diff"], &[]),
-    (
-        &["grade"],
-        &[
-            "validate",
-            "device",
-            "driver_file",
-            "trace",
-            "max_memory",
-            "generic_pipelines",
-            "no_pipeline_cache",
-        ],
-    ),
+    // grade's own FILE is the lighting function: not --shader or --mistake.
+    (&["grade"], GPU_OPTION_IDS.split_at(7).0),
 ];
 
 const GPU_OPTION_IDS: [&str; 9] = [

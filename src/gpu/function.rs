@@ -334,10 +334,6 @@ impl LightingFunction {
         depth: usize,
         state: &IncludeState,
     ) -> shaderc::IncludeCallbackResult {
-        let resolved = |name: String, content: Arc<String>| shaderc::ResolvedInclude {
-            resolved_name: name,
-            content: content.as_str().to_string(),
-        };
         if requester.starts_with(OWN) {
             if requested == "lighting.glsl" {
                 let (name, text) = self.lighting();
@@ -380,10 +376,6 @@ impl LightingFunction {
         depth: usize,
         state: &IncludeState,
     ) -> shaderc::IncludeCallbackResult {
-        let resolved = |name: String, content: Arc<String>| shaderc::ResolvedInclude {
-            resolved_name: name,
-            content: content.as_str().to_string(),
-        };
         if depth > MAX_INCLUDE_DEPTH {
             return Err(format!(
                 "#include \"{requested}\": includes nest more than {MAX_INCLUDE_DEPTH} deep"
@@ -493,6 +485,14 @@ fn compiler() -> std::result::Result<&'static shaderc::Compiler, String> {
         .get_or_init(|| shaderc::Compiler::new().ok())
         .as_ref()
         .ok_or_else(|| "cannot start the compiler".to_string())
+}
+
+/// An include's answer: the name errors give it and its text.
+fn resolved(name: String, content: Arc<String>) -> shaderc::ResolvedInclude {
+    shaderc::ResolvedInclude {
+        resolved_name: name,
+        content: content.as_str().to_string(),
+    }
 }
 
 /// What one compile's include callback keeps between its calls.
