@@ -569,6 +569,7 @@ fn the_same_function_everywhere_render_check_conform_dump() {
 #[ignore = "tier 2 (CI): every catalogued mistake graded and named (20 grades)"]
 fn every_catalogued_mistake_fails_its_own_terms_and_is_named() {
     let dir = common::temp_dir("grade-catalogue");
+    let mut grades = Vec::new();
     for m in SHADER_MUTANTS {
         let e = edits(m.name);
         let (file, mutant) = match (m.place, e.is_empty()) {
@@ -586,17 +587,31 @@ fn every_catalogued_mistake_fails_its_own_terms_and_is_named() {
                 m.name
             ),
         };
-        let (out, json) = grade("llvmpipe", &file, mutant);
-        assert_eq!(
-            out.status.code(),
-            Some(1),
-            "{}: {}",
-            m.name,
-            common::text(&out)
-        );
-        assert_diagnosed(&json, m.name, m.terms);
-        eprintln!("{}: {:?}", m.name, verdicts(&json));
+        grades.push((m, file, mutant));
     }
+    // Two grades at a time: a grade's stages leave one of the two cores idle now and then.
+    let next = std::sync::Mutex::new(grades.into_iter());
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| {
+                loop {
+                    let Some((m, file, mutant)) = next.lock().unwrap().next() else {
+                        break;
+                    };
+                    let (out, json) = grade("llvmpipe", &file, mutant);
+                    assert_eq!(
+                        out.status.code(),
+                        Some(1),
+                        "{}: {}",
+                        m.name,
+                        common::text(&out)
+                    );
+                    assert_diagnosed(&json, m.name, m.terms);
+                    eprintln!("{}: {:?}", m.name, verdicts(&json));
+                }
+            });
+        }
+    });
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -66,6 +66,8 @@ struct UserFile {
 /// A lighting function and the SPIR-V made of it so far.
 pub struct LightingFunction {
     source: Source,
+    /// `id()`, made once: pipelines are looked up by it at every draw.
+    id: String,
     /// Compiled shaders by name ("phong_perspective.frag"), made on first use.
     compiled: Mutex<BTreeMap<String, Arc<Vec<u32>>>>,
     /// The files a user's file included, by the name they were included as: read once.
@@ -74,14 +76,20 @@ pub struct LightingFunction {
 
 impl std::fmt::Debug for LightingFunction {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.id())
+        f.write_str(&self.id)
     }
 }
 
 impl LightingFunction {
     fn new(source: Source) -> Arc<LightingFunction> {
+        let id = match &source {
+            Source::Builtin => "litmus".into(),
+            Source::Mistake(m) => format!("mistake:{}", m.name),
+            Source::User(u) => format!("user:{}@{}", u.path.display(), u.digest),
+        };
         Arc::new(LightingFunction {
             source,
+            id,
             compiled: Mutex::new(BTreeMap::new()),
             included: Mutex::new(BTreeMap::new()),
         })
@@ -138,12 +146,8 @@ impl LightingFunction {
     }
 
     /// Names this function among others (pipelines are made per function).
-    pub fn id(&self) -> String {
-        match &self.source {
-            Source::Builtin => "litmus".into(),
-            Source::Mistake(m) => format!("mistake:{}", m.name),
-            Source::User(u) => format!("user:{}@{}", u.path.display(), u.digest),
-        }
+    pub fn id(&self) -> &str {
+        &self.id
     }
 
     /// For messages and captions: "litmus's lighting.glsl", "the mistake half_unnormalized",

@@ -249,7 +249,8 @@ fn vertex_layout() -> (
 /// The pipeline layout, its set layouts and the pipelines made so far (per lighting function and
 /// variant), released on drop in field order: pipelines, then the layout, then the set layouts.
 pub struct Pipelines {
-    pipelines: BTreeMap<(String, Variant), Owned<vk::Pipeline>>,
+    /// By the function's id, then the variant.
+    pipelines: BTreeMap<String, BTreeMap<Variant, Owned<vk::Pipeline>>>,
     /// The lighting function new pipelines are compiled with.
     function: Arc<LightingFunction>,
     /// The user's function whose pipelines are among them, if any.
@@ -311,7 +312,7 @@ impl Pipelines {
         )?;
         Ok(Pipelines {
             pipelines: BTreeMap::new(),
-            user: function.is_user().then(|| function.id()),
+            user: function.is_user().then(|| function.id().to_string()),
             function,
             layout,
             frame_set_layout,
@@ -342,9 +343,9 @@ impl Pipelines {
     /// first, so the caller can wait for the frames using them).
     pub fn set_function(&mut self, function: Arc<LightingFunction>) {
         if function.is_user() {
-            let id = function.id();
+            let id = function.id().to_string();
             if let Some(old) = self.user.replace(id.clone()).filter(|old| *old != id) {
-                self.pipelines.retain(|(f, _), _| *f != old);
+                self.pipelines.remove(&old);
             }
         }
         self.function = function;
@@ -357,13 +358,16 @@ impl Pipelines {
 
     /// The pipeline for a variant, created on first use.
     pub fn get(&mut self, ctx: &Arc<Context>, variant: Variant) -> Result<vk::Pipeline> {
-        let key = (self.function.id(), variant);
-        if let Some(p) = self.pipelines.get(&key) {
+        let id = self.function.id();
+        if let Some(p) = self.pipelines.get(id).and_then(|m| m.get(&variant)) {
             return Ok(p.raw());
         }
         let p = self.create(ctx, variant)?;
         let raw = p.raw();
-        self.pipelines.insert(key, p);
+        self.pipelines
+            .entry(id.to_string())
+            .or_default()
+            .insert(variant, p);
         Ok(raw)
     }
 
