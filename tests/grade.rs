@@ -163,10 +163,23 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 /// A mistake's grade: it fails exactly its own terms, every other term passes or is not judged
 /// because one of those fails, and the diagnosis of each failing term names it.
 fn assert_diagnosed(json: &Value, mistake: &str, own: &[&str]) {
-    assert_eq!(json["pass"], false, "{mistake}: {json}");
+    assert_all_diagnosed(json, &[(mistake, own)]);
+}
+
+/// The grade of a file with several mistakes, of distinct terms: each fails its own terms
+/// and is named for them; the other terms pass or are not judged because one of those fails.
+fn assert_all_diagnosed(json: &Value, mistakes: &[(&str, &[&str])]) {
+    let what: Vec<&str> = mistakes.iter().map(|(m, _)| *m).collect();
+    let owner = |t: &str| {
+        mistakes
+            .iter()
+            .find(|(_, terms)| terms.contains(&t))
+            .map(|(m, _)| *m)
+    };
+    assert_eq!(json["pass"], false, "{what:?}: {json}");
     for (t, v) in verdicts(json) {
-        if own.contains(&t.as_str()) {
-            assert_eq!(v, "fail", "{mistake} fails {t}: {json}");
+        if let Some(m) = owner(&t) {
+            assert_eq!(v, "fail", "{m} fails {t}: {json}");
             continue;
         }
         match v.as_str() {
@@ -179,17 +192,18 @@ fn assert_diagnosed(json: &Value, mistake: &str, own: &[&str]) {
                     .map(|b| b.as_str().unwrap())
                     .collect();
                 assert!(
-                    by.iter().all(|b| own.contains(b)),
-                    "{mistake}: {t} set aside by {by:?}"
+                    by.iter().all(|b| owner(b).is_some()),
+                    "{what:?}: {t} set aside by {by:?}"
                 );
             }
-            other => panic!("{mistake}: {t} is {other}, expected pass: {json}"),
+            other => panic!("{what:?}: {t} is {other}, expected pass: {json}"),
         }
     }
     let named = diagnosed(json);
-    assert_eq!(named.len(), own.len(), "{mistake}: {named:?}");
+    let failing: usize = mistakes.iter().map(|(_, terms)| terms.len()).sum();
+    assert_eq!(named.len(), failing, "{what:?}: {named:?}");
     for (t, m) in named {
-        assert_eq!(m, Some(mistake), "{mistake}: the diagnosis of {t}: {json}");
+        assert_eq!(m, owner(t), "{what:?}: the diagnosis of {t}: {json}");
     }
 }
 
@@ -565,49 +579,77 @@ fn the_same_function_everywhere_render_check_conform_dump() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The catalogue in ten files, each with mistakes of terms that do not hide each other
+/// (a dependent term, such as attenuation, stays judged through the terms that pass), so each
+/// failing term is named for its own mistake; the stages' mistakes by LITMUS_MUTANT.
+const CATALOGUE: [(&[&str], Option<&str>); 10] = [
+    (
+        &["no_emissive", "no_attenuation", "spot_no_cutoff"],
+        Some("two_sided_sign"),
+    ),
+    (
+        &[
+            "no_ambient",
+            "no_quadratic",
+            "spot_no_exponent",
+            "infinite_viewer",
+        ],
+        None,
+    ),
+    (&["no_diffuse", "view_from_origin", "cutoff_angle"], None),
+    (&["ndotl_unclamped", "reflection_vector", "no_spot"], None),
+    (&["specular_ungated", "no_attenuation"], None),
+    (&["half_unnormalized", "spot_no_cutoff"], None),
+    (&["no_specular", "no_quadratic"], None),
+    (&["directional_not_negated", "no_emissive"], None),
+    (&["no_emissive"], Some("unnormalized_normal")),
+    (&[], Some("subpixel_offset")),
+];
+
 #[test]
-#[ignore = "tier 2 (CI): every catalogued mistake graded and named (20 grades)"]
+#[ignore = "tier 2 (CI): every catalogued mistake graded and named (10 grades)"]
 fn every_catalogued_mistake_fails_its_own_terms_and_is_named() {
-    let dir = common::temp_dir("grade-catalogue");
-    let mut grades = Vec::new();
+    // Every mistake is in some file.
     for m in SHADER_MUTANTS {
-        let e = edits(m.name);
-        let (file, mutant) = match (m.place, e.is_empty()) {
-            (_, false) => (
-                write(&dir, &format!("{}.glsl", m.name), &with_mistake(&e)),
-                None,
-            ),
-            // In litmus's stages: no user's file can make it; a debug build's mutant does.
-            (Place::Stage, true) if cfg!(debug_assertions) => {
-                (manifest().join("tests/grade/student.glsl"), Some(m.name))
-            }
-            (Place::Stage, true) => continue,
-            (Place::Function, true) => panic!(
-                "{}: no student's edit for a mistake of the function",
-                m.name
-            ),
-        };
-        grades.push((m, file, mutant));
+        let placed = CATALOGUE
+            .iter()
+            .any(|(edited, env)| edited.contains(&m.name) || *env == Some(m.name));
+        assert!(placed, "{} is in no file of CATALOGUE", m.name);
+        if m.place == Place::Function {
+            assert!(!edits(m.name).is_empty(), "{}: no student's edit", m.name);
+        }
     }
+    if !cfg!(debug_assertions) {
+        return; // the stages' mistakes need LITMUS_MUTANT
+    }
+    let dir = common::temp_dir("grade-catalogue");
+    let next = std::sync::Mutex::new(CATALOGUE.iter().enumerate());
     // Two grades at a time: a grade's stages leave one of the two cores idle now and then.
-    let next = std::sync::Mutex::new(grades.into_iter());
     std::thread::scope(|s| {
         for _ in 0..2 {
             s.spawn(|| {
                 loop {
-                    let Some((m, file, mutant)) = next.lock().unwrap().next() else {
+                    let Some((i, (edited, env))) = next.lock().unwrap().next() else {
                         break;
                     };
-                    let (out, json) = grade("llvmpipe", &file, mutant);
+                    let all: Vec<(&str, &str)> = edited.iter().flat_map(|m| edits(m)).collect();
+                    let file = write(&dir, &format!("mistakes-{i}.glsl"), &with_mistake(&all));
+                    let (out, json) = grade("llvmpipe", &file, *env);
                     assert_eq!(
                         out.status.code(),
                         Some(1),
-                        "{}: {}",
-                        m.name,
+                        "{edited:?}: {}",
                         common::text(&out)
                     );
-                    assert_diagnosed(&json, m.name, m.terms);
-                    eprintln!("{}: {:?}", m.name, verdicts(&json));
+                    let terms = |m: &str| litmus::gpu::mutant::shader_mutant(m).unwrap().terms;
+                    let expected: Vec<(&str, &[&str])> = edited
+                        .iter()
+                        .copied()
+                        .chain(*env)
+                        .map(|m| (m, terms(m)))
+                        .collect();
+                    assert_all_diagnosed(&json, &expected);
+                    eprintln!("{expected:?}: {:?}", verdicts(&json));
                 }
             });
         }

@@ -761,6 +761,41 @@ fn a_users_shader_is_watched_and_m_cycles_yours_the_models_and_the_difference() 
     v.shows(&opaque(heat), Duration::from_secs(5), "the difference");
     v.key("m");
     v.shows(&opaque(yours), Duration::from_secs(5), "yours again");
+    // S saves the view; its note names --shader, and that command draws the saved PNG.
+    v.key("s");
+    let start = Instant::now();
+    while !v.log().contains("saved view-001.toml") {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "no save: {}",
+            v.log()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        v.log()
+            .contains("`litmus render view-001.toml --shader mine.glsl` draws the same PNG"),
+        "{}",
+        v.log()
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args([
+            "render",
+            "view-001.toml",
+            "--shader",
+            "mine.glsl",
+            "-o",
+            "again.png",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(dir.join("again.png")).unwrap(),
+        std::fs::read(dir.join("view-001.png")).unwrap(),
+        "the saved PNG is what the note's command draws"
+    );
 
     // The fixed function, saved: on screen within a second.
     std::fs::write(dir.join("fixed.glsl"), &student).unwrap();

@@ -708,7 +708,12 @@ impl App {
         let gpu = self.gpu.as_ref().expect("open made it");
         let (w, h) = gpu.size;
         let scene = self.frame_scene(w, h);
-        super::save::save(&scene, self.opts.scene.as_deref(), &self.opts)
+        super::save::save(
+            &scene,
+            self.opts.scene.as_deref(),
+            &self.opts,
+            self.function.as_ref(),
+        )
     }
 
     /// Advance the animation clock; whether a new frame is due.

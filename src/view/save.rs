@@ -30,17 +30,26 @@ fn free_names(dir: &Path) -> (PathBuf, PathBuf) {
 }
 
 /// Save `scene` (the frame shown) into the options' save folder; the note says what was written.
-pub fn save(scene: &Scene, from: Option<&Path>, opts: &ViewOptions) -> Result<String> {
+/// `function`: the user's lighting function the window draws with (`--shader`), if any.
+pub fn save(
+    scene: &Scene,
+    from: Option<&Path>,
+    opts: &ViewOptions,
+    function: Option<&std::sync::Arc<crate::gpu::LightingFunction>>,
+) -> Result<String> {
     let dir = &opts.save_dir;
     std::fs::create_dir_all(dir)
         .map_err(|e| Error::runtime(format!("cannot create {}: {e}", dir.display())))?;
     let (toml, png) = free_names(dir);
     let term = scene.lighting.term;
     // The term is a command-line choice, not a scene-file key.
-    let flag = match term {
+    let mut flag = match term {
         Term::Full => String::new(),
         t => format!(" --term {}", t.name()),
     };
+    if let (Some(_), Some(shader)) = (function, &opts.shader) {
+        flag += &format!(" --shader {}", shader.display());
+    }
     let source = from.map_or("the built-in scene".into(), |p| p.display().to_string());
     let header = format!(
         "The view of {source} saved by `litmus view` (S).\n`litmus render {}{flag} -o x.png` writes {} byte for byte.",
@@ -56,8 +65,16 @@ pub fn save(scene: &Scene, from: Option<&Path>, opts: &ViewOptions) -> Result<St
     write_atomic(&toml, text.as_bytes())?;
     let mut back = scene::format::load(&toml)?;
     back.lighting.term = term;
-    let prepared = scene::prepare(&back)?;
-    let rendered = crate::render::render_gpu(&prepared, &opts.gpu)?;
+    let mut prepared = scene::prepare(&back)?;
+    let gpu = crate::backend::GpuOptions {
+        function: function.cloned(),
+        ..opts.gpu.clone()
+    };
+    if function.is_some() {
+        // As `render --shader --term` does: the term isolated by input.
+        crate::conform::probe::isolate_term(&mut prepared, term);
+    }
+    let rendered = crate::render::render_gpu(&prepared, &gpu)?;
     rendered.image.write_png(&png)?;
     Ok(format!(
         "saved {} and {} ({}x{}; `litmus render {}{flag}` draws the same PNG)",
