@@ -55,7 +55,7 @@ layout(push_constant, std430) uniform ObjectPush {
 // driver compiles only the lights the scene has (no loop over a uniform count, no branch on each
 // light's kind), as GL's fixed-function path compiles a program for the enabled lights.
 // SPEC_GENERIC, the default, reads the value from the frame block instead: the generic pipeline,
-// which draws any configuration. Both give the same pixels (tests/agreement.rs).
+// which draws any configuration. Both give the same pixels (tests/drivers/agreement.rs).
 layout(constant_id = SPEC_ID_LIGHT_COUNT) const int SPEC_LIGHT_COUNT = SPEC_GENERIC;
 layout(constant_id = SPEC_ID_LIGHT_KINDS) const int SPEC_LIGHT_KINDS = 0;  // 2 bits a light
 layout(constant_id = SPEC_ID_LOCAL_VIEWER) const int SPEC_LOCAL_VIEWER = SPEC_GENERIC;

@@ -9,7 +9,7 @@
 //
 // MUTANT_* macros are the catalogue of known mistakes (src/interface.rs SHADER_MUTANTS): each
 // compiled at run time for `litmus grade`'s diagnosis and `--mistake NAME`, and for measuring
-// what the conformance suite catches (LITMUS_MUTANT, tests/mutants.rs). Without one defined,
+// what the conformance suite catches (LITMUS_MUTANT, tests/drivers/mutants.rs). Without one defined,
 // this is the model.
 
 // Emissive: light originating from the object itself.

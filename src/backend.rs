@@ -16,7 +16,8 @@ use crate::pixels::Rgba8;
 use crate::scene::Prepared;
 
 /// Which implementation renders.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Backend {
     /// The Vulkan device (see --device).
     #[default]

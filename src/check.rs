@@ -16,24 +16,26 @@ use crate::render::render_gpu;
 use crate::scene::Prepared;
 
 /// An 8-bit alpha no material of the scene writes: the scene's own background alpha if possible.
-pub fn coverage_sentinel(p: &Prepared) -> u8 {
+/// An input error naming the material if the materials use all 256 (scene::MAX_ALPHAS).
+pub fn coverage_sentinel(p: &Prepared) -> Result<u8> {
+    p.check_alphas()?;
     let used: Vec<u8> = p.materials.iter().map(|m| unorm8(m.diffuse[3])).collect();
     let own = unorm8(p.scene.image.background[3]);
     if !used.contains(&own) {
-        return own;
+        return Ok(own);
     }
     (0..=255u8)
         .rev()
         .find(|a| !used.contains(a))
-        .expect("at most 256 - 1 alphas are used by any scene")
+        .ok_or_else(|| crate::error::Error::runtime("internal: no free alpha after check_alphas"))
 }
 
 /// The scene with its background alpha set to the sentinel.
-pub fn with_sentinel(p: &Prepared) -> (Prepared, u8) {
-    let s = coverage_sentinel(p);
+pub fn with_sentinel(p: &Prepared) -> Result<(Prepared, u8)> {
+    let s = coverage_sentinel(p)?;
     let mut q = p.clone();
     q.scene.image.background[3] = s as f32 / 255.0;
-    (q, s)
+    Ok((q, s))
 }
 
 pub struct Checked {
@@ -69,7 +71,7 @@ impl Checked {
 
 /// Render on both backends and compare.
 pub fn check(p: &Prepared, opts: &GpuOptions, judge: Judge) -> Result<Checked> {
-    let (q, sentinel) = with_sentinel(p);
+    let (q, sentinel) = with_sentinel(p)?;
     let r = render_gpu(&q, opts)?;
     finish(
         &q,
@@ -102,7 +104,7 @@ impl Differential {
 /// Render on two devices and compare them with each other (no model involved but for the
 /// spec's band).
 pub fn differential(p: &Prepared, a: &GpuOptions, b: &GpuOptions) -> Result<Differential> {
-    let (q, sentinel) = with_sentinel(p);
+    let (q, sentinel) = with_sentinel(p)?;
     let ra = render_gpu(&q, a)?;
     let rb = render_gpu(&q, b)?;
     let bits = ra
@@ -146,7 +148,7 @@ pub fn spec_around(q: &Prepared, image: &Rgba8, subpixel_bits: u32) -> cpu::Spec
 /// Render `frame` with an existing renderer (whose meshes `frame` draws) and on the CPU, and
 /// compare: for many scenes over one device, as the tests and the conformance runner do.
 pub fn check_with(renderer: &mut Renderer, frame: &Prepared, judge: Judge) -> Result<Checked> {
-    let (q, sentinel) = with_sentinel(frame);
+    let (q, sentinel) = with_sentinel(frame)?;
     let o = renderer.render(&q)?;
     let profile = crate::profile::for_device(&renderer.context().report).judged(judge);
     finish(&q, sentinel, o.image, o.stats, o.gpu, profile)

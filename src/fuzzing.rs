@@ -1,6 +1,6 @@
 //! The fuzz targets' bodies (fuzz/fuzz_targets/), here so that `cargo test` replays every seed
 //! and every crash the fuzzers found through the very code the fuzzers run
-//! (tests/fuzz_seeds.rs). Each returns whether the input was accepted; a panic is the bug.
+//! (tests/it/fuzz_seeds.rs). Each returns whether the input was accepted; a panic is the bug.
 
 use std::path::Path;
 

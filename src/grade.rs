@@ -235,7 +235,7 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         let scene = c.load(&load_dir)?;
         let mut p = crate::scene::prepare(&scene)?;
         // The scene as the worker judges it, with the coverage sentinel's background.
-        p = crate::check::with_sentinel(&p).0;
+        p = crate::check::with_sentinel(&p)?.0;
         prepared.push((c.name.clone(), p));
     }
     let by_name: BTreeMap<&str, &Case> = bases.iter().map(|c| (c.name.as_str(), c)).collect();
@@ -396,8 +396,8 @@ impl<'a> Runs<'a> {
         }
         let sentinels: BTreeMap<String, u8> = plan
             .iter()
-            .map(|p| (p.probe.name(), coverage_sentinel(&p.prepared)))
-            .collect();
+            .map(|p| Ok((p.probe.name(), coverage_sentinel(&p.prepared)?)))
+            .collect::<Result<_>>()?;
         let mut outcomes = BTreeMap::new();
         for r in rows {
             let failing = if r.status == Status::Fail {

@@ -107,5 +107,6 @@ pub mod scene;
 pub mod shard;
 #[doc(hidden)]
 pub mod stats;
+#[cfg(feature = "view")]
 #[doc(hidden)]
 pub mod view;

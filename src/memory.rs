@@ -48,6 +48,7 @@ pub fn memory_budget(max: Option<u64>) -> (u64, &'static str) {
 fn address_space_limit() -> Option<u64> {
     // SAFETY: getrlimit fills the struct it is given.
     let mut r: libc::rlimit = unsafe { std::mem::zeroed() };
+    // SAFETY: r is a valid, writable rlimit for the call to fill.
     let ok = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut r) } == 0;
     (ok && r.rlim_cur != libc::RLIM_INFINITY).then_some(r.rlim_cur)
 }

@@ -22,7 +22,8 @@ pub struct Profile {
 }
 
 /// How to judge, as `--judge` says it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Judge {
     /// Exact for a driver whose rasterizer the model knows, the spec's bounds otherwise.
     #[default]

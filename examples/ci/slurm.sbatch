@@ -10,7 +10,7 @@
 # folders below parts/. The environment sbatch was given passes on to the tasks (Slurm's
 # --export=ALL): LITMUS (the binary), LITMUS_OUT (the results folder), LITMUS_SCENE and
 # LITMUS_FRAMES (the dump), LITMUS_CONFORM_ARGS (more conform options: a baseline, filters).
-# tests/slurm.rs submits this very file to a one-node cluster it starts itself.
+# tests/it/slurm.rs submits this very file to a one-node cluster it starts itself.
 #SBATCH --job-name=litmus
 #SBATCH --array=0-2
 #SBATCH --cpus-per-task=1

@@ -1,6 +1,6 @@
 //! Fuzz the scene parser: any bytes must give a scene or an input error, never a panic; small
 //! procedural scenes are also prepared. The body is `litmus::fuzzing::scene_input`, which
-//! `cargo test` also runs on every seed (tests/fuzz_seeds.rs).
+//! `cargo test` also runs on every seed (tests/it/fuzz_seeds.rs).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -13,6 +13,7 @@ mod gallery;
 mod grade;
 mod info;
 mod render;
+#[cfg(feature = "view")]
 mod view;
 
 use gallery::{GalleryArgs, LintArgs, gallery, lint};
@@ -277,6 +278,7 @@ enum Command {
     Deqp(deqp::DeqpArgs),
     /// Show a scene live in a window: orbit, hot reload on save, shading keys, a UI to edit the
     /// lights and materials, any pixel explained with a click.
+    #[cfg(feature = "view")]
     View(view::ViewArgs),
     /// Generate random scenes, judge each as a conformance case, and reduce every failure to
     /// a small suite case in OUT/findings/.
@@ -301,6 +303,7 @@ impl Command {
             Command::Gallery(_) => "gallery",
             Command::Lint(_) => "lint",
             Command::Explain(_) => "explain",
+            #[cfg(feature = "view")]
             Command::View(_) => "view",
             Command::Deqp(_) => "deqp",
             Command::Conform(_) => "conform",
@@ -564,6 +567,7 @@ pub fn main() -> i32 {
         Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
         Some(Command::Lint(ref a)) => lint(a),
         Some(Command::Explain(ref a)) => explain::run(a, &cli.gpu.options()),
+        #[cfg(feature = "view")]
         Some(Command::View(ref a)) => view::run(a, &cli.gpu),
         Some(Command::Deqp(ref a)) => deqp::run(a, &cli.gpu),
         Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),

@@ -368,6 +368,8 @@ pub struct DriverInfo {
 
 pub fn driver_info(ctx: &crate::gpu::Context) -> DriverInfo {
     let r = &ctx.report;
+    // SAFETY: the physical device was enumerated from this instance, which the Context keeps
+    // alive.
     let exts = unsafe {
         ctx.instance
             .raw

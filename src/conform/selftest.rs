@@ -1,6 +1,6 @@
 //! The runner's own test cases, present only with LITMUS_CONFORM_SELFTEST=1: a case that fails
 //! everywhere, one that crashes its worker, one that hangs it, one that is flaky. They exercise
-//! the runner's statuses, reruns, timeouts and baselines (tests/conform.rs); this module is the
+//! the runner's statuses, reruns, timeouts and baselines (tests/drivers/conform.rs); this module is the
 //! only place that knows what they do, so the worker's real path has no test hooks.
 
 use std::path::Path;
@@ -62,13 +62,17 @@ pub fn on_start(t: SelfTest) {
 /// The reference the case is judged against, if not the CPU model's render of its own scene:
 /// for `Fail`, another scene's (green materials), so it fails on every device.
 pub fn reference(t: SelfTest, prepared: &Prepared) -> Option<Rgba8> {
-    (t == SelfTest::Fail).then(|| {
-        let mut other = prepared.clone();
-        for m in &mut other.materials {
-            m.diffuse = [0.1, 0.9, 0.1, 1.0];
-        }
-        crate::cpu::render(&with_sentinel(&other).0)
-    })
+    if t != SelfTest::Fail {
+        return None;
+    }
+    let mut other = prepared.clone();
+    for m in &mut other.materials {
+        m.diffuse = [0.1, 0.9, 0.1, 1.0];
+    }
+    // All one alpha: a sentinel is always free.
+    with_sentinel(&other)
+        .ok()
+        .map(|(q, _)| crate::cpu::render(&q))
 }
 
 /// After the compare: `Flaky` fails the first time it runs in `out` (a marker file remembers).

@@ -145,6 +145,8 @@ fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
     // The meshes and MTL files are read now, so a missing one (or one outside the suite) is a
     // located error too.
     let prepared = scene::prepare(&scene)?;
+    // A case is judged by coverage: its materials must leave an alpha free (check.rs).
+    prepared.check_alphas()?;
     let expect = scene.expect.clone().unwrap_or_default();
     if let Some(r) = &expect.reference {
         // Where every driver's image would be: a per-driver name's folders are the same.

@@ -298,7 +298,7 @@ impl Worker {
         // model's), and what the spec allows around that reference when it is judged by bounds.
         let (gpu, sentinel, reference, spec) = match self.reference.as_mut() {
             Some(other) => {
-                let (q, sentinel) = crate::check::with_sentinel(&prepared);
+                let (q, sentinel) = crate::check::with_sentinel(&prepared)?;
                 let bits = self.session.profile().rules.subpixel_bits;
                 let bits = bits.min(other.profile().rules.subpixel_bits);
                 let gpu = self.session.renderer(&prepared, &desc)?.render(&q)?.image;

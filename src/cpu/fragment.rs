@@ -76,9 +76,11 @@ fn pack_bytes(r: Vec4) -> [u8; 4] {
         use std::arch::x86_64::{
             _mm_cvtsi128_si32, _mm_cvttps_epi32, _mm_packs_epi32, _mm_packus_epi16,
         };
-        // SSE2 is part of x86_64. The values are exact integers in range, so truncation and
-        // saturating packs change nothing; per-lane `as u8` would test each lane for range.
+        // The values are exact integers in range, so truncation and saturating packs change
+        // nothing; per-lane `as u8` would test each lane for range.
         #[allow(unused_unsafe)]
+        // SAFETY: SSE2 is part of x86_64 (this block is compiled only there), and the
+        // intrinsics only read the registers they are given.
         let word = unsafe {
             let i = _mm_cvttps_epi32(r.into());
             let w = _mm_packs_epi32(i, i);

@@ -47,6 +47,8 @@ impl Buffer {
         let raw = ctx.create(
             "Buffer",
             format!("vkCreateBuffer ({})", desc.name),
+            // SAFETY: the create info and everything it points to live until the call returns,
+            // and the device outlives the object (its owner holds the Context).
             |d| unsafe { d.create_buffer(&info, None) },
             || {
                 format!(
@@ -70,6 +72,7 @@ impl Buffer {
     /// Memory for the buffer, bound. On an error the caller destroys the buffer.
     fn back(&mut self, ctx: &Context, desc: &BufferDesc) -> Result<()> {
         let raw = self.raw;
+        // SAFETY: raw is a live buffer of this device.
         let requirements = unsafe { ctx.device.get_buffer_memory_requirements(raw) };
         let allocation = ctx.allocate_memory(
             "buffer",
@@ -92,6 +95,9 @@ impl Buffer {
             }
         };
         super::fault::point("bind_buffer_memory")
+            // SAFETY: the buffer is live and not yet bound; the allocation came from this
+            // device's allocator for its requirements, and outlives the buffer (freed first in
+            // drop, after the GPU is done).
             .and_then(|_| unsafe { ctx.device.bind_buffer_memory(raw, a.memory(), a.offset()) })
             .map_err(|e| Error::Vulkan {
                 what: format!("vkBindBufferMemory ({})", desc.name),
@@ -132,9 +138,13 @@ impl Buffer {
         let start = a.offset() / atom * atom;
         let end = (a.offset() + a.size()).div_ceil(atom) * atom;
         let range = [vk::MappedMemoryRange::default()
+            // SAFETY: the memory handle is only passed to a flush or invalidate of this
+            // allocation's own range, while the allocation is alive.
             .memory(unsafe { a.memory() })
             .offset(start)
             .size(end - start)];
+        // SAFETY: the range covers this allocation, rounded out to nonCoherentAtomSize as the
+        // flush and invalidate calls require; the block stays mapped while the allocation lives.
         unsafe {
             if flush {
                 ctx.device
@@ -157,6 +167,8 @@ impl Drop for Buffer {
             ctx.free_memory("buffer", self.raw, &self.name, a);
         }
         let name = format!("{:?}", self.name);
+        // SAFETY: the handle is one this owner created and is about to forget; nothing in flight
+        // uses it (the renderer waits for its frames before it releases their resources).
         ctx.destroy("Buffer", &mut self.raw, &name, |d, b| unsafe {
             d.destroy_buffer(b, None)
         });

@@ -36,9 +36,9 @@ impl Capture {
     /// Load RenderDoc into this process, to capture one frame into `out`. Must be called before
     /// the Vulkan instance is created.
     pub fn load(out: &Path) -> Result<Capture> {
+        let library = std::env::var("LITMUS_RENDERDOC").unwrap_or_else(|_| LIBRARY.into());
         // SAFETY: loading RenderDoc runs its initialisers, which install its hooks: that is
         // what it is for. The library stays loaded for the life of the process.
-        let library = std::env::var("LITMUS_RENDERDOC").unwrap_or_else(|_| LIBRARY.into());
         let lib = unsafe { libloading::Library::new(&library) }.map_err(|e| {
             Error::runtime(format!(
                 "--capture: cannot load RenderDoc ({e}); apt-get install librenderdoc (and qrenderdoc or renderdoccmd to open captures), or set LITMUS_RENDERDOC to its librenderdoc.so"

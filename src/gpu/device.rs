@@ -70,6 +70,7 @@ pub struct DeviceReport {
 
 pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceReport)>> {
     let i = &instance.raw;
+    // SAFETY: the instance is live; the query has no other precondition.
     let devices = unsafe { i.enumerate_physical_devices() }.ctx("vkEnumeratePhysicalDevices")?;
     Ok(devices
         .into_iter()
@@ -80,9 +81,12 @@ pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, 
 
 /// What litmus needs to know of one physical device.
 fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceReport {
+    // SAFETY: pd is a physical device enumerated from this live instance; the query has no other
+    // precondition.
     let props = unsafe { i.get_physical_device_properties(pd) };
     let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+    // SAFETY: as above; the chain holds one extension struct that outlives the call.
     unsafe { i.get_physical_device_properties2(pd, &mut props2) };
     let api = api_path(i, pd, props.api_version);
     // The features' own structs (not Vulkan13Features): valid on 1.3 and, with the
@@ -93,12 +97,16 @@ fn describe(i: &ash::Instance, index: usize, pd: vk::PhysicalDevice) -> DeviceRe
     if api.is_some() {
         f2 = f2.push_next(&mut rendering).push_next(&mut sync2);
     }
+    // SAFETY: as above; the feature structs are chained only where the device's API version or
+    // extensions define them.
     unsafe { i.get_physical_device_features2(pd, &mut f2) };
     let features = f2.features;
     let (dynamic_rendering, synchronization2) = (
         rendering.dynamic_rendering == vk::TRUE,
         sync2.synchronization2 == vk::TRUE,
     );
+    // SAFETY: pd is a physical device enumerated from this live instance; the query has no other
+    // precondition.
     let queues = unsafe { i.get_physical_device_queue_family_properties(pd) };
     let queue_family = queues
         .iter()
@@ -166,6 +174,8 @@ fn why_unsuitable(
     queue_family: Option<u32>,
 ) -> Option<String> {
     let format_ok = |f: vk::Format, need: vk::FormatFeatureFlags| {
+        // SAFETY: pd is a physical device enumerated from this live instance; the query has no
+        // other precondition.
         let p = unsafe { i.get_physical_device_format_properties(pd, f) };
         p.optimal_tiling_features.contains(need)
     };
@@ -206,6 +216,8 @@ fn api_path(
     if version < vk::API_VERSION_1_2 {
         return None;
     }
+    // SAFETY: pd is a physical device enumerated from this live instance; the query has no other
+    // precondition.
     let available = unsafe { i.enumerate_device_extension_properties(pd) }.unwrap_or_default();
     let has = |name: &std::ffi::CStr| {
         available
@@ -307,10 +319,17 @@ pub struct Context {
     pipeline_cache: Mutex<Option<super::pipeline_cache::PipelineCache>>,
     /// The window's surface, for a context that presents (`litmus view`): after the device,
     /// before the instance.
+    #[cfg(feature = "view")]
     pub surface: Option<super::surface::Surface>,
     // Dropped last, after the device.
     pub instance: Instance,
 }
+
+/// What a context presents to: a window's handles with the `view` feature, nothing without.
+#[cfg(feature = "view")]
+type Window = super::surface::WindowHandles;
+#[cfg(not(feature = "view"))]
+type Window = std::convert::Infallible;
 
 /// The logical device on `physical`: one graphics queue, dynamic rendering and
 /// synchronization2 (core or by extension, as `report.api` says), pipeline statistics where
@@ -353,6 +372,8 @@ fn logical_device(
         .enabled_extension_names(&extensions)
         .push_next(&mut features);
     let device = super::fault::point("create_device")
+        // SAFETY: the queue infos, extension names and feature chain live until the call returns;
+        // the features enabled are those describe() found supported.
         .and_then(|_| unsafe { instance.raw.create_device(physical, &info, None) })
         .ctx(format!("vkCreateDevice ({})", report.name))?;
     crate::trace!(
@@ -372,6 +393,7 @@ impl Context {
     /// A context that can present to `window` (litmus view): the instance has the surface
     /// extensions the window system needs, the device VK_KHR_swapchain, and its queue family
     /// can present to the window's surface, which the context owns.
+    #[cfg(feature = "view")]
     pub fn for_window(
         validate: bool,
         choice: &DeviceChoice,
@@ -385,15 +407,21 @@ impl Context {
         validate: bool,
         choice: &DeviceChoice,
         log: Arc<ValidationLog>,
-        window: Option<super::surface::WindowHandles>,
+        window: Option<Window>,
     ) -> Result<Context> {
+        #[cfg(feature = "view")]
         let surface_extensions = match window {
             Some(w) => super::surface::instance_extensions(w)?,
+            None => &[],
+        };
+        #[cfg(not(feature = "view"))]
+        let surface_extensions = match window {
             None => &[],
         };
         let instance = super::mutant::check()
             .and_then(|()| Instance::with_extensions(validate, log, surface_extensions))?;
         // Dropped before `instance` on an error below (locals drop in reverse order).
+        #[cfg(feature = "view")]
         let surface = match window {
             Some(w) => Some(super::surface::Surface::new(&instance, w)?),
             None => None,
@@ -414,18 +442,18 @@ impl Context {
         let queue_family = report
             .queue_family
             .expect("suitable devices have a graphics queue");
+        #[cfg(feature = "view")]
         if let Some(surface) = &surface {
             surface.check_support(physical, queue_family, &report.name)?;
         }
+        #[cfg(feature = "view")]
+        let presents = surface.is_some();
+        #[cfg(not(feature = "view"))]
+        let presents = false;
         let api = report.api.expect("suitable devices have an API path");
-        let device = logical_device(
-            &instance,
-            physical,
-            &report,
-            queue_family,
-            surface.is_some(),
-        )?;
+        let device = logical_device(&instance, physical, &report, queue_family, presents)?;
         let device = super::dispatch::Device::new(&instance.raw, device, api);
+        // SAFETY: the device was created with one queue of this family.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.raw.clone(),
@@ -438,6 +466,7 @@ impl Context {
         let allocator = match allocator {
             Ok(a) => a,
             Err(e) => {
+                // SAFETY: nothing was created from the device yet: the allocator failed to start.
                 unsafe { device.destroy_device(None) };
                 crate::trace!("destroy Device {}", super::trace::h(device.handle()));
                 return Err(Error::runtime(format!(
@@ -454,6 +483,7 @@ impl Context {
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             ledger: Ledger::default(),
             pipeline_cache: Mutex::new(None),
+            #[cfg(feature = "view")]
             surface,
             instance,
         })
@@ -608,6 +638,9 @@ impl Context {
 
 impl Drop for Context {
     fn drop(&mut self) {
+        // SAFETY: the Context is the last owner (every buffer, image, pipeline and renderer
+        // holds an Arc of it), so only the cache, the allocator's blocks and the device remain;
+        // the device is idle before they go, in that order.
         unsafe {
             let _ = self.device.device_wait_idle();
             let cache = self

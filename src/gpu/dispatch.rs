@@ -67,7 +67,11 @@ impl Device {
     /// As vkCmdBeginRendering.
     pub unsafe fn cmd_begin_rendering(&self, cb: vk::CommandBuffer, info: &vk::RenderingInfo) {
         match &self.khr {
+            // SAFETY: the caller keeps vkCmdBeginRendering's rules (this function's contract);
+            // the KHR table exists exactly when the device was made with the extension instead of
+            // core 1.3.
             Some(k) => unsafe { k.rendering.cmd_begin_rendering(cb, info) },
+            // SAFETY: as above, through the core 1.3 entry point.
             None => unsafe { self.raw.cmd_begin_rendering(cb, info) },
         }
     }
@@ -76,7 +80,11 @@ impl Device {
     /// As vkCmdEndRendering.
     pub unsafe fn cmd_end_rendering(&self, cb: vk::CommandBuffer) {
         match &self.khr {
+            // SAFETY: the caller keeps vkCmdEndRendering's rules (this function's contract); the
+            // KHR table exists exactly when the device was made with the extension instead of
+            // core 1.3.
             Some(k) => unsafe { k.rendering.cmd_end_rendering(cb) },
+            // SAFETY: as above, through the core 1.3 entry point.
             None => unsafe { self.raw.cmd_end_rendering(cb) },
         }
     }
@@ -85,7 +93,11 @@ impl Device {
     /// As vkCmdPipelineBarrier2.
     pub unsafe fn cmd_pipeline_barrier2(&self, cb: vk::CommandBuffer, info: &vk::DependencyInfo) {
         match &self.khr {
+            // SAFETY: the caller keeps vkCmdPipelineBarrier2's rules (this function's contract);
+            // the KHR table exists exactly when the device was made with the extension instead of
+            // core 1.3.
             Some(k) => unsafe { k.sync2.cmd_pipeline_barrier2(cb, info) },
+            // SAFETY: as above, through the core 1.3 entry point.
             None => unsafe { self.raw.cmd_pipeline_barrier2(cb, info) },
         }
     }
@@ -99,7 +111,11 @@ impl Device {
         fence: vk::Fence,
     ) -> VkResult<()> {
         match &self.khr {
+            // SAFETY: the caller keeps vkQueueSubmit2's rules (this function's contract); the KHR
+            // table exists exactly when the device was made with the extension instead of core
+            // 1.3.
             Some(k) => unsafe { k.sync2.queue_submit2(queue, submits, fence) },
+            // SAFETY: as above, through the core 1.3 entry point.
             None => unsafe { self.raw.queue_submit2(queue, submits, fence) },
         }
     }

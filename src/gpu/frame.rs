@@ -100,8 +100,11 @@ impl FrameSlot {
             ctx,
             "Fence",
             format!("vkCreateFence (slot{i})"),
+            // SAFETY: a default create info; the slot owns the fence.
             |d| unsafe { d.create_fence(&vk::FenceCreateInfo::default(), None) },
             || format!("(slot{i})"),
+            // SAFETY: the slot is dropped after its last frame was waited for, so no submission
+            // will signal it.
             |d, f| unsafe { d.destroy_fence(f, None) },
         )?;
         let (statistics, timestamps) = query_pools(ctx, i)?;
@@ -236,6 +239,8 @@ fn descriptor_sets(
         .descriptor_pool(d.descriptor_pool)
         .set_layouts(&layouts);
     let sets = super::fault::point("allocate_descriptor_sets")
+        // SAFETY: the pool was sized for these sets and their layouts are live; only this thread
+        // uses the pool.
         .and_then(|_| unsafe { ctx.device.allocate_descriptor_sets(&info) })
         .ctx(format!("vkAllocateDescriptorSets (slot{i})"))?;
     let (frame_set, material_sets) = (sets[0], sets[1..].to_vec());
@@ -270,6 +275,8 @@ fn descriptor_sets(
             .zip(&material_infos)
             .map(|(&s, info)| write(s, info)),
     );
+    // SAFETY: the sets were just allocated and no command buffer uses them yet; each write names
+    // a live uniform buffer and a range inside it.
     unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
     crate::trace!(
         "update DescriptorSets: {} uniform-buffer writes (slot{i})",
@@ -318,8 +325,11 @@ fn query_pool(
         ctx,
         "QueryPool",
         format!("vkCreateQueryPool (slot{i} {kind})"),
+        // SAFETY: the create info and everything it points to live until the call returns, and
+        // the device outlives the object (its owner holds the Context).
         |d| unsafe { d.create_query_pool(info, None) },
         || format!("{detail} (slot{i})"),
+        // SAFETY: the slot is dropped after its last frame completed, so no query is active.
         |d, p| unsafe { d.destroy_query_pool(p, None) },
     )
 }

@@ -233,8 +233,12 @@ impl LightingFunction {
             ctx,
             "ShaderModule",
             format!("vkCreateShaderModule ({name})"),
+            // SAFETY: the SPIR-V words are aligned u32s that shaderc or build.rs produced and
+            // that outlive the call.
             |d| unsafe { d.create_shader_module(&info, None) },
             || format!("{name} ({} bytes of SPIR-V)", words.len() * 4),
+            // SAFETY: a shader module is needed only while pipelines are created from it; none is
+            // pending when it is dropped.
             |d, m| unsafe { d.destroy_shader_module(m, None) },
         )
     }

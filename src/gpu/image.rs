@@ -65,6 +65,8 @@ impl Image {
         let raw = ctx.create(
             "Image",
             format!("vkCreateImage ({})", desc.name),
+            // SAFETY: the create info and everything it points to live until the call returns,
+            // and the device outlives the object (its owner holds the Context).
             |d| unsafe { d.create_image(&info, None) },
             || {
                 format!(
@@ -94,6 +96,7 @@ impl Image {
     /// Memory for the image, bound, and its view. On an error the caller destroys the image.
     fn back_and_view(&mut self, ctx: &Context, desc: &ImageDesc) -> Result<()> {
         let raw = self.raw;
+        // SAFETY: raw is a live image of this device.
         let requirements = unsafe { ctx.device.get_image_memory_requirements(raw) };
         let allocation = ctx.allocate_memory(
             "image",
@@ -116,6 +119,8 @@ impl Image {
             }
         };
         super::fault::point("bind_image_memory")
+            // SAFETY: the image is live and not yet bound; the allocation came from this device's
+            // allocator for its requirements, and outlives the image (freed last in drop).
             .and_then(|_| unsafe { ctx.device.bind_image_memory(raw, a.memory(), a.offset()) })
             .map_err(|e| Error::Vulkan {
                 what: format!("vkBindImageMemory ({})", desc.name),
@@ -129,6 +134,8 @@ impl Image {
         self.view = ctx.create(
             "ImageView",
             format!("vkCreateImageView ({})", desc.name),
+            // SAFETY: the image is live and bound to memory, and the view's format and aspect are
+            // the image's own.
             |d| unsafe { d.create_image_view(&view_info, None) },
             || format!("of {} {:?}", super::trace::h(raw), desc.name),
         )?;
@@ -141,9 +148,13 @@ impl Drop for Image {
     fn drop(&mut self) {
         let Some(ctx) = self.ctx.take() else { return };
         let (raw, name) = (self.raw, format!("{:?}", self.name));
+        // SAFETY: the handle is one this owner created and is about to forget; nothing in flight
+        // uses it (the renderer waits for its frames before it releases their resources).
         ctx.destroy("ImageView", &mut self.view, &name, |d, v| unsafe {
             d.destroy_image_view(v, None)
         });
+        // SAFETY: the view made of this image is destroyed just above; the image is this owner's
+        // and idle.
         ctx.destroy("Image", &mut self.raw, &name, |d, i| unsafe {
             d.destroy_image(i, None)
         });

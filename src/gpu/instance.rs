@@ -65,6 +65,8 @@ unsafe extern "system" fn on_validation_message(
     // SAFETY: `user` is the `ValidationLog` the owning `Instance` keeps alive (an `Arc` leaked
     // into the messenger and reclaimed after the messenger is destroyed); `data` is valid for the call.
     let log = unsafe { &*(user as *const ValidationLog) };
+    // SAFETY: the layer passes a callback data pointer (or null) valid for the duration of the
+    // call, with a NUL-terminated message.
     let text = unsafe { data.as_ref().and_then(|d| d.message_as_c_str()) }
         .map(|m| m.to_string_lossy().into_owned())
         .unwrap_or_default();
@@ -99,6 +101,7 @@ fn check_extensions(entry: &ash::Entry, extra: &[*const std::ffi::c_char]) -> Re
     if extra.is_empty() {
         return Ok(());
     }
+    // SAFETY: the entry holds a loaded Vulkan loader; the query has no other precondition.
     let available = unsafe { entry.enumerate_instance_extension_properties(None) }
         .ctx("vkEnumerateInstanceExtensionProperties")?;
     for &name in extra {
@@ -173,6 +176,8 @@ impl Instance {
             info = info.push_next(&mut messenger_info).push_next(&mut features);
         }
         let raw = match super::fault::point("create_instance")
+            // SAFETY: the create info's names, layers and chained structs (messenger info,
+            // validation features) all live until the call returns.
             .and_then(|_| unsafe { entry.create_instance(&info, None) })
         {
             Ok(i) => i,
@@ -209,6 +214,8 @@ impl Instance {
     fn attach_messenger(&mut self, info: &vk::DebugUtilsMessengerCreateInfoEXT) -> Result<()> {
         let du = ash::ext::debug_utils::Instance::new(&self.entry, &self.raw);
         let messenger = super::fault::point("create_debug_utils_messenger")
+            // SAFETY: the instance is live and the callback's user data is the log this Instance
+            // keeps alive until after the messenger is destroyed (see Drop).
             .and_then(|_| unsafe { du.create_debug_utils_messenger(info, None) })
             .ctx("vkCreateDebugUtilsMessengerEXT")?;
         crate::trace!(
@@ -230,6 +237,7 @@ impl Instance {
 
 /// The validation layer is installed, or an error that says which package provides it.
 fn require_validation_layer(entry: &ash::Entry) -> Result<()> {
+    // SAFETY: the entry holds a loaded Vulkan loader; the query has no other precondition.
     let available = unsafe { entry.enumerate_instance_layer_properties() }
         .ctx("vkEnumerateInstanceLayerProperties")?;
     if available
@@ -258,6 +266,8 @@ fn instance_error(e: vk::Result) -> Error {
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        // SAFETY: every device made from this instance is gone (a Context holds its Instance
+        // and destroys its device first); the messenger goes before the instance it belongs to.
         unsafe {
             if let Some((du, m)) = self.debug.take() {
                 du.destroy_debug_utils_messenger(m, None);

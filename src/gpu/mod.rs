@@ -25,12 +25,14 @@ pub mod mutant;
 pub mod owned;
 pub mod pipeline;
 pub mod pipeline_cache;
+#[cfg(feature = "view")]
 pub mod present;
 pub mod readback;
 pub mod record;
 pub mod renderer;
 pub mod shader;
 pub mod submit;
+#[cfg(feature = "view")]
 pub mod surface;
 pub mod trace;
 pub mod uniforms;

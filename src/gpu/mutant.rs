@@ -5,7 +5,7 @@
 //! `--mistake NAME` renders one. LITMUS_MUTANT=NAME makes a debug build's renderer use one (or a
 //! wrong pipeline state) to measure what the conformance suite catches; a release build ignores
 //! the variable. The CPU model is never mutated: it is the reference a mistake is caught against.
-//! tests/mutants.rs runs the suite against each; docs/mistakes.md shows each one.
+//! tests/drivers/mutants.rs runs the suite against each; docs/mistakes.md shows each one.
 
 use ash::vk;
 
@@ -30,7 +30,7 @@ pub struct ShaderMutant {
     pub summary: &'static str,
     pub place: Place,
     /// The terms `litmus grade` finds failing when a function makes this mistake (its JSON
-    /// names; tests/grade.rs checks each): where the diagnosis looks for it.
+    /// names; tests/drivers/grade.rs checks each): where the diagnosis looks for it.
     pub terms: &'static [&'static str],
 }
 

@@ -277,8 +277,14 @@ fn ubo_set_layout(
         ctx,
         "DescriptorSetLayout",
         format!("vkCreateDescriptorSetLayout ({what})"),
+        // SAFETY: the create info and everything it points to live until the call returns, and
+        // the device outlives the object (its owner holds the Context).
+        // SAFETY: the create info's shader modules, layout and state structs live until the call
+        // returns; the cache is this device's, used by one thread at a time (the Pipelines'
+        // owner).
         |d| unsafe { d.create_descriptor_set_layout(&info, None) },
         || format!("{what}: binding 0 = uniform buffer ({stages:?})"),
+        // SAFETY: destroyed when its owner drops, after every frame that used it has completed.
         |d, l| unsafe { d.destroy_descriptor_set_layout(l, None) },
     )
 }
@@ -301,6 +307,11 @@ impl Pipelines {
             ctx,
             "PipelineLayout",
             "vkCreatePipelineLayout",
+            // SAFETY: the set layouts it names are live (held by the same Pipelines) and the push
+            // range fits the device's limit.
+            // SAFETY: the create info's shader modules, layout and state structs live until the
+            // call returns; the cache is this device's, used by one thread at a time (the
+            // Pipelines' owner).
             |d| unsafe { d.create_pipeline_layout(&info, None) },
             || {
                 format!(
@@ -308,6 +319,8 @@ impl Pipelines {
                     size_of::<ObjectPush>()
                 )
             },
+            // SAFETY: destroyed when its owner drops, after every frame that used it has
+            // completed.
             |d, l| unsafe { d.destroy_pipeline_layout(l, None) },
         )?;
         Ok(Pipelines {
@@ -493,6 +506,9 @@ fn make_pipeline(
         ctx,
         "Pipeline",
         format!("vkCreateGraphicsPipelines ({name})"),
+        // SAFETY: the create info's shader modules, layout and state structs live until the call
+        // returns; the cache is this device's, used by one thread at a time (the Pipelines'
+        // owner).
         |d| unsafe {
             d.create_graphics_pipelines(cache, std::slice::from_ref(info), None)
                 .map(|p| p[0])
@@ -503,6 +519,7 @@ fn make_pipeline(
                 "{name}: color {color_format:?}, depth {DEPTH_FORMAT:?} LESS, cull none, front CCW, dynamic viewport/scissor"
             )
         },
+        // SAFETY: destroyed when its owner drops, after every frame that used it has completed.
         |d, p| unsafe { d.destroy_pipeline(p, None) },
     )
 }

@@ -157,6 +157,8 @@ pub struct PipelineCache {
 
 fn create(device: &ash::Device, data: &[u8]) -> Result<vk::PipelineCache, vk::Result> {
     let info = vk::PipelineCacheCreateInfo::default().initial_data(data);
+    // SAFETY: initial data is either empty or bytes whose header read_valid checked against this
+    // device; a driver must reject, not crash on, data it cannot use.
     unsafe { device.create_pipeline_cache(&info, None) }
 }
 
@@ -207,6 +209,8 @@ impl PipelineCache {
 
     /// The driver's data, with what it only echoes dropped (see `new_data`).
     fn data(&self, device: &ash::Device) -> Option<Vec<u8>> {
+        // SAFETY: the cache is live and not used by another thread while saved (saving happens at
+        // teardown).
         let data = unsafe { device.get_pipeline_cache_data(self.raw) }.ok()?;
         Some(new_data(&data, &self.loaded).to_vec())
     }
@@ -222,7 +226,10 @@ impl PipelineCache {
         let on_disk = read_valid(&self.file, report, false);
         if !on_disk.is_empty() && on_disk != self.loaded {
             if let Ok(other) = create(device, &on_disk) {
+                // SAFETY: both caches are live caches of this device and other is not the
+                // destination.
                 let _ = unsafe { device.merge_pipeline_caches(self.raw, &[other]) };
+                // SAFETY: other was made above for the merge only and nothing else holds it.
                 unsafe { device.destroy_pipeline_cache(other, None) };
             }
         }
@@ -242,6 +249,8 @@ impl PipelineCache {
 
     pub fn destroy(&mut self, device: &ash::Device) {
         crate::trace!("destroy PipelineCache {}", h(self.raw));
+        // SAFETY: called once at teardown, after every pipeline creation that used the cache has
+        // returned.
         unsafe { device.destroy_pipeline_cache(self.raw, None) };
         self.raw = vk::PipelineCache::null();
     }

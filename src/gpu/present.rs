@@ -67,8 +67,11 @@ fn semaphore(ctx: &Arc<Context>, what: String) -> Result<Owned<vk::Semaphore>> {
         ctx,
         "Semaphore",
         format!("vkCreateSemaphore ({what})"),
+        // SAFETY: a default create info; the Presenter owns the semaphore.
         |d| unsafe { d.create_semaphore(&info, None) },
         || format!("({what})"),
+        // SAFETY: destroyed only after drain(): the device is idle, so no submission or
+        // presentation waits on it.
         |d, s| unsafe { d.destroy_semaphore(s, None) },
     )
 }
@@ -104,6 +107,9 @@ unsafe fn record_overlay(
         })
         .layer_count(1)
         .color_attachments(&color);
+    // SAFETY: the caller's contract: cb is recording and target/view are the swapchain image
+    // being presented; the barrier moves it from the blit's write to color writes before the UI
+    // draws.
     unsafe {
         dev.cmd_pipeline_barrier2(
             cb,
@@ -126,8 +132,10 @@ impl Presenter {
             ctx,
             "CommandPool",
             "vkCreateCommandPool (present)",
+            // SAFETY: the create info lives until the call returns; the Presenter owns the pool.
             |d| unsafe { d.create_command_pool(&info, None) },
             || "(present, resettable buffers)".into(),
+            // SAFETY: destroyed after drain(): none of its command buffers is pending.
             |d, p| unsafe { d.destroy_command_pool(p, None) },
         )?;
         let mut p = Presenter {
@@ -145,8 +153,11 @@ impl Presenter {
                     ctx,
                     "Fence",
                     format!("vkCreateFence (present {i})"),
+                    // SAFETY: the create info lives until the call returns; the frame owns the
+                    // fence.
                     |d| unsafe { d.create_fence(&fence_info, None) },
                     || format!("(present {i})"),
+                    // SAFETY: destroyed after drain(): no submission will signal it.
                     |d, f| unsafe { d.destroy_fence(f, None) },
                 )?,
                 acquired: semaphore(ctx, format!("image acquired, frame {i}"))?,
@@ -179,6 +190,7 @@ impl Presenter {
         for f in &mut self.frames {
             if f.busy {
                 self.ctx.wait_fence(f.fence.raw(), "present")?;
+                // SAFETY: the fence has just signalled and is not in use by any submission.
                 unsafe { self.ctx.device.reset_fences(&[f.fence.raw()]) }.ctx("vkResetFences")?;
                 f.busy = false;
             }
@@ -202,6 +214,7 @@ impl Presenter {
             let f = &mut self.frames[k];
             if f.busy {
                 ctx.wait_fence(f.fence.raw(), "present")?;
+                // SAFETY: the fence has just signalled and is not in use by any submission.
                 unsafe { ctx.device.reset_fences(&[f.fence.raw()]) }.ctx("vkResetFences")?;
                 f.busy = false;
             }
@@ -217,6 +230,9 @@ impl Presenter {
             "  record {} (present, frame {k}, swapchain image {index})",
             h(cb)
         );
+        // SAFETY: the frame's fence has signalled (waited for above), so cb is not pending and
+        // may be reset and recorded; the swapchain image was just acquired and stays this frame's
+        // until presented.
         unsafe {
             dev.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
                 .ctx("vkResetCommandBuffer (present)")?;
@@ -258,6 +274,9 @@ impl Presenter {
             h(f.fence.raw())
         );
         super::fault::point("queue_submit2")
+            // SAFETY: the command buffer is recorded and not pending, the fence unsignalled, the
+            // semaphores are this frame's (waited on once per acquire), and the queue is used
+            // from this thread only.
             .and_then(|_| unsafe { dev.queue_submit2(ctx.queue, &submit, f.fence.raw()) })
             .ctx("vkQueueSubmit2 (present)")?;
         self.frames[k].busy = true;
@@ -277,6 +296,7 @@ impl Presenter {
     /// semaphores are destroyed: a new swapchain, and the end.
     pub fn drain(&mut self) -> Result<()> {
         self.wait_all()?;
+        // SAFETY: waiting for idle has no precondition.
         unsafe { self.ctx.device.device_wait_idle() }.ctx("vkDeviceWaitIdle (present)")
     }
 }
@@ -358,6 +378,8 @@ unsafe fn record_blit(
         h(s.image),
         h(target)
     );
+    // SAFETY: the caller's contract: cb is recording; the source target and the acquired
+    // swapchain image are live, and the barriers put each in the layout the blit needs.
     unsafe {
         dev.cmd_pipeline_barrier2(
             cb,
@@ -398,6 +420,8 @@ unsafe fn to_present(
         written,
         present,
     )];
+    // SAFETY: the caller's contract: cb is recording and target is the swapchain image it last
+    // wrote.
     unsafe {
         dev.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().image_memory_barriers(&b))
     };

@@ -75,6 +75,8 @@ pub fn read_frame(
     };
     let gpu = if let Some(pool) = s.timestamp_pool() {
         let mut ts = [0u64; TIMESTAMPS as usize];
+        // SAFETY: the frame's fence has signalled, so the queries were written; the array holds
+        // exactly the pool's query count of 64-bit results.
         unsafe { dev.get_query_pool_results(pool, 0, &mut ts, vk::QueryResultFlags::TYPE_64) }
             .ctx("vkGetQueryPoolResults (timestamps)")?;
         let period = ctx.limits().timestamp_period as f64;
@@ -96,6 +98,8 @@ pub fn read_frame(
     let stats = if let Some(pool) = s.statistics_pool() {
         // One query holding four counters: the element type is the whole query's result.
         let mut q = [[0u64; 4]; 1];
+        // SAFETY: the frame's fence has signalled; one query of four 64-bit counters, the pool's
+        // own layout (pipelineStatistics with four bits set).
         unsafe { dev.get_query_pool_results(pool, 0, &mut q, vk::QueryResultFlags::TYPE_64) }
             .ctx("vkGetQueryPoolResults (pipeline statistics)")?;
         let v = q[0];

@@ -62,6 +62,9 @@ pub unsafe fn record_frame(dev: &super::dispatch::Device, f: &FrameCommands) -> 
         h(cb),
         f.slot_index
     );
+    // SAFETY: the caller's contract: the slot's command buffer is not in use by the device, so
+    // it may be reset and recorded; every handle recorded belongs to the slot or the renderer
+    // and outlives the frame's submission.
     unsafe {
         dev.reset_command_buffer(cb, vk::CommandBufferResetFlags::empty())
             .ctx("vkResetCommandBuffer")?;
@@ -126,6 +129,8 @@ unsafe fn timestamp(
     if index == 0 {
         crate::trace!("    write timestamp 0 (TOP_OF_PIPE)");
     }
+    // SAFETY: the caller's contract: the command buffer is recording; the pool has this index and
+    // was reset at the frame's start.
     unsafe { dev.cmd_write_timestamp2(s.cmd.raw(), stage, pool, index) };
 }
 
@@ -157,6 +162,8 @@ unsafe fn to_attachments(dev: &super::dispatch::Device, s: &FrameSlot) {
             barrier::DEPTH_TEST,
         ),
     ];
+    // SAFETY: the caller's contract (the slot's command buffer is recording and not in use by the
+    // device); every handle recorded belongs to the slot or the renderer and outlives the frame.
     unsafe {
         dev.cmd_pipeline_barrier2(
             s.cmd.raw(),
@@ -221,6 +228,8 @@ unsafe fn begin_rendering(dev: &super::dispatch::Device, f: &FrameCommands) {
         min_depth: 0.0,
         max_depth: 1.0,
     };
+    // SAFETY: the caller's contract (the slot's command buffer is recording and not in use by the
+    // device); every handle recorded belongs to the slot or the renderer and outlives the frame.
     unsafe {
         dev.cmd_begin_rendering(cb, &rendering);
         if let Some(pool) = s.statistics_pool() {
@@ -245,6 +254,8 @@ unsafe fn draw(dev: &super::dispatch::Device, f: &FrameCommands) {
     let (s, cb) = (f.slot, f.slot.cmd.raw());
     let graphics = vk::PipelineBindPoint::GRAPHICS;
     crate::trace!("    bind Pipeline {} ({})", h(f.pipeline), f.variant);
+    // SAFETY: the caller's contract (the slot's command buffer is recording and not in use by the
+    // device); every handle recorded belongs to the slot or the renderer and outlives the frame.
     unsafe {
         dev.cmd_bind_pipeline(cb, graphics, f.pipeline);
         dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, SET_FRAME, &[s.frame_set], &[]);
@@ -346,6 +357,8 @@ unsafe fn record_readback(
         h(buffer),
         image.name
     );
+    // SAFETY: the caller's contract (the slot's command buffer is recording and not in use by the
+    // device); every handle recorded belongs to the slot or the renderer and outlives the frame.
     unsafe {
         dev.cmd_pipeline_barrier2(
             cb,

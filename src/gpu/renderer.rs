@@ -96,8 +96,12 @@ impl Renderer {
             &ctx,
             "CommandPool",
             "vkCreateCommandPool",
+            // SAFETY: the create info and everything it points to live until the call returns,
+            // and the device outlives the object (its owner holds the Context).
             |d| unsafe { d.create_command_pool(&info, None) },
             || format!("(queue family {}, resettable buffers)", ctx.queue_family),
+            // SAFETY: dropped after the renderer has waited for every frame in flight, so none of
+            // the pool's command buffers is pending.
             |d, p| unsafe { d.destroy_command_pool(p, None) },
         )?;
         // From here on, an error drops `r`, which releases whatever was made.
@@ -145,6 +149,8 @@ impl Renderer {
             .map(|s| s.fence.raw())
             .collect();
         if !fences.is_empty() {
+            // SAFETY: the fences are live fences of this device, each submitted with the slot's
+            // frame.
             let _ = unsafe {
                 self.ctx
                     .device
@@ -196,8 +202,12 @@ impl Renderer {
             &self.ctx,
             "DescriptorPool",
             "vkCreateDescriptorPool",
+            // SAFETY: the create info and everything it points to live until the call returns,
+            // and the device outlives the object (its owner holds the Context).
             |d| unsafe { d.create_descriptor_pool(&info, None) },
             || format!("({sets} sets, {sets} uniform buffers)"),
+            // SAFETY: dropped with the frame slots, after their frames completed: no pending
+            // command buffer uses its sets.
             |d, p| unsafe { d.destroy_descriptor_pool(p, None) },
         )?
         .noted("(and its sets)");
@@ -252,6 +262,7 @@ impl Renderer {
 
     /// The color target of `slot`, for a window to show once its frame is collected (it is
     /// then in TRANSFER_SRC_OPTIMAL; present.rs).
+    #[cfg(feature = "view")]
     pub fn color_target(&self, slot: usize) -> super::present::Source {
         super::present::Source {
             image: self.slots[slot].color.raw,
@@ -369,6 +380,9 @@ impl Renderer {
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
         crate::trace!("  end; submit {} signalling fence {}", h(cb), h(fence));
         super::fault::point("queue_submit2")
+            // SAFETY: the command buffer is fully recorded and not pending (its slot was not in
+            // flight), the fence is unsignalled (reset after its last wait), and the queue is
+            // used from this thread only.
             .and_then(|_| unsafe {
                 self.ctx
                     .device
@@ -411,6 +425,8 @@ impl Renderer {
             self.width as usize * if self.hdr { 16 } else { 4 },
             s.row_pitch
         );
+        // SAFETY: the fence has just signalled and no submission uses it until the slot's next
+        // frame.
         unsafe { dev.reset_fences(&[s.fence.raw()]) }.ctx("vkResetFences")?;
         read_frame(&self.ctx, s, self.width, self.height, self.hdr)
     }

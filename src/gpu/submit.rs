@@ -26,6 +26,7 @@ impl Context {
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
         let cb = super::fault::point("CommandBuffer")
+            // SAFETY: the pool is a live pool of this device, used from this thread only.
             .and_then(|_| unsafe { self.device.allocate_command_buffers(&info) })
             .ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
         self.ledger.created("CommandBuffer");
@@ -43,6 +44,8 @@ impl Context {
         if b == vk::CommandBuffer::null() {
             return;
         }
+        // SAFETY: b came from pool and is not pending: its submission was waited for, or it was
+        // never submitted.
         unsafe { self.device.free_command_buffers(pool, &[b]) };
         self.ledger.destroyed("CommandBuffer");
         crate::trace!("free CommandBuffer {}", h(b));
@@ -66,6 +69,7 @@ impl Context {
         what: &str,
         limit: Duration,
     ) -> Result<bool> {
+        // SAFETY: the fence is a live fence of this device.
         match unsafe {
             self.device
                 .wait_for_fences(&[fence], true, limit.as_nanos() as u64)
@@ -88,6 +92,7 @@ impl Context {
         let mut fence = match self.create(
             "Fence",
             format!("vkCreateFence ({what})"),
+            // SAFETY: a default create info; the fence is destroyed below on every way out.
             |d| unsafe { d.create_fence(&vk::FenceCreateInfo::default(), None) },
             || format!("({what})"),
         ) {
@@ -98,6 +103,8 @@ impl Context {
             }
         };
         let dev = &self.device;
+        // SAFETY: cb was just allocated from pool and is recorded, submitted and waited for here
+        // alone; the fence is unsignalled and the queue is used from this thread only.
         let result = (|| unsafe {
             dev.begin_command_buffer(
                 cb,
@@ -119,8 +126,11 @@ impl Context {
         })();
         if result.is_err() {
             // The submission may still be running: wait before freeing what it uses.
+            // SAFETY: waiting has no precondition; it makes sure nothing still uses what is freed
+            // next.
             let _ = unsafe { dev.device_wait_idle() };
         }
+        // SAFETY: the submission that signals the fence has completed or never happened.
         self.destroy("Fence", &mut fence, "", |d, f| unsafe {
             d.destroy_fence(f, None)
         });

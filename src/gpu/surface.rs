@@ -38,9 +38,10 @@ impl WindowHandles {
         type GetConnection = unsafe extern "C" fn(*mut std::ffi::c_void) -> *mut std::ffi::c_void;
         static LIB: std::sync::OnceLock<std::result::Result<libloading::Library, String>> =
             std::sync::OnceLock::new();
-        // SAFETY: loading a system library; it stays loaded for the process (static).
         let lib = LIB
             .get_or_init(|| {
+                // SAFETY: loading a system library (libX11's own, with no initialisers that
+                // matter); it stays loaded for the process (static).
                 unsafe { libloading::Library::new("libX11-xcb.so.1") }.map_err(|e| e.to_string())
             })
             .as_ref()
@@ -85,8 +86,8 @@ pub struct Surface {
 impl Surface {
     pub fn new(instance: &Instance, w: WindowHandles) -> Result<Surface> {
         let loader = ash::khr::surface::Instance::new(&instance.entry, &instance.raw);
-        // SAFETY: the handles are the live window's, which outlives the context (view.rs).
         let raw = super::fault::point("create_surface")
+            // SAFETY: the handles are the live window's, which outlives the context (view.rs).
             .and_then(|_| unsafe {
                 ash_window::create_surface(
                     &instance.entry,
@@ -103,6 +104,8 @@ impl Surface {
 
     /// An error unless the device's queue family can present to this surface.
     pub fn check_support(&self, pd: vk::PhysicalDevice, family: u32, name: &str) -> Result<()> {
+        // SAFETY: the surface was made from this instance for a live window, and pd is a device
+        // of the same instance.
         let ok = unsafe {
             self.loader
                 .get_physical_device_surface_support(pd, family, self.raw)
@@ -120,6 +123,8 @@ impl Surface {
 
 impl Drop for Surface {
     fn drop(&mut self) {
+        // SAFETY: the Context that used the surface (its swapchains included) is dropped before
+        // the Surface it owns; the instance outlives both.
         unsafe { self.loader.destroy_surface(self.raw, None) };
         crate::trace!("destroy SurfaceKHR {}", h(self.raw));
     }
@@ -179,10 +184,16 @@ struct Choice {
 fn choose(ctx: &Context, surface: &Surface, desc: &SwapchainDesc) -> Result<Choice> {
     let pd = ctx.physical;
     let (loader_s, s) = (&surface.loader, surface.raw);
+    // SAFETY: the surface was made from this instance for a live window, and pd is a device of
+    // the same instance.
     let caps = unsafe { loader_s.get_physical_device_surface_capabilities(pd, s) }
         .ctx("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
+    // SAFETY: the surface was made from this instance for a live window, and pd is a device of
+    // the same instance.
     let formats = unsafe { loader_s.get_physical_device_surface_formats(pd, s) }
         .ctx("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
+    // SAFETY: the surface was made from this instance for a live window, and pd is a device of
+    // the same instance.
     let modes = unsafe { loader_s.get_physical_device_surface_present_modes(pd, s) }
         .ctx("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
     let format = FORMATS
@@ -198,6 +209,7 @@ fn choose(ctx: &Context, surface: &Surface, desc: &SwapchainDesc) -> Result<Choi
                 formats.iter().map(|f| f.format).collect::<Vec<_>>()
             ))
         })?;
+    // SAFETY: pd is a physical device of the live instance; the query has no other precondition.
     let props = unsafe {
         ctx.instance
             .raw
@@ -296,6 +308,9 @@ impl Swapchain {
         let raw = ctx.create(
             "SwapchainKHR",
             "vkCreateSwapchainKHR",
+            // SAFETY: the surface is live and supported by the queue family (checked at open);
+            // the old swapchain, if any, is retired by this call and destroyed only after the
+            // device drained.
             |_| unsafe { loader.create_swapchain(&info, None) },
             || {
                 format!(
@@ -317,6 +332,7 @@ impl Swapchain {
             present_mode: desc.present_mode,
         };
         chain.images =
+            // SAFETY: raw is the swapchain just created.
             unsafe { chain.loader.get_swapchain_images(raw) }.ctx("vkGetSwapchainImagesKHR")?;
         for (i, &image) in chain.images.iter().enumerate() {
             let view_info = vk::ImageViewCreateInfo::default()
@@ -328,8 +344,12 @@ impl Swapchain {
                 ctx,
                 "ImageView",
                 format!("vkCreateImageView (swapchain image {i})"),
+                // SAFETY: the image is one of this swapchain's, in the format the swapchain was
+                // made with.
                 |d| unsafe { d.create_image_view(&view_info, None) },
                 || format!("(swapchain image {i})"),
+                // SAFETY: the views are dropped before the swapchain, after the presenter drained
+                // (Swapchain's Drop).
                 |d, v| unsafe { d.destroy_image_view(v, None) },
             )?);
         }
@@ -350,6 +370,8 @@ impl Swapchain {
     /// The next image to draw into, signalling `acquired` when the window system is done with
     /// it; None when the swapchain is out of date (remake it).
     pub fn acquire(&self, acquired: vk::Semaphore) -> Result<Option<(u32, bool)>> {
+        // SAFETY: the swapchain is live; the semaphore is unsignalled with no pending wait (the
+        // frame's last use of it was waited for).
         let r = super::fault::point("acquire_next_image").and_then(|_| unsafe {
             self.loader
                 .acquire_next_image(self.raw, u64::MAX, acquired, vk::Fence::null())
@@ -372,6 +394,8 @@ impl Swapchain {
             .swapchains(&chains)
             .image_indices(&indices);
         crate::trace!("present SwapchainKHR {} image {index}", h(self.raw));
+        // SAFETY: the image was acquired and the submission that signals rendered is queued
+        // before; the queue is used from this thread only.
         match unsafe { self.loader.queue_present(self.ctx.queue, &info) } {
             Ok(suboptimal) => Ok(!suboptimal),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(false),
@@ -386,6 +410,8 @@ impl Drop for Swapchain {
         self.views.clear();
         let loader = &self.loader;
         self.ctx
+            // SAFETY: the presenter drained the device before the swapchain is dropped, and its
+            // views are gone.
             .destroy("SwapchainKHR", &mut self.raw, "", |_, s| unsafe {
                 loader.destroy_swapchain(s, None)
             });

@@ -84,6 +84,9 @@ impl<'a> Upload<'a> {
         let (size, dst_offset) = (self.filled as u64, self.written);
         let (src, dst) = (self.staging.raw, self.dst);
         self.ctx
+            // SAFETY: cb is in the recording state for the duration of the closure; both buffers
+            // are live, the copy's range lies inside both, and one_time_commands waits for the
+            // submission before either can be dropped.
             .one_time_commands(self.pool, self.what, |dev, cb| unsafe {
                 crate::trace!(
                     "    copy Buffer {} -> Buffer {} at {dst_offset}: {size} bytes",
@@ -150,6 +153,9 @@ pub fn image_pixels(
     staging.mapped_mut()[..pixels.len()].copy_from_slice(pixels);
     staging.flush(ctx)?;
     let src = staging.raw;
+    // SAFETY: cb is recording for the duration of the closure; the staging buffer holds the whole
+    // image's pixels, the barriers move the image between the layouts the copy needs, and
+    // one_time_commands waits before staging is dropped.
     ctx.one_time_commands(pool, what, |dev, cb| unsafe {
         crate::trace!(
             "    copy Buffer {} -> Image {}: {width}x{height} RGBA8",

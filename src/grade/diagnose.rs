@@ -199,7 +199,10 @@ fn share(
             all += ours.len() as u64;
             continue;
         }
-        let sentinel = coverage_sentinel(&p.prepared);
+        // Every probe's scene had its sentinel made when the grade began.
+        let Ok(sentinel) = coverage_sentinel(&p.prepared) else {
+            continue;
+        };
         let covered = |px: [u8; 4]| px[3] != sentinel;
         let a: BTreeMap<usize, &Failing> = ours.iter().map(|f| (f.at, f)).collect();
         let b: BTreeMap<usize, &Failing> = theirs.failing.iter().map(|f| (f.at, f)).collect();

@@ -266,6 +266,11 @@ pub fn parse_str(text: &str, file: &str, base_dir: PathBuf) -> Result<Scene> {
         scene
             .materials
             .push((name.get_ref().clone(), cx.material(m, &key)?));
+        let diffuse = m.diffuse.as_ref().map(|d| d.span());
+        scene
+            .provenance
+            .materials
+            .push(cx.origin(diffuse.or(Some(name.span()))));
     }
     for (i, object) in parsed.object.iter().flatten().enumerate() {
         let o = cx.object(object, &format!("object[{i}]"))?;

@@ -92,12 +92,19 @@ pub struct Provenance {
     pub height: Origin,
     /// Each object's `mesh` key, by object index.
     pub objects: Vec<Origin>,
+    /// Each scene material's `diffuse` key, in file order.
+    pub materials: Vec<Origin>,
 }
 
 impl Provenance {
     /// The origin of object `i`'s mesh.
     pub fn object(&self, i: usize) -> &Origin {
         self.objects.get(i).unwrap_or(&Origin::Default)
+    }
+
+    /// The origin of scene material `i`'s diffuse color.
+    pub fn material(&self, i: usize) -> &Origin {
+        self.materials.get(i).unwrap_or(&Origin::Default)
     }
 }
 
@@ -224,7 +231,8 @@ impl Shading {
 /// What a render writes: the lit color, or one quantity of the equation alone (`render --term`),
 /// evaluated where the shading mode evaluates lighting (per vertex for flat and Gouraud, per
 /// fragment for Phong), so the term images add up to the picture the mode draws.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Term {
     /// The whole equation: the normal image.
     #[default]
@@ -527,6 +535,35 @@ impl Prepared {
         }
         Ok(p)
     }
+
+    /// An input error if the materials use every 8-bit alpha (see MAX_ALPHAS), naming the
+    /// material, or the object whose OBJ materials, that went past it.
+    pub fn check_alphas(&self) -> Result<()> {
+        let Some(i) = alpha_overflow(&self.materials) else {
+            return Ok(());
+        };
+        let place = match self.scene.materials.get(i) {
+            Some((name, _)) => self
+                .scene
+                .provenance
+                .material(i)
+                .at(&format!("material.{name}.diffuse")),
+            None => {
+                let o = self
+                    .draws
+                    .iter()
+                    .find(|d| d.material == i)
+                    .map_or(0, |d| d.object);
+                self.scene
+                    .provenance
+                    .object(o)
+                    .at(&format!("object[{o}].mesh"))
+            }
+        };
+        Err(Error::input(format!(
+            "{place}: the materials' alphas (diffuse's 4th value, in 8 bits) take all 256 values: at most {MAX_ALPHAS} may differ, since litmus tells a covered pixel from the background by an alpha no material writes (give two materials the same alpha)"
+        )))
+    }
 }
 
 /// Every file the scene reads: its OBJ meshes and their MTL files (not the scene file itself).
@@ -599,4 +636,26 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
         materials,
         draws,
     })
+}
+
+/// At most this many distinct 8-bit alphas among a scene's materials, for `check` and
+/// `conform`, which tell a covered pixel from the background by an alpha no material writes
+/// (check::coverage_sentinel); a render has no such limit.
+pub const MAX_ALPHAS: usize = 255;
+
+/// The first of `materials` whose alpha is distinct alpha number MAX_ALPHAS + 1.
+fn alpha_overflow(materials: &[Material]) -> Option<usize> {
+    let mut seen = [false; 256];
+    let mut distinct = 0;
+    for (i, m) in materials.iter().enumerate() {
+        let a = usize::from(crate::pixels::unorm8(m.diffuse[3]));
+        if !seen[a] {
+            seen[a] = true;
+            distinct += 1;
+            if distinct > MAX_ALPHAS {
+                return Some(i);
+            }
+        }
+    }
+    None
 }

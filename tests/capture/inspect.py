@@ -1,7 +1,7 @@
 """Open a RenderDoc capture with RenderDoc's replay module and print, as JSON, what it holds:
 its actions (draws with their index counts, rendering passes, copies), its resources by kind,
 the pipeline and descriptor sets bound at the last draw, and the colour target's bytes after
-the frame. Used by tests/capture.rs: python3 inspect.py FRAME.rdc (Debian: python3-renderdoc,
+the frame. Used by tests/it/capture.rs: python3 inspect.py FRAME.rdc (Debian: python3-renderdoc,
 imported by /usr/bin/python3)."""
 import json
 import sys

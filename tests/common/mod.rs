@@ -98,34 +98,16 @@ pub fn swiftshader() -> litmus::gpu::DeviceChoice {
     litmus::gpu::DeviceChoice::Name("SwiftShader".into())
 }
 
-/// Make SwiftShader visible to the Vulkan loader of this test process, beside lavapipe
-/// (VK_ADD_DRIVER_FILES, read when an instance is created). Every test of a file that uses it
-/// calls it before any Vulkan work, so the variable is set once, before any thread reads it.
-/// Returns whether the ICD is there.
-pub fn add_swiftshader() -> bool {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    let present = std::path::Path::new(SWIFTSHADER_ICD).exists();
-    ONCE.call_once(|| {
-        if present {
-            // SAFETY: called by every test of the file before it touches Vulkan or spawns
-            // threads that read the environment; the Once makes the others wait.
-            unsafe { std::env::set_var("VK_ADD_DRIVER_FILES", SWIFTSHADER_ICD) };
-        }
-    });
-    present
-}
-
-/// `add_swiftshader`, for a test that needs it. Where the ICD is absent the test skips with a
-/// visible message (the second driver is optional for a user; CI installs chromium, so there
-/// it is always present), and returns false.
+/// Whether SwiftShader is here, for a test that needs it: if its ICD is absent the test fails
+/// naming the package, unless LITMUS_TEST_ALLOW_SKIP=1, when it returns false and the caller
+/// skips. The tests in tests/drivers see it already (its main.rs adds it to the loader before
+/// any thread starts); a test elsewhere gives its command `--driver-file SWIFTSHADER_ICD`.
 pub fn require_swiftshader() -> bool {
-    if add_swiftshader() {
-        return true;
-    }
-    eprintln!(
-        "SKIPPED: SwiftShader (a second Vulkan driver) is absent: {SWIFTSHADER_ICD} not found; apt-get install chromium"
-    );
-    false
+    require(
+        std::path::Path::new(SWIFTSHADER_ICD).exists(),
+        "SwiftShader (the second Vulkan driver)",
+        &format!("apt-get install chromium (it provides {SWIFTSHADER_ICD})"),
+    )
 }
 
 /// A program found on PATH, as a shell would find it.

@@ -1,6 +1,6 @@
 // A student's lighting function, written apart from litmus's shaders/lighting.glsl: the same
 // model, other code (one loop, the half vector by normalize(), pow without litmus's guards).
-// tests/grade.rs grades it (every term passes) and makes each catalogued mistake in it.
+// tests/drivers/grade.rs grades it (every term passes) and makes each catalogued mistake in it.
 
 float attenuation_of(int i, float d) {
     vec3 k = frame.lights[i].attenuation.xyz;

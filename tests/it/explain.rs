@@ -1,12 +1,10 @@
 //! `litmus explain` through the command line, against values computed here by hand from the
 //! seed's formulas (in f64, not by the model's functions), and against the device's pixel.
 
-mod common;
-
 use std::path::Path;
 use std::process::Command;
 
-use common::temp_dir;
+use crate::common::temp_dir;
 use serde_json::Value;
 
 fn explain(dir: &Path, scene: &str, pixel: &str, extra: &[&str]) -> Value {

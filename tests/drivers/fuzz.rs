@@ -5,11 +5,11 @@
 //! bounds is a model gap, not a finding; shards merge into the unsharded run; bad arguments are
 //! named.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
-use common::{litmus_in as litmus, text};
+use crate::common::{litmus_in as litmus, text};
 
 fn report(dir: &Path) -> serde_json::Value {
     let t = std::fs::read_to_string(dir.join("findings.json")).expect("findings.json");
@@ -52,9 +52,9 @@ const SS: &str = "/usr/lib/chromium/vk_swiftshader_icd.json";
 
 #[test]
 fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passes() {
-    // Both drivers visible to every test of this file (set before any Vulkan work), so each
-    // command names its device.
-    let ss = common::add_swiftshader();
+    // Both drivers are visible to every test of tests/drivers (main.rs), so each command names
+    // its device.
+    let ss = common::require_swiftshader();
     let dir = common::temp_dir("fuzz-lavapipe");
     let args = [
         "--device", "llvmpipe", "fuzz", "--out", "a", "--cases", "64", "--seed", "1", "--jobs", "2",
@@ -296,7 +296,6 @@ fn on_swiftshader_it_finds_nothing_and_a_mutant_is_found() {
 
 #[test]
 fn bad_arguments_are_named() {
-    common::add_swiftshader();
     let dir = common::temp_dir("fuzz-args");
     // A folder of the user's inside --out is left alone (the fuzzer works in one of its own).
     std::fs::create_dir_all(dir.join("mine/work")).unwrap();
@@ -335,7 +334,6 @@ fn bad_arguments_are_named() {
 /// (a model gap, which `litmus fuzz` reports as one and does not count as a finding).
 #[test]
 fn far_plane_ties_are_open_in_the_spec_bounds() {
-    common::add_swiftshader();
     let dir = common::temp_dir("fuzz-far");
     let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/far_plane");
     let suite = suite.to_str().unwrap();
@@ -390,7 +388,6 @@ fn far_plane_ties_are_open_in_the_spec_bounds() {
 #[test]
 #[ignore = "tier 2 (CI): 256 fuzz cases and their reductions"]
 fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
-    common::add_swiftshader();
     let dir = common::temp_dir("fuzz-long");
     let o = litmus(
         &dir,

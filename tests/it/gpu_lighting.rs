@@ -1,8 +1,6 @@
 //! The GPU path's pixels against the lighting model, term by term (validation on).
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use glam::Vec3;
 use litmus::model::lighting::{Environment, MaterialParams, light_and_material};
 

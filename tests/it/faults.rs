@@ -10,13 +10,13 @@
 //! last site must fail and the one after it succeed, so the counts are asserted exactly). The
 //! second tier (`cargo test -- --ignored`, which CI runs) fails every site.
 
-mod common;
+use crate::common;
 
 use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-/// Sites of a render of the built-in scene (the figure the README gives).
+/// Sites of a render of the built-in scene (the figure docs/guide.md gives).
 const RENDER_SITES: usize = 53;
 
 /// What stderr may hold after an injected fault: exactly one line, the error (after the

@@ -5,13 +5,13 @@
 //! shading keys; and `S` saves a scene file whose render is the saved PNG. Keys and drags are
 //! synthesized with xdotool. Every viewer runs with the validation layer and must exit 0.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::temp_dir;
+use crate::common::temp_dir;
 use litmus::pixels::Rgba8;
 
 /// An X server of this test's own, stopped when dropped.
@@ -331,8 +331,7 @@ const DRIVERS: [(&str, Option<&str>); 2] = [
 fn the_window_shows_what_render_writes_on_both_drivers_and_after_a_resize() {
     let Some(x) = Xvfb::start() else { return };
     for (name, driver) in DRIVERS {
-        if driver.is_some() && !Path::new(common::SWIFTSHADER_ICD).exists() {
-            eprintln!("SKIPPED SwiftShader: {} is absent", common::SWIFTSHADER_ICD);
+        if driver.is_some() && !common::require_swiftshader() {
             continue;
         }
         let dir = temp_dir(&format!("view-{name}"));

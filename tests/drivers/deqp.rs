@@ -4,16 +4,16 @@
 //! the two known bugs fail with their QPA logs and images, the Mesa-style suite file runs both
 //! drivers, and a crash, a hang and a flake are reported as deqp-runner reports dEQP's.
 
-mod common;
+use crate::common;
 
-use common::text;
+use crate::common::text;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use crate::common::temp_dir;
 use base64::Engine;
-use common::temp_dir;
 
 fn litmus(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_litmus"))

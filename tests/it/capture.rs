@@ -3,12 +3,12 @@
 //! draws, the pipeline and the descriptor sets litmus recorded, with the right counts, and the
 //! colour target replayed to the very bytes litmus wrote.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;
 
-use common::temp_dir;
+use crate::common::temp_dir;
 
 const PYTHON: &str = "/usr/bin/python3";
 

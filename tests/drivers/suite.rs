@@ -2,12 +2,12 @@
 //! and on SwiftShader, mixed with built-in cases and sharded, golden images blessed and a changed
 //! image caught, and case files with mistakes getting located errors.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::temp_dir;
+use crate::common::temp_dir;
 
 const EXAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/suite");
 

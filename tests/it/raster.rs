@@ -1,9 +1,7 @@
 //! Focused rasterization tests: the CPU model's fill rule on its own, and the same geometry on
 //! both backends (coverage identical, validation on).
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use litmus::check::with_sentinel;
 use litmus::compare::{Coverage, compare};
 use litmus::pixels::Rgba8;
@@ -64,7 +62,7 @@ fn v(x: f32, y: f32) -> Vec3 {
 
 /// Both backends: coverage identical, colors identical (unlit).
 fn both_agree(p: &Prepared) -> Rgba8 {
-    let (q, sentinel) = with_sentinel(p);
+    let (q, sentinel) = with_sentinel(p).unwrap();
     let gpu = render_prepared(&q);
     let cpu = litmus::cpu::render(&q);
     let m = compare(&gpu, &cpu, &Coverage::Alpha(sentinel)).unwrap();

@@ -7,9 +7,9 @@
 //!
 //! `cargo test` draws every 7th scene of the 720 (103 scenes: 7 is prime to every axis's
 //! length, so each value of each axis is drawn); the second tier (`cargo test -- --ignored`,
-//! which CI runs) draws all 720, with the README's figures asserted.
+//! which CI runs) draws all 720, with docs/guide.md's figures asserted.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 
@@ -88,7 +88,7 @@ const LIGHTS: [(&str, &str); 3] = [
     ),
 ];
 
-// The figures the README gives for the matrix on lavapipe, asserted below.
+// The figures docs/guide.md gives for the matrix on lavapipe, asserted below.
 /// Pixels covered on both backends, summed over the 720 scenes.
 const COVERED_PIXELS: u64 = 8_783_280;
 /// Of those, the share with identical colours (documented: 99.997%).
@@ -97,7 +97,7 @@ const IDENTICAL_PERCENT: f64 = 99.997;
 const WORST_SCENE_PERCENT: f64 = 99.96;
 /// The largest channel difference anywhere (documented: 1 level of 255).
 const MAX_DIFF: u8 = 1;
-// The same figures on SwiftShader, in its own profile (README).
+// The same figures on SwiftShader, in its own profile (docs/guide.md).
 /// Measured 8,782,560 (lavapipe's differ: other snapping, 4 subpixel bits instead of 8).
 const SS_COVERED_PIXELS: u64 = 8_782_560;
 /// Measured 99.9960%.
@@ -422,7 +422,6 @@ fn run_matrix_judged(
 
 #[test]
 fn gpu_and_cpu_agree_on_a_sample_of_the_matrix() {
-    common::add_swiftshader();
     let f = run_matrix(EVERY_7TH, common::lavapipe(), MAX_DIFF, WORST_SCENE_PERCENT);
     assert_eq!(f.covered, SAMPLE_COVERED_PIXELS, "covered pixels");
     assert!(
@@ -435,9 +434,8 @@ fn gpu_and_cpu_agree_on_a_sample_of_the_matrix() {
 #[test]
 #[ignore = "tier 2 (CI): all 720 scenes, lavapipe, exact and generic pipelines"]
 fn gpu_and_cpu_agree_on_the_scene_matrix() {
-    common::add_swiftshader();
     let f = run_matrix(WHOLE, common::lavapipe(), MAX_DIFF, WORST_SCENE_PERCENT);
-    // The README's figures, asserted: a regression from any of them fails here.
+    // docs/guide.md's figures, asserted: a regression from any of them fails here.
     assert_eq!(
         f.covered, COVERED_PIXELS,
         "covered pixels (coverage is the model's)"
@@ -460,7 +458,7 @@ fn spec_bounds_hold_on_both_drivers(sample: Sample) {
         assert!(f.failures.is_empty());
         // The bounds must stay narrow to mean anything. Measured: 2.5% of the covered pixels
         // open at lavapipe's 8 subpixel bits, 30.4% at SwiftShader's 4 (these small images
-        // are mostly edges at a sixteenth of a pixel); tests/mutants.rs shows what they catch.
+        // are mostly edges at a sixteenth of a pixel); tests/drivers/mutants.rs shows what they catch.
         assert!(
             (f.open as f64) < 0.35 * f.covered as f64,
             "{} of {} pixels open",
@@ -530,7 +528,6 @@ fn swiftshader_and_its_model_agree_on_the_scene_matrix() {
 #[test]
 fn screen_space_interpolation_agrees_without_clipping() {
     let log = Arc::new(ValidationLog::default());
-    common::add_swiftshader();
     let ctx =
         Arc::new(Context::new(true, &common::lavapipe(), log.clone()).expect("Vulkan context"));
     let (gname, geometry) = GEOMETRY[0];

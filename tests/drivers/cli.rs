@@ -1,19 +1,18 @@
 //! The command line as a user types it: outputs, exit codes, messages, nothing half-written.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::temp_dir;
+use crate::common::temp_dir;
 
 fn litmus(dir: &Path, args: &[&str]) -> Output {
     litmus_env(dir, args, &[])
 }
 
-/// lavapipe unless a test names its device: a test of this file adds SwiftShader to the
-/// environment (common::require_swiftshader), and the default device would then be whichever
-/// the loader lists first.
+/// lavapipe unless a test names its device: tests/drivers has SwiftShader in the environment
+/// (main.rs), and the default device would be whichever the loader lists first.
 fn pin_device(c: &mut Command, args: &[&str]) {
     // compare, lint and info use no device (and refuse --device).
     let deviceless = args
@@ -788,7 +787,7 @@ fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
     let dir = temp_dir("pipeline-cache");
     let cache_home = dir.join("cache");
     let run = |args: &[&str]| {
-        // lavapipe by name: another test of this file adds SwiftShader to the environment.
+        // lavapipe by name: tests/drivers has SwiftShader in the environment too (main.rs).
         Command::new(env!("CARGO_BIN_EXE_litmus"))
             .args(args)
             .args(["--device", "llvmpipe"])
@@ -850,16 +849,7 @@ fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
 /// grow by a header each run.
 #[test]
 fn the_pipeline_cache_does_not_grow_on_a_driver_that_echoes_its_data() {
-    // Not common::require_swiftshader: it sets VK_ADD_DRIVER_FILES for this whole process, and
-    // the other tests here start litmus expecting lavapipe as the first device. `--driver-file`
-    // adds SwiftShader to this command alone (the test passed before only when another test of
-    // this process had set the variable first: a test runner with one process per test, such as
-    // cargo-nextest, found no SwiftShader device).
-    if !Path::new(common::SWIFTSHADER_ICD).exists() {
-        eprintln!(
-            "SKIPPED: SwiftShader absent ({}); apt-get install chromium",
-            common::SWIFTSHADER_ICD
-        );
+    if !common::require_swiftshader() {
         return;
     }
     let dir = temp_dir("pipeline-cache-echo");
@@ -874,8 +864,6 @@ fn the_pipeline_cache_does_not_grow_on_a_driver_that_echoes_its_data() {
                 "a.png",
                 "--device",
                 "swiftshader",
-                "--driver-file",
-                common::SWIFTSHADER_ICD,
             ])
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")

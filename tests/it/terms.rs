@@ -1,7 +1,7 @@
 //! Term images (`render --term`): each quantity of the equation alone, on both backends, agreeing
 //! as full renders do, and holding the values the seed's formulas give by hand.
 
-mod common;
+use crate::common;
 
 use litmus::scene::{Shading, Term};
 
@@ -22,7 +22,7 @@ fn both(
     (common::render_prepared(&p), litmus::cpu::render(&p))
 }
 
-const DEFAULT: &str = include_str!("../examples/default.toml");
+const DEFAULT: &str = include_str!("../../examples/default.toml");
 /// examples/default.toml's background, (0.04, 0.04, 0.06), in 8 bits.
 const BACKGROUND: [u8; 4] = [10, 10, 15, 255];
 

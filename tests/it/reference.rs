@@ -11,7 +11,7 @@
 //!           + sum_i att_i * spot_i * (a_i * a_mat + max(n.l, 0) * d_i * d_mat
 //!                                    + f_i * max(n.h, 0)^S * s_i * s_mat)
 
-mod common;
+use crate::common;
 
 use litmus::pixels::Rgba8;
 

@@ -1,7 +1,7 @@
 //! `--trace`: an ordered log of Vulkan objects and commands, in which every object created is
 //! destroyed again.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::process::Command;

@@ -9,7 +9,7 @@
 //! a pipeline state) on both drivers; the second tier (`cargo test -- --ignored`, which CI runs)
 //! runs every mutant on both drivers in their exact profiles and under the spec's bounds.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

@@ -3,15 +3,15 @@
 //! as a 3-task array, then `conform merge` and `dump merge`: the merged results equal one run's,
 //! the merged dump equals one dump byte for byte. A real service: the second tier
 //! (`cargo test -- --ignored`, which CI runs); `--shard auto`'s reading of Slurm's variables is
-//! tested in the first (tests/conform.rs, src/shard.rs).
+//! tested in the first (tests/drivers/conform.rs, src/shard.rs).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{temp_dir, without_durations};
+use crate::common::{temp_dir, without_durations};
 
 /// A munged, slurmctld and slurmd of this test's own (config, state, sockets and logs in `dir`),
 /// stopped when dropped, also when the test fails.

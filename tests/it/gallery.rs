@@ -1,7 +1,7 @@
 //! `litmus gallery`: every figure of the lecture as a sheet of the right size, an index that
 //! references only files that exist, and pictures that show what they claim.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::process::Command;

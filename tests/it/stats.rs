@@ -1,6 +1,6 @@
 //! `--stats`: the device's pipeline statistics against the CPU model's own counters.
 
-mod common;
+use crate::common;
 
 use litmus::backend::GpuOptions;
 use litmus::check::check;

@@ -3,15 +3,13 @@
 //! the suite and never through a link, and a worker stuck loading a case. Each run is measured:
 //! exit code, message, wall time and peak resident memory (wait4).
 
-mod common;
-
 use std::os::unix::fs::symlink;
 use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use common::{Measured, run_measured, temp_dir};
+use crate::common::{Measured, run_measured, temp_dir};
 
 fn litmus(dir: &Path, args: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));

@@ -3,15 +3,15 @@
 //! and resumed dump, and merged shards, give the video of one uninterrupted run; a format that
 //! needs ffmpeg fails before rendering where there is none; a damaged frame is refused.
 
-mod common;
+use crate::common;
 
-use common::{litmus_in as litmus, text};
+use crate::common::{litmus_in as litmus, text};
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::temp_dir;
+use crate::common::temp_dir;
 use litmus::pixels::Rgba8;
 
 const SCENE: &str = "[image]\nwidth = 96\nheight = 72\n[[light]]\ntype = \"point\"\nposition = [1, 2, 3]\n[material.m]\ndiffuse = [0.8, 0.3, 0.2]\nspecular = [0.6, 0.6, 0.6]\nshininess = 20\n[[object]]\nmesh = { torus = { rings = 24, sides = 12, minor_radius = 0.4 } }\nmaterial = \"m\"\nrotate = [60, 0, 0]\n";

@@ -9,7 +9,7 @@
 //! `render --shader`, `check`, `conform` and `dump` with a user's file. The second tier grades
 //! every catalogued mistake.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

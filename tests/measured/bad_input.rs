@@ -3,14 +3,14 @@
 //! validation message, and nothing written at the output path, in under 5 s and with a peak
 //! resident memory (the child's, from wait4) under 512 MiB.
 
-mod common;
+use crate::common;
 
 use std::os::unix::fs::symlink;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use common::run_measured;
+use crate::common::run_measured;
 
 /// The files git cannot hold, made in each case's folder: FIFOs, symbolic links (to a device,
 /// out of a suite), a 3 GiB sparse file.
@@ -46,8 +46,8 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
-/// Rows of tests/bad/cases.tsv (the README gives this figure).
-const BAD_INPUTS: usize = 101;
+/// Rows of tests/bad/cases.tsv (docs/guide.md and docs/errors.md give this figure).
+const BAD_INPUTS: usize = 103;
 
 #[test]
 fn every_bad_input_in_the_corpus_is_reported_and_harmless() {

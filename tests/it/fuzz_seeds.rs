@@ -1,7 +1,7 @@
 //! Every fuzz seed and every crash the fuzzers found (fuzz/seeds/), replayed through the fuzz
 //! targets' own bodies (litmus::fuzzing): none may panic, and the known outcomes hold.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -1,15 +1,15 @@
 //! `litmus dump` as a user runs it: names, manifest, resume after a kill, sweeps and orbits
 //! against single renders, ranges and shards, depth, errors.
 
-mod common;
+use crate::common;
 
-use common::{litmus_in as litmus, text};
+use crate::common::{litmus_in as litmus, text};
 
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::temp_dir;
+use crate::common::temp_dir;
 
 const SCENE: &str = "[image]
 width = 96

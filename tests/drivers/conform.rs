@@ -2,12 +2,12 @@
 //! baseline, and the runner's own behaviour on self-test cases (a failure, a crash, a hang, a
 //! flake), baselines, shards and merging, and the HTML report in a real browser.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::{temp_dir, without_durations};
+use crate::common::{temp_dir, without_durations};
 
 fn conform(dir: &Path, args: &[&str], selftest: bool) -> Output {
     conform_env(dir, args, selftest, &[])
@@ -35,9 +35,8 @@ fn conform_env(dir: &Path, args: &[&str], selftest: bool, env: &[(&str, &str)]) 
         .args(args)
         .current_dir(dir)
         .env("LITMUS_VALIDATE", "1");
-    // lavapipe unless a test names its device: tests of this file add SwiftShader to the
-    // environment (common::require_swiftshader), and the default device would then be
-    // whichever the loader lists first, changing from run to run.
+    // lavapipe unless a test names its device: tests/drivers has SwiftShader in the
+    // environment (main.rs), and the default device would be whichever the loader lists first.
     if !args.contains(&"--device") {
         c.args(["--device", "llvmpipe"]);
     }
