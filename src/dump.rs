@@ -253,7 +253,7 @@ fn note_size(scene: &Scene, opts: &DumpOptions, frames: u64) {
     if bytes >= 512 << 20 && opts.progress != Progress::Quiet {
         eprintln!(
             "litmus: note: this dump writes up to {} ({frames} frames of {}x{} {}{}{}, uncompressed)",
-            crate::render::gib(bytes),
+            crate::memory::gib(bytes),
             scene.image.width,
             scene.image.height,
             opts.format.ext().to_uppercase(),
@@ -337,11 +337,11 @@ fn check_options(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<
         animate::check_sweep(scene, sw)?;
     }
     // Three slots in flight and up to eight frames queued for the encoders.
-    crate::render::Footprint {
+    crate::footprint::Footprint {
         slots: 3 + 8,
         depth: opts.depth,
         hdr: opts.format == Format::Exr,
-        ..crate::render::Footprint::frame(scene.image.width, scene.image.height, opts.backend)
+        ..crate::footprint::Footprint::frame(scene.image.width, scene.image.height, opts.backend)
     }
     .check(opts.gpu.max_memory)
 }

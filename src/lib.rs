@@ -50,6 +50,8 @@
 #![deny(missing_docs)]
 
 mod api;
+// `crate::trace!`, for the Vulkan code outside gpu/ too; not exported.
+pub(crate) use gpu::trace::trace;
 
 pub use api::{
     Animation, CaseResult, Comparison, Conformance, Device, DeviceOptions, Image, Light, Material,
@@ -77,6 +79,8 @@ pub mod dump;
 pub mod error;
 #[doc(hidden)]
 pub mod files;
+#[doc(hidden)]
+pub mod footprint;
 #[doc(hidden)]
 pub mod fuzz;
 #[doc(hidden)]

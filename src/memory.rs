@@ -1,6 +1,6 @@
 //! The memory budget: how much litmus lets one command hold, `--max-memory` or half of the
 //! memory the system has available. Frames are checked against it before anything is
-//! allocated (render.rs `Footprint`), and so are the files a scene names before they are read
+//! allocated (footprint.rs `Footprint`), and so are the files a scene names before they are read
 //! (files.rs).
 
 use std::sync::OnceLock;

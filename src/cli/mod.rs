@@ -3,6 +3,7 @@
 //! 1 runtime failure, 2 bad input (clap's usage errors are 2 as well).
 
 mod bench;
+mod check;
 mod compare;
 mod conform;
 mod deqp;
@@ -12,11 +13,13 @@ mod fuzz;
 mod gallery;
 mod grade;
 mod info;
+mod lint;
 mod render;
 #[cfg(feature = "view")]
 mod view;
 
-use gallery::{GalleryArgs, LintArgs, gallery, lint};
+use gallery::{GalleryArgs, gallery};
+use lint::{LintArgs, lint};
 use render::{RenderArgs, render};
 
 use std::path::PathBuf;
@@ -27,8 +30,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 pub use litmus::backend::Backend;
 use litmus::backend::GpuOptions;
 use litmus::error::{Error, Result};
+use litmus::footprint::Footprint;
 use litmus::gpu::DeviceChoice;
-use litmus::render::Footprint;
 use litmus::scene::{self, Scene, Shading, Term};
 
 const ABOUT: &str = "An explicit Vulkan renderer of the OpenGL standard lighting model \
@@ -256,7 +259,7 @@ enum Command {
     /// Compare two PNG images: channel differences, PSNR, coverage mismatches, a heatmap.
     Compare(compare::CompareArgs),
     /// Render a scene on the GPU and on the CPU reference model and check that they agree.
-    Check(compare::CheckArgs),
+    Check(check::CheckArgs),
     /// Render an animation or parameter sweep to a folder of frames (pipelined, resumable).
     Dump(dump::DumpArgs),
     /// Render the lecture's figures as labeled contact sheets with an index.html.
@@ -433,7 +436,7 @@ fn command() -> clap::Command {
                         .value_parser(clap::value_parser!(PathBuf))
                         .action(ArgAction::Set),
                     "max_memory" => a
-                        .value_parser(litmus::render::parse_bytes)
+                        .value_parser(litmus::memory::parse_bytes)
                         .action(ArgAction::Set),
                     "shader" => a
                         .value_parser(clap::value_parser!(PathBuf))
@@ -555,7 +558,7 @@ pub fn main() -> i32 {
         Some(Command::Info(ref a)) => info::run(a, &cli.gpu.options()),
         Some(Command::Bench(ref a)) => bench::run(a, &cli.gpu.options()),
         Some(Command::Compare(ref a)) => compare::run_compare(a),
-        Some(Command::Check(ref a)) => compare::run_check(
+        Some(Command::Check(ref a)) => check::run_check(
             a,
             &cli.gpu.options(),
             cli.gpu.device.get(1).map(|d| cli.gpu.options_for(Some(d))),

@@ -27,7 +27,7 @@ pub fn line(args: std::fmt::Arguments) {
 }
 
 /// `trace!("create Buffer {:#x} ...", ...)`: one line of the trace, formatted only when enabled.
-#[macro_export]
+/// The crate's own (`crate::trace!`, re-exported at the root for brevity), not the library's API.
 macro_rules! trace {
     ($($arg:tt)*) => {
         if $crate::gpu::trace::enabled() {
@@ -35,6 +35,7 @@ macro_rules! trace {
         }
     };
 }
+pub(crate) use trace;
 
 /// A handle as the trace prints it.
 pub fn h<H: ash::vk::Handle>(handle: H) -> String {
