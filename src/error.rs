@@ -1,20 +1,89 @@
 //! Errors and exit codes: bad input exits 2, a runtime failure exits 1.
+//!
+//! Each kind carries the fields a caller can match on (the file, line and key of a bad input;
+//! the path of an I/O failure; the Vulkan call that failed); the text the command line prints
+//! is built from those fields, so it reads as it always has:
+//! `scene.toml:12:13: material.brass.shininess: expected a number in 0..=128, found -3`.
+
+use std::path::PathBuf;
 
 use ash::vk;
 
 /// litmus's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-/// What went wrong, said so that a person can act on it.
+/// What went wrong, said so that a person can act on it; a caller matches on the kind:
+///
+/// ```
+/// use litmus::{Error, Scene};
+///
+/// let bad = Scene::from_toml("[material.brass]\nshininess = -3\n").unwrap_err();
+/// let Error::Input { line, key, message, .. } = &bad else { panic!("{bad}") };
+/// assert_eq!((*line, key.as_deref()), (Some(2), Some("material.brass.shininess")));
+/// assert!(message.starts_with("expected a number in 0..=128"));
+/// assert_eq!(bad.exit_code(), 2);
+///
+/// let missing = Scene::load("no/such/scene.toml").unwrap_err();
+/// let Error::Io { path, given: true, .. } = &missing else { panic!("{missing}") };
+/// assert_eq!(path, std::path::Path::new("no/such/scene.toml"));
+/// ```
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
-    /// The user's input is wrong: the message names the file, line or key and what was expected.
+    /// The user's input is wrong: where (file, line and column, when the input is a file), the
+    /// key or option, and what was expected. Exit code 2.
+    #[error("{}", join(&[place(file, *line, *column), key.clone()], message))]
+    Input {
+        /// The file (as the user named it, or `<stdin>`), when the input is one.
+        file: Option<String>,
+        /// The 1-based line in `file`.
+        line: Option<u32>,
+        /// The 1-based column in `file`.
+        column: Option<u32>,
+        /// The key (`material.brass.shininess`, `object[2].mesh`), when there is one.
+        key: Option<String>,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// A file could not be read: `path`, and what the system said. Exit code 2 when the path
+    /// is one the user named (a scene, a mesh, an option's file), 1 otherwise.
+    #[error("{}", join(&[at.clone(), Some(path.display().to_string())], message))]
+    Io {
+        /// Where the path was named, if it was named in a file (`s.toml:5:8: object[0].mesh`).
+        at: Option<String>,
+        /// The path, as it was named.
+        path: PathBuf,
+        /// Whether the user named it.
+        given: bool,
+        /// What failed (`cannot read the mesh file: No such file or directory (os error 2)`).
+        message: String,
+    },
+    /// No Vulkan loader, driver or suitable device; the message says what to install or choose.
+    /// Exit code 1.
     #[error("{0}")]
-    Input(String),
-    /// Something failed at run time; the message says what to do.
+    NoDevice(String),
+    /// The device lacks a feature or a limit the work needs. Exit code 1.
+    #[error("{message}")]
+    Unsupported {
+        /// The feature or limit, as Vulkan names it (`maxImageDimension2D`).
+        feature: String,
+        /// The whole message.
+        message: String,
+    },
+    /// Work did not finish in time. Exit code 1.
+    #[error("{message}")]
+    Timeout {
+        /// What was waited for (`frame`, `upload`).
+        what: String,
+        /// How long it was given.
+        after: std::time::Duration,
+        /// The whole message.
+        message: String,
+    },
+    /// Something else failed at run time; the message says what to do. Exit code 1.
     #[error("{0}")]
     Runtime(String),
-    /// A Vulkan call failed; `what` names the call and the object it was for.
+    /// A Vulkan call failed; `what` names the call and the object it was for. Exit code 1.
     #[error("Vulkan: {what} failed: {result}")]
     Vulkan {
         /// The call and the object, e.g. `vkCreateImage (slot0 color target)`.
@@ -24,10 +93,100 @@ pub enum Error {
     },
 }
 
+/// `FILE:LINE:COL`, `FILE` or nothing.
+fn place(file: &Option<String>, line: Option<u32>, column: Option<u32>) -> Option<String> {
+    let f = file.as_ref()?;
+    Some(match (line, column) {
+        (Some(l), Some(c)) => format!("{f}:{l}:{c}"),
+        (Some(l), None) => format!("{f}:{l}"),
+        _ => f.clone(),
+    })
+}
+
+/// The parts there are, then the message, each followed by ": ".
+fn join(parts: &[Option<String>], message: &str) -> String {
+    let mut s = String::new();
+    for p in parts.iter().flatten() {
+        s.push_str(p);
+        s.push_str(": ");
+    }
+    s.push_str(message);
+    s
+}
+
+/// A key as scene files and messages spell it: `image`, `light[1].cutoff`, `material.a-b.diffuse`.
+fn is_key(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_.-[]".contains(c))
+}
+
+/// `FILE:LINE:COL: rest` split, when `msg` starts so.
+fn split_place(msg: &str) -> Option<(&str, u32, u32, &str)> {
+    let (head, rest) = msg.split_once(": ")?;
+    let mut it = head.rsplitn(3, ':');
+    let column = it.next()?.parse().ok()?;
+    let line = it.next()?.parse().ok()?;
+    let file = it.next().filter(|f| !f.is_empty())?;
+    Some((file, line, column, rest))
+}
+
 impl Error {
-    /// An [`Error::Input`].
+    /// An [`Error::Input`] from its message as the command line prints it: a leading
+    /// `FILE:LINE:COL: ` and then a `key: ` become the fields (only where they read back to
+    /// the same text).
     pub fn input(msg: impl Into<String>) -> Error {
-        Error::Input(msg.into())
+        let msg = msg.into();
+        let (mut file, mut line, mut column, mut rest) = (None, None, None, msg.as_str());
+        if let Some((f, l, c, r)) = split_place(&msg) {
+            (file, line, column, rest) = (Some(f.to_string()), Some(l), Some(c), r);
+        }
+        let mut key = None;
+        if file.is_some() {
+            if let Some((k, r)) = rest.split_once(": ").filter(|(k, _)| is_key(k)) {
+                (key, rest) = (Some(k.to_string()), r);
+            }
+        }
+        let e = Error::Input {
+            file,
+            line,
+            column,
+            key,
+            message: rest.to_string(),
+        };
+        if e.to_string() == msg {
+            e
+        } else {
+            Error::Input {
+                file: None,
+                line: None,
+                column: None,
+                key: None,
+                message: msg,
+            }
+        }
+    }
+
+    /// An [`Error::Input`] at `file:line:column`, about `key`.
+    pub fn input_at(file: &str, line: u32, column: u32, key: &str, message: String) -> Error {
+        Error::Input {
+            file: Some(file.to_string()),
+            line: Some(line),
+            column: Some(column),
+            key: Some(key.to_string()),
+            message,
+        }
+    }
+
+    /// An [`Error::Io`] for a path the user named (exit 2).
+    pub fn io_given(path: impl Into<PathBuf>, message: String) -> Error {
+        Error::Io {
+            at: None,
+            path: path.into(),
+            given: true,
+            message,
+        }
     }
 
     /// An [`Error::Runtime`].
@@ -35,22 +194,43 @@ impl Error {
         Error::Runtime(msg.into())
     }
 
+    /// An [`Error::NoDevice`].
+    pub fn no_device(msg: impl Into<String>) -> Error {
+        Error::NoDevice(msg.into())
+    }
+
     /// The same error said about `subject` (`s.toml:5:8: object[2].mesh: ./x.obj: cannot ...`):
     /// the place an input error came from, prefixed where the error is found later than read.
     pub fn within(self, subject: &str) -> Error {
         match self {
-            Error::Input(m) => Error::Input(format!("{subject}: {m}")),
+            e @ Error::Input { .. } => Error::input(format!("{subject}: {e}")),
+            Error::Io {
+                at,
+                path,
+                given,
+                message,
+            } => Error::Io {
+                at: Some(match at {
+                    Some(a) => format!("{subject}: {a}"),
+                    None => subject.to_string(),
+                }),
+                path,
+                given,
+                message,
+            },
             Error::Runtime(m) => Error::Runtime(format!("{subject}: {m}")),
             e => e,
         }
     }
 
+    /// Whether the user's input is at fault (exit code 2).
+    pub fn is_input(&self) -> bool {
+        matches!(self, Error::Input { .. } | Error::Io { given: true, .. })
+    }
+
     /// Process exit code: 2 for bad input, 1 for everything else.
     pub fn exit_code(&self) -> i32 {
-        match self {
-            Error::Input(_) => 2,
-            Error::Runtime(_) | Error::Vulkan { .. } => 1,
-        }
+        if self.is_input() { 2 } else { 1 }
     }
 }
 
@@ -75,5 +255,104 @@ impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
                 result,
             },
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_input_message_becomes_fields_and_reads_back_the_same() {
+        let text =
+            "scene.toml:12:13: material.brass.shininess: expected a number in 0..=128, found -3";
+        let e = Error::input(text);
+        assert_eq!(e.to_string(), text);
+        let Error::Input {
+            file,
+            line,
+            column,
+            key,
+            message,
+        } = &e
+        else {
+            panic!("{e:?}")
+        };
+        assert_eq!(file.as_deref(), Some("scene.toml"));
+        assert_eq!((*line, *column), (Some(12), Some(13)));
+        assert_eq!(key.as_deref(), Some("material.brass.shininess"));
+        assert_eq!(message, "expected a number in 0..=128, found -3");
+        assert_eq!(e.exit_code(), 2);
+    }
+
+    #[test]
+    fn a_message_without_a_place_or_key_keeps_its_text_whole() {
+        for text in [
+            "--size 0x0: expected WxH with both at least 1",
+            "a: b: c",
+            "s.toml:3:9: image.width = 20000: over the limit",
+            "C:12:x: not a place",
+            "",
+        ] {
+            let e = Error::input(text);
+            assert_eq!(e.to_string(), text);
+            if let Error::Input { file, key, .. } = &e {
+                assert!(file.is_none() || text.starts_with("s.toml"), "{text}");
+                assert!(key.is_none(), "{text}: {key:?}");
+            }
+        }
+        // A place without a key.
+        let e = Error::input("s.toml:1:1: invalid TOML");
+        assert!(
+            matches!(
+                &e,
+                Error::Input {
+                    line: Some(1),
+                    key: None,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn within_prefixes_the_place_and_keeps_the_kind() {
+        let io = Error::io_given("./x.obj", "cannot read the mesh file: gone".into())
+            .within("s.toml:5:8: object[2].mesh");
+        assert_eq!(
+            io.to_string(),
+            "s.toml:5:8: object[2].mesh: ./x.obj: cannot read the mesh file: gone"
+        );
+        assert!(matches!(&io, Error::Io { given: true, .. }));
+        assert_eq!(io.exit_code(), 2);
+        let input = Error::input("./x.obj: line 3: bad face").within("s.toml:5:8: object[2].mesh");
+        assert_eq!(
+            input.to_string(),
+            "s.toml:5:8: object[2].mesh: ./x.obj: line 3: bad face"
+        );
+        assert!(
+            matches!(&input, Error::Input { line: Some(5), key: Some(k), .. } if k == "object[2].mesh")
+        );
+    }
+
+    #[test]
+    fn runtime_kinds_exit_1() {
+        for e in [
+            Error::runtime("x"),
+            Error::no_device("no Vulkan device found"),
+            Error::Vulkan {
+                what: "vkCreateImage (x)".into(),
+                result: vk::Result::ERROR_INITIALIZATION_FAILED,
+            },
+            Error::Io {
+                at: None,
+                path: "out".into(),
+                given: false,
+                message: "cannot write".into(),
+            },
+        ] {
+            assert_eq!(e.exit_code(), 1, "{e}");
+        }
     }
 }

@@ -261,7 +261,7 @@ fn choose(
                     .iter()
                     .map(|(_, d)| format!("{}: {}", d.name, d.unsuitable.as_deref().unwrap_or("ok")))
                     .collect();
-                Error::runtime(format!(
+                Error::no_device(format!(
                     "no suitable Vulkan device (need Vulkan 1.3, or 1.2 with VK_KHR_dynamic_rendering and VK_KHR_synchronization2): {}",
                     why.join("; ")
                 ))
@@ -428,13 +428,13 @@ impl Context {
         };
         let devices = describe_devices(&instance)?;
         if devices.is_empty() {
-            return Err(Error::runtime(
+            return Err(Error::no_device(
                 "no Vulkan device found: apt-get install mesa-vulkan-drivers (lavapipe, a CPU driver)",
             ));
         }
         let (physical, report) = choose(&devices, choice)?;
         if let Some(why) = &report.unsuitable {
-            return Err(Error::runtime(format!(
+            return Err(Error::no_device(format!(
                 "device {} ({}) cannot be used: {why}",
                 report.index, report.name
             )));

@@ -133,7 +133,7 @@ impl Instance {
     ) -> Result<Instance> {
         // SAFETY: loading libvulkan.so.1 runs its initialisers; that is what it is for.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| {
-            Error::runtime(format!(
+            Error::no_device(format!(
                 "cannot load the Vulkan loader libvulkan.so.1 ({e}): {LOADER_HELP}"
             ))
         })?;
@@ -254,7 +254,7 @@ fn require_validation_layer(entry: &ash::Entry) -> Result<()> {
 /// vkCreateInstance's failure, with what to install when there is no driver at all.
 fn instance_error(e: vk::Result) -> Error {
     match e {
-        vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::runtime(format!(
+        vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::no_device(format!(
             "no Vulkan 1.3 driver found (vkCreateInstance: {e}): {LOADER_HELP}"
         )),
         e => Error::Vulkan {

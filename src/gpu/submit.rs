@@ -56,10 +56,14 @@ impl Context {
         if self.wait_fence_within(fence, what, FENCE_TIMEOUT)? {
             return Ok(());
         }
-        Err(Error::runtime(format!(
-            "the GPU did not finish the {what} within {} s: the device or driver is hung",
-            FENCE_TIMEOUT.as_secs()
-        )))
+        Err(Error::Timeout {
+            what: what.to_string(),
+            after: FENCE_TIMEOUT,
+            message: format!(
+                "the GPU did not finish the {what} within {} s: the device or driver is hung",
+                FENCE_TIMEOUT.as_secs()
+            ),
+        })
     }
 
     /// Wait for `fence` at most `limit`: false if it did not signal in time.

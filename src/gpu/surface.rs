@@ -114,9 +114,12 @@ impl Surface {
         if ok {
             Ok(())
         } else {
-            Err(Error::runtime(format!(
-                "device {name} cannot present to this window (its queue family {family} has no surface support); choose another with --device"
-            )))
+            Err(Error::Unsupported {
+                feature: "vkGetPhysicalDeviceSurfaceSupportKHR".into(),
+                message: format!(
+                    "device {name} cannot present to this window (its queue family {family} has no surface support); choose another with --device"
+                ),
+            })
         }
     }
 }
@@ -203,11 +206,12 @@ fn choose(ctx: &Context, surface: &Surface, desc: &SwapchainDesc) -> Result<Choi
                 sf.format == *f && sf.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
             })
         })
-        .ok_or_else(|| {
-            Error::runtime(format!(
+        .ok_or_else(|| Error::Unsupported {
+            feature: "VK_FORMAT_B8G8R8A8_UNORM or VK_FORMAT_R8G8B8A8_UNORM".into(),
+            message: format!(
                 "the window offers no 8-bit UNORM format to show litmus's pixels unchanged (it offers {:?})",
                 formats.iter().map(|f| f.format).collect::<Vec<_>>()
-            ))
+            ),
         })?;
     // SAFETY: pd is a physical device of the live instance; the query has no other precondition.
     let props = unsafe {
@@ -219,10 +223,13 @@ fn choose(ctx: &Context, surface: &Surface, desc: &SwapchainDesc) -> Result<Choi
         .optimal_tiling_features
         .contains(vk::FormatFeatureFlags::BLIT_DST)
     {
-        return Err(Error::runtime(format!(
-            "{format:?} cannot be a blit destination on {}",
-            ctx.device_name()
-        )));
+        return Err(Error::Unsupported {
+            feature: "VK_FORMAT_FEATURE_BLIT_DST_BIT".into(),
+            message: format!(
+                "{format:?} cannot be a blit destination on {}",
+                ctx.device_name()
+            ),
+        });
     }
     if !modes.contains(&desc.present_mode) {
         return Err(Error::input(format!(

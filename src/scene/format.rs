@@ -337,7 +337,8 @@ impl Cx<'_> {
     }
 
     pub(super) fn err(&self, span: Range<usize>, key: &str, msg: impl std::fmt::Display) -> Error {
-        Error::input(format!("{}: {msg}", self.at(span, key)))
+        let (line, col) = self.line_col(span.start);
+        Error::input_at(self.file, line as u32, col as u32, key, msg.to_string())
     }
 
     /// `FILE:LINE:COL: key`, the start of a message about the value at `span`.
@@ -643,7 +644,7 @@ mod tests {
 
     fn err(text: &str) -> String {
         match parse(text) {
-            Err(Error::Input(m)) => m,
+            Err(e @ Error::Input { .. }) => e.to_string(),
             other => panic!("expected an input error, got {other:?}"),
         }
     }
