@@ -84,8 +84,6 @@ pub mod footprint;
 #[doc(hidden)]
 pub mod fuzz;
 #[doc(hidden)]
-pub mod fuzzing;
-#[doc(hidden)]
 pub mod gallery;
 #[doc(hidden)]
 pub mod gpu;
@@ -97,6 +95,8 @@ pub mod interface;
 pub mod memory;
 #[doc(hidden)]
 pub mod model;
+#[doc(hidden)]
+pub mod parser_fuzz;
 #[doc(hidden)]
 pub mod pixels;
 #[doc(hidden)]
