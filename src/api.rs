@@ -687,30 +687,8 @@ pub struct CaseResult {
 pub struct Conformance {
     worker: crate::conform::worker::Worker,
     cases: Vec<crate::conform::cases::Case>,
-    scratch: tempdir::Scratch,
-}
-
-mod tempdir {
-    /// A folder of the process's own for the files a case's scene names, removed at drop.
-    pub struct Scratch(pub std::path::PathBuf);
-
-    impl Scratch {
-        pub fn new() -> Scratch {
-            use std::sync::atomic::{AtomicUsize, Ordering};
-            static N: AtomicUsize = AtomicUsize::new(0);
-            Scratch(std::env::temp_dir().join(format!(
-                "litmus-api-{}-{}",
-                std::process::id(),
-                N.fetch_add(1, Ordering::Relaxed)
-            )))
-        }
-    }
-
-    impl Drop for Scratch {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+    /// The files a case's scene names, written for the worker; removed at drop.
+    scratch: crate::files::Scratch,
 }
 
 impl Conformance {
@@ -719,9 +697,9 @@ impl Conformance {
     pub fn open(options: &DeviceOptions, suite: Option<&Path>) -> Result<Conformance> {
         let suites: Vec<std::path::PathBuf> = suite.into_iter().map(Path::to_path_buf).collect();
         let cases = crate::conform::cases::collect(&suites, true, false)?;
-        let scratch = tempdir::Scratch::new();
+        let scratch = crate::files::Scratch::new("api")?;
         let desc = crate::conform::worker::WorkerDesc {
-            out: &scratch.0,
+            out: scratch.path(),
             images: crate::conform::worker::ImageMode::None,
             judge: crate::profile::Judge::Auto,
             reference: None,

@@ -187,10 +187,12 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
         ..Animation::default()
     };
     let render_only = render_only_fps(scene, &anim, frames, opts)?;
-    let base = std::env::temp_dir().join(format!("litmus-dump-bench-{}", std::process::id()));
+    let base = crate::files::Scratch::new("dump-bench")?;
     let mut results = Vec::new();
     for pipelined in [false, true] {
-        let out = base.join(if pipelined { "pipelined" } else { "serial" });
+        let out = base
+            .path()
+            .join(if pipelined { "pipelined" } else { "serial" });
         let o = DumpOptions {
             frames,
             out: out.clone(),
@@ -212,7 +214,6 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
         let r = r?;
         results.push((r.fps(), r.seconds, peak_rss_mib()));
     }
-    let _ = std::fs::remove_dir_all(&base);
     let (serial, pipelined) = (results[0], results[1]);
     Ok(DumpBench {
         frames,

@@ -414,6 +414,44 @@ pub fn write_target(path: &Path, inside: &Confine) -> Result<PathBuf> {
     Ok(file)
 }
 
+/// A folder of this process's own under the system's temp folder, `litmus-{what}-{pid}-{n}`:
+/// made empty when created, removed with everything in it when dropped (however the work that
+/// used it ends, short of the process being killed). The one way litmus makes scratch space:
+/// conformance workers, grades, captures, benchmarks, the library's conformance runs.
+#[derive(Debug)]
+pub struct Scratch {
+    path: PathBuf,
+}
+
+impl Scratch {
+    /// A new, empty scratch folder named for `what`.
+    pub fn new(what: &str) -> Result<Scratch> {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let n = N.fetch_add(1, Ordering::Relaxed);
+        let path = std::env::temp_dir().join(format!("litmus-{what}-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).map_err(|e| {
+            Error::runtime(format!(
+                "cannot create the scratch folder {}: {e}; set TMPDIR to a writable folder",
+                path.display()
+            ))
+        })?;
+        Ok(Scratch { path })
+    }
+
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.path);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -432,5 +470,20 @@ mod tests {
         assert_eq!(size(512), "512 bytes");
         assert_eq!(size(3 << 20), "3.0 MiB");
         assert_eq!(size(3 << 30), "3.0 GiB");
+    }
+
+    #[test]
+    fn a_scratch_folder_is_new_empty_and_gone_when_dropped() {
+        let a = Scratch::new("test").unwrap();
+        let b = Scratch::new("test").unwrap();
+        assert_ne!(a.path(), b.path());
+        assert!(a.path().is_dir());
+        assert_eq!(std::fs::read_dir(a.path()).unwrap().count(), 0);
+        std::fs::create_dir_all(a.path().join("x/y")).unwrap();
+        std::fs::write(a.path().join("x/y/z"), b"z").unwrap();
+        let kept = a.path().to_path_buf();
+        drop(a);
+        assert!(!kept.exists());
+        assert!(b.path().is_dir());
     }
 }

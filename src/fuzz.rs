@@ -921,10 +921,11 @@ mod tests {
         assert_eq!(Generated::new(7, 3), Generated::new(7, 3));
         assert_ne!(Generated::new(7, 3), Generated::new(7, 4));
         assert_ne!(Generated::new(7, 3), Generated::new(8, 3));
-        let dir = std::env::temp_dir().join(format!("litmus-fuzz-gen-{}", std::process::id()));
+        let scratch = crate::files::Scratch::new("fuzz-gen").unwrap();
+        let dir = scratch.path();
         for c in 0..300 {
             let g = Generated::new(1, c);
-            g.write(&dir, "s").unwrap();
+            g.write(dir, "s").unwrap();
             let loaded = crate::scene::format::load(&dir.join("s.toml"))
                 .and_then(|s| crate::scene::prepare(&s).map(|_| ()));
             assert!(
@@ -934,7 +935,6 @@ mod tests {
                 g.to_toml()
             );
         }
-        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

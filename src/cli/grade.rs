@@ -72,15 +72,6 @@ pub struct GradeArgs {
     pictures: Option<PathBuf>,
 }
 
-/// Removes the grade's scratch folder however the grade ends.
-struct Scratch(PathBuf);
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
     if a.template {
         print!("{}", litmus::grade::TEMPLATE);
@@ -117,8 +108,8 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
             )));
         }
     }
-    let scratch =
-        Scratch(std::env::temp_dir().join(format!("litmus-grade-{}", std::process::id())));
+    // Removed however the grade ends.
+    let scratch = litmus::files::Scratch::new("grade")?;
     let abs = std::path::absolute(&file).unwrap_or_else(|_| file.clone());
     let mut switches = gpu.worker_switches();
     switches.extend(["--shader".to_string(), abs.display().to_string()]);
@@ -134,7 +125,7 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
         device: gpu.device.first().cloned(),
         judge: a.judge,
         worker_switches: switches,
-        scratch: scratch.0.clone(),
+        scratch: scratch.path().to_path_buf(),
         quiet: a.quiet || a.json,
     };
     let g = litmus::grade::run(&opts)?;

@@ -196,12 +196,12 @@ mod tests {
     #[test]
     fn every_case_is_a_valid_scene() {
         for c in cases::all() {
-            let dir = std::env::temp_dir().join(format!("litmus-cases-{}", std::process::id()));
-            std::fs::create_dir_all(&dir).unwrap();
+            let scratch = crate::files::Scratch::new("cases").unwrap();
+            let dir = scratch.path();
             for (name, text) in &c.files {
                 std::fs::write(dir.join(name), text).unwrap();
             }
-            let scene = crate::scene::format::parse_str(&c.scene, &c.name, dir.clone())
+            let scene = crate::scene::format::parse_str(&c.scene, &c.name, dir.to_path_buf())
                 .unwrap_or_else(|e| panic!("{}: {e}", c.name));
             crate::scene::prepare(&scene).unwrap_or_else(|e| panic!("{}: {e}", c.name));
         }

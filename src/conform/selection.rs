@@ -194,15 +194,17 @@ mod tests {
         );
     }
 
-    fn file(tag: &str, text: &str) -> PathBuf {
-        let p = std::env::temp_dir().join(format!("litmus-lists-{}-{tag}", std::process::id()));
+    /// A list file in a scratch folder of its own (kept while the folder is).
+    fn file(tag: &str, text: &str) -> (crate::files::Scratch, PathBuf) {
+        let dir = crate::files::Scratch::new(&format!("lists-{tag}")).unwrap();
+        let p = dir.path().join("list.txt");
         std::fs::write(&p, text).unwrap();
-        p
+        (dir, p)
     }
 
     #[test]
     fn regexes_match_anywhere_and_say_where_they_came_from() {
-        let f = file(
+        let (_dir, f) = file(
             "skips",
             "# slow\n\nraster\\.size\\.16384\n^litmus\\.lighting\\.spot\\.\n",
         );
@@ -219,7 +221,7 @@ mod tests {
         assert_eq!(l.matching("x.litmus.lighting.spot.edge"), None);
         assert_eq!(l.matching("litmus.raster.size.1x1"), None);
         assert_eq!(RegexList::default().matching("anything"), None);
-        let bad = file("bad", "ok\n[unclosed\n");
+        let (_dir, bad) = file("bad", "ok\n[unclosed\n");
         let e = RegexList::read(std::slice::from_ref(&bad), "--flakes")
             .unwrap_err()
             .to_string();
@@ -234,7 +236,7 @@ mod tests {
 
     #[test]
     fn caselists_name_known_cases_only() {
-        let f = file("cases", "a.one\n# comment\n  a.two  \n");
+        let (_dir, f) = file("cases", "a.one\n# comment\n  a.two  \n");
         assert_eq!(
             read_caselists(std::slice::from_ref(&f), &["a.one", "a.two"]).unwrap(),
             ["a.one", "a.two"]

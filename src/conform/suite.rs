@@ -232,14 +232,13 @@ mod tests {
         for (i, v) in img.pixels.iter_mut().enumerate() {
             *v = (i % 256) as u8;
         }
-        let dir = std::env::temp_dir().join(format!("litmus-suite-exr-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let suite = Confine::new(&dir).unwrap();
+        let scratch = crate::files::Scratch::new("suite-exr").unwrap();
+        let dir = scratch.path();
+        let suite = Confine::new(dir).unwrap();
         for name in ["golden.exr", "golden.png"] {
             let path = dir.join(name);
             std::fs::write(&path, encode_reference(&img, &path).unwrap()).unwrap();
             assert_eq!(read_reference(&path, &suite).unwrap(), img, "{name}");
         }
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -78,7 +78,7 @@ pub struct Worker {
     charged: usize,
     out: PathBuf,
     images: ImageMode,
-    scratch: PathBuf,
+    scratch: crate::files::Scratch,
     judge: Judge,
     /// `--reference-device`: a second device whose images are the reference instead of the
     /// model's, judged within the spec's bounds.
@@ -182,7 +182,7 @@ impl Worker {
             .flat_map(|c| [c.max_side(0), c.max_side(1)])
             .min_by_key(|(v, _)| *v)
             .expect("a GPU session");
-        let scratch = std::env::temp_dir().join(format!("litmus-conform-{}", std::process::id()));
+        let scratch = crate::files::Scratch::new("conform")?;
         let function = session.function().clone();
         Ok(Worker {
             function,
@@ -224,7 +224,6 @@ impl Worker {
     /// Tear the device down, so its messages (leaks are reported when the device goes) are
     /// counted with those of device creation: whatever no case was charged with is an error.
     pub fn finish(self) -> Result<()> {
-        let _ = std::fs::remove_dir_all(&self.scratch);
         let (charged, log) = (self.charged, self.log.clone());
         drop(self);
         let outside = said(&log) - charged;
@@ -278,9 +277,9 @@ impl Worker {
             return Ok((Status::Skip, why));
         }
         crate::gpu::fault::stall_loading(&case.name);
-        let scene = case.load(&self.scratch)?;
+        let scene = case.load(self.scratch.path())?;
         let mut prepared = scene::prepare(&scene)?;
-        let _ = std::fs::remove_dir_all(self.scratch.join(&case.name));
+        let _ = std::fs::remove_dir_all(self.scratch.path().join(&case.name));
         let function = match case.probe.as_ref().and_then(|p| p.mistake.as_ref()) {
             Some(m) => self.mistake(m)?,
             None => self.function.clone(),

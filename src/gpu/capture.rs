@@ -19,8 +19,8 @@ const LIBRARY: &str = "librenderdoc.so";
 pub struct Capture {
     api: RenderDoc<V141>,
     /// Where RenderDoc writes (its own names, `litmus_frameN.rdc`); the capture is moved to
-    /// `out` when complete.
-    staging: PathBuf,
+    /// `out` when complete. Removed when the capture is dropped.
+    _staging: crate::files::Scratch,
     out: PathBuf,
 }
 
@@ -50,13 +50,11 @@ impl Capture {
                 "--capture: {LIBRARY} loaded but its API did not: {e}"
             ))
         })?;
-        let staging = std::env::temp_dir().join(format!("litmus-capture-{}", std::process::id()));
-        std::fs::create_dir_all(&staging)
-            .map_err(|e| Error::runtime(format!("{}: {e}", staging.display())))?;
-        api.set_capture_file_path_template(staging.join("litmus"));
+        let staging = crate::files::Scratch::new("capture")?;
+        api.set_capture_file_path_template(staging.path().join("litmus"));
         Ok(Capture {
             api,
-            staging,
+            _staging: staging,
             out: out.to_path_buf(),
         })
     }
@@ -83,11 +81,5 @@ impl Capture {
         crate::pixels::write_complete(&self.out, &bytes)?;
         let _ = std::fs::remove_file(&path);
         Ok(self.out.clone())
-    }
-}
-
-impl Drop for Capture {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.staging);
     }
 }

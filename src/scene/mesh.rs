@@ -604,19 +604,17 @@ mod obj_tests {
         p
     }
 
-    fn temp(tag: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("litmus-obj-{}-{tag}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
+    fn temp(tag: &str) -> crate::files::Scratch {
+        crate::files::Scratch::new(&format!("obj-{tag}")).unwrap()
     }
 
     #[test]
     fn normals_come_from_the_file_or_are_area_weighted() {
-        let d = temp("normals");
+        let scratch = temp("normals");
+        let d = scratch.path();
         // Two faces sharing the edge 1-2: a big one in z = 0 and a small one tilted up.
         let base = "v 0 0 0\nv 4 0 0\nv 0 4 0\nv 1 1 1\n";
-        let p = write(&d, "smooth.obj", &format!("{base}f 1 2 3\nf 2 4 3\n"));
+        let p = write(d, "smooth.obj", &format!("{base}f 1 2 3\nf 2 4 3\n"));
         let parts = load(&MeshSource::Obj(p), Path::new("/"), None).unwrap();
         let m = &parts[0].mesh;
         assert_eq!(m.triangle_count(), 2);
@@ -632,7 +630,7 @@ mod obj_tests {
         assert!((shared - (n0 + n1).normalize()).length() < 1e-6, "{shared}");
         // With vn in the file, those are used (normalized).
         let p = write(
-            &d,
+            d,
             "given.obj",
             &format!("{base}vn 0 0 2\nvn 1 0 0\nf 1//1 2//2 3//1\n"),
         );
@@ -644,14 +642,15 @@ mod obj_tests {
 
     #[test]
     fn mtl_keys_map_to_the_material_and_quads_are_triangulated() {
-        let d = temp("mtl");
+        let scratch = temp("mtl");
+        let d = scratch.path();
         write(
-            &d,
+            d,
             "m.mtl",
             "newmtl shiny\nKa 0.1 0.2 0.3\nKd 0.4 0.5 0.6\nKs 0.7 0.8 0.9\nKe 0.05 0.0 0.0\nNs 200\nd 0.5\n",
         );
         let p = write(
-            &d,
+            d,
             "q.obj",
             "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl shiny\nf 1 2 3 4\n",
         );
@@ -668,15 +667,16 @@ mod obj_tests {
 
     #[test]
     fn a_missing_mtl_is_a_warning_and_bad_files_are_input_errors() {
-        let d = temp("bad");
+        let scratch = temp("bad");
+        let d = scratch.path();
         let p = write(
-            &d,
+            d,
             "nomtl.obj",
             "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n",
         );
         let parts = load(&MeshSource::Obj(p), Path::new("/"), None).unwrap();
         assert!(parts[0].material.is_none());
-        let p = write(&d, "empty.obj", "v 0 0 0\n");
+        let p = write(d, "empty.obj", "v 0 0 0\n");
         let e = load(&MeshSource::Obj(p), Path::new("/"), None)
             .err()
             .unwrap()
