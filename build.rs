@@ -20,12 +20,12 @@ struct Variant {
     defines: &'static [&'static str],
 }
 
-/// The constants and the program list the host shares with the shaders (src/interface.rs).
+/// The constants and the program list the host shares with the shaders (src/shader_interface.rs).
 #[allow(dead_code)]
-mod interface {
-    include!("src/interface.rs");
+mod shader_interface {
+    include!("src/shader_interface.rs");
 }
-use interface::PROGRAMS;
+use shader_interface::PROGRAMS;
 
 /// The compile options, shared with the run-time compiler (src/gpu/glsl.rs).
 #[allow(dead_code)]
@@ -69,7 +69,7 @@ fn main() {
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").unwrap());
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-changed=src/interface.rs");
+    println!("cargo:rerun-if-changed=src/shader_interface.rs");
     println!("cargo:rerun-if-changed=src/gpu/glsl.rs");
 
     let compiler = shaderc::Compiler::new().expect("shaderc: cannot create a compiler");
@@ -83,7 +83,7 @@ fn main() {
         let path = shader_dir.join(variant.source);
         let source = std::fs::read_to_string(&path)
             .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-        let options = glsl::options(variant.defines, interface::MACROS, true);
+        let options = glsl::options(variant.defines, shader_interface::MACROS, true);
         let mut options = options.unwrap_or_else(|e| panic!("{e}"));
         let dir = shader_dir.clone();
         options.set_include_callback(move |requested, _ty, _from, _depth| {

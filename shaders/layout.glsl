@@ -4,7 +4,7 @@
 // Every block is padded explicitly to a multiple of 16 bytes so its size is visible in SPIR-V.
 
 // MAX_LIGHTS, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, SET_FRAME, SET_MATERIAL and the vertex
-// locations are macros build.rs passes from src/interface.rs: defined once, for both sides.
+// locations are macros build.rs passes from src/shader_interface.rs: defined once, for both sides.
 
 struct Light {
     vec4 position;       // world position (point, spot)

@@ -7,7 +7,7 @@
 // This file is the lighting function `litmus grade` checks: a user's file (--shader) replaces it
 // whole, against the names of layout.glsl (docs/grading.md).
 //
-// MUTANT_* macros are the catalogue of known mistakes (src/interface.rs SHADER_MUTANTS): each
+// MUTANT_* macros are the catalogue of known mistakes (src/shader_interface.rs SHADER_MUTANTS): each
 // compiled at run time for `litmus grade`'s diagnosis and `--mistake NAME`, and for measuring
 // what the conformance suite catches (LITMUS_MUTANT, tests/drivers/mutants.rs). Without one defined,
 // this is the model.

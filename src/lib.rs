@@ -78,6 +78,8 @@ pub mod dump;
 #[doc(hidden)]
 pub mod error;
 #[doc(hidden)]
+pub mod explain_text;
+#[doc(hidden)]
 pub mod files;
 #[doc(hidden)]
 pub mod footprint;
@@ -89,8 +91,6 @@ pub mod gallery;
 pub mod gpu;
 #[doc(hidden)]
 pub mod grade;
-#[doc(hidden)]
-pub mod interface;
 #[doc(hidden)]
 pub mod memory;
 #[doc(hidden)]
@@ -107,6 +107,8 @@ pub mod progress;
 pub mod render;
 #[doc(hidden)]
 pub mod scene;
+#[doc(hidden)]
+pub mod shader_interface;
 #[doc(hidden)]
 pub mod shard;
 #[doc(hidden)]

@@ -8,9 +8,9 @@ use clap::Args;
 use super::{ShadingArg, scene_with_overrides};
 use litmus::backend::{self, Backend, GpuOptions};
 use litmus::cpu::explain::explain_pixel;
-use litmus::cpu::explain_text::{DevicePixel, diff, text};
 use litmus::cpu::raster::RasterRules;
 use litmus::error::{Error, Result};
+use litmus::explain_text::{DevicePixel, diff, text};
 
 #[derive(Args, Debug)]
 #[command(after_help = "\

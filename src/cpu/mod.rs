@@ -15,7 +15,6 @@
 
 pub mod clip;
 pub mod explain;
-pub mod explain_text;
 pub mod fragment;
 pub mod raster;
 pub mod spans;

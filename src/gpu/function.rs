@@ -253,7 +253,7 @@ impl LightingFunction {
             Some(p) => (p, true),
             None => (base, false),
         };
-        let (_, program_defines) = crate::interface::PROGRAMS
+        let (_, program_defines) = crate::shader_interface::PROGRAMS
             .iter()
             .find(|(n, _)| *n == program)
             .ok_or_else(internal)?;
@@ -293,7 +293,8 @@ impl LightingFunction {
             failed: Mutex::new(None),
         };
         let compiler = compiler().map_err(fail)?;
-        let mut options = glsl::options(&defines, crate::interface::MACROS, false).map_err(fail)?;
+        let mut options =
+            glsl::options(&defines, crate::shader_interface::MACROS, false).map_err(fail)?;
         options.set_include_callback(|requested, ty, requester, depth| {
             self.include(requested, ty, requester, depth, &state)
         });

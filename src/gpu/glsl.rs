@@ -5,7 +5,7 @@
 
 /// The compile options of every litmus shader: Vulkan 1.2 / SPIR-V 1.5, unoptimised, with
 /// `defines` (a program's SHADING_* and the like, each defined to nothing) and `macros` (the
-/// constants src/interface.rs shares, by name). The caller adds the include callback.
+/// constants src/shader_interface.rs shares, by name). The caller adds the include callback.
 pub fn options<'a>(
     defines: &[&str],
     macros: &[(&str, i64)],

@@ -6,8 +6,8 @@
 use bytemuck::{Pod, Zeroable};
 
 /// Lights the per-frame block holds, and the `Light.kind` values: defined once in
-/// src/interface.rs, which build.rs passes to the shaders.
-pub use crate::interface::{LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, MAX_LIGHTS};
+/// src/shader_interface.rs, which build.rs passes to the shaders.
+pub use crate::shader_interface::{LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, MAX_LIGHTS};
 
 /// GLSL `struct Light`.
 #[repr(C)]

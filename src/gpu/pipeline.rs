@@ -12,12 +12,12 @@ use super::function::LightingFunction;
 use super::layout::ObjectPush;
 use super::owned::Owned;
 use crate::error::Result;
-use crate::interface::{
+use crate::scene::{Interpolation, LightKind, Scene, Shading, Term, Vertex};
+use crate::shader_interface::{
     LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, LOCATION_NORMAL, LOCATION_POSITION, MAX_LIGHTS,
     SET_FRAME, SET_MATERIAL, SPEC_ID_LIGHT_COUNT, SPEC_ID_LIGHT_KINDS, SPEC_ID_LOCAL_VIEWER,
     SPEC_ID_TERM, SPEC_ID_TWO_SIDED,
 };
-use crate::scene::{Interpolation, LightKind, Scene, Shading, Term, Vertex};
 
 // The pipeline layout lists the set layouts in this order.
 const _: () = assert!(SET_FRAME == 0 && SET_MATERIAL == 1);
@@ -223,7 +223,7 @@ impl Variant {
 }
 
 /// The vertex buffer's layout: one interleaved `Vertex` per vertex, its two vectors at the
-/// shaders' input locations (src/interface.rs).
+/// shaders' input locations (src/shader_interface.rs).
 fn vertex_layout() -> (
     [vk::VertexInputBindingDescription; 1],
     [vk::VertexInputAttributeDescription; 2],
@@ -528,7 +528,7 @@ fn make_pipeline(
 mod tests {
     use super::*;
 
-    /// Every variant a frame can ask for was compiled (src/interface.rs lists the programs).
+    /// Every variant a frame can ask for was compiled (src/shader_interface.rs lists the programs).
     #[test]
     fn every_variant_has_its_shaders() {
         let built: Vec<&str> = super::super::shader::variants().collect();
@@ -544,6 +544,6 @@ mod tests {
             }
         }
         // And nothing is built that no variant uses (the mistakes are compiled at run time).
-        assert_eq!(built.len(), crate::interface::PROGRAMS.len() * 4);
+        assert_eq!(built.len(), crate::shader_interface::PROGRAMS.len() * 4);
     }
 }

@@ -11,7 +11,7 @@ use super::geometry::Geometry;
 use super::layout::ObjectPush;
 use super::trace::h;
 use crate::error::{Result, VkContext};
-use crate::interface::{SET_FRAME, SET_MATERIAL};
+use crate::shader_interface::{SET_FRAME, SET_MATERIAL};
 
 /// One draw: the object's push constants, its material's index, and its mesh's triangles.
 pub struct DrawCall {

@@ -16,8 +16,8 @@ impl Limit {
     }
 }
 
-/// Lights a scene may have: the size of the shaders' light array (src/interface.rs).
-pub const MAX_LIGHTS: usize = crate::interface::MAX_LIGHTS;
+/// Lights a scene may have: the size of the shaders' light array (src/shader_interface.rs).
+pub const MAX_LIGHTS: usize = crate::shader_interface::MAX_LIGHTS;
 
 /// An animation's rate (frames per second): its videos' and the viewer's playback.
 pub const FPS: Limit = Limit {

@@ -280,7 +280,7 @@ impl Term {
         }
     }
 
-    /// The shaders' TERM_* value (src/interface.rs).
+    /// The shaders' TERM_* value (src/shader_interface.rs).
     pub fn code(self) -> i32 {
         Term::ALL.iter().position(|&t| t == self).expect("listed") as i32
     }

@@ -605,7 +605,7 @@ impl App {
         let profile = crate::profile::for_device(&gpu.ctx.report);
         let (rules, note) = profile.explain_rules(&name);
         let e = crate::cpu::explain::explain_pixel(&prepared, rules, x, y);
-        let device = crate::cpu::explain_text::DevicePixel {
+        let device = crate::explain_text::DevicePixel {
             name,
             pixel: last.image.get(x, y),
             note,
@@ -620,12 +620,7 @@ impl App {
             .scene
             .as_ref()
             .map_or("the built-in scene".into(), |p| p.display().to_string());
-        self.explained = Some(crate::cpu::explain_text::text(
-            &e,
-            &shown,
-            &scene,
-            Some(&device),
-        ));
+        self.explained = Some(crate::explain_text::text(&e, &shown, &scene, Some(&device)));
         self.present = true;
         Ok(())
     }

@@ -13,7 +13,7 @@ const LAYERS: &[&[&str]] = &[
     &["error"],
     &["memory"],
     &["files"],
-    &["pixels", "interface"],
+    &["pixels", "shader_interface"],
     &["scene"],
     &["model"],
     &["cpu", "gpu"],

@@ -1,9 +1,10 @@
-//! `litmus explain`'s text: one pixel's explanation (explain.rs) as a worked example of the
-//! lecture's formulas, for the command line and for the viewer's explained pixel alike.
+//! `litmus explain`'s text: one pixel's explanation (cpu/explain.rs) as a worked example of the
+//! lecture's formulas, for the command line and for the viewer's explained pixel alike. Only
+//! formatting: the model (src/cpu, src/model) computes, this writes it down.
 
 use std::fmt::Write as _;
 
-use super::explain::{PixelExplanation, Shade};
+use crate::cpu::explain::{PixelExplanation, Shade};
 use crate::model::explain::Terms;
 
 /// The device's pixel shown beside the model's.
