@@ -13,8 +13,15 @@ use std::time::Duration;
 use crate::common::run_measured;
 
 /// The files git cannot hold, made in each case's folder: FIFOs, symbolic links (to a device,
-/// out of a suite), a 3 GiB sparse file.
+/// out of a suite), a 3 GiB sparse file; and the suite whose one case is alphas_256.toml (a
+/// copy made here, so the corpus holds the 256 materials once).
 fn make_special_files(dir: &Path) {
+    std::fs::create_dir_all(dir.join("suites/alphas_256")).unwrap();
+    std::fs::copy(
+        dir.join("alphas_256.toml"),
+        dir.join("suites/alphas_256/case.toml"),
+    )
+    .unwrap();
     for fifo in ["fifo.obj", "fifo.mtl", "suites/mesh_fifo/fifo.obj"] {
         let c = std::ffi::CString::new(dir.join(fifo).to_str().unwrap()).unwrap();
         // SAFETY: a valid NUL-terminated path.
