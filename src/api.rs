@@ -148,9 +148,9 @@ impl Scene {
     }
 }
 
-/// Builds a [`Scene`] in code. Every value goes through the scene-file loader, so a built scene
-/// is checked and defaulted exactly as a file is (a key left out takes the file format's
-/// default).
+/// Builds a [`Scene`] in code. The values are written as a scene file (scene/write.rs) and read
+/// back by the scene-file loader, so a built scene is checked and defaulted exactly as a file
+/// is (a value left unset takes the file format's default).
 ///
 /// ```
 /// use litmus::{Light, Material, Object, Scene, Shading};
@@ -165,111 +165,104 @@ impl Scene {
 /// assert_eq!(scene.shading(), Shading::Gouraud);
 /// # Ok::<(), litmus::Error>(())
 /// ```
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct SceneBuilder {
-    image: Vec<String>,
-    camera: Vec<String>,
-    lighting: Vec<String>,
-    lights: Vec<Light>,
-    materials: Vec<(String, Material)>,
-    objects: Vec<Object>,
+    scene: scene::Scene,
 }
 
-// Numbers, arrays and strings as the scene writer spells them (scene/write.rs).
-use crate::scene::write::{list as vec_of, num, string as quoted};
+impl Default for SceneBuilder {
+    fn default() -> Self {
+        SceneBuilder {
+            scene: scene::Scene {
+                // OBJ paths are written as given, for the reader to resolve.
+                base_dir: std::path::PathBuf::new(),
+                ..scene::Scene::default()
+            },
+        }
+    }
+}
+
+/// RGB with the reader's alpha of 1.
+fn rgba(rgb: [f32; 3]) -> scene::Color {
+    [rgb[0], rgb[1], rgb[2], 1.0]
+}
 
 impl SceneBuilder {
     /// The image size in pixels.
     pub fn size(mut self, width: u32, height: u32) -> Self {
-        self.image.push(format!("width = {width}"));
-        self.image.push(format!("height = {height}"));
+        self.scene.image.width = width;
+        self.scene.image.height = height;
         self
     }
 
     /// The background color (RGBA, 0 to 1).
     pub fn background(mut self, rgba: [f32; 4]) -> Self {
-        self.image.push(format!("background = {}", vec_of(&rgba)));
+        self.scene.image.background = rgba;
         self
     }
 
     /// Where the camera is and what it looks at.
     pub fn camera(mut self, eye: [f32; 3], target: [f32; 3]) -> Self {
-        self.camera.push(format!("eye = {}", vec_of(&eye)));
-        self.camera.push(format!("target = {}", vec_of(&target)));
+        self.scene.camera.eye = eye.into();
+        self.scene.camera.target = target.into();
         self
     }
 
     /// The vertical field of view in degrees.
     pub fn fov_y(mut self, degrees: f32) -> Self {
-        self.camera.push(format!("fov_y = {}", num(degrees)));
+        self.scene.camera.projection = scene::Projection::Perspective { fov_y: degrees };
         self
     }
 
     /// The shading mode.
     pub fn shading(mut self, shading: Shading) -> Self {
-        self.lighting
-            .push(format!("shading = {}", quoted(shading.name())));
+        self.scene.lighting.shading = shading;
         self
     }
 
     /// The global ambient light (RGB).
     pub fn global_ambient(mut self, rgb: [f32; 3]) -> Self {
-        self.lighting
-            .push(format!("global_ambient = {}", vec_of(&rgb)));
+        self.scene.lighting.global_ambient = rgba(rgb);
         self
     }
 
     /// A local viewer (the seed's V from each point to the eye) or an infinite one.
     pub fn local_viewer(mut self, local: bool) -> Self {
-        self.lighting.push(format!("local_viewer = {local}"));
+        self.scene.lighting.local_viewer = local;
         self
     }
 
     /// Two-sided lighting: back faces lit with the reversed normal.
     pub fn two_sided(mut self, on: bool) -> Self {
-        self.lighting.push(format!("two_sided = {on}"));
+        self.scene.lighting.two_sided = on;
         self
     }
 
     /// Add a light (at most 16).
     pub fn light(mut self, light: Light) -> Self {
-        self.lights.push(light);
+        self.scene.lights.push(light.inner);
         self
     }
 
     /// Add a material under `name`, for objects to name.
     pub fn material(mut self, name: &str, material: Material) -> Self {
-        self.materials.push((name.to_string(), material));
+        self.scene
+            .materials
+            .push((name.to_string(), material.inner));
         self
     }
 
     /// Add an object.
     pub fn object(mut self, object: Object) -> Self {
-        self.objects.push(object);
+        self.scene.objects.push(object.inner);
         self
     }
 
-    /// The scene file this builder describes.
+    /// The scene file this builder describes: the keys it sets.
     pub fn to_toml(&self) -> String {
-        let mut s = String::new();
-        let mut table = |name: &str, lines: &[String]| {
-            if !lines.is_empty() {
-                s += &format!("[{name}]\n{}\n", lines.join("\n"));
-            }
-        };
-        table("image", &self.image);
-        table("camera", &self.camera);
-        table("lighting", &self.lighting);
-        for l in &self.lights {
-            s += &format!("[[light]]\n{}\n", l.keys.join("\n"));
-        }
-        for (name, m) in &self.materials {
-            s += &format!("[material.{}]\n{}\n", quoted(name), m.keys.join("\n"));
-        }
-        for o in &self.objects {
-            s += &format!("[[object]]\n{}\n", o.keys.join("\n"));
-        }
-        s
+        scene::write::write(&self.scene, "", scene::write::Keys::Changed, |p| {
+            p.display().to_string()
+        })
     }
 
     /// The scene, checked; an error names the key and what was expected, as for a file (its
@@ -283,63 +276,71 @@ impl SceneBuilder {
 /// attenuation.
 #[derive(Clone, Debug)]
 pub struct Light {
-    keys: Vec<String>,
+    inner: scene::Light,
 }
 
 impl Light {
-    fn of(kind: &str) -> Light {
+    fn of(kind: scene::LightKind) -> Light {
         Light {
-            keys: vec![format!("type = {}", quoted(kind))],
+            inner: scene::Light {
+                kind,
+                ..scene::Light::default()
+            },
         }
-    }
-
-    fn key(mut self, key: &str, value: String) -> Light {
-        self.keys.push(format!("{key} = {value}"));
-        self
     }
 
     /// A directional light shining along `direction` (from the light).
     pub fn directional(direction: [f32; 3]) -> Light {
-        Light::of("directional").key("direction", vec_of(&direction))
+        let mut l = Light::of(scene::LightKind::Directional);
+        l.inner.direction = direction.into();
+        l
     }
 
     /// A point light at `position`.
     pub fn point(position: [f32; 3]) -> Light {
-        Light::of("point").key("position", vec_of(&position))
+        let mut l = Light::of(scene::LightKind::Point);
+        l.inner.position = position.into();
+        l
     }
 
     /// A spotlight at `position` shining along `direction`, its cone `cutoff` degrees wide
     /// from the axis (0 to 90).
     pub fn spot(position: [f32; 3], direction: [f32; 3], cutoff: f32) -> Light {
-        Light::of("spot")
-            .key("position", vec_of(&position))
-            .key("direction", vec_of(&direction))
-            .key("cutoff", num(cutoff))
+        let mut l = Light::of(scene::LightKind::Spot);
+        l.inner.position = position.into();
+        l.inner.direction = direction.into();
+        l.inner.cutoff = cutoff;
+        l
     }
 
     /// The light's ambient color I_a (RGB).
-    pub fn ambient(self, rgb: [f32; 3]) -> Light {
-        self.key("ambient", vec_of(&rgb))
+    pub fn ambient(mut self, rgb: [f32; 3]) -> Light {
+        self.inner.ambient = rgba(rgb);
+        self
     }
 
     /// The light's diffuse color I_d (RGB).
-    pub fn diffuse(self, rgb: [f32; 3]) -> Light {
-        self.key("diffuse", vec_of(&rgb))
+    pub fn diffuse(mut self, rgb: [f32; 3]) -> Light {
+        self.inner.diffuse = rgba(rgb);
+        self
     }
 
     /// The light's specular color I_s (RGB).
-    pub fn specular(self, rgb: [f32; 3]) -> Light {
-        self.key("specular", vec_of(&rgb))
+    pub fn specular(mut self, rgb: [f32; 3]) -> Light {
+        self.inner.specular = rgba(rgb);
+        self
     }
 
     /// Attenuation 1 / (c + l d + q d^2) (point and spot lights).
-    pub fn attenuation(self, constant: f32, linear: f32, quadratic: f32) -> Light {
-        self.key("attenuation", vec_of(&[constant, linear, quadratic]))
+    pub fn attenuation(mut self, constant: f32, linear: f32, quadratic: f32) -> Light {
+        self.inner.attenuation = [constant, linear, quadratic];
+        self
     }
 
     /// The spotlight's exponent (0 to 128).
-    pub fn exponent(self, exponent: f32) -> Light {
-        self.key("exponent", num(exponent))
+    pub fn exponent(mut self, exponent: f32) -> Light {
+        self.inner.exponent = exponent;
+        self
     }
 }
 
@@ -347,7 +348,7 @@ impl Light {
 /// shininess S.
 #[derive(Clone, Debug, Default)]
 pub struct Material {
-    keys: Vec<String>,
+    inner: scene::Material,
 }
 
 impl Material {
@@ -356,34 +357,34 @@ impl Material {
         Material::default()
     }
 
-    fn key(mut self, key: &str, value: String) -> Material {
-        self.keys.push(format!("{key} = {value}"));
+    /// Ambient reflectance C_A (RGB).
+    pub fn ambient(mut self, rgb: [f32; 3]) -> Material {
+        self.inner.ambient = rgba(rgb);
         self
     }
 
-    /// Ambient reflectance C_A (RGB, or RGBA).
-    pub fn ambient(self, rgb: [f32; 3]) -> Material {
-        self.key("ambient", vec_of(&rgb))
-    }
-
     /// Diffuse reflectance C_D (RGB); its alpha is the image's.
-    pub fn diffuse(self, rgb: [f32; 3]) -> Material {
-        self.key("diffuse", vec_of(&rgb))
+    pub fn diffuse(mut self, rgb: [f32; 3]) -> Material {
+        self.inner.diffuse = rgba(rgb);
+        self
     }
 
     /// Specular reflectance C_S (RGB).
-    pub fn specular(self, rgb: [f32; 3]) -> Material {
-        self.key("specular", vec_of(&rgb))
+    pub fn specular(mut self, rgb: [f32; 3]) -> Material {
+        self.inner.specular = rgba(rgb);
+        self
     }
 
     /// Emission (RGB).
-    pub fn emission(self, rgb: [f32; 3]) -> Material {
-        self.key("emission", vec_of(&rgb))
+    pub fn emission(mut self, rgb: [f32; 3]) -> Material {
+        self.inner.emission = rgba(rgb);
+        self
     }
 
     /// The shininess S, 0 to 128.
-    pub fn shininess(self, s: f32) -> Material {
-        self.key("shininess", num(s))
+    pub fn shininess(mut self, s: f32) -> Material {
+        self.inner.shininess = s;
+        self
     }
 }
 
@@ -391,69 +392,67 @@ impl Material {
 /// transform.
 #[derive(Clone, Debug)]
 pub struct Object {
-    keys: Vec<String>,
+    inner: scene::Object,
 }
 
 impl Object {
-    fn of(mesh: String) -> Object {
+    fn of(mesh: scene::MeshSource) -> Object {
         Object {
-            keys: vec![format!("mesh = {mesh}")],
+            inner: scene::Object::new(mesh),
         }
-    }
-
-    fn key(mut self, key: &str, value: String) -> Object {
-        self.keys.push(format!("{key} = {value}"));
-        self
     }
 
     /// A UV sphere of radius 1.
     pub fn sphere(stacks: u32, slices: u32) -> Object {
-        Object::of(format!(
-            "{{ sphere = {{ stacks = {stacks}, slices = {slices} }} }}"
-        ))
+        Object::of(scene::MeshSource::Sphere { stacks, slices })
     }
 
     /// A cube of side 2.
     pub fn cube() -> Object {
-        Object::of("{ cube = {} }".into())
+        Object::of(scene::MeshSource::Cube)
     }
 
     /// A torus about the Y axis: major radius 1, the tube's radius `minor_radius`.
     pub fn torus(rings: u32, sides: u32, minor_radius: f32) -> Object {
-        Object::of(format!(
-            "{{ torus = {{ rings = {rings}, sides = {sides}, minor_radius = {} }} }}",
-            num(minor_radius)
-        ))
+        Object::of(scene::MeshSource::Torus {
+            rings,
+            sides,
+            minor_radius,
+        })
     }
 
     /// A square of side 2 in the XZ plane, facing +Y, cut into `divisions`^2 quads.
     pub fn plane(divisions: u32) -> Object {
-        Object::of(format!("{{ plane = {{ divisions = {divisions} }} }}"))
+        Object::of(scene::MeshSource::Plane { divisions })
     }
 
     /// A Wavefront OBJ file (with its MTL materials), read when the scene is rendered.
     pub fn obj(path: impl AsRef<Path>) -> Object {
-        Object::of(quoted(&path.as_ref().display().to_string()))
+        Object::of(scene::MeshSource::Obj(path.as_ref().to_path_buf()))
     }
 
     /// The material the object is drawn with.
-    pub fn material(self, name: &str) -> Object {
-        self.key("material", quoted(name))
+    pub fn material(mut self, name: &str) -> Object {
+        self.inner.material = Some(name.to_string());
+        self
     }
 
     /// Move the object.
-    pub fn translate(self, by: [f32; 3]) -> Object {
-        self.key("translate", vec_of(&by))
+    pub fn translate(mut self, by: [f32; 3]) -> Object {
+        self.inner.translate = by.into();
+        self
     }
 
     /// Rotate it (degrees about X, then Y, then Z).
-    pub fn rotate(self, degrees: [f32; 3]) -> Object {
-        self.key("rotate", vec_of(&degrees))
+    pub fn rotate(mut self, degrees: [f32; 3]) -> Object {
+        self.inner.rotate = degrees.into();
+        self
     }
 
     /// Scale it uniformly.
-    pub fn scale(self, s: f32) -> Object {
-        self.key("scale", num(s))
+    pub fn scale(mut self, s: f32) -> Object {
+        self.inner.scale = glam::Vec3::splat(s);
+        self
     }
 }
 
@@ -701,7 +700,7 @@ impl Conformance {
         let desc = crate::conform::worker::WorkerDesc {
             out: scratch.path(),
             images: crate::conform::worker::ImageMode::None,
-            judge: crate::profile::Judge::Auto,
+            judge: crate::judge::Judge::Auto,
             reference: None,
             suites: &suites,
             blessing: false,

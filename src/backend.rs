@@ -143,10 +143,10 @@ impl Session {
     }
 
     /// How the device's images are judged (the CPU model is judged as lavapipe's twin).
-    pub fn profile(&self) -> crate::profile::Profile {
+    pub fn profile(&self) -> crate::judge::Profile {
         match &self.ctx {
-            Some(c) => crate::profile::for_device(&c.report),
-            None => crate::profile::for_driver(ash::vk::DriverId::MESA_LLVMPIPE, 8),
+            Some(c) => crate::judge::for_device(&c.report),
+            None => crate::judge::for_driver(ash::vk::DriverId::MESA_LLVMPIPE, 8),
         }
     }
 

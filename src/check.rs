@@ -9,9 +9,9 @@ use crate::compare::{self, Coverage, Metrics};
 use crate::cpu;
 use crate::error::Result;
 use crate::gpu::Renderer;
+use crate::judge::{Judge, Profile};
 use crate::pixels::Rgba8;
 use crate::pixels::unorm8;
-use crate::profile::{Judge, Profile};
 use crate::render::render_gpu;
 use crate::scene::Prepared;
 
@@ -150,7 +150,7 @@ pub fn spec_around(q: &Prepared, image: &Rgba8, subpixel_bits: u32) -> cpu::Spec
 pub fn check_with(renderer: &mut Renderer, frame: &Prepared, judge: Judge) -> Result<Checked> {
     let (q, sentinel) = with_sentinel(frame)?;
     let o = renderer.render(&q)?;
-    let profile = crate::profile::for_device(&renderer.context().report).judged(judge);
+    let profile = crate::judge::for_device(&renderer.context().report).judged(judge);
     finish(&q, sentinel, o.image, o.stats, o.gpu, profile)
 }
 

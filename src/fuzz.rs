@@ -17,7 +17,14 @@ use crate::conform::selection::Selection;
 use crate::conform::status::Status;
 use crate::conform::worker::ImageMode;
 use crate::error::{Error, Result};
-use crate::profile::Judge;
+use crate::judge::Judge;
+use crate::scene::expect::{Expect, Method};
+use crate::scene::write::{self, Keys, rounded};
+use crate::scene::{
+    Camera, Color, ImageDesc, Interpolation, Light, LightKind, Lighting, Material, MeshSource,
+    Object, Projection, Scene, Shading,
+};
+use glam::Vec3;
 
 mod report;
 pub use report::merge;
@@ -73,37 +80,40 @@ impl Rng {
     }
 }
 
-/// A generated scene in parts, so the reducer can take parts away: each part is the text of
-/// one table of the scene file.
+/// A generated scene: the scene's values (written as a file by scene/write.rs, so the runner
+/// reads it as it reads any user's case) and the OBJ files its objects may name.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Generated {
-    pub width: u32,
-    pub height: u32,
-    /// `[camera]` and `[lighting]`, and the `[material.*]` tables.
-    pub head: Vec<String>,
-    pub lights: Vec<String>,
-    pub objects: Vec<String>,
+    pub scene: Scene,
     /// OBJ files the objects name: (file name, contents).
     pub files: Vec<(String, String)>,
+    /// The most decimals a number of the scene has (the reducer takes them away one by one).
+    pub digits: usize,
 }
 
-fn v3(r: &mut Rng, scale: f64) -> String {
-    format!(
-        "[{:.4}, {:.4}, {:.4}]",
-        r.range(-scale, scale),
-        r.range(-scale, scale),
-        r.range(-scale, scale)
-    )
+/// The generator's numbers have at most this many decimals.
+const DIGITS: usize = 4;
+
+/// `x` as the generator has always spelled it, with `places` decimals (a seed keeps its scenes).
+fn dec(x: f64, places: usize) -> f32 {
+    rounded(x, places)
 }
 
-fn rgb(r: &mut Rng) -> String {
-    format!(
-        "[{:.3}, {:.3}, {:.3}]",
-        r.cornered(0.0, 1.0),
-        r.cornered(0.0, 1.0),
-        r.cornered(0.0, 1.0)
-    )
+fn v3(r: &mut Rng, scale: f64) -> Vec3 {
+    let x = dec(r.range(-scale, scale), 4);
+    let y = dec(r.range(-scale, scale), 4);
+    let z = dec(r.range(-scale, scale), 4);
+    Vec3::new(x, y, z)
 }
+
+fn rgb(r: &mut Rng) -> Color {
+    let red = dec(r.cornered(0.0, 1.0), 3);
+    let green = dec(r.cornered(0.0, 1.0), 3);
+    let blue = dec(r.cornered(0.0, 1.0), 3);
+    [red, green, blue, 1.0]
+}
+
+const BLACK: Color = [0.0, 0.0, 0.0, 1.0];
 
 impl Generated {
     /// The scene for (`seed`, `case`).
@@ -115,11 +125,12 @@ impl Generated {
             2 => (200 + r.below(120) as u32, 150 + r.below(90) as u32),
             _ => (16 + r.below(112) as u32, 16 + r.below(112) as u32),
         };
-        let mut head = vec![Generated::camera(&mut r), Generated::lighting(&mut r)];
+        let camera = Generated::camera(&mut r);
+        let lighting = Generated::lighting(&mut r);
         let materials = 1 + r.below(3);
-        for m in 0..materials {
-            head.push(Generated::material(&mut r, m));
-        }
+        let materials = (0..materials)
+            .map(|m| (format!("m{m}"), Generated::material(&mut r)))
+            .collect::<Vec<_>>();
         // Usually a few lights, now and then up to the limit of 16.
         let most = if r.chance(0.1) { 17 } else { 5 };
         let lights = (0..r.below(most))
@@ -127,19 +138,31 @@ impl Generated {
             .collect();
         let mut files = Vec::new();
         let objects = (0..1 + r.below(4))
-            .map(|i| Generated::object(&mut r, i, materials, &mut files))
+            .map(|i| Generated::object(&mut r, i, materials.len() as u64, &mut files))
             .collect();
-        Generated {
-            width,
-            height,
-            head,
+        let scene = Scene {
+            image: ImageDesc {
+                width,
+                height,
+                background: [0.05, 0.05, 0.1, 1.0],
+            },
+            camera,
+            lighting,
             lights,
+            materials,
             objects,
+            // The OBJ files are written beside the scene, named as they are.
+            base_dir: PathBuf::new(),
+            ..Scene::default()
+        };
+        Generated {
+            scene,
             files,
+            digits: DIGITS,
         }
     }
 
-    fn camera(r: &mut Rng) -> String {
+    fn camera(r: &mut Rng) -> Camera {
         // Near the geometry often, so triangles cross the near plane (and w goes through 0).
         let distance = if r.chance(0.3) {
             r.range(0.3, 1.5)
@@ -147,11 +170,11 @@ impl Generated {
             r.range(2.0, 8.0)
         };
         let (theta, phi) = (r.range(0.0, std::f64::consts::TAU), r.range(-1.3, 1.3));
-        let eye = [
-            distance * phi.cos() * theta.sin(),
-            distance * phi.sin(),
-            distance * phi.cos() * theta.cos(),
-        ];
+        let eye = Vec3::new(
+            dec(distance * phi.cos() * theta.sin(), 4),
+            dec(distance * phi.sin(), 4),
+            dec(distance * phi.cos() * theta.cos(), 4),
+        );
         let near = if r.chance(0.2) {
             r.cornered(0.001, 0.1)
         } else {
@@ -159,31 +182,38 @@ impl Generated {
         };
         let far = near + r.range(2.0, 40.0);
         let projection = if r.chance(0.15) {
-            format!("ortho_height = {:.3}", r.range(0.5, 8.0))
+            Projection::Orthographic {
+                height: dec(r.range(0.5, 8.0), 3),
+            }
         } else {
-            format!("fov_y = {:.3}", r.cornered(5.0, 150.0))
+            Projection::Perspective {
+                fov_y: dec(r.cornered(5.0, 150.0), 3),
+            }
         };
-        format!(
-            "[camera]\neye = [{:.4}, {:.4}, {:.4}]\ntarget = {}\n{projection}\nnear = {near:.4}\nfar = {far:.4}\n",
-            eye[0],
-            eye[1],
-            eye[2],
-            v3(r, 0.3)
-        )
+        Camera {
+            eye,
+            target: v3(r, 0.3),
+            projection,
+            near: dec(near, 4),
+            far: dec(far, 4),
+            ..Camera::default()
+        }
     }
 
-    fn lighting(r: &mut Rng) -> String {
-        let shading = *r.pick(&["flat", "gouraud", "phong", "unlit"]);
-        let interpolation = *r.pick(&["perspective", "screen"]);
-        format!(
-            "[lighting]\nshading = \"{shading}\"\ninterpolation = \"{interpolation}\"\nglobal_ambient = {}\nlocal_viewer = {}\ntwo_sided = {}\n",
-            rgb(r),
-            r.chance(0.5),
-            r.chance(0.4)
-        )
+    fn lighting(r: &mut Rng) -> Lighting {
+        let shading = *r.pick(&Shading::ALL);
+        let interpolation = *r.pick(&[Interpolation::Perspective, Interpolation::Screen]);
+        Lighting {
+            shading,
+            interpolation,
+            global_ambient: rgb(r),
+            local_viewer: r.chance(0.5),
+            two_sided: r.chance(0.4),
+            ..Lighting::default()
+        }
     }
 
-    fn material(r: &mut Rng, m: u64) -> String {
+    fn material(r: &mut Rng) -> Material {
         let shininess = match r.below(4) {
             0 => 0.0,
             1 => 128.0,
@@ -191,40 +221,42 @@ impl Generated {
         };
         if r.chance(0.1) {
             // Emission only: the lights must change nothing.
-            return format!(
-                "[material.m{m}]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nspecular = [0, 0, 0]\nemission = {}\n",
-                rgb(r)
-            );
+            return Material {
+                ambient: BLACK,
+                diffuse: BLACK,
+                specular: BLACK,
+                emission: rgb(r),
+                ..Material::default()
+            };
         }
-        format!(
-            "[material.m{m}]\nambient = {}\ndiffuse = {}\nspecular = {}\nemission = {}\nshininess = {shininess:.3}\n",
-            rgb(r),
-            rgb(r),
-            rgb(r),
-            if r.chance(0.2) {
-                rgb(r)
-            } else {
-                "[0, 0, 0]".into()
-            }
-        )
+        let ambient = rgb(r);
+        let diffuse = rgb(r);
+        let specular = rgb(r);
+        let emission = if r.chance(0.2) { rgb(r) } else { BLACK };
+        Material {
+            ambient,
+            diffuse,
+            specular,
+            emission,
+            shininess: dec(shininess, 3),
+        }
     }
 
-    fn light(r: &mut Rng) -> String {
-        let kind = *r.pick(&["directional", "point", "spot"]);
-        let mut t = format!(
-            "[[light]]\ntype = \"{kind}\"\nambient = {}\ndiffuse = {}\nspecular = {}\n",
-            rgb(r),
-            rgb(r),
-            rgb(r)
-        );
-        if kind != "point" {
-            t += &format!(
-                "direction = {}\n",
-                v3(r, 1.0).replace("0.0000, 0.0000, 0.0000", "0, 0, -1")
-            );
+    fn light(r: &mut Rng) -> Light {
+        let kind = *r.pick(&[LightKind::Directional, LightKind::Point, LightKind::Spot]);
+        let mut light = Light {
+            kind,
+            ambient: rgb(r),
+            diffuse: rgb(r),
+            specular: rgb(r),
+            ..Light::default()
+        };
+        if kind != LightKind::Point {
+            let d = v3(r, 1.0);
+            light.direction = if d == Vec3::ZERO { Vec3::NEG_Z } else { d };
         }
-        if kind != "directional" {
-            t += &format!("position = {}\n", v3(r, 4.0));
+        if kind != LightKind::Directional {
+            light.position = v3(r, 4.0);
             let k = |r: &mut Rng| {
                 if r.chance(0.3) {
                     0.0
@@ -233,37 +265,40 @@ impl Generated {
                 }
             };
             let (c, l, q) = (r.cornered(0.05, 2.0), k(r), k(r));
-            t += &format!("attenuation = [{c:.4}, {l:.4}, {q:.4}]\n");
+            light.attenuation = [dec(c, 4), dec(l, 4), dec(q, 4)];
         }
-        if kind == "spot" {
-            t += &format!(
-                "cutoff = {:.4}\nexponent = {:.3}\n",
-                r.cornered(0.5, 90.0),
-                r.cornered(0.0, 128.0)
-            );
+        if kind == LightKind::Spot {
+            light.cutoff = dec(r.cornered(0.5, 90.0), 4);
+            light.exponent = dec(r.cornered(0.0, 128.0), 3);
         }
-        t
+        light
     }
 
-    fn object(r: &mut Rng, i: u64, materials: u64, files: &mut Vec<(String, String)>) -> String {
+    fn object(r: &mut Rng, i: u64, materials: u64, files: &mut Vec<(String, String)>) -> Object {
         let mesh = match r.below(6) {
-            0 => format!(
-                "{{ sphere = {{ stacks = {}, slices = {} }} }}",
-                2 + r.below(20),
-                3 + r.below(30)
-            ),
-            1 => "{ cube = {} }".to_string(),
-            2 => format!(
-                "{{ torus = {{ rings = {}, sides = {}, minor_radius = {:.3} }} }}",
-                3 + r.below(24),
-                3 + r.below(12),
-                r.range(0.05, 0.9)
-            ),
-            3 => format!("{{ plane = {{ divisions = {} }} }}", 1 + r.below(8)),
+            0 => {
+                let stacks = 2 + r.below(20) as u32;
+                let slices = 3 + r.below(30) as u32;
+                MeshSource::Sphere { stacks, slices }
+            }
+            1 => MeshSource::Cube,
+            2 => {
+                let rings = 3 + r.below(24) as u32;
+                let sides = 3 + r.below(12) as u32;
+                let minor_radius = dec(r.range(0.05, 0.9), 3);
+                MeshSource::Torus {
+                    rings,
+                    sides,
+                    minor_radius,
+                }
+            }
+            3 => MeshSource::Plane {
+                divisions: 1 + r.below(8) as u32,
+            },
             _ => {
                 let name = format!("soup{i}.obj");
                 files.push((name.clone(), Generated::soup(r)));
-                format!("\"{name}\"")
+                MeshSource::Obj(name.into())
             }
         };
         let scale = if r.chance(0.1) {
@@ -271,12 +306,16 @@ impl Generated {
         } else {
             r.range(0.2, 1.5)
         };
-        format!(
-            "[[object]]\nmesh = {mesh}\nmaterial = \"m{}\"\ntranslate = {}\nrotate = {}\nscale = {scale:.4}\n",
-            r.below(materials),
-            v3(r, 1.5),
-            v3(r, 180.0)
-        )
+        let material = format!("m{}", r.below(materials));
+        let translate = v3(r, 1.5);
+        let rotate = v3(r, 180.0);
+        Object {
+            material: Some(material),
+            translate,
+            rotate,
+            scale: Vec3::splat(dec(scale, 4)),
+            ..Object::new(mesh)
+        }
     }
 
     /// A random triangle soup: slivers, shared edges and degenerate triangles among others.
@@ -317,93 +356,124 @@ impl Generated {
         s
     }
 
-    /// The scene file.
-    pub fn to_toml(&self) -> String {
-        let mut s = format!(
-            "[image]\nwidth = {}\nheight = {}\nbackground = [0.05, 0.05, 0.1]\n",
-            self.width, self.height
-        );
-        for part in self.head.iter().chain(&self.lights).chain(&self.objects) {
-            s += part;
-        }
-        s
+    /// The scene file, `header`'s lines as comments above it.
+    pub fn to_toml(&self, header: &str) -> String {
+        write::write(&self.scene, header, Keys::Changed, |p| {
+            p.display().to_string()
+        })
     }
 
-    /// Write the scene and the OBJ files its objects still name into `dir` as `name.toml`.
-    fn write(&self, dir: &Path, name: &str) -> Result<()> {
-        let text = self.to_toml();
+    /// Write the scene (`header` above it) and the OBJ files its objects still name into `dir`
+    /// as `name.toml`.
+    fn write(&self, dir: &Path, name: &str, header: &str) -> Result<()> {
         let fail = |p: &Path, e: std::io::Error| Error::runtime(format!("{}: {e}", p.display()));
         std::fs::create_dir_all(dir).map_err(|e| fail(dir, e))?;
         for (file, body) in &self.files {
-            if text.contains(&format!("\"{file}\"")) {
+            let named =
+                self.scene.objects.iter().any(
+                    |o| matches!(&o.mesh, MeshSource::Obj(p) if p.as_os_str() == file.as_str()),
+                );
+            if named {
                 std::fs::write(dir.join(file), body).map_err(|e| fail(&dir.join(file), e))?;
             }
         }
         let path = dir.join(format!("{name}.toml"));
-        std::fs::write(&path, text).map_err(|e| fail(&path, e))
+        std::fs::write(&path, self.to_toml(header)).map_err(|e| fail(&path, e))
     }
 
-    /// Smaller scenes to try, the biggest cut first: an object, a light, half the image, then
-    /// numbers with fewer digits.
+    /// Smaller scenes to try, the biggest cut first: an object, a light, a material no object
+    /// names, half the image, then every number with one decimal fewer.
     fn shrinks(&self) -> Vec<Generated> {
+        let s = &self.scene;
         let mut out = Vec::new();
-        for i in 0..self.objects.len() {
-            if self.objects.len() > 1 {
-                let mut g = self.clone();
-                g.objects.remove(i);
+        let with = |change: &dyn Fn(&mut Scene)| {
+            let mut g = self.clone();
+            change(&mut g.scene);
+            g
+        };
+        if s.objects.len() > 1 {
+            for i in 0..s.objects.len() {
+                out.push(with(&|s| {
+                    s.objects.remove(i);
+                }));
+            }
+        }
+        for i in 0..s.lights.len() {
+            out.push(with(&|s| {
+                s.lights.remove(i);
+            }));
+        }
+        for (i, (name, _)) in s.materials.iter().enumerate() {
+            if !s.objects.iter().any(|o| o.material.as_ref() == Some(name)) {
+                out.push(with(&|s| {
+                    s.materials.remove(i);
+                }));
+            }
+        }
+        if s.image.width > 4 || s.image.height > 4 {
+            out.push(with(&|s| {
+                s.image.width = (s.image.width / 2).max(1);
+                s.image.height = (s.image.height / 2).max(1);
+            }));
+        }
+        if self.digits > 1 {
+            let mut g = self.clone();
+            g.digits -= 1;
+            round_numbers(&mut g.scene, g.digits);
+            if g.scene != self.scene {
                 out.push(g);
             }
-        }
-        for i in 0..self.lights.len() {
-            let mut g = self.clone();
-            g.lights.remove(i);
-            out.push(g);
-        }
-        for (i, part) in self.head.iter().enumerate() {
-            // A material no object names.
-            let name = part
-                .strip_prefix("[material.")
-                .and_then(|t| t.split(']').next());
-            if let Some(name) = name {
-                let named = format!("material = \"{name}\"");
-                if !self.objects.iter().any(|o| o.contains(&named)) {
-                    let mut g = self.clone();
-                    g.head.remove(i);
-                    out.push(g);
-                }
-            }
-        }
-        if self.width > 4 || self.height > 4 {
-            let mut g = self.clone();
-            g.width = (self.width / 2).max(1);
-            g.height = (self.height / 2).max(1);
-            out.push(g);
-        }
-        let rounded = Generated {
-            head: self.head.iter().map(|t| round_numbers(t)).collect(),
-            lights: self.lights.iter().map(|t| round_numbers(t)).collect(),
-            objects: self.objects.iter().map(|t| round_numbers(t)).collect(),
-            ..self.clone()
-        };
-        if rounded != *self {
-            out.push(rounded);
         }
         out
     }
 }
 
-/// Every decimal number in `text` with one digit fewer after the point.
-fn round_numbers(text: &str) -> String {
-    let re = regex::Regex::new(r"-?\d+\.(\d+)").expect("a valid pattern");
-    re.replace_all(text, |c: &regex::Captures| {
-        let digits = c[1].len();
-        if digits <= 1 {
-            return c[0].to_string();
+/// Every number of the scene's tables (not the image size or the mesh counts) to `places`
+/// decimals.
+fn round_numbers(s: &mut Scene, places: usize) {
+    let round = |x: &mut f32| *x = rounded(*x as f64, places);
+    let vec = |v: &mut Vec3| {
+        for x in v.as_mut() {
+            round(x)
         }
-        let x: f64 = c[0].parse().unwrap_or(0.0);
-        format!("{x:.*}", digits - 1)
-    })
-    .into_owned()
+    };
+    let color = |c: &mut Color| c.iter_mut().for_each(round);
+    let c = &mut s.camera;
+    vec(&mut c.eye);
+    vec(&mut c.target);
+    vec(&mut c.up);
+    match &mut c.projection {
+        Projection::Perspective { fov_y } => round(fov_y),
+        Projection::Orthographic { height } => round(height),
+    }
+    round(&mut c.near);
+    round(&mut c.far);
+    color(&mut s.lighting.global_ambient);
+    for l in &mut s.lights {
+        vec(&mut l.direction);
+        vec(&mut l.position);
+        color(&mut l.ambient);
+        color(&mut l.diffuse);
+        color(&mut l.specular);
+        l.attenuation.iter_mut().for_each(round);
+        round(&mut l.cutoff);
+        round(&mut l.exponent);
+    }
+    for (_, m) in &mut s.materials {
+        color(&mut m.ambient);
+        color(&mut m.diffuse);
+        color(&mut m.specular);
+        color(&mut m.emission);
+        round(&mut m.shininess);
+    }
+    for o in &mut s.objects {
+        vec(&mut o.translate);
+        vec(&mut o.rotate);
+        vec(&mut o.scale);
+        if let MeshSource::Torus { minor_radius, .. } = &mut o.mesh {
+            round(minor_radius);
+        }
+    }
 }
 
 /// Write finding `f`'s reduced scene into `dir` as a suite case: a header saying what it is,
@@ -415,12 +485,8 @@ fn write_finding(
     device: &str,
     dir: &Path,
 ) -> Result<()> {
-    g.write(dir, "case")?;
-    let path = dir.join("case.toml");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| Error::runtime(format!("{}: {e}", path.display())))?;
     let header = format!(
-        "# litmus fuzz finding {}: {} on {device}\n# first met as case {} of seed {}, then reduced (findings.json counts how often)\n# regenerate the original: litmus fuzz --seed {} --cases {} (the last case)\n",
+        "litmus fuzz finding {}: {} on {device}\nfirst met as case {} of seed {}, then reduced (findings.json counts how often)\nregenerate the original: litmus fuzz --seed {} --cases {} (the last case)",
         f.signature,
         f.metric,
         f.case,
@@ -428,9 +494,12 @@ fn write_finding(
         f.seed,
         f.case + 1
     );
-    let expect = "\n[expect]\ncompare = \"threshold\"\nthreshold = 2\n";
-    std::fs::write(&path, format!("{header}{text}{expect}"))
-        .map_err(|e| Error::runtime(format!("{}: {e}", path.display())))?;
+    let mut case = g.clone();
+    case.scene.expect = Some(Expect {
+        method: Some(Method::Threshold(2)),
+        ..Expect::default()
+    });
+    case.write(dir, "case", &header)?;
     // The images of a run of the case as written, beside it.
     let run = o.out.join(WORK).join("final");
     if o.run_suite(dir, &run, o.judge, 1).is_ok() {
@@ -610,7 +679,7 @@ impl FuzzOptions {
     fn run_one(&self, g: &Generated, dir: &Path, judge: Judge) -> Option<Row> {
         let suite = dir.join("suite");
         let row = g
-            .write(&suite, "case")
+            .write(&suite, "case", "")
             .ok()
             .and_then(|_| self.run_suite(&suite, &dir.join("run"), judge, 1).ok())
             .and_then(|rows| rows.into_iter().next());
@@ -679,7 +748,7 @@ impl FuzzOptions {
         let suite = work.join("respec");
         let _ = std::fs::remove_dir_all(&suite);
         for (row, g) in failures {
-            g.write(&suite.join(case_folder(row)), "case")?;
+            g.write(&suite.join(case_folder(row)), "case", "")?;
         }
         let rows = self.run_suite(&suite, &work.join("respec-run"), Judge::Spec, self.jobs)?;
         let _ = std::fs::remove_dir_all(&suite);
@@ -708,15 +777,8 @@ fn case_folder(row: &Row) -> String {
 }
 
 fn shading_of(g: &Generated) -> String {
-    let lighting = g.head.iter().find(|t| t.starts_with("[lighting]"));
-    let get = |key: &str| {
-        lighting
-            .and_then(|t| t.lines().find(|l| l.starts_with(key)))
-            .and_then(|l| l.split('"').nth(1))
-            .unwrap_or("?")
-            .to_string()
-    };
-    format!("{}-{}", get("shading"), get("interpolation"))
+    let l = &g.scene.lighting;
+    format!("{}-{}", l.shading.name(), l.interpolation.name())
 }
 
 /// The findings an earlier run left in `out` (whose case files are still there).
@@ -867,7 +929,7 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
             .map(|c| (c, Generated::new(o.seed, c)))
             .collect();
         for (c, g) in &batch {
-            g.write(&suite.join(format!("c{c:07}")), "case")?;
+            g.write(&suite.join(format!("c{c:07}")), "case", "")?;
         }
         let rows = o.run_suite_with(&suite, &work.join("run"), o.judge, o.jobs, true)?;
         if run.device.is_empty() {
@@ -925,14 +987,14 @@ mod tests {
         let dir = scratch.path();
         for c in 0..300 {
             let g = Generated::new(1, c);
-            g.write(dir, "s").unwrap();
+            g.write(dir, "s", "").unwrap();
             let loaded = crate::scene::format::load(&dir.join("s.toml"))
                 .and_then(|s| crate::scene::prepare(&s).map(|_| ()));
             assert!(
                 loaded.is_ok(),
                 "case {c}: {:?}\n{}",
                 loaded.err(),
-                g.to_toml()
+                g.to_toml("")
             );
         }
     }
@@ -941,11 +1003,25 @@ mod tests {
     fn shrinks_take_parts_away_and_round_numbers() {
         let g = Generated::new(3, 1);
         let s = g.shrinks();
-        assert!(s.iter().all(|x| x.objects.len() <= g.objects.len()));
-        assert!(s.iter().any(|x| x.lights.len() < g.lights.len()) || g.lights.is_empty());
-        assert_eq!(
-            round_numbers("x = [0.1234, -2.5, 3]"),
-            "x = [0.123, -2.5, 3]"
-        );
+        let (objects, lights) = (g.scene.objects.len(), g.scene.lights.len());
+        assert!(s.iter().all(|x| x.scene.objects.len() <= objects));
+        assert!(s.iter().any(|x| x.scene.lights.len() < lights) || lights == 0);
+        let rounder = s
+            .iter()
+            .find(|x| x.digits == DIGITS - 1)
+            .expect("a rounding");
+        assert_eq!(rounder.scene.lights.len(), lights);
+        // Every number of the rounded scene has at most 3 decimals.
+        let text = rounder.to_toml("");
+        let re = regex::Regex::new(r"\.\d{4,}").unwrap();
+        assert!(!re.is_match(&text), "{text}");
+        let mut one = Scene::default();
+        one.camera.near = 0.1234;
+        one.lights.push(Light {
+            exponent: 2.5,
+            ..Light::default()
+        });
+        round_numbers(&mut one, 2);
+        assert_eq!((one.camera.near, one.lights[0].exponent), (0.12, 2.5));
     }
 }

@@ -9,7 +9,12 @@ use font8x8::UnicodeFonts;
 use crate::backend::{self, Backend, GpuOptions};
 use crate::error::Result;
 use crate::pixels::{Rgba8, write_atomic};
-use crate::scene::{self, Prepared};
+use crate::scene::write::{read_back, rounded};
+use crate::scene::{
+    self, Camera, Color, ImageDesc, Interpolation, Light, LightKind, Lighting, Material,
+    MeshSource, Object, Prepared, Projection, Scene, Shading,
+};
+use glam::Vec3;
 
 /// One cell's side lengths (pixels).
 pub const CELL_W: u32 = 240;
@@ -24,7 +29,7 @@ pub struct Sheet {
     pub title: &'static str,
     pub caption: &'static str,
     pub columns: u32,
-    pub cells: Vec<(String, String)>,
+    pub cells: Vec<(String, Scene)>,
 }
 
 impl Sheet {
@@ -46,22 +51,88 @@ impl Sheet {
     }
 }
 
-const LIGHTS: &str = "[[light]]\ntype = \"directional\"\ndirection = [-0.5, -0.55, -0.67]\n";
-
-fn scene(lighting: &str, lights: &str, material: &str, objects: &str, camera: &str) -> String {
-    format!(
-        "[image]\nwidth = {CELL_W}\nheight = {CELL_H}\nbackground = [0.06, 0.06, 0.09]\n{camera}\n[lighting]\nglobal_ambient = [0.15, 0.15, 0.15]\n{lighting}\n{lights}\n{material}\n{objects}"
-    )
+/// RGB as the scene's RGBA.
+fn rgb(r: f32, g: f32, b: f32) -> Color {
+    [r, g, b, 1.0]
 }
 
-fn sphere(stacks: u32, slices: u32) -> String {
-    format!(
-        "[[object]]\nmesh = {{ sphere = {{ stacks = {stacks}, slices = {slices} }} }}\nmaterial = \"m\"\n"
-    )
+fn gray(v: f32) -> Color {
+    rgb(v, v, v)
 }
 
-const BRASS: &str = "[material.m]\nambient = [0.33, 0.22, 0.03]\ndiffuse = [0.78, 0.57, 0.11]\nspecular = [0.99, 0.94, 0.81]\nshininess = 27.9\n";
-const CAMERA: &str = "[camera]\neye = [0.0, 0.4, 3.6]\n";
+/// The figures' key light.
+fn key_light() -> Light {
+    Light {
+        kind: LightKind::Directional,
+        direction: Vec3::new(-0.5, -0.55, -0.67),
+        ..Light::default()
+    }
+}
+
+/// The figures' lighting: `shading`, and a dim global ambient light.
+fn lit(shading: Shading) -> Lighting {
+    Lighting {
+        shading,
+        global_ambient: gray(0.15),
+        ..Lighting::default()
+    }
+}
+
+/// A cell's scene: material `m` and the objects, lit and seen as given.
+fn scene(
+    lighting: Lighting,
+    lights: Vec<Light>,
+    material: Material,
+    objects: Vec<Object>,
+    camera: Camera,
+) -> Scene {
+    Scene {
+        image: ImageDesc {
+            width: CELL_W,
+            height: CELL_H,
+            background: rgb(0.06, 0.06, 0.09),
+        },
+        camera,
+        lighting,
+        lights,
+        materials: vec![("m".into(), material)],
+        objects,
+        ..Scene::default()
+    }
+}
+
+fn object(mesh: MeshSource, material: &str) -> Object {
+    Object {
+        material: Some(material.into()),
+        ..Object::new(mesh)
+    }
+}
+
+fn sphere(stacks: u32, slices: u32) -> Object {
+    object(MeshSource::Sphere { stacks, slices }, "m")
+}
+
+fn brass() -> Material {
+    Material {
+        ambient: rgb(0.33, 0.22, 0.03),
+        diffuse: rgb(0.78, 0.57, 0.11),
+        specular: rgb(0.99, 0.94, 0.81),
+        shininess: 27.9,
+        ..Material::default()
+    }
+}
+
+fn camera(eye: [f32; 3]) -> Camera {
+    Camera {
+        eye: eye.into(),
+        ..Camera::default()
+    }
+}
+
+/// The usual camera.
+fn front() -> Camera {
+    camera([0.0, 0.4, 3.6])
+}
 
 /// The seed's figures, in the lecture's order.
 pub fn sheets() -> Vec<Sheet> {
@@ -77,21 +148,34 @@ pub fn sheets() -> Vec<Sheet> {
 }
 
 fn light_simulation() -> Sheet {
-    let torus = "[[object]]\nmesh = { torus = { rings = 48, sides = 24, minor_radius = 0.35 } }\nmaterial = \"m\"\nrotate = [55, 0, 0]\n";
+    let torus = Object {
+        rotate: Vec3::new(55.0, 0.0, 0.0),
+        ..object(
+            MeshSource::Torus {
+                rings: 48,
+                sides: 24,
+                minor_radius: 0.35,
+            },
+            "m",
+        )
+    };
+    let cell = |shading| {
+        scene(
+            lit(shading),
+            vec![key_light()],
+            brass(),
+            vec![torus.clone()],
+            front(),
+        )
+    };
     Sheet {
         file: "1-light-simulation.png",
         title: "Why do we need light?",
         caption: "The same model without light simulation (unlit: the diffuse color) and with it (Phong shading, one directional light).",
         columns: 2,
         cells: vec![
-            (
-                "without light simulation".into(),
-                scene("shading = \"unlit\"", LIGHTS, BRASS, torus, CAMERA),
-            ),
-            (
-                "with light simulation".into(),
-                scene("shading = \"phong\"", LIGHTS, BRASS, torus, CAMERA),
-            ),
+            ("without light simulation".into(), cell(Shading::Unlit)),
+            ("with light simulation".into(), cell(Shading::Phong)),
         ],
     }
 }
@@ -101,15 +185,15 @@ fn shading_comparison() -> Sheet {
     let counts = [(5, 10, "80"), (26, 50, "2,500"), (101, 125, "25,000")];
     let mut cells = Vec::new();
     for (stacks, slices, label) in counts {
-        for mode in ["flat", "gouraud", "phong"] {
+        for mode in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
             cells.push((
-                format!("{mode}, {label} triangles"),
+                format!("{}, {label} triangles", mode.name()),
                 scene(
-                    &format!("shading = \"{mode}\""),
-                    LIGHTS,
-                    BRASS,
-                    &sphere(stacks, slices),
-                    CAMERA,
+                    lit(mode),
+                    vec![key_light()],
+                    brass(),
+                    vec![sphere(stacks, slices)],
+                    front(),
                 ),
             ));
         }
@@ -123,12 +207,18 @@ fn shading_comparison() -> Sheet {
     }
 }
 
+/// Figure 3's red plastic at shininess `s`.
+fn shiny(s: f32) -> Material {
+    Material {
+        ambient: rgb(0.1, 0.05, 0.05),
+        diffuse: rgb(0.6, 0.1, 0.1),
+        specular: gray(1.0),
+        shininess: s,
+        ..Material::default()
+    }
+}
+
 fn shininess() -> Sheet {
-    let shiny = |s: u32| {
-        format!(
-            "[material.m]\nambient = [0.1, 0.05, 0.05]\ndiffuse = [0.6, 0.1, 0.1]\nspecular = [1.0, 1.0, 1.0]\nshininess = {s}.0\n"
-        )
-    };
     Sheet {
         file: "3-shininess.png",
         title: "The shininess S sets the highlight's size",
@@ -140,11 +230,11 @@ fn shininess() -> Sheet {
                 (
                     format!("S = {s}"),
                     scene(
-                        "shading = \"phong\"",
-                        LIGHTS,
-                        &shiny(s),
-                        &sphere(48, 96),
-                        CAMERA,
+                        lit(Shading::Phong),
+                        vec![key_light()],
+                        shiny(s as f32),
+                        vec![sphere(48, 96)],
+                        front(),
                     ),
                 )
             })
@@ -153,19 +243,28 @@ fn shininess() -> Sheet {
 }
 
 fn reflection_terms() -> Sheet {
-    let term = |name: &str, m: &str, ambient: &str| {
+    let term = |name: &str, m: Material, ambient: f32| {
+        let lighting = Lighting {
+            global_ambient: gray(ambient),
+            ..lit(Shading::Phong)
+        };
+        let light = Light {
+            ambient: gray(0.2),
+            ..key_light()
+        };
         (
             name.to_string(),
-            scene(
-                &format!("shading = \"phong\"\nglobal_ambient = {ambient}"),
-                &format!("{LIGHTS}ambient = [0.2, 0.2, 0.2]\n"),
-                m,
-                &sphere(48, 96),
-                CAMERA,
-            )
-            .replace("global_ambient = [0.15, 0.15, 0.15]\n", ""),
+            scene(lighting, vec![light], m, vec![sphere(48, 96)], front()),
         )
     };
+    let black = gray(0.0);
+    let alone = Material {
+        ambient: black,
+        diffuse: black,
+        ..Material::default()
+    };
+    let orange = rgb(0.8, 0.5, 0.2);
+    let glow = rgb(0.1, 0.2, 0.35);
     Sheet {
         file: "4-reflection-terms.png",
         title: "Specular + Diffuse + Ambient + Emissive",
@@ -174,63 +273,104 @@ fn reflection_terms() -> Sheet {
         cells: vec![
             term(
                 "emissive",
-                "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nemission = [0.1, 0.2, 0.35]\n",
-                "[0, 0, 0]",
+                Material {
+                    emission: glow,
+                    ..alone
+                },
+                0.0,
             ),
             term(
                 "ambient",
-                "[material.m]\nambient = [0.8, 0.5, 0.2]\ndiffuse = [0, 0, 0]\n",
-                "[0.3, 0.3, 0.3]",
+                Material {
+                    ambient: orange,
+                    ..alone
+                },
+                0.3,
             ),
             term(
                 "diffuse",
-                "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0.8, 0.5, 0.2]\n",
-                "[0, 0, 0]",
+                Material {
+                    diffuse: orange,
+                    ..alone
+                },
+                0.0,
             ),
             term(
                 "specular",
-                "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nspecular = [1, 1, 1]\nshininess = 30\n",
-                "[0, 0, 0]",
+                Material {
+                    specular: gray(1.0),
+                    shininess: 30.0,
+                    ..alone
+                },
+                0.0,
             ),
             term(
                 "sum",
-                "[material.m]\nambient = [0.8, 0.5, 0.2]\ndiffuse = [0.8, 0.5, 0.2]\nspecular = [1, 1, 1]\nemission = [0.1, 0.2, 0.35]\nshininess = 30\n",
-                "[0.3, 0.3, 0.3]",
+                Material {
+                    ambient: orange,
+                    diffuse: orange,
+                    specular: gray(1.0),
+                    emission: glow,
+                    shininess: 30.0,
+                },
+                0.3,
             ),
         ],
     }
 }
 
 fn spot_and_directional() -> Sheet {
-    let floor = "[[object]]\nmesh = { plane = { divisions = 32 } }\nmaterial = \"f\"\ntranslate = [0, -1, 0]\nscale = 4\n[material.f]\ndiffuse = [0.6, 0.6, 0.6]\nspecular = [0.3, 0.3, 0.3]\nshininess = 10\n";
-    let spot = "[[light]]\ntype = \"spot\"\nposition = [1.5, 3.0, 1.5]\ndirection = [-0.4, -0.85, -0.35]\ncutoff = 25.0\nexponent = 6.0\ndiffuse = [1.0, 0.85, 0.6]\n";
-    let dir = "[[light]]\ntype = \"directional\"\ndirection = [0.6, -0.5, -0.6]\ndiffuse = [0.35, 0.45, 0.6]\nspecular = [0.5, 0.5, 0.6]\n";
-    let objects = format!("{}{floor}", sphere(48, 96));
-    let cam = "[camera]\neye = [0.0, 1.8, 5.0]\ntarget = [0.0, -0.3, 0.0]\n";
+    let floor = Object {
+        translate: Vec3::new(0.0, -1.0, 0.0),
+        scale: Vec3::splat(4.0),
+        ..object(MeshSource::Plane { divisions: 32 }, "f")
+    };
+    let gray_floor = Material {
+        diffuse: gray(0.6),
+        specular: gray(0.3),
+        shininess: 10.0,
+        ..Material::default()
+    };
+    let spot = Light {
+        kind: LightKind::Spot,
+        position: Vec3::new(1.5, 3.0, 1.5),
+        direction: Vec3::new(-0.4, -0.85, -0.35),
+        cutoff: 25.0,
+        exponent: 6.0,
+        diffuse: rgb(1.0, 0.85, 0.6),
+        ..Light::default()
+    };
+    let dir = Light {
+        kind: LightKind::Directional,
+        direction: Vec3::new(0.6, -0.5, -0.6),
+        diffuse: rgb(0.35, 0.45, 0.6),
+        specular: rgb(0.5, 0.5, 0.6),
+        ..Light::default()
+    };
+    let cam = Camera {
+        target: Vec3::new(0.0, -0.3, 0.0),
+        ..camera([0.0, 1.8, 5.0])
+    };
+    let cell = |lights: Vec<Light>| {
+        let mut s = scene(
+            lit(Shading::Phong),
+            lights,
+            brass(),
+            vec![sphere(48, 96), floor.clone()],
+            cam,
+        );
+        s.materials.push(("f".into(), gray_floor));
+        s
+    };
     Sheet {
         file: "5-spot-and-directional.png",
         title: "A spotlight and a directional light",
         caption: "The lecture's specular example: an object lit by a spotlight (warm, from above right) and a directional light (cool, from the left), alone and together.",
         columns: 3,
         cells: vec![
-            (
-                "spotlight".into(),
-                scene("shading = \"phong\"", spot, BRASS, &objects, cam),
-            ),
-            (
-                "directional light".into(),
-                scene("shading = \"phong\"", dir, BRASS, &objects, cam),
-            ),
-            (
-                "both".into(),
-                scene(
-                    "shading = \"phong\"",
-                    &format!("{spot}{dir}"),
-                    BRASS,
-                    &objects,
-                    cam,
-                ),
-            ),
+            ("spotlight".into(), cell(vec![spot])),
+            ("directional light".into(), cell(vec![dir])),
+            ("both".into(), cell(vec![spot, dir])),
         ],
     }
 }
@@ -238,10 +378,33 @@ fn spot_and_directional() -> Sheet {
 fn gouraud_interpolation() -> Sheet {
     // A long floor in perspective under a near point light: screen-space interpolation of the
     // big triangles' vertex colors visibly skews.
-    let coarse = "[[object]]\nmesh = { plane = { divisions = 1 } }\nmaterial = \"m\"\nscale = [1.0, 1.0, 3.5]\ntranslate = [0, -0.6, -4.0]\n";
-    let point = "[[light]]\ntype = \"point\"\nposition = [0.6, -0.3, -1.0]\nattenuation = [0.05, 0.5, 0.5]\n";
-    let white = "[material.m]\nambient = [0.1, 0.1, 0.1]\ndiffuse = [0.9, 0.9, 0.9]\n";
-    let low = "[camera]\neye = [0.0, 0.9, 2.2]\ntarget = [0.0, -0.6, -3.0]\n";
+    let coarse = Object {
+        scale: Vec3::new(1.0, 1.0, 3.5),
+        translate: Vec3::new(0.0, -0.6, -4.0),
+        ..object(MeshSource::Plane { divisions: 1 }, "m")
+    };
+    let point = Light {
+        kind: LightKind::Point,
+        position: Vec3::new(0.6, -0.3, -1.0),
+        attenuation: [0.05, 0.5, 0.5],
+        ..Light::default()
+    };
+    let white = Material {
+        ambient: gray(0.1),
+        diffuse: gray(0.9),
+        ..Material::default()
+    };
+    let low = Camera {
+        target: Vec3::new(0.0, -0.6, -3.0),
+        ..camera([0.0, 0.9, 2.2])
+    };
+    let cell = |interpolation| {
+        let lighting = Lighting {
+            interpolation,
+            ..lit(Shading::Gouraud)
+        };
+        scene(lighting, vec![point], white, vec![coarse.clone()], low)
+    };
     Sheet {
         file: "6-gouraud-interpolation.png",
         title: "Gouraud: perspective-correct or screen-space",
@@ -250,59 +413,50 @@ fn gouraud_interpolation() -> Sheet {
         cells: vec![
             (
                 "perspective-correct".into(),
-                scene(
-                    "shading = \"gouraud\"\ninterpolation = \"perspective\"",
-                    point,
-                    white,
-                    coarse,
-                    low,
-                ),
+                cell(Interpolation::Perspective),
             ),
-            (
-                "screen-space".into(),
-                scene(
-                    "shading = \"gouraud\"\ninterpolation = \"screen\"",
-                    point,
-                    white,
-                    coarse,
-                    low,
-                ),
-            ),
+            ("screen-space".into(), cell(Interpolation::Screen)),
         ],
     }
 }
 
 fn local_and_infinite_viewer() -> Sheet {
-    let wall = "[[object]]\nmesh = { plane = { divisions = 64 } }\nmaterial = \"m\"\nrotate = [90, 0, 0]\nscale = 2.2\n";
-    let glossy = "[material.m]\nambient = [0.05, 0.05, 0.1]\ndiffuse = [0.2, 0.25, 0.5]\nspecular = [0.8, 0.8, 0.8]\nshininess = 20\n";
-    let head_on = "[[light]]\ntype = \"directional\"\ndirection = [-0.643, 0.0, -0.766]\n";
-    let near = "[camera]\neye = [0.0, 0.0, 2.2]\nfov_y = 80\n";
+    let wall = Object {
+        rotate: Vec3::new(90.0, 0.0, 0.0),
+        scale: Vec3::splat(2.2),
+        ..object(MeshSource::Plane { divisions: 64 }, "m")
+    };
+    let glossy = Material {
+        ambient: rgb(0.05, 0.05, 0.1),
+        diffuse: rgb(0.2, 0.25, 0.5),
+        specular: gray(0.8),
+        shininess: 20.0,
+        ..Material::default()
+    };
+    let head_on = Light {
+        kind: LightKind::Directional,
+        direction: Vec3::new(-0.643, 0.0, -0.766),
+        ..Light::default()
+    };
+    let near = Camera {
+        projection: Projection::Perspective { fov_y: 80.0 },
+        ..camera([0.0, 0.0, 2.2])
+    };
+    let cell = |local_viewer| {
+        let lighting = Lighting {
+            local_viewer,
+            ..lit(Shading::Phong)
+        };
+        scene(lighting, vec![head_on], glossy, vec![wall.clone()], near)
+    };
     Sheet {
         file: "7-local-and-infinite-viewer.png",
         title: "Local and infinite viewer",
         caption: "A flat glossy wall: with a local viewer v points at the eye from every point and the highlight is a spot; with an infinite viewer v is constant, so the highlight spreads evenly (OpenGL's default, cheaper).",
         columns: 2,
         cells: vec![
-            (
-                "local viewer".into(),
-                scene(
-                    "shading = \"phong\"\nlocal_viewer = true",
-                    head_on,
-                    glossy,
-                    wall,
-                    near,
-                ),
-            ),
-            (
-                "infinite viewer".into(),
-                scene(
-                    "shading = \"phong\"\nlocal_viewer = false",
-                    head_on,
-                    glossy,
-                    wall,
-                    near,
-                ),
-            ),
+            ("local viewer".into(), cell(true)),
+            ("infinite viewer".into(), cell(false)),
         ],
     }
 }
@@ -320,18 +474,15 @@ pub fn clip_shininess(f: u32) -> f64 {
     128f64.powf(f64::from(step) / f64::from(half))
 }
 
-/// Clip frame `f`'s scene: figure 3's sphere and material at `clip_shininess(f)`.
-pub fn clip_scene(f: u32) -> String {
-    let material = format!(
-        "[material.m]\nambient = [0.1, 0.05, 0.05]\ndiffuse = [0.6, 0.1, 0.1]\nspecular = [1.0, 1.0, 1.0]\nshininess = {:.3}\n",
-        clip_shininess(f)
-    );
+/// Clip frame `f`'s scene: figure 3's sphere and material at `clip_shininess(f)` (to 3
+/// decimals, as the frame's label is a rounding of it).
+pub fn clip_scene(f: u32) -> Scene {
     scene(
-        "shading = \"phong\"",
-        LIGHTS,
-        &material,
-        &sphere(48, 96),
-        CAMERA,
+        lit(Shading::Phong),
+        vec![key_light()],
+        shiny(rounded(clip_shininess(f), 3)),
+        vec![sphere(48, 96)],
+        front(),
     )
 }
 
@@ -430,8 +581,8 @@ pub fn make(out: &Path, backend: Backend, opts: &GpuOptions) -> Result<Vec<(Stri
         let mut written = Vec::new();
         for sh in &sheets {
             let mut cells = Vec::new();
-            for (label, text) in &sh.cells {
-                let s = scene::format::parse_str(text, label, ".".into())?;
+            for (label, cell) in &sh.cells {
+                let s = read_back(cell, label, ".".into())?;
                 let p: Prepared = scene::prepare(&s)?;
                 cells.push(session.render(&p)?.image);
             }
@@ -459,8 +610,7 @@ fn clip(session: &mut backend::Session, path: &Path) -> Result<()> {
         frames: u64::from(CLIP_FRAMES),
     })?;
     for f in 0..CLIP_FRAMES {
-        let text = clip_scene(f);
-        let s = scene::format::parse_str(&text, CLIP_FILE, ".".into())?;
+        let s = read_back(&clip_scene(f), CLIP_FILE, ".".into())?;
         let mut img = session.render(&scene::prepare(&s)?)?.image;
         let label = format!("S = {:.1}", clip_shininess(f));
         draw_text(&mut img, 6, 6, &label, 1, [235, 235, 235, 255]);

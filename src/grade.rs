@@ -31,8 +31,8 @@ use crate::conform::worker::{ImageMode, image_dir};
 use crate::conform::{Status, suite};
 use crate::error::{Error, Result};
 use crate::gpu::LightingFunction;
+use crate::judge::Judge;
 use crate::pixels::Rgba8;
-use crate::profile::Judge;
 use parts::Planned;
 
 /// A channel difference the grade forgives: the built-in suite's (the rounding of the same

@@ -92,6 +92,8 @@ pub mod gpu;
 #[doc(hidden)]
 pub mod grade;
 #[doc(hidden)]
+pub mod judge;
+#[doc(hidden)]
 pub mod memory;
 #[doc(hidden)]
 pub mod model;
@@ -99,8 +101,6 @@ pub mod model;
 pub mod parser_fuzz;
 #[doc(hidden)]
 pub mod pixels;
-#[doc(hidden)]
-pub mod profile;
 #[doc(hidden)]
 pub mod progress;
 #[doc(hidden)]

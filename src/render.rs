@@ -14,7 +14,7 @@ pub struct Rendered {
     pub stats: Option<PipelineStats>,
     pub device: String,
     /// How the device is judged (the model's rules for it).
-    pub profile: crate::profile::Profile,
+    pub profile: crate::judge::Profile,
     /// Wall time of the whole render: instance creation to teardown.
     pub elapsed: Duration,
 }

@@ -48,7 +48,7 @@ pub struct CheckArgs {
     /// the bounds the Vulkan spec allows any conformant driver. Default `auto`: exact for a
     /// driver the model knows (lavapipe, SwiftShader), spec otherwise.
     #[arg(long, value_enum, default_value_t, value_name = "HOW")]
-    judge: litmus::profile::Judge,
+    judge: litmus::judge::Judge,
 }
 
 pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>) -> Result<()> {

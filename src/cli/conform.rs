@@ -42,7 +42,7 @@ pub struct ConformArgs {
     /// SwiftShader), `spec` within the bounds the Vulkan spec allows any conformant driver
     /// (docs/conformance.md). Default `auto`: exact for a known driver, spec otherwise.
     #[arg(long, value_enum, default_value_t, value_name = "HOW")]
-    judge: litmus::profile::Judge,
+    judge: litmus::judge::Judge,
     /// Judge the device (`--device`) against another device's images instead of the CPU
     /// model's, within the spec's bounds: where two drivers differ beyond what the spec allows.
     #[arg(long, value_name = "NAME|INDEX")]
@@ -163,7 +163,7 @@ pub struct WorkerArgs {
     #[arg(long)]
     out: PathBuf,
     #[arg(long, value_enum, default_value_t)]
-    judge: litmus::profile::Judge,
+    judge: litmus::judge::Judge,
     #[arg(long)]
     reference_device: Option<String>,
     #[arg(long, default_value = "failed")]
@@ -281,7 +281,7 @@ fn show(selection: &Selection, name: &str) -> Result<()> {
             text.trim_end().replace('\n', "\n# ")
         );
     }
-    print!("{}", case.scene);
+    print!("{}", case.text());
     Ok(())
 }
 

@@ -141,7 +141,7 @@ pub struct DeqpArgs {
     no_builtin: bool,
     /// How the device is judged, as `conform --judge`.
     #[arg(long, value_enum, default_value_t)]
-    judge: litmus::profile::Judge,
+    judge: litmus::judge::Judge,
     /// Judge against this device's images instead of the CPU model, as `conform --reference-device`.
     #[arg(long, value_name = "NAME|INDEX")]
     reference_device: Option<String>,

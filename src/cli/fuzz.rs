@@ -58,7 +58,7 @@ pub struct FuzzArgs {
     jobs: Option<u32>,
     /// How to judge the device (as `litmus conform --judge`).
     #[arg(long, value_enum, default_value_t, value_name = "HOW")]
-    judge: litmus::profile::Judge,
+    judge: litmus::judge::Judge,
     /// A second device whose images are the reference (as `litmus conform`).
     #[arg(long, value_name = "NAME|INDEX")]
     reference_device: Option<String>,

@@ -56,7 +56,7 @@ pub struct GradeArgs {
     timeout: f64,
     /// How to judge the device (as `litmus conform --judge`).
     #[arg(long, value_enum, default_value_t, value_name = "HOW")]
-    judge: litmus::profile::Judge,
+    judge: litmus::judge::Judge,
     /// No progress on stderr.
     #[arg(long, short)]
     quiet: bool,

@@ -59,7 +59,7 @@ fn print_device(r: &DeviceReport, default: bool) {
         );
         println!(
             "  judged by: {}  (see --judge; docs/conformance.md)",
-            litmus::profile::for_device(r).describe()
+            litmus::judge::for_device(r).describe()
         );
         match &r.unsuitable {
             None => println!(
@@ -127,8 +127,8 @@ fn to_json(r: &DeviceReport) -> serde_json::Value {
         "driver": r.driver,
         "driver_id": format!("{:?}", r.driver_id),
         "conformance_version": r.conformance,
-        "profile": litmus::profile::for_device(r).describe(),
-        "profile_exact": litmus::profile::for_device(r).exact,
+        "profile": litmus::judge::for_device(r).describe(),
+        "profile_exact": litmus::judge::for_device(r).exact,
         "suitable": r.unsuitable.is_none(),
         "api": r.api.map(litmus::gpu::dispatch::Api::describe),
         "pipeline_cache": cache_file(r).map(|(p, bytes)| serde_json::json!({

@@ -2,7 +2,13 @@
 //! parameters, and each case is a complete scene file (print one with `litmus conform --show`),
 //! a compare method, and what it needs of the device.
 
+use glam::Vec3;
+
 use super::Method;
+use crate::scene::{
+    Camera, Color, ImageDesc, Interpolation, Light, LightKind, Lighting, Material, MeshSource,
+    Object, Projection, Scene, Shading,
+};
 
 mod lighting;
 mod raster;
@@ -14,8 +20,10 @@ use raster::raster_cases;
 pub struct Case {
     /// Hierarchical, dot-separated, e.g. `litmus.lighting.spot.cutoff_30.gouraud`.
     pub name: String,
-    /// The scene file.
-    pub scene: String,
+    /// The scene: for a built-in case, as the tables below build it (written as a scene file by
+    /// scene/write.rs and read back by the worker, as a user's file is); for a user's case, as
+    /// its file reads.
+    pub scene: Scene,
     /// Files the scene refers to (OBJ, MTL), written next to it: (file name, contents).
     pub files: Vec<(&'static str, String)>,
     pub method: Method,
@@ -31,20 +39,90 @@ pub struct Case {
     pub probe: Option<super::probe::Probe>,
 }
 
-const MODES: [&str; 3] = ["flat", "gouraud", "phong"];
+const MODES: [Shading; 3] = [Shading::Flat, Shading::Gouraud, Shading::Phong];
 
-const IMAGE: &str = "[image]\nwidth = 96\nheight = 72\nbackground = [0.05, 0.05, 0.1]\n";
-const CAMERA: &str = "[camera]\neye = [0.0, 0.8, 4.5]\ntarget = [0.0, 0.0, 0.0]\n";
-const SPHERE: &str =
-    "[[object]]\nmesh = { sphere = { stacks = 16, slices = 32 } }\nmaterial = \"m\"\n";
-const MATERIAL: &str = "[material.m]\nambient = [0.2, 0.15, 0.1]\ndiffuse = [0.7, 0.45, 0.3]\nspecular = [0.8, 0.8, 0.8]\nshininess = 24.0\n";
-const KEY_LIGHT: &str = "[[light]]\ntype = \"directional\"\ndirection = [-0.4, -0.5, -0.77]\n";
-
-fn lighting(shading: &str, extra: &str) -> String {
-    format!("[lighting]\nshading = \"{shading}\"\nglobal_ambient = [0.15, 0.15, 0.15]\n{extra}")
+/// RGB as the scene's RGBA (alpha 1, the reader's default).
+fn rgb(r: f32, g: f32, b: f32) -> Color {
+    [r, g, b, 1.0]
 }
 
-fn case(name: String, scene: String, method: Method) -> Case {
+fn gray(v: f32) -> Color {
+    rgb(v, v, v)
+}
+
+/// `x` to `places` decimals: the values the suite's tables have always had (they were once
+/// written as text that way), so its images stay the same.
+fn decimals(x: f32, places: usize) -> f32 {
+    crate::scene::write::rounded(x as f64, places)
+}
+
+/// The image, camera and lighting most cases share, lit in `shading`.
+fn base(shading: Shading) -> Scene {
+    Scene {
+        image: ImageDesc {
+            width: 96,
+            height: 72,
+            background: rgb(0.05, 0.05, 0.1),
+        },
+        camera: Camera {
+            eye: Vec3::new(0.0, 0.8, 4.5),
+            target: Vec3::ZERO,
+            ..Camera::default()
+        },
+        lighting: Lighting {
+            shading,
+            global_ambient: gray(0.15),
+            ..Lighting::default()
+        },
+        // The built-in cases name their files relative to the folder they are written to.
+        base_dir: std::path::PathBuf::new(),
+        ..Scene::default()
+    }
+}
+
+fn object(mesh: MeshSource, material: &str) -> Object {
+    Object {
+        material: Some(material.into()),
+        ..Object::new(mesh)
+    }
+}
+
+fn sphere() -> Object {
+    object(
+        MeshSource::Sphere {
+            stacks: 16,
+            slices: 32,
+        },
+        "m",
+    )
+}
+
+/// The suite's usual material, `m`.
+fn material() -> Material {
+    Material {
+        ambient: rgb(0.2, 0.15, 0.1),
+        diffuse: rgb(0.7, 0.45, 0.3),
+        specular: gray(0.8),
+        shininess: 24.0,
+        ..Material::default()
+    }
+}
+
+fn light(kind: LightKind) -> Light {
+    Light {
+        kind,
+        ..Light::default()
+    }
+}
+
+fn key_light() -> Light {
+    Light {
+        direction: Vec3::new(-0.4, -0.5, -0.77),
+        ..light(LightKind::Directional)
+    }
+}
+
+fn case(name: String, scene: Scene, method: Method) -> Case {
     Case {
         name,
         scene,
@@ -58,65 +136,86 @@ fn case(name: String, scene: String, method: Method) -> Case {
     }
 }
 
-fn lit(
-    name: String,
-    shading: &str,
-    lighting_extra: &str,
-    lights: &str,
-    material: &str,
-    objects: &str,
-) -> Case {
-    let scene = format!(
-        "{IMAGE}{CAMERA}{}{lights}{material}{objects}",
-        lighting(shading, lighting_extra)
-    );
+/// A lit case: the shared base in `shading`, changed by `with`, judged by threshold 2.
+fn lit(name: String, shading: Shading, with: impl FnOnce(&mut Scene)) -> Case {
+    let mut scene = base(shading);
+    with(&mut scene);
     case(name, scene, Method::Threshold(2))
 }
 
-/// A spot light, a point light and a directional light, by name.
-fn light_of(kind: &str) -> &'static str {
+/// The usual scene of one light: material `m` on the sphere.
+fn sphere_lit_by(scene: &mut Scene, light: Light) {
+    scene.lights.push(light);
+    scene.materials.push(("m".into(), material()));
+    scene.objects.push(sphere());
+}
+
+/// A spot light, a point light and a directional light, by kind.
+fn light_of(kind: LightKind) -> Light {
     match kind {
-        "directional" => KEY_LIGHT,
-        "point" => {
-            "[[light]]\ntype = \"point\"\nposition = [1.5, 2.0, 2.5]\nattenuation = [1.0, 0.05, 0.01]\n"
-        }
-        _ => {
-            "[[light]]\ntype = \"spot\"\nposition = [0.5, 3.0, 3.0]\ndirection = [-0.12, -0.7, -0.7]\ncutoff = 25.0\nexponent = 8.0\n"
-        }
+        LightKind::Directional => key_light(),
+        LightKind::Point => Light {
+            position: Vec3::new(1.5, 2.0, 2.5),
+            attenuation: [1.0, 0.05, 0.01],
+            ..light(LightKind::Point)
+        },
+        LightKind::Spot => Light {
+            position: Vec3::new(0.5, 3.0, 3.0),
+            direction: Vec3::new(-0.12, -0.7, -0.7),
+            cutoff: 25.0,
+            exponent: 8.0,
+            ..light(LightKind::Spot)
+        },
     }
 }
+
+const KINDS: [LightKind; 3] = [LightKind::Directional, LightKind::Point, LightKind::Spot];
 
 fn shading_cases(out: &mut Vec<Case>) {
     let meshes = [
         (
             "sphere",
-            "mesh = { sphere = { stacks = 10, slices = 20 } }\n",
+            MeshSource::Sphere {
+                stacks: 10,
+                slices: 20,
+            },
+            Vec3::ZERO,
+            1.0,
         ),
         (
             "torus",
-            "mesh = { torus = { rings = 24, sides = 12, minor_radius = 0.35 } }\nrotate = [60, 0, 0]\n",
+            MeshSource::Torus {
+                rings: 24,
+                sides: 12,
+                minor_radius: 0.35,
+            },
+            Vec3::new(60.0, 0.0, 0.0),
+            1.0,
         ),
-        (
-            "cube",
-            "mesh = { cube = {} }\nrotate = [25, 35, 0]\nscale = 0.8\n",
-        ),
+        ("cube", MeshSource::Cube, Vec3::new(25.0, 35.0, 0.0), 0.8),
         (
             "plane",
-            "mesh = { plane = { divisions = 5 } }\nrotate = [60, 20, 0]\nscale = 1.3\n",
+            MeshSource::Plane { divisions: 5 },
+            Vec3::new(60.0, 20.0, 0.0),
+            1.3,
         ),
     ];
-    for mode in ["flat", "gouraud", "phong", "unlit"] {
-        for interp in ["perspective", "screen"] {
-            for (mesh, obj) in meshes {
-                let objects = format!("[[object]]\nmaterial = \"m\"\n{obj}");
-                let extra = format!("interpolation = \"{interp}\"\n");
+    for mode in Shading::ALL {
+        for interp in [Interpolation::Perspective, Interpolation::Screen] {
+            for (mesh, source, rotate, scale) in &meshes {
                 out.push(lit(
-                    format!("litmus.shading.{mode}.{interp}.{mesh}"),
+                    format!("litmus.shading.{}.{}.{mesh}", mode.name(), interp.name()),
                     mode,
-                    &extra,
-                    light_of("point"),
-                    MATERIAL,
-                    &objects,
+                    |s| {
+                        s.lighting.interpolation = interp;
+                        s.lights.push(light_of(LightKind::Point));
+                        s.materials.push(("m".into(), material()));
+                        s.objects.push(Object {
+                            rotate: *rotate,
+                            scale: Vec3::splat(*scale),
+                            ..object(source.clone(), "m")
+                        });
+                    },
                 ));
             }
         }
@@ -125,6 +224,11 @@ fn shading_cases(out: &mut Vec<Case>) {
 
 const QUAD_OBJ: &str =
     "mtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nusemtl a\nf 1 2 3 4\n";
+
+/// An object drawn with its OBJ file's own materials.
+fn obj(file: &str) -> Object {
+    Object::new(MeshSource::Obj(file.into()))
+}
 
 fn material_cases(out: &mut Vec<Case>) {
     let mtls = [
@@ -137,16 +241,21 @@ fn material_cases(out: &mut Vec<Case>) {
         ("ke", "newmtl a\nKa 0 0 0\nKd 0 0 0\nKe 0.3 0.5 0.7\n"),
         ("d", "newmtl a\nKa 0.1 0.1 0.1\nKd 0.6 0.4 0.2\nd 0.5\n"),
     ];
-    let point = "[[light]]\ntype = \"point\"\nposition = [0.3, 0.4, 1.5]\n";
     for (tag, mtl) in mtls {
-        let scene = format!(
-            "{IMAGE}[camera]\neye = [0, 0, 3]\n{}{point}[[object]]\nmesh = \"quad.obj\"\n",
-            lighting("phong", "")
-        );
-        let mut c = case(
+        let mut c = lit(
             format!("litmus.material.mtl.{tag}.phong"),
-            scene,
-            Method::Threshold(2),
+            Shading::Phong,
+            |s| {
+                s.camera = Camera {
+                    eye: Vec3::new(0.0, 0.0, 3.0),
+                    ..Camera::default()
+                };
+                s.lights.push(Light {
+                    position: Vec3::new(0.3, 0.4, 1.5),
+                    ..light(LightKind::Point)
+                });
+                s.objects.push(obj("quad.obj"));
+            },
         );
         c.files = vec![
             ("quad.obj", QUAD_OBJ.to_string()),
@@ -164,18 +273,24 @@ fn material_cases(out: &mut Vec<Case>) {
         ("two_materials", format!("mtllib m.mtl\n{pyramid_v}usemtl a\nf 1 2 3\nf 1 3 4\nusemtl b\nf 1 4 5\nf 1 5 2\n")),
     ];
     let mtl = "newmtl a\nKa 0.2 0.1 0.1\nKd 0.8 0.3 0.2\nKs 0.5 0.5 0.5\nNs 16\nnewmtl b\nKa 0.1 0.1 0.2\nKd 0.2 0.4 0.8\n";
-    for (tag, obj) in objs {
+    for (tag, shape) in objs {
         for mode in MODES {
-            let scene = format!(
-                "{IMAGE}[camera]\neye = [1.2, 1.5, 3.5]\n{}{KEY_LIGHT}[[object]]\nmesh = \"shape.obj\"\nrotate = [0, 20, 0]\n",
-                lighting(mode, "")
+            let mut c = lit(
+                format!("litmus.material.obj.{tag}.{}", mode.name()),
+                mode,
+                |s| {
+                    s.camera = Camera {
+                        eye: Vec3::new(1.2, 1.5, 3.5),
+                        ..Camera::default()
+                    };
+                    s.lights.push(key_light());
+                    s.objects.push(Object {
+                        rotate: Vec3::new(0.0, 20.0, 0.0),
+                        ..obj("shape.obj")
+                    });
+                },
             );
-            let mut c = case(
-                format!("litmus.material.obj.{tag}.{mode}"),
-                scene,
-                Method::Threshold(2),
-            );
-            c.files = vec![("shape.obj", obj.clone()), ("m.mtl", mtl.to_string())];
+            c.files = vec![("shape.obj", shape.clone()), ("m.mtl", mtl.to_string())];
             out.push(c);
         }
     }
@@ -186,7 +301,7 @@ type Tri = [(f32, f32); 3];
 
 /// Triangles given in window coordinates (pixels, y down), drawn unlit through an orthographic
 /// camera that maps world x, y onto the image. As an OBJ file, so it is an ordinary scene.
-fn window_scene(width: u32, height: u32, tris: &[Tri], shading: &str) -> (String, String) {
+fn window_scene(width: u32, height: u32, tris: &[Tri], shading: Shading) -> (Scene, String) {
     let mut obj = String::new();
     for (i, t) in tris.iter().enumerate() {
         for (x, y) in t {
@@ -195,19 +310,46 @@ fn window_scene(width: u32, height: u32, tris: &[Tri], shading: &str) -> (String
         obj += &format!("f {} {} {}\n", 3 * i + 1, 3 * i + 2, 3 * i + 3);
     }
     let (cx, cy) = (width as f32 / 2.0, height as f32 / 2.0);
-    let scene = format!(
-        "[image]\nwidth = {width}\nheight = {height}\nbackground = [0.05, 0.05, 0.1]\n\
-         [camera]\neye = [{cx}, {cy}, -10.0]\ntarget = [{cx}, {cy}, 0.0]\nup = [0.0, -1.0, 0.0]\northo_height = {height}.0\n\
-         [lighting]\nshading = \"{shading}\"\ntwo_sided = true\n\
-         [[light]]\ndirection = [0.0, 0.0, 1.0]\n\
-         [material.m]\ndiffuse = [0.9, 0.6, 0.3]\n\
-         [[object]]\nmesh = \"tris.obj\"\nmaterial = \"m\"\n"
-    );
+    let scene = Scene {
+        image: ImageDesc {
+            width,
+            height,
+            background: rgb(0.05, 0.05, 0.1),
+        },
+        camera: Camera {
+            eye: Vec3::new(cx, cy, -10.0),
+            target: Vec3::new(cx, cy, 0.0),
+            up: Vec3::new(0.0, -1.0, 0.0),
+            projection: Projection::Orthographic {
+                height: height as f32,
+            },
+            ..Camera::default()
+        },
+        lighting: Lighting {
+            shading,
+            two_sided: true,
+            ..Lighting::default()
+        },
+        lights: vec![Light {
+            direction: Vec3::new(0.0, 0.0, 1.0),
+            ..Light::default()
+        }],
+        materials: vec![(
+            "m".into(),
+            Material {
+                diffuse: rgb(0.9, 0.6, 0.3),
+                ..Material::default()
+            },
+        )],
+        objects: vec![object(MeshSource::Obj("tris.obj".into()), "m")],
+        base_dir: std::path::PathBuf::new(),
+        ..Scene::default()
+    };
     (scene, obj)
 }
 
 fn window_case(name: String, w: u32, h: u32, tris: &[Tri], method: Method) -> Case {
-    let (scene, obj) = window_scene(w, h, tris, "unlit");
+    let (scene, obj) = window_scene(w, h, tris, Shading::Unlit);
     let mut c = case(name, scene, method);
     c.files = vec![("tris.obj", obj)];
     c.needs_image_side = w.max(h);
@@ -249,15 +391,19 @@ fn grid(x0: f32, y0: f32, size: f32, n: usize, jitter: f32) -> Vec<Tri> {
 
 /// Known driver bugs, kept in the suite so a baseline records them and a fix shows as UnexpectedPass.
 fn bug_cases(out: &mut Vec<Case>) {
-    let bug = include_str!("../../examples/bugs/lavapipe-noperspective-clip.toml");
+    let file = "examples/bugs/lavapipe-noperspective-clip.toml";
+    let text = include_str!("../../examples/bugs/lavapipe-noperspective-clip.toml");
+    let bug = crate::scene::format::parse_str(text, file, std::path::PathBuf::new())
+        .expect("the shipped bug scene reads (every_case_is_a_valid_scene)");
     out.push(case(
         "litmus.bug.noperspective_clip.near".into(),
-        bug.to_string(),
+        bug.clone(),
         Method::Threshold(2),
     ));
-    let borders = bug
-        .replace("eye = [0.0, 0.3, 3.0]", "eye = [0.0, 2.0, 3.0]")
-        .replace("near = 0.5", "near = 0.1");
+    // The same bug where the clipped triangles reach the image's borders.
+    let mut borders = bug;
+    borders.camera.eye = Vec3::new(0.0, 2.0, 3.0);
+    borders.camera.near = 0.1;
     out.push(case(
         "litmus.bug.noperspective_clip.borders".into(),
         borders,
@@ -297,9 +443,23 @@ impl Case {
         }
     }
 
-    /// The case's scene, read as the worker renders it: a built-in case's files written to
-    /// `scratch` beside it, a user case's file from its own folder.
-    pub fn load(&self, scratch: &std::path::Path) -> crate::Result<crate::scene::Scene> {
+    /// The case's scene file: a user's as its file has it, a built-in case's as scene/write.rs
+    /// writes the keys its table sets.
+    pub fn text(&self) -> String {
+        match &self.user {
+            Some(u) => u.text.clone(),
+            None => crate::scene::write::write(
+                &self.scene,
+                "",
+                crate::scene::write::Keys::Changed,
+                |p| p.display().to_string(),
+            ),
+        }
+    }
+
+    /// The case's scene, read as the worker renders it: a built-in case's file and its files
+    /// written to `scratch` and read back, a user case's file from its own folder.
+    pub fn load(&self, scratch: &std::path::Path) -> crate::Result<Scene> {
         use crate::error::Error;
         if let Some(u) = &self.user {
             return super::suite::read_scene(&u.file, &u.suite);
@@ -311,7 +471,7 @@ impl Case {
             std::fs::write(dir.join(file), text)
                 .map_err(|e| Error::runtime(format!("{}: {e}", dir.join(file).display())))?;
         }
-        crate::scene::format::parse_str(&self.scene, &self.name, dir)
+        crate::scene::write::read_back(&self.scene, &self.name, dir)
     }
 }
 
@@ -325,15 +485,10 @@ pub fn all() -> Vec<Case> {
     bug_cases(&mut out);
     if selftest::enabled() {
         // They take an ordinary Phong sphere case's scene and method.
-        let scene = format!(
-            "{IMAGE}{CAMERA}{}{KEY_LIGHT}{MATERIAL}{SPHERE}",
-            lighting("phong", "")
-        );
-        out.extend(selftest::cases(&case(
-            String::new(),
-            scene,
-            Method::Threshold(2),
-        )));
+        let base = lit(String::new(), Shading::Phong, |s| {
+            sphere_lit_by(s, key_light())
+        });
+        out.extend(selftest::cases(&base));
     }
     out.sort_by(|a, b| a.name.cmp(&b.name));
     out

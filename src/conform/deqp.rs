@@ -23,7 +23,7 @@ use super::cases::{self, Case};
 use super::worker::{ImageMode, Worker, WorkerDesc};
 use crate::backend::GpuOptions;
 use crate::error::{Error, Result};
-use crate::profile::Judge;
+use crate::judge::Judge;
 
 /// dEQP's `--deqp-runmode`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -545,7 +545,7 @@ fn run_one(
             ],
         )?;
         x.text(&format!("compare: {:?}", case.method))?;
-        x.text(&case.scene)?;
+        x.text(&case.text())?;
         x.close("Section")?;
         x.text(&metric)?;
         numbers(x, &metric)?;

@@ -197,12 +197,9 @@ mod tests {
     fn every_case_is_a_valid_scene() {
         for c in cases::all() {
             let scratch = crate::files::Scratch::new("cases").unwrap();
-            let dir = scratch.path();
-            for (name, text) in &c.files {
-                std::fs::write(dir.join(name), text).unwrap();
-            }
-            let scene = crate::scene::format::parse_str(&c.scene, &c.name, dir.to_path_buf())
-                .unwrap_or_else(|e| panic!("{}: {e}", c.name));
+            let scene = c
+                .load(scratch.path())
+                .unwrap_or_else(|e| panic!("{}: {e}\n{}", c.name, c.text()));
             crate::scene::prepare(&scene).unwrap_or_else(|e| panic!("{}: {e}", c.name));
         }
     }

@@ -39,7 +39,7 @@ pub struct RunOptions {
     pub validate: bool,
     pub device: Option<String>,
     /// How the workers judge (exact profile or the spec's bounds).
-    pub judge: crate::profile::Judge,
+    pub judge: crate::judge::Judge,
     /// A second device whose images are the reference (`--reference-device`).
     pub reference_device: Option<String>,
     /// Switches passed on to every worker as they are (`--generic-pipelines`, ...).
@@ -136,7 +136,7 @@ struct Spawner {
     images: ImageMode,
     validate: bool,
     device: Option<String>,
-    judge: crate::profile::Judge,
+    judge: crate::judge::Judge,
     reference_device: Option<String>,
     worker_switches: Vec<String>,
     /// The user suites and `--update-references`, as the workers must know them.

@@ -23,6 +23,8 @@ pub struct UserCase {
     /// The suite's folder, which every file the case names must resolve inside.
     pub suite: Confine,
     pub expect: Expect,
+    /// The file's text, as `conform --show` and the dEQP log quote it.
+    pub text: String,
 }
 
 /// Read a case's scene file (no linter warnings: the suite's loading gave them).
@@ -158,7 +160,7 @@ fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
     let image = &prepared.scene.image;
     Ok(Case {
         name,
-        scene: text,
+        scene: scene.clone(),
         files: Vec::new(),
         method: expect.method(),
         needs_image_side: image
@@ -171,6 +173,7 @@ fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
             file: file.to_path_buf(),
             suite: suite.clone(),
             expect,
+            text,
         }),
         probe: None,
     })

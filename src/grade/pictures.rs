@@ -12,50 +12,126 @@ use crate::gallery::{CELL_H, CELL_W, Sheet, compose};
 use crate::gpu::LightingFunction;
 use crate::gpu::mutant::{SHADER_MUTANTS, ShaderMutant};
 use crate::pixels::{Rgba8, unorm8, write_atomic};
-use crate::scene;
-
-const IMAGE: &str = "[image]\nbackground = [0.06, 0.06, 0.09]\n";
+use crate::scene::{
+    self, Camera, ImageDesc, Light, LightKind, Lighting, Material, MeshSource, Object, Scene,
+    Shading, write::read_back,
+};
+use glam::Vec3;
 
 /// The scene that shows a mistake: by the first term it touches.
-fn scene_for(m: &ShaderMutant) -> String {
-    let size = format!("width = {CELL_W}\nheight = {CELL_H}\n");
-    let image = IMAGE.replace("[image]\n", &format!("[image]\n{size}"));
-    let material = "[material.m]\nambient = [0.2, 0.15, 0.1]\ndiffuse = [0.7, 0.45, 0.3]\nspecular = [0.8, 0.8, 0.8]\nemission = [0.08, 0.04, 0.0]\nshininess = 24.0\n";
-    let camera = "[camera]\neye = [0.0, 0.8, 4.0]\ntarget = [0.0, 0.0, 0.0]\n";
-    let quad = "[[object]]\nmesh = { plane = { divisions = 16 } }\nmaterial = \"m\"\nrotate = [90, 0, 0]\nscale = 2.2\n";
+fn scene_for(m: &ShaderMutant) -> Scene {
+    let rgb = |r, g, b| [r, g, b, 1.0];
+    let material = Material {
+        ambient: rgb(0.2, 0.15, 0.1),
+        diffuse: rgb(0.7, 0.45, 0.3),
+        specular: rgb(0.8, 0.8, 0.8),
+        emission: rgb(0.08, 0.04, 0.0),
+        shininess: 24.0,
+    };
+    let camera = |z: f32, y: f32| Camera {
+        eye: Vec3::new(0.0, y, z),
+        ..Camera::default()
+    };
+    let object = |mesh, scale: f32| Object {
+        material: Some("m".into()),
+        scale: Vec3::splat(scale),
+        ..Object::new(mesh)
+    };
+    let quad = Object {
+        rotate: Vec3::new(90.0, 0.0, 0.0),
+        ..object(MeshSource::Plane { divisions: 16 }, 2.2)
+    };
+    let light = |kind| Light {
+        kind,
+        ..Light::default()
+    };
+    let mut two_sided = false;
     let term = m.terms.first().copied().unwrap_or("specular");
-    let (lighting, lights, objects, camera) = match term {
+    let (lights, objects, camera) = match term {
         "attenuation" => (
-            "",
-            "[[light]]\ntype = \"point\"\nposition = [0.0, 0.0, 1.2]\nattenuation = [0.2, 0.3, 0.6]\n".to_string(),
-            quad.to_string(),
-            "[camera]\neye = [0.0, 0.0, 4.0]\n",
+            vec![Light {
+                position: Vec3::new(0.0, 0.0, 1.2),
+                attenuation: [0.2, 0.3, 0.6],
+                ..light(LightKind::Point)
+            }],
+            quad,
+            camera(4.0, 0.0),
         ),
         "spot" => (
-            "",
-            "[[light]]\ntype = \"spot\"\nposition = [0.0, 0.0, 2.0]\ndirection = [0.2, 0.0, -1.0]\ncutoff = 25.0\nexponent = 12.0\n".to_string(),
-            quad.to_string(),
-            "[camera]\neye = [0.0, 0.0, 4.0]\n",
+            vec![Light {
+                position: Vec3::new(0.0, 0.0, 2.0),
+                direction: Vec3::new(0.2, 0.0, -1.0),
+                cutoff: 25.0,
+                exponent: 12.0,
+                ..light(LightKind::Spot)
+            }],
+            quad,
+            camera(4.0, 0.0),
         ),
-        "two_sided" => (
-            "two_sided = true\n",
-            "[[light]]\ntype = \"point\"\nposition = [1.5, 2.0, 2.5]\n".to_string(),
-            "[[object]]\nmesh = { sphere = { stacks = 24, slices = 48 } }\nmaterial = \"m\"\nscale = 6.0\n".to_string(),
-            camera,
-        ),
+        "two_sided" => {
+            two_sided = true;
+            (
+                vec![Light {
+                    position: Vec3::new(1.5, 2.0, 2.5),
+                    ..light(LightKind::Point)
+                }],
+                object(
+                    MeshSource::Sphere {
+                        stacks: 24,
+                        slices: 48,
+                    },
+                    6.0,
+                ),
+                camera(4.0, 0.8),
+            )
+        }
         _ => (
-            "",
             // A key light, and a point light from the other side: a light behind the surface
             // (n.l < 0) is where the clamping and gating mistakes show.
-            "[[light]]\ntype = \"directional\"\ndirection = [-0.5, -0.55, -0.67]\n[[light]]\ntype = \"point\"\nposition = [2.5, -0.5, -1.0]\ndiffuse = [0.5, 0.6, 0.9]\nspecular = [0.5, 0.6, 0.9]\n".to_string(),
+            vec![
+                Light {
+                    direction: Vec3::new(-0.5, -0.55, -0.67),
+                    ..light(LightKind::Directional)
+                },
+                Light {
+                    position: Vec3::new(2.5, -0.5, -1.0),
+                    diffuse: rgb(0.5, 0.6, 0.9),
+                    specular: rgb(0.5, 0.6, 0.9),
+                    ..light(LightKind::Point)
+                },
+            ],
             // Scaled, so a normal left unnormalized after the transform is not unit.
-            "[[object]]\nmesh = { sphere = { stacks = 32, slices = 64 } }\nmaterial = \"m\"\nscale = 0.7\ntranslate = [0.0, 0.0, 1.0]\n".to_string(),
-            camera,
+            Object {
+                translate: Vec3::new(0.0, 0.0, 1.0),
+                ..object(
+                    MeshSource::Sphere {
+                        stacks: 32,
+                        slices: 64,
+                    },
+                    0.7,
+                )
+            },
+            camera(4.0, 0.8),
         ),
     };
-    format!(
-        "{image}{camera}[lighting]\nshading = \"phong\"\nglobal_ambient = [0.15, 0.15, 0.15]\n{lighting}{lights}{material}{objects}"
-    )
+    Scene {
+        image: ImageDesc {
+            width: CELL_W,
+            height: CELL_H,
+            background: rgb(0.06, 0.06, 0.09),
+        },
+        camera,
+        lighting: Lighting {
+            shading: Shading::Phong,
+            global_ambient: rgb(0.15, 0.15, 0.15),
+            two_sided,
+            ..Lighting::default()
+        },
+        lights,
+        materials: vec![("m".into(), material)],
+        objects: vec![objects],
+        ..Scene::default()
+    }
 }
 
 /// Write DIR/NAME.png for every catalogued mistake; their paths.
@@ -67,7 +143,7 @@ pub fn pictures(dir: &Path, opts: &GpuOptions) -> Result<Vec<PathBuf>> {
     backend::run(Backend::Gpu, opts, |session| {
         let mut out = Vec::new();
         for m in SHADER_MUTANTS {
-            let scene = scene::format::parse_str(&scene_for(m), m.name, PathBuf::from("."))?;
+            let scene = read_back(&scene_for(m), m.name, PathBuf::from("."))?;
             let prepared = scene::prepare(&scene)?;
             session.set_function(model.clone());
             let a = session.render(&prepared)?.image;
@@ -81,9 +157,9 @@ pub fn pictures(dir: &Path, opts: &GpuOptions) -> Result<Vec<PathBuf>> {
                 caption: m.summary,
                 columns: 3,
                 cells: vec![
-                    ("the model".into(), String::new()),
-                    (m.name.to_string(), String::new()),
-                    ("difference".into(), String::new()),
+                    ("the model".into(), Scene::default()),
+                    (m.name.to_string(), Scene::default()),
+                    ("difference".into(), Scene::default()),
                 ],
             };
             let img: Rgba8 = compose(&sheet, &[a, b, diff]);

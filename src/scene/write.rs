@@ -6,15 +6,27 @@
 use std::fmt::Write;
 use std::path::Path;
 
-use super::{Color, LightKind, MeshSource, Projection, Scene};
+use crate::error::Result;
 
-/// A number that reads back to exactly `x` (NaN and the infinities as TOML spells them, for the
-/// reader to refuse by name).
+use super::expect::{Expect, Method};
+use super::{
+    Camera, Color, ImageDesc, Light, LightKind, Lighting, Material, MeshSource, Object, Projection,
+    Scene,
+};
+
+/// A number that reads back to exactly `x`: the shortest decimal that does (`0.1`), or where
+/// the reader's f64 step would round that differently, the f64 of the f32 (NaN and the
+/// infinities as TOML spells them, for the reader to refuse by name).
 pub(crate) fn num(x: f32) -> String {
     if x.is_nan() {
         return "nan".into();
     }
-    let s = format!("{}", x as f64);
+    let short = format!("{x:?}");
+    let s = if short.parse::<f64>().is_ok_and(|back| back as f32 == x) {
+        short
+    } else {
+        format!("{}", x as f64)
+    };
     // TOML floats need a point (or an exponent).
     if s.contains(['.', 'e', 'E']) || s.contains("inf") || s.contains("nan") {
         s
@@ -23,14 +35,24 @@ pub(crate) fn num(x: f32) -> String {
     }
 }
 
+/// What `x` written with `places` decimals reads back as (`rounded(0.12345, 3)` is 0.123 as
+/// an f32): the values of tables that were once spelled that way, and the fuzz reducer's
+/// rounding.
+pub fn rounded(x: f64, places: usize) -> f32 {
+    format!("{x:.places$}")
+        .parse::<f64>()
+        .map_or(x as f32, |v| v as f32)
+}
+
 /// A TOML array of numbers.
 pub(crate) fn list(v: &[f32]) -> String {
     let items: Vec<String> = v.iter().map(|x| num(*x)).collect();
     format!("[{}]", items.join(", "))
 }
 
+/// A color: RGB when its alpha is the reader's default of 1.
 fn color(c: &Color) -> String {
-    list(c)
+    if c[3] == 1.0 { list(&c[..3]) } else { list(c) }
 }
 
 fn vec3(v: glam::Vec3) -> String {
@@ -54,110 +76,150 @@ pub(crate) fn string(s: &str) -> String {
     out
 }
 
-/// The scene as a scene file. OBJ meshes are named by `mesh_path`'s answer (an absolute path,
-/// so the file can be read from anywhere). The animation and `[expect]` are not written: the
-/// file holds the one frame shown.
-pub fn to_toml(scene: &Scene, header: &str, mesh_path: impl Fn(&Path) -> String) -> String {
-    let mut t = String::new();
-    for line in header.lines() {
-        let _ = writeln!(t, "# {line}");
+/// `scene` as the reader reads its file: checked, defaulted and normalized as a scene file is,
+/// its OBJ files resolved against `base_dir`. How scenes made in code (the builder, the
+/// built-in cases, the gallery) are checked: the reader is the one place that knows the rules.
+pub fn read_back(scene: &Scene, file: &str, base_dir: std::path::PathBuf) -> Result<Scene> {
+    let text = write(scene, "", Keys::Changed, |p| p.display().to_string());
+    super::format::parse_str(&text, file, base_dir)
+}
+
+/// Which keys a written file spells out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Keys {
+    /// Every key, defaults too: the file says everything the renderer uses, whatever later
+    /// defaults become (`litmus view`'s saves).
+    All,
+    /// The keys whose values differ from the defaults (scene/mod.rs): the file a person reads
+    /// (`conform --show`, a fuzz finding, a built scene).
+    Changed,
+}
+
+/// The tables being written: `key = value` lines, those equal to their default left out when
+/// only the changed keys are asked for.
+struct Out {
+    text: String,
+    keys: Keys,
+}
+
+impl Out {
+    fn table(&mut self, header: &str) {
+        let _ = write!(self.text, "\n{header}\n");
     }
-    let i = &scene.image;
-    let _ = writeln!(
-        t,
-        "\n[image]\nwidth = {}\nheight = {}\nbackground = {}",
-        i.width,
-        i.height,
-        color(&i.background)
-    );
-    let c = &scene.camera;
-    let _ = writeln!(
-        t,
-        "\n[camera]\neye = {}\ntarget = {}\nup = {}",
-        vec3(c.eye),
-        vec3(c.target),
-        vec3(c.up)
-    );
+
+    /// `key = value`, unless only changed keys are written and it is spelled as the default
+    /// is (by its spelling, so -0.0 is not 0.0: the file reads back to the very value).
+    fn key<T>(&mut self, key: &str, value: T, default: T, spell: impl Fn(&T) -> String) {
+        let written = spell(&value);
+        if self.keys == Keys::All || written != spell(&default) {
+            let _ = writeln!(self.text, "{key} = {written}");
+        }
+    }
+
+    fn always(&mut self, key: &str, value: String) {
+        let _ = writeln!(self.text, "{key} = {value}");
+    }
+}
+
+/// The scene as a scene file, every key written. OBJ meshes and reference images are named by
+/// `path`'s answer (an absolute path, so the file can be read from anywhere). The animation is
+/// not written: the file holds the one frame shown.
+pub fn to_toml(scene: &Scene, header: &str, path: impl Fn(&Path) -> String) -> String {
+    write(scene, header, Keys::All, path)
+}
+
+/// The scene as a scene file, with `keys` as asked; the header's lines as comments. The
+/// `[expect]` table is written when the scene has one.
+pub fn write(scene: &Scene, header: &str, keys: Keys, path: impl Fn(&Path) -> String) -> String {
+    let mut t = Out {
+        text: String::new(),
+        keys,
+    };
+    for line in header.lines() {
+        let _ = writeln!(t.text, "# {line}");
+    }
+    let (i, di) = (&scene.image, ImageDesc::default());
+    t.table("[image]");
+    t.always("width", i.width.to_string());
+    t.always("height", i.height.to_string());
+    t.key("background", i.background, di.background, color);
+    let (c, dc) = (&scene.camera, Camera::default());
+    t.table("[camera]");
+    t.key("eye", c.eye, dc.eye, |v| vec3(*v));
+    t.key("target", c.target, dc.target, |v| vec3(*v));
+    t.key("up", c.up, dc.up, |v| vec3(*v));
     match c.projection {
         Projection::Perspective { fov_y } => {
-            let _ = writeln!(t, "fov_y = {}", num(fov_y));
+            let default = match dc.projection {
+                Projection::Perspective { fov_y } => fov_y,
+                Projection::Orthographic { .. } => f32::NAN,
+            };
+            t.key("fov_y", fov_y, default, |x| num(*x));
         }
-        Projection::Orthographic { height } => {
-            let _ = writeln!(t, "ortho_height = {}", num(height));
-        }
+        Projection::Orthographic { height } => t.always("ortho_height", num(height)),
     }
-    let _ = writeln!(t, "near = {}\nfar = {}", num(c.near), num(c.far));
-    let l = &scene.lighting;
-    let _ = writeln!(
-        t,
-        "\n[lighting]\nshading = {}\ninterpolation = {}\nglobal_ambient = {}\nlocal_viewer = {}\ntwo_sided = {}",
-        string(l.shading.name()),
-        string(l.interpolation.name()),
-        color(&l.global_ambient),
+    t.key("near", c.near, dc.near, |x| num(*x));
+    t.key("far", c.far, dc.far, |x| num(*x));
+    let (l, dl) = (&scene.lighting, Lighting::default());
+    t.table("[lighting]");
+    t.key("shading", l.shading, dl.shading, |s| string(s.name()));
+    t.key("interpolation", l.interpolation, dl.interpolation, |s| {
+        string(s.name())
+    });
+    t.key("global_ambient", l.global_ambient, dl.global_ambient, color);
+    t.key(
+        "local_viewer",
         l.local_viewer,
-        l.two_sided
+        dl.local_viewer,
+        bool::to_string,
     );
+    t.key("two_sided", l.two_sided, dl.two_sided, bool::to_string);
     for light in &scene.lights {
         write_light(&mut t, light);
     }
+    let dm = Material::default();
     for (name, m) in &scene.materials {
-        let _ = writeln!(
-            t,
-            "\n[material.{}]\nambient = {}\ndiffuse = {}\nspecular = {}\nemission = {}\nshininess = {}",
-            string(name),
-            color(&m.ambient),
-            color(&m.diffuse),
-            color(&m.specular),
-            color(&m.emission),
-            num(m.shininess)
-        );
+        t.table(&format!("[material.{}]", string(name)));
+        t.key("ambient", m.ambient, dm.ambient, color);
+        t.key("diffuse", m.diffuse, dm.diffuse, color);
+        t.key("specular", m.specular, dm.specular, color);
+        t.key("emission", m.emission, dm.emission, color);
+        t.key("shininess", m.shininess, dm.shininess, |x| num(*x));
     }
     for o in &scene.objects {
-        write_object(&mut t, o, &scene.base_dir, &mesh_path);
+        write_object(&mut t, o, &scene.base_dir, &path);
     }
-    t
+    if let Some(e) = &scene.expect {
+        write_expect(&mut t, e, &path);
+    }
+    t.text
 }
 
 /// One `[[light]]` table: the keys its kind takes.
-fn write_light(t: &mut String, light: &super::Light) {
-    let _ = writeln!(t, "\n[[light]]\ntype = {}", string(light.kind.name()));
+fn write_light(t: &mut Out, light: &Light) {
+    let d = Light::default();
+    t.table("[[light]]");
+    t.key("type", light.kind, d.kind, |k| string(k.name()));
     if matches!(light.kind, LightKind::Directional | LightKind::Spot) {
-        let _ = writeln!(t, "direction = {}", vec3(light.direction));
+        t.key("direction", light.direction, d.direction, |v| vec3(*v));
     }
     if matches!(light.kind, LightKind::Point | LightKind::Spot) {
-        let _ = writeln!(
-            t,
-            "position = {}\nattenuation = {}",
-            vec3(light.position),
-            list(&light.attenuation)
-        );
+        t.key("position", light.position, d.position, |v| vec3(*v));
+        t.key("attenuation", light.attenuation, d.attenuation, |a| list(a));
     }
     if light.kind == LightKind::Spot {
-        let _ = writeln!(
-            t,
-            "cutoff = {}\nexponent = {}",
-            num(light.cutoff),
-            num(light.exponent)
-        );
+        t.key("cutoff", light.cutoff, d.cutoff, |x| num(*x));
+        t.key("exponent", light.exponent, d.exponent, |x| num(*x));
     }
-    let _ = writeln!(
-        t,
-        "ambient = {}\ndiffuse = {}\nspecular = {}",
-        color(&light.ambient),
-        color(&light.diffuse),
-        color(&light.specular)
-    );
+    t.key("ambient", light.ambient, d.ambient, color);
+    t.key("diffuse", light.diffuse, d.diffuse, color);
+    t.key("specular", light.specular, d.specular, color);
 }
 
-/// One `[[object]]` table; an OBJ mesh named by `mesh_path`.
-fn write_object(
-    t: &mut String,
-    o: &super::Object,
-    base_dir: &Path,
-    mesh_path: &impl Fn(&Path) -> String,
-) {
+/// One `[[object]]` table; an OBJ mesh named by `path`.
+fn write_object(t: &mut Out, o: &Object, base_dir: &Path, path: &impl Fn(&Path) -> String) {
     let mesh = match &o.mesh {
-        MeshSource::Obj(p) => string(&mesh_path(&base_dir.join(p))),
+        MeshSource::Obj(p) => string(&path(&base_dir.join(p))),
         MeshSource::Sphere { stacks, slices } => {
             format!("{{ sphere = {{ stacks = {stacks}, slices = {slices} }} }}")
         }
@@ -174,17 +236,71 @@ fn write_object(
             num(*minor_radius)
         ),
     };
-    let _ = writeln!(t, "\n[[object]]\nmesh = {mesh}");
+    t.table("[[object]]");
+    t.always("mesh", mesh);
     if let Some(m) = &o.material {
-        let _ = writeln!(t, "material = {}", string(m));
+        t.always("material", string(m));
     }
-    let _ = writeln!(
-        t,
-        "translate = {}\nrotate = {}\nscale = {}",
-        vec3(o.translate),
-        vec3(o.rotate),
-        vec3(o.scale)
-    );
+    let d = Object::new(MeshSource::Cube);
+    t.key("translate", o.translate, d.translate, |v| vec3(*v));
+    t.key("rotate", o.rotate, d.rotate, |v| vec3(*v));
+    // A uniform scale as one number, as people write it.
+    t.key("scale", o.scale, d.scale, |v| {
+        if v.x == v.y && v.x == v.z {
+            num(v.x)
+        } else {
+            vec3(*v)
+        }
+    });
+}
+
+/// A compare's keys: `compare`, and `threshold` and `radius` where it takes them.
+fn write_method(t: &mut Out, m: Method) {
+    let name = match m {
+        Method::Exact => "exact",
+        Method::Threshold(_) => "threshold",
+        Method::PositionDeviation { .. } => "position-deviation",
+        Method::Coverage => "coverage",
+    };
+    t.always("compare", string(name));
+    match m {
+        Method::Threshold(level) => t.always("threshold", level.to_string()),
+        Method::PositionDeviation { threshold, radius } => {
+            t.always("threshold", threshold.to_string());
+            t.always("radius", radius.to_string());
+        }
+        Method::Exact | Method::Coverage => {}
+    }
+}
+
+/// The `[expect]` table and its `requires` and `reference`.
+fn write_expect(t: &mut Out, e: &Expect, path: &impl Fn(&Path) -> String) {
+    t.table("[expect]");
+    if let (Some(m), None) = (e.method, &e.reference) {
+        write_method(t, m);
+    }
+    let r = &e.requires;
+    if !r.features.is_empty() || !r.limits.is_empty() || r.image_side != 0 {
+        t.table("[expect.requires]");
+        if !r.features.is_empty() {
+            let names: Vec<String> = r.features.iter().map(|f| string(f)).collect();
+            t.always("features", format!("[{}]", names.join(", ")));
+        }
+        if r.image_side != 0 {
+            t.always("image_side", r.image_side.to_string());
+        }
+        if !r.limits.is_empty() {
+            t.table("[expect.requires.limits]");
+            for (name, least) in &r.limits {
+                t.always(name, least.to_string());
+            }
+        }
+    }
+    if let Some(reference) = &e.reference {
+        t.table("[expect.reference]");
+        t.always("image", string(&path(&reference.path)));
+        write_method(t, reference.method);
+    }
 }
 
 #[cfg(test)]

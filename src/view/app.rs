@@ -602,7 +602,7 @@ impl App {
         let scene = self.frame_scene(w, h);
         let prepared = self.prepared.with_scene(&scene)?;
         let name = gpu.ctx.device_name().to_string();
-        let profile = crate::profile::for_device(&gpu.ctx.report);
+        let profile = crate::judge::for_device(&gpu.ctx.report);
         let (rules, note) = profile.explain_rules(&name);
         let e = crate::cpu::explain::explain_pixel(&prepared, rules, x, y);
         let device = crate::explain_text::DevicePixel {

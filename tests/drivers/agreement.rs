@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use litmus::check::check_with;
 use litmus::gpu::{Context, DeviceChoice, RenderDesc, Renderer, ValidationLog};
-use litmus::profile::Judge;
+use litmus::judge::Judge;
 use litmus::scene::{Prepared, Shading};
 
 const GEOMETRY: [(&str, &str); 3] = [

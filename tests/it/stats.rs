@@ -38,7 +38,7 @@ fn device_counters_and_model_counters_agree_where_their_definitions_match() {
             p.scene.lighting.shading = shading;
             p.scene.lighting.two_sided = two_sided;
             let tris = p.triangle_count() as u64;
-            let c = check(&p, &opts, litmus::profile::Judge::Auto).unwrap();
+            let c = check(&p, &opts, litmus::judge::Judge::Auto).unwrap();
             let g = c.gpu_stats.expect("lavapipe has pipelineStatisticsQuery");
             let m = c.cpu_stats;
             let tag = format!("{} two_sided={two_sided}", shading.name());

@@ -13,153 +13,195 @@ pub(super) fn lighting_cases(out: &mut Vec<Case>) {
     color_cases(out);
 }
 
+/// A lit case of the sphere with material `m` as given, lit by `lights`.
+fn sphere_case(name: String, mode: Shading, lights: Vec<Light>, m: Material) -> Case {
+    lit(name, mode, |s| {
+        s.lights = lights;
+        s.materials.push(("m".into(), m));
+        s.objects.push(sphere());
+    })
+}
+
 /// Each term of the equation alone and together, and the angle of incidence.
 fn term_cases(out: &mut Vec<Case>) {
+    let black = gray(0.0);
+    let alone = Material {
+        ambient: black,
+        diffuse: black,
+        ..Material::default()
+    };
     let terms = [
         (
             "emissive",
-            "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nemission = [0.35, 0.6, 0.2]\n",
+            Material {
+                emission: rgb(0.35, 0.6, 0.2),
+                ..alone
+            },
         ),
         (
             "ambient",
-            "[material.m]\nambient = [0.6, 0.4, 0.3]\ndiffuse = [0, 0, 0]\n",
+            Material {
+                ambient: rgb(0.6, 0.4, 0.3),
+                ..alone
+            },
         ),
         (
             "diffuse",
-            "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0.7, 0.45, 0.3]\n",
+            Material {
+                diffuse: rgb(0.7, 0.45, 0.3),
+                ..alone
+            },
         ),
         (
             "specular",
-            "[material.m]\nambient = [0, 0, 0]\ndiffuse = [0, 0, 0]\nspecular = [0.9, 0.9, 0.9]\nshininess = 20.0\n",
+            Material {
+                specular: gray(0.9),
+                shininess: 20.0,
+                ..alone
+            },
         ),
         (
             "all",
-            "[material.m]\nambient = [0.2, 0.15, 0.1]\ndiffuse = [0.7, 0.45, 0.3]\nspecular = [0.8, 0.8, 0.8]\nemission = [0.05, 0.02, 0.0]\nshininess = 24.0\n",
+            Material {
+                emission: rgb(0.05, 0.02, 0.0),
+                ..material()
+            },
         ),
     ];
-    for (term, material) in terms {
+    for (term, m) in terms {
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.term.{term}.{mode}"),
+            out.push(sphere_case(
+                format!("litmus.lighting.term.{term}.{}", mode.name()),
                 mode,
-                "",
-                KEY_LIGHT,
-                material,
-                SPHERE,
+                vec![key_light()],
+                m,
             ));
         }
     }
     for angle in [0, 30, 60, 89] {
         let a = (angle as f32).to_radians();
-        let light = format!(
-            "[[light]]\ntype = \"directional\"\ndirection = [0.0, {:.6}, {:.6}]\n",
-            -a.sin(),
-            -a.cos()
-        );
+        let light = Light {
+            direction: Vec3::new(0.0, decimals(-a.sin(), 6), decimals(-a.cos(), 6)),
+            ..super::light(LightKind::Directional)
+        };
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.directional.angle_{angle}.{mode}"),
+            out.push(sphere_case(
+                format!("litmus.lighting.directional.angle_{angle}.{}", mode.name()),
                 mode,
-                "",
-                &light,
-                MATERIAL,
-                SPHERE,
+                vec![light],
+                material(),
             ));
         }
+    }
+}
+
+/// A point light at `position`, attenuated by `k`.
+fn point(position: Vec3, k: [f32; 3]) -> Light {
+    Light {
+        position,
+        attenuation: k,
+        ..light(LightKind::Point)
     }
 }
 
 /// Point-light attenuation: each coefficient alone, and the light at several distances.
 fn attenuation_cases(out: &mut Vec<Case>) {
     for (tag, k) in [
-        ("constant", "[2.0, 0.0, 0.0]"),
-        ("linear", "[0.0, 0.5, 0.0]"),
-        ("quadratic", "[0.0, 0.0, 0.25]"),
-        ("mixed", "[0.5, 0.2, 0.05]"),
+        ("constant", [2.0, 0.0, 0.0]),
+        ("linear", [0.0, 0.5, 0.0]),
+        ("quadratic", [0.0, 0.0, 0.25]),
+        ("mixed", [0.5, 0.2, 0.05]),
     ] {
-        let light =
-            format!("[[light]]\ntype = \"point\"\nposition = [1.0, 1.0, 2.0]\nattenuation = {k}\n");
+        let light = point(Vec3::new(1.0, 1.0, 2.0), k);
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.point.attenuation_{tag}.{mode}"),
+            out.push(sphere_case(
+                format!("litmus.lighting.point.attenuation_{tag}.{}", mode.name()),
                 mode,
-                "",
-                &light,
-                MATERIAL,
-                SPHERE,
+                vec![light],
+                material(),
             ));
         }
     }
-    for d in ["1.5", "2", "3", "5"] {
-        let light = format!(
-            "[[light]]\ntype = \"point\"\nposition = [0.0, 0.0, {d}]\nattenuation = [0.2, 0.1, 0.1]\n"
-        );
+    for (tag, d) in [("1_5", 1.5), ("2", 2.0), ("3", 3.0), ("5", 5.0)] {
+        let light = point(Vec3::new(0.0, 0.0, d), [0.2, 0.1, 0.1]);
         for mode in MODES {
-            out.push(lit(
-                format!(
-                    "litmus.lighting.point.distance_{}.{mode}",
-                    d.replace('.', "_")
-                ),
+            out.push(sphere_case(
+                format!("litmus.lighting.point.distance_{tag}.{}", mode.name()),
                 mode,
-                "",
-                &light,
-                MATERIAL,
-                SPHERE,
+                vec![light],
+                material(),
             ));
         }
+    }
+}
+
+/// A spot light at `position` shining along `direction`.
+fn spot(position: Vec3, direction: Vec3, cutoff: f32, exponent: f32) -> Light {
+    Light {
+        position,
+        direction,
+        cutoff,
+        exponent,
+        ..light(LightKind::Spot)
     }
 }
 
 /// Spotlights: the cutoff, the cone aimed off the quad, the exponent.
 fn spot_cases(out: &mut Vec<Case>) {
     // Spots shine straight at a quad facing the camera: the cone's footprint is a disc.
-    let quad = "[[object]]\nmesh = { plane = { divisions = 12 } }\nmaterial = \"m\"\nrotate = [90, 0, 0]\nscale = 2.0\n";
+    let quad = Object {
+        rotate: Vec3::new(90.0, 0.0, 0.0),
+        scale: Vec3::splat(2.0),
+        ..object(MeshSource::Plane { divisions: 12 }, "m")
+    };
+    let on_quad = |name: String, mode: Shading, light: Light| {
+        lit(name, mode, |s| {
+            s.lights.push(light);
+            s.materials.push(("m".into(), material()));
+            s.objects.push(quad.clone());
+        })
+    };
+    let default_exponent = Light::default().exponent;
     for cutoff in [5, 10, 20, 30, 45, 60, 90] {
-        let light = format!(
-            "[[light]]\ntype = \"spot\"\nposition = [0.0, 0.0, 2.0]\ndirection = [0.0, 0.0, -1.0]\ncutoff = {cutoff}.0\n"
+        let light = spot(
+            Vec3::new(0.0, 0.0, 2.0),
+            Vec3::new(0.0, 0.0, -1.0),
+            cutoff as f32,
+            default_exponent,
         );
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.spot.cutoff_{cutoff}.{mode}"),
+            out.push(on_quad(
+                format!("litmus.lighting.spot.cutoff_{cutoff}.{}", mode.name()),
                 mode,
-                "",
-                &light,
-                MATERIAL,
-                quad,
+                light,
             ));
         }
     }
     // The spot aimed past the quad's centre: the cone's edge crosses it.
     for off in [0, 15, 30] {
         let a = (off as f32).to_radians();
-        let light = format!(
-            "[[light]]\ntype = \"spot\"\nposition = [0.0, 0.0, 2.0]\ndirection = [{:.6}, 0.0, {:.6}]\ncutoff = 20.0\nexponent = 2.0\n",
-            a.sin(),
-            -a.cos()
-        );
+        let direction = Vec3::new(decimals(a.sin(), 6), 0.0, decimals(-a.cos(), 6));
+        let light = spot(Vec3::new(0.0, 0.0, 2.0), direction, 20.0, 2.0);
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.spot.off_axis_{off}.{mode}"),
+            out.push(on_quad(
+                format!("litmus.lighting.spot.off_axis_{off}.{}", mode.name()),
                 mode,
-                "",
-                &light,
-                MATERIAL,
-                quad,
+                light,
             ));
         }
     }
     for exponent in [0, 1, 4, 16, 64, 128] {
-        let light = format!(
-            "[[light]]\ntype = \"spot\"\nposition = [0.0, 0.0, 2.5]\ndirection = [0.0, 0.0, -1.0]\ncutoff = 50.0\nexponent = {exponent}.0\n"
+        let light = spot(
+            Vec3::new(0.0, 0.0, 2.5),
+            Vec3::new(0.0, 0.0, -1.0),
+            50.0,
+            exponent as f32,
         );
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.spot.exponent_{exponent}.{mode}"),
+            out.push(on_quad(
+                format!("litmus.lighting.spot.exponent_{exponent}.{}", mode.name()),
                 mode,
-                "",
-                &light,
-                MATERIAL,
-                quad,
+                light,
             ));
         }
     }
@@ -168,31 +210,36 @@ fn spot_cases(out: &mut Vec<Case>) {
 /// The shininess from 0 to 128, and the local and infinite viewer.
 fn specular_cases(out: &mut Vec<Case>) {
     for s in [0, 1, 2, 5, 10, 20, 50, 100, 128] {
-        let material = format!(
-            "[material.m]\nambient = [0.1, 0.1, 0.1]\ndiffuse = [0.5, 0.3, 0.2]\nspecular = [0.9, 0.9, 0.9]\nshininess = {s}.0\n"
-        );
+        let m = Material {
+            ambient: gray(0.1),
+            diffuse: rgb(0.5, 0.3, 0.2),
+            specular: gray(0.9),
+            shininess: s as f32,
+            ..Material::default()
+        };
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.shininess.s_{s}.{mode}"),
+            out.push(sphere_case(
+                format!("litmus.lighting.shininess.s_{s}.{}", mode.name()),
                 mode,
-                "",
-                KEY_LIGHT,
-                &material,
-                SPHERE,
+                vec![key_light()],
+                m,
             ));
         }
     }
-    for (viewer, flag) in [("local", "true"), ("infinite", "false")] {
-        for kind in ["directional", "point", "spot"] {
+    for (viewer, local) in [("local", true), ("infinite", false)] {
+        for kind in KINDS {
             for mode in MODES {
-                let extra = format!("local_viewer = {flag}\n");
                 out.push(lit(
-                    format!("litmus.lighting.viewer.{viewer}.{kind}.{mode}"),
+                    format!(
+                        "litmus.lighting.viewer.{viewer}.{}.{}",
+                        kind.name(),
+                        mode.name()
+                    ),
                     mode,
-                    &extra,
-                    light_of(kind),
-                    MATERIAL,
-                    SPHERE,
+                    |s| {
+                        s.lighting.local_viewer = local;
+                        sphere_lit_by(s, light_of(kind));
+                    },
                 ));
             }
         }
@@ -202,22 +249,31 @@ fn specular_cases(out: &mut Vec<Case>) {
 /// Two-sided lighting seen from inside a sphere.
 fn two_sided_cases(out: &mut Vec<Case>) {
     // The camera inside a large sphere sees its back faces; the lights are inside too.
-    let inside = "[[object]]\nmesh = { sphere = { stacks = 16, slices = 32 } }\nmaterial = \"m\"\nscale = 6.0\n";
-    for (sided, flag) in [("off", "false"), ("on", "true")] {
-        for kind in ["directional", "point", "spot"] {
+    let inside = Object {
+        scale: Vec3::splat(6.0),
+        ..sphere()
+    };
+    for (sided, on) in [("off", false), ("on", true)] {
+        for kind in KINDS {
+            let mut light = light_of(kind);
+            if kind == LightKind::Directional {
+                // Shining the other way: from behind the camera, onto the inside it sees.
+                light.direction = -light.direction;
+            }
             for mode in MODES {
-                let extra = format!("two_sided = {flag}\n");
-                let light = light_of(kind).replace(
-                    "direction = [-0.4, -0.5, -0.77]",
-                    "direction = [0.4, 0.5, 0.77]",
-                );
                 out.push(lit(
-                    format!("litmus.lighting.two_sided.{sided}.{kind}.{mode}"),
+                    format!(
+                        "litmus.lighting.two_sided.{sided}.{}.{}",
+                        kind.name(),
+                        mode.name()
+                    ),
                     mode,
-                    &extra,
-                    &light,
-                    MATERIAL,
-                    inside,
+                    |s| {
+                        s.lighting.two_sided = on;
+                        s.lights.push(light);
+                        s.materials.push(("m".into(), material()));
+                        s.objects.push(inside.clone());
+                    },
                 ));
             }
         }
@@ -227,42 +283,43 @@ fn two_sided_cases(out: &mut Vec<Case>) {
 /// One to sixteen lights at once.
 fn light_count_cases(out: &mut Vec<Case>) {
     for count in [1, 2, 4, 8, 16] {
-        let mut lights = String::new();
+        let mut lights = Vec::new();
         for i in 0..count {
             let a = std::f32::consts::TAU * i as f32 / count as f32;
             let (s, c) = a.sin_cos();
-            let color = format!(
-                "diffuse = [{:.3}, {:.3}, {:.3}]\nspecular = [0.3, 0.3, 0.3]\n",
-                0.3 + 0.2 * c.abs(),
-                0.25,
-                0.3 + 0.2 * s.abs()
-            );
-            lights += &match i % 3 {
-                0 => format!(
-                    "[[light]]\ntype = \"directional\"\ndirection = [{:.4}, -0.5, {:.4}]\n{color}",
-                    -c * 0.6,
-                    -0.6 - 0.2 * s
+            let colored = |l: Light| Light {
+                diffuse: rgb(
+                    decimals(0.3 + 0.2 * c.abs(), 3),
+                    0.25,
+                    decimals(0.3 + 0.2 * s.abs(), 3),
                 ),
-                1 => format!(
-                    "[[light]]\ntype = \"point\"\nposition = [{:.4}, 1.5, {:.4}]\nattenuation = [1.0, 0.1, 0.02]\n{color}",
-                    2.5 * c,
-                    2.5 + s
-                ),
-                _ => format!(
-                    "[[light]]\ntype = \"spot\"\nposition = [{:.4}, 2.5, 2.5]\ndirection = [{:.4}, -0.7, -0.7]\ncutoff = 35.0\nexponent = 4.0\n{color}",
-                    c,
-                    -c * 0.3
-                ),
+                specular: gray(0.3),
+                ..l
             };
+            let round = |x: f32| decimals(x, 4);
+            lights.push(colored(match i % 3 {
+                0 => Light {
+                    direction: Vec3::new(round(-c * 0.6), -0.5, round(-0.6 - 0.2 * s)),
+                    ..light(LightKind::Directional)
+                },
+                1 => point(
+                    Vec3::new(round(2.5 * c), 1.5, round(2.5 + s)),
+                    [1.0, 0.1, 0.02],
+                ),
+                _ => spot(
+                    Vec3::new(round(c), 2.5, 2.5),
+                    Vec3::new(round(-c * 0.3), -0.7, -0.7),
+                    35.0,
+                    4.0,
+                ),
+            }));
         }
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.lights.count_{count}.{mode}"),
+            out.push(sphere_case(
+                format!("litmus.lighting.lights.count_{count}.{}", mode.name()),
                 mode,
-                "",
-                &lights,
-                MATERIAL,
-                SPHERE,
+                lights.clone(),
+                material(),
             ));
         }
     }
@@ -271,33 +328,35 @@ fn light_count_cases(out: &mut Vec<Case>) {
 /// Colored lights and the global ambient light.
 fn color_cases(out: &mut Vec<Case>) {
     for (tag, c) in [
-        ("red", "[1.0, 0.1, 0.1]"),
-        ("green", "[0.1, 1.0, 0.1]"),
-        ("blue", "[0.1, 0.1, 1.0]"),
-        ("white", "[1.0, 1.0, 1.0]"),
+        ("red", rgb(1.0, 0.1, 0.1)),
+        ("green", rgb(0.1, 1.0, 0.1)),
+        ("blue", rgb(0.1, 0.1, 1.0)),
+        ("white", gray(1.0)),
     ] {
-        let light =
-            format!("{KEY_LIGHT}diffuse = {c}\nspecular = {c}\nambient = [0.05, 0.05, 0.05]\n");
+        let light = Light {
+            diffuse: c,
+            specular: c,
+            ambient: gray(0.05),
+            ..key_light()
+        };
         for mode in MODES {
-            out.push(lit(
-                format!("litmus.lighting.color.{tag}.{mode}"),
+            out.push(sphere_case(
+                format!("litmus.lighting.color.{tag}.{}", mode.name()),
                 mode,
-                "",
-                &light,
-                MATERIAL,
-                SPHERE,
+                vec![light],
+                material(),
             ));
         }
     }
-    for (tag, g) in [("0", "0.0"), ("0_25", "0.25"), ("0_5", "0.5"), ("1", "1.0")] {
+    for (tag, g) in [("0", 0.0), ("0_25", 0.25), ("0_5", 0.5), ("1", 1.0)] {
         for mode in MODES {
-            let scene = format!(
-                "{IMAGE}{CAMERA}[lighting]\nshading = \"{mode}\"\nglobal_ambient = [{g}, {g}, {g}]\n{KEY_LIGHT}{MATERIAL}{SPHERE}"
-            );
-            out.push(case(
-                format!("litmus.lighting.global_ambient.{tag}.{mode}"),
-                scene,
-                Method::Threshold(2),
+            out.push(lit(
+                format!("litmus.lighting.global_ambient.{tag}.{}", mode.name()),
+                mode,
+                |s| {
+                    s.lighting.global_ambient = gray(g);
+                    sphere_lit_by(s, key_light());
+                },
             ));
         }
     }

@@ -156,42 +156,38 @@ fn placement_cases(out: &mut Vec<Case>) {
 
 /// Geometry crossing each of the six clip planes, lit.
 fn clip_cases(out: &mut Vec<Case>) {
-    // Geometry crossing each of the six clip planes, lit.
+    let camera = |near: Option<f32>, far: Option<f32>| {
+        let d = Camera::default();
+        Camera {
+            eye: Vec3::new(0.0, 0.0, 4.0),
+            near: near.unwrap_or(d.near),
+            far: far.unwrap_or(d.far),
+            ..d
+        }
+    };
     let clips = [
-        (
-            "left",
-            "[camera]\neye = [0, 0, 4]\n",
-            "translate = [-2.2, 0, 0]\n",
-        ),
-        (
-            "right",
-            "[camera]\neye = [0, 0, 4]\n",
-            "translate = [2.2, 0, 0]\n",
-        ),
-        (
-            "top",
-            "[camera]\neye = [0, 0, 4]\n",
-            "translate = [0, 1.6, 0]\n",
-        ),
-        (
-            "bottom",
-            "[camera]\neye = [0, 0, 4]\n",
-            "translate = [0, -1.6, 0]\n",
-        ),
-        ("near", "[camera]\neye = [0, 0, 4]\nnear = 3.2\n", ""),
-        ("far", "[camera]\neye = [0, 0, 4]\nfar = 3.6\n", ""),
+        ("left", camera(None, None), Vec3::new(-2.2, 0.0, 0.0)),
+        ("right", camera(None, None), Vec3::new(2.2, 0.0, 0.0)),
+        ("top", camera(None, None), Vec3::new(0.0, 1.6, 0.0)),
+        ("bottom", camera(None, None), Vec3::new(0.0, -1.6, 0.0)),
+        ("near", camera(Some(3.2), None), Vec3::ZERO),
+        ("far", camera(None, Some(3.6)), Vec3::ZERO),
     ];
     for (plane, camera, place) in clips {
         for mode in MODES {
-            let scene = format!(
-                "{IMAGE}{camera}{}{}{MATERIAL}[[object]]\nmesh = {{ sphere = {{ stacks = 16, slices = 32 }} }}\nmaterial = \"m\"\n{place}",
-                lighting(mode, "two_sided = true\n"),
-                light_of("point")
-            );
-            out.push(case(
-                format!("litmus.raster.clip.{plane}.{mode}"),
-                scene,
-                Method::Threshold(2),
+            out.push(lit(
+                format!("litmus.raster.clip.{plane}.{}", mode.name()),
+                mode,
+                |s| {
+                    s.camera = camera;
+                    s.lighting.two_sided = true;
+                    s.lights.push(light_of(LightKind::Point));
+                    s.materials.push(("m".into(), material()));
+                    s.objects.push(Object {
+                        translate: place,
+                        ..sphere()
+                    });
+                },
             ));
         }
     }
@@ -201,51 +197,72 @@ fn clip_cases(out: &mut Vec<Case>) {
 fn depth_cases(out: &mut Vec<Case>) {
     // Depth: nearer objects win whatever the order they are drawn in; intersecting surfaces
     // meet along a curve where rounding may choose either, within a pixel.
-    let near = "[[object]]\nmesh = { cube = {} }\nmaterial = \"m\"\ntranslate = [0.3, 0.2, 1.0]\nscale = 0.5\n";
-    let far = "[[object]]\nmesh = { sphere = { stacks = 16, slices = 32 } }\nmaterial = \"n\"\n";
-    let second =
-        "[material.n]\ndiffuse = [0.2, 0.5, 0.8]\nspecular = [0.5, 0.5, 0.5]\nshininess = 10\n";
+    let near = Object {
+        translate: Vec3::new(0.3, 0.2, 1.0),
+        scale: Vec3::splat(0.5),
+        ..object(MeshSource::Cube, "m")
+    };
+    let far = Object {
+        material: Some("n".into()),
+        ..sphere()
+    };
+    let second = Material {
+        diffuse: rgb(0.2, 0.5, 0.8),
+        specular: gray(0.5),
+        shininess: 10.0,
+        ..Material::default()
+    };
+    let around = Method::PositionDeviation {
+        threshold: 2,
+        radius: 1,
+    };
     let depth = [
         (
             "front_to_back",
-            format!("{near}{far}"),
+            vec![near.clone(), far.clone()],
             Method::Threshold(2),
         ),
         (
             "back_to_front",
-            format!("{far}{near}"),
+            vec![far.clone(), near],
             Method::Threshold(2),
         ),
         (
             "intersecting",
-            format!(
-                "{far}[[object]]\nmesh = {{ sphere = {{ stacks = 16, slices = 32 }} }}\nmaterial = \"n\"\ntranslate = [0.8, 0.3, 0.2]\nscale = 0.8\n"
-            ),
-            Method::PositionDeviation {
-                threshold: 2,
-                radius: 1,
-            },
+            vec![
+                far.clone(),
+                Object {
+                    translate: Vec3::new(0.8, 0.3, 0.2),
+                    scale: Vec3::splat(0.8),
+                    ..far.clone()
+                },
+            ],
+            around,
         ),
         (
             "nested",
-            format!(
-                "{far}[[object]]\nmesh = {{ cube = {{}} }}\nmaterial = \"n\"\nscale = 0.85\nrotate = [30, 30, 0]\n"
-            ),
-            Method::PositionDeviation {
-                threshold: 2,
-                radius: 1,
-            },
+            vec![
+                far.clone(),
+                Object {
+                    scale: Vec3::splat(0.85),
+                    rotate: Vec3::new(30.0, 30.0, 0.0),
+                    ..object(MeshSource::Cube, "n")
+                },
+            ],
+            around,
         ),
     ];
     for (tag, objects, method) in depth {
         for mode in MODES {
             let mut c = lit(
-                format!("litmus.raster.depth.{tag}.{mode}"),
+                format!("litmus.raster.depth.{tag}.{}", mode.name()),
                 mode,
-                "",
-                KEY_LIGHT,
-                &format!("{MATERIAL}{second}"),
-                &objects,
+                |s| {
+                    s.lights.push(key_light());
+                    s.materials.push(("m".into(), material()));
+                    s.materials.push(("n".into(), second));
+                    s.objects = objects.clone();
+                },
             );
             c.method = method;
             out.push(c);

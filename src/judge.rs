@@ -1,8 +1,9 @@
-//! Driver profiles: which rules of the CPU model a device is judged by. The subpixel precision
-//! comes from the device (subPixelPrecisionBits); the arithmetic (snapping, clipping, coverage
-//! walk, attribute planes) from a small table keyed by VkDriverId, for the drivers whose
-//! rasterizer the model reproduces bit for bit. Any other driver is judged by the Vulkan
-//! spec's bounds instead of one exact image (docs/conformance.md). This module must not render.
+//! How a device is judged: its profile (the rules of the CPU model it is held to) and `--judge`.
+//! The subpixel precision comes from the device (subPixelPrecisionBits); the arithmetic
+//! (snapping, clipping, coverage walk, attribute planes) from a small table keyed by VkDriverId,
+//! for the drivers whose rasterizer the model reproduces bit for bit. Any other driver is judged
+//! by the Vulkan spec's bounds instead of one exact image (docs/conformance.md). This module must
+//! not render.
 
 use ash::vk;
 
