@@ -103,18 +103,6 @@ impl Scene {
         Ok(self)
     }
 
-    /// The same scene in another shading mode (`litmus render --shading`).
-    pub fn with_shading(mut self, shading: Shading) -> Scene {
-        self.inner.lighting.shading = shading;
-        self
-    }
-
-    /// The same scene drawing one term of the lighting equation alone (`litmus render --term`).
-    pub fn with_term(mut self, term: Term) -> Scene {
-        self.inner.lighting.term = term;
-        self
-    }
-
     /// Set one number by the path `litmus dump --sweep` takes, e.g. `material.m.shininess`,
     /// `light.0.position.1` or `camera.fov_y` (docs/scene-format.md lists them); the value is
     /// checked against the key's range.
@@ -167,18 +155,43 @@ impl Scene {
 /// ```
 #[derive(Clone, Debug)]
 pub struct SceneBuilder {
-    scene: scene::Scene,
+    inner: scene::Scene,
 }
 
 impl Default for SceneBuilder {
     fn default() -> Self {
         SceneBuilder {
-            scene: scene::Scene {
+            inner: scene::Scene {
                 // OBJ paths are written as given, for the reader to resolve.
                 base_dir: std::path::PathBuf::new(),
                 ..scene::Scene::default()
             },
         }
+    }
+}
+
+/// Methods that each set one field of the scene value they wrap (`self.inner`) and return it,
+/// with their docs: `name(args) => field.path = value;`.
+macro_rules! setters {
+    ($ty:ident { $($(#[$doc:meta])* $name:ident($($arg:ident: $t:ty),*) => $($field:ident).+ = $value:expr;)* }) => {
+        impl $ty {
+            $(
+                $(#[$doc])*
+                pub fn $name(mut self, $($arg: $t),*) -> $ty {
+                    self.inner.$($field).+ = $value;
+                    self
+                }
+            )*
+        }
+    };
+}
+
+setters! {
+    Scene {
+        /// The same scene in another shading mode (`litmus render --shading`).
+        with_shading(shading: Shading) => lighting.shading = shading;
+        /// The same scene drawing one term of the lighting equation alone (`litmus render --term`).
+        with_term(term: Term) => lighting.term = term;
     }
 }
 
@@ -190,63 +203,33 @@ fn rgba(rgb: [f32; 3]) -> scene::Color {
 impl SceneBuilder {
     /// The image size in pixels.
     pub fn size(mut self, width: u32, height: u32) -> Self {
-        self.scene.image.width = width;
-        self.scene.image.height = height;
+        self.inner.image.width = width;
+        self.inner.image.height = height;
         self
     }
 
     /// The background color (RGBA, 0 to 1).
     pub fn background(mut self, rgba: [f32; 4]) -> Self {
-        self.scene.image.background = rgba;
+        self.inner.image.background = rgba;
         self
     }
 
     /// Where the camera is and what it looks at.
     pub fn camera(mut self, eye: [f32; 3], target: [f32; 3]) -> Self {
-        self.scene.camera.eye = eye.into();
-        self.scene.camera.target = target.into();
-        self
-    }
-
-    /// The vertical field of view in degrees.
-    pub fn fov_y(mut self, degrees: f32) -> Self {
-        self.scene.camera.projection = scene::Projection::Perspective { fov_y: degrees };
-        self
-    }
-
-    /// The shading mode.
-    pub fn shading(mut self, shading: Shading) -> Self {
-        self.scene.lighting.shading = shading;
-        self
-    }
-
-    /// The global ambient light (RGB).
-    pub fn global_ambient(mut self, rgb: [f32; 3]) -> Self {
-        self.scene.lighting.global_ambient = rgba(rgb);
-        self
-    }
-
-    /// A local viewer (the seed's V from each point to the eye) or an infinite one.
-    pub fn local_viewer(mut self, local: bool) -> Self {
-        self.scene.lighting.local_viewer = local;
-        self
-    }
-
-    /// Two-sided lighting: back faces lit with the reversed normal.
-    pub fn two_sided(mut self, on: bool) -> Self {
-        self.scene.lighting.two_sided = on;
+        self.inner.camera.eye = eye.into();
+        self.inner.camera.target = target.into();
         self
     }
 
     /// Add a light (at most 16).
     pub fn light(mut self, light: Light) -> Self {
-        self.scene.lights.push(light.inner);
+        self.inner.lights.push(light.inner);
         self
     }
 
     /// Add a material under `name`, for objects to name.
     pub fn material(mut self, name: &str, material: Material) -> Self {
-        self.scene
+        self.inner
             .materials
             .push((name.to_string(), material.inner));
         self
@@ -254,13 +237,13 @@ impl SceneBuilder {
 
     /// Add an object.
     pub fn object(mut self, object: Object) -> Self {
-        self.scene.objects.push(object.inner);
+        self.inner.objects.push(object.inner);
         self
     }
 
     /// The scene file this builder describes: the keys it sets.
     pub fn to_toml(&self) -> String {
-        scene::write::write(&self.scene, "", scene::write::Keys::Changed, |p| {
+        scene::write::write(&self.inner, "", scene::write::Keys::Changed, |p| {
             p.display().to_string()
         })
     }
@@ -269,6 +252,21 @@ impl SceneBuilder {
     /// place given as `SceneBuilder:LINE:COL` of [`SceneBuilder::to_toml`]'s text).
     pub fn build(&self) -> Result<Scene> {
         Scene::from_toml_named(&self.to_toml(), "SceneBuilder")
+    }
+}
+
+setters! {
+    SceneBuilder {
+        /// The vertical field of view in degrees.
+        fov_y(degrees: f32) => camera.projection = scene::Projection::Perspective { fov_y: degrees };
+        /// The shading mode.
+        shading(shading: Shading) => lighting.shading = shading;
+        /// The global ambient light (RGB).
+        global_ambient(rgb: [f32; 3]) => lighting.global_ambient = rgba(rgb);
+        /// A local viewer (the seed's V from each point to the eye) or an infinite one.
+        local_viewer(local: bool) => lighting.local_viewer = local;
+        /// Two-sided lighting: back faces lit with the reversed normal.
+        two_sided(on: bool) => lighting.two_sided = on;
     }
 }
 
@@ -312,35 +310,20 @@ impl Light {
         l.inner.cutoff = cutoff;
         l
     }
+}
 
-    /// The light's ambient color I_a (RGB).
-    pub fn ambient(mut self, rgb: [f32; 3]) -> Light {
-        self.inner.ambient = rgba(rgb);
-        self
-    }
-
-    /// The light's diffuse color I_d (RGB).
-    pub fn diffuse(mut self, rgb: [f32; 3]) -> Light {
-        self.inner.diffuse = rgba(rgb);
-        self
-    }
-
-    /// The light's specular color I_s (RGB).
-    pub fn specular(mut self, rgb: [f32; 3]) -> Light {
-        self.inner.specular = rgba(rgb);
-        self
-    }
-
-    /// Attenuation 1 / (c + l d + q d^2) (point and spot lights).
-    pub fn attenuation(mut self, constant: f32, linear: f32, quadratic: f32) -> Light {
-        self.inner.attenuation = [constant, linear, quadratic];
-        self
-    }
-
-    /// The spotlight's exponent (0 to 128).
-    pub fn exponent(mut self, exponent: f32) -> Light {
-        self.inner.exponent = exponent;
-        self
+setters! {
+    Light {
+        /// The light's ambient color I_a (RGB).
+        ambient(rgb: [f32; 3]) => ambient = rgba(rgb);
+        /// The light's diffuse color I_d (RGB).
+        diffuse(rgb: [f32; 3]) => diffuse = rgba(rgb);
+        /// The light's specular color I_s (RGB).
+        specular(rgb: [f32; 3]) => specular = rgba(rgb);
+        /// Attenuation 1 / (c + l d + q d^2) (point and spot lights).
+        attenuation(constant: f32, linear: f32, quadratic: f32) => attenuation = [constant, linear, quadratic];
+        /// The spotlight's exponent (0 to 128).
+        exponent(exponent: f32) => exponent = exponent;
     }
 }
 
@@ -356,35 +339,20 @@ impl Material {
     pub fn new() -> Material {
         Material::default()
     }
+}
 
-    /// Ambient reflectance C_A (RGB).
-    pub fn ambient(mut self, rgb: [f32; 3]) -> Material {
-        self.inner.ambient = rgba(rgb);
-        self
-    }
-
-    /// Diffuse reflectance C_D (RGB); its alpha is the image's.
-    pub fn diffuse(mut self, rgb: [f32; 3]) -> Material {
-        self.inner.diffuse = rgba(rgb);
-        self
-    }
-
-    /// Specular reflectance C_S (RGB).
-    pub fn specular(mut self, rgb: [f32; 3]) -> Material {
-        self.inner.specular = rgba(rgb);
-        self
-    }
-
-    /// Emission (RGB).
-    pub fn emission(mut self, rgb: [f32; 3]) -> Material {
-        self.inner.emission = rgba(rgb);
-        self
-    }
-
-    /// The shininess S, 0 to 128.
-    pub fn shininess(mut self, s: f32) -> Material {
-        self.inner.shininess = s;
-        self
+setters! {
+    Material {
+        /// Ambient reflectance C_A (RGB).
+        ambient(rgb: [f32; 3]) => ambient = rgba(rgb);
+        /// Diffuse reflectance C_D (RGB); its alpha is the image's.
+        diffuse(rgb: [f32; 3]) => diffuse = rgba(rgb);
+        /// Specular reflectance C_S (RGB).
+        specular(rgb: [f32; 3]) => specular = rgba(rgb);
+        /// Emission (RGB).
+        emission(rgb: [f32; 3]) => emission = rgba(rgb);
+        /// The shininess S, 0 to 128.
+        shininess(s: f32) => shininess = s;
     }
 }
 
@@ -430,29 +398,18 @@ impl Object {
     pub fn obj(path: impl AsRef<Path>) -> Object {
         Object::of(scene::MeshSource::Obj(path.as_ref().to_path_buf()))
     }
+}
 
-    /// The material the object is drawn with.
-    pub fn material(mut self, name: &str) -> Object {
-        self.inner.material = Some(name.to_string());
-        self
-    }
-
-    /// Move the object.
-    pub fn translate(mut self, by: [f32; 3]) -> Object {
-        self.inner.translate = by.into();
-        self
-    }
-
-    /// Rotate it (degrees about X, then Y, then Z).
-    pub fn rotate(mut self, degrees: [f32; 3]) -> Object {
-        self.inner.rotate = degrees.into();
-        self
-    }
-
-    /// Scale it uniformly.
-    pub fn scale(mut self, s: f32) -> Object {
-        self.inner.scale = glam::Vec3::splat(s);
-        self
+setters! {
+    Object {
+        /// The material the object is drawn with.
+        material(name: &str) => material = Some(name.to_string());
+        /// Move the object.
+        translate(by: [f32; 3]) => translate = by.into();
+        /// Rotate it (degrees about X, then Y, then Z).
+        rotate(degrees: [f32; 3]) => rotate = degrees.into();
+        /// Scale it uniformly.
+        scale(s: f32) => scale = glam::Vec3::splat(s);
     }
 }
 
@@ -466,6 +423,21 @@ pub struct DeviceOptions {
     /// the first suitable one). A second driver is added to the Vulkan loader with the
     /// environment variable `VK_ADD_DRIVER_FILES`, set before the first device opens.
     pub device: Option<String>,
+}
+
+impl DeviceOptions {
+    /// The backend's options these ask for.
+    fn gpu(&self) -> GpuOptions {
+        GpuOptions {
+            validate: self.validate,
+            device: self
+                .device
+                .as_deref()
+                .map(DeviceChoice::parse)
+                .unwrap_or_default(),
+            ..GpuOptions::default()
+        }
+    }
 }
 
 /// Something to render on: a Vulkan device, or the CPU reference model. A device keeps its
@@ -490,15 +462,7 @@ impl Device {
     /// # Ok::<(), litmus::Error>(())
     /// ```
     pub fn open(options: &DeviceOptions) -> Result<Device> {
-        let opts = GpuOptions {
-            validate: options.validate,
-            device: options
-                .device
-                .as_deref()
-                .map(DeviceChoice::parse)
-                .unwrap_or_default(),
-            ..GpuOptions::default()
-        };
+        let opts = options.gpu();
         Device::with(Backend::Gpu, &opts)
     }
 
@@ -705,15 +669,7 @@ impl Conformance {
             suites: &suites,
             blessing: false,
         };
-        let opts = GpuOptions {
-            validate: options.validate,
-            device: options
-                .device
-                .as_deref()
-                .map(DeviceChoice::parse)
-                .unwrap_or_default(),
-            ..GpuOptions::default()
-        };
+        let opts = options.gpu();
         let worker = crate::conform::worker::Worker::open(&desc, &opts)?;
         Ok(Conformance {
             worker,

@@ -202,20 +202,17 @@ fn coverage(s: &mut String, e: &PixelExplanation) {
     }
 }
 
+/// One line of the equation: `label = (x, y, z)`.
+fn row(s: &mut String, label: &str, v: [f32; 3]) {
+    let _ = writeln!(s, "{label} = {}", v3(v));
+}
+
 /// The seed's equation with this point's numbers.
 fn equation(s: &mut String, t: &Terms) {
     let _ = writeln!(s, "  p = {}   n = {}", v3(t.p), v3(t.n));
     let _ = writeln!(s, "  v = {} (toward the eye)", v3(t.v));
-    let _ = writeln!(
-        s,
-        "  emissive        e_mat               = {}",
-        v3(t.emissive)
-    );
-    let _ = writeln!(
-        s,
-        "  global ambient  a_global * a_mat    = {}",
-        v3(t.global_ambient)
-    );
+    row(s, "  emissive        e_mat              ", t.emissive);
+    row(s, "  global ambient  a_global * a_mat   ", t.global_ambient);
     for l in &t.lights {
         let _ = writeln!(s, "  light {} ({}):", l.index, l.kind);
         let _ = writeln!(
@@ -252,25 +249,17 @@ fn equation(s: &mut String, t: &Terms) {
                 let _ = writeln!(s, "    spot factor 1 (not a spot light)");
             }
         }
-        let _ = writeln!(
+        row(s, "    ambient   a_i * a_mat                ", l.ambient);
+        row(s, "    diffuse   max(n.l,0) * d_i * d_mat   ", l.diffuse);
+        row(
             s,
-            "    ambient   a_i * a_mat                 = {}",
-            v3(l.ambient)
+            "    specular  f * max(n.h,0)^S * s_i * s_mat",
+            l.specular,
         );
-        let _ = writeln!(
+        row(
             s,
-            "    diffuse   max(n.l,0) * d_i * d_mat    = {}",
-            v3(l.diffuse)
-        );
-        let _ = writeln!(
-            s,
-            "    specular  f * max(n.h,0)^S * s_i * s_mat = {}",
-            v3(l.specular)
-        );
-        let _ = writeln!(
-            s,
-            "    att * spot * (ambient + diffuse + specular) = {}",
-            v3(l.contribution)
+            "    att * spot * (ambient + diffuse + specular)",
+            l.contribution,
         );
     }
     let _ = writeln!(s, "  sum = {}", v3(t.sum));

@@ -37,6 +37,9 @@ pub enum Kind {
     Frame,
     /// A user's GLSL (`--shader`, `litmus grade`) and the files it includes.
     Shader,
+    /// A file a litmus run wrote and another reads back: a shard's results.csv, summary.json,
+    /// frames.csv, dump.json or findings.json (CI artifacts, which anyone may have edited).
+    Report,
 }
 
 impl Kind {
@@ -50,6 +53,7 @@ impl Kind {
             Kind::List => "list file",
             Kind::Frame => "frame file",
             Kind::Shader => "GLSL file",
+            Kind::Report => "report file",
         }
     }
 
@@ -63,6 +67,7 @@ impl Kind {
             Kind::List => "a list file",
             Kind::Frame => "a frame file",
             Kind::Shader => "a GLSL file",
+            Kind::Report => "a report file",
         }
     }
 
@@ -81,6 +86,8 @@ impl Kind {
             Kind::Frame => (16 << 30, 2),
             // A lighting function is a page or two; a megabyte is no student's.
             Kind::Shader => (1 << 20, 16),
+            // A frames.csv of a million frames is about 100 MiB.
+            Kind::Report => (1 << 30, 8),
         }
     }
 

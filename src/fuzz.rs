@@ -783,11 +783,8 @@ fn shading_of(g: &Generated) -> String {
 
 /// The findings an earlier run left in `out` (whose case files are still there).
 fn earlier_findings(out: &Path) -> BTreeMap<String, Finding> {
-    let earlier =
-        crate::files::read_named(&out.join("findings.json"), crate::files::Kind::List, None);
-    earlier
+    crate::shard::read_part_json::<FuzzReport>(out, "findings.json", "a litmus fuzz report")
         .ok()
-        .and_then(|t| serde_json::from_slice::<FuzzReport>(&t).ok())
         .map(|r| {
             r.findings
                 .into_iter()
@@ -933,10 +930,10 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         }
         let rows = o.run_suite_with(&suite, &work.join("run"), o.judge, o.jobs, true)?;
         if run.device.is_empty() {
-            run.device = std::fs::read_to_string(work.join("run/summary.json"))
+            let summary = "a litmus conformance summary";
+            run.device = crate::shard::read_part_json(&work.join("run"), "summary.json", summary)
                 .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-                .and_then(|v| v["device"].as_str().map(str::to_string))
+                .and_then(|v: serde_json::Value| v["device"].as_str().map(str::to_string))
                 .unwrap_or_default();
         }
         run.take(rows, &batch)?;

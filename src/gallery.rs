@@ -78,8 +78,9 @@ fn lit(shading: Shading) -> Lighting {
     }
 }
 
-/// A cell's scene: material `m` and the objects, lit and seen as given.
-fn scene(
+/// A cell's scene: material `m` and the objects, lit and seen as given (the mistakes'
+/// pictures are cells too).
+pub(crate) fn scene(
     lighting: Lighting,
     lights: Vec<Light>,
     material: Material,

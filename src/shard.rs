@@ -196,6 +196,34 @@ pub fn resolve(arg: ShardArg) -> Result<(u64, u64)> {
     resolve_with(arg, &|name| std::env::var(name).ok())
 }
 
+/// The text of `name` in the part folder `dir` (`results.csv`, `summary.json`, `frames.csv`,
+/// `dump.json`, `findings.json`): how every merge and resume reads what a run wrote. A part
+/// arrives as a CI artifact anyone may have edited, so it is read as any untrusted file is
+/// (files.rs: a regular file of bounded size), and must be UTF-8.
+pub fn read_part(dir: &std::path::Path, name: &str) -> Result<String> {
+    let path = dir.join(name);
+    let bytes = crate::files::read_named(&path, crate::files::Kind::Report, None)?;
+    String::from_utf8(bytes).map_err(|e| {
+        Error::input(format!(
+            "{}: not UTF-8 text (byte {}): not a file litmus wrote",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+/// `name` in the part folder `dir` read as JSON of `T`; `what` says what it should be ("a
+/// litmus fuzz report").
+pub fn read_part_json<T: serde::de::DeserializeOwned>(
+    dir: &std::path::Path,
+    name: &str,
+    what: &str,
+) -> Result<T> {
+    let text = read_part(dir, name)?;
+    serde_json::from_str(&text)
+        .map_err(|e| Error::input(format!("{}: not {what} ({e})", dir.join(name).display())))
+}
+
 /// The part folders below `roots` (a part: a folder holding `marker`), as CI artifacts arrive:
 /// each root is a part, or holds parts in nested folders (GitLab's `artifacts/<job>/...`, one
 /// folder per Slurm task). A part's own subfolders are not searched; the list is sorted.

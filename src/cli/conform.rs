@@ -135,14 +135,7 @@ pub struct ConformArgs {
 #[derive(Subcommand, Debug)]
 enum MergeCommand {
     /// Combine shard output directories into exactly what one full run writes.
-    Merge {
-        /// Output directory for the merged results.
-        out: PathBuf,
-        /// Shard output directories, or folders holding them (searched below, as CI
-        /// artifacts arrive).
-        #[arg(required = true)]
-        dirs: Vec<PathBuf>,
-    },
+    Merge(super::MergeArgs),
     /// List every case whose status moved between two runs (regressions, fixes, other
     /// changes, new and removed cases) with both metrics. Exit 1 if any regressed: a case that
     /// now fails the run (Fail, Crash, Timeout, UnexpectedPass, UnexpectedImprovement) and did
@@ -194,7 +187,7 @@ pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
 
 pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     match &a.merge {
-        Some(MergeCommand::Merge { out, dirs }) => {
+        Some(MergeCommand::Merge(super::MergeArgs { out, dirs })) => {
             let (rows, meta) = runner::merge(out, dirs)?;
             return finish(&rows, &meta, out);
         }

@@ -45,6 +45,9 @@ pub fn drop_unknown_deqp_options(args: Vec<std::ffi::OsString>) -> Vec<std::ffi:
     out
 }
 
+/// How deqp-vk spells a switch's values.
+const ON_OFF: &str = "enable|disable";
+
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum OnOff {
     Enable,
@@ -81,40 +84,20 @@ pub struct DeqpArgs {
     #[arg(long = "deqp-log-filename", value_name = "FILE")]
     log_filename: Option<PathBuf>,
     /// Flush the log after each case (so a crash leaves the cases before it).
-    #[arg(
-        long = "deqp-log-flush",
-        value_enum,
-        default_value = "enable",
-        value_name = "enable|disable"
-    )]
+    #[arg(long = "deqp-log-flush", value_enum, default_value = "enable", value_name = ON_OFF)]
     log_flush: OnOff,
     /// A failing case's images (result, reference, error mask) in the log.
-    #[arg(
-        long = "deqp-log-images",
-        value_enum,
-        default_value = "enable",
-        value_name = "enable|disable"
-    )]
+    #[arg(long = "deqp-log-images", value_enum, default_value = "enable", value_name = ON_OFF)]
     log_images: OnOff,
     /// Use the pipeline cache (`disable`: as --no-pipeline-cache).
-    #[arg(
-        long = "deqp-shadercache",
-        value_enum,
-        default_value = "enable",
-        value_name = "enable|disable"
-    )]
+    #[arg(long = "deqp-shadercache", value_enum, default_value = "enable", value_name = ON_OFF)]
     shadercache: OnOff,
     /// The pipeline cache file (deqp-runner gives one per thread; the device's key is appended,
     /// as a suite gives every device the same name); default: litmus's own cache.
     #[arg(long = "deqp-shadercache-filename", value_name = "FILE")]
     shadercache_filename: Option<PathBuf>,
     /// Start from an empty cache file.
-    #[arg(
-        long = "deqp-shadercache-truncate",
-        value_enum,
-        default_value = "enable",
-        value_name = "enable|disable"
-    )]
+    #[arg(long = "deqp-shadercache-truncate", value_enum, default_value = "enable", value_name = ON_OFF)]
     shadercache_truncate: OnOff,
     /// The Vulkan device, counting from 1 as deqp-vk does (the same as --device N-1).
     #[arg(long = "deqp-vk-device-id", value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]

@@ -117,13 +117,21 @@ pub struct DumpArgs {
     /// time, frames/s; with --stats the counters); the progress bar stays on stderr.
     #[arg(long)]
     json: bool,
-    /// Also write the frames as a video, while they render: .mkv (FFV1, lossless), .mp4 (H.264,
-    /// plays in a browser), .webm (VP9) through ffmpeg; .apng (lossless) and .gif by litmus.
-    /// Written under a temporary name and renamed when complete; a --resume'd dump writes it
-    /// from the folder's frames at the end.
+    #[command(flatten)]
+    video: VideoArgs,
+}
+
+/// `--video` and `--fps`, of `dump` and `dump merge`.
+#[derive(clap::Args, Debug)]
+struct VideoArgs {
+    /// Also write the frames as a video: .mkv (FFV1, lossless), .mp4 (H.264, plays in a
+    /// browser), .webm (VP9) through ffmpeg; .apng (lossless) and .gif by litmus. Written
+    /// while the frames render (a --resume'd dump and a merge: from the folder's frames at the
+    /// end), under a temporary name renamed when complete.
     #[arg(long, value_name = "FILE")]
     video: Option<PathBuf>,
-    /// The video's frames per second (default: the scene's animation.fps, else 30).
+    /// The video's frames per second (default: the scene's animation.fps, which dump.json
+    /// records, else 30).
     #[arg(long, value_name = "N")]
     fps: Option<f64>,
 }
@@ -172,21 +180,13 @@ enum MergeCommand {
     /// holds parts in folders below it (CI artifacts); all must have the same fingerprint and
     /// together hold every frame.
     Merge {
-        /// Output folder for the merged dump (new or empty).
-        out: PathBuf,
-        /// Part folders, or folders holding them.
-        #[arg(required = true)]
-        dirs: Vec<PathBuf>,
+        #[command(flatten)]
+        parts: super::MergeArgs,
         /// Print the result as JSON on stdout.
         #[arg(long)]
         json: bool,
-        /// Also make a video of the merged frames (as `litmus dump video OUT -o FILE`).
-        #[arg(long, value_name = "FILE")]
-        video: Option<PathBuf>,
-        /// The video's frames per second. Default: the scene's animation.fps (dump.json
-        /// records it), else 30.
-        #[arg(long, value_name = "N")]
-        fps: Option<f64>,
+        #[command(flatten)]
+        video: VideoArgs,
     },
     /// A video of a finished or merged dump folder, its frames checked against SHA256SUMS
     /// first: .mkv (FFV1, lossless), .mp4 (H.264), .webm (VP9) through ffmpeg, .apng (lossless)
@@ -252,8 +252,9 @@ pub fn run(a: &DumpArgs, gpu: &GpuOptions) -> Result<()> {
             ..gpu.clone()
         },
         pipelined: true,
-        video: a.video.clone().map(|v| {
+        video: a.video.video.clone().map(|v| {
             let fps = a
+                .video
                 .fps
                 .or(scene.animation.fps.map(f64::from))
                 .unwrap_or(dump::video::DEFAULT_FPS);
@@ -296,11 +297,9 @@ fn animation(a: &DumpArgs, scene: &litmus::scene::Scene) -> litmus::scene::anima
 fn subcommand(sub: &MergeCommand) -> Result<()> {
     match sub {
         MergeCommand::Merge {
-            out,
-            dirs,
+            parts: super::MergeArgs { out, dirs },
             json,
-            video,
-            fps,
+            video: VideoArgs { video, fps },
         } => {
             if let Some(v) = video {
                 dump::video::VideoFormat::of("--video", v)?;

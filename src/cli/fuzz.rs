@@ -80,11 +80,8 @@ enum FuzzCommand {
     /// Combine the output folders of a sharded run into one: each finding once, counts summed,
     /// the first case met kept; findings.json and index.html as one run writes them.
     Merge {
-        /// Output folder for the merged findings.
-        out: PathBuf,
-        /// The shards' output folders.
-        #[arg(required = true)]
-        dirs: Vec<PathBuf>,
+        #[command(flatten)]
+        parts: super::MergeArgs,
         /// Print the merged report as JSON on stdout.
         #[arg(long)]
         json: bool,
@@ -92,7 +89,11 @@ enum FuzzCommand {
 }
 
 pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
-    if let Some(FuzzCommand::Merge { out, dirs, json }) = &a.merge {
+    if let Some(FuzzCommand::Merge {
+        parts: super::MergeArgs { out, dirs },
+        json,
+    }) = &a.merge
+    {
         let r = litmus::fuzz::merge(out, dirs)?;
         return report(&r, out, *json);
     }

@@ -82,6 +82,17 @@ struct Cli {
     gpu: GpuArgs,
 }
 
+/// The folders a `merge` joins (`conform merge`, `dump merge`, `fuzz merge`): the parts are
+/// found as shard::find_parts finds them, each read back as shard::read_part reads it.
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// The merged folder (new, or empty).
+    out: PathBuf,
+    /// The parts' output folders, or folders holding them below (as CI artifacts arrive).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+}
+
 #[derive(Args, Debug, Clone)]
 struct GpuArgs {
     /// Enable the Khronos validation layer; any warning or error makes the command exit 1.

@@ -65,8 +65,15 @@ fn read(path: &Path) -> Result<BTreeMap<String, Row>> {
     } else {
         path.to_path_buf()
     };
-    let text = std::fs::read_to_string(&file)
-        .map_err(|e| Error::input(format!("{}: cannot read: {e}", file.display())))?;
+    // A run's results come from CI artifacts: read as any file the command line names.
+    let bytes = crate::files::read_given(&file, crate::files::Kind::Report)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        Error::input(format!(
+            "{}: not UTF-8 text (byte {}): not a results.csv litmus wrote",
+            file.display(),
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
     let rows = parse_results(&text, &file.display().to_string())?;
     Ok(rows.into_iter().map(|r| (r.case.clone(), r)).collect())
 }

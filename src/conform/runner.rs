@@ -600,9 +600,13 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
 /// status, as failures.csv), keeping FILE's entries for cases this run did not cover (other
 /// filters, shards), so blessing a part of the suite does not forget the rest.
 fn update_baseline(file: &Path, rows: &[Row]) -> Result<()> {
-    let mut kept = match std::fs::read_to_string(file) {
-        Ok(text) => parse_baseline(&text, &file.display().to_string())?,
-        Err(_) => Baseline::new(),
+    // A new baseline starts empty; one that is there is read as any file an option names.
+    let mut kept = if file.exists() {
+        let text =
+            crate::files::read_option_text("--update-baseline", file, crate::files::Kind::List)?;
+        parse_baseline(&text, &file.display().to_string())?
+    } else {
+        Baseline::new()
     };
     for r in rows {
         kept.remove(&r.case);
@@ -662,15 +666,10 @@ pub fn merge(out: &Path, dirs: &[PathBuf]) -> Result<(Vec<Row>, Meta)> {
     let mut rows: Vec<Row> = Vec::new();
     let mut meta: Option<Meta> = None;
     for d in &crate::shard::find_parts(dirs, "results.csv")? {
-        let results = d.join("results.csv");
-        let text = std::fs::read_to_string(&results)
-            .map_err(|e| Error::input(format!("{}: cannot read: {e}", results.display())))?;
-        let part = report::parse_results(&text, &results.display().to_string())?;
-        let summary = d.join("summary.json");
-        let s: serde_json::Value = std::fs::read_to_string(&summary)
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .ok_or_else(|| Error::input(format!("{}: missing or not JSON", summary.display())))?;
+        let text = crate::shard::read_part(d, "results.csv")?;
+        let part = report::parse_results(&text, &d.join("results.csv").display().to_string())?;
+        let s: serde_json::Value =
+            crate::shard::read_part_json(d, "summary.json", "a litmus conformance summary")?;
         let m = Meta {
             device: s["device"].as_str().unwrap_or("unknown device").to_string(),
             filters: strings(&s["filters"]),

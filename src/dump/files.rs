@@ -208,7 +208,7 @@ pub(super) fn write_frame(
 /// Rows of an existing manifest whose files are complete and match (for --resume).
 pub(crate) fn valid_rows(out: &Path, header: &str) -> BTreeMap<u64, String> {
     let mut rows = BTreeMap::new();
-    let Ok(text) = std::fs::read_to_string(out.join("frames.csv")) else {
+    let Ok(text) = crate::shard::read_part(out, "frames.csv") else {
         return rows;
     };
     let mut lines = text.lines();

@@ -123,9 +123,7 @@ impl Fingerprint {
     pub fn check_and_write(&self, out: &Path, resume: bool) -> Result<()> {
         let file = out.join(FILE);
         if resume && out.join("frames.csv").exists() {
-            let old: Option<Fingerprint> = std::fs::read_to_string(&file)
-                .ok()
-                .and_then(|t| serde_json::from_str(&t).ok());
+            let old = Fingerprint::read(out).ok();
             let changed = match &old {
                 Some(old) => self.changed(old),
                 None => vec![format!(
@@ -151,15 +149,7 @@ impl Fingerprint {
 
     /// The fingerprint a folder holds.
     pub fn read(dir: &Path) -> Result<Fingerprint> {
-        let file = dir.join(FILE);
-        let text = std::fs::read_to_string(&file)
-            .map_err(|e| Error::input(format!("{}: cannot read: {e}", file.display())))?;
-        serde_json::from_str(&text).map_err(|e| {
-            Error::input(format!(
-                "{}: not a litmus dump fingerprint ({e})",
-                file.display()
-            ))
-        })
+        crate::shard::read_part_json(dir, FILE, "a litmus dump fingerprint")
     }
 }
 

@@ -21,8 +21,7 @@ pub struct MergeReport {
 /// One part's rows after checking its files; the header is the first part's.
 fn read_part(dir: &Path, header: &mut Option<String>) -> Result<BTreeMap<u64, String>> {
     let manifest = dir.join("frames.csv");
-    let text = std::fs::read_to_string(&manifest)
-        .map_err(|e| Error::input(format!("{}: cannot read: {e}", manifest.display())))?;
+    let text = crate::shard::read_part(dir, "frames.csv")?;
     let head = text.lines().next().unwrap_or_default().to_string();
     match header {
         Some(h) if *h != head => {

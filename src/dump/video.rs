@@ -543,14 +543,10 @@ fn read_folder(dir: &Path) -> Result<super::fingerprint::Fingerprint> {
 /// The PNG files of frames 0..frames of `dir`, in order, each listed in frames.csv with the
 /// SHA-256 SHA256SUMS gives and its file matching it; an error naming the frames that are not.
 fn checked_frames(dir: &Path, frames: u64) -> Result<Vec<String>> {
-    let manifest = dir.join("frames.csv");
-    let text = std::fs::read_to_string(&manifest)
-        .map_err(|e| Error::input(format!("{}: cannot read: {e}", manifest.display())))?;
+    let text = crate::shard::read_part(dir, "frames.csv")?;
     let header = text.lines().next().unwrap_or_default();
     let rows = super::valid_rows(dir, header);
-    let sums_file = dir.join(super::SUMS);
-    let sums_text = std::fs::read_to_string(&sums_file)
-        .map_err(|e| Error::input(format!("{}: cannot read: {e}", sums_file.display())))?;
+    let sums_text = crate::shard::read_part(dir, super::SUMS)?;
     let sums: std::collections::HashMap<&str, &str> = sums_text
         .lines()
         .filter_map(|l| l.split_once("  "))

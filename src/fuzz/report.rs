@@ -110,7 +110,8 @@ fn finding_html(f: &Finding, out: &Path) -> String {
 /// summed, seconds the longest shard's. The runs must share the seed.
 pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
     let mut reports = Vec::new();
-    for p in parts {
+    let parts = crate::shard::find_parts(parts, "findings.json")?;
+    for p in &parts {
         if same_folder(p, out) {
             return Err(Error::input(format!(
                 "{}: is the --out folder; merge into a new one",
@@ -118,11 +119,8 @@ pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
             )));
         }
         let file = p.join("findings.json");
-        // read_named's errors name the file.
-        let text = crate::files::read_named(&file, crate::files::Kind::List, None)?;
-        let r: FuzzReport = serde_json::from_slice(&text).map_err(|e| {
-            Error::input(format!("{}: not a litmus fuzz report: {e}", file.display()))
-        })?;
+        let r: FuzzReport =
+            crate::shard::read_part_json(p, "findings.json", "a litmus fuzz report")?;
         for f in &r.findings {
             finding_dir(f).map_err(|e| Error::input(format!("{}: {e}", file.display())))?;
         }

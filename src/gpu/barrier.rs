@@ -27,58 +27,42 @@ const fn access(
     }
 }
 
+// The stages, accesses and layouts, short: each access below is one line of the table.
+use vk::AccessFlags2 as A;
+use vk::ImageLayout as L;
+use vk::PipelineStageFlags2 as S;
+
 /// A copy writing its destination (buffer uploads).
-pub const COPY_WRITE: Access = access(
-    vk::PipelineStageFlags2::COPY,
-    vk::AccessFlags2::TRANSFER_WRITE,
-    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-);
+pub const COPY_WRITE: Access = access(S::COPY, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL);
 /// A copy reading its source (readbacks).
-pub const COPY_READ: Access = access(
-    vk::PipelineStageFlags2::COPY,
-    vk::AccessFlags2::TRANSFER_READ,
-    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-);
+pub const COPY_READ: Access = access(S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL);
 /// The vertex input stage reading vertex and index buffers.
 pub const VERTEX_INPUT: Access = access(
-    vk::PipelineStageFlags2::from_raw(
-        vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT.as_raw()
-            | vk::PipelineStageFlags2::INDEX_INPUT.as_raw(),
-    ),
-    vk::AccessFlags2::from_raw(
-        vk::AccessFlags2::VERTEX_ATTRIBUTE_READ.as_raw() | vk::AccessFlags2::INDEX_READ.as_raw(),
-    ),
-    vk::ImageLayout::UNDEFINED,
+    S::from_raw(S::VERTEX_ATTRIBUTE_INPUT.as_raw() | S::INDEX_INPUT.as_raw()),
+    A::from_raw(A::VERTEX_ATTRIBUTE_READ.as_raw() | A::INDEX_READ.as_raw()),
+    L::UNDEFINED,
 );
 /// The host reading mapped memory.
-pub const HOST_READ: Access = access(
-    vk::PipelineStageFlags2::HOST,
-    vk::AccessFlags2::HOST_READ,
-    vk::ImageLayout::UNDEFINED,
-);
+pub const HOST_READ: Access = access(S::HOST, A::HOST_READ, L::UNDEFINED);
 /// Rendering writing a color attachment.
 pub const COLOR_WRITE: Access = access(
-    vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-    vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    S::COLOR_ATTACHMENT_OUTPUT,
+    A::COLOR_ATTACHMENT_WRITE,
+    L::COLOR_ATTACHMENT_OPTIMAL,
 );
 /// The depth test writing the depth attachment (late fragment tests: after shading).
 pub const DEPTH_WRITE: Access = access(
-    vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-    vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
-    vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+    S::LATE_FRAGMENT_TESTS,
+    A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+    L::DEPTH_ATTACHMENT_OPTIMAL,
 );
 /// The depth test reading and writing the depth attachment, early and late.
 pub const DEPTH_TEST: Access = access(
-    vk::PipelineStageFlags2::from_raw(
-        vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
-            | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
+    S::from_raw(S::EARLY_FRAGMENT_TESTS.as_raw() | S::LATE_FRAGMENT_TESTS.as_raw()),
+    A::from_raw(
+        A::DEPTH_STENCIL_ATTACHMENT_READ.as_raw() | A::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
     ),
-    vk::AccessFlags2::from_raw(
-        vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
-            | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
-    ),
-    vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+    L::DEPTH_ATTACHMENT_OPTIMAL,
 );
 
 /// Flags for the trace: `NONE` rather than an empty string.
@@ -97,6 +81,20 @@ fn scopes(before: Access, after: Access) -> String {
     )
 }
 
+/// The fields an image and a buffer barrier share (two ash types, no common trait): the scopes
+/// of `before` and `after`, and no queue family transfer.
+macro_rules! scoped {
+    ($barrier:expr, $before:expr, $after:expr) => {
+        $barrier
+            .src_stage_mask($before.stage)
+            .src_access_mask($before.access)
+            .dst_stage_mask($after.stage)
+            .dst_access_mask($after.access)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+    };
+}
+
 /// A layout transition (and memory dependency) for one whole image, from `before.layout` to
 /// `after.layout`.
 pub fn image(
@@ -112,17 +110,12 @@ pub fn image(
         after.layout,
         scopes(before, after)
     );
-    vk::ImageMemoryBarrier2::default()
+    let barrier = vk::ImageMemoryBarrier2::default()
         .image(image)
         .subresource_range(subresource_range(aspect))
         .old_layout(before.layout)
-        .new_layout(after.layout)
-        .src_stage_mask(before.stage)
-        .src_access_mask(before.access)
-        .dst_stage_mask(after.stage)
-        .dst_access_mask(after.access)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .new_layout(after.layout);
+    scoped!(barrier, before, after)
 }
 
 /// A memory dependency on a whole buffer (layouts do not apply).
@@ -136,14 +129,9 @@ pub fn buffer(
         super::trace::h(buffer),
         scopes(before, after)
     );
-    vk::BufferMemoryBarrier2::default()
+    let barrier = vk::BufferMemoryBarrier2::default()
         .buffer(buffer)
         .offset(0)
-        .size(vk::WHOLE_SIZE)
-        .src_stage_mask(before.stage)
-        .src_access_mask(before.access)
-        .dst_stage_mask(after.stage)
-        .dst_access_mask(after.access)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .size(vk::WHOLE_SIZE);
+    scoped!(barrier, before, after)
 }

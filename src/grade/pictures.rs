@@ -8,13 +8,13 @@ use std::path::{Path, PathBuf};
 use crate::backend::{self, Backend, GpuOptions};
 use crate::compare::{Coverage, heatmap};
 use crate::error::Result;
-use crate::gallery::{CELL_H, CELL_W, Sheet, compose};
+use crate::gallery::{Sheet, compose};
 use crate::gpu::LightingFunction;
 use crate::gpu::mutant::{SHADER_MUTANTS, ShaderMutant};
 use crate::pixels::{Rgba8, unorm8, write_atomic};
 use crate::scene::{
-    self, Camera, ImageDesc, Light, LightKind, Lighting, Material, MeshSource, Object, Scene,
-    Shading, write::read_back,
+    self, Camera, Light, LightKind, Lighting, Material, MeshSource, Object, Scene, Shading,
+    write::read_back,
 };
 use glam::Vec3;
 
@@ -114,24 +114,13 @@ fn scene_for(m: &ShaderMutant) -> Scene {
             camera(4.0, 0.8),
         ),
     };
-    Scene {
-        image: ImageDesc {
-            width: CELL_W,
-            height: CELL_H,
-            background: rgb(0.06, 0.06, 0.09),
-        },
-        camera,
-        lighting: Lighting {
-            shading: Shading::Phong,
-            global_ambient: rgb(0.15, 0.15, 0.15),
-            two_sided,
-            ..Lighting::default()
-        },
-        lights,
-        materials: vec![("m".into(), material)],
-        objects: vec![objects],
-        ..Scene::default()
-    }
+    let lighting = Lighting {
+        shading: Shading::Phong,
+        global_ambient: rgb(0.15, 0.15, 0.15),
+        two_sided,
+        ..Lighting::default()
+    };
+    crate::gallery::scene(lighting, lights, material, vec![objects], camera)
 }
 
 /// Write DIR/NAME.png for every catalogued mistake; their paths.

@@ -1,7 +1,8 @@
 //! Files from people you do not trust (docs/security.md), beyond the bad-input corpus: an input
-//! that never ends, a process under an address-space limit, blessing golden images only inside
-//! the suite and never through a link, and a worker stuck loading a case. Each run is measured:
-//! exit code, message, wall time and peak resident memory (wait4).
+//! that never ends, a process under an address-space limit, the shard folders every merge reads
+//! back, blessing golden images only inside the suite and never through a link, and a worker
+//! stuck loading a case. Each run is measured: exit code, message, wall time and peak resident
+//! memory (wait4).
 
 use std::os::unix::fs::symlink;
 use std::os::unix::process::CommandExt;
@@ -240,4 +241,68 @@ fn a_worker_stuck_loading_a_case_is_stopped_by_the_timeout() {
         m.elapsed.as_secs_f64()
     );
     assert!(m.elapsed < Duration::from_secs(20), "{:?}", m.elapsed);
+}
+
+/// A shard's folder arrives as a CI artifact: what the merges read back (results.csv,
+/// summary.json, frames.csv, findings.json) is read as any untrusted file, so a part whose
+/// report is a 2 GiB file or a FIFO is refused by name, quickly, before OUT is written.
+#[test]
+fn every_merge_reads_its_parts_as_untrusted_files() {
+    let dir = temp_dir("merge-parts");
+    let huge = |path: &Path| {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::File::create(path)
+            .unwrap()
+            .set_len(2 << 30)
+            .unwrap();
+    };
+    huge(&dir.join("conform/results.csv"));
+    huge(&dir.join("dump/frames.csv"));
+    std::fs::write(dir.join("dump/dump.json"), "{}").unwrap();
+    huge(&dir.join("fuzz/findings.json"));
+    // A results.csv that is fine beside a summary.json that is a FIFO: opening it must not wait.
+    std::fs::create_dir_all(dir.join("fifo")).unwrap();
+    std::fs::write(
+        dir.join("fifo/results.csv"),
+        "case,status,duration,metric\n",
+    )
+    .unwrap();
+    let fifo = std::ffi::CString::new(dir.join("fifo/summary.json").to_str().unwrap()).unwrap();
+    // SAFETY: a valid NUL-terminated path; mkfifo only creates a file.
+    assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) }, 0);
+    for (args, said) in [
+        (
+            &["conform", "merge", "out1", "conform"][..],
+            "conform/results.csv: 2.0 GiB, over the",
+        ),
+        (
+            &["dump", "merge", "out2", "dump"][..],
+            "dump/dump.json: not a litmus dump fingerprint",
+        ),
+        (
+            &["fuzz", "merge", "out3", "fuzz"][..],
+            "fuzz/findings.json: 2.0 GiB, over the",
+        ),
+        (
+            &["conform", "merge", "out4", "fifo"][..],
+            "fifo/summary.json: is a FIFO (named pipe), not a file",
+        ),
+    ] {
+        let m = run_measured(&mut litmus(&dir, args), Stdio::null());
+        assert_refused(&m, 2, said, 128);
+        assert!(!dir.join(args[2]).exists(), "{args:?} wrote {}", args[2]);
+    }
+    // The dump's fingerprint read, its manifest is next: 2 GiB is refused the same way.
+    let print = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        .args(["dump", "--frames", "2", "--size", "8x8", "--out", "real"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(print.status.success(), "{print:?}");
+    std::fs::copy(dir.join("real/dump.json"), dir.join("dump/dump.json")).unwrap();
+    let m = run_measured(
+        &mut litmus(&dir, &["dump", "merge", "out5", "dump"]),
+        Stdio::null(),
+    );
+    assert_refused(&m, 2, "dump/frames.csv: 2.0 GiB, over the", 128);
 }
