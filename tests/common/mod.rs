@@ -260,14 +260,44 @@ pub fn apng_frames(path: &std::path::Path) -> Vec<Rgba8> {
     out
 }
 
-/// `litmus ARGS` run in `dir`, with the validation layer on (LITMUS_VALIDATE=1).
+/// The litmus binary as every test runs it: under the validation layer (LITMUS_VALIDATE=1) and
+/// without the variables a CI job or the runner's self-test sets (a GitLab or Slurm shard,
+/// LITMUS_CONFORM_SELFTEST), so a test sees only what it sets itself. The test adds its
+/// arguments, folder and environment (a later `env` or `env_remove` wins).
+pub fn litmus() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_litmus"));
+    c.env("LITMUS_VALIDATE", "1");
+    for v in [
+        "CI_NODE_INDEX",
+        "CI_NODE_TOTAL",
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_MAX",
+        "SLURM_ARRAY_TASK_STEP",
+        "SLURM_ARRAY_JOB_ID",
+        "JOB_COMPLETION_INDEX",
+        "LITMUS_CONFORM_SELFTEST",
+    ] {
+        c.env_remove(v);
+    }
+    c
+}
+
+/// `litmus ARGS` run in `dir` (see `litmus`).
 pub fn litmus_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_litmus"))
+    litmus()
         .args(args)
         .current_dir(dir)
-        .env("LITMUS_VALIDATE", "1")
         .output()
         .expect("litmus runs")
+}
+
+/// `litmus ARGS` run in `dir`, which must succeed (the message shows its output).
+pub fn litmus_ok(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    let o = litmus_in(dir, args);
+    assert!(o.status.success(), "litmus {args:?}: {}", text(&o));
+    o
 }
 
 /// A run's stdout and stderr together, for assertions and their messages.

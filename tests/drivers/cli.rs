@@ -7,8 +7,9 @@ use std::process::{Command, Output};
 
 use crate::common::temp_dir;
 
-fn litmus(dir: &Path, args: &[&str]) -> Output {
-    litmus_env(dir, args, &[])
+/// `litmus ARGS` in `dir`, on lavapipe unless ARGS name a device (`pin_device`).
+fn pinned(dir: &Path, args: &[&str]) -> Output {
+    pinned_env(dir, args, &[])
 }
 
 /// lavapipe unless a test names its device: tests/drivers has SwiftShader in the environment
@@ -43,7 +44,7 @@ fn files_in(dir: &Path) -> Vec<String> {
 #[test]
 fn no_arguments_renders_the_default_scene_to_litmus_png() {
     let dir = temp_dir("default");
-    let o = litmus(&dir, &[]);
+    let o = pinned(&dir, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stderr(&o), "", "no validation messages, no warnings");
     let out = String::from_utf8_lossy(&o.stdout);
@@ -55,7 +56,7 @@ fn no_arguments_renders_the_default_scene_to_litmus_png() {
     assert_eq!((img.width, img.height), (640, 480));
     // The shipped example is the embedded default: rendering it gives the same bytes.
     let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
-    let o = litmus(
+    let o = pinned(
         &dir,
         &["render", example.to_str().unwrap(), "-o", "example.png"],
     );
@@ -74,7 +75,7 @@ fn no_arguments_renders_the_default_scene_to_litmus_png() {
 #[test]
 fn render_with_shading_and_size_overrides() {
     let dir = temp_dir("overrides");
-    let o = litmus(
+    let o = pinned(
         &dir,
         &[
             "render",
@@ -111,7 +112,7 @@ fn relative_obj_paths_resolve_against_the_scene_file() {
         "[image]\nwidth = 32\nheight = 32\n[lighting]\nglobal_ambient = [0, 0, 0]\n[camera]\northo_height = 3.0\n[[object]]\nmesh = \"models/tri.obj\"\n",
     )
     .unwrap();
-    let o = litmus(
+    let o = pinned(
         Path::new("/"),
         &[
             "render",
@@ -140,7 +141,7 @@ fn bad_input(tag: &str, scene: Option<&str>, extra: &[&str], expect: &str) {
         args.extend(["-o".to_string(), "out.png".to_string()]);
     }
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let o = litmus(&dir, &args);
+    let o = pinned(&dir, &args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{tag}: {err}");
     assert!(err.contains(expect), "{tag}: expected `{expect}` in: {err}");
@@ -216,20 +217,20 @@ fn bad_input_exits_2_names_the_place_and_writes_nothing() {
 #[test]
 fn info_lists_the_device_and_its_limits() {
     let dir = temp_dir("info");
-    let o = litmus(&dir, &["info", "--json"]);
+    let o = pinned(&dir, &["info", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let d = &v["devices"][0];
     assert_eq!(d["suitable"], true);
     assert!(d["limits"]["max_image_dimension_2d"].as_u64().unwrap() >= 4096);
     assert_eq!(d["features"]["dynamic_rendering"], true);
-    let o = litmus(&dir, &["info"]);
+    let o = pinned(&dir, &["info"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("maxImageDimension2D"));
 }
 
 #[test]
 fn help_explains_commands_and_exit_codes() {
-    let o = litmus(Path::new("/"), &["--help"]);
+    let o = pinned(Path::new("/"), &["--help"]);
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
     for needle in [
@@ -251,13 +252,13 @@ fn help_explains_commands_and_exit_codes() {
 #[test]
 fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
     let help = |cmd: &str| {
-        let o = litmus(Path::new("/"), &[cmd, "--help"]);
+        let o = pinned(Path::new("/"), &[cmd, "--help"]);
         assert!(o.status.success());
         String::from_utf8(o.stdout).unwrap()
     };
     let (compare, info, render) = (help("compare"), help("info"), help("render"));
     let merge = {
-        let o = litmus(Path::new("/"), &["dump", "merge", "--help"]);
+        let o = pinned(Path::new("/"), &["dump", "merge", "--help"]);
         String::from_utf8(o.stdout).unwrap()
     };
     assert!(
@@ -300,10 +301,7 @@ fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
             "`litmus conform diff` does not use --generic-pipelines",
         ),
     ] {
-        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
-            .args(args)
-            .output()
-            .unwrap();
+        let o = crate::common::litmus().args(args).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(
             stderr(&o).starts_with(&format!("litmus: error: {said}")),
@@ -320,7 +318,7 @@ fn term_images_come_from_the_command_line() {
     let dir = temp_dir("term");
     for backend in ["gpu", "cpu"] {
         let out = format!("spec-{backend}.png");
-        let o = litmus(
+        let o = pinned(
             &dir,
             &[
                 "render",
@@ -337,7 +335,7 @@ fn term_images_come_from_the_command_line() {
     let gpu = litmus::pixels::Rgba8::read_png(&dir.join("spec-gpu.png")).unwrap();
     let cpu = litmus::pixels::Rgba8::read_png(&dir.join("spec-cpu.png")).unwrap();
     let full = {
-        let o = litmus(&dir, &["render", "-o", "full.png"]);
+        let o = pinned(&dir, &["render", "-o", "full.png"]);
         assert!(o.status.success());
         litmus::pixels::Rgba8::read_png(&dir.join("full.png")).unwrap()
     };
@@ -354,7 +352,7 @@ fn term_images_come_from_the_command_line() {
         .filter(|(x, y, p)| *p == cpu.get(*x, *y))
         .count();
     assert!(same as f64 > 0.9999 * (640.0 * 480.0), "{same}");
-    let o = litmus(
+    let o = pinned(
         &dir,
         &[
             "render",
@@ -383,7 +381,7 @@ fn term_images_come_from_the_command_line() {
 fn a_closed_stdout_ends_quietly() {
     let (reader, writer) = std::io::pipe().unwrap();
     drop(reader);
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["conform", "--list"])
         .stdout(writer)
         .output()
@@ -392,9 +390,10 @@ fn a_closed_stdout_ends_quietly() {
     assert_eq!(stderr(&o), "");
 }
 
-fn litmus_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
-    c.args(args).current_dir(dir).env("LITMUS_VALIDATE", "1");
+/// `pinned` with `env` added.
+fn pinned_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = common::litmus();
+    c.args(args).current_dir(dir);
     pin_device(&mut c, args);
     for (k, v) in env {
         c.env(k, v);
@@ -408,7 +407,7 @@ fn output_is_byte_identical_for_any_thread_count_on_both_backends() {
     let mut gpu = Vec::new();
     for n in ["0", "1", "4"] {
         let out = format!("gpu{n}.png");
-        let o = litmus_env(&dir, &["render", "-o", &out], &[("LP_NUM_THREADS", n)]);
+        let o = pinned_env(&dir, &["render", "-o", &out], &[("LP_NUM_THREADS", n)]);
         assert!(o.status.success(), "{}", stderr(&o));
         gpu.push(std::fs::read(dir.join(out)).unwrap());
     }
@@ -419,7 +418,7 @@ fn output_is_byte_identical_for_any_thread_count_on_both_backends() {
     let mut cpu = Vec::new();
     for n in ["1", "2", "5"] {
         let out = format!("cpu{n}.png");
-        let o = litmus_env(
+        let o = pinned_env(
             &dir,
             &["render", "--backend", "cpu", "-o", &out],
             &[("RAYON_NUM_THREADS", n)],
@@ -439,7 +438,7 @@ fn output_is_byte_identical_for_any_thread_count_on_both_backends() {
 #[test]
 fn check_agrees_on_the_default_scene_and_writes_the_heatmap() {
     let dir = temp_dir("check");
-    let o = litmus(
+    let o = pinned(
         &dir,
         &["check", "--json", "--diff", "heat.png", "--save", "."],
     );
@@ -455,7 +454,7 @@ fn check_agrees_on_the_default_scene_and_writes_the_heatmap() {
     let heat = litmus::pixels::Rgba8::read_png(&dir.join("heat.png")).unwrap();
     assert_eq!((heat.width, heat.height), (640, 480));
     // The text report names its figures.
-    let o = litmus(
+    let o = pinned(
         &dir,
         &["check", "--shading", "gouraud", "--size", "200x150"],
     );
@@ -480,7 +479,7 @@ fn compare_reports_known_differences_and_fails_past_the_tolerance() {
     b.put(7, 7, [90, 90, 90, 255]);
     a.write_png(&dir.join("a.png")).unwrap();
     b.write_png(&dir.join("b.png")).unwrap();
-    let o = litmus(
+    let o = pinned(
         &dir,
         &["compare", "a.png", "b.png", "--json", "--diff", "d.png"],
     );
@@ -497,10 +496,10 @@ fn compare_reports_known_differences_and_fails_past_the_tolerance() {
     let d = litmus::pixels::Rgba8::read_png(&dir.join("d.png")).unwrap();
     assert_eq!(d.get(7, 7), [255, 0, 255, 255]);
     assert_eq!(d.get(3, 3), [0, 230, 60, 255]);
-    let o = litmus(&dir, &["compare", "a.png", "b.png", "--tolerance", "2"]);
+    let o = pinned(&dir, &["compare", "a.png", "b.png", "--tolerance", "2"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("the images disagree"));
-    let o = litmus(&dir, &["compare", "a.png", "missing.png"]);
+    let o = pinned(&dir, &["compare", "a.png", "missing.png"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("missing.png: cannot read"));
 }
@@ -512,7 +511,7 @@ fn compare_reports_known_differences_and_fails_past_the_tolerance() {
 fn validate_turns_a_validation_message_into_exit_1() {
     let dir = temp_dir("validate");
     let run = |validate: bool| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+        let mut c = crate::common::litmus();
         if validate {
             c.arg("--validate");
         }
@@ -548,7 +547,7 @@ fn validate_turns_a_validation_message_into_exit_1() {
 #[test]
 fn bench_reports_its_figures() {
     let dir = temp_dir("bench");
-    let o = litmus(
+    let o = pinned(
         &dir,
         &[
             "bench",
@@ -594,7 +593,7 @@ fn bench_reports_its_figures() {
         ms("cpu_steady_frame_ms") / ms("steady_frame_ms")
     ));
     // The human form carries the same figures.
-    let o = litmus(&dir, &["bench", "--size", "64x48", "--frames", "2"]);
+    let o = pinned(&dir, &["bench", "--size", "64x48", "--frames", "2"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -615,13 +614,13 @@ fn bench_reports_its_figures() {
 /// A second driver through --driver-file: both devices listed with their profiles, chosen by
 /// name, two devices compared, and the option's mistakes as located input errors.
 #[test]
-fn a_second_driver_is_added_listed_judged_and_compared() {
+fn a_driver_file_adds_a_device_that_info_lists_with_its_profile() {
     if !common::require_swiftshader() {
         return;
     }
     let dir = temp_dir("drivers");
     let icd = common::SWIFTSHADER_ICD;
-    let o = litmus(&dir, &["--driver-file", icd, "info", "--json"]);
+    let o = pinned(&dir, &["--driver-file", icd, "info", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let devices = v["devices"].as_array().unwrap();
@@ -647,7 +646,15 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
             .starts_with("lavapipe (exact")
     );
     assert_eq!(ss["conformance_version"], "1.3.3.1");
+}
 
+#[test]
+fn a_second_driver_is_judged_by_its_own_profile() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = temp_dir("second-driver");
+    let icd = common::SWIFTSHADER_ICD;
     // The model follows the device: SwiftShader agrees with its own profile, exactly...
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
     let scene = scene.to_str().unwrap();
@@ -661,7 +668,7 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
             scene,
         ];
         args.extend(extra);
-        litmus(&dir, &args)
+        pinned(&dir, &args)
     };
     let o = on_swiftshader(&[]);
     let out = String::from_utf8_lossy(&o.stdout);
@@ -675,9 +682,18 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{out}{}", stderr(&o));
     assert!(out.contains("agree: inside the spec's bounds"), "{out}");
+}
 
-    // Two devices against each other: they differ (3 silhouette pixels, the spot cone's edge)
-    // but only where the spec lets them.
+#[test]
+fn two_devices_checked_against_each_other_differ_only_where_the_spec_lets_them() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = temp_dir("two-devices");
+    let icd = common::SWIFTSHADER_ICD;
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
+    let scene = scene.to_str().unwrap();
+    // They differ (3 silhouette pixels, the spot cone's edge), but only where the spec lets them.
     let heat = dir.join("heat.png");
     let args = [
         "--driver-file",
@@ -692,7 +708,7 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
         heat.to_str().unwrap(),
         "--json",
     ];
-    let o = litmus(&dir, &args);
+    let o = pinned(&dir, &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["agrees"], true);
@@ -701,8 +717,11 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
     assert_eq!(v["spec_bounds"]["certain_coverage_mismatches"], 0);
     assert!(v["device_b"].as_str().unwrap().contains("SwiftShader"));
     assert!(heat.is_file());
+}
 
-    // Mistakes: exit 2, one line naming the option.
+#[test]
+fn a_bad_driver_file_or_device_choice_exits_2_naming_the_option() {
+    let dir = temp_dir("bad-drivers");
     let bad = dir.join("bad.json");
     std::fs::write(&bad, "{\"file_format_version\": \"1.0.0\"}").unwrap();
     for (args, expect) in [
@@ -719,7 +738,7 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
             "--device given 2 times: `render` uses one device",
         ),
     ] {
-        let o = litmus(&dir, &args);
+        let o = pinned(&dir, &args);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert_eq!(err.lines().count(), 1, "{err}");
@@ -736,7 +755,7 @@ fn a_second_driver_is_added_listed_judged_and_compared() {
 fn bench_takes_any_scene_file() {
     let dir = temp_dir("bench-scene");
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
-    let o = litmus(
+    let o = pinned(
         &dir,
         &["bench", scene.to_str().unwrap(), "--frames", "2", "--json"],
     );
@@ -760,13 +779,13 @@ fn bench_takes_any_scene_file() {
         "--size",
         "64x48",
     ];
-    let o = litmus(&dir, &[&args[..], &["--shading", "flat"]].concat());
+    let o = pinned(&dir, &[&args[..], &["--shading", "flat"]].concat());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(
         (v["width"].as_u64(), v["shading"].as_str()),
         (Some(64), Some("flat"))
     );
-    let o = litmus(&dir, &["bench", "no_such.toml"]);
+    let o = pinned(&dir, &["bench", "no_such.toml"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let err = stderr(&o);
     let errors: Vec<&str> = err
@@ -780,35 +799,47 @@ fn bench_takes_any_scene_file() {
     );
 }
 
-/// The persistent pipeline cache: written to $XDG_CACHE_HOME/litmus, a damaged file ignored with
-/// a warning naming it and rewritten whole, nothing written with --no-pipeline-cache.
+/// `litmus ARGS` on lavapipe in `dir` with its cache in `dir/cache` (XDG_CACHE_HOME); lavapipe
+/// by name: tests/drivers has SwiftShader in the environment too (main.rs).
+fn with_cache(dir: &Path, args: &[&str]) -> Output {
+    crate::common::litmus()
+        .args(args)
+        .args(["--device", "llvmpipe"])
+        .current_dir(dir)
+        .env("XDG_CACHE_HOME", dir.join("cache"))
+        .output()
+        .expect("litmus runs")
+}
+
 #[test]
-fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
-    let dir = temp_dir("pipeline-cache");
-    let cache_home = dir.join("cache");
-    let run = |args: &[&str]| {
-        // lavapipe by name: tests/drivers has SwiftShader in the environment too (main.rs).
-        Command::new(env!("CARGO_BIN_EXE_litmus"))
-            .args(args)
-            .args(["--device", "llvmpipe"])
-            .current_dir(&dir)
-            .env("LITMUS_VALIDATE", "1")
-            .env("XDG_CACHE_HOME", &cache_home)
-            .output()
-            .expect("litmus runs")
-    };
-    let cache_dir = cache_home.join("litmus");
-    let o = run(&[
-        "render",
-        "--size",
-        "64x48",
-        "-o",
-        "a.png",
-        "--no-pipeline-cache",
-    ]);
+fn no_pipeline_cache_writes_no_cache() {
+    let dir = temp_dir("pipeline-cache-off");
+    let o = with_cache(
+        &dir,
+        &[
+            "render",
+            "--size",
+            "64x48",
+            "-o",
+            "a.png",
+            "--no-pipeline-cache",
+        ],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(!cache_dir.exists(), "--no-pipeline-cache wrote a cache");
-    let o = run(&["render", "--size", "64x48", "-o", "a.png"]);
+    // (Mesa and the validation layer keep their own caches beside it.)
+    assert!(
+        !dir.join("cache/litmus").exists(),
+        "--no-pipeline-cache wrote a cache"
+    );
+}
+
+/// The persistent pipeline cache: written to $XDG_CACHE_HOME/litmus, a damaged file ignored with
+/// a warning naming it and rewritten whole.
+#[test]
+fn a_damaged_pipeline_cache_is_ignored_with_a_warning_and_rewritten() {
+    let dir = temp_dir("pipeline-cache");
+    let cache_dir = dir.join("cache/litmus");
+    let o = with_cache(&dir, &["render", "--size", "64x48", "-o", "a.png"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stderr(&o), "");
     let files = files_in(&cache_dir);
@@ -825,7 +856,7 @@ fn the_pipeline_cache_survives_damage_and_can_be_turned_off() {
     assert_eq!(&good[32 + 8..32 + 12], &0x10005u32.to_le_bytes());
     for damaged in [&good[..good.len() - 3], b"garbage".as_slice()] {
         std::fs::write(&file, damaged).unwrap();
-        let o = run(&["render", "--size", "64x48", "-o", "b.png"]);
+        let o = with_cache(&dir, &["render", "--size", "64x48", "-o", "b.png"]);
         assert!(o.status.success(), "{}", stderr(&o));
         let err = stderr(&o);
         assert!(
@@ -855,7 +886,7 @@ fn the_pipeline_cache_does_not_grow_on_a_driver_that_echoes_its_data() {
     let dir = temp_dir("pipeline-cache-echo");
     let mut sizes = Vec::new();
     for _ in 0..3 {
-        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        let o = crate::common::litmus()
             .args([
                 "render",
                 "--size",
@@ -897,7 +928,7 @@ fn json_output_is_alone_on_stdout() {
             )
         })
     };
-    let o = litmus(
+    let o = pinned(
         &dir,
         &[
             "render", "--json", "--stats", "--size", "64x48", "-o", "r.png",
@@ -912,7 +943,7 @@ fn json_output_is_alone_on_stdout() {
     assert_eq!(v["triangles"], 14_604);
     assert_eq!(v["pipeline_statistics"]["clipping_invocations"], 14_604);
     assert!(stderr(&o).starts_with("r.png: 64x48 phong (5 objects, 14604 triangles)"));
-    let o = litmus(
+    let o = pinned(
         &dir,
         &[
             "render", "--json", "--quiet", "--size", "64x48", "-o", "q.png",
@@ -926,13 +957,13 @@ fn json_output_is_alone_on_stdout() {
         "[image]\nwidth = 32\nheight = 24\n[[object]]\nmesh = { cube = {} }\n",
     )
     .unwrap();
-    let o = litmus(&dir, &["render", "one.toml", "-o", "one.png"]);
+    let o = pinned(&dir, &["render", "one.toml", "-o", "one.png"]);
     assert!(
         String::from_utf8_lossy(&o.stdout).contains("(1 object, 12 triangles)"),
         "{}",
         String::from_utf8_lossy(&o.stdout)
     );
-    let o = litmus(
+    let o = pinned(
         &dir,
         &["dump", "one.toml", "--frames", "2", "--out", "d", "--json"],
     );
@@ -940,7 +971,7 @@ fn json_output_is_alone_on_stdout() {
     assert_eq!(v["frames_written"], 2);
     assert_eq!(v["frames_skipped"], 0);
     assert!(v["frames_per_second"].as_f64().unwrap() > 0.0);
-    let o = litmus(&dir, &["gallery", "--out", "g", "--json"]);
+    let o = pinned(&dir, &["gallery", "--out", "g", "--json"]);
     let v = parse(&o);
     // The seven figures and the shininess clip.
     assert_eq!(v["sheets"].as_array().unwrap().len(), 8);
@@ -952,7 +983,7 @@ fn json_output_is_alone_on_stdout() {
 #[test]
 fn the_dump_help_sweep_example_runs_on_the_default_scene() {
     let dir = temp_dir("dump-help-example");
-    let help = litmus(&dir, &["dump", "--help"]);
+    let help = pinned(&dir, &["dump", "--help"]);
     let text = String::from_utf8_lossy(&help.stdout).into_owned();
     let sweep = text
         .split_whitespace()
@@ -960,7 +991,7 @@ fn the_dump_help_sweep_example_runs_on_the_default_scene() {
         .find(|w| w.starts_with("light.") && w.contains('='))
         .expect("a light sweep in the examples")
         .to_string();
-    let o = litmus(
+    let o = pinned(
         &dir,
         &[
             "dump", "--frames", "2", "--sweep", &sweep, "--out", "sw", "--quiet",
@@ -973,9 +1004,9 @@ fn the_dump_help_sweep_example_runs_on_the_default_scene() {
 /// Only PNG is written where a PNG is asked for, `-o -` writes it to stdout, a scene `-` is read
 /// from stdin, and an output error names the option it is about.
 #[test]
-fn outputs_are_png_stdout_works_and_errors_name_their_option() {
-    let dir = temp_dir("stdio");
-    let o = litmus(&dir, &["render", "-o", "out.jpg"]);
+fn an_image_output_that_is_not_png_or_has_no_folder_names_its_option() {
+    let dir = temp_dir("png-outputs");
+    let o = pinned(&dir, &["render", "-o", "out.jpg"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).starts_with("litmus: error: -o out.jpg: litmus writes PNG images here; give a name ending .png (or - for stdout)"),
@@ -983,13 +1014,13 @@ fn outputs_are_png_stdout_works_and_errors_name_their_option() {
         stderr(&o)
     );
     assert!(!dir.join("out.jpg").exists());
-    let o = litmus(&dir, &["render", "--size", "32x24", "-o", "a.png"]);
+    let o = pinned(&dir, &["render", "--size", "32x24", "-o", "a.png"]);
     assert!(o.status.success(), "{}", stderr(&o));
     for args in [
         vec!["compare", "a.png", "a.png", "--diff", "nodir/h.png"],
         vec!["check", "--size", "32x24", "--diff", "nodir/h.png"],
     ] {
-        let o = litmus(&dir, &args);
+        let o = pinned(&dir, &args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(
             stderr(&o).starts_with(
@@ -999,15 +1030,19 @@ fn outputs_are_png_stdout_works_and_errors_name_their_option() {
             stderr(&o)
         );
     }
-    let o = litmus(&dir, &["check", "--size", "32x24", "--diff", "h.bmp"]);
+    let o = pinned(&dir, &["check", "--size", "32x24", "--diff", "h.bmp"]);
     assert!(
         stderr(&o).contains("--diff h.bmp: litmus writes PNG images here"),
         "{}",
         stderr(&o)
     );
-    // The scene from stdin, the image to stdout: the same bytes as from and to files.
+}
+
+#[test]
+fn a_scene_from_stdin_renders_to_stdout_the_bytes_files_get() {
+    let dir = temp_dir("stdio");
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
-    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    let mut c = crate::common::litmus();
     c.args([
         "render", "-", "--size", "32x24", "-o", "-", "--device", "llvmpipe",
     ])
@@ -1020,7 +1055,7 @@ fn outputs_are_png_stdout_works_and_errors_name_their_option() {
         stderr(&o).starts_with("-: 32x24 phong"),
         "the status line on stderr"
     );
-    let f = litmus(
+    let f = pinned(
         &dir,
         &[
             "render",
@@ -1033,7 +1068,7 @@ fn outputs_are_png_stdout_works_and_errors_name_their_option() {
     );
     assert!(f.status.success());
     assert_eq!(o.stdout, std::fs::read(dir.join("f.png")).unwrap());
-    let o = litmus(&dir, &["render", "-o", "-", "--json"]);
+    let o = pinned(&dir, &["render", "-o", "-", "--json"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("both want stdout"));
 }
@@ -1043,11 +1078,11 @@ fn outputs_are_png_stdout_works_and_errors_name_their_option() {
 #[test]
 fn output_folders_are_made_when_missing() {
     let dir = temp_dir("save-dir");
-    let o = litmus(&dir, &["check", "--size", "32x24", "--save", "new/deeper"]);
+    let o = pinned(&dir, &["check", "--size", "32x24", "--save", "new/deeper"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(dir.join("new/deeper/gpu.png").is_file() && dir.join("new/deeper/cpu.png").is_file());
     std::fs::write(dir.join("afile"), "x").unwrap();
-    let o = litmus(&dir, &["check", "--size", "32x24", "--save", "afile"]);
+    let o = pinned(&dir, &["check", "--size", "32x24", "--save", "afile"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("--save afile: is a file; expected a folder"),
@@ -1064,7 +1099,7 @@ fn lint_validates_scene_files_without_rendering() {
     std::fs::write(dir.join("cube.toml"), "[[object]]\nmesh = { cube = {} }\n").unwrap();
     std::fs::write(dir.join("bad.toml"), "[image]\nwidth = -3\n").unwrap();
     let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
-    let o = litmus(&dir, &["lint", example.to_str().unwrap(), "cube.toml"]);
+    let o = pinned(&dir, &["lint", example.to_str().unwrap(), "cube.toml"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -1080,7 +1115,7 @@ fn lint_validates_scene_files_without_rendering() {
         "{}",
         stderr(&o)
     );
-    let o = litmus(&dir, &["lint", "bad.toml"]);
+    let o = pinned(&dir, &["lint", "bad.toml"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).starts_with("litmus: error: bad.toml:2:9: image.width"),
@@ -1088,7 +1123,7 @@ fn lint_validates_scene_files_without_rendering() {
         stderr(&o)
     );
     assert_eq!(stderr(&o).lines().count(), 1);
-    let o = litmus(&dir, &["lint", "cube.toml", "bad.toml"]);
+    let o = pinned(&dir, &["lint", "cube.toml", "bad.toml"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("1 of 2 scene files have errors: bad.toml"),

@@ -26,7 +26,7 @@ const ENGINE_VARS: [&str; 8] = [
 ];
 
 fn conform_env(dir: &Path, args: &[&str], selftest: bool, env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    let mut c = crate::common::litmus();
     for v in ENGINE_VARS {
         c.env_remove(v);
     }
@@ -463,7 +463,7 @@ fn merged_shards_equal_a_full_run() {
         "the shards partition the cases"
     );
     assert!(shards.iter().all(|&n| n > 0));
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["conform", "merge", "merged", "artifacts"])
         .current_dir(&dir)
         .output()
@@ -595,7 +595,7 @@ fn the_report_references_only_existing_images_and_renders_in_a_browser() {
 }
 
 #[test]
-fn list_show_and_bad_arguments() {
+fn list_prints_the_names_a_filter_and_a_shard_select() {
     let dir = temp_dir("list");
     let o = conform(
         &dir,
@@ -612,21 +612,34 @@ fn list_show_and_bad_arguments() {
     let o = conform(&dir, &["--list"], false);
     let all = String::from_utf8_lossy(&o.stdout).lines().count();
     assert_eq!(second, all / 2);
-    // --show prints a scene that `litmus check` accepts.
+}
+
+#[test]
+fn show_prints_a_scene_file_that_check_accepts() {
+    let dir = temp_dir("show");
     let o = conform(
         &dir,
         &["--show", "litmus.lighting.spot.cutoff_30.gouraud"],
         false,
     );
     assert!(o.status.success());
+    let shown = String::from_utf8_lossy(&o.stdout).to_string();
+    // The keys the case's table sets, spelled as a person would (scene/write.rs).
+    assert!(
+        shown.starts_with("# litmus.lighting.spot.cutoff_30.gouraud (compare: threshold 2)\n"),
+        "{shown}"
+    );
+    assert!(shown.contains("\n[[light]]\ntype = \"spot\"\n"), "{shown}");
+    assert!(shown.contains("cutoff = 30.0\n"), "{shown}");
+    assert!(shown.contains("shading = \"gouraud\"\n"), "{shown}");
     std::fs::write(dir.join("case.toml"), &o.stdout).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
-        .args(["check", "case.toml"])
-        .current_dir(&dir)
-        .env("LITMUS_VALIDATE", "1")
-        .output()
-        .unwrap();
+    let o = crate::common::litmus_in(&dir, &["check", "case.toml"]);
     assert!(o.status.success(), "{}", text(&o));
+}
+
+#[test]
+fn bad_conform_arguments_exit_2_naming_the_option() {
+    let dir = temp_dir("bad-args");
     for (args, expect) in [
         (
             vec!["--filter", "nothing.*"],
@@ -659,7 +672,7 @@ fn list_show_and_bad_arguments() {
 fn validation_messages_anywhere_in_a_worker_fail_the_case_or_the_run() {
     let dir = temp_dir("worker-validation");
     let run = |misuse: &str, out: &str| {
-        Command::new(env!("CARGO_BIN_EXE_litmus"))
+        crate::common::litmus()
             .args(["conform", "--filter", "litmus.raster.fan.*", "--out", out])
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")
@@ -707,15 +720,36 @@ fn validation_messages_anywhere_in_a_worker_fail_the_case_or_the_run() {
 
 /// deqp-runner's case files (--caselist names, --skips regexes), a flakes list, a baseline
 /// written from a run (--update-baseline), and `conform diff` between runs, through the CLI.
-#[test]
-fn caselists_skips_flakes_baseline_updates_and_diffs() {
-    let dir = temp_dir("lists");
-    let w = |name: &str, text: &str| std::fs::write(dir.join(name), text).unwrap();
+/// A folder with a caselist of three cases (one the self-test's failure, one skipped) and the
+/// skips that leave one out.
+fn lists(name: &str) -> PathBuf {
+    let dir = temp_dir(name);
+    let w = |file: &str, text: &str| std::fs::write(dir.join(file), text).unwrap();
     w(
         "cases.txt",
         "# the cases of this test\nlitmus.selftest.fail\nlitmus.lighting.spot.cutoff_30.gouraud\n\nlitmus.lighting.spot.cutoff_30.phong\nlitmus.raster.size.1x1\n",
     );
     w("skips.txt", "# slow here\nsize\\.1x1$\n");
+    dir
+}
+
+/// `conform` of the caselist minus the skips into `out`, with `extra`.
+fn run_lists(dir: &Path, out: &str, extra: &[&str]) -> Output {
+    let mut a = vec![
+        "--caselist",
+        "cases.txt",
+        "--skips",
+        "skips.txt",
+        "--out",
+        out,
+    ];
+    a.extend(extra);
+    conform(dir, &a, true)
+}
+
+#[test]
+fn a_caselist_minus_its_skips_is_what_runs() {
+    let dir = lists("caselist");
     let listed = |extra: &[&str]| {
         let mut a = vec!["--list", "--caselist", "cases.txt", "--skips", "skips.txt"];
         a.extend(extra);
@@ -731,7 +765,20 @@ fn caselists_skips_flakes_baseline_updates_and_diffs() {
         listed(&["--filter", "*.phong"]),
         "litmus.lighting.spot.cutoff_30.phong\n"
     );
-    // Mistakes in the files: exit 2 naming file:line.
+    let o = run_lists(&dir, "before", &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("litmus: note: --skips: 1 case left out"));
+    assert_eq!(
+        status_of(&dir.join("before"), "litmus.selftest.fail"),
+        "Fail"
+    );
+    assert_eq!(statuses(&dir.join("before")).len(), 3);
+}
+
+#[test]
+fn a_mistake_in_a_list_file_names_its_file_and_line() {
+    let dir = lists("list-mistakes");
+    let w = |file: &str, text: &str| std::fs::write(dir.join(file), text).unwrap();
     w(
         "bad-cases.txt",
         "litmus.selftest.fail\nlitmus.no.such.case\n",
@@ -756,37 +803,13 @@ fn caselists_skips_flakes_baseline_updates_and_diffs() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(&format!("litmus: error: {said}")), "{err}");
     }
+}
 
-    // A run with the skips noted, then the selftest failure as a known flake: Flake, exit 0.
-    let run = |out: &str, extra: &[&str]| {
-        let mut a = vec![
-            "--caselist",
-            "cases.txt",
-            "--skips",
-            "skips.txt",
-            "--out",
-            out,
-        ];
-        a.extend(extra);
-        conform(&dir, &a, true)
-    };
-    let o = run("before", &[]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    assert!(text(&o).contains("litmus: note: --skips: 1 case left out"));
-    assert_eq!(
-        status_of(&dir.join("before"), "litmus.selftest.fail"),
-        "Fail"
-    );
-    assert_eq!(statuses(&dir.join("before")).len(), 3);
-    w("flakes.txt", "selftest\\.fa\n");
-    w(
-        "base.csv",
-        "litmus.other.case,Crash\nlitmus.lighting.spot.cutoff_30.phong,Fail\n",
-    );
-    let o = run(
-        "after",
-        &["--flakes", "flakes.txt", "--update-baseline", "base.csv"],
-    );
+#[test]
+fn a_known_flake_is_reported_as_a_flake_and_fails_nothing() {
+    let dir = lists("flakes");
+    std::fs::write(dir.join("flakes.txt"), "selftest\\.fa\n").unwrap();
+    let o = run_lists(&dir, "after", &["--flakes", "flakes.txt"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("Flake litmus.selftest.fail:"), "{err}");
@@ -798,23 +821,51 @@ fn caselists_skips_flakes_baseline_updates_and_diffs() {
             && rows.contains("known flake (flakes.txt:1): Fail"),
         "{rows}"
     );
-    // The baseline written: the cases run that failed (none: the flake is not one), those the
-    // run did not cover kept, the phong case (run, passed) dropped.
+}
+
+#[test]
+fn update_baseline_writes_this_runs_failures_over_the_cases_it_ran() {
+    let dir = lists("baseline-update");
+    std::fs::write(dir.join("flakes.txt"), "selftest\\.fa\n").unwrap();
+    std::fs::write(
+        dir.join("base.csv"),
+        "litmus.other.case,Crash\nlitmus.lighting.spot.cutoff_30.phong,Fail\n",
+    )
+    .unwrap();
+    let o = run_lists(
+        &dir,
+        "after",
+        &["--flakes", "flakes.txt", "--update-baseline", "base.csv"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    // The cases run that failed (none: the flake is not one), those the run did not cover
+    // kept, the phong case (run, passed) dropped.
     assert_eq!(
         std::fs::read_to_string(dir.join("base.csv")).unwrap(),
         "litmus.other.case,Crash\n"
     );
-    let o = run("blessed", &["--update-baseline", "base2.csv"]);
+    let o = run_lists(&dir, "blessed", &["--update-baseline", "base2.csv"]);
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         std::fs::read_to_string(dir.join("base2.csv")).unwrap(),
         "litmus.selftest.fail,Fail\n"
     );
-    assert!(run("green", &["--baseline", "base2.csv"]).status.success());
+    assert!(
+        run_lists(&dir, "green", &["--baseline", "base2.csv"])
+            .status
+            .success()
+    );
+}
 
-    // conform diff: what moved, exit 1 on a regression; JSON for tools.
+#[test]
+fn conform_diff_lists_what_moved_and_exits_1_on_a_regression() {
+    let dir = lists("diff");
+    std::fs::write(dir.join("flakes.txt"), "selftest\\.fa\n").unwrap();
+    assert_eq!(run_lists(&dir, "before", &[]).status.code(), Some(1));
+    let o = run_lists(&dir, "after", &["--flakes", "flakes.txt"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let diff = |a: &str, b: &str, json: bool| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+        let mut c = crate::common::litmus();
         c.args(["conform", "diff", a, b]).current_dir(&dir);
         if json {
             c.arg("--json");
@@ -843,7 +894,7 @@ fn caselists_skips_flakes_baseline_updates_and_diffs() {
         .filter(|l| !l.starts_with("litmus.selftest.fail,"))
         .map(|l| format!("{l}\n"))
         .collect();
-    w("fewer.csv", &fewer);
+    std::fs::write(dir.join("fewer.csv"), &fewer).unwrap();
     let o = diff("fewer.csv", "before", true);
     assert_eq!(o.status.code(), Some(1));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is JSON alone");

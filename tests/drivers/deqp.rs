@@ -12,18 +12,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use crate::common::temp_dir;
+use crate::common::{litmus_in, temp_dir};
 use base64::Engine;
-
-fn litmus(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_litmus"))
-        .args(args)
-        .current_dir(dir)
-        .env("LITMUS_VALIDATE", "1")
-        .env_remove("LITMUS_CONFORM_SELFTEST")
-        .output()
-        .expect("litmus runs")
-}
 
 fn manifest(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
@@ -83,7 +73,7 @@ fn qpa_cases(qpa: &str) -> Vec<(String, String, Vec<litmus::pixels::Rgba8>)> {
 #[test]
 fn litmus_deqp_speaks_deqps_command_line_stdout_and_log() {
     let dir = temp_dir("deqp-cli");
-    let o = litmus(
+    let o = litmus_in(
         &dir,
         &[
             "--device",
@@ -146,10 +136,10 @@ fn litmus_deqp_speaks_deqps_command_line_stdout_and_log() {
     assert!(!dir.join("images").exists());
 
     // A mistake that is not a dEQP option is an error, as elsewhere.
-    let o = litmus(&dir, &["deqp", "--deqp-case=x", "--frobnicate"]);
+    let o = litmus_in(&dir, &["deqp", "--deqp-case=x", "--frobnicate"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     // Without images the log has none; device ids count from 1.
-    let o = litmus(
+    let o = litmus_in(
         &dir,
         &[
             "deqp",
@@ -162,7 +152,7 @@ fn litmus_deqp_speaks_deqps_command_line_stdout_and_log() {
     assert!(o.status.success(), "{}", text(&o));
     let plain = std::fs::read_to_string(dir.join("plain.qpa")).unwrap();
     assert_eq!(qpa_cases(&plain)[0].2.len(), 0);
-    let o = litmus(&dir, &["deqp", "--deqp-vk-device-id=9", "--deqp-case=x"]);
+    let o = litmus_in(&dir, &["deqp", "--deqp-vk-device-id=9", "--deqp-case=x"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
 
@@ -170,7 +160,7 @@ fn litmus_deqp_speaks_deqps_command_line_stdout_and_log() {
 #[test]
 fn the_txt_caselist_and_the_mesa_caselist_are_the_suite() {
     let dir = temp_dir("deqp-caselist");
-    let o = litmus(&dir, &["deqp", "--deqp-runmode=txt-caselist"]);
+    let o = litmus_in(&dir, &["deqp", "--deqp-runmode=txt-caselist"]);
     assert!(o.status.success(), "{}", text(&o));
     let written = std::fs::read_to_string(dir.join("litmus-cases.txt")).unwrap();
     assert!(
@@ -181,7 +171,7 @@ fn the_txt_caselist_and_the_mesa_caselist_are_the_suite() {
         .lines()
         .filter_map(|l| l.strip_prefix("TEST: "))
         .collect();
-    let listed = litmus(&dir, &["conform", "--list"]);
+    let listed = litmus_in(&dir, &["conform", "--list"]);
     let listed = String::from_utf8(listed.stdout).unwrap();
     assert_eq!(tests, listed.lines().collect::<Vec<_>>());
     assert_eq!(tests.len(), 308);
@@ -196,7 +186,7 @@ fn the_txt_caselist_and_the_mesa_caselist_are_the_suite() {
 #[test]
 fn conform_checks_the_driver_and_runs_fractions() {
     let dir = temp_dir("deqp-checks");
-    let o = litmus(
+    let o = litmus_in(
         &dir,
         &[
             "--device",
@@ -216,7 +206,7 @@ fn conform_checks_the_driver_and_runs_fractions() {
     );
     assert!(!dir.join("o").exists(), "nothing ran");
     std::fs::write(dir.join("exts.txt"), "VK_KHR_swapchain\n").unwrap();
-    let o = litmus(
+    let o = litmus_in(
         &dir,
         &[
             "--device",
@@ -230,7 +220,7 @@ fn conform_checks_the_driver_and_runs_fractions() {
     );
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("unexpected [\"VK_"), "{}", text(&o));
-    let o = litmus(
+    let o = litmus_in(
         &dir,
         &[
             "--device",
@@ -252,7 +242,7 @@ fn conform_checks_the_driver_and_runs_fractions() {
     let s = statuses(&dir.join("f/results.csv"));
     // Cases 3, 13, ..., 303 of the 308.
     assert_eq!(s.len(), 31);
-    let all = String::from_utf8(litmus(&dir, &["conform", "--list"]).stdout).unwrap();
+    let all = String::from_utf8(litmus_in(&dir, &["conform", "--list"]).stdout).unwrap();
     let third = all.lines().nth(2).unwrap();
     assert!(s.contains_key(third), "{third}");
 }
@@ -324,7 +314,7 @@ fn deqp_runner_runs_the_suite_as_litmus_conform_does() {
     );
     assert!(o.status.success(), "{}", text(&o));
     eprintln!("deqp-runner, lavapipe baseline: {}", summary(&o));
-    let conform = litmus(
+    let conform = litmus_in(
         &dir,
         &[
             "--device",

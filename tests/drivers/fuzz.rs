@@ -260,7 +260,7 @@ fn on_swiftshader_it_finds_nothing_and_a_mutant_is_found() {
     if !cfg!(debug_assertions) {
         return;
     }
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args([
             "--driver-file",
             SS,

@@ -12,7 +12,7 @@
 use crate::common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use litmus::gpu::mutant::{Place, SHADER_MUTANTS};
 use serde_json::Value;
@@ -94,7 +94,7 @@ fn grade(device: &str, file: &Path, mutant: Option<&str>) -> (Output, Value) {
 
 /// The same with more arguments to `grade`.
 fn grade_with(device: &str, file: &Path, mutant: Option<&str>, extra: &[&str]) -> (Output, Value) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    let mut cmd = crate::common::litmus();
     cmd.args([
         "--driver-file",
         common::SWIFTSHADER_ICD,
@@ -427,7 +427,7 @@ fn an_endless_loop_is_stopped_by_the_timeout() {
         "vec4 light_and_material(vec3 p, vec3 n, vec3 v) {\n    vec3 c = material.emission.rgb;\n    for (int j = 0; j < 2000000000 + light_count(); j++) {\n        for (int i = 0; i < 2000000000 + light_count(); i++) { c = c * 0.5 + n * 0.001; }\n    }\n    return vec4(c, 1.0);\n}\n",
     );
     let start = std::time::Instant::now();
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args([
             "--driver-file",
             common::SWIFTSHADER_ICD,
@@ -457,7 +457,7 @@ fn an_endless_loop_is_stopped_by_the_timeout() {
         "{json}"
     );
     // A single render stops too, after its frame's deadline, exit 1 and one line.
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args([
             "--driver-file",
             common::SWIFTSHADER_ICD,

@@ -12,14 +12,13 @@
 use crate::common;
 
 use std::path::Path;
-use std::process::Command;
 
 use litmus::gpu::mutant;
 
 /// Run the suite with `mutant` on `device`; the cases that failed (baselined bugs excluded).
 fn failing_cases(device: &str, judge: &str, mutant: &str, out: &Path) -> Vec<String> {
     let _ = std::fs::remove_dir_all(out);
-    let status = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let status = crate::common::litmus()
         .args(["--driver-file", common::SWIFTSHADER_ICD, "--device", device])
         // Most cases fail under a mutant: rerunning them to tell flakes would double the time.
         .args([
@@ -126,7 +125,7 @@ fn an_unknown_mutant_is_an_input_error() {
     if !cfg!(debug_assertions) {
         return;
     }
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["check", "--size", "32x24"])
         .env("LITMUS_MUTANT", "no_such_bug")
         .output()

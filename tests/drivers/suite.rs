@@ -5,21 +5,11 @@
 use crate::common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-use crate::common::temp_dir;
+use crate::common::{litmus_in, temp_dir};
 
 const EXAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/suite");
-
-fn litmus(dir: &Path, args: &[&str]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
-    c.args(args).current_dir(dir).env("LITMUS_VALIDATE", "1");
-    for v in ["CI_NODE_INDEX", "CI_NODE_TOTAL", "SLURM_ARRAY_TASK_ID"] {
-        c.env_remove(v);
-    }
-    c.env_remove("LITMUS_CONFORM_SELFTEST");
-    c.output().expect("litmus runs")
-}
 
 /// `litmus conform ARGS` on lavapipe (unless ARGS name a device).
 fn conform(dir: &Path, args: &[&str]) -> Output {
@@ -28,7 +18,7 @@ fn conform(dir: &Path, args: &[&str]) -> Output {
         all.extend(["--device", "llvmpipe"]);
     }
     all.extend(args);
-    litmus(dir, &all)
+    litmus_in(dir, &all)
 }
 
 fn stderr(o: &Output) -> String {
@@ -131,7 +121,7 @@ fn the_example_suite_passes_on_swiftshader_with_builtin_cases_and_the_feature_th
         return;
     }
     let dir = temp_dir("suite-swiftshader");
-    let o = litmus(
+    let o = litmus_in(
         &dir,
         &[
             "--driver-file",
@@ -160,8 +150,8 @@ fn the_example_suite_passes_on_swiftshader_with_builtin_cases_and_the_feature_th
 }
 
 #[test]
-fn suite_cases_are_listed_filtered_sharded_and_merged_with_the_builtin_ones() {
-    let dir = temp_dir("suite-mixed");
+fn suite_cases_are_listed_and_filtered_among_the_builtin_ones() {
+    let dir = temp_dir("suite-list");
     let list = |extra: &[&str]| {
         let mut args = vec!["--suite", EXAMPLE, "--list"];
         args.extend(extra);
@@ -185,8 +175,11 @@ fn suite_cases_are_listed_filtered_sharded_and_merged_with_the_builtin_ones() {
     let shown = String::from_utf8(o.stdout).unwrap();
     let file = std::fs::read_to_string(Path::new(EXAMPLE).join("lighting/spot_cone.toml")).unwrap();
     assert!(shown.ends_with(&file), "{shown}");
+}
 
-    // Built-in and user cases in one run, in two shards merged: what one run gives.
+#[test]
+fn suite_and_builtin_cases_in_two_merged_shards_are_one_run() {
+    let dir = temp_dir("suite-shards");
     let filters = [
         "--suite",
         EXAMPLE,
@@ -207,7 +200,7 @@ fn suite_cases_are_listed_filtered_sharded_and_merged_with_the_builtin_ones() {
     run("whole", None);
     run("s1", Some("1/2"));
     run("s2", Some("2/2"));
-    let o = litmus(&dir, &["conform", "merge", "merged", "s1", "s2"]);
+    let o = litmus_in(&dir, &["conform", "merge", "merged", "s1", "s2"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let strip = |rows: Vec<(String, String, String)>| -> Vec<(String, String)> {
         rows.into_iter().map(|(c, s, _)| (c, s)).collect()
@@ -255,7 +248,7 @@ fn a_golden_image_is_blessed_then_a_changed_image_is_caught() {
         1,
         "{err}"
     );
-    let o = litmus(&dir, &["lint", case.to_str().unwrap()]);
+    let o = litmus_in(&dir, &["lint", case.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "lint: {}", stderr(&o));
 
     // Blessing writes the device's image: the bytes `litmus render` writes for the file.
@@ -266,7 +259,7 @@ fn a_golden_image_is_blessed_then_a_changed_image_is_caught() {
         (status.as_str(), metric.starts_with("reference written: ")),
         ("Pass", true)
     );
-    let o = litmus(
+    let o = litmus_in(
         &dir,
         &[
             "render",
@@ -359,7 +352,7 @@ fn golden_images_with_edges_are_blessed_per_driver() {
         let mut args = vec!["--driver-file", common::SWIFTSHADER_ICD, "--device", device];
         args.extend(["conform", "--suite", "cases", "--no-builtin"]);
         args.extend(extra);
-        litmus(&dir, &args)
+        litmus_in(&dir, &args)
     };
     let lavapipe = dir.join("cases/golden/sphere.mesa_llvmpipe.png");
     let swiftshader = dir.join("cases/golden/sphere.google_swiftshader.png");
@@ -538,7 +531,7 @@ fn a_plain_scene_file_is_a_case_with_the_default_compare() {
     assert_eq!(status, "Pass");
     // Threshold 2 against the CPU model, as the built-in suite's usual.
     assert!(metric.contains(" over_2=0"), "{metric}");
-    let o = litmus(&dir, &["lint", "cases/default.toml"]);
+    let o = litmus_in(&dir, &["lint", "cases/default.toml"]);
     let said = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(
         said.starts_with("cases/default.toml: ok (") && !said.contains("conformance case"),

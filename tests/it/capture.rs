@@ -20,12 +20,12 @@ fn renderdoc_present() -> bool {
             .is_ok_and(|o| o.status.success())
 }
 
-fn litmus(dir: &Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_litmus"))
+/// `litmus ARGS` on lavapipe: a capture is of one named device.
+fn on_lavapipe(dir: &Path, args: &[&str]) -> std::process::Output {
+    common::litmus()
         .args(args)
         .args(["--device", "llvmpipe"])
         .current_dir(dir)
-        .env("LITMUS_VALIDATE", "1")
         .output()
         .unwrap()
 }
@@ -67,7 +67,7 @@ fn a_captured_frame_replays_in_renderdoc_with_the_draws_litmus_recorded() {
     let dir = temp_dir("capture");
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/default.toml");
     let scene = scene.to_str().unwrap();
-    let o = litmus(
+    let o = on_lavapipe(
         &dir,
         &["render", scene, "-o", "frame.png", "--capture", "frame.rdc"],
     );
@@ -182,7 +182,7 @@ fn a_dump_captures_the_frame_it_is_asked_for() {
         return;
     }
     let dir = temp_dir("capture-dump");
-    let o = litmus(
+    let o = on_lavapipe(
         &dir,
         &[
             "dump",
@@ -208,7 +208,7 @@ fn a_dump_captures_the_frame_it_is_asked_for() {
         .collect();
     assert!(replayed == png.pixels, "the capture holds frame 3");
     // The frames are the same as without a capture.
-    let o = litmus(
+    let o = on_lavapipe(
         &dir,
         &["dump", "--frames", "6", "--orbit", "90", "--out", "plain"],
     );
@@ -249,7 +249,7 @@ fn a_dump_captures_the_frame_it_is_asked_for() {
             "--capture-frame 3: not a frame this run renders (frames 0..6, --shard 1/2)",
         ),
     ] {
-        let o = litmus(&dir, args);
+        let o = on_lavapipe(&dir, args);
         assert_eq!(o.status.code(), Some(2), "{}", text(&o));
         assert!(text(&o).contains(said), "{}", text(&o));
         assert!(!dir.join("e").exists(), "nothing made");
@@ -276,7 +276,7 @@ fn capture_mistakes_are_clear() {
             "--capture: RenderDoc captures Vulkan frames; the CPU backend has none",
         ),
     ] {
-        let o = litmus(&dir, args);
+        let o = on_lavapipe(&dir, args);
         assert_eq!(o.status.code(), Some(code), "{args:?}: {}", text(&o));
         assert!(
             String::from_utf8_lossy(&o.stderr).starts_with(&format!("litmus: error: {said}")),
@@ -305,7 +305,7 @@ fn the_vulkan_1_2_extension_path_draws_the_same_pixels() {
     }
     let dir = temp_dir("khr12");
     let layered = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_litmus"))
+        crate::common::litmus()
             .args(args)
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")
@@ -340,7 +340,7 @@ fn the_vulkan_1_2_extension_path_draws_the_same_pixels() {
         ]);
         assert!(o.status.success(), "{}", text(&o));
         assert_eq!(String::from_utf8_lossy(&o.stderr), "");
-        let o = litmus(&dir, &["render", "--shading", shading, "-o", &b]);
+        let o = on_lavapipe(&dir, &["render", "--shading", shading, "-o", &b]);
         assert!(o.status.success(), "{}", text(&o));
         assert!(
             std::fs::read(dir.join(&a)).unwrap() == std::fs::read(dir.join(&b)).unwrap(),

@@ -180,7 +180,7 @@ fn a_killed_dump_resumes_to_exactly_the_uninterrupted_result() {
     assert!(o.status.success(), "{}", text(&o));
     // Kill a second run part-way, twice, then resume.
     for attempt in 0..2 {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        let mut child = crate::common::litmus()
             .args(args("part"))
             .args(if attempt > 0 {
                 vec!["--resume"]
@@ -419,7 +419,7 @@ fn ranges_and_shards_together_equal_the_whole() {
     // from nested folders (CI artifacts), started as a Slurm array starts them (--shard auto).
     for k in 0..3u64 {
         let id = (k + 4).to_string();
-        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        let o = crate::common::litmus()
             .args(["dump", "s.toml", "--frames", "10", "--light-orbit", "0:180"])
             .args(["--backend", "cpu", "--shard", "auto", "--quiet", "--out"])
             .arg(format!("arts/task-{id}/frames"))

@@ -2,14 +2,13 @@
 //! seed's formulas (in f64, not by the model's functions), and against the device's pixel.
 
 use std::path::Path;
-use std::process::Command;
 
 use crate::common::temp_dir;
 use serde_json::Value;
 
 fn explain(dir: &Path, scene: &str, pixel: &str, extra: &[&str]) -> Value {
     std::fs::write(dir.join("s.toml"), scene).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args([
             "explain", "s.toml", "--pixel", pixel, "--json", "--device", "llvmpipe",
         ])
@@ -250,7 +249,7 @@ fn depth_losers_are_listed_and_every_mode_explains_itself() {
     let v = explain(&dir, &scene, "32,32", &["--shading", "gouraud"]);
     assert_eq!(v["model"]["shade"]["corners"].as_array().unwrap().len(), 3);
     // The text form.
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args([
             "explain", "s.toml", "--pixel", "32,32", "--device", "llvmpipe",
         ])
@@ -271,7 +270,7 @@ fn depth_losers_are_listed_and_every_mode_explains_itself() {
         assert!(text.contains(needle), "lacks `{needle}`:\n{text}");
     }
     // Mistakes.
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["explain", "s.toml", "--pixel", "64,0", "--no-device"])
         .current_dir(&dir)
         .output()

@@ -14,7 +14,7 @@ use crate::common;
 
 use std::io::Write;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 
 /// Sites of a render of the built-in scene (the figure docs/guide.md gives).
 const RENDER_SITES: usize = 53;
@@ -62,7 +62,7 @@ fn assert_nothing_half_written(tag: &str, n: usize, dir: &Path) {
 }
 
 fn run(dir: &Path, args: &[&str], fault: usize, stdin: Option<&str>) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    let mut c = crate::common::litmus();
     c.arg("--validate")
         .args(args)
         .current_dir(dir)
@@ -392,7 +392,7 @@ fn every_site_of_a_conformance_worker_fails_cleanly() {
 #[test]
 fn no_driver_is_a_runtime_error_that_says_what_to_install() {
     let dir = common::temp_dir("nodriver");
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["render", "-o", "out.png"])
         .current_dir(&dir)
         // The loader finds no driver at all.
@@ -409,7 +409,7 @@ fn no_driver_is_a_runtime_error_that_says_what_to_install() {
     );
     assert!(!dir.join("out.png").exists());
     // The CPU backend needs no Vulkan driver at all.
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["render", "--backend", "cpu", "-o", "cpu.png"])
         .current_dir(&dir)
         .env("VK_ICD_FILENAMES", dir.join("no-such-icd.json"))
@@ -426,7 +426,7 @@ fn no_driver_is_a_runtime_error_that_says_what_to_install() {
 #[test]
 fn a_leaked_object_fails_the_command_with_its_name() {
     let dir = common::temp_dir("leak");
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["render", "--size", "32x32", "-o", "out.png"])
         .current_dir(&dir)
         .env("LITMUS_MISUSE", "leak")

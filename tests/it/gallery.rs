@@ -4,7 +4,6 @@
 use crate::common;
 
 use std::collections::BTreeSet;
-use std::process::Command;
 
 use litmus::gallery::{CELL_H, CELL_W, CLIP_FILE, CLIP_FRAMES, sheets};
 use litmus::pixels::Rgba8;
@@ -23,7 +22,7 @@ fn distinct_colors(img: &Rgba8, x0: u32, y0: u32) -> usize {
 fn the_gallery_has_every_figure_and_an_index_of_existing_files() {
     for backend in ["gpu", "cpu"] {
         let dir = common::temp_dir("gallery");
-        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        let o = crate::common::litmus()
             .args(["gallery", "--out", "g", "--backend", backend])
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")

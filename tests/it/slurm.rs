@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::common::{temp_dir, without_durations};
+use crate::common::{litmus_ok, temp_dir, without_durations};
 
 /// A munged, slurmctld and slurmd of this test's own (config, state, sockets and logs in `dir`),
 /// stopped when dropped, also when the test fails.
@@ -183,22 +183,6 @@ fn is_root() -> bool {
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
 }
 
-fn litmus(dir: &Path, args: &[&str]) -> Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
-        .args(args)
-        .current_dir(dir)
-        .env("LITMUS_VALIDATE", "1")
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "litmus {args:?}: {}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
-}
-
 /// Every file below `dir`, by relative path.
 fn listing(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = common::walk(dir)
@@ -278,9 +262,9 @@ fn a_slurm_array_shards_conformance_and_a_dump_that_merge_into_one_run() {
     );
 
     // The merged conformance results are one run's (durations aside).
-    litmus(&dir, &["conform", "merge", "merged", "results/parts"]);
+    litmus_ok(&dir, &["conform", "merge", "merged", "results/parts"]);
     let filter = ["conform", "--device", "llvmpipe", "--filter", FILTER];
-    litmus(&dir, &[&filter[..], &["--out", "single"]].concat());
+    litmus_ok(&dir, &[&filter[..], &["--out", "single"]].concat());
     for f in ["results.csv", "failures.csv", "junit.xml", "summary.json"] {
         assert_eq!(
             without_durations(&dir.join("merged").join(f)),
@@ -292,10 +276,10 @@ fn a_slurm_array_shards_conformance_and_a_dump_that_merge_into_one_run() {
     assert!(rows.lines().count() > 10, "{rows}");
 
     // The merged dump is one dump, byte for byte.
-    litmus(&dir, &["dump", "merge", "frames", "results/parts"]);
+    litmus_ok(&dir, &["dump", "merge", "frames", "results/parts"]);
     let s = scene.to_str().unwrap();
     let whole = ["dump", s, "--frames", "12", "--orbit", "360", "--quiet"];
-    litmus(&dir, &[&whole[..], &["--out", "whole"]].concat());
+    litmus_ok(&dir, &[&whole[..], &["--out", "whole"]].concat());
     let files = listing(&dir.join("whole"));
     assert_eq!(files.len(), 12 + 3, "{files:?}");
     assert_eq!(listing(&dir.join("frames")), files);

@@ -103,7 +103,7 @@ fn device_counters_and_model_counters_agree_where_their_definitions_match() {
 fn render_stats_prints_the_table_and_json() {
     let dir = common::temp_dir("stats");
     let run = |args: &[&str]| {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_litmus"))
+        let o = crate::common::litmus()
             .args(args)
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")
@@ -166,7 +166,7 @@ fn dump_stats_sum_the_frames_on_both_backends() {
     std::fs::write(dir.join("s.toml"), SCENE).unwrap();
     let mut rows = Vec::new();
     for backend in ["gpu", "cpu"] {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_litmus"))
+        let o = crate::common::litmus()
             .args([
                 "dump",
                 "s.toml",

@@ -4,7 +4,6 @@
 use crate::common;
 
 use std::collections::BTreeMap;
-use std::process::Command;
 
 /// Objects created (or allocated) and not destroyed (or freed), from a trace.
 fn leaks(trace: &str) -> Vec<String> {
@@ -96,7 +95,7 @@ fn a_render_and_a_dump_destroy_every_object_they_create() {
             ],
         ),
     ] {
-        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        let o = crate::common::litmus()
             .args(&args)
             .current_dir(&dir)
             .env("LITMUS_VALIDATE", "1")
@@ -147,7 +146,7 @@ fn a_render_and_a_dump_destroy_every_object_they_create() {
         }
     }
     // Without --trace, nothing is written.
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["render", "-o", "quiet.png"])
         .current_dir(&dir)
         .output()

@@ -192,7 +192,7 @@ fn a_killed_dump_resumes_to_the_video_of_an_uninterrupted_run() {
     assert!(o.status.success(), "{}", text(&o));
     let mut part = LONG.to_vec();
     part.extend(["--out", "part", "--video", "part.mkv"]);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let mut child = crate::common::litmus()
         .args(&part)
         .current_dir(&dir)
         .stdout(Stdio::null())
@@ -278,7 +278,7 @@ fn without_ffmpeg_a_format_that_needs_it_fails_before_rendering() {
     let dir = setup("video-no-ffmpeg");
     let empty = temp_dir("empty-path");
     let run = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_litmus"))
+        crate::common::litmus()
             .args(args)
             .current_dir(&dir)
             .env("PATH", &empty)
@@ -315,7 +315,7 @@ fn without_ffmpeg_a_format_that_needs_it_fails_before_rendering() {
 }
 
 #[test]
-fn damaged_or_missing_frames_are_refused_and_bad_arguments_named() {
+fn a_video_of_a_folder_with_damaged_or_missing_frames_is_refused() {
     let dir = setup("video-damaged");
     let mut a = DUMP.to_vec();
     a.extend(["--out", "d"]);
@@ -355,6 +355,11 @@ fn damaged_or_missing_frames_are_refused_and_bad_arguments_named() {
         text(&o)
     );
     assert!(started.elapsed() < Duration::from_secs(10));
+}
+
+#[test]
+fn bad_video_arguments_exit_2_naming_the_option() {
+    let dir = setup("video-arguments");
     std::fs::create_dir(dir.join("empty")).unwrap();
     for (folder, said) in [
         ("nodir", "nodir: no such folder (give the --out folder"),
@@ -416,7 +421,7 @@ fn an_encoder_that_fails_mid_video_leaves_no_video() {
     let path = format!("{}:/usr/bin:/bin", bin.display());
     let mut a = DUMP.to_vec();
     a.extend(["--out", "d", "--video", "x.mkv"]);
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(&a)
         .current_dir(&dir)
         .env("PATH", &path)

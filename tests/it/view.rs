@@ -297,7 +297,7 @@ fn parse_xwd(d: &[u8]) -> Rgba8 {
 /// window's is.
 fn rendered(dir: &Path, driver: Option<&str>, args: &[&str]) -> Rgba8 {
     let out = dir.join("expected.png");
-    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
+    let mut c = crate::common::litmus();
     if let Some(d) = driver {
         c.env("VK_ICD_FILENAMES", d);
     }
@@ -577,7 +577,7 @@ fn keys_change_the_shading_a_drag_orbits_and_s_saves_a_reproducible_view() {
         );
     }
     // litmus render of the saved file writes the saved PNG, byte for byte.
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args(["render", "view-001.toml", "-o", "again.png"])
         .current_dir(&dir)
         .output()
@@ -681,7 +681,7 @@ fn the_ui_is_drawn_over_the_picture_a_click_explains_a_pixel_and_f1_hides_it() {
 
 #[test]
 fn without_a_display_the_viewer_says_so_and_exits_1() {
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .arg("view")
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
@@ -724,7 +724,7 @@ fn a_users_shader_is_watched_and_m_cycles_yours_the_models_and_the_difference() 
     );
     let raw = |args: &[&str]| {
         let out = dir.join("raw.png");
-        let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+        let o = crate::common::litmus()
             .arg("render")
             .args(size)
             .args(args)
@@ -777,7 +777,7 @@ fn a_users_shader_is_watched_and_m_cycles_yours_the_models_and_the_difference() 
         "{}",
         v.log()
     );
-    let o = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let o = crate::common::litmus()
         .args([
             "render",
             "view-001.toml",

@@ -7,7 +7,7 @@ use crate::common;
 
 use std::os::unix::fs::symlink;
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::Duration;
 
 use crate::common::run_measured;
@@ -86,7 +86,7 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
         make_special_files(&dir);
         let before: Vec<String> = list(&dir);
         let m = run_measured(
-            Command::new(env!("CARGO_BIN_EXE_litmus"))
+            crate::common::litmus()
                 .args(args.split_whitespace())
                 .current_dir(&dir)
                 .env("LITMUS_VALIDATE", "1"),

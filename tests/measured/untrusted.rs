@@ -12,9 +12,10 @@ use std::time::Duration;
 
 use crate::common::{Measured, run_measured, temp_dir};
 
-fn litmus(dir: &Path, args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_litmus"));
-    c.args(args).current_dir(dir).env("LITMUS_VALIDATE", "1");
+/// The command `litmus ARGS` in `dir`, to be measured.
+fn command(dir: &Path, args: &[&str]) -> Command {
+    let mut c = crate::common::litmus();
+    c.args(args).current_dir(dir);
     c
 }
 
@@ -45,7 +46,7 @@ fn an_endless_input_is_cut_at_its_bound() {
     let dir = temp_dir("endless");
     let zero = std::fs::File::open("/dev/zero").unwrap();
     let m = run_measured(
-        &mut litmus(&dir, &["render", "-", "-o", "out.png"]),
+        &mut command(&dir, &["render", "-", "-o", "out.png"]),
         zero.into(),
     );
     assert_refused(&m, 2, "<stdin>: more than 16.0 MiB", 128);
@@ -84,7 +85,7 @@ fn under_an_address_space_limit_big_inputs_are_refused_not_aborted() {
     )
     .unwrap();
     let limited = |args: &[&str]| {
-        let mut c = litmus(&dir, args);
+        let mut c = command(&dir, args);
         // SAFETY: setrlimit is async-signal-safe; the child calls nothing else before exec.
         unsafe {
             c.pre_exec(|| {
@@ -133,7 +134,7 @@ fn golden_suite(dir: &Path, image: &str) -> std::path::PathBuf {
 }
 
 fn bless(dir: &Path) -> Measured {
-    let mut c = litmus(
+    let mut c = command(
         dir,
         &[
             "--device",
@@ -209,7 +210,7 @@ fn a_worker_stuck_loading_a_case_is_stopped_by_the_timeout() {
         )
         .unwrap();
     }
-    let mut c = litmus(
+    let mut c = command(
         &dir,
         &[
             "--device",
@@ -288,12 +289,12 @@ fn every_merge_reads_its_parts_as_untrusted_files() {
             "fifo/summary.json: is a FIFO (named pipe), not a file",
         ),
     ] {
-        let m = run_measured(&mut litmus(&dir, args), Stdio::null());
+        let m = run_measured(&mut command(&dir, args), Stdio::null());
         assert_refused(&m, 2, said, 128);
         assert!(!dir.join(args[2]).exists(), "{args:?} wrote {}", args[2]);
     }
     // The dump's fingerprint read, its manifest is next: 2 GiB is refused the same way.
-    let print = Command::new(env!("CARGO_BIN_EXE_litmus"))
+    let print = crate::common::litmus()
         .args(["dump", "--frames", "2", "--size", "8x8", "--out", "real"])
         .current_dir(&dir)
         .output()
@@ -301,7 +302,7 @@ fn every_merge_reads_its_parts_as_untrusted_files() {
     assert!(print.status.success(), "{print:?}");
     std::fs::copy(dir.join("real/dump.json"), dir.join("dump/dump.json")).unwrap();
     let m = run_measured(
-        &mut litmus(&dir, &["dump", "merge", "out5", "dump"]),
+        &mut command(&dir, &["dump", "merge", "out5", "dump"]),
         Stdio::null(),
     );
     assert_refused(&m, 2, "dump/frames.csv: 2.0 GiB, over the", 128);
