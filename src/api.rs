@@ -668,6 +668,7 @@ impl Conformance {
             reference: None,
             suites: &suites,
             blessing: false,
+            scratch: None,
         };
         let opts = options.gpu();
         let worker = crate::conform::worker::Worker::open(&desc, &opts)?;

@@ -447,6 +447,21 @@ impl Scratch {
         Ok(Scratch { path })
     }
 
+    /// A new, empty scratch folder at `path` (a folder inside another's scratch: a conformance
+    /// worker's, which its runner removes with its own even when the worker is killed).
+    pub fn at(path: &Path) -> Result<Scratch> {
+        let _ = std::fs::remove_dir_all(path);
+        std::fs::create_dir_all(path).map_err(|e| {
+            Error::runtime(format!(
+                "cannot create the scratch folder {}: {e}",
+                path.display()
+            ))
+        })?;
+        Ok(Scratch {
+            path: path.to_path_buf(),
+        })
+    }
+
     /// The folder.
     pub fn path(&self) -> &Path {
         &self.path

@@ -165,6 +165,9 @@ pub struct WorkerArgs {
     suite: Vec<PathBuf>,
     #[arg(long)]
     update_references: bool,
+    /// The folder the runner gives the worker for its scratch files.
+    #[arg(long)]
+    scratch: Option<PathBuf>,
 }
 
 pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
@@ -181,6 +184,7 @@ pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
         reference: reference.as_ref(),
         suites: &a.suite,
         blessing: a.update_references,
+        scratch: a.scratch.as_deref(),
     };
     worker::run(&desc, opts)
 }

@@ -516,6 +516,7 @@ fn open_worker(o: &DeqpOptions, gpu: &GpuOptions, scratch: &std::path::Path) -> 
         reference: o.reference.as_ref(),
         suites: &o.suites,
         blessing: false,
+        scratch: None,
     };
     Worker::open(&desc, gpu)
 }

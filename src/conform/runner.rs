@@ -151,6 +151,9 @@ struct Spawner {
     errors: Mutex<Vec<String>>,
     /// Cases with a deadline of their own (shorter than `timeout`).
     deadlines: HashMap<String, Duration>,
+    /// The workers' scratch folders, one inside it for each worker started: the runner's, so a
+    /// worker it kills (a timeout, a crash) leaves nothing behind when the run ends.
+    scratch: crate::files::Scratch,
 }
 
 impl Spawner {
@@ -162,10 +165,12 @@ impl Spawner {
 }
 
 impl Spawner {
-    /// The worker's command line: the run's options, passed on.
-    fn command(&self) -> Command {
+    /// The command line of worker `n`: the run's options, passed on.
+    fn command(&self, n: usize) -> Command {
         let mut cmd = Command::new(&self.exe);
         cmd.arg("conform-worker").arg("--out").arg(&self.out);
+        cmd.arg("--scratch")
+            .arg(self.scratch.path().join(format!("worker-{n}")));
         cmd.args(["--images", self.images.name(), "--judge", self.judge.name()]);
         if self.validate {
             cmd.arg("--validate");
@@ -200,7 +205,7 @@ impl Spawner {
         let log_path = logs.join(format!("worker-{lane}-{n}.log"));
         let log = std::fs::File::create(&log_path)
             .map_err(|e| format!("cannot create a worker log: {e}"))?;
-        let mut cmd = self.command();
+        let mut cmd = self.command(n);
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log));
@@ -541,6 +546,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
             .iter()
             .filter_map(|c| Some((c.name.clone(), c.timeout?)))
             .collect(),
+        scratch: crate::files::Scratch::new("conform-workers")?,
     });
     let names: Vec<String> = selected.iter().map(|c| c.name.clone()).collect();
     let jobs = opts.jobs.max(1);

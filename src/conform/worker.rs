@@ -101,6 +101,8 @@ pub struct WorkerDesc<'a> {
     pub suites: &'a [PathBuf],
     /// `--update-references`: write golden cases' images instead of judging them.
     pub blessing: bool,
+    /// Where the worker's scratch folder is to be (its runner's choice); None: one of its own.
+    pub scratch: Option<&'a Path>,
 }
 
 /// The case `name` names: one of `cases`, or a probe of one (`litmus grade`'s).
@@ -182,7 +184,10 @@ impl Worker {
             .flat_map(|c| [c.max_side(0), c.max_side(1)])
             .min_by_key(|(v, _)| *v)
             .expect("a GPU session");
-        let scratch = crate::files::Scratch::new("conform")?;
+        let scratch = match desc.scratch {
+            Some(p) => crate::files::Scratch::at(p)?,
+            None => crate::files::Scratch::new("conform")?,
+        };
         let function = session.function().clone();
         Ok(Worker {
             function,

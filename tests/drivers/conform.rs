@@ -13,28 +13,12 @@ fn conform(dir: &Path, args: &[&str], selftest: bool) -> Output {
     conform_env(dir, args, selftest, &[])
 }
 
-/// The shard variables of the job engines (GitLab, Kubernetes, Slurm), removed unless given.
-const ENGINE_VARS: [&str; 8] = [
-    "CI_NODE_INDEX",
-    "CI_NODE_TOTAL",
-    "JOB_COMPLETION_INDEX",
-    "SLURM_ARRAY_JOB_ID",
-    "SLURM_ARRAY_TASK_ID",
-    "SLURM_ARRAY_TASK_COUNT",
-    "SLURM_ARRAY_TASK_MIN",
-    "SLURM_ARRAY_TASK_MAX",
-];
-
+/// `litmus conform ARGS` in `dir` with `env` (common::litmus has removed the job engines'
+/// shard variables), the self-test cases added if `selftest`.
 fn conform_env(dir: &Path, args: &[&str], selftest: bool, env: &[(&str, &str)]) -> Output {
     let mut c = crate::common::litmus();
-    for v in ENGINE_VARS {
-        c.env_remove(v);
-    }
     c.envs(env.iter().copied());
-    c.arg("conform")
-        .args(args)
-        .current_dir(dir)
-        .env("LITMUS_VALIDATE", "1");
+    c.arg("conform").args(args).current_dir(dir);
     // lavapipe unless a test names its device: tests/drivers has SwiftShader in the
     // environment (main.rs), and the default device would be whichever the loader lists first.
     if !args.contains(&"--device") {
@@ -42,8 +26,6 @@ fn conform_env(dir: &Path, args: &[&str], selftest: bool, env: &[(&str, &str)]) 
     }
     if selftest {
         c.env("LITMUS_CONFORM_SELFTEST", "1");
-    } else {
-        c.env_remove("LITMUS_CONFORM_SELFTEST");
     }
     c.output().expect("litmus runs")
 }
@@ -271,8 +253,19 @@ fn failures_crashes_hangs_and_flakes_are_reported_and_the_run_goes_on() {
         "--out",
         "a",
     ];
-    let o = conform(&dir, &args, true);
+    // The scratch folders in a TMPDIR of the test's own, to see what is left in it.
+    let tmp = dir.join("tmp");
+    std::fs::create_dir(&tmp).unwrap();
+    let o = conform_env(&dir, &args, true, &[("TMPDIR", tmp.to_str().unwrap())]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    // The crashed worker and the one killed for its timeout left nothing: the runner owns
+    // every worker's scratch folder.
+    let left: Vec<_> = std::fs::read_dir(&tmp)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert!(left.is_empty(), "scratch left behind: {left:?}");
     let a = dir.join("a");
     assert_eq!(status_of(&a, "litmus.selftest.fail"), "Fail");
     assert_eq!(status_of(&a, "litmus.selftest.crash"), "Crash");
