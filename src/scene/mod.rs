@@ -35,7 +35,7 @@ pub struct Scene {
     pub camera: Camera,
     pub lighting: Lighting,
     pub lights: Vec<Light>,
-    /// Named materials, in file order.
+    /// Named materials; the reader lists them by name (TOML tables are sorted).
     pub materials: Vec<(String, Material)>,
     pub objects: Vec<Object>,
     /// What changes from frame to frame of a dump.

@@ -84,6 +84,15 @@ pub fn read_back(scene: &Scene, file: &str, base_dir: std::path::PathBuf) -> Res
     super::format::parse_str(&text, file, base_dir)
 }
 
+/// A table key: bare where TOML allows (`brass`), quoted otherwise (`"a b"`).
+fn key(name: &str) -> String {
+    let bare = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if bare { name.to_string() } else { string(name) }
+}
+
 /// Which keys a written file spells out.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Keys {
@@ -179,7 +188,7 @@ pub fn write(scene: &Scene, header: &str, keys: Keys, path: impl Fn(&Path) -> St
     }
     let dm = Material::default();
     for (name, m) in &scene.materials {
-        t.table(&format!("[material.{}]", string(name)));
+        t.table(&format!("[material.{}]", key(name)));
         t.key("ambient", m.ambient, dm.ambient, color);
         t.key("diffuse", m.diffuse, dm.diffuse, color);
         t.key("specular", m.specular, dm.specular, color);
@@ -330,5 +339,57 @@ mod tests {
         assert_eq!(back.materials, scene.materials);
         assert_eq!(back.objects, scene.objects);
         assert!(text.starts_with("# a test\n"));
+    }
+
+    #[test]
+    fn the_changed_keys_and_expect_read_back_as_the_same_scene() {
+        use crate::scene::expect::Requires;
+        let mut scene = Scene::builtin_default();
+        scene.materials.push(("a b".into(), Material::default()));
+        scene.expect = Some(Expect {
+            method: Some(Method::PositionDeviation {
+                threshold: 3,
+                radius: 1,
+            }),
+            requires: Requires {
+                features: vec!["depthBounds".into()],
+                limits: vec![("maxImageDimension2D".into(), 4096)],
+                image_side: 2048,
+            },
+            reference: None,
+        });
+        let text = write(&scene, "two\nlines", Keys::Changed, |p| {
+            p.display().to_string()
+        });
+        assert!(text.starts_with("# two\n# lines\n"), "{text}");
+        // Bare keys where TOML allows, quoted otherwise; a default left out.
+        assert!(text.contains("\n[material.\"a b\"]\n"), "{text}");
+        assert!(text.contains("\n[material.brass]\n"), "{text}");
+        assert!(
+            !text.contains("\nup = "),
+            "the default up is not written: {text}"
+        );
+        assert!(
+            text.contains(
+                "[expect]\ncompare = \"position-deviation\"\nthreshold = 3\nradius = 1\n"
+            ),
+            "{text}"
+        );
+        let back = super::super::format::parse_str(&text, "back.toml", scene.base_dir.clone())
+            .unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!(back.camera, scene.camera);
+        assert_eq!(back.lighting, scene.lighting);
+        assert_eq!(back.lights, scene.lights);
+        // (The reader lists materials by name: TOML's tables are sorted.)
+        let mut materials = scene.materials.clone();
+        materials.sort_by(|a, b| a.0.cmp(&b.0));
+        assert_eq!(back.materials, materials);
+        assert_eq!(back.objects, scene.objects);
+        assert_eq!(back.expect, scene.expect);
+        // -0.0 is spelled, not taken for the default 0.0.
+        let mut signed = Scene::default();
+        signed.camera.target.x = -0.0;
+        let text = write(&signed, "", Keys::Changed, |p| p.display().to_string());
+        assert!(text.contains("target = [-0.0, 0.0, 0.0]"), "{text}");
     }
 }
