@@ -669,6 +669,7 @@ impl Conformance {
             suites: &suites,
             blessing: false,
             scratch: None,
+            diagnose_terms: false,
         };
         let opts = options.gpu();
         let worker = crate::conform::worker::Worker::open(&desc, &opts)?;

@@ -486,9 +486,10 @@ fn write_finding(
     dir: &Path,
 ) -> Result<()> {
     let header = format!(
-        "litmus fuzz finding {}: {} on {device}\nfirst met as case {} of seed {}, then reduced (findings.json counts how often)\nregenerate the original: litmus fuzz --seed {} --cases {} (the last case)",
+        "litmus fuzz finding {}: {} on {device}\nthe reduced case: {}\nfirst met as case {} of seed {}, then reduced (findings.json counts how often)\nregenerate the original: litmus fuzz --seed {} --cases {} (the last case)",
         f.signature,
         f.metric,
+        f.traits,
         f.case,
         f.seed,
         f.seed,
@@ -518,6 +519,7 @@ fn kind(row: &Row) -> String {
         Status::Crash => "crash".into(),
         Status::Timeout => "timeout".into(),
         _ if m.starts_with("validation") => "validation".into(),
+        _ if m.contains("ERROR_DEVICE_LOST") => "device-lost".into(),
         _ if m.starts_with("error") => "error".into(),
         _ if m.contains("coverage_mismatches=") && !m.contains("coverage_mismatches=0 ") => {
             "coverage".into()
@@ -525,6 +527,99 @@ fn kind(row: &Row) -> String {
         _ if m.contains("coverage mismatches elsewhere") => "spec-bounds".into(),
         _ => "color".into(),
     }
+}
+
+/// The bug a failure shows, as the reducer keeps it and a signature names it: its kind, and
+/// for colors that differ, the first term whose image differs too, in the order depth,
+/// emissive, ambient, diffuse, specular (the worker's `terms=`, `--diagnose-terms`):
+/// `color:specular`, `color:depth`, `coverage`, `crash`. The first rather than all: two bugs in
+/// one case (a wrong diffuse term and a missing highlight: `terms=diffuse+specular`) are the
+/// bug that shows first, which that bug alone reproduces; one bug's other terms add nothing to
+/// tell it apart. A coverage mismatch says what differs already (which pixels are drawn), and
+/// which term images share it depends on the scene more than on the bug, so it is named alone.
+fn bug(row: &Row) -> String {
+    let k = kind(row);
+    if k != "color" {
+        return k;
+    }
+    let first = row
+        .metric
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("terms="))
+        .and_then(|t| t.split('+').next())
+        .unwrap_or("unknown");
+    format!("{k}:{first}")
+}
+
+/// What a reduced case holds, for the driver developer: where its geometry is clipped (the near
+/// plane, another plane of the view volume, or nowhere) and its lights' kinds.
+fn traits(g: &Generated) -> String {
+    let lights = {
+        let mut kinds: Vec<&str> = g.scene.lights.iter().map(|l| l.kind.name()).collect();
+        kinds.sort_unstable();
+        kinds.dedup();
+        match kinds.is_empty() {
+            true => "no lights".to_string(),
+            false => format!("{} lights", kinds.join("+")),
+        }
+    };
+    // The OBJ soups are read from where the case is written.
+    let clipped = crate::files::Scratch::new("fuzz-traits")
+        .and_then(|s| {
+            g.write(s.path(), "case", "")?;
+            let scene = crate::scene::format::load(&s.path().join("case.toml"))?;
+            Ok(clipping(&crate::scene::prepare(&scene)?))
+        })
+        .unwrap_or("clipping unknown");
+    format!("{clipped}, {lights}")
+}
+
+/// Where a prepared scene's triangles cross the view volume's planes: a triangle with some
+/// corners outside a plane and some not is clipped by it (one wholly outside is dropped).
+fn clipping(p: &crate::scene::Prepared) -> &'static str {
+    use glam::Vec4;
+    let (w, h) = (p.scene.image.width as f32, p.scene.image.height as f32);
+    let camera = &p.scene.camera;
+    let vp = camera.projection(w / h) * camera.view();
+    let planes: [fn(Vec4) -> bool; 6] = [
+        |v| v.z < 0.0,
+        |v| v.z > v.w,
+        |v| v.x < -v.w,
+        |v| v.x > v.w,
+        |v| v.y < -v.w,
+        |v| v.y > v.w,
+    ];
+    let (mut near, mut other) = (false, false);
+    for d in &p.draws {
+        let mvp = vp * d.model;
+        for t in &d.mesh.triangles {
+            let c = t.map(|i| mvp * Vec3::from(d.mesh.vertices[i as usize].position).extend(1.0));
+            for (i, outside) in planes.iter().enumerate() {
+                let n = c.iter().filter(|v| outside(**v)).count();
+                if n > 0 && n < 3 {
+                    if i == 0 {
+                        near = true;
+                    } else {
+                        other = true;
+                    }
+                }
+            }
+        }
+    }
+    match (near, other) {
+        (true, _) => "through the near plane",
+        (false, true) => "clipped at the view volume's sides or far plane",
+        (false, false) => "inside the view volume",
+    }
+}
+
+/// Whether a failure of `kind` is an image that differs (coverage or color): the only kind the
+/// spec's bounds can excuse. A crash, a hang, a validation message, a lost device or an error is
+/// a finding whatever any judge says of the image.
+fn is_mismatch(kind: &str) -> bool {
+    // (A bug's kind is before its terms.)
+    let kind = kind.split(':').next().unwrap_or(kind);
+    matches!(kind, "coverage" | "color" | "spec-bounds")
 }
 
 /// What `litmus fuzz` is asked to do.
@@ -587,6 +682,10 @@ pub struct Finding {
     pub metric: String,
     /// The reduced scene file, inside `out/findings/` (or `out/model-gaps/`).
     pub file: String,
+    /// What the reduced case holds: its geometry clipped by the near plane, by another plane or
+    /// not at all, and its lights' kinds ("near plane, point+spot lights").
+    #[serde(default)]
+    pub traits: String,
 }
 
 fn driver() -> Class {
@@ -668,7 +767,9 @@ impl FuzzOptions {
             device: self.device.clone(),
             judge,
             reference_device: self.reference_device.clone(),
-            worker_switches: self.worker_switches.clone(),
+            // Which terms fail too tells bugs apart (bug()).
+            worker_switches: [&self.worker_switches[..], &["--diagnose-terms".to_string()]]
+                .concat(),
             quiet: true,
         };
         Ok(runner::run(&opts)?.0)
@@ -690,21 +791,22 @@ impl FuzzOptions {
     /// Does `g` fail as `want` of `class`? The row that shows it.
     fn fails_as(&self, g: &Generated, want: &str, class: Class, dir: &Path) -> Option<Row> {
         match class {
-            // A driver finding stays outside the spec's bounds while it shrinks.
+            // A driver's mismatch stays outside the spec's bounds while it shrinks; a crash, a
+            // hang or a message is looked for as it was met.
             Class::Driver => {
-                let judge = if self.exact_possible() {
+                let judge = if self.exact_possible() && is_mismatch(want) {
                     Judge::Spec
                 } else {
                     self.judge
                 };
                 self.run_one(g, dir, judge)
-                    .filter(|r| r.status.is_failure() && kind(r) == want)
+                    .filter(|r| r.status.is_failure() && bug(r) == want)
             }
             // A model gap keeps failing exactly and passing the bounds.
             Class::ModelGap => {
                 let r = self
                     .run_one(g, dir, self.judge)
-                    .filter(|r| r.status.is_failure() && kind(r) == want)?;
+                    .filter(|r| r.status.is_failure() && bug(r) == want)?;
                 let spec = self.run_one(g, dir, Judge::Spec)?;
                 (spec.status == Status::Pass).then_some(r)
             }
@@ -827,7 +929,13 @@ impl Run<'_> {
             }
         }
         self.failed += failures.len() as u64;
-        let gaps = self.o.within_spec(&failures, &self.work)?;
+        // Only an image that differs can be within the spec's bounds.
+        let mismatches: Vec<_> = failures
+            .iter()
+            .filter(|(row, _)| is_mismatch(&kind(row)))
+            .copied()
+            .collect();
+        let gaps = self.o.within_spec(&mismatches, &self.work)?;
         for (row, g) in failures {
             let class = match gaps.contains(&row.case) {
                 true => Class::ModelGap,
@@ -844,12 +952,13 @@ impl Run<'_> {
 
     /// Count a failure of case `c`, or reduce and write it if its signature is new.
     fn finding(&mut self, row: Row, g: &Generated, c: u64, class: Class) -> Result<()> {
-        let k = kind(&row);
+        let (k, b) = (kind(&row), bug(&row));
         let prefix = match class {
             Class::Driver => "",
             Class::ModelGap => "within-spec-",
         };
-        let signature = format!("{prefix}{k}-{}", shading_of(g));
+        // The kind, the terms whose images differ, the shading and the interpolation.
+        let signature = format!("{prefix}{}-{}", b.replace(':', "-"), shading_of(g));
         if let Some(f) = self.found.get_mut(&signature) {
             f.count += 1;
             return Ok(());
@@ -862,7 +971,7 @@ impl Run<'_> {
             ));
         }
         let reduce_dir = self.work.join("reduce");
-        let (small, small_row) = self.o.reduce(g, &k, class, row, &reduce_dir);
+        let (small, small_row) = self.o.reduce(g, &b, class, row, &reduce_dir);
         let file = format!("{}/{signature}/case.toml", class.folder());
         let finding = Finding {
             file: file.clone(),
@@ -874,6 +983,7 @@ impl Run<'_> {
             count: 1,
             found_after_s: met_at,
             metric: small_row.metric,
+            traits: traits(&small),
         };
         let dir = self.o.out.join(class.folder()).join(&signature);
         write_finding(self.o, &small, &finding, &self.device, &dir)?;

@@ -80,6 +80,11 @@ pub struct ConformArgs {
     /// double the time and find nothing.
     #[arg(long)]
     no_rerun: bool,
+    /// On a failure, judge the case's emissive, ambient, diffuse, specular and depth images too,
+    /// each against the model's: the metric ends `terms=specular+depth` (what `litmus fuzz`
+    /// tells bugs apart by).
+    #[arg(long)]
+    diagnose_terms: bool,
     /// After the run, write the baseline it implies to FILE: each failing case with its status.
     /// FILE's entries for cases this run did not select are kept. The run's own verdict is
     /// still judged against --baseline.
@@ -168,6 +173,9 @@ pub struct WorkerArgs {
     /// The folder the runner gives the worker for its scratch files.
     #[arg(long)]
     scratch: Option<PathBuf>,
+    /// A failure's metric says which terms' images fail too (the fuzzer's signatures).
+    #[arg(long)]
+    diagnose_terms: bool,
 }
 
 pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
@@ -185,6 +193,7 @@ pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
         suites: &a.suite,
         blessing: a.update_references,
         scratch: a.scratch.as_deref(),
+        diagnose_terms: a.diagnose_terms,
     };
     worker::run(&desc, opts)
 }
@@ -254,7 +263,13 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         device: gpu.device.first().cloned(),
         judge: a.judge,
         reference_device: a.reference_device.clone(),
-        worker_switches: gpu.worker_switches(),
+        worker_switches: {
+            let mut v = gpu.worker_switches();
+            if a.diagnose_terms {
+                v.push("--diagnose-terms".into());
+            }
+            v
+        },
         quiet: false,
     };
     let (rows, meta) = runner::run(&opts)?;

@@ -517,6 +517,7 @@ fn open_worker(o: &DeqpOptions, gpu: &GpuOptions, scratch: &std::path::Path) -> 
         suites: &o.suites,
         blessing: false,
         scratch: None,
+        diagnose_terms: false,
     };
     Worker::open(&desc, gpu)
 }

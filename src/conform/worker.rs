@@ -88,7 +88,21 @@ pub struct Worker {
     /// asked for so far (compiled once each).
     function: Arc<LightingFunction>,
     mistakes: HashMap<String, Arc<LightingFunction>>,
+    /// On a failure judged against the model, judge each term's image too (`terms=` in the
+    /// metric): the fuzzer tells bugs apart by it.
+    diagnose_terms: bool,
 }
+
+/// The terms a failing case's images are judged by one at a time (`--diagnose-terms`): the
+/// depth image, where what is drawn in front of what shows, then the equation's four in its
+/// order. The first that fails is where the fuzzer says a bug shows (fuzz.rs, `bug`).
+const DIAGNOSED: [crate::scene::Term; 5] = [
+    crate::scene::Term::Depth,
+    crate::scene::Term::Emissive,
+    crate::scene::Term::Ambient,
+    crate::scene::Term::Diffuse,
+    crate::scene::Term::Specular,
+];
 
 /// What a worker is asked to do besides its device options.
 pub struct WorkerDesc<'a> {
@@ -103,6 +117,8 @@ pub struct WorkerDesc<'a> {
     pub blessing: bool,
     /// Where the worker's scratch folder is to be (its runner's choice); None: one of its own.
     pub scratch: Option<&'a Path>,
+    /// `--diagnose-terms`: a failure's metric says which terms' images fail too.
+    pub diagnose_terms: bool,
 }
 
 /// The case `name` names: one of `cases`, or a probe of one (`litmus grade`'s).
@@ -202,6 +218,7 @@ impl Worker {
             images,
             scratch,
             blessing: desc.blessing,
+            diagnose_terms: desc.diagnose_terms,
         })
     }
 
@@ -282,6 +299,7 @@ impl Worker {
             return Ok((Status::Skip, why));
         }
         crate::gpu::fault::stall_loading(&case.name);
+        crate::gpu::fault::crash_case(&case.name, self.judge != Judge::Spec);
         let scene = case.load(self.scratch.path())?;
         let mut prepared = scene::prepare(&scene)?;
         let _ = std::fs::remove_dir_all(self.scratch.path().join(&case.name));
@@ -326,6 +344,11 @@ impl Worker {
         if let Some(t) = case.selftest {
             selftest::adjust(t, &self.out, &case.name, &mut verdict);
         }
+        let judged_by_model = self.reference.is_none() && case.selftest.is_none();
+        if !verdict.pass && self.diagnose_terms && judged_by_model {
+            let terms = self.failing_terms(case, &prepared)?;
+            verdict.metric += &format!(" terms={terms}");
+        }
         if self.images == ImageMode::All || (self.images == ImageMode::Failed && !verdict.pass) {
             let caption = match &self.reference {
                 Some(other) => format!("device {}", other.device_name()),
@@ -342,6 +365,28 @@ impl Worker {
             },
             verdict.metric,
         ))
+    }
+
+    /// The terms whose images alone fail as the case's failed ("diffuse+specular", "none"):
+    /// each judged against the model's image of the same term, by the case's compare.
+    fn failing_terms(&mut self, case: &Case, prepared: &scene::Prepared) -> Result<String> {
+        let mut failing = Vec::new();
+        for term in DIAGNOSED {
+            let mut p = prepared.clone();
+            p.scene.lighting.term = term;
+            let desc = RenderDesc::single(&p.scene);
+            let renderer = self.session.renderer(&p, &desc)?;
+            let c = check_with(renderer, &p, self.judge)?;
+            let v = evaluate(case.method, &c.gpu, &c.cpu, c.sentinel, c.spec.as_ref())?;
+            if !v.pass {
+                failing.push(term.name());
+            }
+        }
+        Ok(if failing.is_empty() {
+            "none".to_string()
+        } else {
+            failing.join("+")
+        })
     }
 
     /// The catalogue's mistake `name`, compiled the first time a probe asks for it.

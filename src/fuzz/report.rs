@@ -77,13 +77,14 @@ fn finding_html(f: &Finding, out: &Path) -> String {
     let mut s = format!(
         "<section id=\"{sig}\"><h3>{sig}</h3>\n<p>met {} times; first as case {} of seed {} after {:.1} s \
 (<code>litmus fuzz --seed {} --cases {}</code> generates it again, as the last case); \
-<a href=\"{file}\">{file}</a></p>\n<p class=\"m\">{}</p>\n<div class=\"row\">",
+<a href=\"{file}\">{file}</a></p>\n<p>the reduced case: {}</p>\n<p class=\"m\">{}</p>\n<div class=\"row\">",
         f.count,
         f.case,
         f.seed,
         f.found_after_s,
         f.seed,
         f.case + 1,
+        esc(&f.traits),
         esc(&f.metric),
         sig = esc(&f.signature),
         file = esc(&f.file),

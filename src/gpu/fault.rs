@@ -48,6 +48,26 @@ pub fn misuse(what: &str) -> bool {
         .any(|m| m == what)
 }
 
+/// LITMUS_CRASH_CASE=PART[@exact|@spec], for the tests: a conformance worker aborts when it
+/// starts a case whose name holds PART, as a driver that crashes on it; with `@exact` only
+/// when the case is judged exactly (`auto` or `exact`), with `@spec` only by the spec's bounds.
+/// A crash met in the exact run and not in the spec's rerun is what must stay a finding.
+/// `exactly`: the case is judged exactly (the worker's `--judge` is not `spec`).
+pub fn crash_case(case: &str, exactly: bool) {
+    let Ok(v) = std::env::var("LITMUS_CRASH_CASE") else {
+        return;
+    };
+    let (part, when) = v.split_once('@').unwrap_or((&v, ""));
+    let judged = match when {
+        "exact" => exactly,
+        "spec" => !exactly,
+        _ => true,
+    };
+    if judged && !part.is_empty() && case.contains(part) {
+        std::process::abort();
+    }
+}
+
 /// LITMUS_STALL_LOADING=CASE, for the tests: a conformance worker stops answering while it
 /// loads that case's files, as on a stuck network file system; the runner's per-case timeout
 /// must end it and report the case (docs/security.md).

@@ -195,11 +195,15 @@ impl LightingFunction {
     /// The shader name's suffix in pipeline names and traces: "" for litmus's own,
     /// ".mutant_NAME" under LITMUS_MUTANT, " (FILE)" for a user's or a mistake's.
     pub fn label(&self) -> String {
-        match (&self.source, mutant::active_shader()) {
-            (Source::Builtin, None) => String::new(),
-            (Source::Builtin, Some(m)) => format!(".mutant_{}", m.name),
-            (Source::Mistake(m), _) => format!(" (mistake {})", m.name),
-            (Source::User(u), _) => format!(" ({})", u.path.display()),
+        let mutants = mutant::active_shaders();
+        match &self.source {
+            Source::Builtin if mutants.is_empty() => String::new(),
+            Source::Builtin => mutants
+                .iter()
+                .map(|m| format!(".mutant_{}", m.name))
+                .collect(),
+            Source::Mistake(m) => format!(" (mistake {})", m.name),
+            Source::User(u) => format!(" ({})", u.path.display()),
         }
     }
 
@@ -209,8 +213,8 @@ impl LightingFunction {
         if let Some(w) = lock(&self.compiled).get(shader) {
             return Ok(w.clone());
         }
-        let words = match (&self.source, mutant::active_shader()) {
-            (Source::Builtin, None) => {
+        let words = match &self.source {
+            Source::Builtin if mutant::active_shaders().is_empty() => {
                 let bytes = super::shader::spirv(shader)?;
                 // include_bytes! gives no 4-byte alignment; read_spv copies into u32 words.
                 ash::util::read_spv(&mut std::io::Cursor::new(bytes)).map_err(|e| {
@@ -263,7 +267,7 @@ impl LightingFunction {
         }
         match &self.source {
             Source::Mistake(m) => defines.push(m.define),
-            _ => defines.extend(mutant::active_shader().map(|m| m.define)),
+            _ => defines.extend(mutant::active_shaders().iter().map(|m| m.define)),
         }
         let source = match stage {
             "vert" => "lit.vert",

@@ -213,36 +213,47 @@ pub fn all() -> Vec<&'static str> {
         .collect()
 }
 
-/// The mutant LITMUS_MUTANT names, if this is a debug build (an unknown name is an input error,
-/// reported when a renderer is made).
-pub fn active() -> Option<String> {
+/// The mutants LITMUS_MUTANT names (comma-separated: several bugs at once, for the fuzzer's
+/// test that tells them apart), if this is a debug build; an unknown name is an input error,
+/// reported when a renderer is made.
+pub fn active() -> Vec<String> {
     if !cfg!(debug_assertions) {
-        return None;
+        return Vec::new();
     }
     std::env::var("LITMUS_MUTANT")
-        .ok()
-        .filter(|v| !v.is_empty())
+        .map(|v| {
+            v.split(',')
+                .map(|m| m.trim().to_string())
+                .filter(|m| !m.is_empty())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Whether LITMUS_MUTANT names `name`.
+fn is_active(name: &str) -> bool {
+    active().iter().any(|m| m == name)
 }
 
 /// An input error for a name that is no mutant.
 pub fn check() -> crate::error::Result<()> {
-    match active() {
-        Some(m) if !all().contains(&m.as_str()) => Err(crate::error::Error::input(format!(
+    match active().into_iter().find(|m| !all().contains(&m.as_str())) {
+        Some(m) => Err(crate::error::Error::input(format!(
             "LITMUS_MUTANT={m}: no such mutant (one of: {})",
             all().join(", ")
         ))),
-        _ => Ok(()),
+        None => Ok(()),
     }
 }
 
-/// The shader mutant LITMUS_MUTANT names, if it is one.
-pub fn active_shader() -> Option<&'static ShaderMutant> {
-    active().and_then(|m| shader_mutant(&m))
+/// The shader mutants LITMUS_MUTANT names.
+pub fn active_shaders() -> Vec<&'static ShaderMutant> {
+    active().iter().filter_map(|m| shader_mutant(m)).collect()
 }
 
 /// The depth compare: LESS, or ALWAYS (the depth test disabled) under depth_compare_always.
 pub fn depth_compare() -> vk::CompareOp {
-    if active().as_deref() == Some("depth_compare_always") {
+    if is_active("depth_compare_always") {
         vk::CompareOp::ALWAYS
     } else {
         vk::CompareOp::LESS
@@ -251,7 +262,7 @@ pub fn depth_compare() -> vk::CompareOp {
 
 /// Whether flat shading takes the last vertex (VK_EXT_provoking_vertex) instead of the first.
 pub fn provoking_last() -> bool {
-    active().as_deref() == Some("provoking_vertex_last")
+    is_active("provoking_vertex_last")
 }
 
 #[cfg(test)]

@@ -434,3 +434,118 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
         assert!(text(&o).contains(&said), "{judge}: {}", text(&o));
     }
 }
+
+/// A crash is a finding whatever the spec's bounds say of an image: a case whose worker aborts
+/// in the exact runs (LITMUS_CRASH_CASE, the fault injection) and passes the spec's rerun is a
+/// `crash-` finding, never a `within-spec-crash-` model gap, and the run fails.
+#[test]
+fn a_crash_that_the_spec_rerun_does_not_meet_is_still_a_finding() {
+    let dir = common::temp_dir("fuzz-crash");
+    let o = crate::common::litmus()
+        .args([
+            "--device", "llvmpipe", "fuzz", "--out", "c", "--cases", "4", "--seed", "1",
+        ])
+        .current_dir(&dir)
+        .env("LITMUS_CRASH_CASE", "c0000002@exact")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let r = report(&dir.join("c"));
+    let crashes: Vec<_> = r["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["kind"] == "crash")
+        .collect();
+    assert_eq!(crashes.len(), 1, "{r}");
+    let f = crashes[0];
+    assert_eq!(f["class"], "driver", "{f}");
+    assert_eq!(f["case"], 2, "{f}");
+    let sig = f["signature"].as_str().unwrap();
+    assert!(sig.starts_with("crash-"), "{sig}");
+    assert!(
+        of_class(&r, "model-gap")
+            .iter()
+            .all(|s| !s.contains("crash")),
+        "{r}"
+    );
+    assert!(dir.join("c/findings").join(sig).join("case.toml").is_file());
+}
+
+/// The first term of the `terms=` word of a metric (`--diagnose-terms`): where a bug shows.
+fn terms_in(metric: &str) -> String {
+    metric
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("terms="))
+        .and_then(|t| t.split('+').next())
+        .unwrap_or("")
+        .to_string()
+}
+
+/// Two different bugs at once (a shader mutant and a pipeline mutant, LITMUS_MUTANT) give
+/// findings apart: each finding's reduced case fails as it was found (its bug shows first in
+/// the same term) with exactly one of them alone, and each of them has a finding.
+#[test]
+fn two_bugs_at_once_are_two_findings_each_reproducing_one_bug_alone() {
+    if !common::require_swiftshader() {
+        return;
+    }
+    let dir = common::temp_dir("fuzz-two-bugs");
+    let on_swiftshader = |mutants: &str, args: &[&str]| {
+        crate::common::litmus()
+            .args(["--driver-file", SS, "--device", "SwiftShader"])
+            .args(args)
+            .current_dir(&dir)
+            .env("LITMUS_MUTANT", mutants)
+            .output()
+            .unwrap()
+    };
+    let bugs = ["no_specular", "provoking_vertex_last"];
+    let o = on_swiftshader(
+        &bugs.join(","),
+        &[
+            "fuzz", "--out", "m", "--cases", "24", "--seed", "2", "--jobs", "2", "--quiet",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let r = report(&dir.join("m"));
+    let findings = r["findings"].as_array().unwrap();
+    let mut reproduced = [0; 2];
+    for f in findings {
+        let sig = f["signature"].as_str().unwrap();
+        let found = terms_in(f["metric"].as_str().unwrap());
+        assert!(!found.is_empty(), "{sig}: no terms in {f}");
+        let file = dir.join("m").join(f["file"].as_str().unwrap());
+        let suite = file.parent().unwrap().to_str().unwrap().to_string();
+        let alone: Vec<String> = bugs
+            .iter()
+            .map(|bug| {
+                let out = format!("o-{sig}-{bug}");
+                let args = [
+                    "conform",
+                    "--suite",
+                    &suite,
+                    "--no-builtin",
+                    "--diagnose-terms",
+                    "--out",
+                    &out,
+                ];
+                let o = on_swiftshader(bug, &args);
+                assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+                let rows = std::fs::read_to_string(dir.join(&out).join("results.csv")).unwrap();
+                rows.lines().nth(1).map(terms_in).unwrap_or_default()
+            })
+            .collect();
+        let same: Vec<bool> = alone.iter().map(|t| *t == found).collect();
+        assert_eq!(
+            same.iter().filter(|x| **x).count(),
+            1,
+            "{sig} (terms {found}): alone, {bugs:?} fail with terms {alone:?}"
+        );
+        reproduced[same.iter().position(|x| *x).unwrap()] += 1;
+    }
+    assert!(
+        reproduced.iter().all(|n| *n > 0),
+        "{reproduced:?} of {bugs:?}: {r}"
+    );
+}

@@ -15,10 +15,25 @@ use std::path::Path;
 
 use litmus::gpu::mutant;
 
+/// How a kill table runs the suite.
+#[derive(Clone, Copy, PartialEq)]
+enum Layer {
+    /// Under the validation layer, as every test runs litmus.
+    Validated,
+    /// Without it: the tier-2 sweeps run the whole suite 88 times, and a mutant changes shader
+    /// macros and two pipeline states, no API call; tier 1's sample of each kind runs validated
+    /// and would fail on a message. Unvalidated, the sweeps take about 3 minutes less.
+    Sweep,
+}
+
 /// Run the suite with `mutant` on `device`; the cases that failed (baselined bugs excluded).
-fn failing_cases(device: &str, judge: &str, mutant: &str, out: &Path) -> Vec<String> {
+fn failing_cases(device: &str, judge: &str, mutant: &str, out: &Path, layer: Layer) -> Vec<String> {
     let _ = std::fs::remove_dir_all(out);
-    let status = crate::common::litmus()
+    let mut c = crate::common::litmus();
+    if layer == Layer::Sweep {
+        c.env_remove("LITMUS_VALIDATE");
+    }
+    let status = c
         .args(["--driver-file", common::SWIFTSHADER_ICD, "--device", device])
         // Most cases fail under a mutant: rerunning them to tell flakes would double the time.
         .args([
@@ -49,13 +64,13 @@ fn failing_cases(device: &str, judge: &str, mutant: &str, out: &Path) -> Vec<Str
 }
 
 /// `mutants` on both drivers under `judge`: the kill table, asserted complete.
-fn kill_table(judge: &str, mutants: &[&str]) {
+fn kill_table(judge: &str, mutants: &[&str], layer: Layer) {
     let dir = common::temp_dir(&format!("mutants-{judge}"));
     let mut survivors = Vec::new();
     let mut lines = Vec::new();
     for device in ["llvmpipe", "SwiftShader"] {
         for &m in mutants {
-            let failed = failing_cases(device, judge, m, &dir.join(m));
+            let failed = failing_cases(device, judge, m, &dir.join(m), layer);
             if failed.is_empty() {
                 survivors.push(format!("{m} on {device}"));
             }
@@ -88,14 +103,14 @@ fn a_mutant_of_each_kind_is_caught_on_both_drivers() {
     if !cfg!(debug_assertions) {
         // A release build has no mutant shaders and ignores the variable: the suite passes.
         let dir = common::temp_dir("mutants-release");
-        assert!(failing_cases("llvmpipe", "auto", "no_ambient", &dir).is_empty());
+        assert!(failing_cases("llvmpipe", "auto", "no_ambient", &dir, Layer::Validated).is_empty());
         return;
     }
     for m in SAMPLE {
         assert!(mutant::all().contains(&m), "{m} is a mutant");
     }
     assert!(mutant::PIPELINE_MUTANTS.contains(&SAMPLE[2]));
-    kill_table("auto", &SAMPLE);
+    kill_table("auto", &SAMPLE, Layer::Validated);
 }
 
 #[test]
@@ -108,7 +123,7 @@ fn every_mutant_is_caught_on_both_drivers() {
         mutant::all().len() >= 12,
         "the issue asks for at least 12 mutants"
     );
-    kill_table("auto", &mutant::all());
+    kill_table("auto", &mutant::all(), Layer::Sweep);
 }
 
 #[test]
@@ -117,7 +132,7 @@ fn every_mutant_is_caught_within_the_spec_bounds() {
     if !common::require_swiftshader() || !cfg!(debug_assertions) {
         return;
     }
-    kill_table("spec", &mutant::all());
+    kill_table("spec", &mutant::all(), Layer::Sweep);
 }
 
 #[test]
