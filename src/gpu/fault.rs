@@ -48,7 +48,7 @@ pub fn misuse(what: &str) -> bool {
         .any(|m| m == what)
 }
 
-/// LITMUS_CRASH_CASE=PART[@exact|@spec], for the tests: a conformance worker aborts when it
+/// `LITMUS_CRASH_CASE=PART[@exact|@spec]`, for the tests: a conformance worker aborts when it
 /// starts a case whose name holds PART, as a driver that crashes on it; with `@exact` only
 /// when the case is judged exactly (`auto` or `exact`), with `@spec` only by the spec's bounds.
 /// A crash met in the exact run and not in the spec's rerun is what must stay a finding.
