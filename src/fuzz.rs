@@ -91,25 +91,21 @@ pub struct Generated {
     pub digits: usize,
 }
 
-/// The generator's numbers have at most this many decimals.
+/// The generator's numbers have at most this many decimals: each is `rounded` to the places it
+/// has always been spelled with, so a seed keeps its scenes.
 const DIGITS: usize = 4;
 
-/// `x` as the generator has always spelled it, with `places` decimals (a seed keeps its scenes).
-fn dec(x: f64, places: usize) -> f32 {
-    rounded(x, places)
-}
-
 fn v3(r: &mut Rng, scale: f64) -> Vec3 {
-    let x = dec(r.range(-scale, scale), 4);
-    let y = dec(r.range(-scale, scale), 4);
-    let z = dec(r.range(-scale, scale), 4);
+    let x = rounded(r.range(-scale, scale), 4);
+    let y = rounded(r.range(-scale, scale), 4);
+    let z = rounded(r.range(-scale, scale), 4);
     Vec3::new(x, y, z)
 }
 
 fn rgb(r: &mut Rng) -> Color {
-    let red = dec(r.cornered(0.0, 1.0), 3);
-    let green = dec(r.cornered(0.0, 1.0), 3);
-    let blue = dec(r.cornered(0.0, 1.0), 3);
+    let red = rounded(r.cornered(0.0, 1.0), 3);
+    let green = rounded(r.cornered(0.0, 1.0), 3);
+    let blue = rounded(r.cornered(0.0, 1.0), 3);
     [red, green, blue, 1.0]
 }
 
@@ -171,9 +167,9 @@ impl Generated {
         };
         let (theta, phi) = (r.range(0.0, std::f64::consts::TAU), r.range(-1.3, 1.3));
         let eye = Vec3::new(
-            dec(distance * phi.cos() * theta.sin(), 4),
-            dec(distance * phi.sin(), 4),
-            dec(distance * phi.cos() * theta.cos(), 4),
+            rounded(distance * phi.cos() * theta.sin(), 4),
+            rounded(distance * phi.sin(), 4),
+            rounded(distance * phi.cos() * theta.cos(), 4),
         );
         let near = if r.chance(0.2) {
             r.cornered(0.001, 0.1)
@@ -183,19 +179,19 @@ impl Generated {
         let far = near + r.range(2.0, 40.0);
         let projection = if r.chance(0.15) {
             Projection::Orthographic {
-                height: dec(r.range(0.5, 8.0), 3),
+                height: rounded(r.range(0.5, 8.0), 3),
             }
         } else {
             Projection::Perspective {
-                fov_y: dec(r.cornered(5.0, 150.0), 3),
+                fov_y: rounded(r.cornered(5.0, 150.0), 3),
             }
         };
         Camera {
             eye,
             target: v3(r, 0.3),
             projection,
-            near: dec(near, 4),
-            far: dec(far, 4),
+            near: rounded(near, 4),
+            far: rounded(far, 4),
             ..Camera::default()
         }
     }
@@ -238,7 +234,7 @@ impl Generated {
             diffuse,
             specular,
             emission,
-            shininess: dec(shininess, 3),
+            shininess: rounded(shininess, 3),
         }
     }
 
@@ -265,11 +261,11 @@ impl Generated {
                 }
             };
             let (c, l, q) = (r.cornered(0.05, 2.0), k(r), k(r));
-            light.attenuation = [dec(c, 4), dec(l, 4), dec(q, 4)];
+            light.attenuation = [rounded(c, 4), rounded(l, 4), rounded(q, 4)];
         }
         if kind == LightKind::Spot {
-            light.cutoff = dec(r.cornered(0.5, 90.0), 4);
-            light.exponent = dec(r.cornered(0.0, 128.0), 3);
+            light.cutoff = rounded(r.cornered(0.5, 90.0), 4);
+            light.exponent = rounded(r.cornered(0.0, 128.0), 3);
         }
         light
     }
@@ -285,7 +281,7 @@ impl Generated {
             2 => {
                 let rings = 3 + r.below(24) as u32;
                 let sides = 3 + r.below(12) as u32;
-                let minor_radius = dec(r.range(0.05, 0.9), 3);
+                let minor_radius = rounded(r.range(0.05, 0.9), 3);
                 MeshSource::Torus {
                     rings,
                     sides,
@@ -313,7 +309,7 @@ impl Generated {
             material: Some(material),
             translate,
             rotate,
-            scale: Vec3::splat(dec(scale, 4)),
+            scale: Vec3::splat(rounded(scale, 4)),
             ..Object::new(mesh)
         }
     }
@@ -683,7 +679,7 @@ pub struct Finding {
     /// The reduced scene file, inside `out/findings/` (or `out/model-gaps/`).
     pub file: String,
     /// What the reduced case holds: its geometry clipped by the near plane, by another plane or
-    /// not at all, and its lights' kinds ("near plane, point+spot lights").
+    /// not at all, and its lights' kinds ("through the near plane, point+spot lights").
     #[serde(default)]
     pub traits: String,
 }
@@ -957,7 +953,7 @@ impl Run<'_> {
             Class::Driver => "",
             Class::ModelGap => "within-spec-",
         };
-        // The kind, the terms whose images differ, the shading and the interpolation.
+        // The bug (its kind, for colors the first term that differs), shading, interpolation.
         let signature = format!("{prefix}{}-{}", b.replace(':', "-"), shading_of(g));
         if let Some(f) = self.found.get_mut(&signature) {
             f.count += 1;
