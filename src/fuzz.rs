@@ -377,6 +377,15 @@ impl Generated {
         std::fs::write(&path, self.to_toml(header)).map_err(|e| fail(&path, e))
     }
 
+    /// The scene `write` wrote into `dir` as `case.toml`, read as a file is (its OBJ soups
+    /// beside it), without the linter's warnings (a generated scene may have no lights).
+    fn read_back(dir: &Path) -> Result<Scene> {
+        let path = dir.join("case.toml");
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| Error::runtime(format!("{}: {e}", path.display())))?;
+        crate::scene::format::parse_str(&text, "case.toml", dir.to_path_buf())
+    }
+
     /// Smaller scenes to try, the biggest cut first: an object, a light, a material no object
     /// names, half the image, then every number with one decimal fewer.
     fn shrinks(&self) -> Vec<Generated> {
@@ -472,8 +481,9 @@ fn round_numbers(s: &mut Scene, places: usize) {
     }
 }
 
-/// Write finding `f`'s reduced scene into `dir` as a suite case: a header saying what it is,
-/// the scene, the compare that fails, and (from a last run of it) its images.
+/// Write finding `f`'s reduced scene into `dir` as a bundle (bundle/): a suite case with the
+/// compare that fails, its images from a last run of it, the worst pixel explained, a RenderDoc
+/// capture, the devices and a README with the commands.
 fn write_finding(
     o: &FuzzOptions,
     g: &Generated,
@@ -481,30 +491,42 @@ fn write_finding(
     device: &str,
     dir: &Path,
 ) -> Result<()> {
-    let header = format!(
-        "litmus fuzz finding {}: {} on {device}\nthe reduced case: {}\nfirst met as case {} of seed {}, then reduced (findings.json counts how often)\nregenerate the original: litmus fuzz --seed {} --cases {} (the last case)",
-        f.signature,
-        f.metric,
-        f.traits,
-        f.case,
-        f.seed,
-        f.seed,
-        f.case + 1
-    );
     let mut case = g.clone();
     case.scene.expect = Some(Expect {
         method: Some(Method::Threshold(2)),
         ..Expect::default()
     });
-    case.write(dir, "case", &header)?;
-    // The images of a run of the case as written, beside it.
-    let run = o.out.join(WORK).join("final");
-    if o.run_suite(dir, &run, o.judge, 1).is_ok() {
-        for file in ["reference.png", "result.png", "diff.png"] {
-            let _ = std::fs::copy(run.join("images/user.case").join(file), dir.join(file));
-        }
-    }
-    let _ = std::fs::remove_dir_all(&run);
+    // The scene read back from a file, its OBJ soups beside it, as the bundle copies them.
+    let scratch = crate::files::Scratch::new("fuzz-finding")?;
+    case.write(scratch.path(), "case", "")?;
+    let scene = Generated::read_back(scratch.path())?;
+    let desc = crate::bundle::BundleDesc {
+        dir,
+        title: format!(
+            "litmus fuzz finding {}: {} on {device}",
+            f.signature, f.metric
+        ),
+        about: vec![
+            format!("the reduced case: {}", f.traits),
+            format!(
+                "first met as case {} of seed {}, then reduced (findings.json counts how often)",
+                f.case, f.seed
+            ),
+            format!(
+                "regenerate the original: litmus fuzz --seed {} --cases {} (the last case)",
+                f.seed,
+                f.case + 1
+            ),
+        ],
+        scene: &scene,
+        judge: o.judge,
+        device: o.device.clone(),
+        reference_device: o.reference_device.clone(),
+        validate: o.validate,
+        worker_switches: o.switches(),
+        timeout: TIMEOUT,
+    };
+    crate::bundle::make(&desc)?;
     Ok(())
 }
 
@@ -563,7 +585,7 @@ fn traits(g: &Generated) -> String {
     let clipped = crate::files::Scratch::new("fuzz-traits")
         .and_then(|s| {
             g.write(s.path(), "case", "")?;
-            let scene = crate::scene::format::load(&s.path().join("case.toml"))?;
+            let scene = Generated::read_back(s.path())?;
             Ok(clipping(&crate::scene::prepare(&scene)?))
         })
         .unwrap_or("clipping unknown");
@@ -719,7 +741,16 @@ const WORK: &str = ".litmus-fuzz-work";
 /// A reduction stops after this many candidate runs.
 const MAX_TRIES: usize = 60;
 
+/// How long a case (and each step of a finding's bundle) may take.
+const TIMEOUT: Duration = Duration::from_secs(60);
+
 impl FuzzOptions {
+    /// The workers' switches: the user's, and the term images of a failing case (which terms
+    /// fail too tells bugs apart: bug()).
+    fn switches(&self) -> Vec<String> {
+        [&self.worker_switches[..], &["--diagnose-terms".to_string()]].concat()
+    }
+
     /// Whether failures are judged exactly (and so can be told apart by the spec's bounds).
     fn exact_possible(&self) -> bool {
         self.judge != Judge::Spec && self.reference_device.is_none()
@@ -756,16 +787,14 @@ impl FuzzOptions {
             jobs,
             shard: None,
             baseline: None,
-            timeout: Duration::from_secs(60),
+            timeout: TIMEOUT,
             images: ImageMode::Failed,
             out: out.to_path_buf(),
             validate: self.validate,
             device: self.device.clone(),
             judge,
             reference_device: self.reference_device.clone(),
-            // Which terms fail too tells bugs apart (bug()).
-            worker_switches: [&self.worker_switches[..], &["--diagnose-terms".to_string()]]
-                .concat(),
+            worker_switches: self.switches(),
             quiet: true,
         };
         Ok(runner::run(&opts)?.0)

@@ -66,6 +66,8 @@ pub mod backend;
 #[doc(hidden)]
 pub mod bench;
 #[doc(hidden)]
+pub mod bundle;
+#[doc(hidden)]
 pub mod check;
 #[doc(hidden)]
 pub mod compare;

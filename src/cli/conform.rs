@@ -31,6 +31,7 @@ Examples:
   litmus conform --shard auto --out shards/$CI_NODE_INDEX     (GitLab parallel:; Slurm arrays too)
   litmus conform --caselist cases.txt --skips skips.txt --flakes flakes.txt
   litmus conform diff yesterday/ today/                       (exit 1 on regressions)
+  litmus conform --filter 'litmus.bug.*' --bundle bundles      (each failing case packed to hand over)
   litmus conform --update-baseline conform/lavapipe-failures.csv
   litmus conform --suite examples/suite --out out             (your own case files, docs/scene-format.md)
   litmus conform --suite examples/suite --update-references   (bless the suite's golden images)"
@@ -85,6 +86,15 @@ pub struct ConformArgs {
     /// tells bugs apart by).
     #[arg(long)]
     diagnose_terms: bool,
+    /// After the run, write a bundle for each failing case (Fail, Crash, Timeout) into
+    /// DIR/CASE: the scene and its files, the device's, the reference's and the difference
+    /// image, the worst pixel explained, a RenderDoc capture of the device's frame, `info
+    /// --json` and a README.txt with the commands that reproduce it, with litmus and without.
+    #[arg(long, value_name = "DIR")]
+    bundle: Option<PathBuf>,
+    /// With --bundle, bundle at most N failing cases (the first, by name).
+    #[arg(long, value_name = "N", default_value_t = 20, requires = "bundle")]
+    bundle_max: usize,
     /// After the run, write the baseline it implies to FILE: each failing case with its status.
     /// FILE's entries for cases this run did not select are kept. The run's own verdict is
     /// still judged against --baseline.
@@ -176,6 +186,9 @@ pub struct WorkerArgs {
     /// A failure's metric says which terms' images fail too (the fuzzer's signatures).
     #[arg(long)]
     diagnose_terms: bool,
+    /// Capture the device's frame of the first case with RenderDoc into FILE (a bundle's).
+    #[arg(long)]
+    capture: Option<PathBuf>,
 }
 
 pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
@@ -195,7 +208,12 @@ pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
         scratch: a.scratch.as_deref(),
         diagnose_terms: a.diagnose_terms,
     };
-    worker::run(&desc, opts)
+    // The device under test is captured, not the reference device.
+    let opts = GpuOptions {
+        capture: a.capture.clone(),
+        ..opts.clone()
+    };
+    worker::run(&desc, &opts)
 }
 
 pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
@@ -273,6 +291,24 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         quiet: false,
     };
     let (rows, meta) = runner::run(&opts)?;
+    if let Some(dir) = &a.bundle {
+        let failing = rows.iter().filter(|r| r.status.is_failure()).count();
+        if failing > 0 {
+            eprintln!(
+                "litmus: note: bundling {} of {failing} failing cases into {}",
+                failing.min(a.bundle_max),
+                dir.display()
+            );
+        }
+        let (made, left) =
+            litmus::bundle::conform_failures(&selected, &rows, &opts, dir, a.bundle_max)?;
+        for b in &made {
+            println!("bundle: {}", b.join("README.txt").display());
+        }
+        if left > 0 {
+            println!("bundles: {left} more failing cases not bundled (--bundle-max)");
+        }
+    }
     finish(&rows, &meta, &a.out)
 }
 

@@ -116,7 +116,7 @@ impl WorkerProc {
     }
 }
 
-fn describe_exit(s: std::process::ExitStatus) -> String {
+pub(crate) fn describe_exit(s: std::process::ExitStatus) -> String {
     #[cfg(unix)]
     {
         use std::os::unix::process::ExitStatusExt;

@@ -93,6 +93,17 @@ pub struct Worker {
     diagnose_terms: bool,
 }
 
+/// `f` inside the RenderDoc capture the session was opened for (the worker's `--capture`), when
+/// it is not made yet; the renderer is made before, so the capture holds the frame alone.
+fn captured<T>(session: &mut Session, f: impl FnOnce(&mut Session) -> Result<T>) -> Result<T> {
+    let capturing = session.capture_start();
+    let out = f(session);
+    if capturing {
+        session.capture_finish()?;
+    }
+    out
+}
+
 /// The terms a failing case's images are judged by one at a time (`--diagnose-terms`): the
 /// depth image, where what is drawn in front of what shows, then the equation's four in its
 /// order. The first that fails is where the fuzzer says a bug shows (fuzz.rs, `bug`).
@@ -323,14 +334,21 @@ impl Worker {
                 let (q, sentinel) = crate::check::with_sentinel(&prepared)?;
                 let bits = self.session.profile().rules.subpixel_bits;
                 let bits = bits.min(other.profile().rules.subpixel_bits);
-                let gpu = self.session.renderer(&prepared, &desc)?.render(&q)?.image;
+                self.session.renderer(&prepared, &desc)?;
+                let gpu = captured(&mut self.session, |s| {
+                    s.current_renderer().expect("just made").render(&q)
+                })?
+                .image;
                 let image = other.renderer(&prepared, &desc)?.render(&q)?.image;
                 let spec = crate::check::spec_around(&q, &image, bits);
                 (gpu, sentinel, image, Some(spec))
             }
             None => {
-                let renderer = self.session.renderer(&prepared, &desc)?;
-                let checked = check_with(renderer, &prepared, self.judge)?;
+                self.session.renderer(&prepared, &desc)?;
+                let judge = self.judge;
+                let checked = captured(&mut self.session, |s| {
+                    check_with(s.current_renderer().expect("just made"), &prepared, judge)
+                })?;
                 let reference = case
                     .selftest
                     .and_then(|t| selftest::reference(t, &prepared))

@@ -90,7 +90,7 @@ fn finding_html(f: &Finding, out: &Path) -> String {
         file = esc(&f.file),
     );
     for (name, caption) in [
-        ("result.png", "the device"),
+        ("device.png", "the device"),
         ("reference.png", "the model"),
         ("diff.png", "difference"),
     ] {
@@ -102,7 +102,26 @@ fn finding_html(f: &Finding, out: &Path) -> String {
             );
         }
     }
-    s += "</div></section>\n";
+    s += "</div>";
+    // The bundle's other files: what a driver developer opens.
+    let rest: Vec<String> = [
+        ("README.txt", "how to reproduce"),
+        ("explain.txt", "the worst pixel explained"),
+        ("capture.rdc", "RenderDoc capture"),
+    ]
+    .iter()
+    .filter(|(name, _)| out.join(dir.join(name)).is_file())
+    .map(|(name, what)| {
+        format!(
+            "<a href=\"{}\">{name}</a> ({what})",
+            esc(&dir.join(name).to_string_lossy())
+        )
+    })
+    .collect();
+    if !rest.is_empty() {
+        s += &format!("<p>{}</p>", rest.join(", "));
+    }
+    s += "</section>\n";
     s
 }
 

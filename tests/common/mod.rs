@@ -110,6 +110,24 @@ pub fn require_swiftshader() -> bool {
     )
 }
 
+/// The Python that imports RenderDoc's replay module (Debian builds it for the system's).
+pub const PYTHON: &str = "/usr/bin/python3";
+
+/// Whether RenderDoc is here for a test that needs it (its library and its Python replay
+/// module); as `require`, a failure naming the packages unless LITMUS_TEST_ALLOW_SKIP=1.
+pub fn require_renderdoc() -> bool {
+    let present = std::path::Path::new("/usr/lib/librenderdoc.so").exists()
+        && std::process::Command::new(PYTHON)
+            .args(["-c", "import renderdoc"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+    require(
+        present,
+        "RenderDoc (its library and Python replay module)",
+        "apt-get install librenderdoc python3-renderdoc (.ci/run does)",
+    )
+}
+
 /// A program found on PATH, as a shell would find it.
 pub fn on_path(name: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;

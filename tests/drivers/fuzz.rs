@@ -78,7 +78,7 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
             page.contains(&format!("<h3>{s}</h3>")),
             "{s} not on the page"
         );
-        for img in ["result.png", "reference.png", "diff.png"] {
+        for img in ["device.png", "reference.png", "diff.png"] {
             assert!(
                 page.contains(&format!("src=\"findings/{s}/{img}\"")),
                 "{s}: {img}"
@@ -95,7 +95,7 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
         assert!(case.contains("[expect]\ncompare = \"threshold\""), "{s}");
         // Reduced: one object is enough to show it.
         assert_eq!(case.matches("[[object]]").count(), 1, "{s}:\n{case}");
-        for img in ["result.png", "reference.png", "diff.png"] {
+        for img in ["device.png", "reference.png", "diff.png"] {
             assert!(
                 dir.join("a/findings").join(s).join(img).is_file(),
                 "{s}: {img}"

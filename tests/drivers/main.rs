@@ -9,6 +9,7 @@
 mod common;
 
 mod agreement;
+mod bundle;
 mod cli;
 mod conform;
 mod deqp;

@@ -10,15 +10,7 @@ use std::process::Command;
 
 use crate::common::temp_dir;
 
-const PYTHON: &str = "/usr/bin/python3";
-
-fn renderdoc_present() -> bool {
-    Path::new("/usr/lib/librenderdoc.so").exists()
-        && Command::new(PYTHON)
-            .args(["-c", "import renderdoc"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-}
+use crate::common::PYTHON;
 
 /// `litmus ARGS` on lavapipe: a capture is of one named device.
 fn on_lavapipe(dir: &Path, args: &[&str]) -> std::process::Output {
@@ -57,11 +49,7 @@ fn inspect(capture: &Path) -> serde_json::Value {
 
 #[test]
 fn a_captured_frame_replays_in_renderdoc_with_the_draws_litmus_recorded() {
-    if !common::require(
-        renderdoc_present(),
-        "RenderDoc (its library and Python replay module)",
-        "apt-get install librenderdoc python3-renderdoc (.ci/run does)",
-    ) {
+    if !common::require_renderdoc() {
         return;
     }
     let dir = temp_dir("capture");
@@ -174,11 +162,7 @@ fn a_captured_frame_replays_in_renderdoc_with_the_draws_litmus_recorded() {
 /// `dump --capture-frame N`: frame N alone in the capture, the frames around it in flight.
 #[test]
 fn a_dump_captures_the_frame_it_is_asked_for() {
-    if !common::require(
-        renderdoc_present(),
-        "RenderDoc (its library and Python replay module)",
-        "apt-get install librenderdoc python3-renderdoc (.ci/run does)",
-    ) {
+    if !common::require_renderdoc() {
         return;
     }
     let dir = temp_dir("capture-dump");
@@ -296,11 +280,7 @@ fn capture_mistakes_are_clear() {
 /// path there (src/gpu/dispatch.rs), and must draw the same pixels as on the core 1.3 path.
 #[test]
 fn the_vulkan_1_2_extension_path_draws_the_same_pixels() {
-    if !common::require(
-        renderdoc_present(),
-        "RenderDoc's capture layer (librenderdoc)",
-        "apt-get install librenderdoc (.ci/run does)",
-    ) {
+    if !common::require_renderdoc() {
         return;
     }
     let dir = temp_dir("khr12");
