@@ -2,20 +2,20 @@
 //! small suite case. A scene is generated from (seed, case number) alone, so a finding names what
 //! regenerates it; the generator aims at what breaks rasterizers and lighting code (geometry
 //! through the near plane, slivers, huge and tiny triangles, extreme image sizes, spot cutoffs
-//! near their ends, shininess 0 and 128, many lights). Batches of generated scenes run as a user
-//! suite through the conformance runner (worker processes, so a crash or a hang costs one case),
-//! and a failing scene is shrunk (objects, lights, image size, then numbers rounded) while it
-//! still fails the same way. docs/conformance.md, "Fuzzing".
+//! near their ends, shininess 0 and 128, many lights). Batches of generated scenes are judged on
+//! conformance workers that live for the whole run (conform/pool.rs: a crash or a hang costs one
+//! case and a fresh worker; the generic pipelines compiled once a worker), and a failing scene
+//! is shrunk (objects, lights, image size, then numbers rounded) while it still fails the same
+//! way, each try a request to the same workers; each finding is written as a bundle (bundle/).
+//! docs/conformance.md, "Fuzzing".
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use crate::conform::pool::{Pool, PoolOptions, Request};
 use crate::conform::report::Row;
-use crate::conform::runner::{self, RunOptions};
-use crate::conform::selection::Selection;
 use crate::conform::status::Status;
-use crate::conform::worker::ImageMode;
 use crate::error::{Error, Result};
 use crate::judge::Judge;
 use crate::scene::expect::{Expect, Method};
@@ -722,7 +722,20 @@ pub struct FuzzReport {
     /// "K/N" of a sharded run.
     #[serde(default)]
     pub shard: Option<String>,
+    /// Where the time went.
+    #[serde(default)]
+    pub times: Times,
     pub findings: Vec<Finding>,
+}
+
+/// Where a fuzz run's time went, in seconds: judging the batches (with their reruns and the
+/// spec's second look at their failures), reducing new findings, writing their bundles. The
+/// rest is generating and writing the scenes.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct Times {
+    pub judging_s: f64,
+    pub reducing_s: f64,
+    pub bundling_s: f64,
 }
 
 impl FuzzReport {
@@ -756,65 +769,62 @@ impl FuzzOptions {
         self.judge != Judge::Spec && self.reference_device.is_none()
     }
 
-    fn run_suite(&self, suite: &Path, out: &Path, judge: Judge, jobs: usize) -> Result<Vec<Row>> {
-        self.run_suite_with(suite, out, judge, jobs, false)
-    }
-
-    /// `run_suite`, rerunning failures once (a batch: a flaky failure is no finding).
-    fn run_suite_with(
+    /// Judge the case `files` of `suite` under `judge` on the pool's workers, a row each in
+    /// order; with `rerun`, each failure once more, a Flake if it passes then (a batch: a
+    /// flaky failure is no finding).
+    fn judge_files(
         &self,
+        pool: &Pool,
         suite: &Path,
-        out: &Path,
+        files: &[PathBuf],
         judge: Judge,
-        jobs: usize,
         rerun: bool,
-    ) -> Result<Vec<Row>> {
-        let opts = RunOptions {
-            cases: None,
-            label: "fuzz",
-            selection: Selection {
-                filters: Vec::new(),
-                caselists: Vec::new(),
-                skips: Vec::new(),
-                suites: vec![suite.to_path_buf()],
-                no_builtin: true,
-                blessing: false,
-                fraction: None,
-            },
-            flakes: Vec::new(),
-            update_baseline: None,
-            rerun,
-            jobs,
-            shard: None,
-            baseline: None,
-            timeout: TIMEOUT,
-            images: ImageMode::Failed,
-            out: out.to_path_buf(),
-            validate: self.validate,
-            device: self.device.clone(),
-            judge,
-            reference_device: self.reference_device.clone(),
-            worker_switches: self.switches(),
-            quiet: true,
-        };
-        Ok(runner::run(&opts)?.0)
+    ) -> Vec<Row> {
+        let requests: Vec<Request> = files
+            .iter()
+            .map(|f| Request {
+                file: f.clone(),
+                suite: suite.to_path_buf(),
+                judge,
+            })
+            .collect();
+        let mut rows = pool.run(&requests, self.jobs);
+        if rerun {
+            let again: Vec<usize> = (0..rows.len())
+                .filter(|&i| rows[i].status.is_failure())
+                .collect();
+            let retried: Vec<Request> = again.iter().map(|&i| requests[i].clone()).collect();
+            for (k, r) in pool.run(&retried, self.jobs).into_iter().enumerate() {
+                if r.status == Status::Pass {
+                    rows[again[k]].status = Status::Flake;
+                }
+            }
+        }
+        rows
     }
 
     /// Run one scene as a case under `judge`; None where the format refuses it (a candidate
-    /// whose number was rounded out of its range is no smaller case of anything).
-    fn run_one(&self, g: &Generated, dir: &Path, judge: Judge) -> Option<Row> {
+    /// whose number was rounded out of its range is no smaller case of anything: the worker
+    /// skips it).
+    fn run_one(&self, pool: &Pool, g: &Generated, dir: &Path, judge: Judge) -> Option<Row> {
         let suite = dir.join("suite");
-        let row = g
-            .write(&suite, "case", "")
-            .ok()
-            .and_then(|_| self.run_suite(&suite, &dir.join("run"), judge, 1).ok())
-            .and_then(|rows| rows.into_iter().next());
+        let row = g.write(&suite, "case", "").ok().and_then(|_| {
+            let rows = self.judge_files(pool, &suite, &[suite.join("case.toml")], judge, false);
+            rows.into_iter().next()
+        });
         let _ = std::fs::remove_dir_all(dir);
-        row
+        row.filter(|r| r.status != Status::Skip)
     }
 
     /// Does `g` fail as `want` of `class`? The row that shows it.
-    fn fails_as(&self, g: &Generated, want: &str, class: Class, dir: &Path) -> Option<Row> {
+    fn fails_as(
+        &self,
+        pool: &Pool,
+        g: &Generated,
+        want: &str,
+        class: Class,
+        dir: &Path,
+    ) -> Option<Row> {
         match class {
             // A driver's mismatch stays outside the spec's bounds while it shrinks; a crash, a
             // hang or a message is looked for as it was met.
@@ -824,15 +834,15 @@ impl FuzzOptions {
                 } else {
                     self.judge
                 };
-                self.run_one(g, dir, judge)
+                self.run_one(pool, g, dir, judge)
                     .filter(|r| r.status.is_failure() && bug(r) == want)
             }
             // A model gap keeps failing exactly and passing the bounds.
             Class::ModelGap => {
                 let r = self
-                    .run_one(g, dir, self.judge)
+                    .run_one(pool, g, dir, self.judge)
                     .filter(|r| r.status.is_failure() && bug(r) == want)?;
-                let spec = self.run_one(g, dir, Judge::Spec)?;
+                let spec = self.run_one(pool, g, dir, Judge::Spec)?;
                 (spec.status == Status::Pass).then_some(r)
             }
         }
@@ -841,6 +851,7 @@ impl FuzzOptions {
     /// Shrink `g` while it still fails as `want` of `class`; the smallest scene and its row.
     fn reduce(
         &self,
+        pool: &Pool,
         g: &Generated,
         want: &str,
         class: Class,
@@ -853,7 +864,7 @@ impl FuzzOptions {
             for candidate in best.shrinks() {
                 tries += 1;
                 let dir = work.join(format!("try{tries}"));
-                if let Some(r) = self.fails_as(&candidate, want, class, &dir) {
+                if let Some(r) = self.fails_as(pool, &candidate, want, class, &dir) {
                     best = candidate;
                     best_row = r;
                     continue 'outer;
@@ -868,16 +879,24 @@ impl FuzzOptions {
     }
 
     /// The failures of a batch that pass within the spec's bounds (model gaps), by case name.
-    fn within_spec(&self, failures: &[(&Row, &Generated)], work: &Path) -> Result<Vec<String>> {
+    fn within_spec(
+        &self,
+        pool: &Pool,
+        failures: &[(&Row, &Generated)],
+        work: &Path,
+    ) -> Result<Vec<String>> {
         if !self.exact_possible() || failures.is_empty() {
             return Ok(Vec::new());
         }
         let suite = work.join("respec");
         let _ = std::fs::remove_dir_all(&suite);
+        let mut files = Vec::new();
         for (row, g) in failures {
-            g.write(&suite.join(case_folder(row)), "case", "")?;
+            let folder = suite.join(case_folder(row));
+            g.write(&folder, "case", "")?;
+            files.push(folder.join("case.toml"));
         }
-        let rows = self.run_suite(&suite, &work.join("respec-run"), Judge::Spec, self.jobs)?;
+        let rows = self.judge_files(pool, &suite, &files, Judge::Spec, false);
         let _ = std::fs::remove_dir_all(&suite);
         Ok(rows
             .into_iter()
@@ -925,6 +944,9 @@ fn earlier_findings(out: &Path) -> BTreeMap<String, Finding> {
 /// A fuzz run in progress: what it found and counted so far.
 struct Run<'a> {
     o: &'a FuzzOptions,
+    /// The workers every batch, rerun and reduction try is judged on.
+    pool: Pool,
+    times: Times,
     start: Instant,
     work: PathBuf,
     found: BTreeMap<String, Finding>,
@@ -960,7 +982,9 @@ impl Run<'_> {
             .filter(|(row, _)| is_mismatch(&kind(row)))
             .copied()
             .collect();
-        let gaps = self.o.within_spec(&mismatches, &self.work)?;
+        let started = Instant::now();
+        let gaps = self.o.within_spec(&self.pool, &mismatches, &self.work)?;
+        self.times.judging_s += started.elapsed().as_secs_f64();
         for (row, g) in failures {
             let class = match gaps.contains(&row.case) {
                 true => Class::ModelGap,
@@ -996,7 +1020,9 @@ impl Run<'_> {
             ));
         }
         let reduce_dir = self.work.join("reduce");
-        let (small, small_row) = self.o.reduce(g, &b, class, row, &reduce_dir);
+        let started = Instant::now();
+        let (small, small_row) = self.o.reduce(&self.pool, g, &b, class, row, &reduce_dir);
+        self.times.reducing_s += started.elapsed().as_secs_f64();
         let file = format!("{}/{signature}/case.toml", class.folder());
         let finding = Finding {
             file: file.clone(),
@@ -1011,7 +1037,9 @@ impl Run<'_> {
             traits: traits(&small),
         };
         let dir = self.o.out.join(class.folder()).join(&signature);
+        let started = Instant::now();
         write_finding(self.o, &small, &finding, &self.device, &dir)?;
+        self.times.bundling_s += started.elapsed().as_secs_f64();
         self.found.insert(signature, finding);
         Ok(())
     }
@@ -1033,8 +1061,17 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         let (k, parts) = o.shard;
         n.saturating_sub(k - 1).div_ceil(parts)
     });
+    let pool = Pool::new(&PoolOptions {
+        validate: o.validate,
+        device: o.device.clone(),
+        reference_device: o.reference_device.clone(),
+        worker_switches: o.switches(),
+        timeout: TIMEOUT,
+    })?;
     let mut run = Run {
         o,
+        pool,
+        times: Times::default(),
         start,
         work: work.clone(),
         // The findings of earlier runs into the same folder: one bug met again is counted,
@@ -1060,16 +1097,17 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
             .map(|i| o.case_number(i))
             .map(|c| (c, Generated::new(o.seed, c)))
             .collect();
+        let mut files = Vec::new();
         for (c, g) in &batch {
-            g.write(&suite.join(format!("c{c:07}")), "case", "")?;
+            let folder = suite.join(format!("c{c:07}"));
+            g.write(&folder, "case", "")?;
+            files.push(folder.join("case.toml"));
         }
-        let rows = o.run_suite_with(&suite, &work.join("run"), o.judge, o.jobs, true)?;
+        let started = Instant::now();
+        let rows = o.judge_files(&run.pool, &suite, &files, o.judge, true);
+        run.times.judging_s += started.elapsed().as_secs_f64();
         if run.device.is_empty() {
-            let summary = "a litmus conformance summary";
-            run.device = crate::shard::read_part_json(&work.join("run"), "summary.json", summary)
-                .ok()
-                .and_then(|v: serde_json::Value| v["device"].as_str().map(str::to_string))
-                .unwrap_or_default();
+            run.device = run.pool.device();
         }
         run.take(rows, &batch)?;
         done += left;
@@ -1090,7 +1128,10 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         }
     }
     run.bar.finish();
+    // The workers go before the report is written: a message at their teardown is the run's.
+    let closed = run.pool.finish();
     let _ = std::fs::remove_dir_all(&work);
+    closed?;
     let (k, n) = o.shard;
     let report = FuzzReport {
         seed: o.seed,
@@ -1100,6 +1141,7 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         seconds: start.elapsed().as_secs_f64(),
         device: run.device,
         shard: (n > 1).then(|| format!("{k}/{n}")),
+        times: run.times,
         findings: run.found.into_values().collect(),
     };
     report::write(&o.out, &report)?;

@@ -222,9 +222,8 @@ pub fn worst_pixel(device: &Rgba8, reference: &Rgba8) -> Option<(u32, u32, u8)> 
     worst
 }
 
-/// The global switches that choose the device as the run did, for the children and the README:
-/// `--driver-file` for each driver the loader was given, `--device`.
-fn device_switches(device: &str) -> Vec<String> {
+/// `--driver-file` for each driver the loader was given (what `--driver-file` sets).
+fn driver_switches() -> Vec<String> {
     let mut out = Vec::new();
     if let Some(files) = std::env::var_os("VK_ADD_DRIVER_FILES") {
         for f in std::env::split_paths(&files) {
@@ -232,10 +231,24 @@ fn device_switches(device: &str) -> Vec<String> {
             out.push(f.display().to_string());
         }
     }
+    out
+}
+
+/// The global switches that draw the case as the run did, for the children and the README:
+/// the drivers, `--device`, and the run's global GPU switches (`--generic-pipelines`,
+/// `--shader FILE`...: the workers' switches but their own).
+fn gpu_switches(device: &str, worker_switches: &[String]) -> Vec<String> {
+    let mut out = driver_switches();
     if !device.is_empty() {
         out.push("--device".to_string());
         out.push(device.to_string());
     }
+    out.extend(
+        worker_switches
+            .iter()
+            .filter(|s| *s != "--diagnose-terms")
+            .cloned(),
+    );
     out
 }
 
@@ -378,15 +391,15 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
     };
 
     // The device's steps, each a child with a deadline.
-    let gpu = device_switches(&device);
+    let gpu = gpu_switches(&device, &d.worker_switches);
     let mut log = String::new();
     let mut step = |what: &str, args: Vec<String>| -> Result<Step> {
         // `info` lists every device: the driver files alone.
         let chosen = match args[0] == "info" {
-            true => &gpu[..gpu.len() - if device.is_empty() { 0 } else { 2 }],
-            false => &gpu[..],
+            true => driver_switches(),
+            false => gpu.clone(),
         };
-        let all = [chosen, &args[..]].concat();
+        let all = [&chosen[..], &args[..]].concat();
         let s = litmus_step(&all, dir, d.validate, d.timeout)?;
         let words: Vec<String> = all.iter().map(|w| shell(w)).collect();
         let _ = writeln!(log, "$ litmus {}\n# {what}: {}", words.join(" "), s.exit);

@@ -12,12 +12,14 @@ use litmus::fuzz::{FuzzOptions, fuzz};
 #[derive(Args, Debug)]
 #[command(after_help = "\
 Each case is a scene generated from the seed and its number alone: the same seed makes the
-same scenes on any machine. Batches of 64 run as a suite through the conformance runner
-(worker processes: a crash or a hang costs one case) and are judged as `litmus conform`
-judges (exactly against the CPU model on lavapipe and SwiftShader, within the spec's bounds on
-other drivers, or against --reference-device). A failure is shrunk while it fails the same way
+same scenes on any machine. Batches of 64 are judged on worker processes that live for the
+whole run (a crash or a hang costs one case and a fresh worker) as `litmus conform` judges
+(exactly against the CPU model on lavapipe and SwiftShader, within the spec's bounds on other
+drivers, or against --reference-device). A failure is shrunk while it fails the same way
 (objects, lights, image size, then numbers rounded) and written to OUT/findings/SIGNATURE/,
-one folder per kind of failure (findings.json counts how often each was met):
+one bundle per kind of failure (findings.json counts how often each was met): the case, the
+device's, the model's and the difference image, the worst pixel explained, a RenderDoc
+capture and a README.txt with the commands that reproduce it, with litmus and without:
 
   litmus fuzz --out fz --cases 500
   litmus fuzz --out fz --minutes 10 --seed 7 --jobs 2
@@ -26,16 +28,18 @@ one folder per kind of failure (findings.json counts how often each was met):
 
 A failure the exact judge finds is judged again within the spec's bounds: one that passes there
 is no driver bug but a gap in the model's imitation of the driver (a depth tie decided by the
-last bit, say), written to OUT/model-gaps/ and not counted as a finding. OUT/index.html shows
+last bit, say), written to OUT/model-gaps/ and not counted as a finding. A crash, a hang, a
+validation message or a lost device is a finding whatever the bounds say. OUT/index.html shows
 every finding with its images. Spread a long run over a CI engine's jobs and merge them:
 
   litmus fuzz --out fz-$CI_NODE_INDEX --shard auto --minutes 30
   litmus fuzz merge fz fz-1 fz-2 fz-3 fz-4
 
-Speed: every generated scene has a light configuration of its own, so a pipeline is compiled
-for nearly every case. On SwiftShader that is 3/4 of the time: `litmus --generic-pipelines fuzz`
-(one pipeline per shading mode, the same pixels) runs 3.4x as many cases a second. On lavapipe
-it is not faster (each worker compiles the larger generic shaders anew).")]
+Pipelines: the cases are drawn with the generic pipelines (one per shading mode, looping over
+the lights; the same pixels as the specialized ones), which the long-lived workers compile once
+and reuse: every generated scene has a light configuration of its own, so specialized
+pipelines would be compiled nearly a case each (on SwiftShader 3/4 of the time).
+--specialized-pipelines judges the pipelines `litmus render` draws with instead.")]
 #[command(subcommand_negates_reqs = true)]
 pub struct FuzzArgs {
     #[command(subcommand)]
@@ -67,6 +71,10 @@ pub struct FuzzArgs {
     /// the cases of all shards.
     #[arg(long, value_name = "K/N|auto", value_parser = litmus::shard::parse)]
     shard: Option<litmus::shard::ShardArg>,
+    /// Draw each case with pipelines specialized to its light configuration, as `litmus
+    /// render` does, instead of the generic ones (slower: a pipeline compiled nearly a case).
+    #[arg(long)]
+    specialized_pipelines: bool,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -126,7 +134,14 @@ pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
         device: gpu.device.first().cloned(),
         reference_device: a.reference_device.clone(),
         validate: GpuOptions::validate_from_env(gpu.validate),
-        worker_switches: gpu.worker_switches(),
+        worker_switches: {
+            let mut v = gpu.worker_switches();
+            let generic = "--generic-pipelines".to_string();
+            if !a.specialized_pipelines && !v.contains(&generic) {
+                v.push(generic);
+            }
+            v
+        },
         quiet: a.quiet,
     };
     let r = fuzz(&opts)?;
@@ -156,6 +171,16 @@ fn report(r: &litmus::fuzz::FuzzReport, out: &std::path::Path, json: bool) -> Re
             r.findings.len() - drivers,
             out.join("index.html").display()
         );
+        let t = &r.times;
+        if t.judging_s > 0.0 {
+            println!(
+                "  time: judging {:.1} s ({:.0} cases/s), reducing {:.1} s, bundles {:.1} s",
+                t.judging_s,
+                r.cases as f64 / t.judging_s,
+                t.reducing_s,
+                t.bundling_s
+            );
+        }
         for f in &r.findings {
             println!(
                 "  {} x{}: {} (first: seed {} case {}; {})",

@@ -5,6 +5,7 @@
 pub mod cases;
 pub mod deqp;
 pub mod diff;
+pub mod pool;
 pub mod probe;
 pub mod report;
 pub mod runner;

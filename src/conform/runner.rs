@@ -52,14 +52,14 @@ pub struct RunOptions {
 
 /// One case's outcome in one attempt.
 #[derive(Clone, Debug)]
-struct Outcome {
-    case: String,
-    status: Status,
-    metric: String,
-    seconds: f64,
+pub(super) struct Outcome {
+    pub(super) case: String,
+    pub(super) status: Status,
+    pub(super) metric: String,
+    pub(super) seconds: f64,
 }
 
-struct WorkerProc {
+pub(super) struct WorkerProc {
     child: Child,
     stdin: ChildStdin,
     lines: Receiver<String>,
@@ -70,7 +70,7 @@ impl WorkerProc {
     /// Close the worker's input and wait for it to tear its device down. A worker that exits
     /// with an error here (validation messages or leaks outside any case) or does not exit
     /// within `limit` is an error of the run: its message, with the log that holds the details.
-    fn finish(self, limit: Duration) -> std::result::Result<(), String> {
+    pub(super) fn finish(self, limit: Duration) -> std::result::Result<(), String> {
         drop(self.stdin);
         let mut child = self.child;
         let start = Instant::now();
@@ -130,30 +130,30 @@ pub(crate) fn describe_exit(s: std::process::ExitStatus) -> String {
     }
 }
 
-struct Spawner {
-    exe: PathBuf,
-    out: PathBuf,
-    images: ImageMode,
-    validate: bool,
-    device: Option<String>,
-    judge: crate::judge::Judge,
-    reference_device: Option<String>,
-    worker_switches: Vec<String>,
+pub(super) struct Spawner {
+    pub(super) exe: PathBuf,
+    pub(super) out: PathBuf,
+    pub(super) images: ImageMode,
+    pub(super) validate: bool,
+    pub(super) device: Option<String>,
+    pub(super) judge: crate::judge::Judge,
+    pub(super) reference_device: Option<String>,
+    pub(super) worker_switches: Vec<String>,
     /// The user suites and `--update-references`, as the workers must know them.
-    suites: Vec<PathBuf>,
-    blessing: bool,
-    timeout: Duration,
-    count: Mutex<usize>,
-    device_name: Mutex<Option<String>>,
+    pub(super) suites: Vec<PathBuf>,
+    pub(super) blessing: bool,
+    pub(super) timeout: Duration,
+    pub(super) count: Mutex<usize>,
+    pub(super) device_name: Mutex<Option<String>>,
     /// How the workers judge, as their greeting says.
-    profile: Mutex<Option<String>>,
+    pub(super) profile: Mutex<Option<String>>,
     /// What went wrong outside any case (see `WorkerProc::finish`).
-    errors: Mutex<Vec<String>>,
+    pub(super) errors: Mutex<Vec<String>>,
     /// Cases with a deadline of their own (shorter than `timeout`).
-    deadlines: HashMap<String, Duration>,
+    pub(super) deadlines: HashMap<String, Duration>,
     /// The workers' scratch folders, one inside it for each worker started: the runner's, so a
     /// worker it kills (a timeout, a crash) leaves nothing behind when the run ends.
-    scratch: crate::files::Scratch,
+    pub(super) scratch: crate::files::Scratch,
 }
 
 impl Spawner {
@@ -194,7 +194,7 @@ impl Spawner {
     }
 
     /// Start a worker and wait for its greeting (the device it opened).
-    fn spawn(&self, lane: usize) -> std::result::Result<WorkerProc, String> {
+    pub(super) fn spawn(&self, lane: usize) -> std::result::Result<WorkerProc, String> {
         let n = {
             let mut c = self.count.lock().unwrap_or_else(|p| p.into_inner());
             *c += 1;
@@ -312,7 +312,12 @@ enum NoAnswer {
 
 /// Send `case` to the (running) worker and wait up to `limit` for its answer. A worker that
 /// hangs, dies or garbles its answer is stopped, and `worker` left empty for a fresh one.
-fn ask(worker: &mut Option<WorkerProc>, case: String, limit: Duration, start: Instant) -> Outcome {
+pub(super) fn ask(
+    worker: &mut Option<WorkerProc>,
+    case: String,
+    limit: Duration,
+    start: Instant,
+) -> Outcome {
     let w = worker.as_mut().expect("spawned");
     let answer = writeln!(w.stdin, "{case}")
         .and_then(|_| w.stdin.flush())

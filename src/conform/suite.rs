@@ -141,7 +141,7 @@ pub fn case_name(dir: &Path, file: &Path) -> Result<String> {
     Ok(name)
 }
 
-fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
+pub fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
     let name = case_name(&suite.given, file)?;
     let (text, scene) = read_case_file(file, suite)?;
     // The meshes and MTL files are read now, so a missing one (or one outside the suite) is a

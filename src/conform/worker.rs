@@ -166,9 +166,13 @@ pub fn run(desc: &WorkerDesc, opts: &GpuOptions) -> Result<()> {
             continue;
         }
         let start = Instant::now();
-        let (status, metric) = match lookup(&by_name, name) {
-            None => (Status::Fail, format!("error: no case named {name}")),
-            Some(case) => w.run(&case),
+        let (status, metric) = match name.starts_with('{') {
+            // A pool's request (conform/pool.rs): a case file of any suite, judged as it says.
+            true => w.run_request(name),
+            false => match lookup(&by_name, name) {
+                None => (Status::Fail, format!("error: no case named {name}")),
+                Some(case) => w.run(&case),
+            },
         };
         let answer = Answer {
             case: name.to_string(),
@@ -252,6 +256,31 @@ impl Worker {
             Ok(v) => v,
             Err(e) => (Status::Fail, format!("error: {e}")),
         }
+    }
+
+    /// Run a pool's request (a `Request` as JSON): the case file it names, read from its suite
+    /// as the runner reads one, under the judge it asks for. A file the suite's rules refuse is
+    /// a Skip saying why (the fuzzer's reducer tries candidates the format may refuse).
+    fn run_request(&mut self, line: &str) -> (Status, String) {
+        let request: super::pool::Request = match serde_json::from_str(line) {
+            Ok(r) => r,
+            Err(e) => {
+                return (
+                    Status::Fail,
+                    format!("error: a request the worker cannot read: {e}"),
+                );
+            }
+        };
+        let case = crate::files::Confine::new(&request.suite)
+            .and_then(|suite| suite::user_case(&suite, &request.file, false));
+        let case = match case {
+            Ok(c) => c,
+            Err(e) => return (Status::Skip, format!("not a case: {e}")),
+        };
+        let judge = std::mem::replace(&mut self.judge, request.judge);
+        let out = self.run(&case);
+        self.judge = judge;
+        out
     }
 
     /// Tear the device down, so its messages (leaks are reported when the device goes) are

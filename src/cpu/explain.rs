@@ -9,7 +9,8 @@ use glam::{Vec3, Vec4};
 
 use super::clip::{self, ClipVertex};
 use super::fragment;
-use super::raster::{self, RasterRules, Setup};
+use super::raster::{self, Arithmetic, RasterRules, Setup};
+use super::vertex;
 use crate::model::explain::{Terms, explain};
 use crate::model::lighting::{Environment, MaterialParams};
 use crate::scene::{Prepared, Shading};
@@ -183,14 +184,15 @@ fn corner_terms(
     env: &Environment,
     m: &MaterialParams,
     front: bool,
+    a: Arithmetic,
 ) -> Vec<Terms> {
     let d = &prepared.draws[draw];
     d.mesh
         .corners(triangle)
         .iter()
         .map(|c| {
-            let p = (d.model * Vec3::from(c.position).extend(1.0)).truncate();
-            let mut n = (d.normal_matrix * Vec3::from(c.normal)).normalize();
+            let p = vertex::world_position(d, c.position, a).truncate();
+            let mut n = vertex::world_normal(d, Vec3::from(c.normal), a).normalize();
             if !front && env.two_sided {
                 n = -n;
             }
@@ -207,6 +209,7 @@ fn shade_of(
     m: &MaterialParams,
     attrs: &[f32; clip::MAX_ATTRS],
     shading: Shading,
+    a: Arithmetic,
 ) -> Shade {
     match shading {
         Shading::Phong => {
@@ -227,14 +230,14 @@ fn shade_of(
                 vertex_colors: f
                     .tri
                     .map(|v| [v.attrs[k], v.attrs[k + 1], v.attrs[k + 2], v.attrs[k + 3]]),
-                corners: corner_terms(prepared, f.draw, f.c.triangle, env, m, f.setup.front),
+                corners: corner_terms(prepared, f.draw, f.c.triangle, env, m, f.setup.front, a),
             }
         }
         Shading::Flat => {
             let d = &prepared.draws[f.draw];
             let first = d.mesh.corners(f.c.triangle)[0];
-            let p = (d.model * Vec3::from(first.position).extend(1.0)).truncate();
-            let mut n = (d.normal_matrix * d.mesh.face_normal(f.c.triangle)).normalize();
+            let p = vertex::world_position(d, first.position, a).truncate();
+            let mut n = vertex::world_normal(d, d.mesh.face_normal(f.c.triangle), a).normalize();
             if env.two_sided && !f.setup.front {
                 n = -n;
             }
@@ -283,7 +286,15 @@ pub fn explain_pixel(prepared: &Prepared, rules: RasterRules, x: u32, y: u32) ->
             &m,
         );
         geometry_out = Some(geometry(&f.tri, rules, width, height, x, y, perspective));
-        shade = Some(shade_of(prepared, f, &env, &m, &attrs, out.shading));
+        shade = Some(shade_of(
+            prepared,
+            f,
+            &env,
+            &m,
+            &attrs,
+            out.shading,
+            rules.arithmetic,
+        ));
     }
     PixelExplanation {
         x,

@@ -114,6 +114,7 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
 /// (for the frame, and for `explain`'s walk of one pixel).
 struct Staging {
     env: Environment,
+    /// The shader's `projection * view`, as the device computes it (vertex::mat4_mat4).
     view_projection: glam::Mat4,
     out: Outputs,
     materials: Vec<MaterialParams>,
@@ -127,7 +128,11 @@ impl Staging {
         let out = Outputs::new(s.lighting.shading, s.lighting.interpolation, hdr);
         Staging {
             env: Environment::from_scene(s),
-            view_projection: s.camera.projection(width as f32 / height as f32) * s.camera.view(),
+            view_projection: vertex::mat4_mat4(
+                &s.camera.projection(width as f32 / height as f32),
+                &s.camera.view(),
+                rules.arithmetic,
+            ),
             out,
             materials: prepared
                 .materials
@@ -146,6 +151,7 @@ impl Staging {
             view_projection: self.view_projection,
             env: &self.env,
             out: self.out,
+            arithmetic: self.target.rules.arithmetic,
         }
     }
 }
@@ -178,12 +184,13 @@ struct VertexStage<'a> {
     view_projection: glam::Mat4,
     env: &'a Environment,
     out: Outputs,
+    arithmetic: Arithmetic,
 }
 
 impl VertexStage<'_> {
     fn shade(&self, v: &crate::scene::Vertex, out: Outputs) -> ClipVertex {
         let (d, vp, env, m) = (self.draw, &self.view_projection, self.env, self.material);
-        vertex::shade_vertex(v, d, vp, env, m, out)
+        vertex::shade_vertex(v, d, vp, env, m, out, self.arithmetic)
     }
 
     /// The draw's triangles set up for `target`, in chunks in submission order, with counts.

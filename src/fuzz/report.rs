@@ -191,6 +191,14 @@ pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
         seconds: reports.iter().map(|(_, r)| r.seconds).fold(0.0, f64::max),
         device: first.device.clone(),
         shard: None,
+        // The shards' times summed: the work the run did, not its wall clock.
+        times: reports
+            .iter()
+            .fold(super::Times::default(), |t, (_, r)| super::Times {
+                judging_s: t.judging_s + r.times.judging_s,
+                reducing_s: t.reducing_s + r.times.reducing_s,
+                bundling_s: t.bundling_s + r.times.bundling_s,
+            }),
         findings: found.into_values().map(|(f, _)| f).collect(),
     };
     write(out, &report)?;

@@ -330,10 +330,11 @@ fn bad_arguments_are_named() {
 /// The far-plane ties the fuzzer met on lavapipe (tests/far_plane/, reduced by it): a fragment
 /// whose depth is within a unit in the last place of the cleared 1.0 is drawn or not by the
 /// driver's last bit. The spec's bounds leave those pixels open, so lavapipe passes them there;
-/// SwiftShader agrees with the exact model; the exact lavapipe profile does not foresee them
-/// (a model gap, which `litmus fuzz` reports as one and does not count as a finding).
+/// and since the model sums the vertex transform as lavapipe's shader compiler does
+/// (cpu/vertex.rs `product`), the exact profile draws them as lavapipe does (with the sums in
+/// column order, as glam makes them, all four failed exactly); SwiftShader agrees exactly.
 #[test]
-fn far_plane_ties_are_open_in_the_spec_bounds() {
+fn far_plane_ties_are_open_in_the_spec_bounds_and_exact_on_both_drivers() {
     let dir = common::temp_dir("fuzz-far");
     let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/far_plane");
     let suite = suite.to_str().unwrap();
@@ -354,14 +355,8 @@ fn far_plane_ties_are_open_in_the_spec_bounds() {
     assert!(o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("4 cases: Pass 4"), "{}", text(&o));
     let o = run(&["--judge", "exact"], "exact");
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    assert!(text(&o).contains("4 cases: Fail 4"), "{}", text(&o));
-    // One or three pixels each, all coverage: the tie, nothing else.
-    let results = std::fs::read_to_string(dir.join("exact/results.csv")).unwrap();
-    for line in results.lines().skip(1) {
-        assert!(line.contains("identical=100.000%"), "{line}");
-        assert!(!line.contains("coverage_mismatches=0 "), "{line}");
-    }
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("4 cases: Pass 4"), "{}", text(&o));
     if common::require_swiftshader() {
         let o = litmus(
             &dir,
@@ -392,7 +387,7 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
     let o = litmus(
         &dir,
         &[
-            "--device", "llvmpipe", "fuzz", "--out", "f", "--cases", "256", "--seed", "6",
+            "--device", "llvmpipe", "fuzz", "--out", "f", "--cases", "256", "--seed", "4",
             "--quiet",
         ],
     );
@@ -404,7 +399,7 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
         !sigs.is_empty() && sigs.iter().all(|s| s.ends_with("-screen")),
         "{sigs:?}"
     );
-    assert!(!gaps.is_empty(), "seed 6 meets depth ties: {r}");
+    assert!(!gaps.is_empty(), "seed 4 meets a depth tie: {r}");
     assert!(
         gaps.iter().all(|s| s.starts_with("within-spec-")),
         "{gaps:?}"
