@@ -656,6 +656,8 @@ pub struct FuzzOptions {
     pub reference_device: Option<String>,
     pub validate: bool,
     pub worker_switches: Vec<String>,
+    /// Draw with the specialized pipelines on any driver (see `pipelines`).
+    pub specialized_pipelines: bool,
     pub quiet: bool,
 }
 
@@ -762,6 +764,27 @@ impl FuzzOptions {
     /// fail too tells bugs apart: bug()).
     fn switches(&self) -> Vec<String> {
         [&self.worker_switches[..], &["--diagnose-terms".to_string()]].concat()
+    }
+
+    /// The workers the run judges on. They draw with the generic pipelines unless asked for
+    /// the specialized ones: every generated scene has a light configuration of its own, so
+    /// specialized pipelines are compiled nearly a case each, where the generic ones (the same
+    /// pixels) are compiled once a worker. Measured, judging rates: SwiftShader 229-301 cases/s
+    /// generic against 29-44 specialized (3/4 of its time was its shader compiler); lavapipe
+    /// 151-164 against 93-95 (2,048 cases of seed 11).
+    fn pool(&self) -> Result<Pool> {
+        let generic = "--generic-pipelines".to_string();
+        let mut switches = self.switches();
+        if !self.specialized_pipelines && !switches.contains(&generic) {
+            switches.push(generic);
+        }
+        Pool::new(&PoolOptions {
+            validate: self.validate,
+            device: self.device.clone(),
+            reference_device: self.reference_device.clone(),
+            worker_switches: switches,
+            timeout: TIMEOUT,
+        })
     }
 
     /// Whether failures are judged exactly (and so can be told apart by the spec's bounds).
@@ -1061,13 +1084,7 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         let (k, parts) = o.shard;
         n.saturating_sub(k - 1).div_ceil(parts)
     });
-    let pool = Pool::new(&PoolOptions {
-        validate: o.validate,
-        device: o.device.clone(),
-        reference_device: o.reference_device.clone(),
-        worker_switches: o.switches(),
-        timeout: TIMEOUT,
-    })?;
+    let pool = o.pool()?;
     let mut run = Run {
         o,
         pool,

@@ -37,9 +37,9 @@ every finding with its images. Spread a long run over a CI engine's jobs and mer
 
 Pipelines: the cases are drawn with the generic pipelines (one per shading mode, looping over
 the lights; the same pixels as the specialized ones), which the long-lived workers compile once
-and reuse: every generated scene has a light configuration of its own, so specialized
-pipelines would be compiled nearly a case each (on SwiftShader 3/4 of the time).
---specialized-pipelines judges the pipelines `litmus render` draws with instead.")]
+and reuse: every generated scene has a light configuration of its own, so specialized pipelines
+are compiled nearly a case each (on SwiftShader 3/4 of the time; judging 5-8x slower there,
+1.7x on lavapipe). --specialized-pipelines judges the pipelines `litmus render` draws with.")]
 #[command(subcommand_negates_reqs = true)]
 pub struct FuzzArgs {
     #[command(subcommand)]
@@ -106,6 +106,16 @@ pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
         return report(&r, out, *json);
     }
     let out = a.out.clone().expect("clap requires --out");
+    if a.specialized_pipelines
+        && gpu
+            .worker_switches()
+            .iter()
+            .any(|s| s == "--generic-pipelines")
+    {
+        return Err(litmus::Error::input(
+            "--specialized-pipelines and --generic-pipelines: give one (the generic ones are the default)",
+        ));
+    }
     if let Some(m) = a.minutes {
         if !(m > 0.0 && m.is_finite()) {
             return Err(litmus::Error::input(format!(
@@ -134,14 +144,8 @@ pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
         device: gpu.device.first().cloned(),
         reference_device: a.reference_device.clone(),
         validate: GpuOptions::validate_from_env(gpu.validate),
-        worker_switches: {
-            let mut v = gpu.worker_switches();
-            let generic = "--generic-pipelines".to_string();
-            if !a.specialized_pipelines && !v.contains(&generic) {
-                v.push(generic);
-            }
-            v
-        },
+        worker_switches: gpu.worker_switches(),
+        specialized_pipelines: a.specialized_pipelines,
         quiet: a.quiet,
     };
     let r = fuzz(&opts)?;

@@ -319,6 +319,16 @@ fn bad_arguments_are_named() {
         ),
         (vec!["fuzz", "--cases", "3"], "--out <DIR>"),
         (vec!["fuzz", "--out", "x", "--cases", "0"], "--cases"),
+        (
+            vec![
+                "--generic-pipelines",
+                "fuzz",
+                "--out",
+                "x",
+                "--specialized-pipelines",
+            ],
+            "--specialized-pipelines and --generic-pipelines: give one",
+        ),
     ] {
         let o = litmus(&dir, &args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
