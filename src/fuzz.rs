@@ -727,6 +727,10 @@ pub struct FuzzReport {
     /// Where the time went.
     #[serde(default)]
     pub times: Times,
+    /// Worker processes started: the pool's (`--jobs` of them, and one more for each that
+    /// crashed or hung).
+    #[serde(default)]
+    pub workers_started: u64,
     pub findings: Vec<Finding>,
 }
 
@@ -1146,6 +1150,7 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
     }
     run.bar.finish();
     // The workers go before the report is written: a message at their teardown is the run's.
+    let workers_started = run.pool.started() as u64;
     let closed = run.pool.finish();
     let _ = std::fs::remove_dir_all(&work);
     closed?;
@@ -1159,6 +1164,7 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         device: run.device,
         shard: (n > 1).then(|| format!("{k}/{n}")),
         times: run.times,
+        workers_started,
         findings: run.found.into_values().collect(),
     };
     report::write(&o.out, &report)?;

@@ -20,6 +20,7 @@ use std::time::{Duration, Instant};
 use crate::conform::report::Row;
 use crate::conform::runner::{self, RunOptions};
 use crate::conform::selection::Selection;
+use crate::conform::status::Status;
 use crate::conform::worker::ImageMode;
 use crate::error::{Error, Result};
 use crate::files::{self, Kind, Scratch};
@@ -540,7 +541,12 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
         "the commands that made this bundle, and what each said".into(),
     );
     if !b.captured {
-        let why = b.capture_failed.as_deref().unwrap_or("the run made none");
+        let ended = match b.row.as_ref().map(|r| r.status) {
+            Some(Status::Crash) => "the device crashed before the frame ended",
+            Some(Status::Timeout) => "the frame did not end in time",
+            _ => "the run made none",
+        };
+        let why = b.capture_failed.as_deref().unwrap_or(ended);
         let _ = writeln!(
             t,
             "\nNo capture: judging the case under RenderDoc failed: {why}\n(RenderDoc: apt-get install librenderdoc python3-renderdoc; qrenderdoc opens captures)"

@@ -105,6 +105,11 @@ impl Pool {
             .unwrap_or_default()
     }
 
+    /// How many workers the pool has started (a crashed or hung one is replaced).
+    pub fn started(&self) -> usize {
+        *lock(&self.spawner.count)
+    }
+
     /// Run `requests` on up to `jobs` workers at once: a row each, in the requests' order,
     /// named by the case each file is (`user.` and its path in its suite).
     pub fn run(&self, requests: &[Request], jobs: usize) -> Vec<Row> {

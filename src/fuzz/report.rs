@@ -199,6 +199,7 @@ pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
                 reducing_s: t.reducing_s + r.times.reducing_s,
                 bundling_s: t.bundling_s + r.times.bundling_s,
             }),
+        workers_started: reports.iter().map(|(_, r)| r.workers_started).sum(),
         findings: found.into_values().map(|(f, _)| f).collect(),
     };
     write(out, &report)?;

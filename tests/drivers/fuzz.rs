@@ -71,6 +71,9 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
     assert_eq!(r["cases"], 64);
     let sigs = signatures(&r);
     assert!(!sigs.is_empty(), "no finding");
+    // The same two workers judged every batch, rerun and reduction try (the pool), where a
+    // runner a batch and a try started dozens.
+    assert_eq!(r["workers_started"], 2, "{r}");
     // The page shows each finding with its three images.
     let page = std::fs::read_to_string(dir.join("a/index.html")).unwrap();
     for s in &sigs {
