@@ -20,7 +20,6 @@ use std::time::{Duration, Instant};
 use crate::conform::report::Row;
 use crate::conform::runner::{self, RunOptions};
 use crate::conform::selection::Selection;
-use crate::conform::status::Status;
 use crate::conform::worker::ImageMode;
 use crate::error::{Error, Result};
 use crate::files::{self, Kind, Scratch};
@@ -253,6 +252,26 @@ fn gpu_switches(device: &str, worker_switches: &[String]) -> Vec<String> {
     out
 }
 
+/// The last error a worker of the run in `out` logged (logs/), if any: why it could not
+/// capture (RenderDoc's library missing, say), which the run's row only calls a worker that did
+/// not start.
+fn worker_error(out: &Path) -> Option<String> {
+    let mut logs: Vec<PathBuf> = std::fs::read_dir(out.join("logs"))
+        .ok()?
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    logs.sort();
+    logs.iter().rev().find_map(|log| {
+        let text = std::fs::read_to_string(log).ok()?;
+        let line = text
+            .lines()
+            .rev()
+            .find(|l| l.starts_with("litmus: error: "))?;
+        Some(line.trim_start_matches("litmus: error: ").to_string())
+    })
+}
+
 /// Judge the bundle's case (the suite `dir`) into `out`, capturing the device's frame into
 /// `capture`: the worker captures the frame it judges, whose background has the judge's
 /// coverage sentinel for an alpha (`render` would draw it opaque).
@@ -349,22 +368,23 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
     let run = Scratch::new("bundle-run")?;
     let capture = dir.join("capture.rdc");
     let (out, row, capture_failed) = {
-        let first = judge(d, dir, &run.path().join("out"), Some(&capture));
-        // Without RenderDoc, or where it fails, the case is judged without a capture.
-        let failed = match &first {
-            Ok(Some(r)) if !r.metric.contains("--capture") => None,
-            Ok(Some(r)) => Some(r.metric.clone()),
-            Ok(None) => Some("the run gave no row".to_string()),
-            Err(e) => Some(e.to_string()),
-        };
-        match failed {
-            None => (run.path().join("out"), first?, None),
-            Some(why) => {
-                let _ = std::fs::remove_file(&capture);
+        let first_out = run.path().join("out");
+        let first = judge(d, dir, &first_out, Some(&capture));
+        match (first, capture.is_file()) {
+            (Ok(row), true) => (first_out, row, None),
+            // Without RenderDoc, or where it fails (a worker that cannot load it does not
+            // start; a crash ends the frame), the case is judged again without a capture.
+            (first, false) => {
+                let why = worker_error(&first_out).unwrap_or_else(|| match first {
+                    Ok(Some(r)) => format!("{}: {}", r.status.name(), r.metric),
+                    Ok(None) => "the run gave no row".to_string(),
+                    Err(e) => e.to_string(),
+                });
                 let out = run.path().join("again");
                 let row = judge(d, dir, &out, None).ok().flatten();
                 (out, row, Some(why))
             }
+            (Err(e), true) => return Err(e),
         }
     };
     let summary = crate::shard::read_part_json::<serde_json::Value>(
@@ -541,12 +561,7 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
         "the commands that made this bundle, and what each said".into(),
     );
     if !b.captured {
-        let ended = match b.row.as_ref().map(|r| r.status) {
-            Some(Status::Crash) => "the device crashed before the frame ended",
-            Some(Status::Timeout) => "the frame did not end in time",
-            _ => "the run made none",
-        };
-        let why = b.capture_failed.as_deref().unwrap_or(ended);
+        let why = b.capture_failed.as_deref().unwrap_or("the run made none");
         let _ = writeln!(
             t,
             "\nNo capture: judging the case under RenderDoc failed: {why}\n(RenderDoc: apt-get install librenderdoc python3-renderdoc; qrenderdoc opens captures)"

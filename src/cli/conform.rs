@@ -261,6 +261,15 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         return Ok(());
     }
     check_driver(a, gpu)?;
+    if let Some(dir) = &a.bundle {
+        // Before the run: a mistake here should not cost one.
+        if std::fs::symlink_metadata(dir).is_ok_and(|m| !m.is_dir()) {
+            return Err(Error::input(format!(
+                "--bundle {}: not a folder (give a folder to write the bundles into; it is made if missing)",
+                dir.display()
+            )));
+        }
+    }
     let opts = RunOptions {
         cases: None,
         label: "conform",

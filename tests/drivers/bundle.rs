@@ -326,3 +326,46 @@ fn bundles_of_a_mutant_on_swiftshader_and_of_a_user_case_with_its_files() {
         std::fs::remove_dir_all(dir.join("b")).unwrap();
     }
 }
+
+/// Without RenderDoc (LITMUS_RENDERDOC naming no library) a bundle has everything but the
+/// capture and says why; a --bundle that is not a folder is refused before anything runs.
+#[test]
+fn without_renderdoc_a_bundle_says_why_and_a_bad_folder_is_refused_first() {
+    let dir = common::temp_dir("bundle-no-renderdoc");
+    let case = "litmus.bug.noperspective_clip.near";
+    let o = common::litmus()
+        .args(["--device", "llvmpipe", "conform", "--filter", case])
+        .args(["--out", "o", "--bundle", "b"])
+        .env("LITMUS_RENDERDOC", "/nonexistent/librenderdoc.so")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let bundle = dir.join("b").join(case);
+    for f in FILES.iter().filter(|f| **f != "capture.rdc") {
+        assert!(bundle.join(f).is_file(), "no {f}");
+    }
+    assert!(!bundle.join("capture.rdc").exists());
+    let readme = std::fs::read_to_string(bundle.join("README.txt")).unwrap();
+    assert!(
+        readme.contains(
+            "No capture: judging the case under RenderDoc failed: --capture: cannot load RenderDoc"
+        ),
+        "{readme}"
+    );
+    assert!(readme.contains("The pixel that differs most: "), "{readme}");
+    std::fs::write(dir.join("plain"), "x").unwrap();
+    let o = litmus_in(
+        &dir,
+        &[
+            "--device", "llvmpipe", "conform", "--filter", case, "--out", "o2", "--bundle", "plain",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("--bundle plain: not a folder"),
+        "{}",
+        text(&o)
+    );
+    assert!(!dir.join("o2").exists(), "the run went ahead");
+}
