@@ -22,8 +22,9 @@ pub struct Profile {
     pub exact: bool,
 }
 
-/// How to judge, as `--judge` says it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// How to judge, as `--judge` says it (and a pool's request, by the same names).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Judge {
     /// Exact for a driver whose rasterizer the model knows, the spec's bounds otherwise.

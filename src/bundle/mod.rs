@@ -264,11 +264,7 @@ fn worker_error(out: &Path) -> Option<String> {
     logs.sort();
     logs.iter().rev().find_map(|log| {
         let text = std::fs::read_to_string(log).ok()?;
-        let line = text
-            .lines()
-            .rev()
-            .find(|l| l.starts_with("litmus: error: "))?;
-        Some(line.trim_start_matches("litmus: error: ").to_string())
+        runner::last_error(&text).map(str::to_string)
     })
 }
 

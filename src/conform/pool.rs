@@ -23,25 +23,7 @@ use crate::judge::Judge;
 pub struct Request {
     pub file: PathBuf,
     pub suite: PathBuf,
-    #[serde(with = "judge_name")]
     pub judge: Judge,
-}
-
-/// `Judge` by its `--judge` name.
-mod judge_name {
-    use crate::judge::Judge;
-
-    pub fn serialize<S: serde::Serializer>(j: &Judge, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(j.name())
-    }
-
-    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Judge, D::Error> {
-        let name: String = serde::Deserialize::deserialize(d)?;
-        [Judge::Auto, Judge::Exact, Judge::Spec]
-            .into_iter()
-            .find(|j| j.name() == name)
-            .ok_or_else(|| serde::de::Error::custom(format!("no judge named {name}")))
-    }
 }
 
 /// How a pool's workers are started: the device, the validation layer, their switches.

@@ -94,15 +94,10 @@ impl WorkerProc {
             return Ok(());
         }
         let said = std::fs::read_to_string(&self.log).unwrap_or_default();
-        let last = said
-            .lines()
-            .rev()
-            .find(|l| l.starts_with("litmus: error:"))
-            .unwrap_or("no error line");
         Err(format!(
             "a worker {} at teardown: {} (see {})",
             describe_exit(status),
-            last.trim_start_matches("litmus: error: "),
+            last_error(&said).unwrap_or("no error line"),
             self.log.display()
         ))
     }
@@ -114,6 +109,13 @@ impl WorkerProc {
             Err(e) => format!("could not be waited for: {e}"),
         }
     }
+}
+
+/// The last `litmus: error:` line of a worker's log, without its prefix.
+pub(crate) fn last_error(log: &str) -> Option<&str> {
+    log.lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("litmus: error: "))
 }
 
 pub(crate) fn describe_exit(s: std::process::ExitStatus) -> String {
