@@ -51,6 +51,115 @@ pub struct Checked {
     pub profile: Profile,
     /// Under a spec profile: what the spec lets the device do.
     pub spec: Option<cpu::SpecReference>,
+    /// The two depth buffers compared (`check_depth`).
+    pub depth: Option<Depths>,
+}
+
+/// The device's and the model's depth buffers of one frame (window-space depth per pixel, rows
+/// top to bottom; 1.0, the clear value, where nothing was drawn).
+pub struct Depths {
+    pub device: Vec<f32>,
+    pub model: Vec<f32>,
+    pub width: u32,
+    pub agreement: DepthAgreement,
+}
+
+/// How far two depth buffers agree, bit for bit. Depth never shows in an image but where two
+/// surfaces meet, so an image can agree while the depths a tie turns on do not: this is the
+/// measure that found the lavapipe profile's window-position arithmetic (docs/rasterization.md).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct DepthAgreement {
+    /// Pixels either buffer wrote (a depth below the clear value).
+    pub written: usize,
+    /// Of those, the pixels whose two 32-bit depths are the same bits.
+    pub identical: usize,
+    /// The largest difference in units in the last place (the distance of the two floats' bit
+    /// patterns; a pixel one side did not write counts its distance from 1.0).
+    pub max_ulps: u32,
+    /// The first pixel (x from the left, y from the top) with the largest difference.
+    pub worst: Option<[u32; 2]>,
+}
+
+impl DepthAgreement {
+    pub fn identical(&self) -> bool {
+        self.identical == self.written
+    }
+
+    /// One line for people.
+    pub fn report(&self) -> String {
+        let mut s = format!(
+            "depth: {} of {} pixels written identical to the bit",
+            self.identical, self.written
+        );
+        if let Some([x, y]) = self.worst {
+            s += &format!(
+                "; largest difference {} ulp, first at pixel {x},{y}",
+                self.max_ulps
+            );
+        }
+        s
+    }
+}
+
+/// Compare two depth buffers of `width` columns bit for bit.
+pub fn compare_depth(device: &[f32], model: &[f32], width: u32) -> DepthAgreement {
+    let mut a = DepthAgreement {
+        written: 0,
+        identical: 0,
+        max_ulps: 0,
+        worst: None,
+    };
+    for (i, (&d, &m)) in device.iter().zip(model).enumerate() {
+        if d >= 1.0 && m >= 1.0 {
+            continue;
+        }
+        a.written += 1;
+        let ulps = ulps_apart(d, m);
+        if ulps == 0 {
+            a.identical += 1;
+        } else if ulps > a.max_ulps {
+            a.max_ulps = ulps;
+            a.worst = Some([i as u32 % width, i as u32 / width]);
+        }
+    }
+    a
+}
+
+/// Units in the last place between two depths (both in [0, 1], so their bit patterns are ordered
+/// as the values are).
+fn ulps_apart(a: f32, b: f32) -> u32 {
+    let (a, b) = (a.clamp(0.0, 1.0).to_bits(), b.clamp(0.0, 1.0).to_bits());
+    a.abs_diff(b)
+}
+
+/// Where two depth buffers differ, as a picture: gray where they are the same bits (darker where
+/// nothing was drawn), red where the device's depth is farther, blue where it is nearer, brighter
+/// the more units in the last place apart (1, 2, 3-4, more).
+pub fn depth_heatmap(device: &[f32], model: &[f32], width: u32, height: u32) -> Rgba8 {
+    let mut img = Rgba8::new(width, height);
+    for (i, (&d, &m)) in device.iter().zip(model).enumerate() {
+        let ulps = ulps_apart(d, m);
+        let level = match ulps {
+            0 => 0,
+            1 => 110,
+            2 => 160,
+            3..=4 => 210,
+            _ => 255,
+        };
+        let c = if ulps == 0 {
+            if d >= 1.0 {
+                [40, 40, 40]
+            } else {
+                [120, 120, 120]
+            }
+        } else if d > m {
+            [level, 0, 0]
+        } else {
+            [0, level / 2, level]
+        };
+        img.pixels[4 * i..4 * i + 4].copy_from_slice(&[c[0], c[1], c[2], 255]);
+    }
+    img
 }
 
 impl Checked {
@@ -80,6 +189,33 @@ pub fn check(p: &Prepared, opts: &GpuOptions, judge: Judge) -> Result<Checked> {
         r.stats,
         r.gpu,
         r.profile.judged(judge),
+        None,
+    )
+}
+
+/// `check`, with the depth buffers read back from both and compared too (`Checked::depth`).
+pub fn check_depth(p: &Prepared, opts: &GpuOptions, judge: Judge) -> Result<Checked> {
+    let (q, sentinel) = with_sentinel(p)?;
+    let (o, profile) = crate::backend::run(crate::backend::Backend::Gpu, opts, |s| {
+        let desc = crate::gpu::RenderDesc {
+            depth: true,
+            ..crate::gpu::RenderDesc::single(&q.scene)
+        };
+        s.renderer(&q, &desc)?;
+        let o = s.current_renderer().expect("just made").render(&q)?;
+        Ok((o, s.profile()))
+    })?;
+    let depth = o
+        .depth
+        .ok_or_else(|| crate::error::Error::runtime("internal: no depth was read back"))?;
+    finish(
+        &q,
+        sentinel,
+        o.image,
+        o.stats,
+        o.gpu,
+        profile.judged(judge),
+        Some(depth),
     )
 }
 
@@ -151,7 +287,7 @@ pub fn check_with(renderer: &mut Renderer, frame: &Prepared, judge: Judge) -> Re
     let (q, sentinel) = with_sentinel(frame)?;
     let o = renderer.render(&q)?;
     let profile = crate::judge::for_device(&renderer.context().report).judged(judge);
-    finish(&q, sentinel, o.image, o.stats, o.gpu, profile)
+    finish(&q, sentinel, o.image, o.stats, o.gpu, profile, None)
 }
 
 fn finish(
@@ -161,17 +297,33 @@ fn finish(
     gpu_stats: Option<crate::gpu::PipelineStats>,
     gpu_times: Option<crate::gpu::GpuTimes>,
     profile: Profile,
+    device_depth: Option<Vec<f32>>,
 ) -> Result<Checked> {
     let t = std::time::Instant::now();
     // Under a spec profile the bounds' render is the model's image too: rendered once.
-    let (cpu, cpu_stats, spec) = if profile.exact {
-        let (cpu, _, stats) = cpu::render_with_rules(q, profile.rules);
-        (cpu, stats, None)
+    let (cpu, cpu_stats, spec, mut model_depth) = if profile.exact {
+        let (cpu, depth, stats) = cpu::render_with_rules(q, profile.rules);
+        (cpu, stats, None, Some(depth))
     } else {
         let s = cpu::render_spec(q, profile.rules);
-        (s.image.clone(), s.stats, Some(s))
+        (s.image.clone(), s.stats, Some(s), None)
     };
     let cpu_ms = t.elapsed().as_secs_f64() * 1e3;
+    let depth = device_depth.map(|device| {
+        // The spec bounds depth by the format's precision alone: the model's exact depth (of
+        // the driver it resembles most) is the one to measure against.
+        let model = model_depth
+            .take()
+            .unwrap_or_else(|| cpu::render_with_rules(q, profile.rules).1);
+        let width = q.scene.image.width;
+        let agreement = compare_depth(&device, &model, width);
+        Depths {
+            device,
+            model,
+            width,
+            agreement,
+        }
+    });
     let metrics = compare::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
     Ok(Checked {
         gpu,
@@ -184,5 +336,48 @@ fn finish(
         metrics,
         profile,
         spec,
+        depth,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_agreement_counts_bits_and_names_the_worst_pixel() {
+        let next = |d: f32, k: u32| f32::from_bits(d.to_bits() + k);
+        // 3 columns x 2 rows: nothing drawn, the same, 1 ulp, 3 ulp; one side only (from 1.0).
+        let model = [1.0, 0.5, 0.25, 0.75, 0.75, 1.0];
+        let device = [
+            1.0,
+            0.5,
+            next(0.25, 1),
+            next(0.75, 3),
+            next(0.75, 3),
+            0.999_999_94,
+        ];
+        let a = compare_depth(&device, &model, 3);
+        assert_eq!(
+            a,
+            DepthAgreement {
+                written: 5,
+                identical: 1,
+                max_ulps: 3,
+                worst: Some([0, 1]),
+            }
+        );
+        assert!(!a.identical());
+        assert_eq!(
+            a.report(),
+            "depth: 1 of 5 pixels written identical to the bit; largest difference 3 ulp, first at pixel 0,1"
+        );
+        let same = compare_depth(&model, &model, 3);
+        assert!(same.identical() && same.worst.is_none() && same.written == 4);
+        let heat = depth_heatmap(&device, &model, 3, 2);
+        assert_eq!(&heat.pixels[..8], &[40, 40, 40, 255, 120, 120, 120, 255]);
+        assert_eq!(&heat.pixels[8..12], &[110, 0, 0, 255]);
+        // The last pixel: the device nearer than the model's 1.0 (not drawn there).
+        assert_eq!(&heat.pixels[20..24], &[0, 55, 110, 255]);
+    }
 }

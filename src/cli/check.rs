@@ -49,11 +49,23 @@ pub struct CheckArgs {
     /// driver the model knows (lavapipe, SwiftShader), spec otherwise.
     #[arg(long, value_enum, default_value_t, value_name = "HOW")]
     judge: litmus::judge::Judge,
+    /// Also read back both depth buffers and compare them bit for bit. Under an exact profile
+    /// they must be identical (a depth tie between two surfaces turns on the last bit, so the
+    /// model reproduces it); under the spec's bounds the agreement is reported, not judged.
+    #[arg(long)]
+    depth: bool,
+    /// Write where the depth buffers differ as a picture (implies --depth): gray identical,
+    /// red where the device's depth is farther, blue nearer, brighter the more ulps apart.
+    #[arg(long, value_name = "HEAT.png")]
+    depth_diff: Option<PathBuf>,
 }
 
 pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>) -> Result<()> {
     for p in args.diff.iter() {
         check_output_path("--diff", p)?;
+    }
+    for p in args.depth_diff.iter() {
+        check_output_path("--depth-diff", p)?;
     }
     if let Some(dir) = &args.save {
         // The rule for every output folder (dump --out, conform --out): made if missing.
@@ -70,10 +82,20 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
         .check(opts.max_memory)?;
     let mut prepared = scene::prepare(&scene)?;
     super::term_for_function(&mut prepared, opts.function.as_deref())?;
+    let depth = args.depth || args.depth_diff.is_some();
     if let Some(b) = second {
+        if depth {
+            return Err(Error::input(
+                "--depth compares a device's depth with the model's; with two --device options there is no model",
+            ));
+        }
         return run_differential(args, &prepared, opts, &b);
     }
-    let c = check(&prepared, opts, args.judge)?;
+    let c = if depth {
+        litmus::check::check_depth(&prepared, opts, args.judge)?
+    } else {
+        check(&prepared, opts, args.judge)?
+    };
     let coverage = Coverage::Alpha(c.sentinel);
     if let Some(d) = &args.diff {
         compare::heatmap(&c.gpu, &c.cpu, &coverage)?.write_png(d)?;
@@ -83,6 +105,11 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
         c.gpu.write_png(&dir.join("gpu.png"))?;
         c.cpu.write_png(&dir.join("cpu.png"))?;
     }
+    if let (Some(p), Some(d)) = (&args.depth_diff, &c.depth) {
+        let h = d.device.len() as u32 / d.width.max(1);
+        litmus::check::depth_heatmap(&d.device, &d.model, d.width, h).write_png(p)?;
+    }
+    let depth_agreement = c.depth.as_ref().map(|d| d.agreement.clone());
     let bounds = c.bounds(args.tolerance);
     let agrees = c.agrees(args.tolerance);
     let stats = args.stats.then(|| {
@@ -98,12 +125,21 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
         serde_json::json!({
             "tolerance": args.tolerance, "agrees": agrees, "stats": stats,
             "profile": c.profile.describe(), "spec_bounds": bounds,
+            "depth": depth_agreement,
         }),
     );
     if !args.json {
         println!("  judged by: {}", c.profile.describe());
         if let Some(b) = &bounds {
             println!("{}", b.report(args.tolerance));
+        }
+        if let Some(d) = &depth_agreement {
+            let judged = if c.profile.exact {
+                ""
+            } else {
+                " (reported; the spec bounds depth only by its format's precision)"
+            };
+            println!("  {}{judged}", d.report());
         }
     }
     if args.stats && !args.json {
@@ -116,7 +152,23 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
             )
         );
     }
-    verdict(args, &c.metrics, agrees, bounds.as_ref())
+    let depth_differs = match depth_agreement {
+        Some(d) if c.profile.exact && !d.identical() => Some(format!(
+            "the depth buffers differ: {} of {} pixels written are not the same bits, up to {} ulp (--depth-diff HEAT.png shows where)",
+            d.written - d.identical,
+            d.written,
+            d.max_ulps
+        )),
+        _ => None,
+    };
+    match (
+        verdict(args, &c.metrics, agrees, bounds.as_ref()),
+        depth_differs,
+    ) {
+        (Err(e), Some(d)) => Err(Error::runtime(format!("{e}; {d}"))),
+        (Ok(()), Some(d)) => Err(Error::runtime(d)),
+        (v, None) => v,
+    }
 }
 
 /// The exit of `check`: its one line on agreement (not with --json), or the error saying how it

@@ -20,6 +20,10 @@ pub const MAX_ATTRS: usize = 8;
 pub struct ClipVertex {
     pub clip: Vec4,
     pub attrs: [f32; MAX_ATTRS],
+    /// Made by the clipper (a new vertex where an edge crosses a plane), not by the vertex
+    /// stage: lavapipe computes the two kinds' window positions in different arithmetic
+    /// (`raster::to_window`).
+    pub from_clipper: bool,
 }
 
 /// How attributes are interpolated; decides how clipping computes new vertices' attributes.
@@ -92,7 +96,11 @@ fn interpolate(
     for (k, a) in attrs.iter_mut().enumerate().take(n_attrs) {
         *a = lerp(t_attr, out.attrs[k], inn.attrs[k]);
     }
-    ClipVertex { clip, attrs }
+    ClipVertex {
+        clip,
+        attrs,
+        from_clipper: true,
+    }
 }
 
 /// Clip one triangle; appends the resulting triangles (provoking vertex first) to `out`.
@@ -178,6 +186,7 @@ mod tests {
         ClipVertex {
             clip: Vec4::new(x, y, z, w),
             attrs: [x, y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            from_clipper: false,
         }
     }
 

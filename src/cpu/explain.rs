@@ -146,7 +146,7 @@ fn geometry(
     perspective: bool,
 ) -> Geometry {
     let one = rules.one() as f64;
-    let win = tri.map(|v| raster::to_window(v.clip, width, height));
+    let win = tri.map(|v| raster::to_window(&v, width, height));
     let snapped = win.map(|w| {
         [
             rules.snap(w.x) as f64 / one + 0.5,

@@ -10,8 +10,6 @@
 //! - zero-area triangles (in snapped coordinates) cover nothing;
 //! - facing from the snapped signed area: counter-clockwise on screen is front-facing.
 
-use glam::Vec4;
-
 use super::clip::{ClipVertex, MAX_ATTRS};
 
 /// How a driver rasterizes, as far as the model lets it vary: passed in, not built in, so the
@@ -77,12 +75,27 @@ pub struct WindowVertex {
     pub oow: f32,
 }
 
-/// Viewport transform of a clip-space position for a width x height framebuffer. Inlined: it
-/// is part of `setup`'s per-triangle work (explain.rs calls it too).
+/// Viewport transform of a vertex for a width x height framebuffer, in the arithmetic of the
+/// part of lavapipe that computes it. A vertex of the vertex stage gets its window position in
+/// the vertex shader (Mesa's draw_llvm.c `generate_viewport`: `(x * (1 / w)) * scale +
+/// translate` through llvm.fmuladd, one rounding on a CPU with FMA); a vertex the clipper made
+/// gets it in draw_pipe_clip.c's C, each step rounded. Depth is `z * (1 / w)` either way (scale
+/// 1, translate 0). The last bit matters: the planes are set up from these unsnapped positions,
+/// and one ulp of x moves a steep depth plane's value by several (measured on lavapipe's depth
+/// buffer: tests/drivers/depth.rs). Inlined: it is part of `setup`'s per-triangle work.
 #[inline]
-pub fn to_window(clip: Vec4, width: u32, height: u32) -> WindowVertex {
+pub fn to_window(v: &ClipVertex, width: u32, height: u32) -> WindowVertex {
+    let clip = v.clip;
     let oow = 1.0 / clip.w;
     let (sx, sy) = (width as f32 * 0.5, height as f32 * 0.5);
+    if !v.from_clipper {
+        return WindowVertex {
+            x: (clip.x * oow).mul_add(sx, sx),
+            y: (clip.y * oow).mul_add(sy, sy),
+            z: clip.z * oow,
+            oow,
+        };
+    }
     WindowVertex {
         x: clip.x * oow * sx + sx,
         y: clip.y * oow * sy + sy,
@@ -266,7 +279,7 @@ pub struct Target {
 pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<Setup> {
     let (n_attrs, rules) = (target.n_attrs, target.rules);
     let (width, height, keep_zero_area) = (target.width, target.height, target.keep_zero_area);
-    let mut win = tri.map(|v| to_window(v.clip, width, height));
+    let mut win = tri.map(|v| to_window(&v, width, height));
     let mut x = win.map(|w| rules.snap(w.x));
     let mut y = win.map(|w| rules.snap(w.y));
     let a = area(x, y);
@@ -641,6 +654,27 @@ pub(crate) mod tests {
     }
 
     use super::*;
+    use glam::Vec4;
+
+    #[test]
+    fn window_positions_round_as_the_stage_that_makes_them() {
+        // Seed 11 case 864 of `litmus fuzz`: x_c * 151 + 151 is 209.1208114... exactly, which
+        // one rounding (the vertex shader's fused multiply-add) takes to 209.12080 and two
+        // (the clipper's C) to 209.12082: one ulp, and that triangle's depth plane, set up from
+        // it, moved the depth at pixel 208,227 by 3 ulp, enough to turn a depth tie.
+        let mut v = ClipVertex {
+            clip: Vec4::new(f32::from_bits(0x3ec5_1267), 0.965_919_1, 0.401_795_1, 1.0),
+            attrs: [0.0; MAX_ATTRS],
+            from_clipper: false,
+        };
+        let shader = to_window(&v, 302, 231);
+        v.from_clipper = true;
+        let clipper = to_window(&v, 302, 231);
+        assert_eq!(shader.x, 209.120_8);
+        assert_eq!(shader.x.to_bits() + 1, clipper.x.to_bits());
+        assert_eq!(clipper.x, (v.clip.x * 151.0) + 151.0);
+        assert_eq!(shader.z, clipper.z);
+    }
 
     /// A target without attributes.
     pub(crate) fn target(width: u32, height: u32, rules: RasterRules) -> Target {
@@ -660,6 +694,7 @@ pub(crate) mod tests {
         let v = pts.map(|(x, y)| ClipVertex {
             clip: Vec4::new(2.0 * x / w as f32 - 1.0, 2.0 * y / h as f32 - 1.0, 0.5, 1.0),
             attrs: [0.0; MAX_ATTRS],
+            from_clipper: false,
         });
         setup(&v, 0, &target(w, h, RasterRules::LAVAPIPE))
     }
@@ -705,6 +740,7 @@ pub(crate) mod tests {
         let v = [(2.4f32, 0.5f32), (2.7, 0.5), (2.4, 3.5)].map(|(x, y)| ClipVertex {
             clip: Vec4::new(2.0 * x / 8.0 - 1.0, 2.0 * y / 8.0 - 1.0, 0.5, 1.0),
             attrs: [0.0; MAX_ATTRS],
+            from_clipper: false,
         });
         let fine = setup(&v, 0, &target(8, 8, RasterRules::LAVAPIPE)).expect("has area");
         assert!(fine.covers(2, 1));

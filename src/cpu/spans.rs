@@ -426,6 +426,7 @@ mod tests {
         ClipVertex {
             clip: Vec4::new(2.0 * x / w as f32 - 1.0, 2.0 * y / h as f32 - 1.0, 0.5, 1.0),
             attrs: [0.0; MAX_ATTRS],
+            from_clipper: false,
         }
     }
 

@@ -152,5 +152,9 @@ pub fn shade_vertex(
         }
         Shading::Unlit => {}
     }
-    ClipVertex { clip, attrs }
+    ClipVertex {
+        clip,
+        attrs,
+        from_clipper: false,
+    }
 }

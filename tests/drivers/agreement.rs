@@ -93,9 +93,10 @@ const LIGHTS: [(&str, &str); 3] = [
 const COVERED_PIXELS: u64 = 8_783_280;
 /// Of those, the share with identical colours (documented: 99.997%).
 const IDENTICAL_PERCENT: f64 = 99.997;
-/// The worst scene's share of identical pixels (documented: 99.94%; measured 99.9473%, 99.9605%
-/// before the vertex stage summed its products in lavapipe's order, which moves which pixels
-/// of the lighting round one level apart, not how many in all).
+/// The worst scene's share of identical pixels (documented: 99.94%; measured 99.9605%, 99.9473%
+/// while the vertex stage summed its products in lavapipe's order but the window positions were
+/// not yet rounded as lavapipe rounds them, which moved which pixels of the lighting round one
+/// level apart).
 const WORST_SCENE_PERCENT: f64 = 99.94;
 /// The largest channel difference anywhere (documented: 1 level of 255).
 const MAX_DIFF: u8 = 1;
@@ -130,7 +131,7 @@ const EVERY_7TH: Sample = Sample {
 // The sample's figures, as the whole matrix's above (measured, asserted by the tier-1 tests).
 /// lavapipe: covered pixels of the 103 scenes.
 const SAMPLE_COVERED_PIXELS: u64 = 1_251_895;
-/// Measured 99.9964% (the worst scene, 99.9473%, is in the sample).
+/// Measured 99.9970% (the worst scene, 99.9605%, is in the sample).
 const SAMPLE_IDENTICAL_PERCENT: f64 = 99.996;
 /// SwiftShader: measured 1,251,789 covered, 99.9918% identical.
 const SS_SAMPLE_COVERED_PIXELS: u64 = 1_251_789;

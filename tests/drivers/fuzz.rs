@@ -391,8 +391,12 @@ fn far_plane_ties_are_open_in_the_spec_bounds_and_exact_on_both_drivers() {
     }
 }
 
-/// A longer seeded run (tier 2): on lavapipe every finding is the noperspective bug; every
-/// model gap passes within the spec's bounds and fails the exact profile, as it says.
+/// A longer seeded run (tier 2): on lavapipe every finding is the noperspective bug and no
+/// case is a model gap (seed 4 met a depth tie the model rounded apart until the window
+/// positions took lavapipe's arithmetic, cpu/raster.rs `to_window`). A device the spec's bounds
+/// hold but the exact profile does not still gives model gaps: the subpixel mutant (every
+/// vertex a third of a pixel off) does, and each of them passes within the spec's bounds and
+/// fails the exact profile, as it says.
 #[test]
 #[ignore = "tier 2 (CI): 256 fuzz cases and their reductions"]
 fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
@@ -412,7 +416,24 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
         !sigs.is_empty() && sigs.iter().all(|s| s.ends_with("-screen")),
         "{sigs:?}"
     );
-    assert!(!gaps.is_empty(), "seed 4 meets a depth tie: {r}");
+    assert!(gaps.is_empty(), "{gaps:?}");
+    assert!(!dir.join("f/model-gaps").exists());
+    // The mutants exist in debug builds (the ones tests run).
+    if !cfg!(debug_assertions) {
+        return;
+    }
+    let o = crate::common::litmus()
+        .args([
+            "--device", "llvmpipe", "fuzz", "--out", "m", "--cases", "26", "--seed", "4", "--quiet",
+        ])
+        .current_dir(&dir)
+        .env("LITMUS_MUTANT", "subpixel_offset")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let r = report(&dir.join("m"));
+    let gaps = of_class(&r, "model-gap");
+    assert!(!gaps.is_empty(), "the subpixel mutant within the spec: {r}");
     assert!(
         gaps.iter().all(|s| s.starts_with("within-spec-")),
         "{gaps:?}"
@@ -422,22 +443,24 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
         ("spec", 0, format!("{n} cases: Pass {n}")),
         ("exact", 1, format!("{n} cases: Fail {n}")),
     ] {
-        let o = litmus(
-            &dir,
-            &[
+        let o = crate::common::litmus()
+            .args([
                 "--device",
                 "llvmpipe",
                 "conform",
                 "--suite",
-                "f/model-gaps",
+                "m/model-gaps",
                 "--no-builtin",
                 "--judge",
                 judge,
                 "--no-rerun",
                 "--out",
                 judge,
-            ],
-        );
+            ])
+            .current_dir(&dir)
+            .env("LITMUS_MUTANT", "subpixel_offset")
+            .output()
+            .unwrap();
         assert_eq!(o.status.code(), Some(code), "{judge}: {}", text(&o));
         assert!(text(&o).contains(&said), "{judge}: {}", text(&o));
     }

@@ -12,6 +12,7 @@ mod agreement;
 mod bundle;
 mod cli;
 mod conform;
+mod depth;
 mod deqp;
 mod fuzz;
 mod grade;

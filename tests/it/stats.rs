@@ -140,7 +140,7 @@ fn render_stats_prints_the_table_and_json() {
     assert_eq!(c["clipping_invocations"], 14_604);
     assert_eq!(c["clipping_primitives"], 14_367);
     assert_eq!(c["fragment_invocations_4x4"], 737_232);
-    assert_eq!(c["lighting_evaluations"], 270_447);
+    assert_eq!(c["lighting_evaluations"], 270_485);
     let json = run(&["render", "--stats", "--json"]);
     let v = json_after_status_line(&json);
     let g = &v["pipeline_statistics"];
