@@ -797,15 +797,16 @@ impl FuzzOptions {
     }
 
     /// Judge the case `files` of `suite` under `judge` on the pool's workers, a row each in
-    /// order; with `rerun`, each failure once more, a Flake if it passes then (a batch: a
-    /// flaky failure is no finding).
+    /// order, naming a failure's terms when `look` says so; with `Look::Rerun`, each failure
+    /// once more for its status alone, a Flake if it passes then (a batch: a flaky failure is
+    /// no finding).
     fn judge_files(
         &self,
         pool: &Pool,
         suite: &Path,
         files: &[PathBuf],
         judge: Judge,
-        rerun: bool,
+        look: Look,
     ) -> Vec<Row> {
         let requests: Vec<Request> = files
             .iter()
@@ -813,14 +814,21 @@ impl FuzzOptions {
                 file: f.clone(),
                 suite: suite.to_path_buf(),
                 judge,
+                terms: look != Look::Status,
             })
             .collect();
         let mut rows = pool.run(&requests, self.jobs);
-        if rerun {
+        if look == Look::Rerun {
             let again: Vec<usize> = (0..rows.len())
                 .filter(|&i| rows[i].status.is_failure())
                 .collect();
-            let retried: Vec<Request> = again.iter().map(|&i| requests[i].clone()).collect();
+            let retried: Vec<Request> = again
+                .iter()
+                .map(|&i| Request {
+                    terms: false,
+                    ..requests[i].clone()
+                })
+                .collect();
             for (k, r) in pool.run(&retried, self.jobs).into_iter().enumerate() {
                 if r.status == Status::Pass {
                     rows[again[k]].status = Status::Flake;
@@ -833,10 +841,17 @@ impl FuzzOptions {
     /// Run one scene as a case under `judge`; None where the format refuses it (a candidate
     /// whose number was rounded out of its range is no smaller case of anything: the worker
     /// skips it).
-    fn run_one(&self, pool: &Pool, g: &Generated, dir: &Path, judge: Judge) -> Option<Row> {
+    fn run_one(
+        &self,
+        pool: &Pool,
+        g: &Generated,
+        dir: &Path,
+        judge: Judge,
+        look: Look,
+    ) -> Option<Row> {
         let suite = dir.join("suite");
         let row = g.write(&suite, "case", "").ok().and_then(|_| {
-            let rows = self.judge_files(pool, &suite, &[suite.join("case.toml")], judge, false);
+            let rows = self.judge_files(pool, &suite, &[suite.join("case.toml")], judge, look);
             rows.into_iter().next()
         });
         let _ = std::fs::remove_dir_all(dir);
@@ -861,15 +876,15 @@ impl FuzzOptions {
                 } else {
                     self.judge
                 };
-                self.run_one(pool, g, dir, judge)
+                self.run_one(pool, g, dir, judge, Look::Terms)
                     .filter(|r| r.status.is_failure() && bug(r) == want)
             }
             // A model gap keeps failing exactly and passing the bounds.
             Class::ModelGap => {
                 let r = self
-                    .run_one(pool, g, dir, self.judge)
+                    .run_one(pool, g, dir, self.judge, Look::Terms)
                     .filter(|r| r.status.is_failure() && bug(r) == want)?;
-                let spec = self.run_one(pool, g, dir, Judge::Spec)?;
+                let spec = self.run_one(pool, g, dir, Judge::Spec, Look::Status)?;
                 (spec.status == Status::Pass).then_some(r)
             }
         }
@@ -923,7 +938,7 @@ impl FuzzOptions {
             g.write(&folder, "case", "")?;
             files.push(folder.join("case.toml"));
         }
-        let rows = self.judge_files(pool, &suite, &files, Judge::Spec, false);
+        let rows = self.judge_files(pool, &suite, &files, Judge::Spec, Look::Status);
         let _ = std::fs::remove_dir_all(&suite);
         Ok(rows
             .into_iter()
@@ -937,6 +952,18 @@ impl FuzzOptions {
         let (k, n) = self.shard;
         i * n + (k - 1)
     }
+}
+
+/// What a judgment of cases is for, which decides what is asked of the workers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Look {
+    /// A failure's status and the terms whose images fail too (a reduction's try: the
+    /// signature names a term).
+    Terms,
+    /// A batch: `Terms`, and each failure judged once more for its status alone (a flake).
+    Rerun,
+    /// The status alone (the spec's second look).
+    Status,
 }
 
 /// The folder a case of a batch is written to: `c0000042` (case `user.c0000042.case`).
@@ -1125,7 +1152,7 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
             files.push(folder.join("case.toml"));
         }
         let started = Instant::now();
-        let rows = o.judge_files(&run.pool, &suite, &files, o.judge, true);
+        let rows = o.judge_files(&run.pool, &suite, &files, o.judge, Look::Rerun);
         run.times.judging_s += started.elapsed().as_secs_f64();
         if run.device.is_empty() {
             run.device = run.pool.device();

@@ -18,12 +18,17 @@ use crate::error::{Error, Result};
 use crate::judge::Judge;
 
 /// One case for a pool's worker: the case file, the suite folder its files must stay inside
-/// (and which names it: `user.PATH`), and the judge.
+/// (and which names it: `user.PATH`), the judge, and whether a failure's terms are wanted.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Request {
     pub file: PathBuf,
     pub suite: PathBuf,
     pub judge: Judge,
+    /// Name the terms whose images fail too (`terms=`, with a worker started with
+    /// `--diagnose-terms`): five more renders a failure. A batch's first look and a reduction's
+    /// tries need them (the signature names a term); a rerun and the spec's second look ask
+    /// for the status alone.
+    pub terms: bool,
 }
 
 /// How a pool's workers are started: the device, the validation layer, their switches.

@@ -278,8 +278,11 @@ impl Worker {
             Err(e) => return (Status::Skip, format!("not a case: {e}")),
         };
         let judge = std::mem::replace(&mut self.judge, request.judge);
+        let wanted = self.diagnose_terms && request.terms;
+        let terms = std::mem::replace(&mut self.diagnose_terms, wanted);
         let out = self.run(&case);
         self.judge = judge;
+        self.diagnose_terms = terms;
         out
     }
 

@@ -634,3 +634,63 @@ fn the_model_gaps_left_are_each_one_drivers_own_and_within_the_bounds() {
         );
     }
 }
+
+/// The pool's request protocol (conform/pool.rs `Request`, worker.rs `run_request`), as the
+/// fuzzer speaks it to a worker started with `--diagnose-terms`: a failing case judged with
+/// `terms` names the terms whose images fail too (a batch's first look, a reduction's try);
+/// without, the status alone (the rerun and the spec's second look: five renders fewer a
+/// failure); the spec's judge passes this case. Each answer is one JSON line.
+#[test]
+fn a_worker_names_a_failures_terms_only_when_the_request_asks() {
+    use std::io::{BufRead, BufReader, Write};
+    let dir = common::temp_dir("fuzz-requests");
+    let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/model_gaps");
+    let case = suite.join("noperspective_clip_factor_lavapipe.toml");
+    let mut worker = crate::common::litmus()
+        .args([
+            "--device",
+            "llvmpipe",
+            "conform-worker",
+            "--out",
+            "o",
+            "--scratch",
+            "s",
+        ])
+        .args(["--images", "none", "--judge", "exact", "--diagnose-terms"])
+        .current_dir(&dir)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut to = worker.stdin.take().unwrap();
+    let mut from = BufReader::new(worker.stdout.take().unwrap());
+    let mut line = String::new();
+    from.read_line(&mut line).unwrap();
+    assert!(line.contains("\"device\""), "the greeting: {line}");
+    let mut answers = Vec::new();
+    for (judge, terms) in [("exact", true), ("exact", false), ("spec", false)] {
+        let request = serde_json::json!({
+            "file": case, "suite": suite, "judge": judge, "terms": terms,
+        });
+        writeln!(to, "{request}").unwrap();
+        line.clear();
+        from.read_line(&mut line).unwrap();
+        let a: serde_json::Value = serde_json::from_str(&line).expect(&line);
+        answers.push((
+            a["status"].clone(),
+            a["metric"].as_str().unwrap().to_string(),
+        ));
+    }
+    drop(to);
+    assert!(worker.wait().unwrap().success());
+    let (status, metric) = &answers[0];
+    assert_eq!(status, "Fail", "{metric}");
+    assert!(metric.ends_with(" terms=diffuse"), "{metric}");
+    let (status, metric) = &answers[1];
+    assert_eq!(status, "Fail", "{metric}");
+    assert!(
+        metric.starts_with("max_diff=14 ") && !metric.contains("terms="),
+        "{metric}"
+    );
+    assert_eq!(answers[2].0, "Pass", "{}", answers[2].1);
+}
