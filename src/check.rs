@@ -201,9 +201,14 @@ pub fn check_depth(p: &Prepared, opts: &GpuOptions, judge: Judge) -> Result<Chec
             depth: true,
             ..crate::gpu::RenderDesc::single(&q.scene)
         };
+        // The renderer (and its pipelines) first, so a capture (`--capture`) holds the frame.
         s.renderer(&q, &desc)?;
-        let o = s.current_renderer().expect("just made").render(&q)?;
-        Ok((o, s.profile()))
+        let capturing = s.capture_start();
+        let o = s.current_renderer().expect("just made").render(&q);
+        if capturing {
+            s.capture_finish()?;
+        }
+        Ok((o?, s.profile()))
     })?;
     let depth = o
         .depth
@@ -301,7 +306,7 @@ fn finish(
 ) -> Result<Checked> {
     let t = std::time::Instant::now();
     // Under a spec profile the bounds' render is the model's image too: rendered once.
-    let (cpu, cpu_stats, spec, mut model_depth) = if profile.exact {
+    let (cpu, cpu_stats, spec, model_depth) = if profile.exact {
         let (cpu, depth, stats) = cpu::render_with_rules(q, profile.rules);
         (cpu, stats, None, Some(depth))
     } else {
@@ -312,9 +317,7 @@ fn finish(
     let depth = device_depth.map(|device| {
         // The spec bounds depth by the format's precision alone: the model's exact depth (of
         // the driver it resembles most) is the one to measure against.
-        let model = model_depth
-            .take()
-            .unwrap_or_else(|| cpu::render_with_rules(q, profile.rules).1);
+        let model = model_depth.unwrap_or_else(|| cpu::render_with_rules(q, profile.rules).1);
         let width = q.scene.image.width;
         let agreement = compare_depth(&device, &model, width);
         Depths {
