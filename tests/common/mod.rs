@@ -311,6 +311,17 @@ pub fn litmus_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
         .expect("litmus runs")
 }
 
+/// `litmus ARGS` run in `dir` with the deliberate bug MUTANT (LITMUS_MUTANT: debug builds only,
+/// the ones tests run).
+pub fn litmus_mutant(dir: &std::path::Path, mutant: &str, args: &[&str]) -> std::process::Output {
+    litmus()
+        .args(args)
+        .current_dir(dir)
+        .env("LITMUS_MUTANT", mutant)
+        .output()
+        .expect("litmus runs")
+}
+
 /// `litmus ARGS` run in `dir`, which must succeed (the message shows its output).
 pub fn litmus_ok(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
     let o = litmus_in(dir, args);

@@ -109,8 +109,10 @@ fn a_depth_that_differs_fails_and_is_shown() {
         .into_iter()
         .find(|p| p.ends_with("near_plane_floor.toml"))
         .unwrap();
-    let o = common::litmus()
-        .args([
+    let o = common::litmus_mutant(
+        &dir,
+        "subpixel_offset",
+        &[
             "--device",
             "llvmpipe",
             "check",
@@ -119,11 +121,8 @@ fn a_depth_that_differs_fails_and_is_shown() {
             "255",
             "--depth-diff",
             "heat.png",
-        ])
-        .current_dir(&dir)
-        .env("LITMUS_MUTANT", "subpixel_offset")
-        .output()
-        .unwrap();
+        ],
+    );
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let said = text(&o);
     assert!(said.contains("the depth buffers differ: "), "{said}");

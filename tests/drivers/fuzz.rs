@@ -263,8 +263,10 @@ fn on_swiftshader_it_finds_nothing_and_a_mutant_is_found() {
     if !cfg!(debug_assertions) {
         return;
     }
-    let o = crate::common::litmus()
-        .args([
+    let o = common::litmus_mutant(
+        &dir,
+        "no_specular",
+        &[
             "--driver-file",
             SS,
             "--device",
@@ -277,11 +279,8 @@ fn on_swiftshader_it_finds_nothing_and_a_mutant_is_found() {
             "--jobs",
             "2",
             "--quiet",
-        ])
-        .current_dir(&dir)
-        .env("LITMUS_MUTANT", "no_specular")
-        .output()
-        .unwrap();
+        ],
+    );
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let r = report(&dir.join("m"));
     let kinds: Vec<&str> = r["findings"]
@@ -422,14 +421,13 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
     if !cfg!(debug_assertions) {
         return;
     }
-    let o = crate::common::litmus()
-        .args([
+    let o = common::litmus_mutant(
+        &dir,
+        "subpixel_offset",
+        &[
             "--device", "llvmpipe", "fuzz", "--out", "m", "--cases", "26", "--seed", "4", "--quiet",
-        ])
-        .current_dir(&dir)
-        .env("LITMUS_MUTANT", "subpixel_offset")
-        .output()
-        .unwrap();
+        ],
+    );
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let r = report(&dir.join("m"));
     let gaps = of_class(&r, "model-gap");
@@ -443,8 +441,10 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
         ("spec", 0, format!("{n} cases: Pass {n}")),
         ("exact", 1, format!("{n} cases: Fail {n}")),
     ] {
-        let o = crate::common::litmus()
-            .args([
+        let o = common::litmus_mutant(
+            &dir,
+            "subpixel_offset",
+            &[
                 "--device",
                 "llvmpipe",
                 "conform",
@@ -456,11 +456,8 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
                 "--no-rerun",
                 "--out",
                 judge,
-            ])
-            .current_dir(&dir)
-            .env("LITMUS_MUTANT", "subpixel_offset")
-            .output()
-            .unwrap();
+            ],
+        );
         assert_eq!(o.status.code(), Some(code), "{judge}: {}", text(&o));
         assert!(text(&o).contains(&said), "{judge}: {}", text(&o));
     }
@@ -523,13 +520,8 @@ fn two_bugs_at_once_are_two_findings_each_reproducing_one_bug_alone() {
     }
     let dir = common::temp_dir("fuzz-two-bugs");
     let on_swiftshader = |mutants: &str, args: &[&str]| {
-        crate::common::litmus()
-            .args(["--driver-file", SS, "--device", "SwiftShader"])
-            .args(args)
-            .current_dir(&dir)
-            .env("LITMUS_MUTANT", mutants)
-            .output()
-            .unwrap()
+        let all = [&["--driver-file", SS, "--device", "SwiftShader"], args].concat();
+        common::litmus_mutant(&dir, mutants, &all)
     };
     let bugs = ["no_specular", "provoking_vertex_last"];
     let o = on_swiftshader(
