@@ -252,6 +252,10 @@ pub struct Setup {
     /// plane made lies where depth crosses 0 or 1, which a driver's last bit of depth moves by
     /// DEPTH_EPSILON / the depth slope (far, for a triangle grazing the plane). 0 otherwise.
     pub depth_band: [i64; 3],
+    /// What the driver's clamp of depth to [0, 1] makes of a NaN (a plane set up from a
+    /// triangle whose snapped area is zero divides by it): lavapipe's min-then-max gives 1.0,
+    /// which never passes LESS; SwiftShader's compare-and-select max gives 0.0, which does.
+    pub depth_nan: f32,
 }
 
 /// What every triangle of a frame is set up for: its attributes, the framebuffer and the rules.
@@ -353,6 +357,9 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
         material,
         subpixel_bits: rules.subpixel_bits,
         depth_band,
+        // lp_build_depth_clamp: min(z, 1) then max(z, 0), SSE's minps returning its second
+        // operand for a NaN.
+        depth_nan: 1.0,
     })
 }
 
@@ -500,7 +507,7 @@ impl Setup {
 
     /// A plane's value at the centre of pixel (px, py), in this setup's form.
     #[inline(always)]
-    fn eval(&self, p: &Plane, px: f32, py: f32) -> f32 {
+    pub(crate) fn eval(&self, p: &Plane, px: f32, py: f32) -> f32 {
         match self.form {
             PlaneForm::Fused => p.at(px, py),
             PlaneForm::Offset { x0, y0 } => (px - x0) * p.dadx + (p.a0 + (py - y0) * p.dady),
@@ -600,7 +607,12 @@ impl Setup {
     /// Window-space depth at the centre of pixel (px, py), clamped to the viewport's [0, 1].
     #[inline(always)]
     pub fn depth_at(&self, px: u32, py: u32) -> f32 {
-        self.eval(&self.depth, px as f32, py as f32).clamp(0.0, 1.0)
+        let z = self.eval(&self.depth, px as f32, py as f32);
+        if z.is_nan() {
+            self.depth_nan
+        } else {
+            z.clamp(0.0, 1.0)
+        }
     }
 }
 

@@ -413,6 +413,10 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
         material,
         subpixel_bits: rules.subpixel_bits,
         depth_band: [0; 3],
+        // PixelRoutine::clampDepth: Min(Max(z, 0), 1), Max a select on z > 0 (maxps in LLVM
+        // builds, likewise), so a NaN (the depth plane of a triangle whose snapped area is
+        // zero, drawn because its clipped polygon's is not) becomes 0.0 and passes LESS.
+        depth_nan: 0.0,
     };
     Some((setup, poly.len() - 2))
 }
@@ -496,6 +500,31 @@ mod tests {
                 "a downward edge bounds the left"
             );
         }
+    }
+
+    #[test]
+    fn a_zero_area_triangle_clipped_to_a_polygon_draws_at_depth_zero() {
+        // litmus fuzz --seed 12, case 1442 (tests/depth/zero_area_clipped_swiftshader.toml):
+        // the far plane cuts a triangle whose three vertices snap onto one line; the clipped
+        // polygon's do not, and its span covers the centre of the 1x1 image. The depth plane,
+        // set up from the original snapped triangle, divides by its zero area: NaN, which
+        // SwiftShader's clamp makes 0.0 (the device wrote 0.0 there).
+        let v = |x, y, z, w| ClipVertex {
+            clip: Vec4::new(x, y, z, w),
+            attrs: [0.0; MAX_ATTRS],
+            from_clipper: false,
+        };
+        let tri = [
+            v(1.3610004, 2.6101742, 29.013779, 29.017708),
+            v(0.27194804, 2.1179032, 30.271965, 30.271729),
+            v(1.9532412, 0.8637005, 29.92704, 29.927946),
+        ];
+        let target = crate::cpu::raster::tests::target(1, 1, RasterRules::SWIFTSHADER);
+        let (s, triangles) = setup(&tri, 0, &target).expect("the clipped polygon covers");
+        assert_eq!(triangles, 2, "the far plane made a quadrilateral");
+        assert_eq!(s.row_span(0), (0, 1));
+        assert!(s.eval(&s.depth, 0.0, 0.0).is_nan());
+        assert_eq!(s.depth_at(0, 0).to_bits(), 0.0f32.to_bits());
     }
 
     #[test]

@@ -46,7 +46,7 @@ fn depth_buffers_are_identical_to_the_bit_on_both_drivers() {
     }
     let mut scenes: Vec<Option<PathBuf>> = scenes().into_iter().map(Some).collect();
     scenes.push(None);
-    assert_eq!(scenes.len(), 7, "{scenes:?}");
+    assert_eq!(scenes.len(), 8, "{scenes:?}");
     for device in &devices {
         let mut total = 0;
         for scene in &scenes {
@@ -54,7 +54,17 @@ fn depth_buffers_are_identical_to_the_bit_on_both_drivers() {
             let what = format!("{device:?} {scene:?}: {d}");
             assert_eq!(code, 0, "{what}");
             let written = d["written"].as_u64().unwrap();
-            assert!(written > 100, "{what}");
+            // The zero-area triangle's 1x1 image: SwiftShader draws its pixel (at depth 0.0),
+            // lavapipe culls the triangle.
+            if scene
+                .as_ref()
+                .is_some_and(|p| p.ends_with("zero_area_clipped_swiftshader.toml"))
+            {
+                let swiftshader = device.contains(&"SwiftShader");
+                assert_eq!(written, u64::from(swiftshader), "{what}");
+            } else {
+                assert!(written > 100, "{what}");
+            }
             assert_eq!(d["identical"].as_u64().unwrap(), written, "{what}");
             assert_eq!(d["max_ulps"], 0, "{what}");
             assert!(d["worst"].is_null(), "{what}");

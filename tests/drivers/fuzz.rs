@@ -573,58 +573,44 @@ fn two_bugs_at_once_are_two_findings_each_reproducing_one_bug_alone() {
     );
 }
 
-/// The model gaps 2,048 generated cases of other seeds still meet (tests/model_gaps/, reduced
-/// by the fuzzer; seed 11 meets none on either driver): each fails its driver's exact profile,
-/// passes the spec's bounds there, and agrees exactly on the other driver, which makes it the
-/// first driver's own arithmetic. Their files say why the model does not imitate it.
+/// The model gap 2,048 generated cases of other seeds still meet (tests/model_gaps/, reduced by
+/// the fuzzer; seeds 11 and 12 meet none on either driver): lavapipe's noperspective bug, small
+/// enough to pass the spec's bounds. It fails lavapipe's exact profile, passes the bounds there,
+/// and agrees exactly on SwiftShader, which makes it lavapipe's own arithmetic; the file says
+/// why the model does not imitate it.
 #[test]
-fn the_model_gaps_left_are_each_one_drivers_own_and_within_the_bounds() {
+fn the_model_gap_left_is_lavapipes_own_and_within_the_bounds() {
     if !common::require_swiftshader() {
         return;
     }
     let dir = common::temp_dir("fuzz-gaps");
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/model_gaps");
+    let names: Vec<_> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, ["noperspective_clip_factor_lavapipe.toml"]);
+    let case = root.join("noperspective_clip_factor_lavapipe.toml");
+    let case = case.to_str().unwrap();
+    let check = |device: &[&str], judge: &str| {
+        let mut args = device.to_vec();
+        args.extend(["check", case, "--judge", judge, "--json"]);
+        let o = litmus(&dir, &args);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{args:?}: {e}: {}", text(&o)));
+        (o.status.code().unwrap(), v)
+    };
     let lavapipe = ["--device", "llvmpipe"];
-    let swiftshader = ["--driver-file", SS, "--device", "SwiftShader"];
-    for (file, on, other, max_diff) in [
-        (
-            "noperspective_clip_factor_lavapipe.toml",
-            &lavapipe[..],
-            &swiftshader[..],
-            14,
-        ),
-        (
-            "near_plane_fragment_swiftshader.toml",
-            &swiftshader[..],
-            &lavapipe[..],
-            242,
-        ),
-    ] {
-        let case = root.join(file);
-        let case = case.to_str().unwrap();
-        let check = |device: &[&str], judge: &str| {
-            let mut args = device.to_vec();
-            args.extend(["check", case, "--judge", judge, "--json"]);
-            let o = litmus(&dir, &args);
-            let v: serde_json::Value = serde_json::from_slice(&o.stdout)
-                .unwrap_or_else(|e| panic!("{args:?}: {e}: {}", text(&o)));
-            (o.status.code().unwrap(), v)
-        };
-        let (code, v) = check(on, "exact");
-        assert_eq!(
-            (code, v["max_diff"].as_u64()),
-            (1, Some(max_diff)),
-            "{file}: {v}"
-        );
-        let (code, v) = check(on, "spec");
-        assert_eq!(code, 0, "{file} within the bounds: {v}");
-        let (code, v) = check(other, "exact");
-        assert_eq!(
-            (code, v["max_diff"].as_u64()),
-            (0, Some(0)),
-            "{file} elsewhere: {v}"
-        );
-    }
+    let (code, v) = check(&lavapipe, "exact");
+    assert_eq!((code, v["max_diff"].as_u64()), (1, Some(14)), "{v}");
+    let (code, v) = check(&lavapipe, "spec");
+    assert_eq!(code, 0, "within the bounds: {v}");
+    let (code, v) = check(&["--driver-file", SS, "--device", "SwiftShader"], "exact");
+    assert_eq!(
+        (code, v["max_diff"].as_u64()),
+        (0, Some(0)),
+        "elsewhere: {v}"
+    );
 }
 
 /// The pool's request protocol (conform/pool.rs `Request`, worker.rs `run_request`), as the
