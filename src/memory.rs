@@ -3,7 +3,8 @@
 //! allocated (footprint.rs `Footprint`), and so are the files a scene names before they are read
 //! (files.rs).
 
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
+use std::time::{Duration, Instant};
 
 /// `--max-memory` as the command line gave it, set once at start.
 static MAX_MEMORY: OnceLock<Option<u64>> = OnceLock::new();
@@ -13,9 +14,25 @@ pub fn set_max_memory(max: Option<u64>) {
     let _ = MAX_MEMORY.set(max);
 }
 
-/// The process's budget: `--max-memory` if the command line gave one, else the default.
+/// The process's budget: `--max-memory` if the command line gave one, else the default, read
+/// again at most once a second: every file a case names is bounded by it, and reading
+/// /proc/meminfo each time was 7% of a fuzz worker's time.
 pub fn budget() -> (u64, &'static str) {
-    memory_budget(MAX_MEMORY.get().copied().flatten())
+    type Cached = Option<(Instant, (u64, &'static str))>;
+    static CACHED: Mutex<Cached> = Mutex::new(None);
+    let max = MAX_MEMORY.get().copied().flatten();
+    if max.is_some() {
+        return memory_budget(max);
+    }
+    let mut cached = CACHED.lock().unwrap_or_else(|p| p.into_inner());
+    match *cached {
+        Some((at, b)) if at.elapsed() < Duration::from_secs(1) => b,
+        _ => {
+            let b = memory_budget(None);
+            *cached = Some((Instant::now(), b));
+            b
+        }
+    }
 }
 
 /// The memory budget: `--max-memory`, else half of the memory the system has available, or a
