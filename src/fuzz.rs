@@ -797,9 +797,9 @@ impl FuzzOptions {
     }
 
     /// Judge the case `files` of `suite` under `judge` on the pool's workers, a row each in
-    /// order, naming a failure's terms when `look` says so; with `Look::Rerun`, each failure
-    /// once more for its status alone, a Flake if it passes then (a batch: a flaky failure is
-    /// no finding).
+    /// order, with what `look` asks of a failure. With `Look::Rerun` a failure the worker could
+    /// not render again itself (a crash, a hang, a validation message) is sent once more for
+    /// its status alone: a Flake if it passes then (a batch: a flaky failure is no finding).
     fn judge_files(
         &self,
         pool: &Pool,
@@ -808,6 +808,7 @@ impl FuzzOptions {
         judge: Judge,
         look: Look,
     ) -> Vec<Row> {
+        let spec = self.exact_possible() && judge != Judge::Spec;
         let requests: Vec<Request> = files
             .iter()
             .map(|f| Request {
@@ -815,17 +816,21 @@ impl FuzzOptions {
                 suite: suite.to_path_buf(),
                 judge,
                 terms: look != Look::Status,
+                rerun: look == Look::Rerun,
+                spec: spec && matches!(look, Look::Rerun | Look::Gap),
             })
             .collect();
         let mut rows = pool.run(&requests, self.jobs);
         if look == Look::Rerun {
             let again: Vec<usize> = (0..rows.len())
-                .filter(|&i| rows[i].status.is_failure())
+                .filter(|&i| rows[i].status.is_failure() && !rows[i].metric.contains(" rerun="))
                 .collect();
             let retried: Vec<Request> = again
                 .iter()
                 .map(|&i| Request {
                     terms: false,
+                    rerun: false,
+                    spec: false,
                     ..requests[i].clone()
                 })
                 .collect();
@@ -882,10 +887,17 @@ impl FuzzOptions {
             // A model gap keeps failing exactly and passing the bounds.
             Class::ModelGap => {
                 let r = self
-                    .run_one(pool, g, dir, self.judge, Look::Terms)
+                    .run_one(pool, g, dir, self.judge, Look::Gap)
                     .filter(|r| r.status.is_failure() && bug(r) == want)?;
-                let spec = self.run_one(pool, g, dir, Judge::Spec, Look::Status)?;
-                (spec.status == Status::Pass).then_some(r)
+                let within = match within_spec(&r) {
+                    Some(yes) => yes,
+                    None => {
+                        self.run_one(pool, g, dir, Judge::Spec, Look::Status)?
+                            .status
+                            == Status::Pass
+                    }
+                };
+                within.then_some(r)
             }
         }
     }
@@ -930,21 +942,35 @@ impl FuzzOptions {
         if !self.exact_possible() || failures.is_empty() {
             return Ok(Vec::new());
         }
+        // The worker judged most by the bounds already, on the image that failed.
+        let mut gaps: Vec<String> = failures
+            .iter()
+            .filter(|(row, _)| within_spec(row) == Some(true))
+            .map(|(row, _)| row.case.clone())
+            .collect();
+        let unjudged: Vec<_> = failures
+            .iter()
+            .filter(|(row, _)| within_spec(row).is_none())
+            .collect();
+        if unjudged.is_empty() {
+            return Ok(gaps);
+        }
         let suite = work.join("respec");
         let _ = std::fs::remove_dir_all(&suite);
         let mut files = Vec::new();
-        for (row, g) in failures {
+        for (row, g) in unjudged {
             let folder = suite.join(case_folder(row));
             g.write(&folder, "case", "")?;
             files.push(folder.join("case.toml"));
         }
         let rows = self.judge_files(pool, &suite, &files, Judge::Spec, Look::Status);
         let _ = std::fs::remove_dir_all(&suite);
-        Ok(rows
-            .into_iter()
-            .filter(|r| r.status == Status::Pass)
-            .map(|r| r.case)
-            .collect())
+        gaps.extend(
+            rows.into_iter()
+                .filter(|r| r.status == Status::Pass)
+                .map(|r| r.case),
+        );
+        Ok(gaps)
     }
 
     /// The case numbers this process runs, in order, from the i-th of its slice on.
@@ -960,10 +986,56 @@ enum Look {
     /// A failure's status and the terms whose images fail too (a reduction's try: the
     /// signature names a term).
     Terms,
-    /// A batch: `Terms`, and each failure judged once more for its status alone (a flake).
+    /// A batch: `Terms`, each failing image rendered once more (a flake), and judged by the
+    /// spec's bounds too (a model gap), in the worker; a failure of another kind sent again.
     Rerun,
+    /// A model gap's reduction try: `Terms`, and the bounds' verdict on the same image.
+    Gap,
     /// The status alone (the spec's second look).
     Status,
+}
+
+/// What the worker's look by the spec's bounds said of a failing image (`within_spec=` in
+/// the metric): None where it did not look.
+fn within_spec(row: &Row) -> Option<bool> {
+    row.metric.split(' ').find_map(|w| match w {
+        "within_spec=yes" => Some(true),
+        "within_spec=no" => Some(false),
+        _ => None,
+    })
+}
+
+/// One batch of generated cases, written as a suite for the pool's workers.
+struct Batch {
+    /// Which batch of the run (0, 1, ...): its folder alternates with the next one's.
+    number: u64,
+    suite: PathBuf,
+    cases: Vec<(u64, Generated)>,
+    files: Vec<PathBuf>,
+}
+
+impl Batch {
+    /// Generate `left` cases from the `from`-th of this process's slice into `work`.
+    fn make(o: &FuzzOptions, work: &Path, number: u64, from: u64, left: u64) -> Result<Batch> {
+        let suite = work.join(format!("batch{}", number % 2));
+        let _ = std::fs::remove_dir_all(&suite);
+        let cases: Vec<(u64, Generated)> = (from..from + left)
+            .map(|i| o.case_number(i))
+            .map(|c| (c, Generated::new(o.seed, c)))
+            .collect();
+        let mut files = Vec::new();
+        for (c, g) in &cases {
+            let folder = suite.join(format!("c{c:07}"));
+            g.write(&folder, "case", "")?;
+            files.push(folder.join("case.toml"));
+        }
+        Ok(Batch {
+            number,
+            suite,
+            cases,
+            files,
+        })
+    }
 }
 
 /// The folder a case of a batch is written to: `c0000042` (case `user.c0000042.case`).
@@ -1130,34 +1202,39 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         device: String::new(),
         bar: crate::progress::Bar::new(total, "fuzz", "cases", !o.quiet, false),
     };
+    let size = |done: u64| match o.cases {
+        Some(_) => total.saturating_sub(done).min(BATCH),
+        None => BATCH,
+    };
     let mut done = 0u64;
-    loop {
-        let left = match o.cases {
-            Some(_) => total.saturating_sub(done).min(BATCH),
-            None => BATCH,
-        };
-        if left == 0 || deadline.is_some_and(|d| Instant::now() >= d) {
+    let mut next = match size(0) {
+        0 => None,
+        left => Some(Batch::make(o, &work, 0, 0, left)?),
+    };
+    while let Some(batch) = next.take() {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
-        let suite = work.join("batch");
-        let _ = std::fs::remove_dir_all(&suite);
-        let batch: Vec<(u64, Generated)> = (done..done + left)
-            .map(|i| o.case_number(i))
-            .map(|c| (c, Generated::new(o.seed, c)))
-            .collect();
-        let mut files = Vec::new();
-        for (c, g) in &batch {
-            let folder = suite.join(format!("c{c:07}"));
-            g.write(&folder, "case", "")?;
-            files.push(folder.join("case.toml"));
-        }
+        let left = batch.cases.len() as u64;
+        let following = size(done + left);
         let started = Instant::now();
-        let rows = o.judge_files(&run.pool, &suite, &files, o.judge, Look::Rerun);
+        // The next batch is generated and written while this one is judged: the workers
+        // would otherwise wait for it (an eighth of a 2,048-case run on lavapipe).
+        let (rows, made) = std::thread::scope(|s| {
+            let (work, number) = (&work, batch.number + 1);
+            let maker = (following > 0)
+                .then(|| s.spawn(move || Batch::make(o, work, number, done + left, following)));
+            let rows = o.judge_files(&run.pool, &batch.suite, &batch.files, o.judge, Look::Rerun);
+            let made = maker.map(|m| m.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+            (rows, made)
+        });
         run.times.judging_s += started.elapsed().as_secs_f64();
+        next = made.transpose()?;
         if run.device.is_empty() {
             run.device = run.pool.device();
         }
-        run.take(rows, &batch)?;
+        run.take(rows, &batch.cases)?;
+        let _ = std::fs::remove_dir_all(&batch.suite);
         done += left;
         let drivers = run
             .found

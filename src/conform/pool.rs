@@ -26,9 +26,19 @@ pub struct Request {
     pub judge: Judge,
     /// Name the terms whose images fail too (`terms=`, with a worker started with
     /// `--diagnose-terms`): five more renders a failure. A batch's first look and a reduction's
-    /// tries need them (the signature names a term); a rerun and the spec's second look ask
-    /// for the status alone.
+    /// tries need them (the signature names a term).
     pub terms: bool,
+    /// A failing image is rendered once more on the device and judged against the same model
+    /// image: a pass answers Flake, a failure ends the metric `rerun=fail`. A failure of any
+    /// other kind (a crash, a hang, a validation message) has no `rerun=` and is the asker's
+    /// to run again.
+    #[serde(default)]
+    pub rerun: bool,
+    /// An image failing an exact judge is judged by the spec's bounds too, the same device
+    /// image against the model's bounds: the metric ends `within_spec=yes` or `=no` (a model
+    /// gap or a finding, for the fuzzer, without rendering the case again).
+    #[serde(default)]
+    pub spec: bool,
 }
 
 /// How a pool's workers are started: the device, the validation layer, their switches.

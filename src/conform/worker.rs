@@ -91,6 +91,10 @@ pub struct Worker {
     /// On a failure judged against the model, judge each term's image too (`terms=` in the
     /// metric): the fuzzer tells bugs apart by it.
     diagnose_terms: bool,
+    /// The looks a pool's request asks for beyond the first (`Request::rerun`, `spec`); off
+    /// for a runner's cases.
+    rerun: bool,
+    spec_too: bool,
 }
 
 /// `f` inside the RenderDoc capture the session was opened for (the worker's `--capture`), when
@@ -234,6 +238,8 @@ impl Worker {
             scratch,
             blessing: desc.blessing,
             diagnose_terms: desc.diagnose_terms,
+            rerun: false,
+            spec_too: false,
         })
     }
 
@@ -280,9 +286,11 @@ impl Worker {
         let judge = std::mem::replace(&mut self.judge, request.judge);
         let wanted = self.diagnose_terms && request.terms;
         let terms = std::mem::replace(&mut self.diagnose_terms, wanted);
+        (self.rerun, self.spec_too) = (request.rerun, request.spec);
         let out = self.run(&case);
         self.judge = judge;
         self.diagnose_terms = terms;
+        (self.rerun, self.spec_too) = (false, false);
         out
     }
 
@@ -387,7 +395,11 @@ impl Worker {
                     .unwrap_or(checked.cpu);
                 // Self-tests bring their own reference and are judged exactly against it.
                 let spec = checked.spec.filter(|_| case.selftest.is_none());
-                (checked.gpu, checked.sentinel, reference, spec)
+                let mut gpu = checked.gpu;
+                if crate::gpu::fault::flaky_once(&case.name) {
+                    gpu.pixels[3] ^= 0x80;
+                }
+                (gpu, checked.sentinel, reference, spec)
             }
         };
         let mut verdict = evaluate(case.method, &gpu, &reference, sentinel, spec.as_ref())?;
@@ -395,6 +407,38 @@ impl Worker {
             selftest::adjust(t, &self.out, &case.name, &mut verdict);
         }
         let judged_by_model = self.reference.is_none() && case.selftest.is_none();
+        if !verdict.pass && judged_by_model && (self.rerun || self.spec_too) {
+            // The second looks a pool asks for, on this device image and this model image:
+            // the same case rendered again would make them again.
+            let (q, _) = crate::check::with_sentinel(&prepared)?;
+            if self.rerun {
+                let again = self.session.current_renderer().expect("made").render(&q)?;
+                let v = evaluate(
+                    case.method,
+                    &again.image,
+                    &reference,
+                    sentinel,
+                    spec.as_ref(),
+                )?;
+                if v.pass {
+                    return Ok((
+                        Status::Flake,
+                        format!("{} rerun: {}", verdict.metric, v.metric),
+                    ));
+                }
+                verdict.metric += " rerun=fail";
+            }
+            if self.spec_too && spec.is_none() {
+                let profile = self.session.profile().judged(Judge::Spec);
+                let bounds = crate::cpu::render_spec(&q, profile.rules);
+                let v = evaluate(case.method, &gpu, &bounds.image, sentinel, Some(&bounds))?;
+                verdict.metric += if v.pass {
+                    " within_spec=yes"
+                } else {
+                    " within_spec=no"
+                };
+            }
+        }
         if !verdict.pass && self.diagnose_terms && judged_by_model {
             let terms = self.failing_terms(case, &prepared)?;
             verdict.metric += &format!(" terms={terms}");

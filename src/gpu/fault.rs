@@ -68,6 +68,22 @@ pub fn crash_case(case: &str, exactly: bool) {
     }
 }
 
+/// `LITMUS_FLAKY_CASE=PART`, for the tests: true the first time a conformance worker judges an
+/// image of a case whose name holds PART, which it then spoils, as a device that draws one frame
+/// wrong; the image rendered again must pass, and the fuzzer count a flake, not a finding.
+pub fn flaky_once(case: &str) -> bool {
+    static SPOILED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+    let Ok(part) = std::env::var("LITMUS_FLAKY_CASE") else {
+        return false;
+    };
+    let mut spoiled = SPOILED.lock().unwrap_or_else(|p| p.into_inner());
+    if part.is_empty() || !case.contains(&part) || spoiled.iter().any(|c| c == case) {
+        return false;
+    }
+    spoiled.push(case.to_string());
+    true
+}
+
 /// LITMUS_STALL_LOADING=CASE, for the tests: a conformance worker stops answering while it
 /// loads that case's files, as on a stuck network file system; the runner's per-case timeout
 /// must end it and report the case (docs/security.md).

@@ -613,29 +613,25 @@ fn the_model_gap_left_is_lavapipes_own_and_within_the_bounds() {
     );
 }
 
-/// The pool's request protocol (conform/pool.rs `Request`, worker.rs `run_request`), as the
-/// fuzzer speaks it to a worker started with `--diagnose-terms`: a failing case judged with
-/// `terms` names the terms whose images fail too (a batch's first look, a reduction's try);
-/// without, the status alone (the rerun and the spec's second look: five renders fewer a
-/// failure); the spec's judge passes this case. Each answer is one JSON line.
-#[test]
-fn a_worker_names_a_failures_terms_only_when_the_request_asks() {
+/// A conformance worker as a pool starts it (`--diagnose-terms`, `env` set), sent `requests`
+/// (conform/pool.rs `Request`, as JSON) one at a time: each answer's status and metric.
+fn ask_worker(
+    dir: &Path,
+    env: &[(&str, &str)],
+    requests: &[serde_json::Value],
+) -> Vec<(String, String)> {
     use std::io::{BufRead, BufReader, Write};
-    let dir = common::temp_dir("fuzz-requests");
-    let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/model_gaps");
-    let case = suite.join("noperspective_clip_factor_lavapipe.toml");
     let mut worker = crate::common::litmus()
         .args([
             "--device",
             "llvmpipe",
+            "--generic-pipelines",
             "conform-worker",
-            "--out",
-            "o",
-            "--scratch",
-            "s",
         ])
-        .args(["--images", "none", "--judge", "exact", "--diagnose-terms"])
-        .current_dir(&dir)
+        .args(["--out", "o", "--scratch", "s", "--images", "none"])
+        .args(["--judge", "exact", "--diagnose-terms"])
+        .envs(env.iter().copied())
+        .current_dir(dir)
         .stdin(std::process::Stdio::piped())
         .stdout(std::process::Stdio::piped())
         .spawn()
@@ -646,21 +642,48 @@ fn a_worker_names_a_failures_terms_only_when_the_request_asks() {
     from.read_line(&mut line).unwrap();
     assert!(line.contains("\"device\""), "the greeting: {line}");
     let mut answers = Vec::new();
-    for (judge, terms) in [("exact", true), ("exact", false), ("spec", false)] {
-        let request = serde_json::json!({
-            "file": case, "suite": suite, "judge": judge, "terms": terms,
-        });
+    for request in requests {
         writeln!(to, "{request}").unwrap();
         line.clear();
         from.read_line(&mut line).unwrap();
         let a: serde_json::Value = serde_json::from_str(&line).expect(&line);
         answers.push((
-            a["status"].clone(),
+            a["status"].as_str().unwrap().to_string(),
             a["metric"].as_str().unwrap().to_string(),
         ));
     }
     drop(to);
     assert!(worker.wait().unwrap().success());
+    answers
+}
+
+/// The pool's request protocol (conform/pool.rs `Request`, worker.rs `run_request`), as the
+/// fuzzer speaks it to a worker started with `--diagnose-terms`: a failing case judged with
+/// `terms` names the terms whose images fail too (a batch's first look, a reduction's try);
+/// without, the status alone; with `rerun` and `spec` the worker renders the failing image once
+/// more and judges the one that failed by the spec's bounds too (a batch's look: one request a
+/// case); the spec's judge passes this case. Each answer is one JSON line.
+#[test]
+fn a_worker_names_a_failures_terms_only_when_the_request_asks() {
+    let dir = common::temp_dir("fuzz-requests");
+    let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/model_gaps");
+    let case = suite.join("noperspective_clip_factor_lavapipe.toml");
+    let request = |judge: &str, terms: bool, rerun: bool, spec: bool| {
+        serde_json::json!({
+            "file": case, "suite": suite, "judge": judge, "terms": terms,
+            "rerun": rerun, "spec": spec,
+        })
+    };
+    let answers = ask_worker(
+        &dir,
+        &[],
+        &[
+            request("exact", true, false, false),
+            request("exact", false, false, false),
+            request("spec", false, false, false),
+            request("exact", true, true, true),
+        ],
+    );
     let (status, metric) = &answers[0];
     assert_eq!(status, "Fail", "{metric}");
     assert!(metric.ends_with(" terms=diffuse"), "{metric}");
@@ -671,4 +694,58 @@ fn a_worker_names_a_failures_terms_only_when_the_request_asks() {
         "{metric}"
     );
     assert_eq!(answers[2].0, "Pass", "{}", answers[2].1);
+    // The batch's look: failing again when rendered again, within the bounds (a model gap).
+    let (status, metric) = &answers[3];
+    assert_eq!(status, "Fail", "{metric}");
+    assert!(
+        metric.starts_with("max_diff=14 ")
+            && metric.ends_with(" rerun=fail within_spec=yes terms=diffuse"),
+        "{metric}"
+    );
+}
+
+/// A device that draws one frame wrong (LITMUS_FLAKY_CASE, the fault injection, spoils the first
+/// image of the case): a request with `rerun` renders it again and answers Flake, one without
+/// answers Fail; the fuzzer counts the flake and files no finding.
+#[test]
+fn an_image_wrong_once_is_a_flake_not_a_finding() {
+    let dir = common::temp_dir("fuzz-flake");
+    let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/depth");
+    let case = suite.join("near_plane_floor.toml");
+    let request = |rerun: bool| {
+        serde_json::json!({
+            "file": case, "suite": suite, "judge": "exact", "terms": true,
+            "rerun": rerun, "spec": true,
+        })
+    };
+    let flaky = [("LITMUS_FLAKY_CASE", "near_plane_floor")];
+    let answers = ask_worker(&dir, &flaky, &[request(true), request(true)]);
+    let (status, metric) = &answers[0];
+    assert_eq!(status, "Flake", "{metric}");
+    assert!(metric.contains(" rerun: max_diff=0 "), "{metric}");
+    assert_eq!(answers[1].0, "Pass", "spoiled once: {}", answers[1].1);
+    let answers = ask_worker(&dir, &flaky, &[request(false)]);
+    let (status, metric) = &answers[0];
+    assert_eq!(status, "Fail", "{metric}");
+    assert!(
+        metric.starts_with("max_diff=128 "),
+        "one channel 128 off: {metric}"
+    );
+    // The fuzzer: case 5 of seed 1 drawn wrong once is a flake, no failure and no finding.
+    let o = litmus(
+        &dir,
+        &["--device", "llvmpipe", "fuzz", "--out", "f", "--cases", "8"],
+    );
+    let plain = report(&dir.join("f"));
+    let o2 = crate::common::litmus()
+        .args(["--device", "llvmpipe", "fuzz", "--out", "g", "--cases", "8"])
+        .env("LITMUS_FLAKY_CASE", "c0000005")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let flaked = report(&dir.join("g"));
+    assert_eq!(plain["flaky"], 0, "{}", text(&o));
+    assert_eq!(flaked["flaky"], 1, "{}", text(&o2));
+    assert_eq!(flaked["failed"], plain["failed"], "{}", text(&o2));
+    assert_eq!(signatures(&flaked), signatures(&plain), "{}", text(&o2));
 }
