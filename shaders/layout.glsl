@@ -26,10 +26,17 @@ layout(std140, set = SET_FRAME, binding = 0) uniform FrameUniforms {
     vec4 eye;            // world-space eye position (local viewer)
     vec4 viewer_axis;    // unit camera backward axis: v for the infinite viewer
     vec4 global_ambient; // a_global
-    int light_count;
-    int local_viewer;
-    int two_sided;
+    // The light configuration: config[config_index] = (light count, local viewer, two-sided, 0),
+    // config_index always 0, read by the accessors below through the index. lavapipe (Mesa 22.3)
+    // inlines the values a block holds at a fixed offset where they decide a loop or a branch,
+    // compiling the shader again whenever they change: the generic pipeline would be compiled
+    // once per light configuration (docs/performance.md). Two entries, so that no compiler can
+    // take the index for a constant.
+    int config_index;
     int _pad0;
+    int _pad1;
+    int _pad2;
+    ivec4 config[2];
     Light lights[MAX_LIGHTS];
 } frame;
 
@@ -64,8 +71,12 @@ layout(constant_id = SPEC_ID_TWO_SIDED) const int SPEC_TWO_SIDED = SPEC_GENERIC;
 // What the pipeline writes: TERM_FULL (the normal render) or one term alone (`render --term`).
 layout(constant_id = SPEC_ID_TERM) const int SPEC_TERM = TERM_FULL;
 
+ivec4 light_config() {
+    return frame.config[frame.config_index];
+}
+
 int light_count() {
-    return SPEC_LIGHT_COUNT != SPEC_GENERIC ? SPEC_LIGHT_COUNT : frame.light_count;
+    return SPEC_LIGHT_COUNT != SPEC_GENERIC ? SPEC_LIGHT_COUNT : light_config().x;
 }
 
 int light_kind(int i) {
@@ -73,11 +84,11 @@ int light_kind(int i) {
 }
 
 bool local_viewer() {
-    return SPEC_LOCAL_VIEWER != SPEC_GENERIC ? SPEC_LOCAL_VIEWER != 0 : frame.local_viewer != 0;
+    return SPEC_LOCAL_VIEWER != SPEC_GENERIC ? SPEC_LOCAL_VIEWER != 0 : light_config().y != 0;
 }
 
 bool two_sided() {
-    return SPEC_TWO_SIDED != SPEC_GENERIC ? SPEC_TWO_SIDED != 0 : frame.two_sided != 0;
+    return SPEC_TWO_SIDED != SPEC_GENERIC ? SPEC_TWO_SIDED != 0 : light_config().z != 0;
 }
 
 // The v the lighting function is handed (its third argument): toward the eye for the local

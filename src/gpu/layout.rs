@@ -34,10 +34,13 @@ pub struct FrameUniforms {
     pub eye: [f32; 4],
     pub viewer_axis: [f32; 4],
     pub global_ambient: [f32; 4],
-    pub light_count: i32,
-    pub local_viewer: i32,
-    pub two_sided: i32,
+    /// Always 0: `config` is read through it (why: shaders/layout.glsl).
+    pub config_index: i32,
     pub _pad0: i32,
+    pub _pad1: i32,
+    pub _pad2: i32,
+    /// `config[0]`: the light count, local viewer and two-sided (0 or 1), 0; `config[1]` unused.
+    pub config: [[i32; 4]; 2],
     pub lights: [Light; MAX_LIGHTS],
 }
 

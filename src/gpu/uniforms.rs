@@ -23,10 +23,19 @@ pub fn frame_uniforms(frame: &Prepared, width: u32, height: u32) -> FrameUniform
         eye: env.eye.extend(1.0).to_array(),
         viewer_axis: env.viewer_axis.extend(0.0).to_array(),
         global_ambient: s.lighting.global_ambient,
-        light_count: env.lights.len() as i32,
-        local_viewer: env.local_viewer as i32,
-        two_sided: env.two_sided as i32,
+        config_index: 0,
         _pad0: 0,
+        _pad1: 0,
+        _pad2: 0,
+        config: [
+            [
+                env.lights.len() as i32,
+                env.local_viewer as i32,
+                env.two_sided as i32,
+                0,
+            ],
+            [0; 4],
+        ],
         lights,
     }
 }
@@ -113,8 +122,12 @@ mod tests {
         };
         let p = prepared(vec![Light::default(), spot]);
         let u = frame_uniforms(&p, 200, 100);
-        assert_eq!(u.light_count, 2);
-        assert_eq!((u.local_viewer, u.two_sided), (0, 1));
+        assert_eq!(u.config_index, 0);
+        assert_eq!(
+            u.config,
+            [[2, 0, 1, 0], [0; 4]],
+            "count, local viewer, two-sided"
+        );
         assert_eq!(u.lights[0].kind, layout::LIGHT_DIRECTIONAL);
         assert_eq!(u.lights[1].kind, layout::LIGHT_SPOT);
         assert_eq!(u.lights[1].position, [1.0, 2.0, 3.0, 1.0]);

@@ -17,7 +17,8 @@ def walk(actions):
 
 def uniforms(ctrl):
     """The fragment shader's blocks at the current event as RenderDoc decodes them: each
-    scalar or vector member's values (matrices and arrays left out), by block and name."""
+    scalar or vector member's values, and each array of them element by element (matrices and
+    arrays of structs left out), by block and name."""
     ps = ctrl.GetPipelineState()
     stage = rd.ShaderStage.Fragment
     refl = ps.GetShaderReflection(stage)
@@ -27,13 +28,20 @@ def uniforms(ctrl):
         members = ctrl.GetCBufferVariableContents(
             ps.GetGraphicsPipelineObject(), refl.resourceId, stage,
             ps.GetShaderEntryPoint(stage), i, b.resourceId, b.byteOffset, b.byteSize)
+        def plain(v):
+            return not v.members and v.rows <= 1
+
+        def value(v):
+            n = v.columns
+            return (list(v.value.f32v[:n]) if v.type == rd.VarType.Float
+                    else list(v.value.s32v[:n]))
+
         values = {}
         for v in members:
-            if v.members or v.rows > 1:
-                continue
-            n = v.columns
-            values[v.name] = (list(v.value.f32v[:n]) if v.type == rd.VarType.Float
-                              else list(v.value.s32v[:n]))
+            if plain(v):
+                values[v.name] = value(v)
+            elif v.members and all(plain(m) for m in v.members):
+                values[v.name] = [value(m) for m in v.members]
         blocks[block.name] = values
     return blocks
 

@@ -123,11 +123,15 @@ fn a_captured_frame_replays_in_renderdoc_with_the_draws_litmus_recorded() {
     // the material of the last object, the specialization constants of the pipeline.
     let u = &v["uniforms"];
     let scene = &prepared.scene;
+    // The light count, local viewer and two-sided, read through config_index (layout.glsl).
+    assert_eq!(u["frame"]["config_index"], serde_json::json!([0]));
     assert_eq!(
-        u["frame"]["light_count"],
-        serde_json::json!([scene.lights.len()])
+        u["frame"]["config"],
+        serde_json::json!([
+            [scene.lights.len(), 1, scene.lighting.two_sided as i32, 0],
+            [0, 0, 0, 0]
+        ])
     );
-    assert_eq!(u["frame"]["local_viewer"], serde_json::json!([1]));
     let material = &prepared.materials[prepared.draws.last().unwrap().material];
     assert_eq!(
         u["material"]["diffuse"],
