@@ -22,7 +22,10 @@ enum Layer {
     Validated,
     /// Without it: the tier-2 sweeps run the whole suite 88 times, and a mutant changes shader
     /// macros and two pipeline states, no API call; tier 1's sample of each kind runs validated
-    /// and would fail on a message. Unvalidated, the sweeps take about 3 minutes less.
+    /// and would fail on a message. Unvalidated, the sweeps take about 3 minutes less. They draw
+    /// with the generic pipelines (the same pixels: tests/drivers/agreement.rs), compiled once a
+    /// mutant rather than once a light configuration of the suite: about 100 s less; the sample
+    /// draws as a user's run does.
     Sweep,
 }
 
@@ -31,7 +34,7 @@ fn failing_cases(device: &str, judge: &str, mutant: &str, out: &Path, layer: Lay
     let _ = std::fs::remove_dir_all(out);
     let mut c = crate::common::litmus();
     if layer == Layer::Sweep {
-        c.env_remove("LITMUS_VALIDATE");
+        c.env_remove("LITMUS_VALIDATE").arg("--generic-pipelines");
     }
     let status = c
         .args(["--driver-file", common::SWIFTSHADER_ICD, "--device", device])
