@@ -62,6 +62,8 @@ pub use error::{Error, Result};
 // The implementation: public for the `litmus` binary and the tests only (hidden from the docs,
 // no stability promised). The order is the data's path.
 #[doc(hidden)]
+pub mod amber;
+#[doc(hidden)]
 pub mod backend;
 #[doc(hidden)]
 pub mod bench;

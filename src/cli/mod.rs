@@ -9,6 +9,7 @@ mod conform;
 mod deqp;
 mod dump;
 mod explain;
+mod export;
 mod fuzz;
 mod gallery;
 mod grade;
@@ -54,6 +55,7 @@ Examples:
   litmus dump --frames 48 --orbit 360 --out orbit --video orbit.mp4   the frames as a video too
   litmus grade --template > mine.glsl      a starting file for your own lighting function
   litmus grade mine.glsl --html report     your function judged term by term, its mistake named
+  litmus export amber --out amber          every case as an Amber script (amber, the Vulkan CTS)
   litmus render --shader mine.glsl         any command, lit by your function (view: live)
   litmus bench                             init, first frame, steady frame, PNG encode; GPU vs CPU
   litmus bench examples/default.toml --json   the same figures for any scene file
@@ -300,6 +302,10 @@ enum Command {
     /// Grade your own lighting function (GLSL) against the model, term by term, and name the
     /// mistake of a failing term.
     Grade(grade::GradeArgs),
+    /// Write cases as scripts other tools run: `export amber`, Amber scripts (Google's amber,
+    /// the Vulkan CTS's dEQP-VK amber tests) that draw what litmus draws and expect what the
+    /// model expects.
+    Export(export::ExportArgs),
     /// (internal) A conformance worker process, started by `litmus conform`.
     #[command(hide = true)]
     ConformWorker(conform::WorkerArgs),
@@ -323,6 +329,7 @@ impl Command {
             Command::Conform(_) => "conform",
             Command::Fuzz(_) => "fuzz",
             Command::Grade(_) => "grade",
+            Command::Export(_) => "export",
             Command::ConformWorker(_) => "conform-worker",
         }
     }
@@ -384,13 +391,25 @@ fn init_logging() {
 
 /// The global GPU options (clap ids) each command uses; any other given to it is refused, and
 /// hidden from its --help. Commands not listed use them all.
-const GPU_OPTIONS_USED: [(&[&str], &[&str]); 7] = [
+const GPU_OPTIONS_USED: [(&[&str], &[&str]); 8] = [
     (&["compare"], &["max_memory"]),
     (&["lint"], &["max_memory"]),
     (&["info"], &["validate", "driver_file"]),
     (&["dump", "merge"], &[]),
     (&["conform", "merge"], &[]),
     (&["conform", "diff"], &[]),
+    // export opens no device: it reads the chosen one's properties, and compiles the shaders.
+    (
+        &["export", "amber"],
+        &[
+            "device",
+            "driver_file",
+            "max_memory",
+            "generic_pipelines",
+            "shader",
+            "mistake",
+        ],
+    ),
     // grade's own FILE is the lighting function: not --shader or --mistake.
     (&["grade"], GPU_OPTION_IDS.split_at(7).0),
 ];
@@ -577,6 +596,7 @@ pub fn main() -> i32 {
         Some(Command::Conform(ref a)) => conform::run(a, &cli.gpu),
         Some(Command::Fuzz(ref a)) => fuzz::run(a, &cli.gpu),
         Some(Command::Grade(ref a)) => grade::run(a, &cli.gpu),
+        Some(Command::Export(ref a)) => export::run(a, &cli.gpu),
         Some(Command::Dump(ref a)) => dump::run(a, &cli.gpu.options()),
         Some(Command::Gallery(ref a)) => gallery(a, &cli.gpu.options()),
         Some(Command::Lint(ref a)) => lint(a),

@@ -288,6 +288,18 @@ fn choose(
     Ok(chosen.clone())
 }
 
+/// What `choice` picks, without making a device: its properties, limits and features (what
+/// `litmus export amber` writes a script for).
+pub fn chosen_report(
+    validate: bool,
+    choice: &DeviceChoice,
+    log: Arc<ValidationLog>,
+) -> Result<DeviceReport> {
+    let instance = Instance::new(validate, log)?;
+    let devices = describe_devices(&instance)?;
+    Ok(choose(&devices, choice)?.1)
+}
+
 /// See `Context::max_side`.
 pub fn max_side(l: &vk::PhysicalDeviceLimits, axis: usize) -> (u32, &'static str) {
     let (fb, fb_name) = if axis == 0 {

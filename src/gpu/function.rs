@@ -288,7 +288,34 @@ impl LightingFunction {
         words
     }
 
-    fn compile_now(&self, shader: &str) -> Result<Vec<u32>> {
+    /// The GLSL `shader` is compiled from as one text: litmus's stage with its includes (and
+    /// the lighting function: litmus's, a user's or a mistake's) resolved and the program's
+    /// macros expanded by shaderc's preprocessor. What `litmus export amber` shows beside the
+    /// SPIR-V, and inlines with `--glsl`.
+    pub fn glsl(&self, shader: &str) -> Result<String> {
+        self.with_compiler(shader, |compiler, text, kind, main, options| {
+            let _ = kind;
+            match compiler.preprocess(text, main, "main", Some(options)) {
+                Ok(artifact) => Ok(artifact.as_text()),
+                Err(shaderc::Error::CompilationError(n, text)) => Err(self.compile_error(n, &text)),
+                Err(e) => Err(Error::runtime(format!("shaderc: {e}"))),
+            }
+        })
+    }
+
+    /// `f` with the process's compiler, `shader`'s source text, stage, name and options (its
+    /// macros and the include callback that resolves its includes).
+    fn with_compiler<T>(
+        &self,
+        shader: &str,
+        f: impl FnOnce(
+            &shaderc::Compiler,
+            &str,
+            shaderc::ShaderKind,
+            &str,
+            &shaderc::CompileOptions,
+        ) -> Result<T>,
+    ) -> Result<T> {
         let (defines, source) = self.defines(shader)?;
         let fail = |e: String| Error::runtime(format!("shaderc: {e}"));
         // Declared before the options that borrow it.
@@ -303,14 +330,32 @@ impl LightingFunction {
             self.include(requested, ty, requester, depth, &state)
         });
         let main = format!("{OWN}{source}");
-        let text = own_source(source);
-        match compiler.compile_into_spirv(
-            text,
+        f(
+            compiler,
+            own_source(source),
             glsl::stage_of(source),
             &main,
-            "main",
-            Some(&options),
-        ) {
+            &options,
+        )
+    }
+
+    fn compile_now(&self, shader: &str) -> Result<Vec<u32>> {
+        self.with_compiler(shader, |compiler, text, kind, main, options| {
+            self.compiled_words(
+                shader,
+                compiler.compile_into_spirv(text, kind, main, "main", Some(options)),
+            )
+        })
+    }
+
+    /// A compile's words, its warnings logged for a user's file, its errors located.
+    fn compiled_words(
+        &self,
+        shader: &str,
+        result: std::result::Result<shaderc::CompilationArtifact, shaderc::Error>,
+    ) -> Result<Vec<u32>> {
+        let fail = |e: String| Error::runtime(format!("shaderc: {e}"));
+        match result {
             Ok(artifact) => {
                 let warnings = artifact.get_warning_messages();
                 if self.is_user() && !warnings.trim().is_empty() && CHECKED.contains(&shader) {

@@ -105,31 +105,20 @@ struct Specialization {
 }
 
 impl Specialization {
-    /// The light configuration's constants (none: the generic pipeline's defaults) and the term.
-    fn new(lights: Option<LightConfig>, term: Term) -> Specialization {
-        let mut ids = Vec::new();
-        let mut values = Vec::new();
-        if let Some(l) = lights {
-            ids.extend([
-                SPEC_ID_LIGHT_COUNT,
-                SPEC_ID_LIGHT_KINDS,
-                SPEC_ID_LOCAL_VIEWER,
-                SPEC_ID_TWO_SIDED,
-            ]);
-            values.extend(l.constants());
-        }
-        ids.push(SPEC_ID_TERM);
-        values.push(term.code());
-        let entries = ids
+    /// A variant's constants, as both stages receive them.
+    fn new(variant: Variant) -> Specialization {
+        let constants = variant.constants();
+        let entries = constants
             .iter()
             .enumerate()
-            .map(|(k, &id)| {
+            .map(|(k, &(id, _))| {
                 vk::SpecializationMapEntry::default()
                     .constant_id(id)
                     .offset(4 * k as u32)
                     .size(4)
             })
             .collect();
+        let values = constants.iter().map(|&(_, v)| v).collect();
         Specialization { entries, values }
     }
 
@@ -182,6 +171,24 @@ impl Variant {
         Variant { term, ..self }
     }
 
+    /// The specialization constants a pipeline of this variant is made with, (id, value) in
+    /// id order: the light configuration's when specialized (none: the generic pipeline reads
+    /// it from the frame block), and the term. An Amber script attaches the same (src/amber).
+    pub fn constants(self) -> Vec<(u32, i32)> {
+        let mut v = Vec::new();
+        if let Some(l) = self.lights {
+            let ids = [
+                SPEC_ID_LIGHT_COUNT,
+                SPEC_ID_LIGHT_KINDS,
+                SPEC_ID_LOCAL_VIEWER,
+                SPEC_ID_TWO_SIDED,
+            ];
+            v.extend(ids.into_iter().zip(l.constants()));
+        }
+        v.push((SPEC_ID_TERM, self.term.code()));
+        v
+    }
+
     /// For traces and errors: the shader name, the configuration when specialized, the term.
     pub fn describe(self) -> String {
         let term = match self.term {
@@ -221,6 +228,14 @@ impl Variant {
         }
     }
 }
+
+/// The state every pipeline has, whatever the variant: triangle lists, no culling and
+/// counter-clockwise front faces (two-sided lighting needs both faces drawn), the depth test
+/// LESS against a buffer cleared to 1 (a deliberate bug aside: gpu/mutant.rs). An Amber script
+/// of a case says the same (src/amber), where amber's defaults allow it.
+pub const TOPOLOGY: vk::PrimitiveTopology = vk::PrimitiveTopology::TRIANGLE_LIST;
+pub const CULL_MODE: vk::CullModeFlags = vk::CullModeFlags::NONE;
+pub const FRONT_FACE: vk::FrontFace = vk::FrontFace::COUNTER_CLOCKWISE;
 
 /// The vertex buffer's layout: one interleaved `Vertex` per vertex, its two vectors at the
 /// shaders' input locations (src/shader_interface.rs).
@@ -406,7 +421,7 @@ impl Pipelines {
     ) -> Result<Owned<vk::Pipeline>> {
         let color_format = variant.color_format();
         let name = variant.describe().replacen(&variant.shader_name(), base, 1);
-        let constants = Specialization::new(variant.lights, variant.term);
+        let constants = Specialization::new(variant);
         let specialization = Some(constants.info());
         let stages = [
             (vk::ShaderStageFlags::VERTEX, vert),
@@ -417,8 +432,7 @@ impl Pipelines {
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);
-        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(TOPOLOGY);
         let viewport = vk::PipelineViewportStateCreateInfo::default()
             .viewport_count(1)
             .scissor_count(1);
@@ -428,13 +442,12 @@ impl Pipelines {
         } else {
             1.0
         };
-        // Fixed state: no culling, counter-clockwise front faces (two-sided lighting needs both).
         let mut provoking = vk::PipelineRasterizationProvokingVertexStateCreateInfoEXT::default()
             .provoking_vertex_mode(vk::ProvokingVertexModeEXT::LAST_VERTEX);
         let mut raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(vk::CullModeFlags::NONE)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .cull_mode(CULL_MODE)
+            .front_face(FRONT_FACE)
             .line_width(line_width);
         if super::mutant::provoking_last() {
             raster = raster.push_next(&mut provoking);

@@ -1,0 +1,286 @@
+//! `litmus export amber`: cases as Amber scripts.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::{Args, Subcommand};
+
+use super::GpuArgs;
+use litmus::amber::{self, ExportOptions, Exported, Script, Target, text::Layout};
+use litmus::conform::cases::Case;
+use litmus::conform::selection::{Selection, select};
+use litmus::error::{Error, Result};
+use litmus::gpu::LightingFunction;
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    #[command(subcommand)]
+    format: ExportFormat,
+}
+
+#[derive(Subcommand, Debug)]
+enum ExportFormat {
+    /// Cases as Amber scripts (Google's amber; the Vulkan CTS runs them as dEQP-VK tests).
+    Amber(AmberArgs),
+}
+
+#[derive(Args, Debug)]
+#[command(after_help = "\
+Each script draws what litmus draws for the case, byte for byte: the SPIR-V modules its
+pipelines are made from (the GLSL beside them as a comment), the same specialization constants,
+the frame and material blocks and each draw's push constants as litmus packs them, the meshes,
+the clear, the depth test and the viewport, one RUN a draw. It expects what the CPU model
+expects of the device named by --device (the first one by default): that driver's model image
+for lavapipe and SwiftShader, whose rasterizers litmus reproduces (within the case's tolerance,
+a whole-image EQ_BUFFER against NAME.expected.png where there is none), the Vulkan spec's
+bounds for any other driver or with --judge spec. The pixels that decide the case are probed
+first, then every pixel. amber exits 0 when the device drew what litmus expects, 1 otherwise.
+
+Examples:
+  litmus export amber examples/default.toml -o default.amber
+  litmus export amber --out amber                                    every built-in case
+  litmus export amber --case 'litmus.lighting.spot.*' --out spot
+  litmus export amber fz/findings/color-emissive-gouraud-screen --out finding
+  litmus --device SwiftShader export amber --out ss                  expectations for SwiftShader
+  litmus export amber --judge spec --out any                         for a driver litmus does not know
+  litmus export amber --out cts --cts litmus                         index.txt for VK-GL-CTS
+  VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json amber -v 1.2 amber/*.amber
+
+amber: github.com/google/amber (`./tools/git-sync-deps`, then cmake); docs/conformance.md,
+\"Amber scripts\", says how a script enters the CTS.")]
+pub struct AmberArgs {
+    /// A scene file (one case, named after the file) or a folder of case files (a user suite:
+    /// a fuzz finding's or a conform bundle's folder, say). Without it: the built-in cases.
+    path: Option<PathBuf>,
+    /// The cases whose name matches (glob: *, ? and [...]); repeatable.
+    #[arg(long = "case", value_name = "GLOB")]
+    cases: Vec<String>,
+    /// A user suite whose cases join the built-in ones (as `litmus conform --suite`); repeatable.
+    #[arg(long, value_name = "DIR")]
+    suite: Vec<PathBuf>,
+    /// Leave out the built-in cases: the --suite cases alone.
+    #[arg(long)]
+    no_builtin: bool,
+    /// Write NAME.amber (and NAME.expected.png) for each case into DIR (made if missing).
+    #[arg(long, value_name = "DIR", conflicts_with = "output")]
+    out: Option<PathBuf>,
+    /// Write the one selected case's script to FILE.amber (its expected image beside it as
+    /// FILE.expected.png). Without -o or --out, one case's script goes to stdout.
+    #[arg(short, long, value_name = "FILE.amber")]
+    output: Option<PathBuf>,
+    /// How the expectations judge the device (as `litmus conform --judge`): `exact`, the model's
+    /// image of its driver; `spec`, the bounds the spec allows any driver; `auto`, exact for a
+    /// driver litmus knows.
+    #[arg(long, value_enum, default_value_t, value_name = "HOW")]
+    judge: litmus::judge::Judge,
+    /// For VK-GL-CTS's external/vulkancts/data/vulkan/amber/CATEGORY/: also write index.txt
+    /// (the lines the CTS reads) and mustpass.txt (the dEQP-VK.CATEGORY.* names), and keep
+    /// every expectation inline (the CTS's amber loads no PNG). Needs --out.
+    #[arg(long, value_name = "CATEGORY", requires = "out")]
+    cts: Option<String>,
+    /// Inline the GLSL (amber compiles it with its own glslang, which may not give the same
+    /// SPIR-V) instead of the SPIR-V litmus runs: for reading.
+    #[arg(long)]
+    glsl: bool,
+    /// A B8G8R8A8_UNORM framebuffer instead of litmus's R8G8B8A8_UNORM: the one format amber's
+    /// `-I framebuffer -i out.png` writes, to look at what a driver drew. The same values.
+    #[arg(long)]
+    bgra: bool,
+}
+
+pub fn run(args: &ExportArgs, gpu: &GpuArgs) -> Result<()> {
+    match &args.format {
+        ExportFormat::Amber(a) => run_amber(a, gpu),
+    }
+}
+
+fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
+    let started = Instant::now();
+    if let Some(c) = &args.cts
+        && (c.is_empty()
+            || !c
+                .chars()
+                .all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_'))
+    {
+        return Err(Error::input(format!(
+            "--cts {c}: a CTS category is a folder name of lowercase letters, digits and _ (dEQP-VK.{c}.*)"
+        )));
+    }
+    if let Some(o) = &args.output {
+        super::check_output_file("-o", o, "amber", "an Amber script")?;
+    }
+    let cases = selected(args)?;
+    if cases.is_empty() {
+        return Err(Error::input("no case selected"));
+    }
+    if args.out.is_none() && cases.len() > 1 {
+        return Err(Error::input(format!(
+            "{} cases selected: give --out DIR for their scripts (one case can go to -o FILE.amber or stdout)",
+            cases.len()
+        )));
+    }
+    let opts = gpu.options();
+    let report = litmus::backend::with_validation(|log| {
+        litmus::gpu::device::chosen_report(false, &opts.device, log.clone())
+    })?;
+    let target = Target {
+        report,
+        judge: args.judge,
+    };
+    let export = ExportOptions {
+        function: opts
+            .function
+            .clone()
+            .unwrap_or_else(LightingFunction::builtin),
+        generic: opts.generic_pipelines,
+        glsl: args.glsl,
+        cts: args.cts.is_some(),
+        layout: if args.bgra {
+            Layout::Bgra
+        } else {
+            Layout::Rgba
+        },
+        command: command_line(),
+        shaders: Default::default(),
+    };
+    let to_stdout = args.out.is_none() && args.output.is_none();
+    let scratch = litmus::files::Scratch::new("export")?;
+    let export = ExportOptions {
+        // A script on stdout has nothing beside it.
+        cts: export.cts || to_stdout,
+        ..export
+    };
+    let stem_of = |case: &Case| match &args.output {
+        Some(o) => o
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| amber::stem(&case.name)),
+        None => amber::stem(&case.name),
+    };
+    // In parallel (the cases are independent), collected in the cases' order.
+    use rayon::prelude::*;
+    let results: Vec<Result<Exported>> = cases
+        .par_iter()
+        .map(|case| amber::export(case, &target, &export, None, &stem_of(case), scratch.path()))
+        .collect();
+    let mut scripts: Vec<Script> = Vec::new();
+    let mut skipped = Vec::new();
+    for (case, result) in cases.iter().zip(results) {
+        match result? {
+            Exported::Script(s) => {
+                if let Some(other) = scripts.iter().find(|o| o.stem == s.stem) {
+                    return Err(Error::input(format!(
+                        "{} and {} would both be {}.amber: rename one of the files",
+                        other.case, s.case, s.stem
+                    )));
+                }
+                scripts.push(*s);
+            }
+            Exported::Skipped(why) => skipped.push((case.name.clone(), why)),
+        }
+    }
+    for (name, why) in &skipped {
+        eprintln!("litmus: note: {name}: not exported, the device cannot run it: {why}");
+    }
+    if scripts.is_empty() {
+        let (name, why) = &skipped[0];
+        return Err(Error::input(format!(
+            "{name}: the device ({}) cannot run it: {why}",
+            target.report.name
+        )));
+    }
+    if to_stdout {
+        print!("{}", scripts[0].text);
+        return Ok(());
+    }
+    let (dir, name) = match (&args.out, &args.output) {
+        (Some(d), _) => (d.clone(), None),
+        (None, Some(o)) => (
+            o.parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+            Some(o.clone()),
+        ),
+        (None, None) => unreachable!("stdout above"),
+    };
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| Error::input(format!("--out {}: cannot create: {e}", dir.display())))?;
+    amber::write_scripts(&dir, &scripts, args.cts.as_deref())?;
+    let bytes: usize = scripts.iter().map(|s| s.text.len()).sum();
+    let shown = match &name {
+        Some(o) => o.display().to_string(),
+        None => format!("{}/", dir.display()),
+    };
+    println!(
+        "{} script{} ({:.1} MB), {} skipped, into {shown} in {:.2} s (expectations for {}: {})",
+        scripts.len(),
+        if scripts.len() == 1 { "" } else { "s" },
+        bytes as f64 / 1e6,
+        skipped.len(),
+        started.elapsed().as_secs_f64(),
+        target.report.name,
+        target.profile().describe()
+    );
+    if let Some(c) = &args.cts {
+        println!(
+            "CTS: copy {shown}*.amber and index.txt into external/vulkancts/data/vulkan/amber/{c}/, mustpass.txt lists dEQP-VK.{c}.* (docs/conformance.md)"
+        );
+    } else {
+        let first = name.unwrap_or_else(|| dir.join(format!("{}.amber", scripts[0].stem)));
+        println!(
+            "run: VK_ICD_FILENAMES=... amber -v 1.2 {}",
+            if scripts.len() == 1 {
+                first.display().to_string()
+            } else {
+                format!("{}/*.amber", dir.display())
+            }
+        );
+    }
+    Ok(())
+}
+
+/// The cases the arguments select.
+fn selected(args: &AmberArgs) -> Result<Vec<Case>> {
+    let mut sel = Selection {
+        filters: args.cases.clone(),
+        suites: args.suite.clone(),
+        no_builtin: args.no_builtin,
+        ..Selection::default()
+    };
+    match &args.path {
+        Some(p) if p.is_dir() => {
+            sel.suites.insert(0, p.clone());
+            sel.no_builtin = true;
+        }
+        Some(p) => {
+            // One scene file: a suite of one, in its own folder.
+            let dir = match p.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+                _ => PathBuf::from("."),
+            };
+            let suite = litmus::files::Confine::new(&dir)?;
+            let case = litmus::conform::suite::user_case(&suite, p, false)?;
+            return Ok(vec![case]);
+        }
+        None => {}
+    }
+    Ok(select(&sel, None)?.0)
+}
+
+/// The command line as typed, quoted where a shell would need it.
+fn command_line() -> String {
+    std::env::args()
+        .enumerate()
+        .map(|(i, a)| {
+            let a = if i == 0 { "litmus".to_string() } else { a };
+            if a.is_empty()
+                || a.contains(|c: char| !(c.is_ascii_alphanumeric() || "-_./=:,@+".contains(c)))
+            {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            } else {
+                a
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
