@@ -33,8 +33,10 @@ const REPLAY: &str = include_str!("replay.py");
 
 /// The files a bundle writes itself (a file the scene reads by one of these names goes to
 /// `files/`).
-const OWN: [&str; 10] = [
+const OWN: [&str; 12] = [
     "case.toml",
+    "case.amber",
+    "case.expected.png",
     "device.png",
     "reference.png",
     "diff.png",
@@ -79,6 +81,8 @@ pub struct Bundle {
     pub captured: bool,
     /// ... and if not, why the run capturing it failed.
     pub capture_failed: Option<String>,
+    /// Why there is no case.amber, if there is none.
+    pub amber_skipped: Option<String>,
     pub device: String,
 }
 
@@ -440,6 +444,31 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
     if info.ok {
         write("info.json", &info.stdout)?;
     }
+    // The case as an Amber script, expecting what the judge expects (a reference device's
+    // image is none a script can hold), its worst pixel probed first.
+    let amber_skipped = match &d.reference_device {
+        Some(r) => Some(format!(
+            "the case is judged against another device ({r}), whose image no script holds"
+        )),
+        None => {
+            let mut args = strings(&["export", "amber", "case.toml", "-o", "case.amber"]);
+            if d.judge != Judge::Auto {
+                args.extend(["--judge".to_string(), d.judge.name().to_string()]);
+            }
+            if let Some((x, y, _)) = worst {
+                args.extend(["--probe".to_string(), format!("{x},{y}")]);
+            }
+            let s = step("the case as an Amber script", args)?;
+            (!s.ok).then(|| {
+                s.stderr
+                    .lines()
+                    .rev()
+                    .find(|l| l.contains("error:"))
+                    .unwrap_or(&s.exit)
+                    .to_string()
+            })
+        }
+    };
     write("commands.txt", log.as_bytes())?;
     let captured = dir.join("capture.rdc").is_file();
     let bundle = Bundle {
@@ -447,6 +476,7 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
         worst,
         captured,
         capture_failed,
+        amber_skipped,
         device,
     };
     let readme = readme(d, &bundle, &gpu, dir);
@@ -547,6 +577,14 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
     file(
         "replay.py",
         "replays the capture with RenderDoc's Python module, without litmus".into(),
+    );
+    file(
+        "case.amber",
+        "the case as an Amber script: the same draw (litmus's SPIR-V, buffers and state), what the judge expects of every pixel inline".into(),
+    );
+    file(
+        "case.expected.png",
+        "the image case.amber also compares the device's with whole (EQ_BUFFER)".into(),
     );
     file(
         "info.json",
@@ -651,6 +689,15 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
         "every call and its parameters, as XML",
         "renderdoccmd convert -f capture.rdc -o capture.xml -c xml".into(),
     );
+    if has("case.amber") {
+        command(
+            &mut t,
+            "the case under Google's amber (github.com/google/amber), as the Vulkan CTS runs its amber tests: exit 1 while it fails, the first failing pixel named; VK_ICD_FILENAMES picks the driver",
+            "amber -v 1.2 case.amber".into(),
+        );
+    } else if let Some(why) = &b.amber_skipped {
+        let _ = writeln!(t, "\nNo case.amber: {why}");
+    }
     let _ = writeln!(
         t,
         "\nRenderDoc replays the recorded calls on the driver it runs on: on the driver that made the\ncapture the replay shows the failure; on another driver it shows what that one draws."

@@ -82,6 +82,10 @@ pub struct AmberArgs {
     /// SPIR-V) instead of the SPIR-V litmus runs: for reading.
     #[arg(long)]
     glsl: bool,
+    /// Probe this pixel first (from the left, from the top), with the others that decide the
+    /// case: where a failure showed (a bundle gives its worst pixel). Needs one case.
+    #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
+    probe: Option<[u32; 2]>,
     /// A B8G8R8A8_UNORM framebuffer instead of litmus's R8G8B8A8_UNORM: the one format amber's
     /// `-I framebuffer -i out.png` writes, to look at what a driver drew. The same values.
     #[arg(long)]
@@ -113,6 +117,12 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
     if cases.is_empty() {
         return Err(Error::input("no case selected"));
     }
+    if args.probe.is_some() && cases.len() > 1 {
+        return Err(Error::input(format!(
+            "--probe: {} cases selected; a pixel to probe is one case's",
+            cases.len()
+        )));
+    }
     if args.out.is_none() && cases.len() > 1 {
         return Err(Error::input(format!(
             "{} cases selected: give --out DIR for their scripts (one case can go to -o FILE.amber or stdout)",
@@ -121,7 +131,7 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
     }
     let opts = gpu.options();
     let report = litmus::backend::with_validation(|log| {
-        litmus::gpu::device::chosen_report(false, &opts.device, log.clone())
+        litmus::gpu::device::chosen_report(opts.validate, &opts.device, log.clone())
     })?;
     let target = Target {
         report,
@@ -161,7 +171,16 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
     use rayon::prelude::*;
     let results: Vec<Result<Exported>> = cases
         .par_iter()
-        .map(|case| amber::export(case, &target, &export, None, &stem_of(case), scratch.path()))
+        .map(|case| {
+            amber::export(
+                case,
+                &target,
+                &export,
+                args.probe,
+                &stem_of(case),
+                scratch.path(),
+            )
+        })
         .collect();
     let mut scripts: Vec<Script> = Vec::new();
     let mut skipped = Vec::new();
@@ -283,4 +302,14 @@ fn command_line() -> String {
         })
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// `X,Y`: a pixel.
+fn parse_pixel(s: &str) -> std::result::Result<[u32; 2], String> {
+    let bad = || format!("expected X,Y (a pixel, from the left and the top), found `{s}`");
+    let (x, y) = s.split_once(',').ok_or_else(bad)?;
+    Ok([
+        x.trim().parse().map_err(|_| bad())?,
+        y.trim().parse().map_err(|_| bad())?,
+    ])
 }

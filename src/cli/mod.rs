@@ -398,14 +398,17 @@ const GPU_OPTIONS_USED: [(&[&str], &[&str]); 8] = [
     (&["dump", "merge"], &[]),
     (&["conform", "merge"], &[]),
     (&["conform", "diff"], &[]),
-    // export opens no device: it reads the chosen one's properties, and compiles the shaders.
+    // export opens no device (it reads the chosen one's properties and compiles the shaders):
+    // it takes the switches the conformance workers are given, --no-pipeline-cache to no effect.
     (
         &["export", "amber"],
         &[
+            "validate",
             "device",
             "driver_file",
             "max_memory",
             "generic_pipelines",
+            "no_pipeline_cache",
             "shader",
             "mistake",
         ],
