@@ -386,6 +386,199 @@ impl Generated {
         crate::scene::format::parse_str(&text, "case.toml", dir.to_path_buf())
     }
 
+    /// The scene lit by every term, wherever the case's own colors leave one dark: each
+    /// material's black emission, ambient, diffuse or specular given a gray, a black global
+    /// ambient one too, and white point lights at the eye and behind the target besides the
+    /// case's own (diffuse and specular then vary over every surface the eye sees, front or
+    /// back: a constant color shows no error of interpolation). Alphas stay, so coverage does.
+    fn lit_by_every_term(&self) -> Generated {
+        let mut g = self.clone();
+        let s = &mut g.scene;
+        let fill = |c: &mut Color, v: f32| {
+            if c[..3].iter().all(|&x| x == 0.0) {
+                c[..3].fill(v);
+            }
+        };
+        for (_, m) in &mut s.materials {
+            fill(&mut m.emission, 0.1);
+            fill(&mut m.ambient, 0.3);
+            fill(&mut m.diffuse, 0.6);
+            fill(&mut m.specular, 0.5);
+            if m.shininess == 0.0 {
+                m.shininess = 16.0;
+            }
+        }
+        fill(&mut s.lighting.global_ambient, 0.2);
+        // A light at the eye lights the front faces it sees, one behind the target (as far
+        // from it) the back faces (two-sided lighting or not).
+        let (eye, target) = (s.camera.eye, s.camera.target);
+        for position in [eye, target + (target - eye)] {
+            if s.lights.len() < crate::shader_interface::MAX_LIGHTS {
+                s.lights.push(Light {
+                    kind: LightKind::Point,
+                    position,
+                    ambient: [0.1, 0.1, 0.1, 1.0],
+                    ..Light::default()
+                });
+            }
+        }
+        for l in &mut s.lights {
+            fill(&mut l.diffuse, 0.8);
+            fill(&mut l.specular, 0.8);
+        }
+        g
+    }
+
+    /// Whether the model's image of the term `term` (`depth`, `emissive`, ...) lights some
+    /// pixel: a covered pixel with a channel above two levels (for depth: one drawn at all).
+    /// A term that is not one (`none`) shows where the full image does.
+    fn shows(&self, term: &str) -> bool {
+        let Ok(mut p) = self.prepared() else {
+            return true;
+        };
+        let term = crate::scene::Term::ALL
+            .into_iter()
+            .find(|t| t.name() == term)
+            .unwrap_or(crate::scene::Term::Full);
+        p.scene.lighting.term = term;
+        let (img, depth, _) = crate::cpu::render_with_rules(&p, crate::cpu::RasterRules::LAVAPIPE);
+        // Covered: drawn in front of the cleared depth.
+        img.pixels.chunks_exact(4).zip(&depth).any(|(px, &z)| {
+            z < 1.0 && (term == crate::scene::Term::Depth || px[..3].iter().any(|&c| c > 2))
+        })
+    }
+
+    /// The scene prepared as a worker prepares it (its OBJ soups written and read back).
+    fn prepared(&self) -> Result<crate::scene::Prepared> {
+        let s = crate::files::Scratch::new("fuzz-prepare")?;
+        self.write(s.path(), "case", "")?;
+        crate::scene::prepare(&Generated::read_back(s.path())?)
+    }
+
+    /// How big the case is, as findings are compared to keep the smallest: its triangles, then
+    /// its pixels.
+    fn size(&self) -> [u64; 2] {
+        let triangles = self
+            .prepared()
+            .map_or(u64::MAX, |p| p.triangle_count() as u64);
+        let image = &self.scene.image;
+        [triangles, image.width as u64 * image.height as u64]
+    }
+
+    /// The scene with each factor a failure may need changed, one at a time: the factor, and
+    /// the scene without it (`Factor`); and the factors it has that cannot be taken away,
+    /// kept (clipping no view from further back takes away).
+    fn without_factors(&self) -> (Vec<(Factor, Generated)>, Vec<Factor>) {
+        let s = &self.scene;
+        let mut out = Vec::new();
+        let mut kept = Vec::new();
+        let with = |change: &dyn Fn(&mut Scene)| {
+            let mut g = self.clone();
+            change(&mut g.scene);
+            g
+        };
+        let l = &s.lighting;
+        // Shading: the nearest other mode (the interpolation kept where both have one).
+        let (other, interpolation) = match l.shading {
+            Shading::Phong => (Shading::Gouraud, l.interpolation),
+            Shading::Gouraud => (Shading::Phong, l.interpolation),
+            Shading::Flat | Shading::Unlit => (Shading::Gouraud, Interpolation::Perspective),
+        };
+        out.push((
+            Factor::Shading(l.shading.name()),
+            with(&|s| {
+                s.lighting.shading = other;
+                s.lighting.interpolation = interpolation;
+            }),
+        ));
+        if matches!(l.shading, Shading::Gouraud | Shading::Phong) {
+            let flipped = match l.interpolation {
+                Interpolation::Perspective => Interpolation::Screen,
+                Interpolation::Screen => Interpolation::Perspective,
+            };
+            out.push((
+                Factor::Interpolation(l.interpolation.name()),
+                with(&|s| s.lighting.interpolation = flipped),
+            ));
+        }
+        if let Ok(p) = self.prepared() {
+            let clipped = match clipping(&p) {
+                "through the near plane" => Some("clip_near"),
+                "clipped at the view volume's sides or far plane" => Some("clip_sides"),
+                _ => None,
+            };
+            if let Some(name) = clipped {
+                match self.unclipped() {
+                    Some(g) => out.push((Factor::Clipping(name), g)),
+                    // (The eye inside a huge object.) Not shown to be unneeded: kept.
+                    None => {
+                        log::debug!("factors: {name}: no view from further back unclips it");
+                        kept.push(Factor::Clipping(name));
+                    }
+                }
+            }
+        }
+        let mut kinds: Vec<LightKind> = s.lights.iter().map(|l| l.kind).collect();
+        kinds.sort_by_key(|k| k.name());
+        kinds.dedup();
+        for kind in kinds {
+            let other = match kind {
+                LightKind::Spot => LightKind::Point,
+                LightKind::Point => LightKind::Directional,
+                LightKind::Directional => LightKind::Point,
+            };
+            let target = s.camera.target;
+            out.push((
+                Factor::Light(kind.name()),
+                with(&|s| {
+                    for l in &mut s.lights {
+                        if l.kind == kind {
+                            *l = light_as(l, other, target);
+                        }
+                    }
+                }),
+            ));
+        }
+        if l.two_sided {
+            out.push((Factor::TwoSided, with(&|s| s.lighting.two_sided = false)));
+        }
+        (out, kept)
+    }
+
+    /// The scene seen from far enough back (the eye moved away from the target, an
+    /// orthographic view widened, the far plane pushed out as much, the image as much larger)
+    /// that no triangle is clipped; None if no distance whose image fits MAX_UNCLIPPED_SIDE
+    /// does it.
+    fn unclipped(&self) -> Option<Generated> {
+        for k in [2u32, 4, 8, 16, 64, 256, 1024] {
+            let mut g = self.clone();
+            let c = &mut g.scene.camera;
+            let f = k as f32;
+            c.eye = c.target + (c.eye - c.target) * f;
+            c.far *= 4.0 * f;
+            if let Projection::Orthographic { height } = &mut c.projection {
+                *height *= f;
+            }
+            // The image as much larger, so the geometry covers about the pixels it did: a
+            // change that shrank it to a few pixels would hide any failure.
+            let image = &mut g.scene.image;
+            let (w, h) = (
+                image.width.saturating_mul(k),
+                image.height.saturating_mul(k),
+            );
+            if w.max(h) > MAX_UNCLIPPED_SIDE {
+                return None;
+            }
+            (image.width, image.height) = (w, h);
+            if g.prepared()
+                .is_ok_and(|p| clipping(&p) == "inside the view volume")
+            {
+                return Some(g);
+            }
+        }
+        None
+    }
+
     /// Smaller scenes to try, the biggest cut first: an object, a light, a material no object
     /// names, half the image, then every number with one decimal fewer.
     fn shrinks(&self) -> Vec<Generated> {
@@ -509,6 +702,10 @@ fn write_finding(
         about: vec![
             format!("the reduced case: {}", f.traits),
             format!(
+                "it needs: {} (each changed alone, the case passes; the signature names them)",
+                describe_factors(&f.factors)
+            ),
+            format!(
                 "first met as case {} of seed {}, then reduced (findings.json counts how often)",
                 f.case, f.seed
             ),
@@ -567,6 +764,14 @@ fn bug(row: &Row) -> String {
         .and_then(|t| t.split('+').next())
         .unwrap_or("unknown");
     format!("{k}:{first}")
+}
+
+/// The terms whose images fail too, as the worker said (`terms=`): none where it did not look.
+fn failing_terms(row: &Row) -> Vec<&str> {
+    row.metric
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("terms="))
+        .map_or_else(Vec::new, |t| t.split('+').collect())
 }
 
 /// What a reduced case holds, for the driver developer: where its geometry is clipped (the near
@@ -629,6 +834,123 @@ fn clipping(p: &crate::scene::Prepared) -> &'static str {
         (false, true) => "clipped at the view volume's sides or far plane",
         (false, false) => "inside the view volume",
     }
+}
+
+/// A factor of a reduced failure, as the signature names it when the failure needs it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Factor {
+    /// Its shading mode (`phong`): another mode draws it right.
+    Shading(&'static str),
+    /// Its interpolation (`screen`): the other one draws it right.
+    Interpolation(&'static str),
+    /// The one term whose image shows the failure (`specular`), of the terms the case lights.
+    Term(&'static str),
+    /// Where its geometry is clipped (`clip_near`, `clip_sides`): seen from far enough back for
+    /// nothing to be clipped, it is drawn right.
+    Clipping(&'static str),
+    /// A kind of its lights (`spot`): lights of another kind in their place light it right.
+    Light(&'static str),
+    /// Two-sided lighting: one-sided, it is drawn right.
+    TwoSided,
+}
+
+impl Factor {
+    /// A factor of the pipeline's stages, not of the lighting: the interpolation, the clipping,
+    /// flat shading (its one color a triangle) and unlit shading (no lighting).
+    fn of_the_pipeline(&self) -> bool {
+        matches!(
+            self,
+            Factor::Interpolation(_) | Factor::Clipping(_) | Factor::Shading("flat" | "unlit")
+        )
+    }
+
+    fn name(&self) -> String {
+        match self {
+            Factor::Shading(n)
+            | Factor::Interpolation(n)
+            | Factor::Term(n)
+            | Factor::Clipping(n)
+            | Factor::Light(n) => n.to_string(),
+            Factor::TwoSided => "two_sided".into(),
+        }
+    }
+}
+
+/// How much of a factor the signature keeps: a finding's factors in this order.
+fn factor_order(f: &Factor) -> usize {
+    match f {
+        Factor::Shading(_) => 0,
+        Factor::Interpolation(_) => 1,
+        Factor::Term(_) => 2,
+        Factor::Clipping(_) => 3,
+        Factor::Light(_) => 4,
+        Factor::TwoSided => 5,
+    }
+}
+
+/// The scene's lit terms: emissive, ambient, diffuse, specular where some material (and for
+/// the last three some light, or the global ambient) gives it.
+fn lit_terms(s: &Scene) -> Vec<&'static str> {
+    if s.lighting.shading == Shading::Unlit {
+        return Vec::new();
+    }
+    let used: Vec<&Material> = s
+        .materials
+        .iter()
+        .filter(|(n, _)| s.objects.iter().any(|o| o.material.as_deref() == Some(n)))
+        .map(|(_, m)| m)
+        .collect();
+    let some = |c: &Color| c[..3].iter().any(|&x| x > 0.0);
+    let material = |f: fn(&Material) -> Color| used.iter().any(|m| some(&f(m)));
+    let light = |f: fn(&Light) -> Color| s.lights.iter().any(|l| some(&f(l)));
+    let mut out = Vec::new();
+    if material(|m| m.emission) {
+        out.push("emissive");
+    }
+    if material(|m| m.ambient) && (some(&s.lighting.global_ambient) || light(|l| l.ambient)) {
+        out.push("ambient");
+    }
+    if material(|m| m.diffuse) && light(|l| l.diffuse) {
+        out.push("diffuse");
+    }
+    if material(|m| m.specular) && light(|l| l.specular) {
+        out.push("specular");
+    }
+    out
+}
+
+/// A light of `kind` where `l` was: its colors and, where both have one, its position and
+/// attenuation; a point light where a directional one shone from far along its direction, a
+/// directional one shining from a point light toward `target`.
+fn light_as(l: &Light, kind: LightKind, target: Vec3) -> Light {
+    let mut n = Light {
+        kind,
+        ambient: l.ambient,
+        diffuse: l.diffuse,
+        specular: l.specular,
+        ..Light::default()
+    };
+    match kind {
+        LightKind::Directional => {
+            let d = target - l.position;
+            n.direction = if d.length() > 1e-3 {
+                d.normalize()
+            } else {
+                Vec3::NEG_Z
+            };
+        }
+        _ => {
+            n.position = match l.kind {
+                LightKind::Directional => target - l.direction.normalize_or(Vec3::NEG_Z) * 10.0,
+                _ => l.position,
+            };
+            n.attenuation = match l.kind {
+                LightKind::Directional => Light::default().attenuation,
+                _ => l.attenuation,
+            };
+        }
+    }
+    n
 }
 
 /// Whether a failure of `kind` is an image that differs (coverage or color): the only kind the
@@ -706,6 +1028,17 @@ pub struct Finding {
     /// not at all, and its lights' kinds ("through the near plane, point+spot lights").
     #[serde(default)]
     pub traits: String,
+    /// The factors of the reduced case the failure needs (`factors`), which with the kind make
+    /// the signature: `screen`, `clip_near`, `specular`, ...
+    #[serde(default)]
+    pub factors: Vec<String>,
+    /// How failures looked when first met (their bug and shading, `met_as`): a failure met
+    /// looking so again is this finding, counted without reducing it again.
+    #[serde(default)]
+    pub met: Vec<String>,
+    /// The kept case's size: its triangles and pixels (the smallest reduced case is kept).
+    #[serde(default)]
+    pub size: [u64; 2],
 }
 
 fn driver() -> Class {
@@ -756,6 +1089,9 @@ const BATCH: u64 = 64;
 /// The folder inside --out the batches and reductions run in, removed at the end: a name of
 /// litmus's own, so a folder of the user's in --out is never touched.
 const WORK: &str = ".litmus-fuzz-work";
+
+/// The largest image side an unclipped view of a case may have (`Generated::unclipped`).
+const MAX_UNCLIPPED_SIDE: u32 = 2048;
 
 /// A reduction stops after this many candidate runs.
 const MAX_TRIES: usize = 60;
@@ -863,7 +1199,8 @@ impl FuzzOptions {
         row.filter(|r| r.status != Status::Skip)
     }
 
-    /// Does `g` fail as `want` of `class`? The row that shows it.
+    /// Does `g` fail as `want` (a bug: its kind and first term) of `class`? The row that
+    /// shows it.
     fn fails_as(
         &self,
         pool: &Pool,
@@ -871,6 +1208,20 @@ impl FuzzOptions {
         want: &str,
         class: Class,
         dir: &Path,
+    ) -> Option<Row> {
+        self.fails_so(pool, g, want, class, dir, &|r| bug(r) == want)
+    }
+
+    /// Does `g` fail, of `class`, in a way `same` takes for the failure of `want` (whose kind
+    /// decides how it is judged)? The row that shows it.
+    fn fails_so(
+        &self,
+        pool: &Pool,
+        g: &Generated,
+        want: &str,
+        class: Class,
+        dir: &Path,
+        same: &dyn Fn(&Row) -> bool,
     ) -> Option<Row> {
         match class {
             // A driver's mismatch stays outside the spec's bounds while it shrinks; a crash, a
@@ -882,13 +1233,13 @@ impl FuzzOptions {
                     self.judge
                 };
                 self.run_one(pool, g, dir, judge, Look::Terms)
-                    .filter(|r| r.status.is_failure() && bug(r) == want)
+                    .filter(|r| r.status.is_failure() && same(r))
             }
             // A model gap keeps failing exactly and passing the bounds.
             Class::ModelGap => {
                 let r = self
                     .run_one(pool, g, dir, self.judge, Look::Gap)
-                    .filter(|r| r.status.is_failure() && bug(r) == want)?;
+                    .filter(|r| r.status.is_failure() && same(r))?;
                 let within = match within_spec(&r) {
                     Some(yes) => yes,
                     None => {
@@ -930,6 +1281,96 @@ impl FuzzOptions {
             break;
         }
         (best, best_row)
+    }
+
+    /// The factors the reduced failure `g` of `class` needs: each changed in turn
+    /// (`without_factors`) on the case lit by every term, and kept where the case then no longer
+    /// fails as one of its kind (a color that differs in any term, a crash...), sorted. An image
+    /// that differs is judged exactly here, by one level (where the judge can be exact): a change
+    /// that only makes the error smaller, or the spec's bounds wider, leaves the failure there.
+    /// A term is kept where the failure shows in that term's image alone; depth where it shows
+    /// in the depth image too (the worker's `terms=`): which surface is in front.
+    fn factors(
+        &self,
+        pool: &Pool,
+        g: &Generated,
+        row: &Row,
+        class: Class,
+        work: &Path,
+    ) -> Vec<String> {
+        let k = kind(row);
+        let want = bug(row);
+        // The same failure: of the same kind, and for colors still in the term its bug first
+        // showed in (another bug the change lets show, in another term, is not this one).
+        let first = want.split_once(':').map(|(_, t)| t.to_string());
+        let same = |r: &Row| {
+            kind(r) == k
+                && match first.as_deref() {
+                    None | Some("none" | "unknown") => true,
+                    Some(t) => failing_terms(r).contains(&t),
+                }
+        };
+        let exactly = is_mismatch(&k) && self.exact_possible();
+        let fails = |g: &Generated, dir: &Path| -> Option<Row> {
+            if !exactly {
+                return self.fails_so(pool, g, &want, class, dir, &same);
+            }
+            let mut g = g.clone();
+            g.scene.expect = Some(Expect {
+                method: Some(Method::Threshold(1)),
+                ..Expect::default()
+            });
+            self.run_one(pool, &g, dir, Judge::Exact, Look::Terms)
+                .filter(|r| r.status.is_failure() && same(r))
+        };
+        // Changed on the case lit by every term (if it still fails so): a change must not
+        // hide the failure behind a term that lit nothing there.
+        let lit = g.lit_by_every_term();
+        let (g, row) = match fails(&lit, &work.join("lit")) {
+            Some(r) => (&lit, r),
+            None => {
+                log::debug!("factors: lit by every term, the case no longer fails ({want})");
+                (g, row.clone())
+            }
+        };
+        let (changes, mut kept) = g.without_factors();
+        for (i, (factor, without)) in changes.into_iter().enumerate() {
+            // A change that leaves nothing of the term the failure shows in (the geometry seen
+            // from afar covering no pixel that term lights, say) hides it: it shows nothing.
+            let hidden = first.as_deref().is_some_and(|t| !without.shows(t));
+            let still = hidden || fails(&without, &work.join(format!("factor{i}"))).is_some();
+            log::debug!(
+                "factors: without {}: {}",
+                factor.name(),
+                if still { "still fails" } else { "passes: kept" }
+            );
+            if !still {
+                kept.push(factor);
+            }
+        }
+        // A term: where the failure shows in one term's image alone, of the four the case
+        // lights (the worker judges each term's image: `terms=`). A bug that shows in several
+        // is no term's (an error of interpolation shows in each term that varies).
+        let terms = failing_terms(&row);
+        let lit_terms = lit_terms(&g.scene);
+        let shown: Vec<&&str> = lit_terms.iter().filter(|t| terms.contains(t)).collect();
+        if let [t] = shown[..] {
+            kept.push(Factor::Term(t));
+        }
+        log::debug!("factors: terms {terms:?} of {lit_terms:?}");
+        let depth = terms.contains(&"depth");
+        // A failure the pipeline's stages explain (the interpolation, the clipping, a shading
+        // mode that interpolates nothing, depth) shows in whichever terms, lights and mode
+        // vary most where it strikes: those are named only for a failure none of these explain.
+        if depth || kept.iter().any(Factor::of_the_pipeline) {
+            kept.retain(Factor::of_the_pipeline);
+        }
+        kept.sort_by_key(factor_order);
+        let mut names: Vec<String> = kept.iter().map(Factor::name).collect();
+        if depth {
+            names.push("depth".into());
+        }
+        names
     }
 
     /// The failures of a batch that pass within the spec's bounds (model gaps), by case name.
@@ -1053,6 +1494,45 @@ fn shading_of(g: &Generated) -> String {
     format!("{}-{}", l.shading.name(), l.interpolation.name())
 }
 
+/// A finding's factors for people: "screen interpolation, clipped at the near plane".
+pub fn describe_factors(factors: &[String]) -> String {
+    if factors.is_empty() {
+        return "none of the factors litmus changes (shading, interpolation, terms, clipping, light kinds, two-sided lighting)".into();
+    }
+    let said: Vec<String> = factors
+        .iter()
+        .map(|f| match f.as_str() {
+            "screen" | "perspective" => format!("{f} interpolation"),
+            "flat" | "gouraud" | "phong" | "unlit" => format!("{f} shading"),
+            "emissive" | "ambient" | "diffuse" | "specular" => format!("the {f} term"),
+            "clip_near" => "clipping at the near plane".into(),
+            "clip_sides" => "clipping at the view volume's sides or far plane".into(),
+            "directional" | "point" | "spot" => format!("{f} lights"),
+            "two_sided" => "two-sided lighting".into(),
+            "depth" => "the depth test (it shows in the depth image)".into(),
+            other => other.to_string(),
+        })
+        .collect();
+    said.join(", ")
+}
+
+/// How a failure looks when met, before it is reduced: its bug (its kind, for colors the first
+/// term that differs) and the case's shading and interpolation, `color-specular-phong-screen`.
+/// One bug may look several ways (which terms a generated material lights is chance); a failure
+/// that looks as one met before is the same finding.
+fn met_as(prefix: &str, bug: &str, g: &Generated) -> String {
+    format!("{prefix}{}-{}", bug.replace(':', "-"), shading_of(g))
+}
+
+/// A finding's name: its class's prefix, its kind and the factors its reduced case needs,
+/// `color-screen-clip_near`; `color-any` where it needs none of them.
+fn signature(prefix: &str, kind: &str, factors: &[String]) -> String {
+    match factors.is_empty() {
+        true => format!("{prefix}{kind}-any"),
+        false => format!("{prefix}{kind}-{}", factors.join("-")),
+    }
+}
+
 /// The findings an earlier run left in `out` (whose case files are still there).
 fn earlier_findings(out: &Path) -> BTreeMap<String, Finding> {
     crate::shard::read_part_json::<FuzzReport>(out, "findings.json", "a litmus fuzz report")
@@ -1125,31 +1605,46 @@ impl Run<'_> {
         Ok(())
     }
 
-    /// Count a failure of case `c`, or reduce and write it if its signature is new.
+    /// Count a failure of case `c`; if it looks as no failure met before (`met_as`), reduce
+    /// it, find the factors it needs, and write it as a finding of its signature (kind and
+    /// factors), or count it to the finding of the same signature, keeping the smaller case.
     fn finding(&mut self, row: Row, g: &Generated, c: u64, class: Class) -> Result<()> {
         let (k, b) = (kind(&row), bug(&row));
         let prefix = match class {
             Class::Driver => "",
             Class::ModelGap => "within-spec-",
         };
-        // The bug (its kind, for colors the first term that differs), shading, interpolation.
-        let signature = format!("{prefix}{}-{}", b.replace(':', "-"), shading_of(g));
-        if let Some(f) = self.found.get_mut(&signature) {
+        let met = met_as(prefix, &b, g);
+        if let Some(f) = self.found.values_mut().find(|f| f.met.contains(&met)) {
             f.count += 1;
             return Ok(());
         }
         let met_at = self.start.elapsed().as_secs_f64();
         if !self.o.quiet {
             self.bar.println(&format!(
-                "litmus: note: case {c} fails ({signature}): {}; reducing",
+                "litmus: note: case {c} fails ({met}): {}; reducing",
                 row.metric
             ));
         }
         let reduce_dir = self.work.join("reduce");
         let started = Instant::now();
         let (small, small_row) = self.o.reduce(&self.pool, g, &b, class, row, &reduce_dir);
+        let factors = self
+            .o
+            .factors(&self.pool, &small, &small_row, class, &reduce_dir);
         self.times.reducing_s += started.elapsed().as_secs_f64();
+        let signature = signature(prefix, &k, &factors);
+        let size = small.size();
+        if let Some(f) = self.found.get_mut(&signature) {
+            // The same bug, met looking otherwise (another term, another shading).
+            f.count += 1;
+            f.met.push(met.clone());
+            if size >= f.size {
+                return Ok(());
+            }
+        }
         let file = format!("{}/{signature}/case.toml", class.folder());
+        let earlier = self.found.get(&signature);
         let finding = Finding {
             file: file.clone(),
             signature: signature.clone(),
@@ -1157,10 +1652,13 @@ impl Run<'_> {
             class,
             seed: self.o.seed,
             case: c,
-            count: 1,
-            found_after_s: met_at,
+            count: earlier.map_or(1, |f| f.count),
+            found_after_s: earlier.map_or(met_at, |f| f.found_after_s),
             metric: small_row.metric,
             traits: traits(&small),
+            factors,
+            met: earlier.map_or_else(|| vec![met], |f| f.met.clone()),
+            size,
         };
         let dir = self.o.out.join(class.folder()).join(&signature);
         let started = Instant::now();
@@ -1324,5 +1822,156 @@ mod tests {
         });
         round_numbers(&mut one, 2);
         assert_eq!((one.camera.near, one.lights[0].exponent), (0.12, 2.5));
+    }
+
+    /// A generated case with a Gouraud, screen-interpolated, two-sided view of a sphere lit
+    /// by a spot light, seen from so close that the near plane cuts it.
+    fn close_spot_case() -> Generated {
+        let mut g = Generated::new(1, 0);
+        let s = &mut g.scene;
+        s.lighting.shading = Shading::Gouraud;
+        s.lighting.interpolation = Interpolation::Screen;
+        s.lighting.two_sided = true;
+        s.lights = vec![Light {
+            kind: LightKind::Spot,
+            position: Vec3::new(0.0, 2.0, 2.0),
+            direction: Vec3::NEG_Y,
+            cutoff: 30.0,
+            ..Light::default()
+        }];
+        s.objects = vec![Object {
+            material: Some("m0".into()),
+            ..Object::new(MeshSource::Sphere {
+                stacks: 8,
+                slices: 12,
+            })
+        }];
+        s.materials.truncate(1);
+        s.camera = Camera {
+            eye: Vec3::new(0.0, 0.0, 1.05),
+            near: 0.1,
+            ..Camera::default()
+        };
+        g.files.clear();
+        g
+    }
+
+    #[test]
+    fn each_factor_is_changed_alone() {
+        let g = close_spot_case();
+        let (changes, kept) = g.without_factors();
+        assert!(kept.is_empty(), "{kept:?}");
+        let names: Vec<String> = changes.iter().map(|(f, _)| f.name()).collect();
+        assert_eq!(
+            names,
+            ["gouraud", "screen", "clip_near", "spot", "two_sided"],
+            "{names:?}"
+        );
+        for (f, h) in &changes {
+            let (a, b) = (&g.scene, &h.scene);
+            match f {
+                Factor::Shading(_) => assert_eq!(b.lighting.shading, Shading::Phong),
+                Factor::Interpolation(_) => {
+                    assert_eq!(b.lighting.interpolation, Interpolation::Perspective);
+                    assert_eq!(b.lighting.shading, a.lighting.shading);
+                }
+                Factor::Clipping(_) => {
+                    // Seen from further back, larger, nothing clipped: the rest the same.
+                    let p = h.prepared().unwrap();
+                    assert_eq!(clipping(&p), "inside the view volume");
+                    assert!(b.image.width > a.image.width);
+                    assert_eq!(b.lights, a.lights);
+                }
+                Factor::Light(_) => {
+                    assert_eq!(b.lights[0].kind, LightKind::Point);
+                    assert_eq!(b.lights[0].position, a.lights[0].position);
+                    assert_eq!(b.lights[0].cutoff, Light::default().cutoff);
+                }
+                Factor::TwoSided => assert!(!b.lighting.two_sided),
+                Factor::Term(_) => panic!("terms are read from the term images"),
+            }
+            // Every change is a scene the format takes.
+            let dir = crate::files::Scratch::new("fuzz-factor").unwrap();
+            h.write(dir.path(), "case", "").unwrap();
+            Generated::read_back(dir.path()).unwrap();
+        }
+    }
+
+    #[test]
+    fn lit_by_every_term_fills_only_what_is_dark_and_keeps_alphas() {
+        let mut g = close_spot_case();
+        g.scene.materials[0].1 = Material {
+            diffuse: [0.0, 0.0, 0.0, 0.5],
+            specular: [0.3, 0.2, 0.1, 1.0],
+            emission: BLACK,
+            ..Material::default()
+        };
+        let lit = g.lit_by_every_term();
+        let m = &lit.scene.materials[0].1;
+        assert_eq!(m.diffuse, [0.6, 0.6, 0.6, 0.5], "alpha kept");
+        assert_eq!(m.specular, [0.3, 0.2, 0.1, 1.0], "a lit term left alone");
+        assert_eq!(m.emission[..3], [0.1; 3]);
+        assert_eq!(
+            lit_terms(&lit.scene),
+            ["emissive", "ambient", "diffuse", "specular"]
+        );
+        // Two lights more: at the eye, and behind the target.
+        assert_eq!(lit.scene.lights.len(), g.scene.lights.len() + 2);
+        assert_eq!(lit.scene.lights[1].position, g.scene.camera.eye);
+        // The sphere faces the eye: the diffuse image shows; unlit shading lights nothing.
+        assert!(lit.shows("depth"), "drawn");
+        assert!(lit.shows("diffuse"), "lit");
+        let mut unlit = lit.clone();
+        unlit.scene.lighting.shading = Shading::Unlit;
+        assert!(lit_terms(&unlit.scene).is_empty());
+        let mut away = lit.clone();
+        away.scene.camera.eye = Vec3::new(0.0, 0.0, -50.0);
+        away.scene.camera.target = Vec3::new(0.0, 0.0, -60.0);
+        assert!(!away.shows("diffuse"), "nothing in view");
+    }
+
+    #[test]
+    fn a_light_of_another_kind_keeps_its_colors() {
+        let spot = Light {
+            kind: LightKind::Spot,
+            position: Vec3::new(1.0, 2.0, 3.0),
+            attenuation: [1.0, 0.5, 0.0],
+            cutoff: 20.0,
+            diffuse: [0.1, 0.2, 0.3, 1.0],
+            ..Light::default()
+        };
+        let point = light_as(&spot, LightKind::Point, Vec3::ZERO);
+        assert_eq!(
+            (point.position, point.attenuation),
+            (spot.position, spot.attenuation)
+        );
+        assert_eq!(point.cutoff, Light::default().cutoff);
+        assert_eq!(point.diffuse, spot.diffuse);
+        let directional = light_as(&point, LightKind::Directional, Vec3::ZERO);
+        assert!((directional.direction - (-spot.position.normalize())).length() < 1e-6);
+        let back = light_as(&directional, LightKind::Point, Vec3::ZERO);
+        assert!((back.position - spot.position.normalize() * 10.0).length() < 1e-4);
+    }
+
+    #[test]
+    fn signatures_name_the_kind_and_the_factors() {
+        let f = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            signature("", "color", &f(&["screen", "clip_near"])),
+            "color-screen-clip_near"
+        );
+        assert_eq!(
+            signature("within-spec-", "color", &[]),
+            "within-spec-color-any"
+        );
+        assert_eq!(
+            describe_factors(&f(&["screen", "clip_sides", "depth"])),
+            "screen interpolation, clipping at the view volume's sides or far plane, the depth test (it shows in the depth image)"
+        );
+        // The pipeline's factors, the lighting's not.
+        assert!(Factor::Interpolation("screen").of_the_pipeline());
+        assert!(Factor::Shading("flat").of_the_pipeline());
+        assert!(!Factor::Shading("phong").of_the_pipeline());
+        assert!(!Factor::Term("specular").of_the_pipeline());
     }
 }

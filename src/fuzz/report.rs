@@ -77,7 +77,7 @@ fn finding_html(f: &Finding, out: &Path) -> String {
     let mut s = format!(
         "<section id=\"{sig}\"><h3>{sig}</h3>\n<p>met {} times; first as case {} of seed {} after {:.1} s \
 (<code>litmus fuzz --seed {} --cases {}</code> generates it again, as the last case); \
-<a href=\"{file}\">{file}</a></p>\n<p>the reduced case: {}</p>\n<p class=\"m\">{}</p>\n<div class=\"row\">",
+<a href=\"{file}\">{file}</a></p>\n<p>the reduced case: {}; it needs: {} (met as {})</p>\n<p class=\"m\">{}</p>\n<div class=\"row\">",
         f.count,
         f.case,
         f.seed,
@@ -85,6 +85,8 @@ fn finding_html(f: &Finding, out: &Path) -> String {
         f.seed,
         f.case + 1,
         esc(&f.traits),
+        esc(&super::describe_factors(&f.factors)),
+        esc(&f.met.join(", ")),
         esc(&f.metric),
         sig = esc(&f.signature),
         file = esc(&f.file),
@@ -126,8 +128,9 @@ fn finding_html(f: &Finding, out: &Path) -> String {
 }
 
 /// Combine the folders of a sharded fuzz run (each with findings.json) into `out`: one finding
-/// per signature, its count the sum, its case the first met (lowest case number); totals
-/// summed, seconds the longest shard's. The runs must share the seed.
+/// per signature, its count the sum, its case the smallest (then the first met, the lowest case
+/// number), the ways it was met joined; totals summed, seconds the longest shard's. The runs
+/// must share the seed.
 pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
     let mut reports = Vec::new();
     let parts = crate::shard::find_parts(parts, "findings.json")?;
@@ -163,10 +166,14 @@ pub fn merge(out: &Path, parts: &[PathBuf]) -> Result<FuzzReport> {
             match found.get_mut(&f.signature) {
                 Some((kept, from)) => {
                     let count = kept.count + f.count;
-                    if f.case < kept.case {
+                    let mut met = kept.met.clone();
+                    met.extend(f.met.iter().filter(|m| !kept.met.contains(m)).cloned());
+                    // The smaller case, as one run keeps it; of two the same size, the first met.
+                    if (f.size, f.case) < (kept.size, kept.case) {
                         (*kept, *from) = (f.clone(), p.as_path());
                     }
                     kept.count = count;
+                    kept.met = met;
                 }
                 None => {
                     found.insert(f.signature.clone(), (f.clone(), p.as_path()));
