@@ -198,7 +198,12 @@ pub fn export(
     scratch: &Path,
 ) -> Result<Exported> {
     let name = &case.name;
-    let refuse = |why: &str| Err(Error::input(format!("{name}: not exported: {why}")));
+    // A user's case by its file, a built-in one by its name.
+    let who = case
+        .user
+        .as_ref()
+        .map_or_else(|| name.clone(), |u| u.file.display().to_string());
+    let refuse = |why: &str| Err(Error::input(format!("{who}: not exported: {why}")));
     if case.selftest.is_some() {
         return refuse("a self-test of litmus's runner (LITMUS_CONFORM_SELFTEST), not of a driver");
     }
@@ -250,15 +255,31 @@ pub fn export(
             prepared.triangle_count()
         ));
     }
-    if prepared.draws.is_empty() {
-        return refuse("nothing is drawn");
+    let (mut frame, expected, what) = expectation(case, target, &prepared)?;
+    // Nothing drawn: the clear alone. amber clears through a pipeline, which needs its
+    // shaders' inputs: a stand-in draw of one zero-area triangle, never run.
+    let clear_only = frame.draws.is_empty();
+    if clear_only {
+        frame.materials.push(crate::scene::Material::default());
+        frame.draws.push(scene::Draw {
+            mesh: Arc::new(Mesh {
+                vertices: vec![Vertex::default()],
+                triangles: vec![[0, 0, 0]],
+            }),
+            object: 0,
+            material: frame.materials.len() - 1,
+            model: glam::Mat4::IDENTITY,
+            normal_matrix: glam::Mat3::IDENTITY,
+        });
     }
-    let (frame, expected, what) = expectation(case, target, &prepared)?;
     let mut requirements = Vec::new();
     if let Some(u) = &case.user {
         requirements.extend(u.expect.requires.features.iter().cloned());
     }
-    let description = describe(&frame);
+    let description = match clear_only {
+        true => describe(&frame).replace("1 triangles", "nothing drawn"),
+        false => describe(&frame),
+    };
     let stem = stem.to_string();
     let whole = expected.is_exact() && !opts.cts && opts.layout == Layout::Rgba;
     let s = ScriptText {
@@ -273,6 +294,7 @@ pub fn export(
         stem: &stem,
         whole,
         description: &description,
+        clear_only,
     };
     let text = s.write()?;
     Ok(Exported::Script(Box::new(Script {
@@ -400,6 +422,8 @@ struct ScriptText<'a> {
     /// Compare the framebuffer with the expected image whole (EQ_BUFFER) too.
     whole: bool,
     description: &'a str,
+    /// The scene draws nothing: its one draw is a stand-in, not run.
+    clear_only: bool,
 }
 
 /// A mesh's buffers in the script, by the draws' order of first use.
@@ -763,6 +787,10 @@ impl ScriptText<'_> {
         let _ = writeln!(s, "CLEAR_COLOR draw_0 {} {} {} {}", c[0], c[1], c[2], c[3]);
         let _ = writeln!(s, "CLEAR_DEPTH draw_0 1.0\nCLEAR draw_0");
         let flat = p.scene.lighting.shading == Shading::Flat;
+        if self.clear_only {
+            let _ = writeln!(s, "# No draw: the scene has nothing to draw.");
+            return;
+        }
         for (k, d) in p.draws.iter().enumerate() {
             let count = 3 * d.mesh.triangle_count();
             if flat {

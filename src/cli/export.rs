@@ -65,7 +65,8 @@ pub struct AmberArgs {
     #[arg(long, value_name = "DIR", conflicts_with = "output")]
     out: Option<PathBuf>,
     /// Write the one selected case's script to FILE.amber (its expected image beside it as
-    /// FILE.expected.png). Without -o or --out, one case's script goes to stdout.
+    /// FILE.expected.png). Without -o or --out (or with `-o -`), one case's script goes to
+    /// stdout, without the image: its expectations are all inline.
     #[arg(short, long, value_name = "FILE.amber")]
     output: Option<PathBuf>,
     /// How the expectations judge the device (as `litmus conform --judge`): `exact`, the model's
@@ -110,7 +111,9 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
             "--cts {c}: a CTS category is a folder name of lowercase letters, digits and _ (dEQP-VK.{c}.*)"
         )));
     }
-    if let Some(o) = &args.output {
+    // `-o -`: stdout, as without -o.
+    let output = args.output.as_ref().filter(|o| o.as_os_str() != "-");
+    if let Some(o) = output {
         super::check_output_file("-o", o, "amber", "an Amber script")?;
     }
     let cases = selected(args)?;
@@ -153,14 +156,14 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
         command: command_line(),
         shaders: Default::default(),
     };
-    let to_stdout = args.out.is_none() && args.output.is_none();
+    let to_stdout = args.out.is_none() && output.is_none();
     let scratch = litmus::files::Scratch::new("export")?;
     let export = ExportOptions {
         // A script on stdout has nothing beside it.
         cts: export.cts || to_stdout,
         ..export
     };
-    let stem_of = |case: &Case| match &args.output {
+    let stem_of = |case: &Case| match output {
         Some(o) => o
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -212,7 +215,7 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
         print!("{}", scripts[0].text);
         return Ok(());
     }
-    let (dir, name) = match (&args.out, &args.output) {
+    let (dir, name) = match (&args.out, output) {
         (Some(d), _) => (d.clone(), None),
         (None, Some(o)) => (
             o.parent()
@@ -283,7 +286,14 @@ fn selected(args: &AmberArgs) -> Result<Vec<Case>> {
         }
         None => {}
     }
-    Ok(select(&sel, None)?.0)
+    // The selection's filters are this command's --case globs.
+    let named = |e: Error| match e {
+        Error::Input { ref message, .. } if message.starts_with("--filter ") => {
+            Error::input(message.replacen("--filter ", "--case ", 1))
+        }
+        e => e,
+    };
+    Ok(select(&sel, None).map_err(named)?.0)
 }
 
 /// The command line as typed, quoted where a shell would need it.

@@ -337,3 +337,70 @@ pub fn text(o: &std::process::Output) -> String {
         String::from_utf8_lossy(&o.stderr)
     )
 }
+
+/// The Vulkan drivers' ICD files, by the names the tests give them.
+pub const LAVAPIPE_ICD: &str = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
+
+/// Google's amber: $LITMUS_AMBER, else the prebuilt one beside the checkout
+/// (../shared/tools/amber/bin/amber), else `amber` on PATH.
+pub fn amber() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("LITMUS_AMBER") {
+        return Some(PathBuf::from(p));
+    }
+    let beside =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/tools/amber/bin/amber");
+    if beside.is_file() {
+        return Some(beside);
+    }
+    on_path("amber")
+}
+
+/// Whether amber is here, for a test that needs it (as `require`).
+pub fn require_amber() -> bool {
+    require(
+        amber().is_some(),
+        "amber (Google's Vulkan test-script runner)",
+        "build it from github.com/google/amber (README, \"Amber scripts\"), or set LITMUS_AMBER to it",
+    )
+}
+
+/// What amber said of some scripts run in one process on the driver `icd`, under the
+/// validation layer: the scripts that failed, and all it printed.
+pub struct AmberRun {
+    pub failed: Vec<String>,
+    pub output: String,
+    pub code: Option<i32>,
+}
+
+/// Run amber on `scripts` (paths relative to `dir`) with the driver `icd` alone, the Khronos
+/// validation layer on: a message of the layer fails the test.
+pub fn run_amber(dir: &std::path::Path, icd: &str, scripts: &[String], extra: &[&str]) -> AmberRun {
+    let o = std::process::Command::new(amber().expect("require_amber first"))
+        .current_dir(dir)
+        .env("VK_ICD_FILENAMES", icd)
+        .env_remove("VK_ADD_DRIVER_FILES")
+        .args(["-v", "1.2"])
+        .args(extra)
+        .args(scripts)
+        .output()
+        .expect("amber runs");
+    let output = text(&o);
+    assert!(
+        !output.contains("validation layer"),
+        "amber on {icd}: the validation layer spoke:\n{}",
+        output.lines().take(20).collect::<Vec<_>>().join("\n")
+    );
+    // "Summary of Failures:" then one indented script a line.
+    let failed = output
+        .lines()
+        .skip_while(|l| !l.starts_with("Summary of Failures:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .map(|l| l.trim().to_string())
+        .collect();
+    AmberRun {
+        failed,
+        output,
+        code: o.status.code(),
+    }
+}

@@ -9,9 +9,10 @@ use std::path::Path;
 use crate::common::{self, PYTHON, litmus_in, text};
 use litmus::pixels::Rgba8;
 
-const FILES: [&str; 10] = [
+const FILES: [&str; 11] = [
     "README.txt",
     "case.toml",
+    "case.amber",
     "device.png",
     "reference.png",
     "diff.png",
@@ -131,6 +132,23 @@ fn check_bundle(dir: &Path, device: &str, env: &[(&str, &str)]) {
         "{said}"
     );
     std::fs::remove_file(dir.join("replayed.png")).unwrap();
+
+    // The case as an Amber script fails under amber on the device, naming the worst pixel
+    // first, as the README says to run it.
+    assert!(readme.contains("  amber -v 1.2 case.amber\n"), "{readme}");
+    if common::require_amber() {
+        let icd = match device.contains("llvmpipe") {
+            true => common::LAVAPIPE_ICD,
+            false => common::SWIFTSHADER_ICD,
+        };
+        let run = common::run_amber(dir, icd, &["case.amber".into()], &[]);
+        assert_eq!(run.code, Some(1), "{}", run.output);
+        assert!(
+            run.output.contains(&format!("Probe failed at: {x}, {y}\n")),
+            "{}",
+            run.output
+        );
+    }
 
     // A copy of the folder elsewhere reproduces the failure by the README's command.
     let copy = common::temp_dir("bundle-copy");

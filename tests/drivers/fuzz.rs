@@ -88,8 +88,22 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
             );
         }
     }
-    // Every one is the known lavapipe bug: screen-space (noperspective) interpolation.
-    assert!(sigs.iter().all(|s| s.ends_with("-screen")), "{sigs:?}");
+    // Every one is the known lavapipe bug: screen-space (noperspective) interpolation of an
+    // edge the clipper made, one finding for the near plane and one for the others at most,
+    // whatever terms and shading the generated cases lit it with (`met`).
+    assert!(sigs.len() <= 2, "{sigs:?}");
+    assert!(
+        sigs.iter()
+            .all(|s| s == "color-screen-clip_near" || s == "color-screen-clip_sides"),
+        "{sigs:?}"
+    );
+    let met: usize = r["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["met"].as_array().unwrap().len())
+        .sum();
+    assert!(met > sigs.len(), "met looking one way each: {r}");
     for s in &sigs {
         let case =
             std::fs::read_to_string(dir.join("a/findings").join(s).join("case.toml")).unwrap();
@@ -145,6 +159,46 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
         assert!(o.status.success(), "{}", text(&o));
         assert!(text(&o).contains(&format!("{} cases: Pass {}", sigs.len(), sigs.len())));
     }
+    // Each finding's bundle holds it as an Amber script: amber fails it on lavapipe, naming
+    // the worst pixel first; exported for SwiftShader, it passes there.
+    if ss && common::require_amber() {
+        for s in &sigs {
+            let finding = dir.join("a/findings").join(s);
+            let run =
+                common::run_amber(&finding, common::LAVAPIPE_ICD, &["case.amber".into()], &[]);
+            assert_eq!(run.code, Some(1), "{s}: {}", run.output);
+            let readme = std::fs::read_to_string(finding.join("README.txt")).unwrap();
+            let worst = readme
+                .lines()
+                .find_map(|l| l.strip_prefix("The pixel that differs most: "))
+                .and_then(|l| l.split_once(' '))
+                .map(|(xy, _)| xy.replace(',', ", "))
+                .unwrap();
+            assert!(
+                run.output.contains(&format!("Probe failed at: {worst}")),
+                "{s}: {}",
+                run.output
+            );
+            assert!(readme.contains("amber -v 1.2 case.amber"), "{readme}");
+            let o = litmus(
+                &finding,
+                &[
+                    "--device",
+                    "SwiftShader",
+                    "--generic-pipelines",
+                    "export",
+                    "amber",
+                    "case.toml",
+                    "-o",
+                    "ss.amber",
+                ],
+            );
+            assert!(o.status.success(), "{}", text(&o));
+            let run = common::run_amber(&finding, SS, &["ss.amber".into()], &[]);
+            assert_eq!(run.code, Some(0), "{s} on SwiftShader: {}", run.output);
+            std::fs::remove_file(finding.join("ss.amber")).unwrap();
+        }
+    }
     // Reproducible: the same seed makes the same findings, byte for byte; into the same folder
     // again, each is counted once more, not reduced again.
     let again = [
@@ -177,8 +231,27 @@ fn on_lavapipe_it_finds_the_noperspective_bug_reduced_to_cases_swiftshader_passe
     let m = report(&dir.join("m"));
     assert_eq!(m["cases"], 64);
     assert_eq!(m["failed"], r["failed"]);
+    // The same findings and counts; each keeps the smallest case a shard reduced, which may be
+    // one the unsharded run only counted (it reduces a bug's first case of each look).
     let (one, merged) = (counted(&r), counted(&m));
-    assert_eq!(merged, one, "merged shards against the unsharded run");
+    let names =
+        |v: &[(String, u64, u64, u64)]| v.iter().map(|f| (f.0.clone(), f.1)).collect::<Vec<_>>();
+    assert_eq!(
+        names(&merged),
+        names(&one),
+        "merged shards against the unsharded run"
+    );
+    let sizes = |r: &serde_json::Value| -> Vec<u64> {
+        r["findings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["size"][0].as_u64().unwrap())
+            .collect()
+    };
+    for (m, o) in sizes(&m).iter().zip(sizes(&r)) {
+        assert!(*m <= o, "merged kept a larger case: {m} > {o}");
+    }
     for s in &sigs {
         assert!(dir.join("m/findings").join(s).join("case.toml").is_file());
     }
@@ -412,7 +485,7 @@ fn a_longer_run_finds_the_bug_and_tells_model_gaps_apart() {
     assert_eq!(r["cases"], 256);
     let (sigs, gaps) = (signatures(&r), of_class(&r, "model-gap"));
     assert!(
-        !sigs.is_empty() && sigs.iter().all(|s| s.ends_with("-screen")),
+        !sigs.is_empty() && sigs.iter().all(|s| s.starts_with("color-screen-clip_")),
         "{sigs:?}"
     );
     assert!(gaps.is_empty(), "{gaps:?}");
@@ -570,6 +643,43 @@ fn two_bugs_at_once_are_two_findings_each_reproducing_one_bug_alone() {
     assert!(
         reproduced.iter().all(|n| *n > 0),
         "{reproduced:?} of {bugs:?}: {r}"
+    );
+    // One finding a bug, named by what it needs.
+    let mut sigs = signatures(&r);
+    sigs.sort();
+    assert_eq!(sigs, ["color-flat", "color-specular"], "{r}");
+}
+
+/// Two deliberate bugs of different kinds at once (a shader mutant and a pipeline mutant),
+/// beside lavapipe's own noperspective bug: one finding each, named by what it needs (the
+/// specular term; flat shading), and the noperspective bug's one or two (the clipping planes).
+#[test]
+fn two_bugs_beside_lavapipe_s_own_are_one_finding_each() {
+    if !cfg!(debug_assertions) {
+        return;
+    }
+    let dir = common::temp_dir("fuzz-three-bugs");
+    let o = common::litmus_mutant(
+        &dir,
+        "no_specular,provoking_vertex_last",
+        &[
+            "--device", "llvmpipe", "fuzz", "--out", "m", "--cases", "128", "--seed", "2",
+            "--jobs", "2", "--quiet",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let r = report(&dir.join("m"));
+    let mut sigs = signatures(&r);
+    sigs.sort();
+    assert_eq!(
+        sigs,
+        [
+            "color-flat",
+            "color-screen-clip_near",
+            "color-screen-clip_sides",
+            "color-specular"
+        ],
+        "{r}"
     );
 }
 

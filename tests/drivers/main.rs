@@ -9,6 +9,7 @@
 mod common;
 
 mod agreement;
+mod amber;
 mod bundle;
 mod cli;
 mod conform;
