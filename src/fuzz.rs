@@ -706,7 +706,7 @@ fn write_finding(
                 describe_factors(&f.factors)
             ),
             format!(
-                "first met as case {} of seed {}, then reduced (findings.json counts how often)",
+                "case {} of seed {}, reduced: the smallest case of its signature (findings.json counts how often it was met)",
                 f.case, f.seed
             ),
             format!(
@@ -1013,8 +1013,8 @@ pub struct Finding {
     pub kind: String,
     #[serde(default = "driver")]
     pub class: Class,
-    /// The first (seed, case) that showed it: `litmus fuzz --seed S --cases C+1` generates it
-    /// again as its last case.
+    /// The (seed, case) its kept case was reduced from, the smallest met (of equals, the
+    /// first): `litmus fuzz --seed S --cases C+1` generates it again as its last case.
     pub seed: u64,
     pub case: u64,
     pub count: u64,

@@ -187,7 +187,7 @@ fn report(r: &litmus::fuzz::FuzzReport, out: &std::path::Path, json: bool) -> Re
         }
         for f in &r.findings {
             println!(
-                "  {} x{}: {} (first: seed {} case {}; {})",
+                "  {} x{}: {} (its case from seed {} case {}; {})",
                 f.signature,
                 f.count,
                 out.join(&f.file).display(),

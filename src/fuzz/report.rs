@@ -75,13 +75,13 @@ by the last bit, say): no driver bug. <code>litmus conform --suite model-gaps --
 fn finding_html(f: &Finding, out: &Path) -> String {
     let dir = Path::new(&f.file).parent().unwrap_or(Path::new(""));
     let mut s = format!(
-        "<section id=\"{sig}\"><h3>{sig}</h3>\n<p>met {} times; first as case {} of seed {} after {:.1} s \
+        "<section id=\"{sig}\"><h3>{sig}</h3>\n<p>met {} times, first after {:.1} s; its case is case {} of seed {} reduced \
 (<code>litmus fuzz --seed {} --cases {}</code> generates it again, as the last case); \
 <a href=\"{file}\">{file}</a></p>\n<p>the reduced case: {}; it needs: {} (met as {})</p>\n<p class=\"m\">{}</p>\n<div class=\"row\">",
         f.count,
+        f.found_after_s,
         f.case,
         f.seed,
-        f.found_after_s,
         f.seed,
         f.case + 1,
         esc(&f.traits),
