@@ -205,7 +205,7 @@ fn amber_draws_the_device_image_byte_for_byte() {
             let run = run_amber(
                 &dir.join(&e),
                 icd,
-                &[script.clone()],
+                std::slice::from_ref(&script),
                 &["-I", "framebuffer", "-i", &png],
             );
             assert_eq!(run.code, Some(0), "{device} {script}: {}", run.output);
@@ -382,7 +382,12 @@ fn a_user_s_function_draws_under_amber_what_render_draws() {
             "the script names the function"
         );
         // The expectations are the model's, of litmus's function: the user's fails them...
-        let run = run_amber(&dir, icd, &[s.clone()], &["-I", "framebuffer", "-i", &a]);
+        let run = run_amber(
+            &dir,
+            icd,
+            std::slice::from_ref(&s),
+            &["-I", "framebuffer", "-i", &a],
+        );
         assert_eq!(run.code, Some(1), "{}", run.output);
         assert!(run.output.contains("Probe failed at"), "{}", run.output);
         let (rendered, drawn) = (
