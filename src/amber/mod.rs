@@ -349,7 +349,7 @@ fn expectation(
         let e = expect::from_golden(&image, background, method)
             .map_err(|e| Error::input(format!("{}: not exported: {e}", case.name)))?;
         let what = format!(
-            "the golden image {} ({})",
+            "the golden image {}, compared by {}",
             path.file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default(),
@@ -362,8 +362,7 @@ fn expectation(
     if profile.exact {
         let (model, _, _) = crate::cpu::render_with_rules(&q, profile.rules);
         let what = format!(
-            "the CPU model's image for {} ({}), {}",
-            profile.name,
+            "the CPU model's image for {}, compared by {}",
             profile.describe(),
             method.describe()
         );
@@ -371,7 +370,7 @@ fn expectation(
     } else {
         let spec = crate::cpu::render_spec(&q, profile.rules);
         let what = format!(
-            "the Vulkan spec's bounds around the CPU model's image ({}), {}",
+            "the Vulkan spec's bounds around the CPU model's image, {}, compared by {}",
             profile.describe(),
             method.describe()
         );

@@ -650,6 +650,46 @@ fn two_bugs_at_once_are_two_findings_each_reproducing_one_bug_alone() {
     assert_eq!(sigs, ["color-flat", "color-specular"], "{r}");
 }
 
+/// Three seeds meet lavapipe's noperspective bug looking many ways (the terms, shadings and
+/// lights of the generated cases); each gives it as two findings at most, named by what the
+/// bug needs: screen interpolation and the clipping (at the near plane, or at another).
+#[test]
+#[ignore = "tier 2 (CI): 3 x 256 fuzz cases and their reductions"]
+fn three_seeds_give_the_noperspective_bug_as_two_findings_at_most() {
+    let dir = common::temp_dir("fuzz-three-seeds");
+    for seed in ["1", "2", "3"] {
+        let out = format!("s{seed}");
+        let o = litmus(
+            &dir,
+            &[
+                "--device", "llvmpipe", "fuzz", "--out", &out, "--cases", "256", "--seed", seed,
+                "--quiet",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+        let r = report(&dir.join(&out));
+        let sigs = of_class(&r, "driver");
+        assert!(!sigs.is_empty() && sigs.len() <= 2, "seed {seed}: {sigs:?}");
+        for s in &sigs {
+            assert!(
+                s == "color-screen-clip_near" || s == "color-screen-clip_sides",
+                "seed {seed}: {sigs:?}"
+            );
+        }
+        let met: usize = r["findings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|f| f["class"] == "driver")
+            .map(|f| f["met"].as_array().unwrap().len())
+            .sum();
+        assert!(
+            met > sigs.len(),
+            "seed {seed}: met looking one way each: {r}"
+        );
+    }
+}
+
 /// Two deliberate bugs of different kinds at once (a shader mutant and a pipeline mutant),
 /// beside lavapipe's own noperspective bug: one finding each, named by what it needs (the
 /// specular term; flat shading), and the noperspective bug's one or two (the clipping planes).

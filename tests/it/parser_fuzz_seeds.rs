@@ -7,18 +7,20 @@ use crate::common;
 
 use std::path::Path;
 
-const SCENE_SEEDS: usize = 78;
+const SCENE_SEEDS: usize = 79;
 const OBJ_SEEDS: usize = 14;
 /// The seeds the parser accepts: their errors, if any, come when the files they name are read
 /// (the OBJ and MTL cases, the FIFOs and links the bad-input test makes), when the device is
 /// asked (`width_device`), when a suite loads the case (a golden image outside its folder, or
-/// missing) or when `check` needs a free alpha (`alphas_256`); or they only warn.
+/// missing), when `check` needs a free alpha (`alphas_256`) or when `export amber` writes every
+/// pixel of it (`export_huge`); or they only warn.
 const ACCEPTED_SCENES: &[&str] = &[
     "tests/bad/alphas_256.toml",
     "tests/bad/bad_index.toml",
     "tests/bad/degenerate.toml",
     "tests/bad/empty_obj.toml",
     "tests/bad/expect_reference_missing.toml",
+    "tests/bad/export_huge.toml",
     "tests/bad/fuzz_kd.toml",
     "tests/bad/good.toml",
     "tests/bad/malformed_face.toml",
