@@ -109,7 +109,6 @@ fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
         if m.max_rss_kib > 512 << 10 {
             problems.push(format!("peak memory {} MiB", m.max_rss_kib >> 10));
         }
-        let mut problems = Vec::new();
         if m.code != Some(code) {
             problems.push(format!("exit {:?}, expected {code}", m.code));
         }
