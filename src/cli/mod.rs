@@ -555,6 +555,12 @@ pub fn main() -> i32 {
         }
     };
     litmus::memory::set_max_memory(cli.gpu.max_memory);
+    // An option the command does not take is refused before anything is written (the trace
+    // file among them).
+    if let Err(e) = refuse_unused_gpu_options(&cli, &matches) {
+        eprintln!("litmus: error: {e}");
+        return e.exit_code();
+    }
     if let Some(path) = &cli.gpu.trace {
         if path.as_os_str() == "-" {
             litmus::gpu::trace::enable(Box::new(std::io::stderr()));
@@ -571,8 +577,7 @@ pub fn main() -> i32 {
             }
         }
     }
-    let result = refuse_unused_gpu_options(&cli, &matches)
-        .and_then(|()| add_driver_files(&cli.gpu.driver_file))
+    let result = add_driver_files(&cli.gpu.driver_file)
         .and_then(|()| cli.gpu.load_function())
         .and_then(|()| match &cli.command {
             Some(Command::Check(_)) => Ok(()),

@@ -301,7 +301,12 @@ fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
             "`litmus conform diff` does not use --generic-pipelines",
         ),
     ] {
-        let o = crate::common::litmus().args(args).output().unwrap();
+        let dir = temp_dir("refused");
+        let o = crate::common::litmus()
+            .args(args)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(
             stderr(&o).starts_with(&format!("litmus: error: {said}")),
@@ -309,6 +314,12 @@ fn each_command_lists_and_takes_only_the_gpu_options_it_uses() {
             stderr(&o)
         );
         assert!(o.stdout.is_empty());
+        // Refused before anything is written: no trace file.
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            0,
+            "{args:?} wrote a file"
+        );
     }
 }
 

@@ -715,7 +715,7 @@ fn validation_messages_anywhere_in_a_worker_fail_the_case_or_the_run() {
 /// written from a run (--update-baseline), and `conform diff` between runs, through the CLI.
 /// A folder with a caselist of three cases (one the self-test's failure, one skipped) and the
 /// skips that leave one out.
-fn lists(name: &str) -> PathBuf {
+fn lists(name: &str) -> crate::common::TempDir {
     let dir = temp_dir(name);
     let w = |file: &str, text: &str| std::fs::write(dir.join(file), text).unwrap();
     w(

@@ -46,15 +46,16 @@ fn row(out: &Path, case: &str) -> (String, String) {
 }
 
 /// A copy of examples/suite to change.
-fn copy_of_example(tag: &str) -> PathBuf {
-    let dir = temp_dir(tag).join("suite");
+fn copy_of_example(tag: &str) -> (common::TempDir, PathBuf) {
+    let root = temp_dir(tag);
+    let dir = root.join("suite");
     for f in common::walk(Path::new(EXAMPLE)) {
         let rel = f.strip_prefix(EXAMPLE).unwrap();
         let to = dir.join(rel);
         std::fs::create_dir_all(to.parent().unwrap()).unwrap();
         std::fs::copy(&f, &to).unwrap();
     }
-    dir
+    (root, dir)
 }
 
 #[test]
@@ -219,8 +220,8 @@ fn suite_and_builtin_cases_in_two_merged_shards_are_one_run() {
 
 #[test]
 fn a_golden_image_is_blessed_then_a_changed_image_is_caught() {
-    let suite = copy_of_example("suite-bless");
-    let dir = suite.parent().unwrap().to_path_buf();
+    let (root, suite) = copy_of_example("suite-bless");
+    let dir = root.to_path_buf();
     let case = suite.join("golden/spot_floor.toml");
     let golden = suite.join("golden/spot_floor.png");
     std::fs::remove_file(&golden).unwrap();

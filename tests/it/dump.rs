@@ -75,7 +75,7 @@ fn journal_matches_files(out: &Path, killed: bool) -> usize {
     rows.len()
 }
 
-fn setup(tag: &str) -> std::path::PathBuf {
+fn setup(tag: &str) -> crate::common::TempDir {
     let dir = temp_dir(tag);
     std::fs::write(dir.join("s.toml"), SCENE).unwrap();
     dir

@@ -24,7 +24,7 @@ fn ffmpeg_present() -> bool {
     )
 }
 
-fn setup(tag: &str) -> PathBuf {
+fn setup(tag: &str) -> crate::common::TempDir {
     let dir = temp_dir(tag);
     std::fs::write(dir.join("s.toml"), SCENE).unwrap();
     dir
