@@ -45,6 +45,15 @@ pub struct Target {
 }
 
 impl Target {
+    /// The device `opts` chooses, looked up without making a device (its properties, limits
+    /// and features are what a script is made for), judged as `judge` says.
+    pub fn lookup(opts: &crate::backend::GpuOptions, judge: Judge) -> Result<Target> {
+        let report = crate::backend::with_validation(|log| {
+            crate::gpu::device::chosen_report(opts.validate, &opts.device, log.clone())
+        })?;
+        Ok(Target { report, judge })
+    }
+
     /// The profile the script's expectations follow (`--judge` applied).
     pub fn profile(&self) -> Profile {
         crate::judge::for_device(&self.report).judged(self.judge)
@@ -179,6 +188,60 @@ pub enum Exported {
     Skipped(String),
 }
 
+/// What `export_cases` made: the scripts, and the cases the device cannot run, with why.
+#[derive(Clone, Debug, Default)]
+pub struct Exports {
+    pub scripts: Vec<Script>,
+    pub skipped: Vec<(String, String)>,
+}
+
+/// The scripts of `cases` (in parallel: they are independent; in the cases' order), each named
+/// by `stem`; a case the device cannot run is set aside with why. Two cases whose scripts would
+/// have one name are refused.
+pub fn export_cases(
+    cases: &[Case],
+    target: &Target,
+    opts: &ExportOptions,
+    probe: Option<[u32; 2]>,
+    stem: &(dyn Fn(&Case) -> String + Sync),
+) -> Result<Exports> {
+    use rayon::prelude::*;
+    let scratch = crate::files::Scratch::new("export")?;
+    let results: Vec<Result<Exported>> = cases
+        .par_iter()
+        .map(|case| export(case, target, opts, probe, &stem(case), scratch.path()))
+        .collect();
+    let mut out = Exports::default();
+    for (case, result) in cases.iter().zip(results) {
+        match result? {
+            Exported::Script(s) => {
+                if let Some(other) = out.scripts.iter().find(|o| o.stem == s.stem) {
+                    return Err(Error::input(format!(
+                        "{} and {} would both be {}.amber: rename one of the files",
+                        other.case, s.case, s.stem
+                    )));
+                }
+                out.scripts.push(*s);
+            }
+            Exported::Skipped(why) => out.skipped.push((case.name.clone(), why)),
+        }
+    }
+    Ok(out)
+}
+
+/// A CTS category as `--cts` takes it: a folder name of lowercase letters, digits and `_`.
+pub fn check_category(c: &str) -> Result<()> {
+    let ok = !c.is_empty()
+        && c.chars()
+            .all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_');
+    match ok {
+        true => Ok(()),
+        false => Err(Error::input(format!(
+            "--cts {c}: a CTS category is a folder name of lowercase letters, digits and _ (dEQP-VK.{c}.*)"
+        ))),
+    }
+}
+
 /// The file name (and CTS test name) of a case: its name without the first part, the dots
 /// made dashes (a CTS name's dots are groups; an index names its tests flat).
 pub fn stem(case: &str) -> String {
@@ -203,57 +266,16 @@ pub fn export(
         .user
         .as_ref()
         .map_or_else(|| name.clone(), |u| u.file.display().to_string());
-    let refuse = |why: &str| Err(Error::input(format!("{who}: not exported: {why}")));
-    if case.selftest.is_some() {
-        return refuse("a self-test of litmus's runner (LITMUS_CONFORM_SELFTEST), not of a driver");
-    }
-    if case.probe.is_some() {
-        return refuse("a grading probe, not a case");
-    }
-    if crate::gpu::mutant::provoking_last() {
-        return refuse(
-            "LITMUS_MUTANT=provoking_vertex_last draws flat shading from the last vertex (VK_EXT_provoking_vertex), a pipeline state AmberScript cannot set",
-        );
-    }
-    let (max, limit) = target.max_side();
-    if case.needs_image_side > max {
-        return Ok(Exported::Skipped(format!(
-            "needs an image side of {}, the device allows {max} ({limit})",
-            case.needs_image_side
-        )));
-    }
-    if let Some(u) = &case.user {
-        let r = &u.expect.requires;
-        let report = &target.report;
-        if let Some(why) = crate::scene::requirements::unmet(
-            &report.features,
-            &report.limits,
-            &r.features,
-            &r.limits,
-        ) {
-            return Ok(Exported::Skipped(format!("{why} ({})", report.name)));
-        }
+    let refuse = |why: String| Error::input(format!("{who}: not exported: {why}"));
+    if let Some(why) = unrunnable(case, target).map_err(refuse)? {
+        return Ok(Exported::Skipped(why));
     }
     let _ = std::fs::remove_dir_all(scratch.join(name));
     let scene = case.load(scratch)?;
     let prepared = scene::prepare(&scene)?;
     let _ = std::fs::remove_dir_all(scratch.join(name));
-    let (w, h) = (scene.image.width, scene.image.height);
-    if w.max(h) > max {
-        return Ok(Exported::Skipped(format!(
-            "a {w}x{h} image, the device allows {max} a side ({limit})"
-        )));
-    }
-    if w as u64 * h as u64 > MAX_PIXELS {
-        return refuse(&format!(
-            "a {w}x{h} image: a script holds every pixel's expectation inline, at most {MAX_PIXELS} pixels"
-        ));
-    }
-    if prepared.triangle_count() > MAX_TRIANGLES {
-        return refuse(&format!(
-            "{} triangles: a script holds every vertex as text, at most {MAX_TRIANGLES}",
-            prepared.triangle_count()
-        ));
+    if let Some(why) = unwritable(&prepared, target).map_err(refuse)? {
+        return Ok(Exported::Skipped(why));
     }
     let (mut frame, expected, what) = expectation(case, target, &prepared)?;
     // Nothing drawn: the clear alone. amber clears through a pipeline, which needs its
@@ -308,6 +330,58 @@ pub fn export(
             .map(|f| format!("Features.{f}"))
             .collect(),
     })))
+}
+
+/// Why `case` is no script for `target`, before its scene is read: Err for what no script can
+/// express (refused), Ok(Some) for what this device cannot run (skipped, as conform skips it).
+fn unrunnable(case: &Case, target: &Target) -> std::result::Result<Option<String>, String> {
+    if case.selftest.is_some() {
+        return Err(
+            "a self-test of litmus's runner (LITMUS_CONFORM_SELFTEST), not of a driver".into(),
+        );
+    }
+    if case.probe.is_some() {
+        return Err("a grading probe, not a case".into());
+    }
+    if crate::gpu::mutant::provoking_last() {
+        return Err("LITMUS_MUTANT=provoking_vertex_last draws flat shading from the last vertex (VK_EXT_provoking_vertex), a pipeline state AmberScript cannot set".into());
+    }
+    let (max, limit) = target.max_side();
+    if case.needs_image_side > max {
+        return Ok(Some(format!(
+            "needs an image side of {}, the device allows {max} ({limit})",
+            case.needs_image_side
+        )));
+    }
+    let report = &target.report;
+    let unmet = case.user.as_ref().and_then(|u| {
+        let r = &u.expect.requires;
+        crate::scene::requirements::unmet(&report.features, &report.limits, &r.features, &r.limits)
+    });
+    Ok(unmet.map(|why| format!("{why} ({})", report.name)))
+}
+
+/// Why the prepared scene is no script for `target`: as `unrunnable`, for its image and meshes.
+fn unwritable(p: &Prepared, target: &Target) -> std::result::Result<Option<String>, String> {
+    let (max, limit) = target.max_side();
+    let (w, h) = (p.scene.image.width, p.scene.image.height);
+    if w.max(h) > max {
+        return Ok(Some(format!(
+            "a {w}x{h} image, the device allows {max} a side ({limit})"
+        )));
+    }
+    if w as u64 * h as u64 > MAX_PIXELS {
+        return Err(format!(
+            "a {w}x{h} image: a script holds every pixel's expectation inline, at most {MAX_PIXELS} pixels"
+        ));
+    }
+    if p.triangle_count() > MAX_TRIANGLES {
+        return Err(format!(
+            "{} triangles: a script holds every vertex as text, at most {MAX_TRIANGLES}",
+            p.triangle_count()
+        ));
+    }
+    Ok(None)
 }
 
 /// The frame the script draws (the scene with the coverage sentinel as its background alpha,

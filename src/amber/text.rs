@@ -221,7 +221,7 @@ const MIN_RECT: u32 = 4;
 /// run of exact pixels, a GE and an LE line otherwise. Open pixels are not checked. A failure
 /// names the line; its index counts the line's values (pixel = index / 4 from the run's x).
 pub fn every_pixel(e: &Expected, framebuffer: &str, bytes: &str, layout: Layout) -> String {
-    let (w, h) = (e.image.width, e.image.height);
+    let h = e.image.height;
     let mut s = String::new();
     // Rectangles open from an earlier row: (x0, x1, color, y0, rows).
     let mut open_rects: Vec<(u32, u32, [u8; 4], u32, u32)> = Vec::new();
@@ -239,87 +239,25 @@ pub fn every_pixel(e: &Expected, framebuffer: &str, bytes: &str, layout: Layout)
     };
     let mut spans = String::new();
     for y in 0..h {
-        let row = |x: u32| e.range((y * w + x) as usize);
-        let exact = |x: u32| {
-            let (lo, hi) = row(x);
-            (lo == hi).then_some(lo)
-        };
-        let free = |x: u32| {
-            let (lo, hi) = row(x);
-            lo == [0; 4] && hi == [255; 4]
-        };
-        let mut rects: Vec<(u32, u32, [u8; 4])> = Vec::new();
-        let mut x = 0;
-        // Pixels for the byte lines: (x0, x1).
-        let mut runs: Vec<(u32, u32)> = Vec::new();
-        while x < w {
-            if let Some(c) = exact(x) {
-                let mut end = x + 1;
-                while end < w && exact(end) == Some(c) {
-                    end += 1;
-                }
-                if end - x >= MIN_RECT {
-                    rects.push((x, end, c));
-                    x = end;
-                    continue;
-                }
-            }
-            if free(x) {
-                x += 1;
-                continue;
-            }
-            // A run of checked pixels up to the next rectangle or open pixel.
-            let start = x;
-            while x < w && !free(x) {
-                if let Some(c) = exact(x) {
-                    let mut end = x + 1;
-                    while end < w && exact(end) == Some(c) {
-                        end += 1;
-                    }
-                    if end - x >= MIN_RECT {
-                        break;
-                    }
-                }
-                x += 1;
-            }
-            runs.push((start, x));
-        }
+        let (mut rects, runs) = row_runs(e, y);
         // Rectangles continue down when the row has the same one.
         let mut next = Vec::new();
         for r in open_rects.drain(..) {
-            if let Some(k) = rects
+            match rects
                 .iter()
                 .position(|&(a, b, c)| (a, b, c) == (r.0, r.1, r.2))
             {
-                rects.remove(k);
-                next.push((r.0, r.1, r.2, r.3, r.4 + 1));
-            } else {
-                flush(&mut s, &r);
+                Some(k) => {
+                    rects.remove(k);
+                    next.push((r.0, r.1, r.2, r.3, r.4 + 1));
+                }
+                None => flush(&mut s, &r),
             }
         }
         next.extend(rects.into_iter().map(|(a, b, c)| (a, b, c, y, 1)));
         open_rects = next;
         for (x0, x1) in runs {
-            let offset = 4 * (y * w + x0);
-            let values = |pick: &dyn Fn(([u8; 4], [u8; 4])) -> [u8; 4]| -> String {
-                let mut v = String::with_capacity(16 * (x1 - x0) as usize);
-                for x in x0..x1 {
-                    for b in layout.order(pick(row(x))) {
-                        if !v.is_empty() {
-                            v.push(' ');
-                        }
-                        push_u8(&mut v, b);
-                    }
-                }
-                v
-            };
-            let _ = writeln!(spans, "# row {y}, x {x0}..{}", x1 - 1);
-            if (x0..x1).all(|x| exact(x).is_some()) {
-                let _ = writeln!(spans, "EXPECT {bytes} IDX {offset} EQ {}", values(&|r| r.0));
-            } else {
-                let _ = writeln!(spans, "EXPECT {bytes} IDX {offset} GE {}", values(&|r| r.0));
-                let _ = writeln!(spans, "EXPECT {bytes} IDX {offset} LE {}", values(&|r| r.1));
-            }
+            byte_lines(&mut spans, e, bytes, layout, y, x0..x1);
         }
     }
     for r in &open_rects {
@@ -327,6 +265,80 @@ pub fn every_pixel(e: &Expected, framebuffer: &str, bytes: &str, layout: Layout)
     }
     s.push_str(&spans);
     s
+}
+
+/// Row `y` of the expectation cut into runs of one exact color at least MIN_RECT long (x0, x1,
+/// color), and the runs between them of pixels checked byte by byte (x0, x1); open pixels in
+/// neither.
+#[allow(clippy::type_complexity)]
+fn row_runs(e: &Expected, y: u32) -> (Vec<(u32, u32, [u8; 4])>, Vec<(u32, u32)>) {
+    let w = e.image.width;
+    let at = |x: u32| e.range((y * w + x) as usize);
+    let exact = |x: u32| {
+        let (lo, hi) = at(x);
+        (lo == hi).then_some(lo)
+    };
+    let free = |x: u32| at(x) == ([0; 4], [255; 4]);
+    // The run of one exact color starting at x, if long enough for a rectangle.
+    let rect = |x: u32| {
+        let c = exact(x)?;
+        let end = (x + 1..w).find(|&e| exact(e) != Some(c)).unwrap_or(w);
+        (end - x >= MIN_RECT).then_some((end, c))
+    };
+    let (mut rects, mut runs) = (Vec::new(), Vec::new());
+    let mut x = 0;
+    while x < w {
+        if let Some((end, c)) = rect(x) {
+            rects.push((x, end, c));
+            x = end;
+        } else if free(x) {
+            x += 1;
+        } else {
+            // Checked pixels up to the next rectangle or open pixel.
+            let start = x;
+            x += 1;
+            while x < w && !free(x) && rect(x).is_none() {
+                x += 1;
+            }
+            runs.push((start, x));
+        }
+    }
+    (rects, runs)
+}
+
+/// The byte lines of the pixels `xs` of row `y`: one EQ line where each is exact, else a GE and
+/// an LE line, the values in the framebuffer's byte order.
+fn byte_lines(
+    out: &mut String,
+    e: &Expected,
+    bytes: &str,
+    layout: Layout,
+    y: u32,
+    xs: std::ops::Range<u32>,
+) {
+    let w = e.image.width;
+    let at = |x: u32| e.range((y * w + x) as usize);
+    let values = |low: bool| -> String {
+        let mut v = String::with_capacity(16 * xs.len());
+        for x in xs.clone() {
+            let (lo, hi) = at(x);
+            for b in layout.order(if low { lo } else { hi }) {
+                if !v.is_empty() {
+                    v.push(' ');
+                }
+                push_u8(&mut v, b);
+            }
+        }
+        v
+    };
+    let offset = 4 * (y * w + xs.start);
+    let _ = writeln!(out, "# row {y}, x {}..{}", xs.start, xs.end - 1);
+    if xs.clone().all(|x| at(x).0 == at(x).1) {
+        let _ = writeln!(out, "EXPECT {bytes} IDX {offset} EQ {}", values(true));
+    } else {
+        let _ = writeln!(out, "EXPECT {bytes} IDX {offset} GE {}", values(true));
+        let _ = writeln!(out, "EXPECT {bytes} IDX {offset} LE {}", values(false));
+    }
 }
 
 /// A probe's TOLERANCE for `levels` either way: amber compares UNORM channels in [0, 1], so

@@ -444,31 +444,7 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
     if info.ok {
         write("info.json", &info.stdout)?;
     }
-    // The case as an Amber script, expecting what the judge expects (a reference device's
-    // image is none a script can hold), its worst pixel probed first.
-    let amber_skipped = match &d.reference_device {
-        Some(r) => Some(format!(
-            "the case is judged against another device ({r}), whose image no script holds"
-        )),
-        None => {
-            let mut args = strings(&["export", "amber", "case.toml", "-o", "case.amber"]);
-            if d.judge != Judge::Auto {
-                args.extend(["--judge".to_string(), d.judge.name().to_string()]);
-            }
-            if let Some((x, y, _)) = worst {
-                args.extend(["--probe".to_string(), format!("{x},{y}")]);
-            }
-            let s = step("the case as an Amber script", args)?;
-            (!s.ok).then(|| {
-                s.stderr
-                    .lines()
-                    .rev()
-                    .find(|l| l.contains("error:"))
-                    .unwrap_or(&s.exit)
-                    .to_string()
-            })
-        }
-    };
+    let amber_skipped = amber_script(d, worst, &mut step)?;
     write("commands.txt", log.as_bytes())?;
     let captured = dir.join("capture.rdc").is_file();
     let bundle = Bundle {
@@ -482,6 +458,45 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
     let readme = readme(d, &bundle, &gpu, dir);
     write("README.txt", readme.as_bytes())?;
     Ok(bundle)
+}
+
+/// What the README says of the Amber script and how to run it.
+const AMBER_FILE: &str = "the case as an Amber script: the same draw (litmus's SPIR-V, buffers and state), what the judge expects of every pixel inline";
+const AMBER_EXPECTED: &str =
+    "the image case.amber also compares the device's with whole (EQ_BUFFER)";
+const AMBER_RUN: &str = "the case under Google's amber (github.com/google/amber), as the Vulkan CTS runs its amber tests: exit 1 while it fails, the first failing pixel named; VK_ICD_FILENAMES picks the driver";
+
+/// The case as an Amber script (`case.amber`, by a child `litmus export amber`), expecting
+/// what the judge expects, its worst pixel probed first; or why there is none (a reference
+/// device's image is none a script can hold; the export's error).
+fn amber_script(
+    d: &BundleDesc,
+    worst: Option<(u32, u32, u8)>,
+    step: &mut dyn FnMut(&str, Vec<String>) -> Result<Step>,
+) -> Result<Option<String>> {
+    if let Some(r) = &d.reference_device {
+        return Ok(Some(format!(
+            "the case is judged against another device ({r}), whose image no script holds"
+        )));
+    }
+    let mut args: Vec<String> = ["export", "amber", "case.toml", "-o", "case.amber"]
+        .map(String::from)
+        .to_vec();
+    if d.judge != Judge::Auto {
+        args.extend(["--judge".to_string(), d.judge.name().to_string()]);
+    }
+    if let Some((x, y, _)) = worst {
+        args.extend(["--probe".to_string(), format!("{x},{y}")]);
+    }
+    let s = step("the case as an Amber script", args)?;
+    Ok((!s.ok).then(|| {
+        s.stderr
+            .lines()
+            .rev()
+            .find(|l| l.contains("error:"))
+            .unwrap_or(&s.exit)
+            .to_string()
+    }))
 }
 
 /// The README: what failed, the files, the commands with litmus and without it.
@@ -578,14 +593,8 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
         "replay.py",
         "replays the capture with RenderDoc's Python module, without litmus".into(),
     );
-    file(
-        "case.amber",
-        "the case as an Amber script: the same draw (litmus's SPIR-V, buffers and state), what the judge expects of every pixel inline".into(),
-    );
-    file(
-        "case.expected.png",
-        "the image case.amber also compares the device's with whole (EQ_BUFFER)".into(),
-    );
+    file("case.amber", AMBER_FILE.into());
+    file("case.expected.png", AMBER_EXPECTED.into());
     file(
         "info.json",
         "the Vulkan devices and drivers of the machine (litmus info --json)".into(),
@@ -689,14 +698,12 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
         "every call and its parameters, as XML",
         "renderdoccmd convert -f capture.rdc -o capture.xml -c xml".into(),
     );
-    if has("case.amber") {
-        command(
-            &mut t,
-            "the case under Google's amber (github.com/google/amber), as the Vulkan CTS runs its amber tests: exit 1 while it fails, the first failing pixel named; VK_ICD_FILENAMES picks the driver",
-            "amber -v 1.2 case.amber".into(),
-        );
-    } else if let Some(why) = &b.amber_skipped {
-        let _ = writeln!(t, "\nNo case.amber: {why}");
+    match (has("case.amber"), &b.amber_skipped) {
+        (true, _) => command(&mut t, AMBER_RUN, "amber -v 1.2 case.amber".into()),
+        (false, Some(why)) => {
+            let _ = writeln!(t, "\nNo case.amber: {why}");
+        }
+        (false, None) => {}
     }
     let _ = writeln!(
         t,

@@ -6,7 +6,7 @@ use std::time::Instant;
 use clap::{Args, Subcommand};
 
 use super::GpuArgs;
-use litmus::amber::{self, ExportOptions, Exported, Script, Target, text::Layout};
+use litmus::amber::{self, ExportOptions, Exports, Script, Target, text::Layout};
 use litmus::conform::cases::Case;
 use litmus::conform::selection::{Selection, select};
 use litmus::error::{Error, Result};
@@ -101,15 +101,8 @@ pub fn run(args: &ExportArgs, gpu: &GpuArgs) -> Result<()> {
 
 fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
     let started = Instant::now();
-    if let Some(c) = &args.cts
-        && (c.is_empty()
-            || !c
-                .chars()
-                .all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_'))
-    {
-        return Err(Error::input(format!(
-            "--cts {c}: a CTS category is a folder name of lowercase letters, digits and _ (dEQP-VK.{c}.*)"
-        )));
+    if let Some(c) = &args.cts {
+        amber::check_category(c)?;
     }
     // `-o -`: stdout, as without -o.
     let output = args.output.as_ref().filter(|o| o.as_os_str() != "-");
@@ -117,29 +110,10 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
         super::check_output_file("-o", o, "amber", "an Amber script")?;
     }
     let cases = selected(args)?;
-    if cases.is_empty() {
-        return Err(Error::input("no case selected"));
-    }
-    if args.probe.is_some() && cases.len() > 1 {
-        return Err(Error::input(format!(
-            "--probe: {} cases selected; a pixel to probe is one case's",
-            cases.len()
-        )));
-    }
-    if args.out.is_none() && cases.len() > 1 {
-        return Err(Error::input(format!(
-            "{} cases selected: give --out DIR for their scripts (one case can go to -o FILE.amber or stdout)",
-            cases.len()
-        )));
-    }
+    check_count(args, cases.len())?;
     let opts = gpu.options();
-    let report = litmus::backend::with_validation(|log| {
-        litmus::gpu::device::chosen_report(opts.validate, &opts.device, log.clone())
-    })?;
-    let target = Target {
-        report,
-        judge: args.judge,
-    };
+    let target = Target::lookup(&opts, args.judge)?;
+    let to_stdout = args.out.is_none() && output.is_none();
     let export = ExportOptions {
         function: opts
             .function
@@ -147,7 +121,8 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
             .unwrap_or_else(LightingFunction::builtin),
         generic: opts.generic_pipelines,
         glsl: args.glsl,
-        cts: args.cts.is_some(),
+        // A script on stdout has nothing beside it.
+        cts: args.cts.is_some() || to_stdout,
         layout: if args.bgra {
             Layout::Bgra
         } else {
@@ -156,13 +131,6 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
         command: command_line(),
         shaders: Default::default(),
     };
-    let to_stdout = args.out.is_none() && output.is_none();
-    let scratch = litmus::files::Scratch::new("export")?;
-    let export = ExportOptions {
-        // A script on stdout has nothing beside it.
-        cts: export.cts || to_stdout,
-        ..export
-    };
     let stem_of = |case: &Case| match output {
         Some(o) => o
             .file_stem()
@@ -170,37 +138,8 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
             .unwrap_or_else(|| amber::stem(&case.name)),
         None => amber::stem(&case.name),
     };
-    // In parallel (the cases are independent), collected in the cases' order.
-    use rayon::prelude::*;
-    let results: Vec<Result<Exported>> = cases
-        .par_iter()
-        .map(|case| {
-            amber::export(
-                case,
-                &target,
-                &export,
-                args.probe,
-                &stem_of(case),
-                scratch.path(),
-            )
-        })
-        .collect();
-    let mut scripts: Vec<Script> = Vec::new();
-    let mut skipped = Vec::new();
-    for (case, result) in cases.iter().zip(results) {
-        match result? {
-            Exported::Script(s) => {
-                if let Some(other) = scripts.iter().find(|o| o.stem == s.stem) {
-                    return Err(Error::input(format!(
-                        "{} and {} would both be {}.amber: rename one of the files",
-                        other.case, s.case, s.stem
-                    )));
-                }
-                scripts.push(*s);
-            }
-            Exported::Skipped(why) => skipped.push((case.name.clone(), why)),
-        }
-    }
+    let Exports { scripts, skipped } =
+        amber::export_cases(&cases, &target, &export, args.probe, &stem_of)?;
     for (name, why) in &skipped {
         eprintln!("litmus: note: {name}: not exported, the device cannot run it: {why}");
     }
@@ -228,37 +167,61 @@ fn run_amber(args: &AmberArgs, gpu: &GpuArgs) -> Result<()> {
     std::fs::create_dir_all(&dir)
         .map_err(|e| Error::input(format!("--out {}: cannot create: {e}", dir.display())))?;
     amber::write_scripts(&dir, &scripts, args.cts.as_deref())?;
-    let bytes: usize = scripts.iter().map(|s| s.text.len()).sum();
     let shown = match &name {
         Some(o) => o.display().to_string(),
         None => format!("{}/", dir.display()),
     };
+    let took = started.elapsed().as_secs_f64();
+    say_written(args, &scripts, skipped.len(), &target, &shown, took);
+    Ok(())
+}
+
+/// An input error where the cases selected do not suit the options: none, several for one
+/// probe or one file.
+fn check_count(args: &AmberArgs, n: usize) -> Result<()> {
+    if n == 0 {
+        return Err(Error::input("no case selected"));
+    }
+    if args.probe.is_some() && n > 1 {
+        return Err(Error::input(format!(
+            "--probe: {n} cases selected; a pixel to probe is one case's"
+        )));
+    }
+    if args.out.is_none() && n > 1 {
+        return Err(Error::input(format!(
+            "{n} cases selected: give --out DIR for their scripts (one case can go to -o FILE.amber or stdout)"
+        )));
+    }
+    Ok(())
+}
+
+/// What was written where, and how to run it (or how it enters the CTS).
+fn say_written(
+    args: &AmberArgs,
+    scripts: &[Script],
+    skipped: usize,
+    target: &Target,
+    shown: &str,
+    took: f64,
+) {
+    let bytes: usize = scripts.iter().map(|s| s.text.len()).sum();
     println!(
-        "{} script{} ({:.1} MB), {} skipped, into {shown} in {:.2} s (expectations for {}: {})",
+        "{} script{} ({:.1} MB), {skipped} skipped, into {shown} in {took:.2} s (expectations for {}: {})",
         scripts.len(),
         if scripts.len() == 1 { "" } else { "s" },
         bytes as f64 / 1e6,
-        skipped.len(),
-        started.elapsed().as_secs_f64(),
         target.report.name,
         target.profile().describe()
     );
-    if let Some(c) = &args.cts {
-        println!(
+    match &args.cts {
+        Some(c) => println!(
             "CTS: copy {shown}*.amber and index.txt into external/vulkancts/data/vulkan/amber/{c}/, mustpass.txt lists dEQP-VK.{c}.* (docs/conformance.md)"
-        );
-    } else {
-        let first = name.unwrap_or_else(|| dir.join(format!("{}.amber", scripts[0].stem)));
-        println!(
-            "run: VK_ICD_FILENAMES=... amber -v 1.2 {}",
-            if scripts.len() == 1 {
-                first.display().to_string()
-            } else {
-                format!("{}/*.amber", dir.display())
-            }
-        );
+        ),
+        None if scripts.len() == 1 && args.out.is_none() => {
+            println!("run: VK_ICD_FILENAMES=... amber -v 1.2 {shown}")
+        }
+        None => println!("run: VK_ICD_FILENAMES=... amber -v 1.2 {shown}*.amber"),
     }
-    Ok(())
 }
 
 /// The cases the arguments select.
