@@ -786,14 +786,7 @@ fn traits(g: &Generated) -> String {
             false => format!("{} lights", kinds.join("+")),
         }
     };
-    // The OBJ soups are read from where the case is written.
-    let clipped = crate::files::Scratch::new("fuzz-traits")
-        .and_then(|s| {
-            g.write(s.path(), "case", "")?;
-            let scene = Generated::read_back(s.path())?;
-            Ok(clipping(&crate::scene::prepare(&scene)?))
-        })
-        .unwrap_or("clipping unknown");
+    let clipped = g.prepared().map_or("clipping unknown", |p| clipping(&p));
     format!("{clipped}, {lights}")
 }
 

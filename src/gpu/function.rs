@@ -293,14 +293,19 @@ impl LightingFunction {
     /// macros expanded by shaderc's preprocessor. What `litmus export amber` shows beside the
     /// SPIR-V, and inlines with `--glsl`.
     pub fn glsl(&self, shader: &str) -> Result<String> {
-        self.with_compiler(shader, |compiler, text, kind, main, options| {
-            let _ = kind;
-            match compiler.preprocess(text, main, "main", Some(options)) {
+        self.with_compiler(
+            shader,
+            |compiler, text, _kind, main, options| match compiler.preprocess(
+                text,
+                main,
+                "main",
+                Some(options),
+            ) {
                 Ok(artifact) => Ok(artifact.as_text()),
                 Err(shaderc::Error::CompilationError(n, text)) => Err(self.compile_error(n, &text)),
                 Err(e) => Err(Error::runtime(format!("shaderc: {e}"))),
-            }
-        })
+            },
+        )
     }
 
     /// `f` with the process's compiler, `shader`'s source text, stage, name and options (its

@@ -47,6 +47,44 @@ fn script_of(case: &str) -> String {
     format!("{}.amber", litmus::amber::stem(case))
 }
 
+/// The whole suite on `device` judged by `judge` twice: by `litmus conform` (each case's
+/// status), and exported (what export said, the scripts) and run by amber on `icd`.
+struct Both {
+    verdicts: BTreeMap<String, String>,
+    said: String,
+    exported: Vec<String>,
+    run: common::AmberRun,
+}
+
+fn conform_and_amber(dir: &Path, device: &str, icd: &str, judge: &str) -> Both {
+    let c = format!("conform-{device}-{judge}");
+    let args = [
+        "--device",
+        device,
+        "conform",
+        "--judge",
+        judge,
+        "--no-rerun",
+        "--out",
+        &c,
+    ];
+    let o = litmus_in(dir, &args);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    let e = format!("amber-{device}-{judge}");
+    let args = [
+        "--device", device, "export", "amber", "--judge", judge, "--out", &e,
+    ];
+    let said = text(&litmus_ok(dir, &args));
+    let exported = scripts(&dir.join(&e));
+    let run = run_amber(&dir.join(&e), icd, &exported, &[]);
+    Both {
+        verdicts: statuses(&dir.join(&c)),
+        said,
+        exported,
+        run,
+    }
+}
+
 /// Every built-in case exported for each driver and run by amber on it: amber passes exactly
 /// the cases conform passes there, fails the ones it fails (lavapipe's noperspective bug), and
 /// the cases a driver cannot run (an image side beyond its limit) are not exported, as conform
@@ -58,18 +96,12 @@ fn amber_gives_conform_s_verdict_on_every_case_on_both_drivers() {
     }
     let dir = common::temp_dir("amber-suite");
     for (device, icd) in DRIVERS {
-        let c = format!("conform-{device}");
-        let o = litmus_in(
-            &dir,
-            &["--device", device, "conform", "--no-rerun", "--out", &c],
-        );
-        assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
-        let verdicts = statuses(&dir.join(&c));
-        let e = format!("amber-{device}");
-        let o = litmus_ok(&dir, &["--device", device, "export", "amber", "--out", &e]);
-        let said = text(&o);
-        let exported = scripts(&dir.join(&e));
-        let run = run_amber(&dir.join(&e), icd, &exported, &[]);
+        let Both {
+            verdicts,
+            said,
+            exported,
+            run,
+        } = conform_and_amber(&dir, device, icd, "auto");
         let mut compared = 0;
         for (case, status) in &verdicts {
             let file = script_of(case);
@@ -133,34 +165,13 @@ fn spec_scripts_pass_where_the_spec_judge_does() {
     }
     let dir = common::temp_dir("amber-spec");
     for (device, icd) in DRIVERS {
-        let c = format!("conform-{device}");
-        let o = litmus_in(
-            &dir,
-            &[
-                "--device",
-                device,
-                "conform",
-                "--judge",
-                "spec",
-                "--no-rerun",
-                "--out",
-                &c,
-            ],
-        );
-        assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
-        let e = format!("amber-{device}");
-        litmus_ok(
-            &dir,
-            &[
-                "--device", device, "export", "amber", "--judge", "spec", "--out", &e,
-            ],
-        );
-        let run = run_amber(&dir.join(&e), icd, &scripts(&dir.join(&e)), &[]);
+        let both = conform_and_amber(&dir, device, icd, "spec");
+        let (run, e) = (&both.run, format!("amber-{device}-spec"));
         let mut passed = 0;
-        for (case, status) in statuses(&dir.join(&c)) {
+        for (case, status) in &both.verdicts {
             if status == "Pass" {
                 assert!(
-                    !run.failed.contains(&script_of(&case)),
+                    !run.failed.contains(&script_of(case)),
                     "{device}: {case}:\n{}",
                     run.output
                 );
