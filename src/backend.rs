@@ -6,6 +6,7 @@
 //! images on disk or command-line parsing.
 
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
 use crate::gpu::{
@@ -294,4 +295,33 @@ pub fn check_validation(log: &ValidationLog) -> Result<()> {
             "Vulkan objects or memory were still alive when the device was destroyed (printed above); this is a litmus bug",
         )),
     }
+}
+
+/// One render from start to finish on the GPU ([`render_gpu`]): what `render`, `check` and the
+/// viewer's save show.
+pub struct Rendered {
+    pub image: Rgba8,
+    pub gpu: Option<GpuTimes>,
+    pub stats: Option<PipelineStats>,
+    pub device: String,
+    /// How the device is judged (the model's rules for it).
+    pub profile: crate::judge::Profile,
+    /// Wall time of the whole render: instance creation to teardown.
+    pub elapsed: Duration,
+}
+
+/// Render `prepared` once on the GPU. With validation on, any validation message is an error.
+pub fn render_gpu(prepared: &Prepared, opts: &GpuOptions) -> Result<Rendered> {
+    let start = Instant::now();
+    let (frame, device, profile) = run(Backend::Gpu, opts, |s| {
+        Ok((s.render(prepared)?, s.device_name(), s.profile()))
+    })?;
+    Ok(Rendered {
+        image: frame.image,
+        gpu: frame.gpu,
+        stats: frame.stats,
+        device,
+        profile,
+        elapsed: start.elapsed(),
+    })
 }

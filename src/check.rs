@@ -5,6 +5,7 @@
 //! material produces (a sentinel), so a pixel is covered exactly when its alpha differs from it.
 
 use crate::backend::GpuOptions;
+use crate::backend::render_gpu;
 use crate::compare::{self, Coverage, Metrics};
 use crate::cpu;
 use crate::error::Result;
@@ -12,7 +13,6 @@ use crate::gpu::Renderer;
 use crate::judge::{Judge, Profile};
 use crate::pixels::Rgba8;
 use crate::pixels::unorm8;
-use crate::render::render_gpu;
 use crate::scene::Prepared;
 
 /// An 8-bit alpha no material of the scene writes: the scene's own background alpha if possible.
@@ -226,8 +226,8 @@ pub fn check_depth(p: &Prepared, opts: &GpuOptions, judge: Judge) -> Result<Chec
 
 /// Two devices' images of one scene, compared: the first is the reference.
 pub struct Differential {
-    pub a: crate::render::Rendered,
-    pub b: crate::render::Rendered,
+    pub a: crate::backend::Rendered,
+    pub b: crate::backend::Rendered,
     pub sentinel: u8,
     pub metrics: Metrics,
     /// Where the spec lets the two differ: the model's spec reference at the coarser device's

@@ -251,8 +251,8 @@ fn note_size(scene: &Scene, opts: &DumpOptions, frames: u64) {
         bytes += size_bound(size, Format::Png, false, opts.frames);
     }
     if bytes >= 512 << 20 && opts.progress != Progress::Quiet {
-        eprintln!(
-            "litmus: note: this dump writes up to {} ({frames} frames of {}x{} {}{}{}, uncompressed)",
+        crate::progress::note(&format!(
+            "this dump writes up to {} ({frames} frames of {}x{} {}{}{}, uncompressed)",
             crate::memory::gib(bytes),
             scene.image.width,
             scene.image.height,
@@ -263,7 +263,7 @@ fn note_size(scene: &Scene, opts: &DumpOptions, frames: u64) {
             } else {
                 ""
             }
-        );
+        ));
     }
 }
 

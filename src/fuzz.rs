@@ -1740,7 +1740,7 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         );
         run.bar.inc_by(left, &line);
         if !o.quiet && !run.bar.drawn() {
-            eprintln!("litmus: note: {line}");
+            crate::progress::note(&line);
         }
     }
     run.bar.finish();

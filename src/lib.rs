@@ -48,6 +48,9 @@
 //! `litmus` the program and its tests use them, and they change without notice.
 
 #![deny(missing_docs)]
+// The library says what it has to say through `progress::Reporter` (the program chooses how it
+// is shown) and returns errors: it prints nothing and ends no process.
+#![deny(clippy::print_stdout, clippy::print_stderr, clippy::exit)]
 
 mod api;
 // `crate::trace!`, for the Vulkan code outside gpu/ too; not exported.
@@ -107,8 +110,6 @@ pub mod parser_fuzz;
 pub mod pixels;
 #[doc(hidden)]
 pub mod progress;
-#[doc(hidden)]
-pub mod render;
 #[doc(hidden)]
 pub mod scene;
 #[doc(hidden)]

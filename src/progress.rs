@@ -1,98 +1,130 @@
-//! Progress of long work (conformance runs, dumps) on stderr: indicatif's bar on a terminal (rate,
-//! ETA, redrawn at most 10 times a second), and where stderr is not a terminal (CI logs) either
-//! nothing or, for a `logged` bar, one plain line at each tenth of the way.
+//! What the library says while it works (notes, warnings, a validation message, the progress of
+//! long work), and never prints itself: it hands each to the process's [`Reporter`], which the
+//! program installs once with [`set_reporter`]. The `litmus` binary's prints to stderr, with
+//! indicatif's bars on a terminal (src/cli/progress.rs); without one installed, lines go to the
+//! `log` crate (notes at info, everything else at warn) and progress is counted, not shown.
 
-use std::io::IsTerminal;
-use std::time::Instant;
+use std::sync::OnceLock;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-
-pub struct Bar {
-    bar: ProgressBar,
-    logged: bool,
-    phase: String,
-    total: u64,
-    last_tenth: u64,
-    start: Instant,
+/// Where the library's lines and progress go.
+pub trait Reporter: Send + Sync {
+    /// A line for the user, as the library words it (`litmus: note: ...`, a validation message).
+    fn line(&self, line: &str);
+    /// A progress display of `total` steps (0: not known) counting `unit`s, named `phase`;
+    /// `shown: false` shows and logs nothing (--quiet); `logged`: where no bar can be drawn (not
+    /// a terminal), a plain line at each tenth of the way.
+    fn progress(
+        &self,
+        total: u64,
+        phase: &str,
+        unit: &str,
+        shown: bool,
+        logged: bool,
+    ) -> Box<dyn Progress>;
 }
 
-impl Bar {
-    /// A bar of `total` steps counting `unit`s; `shown: false` draws and logs nothing (--quiet).
-    pub fn new(total: u64, phase: &str, unit: &str, shown: bool, logged: bool) -> Bar {
-        let tty = shown && std::io::stderr().is_terminal();
-        let target = match tty {
-            true => ProgressDrawTarget::stderr_with_hz(10),
-            false => ProgressDrawTarget::hidden(),
-        };
-        // A total of 0: the length is not known (work until a deadline).
-        let bar = ProgressBar::with_draw_target((total > 0).then_some(total), target);
-        let template = match total {
-            0 => format!("{{prefix}} {{pos}} {unit}  {{msg}}  {{elapsed}}"),
-            _ => format!(
-                "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit}  {{msg}}  {{per_sec}}  ETA {{eta}}"
-            ),
-        };
-        bar.set_style(
-            ProgressStyle::with_template(&template)
-                .expect("a valid template")
-                .progress_chars("#>."),
-        );
-        bar.set_prefix(phase.to_string());
-        Bar {
-            bar,
-            logged: shown && logged && !tty,
-            phase: phase.to_string(),
-            total,
-            last_tenth: 0,
-            start: Instant::now(),
+/// One progress display, advanced by the library as work finishes.
+pub trait Progress: Send {
+    /// `n` more steps done; `msg` is shown beside the count.
+    fn advance(&mut self, n: u64, msg: &str);
+    /// Whether it is drawn (otherwise a caller says its news by lines).
+    fn drawn(&self) -> bool;
+    /// A line above the display.
+    fn line(&self, line: &str);
+    /// The work is over: leave the display as it is.
+    fn finish(&mut self);
+}
+
+static REPORTER: OnceLock<Box<dyn Reporter>> = OnceLock::new();
+
+/// Install the process's reporter; false if one was installed already (the first stays).
+pub fn set_reporter(reporter: Box<dyn Reporter>) -> bool {
+    REPORTER.set(reporter).is_ok()
+}
+
+/// The process's reporter: the installed one, else the `log` crate.
+pub(crate) fn reporter() -> &'static dyn Reporter {
+    REPORTER.get_or_init(|| Box::new(ToLog)).as_ref()
+}
+
+/// A line for the user (see [`Reporter::line`]).
+pub(crate) fn line(line: &str) {
+    reporter().line(line);
+}
+
+/// `litmus: note: TEXT`.
+pub(crate) fn note(text: &str) {
+    line(&format!("litmus: note: {text}"));
+}
+
+/// The reporter of a program that installed none.
+struct ToLog;
+
+impl Reporter for ToLog {
+    fn line(&self, line: &str) {
+        match line.strip_prefix("litmus: note: ") {
+            Some(note) => log::info!("{note}"),
+            None => log::warn!("{line}"),
         }
+    }
+
+    fn progress(&self, _: u64, _: &str, _: &str, _: bool, _: bool) -> Box<dyn Progress> {
+        Box::new(Hidden)
+    }
+}
+
+/// Progress shown nowhere.
+struct Hidden;
+
+impl Progress for Hidden {
+    fn advance(&mut self, _: u64, _: &str) {}
+    fn drawn(&self) -> bool {
+        false
+    }
+    fn line(&self, line: &str) {
+        reporter().line(line);
+    }
+    fn finish(&mut self) {}
+}
+
+/// The progress of one piece of work, on the process's reporter; finished when dropped.
+pub struct Bar(Box<dyn Progress>);
+
+impl Bar {
+    /// A bar of `total` steps counting `unit`s (see [`Reporter::progress`]).
+    pub fn new(total: u64, phase: &str, unit: &str, shown: bool, logged: bool) -> Bar {
+        Bar(reporter().progress(total, phase, unit, shown, logged))
     }
 
     /// One more step done; `msg` is shown beside the bar (and in the logged lines).
     pub fn inc(&mut self, msg: &str) {
-        self.bar.inc(1);
-        self.bar.set_message(msg.to_string());
-        let done = self.bar.position();
-        let tenth = 10 * done / self.total.max(1);
-        if self.logged && (tenth > self.last_tenth || done == self.total) {
-            self.last_tenth = tenth;
-            let sep = if msg.is_empty() { "" } else { ", " };
-            eprintln!(
-                "{}: {done}/{} done{sep}{msg}, {:.1} s",
-                self.phase,
-                self.total,
-                self.start.elapsed().as_secs_f64()
-            );
-        }
+        self.0.advance(1, msg);
     }
 
     /// `n` more steps done at once.
     pub fn inc_by(&mut self, n: u64, msg: &str) {
-        self.bar.inc(n);
-        self.bar.set_message(msg.to_string());
+        self.0.advance(n, msg);
     }
 
     /// Whether the bar is drawn (a terminal, not --quiet): otherwise a caller logs by lines.
     pub fn drawn(&self) -> bool {
-        !self.bar.is_hidden()
+        self.0.drawn()
     }
 
-    /// A line on stderr above the bar (the bar is hidden while it is written).
+    /// A line above the bar.
     pub fn println(&self, line: &str) {
-        self.bar.suspend(|| eprintln!("{line}"));
+        self.0.line(line);
     }
 
-    /// Leave the finished bar on the terminal.
-    pub fn finish(&self) {
-        if !self.bar.is_finished() {
-            self.bar.abandon();
-        }
+    /// Leave the finished bar as it is.
+    pub fn finish(&mut self) {
+        self.0.finish();
     }
 }
 
 impl Drop for Bar {
     fn drop(&mut self) {
-        self.finish();
+        self.0.finish();
     }
 }
 

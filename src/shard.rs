@@ -184,10 +184,10 @@ pub fn resolve_with(arg: ShardArg, env: Env) -> Result<(u64, u64)> {
             r.engine, r.n, r.said
         )));
     }
-    eprintln!(
-        "litmus: note: --shard auto: shard {}/{} from the {} ({})",
+    crate::progress::note(&format!(
+        "--shard auto: shard {}/{} from the {} ({})",
         r.k, r.n, r.engine, r.said
-    );
+    ));
     Ok((r.k, r.n))
 }
 

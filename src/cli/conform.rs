@@ -350,8 +350,11 @@ fn check_driver(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     let opts = gpu.options();
     litmus::backend::with_validation(|log| {
         let ctx = litmus::gpu::Context::new(opts.validate, &opts.device, log.clone())?;
+        let info = litmus::conform::deqp::driver_info(&ctx);
+        println!("renderer: {}", info.renderer);
+        println!("version: {}", info.version);
         litmus::conform::deqp::check_driver(
-            &litmus::conform::deqp::driver_info(&ctx),
+            &info,
             a.renderer_check.as_deref(),
             a.version_check.as_deref(),
             a.extensions_check.as_deref(),

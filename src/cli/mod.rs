@@ -15,6 +15,7 @@ mod gallery;
 mod grade;
 mod info;
 mod lint;
+mod progress;
 mod render;
 #[cfg(feature = "view")]
 mod view;
@@ -537,6 +538,7 @@ fn refuse_unused_gpu_options(cli: &Cli, matches: &clap::ArgMatches) -> Result<()
 
 pub fn main() -> i32 {
     init_logging();
+    litmus::progress::set_reporter(Box::new(progress::Stderr));
     let args = deqp::drop_unknown_deqp_options(std::env::args_os().collect());
     let parsed = command()
         .try_get_matches_from(args)

@@ -390,16 +390,14 @@ pub fn driver_info(ctx: &crate::gpu::Context) -> DriverInfo {
 }
 
 /// The checks deqp-runner makes before a run (`--renderer-check`, `--version-check`,
-/// `--extensions-check`), made by litmus on the device it opened; each result is printed as
-/// deqp-runner prints it.
+/// `--extensions-check`), made by litmus on the device it opened (the caller prints the
+/// renderer and version lines deqp-runner prints first).
 pub fn check_driver(
     info: &DriverInfo,
     renderer: Option<&str>,
     version: Option<&str>,
     extensions: Option<&Path>,
 ) -> Result<()> {
-    println!("renderer: {}", info.renderer);
-    println!("version: {}", info.version);
     for (option, regex, text) in [
         ("--renderer-check", renderer, &info.renderer),
         ("--version-check", version, &info.version),
@@ -566,11 +564,7 @@ pub fn run(o: &DeqpOptions, gpu: &GpuOptions) -> Result<()> {
     let names = selected(o, &all)?;
     if o.runmode == RunMode::TxtCaselist {
         let path = write_caselist(&names)?;
-        eprintln!(
-            "litmus: note: wrote {} ({} cases)",
-            path.display(),
-            names.len()
-        );
+        crate::progress::note(&format!("wrote {} ({} cases)", path.display(), names.len()));
         return Ok(());
     }
     let log = o

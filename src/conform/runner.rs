@@ -523,10 +523,10 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
         None => select(&opts.selection, opts.shard)?,
     };
     if skipped > 0 {
-        eprintln!(
-            "litmus: note: --skips: {} left out",
+        crate::progress::note(&format!(
+            "--skips: {} left out",
             crate::progress::count(skipped, "case")
-        );
+        ));
     }
     let flakes = RegexList::read(&opts.flakes, "--flakes")?;
     let expected = read_baseline(opts.baseline.as_deref())?;
@@ -632,11 +632,11 @@ fn update_baseline(file: &Path, rows: &[Row]) -> Result<()> {
         .map(|(case, status)| format!("{case},{}\n", status.name()))
         .collect();
     crate::pixels::write_atomic(file, text.as_bytes())?;
-    eprintln!(
-        "litmus: note: --update-baseline: {} lists {}",
+    crate::progress::note(&format!(
+        "--update-baseline: {} lists {}",
         file.display(),
         crate::progress::count(kept.len(), "expected failure")
-    );
+    ));
     Ok(())
 }
 

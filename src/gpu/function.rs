@@ -20,6 +20,7 @@ use super::device::Context;
 use super::glsl;
 use super::mutant::{self, ShaderMutant};
 use super::owned::Owned;
+use super::shaderc::{self, Compiler, Included, Stage};
 use crate::error::{Error, Result};
 use crate::files::{self, Confine, Kind};
 
@@ -173,6 +174,10 @@ impl LightingFunction {
     /// A frame drawn with this (a user's) function did not finish within `limit`: say so and
     /// end the process. A device still running the function cannot be torn down (its queue
     /// never idles), so nothing is released; the OS takes it all back.
+    // The one place the library ends the process (issue 43 asks for an Error instead): the
+    // device, the renderer and every buffer the frame reads would have to be abandoned, not
+    // destroyed, on the way out, and a conformance worker would have to stop after it.
+    #[allow(clippy::exit, clippy::print_stderr)]
     pub fn never_returned(&self, limit: std::time::Duration) -> ! {
         eprintln!(
             "litmus: error: {}: a frame did not finish within {} s: light_and_material does not return (an endless loop?); litmus stops without tearing the device down",
@@ -295,15 +300,11 @@ impl LightingFunction {
     pub fn glsl(&self, shader: &str) -> Result<String> {
         self.with_compiler(
             shader,
-            |compiler, text, _kind, main, options| match compiler.preprocess(
-                text,
-                main,
-                "main",
-                Some(options),
-            ) {
-                Ok(artifact) => Ok(artifact.as_text()),
-                Err(shaderc::Error::CompilationError(n, text)) => Err(self.compile_error(n, &text)),
-                Err(e) => Err(Error::runtime(format!("shaderc: {e}"))),
+            |compiler, text, stage, main, options| match compiler
+                .preprocess(text, stage, main, options)
+            {
+                Ok(out) => Ok(out.text()),
+                Err(failure) => Err(self.failed(failure)),
             },
         )
     }
@@ -313,13 +314,7 @@ impl LightingFunction {
     fn with_compiler<T>(
         &self,
         shader: &str,
-        f: impl FnOnce(
-            &shaderc::Compiler,
-            &str,
-            shaderc::ShaderKind,
-            &str,
-            &shaderc::CompileOptions,
-        ) -> Result<T>,
+        f: impl FnOnce(&Compiler, &str, Stage, &str, &shaderc::Options) -> Result<T>,
     ) -> Result<T> {
         let (defines, source) = self.defines(shader)?;
         let fail = |e: String| Error::runtime(format!("shaderc: {e}"));
@@ -331,7 +326,7 @@ impl LightingFunction {
         let compiler = compiler().map_err(fail)?;
         let mut options =
             glsl::options(&defines, crate::shader_interface::MACROS, false).map_err(fail)?;
-        options.set_include_callback(|requested, ty, requester, depth| {
+        options.includes(|requested, ty, requester, depth| {
             self.include(requested, ty, requester, depth, &state)
         });
         let main = format!("{OWN}{source}");
@@ -345,33 +340,33 @@ impl LightingFunction {
     }
 
     fn compile_now(&self, shader: &str) -> Result<Vec<u32>> {
-        self.with_compiler(shader, |compiler, text, kind, main, options| {
-            self.compiled_words(
-                shader,
-                compiler.compile_into_spirv(text, kind, main, "main", Some(options)),
-            )
-        })
+        self.with_compiler(
+            shader,
+            |compiler, text, stage, main, options| match compiler.spirv(text, stage, main, options)
+            {
+                Ok(out) => {
+                    self.warn(shader, &out.warnings);
+                    Ok(out.words())
+                }
+                Err(failure) => Err(self.failed(failure)),
+            },
+        )
     }
 
-    /// A compile's words, its warnings logged for a user's file, its errors located.
-    fn compiled_words(
-        &self,
-        shader: &str,
-        result: std::result::Result<shaderc::CompilationArtifact, shaderc::Error>,
-    ) -> Result<Vec<u32>> {
-        let fail = |e: String| Error::runtime(format!("shaderc: {e}"));
-        match result {
-            Ok(artifact) => {
-                let warnings = artifact.get_warning_messages();
-                if self.is_user() && !warnings.trim().is_empty() && CHECKED.contains(&shader) {
-                    for w in warnings.lines().filter(|l| l.contains(": warning:")) {
-                        log::warn!("{} (a warning)", self.located(w));
-                    }
-                }
-                Ok(artifact.as_binary().to_vec())
+    /// A user's file's warnings logged, located.
+    fn warn(&self, shader: &str, warnings: &str) {
+        if self.is_user() && !warnings.trim().is_empty() && CHECKED.contains(&shader) {
+            for w in warnings.lines().filter(|l| l.contains(": warning:")) {
+                log::warn!("{} (a warning)", self.located(w));
             }
-            Err(shaderc::Error::CompilationError(n, text)) => Err(self.compile_error(n, &text)),
-            Err(e) => Err(fail(e.to_string())),
+        }
+    }
+
+    /// A compile's failure: errors in the GLSL located, anything else a runtime error.
+    fn failed(&self, failure: shaderc::Failure) -> Error {
+        match failure {
+            shaderc::Failure::Errors(n, text) => self.compile_error(n, &text),
+            shaderc::Failure::Other(why) => Error::runtime(format!("shaderc: {why}")),
         }
     }
 
@@ -392,11 +387,11 @@ impl LightingFunction {
     fn include(
         &self,
         requested: &str,
-        ty: shaderc::IncludeType,
+        ty: shaderc::Include,
         requester: &str,
         depth: usize,
         state: &IncludeState,
-    ) -> shaderc::IncludeCallbackResult {
+    ) -> std::result::Result<Included, String> {
         if requester.starts_with(OWN) {
             if requested == "lighting.glsl" {
                 let (name, text) = self.lighting();
@@ -410,7 +405,7 @@ impl LightingFunction {
         let Source::User(u) = &self.source else {
             return Err(format!("internal: {requester} is not litmus's"));
         };
-        if ty == shaderc::IncludeType::Standard {
+        if ty == shaderc::Include::Standard {
             // glslang asks for "FILE" as <FILE> again when the first answer was an error: that
             // error is the one to give.
             if let Some((r, why)) = lock(&state.failed).take()
@@ -438,7 +433,7 @@ impl LightingFunction {
         requester: &str,
         depth: usize,
         state: &IncludeState,
-    ) -> shaderc::IncludeCallbackResult {
+    ) -> std::result::Result<Included, String> {
         if depth > MAX_INCLUDE_DEPTH {
             return Err(format!(
                 "#include \"{requested}\": includes nest more than {MAX_INCLUDE_DEPTH} deep"
@@ -470,13 +465,13 @@ impl LightingFunction {
 
     /// shaderc's errors as an input error: the first as FILE:LINE:COL: message (a column found
     /// from the token glslang quotes), and how many more there were.
-    fn compile_error(&self, count: u32, text: &str) -> Error {
+    fn compile_error(&self, count: usize, text: &str) -> Error {
         let errors: Vec<&str> = text.lines().filter(|l| l.contains(": error: ")).collect();
         let Some(first) = errors.first() else {
             return Error::input(format!("{}: {}", self.describe(), text.trim()));
         };
         let mut msg = self.located(first);
-        let more = (count as usize).max(errors.len()) - 1;
+        let more = count.max(errors.len()) - 1;
         // After an include that failed, the rest follow from it.
         if more > 0 && !first.contains("'#include' : ") {
             msg += &format!(" (and {more} more)");
@@ -542,19 +537,19 @@ fn strip_level(m: &str) -> String {
 /// The process's one compiler. Kept alive: releasing the last one makes glslang free its
 /// built-in symbol tables, which the next compile would build again (about 100 ms a compile
 /// instead of a few).
-fn compiler() -> std::result::Result<&'static shaderc::Compiler, String> {
-    static COMPILER: std::sync::OnceLock<Option<shaderc::Compiler>> = std::sync::OnceLock::new();
+fn compiler() -> std::result::Result<&'static Compiler, String> {
+    static COMPILER: std::sync::OnceLock<Option<Compiler>> = std::sync::OnceLock::new();
     COMPILER
-        .get_or_init(|| shaderc::Compiler::new().ok())
+        .get_or_init(|| Compiler::new().ok())
         .as_ref()
         .ok_or_else(|| "cannot start the compiler".to_string())
 }
 
 /// An include's answer: the name errors give it and its text.
-fn resolved(name: String, content: Arc<String>) -> shaderc::ResolvedInclude {
-    shaderc::ResolvedInclude {
-        resolved_name: name,
-        content: content.as_str().to_string(),
+fn resolved(name: String, content: Arc<String>) -> Included {
+    Included {
+        name,
+        text: content.as_str().to_string(),
     }
 }
 

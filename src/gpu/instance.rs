@@ -36,7 +36,7 @@ impl ValidationLog {
     /// Record a leak found at device teardown.
     pub fn leak(&self, what: &str) {
         let msg = format!("litmus: leak: the device was destroyed with {what} still alive");
-        eprintln!("{msg}");
+        crate::progress::line(&msg);
         self.leaks.fetch_add(1, Ordering::SeqCst);
         if let Ok(mut m) = self.messages.lock() {
             m.push(msg);
@@ -48,7 +48,7 @@ impl ValidationLog {
     }
 
     fn push(&self, msg: String) {
-        eprintln!("{msg}");
+        crate::progress::line(&msg);
         self.count.fetch_add(1, Ordering::SeqCst);
         if let Ok(mut m) = self.messages.lock() {
             m.push(msg);
@@ -91,6 +91,7 @@ pub struct Instance {
 
 // SAFETY: the raw pointer is only dereferenced by the messenger callback and reclaimed in Drop.
 unsafe impl Send for Instance {}
+// SAFETY: as for Send: no method reads the pointer, and the log it points to is itself Sync.
 unsafe impl Sync for Instance {}
 
 const LOADER_HELP: &str = "install the Vulkan loader and a driver: apt-get install libvulkan1 mesa-vulkan-drivers (lavapipe, a CPU driver)";

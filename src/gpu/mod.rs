@@ -31,6 +31,7 @@ pub mod readback;
 pub mod record;
 pub mod renderer;
 pub mod shader;
+pub mod shaderc;
 pub mod submit;
 #[cfg(feature = "view")]
 pub mod surface;

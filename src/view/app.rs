@@ -180,13 +180,13 @@ fn report_frames(n: u32, times: &[f64], wall: f64) {
         return;
     }
     let median = t[t.len() / 2];
-    eprintln!(
-        "litmus: note: {n} frames in {wall:.2} s, {:.1} frames/s; a frame (render + present) {:.1} ms median, {:.1} to {:.1}",
+    crate::progress::note(&format!(
+        "{n} frames in {wall:.2} s, {:.1} frames/s; a frame (render + present) {:.1} ms median, {:.1} to {:.1}",
         n as f64 / wall,
         median,
         t[0],
         t[t.len() - 1]
-    );
+    ));
 }
 
 impl App {
@@ -407,7 +407,7 @@ impl App {
             Err(e) => {
                 let message = e.to_string();
                 if self.error.as_deref() != Some(message.as_str()) {
-                    eprintln!("litmus: error: {message}");
+                    crate::progress::line(&format!("litmus: error: {message}"));
                 }
                 self.error = Some(message);
                 self.answering = None;
@@ -574,11 +574,11 @@ impl App {
     /// After a frame was shown: the reload's note, the frame's time (`--frames`).
     fn after_present(&mut self, frame_started: Instant) {
         if let Some(changed) = self.answering.take() {
-            eprintln!(
-                "litmus: note: reloaded {} ({} ms after the change)",
+            crate::progress::note(&format!(
+                "reloaded {} ({} ms after the change)",
                 self.reloaded,
                 changed.elapsed().as_millis()
-            );
+            ));
         }
         if self.opts.frames.is_some() {
             self.first_frame.get_or_insert(frame_started);
@@ -653,8 +653,8 @@ impl App {
                         w.set_title(&self.title());
                     }
                 } else {
-                    eprintln!(
-                        "litmus: note: M compares your lighting function with the model's: start with --shader FILE"
+                    crate::progress::note(
+                        "M compares your lighting function with the model's: start with --shader FILE",
                     );
                 }
             }
@@ -667,8 +667,8 @@ impl App {
                 self.render = true;
             }
             (_, "s") => match self.save() {
-                Ok(note) => eprintln!("litmus: note: {note}"),
-                Err(e) => eprintln!("litmus: error: {e}"),
+                Ok(note) => crate::progress::note(&note),
+                Err(e) => crate::progress::line(&format!("litmus: error: {e}")),
             },
             (Key::Named(NamedKey::F1), _) => {
                 if let Err(e) = self.toggle_ui() {

@@ -74,7 +74,7 @@ pub fn save(
         // As `render --shader --term` does: the term isolated by input.
         crate::conform::probe::isolate_term(&mut prepared, term);
     }
-    let rendered = crate::render::render_gpu(&prepared, &gpu)?;
+    let rendered = crate::backend::render_gpu(&prepared, &gpu)?;
     rendered.image.write_png(&png)?;
     Ok(format!(
         "saved {} and {} ({}x{}; `litmus render {}{flag}` draws the same PNG)",

@@ -9,8 +9,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use litmus::backend::GpuOptions;
+use litmus::backend::render_gpu;
 use litmus::pixels::Rgba8;
-use litmus::render::render_gpu;
 use litmus::scene::{self, Prepared, Scene};
 
 pub fn scene(toml: &str) -> Scene {

@@ -328,14 +328,21 @@ fn a_compile_error_is_file_line_col_and_exits_2() {
             "// returns the emission\nvec3 light_and_material(vec3 p, vec3 n, vec3 v) {\n    return material.emission.rgb;\n}\n",
             "vec3.glsl:2:6: litmus calls vec4 light_and_material(vec3 p, vec3 n, vec3 v)",
         ),
-        (
-            "escape.glsl",
-            "#include \"../../etc/passwd\"\n",
-            "escape.glsl:1:1: ../../etc/passwd: resolves to /etc/passwd, outside the shader's folder",
-        ),
     ];
+    // As many `../` as reach `/` from the test's folder, wherever TMPDIR puts it.
+    let up = "../".repeat(dir.canonicalize().unwrap().components().count() - 1);
+    let escape = (
+        format!("#include \"{up}etc/passwd\"\n"),
+        format!(
+            "escape.glsl:1:1: {up}etc/passwd: resolves to /etc/passwd, outside the shader's folder"
+        ),
+    );
+    let cases = cases
+        .iter()
+        .map(|(n, t, e)| (*n, t.to_string(), e.to_string()))
+        .chain([("escape.glsl", escape.0, escape.1)]);
     for (name, text, expected) in cases {
-        let file = write(&dir, name, text);
+        let file = write(&dir, name, &text);
         for args in [
             vec!["grade", name],
             vec!["render", "--shader", name, "-o", "x.png"],

@@ -1,5 +1,5 @@
 //! The layering the crate's modules keep: the data's path, scene -> model -> cpu / gpu ->
-//! compare, over a base of errors, files and images; the commands (backend, render, dump,
+//! compare, over a base of the reporter, errors, files and images; the commands (backend, render, dump,
 //! conform, ...) above them all. A module may name (`crate::X`) only modules of its own layer or
 //! below, so no cycle can come back between them; this test reads the sources and fails naming
 //! the file and the import that breaks it.
@@ -10,6 +10,8 @@ use std::path::Path;
 /// The layers, lowest first; modules in one layer may not name each other unless listed
 /// together in `SIBLINGS`.
 const LAYERS: &[&[&str]] = &[
+    // What the library says while it works: every layer may report.
+    &["progress"],
     &["error"],
     &["memory"],
     &["files"],
@@ -112,7 +114,12 @@ fn an_upward_or_sideways_import_is_named() {
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(root.join("scene")).unwrap();
     for m in LAYERS.iter().flat_map(|l| l.iter()) {
-        std::fs::write(root.join(format!("{m}.rs")), "use crate::error::Result;\n").unwrap();
+        // Each names the errors, but the modules below them.
+        let text = match layer(m) < layer("error") {
+            true => "",
+            false => "use crate::error::Result;\n",
+        };
+        std::fs::write(root.join(format!("{m}.rs")), text).unwrap();
     }
     std::fs::write(
         root.join("scene/expect.rs"),

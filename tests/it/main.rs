@@ -19,7 +19,6 @@ mod parser_fuzz_seeds;
 mod raster;
 mod reference;
 mod slurm;
-mod source;
 mod stats;
 mod terms;
 mod trace;

@@ -14,7 +14,9 @@ fn an_invalid_call_is_reported_and_counted() {
         let info = vk::BufferCreateInfo::default()
             .size(0)
             .usage(vk::BufferUsageFlags::UNIFORM_BUFFER);
+        // SAFETY: a live device; the invalid size is the point (the layer reports it).
         if let Ok(b) = unsafe { ctx.device.create_buffer(&info, None) } {
+            // SAFETY: the buffer was just made and is in no use.
             unsafe { ctx.device.destroy_buffer(b, None) };
         }
     }

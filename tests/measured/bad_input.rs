@@ -25,11 +25,8 @@ fn make_special_files(dir: &Path) {
     for fifo in ["fifo.obj", "fifo.mtl", "suites/mesh_fifo/fifo.obj"] {
         let c = std::ffi::CString::new(dir.join(fifo).to_str().unwrap()).unwrap();
         // SAFETY: a valid NUL-terminated path.
-        assert_eq!(
-            unsafe { libc::mkfifo(c.as_ptr(), 0o644) },
-            0,
-            "mkfifo {fifo}"
-        );
+        let made = unsafe { libc::mkfifo(c.as_ptr(), 0o644) };
+        assert_eq!(made, 0, "mkfifo {fifo}");
     }
     symlink("/dev/zero", dir.join("zero.obj")).unwrap();
     symlink("../../tri.obj", dir.join("suites/mesh_link/link.obj")).unwrap();

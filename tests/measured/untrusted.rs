@@ -270,7 +270,8 @@ fn every_merge_reads_its_parts_as_untrusted_files() {
     .unwrap();
     let fifo = std::ffi::CString::new(dir.join("fifo/summary.json").to_str().unwrap()).unwrap();
     // SAFETY: a valid NUL-terminated path; mkfifo only creates a file.
-    assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) }, 0);
+    let made = unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) };
+    assert_eq!(made, 0);
     for (args, said) in [
         (
             &["conform", "merge", "out1", "conform"][..],
