@@ -659,7 +659,7 @@ impl Conformance {
     /// user suite folder (as `litmus conform --suite DIR`).
     pub fn open(options: &DeviceOptions, suite: Option<&Path>) -> Result<Conformance> {
         let suites: Vec<std::path::PathBuf> = suite.into_iter().map(Path::to_path_buf).collect();
-        let cases = crate::conform::cases::collect(&suites, true, false)?;
+        let cases = crate::conform::selection::collect(&suites, true, false)?;
         let scratch = crate::files::Scratch::new("api")?;
         let desc = crate::conform::worker::WorkerDesc {
             out: scratch.path(),

@@ -51,6 +51,30 @@ pub struct GpuOptions {
 }
 
 impl GpuOptions {
+    /// The command line's global switches for these options beyond the device (a bundle's
+    /// steps and README): `--shader FILE` (absolute) or `--mistake NAME`,
+    /// `--generic-pipelines`, `--no-pipeline-cache`, `--max-memory BYTES`.
+    pub fn switches(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        match self.function.as_ref().map(|f| f.value()) {
+            Some(crate::gpu::FunctionValue::User { path, .. }) => {
+                v.extend(["--shader".into(), path.display().to_string()]);
+            }
+            Some(crate::gpu::FunctionValue::Mistake(m)) => v.extend(["--mistake".into(), m]),
+            _ => {}
+        }
+        if self.generic_pipelines {
+            v.push("--generic-pipelines".to_string());
+        }
+        if self.pipeline_cache.is_none() {
+            v.push("--no-pipeline-cache".to_string());
+        }
+        if let Some(m) = self.max_memory {
+            v.extend(["--max-memory".to_string(), m.to_string()]);
+        }
+        v
+    }
+
     /// `--validate` or the environment variable LITMUS_VALIDATE=1.
     pub fn validate_from_env(flag: bool) -> bool {
         flag || std::env::var("LITMUS_VALIDATE").is_ok_and(|v| !v.is_empty() && v != "0")

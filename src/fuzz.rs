@@ -717,10 +717,10 @@ fn write_finding(
         ],
         scene: &scene,
         judge: o.judge,
-        device: o.device.clone(),
+        program: o.program.clone(),
+        gpu: o.gpu.clone(),
         reference_device: o.reference_device.clone(),
-        validate: o.validate,
-        worker_switches: o.switches(),
+        diagnose_terms: true,
         timeout: TIMEOUT,
     };
     crate::bundle::make(&desc)?;
@@ -967,10 +967,11 @@ pub struct FuzzOptions {
     pub shard: (u64, u64),
     pub jobs: usize,
     pub judge: Judge,
-    pub device: Option<String>,
+    /// The program the workers are (the litmus binary by default).
+    pub program: crate::conform::protocol::WorkerProgram,
+    /// The device the workers open (the lighting function among the options).
+    pub gpu: crate::backend::GpuOptions,
     pub reference_device: Option<String>,
-    pub validate: bool,
-    pub worker_switches: Vec<String>,
     /// Draw with the specialized pipelines on any driver (see `pipelines`).
     pub specialized_pipelines: bool,
     pub quiet: bool,
@@ -1093,29 +1094,23 @@ const MAX_TRIES: usize = 60;
 const TIMEOUT: Duration = Duration::from_secs(60);
 
 impl FuzzOptions {
-    /// The workers' switches: the user's, and the term images of a failing case (which terms
-    /// fail too tells bugs apart: bug()).
-    fn switches(&self) -> Vec<String> {
-        [&self.worker_switches[..], &["--diagnose-terms".to_string()]].concat()
-    }
-
     /// The workers the run judges on. They draw with the generic pipelines unless asked for
     /// the specialized ones: every generated scene has a light configuration of its own, so
     /// specialized pipelines are compiled nearly a case each, where the generic ones (the same
     /// pixels) are compiled once a worker. Measured, judging rates: SwiftShader 229-301 cases/s
     /// generic against 29-44 specialized (3/4 of its time was its shader compiler); lavapipe
     /// 151-164 against 93-95 (2,048 cases of seed 11).
+    /// Their failures name the terms whose images fail too (which terms fail tells bugs
+    /// apart: bug()).
     fn pool(&self) -> Result<Pool> {
-        let generic = "--generic-pipelines".to_string();
-        let mut switches = self.switches();
-        if !self.specialized_pipelines && !switches.contains(&generic) {
-            switches.push(generic);
-        }
         Pool::new(&PoolOptions {
-            validate: self.validate,
-            device: self.device.clone(),
+            program: self.program.clone(),
+            gpu: crate::backend::GpuOptions {
+                generic_pipelines: self.gpu.generic_pipelines || !self.specialized_pipelines,
+                ..self.gpu.clone()
+            },
             reference_device: self.reference_device.clone(),
-            worker_switches: switches,
+            diagnose_terms: true,
             timeout: TIMEOUT,
         })
     }

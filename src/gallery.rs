@@ -571,8 +571,9 @@ fn html(sheets: &[Sheet], backend: &str) -> String {
 
 /// Render every sheet into `out` on the GPU (or the CPU model), with index.html.
 pub fn make(out: &Path, backend: Backend, opts: &GpuOptions) -> Result<Vec<(String, u32, u32)>> {
-    std::fs::create_dir_all(out)
-        .map_err(|e| crate::Error::input(format!("--out {}: cannot create: {e}", out.display())))?;
+    std::fs::create_dir_all(out).map_err(|e| {
+        crate::error::Error::input(format!("--out {}: cannot create: {e}", out.display()))
+    })?;
     let sheets = sheets();
     backend::run(backend, opts, |session| {
         let source = match session.context() {

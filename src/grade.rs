@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use crate::check::coverage_sentinel;
-use crate::conform::cases::{self, Case};
+use crate::conform::cases::Case;
 use crate::conform::runner::{self, RunOptions};
 use crate::conform::selection::Selection;
 use crate::conform::worker::{ImageMode, image_dir};
@@ -48,11 +48,12 @@ pub struct GradeOptions {
     pub jobs: usize,
     /// Per probe: a function that takes longer is taken for one that never returns.
     pub timeout: Duration,
-    pub validate: bool,
-    pub device: Option<String>,
+    /// The program the workers are (the litmus binary by default).
+    pub program: crate::conform::protocol::WorkerProgram,
+    /// The device the workers open (`--driver-file` is in the environment); its lighting
+    /// function is the file's, compiled here and sent to them.
+    pub gpu: crate::backend::GpuOptions,
     pub judge: Judge,
-    /// Passed on to the workers as they are (`--driver-file` is in the environment).
-    pub worker_switches: Vec<String>,
     /// Where the runs' outputs go (made here, removed by the caller).
     pub scratch: PathBuf,
     pub quiet: bool,
@@ -214,7 +215,7 @@ impl Failing {
 /// The base cases: the built-in lighting cases, or the suites' cases.
 fn base_cases(suites: &[PathBuf]) -> Result<Vec<Case>> {
     if suites.is_empty() {
-        Ok(cases::all()
+        Ok(crate::conform::selection::all()
             .into_iter()
             .filter(|c| c.name.starts_with("litmus.lighting."))
             .collect())
@@ -226,8 +227,9 @@ fn base_cases(suites: &[PathBuf]) -> Result<Vec<Case>> {
 /// Grade `opts.file`.
 pub fn run(opts: &GradeOptions) -> Result<Grade> {
     let start = Instant::now();
-    // The file's own mistakes (FILE:LINE:COL) before any worker starts.
-    LightingFunction::user(&opts.file)?;
+    // The file's own mistakes (FILE:LINE:COL) before any worker starts; the workers get it
+    // as it was read and compiled here.
+    let function = LightingFunction::user(&opts.file)?;
     let bases = base_cases(&opts.suites)?;
     let mut prepared = Vec::new();
     let load_dir = opts.scratch.join("cases");
@@ -262,7 +264,7 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         (&first[1..], "grade (a probe of each part)"),
         (&rest, "grade"),
     ];
-    let runner = Runs::new(opts);
+    let runner = Runs::new(opts, function);
     let mut outcomes = BTreeMap::new();
     let mut meta = None;
     for (stage, label) in stages {
@@ -323,15 +325,19 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
 /// The runs of probes through the conformance runner, each in a folder of its own.
 pub(crate) struct Runs<'a> {
     opts: &'a GradeOptions,
-    switches: std::cell::RefCell<Vec<String>>,
+    /// The workers' device options (the pipelines chosen after the first run).
+    gpu: std::cell::RefCell<crate::backend::GpuOptions>,
     count: std::cell::Cell<usize>,
 }
 
 impl<'a> Runs<'a> {
-    fn new(opts: &'a GradeOptions) -> Runs<'a> {
+    fn new(opts: &'a GradeOptions, function: std::sync::Arc<LightingFunction>) -> Runs<'a> {
         Runs {
             opts,
-            switches: std::cell::RefCell::new(opts.worker_switches.clone()),
+            gpu: std::cell::RefCell::new(crate::backend::GpuOptions {
+                function: Some(function),
+                ..opts.gpu.clone()
+            }),
             count: std::cell::Cell::new(0),
         }
     }
@@ -342,10 +348,9 @@ impl<'a> Runs<'a> {
     /// for the whole grade) the generic pipelines, one per shading mode, win. `profile` is what
     /// the first run's workers said; `--generic-pipelines` given is kept either way.
     fn choose_pipelines(&self, profile: Option<&str>) {
-        let mut s = self.switches.borrow_mut();
         let lavapipe = profile.is_some_and(|p| p.starts_with("lavapipe"));
-        if !lavapipe && !s.iter().any(|a| a == "--generic-pipelines") {
-            s.push("--generic-pipelines".into());
+        if !lavapipe {
+            self.gpu.borrow_mut().generic_pipelines = true;
         }
     }
 
@@ -382,11 +387,11 @@ impl<'a> Runs<'a> {
             timeout: o.timeout,
             images: ImageMode::Failed,
             out: out.clone(),
-            validate: o.validate,
-            device: o.device.clone(),
+            program: o.program.clone(),
+            gpu: self.gpu.borrow().clone(),
             judge: o.judge,
             reference_device: None,
-            worker_switches: self.switches.borrow().clone(),
+            diagnose_terms: false,
             quiet: o.quiet,
             label,
         };

@@ -53,8 +53,6 @@
 #![deny(clippy::print_stdout, clippy::print_stderr, clippy::exit)]
 
 mod api;
-// `crate::trace!`, for the Vulkan code outside gpu/ too; not exported.
-pub(crate) use gpu::trace::trace;
 
 pub use api::{
     Animation, CaseResult, Comparison, Conformance, Device, DeviceOptions, Image, Light, Material,

@@ -10,9 +10,9 @@ use crate::scene::{self, MeshSource};
 
 /// Scene text: parsed; small procedural scenes are also prepared (meshes generated, materials
 /// resolved). Returns the parse-and-prepare result, Ok for a usable scene.
-pub fn scene_input(data: &[u8]) -> crate::Result<()> {
+pub fn scene_input(data: &[u8]) -> crate::error::Result<()> {
     let Ok(text) = std::str::from_utf8(data) else {
-        return Err(crate::Error::input("not UTF-8"));
+        return Err(crate::error::Error::input("not UTF-8"));
     };
     let s = scene::format::parse_str(text, "fuzz.toml", ".".into())?;
     // Keep each run fast: prepare only small procedural scenes (no files are read).
@@ -33,7 +33,7 @@ pub fn scene_input(data: &[u8]) -> crate::Result<()> {
 
 /// `OBJ bytes, NUL, MTL bytes`, written into `dir` as m.obj (which names m.mtl) and m.mtl, then
 /// loaded to the meshes the renderer would upload: every position and normal must be finite.
-pub fn obj_input(data: &[u8], dir: &Path) -> crate::Result<()> {
+pub fn obj_input(data: &[u8], dir: &Path) -> crate::error::Result<()> {
     let (obj, mtl) = match data.iter().position(|&b| b == 0) {
         Some(i) => (&data[..i], &data[i + 1..]),
         None => (data, &b""[..]),
@@ -42,7 +42,7 @@ pub fn obj_input(data: &[u8], dir: &Path) -> crate::Result<()> {
     text.extend_from_slice(obj);
     std::fs::write(dir.join("m.obj"), &text)
         .and_then(|_| std::fs::write(dir.join("m.mtl"), mtl))
-        .map_err(|e| crate::Error::runtime(format!("{}: {e}", dir.display())))?;
+        .map_err(|e| crate::error::Error::runtime(format!("{}: {e}", dir.display())))?;
     let parts = load(&MeshSource::Obj(dir.join("m.obj")), dir, None)?;
     for p in parts {
         for v in p

@@ -49,7 +49,7 @@ impl Target {
     /// and features are what a script is made for), judged as `judge` says.
     pub fn lookup(opts: &crate::backend::GpuOptions, judge: Judge) -> Result<Target> {
         let report = crate::backend::with_validation(|log| {
-            crate::gpu::device::chosen_report(opts.validate, &opts.device, log.clone())
+            crate::gpu::physical::chosen_report(opts.validate, &opts.device, log.clone())
         })?;
         Ok(Target { report, judge })
     }
@@ -63,8 +63,8 @@ impl Target {
     fn max_side(&self) -> (u32, &'static str) {
         let l = &self.report.limits;
         let (a, b) = (
-            crate::gpu::device::max_side(l, 0),
-            crate::gpu::device::max_side(l, 1),
+            crate::gpu::physical::max_side(l, 0),
+            crate::gpu::physical::max_side(l, 1),
         );
         if a.0 <= b.0 { a } else { b }
     }

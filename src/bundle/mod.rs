@@ -17,6 +17,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::backend::GpuOptions;
+use crate::conform::protocol::WorkerProgram;
 use crate::conform::report::Row;
 use crate::conform::runner::{self, RunOptions};
 use crate::conform::selection::Selection;
@@ -60,11 +62,14 @@ pub struct BundleDesc<'a> {
     /// the `[expect]` that judges it.
     pub scene: &'a Scene,
     pub judge: Judge,
-    pub device: Option<String>,
+    /// The program the bundle's steps and workers run (the litmus binary by default).
+    pub program: WorkerProgram,
+    /// The device options of the run that failed (its device, `--generic-pipelines`, the
+    /// lighting function...).
+    pub gpu: GpuOptions,
     pub reference_device: Option<String>,
-    pub validate: bool,
-    /// The worker switches of the run that failed (`--generic-pipelines`, `--lighting`...).
-    pub worker_switches: Vec<String>,
+    /// Whether the run's failures named their terms.
+    pub diagnose_terms: bool,
     /// How long each step on the device may take.
     pub timeout: Duration,
 }
@@ -96,9 +101,13 @@ struct Step {
 
 /// Run `litmus ARGS` in `cwd` with a deadline; its output gathered in files (a pipe that fills
 /// would stall a chatty child).
-fn litmus_step(args: &[String], cwd: &Path, validate: bool, timeout: Duration) -> Result<Step> {
-    let exe = std::env::current_exe()
-        .map_err(|e| Error::runtime(format!("cannot find the litmus executable: {e}")))?;
+fn litmus_step(
+    exe: &Path,
+    args: &[String],
+    cwd: &Path,
+    validate: bool,
+    timeout: Duration,
+) -> Result<Step> {
     let logs = Scratch::new("bundle-step")?;
     let (out, err) = (logs.path().join("stdout"), logs.path().join("stderr"));
     let create = |p: &Path| {
@@ -239,20 +248,15 @@ fn driver_switches() -> Vec<String> {
 }
 
 /// The global switches that draw the case as the run did, for the children and the README:
-/// the drivers, `--device`, and the run's global GPU switches (`--generic-pipelines`,
-/// `--shader FILE`...: the workers' switches but their own).
-fn gpu_switches(device: &str, worker_switches: &[String]) -> Vec<String> {
+/// the drivers, `--device`, and the run's device options as switches (`--generic-pipelines`,
+/// `--shader FILE`...).
+fn gpu_switches(device: &str, gpu: &GpuOptions) -> Vec<String> {
     let mut out = driver_switches();
     if !device.is_empty() {
         out.push("--device".to_string());
         out.push(device.to_string());
     }
-    out.extend(
-        worker_switches
-            .iter()
-            .filter(|s| *s != "--diagnose-terms")
-            .cloned(),
-    );
+    out.extend(gpu.switches());
     out
 }
 
@@ -276,10 +280,6 @@ fn worker_error(out: &Path) -> Option<String> {
 /// `capture`: the worker captures the frame it judges, whose background has the judge's
 /// coverage sentinel for an alpha (`render` would draw it opaque).
 fn judge(d: &BundleDesc, dir: &Path, out: &Path, capture: Option<&Path>) -> Result<Option<Row>> {
-    let mut switches = d.worker_switches.clone();
-    if let Some(c) = capture {
-        switches.extend(["--capture".to_string(), c.display().to_string()]);
-    }
     let opts = RunOptions {
         cases: None,
         label: "bundle",
@@ -301,11 +301,14 @@ fn judge(d: &BundleDesc, dir: &Path, out: &Path, capture: Option<&Path>) -> Resu
         timeout: d.timeout,
         images: ImageMode::All,
         out: out.to_path_buf(),
-        validate: d.validate,
-        device: d.device.clone(),
+        program: d.program.clone(),
+        gpu: GpuOptions {
+            capture: capture.map(Path::to_path_buf),
+            ..d.gpu.clone()
+        },
         judge: d.judge,
         reference_device: d.reference_device.clone(),
-        worker_switches: switches,
+        diagnose_terms: d.diagnose_terms,
         quiet: true,
     };
     Ok(runner::run(&opts)?.0.into_iter().next())
@@ -395,7 +398,7 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
     let device = summary
         .ok()
         .and_then(|v| v["device"].as_str().map(str::to_string))
-        .or_else(|| d.device.clone())
+        .or_else(|| d.gpu.device.arg())
         .unwrap_or_default();
     let images = out.join("images/user.case");
     for (from, to) in [
@@ -412,7 +415,8 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
     };
 
     // The device's steps, each a child with a deadline.
-    let gpu = gpu_switches(&device, &d.worker_switches);
+    let gpu = gpu_switches(&device, &d.gpu);
+    let exe = d.program.path()?;
     let mut log = String::new();
     let mut step = |what: &str, args: Vec<String>| -> Result<Step> {
         // `info` lists every device: the driver files alone.
@@ -421,7 +425,7 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
             false => gpu.clone(),
         };
         let all = [&chosen[..], &args[..]].concat();
-        let s = litmus_step(&all, dir, d.validate, d.timeout)?;
+        let s = litmus_step(&exe, &all, dir, d.gpu.validate, d.timeout)?;
         let words: Vec<String> = all.iter().map(|w| shell(w)).collect();
         let _ = writeln!(log, "$ litmus {}\n# {what}: {}", words.join(" "), s.exit);
         for line in s.stderr.lines().take(40) {
@@ -502,14 +506,24 @@ fn amber_script(
 /// The README: what failed, the files, the commands with litmus and without it.
 fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
     let mut t = String::new();
+    readme_outcome(&mut t, d, b, dir);
+    readme_files(&mut t, d, b, dir);
+    readme_reproduce(&mut t, d, b, gpu);
+    readme_elsewhere(&mut t, b, dir);
+    t
+}
+
+/// A README's command: what it does, then the line to type.
+fn command(t: &mut String, what: &str, line: String) {
+    let _ = writeln!(t, "  # {what}\n  {line}");
+}
+
+/// The README's opening: the case, where it came from, this bundle's run and its worst pixel.
+fn readme_outcome(t: &mut String, d: &BundleDesc, b: &Bundle, dir: &Path) {
     let _ = writeln!(t, "{}\n", d.title);
     for line in &d.about {
         let _ = writeln!(t, "{line}");
     }
-    let judged = match d.judge {
-        Judge::Auto => String::new(),
-        j => format!(" --judge {}", j.name()),
-    };
     match &b.row {
         Some(r) => {
             let _ = writeln!(
@@ -547,6 +561,10 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
             at("reference.png")
         );
     }
+}
+
+/// The README's list of the bundle's files, each that is there with what it holds.
+fn readme_files(t: &mut String, d: &BundleDesc, b: &Bundle, dir: &Path) {
     let has = |f: &str| dir.join(f).is_file();
     let _ = writeln!(t, "\nFiles");
     let mut file = |name: &str, what: String| {
@@ -610,6 +628,14 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
             "\nNo capture: judging the case under RenderDoc failed: {why}\n(RenderDoc: apt-get install librenderdoc python3-renderdoc; qrenderdoc opens captures)"
         );
     }
+}
+
+/// The README's commands that judge, explain and capture the case again with litmus.
+fn readme_reproduce(t: &mut String, d: &BundleDesc, b: &Bundle, gpu: &[String]) {
+    let judged = match d.judge {
+        Judge::Auto => String::new(),
+        j => format!(" --judge {}", j.name()),
+    };
     let words = |a: &[&str]| {
         gpu.iter()
             .map(String::as_str)
@@ -619,11 +645,8 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
             .join(" ")
     };
     let _ = writeln!(t, "\nReproduce it with litmus, in this folder");
-    let command = |t: &mut String, what: &str, line: String| {
-        let _ = writeln!(t, "  # {what}\n  {line}");
-    };
     command(
-        &mut t,
+        t,
         "judge it again: exit 1 while it fails, the three images in run/images/user.case/",
         format!(
             "litmus {}{judged}",
@@ -641,7 +664,7 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
     );
     if let Some((x, y, _)) = b.worst {
         command(
-            &mut t,
+            t,
             "the worst pixel, term by term",
             format!(
                 "litmus {}",
@@ -650,7 +673,7 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
         );
     }
     command(
-        &mut t,
+        t,
         "the frame captured again (its background opaque: litmus's judge draws it at an alpha no material writes, to tell covered pixels; device.png shows that alpha)",
         format!(
             "litmus {}",
@@ -664,42 +687,47 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
             ])
         ),
     );
+}
+
+/// The README's commands that open the capture and the Amber script without litmus.
+fn readme_elsewhere(t: &mut String, b: &Bundle, dir: &Path) {
+    let has = |f: &str| dir.join(f).is_file();
     let _ = writeln!(t, "\nOpen it without litmus");
     match b.worst {
         Some((x, y, _)) => {
             command(
-                &mut t,
+                t,
                 &format!(
                     "RenderDoc's UI: the Texture Viewer shows the color target; right-click pixel {x},{y} for its history"
                 ),
                 "qrenderdoc capture.rdc".into(),
             );
             command(
-                &mut t,
+                t,
                 "replay the frame on this machine's driver with RenderDoc's Python module: writes replayed.png, prints the pixel and which draws wrote it",
                 format!("/usr/bin/python3 replay.py capture.rdc {x} {y}"),
             );
         }
         None => {
             command(
-                &mut t,
+                t,
                 "RenderDoc's UI: the Texture Viewer shows the color target",
                 "qrenderdoc capture.rdc".into(),
             );
             command(
-                &mut t,
+                t,
                 "replay the frame on this machine's driver with RenderDoc's Python module: writes replayed.png",
                 "/usr/bin/python3 replay.py capture.rdc".into(),
             );
         }
     }
     command(
-        &mut t,
+        t,
         "every call and its parameters, as XML",
         "renderdoccmd convert -f capture.rdc -o capture.xml -c xml".into(),
     );
     match (has("case.amber"), &b.amber_skipped) {
-        (true, _) => command(&mut t, AMBER_RUN, "amber -v 1.2 case.amber".into()),
+        (true, _) => command(t, AMBER_RUN, "amber -v 1.2 case.amber".into()),
         (false, Some(why)) => {
             let _ = writeln!(t, "\nNo case.amber: {why}");
         }
@@ -709,7 +737,6 @@ fn readme(d: &BundleDesc, b: &Bundle, gpu: &[String], dir: &Path) -> String {
         t,
         "\nRenderDoc replays the recorded calls on the driver it runs on: on the driver that made the\ncapture the replay shows the failure; on another driver it shows what that one draws."
     );
-    t
 }
 
 /// `conform --bundle DIR`: a bundle in `dir/CASE` for each case of `rows` that failed (Fail,
@@ -769,10 +796,10 @@ pub fn conform_failures(
             ],
             scene: &scene,
             judge: run.judge,
-            device: run.device.clone(),
+            program: run.program.clone(),
+            gpu: run.gpu.clone(),
             reference_device: run.reference_device.clone(),
-            validate: run.validate,
-            worker_switches: run.worker_switches.clone(),
+            diagnose_terms: run.diagnose_terms,
             timeout: run.timeout,
         };
         make(&desc)?;

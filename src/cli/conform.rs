@@ -6,11 +6,10 @@ use std::time::Duration;
 use clap::{Args, Subcommand};
 
 use super::GpuArgs;
-use litmus::backend::GpuOptions;
 use litmus::conform::report::{counts, ok};
 use litmus::conform::runner::{self, RunOptions};
 use litmus::conform::selection::{Selection, select};
-use litmus::conform::worker::{self, ImageMode};
+use litmus::conform::worker::ImageMode;
 use litmus::error::{Error, Result};
 
 #[derive(Args, Debug)]
@@ -166,56 +165,6 @@ enum MergeCommand {
     },
 }
 
-#[derive(Args, Debug)]
-pub struct WorkerArgs {
-    #[arg(long)]
-    out: PathBuf,
-    #[arg(long, value_enum, default_value_t)]
-    judge: litmus::judge::Judge,
-    #[arg(long)]
-    reference_device: Option<String>,
-    #[arg(long, default_value = "failed")]
-    images: String,
-    #[arg(long)]
-    suite: Vec<PathBuf>,
-    #[arg(long)]
-    update_references: bool,
-    /// The folder the runner gives the worker for its scratch files.
-    #[arg(long)]
-    scratch: Option<PathBuf>,
-    /// A failure's metric says which terms' images fail too (the fuzzer's signatures).
-    #[arg(long)]
-    diagnose_terms: bool,
-    /// Capture the device's frame of the first case with RenderDoc into FILE (a bundle's).
-    #[arg(long)]
-    capture: Option<PathBuf>,
-}
-
-pub fn run_worker(a: &WorkerArgs, opts: &GpuOptions) -> Result<()> {
-    let images =
-        ImageMode::parse(&a.images).ok_or_else(|| Error::input("--images: failed, all or none"))?;
-    let reference = a.reference_device.as_deref().map(|d| GpuOptions {
-        device: litmus::gpu::DeviceChoice::parse(d),
-        ..opts.clone()
-    });
-    let desc = worker::WorkerDesc {
-        out: &a.out,
-        images,
-        judge: a.judge,
-        reference: reference.as_ref(),
-        suites: &a.suite,
-        blessing: a.update_references,
-        scratch: a.scratch.as_deref(),
-        diagnose_terms: a.diagnose_terms,
-    };
-    // The device under test is captured, not the reference device.
-    let opts = GpuOptions {
-        capture: a.capture.clone(),
-        ..opts.clone()
-    };
-    worker::run(&desc, &opts)
-}
-
 pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     match &a.merge {
         Some(MergeCommand::Merge(super::MergeArgs { out, dirs })) => {
@@ -286,17 +235,11 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
         timeout: Duration::from_secs_f64(a.timeout),
         images: ImageMode::parse(&a.images).expect("clap checked"),
         out: a.out.clone(),
-        validate: GpuOptions::validate_from_env(gpu.validate),
-        device: gpu.device.first().cloned(),
+        program: Default::default(),
+        gpu: gpu.options(),
         judge: a.judge,
         reference_device: a.reference_device.clone(),
-        worker_switches: {
-            let mut v = gpu.worker_switches();
-            if a.diagnose_terms {
-                v.push("--diagnose-terms".into());
-            }
-            v
-        },
+        diagnose_terms: a.diagnose_terms,
         quiet: false,
     };
     let (rows, meta) = runner::run(&opts)?;

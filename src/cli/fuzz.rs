@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use super::GpuArgs;
-use litmus::backend::GpuOptions;
 use litmus::error::Result;
 use litmus::fuzz::{FuzzOptions, fuzz};
 
@@ -106,12 +105,7 @@ pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
         return report(&r, out, *json);
     }
     let out = a.out.clone().expect("clap requires --out");
-    if a.specialized_pipelines
-        && gpu
-            .worker_switches()
-            .iter()
-            .any(|s| s == "--generic-pipelines")
-    {
+    if a.specialized_pipelines && gpu.generic_pipelines {
         return Err(litmus::Error::input(
             "--specialized-pipelines and --generic-pipelines: give one (the generic ones are the default)",
         ));
@@ -141,10 +135,9 @@ pub fn run(a: &FuzzArgs, gpu: &GpuArgs) -> Result<()> {
             .map(|j| j as usize)
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get())),
         judge: a.judge,
-        device: gpu.device.first().cloned(),
+        program: Default::default(),
+        gpu: gpu.options(),
         reference_device: a.reference_device.clone(),
-        validate: GpuOptions::validate_from_env(gpu.validate),
-        worker_switches: gpu.worker_switches(),
         specialized_pipelines: a.specialized_pipelines,
         quiet: a.quiet,
     };

@@ -110,9 +110,6 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
     }
     // Removed however the grade ends.
     let scratch = litmus::files::Scratch::new("grade")?;
-    let abs = std::path::absolute(&file).unwrap_or_else(|_| file.clone());
-    let mut switches = gpu.worker_switches();
-    switches.extend(["--shader".to_string(), abs.display().to_string()]);
     let opts = GradeOptions {
         file,
         suites: a.suite.clone(),
@@ -121,10 +118,9 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
             .map(|j| j as usize)
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get())),
         timeout: Duration::from_secs_f64(a.timeout),
-        validate: GpuOptions::validate_from_env(gpu.validate),
-        device: gpu.device.first().cloned(),
+        program: Default::default(),
+        gpu: gpu.options(),
         judge: a.judge,
-        worker_switches: switches,
         scratch: scratch.path().to_path_buf(),
         quiet: a.quiet || a.json,
     };

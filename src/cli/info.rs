@@ -4,8 +4,8 @@ use clap::Args;
 
 use litmus::backend::{GpuOptions, with_validation};
 use litmus::error::Result;
-use litmus::gpu::device::{DeviceReport, describe_devices};
 use litmus::gpu::instance::Instance;
+use litmus::gpu::physical::{DeviceReport, describe_devices};
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {

@@ -184,30 +184,6 @@ impl GpuArgs {
         Ok(())
     }
 
-    /// The switches a conformance worker is started with so it renders as this process would.
-    pub(crate) fn worker_switches(&self) -> Vec<String> {
-        let mut v = Vec::new();
-        if let Some(f) = &self.shader {
-            // Absolute: a worker's folder is not ours.
-            let abs = std::path::absolute(f).unwrap_or_else(|_| f.clone());
-            v.extend(["--shader".into(), abs.display().to_string()]);
-        }
-        if let Some(m) = &self.mistake {
-            v.extend(["--mistake".into(), m.clone()]);
-        }
-        if self.generic_pipelines {
-            v.push("--generic-pipelines".to_string());
-        }
-        if self.no_pipeline_cache {
-            v.push("--no-pipeline-cache".to_string());
-        }
-        if let Some(m) = self.max_memory {
-            // The budget bounds the files a worker reads too (memory.rs, files.rs).
-            v.extend(["--max-memory".to_string(), m.to_string()]);
-        }
-        v
-    }
-
     /// An input error if `--device` was given more than once to a command that uses one.
     fn one_device(&self, command: &str) -> Result<()> {
         if self.device.len() > 1 {
@@ -307,9 +283,10 @@ enum Command {
     /// the Vulkan CTS's dEQP-VK amber tests) that draw what litmus draws and expect what the
     /// model expects.
     Export(export::ExportArgs),
-    /// (internal) A conformance worker process, started by `litmus conform`.
+    /// (internal) A conformance worker process, started by `litmus conform`, `grade` and
+    /// `fuzz`: it reads its configuration and then its cases on stdin (conform/protocol.rs).
     #[command(hide = true)]
-    ConformWorker(conform::WorkerArgs),
+    ConformWorker,
 }
 
 impl Command {
@@ -331,7 +308,7 @@ impl Command {
             Command::Fuzz(_) => "fuzz",
             Command::Grade(_) => "grade",
             Command::Export(_) => "export",
-            Command::ConformWorker(_) => "conform-worker",
+            Command::ConformWorker => "conform-worker",
         }
     }
 }
@@ -392,7 +369,9 @@ fn init_logging() {
 
 /// The global GPU options (clap ids) each command uses; any other given to it is refused, and
 /// hidden from its --help. Commands not listed use them all.
-const GPU_OPTIONS_USED: [(&[&str], &[&str]); 8] = [
+const GPU_OPTIONS_USED: [(&[&str], &[&str]); 9] = [
+    // A worker's device options come in its configuration (conform/protocol.rs).
+    (&["conform-worker"], &["trace"]),
     (&["compare"], &["max_memory"]),
     (&["lint"], &["max_memory"]),
     (&["info"], &["validate", "driver_file"]),
@@ -614,7 +593,9 @@ pub fn main() -> i32 {
         #[cfg(feature = "view")]
         Some(Command::View(ref a)) => view::run(a, &cli.gpu),
         Some(Command::Deqp(ref a)) => deqp::run(a, &cli.gpu),
-        Some(Command::ConformWorker(ref a)) => conform::run_worker(a, &cli.gpu.options()),
+        Some(Command::ConformWorker) => {
+            litmus::conform::worker::serve(std::io::stdin().lock(), std::io::stdout().lock())
+        }
     });
     match result {
         Ok(()) => 0,

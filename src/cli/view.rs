@@ -6,7 +6,7 @@ use clap::{Args, ValueEnum};
 
 use super::{GpuArgs, ShadingArg, parse_size, scene_with_overrides};
 use litmus::error::Result;
-use litmus::gpu::surface::PRESENT_MODES;
+use litmus::gpu::swapchain::PRESENT_MODES;
 use litmus::scene::Term;
 
 #[derive(Clone, Copy, Debug, Default, ValueEnum)]

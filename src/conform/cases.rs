@@ -1,10 +1,16 @@
 //! The conformance suite, generated from the tables below: each group is a loop over a few
 //! parameters, and each case is a complete scene file (print one with `litmus conform --show`),
-//! a compare method, and what it needs of the device.
+//! a compare method, and what it needs of the device. What a case is (`Case`, a user suite's
+//! `UserCase`, the runner's `SelfTest`) is defined here for every source of cases.
+
+use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
 use super::Method;
+use crate::error::{Error, Result};
+use crate::files::{self, Confine, Kind};
+use crate::scene::expect::Expect;
 use crate::scene::{
     Camera, Color, ImageDesc, Interpolation, Light, LightKind, Lighting, Material, MeshSource,
     Object, Projection, Scene, Shading,
@@ -12,9 +18,55 @@ use crate::scene::{
 
 mod lighting;
 mod raster;
-use super::selftest::{self, SelfTest};
 use lighting::lighting_cases;
 use raster::raster_cases;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SelfTest {
+    /// Compares against the reference of a different scene: fails on every device.
+    Fail,
+    /// The worker aborts in the middle of the case.
+    Crash,
+    /// The worker hangs; the case's own 1 s deadline stops it.
+    Sleep,
+    /// Fails the first time it runs in an output directory, passes when rerun.
+    Flaky,
+}
+
+/// What a user case adds to a built-in one.
+#[derive(Clone, Debug)]
+pub struct UserCase {
+    /// The scene file: messages name it, meshes are found beside it.
+    pub file: PathBuf,
+    /// The suite's folder, which every file the case names must resolve inside.
+    pub suite: Confine,
+    pub expect: Expect,
+    /// The file's text, as `conform --show` and the dEQP log quote it.
+    pub text: String,
+}
+
+/// Read a case's scene file (no linter warnings: the suite's loading gave them).
+pub fn read_scene(file: &Path, suite: &Confine) -> Result<Scene> {
+    Ok(read_case_file(file, suite)?.1)
+}
+
+/// A case file's text and the scene it holds, which may name files inside the suite only.
+pub(super) fn read_case_file(file: &Path, suite: &Confine) -> Result<(String, Scene)> {
+    let shown = file.display().to_string();
+    let text = files::read_named(file, Kind::Scene, Some(suite))?;
+    let text = String::from_utf8(text).map_err(|_| {
+        Error::input(format!(
+            "{shown}: not UTF-8 text: expected a TOML scene file"
+        ))
+    })?;
+    let dir = match file.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let mut scene = crate::scene::format::parse_str(&text, &shown, dir)?;
+    scene.confine = Some(suite.clone());
+    Ok((text, scene))
+}
 
 #[derive(Clone, Debug)]
 pub struct Case {
@@ -34,7 +86,7 @@ pub struct Case {
     /// one, so the runner's timeout is tested without a short limit on real cases.
     pub timeout: Option<std::time::Duration>,
     /// A user suite's case (conform --suite): its scene file and what its `[expect]` says.
-    pub user: Option<super::suite::UserCase>,
+    pub user: Option<UserCase>,
     /// A probe of another case (`litmus grade`): that case's scene with its inputs changed.
     pub probe: Option<super::probe::Probe>,
 }
@@ -411,19 +463,6 @@ fn bug_cases(out: &mut Vec<Case>) {
     ));
 }
 
-/// The built-in cases and those of the user's suites (`--suite`), sorted by name; without
-/// `builtin`, the suites' alone. `blessing`: references may be missing (about to be written).
-pub fn collect(
-    suites: &[std::path::PathBuf],
-    builtin: bool,
-    blessing: bool,
-) -> crate::Result<Vec<Case>> {
-    let mut out = if builtin { all() } else { Vec::new() };
-    out.extend(super::suite::load(suites, blessing)?);
-    out.sort_by(|a, b| a.name.cmp(&b.name));
-    Ok(out)
-}
-
 impl Case {
     /// The probe `probe` of this case: its scene, judged against the model with the built-in
     /// cases' compare (a golden image is not what a probe is judged by).
@@ -459,10 +498,10 @@ impl Case {
 
     /// The case's scene, read as the worker renders it: a built-in case's file and its files
     /// written to `scratch` and read back, a user case's file from its own folder.
-    pub fn load(&self, scratch: &std::path::Path) -> crate::Result<Scene> {
+    pub fn load(&self, scratch: &std::path::Path) -> crate::error::Result<Scene> {
         use crate::error::Error;
         if let Some(u) = &self.user {
-            return super::suite::read_scene(&u.file, &u.suite);
+            return read_scene(&u.file, &u.suite);
         }
         let dir = scratch.join(&self.name);
         std::fs::create_dir_all(&dir)
@@ -475,21 +514,22 @@ impl Case {
     }
 }
 
-/// Every built-in case, sorted by name.
-pub fn all() -> Vec<Case> {
+/// Every built-in case, sorted by name (the runner's self-test cases aside: selection::all).
+pub fn builtin() -> Vec<Case> {
     let mut out = Vec::new();
     lighting_cases(&mut out);
     shading_cases(&mut out);
     material_cases(&mut out);
     raster_cases(&mut out);
     bug_cases(&mut out);
-    if selftest::enabled() {
-        // They take an ordinary Phong sphere case's scene and method.
-        let base = lit(String::new(), Shading::Phong, |s| {
-            sphere_lit_by(s, key_light())
-        });
-        out.extend(selftest::cases(&base));
-    }
     out.sort_by(|a, b| a.name.cmp(&b.name));
     out
+}
+
+/// The case the runner's self-test cases take their scene and method from: an ordinary Phong
+/// sphere case's.
+pub(super) fn selftest_base() -> Case {
+    lit(String::new(), Shading::Phong, |s| {
+        sphere_lit_by(s, key_light())
+    })
 }

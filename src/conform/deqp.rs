@@ -19,7 +19,7 @@ use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 
 use super::Status;
-use super::cases::{self, Case};
+use super::cases::Case;
 use super::worker::{ImageMode, Worker, WorkerDesc};
 use crate::backend::GpuOptions;
 use crate::error::{Error, Result};
@@ -560,7 +560,7 @@ fn run_one(
 
 /// Run `litmus deqp`.
 pub fn run(o: &DeqpOptions, gpu: &GpuOptions) -> Result<()> {
-    let all = cases::collect(&o.suites, o.builtin, false)?;
+    let all = super::selection::collect(&o.suites, o.builtin, false)?;
     let names = selected(o, &all)?;
     if o.runmode == RunMode::TxtCaselist {
         let path = write_caselist(&names)?;

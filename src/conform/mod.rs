@@ -7,6 +7,7 @@ pub mod deqp;
 pub mod diff;
 pub mod pool;
 pub mod probe;
+pub mod protocol;
 pub mod report;
 pub mod runner;
 pub mod selection;
@@ -37,7 +38,7 @@ pub fn evaluate(
     reference: &Rgba8,
     sentinel: u8,
     spec: Option<&crate::cpu::SpecReference>,
-) -> crate::Result<Verdict> {
+) -> crate::error::Result<Verdict> {
     let coverage = Coverage::Alpha(sentinel);
     let Some(u) = spec else {
         return by_method(method, result, reference, &coverage);
@@ -66,7 +67,7 @@ pub fn evaluate_image(
     result: &Rgba8,
     reference: &Rgba8,
     background: [u8; 4],
-) -> crate::Result<Verdict> {
+) -> crate::error::Result<Verdict> {
     let everywhere = vec![true; result.pixels.len() / 4];
     let coverage = match method {
         Method::Coverage => Coverage::Background(background),
@@ -90,7 +91,7 @@ fn by_method(
     result: &Rgba8,
     reference: &Rgba8,
     coverage: &Coverage,
-) -> crate::Result<Verdict> {
+) -> crate::error::Result<Verdict> {
     let m = compare::compare(result, reference, coverage)?;
     let base = base_metric(&m);
     Ok(match method {
@@ -154,7 +155,7 @@ mod tests {
 
     #[test]
     fn the_suite_is_large_named_uniquely_and_sorted() {
-        let all = cases::all();
+        let all = selection::all();
         assert!(all.len() >= 300, "{} cases", all.len());
         for w in all.windows(2) {
             assert!(w[0].name < w[1].name, "{} / {}", w[0].name, w[1].name);
@@ -196,7 +197,7 @@ mod tests {
 
     #[test]
     fn every_case_is_a_valid_scene() {
-        for c in cases::all() {
+        for c in selection::all() {
             let scratch = crate::files::Scratch::new("cases").unwrap();
             let scene = c
                 .load(scratch.path())

@@ -7,46 +7,26 @@
 //! reported as the runner reports it (runner.rs `ask`), and a fresh worker takes the next.
 
 use std::collections::{HashMap, VecDeque};
-use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+pub use super::protocol::Request;
+use super::protocol::{Ask, GpuConfig, WorkerConfig, WorkerProgram};
 use super::report::Row;
 use super::runner::{Spawner, WorkerProc, ask};
 use super::worker::ImageMode;
+use crate::backend::GpuOptions;
 use crate::error::{Error, Result};
+use crate::gpu::DeviceChoice;
 use crate::judge::Judge;
 
-/// One case for a pool's worker: the case file, the suite folder its files must stay inside
-/// (and which names it: `user.PATH`), the judge, and whether a failure's terms are wanted.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct Request {
-    pub file: PathBuf,
-    pub suite: PathBuf,
-    pub judge: Judge,
-    /// Name the terms whose images fail too (`terms=`, with a worker started with
-    /// `--diagnose-terms`): five more renders a failure. A batch's first look and a reduction's
-    /// tries need them (the signature names a term).
-    pub terms: bool,
-    /// A failing image is rendered once more on the device and judged against the same model
-    /// image: a pass answers Flake, a failure ends the metric `rerun=fail`. A failure of any
-    /// other kind (a crash, a hang, a validation message) has no `rerun=` and is the asker's
-    /// to run again.
-    #[serde(default)]
-    pub rerun: bool,
-    /// An image failing an exact judge is judged by the spec's bounds too, the same device
-    /// image against the model's bounds: the metric ends `within_spec=yes` or `=no` (a model
-    /// gap or a finding, for the fuzzer, without rendering the case again).
-    #[serde(default)]
-    pub spec: bool,
-}
-
-/// How a pool's workers are started: the device, the validation layer, their switches.
+/// How a pool's workers are started: the program, the device options (the lighting function
+/// among them), a reference device, whether failures name their terms.
 pub struct PoolOptions {
-    pub validate: bool,
-    pub device: Option<String>,
+    pub program: WorkerProgram,
+    pub gpu: GpuOptions,
     pub reference_device: Option<String>,
-    pub worker_switches: Vec<String>,
+    pub diagnose_terms: bool,
     /// How long one case may take.
     pub timeout: Duration,
 }
@@ -59,25 +39,25 @@ pub struct Pool {
 
 impl Pool {
     pub fn new(o: &PoolOptions) -> Result<Pool> {
-        let exe = std::env::current_exe()
-            .map_err(|e| Error::runtime(format!("cannot find the litmus executable: {e}")))?;
         let scratch = crate::files::Scratch::new("pool")?;
         let out = scratch.path().join("out");
         std::fs::create_dir_all(&out)
             .map_err(|e| Error::runtime(format!("{}: {e}", out.display())))?;
         let spawner = Spawner {
-            exe,
-            out,
-            // Requests judge; the images of a failing case are made again where they are
-            // wanted (a finding's bundle).
-            images: ImageMode::None,
-            validate: o.validate,
-            device: o.device.clone(),
-            judge: Judge::Auto,
-            reference_device: o.reference_device.clone(),
-            worker_switches: o.worker_switches.clone(),
-            suites: Vec::new(),
-            blessing: false,
+            program: o.program.path()?,
+            config: WorkerConfig {
+                out,
+                scratch: None,
+                // Requests judge; the images of a failing case are made again where they
+                // are wanted (a finding's bundle).
+                images: ImageMode::None,
+                judge: Judge::Auto,
+                gpu: GpuConfig::of(&o.gpu),
+                reference_device: o.reference_device.as_deref().map(DeviceChoice::parse),
+                suites: Vec::new(),
+                blessing: false,
+                diagnose_terms: o.diagnose_terms,
+            },
             timeout: o.timeout,
             count: Mutex::new(0),
             device_name: Mutex::new(None),
@@ -181,8 +161,7 @@ fn one(s: &Spawner, worker: &mut Option<WorkerProc>, lane: usize, r: &Request) -
             Err(why) => return row(name, super::status::Status::Crash, why, 0.0),
         }
     }
-    let line = serde_json::to_string(r).expect("a request serializes");
-    let o = ask(worker, line, s.timeout, start);
+    let o = ask(worker, &Ask::Request(r.clone()), s.timeout, start);
     row(name, o.status, o.metric, o.seconds)
 }
 

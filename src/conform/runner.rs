@@ -11,11 +11,14 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use super::Status;
+use super::protocol::{Answer, Ask, GpuConfig, Hello, WorkerConfig, WorkerProgram};
 use super::report::{self, Meta, Row};
 use super::selection::{RegexList, Selection, select};
 use super::status::{Baseline, parse_baseline};
-use super::worker::{Answer, ImageMode};
+use super::worker::ImageMode;
+use crate::backend::GpuOptions;
 use crate::error::{Error, Result};
+use crate::gpu::DeviceChoice;
 
 pub struct RunOptions {
     pub selection: Selection,
@@ -35,19 +38,48 @@ pub struct RunOptions {
     pub timeout: Duration,
     pub images: ImageMode,
     pub out: PathBuf,
-    /// Passed on to the workers.
-    pub validate: bool,
-    pub device: Option<String>,
+    /// The program the workers are (the litmus binary by default).
+    pub program: WorkerProgram,
+    /// The device the workers open, as this process would (the lighting function among the
+    /// options, sent to them as a value).
+    pub gpu: GpuOptions,
     /// How the workers judge (exact profile or the spec's bounds).
     pub judge: crate::judge::Judge,
     /// A second device whose images are the reference (`--reference-device`).
     pub reference_device: Option<String>,
-    /// Switches passed on to every worker as they are (`--generic-pipelines`, ...).
-    pub worker_switches: Vec<String>,
+    /// A failure's metric names which terms' images fail too (`--diagnose-terms`).
+    pub diagnose_terms: bool,
     /// No progress and no failure lines on stderr (the fuzzer's many small runs).
     pub quiet: bool,
     /// What the progress bar calls the run ("conform", "grade").
     pub label: &'static str,
+}
+
+impl Default for RunOptions {
+    /// `litmus conform`'s defaults: every built-in case on the first device, a job a core,
+    /// 60 s a case, failures rerun once, the failing cases' images kept in `conform-out`.
+    fn default() -> RunOptions {
+        RunOptions {
+            selection: Selection::default(),
+            cases: None,
+            flakes: Vec::new(),
+            update_baseline: None,
+            rerun: true,
+            jobs: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            shard: None,
+            baseline: None,
+            timeout: Duration::from_secs(60),
+            images: ImageMode::Failed,
+            out: PathBuf::from("conform-out"),
+            program: WorkerProgram::default(),
+            gpu: GpuOptions::default(),
+            judge: crate::judge::Judge::default(),
+            reference_device: None,
+            diagnose_terms: false,
+            quiet: false,
+            label: "conform",
+        }
+    }
 }
 
 /// One case's outcome in one attempt.
@@ -133,17 +165,10 @@ pub(crate) fn describe_exit(s: std::process::ExitStatus) -> String {
 }
 
 pub(super) struct Spawner {
-    pub(super) exe: PathBuf,
-    pub(super) out: PathBuf,
-    pub(super) images: ImageMode,
-    pub(super) validate: bool,
-    pub(super) device: Option<String>,
-    pub(super) judge: crate::judge::Judge,
-    pub(super) reference_device: Option<String>,
-    pub(super) worker_switches: Vec<String>,
-    /// The user suites and `--update-references`, as the workers must know them.
-    pub(super) suites: Vec<PathBuf>,
-    pub(super) blessing: bool,
+    /// The program started as `PROGRAM conform-worker`.
+    pub(super) program: PathBuf,
+    /// What every worker is sent first (its scratch folder set for each).
+    pub(super) config: WorkerConfig,
     pub(super) timeout: Duration,
     pub(super) count: Mutex<usize>,
     pub(super) device_name: Mutex<Option<String>>,
@@ -167,32 +192,13 @@ impl Spawner {
 }
 
 impl Spawner {
-    /// The command line of worker `n`: the run's options, passed on.
-    fn command(&self, n: usize) -> Command {
-        let mut cmd = Command::new(&self.exe);
-        cmd.arg("conform-worker").arg("--out").arg(&self.out);
-        cmd.arg("--scratch")
-            .arg(self.scratch.path().join(format!("worker-{n}")));
-        cmd.args(["--images", self.images.name(), "--judge", self.judge.name()]);
-        if self.validate {
-            cmd.arg("--validate");
-        }
-        cmd.args(&self.worker_switches);
-        for dir in &self.suites {
-            cmd.arg("--suite").arg(dir);
-        }
-        if self.blessing {
-            cmd.arg("--update-references");
-        }
-        for (flag, d) in [
-            ("--device", &self.device),
-            ("--reference-device", &self.reference_device),
-        ] {
-            if let Some(d) = d {
-                cmd.arg(flag).arg(d);
-            }
-        }
-        cmd
+    /// What worker `n` is sent first: the run's configuration, with a scratch folder of its own.
+    fn config(&self, n: usize) -> String {
+        let config = WorkerConfig {
+            scratch: Some(self.scratch.path().join(format!("worker-{n}"))),
+            ..self.config.clone()
+        };
+        serde_json::to_string(&config).expect("a configuration serializes")
     }
 
     /// Start a worker and wait for its greeting (the device it opened).
@@ -202,19 +208,22 @@ impl Spawner {
             *c += 1;
             *c
         };
-        let logs = self.out.join("logs");
+        let logs = self.config.out.join("logs");
         let _ = std::fs::create_dir_all(&logs);
         let log_path = logs.join(format!("worker-{lane}-{n}.log"));
         let log = std::fs::File::create(&log_path)
             .map_err(|e| format!("cannot create a worker log: {e}"))?;
-        let mut cmd = self.command(n);
-        cmd.stdin(Stdio::piped())
+        let mut cmd = Command::new(&self.program);
+        cmd.arg("conform-worker")
+            .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log));
         let mut child = cmd
             .spawn()
-            .map_err(|e| format!("cannot start a worker ({}): {e}", self.exe.display()))?;
-        let stdin = child.stdin.take().expect("piped");
+            .map_err(|e| format!("cannot start a worker ({}): {e}", self.program.display()))?;
+        let mut stdin = child.stdin.take().expect("piped");
+        // A worker that died before reading it says why in its log, below.
+        let _ = writeln!(stdin, "{}", self.config(n)).and_then(|_| stdin.flush());
         let stdout = child.stdout.take().expect("piped");
         let (tx, lines) = mpsc::channel();
         std::thread::spawn(move || {
@@ -238,16 +247,13 @@ impl Spawner {
         let hello = w
             .lines
             .recv_timeout(self.timeout.max(Duration::from_secs(30)));
-        let hello: serde_json::Value = hello
+        match hello
             .ok()
-            .and_then(|h| serde_json::from_str(&h).ok())
-            .unwrap_or_default();
-        match hello["device"].as_str() {
-            Some(d) => {
-                *self.device_name.lock().unwrap_or_else(|p| p.into_inner()) = Some(d.to_string());
-                if let Some(p) = hello["profile"].as_str() {
-                    *self.profile.lock().unwrap_or_else(|p| p.into_inner()) = Some(p.to_string());
-                }
+            .and_then(|h| serde_json::from_str::<Hello>(&h).ok())
+        {
+            Some(hello) => {
+                *self.device_name.lock().unwrap_or_else(|p| p.into_inner()) = Some(hello.device);
+                *self.profile.lock().unwrap_or_else(|p| p.into_inner()) = Some(hello.profile);
                 Ok(w)
             }
             None => {
@@ -289,7 +295,7 @@ fn lane(
                 }
             }
             let limit = spawner.deadline(&case);
-            let outcome = ask(&mut worker, case, limit, start);
+            let outcome = ask(&mut worker, &Ask::Case(case), limit, start);
             if tx.send(outcome).is_err() {
                 break;
             }
@@ -316,12 +322,14 @@ enum NoAnswer {
 /// hangs, dies or garbles its answer is stopped, and `worker` left empty for a fresh one.
 pub(super) fn ask(
     worker: &mut Option<WorkerProc>,
-    case: String,
+    question: &Ask,
     limit: Duration,
     start: Instant,
 ) -> Outcome {
+    let case = question.id();
     let w = worker.as_mut().expect("spawned");
-    let answer = writeln!(w.stdin, "{case}")
+    let line = serde_json::to_string(question).expect("an ask serializes");
+    let answer = writeln!(w.stdin, "{line}")
         .and_then(|_| w.stdin.flush())
         .map_err(|_| NoAnswer::Closed)
         .and_then(|_| {
@@ -531,19 +539,19 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
     let flakes = RegexList::read(&opts.flakes, "--flakes")?;
     let expected = read_baseline(opts.baseline.as_deref())?;
     prepare_out_dir(&opts.out)?;
-    let exe = std::env::current_exe()
-        .map_err(|e| Error::runtime(format!("cannot find the litmus executable: {e}")))?;
     let spawner = Arc::new(Spawner {
-        exe,
-        out: opts.out.clone(),
-        images: opts.images,
-        validate: opts.validate,
-        device: opts.device.clone(),
-        judge: opts.judge,
-        reference_device: opts.reference_device.clone(),
-        worker_switches: opts.worker_switches.clone(),
-        suites: opts.selection.suites.clone(),
-        blessing: opts.selection.blessing,
+        program: opts.program.path()?,
+        config: WorkerConfig {
+            out: opts.out.clone(),
+            scratch: None,
+            images: opts.images,
+            judge: opts.judge,
+            gpu: GpuConfig::of(&opts.gpu),
+            reference_device: opts.reference_device.as_deref().map(DeviceChoice::parse),
+            suites: opts.selection.suites.clone(),
+            blessing: opts.selection.blessing,
+            diagnose_terms: opts.diagnose_terms,
+        },
         timeout: opts.timeout,
         count: Mutex::new(0),
         device_name: Mutex::new(None),

@@ -8,6 +8,30 @@ use std::path::{Path, PathBuf};
 use super::cases::{self, Case};
 use crate::error::{Error, Result};
 
+/// Every built-in case, with the runner's self-test cases when LITMUS_CONFORM_SELFTEST=1,
+/// sorted by name.
+pub fn all() -> Vec<Case> {
+    let mut out = cases::builtin();
+    if super::selftest::enabled() {
+        out.extend(super::selftest::cases(&cases::selftest_base()));
+        out.sort_by(|a, b| a.name.cmp(&b.name));
+    }
+    out
+}
+
+/// The built-in cases and those of the user's suites (`--suite`), sorted by name; without
+/// `builtin`, the suites' alone. `blessing`: references may be missing (about to be written).
+pub fn collect(
+    suites: &[std::path::PathBuf],
+    builtin: bool,
+    blessing: bool,
+) -> crate::error::Result<Vec<Case>> {
+    let mut out = if builtin { all() } else { Vec::new() };
+    out.extend(super::suite::load(suites, blessing)?);
+    out.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(out)
+}
+
 /// What the command line selects, before the shard.
 #[derive(Clone, Debug, Default)]
 pub struct Selection {
@@ -37,7 +61,7 @@ impl Selection {
                 "--no-builtin: give the cases to run with --suite DIR",
             ));
         }
-        cases::collect(&self.suites, !self.no_builtin, self.blessing)
+        collect(&self.suites, !self.no_builtin, self.blessing)
     }
 }
 

@@ -7,22 +7,10 @@ use std::path::Path;
 use std::time::Duration;
 
 use super::Verdict;
-use super::cases::Case;
+use super::cases::{Case, SelfTest};
 use crate::check::with_sentinel;
 use crate::pixels::Rgba8;
 use crate::scene::Prepared;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SelfTest {
-    /// Compares against the reference of a different scene: fails on every device.
-    Fail,
-    /// The worker aborts in the middle of the case.
-    Crash,
-    /// The worker hangs; the case's own 1 s deadline stops it.
-    Sleep,
-    /// Fails the first time it runs in an output directory, passes when rerun.
-    Flaky,
-}
 
 /// Environment variable that adds the self-test cases to the suite.
 pub const SELFTEST_ENV: &str = "LITMUS_CONFORM_SELFTEST";

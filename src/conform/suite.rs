@@ -5,50 +5,14 @@
 
 use std::path::{Path, PathBuf};
 
-use super::cases::Case;
+use super::cases::{Case, UserCase, read_case_file};
 use crate::error::{Error, Result};
 use crate::files::{self, Confine, Kind};
 use crate::pixels::{Rgba8, unorm8};
-use crate::scene::expect::Expect;
-use crate::scene::{self, Scene};
+use crate::scene;
 
 /// The first part of every user case's name (built-in cases start `litmus.`).
 pub const PREFIX: &str = "user";
-
-/// What a user case adds to a built-in one.
-#[derive(Clone, Debug)]
-pub struct UserCase {
-    /// The scene file: messages name it, meshes are found beside it.
-    pub file: PathBuf,
-    /// The suite's folder, which every file the case names must resolve inside.
-    pub suite: Confine,
-    pub expect: Expect,
-    /// The file's text, as `conform --show` and the dEQP log quote it.
-    pub text: String,
-}
-
-/// Read a case's scene file (no linter warnings: the suite's loading gave them).
-pub fn read_scene(file: &Path, suite: &Confine) -> Result<Scene> {
-    Ok(read_case_file(file, suite)?.1)
-}
-
-/// A case file's text and the scene it holds, which may name files inside the suite only.
-fn read_case_file(file: &Path, suite: &Confine) -> Result<(String, Scene)> {
-    let shown = file.display().to_string();
-    let text = files::read_named(file, Kind::Scene, Some(suite))?;
-    let text = String::from_utf8(text).map_err(|_| {
-        Error::input(format!(
-            "{shown}: not UTF-8 text: expected a TOML scene file"
-        ))
-    })?;
-    let dir = match file.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let mut scene = scene::format::parse_str(&text, &shown, dir)?;
-    scene.confine = Some(suite.clone());
-    Ok((text, scene))
-}
 
 /// Every case of the suites below `dirs`, checked (scene, meshes, reference images unless
 /// `blessing`), sorted by name. Two files of one name (in two suites) are an error.

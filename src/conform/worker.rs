@@ -1,6 +1,6 @@
 //! A conformance worker: a child process that keeps one Vulkan device and one renderer (so the
-//! driver's compiled pipelines are reused) and runs the cases it is sent, one name per line on
-//! stdin, answering one JSON line per case on stdout. A crash or a hang here costs only the
+//! driver's compiled pipelines are reused) and runs the cases it is sent, as protocol.rs says:
+//! its configuration, then one ask a line on stdin, one answer a line on stdout. A crash or a hang here costs only the
 //! case in progress: the runner sees the pipe close or the timeout and starts a fresh worker.
 
 use std::collections::HashMap;
@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::cases::{self, Case};
+use super::cases::Case;
 use super::evaluate;
+use super::protocol::{Answer, Ask, Hello, Request, WorkerConfig};
 use super::{Status, selftest, suite};
 use crate::backend::GpuOptions;
 use crate::backend::{Backend, Session};
@@ -25,39 +26,7 @@ use crate::scene;
 use crate::scene::expect::{self, Reference};
 use crate::scene::requirements;
 
-/// Which images a run keeps.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ImageMode {
-    Failed,
-    All,
-    None,
-}
-
-impl ImageMode {
-    pub fn name(self) -> &'static str {
-        match self {
-            ImageMode::Failed => "failed",
-            ImageMode::All => "all",
-            ImageMode::None => "none",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<ImageMode> {
-        [ImageMode::Failed, ImageMode::All, ImageMode::None]
-            .into_iter()
-            .find(|m| m.name() == s)
-    }
-}
-
-/// One case's answer, as the worker sends it.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Answer {
-    pub case: String,
-    /// Pass, Fail or Skip: a worker never reports the runner's statuses (Crash, Timeout, ...).
-    pub status: Status,
-    pub metric: String,
-    pub ms: f64,
-}
+pub use super::protocol::ImageMode;
 
 /// The files a case's image folder may hold: the images, and the caption saying what the
 /// reference is (the CPU model, another device, a golden image).
@@ -145,54 +114,86 @@ fn lookup(cases: &HashMap<String, Case>, name: &str) -> Option<Case> {
     Some(cases.get(&probe.base)?.probed(&probe))
 }
 
-/// The worker's main loop.
-pub fn run(desc: &WorkerDesc, opts: &GpuOptions) -> Result<()> {
-    let mut w = Worker::open(desc, opts)?;
-    let by_name: HashMap<String, Case> = cases::collect(desc.suites, true, desc.blessing)?
-        .into_iter()
-        .map(|c| (c.name.clone(), c))
-        .collect();
-    let mut stdout = std::io::stdout();
-    // The greeting tells the runner the worker is up, and on which device.
-    let hello = serde_json::json!({
-        "device": w.device(),
-        "profile": w.session.profile().judged(w.judge).describe(),
-        "max_image_side": w.max_side.0,
+/// A worker's life (protocol.rs): read its configuration, open the device, greet, answer each
+/// ask, and at the end of the input tear the device down. What `litmus conform-worker` runs,
+/// on its stdin and stdout.
+pub fn serve(input: impl BufRead, mut output: impl Write) -> Result<()> {
+    let mut lines = input.lines();
+    let first = lines
+        .next()
+        .transpose()
+        .map_err(|e| Error::runtime(format!("worker: reading stdin: {e}")))?
+        .ok_or_else(|| Error::runtime("worker: no configuration on stdin (conform/protocol.rs)"))?;
+    let config: WorkerConfig = serde_json::from_str(&first).map_err(|e| {
+        Error::input(format!(
+            "worker: the first line is not a worker configuration: {e}"
+        ))
+    })?;
+    // The budget bounds the files the worker reads too (memory.rs, files.rs).
+    crate::memory::set_max_memory(config.gpu.max_memory);
+    let gpu = config.gpu.options()?;
+    // The device under test is captured, not the reference device.
+    let reference = config.reference_device.as_ref().map(|d| GpuOptions {
+        device: d.clone(),
+        capture: None,
+        ..gpu.clone()
     });
-    writeln!(stdout, "{hello}")
-        .and_then(|_| stdout.flush())
-        .map_err(|e| Error::runtime(format!("worker: {e}")))?;
-    let stdin = std::io::stdin();
-    for line in stdin.lock().lines() {
+    let desc = WorkerDesc {
+        out: &config.out,
+        images: config.images,
+        judge: config.judge,
+        reference: reference.as_ref(),
+        suites: &config.suites,
+        blessing: config.blessing,
+        scratch: config.scratch.as_deref(),
+        diagnose_terms: config.diagnose_terms,
+    };
+    let mut w = Worker::open(&desc, &gpu)?;
+    let by_name: HashMap<String, Case> =
+        super::selection::collect(desc.suites, true, desc.blessing)?
+            .into_iter()
+            .map(|c| (c.name.clone(), c))
+            .collect();
+    // The greeting tells the runner the worker is up, and on which device.
+    let hello = Hello {
+        device: w.device(),
+        profile: w.session.profile().judged(w.judge).describe(),
+        max_image_side: w.max_side.0,
+    };
+    send(&mut output, &hello).map_err(|e| Error::runtime(format!("worker: {e}")))?;
+    for line in lines {
         let line = line.map_err(|e| Error::runtime(format!("worker: reading stdin: {e}")))?;
-        let name = line.trim();
-        if name.is_empty() {
+        if line.trim().is_empty() {
             continue;
         }
         let start = Instant::now();
-        let (status, metric) = match name.starts_with('{') {
-            // A pool's request (conform/pool.rs): a case file of any suite, judged as it says.
-            true => w.run_request(name),
-            false => match lookup(&by_name, name) {
-                None => (Status::Fail, format!("error: no case named {name}")),
-                Some(case) => w.run(&case),
-            },
+        let (case, (status, metric)) = match serde_json::from_str::<Ask>(&line) {
+            Ok(ask) => (ask.id(), w.answer(&by_name, ask)),
+            Err(e) => (
+                line.clone(),
+                (
+                    Status::Fail,
+                    format!("error: a request the worker cannot read: {e}"),
+                ),
+            ),
         };
         let answer = Answer {
-            case: name.to_string(),
+            case,
             status,
             metric,
             ms: start.elapsed().as_secs_f64() * 1e3,
         };
-        let text = serde_json::to_string(&answer).expect("answer serializes");
-        if writeln!(stdout, "{text}")
-            .and_then(|_| stdout.flush())
-            .is_err()
-        {
+        if send(&mut output, &answer).is_err() {
             break; // the runner went away
         }
     }
     w.finish()
+}
+
+/// One JSON line, flushed.
+fn send(output: &mut impl Write, message: &impl serde::Serialize) -> std::io::Result<()> {
+    let text = serde_json::to_string(message).expect("a message serializes");
+    writeln!(output, "{text}").and_then(|_| output.flush())
 }
 
 impl Worker {
@@ -264,19 +265,21 @@ impl Worker {
         }
     }
 
-    /// Run a pool's request (a `Request` as JSON): the case file it names, read from its suite
-    /// as the runner reads one, under the judge it asks for. A file the suite's rules refuse is
-    /// a Skip saying why (the fuzzer's reducer tries candidates the format may refuse).
-    fn run_request(&mut self, line: &str) -> (Status, String) {
-        let request: super::pool::Request = match serde_json::from_str(line) {
-            Ok(r) => r,
-            Err(e) => {
-                return (
-                    Status::Fail,
-                    format!("error: a request the worker cannot read: {e}"),
-                );
-            }
-        };
+    /// The answer to `ask`: a case by name (of `cases`, or a probe of one), or a request.
+    fn answer(&mut self, cases: &HashMap<String, Case>, ask: Ask) -> (Status, String) {
+        match ask {
+            Ask::Case(name) => match lookup(cases, &name) {
+                None => (Status::Fail, format!("error: no case named {name}")),
+                Some(case) => self.run(&case),
+            },
+            Ask::Request(r) => self.run_request(&r),
+        }
+    }
+
+    /// Run a pool's request: the case file it names, read from its suite as the runner reads
+    /// one, under the judge it asks for. A file the suite's rules refuse is a Skip saying why
+    /// (the fuzzer's reducer tries candidates the format may refuse).
+    fn run_request(&mut self, request: &Request) -> (Status, String) {
         let case = crate::files::Confine::new(&request.suite)
             .and_then(|suite| suite::user_case(&suite, &request.file, false));
         let case = match case {

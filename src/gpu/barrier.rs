@@ -103,7 +103,7 @@ pub fn image(
     before: Access,
     after: Access,
 ) -> vk::ImageMemoryBarrier2<'static> {
-    crate::trace!(
+    super::trace::trace!(
         "    barrier image {}: {:?} -> {:?}, {}",
         super::trace::h(image),
         before.layout,
@@ -124,7 +124,7 @@ pub fn buffer(
     before: Access,
     after: Access,
 ) -> vk::BufferMemoryBarrier2<'static> {
-    crate::trace!(
+    super::trace::trace!(
         "    barrier buffer {}: {}",
         super::trace::h(buffer),
         scopes(before, after)

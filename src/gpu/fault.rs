@@ -24,7 +24,7 @@ pub fn point(what: &str) -> Result<(), vk::Result> {
     let Some(at) = fail_at() else { return Ok(()) };
     let hit = HITS.fetch_add(1, Ordering::Relaxed) + 1;
     if hit == at {
-        crate::trace!("fault injected at site {hit}: {what}");
+        super::trace::trace!("fault injected at site {hit}: {what}");
         log::debug!("fault injected at site {hit}: {what}");
         return Err(vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
     }

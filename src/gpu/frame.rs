@@ -245,7 +245,7 @@ fn descriptor_sets(
         .ctx(format!("vkAllocateDescriptorSets (slot{i})"))?;
     let (frame_set, material_sets) = (sets[0], sets[1..].to_vec());
     for (k, s) in sets.iter().enumerate() {
-        crate::trace!(
+        super::trace::trace!(
             "allocate DescriptorSet {} from pool {} (slot{i} {})",
             h(*s),
             h(d.descriptor_pool),
@@ -278,7 +278,7 @@ fn descriptor_sets(
     // SAFETY: the sets were just allocated and no command buffer uses them yet; each write names
     // a live uniform buffer and a range inside it.
     unsafe { ctx.device.update_descriptor_sets(&writes, &[]) };
-    crate::trace!(
+    super::trace::trace!(
         "update DescriptorSets: {} uniform-buffer writes (slot{i})",
         writes.len()
     );

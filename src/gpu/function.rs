@@ -64,6 +64,23 @@ struct UserFile {
     digest: String,
 }
 
+/// A lighting function as a value: what a conformance worker is sent (conform/protocol.rs).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FunctionValue {
+    /// litmus's own lighting.glsl.
+    Builtin,
+    /// The catalogue's mistake of this name.
+    Mistake(String),
+    /// A user's file: its path (what messages name), its text, the files it included by the
+    /// names they were included as.
+    User {
+        path: PathBuf,
+        text: String,
+        included: BTreeMap<String, String>,
+    },
+}
+
 /// A lighting function and the SPIR-V made of it so far.
 pub struct LightingFunction {
     source: Source,
@@ -124,6 +141,16 @@ impl LightingFunction {
                 e.utf8_error().valid_up_to()
             ))
         })?;
+        LightingFunction::user_text(path, text, BTreeMap::new())
+    }
+
+    /// A user's function from its text (named `path`, whose folder its includes stay inside)
+    /// and the includes already read, compiled as [`LightingFunction::user`] compiles it.
+    fn user_text(
+        path: &Path,
+        text: String,
+        included: BTreeMap<String, String>,
+    ) -> Result<Arc<LightingFunction>> {
         let dir = match path.parent() {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
@@ -140,10 +167,51 @@ impl LightingFunction {
             folder,
             digest,
         }));
+        *lock(&f.included) = included
+            .into_iter()
+            .map(|(name, text)| (name, Arc::new(text)))
+            .collect();
         for shader in CHECKED {
             f.spirv(shader)?;
         }
         Ok(f)
+    }
+
+    /// This function as a value another process can make it from (a conformance worker's
+    /// configuration): a user's file by its absolute path, with its text and the includes read
+    /// so far, so the worker compiles what this process compiled without reading them again.
+    pub fn value(&self) -> FunctionValue {
+        match &self.source {
+            Source::Builtin => FunctionValue::Builtin,
+            Source::Mistake(m) => FunctionValue::Mistake(m.name.to_string()),
+            Source::User(u) => FunctionValue::User {
+                // Absolute: a worker's folder need not be ours.
+                path: std::path::absolute(&u.path).unwrap_or_else(|_| u.path.clone()),
+                text: u.text.clone(),
+                // By the names the worker's includes will have: made from the absolute path.
+                included: lock(&self.included)
+                    .iter()
+                    .map(|(n, t)| {
+                        let n =
+                            std::path::absolute(n).map_or(n.clone(), |a| a.display().to_string());
+                        (n, t.as_str().to_string())
+                    })
+                    .collect(),
+            },
+        }
+    }
+
+    /// The function `value` describes, compiled here.
+    pub fn from_value(value: &FunctionValue) -> Result<Arc<LightingFunction>> {
+        match value {
+            FunctionValue::Builtin => Ok(LightingFunction::builtin()),
+            FunctionValue::Mistake(name) => LightingFunction::mistake(name),
+            FunctionValue::User {
+                path,
+                text,
+                included,
+            } => LightingFunction::user_text(path, text.clone(), included.clone()),
+        }
     }
 
     /// Names this function among others (pipelines are made per function).

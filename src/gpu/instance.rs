@@ -193,7 +193,7 @@ impl Instance {
         } else {
             ""
         };
-        crate::trace!(
+        super::trace::trace!(
             "create Instance {} (Vulkan 1.3{with_layer})",
             super::trace::h(raw.handle())
         );
@@ -219,7 +219,7 @@ impl Instance {
             // keeps alive until after the messenger is destroyed (see Drop).
             .and_then(|_| unsafe { du.create_debug_utils_messenger(info, None) })
             .ctx("vkCreateDebugUtilsMessengerEXT")?;
-        crate::trace!(
+        super::trace::trace!(
             "create DebugUtilsMessengerEXT {} (warnings and errors)",
             super::trace::h(messenger)
         );
@@ -272,10 +272,10 @@ impl Drop for Instance {
         unsafe {
             if let Some((du, m)) = self.debug.take() {
                 du.destroy_debug_utils_messenger(m, None);
-                crate::trace!("destroy DebugUtilsMessengerEXT {}", super::trace::h(m));
+                super::trace::trace!("destroy DebugUtilsMessengerEXT {}", super::trace::h(m));
             }
             self.raw.destroy_instance(None);
-            crate::trace!("destroy Instance {}", super::trace::h(self.raw.handle()));
+            super::trace::trace!("destroy Instance {}", super::trace::h(self.raw.handle()));
             // SAFETY: the messenger that held this pointer is gone, and so is the instance.
             drop(Arc::from_raw(self.log_ptr));
         }

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 
 use ash::vk;
 
-use super::device::DeviceReport;
+use super::physical::DeviceReport;
 use super::trace::h;
 use crate::pixels::{fnv1a, write_complete};
 
@@ -44,7 +44,7 @@ pub fn default_dir() -> Option<PathBuf> {
 /// Where a cache lives: a folder (the file in it named by the device and driver build), or a
 /// file named by its caller (`litmus deqp --deqp-shadercache-filename`: deqp-runner gives one
 /// per thread, the same to every device of a suite, so the device's key is appended to it).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum CacheAt {
     Dir(PathBuf),
     File(PathBuf),
@@ -193,7 +193,7 @@ impl PipelineCache {
         // (the spec's rule), so only a real failure is an error here.
         let raw =
             super::fault::point("create_pipeline_cache").and_then(|_| create(device, &loaded))?;
-        crate::trace!(
+        super::trace::trace!(
             "create PipelineCache {} from {} ({} bytes)",
             h(raw),
             file.display(),
@@ -248,7 +248,7 @@ impl PipelineCache {
     }
 
     pub fn destroy(&mut self, device: &ash::Device) {
-        crate::trace!("destroy PipelineCache {}", h(self.raw));
+        super::trace::trace!("destroy PipelineCache {}", h(self.raw));
         // SAFETY: called once at teardown, after every pipeline creation that used the cache has
         // returned.
         unsafe { device.destroy_pipeline_cache(self.raw, None) };

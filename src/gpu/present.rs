@@ -19,7 +19,7 @@ use ash::vk;
 use super::barrier::{self, Access};
 use super::device::Context;
 use super::owned::{CommandBuffer, Owned};
-use super::surface::Swapchain;
+use super::swapchain::Swapchain;
 use super::trace::h;
 use crate::error::{Result, VkContext};
 
@@ -115,7 +115,7 @@ unsafe fn record_overlay(
             cb,
             &vk::DependencyInfo::default().image_memory_barriers(&to_draw),
         );
-        crate::trace!("    begin rendering: the UI over swapchain image {index}");
+        super::trace::trace!("    begin rendering: the UI over swapchain image {index}");
         dev.cmd_begin_rendering(cb, &rendering);
         let drawn = draw(cb, view, extent);
         dev.cmd_end_rendering(cb);
@@ -226,7 +226,7 @@ impl Presenter {
         let target = chain.images[index as usize];
         let cb = f.cmd.raw();
         let dev = &ctx.device;
-        crate::trace!(
+        super::trace::trace!(
             "  record {} (present, frame {k}, swapchain image {index})",
             h(cb)
         );
@@ -266,7 +266,7 @@ impl Presenter {
             .wait_semaphore_infos(&waits)
             .command_buffer_infos(&cbs)
             .signal_semaphore_infos(&signals)];
-        crate::trace!(
+        super::trace::trace!(
             "  submit {} waiting for Semaphore {} (acquired), signalling {} and Fence {}",
             h(cb),
             h(f.acquired.raw()),
@@ -373,7 +373,7 @@ unsafe fn record_blit(
         BLIT_READ,
         handed_on,
     )];
-    crate::trace!(
+    super::trace::trace!(
         "    blit Image {} -> swapchain Image {}: {w}x{hgt}, NEAREST",
         h(s.image),
         h(target)

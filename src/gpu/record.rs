@@ -57,7 +57,7 @@ impl FrameCommands<'_> {
 pub unsafe fn record_frame(dev: &super::dispatch::Device, f: &FrameCommands) -> Result<()> {
     let (s, cb) = (f.slot, f.slot.cmd.raw());
     let (frame_bytes, materials, stride) = f.uniform_bytes;
-    crate::trace!(
+    super::trace::trace!(
         "  record {} (frame, slot {}): write uniforms ({frame_bytes} + {materials} x {stride} bytes)",
         h(cb),
         f.slot_index
@@ -75,7 +75,7 @@ pub unsafe fn record_frame(dev: &super::dispatch::Device, f: &FrameCommands) -> 
         )
         .ctx("vkBeginCommandBuffer (frame)")?;
         if let Some(pool) = s.timestamp_pool() {
-            crate::trace!("    reset query pools");
+            super::trace::trace!("    reset query pools");
             dev.cmd_reset_query_pool(cb, pool, 0, TIMESTAMPS);
         }
         if let Some(pool) = s.statistics_pool() {
@@ -88,7 +88,7 @@ pub unsafe fn record_frame(dev: &super::dispatch::Device, f: &FrameCommands) -> 
         if let Some(pool) = s.statistics_pool() {
             dev.cmd_end_query(cb, pool, 0);
         }
-        crate::trace!("    end rendering");
+        super::trace::trace!("    end rendering");
         dev.cmd_end_rendering(cb);
         timestamp(dev, s, vk::PipelineStageFlags2::ALL_COMMANDS, 1);
         record_readback(
@@ -127,7 +127,7 @@ unsafe fn timestamp(
         return;
     };
     if index == 0 {
-        crate::trace!("    write timestamp 0 (TOP_OF_PIPE)");
+        super::trace::trace!("    write timestamp 0 (TOP_OF_PIPE)");
     }
     // SAFETY: the caller's contract: the command buffer is recording; the pool has this index and
     // was reset at the frame's start.
@@ -211,7 +211,7 @@ unsafe fn begin_rendering(dev: &super::dispatch::Device, f: &FrameCommands) {
         .layer_count(1)
         .color_attachments(&color)
         .depth_attachment(&depth);
-    crate::trace!(
+    super::trace::trace!(
         "    begin rendering {}x{}: color {} load CLEAR {:?} store STORE; depth {} load CLEAR 1.0 store {}",
         f.width,
         f.height,
@@ -235,7 +235,7 @@ unsafe fn begin_rendering(dev: &super::dispatch::Device, f: &FrameCommands) {
         if let Some(pool) = s.statistics_pool() {
             dev.cmd_begin_query(cb, pool, 0, vk::QueryControlFlags::empty());
         }
-        crate::trace!(
+        super::trace::trace!(
             "    set viewport 0,0 {}x{} depth 0..1, scissor the same",
             f.width,
             f.height
@@ -253,20 +253,20 @@ unsafe fn draw(dev: &super::dispatch::Device, f: &FrameCommands) {
     }
     let (s, cb) = (f.slot, f.slot.cmd.raw());
     let graphics = vk::PipelineBindPoint::GRAPHICS;
-    crate::trace!("    bind Pipeline {} ({})", h(f.pipeline), f.variant);
+    super::trace::trace!("    bind Pipeline {} ({})", h(f.pipeline), f.variant);
     // SAFETY: the caller's contract (the slot's command buffer is recording and not in use by the
     // device); every handle recorded belongs to the slot or the renderer and outlives the frame.
     unsafe {
         dev.cmd_bind_pipeline(cb, graphics, f.pipeline);
         dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, SET_FRAME, &[s.frame_set], &[]);
-        crate::trace!(
+        super::trace::trace!(
             "    bind vertex buffer {}; bind DescriptorSet {} at set 0 (frame)",
             h(f.vertices),
             h(s.frame_set)
         );
         dev.cmd_bind_vertex_buffers(cb, 0, &[f.vertices], &[0]);
         if f.indices != vk::Buffer::null() {
-            crate::trace!("    bind index buffer {} (uint32)", h(f.indices));
+            super::trace::trace!("    bind index buffer {} (uint32)", h(f.indices));
             dev.cmd_bind_index_buffer(cb, f.indices, 0, vk::IndexType::UINT32);
         }
         for DrawCall {
@@ -276,12 +276,12 @@ unsafe fn draw(dev: &super::dispatch::Device, f: &FrameCommands) {
         } in f.draws
         {
             let set = s.material_sets[*material];
-            crate::trace!(
+            super::trace::trace!(
                 "    bind DescriptorSet {} at set 1 (material {material})",
                 h(set)
             );
             dev.cmd_bind_descriptor_sets(cb, graphics, f.layout, SET_MATERIAL, &[set], &[]);
-            crate::trace!(
+            super::trace::trace!(
                 "    push constants: {} bytes (model, normal matrix)",
                 size_of::<ObjectPush>()
             );
@@ -298,7 +298,7 @@ unsafe fn draw(dev: &super::dispatch::Device, f: &FrameCommands) {
                     index_count,
                     vertex_offset,
                 } => {
-                    crate::trace!(
+                    super::trace::trace!(
                         "    draw indexed: {index_count} indices from {first_index}, vertex offset {vertex_offset}"
                     );
                     dev.cmd_draw_indexed(cb, index_count, 1, first_index, vertex_offset, 0);
@@ -307,7 +307,7 @@ unsafe fn draw(dev: &super::dispatch::Device, f: &FrameCommands) {
                     first_vertex,
                     vertex_count,
                 } => {
-                    crate::trace!("    draw {vertex_count} vertices from {first_vertex}");
+                    super::trace::trace!("    draw {vertex_count} vertices from {first_vertex}");
                     dev.cmd_draw(cb, vertex_count, 1, first_vertex, 0);
                 }
             }
@@ -350,7 +350,7 @@ unsafe fn record_readback(
         barrier::COPY_WRITE,
         barrier::HOST_READ,
     )];
-    crate::trace!(
+    super::trace::trace!(
         "    copy Image {} {} -> Buffer {}: {width}x{height}, row length {row_length} texels ({})",
         h(image.raw),
         format!("{:?}", image.aspect).to_lowercase(),

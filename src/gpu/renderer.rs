@@ -378,7 +378,7 @@ impl Renderer {
         let (cb, fence) = (s.cmd.raw(), s.fence.raw());
         let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
-        crate::trace!("  end; submit {} signalling fence {}", h(cb), h(fence));
+        super::trace::trace!("  end; submit {} signalling fence {}", h(cb), h(fence));
         super::fault::point("queue_submit2")
             // SAFETY: the command buffer is fully recorded and not pending (its slot was not in
             // flight), the fence is unsignalled (reset after its last wait), and the queue is
@@ -402,7 +402,7 @@ impl Renderer {
             )));
         }
         let dev = &self.ctx.device;
-        crate::trace!(
+        super::trace::trace!(
             "wait Fence {} (timeout {} s)",
             h(s.fence.raw()),
             FENCE_TIMEOUT.as_secs()
@@ -418,7 +418,7 @@ impl Renderer {
             self.ctx.wait_fence(s.fence.raw(), "frame")?;
         }
         s.in_flight = false;
-        crate::trace!(
+        super::trace::trace!(
             "reset Fence {}; read back {} rows of {} bytes (pitch {})",
             h(s.fence.raw()),
             self.height,

@@ -30,7 +30,7 @@ impl Context {
             .and_then(|_| unsafe { self.device.allocate_command_buffers(&info) })
             .ctx(format!("vkAllocateCommandBuffers ({what})"))?[0];
         self.ledger.created("CommandBuffer");
-        crate::trace!(
+        super::trace::trace!(
             "allocate CommandBuffer {} from pool {} ({what})",
             h(cb),
             h(pool)
@@ -48,7 +48,7 @@ impl Context {
         // never submitted.
         unsafe { self.device.free_command_buffers(pool, &[b]) };
         self.ledger.destroyed("CommandBuffer");
-        crate::trace!("free CommandBuffer {}", h(b));
+        super::trace::trace!("free CommandBuffer {}", h(b));
     }
 
     /// Wait for `fence`; a wait past `FENCE_TIMEOUT` is reported as a hung device.
@@ -116,7 +116,7 @@ impl Context {
                     .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
             )
             .ctx(format!("vkBeginCommandBuffer ({what})"))?;
-            crate::trace!("  record {} ({what}):", h(cb));
+            super::trace::trace!("  record {} ({what}):", h(cb));
             record(dev, cb);
             dev.end_command_buffer(cb)
                 .ctx(format!("vkEndCommandBuffer ({what})"))?;
@@ -125,7 +125,7 @@ impl Context {
             super::fault::point("queue_submit2")
                 .and_then(|_| dev.queue_submit2(self.queue, &submit, fence))
                 .ctx(format!("vkQueueSubmit2 ({what})"))?;
-            crate::trace!("submit {} signalling fence {}; wait", h(cb), h(fence));
+            super::trace::trace!("submit {} signalling fence {}; wait", h(cb), h(fence));
             self.wait_fence(fence, what)
         })();
         if result.is_err() {

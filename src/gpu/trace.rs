@@ -27,7 +27,7 @@ pub fn line(args: std::fmt::Arguments) {
 }
 
 /// `trace!("create Buffer {:#x} ...", ...)`: one line of the trace, formatted only when enabled.
-/// The crate's own (`crate::trace!`, re-exported at the root for brevity), not the library's API.
+/// The Vulkan code's own (`super::trace::trace!` in gpu/), not the library's API.
 macro_rules! trace {
     ($($arg:tt)*) => {
         if $crate::gpu::trace::enabled() {

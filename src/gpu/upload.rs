@@ -88,7 +88,7 @@ impl<'a> Upload<'a> {
             // are live, the copy's range lies inside both, and one_time_commands waits for the
             // submission before either can be dropped.
             .one_time_commands(self.pool, self.what, |dev, cb| unsafe {
-                crate::trace!(
+                super::trace::trace!(
                     "    copy Buffer {} -> Buffer {} at {dst_offset}: {size} bytes",
                     h(src),
                     h(dst)
@@ -157,7 +157,7 @@ pub fn image_pixels(
     // image's pixels, the barriers move the image between the layouts the copy needs, and
     // one_time_commands waits before staging is dropped.
     ctx.one_time_commands(pool, what, |dev, cb| unsafe {
-        crate::trace!(
+        super::trace::trace!(
             "    copy Buffer {} -> Image {}: {width}x{height} RGBA8",
             h(src),
             h(image)

@@ -26,6 +26,7 @@ use crate::error::{Error, Result};
 use crate::scene::animate::{Animation, Orbit, Sweep};
 
 mod animation;
+mod expect;
 mod lights;
 mod objects;
 
@@ -47,7 +48,7 @@ struct FileScene {
     material: Option<BTreeMap<Spanned<String>, FileMaterial>>,
     object: Option<Vec<Spanned<FileObject>>>,
     animation: Option<FileAnimation>,
-    expect: Option<super::expect::FileExpect>,
+    expect: Option<expect::FileExpect>,
 }
 
 #[derive(Deserialize)]

@@ -18,7 +18,8 @@ use super::watch::Watch;
 use super::{Picture, SHADING_KEYS, ViewOptions, next_term, no_display};
 use crate::error::{Error, Result};
 use crate::gpu::present::{Presented, Presenter};
-use crate::gpu::surface::{Swapchain, SwapchainDesc, WindowHandles};
+use crate::gpu::surface::WindowHandles;
+use crate::gpu::swapchain::{Swapchain, SwapchainDesc};
 use crate::gpu::{Context, FrameOutput, LightingFunction, RenderDesc, Renderer, ValidationLog};
 use crate::scene::{self, Prepared, Scene, Shading, Term};
 
@@ -296,7 +297,7 @@ impl App {
             self.title(),
             ctx.device_name(),
             swapchain.images.len(),
-            crate::gpu::surface::present_mode_name(swapchain.present_mode)
+            crate::gpu::swapchain::present_mode_name(swapchain.present_mode)
         );
         self.gpu = Some(Gpu {
             presenter,

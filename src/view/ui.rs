@@ -14,7 +14,7 @@ use winit::window::Window;
 use crate::error::{Error, Result};
 use crate::gpu::Context;
 use crate::gpu::present::{FRAMES_IN_FLIGHT, Presented, Presenter, Source};
-use crate::gpu::surface::Swapchain;
+use crate::gpu::swapchain::Swapchain;
 use crate::scene::{Color, LightKind, Scene, Shading, Term};
 
 /// What the UI shows and edits, borrowed from the viewer for one frame.

@@ -437,3 +437,36 @@ pub fn run_amber(dir: &std::path::Path, icd: &str, scripts: &[String], extra: &[
         code: o.status.code(),
     }
 }
+
+/// A conformance worker's configuration as a runner sends it first (conform/protocol.rs), for
+/// the tests that speak to a worker themselves: its output in `dir`/o, no images kept, judged
+/// by `judge`, on the first device under the validation layer with litmus's own function and
+/// no pipeline cache; `adjust` changes the rest. One JSON line.
+pub fn worker_config(
+    dir: &std::path::Path,
+    judge: litmus::judge::Judge,
+    adjust: impl FnOnce(&mut litmus::conform::protocol::WorkerConfig),
+) -> String {
+    use litmus::conform::protocol::{GpuConfig, WorkerConfig};
+    let mut c = WorkerConfig {
+        out: dir.join("o"),
+        scratch: None,
+        images: litmus::conform::worker::ImageMode::None,
+        judge,
+        gpu: GpuConfig {
+            validate: true,
+            device: litmus::gpu::DeviceChoice::First,
+            max_memory: None,
+            generic_pipelines: false,
+            pipeline_cache: None,
+            capture: None,
+            function: litmus::gpu::FunctionValue::Builtin,
+        },
+        reference_device: None,
+        suites: Vec::new(),
+        blessing: false,
+        diagnose_terms: false,
+    };
+    adjust(&mut c);
+    serde_json::to_string(&c).expect("a configuration serializes")
+}

@@ -763,23 +763,22 @@ fn the_model_gap_left_is_lavapipes_own_and_within_the_bounds() {
     );
 }
 
-/// A conformance worker as a pool starts it (`--diagnose-terms`, `env` set), sent `requests`
-/// (conform/pool.rs `Request`, as JSON) one at a time: each answer's status and metric.
+/// A conformance worker as a pool starts it (its configuration's `diagnose_terms` set, `env`
+/// set), sent `requests` (conform/protocol.rs `Request`, as JSON) one at a time: each answer's
+/// status and metric.
 fn ask_worker(
     dir: &Path,
     env: &[(&str, &str)],
     requests: &[serde_json::Value],
 ) -> Vec<(String, String)> {
     use std::io::{BufRead, BufReader, Write};
+    let config = crate::common::worker_config(dir, litmus::judge::Judge::Exact, |c| {
+        c.gpu.device = litmus::gpu::DeviceChoice::Name("llvmpipe".into());
+        c.gpu.generic_pipelines = true;
+        c.diagnose_terms = true;
+    });
     let mut worker = crate::common::litmus()
-        .args([
-            "--device",
-            "llvmpipe",
-            "--generic-pipelines",
-            "conform-worker",
-        ])
-        .args(["--out", "o", "--scratch", "s", "--images", "none"])
-        .args(["--judge", "exact", "--diagnose-terms"])
+        .arg("conform-worker")
         .envs(env.iter().copied())
         .current_dir(dir)
         .stdin(std::process::Stdio::piped())
@@ -788,12 +787,14 @@ fn ask_worker(
         .unwrap();
     let mut to = worker.stdin.take().unwrap();
     let mut from = BufReader::new(worker.stdout.take().unwrap());
+    writeln!(to, "{config}").unwrap();
     let mut line = String::new();
     from.read_line(&mut line).unwrap();
-    assert!(line.contains("\"device\""), "the greeting: {line}");
+    let hello: litmus::conform::protocol::Hello = serde_json::from_str(&line).expect(&line);
+    assert!(hello.device.contains("llvmpipe"), "the greeting: {line}");
     let mut answers = Vec::new();
     for request in requests {
-        writeln!(to, "{request}").unwrap();
+        writeln!(to, "{}", serde_json::json!({ "request": request })).unwrap();
         line.clear();
         from.read_line(&mut line).unwrap();
         let a: serde_json::Value = serde_json::from_str(&line).expect(&line);

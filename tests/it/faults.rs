@@ -63,8 +63,11 @@ fn assert_nothing_half_written(tag: &str, n: usize, dir: &Path) {
 
 fn run(dir: &Path, args: &[&str], fault: usize, stdin: Option<&str>) -> Output {
     let mut c = crate::common::litmus();
-    c.arg("--validate")
-        .args(args)
+    // A worker's validation is in its configuration.
+    if args.first() != Some(&"conform-worker") {
+        c.arg("--validate");
+    }
+    c.args(args)
         .current_dir(dir)
         .env("LITMUS_FAULT_AT", fault.to_string())
         .env_remove("LITMUS_MISUSE")
@@ -337,10 +340,13 @@ fn every_site_of_bench_fails_cleanly() {
 /// case's Fail answer naming the failure, and the worker then tears down cleanly (exit 0).
 fn worker_sites(s: Sweep) {
     let dir = common::temp_dir("worker");
-    let case = "litmus.raster.fan.n_8\n";
-    let args = ["conform-worker", "--out", "w", "--images", "none"];
+    let config = crate::common::worker_config(&dir, litmus::judge::Judge::Auto, |c| {
+        c.gpu.validate = true;
+    });
+    let input = format!("{config}\n{{\"case\":\"litmus.raster.fan.n_8\"}}\n");
+    let args = ["conform-worker"];
     let n = sites_of("worker", s, 1..=200, 200, |n| {
-        let o = run(&dir, &args, n, Some(case));
+        let o = run(&dir, &args, n, Some(&input));
         let err = String::from_utf8_lossy(&o.stderr);
         let out = String::from_utf8_lossy(&o.stdout);
         let answer: Option<serde_json::Value> = out

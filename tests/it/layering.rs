@@ -74,8 +74,6 @@ fn violations(root: &Path) -> (usize, BTreeSet<String>) {
             for (file, name) in imports(root, m) {
                 checked += 1;
                 let ok = name == m
-                    // crate::trace! and the like: macros exported at the crate root.
-                    || name == "trace"
                     || match layer(&name) {
                         Some(r) if r < rank => true,
                         Some(r) if r == rank => SIBLINGS.contains(&(m, name.as_str())),
@@ -143,4 +141,44 @@ fn an_upward_or_sideways_import_is_named() {
     .into_iter()
     .collect();
     assert_eq!(broken, want);
+}
+
+/// The library's files (src/ but the binary's src/main.rs and src/cli/) that name `needle`.
+fn library_files_naming(needle: &str) -> Vec<String> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut stack = vec![src.clone()];
+    let mut found = Vec::new();
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let rel = p.strip_prefix(&src).unwrap().display().to_string();
+            if rel == "cli" || rel == "main.rs" {
+                continue;
+            }
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs")
+                && std::fs::read_to_string(&p).unwrap().contains(needle)
+            {
+                found.push(rel);
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// The library depends on no command line at run time but where conform/protocol.rs says: the
+/// one place that finds the program to start (`WorkerProgram`, the litmus binary by default,
+/// never the program using the library) and the one place that names its worker command.
+#[test]
+fn the_library_starts_the_litmus_binary_only_through_the_worker_protocol() {
+    assert_eq!(
+        library_files_naming("current_exe("),
+        ["conform/protocol.rs"]
+    );
+    assert_eq!(
+        library_files_naming("\"conform-worker\""),
+        ["conform/runner.rs"]
+    );
 }

@@ -153,7 +153,8 @@ impl Drop for Cluster {
         // slurmd, slurmctld, then munged (through runuser: munged's own pid), asked to stop with
         // SIGTERM, killed if they have not within 10 s.
         let munged = std::fs::read_to_string(self.dir.join("munge/pid")).unwrap_or_default();
-        let mut pids: Vec<String> = self.daemons[1..]
+        // (Fewer than all when the start failed half way.)
+        let mut pids: Vec<String> = self.daemons[self.daemons.len().min(1)..]
             .iter()
             .rev()
             .map(|c| c.id().to_string())
