@@ -1551,6 +1551,21 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
+    /// The line the run's progress shows after `done` cases.
+    fn progress_line(&self, done: u64) -> String {
+        let drivers = self
+            .found
+            .values()
+            .filter(|f| f.class == Class::Driver)
+            .count();
+        format!(
+            "{done} cases, {} failed, {drivers} findings, {} model gaps, {:.1} cases/s",
+            self.failed,
+            self.found.len() - drivers,
+            done as f64 / self.start.elapsed().as_secs_f64()
+        )
+    }
+
     /// Judge one batch's rows: count, classify, and reduce and write each new finding.
     fn take(&mut self, rows: Vec<Row>, batch: &[(u64, Generated)]) -> Result<()> {
         let mut failures = Vec::new();
@@ -1722,17 +1737,7 @@ pub fn fuzz(o: &FuzzOptions) -> Result<FuzzReport> {
         run.take(rows, &batch.cases)?;
         let _ = std::fs::remove_dir_all(&batch.suite);
         done += left;
-        let drivers = run
-            .found
-            .values()
-            .filter(|f| f.class == Class::Driver)
-            .count();
-        let line = format!(
-            "{done} cases, {} failed, {drivers} findings, {} model gaps, {:.1} cases/s",
-            run.failed,
-            run.found.len() - drivers,
-            done as f64 / start.elapsed().as_secs_f64()
-        );
+        let line = run.progress_line(done);
         run.bar.inc_by(left, &line);
         if !o.quiet && !run.bar.drawn() {
             crate::progress::note(&line);

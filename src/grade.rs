@@ -470,160 +470,186 @@ struct Worst {
 /// The verdict of every part and term, each part judged through the probes whose owners pass.
 fn judge_terms(plan: &[Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<TermResult> {
     let parts: Vec<&parts::Part> = all_parts().collect();
-    let mut verdicts: Vec<Verdict> = Vec::new();
-    let mut results: Vec<PartResult> = Vec::new();
-    let mut aside_by: Vec<Vec<&'static str>> = Vec::new();
-    let mut worst: Vec<Option<Worst>> = Vec::new();
-    for (pi, part) in parts.iter().enumerate() {
-        let mut r = PartResult {
-            part: part.part,
-            verdict: Verdict::Untested,
-            probes: 0,
-            failing_probes: 0,
-            set_aside: 0,
-            failing_pixels: 0,
-        };
-        let mut by = Vec::new();
-        let mut w: Option<Worst> = None;
-        let (mut not_run, mut skipped) = (0, 0);
-        for p in plan.iter().filter(|p| p.part == pi) {
-            r.probes += 1;
-            let failing: Vec<usize> = p
-                .owners
-                .iter()
-                .copied()
-                .filter(|&o| verdicts.get(o) == Some(&Verdict::Fail))
-                .collect();
-            if !failing.is_empty() {
-                r.set_aside += 1;
-                for o in failing {
-                    if !by.contains(&parts[o].term) {
-                        by.push(parts[o].term);
-                    }
-                }
-                continue;
-            }
-            let name = p.probe.name();
-            // Not run: the grade stopped first.
-            let Some(o) = outcomes.get(&name) else {
-                not_run += 1;
-                continue;
-            };
-            // Skipped: the device cannot (a suite's case may ask for a feature).
-            if o.status == Status::Skip {
-                skipped += 1;
-                continue;
-            }
-            if o.status.is_failure() {
-                r.failing_probes += 1;
-                r.failing_pixels += o.failing.len() as u64;
-                // The report's picture: of the failing probes, one with the fewest lights (the
-                // easiest to follow through the model's numbers), in Phong shading if it can (the
-                // clearest picture), an object seen from outside (a probe wrong nearly
-                // everywhere is a view from inside a sphere), then the farthest pixel, then
-                // the most pixels wrong.
-                let far = o
-                    .failing
-                    .iter()
-                    .max_by_key(|f| (f.distance(), std::cmp::Reverse(f.at)));
-                let rank = match p.prepared.scene.lighting.shading {
-                    crate::scene::Shading::Phong => 2,
-                    crate::scene::Shading::Gouraud => 1,
-                    _ => 0,
-                };
-                let lights = p.prepared.scene.lights.len();
-                let image = &p.prepared.scene.image;
-                let outside = o.failing.len() * 10 < (image.width * image.height) as usize * 6;
-                if let Some(f) = far {
-                    let key = (
-                        std::cmp::Reverse(lights),
-                        rank,
-                        outside,
-                        f.distance(),
-                        o.failing.len(),
-                    );
-                    if w.as_ref().is_none_or(|old| key > old.key) {
-                        w = Some(Worst {
-                            key,
-                            probe: name.clone(),
-                            at: *f,
-                        });
-                    }
-                }
-            }
-        }
-        let judged = r.probes - r.set_aside;
-        r.verdict = match (r.probes - skipped, judged, r.failing_probes) {
-            (0, _, _) => Verdict::Untested,
-            (_, 0, _) => Verdict::NotJudged,
-            (_, _, 0) if not_run > 0 => Verdict::NotRun,
-            (_, _, 0) => Verdict::Pass,
-            _ => Verdict::Fail,
-        };
-        verdicts.push(r.verdict);
-        results.push(r);
-        aside_by.push(by);
-        worst.push(w);
+    let mut judged: Vec<JudgedPart> = Vec::new();
+    for pi in 0..parts.len() {
+        let part = judge_part(pi, &parts, plan, outcomes, &judged);
+        judged.push(part);
     }
     TERMS
         .iter()
-        .map(|&term| {
-            let idx: Vec<usize> = (0..parts.len())
-                .filter(|&i| parts[i].term == term)
-                .collect();
-            let vs: Vec<Verdict> = idx.iter().map(|&i| verdicts[i]).collect();
-            let verdict = if vs.contains(&Verdict::Fail) {
-                Verdict::Fail
-            } else if vs.contains(&Verdict::NotRun) {
-                Verdict::NotRun
-            } else if vs.contains(&Verdict::NotJudged) {
-                Verdict::NotJudged
-            } else if vs.contains(&Verdict::Pass) {
-                Verdict::Pass
-            } else {
-                Verdict::Untested
-            };
-            let mut set_aside_by: Vec<&'static str> = Vec::new();
-            for &i in &idx {
-                for t in &aside_by[i] {
-                    if !set_aside_by.contains(t) {
-                        set_aside_by.push(t);
-                    }
-                }
-            }
-            let w = idx
-                .iter()
-                .filter_map(|&i| worst[i].clone())
-                .max_by_key(|w| w.key);
-            let (worst, worst_probe) = match w {
-                Some(Worst { probe, at, .. }) => {
-                    let (diff, i, yours, model) = (at.distance(), at.at, at.value, at.model);
-                    let planned = plan.iter().find(|p| p.probe.name() == probe);
-                    let width = planned.map_or(1, |p| p.prepared.scene.image.width);
-                    let pixel = Pixel {
-                        case: planned.map(|p| p.probe.base.clone()).unwrap_or_default(),
-                        probe: probe.clone(),
-                        x: i as u32 % width,
-                        y: i as u32 / width,
-                        yours,
-                        model,
-                        diff,
-                        model_terms: Vec::new(),
-                    };
-                    (Some(pixel), Some(probe))
-                }
-                None => (None, None),
-            };
-            TermResult {
-                term,
-                verdict,
-                parts: idx.iter().map(|&i| results[i].clone()).collect(),
-                set_aside_by,
-                worst,
-                worst_probe,
-            }
-        })
+        .map(|&term| term_result(term, &parts, &judged, plan))
         .collect()
+}
+
+/// A part as judged: its result, the terms that set probes of it aside, its worst pixel.
+struct JudgedPart {
+    result: PartResult,
+    aside_by: Vec<&'static str>,
+    worst: Option<Worst>,
+}
+
+/// Part `pi` judged through its probes, the parts before it judged already (`before`): a probe
+/// whose owner fails is set aside.
+fn judge_part(
+    pi: usize,
+    parts: &[&parts::Part],
+    plan: &[Planned],
+    outcomes: &BTreeMap<String, Outcome>,
+    before: &[JudgedPart],
+) -> JudgedPart {
+    let mut r = PartResult {
+        part: parts[pi].part,
+        verdict: Verdict::Untested,
+        probes: 0,
+        failing_probes: 0,
+        set_aside: 0,
+        failing_pixels: 0,
+    };
+    let mut by = Vec::new();
+    let mut w: Option<Worst> = None;
+    let (mut not_run, mut skipped) = (0, 0);
+    for p in plan.iter().filter(|p| p.part == pi) {
+        r.probes += 1;
+        let failing: Vec<usize> = p
+            .owners
+            .iter()
+            .copied()
+            .filter(|&o| before.get(o).map(|j| j.result.verdict) == Some(Verdict::Fail))
+            .collect();
+        if !failing.is_empty() {
+            r.set_aside += 1;
+            for o in failing {
+                if !by.contains(&parts[o].term) {
+                    by.push(parts[o].term);
+                }
+            }
+            continue;
+        }
+        let name = p.probe.name();
+        // Not run: the grade stopped first.
+        let Some(o) = outcomes.get(&name) else {
+            not_run += 1;
+            continue;
+        };
+        // Skipped: the device cannot (a suite's case may ask for a feature).
+        if o.status == Status::Skip {
+            skipped += 1;
+            continue;
+        }
+        if o.status.is_failure() {
+            r.failing_probes += 1;
+            r.failing_pixels += o.failing.len() as u64;
+            if let Some(c) = worst_of(p, o, &name)
+                && w.as_ref().is_none_or(|old| c.key > old.key)
+            {
+                w = Some(c);
+            }
+        }
+    }
+    let judged = r.probes - r.set_aside;
+    r.verdict = match (r.probes - skipped, judged, r.failing_probes) {
+        (0, _, _) => Verdict::Untested,
+        (_, 0, _) => Verdict::NotJudged,
+        (_, _, 0) if not_run > 0 => Verdict::NotRun,
+        (_, _, 0) => Verdict::Pass,
+        _ => Verdict::Fail,
+    };
+    JudgedPart {
+        result: r,
+        aside_by: by,
+        worst: w,
+    }
+}
+
+/// A failing probe's candidate for the report's picture. Of the failing probes, one with the
+/// fewest lights (the easiest to follow through the model's numbers), in Phong shading if it
+/// can (the clearest picture), an object seen from outside (a probe wrong nearly everywhere is
+/// a view from inside a sphere), then the farthest pixel, then the most pixels wrong.
+fn worst_of(p: &Planned, o: &Outcome, name: &str) -> Option<Worst> {
+    let far = o
+        .failing
+        .iter()
+        .max_by_key(|f| (f.distance(), std::cmp::Reverse(f.at)))?;
+    let rank = match p.prepared.scene.lighting.shading {
+        crate::scene::Shading::Phong => 2,
+        crate::scene::Shading::Gouraud => 1,
+        _ => 0,
+    };
+    let lights = p.prepared.scene.lights.len();
+    let image = &p.prepared.scene.image;
+    let outside = o.failing.len() * 10 < (image.width * image.height) as usize * 6;
+    Some(Worst {
+        key: (
+            std::cmp::Reverse(lights),
+            rank,
+            outside,
+            far.distance(),
+            o.failing.len(),
+        ),
+        probe: name.to_string(),
+        at: *far,
+    })
+}
+
+/// A term's result from its parts': the worst verdict, who set probes aside, the worst pixel.
+fn term_result(
+    term: &'static str,
+    parts: &[&parts::Part],
+    judged: &[JudgedPart],
+    plan: &[Planned],
+) -> TermResult {
+    let idx: Vec<usize> = (0..parts.len())
+        .filter(|&i| parts[i].term == term)
+        .collect();
+    let vs: Vec<Verdict> = idx.iter().map(|&i| judged[i].result.verdict).collect();
+    let verdict = [
+        Verdict::Fail,
+        Verdict::NotRun,
+        Verdict::NotJudged,
+        Verdict::Pass,
+    ]
+    .into_iter()
+    .find(|v| vs.contains(v))
+    .unwrap_or(Verdict::Untested);
+    let mut set_aside_by: Vec<&'static str> = Vec::new();
+    for &i in &idx {
+        for t in &judged[i].aside_by {
+            if !set_aside_by.contains(t) {
+                set_aside_by.push(t);
+            }
+        }
+    }
+    let w = idx
+        .iter()
+        .filter_map(|&i| judged[i].worst.clone())
+        .max_by_key(|w| w.key);
+    let (worst, worst_probe) = match w {
+        Some(Worst { probe, at, .. }) => {
+            let (diff, i, yours, model) = (at.distance(), at.at, at.value, at.model);
+            let planned = plan.iter().find(|p| p.probe.name() == probe);
+            let width = planned.map_or(1, |p| p.prepared.scene.image.width);
+            let pixel = Pixel {
+                case: planned.map(|p| p.probe.base.clone()).unwrap_or_default(),
+                probe: probe.clone(),
+                x: i as u32 % width,
+                y: i as u32 / width,
+                yours,
+                model,
+                diff,
+                model_terms: Vec::new(),
+            };
+            (Some(pixel), Some(probe))
+        }
+        None => (None, None),
+    };
+    TermResult {
+        term,
+        verdict,
+        parts: idx.iter().map(|&i| judged[i].result.clone()).collect(),
+        set_aside_by,
+        worst,
+        worst_probe,
+    }
 }
 
 /// The model's numbers at a term's worst pixel.

@@ -369,27 +369,7 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
 
     // The case judged again as a one-case suite: its row, its three images and the capture.
     let run = Scratch::new("bundle-run")?;
-    let capture = dir.join("capture.rdc");
-    let (out, row, capture_failed) = {
-        let first_out = run.path().join("out");
-        let first = judge(d, dir, &first_out, Some(&capture));
-        match (first, capture.is_file()) {
-            (Ok(row), true) => (first_out, row, None),
-            // Without RenderDoc, or where it fails (a worker that cannot load it does not
-            // start; a crash ends the frame), the case is judged again without a capture.
-            (first, false) => {
-                let why = worker_error(&first_out).unwrap_or_else(|| match first {
-                    Ok(Some(r)) => format!("{}: {}", r.status.name(), r.metric),
-                    Ok(None) => "the run gave no row".to_string(),
-                    Err(e) => e.to_string(),
-                });
-                let out = run.path().join("again");
-                let row = judge(d, dir, &out, None).ok().flatten();
-                (out, row, Some(why))
-            }
-            (Err(e), true) => return Err(e),
-        }
-    };
+    let (out, row, capture_failed) = judged_again(d, dir, &run)?;
     let summary = crate::shard::read_part_json::<serde_json::Value>(
         &out,
         "summary.json",
@@ -462,6 +442,37 @@ fn fill(d: &BundleDesc, dir: &Path) -> Result<Bundle> {
     let readme = readme(d, &bundle, &gpu, dir);
     write("README.txt", readme.as_bytes())?;
     Ok(bundle)
+}
+
+/// The bundle's case judged in `run` as a one-case suite, capturing the device's frame into
+/// `dir`/capture.rdc: the run's output folder, its row, and why there is no capture (the case
+/// then judged again without one).
+fn judged_again(
+    d: &BundleDesc,
+    dir: &Path,
+    run: &Scratch,
+) -> Result<(PathBuf, Option<Row>, Option<String>)> {
+    let capture = dir.join("capture.rdc");
+    Ok({
+        let first_out = run.path().join("out");
+        let first = judge(d, dir, &first_out, Some(&capture));
+        match (first, capture.is_file()) {
+            (Ok(row), true) => (first_out, row, None),
+            // Without RenderDoc, or where it fails (a worker that cannot load it does not
+            // start; a crash ends the frame), the case is judged again without a capture.
+            (first, false) => {
+                let why = worker_error(&first_out).unwrap_or_else(|| match first {
+                    Ok(Some(r)) => format!("{}: {}", r.status.name(), r.metric),
+                    Ok(None) => "the run gave no row".to_string(),
+                    Err(e) => e.to_string(),
+                });
+                let out = run.path().join("again");
+                let row = judge(d, dir, &out, None).ok().flatten();
+                (out, row, Some(why))
+            }
+            (Err(e), true) => return Err(e),
+        }
+    })
 }
 
 /// What the README says of the Amber script and how to run it.

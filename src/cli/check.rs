@@ -60,7 +60,8 @@ pub struct CheckArgs {
     depth_diff: Option<PathBuf>,
 }
 
-pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>) -> Result<()> {
+/// The output options checked before anything renders: `--diff`, `--depth-diff`, `--save`.
+fn check_outputs(args: &CheckArgs) -> Result<()> {
     for p in args.diff.iter() {
         check_output_path("--diff", p)?;
     }
@@ -76,6 +77,11 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
             )));
         }
     }
+    Ok(())
+}
+
+pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>) -> Result<()> {
+    check_outputs(args)?;
     let scene = scene_with_overrides(args.scene.as_ref(), args.shading, args.size, args.term)?;
     // Both backends render: the CPU model's footprint is the larger.
     litmus::footprint::Footprint::frame(scene.image.width, scene.image.height, Backend::Cpu)

@@ -12,7 +12,7 @@ use std::time::Instant;
 use super::cases::Case;
 use super::evaluate;
 use super::protocol::{Answer, Ask, Hello, Request, WorkerConfig};
-use super::{Status, selftest, suite};
+use super::{Status, Verdict, selftest, suite};
 use crate::backend::GpuOptions;
 use crate::backend::{Backend, Session};
 use crate::check::check_with;
@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::files;
 use crate::gpu::{LightingFunction, RenderDesc, ValidationLog};
 use crate::judge::Judge;
-use crate::pixels::write_atomic;
+use crate::pixels::{Rgba8, write_atomic};
 use crate::scene;
 use crate::scene::expect::{self, Reference};
 use crate::scene::requirements;
@@ -312,6 +312,15 @@ impl Worker {
     }
 }
 
+/// What a failing case was judged on: the device's image, the reference, the coverage
+/// sentinel, the spec's bounds.
+struct Judged<'a> {
+    gpu: &'a Rgba8,
+    reference: &'a Rgba8,
+    sentinel: u8,
+    spec: Option<&'a crate::cpu::SpecReference>,
+}
+
 /// Validation messages and leaks so far.
 fn said(log: &ValidationLog) -> usize {
     log.count() + log.leaks()
@@ -369,77 +378,21 @@ impl Worker {
         if let Some(golden) = case.user.as_ref().and_then(|u| u.expect.reference.as_ref()) {
             return self.run_golden(case, golden, &prepared);
         }
-        let desc = RenderDesc::single(&scene);
-        // The device's image, the reference it is judged against (another device's, or the CPU
-        // model's), and what the spec allows around that reference when it is judged by bounds.
-        let (gpu, sentinel, reference, spec) = match self.reference.as_mut() {
-            Some(other) => {
-                let (q, sentinel) = crate::check::with_sentinel(&prepared)?;
-                let bits = self.session.profile().rules.subpixel_bits;
-                let bits = bits.min(other.profile().rules.subpixel_bits);
-                self.session.renderer(&prepared, &desc)?;
-                let gpu = captured(&mut self.session, |s| {
-                    s.current_renderer().expect("just made").render(&q)
-                })?
-                .image;
-                let image = other.renderer(&prepared, &desc)?.render(&q)?.image;
-                let spec = crate::check::spec_around(&q, &image, bits);
-                (gpu, sentinel, image, Some(spec))
-            }
-            None => {
-                self.session.renderer(&prepared, &desc)?;
-                let judge = self.judge;
-                let checked = captured(&mut self.session, |s| {
-                    check_with(s.current_renderer().expect("just made"), &prepared, judge)
-                })?;
-                let reference = case
-                    .selftest
-                    .and_then(|t| selftest::reference(t, &prepared))
-                    .unwrap_or(checked.cpu);
-                // Self-tests bring their own reference and are judged exactly against it.
-                let spec = checked.spec.filter(|_| case.selftest.is_none());
-                let mut gpu = checked.gpu;
-                if crate::gpu::fault::flaky_once(&case.name) {
-                    gpu.pixels[3] ^= 0x80;
-                }
-                (gpu, checked.sentinel, reference, spec)
-            }
-        };
+        let (gpu, sentinel, reference, spec) = self.images_of(case, &prepared, &scene)?;
         let mut verdict = evaluate(case.method, &gpu, &reference, sentinel, spec.as_ref())?;
         if let Some(t) = case.selftest {
             selftest::adjust(t, &self.out, &case.name, &mut verdict);
         }
         let judged_by_model = self.reference.is_none() && case.selftest.is_none();
         if !verdict.pass && judged_by_model && (self.rerun || self.spec_too) {
-            // The second looks a pool asks for, on this device image and this model image:
-            // the same case rendered again would make them again.
-            let (q, _) = crate::check::with_sentinel(&prepared)?;
-            if self.rerun {
-                let again = self.session.current_renderer().expect("made").render(&q)?;
-                let v = evaluate(
-                    case.method,
-                    &again.image,
-                    &reference,
-                    sentinel,
-                    spec.as_ref(),
-                )?;
-                if v.pass {
-                    return Ok((
-                        Status::Flake,
-                        format!("{} rerun: {}", verdict.metric, v.metric),
-                    ));
-                }
-                verdict.metric += " rerun=fail";
-            }
-            if self.spec_too && spec.is_none() {
-                let profile = self.session.profile().judged(Judge::Spec);
-                let bounds = crate::cpu::render_spec(&q, profile.rules);
-                let v = evaluate(case.method, &gpu, &bounds.image, sentinel, Some(&bounds))?;
-                verdict.metric += if v.pass {
-                    " within_spec=yes"
-                } else {
-                    " within_spec=no"
-                };
+            let judged = Judged {
+                gpu: &gpu,
+                reference: &reference,
+                sentinel,
+                spec: spec.as_ref(),
+            };
+            if let Some(flake) = self.second_looks(case, &prepared, &judged, &mut verdict)? {
+                return Ok(flake);
             }
         }
         if !verdict.pass && self.diagnose_terms && judged_by_model {
@@ -462,6 +415,100 @@ impl Worker {
             },
             verdict.metric,
         ))
+    }
+
+    /// The device's image, the reference it is judged against (another device's, or the CPU
+    /// model's), the coverage sentinel, and what the spec allows around that reference when it
+    /// is judged by bounds.
+    fn images_of(
+        &mut self,
+        case: &Case,
+        prepared: &crate::scene::Prepared,
+        scene: &crate::scene::Scene,
+    ) -> Result<(Rgba8, u8, Rgba8, Option<crate::cpu::SpecReference>)> {
+        // The device's image, the reference it is judged against (another device's, or the CPU
+        // model's), and what the spec allows around that reference when it is judged by bounds.
+        let desc = RenderDesc::single(scene);
+        Ok(match self.reference.as_mut() {
+            Some(other) => {
+                let (q, sentinel) = crate::check::with_sentinel(prepared)?;
+                let bits = self.session.profile().rules.subpixel_bits;
+                let bits = bits.min(other.profile().rules.subpixel_bits);
+                self.session.renderer(prepared, &desc)?;
+                let gpu = captured(&mut self.session, |s| {
+                    s.current_renderer().expect("just made").render(&q)
+                })?
+                .image;
+                let image = other.renderer(prepared, &desc)?.render(&q)?.image;
+                let spec = crate::check::spec_around(&q, &image, bits);
+                (gpu, sentinel, image, Some(spec))
+            }
+            None => {
+                self.session.renderer(prepared, &desc)?;
+                let judge = self.judge;
+                let checked = captured(&mut self.session, |s| {
+                    check_with(s.current_renderer().expect("just made"), prepared, judge)
+                })?;
+                let reference = case
+                    .selftest
+                    .and_then(|t| selftest::reference(t, prepared))
+                    .unwrap_or(checked.cpu);
+                // Self-tests bring their own reference and are judged exactly against it.
+                let spec = checked.spec.filter(|_| case.selftest.is_none());
+                let mut gpu = checked.gpu;
+                if crate::gpu::fault::flaky_once(&case.name) {
+                    gpu.pixels[3] ^= 0x80;
+                }
+                (gpu, checked.sentinel, reference, spec)
+            }
+        })
+    }
+
+    /// The second looks a pool asks for at a failure, on this device image and this model
+    /// image (the same case rendered again would make them again): rendered once more (a pass
+    /// is a Flake, returned), and judged by the spec's bounds (said in the metric).
+    fn second_looks(
+        &mut self,
+        case: &Case,
+        prepared: &crate::scene::Prepared,
+        judged: &Judged,
+        verdict: &mut Verdict,
+    ) -> Result<Option<(Status, String)>> {
+        let (q, _) = crate::check::with_sentinel(prepared)?;
+        if self.rerun {
+            let again = self.session.current_renderer().expect("made").render(&q)?;
+            let v = evaluate(
+                case.method,
+                &again.image,
+                judged.reference,
+                judged.sentinel,
+                judged.spec,
+            )?;
+            if v.pass {
+                return Ok(Some((
+                    Status::Flake,
+                    format!("{} rerun: {}", verdict.metric, v.metric),
+                )));
+            }
+            verdict.metric += " rerun=fail";
+        }
+        if self.spec_too && judged.spec.is_none() {
+            let profile = self.session.profile().judged(Judge::Spec);
+            let bounds = crate::cpu::render_spec(&q, profile.rules);
+            let v = evaluate(
+                case.method,
+                judged.gpu,
+                &bounds.image,
+                judged.sentinel,
+                Some(&bounds),
+            )?;
+            verdict.metric += if v.pass {
+                " within_spec=yes"
+            } else {
+                " within_spec=no"
+            };
+        }
+        Ok(None)
     }
 
     /// The terms whose images alone fail as the case's failed ("diffuse+specular", "none"):

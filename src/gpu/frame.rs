@@ -51,6 +51,7 @@ pub struct FrameSlot {
     pub in_flight: bool,
 }
 
+#[derive(Clone)]
 pub struct SlotDesc {
     pub index: usize,
     pub width: u32,
@@ -67,6 +68,45 @@ pub struct SlotDesc {
     pub material_set_layout: vk::DescriptorSetLayout,
 }
 
+/// `count` frame slots alike (`desc`, with each one's index and the pool), and the descriptor
+/// pool their sets come from: a frame set and a material set a material, a slot.
+pub fn frame_slots(
+    ctx: &Arc<Context>,
+    count: usize,
+    desc: SlotDesc,
+) -> Result<(Owned<vk::DescriptorPool>, Vec<FrameSlot>)> {
+    let sets = (count * (1 + desc.materials)) as u32;
+    let sizes = [vk::DescriptorPoolSize::default()
+        .ty(vk::DescriptorType::UNIFORM_BUFFER)
+        .descriptor_count(sets)];
+    let info = vk::DescriptorPoolCreateInfo::default()
+        .max_sets(sets)
+        .pool_sizes(&sizes);
+    let pool = Owned::create(
+        ctx,
+        "DescriptorPool",
+        "vkCreateDescriptorPool",
+        // SAFETY: the create info and everything it points to live until the call returns,
+        // and the device outlives the object (its owner holds the Context).
+        |d| unsafe { d.create_descriptor_pool(&info, None) },
+        || format!("({sets} sets, {sets} uniform buffers)"),
+        // SAFETY: dropped with the frame slots, after their frames completed: no pending
+        // command buffer uses its sets.
+        |d, p| unsafe { d.destroy_descriptor_pool(p, None) },
+    )?
+    .noted("(and its sets)");
+    let mut slots = Vec::with_capacity(count);
+    for index in 0..count {
+        let d = SlotDesc {
+            index,
+            descriptor_pool: pool.raw(),
+            ..desc.clone()
+        };
+        slots.push(FrameSlot::new(ctx, &d)?);
+    }
+    Ok((pool, slots))
+}
+
 fn write(
     set: vk::DescriptorSet,
     info: &[vk::DescriptorBufferInfo; 1],
@@ -79,6 +119,45 @@ fn write(
 }
 
 impl FrameSlot {
+    /// The frame's uniforms (`frame` drawn at `size`) and its materials (`stride` bytes
+    /// apart) written into the slot's uniform buffers, and flushed for the device.
+    pub fn write_uniforms(
+        &mut self,
+        ctx: &Context,
+        frame: &crate::scene::Prepared,
+        size: (u32, u32),
+        stride: u64,
+    ) -> Result<()> {
+        let uniforms = super::uniforms::frame_uniforms(frame, size.0, size.1);
+        self.frame_ubo
+            .mapped_mut()
+            .copy_from_slice(bytemuck::bytes_of(&uniforms));
+        self.frame_ubo.flush(ctx)?;
+        super::uniforms::write_materials(
+            self.material_ubo.mapped_mut(),
+            stride as usize,
+            &frame.materials,
+        );
+        self.material_ubo.flush(ctx)
+    }
+
+    /// Submit the slot's recorded command buffer, signalling its fence: the slot is in flight
+    /// until its frame is collected.
+    pub fn submit(&mut self, ctx: &Context) -> Result<()> {
+        let (cb, fence) = (self.cmd.raw(), self.fence.raw());
+        let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
+        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
+        super::trace::trace!("  end; submit {} signalling fence {}", h(cb), h(fence));
+        super::fault::point("queue_submit2")
+            // SAFETY: the command buffer is fully recorded and not pending (the slot was not in
+            // flight), the fence is unsignalled (reset after its last wait), and the queue is
+            // used from this thread only.
+            .and_then(|_| unsafe { ctx.device.queue_submit2(ctx.queue, &submit, fence) })
+            .ctx("vkQueueSubmit2 (frame)")?;
+        self.in_flight = true;
+        Ok(())
+    }
+
     pub fn timestamp_pool(&self) -> Option<vk::QueryPool> {
         self.timestamps.as_ref().map(Owned::raw)
     }

@@ -377,3 +377,26 @@ unsafe fn record_readback(
         );
     }
 }
+
+/// Each draw of `frame`: its push constants, material, and where its mesh lies in `buffers`.
+pub fn draw_calls(
+    buffers: &super::geometry::MeshBuffers,
+    frame: &crate::scene::Prepared,
+) -> Result<Vec<DrawCall>> {
+    frame
+        .draws
+        .iter()
+        .map(|d| {
+            let geometry = buffers.find(&d.mesh).ok_or_else(|| {
+                crate::error::Error::runtime(
+                    "internal: a frame drew a mesh that was not uploaded when the renderer was made",
+                )
+            })?;
+            Ok(DrawCall {
+                push: super::uniforms::object_push(d),
+                material: d.material,
+                geometry,
+            })
+        })
+        .collect()
+}

@@ -16,9 +16,8 @@ use super::owned::Owned;
 use super::pipeline::{LightConfig, Pipelines, Variant};
 use super::readback::read_frame;
 pub use super::readback::{FrameOutput, GpuTimes, PipelineStats};
-use super::record::{DrawCall, FrameCommands, record_frame};
+use super::record::{FrameCommands, draw_calls, record_frame};
 use super::trace::h;
-use super::uniforms::{frame_uniforms, object_push, write_materials};
 use crate::error::{Error, Result, VkContext};
 use crate::scene::{Mesh, Prepared, Shading};
 
@@ -191,51 +190,29 @@ impl Renderer {
             }
         }
         self.mesh_buffers(prepared.scene.lighting.shading == Shading::Flat)?;
-        let sets = (slots * (1 + materials)) as u32;
-        let sizes = [vk::DescriptorPoolSize::default()
-            .ty(vk::DescriptorType::UNIFORM_BUFFER)
-            .descriptor_count(sets)];
-        let info = vk::DescriptorPoolCreateInfo::default()
-            .max_sets(sets)
-            .pool_sizes(&sizes);
-        let pool = Owned::create(
+        let (pool, slots) = super::frame::frame_slots(
             &self.ctx,
-            "DescriptorPool",
-            "vkCreateDescriptorPool",
-            // SAFETY: the create info and everything it points to live until the call returns,
-            // and the device outlives the object (its owner holds the Context).
-            |d| unsafe { d.create_descriptor_pool(&info, None) },
-            || format!("({sets} sets, {sets} uniform buffers)"),
-            // SAFETY: dropped with the frame slots, after their frames completed: no pending
-            // command buffer uses its sets.
-            |d, p| unsafe { d.destroy_descriptor_pool(p, None) },
-        )?
-        .noted("(and its sets)");
-        let descriptor_pool = pool.raw();
-        self.descriptor_pool = Some(pool);
-        for index in 0..slots {
-            let slot = FrameSlot::new(
-                &self.ctx,
-                &SlotDesc {
-                    index,
-                    width: desc.width,
-                    height: desc.height,
-                    materials,
-                    material_stride: self.material_stride,
-                    depth: desc.depth,
-                    color_format: if desc.hdr {
-                        HDR_COLOR_FORMAT
-                    } else {
-                        COLOR_FORMAT
-                    },
-                    command_pool: self.command_pool.raw(),
-                    descriptor_pool,
-                    frame_set_layout: self.pipelines.frame_set_layout(),
-                    material_set_layout: self.pipelines.material_set_layout(),
+            slots,
+            SlotDesc {
+                index: 0,
+                width: desc.width,
+                height: desc.height,
+                materials,
+                material_stride: self.material_stride,
+                depth: desc.depth,
+                color_format: if desc.hdr {
+                    HDR_COLOR_FORMAT
+                } else {
+                    COLOR_FORMAT
                 },
-            )?;
-            self.slots.push(slot);
-        }
+                command_pool: self.command_pool.raw(),
+                descriptor_pool: vk::DescriptorPool::null(),
+                frame_set_layout: self.pipelines.frame_set_layout(),
+                material_set_layout: self.pipelines.material_set_layout(),
+            },
+        )?;
+        self.descriptor_pool = Some(pool);
+        self.slots = slots;
         Ok(())
     }
 
@@ -341,17 +318,12 @@ impl Renderer {
         let draws = draw_calls(buffers, frame)?;
 
         let s = &mut self.slots[slot];
-        let uniforms = frame_uniforms(frame, self.width, self.height);
-        s.frame_ubo
-            .mapped_mut()
-            .copy_from_slice(bytemuck::bytes_of(&uniforms));
-        s.frame_ubo.flush(&self.ctx)?;
-        write_materials(
-            s.material_ubo.mapped_mut(),
-            self.material_stride as usize,
-            &frame.materials,
-        );
-        s.material_ubo.flush(&self.ctx)?;
+        s.write_uniforms(
+            &self.ctx,
+            frame,
+            (self.width, self.height),
+            self.material_stride,
+        )?;
 
         let texel = if self.hdr { 16 } else { 4 };
         let commands = FrameCommands {
@@ -375,22 +347,7 @@ impl Renderer {
         };
         // SAFETY: the slot is not in flight (checked above), so its command buffer is idle.
         unsafe { record_frame(&self.ctx.device, &commands)? };
-        let (cb, fence) = (s.cmd.raw(), s.fence.raw());
-        let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
-        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
-        super::trace::trace!("  end; submit {} signalling fence {}", h(cb), h(fence));
-        super::fault::point("queue_submit2")
-            // SAFETY: the command buffer is fully recorded and not pending (its slot was not in
-            // flight), the fence is unsignalled (reset after its last wait), and the queue is
-            // used from this thread only.
-            .and_then(|_| unsafe {
-                self.ctx
-                    .device
-                    .queue_submit2(self.ctx.queue, &submit, fence)
-            })
-            .ctx("vkQueueSubmit2 (frame)")?;
-        s.in_flight = true;
-        Ok(())
+        s.submit(&self.ctx)
     }
 
     /// Wait for the frame in `slot` and read its pixels and timestamps.
@@ -430,26 +387,6 @@ impl Renderer {
         unsafe { dev.reset_fences(&[s.fence.raw()]) }.ctx("vkResetFences")?;
         read_frame(&self.ctx, s, self.width, self.height, self.hdr)
     }
-}
-
-/// Each draw of `frame`: its push constants, material, and where its mesh lies in `buffers`.
-fn draw_calls(buffers: &MeshBuffers, frame: &Prepared) -> Result<Vec<DrawCall>> {
-    frame
-        .draws
-        .iter()
-        .map(|d| {
-            let geometry = buffers.find(&d.mesh).ok_or_else(|| {
-                Error::runtime(
-                    "internal: a frame drew a mesh that was not uploaded when the renderer was made",
-                )
-            })?;
-            Ok(DrawCall {
-                push: object_push(d),
-                material: d.material,
-                geometry,
-            })
-        })
-        .collect()
 }
 
 impl Drop for Renderer {

@@ -21,13 +21,6 @@ use glam::Vec3;
 /// The scene that shows a mistake: by the first term it touches.
 fn scene_for(m: &ShaderMutant) -> Scene {
     let rgb = |r, g, b| [r, g, b, 1.0];
-    let material = Material {
-        ambient: rgb(0.2, 0.15, 0.1),
-        diffuse: rgb(0.7, 0.45, 0.3),
-        specular: rgb(0.8, 0.8, 0.8),
-        emission: rgb(0.08, 0.04, 0.0),
-        shininess: 24.0,
-    };
     let camera = |z: f32, y: f32| Camera {
         eye: Vec3::new(0.0, y, z),
         ..Camera::default()
@@ -120,7 +113,19 @@ fn scene_for(m: &ShaderMutant) -> Scene {
         two_sided,
         ..Lighting::default()
     };
-    crate::gallery::scene(lighting, lights, material, vec![objects], camera)
+    crate::gallery::scene(lighting, lights, material(), vec![objects], camera)
+}
+
+/// The material every picture of the catalogue shows: a warm surface with a white highlight.
+fn material() -> Material {
+    let rgb = |r, g, b| [r, g, b, 1.0];
+    Material {
+        ambient: rgb(0.2, 0.15, 0.1),
+        diffuse: rgb(0.7, 0.45, 0.3),
+        specular: rgb(0.8, 0.8, 0.8),
+        emission: rgb(0.08, 0.04, 0.0),
+        shininess: 24.0,
+    }
 }
 
 /// Write DIR/NAME.png for every catalogued mistake; their paths.

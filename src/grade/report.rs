@@ -179,29 +179,7 @@ pub fn table(g: &Grade) -> String {
         "term", "verdict", "probes", "failing px", "worst pixel (yours / model)"
     );
     for t in &g.terms {
-        let probes = match t.verdict {
-            Verdict::Fail => format!("{}/{}", t.failing_probes(), t.probes()),
-            _ => t.probes().to_string(),
-        };
-        let worst = t
-            .worst
-            .as_ref()
-            .map(|w| format!("{} / {}", px(w.yours), px(w.model)))
-            .unwrap_or_default();
-        let _ = writeln!(
-            s,
-            "{:<12} {:<10} {:>9} {:>10}  {:<28} {}",
-            t.term,
-            verdict_word(t),
-            probes,
-            if t.verdict == Verdict::Fail {
-                t.failing_pixels().to_string()
-            } else {
-                String::new()
-            },
-            worst,
-            mistake_cell(g, t)
-        );
+        let _ = writeln!(s, "{}", table_row(g, t));
     }
     for (name, status, metric) in &g.broken {
         let _ = writeln!(s, "\n{name}: {} ({metric})", status.name());
@@ -262,6 +240,32 @@ pub fn table(g: &Grade) -> String {
         }
     );
     s
+}
+
+/// A term's row of the table: verdict, probes, failing pixels, worst pixel, mistake.
+fn table_row(g: &Grade, t: &TermResult) -> String {
+    let probes = match t.verdict {
+        Verdict::Fail => format!("{}/{}", t.failing_probes(), t.probes()),
+        _ => t.probes().to_string(),
+    };
+    let worst = t
+        .worst
+        .as_ref()
+        .map(|w| format!("{} / {}", px(w.yours), px(w.model)))
+        .unwrap_or_default();
+    format!(
+        "{:<12} {:<10} {:>9} {:>10}  {:<28} {}",
+        t.term,
+        verdict_word(t),
+        probes,
+        if t.verdict == Verdict::Fail {
+            t.failing_pixels().to_string()
+        } else {
+            String::new()
+        },
+        worst,
+        mistake_cell(g, t)
+    )
 }
 
 /// "directional pass 36, point FAIL 20/36": each part of a failing term.
@@ -431,32 +435,7 @@ pub fn html(g: &Grade, dir: &Path) -> Result<()> {
             .collect();
         let _ = writeln!(body, "<p>{}</p>", parts.join("; "));
         if let (Some(w), Some(probe)) = (&t.worst, &t.worst_probe) {
-            let mut cells = Vec::new();
-            if let Some(src) = images_of(g, probe) {
-                for (file, caption) in [
-                    ("result.png", "yours"),
-                    ("reference.png", "the model's"),
-                    ("diff.png", "difference"),
-                ] {
-                    let name = format!("{}-{file}", t.term);
-                    copy(&src.join(file), &dir.join(&name))?;
-                    cells.push((name, caption.to_string()));
-                }
-            }
-            if let Some(m) = diagnosis_of(g, t.term).and_then(|d| d.mistake) {
-                let theirs = format!("{probe}@{m}");
-                let name = format!("{}-mistake.png", t.term);
-                match images_of(g, &theirs) {
-                    Some(src) => {
-                        copy(&src.join("result.png"), &dir.join(&name))?;
-                        cells.push((name, format!("the mistake {m}")));
-                    }
-                    None => cells.push((
-                        format!("{}-reference.png", t.term),
-                        format!("the mistake {m} (as the model's here)"),
-                    )),
-                }
-            }
+            let cells = figures(g, t, probe, dir)?;
             body.push_str("<div class=\"row\">");
             for (src, caption) in &cells {
                 let _ = write!(
@@ -487,6 +466,38 @@ pub fn html(g: &Grade, dir: &Path) -> Result<()> {
         "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>litmus grade</title>\n<style>body{{font-family:sans-serif;margin:2em;max-width:70em}} table{{border-collapse:collapse}} td,th{{padding:.2em .8em;border-bottom:1px solid #ccc;text-align:left}} tr.fail td{{background:#fdd}} tr.not_judged td{{color:#888}} .row{{display:flex;gap:1em;flex-wrap:wrap}} figure{{margin:0}} img{{image-rendering:pixelated;border:1px solid #999}} pre{{background:#f4f4f4;padding:.6em}}</style></head>\n<body>\n{body}</body></html>\n"
     );
     write_atomic(&dir.join("index.html"), page.as_bytes())
+}
+
+/// The pictures of a failing term's worst probe, copied into `dir`: yours, the model's, their
+/// difference, and the diagnosed mistake's (file name, caption).
+fn figures(g: &Grade, t: &TermResult, probe: &str, dir: &Path) -> Result<Vec<(String, String)>> {
+    let mut cells = Vec::new();
+    if let Some(src) = images_of(g, probe) {
+        for (file, caption) in [
+            ("result.png", "yours"),
+            ("reference.png", "the model's"),
+            ("diff.png", "difference"),
+        ] {
+            let name = format!("{}-{file}", t.term);
+            copy(&src.join(file), &dir.join(&name))?;
+            cells.push((name, caption.to_string()));
+        }
+    }
+    if let Some(m) = diagnosis_of(g, t.term).and_then(|d| d.mistake) {
+        let theirs = format!("{probe}@{m}");
+        let name = format!("{}-mistake.png", t.term);
+        match images_of(g, &theirs) {
+            Some(src) => {
+                copy(&src.join("result.png"), &dir.join(&name))?;
+                cells.push((name, format!("the mistake {m}")));
+            }
+            None => cells.push((
+                format!("{}-reference.png", t.term),
+                format!("the mistake {m} (as the model's here)"),
+            )),
+        }
+    }
+    Ok(cells)
 }
 
 fn copy(from: &Path, to: &Path) -> Result<()> {
