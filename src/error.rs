@@ -57,6 +57,9 @@ pub enum Error {
         given: bool,
         /// What failed (`cannot read the mesh file: No such file or directory (os error 2)`).
         message: String,
+        /// What the system said, when it said it (the message quotes it).
+        #[source]
+        source: Option<std::sync::Arc<std::io::Error>>,
     },
     /// No Vulkan loader, driver or suitable device; the message says what to install or choose.
     /// Exit code 1.
@@ -89,6 +92,7 @@ pub enum Error {
         /// The call and the object, e.g. `vkCreateImage (slot0 color target)`.
         what: String,
         /// What the call returned.
+        #[source]
         result: vk::Result,
     },
 }
@@ -186,6 +190,19 @@ impl Error {
             path: path.into(),
             given: true,
             message,
+            source: None,
+        }
+    }
+
+    /// An [`Error::Io`] for a path the user named (exit 2) that `doing` failed on, the system's
+    /// error its cause: the message is `{doing}: {error}`.
+    pub fn io_failed(path: impl Into<PathBuf>, doing: &str, error: std::io::Error) -> Error {
+        Error::Io {
+            at: None,
+            path: path.into(),
+            given: true,
+            message: format!("{doing}: {error}"),
+            source: Some(std::sync::Arc::new(error)),
         }
     }
 
@@ -209,6 +226,7 @@ impl Error {
                 path,
                 given,
                 message,
+                source,
             } => Error::Io {
                 at: Some(match at {
                     Some(a) => format!("{subject}: {a}"),
@@ -217,6 +235,7 @@ impl Error {
                 path,
                 given,
                 message,
+                source,
             },
             Error::Runtime(m) => Error::Runtime(format!("{subject}: {m}")),
             e => e,
@@ -350,9 +369,35 @@ mod tests {
                 path: "out".into(),
                 given: false,
                 message: "cannot write".into(),
+                source: None,
             },
         ] {
             assert_eq!(e.exit_code(), 1, "{e}");
         }
+    }
+
+    #[test]
+    fn an_error_keeps_its_cause_and_says_it_once() {
+        use std::error::Error as _;
+        let missing = crate::files::read_given(
+            std::path::Path::new("no/such/scene.toml"),
+            crate::files::Kind::Scene,
+        )
+        .unwrap_err();
+        let cause = missing.source().expect("the system's error").to_string();
+        assert_eq!(cause, "No such file or directory (os error 2)");
+        assert_eq!(
+            missing.to_string(),
+            format!("no/such/scene.toml: cannot read the scene file: {cause}")
+        );
+        let within = missing.within("s.toml:3:8: object[0].mesh");
+        assert_eq!(within.source().map(|c| c.to_string()), Some(cause));
+        let vulkan: Result<()> =
+            Err(vk::Result::ERROR_INITIALIZATION_FAILED).ctx("vkCreateImage (x)");
+        let vulkan = vulkan.unwrap_err();
+        assert_eq!(
+            vulkan.source().map(|c| c.to_string()),
+            Some(vk::Result::ERROR_INITIALIZATION_FAILED.to_string())
+        );
     }
 }

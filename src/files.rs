@@ -240,9 +240,8 @@ impl Confine {
 /// and what is wrong; the caller adds where the path was named (`s.toml:3:8: object[0].mesh`).
 pub fn read_named(path: &Path, kind: Kind, inside: Option<&Confine>) -> Result<Vec<u8>> {
     let shown = path.display().to_string();
-    let cannot = |e: std::io::Error| {
-        Error::io_given(&shown, format!("cannot read the {}: {e}", kind.what()))
-    };
+    let doing = format!("cannot read the {}", kind.what());
+    let cannot = |e: std::io::Error| Error::io_failed(&shown, &doing, e);
     let real = std::fs::canonicalize(path).map_err(cannot)?;
     let real = match inside {
         Some(c) => c.check(&shown, real)?,
@@ -295,8 +294,8 @@ pub fn read_option_text(option: &str, path: &Path, kind: Kind) -> Result<String>
 }
 
 fn given(path: &Path, shown: &str, kind: Kind) -> Result<Vec<u8>> {
-    let cannot =
-        |e: std::io::Error| Error::io_given(shown, format!("cannot read the {}: {e}", kind.what()));
+    let doing = format!("cannot read the {}", kind.what());
+    let cannot = |e: std::io::Error| Error::io_failed(shown, &doing, e);
     let meta = std::fs::metadata(path).map_err(cannot)?;
     let t = meta.file_type();
     if t.is_dir() {
@@ -344,7 +343,7 @@ fn read_bounded(reader: impl Read, shown: &str, kind: Kind, expected: u64) -> Re
     reader
         .take(bound + 1)
         .read_to_end(&mut bytes)
-        .map_err(|e| Error::io_given(shown, format!("cannot read the {}: {e}", kind.what())))?;
+        .map_err(|e| Error::io_failed(shown, &format!("cannot read the {}", kind.what()), e))?;
     if bytes.len() as u64 > bound {
         return Err(Error::input(format!(
             "{shown}: more than {} (it grew while being read, or is not a plain file); {} may have {}",
