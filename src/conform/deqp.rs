@@ -501,8 +501,11 @@ impl Totals {
     }
 }
 
-/// The worker `litmus deqp` judges its cases with, keeping images in `scratch`.
+/// The worker `litmus deqp` judges its cases with, keeping images in `scratch`, and its
+/// scratch files in a folder of this process's inside it: deqp-runner's output folder, where a
+/// crash or a kill leaves them with the run's other files rather than in the system's temp dir.
 fn open_worker(o: &DeqpOptions, gpu: &GpuOptions, scratch: &std::path::Path) -> Result<Worker> {
+    let own = scratch.join(format!(".litmus-deqp-{}", std::process::id()));
     let desc = WorkerDesc {
         out: scratch,
         images: if o.images {
@@ -514,7 +517,7 @@ fn open_worker(o: &DeqpOptions, gpu: &GpuOptions, scratch: &std::path::Path) -> 
         reference: o.reference.as_ref(),
         suites: &o.suites,
         blessing: false,
-        scratch: None,
+        scratch: Some(&own),
         diagnose_terms: false,
     };
     Worker::open(&desc, gpu)
