@@ -379,11 +379,8 @@ mod tests {
     #[test]
     fn an_error_keeps_its_cause_and_says_it_once() {
         use std::error::Error as _;
-        let missing = crate::files::read_given(
-            std::path::Path::new("no/such/scene.toml"),
-            crate::files::Kind::Scene,
-        )
-        .unwrap_err();
+        let system = std::fs::metadata("no/such/scene.toml").unwrap_err();
+        let missing = Error::io_failed("no/such/scene.toml", "cannot read the scene file", system);
         let cause = missing.source().expect("the system's error").to_string();
         assert_eq!(cause, "No such file or directory (os error 2)");
         assert_eq!(

@@ -478,6 +478,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_file_that_cannot_be_read_keeps_the_system_s_error_as_its_cause() {
+        use std::error::Error as _;
+        let missing = read_given(Path::new("no/such/scene.toml"), Kind::Scene).unwrap_err();
+        let cause = missing.source().expect("the system's error").to_string();
+        assert_eq!(cause, "No such file or directory (os error 2)");
+        assert!(missing.to_string().ends_with(&cause), "{missing}");
+    }
+
+    #[test]
     fn lexical_paths_drop_dots_and_refuse_climbing_out() {
         assert_eq!(
             lexical(Path::new("/a/./b/../c")),
