@@ -11,12 +11,12 @@
 //! hash, so a file a power cut emptied is rendered again.
 //!
 //! This file owns the options and the run's plan (what to render, the checks, the video's
-//! start and end); `dump/files.rs` the folder's files (names, encodings, the journal),
+//! start and end); `dump/folder.rs` the folder's files (names, encodings, the journal),
 //! `dump/work.rs` the rendering and writing, `dump/fingerprint.rs` what a folder was made
 //! from, `dump/merge.rs` the joining of shards, `dump/video.rs` the videos.
 
-mod files;
 mod fingerprint;
+mod folder;
 mod merge;
 pub mod video;
 mod work;
@@ -37,8 +37,8 @@ use crate::gpu::{RenderDesc, Renderer};
 use crate::pixels::{Rgba8, write_atomic, write_complete};
 use crate::scene::animate::{self, Animation};
 use crate::scene::{Prepared, Scene};
-use files::*;
-pub use files::{
+use folder::*;
+pub use folder::{
     SUMS, decode_exr_rgba, encode_depth_png, encode_exr, encode_exr_depth, frame_name, sha256_hex,
 };
 use work::*;
