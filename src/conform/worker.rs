@@ -117,12 +117,8 @@ fn lookup(cases: &HashMap<String, Case>, name: &str) -> Option<Case> {
 /// A worker's life (protocol.rs): read its configuration, open the device, greet, answer each
 /// ask, and at the end of the input tear the device down. What `litmus conform-worker` runs,
 /// on its stdin and stdout.
-pub fn serve(input: impl BufRead, mut output: impl Write) -> Result<()> {
-    let mut lines = input.lines();
-    let first = lines
-        .next()
-        .transpose()
-        .map_err(|e| Error::runtime(format!("worker: reading stdin: {e}")))?
+pub fn serve(mut input: impl BufRead, mut output: impl Write) -> Result<()> {
+    let first = read_line(&mut input, MAX_CONFIG_LINE)?
         .ok_or_else(|| Error::runtime("worker: no configuration on stdin (conform/protocol.rs)"))?;
     let config: WorkerConfig = serde_json::from_str(&first).map_err(|e| {
         Error::input(format!(
@@ -161,8 +157,7 @@ pub fn serve(input: impl BufRead, mut output: impl Write) -> Result<()> {
         max_image_side: w.max_side.0,
     };
     send(&mut output, &hello).map_err(|e| Error::runtime(format!("worker: {e}")))?;
-    for line in lines {
-        let line = line.map_err(|e| Error::runtime(format!("worker: reading stdin: {e}")))?;
+    while let Some(line) = read_line(&mut input, MAX_ASK_LINE)? {
         if line.trim().is_empty() {
             continue;
         }
@@ -188,6 +183,35 @@ pub fn serve(input: impl BufRead, mut output: impl Write) -> Result<()> {
         }
     }
     w.finish()
+}
+
+/// The longest first line a worker reads: a configuration, a user's function and its includes
+/// with it (each file bounded far below this by files.rs).
+const MAX_CONFIG_LINE: u64 = 64 << 20;
+/// The longest ask: a case name or a request (two paths and a few flags).
+const MAX_ASK_LINE: u64 = 1 << 20;
+
+/// The next line of `input` without its newline (None at the end), an error if it runs past
+/// `limit` bytes: a worker's input ends somewhere, whatever is sent to it.
+fn read_line(input: &mut impl BufRead, limit: u64) -> Result<Option<String>> {
+    let mut bytes = Vec::new();
+    let n = std::io::Read::take(&mut *input, limit + 1)
+        .read_until(b'\n', &mut bytes)
+        .map_err(|e| Error::runtime(format!("worker: reading stdin: {e}")))?;
+    if n == 0 {
+        return Ok(None);
+    }
+    if bytes.len() as u64 > limit {
+        return Err(Error::input(format!(
+            "worker: a line of its input runs past {limit} bytes (conform/protocol.rs)"
+        )));
+    }
+    if bytes.last() == Some(&b'\n') {
+        bytes.pop();
+    }
+    String::from_utf8(bytes)
+        .map(Some)
+        .map_err(|_| Error::input("worker: a line of its input is not UTF-8"))
 }
 
 /// One JSON line, flushed.

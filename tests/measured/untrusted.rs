@@ -53,6 +53,21 @@ fn an_endless_input_is_cut_at_its_bound() {
     assert!(!dir.join("out.png").exists());
 }
 
+/// A conformance worker's input that never ends (/dev/zero, no newline): its first line is cut
+/// at the configuration's bound, an input error, without reading on.
+#[test]
+fn a_worker_s_endless_input_is_cut_at_its_bound() {
+    let dir = temp_dir("endless-worker");
+    let zero = std::fs::File::open("/dev/zero").unwrap();
+    let m = run_measured(&mut command(&dir, &["conform-worker"]), zero.into());
+    assert_refused(
+        &m,
+        2,
+        "worker: a line of its input runs past 67108864 bytes",
+        256,
+    );
+}
+
 /// `ulimit -v`: the budget becomes a quarter of the limit, so what would have aborted the
 /// process in an allocation is refused first with a message, and what fits still loads.
 #[test]
