@@ -56,12 +56,8 @@ impl GpuOptions {
     /// `--generic-pipelines`, `--no-pipeline-cache`, `--max-memory BYTES`.
     pub fn switches(&self) -> Vec<String> {
         let mut v = Vec::new();
-        match self.function.as_ref().map(|f| f.value()) {
-            Some(crate::gpu::FunctionValue::User { path, .. }) => {
-                v.extend(["--shader".into(), path.display().to_string()]);
-            }
-            Some(crate::gpu::FunctionValue::Mistake(m)) => v.extend(["--mistake".into(), m]),
-            _ => {}
+        if let Some((switch, value)) = self.function.as_ref().and_then(|f| f.switch()) {
+            v.extend([switch.to_string(), value]);
         }
         if self.generic_pipelines {
             v.push("--generic-pipelines".to_string());

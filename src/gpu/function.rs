@@ -177,6 +177,22 @@ impl LightingFunction {
         Ok(f)
     }
 
+    /// The command line's switch for this function (`--shader` and the file's absolute path,
+    /// or `--mistake NAME`); None for litmus's own.
+    pub fn switch(&self) -> Option<(&'static str, String)> {
+        match &self.source {
+            Source::Builtin => None,
+            Source::Mistake(m) => Some(("--mistake", m.name.to_string())),
+            Source::User(u) => Some((
+                "--shader",
+                std::path::absolute(&u.path)
+                    .unwrap_or_else(|_| u.path.clone())
+                    .display()
+                    .to_string(),
+            )),
+        }
+    }
+
     /// This function as a value another process can make it from (a conformance worker's
     /// configuration): a user's file by its absolute path, with its text and the includes read
     /// so far, so the worker compiles what this process compiled without reading them again.

@@ -90,6 +90,17 @@ struct RawInclude {
 type ResolveFn =
     extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, usize) -> *mut RawInclude;
 type ReleaseFn = extern "C" fn(*mut c_void, *mut RawInclude);
+/// shaderc_compile_into_spv and shaderc_compile_into_preprocessed_text: (compiler, source,
+/// its length, stage, file name, entry point, options) -> result.
+type CompileFn = unsafe extern "C" fn(
+    *mut c_void,
+    *const c_char,
+    usize,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *mut c_void,
+) -> *mut c_void;
 
 // The archives in the order they resolve one another (shaderc, then glslang's parts, then
 // SPIRV-Tools), then the C++ runtime they need. `-bundle`: the final link names them, so
@@ -214,15 +225,7 @@ impl Compiler {
 
     fn run(
         &self,
-        entry: unsafe extern "C" fn(
-            *mut c_void,
-            *const c_char,
-            usize,
-            c_int,
-            *const c_char,
-            *const c_char,
-            *mut c_void,
-        ) -> *mut c_void,
+        entry: CompileFn,
         text: &str,
         stage: Stage,
         name: &str,
