@@ -615,11 +615,11 @@ impl Animation {
 /// ```
 pub fn compare(a: &Image, b: &Image) -> Result<Comparison> {
     // Coverage as the command line judges it: anything not the background's color.
-    let background = crate::compare::guess_background(a);
-    crate::compare::compare(a, b, &crate::compare::Coverage::Background(background))
+    let background = crate::metrics::guess_background(a);
+    crate::metrics::compare(a, b, &crate::metrics::Coverage::Background(background))
 }
 
-pub use crate::compare::Metrics as Comparison;
+pub use crate::metrics::Metrics as Comparison;
 
 /// A conformance case's outcome on a device.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -32,6 +32,7 @@ pub enum Backend {
 pub struct GpuOptions {
     /// Enable VK_LAYER_KHRONOS_validation; any message makes the result an error.
     pub validate: bool,
+    /// Which Vulkan device: the first, an index, or a name's substring.
     pub device: DeviceChoice,
     /// The memory budget in bytes (`--max-memory`); None: half of the available memory.
     pub max_memory: Option<u64>,
@@ -79,6 +80,7 @@ impl GpuOptions {
 
 /// One frame from either backend.
 pub struct Frame {
+    /// The frame's pixels.
     pub image: Rgba8,
     /// The device's timestamps (GPU).
     pub gpu: Option<GpuTimes>,
@@ -103,7 +105,11 @@ pub struct Session {
 
 impl Session {
     /// Open `backend`; on the GPU the device `opts` names, reporting to `log`.
-    pub fn open(backend: Backend, opts: &GpuOptions, log: &Arc<ValidationLog>) -> Result<Session> {
+    pub(crate) fn open(
+        backend: Backend,
+        opts: &GpuOptions,
+        log: &Arc<ValidationLog>,
+    ) -> Result<Session> {
         let capture = match (&opts.capture, backend) {
             (Some(out), Backend::Gpu) => Some((crate::gpu::capture::Capture::load(out)?, true)),
             (Some(_), Backend::Cpu) => {
@@ -151,6 +157,7 @@ impl Session {
         })
     }
 
+    /// The backend this session renders with.
     pub fn backend(&self) -> Backend {
         self.backend
     }
@@ -172,13 +179,23 @@ impl Session {
     }
 
     /// The Vulkan context (GPU sessions only).
-    pub fn context(&self) -> Option<&Arc<Context>> {
+    /// Whether the device was given up (a user's function that never returned): nothing more
+    /// can run on it, and the process is to end.
+    pub fn abandoned(&self) -> bool {
+        self.ctx.as_ref().is_some_and(|c| c.abandoned())
+    }
+
+    pub(crate) fn context(&self) -> Option<&Arc<Context>> {
         self.ctx.as_ref()
     }
 
     /// The Vulkan renderer for frames like `desc` with `prepared`'s meshes: made the first time,
     /// reloaded after. An error on a CPU session.
-    pub fn renderer(&mut self, prepared: &Prepared, desc: &RenderDesc) -> Result<&mut Renderer> {
+    pub(crate) fn renderer(
+        &mut self,
+        prepared: &Prepared,
+        desc: &RenderDesc,
+    ) -> Result<&mut Renderer> {
         let Some(ctx) = &self.ctx else {
             return Err(Error::runtime(
                 "internal: a Vulkan renderer was asked of the CPU backend",
@@ -199,12 +216,12 @@ impl Session {
     }
 
     /// The lighting function the device's pipelines are compiled with.
-    pub fn function(&self) -> &Arc<LightingFunction> {
+    pub(crate) fn function(&self) -> &Arc<LightingFunction> {
         &self.function
     }
 
     /// Compile later frames' pipelines with `function` (a worker switching cases' functions).
-    pub fn set_function(&mut self, function: Arc<LightingFunction>) {
+    pub(crate) fn set_function(&mut self, function: Arc<LightingFunction>) {
         if let Some(r) = &mut self.renderer {
             r.set_function(function.clone());
         }
@@ -213,13 +230,13 @@ impl Session {
 
     /// The renderer made by the last `renderer` call, if any (to render more frames of the
     /// same scene without reloading its meshes).
-    pub fn current_renderer(&mut self) -> Option<&mut Renderer> {
+    pub(crate) fn current_renderer(&mut self) -> Option<&mut Renderer> {
         self.renderer.as_mut()
     }
 
     /// Start the RenderDoc capture `GpuOptions::capture` asked for, unless one was made
     /// already; returns whether it started (then `capture_finish` must follow).
-    pub fn capture_start(&mut self) -> bool {
+    pub(crate) fn capture_start(&mut self) -> bool {
         let instance = self.ctx.as_ref().map(|c| c.instance.raw.handle());
         match (&mut self.capture, instance) {
             (Some((c, pending @ true)), Some(i)) => {
@@ -232,7 +249,7 @@ impl Session {
     }
 
     /// End the capture `capture_start` began and write its file; returns its path.
-    pub fn capture_finish(&mut self) -> Result<std::path::PathBuf> {
+    pub(crate) fn capture_finish(&mut self) -> Result<std::path::PathBuf> {
         let instance = self.ctx.as_ref().map(|c| c.instance.raw.handle());
         match (&mut self.capture, instance) {
             (Some((c, false)), Some(i)) => c.finish(i),
@@ -297,7 +314,7 @@ pub fn with_validation<T>(f: impl FnOnce(&Arc<ValidationLog>) -> Result<T>) -> R
 
 /// `result`, checked against the validation log: the work's own error comes first (the
 /// messages are on stderr already), then any validation message or leak.
-pub fn validated<T>(log: &ValidationLog, result: Result<T>) -> Result<T> {
+pub(crate) fn validated<T>(log: &ValidationLog, result: Result<T>) -> Result<T> {
     let value = result?;
     check_validation(log)?;
     Ok(value)
@@ -305,7 +322,7 @@ pub fn validated<T>(log: &ValidationLog, result: Result<T>) -> Result<T> {
 
 /// An error if the validation layer said anything, or a device was torn down with something
 /// still alive.
-pub fn check_validation(log: &ValidationLog) -> Result<()> {
+pub(crate) fn check_validation(log: &ValidationLog) -> Result<()> {
     match (log.count(), log.leaks()) {
         (0, 0) => Ok(()),
         (n, 0) => Err(Error::runtime(format!(
@@ -320,12 +337,16 @@ pub fn check_validation(log: &ValidationLog) -> Result<()> {
 /// One render from start to finish on the GPU ([`render_gpu`]): what `render`, `check` and the
 /// viewer's save show.
 pub struct Rendered {
+    /// The frame's pixels.
     pub image: Rgba8,
+    /// The driver's timestamps for the frame, where the device has them.
     pub gpu: Option<GpuTimes>,
+    /// The pipeline statistics queries' counts, where the device has them.
     pub stats: Option<PipelineStats>,
+    /// The device's name, as messages give it.
     pub device: String,
     /// How the device is judged (the model's rules for it).
-    pub profile: crate::judge::Profile,
+    pub(crate) profile: crate::judge::Profile,
     /// Wall time of the whole render: instance creation to teardown.
     pub elapsed: Duration,
 }

@@ -51,12 +51,17 @@ pub fn bench_scene(width: u32, height: u32) -> Scene {
 /// alphabetical order: the JSON output lists them so.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct FrameBench {
+    /// The CPU model's first frame (its setup included).
     pub cpu_first_frame_ms: f64,
     /// The CPU model's steady frame over the GPU's.
     pub cpu_over_gpu: f64,
+    /// The CPU model's steady frame, median.
     pub cpu_steady_frame_ms: f64,
+    /// Threads the CPU model rendered with.
     pub cpu_threads: usize,
+    /// The Vulkan device's name.
     pub device: String,
+    /// The device's first frame: pipelines, upload, render and readback.
     pub first_frame_ms: f64,
     /// Steady frames timed (after the first).
     pub frames: u32,
@@ -64,16 +69,21 @@ pub struct FrameBench {
     pub gpu_draw_ms: Option<f64>,
     /// The driver's timestamps: clear + draw + copy.
     pub gpu_frame_ms: Option<f64>,
+    /// The image's height in pixels.
     pub height: u32,
     /// Instance, device, pipeline layout, upload.
     pub init_ms: f64,
+    /// Encoding the frame as a PNG.
     pub png_encode_ms: f64,
+    /// The shading model (`flat`, `gouraud`, `phong`).
     pub shading: String,
     /// Render + readback, median.
     pub steady_frame_ms: f64,
     /// Wall time over the driver's timestamps for the same frames.
-    pub steady_over_gpu: Option<f64>,
+    pub(crate) steady_over_gpu: Option<f64>,
+    /// Triangles drawn per frame.
     pub triangles: usize,
+    /// The image's width in pixels.
     pub width: u32,
     /// CPU frames timed.
     #[serde(skip)]
@@ -156,21 +166,32 @@ pub fn frames(scene: &Scene, frames: u32, opts: &GpuOptions) -> Result<FrameBenc
 /// The dump benchmark's figures (fields in alphabetical order, as the JSON lists them).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct DumpBench {
+    /// Frames dumped by each of the two runs.
     pub frames: u64,
+    /// The frames' height in pixels.
     pub height: u32,
+    /// The process's peak resident memory after the pipelined run (Linux only).
     pub peak_rss_mib_after_pipelined: Option<f64>,
+    /// The process's peak resident memory after the serial run (Linux only).
     pub peak_rss_mib_after_serial: Option<f64>,
+    /// Frames per second of the pipelined dump (frames in flight, encoders off the render thread).
     pub pipelined_fps: f64,
     /// The pipelined dump's rate over `render_only_fps`: 1 when encoding and writing are hidden.
     pub pipelined_over_render_only: f64,
+    /// Wall time of the pipelined dump.
     pub pipelined_seconds: f64,
     /// The same frames rendered and read back only (three slots in flight, nothing encoded or
     /// written): the rate a dump could at best reach.
     pub render_only_fps: f64,
+    /// Frames per second with one frame at a time, encoded and written before the next.
     pub serial_fps: f64,
+    /// Wall time of the serial dump.
     pub serial_seconds: f64,
+    /// The pipelined rate over the serial one.
     pub speedup: f64,
+    /// Triangles drawn per frame.
     pub triangles: usize,
+    /// The frames' width in pixels.
     pub width: u32,
 }
 

@@ -1,23 +1,23 @@
 //! `check`: one scene on both backends, compared. It judges nothing itself: the metrics are
-//! `compare`'s.
+//! `metrics`'s.
 //!
 //! Coverage is decided without guessing: the scene is rendered with a background alpha that no
 //! material produces (a sentinel), so a pixel is covered exactly when its alpha differs from it.
 
 use crate::backend::GpuOptions;
 use crate::backend::render_gpu;
-use crate::compare::{self, Coverage, Metrics};
 use crate::cpu;
 use crate::error::Result;
 use crate::gpu::Renderer;
 use crate::judge::{Judge, Profile};
+use crate::metrics::{self, Coverage, Metrics};
 use crate::pixels::Rgba8;
 use crate::pixels::unorm8;
 use crate::scene::Prepared;
 
 /// An 8-bit alpha no material of the scene writes: the scene's own background alpha if possible.
 /// An input error naming the material if the materials use all 256 (scene::MAX_ALPHAS).
-pub fn coverage_sentinel(p: &Prepared) -> Result<u8> {
+pub(crate) fn coverage_sentinel(p: &Prepared) -> Result<u8> {
     p.check_alphas()?;
     let used: Vec<u8> = p.materials.iter().map(|m| unorm8(m.diffuse[3])).collect();
     let own = unorm8(p.scene.image.background[3]);
@@ -38,19 +38,28 @@ pub fn with_sentinel(p: &Prepared) -> Result<(Prepared, u8)> {
     Ok((q, s))
 }
 
+/// One scene rendered by the device and by the CPU model, compared.
 pub struct Checked {
+    /// The device's image.
     pub gpu: Rgba8,
+    /// The CPU model's image.
     pub cpu: Rgba8,
+    /// The device's pipeline statistics, where it has the queries.
     pub gpu_stats: Option<crate::gpu::PipelineStats>,
+    /// The device's timestamps, where it has them.
     pub gpu_times: Option<crate::gpu::GpuTimes>,
+    /// What the CPU model counted (triangles, fragments).
     pub cpu_stats: crate::cpu::Stats,
+    /// The CPU model's wall time.
     pub cpu_ms: f64,
+    /// The background alpha no material produces, which tells covered pixels from the rest.
     pub sentinel: u8,
+    /// The comparison of the two images.
     pub metrics: Metrics,
     /// The rules the reference was rendered with.
     pub profile: Profile,
     /// Under a spec profile: what the spec lets the device do.
-    pub spec: Option<cpu::SpecReference>,
+    pub(crate) spec: Option<cpu::SpecReference>,
     /// The two depth buffers compared (`check_depth`).
     pub depth: Option<Depths>,
 }
@@ -58,9 +67,13 @@ pub struct Checked {
 /// The device's and the model's depth buffers of one frame (window-space depth per pixel, rows
 /// top to bottom; 1.0, the clear value, where nothing was drawn).
 pub struct Depths {
+    /// The device's depth buffer, row by row.
     pub device: Vec<f32>,
+    /// The CPU model's depth buffer, row by row.
     pub model: Vec<f32>,
+    /// Both buffers' width in pixels.
     pub width: u32,
+    /// How far the two buffers agree.
     pub agreement: DepthAgreement,
 }
 
@@ -77,10 +90,11 @@ pub struct DepthAgreement {
     /// patterns; a pixel one side did not write counts its distance from 1.0).
     pub max_ulps: u32,
     /// The first pixel (x from the left, y from the top) with the largest difference.
-    pub worst: Option<[u32; 2]>,
+    pub(crate) worst: Option<[u32; 2]>,
 }
 
 impl DepthAgreement {
+    /// Whether every depth is the same, bit for bit.
     pub fn identical(&self) -> bool {
         self.identical == self.written
     }
@@ -102,7 +116,7 @@ impl DepthAgreement {
 }
 
 /// Compare two depth buffers of `width` columns bit for bit.
-pub fn compare_depth(device: &[f32], model: &[f32], width: u32) -> DepthAgreement {
+pub(crate) fn compare_depth(device: &[f32], model: &[f32], width: u32) -> DepthAgreement {
     let mut a = DepthAgreement {
         written: 0,
         identical: 0,
@@ -164,9 +178,9 @@ pub fn depth_heatmap(device: &[f32], model: &[f32], width: u32, height: u32) -> 
 
 impl Checked {
     /// Inside the spec's bounds with `tolerance` at certain pixels (None under an exact profile).
-    pub fn bounds(&self, tolerance: u8) -> Option<compare::Bounds> {
+    pub fn bounds(&self, tolerance: u8) -> Option<metrics::Bounds> {
         let s = self.spec.as_ref()?;
-        Some(compare::bounds(&self.gpu, s, self.sentinel, tolerance))
+        Some(metrics::bounds(&self.gpu, s, self.sentinel, tolerance))
     }
 
     /// The verdict with `tolerance` levels: exact agreement, or inside the spec's bounds.
@@ -226,19 +240,24 @@ pub fn check_depth(p: &Prepared, opts: &GpuOptions, judge: Judge) -> Result<Chec
 
 /// Two devices' images of one scene, compared: the first is the reference.
 pub struct Differential {
+    /// The first device's frame.
     pub a: crate::backend::Rendered,
+    /// The second device's frame.
     pub b: crate::backend::Rendered,
+    /// The background alpha that tells covered pixels from the rest.
     pub sentinel: u8,
+    /// The comparison of the two images.
     pub metrics: Metrics,
     /// Where the spec lets the two differ: the model's spec reference at the coarser device's
     /// precision with twice the slack (each may be off in its own direction), its image
     /// replaced by A's and its color range widened to hold the same range around A's value.
-    pub spec: cpu::SpecReference,
+    pub(crate) spec: cpu::SpecReference,
 }
 
 impl Differential {
-    pub fn bounds(&self, tolerance: u8) -> compare::Bounds {
-        compare::bounds(&self.b.image, &self.spec, self.sentinel, tolerance)
+    /// The bounds of the two devices' difference at `tolerance` levels, for its message.
+    pub fn bounds(&self, tolerance: u8) -> metrics::Bounds {
+        metrics::bounds(&self.b.image, &self.spec, self.sentinel, tolerance)
     }
 }
 
@@ -254,7 +273,7 @@ pub fn differential(p: &Prepared, a: &GpuOptions, b: &GpuOptions) -> Result<Diff
         .subpixel_bits
         .min(rb.profile.rules.subpixel_bits);
     let spec = spec_around(&q, &ra.image, bits);
-    let metrics = compare::compare(&rb.image, &ra.image, &Coverage::Alpha(sentinel))?;
+    let metrics = metrics::compare(&rb.image, &ra.image, &Coverage::Alpha(sentinel))?;
     Ok(Differential {
         a: ra,
         b: rb,
@@ -268,7 +287,7 @@ pub fn differential(p: &Prepared, a: &GpuOptions, b: &GpuOptions) -> Result<Diff
 /// model's spec reference at the coarser `subpixel_bits` with twice the slack (each device may
 /// be off in its own direction), re-centred on `image` (its range widened to hold the same
 /// range around the reference device's value).
-pub fn spec_around(q: &Prepared, image: &Rgba8, subpixel_bits: u32) -> cpu::SpecReference {
+pub(crate) fn spec_around(q: &Prepared, image: &Rgba8, subpixel_bits: u32) -> cpu::SpecReference {
     let rules = cpu::RasterRules {
         subpixel_bits,
         arithmetic: cpu::Arithmetic::Lavapipe,
@@ -327,7 +346,7 @@ fn finish(
             agreement,
         }
     });
-    let metrics = compare::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
+    let metrics = metrics::compare(&gpu, &cpu, &Coverage::Alpha(sentinel))?;
     Ok(Checked {
         gpu,
         cpu,

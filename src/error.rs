@@ -44,6 +44,9 @@ pub enum Error {
         key: Option<String>,
         /// What is wrong and what was expected.
         message: String,
+        /// The parser's own error, when one said it (TOML's); the message says it in words.
+        #[source]
+        source: Option<std::sync::Arc<dyn std::error::Error + Send + Sync>>,
     },
     /// A file could not be read: `path`, and what the system said. Exit code 2 when the path
     /// is one the user named (a scene, a mesh, an option's file), 1 otherwise.
@@ -118,68 +121,113 @@ fn join(parts: &[Option<String>], message: &str) -> String {
     s
 }
 
-/// A key as scene files and messages spell it: `image`, `light[1].cutoff`, `material.a-b.diffuse`.
-fn is_key(s: &str) -> bool {
-    !s.is_empty()
-        && s.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "_.-[]".contains(c))
+/// Where in a file an input value was read (`scene.toml:12:13`): what an input error names
+/// first. The line and column are 1-based; a file alone when they are not known.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Place {
+    /// The file, as the user named it (or `<stdin>`).
+    pub file: String,
+    /// The line in it.
+    pub line: Option<u32>,
+    /// The column in that line.
+    pub column: Option<u32>,
 }
 
-/// `FILE:LINE:COL: rest` split, when `msg` starts so.
-fn split_place(msg: &str) -> Option<(&str, u32, u32, &str)> {
-    let (head, rest) = msg.split_once(": ")?;
-    let mut it = head.rsplitn(3, ':');
-    let column = it.next()?.parse().ok()?;
-    let line = it.next()?.parse().ok()?;
-    let file = it.next().filter(|f| !f.is_empty())?;
-    Some((file, line, column, rest))
+impl Place {
+    /// `file`, line and column unknown.
+    pub fn file(file: impl Into<String>) -> Place {
+        Place {
+            file: file.into(),
+            line: None,
+            column: None,
+        }
+    }
+
+    /// `file:line:column`.
+    pub fn at(file: impl Into<String>, line: u32, column: u32) -> Place {
+        Place {
+            file: file.into(),
+            line: Some(line),
+            column: Some(column),
+        }
+    }
+
+    /// An [`Error::Input`] here, about `key` when there is one.
+    pub fn error(&self, key: Option<&str>, message: impl Into<String>) -> Error {
+        Error::Input {
+            file: Some(self.file.clone()),
+            line: self.line,
+            column: self.column,
+            key: key.map(str::to_string),
+            message: message.into(),
+            source: None,
+        }
+    }
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let shown = place(&Some(self.file.clone()), self.line, self.column);
+        f.write_str(&shown.unwrap_or_default())
+    }
 }
 
 impl Error {
-    /// An [`Error::Input`] from its message as the command line prints it: a leading
-    /// `FILE:LINE:COL: ` and then a `key: ` become the fields (only where they read back to
-    /// the same text).
+    /// An [`Error::Input`] of a message alone (an option, a file named in the message): where
+    /// the input has a place in a file, [`Place::error`] keeps it as fields.
     pub fn input(msg: impl Into<String>) -> Error {
-        let msg = msg.into();
-        let (mut file, mut line, mut column, mut rest) = (None, None, None, msg.as_str());
-        if let Some((f, l, c, r)) = split_place(&msg) {
-            (file, line, column, rest) = (Some(f.to_string()), Some(l), Some(c), r);
+        Error::Input {
+            file: None,
+            line: None,
+            column: None,
+            key: None,
+            message: msg.into(),
+            source: None,
         }
-        let mut key = None;
-        if file.is_some() {
-            if let Some((k, r)) = rest.split_once(": ").filter(|(k, _)| is_key(k)) {
-                (key, rest) = (Some(k.to_string()), r);
-            }
-        }
-        let e = Error::Input {
-            file,
-            line,
-            column,
-            key,
-            message: rest.to_string(),
-        };
-        if e.to_string() == msg {
-            e
-        } else {
-            Error::Input {
-                file: None,
-                line: None,
-                column: None,
-                key: None,
-                message: msg,
-            }
+    }
+
+    /// An [`Error::Input`] about `key` alone (no file: a scene made in code, a default).
+    pub(crate) fn input_key(key: &str, message: impl Into<String>) -> Error {
+        Error::Input {
+            file: None,
+            line: None,
+            column: None,
+            key: Some(key.to_string()),
+            message: message.into(),
+            source: None,
         }
     }
 
     /// An [`Error::Input`] at `file:line:column`, about `key`.
-    pub fn input_at(file: &str, line: u32, column: u32, key: &str, message: String) -> Error {
-        Error::Input {
-            file: Some(file.to_string()),
-            line: Some(line),
-            column: Some(column),
-            key: Some(key.to_string()),
-            message,
+    pub(crate) fn input_at(
+        file: &str,
+        line: u32,
+        column: u32,
+        key: &str,
+        message: String,
+    ) -> Error {
+        Place::at(file, line, column).error(Some(key), message)
+    }
+
+    /// This input error with the parser's error that caused it as its `source()`.
+    pub(crate) fn caused_by(self, cause: impl std::error::Error + Send + Sync + 'static) -> Error {
+        match self {
+            Error::Input {
+                file,
+                line,
+                column,
+                key,
+                message,
+                ..
+            } => Error::Input {
+                file,
+                line,
+                column,
+                key,
+                message,
+                source: Some(std::sync::Arc::new(cause)),
+            },
+            e => e,
         }
     }
 
@@ -196,7 +244,7 @@ impl Error {
 
     /// An [`Error::Io`] for a path the user named (exit 2) that `doing` failed on, the system's
     /// error its cause: the message is `{doing}: {error}`.
-    pub fn io_failed(path: impl Into<PathBuf>, doing: &str, error: std::io::Error) -> Error {
+    pub(crate) fn io_failed(path: impl Into<PathBuf>, doing: &str, error: std::io::Error) -> Error {
         Error::Io {
             at: None,
             path: path.into(),
@@ -212,15 +260,47 @@ impl Error {
     }
 
     /// An [`Error::NoDevice`].
-    pub fn no_device(msg: impl Into<String>) -> Error {
+    pub(crate) fn no_device(msg: impl Into<String>) -> Error {
         Error::NoDevice(msg.into())
     }
 
-    /// The same error said about `subject` (`s.toml:5:8: object[2].mesh: ./x.obj: cannot ...`):
-    /// the place an input error came from, prefixed where the error is found later than read.
-    pub fn within(self, subject: &str) -> Error {
+    /// The same error said about `key`, read at `place` (`s.toml:5:8: object[2].mesh: ./x.obj:
+    /// cannot ...`): for an error found later than the value that led to it was read. An input
+    /// error's text becomes the message under the outer place and key; its cause stays.
+    pub fn within(self, place: Option<&Place>, key: &str) -> Error {
+        let subject = match place {
+            Some(p) => format!("{p}: {key}"),
+            None => key.to_string(),
+        };
         match self {
-            e @ Error::Input { .. } => Error::input(format!("{subject}: {e}")),
+            Error::Input { ref source, .. } => {
+                let (message, source) = (self.to_string(), source.clone());
+                let outer = match place {
+                    Some(p) => p.error(Some(key), message),
+                    None => Error::input_key(key, message),
+                };
+                match (outer, source) {
+                    (
+                        Error::Input {
+                            file,
+                            line,
+                            column,
+                            key,
+                            message,
+                            ..
+                        },
+                        source,
+                    ) => Error::Input {
+                        file,
+                        line,
+                        column,
+                        key,
+                        message,
+                        source,
+                    },
+                    (e, _) => e,
+                }
+            }
             Error::Io {
                 at,
                 path,
@@ -230,7 +310,7 @@ impl Error {
             } => Error::Io {
                 at: Some(match at {
                     Some(a) => format!("{subject}: {a}"),
-                    None => subject.to_string(),
+                    None => subject,
                 }),
                 path,
                 given,
@@ -254,7 +334,7 @@ impl Error {
 }
 
 /// Attach the name of what was being done to a failed Vulkan call.
-pub trait VkContext<T> {
+pub(crate) trait VkContext<T> {
     fn ctx(self, what: impl std::fmt::Display) -> Result<T>;
 }
 
@@ -282,17 +362,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn an_input_message_becomes_fields_and_reads_back_the_same() {
-        let text =
-            "scene.toml:12:13: material.brass.shininess: expected a number in 0..=128, found -3";
-        let e = Error::input(text);
-        assert_eq!(e.to_string(), text);
+    fn an_input_error_at_a_place_keeps_it_as_fields_and_reads_as_before() {
+        let e = Place::at("scene.toml", 12, 13).error(
+            Some("material.brass.shininess"),
+            "expected a number in 0..=128, found -3",
+        );
+        assert_eq!(
+            e.to_string(),
+            "scene.toml:12:13: material.brass.shininess: expected a number in 0..=128, found -3"
+        );
         let Error::Input {
             file,
             line,
             column,
             key,
             message,
+            ..
         } = &e
         else {
             panic!("{e:?}")
@@ -302,26 +387,10 @@ mod tests {
         assert_eq!(key.as_deref(), Some("material.brass.shininess"));
         assert_eq!(message, "expected a number in 0..=128, found -3");
         assert_eq!(e.exit_code(), 2);
-    }
-
-    #[test]
-    fn a_message_without_a_place_or_key_keeps_its_text_whole() {
-        for text in [
-            "--size 0x0: expected WxH with both at least 1",
-            "a: b: c",
-            "s.toml:3:9: image.width = 20000: over the limit",
-            "C:12:x: not a place",
-            "",
-        ] {
-            let e = Error::input(text);
-            assert_eq!(e.to_string(), text);
-            if let Error::Input { file, key, .. } = &e {
-                assert!(file.is_none() || text.starts_with("s.toml"), "{text}");
-                assert!(key.is_none(), "{text}: {key:?}");
-            }
-        }
-        // A place without a key.
-        let e = Error::input("s.toml:1:1: invalid TOML");
+        // A file alone, and a place without a key.
+        let e = Place::file("cube.obj").error(None, "no faces");
+        assert_eq!(e.to_string(), "cube.obj: no faces");
+        let e = Place::at("s.toml", 1, 1).error(None, "invalid TOML");
         assert!(
             matches!(
                 &e,
@@ -336,23 +405,55 @@ mod tests {
     }
 
     #[test]
-    fn within_prefixes_the_place_and_keeps_the_kind() {
+    fn a_message_alone_is_never_parsed_for_a_place() {
+        for text in [
+            "--size 0x0: expected WxH with both at least 1",
+            "a: b: c",
+            "s.toml:3:9: image.width = 20000: over the limit",
+            "",
+        ] {
+            let e = Error::input(text);
+            assert_eq!(e.to_string(), text);
+            let Error::Input {
+                file,
+                line,
+                key,
+                message,
+                ..
+            } = &e
+            else {
+                panic!("{e:?}")
+            };
+            assert_eq!((file, line, key), (&None, &None, &None), "{text}");
+            assert_eq!(message, text);
+        }
+    }
+
+    #[test]
+    fn within_puts_the_outer_place_first_and_keeps_the_kind() {
+        let at = Place::at("s.toml", 5, 8);
         let io = Error::io_given("./x.obj", "cannot read the mesh file: gone".into())
-            .within("s.toml:5:8: object[2].mesh");
+            .within(Some(&at), "object[2].mesh");
         assert_eq!(
             io.to_string(),
             "s.toml:5:8: object[2].mesh: ./x.obj: cannot read the mesh file: gone"
         );
         assert!(matches!(&io, Error::Io { given: true, .. }));
         assert_eq!(io.exit_code(), 2);
-        let input = Error::input("./x.obj: line 3: bad face").within("s.toml:5:8: object[2].mesh");
+        let input = Place::file("./x.obj")
+            .error(None, "line 3: bad face")
+            .within(Some(&at), "object[2].mesh");
         assert_eq!(
             input.to_string(),
             "s.toml:5:8: object[2].mesh: ./x.obj: line 3: bad face"
         );
         assert!(
-            matches!(&input, Error::Input { line: Some(5), key: Some(k), .. } if k == "object[2].mesh")
+            matches!(&input, Error::Input { file: Some(f), line: Some(5), column: Some(8), key: Some(k), .. } if f == "s.toml" && k == "object[2].mesh"),
+            "{input:?}"
         );
+        // A scene made in code: the key alone.
+        let bare = Error::input("bad").within(None, "object[0].mesh");
+        assert_eq!(bare.to_string(), "object[0].mesh: bad");
     }
 
     #[test]
@@ -387,7 +488,7 @@ mod tests {
             missing.to_string(),
             format!("no/such/scene.toml: cannot read the scene file: {cause}")
         );
-        let within = missing.within("s.toml:3:8: object[0].mesh");
+        let within = missing.within(Some(&Place::at("s.toml", 3, 8)), "object[0].mesh");
         assert_eq!(within.source().map(|c| c.to_string()), Some(cause));
         let vulkan: Result<()> =
             Err(vk::Result::ERROR_INITIALIZATION_FAILED).ctx("vkCreateImage (x)");

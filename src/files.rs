@@ -1,14 +1,14 @@
 //! Reading the files litmus is told about, by one rule (docs/security.md).
 //!
 //! A path a scene file or a suite names (a mesh, an OBJ's `mtllib`, a golden image, a suite's
-//! case file) is read with [`read_named`]: resolved (symlinks followed), it must be a regular
+//! case file) is read with `read_named`: resolved (symlinks followed), it must be a regular
 //! file, inside the suite folder when there is one, no larger than its kind's bound; it is
 //! opened without blocking (a FIFO swapped in after the check cannot hang the read) and read
 //! through that bound (a file that grows while being read cannot exceed it). A path the command
-//! line names is read with [`read_given`]: the user chose it, so a pipe is fine
+//! line names is read with `read_given`: the user chose it, so a pipe is fine
 //! (`litmus render <(make-scene)`), but not a device, and the read is bounded the same way.
 //!
-//! A golden image being blessed is written with [`write_target`]'s checks: inside the suite,
+//! A golden image being blessed is written with `write_target`'s checks: inside the suite,
 //! never through a symlink.
 
 use std::fs::{File, FileType, Metadata};
@@ -44,7 +44,7 @@ pub enum Kind {
 
 impl Kind {
     /// The name messages give it.
-    pub fn what(self) -> &'static str {
+    pub(crate) fn what(self) -> &'static str {
         match self {
             Kind::Scene => "scene file",
             Kind::Mesh => "mesh file",
@@ -58,7 +58,7 @@ impl Kind {
     }
 
     /// The name with its article, for "must be a regular file" messages.
-    pub fn a_what(self) -> &'static str {
+    pub(crate) fn a_what(self) -> &'static str {
         match self {
             Kind::Scene => "a scene file",
             Kind::Mesh => "a mesh file",
@@ -93,7 +93,7 @@ impl Kind {
 
     /// The bound: the cap, or the share of the memory budget if smaller, with the words that
     /// explain it.
-    pub fn bound(self) -> (u64, String) {
+    pub(crate) fn bound(self) -> (u64, String) {
         let (cap, share) = self.cap_and_share();
         let (budget, source) = crate::memory::budget();
         let part = budget / share;
@@ -178,9 +178,9 @@ fn lexical(path: &Path) -> Option<PathBuf> {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Confine {
     /// As given to `--suite`, for messages.
-    pub given: PathBuf,
+    pub(crate) given: PathBuf,
     /// Canonical.
-    pub root: PathBuf,
+    pub(crate) root: PathBuf,
     /// What the folder is, for messages: "the suite folder".
     role: &'static str,
     /// Why its files must stay inside.
@@ -188,6 +188,7 @@ pub struct Confine {
 }
 
 impl Confine {
+    /// Confine reads to `dir` (which must be a folder).
     pub fn new(dir: &Path) -> Result<Confine> {
         let root = std::fs::canonicalize(dir).map_err(|e| {
             Error::input(format!(
@@ -238,7 +239,7 @@ impl Confine {
 /// Read a file a scene file or a suite names: a regular file (symlinks followed), inside
 /// `inside` if given, no larger than its kind's bound. Errors are input errors naming the path
 /// and what is wrong; the caller adds where the path was named (`s.toml:3:8: object[0].mesh`).
-pub fn read_named(path: &Path, kind: Kind, inside: Option<&Confine>) -> Result<Vec<u8>> {
+pub(crate) fn read_named(path: &Path, kind: Kind, inside: Option<&Confine>) -> Result<Vec<u8>> {
     let shown = path.display().to_string();
     let doing = format!("cannot read the {}", kind.what());
     let cannot = |e: std::io::Error| Error::io_failed(&shown, &doing, e);
@@ -276,7 +277,7 @@ fn check_regular(shown: &str, kind: Kind, meta: &Metadata) -> Result<()> {
 
 /// Read a file the command line names: a regular file or a pipe (process substitution), not a
 /// directory or a device, through its kind's bound.
-pub fn read_given(path: &Path, kind: Kind) -> Result<Vec<u8>> {
+pub(crate) fn read_given(path: &Path, kind: Kind) -> Result<Vec<u8>> {
     given(path, &path.display().to_string(), kind)
 }
 
@@ -387,7 +388,7 @@ fn folder_inside(
 
 /// An error unless `path` stays inside the suite: by name, by every folder of it that exists,
 /// and, if the file exists, where it resolves (a golden image before it is read or blessed).
-pub fn check_inside(path: &Path, inside: &Confine) -> Result<()> {
+pub(crate) fn check_inside(path: &Path, inside: &Confine) -> Result<()> {
     folder_inside(path, inside)?;
     if let Ok(real) = std::fs::canonicalize(path) {
         inside.check(&path.display().to_string(), real)?;
@@ -398,7 +399,7 @@ pub fn check_inside(path: &Path, inside: &Confine) -> Result<()> {
 /// Where a golden image being blessed is written: inside the suite (missing folders are made
 /// one by one, each a new folder, so none is reached through a link), and not a symbolic link
 /// itself. Returns the path to write.
-pub fn write_target(path: &Path, inside: &Confine) -> Result<PathBuf> {
+pub(crate) fn write_target(path: &Path, inside: &Confine) -> Result<PathBuf> {
     let shown = path.display().to_string();
     let (mut dir, missing, name) = folder_inside(path, inside)?;
     for part in missing {
@@ -448,7 +449,7 @@ impl Scratch {
 
     /// A new, empty scratch folder at `path` (a folder inside another's scratch: a conformance
     /// worker's, which its runner removes with its own even when the worker is killed).
-    pub fn at(path: &Path) -> Result<Scratch> {
+    pub(crate) fn at(path: &Path) -> Result<Scratch> {
         let _ = std::fs::remove_dir_all(path);
         std::fs::create_dir_all(path).map_err(|e| {
             Error::runtime(format!(

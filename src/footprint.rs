@@ -9,11 +9,17 @@ use crate::memory::{gib, memory_budget};
 /// (frames in flight and queued for encoding), with depth, float (EXR) targets, on a backend.
 #[derive(Clone, Copy, Debug)]
 pub struct Footprint {
+    /// The image's width in pixels.
     pub width: u32,
+    /// The image's height in pixels.
     pub height: u32,
+    /// Frames in flight.
     pub slots: u64,
+    /// Whether the depth buffer is read back.
     pub depth: bool,
+    /// Whether the color target is float (EXR).
     pub hdr: bool,
+    /// The device or the CPU model.
     pub backend: Backend,
 }
 

@@ -18,6 +18,7 @@ use glam::Vec3;
 
 /// One cell's side lengths (pixels).
 pub const CELL_W: u32 = 240;
+/// A cell's height in pixels.
 pub const CELL_H: u32 = 180;
 const MARGIN: u32 = 8;
 const LABEL_H: u32 = 22;
@@ -25,10 +26,13 @@ const TITLE_H: u32 = 30;
 
 /// A figure: a title, a caption for the page, and cells (label, scene) in rows.
 pub struct Sheet {
+    /// The sheet's file name.
     pub file: &'static str,
-    pub title: &'static str,
+    pub(crate) title: &'static str,
+    /// The caption under it.
     pub caption: &'static str,
-    pub columns: u32,
+    pub(crate) columns: u32,
+    /// (label, scene) of each cell, row by row.
     pub cells: Vec<(String, Scene)>,
 }
 
@@ -42,6 +46,7 @@ impl Sheet {
         )
     }
 
+    /// The sheet's size in pixels.
     pub fn size(&self) -> (u32, u32) {
         let rows = (self.cells.len() as u32).div_ceil(self.columns);
         (
@@ -465,6 +470,7 @@ fn local_and_infinite_viewer() -> Sheet {
 /// The shininess sweep as a clip beside figure 3: S from 1 to 128 and back in geometric steps (the
 /// highlight shrinks by about the same amount each frame), one cell-sized APNG that loops.
 pub const CLIP_FILE: &str = "3-shininess-sweep.apng";
+/// Frames in the clip.
 pub const CLIP_FRAMES: u32 = 48;
 const CLIP_FPS: f64 = 16.0;
 
@@ -488,7 +494,7 @@ pub fn clip_scene(f: u32) -> Scene {
 }
 
 /// Draw `text` with the 8x8 font at `scale`, top-left at (x, y).
-pub fn draw_text(img: &mut Rgba8, x: u32, y: u32, text: &str, scale: u32, color: [u8; 4]) {
+pub(crate) fn draw_text(img: &mut Rgba8, x: u32, y: u32, text: &str, scale: u32, color: [u8; 4]) {
     let mut cx = x;
     for ch in text.chars() {
         let glyph = font8x8::BASIC_FONTS
@@ -514,7 +520,7 @@ pub fn draw_text(img: &mut Rgba8, x: u32, y: u32, text: &str, scale: u32, color:
 }
 
 /// Compose a sheet from rendered cells.
-pub fn compose(sheet: &Sheet, cells: &[Rgba8]) -> Rgba8 {
+pub(crate) fn compose(sheet: &Sheet, cells: &[Rgba8]) -> Rgba8 {
     let (w, h) = sheet.size();
     let mut img = Rgba8::new(w, h);
     for p in img.pixels.chunks_mut(4) {

@@ -16,7 +16,7 @@ pub struct Profile {
     /// The profile's name, as `litmus info` and the reports show it.
     pub name: &'static str,
     /// The rules the CPU model renders the reference with.
-    pub rules: RasterRules,
+    pub(crate) rules: RasterRules,
     /// True when the model reproduces this driver's rasterization exactly; false when only the
     /// spec's freedom bounds what the driver may do.
     pub exact: bool,
@@ -39,6 +39,7 @@ pub enum Judge {
 }
 
 impl Judge {
+    /// The judge's name, as `--judge` takes it.
     pub fn name(self) -> &'static str {
         match self {
             Judge::Auto => "auto",
@@ -50,7 +51,7 @@ impl Judge {
 
 impl Profile {
     /// This profile as `judge` asks.
-    pub fn judged(self, judge: Judge) -> Profile {
+    pub(crate) fn judged(self, judge: Judge) -> Profile {
         match judge {
             Judge::Auto => self,
             Judge::Exact => Profile {
@@ -103,7 +104,7 @@ const KNOWN: [(vk::DriverId, &str, Arithmetic); 2] = [
 /// litmus knows it.
 impl Profile {
     /// The rules `explain` walks a pixel of this device through, and a note when they are not
-    /// the device's own: the explanation follows lavapipe's setup (cpu/explain.rs), so a driver
+    /// the device's own: the explanation follows lavapipe's setup (explain/pixel.rs), so a driver
     /// the model reproduces another way (SwiftShader's spans) is explained by lavapipe's rules.
     pub fn explain_rules(&self, device: &str) -> (RasterRules, Option<String>) {
         match self.rules.arithmetic {
@@ -118,12 +119,13 @@ impl Profile {
     }
 }
 
+/// The tolerance the device's rasterizer calls for.
 pub fn for_device(report: &DeviceReport) -> Profile {
     for_driver(report.driver_id, report.limits.sub_pixel_precision_bits)
 }
 
 /// The profile for a driver id and subpixel precision.
-pub fn for_driver(id: vk::DriverId, subpixel_bits: u32) -> Profile {
+pub(crate) fn for_driver(id: vk::DriverId, subpixel_bits: u32) -> Profile {
     match KNOWN.iter().find(|k| k.0 == id) {
         Some(&(_, name, arithmetic)) => Profile {
             name,

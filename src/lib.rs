@@ -37,15 +37,39 @@
 //!
 //! Beyond one frame: [`Device::render_frames`] renders an [`Animation`] (what `litmus dump`
 //! writes to files), and [`Conformance`] runs the conformance suite (`litmus conform`'s cases,
-//! and a user suite's) in the caller's process and returns each case's [`Status`].
+//! and a user suite's) in the caller's process and returns each case's [`Status`];
+//! [`conform::runner`] runs them on worker processes instead, in parallel, a crash or a hang
+//! costing one case.
 //!
 //! Errors are [`Error`]s that say what failed: [`Error::Input`] for a mistake in what was given
 //! (naming the key or file and what was expected), [`Error::Runtime`] and [`Error::Vulkan`]
 //! for a failure while running (naming the call and the object, and what to do).
 //!
-//! The modules below the surface (the Vulkan objects, the CPU model's stages, the command line)
-//! are documented in the repository (README.md, docs/) and are not part of the library's API:
-//! `litmus` the program and its tests use them, and they change without notice.
+//! # The modules: what the `litmus` program is built on
+//!
+//! The root's types are the way in. Every command of the program is a client of the modules
+//! below, the same ones a Rust program can use; each says what it is for and shows its use.
+//!
+//! - The data's path: [`scene`] (the format, defaults, meshes, animation) -> [`model`] (the
+//!   lighting equation, term by term) -> [`cpu`] (the reference model's stages: vertex, clip,
+//!   raster, fragment) and [`gpu`] (Vulkan, one file per object), joined by [`backend`] ->
+//!   [`metrics`] (two images compared), [`judge`] (which tolerance a device calls for),
+//!   [`explain`] (one pixel, every step kept).
+//! - The capabilities, one module each, named as the command is: [`check`] (both backends,
+//!   compared), [`dump`] (frames and videos), [`conform`] (the conformance runner, its worker
+//!   processes and protocol, and [`conform::deqp`], the suite as deqp-runner drives it),
+//!   [`fuzz`] (scenes nobody wrote), [`grade`] (a student's lighting function), [`amber`]
+//!   (cases as Amber scripts), [`bundle`] (a finding a driver developer can replay),
+//!   [`gallery`] (the lecture's figures), [`bench`](mod@bench), and `view` (the window, the `view`
+//!   feature).
+//! - Beneath them: [`error`], [`files`] (bounded, confined reads; atomic writes),
+//!   [`pixels`] (images and their files), [`progress`] (how the library reports; the program
+//!   chooses how it is shown), [`memory`], [`shard`], [`stats`], [`footprint`],
+//!   [`parser_fuzz`] (the scene parser's fuzz bodies).
+//!
+//! The library prints nothing and ends no process: lines and progress bars go through the
+//! [`progress::Reporter`] a program installs (without one, to the `log` crate), and every
+//! failure is an [`Error`].
 
 #![deny(missing_docs)]
 // The library says what it has to say through `progress::Reporter` (the program chooses how it
@@ -58,64 +82,35 @@ pub use api::{
     Animation, CaseResult, Comparison, Conformance, Device, DeviceOptions, Image, Light, Material,
     Object, Scene, SceneBuilder, Shading, Status, Term, compare,
 };
-pub use error::{Error, Result};
+pub use error::{Error, Place, Result};
 
-// The implementation: public for the `litmus` binary and the tests only (hidden from the docs,
-// no stability promised). The order is the data's path.
-#[doc(hidden)]
+// Alphabetical: the crate page above groups them.
 pub mod amber;
-#[doc(hidden)]
 pub mod backend;
-#[doc(hidden)]
 pub mod bench;
-#[doc(hidden)]
 pub mod bundle;
-#[doc(hidden)]
 pub mod check;
-#[doc(hidden)]
-pub mod compare;
-#[doc(hidden)]
 pub mod conform;
-#[doc(hidden)]
 pub mod cpu;
-#[doc(hidden)]
 pub mod dump;
-#[doc(hidden)]
 pub mod error;
-#[doc(hidden)]
-pub mod explain_text;
-#[doc(hidden)]
+pub mod explain;
 pub mod files;
-#[doc(hidden)]
 pub mod footprint;
-#[doc(hidden)]
 pub mod fuzz;
-#[doc(hidden)]
 pub mod gallery;
-#[doc(hidden)]
 pub mod gpu;
-#[doc(hidden)]
 pub mod grade;
-#[doc(hidden)]
 pub mod judge;
-#[doc(hidden)]
 pub mod memory;
-#[doc(hidden)]
+pub mod metrics;
 pub mod model;
-#[doc(hidden)]
 pub mod parser_fuzz;
-#[doc(hidden)]
 pub mod pixels;
-#[doc(hidden)]
 pub mod progress;
-#[doc(hidden)]
 pub mod scene;
-#[doc(hidden)]
-pub mod shader_interface;
-#[doc(hidden)]
+pub(crate) mod shader_interface;
 pub mod shard;
-#[doc(hidden)]
 pub mod stats;
 #[cfg(feature = "view")]
-#[doc(hidden)]
 pub mod view;

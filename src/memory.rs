@@ -17,7 +17,7 @@ pub fn set_max_memory(max: Option<u64>) {
 /// The process's budget: `--max-memory` if the command line gave one, else the default, read
 /// again at most once a second: every file a case names is bounded by it, and reading
 /// /proc/meminfo each time was 7% of a fuzz worker's time.
-pub fn budget() -> (u64, &'static str) {
+pub(crate) fn budget() -> (u64, &'static str) {
     type Cached = Option<(Instant, (u64, &'static str))>;
     static CACHED: Mutex<Cached> = Mutex::new(None);
     let max = MAX_MEMORY.get().copied().flatten();
@@ -38,7 +38,7 @@ pub fn budget() -> (u64, &'static str) {
 /// The memory budget: `--max-memory`, else half of the memory the system has available, or a
 /// quarter of the process's address-space limit (`ulimit -v`) if that is smaller: the Vulkan
 /// driver maps much more than it touches, and an allocation past the limit would abort.
-pub fn memory_budget(max: Option<u64>) -> (u64, &'static str) {
+pub(crate) fn memory_budget(max: Option<u64>) -> (u64, &'static str) {
     if let Some(m) = max {
         return (m, "--max-memory");
     }
@@ -71,7 +71,7 @@ fn address_space_limit() -> Option<u64> {
 }
 
 /// A byte count in GiB, one decimal.
-pub fn gib(b: u64) -> String {
+pub(crate) fn gib(b: u64) -> String {
     format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64)
 }
 

@@ -1,6 +1,6 @@
 //! Parser fuzzing (cargo-fuzz, fuzz/): the targets' bodies, here so that `cargo test` replays
 //! every seed and every crash the fuzzers found through the very code the fuzzers run
-//! (tests/it/parser_fuzz_seeds.rs). Not `litmus fuzz` (src/fuzz.rs), which fuzzes drivers with
+//! (tests/it/parser_fuzz_seeds.rs). Not `litmus fuzz` (src/fuzz/mod.rs), which fuzzes drivers with
 //! generated scenes. Each returns whether the input was accepted; a panic is the bug.
 
 use std::path::Path;

@@ -108,7 +108,7 @@ impl Rgba8 {
 
 /// Encode 8-bit RGBA or 16-bit grayscale (`data` native-endian) as PNG: fast deflate with
 /// adaptive filters, the settings litmus's files have always had (byte-identical output).
-pub fn encode_png(
+pub(crate) fn encode_png(
     data: &[u8],
     width: u32,
     height: u32,
@@ -186,7 +186,7 @@ pub fn decode_png(bytes: &[u8]) -> std::result::Result<Rgba8, png::DecodingError
 
 /// FNV-1a, 64 bits: a content fingerprint for files litmus writes and checks (frame manifests,
 /// the pipeline cache), not a cryptographic hash.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
     })
@@ -195,14 +195,14 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 /// Write `bytes` to `path` through a temporary file in the same directory and a rename, the
 /// data synced to disk before the rename: the file is there whole or not at all, even after a
 /// power cut.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     write_renamed(path, bytes, true)
 }
 
 /// `write_atomic` without the sync: complete or absent after a kill, but after a power cut the
 /// renamed file may have lost its data. For frame dumps, whose journal records each file's hash
 /// and whose `--resume` re-renders any file that no longer matches (dump.rs).
-pub fn write_complete(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_complete(path: &Path, bytes: &[u8]) -> Result<()> {
     write_renamed(path, bytes, false)
 }
 

@@ -5,42 +5,42 @@
 // no inner attributes (build.rs `include!`s it).
 
 /// Lights the per-frame uniform block holds (also the scene format's limit).
-pub const MAX_LIGHTS: usize = 16;
+pub(crate) const MAX_LIGHTS: usize = 16;
 
 /// `Light.kind` in the frame block.
-pub const LIGHT_DIRECTIONAL: i32 = 0;
-pub const LIGHT_POINT: i32 = 1;
-pub const LIGHT_SPOT: i32 = 2;
+pub(crate) const LIGHT_DIRECTIONAL: i32 = 0;
+pub(crate) const LIGHT_POINT: i32 = 1;
+pub(crate) const LIGHT_SPOT: i32 = 2;
 
 /// Vertex input locations (binding 0, one interleaved `Vertex` per element).
-pub const LOCATION_POSITION: u32 = 0;
-pub const LOCATION_NORMAL: u32 = 1;
+pub(crate) const LOCATION_POSITION: u32 = 0;
+pub(crate) const LOCATION_NORMAL: u32 = 1;
 
 /// Descriptor sets: per-frame uniforms and per-material uniforms (binding 0 in each).
-pub const SET_FRAME: u32 = 0;
-pub const SET_MATERIAL: u32 = 1;
+pub(crate) const SET_FRAME: u32 = 0;
+pub(crate) const SET_MATERIAL: u32 = 1;
 
 /// Specialization constant ids: the light configuration a pipeline is specialized to
 /// (src/gpu/pipeline.rs `LightConfig`). SPEC_GENERIC (each constant's default) means "read it from
 /// the frame uniforms": the generic pipeline. Light kinds are packed 2 bits a light, light 0 lowest.
-pub const SPEC_ID_LIGHT_COUNT: u32 = 0;
-pub const SPEC_ID_LIGHT_KINDS: u32 = 1;
-pub const SPEC_ID_LOCAL_VIEWER: u32 = 2;
-pub const SPEC_ID_TWO_SIDED: u32 = 3;
-pub const SPEC_GENERIC: i32 = -1;
+pub(crate) const SPEC_ID_LIGHT_COUNT: u32 = 0;
+pub(crate) const SPEC_ID_LIGHT_KINDS: u32 = 1;
+pub(crate) const SPEC_ID_LOCAL_VIEWER: u32 = 2;
+pub(crate) const SPEC_ID_TWO_SIDED: u32 = 3;
+pub(crate) const SPEC_GENERIC: i32 = -1;
 /// What a pipeline writes (`render --term`): `scene::Term::code`, TERM_FULL the normal render.
-pub const SPEC_ID_TERM: u32 = 4;
-pub const TERM_FULL: i32 = 0;
-pub const TERM_EMISSIVE: i32 = 1;
-pub const TERM_AMBIENT: i32 = 2;
-pub const TERM_DIFFUSE: i32 = 3;
-pub const TERM_SPECULAR: i32 = 4;
-pub const TERM_NORMAL: i32 = 5;
-pub const TERM_N_DOT_L: i32 = 6;
-pub const TERM_DEPTH: i32 = 7;
+pub(crate) const SPEC_ID_TERM: u32 = 4;
+pub(crate) const TERM_FULL: i32 = 0;
+pub(crate) const TERM_EMISSIVE: i32 = 1;
+pub(crate) const TERM_AMBIENT: i32 = 2;
+pub(crate) const TERM_DIFFUSE: i32 = 3;
+pub(crate) const TERM_SPECULAR: i32 = 4;
+pub(crate) const TERM_NORMAL: i32 = 5;
+pub(crate) const TERM_N_DOT_L: i32 = 6;
+pub(crate) const TERM_DEPTH: i32 = 7;
 
 /// Every constant above, by the name the shaders use.
-pub const MACROS: &[(&str, i64)] = &[
+pub(crate) const MACROS: &[(&str, i64)] = &[
     ("MAX_LIGHTS", MAX_LIGHTS as i64),
     ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL as i64),
     ("LIGHT_POINT", LIGHT_POINT as i64),
@@ -69,7 +69,7 @@ pub const MACROS: &[(&str, i64)] = &[
 /// with UNCLAMPED as NAME_hdr.vert and NAME_hdr.frag (the float-target variants of EXR dumps).
 /// `gpu::pipeline::Variant::shader_name` names one of these for every variant it can ask for
 /// (a unit test there checks it).
-pub const PROGRAMS: &[(&str, &[&str])] = &[
+pub(crate) const PROGRAMS: &[(&str, &[&str])] = &[
     ("unlit", &["SHADING_UNLIT"]),
     ("flat", &["SHADING_FLAT"]),
     ("gouraud_perspective", &["SHADING_GOURAUD"]),

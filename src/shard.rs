@@ -200,7 +200,7 @@ pub fn resolve(arg: ShardArg) -> Result<(u64, u64)> {
 /// `dump.json`, `findings.json`): how every merge and resume reads what a run wrote. A part
 /// arrives as a CI artifact anyone may have edited, so it is read as any untrusted file is
 /// (files.rs: a regular file of bounded size), and must be UTF-8.
-pub fn read_part(dir: &std::path::Path, name: &str) -> Result<String> {
+pub(crate) fn read_part(dir: &std::path::Path, name: &str) -> Result<String> {
     let path = dir.join(name);
     let bytes = crate::files::read_named(&path, crate::files::Kind::Report, None)?;
     String::from_utf8(bytes).map_err(|e| {
@@ -214,7 +214,7 @@ pub fn read_part(dir: &std::path::Path, name: &str) -> Result<String> {
 
 /// `name` in the part folder `dir` read as JSON of `T`; `what` says what it should be ("a
 /// litmus fuzz report").
-pub fn read_part_json<T: serde::de::DeserializeOwned>(
+pub(crate) fn read_part_json<T: serde::de::DeserializeOwned>(
     dir: &std::path::Path,
     name: &str,
     what: &str,
@@ -227,7 +227,10 @@ pub fn read_part_json<T: serde::de::DeserializeOwned>(
 /// The part folders below `roots` (a part: a folder holding `marker`), as CI artifacts arrive:
 /// each root is a part, or holds parts in nested folders (GitLab's `artifacts/<job>/...`, one
 /// folder per Slurm task). A part's own subfolders are not searched; the list is sorted.
-pub fn find_parts(roots: &[std::path::PathBuf], marker: &str) -> Result<Vec<std::path::PathBuf>> {
+pub(crate) fn find_parts(
+    roots: &[std::path::PathBuf],
+    marker: &str,
+) -> Result<Vec<std::path::PathBuf>> {
     fn walk(dir: &std::path::Path, marker: &str, found: &mut Vec<std::path::PathBuf>) {
         if dir.join(marker).is_file() {
             found.push(dir.to_path_buf());

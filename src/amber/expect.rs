@@ -3,9 +3,9 @@
 //! bounds (any other driver) or a golden image, and the few pixels that decide the case, which
 //! the script probes first so that its first failure names one of them.
 
-use crate::compare::Method;
 use crate::cpu::SpecReference;
 use crate::error::{Error, Result};
+use crate::metrics::Method;
 use crate::pixels::Rgba8;
 
 /// The range every pixel may take, channel by channel (RGBA), and what it was made from.
@@ -13,12 +13,12 @@ use crate::pixels::Rgba8;
 pub struct Expected {
     /// The image the ranges are around: the model's, the spec reference's or the golden one.
     pub image: Rgba8,
-    pub lo: Rgba8,
-    pub hi: Rgba8,
+    pub(crate) lo: Rgba8,
+    pub(crate) hi: Rgba8,
     /// Pixels something covers in `image` (probes sample both kinds).
-    pub covered: Vec<bool>,
+    pub(crate) covered: Vec<bool>,
     /// Pixels whose every channel may take any value (the spec's open pixels).
-    pub open: Vec<bool>,
+    pub(crate) open: Vec<bool>,
     /// The method's tolerance in levels, for the header.
     pub tolerance: u8,
 }
@@ -177,9 +177,9 @@ pub fn from_golden(golden: &Rgba8, background: [u8; 4], method: Method) -> Resul
 /// A pixel the script probes first, and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Probe {
-    pub x: u32,
-    pub y: u32,
-    pub why: String,
+    pub(crate) x: u32,
+    pub(crate) y: u32,
+    pub(crate) why: String,
 }
 
 /// The pixels that decide the case: the worst pixel of a failure when known, then among the

@@ -7,7 +7,7 @@
 //! made for (expect.rs): that driver's model image where litmus reproduces its rasterizer, the
 //! spec's bounds elsewhere, a user case's golden image. docs/conformance.md, "Amber scripts".
 
-pub mod expect;
+pub(crate) mod expect;
 pub mod text;
 
 use std::fmt::Write as _;
@@ -40,7 +40,9 @@ pub const MAX_TRIANGLES: usize = 1 << 20;
 /// The device a script is made for: what it can run, and how its images are judged.
 #[derive(Clone, Debug)]
 pub struct Target {
+    /// The device's properties and limits (what decides Skip).
     pub report: DeviceReport,
+    /// How its images are compared with the model's (the tolerance in each script).
     pub judge: Judge,
 }
 
@@ -123,15 +125,16 @@ pub struct Script {
     /// The case's name (`litmus.lighting.spot.cutoff_30.gouraud`).
     pub case: String,
     /// Its file's name without `.amber`, and its name in the CTS.
-    pub stem: String,
+    pub(crate) stem: String,
     /// What it checks, in one line (the header, the CTS index).
-    pub description: String,
+    pub(crate) description: String,
+    /// The script itself, as amber reads it.
     pub text: String,
     /// The expected image, when the script compares against it whole (EQ_BUFFER): written
     /// beside the script as `expected_file()`.
-    pub expected: Option<Rgba8>,
+    pub(crate) expected: Option<Rgba8>,
     /// What the CTS index lists as the test's requirements (`Features.depthBounds`).
-    pub requirements: Vec<String>,
+    pub(crate) requirements: Vec<String>,
 }
 
 impl Script {
@@ -184,14 +187,18 @@ fn quoted(s: &str) -> String {
 /// A case exported, or why the device cannot run it (as conform says Skip).
 #[derive(Clone, Debug)]
 pub enum Exported {
+    /// The script of a case the device can run.
     Script(Box<Script>),
+    /// Why the device cannot run the case.
     Skipped(String),
 }
 
 /// What `export_cases` made: the scripts, and the cases the device cannot run, with why.
 #[derive(Clone, Debug, Default)]
 pub struct Exports {
+    /// The cases' scripts, in the selection's order.
     pub scripts: Vec<Script>,
+    /// (case, why) for each case the device cannot run.
     pub skipped: Vec<(String, String)>,
 }
 

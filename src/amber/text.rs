@@ -71,21 +71,25 @@ fn push_u8(s: &mut String, b: u8) {
 /// What a group of words holds, for the comment beside them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Ty {
+    /// 32-bit floats.
     F32,
+    /// 32-bit signed integers.
     I32,
 }
 
 /// A named run of words in a block.
 #[derive(Clone, Debug)]
 pub struct Field {
+    /// The name the comment gives it (a uniform's member).
     pub name: String,
     /// Byte offset in the block.
-    pub offset: usize,
-    pub words: usize,
-    pub ty: Ty,
+    pub(crate) offset: usize,
+    pub(crate) words: usize,
+    pub(crate) ty: Ty,
 }
 
 impl Field {
+    /// A field of `words` 32-bit words of type `ty`, `offset` bytes into its block.
     pub fn new(name: impl Into<String>, offset: usize, words: usize, ty: Ty) -> Field {
         Field {
             name: name.into(),
@@ -184,11 +188,14 @@ fn trimmed(x: f32) -> String {
 /// `-i` writes as a PNG).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Layout {
+    /// R8G8B8A8: litmus's own images.
     Rgba,
+    /// B8G8R8A8: what amber writes a PNG from.
     Bgra,
 }
 
 impl Layout {
+    /// The layout's UNORM format's name in Amber's script language.
     pub fn unorm(self) -> &'static str {
         match self {
             Layout::Rgba => "R8G8B8A8_UNORM",
@@ -196,6 +203,7 @@ impl Layout {
         }
     }
 
+    /// The layout's UINT format's name in Amber's script language (exact byte comparisons).
     pub fn uint(self) -> &'static str {
         match self {
             Layout::Rgba => "R8G8B8A8_UINT",
@@ -354,7 +362,7 @@ pub fn tolerance(levels: [u8; 4]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compare::Method;
+    use crate::metrics::Method;
     use crate::pixels::Rgba8;
 
     #[test]

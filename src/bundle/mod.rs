@@ -53,20 +53,22 @@ const OWN: [&str; 12] = [
 /// What to bundle and how the device is chosen and judged.
 pub struct BundleDesc<'a> {
     /// The folder to write (replaced when it holds an earlier bundle).
-    pub dir: &'a Path,
+    pub(crate) dir: &'a Path,
     /// What the case is, the README's first line: "litmus fuzz finding color-specular-...".
-    pub title: String,
+    pub(crate) title: String,
     /// Lines on where it came from and what it showed, for the README and the scene's header.
-    pub about: Vec<String>,
+    pub(crate) about: Vec<String>,
     /// The scene, as loaded (its files found from its `base_dir`, inside its `confine`), with
     /// the `[expect]` that judges it.
     pub scene: &'a Scene,
+    /// How the bundle's replay judges the device's image against the model's.
     pub judge: Judge,
     /// The program the bundle's steps and workers run (the litmus binary by default).
     pub program: WorkerProgram,
     /// The device options of the run that failed (its device, `--generic-pipelines`, the
     /// lighting function...).
     pub gpu: GpuOptions,
+    /// The second device the failure was compared with, when there was one.
     pub reference_device: Option<String>,
     /// Whether the run's failures named their terms.
     pub diagnose_terms: bool,
@@ -78,16 +80,17 @@ pub struct BundleDesc<'a> {
 #[derive(Clone, Debug)]
 pub struct Bundle {
     /// The case's row from the bundle's own run (None when the run could not start).
-    pub row: Option<Row>,
+    pub(crate) row: Option<Row>,
     /// The pixel that differs most between the device's image and the reference, and by how
     /// much (its largest channel difference).
-    pub worst: Option<(u32, u32, u8)>,
+    pub(crate) worst: Option<(u32, u32, u8)>,
     /// Whether a capture is in the bundle...
-    pub captured: bool,
+    pub(crate) captured: bool,
     /// ... and if not, why the run capturing it failed.
-    pub capture_failed: Option<String>,
+    pub(crate) capture_failed: Option<String>,
     /// Why there is no case.amber, if there is none.
-    pub amber_skipped: Option<String>,
+    pub(crate) amber_skipped: Option<String>,
+    /// The device the failure was found on.
     pub device: String,
 }
 

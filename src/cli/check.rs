@@ -9,8 +9,8 @@ use super::{ShadingArg, check_output_path, scene_with_overrides};
 use litmus::backend::Backend;
 use litmus::backend::GpuOptions;
 use litmus::check::check;
-use litmus::compare::{self, Coverage, Metrics};
 use litmus::error::{Error, Result};
+use litmus::metrics::{self, Coverage, Metrics};
 use litmus::scene;
 
 #[derive(Args, Debug)]
@@ -104,7 +104,7 @@ pub fn run_check(args: &CheckArgs, opts: &GpuOptions, second: Option<GpuOptions>
     };
     let coverage = Coverage::Alpha(c.sentinel);
     if let Some(d) = &args.diff {
-        compare::heatmap(&c.gpu, &c.cpu, &coverage)?.write_png(d)?;
+        metrics::heatmap(&c.gpu, &c.cpu, &coverage)?.write_png(d)?;
     }
     if let Some(dir) = &args.save {
         make_dir(dir)?;
@@ -183,7 +183,7 @@ fn verdict(
     args: &CheckArgs,
     m: &Metrics,
     agrees: bool,
-    bounds: Option<&compare::Bounds>,
+    bounds: Option<&metrics::Bounds>,
 ) -> Result<()> {
     match (agrees, bounds) {
         (true, _) if args.json => Ok(()),
@@ -230,7 +230,7 @@ fn run_differential(
     let d = litmus::check::differential(prepared, a, b)?;
     let coverage = Coverage::Alpha(d.sentinel);
     if let Some(p) = &args.diff {
-        compare::heatmap(&d.b.image, &d.a.image, &coverage)?.write_png(p)?;
+        metrics::heatmap(&d.b.image, &d.a.image, &coverage)?.write_png(p)?;
     }
     if let Some(dir) = &args.save {
         make_dir(dir)?;

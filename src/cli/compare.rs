@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::check_output_path;
-use litmus::compare::{self, Coverage, Metrics};
 use litmus::error::{Error, Result};
+use litmus::metrics::{self, Coverage, Metrics};
 use litmus::pixels::Rgba8;
 
 #[derive(Args, Debug)]
@@ -67,11 +67,11 @@ pub fn run_compare(args: &CompareArgs) -> Result<()> {
     let b = Rgba8::read_png(&args.b)?;
     let bg = args
         .background
-        .unwrap_or_else(|| compare::guess_background(&a));
+        .unwrap_or_else(|| metrics::guess_background(&a));
     let coverage = Coverage::Background(bg);
-    let m = compare::compare(&a, &b, &coverage)?;
+    let m = metrics::compare(&a, &b, &coverage)?;
     if let Some(d) = &args.diff {
-        compare::heatmap(&a, &b, &coverage)?.write_png(d)?;
+        metrics::heatmap(&a, &b, &coverage)?.write_png(d)?;
     }
     let agrees = args.tolerance.map(|t| m.agrees(t));
     print(

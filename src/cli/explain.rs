@@ -1,5 +1,5 @@
 //! `litmus explain SCENE --pixel X,Y`: one pixel as a worked example of the lecture's formulas,
-//! from the CPU model (cpu/explain.rs), beside the device's pixel.
+//! from the CPU model (explain/pixel.rs), beside the device's pixel.
 
 use std::path::PathBuf;
 
@@ -7,10 +7,10 @@ use clap::Args;
 
 use super::{ShadingArg, scene_with_overrides};
 use litmus::backend::{self, Backend, GpuOptions};
-use litmus::cpu::explain::explain_pixel;
 use litmus::cpu::raster::RasterRules;
 use litmus::error::{Error, Result};
-use litmus::explain_text::{DevicePixel, diff, text};
+use litmus::explain::explain_pixel;
+use litmus::explain::{DevicePixel, channel_difference, text};
 
 #[derive(Args, Debug)]
 #[command(after_help = "\
@@ -121,7 +121,7 @@ pub fn run(a: &ExplainArgs, gpu: &GpuOptions) -> Result<()> {
             "model": e,
             "device": device.as_ref().map(|d| serde_json::json!({
                 "name": d.shown.name, "rgba8": d.shown.pixel,
-                "difference": diff(d.shown.pixel, e.rgba8),
+                "difference": channel_difference(d.shown.pixel, e.rgba8),
             })),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));

@@ -9,6 +9,12 @@
 //! The cases are the conformance runner's (cases.rs, suite.rs) and are judged by the same
 //! worker code (worker.rs); only the protocol differs. `PREFIX.info.renderer`, `.version` and
 //! `.extensions` answer deqp-runner's driver guard.
+//!
+//! Run by Mesa's deqp-runner as it runs `deqp-vk` (`litmus deqp` is its command line):
+//!
+//! ```text
+//! deqp-runner run --deqp litmus --caselist cases.txt --output out -- deqp
+//! ```
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -28,6 +34,7 @@ use crate::judge::Judge;
 /// dEQP's `--deqp-runmode`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RunMode {
+    /// Run each case, as `deqp-runner run` asks.
     Execute,
     /// Write the case list to `PREFIX-cases.txt` in the current folder, as dEQP does.
     TxtCaselist,
@@ -36,18 +43,25 @@ pub enum RunMode {
 /// What `litmus deqp` was asked, dEQP's options and litmus's own.
 #[derive(Clone, Debug)]
 pub struct DeqpOptions {
+    /// Files listing the cases to run (`--caselist`), one name per line.
     pub caselist_files: Vec<PathBuf>,
     /// `--deqp-case` patterns (`*` matches any run of characters; a comma separates several).
     pub patterns: Vec<String>,
     /// The QPA log (dEQP's default: TestResults.qpa).
     pub log: Option<PathBuf>,
+    /// Flush the log after every case, so a crash loses nothing.
     pub flush: bool,
     /// Failures' images in the log.
     pub images: bool,
+    /// Whether to list the cases or run them.
     pub runmode: RunMode,
+    /// How images are compared with the model's.
     pub judge: Judge,
+    /// A second device to judge against instead of the CPU model.
     pub reference: Option<GpuOptions>,
+    /// User suites whose cases join the built-in ones.
     pub suites: Vec<PathBuf>,
+    /// Whether the built-in cases are offered.
     pub builtin: bool,
     /// The command line, for the log's session info.
     pub command_line: String,
@@ -361,11 +375,14 @@ fn one_line(s: &str) -> String {
 /// What deqp-runner's driver guard asks of a device: its name, the API and driver versions,
 /// the device extensions (sorted).
 pub struct DriverInfo {
+    /// The device's name.
     pub renderer: String,
+    /// The driver's name and version, as the device reports them.
     pub version: String,
-    pub extensions: Vec<String>,
+    pub(crate) extensions: Vec<String>,
 }
 
+/// The renderer and version strings of the opened device.
 pub fn driver_info(ctx: &crate::gpu::Context) -> DriverInfo {
     let r = &ctx.report;
     // SAFETY: the physical device was enumerated from this instance, which the Context keeps
@@ -605,6 +622,13 @@ pub fn run(o: &DeqpOptions, gpu: &GpuOptions) -> Result<()> {
         let start = Instant::now();
         let mut x = CaseXml::new(name)?;
         let (status, metric) = run_one(&mut worker, &mut x, &by_name, name, &scratch)?;
+        if worker.session.abandoned() {
+            // A frame that never finished (a user's function): the process ends in the case,
+            // as a crash does, which deqp-runner reports as the case's.
+            return Err(Error::runtime(
+                metric.trim_start_matches("error: ").to_string(),
+            ));
+        }
         x.number(
             "TestDuration",
             "Test case duration in microseconds",

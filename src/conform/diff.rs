@@ -13,10 +13,15 @@ use crate::error::{Error, Result};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
+    /// Passed in the baseline, fails now.
     Regression,
+    /// Failed in the baseline, passes now.
     Fix,
+    /// Another status than the baseline's, neither better nor worse.
     Change,
+    /// Not in the baseline.
     New,
+    /// In the baseline, not in this run.
     Removed,
 }
 
@@ -48,14 +53,17 @@ impl Kind {
     }
 }
 
+/// A case whose status moved between the baseline and this run.
 #[derive(Debug, serde::Serialize)]
 pub struct Moved {
+    /// The case's name.
     pub case: String,
+    /// Which way it moved.
     pub kind: Kind,
-    pub old: Option<Status>,
-    pub new: Option<Status>,
-    pub old_metric: Option<String>,
-    pub new_metric: Option<String>,
+    pub(crate) old: Option<Status>,
+    pub(crate) new: Option<Status>,
+    pub(crate) old_metric: Option<String>,
+    pub(crate) new_metric: Option<String>,
 }
 
 /// A run's results.csv: DIR/results.csv for a folder, else the file itself.

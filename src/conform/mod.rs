@@ -1,38 +1,56 @@
 //! The conformance runner: a suite of named light-and-material cases rendered on a Vulkan device
 //! and on the CPU reference model, compared per case, reported the way VK-GL-CTS (compare
 //! methods) and Mesa's deqp-runner (statuses, baselines, output files) do. docs/conformance.md.
+//! The runner ([`runner::run`]) is what `litmus conform` runs: the cases a [`selection::Selection`]
+//! picks, spread over worker processes (a crash or a hang costs one case and a fresh worker), each
+//! case's [`Status`] in a [`report::Row`], and `results.csv`, `summary.json`, `junit.xml` and
+//! `report.html` in the output folder. The workers are the `litmus` program
+//! ([`protocol::WorkerProgram`]: this process if it is litmus, else a `litmus` beside it or on
+//! `PATH`), spoken to in the types of [`protocol`]; [`worker::serve`] is a worker's whole life.
+//!
+//! ```no_run
+//! use litmus::conform::{report, runner::{self, RunOptions}};
+//!
+//! let mut opts = RunOptions::default(); // `litmus conform`'s defaults
+//! opts.selection.filters = vec!["litmus.lighting.spot.*".into()];
+//! opts.out = "spot-out".into();
+//! let (rows, meta) = runner::run(&opts)?;
+//! println!("{:?}", report::counts(&rows)); // every status's count: "Pass": 48, ...
+//! assert!(report::ok(&rows, &meta));
+//! # Ok::<(), litmus::Error>(())
+//! ```
 
 pub mod cases;
 pub mod deqp;
 pub mod diff;
-pub mod pool;
+pub(crate) mod pool;
 pub mod probe;
 pub mod protocol;
 pub mod report;
 pub mod runner;
 pub mod selection;
-pub mod selftest;
-pub mod status;
+pub(crate) mod selftest;
+pub(crate) mod status;
 pub mod suite;
 pub mod worker;
 
-pub use crate::compare::Method;
+pub(crate) use crate::metrics::Method;
 pub use status::Status;
 
-use crate::compare::{self, Coverage};
+use crate::metrics::{self, Coverage};
 use crate::pixels::Rgba8;
 
 /// The verdict of one compare.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Verdict {
-    pub pass: bool,
+pub(crate) struct Verdict {
+    pub(crate) pass: bool,
     pub metric: String,
 }
 
 /// Judge `result` (GPU) against `reference` (CPU model); coverage is exact through `sentinel`.
 /// With `spec` (the spec profile) the method's tolerance applies where the spec fixes the
 /// result, and the pixels it leaves open take any nearby primitive's color.
-pub fn evaluate(
+pub(crate) fn evaluate(
     method: Method,
     result: &Rgba8,
     reference: &Rgba8,
@@ -43,13 +61,13 @@ pub fn evaluate(
     let Some(u) = spec else {
         return by_method(method, result, reference, &coverage);
     };
-    let base = base_metric(&compare::compare(result, reference, &coverage)?);
+    let base = base_metric(&metrics::compare(result, reference, &coverage)?);
     let t = match method {
         Method::Exact => 0,
         Method::Threshold(t) | Method::PositionDeviation { threshold: t, .. } => t,
         Method::Coverage => u8::MAX,
     };
-    let b = compare::bounds(result, u, sentinel, t);
+    let b = metrics::bounds(result, u, sentinel, t);
     Ok(Verdict {
         pass: b.holds(t),
         metric: format!(
@@ -62,7 +80,7 @@ pub fn evaluate(
 /// Judge `result` against a reference image file (a user case's golden image), which carries
 /// no coverage sentinel: the colors are compared everywhere, and the coverage method takes
 /// "covered" to mean "not the background color".
-pub fn evaluate_image(
+pub(crate) fn evaluate_image(
     method: Method,
     result: &Rgba8,
     reference: &Rgba8,
@@ -76,7 +94,7 @@ pub fn evaluate_image(
     by_method(method, result, reference, &coverage)
 }
 
-fn base_metric(m: &compare::Metrics) -> String {
+fn base_metric(m: &metrics::Metrics) -> String {
     format!(
         "max_diff={} coverage_mismatches={} identical={:.3}%",
         m.max_diff,
@@ -92,7 +110,7 @@ fn by_method(
     reference: &Rgba8,
     coverage: &Coverage,
 ) -> crate::error::Result<Verdict> {
-    let m = compare::compare(result, reference, coverage)?;
+    let m = metrics::compare(result, reference, coverage)?;
     let base = base_metric(&m);
     Ok(match method {
         Method::Exact => Verdict {

@@ -10,7 +10,7 @@ use std::collections::{HashMap, VecDeque};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-pub use super::protocol::Request;
+pub(crate) use super::protocol::Request;
 use super::protocol::{Ask, GpuConfig, WorkerConfig, WorkerProgram};
 use super::report::Row;
 use super::runner::{Spawner, WorkerProc, ask};

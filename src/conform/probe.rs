@@ -52,12 +52,14 @@ pub enum Lights {
 /// A probe: what it keeps of which case, and which function draws it.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Probe {
-    pub component: Component,
+    pub(crate) component: Component,
+    /// Which lights are on.
     pub lights: Lights,
-    pub local_viewer: bool,
+    pub(crate) local_viewer: bool,
+    /// Whether back faces are lit with the flipped normal.
     pub two_sided: bool,
     /// The case it changes.
-    pub base: String,
+    pub(crate) base: String,
     /// A catalogued mistake drawing it instead of the run's function.
     pub mistake: Option<String>,
 }
@@ -94,12 +96,14 @@ fn parse<T: Copy>(table: &[(T, &'static str)], w: &str) -> Option<T> {
 }
 
 impl Component {
+    /// The component's name in case names (`ambient`, `diffuse`, ...).
     pub fn name(self) -> &'static str {
         word(&COMPONENTS, self)
     }
 }
 
 impl Lights {
+    /// The light set's name in case names (`directional`, `point`, ...).
     pub fn name(self) -> &'static str {
         word(&LIGHTS, self)
     }
@@ -190,7 +194,7 @@ impl Probe {
 
     /// Change `p`'s inputs as the probe says. False when nothing of what it probes is left
     /// (a light term with none of its lights in the case): such a probe shows nothing.
-    pub fn apply(&self, p: &mut Prepared) -> bool {
+    pub(crate) fn apply(&self, p: &mut Prepared) -> bool {
         let s = &mut p.scene;
         s.lighting.local_viewer = self.local_viewer;
         s.lighting.two_sided = self.two_sided;
@@ -244,7 +248,7 @@ impl Probe {
 /// the global ambient light, the lights' other colors (so a function that takes one term's
 /// color for another's shows it in the term it got wrong). With `fill`, an input `keep` needs
 /// that the case leaves zero gets a probe's value (PROBE_*), so the term is not black.
-pub fn keep_only(p: &mut Prepared, keep: &[Component], fill: bool) {
+pub(crate) fn keep_only(p: &mut Prepared, keep: &[Component], fill: bool) {
     let has = |c: Component| keep.contains(&c) || keep.contains(&Component::All);
     let s = &mut p.scene;
     let count = s.lights.len() as f32;

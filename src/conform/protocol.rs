@@ -54,13 +54,19 @@ pub struct WorkerConfig {
 /// made of (compiled once by each worker).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GpuConfig {
+    /// Whether the Khronos validation layer watches (any message fails the case).
     pub validate: bool,
+    /// Which Vulkan device.
     pub device: DeviceChoice,
+    /// The device memory a worker may allocate (`--max-memory`).
     pub max_memory: Option<u64>,
+    /// One pipeline with the lighting switches as uniforms instead of a variant per scene.
     pub generic_pipelines: bool,
+    /// Where the pipeline cache is kept, if anywhere.
     pub pipeline_cache: Option<CacheAt>,
     /// A RenderDoc capture of the first frame (of the device under test), into this file.
     pub capture: Option<PathBuf>,
+    /// The lighting function the shaders call.
     pub function: FunctionValue,
 }
 
@@ -105,9 +111,9 @@ pub struct Hello {
     /// The device's name (with the reference device's: "A against B").
     pub device: String,
     /// How it judges, in words (the profile of the device and the judge).
-    pub profile: String,
+    pub(crate) profile: String,
     /// The largest image side the device (and the reference device) takes.
-    pub max_image_side: u32,
+    pub(crate) max_image_side: u32,
 }
 
 /// One thing a worker is asked.
@@ -135,8 +141,10 @@ impl Ask {
 /// stay inside (and which names it: `user.PATH`), the judge, and the looks wanted.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Request {
+    /// The scene file to judge.
     pub file: PathBuf,
-    pub suite: PathBuf,
+    pub(crate) suite: PathBuf,
+    /// How its image is judged.
     pub judge: Judge,
     /// Name the terms whose images fail too (`terms=`, with a worker configured with
     /// `diagnose_terms`): five more renders a failure. A batch's first look and a reduction's
@@ -152,7 +160,7 @@ pub struct Request {
     /// image against the model's bounds: the metric ends `within_spec=yes` or `=no` (a model
     /// gap or a finding, for the fuzzer, without rendering the case again).
     #[serde(default)]
-    pub spec: bool,
+    pub(crate) spec: bool,
 }
 
 /// One case's answer.
@@ -162,20 +170,25 @@ pub struct Answer {
     pub case: String,
     /// Pass, Fail or Skip: a worker never reports the runner's statuses (Crash, Timeout, ...).
     pub status: Status,
+    /// The failure's measure in one line (`max_diff 3 at (12, 40)`), empty on a pass.
     pub metric: String,
-    pub ms: f64,
+    pub(crate) ms: f64,
 }
 
 /// Which images a run keeps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ImageMode {
+    /// Write the images of failed cases only.
     Failed,
+    /// Write every case's images.
     All,
+    /// Write no images.
     None,
 }
 
 impl ImageMode {
+    /// The mode's name, as `--images` takes it.
     pub fn name(self) -> &'static str {
         match self {
             ImageMode::Failed => "failed",
@@ -184,6 +197,7 @@ impl ImageMode {
         }
     }
 
+    /// The mode of `--images` NAME (`failed`, `all`, `none`).
     pub fn parse(s: &str) -> Option<ImageMode> {
         [ImageMode::Failed, ImageMode::All, ImageMode::None]
             .into_iter()

@@ -13,19 +13,26 @@ use crate::pixels::write_atomic;
 /// One case's final result.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
+    /// The case's name.
     pub case: String,
+    /// Its status, after the baseline.
     pub status: Status,
     /// The status before the baseline was applied (Fail, Crash, Timeout for an ExpectedFail).
-    pub raw: Status,
+    pub(crate) raw: Status,
+    /// Its wall time.
     pub seconds: f64,
+    /// The failure's measure in one line, empty on a pass.
     pub metric: String,
 }
 
 /// What the outputs say about the run besides the rows.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Meta {
+    /// The device's name.
     pub device: String,
+    /// The `--filter` patterns the run was given.
     pub filters: Vec<String>,
+    /// The baseline file the statuses were compared with.
     pub baseline: Option<String>,
     /// "K/N" for a shard, None for a whole run (or a merge).
     pub shard: Option<String>,
@@ -34,10 +41,10 @@ pub struct Meta {
     pub errors: Vec<String>,
     /// Wall-clock seconds of the run, reruns included (a merge: its longest part's, since
     /// shards run side by side).
-    pub wall_s: f64,
+    pub(crate) wall_s: f64,
     /// How the workers judged (the profile their greeting named).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub profile: Option<String>,
+    pub(crate) profile: Option<String>,
 }
 
 /// The metric column carries the raw status when it differs, e.g. "Fail: max_diff=3 ...".
@@ -61,6 +68,7 @@ struct CsvRow {
 
 const RESULTS_HEADER: [&str; 4] = ["case", "status", "duration", "metric"];
 
+/// `results.csv` as deqp-runner writes it: `case,status,seconds` per line.
 pub fn results_csv(rows: &[Row]) -> String {
     // The header is written by hand so a run of no cases still has one.
     let mut w = csv::WriterBuilder::new()
@@ -237,6 +245,7 @@ pub fn junit_xml(rows: &[Row]) -> String {
     String::from_utf8(w.into_inner()).expect("UTF-8") + "\n"
 }
 
+/// How many cases have each status, by status name.
 pub fn counts(rows: &[Row]) -> BTreeMap<&'static str, usize> {
     let mut c: BTreeMap<&'static str, usize> = Status::ALL.iter().map(|s| (s.name(), 0)).collect();
     for r in rows {
@@ -245,10 +254,12 @@ pub fn counts(rows: &[Row]) -> BTreeMap<&'static str, usize> {
     c
 }
 
+/// Whether the run passes: no failure, crash or timeout the baseline does not expect.
 pub fn ok(rows: &[Row], meta: &Meta) -> bool {
     meta.errors.is_empty() && !rows.iter().any(|r| r.status.is_unexpected())
 }
 
+/// `summary.json`: the counts, the device and each case that did not pass.
 pub fn summary_json(rows: &[Row], meta: &Meta) -> String {
     let v = serde_json::json!({
         "device": meta.device,
@@ -302,6 +313,7 @@ fn image_sections(rows: &[Row], out: &Path) -> String {
     s
 }
 
+/// `report.html`: the counts and each case's row, with its images (paths relative to `out`).
 pub fn report_html(rows: &[Row], meta: &Meta, out: &Path) -> String {
     let c = counts(rows);
     let mut s = String::from(

@@ -20,7 +20,9 @@ use crate::backend::GpuOptions;
 use crate::error::{Error, Result};
 use crate::gpu::DeviceChoice;
 
+/// What `litmus conform` runs and how: its options, as the command line gives them.
 pub struct RunOptions {
+    /// Which cases.
     pub selection: Selection,
     /// Exactly these cases instead of the selection's (`litmus grade`'s probes); the
     /// selection's suites still tell the workers where their base cases are.
@@ -31,12 +33,17 @@ pub struct RunOptions {
     pub update_baseline: Option<PathBuf>,
     /// Rerun each failure once to tell flakes (`--no-rerun`: not).
     pub rerun: bool,
+    /// Worker processes run at once.
     pub jobs: usize,
     /// (K, N), 1-based K.
     pub shard: Option<(usize, usize)>,
+    /// A results.csv whose failures are expected (as deqp-runner's `--baseline`).
     pub baseline: Option<PathBuf>,
+    /// How long one case may take before its worker is killed (Timeout).
     pub timeout: Duration,
+    /// Which cases' images are written.
     pub images: ImageMode,
+    /// The folder the results, the report and the images are written to.
     pub out: PathBuf,
     /// The program the workers are (the litmus binary by default).
     pub program: WorkerProgram,

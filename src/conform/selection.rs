@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 
 /// Every built-in case, with the runner's self-test cases when LITMUS_CONFORM_SELFTEST=1,
 /// sorted by name.
-pub fn all() -> Vec<Case> {
+pub(crate) fn all() -> Vec<Case> {
     let mut out = cases::builtin();
     if super::selftest::enabled() {
         out.extend(super::selftest::cases(&cases::selftest_base()));
@@ -21,7 +21,7 @@ pub fn all() -> Vec<Case> {
 
 /// The built-in cases and those of the user's suites (`--suite`), sorted by name; without
 /// `builtin`, the suites' alone. `blessing`: references may be missing (about to be written).
-pub fn collect(
+pub(crate) fn collect(
     suites: &[std::path::PathBuf],
     builtin: bool,
     blessing: bool,
@@ -157,6 +157,7 @@ pub struct RegexList {
 }
 
 impl RegexList {
+    /// The patterns of these files, one per line (`#` comments), naming `option` in errors.
     pub fn read(files: &[PathBuf], option: &str) -> Result<RegexList> {
         let mut patterns = Vec::new();
         let mut sources = Vec::new();

@@ -13,15 +13,15 @@ use crate::pixels::Rgba8;
 use crate::scene::Prepared;
 
 /// Environment variable that adds the self-test cases to the suite.
-pub const SELFTEST_ENV: &str = "LITMUS_CONFORM_SELFTEST";
+pub(crate) const SELFTEST_ENV: &str = "LITMUS_CONFORM_SELFTEST";
 
-pub fn enabled() -> bool {
+pub(crate) fn enabled() -> bool {
     std::env::var(SELFTEST_ENV).is_ok_and(|v| v == "1")
 }
 
 /// The four cases, `litmus.selftest.{fail,crash,sleep,flaky}`, made from `base` (an ordinary case
 /// whose scene and method they take).
-pub fn cases(base: &Case) -> Vec<Case> {
+pub(crate) fn cases(base: &Case) -> Vec<Case> {
     [
         ("fail", SelfTest::Fail),
         ("crash", SelfTest::Crash),
@@ -39,7 +39,7 @@ pub fn cases(base: &Case) -> Vec<Case> {
 }
 
 /// At the start of the case in the worker: the crash and the hang happen here.
-pub fn on_start(t: SelfTest) {
+pub(crate) fn on_start(t: SelfTest) {
     match t {
         SelfTest::Crash => std::process::abort(),
         SelfTest::Sleep => std::thread::sleep(Duration::from_secs(3600)),
@@ -49,7 +49,7 @@ pub fn on_start(t: SelfTest) {
 
 /// The reference the case is judged against, if not the CPU model's render of its own scene:
 /// for `Fail`, another scene's (green materials), so it fails on every device.
-pub fn reference(t: SelfTest, prepared: &Prepared) -> Option<Rgba8> {
+pub(crate) fn reference(t: SelfTest, prepared: &Prepared) -> Option<Rgba8> {
     if t != SelfTest::Fail {
         return None;
     }
@@ -64,7 +64,7 @@ pub fn reference(t: SelfTest, prepared: &Prepared) -> Option<Rgba8> {
 }
 
 /// After the compare: `Flaky` fails the first time it runs in `out` (a marker file remembers).
-pub fn adjust(t: SelfTest, out: &Path, case: &str, verdict: &mut Verdict) {
+pub(crate) fn adjust(t: SelfTest, out: &Path, case: &str, verdict: &mut Verdict) {
     if t != SelfTest::Flaky {
         return;
     }

@@ -8,10 +8,15 @@ use crate::error::{Error, Result};
 #[derive(
     Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
 )]
+/// A case's verdict, named as deqp-runner names them.
 pub enum Status {
+    /// The image agrees with the model.
     Pass,
+    /// The image does not agree.
     Fail,
+    /// The worker died in the case.
     Crash,
+    /// The case ran past its deadline and its worker was killed.
     Timeout,
     /// Not supported on this device.
     Skip,
@@ -27,6 +32,7 @@ pub enum Status {
 }
 
 impl Status {
+    /// Every status, in the order reports list them.
     pub const ALL: [Status; 9] = [
         Status::Pass,
         Status::Fail,
@@ -39,7 +45,7 @@ impl Status {
         Status::Flake,
     ];
 
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Status::Pass => "Pass",
             Status::Fail => "Fail",
@@ -53,6 +59,7 @@ impl Status {
         }
     }
 
+    /// The status named `s` (`Pass`, `Fail`, ...), as results.csv writes it.
     pub fn parse(s: &str) -> Option<Status> {
         Status::ALL.into_iter().find(|t| t.name() == s)
     }

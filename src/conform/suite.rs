@@ -12,11 +12,11 @@ use crate::pixels::{Rgba8, unorm8};
 use crate::scene;
 
 /// The first part of every user case's name (built-in cases start `litmus.`).
-pub const PREFIX: &str = "user";
+pub(crate) const PREFIX: &str = "user";
 
 /// Every case of the suites below `dirs`, checked (scene, meshes, reference images unless
 /// `blessing`), sorted by name. Two files of one name (in two suites) are an error.
-pub fn load(dirs: &[PathBuf], blessing: bool) -> Result<Vec<Case>> {
+pub(crate) fn load(dirs: &[PathBuf], blessing: bool) -> Result<Vec<Case>> {
     let mut cases: Vec<Case> = Vec::new();
     for dir in dirs {
         let meta = std::fs::metadata(dir).map_err(|e| {
@@ -84,7 +84,7 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 }
 
 /// The case name of `file` below `dir`: `user.` and its path's parts, dot-separated.
-pub fn case_name(dir: &Path, file: &Path) -> Result<String> {
+pub(crate) fn case_name(dir: &Path, file: &Path) -> Result<String> {
     let rel = file.strip_prefix(dir).unwrap_or(file).with_extension("");
     let mut name = String::from(PREFIX);
     for part in rel.components() {
@@ -105,6 +105,7 @@ pub fn case_name(dir: &Path, file: &Path) -> Result<String> {
     Ok(name)
 }
 
+/// The case of a suite's scene file `file`, read inside `suite` (its blessed reference if `blessing`).
 pub fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
     let name = case_name(&suite.given, file)?;
     let (text, scene) = read_case_file(file, suite)?;
@@ -116,7 +117,8 @@ pub fn user_case(suite: &Confine, file: &Path, blessing: bool) -> Result<Case> {
     let expect = scene.expect.clone().unwrap_or_default();
     if let Some(r) = &expect.reference {
         // Where every driver's image would be: a per-driver name's folders are the same.
-        files::check_inside(&r.path_for("driver"), suite).map_err(|e| e.within(&r.origin))?;
+        files::check_inside(&r.path_for("driver"), suite)
+            .map_err(|e| e.within(Some(&r.place), &r.key))?;
         if !blessing {
             r.check_present()?;
         }
@@ -152,7 +154,7 @@ fn is_exr(path: &Path) -> bool {
 /// A golden image as 8-bit RGBA: a PNG as it is, an EXR's floats converted as the device
 /// converts its colors (clamp, times 255, round to nearest even), so either bless format holds
 /// the same 8-bit values.
-pub fn read_reference(path: &Path, suite: &Confine) -> Result<Rgba8> {
+pub(crate) fn read_reference(path: &Path, suite: &Confine) -> Result<Rgba8> {
     let shown = path.display();
     let bytes = files::read_named(path, Kind::Image, Some(suite))?;
     if !is_exr(path) {
@@ -170,7 +172,7 @@ pub fn read_reference(path: &Path, suite: &Confine) -> Result<Rgba8> {
 
 /// A device image encoded as the reference file `path` wants it: PNG, or EXR holding each
 /// 8-bit value as value / 255 (read back exactly by `read_reference`).
-pub fn encode_reference(image: &Rgba8, path: &Path) -> Result<Vec<u8>> {
+pub(crate) fn encode_reference(image: &Rgba8, path: &Path) -> Result<Vec<u8>> {
     if !is_exr(path) {
         return image.encode_png();
     }

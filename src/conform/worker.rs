@@ -16,11 +16,11 @@ use super::{Status, Verdict, selftest, suite};
 use crate::backend::GpuOptions;
 use crate::backend::{Backend, Session};
 use crate::check::check_with;
-use crate::compare::{self, Coverage};
 use crate::error::{Error, Result};
 use crate::files;
 use crate::gpu::{LightingFunction, RenderDesc, ValidationLog};
 use crate::judge::Judge;
+use crate::metrics::{self, Coverage};
 use crate::pixels::{Rgba8, write_atomic};
 use crate::scene;
 use crate::scene::expect::{self, Reference};
@@ -31,15 +31,15 @@ pub use super::protocol::ImageMode;
 /// The files a case's image folder may hold: the images, and the caption saying what the
 /// reference is (the CPU model, another device, a golden image).
 pub const IMAGE_FILES: [&str; 4] = ["reference.png", "result.png", "diff.png", CAPTION_FILE];
-pub const CAPTION_FILE: &str = "reference.txt";
+pub(crate) const CAPTION_FILE: &str = "reference.txt";
 
 /// Where a case's images go.
-pub fn image_dir(out: &Path, case: &str) -> PathBuf {
+pub(crate) fn image_dir(out: &Path, case: &str) -> PathBuf {
     out.join("images").join(case)
 }
 
-pub struct Worker {
-    session: Session,
+pub(crate) struct Worker {
+    pub(crate) session: Session,
     /// The device's limit on image sides.
     max_side: (u32, &'static str),
     log: Arc<ValidationLog>,
@@ -90,8 +90,11 @@ const DIAGNOSED: [crate::scene::Term; 5] = [
 
 /// What a worker is asked to do besides its device options.
 pub struct WorkerDesc<'a> {
+    /// The folder the case's images are written to.
     pub out: &'a Path,
+    /// Which cases' images are written.
     pub images: ImageMode,
+    /// How images are compared with the model's.
     pub judge: Judge,
     /// `--reference-device`.
     pub reference: Option<&'a GpuOptions>,
@@ -163,7 +166,19 @@ pub fn serve(mut input: impl BufRead, mut output: impl Write) -> Result<()> {
         }
         let start = Instant::now();
         let (case, (status, metric)) = match serde_json::from_str::<Ask>(&line) {
-            Ok(ask) => (ask.id(), w.answer(&by_name, ask)),
+            Ok(ask) => {
+                let id = ask.id();
+                let out = w.answer(&by_name, ask);
+                if w.session.abandoned() {
+                    // The case's frame never finished (a user's function that does not
+                    // return): the worker ends in the case, which the runner sees as the
+                    // case's crash, and the device is left to the process's end.
+                    return Err(Error::runtime(
+                        out.1.trim_start_matches("error: ").to_string(),
+                    ));
+                }
+                (id, out)
+            }
             Err(e) => (
                 line.clone(),
                 (
@@ -222,7 +237,7 @@ fn send(output: &mut impl Write, message: &impl serde::Serialize) -> std::io::Re
 
 impl Worker {
     /// The device (and the reference device) a worker judges cases on, as `desc` says.
-    pub fn open(desc: &WorkerDesc, opts: &GpuOptions) -> Result<Worker> {
+    pub(crate) fn open(desc: &WorkerDesc, opts: &GpuOptions) -> Result<Worker> {
         let WorkerDesc {
             out,
             images,
@@ -282,7 +297,7 @@ impl Worker {
     }
 
     /// Run one case: its status and metric (an error is the case's Fail).
-    pub fn run(&mut self, case: &Case) -> (Status, String) {
+    pub(crate) fn run(&mut self, case: &Case) -> (Status, String) {
         match self.run_case(case) {
             Ok(v) => v,
             Err(e) => (Status::Fail, format!("error: {e}")),
@@ -323,7 +338,7 @@ impl Worker {
 
     /// Tear the device down, so its messages (leaks are reported when the device goes) are
     /// counted with those of device creation: whatever no case was charged with is an error.
-    pub fn finish(self) -> Result<()> {
+    pub(crate) fn finish(self) -> Result<()> {
         let (charged, log) = (self.charged, self.log.clone());
         drop(self);
         let outside = said(&log) - charged;
@@ -651,7 +666,7 @@ impl Worker {
             .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
         reference.write_png(&dir.join("reference.png"))?;
         result.write_png(&dir.join("result.png"))?;
-        compare::heatmap(result, reference, coverage)?.write_png(&dir.join("diff.png"))?;
+        metrics::heatmap(result, reference, coverage)?.write_png(&dir.join("diff.png"))?;
         write_atomic(&dir.join(CAPTION_FILE), caption.as_bytes())
     }
 }

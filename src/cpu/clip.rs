@@ -13,22 +13,22 @@
 use glam::Vec4;
 
 /// Most attributes a vertex carries between stages (two RGBA colors, or position + normal).
-pub const MAX_ATTRS: usize = 8;
+pub(crate) const MAX_ATTRS: usize = 8;
 
 /// A vertex after the vertex stage: clip-space position and its outputs.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ClipVertex {
-    pub clip: Vec4,
-    pub attrs: [f32; MAX_ATTRS],
+pub(crate) struct ClipVertex {
+    pub(crate) clip: Vec4,
+    pub(crate) attrs: [f32; MAX_ATTRS],
     /// Made by the clipper (a new vertex where an edge crosses a plane), not by the vertex
     /// stage: lavapipe computes the two kinds' window positions in different arithmetic
     /// (`raster::to_window`).
-    pub from_clipper: bool,
+    pub(crate) from_clipper: bool,
 }
 
 /// How attributes are interpolated; decides how clipping computes new vertices' attributes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Interp {
+pub(crate) enum Interp {
     /// Perspective-correct: interpolated with the clip-space factor t.
     Perspective,
     /// Screen-linear (GLSL noperspective): interpolated with the factor t measured on screen.
@@ -38,7 +38,7 @@ pub enum Interp {
 }
 
 /// Signed distance to plane `i` (>= 0 inside), in Mesa's plane order and with its arithmetic.
-pub fn plane_distance(p: Vec4, i: usize) -> f32 {
+pub(crate) fn plane_distance(p: Vec4, i: usize) -> f32 {
     match i {
         0 => p.w - p.x, // x <= w
         1 => p.x + p.w, // x >= -w
@@ -105,7 +105,7 @@ fn interpolate(
 
 /// Clip one triangle; appends the resulting triangles (provoking vertex first) to `out`.
 /// Returns how many triangles were appended.
-pub fn clip_triangle(
+pub(crate) fn clip_triangle(
     tri: [ClipVertex; 3],
     interp: Interp,
     n_attrs: usize,

@@ -12,7 +12,7 @@ use crate::scene::Shading;
 /// FMA-enabled tile loop (cpu/mod.rs), once per fragment.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn shade_fragment(
+pub(crate) fn shade_fragment(
     attrs: &[f32; MAX_ATTRS],
     flat: &[f32; MAX_ATTRS],
     front: bool,
@@ -53,13 +53,13 @@ fn pick(a: &[f32; MAX_ATTRS], front: bool) -> Vec4 {
 /// The depth test, LESS against a buffer cleared to 1.0: the fragment at depth `z` passes when
 /// it is nearer than what is `stored` (a NaN on either side fails, as on the GPU).
 #[inline]
-pub fn depth_test(z: f32, stored: f32) -> bool {
+pub(crate) fn depth_test(z: f32, stored: f32) -> bool {
     z.partial_cmp(&stored) == Some(std::cmp::Ordering::Less)
 }
 
 /// `unorm8` of each channel, four at once (the same operations in each lane, so the same bytes).
 #[inline(always)]
-pub fn to_rgba8(c: Vec4) -> [u8; 4] {
+pub(crate) fn to_rgba8(c: Vec4) -> [u8; 4] {
     const ROUND: Vec4 = Vec4::splat(12_582_912.0);
     // NaN becomes 0; then clamp, scale and round to nearest even as unorm8 does.
     let c = Vec4::select(c.cmpeq(c), c, Vec4::ZERO);

@@ -14,16 +14,15 @@
 //! for any conformant driver.
 
 pub mod clip;
-pub mod explain;
-pub mod fragment;
+pub(crate) mod fragment;
 pub mod raster;
-pub mod spans;
+pub(crate) mod spans;
 mod spec;
 mod tiles;
-pub mod vertex;
+pub(crate) mod vertex;
 
 use spec::*;
-pub use spec::{SPEC_SLACK, SpecReference, render_spec, render_spec_with_slack};
+pub(crate) use spec::{SPEC_SLACK, SpecReference, render_spec, render_spec_with_slack};
 use tiles::*;
 
 use rayon::prelude::*;
@@ -32,12 +31,12 @@ use crate::model::lighting::{Environment, MaterialParams};
 use crate::pixels::Rgba8;
 use crate::scene::{Prepared, Shading};
 use clip::{ClipVertex, Interp};
-pub use raster::{Arithmetic, RasterRules};
+pub(crate) use raster::{Arithmetic, RasterRules};
 use raster::{Setup, Target};
 use vertex::Outputs;
 
 /// Tile side in pixels.
-pub const TILE: u32 = 64;
+pub(crate) const TILE: u32 = 64;
 /// Triangles per unit of parallel vertex work.
 const CHUNK: usize = 512;
 
@@ -45,6 +44,7 @@ const CHUNK: usize = 512;
 /// with the same definitions where they exist, and the number of lighting evaluations.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Stats {
+    /// Vertices run through the vertex stage.
     pub vertex_invocations: u64,
     /// Triangles that reached clipping.
     pub clipping_invocations: u64,
@@ -63,7 +63,7 @@ pub struct Stats {
 }
 
 impl Stats {
-    pub fn add(&mut self, o: &Stats) {
+    pub(crate) fn add(&mut self, o: &Stats) {
         self.vertex_invocations += o.vertex_invocations;
         self.clipping_invocations += o.clipping_invocations;
         self.clipping_primitives += o.clipping_primitives;
@@ -79,7 +79,7 @@ struct Frame {
     setups: Vec<Setup>,
     stats: Stats,
     env: Environment,
-    out: Outputs,
+    pub(crate) out: Outputs,
     materials: Vec<MaterialParams>,
     perspective: bool,
     width: u32,
@@ -112,17 +112,17 @@ fn assemble(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> F
 
 /// What every draw of a frame goes through the vertex stage and setup with, made once a frame
 /// (for the frame, and for `explain`'s walk of one pixel).
-struct Staging {
+pub(crate) struct Staging {
     env: Environment,
     /// The shader's `projection * view`, as the device computes it (vertex::mat4_mat4).
     view_projection: glam::Mat4,
-    out: Outputs,
+    pub(crate) out: Outputs,
     materials: Vec<MaterialParams>,
-    target: Target,
+    pub(crate) target: Target,
 }
 
 impl Staging {
-    fn new(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> Staging {
+    pub(crate) fn new(prepared: &Prepared, hdr: bool, rules: RasterRules, spec: bool) -> Staging {
         let s = &prepared.scene;
         let (width, height) = (s.image.width, s.image.height);
         let out = Outputs::new(s.lighting.shading, s.lighting.interpolation, hdr);
@@ -144,7 +144,7 @@ impl Staging {
     }
 
     /// The vertex stage of one draw.
-    fn stage<'a>(&'a self, draw: &'a crate::scene::Draw) -> VertexStage<'a> {
+    pub(crate) fn stage<'a>(&'a self, draw: &'a crate::scene::Draw) -> VertexStage<'a> {
         VertexStage {
             draw,
             material: &self.materials[draw.material],
@@ -178,17 +178,17 @@ impl raster::Target {
 }
 
 /// One draw's way through the vertex stage, clipping and setup.
-struct VertexStage<'a> {
+pub(crate) struct VertexStage<'a> {
     draw: &'a crate::scene::Draw,
     material: &'a MaterialParams,
     view_projection: glam::Mat4,
     env: &'a Environment,
-    out: Outputs,
+    pub(crate) out: Outputs,
     arithmetic: Arithmetic,
 }
 
 impl VertexStage<'_> {
-    fn shade(&self, v: &crate::scene::Vertex, out: Outputs) -> ClipVertex {
+    pub(crate) fn shade(&self, v: &crate::scene::Vertex, out: Outputs) -> ClipVertex {
         let (d, vp, env, m) = (self.draw, &self.view_projection, self.env, self.material);
         vertex::shade_vertex(v, d, vp, env, m, out, self.arithmetic)
     }
@@ -244,7 +244,7 @@ impl VertexStage<'_> {
 
     /// Triangle `t` for flat shading: only the provoking corner's color is kept, so it alone is
     /// lit (a GPU lights all three, not knowing), with the face normal; the others are placed.
-    fn flat_corners(&self, t: usize) -> [ClipVertex; 3] {
+    pub(crate) fn flat_corners(&self, t: usize) -> [ClipVertex; 3] {
         let mesh = &self.draw.mesh;
         let c = mesh.corners(t);
         let first = crate::scene::Vertex {
@@ -313,13 +313,13 @@ pub fn render(prepared: &Prepared) -> Rgba8 {
 }
 
 /// Render, and return the depth buffer too (window-space depth per pixel, rows top to bottom).
-pub fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
+pub(crate) fn render_with_depth(prepared: &Prepared) -> (Rgba8, Vec<f32>) {
     let (image, depth, _) = render_with_stats(prepared);
     (image, depth)
 }
 
 /// Render, with the depth buffer and the pipeline's counters.
-pub fn render_with_stats(prepared: &Prepared) -> (Rgba8, Vec<f32>, Stats) {
+pub(crate) fn render_with_stats(prepared: &Prepared) -> (Rgba8, Vec<f32>, Stats) {
     render_with_rules(prepared, RasterRules::LAVAPIPE)
 }
 

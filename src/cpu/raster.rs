@@ -19,9 +19,9 @@ use super::clip::{ClipVertex, MAX_ATTRS};
 pub struct RasterRules {
     /// Bits of subpixel precision window coordinates snap to (the device's
     /// subPixelPrecisionBits).
-    pub subpixel_bits: u32,
+    pub(crate) subpixel_bits: u32,
     /// Whose snapping, clipping, coverage and plane arithmetic the model reproduces.
-    pub arithmetic: Arithmetic,
+    pub(crate) arithmetic: Arithmetic,
 }
 
 /// The two rasterizers whose arithmetic the model reproduces bit for bit. Both apply the
@@ -54,25 +54,25 @@ impl RasterRules {
     };
 
     /// One pixel in subpixel units.
-    pub fn one(self) -> i64 {
+    pub(crate) fn one(self) -> i64 {
         1 << self.subpixel_bits
     }
 
     /// Snap a window coordinate to the subpixel grid whose integer points are pixel centres.
     /// Rounds to nearest, ties to even (the x86 conversion lavapipe uses).
-    pub fn snap(self, v: f32) -> i64 {
+    pub(crate) fn snap(self, v: f32) -> i64 {
         ((v - 0.5) * self.one() as f32).round_ties_even() as i64
     }
 }
 
 /// A vertex in window coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WindowVertex {
-    pub x: f32,
-    pub y: f32,
-    pub z: f32,
+pub(crate) struct WindowVertex {
+    pub(crate) x: f32,
+    pub(crate) y: f32,
+    pub(crate) z: f32,
     /// 1 / w_clip.
-    pub oow: f32,
+    pub(crate) oow: f32,
 }
 
 /// Viewport transform of a vertex for a width x height framebuffer, in the arithmetic of the
@@ -84,7 +84,7 @@ pub struct WindowVertex {
 /// and one ulp of x moves a steep depth plane's value by several (measured on lavapipe's depth
 /// buffer: tests/drivers/depth.rs). Inlined: it is part of `setup`'s per-triangle work.
 #[inline]
-pub fn to_window(v: &ClipVertex, width: u32, height: u32) -> WindowVertex {
+pub(crate) fn to_window(v: &ClipVertex, width: u32, height: u32) -> WindowVertex {
     let clip = v.clip;
     let oow = 1.0 / clip.w;
     let (sx, sy) = (width as f32 * 0.5, height as f32 * 0.5);
@@ -106,16 +106,16 @@ pub fn to_window(v: &ClipVertex, width: u32, height: u32) -> WindowVertex {
 
 /// One edge function E(p) = c - dcdx * px + dcdy * py (>= 0 covered, bias included).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Edge {
-    pub c: i64,
-    pub dcdx: i64,
-    pub dcdy: i64,
+pub(crate) struct Edge {
+    pub(crate) c: i64,
+    pub(crate) dcdx: i64,
+    pub(crate) dcdy: i64,
 }
 
 impl Edge {
     /// Edge from (x0, y0) to (x1, y1) of a triangle in canonical orientation, with the
     /// top-left rule folded into c.
-    pub fn new(x0: i64, y0: i64, x1: i64, y1: i64) -> Edge {
+    pub(crate) fn new(x0: i64, y0: i64, x1: i64, y1: i64) -> Edge {
         let dcdx = y0 - y1;
         let dcdy = x0 - x1;
         let mut c = dcdx * x0 - dcdy * y0;
@@ -131,19 +131,19 @@ impl Edge {
     }
 
     #[inline]
-    pub fn eval(&self, px: i64, py: i64) -> i64 {
+    pub(crate) fn eval(&self, px: i64, py: i64) -> i64 {
         self.c - self.dcdx * px + self.dcdy * py
     }
 }
 
 /// Top and left edges (y down, canonical orientation) include pixel centres exactly on them.
-pub fn is_top_left(dcdx: i64, dcdy: i64) -> bool {
+pub(crate) fn is_top_left(dcdx: i64, dcdy: i64) -> bool {
     dcdx < 0 || (dcdx == 0 && dcdy > 0)
 }
 
 /// Twice the signed area in snapped coordinates with lavapipe's sign: > 0 is the canonical
 /// orientation (counter-clockwise on screen, front-facing).
-pub fn area(x: [i64; 3], y: [i64; 3]) -> i64 {
+pub(crate) fn area(x: [i64; 3], y: [i64; 3]) -> i64 {
     (x[0] - x[1]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[0] - y[1])
 }
 
@@ -152,10 +152,10 @@ pub fn area(x: [i64; 3], y: [i64; 3]) -> i64 {
 /// interpolation (lp_bld_interp.c), including the fused multiply-adds of the evaluation, so the
 /// model rounds where the driver rounds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Plane {
-    pub a0: f32,
-    pub dadx: f32,
-    pub dady: f32,
+pub(crate) struct Plane {
+    pub(crate) a0: f32,
+    pub(crate) dadx: f32,
+    pub(crate) dady: f32,
 }
 
 /// The triangle-wide factors every plane of a triangle shares.
@@ -200,14 +200,14 @@ impl PlaneSetup {
 impl Plane {
     /// The value at the centre of pixel (px, py).
     #[inline(always)]
-    pub fn at(&self, px: f32, py: f32) -> f32 {
+    pub(crate) fn at(&self, px: f32, py: f32) -> f32 {
         self.dady.mul_add(py, self.dadx.mul_add(px, self.a0))
     }
 }
 
 /// Which pixel centres a primitive covers.
 #[derive(Clone, Debug)]
-pub enum Cover {
+pub(crate) enum Cover {
     /// Inside all three edge functions (lavapipe).
     Edges([Edge; 3]),
     /// Row `first + i` covers `left <= x < right` for `(left, right) = rows[i]` (SwiftShader).
@@ -218,7 +218,7 @@ pub enum Cover {
 
 /// How a plane is evaluated at a pixel centre.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum PlaneForm {
+pub(crate) enum PlaneForm {
     /// a0 + dadx * x + dady * y over pixel indices, with fused multiply-adds (lavapipe).
     Fused,
     /// (x - x0) * dadx + (a0 + (y - y0) * dady), unfused, relative to a snapped vertex
@@ -228,59 +228,59 @@ pub enum PlaneForm {
 
 /// A triangle ready to rasterize: coverage, bounding box, facing and interpolation planes.
 #[derive(Clone, Debug)]
-pub struct Setup {
-    pub cover: Cover,
-    pub form: PlaneForm,
+pub(crate) struct Setup {
+    pub(crate) cover: Cover,
+    pub(crate) form: PlaneForm,
     /// Inclusive pixel bounds, clamped to the framebuffer.
-    pub min_x: u32,
-    pub min_y: u32,
-    pub max_x: u32,
-    pub max_y: u32,
-    pub front: bool,
+    pub(crate) min_x: u32,
+    pub(crate) min_y: u32,
+    pub(crate) max_x: u32,
+    pub(crate) max_y: u32,
+    pub(crate) front: bool,
     pub depth: Plane,
     /// 1/w, for perspective-correct interpolation.
-    pub oow: Plane,
+    pub(crate) oow: Plane,
     /// Each attribute (multiplied by 1/w when perspective-correct).
-    pub attrs: [Plane; MAX_ATTRS],
-    pub n_attrs: usize,
+    pub(crate) attrs: [Plane; MAX_ATTRS],
+    pub(crate) n_attrs: usize,
     /// The provoking vertex's attributes (flat shading).
-    pub flat: [f32; MAX_ATTRS],
+    pub(crate) flat: [f32; MAX_ATTRS],
     pub material: usize,
     /// The subpixel bits the edges are in (pixel centres are at multiples of 1 << this).
-    pub subpixel_bits: u32,
+    pub(crate) subpixel_bits: u32,
     /// Extra band (subpixel units) of each edge for the spec profile: an edge the near or far
     /// plane made lies where depth crosses 0 or 1, which a driver's last bit of depth moves by
     /// DEPTH_EPSILON / the depth slope (far, for a triangle grazing the plane). 0 otherwise.
-    pub depth_band: [i64; 3],
+    pub(crate) depth_band: [i64; 3],
     /// What the driver's clamp of depth to [0, 1] makes of a NaN (a plane set up from a
     /// triangle whose snapped area is zero divides by it): lavapipe's min-then-max gives 1.0,
     /// which never passes LESS; SwiftShader's compare-and-select max gives 0.0, which does.
-    pub depth_nan: f32,
+    pub(crate) depth_nan: f32,
 }
 
 /// What every triangle of a frame is set up for: its attributes, the framebuffer and the rules.
 #[derive(Clone, Copy, Debug)]
-pub struct Target {
+pub(crate) struct Target {
     /// Attributes each vertex carries.
-    pub n_attrs: usize,
+    pub(crate) n_attrs: usize,
     /// Perspective-correct interpolation (the planes hold a / w).
-    pub perspective: bool,
+    pub(crate) perspective: bool,
     pub width: u32,
     pub height: u32,
-    pub rules: RasterRules,
+    pub(crate) rules: RasterRules,
     /// The spec profile: a triangle that covers no pixel centre here (zero snapped area, kept
     /// as a `Cover::Band`, or no centre inside its bounds) is kept for its edge band, since
     /// another driver's snapping may make it cover pixels.
-    pub keep_zero_area: bool,
+    pub(crate) keep_zero_area: bool,
     /// The attributes are a front and a back RGBA color (Gouraud) and only the side a triangle
     /// shows is read: the other side's planes are not set up.
-    pub two_colors: bool,
+    pub(crate) two_colors: bool,
 }
 
 /// Assemble and set up one post-clip triangle; None if it has zero area after snapping (unless
 /// `target.keep_zero_area`; then only if it has no area at all) or is entirely off the
 /// framebuffer.
-pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<Setup> {
+pub(crate) fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<Setup> {
     let (n_attrs, rules) = (target.n_attrs, target.rules);
     let (width, height, keep_zero_area) = (target.width, target.height, target.keep_zero_area);
     let mut win = tri.map(|v| to_window(&v, width, height));
@@ -365,7 +365,7 @@ pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<
 
 /// How far depth may be off where it meets the clip volume's near or far plane: a few units in
 /// the last place of 1.0, the float arithmetic of another clipper and vertex transform.
-pub const DEPTH_EPSILON: f32 = 1e-6;
+pub(crate) const DEPTH_EPSILON: f32 = 1e-6;
 
 /// The widest band a clip-plane edge gets, in pixels: a triangle all but parallel to the plane
 /// would otherwise leave its whole interior open.
@@ -428,7 +428,7 @@ fn attribute_planes(
 impl Setup {
     /// Is the centre of pixel (px, py) covered?
     #[inline(always)]
-    pub fn covers(&self, px: u32, py: u32) -> bool {
+    pub(crate) fn covers(&self, px: u32, py: u32) -> bool {
         match &self.cover {
             Cover::Edges(edges) => {
                 let (sx, sy) = (
@@ -449,7 +449,7 @@ impl Setup {
     /// bounds: the same pixels `covers` accepts, found per row instead of per pixel (each edge
     /// function is linear along the row, so its sign changes once).
     #[inline(always)]
-    pub fn row_span(&self, py: u32) -> (u32, u32) {
+    pub(crate) fn row_span(&self, py: u32) -> (u32, u32) {
         let (lo, hi) = (self.min_x as i64, self.max_x as i64 + 1);
         match &self.cover {
             Cover::Edges(edges) => {
@@ -485,7 +485,7 @@ impl Setup {
     /// the band in which a driver snapping the vertices differently (by up to about a subpixel
     /// unit each, which the spec's subPixelPrecisionBits allows), or breaking a tie otherwise,
     /// may flip the pixel. For edge-function setups only (the "spec" profile renders so).
-    pub fn uncertain(&self, px: i64, py: i64, slack: i64) -> bool {
+    pub(crate) fn uncertain(&self, px: i64, py: i64, slack: i64) -> bool {
         let (Cover::Edges(edges) | Cover::Band(edges)) = &self.cover else {
             return false;
         };
@@ -516,14 +516,14 @@ impl Setup {
 
     /// How far depth may be off at a pixel when the vertices move by `shift` pixels: the
     /// depth test is open between fragments closer than the sum of theirs.
-    pub fn depth_slack(&self, shift: f32) -> f32 {
+    pub(crate) fn depth_slack(&self, shift: f32) -> f32 {
         (self.depth.dadx.abs() + self.depth.dady.abs()) * shift + 1e-6
     }
 
     /// Interpolated attributes at the centre of pixel (px, py): a / (1/w) for perspective-correct
     /// attributes, as the driver does (one division, then a multiply per attribute).
     #[inline(always)]
-    pub fn attributes(&self, px: u32, py: u32, perspective: bool) -> [f32; MAX_ATTRS] {
+    pub(crate) fn attributes(&self, px: u32, py: u32, perspective: bool) -> [f32; MAX_ATTRS] {
         self.attributes_at(px as f32, py as f32, perspective)
     }
 
@@ -532,14 +532,14 @@ impl Setup {
     // Always inlined: called from the FMA-enabled tile loop, where mul_add must become the
     // instruction rather than a call to libm's fmaf (cpu/tiles.rs, shade_tile_fma).
     #[inline(always)]
-    pub fn attributes_at(&self, px: f32, py: f32, perspective: bool) -> [f32; MAX_ATTRS] {
+    pub(crate) fn attributes_at(&self, px: f32, py: f32, perspective: bool) -> [f32; MAX_ATTRS] {
         self.attributes_in(px, py, perspective, 0..self.n_attrs)
     }
 
     /// Only the attributes `range` (the others 0): the fragment stage may need just some, as
     /// Gouraud needs the front or the back color. Each is computed as `attributes_at` would.
     #[inline(always)]
-    pub fn attributes_in(
+    pub(crate) fn attributes_in(
         &self,
         px: f32,
         py: f32,
@@ -606,7 +606,7 @@ impl Setup {
 
     /// Window-space depth at the centre of pixel (px, py), clamped to the viewport's [0, 1].
     #[inline(always)]
-    pub fn depth_at(&self, px: u32, py: u32) -> f32 {
+    pub(crate) fn depth_at(&self, px: u32, py: u32) -> f32 {
         let z = self.eval(&self.depth, px as f32, py as f32);
         if z.is_nan() {
             self.depth_nan

@@ -73,7 +73,7 @@ fn clip_plane(poly: &[Vec4], dist: impl Fn(Vec4) -> f32) -> Vec<Vec4> {
 /// The clipped polygon of a triangle's positions: None when it is culled (all vertices out of
 /// one plane, a non-finite coordinate, or nothing left), the triangle itself when no vertex is
 /// outside. Planes in SwiftShader's order: near, far, left, right, top, bottom.
-pub fn clip_positions(p: [Vec4; 3]) -> Option<Vec<Vec4>> {
+pub(crate) fn clip_positions(p: [Vec4; 3]) -> Option<Vec<Vec4>> {
     let f = p.map(clip_flags);
     if f[0] & f[1] & f[2] != CLIP_FINITE {
         return None;
@@ -356,7 +356,11 @@ impl Planes {
 /// Set up one triangle as SwiftShader does, with the number of triangles its clipped polygon
 /// makes: None if clipping culls it or it covers no pixel centre. `tri` are the vertex stage's
 /// outputs; attributes are never clipped.
-pub fn setup(tri: &[ClipVertex; 3], material: usize, target: &Target) -> Option<(Setup, usize)> {
+pub(crate) fn setup(
+    tri: &[ClipVertex; 3],
+    material: usize,
+    target: &Target,
+) -> Option<(Setup, usize)> {
     let (width, height, rules) = (target.width, target.height, target.rules);
     let (n_attrs, perspective) = (target.n_attrs, target.perspective);
     let poly = clip_positions(tri.map(|v| v.clip))?;

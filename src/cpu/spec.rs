@@ -9,7 +9,7 @@ use super::*;
 /// another rounding (1 unit), and clip and transform with other float arithmetic (far below a
 /// unit); 3 units is that with room to spare, measured against two drivers
 /// (docs/conformance.md, "Verdicts for any driver").
-pub const SPEC_SLACK: i64 = 3;
+pub(crate) const SPEC_SLACK: i64 = 3;
 
 /// How far the spec lets a vertex move, in the two units the bounds use.
 #[derive(Clone, Copy, Debug)]
@@ -125,16 +125,16 @@ pub struct SpecReference {
     pub image: Rgba8,
     /// Per pixel and channel, the lowest and highest value a driver sampling within the
     /// snapping slack of the centre may give (before any tolerance).
-    pub lo: Rgba8,
-    pub hi: Rgba8,
+    pub(crate) lo: Rgba8,
+    pub(crate) hi: Rgba8,
     /// Pixels the spec leaves open: in an edge's snapping band, or where two fragments' depths
     /// are within what their interpolation may be off by.
-    pub open: Vec<bool>,
+    pub(crate) open: Vec<bool>,
     /// At open pixels, the range of the colors the primitives there give (empty, lo > hi,
     /// where none does); the background is allowed where the reference shows it within a
     /// pixel.
-    pub open_lo: Rgba8,
-    pub open_hi: Rgba8,
+    pub(crate) open_lo: Rgba8,
+    pub(crate) open_hi: Rgba8,
     /// The pipeline's counters (the same as the exact render's: the triangles kept only for
     /// their bands cover nothing).
     pub stats: Stats,
@@ -142,12 +142,12 @@ pub struct SpecReference {
 
 /// Render the spec reference with `rules`' precision (edge-function arithmetic), vertices free
 /// to move by SPEC_SLACK subpixel units.
-pub fn render_spec(prepared: &Prepared, rules: RasterRules) -> SpecReference {
+pub(crate) fn render_spec(prepared: &Prepared, rules: RasterRules) -> SpecReference {
     render_spec_with_slack(prepared, rules, SPEC_SLACK)
 }
 
 /// `render_spec` with another slack (twice SPEC_SLACK between two devices).
-pub fn render_spec_with_slack(
+pub(crate) fn render_spec_with_slack(
     prepared: &Prepared,
     rules: RasterRules,
     slack: i64,

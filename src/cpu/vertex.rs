@@ -36,29 +36,29 @@ fn product<const N: usize>(m: [[f32; N]; N], v: [f32; N], a: Arithmetic) -> [f32
 }
 
 /// `m * v` for a 4x4 matrix, as the device computes it (`product`).
-pub fn mat4_vec4(m: &Mat4, v: Vec4, a: Arithmetic) -> Vec4 {
+pub(crate) fn mat4_vec4(m: &Mat4, v: Vec4, a: Arithmetic) -> Vec4 {
     Vec4::from_array(product(m.to_cols_array_2d(), v.to_array(), a))
 }
 
 /// `m * v` for a 3x3 matrix, as the device computes it (`product`).
-pub fn mat3_vec3(m: &Mat3, v: Vec3, a: Arithmetic) -> Vec3 {
+pub(crate) fn mat3_vec3(m: &Mat3, v: Vec3, a: Arithmetic) -> Vec3 {
     Vec3::from_array(product(m.to_cols_array_2d(), v.to_array(), a))
 }
 
 /// `a * b`, column by column as the device computes it (the shader's `projection * view`).
-pub fn mat4_mat4(a: &Mat4, b: &Mat4, arith: Arithmetic) -> Mat4 {
+pub(crate) fn mat4_mat4(a: &Mat4, b: &Mat4, arith: Arithmetic) -> Mat4 {
     let c = |i: usize| mat4_vec4(a, b.col(i), arith);
     Mat4::from_cols(c(0), c(1), c(2), c(3))
 }
 
 /// A vertex's world position, `model * (position, 1)`, as the device computes it.
-pub fn world_position(draw: &Draw, position: [f32; 3], a: Arithmetic) -> Vec4 {
+pub(crate) fn world_position(draw: &Draw, position: [f32; 3], a: Arithmetic) -> Vec4 {
     mat4_vec4(&draw.model, Vec3::from(position).extend(1.0), a)
 }
 
 /// A vertex's world normal, `normal_matrix * normal` (not normalised), as the device computes
 /// it.
-pub fn world_normal(draw: &Draw, normal: Vec3, a: Arithmetic) -> Vec3 {
+pub(crate) fn world_normal(draw: &Draw, normal: Vec3, a: Arithmetic) -> Vec3 {
     mat3_vec3(&draw.normal_matrix, normal, a)
 }
 
@@ -68,16 +68,16 @@ use crate::scene::{Draw, Interpolation, Shading, Vertex};
 
 /// What one shading mode's vertices carry to the fragment stage.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Outputs {
+pub(crate) struct Outputs {
     pub shading: Shading,
-    pub interp: Interp,
-    pub n_attrs: usize,
+    pub(crate) interp: Interp,
+    pub(crate) n_attrs: usize,
     /// Lighting left unclamped (HDR dumps), as the shaders' UNCLAMPED variants.
     pub hdr: bool,
 }
 
 impl Outputs {
-    pub fn new(shading: Shading, interpolation: Interpolation, hdr: bool) -> Outputs {
+    pub(crate) fn new(shading: Shading, interpolation: Interpolation, hdr: bool) -> Outputs {
         let smooth = match interpolation {
             Interpolation::Perspective => Interp::Perspective,
             Interpolation::Screen => Interp::Linear,
@@ -115,7 +115,7 @@ impl Outputs {
 
 /// Run the vertex stage on one vertex of `draw`; `view_projection` as `mat4_mat4` made it with
 /// the same arithmetic `a`.
-pub fn shade_vertex(
+pub(crate) fn shade_vertex(
     v: &Vertex,
     draw: &Draw,
     view_projection: &Mat4,

@@ -13,19 +13,19 @@ use crate::pixels::write_atomic;
 use crate::scene::animate::Animation;
 use crate::scene::{Prepared, Scene};
 
-pub const FILE: &str = "dump.json";
+pub(crate) const FILE: &str = "dump.json";
 
 /// The parts, each a hash or a name; compared part by part so a refusal can say what changed.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Fingerprint {
-    pub litmus: String,
+pub(crate) struct Fingerprint {
+    pub(crate) litmus: String,
     /// The whole sequence's frame count (also in `options`): what a merge must cover.
     pub frames: u64,
     pub scene: String,
-    pub meshes: String,
+    pub(crate) meshes: String,
     pub materials: String,
     pub animation: String,
-    pub options: String,
+    pub(crate) options: String,
     pub device: String,
     /// The animation's frames per second (`animation.fps`), if the scene gives one: the rate
     /// `litmus dump video` uses without `--fps`. Part of the scene's hash already.
@@ -88,7 +88,7 @@ impl Fingerprint {
     }
 
     /// The parts that differ from `old`, by name.
-    pub fn changed(&self, old: &Fingerprint) -> Vec<String> {
+    pub(crate) fn changed(&self, old: &Fingerprint) -> Vec<String> {
         // (what, now, then, shown): hashes are named alone, names and versions shown.
         let parts = [
             ("the litmus version", &self.litmus, &old.litmus, true),
@@ -142,13 +142,13 @@ impl Fingerprint {
         self.write(out)
     }
 
-    pub fn write(&self, out: &Path) -> Result<()> {
+    pub(crate) fn write(&self, out: &Path) -> Result<()> {
         let text = serde_json::to_string_pretty(self).expect("JSON") + "\n";
         write_atomic(&out.join(FILE), text.as_bytes())
     }
 
     /// The fingerprint a folder holds.
-    pub fn read(dir: &Path) -> Result<Fingerprint> {
+    pub(crate) fn read(dir: &Path) -> Result<Fingerprint> {
         crate::shard::read_part_json(dir, FILE, "a litmus dump fingerprint")
     }
 }

@@ -61,6 +61,7 @@ fn missing(rows: &BTreeMap<u64, String>, n: u64) -> Option<String> {
     ))
 }
 
+/// Merge the shard folders `roots` into `out`: every frame once, checked against its fingerprint.
 pub fn merge(out: &Path, roots: &[PathBuf]) -> Result<MergeReport> {
     let parts = crate::shard::find_parts(roots, "frames.csv")?;
     let mut print: Option<(Fingerprint, PathBuf)> = None;

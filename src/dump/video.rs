@@ -15,13 +15,19 @@ use crate::error::{Error, Result};
 /// The containers `--video` writes, by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VideoFormat {
+    /// Matroska, lossless FFV1.
     Mkv,
+    /// MP4, H.264 (not lossless).
     Mp4,
+    /// WebM, VP9 lossless.
     Webm,
+    /// Animated PNG (written by litmus, no ffmpeg).
     Apng,
+    /// GIF (a 256-color palette per frame).
     Gif,
 }
 
+/// The file name extensions litmus recognizes, for messages.
 pub const EXTENSIONS: &str =
     ".mkv (FFV1, lossless), .mp4 (H.264), .webm (VP9), .apng (lossless), .gif";
 
@@ -102,6 +108,7 @@ impl VideoFormat {
         }
     }
 
+    /// Whether writing the format needs ffmpeg.
     pub fn needs_ffmpeg(self) -> bool {
         self.ffmpeg_args().is_some()
     }
@@ -182,11 +189,17 @@ pub fn check_target(path: &Path) -> Result<()> {
 /// What a video is made of.
 #[derive(Clone, Debug)]
 pub struct VideoDesc {
+    /// The file to write.
     pub path: PathBuf,
+    /// Its format.
     pub format: VideoFormat,
+    /// The frames' width in pixels.
     pub width: u32,
+    /// The frames' height in pixels.
     pub height: u32,
+    /// Frames per second.
     pub fps: f64,
+    /// Frames it will hold.
     pub frames: u64,
 }
 
@@ -294,6 +307,7 @@ fn spawn_ffmpeg(desc: &VideoDesc, tmp: &Path, args: &[&str]) -> Result<Encoder> 
 }
 
 impl Video {
+    /// Start writing the video (ffmpeg started, or the APNG file opened).
     pub fn create(desc: VideoDesc) -> Result<Video> {
         remove_stale(&desc.path);
         let tmp = temporary(&desc.path);
@@ -464,6 +478,7 @@ enum Message {
 }
 
 impl Feed {
+    /// Write the video's frames on a thread of their own.
     pub fn start(mut video: Video) -> Feed {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Message>(3);
         let handle = std::thread::spawn(move || {

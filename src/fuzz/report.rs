@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::pixels::write_atomic;
 
 /// Write findings.json and index.html into `out`, each atomically.
-pub fn write(out: &Path, report: &FuzzReport) -> Result<()> {
+pub(crate) fn write(out: &Path, report: &FuzzReport) -> Result<()> {
     let json = serde_json::to_string_pretty(report).expect("JSON");
     write_atomic(&out.join("findings.json"), json.as_bytes())?;
     write_atomic(&out.join("index.html"), html(report, out).as_bytes())

@@ -9,9 +9,9 @@ use super::image::subresource_range;
 /// One side of a dependency: pipeline stages, the memory accesses they make, and (for an image)
 /// the layout the image is in for them.
 #[derive(Clone, Copy, Debug)]
-pub struct Access {
-    pub stage: vk::PipelineStageFlags2,
-    pub access: vk::AccessFlags2,
+pub(crate) struct Access {
+    pub(crate) stage: vk::PipelineStageFlags2,
+    pub(crate) access: vk::AccessFlags2,
     pub layout: vk::ImageLayout,
 }
 
@@ -33,31 +33,31 @@ use vk::ImageLayout as L;
 use vk::PipelineStageFlags2 as S;
 
 /// A copy writing its destination (buffer uploads).
-pub const COPY_WRITE: Access = access(S::COPY, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL);
+pub(crate) const COPY_WRITE: Access = access(S::COPY, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL);
 /// A copy reading its source (readbacks).
-pub const COPY_READ: Access = access(S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL);
+pub(crate) const COPY_READ: Access = access(S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL);
 /// The vertex input stage reading vertex and index buffers.
-pub const VERTEX_INPUT: Access = access(
+pub(crate) const VERTEX_INPUT: Access = access(
     S::from_raw(S::VERTEX_ATTRIBUTE_INPUT.as_raw() | S::INDEX_INPUT.as_raw()),
     A::from_raw(A::VERTEX_ATTRIBUTE_READ.as_raw() | A::INDEX_READ.as_raw()),
     L::UNDEFINED,
 );
 /// The host reading mapped memory.
-pub const HOST_READ: Access = access(S::HOST, A::HOST_READ, L::UNDEFINED);
+pub(crate) const HOST_READ: Access = access(S::HOST, A::HOST_READ, L::UNDEFINED);
 /// Rendering writing a color attachment.
-pub const COLOR_WRITE: Access = access(
+pub(crate) const COLOR_WRITE: Access = access(
     S::COLOR_ATTACHMENT_OUTPUT,
     A::COLOR_ATTACHMENT_WRITE,
     L::COLOR_ATTACHMENT_OPTIMAL,
 );
 /// The depth test writing the depth attachment (late fragment tests: after shading).
-pub const DEPTH_WRITE: Access = access(
+pub(crate) const DEPTH_WRITE: Access = access(
     S::LATE_FRAGMENT_TESTS,
     A::DEPTH_STENCIL_ATTACHMENT_WRITE,
     L::DEPTH_ATTACHMENT_OPTIMAL,
 );
 /// The depth test reading and writing the depth attachment, early and late.
-pub const DEPTH_TEST: Access = access(
+pub(crate) const DEPTH_TEST: Access = access(
     S::from_raw(S::EARLY_FRAGMENT_TESTS.as_raw() | S::LATE_FRAGMENT_TESTS.as_raw()),
     A::from_raw(
         A::DEPTH_STENCIL_ATTACHMENT_READ.as_raw() | A::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
@@ -97,7 +97,7 @@ macro_rules! scoped {
 
 /// A layout transition (and memory dependency) for one whole image, from `before.layout` to
 /// `after.layout`.
-pub fn image(
+pub(crate) fn image(
     image: vk::Image,
     aspect: vk::ImageAspectFlags,
     before: Access,
@@ -119,7 +119,7 @@ pub fn image(
 }
 
 /// A memory dependency on a whole buffer (layouts do not apply).
-pub fn buffer(
+pub(crate) fn buffer(
     buffer: vk::Buffer,
     before: Access,
     after: Access,

@@ -10,17 +10,17 @@ use super::device::Context;
 use crate::error::{Error, Result, VkContext};
 
 /// What a buffer is for and where its memory lives.
-pub struct BufferDesc<'a> {
+pub(crate) struct BufferDesc<'a> {
     pub name: &'a str,
-    pub size: u64,
-    pub usage: vk::BufferUsageFlags,
-    pub location: MemoryLocation,
+    pub(crate) size: u64,
+    pub(crate) usage: vk::BufferUsageFlags,
+    pub(crate) location: MemoryLocation,
 }
 
 /// A buffer and its memory, released on drop.
-pub struct Buffer {
-    pub raw: vk::Buffer,
-    pub size: u64,
+pub(crate) struct Buffer {
+    pub(crate) raw: vk::Buffer,
+    pub(crate) size: u64,
     pub name: String,
     allocation: Option<Allocation>,
     /// The context that made it (None for a placeholder).
@@ -29,7 +29,7 @@ pub struct Buffer {
 
 impl Buffer {
     /// A placeholder that owns nothing (destroying it does nothing).
-    pub fn null() -> Buffer {
+    pub(crate) fn null() -> Buffer {
         Buffer {
             raw: vk::Buffer::null(),
             size: 0,
@@ -39,7 +39,7 @@ impl Buffer {
         }
     }
 
-    pub fn new(ctx: &Arc<Context>, desc: &BufferDesc) -> Result<Buffer> {
+    pub(crate) fn new(ctx: &Arc<Context>, desc: &BufferDesc) -> Result<Buffer> {
         let info = vk::BufferCreateInfo::default()
             .size(desc.size)
             .usage(desc.usage)
@@ -106,24 +106,24 @@ impl Buffer {
     }
 
     /// Host-visible memory as bytes (the allocation's whole mapped range may exceed `size`).
-    pub fn mapped(&self) -> &[u8] {
+    pub(crate) fn mapped(&self) -> &[u8] {
         let a = self.allocation.as_ref().expect("buffer used after destroy");
         &a.mapped_slice().expect("buffer memory is host-visible")[..self.size as usize]
     }
 
-    pub fn mapped_mut(&mut self) -> &mut [u8] {
+    pub(crate) fn mapped_mut(&mut self) -> &mut [u8] {
         let size = self.size as usize;
         let a = self.allocation.as_mut().expect("buffer used after destroy");
         &mut a.mapped_slice_mut().expect("buffer memory is host-visible")[..size]
     }
 
     /// Make host writes visible to the device on memory that is not host-coherent.
-    pub fn flush(&self, ctx: &Context) -> Result<()> {
+    pub(crate) fn flush(&self, ctx: &Context) -> Result<()> {
         self.range_op(ctx, true)
     }
 
     /// Make device writes visible to the host on memory that is not host-coherent.
-    pub fn invalidate(&self, ctx: &Context) -> Result<()> {
+    pub(crate) fn invalidate(&self, ctx: &Context) -> Result<()> {
         self.range_op(ctx, false)
     }
 

@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 /// elsewhere: /opt/renderdoc/lib/librenderdoc.so).
 const LIBRARY: &str = "librenderdoc.so";
 
-pub struct Capture {
+pub(crate) struct Capture {
     api: RenderDoc<V141>,
     /// Where RenderDoc writes (its own names, `litmus_frameN.rdc`); the capture is moved to
     /// `out` when complete. Removed when the capture is dropped.
@@ -35,7 +35,7 @@ fn device_pointer(instance: vk::Instance) -> *const std::ffi::c_void {
 impl Capture {
     /// Load RenderDoc into this process, to capture one frame into `out`. Must be called before
     /// the Vulkan instance is created.
-    pub fn load(out: &Path) -> Result<Capture> {
+    pub(crate) fn load(out: &Path) -> Result<Capture> {
         let library = std::env::var("LITMUS_RENDERDOC").unwrap_or_else(|_| LIBRARY.into());
         // SAFETY: loading RenderDoc runs its initialisers, which install its hooks: that is
         // what it is for. The library stays loaded for the life of the process.
@@ -60,14 +60,14 @@ impl Capture {
     }
 
     /// Begin capturing: the Vulkan calls from here to `finish` are recorded.
-    pub fn start(&mut self, instance: vk::Instance) {
+    pub(crate) fn start(&mut self, instance: vk::Instance) {
         self.api
             .start_frame_capture(device_pointer(instance), std::ptr::null());
     }
 
     /// End the capture, write it to the output path (atomically: RenderDoc writes its own file,
     /// which is renamed into place) and return the path.
-    pub fn finish(&mut self, instance: vk::Instance) -> Result<PathBuf> {
+    pub(crate) fn finish(&mut self, instance: vk::Instance) -> Result<PathBuf> {
         self.api
             .end_frame_capture(device_pointer(instance), std::ptr::null());
         let n = self.api.get_num_captures();

@@ -20,22 +20,29 @@ use crate::error::{Error, Result, VkContext};
 
 /// Instance, device, queue and allocator: what every GPU object is made from.
 pub struct Context {
+    /// The device's functions.
     pub device: super::dispatch::Device,
-    pub physical: vk::PhysicalDevice,
-    pub queue: vk::Queue,
-    pub queue_family: u32,
+    pub(crate) physical: vk::PhysicalDevice,
+    pub(crate) queue: vk::Queue,
+    pub(crate) queue_family: u32,
+    /// What the device offers (properties, limits, features).
     pub report: DeviceReport,
     allocator: ManuallyDrop<Mutex<Allocator>>,
     /// Live objects made on this device; empty at teardown, or a leak is logged.
-    pub ledger: Ledger,
+    pub(crate) ledger: Ledger,
     /// The persistent pipeline cache, once `open_pipeline_cache` made it (pipeline_cache.rs).
     pipeline_cache: Mutex<Option<super::pipeline_cache::PipelineCache>>,
     /// The window's surface, for a context that presents (`litmus view`): after the device,
     /// before the instance.
     #[cfg(feature = "view")]
-    pub surface: Option<super::surface::Surface>,
+    pub(crate) surface: ManuallyDrop<Option<super::surface::Surface>>,
     // Dropped last, after the device.
-    pub instance: Instance,
+    pub(crate) instance: ManuallyDrop<Instance>,
+    /// Set when a submission will never finish (a user's function that does not return): from
+    /// then on nothing is destroyed, freed or waited for (every call would wait on, or free
+    /// what is used by, the work still running); the process is to end, and the OS takes back
+    /// what it holds.
+    abandoned: std::sync::atomic::AtomicBool,
 }
 
 /// What a context presents to: a window's handles with the `view` feature, nothing without.
@@ -99,6 +106,7 @@ fn logical_device(
 }
 
 impl Context {
+    /// Open the chosen device (with the validation layer if `validate`, its messages to `log`).
     pub fn new(validate: bool, choice: &DeviceChoice, log: Arc<ValidationLog>) -> Result<Context> {
         Context::create_with(validate, choice, log, None)
     }
@@ -197,12 +205,28 @@ impl Context {
             ledger: Ledger::default(),
             pipeline_cache: Mutex::new(None),
             #[cfg(feature = "view")]
-            surface,
-            instance,
+            surface: ManuallyDrop::new(surface),
+            instance: ManuallyDrop::new(instance),
+            abandoned: Default::default(),
         })
     }
 
-    pub fn allocator(&self) -> MutexGuard<'_, Allocator> {
+    /// Give the device up: a submission will never finish (`why`), so nothing made on it may be
+    /// destroyed, freed or waited for. Every owner's drop then releases nothing, the context's
+    /// own drop leaves the device, the allocator and the instance as they are, and the process
+    /// is to end (a worker stops after the case).
+    pub(crate) fn abandon(&self, why: &str) {
+        log::debug!("abandoning the device {}: {why}", self.report.name);
+        self.abandoned
+            .store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+
+    /// Whether the device was given up (`abandon`).
+    pub fn abandoned(&self) -> bool {
+        self.abandoned.load(std::sync::atomic::Ordering::SeqCst)
+    }
+
+    pub(crate) fn allocator(&self) -> MutexGuard<'_, Allocator> {
         // A panic while holding the lock cannot leave the allocator half-updated in a way that
         // matters for teardown, so a poisoned lock is still used.
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
@@ -240,7 +264,7 @@ impl Context {
         destroy: impl FnOnce(&ash::Device, H),
     ) {
         let h = std::mem::replace(handle, H::from_raw(0));
-        if h.as_raw() == 0 {
+        if h.as_raw() == 0 || self.abandoned() {
             return;
         }
         destroy(&self.device, h);
@@ -272,6 +296,11 @@ impl Context {
 
     /// Return an allocation `allocate_memory` made.
     pub(crate) fn free_memory(&self, of: &str, handle: impl vk::Handle, name: &str, a: Allocation) {
+        if self.abandoned() {
+            // The running submission may still use it.
+            std::mem::forget(a);
+            return;
+        }
         if let Err(e) = self.allocator().free(a) {
             log::error!("freeing {of} {name}: {e}");
         }
@@ -280,7 +309,7 @@ impl Context {
 
     /// What is alive on the device: objects by kind (the ledger) and allocations by name (the
     /// allocator's own report, so an allocation that escaped the ledger is seen too).
-    pub fn outstanding(&self) -> Vec<String> {
+    pub(crate) fn outstanding(&self) -> Vec<String> {
         let mut out = self.ledger.outstanding();
         out.extend(
             self.allocator()
@@ -292,11 +321,11 @@ impl Context {
         out
     }
 
-    pub fn validation(&self) -> &Arc<ValidationLog> {
+    pub(crate) fn validation(&self) -> &Arc<ValidationLog> {
         self.instance.validation()
     }
 
-    pub fn limits(&self) -> &vk::PhysicalDeviceLimits {
+    pub(crate) fn limits(&self) -> &vk::PhysicalDeviceLimits {
         &self.report.limits
     }
 
@@ -308,6 +337,7 @@ impl Context {
         max_side(&self.report.limits, axis)
     }
 
+    /// The device's name.
     pub fn device_name(&self) -> &str {
         &self.report.name
     }
@@ -316,7 +346,7 @@ impl Context {
 impl Context {
     /// Load this device's pipeline cache from `at` (see pipeline_cache.rs); pipelines made
     /// after this use it, and it is saved when the context is dropped.
-    pub fn open_pipeline_cache(&self, at: &super::pipeline_cache::CacheAt) -> Result<()> {
+    pub(crate) fn open_pipeline_cache(&self, at: &super::pipeline_cache::CacheAt) -> Result<()> {
         let cache = super::pipeline_cache::PipelineCache::open(&self.device, &self.report, at)
             .ctx("vkCreatePipelineCache")?;
         let mut slot = self
@@ -331,7 +361,7 @@ impl Context {
     }
 
     /// The pipeline cache pipelines are made with (null without one).
-    pub fn pipeline_cache(&self) -> vk::PipelineCache {
+    pub(crate) fn pipeline_cache(&self) -> vk::PipelineCache {
         let slot = self
             .pipeline_cache
             .lock()
@@ -351,6 +381,12 @@ impl Context {
 
 impl Drop for Context {
     fn drop(&mut self) {
+        if self.abandoned() {
+            // Waiting for the device would never end, and destroying it (or its memory, its
+            // surface, its instance) under the running work is undefined: all are left to the
+            // process's end.
+            return;
+        }
         // SAFETY: the Context is the last owner (every buffer, image, pipeline and renderer
         // holds an Arc of it), so only the cache, the allocator's blocks and the device remain;
         // the device is idle before they go, in that order.
@@ -374,6 +410,10 @@ impl Drop for Context {
             ManuallyDrop::drop(&mut self.allocator);
             self.device.destroy_device(None);
             super::trace::trace!("destroy Device {}", super::trace::h(self.device.handle()));
+            // The surface after the device that presented to it, the instance last.
+            #[cfg(feature = "view")]
+            ManuallyDrop::drop(&mut self.surface);
+            ManuallyDrop::drop(&mut self.instance);
         }
     }
 }

@@ -19,7 +19,7 @@ pub enum Api {
 
 impl Api {
     /// The device extensions this path enables.
-    pub fn extensions(self) -> &'static [&'static std::ffi::CStr] {
+    pub(crate) fn extensions(self) -> &'static [&'static std::ffi::CStr] {
         match self {
             Api::Core13 => &[],
             Api::Khr12 => &[
@@ -29,6 +29,7 @@ impl Api {
         }
     }
 
+    /// The API's name, as `litmus info` prints it.
     pub fn describe(self) -> &'static str {
         match self {
             Api::Core13 => "Vulkan 1.3 core",
@@ -42,8 +43,9 @@ struct Khr {
     sync2: ash::khr::synchronization2::Device,
 }
 
+/// The device's functions, core or KHR, as the device's API version has them.
 pub struct Device {
-    pub raw: ash::Device,
+    pub(crate) raw: ash::Device,
     khr: Option<Khr>,
 }
 
@@ -55,7 +57,7 @@ impl std::ops::Deref for Device {
 }
 
 impl Device {
-    pub fn new(instance: &ash::Instance, raw: ash::Device, api: Api) -> Device {
+    pub(crate) fn new(instance: &ash::Instance, raw: ash::Device, api: Api) -> Device {
         let khr = (api == Api::Khr12).then(|| Khr {
             rendering: ash::khr::dynamic_rendering::Device::new(instance, &raw),
             sync2: ash::khr::synchronization2::Device::new(instance, &raw),
@@ -65,7 +67,11 @@ impl Device {
 
     /// # Safety
     /// As vkCmdBeginRendering.
-    pub unsafe fn cmd_begin_rendering(&self, cb: vk::CommandBuffer, info: &vk::RenderingInfo) {
+    pub(crate) unsafe fn cmd_begin_rendering(
+        &self,
+        cb: vk::CommandBuffer,
+        info: &vk::RenderingInfo,
+    ) {
         match &self.khr {
             // SAFETY: the caller keeps vkCmdBeginRendering's rules (this function's contract);
             // the KHR table exists exactly when the device was made with the extension instead of
@@ -78,7 +84,7 @@ impl Device {
 
     /// # Safety
     /// As vkCmdEndRendering.
-    pub unsafe fn cmd_end_rendering(&self, cb: vk::CommandBuffer) {
+    pub(crate) unsafe fn cmd_end_rendering(&self, cb: vk::CommandBuffer) {
         match &self.khr {
             // SAFETY: the caller keeps vkCmdEndRendering's rules (this function's contract); the
             // KHR table exists exactly when the device was made with the extension instead of
@@ -91,7 +97,11 @@ impl Device {
 
     /// # Safety
     /// As vkCmdPipelineBarrier2.
-    pub unsafe fn cmd_pipeline_barrier2(&self, cb: vk::CommandBuffer, info: &vk::DependencyInfo) {
+    pub(crate) unsafe fn cmd_pipeline_barrier2(
+        &self,
+        cb: vk::CommandBuffer,
+        info: &vk::DependencyInfo,
+    ) {
         match &self.khr {
             // SAFETY: the caller keeps vkCmdPipelineBarrier2's rules (this function's contract);
             // the KHR table exists exactly when the device was made with the extension instead of
@@ -104,7 +114,7 @@ impl Device {
 
     /// # Safety
     /// As vkQueueSubmit2.
-    pub unsafe fn queue_submit2(
+    pub(crate) unsafe fn queue_submit2(
         &self,
         queue: vk::Queue,
         submits: &[vk::SubmitInfo2],

@@ -20,7 +20,7 @@ fn fail_at() -> Option<u64> {
 }
 
 /// A creation or allocation site: fails if it is the one LITMUS_FAULT_AT names.
-pub fn point(what: &str) -> Result<(), vk::Result> {
+pub(crate) fn point(what: &str) -> Result<(), vk::Result> {
     let Some(at) = fail_at() else { return Ok(()) };
     let hit = HITS.fetch_add(1, Ordering::Relaxed) + 1;
     if hit == at {
@@ -36,7 +36,7 @@ pub fn point(what: &str) -> Result<(), vk::Result> {
 /// wideLines feature; drivers ignore it for triangles), `leak` leaves the renderer's command
 /// pool alive at teardown. They prove that a message in pipeline creation and a leak at device
 /// destruction are caught where they happen. Read once; without the variable, always false.
-pub fn misuse(what: &str) -> bool {
+pub(crate) fn misuse(what: &str) -> bool {
     static MISUSE: OnceLock<Vec<String>> = OnceLock::new();
     MISUSE
         .get_or_init(|| {
@@ -53,7 +53,7 @@ pub fn misuse(what: &str) -> bool {
 /// when the case is judged exactly (`auto` or `exact`), with `@spec` only by the spec's bounds.
 /// A crash met in the exact run and not in the spec's rerun is what must stay a finding.
 /// `exactly`: the case is judged exactly (the worker's `--judge` is not `spec`).
-pub fn crash_case(case: &str, exactly: bool) {
+pub(crate) fn crash_case(case: &str, exactly: bool) {
     let Ok(v) = std::env::var("LITMUS_CRASH_CASE") else {
         return;
     };
@@ -71,7 +71,7 @@ pub fn crash_case(case: &str, exactly: bool) {
 /// `LITMUS_FLAKY_CASE=PART`, for the tests: true the first time a conformance worker judges an
 /// image of a case whose name holds PART, which it then spoils, as a device that draws one frame
 /// wrong; the image rendered again must pass, and the fuzzer count a flake, not a finding.
-pub fn flaky_once(case: &str) -> bool {
+pub(crate) fn flaky_once(case: &str) -> bool {
     static SPOILED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
     let Ok(part) = std::env::var("LITMUS_FLAKY_CASE") else {
         return false;
@@ -87,7 +87,7 @@ pub fn flaky_once(case: &str) -> bool {
 /// LITMUS_STALL_LOADING=CASE, for the tests: a conformance worker stops answering while it
 /// loads that case's files, as on a stuck network file system; the runner's per-case timeout
 /// must end it and report the case (docs/security.md).
-pub fn stall_loading(case: &str) {
+pub(crate) fn stall_loading(case: &str) {
     if std::env::var("LITMUS_STALL_LOADING").is_ok_and(|c| c == case) {
         loop {
             std::thread::sleep(std::time::Duration::from_secs(3600));

@@ -15,10 +15,10 @@ use super::trace::h;
 use crate::error::{Result, VkContext};
 
 /// Timestamps written per frame: start, after rendering, after the readback copy.
-pub const TIMESTAMPS: u32 = 3;
+pub(crate) const TIMESTAMPS: u32 = 3;
 
 /// The counters `--stats` reports, in the order the query returns them (bit order).
-pub const PIPELINE_STATISTICS: vk::QueryPipelineStatisticFlags =
+pub(crate) const PIPELINE_STATISTICS: vk::QueryPipelineStatisticFlags =
     vk::QueryPipelineStatisticFlags::from_raw(
         vk::QueryPipelineStatisticFlags::VERTEX_SHADER_INVOCATIONS.as_raw()
             | vk::QueryPipelineStatisticFlags::CLIPPING_INVOCATIONS.as_raw()
@@ -28,49 +28,49 @@ pub const PIPELINE_STATISTICS: vk::QueryPipelineStatisticFlags =
 
 /// Everything one frame in flight owns. Fields drop in declaration order, the reverse of the
 /// order they are made in, so a slot releases itself (the caller waits for its fence first).
-pub struct FrameSlot {
+pub(crate) struct FrameSlot {
     /// Pipeline statistics of the frame's draws (where the device has pipelineStatisticsQuery).
-    pub statistics: Option<Owned<vk::QueryPool>>,
+    pub(crate) statistics: Option<Owned<vk::QueryPool>>,
     pub timestamps: Option<Owned<vk::QueryPool>>,
-    pub fence: Owned<vk::Fence>,
-    pub cmd: CommandBuffer,
+    pub(crate) fence: Owned<vk::Fence>,
+    pub(crate) cmd: CommandBuffer,
     /// Descriptor sets go with their pool.
-    pub frame_set: vk::DescriptorSet,
-    pub material_sets: Vec<vk::DescriptorSet>,
+    pub(crate) frame_set: vk::DescriptorSet,
+    pub(crate) material_sets: Vec<vk::DescriptorSet>,
     /// Every material's uniforms, `material_stride` bytes apart.
-    pub material_ubo: Buffer,
-    pub frame_ubo: Buffer,
+    pub(crate) material_ubo: Buffer,
+    pub(crate) frame_ubo: Buffer,
     /// Host-visible copy of the color target, `row_pitch` bytes per row.
-    pub readback: Buffer,
-    pub row_pitch: u64,
+    pub(crate) readback: Buffer,
+    pub(crate) row_pitch: u64,
     /// Host-visible copy of the depth target (f32 per pixel, tightly packed), when asked for.
-    pub depth_readback: Option<Buffer>,
+    pub(crate) depth_readback: Option<Buffer>,
     pub depth: Image,
-    pub color: Image,
+    pub(crate) color: Image,
     /// Submitted and not yet collected.
-    pub in_flight: bool,
+    pub(crate) in_flight: bool,
 }
 
 #[derive(Clone)]
-pub struct SlotDesc {
+pub(crate) struct SlotDesc {
     pub index: usize,
     pub width: u32,
     pub height: u32,
     pub materials: usize,
-    pub material_stride: u64,
+    pub(crate) material_stride: u64,
     /// Also read the depth buffer back.
     pub depth: bool,
     /// R8G8B8A8_UNORM, or R32G32B32A32_SFLOAT for HDR dumps.
-    pub color_format: vk::Format,
-    pub command_pool: vk::CommandPool,
-    pub descriptor_pool: vk::DescriptorPool,
-    pub frame_set_layout: vk::DescriptorSetLayout,
-    pub material_set_layout: vk::DescriptorSetLayout,
+    pub(crate) color_format: vk::Format,
+    pub(crate) command_pool: vk::CommandPool,
+    pub(crate) descriptor_pool: vk::DescriptorPool,
+    pub(crate) frame_set_layout: vk::DescriptorSetLayout,
+    pub(crate) material_set_layout: vk::DescriptorSetLayout,
 }
 
 /// `count` frame slots alike (`desc`, with each one's index and the pool), and the descriptor
 /// pool their sets come from: a frame set and a material set a material, a slot.
-pub fn frame_slots(
+pub(crate) fn frame_slots(
     ctx: &Arc<Context>,
     count: usize,
     desc: SlotDesc,
@@ -121,7 +121,7 @@ fn write(
 impl FrameSlot {
     /// The frame's uniforms (`frame` drawn at `size`) and its materials (`stride` bytes
     /// apart) written into the slot's uniform buffers, and flushed for the device.
-    pub fn write_uniforms(
+    pub(crate) fn write_uniforms(
         &mut self,
         ctx: &Context,
         frame: &crate::scene::Prepared,
@@ -143,7 +143,7 @@ impl FrameSlot {
 
     /// Submit the slot's recorded command buffer, signalling its fence: the slot is in flight
     /// until its frame is collected.
-    pub fn submit(&mut self, ctx: &Context) -> Result<()> {
+    pub(crate) fn submit(&mut self, ctx: &Context) -> Result<()> {
         let (cb, fence) = (self.cmd.raw(), self.fence.raw());
         let cbs = [vk::CommandBufferSubmitInfo::default().command_buffer(cb)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cbs)];
@@ -158,17 +158,17 @@ impl FrameSlot {
         Ok(())
     }
 
-    pub fn timestamp_pool(&self) -> Option<vk::QueryPool> {
+    pub(crate) fn timestamp_pool(&self) -> Option<vk::QueryPool> {
         self.timestamps.as_ref().map(Owned::raw)
     }
 
-    pub fn statistics_pool(&self) -> Option<vk::QueryPool> {
+    pub(crate) fn statistics_pool(&self) -> Option<vk::QueryPool> {
         self.statistics.as_ref().map(Owned::raw)
     }
 
     /// Make the slot's objects one after another; on an error those made so far are dropped,
     /// which destroys them.
-    pub fn new(ctx: &Arc<Context>, d: &SlotDesc) -> Result<FrameSlot> {
+    pub(crate) fn new(ctx: &Arc<Context>, d: &SlotDesc) -> Result<FrameSlot> {
         let i = d.index;
         let (color, depth) = targets(ctx, d)?;
         let (readback, row_pitch, depth_readback) = readbacks(ctx, d)?;

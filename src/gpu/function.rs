@@ -21,7 +21,7 @@ use super::glsl;
 use super::mutant::{self, ShaderMutant};
 use super::owned::Owned;
 use super::shaderc::{self, Compiler, Included, Stage};
-use crate::error::{Error, Result};
+use crate::error::{Error, Place, Result};
 use crate::files::{self, Confine, Kind};
 
 /// litmus's shader sources, embedded for compiling at run time, by the name `#include` uses.
@@ -38,11 +38,11 @@ const OWN: &str = "litmus:shaders/";
 
 /// Includes a user's file may nest, and the signature its file must define.
 const MAX_INCLUDE_DEPTH: usize = 8;
-pub const ENTRY_POINT: &str = "vec4 light_and_material(vec3 p, vec3 n, vec3 v)";
+pub(crate) const ENTRY_POINT: &str = "vec4 light_and_material(vec3 p, vec3 n, vec3 v)";
 
 /// How long a frame drawn with a user's function may take before it is taken for one that never
 /// returns (an endless loop): far longer than any frame litmus draws, short enough to wait for.
-pub const USER_FRAME_DEADLINE: std::time::Duration = std::time::Duration::from_secs(20);
+pub(crate) const USER_FRAME_DEADLINE: std::time::Duration = std::time::Duration::from_secs(20);
 
 /// The shaders a user's file is first compiled into, to report its errors before any frame: a
 /// vertex stage that lights (Gouraud) and a fragment stage that does (Phong).
@@ -75,8 +75,11 @@ pub enum FunctionValue {
     /// A user's file: its path (what messages name), its text, the files it included by the
     /// names they were included as.
     User {
+        /// Its path (what messages name).
         path: PathBuf,
+        /// Its text.
         text: String,
+        /// The files it included, by the names they were included as.
         included: BTreeMap<String, String>,
     },
 }
@@ -231,13 +234,13 @@ impl LightingFunction {
     }
 
     /// Names this function among others (pipelines are made per function).
-    pub fn id(&self) -> &str {
+    pub(crate) fn id(&self) -> &str {
         &self.id
     }
 
     /// For messages and captions: "litmus's lighting.glsl", "the mistake half_unnormalized",
     /// or the user's file.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         match &self.source {
             Source::Builtin => "litmus's lighting.glsl".into(),
             Source::Mistake(m) => format!("the mistake {}", m.name),
@@ -255,20 +258,19 @@ impl LightingFunction {
         matches!(self.source, Source::User(_))
     }
 
-    /// A frame drawn with this (a user's) function did not finish within `limit`: say so and
-    /// end the process. A device still running the function cannot be torn down (its queue
-    /// never idles), so nothing is released; the OS takes it all back.
-    // The one place the library ends the process (issue 43 asks for an Error instead): the
-    // device, the renderer and every buffer the frame reads would have to be abandoned, not
-    // destroyed, on the way out, and a conformance worker would have to stop after it.
-    #[allow(clippy::exit, clippy::print_stderr)]
-    pub fn never_returned(&self, limit: std::time::Duration) -> ! {
-        eprintln!(
-            "litmus: error: {}: a frame did not finish within {} s: light_and_material does not return (an endless loop?); litmus stops without tearing the device down",
+    /// A frame drawn with this (a user's) function did not finish within `limit`: the device
+    /// still runs it and its queue never idles, so the context is abandoned (nothing made on it
+    /// is destroyed or waited for again) and the error says the process is to end.
+    pub(crate) fn never_returned(&self, ctx: &Context, limit: std::time::Duration) -> Error {
+        let why = format!(
+            "{}: a frame did not finish within {} s: light_and_material does not return (an endless loop?)",
             self.describe(),
             limit.as_secs()
         );
-        std::process::exit(1)
+        ctx.abandon(&why);
+        Error::runtime(format!(
+            "{why}; the device is left running it, not torn down: end the process"
+        ))
     }
 
     /// The user's file and the files it included so far (what `view` watches).
@@ -283,7 +285,7 @@ impl LightingFunction {
 
     /// The shader name's suffix in pipeline names and traces: "" for litmus's own,
     /// ".mutant_NAME" under LITMUS_MUTANT, " (FILE)" for a user's or a mistake's.
-    pub fn label(&self) -> String {
+    pub(crate) fn label(&self) -> String {
         let mutants = mutant::active_shaders();
         match &self.source {
             Source::Builtin if mutants.is_empty() => String::new(),
@@ -298,7 +300,7 @@ impl LightingFunction {
 
     /// The SPIR-V of `shader` ("phong_perspective_hdr.frag"): embedded for litmus's own
     /// function, compiled on first use otherwise.
-    pub fn spirv(&self, shader: &str) -> Result<Arc<Vec<u32>>> {
+    pub(crate) fn spirv(&self, shader: &str) -> Result<Arc<Vec<u32>>> {
         if let Some(w) = lock(&self.compiled).get(shader) {
             return Ok(w.clone());
         }
@@ -318,7 +320,11 @@ impl LightingFunction {
     }
 
     /// The shader module of `shader`, destroyed when dropped.
-    pub fn module(&self, ctx: &Arc<Context>, shader: &str) -> Result<Owned<vk::ShaderModule>> {
+    pub(crate) fn module(
+        &self,
+        ctx: &Arc<Context>,
+        shader: &str,
+    ) -> Result<Owned<vk::ShaderModule>> {
         let words = self.spirv(shader)?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
         let name = format!("{shader}{}", self.label());
@@ -441,7 +447,11 @@ impl LightingFunction {
     fn warn(&self, shader: &str, warnings: &str) {
         if self.is_user() && !warnings.trim().is_empty() && CHECKED.contains(&shader) {
             for w in warnings.lines().filter(|l| l.contains(": warning:")) {
-                log::warn!("{} (a warning)", self.located(w));
+                let (place, msg) = self.located(w);
+                match place {
+                    Some(p) => log::warn!("{p}: {msg} (a warning)"),
+                    None => log::warn!("{msg} (a warning)"),
+                }
             }
         }
     }
@@ -554,21 +564,25 @@ impl LightingFunction {
         let Some(first) = errors.first() else {
             return Error::input(format!("{}: {}", self.describe(), text.trim()));
         };
-        let mut msg = self.located(first);
+        let (place, mut msg) = self.located(first);
         let more = count.max(errors.len()) - 1;
         // After an include that failed, the rest follow from it.
         if more > 0 && !first.contains("'#include' : ") {
             msg += &format!(" (and {more} more)");
         }
-        Error::input(msg)
+        match place {
+            Some(p) => p.error(None, msg),
+            None => Error::input(msg),
+        }
     }
 
-    /// One line of shaderc's (`NAME:LINE: error: 'TOKEN' : what`) with the column of TOKEN in
-    /// that line of the file. An error inside litmus's own shaders (the function missing, or
-    /// of another signature) is put on the user's file, saying what litmus calls.
-    fn located(&self, line: &str) -> String {
+    /// One line of shaderc's (`NAME:LINE: error: 'TOKEN' : what`): its place, with the column
+    /// of TOKEN in that line of the file, and what it says. An error inside litmus's own
+    /// shaders (the function missing, or of another signature) is put on the user's file,
+    /// saying what litmus calls.
+    fn located(&self, line: &str) -> (Option<Place>, String) {
         let Some((name, line_no, rest)) = split_message(line) else {
-            return format!("{}: {line}", self.describe());
+            return (None, format!("{}: {line}", self.describe()));
         };
         if let Some(own) = name.strip_prefix(OWN) {
             return self.about_entry_point(own, line_no, rest);
@@ -583,12 +597,15 @@ impl LightingFunction {
             .as_deref()
             .and_then(|t| t.lines().nth(line_no.saturating_sub(1)))
             .map_or(1, |l| column(l, rest));
-        format!("{name}:{line_no}:{col}: {}", strip_level(rest))
+        (
+            Some(Place::at(name, line_no as u32, col as u32)),
+            strip_level(rest),
+        )
     }
 
     /// An error in litmus's own shader `file` at `line`: the function is missing or has
     /// another signature. Put on the function's definition in the user's file if it has one.
-    fn about_entry_point(&self, file: &str, line: usize, rest: &str) -> String {
+    fn about_entry_point(&self, file: &str, line: usize, rest: &str) -> (Option<Place>, String) {
         let (user, text) = self.lighting();
         let said = format!("shaders/{file}:{line} says {}", strip_level(rest));
         let found = text.lines().enumerate().find_map(|(i, l)| {
@@ -597,9 +614,15 @@ impl LightingFunction {
                 .map(|c| (i + 1, code[..c].chars().count() + 1))
         });
         match found {
-            Some((l, c)) => format!("{user}:{l}:{c}: litmus calls {ENTRY_POINT} (its {said})"),
-            None => format!(
-                "{user}:1:1: no {ENTRY_POINT} defined (litmus's {said}); `litmus grade --template` prints a file to start from"
+            Some((l, c)) => (
+                Some(Place::at(user, l as u32, c as u32)),
+                format!("litmus calls {ENTRY_POINT} (its {said})"),
+            ),
+            None => (
+                Some(Place::at(user, 1, 1)),
+                format!(
+                    "no {ENTRY_POINT} defined (litmus's {said}); `litmus grade --template` prints a file to start from"
+                ),
             ),
         }
     }

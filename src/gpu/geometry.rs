@@ -16,7 +16,7 @@ use crate::scene::{Mesh, Vertex};
 
 /// How one mesh is drawn from the buffers.
 #[derive(Clone, Copy, Debug)]
-pub enum Geometry {
+pub(crate) enum Geometry {
     Indexed {
         first_index: u32,
         index_count: u32,
@@ -32,16 +32,16 @@ pub enum Geometry {
 const FLAT_CHUNK: usize = 1 << 16;
 
 /// The buffers, released on drop (the renderer waits for frames in flight first).
-pub struct MeshBuffers {
+pub(crate) struct MeshBuffers {
     pub vertices: Buffer,
     /// Null for corner lists.
-    pub indices: Buffer,
+    pub(crate) indices: Buffer,
     ranges: Vec<(Arc<Mesh>, Geometry)>,
 }
 
 impl MeshBuffers {
     /// Where `mesh` lies, if it was uploaded.
-    pub fn find(&self, mesh: &Arc<Mesh>) -> Option<Geometry> {
+    pub(crate) fn find(&self, mesh: &Arc<Mesh>) -> Option<Geometry> {
         self.ranges
             .iter()
             .find(|(m, _)| Arc::ptr_eq(m, mesh))
@@ -49,7 +49,7 @@ impl MeshBuffers {
     }
 
     /// Lay out `meshes` one after another and upload them, as corner lists when `flat`.
-    pub fn upload(
+    pub(crate) fn upload(
         ctx: &Arc<Context>,
         pool: vk::CommandPool,
         meshes: &[Arc<Mesh>],

@@ -8,7 +8,7 @@ use super::shaderc;
 /// The compile options of every litmus shader: Vulkan 1.2 / SPIR-V 1.5, unoptimised, with
 /// `defines` (a program's SHADING_* and the like, each defined to nothing) and `macros` (the
 /// constants src/shader_interface.rs shares, by name). The caller adds the include callback.
-pub fn options<'a>(
+pub(crate) fn options<'a>(
     defines: &[&str],
     macros: &[(&str, i64)],
     warnings_as_errors: bool,
@@ -33,7 +33,7 @@ pub fn options<'a>(
 }
 
 /// The stage of a shader source file, by its extension.
-pub fn stage_of(source: &str) -> shaderc::Stage {
+pub(crate) fn stage_of(source: &str) -> shaderc::Stage {
     if source.ends_with(".vert") {
         shaderc::Stage::Vertex
     } else {

@@ -9,22 +9,21 @@ use std::sync::Arc;
 use super::device::Context;
 use crate::error::{Error, Result};
 
-pub struct ImageDesc<'a> {
+pub(crate) struct ImageDesc<'a> {
     pub name: &'a str,
     pub width: u32,
     pub height: u32,
     pub format: vk::Format,
-    pub usage: vk::ImageUsageFlags,
-    pub aspect: vk::ImageAspectFlags,
+    pub(crate) usage: vk::ImageUsageFlags,
+    pub(crate) aspect: vk::ImageAspectFlags,
 }
 
 /// An image, its memory and its view, released on drop.
 pub struct Image {
-    pub raw: vk::Image,
-    pub view: vk::ImageView,
-    pub format: vk::Format,
-    pub extent: vk::Extent2D,
-    pub aspect: vk::ImageAspectFlags,
+    pub(crate) raw: vk::Image,
+    pub(crate) view: vk::ImageView,
+    pub(crate) extent: vk::Extent2D,
+    pub(crate) aspect: vk::ImageAspectFlags,
     pub name: String,
     allocation: Option<Allocation>,
     /// The context that made it (None for a placeholder).
@@ -32,21 +31,7 @@ pub struct Image {
 }
 
 impl Image {
-    /// A placeholder that owns nothing (destroying it does nothing).
-    pub fn null() -> Image {
-        Image {
-            raw: vk::Image::null(),
-            view: vk::ImageView::null(),
-            format: vk::Format::UNDEFINED,
-            extent: vk::Extent2D::default(),
-            aspect: vk::ImageAspectFlags::empty(),
-            name: String::new(),
-            allocation: None,
-            ctx: None,
-        }
-    }
-
-    pub fn new(ctx: &Arc<Context>, desc: &ImageDesc) -> Result<Image> {
+    pub(crate) fn new(ctx: &Arc<Context>, desc: &ImageDesc) -> Result<Image> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
@@ -79,7 +64,6 @@ impl Image {
         let mut image = Image {
             raw,
             view: vk::ImageView::null(),
-            format: desc.format,
             extent: vk::Extent2D {
                 width: desc.width,
                 height: desc.height,
@@ -164,7 +148,7 @@ impl Drop for Image {
     }
 }
 
-pub fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+pub(crate) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
     vk::ImageSubresourceRange::default()
         .aspect_mask(aspect)
         .level_count(1)

@@ -9,7 +9,7 @@ use ash::vk;
 
 use crate::error::{Error, Result, VkContext};
 
-pub const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+pub(crate) const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
 /// Every validation message, printed as it arrives and counted, and every leak the device's
 /// ledger found at teardown. Outlives the instance so the messages sent during teardown (leaked
@@ -29,12 +29,12 @@ impl ValidationLog {
 
     /// Devices destroyed with objects or allocations still alive (see `Ledger`). Counted with
     /// or without the validation layer: a leak is a litmus bug either way.
-    pub fn leaks(&self) -> usize {
+    pub(crate) fn leaks(&self) -> usize {
         self.leaks.load(Ordering::SeqCst)
     }
 
     /// Record a leak found at device teardown.
-    pub fn leak(&self, what: &str) {
+    pub(crate) fn leak(&self, what: &str) {
         let msg = format!("litmus: leak: the device was destroyed with {what} still alive");
         crate::progress::line(&msg);
         self.leaks.fetch_add(1, Ordering::SeqCst);
@@ -43,6 +43,7 @@ impl ValidationLog {
         }
     }
 
+    /// The messages so far.
     pub fn messages(&self) -> Vec<String> {
         self.messages.lock().map(|m| m.clone()).unwrap_or_default()
     }
@@ -81,8 +82,8 @@ unsafe extern "system" fn on_validation_message(
 
 /// The loader entry points, the instance, and (with validation) the debug messenger.
 pub struct Instance {
-    pub entry: ash::Entry,
-    pub raw: ash::Instance,
+    pub(crate) entry: ash::Entry,
+    pub(crate) raw: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     log: Arc<ValidationLog>,
     /// The `Arc<ValidationLog>` handed to the messenger as user data; reclaimed on drop.
@@ -122,12 +123,13 @@ fn check_extensions(entry: &ash::Entry, extra: &[*const std::ffi::c_char]) -> Re
 }
 
 impl Instance {
+    /// The Vulkan instance (with the validation layer if `validate`, its messages to `log`).
     pub fn new(validate: bool, log: Arc<ValidationLog>) -> Result<Instance> {
         Instance::with_extensions(validate, log, &[])
     }
 
     /// An instance that also enables `extra` instance extensions (a window's surface ones).
-    pub fn with_extensions(
+    pub(crate) fn with_extensions(
         validate: bool,
         log: Arc<ValidationLog>,
         extra: &[*const std::ffi::c_char],
@@ -227,10 +229,11 @@ impl Instance {
         Ok(())
     }
 
-    pub fn validation(&self) -> &Arc<ValidationLog> {
+    pub(crate) fn validation(&self) -> &Arc<ValidationLog> {
         &self.log
     }
 
+    /// Whether the validation layer is on.
     pub fn validating(&self) -> bool {
         self.debug.is_some()
     }

@@ -13,13 +13,13 @@ pub struct Ledger {
 
 impl Ledger {
     /// A Vulkan object of `kind` ("Buffer", "Fence", ...) was created.
-    pub fn created(&self, kind: &'static str) {
+    pub(crate) fn created(&self, kind: &'static str) {
         let mut m = self.objects.lock().unwrap_or_else(|p| p.into_inner());
         *m.entry(kind).or_default() += 1;
     }
 
     /// A Vulkan object of `kind` was destroyed.
-    pub fn destroyed(&self, kind: &'static str) {
+    pub(crate) fn destroyed(&self, kind: &'static str) {
         let mut m = self.objects.lock().unwrap_or_else(|p| p.into_inner());
         if let Some(n) = m.get_mut(kind) {
             *n -= 1;
@@ -30,7 +30,8 @@ impl Ledger {
     }
 
     /// Live objects, summed over kinds.
-    pub fn live(&self) -> usize {
+    #[cfg(test)]
+    fn live(&self) -> usize {
         self.objects
             .lock()
             .unwrap_or_else(|p| p.into_inner())
@@ -39,7 +40,7 @@ impl Ledger {
     }
 
     /// The live objects by kind, e.g. `["1 Buffer", "2 Fence"]`.
-    pub fn outstanding(&self) -> Vec<String> {
+    pub(crate) fn outstanding(&self) -> Vec<String> {
         self.objects
             .lock()
             .unwrap_or_else(|p| p.into_inner())

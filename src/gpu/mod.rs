@@ -7,40 +7,40 @@
 //! rendered frame in it) for `litmus view`. It must not know about files, the command line or the CPU model; it
 //! takes a `Prepared` scene and gives back pixels.
 
-pub mod barrier;
-pub mod buffer;
-pub mod capture;
-pub mod device;
+pub(crate) mod barrier;
+pub(crate) mod buffer;
+pub(crate) mod capture;
+pub(crate) mod device;
 pub mod dispatch;
-pub mod fault;
-pub mod frame;
-pub mod function;
-pub mod geometry;
-pub mod glsl;
-pub mod image;
+pub(crate) mod fault;
+pub(crate) mod frame;
+pub(crate) mod function;
+pub(crate) mod geometry;
+pub(crate) mod glsl;
+pub(crate) mod image;
 pub mod instance;
-pub mod layout;
-pub mod ledger;
+pub(crate) mod layout;
+pub(crate) mod ledger;
 pub mod mutant;
-pub mod owned;
+pub(crate) mod owned;
 pub mod physical;
-pub mod pipeline;
+pub(crate) mod pipeline;
 pub mod pipeline_cache;
 #[cfg(feature = "view")]
-pub mod present;
-pub mod readback;
-pub mod record;
-pub mod renderer;
-pub mod shader;
-pub mod shaderc;
-pub mod submit;
+pub(crate) mod present;
+pub(crate) mod readback;
+pub(crate) mod record;
+pub(crate) mod renderer;
+pub(crate) mod shader;
+pub(crate) mod shaderc;
+pub(crate) mod submit;
 #[cfg(feature = "view")]
-pub mod surface;
+pub(crate) mod surface;
 #[cfg(feature = "view")]
 pub mod swapchain;
 pub mod trace;
-pub mod uniforms;
-pub mod upload;
+pub(crate) mod uniforms;
+pub(crate) mod upload;
 
 pub use device::{Context, DeviceChoice, DeviceReport};
 pub use function::{FunctionValue, LightingFunction};

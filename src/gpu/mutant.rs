@@ -25,9 +25,10 @@ pub struct ShaderMutant {
     /// Its name (`--mistake NAME`, LITMUS_MUTANT=NAME, the grade's diagnosis).
     pub name: &'static str,
     /// The macro that makes it, in shaders/.
-    pub define: &'static str,
+    pub(crate) define: &'static str,
     /// What it gets wrong, in a line.
-    pub summary: &'static str,
+    pub(crate) summary: &'static str,
+    /// Where in the shaders the mutation is made.
     pub place: Place,
     /// The terms `litmus grade` finds failing when a function makes this mistake (its JSON
     /// names; tests/drivers/grade.rs checks each): where the diagnosis looks for it.
@@ -216,7 +217,7 @@ pub fn all() -> Vec<&'static str> {
 /// The mutants LITMUS_MUTANT names (comma-separated: several bugs at once, for the fuzzer's
 /// test that tells them apart), if this is a debug build; an unknown name is an input error,
 /// reported when a renderer is made.
-pub fn active() -> Vec<String> {
+pub(crate) fn active() -> Vec<String> {
     if !cfg!(debug_assertions) {
         return Vec::new();
     }
@@ -236,7 +237,7 @@ fn is_active(name: &str) -> bool {
 }
 
 /// An input error for a name that is no mutant.
-pub fn check() -> crate::error::Result<()> {
+pub(crate) fn check() -> crate::error::Result<()> {
     match active().into_iter().find(|m| !all().contains(&m.as_str())) {
         Some(m) => Err(crate::error::Error::input(format!(
             "LITMUS_MUTANT={m}: no such mutant (one of: {})",
@@ -247,12 +248,12 @@ pub fn check() -> crate::error::Result<()> {
 }
 
 /// The shader mutants LITMUS_MUTANT names.
-pub fn active_shaders() -> Vec<&'static ShaderMutant> {
+pub(crate) fn active_shaders() -> Vec<&'static ShaderMutant> {
     active().iter().filter_map(|m| shader_mutant(m)).collect()
 }
 
 /// The depth compare: LESS, or ALWAYS (the depth test disabled) under depth_compare_always.
-pub fn depth_compare() -> vk::CompareOp {
+pub(crate) fn depth_compare() -> vk::CompareOp {
     if is_active("depth_compare_always") {
         vk::CompareOp::ALWAYS
     } else {
@@ -261,7 +262,7 @@ pub fn depth_compare() -> vk::CompareOp {
 }
 
 /// Whether flat shading takes the last vertex (VK_EXT_provoking_vertex) instead of the first.
-pub fn provoking_last() -> bool {
+pub(crate) fn provoking_last() -> bool {
     is_active("provoking_vertex_last")
 }
 

@@ -21,7 +21,7 @@ pub struct Owned<H: vk::Handle + Copy + PartialEq> {
 
 impl<H: vk::Handle + Copy + PartialEq> Owned<H> {
     /// `Context::create`, owned: `destroy` releases it when dropped.
-    pub fn create(
+    pub(crate) fn create(
         ctx: &Arc<Context>,
         kind: &'static str,
         what: impl std::fmt::Display,
@@ -40,18 +40,18 @@ impl<H: vk::Handle + Copy + PartialEq> Owned<H> {
     }
 
     /// The same, with `note` on the trace line of its destruction.
-    pub fn noted(mut self, note: &'static str) -> Owned<H> {
+    pub(crate) fn noted(mut self, note: &'static str) -> Owned<H> {
         self.note = note;
         self
     }
 
-    pub fn raw(&self) -> H {
+    pub(crate) fn raw(&self) -> H {
         self.raw
     }
 
     /// Forget the object without destroying it: a deliberate leak (LITMUS_MISUSE=leak), which
     /// the ledger then reports at device teardown.
-    pub fn leak(&mut self) {
+    pub(crate) fn leak(&mut self) {
         self.raw = H::from_raw(0);
     }
 }
@@ -65,14 +65,14 @@ impl<H: vk::Handle + Copy + PartialEq> Drop for Owned<H> {
 
 /// A primary command buffer from a pool, freed on drop (before its pool is destroyed: the owner
 /// must drop it first).
-pub struct CommandBuffer {
+pub(crate) struct CommandBuffer {
     ctx: Arc<Context>,
     pool: vk::CommandPool,
     raw: vk::CommandBuffer,
 }
 
 impl CommandBuffer {
-    pub fn allocate(
+    pub(crate) fn allocate(
         ctx: &Arc<Context>,
         pool: vk::CommandPool,
         what: &str,
@@ -85,7 +85,7 @@ impl CommandBuffer {
         })
     }
 
-    pub fn raw(&self) -> vk::CommandBuffer {
+    pub(crate) fn raw(&self) -> vk::CommandBuffer {
         self.raw
     }
 }

@@ -11,6 +11,7 @@ use crate::error::{Error, Result, VkContext};
 
 /// The formats of the offscreen targets.
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+/// The depth buffer's format.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// The float color target of HDR frame dumps (lighting left unclamped).
 pub const HDR_COLOR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
@@ -18,13 +19,17 @@ pub const HDR_COLOR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// How to choose a device: the first suitable one, or by index or name (substring, any case).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum DeviceChoice {
+    /// The first device.
     #[default]
     First,
+    /// The device at this index (as `litmus info` lists them).
     Index(usize),
+    /// The first device whose name holds this (case-insensitive).
     Name(String),
 }
 
 impl DeviceChoice {
+    /// The choice `--device` S names: an index if it is a number, else a name.
     pub fn parse(s: &str) -> DeviceChoice {
         s.parse()
             .map(DeviceChoice::Index)
@@ -44,34 +49,45 @@ impl DeviceChoice {
 /// What litmus needs of a device, and whether this one has it.
 #[derive(Clone, Debug)]
 pub struct DeviceReport {
+    /// Its index among the instance's devices.
     pub index: usize,
+    /// Its name.
     pub name: String,
+    /// Its kind (`cpu`, `integrated`, `discrete`, ...).
     pub kind: String,
+    /// The Vulkan version it offers.
     pub api_version: String,
+    /// The driver's name and version.
     pub driver: String,
     /// VkDriverId: which implementation this is (the key of the model's driver profiles).
     pub driver_id: vk::DriverId,
     /// The Vulkan conformance test suite version the driver passed, e.g. "1.3.3.1".
     pub conformance: String,
+    /// Its limits.
     pub limits: vk::PhysicalDeviceLimits,
     /// The core features (a user case's `[expect.requires] features` are checked against them).
-    pub features: vk::PhysicalDeviceFeatures,
-    pub vendor_id: u32,
-    pub device_id: u32,
+    pub(crate) features: vk::PhysicalDeviceFeatures,
+    pub(crate) vendor_id: u32,
+    pub(crate) device_id: u32,
     /// What the device's pipeline cache data is compatible with (its header carries it): the
     /// driver build's UUID for caches.
-    pub pipeline_cache_uuid: [u8; vk::UUID_SIZE],
+    pub(crate) pipeline_cache_uuid: [u8; vk::UUID_SIZE],
+    /// Whether it has dynamic rendering (Vulkan 1.3 or VK_KHR_dynamic_rendering).
     pub dynamic_rendering: bool,
+    /// Whether it has synchronization2 (Vulkan 1.3 or VK_KHR_synchronization2).
     pub synchronization2: bool,
     /// How those two are reached (core 1.3, or the KHR extensions on 1.2); None: neither.
     pub api: Option<super::dispatch::Api>,
+    /// Whether it has pipeline statistics queries.
     pub pipeline_statistics: bool,
+    /// Whether its graphics queue has timestamps.
     pub timestamps: bool,
-    pub queue_family: Option<u32>,
+    pub(crate) queue_family: Option<u32>,
     /// Why the device cannot be used, if it cannot.
     pub unsuitable: Option<String>,
 }
 
+/// Every device the instance sees, with what it offers.
 pub fn describe_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceReport)>> {
     let i = &instance.raw;
     // SAFETY: the instance is live; the query has no other precondition.

@@ -26,11 +26,11 @@ const _: () = assert!(SET_FRAME == 0 && SET_MATERIAL == 1);
 /// constants (shaders/layout.glsl). The values themselves (colors, positions) stay uniforms, so
 /// one specialized pipeline draws every frame of an animation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct LightConfig {
+pub(crate) struct LightConfig {
     pub count: u32,
     /// Each light's `kind` (LIGHT_DIRECTIONAL | LIGHT_POINT | LIGHT_SPOT), 2 bits a light.
-    pub kinds: u32,
-    pub local_viewer: bool,
+    pub(crate) kinds: u32,
+    pub(crate) local_viewer: bool,
     pub two_sided: bool,
 }
 
@@ -47,7 +47,7 @@ const _: () = assert!(
 );
 
 impl LightConfig {
-    pub fn of(scene: &Scene) -> LightConfig {
+    pub(crate) fn of(scene: &Scene) -> LightConfig {
         let kinds = scene.lights.iter().enumerate().fold(0u32, |acc, (i, l)| {
             let kind = match l.kind {
                 LightKind::Directional => LIGHT_DIRECTIONAL,
@@ -75,7 +75,7 @@ impl LightConfig {
     }
 
     /// For names and traces, e.g. "2 lights [directional, spot], local viewer, two-sided".
-    pub fn describe(self) -> String {
+    pub(crate) fn describe(self) -> String {
         let kinds: Vec<&str> = (0..self.count)
             .map(|i| match ((self.kinds >> (2 * i)) & 3) as i32 {
                 LIGHT_DIRECTIONAL => "directional",
@@ -131,7 +131,7 @@ impl Specialization {
 
 /// Which shader variant a pipeline runs. Interpolation only matters for gouraud and phong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub struct Variant {
+pub(crate) struct Variant {
     pub shading: Shading,
     pub interpolation: Interpolation,
     /// Unclamped lighting into a float color target (EXR frame dumps).
@@ -144,7 +144,7 @@ pub struct Variant {
 }
 
 impl Variant {
-    pub fn new(shading: Shading, interpolation: Interpolation, hdr: bool) -> Variant {
+    pub(crate) fn new(shading: Shading, interpolation: Interpolation, hdr: bool) -> Variant {
         let interpolation = match shading {
             Shading::Gouraud | Shading::Phong => interpolation,
             Shading::Flat | Shading::Unlit => Interpolation::Perspective,
@@ -159,7 +159,7 @@ impl Variant {
     }
 
     /// The same variant specialized to `lights` (unlit stays generic: it lights nothing).
-    pub fn specialized(self, lights: LightConfig) -> Variant {
+    pub(crate) fn specialized(self, lights: LightConfig) -> Variant {
         Variant {
             lights: (self.shading != Shading::Unlit).then_some(lights),
             ..self
@@ -167,14 +167,14 @@ impl Variant {
     }
 
     /// The same variant writing `term`.
-    pub fn writing(self, term: Term) -> Variant {
+    pub(crate) fn writing(self, term: Term) -> Variant {
         Variant { term, ..self }
     }
 
     /// The specialization constants a pipeline of this variant is made with, (id, value) in
     /// id order: the light configuration's when specialized (none: the generic pipeline reads
     /// it from the frame block), and the term. An Amber script attaches the same (src/amber).
-    pub fn constants(self) -> Vec<(u32, i32)> {
+    pub(crate) fn constants(self) -> Vec<(u32, i32)> {
         let mut v = Vec::new();
         if let Some(l) = self.lights {
             let ids = [
@@ -190,7 +190,7 @@ impl Variant {
     }
 
     /// For traces and errors: the shader name, the configuration when specialized, the term.
-    pub fn describe(self) -> String {
+    pub(crate) fn describe(self) -> String {
         let term = match self.term {
             Term::Full => String::new(),
             t => format!(", writing {}", t.name()),
@@ -205,7 +205,7 @@ impl Variant {
         }
     }
 
-    pub fn color_format(self) -> vk::Format {
+    pub(crate) fn color_format(self) -> vk::Format {
         if self.hdr {
             HDR_COLOR_FORMAT
         } else {
@@ -214,7 +214,7 @@ impl Variant {
     }
 
     /// Base name of the SPIR-V files build.rs produced for this variant.
-    pub fn shader_name(self) -> String {
+    pub(crate) fn shader_name(self) -> String {
         let base = match self.shading {
             Shading::Gouraud | Shading::Phong => {
                 format!("{}_{}", self.shading.name(), self.interpolation.name())
@@ -233,9 +233,9 @@ impl Variant {
 /// counter-clockwise front faces (two-sided lighting needs both faces drawn), the depth test
 /// LESS against a buffer cleared to 1 (a deliberate bug aside: gpu/mutant.rs). An Amber script
 /// of a case says the same (src/amber), where amber's defaults allow it.
-pub const TOPOLOGY: vk::PrimitiveTopology = vk::PrimitiveTopology::TRIANGLE_LIST;
-pub const CULL_MODE: vk::CullModeFlags = vk::CullModeFlags::NONE;
-pub const FRONT_FACE: vk::FrontFace = vk::FrontFace::COUNTER_CLOCKWISE;
+pub(crate) const TOPOLOGY: vk::PrimitiveTopology = vk::PrimitiveTopology::TRIANGLE_LIST;
+pub(crate) const CULL_MODE: vk::CullModeFlags = vk::CullModeFlags::NONE;
+pub(crate) const FRONT_FACE: vk::FrontFace = vk::FrontFace::COUNTER_CLOCKWISE;
 
 /// The vertex buffer's layout: one interleaved `Vertex` per vertex, its two vectors at the
 /// shaders' input locations (src/shader_interface.rs).
@@ -263,7 +263,7 @@ fn vertex_layout() -> (
 
 /// The pipeline layout, its set layouts and the pipelines made so far (per lighting function and
 /// variant), released on drop in field order: pipelines, then the layout, then the set layouts.
-pub struct Pipelines {
+pub(crate) struct Pipelines {
     /// By the function's id, then the variant.
     pipelines: BTreeMap<String, BTreeMap<Variant, Owned<vk::Pipeline>>>,
     /// The lighting function new pipelines are compiled with.
@@ -305,7 +305,7 @@ fn ubo_set_layout(
 }
 
 impl Pipelines {
-    pub fn new(ctx: &Arc<Context>, function: Arc<LightingFunction>) -> Result<Pipelines> {
+    pub(crate) fn new(ctx: &Arc<Context>, function: Arc<LightingFunction>) -> Result<Pipelines> {
         let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         let frame_set_layout = ubo_set_layout(ctx, both, "frame set")?;
         let material_set_layout = ubo_set_layout(ctx, both, "material set")?;
@@ -348,20 +348,20 @@ impl Pipelines {
         })
     }
 
-    pub fn layout(&self) -> vk::PipelineLayout {
+    pub(crate) fn layout(&self) -> vk::PipelineLayout {
         self.layout.raw()
     }
 
-    pub fn frame_set_layout(&self) -> vk::DescriptorSetLayout {
+    pub(crate) fn frame_set_layout(&self) -> vk::DescriptorSetLayout {
         self.frame_set_layout.raw()
     }
 
-    pub fn material_set_layout(&self) -> vk::DescriptorSetLayout {
+    pub(crate) fn material_set_layout(&self) -> vk::DescriptorSetLayout {
         self.material_set_layout.raw()
     }
 
     /// The lighting function new pipelines are compiled with.
-    pub fn function(&self) -> &Arc<LightingFunction> {
+    pub(crate) fn function(&self) -> &Arc<LightingFunction> {
         &self.function
     }
 
@@ -369,7 +369,7 @@ impl Pipelines {
     /// back costs nothing), but for a user's function another user's replaces (an edit saved in
     /// the viewer), which is not coming back: its pipelines are destroyed (`replaces` says so
     /// first, so the caller can wait for the frames using them).
-    pub fn set_function(&mut self, function: Arc<LightingFunction>) {
+    pub(crate) fn set_function(&mut self, function: Arc<LightingFunction>) {
         if function.is_user() {
             let id = function.id().to_string();
             if let Some(old) = self.user.replace(id.clone()).filter(|old| *old != id) {
@@ -380,12 +380,12 @@ impl Pipelines {
     }
 
     /// Whether `set_function(function)` destroys pipelines: those of another user's function.
-    pub fn replaces(&self, function: &LightingFunction) -> bool {
+    pub(crate) fn replaces(&self, function: &LightingFunction) -> bool {
         function.is_user() && self.user.as_ref().is_some_and(|old| *old != function.id())
     }
 
     /// The pipeline for a variant, created on first use.
-    pub fn get(&mut self, ctx: &Arc<Context>, variant: Variant) -> Result<vk::Pipeline> {
+    pub(crate) fn get(&mut self, ctx: &Arc<Context>, variant: Variant) -> Result<vk::Pipeline> {
         let id = self.function.id();
         if let Some(p) = self.pipelines.get(id).and_then(|m| m.get(&variant)) {
             return Ok(p.raw());

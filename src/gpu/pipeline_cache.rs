@@ -46,13 +46,15 @@ pub fn default_dir() -> Option<PathBuf> {
 /// per thread, the same to every device of a suite, so the device's key is appended to it).
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum CacheAt {
+    /// A folder holding a cache file per device and driver.
     Dir(PathBuf),
+    /// This file.
     File(PathBuf),
 }
 
 impl CacheAt {
     /// The file for `report`'s device.
-    pub fn file(&self, report: &DeviceReport) -> PathBuf {
+    pub(crate) fn file(&self, report: &DeviceReport) -> PathBuf {
         match self {
             CacheAt::Dir(d) => file_for(d, report),
             CacheAt::File(f) => {
@@ -81,7 +83,7 @@ pub fn file_for(dir: &Path, report: &DeviceReport) -> PathBuf {
 }
 
 /// The file's bytes for the driver's `blob`.
-pub fn wrap(blob: &[u8]) -> Vec<u8> {
+pub(crate) fn wrap(blob: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(HEADER + blob.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT.to_le_bytes());
@@ -102,7 +104,7 @@ fn le_u64(b: &[u8], at: usize) -> u64 {
 
 /// The driver's data inside a cache file, if the file is whole and was made for this device;
 /// otherwise why not.
-pub fn unwrap<'a>(file: &'a [u8], report: &DeviceReport) -> Result<&'a [u8], String> {
+pub(crate) fn unwrap<'a>(file: &'a [u8], report: &DeviceReport) -> Result<&'a [u8], String> {
     if file.len() < HEADER || &file[..8] != MAGIC {
         return Err("not a litmus pipeline cache".into());
     }
@@ -138,7 +140,7 @@ pub fn unwrap<'a>(file: &'a [u8], report: &DeviceReport) -> Result<&'a [u8], Str
 /// initial data it was given, whole, so saving that would grow the file by a header a run (the
 /// 64-byte file reached 1,632 bytes in 50 runs before this rule); its header alone is then what
 /// the cache holds.
-pub fn new_data<'a>(data: &'a [u8], loaded: &[u8]) -> &'a [u8] {
+pub(crate) fn new_data<'a>(data: &'a [u8], loaded: &[u8]) -> &'a [u8] {
     if data.len() >= 32 && !loaded.is_empty() && data[32..] == *loaded {
         &data[..32]
     } else {
@@ -148,8 +150,8 @@ pub fn new_data<'a>(data: &'a [u8], loaded: &[u8]) -> &'a [u8] {
 
 /// The device's pipeline cache and the file it came from. Destroyed (after saving) by the
 /// context before the device.
-pub struct PipelineCache {
-    pub raw: vk::PipelineCache,
+pub(crate) struct PipelineCache {
+    pub(crate) raw: vk::PipelineCache,
     file: PathBuf,
     /// The driver's data as loaded: nothing to write when it has not changed.
     loaded: Vec<u8>,
@@ -182,7 +184,7 @@ fn read_valid(file: &Path, report: &DeviceReport, warn: bool) -> Vec<u8> {
 impl PipelineCache {
     /// Open the cache of `report`'s device from `at` (created on save). A bad file is ignored
     /// with a warning; only the driver failing to make a cache is an error.
-    pub fn open(
+    pub(crate) fn open(
         device: &ash::Device,
         report: &DeviceReport,
         at: &CacheAt,
@@ -218,7 +220,7 @@ impl PipelineCache {
     /// Write the cache back if the driver's data changed: first merge what another process
     /// saved meanwhile, then write a temporary file and rename it over the old one. Failures
     /// are warnings: the cache only saves time.
-    pub fn save(&self, device: &ash::Device, report: &DeviceReport) {
+    pub(crate) fn save(&self, device: &ash::Device, report: &DeviceReport) {
         if self.data(device).is_none_or(|d| d == self.loaded) {
             return;
         }
@@ -247,7 +249,7 @@ impl PipelineCache {
         }
     }
 
-    pub fn destroy(&mut self, device: &ash::Device) {
+    pub(crate) fn destroy(&mut self, device: &ash::Device) {
         super::trace::trace!("destroy PipelineCache {}", h(self.raw));
         // SAFETY: called once at teardown, after every pipeline creation that used the cache has
         // returned.

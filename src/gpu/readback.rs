@@ -19,6 +19,7 @@ pub struct GpuTimes {
 }
 
 impl GpuTimes {
+    /// The whole frame's time in nanoseconds.
     pub fn total_ns(&self) -> f64 {
         self.render_ns + self.copy_ns
     }
@@ -27,27 +28,33 @@ impl GpuTimes {
 /// The device's pipeline statistics for one frame's draws.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct PipelineStats {
+    /// Vertex shader invocations.
     pub vertex_invocations: u64,
     /// Primitives that reached the clipping stage.
     pub clipping_invocations: u64,
     /// Primitives the clipping stage emitted.
     pub clipping_primitives: u64,
+    /// Fragment shader invocations.
     pub fragment_invocations: u64,
 }
 
+/// A frame read back.
 pub struct FrameOutput {
+    /// Its pixels.
     pub image: Rgba8,
+    /// The pipeline statistics, where the device has them.
     pub stats: Option<PipelineStats>,
     /// Window-space depth per pixel, row 0 at the top (with `RenderDesc::depth`).
     pub depth: Option<Vec<f32>>,
     /// Unclamped linear RGBA per pixel (with `RenderDesc::hdr`); `image` is then its clamped
     /// 8-bit conversion.
     pub hdr: Option<Vec<f32>>,
+    /// The driver's timestamps, where the device has them.
     pub gpu: Option<GpuTimes>,
 }
 
 /// The frame in `s`, `width` x `height`, from an 8-bit or (with `hdr_target`) a float target.
-pub fn read_frame(
+pub(crate) fn read_frame(
     ctx: &Context,
     s: &FrameSlot,
     width: u32,

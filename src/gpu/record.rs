@@ -14,31 +14,31 @@ use crate::error::{Result, VkContext};
 use crate::shader_interface::{SET_FRAME, SET_MATERIAL};
 
 /// One draw: the object's push constants, its material's index, and its mesh's triangles.
-pub struct DrawCall {
-    pub push: ObjectPush,
+pub(crate) struct DrawCall {
+    pub(crate) push: ObjectPush,
     pub material: usize,
-    pub geometry: Geometry,
+    pub(crate) geometry: Geometry,
 }
 
 /// Everything a frame's commands name.
-pub struct FrameCommands<'a> {
-    pub slot: &'a FrameSlot,
-    pub slot_index: usize,
-    pub pipeline: vk::Pipeline,
+pub(crate) struct FrameCommands<'a> {
+    pub(crate) slot: &'a FrameSlot,
+    pub(crate) slot_index: usize,
+    pub(crate) pipeline: vk::Pipeline,
     /// The pipeline's shader variant, for the trace.
-    pub variant: &'a str,
+    pub(crate) variant: &'a str,
     pub layout: vk::PipelineLayout,
     pub vertices: vk::Buffer,
     /// Null when every draw is a corner list (flat shading).
-    pub indices: vk::Buffer,
+    pub(crate) indices: vk::Buffer,
     pub draws: &'a [DrawCall],
     pub background: [f32; 4],
     pub width: u32,
     pub height: u32,
     /// Bytes per texel of the color target (4, or 16 for float targets).
-    pub texel: u64,
+    pub(crate) texel: u64,
     /// For the trace: the uniform bytes written (frame block, materials, material stride).
-    pub uniform_bytes: (usize, usize, u64),
+    pub(crate) uniform_bytes: (usize, usize, u64),
 }
 
 impl FrameCommands<'_> {
@@ -54,7 +54,7 @@ impl FrameCommands<'_> {
 ///
 /// # Safety
 /// The slot's command buffer must not be in use by the device (its fence has signalled).
-pub unsafe fn record_frame(dev: &super::dispatch::Device, f: &FrameCommands) -> Result<()> {
+pub(crate) unsafe fn record_frame(dev: &super::dispatch::Device, f: &FrameCommands) -> Result<()> {
     let (s, cb) = (f.slot, f.slot.cmd.raw());
     let (frame_bytes, materials, stride) = f.uniform_bytes;
     super::trace::trace!(
@@ -379,7 +379,7 @@ unsafe fn record_readback(
 }
 
 /// Each draw of `frame`: its push constants, material, and where its mesh lies in `buffers`.
-pub fn draw_calls(
+pub(crate) fn draw_calls(
     buffers: &super::geometry::MeshBuffers,
     frame: &crate::scene::Prepared,
 ) -> Result<Vec<DrawCall>> {

@@ -21,11 +21,14 @@ use super::trace::h;
 use crate::error::{Error, Result, VkContext};
 use crate::scene::{Mesh, Prepared, Shading};
 
-pub use super::submit::FENCE_TIMEOUT;
+pub(crate) use super::submit::FENCE_TIMEOUT;
 
+/// What a renderer is made for: the image's size.
 #[derive(Clone, Copy, Debug)]
 pub struct RenderDesc {
+    /// The image's width in pixels.
     pub width: u32,
+    /// The image's height in pixels.
     pub height: u32,
     /// Frames that may be in flight at once.
     pub slots: usize,
@@ -40,7 +43,7 @@ pub struct RenderDesc {
 
 impl RenderDesc {
     /// One frame at a time of the scene's image size, 8-bit, no depth readback.
-    pub fn single(scene: &crate::scene::Scene) -> RenderDesc {
+    pub(crate) fn single(scene: &crate::scene::Scene) -> RenderDesc {
         RenderDesc {
             width: scene.image.width,
             height: scene.image.height,
@@ -80,7 +83,7 @@ impl Renderer {
     }
 
     /// A renderer whose pipelines are compiled with `function` (a user's `--shader`, a mistake).
-    pub fn with_function(
+    pub(crate) fn with_function(
         ctx: Arc<Context>,
         prepared: &Prepared,
         desc: &RenderDesc,
@@ -132,7 +135,7 @@ impl Renderer {
     /// Draw later frames with `function` (its pipelines made on first use, the others kept;
     /// those of a user's function another user's replaces are destroyed, once no frame in
     /// flight uses them).
-    pub fn set_function(&mut self, function: Arc<LightingFunction>) {
+    pub(crate) fn set_function(&mut self, function: Arc<LightingFunction>) {
         if self.pipelines.replaces(&function) {
             self.wait_in_flight();
         }
@@ -147,7 +150,8 @@ impl Renderer {
             .filter(|s| s.in_flight)
             .map(|s| s.fence.raw())
             .collect();
-        if !fences.is_empty() {
+        // An abandoned device's frame never finishes (Context::abandon).
+        if !fences.is_empty() && !self.ctx.abandoned() {
             // SAFETY: the fences are live fences of this device, each submitted with the slot's
             // frame.
             let _ = unsafe {
@@ -169,11 +173,15 @@ impl Renderer {
         ] {
             let (max, limit) = self.ctx.max_side(axis);
             if v == 0 || v > max {
-                return Err(Error::input(format!(
-                    "{}: this device ({}) supports 1..={max} ({limit})",
-                    origin.subject(key, what, v),
-                    self.ctx.device_name()
-                )));
+                return Err(origin.error_about(
+                    key,
+                    what,
+                    v,
+                    &format!(
+                        "this device ({}) supports 1..={max} ({limit})",
+                        self.ctx.device_name()
+                    ),
+                ));
             }
         }
         self.release_scene();
@@ -229,10 +237,11 @@ impl Renderer {
         self.meshes.clear();
     }
 
-    pub fn context(&self) -> &Arc<Context> {
+    pub(crate) fn context(&self) -> &Arc<Context> {
         &self.ctx
     }
 
+    /// Frames in flight.
     pub fn slot_count(&self) -> usize {
         self.slots.len()
     }
@@ -292,7 +301,7 @@ impl Renderer {
 
     /// Write the frame's uniforms, record its commands and submit them in `slot`.
     /// A slot still in flight is collected (waited for) by the caller first.
-    pub fn submit(&mut self, slot: usize, frame: &Prepared) -> Result<()> {
+    pub(crate) fn submit(&mut self, slot: usize, frame: &Prepared) -> Result<()> {
         if self.slots[slot].in_flight {
             return Err(Error::runtime(format!(
                 "internal: frame slot {slot} submitted twice without collect"
@@ -351,7 +360,7 @@ impl Renderer {
     }
 
     /// Wait for the frame in `slot` and read its pixels and timestamps.
-    pub fn collect(&mut self, slot: usize) -> Result<FrameOutput> {
+    pub(crate) fn collect(&mut self, slot: usize) -> Result<FrameOutput> {
         let s = &mut self.slots[slot];
         if !s.in_flight {
             return Err(Error::runtime(format!(
@@ -369,7 +378,7 @@ impl Renderer {
             // A user's function may never return: its frame gets a deadline of its own.
             let limit = super::function::USER_FRAME_DEADLINE;
             if !self.ctx.wait_fence_within(s.fence.raw(), "frame", limit)? {
-                function.never_returned(limit);
+                return Err(function.never_returned(&self.ctx, limit));
             }
         } else {
             self.ctx.wait_fence(s.fence.raw(), "frame")?;

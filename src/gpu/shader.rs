@@ -7,7 +7,7 @@ mod table {
 }
 
 /// The embedded SPIR-V of one shader variant, e.g. "phong_perspective.frag".
-pub fn spirv(name: &str) -> Result<&'static [u8]> {
+pub(crate) fn spirv(name: &str) -> Result<&'static [u8]> {
     table::SPIRV
         .iter()
         .find(|(n, _)| *n == name)
@@ -19,7 +19,8 @@ pub fn spirv(name: &str) -> Result<&'static [u8]> {
         })
 }
 
-/// Names of every embedded variant.
-pub fn variants() -> impl Iterator<Item = &'static str> {
+/// Names of every embedded variant (the test that build.rs built each one the pipelines ask for).
+#[cfg(test)]
+pub(crate) fn variants() -> impl Iterator<Item = &'static str> {
     table::SPIRV.iter().map(|(n, _)| *n)
 }

@@ -10,7 +10,7 @@ use std::ffi::{CStr, CString, c_char, c_int, c_void};
 
 /// The stage a GLSL text is compiled for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stage {
+pub(crate) enum Stage {
     /// A vertex shader (shaderc_vertex_shader).
     Vertex = 0,
     /// A fragment shader (shaderc_fragment_shader).
@@ -19,7 +19,7 @@ pub enum Stage {
 
 /// How an `#include` names its file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Include {
+pub(crate) enum Include {
     /// `#include "FILE"`.
     Relative,
     /// `#include <FILE>`.
@@ -27,7 +27,7 @@ pub enum Include {
 }
 
 /// An include's answer: the name errors give it, and its text.
-pub struct Included {
+pub(crate) struct Included {
     /// The unique name of the file (errors in it say `NAME:LINE:`).
     pub name: String,
     /// Its GLSL.
@@ -35,11 +35,11 @@ pub struct Included {
 }
 
 /// Resolves `#include`s: (requested name, its kind, the including file's name, depth).
-pub type Includer<'a> = dyn Fn(&str, Include, &str, usize) -> Result<Included, String> + 'a;
+pub(crate) type Includer<'a> = dyn Fn(&str, Include, &str, usize) -> Result<Included, String> + 'a;
 
 /// Why a compile gave no output.
 #[derive(Debug)]
-pub enum Failure {
+pub(crate) enum Failure {
     /// The GLSL has errors: how many, and glslang's messages (`NAME:LINE: error: ...`).
     Errors(usize, String),
     /// Anything else (the compiler could not start, a name held a NUL, an internal error).
@@ -56,16 +56,16 @@ impl std::fmt::Display for Failure {
 }
 
 /// A compile's output (SPIR-V bytes, or preprocessed text) and its warnings.
-pub struct Compiled {
+pub(crate) struct Compiled {
     /// The output as shaderc returned it.
-    pub bytes: Vec<u8>,
+    pub(crate) bytes: Vec<u8>,
     /// Warnings, one a line (`NAME:LINE: warning: ...`); empty when there were none.
-    pub warnings: String,
+    pub(crate) warnings: String,
 }
 
 impl Compiled {
     /// SPIR-V words (the output of [`Compiler::spirv`]).
-    pub fn words(&self) -> Vec<u32> {
+    pub(crate) fn words(&self) -> Vec<u32> {
         self.bytes
             .chunks_exact(4)
             .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
@@ -174,7 +174,7 @@ const OPTIMIZATION_ZERO: c_int = 0;
 
 /// A shaderc compiler. One may compile on several threads at once (shaderc.h: "a
 /// shaderc_compiler_t can be used to compile multiple shaders ... in parallel").
-pub struct Compiler {
+pub(crate) struct Compiler {
     raw: *mut c_void,
 }
 
@@ -186,7 +186,7 @@ unsafe impl Sync for Compiler {}
 
 impl Compiler {
     /// A new compiler, or why not.
-    pub fn new() -> Result<Compiler, String> {
+    pub(crate) fn new() -> Result<Compiler, String> {
         // SAFETY: no arguments; a null result is checked.
         let raw = unsafe { shaderc_compiler_initialize() };
         if raw.is_null() {
@@ -196,7 +196,7 @@ impl Compiler {
     }
 
     /// `text` (named `name` in messages) compiled to SPIR-V.
-    pub fn spirv(
+    pub(crate) fn spirv(
         &self,
         text: &str,
         stage: Stage,
@@ -296,7 +296,7 @@ impl Drop for Compiler {
 }
 
 /// A compile's options, and the include callback they hold.
-pub struct Options<'a> {
+pub(crate) struct Options<'a> {
     raw: *mut c_void,
     // Boxed twice: the C side holds a thin pointer to the (fat) callback.
     includer: Option<Box<Box<Includer<'a>>>>,
@@ -304,7 +304,7 @@ pub struct Options<'a> {
 
 impl<'a> Options<'a> {
     /// Options with shaderc's defaults, or why not.
-    pub fn new() -> Result<Options<'a>, String> {
+    pub(crate) fn new() -> Result<Options<'a>, String> {
         // SAFETY: no arguments; a null result is checked.
         let raw = unsafe { shaderc_compile_options_initialize() };
         if raw.is_null() {
@@ -317,31 +317,31 @@ impl<'a> Options<'a> {
     }
 
     /// SPIR-V under Vulkan semantics, for the Vulkan `version` (VK_MAKE_API_VERSION's form).
-    pub fn target_vulkan(&mut self, version: u32) {
+    pub(crate) fn target_vulkan(&mut self, version: u32) {
         // SAFETY: a live options handle.
         unsafe { shaderc_compile_options_set_target_env(self.raw, TARGET_ENV_VULKAN, version) }
     }
 
     /// The SPIR-V version to emit (word 1 of a module: 0x00MMmm00).
-    pub fn spirv_version(&mut self, version: u32) {
+    pub(crate) fn spirv_version(&mut self, version: u32) {
         // SAFETY: a live options handle.
         unsafe { shaderc_compile_options_set_target_spirv(self.raw, version) }
     }
 
     /// No optimisation.
-    pub fn unoptimised(&mut self) {
+    pub(crate) fn unoptimised(&mut self) {
         // SAFETY: a live options handle.
         unsafe { shaderc_compile_options_set_optimization_level(self.raw, OPTIMIZATION_ZERO) }
     }
 
     /// Warnings fail the compile.
-    pub fn warnings_as_errors(&mut self) {
+    pub(crate) fn warnings_as_errors(&mut self) {
         // SAFETY: a live options handle.
         unsafe { shaderc_compile_options_set_warnings_as_errors(self.raw) }
     }
 
     /// `#define name value` (or `name` alone) before the text.
-    pub fn define(&mut self, name: &str, value: Option<&str>) {
+    pub(crate) fn define(&mut self, name: &str, value: Option<&str>) {
         let value = value.unwrap_or("");
         // SAFETY: a live options handle; both strings passed with their lengths, and shaderc
         // copies them.
@@ -357,7 +357,7 @@ impl<'a> Options<'a> {
     }
 
     /// `#include`s resolved by `f`; a panic in it is an include error.
-    pub fn includes(
+    pub(crate) fn includes(
         &mut self,
         f: impl Fn(&str, Include, &str, usize) -> Result<Included, String> + 'a,
     ) {

@@ -12,7 +12,7 @@ use super::trace::h;
 use crate::error::{Error, Result, VkContext};
 
 /// How long a fence wait may take before the device counts as hung.
-pub const FENCE_TIMEOUT: Duration = Duration::from_secs(120);
+pub(crate) const FENCE_TIMEOUT: Duration = Duration::from_secs(120);
 
 impl Context {
     /// One primary command buffer from `pool`; `what` names it in errors and the trace.
@@ -41,7 +41,7 @@ impl Context {
     /// Free a command buffer `allocate_command_buffer` made and null the handle (null: nothing).
     pub(crate) fn free_command_buffer(&self, pool: vk::CommandPool, cb: &mut vk::CommandBuffer) {
         let b = std::mem::replace(cb, vk::CommandBuffer::null());
-        if b == vk::CommandBuffer::null() {
+        if b == vk::CommandBuffer::null() || self.abandoned() {
             return;
         }
         // SAFETY: b came from pool and is not pending: its submission was waited for, or it was

@@ -12,8 +12,8 @@ use crate::error::{Error, Result, VkContext};
 /// A window's handles, as winit gives them.
 #[derive(Clone, Copy, Debug)]
 pub struct WindowHandles {
-    pub display: RawDisplayHandle,
-    pub window: RawWindowHandle,
+    pub(crate) display: RawDisplayHandle,
+    pub(crate) window: RawWindowHandle,
 }
 
 impl WindowHandles {
@@ -64,7 +64,7 @@ impl WindowHandles {
 
 /// The instance extensions a surface for this display needs (VK_KHR_surface and the window
 /// system's own: xlib, xcb or wayland).
-pub fn instance_extensions(w: WindowHandles) -> Result<&'static [*const std::ffi::c_char]> {
+pub(crate) fn instance_extensions(w: WindowHandles) -> Result<&'static [*const std::ffi::c_char]> {
     ash_window::enumerate_required_extensions(w.display).map_err(|e| {
         Error::runtime(format!(
             "this window system has no Vulkan surface extension ({e}); litmus render works without a window"
@@ -74,12 +74,12 @@ pub fn instance_extensions(w: WindowHandles) -> Result<&'static [*const std::ffi
 
 /// The window's VkSurfaceKHR, destroyed with it.
 pub struct Surface {
-    pub loader: ash::khr::surface::Instance,
-    pub raw: vk::SurfaceKHR,
+    pub(crate) loader: ash::khr::surface::Instance,
+    pub(crate) raw: vk::SurfaceKHR,
 }
 
 impl Surface {
-    pub fn new(instance: &Instance, w: WindowHandles) -> Result<Surface> {
+    pub(crate) fn new(instance: &Instance, w: WindowHandles) -> Result<Surface> {
         let loader = ash::khr::surface::Instance::new(&instance.entry, &instance.raw);
         let raw = super::fault::point("create_surface")
             // SAFETY: the handles are the live window's, which outlives the context (view.rs).
@@ -98,7 +98,12 @@ impl Surface {
     }
 
     /// An error unless the device's queue family can present to this surface.
-    pub fn check_support(&self, pd: vk::PhysicalDevice, family: u32, name: &str) -> Result<()> {
+    pub(crate) fn check_support(
+        &self,
+        pd: vk::PhysicalDevice,
+        family: u32,
+        name: &str,
+    ) -> Result<()> {
         // SAFETY: the surface was made from this instance for a live window, and pd is a device
         // of the same instance.
         let ok = unsafe {

@@ -20,6 +20,7 @@ pub const PRESENT_MODES: [(&str, vk::PresentModeKHR); 4] = [
     ("fifo-relaxed", vk::PresentModeKHR::FIFO_RELAXED),
 ];
 
+/// The present mode's name, as `--present-mode` takes it.
 pub fn present_mode_name(m: vk::PresentModeKHR) -> &'static str {
     PRESENT_MODES
         .iter()
@@ -37,10 +38,13 @@ pub struct Swapchain {
     ctx: Arc<Context>,
     loader: ash::khr::swapchain::Device,
     raw: vk::SwapchainKHR,
+    /// The swapchain's images.
     pub images: Vec<vk::Image>,
-    pub views: Vec<Owned<vk::ImageView>>,
+    pub(crate) views: Vec<Owned<vk::ImageView>>,
+    /// Their format.
     pub format: vk::Format,
-    pub extent: vk::Extent2D,
+    pub(crate) extent: vk::Extent2D,
+    /// How they are presented.
     pub present_mode: vk::PresentModeKHR,
 }
 
@@ -49,7 +53,9 @@ pub struct Swapchain {
 pub struct SwapchainDesc {
     /// The window's client area in pixels (used where the surface leaves the size to us).
     pub width: u32,
+    /// The height asked for.
     pub height: u32,
+    /// The present mode asked for (FIFO when the surface lacks it).
     pub present_mode: vk::PresentModeKHR,
 }
 

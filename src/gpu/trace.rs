@@ -14,12 +14,12 @@ pub fn enable(sink: Box<dyn Write + Send>) {
     ENABLED.store(true, Ordering::SeqCst);
 }
 
-pub fn enabled() -> bool {
+pub(crate) fn enabled() -> bool {
     ENABLED.load(Ordering::Relaxed)
 }
 
 /// Write one line (use the `trace!` macro).
-pub fn line(args: std::fmt::Arguments) {
+pub(crate) fn line(args: std::fmt::Arguments) {
     if let Some(w) = SINK.lock().unwrap_or_else(|p| p.into_inner()).as_mut() {
         let _ = writeln!(w, "{args}");
         let _ = w.flush();
@@ -38,6 +38,6 @@ macro_rules! trace {
 pub(crate) use trace;
 
 /// A handle as the trace prints it.
-pub fn h<H: ash::vk::Handle>(handle: H) -> String {
+pub(crate) fn h<H: ash::vk::Handle>(handle: H) -> String {
     format!("{:#x}", handle.as_raw())
 }

@@ -7,7 +7,7 @@ use crate::model::lighting::{Environment, LightParams};
 use crate::scene::{Draw, LightKind, Material, Prepared};
 
 /// The per-frame uniform block for a prepared scene drawn at `width` x `height`.
-pub fn frame_uniforms(frame: &Prepared, width: u32, height: u32) -> FrameUniforms {
+pub(crate) fn frame_uniforms(frame: &Prepared, width: u32, height: u32) -> FrameUniforms {
     let s = &frame.scene;
     let env = Environment::from_scene(s);
     let mut lights = [layout::Light::default(); layout::MAX_LIGHTS];
@@ -41,7 +41,7 @@ pub fn frame_uniforms(frame: &Prepared, width: u32, height: u32) -> FrameUniform
 }
 
 /// One light as GLSL's `struct Light` holds it.
-pub fn light_uniforms(l: &LightParams) -> layout::Light {
+pub(crate) fn light_uniforms(l: &LightParams) -> layout::Light {
     layout::Light {
         position: l.position.extend(1.0).to_array(),
         direction: l.direction.extend(0.0).to_array(),
@@ -61,7 +61,7 @@ pub fn light_uniforms(l: &LightParams) -> layout::Light {
 }
 
 /// A material's uniform block.
-pub fn material_uniforms(m: &Material) -> MaterialUniforms {
+pub(crate) fn material_uniforms(m: &Material) -> MaterialUniforms {
     MaterialUniforms {
         ambient: m.ambient,
         diffuse: m.diffuse,
@@ -73,7 +73,7 @@ pub fn material_uniforms(m: &Material) -> MaterialUniforms {
 }
 
 /// A draw's push constants: the model matrix and the normal matrix (mat3 columns padded).
-pub fn object_push(d: &Draw) -> ObjectPush {
+pub(crate) fn object_push(d: &Draw) -> ObjectPush {
     let n = d.normal_matrix;
     ObjectPush {
         model: d.model.to_cols_array_2d(),
@@ -86,7 +86,7 @@ pub fn object_push(d: &Draw) -> ObjectPush {
 }
 
 /// Every material's block, `stride` bytes apart, into `dst` (the mapped uniform buffer).
-pub fn write_materials(dst: &mut [u8], stride: usize, materials: &[Material]) {
+pub(crate) fn write_materials(dst: &mut [u8], stride: usize, materials: &[Material]) {
     for (i, m) in materials.iter().enumerate() {
         let u = material_uniforms(m);
         dst[i * stride..i * stride + size_of::<MaterialUniforms>()]

@@ -15,10 +15,10 @@ use super::trace::h;
 use crate::error::Result;
 
 /// The staging buffer's size: large enough that a chunk's copy costs far more than its submit.
-pub const STAGING_BYTES: u64 = 8 << 20;
+pub(crate) const STAGING_BYTES: u64 = 8 << 20;
 
 /// One upload into `dst`, in order, from byte 0.
-pub struct Upload<'a> {
+pub(crate) struct Upload<'a> {
     ctx: &'a Arc<Context>,
     pool: vk::CommandPool,
     dst: vk::Buffer,
@@ -32,7 +32,7 @@ pub struct Upload<'a> {
 
 impl<'a> Upload<'a> {
     /// An upload of `total` bytes into `dst`; `what` names it in errors and the trace.
-    pub fn new(
+    pub(crate) fn new(
         ctx: &'a Arc<Context>,
         pool: vk::CommandPool,
         dst: &Buffer,
@@ -60,7 +60,7 @@ impl<'a> Upload<'a> {
     }
 
     /// Append `bytes` to the upload, copying whole chunks as the staging buffer fills.
-    pub fn push(&mut self, mut bytes: &[u8]) -> Result<()> {
+    pub(crate) fn push(&mut self, mut bytes: &[u8]) -> Result<()> {
         while !bytes.is_empty() {
             let room = self.staging.mapped().len() - self.filled;
             let n = room.min(bytes.len());
@@ -115,7 +115,7 @@ impl<'a> Upload<'a> {
     }
 
     /// Copy the last chunk; the staging buffer is released.
-    pub fn finish(mut self) -> Result<()> {
+    pub(crate) fn finish(mut self) -> Result<()> {
         self.copy()
     }
 }

@@ -35,10 +35,10 @@ enum Mode {
 /// One part of a term.
 pub struct Part {
     pub term: &'static str,
-    pub part: &'static str,
+    pub(crate) part: &'static str,
     /// What it shows, for the table and docs.
-    pub what: &'static str,
-    pub components: &'static [Component],
+    pub(crate) what: &'static str,
+    pub(crate) components: &'static [Component],
     pub lights: Lights,
     viewer: Mode,
     sides: Mode,
@@ -159,11 +159,11 @@ pub fn index(term: &str, part: &str) -> Option<usize> {
 
 /// One probe of the grade: which part it belongs to, the probe, and its scene.
 pub struct Planned {
-    pub part: usize,
-    pub probe: Probe,
-    pub prepared: Prepared,
+    pub(crate) part: usize,
+    pub(crate) probe: Probe,
+    pub(crate) prepared: Prepared,
     /// The parts this probe is judged through (set aside while one of them fails).
-    pub owners: BTreeSet<usize>,
+    pub(crate) owners: BTreeSet<usize>,
 }
 
 /// The probes of every part over `bases` (each a case's name and its prepared scene): one per

@@ -6,11 +6,11 @@
 use std::path::{Path, PathBuf};
 
 use crate::backend::{self, Backend, GpuOptions};
-use crate::compare::{Coverage, heatmap};
 use crate::error::Result;
 use crate::gallery::{Sheet, compose};
 use crate::gpu::LightingFunction;
 use crate::gpu::mutant::{SHADER_MUTANTS, ShaderMutant};
+use crate::metrics::{Coverage, heatmap};
 use crate::pixels::{Rgba8, unorm8, write_atomic};
 use crate::scene::{
     self, Camera, Light, LightKind, Lighting, Material, MeshSource, Object, Scene, Shading,

@@ -9,10 +9,10 @@ use serde_json::json;
 
 use super::{Diagnosis, Grade, TermResult, Verdict, all_parts};
 use crate::conform::worker::image_dir;
-use crate::cpu::explain::{PixelExplanation, Shade};
 use crate::error::{Error, Result};
+use crate::explain::pixel::{PixelExplanation, Shade};
+use crate::explain::terms::Terms;
 use crate::gpu::mutant;
-use crate::model::explain::Terms;
 use crate::pixels::write_atomic;
 
 fn v3(v: [f32; 3]) -> String {
@@ -32,7 +32,7 @@ fn term_lines(t: &Terms, term: &str, out: &mut Vec<String>) {
         _ => {}
     }
     // The lights that matter most here, at most four (a case has up to sixteen).
-    let weight = |l: &crate::model::explain::LightTerms| {
+    let weight = |l: &crate::explain::terms::LightTerms| {
         let v = match term {
             "ambient" => l.ambient,
             "diffuse" | "two_sided" => l.diffuse,
@@ -41,7 +41,7 @@ fn term_lines(t: &Terms, term: &str, out: &mut Vec<String>) {
         };
         (v[0] + v[1] + v[2]) * l.attenuation * l.spot
     };
-    let mut lights: Vec<&crate::model::explain::LightTerms> = t.lights.iter().collect();
+    let mut lights: Vec<&crate::explain::terms::LightTerms> = t.lights.iter().collect();
     if lights.len() > 4 {
         lights.sort_by(|a, b| weight(b).total_cmp(&weight(a)).then(a.index.cmp(&b.index)));
         lights.truncate(4);

@@ -14,17 +14,22 @@ use crate::scene::{self, LightKind};
 /// A light as the equation sees it: the values the shader's `Light` struct holds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightParams {
+    /// Directional, point or spot.
     pub kind: LightKind,
+    /// The light's position in world space (unused by a directional light).
     pub position: Vec3,
     /// Unit direction the light travels.
     pub direction: Vec3,
+    /// The light's ambient color (a_light, a_i in the equation).
     pub ambient: Vec3,
+    /// The light's diffuse color (d_i).
     pub diffuse: Vec3,
+    /// The light's specular color (s_i).
     pub specular: Vec3,
     /// k0, k1, k2.
-    pub attenuation: Vec3,
-    pub spot_cos_cutoff: f32,
-    pub spot_exponent: f32,
+    pub(crate) attenuation: Vec3,
+    pub(crate) spot_cos_cutoff: f32,
+    pub(crate) spot_exponent: f32,
 }
 
 impl From<&scene::Light> for LightParams {
@@ -47,10 +52,15 @@ impl From<&scene::Light> for LightParams {
 /// A material as the equation sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MaterialParams {
+    /// The material's ambient reflectance (a_mat).
     pub ambient: Vec3,
+    /// The material's diffuse reflectance (d_mat); its alpha is the fragment's.
     pub diffuse: Vec4,
+    /// The material's specular reflectance (s_mat).
     pub specular: Vec3,
+    /// The material's emission (e_mat).
     pub emission: Vec3,
+    /// The specular exponent (S).
     pub shininess: f32,
 }
 
@@ -70,18 +80,22 @@ impl From<&scene::Material> for MaterialParams {
 /// Everything the equation reads besides the surface point: the shader's per-frame block.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Environment {
+    /// The eye's position in world space (v points to it for the local viewer).
     pub eye: Vec3,
     /// v for the infinite viewer: the camera's backward axis.
-    pub viewer_axis: Vec3,
-    pub global_ambient: Vec3,
-    pub local_viewer: bool,
+    pub(crate) viewer_axis: Vec3,
+    pub(crate) global_ambient: Vec3,
+    pub(crate) local_viewer: bool,
+    /// Whether back faces are lit with the flipped normal.
     pub two_sided: bool,
+    /// The enabled lights.
     pub lights: Vec<LightParams>,
     /// What is evaluated: the whole equation or one term (`render --term`).
     pub term: scene::Term,
 }
 
 impl Environment {
+    /// The environment of a scene (its global ambient, viewer, two-sided flag and lights).
     pub fn from_scene(s: &scene::Scene) -> Environment {
         let g = s.lighting.global_ambient;
         Environment {
@@ -108,26 +122,26 @@ impl Environment {
 
 /// Emissive: light originating from the object itself.
 #[inline(always)]
-pub fn emissive(m: &MaterialParams) -> Vec3 {
+pub(crate) fn emissive(m: &MaterialParams) -> Vec3 {
     m.emission
 }
 
 /// Ambient: undirected light times the ambient material color.
 #[inline(always)]
-pub fn ambient(m: &MaterialParams, a_light: Vec3) -> Vec3 {
+pub(crate) fn ambient(m: &MaterialParams, a_light: Vec3) -> Vec3 {
     a_light * m.ambient
 }
 
 /// Diffuse: Lambert's cosine law, max(l.n, 0) * I_D * C_D.
 #[inline(always)]
-pub fn diffuse(m: &MaterialParams, l: Vec3, n: Vec3, i_d: Vec3) -> Vec3 {
+pub(crate) fn diffuse(m: &MaterialParams, l: Vec3, n: Vec3, i_d: Vec3) -> Vec3 {
     l.dot(n).max(0.0) * i_d * m.diffuse.truncate()
 }
 
 /// Specular: Blinn-Phong, f * max(h.n, 0)^S * I_s * C_s with h = normalize(l + v).
 /// f = 1 only where n.l > 0; S = 0 gives a factor of 1 there (pow(0, 0) is never evaluated).
 #[inline(always)]
-pub fn specular(m: &MaterialParams, l: Vec3, n: Vec3, v: Vec3, i_s: Vec3) -> Vec3 {
+pub(crate) fn specular(m: &MaterialParams, l: Vec3, n: Vec3, v: Vec3, i_s: Vec3) -> Vec3 {
     if n.dot(l) <= 0.0 {
         return Vec3::ZERO;
     }
@@ -148,7 +162,7 @@ pub fn specular(m: &MaterialParams, l: Vec3, n: Vec3, v: Vec3, i_s: Vec3) -> Vec
 
 /// The unit vector from p toward the light, and the distance (0 for a directional light).
 #[inline(always)]
-pub fn to_light(light: &LightParams, p: Vec3) -> (Vec3, f32) {
+pub(crate) fn to_light(light: &LightParams, p: Vec3) -> (Vec3, f32) {
     match light.kind {
         LightKind::Directional => (-light.direction, 0.0),
         _ => {
@@ -161,7 +175,7 @@ pub fn to_light(light: &LightParams, p: Vec3) -> (Vec3, f32) {
 
 /// 1 / (k0 + k1*d + k2*d^2) for point and spot lights, 1 for directional lights.
 #[inline(always)]
-pub fn attenuation(light: &LightParams, d: f32) -> f32 {
+pub(crate) fn attenuation(light: &LightParams, d: f32) -> f32 {
     if light.kind == LightKind::Directional {
         return 1.0;
     }
@@ -171,7 +185,7 @@ pub fn attenuation(light: &LightParams, d: f32) -> f32 {
 
 /// max(-l.s, 0)^exponent inside the cone (-l.s >= cos(cutoff)), 0 outside; 1 for other lights.
 #[inline(always)]
-pub fn spot(light: &LightParams, l: Vec3) -> f32 {
+pub(crate) fn spot(light: &LightParams, l: Vec3) -> f32 {
     if light.kind != LightKind::Spot {
         return 1.0;
     }
@@ -207,7 +221,7 @@ pub fn light_and_material(
 // The model's functions are always inlined: the CPU model calls them per fragment (Phong) from
 // its tile loop, where being one function with it is worth a sixth of the frame.
 #[inline(always)]
-pub fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
+pub(crate) fn unclamped(env: &Environment, m: &MaterialParams, p: Vec3, n: Vec3, v: Vec3) -> Vec3 {
     if env.term != scene::Term::Full {
         return one_term(env, m, p, n, v);
     }

@@ -1,3 +1,2 @@
 //! The lighting model in Rust: the CPU twin of shaders/lighting.glsl.
-pub mod explain;
 pub mod lighting;

@@ -12,17 +12,22 @@ use crate::scene::{LightKind, Projection, Scene, limits};
 /// A rotation over the whole run: `degrees` about `axis` through the camera's target.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Orbit {
+    /// The axis the camera turns about (through the target).
     pub axis: Vec3,
+    /// How far it turns over the animation.
     pub degrees: f32,
 }
 
+/// A scene value swept from one number to another over the animation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sweep {
+    /// The value's path in the scene (`lights.0.position.x`).
     pub path: String,
-    pub from: f32,
-    pub to: f32,
+    pub(crate) from: f32,
+    pub(crate) to: f32,
 }
 
+/// How a scene changes from frame to frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Animation {
     /// Frames when the command line does not say.
@@ -30,9 +35,11 @@ pub struct Animation {
     /// Frames per second of its playback: a dump's video (`--fps` overrides), the viewer's
     /// Space. None: 30.
     pub fps: Option<f32>,
+    /// The camera's turn, if any.
     pub camera_orbit: Option<Orbit>,
     /// (light index, orbit)
     pub light_orbits: Vec<(usize, Orbit)>,
+    /// The values swept.
     pub sweeps: Vec<Sweep>,
     /// Whether the run is a loop with an exclusive end (None: `is_full_turn`).
     pub looped: Option<bool>,
@@ -40,7 +47,7 @@ pub struct Animation {
 
 impl Animation {
     /// Only orbits, each a whole, nonzero number of turns: the end state is the start state.
-    pub fn is_full_turn(&self) -> bool {
+    pub(crate) fn is_full_turn(&self) -> bool {
         let whole = |o: &Orbit| o.degrees != 0.0 && (o.degrees / 360.0).fract() == 0.0;
         let orbits: Vec<&Orbit> = self
             .camera_orbit
@@ -51,12 +58,12 @@ impl Animation {
     }
 
     /// Is the end exclusive (a loop)?
-    pub fn loops(&self) -> bool {
+    pub(crate) fn loops(&self) -> bool {
         self.looped.unwrap_or_else(|| self.is_full_turn())
     }
 
     /// t of frame `i` of `n`: i / (n - 1), or for a loop i / n.
-    pub fn frame_t(&self, i: u64, n: u64) -> f32 {
+    pub(crate) fn frame_t(&self, i: u64, n: u64) -> f32 {
         if self.loops() {
             (i as f64 / n.max(1) as f64) as f32
         } else {
@@ -64,6 +71,7 @@ impl Animation {
         }
     }
 
+    /// Whether nothing changes.
     pub fn is_empty(&self) -> bool {
         self.camera_orbit.is_none() && self.light_orbits.is_empty() && self.sweeps.is_empty()
     }
@@ -89,7 +97,7 @@ fn lerp(a: f32, b: f32, t: f32) -> f32 {
 }
 
 /// t of frame `i` of `n`, the last frame at t = 1 (see `Animation::frame_t` for loops).
-pub fn frame_t(i: u64, n: u64) -> f32 {
+pub(crate) fn frame_t(i: u64, n: u64) -> f32 {
     if n <= 1 {
         0.0
     } else {
@@ -98,7 +106,7 @@ pub fn frame_t(i: u64, n: u64) -> f32 {
 }
 
 /// The scene at t.
-pub fn apply(base: &Scene, anim: &Animation, t: f32) -> Scene {
+pub(crate) fn apply(base: &Scene, anim: &Animation, t: f32) -> Scene {
     let mut s = base.clone();
     let pivot = base.camera.target;
     if let Some(o) = anim.camera_orbit {
@@ -120,7 +128,7 @@ pub fn apply(base: &Scene, anim: &Animation, t: f32) -> Scene {
 }
 
 /// Check a sweep against the scene: the path exists and both ends are valid values for it.
-pub fn check_sweep(scene: &Scene, sw: &Sweep) -> Result<()> {
+pub(crate) fn check_sweep(scene: &Scene, sw: &Sweep) -> Result<()> {
     let mut s = scene.clone();
     set(&mut s, &sw.path, sw.from)?;
     set(&mut s, &sw.path, sw.to)?;
@@ -162,7 +170,7 @@ material.NAME.{ambient,diffuse,specular,emission}.C, material.NAME.shininess, ob
 (C a component index from 0)";
 
 /// Set the value a path names; errors say what is wrong with the path or the value.
-pub fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
+pub(crate) fn set(s: &mut Scene, path: &str, v: f32) -> Result<()> {
     let parts: Vec<&str> = path.split('.').collect();
     let at = Setter { path, v };
     match parts.as_slice() {

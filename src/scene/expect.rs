@@ -39,16 +39,16 @@ impl Method {
 
 /// The compare of a case without its own: the built-in suite's usual (2 levels absorb the
 /// drivers' rounding of the lighting arithmetic).
-pub const DEFAULT_MODEL_METHOD: Method = Method::Threshold(2);
+pub(crate) const DEFAULT_MODEL_METHOD: Method = Method::Threshold(2);
 /// The compare against a golden image without its own: the device's own image, blessed, again.
-pub const DEFAULT_REFERENCE_METHOD: Method = Method::Exact;
+pub(crate) const DEFAULT_REFERENCE_METHOD: Method = Method::Exact;
 
 /// The image file formats a reference may be in.
-pub const REFERENCE_EXTENSIONS: [&str; 2] = ["png", "exr"];
+pub(crate) const REFERENCE_EXTENSIONS: [&str; 2] = ["png", "exr"];
 
 /// In a reference's file name: the driver's name (`mesa_llvmpipe`, `google_swiftshader`), for
 /// golden images that are each driver's own.
-pub const DRIVER_PLACEHOLDER: &str = "{driver}";
+pub(crate) const DRIVER_PLACEHOLDER: &str = "{driver}";
 
 #[cfg(test)]
 mod tests {
@@ -70,7 +70,7 @@ mod tests {
 pub struct Expect {
     /// The compare against the CPU model (None: DEFAULT_MODEL_METHOD); unused with a reference.
     pub method: Option<Method>,
-    pub requires: Requires,
+    pub(crate) requires: Requires,
     pub reference: Option<Reference>,
 }
 
@@ -88,11 +88,11 @@ impl Expect {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Requires {
     /// VkPhysicalDeviceFeatures members, by their Vulkan names (`depthBounds`).
-    pub features: Vec<String>,
+    pub(crate) features: Vec<String>,
     /// VkPhysicalDeviceLimits members and the least value each must have.
     pub limits: Vec<(String, u32)>,
     /// The least image side the device must render (besides the scene's own width and height).
-    pub image_side: u32,
+    pub(crate) image_side: u32,
 }
 
 /// A golden image the device's image is compared against.
@@ -100,19 +100,21 @@ pub struct Requires {
 pub struct Reference {
     /// Resolved against the scene file's directory.
     pub path: PathBuf,
-    /// `FILE:LINE:COL: expect.reference.image`, for messages about the file.
-    pub origin: String,
+    /// Where the scene file names it, for messages about the file.
+    pub(crate) place: crate::error::Place,
+    /// The key that names it (`expect.reference.image`).
+    pub(crate) key: String,
     pub method: Method,
 }
 
 impl Reference {
     /// Whether the file is each driver's own (its name holds `{driver}`).
-    pub fn per_driver(&self) -> bool {
+    pub(crate) fn per_driver(&self) -> bool {
         self.path.to_string_lossy().contains(DRIVER_PLACEHOLDER)
     }
 
     /// The file for the driver named `driver` (see `driver_key`).
-    pub fn path_for(&self, driver: &str) -> PathBuf {
+    pub(crate) fn path_for(&self, driver: &str) -> PathBuf {
         PathBuf::from(
             self.path
                 .to_string_lossy()
@@ -126,9 +128,8 @@ impl Reference {
         if self.per_driver() || self.path.is_file() {
             return Ok(());
         }
-        Err(crate::error::Error::input(format!(
-            "{}: {}: no such file (bless the case's current image with `litmus conform --suite DIR --update-references`)",
-            self.origin,
+        Err(self.place.error(Some(&self.key), format!(
+            "{}: no such file (bless the case's current image with `litmus conform --suite DIR --update-references`)",
             self.path.display()
         )))
     }
@@ -136,7 +137,7 @@ impl Reference {
 
 /// A driver's name in per-driver reference files: its VkDriverId in lower case
 /// (`mesa_llvmpipe`, `google_swiftshader`), or `driver_N` for an id ash does not name.
-pub fn driver_key(id: ash::vk::DriverId) -> String {
+pub(crate) fn driver_key(id: ash::vk::DriverId) -> String {
     let name = format!("{id:?}");
     // ash prints an id it does not name as the bare number.
     let named = name.starts_with(|c: char| c.is_ascii_uppercase());

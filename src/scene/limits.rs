@@ -4,63 +4,63 @@
 
 /// A range a number must lie in, and how an error message says so ("expected ...").
 #[derive(Clone, Copy)]
-pub struct Limit {
+pub(crate) struct Limit {
     ok: fn(f64) -> bool,
-    pub expected: &'static str,
+    pub(crate) expected: &'static str,
 }
 
 impl Limit {
     /// Finite and within the range.
-    pub fn contains(&self, x: f64) -> bool {
+    pub(crate) fn contains(&self, x: f64) -> bool {
         x.is_finite() && (self.ok)(x)
     }
 }
 
 /// Lights a scene may have: the size of the shaders' light array (src/shader_interface.rs).
-pub const MAX_LIGHTS: usize = crate::shader_interface::MAX_LIGHTS;
+pub(crate) const MAX_LIGHTS: usize = crate::shader_interface::MAX_LIGHTS;
 
 /// An animation's rate (frames per second): its videos' and the viewer's playback.
-pub const FPS: Limit = Limit {
+pub(crate) const FPS: Limit = Limit {
     ok: |x| x > 0.0 && x <= 1000.0,
     expected: "frames per second in (0, 1000]",
 };
 /// A color component.
-pub const COLOR: Limit = Limit {
+pub(crate) const COLOR: Limit = Limit {
     ok: |x| (0.0..=1.0).contains(&x),
     expected: "a color component in 0..=1",
 };
 /// The vertical field of view, degrees.
-pub const FOV_Y: Limit = Limit {
+pub(crate) const FOV_Y: Limit = Limit {
     ok: |x| x > 0.0 && x < 180.0,
     expected: "degrees in (0, 180)",
 };
 /// The orthographic view's height, world units.
-pub const ORTHO_HEIGHT: Limit = Limit {
+pub(crate) const ORTHO_HEIGHT: Limit = Limit {
     ok: |x| x > 0.0 && x < 1e30,
     expected: "a positive number",
 };
 /// A spot light's cone half-angle, degrees.
-pub const CUTOFF: Limit = Limit {
+pub(crate) const CUTOFF: Limit = Limit {
     ok: |x| x > 0.0 && x <= 90.0,
     expected: "degrees with 0 < cutoff <= 90",
 };
 /// A spot light's exponent.
-pub const EXPONENT: Limit = Limit {
+pub(crate) const EXPONENT: Limit = Limit {
     ok: |x| (0.0..=128.0).contains(&x),
     expected: "a number in 0..=128",
 };
 /// A material's shininess (the specular exponent S).
-pub const SHININESS: Limit = Limit {
+pub(crate) const SHININESS: Limit = Limit {
     ok: |x| (0.0..=128.0).contains(&x),
     expected: "a number in 0..=128",
 };
 /// An orbit's angle over the whole animation, degrees (either way round).
-pub const ORBIT_DEGREES: Limit = Limit {
+pub(crate) const ORBIT_DEGREES: Limit = Limit {
     ok: |x| x.abs() <= 1e6,
     expected: "degrees",
 };
 /// One attenuation factor (constant, linear or quadratic); not all three may be 0.
-pub const ATTENUATION: Limit = Limit {
+pub(crate) const ATTENUATION: Limit = Limit {
     ok: |x| (0.0..1e30).contains(&x),
     expected: "an attenuation factor >= 0",
 };

@@ -13,7 +13,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use super::Material;
-use crate::error::{Error, Result};
+use crate::error::{Error, Place, Result};
 use crate::files::{self, Confine, Kind};
 
 /// One vertex, as the vertex shader reads it (binding 0, locations 0 and 1).
@@ -32,10 +32,12 @@ pub struct Vertex {
 pub struct Mesh {
     /// Each distinct (position, normal) once, every one referenced by some triangle.
     pub vertices: Vec<Vertex>,
+    /// Vertex indices, three per triangle, counter-clockwise from the front.
     pub triangles: Vec<[u32; 3]>,
 }
 
 impl Mesh {
+    /// Triangles in the mesh.
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
     }
@@ -56,7 +58,7 @@ impl Mesh {
 
     /// The triangle list flat shading draws, for triangles `range`: three corners a triangle,
     /// each with the triangle's face normal as its normal (a shared vertex would need several).
-    pub fn flat_corners(&self, range: std::ops::Range<usize>) -> Vec<Vertex> {
+    pub(crate) fn flat_corners(&self, range: std::ops::Range<usize>) -> Vec<Vertex> {
         let mut out = Vec::with_capacity(3 * range.len());
         for t in range {
             let face = self.face_normal(t).to_array();
@@ -72,7 +74,7 @@ impl Mesh {
 
     /// Build from indexed data with one normal per position. Unreferenced positions are
     /// dropped, so every vertex of the mesh is drawn.
-    pub fn from_indexed(positions: &[Vec3], normals: &[Vec3], indices: &[[u32; 3]]) -> Mesh {
+    pub(crate) fn from_indexed(positions: &[Vec3], normals: &[Vec3], indices: &[[u32; 3]]) -> Mesh {
         const UNSEEN: u32 = u32::MAX;
         let mut remap = vec![UNSEEN; positions.len()];
         let mut vertices = Vec::new();
@@ -130,29 +132,40 @@ pub enum MeshSource {
     /// OBJ file, path relative to the scene file's directory.
     Obj(PathBuf),
     /// Radius 1, centred at the origin, poles on the Y axis.
-    Sphere { stacks: u32, slices: u32 },
+    Sphere {
+        /// Bands from pole to pole.
+        stacks: u32,
+        /// Segments around the Y axis.
+        slices: u32,
+    },
     /// 2x2 square in the XZ plane, normal +Y.
-    Plane { divisions: u32 },
+    Plane {
+        /// Squares along each side.
+        divisions: u32,
+    },
     /// 2x2x2 cube, face normals.
     Cube,
     /// Major radius 1 in the XZ plane.
     Torus {
+        /// Segments around the ring.
         rings: u32,
+        /// Segments around the tube.
         sides: u32,
+        /// The tube's radius (the ring's is 1).
         minor_radius: f32,
     },
 }
 
 /// The most triangles one procedural mesh may have: bounds memory and time for absurd parameters.
-pub const MAX_TRIANGLES: u64 = 16 << 20;
+pub(crate) const MAX_TRIANGLES: u64 = 16 << 20;
 
 /// Memory a triangle takes at its peak, generated and uploaded (vertices, indices, the flat
 /// corners, the staging copy): measured 105 bytes on a 4M-triangle render (docs/performance.md).
-pub const BYTES_PER_TRIANGLE: u64 = 128;
+pub(crate) const BYTES_PER_TRIANGLE: u64 = 128;
 
 impl MeshSource {
     /// Triangles the procedural mesh will have (None for OBJ files).
-    pub fn procedural_triangles(&self) -> Option<u64> {
+    pub(crate) fn procedural_triangles(&self) -> Option<u64> {
         Some(match *self {
             MeshSource::Obj(_) => return None,
             MeshSource::Sphere { stacks, slices } => 2 * slices as u64 * (stacks as u64 - 1),
@@ -164,14 +177,18 @@ impl MeshSource {
 }
 
 /// A loaded mesh with the material its file assigned (OBJ with MTL), if any.
-pub struct Part {
+pub(crate) struct Part {
     pub mesh: Mesh,
     pub material: Option<Material>,
 }
 
 /// Generate the mesh, or load it from the OBJ file (a path relative to `base_dir`, the scene
 /// file's folder), which must resolve inside `confine` when given (a suite's case).
-pub fn load(source: &MeshSource, base_dir: &Path, confine: Option<&Confine>) -> Result<Vec<Part>> {
+pub(crate) fn load(
+    source: &MeshSource,
+    base_dir: &Path,
+    confine: Option<&Confine>,
+) -> Result<Vec<Part>> {
     let procedural = |mesh| {
         Ok(vec![Part {
             mesh,
@@ -203,7 +220,7 @@ pub fn load(source: &MeshSource, base_dir: &Path, confine: Option<&Confine>) -> 
 }
 
 /// UV sphere: `stacks` bands from pole to pole, `slices` around Y. Poles get one triangle per slice.
-pub fn sphere(stacks: u32, slices: u32) -> Mesh {
+pub(crate) fn sphere(stacks: u32, slices: u32) -> Mesh {
     use std::f32::consts::PI;
     let mut positions = Vec::new();
     for i in 0..=stacks {
@@ -236,7 +253,7 @@ pub fn sphere(stacks: u32, slices: u32) -> Mesh {
 }
 
 /// 2x2 square in XZ centred at the origin, facing +Y, divided into `divisions`^2 quads.
-pub fn plane(divisions: u32) -> Mesh {
+pub(crate) fn plane(divisions: u32) -> Mesh {
     let n = divisions;
     let mut positions = Vec::new();
     for i in 0..=n {
@@ -262,7 +279,7 @@ pub fn plane(divisions: u32) -> Mesh {
 }
 
 /// 2x2x2 cube centred at the origin with one normal per face.
-pub fn cube() -> Mesh {
+pub(crate) fn cube() -> Mesh {
     let mut positions = Vec::new();
     let mut normals = Vec::new();
     let mut indices = Vec::new();
@@ -286,7 +303,7 @@ pub fn cube() -> Mesh {
 }
 
 /// Torus about Y: major radius 1, `rings` segments around Y, `sides` around the tube.
-pub fn torus(rings: u32, sides: u32, minor_radius: f32) -> Mesh {
+pub(crate) fn torus(rings: u32, sides: u32, minor_radius: f32) -> Mesh {
     use std::f32::consts::PI;
     let mut positions = Vec::new();
     let mut normals = Vec::new();
@@ -331,7 +348,7 @@ fn load_obj(path: &Path, confine: Option<&Confine>) -> Result<Vec<Part>> {
         let fail = |e: Error| {
             fatal
                 .borrow_mut()
-                .get_or_insert(e.within(&format!("{shown}: mtllib")));
+                .get_or_insert(e.within(Some(&Place::file(shown.clone())), "mtllib"));
             Err(tobj::LoadError::OpenFileFailed)
         };
         if let Some(c) = confine {

@@ -7,13 +7,13 @@
 //! resolved, matrices computed: everything either backend needs to draw a frame.
 
 pub mod animate;
-pub mod expect;
+pub(crate) mod expect;
 pub mod format;
-pub mod limits;
+pub(crate) mod limits;
 pub mod mesh;
 mod objcheck;
-pub mod requirements;
-pub mod write;
+pub(crate) mod requirements;
+pub(crate) mod write;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -24,24 +24,30 @@ use crate::error::{Error, Result};
 pub use mesh::{Mesh, MeshSource, Vertex};
 
 /// Lights a scene may hold (the size of the shaders' light array).
-pub use limits::MAX_LIGHTS;
+pub(crate) use limits::MAX_LIGHTS;
 
 /// Linear RGBA in [0, 1].
-pub type Color = [f32; 4];
+pub(crate) type Color = [f32; 4];
 
+/// A scene: image, camera, lighting, lights, materials and objects, as a scene file holds them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
+    /// The image's size and background.
     pub image: ImageDesc,
+    /// Where the viewer is and what it sees.
     pub camera: Camera,
+    /// The shading model and the lighting switches.
     pub lighting: Lighting,
+    /// The lights, at most 16.
     pub lights: Vec<Light>,
     /// Named materials; the reader lists them by name (TOML tables are sorted).
     pub materials: Vec<(String, Material)>,
+    /// The objects, drawn in this order.
     pub objects: Vec<Object>,
     /// What changes from frame to frame of a dump.
     pub animation: crate::scene::animate::Animation,
     /// Directory relative mesh paths are resolved against.
-    pub base_dir: PathBuf,
+    pub(crate) base_dir: PathBuf,
     /// Where the image size and the objects came from, for messages about them found after
     /// loading (a mesh file read at prepare, a device limit at render).
     pub provenance: Provenance,
@@ -49,7 +55,7 @@ pub struct Scene {
     pub expect: Option<expect::Expect>,
     /// The folder every file the scene names must resolve inside: its suite's, for a suite's
     /// case (files.rs); None for a scene the command line names.
-    pub confine: Option<crate::files::Confine>,
+    pub(crate) confine: Option<crate::files::Confine>,
 }
 
 /// Where a value of a scene came from.
@@ -59,28 +65,43 @@ pub enum Origin {
     #[default]
     Default,
     /// The scene file, at `FILE:LINE:COL`.
-    File(String),
+    File(crate::error::Place),
     /// A command-line option, as given (`--size 20000x100`).
     Option(String),
 }
 
 impl Origin {
-    /// A message's subject: `key` (whose `what` is `value`) said with where it came from:
-    /// "s.toml:3:9: image.width = 20000", "--size 20000x100: the width 20000".
-    pub fn subject(&self, key: &str, what: &str, value: impl std::fmt::Display) -> String {
+    /// An input error about `key`, which `what` is `value`, said with where it came from:
+    /// "s.toml:3:9: image.width = 20000: ...", "--size 20000x100: the width 20000: ...".
+    pub(crate) fn error_about(
+        &self,
+        key: &str,
+        what: &str,
+        value: impl std::fmt::Display,
+        message: &str,
+    ) -> Error {
         match self {
-            Origin::Default => format!("{key} = {value}"),
-            Origin::File(at) => format!("{at}: {key} = {value}"),
-            Origin::Option(o) => format!("{o}: the {what} {value}"),
+            Origin::Default => Error::input(format!("{key} = {value}: {message}")),
+            Origin::File(p) => p.error(None, format!("{key} = {value}: {message}")),
+            Origin::Option(o) => Error::input(format!("{o}: the {what} {value}: {message}")),
         }
     }
 
-    /// A prefix naming `key` and where it came from: "s.toml:5:8: object[2].mesh".
-    pub fn at(&self, key: &str) -> String {
+    /// An input error about `key`, with where it came from: "s.toml:5:8: object[2].mesh: ...".
+    pub(crate) fn error(&self, key: &str, message: impl Into<String>) -> Error {
         match self {
-            Origin::Default => key.to_string(),
-            Origin::File(at) => format!("{at}: {key}"),
-            Origin::Option(o) => format!("{o}: {key}"),
+            Origin::Default => Error::input_key(key, message),
+            Origin::File(p) => p.error(Some(key), message),
+            Origin::Option(o) => Error::input(format!("{o}: {key}: {}", message.into())),
+        }
+    }
+
+    /// `e`, found later than `key` was read, said about `key` and where it came from.
+    pub(crate) fn within(&self, e: Error, key: &str) -> Error {
+        match self {
+            Origin::Default => e.within(None, key),
+            Origin::File(p) => e.within(Some(p), key),
+            Origin::Option(o) => e.within(None, &format!("{o}: {key}")),
         }
     }
 }
@@ -88,7 +109,9 @@ impl Origin {
 /// Where a scene's values came from (see `Origin`).
 #[derive(Clone, Debug, Default)]
 pub struct Provenance {
+    /// Where the width came from.
     pub width: Origin,
+    /// Where the height came from.
     pub height: Origin,
     /// Each object's `mesh` key, by object index.
     pub objects: Vec<Origin>,
@@ -98,12 +121,12 @@ pub struct Provenance {
 
 impl Provenance {
     /// The origin of object `i`'s mesh.
-    pub fn object(&self, i: usize) -> &Origin {
+    pub(crate) fn object(&self, i: usize) -> &Origin {
         self.objects.get(i).unwrap_or(&Origin::Default)
     }
 
     /// The origin of scene material `i`'s diffuse color.
-    pub fn material(&self, i: usize) -> &Origin {
+    pub(crate) fn material(&self, i: usize) -> &Origin {
         self.materials.get(i).unwrap_or(&Origin::Default)
     }
 }
@@ -116,10 +139,14 @@ impl PartialEq for Provenance {
     }
 }
 
+/// The image: its size and background.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImageDesc {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
+    /// The color uncovered pixels keep.
     pub background: Color,
 }
 
@@ -133,22 +160,34 @@ impl Default for ImageDesc {
     }
 }
 
+/// How the camera projects.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
-    /// Vertical field of view in degrees.
-    Perspective { fov_y: f32 },
-    /// World-space height of the view volume.
-    Orthographic { height: f32 },
+    /// A perspective projection.
+    Perspective {
+        /// Vertical field of view in degrees.
+        fov_y: f32,
+    },
+    /// An orthographic projection.
+    Orthographic {
+        /// World-space height of the view volume.
+        height: f32,
+    },
 }
 
+/// The camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// Where the viewer is.
     pub eye: Vec3,
+    /// What it looks at.
     pub target: Vec3,
+    /// Which way is up.
     pub up: Vec3,
+    /// How it projects.
     pub projection: Projection,
-    pub near: f32,
-    pub far: f32,
+    pub(crate) near: f32,
+    pub(crate) far: f32,
 }
 
 impl Default for Camera {
@@ -165,6 +204,7 @@ impl Default for Camera {
 }
 
 impl Camera {
+    /// The view matrix (world to eye space).
     pub fn view(&self) -> Mat4 {
         glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
     }
@@ -185,7 +225,7 @@ impl Camera {
     }
 
     /// The camera's backward axis: v for the infinite viewer.
-    pub fn backward(&self) -> Vec3 {
+    pub(crate) fn backward(&self) -> Vec3 {
         (self.eye - self.target).normalize()
     }
 }
@@ -223,7 +263,7 @@ impl Shading {
     }
 
     /// The mode a name names.
-    pub fn parse(s: &str) -> Option<Shading> {
+    pub(crate) fn parse(s: &str) -> Option<Shading> {
         Shading::ALL.into_iter().find(|m| m.name() == s)
     }
 }
@@ -281,11 +321,12 @@ impl Term {
     }
 
     /// The shaders' TERM_* value (src/shader_interface.rs).
-    pub fn code(self) -> i32 {
+    pub(crate) fn code(self) -> i32 {
         Term::ALL.iter().position(|&t| t == self).expect("listed") as i32
     }
 }
 
+/// How attributes are interpolated across a triangle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Interpolation {
     /// Perspective-correct (GLSL `smooth`).
@@ -295,26 +336,30 @@ pub enum Interpolation {
 }
 
 impl Interpolation {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Interpolation::Perspective => "perspective",
             Interpolation::Screen => "screen",
         }
     }
 
-    pub fn parse(s: &str) -> Option<Interpolation> {
+    pub(crate) fn parse(s: &str) -> Option<Interpolation> {
         [Interpolation::Perspective, Interpolation::Screen]
             .into_iter()
             .find(|m| m.name() == s)
     }
 }
 
+/// The shading model and the switches of the lighting equation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lighting {
+    /// Flat, Gouraud, Phong or unlit.
     pub shading: Shading,
+    /// Perspective-correct or in screen space.
     pub interpolation: Interpolation,
-    pub global_ambient: Color,
-    pub local_viewer: bool,
+    pub(crate) global_ambient: Color,
+    pub(crate) local_viewer: bool,
+    /// Whether back faces are lit with the flipped normal.
     pub two_sided: bool,
     /// What the render writes (`render --term`; not a scene-file key).
     pub term: Term,
@@ -333,15 +378,19 @@ impl Default for Lighting {
     }
 }
 
+/// A light's kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LightKind {
+    /// Light from a direction (w = 0), not attenuated.
     Directional,
+    /// Light from a point, in every direction.
     Point,
+    /// Light from a point, in a cone.
     Spot,
 }
 
 impl LightKind {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             LightKind::Directional => "directional",
             LightKind::Point => "point",
@@ -350,22 +399,27 @@ impl LightKind {
     }
 }
 
+/// A light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
+    /// Directional, point or spot.
     pub kind: LightKind,
     /// Unit vector: the way the light travels (directional, spot).
     pub direction: Vec3,
     /// World position (point, spot).
     pub position: Vec3,
+    /// Its ambient color (a_light, a_i in the equation).
     pub ambient: Color,
+    /// Its diffuse color (d_i).
     pub diffuse: Color,
+    /// Its specular color (s_i).
     pub specular: Color,
     /// Constant, linear, quadratic (point, spot).
-    pub attenuation: [f32; 3],
+    pub(crate) attenuation: [f32; 3],
     /// Cone half-angle in degrees (spot).
-    pub cutoff: f32,
+    pub(crate) cutoff: f32,
     /// Spot exponent.
-    pub exponent: f32,
+    pub(crate) exponent: f32,
 }
 
 impl Default for Light {
@@ -387,10 +441,15 @@ impl Default for Light {
 /// OpenGL's default material.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
+    /// Ambient reflectance (a_mat).
     pub ambient: Color,
+    /// Diffuse reflectance (d_mat); its alpha is the fragment's.
     pub diffuse: Color,
+    /// Specular reflectance (s_mat).
     pub specular: Color,
+    /// Emission (e_mat).
     pub emission: Color,
+    /// The specular exponent (S), 0 to 128.
     pub shininess: f32,
 }
 
@@ -406,19 +465,21 @@ impl Default for Material {
     }
 }
 
+/// An object: a mesh, its material and its placement.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Object {
+    /// Where its mesh comes from (a built-in shape or an OBJ file).
     pub mesh: MeshSource,
     /// Name of a scene material; overrides an OBJ's MTL materials.
     pub material: Option<String>,
-    pub translate: Vec3,
+    pub(crate) translate: Vec3,
     /// Degrees about X, then Y, then Z.
-    pub rotate: Vec3,
-    pub scale: Vec3,
+    pub(crate) rotate: Vec3,
+    pub(crate) scale: Vec3,
 }
 
 impl Object {
-    pub fn new(mesh: MeshSource) -> Object {
+    pub(crate) fn new(mesh: MeshSource) -> Object {
         Object {
             mesh,
             material: None,
@@ -429,7 +490,7 @@ impl Object {
     }
 
     /// model = T * Rz * Ry * Rx * S
-    pub fn model_matrix(&self) -> Mat4 {
+    pub(crate) fn model_matrix(&self) -> Mat4 {
         let r = self.rotate * (std::f32::consts::PI / 180.0);
         Mat4::from_translation(self.translate)
             * Mat4::from_rotation_z(r.z)
@@ -471,7 +532,7 @@ impl Scene {
         .expect("the embedded default scene is valid (tested)")
     }
 
-    pub fn material_index(&self, name: &str) -> Option<usize> {
+    pub(crate) fn material_index(&self, name: &str) -> Option<usize> {
         self.materials.iter().position(|(n, _)| n == name)
     }
 }
@@ -479,11 +540,13 @@ impl Scene {
 /// One draw: a mesh with one material and one transform.
 #[derive(Clone, Debug)]
 pub struct Draw {
+    /// The mesh.
     pub mesh: Arc<Mesh>,
     /// Index of the scene object this draw belongs to.
     pub object: usize,
     /// Index into `Prepared::materials`.
     pub material: usize,
+    /// Object to world.
     pub model: Mat4,
     /// Inverse transpose of the model's upper 3x3: transforms normals.
     pub normal_matrix: Mat3,
@@ -492,20 +555,23 @@ pub struct Draw {
 /// A scene ready to draw: meshes loaded, every material resolved to an index.
 #[derive(Clone, Debug)]
 pub struct Prepared {
+    /// The scene.
     pub scene: Scene,
     /// Scene materials first (in file order), then OBJ materials, then the default material.
     pub materials: Vec<Material>,
+    /// Each object's draw, in the scene's order.
     pub draws: Vec<Draw>,
 }
 
 impl Prepared {
+    /// Triangles over every draw.
     pub fn triangle_count(&self) -> usize {
         self.draws.iter().map(|d| d.mesh.triangle_count()).sum()
     }
 
     /// The same meshes under another state of the same scene (an animation frame): transforms
     /// and scene materials come from `scene`, meshes and OBJ materials stay.
-    pub fn with_scene(&self, scene: &Scene) -> Result<Prepared> {
+    pub(crate) fn with_scene(&self, scene: &Scene) -> Result<Prepared> {
         if scene.objects.len() != self.scene.objects.len()
             || scene.materials.len() != self.scene.materials.len()
         {
@@ -538,30 +604,27 @@ impl Prepared {
 
     /// An input error if the materials use every 8-bit alpha (see MAX_ALPHAS), naming the
     /// material, or the object whose OBJ materials, that went past it.
-    pub fn check_alphas(&self) -> Result<()> {
+    pub(crate) fn check_alphas(&self) -> Result<()> {
         let Some(i) = alpha_overflow(&self.materials) else {
             return Ok(());
         };
         let place = match self.scene.materials.get(i) {
-            Some((name, _)) => self
-                .scene
-                .provenance
-                .material(i)
-                .at(&format!("material.{name}.diffuse")),
+            Some((name, _)) => (
+                self.scene.provenance.material(i),
+                format!("material.{name}.diffuse"),
+            ),
             None => {
                 let o = self
                     .draws
                     .iter()
                     .find(|d| d.material == i)
                     .map_or(0, |d| d.object);
-                self.scene
-                    .provenance
-                    .object(o)
-                    .at(&format!("object[{o}].mesh"))
+                (self.scene.provenance.object(o), format!("object[{o}].mesh"))
             }
         };
-        Err(Error::input(format!(
-            "{place}: the materials' alphas (diffuse's 4th value, in 8 bits) take all 256 values: at most {MAX_ALPHAS} may differ, since litmus tells a covered pixel from the background by an alpha no material writes (give two materials the same alpha)"
+        let (origin, key) = place;
+        Err(origin.error(&key, format!(
+            "the materials' alphas (diffuse's 4th value, in 8 bits) take all 256 values: at most {MAX_ALPHAS} may differ, since litmus tells a covered pixel from the background by an alpha no material writes (give two materials the same alpha)"
         )))
     }
 }
@@ -591,22 +654,22 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
         let normal_matrix = Mat3::from_mat4(model).inverse().transpose();
         let origin = scene.provenance.object(i);
         if !normal_matrix.is_finite() {
-            return Err(Error::input(format!(
-                "{}: the transform is singular (zero scale?)",
-                origin.at(&format!("object[{i}]"))
-            )));
+            return Err(origin.error(
+                &format!("object[{i}]"),
+                "the transform is singular (zero scale?)",
+            ));
         }
         let override_material = match &object.material {
             Some(name) => Some(scene.material_index(name).ok_or_else(|| {
-                Error::input(format!(
-                    "{}: no material named `{name}`",
-                    origin.at(&format!("object[{i}].material"))
-                ))
+                origin.error(
+                    &format!("object[{i}].material"),
+                    format!("no material named `{name}`"),
+                )
             })?),
             None => None,
         };
         let parts = mesh::load(&object.mesh, &scene.base_dir, scene.confine.as_ref())
-            .map_err(|e| e.within(&origin.at(&format!("object[{i}].mesh"))))?;
+            .map_err(|e| origin.within(e, &format!("object[{i}].mesh")))?;
         for part in parts {
             let material = match (override_material, part.material) {
                 (Some(m), _) => m,
@@ -641,7 +704,7 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
 /// At most this many distinct 8-bit alphas among a scene's materials, for `check` and
 /// `conform`, which tell a covered pixel from the background by an alpha no material writes
 /// (check::coverage_sentinel); a render has no such limit.
-pub const MAX_ALPHAS: usize = 255;
+pub(crate) const MAX_ALPHAS: usize = 255;
 
 /// The first of `materials` whose alpha is distinct alpha number MAX_ALPHAS + 1.
 fn alpha_overflow(materials: &[Material]) -> Option<usize> {

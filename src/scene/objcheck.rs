@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 
 /// Check the statements litmus uses (v, vn, vt, f); others are left to tobj, which ignores them.
-pub fn check(text: &str, file: &str) -> Result<()> {
+pub(crate) fn check(text: &str, file: &str) -> Result<()> {
     // Elements defined so far: v, vt, vn (faces may only refer back to these).
     let mut defined = [0i64; 3];
     let mut faces = 0usize;
@@ -102,7 +102,7 @@ fn face_corner(corner: &str, defined: [i64; 3]) -> std::result::Result<(), Strin
 }
 
 /// Check an MTL file's color and number statements (tobj panics on some malformed ones).
-pub fn check_mtl(text: &str, file: &str) -> Result<()> {
+pub(crate) fn check_mtl(text: &str, file: &str) -> Result<()> {
     for (i, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
         let mut words = line.split_whitespace();

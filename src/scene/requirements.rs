@@ -11,7 +11,7 @@ type Limit = fn(&vk::PhysicalDeviceLimits) -> u32;
 macro_rules! table {
     ($names:ident, $table:ident, $ty:ty, $($name:literal => $field:ident),* $(,)?) => {
         /// The names, in the order of the Vulkan spec's structure.
-        pub const $names: &[&str] = &[$($name),*];
+        pub(crate) const $names: &[&str] = &[$($name),*];
         const $table: &[(&str, $ty)] = &[$(($name, |s| s.$field)),*];
     };
 }
@@ -128,18 +128,18 @@ table!(
 );
 
 /// The accessor of the feature named `name`, if it is one.
-pub fn feature(name: &str) -> Option<Feature> {
+pub(crate) fn feature(name: &str) -> Option<Feature> {
     FEATURES.iter().find(|(n, _)| *n == name).map(|(_, f)| *f)
 }
 
 /// The accessor of the limit named `name`, if it is one.
-pub fn limit(name: &str) -> Option<Limit> {
+pub(crate) fn limit(name: &str) -> Option<Limit> {
     LIMITS.iter().find(|(n, _)| *n == name).map(|(_, f)| *f)
 }
 
 /// Why a device with these features and limits cannot run a case needing `features` and at
 /// least `limits`, or None if it can. Names are checked when the scene is read.
-pub fn unmet(
+pub(crate) fn unmet(
     have: &vk::PhysicalDeviceFeatures,
     limits: &vk::PhysicalDeviceLimits,
     features: &[String],

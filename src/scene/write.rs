@@ -38,7 +38,7 @@ pub(crate) fn num(x: f32) -> String {
 /// What `x` written with `places` decimals reads back as (`rounded(0.12345, 3)` is 0.123 as
 /// an f32): the values of tables that were once spelled that way, and the fuzz reducer's
 /// rounding.
-pub fn rounded(x: f64, places: usize) -> f32 {
+pub(crate) fn rounded(x: f64, places: usize) -> f32 {
     format!("{x:.places$}")
         .parse::<f64>()
         .map_or(x as f32, |v| v as f32)
@@ -79,7 +79,7 @@ pub(crate) fn string(s: &str) -> String {
 /// `scene` as the reader reads its file: checked, defaulted and normalized as a scene file is,
 /// its OBJ files resolved against `base_dir`. How scenes made in code (the builder, the
 /// built-in cases, the gallery) are checked: the reader is the one place that knows the rules.
-pub fn read_back(scene: &Scene, file: &str, base_dir: std::path::PathBuf) -> Result<Scene> {
+pub(crate) fn read_back(scene: &Scene, file: &str, base_dir: std::path::PathBuf) -> Result<Scene> {
     let text = write(scene, "", Keys::Changed, |p| p.display().to_string());
     super::format::parse_str(&text, file, base_dir)
 }
@@ -95,7 +95,7 @@ fn key(name: &str) -> String {
 
 /// Which keys a written file spells out.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Keys {
+pub(crate) enum Keys {
     /// Every key, defaults too: the file says everything the renderer uses, whatever later
     /// defaults become (`litmus view`'s saves).
     All,
@@ -133,13 +133,18 @@ impl Out {
 /// The scene as a scene file, every key written. OBJ meshes and reference images are named by
 /// `path`'s answer (an absolute path, so the file can be read from anywhere). The animation is
 /// not written: the file holds the one frame shown.
-pub fn to_toml(scene: &Scene, header: &str, path: impl Fn(&Path) -> String) -> String {
+pub(crate) fn to_toml(scene: &Scene, header: &str, path: impl Fn(&Path) -> String) -> String {
     write(scene, header, Keys::All, path)
 }
 
 /// The scene as a scene file, with `keys` as asked; the header's lines as comments. The
 /// `[expect]` table is written when the scene has one.
-pub fn write(scene: &Scene, header: &str, keys: Keys, path: impl Fn(&Path) -> String) -> String {
+pub(crate) fn write(
+    scene: &Scene,
+    header: &str,
+    keys: Keys,
+    path: impl Fn(&Path) -> String,
+) -> String {
     let mut t = Out {
         text: String::new(),
         keys,

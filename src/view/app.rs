@@ -556,8 +556,8 @@ impl App {
                     Picture::Difference => {
                         let model = draw(&mut gpu.renderer, &self.builtin, &frame)?;
                         let bg = frame.scene.image.background.map(crate::pixels::unorm8);
-                        let coverage = crate::compare::Coverage::Background(bg);
-                        let heat = crate::compare::heatmap(&image.image, &model.image, &coverage)?;
+                        let coverage = crate::metrics::Coverage::Background(bg);
+                        let heat = crate::metrics::heatmap(&image.image, &model.image, &coverage)?;
                         gpu.renderer.show(0, &heat)?;
                     }
                 }
@@ -588,7 +588,7 @@ impl App {
     }
 
     /// A click on the picture: that pixel of the frame shown, walked through the model
-    /// (cpu/explain.rs) beside the device's pixel.
+    /// (explain/pixel.rs) beside the device's pixel.
     fn explain(&mut self, x: u32, y: u32) -> Result<()> {
         let Some(gpu) = self.gpu.as_ref() else {
             return Ok(());
@@ -605,8 +605,8 @@ impl App {
         let name = gpu.ctx.device_name().to_string();
         let profile = crate::judge::for_device(&gpu.ctx.report);
         let (rules, note) = profile.explain_rules(&name);
-        let e = crate::cpu::explain::explain_pixel(&prepared, rules, x, y);
-        let device = crate::explain_text::DevicePixel {
+        let e = crate::explain::pixel::explain_pixel(&prepared, rules, x, y);
+        let device = crate::explain::DevicePixel {
             name,
             pixel: last.image.get(x, y),
             note,
@@ -621,7 +621,7 @@ impl App {
             .scene
             .as_ref()
             .map_or("the built-in scene".into(), |p| p.display().to_string());
-        self.explained = Some(crate::explain_text::text(&e, &shown, &scene, Some(&device)));
+        self.explained = Some(crate::explain::text(&e, &shown, &scene, Some(&device)));
         self.present = true;
         Ok(())
     }

@@ -7,6 +7,14 @@
 //! Nothing is rendered that would repeat the last frame: the event loop sleeps until an input,
 //! a file change or the animation asks for a new one, and the window system's own redraws
 //! present the last frame again without rendering it.
+//!
+//! ```no_run
+//! use litmus::view::{ViewOptions, run};
+//!
+//! // The built-in scene in a window until it is closed (needs a display: X11 or Wayland).
+//! run(ViewOptions::new(None))?;
+//! # Ok::<(), litmus::Error>(())
+//! ```
 
 mod app;
 mod orbit;
@@ -32,6 +40,7 @@ pub struct ViewOptions {
     pub load: Box<dyn Fn() -> Result<Scene>>,
     /// Draw the UI over the picture (`--no-ui` turns it off; F1 toggles it).
     pub ui: bool,
+    /// How frames are presented (`--present-mode`).
     pub present_mode: vk::PresentModeKHR,
     /// `--frames N`: render N frames as fast as presenting allows, print their times, exit.
     pub frames: Option<u32>,
@@ -40,7 +49,30 @@ pub struct ViewOptions {
     /// `--shader FILE`: the user's lighting function, watched and compiled again on save (the
     /// first compile is `gpu.function`).
     pub shader: Option<PathBuf>,
+    /// The Vulkan device's options.
     pub gpu: GpuOptions,
+}
+
+impl ViewOptions {
+    /// `litmus view [SCENE]`'s defaults: the file (or the built-in scene) read again on each
+    /// save, the UI on, FIFO presentation (the display's rate), until the window is closed,
+    /// saves into the current folder, the first Vulkan device.
+    pub fn new(scene: Option<PathBuf>) -> ViewOptions {
+        let path = scene.clone();
+        ViewOptions {
+            scene,
+            load: Box::new(move || match &path {
+                Some(p) => crate::scene::format::load(p),
+                None => Ok(Scene::builtin_default()),
+            }),
+            ui: true,
+            present_mode: vk::PresentModeKHR::FIFO,
+            frames: None,
+            save_dir: PathBuf::from("."),
+            shader: None,
+            gpu: GpuOptions::default(),
+        }
+    }
 }
 
 /// The keys, as `--help` lists them.
@@ -111,6 +143,7 @@ pub enum Picture {
 }
 
 impl Picture {
+    /// The picture's name, as the panel shows it.
     pub fn name(self) -> &'static str {
         match self {
             Picture::Yours => "yours",

@@ -15,11 +15,11 @@ pub const ZOOM_PER_STEP: f32 = 0.9;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Orbit {
     /// About the camera's up vector, degrees (dragging right turns the scene right).
-    pub yaw: f32,
+    pub(crate) yaw: f32,
     /// About the camera's right vector, degrees, kept within +-89 of the start.
-    pub pitch: f32,
+    pub(crate) pitch: f32,
     /// The eye's distance from the target, as a factor of the scene's.
-    pub zoom: f32,
+    pub(crate) zoom: f32,
 }
 
 impl Default for Orbit {

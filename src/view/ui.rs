@@ -22,19 +22,19 @@ pub struct State<'a> {
     pub scene: &'a mut Scene,
     pub shading: &'a mut Shading,
     pub term: &'a mut Term,
-    pub playing: &'a mut bool,
+    pub(crate) playing: &'a mut bool,
     /// The lights switched off (left out of the frame, kept for switching on again).
-    pub lights_off: &'a mut std::collections::BTreeSet<usize>,
-    pub error: Option<&'a str>,
+    pub(crate) lights_off: &'a mut std::collections::BTreeSet<usize>,
+    pub(crate) error: Option<&'a str>,
     /// The last frames' render times, ms, oldest first.
-    pub frame_ms: &'a [f64],
+    pub(crate) frame_ms: &'a [f64],
     pub device: &'a str,
     /// The swapchain: present mode and image count, as shown.
-    pub swapchain: String,
+    pub(crate) swapchain: String,
     /// The explained pixel's text (a click on the picture), and whether to keep showing it.
-    pub explained: &'a mut Option<String>,
+    pub(crate) explained: &'a mut Option<String>,
     /// With a user's function: its file and which picture is shown (M cycles).
-    pub picture: Option<(String, super::Picture)>,
+    pub(crate) picture: Option<(String, super::Picture)>,
 }
 
 pub struct Ui {

@@ -279,7 +279,7 @@ fn a_students_function_passes_and_its_mistake_is_named_with_pictures() {
     // The mistake's picture is the user's, pixel for pixel within the tolerance.
     let a = litmus::pixels::Rgba8::read_png(&html.join("specular-result.png")).unwrap();
     let b = litmus::pixels::Rgba8::read_png(&html.join("specular-mistake.png")).unwrap();
-    let m = litmus::compare::compare(&a, &b, &litmus::compare::Coverage::Alpha(0)).unwrap();
+    let m = litmus::metrics::compare(&a, &b, &litmus::metrics::Coverage::Alpha(0)).unwrap();
     assert!(m.max_diff <= litmus::grade::TOLERANCE, "{}", m.report());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -481,11 +481,11 @@ fn an_endless_loop_is_stopped_by_the_timeout() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("a frame did not finish within 20 s"),
-        "{}",
-        common::text(&o)
-    );
+    // The library returns the error; the device is abandoned, not torn down under the work.
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("a frame did not finish within 20 s"), "{err}");
+    assert!(err.contains("not torn down: end the process"), "{err}");
+    assert_eq!(err.matches("error:").count(), 1, "one line: {err}");
     assert!(!dir.join("x.png").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

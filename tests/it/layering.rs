@@ -1,6 +1,7 @@
 //! The layering the crate's modules keep: the data's path, scene -> model -> cpu / gpu ->
-//! compare, over a base of the reporter, errors, files and images; the commands (backend, render, dump,
-//! conform, ...) above them all. A module may name (`crate::X`) only modules of its own layer or
+//! metrics -> explain, over a base of the reporter, errors, files and images; the backend seam
+//! and the capabilities (check, dump, conform, grade, fuzz, ...) above it, the facade (api.rs)
+//! above them. Every module of the library is listed: one not listed is refused. A module may name (`crate::X`) only modules of its own layer or
 //! below, so no cycle can come back between them; this test reads the sources and fails naming
 //! the file and the import that breaks it.
 
@@ -15,11 +16,23 @@ const LAYERS: &[&[&str]] = &[
     &["error"],
     &["memory"],
     &["files"],
-    &["pixels", "shader_interface"],
+    &["pixels", "shader_interface", "shard"],
     &["scene"],
-    &["model"],
+    &["model", "parser_fuzz"],
     &["cpu", "gpu"],
-    &["compare"],
+    &["metrics"],
+    &["explain"],
+    // Above the data's path: the seam of the two backends, then the capabilities, each a
+    // command's library module, then the facade; the command line (src/cli/, the binary) is
+    // above them all and is no module of the library.
+    &["judge", "stats"],
+    &["backend"],
+    &["check", "footprint"],
+    &["dump"],
+    &["conform", "gallery", "bench"],
+    &["amber", "bundle", "grade", "view"],
+    &["fuzz"],
+    &["api"],
 ];
 
 /// Same-layer pairs allowed to name each other: none (the two backends stay independent).
@@ -121,7 +134,7 @@ fn an_upward_or_sideways_import_is_named() {
     }
     std::fs::write(
         root.join("scene/expect.rs"),
-        "use crate::compare::Method;\nuse crate::scene::format;\n",
+        "use crate::metrics::Method;\nuse crate::scene::format;\n",
     )
     .unwrap();
     std::fs::write(
@@ -134,7 +147,7 @@ fn an_upward_or_sideways_import_is_named() {
     let want: BTreeSet<String> = [
         format!("{}: `cpu` names crate::gpu", root.join("cpu.rs").display()),
         format!(
-            "{}: `scene` names crate::compare",
+            "{}: `scene` names crate::metrics",
             root.join("scene/expect.rs").display()
         ),
     ]
@@ -181,4 +194,20 @@ fn the_library_starts_the_litmus_binary_only_through_the_worker_protocol() {
         library_files_naming("\"conform-worker\""),
         ["conform/runner.rs"]
     );
+}
+
+/// Every module of the library has its layer: a new one must be placed before it is used.
+#[test]
+fn every_library_module_has_a_layer() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut unplaced = Vec::new();
+    for e in std::fs::read_dir(&src).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().to_string();
+        let module = name.strip_suffix(".rs").unwrap_or(&name).to_string();
+        if !["cli", "main", "lib"].contains(&module.as_str()) && layer(&module).is_none() {
+            unplaced.push(module);
+        }
+    }
+    assert!(unplaced.is_empty(), "modules without a layer: {unplaced:?}");
+    assert!(LAYERS.iter().map(|l| l.len()).sum::<usize>() > 25);
 }

@@ -3,7 +3,7 @@
 
 use crate::common::*;
 use litmus::check::with_sentinel;
-use litmus::compare::{Coverage, compare};
+use litmus::metrics::{Coverage, compare};
 use litmus::pixels::Rgba8;
 use litmus::scene::mesh::{Mesh, face_normal};
 use litmus::scene::{Draw, Material, Prepared, Scene, Vertex};

@@ -37,10 +37,10 @@ fn every_term_agrees_between_the_backends() {
     for term in Term::ALL {
         for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
             let (gpu, cpu) = both(DEFAULT, shading, term);
-            let m = litmus::compare::compare(
+            let m = litmus::metrics::compare(
                 &gpu,
                 &cpu,
-                &litmus::compare::Coverage::Background(BACKGROUND),
+                &litmus::metrics::Coverage::Background(BACKGROUND),
             )
             .unwrap();
             let what = format!("{} {}", term.name(), shading.name());

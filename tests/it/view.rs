@@ -755,8 +755,8 @@ fn a_users_shader_is_watched_and_m_cycles_yours_the_models_and_the_difference() 
         .image
         .background
         .map(litmus::pixels::unorm8);
-    let coverage = litmus::compare::Coverage::Background(bg);
-    let heat = litmus::compare::heatmap(&yours, &model, &coverage).unwrap();
+    let coverage = litmus::metrics::Coverage::Background(bg);
+    let heat = litmus::metrics::heatmap(&yours, &model, &coverage).unwrap();
     v.shows(&opaque(heat), Duration::from_secs(5), "the difference");
     v.key("m");
     v.shows(&opaque(yours), Duration::from_secs(5), "yours again");

@@ -105,7 +105,8 @@ impl Cx<'_> {
         )?;
         Ok(Reference {
             path: base_dir.join(written),
-            origin: self.at(image.span(), key),
+            place: self.place(image.span()),
+            key: key.to_string(),
             method: method.expect("a default"),
         })
     }

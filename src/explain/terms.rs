@@ -1,10 +1,10 @@
 //! The lighting equation at one point, every intermediate value kept: what `litmus explain`
-//! prints. Built from the very functions of `lighting.rs`, in the same order, so its sum is the
+//! prints. Built from the very functions of `model/lighting.rs`, in the same order, so its sum is the
 //! model's color bit for bit (unit-tested against `unclamped`).
 
 use glam::Vec3;
 
-use super::lighting::{
+use crate::model::lighting::{
     Environment, LightParams, MaterialParams, ambient, attenuation, diffuse, emissive, specular,
     spot, to_light,
 };
@@ -13,23 +13,25 @@ use crate::scene::LightKind;
 /// One light's part of the sum.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct LightTerms {
+    /// The light's index in the scene.
     pub index: usize,
+    /// Its kind: `directional`, `point` or `spot`.
     pub kind: &'static str,
     /// Unit vector toward the light.
-    pub l: [f32; 3],
+    pub(crate) l: [f32; 3],
     /// Distance to the light (0 for a directional light).
-    pub d: f32,
+    pub(crate) d: f32,
     /// normalize(l + v), Blinn's half vector.
-    pub h: [f32; 3],
-    pub n_dot_l: f32,
-    pub n_dot_h: f32,
+    pub(crate) h: [f32; 3],
+    pub(crate) n_dot_l: f32,
+    pub(crate) n_dot_h: f32,
     /// 1 / (k0 + k1 d + k2 d^2), 1 for directional lights.
-    pub attenuation: f32,
+    pub(crate) attenuation: f32,
     /// The spot factor, 1 for other lights.
-    pub spot: f32,
+    pub(crate) spot: f32,
     /// -l . s against cos(cutoff), spot lights only.
-    pub spot_cos: Option<f32>,
-    pub spot_cos_cutoff: Option<f32>,
+    pub(crate) spot_cos: Option<f32>,
+    pub(crate) spot_cos_cutoff: Option<f32>,
     /// a_i * a_mat
     pub ambient: [f32; 3],
     /// max(n.l, 0) * d_i * d_mat
@@ -37,24 +39,26 @@ pub struct LightTerms {
     /// f * max(n.h, 0)^S * s_i * s_mat
     pub specular: [f32; 3],
     /// attenuation * spot * (ambient + diffuse + specular)
-    pub contribution: [f32; 3],
+    pub(crate) contribution: [f32; 3],
 }
 
 /// The equation at one point.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Terms {
-    pub p: [f32; 3],
-    pub n: [f32; 3],
-    pub v: [f32; 3],
+    pub(crate) p: [f32; 3],
+    pub(crate) n: [f32; 3],
+    pub(crate) v: [f32; 3],
     /// e_mat
-    pub emissive: [f32; 3],
+    pub(crate) emissive: [f32; 3],
     /// a_global * a_mat
-    pub global_ambient: [f32; 3],
+    pub(crate) global_ambient: [f32; 3],
+    /// Each enabled light's part.
     pub lights: Vec<LightTerms>,
     /// The sum before the clamp.
-    pub sum: [f32; 3],
+    pub(crate) sum: [f32; 3],
     /// clamp(sum, 0, 1), with the diffuse alpha.
-    pub color: [f32; 4],
+    pub(crate) color: [f32; 4],
+    /// The specular exponent S.
     pub shininess: f32,
 }
 

@@ -1,33 +1,35 @@
 //! One pixel through the model's stages, every step kept: which triangles cover its centre (in
 //! submission order, with the depth test each passes or fails), the winner's snapped window
 //! vertices, the barycentric and perspective-correct weights, the interpolated attributes, and
-//! the lighting equation term by term (`model::explain`). What `litmus explain` prints. It runs
+//! the lighting equation term by term (`explain::terms`). What `litmus explain` prints. It runs
 //! the model's own functions (vertex stage, clipping, `raster::setup`, the fragment stage) for
 //! the triangles whose bounds hold the pixel, so its color is the rendered image's.
 
 use glam::{Vec3, Vec4};
 
-use super::clip::{self, ClipVertex};
-use super::fragment;
-use super::raster::{self, Arithmetic, RasterRules, Setup};
-use super::vertex;
-use crate::model::explain::{Terms, explain};
+use super::terms::{Terms, explain};
+use crate::cpu::clip::{self, ClipVertex};
+use crate::cpu::fragment;
+use crate::cpu::raster::{self, Arithmetic, RasterRules, Setup};
+use crate::cpu::vertex;
 use crate::model::lighting::{Environment, MaterialParams};
 use crate::scene::{Prepared, Shading};
 
 /// A triangle (after clipping) whose coverage holds the pixel centre.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Candidate {
+    /// The object's index in the scene.
     pub object: usize,
     /// The triangle's index in its object's mesh (a mesh of several OBJ parts: in its part).
-    pub triangle: usize,
+    pub(crate) triangle: usize,
     /// Which piece of the clipped triangle (0 unless the near or far plane cut it).
-    pub piece: usize,
-    pub front: bool,
+    pub(crate) piece: usize,
+    pub(crate) front: bool,
+    /// The triangle's depth at the pixel's centre.
     pub depth: f32,
     /// The depth test (LESS) against what the pixel held when this one came.
-    pub passed: bool,
-    pub held: f32,
+    pub(crate) passed: bool,
+    pub(crate) held: f32,
 }
 
 /// The winning triangle in window space and the weights at the pixel centre.
@@ -35,12 +37,12 @@ pub struct Candidate {
 pub struct Geometry {
     /// Window positions as the rasterizer snapped them (pixels, y down), depth, 1/w.
     pub vertices: [[f64; 4]; 3],
-    pub subpixel_bits: u32,
+    pub(crate) subpixel_bits: u32,
     /// Barycentric weights of the pixel centre in window space (screen-linear).
-    pub barycentric: [f64; 3],
+    pub(crate) barycentric: [f64; 3],
     /// Perspective-correct weights: barycentric_i / w_i, normalized.
-    pub perspective: [f64; 3],
-    pub perspective_correct: bool,
+    pub(crate) perspective: [f64; 3],
+    pub(crate) perspective_correct: bool,
 }
 
 /// How the winner's color came about, by shading mode.
@@ -49,33 +51,45 @@ pub struct Geometry {
 pub enum Shade {
     /// Lit at the pixel: the interpolated position and normal (renormalized).
     Phong {
+        /// The normal interpolated at the pixel, before renormalizing.
         interpolated_normal: [f32; 3],
+        /// The lighting equation at the pixel.
         terms: Box<Terms>,
     },
     /// Lit at the vertices, colors interpolated: the corners' colors (the side shown) and the
     /// lighting at each corner of the triangle before clipping.
     Gouraud {
+        /// The three corners' colors.
         vertex_colors: [[f32; 4]; 3],
+        /// The lighting equation at each corner.
         corners: Vec<Terms>,
     },
     /// Lit once, at the provoking vertex with the face normal.
-    Flat { terms: Box<Terms> },
+    Flat {
+        /// The lighting equation at the provoking vertex.
+        terms: Box<Terms>,
+    },
     /// The diffuse color, no lighting.
-    Unlit { diffuse: [f32; 4] },
+    Unlit {
+        /// The material's diffuse color.
+        diffuse: [f32; 4],
+    },
 }
 
+/// One pixel through the model's stages, every step kept (what `litmus explain` prints).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct PixelExplanation {
-    pub x: u32,
-    pub y: u32,
+    pub(crate) x: u32,
+    pub(crate) y: u32,
+    /// The background color (what an uncovered pixel shows).
     pub background: [f32; 4],
-    pub candidates: Vec<Candidate>,
+    pub(crate) candidates: Vec<Candidate>,
     /// Index into `candidates` of the one whose color the pixel holds.
-    pub winner: Option<usize>,
-    pub geometry: Option<Geometry>,
-    pub shade: Option<Shade>,
+    pub(crate) winner: Option<usize>,
+    pub(crate) geometry: Option<Geometry>,
+    pub(crate) shade: Option<Shade>,
     /// The fragment's color as the fragment stage writes it (before UNORM conversion).
-    pub color: [f32; 4],
+    pub(crate) color: [f32; 4],
     /// The 8-bit value in the image.
     pub rgba8: [u8; 4],
 }
@@ -91,7 +105,7 @@ struct Covering {
 /// Walk every triangle of `prepared` through the vertex stage, clipping and setup with `rules`,
 /// keeping those that cover pixel (x, y) (x from the left, y from the top).
 fn coverings(prepared: &Prepared, rules: RasterRules, x: u32, y: u32) -> Vec<Covering> {
-    let st = super::Staging::new(prepared, false, rules, false);
+    let st = crate::cpu::Staging::new(prepared, false, rules, false);
     let (out, target) = (st.out, &st.target);
     let mut found = Vec::new();
     let mut clipped = Vec::new();
@@ -256,7 +270,7 @@ pub fn explain_pixel(prepared: &Prepared, rules: RasterRules, x: u32, y: u32) ->
     let s = &prepared.scene;
     let (width, height) = (s.image.width, s.image.height);
     let env = Environment::from_scene(s);
-    let out = super::vertex::Outputs::new(s.lighting.shading, s.lighting.interpolation, false);
+    let out = vertex::Outputs::new(s.lighting.shading, s.lighting.interpolation, false);
     let mut found = coverings(prepared, rules, x, y);
     // The depth test in submission order against a buffer cleared to 1.0.
     let mut held = 1.0f32;

@@ -21,6 +21,7 @@ mod raster;
 use lighting::lighting_cases;
 use raster::raster_cases;
 
+/// A case that tests the runner itself: what it makes the worker do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SelfTest {
     /// Compares against the reference of a different scene: fails on every device.
@@ -39,14 +40,15 @@ pub struct UserCase {
     /// The scene file: messages name it, meshes are found beside it.
     pub file: PathBuf,
     /// The suite's folder, which every file the case names must resolve inside.
-    pub suite: Confine,
+    pub(crate) suite: Confine,
+    /// What the case's `[expect]` table asks for (a reference image, a tolerance, features).
     pub expect: Expect,
     /// The file's text, as `conform --show` and the dEQP log quote it.
     pub text: String,
 }
 
 /// Read a case's scene file (no linter warnings: the suite's loading gave them).
-pub fn read_scene(file: &Path, suite: &Confine) -> Result<Scene> {
+pub(crate) fn read_scene(file: &Path, suite: &Confine) -> Result<Scene> {
     Ok(read_case_file(file, suite)?.1)
 }
 
@@ -68,6 +70,7 @@ pub(super) fn read_case_file(file: &Path, suite: &Confine) -> Result<(String, Sc
     Ok((text, scene))
 }
 
+/// One conformance case: a scene, what it needs, and how its image is judged.
 #[derive(Clone, Debug)]
 pub struct Case {
     /// Hierarchical, dot-separated, e.g. `litmus.lighting.spot.cutoff_30.gouraud`.
@@ -78,17 +81,18 @@ pub struct Case {
     pub scene: Scene,
     /// Files the scene refers to (OBJ, MTL), written next to it: (file name, contents).
     pub files: Vec<(&'static str, String)>,
+    /// How the image is judged (against the model, a term probe, a reference, a self-test).
     pub method: Method,
     /// The largest image side the case needs (checked against maxImageDimension2D: Skip).
-    pub needs_image_side: u32,
-    pub selftest: Option<SelfTest>,
+    pub(crate) needs_image_side: u32,
+    pub(crate) selftest: Option<SelfTest>,
     /// A deadline of the case's own, when shorter than `--timeout`: only the self-test hang has
     /// one, so the runner's timeout is tested without a short limit on real cases.
     pub timeout: Option<std::time::Duration>,
     /// A user suite's case (conform --suite): its scene file and what its `[expect]` says.
     pub user: Option<UserCase>,
     /// A probe of another case (`litmus grade`): that case's scene with its inputs changed.
-    pub probe: Option<super::probe::Probe>,
+    pub(crate) probe: Option<super::probe::Probe>,
 }
 
 const MODES: [Shading; 3] = [Shading::Flat, Shading::Gouraud, Shading::Phong];
@@ -444,7 +448,7 @@ fn grid(x0: f32, y0: f32, size: f32, n: usize, jitter: f32) -> Vec<Tri> {
 /// Known driver bugs, kept in the suite so a baseline records them and a fix shows as UnexpectedPass.
 fn bug_cases(out: &mut Vec<Case>) {
     let file = "examples/bugs/lavapipe-noperspective-clip.toml";
-    let text = include_str!("../../examples/bugs/lavapipe-noperspective-clip.toml");
+    let text = include_str!("../../../examples/bugs/lavapipe-noperspective-clip.toml");
     let bug = crate::scene::format::parse_str(text, file, std::path::PathBuf::new())
         .expect("the shipped bug scene reads (every_case_is_a_valid_scene)");
     out.push(case(
@@ -498,7 +502,7 @@ impl Case {
 
     /// The case's scene, read as the worker renders it: a built-in case's file and its files
     /// written to `scratch` and read back, a user case's file from its own folder.
-    pub fn load(&self, scratch: &std::path::Path) -> crate::error::Result<Scene> {
+    pub(crate) fn load(&self, scratch: &std::path::Path) -> crate::error::Result<Scene> {
         use crate::error::Error;
         if let Some(u) = &self.user {
             return read_scene(&u.file, &u.suite);
@@ -515,7 +519,7 @@ impl Case {
 }
 
 /// Every built-in case, sorted by name (the runner's self-test cases aside: selection::all).
-pub fn builtin() -> Vec<Case> {
+pub(crate) fn builtin() -> Vec<Case> {
     let mut out = Vec::new();
     lighting_cases(&mut out);
     shading_cases(&mut out);

@@ -8,6 +8,18 @@
 //! is shrunk (objects, lights, image size, then numbers rounded) while it still fails the same
 //! way, each try a request to the same workers; each finding is written as a bundle (bundle/).
 //! docs/conformance.md, "Fuzzing".
+//!
+//! ```no_run
+//! use litmus::fuzz::{FuzzOptions, fuzz};
+//!
+//! let mut opts = FuzzOptions::new("fuzz-out"); // `litmus fuzz --out fuzz-out`
+//! opts.cases = Some(64);
+//! let report = fuzz(&opts)?;
+//! for f in &report.findings {
+//!     println!("{} (met {} times): {}", f.signature, f.count, f.file);
+//! }
+//! # Ok::<(), litmus::Error>(())
+//! ```
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -84,11 +96,12 @@ impl Rng {
 /// reads it as it reads any user's case) and the OBJ files its objects may name.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Generated {
+    /// The generated scene.
     pub scene: Scene,
     /// OBJ files the objects name: (file name, contents).
     pub files: Vec<(String, String)>,
     /// The most decimals a number of the scene has (the reducer takes them away one by one).
-    pub digits: usize,
+    pub(crate) digits: usize,
 }
 
 /// The generator's numbers have at most this many decimals: each is `rounded` to the places it
@@ -957,7 +970,9 @@ fn is_mismatch(kind: &str) -> bool {
 
 /// What `litmus fuzz` is asked to do.
 pub struct FuzzOptions {
+    /// The folder findings and the report go to.
     pub out: PathBuf,
+    /// The seed the cases are generated from.
     pub seed: u64,
     /// Stop after this many cases (case numbers 0..N, over all shards)...
     pub cases: Option<u64>,
@@ -965,16 +980,41 @@ pub struct FuzzOptions {
     pub minutes: Option<f64>,
     /// This process's slice (K, N), 1 <= K <= N: the case numbers c with c % N == K - 1.
     pub shard: (u64, u64),
+    /// Worker processes run at once.
     pub jobs: usize,
+    /// How images are compared with the model's.
     pub judge: Judge,
     /// The program the workers are (the litmus binary by default).
     pub program: crate::conform::protocol::WorkerProgram,
     /// The device the workers open (the lighting function among the options).
     pub gpu: crate::backend::GpuOptions,
+    /// A second device to check against, instead of the CPU model.
     pub reference_device: Option<String>,
     /// Draw with the specialized pipelines on any driver (see `pipelines`).
     pub specialized_pipelines: bool,
+    /// No progress line.
     pub quiet: bool,
+}
+
+impl FuzzOptions {
+    /// `litmus fuzz --out OUT`'s defaults: seed 1, 256 cases, one shard, a worker a core, the
+    /// device's own judge against the CPU model, the generic pipelines.
+    pub fn new(out: impl Into<PathBuf>) -> FuzzOptions {
+        FuzzOptions {
+            out: out.into(),
+            seed: 1,
+            cases: Some(256),
+            minutes: None,
+            shard: (1, 1),
+            jobs: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            judge: Judge::default(),
+            program: Default::default(),
+            gpu: Default::default(),
+            reference_device: None,
+            specialized_pipelines: false,
+            quiet: false,
+        }
+    }
 }
 
 /// What a failure says about whom: the driver did what the spec forbids, or it did what the
@@ -992,7 +1032,7 @@ pub enum Class {
 
 impl Class {
     /// The folder inside --out its findings go to.
-    pub fn folder(self) -> &'static str {
+    pub(crate) fn folder(self) -> &'static str {
         match self {
             Class::Driver => "findings",
             Class::ModelGap => "model-gaps",
@@ -1003,36 +1043,41 @@ impl Class {
 /// One finding: a failure kind, the reduced case that shows it, and how often it was met.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Finding {
+    /// What makes findings the same: the kind and the factors the failure needs.
     pub signature: String,
+    /// The failure's kind (`coverage`, `color`, `crash`, ...).
     pub kind: String,
     #[serde(default = "driver")]
-    pub class: Class,
+    pub(crate) class: Class,
     /// The (seed, case) its kept case was reduced from, the smallest met (of equals, the
     /// first): `litmus fuzz --seed S --cases C+1` generates it again as its last case.
     pub seed: u64,
+    /// The case it was reduced from (with `seed`).
     pub case: u64,
+    /// How many failures were this finding.
     pub count: u64,
     /// Seconds into the run when it was first met (before its reduction).
     #[serde(default)]
-    pub found_after_s: f64,
+    pub(crate) found_after_s: f64,
+    /// The failure's measure in one line.
     pub metric: String,
     /// The reduced scene file, inside `out/findings/` (or `out/model-gaps/`).
     pub file: String,
     /// What the reduced case holds: its geometry clipped by the near plane, by another plane or
     /// not at all, and its lights' kinds ("through the near plane, point+spot lights").
     #[serde(default)]
-    pub traits: String,
+    pub(crate) traits: String,
     /// The factors of the reduced case the failure needs (`factors`), which with the kind make
     /// the signature: `screen`, `clip_near`, `specular`, ...
     #[serde(default)]
-    pub factors: Vec<String>,
+    pub(crate) factors: Vec<String>,
     /// How failures looked when first met (their bug and shading, `met_as`): a failure met
     /// looking so again is this finding, counted without reducing it again.
     #[serde(default)]
-    pub met: Vec<String>,
+    pub(crate) met: Vec<String>,
     /// The kept case's size: its triangles and pixels (the smallest reduced case is kept).
     #[serde(default)]
-    pub size: [u64; 2],
+    pub(crate) size: [u64; 2],
 }
 
 fn driver() -> Class {
@@ -1042,11 +1087,17 @@ fn driver() -> Class {
 /// What a fuzz run did.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct FuzzReport {
+    /// The run's seed.
     pub seed: u64,
+    /// Cases generated and run.
     pub cases: u64,
+    /// Cases that failed.
     pub failed: u64,
+    /// Cases that failed and then passed when rerun.
     pub flaky: u64,
+    /// Wall time.
     pub seconds: f64,
+    /// The device's name.
     pub device: String,
     /// "K/N" of a sharded run.
     #[serde(default)]
@@ -1057,7 +1108,8 @@ pub struct FuzzReport {
     /// Worker processes started: the pool's (`--jobs` of them, and one more for each that
     /// crashed or hung).
     #[serde(default)]
-    pub workers_started: u64,
+    pub(crate) workers_started: u64,
+    /// The distinct failures, each reduced once.
     pub findings: Vec<Finding>,
 }
 
@@ -1066,8 +1118,11 @@ pub struct FuzzReport {
 /// rest is generating and writing the scenes.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Times {
+    /// Judging batches of cases.
     pub judging_s: f64,
+    /// Reducing new findings.
     pub reducing_s: f64,
+    /// Writing their bundles.
     pub bundling_s: f64,
 }
 
@@ -1483,7 +1538,7 @@ fn shading_of(g: &Generated) -> String {
 }
 
 /// A finding's factors for people: "screen interpolation, clipped at the near plane".
-pub fn describe_factors(factors: &[String]) -> String {
+pub(crate) fn describe_factors(factors: &[String]) -> String {
     if factors.is_empty() {
         return "none of the factors litmus changes (shading, interpolation, terms, clipping, light kinds, two-sided lighting)".into();
     }

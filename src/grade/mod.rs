@@ -9,6 +9,21 @@
 //! against the CPU model with the device's profile. A failing term's pixels are compared with
 //! those of every catalogued mistake that touches it (diagnose.rs); the one that reproduces
 //! them is named, none if none does.
+//!
+//! ```no_run
+//! use litmus::grade::{self, GradeOptions, Verdict};
+//!
+//! let scratch = tempfile_dir(); // a folder for the probes' scene files
+//! let g = grade::run(&GradeOptions::new("examples/grade/first.glsl", &scratch))?;
+//! for t in g.terms.iter().filter(|t| t.verdict == Verdict::Fail) {
+//!     println!("{} fails", t.term);
+//! }
+//! for d in &g.diagnosis {
+//!     println!("{}: {}", d.term, d.mistake.unwrap_or("no catalogued mistake reproduces it"));
+//! }
+//! # fn tempfile_dir() -> std::path::PathBuf { std::env::temp_dir() }
+//! # Ok::<(), litmus::Error>(())
+//! ```
 
 mod diagnose;
 mod parts;
@@ -45,6 +60,7 @@ pub struct GradeOptions {
     pub file: PathBuf,
     /// `--suite DIR`: its cases are the base cases instead of the built-in lighting cases.
     pub suites: Vec<PathBuf>,
+    /// Worker processes run at once.
     pub jobs: usize,
     /// Per probe: a function that takes longer is taken for one that never returns.
     pub timeout: Duration,
@@ -53,10 +69,31 @@ pub struct GradeOptions {
     /// The device the workers open (`--driver-file` is in the environment); its lighting
     /// function is the file's, compiled here and sent to them.
     pub gpu: crate::backend::GpuOptions,
+    /// How the function's images are compared with the model's.
     pub judge: Judge,
     /// Where the runs' outputs go (made here, removed by the caller).
     pub scratch: PathBuf,
+    /// No progress line.
     pub quiet: bool,
+}
+
+impl GradeOptions {
+    /// `litmus grade FILE`'s defaults: the built-in lighting cases on the first device, a worker
+    /// a core, 10 s a probe, the device's own judge; the probes' scene files go to `scratch`
+    /// (a folder the caller owns and removes).
+    pub fn new(file: impl Into<PathBuf>, scratch: impl Into<PathBuf>) -> GradeOptions {
+        GradeOptions {
+            file: file.into(),
+            suites: Vec::new(),
+            jobs: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            timeout: Duration::from_secs(10),
+            program: Default::default(),
+            gpu: Default::default(),
+            judge: Judge::default(),
+            scratch: scratch.into(),
+            quiet: false,
+        }
+    }
 }
 
 /// A pixel of a probe: where, and the user's and the model's values.
@@ -64,21 +101,24 @@ pub struct GradeOptions {
 pub struct Pixel {
     /// The probe's base case and part.
     pub case: String,
-    pub probe: String,
-    pub x: u32,
-    pub y: u32,
-    pub yours: [u8; 4],
+    pub(crate) probe: String,
+    pub(crate) x: u32,
+    pub(crate) y: u32,
+    pub(crate) yours: [u8; 4],
+    /// The model's pixel.
     pub model: [u8; 4],
     /// Largest channel difference (255 when only one covers the pixel).
-    pub diff: u8,
+    pub(crate) diff: u8,
     /// The model's equation at that pixel, one line per quantity.
-    pub model_terms: Vec<String>,
+    pub(crate) model_terms: Vec<String>,
 }
 
 /// How a part or a term came out.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Verdict {
+    /// Every probe agrees.
     Pass,
+    /// A probe differs.
     Fail,
     /// Every probe set aside: a term it depends on fails.
     NotJudged,
@@ -89,7 +129,7 @@ pub enum Verdict {
 }
 
 impl Verdict {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Verdict::Pass => "pass",
             Verdict::Fail => "fail",
@@ -103,36 +143,40 @@ impl Verdict {
 /// One part's result.
 #[derive(Clone, Debug)]
 pub struct PartResult {
-    pub part: &'static str,
+    pub(crate) part: &'static str,
+    /// Pass or Fail.
     pub verdict: Verdict,
+    /// Probes run.
     pub probes: usize,
-    pub failing_probes: usize,
+    pub(crate) failing_probes: usize,
     /// Probes not judged because a term they depend on fails.
-    pub set_aside: usize,
-    pub failing_pixels: u64,
+    pub(crate) set_aside: usize,
+    pub(crate) failing_pixels: u64,
 }
 
 /// One term's result.
 #[derive(Clone, Debug)]
 pub struct TermResult {
+    /// The term's name (`ambient`, `diffuse`, ...).
     pub term: &'static str,
+    /// Pass or Fail.
     pub verdict: Verdict,
-    pub parts: Vec<PartResult>,
+    pub(crate) parts: Vec<PartResult>,
     /// The terms whose failure set some of its probes aside.
-    pub set_aside_by: Vec<&'static str>,
-    pub worst: Option<Pixel>,
+    pub(crate) set_aside_by: Vec<&'static str>,
+    pub(crate) worst: Option<Pixel>,
     /// The probe holding the worst pixel (images for the HTML report).
-    pub worst_probe: Option<String>,
+    pub(crate) worst_probe: Option<String>,
 }
 
 impl TermResult {
-    pub fn probes(&self) -> usize {
+    pub(crate) fn probes(&self) -> usize {
         self.parts.iter().map(|p| p.probes).sum()
     }
-    pub fn failing_probes(&self) -> usize {
+    pub(crate) fn failing_probes(&self) -> usize {
         self.parts.iter().map(|p| p.failing_probes).sum()
     }
-    pub fn failing_pixels(&self) -> u64 {
+    pub(crate) fn failing_pixels(&self) -> u64 {
         self.parts.iter().map(|p| p.failing_pixels).sum()
     }
 }
@@ -140,35 +184,42 @@ impl TermResult {
 /// A failing term's diagnosis.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Diagnosis {
+    /// The term the mistake is in.
     pub term: &'static str,
     /// The catalogued mistake that reproduces the failing pixels; None: none does.
     pub mistake: Option<&'static str>,
-    pub summary: Option<&'static str>,
+    pub(crate) summary: Option<&'static str>,
     /// Of the pixels where yours or the mistake's differ from the model, the share where
     /// yours equals the mistake's within the tolerance.
-    pub reproduced: f64,
+    pub(crate) reproduced: f64,
     /// The catalogue entry closest when none reproduces the pixels, and its share.
-    pub closest: Option<(&'static str, f64)>,
+    pub(crate) closest: Option<(&'static str, f64)>,
     /// Others that reproduce them as well.
-    pub also: Vec<&'static str>,
-    pub candidates: usize,
+    pub(crate) also: Vec<&'static str>,
+    pub(crate) candidates: usize,
     /// The probes the share was measured on (a sample of the term's, its worst one first).
     pub probes: usize,
 }
 
 /// The whole grade.
 pub struct Grade {
+    /// The graded file.
     pub file: PathBuf,
+    /// The device's name.
     pub device: String,
-    pub profile: String,
+    pub(crate) profile: String,
+    /// Probes run.
     pub probes: usize,
+    /// Wall time.
     pub seconds: f64,
+    /// Each term's verdict.
     pub terms: Vec<TermResult>,
+    /// The catalogued mistakes that reproduce the failing probes.
     pub diagnosis: Vec<Diagnosis>,
     /// Probes that did not finish (crash, timeout), with the status and metric.
     pub broken: Vec<(String, Status, String)>,
     /// The run folders holding the probes' images (the user's first).
-    pub runs: Vec<PathBuf>,
+    pub(crate) runs: Vec<PathBuf>,
 }
 
 impl Grade {
@@ -194,11 +245,11 @@ pub(crate) struct Outcome {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Failing {
     /// Row-major index.
-    pub at: usize,
-    pub value: [u8; 4],
+    pub(crate) at: usize,
+    pub(crate) value: [u8; 4],
     pub model: [u8; 4],
     /// Covered in one image only.
-    pub coverage: bool,
+    pub(crate) coverage: bool,
 }
 
 impl Failing {
@@ -658,7 +709,7 @@ fn explain_worst(t: &mut TermResult, plan: &[Planned]) {
     let Some(p) = plan.iter().find(|p| p.probe.name() == w.probe) else {
         return;
     };
-    let e = crate::cpu::explain::explain_pixel(
+    let e = crate::explain::pixel::explain_pixel(
         &p.prepared,
         crate::cpu::RasterRules::LAVAPIPE,
         w.x,
@@ -668,4 +719,4 @@ fn explain_worst(t: &mut TermResult, plan: &[Planned]) {
 }
 
 /// The starting file `litmus grade --template` prints.
-pub const TEMPLATE: &str = include_str!("../shaders/template.glsl");
+pub const TEMPLATE: &str = include_str!("../../shaders/template.glsl");

@@ -22,7 +22,7 @@ use super::{
     Camera, Color, ImageDesc, Interpolation, Light, LightKind, Lighting, MAX_LIGHTS, Material,
     Object, Projection, Scene, Shading,
 };
-use crate::error::{Error, Result};
+use crate::error::{Error, Place, Result};
 use crate::scene::animate::{Animation, Orbit, Sweep};
 
 mod animation;
@@ -34,7 +34,7 @@ mod objects;
 pub const MAX_IMAGE_SIDE: i64 = 32768;
 
 /// The most frames one animation may have.
-pub const MAX_FRAMES: i64 = 100_000_000;
+pub(crate) const MAX_FRAMES: i64 = 100_000_000;
 
 type S<T> = Option<Spanned<T>>;
 
@@ -331,7 +331,7 @@ impl Cx<'_> {
         match span {
             Some(span) => {
                 let (line, col) = self.line_col(span.start);
-                crate::scene::Origin::File(format!("{}:{line}:{col}", self.file))
+                crate::scene::Origin::File(Place::at(self.file, line as u32, col as u32))
             }
             None => crate::scene::Origin::Default,
         }
@@ -342,10 +342,10 @@ impl Cx<'_> {
         Error::input_at(self.file, line as u32, col as u32, key, msg.to_string())
     }
 
-    /// `FILE:LINE:COL: key`, the start of a message about the value at `span`.
-    pub(super) fn at(&self, span: Range<usize>, key: &str) -> String {
+    /// Where the value at `span` is.
+    pub(super) fn place(&self, span: Range<usize>) -> Place {
         let (line, col) = self.line_col(span.start);
-        format!("{}:{line}:{col}: {key}", self.file)
+        Place::at(self.file, line as u32, col as u32)
     }
 
     /// A serde/TOML error, with the key taken from the offending line where there is one.
@@ -365,7 +365,7 @@ impl Cx<'_> {
         let msg = with_suggestion(&msg);
         let msg = msg.as_str();
         let Some(span) = e.span() else {
-            return Error::input(format!("{}: {msg}", self.file));
+            return Place::file(self.file).error(None, msg).caused_by(e.clone());
         };
         let (line, col) = self.line_col(span.start);
         let text = self.src.lines().nth(line - 1).unwrap_or("");
@@ -384,7 +384,9 @@ impl Cx<'_> {
             (Some(t), None) => format!("{t}: "),
             (None, None) => String::new(),
         };
-        Error::input(format!("{}:{line}:{col}: {place}{msg}", self.file))
+        Place::at(self.file, line as u32, col as u32)
+            .error(None, format!("{place}{msg}"))
+            .caused_by(e.clone())
     }
 
     fn num(
@@ -641,6 +643,29 @@ mod tests {
 
     fn parse(text: &str) -> Result<Scene> {
         parse_str(text, "t.toml", PathBuf::from("."))
+    }
+
+    #[test]
+    fn a_toml_error_is_placed_in_fields_and_keeps_toml_s_error_as_its_cause() {
+        use std::error::Error as _;
+        let e = parse("[image]\nwidth = \"wide\"\n").unwrap_err();
+        let Error::Input {
+            file, line, column, ..
+        } = &e
+        else {
+            panic!("{e:?}")
+        };
+        assert_eq!(
+            (file.as_deref(), *line, *column),
+            (Some("t.toml"), Some(2), Some(9))
+        );
+        assert!(
+            e.to_string().starts_with("t.toml:2:9: [image] width: "),
+            "{e}"
+        );
+        let cause = e.source().expect("toml's error");
+        // TOML's own words (serde's Rust type names, which the message rewrites), kept whole.
+        assert!(cause.to_string().contains("\"wide\""), "{cause}");
     }
 
     fn err(text: &str) -> String {

@@ -1,22 +1,24 @@
-//! `litmus explain`'s text: one pixel's explanation (cpu/explain.rs) as a worked example of the
+//! `litmus explain`'s text: one pixel's explanation (pixel.rs) as a worked example of the
 //! lecture's formulas, for the command line and for the viewer's explained pixel alike. Only
 //! formatting: the model (src/cpu, src/model) computes, this writes it down.
 
 use std::fmt::Write as _;
 
-use crate::cpu::explain::{PixelExplanation, Shade};
-use crate::model::explain::Terms;
+use super::pixel::{PixelExplanation, Shade};
+use super::terms::Terms;
 
 /// The device's pixel shown beside the model's.
 pub struct DevicePixel {
+    /// The device's name.
     pub name: String,
+    /// The device's pixel (R, G, B, A).
     pub pixel: [u8; 4],
     /// Why the explanation follows other rules than the device's, if it does.
     pub note: Option<String>,
 }
 
 /// The device's pixel minus the model's, per channel.
-pub fn diff(a: [u8; 4], b: [u8; 4]) -> [i16; 4] {
+pub fn channel_difference(a: [u8; 4], b: [u8; 4]) -> [i16; 4] {
     [0, 1, 2, 3].map(|c| a[c] as i16 - b[c] as i16)
 }
 
@@ -67,7 +69,7 @@ pub fn text(
                 d.name,
                 d.pixel,
                 e.rgba8,
-                diff(d.pixel, e.rgba8)
+                channel_difference(d.pixel, e.rgba8)
             );
             if let Some(n) = &d.note {
                 let _ = writeln!(s, "note: {n}");
@@ -81,7 +83,7 @@ pub fn text(
 }
 
 /// The winner's snapped vertices and the weights of the pixel centre.
-fn geometry(s: &mut String, g: &crate::cpu::explain::Geometry) {
+fn geometry(s: &mut String, g: &super::pixel::Geometry) {
     let _ = writeln!(
         s,
         "\nThe winner in window space, snapped to 1/{} pixel (x right, y down; z depth; 1/w):",

@@ -5,10 +5,10 @@ use crate::error::{Error, Result};
 use crate::pixels::Rgba8;
 
 /// Thresholds (in 8-bit levels) the pixel counts are reported for.
-pub const THRESHOLDS: [u8; 4] = [0, 1, 2, 8];
+pub(crate) const THRESHOLDS: [u8; 4] = [0, 1, 2, 8];
 
 /// How an image is judged (defined with the `[expect]` table that names it).
-pub use crate::scene::expect::Method;
+pub(crate) use crate::scene::expect::Method;
 
 /// Which pixels a primitive covered, per image.
 pub enum Coverage<'a> {
@@ -32,15 +32,15 @@ pub struct Metrics {
     /// Largest difference of any channel of any pixel.
     pub max_diff: u8,
     /// Mean absolute channel difference over all channels of all pixels.
-    pub mean_diff: f64,
+    pub(crate) mean_diff: f64,
     /// For each of THRESHOLDS: pixels whose largest channel difference exceeds it.
-    pub over: Vec<(u8, u64)>,
+    pub(crate) over: Vec<(u8, u64)>,
     /// Over the RGB channels; infinite for identical images.
     pub psnr_db: f64,
     /// Pixels the first image covered (not the background's color).
-    pub covered_a: u64,
+    pub(crate) covered_a: u64,
     /// Pixels the second image covered.
-    pub covered_b: u64,
+    pub(crate) covered_b: u64,
     /// Pixels covered in one image and background in the other.
     pub coverage_mismatches: u64,
     /// Pixels covered in both.
@@ -48,7 +48,7 @@ pub struct Metrics {
     /// Of those, pixels identical in every channel.
     pub covered_identical: u64,
     /// Largest channel difference among pixels covered in both.
-    pub covered_max_diff: u8,
+    pub(crate) covered_max_diff: u8,
 }
 
 impl Metrics {
@@ -200,6 +200,7 @@ impl Bounds {
             && self.uncertain_unmatched == 0
     }
 
+    /// The bounds as one line, naming the tolerance they were measured at.
     pub fn report(&self, tolerance: u8) -> String {
         format!(
             "  spec bounds: {} pixels open (edge bands, depth ties), {} coverage mismatches elsewhere, max difference elsewhere {} (tolerance {tolerance}), {} open pixels unlike any reference pixel within 1 px",
@@ -215,7 +216,7 @@ impl Bounds {
 /// agree and each channel lie within [lo - tolerance, hi + tolerance]; at open ones anything a
 /// primitive nearby could give (a reference color within one pixel, within `tolerance`, which
 /// includes the background at a silhouette) is allowed. Coverage through the alpha `sentinel`.
-pub fn bounds(
+pub(crate) fn bounds(
     result: &Rgba8,
     spec: &crate::cpu::SpecReference,
     sentinel: u8,

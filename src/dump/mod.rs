@@ -14,6 +14,28 @@
 //! start and end); `dump/folder.rs` the folder's files (names, encodings, the journal),
 //! `dump/work.rs` the rendering and writing, `dump/fingerprint.rs` what a folder was made
 //! from, `dump/merge.rs` the joining of shards, `dump/video.rs` the videos.
+//!
+//! ```no_run
+//! use litmus::dump::{DumpOptions, dump};
+//! use litmus::scene::format::load_text;
+//!
+//! // A scene whose camera turns once around it: 60 frames, as PNGs, into ./frames.
+//! let toml = r#"
+//!     [animation]
+//!     camera_orbit = 360.0
+//!
+//!     [[light]]
+//!     type = "point"
+//!     position = [2.0, 2.0, 3.0]
+//!
+//!     [[object]]
+//!     mesh = { sphere = {} }
+//! "#;
+//! let scene = load_text(toml, "turn.toml", ".".into())?;
+//! let report = dump(&scene, &scene.animation, &DumpOptions::new("frames", 60))?;
+//! println!("{} frames, {:.1} frames/s", report.rendered, report.fps());
+//! # Ok::<(), litmus::Error>(())
+//! ```
 
 mod fingerprint;
 mod folder;
@@ -30,7 +52,7 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::time::Instant;
 
-pub use crate::backend::Backend;
+pub(crate) use crate::backend::Backend;
 use crate::backend::{self, GpuOptions};
 use crate::error::{Error, Result};
 use crate::gpu::{RenderDesc, Renderer};
@@ -62,19 +84,28 @@ impl Format {
     }
 }
 
+/// How a dump shows its progress.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Progress {
     /// A bar on a terminal, one summary line otherwise.
     Auto,
+    /// Nothing but errors.
     Quiet,
 }
 
+/// What `litmus dump` writes and how.
 pub struct DumpOptions {
+    /// Frames to write.
     pub frames: u64,
+    /// The folder the frames go to.
     pub out: PathBuf,
+    /// The frames' file format.
     pub format: Format,
+    /// Whether each frame's depth buffer is written too.
     pub depth: bool,
+    /// The device or the CPU model.
     pub backend: Backend,
+    /// Keep frames already written whose fingerprint matches, render only the rest.
     pub resume: bool,
     /// Remove a dump already in `out` first (litmus's own files only).
     pub force: bool,
@@ -82,9 +113,11 @@ pub struct DumpOptions {
     pub range: Option<(u64, u64)>,
     /// (K, N), 1-based K: frames with index % N == K - 1.
     pub shard: Option<(u64, u64)>,
+    /// How progress is shown.
     pub progress: Progress,
     /// Capture this frame with RenderDoc (into `gpu.capture`).
     pub capture_frame: Option<u64>,
+    /// The Vulkan device's options.
     pub gpu: GpuOptions,
     /// Overlap rendering, readback and encoding (false: the serial loop, for comparison).
     pub pipelined: bool,
@@ -92,12 +125,40 @@ pub struct DumpOptions {
     pub video: Option<(PathBuf, f64)>,
 }
 
+impl DumpOptions {
+    /// `litmus dump --frames FRAMES --out OUT`'s defaults: PNG frames from the first Vulkan
+    /// device, pipelined, a progress bar on a terminal, no depth, no video; a folder that holds
+    /// a dump already is refused (set `resume` or `force`).
+    pub fn new(out: impl Into<PathBuf>, frames: u64) -> DumpOptions {
+        DumpOptions {
+            frames,
+            out: out.into(),
+            format: Format::Png,
+            depth: false,
+            backend: Backend::Gpu,
+            resume: false,
+            force: false,
+            range: None,
+            shard: None,
+            progress: Progress::Auto,
+            capture_frame: None,
+            gpu: GpuOptions::default(),
+            pipelined: true,
+            video: None,
+        }
+    }
+}
+
+/// What a dump did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DumpReport {
     /// The video written, if `--video` asked for one.
     pub video: Option<PathBuf>,
+    /// Frames rendered and written.
     pub rendered: u64,
+    /// Frames kept from an earlier run (`resume`).
     pub skipped: u64,
+    /// Wall time.
     pub seconds: f64,
     /// The device's pipeline statistics, summed over the frames rendered (GPU backend).
     pub gpu_stats: Option<crate::gpu::PipelineStats>,
@@ -106,12 +167,13 @@ pub struct DumpReport {
 }
 
 impl DumpReport {
+    /// Frames rendered per second.
     pub fn fps(&self) -> f64 {
         self.rendered as f64 / self.seconds.max(1e-9)
     }
 }
 
-pub use crate::pixels::fnv1a;
+pub(crate) use crate::pixels::fnv1a;
 
 /// Render the frames the options select.
 pub fn dump(scene: &Scene, anim: &Animation, opts: &DumpOptions) -> Result<DumpReport> {
