@@ -258,10 +258,27 @@ impl LightingFunction {
         matches!(self.source, Source::User(_))
     }
 
+    /// Wait for the frame `fence` signals, drawn with this function: a user's function may
+    /// never return, so its frame gets a deadline of its own (`never_returned` past it).
+    pub(crate) fn wait_frame(&self, ctx: &Context, fence: vk::Fence) -> Result<()> {
+        super::trace::trace!(
+            "wait Fence {} (timeout {} s)",
+            super::trace::h(fence),
+            super::submit::FENCE_TIMEOUT.as_secs()
+        );
+        if !self.is_user() {
+            return ctx.wait_fence(fence, "frame");
+        }
+        match ctx.wait_fence_within(fence, "frame", USER_FRAME_DEADLINE)? {
+            true => Ok(()),
+            false => Err(self.never_returned(ctx, USER_FRAME_DEADLINE)),
+        }
+    }
+
     /// A frame drawn with this (a user's) function did not finish within `limit`: the device
     /// still runs it and its queue never idles, so the context is abandoned (nothing made on it
     /// is destroyed or waited for again) and the error says the process is to end.
-    pub(crate) fn never_returned(&self, ctx: &Context, limit: std::time::Duration) -> Error {
+    fn never_returned(&self, ctx: &Context, limit: std::time::Duration) -> Error {
         let why = format!(
             "{}: a frame did not finish within {} s: light_and_material does not return (an endless loop?)",
             self.describe(),

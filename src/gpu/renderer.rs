@@ -368,21 +368,7 @@ impl Renderer {
             )));
         }
         let dev = &self.ctx.device;
-        super::trace::trace!(
-            "wait Fence {} (timeout {} s)",
-            h(s.fence.raw()),
-            FENCE_TIMEOUT.as_secs()
-        );
-        let function = self.pipelines.function();
-        if function.is_user() {
-            // A user's function may never return: its frame gets a deadline of its own.
-            let limit = super::function::USER_FRAME_DEADLINE;
-            if !self.ctx.wait_fence_within(s.fence.raw(), "frame", limit)? {
-                return Err(function.never_returned(&self.ctx, limit));
-            }
-        } else {
-            self.ctx.wait_fence(s.fence.raw(), "frame")?;
-        }
+        self.pipelines.function().wait_frame(&self.ctx, s.fence.raw())?;
         s.in_flight = false;
         super::trace::trace!(
             "reset Fence {}; read back {} rows of {} bytes (pitch {})",
