@@ -10,8 +10,6 @@
 //! Exits 1 if a case fails or the grade does not find the mistakes examples/grade/first.glsl
 //! holds.
 
-use std::time::Duration;
-
 use litmus::backend::GpuOptions;
 use litmus::conform::Status;
 use litmus::conform::protocol::WorkerProgram;
@@ -59,18 +57,14 @@ fn main() -> Result<(), litmus::Error> {
     // A student's function with three mistakes, graded on workers that compile it once each.
     let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/grade/first.glsl");
     let grade = litmus::grade::run(&GradeOptions {
-        file,
-        suites: Vec::new(),
         jobs: 2,
-        timeout: Duration::from_secs(10),
         program,
         gpu: GpuOptions {
             validate: true,
             ..GpuOptions::default()
         },
-        judge: litmus::judge::Judge::default(),
-        scratch: scratch.path().join("grade"),
         quiet: true,
+        ..GradeOptions::new(file, scratch.path().join("grade"))
     })?;
     let failing: Vec<&str> = grade
         .terms

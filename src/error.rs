@@ -152,6 +152,20 @@ impl Place {
         }
     }
 
+    /// The place of byte `offset` of `text`, the contents of `file`: its 1-based line and
+    /// column (in bytes, as TOML's spans count).
+    pub fn in_text(file: impl Into<String>, text: &str, offset: usize) -> Place {
+        let mut offset = offset.min(text.len());
+        while !text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let before = &text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let start = before.rfind('\n').map_or(0, |nl| nl + 1);
+        let column = offset - start + 1;
+        Place::at(file, line as u32, column as u32)
+    }
+
     /// An [`Error::Input`] here, about `key` when there is one.
     pub fn error(&self, key: Option<&str>, message: impl Into<String>) -> Error {
         Error::Input {

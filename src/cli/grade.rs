@@ -8,7 +8,7 @@ use clap::Args;
 use super::GpuArgs;
 use litmus::backend::GpuOptions;
 use litmus::error::{Error, Result};
-use litmus::grade::{GradeOptions, html, json, table};
+use litmus::grade::{Assignment, Feedback, GradeOptions, html, json, points, table};
 
 #[derive(Args, Debug)]
 #[command(after_help = "\
@@ -19,6 +19,7 @@ replaces litmus's shaders/lighting.glsl in every shading mode. Start from the te
   litmus grade mine.glsl                    the table: term, verdict, worst pixel, mistake
   litmus grade mine.glsl --html report      the pictures of each failing term, its pixel explained
   litmus grade mine.glsl --json             the same for a program (a course's autograder)
+  litmus grade mine.glsl --assignment week2.toml   the points: per term and part, what must pass first
   litmus render --shader mine.glsl          your function's picture; `litmus view --shader` live
 
 Each term is judged on its own by input: the built-in lighting cases (or --suite's), in flat,
@@ -30,8 +31,9 @@ within the Vulkan spec's bounds elsewhere) with a tolerance of 2 levels. A faili
 are compared with those of every mistake in the catalogue (`--catalogue`; docs/mistakes.md)
 that touches it: the one that reproduces 99% of them is named; when none does, none is named.
 
-Exit codes: 0 every term passes, 1 a term fails (or the function never returns), 2 bad input
-(a compile error is FILE:LINE:COL).")]
+Exit codes: 0 every term passes (with --assignment: full marks), 1 a term fails (or the
+function never returns), 2 bad input (a compile error or a mistake in the assignment is
+FILE:LINE:COL).")]
 pub struct GradeArgs {
     /// Your GLSL file.
     #[arg(value_name = "FILE.glsl", required_unless_present_any = ["template", "catalogue"])]
@@ -54,9 +56,15 @@ pub struct GradeArgs {
     /// Seconds a probe may take: a function still running then is taken for an endless loop.
     #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
     timeout: f64,
-    /// How to judge the device (as `litmus conform --judge`).
-    #[arg(long, value_enum, default_value_t, value_name = "HOW")]
-    judge: litmus::judge::Judge,
+    /// How to judge the device (as `litmus conform --judge`; default: auto, or the
+    /// assignment's).
+    #[arg(long, value_enum, value_name = "HOW")]
+    judge: Option<litmus::judge::Judge>,
+    /// Score the grade by an assignment file: the terms that count and their points, what
+    /// must pass first, partial credit, the device, judge and time limit, what is shown
+    /// (docs/grading.md, "For instructors"; examples/grade/week1.toml).
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["template", "catalogue"])]
+    assignment: Option<PathBuf>,
     /// No progress on stderr.
     #[arg(long, short)]
     quiet: bool,
@@ -94,6 +102,7 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
         return Ok(());
     }
     let file = a.file.clone().expect("clap requires FILE");
+    let assignment = a.assignment.as_deref().map(Assignment::load).transpose()?;
     if !(a.timeout > 0.0 && a.timeout.is_finite()) {
         return Err(Error::input(format!(
             "--timeout {}: expected a positive number of seconds",
@@ -110,6 +119,18 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
     }
     // Removed however the grade ends.
     let scratch = litmus::files::Scratch::new("grade")?;
+    // The command line's --device and --judge win over the assignment's.
+    let mut gpu_options = gpu.options();
+    if let (Some(d), None) = (
+        assignment.as_ref().and_then(|x| x.device.as_deref()),
+        gpu.device.first(),
+    ) {
+        gpu_options.device = litmus::gpu::DeviceChoice::parse(d);
+    }
+    let judge = a
+        .judge
+        .or(assignment.as_ref().map(|x| x.judge))
+        .unwrap_or_default();
     let opts = GradeOptions {
         file,
         suites: a.suite.clone(),
@@ -119,12 +140,20 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get())),
         timeout: Duration::from_secs_f64(a.timeout),
         program: Default::default(),
-        gpu: gpu.options(),
-        judge: a.judge,
+        gpu: gpu_options,
+        judge,
         scratch: scratch.path().to_path_buf(),
         quiet: a.quiet || a.json,
+        time_limit: assignment.as_ref().map(|x| x.time_limit),
     };
-    let g = litmus::grade::run(&opts)?;
+    let mut g = litmus::grade::run(&opts)?;
+    if assignment
+        .as_ref()
+        .is_some_and(|x| x.feedback == Feedback::Verdicts)
+    {
+        g.verdicts_only();
+    }
+    let score = assignment.as_ref().map(|x| (x, x.score(&g)));
     if let Some(dir) = &a.html {
         html(&g, dir)?;
         if !a.json {
@@ -135,12 +164,31 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
         }
     }
     if a.json {
+        let mut out = json(&g);
+        if let Some((x, s)) = &score {
+            out["assignment"] = s.json(x);
+        }
         println!(
             "{}",
-            serde_json::to_string_pretty(&json(&g)).expect("the grade serializes")
+            serde_json::to_string_pretty(&out).expect("the grade serializes")
         );
     } else {
         print!("{}", table(&g));
+        if let Some((x, s)) = &score {
+            print!("{}", s.text(x));
+        }
+    }
+    if let Some((_, s)) = &score {
+        // Full marks exit 0; the one line names the points (the table or the JSON said why).
+        if s.score >= s.max_score {
+            return Ok(());
+        }
+        return Err(Error::runtime(format!(
+            "{}: {} of {} points",
+            g.file.display(),
+            points(s.score),
+            points(s.max_score)
+        )));
     }
     if g.pass() {
         return Ok(());

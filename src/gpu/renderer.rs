@@ -368,7 +368,9 @@ impl Renderer {
             )));
         }
         let dev = &self.ctx.device;
-        self.pipelines.function().wait_frame(&self.ctx, s.fence.raw())?;
+        self.pipelines
+            .function()
+            .wait_frame(&self.ctx, s.fence.raw())?;
         s.in_flight = false;
         super::trace::trace!(
             "reset Fence {}; read back {} rows of {} bytes (pitch {})",

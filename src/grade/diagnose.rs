@@ -79,6 +79,33 @@ fn judged<'p>(term: &str, plan: &'p [Planned], failed: &BTreeSet<usize>) -> Vec<
         .collect()
 }
 
+/// The channels in which the term's failing pixels differ from the model's beyond the
+/// tolerance, over its judged probes (pixels covered in one image only aside): what the report
+/// names when no catalogued mistake explains them.
+fn channels(probes: &[&Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<&'static str> {
+    const NAMES: [&str; 4] = ["red", "green", "blue", "alpha"];
+    let mut seen = [false; 4];
+    for p in probes {
+        for f in outcomes
+            .get(&p.probe.name())
+            .map_or(&[][..], |o| &o.failing)
+        {
+            if f.coverage {
+                continue;
+            }
+            for (c, s) in seen.iter_mut().enumerate() {
+                *s |= f.value[c].abs_diff(f.model[c]) > TOLERANCE;
+            }
+        }
+    }
+    NAMES
+        .iter()
+        .zip(seen)
+        .filter(|(_, s)| *s)
+        .map(|(n, _)| *n)
+        .collect()
+}
+
 /// The mistake that reproduces the failing pixels of `term`, if one does.
 pub(super) fn diagnose(
     term: &'static str,
@@ -90,6 +117,21 @@ pub(super) fn diagnose(
     runs: &Runs,
 ) -> Result<Diagnosis> {
     let probes = judged(term, plan, failed);
+    let channels = channels(&probes, outcomes);
+    if channels == ["alpha"] {
+        // The colors agree: no mistake of the catalogue's (each changes a color) is this one.
+        return Ok(Diagnosis {
+            term,
+            mistake: None,
+            summary: None,
+            reproduced: 0.0,
+            closest: None,
+            also: Vec::new(),
+            candidates: 0,
+            probes: probes.len(),
+            channels,
+        });
+    }
     let candidates: Vec<&'static ShaderMutant> = SHADER_MUTANTS
         .iter()
         .filter(|m| m.terms.contains(&term))
@@ -162,6 +204,7 @@ pub(super) fn diagnose(
             also: named[1..].iter().map(|(m, _)| m.name).collect(),
             candidates: candidates.len(),
             probes: on(m).len(),
+            channels,
         },
         None => Diagnosis {
             term,
@@ -172,6 +215,7 @@ pub(super) fn diagnose(
             also: Vec::new(),
             candidates: candidates.len(),
             probes: best.map_or(0, |(m, _)| on(m).len()),
+            channels,
         },
     })
 }

@@ -25,11 +25,13 @@
 //! # Ok::<(), litmus::Error>(())
 //! ```
 
+mod assignment;
 mod diagnose;
 mod parts;
 mod pictures;
 mod report;
 
+pub use assignment::{Assignment, Credit, Feedback, Score, TermScore, points};
 pub use parts::{PARTS, SUM, TERMS, all_parts};
 pub use pictures::pictures;
 pub use report::{catalogue, html, json, table};
@@ -75,6 +77,9 @@ pub struct GradeOptions {
     pub scratch: PathBuf,
     /// No progress line.
     pub quiet: bool,
+    /// The whole grade's limit (an assignment's `time_limit`): no stage of probes starts past
+    /// it, and each probe's timeout is cut to it; the terms not run earn nothing.
+    pub time_limit: Option<Duration>,
 }
 
 impl GradeOptions {
@@ -92,6 +97,7 @@ impl GradeOptions {
             judge: Judge::default(),
             scratch: scratch.into(),
             quiet: false,
+            time_limit: None,
         }
     }
 }
@@ -199,6 +205,8 @@ pub struct Diagnosis {
     pub(crate) candidates: usize,
     /// The probes the share was measured on (a sample of the term's, its worst one first).
     pub probes: usize,
+    /// The channels (`red`, `green`, `blue`, `alpha`) the failing pixels differ in.
+    pub channels: Vec<&'static str>,
 }
 
 /// The whole grade.
@@ -220,12 +228,25 @@ pub struct Grade {
     pub broken: Vec<(String, Status, String)>,
     /// The run folders holding the probes' images (the user's first).
     pub(crate) runs: Vec<PathBuf>,
+    /// Why the grade stopped before every probe ran, when it did (the time limit).
+    pub stopped: Option<String>,
 }
 
 impl Grade {
+    /// What a student is shown with an assignment's `feedback = "verdicts"`: the verdicts,
+    /// without the worst pixels and the mistakes named.
+    pub fn verdicts_only(&mut self) {
+        self.diagnosis.clear();
+        for t in &mut self.terms {
+            t.worst = None;
+            t.worst_probe = None;
+        }
+    }
+
     /// Every term passed (untested ones aside).
     pub fn pass(&self) -> bool {
-        self.broken.is_empty()
+        self.stopped.is_none()
+            && self.broken.is_empty()
             && self
                 .terms
                 .iter()
@@ -318,10 +339,20 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
     let runner = Runs::new(opts, function);
     let mut outcomes = BTreeMap::new();
     let mut meta = None;
+    let mut stopped = None;
     for (stage, label) in stages {
         let cases: Vec<Case> = stage.iter().map(|&i| case_of(&plan[i])).collect();
         if cases.is_empty() {
             continue;
+        }
+        if let Some(limit) = opts.time_limit.filter(|l| start.elapsed() >= *l) {
+            stopped = Some(format!(
+                "the time limit ({} s) ended the grade before {} of {} probes ran",
+                limit.as_secs_f64(),
+                plan.len() - outcomes.len(),
+                plan.len()
+            ));
+            break;
         }
         let (done, m) = runner.run(&cases, &plan, label)?;
         outcomes.extend(done);
@@ -370,6 +401,7 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         diagnosis,
         broken,
         runs: runner.dirs(),
+        stopped,
     })
 }
 
@@ -435,7 +467,7 @@ impl<'a> Runs<'a> {
             jobs: o.jobs,
             shard: None,
             baseline: None,
-            timeout: o.timeout,
+            timeout: o.time_limit.map_or(o.timeout, |l| o.timeout.min(l)),
             images: ImageMode::Failed,
             out: out.clone(),
             program: o.program.clone(),

@@ -23,6 +23,17 @@ fn px(v: [u8; 4]) -> String {
     format!("({}, {}, {})", v[0], v[1], v[2])
 }
 
+/// The user's and the model's pixel: red, green, blue, and the alpha too when the two differ
+/// in it (a wrong alpha alone would otherwise read as two equal colors).
+fn px_pair(yours: [u8; 4], model: [u8; 4]) -> (String, String) {
+    if yours[3].abs_diff(model[3]) > super::TOLERANCE {
+        let with_alpha = |v: [u8; 4]| format!("({}, {}, {}, alpha {})", v[0], v[1], v[2], v[3]);
+        (with_alpha(yours), with_alpha(model))
+    } else {
+        (px(yours), px(model))
+    }
+}
+
 /// The model's numbers for `term` at one point, a line each.
 fn term_lines(t: &Terms, term: &str, out: &mut Vec<String>) {
     out.push(format!("n = {}, v = {}", v3(t.n), v3(t.v)));
@@ -153,6 +164,7 @@ fn mistake_cell(g: &Grade, t: &TermResult) -> String {
     match (t.verdict, diagnosis_of(g, t.term)) {
         (Verdict::Fail, Some(d)) => match d.mistake {
             Some(m) => m.to_string(),
+            None if d.channels == ["alpha"] => "(the alpha)".into(),
             None => "unknown".into(),
         },
         (Verdict::NotJudged, _) => format!("(depends on {})", t.set_aside_by.join(", ")),
@@ -184,6 +196,9 @@ pub fn table(g: &Grade) -> String {
     for (name, status, metric) in &g.broken {
         let _ = writeln!(s, "\n{name}: {} ({metric})", status.name());
     }
+    if let Some(why) = &g.stopped {
+        let _ = writeln!(s, "\n{why}: the terms not run earn nothing.");
+    }
     if !g.broken.is_empty() {
         let _ = writeln!(
             s,
@@ -193,15 +208,11 @@ pub fn table(g: &Grade) -> String {
     for t in g.terms.iter().filter(|t| t.verdict == Verdict::Fail) {
         let _ = writeln!(s, "\n{}: {}", t.term, part_summary(t));
         if let Some(w) = &t.worst {
+            let (yours, model) = px_pair(w.yours, w.model);
             let _ = writeln!(
                 s,
-                "  worst pixel ({}, {}) of {} ({}): yours {}, the model's {}",
-                w.x,
-                w.y,
-                w.case,
-                w.probe,
-                px(w.yours),
-                px(w.model)
+                "  worst pixel ({}, {}) of {} ({}): yours {yours}, the model's {model}",
+                w.x, w.y, w.case, w.probe,
             );
             for line in &w.model_terms {
                 let _ = writeln!(s, "    {line}");
@@ -251,7 +262,10 @@ fn table_row(g: &Grade, t: &TermResult) -> String {
     let worst = t
         .worst
         .as_ref()
-        .map(|w| format!("{} / {}", px(w.yours), px(w.model)))
+        .map(|w| {
+            let (y, m) = px_pair(w.yours, w.model);
+            format!("{y} / {m}")
+        })
         .unwrap_or_default();
     format!(
         "{:<12} {:<10} {:>9} {:>10}  {:<28} {}",
@@ -297,6 +311,9 @@ fn diagnosis_text(d: &Diagnosis) -> String {
             }
             s
         }
+        _ if d.channels == ["alpha"] => {
+            "the colors agree with the model's; only the alpha differs: the model's alpha is the material's diffuse alpha (material.diffuse.a, d_mat's fourth value), whatever the lights".to_string()
+        }
         _ => {
             let closest = d
                 .closest
@@ -309,7 +326,9 @@ fn diagnosis_text(d: &Diagnosis) -> String {
                 })
                 .unwrap_or_default();
             format!(
-                "no catalogued mistake reproduces these pixels: {} of the catalogue tried{closest}; the pixels above are the place to look",
+                "no catalogued mistake reproduces these pixels ({} differ{}): {} of the catalogue tried{closest}; the pixels above are the place to look",
+                d.channels.join(", "),
+                if d.channels.len() == 1 { "s" } else { "" },
                 d.candidates
             )
         }
@@ -360,6 +379,7 @@ pub fn json(g: &Grade) -> serde_json::Value {
                 "also": d.also,
                 "candidates": d.candidates,
                 "probes": d.probes,
+                "channels": d.channels,
             })
         })
         .collect();
@@ -373,6 +393,7 @@ pub fn json(g: &Grade) -> serde_json::Value {
         "terms": terms,
         "diagnosis": diagnosis,
         "broken": g.broken.iter().map(|(n, s, m)| json!({"probe": n, "status": s.name(), "metric": m})).collect::<Vec<_>>(),
+        "stopped": g.stopped,
     })
 }
 
@@ -446,6 +467,7 @@ pub fn html(g: &Grade, dir: &Path) -> Result<()> {
                 );
             }
             body.push_str("</div>\n");
+            let (yours, model) = px_pair(w.yours, w.model);
             let _ = writeln!(
                 body,
                 "<p>Worst pixel ({}, {}) of <code>{}</code> (probe <code>{}</code>): yours {}, the model's {}</p>\n<pre>{}</pre>",
@@ -453,8 +475,8 @@ pub fn html(g: &Grade, dir: &Path) -> Result<()> {
                 w.y,
                 esc(&w.case),
                 esc(&w.probe),
-                px(w.yours),
-                px(w.model),
+                yours,
+                model,
                 esc(&w.model_terms.join("\n"))
             );
         }
@@ -589,9 +611,11 @@ mod tests {
                 also: Vec::new(),
                 candidates: 8,
                 probes: 12,
+                channels: vec!["red", "green", "blue"],
             }],
             broken: Vec::new(),
             runs: Vec::new(),
+            stopped: None,
         };
         let t = table(&g);
         let rows: Vec<&str> = t

@@ -727,3 +727,158 @@ fn a_suite_is_graded_on_its_own_cases() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An assignment scores the grade: a part's share of a term's points, a term set aside earning
+/// nothing, a required term first, verdicts without the mistakes when the assignment says so,
+/// the points in the JSON and on exit 1's one line; a mistake in the assignment is exit 2 at
+/// its place, before any probe runs.
+#[test]
+fn an_assignment_scores_parts_and_shows_only_what_it_says() {
+    let dir = common::temp_dir("grade-assignment");
+    // Every term right but the spot exponent (spot_no_exponent): spot's cutoff part passes,
+    // its exponent part fails, and `sum` is set aside by spot.
+    let second = std::fs::read_to_string(manifest().join("examples/grade/second.glsl")).unwrap();
+    let edited = second.replace("pow(max(c, 0.0), L.spot_exponent)", "1.0");
+    assert_ne!(edited, second);
+    let file = write(&dir, "noexp.glsl", &edited);
+    let assignment = write(
+        &dir,
+        "a.toml",
+        "required = [\"specular\"]\nfeedback = \"verdicts\"\n[points]\nspot = 4\ntwo_sided = 2\nsum = 1\n",
+    );
+    let o = crate::common::litmus()
+        .args(["grade", "--json", "--assignment"])
+        .arg(&assignment)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("noexp.glsl: 4 of 7 points"), "{err}");
+    assert_eq!(err.matches("error:").count(), 1, "{err}");
+    let json: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let a = &json["assignment"];
+    assert_eq!(
+        (a["score"].as_f64(), a["max_score"].as_f64()),
+        (Some(4.0), Some(7.0)),
+        "{a}"
+    );
+    let terms: Vec<(String, f64, String)> = a["terms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            (
+                t["term"].as_str().unwrap().to_string(),
+                t["points"].as_f64().unwrap(),
+                t["why"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        terms,
+        [
+            ("spot".to_string(), 2.0, "1 of 2 parts pass".to_string()),
+            ("two_sided".to_string(), 2.0, String::new()),
+            ("sum".to_string(), 0.0, "not judged: needs spot".to_string()),
+        ]
+    );
+    // Verdicts only: no mistake named, no worst pixel shown.
+    assert_eq!(
+        json["diagnosis"].as_array().map(Vec::len),
+        Some(0),
+        "{json}"
+    );
+    assert!(
+        json["terms"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|t| t["worst"].is_null())
+    );
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("spot_no_exponent"));
+
+    // The assignment's time limit cuts the probes' --timeout: a function that does not return
+    // (two nested loops: lavapipe's cap of 65,535 turns a loop leaves 4e9) stops at 2 s, not 30.
+    let endless = write(
+        &dir,
+        "loop.glsl",
+        "vec4 light_and_material(vec3 p, vec3 n, vec3 v) {\n    vec3 c = material.emission.rgb;\n    for (int j = 0; j < 2000000000 + light_count(); j++) {\n        for (int i = 0; i < 2000000000 + light_count(); i++) { c = c * 0.5 + n * 0.001; }\n    }\n    return vec4(c, 1.0);\n}\n",
+    );
+    let limited = write(
+        &dir,
+        "limited.toml",
+        "time_limit = 2\n[points]\ndiffuse = 1\n",
+    );
+    let start = std::time::Instant::now();
+    let o = crate::common::litmus()
+        .args(["grade", "--json", "--timeout", "30", "--assignment"])
+        .arg(&limited)
+        .arg(&endless)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+    let json: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["broken"][0]["status"], "Timeout", "{json}");
+    assert_eq!(json["assignment"]["score"].as_f64(), Some(0.0), "{json}");
+
+    let bad = write(&dir, "bad.toml", "[points]\nspot = 4\nshine = 1\n");
+    let o = crate::common::litmus()
+        .args(["grade", "--assignment"])
+        .arg(&bad)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", common::text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad.toml:3:1: points: `shine` is not a term: expected one of emissive,"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A function with the right colors and a wrong alpha: each failing term says the alpha is what
+/// differs and what the model's alpha is, and shows it (not two equal colors); no catalogued
+/// mistake is tried, as none changes the alpha alone.
+#[test]
+fn a_wrong_alpha_is_named_as_the_alpha() {
+    let dir = common::temp_dir("grade-alpha");
+    let second = std::fs::read_to_string(manifest().join("examples/grade/second.glsl")).unwrap();
+    let edited = second.replace(
+        "return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);",
+        "return vec4(clamp(color, 0.0, 1.0), 0.5);",
+    );
+    assert_ne!(edited, second);
+    let file = write(&dir, "alpha.glsl", &edited);
+    let o = crate::common::litmus()
+        .args(["grade", "--json", "-q"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    let json: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let failing: Vec<String> = verdicts(&json)
+        .into_iter()
+        .filter(|(_, v)| v == "fail")
+        .map(|(t, _)| t)
+        .collect();
+    assert_eq!(
+        failing,
+        ["emissive", "ambient", "diffuse", "specular"],
+        "{json}"
+    );
+    for d in json["diagnosis"].as_array().unwrap() {
+        assert_eq!(d["channels"], serde_json::json!(["alpha"]), "{d}");
+        assert!(d["mistake"].is_null() && d["candidates"] == 0, "{d}");
+    }
+    let worst = &json["terms"][0]["worst"];
+    assert_eq!(
+        (worst["yours"][3].as_u64(), worst["model"][3].as_u64()),
+        (Some(128), Some(255))
+    );
+    let rgb = |v: &Value| v.as_array().unwrap()[..3].to_vec();
+    assert_eq!(rgb(&worst["yours"]), rgb(&worst["model"]), "{worst}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -319,11 +319,8 @@ pub(super) struct Cx<'a> {
 
 impl Cx<'_> {
     fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.src.len());
-        let before = &self.src[..offset];
-        let line = before.matches('\n').count() + 1;
-        let col = before.rfind('\n').map_or(offset, |nl| offset - nl - 1) + 1;
-        (line, col)
+        let p = Place::in_text(self.file, self.src, offset);
+        (p.line.unwrap_or(1) as usize, p.column.unwrap_or(1) as usize)
     }
 
     /// The origin of a value at `span` (none: the default).
