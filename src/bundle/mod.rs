@@ -286,6 +286,7 @@ fn judge(d: &BundleDesc, dir: &Path, out: &Path, capture: Option<&Path>) -> Resu
     let opts = RunOptions {
         cases: None,
         label: "bundle",
+        deadline: None,
         selection: Selection {
             filters: Vec::new(),
             caselists: Vec::new(),

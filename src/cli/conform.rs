@@ -222,6 +222,7 @@ pub fn run(a: &ConformArgs, gpu: &GpuArgs) -> Result<()> {
     let opts = RunOptions {
         cases: None,
         label: "conform",
+        deadline: None,
         selection,
         flakes: a.flakes.clone(),
         update_baseline: a.update_baseline.clone(),

@@ -59,6 +59,7 @@ impl Pool {
                 diagnose_terms: o.diagnose_terms,
             },
             timeout: o.timeout,
+            deadline: None,
             count: Mutex::new(0),
             device_name: Mutex::new(None),
             profile: Mutex::new(None),

@@ -60,6 +60,9 @@ pub struct RunOptions {
     pub quiet: bool,
     /// What the progress bar calls the run ("conform", "grade").
     pub label: &'static str,
+    /// No case starts after this (an assignment's time limit): the cases not started have no
+    /// row. A case running then ends by its own timeout.
+    pub deadline: Option<Instant>,
 }
 
 impl Default for RunOptions {
@@ -85,6 +88,7 @@ impl Default for RunOptions {
             diagnose_terms: false,
             quiet: false,
             label: "conform",
+            deadline: None,
         }
     }
 }
@@ -177,6 +181,8 @@ pub(super) struct Spawner {
     /// What every worker is sent first (its scratch folder set for each).
     pub(super) config: WorkerConfig,
     pub(super) timeout: Duration,
+    /// No case starts after it (`RunOptions::deadline`).
+    pub(super) deadline: Option<Instant>,
     pub(super) count: Mutex<usize>,
     pub(super) device_name: Mutex<Option<String>>,
     /// How the workers judge, as their greeting says.
@@ -287,6 +293,9 @@ fn lane(
         let Some(group) = group else { break };
         for case in group {
             let start = Instant::now();
+            if spawner.deadline.is_some_and(|d| start >= d) {
+                break;
+            }
             if worker.is_none() {
                 match spawner.spawn(id) {
                     Ok(w) => worker = Some(w),
@@ -560,6 +569,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
             diagnose_terms: opts.diagnose_terms,
         },
         timeout: opts.timeout,
+        deadline: opts.deadline,
         count: Mutex::new(0),
         device_name: Mutex::new(None),
         profile: Mutex::new(None),

@@ -258,6 +258,23 @@ impl LightingFunction {
         matches!(self.source, Source::User(_))
     }
 
+    /// Whether a user's file (or a file it included) writes a loop: `for`, `while` or `do` as
+    /// words outside `//` comments. What a slow grade on lavapipe is then said about (its loop
+    /// limiter ends every loop after 65,535 iterations).
+    pub fn has_loop(&self) -> bool {
+        let Source::User(u) = &self.source else {
+            return false;
+        };
+        let loops = |text: &str| {
+            text.lines().any(|l| {
+                let code = l.split("//").next().unwrap_or("");
+                code.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                    .any(|w| matches!(w, "for" | "while" | "do"))
+            })
+        };
+        loops(&u.text) || lock(&self.included).values().any(|t| loops(t))
+    }
+
     /// Wait for the frame `fence` signals, drawn with this function: a user's function may
     /// never return, so its frame gets a deadline of its own (`never_returned` past it).
     pub(crate) fn wait_frame(&self, ctx: &Context, fence: vk::Fence) -> Result<()> {
@@ -736,5 +753,31 @@ mod tests {
         assert_eq!(column("    float x = dot(nrm, l);", rest), 19);
         // No token: the first column with text.
         assert_eq!(column("  }", "error: '' : syntax error"), 3);
+    }
+
+    #[test]
+    fn a_loop_is_seen_as_a_word_outside_comments() {
+        let dir = std::env::temp_dir().join(format!("litmus-has-loop-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let body = |extra: &str| {
+            format!(
+                "vec4 light_and_material(vec3 p, vec3 n, vec3 v) {{\n    vec3 c = material.emission.rgb;\n{extra}\n    return vec4(c, 1.0);\n}}\n"
+            )
+        };
+        for (extra, loops) in [
+            (
+                "    for (int i = 0; i < light_count(); i++) { c += n * 0.0; }",
+                true,
+            ),
+            ("    int k = 0; while (k < 2) { k++; }", true),
+            ("    // for each light: nothing", false),
+            ("    float fortune = 1.0; c *= fortune;", false),
+        ] {
+            let path = dir.join("f.glsl");
+            std::fs::write(&path, body(extra)).unwrap();
+            let f = LightingFunction::user(&path).unwrap();
+            assert_eq!(f.has_loop(), loops, "{extra}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

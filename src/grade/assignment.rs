@@ -483,6 +483,7 @@ mod tests {
             broken: Vec::new(),
             runs: Vec::new(),
             stopped: None,
+            cost: None,
         }
     }
 

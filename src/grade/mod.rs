@@ -230,6 +230,57 @@ pub struct Grade {
     pub(crate) runs: Vec<PathBuf>,
     /// Why the grade stopped before every probe ran, when it did (the time limit).
     pub stopped: Option<String>,
+    /// What the function costs against litmus's own on the same probes.
+    pub cost: Option<Cost>,
+}
+
+/// A function's cost: the workers' time for a probe of each part with it, and with litmus's
+/// own function (the same probes, the same pipelines).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cost {
+    /// The probes timed.
+    pub probes: usize,
+    /// Their seconds with the user's function.
+    pub seconds: f64,
+    /// Their seconds with litmus's.
+    pub litmus_seconds: f64,
+    /// The driver ends every loop after 65,535 iterations (lavapipe) and the function loops:
+    /// a loop that never ends returns there, slowly.
+    pub loop_cap: bool,
+}
+
+/// A function this many times slower than litmus's own on the same probes is flagged.
+pub const SLOW: f64 = 10.0;
+
+impl Cost {
+    /// The user's time over litmus's.
+    pub fn ratio(&self) -> f64 {
+        self.seconds / self.litmus_seconds.max(1e-6)
+    }
+
+    /// Past `SLOW`.
+    pub fn slow(&self) -> bool {
+        self.ratio() > SLOW
+    }
+
+    /// One line for the table: the ratio, and lavapipe's loop cap where it may have hidden an
+    /// endless loop.
+    pub fn text(&self) -> String {
+        let mut s = format!(
+            "cost: light_and_material took {:.1}x litmus's own function on the same {} probes ({:.2} s against {:.2} s)",
+            self.ratio(),
+            self.probes,
+            self.seconds,
+            self.litmus_seconds
+        );
+        if self.slow() {
+            s += &format!(": flagged, past {SLOW}x");
+            if self.loop_cap {
+                s += "; this driver (lavapipe) ends every loop after 65,535 iterations, so a loop that never ends returns here, slowly: on another driver it would not return at all";
+            }
+        }
+        s
+    }
 }
 
 impl Grade {
@@ -260,6 +311,8 @@ pub(crate) struct Outcome {
     metric: String,
     /// The failing pixels when it failed.
     failing: Vec<Failing>,
+    /// The worker's time for the probe.
+    seconds: f64,
 }
 
 /// A pixel where a function's image and the model's differ beyond the tolerance.
@@ -336,7 +389,8 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         (&first[1..], "grade (a probe of each part)"),
         (&rest, "grade"),
     ];
-    let runner = Runs::new(opts, function);
+    let has_loop = function.has_loop();
+    let runner = Runs::new(opts, function, start);
     let mut outcomes = BTreeMap::new();
     let mut meta = None;
     let mut stopped = None;
@@ -368,6 +422,19 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         }
     }
     let meta = meta.expect("a first stage ran");
+    if let Some(limit) = opts
+        .time_limit
+        .filter(|l| stopped.is_none() && start.elapsed() >= *l)
+        && outcomes.len() < plan.len()
+    {
+        stopped = Some(format!(
+            "the time limit ({} s) ended the grade before {} of {} probes ran",
+            limit.as_secs_f64(),
+            plan.len() - outcomes.len(),
+            plan.len()
+        ));
+    }
+    let cost = cost(&first, &plan, &outcomes, &case_of, &runner, has_loop, &meta)?;
     let broken: Vec<(String, Status, String)> = outcomes
         .iter()
         .filter(|(_, o)| matches!(o.status, Status::Crash | Status::Timeout))
@@ -402,7 +469,52 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         broken,
         runs: runner.dirs(),
         stopped,
+        cost,
     })
+}
+
+/// The cost of the function: the probes of the first stages (a probe of each part) drawn again
+/// with litmus's own function, their workers' times summed. None when none of them finished.
+fn cost(
+    first: &[usize],
+    plan: &[Planned],
+    outcomes: &BTreeMap<String, Outcome>,
+    case_of: &dyn Fn(&Planned) -> Case,
+    runner: &Runs,
+    has_loop: bool,
+    meta: &crate::conform::report::Meta,
+) -> Result<Option<Cost>> {
+    let timed: Vec<&Planned> = first
+        .iter()
+        .map(|&i| &plan[i])
+        .filter(|p| {
+            outcomes
+                .get(&p.probe.name())
+                .is_some_and(|o| matches!(o.status, Status::Pass | Status::Fail))
+        })
+        .collect();
+    if timed.is_empty() {
+        return Ok(None);
+    }
+    let cases: Vec<Case> = timed.iter().map(|p| case_of(p)).collect();
+    let theirs = runner.run_builtin(&cases, plan)?;
+    let sum = |m: &BTreeMap<String, Outcome>| -> f64 {
+        timed
+            .iter()
+            .filter_map(|p| m.get(&p.probe.name()))
+            .map(|o| o.seconds)
+            .sum()
+    };
+    let lavapipe = meta
+        .profile
+        .as_deref()
+        .is_some_and(|p| p.starts_with("lavapipe"));
+    Ok(Some(Cost {
+        probes: timed.len(),
+        seconds: sum(outcomes),
+        litmus_seconds: sum(&theirs),
+        loop_cap: lavapipe && has_loop,
+    }))
 }
 
 /// The runs of probes through the conformance runner, each in a folder of its own.
@@ -411,10 +523,16 @@ pub(crate) struct Runs<'a> {
     /// The workers' device options (the pipelines chosen after the first run).
     gpu: std::cell::RefCell<crate::backend::GpuOptions>,
     count: std::cell::Cell<usize>,
+    /// When the grade began (its time limit counts from it).
+    start: Instant,
 }
 
 impl<'a> Runs<'a> {
-    fn new(opts: &'a GradeOptions, function: std::sync::Arc<LightingFunction>) -> Runs<'a> {
+    fn new(
+        opts: &'a GradeOptions,
+        function: std::sync::Arc<LightingFunction>,
+        start: Instant,
+    ) -> Runs<'a> {
         Runs {
             opts,
             gpu: std::cell::RefCell::new(crate::backend::GpuOptions {
@@ -422,6 +540,7 @@ impl<'a> Runs<'a> {
                 ..opts.gpu.clone()
             }),
             count: std::cell::Cell::new(0),
+            start,
         }
     }
 
@@ -452,6 +571,35 @@ impl<'a> Runs<'a> {
         plan: &[Planned],
         label: &'static str,
     ) -> Result<(BTreeMap<String, Outcome>, crate::conform::report::Meta)> {
+        let deadline = self.opts.time_limit.map(|l| self.start + l);
+        self.run_with(cases, plan, label, self.gpu.borrow().clone(), deadline)
+    }
+
+    /// `run` with litmus's own function in the user's place: what the user's costs against.
+    fn run_builtin(&self, cases: &[Case], plan: &[Planned]) -> Result<BTreeMap<String, Outcome>> {
+        let gpu = crate::backend::GpuOptions {
+            function: None,
+            ..self.gpu.borrow().clone()
+        };
+        Ok(self
+            .run_with(
+                cases,
+                plan,
+                "grade (litmus's own function, for the cost)",
+                gpu,
+                None,
+            )?
+            .0)
+    }
+
+    fn run_with(
+        &self,
+        cases: &[Case],
+        plan: &[Planned],
+        label: &'static str,
+        gpu: crate::backend::GpuOptions,
+        deadline: Option<Instant>,
+    ) -> Result<(BTreeMap<String, Outcome>, crate::conform::report::Meta)> {
         self.count.set(self.count.get() + 1);
         let out = self.dir(self.count.get());
         let o = self.opts;
@@ -471,12 +619,13 @@ impl<'a> Runs<'a> {
             images: ImageMode::Failed,
             out: out.clone(),
             program: o.program.clone(),
-            gpu: self.gpu.borrow().clone(),
+            gpu,
             judge: o.judge,
             reference_device: None,
             diagnose_terms: false,
             quiet: o.quiet,
             label,
+            deadline,
         };
         let (rows, meta) = runner::run(&run)?;
         if let Some(e) = meta.errors.first() {
@@ -502,6 +651,7 @@ impl<'a> Runs<'a> {
                     status: r.status,
                     metric: r.metric,
                     failing,
+                    seconds: r.seconds,
                 },
             );
         }

@@ -196,6 +196,10 @@ pub fn table(g: &Grade) -> String {
     for (name, status, metric) in &g.broken {
         let _ = writeln!(s, "\n{name}: {} ({metric})", status.name());
     }
+    // The cost is said when it is flagged (always in the JSON).
+    if let Some(c) = g.cost.as_ref().filter(|c| c.slow()) {
+        let _ = writeln!(s, "\n{}", c.text());
+    }
     if let Some(why) = &g.stopped {
         let _ = writeln!(s, "\n{why}: the terms not run earn nothing.");
     }
@@ -394,6 +398,14 @@ pub fn json(g: &Grade) -> serde_json::Value {
         "diagnosis": diagnosis,
         "broken": g.broken.iter().map(|(n, s, m)| json!({"probe": n, "status": s.name(), "metric": m})).collect::<Vec<_>>(),
         "stopped": g.stopped,
+        "cost": g.cost.as_ref().map(|c| json!({
+            "probes": c.probes,
+            "seconds": c.seconds,
+            "litmus_seconds": c.litmus_seconds,
+            "ratio": c.ratio(),
+            "slow": c.slow(),
+            "loop_cap": c.loop_cap,
+        })),
     })
 }
 
@@ -616,6 +628,7 @@ mod tests {
             broken: Vec::new(),
             runs: Vec::new(),
             stopped: None,
+            cost: None,
         };
         let t = table(&g);
         let rows: Vec<&str> = t

@@ -228,6 +228,12 @@ fn litmus_own_lighting_grades_all_pass_on_both_drivers() {
         }
         assert!(json["probes"].as_u64().unwrap() > 900, "{json}");
         assert!(json["diagnosis"].as_array().unwrap().is_empty());
+        // Its cost against itself: not flagged; lavapipe's loop cap noted as possible (the
+        // file loops over the lights), SwiftShader has none.
+        let cost = &json["cost"];
+        assert_eq!(cost["slow"], false, "{device}: {cost}");
+        assert!(cost["probes"].as_u64().unwrap() >= 10, "{device}: {cost}");
+        assert_eq!(cost["loop_cap"], device == "llvmpipe", "{device}: {cost}");
     }
 }
 
@@ -880,5 +886,48 @@ fn a_wrong_alpha_is_named_as_the_alpha() {
     );
     let rgb = |v: &Value| v.as_array().unwrap()[..3].to_vec();
     assert_eq!(rgb(&worst["yours"]), rgb(&worst["model"]), "{worst}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A function right in every term but with a loop that never ends: lavapipe's loop limiter
+/// ends it after 65,535 iterations, so it returns, slowly. The grade flags it against litmus's
+/// own function on the same probes and names the cap; the assignment's time limit ends the
+/// grade mid-stage (no probe starts after it).
+#[test]
+fn a_slow_function_is_flagged_with_lavapipe_s_loop_cap() {
+    let dir = common::temp_dir("grade-slow");
+    let second = std::fs::read_to_string(manifest().join("examples/grade/second.glsl")).unwrap();
+    let busy = "    float k = 0.0;\n    for (int i = 0; i < 2000000000 + light_count(); i++) { k = fract(sin(k * 1.618 + p.x) * 43758.5 + cos(k + p.y) * 0.5); }\n    if (k > 2.0) { color = vec3(1.0); }\n    return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);";
+    let edited = second.replace(
+        "    return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);",
+        busy,
+    );
+    assert_ne!(edited, second);
+    let file = write(&dir, "slow.glsl", &edited);
+    let limited = write(&dir, "a.toml", "time_limit = 6\n[points]\ndiffuse = 1\n");
+    let start = std::time::Instant::now();
+    let o = crate::common::litmus()
+        .args(["--device", "llvmpipe", "grade", "--json", "--assignment"])
+        .arg(&limited)
+        .arg(&file)
+        .output()
+        .unwrap();
+    let json: Value =
+        serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", common::text(&o)));
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    assert!(start.elapsed().as_secs() < 60, "{:?}", start.elapsed());
+    let cost = &json["cost"];
+    assert_eq!(
+        (&cost["slow"], &cost["loop_cap"]),
+        (&Value::Bool(true), &Value::Bool(true)),
+        "{cost}"
+    );
+    assert!(cost["ratio"].as_f64().unwrap() > 10.0, "{cost}");
+    assert!(
+        json["stopped"]
+            .as_str()
+            .is_some_and(|s| s.starts_with("the time limit (6 s) ended the grade")),
+        "{json}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
