@@ -225,6 +225,14 @@ impl Error {
 
     /// This input error with the parser's error that caused it as its `source()`.
     pub(crate) fn caused_by(self, cause: impl std::error::Error + Send + Sync + 'static) -> Error {
+        self.with_source(Some(std::sync::Arc::new(cause)))
+    }
+
+    /// An input error's cause replaced (other kinds as they are).
+    fn with_source(
+        self,
+        cause: Option<std::sync::Arc<dyn std::error::Error + Send + Sync>>,
+    ) -> Error {
         match self {
             Error::Input {
                 file,
@@ -239,7 +247,7 @@ impl Error {
                 column,
                 key,
                 message,
-                source: Some(std::sync::Arc::new(cause)),
+                source: cause,
             },
             e => e,
         }
@@ -293,27 +301,7 @@ impl Error {
                     Some(p) => p.error(Some(key), message),
                     None => Error::input_key(key, message),
                 };
-                match (outer, source) {
-                    (
-                        Error::Input {
-                            file,
-                            line,
-                            column,
-                            key,
-                            message,
-                            ..
-                        },
-                        source,
-                    ) => Error::Input {
-                        file,
-                        line,
-                        column,
-                        key,
-                        message,
-                        source,
-                    },
-                    (e, _) => e,
-                }
+                outer.with_source(source)
             }
             Error::Io {
                 at,

@@ -37,6 +37,8 @@ pub enum Kind {
     Frame,
     /// A user's GLSL (`--shader`, `litmus grade`) and the files it includes.
     Shader,
+    /// An assignment's TOML (`litmus grade --assignment`).
+    Assignment,
     /// A file a litmus run wrote and another reads back: a shard's results.csv, summary.json,
     /// frames.csv, dump.json or findings.json (CI artifacts, which anyone may have edited).
     Report,
@@ -53,6 +55,7 @@ impl Kind {
             Kind::List => "list file",
             Kind::Frame => "frame file",
             Kind::Shader => "GLSL file",
+            Kind::Assignment => "assignment file",
             Kind::Report => "report file",
         }
     }
@@ -67,6 +70,7 @@ impl Kind {
             Kind::List => "a list file",
             Kind::Frame => "a frame file",
             Kind::Shader => "a GLSL file",
+            Kind::Assignment => "an assignment file",
             Kind::Report => "a report file",
         }
     }
@@ -86,6 +90,8 @@ impl Kind {
             Kind::Frame => (16 << 30, 2),
             // A lighting function is a page or two; a megabyte is no student's.
             Kind::Shader => (1 << 20, 16),
+            // A dozen keys: a megabyte is no course's.
+            Kind::Assignment => (1 << 20, 16),
             // A frames.csv of a million frames is about 100 MiB.
             Kind::Report => (1 << 30, 8),
         }
@@ -111,7 +117,7 @@ impl Kind {
                 ),
             )
         } else {
-            (cap, format!("the most litmus reads as a {}", self.what()))
+            (cap, format!("the most litmus reads as {}", self.a_what()))
         }
     }
 }

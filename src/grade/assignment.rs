@@ -90,7 +90,7 @@ struct FileAssignment {
 impl Assignment {
     /// Read an assignment file (bounded, as a scene file is).
     pub fn load(path: &Path) -> Result<Assignment> {
-        let bytes = crate::files::read_given(path, crate::files::Kind::Scene)?;
+        let bytes = crate::files::read_given(path, crate::files::Kind::Assignment)?;
         let shown = path.display().to_string();
         let text = String::from_utf8(bytes).map_err(|_| {
             Place::file(&shown).error(None, "not UTF-8 text: expected a TOML assignment")
