@@ -22,6 +22,16 @@ replaces litmus's shaders/lighting.glsl in every shading mode. Start from the te
   litmus grade mine.glsl --assignment week2.toml   the points: per term and part, what must pass first
   litmus render --shader mine.glsl          your function's picture; `litmus view --shader` live
 
+A class at once (a NAME.glsl file or a NAME/ folder per student):
+
+  litmus grade --assignment week2.toml --out week2 submissions/
+      week2/gradebook.csv (student, score, max_score, status, mistakes, seconds, a column a
+      term, flags), week2/index.html (the mistakes and failing terms, how many, a picture of
+      each), week2/students/NAME/ (each student's report, as the assignment's feedback says)
+  ... --resume                              continue a killed run: finished students are kept
+  ... --shard 2/4 --out part2               a quarter of the class (CI jobs, a Slurm array);
+  litmus grade merge week2 part1 part2 part3 part4      the parts as the class one run gives
+
 Each term is judged on its own by input: the built-in lighting cases (or --suite's), in flat,
 Gouraud and Phong shading, with every coefficient but that term's zeroed. A part that also
 needs another term (attenuation needs the light's terms) is judged only through terms that pass:
@@ -34,10 +44,30 @@ that touches it: the one that reproduces 99% of them is named; when none does, n
 Exit codes: 0 every term passes (with --assignment: full marks), 1 a term fails (or the
 function never returns), 2 bad input (a compile error or a mistake in the assignment is
 FILE:LINE:COL).")]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct GradeArgs {
-    /// Your GLSL file.
-    #[arg(value_name = "FILE.glsl", required_unless_present_any = ["template", "catalogue"])]
+    #[command(subcommand)]
+    merge: Option<GradeCommand>,
+    /// Your GLSL file; or a folder of submissions (with --assignment and --out): a NAME.glsl
+    /// file or a NAME/ folder (its file and its includes) per student.
+    #[arg(value_name = "FILE.glsl|SUBMISSIONS", required_unless_present_any = ["template", "catalogue"])]
     file: Option<PathBuf>,
+    /// A class's output folder (with a folder of submissions): gradebook.csv, index.html,
+    /// students/NAME/ and records/NAME/.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Continue the class already in --out: students whose record matches their submission
+    /// and the assignment are kept, the rest graded.
+    #[arg(long, requires = "out", conflicts_with = "force")]
+    resume: bool,
+    /// Replace the class already in --out.
+    #[arg(long, requires = "out")]
+    force: bool,
+    /// Grade the K-th of N slices of the class (students K, K+N, ... by name); `auto` takes K
+    /// and N from the job engine (GitLab `parallel:`, a Slurm array, `auto/N` for Kubernetes).
+    /// `litmus grade merge` joins the parts.
+    #[arg(long, value_name = "K/N|auto", value_parser = litmus::shard::parse, requires = "out")]
+    shard: Option<litmus::shard::ShardArg>,
     /// Print the grade as JSON on stdout: {"pass", "terms": [{"term", "pass", ...}],
     /// "diagnosis": [{"term", "mistake", ...}]}.
     #[arg(long)]
@@ -80,7 +110,17 @@ pub struct GradeArgs {
     pictures: Option<PathBuf>,
 }
 
+#[derive(clap::Subcommand, Debug)]
+enum GradeCommand {
+    /// Join the parts of a class graded with --shard into the class one run gives.
+    Merge(super::MergeArgs),
+}
+
 pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
+    if let Some(GradeCommand::Merge(m)) = &a.merge {
+        let c = litmus::grade::class::merge(&m.out, &m.dirs)?;
+        return class_done(&c, &m.out, a.quiet);
+    }
     if a.template {
         print!("{}", litmus::grade::TEMPLATE);
         return Ok(());
@@ -103,6 +143,28 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
     }
     let file = a.file.clone().expect("clap requires FILE");
     let assignment = a.assignment.as_deref().map(Assignment::load).transpose()?;
+    let class = file.is_dir();
+    if class && (assignment.is_none() || a.out.is_none()) {
+        return Err(Error::input(format!(
+            "{}: a folder of submissions is graded with --assignment FILE.toml (the points) and --out DIR (the gradebook)",
+            file.display()
+        )));
+    }
+    if let Some(opt) = [(a.out.is_some(), "--out"), (a.shard.is_some(), "--shard")]
+        .iter()
+        .find(|(given, _)| *given && !class)
+        .map(|(_, o)| o)
+    {
+        return Err(Error::input(format!(
+            "{opt}: for a folder of submissions; {} is a file (grade it alone without {opt})",
+            file.display()
+        )));
+    }
+    if class && (a.html.is_some() || a.json) {
+        return Err(Error::input(
+            "--html and --json are one student's: a class's reports are DIR/students/NAME/ (index.html, grade.json), its gradebook DIR/gradebook.csv",
+        ));
+    }
     if !(a.timeout > 0.0 && a.timeout.is_finite()) {
         return Err(Error::input(format!(
             "--timeout {}: expected a positive number of seconds",
@@ -145,7 +207,21 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
         scratch: scratch.path().to_path_buf(),
         quiet: a.quiet || a.json,
         time_limit: assignment.as_ref().map(|x| x.time_limit),
+        terms: assignment.as_ref().map(|x| x.terms()),
     };
+    if class {
+        let out = a.out.clone().expect("checked above");
+        let c = litmus::grade::class::run(&litmus::grade::class::ClassOptions {
+            submissions: opts.file.clone(),
+            assignment: assignment.expect("checked above"),
+            out: out.clone(),
+            grade: opts,
+            shard: a.shard.map(litmus::shard::resolve).transpose()?,
+            resume: a.resume,
+            force: a.force,
+        })?;
+        return class_done(&c, &out, a.quiet);
+    }
     let mut g = litmus::grade::run(&opts)?;
     if assignment
         .as_ref()
@@ -219,4 +295,38 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
             litmus::progress::count(g.broken.len(), "probe")
         )
     }))
+}
+
+/// A class's last lines: the statuses and where the gradebook is. Exit 0: every submission has
+/// its row (a student's compile error or endless loop is the student's grade, not a failure).
+fn class_done(c: &litmus::grade::class::Class, out: &std::path::Path, quiet: bool) -> Result<()> {
+    use litmus::grade::class::Status;
+    let count = |s: Status| c.records.iter().filter(|r| r.status == s).count();
+    if !quiet {
+        let mean = c.records.iter().map(|r| r.score).sum::<f64>() / c.records.len().max(1) as f64;
+        let max = c.records.first().map_or(0.0, |r| r.max_score);
+        eprintln!(
+            "litmus: {}: {} graded, {} compile_error, {} timeout, {} crash; mean {} of {} points; {} in {:.1} s{}",
+            litmus::progress::count(c.records.len(), "submission"),
+            count(Status::Graded),
+            count(Status::CompileError),
+            count(Status::Timeout),
+            count(Status::Crash),
+            points(mean),
+            points(max),
+            litmus::progress::count(c.graded, "grade"),
+            c.seconds,
+            if c.kept > 0 {
+                format!(" ({} kept)", c.kept)
+            } else {
+                String::new()
+            }
+        );
+        eprintln!(
+            "litmus: note: {} and {}",
+            out.join("gradebook.csv").display(),
+            out.join("index.html").display()
+        );
+    }
+    Ok(())
 }

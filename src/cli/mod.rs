@@ -369,7 +369,7 @@ fn init_logging() {
 
 /// The global GPU options (clap ids) each command uses; any other given to it is refused, and
 /// hidden from its --help. Commands not listed use them all.
-const GPU_OPTIONS_USED: [(&[&str], &[&str]); 9] = [
+const GPU_OPTIONS_USED: [(&[&str], &[&str]); 10] = [
     // A worker's device options come in its configuration (conform/protocol.rs).
     (&["conform-worker"], &["trace"]),
     (&["compare"], &["max_memory"]),
@@ -377,6 +377,7 @@ const GPU_OPTIONS_USED: [(&[&str], &[&str]); 9] = [
     (&["info"], &["validate", "driver_file"]),
     (&["dump", "merge"], &[]),
     (&["conform", "merge"], &[]),
+    (&["grade", "merge"], &[]),
     (&["conform", "diff"], &[]),
     // export opens no device (it reads the chosen one's properties and compiles the shaders):
     // it takes the switches the conformance workers are given, --no-pipeline-cache to no effect.

@@ -21,7 +21,7 @@ use crate::files;
 use crate::gpu::{LightingFunction, RenderDesc, ValidationLog};
 use crate::judge::Judge;
 use crate::metrics::{self, Coverage};
-use crate::pixels::{Rgba8, write_atomic};
+use crate::pixels::{Rgba8, write_atomic, write_complete};
 use crate::scene;
 use crate::scene::expect::{self, Reference};
 use crate::scene::requirements;
@@ -664,9 +664,15 @@ impl Worker {
         let dir = image_dir(&self.out, &case.name);
         std::fs::create_dir_all(&dir)
             .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
-        reference.write_png(&dir.join("reference.png"))?;
-        result.write_png(&dir.join("result.png"))?;
-        metrics::heatmap(result, reference, coverage)?.write_png(&dir.join("diff.png"))?;
-        write_atomic(&dir.join(CAPTION_FILE), caption.as_bytes())
+        // Complete or absent after a kill, but not synced: a failing run keeps hundreds of
+        // them (a grade's failing probes: 4 syncs each were most of its time on ext4), and
+        // results.csv, which is synced, is the run's record.
+        let keep = |name: &str, image: &crate::pixels::Rgba8| {
+            write_complete(&dir.join(name), &image.encode_png()?)
+        };
+        keep("reference.png", reference)?;
+        keep("result.png", result)?;
+        keep("diff.png", &metrics::heatmap(result, reference, coverage)?)?;
+        write_complete(&dir.join(CAPTION_FILE), caption.as_bytes())
     }
 }

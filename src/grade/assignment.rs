@@ -214,6 +214,19 @@ impl Assignment {
         self.points.iter().map(|(_, p)| p).sum()
     }
 
+    /// The terms a grade for this assignment probes: those with points and those required.
+    pub fn terms(&self) -> Vec<&'static str> {
+        let mut t: Vec<&'static str> = self.points.iter().map(|p| p.0).collect();
+        t.extend(
+            self.required
+                .iter()
+                .filter(|r| !t.contains(r))
+                .copied()
+                .collect::<Vec<_>>(),
+        );
+        t
+    }
+
     /// `grade` scored: each counted term's points, the total, and why a term earned less.
     pub fn score(&self, grade: &Grade) -> Score {
         let verdict = |t: &str| grade.terms.iter().find(|r| r.term == t);

@@ -26,6 +26,7 @@
 //! ```
 
 mod assignment;
+pub mod class;
 mod diagnose;
 mod parts;
 mod pictures;
@@ -36,7 +37,7 @@ pub use parts::{PARTS, SUM, TERMS, all_parts};
 pub use pictures::pictures;
 pub use report::{catalogue, html, json, table};
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -80,6 +81,9 @@ pub struct GradeOptions {
     /// The whole grade's limit (an assignment's `time_limit`): no stage of probes starts past
     /// it, and each probe's timeout is cut to it; the terms not run earn nothing.
     pub time_limit: Option<Duration>,
+    /// Only these terms (an assignment's), and the parts their probes are judged through; the
+    /// other terms are not probed and not in the grade. None: every term.
+    pub terms: Option<Vec<&'static str>>,
 }
 
 impl GradeOptions {
@@ -98,6 +102,7 @@ impl GradeOptions {
             scratch: scratch.into(),
             quiet: false,
             time_limit: None,
+            terms: None,
         }
     }
 }
@@ -366,7 +371,10 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         prepared.push((c.name.clone(), p));
     }
     let by_name: BTreeMap<&str, &Case> = bases.iter().map(|c| (c.name.as_str(), c)).collect();
-    let plan = parts::plan(&prepared);
+    let mut plan = parts::plan(&prepared);
+    if let Some(terms) = &opts.terms {
+        plan = parts::only(plan, terms);
+    }
     if plan.is_empty() {
         return Err(Error::input(
             "--suite: no case lights anything the grade can probe (give scenes with lights and a lit shading mode)",
@@ -441,6 +449,11 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         .map(|(n, o)| (n.clone(), o.status, o.metric.clone()))
         .collect();
     let mut terms = judge_terms(&plan, &outcomes);
+    if let Some(asked) = &opts.terms {
+        // A term neither asked for nor needed by one that is: not probed, not in the grade.
+        let planned: BTreeSet<&str> = plan.iter().map(|p| parts::term_of(p.part)).collect();
+        terms.retain(|t| asked.contains(&t.term) || planned.contains(t.term));
+    }
     let mut diagnosis = Vec::new();
     if broken.is_empty() {
         let failed = diagnose::failed_parts(&terms);

@@ -217,6 +217,34 @@ pub fn plan(bases: &[(String, Prepared)]) -> Vec<Planned> {
     out
 }
 
+/// The term of part `pi` (an index into `all_parts`).
+pub(crate) fn term_of(pi: usize) -> &'static str {
+    all_parts().nth(pi).expect("a part").term
+}
+
+/// The probes of `plan` a grade of `terms` needs: theirs, and those of the parts they are
+/// judged through (which may need others in turn).
+pub(crate) fn only(plan: Vec<Planned>, terms: &[&str]) -> Vec<Planned> {
+    let mut wanted: BTreeSet<usize> = (0..all_parts().count())
+        .filter(|&i| terms.contains(&term_of(i)))
+        .collect();
+    loop {
+        let more: BTreeSet<usize> = plan
+            .iter()
+            .filter(|p| wanted.contains(&p.part))
+            .flat_map(|p| p.owners.iter().copied())
+            .filter(|o| !wanted.contains(o))
+            .collect();
+        if more.is_empty() {
+            break;
+        }
+        wanted.extend(more);
+    }
+    plan.into_iter()
+        .filter(|p| wanted.contains(&p.part))
+        .collect()
+}
+
 /// The parts a probe of part `pi` with `component` is judged through: the part that judges
 /// that component under each kind of light the probe has (none for the parts that judge it).
 fn owners(pi: usize, component: Component, p: &Prepared) -> BTreeSet<usize> {

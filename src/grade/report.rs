@@ -504,7 +504,12 @@ pub fn html(g: &Grade, dir: &Path) -> Result<()> {
 
 /// The pictures of a failing term's worst probe, copied into `dir`: yours, the model's, their
 /// difference, and the diagnosed mistake's (file name, caption).
-fn figures(g: &Grade, t: &TermResult, probe: &str, dir: &Path) -> Result<Vec<(String, String)>> {
+pub(crate) fn figures(
+    g: &Grade,
+    t: &TermResult,
+    probe: &str,
+    dir: &Path,
+) -> Result<Vec<(String, String)>> {
     let mut cells = Vec::new();
     if let Some(src) = images_of(g, probe) {
         for (file, caption) in [

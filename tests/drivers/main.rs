@@ -17,6 +17,7 @@ mod depth;
 mod deqp;
 mod fuzz;
 mod grade;
+mod grade_class;
 mod mutants;
 mod suite;
 
