@@ -21,6 +21,9 @@ void main() {
     }
 #endif
     out_color = light_and_material(v_world, n, view_vector(v_world));
+#if defined(REPORT_NONFINITE)
+    out_color = report_nonfinite(out_color);
+#endif
 #elif defined(SHADING_GOURAUD) || defined(SHADING_FLAT)
     // Without two-sided lighting v_back equals v_front: a specialized pipeline then never
     // interpolates it.

@@ -38,5 +38,9 @@ void main() {
 #else
     v_back = two_sided() ? light_and_material(world.xyz, -n, v) : v_front;
 #endif
+#if defined(REPORT_NONFINITE)
+    v_front = report_nonfinite(v_front);
+    v_back = report_nonfinite(v_back);
+#endif
 #endif
 }

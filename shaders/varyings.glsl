@@ -16,3 +16,18 @@ layout(location = 1) INTERP VARYING vec4 v_back;
 layout(location = 0) flat VARYING vec4 v_front;
 layout(location = 1) flat VARYING vec4 v_back;
 #endif
+
+#if defined(REPORT_NONFINITE)
+// `litmus grade` only: the lighting function's value replaced by where it is not finite (red: a
+// NaN in a channel, green: an infinity, black: finite), since an 8-bit image shows a NaN as 0.
+// Both the functions and the bits (exponent all ones: a zero mantissa an infinity, else a NaN):
+// under its fast-math rules a driver may fold either test away, seldom both.
+vec4 report_nonfinite(vec4 c) {
+    uvec4 b = floatBitsToUint(c);
+    bvec4 special = equal(b & 0x7f800000u, uvec4(0x7f800000u));
+    bvec4 mantissa = notEqual(b & 0x007fffffu, uvec4(0u));
+    bool nan = any(isnan(c)) || any(bvec4(uvec4(special) & uvec4(mantissa)));
+    bool inf = any(isinf(c)) || any(bvec4(uvec4(special) & uvec4(not(mantissa))));
+    return vec4(nan ? 1.0 : 0.0, inf ? 1.0 : 0.0, 0.0, 1.0);
+}
+#endif

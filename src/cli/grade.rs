@@ -20,6 +20,8 @@ replaces litmus's shaders/lighting.glsl in every shading mode. Start from the te
   litmus grade mine.glsl --html report      the pictures of each failing term, its pixel explained
   litmus grade mine.glsl --json             the same for a program (a course's autograder)
   litmus grade mine.glsl --assignment week2.toml   the points: per term and part, what must pass first
+  ... --gradescope results.json             Gradescope's results (examples/gradescope/: setup.sh,
+                                            run_autograder); --junit junit.xml for CI-based courses
   litmus render --shader mine.glsl          your function's picture; `litmus view --shader` live
 
 A class at once (a NAME.glsl file or a NAME/ folder per student):
@@ -95,6 +97,15 @@ pub struct GradeArgs {
     /// (docs/grading.md, "For instructors"; examples/grade/week1.toml).
     #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["template", "catalogue"])]
     assignment: Option<PathBuf>,
+    /// With --assignment: write Gradescope's results.json to FILE (a test a counted term, its
+    /// points and output; written for a compile error too). examples/gradescope/ has the
+    /// scripts a course uploads.
+    #[arg(long, value_name = "FILE", requires = "assignment")]
+    gradescope: Option<PathBuf>,
+    /// With --assignment: write JUnit XML to FILE (a test case a counted term, a failure
+    /// where it earned less than its points), for CI-based courses.
+    #[arg(long, value_name = "FILE", requires = "assignment")]
+    junit: Option<PathBuf>,
     /// No progress on stderr.
     #[arg(long, short)]
     quiet: bool,
@@ -160,10 +171,18 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
             file.display()
         )));
     }
-    if class && (a.html.is_some() || a.json) {
+    if class && (a.html.is_some() || a.json || a.gradescope.is_some() || a.junit.is_some()) {
         return Err(Error::input(
-            "--html and --json are one student's: a class's reports are DIR/students/NAME/ (index.html, grade.json), its gradebook DIR/gradebook.csv",
+            "--html, --json, --gradescope and --junit are one student's: a class's reports are DIR/students/NAME/ (index.html, grade.json), its gradebook DIR/gradebook.csv",
         ));
+    }
+    for (opt, path) in [("--gradescope", &a.gradescope), ("--junit", &a.junit)] {
+        if let Some(p) = path.as_ref().filter(|p| p.is_dir()) {
+            return Err(Error::input(format!(
+                "{opt} {}: is a folder; give the file to write (results.json, junit.xml)",
+                p.display()
+            )));
+        }
     }
     if !(a.timeout > 0.0 && a.timeout.is_finite()) {
         return Err(Error::input(format!(
@@ -222,7 +241,21 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
         })?;
         return class_done(&c, &out, a.quiet);
     }
-    let mut g = litmus::grade::run(&opts)?;
+    let started = std::time::Instant::now();
+    let mut g = match litmus::grade::run(&opts) {
+        Ok(g) => g,
+        Err(e) => {
+            // A submission that cannot be graded (it does not compile, it cannot be read) is
+            // still a result the autograder shows, with the reason; a failure of the machine
+            // is not.
+            if let (true, Some(x)) = (e.is_input(), &assignment) {
+                let why = e.to_string();
+                let o = litmus::grade::autograder::Outcome::NotGraded(&why);
+                autograder_files(a, x, &o, started.elapsed().as_secs_f64())?;
+            }
+            return Err(e);
+        }
+    };
     if assignment
         .as_ref()
         .is_some_and(|x| x.feedback == Feedback::Verdicts)
@@ -230,6 +263,10 @@ pub fn run(a: &GradeArgs, gpu: &GpuArgs) -> Result<()> {
         g.verdicts_only();
     }
     let score = assignment.as_ref().map(|x| (x, x.score(&g)));
+    if let Some((x, s)) = &score {
+        let o = litmus::grade::autograder::Outcome::Graded(&g, s);
+        autograder_files(a, x, &o, g.seconds)?;
+    }
     if let Some(dir) = &a.html {
         html(&g, dir)?;
         if !a.json {
@@ -327,6 +364,32 @@ fn class_done(c: &litmus::grade::class::Class, out: &std::path::Path, quiet: boo
             out.join("gradebook.csv").display(),
             out.join("index.html").display()
         );
+    }
+    Ok(())
+}
+
+/// `--gradescope` and `--junit`: the files an autograder reads.
+fn autograder_files(
+    a: &GradeArgs,
+    x: &Assignment,
+    o: &litmus::grade::autograder::Outcome,
+    seconds: f64,
+) -> Result<()> {
+    use litmus::grade::autograder;
+    if let Some(path) = &a.gradescope {
+        let json = autograder::gradescope(x, o, seconds);
+        autograder::write(
+            path,
+            &(serde_json::to_string_pretty(&json).expect("the results serialize") + "\n"),
+        )?;
+    }
+    if let Some(path) = &a.junit {
+        let name = a
+            .file
+            .as_ref()
+            .and_then(|f| f.file_stem())
+            .map_or("submission".into(), |s| s.to_string_lossy().to_string());
+        autograder::write(path, &autograder::junit(x, &[(&name, o, seconds)]))?;
     }
     Ok(())
 }

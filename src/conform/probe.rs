@@ -10,6 +10,10 @@
 
 use crate::scene::{Color, LightKind, Prepared};
 
+/// The `@` suffix that draws a probe with the run's own (a user's) function showing where its
+/// value is not finite: red where it returns a NaN, green where an infinity, black elsewhere.
+pub const NONFINITE: &str = "nonfinite";
+
 /// The name's first word.
 pub const PREFIX: &str = "probe";
 
@@ -60,7 +64,8 @@ pub struct Probe {
     pub two_sided: bool,
     /// The case it changes.
     pub(crate) base: String,
-    /// A catalogued mistake drawing it instead of the run's function.
+    /// A catalogued mistake drawing it instead of the run's function (or [`NONFINITE`]: the
+    /// run's function, showing where its value is not finite).
     pub mistake: Option<String>,
 }
 

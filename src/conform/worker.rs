@@ -577,7 +577,15 @@ impl Worker {
         if let Some(f) = self.mistakes.get(name) {
             return Ok(f.clone());
         }
-        let f = LightingFunction::mistake(name)?;
+        let f = if name == super::probe::NONFINITE {
+            self.function.reporting_nonfinite().ok_or_else(|| {
+                Error::input(format!(
+                    "@{name}: shows where a user's function is not finite; this run draws litmus's or a mistake's"
+                ))
+            })?
+        } else {
+            LightingFunction::mistake(name)?
+        };
         self.mistakes.insert(name.to_string(), f.clone());
         Ok(f)
     }

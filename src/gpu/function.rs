@@ -54,6 +54,7 @@ enum Source {
     User(UserFile),
 }
 
+#[derive(Clone)]
 struct UserFile {
     /// As given: what messages name.
     path: PathBuf,
@@ -93,6 +94,8 @@ pub struct LightingFunction {
     compiled: Mutex<BTreeMap<String, Arc<Vec<u32>>>>,
     /// The files a user's file included, by the name they were included as: read once.
     included: Mutex<BTreeMap<String, Arc<String>>>,
+    /// The user's function drawn showing where its value is not finite (`reporting_nonfinite`).
+    nonfinite: bool,
 }
 
 impl std::fmt::Debug for LightingFunction {
@@ -113,7 +116,26 @@ impl LightingFunction {
             id,
             compiled: Mutex::new(BTreeMap::new()),
             included: Mutex::new(BTreeMap::new()),
+            nonfinite: false,
         })
+    }
+
+    /// A user's function, its value replaced by where it is not finite (red: a NaN, green: an
+    /// infinity, black: finite; REPORT_NONFINITE in shaders/varyings.glsl, after each call in
+    /// lit.vert and lit.frag). What `litmus grade` draws a
+    /// failing term's worst probe with, since an 8-bit image shows a NaN as black. None for
+    /// litmus's function and the catalogue's, which return finite values.
+    pub(crate) fn reporting_nonfinite(&self) -> Option<Arc<LightingFunction>> {
+        let Source::User(u) = &self.source else {
+            return None;
+        };
+        Some(Arc::new(LightingFunction {
+            source: Source::User(u.clone()),
+            id: format!("{}+nonfinite", self.id),
+            compiled: Mutex::new(BTreeMap::new()),
+            included: Mutex::new(lock(&self.included).clone()),
+            nonfinite: true,
+        }))
     }
 
     /// litmus's own lighting.glsl.
@@ -397,6 +419,9 @@ impl LightingFunction {
         match &self.source {
             Source::Mistake(m) => defines.push(m.define),
             _ => defines.extend(mutant::active_shaders().iter().map(|m| m.define)),
+        }
+        if self.nonfinite {
+            defines.push("REPORT_NONFINITE");
         }
         let source = match stage {
             "vert" => "lit.vert",

@@ -47,6 +47,29 @@ pub enum Feedback {
     Mistakes,
 }
 
+/// When Gradescope shows a student the results (its `visibility`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Visibility {
+    /// At once.
+    Visible,
+    /// Never (the instructor only).
+    Hidden,
+    /// After the assignment's due date.
+    AfterDueDate,
+    /// After the grades are published.
+    AfterPublished,
+}
+
+/// The words `visibility` takes, Gradescope's.
+const VISIBILITIES: [&str; 4] = ["visible", "hidden", "after_due_date", "after_published"];
+
+impl Visibility {
+    /// Gradescope's word.
+    pub fn name(self) -> &'static str {
+        VISIBILITIES[self as usize]
+    }
+}
+
 /// An assignment, read from its file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Assignment {
@@ -61,6 +84,8 @@ pub struct Assignment {
     pub credit: Credit,
     /// What a student is shown.
     pub feedback: Feedback,
+    /// When Gradescope shows it (`--gradescope`'s results.json).
+    pub visibility: Visibility,
     /// The seconds a submission may take, the probes' own timeout included.
     pub time_limit: Duration,
     /// The device to grade on (as `--device` takes it), when the assignment names one.
@@ -81,6 +106,7 @@ struct FileAssignment {
     required: Option<Vec<Spanned<String>>>,
     credit: Option<Spanned<String>>,
     feedback: Option<Spanned<String>>,
+    visibility: Option<Spanned<String>>,
     time_limit: Option<Spanned<f64>>,
     device: Option<String>,
     judge: Option<Spanned<String>>,
@@ -174,6 +200,12 @@ impl Assignment {
             [choice(&raw.credit, "credit", &["parts", "all_or_nothing"])?];
         let feedback = [Feedback::Mistakes, Feedback::Verdicts]
             [choice(&raw.feedback, "feedback", &["mistakes", "verdicts"])?];
+        let visibility = [
+            Visibility::Visible,
+            Visibility::Hidden,
+            Visibility::AfterDueDate,
+            Visibility::AfterPublished,
+        ][choice(&raw.visibility, "visibility", &VISIBILITIES)?];
         let time_limit = match &raw.time_limit {
             None => Duration::from_secs(120),
             Some(s) => {
@@ -203,6 +235,7 @@ impl Assignment {
             required,
             credit,
             feedback,
+            visibility,
             time_limit,
             device: raw.device,
             judge,
@@ -409,7 +442,7 @@ mod tests {
     #[test]
     fn a_full_file_reads_with_every_key() {
         let a = read(
-            "name = \"Week 3\"\nrequired = [\"diffuse\", \"ambient\"]\ncredit = \"all_or_nothing\"\nfeedback = \"verdicts\"\ntime_limit = 30\ndevice = \"llvmpipe\"\njudge = \"spec\"\n\n[points]\nspot = 2\nattenuation = 3.5\ntwo_sided = 1\n",
+            "name = \"Week 3\"\nrequired = [\"diffuse\", \"ambient\"]\ncredit = \"all_or_nothing\"\nfeedback = \"verdicts\"\nvisibility = \"after_due_date\"\ntime_limit = 30\ndevice = \"llvmpipe\"\njudge = \"spec\"\n\n[points]\nspot = 2\nattenuation = 3.5\ntwo_sided = 1\n",
         )
         .unwrap();
         assert_eq!(a.name, "Week 3");
@@ -424,6 +457,7 @@ mod tests {
             (Credit::AllOrNothing, Feedback::Verdicts, Judge::Spec)
         );
         assert_eq!(a.time_limit, Duration::from_secs(30));
+        assert_eq!(a.visibility.name(), "after_due_date");
         assert_eq!(a.device.as_deref(), Some("llvmpipe"));
         assert_eq!(a.max_score(), 6.5);
     }
@@ -442,6 +476,7 @@ mod tests {
             )
         );
         assert!(a.required.is_empty() && a.device.is_none());
+        assert_eq!(a.visibility, Visibility::Visible);
     }
 
     /// A grade whose terms have these part verdicts (`P` pass, `F` fail, `N` not judged).
@@ -572,6 +607,10 @@ mod tests {
             (
                 "judge = \"strict\"\n[points]\ndiffuse = 1\n",
                 "a.toml:1:9: judge: `strict`: expected \"auto\", \"exact\" or \"spec\"",
+            ),
+            (
+                "visibility = \"soon\"\n[points]\ndiffuse = 1\n",
+                "a.toml:1:14: visibility: `soon`: expected \"visible\", \"hidden\", \"after_due_date\" or \"after_published\"",
             ),
             (
                 "time_limit = 0\n[points]\ndiffuse = 1\n",

@@ -111,9 +111,9 @@ pub struct Record {
     /// What else the instructor should know: the compile error, the crash, the time limit, a
     /// function flagged slow.
     pub notes: Vec<String>,
-    /// The function is flagged slow (more than 10x litmus's own), with lavapipe's loop cap
-    /// named when the file loops.
-    pub slow: Option<String>,
+    /// What the gradebook's `flags` says: the function is slow (more than 10x litmus's own,
+    /// with lavapipe's loop cap named when the file loops), it returns NaN or infinity.
+    pub flags: Vec<String>,
     /// What the record was made from (see the module's docs).
     pub fingerprint: String,
 }
@@ -558,7 +558,7 @@ fn grade_student(o: &ClassOptions, s: &Submission, fp: String, jobs: usize) -> R
         named: BTreeMap::new(),
         pictures: BTreeMap::new(),
         notes: Vec::new(),
-        slow: None,
+        flags: Vec::new(),
         fingerprint: fp,
     };
     let graded = match &s.file {
@@ -681,7 +681,19 @@ fn fill(r: &mut Record, g: &mut Grade, a: &Assignment, dir: &Path) -> Result<()>
             s += "; lavapipe's loop cap (65,535 iterations) may have ended an endless loop";
         }
         r.notes.push(c.text());
-        r.slow = Some(s);
+        r.flags.push(format!("slow: {s}"));
+    }
+    let nonfinite = |pick: fn(&(u64, u64)) -> u64| {
+        g.diagnosis
+            .iter()
+            .filter_map(|d| d.nonfinite.as_ref())
+            .any(|n| pick(n) > 0)
+    };
+    if nonfinite(|n| n.0) {
+        r.flags.push("returns NaN".into());
+    }
+    if nonfinite(|n| n.1) {
+        r.flags.push("returns infinity".into());
     }
     Ok(())
 }
@@ -692,7 +704,8 @@ fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<()> {
 }
 
 /// `gradebook.csv`: a row a student, by name: student, score, max_score, status, mistakes
-/// (`;`-separated), seconds, each counted term's points, and flags (a function flagged slow).
+/// (`;`-separated), seconds, each counted term's points, and flags (`; `-separated: a function
+/// flagged slow, one that returns NaN or infinity).
 pub fn gradebook(a: &Sheet, records: &[Record]) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut head: Vec<String> = [
@@ -722,11 +735,7 @@ pub fn gradebook(a: &Sheet, records: &[Record]) -> String {
             let p = r.terms.get(t).copied().unwrap_or(0.0);
             row.push(points(p));
         }
-        row.push(
-            r.slow
-                .as_ref()
-                .map_or(String::new(), |s| format!("slow: {s}")),
-        );
+        row.push(r.flags.join("; "));
         let _ = w.write_record(&row);
     }
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
@@ -854,9 +863,9 @@ fn summary_html(a: &Sheet, records: &[Record]) -> String {
             esc(&r.failing.join(", ")),
             esc(&r.mistakes.join(", ")),
             esc(&r
-                .slow
+                .flags
                 .iter()
-                .map(|s| format!("slow: {s}"))
+                .cloned()
                 .chain(
                     r.notes
                         .iter()
@@ -1004,7 +1013,7 @@ mod tests {
             named: BTreeMap::new(),
             pictures: BTreeMap::new(),
             notes: Vec::new(),
-            slow: None,
+            flags: Vec::new(),
             fingerprint: String::new(),
         }
     }
@@ -1021,7 +1030,10 @@ mod tests {
             Status::Graded,
             &["no_spot", "no_quadratic"],
         );
-        slow.slow = Some("36x litmus's own function".into());
+        slow.flags = vec![
+            "slow: 36x litmus's own function".into(),
+            "returns NaN".into(),
+        ];
         let csv = gradebook(
             &sheet,
             &[slow, record("bob", 0.0, Status::CompileError, &[])],
@@ -1029,7 +1041,7 @@ mod tests {
         assert_eq!(
             csv,
             "student,score,max_score,status,mistakes,seconds,diffuse,spot,flags\n\
-             \"ann, \"\"the\"\" first\",2.5,3,graded,no_spot;no_quadratic,2.2,2,0.5,slow: 36x litmus's own function\n\
+             \"ann, \"\"the\"\" first\",2.5,3,graded,no_spot;no_quadratic,2.2,2,0.5,slow: 36x litmus's own function; returns NaN\n\
              bob,0,3,compile_error,,2.2,0,0.5,\n"
         );
     }

@@ -106,19 +106,78 @@ fn channels(probes: &[&Planned], outcomes: &BTreeMap<String, Outcome>) -> Vec<&'
         .collect()
 }
 
+/// Where the user's function is not finite on each failing term's worst probe: the probe drawn
+/// again with the function wrapped to show it (`@nonfinite`, gpu/function.rs), and its pixels
+/// counted, by term: (NaN pixels, infinite pixels). Terms without a worst probe are left out.
+pub(super) fn nonfinite(
+    terms: &[TermResult],
+    plan: &[Planned],
+    case_of: &dyn Fn(&Probe) -> Case,
+    runs: &Runs,
+) -> Result<BTreeMap<&'static str, (u64, u64)>> {
+    let worst: Vec<(&'static str, &Planned)> = terms
+        .iter()
+        .filter(|t| t.verdict == Verdict::Fail)
+        .filter_map(|t| {
+            let w = t.worst_probe.as_deref()?;
+            Some((t.term, plan.iter().find(|p| p.probe.name() == w)?))
+        })
+        .collect();
+    if worst.is_empty() {
+        return Ok(BTreeMap::new());
+    }
+    let mut cases: Vec<Case> = Vec::new();
+    for (_, p) in &worst {
+        let probe = p.probe.drawn_by(crate::conform::probe::NONFINITE);
+        if !cases.iter().any(|c| c.name == probe.name()) {
+            cases.push(case_of(&probe));
+        }
+    }
+    let (drawn, _) = runs.run(&cases, plan, "grade (where the function is not finite)")?;
+    Ok(worst
+        .iter()
+        .map(|(term, p)| {
+            let name = p.probe.drawn_by(crate::conform::probe::NONFINITE).name();
+            let failing = drawn.get(&name).map_or(&[][..], |o| &o.failing[..]);
+            // Red where a NaN, green where an infinity (covered pixels only).
+            let nan = failing
+                .iter()
+                .filter(|f| !f.coverage && f.value[0] > 0)
+                .count();
+            let inf = failing
+                .iter()
+                .filter(|f| !f.coverage && f.value[1] > 0)
+                .count();
+            (*term, (nan as u64, inf as u64))
+        })
+        .collect())
+}
+
 /// The mistake that reproduces the failing pixels of `term`, if one does.
+/// A failing term, as the diagnosis starts from it: its worst probe, and where the function was
+/// not finite on it (NaN pixels, infinite pixels).
+pub(super) struct Failure<'a> {
+    pub(super) term: &'static str,
+    pub(super) worst: Option<&'a str>,
+    pub(super) nonfinite: Option<(u64, u64)>,
+}
+
 pub(super) fn diagnose(
-    term: &'static str,
-    worst: Option<&str>,
+    failure: Failure,
     plan: &[Planned],
     outcomes: &BTreeMap<String, Outcome>,
     failed: &BTreeSet<usize>,
     case_of: &dyn Fn(&Probe) -> Case,
     runs: &Runs,
 ) -> Result<Diagnosis> {
+    let Failure {
+        term,
+        worst,
+        nonfinite,
+    } = failure;
     let probes = judged(term, plan, failed);
     let channels = channels(&probes, outcomes);
-    if channels == ["alpha"] {
+    if channels == ["alpha"] || nonfinite.is_some_and(|(nan, inf)| nan + inf > 0) {
         // The colors agree: no mistake of the catalogue's (each changes a color) is this one.
         return Ok(Diagnosis {
             term,
@@ -130,6 +189,7 @@ pub(super) fn diagnose(
             candidates: 0,
             probes: probes.len(),
             channels,
+            nonfinite: nonfinite.filter(|(nan, inf)| nan + inf > 0),
         });
     }
     let candidates: Vec<&'static ShaderMutant> = SHADER_MUTANTS
@@ -205,6 +265,7 @@ pub(super) fn diagnose(
             candidates: candidates.len(),
             probes: on(m).len(),
             channels,
+            nonfinite: None,
         },
         None => Diagnosis {
             term,
@@ -216,6 +277,7 @@ pub(super) fn diagnose(
             candidates: candidates.len(),
             probes: best.map_or(0, |(m, _)| on(m).len()),
             channels,
+            nonfinite: None,
         },
     })
 }

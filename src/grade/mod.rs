@@ -26,13 +26,14 @@
 //! ```
 
 mod assignment;
+pub mod autograder;
 pub mod class;
 mod diagnose;
 mod parts;
 mod pictures;
 mod report;
 
-pub use assignment::{Assignment, Credit, Feedback, Score, TermScore, points};
+pub use assignment::{Assignment, Credit, Feedback, Score, TermScore, Visibility, points};
 pub use parts::{PARTS, SUM, TERMS, all_parts};
 pub use pictures::pictures;
 pub use report::{catalogue, html, json, table};
@@ -212,6 +213,9 @@ pub struct Diagnosis {
     pub probes: usize,
     /// The channels (`red`, `green`, `blue`, `alpha`) the failing pixels differ in.
     pub channels: Vec<&'static str>,
+    /// The pixels of the worst probe where the function returned a NaN and an infinity, when
+    /// it returned either (no catalogued mistake is tried then).
+    pub nonfinite: Option<(u64, u64)>,
 }
 
 /// The whole grade.
@@ -458,12 +462,16 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
     if broken.is_empty() {
         let failed = diagnose::failed_parts(&terms);
         let case_of = |p: &crate::conform::probe::Probe| by_name[p.base.as_str()].probed(p);
+        let nonfinite = diagnose::nonfinite(&terms, &plan, &case_of, &runner)?;
         for t in &terms {
             if t.verdict == Verdict::Fail {
                 let worst = t.worst_probe.as_deref();
-                let d = diagnose::diagnose(
-                    t.term, worst, &plan, &outcomes, &failed, &case_of, &runner,
-                )?;
+                let failure = diagnose::Failure {
+                    term: t.term,
+                    worst,
+                    nonfinite: nonfinite.get(t.term).copied(),
+                };
+                let d = diagnose::diagnose(failure, &plan, &outcomes, &failed, &case_of, &runner)?;
                 diagnosis.push(d);
             }
         }

@@ -25,7 +25,7 @@ fn px(v: [u8; 4]) -> String {
 
 /// The user's and the model's pixel: red, green, blue, and the alpha too when the two differ
 /// in it (a wrong alpha alone would otherwise read as two equal colors).
-fn px_pair(yours: [u8; 4], model: [u8; 4]) -> (String, String) {
+pub(crate) fn px_pair(yours: [u8; 4], model: [u8; 4]) -> (String, String) {
     if yours[3].abs_diff(model[3]) > super::TOLERANCE {
         let with_alpha = |v: [u8; 4]| format!("({}, {}, {}, alpha {})", v[0], v[1], v[2], v[3]);
         (with_alpha(yours), with_alpha(model))
@@ -164,6 +164,8 @@ fn mistake_cell(g: &Grade, t: &TermResult) -> String {
     match (t.verdict, diagnosis_of(g, t.term)) {
         (Verdict::Fail, Some(d)) => match d.mistake {
             Some(m) => m.to_string(),
+            None if d.nonfinite.is_some_and(|(nan, _)| nan > 0) => "(NaN)".into(),
+            None if d.nonfinite.is_some() => "(infinity)".into(),
             None if d.channels == ["alpha"] => "(the alpha)".into(),
             None => "unknown".into(),
         },
@@ -302,7 +304,7 @@ fn part_summary(t: &TermResult) -> String {
 }
 
 /// What the diagnosis says, in a sentence.
-fn diagnosis_text(d: &Diagnosis) -> String {
+pub(crate) fn diagnosis_text(d: &Diagnosis) -> String {
     match (d.mistake, d.summary) {
         (Some(m), Some(what)) => {
             let mut s = format!(
@@ -314,6 +316,17 @@ fn diagnosis_text(d: &Diagnosis) -> String {
                 s += &format!("; {} reproduce them as well", d.also.join(", "));
             }
             s
+        }
+        _ if d.nonfinite.is_some() => {
+            let (nan, inf) = d.nonfinite.unwrap_or_default();
+            let what = match (nan, inf) {
+                (0, i) => format!("infinity at {i} of the worst probe's pixels"),
+                (n, 0) => format!("NaN (not a number) at {n} of the worst probe's pixels"),
+                (n, i) => format!("NaN (not a number) at {n} of the worst probe's pixels and infinity at {i}"),
+            };
+            format!(
+                "light_and_material returns {what}: an 8-bit image shows a NaN as 0 and an infinity as 255, so the pixels above are not what it computed; a NaN comes of 0/0, sqrt or log of a negative number, pow of a negative base, normalize of a zero vector; the model's numbers at the worst pixel (its n, v and terms) are the inputs to follow"
+            )
         }
         _ if d.channels == ["alpha"] => {
             "the colors agree with the model's; only the alpha differs: the model's alpha is the material's diffuse alpha (material.diffuse.a, d_mat's fourth value), whatever the lights".to_string()
@@ -384,6 +397,7 @@ pub fn json(g: &Grade) -> serde_json::Value {
                 "candidates": d.candidates,
                 "probes": d.probes,
                 "channels": d.channels,
+                "nonfinite": d.nonfinite.map(|(nan, inf)| json!({"nan_pixels": nan, "infinite_pixels": inf})),
             })
         })
         .collect();
@@ -629,6 +643,7 @@ mod tests {
                 candidates: 8,
                 probes: 12,
                 channels: vec!["red", "green", "blue"],
+                nonfinite: None,
             }],
             broken: Vec::new(),
             runs: Vec::new(),

@@ -931,3 +931,71 @@ fn a_slow_function_is_flagged_with_lavapipe_s_loop_cap() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A function that returns a NaN (or an infinity): an 8-bit image shows it as black (or full),
+/// so the grade draws the worst probe again with the function's value read where it is not
+/// finite, and names it: the table's `(NaN)`, the diagnosis's pixel counts, no catalogued
+/// mistake tried.
+#[test]
+fn a_nan_or_an_infinity_is_named_as_such() {
+    let dir = common::temp_dir("grade-nan");
+    let second = std::fs::read_to_string(manifest().join("examples/grade/second.glsl")).unwrap();
+    let end = "return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);";
+    let assignment = write(&dir, "a.toml", "[points]\nemissive = 1\nambient = 1\n");
+    let grade = |name: &str, ret: &str| -> (Output, Value) {
+        let file = write(&dir, name, &second.replace(end, ret));
+        let o = crate::common::litmus()
+            .args(["grade", "--json", "-q", "--assignment"])
+            .arg(&assignment)
+            .arg(&file)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+        let json: Value = serde_json::from_slice(&o.stdout).unwrap();
+        (o, json)
+    };
+    // sqrt of a negative number everywhere.
+    let (_, json) = grade(
+        "nan.glsl",
+        "return vec4(clamp(color, 0.0, 1.0), material.diffuse.a) + vec4(sqrt(-1.0 - dot(n, n)));",
+    );
+    let d = json["diagnosis"].as_array().unwrap();
+    assert_eq!(d.len(), 2, "{json}");
+    for d in d {
+        assert!(d["mistake"].is_null() && d["candidates"] == 0, "{d}");
+        let nan = d["nonfinite"]["nan_pixels"].as_u64().unwrap();
+        assert!(nan > 100, "{d}");
+        assert_eq!(d["nonfinite"]["infinite_pixels"], 0, "{d}");
+    }
+    let o = crate::common::litmus()
+        .args(["grade", "-q", "--assignment"])
+        .arg(&assignment)
+        .arg(dir.join("nan.glsl"))
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("(NaN)"), "{table}");
+    assert!(
+        table.contains("light_and_material returns NaN (not a number) at "),
+        "{table}"
+    );
+    // An infinity where the emission's red is high: the emissive term only.
+    let (_, json) = grade(
+        "inf.glsl",
+        "vec4 c = vec4(clamp(color, 0.0, 1.0), material.diffuse.a);\n    return material.emission.r > 0.3 ? vec4(1.0 / (c.r - c.r)) : c;",
+    );
+    let d = &json["diagnosis"][0];
+    assert_eq!(d["term"], "emissive", "{json}");
+    assert!(
+        d["nonfinite"]["infinite_pixels"].as_u64().unwrap() > 0,
+        "{d}"
+    );
+    // A finite mistake is diagnosed as before: no `nonfinite`.
+    let (_, json) = grade(
+        "dark.glsl",
+        "return vec4(clamp(color * 0.5, 0.0, 1.0), material.diffuse.a);",
+    );
+    for d in json["diagnosis"].as_array().unwrap() {
+        assert!(d["nonfinite"].is_null(), "{d}");
+    }
+}

@@ -183,7 +183,11 @@ fn a_class_is_graded_into_a_gradebook_resumed_after_a_kill_and_merged_from_shard
     // Killed after its first records: resumed, the finished students are kept (their rows to
     // the byte, seconds too) and the gradebook is the full run's.
     let killed = dir.join("killed");
+    // A killed grade cannot remove its scratch folder: it goes inside the test's.
+    let tmp = dir.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
     let mut child = common::litmus()
+        .env("TMPDIR", &tmp)
         .args(["grade", "-q", "--timeout", "3", "--assignment"])
         .arg(&a)
         .arg("--out")
@@ -314,7 +318,7 @@ fn a_class_command_s_mistakes_are_one_line_each() {
         ),
         (
             &["grade", "--assignment", "A", "--out", "x", "--json", "SUBS"],
-            "--html and --json are one student's",
+            "--html, --json, --gradescope and --junit are one student's",
         ),
     ];
     for (args, expected) in cases {
@@ -345,5 +349,257 @@ fn a_class_command_s_mistakes_are_one_line_each() {
     assert!(
         String::from_utf8_lossy(&o.stderr)
             .contains("no submissions: expected NAME.glsl files or NAME/ folders")
+    );
+}
+
+/// examples/gradescope/ on a fake /autograder tree laid out as Gradescope's "Autograder
+/// Specifications" say: setup.sh installs litmus (apt-get faked), run_autograder grades the
+/// student's lighting.glsl and writes results/results.json with every field checked, for a
+/// submission with a mistake, one that does not compile and one with no file at all.
+#[test]
+fn gradescope_s_scripts_grade_a_submission_on_a_fake_autograder_tree() {
+    let dir = common::temp_dir("gradescope");
+    let root = dir.join("autograder");
+    let source = root.join("source");
+    for f in ["setup.sh", "run_autograder"] {
+        write(
+            &source.join(f),
+            &read(&manifest().join("examples/gradescope").join(f)),
+        );
+    }
+    // The example's assignment reads; the test's own counts two terms (fewer probes).
+    litmus::grade::Assignment::load(&manifest().join("examples/gradescope/assignment.toml"))
+        .unwrap();
+    write(
+        &source.join("assignment.toml"),
+        "name = \"Week 1\"\n[points]\nemissive = 2\nambient = 3\n",
+    );
+    std::os::unix::fs::symlink(env!("CARGO_BIN_EXE_litmus"), source.join("litmus")).unwrap();
+    // apt-get, faked: what setup.sh asks for is written down.
+    let bin = dir.join("bin");
+    write(
+        &bin.join("apt-get"),
+        &format!(
+            "#!/bin/sh\necho \"$@\" > {}\n",
+            dir.join("apt.txt").display()
+        ),
+    );
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let chmod = |p: &Path| {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    };
+    for p in [
+        bin.join("apt-get"),
+        source.join("setup.sh"),
+        source.join("run_autograder"),
+    ] {
+        chmod(&p);
+    }
+    let o = std::process::Command::new(source.join("setup.sh"))
+        .env("AUTOGRADER", &root)
+        .env("PREFIX", dir.join("usr"))
+        .env("PATH", &path)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", common::text(&o));
+    assert_eq!(
+        read(&dir.join("apt.txt")).trim(),
+        "install -y --no-install-recommends libvulkan1 mesa-vulkan-drivers"
+    );
+    let installed = dir.join("usr/bin/litmus");
+    assert!(installed.is_file());
+
+    let grade = |submission: &[(&str, &str)]| -> (Value, String) {
+        let _ = std::fs::remove_dir_all(root.join("submission"));
+        let _ = std::fs::remove_dir_all(root.join("results"));
+        std::fs::create_dir_all(root.join("submission")).unwrap();
+        for (name, text) in submission {
+            write(&root.join("submission").join(name), text);
+        }
+        let o = std::process::Command::new(source.join("run_autograder"))
+            .current_dir(&root)
+            .env("AUTOGRADER", &root)
+            .env("LITMUS", &installed)
+            .env("LITMUS_VALIDATE", "1")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", common::text(&o));
+        let text = read(&root.join("results/results.json"));
+        (serde_json::from_str(&text).unwrap(), text)
+    };
+    // emissive 2, ambient 3; no ambient term.
+    let (r, _) = grade(&[(
+        "lighting.glsl",
+        &format!("#define MUTANT_NO_AMBIENT\n{}", lighting()),
+    )]);
+    let keys: Vec<&str> = r.as_object().unwrap().keys().map(String::as_str).collect();
+    assert_eq!(
+        keys,
+        [
+            "execution_time",
+            "output",
+            "output_format",
+            "score",
+            "stdout_visibility",
+            "test_output_format",
+            "tests",
+            "visibility"
+        ]
+    );
+    assert_eq!(r["score"].as_f64(), Some(2.0), "{r}");
+    assert!(r["execution_time"].is_u64(), "{r}");
+    assert!(
+        r["output"]
+            .as_str()
+            .unwrap()
+            .contains("Week 1: 2 of 5 points"),
+        "{r}"
+    );
+    assert_eq!(
+        (&r["output_format"], &r["test_output_format"]),
+        (&Value::from("text"), &Value::from("text"))
+    );
+    assert_eq!(
+        (&r["visibility"], &r["stdout_visibility"]),
+        (&Value::from("visible"), &Value::from("hidden"))
+    );
+    let tests = r["tests"].as_array().unwrap();
+    let expected = [
+        ("emissive", "1", 2.0, 2.0, "passed"),
+        ("ambient", "2", 0.0, 3.0, "failed"),
+    ];
+    assert_eq!(tests.len(), expected.len());
+    for (t, (name, number, score, max, status)) in tests.iter().zip(expected) {
+        let keys: Vec<&str> = t.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(
+            keys,
+            [
+                "max_score",
+                "name",
+                "number",
+                "output",
+                "output_format",
+                "score",
+                "status",
+                "visibility"
+            ]
+        );
+        assert_eq!(t["name"], name);
+        assert_eq!(t["number"], number);
+        assert_eq!(t["score"].as_f64(), Some(score), "{t}");
+        assert_eq!(t["max_score"].as_f64(), Some(max), "{t}");
+        assert_eq!(t["status"], status);
+        assert_eq!(t["visibility"], "visible");
+        assert_eq!(t["output_format"], "text");
+        assert!(
+            t["output"]
+                .as_str()
+                .unwrap()
+                .starts_with(&format!("{name}: ")),
+            "{t}"
+        );
+    }
+    let ambient = tests[1]["output"].as_str().unwrap();
+    assert!(
+        ambient.starts_with("ambient: fail (0 of 2 parts pass)\nworst pixel ("),
+        "{ambient}"
+    );
+    assert!(
+        ambient.contains("\nmistake: no_ambient: the ambient term left out"),
+        "{ambient}"
+    );
+    let sum: f64 = tests.iter().map(|t| t["score"].as_f64().unwrap()).sum();
+    assert_eq!(sum, r["score"].as_f64().unwrap());
+
+    // A compile error: every test fails with the error, FILE:LINE, and the score is 0.
+    let (r, _) = grade(&[(
+        "mine.glsl",
+        "vec4 light_and_material(vec3 p, vec3 n, vec3 v) {\n    return vec4(undeclared, 1.0);\n}\n",
+    )]);
+    assert_eq!(r["score"].as_f64(), Some(0.0), "{r}");
+    for t in r["tests"].as_array().unwrap() {
+        assert_eq!(t["status"], "failed");
+        let out = t["output"].as_str().unwrap();
+        assert!(
+            out.starts_with("not graded: ") && out.contains("mine.glsl:2:"),
+            "{out}"
+        );
+    }
+    // No file: said, and 0.
+    let (r, _) = grade(&[("README.txt", "forgot it")]);
+    assert_eq!(r["score"].as_f64(), Some(0.0), "{r}");
+    assert!(
+        r["output"].as_str().unwrap().contains("lighting.glsl"),
+        "{r}"
+    );
+}
+
+/// `--junit FILE`: read back with an XML parser as a CI's test reporter reads it: a testsuite,
+/// a testcase a counted term, a failure where one earned less, the points as properties.
+#[test]
+fn junit_xml_has_a_testcase_a_term_and_a_failure_where_points_were_lost() {
+    let dir = common::temp_dir("junit");
+    let file = dir.join("bob.glsl");
+    write(
+        &file,
+        &format!("#define MUTANT_NO_EMISSIVE\n{}", lighting()),
+    );
+    let a = assignment(&dir);
+    let junit = dir.join("junit.xml");
+    let o = common::litmus()
+        .args(["grade", "-q", "--assignment"])
+        .arg(&a)
+        .arg("--junit")
+        .arg(&junit)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    let text = read(&junit);
+    let mut reader = quick_xml::Reader::from_str(&text);
+    let (mut suites, mut cases, mut failures) = (Vec::new(), Vec::new(), Vec::new());
+    let mut scores = Vec::new();
+    loop {
+        match reader.read_event().unwrap() {
+            quick_xml::events::Event::Eof => break,
+            quick_xml::events::Event::Start(e) | quick_xml::events::Event::Empty(e) => {
+                let attr = |n: &str| {
+                    e.try_get_attribute(n).unwrap().map(|a| {
+                        a.normalized_value(quick_xml::XmlVersion::Explicit1_0)
+                            .unwrap()
+                            .to_string()
+                    })
+                };
+                match e.name().as_ref() {
+                    b"testsuite" => suites.push((attr("name"), attr("tests"), attr("failures"))),
+                    b"testcase" => cases.push(attr("name").unwrap()),
+                    b"failure" => failures.push(attr("message").unwrap()),
+                    b"property" => scores.push((attr("name").unwrap(), attr("value").unwrap())),
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(
+        suites,
+        [(Some("bob".into()), Some("2".into()), Some("1".into()))]
+    );
+    assert_eq!(cases, ["emissive", "ambient"]);
+    assert_eq!(failures, ["emissive: fail (0 of 1 parts pass)"]);
+    let s = |n: &str, v: &str| (n.to_string(), v.to_string());
+    assert_eq!(
+        scores,
+        [
+            s("score", "0"),
+            s("max_score", "1"),
+            s("score", "2"),
+            s("max_score", "2")
+        ]
     );
 }
