@@ -217,6 +217,15 @@ fn write_renamed(path: &Path, bytes: &[u8], sync: bool) -> Result<()> {
             "{shown}: is a directory; give a file name such as out.png"
         )));
     }
+    // The rename below would put a regular file in place of a device or a FIFO (as root,
+    // `--gradescope /dev/null` replaced /dev/null): only files are written over.
+    if let Ok(m) = std::fs::metadata(path)
+        && !m.is_file()
+    {
+        return Err(Error::input(format!(
+            "{shown}: is a device, FIFO or socket, not a file: litmus writes its outputs as files (give a file name such as out.png)"
+        )));
+    }
     if !dir.is_dir() {
         return Err(Error::input(format!(
             "{shown}: the directory {} does not exist",
@@ -333,6 +342,23 @@ mod png_tests {
             assert_eq!((img.width, img.height), (2, 1));
             assert_eq!(img.pixels, want, "{color:?} {depth:?}");
         }
+    }
+
+    #[test]
+    fn a_device_or_a_fifo_is_never_written_over() {
+        use std::os::unix::fs::FileTypeExt;
+        let e = write_atomic(Path::new("/dev/null"), b"x").unwrap_err();
+        assert!(e.is_input(), "{e}");
+        assert!(e.to_string().contains("is a device, FIFO or socket"), "{e}");
+        let t = std::fs::metadata("/dev/null").unwrap().file_type();
+        assert!(t.is_char_device(), "/dev/null is still the device");
+        let dir = crate::files::Scratch::new("fifo-write").unwrap();
+        let fifo = dir.path().join("out.png");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: a NUL-terminated path that outlives the call.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        assert!(write_complete(&fifo, b"x").unwrap_err().is_input());
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     }
 
     #[test]

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 use serde_json::json;
 
-use super::report::{diagnosis_text, px_pair, table};
+use super::report::{diagnosis_text, esc, px_pair, table};
 use super::{Assignment, Grade, Score, Verdict, points};
 
 /// A submission's outcome as the autograder files tell it: a grade and its score, or the
@@ -99,10 +99,6 @@ pub fn gradescope(a: &Assignment, o: &Outcome, seconds: f64) -> serde_json::Valu
     })
 }
 
-fn xml(s: &str) -> String {
-    quick_xml::escape::escape(s).into_owned()
-}
-
 /// JUnit XML: a `<testsuite>` a submission (named `student`), a `<testcase>` a counted term
 /// (`<failure>` when it earned less than its points, with what the student may see), the
 /// points in each case's `<properties>`.
@@ -121,7 +117,7 @@ pub fn junit(a: &Assignment, submissions: &[(&str, &Outcome, f64)]) -> String {
     let _ = writeln!(
         s,
         "<testsuites name=\"{}\" tests=\"{cases}\" failures=\"{failures}\">",
-        xml(&a.name)
+        esc(&a.name)
     );
     for (student, o, seconds) in submissions {
         let fails = a
@@ -132,7 +128,7 @@ pub fn junit(a: &Assignment, submissions: &[(&str, &Outcome, f64)]) -> String {
         let _ = writeln!(
             s,
             "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{fails}\" time=\"{seconds:.3}\">",
-            xml(student),
+            esc(student),
             a.points.len()
         );
         for (term, max) in &a.points {
@@ -140,7 +136,7 @@ pub fn junit(a: &Assignment, submissions: &[(&str, &Outcome, f64)]) -> String {
             let _ = writeln!(
                 s,
                 "    <testcase classname=\"{}\" name=\"{term}\">",
-                xml(student)
+                esc(student)
             );
             let _ = writeln!(
                 s,
@@ -153,8 +149,8 @@ pub fn junit(a: &Assignment, submissions: &[(&str, &Outcome, f64)]) -> String {
                 let _ = writeln!(
                     s,
                     "      <failure message=\"{}\">{}</failure>",
-                    xml(first),
-                    xml(&output)
+                    esc(first),
+                    esc(&output)
                 );
             }
             s += "    </testcase>\n";

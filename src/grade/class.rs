@@ -24,6 +24,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::report::esc;
 use super::{Assignment, Grade, GradeOptions, TERMS, Verdict, points};
 use crate::error::{Error, Result};
 use crate::files::Kind;
@@ -739,10 +740,6 @@ pub fn gradebook(a: &Sheet, records: &[Record]) -> String {
         let _ = w.write_record(&row);
     }
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
-}
-
-fn esc(s: &str) -> String {
-    quick_xml::escape::escape(s).into_owned()
 }
 
 fn page(title: &str, body: &str) -> String {

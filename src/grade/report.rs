@@ -423,7 +423,7 @@ pub fn json(g: &Grade) -> serde_json::Value {
     })
 }
 
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     quick_xml::escape::escape(s).into_owned()
 }
 
