@@ -74,7 +74,8 @@ GLSL
 wrap > "$out/loop-while.glsl" <<'GLSL'
     float t = 1.0;
     while (t > 0.0) { t = fract(t * 1.5 + 0.25) + 0.001; }
-    return c;
+    // t is used: a loop whose result is not is removed by the compiler and ends at once.
+    return c * min(1.0, t + 1.0);
 GLSL
 wrap > "$out/loop-specular-only.glsl" <<'GLSL'
     if (material.specular.r + material.specular.g + material.specular.b > 0.0) {

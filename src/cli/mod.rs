@@ -70,7 +70,7 @@ Environment:
   VK_ADD_DRIVER_FILES=ICD.json   the Vulkan loader's: another driver (what --driver-file sets)
   LITMUS_FAULT_AT=N   testing: the N-th Vulkan creation or allocation fails (docs/errors.md)
   LITMUS_MISUSE=pipeline,leak   testing: a deliberate validation error or leak (docs/errors.md)
-  LITMUS_STALL_LOADING=CASE   testing: a conformance worker hangs loading CASE (docs/security.md)
+  LITMUS_STALL_LOADING=CASE   testing: a conformance worker hangs loading CASE (*SUFFIX: any ending so; docs/security.md)
   RUST_LOG=debug      more logging (warnings are shown by default)
 
 Exit codes: 0 ok, 1 runtime failure (the message says what to install or do), 2 bad input

@@ -173,6 +173,7 @@ mod tests {
             status,
             raw: status,
             seconds: 0.0,
+            gpu_seconds: None,
             metric: String::new(),
         }
     }

@@ -7,11 +7,13 @@
 //! reported as the runner reports it (runner.rs `ask`), and a fresh worker takes the next.
 
 use std::collections::{HashMap, VecDeque};
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+pub(crate) use super::protocol::Ask;
 pub(crate) use super::protocol::Request;
-use super::protocol::{Ask, GpuConfig, WorkerConfig, WorkerProgram};
+use super::protocol::{GpuConfig, WorkerConfig, WorkerProgram};
 use super::report::Row;
 use super::runner::{Spawner, WorkerProc, ask};
 use super::worker::ImageMode;
@@ -31,6 +33,19 @@ pub struct PoolOptions {
     pub timeout: Duration,
 }
 
+/// Where a pool's workers keep what they draw and how they judge, when not the fuzzer's
+/// defaults (no images, judged as each request says): `litmus grade`'s, whose workers serve
+/// every stage of one grade (its failing probes' images kept in `out`).
+pub struct PoolOutput {
+    pub out: PathBuf,
+    pub images: ImageMode,
+    pub judge: Judge,
+    /// The user suites the cases named may come from.
+    pub suites: Vec<PathBuf>,
+    /// The folder the workers' scratch folders are made in (None: one in the temporary folder).
+    pub scratch: Option<PathBuf>,
+}
+
 /// Workers kept between runs of requests.
 pub struct Pool {
     spawner: Arc<Spawner>,
@@ -39,22 +54,36 @@ pub struct Pool {
 
 impl Pool {
     pub fn new(o: &PoolOptions) -> Result<Pool> {
-        let scratch = crate::files::Scratch::new("pool")?;
-        let out = scratch.path().join("out");
-        std::fs::create_dir_all(&out)
-            .map_err(|e| Error::runtime(format!("{}: {e}", out.display())))?;
+        Pool::writing(o, None)
+    }
+
+    /// A pool whose workers write and judge as `output` says (None: as [`Pool::new`]).
+    pub fn writing(o: &PoolOptions, output: Option<PoolOutput>) -> Result<Pool> {
+        let scratch = match output.as_ref().and_then(|w| w.scratch.as_deref()) {
+            Some(dir) => crate::files::Scratch::at(dir)?,
+            None => crate::files::Scratch::new("pool")?,
+        };
+        let output = output.unwrap_or_else(|| PoolOutput {
+            out: scratch.path().join("out"),
+            // Requests judge; the images of a failing case are made again where they are
+            // wanted (a finding's bundle).
+            images: ImageMode::None,
+            judge: Judge::Auto,
+            suites: Vec::new(),
+            scratch: None,
+        });
+        std::fs::create_dir_all(&output.out)
+            .map_err(|e| Error::runtime(format!("{}: {e}", output.out.display())))?;
         let spawner = Spawner {
             program: o.program.path()?,
             config: WorkerConfig {
-                out,
+                out: output.out,
                 scratch: None,
-                // Requests judge; the images of a failing case are made again where they
-                // are wanted (a finding's bundle).
-                images: ImageMode::None,
-                judge: Judge::Auto,
+                images: output.images,
+                judge: output.judge,
                 gpu: GpuConfig::of(&o.gpu),
                 reference_device: o.reference_device.as_deref().map(DeviceChoice::parse),
-                suites: Vec::new(),
+                suites: output.suites,
                 blessing: false,
                 diagnose_terms: o.diagnose_terms,
             },
@@ -83,6 +112,11 @@ impl Pool {
             .unwrap_or_default()
     }
 
+    /// How the workers judge, as their greeting said (once one has).
+    pub fn profile(&self) -> Option<String> {
+        lock(&self.spawner.profile).clone()
+    }
+
     /// How many workers the pool has started (a crashed or hung one is replaced).
     pub fn started(&self) -> usize {
         *lock(&self.spawner.count)
@@ -108,7 +142,7 @@ impl Pool {
                     loop {
                         let next = lock(&q).pop_front();
                         let Some((i, request)) = next else { break };
-                        let row = one(&s, &mut worker, lane, &request);
+                        let row = one(&s, &mut worker, lane, &Ask::Request(request));
                         lock(&r)[i] = Some(row);
                     }
                     if let Some(w) = worker {
@@ -121,6 +155,63 @@ impl Pool {
             let _ = h.join();
         }
         let results = std::mem::take(&mut *results.lock().unwrap_or_else(|p| p.into_inner()));
+        results.into_iter().flatten().collect()
+    }
+
+    /// Run the cases `asks` name (by name, or timed warm) on up to `jobs` workers, none
+    /// started after `deadline`: a row for each that ran, in the asks' order, counted on a
+    /// progress bar labelled `label` (drawn unless `quiet`).
+    pub fn run_cases(
+        &self,
+        asks: &[Ask],
+        jobs: usize,
+        deadline: Option<Instant>,
+        label: &str,
+        quiet: bool,
+    ) -> Vec<Row> {
+        let queue: VecDeque<(usize, Ask)> = asks.iter().cloned().enumerate().collect();
+        let lanes = jobs.max(1).min(queue.len().max(1));
+        let queue = Arc::new(Mutex::new(queue));
+        let (tx, rx) = std::sync::mpsc::channel::<(usize, Row)>();
+        let handles: Vec<_> = (0..lanes)
+            .map(|lane| {
+                let (q, s, idle, tx) = (
+                    queue.clone(),
+                    self.spawner.clone(),
+                    self.idle.clone(),
+                    tx.clone(),
+                );
+                std::thread::spawn(move || {
+                    let mut worker: Option<WorkerProc> = lock(&idle).pop();
+                    loop {
+                        if deadline.is_some_and(|d| Instant::now() >= d) {
+                            break;
+                        }
+                        let next = lock(&q).pop_front();
+                        let Some((i, ask)) = next else { break };
+                        if tx.send((i, one(&s, &mut worker, lane, &ask))).is_err() {
+                            break;
+                        }
+                    }
+                    if let Some(w) = worker {
+                        lock(&idle).push(w);
+                    }
+                })
+            })
+            .collect();
+        drop(tx);
+        let mut bar = crate::progress::Bar::new(asks.len() as u64, label, "cases", !quiet, !quiet);
+        let mut results: Vec<Option<Row>> = vec![None; asks.len()];
+        let mut failures = 0;
+        for (i, row) in rx {
+            failures += usize::from(row.status.is_failure());
+            bar.inc(&crate::progress::count(failures, "failure"));
+            results[i] = Some(row);
+        }
+        bar.finish();
+        for h in handles {
+            let _ = h.join();
+        }
         results.into_iter().flatten().collect()
     }
 
@@ -152,26 +243,37 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-/// One request on `worker` (started if there is none): its row.
-fn one(s: &Spawner, worker: &mut Option<WorkerProc>, lane: usize, r: &Request) -> Row {
-    let name = super::suite::case_name(&r.suite, &r.file).unwrap_or_default();
+/// One ask on `worker` (started if there is none): its row, named by the case (a request:
+/// by the case its file is, `user.` and its path in its suite).
+fn one(s: &Spawner, worker: &mut Option<WorkerProc>, lane: usize, a: &Ask) -> Row {
+    let name = match a {
+        Ask::Request(r) => super::suite::case_name(&r.suite, &r.file).unwrap_or_default(),
+        other => other.id(),
+    };
     let start = Instant::now();
     if worker.is_none() {
         match s.spawn(lane) {
             Ok(w) => *worker = Some(w),
-            Err(why) => return row(name, super::status::Status::Crash, why, 0.0),
+            Err(why) => return row(name, super::status::Status::Crash, why, 0.0, None),
         }
     }
-    let o = ask(worker, &Ask::Request(r.clone()), s.timeout, start);
-    row(name, o.status, o.metric, o.seconds)
+    let o = ask(worker, a, s.timeout, start);
+    row(name, o.status, o.metric, o.seconds, o.gpu_seconds)
 }
 
-fn row(case: String, status: super::status::Status, metric: String, seconds: f64) -> Row {
+fn row(
+    case: String,
+    status: super::status::Status,
+    metric: String,
+    seconds: f64,
+    gpu_seconds: Option<f64>,
+) -> Row {
     Row {
         case,
         status,
         raw: status,
         seconds,
+        gpu_seconds,
         metric,
     }
 }

@@ -14,6 +14,10 @@ use crate::scene::{Color, LightKind, Prepared};
 /// value is not finite: red where it returns a NaN, green where an infinity, black elsewhere.
 pub const NONFINITE: &str = "nonfinite";
 
+/// The `@` suffix that draws a probe with litmus's own function in the run's (a user's) place:
+/// what a grade measures the user's function's cost against, on the same workers.
+pub const LITMUS: &str = "litmus";
+
 /// The name's first word.
 pub const PREFIX: &str = "probe";
 

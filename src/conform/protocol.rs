@@ -123,6 +123,10 @@ pub enum Ask {
     /// A case of the built-in suite or of the config's suites, or a probe of one (`litmus
     /// grade`'s), by name.
     Case(String),
+    /// A case by name, its frame's device time (`Answer::gpu_ms`) measured on the frame drawn
+    /// a second time: a pipeline's first frame holds the driver's own compile (llvmpipe's,
+    /// 10-17 ms), which hides what the function costs. `litmus grade`'s cost.
+    Timed(String),
     /// A case file of any suite, judged as the request says (the fuzzer's).
     Request(Request),
 }
@@ -131,7 +135,7 @@ impl Ask {
     /// What the answer names: the case's name, or the request's file.
     pub fn id(&self) -> String {
         match self {
-            Ask::Case(name) => name.clone(),
+            Ask::Case(name) | Ask::Timed(name) => name.clone(),
             Ask::Request(r) => r.file.display().to_string(),
         }
     }
@@ -173,6 +177,10 @@ pub struct Answer {
     /// The failure's measure in one line (`max_diff 3 at (12, 40)`), empty on a pass.
     pub metric: String,
     pub(crate) ms: f64,
+    /// The device's own time for the case's frame (its timestamps), where it has them: what a
+    /// user's function costs without the process, the readback and the model around it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) gpu_ms: Option<f64>,
 }
 
 /// Which images a run keeps.

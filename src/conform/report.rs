@@ -21,6 +21,9 @@ pub struct Row {
     pub(crate) raw: Status,
     /// Its wall time.
     pub seconds: f64,
+    /// The device's time for its frame (timestamps), when the device has them; not written to
+    /// the results files.
+    pub gpu_seconds: Option<f64>,
     /// The failure's measure in one line, empty on a pass.
     pub metric: String,
 }
@@ -132,6 +135,7 @@ pub fn parse_results(text: &str, file: &str) -> Result<Vec<Row>> {
             status,
             raw,
             seconds,
+            gpu_seconds: None,
             metric,
         });
     }
@@ -414,6 +418,7 @@ mod tests {
             status,
             raw,
             seconds: 0.25,
+            gpu_seconds: None,
             metric: metric.into(),
         }
     }

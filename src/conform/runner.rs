@@ -100,6 +100,8 @@ pub(super) struct Outcome {
     pub(super) status: Status,
     pub(super) metric: String,
     pub(super) seconds: f64,
+    /// The device's time for the frame (its timestamps), when the worker answered with it.
+    pub(super) gpu_seconds: Option<f64>,
 }
 
 pub(super) struct WorkerProc {
@@ -305,6 +307,7 @@ fn lane(
                             status: Status::Crash,
                             metric: why,
                             seconds: 0.0,
+                            gpu_seconds: None,
                         });
                         continue;
                     }
@@ -363,6 +366,7 @@ pub(super) fn ask(
                     status: a.status,
                     metric: a.metric,
                     seconds: a.ms / 1e3,
+                    gpu_seconds: a.gpu_ms.map(|ms| ms / 1e3),
                 };
             }
             _ => (
@@ -388,6 +392,7 @@ pub(super) fn ask(
         status,
         metric,
         seconds: start.elapsed().as_secs_f64(),
+        gpu_seconds: None,
     }
 }
 
@@ -532,6 +537,7 @@ fn judge(
                 status,
                 raw,
                 seconds: o.seconds,
+                gpu_seconds: o.gpu_seconds,
                 metric,
             }
         })

@@ -64,6 +64,11 @@ pub(crate) struct Worker {
     /// for a runner's cases.
     rerun: bool,
     spec_too: bool,
+    /// The device's time for the last case's frame (its timestamps; the judged frame, not
+    /// the second looks): the answer's `gpu_ms`.
+    gpu_ms: Option<f64>,
+    /// The case in progress was asked as `Ask::Timed`: its frame is drawn again for the time.
+    warm_timing: bool,
 }
 
 /// `f` inside the RenderDoc capture the session was opened for (the worker's `--capture`), when
@@ -168,6 +173,7 @@ pub fn serve(mut input: impl BufRead, mut output: impl Write) -> Result<()> {
         let (case, (status, metric)) = match serde_json::from_str::<Ask>(&line) {
             Ok(ask) => {
                 let id = ask.id();
+                w.gpu_ms = None;
                 let out = w.answer(&by_name, ask);
                 if w.session.abandoned() {
                     // The case's frame never finished (a user's function that does not
@@ -192,6 +198,7 @@ pub fn serve(mut input: impl BufRead, mut output: impl Write) -> Result<()> {
             status,
             metric,
             ms: start.elapsed().as_secs_f64() * 1e3,
+            gpu_ms: w.gpu_ms.take(),
         };
         if send(&mut output, &answer).is_err() {
             break; // the runner went away
@@ -278,8 +285,10 @@ impl Worker {
             scratch,
             blessing: desc.blessing,
             diagnose_terms: desc.diagnose_terms,
+            warm_timing: false,
             rerun: false,
             spec_too: false,
+            gpu_ms: None,
         })
     }
 
@@ -310,6 +319,15 @@ impl Worker {
             Ask::Case(name) => match lookup(cases, &name) {
                 None => (Status::Fail, format!("error: no case named {name}")),
                 Some(case) => self.run(&case),
+            },
+            Ask::Timed(name) => match lookup(cases, &name) {
+                None => (Status::Fail, format!("error: no case named {name}")),
+                Some(case) => {
+                    self.warm_timing = true;
+                    let out = self.run(&case);
+                    self.warm_timing = false;
+                    out
+                }
             },
             Ask::Request(r) => self.run_request(&r),
         }
@@ -494,6 +512,12 @@ impl Worker {
                     .unwrap_or(checked.cpu);
                 // Self-tests bring their own reference and are judged exactly against it.
                 let spec = checked.spec.filter(|_| case.selftest.is_none());
+                self.gpu_ms = checked.gpu_times.map(|t| t.render_ns / 1e6);
+                if self.warm_timing && self.gpu_ms.is_some() {
+                    let (q, _) = crate::check::with_sentinel(prepared)?;
+                    let again = self.session.current_renderer().expect("made").render(&q)?;
+                    self.gpu_ms = again.gpu.map(|t| t.render_ns / 1e6);
+                }
                 let mut gpu = checked.gpu;
                 if crate::gpu::fault::flaky_once(&case.name) {
                     gpu.pixels[3] ^= 0x80;
@@ -577,7 +601,9 @@ impl Worker {
         if let Some(f) = self.mistakes.get(name) {
             return Ok(f.clone());
         }
-        let f = if name == super::probe::NONFINITE {
+        let f = if name == super::probe::LITMUS {
+            LightingFunction::builtin()
+        } else if name == super::probe::NONFINITE {
             self.function.reporting_nonfinite().ok_or_else(|| {
                 Error::input(format!(
                     "@{name}: shows where a user's function is not finite; this run draws litmus's or a mistake's"

@@ -86,9 +86,14 @@ pub(crate) fn flaky_once(case: &str) -> bool {
 
 /// LITMUS_STALL_LOADING=CASE, for the tests: a conformance worker stops answering while it
 /// loads that case's files, as on a stuck network file system; the runner's per-case timeout
-/// must end it and report the case (docs/security.md).
+/// must end it and report the case (docs/security.md). `*SUFFIX`: every case ending so (a
+/// grade's `*@nonfinite`, whose name depends on the worst pixel).
 pub(crate) fn stall_loading(case: &str) {
-    if std::env::var("LITMUS_STALL_LOADING").is_ok_and(|c| c == case) {
+    let stalls = |c: String| match c.strip_prefix('*') {
+        Some(suffix) => case.ends_with(suffix),
+        None => c == case,
+    };
+    if std::env::var("LITMUS_STALL_LOADING").is_ok_and(stalls) {
         loop {
             std::thread::sleep(std::time::Duration::from_secs(3600));
         }

@@ -531,6 +531,7 @@ mod tests {
             broken: Vec::new(),
             runs: Vec::new(),
             stopped: None,
+            undiagnosed: None,
             cost: None,
         }
     }

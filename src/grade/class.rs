@@ -655,6 +655,11 @@ fn fill(r: &mut Record, g: &mut Grade, a: &Assignment, dir: &Path) -> Result<()>
     if let Some(s) = &g.stopped {
         r.notes.push(s.clone());
     }
+    if let Some(s) = &g.undiagnosed {
+        r.notes.push(s.clone());
+        r.flags
+            .push("the time limit ended the diagnosis".to_string());
+    }
     for (probe, status, metric) in g.broken.iter().take(1) {
         r.notes
             .push(format!("{probe}: {} ({metric})", status.name()));

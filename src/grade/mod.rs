@@ -44,8 +44,7 @@ use std::time::{Duration, Instant};
 
 use crate::check::coverage_sentinel;
 use crate::conform::cases::Case;
-use crate::conform::runner::{self, RunOptions};
-use crate::conform::selection::Selection;
+use crate::conform::pool::Ask;
 use crate::conform::worker::{ImageMode, image_dir};
 use crate::conform::{Status, suite};
 use crate::error::{Error, Result};
@@ -239,6 +238,9 @@ pub struct Grade {
     pub(crate) runs: Vec<PathBuf>,
     /// Why the grade stopped before every probe ran, when it did (the time limit).
     pub stopped: Option<String>,
+    /// Why a failing term's mistake may have gone unnamed: the time limit ended the diagnosis
+    /// (the catalogue's probes not drawn), when it did. The points stand.
+    pub undiagnosed: Option<String>,
     /// What the function costs against litmus's own on the same probes.
     pub cost: Option<Cost>,
 }
@@ -253,6 +255,13 @@ pub struct Cost {
     pub seconds: f64,
     /// Their seconds with litmus's.
     pub litmus_seconds: f64,
+    /// The seconds are the device's own (its timestamps: the frames alone); else the workers'
+    /// wall time, in which the process, readback and the model's image hide a slow function.
+    pub timestamps: bool,
+    /// The probe the function took longest on, and its seconds.
+    pub slowest: (String, f64),
+    /// The probe litmus's own function took longest on, and its seconds.
+    pub litmus_slowest: (String, f64),
     /// The driver ends every loop after 65,535 iterations (lavapipe) and the function loops:
     /// a loop that never ends returns there, slowly.
     pub loop_cap: bool,
@@ -262,9 +271,9 @@ pub struct Cost {
 pub const SLOW: f64 = 10.0;
 
 impl Cost {
-    /// The user's time over litmus's.
+    /// The function's slowest probe over litmus's slowest.
     pub fn ratio(&self) -> f64 {
-        self.seconds / self.litmus_seconds.max(1e-6)
+        self.slowest.1 / self.litmus_slowest.1.max(1e-6)
     }
 
     /// Past `SLOW`.
@@ -276,11 +285,17 @@ impl Cost {
     /// endless loop.
     pub fn text(&self) -> String {
         let mut s = format!(
-            "cost: light_and_material took {:.1}x litmus's own function on the same {} probes ({:.2} s against {:.2} s)",
+            "cost: light_and_material's slowest probe took {:.1}x litmus's own function's slowest ({:.2} ms on {}, against {:.2} ms; {:.1}x over all {} probes timed, by {})",
             self.ratio(),
+            self.slowest.1 * 1e3,
+            self.slowest.0,
+            self.litmus_slowest.1 * 1e3,
+            self.seconds / self.litmus_seconds.max(1e-6),
             self.probes,
-            self.seconds,
-            self.litmus_seconds
+            match self.timestamps {
+                true => "the device's timestamps",
+                false => "the workers' wall time",
+            }
         );
         if self.slow() {
             s += &format!(": flagged, past {SLOW}x");
@@ -297,6 +312,7 @@ impl Grade {
     /// without the worst pixels and the mistakes named.
     pub fn verdicts_only(&mut self) {
         self.diagnosis.clear();
+        self.undiagnosed = None;
         for t in &mut self.terms {
             t.worst = None;
             t.worst_probe = None;
@@ -322,6 +338,8 @@ pub(crate) struct Outcome {
     failing: Vec<Failing>,
     /// The worker's time for the probe.
     seconds: f64,
+    /// The device's time for its frame (timestamps), where the device has them.
+    gpu_seconds: Option<f64>,
 }
 
 /// A pixel where a function's image and the model's differ beyond the tolerance.
@@ -396,17 +414,18 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         }
     }
     let rest: Vec<usize> = (0..plan.len()).filter(|i| !first.contains(i)).collect();
-    let stages: [(&[usize], &'static str); 3] = [
-        (&first[..1], "grade (a first probe)"),
-        (&first[1..], "grade (a probe of each part)"),
-        (&rest, "grade"),
+    // The first two are the probes the function's cost is measured on: timed warm.
+    let stages: [(&[usize], &'static str, bool); 3] = [
+        (&first[..1], "grade (a first probe)", true),
+        (&first[1..], "grade (a probe of each part)", true),
+        (&rest, "grade", false),
     ];
     let has_loop = function.has_loop();
     let runner = Runs::new(opts, function, start);
     let mut outcomes = BTreeMap::new();
     let mut meta = None;
     let mut stopped = None;
-    for (stage, label) in stages {
+    for (stage, label, timed) in stages {
         let cases: Vec<Case> = stage.iter().map(|&i| case_of(&plan[i])).collect();
         if cases.is_empty() {
             continue;
@@ -420,11 +439,11 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
             ));
             break;
         }
-        let (done, m) = runner.run(&cases, &plan, label)?;
+        let (done, m) = match timed {
+            true => runner.run_timed(&cases, &plan, label)?,
+            false => runner.run(&cases, &plan, label)?,
+        };
         outcomes.extend(done);
-        if meta.is_none() {
-            runner.choose_pipelines(m.profile.as_deref());
-        }
         meta.get_or_insert(m);
         if outcomes
             .values()
@@ -459,6 +478,7 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         terms.retain(|t| asked.contains(&t.term) || planned.contains(t.term));
     }
     let mut diagnosis = Vec::new();
+    let cut = runner.cut.get();
     if broken.is_empty() {
         let failed = diagnose::failed_parts(&terms);
         let case_of = |p: &crate::conform::probe::Probe| by_name[p.base.as_str()].probed(p);
@@ -476,6 +496,14 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
             }
         }
     }
+    let undiagnosed = (runner.cut.get() > cut).then(|| {
+        format!(
+            "the time limit ({} s) ended the grade during the diagnosis: {} of the catalogue's mistakes did not run, so a failing term's mistake may go unnamed",
+            opts.time_limit.unwrap_or_default().as_secs_f64(),
+            crate::progress::count(runner.cut.get() - cut, "probe")
+        )
+    });
+    runner.close()?;
     for t in &mut terms {
         explain_worst(t, &plan);
     }
@@ -490,6 +518,7 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         broken,
         runs: runner.dirs(),
         stopped,
+        undiagnosed,
         cost,
     })
 }
@@ -519,12 +548,38 @@ fn cost(
     }
     let cases: Vec<Case> = timed.iter().map(|p| case_of(p)).collect();
     let theirs = runner.run_builtin(&cases, plan)?;
-    let sum = |m: &BTreeMap<String, Outcome>| -> f64 {
-        timed
+    let ran = |m: &BTreeMap<String, Outcome>, p: &Planned| {
+        m.get(&p.probe.name())
+            .is_some_and(|o| matches!(o.status, Status::Pass | Status::Fail))
+    };
+    let timed: Vec<&Planned> = timed.into_iter().filter(|p| ran(&theirs, p)).collect();
+    if timed.is_empty() {
+        return Ok(None);
+    }
+    let time = |m: &BTreeMap<String, Outcome>, p: &Planned, gpu: bool| -> Option<f64> {
+        let o = m.get(&p.probe.name())?;
+        if gpu { o.gpu_seconds } else { Some(o.seconds) }
+    };
+    // The frames' own times where the device gives them for every probe on both sides.
+    let timestamps = timed
+        .iter()
+        .all(|p| time(outcomes, p, true).is_some() && time(&theirs, p, true).is_some());
+    let pairs: Vec<(String, f64, f64)> = timed
+        .iter()
+        .map(|p| {
+            let t = |m| time(m, p, timestamps).unwrap_or(0.0);
+            (p.probe.name(), t(outcomes), t(&theirs))
+        })
+        .collect();
+    // The slowest probe of each: a loop that runs long in one light configuration alone is not
+    // averaged away by the others, and one frame the scheduler delayed (2-3 ms against 0.15
+    // on this 2-core machine) is not a slow function.
+    let slowest = |pick: fn(&(String, f64, f64)) -> f64| {
+        pairs
             .iter()
-            .filter_map(|p| m.get(&p.probe.name()))
-            .map(|o| o.seconds)
-            .sum()
+            .max_by(|a, b| pick(a).total_cmp(&pick(b)))
+            .map(|p| (p.0.clone(), pick(p)))
+            .expect("a probe timed")
     };
     let lavapipe = meta
         .profile
@@ -532,18 +587,26 @@ fn cost(
         .is_some_and(|p| p.starts_with("lavapipe"));
     Ok(Some(Cost {
         probes: timed.len(),
-        seconds: sum(outcomes),
-        litmus_seconds: sum(&theirs),
+        seconds: pairs.iter().map(|p| p.1).sum(),
+        litmus_seconds: pairs.iter().map(|p| p.2).sum(),
+        timestamps,
+        slowest: slowest(|p| p.1),
+        litmus_slowest: slowest(|p| p.2),
         loop_cap: lavapipe && has_loop,
     }))
 }
 
-/// The runs of probes through the conformance runner, each in a folder of its own.
+/// The runs of probes, every stage of a grade on the same workers (a pool): each worker opens
+/// the device and compiles a pipeline once for the whole grade, not once a stage (a grade with
+/// two failing terms had nine stages, each starting its workers and compiling their pipelines).
 pub(crate) struct Runs<'a> {
     opts: &'a GradeOptions,
-    /// The workers' device options (the pipelines chosen after the first run).
-    gpu: std::cell::RefCell<crate::backend::GpuOptions>,
-    count: std::cell::Cell<usize>,
+    /// The workers' device options.
+    gpu: crate::backend::GpuOptions,
+    /// The workers, started by the first run.
+    pool: std::cell::RefCell<Option<crate::conform::pool::Pool>>,
+    /// Probes asked for that did not run: the time limit came first.
+    cut: std::cell::Cell<usize>,
     /// When the grade began (its time limit counts from it).
     start: Instant,
 }
@@ -556,33 +619,40 @@ impl<'a> Runs<'a> {
     ) -> Runs<'a> {
         Runs {
             opts,
-            gpu: std::cell::RefCell::new(crate::backend::GpuOptions {
+            // The probes have dozens of light configurations, a specialized pipeline each,
+            // which a worker compiles for every function it draws (the user's, the mistakes';
+            // none is in the persistent cache). The generic pipelines, one a shading mode,
+            // draw the same bytes and win on every driver: on lavapipe a correct function's
+            // grade took 2.4-2.7 s against 3.8-4.0 s, on SwiftShader 5.5-6.4 s against 15-16 s.
+            gpu: crate::backend::GpuOptions {
                 function: Some(function),
+                generic_pipelines: true,
                 ..opts.gpu.clone()
-            }),
-            count: std::cell::Cell::new(0),
+            },
+            pool: std::cell::RefCell::new(None),
+            cut: std::cell::Cell::new(0),
             start,
         }
     }
 
-    /// The probes have dozens of light configurations, each a pipeline a worker compiles
-    /// (the user's function is not in the persistent cache). lavapipe compiles them fast and
-    /// draws specialized ones faster; on other drivers (SwiftShader: 15-16 s against 5.5-6.4 s
-    /// for the whole grade) the generic pipelines, one per shading mode, win. `profile` is what
-    /// the first run's workers said; `--generic-pipelines` given is kept either way.
-    fn choose_pipelines(&self, profile: Option<&str>) {
-        let lavapipe = profile.is_some_and(|p| p.starts_with("lavapipe"));
-        if !lavapipe {
-            self.gpu.borrow_mut().generic_pipelines = true;
-        }
-    }
-
-    fn dir(&self, n: usize) -> PathBuf {
-        self.opts.scratch.join(format!("run-{n}"))
+    /// The folder the workers keep failing probes' images in.
+    fn dir(&self) -> PathBuf {
+        self.opts.scratch.join("run")
     }
 
     fn dirs(&self) -> Vec<PathBuf> {
-        (1..=self.count.get()).map(|n| self.dir(n)).collect()
+        vec![self.dir()]
+    }
+
+    /// Close the workers: what went wrong outside any probe (a validation message at device
+    /// teardown) is the grade's error.
+    fn close(&self) -> Result<()> {
+        match self.pool.borrow_mut().take() {
+            Some(pool) => pool
+                .finish()
+                .map_err(|e| Error::runtime(format!("grade: {e}"))),
+            None => Ok(()),
+        }
     }
 
     /// Run `cases` (probes of `plan`) and read each one's outcome, by case name.
@@ -592,66 +662,85 @@ impl<'a> Runs<'a> {
         plan: &[Planned],
         label: &'static str,
     ) -> Result<(BTreeMap<String, Outcome>, crate::conform::report::Meta)> {
-        let deadline = self.opts.time_limit.map(|l| self.start + l);
-        self.run_with(cases, plan, label, self.gpu.borrow().clone(), deadline)
+        let names = cases.iter().map(|c| Ask::Case(c.name.clone())).collect();
+        self.run_asks(names, plan, label, self.deadline())
     }
 
-    /// `run` with litmus's own function in the user's place: what the user's costs against.
-    fn run_builtin(&self, cases: &[Case], plan: &[Planned]) -> Result<BTreeMap<String, Outcome>> {
-        let gpu = crate::backend::GpuOptions {
-            function: None,
-            ..self.gpu.borrow().clone()
-        };
-        Ok(self
-            .run_with(
-                cases,
-                plan,
-                "grade (litmus's own function, for the cost)",
-                gpu,
-                None,
-            )?
-            .0)
-    }
-
-    fn run_with(
+    /// `run`, each frame also timed drawn again warm: the probes the cost compares.
+    fn run_timed(
         &self,
         cases: &[Case],
         plan: &[Planned],
         label: &'static str,
-        gpu: crate::backend::GpuOptions,
+    ) -> Result<(BTreeMap<String, Outcome>, crate::conform::report::Meta)> {
+        let names = cases.iter().map(|c| Ask::Timed(c.name.clone())).collect();
+        self.run_asks(names, plan, label, self.deadline())
+    }
+
+    /// `run_timed` with litmus's own function in the user's place (`PROBE@litmus`, on the
+    /// same workers and pipelines): what the user's costs against. By the plain probe names.
+    fn run_builtin(&self, cases: &[Case], plan: &[Planned]) -> Result<BTreeMap<String, Outcome>> {
+        let suffix = format!("@{}", crate::conform::probe::LITMUS);
+        let names = cases
+            .iter()
+            .map(|c| Ask::Timed(format!("{}{suffix}", c.name)))
+            .collect();
+        let label = "grade (litmus's own function, for the cost)";
+        let (drawn, _) = self.run_asks(names, plan, label, None)?;
+        Ok(drawn
+            .into_iter()
+            .map(|(name, o)| (name.strip_suffix(&suffix).unwrap_or(&name).to_string(), o))
+            .collect())
+    }
+
+    /// No probe starts after the grade's time limit.
+    fn deadline(&self) -> Option<Instant> {
+        self.opts.time_limit.map(|l| self.start + l)
+    }
+
+    fn run_asks(
+        &self,
+        asks: Vec<Ask>,
+        plan: &[Planned],
+        label: &'static str,
         deadline: Option<Instant>,
     ) -> Result<(BTreeMap<String, Outcome>, crate::conform::report::Meta)> {
-        self.count.set(self.count.get() + 1);
-        let out = self.dir(self.count.get());
         let o = self.opts;
-        let run = RunOptions {
-            cases: Some(cases.to_vec()),
-            selection: Selection {
+        let out = self.dir();
+        if self.pool.borrow().is_none() {
+            let options = crate::conform::pool::PoolOptions {
+                program: o.program.clone(),
+                gpu: self.gpu.clone(),
+                reference_device: None,
+                diagnose_terms: false,
+                timeout: o.time_limit.map_or(o.timeout, |l| o.timeout.min(l)),
+            };
+            let output = crate::conform::pool::PoolOutput {
+                out: out.clone(),
+                images: ImageMode::Failed,
+                judge: o.judge,
                 suites: o.suites.clone(),
-                ..Default::default()
-            },
-            flakes: Vec::new(),
-            update_baseline: None,
-            rerun: false,
-            jobs: o.jobs,
-            shard: None,
-            baseline: None,
-            timeout: o.time_limit.map_or(o.timeout, |l| o.timeout.min(l)),
-            images: ImageMode::Failed,
-            out: out.clone(),
-            program: o.program.clone(),
-            gpu,
-            judge: o.judge,
-            reference_device: None,
-            diagnose_terms: false,
-            quiet: o.quiet,
-            label,
-            deadline,
-        };
-        let (rows, meta) = runner::run(&run)?;
-        if let Some(e) = meta.errors.first() {
-            return Err(Error::runtime(format!("grade: {e}")));
+                scratch: Some(o.scratch.join("workers")),
+            };
+            let pool = crate::conform::pool::Pool::writing(&options, Some(output))?;
+            *self.pool.borrow_mut() = Some(pool);
         }
+        let (rows, meta) = {
+            let pool = self.pool.borrow();
+            let pool = pool.as_ref().expect("just started");
+            let rows = pool.run_cases(&asks, o.jobs, deadline, label, o.quiet);
+            self.cut.set(self.cut.get() + asks.len() - rows.len());
+            let meta = crate::conform::report::Meta {
+                device: pool.device(),
+                filters: Vec::new(),
+                baseline: None,
+                shard: None,
+                errors: Vec::new(),
+                wall_s: 0.0,
+                profile: pool.profile(),
+            };
+            (rows, meta)
+        };
         let sentinels: BTreeMap<String, u8> = plan
             .iter()
             .map(|p| Ok((p.probe.name(), coverage_sentinel(&p.prepared)?)))
@@ -673,6 +762,7 @@ impl<'a> Runs<'a> {
                     metric: r.metric,
                     failing,
                     seconds: r.seconds,
+                    gpu_seconds: r.gpu_seconds,
                 },
             );
         }

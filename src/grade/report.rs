@@ -205,6 +205,9 @@ pub fn table(g: &Grade) -> String {
     if let Some(why) = &g.stopped {
         let _ = writeln!(s, "\n{why}: the terms not run earn nothing.");
     }
+    if let Some(why) = &g.undiagnosed {
+        let _ = writeln!(s, "\n{why}.");
+    }
     if !g.broken.is_empty() {
         let _ = writeln!(
             s,
@@ -412,10 +415,14 @@ pub fn json(g: &Grade) -> serde_json::Value {
         "diagnosis": diagnosis,
         "broken": g.broken.iter().map(|(n, s, m)| json!({"probe": n, "status": s.name(), "metric": m})).collect::<Vec<_>>(),
         "stopped": g.stopped,
+        "undiagnosed": g.undiagnosed,
         "cost": g.cost.as_ref().map(|c| json!({
             "probes": c.probes,
             "seconds": c.seconds,
             "litmus_seconds": c.litmus_seconds,
+            "timestamps": c.timestamps,
+            "slowest": {"probe": c.slowest.0, "seconds": c.slowest.1},
+            "litmus_slowest": {"probe": c.litmus_slowest.0, "seconds": c.litmus_slowest.1},
             "ratio": c.ratio(),
             "slow": c.slow(),
             "loop_cap": c.loop_cap,
@@ -648,6 +655,7 @@ mod tests {
             broken: Vec::new(),
             runs: Vec::new(),
             stopped: None,
+            undiagnosed: None,
             cost: None,
         };
         let t = table(&g);

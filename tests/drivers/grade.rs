@@ -923,6 +923,21 @@ fn a_slow_function_is_flagged_with_lavapipe_s_loop_cap() {
         "{cost}"
     );
     assert!(cost["ratio"].as_f64().unwrap() > 10.0, "{cost}");
+    // Measured by lavapipe's timestamps on warm frames, the slowest probe of each side named.
+    assert_eq!(cost["timestamps"], true, "{cost}");
+    let (slowest, litmus) = (&cost["slowest"], &cost["litmus_slowest"]);
+    assert!(
+        slowest["probe"]
+            .as_str()
+            .unwrap()
+            .starts_with("probe.diffuse."),
+        "{cost}"
+    );
+    let ratio = slowest["seconds"].as_f64().unwrap() / litmus["seconds"].as_f64().unwrap();
+    assert!(
+        (ratio - cost["ratio"].as_f64().unwrap()).abs() < 1e-6,
+        "{cost}"
+    );
     assert!(
         json["stopped"]
             .as_str()
@@ -998,4 +1013,44 @@ fn a_nan_or_an_infinity_is_named_as_such() {
     for d in json["diagnosis"].as_array().unwrap() {
         assert!(d["nonfinite"].is_null(), "{d}");
     }
+}
+
+/// The time limit runs out during the diagnosis (the worst probe's NaN check hangs until the
+/// probe's timeout, which ends past the limit): the points stand, and the grade says a
+/// mistake may have gone unnamed instead of naming none silently.
+#[test]
+fn a_time_limit_that_ends_the_diagnosis_says_so() {
+    let dir = common::temp_dir("grade-undiagnosed");
+    let second = std::fs::read_to_string(manifest().join("examples/grade/second.glsl")).unwrap();
+    let end = "return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);";
+    let file = write(
+        &dir,
+        "dark.glsl",
+        &second.replace(
+            end,
+            "return vec4(clamp(color * 0.5, 0.0, 1.0), material.diffuse.a);",
+        ),
+    );
+    let assignment = write(&dir, "a.toml", "time_limit = 12\n[points]\nemissive = 1\n");
+    let o = crate::common::litmus()
+        .args(["grade", "--json", "-q", "--timeout", "12", "--assignment"])
+        .arg(&assignment)
+        .arg(&file)
+        .env("LITMUS_STALL_LOADING", "*@nonfinite")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    let json: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(json["stopped"].is_null(), "{json}");
+    assert_eq!(json["assignment"]["score"].as_f64(), Some(0.0), "{json}");
+    let why = json["undiagnosed"].as_str().unwrap_or_default();
+    assert!(
+        why.starts_with("the time limit (12 s) ended the grade during the diagnosis: ")
+            && why.ends_with("so a failing term's mistake may go unnamed"),
+        "{json}"
+    );
+    for d in json["diagnosis"].as_array().unwrap() {
+        assert!(d["mistake"].is_null(), "{d}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -508,8 +508,13 @@ impl Case {
             return read_scene(&u.file, &u.suite);
         }
         let dir = scratch.join(&self.name);
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
+        // A folder only for a case with files of its own (an OBJ mesh): a grade loads
+        // hundreds of probes, and a folder made and removed for each was 7% of its time
+        // (ext4's mkdir and rmdir).
+        if !self.files.is_empty() {
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| Error::runtime(format!("{}: {e}", dir.display())))?;
+        }
         for (file, text) in &self.files {
             std::fs::write(dir.join(file), text)
                 .map_err(|e| Error::runtime(format!("{}: {e}", dir.join(file).display())))?;
