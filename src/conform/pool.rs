@@ -46,7 +46,9 @@ pub struct PoolOutput {
     pub scratch: Option<PathBuf>,
 }
 
-/// Workers kept between runs of requests.
+/// Workers kept between runs of requests. A clone shares the workers (a class's grades each
+/// hold one); [`Pool::finish`] on any closes the idle ones.
+#[derive(Clone)]
 pub struct Pool {
     spawner: Arc<Spawner>,
     idle: Arc<Mutex<Vec<WorkerProc>>>,
@@ -87,6 +89,7 @@ impl Pool {
                 blessing: false,
                 diagnose_terms: o.diagnose_terms,
             },
+            function: Mutex::new(None),
             timeout: o.timeout,
             deadline: None,
             count: Mutex::new(0),
@@ -110,6 +113,11 @@ impl Pool {
             .unwrap_or_else(|p| p.into_inner())
             .clone()
             .unwrap_or_default()
+    }
+
+    /// The folder the workers write in (a failing case's images under `images/CASE/`).
+    pub fn out(&self) -> PathBuf {
+        self.spawner.config.out.clone()
     }
 
     /// How the workers judge, as their greeting said (once one has).
@@ -156,6 +164,32 @@ impl Pool {
         }
         let results = std::mem::take(&mut *results.lock().unwrap_or_else(|p| p.into_inner()));
         results.into_iter().flatten().collect()
+    }
+
+    /// Draw every case asked from now on with `function` (None: litmus's own): the idle
+    /// workers are told (each compiles it once; one that cannot is stopped), a worker started
+    /// later is started with it. A class's workers go from one student to the next this way,
+    /// their device, and the catalogue's mistakes' pipelines, kept.
+    pub fn set_function(&self, function: Option<&crate::gpu::LightingFunction>) {
+        let value = function.map_or(crate::gpu::FunctionValue::Builtin, |f| f.value());
+        *lock(&self.spawner.function) = Some(value.clone());
+        let workers = std::mem::take(&mut *lock(&self.idle));
+        for w in workers {
+            let mut slot = Some(w);
+            let o = ask(
+                &mut slot,
+                &Ask::Function(value.clone()),
+                self.spawner.timeout,
+                Instant::now(),
+            );
+            match (o.status, slot) {
+                (super::status::Status::Pass, Some(w)) => lock(&self.idle).push(w),
+                (_, Some(w)) => {
+                    let _ = w.kill();
+                }
+                (_, None) => {}
+            }
+        }
     }
 
     /// Run the cases `asks` name (by name, or timed warm) on up to `jobs` workers, none

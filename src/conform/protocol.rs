@@ -127,6 +127,10 @@ pub enum Ask {
     /// a second time: a pipeline's first frame holds the driver's own compile (llvmpipe's,
     /// 10-17 ms), which hides what the function costs. `litmus grade`'s cost.
     Timed(String),
+    /// The lighting function the cases asked after it are drawn with (a class's next
+    /// student, on the workers the class keeps): compiled by the worker, answered Pass, or
+    /// Fail saying why.
+    Function(FunctionValue),
     /// A case file of any suite, judged as the request says (the fuzzer's).
     Request(Request),
 }
@@ -136,6 +140,7 @@ impl Ask {
     pub fn id(&self) -> String {
         match self {
             Ask::Case(name) | Ask::Timed(name) => name.clone(),
+            Ask::Function(_) => "function".to_string(),
             Ask::Request(r) => r.file.display().to_string(),
         }
     }

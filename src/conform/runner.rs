@@ -147,7 +147,7 @@ impl WorkerProc {
         ))
     }
 
-    fn kill(mut self) -> String {
+    pub(super) fn kill(mut self) -> String {
         let _ = self.child.kill();
         match self.child.wait() {
             Ok(s) => describe_exit(s),
@@ -182,6 +182,9 @@ pub(super) struct Spawner {
     pub(super) program: PathBuf,
     /// What every worker is sent first (its scratch folder set for each).
     pub(super) config: WorkerConfig,
+    /// The function a worker started now is to draw with, when a pool was told another
+    /// than `config`'s (`Pool::set_function`).
+    pub(super) function: Mutex<Option<crate::gpu::FunctionValue>>,
     pub(super) timeout: Duration,
     /// No case starts after it (`RunOptions::deadline`).
     pub(super) deadline: Option<Instant>,
@@ -209,10 +212,18 @@ impl Spawner {
 impl Spawner {
     /// What worker `n` is sent first: the run's configuration, with a scratch folder of its own.
     fn config(&self, n: usize) -> String {
-        let config = WorkerConfig {
+        let mut config = WorkerConfig {
             scratch: Some(self.scratch.path().join(format!("worker-{n}"))),
             ..self.config.clone()
         };
+        if let Some(f) = self
+            .function
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
+        {
+            config.gpu.function = f;
+        }
         serde_json::to_string(&config).expect("a configuration serializes")
     }
 
@@ -574,6 +585,7 @@ pub fn run(opts: &RunOptions) -> Result<(Vec<Row>, Meta)> {
             blessing: opts.selection.blessing,
             diagnose_terms: opts.diagnose_terms,
         },
+        function: Mutex::new(None),
         timeout: opts.timeout,
         deadline: opts.deadline,
         count: Mutex::new(0),

@@ -329,8 +329,25 @@ impl Worker {
                     out
                 }
             },
+            Ask::Function(f) => match self.switch_function(&f) {
+                Ok(()) => (Status::Pass, String::new()),
+                Err(e) => (Status::Fail, format!("error: {e}")),
+            },
             Ask::Request(r) => self.run_request(&r),
         }
+    }
+
+    /// Draw the cases from now on with `f` (a class's next student): the previous function's
+    /// NaN-reporting variant is dropped, the catalogue's mistakes (and their pipelines) kept.
+    fn switch_function(&mut self, f: &crate::gpu::FunctionValue) -> Result<()> {
+        let function = match f {
+            crate::gpu::FunctionValue::Builtin => LightingFunction::builtin(),
+            f => LightingFunction::from_value(f)?,
+        };
+        self.mistakes.remove(super::probe::NONFINITE);
+        self.session.set_function(function.clone());
+        self.function = function;
+        Ok(())
     }
 
     /// Run a pool's request: the case file it names, read from its suite as the runner reads

@@ -505,11 +505,20 @@ pub fn run(o: &ClassOptions) -> Result<Class> {
     }
     // One student at a time, on all the workers: a student's time limit and the cost measured
     // against litmus's own function are then the student's alone, whatever else is graded.
+    // The workers go from one student to the next (each told the student's function), their
+    // device and the catalogue's mistakes' pipelines kept: a worker's start and the mistakes'
+    // compiles once a class, not once a student.
     let graded = todo.len();
+    let scratch = crate::files::Scratch::new("class")?;
+    let mut workers = None;
     for (s, fp) in todo {
-        let rec = grade_student(o, s, fp, o.grade.jobs)?;
+        let rec = grade_student(o, s, fp, (&scratch, &mut workers))?;
         bar.inc(&format!("{}: {}", rec.student, row_summary(&rec)));
         records.insert(rec.student.clone(), rec);
+    }
+    if let Some(w) = workers {
+        w.finish()
+            .map_err(|e| Error::runtime(format!("grade: {e}")))?;
     }
     bar.finish();
     let records: Vec<Record> = records.into_values().collect();
@@ -535,9 +544,18 @@ fn row_summary(r: &Record) -> String {
     }
 }
 
-/// One student graded on `jobs` workers: the grade, its record and pictures, the student's
-/// report. Only a failure to write (the disk, not the student) is an error.
-fn grade_student(o: &ClassOptions, s: &Submission, fp: String, jobs: usize) -> Result<Record> {
+/// One student graded on the class's workers (started by the first student graded, in the
+/// class's scratch folder): the grade, its record and pictures, the student's report. Only a
+/// failure to write (the disk, not the student) is an error.
+fn grade_student(
+    o: &ClassOptions,
+    s: &Submission,
+    fp: String,
+    (class_scratch, workers): (
+        &crate::files::Scratch,
+        &mut Option<crate::conform::pool::Pool>,
+    ),
+) -> Result<Record> {
     let rec_dir = o.out.join("records").join(&s.student);
     let stu_dir = o.out.join("students").join(&s.student);
     for d in [&rec_dir, &stu_dir] {
@@ -569,7 +587,7 @@ fn grade_student(o: &ClassOptions, s: &Submission, fp: String, jobs: usize) -> R
             let opts = GradeOptions {
                 file: file.clone(),
                 suites: o.grade.suites.clone(),
-                jobs,
+                jobs: o.grade.jobs,
                 timeout: o.grade.timeout,
                 program: o.grade.program.clone(),
                 gpu: o.grade.gpu.clone(),
@@ -579,7 +597,12 @@ fn grade_student(o: &ClassOptions, s: &Submission, fp: String, jobs: usize) -> R
                 time_limit: Some(a.time_limit),
                 terms: Some(a.terms()),
             };
-            match super::run(&opts) {
+            if workers.is_none() {
+                let dir = class_scratch.path();
+                let (out, dir) = (dir.join("run"), dir.join("workers"));
+                *workers = Some(super::workers(&opts, &out, &dir)?);
+            }
+            match super::run_on(&opts, workers.as_ref()) {
                 Ok(mut g) => {
                     fill(&mut record, &mut g, a, &rec_dir)?;
                     if a.feedback == super::Feedback::Verdicts {

@@ -44,7 +44,7 @@ use std::time::{Duration, Instant};
 
 use crate::check::coverage_sentinel;
 use crate::conform::cases::Case;
-use crate::conform::pool::Ask;
+use crate::conform::pool::{Ask, Pool};
 use crate::conform::worker::{ImageMode, image_dir};
 use crate::conform::{Status, suite};
 use crate::error::{Error, Result};
@@ -378,6 +378,43 @@ fn base_cases(suites: &[PathBuf]) -> Result<Vec<Case>> {
 
 /// Grade `opts.file`.
 pub fn run(opts: &GradeOptions) -> Result<Grade> {
+    run_on(opts, None)
+}
+
+/// The workers a grade runs on, made for `opts` (the generic pipelines; the function is set
+/// by each grade): kept by a class for all its students, their failing probes' images in `out`.
+pub(crate) fn workers(opts: &GradeOptions, out: &Path, scratch: &Path) -> Result<Pool> {
+    let options = crate::conform::pool::PoolOptions {
+        program: opts.program.clone(),
+        // The probes have dozens of light configurations, a specialized pipeline each, which
+        // a worker compiles for every function it draws (the user's, the mistakes'; none is
+        // in the persistent cache). The generic pipelines, one a shading mode, draw the same
+        // bytes and win on every driver: on lavapipe a correct function's grade took 2.4-2.7
+        // s against 3.8-4.0 s, on SwiftShader 5.5-6.4 s against 15-16 s.
+        gpu: crate::backend::GpuOptions {
+            function: None,
+            generic_pipelines: true,
+            ..opts.gpu.clone()
+        },
+        reference_device: None,
+        diagnose_terms: false,
+        timeout: opts
+            .time_limit
+            .map_or(opts.timeout, |l| opts.timeout.min(l)),
+    };
+    let output = crate::conform::pool::PoolOutput {
+        out: out.to_path_buf(),
+        images: ImageMode::Failed,
+        judge: opts.judge,
+        suites: opts.suites.clone(),
+        scratch: Some(scratch.to_path_buf()),
+    };
+    Pool::writing(&options, Some(output))
+}
+
+/// `run` on `shared` workers when given (a class's, told this grade's function first; left
+/// open), else on workers of its own (closed at the end).
+pub(crate) fn run_on(opts: &GradeOptions, shared: Option<&Pool>) -> Result<Grade> {
     let start = Instant::now();
     // The file's own mistakes (FILE:LINE:COL) before any worker starts; the workers get it
     // as it was read and compiled here.
@@ -421,7 +458,7 @@ pub fn run(opts: &GradeOptions) -> Result<Grade> {
         (&rest, "grade", false),
     ];
     let has_loop = function.has_loop();
-    let runner = Runs::new(opts, function, start);
+    let runner = Runs::new(opts, function, start, shared)?;
     let mut outcomes = BTreeMap::new();
     let mut meta = None;
     let mut stopped = None;
@@ -556,21 +593,38 @@ fn cost(
     if timed.is_empty() {
         return Ok(None);
     }
+    let time_of = |o: &Outcome, gpu: bool| if gpu { o.gpu_seconds } else { Some(o.seconds) };
     let time = |m: &BTreeMap<String, Outcome>, p: &Planned, gpu: bool| -> Option<f64> {
-        let o = m.get(&p.probe.name())?;
-        if gpu { o.gpu_seconds } else { Some(o.seconds) }
+        time_of(m.get(&p.probe.name())?, gpu)
     };
     // The frames' own times where the device gives them for every probe on both sides.
     let timestamps = timed
         .iter()
         .all(|p| time(outcomes, p, true).is_some() && time(&theirs, p, true).is_some());
-    let pairs: Vec<(String, f64, f64)> = timed
+    let mut pairs: Vec<(String, f64, f64)> = timed
         .iter()
         .map(|p| {
             let t = |m| time(m, p, timestamps).unwrap_or(0.0);
             (p.probe.name(), t(outcomes), t(&theirs))
         })
         .collect();
+    // One frame the machine delayed (another process, a page-fault storm: 14x once in a class
+    // of 60) is not a slow function: the function's slowest probe past the flag is timed
+    // again, its least time kept, up to three times; a slow function stays slow.
+    let litmus_max = pairs.iter().map(|p| p.2).fold(0.0, f64::max).max(1e-6);
+    for _ in 0..3 {
+        let Some(i) = (0..pairs.len()).max_by(|&a, &b| pairs[a].1.total_cmp(&pairs[b].1)) else {
+            break;
+        };
+        if pairs[i].1 / litmus_max <= SLOW {
+            break;
+        }
+        let again = runner.time_again(&case_of(timed[i]), plan)?;
+        match again.get(&pairs[i].0).and_then(|o| time_of(o, timestamps)) {
+            Some(t) if t < pairs[i].1 => pairs[i].1 = t,
+            _ => break,
+        }
+    }
     // The slowest probe of each: a loop that runs long in one light configuration alone is not
     // averaged away by the others, and one frame the scheduler delayed (2-3 ms against 0.15
     // on this 2-core machine) is not a slow function.
@@ -601,10 +655,14 @@ fn cost(
 /// two failing terms had nine stages, each starting its workers and compiling their pipelines).
 pub(crate) struct Runs<'a> {
     opts: &'a GradeOptions,
-    /// The workers' device options.
-    gpu: crate::backend::GpuOptions,
-    /// The workers, started by the first run.
-    pool: std::cell::RefCell<Option<crate::conform::pool::Pool>>,
+    /// The user's function, which the workers draw with.
+    function: std::sync::Arc<LightingFunction>,
+    /// The workers, started by the first run (or a class's, given).
+    pool: std::cell::RefCell<Option<Pool>>,
+    /// The workers are a class's: left open at the end.
+    shared: bool,
+    /// Where the workers keep failing probes' images.
+    out: PathBuf,
     /// Probes asked for that did not run: the time limit came first.
     cut: std::cell::Cell<usize>,
     /// When the grade began (its time limit counts from it).
@@ -616,28 +674,36 @@ impl<'a> Runs<'a> {
         opts: &'a GradeOptions,
         function: std::sync::Arc<LightingFunction>,
         start: Instant,
-    ) -> Runs<'a> {
-        Runs {
+        shared: Option<&Pool>,
+    ) -> Result<Runs<'a>> {
+        let out = match shared {
+            Some(pool) => {
+                pool.set_function(Some(&function));
+                // The previous student's failing probes' images go: a picture is this grade's.
+                let images = pool.out().join("images");
+                if images.exists() {
+                    std::fs::remove_dir_all(&images).map_err(|e| {
+                        Error::runtime(format!("cannot clear {}: {e}", images.display()))
+                    })?;
+                }
+                pool.out()
+            }
+            None => opts.scratch.join("run"),
+        };
+        Ok(Runs {
             opts,
-            // The probes have dozens of light configurations, a specialized pipeline each,
-            // which a worker compiles for every function it draws (the user's, the mistakes';
-            // none is in the persistent cache). The generic pipelines, one a shading mode,
-            // draw the same bytes and win on every driver: on lavapipe a correct function's
-            // grade took 2.4-2.7 s against 3.8-4.0 s, on SwiftShader 5.5-6.4 s against 15-16 s.
-            gpu: crate::backend::GpuOptions {
-                function: Some(function),
-                generic_pipelines: true,
-                ..opts.gpu.clone()
-            },
-            pool: std::cell::RefCell::new(None),
+            function,
+            pool: std::cell::RefCell::new(shared.cloned()),
+            shared: shared.is_some(),
+            out,
             cut: std::cell::Cell::new(0),
             start,
-        }
+        })
     }
 
     /// The folder the workers keep failing probes' images in.
     fn dir(&self) -> PathBuf {
-        self.opts.scratch.join("run")
+        self.out.clone()
     }
 
     fn dirs(&self) -> Vec<PathBuf> {
@@ -647,7 +713,7 @@ impl<'a> Runs<'a> {
     /// Close the workers: what went wrong outside any probe (a validation message at device
     /// teardown) is the grade's error.
     fn close(&self) -> Result<()> {
-        match self.pool.borrow_mut().take() {
+        match self.pool.borrow_mut().take().filter(|_| !self.shared) {
             Some(pool) => pool
                 .finish()
                 .map_err(|e| Error::runtime(format!("grade: {e}"))),
@@ -675,6 +741,14 @@ impl<'a> Runs<'a> {
     ) -> Result<(BTreeMap<String, Outcome>, crate::conform::report::Meta)> {
         let names = cases.iter().map(|c| Ask::Timed(c.name.clone())).collect();
         self.run_asks(names, plan, label, self.deadline())
+    }
+
+    /// One probe of the cost drawn and timed again (no deadline: it is part of the measure).
+    fn time_again(&self, case: &Case, plan: &[Planned]) -> Result<BTreeMap<String, Outcome>> {
+        let label = "grade (the slowest probe timed again)";
+        Ok(self
+            .run_asks(vec![Ask::Timed(case.name.clone())], plan, label, None)?
+            .0)
     }
 
     /// `run_timed` with litmus's own function in the user's place (`PROBE@litmus`, on the
@@ -708,21 +782,8 @@ impl<'a> Runs<'a> {
         let o = self.opts;
         let out = self.dir();
         if self.pool.borrow().is_none() {
-            let options = crate::conform::pool::PoolOptions {
-                program: o.program.clone(),
-                gpu: self.gpu.clone(),
-                reference_device: None,
-                diagnose_terms: false,
-                timeout: o.time_limit.map_or(o.timeout, |l| o.timeout.min(l)),
-            };
-            let output = crate::conform::pool::PoolOutput {
-                out: out.clone(),
-                images: ImageMode::Failed,
-                judge: o.judge,
-                suites: o.suites.clone(),
-                scratch: Some(o.scratch.join("workers")),
-            };
-            let pool = crate::conform::pool::Pool::writing(&options, Some(output))?;
+            let pool = workers(o, &out, &o.scratch.join("workers"))?;
+            pool.set_function(Some(&self.function));
             *self.pool.borrow_mut() = Some(pool);
         }
         let (rows, meta) = {
