@@ -24,6 +24,9 @@ void main() {
 #if defined(REPORT_NONFINITE)
     out_color = report_nonfinite(out_color);
 #endif
+#if defined(REPORT_LOOP_LIMIT)
+    out_color = report_loop_limit(out_color);
+#endif
 #elif defined(SHADING_GOURAUD) || defined(SHADING_FLAT)
     // Without two-sided lighting v_back equals v_front: a specialized pipeline then never
     // interpolates it.

@@ -42,5 +42,9 @@ void main() {
     v_front = report_nonfinite(v_front);
     v_back = report_nonfinite(v_back);
 #endif
+#if defined(REPORT_LOOP_LIMIT)
+    v_front = report_loop_limit(v_front);
+    v_back = report_loop_limit(v_back);
+#endif
 #endif
 }

@@ -31,3 +31,14 @@ vec4 report_nonfinite(vec4 c) {
     return vec4(nan ? 1.0 : 0.0, inf ? 1.0 : 0.0, 0.0, 1.0);
 }
 #endif
+
+#if defined(REPORT_LOOP_LIMIT)
+// `litmus grade` on lavapipe only: every loop's turns counted and the bool set once they reach
+// 65,534, where lavapipe ends the shader's loops, by the pass src/gpu/loop_limit.rs runs over
+// the SPIR-V; the function's value replaced by blue where it was set, black elsewhere.
+bool litmus_loop_limit_reached = false;
+uint litmus_loop_turns = 0u;
+vec4 report_loop_limit(vec4 c) {
+    return vec4(0.0, 0.0, litmus_loop_limit_reached ? 1.0 : 0.0, 1.0);
+}
+#endif

@@ -18,6 +18,10 @@ pub const NONFINITE: &str = "nonfinite";
 /// what a grade measures the user's function's cost against, on the same workers.
 pub const LITMUS: &str = "litmus";
 
+/// The `@` suffix that draws a probe with the run's own (a user's) function showing where one
+/// of its loops ran into lavapipe's limit of 65,535 turns: blue there, black elsewhere.
+pub const LOOP_LIMIT: &str = "loop_limit";
+
 /// The name's first word.
 pub const PREFIX: &str = "probe";
 

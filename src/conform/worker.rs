@@ -345,6 +345,7 @@ impl Worker {
             f => LightingFunction::from_value(f)?,
         };
         self.mistakes.remove(super::probe::NONFINITE);
+        self.mistakes.remove(super::probe::LOOP_LIMIT);
         self.session.set_function(function.clone());
         self.function = function;
         Ok(())
@@ -620,6 +621,12 @@ impl Worker {
         }
         let f = if name == super::probe::LITMUS {
             LightingFunction::builtin()
+        } else if name == super::probe::LOOP_LIMIT {
+            self.function.reporting_loop_limit().ok_or_else(|| {
+                Error::input(format!(
+                    "@{name}: shows where a user's function's loop ran into lavapipe's limit; this run draws litmus's or a mistake's"
+                ))
+            })?
         } else if name == super::probe::NONFINITE {
             self.function.reporting_nonfinite().ok_or_else(|| {
                 Error::input(format!(

@@ -94,8 +94,20 @@ pub struct LightingFunction {
     compiled: Mutex<BTreeMap<String, Arc<Vec<u32>>>>,
     /// The files a user's file included, by the name they were included as: read once.
     included: Mutex<BTreeMap<String, Arc<String>>>,
-    /// The user's function drawn showing where its value is not finite (`reporting_nonfinite`).
-    nonfinite: bool,
+    /// What a frame does after the function's value (nothing but for a grade's probes).
+    after: After,
+}
+
+/// What lit.vert and lit.frag do with the function's value, for `litmus grade`'s probes.
+#[derive(Clone, Copy, PartialEq)]
+enum After {
+    /// Nothing: the value is the color.
+    Nothing,
+    /// Where it is not finite replaces it (`reporting_nonfinite`, REPORT_NONFINITE).
+    ReportNonfinite,
+    /// Where a loop ran into lavapipe's limit replaces it (`reporting_loop_limit`,
+    /// REPORT_LOOP_LIMIT and loop_limit.rs).
+    ReportLoopLimit,
 }
 
 impl std::fmt::Debug for LightingFunction {
@@ -116,7 +128,7 @@ impl LightingFunction {
             id,
             compiled: Mutex::new(BTreeMap::new()),
             included: Mutex::new(BTreeMap::new()),
-            nonfinite: false,
+            after: After::Nothing,
         })
     }
 
@@ -134,7 +146,25 @@ impl LightingFunction {
             id: format!("{}+nonfinite", self.id),
             compiled: Mutex::new(BTreeMap::new()),
             included: Mutex::new(lock(&self.included).clone()),
-            nonfinite: true,
+            after: After::ReportNonfinite,
+        }))
+    }
+
+    /// A user's function, its value replaced by where one of its loops ran into lavapipe's
+    /// limit of 65,535 turns (blue; black elsewhere): REPORT_LOOP_LIMIT in shaders/varyings.glsl,
+    /// every loop counted by loop_limit.rs. What `litmus grade` on lavapipe draws a slow
+    /// function's slowest probes with, to tell a loop that never ends from a long one. None for
+    /// litmus's function and the catalogue's.
+    pub(crate) fn reporting_loop_limit(&self) -> Option<Arc<LightingFunction>> {
+        let Source::User(u) = &self.source else {
+            return None;
+        };
+        Some(Arc::new(LightingFunction {
+            source: Source::User(u.clone()),
+            id: format!("{}+loop_limit", self.id),
+            compiled: Mutex::new(BTreeMap::new()),
+            included: Mutex::new(lock(&self.included).clone()),
+            after: After::ReportLoopLimit,
         }))
     }
 
@@ -420,8 +450,10 @@ impl LightingFunction {
             Source::Mistake(m) => defines.push(m.define),
             _ => defines.extend(mutant::active_shaders().iter().map(|m| m.define)),
         }
-        if self.nonfinite {
-            defines.push("REPORT_NONFINITE");
+        match self.after {
+            After::Nothing => {}
+            After::ReportNonfinite => defines.push("REPORT_NONFINITE"),
+            After::ReportLoopLimit => defines.push("REPORT_LOOP_LIMIT"),
         }
         let source = match stage {
             "vert" => "lit.vert",
@@ -495,7 +527,11 @@ impl LightingFunction {
             {
                 Ok(out) => {
                     self.warn(shader, &out.warnings);
-                    Ok(out.words())
+                    match self.after {
+                        After::ReportLoopLimit => super::loop_limit::count_loops(&out.words())
+                            .map_err(|e| Error::runtime(format!("internal: {shader}: {e}"))),
+                        _ => Ok(out.words()),
+                    }
                 }
                 Err(failure) => Err(self.failed(failure)),
             },

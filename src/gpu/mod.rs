@@ -21,6 +21,7 @@ pub(crate) mod image;
 pub mod instance;
 pub(crate) mod layout;
 pub(crate) mod ledger;
+pub(crate) mod loop_limit;
 pub mod mutant;
 pub(crate) mod owned;
 pub mod physical;

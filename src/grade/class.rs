@@ -706,7 +706,9 @@ fn fill(r: &mut Record, g: &mut Grade, a: &Assignment, dir: &Path) -> Result<()>
     }
     if let Some(c) = g.cost.as_ref().filter(|c| c.slow()) {
         let mut s = format!("{:.0}x litmus's own function", c.ratio());
-        if c.loop_cap {
+        if c.capped() {
+            s += "; its loops ran into lavapipe's limit (65,535 turns): stopped as a timeout";
+        } else if c.loop_cap && c.limited.is_none() {
             s += "; lavapipe's loop cap (65,535 iterations) may have ended an endless loop";
         }
         r.notes.push(c.text());

@@ -265,6 +265,9 @@ pub struct Cost {
     /// The driver ends every loop after 65,535 iterations (lavapipe) and the function loops:
     /// a loop that never ends returns there, slowly.
     pub loop_cap: bool,
+    /// With `loop_cap` and a slow function: its slow probes drawn again with every loop
+    /// counted (`PROBE@loop_limit`), each with its pixels where a loop ran into the limit.
+    pub limited: Option<Vec<(String, u64)>>,
 }
 
 /// A function this many times slower than litmus's own on the same probes is flagged.
@@ -279,6 +282,16 @@ impl Cost {
     /// Past `SLOW`.
     pub fn slow(&self) -> bool {
         self.ratio() > SLOW
+    }
+
+    /// The function's loops turned 65,534 times in all, where lavapipe ends them, on a probe
+    /// counted (`loop_limit::LIMIT`):
+    /// on another driver it would not return (or, a finite loop that long, return another
+    /// value). The grade stops, as a timeout.
+    pub fn capped(&self) -> bool {
+        self.limited
+            .as_ref()
+            .is_some_and(|l| l.iter().any(|(_, px)| *px > 0))
     }
 
     /// One line for the table: the ratio, and lavapipe's loop cap where it may have hidden an
@@ -299,8 +312,24 @@ impl Cost {
         );
         if self.slow() {
             s += &format!(": flagged, past {SLOW}x");
-            if self.loop_cap {
-                s += "; this driver (lavapipe) ends every loop after 65,535 iterations, so a loop that never ends returns here, slowly: on another driver it would not return at all";
+            match &self.limited {
+                Some(l) if self.capped() => {
+                    s += &format!(
+                        "; a loop ran into this driver's limit (lavapipe ends every loop after 65,535 turns; counted on {}, reached at {}): on another driver it would not return, so the grade stops there, as a timeout",
+                        crate::progress::count(l.len(), "probe"),
+                        crate::progress::count(l.iter().map(|(_, px)| *px as usize).sum(), "pixel")
+                    )
+                }
+                Some(l) => {
+                    s += &format!(
+                        "; its loops end before this driver's limit of 65,535 turns (counted on {})",
+                        crate::progress::count(l.len(), "probe")
+                    )
+                }
+                None if self.loop_cap => {
+                    s += "; this driver (lavapipe) ends every loop after 65,535 iterations, so a loop that never ends returns here, slowly: on another driver it would not return at all"
+                }
+                None => {}
             }
         }
         s
@@ -460,12 +489,40 @@ pub(crate) fn run_on(opts: &GradeOptions, shared: Option<&Pool>) -> Result<Grade
     let has_loop = function.has_loop();
     let runner = Runs::new(opts, function, start, shared)?;
     let mut outcomes = BTreeMap::new();
-    let mut meta = None;
+    let mut meta: Option<crate::conform::report::Meta> = None;
     let mut stopped = None;
+    // The cost once the timed stages ran (None: not yet measured), before the rest: a function
+    // that ran into lavapipe's loop limit is stopped there.
+    let mut measured: Option<Option<Cost>> = None;
     for (stage, label, timed) in stages {
         let cases: Vec<Case> = stage.iter().map(|&i| case_of(&plan[i])).collect();
         if cases.is_empty() {
             continue;
+        }
+        if let (false, None, Some(m)) = (timed, &measured, &meta) {
+            let c = cost(&first, &plan, &outcomes, &case_of, &runner, has_loop, m)?;
+            if let Some(c) = c.as_ref().filter(|c| c.capped()) {
+                stopped = Some(format!(
+                    "a loop of light_and_material ran into lavapipe's limit of 65,535 turns (counted): on another driver it would not return, so the grade stopped there, as a timeout, before {} of {} probes ran",
+                    plan.len() - outcomes.len(),
+                    plan.len()
+                ));
+                // Those probes are what another driver's timeout stops: their pixels are where
+                // lavapipe ended the loop, not the function's value.
+                for (probe, px) in c.limited.iter().flatten().filter(|(_, px)| *px > 0) {
+                    if let Some(o) = outcomes.get_mut(probe) {
+                        o.status = Status::Timeout;
+                        o.metric = format!(
+                            "a loop ran into lavapipe's limit of 65,535 turns at {}",
+                            crate::progress::count(*px as usize, "pixel")
+                        );
+                        o.failing.clear();
+                    }
+                }
+                measured = Some(Some(c.clone()));
+                break;
+            }
+            measured = Some(c);
         }
         if let Some(limit) = opts.time_limit.filter(|l| start.elapsed() >= *l) {
             stopped = Some(format!(
@@ -502,7 +559,10 @@ pub(crate) fn run_on(opts: &GradeOptions, shared: Option<&Pool>) -> Result<Grade
             plan.len()
         ));
     }
-    let cost = cost(&first, &plan, &outcomes, &case_of, &runner, has_loop, &meta)?;
+    let cost = match measured {
+        Some(c) => c,
+        None => cost(&first, &plan, &outcomes, &case_of, &runner, has_loop, &meta)?,
+    };
     let broken: Vec<(String, Status, String)> = outcomes
         .iter()
         .filter(|(_, o)| matches!(o.status, Status::Crash | Status::Timeout))
@@ -639,7 +699,7 @@ fn cost(
         .profile
         .as_deref()
         .is_some_and(|p| p.starts_with("lavapipe"));
-    Ok(Some(Cost {
+    let mut cost = Cost {
         probes: timed.len(),
         seconds: pairs.iter().map(|p| p.1).sum(),
         litmus_seconds: pairs.iter().map(|p| p.2).sum(),
@@ -647,7 +707,21 @@ fn cost(
         slowest: slowest(|p| p.1),
         litmus_slowest: slowest(|p| p.2),
         loop_cap: lavapipe && has_loop,
-    }))
+        limited: None,
+    };
+    // A slow function that loops, on lavapipe: its slow probes drawn with every loop counted,
+    // to tell a loop that never ends from one that is merely long (a frame's time cannot: 3,000
+    // turns of sin and cos cost what 65,535 of a multiply-add do).
+    if cost.slow() && cost.loop_cap {
+        let slow: Vec<&Planned> = timed
+            .iter()
+            .zip(&pairs)
+            .filter(|(_, t)| t.1 / litmus_max > SLOW)
+            .map(|(p, _)| *p)
+            .collect();
+        cost.limited = runner.loop_limit(&slow, plan)?;
+    }
+    Ok(Some(cost))
 }
 
 /// The runs of probes, every stage of a grade on the same workers (a pool): each worker opens
@@ -749,6 +823,36 @@ impl<'a> Runs<'a> {
         Ok(self
             .run_asks(vec![Ask::Timed(case.name.clone())], plan, label, None)?
             .0)
+    }
+
+    /// `probes` drawn with the user's function's loops counted (`PROBE@loop_limit`): each
+    /// one drawn with its covered pixels where the loops ran into lavapipe's limit (blue).
+    fn loop_limit(
+        &self,
+        probes: &[&Planned],
+        plan: &[Planned],
+    ) -> Result<Option<Vec<(String, u64)>>> {
+        let suffix = crate::conform::probe::LOOP_LIMIT;
+        let asks = probes
+            .iter()
+            .map(|p| Ask::Case(p.probe.drawn_by(suffix).name()))
+            .collect();
+        let label = "grade (the slow probes' loops counted: lavapipe's limit)";
+        let (drawn, _) = self.run_asks(asks, plan, label, self.deadline())?;
+        let counted: Vec<(String, u64)> = probes
+            .iter()
+            .filter_map(|p| {
+                let o = drawn.get(&p.probe.drawn_by(suffix).name())?;
+                let px = o
+                    .failing
+                    .iter()
+                    .filter(|f| !f.coverage && f.value[2] > 0)
+                    .count();
+                Some((p.probe.name(), px as u64))
+            })
+            .collect();
+        // None drawn (the time limit came first): nothing known.
+        Ok((!counted.is_empty()).then_some(counted))
     }
 
     /// `run_timed` with litmus's own function in the user's place (`PROBE@litmus`, on the

@@ -426,6 +426,8 @@ pub fn json(g: &Grade) -> serde_json::Value {
             "ratio": c.ratio(),
             "slow": c.slow(),
             "loop_cap": c.loop_cap,
+            "loop_limit": c.limited.as_ref().map(|l| l.iter().map(|(p, px)| json!({"probe": p, "pixels": px})).collect::<Vec<_>>()),
+            "capped": c.capped(),
         })),
     })
 }

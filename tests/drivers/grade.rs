@@ -890,21 +890,15 @@ fn a_wrong_alpha_is_named_as_the_alpha() {
 }
 
 /// A function right in every term but with a loop that never ends: lavapipe's loop limiter
-/// ends it after 65,535 iterations, so it returns, slowly. The grade flags it against litmus's
-/// own function on the same probes and names the cap; the assignment's time limit ends the
-/// grade mid-stage (no probe starts after it).
+/// ends it after 65,535 turns, so it returns, slowly. The grade flags it against litmus's own
+/// function on the same probes, counts its loops' turns on the slow probes (the SPIR-V pass of
+/// src/gpu/loop_limit.rs) and, as they reached the limit, stops as another driver's timeout
+/// would: those probes time out, the terms not run earn nothing.
 #[test]
-fn a_slow_function_is_flagged_with_lavapipe_s_loop_cap() {
+fn an_endless_loop_on_lavapipe_is_counted_and_stopped_as_a_timeout() {
     let dir = common::temp_dir("grade-slow");
-    let second = std::fs::read_to_string(manifest().join("examples/grade/second.glsl")).unwrap();
-    let busy = "    float k = 0.0;\n    for (int i = 0; i < 2000000000 + light_count(); i++) { k = fract(sin(k * 1.618 + p.x) * 43758.5 + cos(k + p.y) * 0.5); }\n    if (k > 2.0) { color = vec3(1.0); }\n    return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);";
-    let edited = second.replace(
-        "    return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);",
-        busy,
-    );
-    assert_ne!(edited, second);
-    let file = write(&dir, "slow.glsl", &edited);
-    let limited = write(&dir, "a.toml", "time_limit = 6\n[points]\ndiffuse = 1\n");
+    let file = write(&dir, "slow.glsl", &busy_loop("2000000000"));
+    let limited = write(&dir, "a.toml", "time_limit = 30\n[points]\ndiffuse = 1\n");
     let start = std::time::Instant::now();
     let o = crate::common::litmus()
         .args(["--device", "llvmpipe", "grade", "--json", "--assignment"])
@@ -915,11 +909,11 @@ fn a_slow_function_is_flagged_with_lavapipe_s_loop_cap() {
     let json: Value =
         serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", common::text(&o)));
     assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
-    assert!(start.elapsed().as_secs() < 60, "{:?}", start.elapsed());
+    assert!(start.elapsed().as_secs() < 30, "{:?}", start.elapsed());
     let cost = &json["cost"];
     assert_eq!(
-        (&cost["slow"], &cost["loop_cap"]),
-        (&Value::Bool(true), &Value::Bool(true)),
+        (&cost["slow"], &cost["loop_cap"], &cost["capped"]),
+        (&Value::Bool(true), &Value::Bool(true), &Value::Bool(true)),
         "{cost}"
     );
     assert!(cost["ratio"].as_f64().unwrap() > 10.0, "{cost}");
@@ -938,13 +932,79 @@ fn a_slow_function_is_flagged_with_lavapipe_s_loop_cap() {
         (ratio - cost["ratio"].as_f64().unwrap()).abs() < 1e-6,
         "{cost}"
     );
+    // Every covered pixel of a counted probe ran into the limit; each such probe is a timeout.
+    let counted = cost["loop_limit"].as_array().expect("probes counted");
+    let limited: Vec<&str> = counted
+        .iter()
+        .filter(|c| c["pixels"].as_u64().unwrap() > 100)
+        .map(|c| c["probe"].as_str().unwrap())
+        .collect();
+    assert!(!limited.is_empty(), "{cost}");
+    let broken: Vec<&str> = json["broken"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .inspect(|b| assert_eq!(b["status"], "Timeout", "{b}"))
+        .map(|b| b["probe"].as_str().unwrap())
+        .collect();
+    assert_eq!(broken, limited, "{json}");
     assert!(
-        json["stopped"]
-            .as_str()
-            .is_some_and(|s| s.starts_with("the time limit (6 s) ended the grade")),
+        json["stopped"].as_str().is_some_and(|s| s.starts_with(
+            "a loop of light_and_material ran into lavapipe's limit of 65,535 turns (counted)"
+        )),
         "{json}"
     );
+    assert_eq!(json["pass"], false);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A loop that ends, but turns 5,000 times a light doing sin and cos: far slower than
+/// litmus's function (flagged), its frames as long as an endless loop's on lavapipe, yet its
+/// turns counted stay under the limit: graded to the end, every term passing.
+#[test]
+fn a_long_loop_that_ends_is_flagged_slow_and_graded_to_the_end() {
+    let dir = common::temp_dir("grade-long");
+    let file = write(&dir, "long.glsl", &busy_loop("5000"));
+    let assignment = write(&dir, "a.toml", "[points]\ndiffuse = 1\n");
+    let o = crate::common::litmus()
+        .args(["--device", "llvmpipe", "grade", "--json", "--assignment"])
+        .arg(&assignment)
+        .arg(&file)
+        .output()
+        .unwrap();
+    let json: Value =
+        serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", common::text(&o)));
+    assert!(o.status.success(), "{}", common::text(&o));
+    let cost = &json["cost"];
+    assert_eq!(
+        (&cost["slow"], &cost["capped"]),
+        (&Value::Bool(true), &Value::Bool(false)),
+        "{cost}"
+    );
+    let counted = cost["loop_limit"].as_array().expect("probes counted");
+    assert!(
+        !counted.is_empty() && counted.iter().all(|c| c["pixels"] == 0),
+        "{cost}"
+    );
+    assert!(
+        json["stopped"].is_null() && json["broken"] == serde_json::json!([]),
+        "{json}"
+    );
+    assert_eq!(json["pass"], true, "{json}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// examples/grade/second.glsl with a loop of `turns` (plus the lights) of sin and cos before
+/// it returns, its result kept (so the compiler keeps the loop).
+fn busy_loop(turns: &str) -> String {
+    let second = std::fs::read_to_string(manifest().join("examples/grade/second.glsl")).unwrap();
+    let end = "    return vec4(clamp(color, 0.0, 1.0), material.diffuse.a);";
+    let busy = format!(
+        "    float k = 0.0;\n    for (int i = 0; i < {turns} + light_count(); i++) {{ k = fract(sin(k * 1.618 + p.x) * 43758.5 + cos(k + p.y) * 0.5); }}\n    if (k > 2.0) {{ color = vec3(1.0); }}\n{end}"
+    );
+    let edited = second.replace(end, &busy);
+    assert_ne!(edited, second);
+    edited
 }
 
 /// A function that returns a NaN (or an infinity): an 8-bit image shows it as black (or full),
