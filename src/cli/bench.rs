@@ -5,7 +5,10 @@ use clap::Args;
 use super::ShadingArg;
 use litmus::backend::GpuOptions;
 use litmus::bench::{self, bench_scene};
-use litmus::error::Result;
+use litmus::error::{Error, Result};
+use std::path::Path;
+use std::process::Command;
+use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
@@ -28,6 +31,16 @@ pub struct BenchArgs {
     /// against the pipelined dump, on this many frames of an orbit (use --size 512x512).
     #[arg(long, value_name = "FRAMES")]
     dump: Option<u64>,
+    /// Compare with OpenGL's fixed-function pipeline instead: the built-in sphere drawn by
+    /// examples/gl/fixed_function.c (glLight/glMaterial, per-vertex lighting, glReadPixels) on
+    /// OSMesa, Mesa's off-screen GL on the same llvmpipe, compiled here (needs gcc and
+    /// libosmesa6-dev); litmus in Gouraud shading; both started afresh each round, the rounds
+    /// alternating which goes first. Each figure is the range of the rounds' medians.
+    #[arg(long, conflicts_with_all = ["scene", "dump", "shading"])]
+    gl: bool,
+    /// Rounds of --gl.
+    #[arg(long, default_value_t = 5, requires = "gl", value_parser = clap::value_parser!(u32).range(1..=100))]
+    rounds: u32,
 }
 
 pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
@@ -46,6 +59,9 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
     }
     if let Some(frames) = args.dump {
         return dump(&scene, frames, args.json, opts);
+    }
+    if args.gl {
+        return gl(&scene, args, opts);
     }
     let b = bench::frames(&scene, args.frames, opts)?;
     if args.json {
@@ -118,4 +134,107 @@ fn dump(scene: &litmus::scene::Scene, frames: u64, json: bool, opts: &GpuOptions
         b.peak_rss_mib_after_pipelined.unwrap_or(0.0)
     );
     Ok(())
+}
+
+/// `bench --gl`: litmus against GL's fixed-function pipeline, as a table or JSON.
+fn gl(scene: &litmus::scene::Scene, args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
+    let (w, h) = (scene.image.width, scene.image.height);
+    if !args.json {
+        eprintln!(
+            "bench --gl: compiling examples/gl/fixed_function.c, then {} rounds of {} frames a side",
+            args.rounds, args.frames
+        );
+    }
+    let render = |scene: &Path, png: &Path| render_process(scene, png, opts);
+    let b = bench::against_gl(w, h, args.frames, args.rounds, opts, &render)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&b).expect("JSON"));
+        return Ok(());
+    }
+    let range = |v: &[f64]| {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(0.0, f64::max);
+        format!("{lo:.2}-{hi:.2}")
+    };
+    let ratio = |a: &[f64], b: &[f64]| {
+        let r: Vec<f64> = a.iter().zip(b).map(|(a, b)| a / b).collect();
+        format!("{}x", range(&r))
+    };
+    println!(
+        "bench --gl: {} triangles, {w}x{h}, Gouraud, {} rounds of {} frames, alternating; litmus on {}, GL's fixed-function pipeline on OSMesa",
+        b.triangles, b.rounds, b.frames, b.device
+    );
+    println!("                                        litmus (ms)       GL (ms)       litmus / GL");
+    println!(
+        "  steady frame, with its readback    {:>14} {:>14} {:>14}",
+        range(&b.litmus_steady_ms),
+        range(&b.gl_steady_ms),
+        ratio(&b.litmus_steady_ms, &b.gl_steady_ms)
+    );
+    println!(
+        "  start: setup and the first frame   {:>14} {:>14} {:>14}",
+        range(&b.litmus_start_ms),
+        range(&b.gl_start_ms),
+        ratio(&b.litmus_start_ms, &b.gl_start_ms)
+    );
+    println!(
+        "  one frame, the whole process       {:>14} {:>14} {:>14}",
+        range(&b.litmus_one_frame_process_ms),
+        range(&b.gl_one_frame_process_ms),
+        ratio(&b.litmus_one_frame_process_ms, &b.gl_one_frame_process_ms)
+    );
+    let gpu = match b.gpu_frame_ms.is_empty() {
+        true => "no timestamps on this device".to_string(),
+        false => format!(
+            "the driver's timestamps for litmus's frame {} ms",
+            range(&b.gpu_frame_ms)
+        ),
+    };
+    println!(
+        "  the floor: a clear and its readback, no sphere, {} ms; {gpu}",
+        range(&b.floor_ms)
+    );
+    println!(
+        "  the last frames agree: {:.1}% of pixels within 2 levels, at most {} apart",
+        b.agree_within_2_percent, b.max_difference
+    );
+    Ok(())
+}
+
+/// `litmus render SCENE -o PNG` run as a process of this program, on the device `opts` names: its wall time,
+/// exec to exit, in milliseconds.
+fn render_process(
+    scene: &std::path::Path,
+    png: &std::path::Path,
+    opts: &GpuOptions,
+) -> Result<f64> {
+    let exe = std::env::current_exe()
+        .map_err(|e| Error::runtime(format!("cannot find this program: {e}")))?;
+    let mut cmd = Command::new(exe);
+    match &opts.device {
+        litmus::gpu::DeviceChoice::First => {}
+        litmus::gpu::DeviceChoice::Index(i) => {
+            cmd.args(["--device", &i.to_string()]);
+        }
+        litmus::gpu::DeviceChoice::Name(n) => {
+            cmd.args(["--device", n]);
+        }
+    }
+    cmd.args(opts.switches())
+        .arg("render")
+        .arg(scene)
+        .arg("-o")
+        .arg(png);
+    let t = Instant::now();
+    let out = cmd
+        .output()
+        .map_err(|e| Error::runtime(format!("litmus render: {e}")))?;
+    let took = t.elapsed().as_secs_f64() * 1e3;
+    if !out.status.success() {
+        return Err(Error::runtime(format!(
+            "litmus render of the bench scene failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        )));
+    }
+    Ok(took)
 }

@@ -3,6 +3,8 @@
 //! encoding, the CPU model's frame), and the frame dumper serial against pipelined. Returns
 //! figures; printing them is the command line's job.
 
+pub mod gl;
+
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
@@ -161,6 +163,173 @@ pub fn frames(scene: &Scene, frames: u32, opts: &GpuOptions) -> Result<FrameBenc
         width: scene.image.width,
         cpu_frames,
     })
+}
+
+/// litmus against GL's fixed-function pipeline on the bench scene (`gl.rs`), Gouraud: both
+/// started afresh each round, rounds alternating which goes first (fields in alphabetical
+/// order, as the JSON lists them). Each per-round figure is that round's median.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct VsGl {
+    /// The share of pixels (percent) whose channels all differ by at most 2 levels between
+    /// the two last frames, and the largest difference: the two draw the same picture.
+    pub agree_within_2_percent: f64,
+    /// litmus's device.
+    pub device: String,
+    /// litmus's clear + readback frame of the same size without the sphere (the floor a frame
+    /// cannot go under), per round.
+    pub floor_ms: Vec<f64>,
+    /// Steady frames a round, each side.
+    pub frames: u32,
+    /// GL's whole process for one frame (exec to exit: its context, setup, one frame read
+    /// back), per round.
+    pub gl_one_frame_process_ms: Vec<f64>,
+    /// GL's context, setup and first frame, per round.
+    pub gl_start_ms: Vec<f64>,
+    /// GL's steady frame (draw + glReadPixels), per round.
+    pub gl_steady_ms: Vec<f64>,
+    /// litmus's frame as the driver's timestamps measure it (clear, draw, copy), per round.
+    pub gpu_frame_ms: Vec<f64>,
+    /// The image's height.
+    pub height: u32,
+    /// `litmus render` of the same scene (written to a scene file) to a PNG, exec to exit,
+    /// per round.
+    pub litmus_one_frame_process_ms: Vec<f64>,
+    /// litmus's instance, device, pipelines, upload and first frame, per round.
+    pub litmus_start_ms: Vec<f64>,
+    /// litmus's steady frame (render + readback), per round.
+    pub litmus_steady_ms: Vec<f64>,
+    /// The largest channel difference between the two last frames.
+    pub max_difference: u8,
+    /// Rounds.
+    pub rounds: u32,
+    /// Triangles a frame (both).
+    pub triangles: usize,
+    /// The image's width.
+    pub width: u32,
+}
+
+/// How a litmus process renders a scene file to a PNG (`litmus render SCENE -o PNG`), timed in
+/// milliseconds: the caller's, which knows its program (the library starts none but its
+/// workers).
+pub type RenderProcess<'a> = &'a dyn Fn(&std::path::Path, &std::path::Path) -> Result<f64>;
+
+/// `rounds` rounds of litmus and GL's fixed-function reference (compiled here, gl.rs) on the
+/// bench scene at `width` x `height`, Gouraud, `frames` steady frames each; one frame's whole
+/// process timed by `render_process`.
+pub fn against_gl(
+    width: u32,
+    height: u32,
+    frames: u32,
+    rounds: u32,
+    opts: &GpuOptions,
+    render_process: RenderProcess,
+) -> Result<VsGl> {
+    let mut scene = bench_scene(width, height);
+    scene.lighting.shading = scene::Shading::Gouraud;
+    let prepared = scene::prepare(&scene)?;
+    let mut empty = scene.clone();
+    empty.objects.clear();
+    let bare = scene::prepare(&empty)?;
+    let program = gl::GlProgram::build()?;
+    // The scene as a file, for `litmus render`'s whole process.
+    let scratch = crate::files::Scratch::new("bench-gl")?;
+    let scene_file = scratch.path().join("bench.toml");
+    let png = scratch.path().join("frame.png");
+    let text = crate::scene::write::to_toml(&scene, "# litmus bench --gl's scene\n", |p| {
+        p.display().to_string()
+    });
+    std::fs::write(&scene_file, text).map_err(|e| {
+        crate::error::Error::runtime(format!("cannot write {}: {e}", scene_file.display()))
+    })?;
+    let mut v = VsGl {
+        agree_within_2_percent: 0.0,
+        device: String::new(),
+        floor_ms: Vec::new(),
+        frames,
+        gl_one_frame_process_ms: Vec::new(),
+        gl_start_ms: Vec::new(),
+        gl_steady_ms: Vec::new(),
+        gpu_frame_ms: Vec::new(),
+        height,
+        litmus_one_frame_process_ms: Vec::new(),
+        litmus_start_ms: Vec::new(),
+        litmus_steady_ms: Vec::new(),
+        max_difference: 0,
+        rounds,
+        triangles: prepared.triangle_count(),
+        width,
+    };
+    let (mut ours, mut theirs) = (None, None);
+    for round in 0..rounds {
+        let last = round + 1 == rounds;
+        for side in [round % 2, 1 - round % 2] {
+            if side == 1 {
+                let (run, image) = program.run(width, height, frames, last)?;
+                if run.triangles != v.triangles {
+                    return Err(crate::error::Error::runtime(format!(
+                        "the GL reference drew {} triangles, litmus {}",
+                        run.triangles, v.triangles
+                    )));
+                }
+                v.gl_start_ms.push(run.setup_ms + run.first_frame_ms);
+                v.gl_steady_ms.push(median(run.frames_ms));
+                theirs = image.or(theirs);
+                v.gl_one_frame_process_ms
+                    .push(program.run(width, height, 0, false)?.0.process_ms);
+                continue;
+            }
+            v.litmus_one_frame_process_ms
+                .push(render_process(&scene_file, &png)?);
+            let t = Instant::now();
+            let (device, first, steady, gpu, floor, image) =
+                backend::run(Backend::Gpu, opts, |session| {
+                    let r = session.renderer(&prepared, &RenderDesc::single(&scene))?;
+                    let mut image = r.render(&prepared)?.image;
+                    let first = ms(t.elapsed());
+                    let (mut wall, mut gpu) = (Vec::new(), Vec::new());
+                    for _ in 0..frames {
+                        let t = Instant::now();
+                        let out = r.render(&prepared)?;
+                        wall.push(ms(t.elapsed()));
+                        gpu.extend(out.gpu.map(|g| g.total_ns() / 1e6));
+                        image = out.image;
+                    }
+                    let f = session.renderer(&bare, &RenderDesc::single(&empty))?;
+                    f.render(&bare)?;
+                    let mut floor = Vec::new();
+                    for _ in 0..frames {
+                        let t = Instant::now();
+                        f.render(&bare)?;
+                        floor.push(ms(t.elapsed()));
+                    }
+                    let gpu = (!gpu.is_empty()).then(|| median(gpu));
+                    Ok((
+                        session.device_name(),
+                        first,
+                        median(wall),
+                        gpu,
+                        median(floor),
+                        image,
+                    ))
+                })?;
+            v.device = device;
+            v.litmus_start_ms.push(first);
+            v.litmus_steady_ms.push(steady);
+            v.gpu_frame_ms.extend(gpu);
+            v.floor_ms.push(floor);
+            ours = Some(image);
+        }
+    }
+    if let (Some(a), Some(b)) = (&ours, &theirs) {
+        let mut within = 0usize;
+        for (p, q) in a.pixels.chunks_exact(4).zip(b.pixels.chunks_exact(4)) {
+            let d = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap_or(0);
+            v.max_difference = v.max_difference.max(d);
+            within += usize::from(d <= 2);
+        }
+        v.agree_within_2_percent = 100.0 * within as f64 / (a.pixels.len() / 4) as f64;
+    }
+    Ok(v)
 }
 
 /// The dump benchmark's figures (fields in alphabetical order, as the JSON lists them).

@@ -1,0 +1,85 @@
+//! `litmus bench --gl`: GL's fixed-function reference (examples/gl/fixed_function.c) compiled,
+//! run beside litmus, and drawing the picture litmus draws.
+
+use serde_json::Value;
+
+use crate::common;
+
+/// The reference builds where gcc and OSMesa are (Debian: gcc, libosmesa6-dev; .ci/run
+/// installs them).
+fn require_osmesa() -> bool {
+    common::require(
+        std::path::Path::new("/usr/include/GL/osmesa.h").exists()
+            && common::on_path("cc").is_some(),
+        "a C compiler and OSMesa",
+        "apt-get install gcc libosmesa6-dev",
+    )
+}
+
+#[test]
+fn bench_gl_runs_the_same_sphere_in_gl_and_both_draw_the_same_picture() {
+    if !require_osmesa() {
+        return;
+    }
+    let o = common::litmus()
+        .args([
+            "bench", "--gl", "--size", "96x96", "--frames", "2", "--rounds", "2", "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", common::text(&o));
+    let b: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (&b["triangles"], &b["rounds"], &b["width"]),
+        (&25000.into(), &2.into(), &96.into()),
+        "{b}"
+    );
+    for key in [
+        "litmus_steady_ms",
+        "gl_steady_ms",
+        "litmus_start_ms",
+        "gl_start_ms",
+        "gl_one_frame_process_ms",
+        "litmus_one_frame_process_ms",
+        "floor_ms",
+    ] {
+        let v = b[key].as_array().unwrap_or_else(|| panic!("{key}: {b}"));
+        assert_eq!(v.len(), 2, "{key}: {b}");
+        assert!(v.iter().all(|x| x.as_f64().unwrap() > 0.0), "{key}: {b}");
+    }
+    // Per-vertex lighting both, the same sphere, lights and material: the last frames agree
+    // (measured at 96x96, 512x512 and 1024x1024: every pixel within 2 levels, at most 1 apart).
+    assert!(b["agree_within_2_percent"].as_f64().unwrap() > 99.0, "{b}");
+    assert!(b["max_difference"].as_u64().unwrap() <= 4, "{b}");
+}
+
+#[test]
+fn bench_gl_without_a_compiler_says_what_to_install() {
+    let o = common::litmus()
+        .env("CC", "/nonexistent/cc")
+        .args([
+            "bench", "--gl", "--size", "32x32", "--frames", "1", "--rounds", "1",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", common::text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("/nonexistent/cc") && err.contains("libosmesa6-dev"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bench_gl_draws_its_own_scene_only() {
+    let o = common::litmus()
+        .args(["bench", "--gl", "scene.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", common::text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--gl"),
+        "{}",
+        common::text(&o)
+    );
+}
