@@ -337,6 +337,10 @@ pub fn against_gl(
 pub struct DumpBench {
     /// Frames dumped by each of the two runs.
     pub frames: u64,
+    /// GL's fixed-function pipeline drawing as many frames of the bench scene and reading each
+    /// back, writing no file (gl.rs), frames per second: one run before litmus's, one after
+    /// (`dump_against_gl` only).
+    pub gl_fps: Option<[f64; 2]>,
     /// The frames' height in pixels.
     pub height: u32,
     /// The process's peak resident memory after the pipelined run (Linux only).
@@ -345,6 +349,8 @@ pub struct DumpBench {
     pub peak_rss_mib_after_serial: Option<f64>,
     /// Frames per second of the pipelined dump (frames in flight, encoders off the render thread).
     pub pipelined_fps: f64,
+    /// The pipelined dump's rate over GL's loop's, the two runs' range (`dump_against_gl`).
+    pub pipelined_over_gl: Option<[f64; 2]>,
     /// The pipelined dump's rate over `render_only_fps`: 1 when encoding and writing are hidden.
     pub pipelined_over_render_only: f64,
     /// Wall time of the pipelined dump.
@@ -407,10 +413,12 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
     let (serial, pipelined) = (results[0], results[1]);
     Ok(DumpBench {
         frames,
+        gl_fps: None,
         height: scene.image.height,
         peak_rss_mib_after_pipelined: pipelined.2,
         peak_rss_mib_after_serial: serial.2,
         pipelined_fps: pipelined.0,
+        pipelined_over_gl: None,
         pipelined_over_render_only: pipelined.0 / render_only,
         pipelined_seconds: pipelined.1,
         render_only_fps: render_only,
@@ -420,6 +428,32 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
         triangles: scene::prepare(scene)?.triangle_count(),
         width: scene.image.width,
     })
+}
+
+/// `dump` of the bench scene at `width` x `height` in Gouraud against GL's fixed-function
+/// reference (gl.rs) rendering and reading back as many frames without writing any, run just
+/// before and just after litmus's runs.
+pub fn dump_against_gl(
+    width: u32,
+    height: u32,
+    frames: u64,
+    opts: &GpuOptions,
+) -> Result<DumpBench> {
+    let mut scene = bench_scene(width, height);
+    scene.lighting.shading = scene::Shading::Gouraud;
+    let program = gl::GlProgram::build()?;
+    let n = u32::try_from(frames).unwrap_or(u32::MAX);
+    let gl_fps = || -> Result<f64> {
+        let (run, _) = program.run(width, height, n, false)?;
+        Ok(run.frames_ms.len() as f64 / (run.frames_ms.iter().sum::<f64>() / 1e3).max(1e-9))
+    };
+    let before = gl_fps()?;
+    let mut b = dump(&scene, frames, opts)?;
+    let after = gl_fps()?;
+    let (lo, hi) = (before.min(after), before.max(after));
+    b.gl_fps = Some([lo, hi]);
+    b.pipelined_over_gl = Some([b.pipelined_fps / hi, b.pipelined_fps / lo]);
+    Ok(b)
 }
 
 /// Frames per second of the orbit rendered and read back with three slots in flight, no encoding,

@@ -35,8 +35,10 @@ pub struct BenchArgs {
     /// examples/gl/fixed_function.c (glLight/glMaterial, per-vertex lighting, glReadPixels) on
     /// OSMesa, Mesa's off-screen GL on the same llvmpipe, compiled here (needs gcc and
     /// libosmesa6-dev); litmus in Gouraud shading; both started afresh each round, the rounds
-    /// alternating which goes first. Each figure is the range of the rounds' medians.
-    #[arg(long, conflicts_with_all = ["scene", "dump", "shading"])]
+    /// alternating which goes first. Each figure is the range of the rounds' medians. With
+    /// --dump: the dump of the sphere (Gouraud) against GL rendering and reading back as many
+    /// frames without writing any, run before and after litmus's.
+    #[arg(long, conflicts_with_all = ["scene", "shading"])]
     gl: bool,
     /// Rounds of --gl.
     #[arg(long, default_value_t = 5, requires = "gl", value_parser = clap::value_parser!(u32).range(1..=100))]
@@ -58,7 +60,7 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
         scene.lighting.shading = s.into();
     }
     if let Some(frames) = args.dump {
-        return dump(&scene, frames, args.json, opts);
+        return dump(&scene, frames, args.json, args.gl, opts);
     }
     if args.gl {
         return gl(&scene, args, opts);
@@ -101,8 +103,18 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
 }
 
 /// `bench --dump FRAMES`: the dump benchmark, as a table or JSON.
-fn dump(scene: &litmus::scene::Scene, frames: u64, json: bool, opts: &GpuOptions) -> Result<()> {
-    let b = bench::dump(scene, frames, opts)?;
+fn dump(
+    scene: &litmus::scene::Scene,
+    frames: u64,
+    json: bool,
+    gl: bool,
+    opts: &GpuOptions,
+) -> Result<()> {
+    let (w, h) = (scene.image.width, scene.image.height);
+    let b = match gl {
+        true => bench::dump_against_gl(w, h, frames, opts)?,
+        false => bench::dump(scene, frames, opts)?,
+    };
     if json {
         println!("{}", serde_json::to_string_pretty(&b).expect("JSON"));
         return Ok(());
@@ -112,7 +124,10 @@ fn dump(scene: &litmus::scene::Scene, frames: u64, json: bool, opts: &GpuOptions
         b.triangles,
         b.width,
         b.height,
-        scene.lighting.shading.name()
+        match gl {
+            true => "gouraud",
+            false => scene.lighting.shading.name(),
+        }
     );
     println!(
         "  render + read back only (3 slots in flight, no files)      {:7.1} frames/s",
@@ -133,6 +148,12 @@ fn dump(scene: &litmus::scene::Scene, frames: u64, json: bool, opts: &GpuOptions
         b.peak_rss_mib_after_serial.unwrap_or(0.0),
         b.peak_rss_mib_after_pipelined.unwrap_or(0.0)
     );
+    if let (Some(fps), Some(over)) = (b.gl_fps, b.pipelined_over_gl) {
+        println!(
+            "  GL's fixed-function loop (draw, glReadPixels, no files)    {:.1}-{:.1} frames/s (before, after); the pipelined dump {:.2}-{:.2}x it",
+            fps[0], fps[1], over[0], over[1]
+        );
+    }
     Ok(())
 }
 

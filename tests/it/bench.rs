@@ -83,3 +83,39 @@ fn bench_gl_draws_its_own_scene_only() {
         common::text(&o)
     );
 }
+
+#[test]
+fn bench_dump_gl_puts_gl_s_loop_beside_the_dump() {
+    if !require_osmesa() {
+        return;
+    }
+    let o = common::litmus()
+        .args(["bench", "--dump", "4", "--gl", "--size", "64x64", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", common::text(&o));
+    let b: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fps: Vec<f64> = b["gl_fps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(fps.len() == 2 && fps[0] > 0.0 && fps[0] <= fps[1], "{b}");
+    let over: Vec<f64> = b["pipelined_over_gl"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let pipelined = b["pipelined_fps"].as_f64().unwrap();
+    assert!(
+        (over[0] - pipelined / fps[1]).abs() < 1e-9 && (over[1] - pipelined / fps[0]).abs() < 1e-9,
+        "{b}"
+    );
+    assert_eq!(
+        (&b["frames"], &b["triangles"]),
+        (&4.into(), &25000.into()),
+        "{b}"
+    );
+}
