@@ -99,3 +99,25 @@ pub fn parse_bytes(s: &str) -> std::result::Result<u64, String> {
     }
     Ok(v as u64)
 }
+
+/// A scene of at least this many triangles has its loading's freed memory returned to the
+/// kernel once prepared (`return_freed_memory`).
+pub(crate) const TRIM_AFTER_TRIANGLES: usize = 1_000_000;
+
+/// Return the allocator's free memory to the kernel, once, after a large mesh is made: the
+/// litmus binary raises glibc's trim threshold (src/main.rs) so that the driver's per-frame
+/// allocations are reused without page faults, which also keeps a mesh's freed scaffolding
+/// resident (a 4,000,000-triangle sphere left about 55 MB of it, on top of its 96 MB mesh, for
+/// the whole render). Nothing elsewhere: glibc's malloc_trim is linux-gnu's.
+pub(crate) fn return_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        unsafe extern "C" {
+            fn malloc_trim(pad: usize) -> i32;
+        }
+        // SAFETY: malloc_trim only releases free pages of glibc's heap; it takes no pointers.
+        unsafe {
+            malloc_trim(0);
+        }
+    }
+}

@@ -256,7 +256,13 @@ pub fn table(g: &Grade) -> String {
                 .filter(|t| t.verdict == Verdict::Fail)
                 .map(|t| t.term)
                 .collect();
-            format!("failing: {}", failing.join(", "))
+            match failing.is_empty() {
+                // Stopped, or a probe broken, before any term could fail.
+                true => {
+                    "no term fails, but not every term ran: the grade stopped first".to_string()
+                }
+                false => format!("failing: {}", failing.join(", ")),
+            }
         }
     );
     s
@@ -701,5 +707,37 @@ mod tests {
         assert_eq!(j["terms"][1]["term"], "specular");
         assert_eq!(j["terms"][2]["pass"], serde_json::Value::Null);
         assert_eq!(j["diagnosis"][0]["mistake"], "reflection_vector");
+    }
+
+    /// A grade the time limit stopped with no term failing ends by saying so, not with an
+    /// empty list of failing terms.
+    #[test]
+    fn a_grade_stopped_before_any_term_failed_says_so() {
+        let g = Grade {
+            file: "mine.glsl".into(),
+            device: "llvmpipe".into(),
+            profile: "lavapipe (exact)".into(),
+            probes: 20,
+            seconds: 60.0,
+            terms: vec![
+                term("diffuse", Verdict::Pass, 0),
+                term("specular", Verdict::NotRun, 0),
+            ],
+            diagnosis: Vec::new(),
+            broken: Vec::new(),
+            runs: Vec::new(),
+            stopped: Some(
+                "the time limit (60 s) ended the grade before 10 of 20 probes ran".into(),
+            ),
+            undiagnosed: None,
+            cost: None,
+        };
+        let t = table(&g);
+        assert!(
+            t.trim_end()
+                .ends_with("no term fails, but not every term ran: the grade stopped first"),
+            "{t}"
+        );
+        assert!(!t.contains("failing: \n"), "{t}");
     }
 }

@@ -694,6 +694,10 @@ pub fn prepare(scene: &Scene) -> Result<Prepared> {
     if materials.is_empty() {
         materials.push(Material::default());
     }
+    let triangles: usize = draws.iter().map(|d| d.mesh.triangle_count()).sum();
+    if triangles >= crate::memory::TRIM_AFTER_TRIANGLES {
+        crate::memory::return_freed_memory();
+    }
     Ok(Prepared {
         scene: scene.clone(),
         materials,
