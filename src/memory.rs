@@ -121,3 +121,17 @@ pub(crate) fn return_freed_memory() {
         }
     }
 }
+
+/// Peak resident memory of this process so far, in MiB (Linux's VmHWM; None elsewhere): what
+/// `litmus render --json` and `litmus bench --dump` report.
+pub fn peak_resident_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: f64 = s
+        .lines()
+        .find(|l| l.starts_with("VmHWM:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb / 1024.0)
+}

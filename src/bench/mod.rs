@@ -408,7 +408,7 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
         let r = crate::dump::dump(scene, &anim, &o);
         let _ = std::fs::remove_dir_all(&out);
         let r = r?;
-        results.push((r.fps(), r.seconds, peak_rss_mib()));
+        results.push((r.fps(), r.seconds, crate::memory::peak_resident_mib()));
     }
     let (serial, pipelined) = (results[0], results[1]);
     Ok(DumpBench {
@@ -490,19 +490,6 @@ fn render_only_fps(
         }
         Ok(frames as f64 / t.elapsed().as_secs_f64())
     })
-}
-
-/// Peak resident memory of this process so far, in MiB (Linux).
-fn peak_rss_mib() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let kb: f64 = s
-        .lines()
-        .find(|l| l.starts_with("VmHWM:"))?
-        .split_whitespace()
-        .nth(1)?
-        .parse()
-        .ok()?;
-    Some(kb / 1024.0)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

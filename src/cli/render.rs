@@ -88,6 +88,8 @@ pub(super) fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
             "device": device,
             "seconds": seconds,
             "capture": args.capture.as_ref().map(|c| c.display().to_string()),
+            // The process's peak so far, the PNG encoded and written.
+            "peak_memory_mib": litmus::memory::peak_resident_mib(),
         });
         if let (true, serde_json::Value::Object(stats)) = (args.stats, json) {
             out.as_object_mut().expect("an object").extend(stats);

@@ -143,6 +143,10 @@ fn render_stats_prints_the_table_and_json() {
     assert_eq!(c["lighting_evaluations"], 270_485);
     let json = run(&["render", "--stats", "--json"]);
     let v = json_after_status_line(&json);
+    // The process's peak memory (Linux's VmHWM): the default scene under the validation layer
+    // measured about 150 MiB; under 10 would be no process at all.
+    let peak = v["peak_memory_mib"].as_f64().expect("peak_memory_mib");
+    assert!((10.0..1024.0).contains(&peak), "{peak}");
     let g = &v["pipeline_statistics"];
     // lavapipe's post-transform cache shades some of the 7,768 vertices again.
     assert_eq!(g["vertex_invocations"], 10_759);
