@@ -138,16 +138,7 @@ impl LightingFunction {
     /// failing term's worst probe with, since an 8-bit image shows a NaN as black. None for
     /// litmus's function and the catalogue's, which return finite values.
     pub(crate) fn reporting_nonfinite(&self) -> Option<Arc<LightingFunction>> {
-        let Source::User(u) = &self.source else {
-            return None;
-        };
-        Some(Arc::new(LightingFunction {
-            source: Source::User(u.clone()),
-            id: format!("{}+nonfinite", self.id),
-            compiled: Mutex::new(BTreeMap::new()),
-            included: Mutex::new(lock(&self.included).clone()),
-            after: After::ReportNonfinite,
-        }))
+        self.reporting(After::ReportNonfinite, "nonfinite")
     }
 
     /// A user's function, its value replaced by where one of its loops ran into lavapipe's
@@ -156,15 +147,21 @@ impl LightingFunction {
     /// function's slowest probes with, to tell a loop that never ends from a long one. None for
     /// litmus's function and the catalogue's.
     pub(crate) fn reporting_loop_limit(&self) -> Option<Arc<LightingFunction>> {
+        self.reporting(After::ReportLoopLimit, "loop_limit")
+    }
+
+    /// This user's function drawn with `after` (its id tagged `+tag`, its includes kept); None
+    /// for litmus's function and the catalogue's.
+    fn reporting(&self, after: After, tag: &str) -> Option<Arc<LightingFunction>> {
         let Source::User(u) = &self.source else {
             return None;
         };
         Some(Arc::new(LightingFunction {
             source: Source::User(u.clone()),
-            id: format!("{}+loop_limit", self.id),
+            id: format!("{}+{tag}", self.id),
             compiled: Mutex::new(BTreeMap::new()),
             included: Mutex::new(lock(&self.included).clone()),
-            after: After::ReportLoopLimit,
+            after,
         }))
     }
 
