@@ -69,8 +69,10 @@ pub struct ViewArgs {
     /// How frames reach the screen.
     #[arg(long, value_enum, default_value = "fifo", value_name = "MODE")]
     present_mode: PresentModeArg,
-    /// A benchmark: render N frames one after another (the same frame), print their times
-    /// (render + present: median, range, frames per second) and exit.
+    /// A benchmark: render and present N frames back to back (the same frame), print the
+    /// frames per second, a frame's median, p95, p99 and range, and where the time goes (the
+    /// device's render by its timestamps, recording and submitting, the UI and presenting),
+    /// then exit.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     frames: Option<u32>,
     /// Where S saves its scene files and PNGs (view-001.toml, view-001.png, ...).

@@ -49,6 +49,8 @@ pub(crate) struct FrameSlot {
     pub(crate) color: Image,
     /// Submitted and not yet collected.
     pub(crate) in_flight: bool,
+    /// The frame in flight copies its targets into the readback buffers (else it is only shown).
+    pub(crate) read_back: bool,
 }
 
 #[derive(Clone)]
@@ -202,6 +204,7 @@ impl FrameSlot {
             depth,
             color,
             in_flight: false,
+            read_back: false,
         })
     }
 }

@@ -6,7 +6,14 @@
 //! pipelines, formats and target as an offscreen render, so the window shows exactly the bytes
 //! `litmus render` writes (a same-size blit between 8-bit UNORM formats only reorders the
 //! channels); the swapchain's format (BGRA on X11) and size changes stay out of the renderer.
-//! The cost is one 2 MB copy a frame at 800x600.
+//! The cost is one 2 MB copy a frame at 800x600; measured at 1280x720, a vkCmdCopyImage
+//! instead (channels swapped, a throwaway build) ran at the same frame rate.
+//!
+//! The frame to show is not waited for: its present is submitted after it on the one queue,
+//! and the blit's barrier orders the two. On a CPU driver vkQueuePresentKHR itself waits for
+//! the queue (the render included), then copies the image to the window system (X11 without
+//! DRI3, as under Xvfb: PutImage through the socket, no MIT-SHM), so there the render and the
+//! copy of the frame before do not overlap: one queue, held by the present meanwhile.
 //!
 //! Frames in flight: each has its command buffer, its fence and the semaphore its swapchain
 //! image is acquired with; each swapchain image has the semaphore its presentation waits for
@@ -195,6 +202,19 @@ impl Presenter {
                 f.busy = false;
             }
         }
+        Ok(())
+    }
+
+    /// The frame in flight the next `present` records in.
+    pub fn next_frame(&self) -> usize {
+        self.next
+    }
+
+    /// Make frame `k` the next `present`'s, once every frame in flight is done (the UI's
+    /// buffers, which are per frame, keep step with the frames so).
+    pub fn restart_at(&mut self, k: usize) -> Result<()> {
+        self.wait_all()?;
+        self.next = k % FRAMES_IN_FLIGHT;
         Ok(())
     }
 

@@ -80,21 +80,7 @@ pub(crate) fn read_frame(
     } else {
         (bytes, None)
     };
-    let gpu = if let Some(pool) = s.timestamp_pool() {
-        let mut ts = [0u64; TIMESTAMPS as usize];
-        // SAFETY: the frame's fence has signalled, so the queries were written; the array holds
-        // exactly the pool's query count of 64-bit results.
-        unsafe { dev.get_query_pool_results(pool, 0, &mut ts, vk::QueryResultFlags::TYPE_64) }
-            .ctx("vkGetQueryPoolResults (timestamps)")?;
-        let period = ctx.limits().timestamp_period as f64;
-        let ns = |a: u64, b: u64| b.wrapping_sub(a) as f64 * period;
-        Some(GpuTimes {
-            render_ns: ns(ts[0], ts[1]),
-            copy_ns: ns(ts[1], ts[2]),
-        })
-    } else {
-        None
-    };
+    let gpu = read_times(ctx, s)?;
     let depth = match &s.depth_readback {
         Some(b) => {
             b.invalidate(ctx)?;
@@ -130,4 +116,25 @@ pub(crate) fn read_frame(
         },
         gpu,
     })
+}
+
+/// The frame's timestamps in `s` (its fence has signalled), where the device has them.
+pub(crate) fn read_times(ctx: &Context, s: &FrameSlot) -> Result<Option<GpuTimes>> {
+    let dev = &ctx.device;
+    let times = if let Some(pool) = s.timestamp_pool() {
+        let mut ts = [0u64; TIMESTAMPS as usize];
+        // SAFETY: the frame's fence has signalled, so the queries were written; the array holds
+        // exactly the pool's query count of 64-bit results.
+        unsafe { dev.get_query_pool_results(pool, 0, &mut ts, vk::QueryResultFlags::TYPE_64) }
+            .ctx("vkGetQueryPoolResults (timestamps)")?;
+        let period = ctx.limits().timestamp_period as f64;
+        let ns = |a: u64, b: u64| b.wrapping_sub(a) as f64 * period;
+        Some(GpuTimes {
+            render_ns: ns(ts[0], ts[1]),
+            copy_ns: ns(ts[1], ts[2]),
+        })
+    } else {
+        None
+    };
+    Ok(times)
 }

@@ -39,6 +39,9 @@ pub(crate) struct FrameCommands<'a> {
     pub(crate) texel: u64,
     /// For the trace: the uniform bytes written (frame block, materials, material stride).
     pub(crate) uniform_bytes: (usize, usize, u64),
+    /// Copy the targets into the readback buffers. Without, the color target is only handed
+    /// on in TRANSFER_SRC_OPTIMAL for a window's blit (present.rs): a frame only shown.
+    pub(crate) read_back: bool,
 }
 
 impl FrameCommands<'_> {
@@ -91,15 +94,19 @@ pub(crate) unsafe fn record_frame(dev: &super::dispatch::Device, f: &FrameComman
         super::trace::trace!("    end rendering");
         dev.cmd_end_rendering(cb);
         timestamp(dev, s, vk::PipelineStageFlags2::ALL_COMMANDS, 1);
-        record_readback(
-            dev,
-            cb,
-            &s.color,
-            barrier::COLOR_WRITE,
-            s.readback.raw,
-            (s.row_pitch / f.texel) as u32,
-        );
-        if let Some(depth_buf) = &s.depth_readback {
+        if !f.read_back {
+            hand_on(dev, cb, &s.color);
+        } else {
+            record_readback(
+                dev,
+                cb,
+                &s.color,
+                barrier::COLOR_WRITE,
+                s.readback.raw,
+                (s.row_pitch / f.texel) as u32,
+            );
+        }
+        if let (Some(depth_buf), true) = (&s.depth_readback, f.read_back) {
             record_readback(
                 dev,
                 cb,
@@ -313,6 +320,35 @@ unsafe fn draw(dev: &super::dispatch::Device, f: &FrameCommands) {
             }
         }
     }
+}
+
+/// A frame only shown: its color target moved to TRANSFER_SRC_OPTIMAL after the rendering's
+/// writes, with the COPY stage as the barrier's destination, as the readback's copy leaves it
+/// (the window's blit and the next frame's barrier both chain from there).
+unsafe fn hand_on(
+    dev: &super::dispatch::Device,
+    cb: vk::CommandBuffer,
+    image: &super::image::Image,
+) {
+    let to_src = [barrier::image(
+        image.raw,
+        image.aspect,
+        barrier::COLOR_WRITE,
+        barrier::COPY_READ,
+    )];
+    super::trace::trace!(
+        "    Image {} to TRANSFER_SRC (shown, not read back: {})",
+        h(image.raw),
+        image.name
+    );
+    // SAFETY: the caller's contract (the slot's command buffer is recording and not in use by the
+    // device); the image is the slot's color target.
+    unsafe {
+        dev.cmd_pipeline_barrier2(
+            cb,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_src),
+        )
+    };
 }
 
 /// Record the copy of a whole target into a host-visible buffer: the target to TRANSFER_SRC after

@@ -302,6 +302,18 @@ impl Renderer {
     /// Write the frame's uniforms, record its commands and submit them in `slot`.
     /// A slot still in flight is collected (waited for) by the caller first.
     pub(crate) fn submit(&mut self, slot: usize, frame: &Prepared) -> Result<()> {
+        self.submit_frame(slot, frame, true)
+    }
+
+    /// As `submit`, for a frame only shown in a window: nothing is copied for the host, its
+    /// color target is left for `color_target`'s blit; `finish` waits for it. Its pixels are
+    /// the bytes `submit` then `collect` give for the same frame.
+    #[cfg(feature = "view")]
+    pub(crate) fn submit_shown(&mut self, slot: usize, frame: &Prepared) -> Result<()> {
+        self.submit_frame(slot, frame, false)
+    }
+
+    fn submit_frame(&mut self, slot: usize, frame: &Prepared, read_back: bool) -> Result<()> {
         if self.slots[slot].in_flight {
             return Err(Error::runtime(format!(
                 "internal: frame slot {slot} submitted twice without collect"
@@ -353,35 +365,61 @@ impl Renderer {
                 frame.materials.len(),
                 self.material_stride,
             ),
+            read_back,
         };
         // SAFETY: the slot is not in flight (checked above), so its command buffer is idle.
         unsafe { record_frame(&self.ctx.device, &commands)? };
+        s.read_back = read_back;
         s.submit(&self.ctx)
     }
 
-    /// Wait for the frame in `slot` and read its pixels and timestamps.
-    pub(crate) fn collect(&mut self, slot: usize) -> Result<FrameOutput> {
+    /// Whether `slot` has a frame submitted and not yet collected or finished.
+    #[cfg(feature = "view")]
+    pub(crate) fn in_flight(&self, slot: usize) -> bool {
+        self.slots[slot].in_flight
+    }
+
+    /// Wait for the frame in `slot` without reading its pixels: its timestamps.
+    #[cfg(feature = "view")]
+    pub(crate) fn finish(&mut self, slot: usize) -> Result<Option<GpuTimes>> {
+        self.wait_slot(slot)?;
+        super::readback::read_times(&self.ctx, &self.slots[slot])
+    }
+
+    /// Wait for `slot`'s frame and make its fence and command buffer free again.
+    fn wait_slot(&mut self, slot: usize) -> Result<()> {
         let s = &mut self.slots[slot];
         if !s.in_flight {
             return Err(Error::runtime(format!(
                 "internal: frame slot {slot} collected without a submit"
             )));
         }
-        let dev = &self.ctx.device;
         self.pipelines
             .function()
             .wait_frame(&self.ctx, s.fence.raw())?;
         s.in_flight = false;
+        super::trace::trace!("reset Fence {}", h(s.fence.raw()));
+        // SAFETY: the fence has just signalled and no submission uses it until the slot's next
+        // frame.
+        unsafe { self.ctx.device.reset_fences(&[s.fence.raw()]) }.ctx("vkResetFences")
+    }
+
+    /// Wait for the frame in `slot` and read its pixels and timestamps.
+    pub(crate) fn collect(&mut self, slot: usize) -> Result<FrameOutput> {
+        let shown = self.slots[slot].in_flight && !self.slots[slot].read_back;
+        self.wait_slot(slot)?;
+        if shown {
+            return Err(Error::runtime(format!(
+                "internal: frame slot {slot} was submitted to be shown, not read back"
+            )));
+        }
+        let s = &self.slots[slot];
         super::trace::trace!(
-            "reset Fence {}; read back {} rows of {} bytes (pitch {})",
-            h(s.fence.raw()),
+            "read back {} rows of {} bytes (pitch {})",
             self.height,
             self.width as usize * if self.hdr { 16 } else { 4 },
             s.row_pitch
         );
-        // SAFETY: the fence has just signalled and no submission uses it until the slot's next
-        // frame.
-        unsafe { dev.reset_fences(&[s.fence.raw()]) }.ctx("vkResetFences")?;
         read_frame(&self.ctx, s, self.width, self.height, self.hdr)
     }
 }

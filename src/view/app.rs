@@ -46,9 +46,61 @@ struct Gpu {
     ctx: Arc<Context>,
     /// The renderer's size (it renders at the swapchain's).
     size: (u32, u32),
-    /// The last frame rendered, read back (for `S` and the explained pixel).
+    /// The renderer holds the scene's meshes and slots for `size`.
+    loaded: bool,
+    /// The renderer's slot whose color target is on screen, and the slot the next frame
+    /// renders in: with litmus's lighting, frames alternate between two slots, so a frame
+    /// renders while the one before is blitted and presented.
+    shown: usize,
+    next: usize,
+    /// The frame on screen read back, once a click asked for one of its pixels (or with a
+    /// user's function, whose frames are compared on the host): None until then.
     last: Option<FrameOutput>,
     remake: bool,
+}
+
+impl Gpu {
+    /// Wait for the renderer's frames in flight; their device times go to `times`.
+    fn finish_frames(&mut self, times: &mut FrameTimes) -> Result<()> {
+        for k in 0..self.renderer.slot_count() {
+            if self.renderer.in_flight(k) {
+                times.device(self.renderer.finish(k)?);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Where a frame's time goes, for the UI's plot and `--frames`'s report.
+#[derive(Default)]
+struct FrameTimes {
+    /// The last frames' device render times (clear and draw, the driver's timestamps), ms.
+    recent: std::collections::VecDeque<f64>,
+    /// With `--frames`: every frame's interval (from the present before), its device render
+    /// time, and the host's time recording and submitting it, and running the UI and
+    /// presenting (on a CPU driver vkQueuePresentKHR waits for the queue, the render
+    /// included, then copies the image to the window system), ms.
+    intervals: Vec<f64>,
+    device: Vec<f64>,
+    submit: Vec<f64>,
+    present: Vec<f64>,
+    /// When the first frame began and the last was presented.
+    first: Option<Instant>,
+    last_present: Option<Instant>,
+}
+
+impl FrameTimes {
+    fn device(&mut self, t: Option<crate::gpu::GpuTimes>) {
+        let Some(t) = t else {
+            return;
+        };
+        let ms = t.render_ns / 1e6;
+        self.recent.push_back(ms);
+        if self.recent.len() > 120 {
+            self.recent.pop_front();
+        }
+        self.device.push(ms);
+    }
 }
 
 struct App {
@@ -90,8 +142,8 @@ struct App {
     explained: Option<String>,
     /// Where the left button went down (a click, not a drag, explains a pixel).
     pressed_at: Option<(f64, f64)>,
-    /// The last frames' render times, ms (the UI plots them).
-    recent: std::collections::VecDeque<f64>,
+    /// The frames' times: the UI plots the device's, `--frames` reports them all.
+    times: FrameTimes,
     /// `--shader`: the user's function as last compiled without error, and which picture the
     /// window shows (M cycles yours, the model's, the difference).
     function: Option<Arc<LightingFunction>>,
@@ -99,9 +151,6 @@ struct App {
     picture: Picture,
     /// What the last reload changed, for its note ("the scene", the shader's file).
     reloaded: String,
-    /// The frame times of `--frames`, ms, and when the first began.
-    times: Vec<f64>,
-    first_frame: Option<Instant>,
     result: Result<()>,
 }
 
@@ -147,13 +196,11 @@ pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<(
         lights_off: Default::default(),
         explained: None,
         pressed_at: None,
-        recent: Default::default(),
+        times: FrameTimes::default(),
         function: None,
         builtin: LightingFunction::builtin(),
         picture: Picture::Yours,
         reloaded: String::new(),
-        times: Vec::new(),
-        first_frame: None,
         result: Ok(()),
     };
     app.function = function;
@@ -165,29 +212,53 @@ pub fn run(opts: ViewOptions, first: Scene, log: Arc<ValidationLog>) -> Result<(
     app.window = None;
     app.result?;
     drop(app.function);
-    if let Some(n) = app.opts.frames {
-        let wall = app.first_frame.map_or(0.0, |t| t.elapsed().as_secs_f64());
-        report_frames(n, &app.times, wall);
+    if app.opts.frames.is_some() {
+        crate::progress::note(&report_frames(&app.times));
     }
     Ok(())
 }
 
-/// `--frames`: the frame times, and the rate over the whole run (`wall` seconds from the first
-/// frame's start to the end).
-fn report_frames(n: u32, times: &[f64], wall: f64) {
-    let mut t = times.to_vec();
-    t.sort_by(f64::total_cmp);
-    if t.is_empty() {
-        return;
+/// The value at fraction `q` of `sorted` (nearest rank), 0 when empty.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
     }
-    let median = t[t.len() / 2];
-    crate::progress::note(&format!(
-        "{n} frames in {wall:.2} s, {:.1} frames/s; a frame (render + present) {:.1} ms median, {:.1} to {:.1}",
-        n as f64 / wall,
-        median,
-        t[0],
-        t[t.len() - 1]
-    ));
+    let rank = (q * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+fn sorted(v: &[f64]) -> Vec<f64> {
+    let mut t = v.to_vec();
+    t.sort_by(f64::total_cmp);
+    t
+}
+
+/// `--frames`: the frame-time distribution (a frame's time: from the present before it to its
+/// own), the rate over the run, and where the time goes (medians).
+fn report_frames(t: &FrameTimes) -> String {
+    let n = t.intervals.len();
+    let wall = match (t.first, t.last_present) {
+        (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
+        _ => 0.0,
+    };
+    let f = sorted(&t.intervals);
+    let median = |v: &[f64]| quantile(&sorted(v), 0.5);
+    let device = if t.device.is_empty() {
+        "the device has no timestamps".to_string()
+    } else {
+        format!("the device's render {:.1} ms", median(&t.device))
+    };
+    format!(
+        "{n} frames in {wall:.2} s, {:.1} frames/s; a frame {:.1} ms median, p95 {:.1}, p99 {:.1} (range {:.1} to {:.1}); medians: {device} (clear and draw, the driver's timestamps), recording and submitting it {:.2} ms, the UI and presenting {:.2} ms (its waits included: for a swapchain image, and on a CPU driver for the render to end)",
+        n as f64 / wall.max(1e-9),
+        quantile(&f, 0.5),
+        quantile(&f, 0.95),
+        quantile(&f, 0.99),
+        f.first().copied().unwrap_or(0.0),
+        f.last().copied().unwrap_or(0.0),
+        median(&t.submit),
+        median(&t.present),
+    )
 }
 
 impl App {
@@ -306,6 +377,9 @@ impl App {
             renderer,
             ctx,
             size: (sw, sh),
+            loaded: false,
+            shown: 0,
+            next: 0,
             last: None,
             remake: false,
         });
@@ -431,7 +505,6 @@ impl App {
         if size.width == 0 || size.height == 0 {
             return Ok(());
         }
-        let frame_started = Instant::now();
         if self.gpu.is_none() {
             // The window opened but its device did not (the error ends the loop).
             return Ok(());
@@ -439,9 +512,12 @@ impl App {
         self.remake_if_resized(size.width, size.height)?;
         let gpu = self.gpu.as_mut().expect("open made it");
         let (w, h) = (gpu.swapchain.extent.width, gpu.swapchain.extent.height);
+        let started = Instant::now();
+        self.times.first.get_or_insert(started);
         if self.render {
             self.render_frame(w, h)?;
         }
+        let submitted = Instant::now();
         let App {
             gpu,
             base,
@@ -451,16 +527,16 @@ impl App {
             lights_off,
             error,
             explained,
-            recent,
+            times,
             function,
             picture,
             ..
         } = self;
         let gpu = gpu.as_mut().expect("open made it");
-        let source = gpu.renderer.color_target(0);
+        let source = gpu.renderer.color_target(gpu.shown);
         let (presented, edited, again) = match gpu.ui.as_mut() {
             Some(ui) => {
-                let recent = recent.make_contiguous();
+                let recent = times.recent.make_contiguous();
                 let mut state = super::ui::State {
                     scene: base,
                     shading,
@@ -499,7 +575,7 @@ impl App {
             window.request_redraw();
             return Ok(());
         }
-        self.after_present(frame_started);
+        self.after_present(started, submitted);
         Ok(())
     }
 
@@ -528,21 +604,33 @@ impl App {
         let scene = self.frame_scene(w, h);
         let frame = self.prepared.with_scene(&scene)?;
         let gpu = self.gpu.as_mut().expect("open made it");
-        if gpu.size != (w, h) || gpu.last.is_none() || self.meshes_changed {
+        if gpu.size != (w, h) || !gpu.loaded || self.meshes_changed {
             // The frames being presented blit from the target `load` replaces.
             gpu.presenter.wait_all()?;
+            gpu.finish_frames(&mut self.times)?;
             gpu.renderer
                 .load(&frame, &desc(w, h, self.opts.gpu.generic_pipelines))?;
             gpu.size = (w, h);
+            gpu.loaded = true;
             self.meshes_changed = false;
         }
-        let started = Instant::now();
+        gpu.last = None;
         match (&self.function, self.picture) {
             (None, _) => {
-                gpu.renderer.submit(0, &frame)?;
-                gpu.last = Some(gpu.renderer.collect(0)?);
+                // No wait for the frame and no readback: the present after it is ordered
+                // after it on the queue (present.rs), and its slot is waited for only when
+                // the frame after next renders there.
+                let k = gpu.next;
+                if gpu.renderer.in_flight(k) {
+                    self.times.device(gpu.renderer.finish(k)?);
+                }
+                gpu.renderer.submit_shown(k, &frame)?;
+                gpu.shown = k;
+                gpu.next = (k + 1) % gpu.renderer.slot_count();
             }
             (Some(f), picture) => {
+                gpu.finish_frames(&mut self.times)?;
+                gpu.shown = 0;
                 // The user's function's terms are isolated by input (it has no term switch).
                 let mut yours = frame.clone();
                 crate::conform::probe::isolate_term(&mut yours, self.term);
@@ -561,19 +649,31 @@ impl App {
                         gpu.renderer.show(0, &heat)?;
                     }
                 }
+                self.times.device(image.gpu);
                 gpu.last = Some(image);
             }
-        }
-        self.recent.push_back(started.elapsed().as_secs_f64() * 1e3);
-        if self.recent.len() > 120 {
-            self.recent.pop_front();
         }
         self.render = false;
         Ok(())
     }
 
-    /// After a frame was shown: the reload's note, the frame's time (`--frames`).
-    fn after_present(&mut self, frame_started: Instant) {
+    /// The frame on screen, read back: rendered again into the slot it is shown from (the
+    /// same frame gives the same bytes), with its copy for the host this time.
+    fn read_back_shown(&mut self) -> Result<()> {
+        let (w, h) = self.gpu.as_ref().expect("open made it").size;
+        let frame = self.prepared.with_scene(&self.frame_scene(w, h))?;
+        let gpu = self.gpu.as_mut().expect("open made it");
+        if gpu.last.is_some() || !gpu.loaded {
+            return Ok(());
+        }
+        gpu.finish_frames(&mut self.times)?;
+        gpu.renderer.submit(gpu.shown, &frame)?;
+        gpu.last = Some(gpu.renderer.collect(gpu.shown)?);
+        Ok(())
+    }
+
+    /// After a frame was shown: the reload's note, the frame's times (`--frames`).
+    fn after_present(&mut self, started: Instant, submitted: Instant) {
         if let Some(changed) = self.answering.take() {
             crate::progress::note(&format!(
                 "reloaded {} ({} ms after the change)",
@@ -582,14 +682,26 @@ impl App {
             ));
         }
         if self.opts.frames.is_some() {
-            self.first_frame.get_or_insert(frame_started);
-            self.times.push(frame_started.elapsed().as_secs_f64() * 1e3);
+            let now = Instant::now();
+            let t = &mut self.times;
+            let since = t.last_present.unwrap_or(started);
+            t.intervals
+                .push(now.duration_since(since).as_secs_f64() * 1e3);
+            t.submit
+                .push(submitted.duration_since(started).as_secs_f64() * 1e3);
+            t.present
+                .push(now.duration_since(submitted).as_secs_f64() * 1e3);
+            t.last_present = Some(now);
         }
     }
 
     /// A click on the picture: that pixel of the frame shown, walked through the model
     /// (explain/pixel.rs) beside the device's pixel.
     fn explain(&mut self, x: u32, y: u32) -> Result<()> {
+        if self.gpu.is_none() {
+            return Ok(());
+        }
+        self.read_back_shown()?;
         let Some(gpu) = self.gpu.as_ref() else {
             return Ok(());
         };
@@ -745,7 +857,7 @@ fn desc(width: u32, height: u32, generic: bool) -> RenderDesc {
     RenderDesc {
         width,
         height,
-        slots: 1,
+        slots: 2,
         depth: false,
         hdr: false,
         generic,
@@ -882,7 +994,7 @@ impl ApplicationHandler<UserEvent> for App {
             self.present = true;
         }
         if let Some(n) = self.opts.frames {
-            if self.times.len() as u32 >= n {
+            if self.times.intervals.len() as u32 >= n {
                 el.exit();
                 return;
             }
@@ -902,5 +1014,52 @@ impl ApplicationHandler<UserEvent> for App {
             Some(at) => ControlFlow::WaitUntil(at),
             None => ControlFlow::Wait,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_are_nearest_rank() {
+        let v: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(quantile(&v, 0.5), 50.0);
+        assert_eq!(quantile(&v, 0.95), 95.0);
+        assert_eq!(quantile(&v, 0.99), 99.0);
+        assert_eq!(quantile(&v, 1.0), 100.0);
+        assert_eq!(quantile(&[7.0], 0.99), 7.0);
+        assert_eq!(quantile(&[], 0.5), 0.0);
+    }
+
+    #[test]
+    fn the_frames_report_gives_the_distribution_and_where_the_time_goes() {
+        let start = Instant::now();
+        let mut t = FrameTimes {
+            first: Some(start),
+            last_present: Some(start + Duration::from_millis(2000)),
+            ..FrameTimes::default()
+        };
+        for i in 0..100 {
+            t.intervals.push(if i == 99 { 90.0 } else { 20.0 });
+            t.submit.push(0.5);
+            t.present.push(4.0);
+            t.device(Some(crate::gpu::GpuTimes {
+                render_ns: 15e6,
+                copy_ns: 0.0,
+            }));
+        }
+        assert_eq!(t.recent.len(), 100);
+        assert_eq!(
+            report_frames(&t),
+            "100 frames in 2.00 s, 50.0 frames/s; a frame 20.0 ms median, p95 20.0, p99 20.0 (range 20.0 to 90.0); medians: the device's render 15.0 ms (clear and draw, the driver's timestamps), recording and submitting it 0.50 ms, the UI and presenting 4.00 ms (its waits included: for a swapchain image, and on a CPU driver for the render to end)"
+        );
+        // The UI's plot keeps the last 120.
+        for _ in 0..30 {
+            t.device(Some(crate::gpu::GpuTimes::default()));
+        }
+        assert_eq!(t.recent.len(), 120);
+        t.device.clear();
+        assert!(report_frames(&t).contains("the device has no timestamps"));
     }
 }

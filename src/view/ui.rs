@@ -47,6 +47,9 @@ pub struct Ui {
     /// Where the last frame's panels and windows are, in points.
     areas: Vec<egui::Rect>,
     pixels_per_point: f32,
+    /// Draws egui-ash-renderer has recorded: it takes the vertex buffers of frame `draws %
+    /// FRAMES_IN_FLIGHT` for the next (it counts only draws with something to draw).
+    draws: usize,
 }
 
 fn ui_error(e: impl std::fmt::Display) -> Error {
@@ -88,6 +91,7 @@ impl Ui {
             to_free: Vec::new(),
             areas: Vec::new(),
             pixels_per_point: window.scale_factor() as f32,
+            draws: 0,
         })
     }
 
@@ -134,9 +138,19 @@ impl Ui {
         let ppp = out.pixels_per_point;
         self.pixels_per_point = ppp;
         let primitives = self.egui.tessellate(out.shapes, ppp);
-        // egui's vertex buffers are per frame in flight, picked by its own count of draws; and
-        // its texture uploads wait for the queue. Both are safe once no frame is in flight.
-        presenter.wait_all()?;
+        // egui's vertex buffers are per frame in flight, picked by its own count of draws: safe
+        // while that count keeps step with the presenter's frames, whose fence `present` waits
+        // for before recording; when it does not (a new UI, a frame with nothing drawn), the
+        // presenter restarts at egui's frame once nothing is in flight. Textures freed or
+        // uploaded also wait for every frame in flight.
+        let drawing = !primitives.is_empty();
+        let frame = self.draws % FRAMES_IN_FLIGHT;
+        if drawing && presenter.next_frame() != frame {
+            presenter.restart_at(frame)?;
+        }
+        if !self.to_free.is_empty() || !out.textures_delta.set.is_empty() {
+            presenter.wait_all()?;
+        }
         if !self.to_free.is_empty() {
             self.renderer
                 .free_textures(&std::mem::take(&mut self.to_free))
@@ -155,6 +169,9 @@ impl Ui {
                 .map_err(ui_error)
         };
         let presented = presenter.present(chain, source, Some(&mut draw))?;
+        if drawing {
+            self.draws += 1;
+        }
         Ok((presented, changed, again))
     }
 }
@@ -352,7 +369,7 @@ fn frame_plot(ui: &mut egui::Ui, ms: &[f64]) {
     sorted.sort_by(f64::total_cmp);
     let median = sorted[sorted.len() / 2];
     ui.label(format!(
-        "frame {latest:.1} ms (median {median:.1} of the last {})",
+        "render {latest:.1} ms on the device (median {median:.1} of the last {})",
         ms.len()
     ));
     let (rect, _) =

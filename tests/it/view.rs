@@ -679,6 +679,63 @@ fn the_ui_is_drawn_over_the_picture_a_click_explains_a_pixel_and_f1_hides_it() {
     assert_eq!(code, Some(0), "{log}");
 }
 
+/// `--frames N`: N frames rendered and presented back to back (each rendered while the one
+/// before is presented, none read back), then one line: the frame-time distribution and where
+/// the time goes; with the UI, under validation, on both drivers.
+#[test]
+fn frames_reports_the_distribution_and_where_the_time_goes() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = temp_dir("view-frames");
+    for (name, driver) in DRIVERS {
+        if driver.is_some() && !common::require_swiftshader() {
+            continue;
+        }
+        let mut c = x.cmd(env!("CARGO_BIN_EXE_litmus"));
+        if let Some(d) = driver {
+            c.env("VK_ICD_FILENAMES", d);
+        }
+        let o = c
+            .args(["--validate", "view", "--frames", "40", "--size", "320x240"])
+            .current_dir(&*dir)
+            .stdin(Stdio::null())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{name}: {err}");
+        let line = err
+            .lines()
+            .find(|l| l.starts_with("litmus: note: 40 frames in "))
+            .unwrap_or_else(|| panic!("no report: {err}"));
+        let number_after = |key: &str| -> f64 {
+            let at = line
+                .find(key)
+                .unwrap_or_else(|| panic!("no {key:?}: {line}"))
+                + key.len();
+            let digits: String = line[at..]
+                .chars()
+                .take_while(|c| c.is_ascii_digit() || *c == '.')
+                .collect();
+            digits.parse().unwrap_or_else(|_| panic!("{key:?}: {line}"))
+        };
+        let (median, p95, p99) = (
+            number_after("a frame "),
+            number_after("p95 "),
+            number_after("p99 "),
+        );
+        let (low, high) = (number_after("(range "), number_after(" to "));
+        assert!(
+            0.0 < low && low <= median && median <= p95 && p95 <= p99 && p99 <= high,
+            "{line}"
+        );
+        let rate = number_after("s, ");
+        assert!(rate > 0.0, "{line}");
+        // Both drivers have timestamps: the device's share is measured, and less than a frame.
+        let device = number_after("the device's render ");
+        assert!(0.0 < device && device < high, "{line}");
+        assert!(line.contains("the UI and presenting "), "{line}");
+    }
+}
+
 #[test]
 fn without_a_display_the_viewer_says_so_and_exits_1() {
     let o = crate::common::litmus()
