@@ -208,6 +208,16 @@ pub struct VsGl {
     pub width: u32,
 }
 
+/// `scene` as a scene file at `path` (what another process renders: `litmus render`, the build
+/// before's), its paths as they are.
+pub fn write_scene_file(scene: &Scene, path: &std::path::Path) -> Result<()> {
+    let text = crate::scene::write::to_toml(scene, "# litmus bench's scene\n", |p| {
+        p.display().to_string()
+    });
+    std::fs::write(path, text)
+        .map_err(|e| crate::error::Error::runtime(format!("cannot write {}: {e}", path.display())))
+}
+
 /// How a litmus process renders a scene file to a PNG (`litmus render SCENE -o PNG`), timed in
 /// milliseconds: the caller's, which knows its program (the library starts none but its
 /// workers).
@@ -235,12 +245,7 @@ pub fn against_gl(
     let scratch = crate::files::Scratch::new("bench-gl")?;
     let scene_file = scratch.path().join("bench.toml");
     let png = scratch.path().join("frame.png");
-    let text = crate::scene::write::to_toml(&scene, "# litmus bench --gl's scene\n", |p| {
-        p.display().to_string()
-    });
-    std::fs::write(&scene_file, text).map_err(|e| {
-        crate::error::Error::runtime(format!("cannot write {}: {e}", scene_file.display()))
-    })?;
+    write_scene_file(&scene, &scene_file)?;
     let mut v = VsGl {
         agree_within_2_percent: 0.0,
         device: String::new(),

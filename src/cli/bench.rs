@@ -2,7 +2,7 @@
 
 use clap::Args;
 
-use super::ShadingArg;
+use super::{ShadingArg, baseline};
 use litmus::backend::GpuOptions;
 use litmus::bench::{self, bench_scene};
 use litmus::error::{Error, Result};
@@ -40,12 +40,28 @@ pub struct BenchArgs {
     /// frames without writing any, run before and after litmus's.
     #[arg(long, conflicts_with_all = ["scene", "shading"])]
     gl: bool,
-    /// Rounds of --gl.
-    #[arg(long, default_value_t = 5, requires = "gl", value_parser = clap::value_parser!(u32).range(1..=100))]
-    rounds: u32,
+    /// Compare with another build of litmus: the program at this path (the build before
+    /// yours, e.g. `git worktree add /tmp/before HEAD~1 && cargo build --release` there). Both
+    /// run afresh each round as processes, the rounds alternating which goes first: each
+    /// one's `bench --json` on the scene (steady frame, start) and `litmus render` of it (one
+    /// frame's whole process), and the two PNGs compared byte for byte. With --gl: after GL's
+    /// table, on the same sphere.
+    #[arg(long, value_name = "LITMUS", conflicts_with = "dump")]
+    baseline: Option<std::path::PathBuf>,
+    /// Rounds of --gl and --baseline [default: 5].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100))]
+    rounds: Option<u32>,
 }
 
 pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
+    if args.rounds.is_some() && !args.gl && args.baseline.is_none() {
+        return Err(Error::input(
+            "--rounds: only --gl and --baseline run rounds; add one of them",
+        ));
+    }
+    if let Some(other) = &args.baseline {
+        baseline::check_program(other)?;
+    }
     if opts.validate {
         eprintln!("litmus: note: validation is on; timings include the layer's overhead");
     }
@@ -62,8 +78,8 @@ pub fn run(args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
     if let Some(frames) = args.dump {
         return dump(&scene, frames, args.json, args.gl, opts);
     }
-    if args.gl {
-        return gl(&scene, args, opts);
+    if args.gl || args.baseline.is_some() {
+        return rounds(scene, args, opts);
     }
     let b = bench::frames(&scene, args.frames, opts)?;
     if args.json {
@@ -157,30 +173,80 @@ fn dump(
     Ok(())
 }
 
-/// `bench --gl`: litmus against GL's fixed-function pipeline, as a table or JSON.
-fn gl(scene: &litmus::scene::Scene, args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
+/// `bench --gl` and `--baseline`: litmus against GL's fixed-function pipeline, then against
+/// the build before, as tables or as one JSON object.
+fn rounds(mut scene: litmus::scene::Scene, args: &BenchArgs, opts: &GpuOptions) -> Result<()> {
+    let rounds = args.rounds.unwrap_or(5);
+    let gl = match args.gl {
+        true => Some(gl(&scene, args.frames, rounds, args.json, opts)?),
+        false => None,
+    };
+    let before = match &args.baseline {
+        Some(other) => {
+            if args.gl {
+                // The sphere GL drew, in the shading it drew.
+                scene.lighting.shading = litmus::scene::Shading::Gouraud;
+            }
+            if !args.json {
+                eprintln!(
+                    "bench --baseline: {rounds} round(s) of {} frames, each build's bench --json and render",
+                    args.frames
+                );
+            }
+            let b = baseline::run(&scene, other, args.frames, rounds, opts)?;
+            if !args.json {
+                baseline::print(&b);
+            }
+            Some(b)
+        }
+        None => None,
+    };
+    if args.json {
+        let json = match (gl, before) {
+            (Some(g), None) => serde_json::to_value(g),
+            (None, Some(b)) => serde_json::to_value(b),
+            (g, b) => Ok(serde_json::json!({ "gl": g, "baseline": b })),
+        };
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json.expect("JSON")).expect("JSON")
+        );
+    }
+    Ok(())
+}
+
+/// `lo-hi` of `v`, two decimals.
+pub(super) fn range(v: &[f64]) -> String {
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(0.0, f64::max);
+    format!("{lo:.2}-{hi:.2}")
+}
+
+/// The range of `a[i] / b[i]`, as `lo-hix`.
+pub(super) fn ratio(a: &[f64], b: &[f64]) -> String {
+    let r: Vec<f64> = a.iter().zip(b).map(|(a, b)| a / b).collect();
+    format!("{}x", range(&r))
+}
+
+/// `bench --gl`: litmus against GL's fixed-function pipeline; its table unless `json`.
+fn gl(
+    scene: &litmus::scene::Scene,
+    frames: u32,
+    rounds: u32,
+    json: bool,
+    opts: &GpuOptions,
+) -> Result<bench::VsGl> {
     let (w, h) = (scene.image.width, scene.image.height);
-    if !args.json {
+    if !json {
         eprintln!(
-            "bench --gl: compiling examples/gl/fixed_function.c, then {} rounds of {} frames a side",
-            args.rounds, args.frames
+            "bench --gl: compiling examples/gl/fixed_function.c, then {rounds} rounds of {frames} frames a side"
         );
     }
     let render = |scene: &Path, png: &Path| render_process(scene, png, opts);
-    let b = bench::against_gl(w, h, args.frames, args.rounds, opts, &render)?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&b).expect("JSON"));
-        return Ok(());
+    let b = bench::against_gl(w, h, frames, rounds, opts, &render)?;
+    if json {
+        return Ok(b);
     }
-    let range = |v: &[f64]| {
-        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = v.iter().copied().fold(0.0, f64::max);
-        format!("{lo:.2}-{hi:.2}")
-    };
-    let ratio = |a: &[f64], b: &[f64]| {
-        let r: Vec<f64> = a.iter().zip(b).map(|(a, b)| a / b).collect();
-        format!("{}x", range(&r))
-    };
     println!(
         "bench --gl: {} triangles, {w}x{h}, Gouraud, {} rounds of {} frames, alternating; litmus on {}, GL's fixed-function pipeline on OSMesa",
         b.triangles, b.rounds, b.frames, b.device
@@ -219,7 +285,7 @@ fn gl(scene: &litmus::scene::Scene, args: &BenchArgs, opts: &GpuOptions) -> Resu
         "  the last frames agree: {:.1}% of pixels within 2 levels, at most {} apart",
         b.agree_within_2_percent, b.max_difference
     );
-    Ok(())
+    Ok(b)
 }
 
 /// `litmus render SCENE -o PNG` run as a process of this program, on the device `opts` names: its wall time,

@@ -2,6 +2,7 @@
 //! devices or measure anything itself (that is `backend`, `bench`, ...). Exit codes: 0 ok,
 //! 1 runtime failure, 2 bad input (clap's usage errors are 2 as well).
 
+mod baseline;
 mod bench;
 mod check;
 mod compare;

@@ -119,3 +119,79 @@ fn bench_dump_gl_puts_gl_s_loop_beside_the_dump() {
         "{b}"
     );
 }
+
+/// `--baseline`: another build run beside this one, both as processes each round. This
+/// program as its own baseline draws the same bytes; a "build" that draws a known mistake (a
+/// script running this program with `--mistake no_specular`) is caught by the byte compare.
+#[test]
+fn bench_baseline_times_both_builds_and_compares_their_pngs_byte_for_byte() {
+    let dir = common::temp_dir("bench-baseline");
+    let this = env!("CARGO_BIN_EXE_litmus");
+    let mistaken = dir.join("mistaken-build");
+    std::fs::write(
+        &mistaken,
+        format!("#!/bin/sh\nexec '{this}' --mistake no_specular \"$@\"\n"),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&mistaken, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let args = [
+        "--size",
+        "48x48",
+        "--shading",
+        "gouraud",
+        "--frames",
+        "2",
+        "--rounds",
+        "2",
+    ];
+    for (other, identical) in [(std::path::PathBuf::from(this), 2), (mistaken, 0)] {
+        let o = common::litmus()
+            .arg("bench")
+            .arg("--baseline")
+            .arg(&other)
+            .args(args)
+            .arg("--json")
+            .current_dir(&*dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", common::text(&o));
+        let b: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(
+            (&b["rounds"], &b["identical_pngs"]),
+            (&2.into(), &identical.into()),
+            "{other:?}: {b}"
+        );
+        assert_eq!(b["before"]["program"], other.display().to_string(), "{b}");
+        for side in ["this", "before"] {
+            for key in ["steady_ms", "start_ms", "one_frame_process_ms"] {
+                let v = b[side][key]
+                    .as_array()
+                    .unwrap_or_else(|| panic!("{key}: {b}"));
+                assert_eq!(v.len(), 2, "{side}.{key}: {b}");
+                assert!(v.iter().all(|x| x.as_f64().unwrap() > 0.0), "{b}");
+            }
+        }
+        // Nothing is left beside the user's files: the scene file and PNGs were scratch.
+        let left: Vec<_> = std::fs::read_dir(&*dir).unwrap().collect();
+        assert_eq!(left.len(), 1, "{left:?}");
+    }
+    // The table says which rounds matched and, when not, what to do.
+    let o = common::litmus()
+        .arg("bench")
+        .arg("--baseline")
+        .arg(dir.join("mistaken-build"))
+        .args(args)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", common::text(&o));
+    assert!(
+        out.contains("steady frame, with its readback")
+            && out.contains("one frame, the whole process")
+            && out.contains(
+                "litmus render's PNGs: 0 of 2 rounds the same bytes (the builds draw differently"
+            ),
+        "{out}"
+    );
+}

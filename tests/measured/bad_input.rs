@@ -51,7 +51,7 @@ fn copy_dir(from: &Path, to: &Path) {
 }
 
 /// Rows of tests/bad/cases.tsv (docs/guide.md and docs/errors.md give this figure).
-const BAD_INPUTS: usize = 111;
+const BAD_INPUTS: usize = 113;
 
 #[test]
 fn every_bad_input_in_the_corpus_is_reported_and_harmless() {
