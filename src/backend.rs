@@ -270,23 +270,42 @@ impl Session {
                 })
             }
             Backend::Gpu => {
-                let desc = RenderDesc::single(&prepared.scene);
                 // The renderer (and its pipelines) first, so a capture holds the frame alone.
-                self.renderer(prepared, &desc)?;
-                let capturing = self.capture_start();
-                let out = self.current_renderer().expect("just made").render(prepared);
-                if capturing {
-                    self.capture_finish()?;
-                }
-                let out = out?;
-                Ok(Frame {
-                    image: out.image,
-                    gpu: out.gpu,
-                    stats: out.stats,
-                    counters: None,
-                })
+                self.renderer(prepared, &RenderDesc::single(&prepared.scene))?;
+                self.render_loaded(prepared)
             }
         }
+    }
+
+    /// One frame of `prepared`, the only one it will draw: on the GPU the meshes' host copies
+    /// are let go of once uploaded, before the draw (a 4M-triangle sphere's peak 92 MiB lower);
+    /// `prepared`'s draws then name empty stand-ins (count its triangles before).
+    pub fn render_only_frame(&mut self, prepared: &mut Prepared) -> Result<Frame> {
+        if self.backend == Backend::Cpu {
+            return self.render(prepared);
+        }
+        self.renderer(prepared, &RenderDesc::single(&prepared.scene))?
+            .release_meshes(prepared);
+        self.render_loaded(prepared)
+    }
+
+    /// The frame of `prepared` drawn by the renderer loaded with it.
+    fn render_loaded(&mut self, prepared: &Prepared) -> Result<Frame> {
+        let capturing = self.capture_start();
+        let out = self
+            .current_renderer()
+            .expect("loaded by the caller")
+            .render(prepared);
+        if capturing {
+            self.capture_finish()?;
+        }
+        let out = out?;
+        Ok(Frame {
+            image: out.image,
+            gpu: out.gpu,
+            stats: out.stats,
+            counters: None,
+        })
     }
 }
 

@@ -64,15 +64,16 @@ pub(super) fn render(args: &RenderArgs, gpu: &GpuArgs) -> Result<()> {
         capture: args.capture.clone(),
         ..gpu.options()
     };
+    // Counted now: the render lets go of the meshes once the device has them.
+    let (objects, triangles) = (scene.objects.len(), prepared.triangle_count());
     let (frame, device, ms) = litmus::backend::run(args.backend, &opts, |s| {
         let t = Instant::now();
-        let frame = s.render(&prepared)?;
+        let frame = s.render_only_frame(&mut prepared)?;
         Ok((frame, s.device_name(), t.elapsed().as_secs_f64() * 1e3))
     })?;
     let (table, json) = frame_stats(&scene, &frame, &device, ms);
     write_image(&frame.image, &args.output, to_stdout)?;
     let seconds = start.elapsed().as_secs_f64();
-    let (objects, triangles) = (scene.objects.len(), prepared.triangle_count());
     let status = status_line(args, &scene, triangles, &device, seconds);
     if args.json {
         if !args.quiet {

@@ -48,6 +48,15 @@ impl MeshBuffers {
             .map(|(_, g)| *g)
     }
 
+    /// Name each mesh by `stand_in(mesh)` from now on, where it gives one.
+    pub(crate) fn rekey(&mut self, stand_in: &dyn Fn(&Arc<Mesh>) -> Option<Arc<Mesh>>) {
+        for (m, _) in &mut self.ranges {
+            if let Some(s) = stand_in(m) {
+                *m = s;
+            }
+        }
+    }
+
     /// Lay out `meshes` one after another and upload them, as corner lists when `flat`.
     pub(crate) fn upload(
         ctx: &Arc<Context>,

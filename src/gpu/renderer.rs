@@ -74,6 +74,8 @@ pub struct Renderer {
     height: u32,
     hdr: bool,
     generic: bool,
+    /// The meshes' host copies were let go of (`release_meshes`): `meshes` holds stand-ins.
+    released: bool,
 }
 
 impl Renderer {
@@ -121,6 +123,7 @@ impl Renderer {
             height: 0,
             hdr: false,
             generic: false,
+            released: false,
             ctx,
         };
         r.load(prepared, desc)?;
@@ -185,6 +188,7 @@ impl Renderer {
             }
         }
         self.release_scene();
+        self.released = false;
         let materials = prepared.materials.len().max(1);
         let slots = desc.slots.max(1);
         self.materials = materials;
@@ -288,9 +292,43 @@ impl Renderer {
             &mut self.indexed
         };
         if slot.is_none() {
+            if self.released {
+                return Err(Error::runtime(
+                    "internal: a frame in another shading mode after the meshes' host copies were released",
+                ));
+            }
             *slot = Some(MeshBuffers::upload(ctx, pool, &self.meshes, flat)?);
         }
         Ok(slot.as_ref().expect("just made"))
+    }
+
+    /// Let go of the meshes' host copies once the device has them (a 4M-triangle mesh is 92
+    /// MiB of the process's peak, which comes in the draw): `prepared`'s draws and the buffers'
+    /// ranges then name stand-ins, empty meshes the buffers know by, so later frames of
+    /// `prepared` in the shading mode it was loaded for draw as before. Another mode's buffers,
+    /// never uploaded, can no longer be (an error says so).
+    pub(crate) fn release_meshes(&mut self, prepared: &mut Prepared) {
+        let swaps: Vec<(Arc<Mesh>, Arc<Mesh>)> = self
+            .meshes
+            .iter()
+            .map(|m| (m.clone(), Arc::new(Mesh::default())))
+            .collect();
+        let stand_in = |m: &Arc<Mesh>| {
+            swaps
+                .iter()
+                .find(|(old, _)| Arc::ptr_eq(old, m))
+                .map(|(_, new)| new.clone())
+        };
+        for d in &mut prepared.draws {
+            if let Some(s) = stand_in(&d.mesh) {
+                d.mesh = s;
+            }
+        }
+        for b in [&mut self.indexed, &mut self.corners].into_iter().flatten() {
+            b.rekey(&stand_in);
+        }
+        self.meshes = swaps.into_iter().map(|(_, new)| new).collect();
+        self.released = true;
     }
 
     /// Render one frame in slot 0 and read it back.

@@ -374,3 +374,47 @@ fn same_scene_renders_byte_identical_twice() {
     let b = render(litmus::scene::DEFAULT_SCENE_TOML);
     assert_eq!(a.encode_png().unwrap(), b.encode_png().unwrap());
 }
+
+/// `render_only_frame` (what `litmus render` draws with) lets go of the meshes' host copies
+/// once the device has them, before the draw: the same bytes as `render`, in each shading mode,
+/// and nothing but the caller's own clone still holds the mesh afterwards (so its memory goes).
+#[test]
+fn a_single_frame_lets_go_of_the_meshes_and_draws_the_same_bytes() {
+    let opts = litmus::backend::GpuOptions {
+        validate: true,
+        ..Default::default()
+    };
+    for shading in ["flat", "gouraud", "phong"] {
+        let kept = prepared(&format!(
+            "[image]\nwidth = 80\nheight = 60\n[lighting]\nshading = \"{shading}\"
+            [[object]]
+            mesh = {{ sphere = {{ stacks = 10, slices = 14 }} }}
+            [[object]]
+            mesh = {{ cube = {{}} }}
+            translate = [1.5, 0, 0]"
+        ));
+        let meshes: Vec<_> = kept.draws.iter().map(|d| d.mesh.clone()).collect();
+        let triangles = kept.triangle_count();
+        assert!(triangles > 200, "{triangles}");
+        let mut released = kept.clone();
+        let (whole, once, holders) =
+            litmus::backend::run(litmus::backend::Backend::Gpu, &opts, |s| {
+                let whole = s.render(&kept)?.image;
+                let once = s.render_only_frame(&mut released)?.image;
+                // The renderer still alive, drawn: who holds the meshes now.
+                let holders: Vec<usize> = meshes.iter().map(std::sync::Arc::strong_count).collect();
+                Ok((whole, once, holders))
+            })
+            .unwrap();
+        assert_eq!(whole, once, "{shading}");
+        // The released copy names empty stand-ins; only `kept` and our clones hold the meshes,
+        // not the renderer nor its buffers.
+        assert_eq!(released.triangle_count(), 0, "{shading}");
+        assert_eq!(kept.triangle_count(), triangles, "{shading}");
+        assert_eq!(
+            holders,
+            vec![2; meshes.len()],
+            "{shading}: ours and `kept`'s"
+        );
+    }
+}
