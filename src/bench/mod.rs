@@ -340,7 +340,10 @@ pub fn against_gl(
 /// The dump benchmark's figures (fields in alphabetical order, as the JSON lists them).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct DumpBench {
-    /// Frames dumped by each of the two runs.
+    /// Frames per second of the pipelined dump to 32-bit float EXR (a float target, the
+    /// unclamped lighting, the encoders off the render path as for PNG).
+    pub exr_fps: f64,
+    /// Frames dumped by each run.
     pub frames: u64,
     /// GL's fixed-function pipeline drawing as many frames of the bench scene and reading each
     /// back, writing no file (gl.rs), frames per second: one run before litmus's, one after
@@ -376,7 +379,8 @@ pub struct DumpBench {
 }
 
 /// `frames` frames of a camera orbit of `scene` through `litmus dump` on the GPU: serially
-/// (one slot, encoding inline), then pipelined (three slots, encoder threads).
+/// (one slot, encoding inline), then pipelined (three slots, encoder threads), to PNG; then
+/// pipelined to EXR.
 pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> {
     use crate::dump::{DumpOptions, Format, Progress};
     use crate::scene::animate::{Animation, Orbit};
@@ -390,7 +394,11 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
     let render_only = render_only_fps(scene, &anim, frames, opts)?;
     let base = crate::files::Scratch::new("dump-bench")?;
     let mut results = Vec::new();
-    for pipelined in [false, true] {
+    for (pipelined, format) in [
+        (false, Format::Png),
+        (true, Format::Png),
+        (true, Format::Exr),
+    ] {
         let out = base
             .path()
             .join(if pipelined { "pipelined" } else { "serial" });
@@ -398,7 +406,7 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
             frames,
             out: out.clone(),
             depth: false,
-            format: Format::Png,
+            format,
             backend: Backend::Gpu,
             resume: false,
             force: true,
@@ -415,8 +423,9 @@ pub fn dump(scene: &Scene, frames: u64, opts: &GpuOptions) -> Result<DumpBench> 
         let r = r?;
         results.push((r.fps(), r.seconds, crate::memory::peak_resident_mib()));
     }
-    let (serial, pipelined) = (results[0], results[1]);
+    let (serial, pipelined, exr) = (results[0], results[1], results[2]);
     Ok(DumpBench {
+        exr_fps: exr.0,
         frames,
         gl_fps: None,
         height: scene.image.height,

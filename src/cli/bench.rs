@@ -28,7 +28,8 @@ pub struct BenchArgs {
     #[arg(long)]
     json: bool,
     /// Benchmark `litmus dump` instead: a serial render -> readback -> encode -> write loop
-    /// against the pipelined dump, on this many frames of an orbit (use --size 512x512).
+    /// against the pipelined dump, to PNG, then the pipelined dump to EXR, on this many frames
+    /// of an orbit (use --size 512x512).
     #[arg(long, value_name = "FRAMES")]
     dump: Option<u64>,
     /// Compare with OpenGL's fixed-function pipeline instead: the built-in sphere drawn by
@@ -156,6 +157,10 @@ fn dump(
     println!(
         "  pipelined dump (3 slots in flight, encoder threads)        {:7.1} frames/s  ({:.2} s)",
         b.pipelined_fps, b.pipelined_seconds
+    );
+    println!(
+        "  pipelined dump to EXR (float target, unclamped)            {:7.1} frames/s",
+        b.exr_fps
     );
     println!(
         "  pipelined / render-only {:.2}; speed-up over serial {:.2}x; peak memory {:.0} MiB after the serial run, {:.0} MiB after the pipelined run",

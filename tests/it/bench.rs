@@ -118,6 +118,8 @@ fn bench_dump_gl_puts_gl_s_loop_beside_the_dump() {
         (&4.into(), &25000.into()),
         "{b}"
     );
+    // The same frames dumped to EXR, pipelined.
+    assert!(b["exr_fps"].as_f64().unwrap() > 0.0, "{b}");
 }
 
 /// `--baseline`: another build run beside this one, both as processes each round. This
