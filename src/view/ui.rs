@@ -163,13 +163,18 @@ impl Ui {
         }
         self.to_free = out.textures_delta.free;
         let renderer = &mut self.renderer;
+        // Counted only when egui really recorded (a present that found the swapchain out of
+        // date records nothing), so the count stays egui's own.
+        let mut recorded = false;
         let mut draw = |cb: vk::CommandBuffer, _view: vk::ImageView, extent: vk::Extent2D| {
             renderer
                 .cmd_draw(cb, extent, ppp, &primitives)
-                .map_err(ui_error)
+                .map_err(ui_error)?;
+            recorded = drawing;
+            Ok(())
         };
         let presented = presenter.present(chain, source, Some(&mut draw))?;
-        if drawing {
+        if recorded {
             self.draws += 1;
         }
         Ok((presented, changed, again))
