@@ -173,8 +173,7 @@ fn render_process(exe: &Path, scene: &Path, png: &PathBuf, opts: &GpuOptions) ->
 
 /// The comparison as a table.
 pub(super) fn print(b: &Baseline) {
-    let range = super::bench::range;
-    let ratio = super::bench::ratio;
+    use super::figures::{range, ratio};
     println!(
         "bench --baseline: {} rounds, alternating; this build {}, the build before {}",
         b.rounds, b.this.program, b.before.program

@@ -2,6 +2,7 @@
 
 use clap::Args;
 
+use super::figures::{range, ratio};
 use super::{ShadingArg, baseline};
 use litmus::backend::GpuOptions;
 use litmus::bench::{self, bench_scene};
@@ -218,19 +219,6 @@ fn rounds(mut scene: litmus::scene::Scene, args: &BenchArgs, opts: &GpuOptions) 
         );
     }
     Ok(())
-}
-
-/// `lo-hi` of `v`, two decimals.
-pub(super) fn range(v: &[f64]) -> String {
-    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = v.iter().copied().fold(0.0, f64::max);
-    format!("{lo:.2}-{hi:.2}")
-}
-
-/// The range of `a[i] / b[i]`, as `lo-hix`.
-pub(super) fn ratio(a: &[f64], b: &[f64]) -> String {
-    let r: Vec<f64> = a.iter().zip(b).map(|(a, b)| a / b).collect();
-    format!("{}x", range(&r))
 }
 
 /// `bench --gl`: litmus against GL's fixed-function pipeline; its table unless `json`.

@@ -11,6 +11,7 @@ mod deqp;
 mod dump;
 mod explain;
 mod export;
+mod figures;
 mod fuzz;
 mod gallery;
 mod grade;
