@@ -52,9 +52,18 @@ pub(super) fn check_program(other: &Path) -> Result<()> {
     }
 }
 
-/// `rounds` rounds of this program and `other` on `scene`, `frames` steady frames each.
+/// The scene both builds draw.
+pub(super) enum Source<'a> {
+    /// The user's file (its meshes found beside it), with the command line's overrides
+    /// (`--size`, `--shading`), given to both as they were given here.
+    File(&'a Path, Vec<String>),
+    /// A scene made here (the built-in sphere), written to a scratch file.
+    Made(&'a Scene),
+}
+
+/// `rounds` rounds of this program and `other` on the scene, `frames` steady frames each.
 pub(super) fn run(
-    scene: &Scene,
+    source: Source,
     other: &Path,
     frames: u32,
     rounds: u32,
@@ -64,8 +73,15 @@ pub(super) fn run(
     let this = std::env::current_exe()
         .map_err(|e| Error::runtime(format!("cannot find this program: {e}")))?;
     let scratch = litmus::files::Scratch::new("bench-baseline")?;
-    let scene_file = scratch.path().join("bench.toml");
-    litmus::bench::write_scene_file(scene, &scene_file)?;
+    let (scene_file, overrides) = match source {
+        Source::File(path, overrides) => (path.to_path_buf(), overrides),
+        Source::Made(scene) => {
+            let file = scratch.path().join("bench.toml");
+            litmus::bench::write_scene_file(scene, &file)?;
+            (file, Vec::new())
+        }
+    };
+    let scene = (scene_file.as_path(), overrides.as_slice());
     let programs = [this, other.to_path_buf()];
     let mut figures = [BuildFigures::default(), BuildFigures::default()];
     for (f, p) in figures.iter_mut().zip(&programs) {
@@ -78,13 +94,13 @@ pub(super) fn run(
         for side in [first, 1 - first] {
             let exe = &programs[side];
             let f = &mut figures[side];
-            let b = bench_json(exe, &scene_file, frames, opts)?;
+            let b = bench_json(exe, scene, frames, opts)?;
             f.steady_ms.push(b.steady);
             f.start_ms.push(b.start);
             f.gpu_frame_ms.extend(b.gpu);
             let png = scratch.path().join(format!("frame-{side}.png"));
             f.one_frame_process_ms
-                .push(render_process(exe, &scene_file, &png, opts)?);
+                .push(render_process(exe, scene, &png, opts)?);
             pngs[side] = std::fs::read(&png)
                 .map_err(|e| Error::runtime(format!("cannot read back {}: {e}", png.display())))?;
         }
@@ -126,10 +142,19 @@ fn failed(exe: &Path, what: &str, detail: impl std::fmt::Display) -> Error {
     Error::runtime(format!("{} {what}: {detail}", exe.display()))
 }
 
-fn bench_json(exe: &Path, scene: &Path, frames: u32, opts: &GpuOptions) -> Result<FrameFigures> {
+/// A scene file and the options that go with it.
+type SceneArgs<'a> = (&'a Path, &'a [String]);
+
+fn bench_json(
+    exe: &Path,
+    scene: SceneArgs,
+    frames: u32,
+    opts: &GpuOptions,
+) -> Result<FrameFigures> {
     let out = command(exe, opts)
         .arg("bench")
-        .arg(scene)
+        .arg(scene.0)
+        .args(scene.1)
         .args(["--json", "--frames", &frames.to_string()])
         .output()
         .map_err(|e| failed(exe, "bench", e))?;
@@ -155,9 +180,13 @@ fn bench_json(exe: &Path, scene: &Path, frames: u32, opts: &GpuOptions) -> Resul
 }
 
 /// `exe render SCENE -o PNG`: its wall time, exec to exit, in milliseconds.
-fn render_process(exe: &Path, scene: &Path, png: &PathBuf, opts: &GpuOptions) -> Result<f64> {
+fn render_process(exe: &Path, scene: SceneArgs, png: &PathBuf, opts: &GpuOptions) -> Result<f64> {
     let mut cmd = command(exe, opts);
-    cmd.arg("render").arg(scene).arg("-o").arg(png);
+    cmd.arg("render")
+        .arg(scene.0)
+        .args(scene.1)
+        .arg("-o")
+        .arg(png);
     let t = Instant::now();
     let out = cmd.output().map_err(|e| failed(exe, "render", e))?;
     let took = t.elapsed().as_secs_f64() * 1e3;

@@ -46,8 +46,9 @@ pub struct BenchArgs {
     /// yours, e.g. `git worktree add /tmp/before HEAD~1 && cargo build --release` there). Both
     /// run afresh each round as processes, the rounds alternating which goes first: each
     /// one's `bench --json` on the scene (steady frame, start) and `litmus render` of it (one
-    /// frame's whole process), and the two PNGs compared byte for byte. With --gl: after GL's
-    /// table, on the same sphere.
+    /// frame's whole process), and the two PNGs compared byte for byte. A SCENE file is read
+    /// where it is by both, with --size and --shading passed on. With --gl: after GL's table,
+    /// on the same sphere.
     #[arg(long, value_name = "LITMUS", conflicts_with = "dump")]
     baseline: Option<std::path::PathBuf>,
     /// Rounds of --gl and --baseline [default: 5].
@@ -199,7 +200,21 @@ fn rounds(mut scene: litmus::scene::Scene, args: &BenchArgs, opts: &GpuOptions) 
                     args.frames
                 );
             }
-            let b = baseline::run(&scene, other, args.frames, rounds, opts)?;
+            let source = match &args.scene {
+                Some(file) => {
+                    let mut overrides = Vec::new();
+                    if let Some((w, h)) = args.size {
+                        overrides.extend(["--size".to_string(), format!("{w}x{h}")]);
+                    }
+                    if args.shading.is_some() {
+                        let name = scene.lighting.shading.name().to_string();
+                        overrides.extend(["--shading".to_string(), name]);
+                    }
+                    baseline::Source::File(file, overrides)
+                }
+                None => baseline::Source::Made(&scene),
+            };
+            let b = baseline::run(source, other, args.frames, rounds, opts)?;
             if !args.json {
                 baseline::print(&b);
             }

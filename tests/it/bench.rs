@@ -197,3 +197,49 @@ fn bench_baseline_times_both_builds_and_compares_their_pngs_byte_for_byte() {
         "{out}"
     );
 }
+
+/// `--baseline` on the user's own scene file: both builds read it where it is (its OBJ found
+/// beside it, not in a copy elsewhere), with the command line's size and shading, and nothing
+/// is written beside it.
+#[test]
+fn bench_baseline_reads_a_users_scene_where_it_is() {
+    let dir = common::temp_dir("bench-baseline-file");
+    let sub = dir.join("scenes");
+    std::fs::create_dir(&sub).unwrap();
+    std::fs::write(
+        sub.join("tri.obj"),
+        "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+    )
+    .unwrap();
+    std::fs::write(
+        sub.join("s.toml"),
+        "[image]\nwidth = 64\nheight = 64\n[[light]]\ndirection = [0, 0, -1]\n[[object]]\nmesh = \"tri.obj\"\n",
+    )
+    .unwrap();
+    let o = common::litmus()
+        .args(["bench", "scenes/s.toml", "--baseline"])
+        .arg(env!("CARGO_BIN_EXE_litmus"))
+        .args([
+            "--size",
+            "40x30",
+            "--shading",
+            "phong",
+            "--frames",
+            "1",
+            "--rounds",
+            "1",
+            "--json",
+        ])
+        .current_dir(&*dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", common::text(&o));
+    let b: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(b["identical_pngs"], 1, "{b}");
+    let mut left: Vec<String> = std::fs::read_dir(&sub)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["s.toml", "tri.obj"]);
+}
