@@ -4,7 +4,7 @@
 //! process from each one's `litmus render` of the same scene file, and those PNGs compared byte
 //! for byte (a speed change must not change a pixel).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
@@ -143,7 +143,7 @@ fn failed(exe: &Path, what: &str, detail: impl std::fmt::Display) -> Error {
 }
 
 /// A scene file and the options that go with it.
-type SceneArgs<'a> = (&'a Path, &'a [String]);
+pub(super) type SceneArgs<'a> = (&'a Path, &'a [String]);
 
 fn bench_json(
     exe: &Path,
@@ -179,8 +179,13 @@ fn bench_json(
     })
 }
 
-/// `exe render SCENE -o PNG`: its wall time, exec to exit, in milliseconds.
-fn render_process(exe: &Path, scene: SceneArgs, png: &PathBuf, opts: &GpuOptions) -> Result<f64> {
+/// `exe render SCENE -o PNG` (this program's for `bench --gl`, or another build's): its wall time, exec to exit, in milliseconds.
+pub(super) fn render_process(
+    exe: &Path,
+    scene: SceneArgs,
+    png: &Path,
+    opts: &GpuOptions,
+) -> Result<f64> {
     let mut cmd = command(exe, opts);
     cmd.arg("render")
         .arg(scene.0)

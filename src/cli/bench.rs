@@ -8,8 +8,6 @@ use litmus::backend::GpuOptions;
 use litmus::bench::{self, bench_scene};
 use litmus::error::{Error, Result};
 use std::path::Path;
-use std::process::Command;
-use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
@@ -305,31 +303,5 @@ fn render_process(
 ) -> Result<f64> {
     let exe = std::env::current_exe()
         .map_err(|e| Error::runtime(format!("cannot find this program: {e}")))?;
-    let mut cmd = Command::new(exe);
-    match &opts.device {
-        litmus::gpu::DeviceChoice::First => {}
-        litmus::gpu::DeviceChoice::Index(i) => {
-            cmd.args(["--device", &i.to_string()]);
-        }
-        litmus::gpu::DeviceChoice::Name(n) => {
-            cmd.args(["--device", n]);
-        }
-    }
-    cmd.args(opts.switches())
-        .arg("render")
-        .arg(scene)
-        .arg("-o")
-        .arg(png);
-    let t = Instant::now();
-    let out = cmd
-        .output()
-        .map_err(|e| Error::runtime(format!("litmus render: {e}")))?;
-    let took = t.elapsed().as_secs_f64() * 1e3;
-    if !out.status.success() {
-        return Err(Error::runtime(format!(
-            "litmus render of the bench scene failed: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        )));
-    }
-    Ok(took)
+    baseline::render_process(&exe, (scene, &[]), png, opts)
 }
